@@ -1,0 +1,140 @@
+//! Command-line arguments of the `vkao` binary.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use glam::DVec3;
+use vkao::scene::Far;
+
+/// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
+///
+/// With no subcommand, `vkao` runs `render` (its flags may be given directly): by default the
+/// built-in showcase scene, written into ./out/.
+#[derive(Debug, Parser)]
+#[command(name = "vkao", version, propagate_version = true)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render depth (and AO) of one view of a scene into --out.
+    Render(RenderArgs),
+}
+
+/// Everything `vkao render` accepts. Camera and projection flags that are not given come
+/// from the scene's default view (built-in scenes define one; an OBJ gets a camera framing
+/// its bounding box). The view used is written to report.json.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene: a Wavefront OBJ path, or builtin:NAME (courtyard, plane, corner, boxes).
+    #[arg(
+        long,
+        value_name = "PATH|builtin:NAME",
+        default_value = "builtin:courtyard"
+    )]
+    pub scene: String,
+
+    /// Camera position, world units.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<DVec3>,
+
+    /// The point the camera looks at.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<DVec3>,
+
+    /// The camera's up direction [default: 0,1,0].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub up: Option<DVec3>,
+
+    /// Full vertical field of view in degrees [default: the scene's, 60 for built-ins].
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
+    pub fov_y: Option<f64>,
+
+    /// Image width in pixels.
+    #[arg(long, value_name = "W", default_value_t = 960)]
+    pub width: u32,
+
+    /// Image height in pixels.
+    #[arg(long, value_name = "H", default_value_t = 540)]
+    pub height: u32,
+
+    /// Near plane distance (positive).
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub near: Option<f64>,
+
+    /// Far plane distance, or `inf` for an infinite far plane.
+    #[arg(long, value_name = "F|inf", value_parser = parse_far, allow_hyphen_values = true)]
+    pub far: Option<Far>,
+
+    /// Reversed Z: store 1 at the near plane and 0 at the far plane.
+    #[arg(long)]
+    pub reverse_z: bool,
+
+    /// Occlusion radius in world units [default: the scene's].
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+
+    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all`; or `none` for
+    /// depth only.
+    #[arg(long, value_name = "LIST", default_value = "none")]
+    pub method: String,
+
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+
+    /// Enable the Khronos validation layer with synchronization validation (also
+    /// VKAO_VALIDATE=1); its messages are printed and counted in report.json.
+    #[arg(long)]
+    pub validate: bool,
+
+    /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE);
+    /// otherwise a discrete GPU is preferred.
+    #[arg(long, value_name = "SUBSTRING")]
+    pub device: Option<String>,
+}
+
+fn parse_vec3(text: &str) -> Result<DVec3, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = parts[..] else {
+        return Err("expected three comma-separated numbers X,Y,Z".into());
+    };
+    let number = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{s}` is not a finite number"))
+    };
+    Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+}
+
+fn parse_far(text: &str) -> Result<Far, String> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "inf" | "infinity" | "infinite" => Ok(Far::Infinite),
+        other => match other.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(Far::Finite(v)),
+            _ => Err(format!("`{text}` is not a number or `inf`")),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vectors_and_far_planes_parse() {
+        assert_eq!(parse_vec3("1, -2.5,3e2"), Ok(DVec3::new(1.0, -2.5, 300.0)));
+        assert!(parse_vec3("1,2").is_err());
+        assert!(parse_vec3("1,2,nan").is_err());
+        assert_eq!(parse_far("inf"), Ok(Far::Infinite));
+        assert_eq!(parse_far("250"), Ok(Far::Finite(250.0)));
+        assert!(parse_far("far").is_err());
+    }
+}

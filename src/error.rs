@@ -1,0 +1,86 @@
+//! The library's one error type.
+
+use std::path::PathBuf;
+
+use ash::vk;
+
+/// Everything that can go wrong in vkao. Every variant's message is one line that says what
+/// was wrong and where, fit to be printed after `error: `.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The Vulkan loader library could not be loaded.
+    #[error(
+        "no Vulkan loader found ({0}); install libvulkan1 and a driver such as mesa-vulkan-drivers"
+    )]
+    NoVulkanLoader(String),
+
+    /// No physical device matched (none at all, or none whose name contains the filter).
+    #[error("no Vulkan device found{}", filter_note(.0))]
+    NoDevice(Option<String>),
+
+    /// The chosen device lacks something vkao needs.
+    #[error("Vulkan device `{device}` lacks required feature `{feature}`")]
+    MissingFeature {
+        device: String,
+        feature: &'static str,
+    },
+
+    /// The validation layer was asked for but is not installed.
+    #[error("validation requested but VK_LAYER_KHRONOS_validation is not installed (install vulkan-validationlayers)")]
+    NoValidationLayer,
+
+    /// A Vulkan call failed.
+    #[error("Vulkan call {call} failed: {result}")]
+    Vulkan {
+        call: &'static str,
+        result: vk::Result,
+    },
+
+    /// gpu-allocator could not provide memory.
+    #[error("GPU memory allocation for {what} failed: {message}")]
+    Allocation { what: String, message: String },
+
+    /// A pass touched a resource in a way the barrier tracker was not told about.
+    #[error("barrier hazard on `{resource}`: {detail}")]
+    Hazard { resource: String, detail: String },
+
+    /// A scene file could not be read or parsed.
+    #[error("cannot load scene {path}: {message}")]
+    SceneLoad { path: PathBuf, message: String },
+
+    /// A scene was read but its geometry is unusable.
+    #[error("invalid scene {scene}: {message}")]
+    InvalidScene { scene: String, message: String },
+
+    /// A camera, size or setting that cannot produce an image.
+    #[error("invalid {what}: {message}")]
+    InvalidArgument { what: &'static str, message: String },
+
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {message}")]
+    Output { path: PathBuf, message: String },
+}
+
+fn filter_note(filter: &Option<String>) -> String {
+    match filter {
+        Some(name) => format!(" whose name contains `{name}`"),
+        None => String::new(),
+    }
+}
+
+impl Error {
+    /// A failed Vulkan call, named for the message.
+    pub(crate) fn vk(call: &'static str) -> impl FnOnce(vk::Result) -> Error {
+        move |result| Error::Vulkan { call, result }
+    }
+
+    pub(crate) fn invalid(what: &'static str, message: impl Into<String>) -> Error {
+        Error::InvalidArgument {
+            what,
+            message: message.into(),
+        }
+    }
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,91 @@
+//! Linearises the prepass depth into linear view depth (R32F), background 0.
+//!
+//! Reads: the depth image as [`Access::ComputeSampledRead`].
+//! Writes: the linear depth image as [`Access::ComputeStorageWrite`].
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::Result;
+use crate::scene::DepthMapping;
+use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ResourceId};
+
+/// The format of linear depth.
+pub const LINEAR_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+
+const GROUP_SIZE: u32 = 8;
+
+/// Push constants of `glsl/linear_depth.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct LinearDepthConstants {
+    pub extent: [u32; 2],
+    pub c0: f32,
+    pub c1: f32,
+    pub background: f32,
+}
+
+/// The linearisation kernel, bound to one depth image and one output image.
+pub struct LinearDepthPass {
+    kernel: ComputeKernel,
+}
+
+impl LinearDepthPass {
+    pub fn new(ctx: &Arc<Context>, depth: &Image, linear: &Image) -> Result<LinearDepthPass> {
+        let kernel = ComputeKernel::new(
+            ctx,
+            shaders::LINEAR_DEPTH_COMP,
+            &[Binding::SampledImage, Binding::StorageImage],
+            std::mem::size_of::<LinearDepthConstants>() as u32,
+        )?;
+        // SAFETY: the set was just allocated and is not in use; the images outlive this pass
+        // (the frame that owns all three drops the pass first).
+        unsafe { kernel.bind_images(&[depth.view, linear.view]) };
+        Ok(LinearDepthPass { kernel })
+    }
+
+    /// Records the dispatch.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; `depth` and `linear` track the images this pass
+    /// was created with, of the given extent.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        (depth, linear): (ResourceId, ResourceId),
+        extent: vk::Extent2D,
+        mapping: DepthMapping,
+    ) -> Result<()> {
+        tracker.use_as(depth, Access::ComputeSampledRead)?;
+        tracker.use_as(linear, Access::ComputeStorageWrite)?;
+        let constants = LinearDepthConstants {
+            extent: [extent.width, extent.height],
+            c0: mapping.c0,
+            c1: mapping.c1,
+            background: mapping.background,
+        };
+        // SAFETY: per the function's contract; barriers were checked above.
+        unsafe {
+            self.kernel
+                .dispatch(cmd, &constants, group_count(extent, GROUP_SIZE))
+        };
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::offset_of;
+
+    #[test]
+    fn push_constant_layout_matches_the_std430_block() {
+        assert_eq!(std::mem::size_of::<LinearDepthConstants>(), 20);
+        assert_eq!(offset_of!(LinearDepthConstants, c0), 8);
+        assert_eq!(offset_of!(LinearDepthConstants, c1), 12);
+        assert_eq!(offset_of!(LinearDepthConstants, background), 16);
+    }
+}

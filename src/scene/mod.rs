@@ -1,0 +1,116 @@
+//! Scenes: meshes from OBJ files or built-in generators, their default views, the camera and
+//! the projection.
+
+mod builtin;
+mod camera;
+mod mesh;
+mod obj;
+mod projection;
+mod shapes;
+
+use std::path::Path;
+
+use glam::DVec3;
+
+pub use builtin::{BUILTIN_SCENES, DEFAULT_SCENE};
+pub use camera::Camera;
+pub use mesh::{Bounds, Mesh};
+pub use obj::load_obj;
+pub use projection::{DepthMapping, Far, Projection};
+
+use crate::error::{Error, Result};
+
+/// A scene's own idea of how to look at it: used for every setting not given explicitly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneView {
+    pub camera: Camera,
+    pub projection: Projection,
+    /// Occlusion radius in world units.
+    pub radius: f64,
+}
+
+/// A loaded, validated scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// What `--scene` said (`builtin:NAME` or the path).
+    pub name: String,
+    pub mesh: Mesh,
+    pub default_view: SceneView,
+}
+
+impl Scene {
+    /// Loads `builtin:NAME` or an OBJ file path.
+    pub fn load(spec: &str) -> Result<Scene> {
+        let (mesh, default_view) = match spec.strip_prefix("builtin:") {
+            Some(name) => builtin::builtin(name).ok_or_else(|| {
+                Error::invalid(
+                    "scene",
+                    format!(
+                        "unknown built-in scene `{name}` (choose from {})",
+                        BUILTIN_SCENES.join(", ")
+                    ),
+                )
+            })?,
+            None => {
+                let mesh = load_obj(Path::new(spec))?;
+                let view = framing_view(&mesh);
+                (mesh, view)
+            }
+        };
+        Ok(Scene {
+            name: spec.to_string(),
+            mesh,
+            default_view,
+        })
+    }
+}
+
+/// A view of the whole bounding box from the front, slightly above and to the right, with a
+/// depth range and AO radius proportional to the scene's size.
+pub fn framing_view(mesh: &Mesh) -> SceneView {
+    let bounds = mesh.bounds().unwrap_or(Bounds {
+        min: DVec3::ZERO,
+        max: DVec3::ONE,
+    });
+    let fov_y_degrees: f64 = 60.0;
+    // A flat or point-like mesh still gets a usable camera distance.
+    let radius = bounds
+        .radius()
+        .max(bounds.center().abs().max_element() * 1e-6)
+        .max(1e-9);
+    let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin() * 1.1;
+    let direction = DVec3::new(0.45, 0.4, 1.0).normalize();
+    let target = bounds.center();
+    SceneView {
+        camera: Camera::new(target + direction * distance, target, DVec3::Y),
+        projection: Projection {
+            fov_y_degrees,
+            near: distance * 1e-3,
+            far: Far::Finite(distance + radius * 4.0),
+            reverse_z: false,
+        },
+        radius: radius * 0.1,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_builtin_names_the_choices() {
+        let message = Scene::load("builtin:nope").unwrap_err().to_string();
+        assert!(message.contains("courtyard"), "{message}");
+    }
+
+    #[test]
+    fn framing_view_sees_the_bounding_box() {
+        let (mesh, _) = builtin::builtin("boxes").unwrap();
+        let view = framing_view(&mesh);
+        view.camera.validate().unwrap();
+        view.projection.validate().unwrap();
+        let bounds = mesh.bounds().unwrap();
+        let to_center = (bounds.center() - view.camera.eye).length();
+        assert!(to_center > bounds.radius());
+    }
+}

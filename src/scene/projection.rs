@@ -1,0 +1,249 @@
+//! Perspective projection and the depth conventions (standard or reversed Z, finite or
+//! infinite far plane), with the depth linearisation every kernel uses.
+//!
+//! Every convention stores `d = c0 + c1 / L` for a point at linear view depth `L` (distance
+//! along the view direction). The matrix is built from `c0` and `c1`, and the linearisation
+//! `L = c1 / (d - c0)` uses the same constants rounded to f32 exactly as the GPU sees them.
+//!
+//! Vulkan's clip space has +Y pointing down the framebuffer, so the projection negates Y:
+//! view-space up lands in row 0, and every image comes out upright.
+
+use glam::{DMat4, DVec4};
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// The far plane: a finite distance or infinity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Far {
+    Finite(f64),
+    #[serde(serialize_with = "serialize_infinite")]
+    Infinite,
+}
+
+fn serialize_infinite<S: serde::Serializer>(s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str("inf")
+}
+
+/// A perspective projection per the conventions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Projection {
+    /// Full vertical field of view in degrees.
+    pub fov_y_degrees: f64,
+    pub near: f64,
+    pub far: Far,
+    /// Store 1 at the near plane and 0 at the far plane.
+    pub reverse_z: bool,
+}
+
+/// How a stored depth value maps back to linear view depth: `d = c0 + c1 / L`.
+/// The values are the f32 constants of the projection matrix the GPU uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthMapping {
+    pub c0: f32,
+    pub c1: f32,
+    /// The clear value: depth of a pixel that shows no geometry.
+    pub background: f32,
+}
+
+impl Projection {
+    /// Rejects a projection that cannot produce an image.
+    pub fn validate(&self) -> Result<()> {
+        let fov = self.fov_y_degrees;
+        if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
+            return Err(Error::invalid(
+                "projection",
+                format!("--fov-y must be between 0 and 180 degrees, got {fov}"),
+            ));
+        }
+        if !(self.near.is_finite() && self.near > 0.0) {
+            return Err(Error::invalid(
+                "projection",
+                format!("--near must be positive and finite, got {}", self.near),
+            ));
+        }
+        if let Far::Finite(far) = self.far {
+            if !(far.is_finite() && far > self.near) {
+                return Err(Error::invalid(
+                    "projection",
+                    format!(
+                        "--far must be greater than --near ({}), got {far}",
+                        self.near
+                    ),
+                ));
+            }
+            // Below this ratio c0 rounds to the same f32 as at the near plane: no depth left.
+            if (far - self.near) / far < 1e-6 {
+                return Err(Error::invalid(
+                    "projection",
+                    "--near and --far are too close to store any depth",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The depth constants `(c0, c1)` in f64 and the clear value.
+    fn constants(&self) -> (f64, f64, f64) {
+        let n = self.near;
+        match (self.far, self.reverse_z) {
+            (Far::Finite(f), false) => (f / (f - n), -f * n / (f - n), 1.0),
+            (Far::Infinite, false) => (1.0, -n, 1.0),
+            (Far::Finite(f), true) => (-n / (f - n), f * n / (f - n), 0.0),
+            (Far::Infinite, true) => (0.0, n, 0.0),
+        }
+    }
+
+    /// The mapping between stored depth and linear depth, with the constants as f32.
+    pub fn depth_mapping(&self) -> DepthMapping {
+        let (c0, c1, background) = self.constants();
+        DepthMapping {
+            c0: c0 as f32,
+            c1: c1 as f32,
+            background: background as f32,
+        }
+    }
+
+    /// The projection matrix for an image of the given aspect (width / height), Y flipped
+    /// for Vulkan. Its depth row is exactly the f32 constants of [`Self::depth_mapping`].
+    pub fn matrix(&self, aspect: f64) -> DMat4 {
+        let focal = 1.0 / (self.fov_y_degrees.to_radians() * 0.5).tan();
+        let mapping = self.depth_mapping();
+        DMat4::from_cols(
+            DVec4::new(focal / aspect, 0.0, 0.0, 0.0),
+            DVec4::new(0.0, -focal, 0.0, 0.0),
+            DVec4::new(0.0, 0.0, -f64::from(mapping.c0), -1.0),
+            DVec4::new(0.0, 0.0, f64::from(mapping.c1), 0.0),
+        )
+    }
+
+    /// The clear value and whether a nearer fragment has the greater depth.
+    pub fn depth_test_greater(&self) -> bool {
+        self.reverse_z
+    }
+}
+
+impl DepthMapping {
+    /// Linear view depth of a stored depth value in f64; 0 for background, and 0 for any value
+    /// that does not linearise to a positive finite depth.
+    pub fn linearize(&self, d: f32) -> f64 {
+        if d == self.background {
+            return 0.0;
+        }
+        let denom = f64::from(d) - f64::from(self.c0);
+        let depth = f64::from(self.c1) / denom;
+        if depth.is_finite() && depth > 0.0 {
+            depth
+        } else {
+            0.0
+        }
+    }
+
+    /// The stored depth of a point at linear depth `l`, computed in f64.
+    pub fn depth_of(&self, l: f64) -> f64 {
+        f64::from(self.c0) + f64::from(self.c1) / l
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn projection(far: Far, reverse_z: bool) -> Projection {
+        Projection {
+            fov_y_degrees: 60.0,
+            near: 0.1,
+            far,
+            reverse_z,
+        }
+    }
+
+    const CONVENTIONS: [(Far, bool); 4] = [
+        (Far::Finite(100.0), false),
+        (Far::Finite(100.0), true),
+        (Far::Infinite, false),
+        (Far::Infinite, true),
+    ];
+
+    #[test]
+    fn near_and_far_planes_map_to_the_depth_range_ends() {
+        for (far, reverse_z) in CONVENTIONS {
+            let m = projection(far, reverse_z).depth_mapping();
+            let (near_d, far_d) = if reverse_z { (1.0, 0.0) } else { (0.0, 1.0) };
+            assert!(
+                (m.depth_of(0.1) - near_d).abs() < 1e-6,
+                "{far:?} {reverse_z}"
+            );
+            let at_far = match far {
+                Far::Finite(f) => m.depth_of(f),
+                Far::Infinite => m.depth_of(1e30),
+            };
+            assert!((at_far - far_d).abs() < 1e-6, "{far:?} {reverse_z}");
+            assert_eq!(m.background, far_d as f32);
+        }
+    }
+
+    #[test]
+    fn matrix_depth_agrees_with_the_mapping_and_linearize_inverts_it() {
+        for (far, reverse_z) in CONVENTIONS {
+            let p = projection(far, reverse_z);
+            let m = p.depth_mapping();
+            for l in [0.2, 1.0, 7.5, 42.0] {
+                let clip = p.matrix(1.5) * DVec4::new(0.3, -0.2, -l, 1.0);
+                assert!((clip.w - l).abs() < 1e-12);
+                let d = clip.z / clip.w;
+                assert!((d - m.depth_of(l)).abs() < 1e-12);
+                let back = m.linearize(d as f32);
+                assert!(
+                    (back - l).abs() / l < 2e-5,
+                    "{far:?} {reverse_z} {l} {back}"
+                );
+            }
+            assert_eq!(m.linearize(m.background), 0.0);
+        }
+    }
+
+    #[test]
+    fn up_in_view_space_is_up_in_the_image() {
+        let p = projection(Far::Infinite, true);
+        let clip = p.matrix(1.0) * DVec4::new(0.0, 1.0, -5.0, 1.0);
+        // Vulkan: NDC y = -1 is row 0, the top of the image.
+        assert!(clip.y / clip.w < 0.0);
+        let right = p.matrix(1.0) * (DVec3::X.extend(0.0) + DVec4::new(0.0, 0.0, -5.0, 1.0));
+        assert!(right.x / right.w > 0.0);
+    }
+
+    #[test]
+    fn reversed_infinite_keeps_relative_precision_far_away() {
+        let m = projection(Far::Infinite, true).depth_mapping();
+        for l in [1.0, 1e3, 1e6] {
+            let d = m.depth_of(l) as f32;
+            assert!((m.linearize(d) - l).abs() / l < 1e-6);
+        }
+    }
+
+    #[test]
+    fn invalid_projections_are_rejected() {
+        let mut p = projection(Far::Finite(100.0), false);
+        assert!(p.validate().is_ok());
+        p.near = 0.0;
+        assert!(p.validate().is_err());
+        p.near = 200.0;
+        assert!(p.validate().is_err());
+        p.near = 0.1;
+        p.fov_y_degrees = 180.0;
+        assert!(p.validate().is_err());
+        p.fov_y_degrees = f64::NAN;
+        assert!(p.validate().is_err());
+    }
+
+    #[test]
+    fn garbage_depth_linearizes_to_background_not_nan() {
+        let m = projection(Far::Finite(100.0), false).depth_mapping();
+        assert_eq!(m.linearize(f32::NAN), 0.0);
+        assert_eq!(m.linearize(m.c0), 0.0);
+        assert_eq!(m.linearize(-1.0), 0.0);
+    }
+}

@@ -1,0 +1,380 @@
+//! The Vulkan instance, the chosen device and its one queue, and the memory allocator.
+//!
+//! vkao needs Vulkan 1.3 with `synchronization2`, `dynamicRendering` and `maintenance4` (the
+//! SPIR-V 1.6 that shaderc emits for Vulkan 1.3 uses LocalSizeId), plus timestamps on a queue
+//! family that does graphics and compute. Any conformant driver has these; lavapipe does.
+
+use std::ffi::CStr;
+use std::mem::ManuallyDrop;
+use std::sync::{Arc, Mutex};
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+use super::validation::{messenger_info, ValidationLog, VALIDATION_LAYER};
+use crate::error::{Error, Result};
+
+/// How to create a [`Context`].
+#[derive(Debug, Clone, Default)]
+pub struct ContextOptions {
+    /// Pick the first device whose name contains this (case-insensitive).
+    pub device_filter: Option<String>,
+    /// Enable the Khronos validation layer with synchronization validation.
+    pub validate: bool,
+    /// Print each validation message to stderr as it arrives.
+    pub echo_validation: bool,
+}
+
+impl ContextOptions {
+    /// Options from the environment: `VKAO_DEVICE=SUBSTRING` and `VKAO_VALIDATE=1`.
+    pub fn from_env() -> Self {
+        let device_filter = std::env::var("VKAO_DEVICE").ok().filter(|s| !s.is_empty());
+        let validate = std::env::var("VKAO_VALIDATE").is_ok_and(|v| v == "1");
+        ContextOptions {
+            device_filter,
+            validate,
+            echo_validation: validate,
+        }
+    }
+}
+
+/// What vkao knows about the device it runs on.
+#[derive(Debug, Clone)]
+pub struct DeviceInfo {
+    pub name: String,
+    pub driver: String,
+    pub device_type: vk::PhysicalDeviceType,
+    pub api_version: u32,
+    /// Nanoseconds per timestamp tick.
+    pub timestamp_period_ns: f64,
+    /// Valid bits of timestamps on the queue family.
+    pub timestamp_valid_bits: u32,
+    pub max_image_dimension_2d: u32,
+}
+
+/// A headless Vulkan instance and device. Everything vkao creates holds an `Arc<Context>`,
+/// so the device outlives every resource made from it.
+pub struct Context {
+    _entry: ash::Entry,
+    pub(crate) instance: ash::Instance,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    // Boxed so that its address, handed to the layer as user data, stays fixed.
+    validation: Option<Box<ValidationLog>>,
+    pub(crate) physical_device: vk::PhysicalDevice,
+    pub(crate) device: ash::Device,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
+    info: DeviceInfo,
+}
+
+impl Context {
+    /// Creates the instance and the device.
+    pub fn new(options: &ContextOptions) -> Result<Arc<Context>> {
+        // SAFETY: loading the system's Vulkan loader runs its initialisation code, which is
+        // the documented way to use it; no other thread is racing on loader state here.
+        let entry =
+            unsafe { ash::Entry::load() }.map_err(|e| Error::NoVulkanLoader(e.to_string()))?;
+        let validation = options
+            .validate
+            .then(|| Box::new(ValidationLog::new(options.echo_validation)));
+        if validation.is_some() && !has_validation_layer(&entry)? {
+            return Err(Error::NoValidationLayer);
+        }
+        let instance = create_instance(&entry, validation.as_deref())?;
+        let debug = match validation.as_deref() {
+            Some(log) => {
+                let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
+                // SAFETY: the instance was created with VK_EXT_debug_utils; `log` lives in a
+                // Box owned by the context and is dropped after the messenger is destroyed.
+                let messenger =
+                    unsafe { loader.create_debug_utils_messenger(&messenger_info(log), None) };
+                match messenger {
+                    Ok(m) => Some((loader, m)),
+                    Err(e) => {
+                        // SAFETY: nothing was created from the instance yet.
+                        unsafe { instance.destroy_instance(None) };
+                        return Err(Error::vk("vkCreateDebugUtilsMessengerEXT")(e));
+                    }
+                }
+            }
+            None => None,
+        };
+        let partial = PartialContext {
+            instance: Some(instance),
+            debug,
+        };
+        let instance_ref = partial.instance.as_ref().expect("set above");
+        let (physical_device, queue_family, info) =
+            pick_device(instance_ref, options.device_filter.as_deref())?;
+        let device = create_device(instance_ref, physical_device, queue_family, &info)?;
+        // SAFETY: the queue family and index 0 were requested at device creation.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance_ref.clone(),
+            device: device.clone(),
+            physical_device,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        });
+        let allocator = match allocator {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { device.destroy_device(None) };
+                return Err(Error::Allocation {
+                    what: "the allocator".into(),
+                    message: e.to_string(),
+                });
+            }
+        };
+        let (instance, debug) = partial.release();
+        Ok(Arc::new(Context {
+            _entry: entry,
+            instance,
+            debug,
+            validation,
+            physical_device,
+            device,
+            queue,
+            queue_family,
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            info,
+        }))
+    }
+
+    pub fn device(&self) -> &ash::Device {
+        &self.device
+    }
+
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    pub fn physical_device(&self) -> vk::PhysicalDevice {
+        self.physical_device
+    }
+
+    pub fn queue_family(&self) -> u32 {
+        self.queue_family
+    }
+
+    /// The validation log, when validation is on.
+    pub fn validation(&self) -> Option<&ValidationLog> {
+        self.validation.as_deref()
+    }
+}
+
+impl Drop for Context {
+    fn drop(&mut self) {
+        // SAFETY: every resource holds an Arc<Context>, so none is alive now; the device is
+        // idle once wait succeeds, and objects are destroyed children-first.
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            ManuallyDrop::drop(&mut self.allocator);
+            self.device.destroy_device(None);
+            if let Some((loader, messenger)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(messenger, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+/// Destroys the instance (and messenger) if device setup fails half way.
+struct PartialContext {
+    instance: Option<ash::Instance>,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+}
+
+impl PartialContext {
+    fn release(
+        mut self,
+    ) -> (
+        ash::Instance,
+        Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    ) {
+        let instance = self.instance.take().expect("released once");
+        (instance, self.debug.take())
+    }
+}
+
+impl Drop for PartialContext {
+    fn drop(&mut self) {
+        // SAFETY: only reached on an error path, before any device object exists.
+        unsafe {
+            if let Some((loader, messenger)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(messenger, None);
+            }
+            if let Some(instance) = self.instance.take() {
+                instance.destroy_instance(None);
+            }
+        }
+    }
+}
+
+fn has_validation_layer(entry: &ash::Entry) -> Result<bool> {
+    // SAFETY: a plain query of the loader.
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }
+        .map_err(Error::vk("vkEnumerateInstanceLayerProperties"))?;
+    Ok(layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER)))
+}
+
+fn create_instance(
+    entry: &ash::Entry,
+    validation: Option<&ValidationLog>,
+) -> Result<ash::Instance> {
+    let app = vk::ApplicationInfo::default()
+        .application_name(c"vkao")
+        .engine_name(c"vkao")
+        .api_version(vk::API_VERSION_1_3);
+    let layers = [VALIDATION_LAYER.as_ptr()];
+    let extensions = [ash::ext::debug_utils::NAME.as_ptr()];
+    let features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut validation_features =
+        vk::ValidationFeaturesEXT::default().enabled_validation_features(&features);
+    let mut create_info = vk::InstanceCreateInfo::default().application_info(&app);
+    // Also catches messages from instance creation and destruction.
+    let mut messenger = validation.map(messenger_info);
+    if let Some(messenger) = messenger.as_mut() {
+        create_info = create_info
+            .enabled_layer_names(&layers)
+            .enabled_extension_names(&extensions)
+            .push_next(&mut validation_features)
+            .push_next(messenger);
+    }
+    // SAFETY: every pointer in create_info refers to locals that outlive the call.
+    unsafe { entry.create_instance(&create_info, None) }.map_err(|e| match e {
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice(None),
+        other => Error::vk("vkCreateInstance")(other),
+    })
+}
+
+fn device_rank(device_type: vk::PhysicalDeviceType) -> u32 {
+    match device_type {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 3,
+        _ => 4,
+    }
+}
+
+/// The best device matching the filter (discrete first), its queue family and its facts.
+fn pick_device(
+    instance: &ash::Instance,
+    filter: Option<&str>,
+) -> Result<(vk::PhysicalDevice, u32, DeviceInfo)> {
+    // SAFETY: plain queries on a live instance.
+    let devices = unsafe { instance.enumerate_physical_devices() }
+        .map_err(Error::vk("vkEnumeratePhysicalDevices"))?;
+    let mut candidates = Vec::new();
+    for physical in devices {
+        // SAFETY: `physical` came from this instance.
+        let properties = unsafe { instance.get_physical_device_properties(physical) };
+        let name = c_chars(&properties.device_name);
+        if let Some(filter) = filter {
+            if !name.to_lowercase().contains(&filter.to_lowercase()) {
+                continue;
+            }
+        }
+        candidates.push((
+            device_rank(properties.device_type),
+            physical,
+            properties,
+            name,
+        ));
+    }
+    candidates.sort_by_key(|c| c.0);
+    let Some((_, physical, properties, name)) = candidates.into_iter().next() else {
+        return Err(Error::NoDevice(filter.map(str::to_string)));
+    };
+    let missing = |feature: &'static str| Error::MissingFeature {
+        device: name.clone(),
+        feature,
+    };
+    if properties.api_version < vk::API_VERSION_1_3 {
+        return Err(missing("Vulkan 1.3"));
+    }
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
+    // SAFETY: `physical` came from this instance, which is Vulkan 1.3.
+    unsafe { instance.get_physical_device_features2(physical, &mut features) };
+    for (enabled, feature) in [
+        (features13.synchronization2, "synchronization2"),
+        (features13.dynamic_rendering, "dynamicRendering"),
+        (features13.maintenance4, "maintenance4"),
+    ] {
+        if enabled == vk::FALSE {
+            return Err(missing(feature));
+        }
+    }
+    // SAFETY: as above.
+    let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+    let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
+    let Some(family) = families.iter().position(|f| f.queue_flags.contains(wanted)) else {
+        return Err(missing("a graphics and compute queue"));
+    };
+    let valid_bits = families[family].timestamp_valid_bits;
+    if valid_bits == 0 || properties.limits.timestamp_compute_and_graphics == vk::FALSE {
+        return Err(missing("timestampComputeAndGraphics"));
+    }
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    // SAFETY: as above.
+    unsafe { instance.get_physical_device_properties2(physical, &mut properties2) };
+    let driver_name = format!(
+        "{} {}",
+        c_chars(&driver.driver_name),
+        c_chars(&driver.driver_info)
+    );
+    let info = DeviceInfo {
+        name,
+        driver: driver_name.trim().to_string(),
+        device_type: properties.device_type,
+        api_version: properties.api_version,
+        timestamp_period_ns: f64::from(properties.limits.timestamp_period),
+        timestamp_valid_bits: valid_bits,
+        max_image_dimension_2d: properties.limits.max_image_dimension2_d,
+    };
+    Ok((physical, family as u32, info))
+}
+
+fn create_device(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    queue_family: u32,
+    info: &DeviceInfo,
+) -> Result<ash::Device> {
+    let priorities = [1.0];
+    let queues = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+        .synchronization2(true)
+        .dynamic_rendering(true)
+        .maintenance4(true);
+    let create_info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queues)
+        .push_next(&mut features13);
+    // SAFETY: the features were checked in pick_device; pointers refer to live locals.
+    unsafe { instance.create_device(physical, &create_info, None) }.map_err(|e| match e {
+        vk::Result::ERROR_FEATURE_NOT_PRESENT => Error::MissingFeature {
+            device: info.name.clone(),
+            feature: "a Vulkan 1.3 core feature",
+        },
+        other => Error::vk("vkCreateDevice")(other),
+    })
+}
+
+/// A fixed-size C string field as a Rust string.
+fn c_chars(chars: &[std::ffi::c_char]) -> String {
+    // SAFETY: c_char and u8 have the same size and alignment.
+    let bytes = unsafe { std::slice::from_raw_parts(chars.as_ptr().cast::<u8>(), chars.len()) };
+    CStr::from_bytes_until_nul(bytes)
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}

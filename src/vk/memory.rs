@@ -1,0 +1,225 @@
+//! Buffers and images backed by gpu-allocator, freed when dropped.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+
+use super::context::Context;
+use crate::error::{Error, Result};
+
+fn allocate(
+    ctx: &Context,
+    name: &str,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+) -> Result<Allocation> {
+    let mut allocator = ctx.allocator.lock().map_err(|_| Error::Allocation {
+        what: name.into(),
+        message: "allocator lock poisoned".into(),
+    })?;
+    allocator
+        .allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })
+        .map_err(|e| Error::Allocation {
+            what: name.into(),
+            message: e.to_string(),
+        })
+}
+
+fn free(ctx: &Context, allocation: Allocation) {
+    if let Ok(mut allocator) = ctx.allocator.lock() {
+        // A failed free leaks device memory that the device's destruction reclaims.
+        let _ = allocator.free(allocation);
+    }
+}
+
+/// A buffer with its own allocation.
+pub struct Buffer {
+    ctx: Arc<Context>,
+    pub raw: vk::Buffer,
+    pub size: vk::DeviceSize,
+    allocation: Option<Allocation>,
+}
+
+impl Buffer {
+    /// Creates a buffer. `location` picks device-local or host-visible memory.
+    pub fn new(
+        ctx: &Arc<Context>,
+        name: &str,
+        size: vk::DeviceSize,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Buffer> {
+        let info = vk::BufferCreateInfo::default()
+            .size(size.max(1))
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { ctx.device.create_buffer(&info, None) }
+            .map_err(Error::vk("vkCreateBuffer"))?;
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
+        let mut buffer = Buffer {
+            ctx: ctx.clone(),
+            raw,
+            size,
+            allocation: None,
+        };
+        let allocation = allocate(ctx, name, requirements, location, true)?;
+        // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
+        unsafe {
+            ctx.device
+                .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
+        }
+        .map_err(Error::vk("vkBindBufferMemory"))?;
+        buffer.allocation = Some(allocation);
+        Ok(buffer)
+    }
+
+    /// A host-visible buffer filled with `data`.
+    pub fn with_data<T: Copy>(
+        ctx: &Arc<Context>,
+        name: &str,
+        data: &[T],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Buffer> {
+        let size = std::mem::size_of_val(data) as vk::DeviceSize;
+        let mut buffer = Buffer::new(ctx, name, size, usage, MemoryLocation::CpuToGpu)?;
+        let mapped = buffer.mapped_mut()?;
+        // SAFETY: `data` is plain Copy data of exactly `size` bytes; mapped holds at least that.
+        let bytes =
+            unsafe { std::slice::from_raw_parts(data.as_ptr().cast::<u8>(), size as usize) };
+        mapped[..bytes.len()].copy_from_slice(bytes);
+        Ok(buffer)
+    }
+
+    /// The mapped bytes of a host-visible buffer (read after the GPU work completed).
+    pub fn mapped(&self) -> Result<&[u8]> {
+        self.allocation
+            .as_ref()
+            .and_then(|a| a.mapped_slice())
+            .map(|s| &s[..self.size as usize])
+            .ok_or_else(|| Error::invalid("buffer", "buffer is not host-visible"))
+    }
+
+    fn mapped_mut(&mut self) -> Result<&mut [u8]> {
+        let size = self.size as usize;
+        self.allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .map(|s| &mut s[..size])
+            .ok_or_else(|| Error::invalid("buffer", "buffer is not host-visible"))
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: the owner guarantees the GPU no longer uses the buffer (work is waited on
+        // before resources are dropped); the handle was created on this device.
+        unsafe { self.ctx.device.destroy_buffer(self.raw, None) };
+        if let Some(allocation) = self.allocation.take() {
+            free(&self.ctx, allocation);
+        }
+    }
+}
+
+/// What an image is for.
+#[derive(Debug, Clone, Copy)]
+pub struct ImageDesc {
+    pub extent: vk::Extent2D,
+    pub format: vk::Format,
+    pub usage: vk::ImageUsageFlags,
+    pub aspect: vk::ImageAspectFlags,
+}
+
+/// A 2D image with one mip level, its view, and its own allocation.
+pub struct Image {
+    ctx: Arc<Context>,
+    pub raw: vk::Image,
+    pub view: vk::ImageView,
+    pub desc: ImageDesc,
+    allocation: Option<Allocation>,
+}
+
+impl Image {
+    pub fn new(ctx: &Arc<Context>, name: &str, desc: ImageDesc) -> Result<Image> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D {
+                width: desc.extent.width,
+                height: desc.extent.height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create info on a live device.
+        let raw =
+            unsafe { ctx.device.create_image(&info, None) }.map_err(Error::vk("vkCreateImage"))?;
+        let mut image = Image {
+            ctx: ctx.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            desc,
+            allocation: None,
+        };
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
+        let allocation = allocate(ctx, name, requirements, MemoryLocation::GpuOnly, false)?;
+        // SAFETY: the allocation satisfies the image's requirements and is not bound elsewhere.
+        unsafe {
+            ctx.device
+                .bind_image_memory(raw, allocation.memory(), allocation.offset())
+        }
+        .map_err(Error::vk("vkBindImageMemory"))?;
+        image.allocation = Some(allocation);
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(desc.format)
+            .subresource_range(subresource_range(desc.aspect));
+        // SAFETY: the image is bound to memory and the view matches its format and aspect.
+        image.view = unsafe { ctx.device.create_image_view(&view_info, None) }
+            .map_err(Error::vk("vkCreateImageView"))?;
+        Ok(image)
+    }
+}
+
+/// The whole of a one-level, one-layer image.
+pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: as for Buffer: the GPU is done with the image; handles belong to this device.
+        unsafe {
+            if self.view != vk::ImageView::null() {
+                self.ctx.device.destroy_image_view(self.view, None);
+            }
+            self.ctx.device.destroy_image(self.raw, None);
+        }
+        if let Some(allocation) = self.allocation.take() {
+            free(&self.ctx, allocation);
+        }
+    }
+}

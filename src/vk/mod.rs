@@ -1,0 +1,17 @@
+//! The thin Vulkan layer: nothing in here knows about ambient occlusion.
+
+pub mod barrier;
+pub mod context;
+pub mod memory;
+pub mod pipeline;
+pub mod shaders;
+pub mod submit;
+pub mod timer;
+pub mod validation;
+
+pub use barrier::{Access, BarrierTracker, ResourceId};
+pub use context::{Context, ContextOptions, DeviceInfo};
+pub use memory::{Buffer, Image, ImageDesc};
+pub use submit::Submitter;
+pub use timer::{PassTime, Timer};
+pub use validation::ValidationLog;

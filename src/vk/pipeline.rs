@@ -1,0 +1,275 @@
+//! Shader modules, compute kernels (pipeline, layout and descriptor set in one), and the
+//! descriptor helpers they share.
+
+use std::io::Cursor;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::context::Context;
+use crate::error::{Error, Result};
+
+/// A shader module, destroyed once the pipeline that uses it exists.
+pub struct ShaderModule {
+    ctx: Arc<Context>,
+    pub raw: vk::ShaderModule,
+}
+
+impl ShaderModule {
+    pub fn new(ctx: &Arc<Context>, spirv: &[u8]) -> Result<ShaderModule> {
+        let words = ash::util::read_spv(&mut Cursor::new(spirv))
+            .map_err(|e| Error::invalid("shader", format!("embedded SPIR-V is malformed: {e}")))?;
+        let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        // SAFETY: the words are SPIR-V that shaderc produced for Vulkan 1.3.
+        let raw = unsafe { ctx.device.create_shader_module(&info, None) }
+            .map_err(Error::vk("vkCreateShaderModule"))?;
+        Ok(ShaderModule {
+            ctx: ctx.clone(),
+            raw,
+        })
+    }
+}
+
+impl Drop for ShaderModule {
+    fn drop(&mut self) {
+        // SAFETY: pipelines do not reference a module after their creation.
+        unsafe { self.ctx.device.destroy_shader_module(self.raw, None) };
+    }
+}
+
+/// One descriptor a kernel binds, by binding number.
+#[derive(Debug, Clone, Copy)]
+pub enum Binding {
+    /// A combined image sampler read with `texelFetch` (the sampler is never filtered).
+    SampledImage,
+    StorageImage,
+}
+
+impl Binding {
+    fn descriptor_type(self) -> vk::DescriptorType {
+        match self {
+            Binding::SampledImage => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            Binding::StorageImage => vk::DescriptorType::STORAGE_IMAGE,
+        }
+    }
+}
+
+/// A compute pipeline with its own descriptor set (one set, updated when inputs change) and
+/// push constants of type `P`.
+pub struct ComputeKernel {
+    ctx: Arc<Context>,
+    set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    pipeline: vk::Pipeline,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    sampler: vk::Sampler,
+    bindings: Vec<Binding>,
+    push_constant_size: u32,
+}
+
+impl ComputeKernel {
+    /// Creates the kernel from SPIR-V. `bindings[i]` is binding `i` of set 0.
+    pub fn new(
+        ctx: &Arc<Context>,
+        spirv: &[u8],
+        bindings: &[Binding],
+        push_constant_size: u32,
+    ) -> Result<ComputeKernel> {
+        let device = &ctx.device;
+        let mut kernel = ComputeKernel {
+            ctx: ctx.clone(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pipeline: vk::Pipeline::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            sampler: vk::Sampler::null(),
+            bindings: bindings.to_vec(),
+            push_constant_size,
+        };
+        let layout_bindings: Vec<_> = bindings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(i as u32)
+                    .descriptor_type(b.descriptor_type())
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings);
+        // SAFETY (this block and the ones below): valid create infos on a live device; every
+        // handle created is stored in `kernel` at once, so Drop destroys it on any error.
+        kernel.set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
+            .map_err(Error::vk("vkCreateDescriptorSetLayout"))?;
+        let ranges = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .size(push_constant_size)];
+        let set_layouts = [kernel.set_layout];
+        let layout_info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
+            .push_constant_ranges(if push_constant_size > 0 { &ranges } else { &[] });
+        kernel.layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
+            .map_err(Error::vk("vkCreatePipelineLayout"))?;
+        let module = ShaderModule::new(ctx, spirv)?;
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module.raw)
+            .name(c"main");
+        let pipeline_info = vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(kernel.layout);
+        kernel.pipeline = unsafe {
+            device.create_compute_pipelines(vk::PipelineCache::null(), &[pipeline_info], None)
+        }
+        .map_err(|(_, e)| Error::vk("vkCreateComputePipelines")(e))?[0];
+        let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+        for b in bindings {
+            sizes.push(vk::DescriptorPoolSize {
+                ty: b.descriptor_type(),
+                descriptor_count: 1,
+            });
+        }
+        let pool_info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(1)
+            .pool_sizes(&sizes);
+        kernel.pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
+            .map_err(Error::vk("vkCreateDescriptorPool"))?;
+        let alloc_info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(kernel.pool)
+            .set_layouts(&set_layouts);
+        kernel.set = unsafe { device.allocate_descriptor_sets(&alloc_info) }
+            .map_err(Error::vk("vkAllocateDescriptorSets"))?[0];
+        if bindings.iter().any(|b| matches!(b, Binding::SampledImage)) {
+            // Depth is point-sampled: filtering across a silhouette would invent geometry.
+            let sampler_info = vk::SamplerCreateInfo::default()
+                .mag_filter(vk::Filter::NEAREST)
+                .min_filter(vk::Filter::NEAREST)
+                .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+                .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+                .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
+            kernel.sampler = unsafe { device.create_sampler(&sampler_info, None) }
+                .map_err(Error::vk("vkCreateSampler"))?;
+        }
+        Ok(kernel)
+    }
+
+    /// Points binding `i` at `views[i]` (in the layout its [`Binding`] implies).
+    ///
+    /// # Safety
+    /// The kernel's descriptor set is not in use by pending GPU work, and the views are alive
+    /// for as long as work using them is recorded.
+    pub unsafe fn bind_images(&self, views: &[vk::ImageView]) {
+        let infos: Vec<[vk::DescriptorImageInfo; 1]> = self
+            .bindings
+            .iter()
+            .zip(views)
+            .map(|(binding, &view)| {
+                let (layout, sampler) = match binding {
+                    Binding::SampledImage => (vk::ImageLayout::READ_ONLY_OPTIMAL, self.sampler),
+                    Binding::StorageImage => (vk::ImageLayout::GENERAL, vk::Sampler::null()),
+                };
+                [vk::DescriptorImageInfo {
+                    sampler,
+                    image_view: view,
+                    image_layout: layout,
+                }]
+            })
+            .collect();
+        let writes: Vec<_> = self
+            .bindings
+            .iter()
+            .zip(&infos)
+            .enumerate()
+            .map(|(i, (binding, info))| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(self.set)
+                    .dst_binding(i as u32)
+                    .descriptor_type(binding.descriptor_type())
+                    .image_info(info)
+            })
+            .collect();
+        // SAFETY: per the function's contract.
+        unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
+    }
+
+    /// Binds the kernel, pushes `constants` and dispatches `groups` workgroups.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the bound images are in the layouts of
+    /// [`Self::bind_images`] with barriers recorded; `P` matches the shader's push block.
+    pub unsafe fn dispatch<P: Copy>(
+        &self,
+        cmd: vk::CommandBuffer,
+        constants: &P,
+        groups: [u32; 3],
+    ) {
+        let device = &self.ctx.device;
+        debug_assert_eq!(std::mem::size_of::<P>() as u32, self.push_constant_size);
+        // SAFETY: per the function's contract.
+        unsafe {
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.layout,
+                0,
+                &[self.set],
+                &[],
+            );
+            device.cmd_push_constants(
+                cmd,
+                self.layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                as_bytes(constants),
+            );
+            device.cmd_dispatch(cmd, groups[0], groups[1], groups[2]);
+        }
+    }
+}
+
+impl Drop for ComputeKernel {
+    fn drop(&mut self) {
+        let device = &self.ctx.device;
+        // SAFETY: no pending work uses the kernel; null handles are ignored by Vulkan.
+        unsafe {
+            device.destroy_sampler(self.sampler, None);
+            device.destroy_descriptor_pool(self.pool, None);
+            device.destroy_pipeline(self.pipeline, None);
+            device.destroy_pipeline_layout(self.layout, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
+
+/// The bytes of a plain-data value, for push constants.
+pub(crate) fn as_bytes<T: Copy>(value: &T) -> &[u8] {
+    // SAFETY: T is Copy plain data (the repr(C) push-constant structs); the slice covers
+    // exactly the value and lives as long as the borrow.
+    unsafe {
+        std::slice::from_raw_parts((value as *const T).cast::<u8>(), std::mem::size_of::<T>())
+    }
+}
+
+/// Workgroups needed to cover `extent` with groups of `size` x `size` threads.
+pub fn group_count(extent: vk::Extent2D, size: u32) -> [u32; 3] {
+    [extent.width.div_ceil(size), extent.height.div_ceil(size), 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn group_count_covers_sizes_that_are_not_multiples() {
+        let e = |width, height| vk::Extent2D { width, height };
+        assert_eq!(group_count(e(1, 1), 8), [1, 1, 1]);
+        assert_eq!(group_count(e(7, 3), 8), [1, 1, 1]);
+        assert_eq!(group_count(e(17, 16), 8), [3, 2, 1]);
+        assert_eq!(group_count(e(4096, 1), 8), [512, 1, 1]);
+    }
+}

@@ -1,0 +1,181 @@
+//! GPU time per named pass from timestamp queries.
+//!
+//! Raw timestamps are masked to the queue family's `timestampValidBits` before subtracting
+//! (the upper bits are undefined), and scaled by the device's `timestampPeriod`.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::context::Context;
+use crate::error::{Error, Result};
+
+/// GPU time of one pass.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PassTime {
+    pub name: String,
+    pub ms: f64,
+}
+
+/// A timestamp query pool with room for a fixed number of named scopes.
+pub struct Timer {
+    ctx: Arc<Context>,
+    pool: vk::QueryPool,
+    capacity: u32,
+    scopes: Vec<String>,
+}
+
+/// An open scope, closed by [`Timer::end`].
+#[must_use]
+pub struct Scope(u32);
+
+/// Milliseconds between two raw timestamps of a counter with `valid_bits` bits ticking every
+/// `period_ns` nanoseconds. A counter that wrapped between them is accounted for.
+pub fn elapsed_ms(start: u64, end: u64, valid_bits: u32, period_ns: f64) -> f64 {
+    let mask = if valid_bits >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << valid_bits) - 1
+    };
+    let ticks = (end & mask).wrapping_sub(start & mask) & mask;
+    ticks as f64 * period_ns * 1e-6
+}
+
+impl Timer {
+    pub fn new(ctx: &Arc<Context>, capacity: u32) -> Result<Timer> {
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::TIMESTAMP)
+            .query_count(capacity * 2);
+        // SAFETY: valid create info on a live device.
+        let pool = unsafe { ctx.device.create_query_pool(&info, None) }
+            .map_err(Error::vk("vkCreateQueryPool"))?;
+        Ok(Timer {
+            ctx: ctx.clone(),
+            pool,
+            capacity,
+            scopes: Vec::new(),
+        })
+    }
+
+    /// Resets the pool for a new frame; recorded before any scope.
+    ///
+    /// # Safety
+    /// `cmd` is recording, outside a render pass instance, on this timer's device.
+    pub unsafe fn reset(&mut self, cmd: vk::CommandBuffer) {
+        self.scopes.clear();
+        // SAFETY: per the function's contract.
+        unsafe {
+            self.ctx
+                .device
+                .cmd_reset_query_pool(cmd, self.pool, 0, self.capacity * 2)
+        };
+    }
+
+    /// Opens a named scope: a timestamp once all earlier work has finished.
+    ///
+    /// # Safety
+    /// As [`Self::reset`], after it in the same frame.
+    pub unsafe fn begin(&mut self, cmd: vk::CommandBuffer, name: &str) -> Result<Scope> {
+        let index = self.scopes.len() as u32;
+        if index >= self.capacity {
+            return Err(Error::invalid(
+                "timer",
+                format!("more than {} timed scopes in one frame", self.capacity),
+            ));
+        }
+        self.scopes.push(name.to_string());
+        // SAFETY: per the function's contract; the query was reset and is unused this frame.
+        unsafe {
+            self.ctx.device.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::ALL_COMMANDS,
+                self.pool,
+                index * 2,
+            )
+        };
+        Ok(Scope(index))
+    }
+
+    /// Closes a scope: a timestamp once the scope's work has finished.
+    ///
+    /// # Safety
+    /// As [`Self::begin`], with the scope that call returned.
+    pub unsafe fn end(&mut self, cmd: vk::CommandBuffer, scope: Scope) {
+        // SAFETY: per the function's contract.
+        unsafe {
+            self.ctx.device.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::ALL_COMMANDS,
+                self.pool,
+                scope.0 * 2 + 1,
+            )
+        };
+    }
+
+    /// The times of the last frame's scopes, in the order they were opened. Call after the
+    /// frame's work has completed.
+    pub fn read(&self) -> Result<Vec<PassTime>> {
+        let count = self.scopes.len() * 2;
+        if count == 0 {
+            return Ok(Vec::new());
+        }
+        let mut raw = vec![0u64; count];
+        // SAFETY: the queries were written by a completed submission; WAIT makes the call
+        // block until results are available, which they are.
+        unsafe {
+            self.ctx.device.get_query_pool_results(
+                self.pool,
+                0,
+                &mut raw,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .map_err(Error::vk("vkGetQueryPoolResults"))?;
+        let info = self.ctx.info();
+        Ok(self
+            .scopes
+            .iter()
+            .zip(raw.chunks_exact(2))
+            .map(|(name, pair)| PassTime {
+                name: name.clone(),
+                ms: elapsed_ms(
+                    pair[0],
+                    pair[1],
+                    info.timestamp_valid_bits,
+                    info.timestamp_period_ns,
+                ),
+            })
+            .collect())
+    }
+}
+
+impl Drop for Timer {
+    fn drop(&mut self) {
+        // SAFETY: the pool was created on this device and no pending work uses it.
+        unsafe { self.ctx.device.destroy_query_pool(self.pool, None) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elapsed_scales_by_the_period() {
+        assert_eq!(elapsed_ms(1_000, 3_000_000, 64, 1.0), 2.999);
+        assert!((elapsed_ms(0, 1_000, 64, 52.08) - 0.05208).abs() < 1e-12);
+    }
+
+    #[test]
+    fn undefined_high_bits_are_masked_away() {
+        // 36 valid bits: garbage above them must not change the result.
+        let garbage = 0xABCD_u64 << 40;
+        assert_eq!(elapsed_ms(garbage | 100, 600, 36, 1.0), 500.0 * 1e-6);
+    }
+
+    #[test]
+    fn a_wrapped_counter_still_gives_the_short_interval() {
+        let top = (1u64 << 36) - 10;
+        assert_eq!(elapsed_ms(top, 20, 36, 1.0), 30.0 * 1e-6);
+    }
+}
