@@ -12,6 +12,7 @@
 
 #![warn(unsafe_op_in_unsafe_fn)]
 #![deny(clippy::unwrap_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod error;
 pub mod frame;

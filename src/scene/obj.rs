@@ -21,7 +21,6 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     // Materials are irrelevant to AO: a missing or broken .mtl is ignored.
     let (models, _materials) =

@@ -244,6 +244,7 @@ mod tests {
         let m = projection(Far::Finite(100.0), false).depth_mapping();
         assert_eq!(m.linearize(f32::NAN), 0.0);
         assert_eq!(m.linearize(m.c0), 0.0);
-        assert_eq!(m.linearize(-1.0), 0.0);
+        // Beyond the far plane (d > 1 in standard Z) lies behind the camera: no depth.
+        assert_eq!(m.linearize(1.5), 0.0);
     }
 }

@@ -77,8 +77,19 @@ impl Access {
                 L::UNDEFINED,
                 false,
             ),
-            Access::TransferRead => (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL, false),
-            Access::TransferWrite => (S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL, true),
+            // ALL_TRANSFER, not COPY: clears are transfer writes of the CLEAR stage.
+            Access::TransferRead => (
+                S::ALL_TRANSFER,
+                A::TRANSFER_READ,
+                L::TRANSFER_SRC_OPTIMAL,
+                false,
+            ),
+            Access::TransferWrite => (
+                S::ALL_TRANSFER,
+                A::TRANSFER_WRITE,
+                L::TRANSFER_DST_OPTIMAL,
+                true,
+            ),
             Access::HostRead => (S::HOST, A::HOST_READ, L::GENERAL, false),
         };
         AccessInfo {

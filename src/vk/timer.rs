@@ -162,7 +162,7 @@ mod tests {
 
     #[test]
     fn elapsed_scales_by_the_period() {
-        assert_eq!(elapsed_ms(1_000, 3_000_000, 64, 1.0), 2.999);
+        assert!((elapsed_ms(1_000, 3_000_000, 64, 1.0) - 2.999).abs() < 1e-12);
         assert!((elapsed_ms(0, 1_000, 64, 52.08) - 0.05208).abs() < 1e-12);
     }
 
@@ -170,12 +170,12 @@ mod tests {
     fn undefined_high_bits_are_masked_away() {
         // 36 valid bits: garbage above them must not change the result.
         let garbage = 0xABCD_u64 << 40;
-        assert_eq!(elapsed_ms(garbage | 100, 600, 36, 1.0), 500.0 * 1e-6);
+        assert!((elapsed_ms(garbage | 100, 600, 36, 1.0) - 500.0 * 1e-6).abs() < 1e-15);
     }
 
     #[test]
     fn a_wrapped_counter_still_gives_the_short_interval() {
         let top = (1u64 << 36) - 10;
-        assert_eq!(elapsed_ms(top, 20, 36, 1.0), 30.0 * 1e-6);
+        assert!((elapsed_ms(top, 20, 36, 1.0) - 30.0 * 1e-6).abs() < 1e-15);
     }
 }

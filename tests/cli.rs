@@ -1,0 +1,278 @@
+//! The `vkao` binary: every bad input ends with exit status 2, exactly one `error:` line and
+//! no output files; a good run writes depth.exr, depth.png and report.json with validation
+//! on and no validation message.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vkao-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn vkao(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vkao"))
+        .args(args)
+        .env_remove("VKAO_DEVICE")
+        .output()
+        .expect("the vkao binary runs")
+}
+
+/// Runs `vkao render ARGS --out DIR` and checks the error contract; returns the error line.
+fn expect_error(tag: &str, args: &[&str]) -> String {
+    let dir = temp_dir(tag);
+    let out = dir.join("out");
+    let mut all = vec!["render", "--validate"];
+    all.extend_from_slice(args);
+    // Small images, unless the case is about the size.
+    for (flag, value) in [("--width", "16"), ("--height", "12")] {
+        if !args.contains(&flag) {
+            all.extend_from_slice(&[flag, value]);
+        }
+    }
+    all.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let output = vkao(&all);
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(2), "{tag}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{tag}: expected one line, got {stderr:?}");
+    assert!(lines[0].starts_with("error: "), "{tag}: {stderr:?}");
+    assert!(!stderr.contains("panicked"), "{tag}: {stderr:?}");
+    assert!(!out.exists(), "{tag}: output folder was created");
+    std::fs::remove_dir_all(&dir).unwrap();
+    lines[0].to_string()
+}
+
+fn write_obj(tag: &str, content: &str) -> (PathBuf, String) {
+    let dir = temp_dir(&format!("obj-{tag}"));
+    let path = dir.join(format!("{tag}.obj"));
+    std::fs::write(&path, content).unwrap();
+    let text = path.to_str().unwrap().to_string();
+    (dir, text)
+}
+
+#[test]
+fn each_rejected_obj_names_the_file_and_the_problem() {
+    let cases = [
+        (
+            "malformed",
+            "v 1 2 oops\nf 1 2 3\n",
+            "malformed vertex position",
+        ),
+        ("empty", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
+        (
+            "nan",
+            "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+            "non-finite",
+        ),
+        (
+            "infinite",
+            "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n",
+            "non-finite",
+        ),
+        (
+            "range",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+            "vertex that does not exist",
+        ),
+    ];
+    for (tag, content, expected) in cases {
+        let (dir, path) = write_obj(tag, content);
+        let line = expect_error(tag, &["--scene", &path]);
+        assert!(line.contains(&path), "{tag}: {line}");
+        assert!(line.contains(expected), "{tag}: {line}");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+    let line = expect_error("missing", &["--scene", "/no/such/scene.obj"]);
+    assert!(
+        line.contains("/no/such/scene.obj") && line.contains("no such file"),
+        "{line}"
+    );
+}
+
+#[test]
+fn each_invalid_argument_gives_its_error() {
+    let cases: &[(&str, &[&str], &str)] = &[
+        (
+            "builtin",
+            &["--scene", "builtin:nowhere"],
+            "unknown built-in scene `nowhere`",
+        ),
+        (
+            "eye-target",
+            &["--eye", "1,2,3", "--target", "1,2,3"],
+            "eye and target are the same",
+        ),
+        ("up", &["--eye", "0,5,0", "--target", "0,0,0"], "parallel"),
+        ("eye-format", &["--eye", "1,2"], "--eye"),
+        ("eye-nan", &["--eye", "1,nan,2"], "not a finite number"),
+        (
+            "width-zero",
+            &["--width", "0"],
+            "--width must be between 1 and",
+        ),
+        (
+            "height-huge",
+            &["--height", "1000000"],
+            "--height must be between 1 and",
+        ),
+        ("width-text", &["--width", "wide"], "--width"),
+        (
+            "radius-negative",
+            &["--radius", "-1"],
+            "--radius must be positive",
+        ),
+        (
+            "radius-zero",
+            &["--radius", "0"],
+            "--radius must be positive",
+        ),
+        ("near-zero", &["--near", "0"], "--near must be positive"),
+        (
+            "far-before-near",
+            &["--near", "2", "--far", "1"],
+            "--far must be greater than --near",
+        ),
+        ("far-text", &["--far", "never"], "not a number or `inf`"),
+        (
+            "fov",
+            &["--fov-y", "180"],
+            "--fov-y must be between 0 and 180",
+        ),
+        (
+            "method",
+            &["--method", "ssao,magic"],
+            "unknown method `magic`",
+        ),
+        ("unknown-flag", &["--colour"], "--colour"),
+        (
+            "device",
+            &["--device", "no-such-gpu-anywhere"],
+            "no Vulkan device found whose name contains",
+        ),
+    ];
+    for (tag, args, expected) in cases {
+        let line = expect_error(tag, args);
+        assert!(line.contains(expected), "{tag}: {line}");
+    }
+}
+
+fn read_exr(path: &Path) -> (u32, u32, Vec<f32>) {
+    let image = image::open(path).unwrap().to_rgb32f();
+    let values = image.pixels().map(|p| p.0[0]).collect();
+    (image.width(), image.height(), values)
+}
+
+#[test]
+fn render_writes_depth_and_a_report_in_every_convention() {
+    // builtin:plane seen from its default camera: the upper rows are sky.
+    for (tag, extra) in [
+        ("standard", &[][..]),
+        ("reversed-infinite", &["--reverse-z", "--far", "inf"][..]),
+    ] {
+        let dir = temp_dir(tag);
+        let out = dir.join("nested/out");
+        let mut args = vec![
+            "render",
+            "--scene",
+            "builtin:plane",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--eye",
+            "0,2,6",
+            "--target",
+            "0,0,0",
+            "--validate",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let output = vkao(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{tag}: {stderr}");
+        assert!(
+            stderr.contains("validation: 0 warnings, 0 errors"),
+            "{tag}: {stderr}"
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            stdout.contains("depth.exr") && stdout.contains("prepass"),
+            "{stdout}"
+        );
+
+        let (w, h, depth) = read_exr(&out.join("depth.exr"));
+        assert_eq!((w, h), (40, 30));
+        assert!(
+            depth[..40].iter().all(|&d| d == 0.0),
+            "{tag}: top row is sky"
+        );
+        // The bottom centre pixel sees the floor: its depth follows from the camera.
+        let bottom = depth[29 * 40 + 20];
+        assert!(bottom > 1.0 && bottom < 6.5, "{tag}: {bottom}");
+        assert!(depth.iter().all(|d| d.is_finite() && *d >= 0.0));
+        let png = image::open(out.join("depth.png")).unwrap().to_luma8();
+        assert_eq!(png.get_pixel(0, 0).0[0], 0);
+        assert!(png.get_pixel(20, 29).0[0] > 200);
+
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                .unwrap();
+        assert_eq!(report["scene"]["name"], "builtin:plane");
+        assert_eq!(report["scene"]["triangles"], 2);
+        assert_eq!(report["camera"]["eye"], serde_json::json!([0.0, 2.0, 6.0]));
+        assert_eq!(report["resolution"]["width"], 40);
+        assert_eq!(report["validation"]["errors"], 0);
+        assert_eq!(report["validation"]["warnings"], 0);
+        let passes = report["passes"].as_array().unwrap();
+        let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap()).collect();
+        assert_eq!(names, ["prepass", "linear_depth"]);
+        assert!(passes.iter().all(|p| p["ms"].as_f64().unwrap() > 0.0));
+        let reversed = extra.contains(&"--reverse-z");
+        let convention = if reversed { "reversed-z" } else { "standard-z" };
+        assert_eq!(report["projection"]["depth_convention"], convention);
+        let far = if reversed {
+            serde_json::json!("inf")
+        } else {
+            serde_json::json!(100.0)
+        };
+        assert_eq!(report["projection"]["far"], far);
+        // Nothing but the three outputs (no temporary files) is left behind.
+        let mut files: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        files.sort();
+        assert_eq!(files, ["depth.exr", "depth.png", "report.json"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[test]
+fn help_explains_every_flag() {
+    let output = vkao(&["render", "--help"]);
+    assert!(output.status.success());
+    let help = String::from_utf8_lossy(&output.stdout);
+    for flag in [
+        "--scene",
+        "--eye",
+        "--target",
+        "--up",
+        "--fov-y",
+        "--width",
+        "--height",
+        "--near",
+        "--far",
+        "--reverse-z",
+        "--radius",
+        "--method",
+        "--out",
+        "--validate",
+        "--device",
+    ] {
+        assert!(help.contains(flag), "{flag} missing from help");
+    }
+}

@@ -1,0 +1,125 @@
+//! Headless setup shared by the Vulkan tests: a lavapipe (or any) device with the validation
+//! layer and synchronization validation on, and a check that it delivered no message.
+//!
+//! There is no skipping: a machine without Vulkan fails these tests loudly.
+
+#![allow(dead_code)] // Each test binary uses a different part of this module.
+
+use std::sync::Arc;
+
+use glam::DVec3;
+use vkao::frame::{DepthFrame, FrameSettings};
+use vkao::scene::{Camera, Far, Mesh, Projection};
+use vkao::vk::{Context, ContextOptions};
+
+/// A validated context; panics with the reason when Vulkan or the layer is missing.
+pub fn context() -> Arc<Context> {
+    let options = ContextOptions {
+        device_filter: std::env::var("VKAO_DEVICE").ok(),
+        validate: true,
+        echo_validation: false,
+    };
+    match Context::new(&options) {
+        Ok(ctx) => ctx,
+        Err(e) => panic!("Vulkan tests need a device and the validation layer: {e}"),
+    }
+}
+
+/// Fails the test on any validation warning or error delivered so far.
+pub fn assert_no_validation_messages(ctx: &Context) {
+    let log = ctx.validation().expect("test contexts validate");
+    let messages = log.messages();
+    assert!(
+        messages.is_empty(),
+        "{} validation messages:\n{}",
+        messages.len(),
+        messages.join("\n")
+    );
+}
+
+/// Renders linear depth, asserting a clean validation log before and after dropping the
+/// frame (destruction is validated too).
+pub fn render_depth(mesh: &Mesh, settings: FrameSettings) -> Vec<f32> {
+    let ctx = context();
+    let depth = {
+        let mut frame = DepthFrame::new(&ctx, mesh, settings).expect("frame");
+        frame.render().expect("render").linear_depth
+    };
+    assert_no_validation_messages(&ctx);
+    depth
+}
+
+/// The four depth conventions: (far plane, reversed Z).
+pub const CONVENTIONS: [(Option<f64>, bool); 4] = [
+    (Some(50.0), false),
+    (Some(50.0), true),
+    (None, false),
+    (None, true),
+];
+
+pub fn projection(fov_y_degrees: f64, near: f64, far: Option<f64>, reverse_z: bool) -> Projection {
+    Projection {
+        fov_y_degrees,
+        near,
+        far: far.map_or(Far::Infinite, Far::Finite),
+        reverse_z,
+    }
+}
+
+pub fn settings(width: u32, height: u32, camera: Camera, projection: Projection) -> FrameSettings {
+    FrameSettings {
+        width,
+        height,
+        camera,
+        projection,
+    }
+}
+
+/// The world-space ray through the centre of pixel (x, y), written from the conventions
+/// alone (independent of the library's matrices): row 0 is the top of the view. The
+/// direction's component along the view axis is 1, so the ray parameter of a hit is its
+/// linear depth.
+pub fn pixel_ray(
+    camera: &Camera,
+    fov_y_degrees: f64,
+    width: u32,
+    height: u32,
+    x: u32,
+    y: u32,
+) -> DVec3 {
+    let forward = (camera.target - camera.eye).normalize();
+    let right = forward.cross(camera.up).normalize();
+    let up = right.cross(forward);
+    let half = (fov_y_degrees.to_radians() * 0.5).tan();
+    let aspect = f64::from(width) / f64::from(height);
+    let sx = (2.0 * (f64::from(x) + 0.5) / f64::from(width) - 1.0) * half * aspect;
+    let sy = (1.0 - 2.0 * (f64::from(y) + 0.5) / f64::from(height)) * half;
+    forward + right * sx + up * sy
+}
+
+/// The nearest hit parameter of a ray against every triangle (Moeller-Trumbore in f64).
+pub fn ray_cast(mesh: &Mesh, origin: DVec3, direction: DVec3) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+        let (e1, e2) = (b - a, c - a);
+        let p = direction.cross(e2);
+        let det = e1.dot(p);
+        if det.abs() < 1e-300 {
+            continue;
+        }
+        let inv = 1.0 / det;
+        let s = origin - a;
+        let u = s.dot(p) * inv;
+        let q = s.cross(e1);
+        let v = direction.dot(q) * inv;
+        if u < 0.0 || v < 0.0 || u + v > 1.0 {
+            continue;
+        }
+        let hit = e2.dot(q) * inv;
+        if hit > 0.0 && best.is_none_or(|b| hit < b) {
+            best = Some(hit);
+        }
+    }
+    best
+}
