@@ -64,7 +64,7 @@ pub enum Error {
 fn filter_note(filter: &Option<String>) -> String {
     match filter {
         Some(name) => format!(" whose name contains `{name}`"),
-        None => String::new(),
+        None => " (is a Vulkan 1.3 driver such as mesa-vulkan-drivers installed?)".to_string(),
     }
 }
 

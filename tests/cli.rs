@@ -13,15 +13,24 @@ fn temp_dir(tag: &str) -> PathBuf {
 }
 
 fn vkao(args: &[&str]) -> Output {
+    vkao_with_env(args, &[])
+}
+
+fn vkao_with_env(args: &[&str], env: &[(&str, &str)]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vkao"))
         .args(args)
         .env_remove("VKAO_DEVICE")
+        .envs(env.iter().copied())
         .output()
         .expect("the vkao binary runs")
 }
 
 /// Runs `vkao render ARGS --out DIR` and checks the error contract; returns the error line.
 fn expect_error(tag: &str, args: &[&str]) -> String {
+    expect_error_with_env(tag, args, &[])
+}
+
+fn expect_error_with_env(tag: &str, args: &[&str], env: &[(&str, &str)]) -> String {
     let dir = temp_dir(tag);
     let out = dir.join("out");
     let mut all = vec!["render", "--validate"];
@@ -33,7 +42,7 @@ fn expect_error(tag: &str, args: &[&str]) -> String {
         }
     }
     all.extend_from_slice(&["--out", out.to_str().unwrap()]);
-    let output = vkao(&all);
+    let output = vkao_with_env(&all, env);
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
     assert_eq!(output.status.code(), Some(2), "{tag}: {stderr}");
     let lines: Vec<&str> = stderr.lines().collect();
@@ -157,6 +166,18 @@ fn each_invalid_argument_gives_its_error() {
         let line = expect_error(tag, args);
         assert!(line.contains(expected), "{tag}: {line}");
     }
+}
+
+#[test]
+fn no_vulkan_driver_is_a_clear_error() {
+    // The loader finds no driver manifest: as on a machine without mesa-vulkan-drivers.
+    let no_driver = [
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+    ];
+    let line = expect_error_with_env("no-driver", &[], &no_driver);
+    assert!(line.contains("no Vulkan device found"), "{line}");
+    assert!(line.contains("mesa-vulkan-drivers"), "{line}");
 }
 
 fn read_exr(path: &Path) -> (u32, u32, Vec<f32>) {

@@ -57,11 +57,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 
     let mut options = ContextOptions::from_env();
     options.validate |= args.validate;
-    options.echo_validation |= options.validate;
+    // Messages are printed after a successful run: a failed one prints only its error line.
+    options.echo_validation = false;
     if let Some(device) = &args.device {
         options.device_filter = Some(device.clone());
     }
     let ctx = Context::new(&options)?;
+    let validation_log = ctx.validation().cloned();
     let mut frame = DepthFrame::new(&ctx, &scene.mesh, settings)?;
     let result = frame.render()?;
 
@@ -119,7 +121,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         &result.pass_times,
         info,
     );
-    if let Some(log) = ctx.validation() {
+    // Destruction is validated too: report once the device is gone.
+    drop(frame);
+    drop(ctx);
+    if let Some(log) = validation_log {
+        for message in log.messages() {
+            eprintln!("{message}");
+        }
         eprintln!(
             "validation: {} warnings, {} errors",
             log.warnings(),

@@ -58,8 +58,9 @@ pub struct Context {
     _entry: ash::Entry,
     pub(crate) instance: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    // Boxed so that its address, handed to the layer as user data, stays fixed.
-    validation: Option<Box<ValidationLog>>,
+    // Behind an Arc so that its address, handed to the layer as user data, stays fixed, and
+    // so that a caller can read it after the context is gone.
+    validation: Option<Arc<ValidationLog>>,
     pub(crate) physical_device: vk::PhysicalDevice,
     pub(crate) device: ash::Device,
     pub(crate) queue: vk::Queue,
@@ -77,7 +78,7 @@ impl Context {
             unsafe { ash::Entry::load() }.map_err(|e| Error::NoVulkanLoader(e.to_string()))?;
         let validation = options
             .validate
-            .then(|| Box::new(ValidationLog::new(options.echo_validation)));
+            .then(|| Arc::new(ValidationLog::new(options.echo_validation)));
         if validation.is_some() && !has_validation_layer(&entry)? {
             return Err(Error::NoValidationLayer);
         }
@@ -85,8 +86,8 @@ impl Context {
         let debug = match validation.as_deref() {
             Some(log) => {
                 let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
-                // SAFETY: the instance was created with VK_EXT_debug_utils; `log` lives in a
-                // Box owned by the context and is dropped after the messenger is destroyed.
+                // SAFETY: the instance was created with VK_EXT_debug_utils; `log` lives in an
+                // Arc the context holds until after the messenger is destroyed.
                 let messenger =
                     unsafe { loader.create_debug_utils_messenger(&messenger_info(log), None) };
                 match messenger {
@@ -161,8 +162,8 @@ impl Context {
     }
 
     /// The validation log, when validation is on.
-    pub fn validation(&self) -> Option<&ValidationLog> {
-        self.validation.as_deref()
+    pub fn validation(&self) -> Option<&Arc<ValidationLog>> {
+        self.validation.as_ref()
     }
 }
 

@@ -75,7 +75,8 @@ pub fn messenger_info(log: &ValidationLog) -> vk::DebugUtilsMessengerCreateInfoE
 
 /// # Safety
 /// Called by the layer with `user_data` set by [`messenger_info`] to a `ValidationLog` that
-/// the context keeps alive (boxed, at a fixed address) until after the messenger is destroyed.
+/// the context keeps alive (in an Arc, at a fixed address) until after the messenger is
+/// destroyed.
 unsafe extern "system" fn on_message(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     _types: vk::DebugUtilsMessageTypeFlagsEXT,
