@@ -16,9 +16,11 @@
 
 pub mod error;
 pub mod frame;
+pub mod method;
 pub mod output;
 pub mod passes;
 pub mod scene;
 pub mod vk;
 
 pub use error::{Error, Result};
+pub use method::Method;

@@ -68,6 +68,13 @@ pub fn write_png_gray(path: &Path, width: u32, height: u32, values: &[u8]) -> Re
     write_atomic(path, bytes.get_ref())
 }
 
+/// k_A as 8-bit gray, round(k_A * 255) per the conventions.
+pub fn ao_for_eyes(ao: &[f32]) -> Vec<u8> {
+    ao.iter()
+        .map(|&k| (k.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect()
+}
+
 /// Linear depth for eyes: near geometry bright, far geometry dark, background black.
 /// Uses the logarithm of depth so that near and far detail both show.
 pub fn depth_for_eyes(depth: &[f32]) -> Vec<u8> {
@@ -93,6 +100,14 @@ pub fn depth_for_eyes(depth: &[f32]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ao_for_eyes_rounds_and_clamps() {
+        assert_eq!(
+            ao_for_eyes(&[0.0, 1.0, 0.5, 0.999, -0.1, 1.5]),
+            vec![0, 255, 128, 255, 0, 255]
+        );
+    }
 
     #[test]
     fn depth_for_eyes_maps_near_to_white_far_to_grey_background_to_black() {

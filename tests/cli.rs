@@ -208,6 +208,8 @@ fn render_writes_depth_and_a_report_in_every_convention() {
             "--target",
             "0,0,0",
             "--validate",
+            "--method",
+            "none",
             "--out",
             out.to_str().unwrap(),
         ];
@@ -268,6 +270,82 @@ fn render_writes_depth_and_a_report_in_every_convention() {
             .collect();
         files.sort();
         assert_eq!(files, ["depth.exr", "depth.png", "report.json"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[test]
+fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
+    for (blur, expected_passes) in [
+        (
+            "4",
+            &[
+                "prepass",
+                "linear_depth",
+                "ssao",
+                "ssao.blur_h",
+                "ssao.blur_v",
+                "hemi",
+                "hemi.blur_h",
+                "hemi.blur_v",
+            ][..],
+        ),
+        ("0", &["prepass", "linear_depth", "ssao", "hemi"][..]),
+    ] {
+        let dir = temp_dir(&format!("ao-blur-{blur}"));
+        let out = dir.join("out");
+        let output = vkao(&[
+            "render",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "48",
+            "--height",
+            "32",
+            "--method",
+            "all",
+            "--blur-radius",
+            blur,
+            "--validate",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{stderr}");
+        assert!(
+            stderr.contains("validation: 0 warnings, 0 errors"),
+            "{stderr}"
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        for method in ["ssao", "hemi"] {
+            let (w, h, ao) = read_exr(&out.join(format!("ao-{method}.exr")));
+            assert_eq!((w, h), (48, 32));
+            assert!(ao.iter().all(|k| (0.0..=1.0).contains(k)), "{method}");
+            assert!(
+                ao.iter().any(|&k| k < 0.9),
+                "{method}: the boxes are occluded somewhere"
+            );
+            let png = image::open(out.join(format!("ao-{method}.png")))
+                .unwrap()
+                .to_luma8();
+            // The PNG is round(k_A * 255) of the EXR.
+            for (p, k) in png.pixels().zip(&ao) {
+                assert_eq!(p.0[0], (k * 255.0).round() as u8);
+            }
+            assert!(stdout.contains(method), "{stdout}");
+        }
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                .unwrap();
+        assert_eq!(report["methods"], serde_json::json!(["ssao", "hemi"]));
+        assert_eq!(report["settings"]["samples"], 16);
+        let names: Vec<&str> = report["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, expected_passes);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -80,10 +80,24 @@ pub struct RenderArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub radius: Option<f64>,
 
-    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all`; or `none` for
-    /// depth only.
-    #[arg(long, value_name = "LIST", default_value = "none")]
+    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (every method
+    /// this version computes: ssao, hemi); or `none` for depth only.
+    #[arg(long, value_name = "LIST", default_value = "ssao,hemi")]
     pub method: String,
+
+    /// Samples per pixel of ssao and hemi (1 to 1024).
+    #[arg(long, value_name = "N", default_value_t = 16)]
+    pub samples: u32,
+
+    /// Radius in pixels of the depth-aware blur after each AO kernel (0 to 32); 0 turns the
+    /// blur passes off entirely.
+    #[arg(long, value_name = "K", default_value_t = 4)]
+    pub blur_radius: u32,
+
+    /// Read every depth sample from the image instead of the shared-memory tile (for speed
+    /// comparisons; the result is identical).
+    #[arg(long)]
+    pub direct_fetch: bool,
 
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out")]

@@ -1,5 +1,4 @@
 //! The `vkao` command line (binary only; the library never sees this module).
 
 pub mod args;
-pub mod methods;
 pub mod render;

@@ -4,21 +4,22 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
 use serde_json::json;
-use vkao::frame::{DepthFrame, FrameSettings};
-use vkao::output::{depth_for_eyes, write_atomic, write_exr, write_png_gray};
+use vkao::frame::{AoSettings, Frame, FrameSettings};
+use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
+use vkao::passes::tile::DepthTile;
 use vkao::scene::{Camera, Far, Projection, Scene};
 use vkao::vk::{Context, ContextOptions};
+use vkao::Method;
 
 use super::args::RenderArgs;
-use super::methods::{check_available, parse_methods};
 
 /// The settings of a run after the scene's defaults filled in what the flags left out.
 struct Resolved {
     settings: FrameSettings,
-    radius: f64,
+    ao: AoSettings,
 }
 
-fn resolve(args: &RenderArgs, scene: &Scene) -> Result<Resolved> {
+fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Resolved> {
     let view = scene.default_view;
     let camera = Camera::new(
         args.eye.unwrap_or(view.camera.eye),
@@ -33,10 +34,19 @@ fn resolve(args: &RenderArgs, scene: &Scene) -> Result<Resolved> {
     };
     camera.validate()?;
     projection.validate()?;
-    let radius = args.radius.unwrap_or(view.radius);
-    if !(radius.is_finite() && radius > 0.0) {
-        anyhow::bail!("invalid radius: --radius must be positive and finite, got {radius}");
-    }
+    let tile = DepthTile::default();
+    let ao = AoSettings {
+        methods,
+        radius: args.radius.unwrap_or(view.radius),
+        samples: args.samples,
+        blur_radius: args.blur_radius,
+        tile: if args.direct_fetch {
+            tile.direct()
+        } else {
+            tile
+        },
+    };
+    ao.validate()?;
     Ok(Resolved {
         settings: FrameSettings {
             width: args.width,
@@ -44,16 +54,15 @@ fn resolve(args: &RenderArgs, scene: &Scene) -> Result<Resolved> {
             camera,
             projection,
         },
-        radius,
+        ao,
     })
 }
 
 pub fn run(args: &RenderArgs) -> Result<()> {
     // Everything that needs no device is checked first, so bad input fails fast.
-    let methods = parse_methods(&args.method)?;
-    check_available(&methods)?;
+    let methods = Method::parse_list(&args.method)?;
     let scene = Scene::load(&args.scene)?;
-    let Resolved { settings, radius } = resolve(args, &scene)?;
+    let Resolved { settings, ao } = resolve(args, &scene, methods)?;
 
     let mut options = ContextOptions::from_env();
     options.validate |= args.validate;
@@ -64,7 +73,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     let ctx = Context::new(&options)?;
     let validation_log = ctx.validation().cloned();
-    let mut frame = DepthFrame::new(&ctx, &scene.mesh, settings)?;
+    let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
     let result = frame.render()?;
 
     let out = &args.out;
@@ -75,6 +84,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     write_exr(&depth_exr, w, h, &result.linear_depth)?;
     let depth_png = out.join("depth.png");
     write_png_gray(&depth_png, w, h, &depth_for_eyes(&result.linear_depth))?;
+    let mut written = vec![depth_exr, depth_png];
+    for (method, values) in &result.ao {
+        let exr = out.join(format!("ao-{}.exr", method.name()));
+        write_exr(&exr, w, h, values)?;
+        let png = out.join(format!("ao-{}.png", method.name()));
+        write_png_gray(&png, w, h, &ao_for_eyes(values))?;
+        written.extend([exr, png]);
+    }
+    let report_path = out.join("report.json");
+    written.push(report_path.clone());
 
     let validation = ctx
         .validation()
@@ -103,24 +122,26 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             "depth_range": [0.0, 1.0],
         },
         "resolution": { "width": w, "height": h },
-        "radius": radius,
-        "methods": methods,
+        "radius": ao.radius,
+        "methods": ao.methods,
+        "settings": {
+            "samples": ao.samples,
+            "blur_radius": ao.blur_radius,
+            "depth_tile": ao.tile,
+        },
         "device": { "name": info.name, "driver": info.driver },
         "passes": result.pass_times,
         "gpu_total_ms": total_ms,
         "validation": validation,
-        "outputs": ["depth.exr", "depth.png", "report.json"],
+        "outputs": written
+            .iter()
+            .filter_map(|p| p.file_name()?.to_str())
+            .collect::<Vec<_>>(),
     });
-    let report_path = out.join("report.json");
     let text = serde_json::to_string_pretty(&report)?;
     write_atomic(&report_path, text.as_bytes())?;
 
-    print_summary(
-        out,
-        &[depth_exr, depth_png, report_path],
-        &result.pass_times,
-        info,
-    );
+    print_summary(out, &written, &result.pass_times, info);
     // Destruction is validated too: report once the device is gone.
     drop(frame);
     drop(ctx);

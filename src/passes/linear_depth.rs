@@ -39,6 +39,7 @@ impl LinearDepthPass {
             shaders::LINEAR_DEPTH_COMP,
             &[Binding::SampledImage, Binding::StorageImage],
             std::mem::size_of::<LinearDepthConstants>() as u32,
+            &[],
         )?;
         // SAFETY: the set was just allocated and is not in use; the images outlive this pass
         // (the frame that owns all three drops the pass first).

@@ -69,12 +69,14 @@ pub struct ComputeKernel {
 }
 
 impl ComputeKernel {
-    /// Creates the kernel from SPIR-V. `bindings[i]` is binding `i` of set 0.
+    /// Creates the kernel from SPIR-V. `bindings[i]` is binding `i` of set 0;
+    /// `specialization[i]` is the 32-bit value of specialization constant `i`.
     pub fn new(
         ctx: &Arc<Context>,
         spirv: &[u8],
         bindings: &[Binding],
         push_constant_size: u32,
+        specialization: &[u32],
     ) -> Result<ComputeKernel> {
         let device = &ctx.device;
         let mut kernel = ComputeKernel {
@@ -114,10 +116,25 @@ impl ComputeKernel {
         kernel.layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
             .map_err(Error::vk("vkCreatePipelineLayout"))?;
         let module = ShaderModule::new(ctx, spirv)?;
+        let entries: Vec<vk::SpecializationMapEntry> = (0..specialization.len() as u32)
+            .map(|id| vk::SpecializationMapEntry {
+                constant_id: id,
+                offset: id * 4,
+                size: 4,
+            })
+            .collect();
+        let data: Vec<u8> = specialization
+            .iter()
+            .flat_map(|v| v.to_ne_bytes())
+            .collect();
+        let specialization_info = vk::SpecializationInfo::default()
+            .map_entries(&entries)
+            .data(&data);
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module.raw)
-            .name(c"main");
+            .name(c"main")
+            .specialization_info(&specialization_info);
         let pipeline_info = vk::ComputePipelineCreateInfo::default()
             .stage(stage)
             .layout(kernel.layout);

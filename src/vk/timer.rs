@@ -2,6 +2,12 @@
 //!
 //! Raw timestamps are masked to the queue family's `timestampValidBits` before subtracting
 //! (the upper bits are undefined), and scaled by the device's `timestampPeriod`.
+//!
+//! Open a pass's scope before recording its barriers, so the scope measures barrier plus
+//! pass. On lavapipe this is what makes the figures true: it takes a timestamp only when it
+//! next flushes, and runs a compute dispatch at once, so an opening timestamp recorded right
+//! before a dispatch would be taken after it; the barrier flushes first. (Measured: with the
+//! scope opened after the barrier, a 360 ms `ssao` dispatch read as 0.07 ms.)
 
 use std::sync::Arc;
 

@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use glam::DVec3;
-use vkao::frame::{DepthFrame, FrameSettings};
+use vkao::frame::{AoSettings, Frame, FrameResult, FrameSettings};
 use vkao::scene::{Camera, Far, Mesh, Projection};
 use vkao::vk::{Context, ContextOptions};
 
@@ -40,13 +40,18 @@ pub fn assert_no_validation_messages(ctx: &Context) {
 /// Renders linear depth, asserting a clean validation log before and after dropping the
 /// frame (destruction is validated too).
 pub fn render_depth(mesh: &Mesh, settings: FrameSettings) -> Vec<f32> {
+    render(mesh, settings, AoSettings::default()).linear_depth
+}
+
+/// Renders a frame with AO, asserting a clean validation log (destruction included).
+pub fn render(mesh: &Mesh, settings: FrameSettings, ao: AoSettings) -> FrameResult {
     let ctx = context();
-    let depth = {
-        let mut frame = DepthFrame::new(&ctx, mesh, settings).expect("frame");
-        frame.render().expect("render").linear_depth
+    let result = {
+        let mut frame = Frame::new(&ctx, mesh, settings, ao).expect("frame");
+        frame.render().expect("render")
     };
     assert_no_validation_messages(&ctx);
-    depth
+    result
 }
 
 /// The four depth conventions: (far plane, reversed Z).

@@ -1,0 +1,60 @@
+// The shared-memory depth tile every AO kernel reads through.
+//
+// A workgroup of TILE_GROUP x TILE_GROUP threads loads the linear depth of its pixels plus
+// an apron of TILE_APRON pixels on each side into shared memory, once, with one barrier.
+// tile_depth() reads from the tile when the pixel lies in it and falls back to a
+// point-sampled fetch from the depth image otherwise. With USE_TILE false every read is a
+// fetch: the direct-fetch variant, for speed comparisons; both give identical values.
+//
+// The including kernel declares `linear_depth` (sampler2D of linear depth, 0 = background)
+// and `uvec2 tile_extent` before including this file.
+
+#ifndef VKAO_DEPTH_TILE_GLSL
+#define VKAO_DEPTH_TILE_GLSL
+
+layout(constant_id = 0) const uint TILE_GROUP = 8;
+layout(constant_id = 1) const uint TILE_APRON = 8;
+layout(constant_id = 2) const bool USE_TILE = true;
+
+layout(local_size_x_id = 0, local_size_y_id = 0) in;
+
+const uint TILE_SIDE = TILE_GROUP + 2u * TILE_APRON;
+shared float tile[TILE_SIDE * TILE_SIDE];
+
+ivec2 tile_origin() {
+    return ivec2(gl_WorkGroupID.xy * TILE_GROUP) - ivec2(TILE_APRON);
+}
+
+// Linear depth at an integer pixel straight from the image; 0 outside the image.
+float fetch_depth(ivec2 pixel, uvec2 extent) {
+    if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, ivec2(extent)))) {
+        return 0.0;
+    }
+    return texelFetch(linear_depth, pixel, 0).r;
+}
+
+// Called by every thread of the workgroup, before any return.
+void load_depth_tile(uvec2 extent) {
+    if (!USE_TILE) {
+        return;
+    }
+    ivec2 origin = tile_origin();
+    uint threads = TILE_GROUP * TILE_GROUP;
+    for (uint i = gl_LocalInvocationIndex; i < TILE_SIDE * TILE_SIDE; i += threads) {
+        ivec2 offset = ivec2(i % TILE_SIDE, i / TILE_SIDE);
+        tile[i] = fetch_depth(origin + offset, extent);
+    }
+    barrier();
+}
+
+float tile_depth(ivec2 pixel, uvec2 extent) {
+    if (USE_TILE) {
+        ivec2 local = pixel - tile_origin();
+        if (all(greaterThanEqual(local, ivec2(0))) && all(lessThan(local, ivec2(TILE_SIDE)))) {
+            return tile[uint(local.y) * TILE_SIDE + uint(local.x)];
+        }
+    }
+    return fetch_depth(pixel, extent);
+}
+
+#endif

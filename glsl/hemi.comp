@@ -1,0 +1,50 @@
+#version 460
+// Normal-oriented hemisphere SSAO: cosine-distributed directions around the normal
+// reconstructed from depth, each sampled at a distance up to R; k_A = 1 - (occluded / N).
+// Cosine-distributed directions make the occluded fraction an estimate of the
+// cosine-weighted visibility of the ground-truth definition.
+#include "ao_inputs.glsl"
+#include "depth_tile.glsl"
+#include "view.glsl"
+#include "sampling.glsl"
+#include "normal.glsl"
+#include "occlusion_test.glsl"
+
+float hemisphere_visibility(ivec2 pixel, float depth) {
+    vec2 extent = vec2(pc.extent);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec2 slope = depth_slope(pixel, depth, pc.extent);
+    vec3 normal = reconstruct_normal(pixel, depth, slope, position, extent, pc.proj_scale);
+    // A tangent frame around the normal (any helper axis not parallel to it).
+    vec3 helper = abs(normal.z) < 0.9 ? vec3(0.0, 0.0, 1.0) : vec3(1.0, 0.0, 0.0);
+    vec3 tangent = normalize(cross(helper, normal));
+    vec3 bitangent = cross(normal, tangent);
+    float rotation = pixel_rotation(pixel);
+    uint occluded = 0u;
+    for (uint i = 0u; i < pc.samples; ++i) {
+        // Hammersley points mapped to the cosine-weighted hemisphere.
+        float u = (float(i) + 0.5) / float(pc.samples);
+        float phi = 2.0 * PI * radical_inverse2(i) + rotation;
+        float s = sqrt(u);
+        vec3 direction = tangent * (s * cos(phi)) + bitangent * (s * sin(phi))
+                       + normal * sqrt(max(0.0, 1.0 - u));
+        float distance = pc.radius * mix(0.25, 1.0, radical_inverse3(i + 1u));
+        occluded += uint(sample_occluded(position + direction * distance, depth, slope));
+    }
+    return clamp(1.0 - float(occluded) / float(pc.samples), 0.0, 1.0);
+}
+
+void main() {
+    load_depth_tile(pc.extent);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
+        return;
+    }
+    float depth = tile_depth(pixel, pc.extent);
+    float visibility = 1.0;
+    // Background, or a radius under one pixel: unoccluded, and no samples are taken.
+    if (depth > 0.0 && world_to_pixels(pc.radius, depth, vec2(pc.extent), pc.proj_scale) >= 1.0) {
+        visibility = hemisphere_visibility(pixel, depth);
+    }
+    imageStore(ao_out, pixel, vec4(visibility));
+}

@@ -1,0 +1,35 @@
+// The depth-buffer occlusion test of a sample point, shared by ssao and hemi.
+// Requires ao_inputs.glsl, depth_tile.glsl and view.glsl.
+
+#ifndef VKAO_OCCLUSION_TEST_GLSL
+#define VKAO_OCCLUSION_TEST_GLSL
+
+// Whether the view point `q` lies behind the depth buffer, as seen from a pixel at linear
+// depth `depth` whose depth changes by `slope` per pixel.
+//
+// The buffer is read at the centre of the pixel `q` projects into, up to half a pixel from
+// `q`'s own ray; on a plane that shifts the stored depth by at most half the slope, and the
+// slope of a plane grows with depth squared (1/depth is linear in screen space). That shift
+// is the bias, so a plane never occludes itself. Samples off screen, in front of the camera
+// or over background are unoccluded; an occluder more than `radius` in front of the shaded
+// point is dropped (the range check against halos).
+bool sample_occluded(vec3 q, float depth, vec2 slope) {
+    float sample_depth = -q.z;
+    if (!(sample_depth > 0.0)) {
+        return false;
+    }
+    vec2 at = project_to_pixel(q, vec2(pc.extent), pc.proj_scale);
+    if (any(lessThan(at, vec2(0.0))) || any(greaterThanEqual(at, vec2(pc.extent)))) {
+        return false;
+    }
+    float stored = tile_depth(ivec2(at), pc.extent);
+    if (stored == 0.0) {
+        return false;
+    }
+    float perspective = sample_depth / depth;
+    float bias = 0.5 * (abs(slope.x) + abs(slope.y)) * perspective * perspective
+               + 1e-5 * sample_depth;
+    return sample_depth - stored > bias && depth - stored < pc.radius;
+}
+
+#endif

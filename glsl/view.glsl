@@ -1,0 +1,28 @@
+// View-space reconstruction and projection for kernels that read linear depth.
+//
+// The projection (src/scene/projection.rs) maps view space (x, y, z), z < 0, to
+// ndc = (sx * x, -sy * y) / -z with proj_scale = (sx, sy) = (focal / aspect, focal); Vulkan's
+// ndc y points down, so row 0 is the top. Linear depth is L = -z. Everything here is in
+// world units, so kernels that compare against the radius stay scale-invariant.
+
+#ifndef VKAO_VIEW_GLSL
+#define VKAO_VIEW_GLSL
+
+// The view point seen through a continuous pixel position (pixel centres at +0.5).
+vec3 view_position(vec2 pixel, float depth, vec2 extent, vec2 proj_scale) {
+    vec2 ndc = pixel / extent * 2.0 - 1.0;
+    return vec3(ndc.x * depth / proj_scale.x, -ndc.y * depth / proj_scale.y, -depth);
+}
+
+// The continuous pixel position of a view point in front of the camera (-v.z > 0).
+vec2 project_to_pixel(vec3 v, vec2 extent, vec2 proj_scale) {
+    vec2 ndc = vec2(v.x * proj_scale.x, -v.y * proj_scale.y) / -v.z;
+    return (ndc * 0.5 + 0.5) * extent;
+}
+
+// Pixels covered by a world length at a linear depth (vertically).
+float world_to_pixels(float length, float depth, vec2 extent, vec2 proj_scale) {
+    return length * proj_scale.y * 0.5 * extent.y / depth;
+}
+
+#endif

@@ -1,0 +1,159 @@
+//! The separable depth-aware (bilateral) blur: a horizontal pass into a temporary image,
+//! then a vertical pass into the output (`glsl/blur.comp`).
+//!
+//! Horizontal pass reads: linear depth and the AO input as [`Access::ComputeSampledRead`];
+//! writes the temporary as [`Access::ComputeStorageWrite`].
+//! Vertical pass reads: linear depth and the temporary as [`Access::ComputeSampledRead`];
+//! writes the output as [`Access::ComputeStorageWrite`].
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::{Error, Result};
+use crate::vk::pipeline::{Binding, ComputeKernel};
+use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ResourceId};
+
+/// The largest blur radius `glsl/blur.comp`'s shared span holds.
+pub const MAX_BLUR_RADIUS: u32 = 32;
+
+const GROUP: u32 = 64;
+
+/// Push constants of `glsl/blur.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct BlurConstants {
+    pub extent: [u32; 2],
+    pub radius: u32,
+    pub vertical: u32,
+}
+
+/// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
+pub fn validate_blur_radius(radius: u32) -> Result<()> {
+    if radius > MAX_BLUR_RADIUS {
+        return Err(Error::invalid(
+            "blur radius",
+            format!("--blur-radius must be between 0 and {MAX_BLUR_RADIUS}, got {radius}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The images one blur reads and writes, by tracker id.
+#[derive(Debug, Clone, Copy)]
+pub struct BlurResources {
+    pub linear_depth: ResourceId,
+    pub input: ResourceId,
+    pub temporary: ResourceId,
+    pub output: ResourceId,
+}
+
+/// Which of the two passes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BlurAxis {
+    Horizontal,
+    Vertical,
+}
+
+/// Both blur passes, bound to their images.
+pub struct BilateralBlur {
+    radius: u32,
+    horizontal: ComputeKernel,
+    vertical: ComputeKernel,
+}
+
+impl BilateralBlur {
+    /// A blur of `radius` (1 to [`MAX_BLUR_RADIUS`]) from `input` through `temporary` into
+    /// `output`.
+    pub fn new(
+        ctx: &Arc<Context>,
+        radius: u32,
+        linear_depth: &Image,
+        input: &Image,
+        temporary: &Image,
+        output: &Image,
+    ) -> Result<BilateralBlur> {
+        validate_blur_radius(radius)?;
+        if radius == 0 {
+            return Err(Error::invalid(
+                "blur radius",
+                "a blur of radius 0 is not created",
+            ));
+        }
+        let bindings = [
+            Binding::SampledImage,
+            Binding::SampledImage,
+            Binding::StorageImage,
+        ];
+        let size = std::mem::size_of::<BlurConstants>() as u32;
+        let horizontal = ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &[])?;
+        let vertical = ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &[])?;
+        // SAFETY: the sets are new and unused; the owner drops the blur before the images.
+        unsafe {
+            horizontal.bind_images(&[linear_depth.view, input.view, temporary.view]);
+            vertical.bind_images(&[linear_depth.view, temporary.view, output.view]);
+        }
+        Ok(BilateralBlur {
+            radius,
+            horizontal,
+            vertical,
+        })
+    }
+
+    /// What a pass reads and writes: (sampled reads, storage write).
+    pub fn accesses(axis: BlurAxis, r: &BlurResources) -> ([ResourceId; 2], ResourceId) {
+        match axis {
+            BlurAxis::Horizontal => ([r.linear_depth, r.input], r.temporary),
+            BlurAxis::Vertical => ([r.linear_depth, r.temporary], r.output),
+        }
+    }
+
+    /// Records one pass; the caller records the barriers [`Self::accesses`] names first.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; `resources` track the images this blur was
+    /// created with, of the given extent.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        axis: BlurAxis,
+        resources: &BlurResources,
+        extent: vk::Extent2D,
+    ) -> Result<()> {
+        let (reads, write) = Self::accesses(axis, resources);
+        for read in reads {
+            tracker.use_as(read, Access::ComputeSampledRead)?;
+        }
+        tracker.use_as(write, Access::ComputeStorageWrite)?;
+        let (kernel, length, across, vertical) = match axis {
+            BlurAxis::Horizontal => (&self.horizontal, extent.width, extent.height, 0),
+            BlurAxis::Vertical => (&self.vertical, extent.height, extent.width, 1),
+        };
+        let constants = BlurConstants {
+            extent: [extent.width, extent.height],
+            radius: self.radius,
+            vertical,
+        };
+        // SAFETY: per the function's contract; the accesses were checked above.
+        unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) };
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn push_constants_are_four_words() {
+        assert_eq!(std::mem::size_of::<BlurConstants>(), 16);
+    }
+
+    #[test]
+    fn radii_are_checked() {
+        assert!(validate_blur_radius(0).is_ok());
+        assert!(validate_blur_radius(MAX_BLUR_RADIUS).is_ok());
+        assert!(validate_blur_radius(MAX_BLUR_RADIUS + 1).is_err());
+    }
+}

@@ -1,0 +1,239 @@
+//! The bilateral blur on synthetic input: a depth step with noisy AO on one side and
+//! constant AO on the other. The constant side must not change, the noise must fall, AO must
+//! not cross the step, and the result must not depend on the scene's scale.
+
+mod common;
+
+use std::sync::Arc;
+
+use ash::vk;
+use common::*;
+use gpu_allocator::MemoryLocation;
+use vkao::frame::AO_FORMAT;
+use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
+use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
+
+const WIDTH: u32 = 48;
+const HEIGHT: u32 = 20;
+
+fn image(ctx: &Arc<Context>, name: &str, usage: vk::ImageUsageFlags) -> Image {
+    let desc = ImageDesc {
+        extent: vk::Extent2D {
+            width: WIDTH,
+            height: HEIGHT,
+        },
+        format: AO_FORMAT,
+        usage,
+        aspect: vk::ImageAspectFlags::COLOR,
+    };
+    Image::new(ctx, name, desc).unwrap()
+}
+
+fn copy_region() -> vk::BufferImageCopy {
+    vk::BufferImageCopy::default()
+        .image_subresource(vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        })
+        .image_extent(vk::Extent3D {
+            width: WIDTH,
+            height: HEIGHT,
+            depth: 1,
+        })
+}
+
+/// Uploads depth and AO, blurs with `radius`, and reads the result back.
+fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
+    let ctx = context();
+    let upload = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let depth_image = image(&ctx, "depth", upload);
+    let input = image(&ctx, "ao", upload);
+    let temporary = image(
+        &ctx,
+        "temporary",
+        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED,
+    );
+    let output = image(
+        &ctx,
+        "output",
+        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+    );
+    let staging_depth = Buffer::with_data(
+        &ctx,
+        "depth upload",
+        depth,
+        vk::BufferUsageFlags::TRANSFER_SRC,
+    )
+    .unwrap();
+    let staging_ao =
+        Buffer::with_data(&ctx, "ao upload", ao, vk::BufferUsageFlags::TRANSFER_SRC).unwrap();
+    let readback = Buffer::new(
+        &ctx,
+        "readback",
+        u64::from(WIDTH * HEIGHT) * 4,
+        vk::BufferUsageFlags::TRANSFER_DST,
+        MemoryLocation::GpuToCpu,
+    )
+    .unwrap();
+    let blur = BilateralBlur::new(&ctx, radius, &depth_image, &input, &temporary, &output).unwrap();
+    let extent = depth_image.desc.extent;
+    let mut tracker = BarrierTracker::new();
+    let color = vk::ImageAspectFlags::COLOR;
+    let ids = BlurResources {
+        linear_depth: tracker.track_image("depth", depth_image.raw, color, Access::Nothing),
+        input: tracker.track_image("ao", input.raw, color, Access::Nothing),
+        temporary: tracker.track_image("temporary", temporary.raw, color, Access::Nothing),
+        output: tracker.track_image("output", output.raw, color, Access::Nothing),
+    };
+    let readback_id = tracker.track_buffer("readback", readback.raw, Access::Nothing);
+    let device = ctx.device().clone();
+    let mut submitter = Submitter::new(&ctx).unwrap();
+    submitter
+        .run(|cmd| {
+            // SAFETY: every handle is alive until run() has waited for the GPU.
+            unsafe {
+                tracker.discard(ids.linear_depth, Access::TransferWrite);
+                tracker.discard(ids.input, Access::TransferWrite);
+                tracker.record(&device, cmd);
+                for (id, image, staging) in [
+                    (ids.linear_depth, &depth_image, &staging_depth),
+                    (ids.input, &input, &staging_ao),
+                ] {
+                    tracker.use_as(id, Access::TransferWrite)?;
+                    device.cmd_copy_buffer_to_image(
+                        cmd,
+                        staging.raw,
+                        image.raw,
+                        Access::TransferWrite.info().layout,
+                        &[copy_region()],
+                    );
+                }
+                for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
+                    let (reads, write) = BilateralBlur::accesses(axis, &ids);
+                    for read in reads {
+                        tracker.transition(read, Access::ComputeSampledRead);
+                    }
+                    tracker.discard(write, Access::ComputeStorageWrite);
+                    tracker.record(&device, cmd);
+                    blur.record(cmd, &mut tracker, axis, &ids, extent)?;
+                }
+                tracker.transition(ids.output, Access::TransferRead);
+                tracker.discard(readback_id, Access::TransferWrite);
+                tracker.record(&device, cmd);
+                tracker.use_as(ids.output, Access::TransferRead)?;
+                tracker.use_as(readback_id, Access::TransferWrite)?;
+                device.cmd_copy_image_to_buffer(
+                    cmd,
+                    output.raw,
+                    Access::TransferRead.info().layout,
+                    readback.raw,
+                    &[copy_region()],
+                );
+                tracker.transition(readback_id, Access::HostRead);
+                tracker.record(&device, cmd);
+            }
+            Ok(())
+        })
+        .unwrap();
+    let values = readback
+        .mapped()
+        .unwrap()
+        .chunks_exact(4)
+        .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    drop(blur);
+    assert_no_validation_messages(&ctx);
+    values
+}
+
+/// Depth 10 left of the step (x < 24), 14 right of it, times `scale`; AO noisy on the left
+/// (a fixed pseudo-random pattern around 0.5), constant 0.8 on the right.
+fn step_scene(scale: f32) -> (Vec<f32>, Vec<f32>) {
+    let mut state = 12345u32;
+    let mut noise = || {
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (state >> 8) as f32 / (1u32 << 24) as f32
+    };
+    let mut depth = Vec::new();
+    let mut ao = Vec::new();
+    for _y in 0..HEIGHT {
+        for x in 0..WIDTH {
+            let left = x < WIDTH / 2;
+            depth.push(if left { 10.0 } else { 14.0 } * scale);
+            ao.push(if left { 0.2 + 0.6 * noise() } else { 0.8 });
+        }
+    }
+    (depth, ao)
+}
+
+fn deviation(values: &[f32], pick: impl Fn(u32) -> bool) -> (f64, f64) {
+    let chosen: Vec<f64> = (0..WIDTH * HEIGHT)
+        .filter(|&i| pick(i % WIDTH))
+        .map(|i| f64::from(values[i as usize]))
+        .collect();
+    let mean = chosen.iter().sum::<f64>() / chosen.len() as f64;
+    let var = chosen.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / chosen.len() as f64;
+    (mean, var.sqrt())
+}
+
+#[test]
+fn the_blur_smooths_noise_keeps_constants_and_never_crosses_a_depth_step() {
+    let (depth, ao) = step_scene(1.0);
+    let blurred = blur(&depth, &ao, 4);
+    for y in 0..HEIGHT {
+        for x in WIDTH / 2..WIDTH {
+            let k = blurred[(y * WIDTH + x) as usize];
+            assert!(
+                (k - 0.8).abs() < 1e-3,
+                "constant side changed at ({x}, {y}): {k}"
+            );
+        }
+    }
+    let (_, before) = deviation(&ao, |x| x < WIDTH / 2);
+    let (mean, after) = deviation(&blurred, |x| x < WIDTH / 2);
+    assert!(after < before / 2.0, "noise {before} -> {after}");
+    assert!((mean - 0.5).abs() < 0.05, "mean of the noisy side {mean}");
+    assert!(blurred
+        .iter()
+        .all(|k| k.is_finite() && (0.0..=1.0).contains(k)));
+}
+
+#[test]
+fn the_blur_is_the_same_at_every_scene_scale() {
+    let (depth, ao) = step_scene(1.0);
+    let reference = blur(&depth, &ao, 4);
+    for scale in [1e-3, 1e3] {
+        let (scaled_depth, _) = step_scene(scale);
+        let scaled = blur(&scaled_depth, &ao, 4);
+        let worst = reference
+            .iter()
+            .zip(&scaled)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-5, "scale {scale}: differs by {worst}");
+    }
+}
+
+#[test]
+fn background_stays_exactly_one_and_gives_nothing_to_its_neighbours() {
+    let (mut depth, mut ao) = step_scene(1.0);
+    // Columns 20..28 are background (depth 0) with garbage AO that must not leak.
+    for y in 0..HEIGHT {
+        for x in 20..28 {
+            depth[(y * WIDTH + x) as usize] = 0.0;
+            ao[(y * WIDTH + x) as usize] = 0.0;
+        }
+    }
+    let blurred = blur(&depth, &ao, 6);
+    for y in 0..HEIGHT {
+        for x in 20..28 {
+            assert_eq!(blurred[(y * WIDTH + x) as usize], 1.0);
+        }
+        for x in 28..WIDTH {
+            let k = blurred[(y * WIDTH + x) as usize];
+            assert!((k - 0.8).abs() < 1e-3, "({x}, {y}): {k}");
+        }
+    }
+}
