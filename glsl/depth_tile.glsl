@@ -13,7 +13,7 @@
 #define VKAO_DEPTH_TILE_GLSL
 
 layout(constant_id = 0) const uint TILE_GROUP = 8;
-layout(constant_id = 1) const uint TILE_APRON = 8;
+layout(constant_id = 1) const uint TILE_APRON = 2;
 layout(constant_id = 2) const bool USE_TILE = true;
 
 layout(local_size_x_id = 0, local_size_y_id = 0) in;

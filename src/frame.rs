@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::passes::blur::{validate_blur_radius, BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
-use crate::passes::prepass::{view_projection, DepthPrepass, DEPTH_FORMAT};
+use crate::passes::prepass::{create_depth_image, view_projection, DepthPrepass};
 use crate::passes::ssao::{validate_samples, AoConstants, SsaoPass};
 use crate::passes::tile::DepthTile;
 use crate::scene::{Camera, Mesh, Projection};
@@ -192,17 +192,11 @@ impl Frame {
     ) -> Result<Frame> {
         settings.validate(ctx)?;
         ao_settings.validate()?;
+        if !ao_settings.methods.is_empty() {
+            ao_settings.tile.validate(ctx.info())?;
+        }
         let extent = settings.extent();
-        let depth = Image::new(
-            ctx,
-            "depth",
-            ImageDesc {
-                extent,
-                format: DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
-                aspect: vk::ImageAspectFlags::DEPTH,
-            },
-        )?;
+        let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::empty())?;
         let mut linear_usage = vk::ImageUsageFlags::TRANSFER_SRC;
         if !ao_settings.methods.is_empty() {
             linear_usage |= vk::ImageUsageFlags::SAMPLED;
@@ -302,14 +296,10 @@ impl Frame {
             samples: self.ao_settings.samples,
         };
         let mut tracker = BarrierTracker::new();
-        let color = vk::ImageAspectFlags::COLOR;
-        let depth = tracker.track_image(
-            "depth",
-            self.depth.raw,
-            vk::ImageAspectFlags::DEPTH,
-            Access::Nothing,
-        );
-        let linear = tracker.track_image("linear depth", self.linear.raw, color, Access::Nothing);
+        let depth = self.depth.track(&mut tracker, "depth", Access::Nothing);
+        let linear = self
+            .linear
+            .track(&mut tracker, "linear depth", Access::Nothing);
         let depth_readback =
             tracker.track_buffer("depth readback", self.depth_readback.raw, Access::Nothing);
         let Frame {
@@ -345,9 +335,8 @@ impl Frame {
                     &device,
                     cmd,
                     &mut tracker,
-                    (linear, linear_image.raw),
-                    (depth_readback, depth_readback_buffer.raw),
-                    extent,
+                    (linear, linear_image),
+                    (depth_readback, depth_readback_buffer),
                 )?;
                 if let Some(ao) = ao.as_ref() {
                     record_ao(
@@ -397,16 +386,12 @@ unsafe fn record_ao(
     constants: &AoConstants,
     extent: vk::Extent2D,
 ) -> Result<()> {
-    let color = vk::ImageAspectFlags::COLOR;
-    let raw = tracker.track_image("ao", ao.raw.raw, color, Access::Nothing);
+    let raw = ao.raw.track(tracker, "ao", Access::Nothing);
     let blur_ids = ao.blur.as_ref().map(|stage| {
-        let temporary = tracker.track_image(
-            "ao blur temporary",
-            stage.temporary.raw,
-            color,
-            Access::Nothing,
-        );
-        let output = tracker.track_image("ao blurred", stage.output.raw, color, Access::Nothing);
+        let temporary = stage
+            .temporary
+            .track(tracker, "ao blur temporary", Access::Nothing);
+        let output = stage.output.track(tracker, "ao blurred", Access::Nothing);
         BlurResources {
             linear_depth: linear,
             input: raw,
@@ -425,7 +410,7 @@ unsafe fn record_ao(
             kernel.record(cmd, tracker, (linear, raw), constants)?;
             timer.end(cmd, scope);
         }
-        let mut result = (raw, ao.raw.raw);
+        let mut result = (raw, &ao.raw);
         if let (Some(stage), Some(ids)) = (ao.blur.as_ref(), blur_ids.as_ref()) {
             for (axis, suffix) in [
                 (BlurAxis::Horizontal, "blur_h"),
@@ -444,27 +429,27 @@ unsafe fn record_ao(
                     timer.end(cmd, scope);
                 }
             }
-            result = (ids.output, stage.output.raw);
+            result = (ids.output, &stage.output);
         }
         let readback =
             tracker.track_buffer(&format!("{name} readback"), buffer.raw, Access::Nothing);
         // SAFETY: per the function's contract.
-        unsafe { record_readback(device, cmd, tracker, result, (readback, buffer.raw), extent)? };
+        unsafe { record_readback(device, cmd, tracker, result, (readback, buffer))? };
     }
     Ok(())
 }
 
-/// Copies an R32F image into a host-visible buffer and makes it visible to the host.
+/// Copies an R32F image into a host-visible buffer and makes it visible to the host, with
+/// the barriers before and after.
 ///
 /// # Safety
-/// `cmd` is recording on `device`; the handles are the tracked, live image and buffer.
-unsafe fn record_readback(
+/// `cmd` is recording on `device`; the ids track the given live image and buffer.
+pub unsafe fn record_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     tracker: &mut BarrierTracker,
-    (image_id, image): (ResourceId, vk::Image),
-    (buffer_id, buffer): (ResourceId, vk::Buffer),
-    extent: vk::Extent2D,
+    (image_id, image): (ResourceId, &Image),
+    (buffer_id, buffer): (ResourceId, &Buffer),
 ) -> Result<()> {
     tracker.transition(image_id, Access::TransferRead);
     tracker.discard(buffer_id, Access::TransferWrite);
@@ -472,26 +457,14 @@ unsafe fn record_readback(
     unsafe { tracker.record(device, cmd) };
     tracker.use_as(image_id, Access::TransferRead)?;
     tracker.use_as(buffer_id, Access::TransferWrite)?;
-    let region = vk::BufferImageCopy::default()
-        .image_subresource(vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        })
-        .image_extent(vk::Extent3D {
-            width: extent.width,
-            height: extent.height,
-            depth: 1,
-        });
     // SAFETY: per the function's contract; the barriers were checked above.
     unsafe {
         device.cmd_copy_image_to_buffer(
             cmd,
-            image,
+            image.raw,
             Access::TransferRead.info().layout,
-            buffer,
-            &[region],
+            buffer.raw,
+            &[image.copy_region()],
         );
         tracker.transition(buffer_id, Access::HostRead);
         tracker.record(device, cmd);
@@ -499,7 +472,8 @@ unsafe fn record_readback(
     Ok(())
 }
 
-fn read_floats(buffer: &Buffer) -> Result<Vec<f32>> {
+/// The f32 values of a host-visible buffer whose GPU writes have completed.
+pub fn read_floats(buffer: &Buffer) -> Result<Vec<f32>> {
     Ok(buffer
         .mapped()?
         .chunks_exact(4)

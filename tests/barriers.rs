@@ -6,7 +6,7 @@ mod common;
 use ash::vk;
 use common::*;
 use vkao::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
-use vkao::passes::prepass::DEPTH_FORMAT;
+use vkao::passes::prepass::create_depth_image;
 use vkao::scene::{Far, Projection};
 use vkao::vk::{Access, BarrierTracker, Image, ImageDesc, Submitter};
 use vkao::Error;
@@ -16,19 +16,7 @@ fn images(ctx: &std::sync::Arc<vkao::vk::Context>) -> (Image, Image) {
         width: 16,
         height: 8,
     };
-    let depth = Image::new(
-        ctx,
-        "depth",
-        ImageDesc {
-            extent,
-            format: DEPTH_FORMAT,
-            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::SAMPLED
-                | vk::ImageUsageFlags::TRANSFER_DST,
-            aspect: vk::ImageAspectFlags::DEPTH,
-        },
-    )
-    .unwrap();
+    let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_DST).unwrap();
     let linear = Image::new(
         ctx,
         "linear",
@@ -60,18 +48,8 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
 
     // The depth was last written as an attachment and nobody declared the compute read.
     let mut tracker = BarrierTracker::new();
-    let depth = tracker.track_image(
-        "depth",
-        depth_image.raw,
-        vk::ImageAspectFlags::DEPTH,
-        Access::DepthAttachmentWrite,
-    );
-    let linear = tracker.track_image(
-        "linear",
-        linear_image.raw,
-        vk::ImageAspectFlags::COLOR,
-        Access::Nothing,
-    );
+    let depth = depth_image.track(&mut tracker, "depth", Access::DepthAttachmentWrite);
+    let linear = linear_image.track(&mut tracker, "linear", Access::Nothing);
     tracker.discard(linear, Access::ComputeStorageWrite);
     let refused = submitter.run(|cmd| {
         // SAFETY: the images are alive and were made for this pass.
@@ -90,18 +68,8 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
 
     // Declared properly, the same pass records and runs without a validation message.
     let mut tracker = BarrierTracker::new();
-    let depth = tracker.track_image(
-        "depth",
-        depth_image.raw,
-        vk::ImageAspectFlags::DEPTH,
-        Access::Nothing,
-    );
-    let linear = tracker.track_image(
-        "linear",
-        linear_image.raw,
-        vk::ImageAspectFlags::COLOR,
-        Access::Nothing,
-    );
+    let depth = depth_image.track(&mut tracker, "depth", Access::Nothing);
+    let linear = linear_image.track(&mut tracker, "linear", Access::Nothing);
     submitter
         .run(|cmd| {
             // SAFETY: as above.

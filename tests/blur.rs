@@ -9,7 +9,7 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
-use vkao::frame::AO_FORMAT;
+use vkao::frame::{read_floats, record_readback, AO_FORMAT};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
@@ -27,21 +27,6 @@ fn image(ctx: &Arc<Context>, name: &str, usage: vk::ImageUsageFlags) -> Image {
         aspect: vk::ImageAspectFlags::COLOR,
     };
     Image::new(ctx, name, desc).unwrap()
-}
-
-fn copy_region() -> vk::BufferImageCopy {
-    vk::BufferImageCopy::default()
-        .image_subresource(vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        })
-        .image_extent(vk::Extent3D {
-            width: WIDTH,
-            height: HEIGHT,
-            depth: 1,
-        })
 }
 
 /// Uploads depth and AO, blurs with `radius`, and reads the result back.
@@ -80,12 +65,11 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
     let blur = BilateralBlur::new(&ctx, radius, &depth_image, &input, &temporary, &output).unwrap();
     let extent = depth_image.desc.extent;
     let mut tracker = BarrierTracker::new();
-    let color = vk::ImageAspectFlags::COLOR;
     let ids = BlurResources {
-        linear_depth: tracker.track_image("depth", depth_image.raw, color, Access::Nothing),
-        input: tracker.track_image("ao", input.raw, color, Access::Nothing),
-        temporary: tracker.track_image("temporary", temporary.raw, color, Access::Nothing),
-        output: tracker.track_image("output", output.raw, color, Access::Nothing),
+        linear_depth: depth_image.track(&mut tracker, "depth", Access::Nothing),
+        input: input.track(&mut tracker, "ao", Access::Nothing),
+        temporary: temporary.track(&mut tracker, "temporary", Access::Nothing),
+        output: output.track(&mut tracker, "output", Access::Nothing),
     };
     let readback_id = tracker.track_buffer("readback", readback.raw, Access::Nothing);
     let device = ctx.device().clone();
@@ -107,7 +91,7 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
                         staging.raw,
                         image.raw,
                         Access::TransferWrite.info().layout,
-                        &[copy_region()],
+                        &[image.copy_region()],
                     );
                 }
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
@@ -119,30 +103,18 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
                     tracker.record(&device, cmd);
                     blur.record(cmd, &mut tracker, axis, &ids, extent)?;
                 }
-                tracker.transition(ids.output, Access::TransferRead);
-                tracker.discard(readback_id, Access::TransferWrite);
-                tracker.record(&device, cmd);
-                tracker.use_as(ids.output, Access::TransferRead)?;
-                tracker.use_as(readback_id, Access::TransferWrite)?;
-                device.cmd_copy_image_to_buffer(
+                record_readback(
+                    &device,
                     cmd,
-                    output.raw,
-                    Access::TransferRead.info().layout,
-                    readback.raw,
-                    &[copy_region()],
-                );
-                tracker.transition(readback_id, Access::HostRead);
-                tracker.record(&device, cmd);
+                    &mut tracker,
+                    (ids.output, &output),
+                    (readback_id, &readback),
+                )?;
             }
             Ok(())
         })
         .unwrap();
-    let values = readback
-        .mapped()
-        .unwrap()
-        .chunks_exact(4)
-        .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
+    let values = read_floats(&readback).unwrap();
     drop(blur);
     assert_no_validation_messages(&ctx);
     values

@@ -5,20 +5,7 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use vkao::scene::{Camera, Mesh, Scene};
-
-/// A square of half-size `half` centred at `center`, spanned by `u` and `v`.
-fn square(center: DVec3, u: DVec3, v: DVec3, half: f64) -> Mesh {
-    Mesh {
-        positions: vec![
-            center - u * half - v * half,
-            center + u * half - v * half,
-            center + u * half + v * half,
-            center - u * half + v * half,
-        ],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-    }
-}
+use vkao::scene::{Camera, Scene};
 
 fn max_relative_error(depth: &[f32], expected: impl Fn(usize) -> f64) -> f64 {
     depth

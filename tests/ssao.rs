@@ -26,19 +26,6 @@ fn ao_settings(methods: &[Method], radius: f64, blur_radius: u32) -> AoSettings 
     }
 }
 
-/// A square of half-size `half` centred at `center`, spanned by `u` and `v`.
-fn square(center: DVec3, u: DVec3, v: DVec3, half: f64) -> Mesh {
-    Mesh {
-        positions: vec![
-            center - u * half - v * half,
-            center + u * half - v * half,
-            center + u * half + v * half,
-            center - u * half + v * half,
-        ],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-    }
-}
-
 fn assert_valid_range(values: &[f32], what: &str) {
     for (i, &k) in values.iter().enumerate() {
         assert!(
@@ -190,20 +177,34 @@ fn a_corner_darkens_towards_its_crease_and_hemi_follows_the_ground_truth() {
 fn the_tile_changes_nothing_and_runs_repeat_exactly() {
     let scene = Scene::load("builtin:boxes").unwrap();
     let view = scene.default_view;
+    // 67 x 41: neither side a multiple of any workgroup.
     let s = settings(67, 41, view.camera, view.projection);
+    let wide = DepthTile {
+        group: 16,
+        apron: 8,
+        enabled: true,
+    };
     for blur in [0, 3] {
         let tiled = ao_settings(&METHODS, view.radius, blur);
-        let direct = AoSettings {
-            tile: DepthTile::default().direct(),
-            ..tiled.clone()
-        };
         let a = render(&scene.mesh, s, tiled.clone());
-        let b = render(&scene.mesh, s, tiled);
-        let c = render(&scene.mesh, s, direct);
+        let b = render(&scene.mesh, s, tiled.clone());
+        for tile in [DepthTile::default().direct(), wide, wide.direct()] {
+            let other = render(
+                &scene.mesh,
+                s,
+                AoSettings {
+                    tile,
+                    ..tiled.clone()
+                },
+            );
+            for i in 0..METHODS.len() {
+                let name = a.ao[i].0.name();
+                assert_eq!(a.ao[i].1, other.ao[i].1, "{name}: {tile:?} differs");
+            }
+        }
         for i in 0..METHODS.len() {
             let name = a.ao[i].0.name();
             assert_eq!(a.ao[i].1, b.ao[i].1, "{name}: two runs differ");
-            assert_eq!(a.ao[i].1, c.ao[i].1, "{name}: tiled and direct differ");
             assert_valid_range(&a.ao[i].1, name);
             let occluded = a.ao[i].1.iter().filter(|&&k| k < 0.95).count();
             assert!(

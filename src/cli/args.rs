@@ -99,6 +99,19 @@ pub struct RenderArgs {
     #[arg(long)]
     pub direct_fetch: bool,
 
+    /// Side of the AO kernels' square workgroups, in pixels.
+    #[arg(long, value_name = "N", default_value_t = 8)]
+    pub workgroup: u32,
+
+    /// Pixels of depth loaded into the shared tile around each workgroup, on each side.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    pub apron: u32,
+
+    /// Render this many frames and report the median, minimum and maximum GPU time of each
+    /// pass (1 to 1000); the images are the last frame's.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub frames: u32,
+
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,

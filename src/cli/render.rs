@@ -8,7 +8,7 @@ use vkao::frame::{AoSettings, Frame, FrameSettings};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
 use vkao::passes::tile::DepthTile;
 use vkao::scene::{Camera, Far, Projection, Scene};
-use vkao::vk::{Context, ContextOptions};
+use vkao::vk::{summarize, Context, ContextOptions, PassStats};
 use vkao::Method;
 
 use super::args::RenderArgs;
@@ -34,7 +34,11 @@ fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Res
     };
     camera.validate()?;
     projection.validate()?;
-    let tile = DepthTile::default();
+    let tile = DepthTile {
+        group: args.workgroup,
+        apron: args.apron,
+        enabled: true,
+    };
     let ao = AoSettings {
         methods,
         radius: args.radius.unwrap_or(view.radius),
@@ -61,6 +65,12 @@ fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Res
 pub fn run(args: &RenderArgs) -> Result<()> {
     // Everything that needs no device is checked first, so bad input fails fast.
     let methods = Method::parse_list(&args.method)?;
+    if !(1..=1000).contains(&args.frames) {
+        anyhow::bail!(
+            "invalid frames: --frames must be between 1 and 1000, got {}",
+            args.frames
+        );
+    }
     let scene = Scene::load(&args.scene)?;
     let Resolved { settings, ao } = resolve(args, &scene, methods)?;
 
@@ -74,7 +84,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let ctx = Context::new(&options)?;
     let validation_log = ctx.validation().cloned();
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
-    let result = frame.render()?;
+    let mut result = frame.render()?;
+    let mut frame_times = vec![std::mem::take(&mut result.pass_times)];
+    for _ in 1..args.frames {
+        result = frame.render()?;
+        frame_times.push(std::mem::take(&mut result.pass_times));
+    }
+    let passes = summarize(&frame_times);
 
     let out = &args.out;
     std::fs::create_dir_all(out)
@@ -99,7 +115,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .validation()
         .map(|log| json!({ "warnings": log.warnings(), "errors": log.errors() }));
     let info = ctx.info();
-    let total_ms: f64 = result.pass_times.iter().map(|p| p.ms).sum();
+    let total_ms: f64 = passes.iter().map(|p| p.ms).sum();
     let report = json!({
         "vkao_version": env!("CARGO_PKG_VERSION"),
         "scene": {
@@ -130,7 +146,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             "depth_tile": ao.tile,
         },
         "device": { "name": info.name, "driver": info.driver },
-        "passes": result.pass_times,
+        "frames": args.frames,
+        "passes": passes,
         "gpu_total_ms": total_ms,
         "validation": validation,
         "outputs": written
@@ -141,7 +158,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let text = serde_json::to_string_pretty(&report)?;
     write_atomic(&report_path, text.as_bytes())?;
 
-    print_summary(out, &written, &result.pass_times, info);
+    print_summary(out, &written, &passes, info);
     // Destruction is validated too: report once the device is gone.
     drop(frame);
     drop(ctx);
@@ -158,15 +175,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_summary(
-    out: &Path,
-    files: &[PathBuf],
-    passes: &[vkao::vk::PassTime],
-    info: &vkao::vk::DeviceInfo,
-) {
+fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vkao::vk::DeviceInfo) {
     println!("device: {} ({})", info.name, info.driver);
     for pass in passes {
-        println!("  {:<14} {:>9.3} ms", pass.name, pass.ms);
+        println!(
+            "  {:<14} {:>9.3} ms  (min {:.3}, max {:.3})",
+            pass.name, pass.ms, pass.min_ms, pass.max_ms
+        );
     }
     println!("wrote into {}:", out.display());
     for file in files {

@@ -13,10 +13,28 @@ use glam::{DVec3, Mat4};
 use crate::error::{Error, Result};
 use crate::scene::{Camera, Mesh, Projection};
 use crate::vk::pipeline::{as_bytes, ShaderModule};
-use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ResourceId};
+use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
 
 /// The depth format of the prepass.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// A depth image the prepass can render into and compute passes can sample, with any
+/// `extra_usage` on top.
+pub fn create_depth_image(
+    ctx: &Arc<Context>,
+    extent: vk::Extent2D,
+    extra_usage: vk::ImageUsageFlags,
+) -> Result<Image> {
+    let desc = ImageDesc {
+        extent,
+        format: DEPTH_FORMAT,
+        usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+            | vk::ImageUsageFlags::SAMPLED
+            | extra_usage,
+        aspect: vk::ImageAspectFlags::DEPTH,
+    };
+    Image::new(ctx, "depth", desc)
+}
 
 /// Push constants of `glsl/prepass.vert`.
 #[repr(C)]

@@ -3,6 +3,9 @@
 
 use ash::vk;
 
+use crate::error::{Error, Result};
+use crate::vk::DeviceInfo;
+
 /// Workgroup side and apron of the depth tile, or the direct-fetch variant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct DepthTile {
@@ -15,13 +18,15 @@ pub struct DepthTile {
 }
 
 impl Default for DepthTile {
-    /// 8x8 groups (a little faster than 16x16 on lavapipe) with an 8-pixel apron: a
-    /// 24x24 tile, 2.3 KiB of shared memory, which holds every normal-reconstruction read
-    /// and the samples of small projected radii.
+    /// 8x8 groups with a 2-pixel apron: a 12x12 tile (576 bytes) that holds every
+    /// normal-reconstruction read (5 per pixel) and the nearest samples. Measured on
+    /// lavapipe (BENCHMARKS.md): 8x8 and 16x16 cost the same, a wider apron costs more than
+    /// it saves, and the direct-fetch variant is fastest there, since a CPU's shared memory
+    /// is no faster than its texel fetch; the tile is for GPUs.
     fn default() -> Self {
         DepthTile {
             group: 8,
-            apron: 8,
+            apron: 2,
             enabled: true,
         }
     }
@@ -35,6 +40,32 @@ impl DepthTile {
             apron: 0,
             ..self
         }
+    }
+
+    /// Checks that the workgroup and the tile fit the device.
+    pub fn validate(&self, device: &DeviceInfo) -> Result<()> {
+        let threads = u64::from(self.group) * u64::from(self.group);
+        if self.group == 0 || threads > u64::from(device.max_compute_invocations) {
+            return Err(Error::invalid(
+                "workgroup",
+                format!(
+                    "--workgroup {} needs {threads} threads; this device allows 1 to {}",
+                    self.group, device.max_compute_invocations
+                ),
+            ));
+        }
+        let side = u64::from(self.group) + 2 * u64::from(self.apron);
+        let bytes = side * side * 4;
+        if bytes > u64::from(device.max_compute_shared_memory) {
+            return Err(Error::invalid(
+                "depth tile",
+                format!(
+                    "a {side}x{side} tile (--workgroup {} --apron {}) needs {bytes} bytes of shared memory; this device has {}",
+                    self.group, self.apron, device.max_compute_shared_memory
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Specialization constants 0, 1, 2 of the tile header.
@@ -61,9 +92,9 @@ mod tests {
     #[test]
     fn the_default_tile_fits_lavapipes_shared_memory_and_direct_takes_none_of_it() {
         let tile = DepthTile::default();
-        assert_eq!(tile.shared_bytes(), 24 * 24 * 4);
+        assert_eq!(tile.shared_bytes(), 12 * 12 * 4);
         assert!(tile.shared_bytes() <= 32 * 1024);
-        assert_eq!(tile.specialization(), [8, 8, 1]);
+        assert_eq!(tile.specialization(), [8, 2, 1]);
         assert_eq!(tile.direct().specialization(), [8, 0, 0]);
     }
 }

@@ -50,6 +50,10 @@ pub struct DeviceInfo {
     /// Valid bits of timestamps on the queue family.
     pub timestamp_valid_bits: u32,
     pub max_image_dimension_2d: u32,
+    /// Shared memory one compute workgroup may use, in bytes.
+    pub max_compute_shared_memory: u32,
+    /// Threads one compute workgroup may have.
+    pub max_compute_invocations: u32,
 }
 
 /// A headless Vulkan instance and device. Everything vkao creates holds an `Arc<Context>`,
@@ -340,6 +344,12 @@ fn pick_device(
         timestamp_period_ns: f64::from(properties.limits.timestamp_period),
         timestamp_valid_bits: valid_bits,
         max_image_dimension_2d: properties.limits.max_image_dimension2_d,
+        max_compute_shared_memory: properties.limits.max_compute_shared_memory_size,
+        max_compute_invocations: properties
+            .limits
+            .max_compute_work_group_invocations
+            .min(properties.limits.max_compute_work_group_size[0])
+            .min(properties.limits.max_compute_work_group_size[1].pow(2)),
     };
     Ok((physical, family as u32, info))
 }

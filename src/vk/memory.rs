@@ -6,6 +6,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 
+use super::barrier::{Access, BarrierTracker, ResourceId};
 use super::context::Context;
 use crate::error::{Error, Result};
 
@@ -195,6 +196,29 @@ impl Image {
         image.view = unsafe { ctx.device.create_image_view(&view_info, None) }
             .map_err(Error::vk("vkCreateImageView"))?;
         Ok(image)
+    }
+}
+
+impl Image {
+    /// Starts tracking this image, whose last access was `current`.
+    pub fn track(&self, tracker: &mut BarrierTracker, name: &str, current: Access) -> ResourceId {
+        tracker.track_image(name, self.raw, self.desc.aspect, current)
+    }
+
+    /// A copy of the whole image to or from a tightly packed buffer.
+    pub fn copy_region(&self) -> vk::BufferImageCopy {
+        vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: self.desc.aspect,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
+            .image_extent(vk::Extent3D {
+                width: self.desc.extent.width,
+                height: self.desc.extent.height,
+                depth: 1,
+            })
     }
 }
 

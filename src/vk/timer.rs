@@ -23,6 +23,48 @@ pub struct PassTime {
     pub ms: f64,
 }
 
+/// GPU time of one pass over several frames.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PassStats {
+    pub name: String,
+    /// Median over the frames.
+    pub ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+}
+
+/// Per-pass median, minimum and maximum over frames that timed the same passes in the same
+/// order (the first frame's pass list names them).
+pub fn summarize(frames: &[Vec<PassTime>]) -> Vec<PassStats> {
+    let Some(first) = frames.first() else {
+        return Vec::new();
+    };
+    first
+        .iter()
+        .enumerate()
+        .map(|(i, pass)| {
+            let mut times: Vec<f64> = frames
+                .iter()
+                .filter_map(|f| f.get(i))
+                .map(|p| p.ms)
+                .collect();
+            times.sort_by(f64::total_cmp);
+            let n = times.len();
+            let median = if n % 2 == 1 {
+                times[n / 2]
+            } else {
+                0.5 * (times[n / 2 - 1] + times[n / 2])
+            };
+            PassStats {
+                name: pass.name.clone(),
+                ms: median,
+                min_ms: times[0],
+                max_ms: times[n - 1],
+            }
+        })
+        .collect()
+}
+
 /// A timestamp query pool with room for a fixed number of named scopes.
 pub struct Timer {
     ctx: Arc<Context>,
@@ -165,6 +207,47 @@ impl Drop for Timer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn summaries_take_the_median_and_the_extremes() {
+        let frame = |a: f64, b: f64| {
+            vec![
+                PassTime {
+                    name: "a".into(),
+                    ms: a,
+                },
+                PassTime {
+                    name: "b".into(),
+                    ms: b,
+                },
+            ]
+        };
+        let stats = summarize(&[
+            frame(3.0, 1.0),
+            frame(1.0, 2.0),
+            frame(2.0, 9.0),
+            frame(5.0, 4.0),
+        ]);
+        assert_eq!(
+            stats[0],
+            PassStats {
+                name: "a".into(),
+                ms: 2.5,
+                min_ms: 1.0,
+                max_ms: 5.0
+            }
+        );
+        assert_eq!(
+            stats[1],
+            PassStats {
+                name: "b".into(),
+                ms: 3.0,
+                min_ms: 1.0,
+                max_ms: 9.0
+            }
+        );
+        assert!(summarize(&[]).is_empty());
+    }
 
     #[test]
     fn elapsed_scales_by_the_period() {
