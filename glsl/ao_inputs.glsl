@@ -1,4 +1,4 @@
-// Bindings and push constants shared by the point-sampling AO kernels (ssao, hemi).
+// Bindings and push constants shared by every AO kernel (ssao, hemi, hbao, gtao).
 
 #ifndef VKAO_AO_INPUTS_GLSL
 #define VKAO_AO_INPUTS_GLSL
@@ -9,8 +9,19 @@ layout(set = 0, binding = 1, r32f) uniform writeonly image2D ao_out;
 layout(push_constant) uniform AoConstants {
     uvec2 extent;
     vec2 proj_scale;
+    // Occlusion radius, world units.
     float radius;
+    // ssao and hemi: samples per pixel.
     uint samples;
+    // hbao and gtao: directions (slices) and steps per direction (per side for gtao).
+    uint directions;
+    uint steps;
+    // hbao and gtao: the most pixels the radius may project to.
+    float max_radius_px;
+    // hbao and gtao: occluder thickness behind each depth sample, world units; 0 = infinite.
+    float thickness;
+    // hbao and gtao: sine of the tangent bias angle.
+    float sin_bias;
 } pc;
 
 #endif

@@ -4,16 +4,20 @@
 // A workgroup of 64 threads covers 64 pixels of one row (or column) and loads that span plus
 // `radius` pixels on each side into shared memory. Weights are a Gaussian in pixel distance
 // times a depth term: the neighbour's depth is compared with the centre's depth extrapolated
-// along the centre's own surface slope, relative to the centre depth, so the blur behaves the
-// same at any scene scale and weighs zero across a depth discontinuity. Background pixels
-// neither give nor take AO (they stay exactly 1).
+// along the centre's own surface slope. The deviation at which the weight reaches zero is
+// the smaller of 2% of the centre depth and a tenth of the AO radius: both scale with the
+// scene, so the blur behaves the same at any scale, and the radius term keeps steps that are
+// small against the distance but large against R (a kerb seen from afar) from blurring into
+// each other. Background pixels neither give nor take AO (they stay exactly 1).
 
 layout(local_size_x = 64) in;
 
 const uint GROUP = 64u;
 const uint MAX_RADIUS = 32u;
-// Relative depth deviation (from the centre's plane) at which a neighbour's weight is zero.
+// Depth deviation (from the centre's plane) at which a neighbour's weight is zero, as a
+// fraction of the centre depth and of the AO radius.
 const float DEPTH_TOLERANCE = 0.02;
+const float RADIUS_TOLERANCE = 0.1;
 
 layout(set = 0, binding = 0) uniform sampler2D linear_depth;
 layout(set = 0, binding = 1) uniform sampler2D ao_in;
@@ -23,6 +27,8 @@ layout(push_constant) uniform BlurConstants {
     uvec2 extent;
     uint radius;
     uint vertical;
+    // The AO radius, world units.
+    float world_radius;
 } pc;
 
 shared float span_ao[GROUP + 2u * MAX_RADIUS];
@@ -64,6 +70,7 @@ void main() {
     float slope = min(abs(df), abs(db)) >= 3.4e38 ? 0.0 : (abs(df) <= abs(db) ? df : db);
 
     float sigma = max(0.5 * float(pc.radius), 0.5);
+    float tolerance = min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius);
     float sum = 0.0;
     float weights = 0.0;
     for (int offset = -int(pc.radius); offset <= int(pc.radius); ++offset) {
@@ -71,9 +78,9 @@ void main() {
         if (!(d > 0.0)) {
             continue;
         }
-        float deviation = abs(d - (depth + slope * float(offset))) / depth;
+        float deviation = abs(d - (depth + slope * float(offset)));
         float w = exp(-float(offset * offset) / (2.0 * sigma * sigma))
-                * max(0.0, 1.0 - deviation / DEPTH_TOLERANCE);
+                * max(0.0, 1.0 - deviation / tolerance);
         sum += w * span_ao[centre + offset];
         weights += w;
     }

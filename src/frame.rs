@@ -12,14 +12,14 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::method::Method;
-use crate::passes::blur::{validate_blur_radius, BilateralBlur, BlurAxis, BlurResources};
+use crate::passes::ao_kernel::AoKernel;
+use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
-use crate::passes::prepass::{create_depth_image, view_projection, DepthPrepass};
-use crate::passes::ssao::{validate_samples, AoConstants, SsaoPass};
-use crate::passes::tile::DepthTile;
-use crate::scene::{Camera, Mesh, Projection};
+use crate::passes::prepass::{create_depth_image, DepthPrepass};
+use crate::scene::Mesh;
+pub use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::{
     Access, BarrierTracker, Buffer, Context, Image, ImageDesc, PassTime, ResourceId, Submitter,
     Timer,
@@ -27,90 +27,6 @@ use crate::vk::{
 
 /// The format of every AO image.
 pub const AO_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
-
-/// Image size, camera and projection of a frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrameSettings {
-    pub width: u32,
-    pub height: u32,
-    pub camera: Camera,
-    pub projection: Projection,
-}
-
-impl FrameSettings {
-    /// Checks the camera, the projection and that the size fits the device.
-    pub fn validate(&self, ctx: &Context) -> Result<()> {
-        self.camera.validate()?;
-        self.projection.validate()?;
-        let max = ctx.info().max_image_dimension_2d;
-        for (name, value) in [("--width", self.width), ("--height", self.height)] {
-            if value == 0 || value > max {
-                return Err(Error::invalid(
-                    "image size",
-                    format!(
-                        "{name} must be between 1 and {max} (this device's limit), got {value}"
-                    ),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    pub fn extent(&self) -> vk::Extent2D {
-        vk::Extent2D {
-            width: self.width,
-            height: self.height,
-        }
-    }
-
-    pub fn aspect(&self) -> f64 {
-        f64::from(self.width) / f64::from(self.height)
-    }
-
-    /// `(focal / aspect, focal)`: the projection's x and y scale, as the kernels use them.
-    pub fn proj_scale(&self) -> [f32; 2] {
-        let m = self.projection.matrix(self.aspect());
-        [m.x_axis.x as f32, -m.y_axis.y as f32]
-    }
-}
-
-/// Which AO methods to compute and how.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AoSettings {
-    pub methods: Vec<Method>,
-    /// Occlusion radius in world units.
-    pub radius: f64,
-    /// Samples per pixel of `ssao` and `hemi`.
-    pub samples: u32,
-    /// Bilateral blur radius in pixels; 0 means no blur passes at all.
-    pub blur_radius: u32,
-    pub tile: DepthTile,
-}
-
-impl Default for AoSettings {
-    fn default() -> Self {
-        AoSettings {
-            methods: Vec::new(),
-            radius: 1.0,
-            samples: 16,
-            blur_radius: 4,
-            tile: DepthTile::default(),
-        }
-    }
-}
-
-impl AoSettings {
-    pub fn validate(&self) -> Result<()> {
-        if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(Error::invalid(
-                "radius",
-                format!("--radius must be positive and finite, got {}", self.radius),
-            ));
-        }
-        validate_samples(self.samples)?;
-        validate_blur_radius(self.blur_radius)
-    }
-}
 
 /// What a rendered frame gives back.
 #[derive(Debug, Clone)]
@@ -133,7 +49,7 @@ struct BlurStage {
 /// Everything the AO methods need; absent when no method is asked for.
 struct AoStage {
     // Passes hold descriptors pointing at the images: declared first, dropped first.
-    kernels: Vec<SsaoPass>,
+    kernels: Vec<AoKernel>,
     blur: Option<BlurStage>,
     raw: Image,
     readbacks: Vec<Buffer>,
@@ -195,7 +111,7 @@ impl Frame {
         if !ao_settings.methods.is_empty() {
             ao_settings.tile.validate(ctx.info())?;
         }
-        let extent = settings.extent();
+        let extent = settings.render_extent();
         let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::empty())?;
         let mut linear_usage = vk::ImageUsageFlags::TRANSFER_SRC;
         if !ao_settings.methods.is_empty() {
@@ -211,7 +127,7 @@ impl Frame {
                 aspect: vk::ImageAspectFlags::COLOR,
             },
         )?;
-        let ao = Self::create_ao_stage(ctx, &ao_settings, extent, &linear)?;
+        let ao = Self::create_ao_stage(ctx, &ao_settings, &settings, &linear)?;
         Ok(Frame {
             ctx: ctx.clone(),
             settings,
@@ -220,7 +136,7 @@ impl Frame {
             prepass: DepthPrepass::new(ctx, mesh, settings.camera.eye, &settings.projection)?,
             depth,
             linear,
-            depth_readback: readback_buffer(ctx, "linear depth readback", extent)?,
+            depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent())?,
             timer: Timer::new(ctx, 2 + 3 * ao_settings.methods.len() as u32)?,
             submitter: Submitter::new(ctx)?,
             ao_settings,
@@ -230,12 +146,13 @@ impl Frame {
     fn create_ao_stage(
         ctx: &Arc<Context>,
         ao: &AoSettings,
-        extent: vk::Extent2D,
+        settings: &FrameSettings,
         linear: &Image,
     ) -> Result<Option<AoStage>> {
         if ao.methods.is_empty() {
             return Ok(None);
         }
+        let extent = settings.render_extent();
         let blurred = ao.blur_radius > 0;
         let raw_usage = if blurred {
             vk::ImageUsageFlags::SAMPLED
@@ -264,12 +181,12 @@ impl Frame {
         let kernels = ao
             .methods
             .iter()
-            .map(|&method| SsaoPass::new(ctx, method, ao.tile, linear, &raw))
+            .map(|&method| AoKernel::new(ctx, method, ao.tile, linear, &raw))
             .collect::<Result<Vec<_>>>()?;
         let readbacks = ao
             .methods
             .iter()
-            .map(|m| readback_buffer(ctx, &format!("{} readback", m.name()), extent))
+            .map(|m| readback_buffer(ctx, &format!("{} readback", m.name()), settings.extent()))
             .collect::<Result<Vec<_>>>()?;
         Ok(Some(AoStage {
             kernels,
@@ -282,18 +199,17 @@ impl Frame {
     /// Renders one frame and reads depth and AO back.
     pub fn render(&mut self) -> Result<FrameResult> {
         let device = self.ctx.device().clone();
-        let extent = self.settings.extent();
-        let mapping = self.settings.projection.depth_mapping();
-        let view_proj = view_projection(
-            &self.settings.camera,
-            &self.settings.projection,
-            self.settings.aspect(),
-        );
-        let constants = AoConstants {
-            extent: [extent.width, extent.height],
-            proj_scale: self.settings.proj_scale(),
-            radius: self.ao_settings.radius as f32,
-            samples: self.ao_settings.samples,
+        let settings = self.settings;
+        let extent = settings.render_extent();
+        let mapping = settings.projection.depth_mapping();
+        let view_proj = (settings.render_matrix() * settings.camera.view_rotation()).as_mat4();
+        // The view inside the guard band: what every output holds.
+        let crop = vk::Rect2D {
+            offset: vk::Offset2D {
+                x: settings.guard_band as i32,
+                y: settings.guard_band as i32,
+            },
+            extent: settings.extent(),
         };
         let mut tracker = BarrierTracker::new();
         let depth = self.depth.track(&mut tracker, "depth", Access::Nothing);
@@ -307,6 +223,7 @@ impl Frame {
             linearize,
             timer,
             ao,
+            ao_settings,
             linear: linear_image,
             depth: depth_image,
             depth_readback: depth_readback_buffer,
@@ -314,41 +231,32 @@ impl Frame {
             ..
         } = self;
         submitter.run(|cmd| {
+            let mut rec = Recorder {
+                device: &device,
+                cmd,
+                tracker: &mut tracker,
+                timer,
+            };
             // SAFETY: `cmd` is recording on this device; every image and buffer recorded
             // here belongs to this frame and outlives the submission, which run() waits on.
             unsafe {
-                timer.reset(cmd);
-                tracker.discard(depth, Access::DepthAttachmentWrite);
-                let scope = timer.begin(cmd, "prepass")?;
-                tracker.record(&device, cmd);
-                prepass.record(cmd, &mut tracker, depth, depth_image, view_proj)?;
-                timer.end(cmd, scope);
-
-                tracker.transition(depth, Access::ComputeSampledRead);
-                tracker.discard(linear, Access::ComputeStorageWrite);
-                let scope = timer.begin(cmd, "linear_depth")?;
-                tracker.record(&device, cmd);
-                linearize.record(cmd, &mut tracker, (depth, linear), extent, mapping)?;
-                timer.end(cmd, scope);
-
-                record_readback(
-                    &device,
-                    cmd,
-                    &mut tracker,
+                rec.timer.reset(cmd);
+                rec.tracker.discard(depth, Access::DepthAttachmentWrite);
+                rec.timed("prepass", |cmd, tracker| {
+                    prepass.record(cmd, tracker, depth, depth_image, view_proj)
+                })?;
+                rec.tracker.transition(depth, Access::ComputeSampledRead);
+                rec.tracker.discard(linear, Access::ComputeStorageWrite);
+                rec.timed("linear_depth", |cmd, tracker| {
+                    linearize.record(cmd, tracker, (depth, linear), extent, mapping)
+                })?;
+                rec.readback(
                     (linear, linear_image),
                     (depth_readback, depth_readback_buffer),
+                    crop,
                 )?;
                 if let Some(ao) = ao.as_ref() {
-                    record_ao(
-                        &device,
-                        cmd,
-                        &mut tracker,
-                        timer,
-                        ao,
-                        linear,
-                        &constants,
-                        extent,
-                    )?;
+                    rec.ao_methods(ao, ao_settings, &settings, linear, crop)?;
                 }
             }
             Ok(())
@@ -370,86 +278,127 @@ impl Frame {
     }
 }
 
-/// Records every AO method in turn: kernel, blur (if any), readback. The AO images are
-/// reused from one method to the next, with the barriers that reuse needs.
-///
-/// # Safety
-/// As for the recording in [`Frame::render`].
-#[allow(clippy::too_many_arguments)]
-unsafe fn record_ao(
-    device: &ash::Device,
+/// What recording a frame needs at hand.
+struct Recorder<'a> {
+    device: &'a ash::Device,
     cmd: vk::CommandBuffer,
-    tracker: &mut BarrierTracker,
-    timer: &mut Timer,
-    ao: &AoStage,
-    linear: ResourceId,
-    constants: &AoConstants,
-    extent: vk::Extent2D,
-) -> Result<()> {
-    let raw = ao.raw.track(tracker, "ao", Access::Nothing);
-    let blur_ids = ao.blur.as_ref().map(|stage| {
-        let temporary = stage
-            .temporary
-            .track(tracker, "ao blur temporary", Access::Nothing);
-        let output = stage.output.track(tracker, "ao blurred", Access::Nothing);
-        BlurResources {
-            linear_depth: linear,
-            input: raw,
-            temporary,
-            output,
-        }
-    });
-    for (kernel, buffer) in ao.kernels.iter().zip(&ao.readbacks) {
-        let name = kernel.method().name();
-        tracker.transition(linear, Access::ComputeSampledRead);
-        tracker.discard(raw, Access::ComputeStorageWrite);
-        // SAFETY: per the function's contract.
-        unsafe {
-            let scope = timer.begin(cmd, name)?;
-            tracker.record(device, cmd);
-            kernel.record(cmd, tracker, (linear, raw), constants)?;
-            timer.end(cmd, scope);
-        }
-        let mut result = (raw, &ao.raw);
-        if let (Some(stage), Some(ids)) = (ao.blur.as_ref(), blur_ids.as_ref()) {
-            for (axis, suffix) in [
-                (BlurAxis::Horizontal, "blur_h"),
-                (BlurAxis::Vertical, "blur_v"),
-            ] {
-                let (reads, write) = BilateralBlur::accesses(axis, ids);
-                for read in reads {
-                    tracker.transition(read, Access::ComputeSampledRead);
-                }
-                tracker.discard(write, Access::ComputeStorageWrite);
-                // SAFETY: per the function's contract.
-                unsafe {
-                    let scope = timer.begin(cmd, &format!("{name}.{suffix}"))?;
-                    tracker.record(device, cmd);
-                    stage.blur.record(cmd, tracker, axis, ids, extent)?;
-                    timer.end(cmd, scope);
-                }
-            }
-            result = (ids.output, &stage.output);
-        }
-        let readback =
-            tracker.track_buffer(&format!("{name} readback"), buffer.raw, Access::Nothing);
-        // SAFETY: per the function's contract.
-        unsafe { record_readback(device, cmd, tracker, result, (readback, buffer))? };
-    }
-    Ok(())
+    tracker: &'a mut BarrierTracker,
+    timer: &'a mut Timer,
 }
 
-/// Copies an R32F image into a host-visible buffer and makes it visible to the host, with
-/// the barriers before and after.
+impl Recorder<'_> {
+    /// One timed pass: the barriers of the transitions declared so far, then `record`.
+    ///
+    /// # Safety
+    /// As for the recording in [`Frame::render`].
+    unsafe fn timed(
+        &mut self,
+        name: &str,
+        record: impl FnOnce(vk::CommandBuffer, &mut BarrierTracker) -> Result<()>,
+    ) -> Result<()> {
+        // SAFETY: per the function's contract.
+        unsafe {
+            let scope = self.timer.begin(self.cmd, name)?;
+            self.tracker.record(self.device, self.cmd);
+            record(self.cmd, self.tracker)?;
+            self.timer.end(self.cmd, scope);
+        }
+        Ok(())
+    }
+
+    /// # Safety
+    /// As for [`record_readback`].
+    unsafe fn readback(
+        &mut self,
+        image: (ResourceId, &Image),
+        buffer: (ResourceId, &Buffer),
+        crop: vk::Rect2D,
+    ) -> Result<()> {
+        // SAFETY: per the function's contract.
+        unsafe { record_readback(self.device, self.cmd, self.tracker, image, buffer, crop) }
+    }
+
+    /// Every AO method in turn: kernel, blur (if any), readback. The AO images are reused
+    /// from one method to the next, with the barriers that reuse needs.
+    ///
+    /// # Safety
+    /// As for the recording in [`Frame::render`].
+    unsafe fn ao_methods(
+        &mut self,
+        ao: &AoStage,
+        ao_settings: &AoSettings,
+        settings: &FrameSettings,
+        linear: ResourceId,
+        crop: vk::Rect2D,
+    ) -> Result<()> {
+        let extent = settings.render_extent();
+        let raw = ao.raw.track(self.tracker, "ao", Access::Nothing);
+        let blur_ids = ao.blur.as_ref().map(|stage| BlurResources {
+            linear_depth: linear,
+            input: raw,
+            temporary: stage
+                .temporary
+                .track(self.tracker, "ao blur temporary", Access::Nothing),
+            output: stage
+                .output
+                .track(self.tracker, "ao blurred", Access::Nothing),
+        });
+        for (kernel, buffer) in ao.kernels.iter().zip(&ao.readbacks) {
+            let method = kernel.method();
+            let constants = ao_settings.constants(method, settings);
+            self.tracker.transition(linear, Access::ComputeSampledRead);
+            self.tracker.discard(raw, Access::ComputeStorageWrite);
+            // SAFETY: per the function's contract (for this and the blocks below).
+            unsafe {
+                self.timed(method.name(), |cmd, tracker| {
+                    kernel.record(cmd, tracker, (linear, raw), &constants)
+                })?;
+            }
+            let mut result = (raw, &ao.raw);
+            if let (Some(stage), Some(ids)) = (ao.blur.as_ref(), blur_ids.as_ref()) {
+                for (axis, suffix) in [
+                    (BlurAxis::Horizontal, "blur_h"),
+                    (BlurAxis::Vertical, "blur_v"),
+                ] {
+                    let (reads, write) = BilateralBlur::accesses(axis, ids);
+                    for read in reads {
+                        self.tracker.transition(read, Access::ComputeSampledRead);
+                    }
+                    self.tracker.discard(write, Access::ComputeStorageWrite);
+                    let name = format!("{}.{suffix}", method.name());
+                    unsafe {
+                        self.timed(&name, |cmd, tracker| {
+                            stage
+                                .blur
+                                .record(cmd, tracker, axis, ids, extent, constants.radius)
+                        })?;
+                    }
+                }
+                result = (ids.output, &stage.output);
+            }
+            let name = format!("{} readback", method.name());
+            let readback = self
+                .tracker
+                .track_buffer(&name, buffer.raw, Access::Nothing);
+            unsafe { self.readback(result, (readback, buffer), crop)? };
+        }
+        Ok(())
+    }
+}
+
+/// Copies the `crop` rectangle of an R32F image into a host-visible buffer and makes it
+/// visible to the host, with the barriers before and after.
 ///
 /// # Safety
-/// `cmd` is recording on `device`; the ids track the given live image and buffer.
+/// `cmd` is recording on `device`; the ids track the given live image and buffer; the
+/// buffer holds the rectangle.
 pub unsafe fn record_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     tracker: &mut BarrierTracker,
     (image_id, image): (ResourceId, &Image),
     (buffer_id, buffer): (ResourceId, &Buffer),
+    crop: vk::Rect2D,
 ) -> Result<()> {
     tracker.transition(image_id, Access::TransferRead);
     tracker.discard(buffer_id, Access::TransferWrite);
@@ -464,7 +413,7 @@ pub unsafe fn record_readback(
             image.raw,
             Access::TransferRead.info().layout,
             buffer.raw,
-            &[image.copy_region()],
+            &[image.copy_region(crop)],
         );
         tracker.transition(buffer_id, Access::HostRead);
         tracker.record(device, cmd);

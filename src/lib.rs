@@ -19,7 +19,9 @@ pub mod frame;
 pub mod method;
 pub mod output;
 pub mod passes;
+pub mod preset;
 pub mod scene;
+pub mod settings;
 pub mod vk;
 
 pub use error::{Error, Result};

@@ -31,7 +31,7 @@ impl Method {
     ];
 
     /// The methods this version computes; `all` means these.
-    pub const AVAILABLE: [Method; 2] = [Method::Ssao, Method::Hemi];
+    pub const AVAILABLE: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -93,7 +93,7 @@ mod tests {
         );
         let err = Method::parse_list("ssao,fancy").unwrap_err().to_string();
         assert!(err.contains("`fancy`"), "{err}");
-        let err = Method::parse_list("gtao").unwrap_err().to_string();
+        let err = Method::parse_list("reference").unwrap_err().to_string();
         assert!(err.contains("not implemented"), "{err}");
     }
 }

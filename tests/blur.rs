@@ -29,8 +29,9 @@ fn image(ctx: &Arc<Context>, name: &str, usage: vk::ImageUsageFlags) -> Image {
     Image::new(ctx, name, desc).unwrap()
 }
 
-/// Uploads depth and AO, blurs with `radius`, and reads the result back.
-fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
+/// Uploads depth and AO, blurs with `radius` pixels for an AO radius of `world_radius`,
+/// and reads the result back.
+fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
     let ctx = context();
     let upload = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
     let depth_image = image(&ctx, "depth", upload);
@@ -91,7 +92,7 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
                         staging.raw,
                         image.raw,
                         Access::TransferWrite.info().layout,
-                        &[image.copy_region()],
+                        &[image.copy_region(image.rect())],
                     );
                 }
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
@@ -101,7 +102,7 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
                     }
                     tracker.discard(write, Access::ComputeStorageWrite);
                     tracker.record(&device, cmd);
-                    blur.record(cmd, &mut tracker, axis, &ids, extent)?;
+                    blur.record(cmd, &mut tracker, axis, &ids, extent, world_radius)?;
                 }
                 record_readback(
                     &device,
@@ -109,6 +110,7 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
                     &mut tracker,
                     (ids.output, &output),
                     (readback_id, &readback),
+                    output.rect(),
                 )?;
             }
             Ok(())
@@ -120,7 +122,8 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32) -> Vec<f32> {
     values
 }
 
-/// Depth 10 left of the step (x < 24), 14 right of it, times `scale`; AO noisy on the left
+/// Depth 10 left of the step (x < 24), 14 right of it, times `scale` (with R = `scale`, the
+/// scene is the same at every scale); AO noisy on the left
 /// (a fixed pseudo-random pattern around 0.5), constant 0.8 on the right.
 fn step_scene(scale: f32) -> (Vec<f32>, Vec<f32>) {
     let mut state = 12345u32;
@@ -153,7 +156,7 @@ fn deviation(values: &[f32], pick: impl Fn(u32) -> bool) -> (f64, f64) {
 #[test]
 fn the_blur_smooths_noise_keeps_constants_and_never_crosses_a_depth_step() {
     let (depth, ao) = step_scene(1.0);
-    let blurred = blur(&depth, &ao, 4);
+    let blurred = blur(&depth, &ao, 4, 1.0);
     for y in 0..HEIGHT {
         for x in WIDTH / 2..WIDTH {
             let k = blurred[(y * WIDTH + x) as usize];
@@ -175,10 +178,10 @@ fn the_blur_smooths_noise_keeps_constants_and_never_crosses_a_depth_step() {
 #[test]
 fn the_blur_is_the_same_at_every_scene_scale() {
     let (depth, ao) = step_scene(1.0);
-    let reference = blur(&depth, &ao, 4);
+    let reference = blur(&depth, &ao, 4, 1.0);
     for scale in [1e-3, 1e3] {
         let (scaled_depth, _) = step_scene(scale);
-        let scaled = blur(&scaled_depth, &ao, 4);
+        let scaled = blur(&scaled_depth, &ao, 4, scale);
         let worst = reference
             .iter()
             .zip(&scaled)
@@ -198,7 +201,7 @@ fn background_stays_exactly_one_and_gives_nothing_to_its_neighbours() {
             ao[(y * WIDTH + x) as usize] = 0.0;
         }
     }
-    let blurred = blur(&depth, &ao, 6);
+    let blurred = blur(&depth, &ao, 6, 1.0);
     for y in 0..HEIGHT {
         for x in 20..28 {
             assert_eq!(blurred[(y * WIDTH + x) as usize], 1.0);

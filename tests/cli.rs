@@ -288,9 +288,18 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
                 "hemi",
                 "hemi.blur_h",
                 "hemi.blur_v",
+                "hbao",
+                "hbao.blur_h",
+                "hbao.blur_v",
+                "gtao",
+                "gtao.blur_h",
+                "gtao.blur_v",
             ][..],
         ),
-        ("0", &["prepass", "linear_depth", "ssao", "hemi"][..]),
+        (
+            "0",
+            &["prepass", "linear_depth", "ssao", "hemi", "hbao", "gtao"][..],
+        ),
     ] {
         let dir = temp_dir(&format!("ao-blur-{blur}"));
         let out = dir.join("out");
@@ -317,7 +326,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             "{stderr}"
         );
         let stdout = String::from_utf8_lossy(&output.stdout);
-        for method in ["ssao", "hemi"] {
+        for method in ["ssao", "hemi", "hbao", "gtao"] {
             let (w, h, ao) = read_exr(&out.join(format!("ao-{method}.exr")));
             assert_eq!((w, h), (48, 32));
             assert!(ao.iter().all(|k| (0.0..=1.0).contains(k)), "{method}");
@@ -337,8 +346,20 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
                 .unwrap();
-        assert_eq!(report["methods"], serde_json::json!(["ssao", "hemi"]));
+        assert_eq!(
+            report["methods"],
+            serde_json::json!(["ssao", "hemi", "hbao", "gtao"])
+        );
         assert_eq!(report["settings"]["samples"], 16);
+        assert_eq!(
+            report["settings"]["hbao"],
+            serde_json::json!({"directions": 8, "steps": 6})
+        );
+        assert_eq!(
+            report["settings"]["gtao"],
+            serde_json::json!({"directions": 3, "steps": 6})
+        );
+        assert_eq!(report["preset"], "medium");
         let names: Vec<&str> = report["passes"]
             .as_array()
             .unwrap()

@@ -81,13 +81,55 @@ pub struct RenderArgs {
     pub radius: Option<f64>,
 
     /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (every method
-    /// this version computes: ssao, hemi); or `none` for depth only.
-    #[arg(long, value_name = "LIST", default_value = "ssao,hemi")]
+    /// this version computes: ssao, hemi, hbao, gtao); or `none` for depth only.
+    #[arg(long, value_name = "LIST", default_value = "all")]
     pub method: String,
 
-    /// Samples per pixel of ssao and hemi (1 to 1024).
-    #[arg(long, value_name = "N", default_value_t = 16)]
-    pub samples: u32,
+    /// Quality preset: low, medium, high or ultra (samples of ssao/hemi, directions x steps
+    /// of hbao/gtao; see the README). Explicit --samples, --directions, --steps override it.
+    #[arg(long, value_name = "NAME", default_value = "medium")]
+    pub preset: String,
+
+    /// Samples per pixel of ssao and hemi (1 to 1024) [default: the preset's, 16 for medium].
+    #[arg(long, value_name = "N")]
+    pub samples: Option<u32>,
+
+    /// Directions of hbao, slices of gtao (1 to 64) [default: the preset's].
+    #[arg(long, value_name = "D")]
+    pub directions: Option<u32>,
+
+    /// Steps per direction of hbao, per slice side of gtao (1 to 64) [default: the preset's].
+    #[arg(long, value_name = "S")]
+    pub steps: Option<u32>,
+
+    /// HBAO's tangent bias angle in degrees (0 to 60), against self-occlusion on slopes.
+    #[arg(
+        long,
+        value_name = "DEGREES",
+        default_value_t = 5.0,
+        allow_hyphen_values = true
+    )]
+    pub bias: f64,
+
+    /// Occluder thickness behind each depth sample for hbao and gtao, as a fraction of the
+    /// radius, or `inf` for the classic infinitely thick heightfield.
+    #[arg(long, value_name = "T|inf", default_value = "0.5", value_parser = parse_thickness, allow_hyphen_values = true)]
+    pub thickness: Thickness,
+
+    /// The most pixels the radius may project to in hbao and gtao (bounds their cost when the
+    /// camera is close).
+    #[arg(
+        long,
+        value_name = "PIXELS",
+        default_value_t = 128.0,
+        allow_hyphen_values = true
+    )]
+    pub max_radius_px: f64,
+
+    /// Pixels rendered around the view on each side so that occluders just outside it count;
+    /// every output is cropped back to exactly the requested view.
+    #[arg(long, value_name = "PIXELS", default_value_t = 0)]
+    pub guard_band: u32,
 
     /// Radius in pixels of the depth-aware blur after each AO kernel (0 to 32); 0 turns the
     /// blur passes off entirely.
@@ -139,6 +181,17 @@ fn parse_vec3(text: &str) -> Result<DVec3, String> {
             .ok_or_else(|| format!("`{s}` is not a finite number"))
     };
     Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+}
+
+/// `--thickness`: a fraction of the radius, or infinite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thickness(pub Option<f64>);
+
+fn parse_thickness(text: &str) -> Result<Thickness, String> {
+    match parse_far(text)? {
+        Far::Infinite => Ok(Thickness(None)),
+        Far::Finite(t) => Ok(Thickness(Some(t))),
+    }
 }
 
 fn parse_far(text: &str) -> Result<Far, String> {

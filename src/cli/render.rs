@@ -7,6 +7,7 @@ use serde_json::json;
 use vkao::frame::{AoSettings, Frame, FrameSettings};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
 use vkao::passes::tile::DepthTile;
+use vkao::preset::Preset;
 use vkao::scene::{Camera, Far, Projection, Scene};
 use vkao::vk::{summarize, Context, ContextOptions, PassStats};
 use vkao::Method;
@@ -39,16 +40,22 @@ fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Res
         apron: args.apron,
         enabled: true,
     };
-    let ao = AoSettings {
-        methods,
-        radius: args.radius.unwrap_or(view.radius),
-        samples: args.samples,
-        blur_radius: args.blur_radius,
-        tile: if args.direct_fetch {
-            tile.direct()
-        } else {
-            tile
-        },
+    let mut ao = AoSettings::from_preset(Preset::parse(&args.preset)?);
+    ao.methods = methods;
+    ao.radius = args.radius.unwrap_or(view.radius);
+    ao.samples = args.samples.unwrap_or(ao.samples);
+    for steps in [&mut ao.hbao, &mut ao.gtao] {
+        steps.directions = args.directions.unwrap_or(steps.directions);
+        steps.steps = args.steps.unwrap_or(steps.steps);
+    }
+    ao.bias_degrees = args.bias;
+    ao.thickness = args.thickness.0;
+    ao.max_radius_px = args.max_radius_px;
+    ao.blur_radius = args.blur_radius;
+    ao.tile = if args.direct_fetch {
+        tile.direct()
+    } else {
+        tile
     };
     ao.validate()?;
     Ok(Resolved {
@@ -57,6 +64,7 @@ fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Res
             height: args.height,
             camera,
             projection,
+            guard_band: args.guard_band,
         },
         ao,
     })
@@ -140,11 +148,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         "resolution": { "width": w, "height": h },
         "radius": ao.radius,
         "methods": ao.methods,
-        "settings": {
-            "samples": ao.samples,
-            "blur_radius": ao.blur_radius,
-            "depth_tile": ao.tile,
-        },
+        "guard_band": settings.guard_band,
+        "preset": args.preset,
+        "settings": ao,
         "device": { "name": info.name, "driver": info.driver },
         "frames": args.frames,
         "passes": passes,

@@ -26,6 +26,8 @@ pub struct BlurConstants {
     pub extent: [u32; 2],
     pub radius: u32,
     pub vertical: u32,
+    /// The AO radius in world units: the blur's depth tolerance is at most a tenth of it.
+    pub world_radius: f32,
 }
 
 /// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
@@ -109,6 +111,7 @@ impl BilateralBlur {
     }
 
     /// Records one pass; the caller records the barriers [`Self::accesses`] names first.
+    /// `world_radius` is the AO radius the input was computed with.
     ///
     /// # Safety
     /// `cmd` is recording on this device; `resources` track the images this blur was
@@ -120,6 +123,7 @@ impl BilateralBlur {
         axis: BlurAxis,
         resources: &BlurResources,
         extent: vk::Extent2D,
+        world_radius: f32,
     ) -> Result<()> {
         let (reads, write) = Self::accesses(axis, resources);
         for read in reads {
@@ -134,6 +138,7 @@ impl BilateralBlur {
             extent: [extent.width, extent.height],
             radius: self.radius,
             vertical,
+            world_radius,
         };
         // SAFETY: per the function's contract; the accesses were checked above.
         unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) };
@@ -146,8 +151,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn push_constants_are_four_words() {
-        assert_eq!(std::mem::size_of::<BlurConstants>(), 16);
+    fn push_constants_are_five_words() {
+        assert_eq!(std::mem::size_of::<BlurConstants>(), 20);
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! One file per pass. Each states what it reads and writes (as barrier-tracker accesses) and
 //! records itself into a command buffer it is given.
 
+pub mod ao_kernel;
 pub mod blur;
 pub mod linear_depth;
 pub mod prepass;
-pub mod ssao;
 pub mod tile;

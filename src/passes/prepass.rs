@@ -11,7 +11,7 @@ use ash::vk;
 use glam::{DVec3, Mat4};
 
 use crate::error::{Error, Result};
-use crate::scene::{Camera, Mesh, Projection};
+use crate::scene::{Mesh, Projection};
 use crate::vk::pipeline::{as_bytes, ShaderModule};
 use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
 
@@ -52,11 +52,6 @@ pub struct DepthPrepass {
     indices: Buffer,
     index_count: u32,
     clear_depth: f32,
-}
-
-/// The camera-relative view-projection the prepass uses, from f64 to f32 at the end.
-pub fn view_projection(camera: &Camera, projection: &Projection, aspect: f64) -> Mat4 {
-    (projection.matrix(aspect) * camera.view_rotation()).as_mat4()
 }
 
 impl DepthPrepass {

@@ -205,8 +205,16 @@ impl Image {
         tracker.track_image(name, self.raw, self.desc.aspect, current)
     }
 
-    /// A copy of the whole image to or from a tightly packed buffer.
-    pub fn copy_region(&self) -> vk::BufferImageCopy {
+    /// The whole image as a rectangle.
+    pub fn rect(&self) -> vk::Rect2D {
+        vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: self.desc.extent,
+        }
+    }
+
+    /// A copy of a rectangle of the image to or from a tightly packed buffer.
+    pub fn copy_region(&self, rect: vk::Rect2D) -> vk::BufferImageCopy {
         vk::BufferImageCopy::default()
             .image_subresource(vk::ImageSubresourceLayers {
                 aspect_mask: self.desc.aspect,
@@ -214,9 +222,14 @@ impl Image {
                 base_array_layer: 0,
                 layer_count: 1,
             })
+            .image_offset(vk::Offset3D {
+                x: rect.offset.x,
+                y: rect.offset.y,
+                z: 0,
+            })
             .image_extent(vk::Extent3D {
-                width: self.desc.extent.width,
-                height: self.desc.extent.height,
+                width: rect.extent.width,
+                height: rect.extent.height,
                 depth: 1,
             })
     }

@@ -85,12 +85,7 @@ pub fn projection(fov_y_degrees: f64, near: f64, far: Option<f64>, reverse_z: bo
 }
 
 pub fn settings(width: u32, height: u32, camera: Camera, projection: Projection) -> FrameSettings {
-    FrameSettings {
-        width,
-        height,
-        camera,
-        projection,
-    }
+    FrameSettings::new(width, height, camera, projection)
 }
 
 /// The world-space ray through the centre of pixel (x, y), written from the conventions

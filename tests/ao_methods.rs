@@ -1,7 +1,8 @@
-//! The point-sampling AO kernels (`ssao`, `hemi`) and their blur on lavapipe with validation
-//! on: open planes stay unoccluded, a corner darkens towards its crease and `hemi` follows
-//! the ground-truth definition there, the tile changes nothing, results are deterministic,
-//! background is exactly 1 and every value is finite and in [0, 1].
+//! Every screen-space AO kernel (`ssao`, `hemi`, `hbao`, `gtao`) with its blur on lavapipe
+//! with validation on: open planes stay unoccluded, a corner darkens towards its crease and
+//! `hemi` and `gtao` follow the ground-truth definition there, the tile changes nothing,
+//! results are deterministic, background is exactly 1 and every value is finite and in
+//! [0, 1].
 
 mod common;
 
@@ -14,15 +15,14 @@ use vkao::passes::tile::DepthTile;
 use vkao::scene::{Camera, Mesh, Scene};
 use vkao::Method;
 
-const METHODS: [Method; 2] = [Method::Ssao, Method::Hemi];
+const METHODS: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
 fn ao_settings(methods: &[Method], radius: f64, blur_radius: u32) -> AoSettings {
     AoSettings {
         methods: methods.to_vec(),
         radius,
-        samples: 16,
         blur_radius,
-        tile: DepthTile::default(),
+        ..AoSettings::default()
     }
 }
 
@@ -38,7 +38,9 @@ fn assert_valid_range(values: &[f32], what: &str) {
 #[test]
 fn an_open_plane_is_unoccluded_at_every_tilt() {
     let camera = Camera::new(DVec3::ZERO, DVec3::NEG_Z, DVec3::Y);
-    for tilt in [0.0f64, 30.0, 60.0, 80.0] {
+    // The point-sampling methods are specified to 80 degrees, the horizon methods to 85.
+    for tilt in [0.0f64, 30.0, 60.0, 80.0, 85.0] {
+        let methods: &[Method] = if tilt > 80.0 { &METHODS[2..] } else { &METHODS };
         let t = tilt.to_radians();
         // The plane's normal leans away from the view axis by `tilt` (about the x axis).
         let normal = DVec3::new(0.0, t.sin(), t.cos());
@@ -47,7 +49,7 @@ fn an_open_plane_is_unoccluded_at_every_tilt() {
         let mesh = square(DVec3::new(0.0, 0.0, -5.0), u, v, 500.0);
         for blur in [0, 4] {
             let s = settings(64, 48, camera, projection(60.0, 0.05, None, true));
-            let result = render(&mesh, s, ao_settings(&METHODS, 1.0, blur));
+            let result = render(&mesh, s, ao_settings(methods, 1.0, blur));
             for (method, ao) in &result.ao {
                 assert_valid_range(ao, method.name());
                 let seen: Vec<f32> = (0..ao.len())
@@ -158,7 +160,7 @@ fn a_corner_darkens_towards_its_crease_and_hemi_follows_the_ground_truth() {
             means[bands - 1] > 0.97,
             "{name}: far from the crease {means:?}"
         );
-        if *method == Method::Hemi {
+        if matches!(method, Method::Hemi | Method::Gtao) {
             let errors: Vec<f64> = distance
                 .iter()
                 .enumerate()

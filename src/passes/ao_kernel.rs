@@ -1,5 +1,7 @@
-//! The point-sampling SSAO kernels: `ssao` (Crytek sphere) and `hemi` (normal-oriented
-//! hemisphere). Both read linear depth through the shared depth tile.
+//! The AO kernels: `ssao` (Crytek sphere), `hemi` (normal-oriented hemisphere), `hbao`
+//! (horizon-based) and `gtao` (ground-truth-based horizons). All four share one host side:
+//! the same bindings and push constants, each reading linear depth through the shared depth
+//! tile; they differ only in their shader.
 //!
 //! Reads: linear depth as [`Access::ComputeSampledRead`].
 //! Writes: the AO image (R32F, k_A) as [`Access::ComputeStorageWrite`].
@@ -16,52 +18,46 @@ use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ResourceId};
 
 /// Push constants of `glsl/ao_inputs.glsl` (std430 push block).
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct AoConstants {
     pub extent: [u32; 2],
     /// `(focal / aspect, focal)` of the projection.
     pub proj_scale: [f32; 2],
     pub radius: f32,
     pub samples: u32,
+    pub directions: u32,
+    pub steps: u32,
+    pub max_radius_px: f32,
+    /// World units behind each depth sample; 0 means infinitely thick.
+    pub thickness: f32,
+    pub sin_bias: f32,
 }
 
-/// The most samples a kernel takes per pixel.
-pub const MAX_SAMPLES: u32 = 1024;
-
-/// Checks a sample count.
-pub fn validate_samples(samples: u32) -> Result<()> {
-    if samples == 0 || samples > MAX_SAMPLES {
-        return Err(Error::invalid(
-            "samples",
-            format!("--samples must be between 1 and {MAX_SAMPLES}, got {samples}"),
-        ));
-    }
-    Ok(())
-}
-
-/// One of the two point-sampling kernels, bound to its input and output images.
-pub struct SsaoPass {
+/// One AO kernel, bound to its input and output images.
+pub struct AoKernel {
     method: Method,
     tile: DepthTile,
     kernel: ComputeKernel,
 }
 
-impl SsaoPass {
-    /// `method` is [`Method::Ssao`] or [`Method::Hemi`].
+impl AoKernel {
+    /// The kernel of a screen-space `method` (not [`Method::Reference`]).
     pub fn new(
         ctx: &Arc<Context>,
         method: Method,
         tile: DepthTile,
         linear_depth: &Image,
         output: &Image,
-    ) -> Result<SsaoPass> {
+    ) -> Result<AoKernel> {
         let spirv = match method {
             Method::Ssao => shaders::SSAO_COMP,
             Method::Hemi => shaders::HEMI_COMP,
-            other => {
+            Method::Hbao => shaders::HBAO_COMP,
+            Method::Gtao => shaders::GTAO_COMP,
+            Method::Reference => {
                 return Err(Error::invalid(
                     "method",
-                    format!("{} is not a point-sampling SSAO kernel", other.name()),
+                    "the reference is ray-traced on the CPU, not a screen-space kernel",
                 ))
             }
         };
@@ -75,7 +71,7 @@ impl SsaoPass {
         // SAFETY: the set is new and unused; the frame that owns the images drops this pass
         // before them.
         unsafe { kernel.bind_images(&[linear_depth.view, output.view]) };
-        Ok(SsaoPass {
+        Ok(AoKernel {
             method,
             tile,
             kernel,
@@ -120,17 +116,14 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<AoConstants>(), 24);
+        assert_eq!(std::mem::size_of::<AoConstants>(), 44);
         assert_eq!(offset_of!(AoConstants, proj_scale), 8);
         assert_eq!(offset_of!(AoConstants, radius), 16);
         assert_eq!(offset_of!(AoConstants, samples), 20);
-    }
-
-    #[test]
-    fn sample_counts_are_checked() {
-        assert!(validate_samples(0).is_err());
-        assert!(validate_samples(1).is_ok());
-        assert!(validate_samples(MAX_SAMPLES).is_ok());
-        assert!(validate_samples(MAX_SAMPLES + 1).is_err());
+        assert_eq!(offset_of!(AoConstants, directions), 24);
+        assert_eq!(offset_of!(AoConstants, steps), 28);
+        assert_eq!(offset_of!(AoConstants, max_radius_px), 32);
+        assert_eq!(offset_of!(AoConstants, thickness), 36);
+        assert_eq!(offset_of!(AoConstants, sin_bias), 40);
     }
 }

@@ -1,0 +1,130 @@
+#version 460
+// GTAO (Jimenez et al. 2016, "Practical Realtime Strategies for Accurate Indirect
+// Occlusion"): D slices through the view vector, rotated per pixel; in each, samples on both
+// sides from S jittered steps within the projected radius, the normal projected into the
+// slice, and the cosine-weighted visible arc integrated in closed form, so the result
+// estimates k_A of the ground-truth definition. Samples farther than R do not occlude.
+//
+// The slice's visible half-disk, angles t in [n - pi/2, n + pi/2] from the view vector
+// (n: the projected normal's angle), is split into 32 sectors; each sample occludes the
+// sectors between its slab's front and back (horizon.glsl), and the visible arc is the sum
+// of the closed-form integral over the sectors left open. With infinite thickness this is
+// the classic two-horizon GTAO.
+//
+// The slices' sum is divided by what it would be with nothing occluded (which is 1 only in
+// expectation over slice angles): a ratio estimator of the same k_A that is exactly 1 on an
+// open surface whatever the slice count, where the plain sum over a few slices scatters
+// between about 0.94 and 1.1 (peers clamp the excess, which hides real occlusion).
+#include "ao_inputs.glsl"
+#include "depth_tile.glsl"
+#include "view.glsl"
+#include "sampling.glsl"
+#include "normal.glsl"
+#include "horizon.glsl"
+
+const float HALF_PI = 1.5707963267949;
+
+// The signed integral from 0 to t of |sin u| cos(u - n) du: the cosine-weighted visible arc
+// of Jimenez et al. eq. 10, extended to negative angles. Increasing on [n - pi/2, n + pi/2].
+float arc_integral(float t, float n) {
+    float a = 0.25 * (-cos(2.0 * t - n) + cos(n) + 2.0 * t * sin(n));
+    return t < 0.0 ? -a : a;
+}
+
+// Marks the sectors one side of a slice occludes. `side` is +1 or -1. Steps are spaced
+// quadratically (as XeGTAO's default distribution): dense near the pixel, where a nearby
+// occluder's elevation changes fastest with distance.
+uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, vec3 view_dir, vec2 direction,
+                  float side, float radius_px, float jitter, float start, float width) {
+    uint mask = 0u;
+    for (uint s = 0u; s < pc.steps; ++s) {
+        vec3 front;
+        vec3 back;
+        float t = (float(s) + jitter) / float(pc.steps);
+        if (!horizon_sample(pixel, direction, t * t * radius_px, front, back)) {
+            continue;
+        }
+        vec3 h = front - position;
+        float dist = length(h);
+        if (!(dist > 0.0) || dist >= pc.radius) {
+            continue;
+        }
+        // The sample sits at its pixel's centre, up to half a pixel off the slice plane,
+        // which tilts an open plane's own samples above the slice's tangent; their
+        // elevation above the 3D tangent plane is exactly 0. Samples below the bias angle
+        // (as in hbao) therefore do not occlude.
+        if (dot(normal, h) <= pc.sin_bias * dist) {
+            continue;
+        }
+        float t_front = side * acos(clamp(dot(h / dist, view_dir), -1.0, 1.0));
+        float t_back = side * acos(clamp(dot(safe_normalize(back - position), view_dir), -1.0, 1.0));
+        mask |= sector_bits(min(t_front, t_back), max(t_front, t_back), start, width);
+    }
+    return mask;
+}
+
+float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
+    vec2 extent = vec2(pc.extent);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec2 slope = depth_slope(pixel, depth, pc.extent);
+    vec3 normal = reconstruct_normal(pixel, depth, slope, position, extent, pc.proj_scale);
+    vec3 view_dir = safe_normalize(-position);
+    float rotation = pixel_rotation(pixel) * 0.5;
+    float jitter = step_jitter(pixel);
+    float width = PI / float(SECTORS);
+    float visible = 0.0;
+    float unoccluded = 0.0;
+    for (uint d = 0u; d < pc.directions; ++d) {
+        // Slices cover half a turn: each has two sides.
+        float phi = PI * float(d) / float(pc.directions) + rotation;
+        // Screen y points down, view y up.
+        vec2 screen_dir = vec2(cos(phi), -sin(phi));
+        vec3 slice_dir = vec3(cos(phi), sin(phi), 0.0);
+        vec3 ortho = slice_dir - dot(slice_dir, view_dir) * view_dir;
+        vec3 axis = safe_normalize(cross(ortho, view_dir));
+        vec3 projected = normal - axis * dot(normal, axis);
+        float projected_len = length(projected);
+        if (!(projected_len > 1e-6)) {
+            // The normal lies along the slice's axis: the slice's arc has no weight.
+            continue;
+        }
+        float cos_n = clamp(dot(projected, view_dir) / projected_len, -1.0, 1.0);
+        float n = (dot(ortho, projected) < 0.0 ? -1.0 : 1.0) * acos(cos_n);
+        float start = n - HALF_PI;
+        uint mask = occlude_side(pixel, position, normal, view_dir, screen_dir, 1.0, radius_px,
+                                 jitter, start, width)
+                  | occlude_side(pixel, position, normal, view_dir, -screen_dir, -1.0, radius_px,
+                                 jitter, start, width);
+        float open = 0.0;
+        float lowest = arc_integral(start, n);
+        float below = lowest;
+        for (uint i = 0u; i < SECTORS; ++i) {
+            float above = arc_integral(start + float(i + 1u) * width, n);
+            if ((mask & (1u << i)) == 0u) {
+                open += above - below;
+            }
+            below = above;
+        }
+        visible += projected_len * open;
+        unoccluded += projected_len * (below - lowest);
+    }
+    return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
+}
+
+void main() {
+    load_depth_tile(pc.extent);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
+        return;
+    }
+    float depth = tile_depth(pixel, pc.extent);
+    float visibility = 1.0;
+    if (depth > 0.0) {
+        float radius_px = horizon_radius_px(depth);
+        // Under one pixel: unoccluded, and no samples are taken.
+        if (radius_px >= 1.0) {
+            visibility = gtao_visibility(pixel, depth, radius_px);
+        }
+    }
+    imageStore(ao_out, pixel, vec4(visibility));
+}

@@ -1,0 +1,72 @@
+#version 460
+// HBAO (Bavoil and Sainz 2008): per pixel, D screen directions rotated per pixel, S jittered
+// steps along each within the projected radius. Elevations are measured against the tangent
+// plane of the normal reconstructed from depth (sin(elevation) = N . H / |H|, as HBAO+
+// does), above the tangent bias angle. Each rise of the horizon adds its increase of
+// sin(elevation), attenuated by W(r) = 1 - r^2 / R^2 at the sample that raised it; samples
+// beyond R are ignored. k_A = 1 - (1 / D) * sum.
+//
+// With the thickness model the horizon is a mask of sectors of sin(elevation) between the
+// bias and 1: a sample adds the sectors between its slab's back and front not yet occluded,
+// times its W(r). With infinite thickness that is exactly the incremental sum above.
+#include "ao_inputs.glsl"
+#include "depth_tile.glsl"
+#include "view.glsl"
+#include "sampling.glsl"
+#include "normal.glsl"
+#include "horizon.glsl"
+
+float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
+    vec2 extent = vec2(pc.extent);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec2 slope = depth_slope(pixel, depth, pc.extent);
+    vec3 normal = reconstruct_normal(pixel, depth, slope, position, extent, pc.proj_scale);
+    float rotation = pixel_rotation(pixel);
+    float jitter = step_jitter(pixel);
+    float step_px = radius_px / float(pc.steps);
+    float r2_max = pc.radius * pc.radius;
+    float sector_width = (1.0 - pc.sin_bias) / float(SECTORS);
+    float occlusion = 0.0;
+    for (uint d = 0u; d < pc.directions; ++d) {
+        float angle = 2.0 * PI * float(d) / float(pc.directions) + rotation;
+        vec2 direction = vec2(cos(angle), sin(angle));
+        uint mask = 0u;
+        for (uint s = 0u; s < pc.steps; ++s) {
+            vec3 front;
+            vec3 back;
+            if (!horizon_sample(pixel, direction, (float(s) + jitter) * step_px, front, back)) {
+                continue;
+            }
+            vec3 h = front - position;
+            float r2 = dot(h, h);
+            if (!(r2 > 0.0) || r2 >= r2_max) {
+                continue;
+            }
+            float sin_front = dot(normal, h) * inversesqrt(r2);
+            float sin_back = dot(normal, safe_normalize(back - position));
+            uint bits = sector_bits(sin_back, sin_front, pc.sin_bias, sector_width);
+            uint added = bits & ~mask;
+            occlusion += float(bitCount(added)) * sector_width * (1.0 - r2 / r2_max);
+            mask |= bits;
+        }
+    }
+    return clamp(1.0 - occlusion / float(pc.directions), 0.0, 1.0);
+}
+
+void main() {
+    load_depth_tile(pc.extent);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
+        return;
+    }
+    float depth = tile_depth(pixel, pc.extent);
+    float visibility = 1.0;
+    if (depth > 0.0) {
+        float radius_px = horizon_radius_px(depth);
+        // Under one pixel: unoccluded, and no samples are taken.
+        if (radius_px >= 1.0) {
+            visibility = hbao_visibility(pixel, depth, radius_px);
+        }
+    }
+    imageStore(ao_out, pixel, vec4(visibility));
+}

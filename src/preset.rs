@@ -1,0 +1,98 @@
+//! Quality presets: sample counts of `ssao`/`hemi` and directions x steps of `hbao`/`gtao`.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// Directions (slices for gtao) and steps per direction (per side for gtao).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct HorizonSteps {
+    pub directions: u32,
+    pub steps: u32,
+}
+
+impl HorizonSteps {
+    pub const fn new(directions: u32, steps: u32) -> Self {
+        HorizonSteps { directions, steps }
+    }
+}
+
+/// A named quality level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    Low,
+    Medium,
+    High,
+    Ultra,
+}
+
+/// What a preset sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Quality {
+    pub samples: u32,
+    pub hbao: HorizonSteps,
+    pub gtao: HorizonSteps,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 4] = [Preset::Low, Preset::Medium, Preset::High, Preset::Ultra];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Low => "low",
+            Preset::Medium => "medium",
+            Preset::High => "high",
+            Preset::Ultra => "ultra",
+        }
+    }
+
+    pub fn parse(name: &str) -> Result<Preset> {
+        Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "preset",
+                    format!("unknown preset `{name}` (choose from low, medium, high, ultra)"),
+                )
+            })
+    }
+
+    /// The settings of each level. Medium is the default: 16 samples, HBAO 8 x 6 as in the
+    /// paper, GTAO 3 slices x 6 steps per side.
+    pub fn quality(self) -> Quality {
+        let (samples, hbao, gtao) = match self {
+            Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(2, 4)),
+            Preset::Medium => (16, HorizonSteps::new(8, 6), HorizonSteps::new(3, 6)),
+            Preset::High => (32, HorizonSteps::new(12, 8), HorizonSteps::new(4, 8)),
+            Preset::Ultra => (64, HorizonSteps::new(16, 8), HorizonSteps::new(8, 8)),
+        };
+        Quality {
+            samples,
+            hbao,
+            gtao,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_parse_and_grow() {
+        assert_eq!(Preset::parse("high").unwrap(), Preset::High);
+        assert!(Preset::parse("max").is_err());
+        let costs: Vec<u32> = Preset::ALL
+            .iter()
+            .map(|p| {
+                let q = p.quality();
+                q.samples + q.hbao.directions * q.hbao.steps + q.gtao.directions * q.gtao.steps
+            })
+            .collect();
+        assert!(costs.windows(2).all(|w| w[0] < w[1]), "{costs:?}");
+        assert_eq!(Preset::Medium.quality().samples, 16);
+        assert_eq!(Preset::Medium.quality().hbao, HorizonSteps::new(8, 6));
+    }
+}

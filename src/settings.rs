@@ -1,0 +1,343 @@
+//! What a frame renders: the view (size, camera, projection, guard band) and the AO
+//! configuration (methods, radius, quality, thickness, blur, depth tile), each checked before
+//! anything is created.
+
+use ash::vk;
+use glam::DMat4;
+
+use crate::error::{Error, Result};
+use crate::method::Method;
+use crate::passes::ao_kernel::AoConstants;
+use crate::passes::blur::validate_blur_radius;
+use crate::passes::tile::DepthTile;
+use crate::preset::{HorizonSteps, Preset};
+use crate::scene::{Camera, Projection};
+use crate::vk::Context;
+
+/// Image size, camera and projection of a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameSettings {
+    pub width: u32,
+    pub height: u32,
+    pub camera: Camera,
+    pub projection: Projection,
+    /// Pixels rendered around the view on each side so that AO sees occluders just outside
+    /// it; outputs are cropped back to exactly `width` x `height`.
+    pub guard_band: u32,
+}
+
+impl FrameSettings {
+    /// A view without guard band.
+    pub fn new(width: u32, height: u32, camera: Camera, projection: Projection) -> Self {
+        FrameSettings {
+            width,
+            height,
+            camera,
+            projection,
+            guard_band: 0,
+        }
+    }
+
+    /// Checks the camera, the projection and that the size (with guard band) fits the device.
+    pub fn validate(&self, ctx: &Context) -> Result<()> {
+        self.camera.validate()?;
+        self.projection.validate()?;
+        let max = ctx.info().max_image_dimension_2d;
+        for (name, value) in [("--width", self.width), ("--height", self.height)] {
+            if value == 0 || value > max {
+                return Err(Error::invalid(
+                    "image size",
+                    format!(
+                        "{name} must be between 1 and {max} (this device's limit), got {value}"
+                    ),
+                ));
+            }
+        }
+        let rendered = self.render_extent_u64();
+        if rendered.0.max(rendered.1) > u64::from(max) {
+            return Err(Error::invalid(
+                "guard band",
+                format!(
+                    "--guard-band {} makes the rendered image {}x{}, over this device's limit of {max}",
+                    self.guard_band, rendered.0, rendered.1
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn render_extent_u64(&self) -> (u64, u64) {
+        let g = 2 * u64::from(self.guard_band);
+        (u64::from(self.width) + g, u64::from(self.height) + g)
+    }
+
+    /// The size of the output images.
+    pub fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D {
+            width: self.width,
+            height: self.height,
+        }
+    }
+
+    /// The size every pass renders at: the view plus the guard band on each side.
+    pub fn render_extent(&self) -> vk::Extent2D {
+        vk::Extent2D {
+            width: self.width + 2 * self.guard_band,
+            height: self.height + 2 * self.guard_band,
+        }
+    }
+
+    /// The projection of the rendered image: the view's, widened so that the view's pixels
+    /// keep their exact centres inside the guard band (NDC scaled by view / rendered size).
+    pub fn render_matrix(&self) -> DMat4 {
+        let aspect = f64::from(self.width) / f64::from(self.height);
+        let mut m = self.projection.matrix(aspect);
+        let rendered = self.render_extent();
+        m.x_axis.x *= f64::from(self.width) / f64::from(rendered.width);
+        m.y_axis.y *= f64::from(self.height) / f64::from(rendered.height);
+        m
+    }
+
+    /// `(x scale, y scale)` of [`Self::render_matrix`], as the kernels use them.
+    pub fn proj_scale(&self) -> [f32; 2] {
+        let m = self.render_matrix();
+        [m.x_axis.x as f32, -m.y_axis.y as f32]
+    }
+}
+
+/// The most samples, directions or steps a kernel takes.
+pub const MAX_SAMPLES: u32 = 1024;
+pub const MAX_DIRECTIONS: u32 = 64;
+pub const MAX_STEPS: u32 = 64;
+
+/// Which AO methods to compute and how.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AoSettings {
+    pub methods: Vec<Method>,
+    /// Occlusion radius in world units.
+    pub radius: f64,
+    /// Samples per pixel of `ssao` and `hemi`.
+    pub samples: u32,
+    pub hbao: HorizonSteps,
+    pub gtao: HorizonSteps,
+    /// The most pixels R may project to in `hbao` and `gtao` (bounds their cost up close).
+    pub max_radius_px: f64,
+    /// Occluder thickness behind each depth sample, as a fraction of R; `None` is infinitely
+    /// thick (the classic heightfield).
+    pub thickness: Option<f64>,
+    /// HBAO's tangent bias angle, degrees.
+    pub bias_degrees: f64,
+    /// Bilateral blur radius in pixels; 0 means no blur passes at all.
+    pub blur_radius: u32,
+    pub tile: DepthTile,
+}
+
+impl Default for AoSettings {
+    fn default() -> Self {
+        AoSettings::from_preset(Preset::Medium)
+    }
+}
+
+impl AoSettings {
+    /// No methods, R = 1, and the preset's sample counts, with the other defaults.
+    pub fn from_preset(preset: Preset) -> Self {
+        let quality = preset.quality();
+        AoSettings {
+            methods: Vec::new(),
+            radius: 1.0,
+            samples: quality.samples,
+            hbao: quality.hbao,
+            gtao: quality.gtao,
+            max_radius_px: 128.0,
+            thickness: Some(0.5),
+            bias_degrees: 5.0,
+            blur_radius: 4,
+            tile: DepthTile::default(),
+        }
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        let invalid = |what, message: String| Err(Error::invalid(what, message));
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return invalid(
+                "radius",
+                format!("--radius must be positive and finite, got {}", self.radius),
+            );
+        }
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return invalid(
+                "samples",
+                format!(
+                    "--samples must be between 1 and {MAX_SAMPLES}, got {}",
+                    self.samples
+                ),
+            );
+        }
+        for steps in [self.hbao, self.gtao] {
+            if !(1..=MAX_DIRECTIONS).contains(&steps.directions) {
+                return invalid(
+                    "directions",
+                    format!(
+                        "--directions must be between 1 and {MAX_DIRECTIONS}, got {}",
+                        steps.directions
+                    ),
+                );
+            }
+            if !(1..=MAX_STEPS).contains(&steps.steps) {
+                return invalid(
+                    "steps",
+                    format!(
+                        "--steps must be between 1 and {MAX_STEPS}, got {}",
+                        steps.steps
+                    ),
+                );
+            }
+        }
+        if !(self.max_radius_px.is_finite() && self.max_radius_px >= 1.0) {
+            return invalid(
+                "max radius",
+                format!(
+                    "--max-radius-px must be at least 1, got {}",
+                    self.max_radius_px
+                ),
+            );
+        }
+        if let Some(t) = self.thickness {
+            if !(t.is_finite() && t > 0.0) {
+                return invalid(
+                    "thickness",
+                    format!("--thickness must be positive (or `inf`), got {t}"),
+                );
+            }
+        }
+        if !(self.bias_degrees.is_finite() && (0.0..=60.0).contains(&self.bias_degrees)) {
+            return invalid(
+                "bias",
+                format!(
+                    "--bias must be between 0 and 60 degrees, got {}",
+                    self.bias_degrees
+                ),
+            );
+        }
+        validate_blur_radius(self.blur_radius)
+    }
+
+    /// The push constants of `method`'s kernel for a rendered image.
+    pub fn constants(&self, method: Method, frame: &FrameSettings) -> AoConstants {
+        let extent = frame.render_extent();
+        let steps = if method == Method::Gtao {
+            self.gtao
+        } else {
+            self.hbao
+        };
+        AoConstants {
+            extent: [extent.width, extent.height],
+            proj_scale: frame.proj_scale(),
+            radius: self.radius as f32,
+            samples: self.samples,
+            directions: steps.directions,
+            steps: steps.steps,
+            max_radius_px: self.max_radius_px as f32,
+            thickness: self.thickness.map_or(0.0, |t| (t * self.radius) as f32),
+            sin_bias: self.bias_degrees.to_radians().sin() as f32,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Far;
+    use glam::{DVec3, DVec4};
+
+    fn frame(guard_band: u32) -> FrameSettings {
+        FrameSettings {
+            guard_band,
+            ..FrameSettings::new(
+                64,
+                40,
+                Camera::new(DVec3::ZERO, DVec3::NEG_Z, DVec3::Y),
+                Projection {
+                    fov_y_degrees: 60.0,
+                    near: 0.1,
+                    far: Far::Infinite,
+                    reverse_z: true,
+                },
+            )
+        }
+    }
+
+    #[test]
+    fn the_guard_band_keeps_every_view_pixel_centre() {
+        let (plain, guarded) = (frame(0), frame(16));
+        let (a, b) = (plain.render_matrix(), guarded.render_matrix());
+        let point = DVec4::new(0.7, -0.4, -3.0, 1.0);
+        let pixel = |m: DMat4, size: (f64, f64)| {
+            let c = m * point;
+            (
+                (c.x / c.w + 1.0) * 0.5 * size.0,
+                (c.y / c.w + 1.0) * 0.5 * size.1,
+            )
+        };
+        let p = pixel(a, (64.0, 40.0));
+        let q = pixel(b, (96.0, 72.0));
+        assert!((q.0 - 16.0 - p.0).abs() < 1e-9 && (q.1 - 16.0 - p.1).abs() < 1e-9);
+        assert_eq!(guarded.render_extent().width, 96);
+    }
+
+    #[test]
+    fn invalid_ao_settings_are_rejected() {
+        let ok = AoSettings::default();
+        assert!(ok.validate().is_ok());
+        let bad = [
+            AoSettings {
+                radius: -1.0,
+                ..ok.clone()
+            },
+            AoSettings {
+                samples: 0,
+                ..ok.clone()
+            },
+            AoSettings {
+                hbao: HorizonSteps::new(0, 4),
+                ..ok.clone()
+            },
+            AoSettings {
+                gtao: HorizonSteps::new(4, 65),
+                ..ok.clone()
+            },
+            AoSettings {
+                max_radius_px: 0.5,
+                ..ok.clone()
+            },
+            AoSettings {
+                thickness: Some(0.0),
+                ..ok.clone()
+            },
+            AoSettings {
+                bias_degrees: 90.0,
+                ..ok.clone()
+            },
+            AoSettings {
+                blur_radius: 99,
+                ..ok.clone()
+            },
+        ];
+        for settings in bad {
+            assert!(settings.validate().is_err(), "{settings:?}");
+        }
+    }
+
+    #[test]
+    fn thickness_is_scaled_by_the_radius_and_infinite_is_zero() {
+        let mut ao = AoSettings {
+            radius: 2.0,
+            ..AoSettings::default()
+        };
+        assert_eq!(ao.constants(Method::Gtao, &frame(0)).thickness, 1.0);
+        ao.thickness = None;
+        assert_eq!(ao.constants(Method::Hbao, &frame(0)).thickness, 0.0);
+        assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 3);
+        assert_eq!(ao.constants(Method::Hbao, &frame(0)).directions, 8);
+    }
+}
