@@ -34,8 +34,9 @@ float arc_integral(float t, float n) {
 // Marks the sectors one side of a slice occludes. `side` is +1 or -1. Steps are spaced
 // quadratically (as XeGTAO's default distribution): dense near the pixel, where a nearby
 // occluder's elevation changes fastest with distance.
-uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, vec3 view_dir, vec2 direction,
-                  float side, float radius_px, float jitter, float start, float width) {
+uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float n, float projected_len,
+                  vec2 direction, float side, float radius_px, float jitter, float start,
+                  float width) {
     uint mask = 0u;
     for (uint s = 0u; s < pc.steps; ++s) {
         vec3 front;
@@ -49,15 +50,19 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, vec3 view_dir, vec2 d
         if (!(dist > 0.0) || dist >= pc.radius) {
             continue;
         }
-        // The sample sits at its pixel's centre, up to half a pixel off the slice plane,
-        // which tilts an open plane's own samples above the slice's tangent; their
-        // elevation above the 3D tangent plane is exactly 0. Samples below the bias angle
-        // (as in hbao) therefore do not occlude.
-        if (dot(normal, h) <= pc.sin_bias * dist) {
+        // Samples at or below the bias angle above the tangent plane do not occlude.
+        float sin_front = dot(normal, h) / dist;
+        if (sin_front <= pc.sin_bias) {
             continue;
         }
-        float t_front = side * acos(clamp(dot(h / dist, view_dir), -1.0, 1.0));
-        float t_back = side * acos(clamp(dot(safe_normalize(back - position), view_dir), -1.0, 1.0));
+        // A sample's slice angle from its elevation above the tangent plane: within the
+        // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|).
+        // Samples sit at pixel centres, up to half a pixel off the slice plane; measured
+        // this way an open plane's own samples lie exactly on the tangent (angles measured
+        // from the view vector would tilt them above it).
+        float sin_back = dot(normal, safe_normalize(back - position));
+        float t_front = n + side * (HALF_PI - asin(clamp(sin_front / projected_len, -1.0, 1.0)));
+        float t_back = n + side * (HALF_PI - asin(clamp(sin_back / projected_len, -1.0, 1.0)));
         mask |= sector_bits(min(t_front, t_back), max(t_front, t_back), start, width);
     }
     return mask;
@@ -91,10 +96,10 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         float cos_n = clamp(dot(projected, view_dir) / projected_len, -1.0, 1.0);
         float n = (dot(ortho, projected) < 0.0 ? -1.0 : 1.0) * acos(cos_n);
         float start = n - HALF_PI;
-        uint mask = occlude_side(pixel, position, normal, view_dir, screen_dir, 1.0, radius_px,
-                                 jitter, start, width)
-                  | occlude_side(pixel, position, normal, view_dir, -screen_dir, -1.0, radius_px,
-                                 jitter, start, width);
+        uint mask = occlude_side(pixel, position, normal, n, projected_len, screen_dir, 1.0,
+                                 radius_px, jitter, start, width)
+                  | occlude_side(pixel, position, normal, n, projected_len, -screen_dir, -1.0,
+                                 radius_px, jitter, start, width);
         float open = 0.0;
         float lowest = arc_integral(start, n);
         float below = lowest;

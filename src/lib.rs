@@ -20,6 +20,8 @@ pub mod method;
 pub mod output;
 pub mod passes;
 pub mod preset;
+pub mod reference;
+pub mod report;
 pub mod scene;
 pub mod settings;
 pub mod vk;

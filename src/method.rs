@@ -30,8 +30,8 @@ impl Method {
         Method::Reference,
     ];
 
-    /// The methods this version computes; `all` means these.
-    pub const AVAILABLE: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    /// The screen-space methods, computed on the GPU.
+    pub const SCREEN_SPACE: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -43,15 +43,20 @@ impl Method {
         }
     }
 
-    /// Parses `none`, `all` (every available method) or a comma-separated list of names,
-    /// without duplicates. A known name this version cannot compute yet is an error.
+    /// Whether this is a GPU kernel (everything but the ray-traced reference).
+    pub fn is_screen_space(self) -> bool {
+        self != Method::Reference
+    }
+
+    /// Parses `none`, `all` (every method, the reference included) or a comma-separated list
+    /// of names, without duplicates.
     pub fn parse_list(list: &str) -> Result<Vec<Method>> {
         let list = list.trim();
         if list == "none" {
             return Ok(Vec::new());
         }
         if list == "all" {
-            return Ok(Method::AVAILABLE.to_vec());
+            return Ok(Method::ALL.to_vec());
         }
         let mut methods = Vec::new();
         for name in list.split(',').map(str::trim) {
@@ -65,12 +70,6 @@ impl Method {
                     ),
                 ));
             };
-            if !Method::AVAILABLE.contains(&method) {
-                return Err(Error::invalid(
-                    "method",
-                    format!("method `{name}` is not implemented in this version of vkao"),
-                ));
-            }
             if !methods.contains(&method) {
                 methods.push(method);
             }
@@ -86,14 +85,13 @@ mod tests {
     #[test]
     fn lists_parse() {
         assert!(Method::parse_list("none").unwrap().is_empty());
-        assert_eq!(Method::parse_list("all").unwrap(), Method::AVAILABLE);
+        assert_eq!(Method::parse_list("all").unwrap(), Method::ALL);
         assert_eq!(
             Method::parse_list("hemi, ssao,hemi").unwrap(),
             [Method::Hemi, Method::Ssao]
         );
         let err = Method::parse_list("ssao,fancy").unwrap_err().to_string();
         assert!(err.contains("`fancy`"), "{err}");
-        let err = Method::parse_list("reference").unwrap_err().to_string();
-        assert!(err.contains("not implemented"), "{err}");
+        assert!(!Method::Reference.is_screen_space());
     }
 }

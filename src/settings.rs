@@ -71,6 +71,11 @@ impl FrameSettings {
         (u64::from(self.width) + g, u64::from(self.height) + g)
     }
 
+    /// Width over height of the view.
+    pub fn aspect(&self) -> f64 {
+        f64::from(self.width) / f64::from(self.height)
+    }
+
     /// The size of the output images.
     pub fn extent(&self) -> vk::Extent2D {
         vk::Extent2D {
@@ -90,8 +95,7 @@ impl FrameSettings {
     /// The projection of the rendered image: the view's, widened so that the view's pixels
     /// keep their exact centres inside the guard band (NDC scaled by view / rendered size).
     pub fn render_matrix(&self) -> DMat4 {
-        let aspect = f64::from(self.width) / f64::from(self.height);
-        let mut m = self.projection.matrix(aspect);
+        let mut m = self.projection.matrix(self.aspect());
         let rendered = self.render_extent();
         m.x_axis.x *= f64::from(self.width) / f64::from(rendered.width);
         m.y_axis.y *= f64::from(self.height) / f64::from(rendered.height);
@@ -149,8 +153,8 @@ impl AoSettings {
             hbao: quality.hbao,
             gtao: quality.gtao,
             max_radius_px: 128.0,
-            thickness: Some(0.5),
-            bias_degrees: 5.0,
+            thickness: Some(1.0),
+            bias_degrees: 0.0,
             blur_radius: 4,
             tile: DepthTile::default(),
         }
@@ -334,7 +338,7 @@ mod tests {
             radius: 2.0,
             ..AoSettings::default()
         };
-        assert_eq!(ao.constants(Method::Gtao, &frame(0)).thickness, 1.0);
+        assert_eq!(ao.constants(Method::Gtao, &frame(0)).thickness, 2.0);
         ao.thickness = None;
         assert_eq!(ao.constants(Method::Hbao, &frame(0)).thickness, 0.0);
         assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 3);

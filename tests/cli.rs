@@ -17,9 +17,11 @@ fn vkao(args: &[&str]) -> Output {
 }
 
 fn vkao_with_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
     Command::new(env!("CARGO_BIN_EXE_vkao"))
         .args(args)
         .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cache)
         .envs(env.iter().copied())
         .output()
         .expect("the vkao binary runs")
@@ -346,10 +348,12 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         let report: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
                 .unwrap();
+        // `all` is the four kernels and the reference.
         assert_eq!(
             report["methods"],
-            serde_json::json!(["ssao", "hemi", "hbao", "gtao"])
+            serde_json::json!(["ssao", "hemi", "hbao", "gtao", "reference"])
         );
+        assert!(out.join("ao-reference.exr").exists());
         assert_eq!(report["settings"]["samples"], 16);
         assert_eq!(
             report["settings"]["hbao"],
@@ -369,6 +373,53 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         assert_eq!(names, expected_passes);
         std::fs::remove_dir_all(&dir).unwrap();
     }
+}
+
+#[test]
+fn render_with_the_reference_writes_it_and_every_methods_error() {
+    let dir = temp_dir("reference");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "40",
+        "--height",
+        "24",
+        "--method",
+        "gtao,reference",
+        "--spp",
+        "64",
+        "--validate",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let (w, h, reference) = read_exr(&out.join("ao-reference.exr"));
+    assert_eq!((w, h), (40, 24));
+    assert!(
+        reference.iter().any(|&k| k < 0.9) && reference.iter().all(|k| (0.0..=1.0).contains(k))
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["methods"], serde_json::json!(["gtao", "reference"]));
+    assert_eq!(report["reference"]["spp"], 64);
+    assert_eq!(report["reference"]["from_cache"], false);
+    let gtao = &report["errors"]["gtao"];
+    for set in ["all", "interior"] {
+        let rmse = gtao[set]["rmse"].as_f64().unwrap();
+        assert!(rmse > 0.0 && rmse < 0.2, "{set}: {rmse}");
+        assert!(gtao[set]["pixels"].as_u64().unwrap() > 100);
+    }
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("RMSE") && stdout.contains("Mrays/s"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -80,10 +80,28 @@ pub struct RenderArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub radius: Option<f64>,
 
-    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (every method
-    /// this version computes: ssao, hemi, hbao, gtao); or `none` for depth only.
-    #[arg(long, value_name = "LIST", default_value = "all")]
+    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (the four
+    /// screen-space methods and the ray-traced reference); or `none` for depth only.
+    #[arg(long, value_name = "LIST", default_value = "ssao,hemi,hbao,gtao")]
     pub method: String,
+
+    /// Also ray-trace the reference and report every method's error against it (as
+    /// `--method ...,reference` does).
+    #[arg(long)]
+    pub reference: bool,
+
+    /// Rays per pixel of the reference.
+    #[arg(long, value_name = "N", default_value_t = 256)]
+    pub spp: u32,
+
+    /// Seed of the reference's sample pattern.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+
+    /// Compute the reference even when a cached result exists (the cache is in
+    /// $VKAO_CACHE_DIR, else $XDG_CACHE_HOME/vkao, else ~/.cache/vkao).
+    #[arg(long)]
+    pub no_cache: bool,
 
     /// Quality preset: low, medium, high or ultra (samples of ssao/hemi, directions x steps
     /// of hbao/gtao; see the README). Explicit --samples, --directions, --steps override it.
@@ -106,14 +124,14 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "DEGREES",
-        default_value_t = 5.0,
+        default_value_t = 0.0,
         allow_hyphen_values = true
     )]
     pub bias: f64,
 
     /// Occluder thickness behind each depth sample for hbao and gtao, as a fraction of the
     /// radius, or `inf` for the classic infinitely thick heightfield.
-    #[arg(long, value_name = "T|inf", default_value = "0.5", value_parser = parse_thickness, allow_hyphen_values = true)]
+    #[arg(long, value_name = "T|inf", default_value = "1", value_parser = parse_thickness, allow_hyphen_values = true)]
     pub thickness: Thickness,
 
     /// The most pixels the radius may project to in hbao and gtao (bounds their cost when the
@@ -128,7 +146,7 @@ pub struct RenderArgs {
 
     /// Pixels rendered around the view on each side so that occluders just outside it count;
     /// every output is cropped back to exactly the requested view.
-    #[arg(long, value_name = "PIXELS", default_value_t = 0)]
+    #[arg(long, value_name = "PIXELS", default_value_t = 16)]
     pub guard_band: u32,
 
     /// Radius in pixels of the depth-aware blur after each AO kernel (0 to 32); 0 turns the

@@ -8,6 +8,8 @@ use vkao::frame::{AoSettings, Frame, FrameSettings};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
 use vkao::passes::tile::DepthTile;
 use vkao::preset::Preset;
+use vkao::reference::{render_reference, ReferenceImage, ReferenceSettings, MAX_SPP};
+use vkao::report::metrics::compare;
 use vkao::scene::{Camera, Far, Projection, Scene};
 use vkao::vk::{summarize, Context, ContextOptions, PassStats};
 use vkao::Method;
@@ -20,7 +22,7 @@ struct Resolved {
     ao: AoSettings,
 }
 
-fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Resolved> {
+fn resolve(args: &RenderArgs, scene: &Scene, methods: &[Method]) -> Result<Resolved> {
     let view = scene.default_view;
     let camera = Camera::new(
         args.eye.unwrap_or(view.camera.eye),
@@ -41,7 +43,12 @@ fn resolve(args: &RenderArgs, scene: &Scene, methods: Vec<Method>) -> Result<Res
         enabled: true,
     };
     let mut ao = AoSettings::from_preset(Preset::parse(&args.preset)?);
-    ao.methods = methods;
+    // The reference is ray-traced on the CPU; the frame computes the screen-space methods.
+    ao.methods = methods
+        .iter()
+        .copied()
+        .filter(|m| m.is_screen_space())
+        .collect();
     ao.radius = args.radius.unwrap_or(view.radius);
     ao.samples = args.samples.unwrap_or(ao.samples);
     for steps in [&mut ao.hbao, &mut ao.gtao] {
@@ -80,7 +87,24 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
     }
     let scene = Scene::load(&args.scene)?;
-    let Resolved { settings, ao } = resolve(args, &scene, methods)?;
+    let Resolved { settings, ao } = resolve(args, &scene, &methods)?;
+    let reference =
+        (args.reference || methods.contains(&Method::Reference)).then(|| ReferenceSettings {
+            spp: args.spp,
+            seed: args.seed,
+            cache_dir: if args.no_cache {
+                None
+            } else {
+                ReferenceSettings::default().cache_dir
+            },
+            progress: true,
+        });
+    if reference.is_some() && !(1..=MAX_SPP).contains(&args.spp) {
+        anyhow::bail!(
+            "invalid spp: --spp must be between 1 and {MAX_SPP}, got {}",
+            args.spp
+        );
+    }
 
     let mut options = ContextOptions::from_env();
     options.validate |= args.validate;
@@ -99,20 +123,43 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         frame_times.push(std::mem::take(&mut result.pass_times));
     }
     let passes = summarize(&frame_times);
+    let reference = match &reference {
+        Some(r) => Some(render_reference(&scene.mesh, &settings, ao.radius, r)?),
+        None => None,
+    };
+    let (w, h) = (settings.width, settings.height);
+    let errors: serde_json::Map<String, serde_json::Value> = match &reference {
+        Some(r) => result
+            .ao
+            .iter()
+            .map(|(m, values)| {
+                let report = compare(values, &r.k, &result.linear_depth, w as usize, h as usize);
+                Ok((m.name().to_string(), serde_json::to_value(report)?))
+            })
+            .collect::<Result<_>>()?,
+        None => serde_json::Map::new(),
+    };
+    let mut images: Vec<(&str, &[f32])> = result
+        .ao
+        .iter()
+        .map(|(m, v)| (m.name(), v.as_slice()))
+        .collect();
+    if let Some(r) = &reference {
+        images.push((Method::Reference.name(), &r.k));
+    }
 
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let (w, h) = (settings.width, settings.height);
     let depth_exr = out.join("depth.exr");
     write_exr(&depth_exr, w, h, &result.linear_depth)?;
     let depth_png = out.join("depth.png");
     write_png_gray(&depth_png, w, h, &depth_for_eyes(&result.linear_depth))?;
     let mut written = vec![depth_exr, depth_png];
-    for (method, values) in &result.ao {
-        let exr = out.join(format!("ao-{}.exr", method.name()));
+    for (name, values) in &images {
+        let exr = out.join(format!("ao-{name}.exr"));
         write_exr(&exr, w, h, values)?;
-        let png = out.join(format!("ao-{}.png", method.name()));
+        let png = out.join(format!("ao-{name}.png"));
         write_png_gray(&png, w, h, &ao_for_eyes(values))?;
         written.extend([exr, png]);
     }
@@ -147,7 +194,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
         "resolution": { "width": w, "height": h },
         "radius": ao.radius,
-        "methods": ao.methods,
+        "methods": methods,
         "guard_band": settings.guard_band,
         "preset": args.preset,
         "settings": ao,
@@ -155,6 +202,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         "frames": args.frames,
         "passes": passes,
         "gpu_total_ms": total_ms,
+        "reference": reference.as_ref().map(|r| json!({
+            "spp": args.spp,
+            "seed": args.seed,
+            "seconds": r.seconds,
+            "rays": r.rays,
+            "rays_per_second": r.rays_per_second(),
+            "from_cache": r.from_cache,
+        })),
+        "errors": errors,
         "validation": validation,
         "outputs": written
             .iter()
@@ -165,6 +221,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     write_atomic(&report_path, text.as_bytes())?;
 
     print_summary(out, &written, &passes, info);
+    if let Some(r) = &reference {
+        print_errors(&errors, &passes, r);
+    }
     // Destruction is validated too: report once the device is gone.
     drop(frame);
     drop(ctx);
@@ -179,6 +238,41 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+fn print_errors(
+    errors: &serde_json::Map<String, serde_json::Value>,
+    passes: &[PassStats],
+    reference: &ReferenceImage,
+) {
+    if reference.from_cache {
+        println!("reference: from the cache");
+    } else {
+        println!(
+            "reference: {:.1} s, {:.2} Mrays/s",
+            reference.seconds,
+            reference.rays_per_second() * 1e-6
+        );
+    }
+    println!(
+        "  {:<8} {:>9} {:>9} {:>9}",
+        "method", "GPU ms", "RMSE", "bias"
+    );
+    for (name, report) in errors {
+        let ms: f64 = passes
+            .iter()
+            .filter(|p| p.name == *name || p.name.starts_with(&format!("{name}.")))
+            .map(|p| p.ms)
+            .sum();
+        let interior = &report["interior"];
+        println!(
+            "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
+            name,
+            ms,
+            interior["rmse"].as_f64().unwrap_or(f64::NAN),
+            interior["bias"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
 }
 
 fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vkao::vk::DeviceInfo) {

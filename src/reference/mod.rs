@@ -1,0 +1,209 @@
+//! The ray-traced ground truth (method `reference`): k_A exactly as the conventions define
+//! it, by ray casting the scene geometry on the CPU with Embree.
+//!
+//! Per pixel: the surface point and geometric normal (turned towards the camera) seen
+//! through the pixel centre, found by casting the camera's ray (not read from the depth
+//! buffer); then `spp` cosine-weighted rays limited to R from a point offset along the
+//! normal by 1e-5 of the point's distance from the eye (coordinates are eye-relative, so the
+//! offset scales with the magnitudes that set f32's precision, at any scene scale); k_A is
+//! the fraction that escape. Rows run in parallel on every core; results are cached on disk.
+
+mod cache;
+mod raycast;
+mod sampling;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use embree::IntersectContext;
+use glam::{DMat4, DVec3};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::scene::Mesh;
+use crate::settings::FrameSettings;
+
+/// How to compute the reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceSettings {
+    /// Rays per pixel.
+    pub spp: u32,
+    pub seed: u64,
+    /// Where results are cached; `None` computes every time.
+    pub cache_dir: Option<PathBuf>,
+    /// Show a progress bar on stderr (only drawn on a terminal).
+    pub progress: bool,
+}
+
+impl Default for ReferenceSettings {
+    fn default() -> Self {
+        ReferenceSettings {
+            spp: 256,
+            seed: 1,
+            cache_dir: cache::default_dir(),
+            progress: true,
+        }
+    }
+}
+
+/// The most rays per pixel.
+pub const MAX_SPP: u32 = 1 << 20;
+
+/// A computed (or cached) reference image.
+#[derive(Debug, Clone)]
+pub struct ReferenceImage {
+    /// k_A per pixel, row 0 at the top; 1 where no geometry is seen.
+    pub k: Vec<f32>,
+    /// Rays cast (primary and occlusion rays); 0 when read from the cache.
+    pub rays: u64,
+    pub seconds: f64,
+    pub from_cache: bool,
+}
+
+impl ReferenceImage {
+    /// Rays per second of the computation (0 when cached).
+    pub fn rays_per_second(&self) -> f64 {
+        if self.seconds > 0.0 {
+            self.rays as f64 / self.seconds
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The unit world-space directions through every pixel centre, for the view of `frame`
+/// (without its guard band), row by row.
+fn pixel_directions(frame: &FrameSettings) -> Vec<DVec3> {
+    let aspect = frame.aspect();
+    let m = frame.projection.matrix(aspect);
+    let (sx, sy) = (m.x_axis.x, -m.y_axis.y);
+    let to_world: DMat4 = frame.camera.view_rotation().inverse();
+    let (w, h) = (frame.width, frame.height);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let ndc_x = 2.0 * (f64::from(x) + 0.5) / f64::from(w) - 1.0;
+            let ndc_y = 2.0 * (f64::from(y) + 0.5) / f64::from(h) - 1.0;
+            let view = DVec3::new(ndc_x / sx, -ndc_y / sy, -1.0);
+            to_world.transform_vector3(view).normalize()
+        })
+        .collect()
+}
+
+/// Computes (or reads from the cache) the reference of one view.
+pub fn render_reference(
+    mesh: &Mesh,
+    frame: &FrameSettings,
+    radius: f64,
+    settings: &ReferenceSettings,
+) -> Result<ReferenceImage> {
+    if settings.spp == 0 || settings.spp > MAX_SPP {
+        return Err(Error::invalid(
+            "spp",
+            format!(
+                "--spp must be between 1 and {MAX_SPP}, got {}",
+                settings.spp
+            ),
+        ));
+    }
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(Error::invalid(
+            "radius",
+            format!("--radius must be positive and finite, got {radius}"),
+        ));
+    }
+    let key = cache::key(mesh, frame, radius, settings);
+    let pixels = frame.width as usize * frame.height as usize;
+    if let Some(k) = settings
+        .cache_dir
+        .as_deref()
+        .and_then(|dir| cache::load(dir, key, pixels))
+    {
+        return Ok(ReferenceImage {
+            k,
+            rays: 0,
+            seconds: 0.0,
+            from_cache: true,
+        });
+    }
+    let started = Instant::now();
+    let (k, rays) = trace(mesh, frame, radius, settings);
+    let image = ReferenceImage {
+        k,
+        rays,
+        seconds: started.elapsed().as_secs_f64(),
+        from_cache: false,
+    };
+    if let Some(dir) = settings.cache_dir.as_deref() {
+        // A cache that cannot be written only costs time on the next run.
+        let _ = cache::store(dir, key, &image.k);
+    }
+    Ok(image)
+}
+
+fn trace(
+    mesh: &Mesh,
+    frame: &FrameSettings,
+    radius: f64,
+    settings: &ReferenceSettings,
+) -> (Vec<f32>, u64) {
+    let directions = pixel_directions(frame);
+    let width = frame.width as usize;
+    let bar = if settings.progress {
+        indicatif::ProgressBar::new(u64::from(frame.height))
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("reference {bar:40} {pos}/{len} rows {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let spp = settings.spp;
+    let rows: Vec<(Vec<f32>, u64)> = raycast::with_caster(mesh, frame.camera.eye, |caster| {
+        directions
+            .par_chunks(width)
+            .enumerate()
+            .map(|(y, row)| {
+                let mut ctx = IntersectContext::incoherent();
+                let mut rays = 0u64;
+                let values = row
+                    .iter()
+                    .enumerate()
+                    .map(|(x, &dir)| {
+                        rays += 1;
+                        let Some(hit) = caster.first_hit(DVec3::ZERO, dir) else {
+                            return 1.0;
+                        };
+                        let p = dir * hit.t;
+                        let mut n = hit.normal.normalize_or_zero();
+                        if n == DVec3::ZERO {
+                            return 1.0;
+                        }
+                        if n.dot(dir) > 0.0 {
+                            n = -n;
+                        }
+                        let offset = 1e-5 * p.abs().max_element();
+                        let origin = p + n * offset;
+                        let shift = sampling::pixel_shift(settings.seed, (y * width + x) as u64);
+                        let open = (0..spp)
+                            .filter(|&i| {
+                                let w = sampling::cosine_direction(
+                                    n,
+                                    sampling::hammersley(i, spp, shift),
+                                );
+                                !caster.occluded(&mut ctx, origin, w, radius)
+                            })
+                            .count();
+                        rays += u64::from(spp);
+                        (open as f64 / f64::from(spp)) as f32
+                    })
+                    .collect();
+                bar.inc(1);
+                (values, rays)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let rays = rows.iter().map(|r| r.1).sum();
+    (rows.into_iter().flat_map(|r| r.0).collect(), rays)
+}

@@ -1,0 +1,170 @@
+//! Error metrics of an AO image against the reference, over the pixels that show geometry:
+//! once over all of them, and once over those at least one pixel away from a depth
+//! discontinuity (where raster and ray cast can disagree on what a pixel sees).
+
+use serde::Serialize;
+
+/// Error figures of one set of pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorStats {
+    pub pixels: usize,
+    pub rmse: f64,
+    /// Mean absolute error.
+    pub mae: f64,
+    /// Mean signed error (estimate - reference): positive is too bright.
+    pub bias: f64,
+    /// 99th percentile of the absolute error.
+    pub p99: f64,
+    /// 10 log10(1 / MSE) in dB (peak 1); `None` when the images are equal.
+    pub psnr: Option<f64>,
+}
+
+/// Error figures over all geometry pixels and over those away from discontinuities.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorReport {
+    pub all: ErrorStats,
+    pub interior: ErrorStats,
+}
+
+/// Figures of `estimate` against `reference` over the pixels `select` keeps.
+fn stats(estimate: &[f32], reference: &[f32], select: impl Fn(usize) -> bool) -> ErrorStats {
+    let mut errors: Vec<f64> = (0..estimate.len())
+        .filter(|&i| select(i))
+        .map(|i| f64::from(estimate[i]) - f64::from(reference[i]))
+        .collect();
+    let n = errors.len();
+    if n == 0 {
+        return ErrorStats {
+            pixels: 0,
+            rmse: 0.0,
+            mae: 0.0,
+            bias: 0.0,
+            p99: 0.0,
+            psnr: None,
+        };
+    }
+    let count = n as f64;
+    let mse = errors.iter().map(|e| e * e).sum::<f64>() / count;
+    let bias = errors.iter().sum::<f64>() / count;
+    errors.iter_mut().for_each(|e| *e = e.abs());
+    let mae = errors.iter().sum::<f64>() / count;
+    errors.sort_by(f64::total_cmp);
+    let p99 = errors[((0.99 * count).ceil() as usize).clamp(1, n) - 1];
+    ErrorStats {
+        pixels: n,
+        rmse: mse.sqrt(),
+        mae,
+        bias,
+        p99,
+        psnr: (mse > 0.0).then(|| 10.0 * (1.0 / mse).log10()),
+    }
+}
+
+/// Marks pixels within one pixel of a depth discontinuity, or of background: a pixel is a
+/// discontinuity when, on either axis, its depth leaves the line through its two neighbours
+/// by more than 2% of its depth (planes at any tilt pass; silhouettes and creases do not).
+pub fn near_discontinuity(depth: &[f32], width: usize, height: usize) -> Vec<bool> {
+    let at = |x: isize, y: isize| -> f64 {
+        if x < 0 || y < 0 || x >= width as isize || y >= height as isize {
+            0.0
+        } else {
+            f64::from(depth[y as usize * width + x as usize])
+        }
+    };
+    let broken = |x: isize, y: isize| {
+        let c = at(x, y);
+        if c <= 0.0 {
+            return true;
+        }
+        [(1, 0), (0, 1)].iter().any(|&(dx, dy)| {
+            let (a, b) = (at(x - dx, y - dy), at(x + dx, y + dy));
+            a <= 0.0 || b <= 0.0 || (a + b - 2.0 * c).abs() > 0.02 * c
+        })
+    };
+    let mut marks = vec![false; width * height];
+    for y in 0..height as isize {
+        for x in 0..width as isize {
+            if broken(x, y) {
+                for ny in (y - 1).max(0)..=(y + 1).min(height as isize - 1) {
+                    for nx in (x - 1).max(0)..=(x + 1).min(width as isize - 1) {
+                        marks[ny as usize * width + nx as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    marks
+}
+
+/// The error report of `estimate` against `reference`, over pixels with `depth > 0`.
+pub fn compare(
+    estimate: &[f32],
+    reference: &[f32],
+    depth: &[f32],
+    width: usize,
+    height: usize,
+) -> ErrorReport {
+    let near = near_discontinuity(depth, width, height);
+    ErrorReport {
+        all: stats(estimate, reference, |i| depth[i] > 0.0),
+        interior: stats(estimate, reference, |i| depth[i] > 0.0 && !near[i]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_images_give_known_figures() {
+        let reference = [0.5f32, 0.5, 0.5, 0.5, 1.0];
+        let estimate = [0.6f32, 0.4, 0.6, 0.6, 0.0];
+        // The last pixel is background and does not count.
+        let depth = [1.0f32, 1.0, 1.0, 1.0, 0.0];
+        let s = stats(&estimate, &reference, |i| depth[i] > 0.0);
+        assert_eq!(s.pixels, 4);
+        assert!((s.rmse - 0.1).abs() < 1e-6);
+        assert!((s.mae - 0.1).abs() < 1e-6);
+        assert!((s.bias - 0.05).abs() < 1e-6);
+        assert!((s.p99 - 0.1).abs() < 1e-6);
+        assert!((s.psnr.unwrap() - 20.0).abs() < 1e-4);
+        let same = stats(&reference, &reference, |_| true);
+        assert_eq!((same.rmse, same.psnr), (0.0, None));
+    }
+
+    #[test]
+    fn the_99th_percentile_picks_the_tail() {
+        let reference = vec![0.0f32; 200];
+        let mut estimate = vec![0.0f32; 200];
+        estimate[..2].copy_from_slice(&[0.5, 0.25]);
+        let s = stats(&estimate, &reference, |_| true);
+        // 99% of 200 is 198: the 198th smallest error is 0, the two largest are above it.
+        assert_eq!(s.p99, 0.0);
+        estimate[2] = 0.125;
+        assert_eq!(stats(&estimate, &reference, |_| true).p99, 0.125);
+    }
+
+    #[test]
+    fn planes_are_interior_and_steps_are_not() {
+        // A tilted plane (depth linear in x) with a step at x = 5.
+        let (w, h) = (10, 5);
+        let depth: Vec<f32> = (0..w * h)
+            .map(|i| {
+                let x = (i % w) as f32;
+                if x < 5.0 {
+                    10.0 + x
+                } else {
+                    30.0 + x
+                }
+            })
+            .collect();
+        let near = near_discontinuity(&depth, w, h);
+        let row = |y: usize| (0..w).map(|x| near[y * w + x]).collect::<Vec<_>>();
+        // Image borders count as background; x = 3..=6 border the step.
+        assert_eq!(
+            row(2),
+            [true, true, false, true, true, true, true, false, true, true]
+        );
+        assert!(row(0).iter().all(|&m| m));
+    }
+}

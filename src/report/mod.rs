@@ -1,0 +1,3 @@
+//! Reports: error metrics against the reference.
+
+pub mod metrics;
