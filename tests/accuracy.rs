@@ -1,0 +1,55 @@
+//! Accuracy against the ray-traced reference on the boxes-on-a-floor configuration (R = the
+//! box size), after the blur, over pixels away from silhouettes: the figures the HBAO/GTAO
+//! work promised (gtao within 0.035 RMSE, hbao within 0.06; Intel's XeGTAO at High scores
+//! 0.040 on this configuration).
+
+mod common;
+
+use common::*;
+use vkao::frame::AoSettings;
+use vkao::reference::{render_reference, ReferenceSettings};
+use vkao::report::metrics::compare;
+use vkao::scene::Scene;
+use vkao::settings::FrameSettings;
+use vkao::Method;
+
+#[test]
+fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let (width, height) = (160, 90);
+    let frame = FrameSettings {
+        guard_band: 16,
+        ..FrameSettings::new(width, height, view.camera, view.projection)
+    };
+    let ao = AoSettings {
+        methods: Method::SCREEN_SPACE.to_vec(),
+        radius: view.radius,
+        ..AoSettings::default()
+    };
+    let result = render(&scene.mesh, frame, ao);
+    let reference = ReferenceSettings {
+        spp: 256,
+        seed: 1,
+        cache_dir: None,
+        progress: false,
+    };
+    let truth = render_reference(&scene.mesh, &frame, view.radius, &reference).unwrap();
+    let rmse = |method: Method| {
+        let (_, values) = result.ao.iter().find(|(m, _)| *m == method).unwrap();
+        let report = compare(
+            values,
+            &truth.k,
+            &result.linear_depth,
+            width as usize,
+            height as usize,
+        );
+        assert!(report.interior.pixels > (width * height) as usize / 4);
+        report.interior.rmse
+    };
+    // Measured here: ssao 0.093, hemi 0.057, hbao 0.051, gtao 0.027.
+    let (gtao, hbao) = (rmse(Method::Gtao), rmse(Method::Hbao));
+    assert!(gtao < 0.035, "gtao RMSE {gtao}");
+    assert!(hbao < 0.06, "hbao RMSE {hbao}");
+    assert!(gtao < rmse(Method::Hemi) && gtao < rmse(Method::Ssao));
+}
