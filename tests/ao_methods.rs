@@ -6,8 +6,6 @@
 
 mod common;
 
-use std::f64::consts::PI;
-
 use common::*;
 use glam::DVec3;
 use vkao::frame::AoSettings;
@@ -71,34 +69,6 @@ fn an_open_plane_is_unoccluded_at_every_tilt() {
     }
 }
 
-/// Ground truth k_A of a point at distance `d` from an infinite plane perpendicular to its
-/// own surface (the other face of a 90-degree corner), for radius `r`.
-///
-/// With the normal as the pole, a direction at polar angle theta and azimuth phi heads
-/// towards the other plane with component sin(theta) sin(phi) (phi in (0, pi)) and hits it
-/// at distance d / (sin(theta) sin(phi)); it is blocked when that is at most r. So
-/// k_A = 1 - (1/pi) * Integral of cos(theta) sin(theta) over {sin(theta) sin(phi) >= d / r},
-/// evaluated here by the midpoint rule on a 400 x 400 grid.
-fn corner_truth(d: f64, r: f64) -> f64 {
-    let a = d / r;
-    if a >= 1.0 {
-        return 1.0;
-    }
-    let n = 400;
-    let (dt, dp) = (PI / 2.0 / n as f64, PI / n as f64);
-    let mut blocked = 0.0;
-    for i in 0..n {
-        let theta = (i as f64 + 0.5) * dt;
-        for j in 0..n {
-            let phi = (j as f64 + 0.5) * dp;
-            if theta.sin() * phi.sin() >= a {
-                blocked += theta.cos() * theta.sin() * dt * dp;
-            }
-        }
-    }
-    1.0 - blocked / PI
-}
-
 #[test]
 fn corner_truth_has_the_known_limits() {
     // At the crease half the hemisphere (the wall side) is blocked, cosine-weighted: 1/2.
@@ -129,9 +99,7 @@ fn a_corner_darkens_towards_its_crease_and_hemi_follows_the_ground_truth() {
     // Distance of each pixel's surface point from the crease, from an exact ray cast.
     let distance: Vec<Option<f64>> = (0..width * height)
         .map(|i| {
-            let dir = pixel_ray(&camera, fov, width, height, i % width, i / width);
-            let t = ray_cast(&mesh, camera.eye, dir)?;
-            let p = camera.eye + dir * t;
+            let p = surface_point(&mesh, &camera, fov, width, height, i as usize)?;
             Some(if p.y.abs() < 1e-6 { p.z + 3.0 } else { p.y })
         })
         .collect();

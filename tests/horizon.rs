@@ -4,8 +4,6 @@
 
 mod common;
 
-use std::f64::consts::PI;
-
 use common::*;
 use glam::DVec3;
 use vkao::frame::AoSettings;
@@ -27,20 +25,10 @@ fn quad(corners: [DVec3; 4]) -> Mesh {
 /// at height t cos theta; it is blocked when t <= r and that height is at most h. The
 /// cosine-weighted blocked fraction is integrated by the midpoint rule on 400 x 400 cells.
 fn step_truth(d: f64, h: f64, r: f64) -> f64 {
-    let n = 400;
-    let (dt, dp) = (PI / 2.0 / n as f64, PI / n as f64);
-    let mut blocked = 0.0;
-    for i in 0..n {
-        let theta = (i as f64 + 0.5) * dt;
-        for j in 0..n {
-            let phi = (j as f64 + 0.5) * dp;
-            let t = d / (theta.sin() * phi.sin());
-            if t <= r && t * theta.cos() <= h {
-                blocked += theta.cos() * theta.sin() * dt * dp;
-            }
-        }
-    }
-    1.0 - blocked / PI
+    visibility_integral(|theta, phi| {
+        let t = d / (theta.sin() * phi.sin());
+        t <= r && t * theta.cos() <= h
+    })
 }
 
 #[test]
@@ -103,16 +91,7 @@ fn gtao_matches_the_closed_form_of_a_step_seen_from_above() {
         table[i] + (table[i + 1] - table[i]) * (x - i as f64)
     };
     for (i, &k) in gtao.iter().enumerate() {
-        let dir = pixel_ray(
-            &camera,
-            fov,
-            width,
-            height_px,
-            i as u32 % width,
-            i as u32 / width,
-        );
-        let t = ray_cast(&mesh, camera.eye, dir).expect("the view is covered");
-        let p = camera.eye + dir * t;
+        let p = surface_point(&mesh, &camera, fov, width, height_px, i).expect("covered");
         let truth = if p.z > 1e-6 { truth_at(p.z) } else { 1.0 };
         let err = (f64::from(k) - truth).abs();
         sum += err;
@@ -194,18 +173,8 @@ fn thickness_lets_light_under_a_thin_plate_that_a_heightfield_blocks() {
     // The floor just in front of the plate's near edge, where R reaches under it.
     let floor_pixels: Vec<usize> = (0..(width * height) as usize)
         .filter(|&i| {
-            let dir = pixel_ray(
-                &camera,
-                fov,
-                width,
-                height,
-                i as u32 % width,
-                i as u32 / width,
-            );
-            ray_cast(&mesh, camera.eye, dir).is_some_and(|t| {
-                let p = camera.eye + dir * t;
-                p.y.abs() < 1e-9 && p.z > 1.05 && p.z < 1.3 && p.x.abs() < 0.8
-            })
+            surface_point(&mesh, &camera, fov, width, height, i)
+                .is_some_and(|p| p.y.abs() < 1e-9 && p.z > 1.05 && p.z < 1.3 && p.x.abs() < 0.8)
         })
         .collect();
     assert!(floor_pixels.len() > 10);

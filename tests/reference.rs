@@ -20,28 +20,6 @@ fn settings(spp: u32, cache_dir: Option<std::path::PathBuf>) -> ReferenceSetting
     }
 }
 
-/// Ground truth k_A of a floor point at distance `d` from an infinite wall, radius `r`
-/// (see tests/ao_methods.rs for the derivation), by the midpoint rule on 400 x 400 cells.
-fn corner_truth(d: f64, r: f64) -> f64 {
-    let a = d / r;
-    if a >= 1.0 {
-        return 1.0;
-    }
-    let n = 400;
-    let (dt, dp) = (PI / 2.0 / f64::from(n), PI / f64::from(n));
-    let mut blocked = 0.0;
-    for i in 0..n {
-        let theta = (f64::from(i) + 0.5) * dt;
-        for j in 0..n {
-            let phi = (f64::from(j) + 0.5) * dp;
-            if theta.sin() * phi.sin() >= a {
-                blocked += theta.cos() * theta.sin() * dt * dp;
-            }
-        }
-    }
-    1.0 - blocked / PI
-}
-
 fn corner_scene(size: f64) -> (Mesh, Camera) {
     let mut mesh = square(DVec3::ZERO, DVec3::X, DVec3::Z, size);
     mesh.append(&square(
@@ -78,15 +56,7 @@ fn a_corner_matches_its_closed_form_within_the_monte_carlo_noise() {
         let image = render_reference(&mesh, &frame, radius, &settings(spp, None)).unwrap();
         let (mut floor_pixels, mut sum_err, mut sum_var) = (0, 0.0, 0.0);
         for (i, &k) in image.k.iter().enumerate() {
-            let dir = pixel_ray(
-                &camera,
-                fov,
-                width,
-                height,
-                i as u32 % width,
-                i as u32 / width,
-            );
-            let p = camera.eye + dir * ray_cast(&mesh, camera.eye, dir).expect("covered");
+            let p = surface_point(&mesh, &camera, fov, width, height, i).expect("covered");
             if p.y.abs() > 1e-6 {
                 continue; // the wall
             }

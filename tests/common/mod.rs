@@ -136,3 +136,50 @@ pub fn ray_cast(mesh: &Mesh, origin: DVec3, direction: DVec3) -> Option<f64> {
     }
     best
 }
+
+/// The surface point seen through the centre of pixel `index` (row-major), by ray cast.
+pub fn surface_point(
+    mesh: &Mesh,
+    camera: &Camera,
+    fov_y_degrees: f64,
+    width: u32,
+    height: u32,
+    index: usize,
+) -> Option<DVec3> {
+    let (x, y) = (index as u32 % width, index as u32 / width);
+    let dir = pixel_ray(camera, fov_y_degrees, width, height, x, y);
+    ray_cast(mesh, camera.eye, dir).map(|t| camera.eye + dir * t)
+}
+
+/// 1 minus the cosine-weighted fraction of the hemisphere for which `blocked(theta, phi)`
+/// holds (theta from the normal, phi the azimuth, phi in (0, pi) on the side of interest and
+/// only that side may block): k_A = 1 - (1/pi) * Integral of cos(theta) sin(theta) over the
+/// blocked set, by the midpoint rule on 400 x 400 cells.
+pub fn visibility_integral(blocked: impl Fn(f64, f64) -> bool) -> f64 {
+    use std::f64::consts::PI;
+    let n = 400;
+    let (dt, dp) = (PI / 2.0 / f64::from(n), PI / f64::from(n));
+    let mut sum = 0.0;
+    for i in 0..n {
+        let theta = (f64::from(i) + 0.5) * dt;
+        for j in 0..n {
+            let phi = (f64::from(j) + 0.5) * dp;
+            if blocked(theta, phi) {
+                sum += theta.cos() * theta.sin() * dt * dp;
+            }
+        }
+    }
+    1.0 - sum / PI
+}
+
+/// Ground truth k_A of a point at distance `d` from an infinite plane perpendicular to its
+/// own surface (the other face of a 90-degree corner), for radius `r`. With the normal as the
+/// pole, a direction at polar angle theta and azimuth phi heads towards the other plane with
+/// component sin(theta) sin(phi) (phi in (0, pi)) and hits it at distance
+/// d / (sin(theta) sin(phi)); it is blocked when that is at most r.
+pub fn corner_truth(d: f64, r: f64) -> f64 {
+    if d >= r {
+        return 1.0;
+    }
+    visibility_integral(|theta, phi| theta.sin() * phi.sin() >= d / r)
+}
