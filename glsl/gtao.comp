@@ -3,7 +3,9 @@
 // Occlusion"): D slices through the view vector, rotated per pixel; in each, samples on both
 // sides from S jittered steps within the projected radius, the normal projected into the
 // slice, and the cosine-weighted visible arc integrated in closed form, so the result
-// estimates k_A of the ground-truth definition. Samples farther than R do not occlude.
+// estimates k_A of the ground-truth definition. Samples farther than R do not occlude, and
+// those in the last 5% of R occlude less the closer they are to R (distance falloff,
+// against popping; it costs 0.002 RMSE against the hard-edged ground truth on boxes).
 //
 // The slice's visible half-disk, angles t in [n - pi/2, n + pi/2] from the view vector
 // (n: the projected normal's angle), is split into 32 sectors; each sample occludes the
@@ -62,6 +64,10 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float n, float projec
         // from the view vector would tilt them above it).
         float sin_back = dot(normal, safe_normalize(back - position));
         float t_front = n + side * (HALF_PI - asin(clamp(sin_front / projected_len, -1.0, 1.0)));
+        // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
+        // towards the tangent): the sample's front sinks to the tangent as it nears R.
+        float falloff = clamp((pc.radius - dist) / (0.05 * pc.radius), 0.0, 1.0);
+        t_front = mix(n + side * HALF_PI, t_front, falloff);
         float t_back = n + side * (HALF_PI - asin(clamp(sin_back / projected_len, -1.0, 1.0)));
         mask |= sector_bits(min(t_front, t_back), max(t_front, t_back), start, width);
     }
