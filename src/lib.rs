@@ -14,6 +14,7 @@
 #![deny(clippy::unwrap_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+pub mod bench;
 pub mod error;
 pub mod frame;
 pub mod method;

@@ -29,6 +29,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Some(Command::Render(args)) => cli::render::run(&args),
+        Some(Command::Bench(args)) => cli::bench::run(&args),
         None => cli::render::run(&cli.render),
     };
     match result {

@@ -423,6 +423,69 @@ fn render_with_the_reference_writes_it_and_every_methods_error() {
 }
 
 #[test]
+fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_every_method() {
+    let dir = temp_dir("bench");
+    let out = dir.join("bench");
+    let output = vkao(&[
+        "bench",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "32",
+        "--height",
+        "18",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--spp",
+        "16",
+        "--no-cache",
+        "--validate",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("validation: 0 warnings, 0 errors"),
+        "{stderr}"
+    );
+    for name in [
+        "bench.md",
+        "bench.json",
+        "bench.csv",
+        "pareto.png",
+        "compare.png",
+    ] {
+        assert!(out.join(name).is_file(), "{name} missing");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    for method in ["ssao", "hemi", "hbao", "gtao"] {
+        let of: Vec<&serde_json::Value> = rows.iter().filter(|r| r["method"] == method).collect();
+        assert!(of.len() >= 8, "{method}: {} rows", of.len());
+        for row in of {
+            assert!(row["ao_ms"].as_f64().unwrap() > 0.0, "{row}");
+            let rmse = row["error"]["interior"]["rmse"].as_f64().unwrap();
+            assert!((0.0..1.0).contains(&rmse), "{row}");
+        }
+    }
+    assert!(rows.iter().any(|r| r["label"] == "limit"));
+    let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
+    assert_eq!(csv.lines().count(), rows.len() + 1);
+    let table = std::fs::read_to_string(out.join("bench.md")).unwrap();
+    assert_eq!(
+        table.lines().filter(|l| l.starts_with("| ")).count(),
+        rows.len() + 1
+    );
+    let (w, h) = image::image_dimensions(out.join("compare.png")).unwrap();
+    assert_eq!((w, h), (6 * 32 + 5 * 4, 18 + 36));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn help_explains_every_flag() {
     let output = vkao(&["render", "--help"]);
     assert!(output.status.success());

@@ -25,6 +25,9 @@ pub struct Cli {
 pub enum Command {
     /// Render depth (and AO) of one view of a scene into --out.
     Render(RenderArgs),
+    /// Measure every method's GPU time and error against the reference over presets and
+    /// sample counts, into a table, JSON, CSV, a Pareto plot and a comparison strip.
+    Bench(BenchArgs),
 }
 
 /// Everything `vkao render` accepts. Camera and projection flags that are not given come
@@ -32,6 +35,67 @@ pub enum Command {
 /// its bounding box). The view used is written to report.json.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+
+    #[command(flatten)]
+    pub kernel: KernelArgs,
+
+    #[command(flatten)]
+    pub reference_args: ReferenceArgs,
+
+    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (the four
+    /// screen-space methods and the ray-traced reference); or `none` for depth only.
+    #[arg(long, value_name = "LIST", default_value = "ssao,hemi,hbao,gtao")]
+    pub method: String,
+
+    /// Also ray-trace the reference and report every method's error against it (as
+    /// `--method ...,reference` does).
+    #[arg(long)]
+    pub reference: bool,
+
+    /// Render this many frames and report the median, minimum and maximum GPU time of each
+    /// pass (1 to 1000); the images are the last frame's.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub frames: u32,
+
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Everything `vkao bench` accepts: the view and the kernel options every configuration
+/// shares; the bench varies the method, the sample counts and the blur itself.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+
+    #[command(flatten)]
+    pub kernel: KernelArgs,
+
+    #[command(flatten)]
+    pub reference_args: ReferenceArgs,
+
+    /// Frames rendered before timing each configuration.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    pub warmup: u32,
+
+    /// Frames timed per configuration (1 to 1000); figures are their medians.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub frames: u32,
+
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    pub out: PathBuf,
+}
+
+/// The scene, the camera and the image.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
     /// The scene: a Wavefront OBJ path, or builtin:NAME (courtyard, plane, corner, boxes).
     #[arg(
         long,
@@ -56,13 +120,13 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
     pub fov_y: Option<f64>,
 
-    /// Image width in pixels.
-    #[arg(long, value_name = "W", default_value_t = 960)]
-    pub width: u32,
+    /// Image width in pixels [default: 960 for render, 320 for bench].
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
 
-    /// Image height in pixels.
-    #[arg(long, value_name = "H", default_value_t = 540)]
-    pub height: u32,
+    /// Image height in pixels [default: 540 for render, 180 for bench].
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
 
     /// Near plane distance (positive).
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
@@ -80,29 +144,25 @@ pub struct RenderArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub radius: Option<f64>,
 
-    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (the four
-    /// screen-space methods and the ray-traced reference); or `none` for depth only.
-    #[arg(long, value_name = "LIST", default_value = "ssao,hemi,hbao,gtao")]
-    pub method: String,
+    /// Pixels rendered around the view on each side so that occluders just outside it count;
+    /// every output is cropped back to exactly the requested view.
+    #[arg(long, value_name = "PIXELS", default_value_t = 16)]
+    pub guard_band: u32,
 
-    /// Also ray-trace the reference and report every method's error against it (as
-    /// `--method ...,reference` does).
+    /// Enable the Khronos validation layer with synchronization validation (also
+    /// VKAO_VALIDATE=1); its messages are printed and counted in report.json.
     #[arg(long)]
-    pub reference: bool,
+    pub validate: bool,
 
-    /// Rays per pixel of the reference.
-    #[arg(long, value_name = "N", default_value_t = 256)]
-    pub spp: u32,
+    /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE);
+    /// otherwise a discrete GPU is preferred.
+    #[arg(long, value_name = "SUBSTRING")]
+    pub device: Option<String>,
+}
 
-    /// Seed of the reference's sample pattern.
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub seed: u64,
-
-    /// Compute the reference even when a cached result exists (the cache is in
-    /// $VKAO_CACHE_DIR, else $XDG_CACHE_HOME/vkao, else ~/.cache/vkao).
-    #[arg(long)]
-    pub no_cache: bool,
-
+/// Sample counts of the AO methods.
+#[derive(Debug, Args)]
+pub struct SamplingArgs {
     /// Quality preset: low, medium, high or ultra (samples of ssao/hemi, directions x steps
     /// of hbao/gtao; see the README). Explicit --samples, --directions, --steps override it.
     #[arg(long, value_name = "NAME", default_value = "medium")]
@@ -119,7 +179,11 @@ pub struct RenderArgs {
     /// Steps per direction of hbao, per slice side of gtao (1 to 64) [default: the preset's].
     #[arg(long, value_name = "S")]
     pub steps: Option<u32>,
+}
 
+/// Options of the kernels and the blur.
+#[derive(Debug, Args)]
+pub struct KernelArgs {
     /// HBAO's tangent bias angle in degrees (0 to 60), against self-occlusion on slopes.
     #[arg(
         long,
@@ -144,11 +208,6 @@ pub struct RenderArgs {
     )]
     pub max_radius_px: f64,
 
-    /// Pixels rendered around the view on each side so that occluders just outside it count;
-    /// every output is cropped back to exactly the requested view.
-    #[arg(long, value_name = "PIXELS", default_value_t = 16)]
-    pub guard_band: u32,
-
     /// Radius in pixels of the depth-aware blur after each AO kernel (0 to 32); 0 turns the
     /// blur passes off entirely.
     #[arg(long, value_name = "K", default_value_t = 4)]
@@ -166,25 +225,23 @@ pub struct RenderArgs {
     /// Pixels of depth loaded into the shared tile around each workgroup, on each side.
     #[arg(long, value_name = "N", default_value_t = 2)]
     pub apron: u32,
+}
 
-    /// Render this many frames and report the median, minimum and maximum GPU time of each
-    /// pass (1 to 1000); the images are the last frame's.
+/// The ray-traced reference.
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// Rays per pixel of the reference.
+    #[arg(long, value_name = "N", default_value_t = 256)]
+    pub spp: u32,
+
+    /// Seed of the reference's sample pattern.
     #[arg(long, value_name = "N", default_value_t = 1)]
-    pub frames: u32,
+    pub seed: u64,
 
-    /// Output folder (created if missing).
-    #[arg(long, value_name = "DIR", default_value = "out")]
-    pub out: PathBuf,
-
-    /// Enable the Khronos validation layer with synchronization validation (also
-    /// VKAO_VALIDATE=1); its messages are printed and counted in report.json.
+    /// Compute the reference even when a cached result exists (the cache is in
+    /// $VKAO_CACHE_DIR, else $XDG_CACHE_HOME/vkao, else ~/.cache/vkao).
     #[arg(long)]
-    pub validate: bool,
-
-    /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE);
-    /// otherwise a discrete GPU is preferred.
-    #[arg(long, value_name = "SUBSTRING")]
-    pub device: Option<String>,
+    pub no_cache: bool,
 }
 
 fn parse_vec3(text: &str) -> Result<DVec3, String> {

@@ -1,4 +1,6 @@
 //! The `vkao` command line (binary only; the library never sees this module).
 
 pub mod args;
+pub mod bench;
 pub mod render;
+pub mod view;

@@ -4,116 +4,50 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
 use serde_json::json;
-use vkao::frame::{AoSettings, Frame, FrameSettings};
+use vkao::frame::{AoSettings, Frame};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
-use vkao::passes::tile::DepthTile;
 use vkao::preset::Preset;
-use vkao::reference::{render_reference, ReferenceImage, ReferenceSettings, MAX_SPP};
+use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::metrics::compare;
-use vkao::scene::{Camera, Far, Projection, Scene};
-use vkao::vk::{summarize, Context, ContextOptions, PassStats};
+use vkao::scene::{Far, Scene};
+use vkao::vk::{summarize, PassStats};
 use vkao::Method;
 
 use super::args::RenderArgs;
+use super::view::{
+    apply_kernel_args, check_frames, create_context, print_validation, reference_settings,
+    resolve_view,
+};
 
-/// The settings of a run after the scene's defaults filled in what the flags left out.
-struct Resolved {
-    settings: FrameSettings,
-    ao: AoSettings,
-}
-
-fn resolve(args: &RenderArgs, scene: &Scene, methods: &[Method]) -> Result<Resolved> {
-    let view = scene.default_view;
-    let camera = Camera::new(
-        args.eye.unwrap_or(view.camera.eye),
-        args.target.unwrap_or(view.camera.target),
-        args.up.unwrap_or(view.camera.up),
-    );
-    let projection = Projection {
-        fov_y_degrees: args.fov_y.unwrap_or(view.projection.fov_y_degrees),
-        near: args.near.unwrap_or(view.projection.near),
-        far: args.far.unwrap_or(view.projection.far),
-        reverse_z: args.reverse_z,
-    };
-    camera.validate()?;
-    projection.validate()?;
-    let tile = DepthTile {
-        group: args.workgroup,
-        apron: args.apron,
-        enabled: true,
-    };
-    let mut ao = AoSettings::from_preset(Preset::parse(&args.preset)?);
+pub fn run(args: &RenderArgs) -> Result<()> {
+    // Everything that needs no device is checked first, so bad input fails fast.
+    let methods = Method::parse_list(&args.method)?;
+    check_frames(args.frames)?;
+    let scene = Scene::load(&args.view.scene)?;
+    let (settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
+    let sampling = &args.sampling;
+    let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);
     // The reference is ray-traced on the CPU; the frame computes the screen-space methods.
     ao.methods = methods
         .iter()
         .copied()
         .filter(|m| m.is_screen_space())
         .collect();
-    ao.radius = args.radius.unwrap_or(view.radius);
-    ao.samples = args.samples.unwrap_or(ao.samples);
+    ao.radius = radius;
+    ao.samples = sampling.samples.unwrap_or(ao.samples);
     for steps in [&mut ao.hbao, &mut ao.gtao] {
-        steps.directions = args.directions.unwrap_or(steps.directions);
-        steps.steps = args.steps.unwrap_or(steps.steps);
+        steps.directions = sampling.directions.unwrap_or(steps.directions);
+        steps.steps = sampling.steps.unwrap_or(steps.steps);
     }
-    ao.bias_degrees = args.bias;
-    ao.thickness = args.thickness.0;
-    ao.max_radius_px = args.max_radius_px;
-    ao.blur_radius = args.blur_radius;
-    ao.tile = if args.direct_fetch {
-        tile.direct()
-    } else {
-        tile
-    };
+    apply_kernel_args(&mut ao, &args.kernel);
     ao.validate()?;
-    Ok(Resolved {
-        settings: FrameSettings {
-            width: args.width,
-            height: args.height,
-            camera,
-            projection,
-            guard_band: args.guard_band,
-        },
-        ao,
-    })
-}
+    let reference = if args.reference || methods.contains(&Method::Reference) {
+        Some(reference_settings(&args.reference_args)?)
+    } else {
+        None
+    };
 
-pub fn run(args: &RenderArgs) -> Result<()> {
-    // Everything that needs no device is checked first, so bad input fails fast.
-    let methods = Method::parse_list(&args.method)?;
-    if !(1..=1000).contains(&args.frames) {
-        anyhow::bail!(
-            "invalid frames: --frames must be between 1 and 1000, got {}",
-            args.frames
-        );
-    }
-    let scene = Scene::load(&args.scene)?;
-    let Resolved { settings, ao } = resolve(args, &scene, &methods)?;
-    let reference =
-        (args.reference || methods.contains(&Method::Reference)).then(|| ReferenceSettings {
-            spp: args.spp,
-            seed: args.seed,
-            cache_dir: if args.no_cache {
-                None
-            } else {
-                ReferenceSettings::default().cache_dir
-            },
-            progress: true,
-        });
-    if reference.is_some() && !(1..=MAX_SPP).contains(&args.spp) {
-        anyhow::bail!(
-            "invalid spp: --spp must be between 1 and {MAX_SPP}, got {}",
-            args.spp
-        );
-    }
-
-    let mut options = ContextOptions::from_env();
-    options.validate |= args.validate;
-    // Messages are printed after a successful run: a failed one prints only its error line.
-    options.echo_validation = false;
-    if let Some(device) = &args.device {
-        options.device_filter = Some(device.clone());
-    }
-    let ctx = Context::new(&options)?;
+    let ctx = create_context(&args.view)?;
     let validation_log = ctx.validation().cloned();
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
     let mut result = frame.render()?;
@@ -196,15 +130,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         "radius": ao.radius,
         "methods": methods,
         "guard_band": settings.guard_band,
-        "preset": args.preset,
+        "preset": args.sampling.preset,
         "settings": ao,
         "device": { "name": info.name, "driver": info.driver },
         "frames": args.frames,
         "passes": passes,
         "gpu_total_ms": total_ms,
         "reference": reference.as_ref().map(|r| json!({
-            "spp": args.spp,
-            "seed": args.seed,
+            "spp": args.reference_args.spp,
+            "seed": args.reference_args.seed,
             "seconds": r.seconds,
             "rays": r.rays,
             "rays_per_second": r.rays_per_second(),
@@ -227,16 +161,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     // Destruction is validated too: report once the device is gone.
     drop(frame);
     drop(ctx);
-    if let Some(log) = validation_log {
-        for message in log.messages() {
-            eprintln!("{message}");
-        }
-        eprintln!(
-            "validation: {} warnings, {} errors",
-            log.warnings(),
-            log.errors()
-        );
-    }
+    print_validation(validation_log);
     Ok(())
 }
 

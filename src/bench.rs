@@ -1,0 +1,232 @@
+//! `vkao bench`: every method at every preset and at a grid of sample counts, with the blur
+//! on and off, each timed with timestamps over repeated frames and compared with the
+//! ray-traced reference: the error-against-run-time table a user picks a setting from.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::frame::{AoSettings, Frame};
+use crate::method::Method;
+use crate::preset::{HorizonSteps, Preset};
+use crate::report::metrics::{compare, ErrorReport};
+use crate::scene::Mesh;
+use crate::settings::FrameSettings;
+use crate::vk::{summarize, Context, PassStats};
+
+/// One configuration to measure.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchConfig {
+    pub method: Method,
+    /// What is varied: a preset name, `N spp`, `DxS` or `limit`.
+    pub label: String,
+    pub samples: u32,
+    pub steps: HorizonSteps,
+    pub blur: bool,
+}
+
+/// The measured figures of one configuration.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    #[serde(flatten)]
+    pub config: BenchConfig,
+    /// Median GPU ms of the method's passes (kernel and blur).
+    pub ao_ms: f64,
+    pub ao_min_ms: f64,
+    pub ao_max_ms: f64,
+    /// Median GPU ms of the whole frame (prepass, linear depth, kernel, blur).
+    pub frame_ms: f64,
+    pub passes: Vec<PassStats>,
+    pub error: ErrorReport,
+}
+
+/// The screen-space limit: gtao at a count far beyond any preset.
+pub const LIMIT_STEPS: HorizonSteps = HorizonSteps::new(32, 32);
+
+/// Every configuration of a bench: each method at each preset, ssao/hemi at 8 to 64 samples
+/// (the presets' counts), hbao/gtao at 2x2 to 16x8, and gtao at 32x32; each with the blur on
+/// and off. Duplicates are measured once.
+pub fn configurations() -> Vec<BenchConfig> {
+    let medium = Preset::Medium.quality();
+    let grid = [(2, 2), (4, 4), (8, 4), (8, 8), (16, 8)];
+    let mut configs: Vec<BenchConfig> = Vec::new();
+    for blur in [true, false] {
+        for method in Method::SCREEN_SPACE {
+            let mut add = |label: String, samples: u32, steps: HorizonSteps| {
+                let config = BenchConfig {
+                    method,
+                    label,
+                    samples,
+                    steps,
+                    blur,
+                };
+                let same = |c: &BenchConfig| {
+                    c.method == config.method
+                        && c.blur == config.blur
+                        && match method {
+                            Method::Ssao | Method::Hemi => c.samples == config.samples,
+                            _ => c.steps == config.steps,
+                        }
+                };
+                if !configs.iter().any(same) {
+                    configs.push(config);
+                }
+            };
+            for preset in Preset::ALL {
+                let q = preset.quality();
+                let steps = if method == Method::Gtao {
+                    q.gtao
+                } else {
+                    q.hbao
+                };
+                add(preset.name().to_string(), q.samples, steps);
+            }
+            if matches!(method, Method::Hbao | Method::Gtao) {
+                for (d, s) in grid {
+                    add(format!("{d}x{s}"), medium.samples, HorizonSteps::new(d, s));
+                }
+            }
+            if method == Method::Gtao {
+                add("limit".to_string(), medium.samples, LIMIT_STEPS);
+            }
+        }
+    }
+    configs
+}
+
+/// How to run a bench.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// Frames rendered and discarded before timing.
+    pub warmup: u32,
+    /// Frames timed; the figures are their medians.
+    pub frames: u32,
+    /// Everything but the method, sample counts and blur.
+    pub base: AoSettings,
+}
+
+/// Measures every configuration against `reference` (k_A of the view, from the reference
+/// module); `progress` is called after each one.
+pub fn run_bench(
+    ctx: &Arc<Context>,
+    mesh: &Mesh,
+    frame: FrameSettings,
+    options: &BenchOptions,
+    reference: &[f32],
+    configs: &[BenchConfig],
+    mut progress: impl FnMut(&BenchConfig),
+) -> Result<Vec<BenchRow>> {
+    let mut rows = Vec::new();
+    for config in configs {
+        let mut ao = options.base.clone();
+        ao.methods = vec![config.method];
+        ao.samples = config.samples;
+        ao.hbao = config.steps;
+        ao.gtao = config.steps;
+        ao.blur_radius = if config.blur {
+            options.base.blur_radius.max(1)
+        } else {
+            0
+        };
+        let mut renderer = Frame::new(ctx, mesh, frame, ao)?;
+        for _ in 0..options.warmup {
+            renderer.render()?;
+        }
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..options.frames.max(1) {
+            let mut result = renderer.render()?;
+            times.push(std::mem::take(&mut result.pass_times));
+            last = Some(result);
+        }
+        let result = last.expect("at least one frame");
+        let name = config.method.name();
+        // The method's own passes: its kernel and its blur, per frame.
+        let ao_times: Vec<Vec<crate::vk::PassTime>> = times
+            .iter()
+            .map(|frame| {
+                let ms = frame
+                    .iter()
+                    .filter(|p| p.name == name || p.name.starts_with(&format!("{name}.")))
+                    .map(|p| p.ms)
+                    .sum();
+                vec![crate::vk::PassTime {
+                    name: name.to_string(),
+                    ms,
+                }]
+            })
+            .collect();
+        let frame_times: Vec<Vec<crate::vk::PassTime>> = times
+            .iter()
+            .map(|f| {
+                vec![crate::vk::PassTime {
+                    name: "frame".into(),
+                    ms: f.iter().map(|p| p.ms).sum(),
+                }]
+            })
+            .collect();
+        let ao_stats = &summarize(&ao_times)[0];
+        let error = compare(
+            &result.ao[0].1,
+            reference,
+            &result.linear_depth,
+            frame.width as usize,
+            frame.height as usize,
+        );
+        rows.push(BenchRow {
+            config: config.clone(),
+            ao_ms: ao_stats.ms,
+            ao_min_ms: ao_stats.min_ms,
+            ao_max_ms: ao_stats.max_ms,
+            frame_ms: summarize(&frame_times)[0].ms,
+            passes: summarize(&times),
+            error,
+        });
+        progress(config);
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn configurations_cover_presets_grid_and_limit_without_duplicates() {
+        let configs = configurations();
+        for method in Method::SCREEN_SPACE {
+            for blur in [true, false] {
+                let of = |c: &&BenchConfig| c.method == method && c.blur == blur;
+                let labels: Vec<&str> = configs
+                    .iter()
+                    .filter(of)
+                    .map(|c| c.label.as_str())
+                    .collect();
+                for preset in Preset::ALL {
+                    assert!(labels.contains(&preset.name()), "{method:?} {labels:?}");
+                }
+                if method == Method::Gtao {
+                    assert!(
+                        labels.contains(&"2x2")
+                            && labels.contains(&"16x8")
+                            && labels.contains(&"limit")
+                    );
+                }
+            }
+        }
+        // ssao/hemi sample counts 8, 16, 32, 64 are the presets'.
+        let samples: Vec<u32> = configs
+            .iter()
+            .filter(|c| c.method == Method::Ssao && c.blur)
+            .map(|c| c.samples)
+            .collect();
+        assert_eq!(samples, [8, 16, 32, 64]);
+        // hbao's 16x8 is also its ultra preset: measured once.
+        let hbao_16x8 = configs
+            .iter()
+            .filter(|c| c.method == Method::Hbao && c.blur && c.steps == HorizonSteps::new(16, 8))
+            .count();
+        assert_eq!(hbao_16x8, 1);
+    }
+}

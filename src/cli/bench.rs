@@ -1,0 +1,153 @@
+//! `vkao bench`: every method's GPU time and error against the reference over presets and
+//! sample counts; writes bench.md, bench.json, bench.csv, pareto.png and compare.png.
+
+use anyhow::{bail, Context as _, Result};
+use serde_json::json;
+use vkao::bench::{configurations, run_bench, BenchOptions};
+use vkao::frame::{AoSettings, Frame};
+use vkao::output::write_atomic;
+use vkao::reference::render_reference;
+use vkao::report::{plot, tables};
+use vkao::scene::Scene;
+use vkao::Method;
+
+use super::args::BenchArgs;
+use super::view::{
+    apply_kernel_args, check_frames, create_context, print_validation, reference_settings,
+    resolve_view,
+};
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    check_frames(args.frames)?;
+    if args.warmup > 1000 {
+        bail!(
+            "invalid warmup: --warmup must be at most 1000, got {}",
+            args.warmup
+        );
+    }
+    let scene = Scene::load(&args.view.scene)?;
+    let (settings, radius) = resolve_view(&args.view, &scene, (320, 180))?;
+    let mut base = AoSettings {
+        radius,
+        ..AoSettings::default()
+    };
+    apply_kernel_args(&mut base, &args.kernel);
+    base.validate()?;
+    let reference_options = reference_settings(&args.reference_args)?;
+    vkao::report::font::ensure_font()?;
+
+    let ctx = create_context(&args.view)?;
+    let validation_log = ctx.validation().cloned();
+    let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
+    let configs = configurations();
+    let bar = indicatif::ProgressBar::new(configs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let options = BenchOptions {
+        warmup: args.warmup,
+        frames: args.frames,
+        base: base.clone(),
+    };
+    let rows = run_bench(
+        &ctx,
+        &scene.mesh,
+        settings,
+        &options,
+        &reference.k,
+        &configs,
+        |c| {
+            bar.set_message(format!("{} {}", c.method.name(), c.label));
+            bar.inc(1);
+        },
+    )?;
+    bar.finish_and_clear();
+
+    // The comparison strip: every method at its default preset with the blur on.
+    let strip_settings = AoSettings {
+        methods: Method::SCREEN_SPACE.to_vec(),
+        ..base.clone()
+    };
+    let strip = Frame::new(&ctx, &scene.mesh, settings, strip_settings)?.render()?;
+
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let title = format!(
+        "{} {}x{}, R = {}, on {}",
+        scene.name,
+        settings.width,
+        settings.height,
+        radius,
+        ctx.info().name
+    );
+    let info = ctx.info();
+    let report = json!({
+        "vkao_version": env!("CARGO_PKG_VERSION"),
+        "scene": { "name": scene.name, "triangles": scene.mesh.triangles.len() },
+        "camera": {
+            "eye": settings.camera.eye,
+            "target": settings.camera.target,
+            "up": settings.camera.up,
+            "fov_y_degrees": settings.projection.fov_y_degrees,
+        },
+        "resolution": { "width": settings.width, "height": settings.height },
+        "guard_band": settings.guard_band,
+        "radius": radius,
+        "device": { "name": info.name, "driver": info.driver },
+        "warmup": args.warmup,
+        "frames": args.frames,
+        "base_settings": base,
+        "reference": {
+            "spp": reference_options.spp,
+            "seed": reference_options.seed,
+            "seconds": reference.seconds,
+            "rays_per_second": reference.rays_per_second(),
+            "from_cache": reference.from_cache,
+        },
+        "rows": rows,
+    });
+    let files = [
+        ("bench.md", tables::markdown(&rows, &title).into_bytes()),
+        ("bench.csv", tables::csv(&rows).into_bytes()),
+        (
+            "bench.json",
+            serde_json::to_string_pretty(&report)?.into_bytes(),
+        ),
+    ];
+    for (name, bytes) in &files {
+        write_atomic(&out.join(name), bytes)?;
+    }
+    plot::pareto(&out.join("pareto.png"), &rows, &title)?;
+    let mut panels: Vec<(String, Option<&[f32]>)> = vec![("no AO".to_string(), None)];
+    for (method, values) in &strip.ao {
+        panels.push((method.name().to_string(), Some(values.as_slice())));
+    }
+    panels.push(("reference".to_string(), Some(reference.k.as_slice())));
+    plot::compare_strip(
+        &out.join("compare.png"),
+        &strip.linear_depth,
+        (settings.width, settings.height),
+        &panels,
+    )?;
+
+    println!("device: {} ({})", info.name, info.driver);
+    println!(
+        "{} configurations; wrote into {}:",
+        rows.len(),
+        out.display()
+    );
+    for name in [
+        "bench.md",
+        "bench.json",
+        "bench.csv",
+        "pareto.png",
+        "compare.png",
+    ] {
+        println!("  {}", out.join(name).display());
+    }
+    drop(ctx);
+    print_validation(validation_log);
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! What `render` and `bench` share: the view, the kernel options, the reference settings,
+//! the device, and printing the validation log at the end of a run.
+
+use std::sync::Arc;
+
+use anyhow::{bail, Result};
+use vkao::frame::{AoSettings, FrameSettings};
+use vkao::passes::tile::DepthTile;
+use vkao::reference::{ReferenceSettings, MAX_SPP};
+use vkao::scene::{Camera, Projection, Scene};
+use vkao::vk::{Context, ContextOptions, ValidationLog};
+
+use super::args::{KernelArgs, ReferenceArgs, ViewArgs};
+
+/// The view after the scene's defaults filled in what the flags left out, and the radius.
+pub fn resolve_view(
+    args: &ViewArgs,
+    scene: &Scene,
+    default_size: (u32, u32),
+) -> Result<(FrameSettings, f64)> {
+    let view = scene.default_view;
+    let camera = Camera::new(
+        args.eye.unwrap_or(view.camera.eye),
+        args.target.unwrap_or(view.camera.target),
+        args.up.unwrap_or(view.camera.up),
+    );
+    let projection = Projection {
+        fov_y_degrees: args.fov_y.unwrap_or(view.projection.fov_y_degrees),
+        near: args.near.unwrap_or(view.projection.near),
+        far: args.far.unwrap_or(view.projection.far),
+        reverse_z: args.reverse_z,
+    };
+    camera.validate()?;
+    projection.validate()?;
+    let settings = FrameSettings {
+        width: args.width.unwrap_or(default_size.0),
+        height: args.height.unwrap_or(default_size.1),
+        camera,
+        projection,
+        guard_band: args.guard_band,
+    };
+    Ok((settings, args.radius.unwrap_or(view.radius)))
+}
+
+/// Applies the kernel options to `ao`.
+pub fn apply_kernel_args(ao: &mut AoSettings, args: &KernelArgs) {
+    let tile = DepthTile {
+        group: args.workgroup,
+        apron: args.apron,
+        enabled: true,
+    };
+    ao.bias_degrees = args.bias;
+    ao.thickness = args.thickness.0;
+    ao.max_radius_px = args.max_radius_px;
+    ao.blur_radius = args.blur_radius;
+    ao.tile = if args.direct_fetch {
+        tile.direct()
+    } else {
+        tile
+    };
+}
+
+/// The reference settings of the flags, checked.
+pub fn reference_settings(args: &ReferenceArgs) -> Result<ReferenceSettings> {
+    if !(1..=MAX_SPP).contains(&args.spp) {
+        bail!(
+            "invalid spp: --spp must be between 1 and {MAX_SPP}, got {}",
+            args.spp
+        );
+    }
+    Ok(ReferenceSettings {
+        spp: args.spp,
+        seed: args.seed,
+        cache_dir: if args.no_cache {
+            None
+        } else {
+            ReferenceSettings::default().cache_dir
+        },
+        progress: true,
+    })
+}
+
+/// Checks a frame count.
+pub fn check_frames(frames: u32) -> Result<()> {
+    if !(1..=1000).contains(&frames) {
+        bail!("invalid frames: --frames must be between 1 and 1000, got {frames}");
+    }
+    Ok(())
+}
+
+/// The device of `--device`/`VKAO_DEVICE`, validated with `--validate`/`VKAO_VALIDATE=1`.
+pub fn create_context(args: &ViewArgs) -> Result<Arc<Context>> {
+    let mut options = ContextOptions::from_env();
+    options.validate |= args.validate;
+    // Messages are printed after a successful run: a failed one prints only its error line.
+    options.echo_validation = false;
+    if let Some(device) = &args.device {
+        options.device_filter = Some(device.clone());
+    }
+    Ok(Context::new(&options)?)
+}
+
+/// Prints what the validation layer delivered (call after the device is gone, so that its
+/// destruction is validated too).
+pub fn print_validation(log: Option<Arc<ValidationLog>>) {
+    if let Some(log) = log {
+        for message in log.messages() {
+            eprintln!("{message}");
+        }
+        eprintln!(
+            "validation: {} warnings, {} errors",
+            log.warnings(),
+            log.errors()
+        );
+    }
+}
