@@ -78,7 +78,8 @@ pub fn framing_view(mesh: &Mesh) -> SceneView {
         .radius()
         .max(bounds.center().abs().max_element() * 1e-6)
         .max(1e-9);
-    let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin() * 1.1;
+    // The bounding sphere just fits the view; the object itself, usually smaller, fills it.
+    let distance = radius / (fov_y_degrees.to_radians() * 0.5).sin() * 0.9;
     let direction = DVec3::new(0.45, 0.4, 1.0).normalize();
     let target = bounds.center();
     SceneView {
@@ -89,7 +90,7 @@ pub fn framing_view(mesh: &Mesh) -> SceneView {
             far: Far::Finite(distance + radius * 4.0),
             reverse_z: false,
         },
-        radius: radius * 0.1,
+        radius: radius * 0.15,
     }
 }
 
