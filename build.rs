@@ -82,6 +82,9 @@ fn compile(
     );
     options.set_optimization_level(shaderc::OptimizationLevel::Performance);
     options.set_warnings_as_errors();
+    // clamp() returns the lower bound for NaN (as HLSL's saturate does); the kernels still
+    // guard every division, sqrt, acos and asin argument explicitly.
+    options.set_nan_clamp(true);
     let include_dir = glsl_dir.to_path_buf();
     options.set_include_callback(move |requested, _kind, _from, _depth| {
         let path = include_dir.join(requested);

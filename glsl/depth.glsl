@@ -14,9 +14,10 @@ struct DepthConvention {
 };
 
 // Linear view depth of a stored depth value, or 0 for background. Never NaN or infinite:
-// a value that would linearise to a non-positive or non-finite depth is background too.
+// a stored value outside [0, 1] (or NaN), or one that would linearise to a non-positive or
+// non-finite depth, is background too.
 float linear_depth(DepthConvention conv, float d) {
-    if (d == conv.background) {
+    if (!(d >= 0.0 && d <= 1.0) || d == conv.background) {
         return 0.0;
     }
     float denom = d - conv.c0;

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::passes::ao_kernel::AoKernel;
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
@@ -112,7 +112,8 @@ impl Frame {
             ao_settings.tile.validate(ctx.info())?;
         }
         let extent = settings.render_extent();
-        let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::empty())?;
+        // TRANSFER_DST: render_from_depth() uploads a depth buffer instead of rasterising.
+        let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_DST)?;
         let mut linear_usage = vk::ImageUsageFlags::TRANSFER_SRC;
         if !ao_settings.methods.is_empty() {
             linear_usage |= vk::ImageUsageFlags::SAMPLED;
@@ -198,6 +199,36 @@ impl Frame {
 
     /// Renders one frame and reads depth and AO back.
     pub fn render(&mut self) -> Result<FrameResult> {
+        self.record_and_run(None)
+    }
+
+    /// Runs everything after the prepass on a depth buffer given as stored values (one f32
+    /// per rendered pixel, guard band included, row 0 at the top), as an engine hands its
+    /// own depth in. Values that are not finite or lie outside [0, 1] are background.
+    pub fn render_from_depth(&mut self, depth: &[f32]) -> Result<FrameResult> {
+        let extent = self.settings.render_extent();
+        let pixels = extent.width as usize * extent.height as usize;
+        if depth.len() != pixels {
+            return Err(Error::invalid(
+                "depth buffer",
+                format!(
+                    "{} values for a {}x{} depth buffer",
+                    depth.len(),
+                    extent.width,
+                    extent.height
+                ),
+            ));
+        }
+        let upload = Buffer::with_data(
+            &self.ctx,
+            "depth upload",
+            depth,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+        )?;
+        self.record_and_run(Some(&upload))
+    }
+
+    fn record_and_run(&mut self, upload: Option<&Buffer>) -> Result<FrameResult> {
         let device = self.ctx.device().clone();
         let settings = self.settings;
         let extent = settings.render_extent();
@@ -241,10 +272,28 @@ impl Frame {
             // here belongs to this frame and outlives the submission, which run() waits on.
             unsafe {
                 rec.timer.reset(cmd);
-                rec.tracker.discard(depth, Access::DepthAttachmentWrite);
-                rec.timed("prepass", |cmd, tracker| {
-                    prepass.record(cmd, tracker, depth, depth_image, view_proj)
-                })?;
+                match upload {
+                    None => {
+                        rec.tracker.discard(depth, Access::DepthAttachmentWrite);
+                        rec.timed("prepass", |cmd, tracker| {
+                            prepass.record(cmd, tracker, depth, depth_image, view_proj)
+                        })?;
+                    }
+                    Some(buffer) => {
+                        rec.tracker.discard(depth, Access::TransferWrite);
+                        rec.timed("depth_upload", |cmd, tracker| {
+                            tracker.use_as(depth, Access::TransferWrite)?;
+                            device.cmd_copy_buffer_to_image(
+                                cmd,
+                                buffer.raw,
+                                depth_image.raw,
+                                Access::TransferWrite.info().layout,
+                                &[depth_image.copy_region(depth_image.rect())],
+                            );
+                            Ok(())
+                        })?;
+                    }
+                }
                 rec.tracker.transition(depth, Access::ComputeSampledRead);
                 rec.tracker.discard(linear, Access::ComputeStorageWrite);
                 rec.timed("linear_depth", |cmd, tracker| {

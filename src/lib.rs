@@ -25,6 +25,7 @@ pub mod reference;
 pub mod report;
 pub mod scene;
 pub mod settings;
+pub mod stress;
 pub mod vk;
 
 pub use error::{Error, Result};

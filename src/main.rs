@@ -28,12 +28,13 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Some(Command::Render(args)) => cli::render::run(&args),
-        Some(Command::Bench(args)) => cli::bench::run(&args),
-        None => cli::render::run(&cli.render),
+        Some(Command::Render(args)) => cli::render::run(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Bench(args)) => cli::bench::run(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Stress(args)) => cli::stress::run(&args),
+        None => cli::render::run(&cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             let message = format!("{e:#}").replace('\n', " ");
             eprintln!("error: {message}");

@@ -96,6 +96,13 @@ fn each_rejected_obj_names_the_file_and_the_problem() {
         assert!(line.contains(expected), "{tag}: {line}");
         std::fs::remove_dir_all(dir).unwrap();
     }
+    // A binary file that is not an OBJ at all.
+    let dir = temp_dir("obj-binary");
+    let binary = dir.join("binary.obj");
+    std::fs::write(&binary, (0..=255u8).cycle().take(4096).collect::<Vec<u8>>()).unwrap();
+    let line = expect_error("binary", &["--scene", binary.to_str().unwrap()]);
+    assert!(line.contains("binary.obj"), "{line}");
+    std::fs::remove_dir_all(dir).unwrap();
     let line = expect_error("missing", &["--scene", "/no/such/scene.obj"]);
     assert!(
         line.contains("/no/such/scene.obj") && line.contains("no such file"),
@@ -168,6 +175,56 @@ fn each_invalid_argument_gives_its_error() {
         let line = expect_error(tag, args);
         assert!(line.contains(expected), "{tag}: {line}");
     }
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_made_is_a_clear_error() {
+    let output = vkao(&[
+        "render",
+        "--scene",
+        "builtin:plane",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--method",
+        "none",
+        "--out",
+        "/dev/null/cannot/be/a/folder",
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: cannot create output folder /dev/null/cannot"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn stress_prints_every_row_passing() {
+    let output = vkao(&["stress", "--validate"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stdout}{stderr}");
+    assert!(
+        stderr.contains("validation: 0 warnings, 0 errors"),
+        "{stderr}"
+    );
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.ends_with("pass") || l.ends_with("FAIL"))
+        .collect();
+    assert!(rows.len() > 100, "{stdout}");
+    assert!(rows.iter().all(|l| l.ends_with("pass")), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "{} rows, {} passed, 0 failed",
+            rows.len(),
+            rows.len()
+        )),
+        "{stdout}"
+    );
 }
 
 #[test]

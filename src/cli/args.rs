@@ -28,6 +28,10 @@ pub enum Command {
     /// Measure every method's GPU time and error against the reference over presets and
     /// sample counts, into a table, JSON, CSV, a Pareto plot and a comparison strip.
     Bench(BenchArgs),
+    /// Run the numerical-stability matrix (scales, translation, depth conventions, grazing
+    /// views, stiff frames, radius extremes, degenerate geometry, image sizes, sample counts,
+    /// garbage depth input) and print one row per case and method; exits 1 if any fails.
+    Stress(StressArgs),
 }
 
 /// Everything `vkao render` accepts. Camera and projection flags that are not given come
@@ -91,6 +95,18 @@ pub struct BenchArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     pub out: PathBuf,
+}
+
+/// Everything `vkao stress` accepts.
+#[derive(Debug, Args)]
+pub struct StressArgs {
+    /// Enable the Khronos validation layer with synchronization validation.
+    #[arg(long)]
+    pub validate: bool,
+
+    /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE).
+    #[arg(long, value_name = "SUBSTRING")]
+    pub device: Option<String>,
 }
 
 /// The scene, the camera and the image.

@@ -3,4 +3,5 @@
 pub mod args;
 pub mod bench;
 pub mod render;
+pub mod stress;
 pub mod view;

@@ -1,0 +1,57 @@
+//! `vkao stress`: the numerical-stability matrix as a table.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use vkao::stress::run_matrix;
+use vkao::vk::{Context, ContextOptions};
+
+use super::args::StressArgs;
+use super::view::print_validation;
+
+pub fn run(args: &StressArgs) -> Result<ExitCode> {
+    let mut options = ContextOptions::from_env();
+    options.validate |= args.validate;
+    options.echo_validation = false;
+    if let Some(device) = &args.device {
+        options.device_filter = Some(device.clone());
+    }
+    let ctx = Context::new(&options)?;
+    let log = ctx.validation().cloned();
+    let rows = run_matrix(&ctx)?;
+    println!(
+        "{:<40} {:<9} {:>8} {:>8} {:>8} {:>6} {:>10} {:>9}  result",
+        "case", "method", "min", "max", "mean", "NaN", "worst", "limit"
+    );
+    for r in &rows {
+        let limit = r
+            .limit
+            .map_or("reported".to_string(), |l| format!("{l:.1e}"));
+        println!(
+            "{:<40} {:<9} {:>8.4} {:>8.4} {:>8.4} {:>6} {:>10.2e} {:>9}  {}",
+            r.case,
+            r.method,
+            r.min,
+            r.max,
+            r.mean,
+            r.non_finite,
+            r.worst,
+            limit,
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    println!(
+        "{} rows, {} passed, {} failed",
+        rows.len(),
+        rows.len() - failed,
+        failed
+    );
+    drop(ctx);
+    print_validation(log);
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
