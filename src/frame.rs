@@ -133,7 +133,7 @@ impl Frame {
             ctx: ctx.clone(),
             settings,
             ao,
-            linearize: LinearDepthPass::new(ctx, &depth, &linear)?,
+            linearize: LinearDepthPass::new(ctx, depth.view, linear.view)?,
             prepass: DepthPrepass::new(ctx, mesh, settings.camera.eye, &settings.projection)?,
             depth,
             linear,
@@ -170,7 +170,14 @@ impl Frame {
             )?;
             let output =
                 storage_image(ctx, "ao blurred", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
-            let blur = BilateralBlur::new(ctx, ao.blur_radius, linear, &raw, &temporary, &output)?;
+            let blur = BilateralBlur::new(
+                ctx,
+                ao.blur_radius,
+                linear.view,
+                raw.view,
+                temporary.view,
+                output.view,
+            )?;
             Some(BlurStage {
                 blur,
                 temporary,
@@ -182,7 +189,7 @@ impl Frame {
         let kernels = ao
             .methods
             .iter()
-            .map(|&method| AoKernel::new(ctx, method, ao.tile, linear, &raw))
+            .map(|&method| AoKernel::new(ctx, method, ao.tile, linear.view, raw.view))
             .collect::<Result<Vec<_>>>()?;
         let readbacks = ao
             .methods

@@ -15,6 +15,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod bench;
+pub mod engine;
 pub mod error;
 pub mod frame;
 pub mod method;

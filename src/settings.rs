@@ -228,7 +228,17 @@ impl AoSettings {
 
     /// The push constants of `method`'s kernel for a rendered image.
     pub fn constants(&self, method: Method, frame: &FrameSettings) -> AoConstants {
-        let extent = frame.render_extent();
+        self.constants_for(method, frame.render_extent(), frame.proj_scale())
+    }
+
+    /// The push constants of `method`'s kernel for an image of `extent` under a projection
+    /// with x and y scales `proj_scale`.
+    pub fn constants_for(
+        &self,
+        method: Method,
+        extent: vk::Extent2D,
+        proj_scale: [f32; 2],
+    ) -> AoConstants {
         let steps = if method == Method::Gtao {
             self.gtao
         } else {
@@ -236,7 +246,7 @@ impl AoSettings {
         };
         AoConstants {
             extent: [extent.width, extent.height],
-            proj_scale: frame.proj_scale(),
+            proj_scale,
             radius: self.radius as f32,
             samples: self.samples,
             directions: steps.directions,

@@ -35,7 +35,7 @@ fn images(ctx: &std::sync::Arc<vkao::vk::Context>) -> (Image, Image) {
 fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
     let ctx = context();
     let (depth_image, linear_image) = images(&ctx);
-    let pass = LinearDepthPass::new(&ctx, &depth_image, &linear_image).unwrap();
+    let pass = LinearDepthPass::new(&ctx, depth_image.view, linear_image.view).unwrap();
     let mapping = Projection {
         fov_y_degrees: 60.0,
         near: 0.1,

@@ -63,7 +63,15 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
         MemoryLocation::GpuToCpu,
     )
     .unwrap();
-    let blur = BilateralBlur::new(&ctx, radius, &depth_image, &input, &temporary, &output).unwrap();
+    let blur = BilateralBlur::new(
+        &ctx,
+        radius,
+        depth_image.view,
+        input.view,
+        temporary.view,
+        output.view,
+    )
+    .unwrap();
     let extent = depth_image.desc.extent;
     let mut tracker = BarrierTracker::new();
     let ids = BlurResources {

@@ -14,7 +14,7 @@ use super::tile::DepthTile;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::vk::pipeline::{Binding, ComputeKernel};
-use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ResourceId};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/ao_inputs.glsl` (std430 push block).
 #[repr(C)]
@@ -46,8 +46,8 @@ impl AoKernel {
         ctx: &Arc<Context>,
         method: Method,
         tile: DepthTile,
-        linear_depth: &Image,
-        output: &Image,
+        linear_depth: vk::ImageView,
+        output: vk::ImageView,
     ) -> Result<AoKernel> {
         let spirv = match method {
             Method::Ssao => shaders::SSAO_COMP,
@@ -70,7 +70,7 @@ impl AoKernel {
         )?;
         // SAFETY: the set is new and unused; the frame that owns the images drops this pass
         // before them.
-        unsafe { kernel.bind_images(&[linear_depth.view, output.view]) };
+        unsafe { kernel.bind_images(&[linear_depth, output]) };
         Ok(AoKernel {
             method,
             tile,

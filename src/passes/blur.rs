@@ -12,7 +12,7 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::vk::pipeline::{Binding, ComputeKernel};
-use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ResourceId};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
 /// The largest blur radius `glsl/blur.comp`'s shared span holds.
 pub const MAX_BLUR_RADIUS: u32 = 32;
@@ -70,10 +70,10 @@ impl BilateralBlur {
     pub fn new(
         ctx: &Arc<Context>,
         radius: u32,
-        linear_depth: &Image,
-        input: &Image,
-        temporary: &Image,
-        output: &Image,
+        linear_depth: vk::ImageView,
+        input: vk::ImageView,
+        temporary: vk::ImageView,
+        output: vk::ImageView,
     ) -> Result<BilateralBlur> {
         validate_blur_radius(radius)?;
         if radius == 0 {
@@ -92,8 +92,8 @@ impl BilateralBlur {
         let vertical = ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &[])?;
         // SAFETY: the sets are new and unused; the owner drops the blur before the images.
         unsafe {
-            horizontal.bind_images(&[linear_depth.view, input.view, temporary.view]);
-            vertical.bind_images(&[linear_depth.view, temporary.view, output.view]);
+            horizontal.bind_images(&[linear_depth, input, temporary]);
+            vertical.bind_images(&[linear_depth, temporary, output]);
         }
         Ok(BilateralBlur {
             radius,

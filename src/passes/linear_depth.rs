@@ -10,7 +10,7 @@ use ash::vk;
 use crate::error::Result;
 use crate::scene::DepthMapping;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ResourceId};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
 /// The format of linear depth.
 pub const LINEAR_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
@@ -33,7 +33,12 @@ pub struct LinearDepthPass {
 }
 
 impl LinearDepthPass {
-    pub fn new(ctx: &Arc<Context>, depth: &Image, linear: &Image) -> Result<LinearDepthPass> {
+    /// Bound to a depth view (depth aspect) and an R32F storage view.
+    pub fn new(
+        ctx: &Arc<Context>,
+        depth: vk::ImageView,
+        linear: vk::ImageView,
+    ) -> Result<LinearDepthPass> {
         let kernel = ComputeKernel::new(
             ctx,
             shaders::LINEAR_DEPTH_COMP,
@@ -43,7 +48,7 @@ impl LinearDepthPass {
         )?;
         // SAFETY: the set was just allocated and is not in use; the images outlive this pass
         // (the frame that owns all three drops the pass first).
-        unsafe { kernel.bind_images(&[depth.view, linear.view]) };
+        unsafe { kernel.bind_images(&[depth, linear]) };
         Ok(LinearDepthPass { kernel })
     }
 

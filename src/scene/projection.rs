@@ -125,6 +125,33 @@ impl Projection {
 }
 
 impl DepthMapping {
+    /// The mapping and the `(x, y)` scales of a host's perspective matrix (column-major,
+    /// right-handed, clip w = -z, Vulkan depth range): `d = -m[2][2] + m[3][2] / L`. Standard
+    /// or reversed Z and a finite or infinite far plane are all detected from the matrix
+    /// (reversed when depth falls with distance). A Y flip in the matrix is allowed (AO is
+    /// the same in a mirrored view).
+    pub fn from_matrix(m: glam::Mat4) -> Result<(DepthMapping, [f32; 2])> {
+        let bad = |why: &str| {
+            Err(Error::invalid(
+                "projection",
+                format!("not a usable perspective matrix: {why}"),
+            ))
+        };
+        if m.z_axis.w != -1.0 || m.w_axis.w != 0.0 {
+            return bad("clip w must be -z (column 2 row 3 = -1, column 3 row 3 = 0)");
+        }
+        let (c0, c1) = (-m.z_axis.z, m.w_axis.z);
+        let (sx, sy) = (m.x_axis.x.abs(), m.y_axis.y.abs());
+        if !(c0.is_finite() && c1.is_finite() && c1 != 0.0) {
+            return bad("its depth terms are zero or not finite");
+        }
+        if !(sx.is_finite() && sy.is_finite() && sx > 0.0 && sy > 0.0) {
+            return bad("its x and y scales must be finite and non-zero");
+        }
+        let background = if c1 > 0.0 { 0.0 } else { 1.0 };
+        Ok((DepthMapping { c0, c1, background }, [sx, sy]))
+    }
+
     /// Linear view depth of a stored depth value in f64; 0 for background, and 0 for any value
     /// that does not linearise to a positive finite depth.
     pub fn linearize(&self, d: f32) -> f64 {
@@ -237,6 +264,19 @@ mod tests {
         assert!(p.validate().is_err());
         p.fov_y_degrees = f64::NAN;
         assert!(p.validate().is_err());
+    }
+
+    #[test]
+    fn host_matrices_give_back_the_mapping() {
+        for (far, reverse_z) in CONVENTIONS {
+            let p = projection(far, reverse_z);
+            let (m, scale) = DepthMapping::from_matrix(p.matrix(1.5).as_mat4()).unwrap();
+            assert_eq!(m, p.depth_mapping());
+            assert!((f64::from(scale[1]) - 1.0 / (30.0f64).to_radians().tan()).abs() < 1e-6);
+        }
+        assert!(DepthMapping::from_matrix(glam::Mat4::IDENTITY).is_err());
+        let ortho = glam::Mat4::orthographic_rh(-1.0, 1.0, -1.0, 1.0, 0.1, 10.0);
+        assert!(DepthMapping::from_matrix(ortho).is_err());
     }
 
     #[test]

@@ -34,6 +34,8 @@ pub enum Access {
     TransferWrite,
     /// Read by the host after the GPU work completed.
     HostRead,
+    /// Whatever a host engine says it did last (or will do next) with its own image.
+    External(AccessInfo),
 }
 
 /// The sync2 terms of an access.
@@ -47,7 +49,32 @@ pub struct AccessInfo {
 }
 
 impl Access {
+    /// A host engine's access: `writes` follows from the access flags.
+    pub fn external(
+        stage: vk::PipelineStageFlags2,
+        access: vk::AccessFlags2,
+        layout: vk::ImageLayout,
+    ) -> Access {
+        let write_bits = vk::AccessFlags2::SHADER_WRITE
+            | vk::AccessFlags2::SHADER_STORAGE_WRITE
+            | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
+            | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE
+            | vk::AccessFlags2::TRANSFER_WRITE
+            | vk::AccessFlags2::HOST_WRITE
+            | vk::AccessFlags2::MEMORY_WRITE;
+        Access::External(AccessInfo {
+            stage,
+            access,
+            layout,
+            writes: access.intersects(write_bits),
+        })
+    }
+
+    /// The sync2 terms of the access.
     pub fn info(self) -> AccessInfo {
+        if let Access::External(info) = self {
+            return info;
+        }
         use vk::AccessFlags2 as A;
         use vk::ImageLayout as L;
         use vk::PipelineStageFlags2 as S;
@@ -91,6 +118,7 @@ impl Access {
                 true,
             ),
             Access::HostRead => (S::HOST, A::HOST_READ, L::GENERAL, false),
+            Access::External(info) => (info.stage, info.access, info.layout, info.writes),
         };
         AccessInfo {
             stage,
@@ -347,6 +375,30 @@ mod tests {
                 info.stage == vk::PipelineStageFlags2::NONE
             );
         }
+    }
+
+    #[test]
+    fn a_hosts_own_state_is_the_source_of_the_first_barrier() {
+        let host = Access::external(
+            vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        );
+        assert!(host.info().writes);
+        let mut t = BarrierTracker::new();
+        let id = image(&mut t, host);
+        t.transition(id, Access::ComputeSampledRead);
+        let b = t.take_batch().images[0];
+        assert_eq!(
+            b.src_stage_mask,
+            vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS
+        );
+        assert_eq!(
+            b.src_access_mask,
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE
+        );
+        assert_eq!(b.old_layout, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+        assert_eq!(b.new_layout, vk::ImageLayout::READ_ONLY_OPTIMAL);
     }
 
     #[test]

@@ -56,18 +56,26 @@ pub struct DeviceInfo {
     pub max_compute_invocations: u32,
 }
 
-/// A headless Vulkan instance and device. Everything vkao creates holds an `Arc<Context>`,
-/// so the device outlives every resource made from it.
-pub struct Context {
+/// What a context created itself, and so destroys.
+struct Owned {
     _entry: ash::Entry,
-    pub(crate) instance: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+}
+
+/// A Vulkan device vkao works on: its own headless one ([`Context::new`]) or a host
+/// engine's ([`Context::from_host`]). Everything vkao creates holds an `Arc<Context>`, so the
+/// device outlives every resource made from it.
+pub struct Context {
+    /// `None` for a host's device: nothing of the host's is ever destroyed.
+    owned: Option<Owned>,
+    pub(crate) instance: ash::Instance,
     // Behind an Arc so that its address, handed to the layer as user data, stays fixed, and
     // so that a caller can read it after the context is gone.
     validation: Option<Arc<ValidationLog>>,
     pub(crate) physical_device: vk::PhysicalDevice,
     pub(crate) device: ash::Device,
-    pub(crate) queue: vk::Queue,
+    /// vkao's own queue; `None` on a host's device, whose queues vkao never touches.
+    pub(crate) queue: Option<vk::Queue>,
     pub(crate) queue_family: u32,
     pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
     info: DeviceInfo,
@@ -136,23 +144,71 @@ impl Context {
         };
         let (instance, debug) = partial.release();
         Ok(Arc::new(Context {
-            _entry: entry,
+            owned: Some(Owned {
+                _entry: entry,
+                debug,
+            }),
             instance,
-            debug,
             validation,
             physical_device,
             device,
-            queue,
+            queue: Some(queue),
             queue_family,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             info,
         }))
     }
 
+    /// A context on a host engine's device. vkao allocates its own memory and objects on it,
+    /// records into command buffers the host gives it, and never creates, submits to or
+    /// waits on the host's queues, nor destroys anything the host owns.
+    ///
+    /// `queue_family` is the family of the command buffers vkao will record into; it must
+    /// support compute and timestamps.
+    ///
+    /// # Safety
+    /// `instance`, `device` and `physical_device` are the host's live handles, the device was
+    /// created from that physical device with Vulkan 1.3 and the features `synchronization2`
+    /// and `maintenance4` enabled (`dynamicRendering` too if the vkao depth prepass is used),
+    /// and they outlive the context and everything made from it.
+    pub unsafe fn from_host(
+        instance: &ash::Instance,
+        device: &ash::Device,
+        physical_device: vk::PhysicalDevice,
+        queue_family: u32,
+    ) -> Result<Arc<Context>> {
+        let info = device_info(instance, physical_device, queue_family)?;
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.clone(),
+            device: device.clone(),
+            physical_device,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        })
+        .map_err(|e| Error::Allocation {
+            what: "the allocator".into(),
+            message: e.to_string(),
+        })?;
+        Ok(Arc::new(Context {
+            owned: None,
+            instance: instance.clone(),
+            validation: None,
+            physical_device,
+            device: device.clone(),
+            queue: None,
+            queue_family,
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            info,
+        }))
+    }
+
+    /// The device, for recording.
     pub fn device(&self) -> &ash::Device {
         &self.device
     }
 
+    /// Facts about the device.
     pub fn info(&self) -> &DeviceInfo {
         &self.info
     }
@@ -161,8 +217,14 @@ impl Context {
         self.physical_device
     }
 
+    /// The queue family of the command buffers vkao records into.
     pub fn queue_family(&self) -> u32 {
         self.queue_family
+    }
+
+    /// vkao's own queue: `None` on a host's device.
+    pub fn queue(&self) -> Option<vk::Queue> {
+        self.queue
     }
 
     /// The validation log, when validation is on.
@@ -173,16 +235,19 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
-        // SAFETY: every resource holds an Arc<Context>, so none is alive now; the device is
-        // idle once wait succeeds, and objects are destroyed children-first.
+        // SAFETY: every resource holds an Arc<Context>, so none is alive now. The allocator's
+        // memory is freed in every case; the device and instance only when vkao created them
+        // (after waiting for the device to be idle), children first.
         unsafe {
-            let _ = self.device.device_wait_idle();
             ManuallyDrop::drop(&mut self.allocator);
-            self.device.destroy_device(None);
-            if let Some((loader, messenger)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(messenger, None);
+            if let Some(mut owned) = self.owned.take() {
+                let _ = self.device.device_wait_idle();
+                self.device.destroy_device(None);
+                if let Some((loader, messenger)) = owned.debug.take() {
+                    loader.destroy_debug_utils_messenger(messenger, None);
+                }
+                self.instance.destroy_instance(None);
             }
-            self.instance.destroy_instance(None);
         }
     }
 }
@@ -323,7 +388,39 @@ fn pick_device(
     let Some(family) = families.iter().position(|f| f.queue_flags.contains(wanted)) else {
         return Err(missing("a graphics and compute queue"));
     };
-    let valid_bits = families[family].timestamp_valid_bits;
+    let info = device_info(instance, physical, family as u32)?;
+    Ok((physical, family as u32, info))
+}
+
+/// The facts vkao needs about a device and one of its queue families, checked: Vulkan 1.3,
+/// compute and timestamps on the family.
+fn device_info(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    family: u32,
+) -> Result<DeviceInfo> {
+    // SAFETY: plain queries on a live instance and one of its physical devices.
+    let properties = unsafe { instance.get_physical_device_properties(physical) };
+    let name = c_chars(&properties.device_name);
+    let missing = |feature: &'static str| Error::MissingFeature {
+        device: name.clone(),
+        feature,
+    };
+    if properties.api_version < vk::API_VERSION_1_3 {
+        return Err(missing("Vulkan 1.3"));
+    }
+    // SAFETY: as above.
+    let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+    let Some(props) = families.get(family as usize) else {
+        return Err(Error::invalid(
+            "queue family",
+            format!("queue family {family} does not exist"),
+        ));
+    };
+    if !props.queue_flags.contains(vk::QueueFlags::COMPUTE) {
+        return Err(missing("compute on the given queue family"));
+    }
+    let valid_bits = props.timestamp_valid_bits;
     if valid_bits == 0 || properties.limits.timestamp_compute_and_graphics == vk::FALSE {
         return Err(missing("timestampComputeAndGraphics"));
     }
@@ -351,7 +448,7 @@ fn pick_device(
             .min(properties.limits.max_compute_work_group_size[0])
             .min(properties.limits.max_compute_work_group_size[1].pow(2)),
     };
-    Ok((physical, family as u32, info))
+    Ok(info)
 }
 
 fn create_device(

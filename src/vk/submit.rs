@@ -11,13 +11,21 @@ use crate::error::{Error, Result};
 /// A command pool with one primary command buffer and a fence.
 pub struct Submitter {
     ctx: Arc<Context>,
+    queue: vk::Queue,
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
 }
 
 impl Submitter {
+    /// Fails on a host's device: vkao never submits to a host's queue.
     pub fn new(ctx: &Arc<Context>) -> Result<Submitter> {
+        let Some(queue) = ctx.queue else {
+            return Err(Error::invalid(
+                "submitter",
+                "this context is on a host's device; vkao never submits to the host's queues",
+            ));
+        };
         let device = &ctx.device;
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(ctx.queue_family)
@@ -27,6 +35,7 @@ impl Submitter {
             .map_err(Error::vk("vkCreateCommandPool"))?;
         let mut submitter = Submitter {
             ctx: ctx.clone(),
+            queue,
             pool,
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
@@ -64,7 +73,7 @@ impl Submitter {
         let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
         // SAFETY: the buffer is executable, the fence unsignalled; the queue is only used
         // from this thread here.
-        unsafe { device.queue_submit2(self.ctx.queue, &[submit], self.fence) }
+        unsafe { device.queue_submit2(self.queue, &[submit], self.fence) }
             .map_err(Error::vk("vkQueueSubmit2"))?;
         // SAFETY: the fence belongs to this device and was just submitted.
         unsafe {

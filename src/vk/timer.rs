@@ -160,6 +160,57 @@ impl Timer {
         };
     }
 
+    /// The last frame's times if the GPU has written them all, without waiting.
+    pub fn try_read(&self) -> Result<Option<Vec<PassTime>>> {
+        let count = self.scopes.len() * 2;
+        if count == 0 {
+            return Ok(Some(Vec::new()));
+        }
+        // Each query is followed by its availability word.
+        let mut raw = vec![[0u64; 2]; count];
+        // SAFETY: the queries were reset and written by recorded work; without WAIT the call
+        // returns NOT_READY (not an error) when some are not yet available.
+        let result = unsafe {
+            (self.ctx.device.fp_v1_0().get_query_pool_results)(
+                self.ctx.device.handle(),
+                self.pool,
+                0,
+                count as u32,
+                std::mem::size_of_val(raw.as_slice()),
+                raw.as_mut_ptr().cast(),
+                16,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WITH_AVAILABILITY,
+            )
+        };
+        match result {
+            vk::Result::SUCCESS => {}
+            vk::Result::NOT_READY => return Ok(None),
+            other => return Err(Error::vk("vkGetQueryPoolResults")(other)),
+        }
+        if raw.iter().any(|q| q[1] == 0) {
+            return Ok(None);
+        }
+        let values: Vec<u64> = raw.iter().map(|q| q[0]).collect();
+        Ok(Some(self.times(&values)))
+    }
+
+    fn times(&self, raw: &[u64]) -> Vec<PassTime> {
+        let info = self.ctx.info();
+        self.scopes
+            .iter()
+            .zip(raw.chunks_exact(2))
+            .map(|(name, pair)| PassTime {
+                name: name.clone(),
+                ms: elapsed_ms(
+                    pair[0],
+                    pair[1],
+                    info.timestamp_valid_bits,
+                    info.timestamp_period_ns,
+                ),
+            })
+            .collect()
+    }
+
     /// The times of the last frame's scopes, in the order they were opened. Call after the
     /// frame's work has completed.
     pub fn read(&self) -> Result<Vec<PassTime>> {
@@ -179,21 +230,7 @@ impl Timer {
             )
         }
         .map_err(Error::vk("vkGetQueryPoolResults"))?;
-        let info = self.ctx.info();
-        Ok(self
-            .scopes
-            .iter()
-            .zip(raw.chunks_exact(2))
-            .map(|(name, pair)| PassTime {
-                name: name.clone(),
-                ms: elapsed_ms(
-                    pair[0],
-                    pair[1],
-                    info.timestamp_valid_bits,
-                    info.timestamp_period_ns,
-                ),
-            })
-            .collect())
+        Ok(self.times(&raw))
     }
 }
 

@@ -1,0 +1,702 @@
+//! vkao inside a host engine: the test creates its own instance, device, queue, command
+//! pool, images and memory with plain ash (no vkao helper), fills its depth image with its
+//! own commands, records vkao between two passes of its own in one command buffer, submits
+//! to its own queue and checks the output against vkao's own frame path on the same depth.
+//! Validation (with synchronization validation) is on and must stay silent, destruction and
+//! leak checks included.
+
+use std::ffi::{c_void, CStr};
+use std::sync::Mutex;
+
+use ash::vk;
+use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState};
+use vkao::frame::{AoSettings, Frame};
+use vkao::scene::{Far, Projection, Scene};
+use vkao::settings::FrameSettings;
+use vkao::vk::Context;
+use vkao::Method;
+
+static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe extern "system" fn on_message(
+    _severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _types: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    _user: *mut c_void,
+) -> vk::Bool32 {
+    // SAFETY: the layer passes valid callback data for the duration of the call.
+    let text = unsafe { CStr::from_ptr((*data).p_message) }
+        .to_string_lossy()
+        .into_owned();
+    MESSAGES.lock().unwrap().push(text);
+    vk::FALSE
+}
+
+/// The engine's own Vulkan objects.
+struct Engine {
+    _entry: ash::Entry,
+    instance: ash::Instance,
+    debug: (ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT),
+    physical: vk::PhysicalDevice,
+    device: ash::Device,
+    family: u32,
+    queue: vk::Queue,
+    pool: vk::CommandPool,
+}
+
+impl Engine {
+    fn new() -> Engine {
+        // SAFETY (whole test): plain Vulkan calls with valid create infos; every object is
+        // destroyed in Drop after the device is idle.
+        unsafe {
+            let entry = ash::Entry::load().expect("a Vulkan loader");
+            let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+            let layers = [c"VK_LAYER_KHRONOS_validation".as_ptr()];
+            let extensions = [ash::ext::debug_utils::NAME.as_ptr()];
+            let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+            let mut features =
+                vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+            let mut messenger = vk::DebugUtilsMessengerCreateInfoEXT::default()
+                .message_severity(
+                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                )
+                .message_type(
+                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+                )
+                .pfn_user_callback(Some(on_message));
+            let info = vk::InstanceCreateInfo::default()
+                .application_info(&app)
+                .enabled_layer_names(&layers)
+                .enabled_extension_names(&extensions)
+                .push_next(&mut features)
+                .push_next(&mut messenger);
+            let instance = entry
+                .create_instance(&info, None)
+                .expect("an instance with validation");
+            let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
+            let debug = (
+                loader.clone(),
+                loader
+                    .create_debug_utils_messenger(&messenger, None)
+                    .unwrap(),
+            );
+            let physical = instance.enumerate_physical_devices().unwrap()[0];
+            let family = instance
+                .get_physical_device_queue_family_properties(physical)
+                .iter()
+                .position(|f| {
+                    f.queue_flags
+                        .contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE)
+                })
+                .unwrap() as u32;
+            let priorities = [1.0];
+            let queues = [vk::DeviceQueueCreateInfo::default()
+                .queue_family_index(family)
+                .queue_priorities(&priorities)];
+            let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+                .synchronization2(true)
+                .maintenance4(true);
+            let device_info = vk::DeviceCreateInfo::default()
+                .queue_create_infos(&queues)
+                .push_next(&mut features13);
+            let device = instance
+                .create_device(physical, &device_info, None)
+                .unwrap();
+            let queue = device.get_device_queue(family, 0);
+            let pool = device
+                .create_command_pool(
+                    &vk::CommandPoolCreateInfo::default().queue_family_index(family),
+                    None,
+                )
+                .unwrap();
+            Engine {
+                _entry: entry,
+                instance,
+                debug,
+                physical,
+                device,
+                family,
+                queue,
+                pool,
+            }
+        }
+    }
+
+    fn memory(
+        &self,
+        requirements: vk::MemoryRequirements,
+        flags: vk::MemoryPropertyFlags,
+    ) -> vk::DeviceMemory {
+        // SAFETY: as in new().
+        unsafe {
+            let props = self
+                .instance
+                .get_physical_device_memory_properties(self.physical);
+            let index = (0..props.memory_type_count)
+                .find(|&i| {
+                    requirements.memory_type_bits & (1 << i) != 0
+                        && props.memory_types[i as usize]
+                            .property_flags
+                            .contains(flags)
+                })
+                .unwrap();
+            let info = vk::MemoryAllocateInfo::default()
+                .allocation_size(requirements.size)
+                .memory_type_index(index);
+            self.device.allocate_memory(&info, None).unwrap()
+        }
+    }
+
+    fn image(
+        &self,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> (vk::Image, vk::ImageView, vk::DeviceMemory) {
+        // SAFETY: as in new().
+        unsafe {
+            let info = vk::ImageCreateInfo::default()
+                .image_type(vk::ImageType::TYPE_2D)
+                .format(format)
+                .extent(vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                })
+                .mip_levels(1)
+                .array_layers(1)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .usage(usage);
+            let image = self.device.create_image(&info, None).unwrap();
+            let memory = self.memory(
+                self.device.get_image_memory_requirements(image),
+                vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            );
+            self.device.bind_image_memory(image, memory, 0).unwrap();
+            let range = vk::ImageSubresourceRange {
+                aspect_mask: aspect,
+                base_mip_level: 0,
+                level_count: 1,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(range);
+            (
+                image,
+                self.device.create_image_view(&view_info, None).unwrap(),
+                memory,
+            )
+        }
+    }
+
+    fn buffer(&self, size: u64, usage: vk::BufferUsageFlags) -> (vk::Buffer, vk::DeviceMemory) {
+        // SAFETY: as in new().
+        unsafe {
+            let buffer = self
+                .device
+                .create_buffer(
+                    &vk::BufferCreateInfo::default().size(size).usage(usage),
+                    None,
+                )
+                .unwrap();
+            let flags =
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+            let memory = self.memory(self.device.get_buffer_memory_requirements(buffer), flags);
+            self.device.bind_buffer_memory(buffer, memory, 0).unwrap();
+            (buffer, memory)
+        }
+    }
+
+    fn messages(&self) -> Vec<String> {
+        MESSAGES.lock().unwrap().clone()
+    }
+}
+
+impl Drop for Engine {
+    fn drop(&mut self) {
+        // SAFETY: the tests wait for their work before dropping the engine.
+        unsafe {
+            self.device.device_wait_idle().unwrap();
+            self.device.destroy_command_pool(self.pool, None);
+            self.device.destroy_device(None);
+            self.debug
+                .0
+                .destroy_debug_utils_messenger(self.debug.1, None);
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+fn region(extent: vk::Extent2D, aspect: vk::ImageAspectFlags) -> vk::BufferImageCopy {
+    vk::BufferImageCopy::default()
+        .image_subresource(vk::ImageSubresourceLayers {
+            aspect_mask: aspect,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        })
+        .image_extent(vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        })
+}
+
+/// The stored depth of the boxes scene (reversed Z, infinite far) from vkao's own prepass,
+/// and what each format's quantisation makes of it, as f32 and as the bytes to upload.
+fn quantised(format: vk::Format, stored: &[f32]) -> (Vec<f32>, Vec<u8>) {
+    match format {
+        vk::Format::D16_UNORM => {
+            let q: Vec<u16> = stored
+                .iter()
+                .map(|d| (d.clamp(0.0, 1.0) * 65535.0).round() as u16)
+                .collect();
+            (
+                q.iter().map(|&v| f32::from(v) / 65535.0).collect(),
+                q.iter().flat_map(|v| v.to_ne_bytes()).collect(),
+            )
+        }
+        vk::Format::D24_UNORM_S8_UINT => {
+            let max = f64::from((1u32 << 24) - 1);
+            let q: Vec<u32> = stored
+                .iter()
+                .map(|d| (f64::from(d.clamp(0.0, 1.0)) * max).round() as u32)
+                .collect();
+            (
+                q.iter().map(|&v| (f64::from(v) / max) as f32).collect(),
+                q.iter().flat_map(|v| v.to_ne_bytes()).collect(),
+            )
+        }
+        _ => (
+            stored.to_vec(),
+            stored.iter().flat_map(|v| v.to_ne_bytes()).collect(),
+        ),
+    }
+}
+
+#[test]
+fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let projection = Projection {
+        far: Far::Infinite,
+        reverse_z: true,
+        ..view.projection
+    };
+    let settings = FrameSettings::new(40, 24, view.camera, projection);
+    let extent = settings.extent();
+    let ao = AoSettings {
+        radius: view.radius,
+        ..AoSettings::default()
+    };
+    let mapping = projection.depth_mapping();
+    // vkao's own frame gives the scene's depth, which the engine then "renders" (uploads).
+    let own = Context::new(&Default::default()).unwrap();
+    let mut frame = Frame::new(
+        &own,
+        &scene.mesh,
+        settings,
+        AoSettings {
+            methods: vec![Method::Gtao],
+            ..ao.clone()
+        },
+    )
+    .unwrap();
+    let linear = frame.render().unwrap().linear_depth;
+    let stored: Vec<f32> = linear
+        .iter()
+        .map(|&l| {
+            if l > 0.0 {
+                mapping.depth_of(f64::from(l)) as f32
+            } else {
+                mapping.background
+            }
+        })
+        .collect();
+
+    let engine = Engine::new();
+    for format in [
+        vk::Format::D16_UNORM,
+        vk::Format::D24_UNORM_S8_UINT,
+        vk::Format::D32_SFLOAT,
+    ] {
+        let (values, bytes) = quantised(format, &stored);
+        let expected = frame.render_from_depth(&values).unwrap().ao[0].1.clone();
+        let usage = vk::ImageUsageFlags::TRANSFER_DST
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
+        let (depth, depth_view, depth_memory) =
+            engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+        let out_usage = vk::ImageUsageFlags::TRANSFER_DST
+            | vk::ImageUsageFlags::TRANSFER_SRC
+            | vk::ImageUsageFlags::SAMPLED;
+        let (output, output_view, output_memory) = engine.image(
+            vk::Format::R32_SFLOAT,
+            extent,
+            out_usage,
+            vk::ImageAspectFlags::COLOR,
+        );
+        let (upload, upload_memory) =
+            engine.buffer(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+        let pixels = (extent.width * extent.height) as u64;
+        let (readback, readback_memory) =
+            engine.buffer(pixels * 4, vk::BufferUsageFlags::TRANSFER_DST);
+        let device = &engine.device;
+        // SAFETY: as in Engine::new(); the mapped ranges fit the buffers.
+        unsafe {
+            let ptr = device
+                .map_memory(
+                    upload_memory,
+                    0,
+                    bytes.len() as u64,
+                    vk::MemoryMapFlags::empty(),
+                )
+                .unwrap();
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
+            device.unmap_memory(upload_memory);
+
+            // SAFETY: the engine's device was made with synchronization2 and maintenance4.
+            let ctx = Context::from_host(&engine.instance, device, engine.physical, engine.family)
+                .unwrap();
+            let config = EngineConfig {
+                method: Method::Gtao,
+                settings: ao.clone(),
+            };
+            let mut ao_pass = EngineAo::new(
+                &ctx,
+                config,
+                HostImage {
+                    image: depth,
+                    view: depth_view,
+                    format,
+                    extent,
+                },
+                HostImage {
+                    image: output,
+                    view: output_view,
+                    format: vk::Format::R32_SFLOAT,
+                    extent,
+                },
+            )
+            .unwrap();
+            let cmd = device
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(engine.pool)
+                        .command_buffer_count(1),
+                )
+                .unwrap()[0];
+            device
+                .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
+                .unwrap();
+            // The engine's depth pass: an upload into its depth image.
+            let both = vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL;
+            let aspect = if format == vk::Format::D24_UNORM_S8_UINT {
+                both
+            } else {
+                vk::ImageAspectFlags::DEPTH
+            };
+            let depth_range = vk::ImageSubresourceRange {
+                aspect_mask: aspect,
+                base_mip_level: 0,
+                level_count: 1,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
+            let to_dst = [vk::ImageMemoryBarrier2::default()
+                .dst_stage_mask(vk::PipelineStageFlags2::COPY)
+                .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .old_layout(vk::ImageLayout::UNDEFINED)
+                .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                .image(depth)
+                .subresource_range(depth_range)];
+            device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+            );
+            device.cmd_copy_buffer_to_image(
+                cmd,
+                upload,
+                depth,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region(extent, vk::ImageAspectFlags::DEPTH)],
+            );
+            // vkao, between the engine's two passes.
+            let input = FrameInput {
+                projection: settings.render_matrix().as_mat4(),
+                depth_state: HostState {
+                    layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    stage: vk::PipelineStageFlags2::COPY,
+                    access: vk::AccessFlags2::TRANSFER_WRITE,
+                },
+                output_final: HostState {
+                    layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    stage: vk::PipelineStageFlags2::COPY,
+                    access: vk::AccessFlags2::TRANSFER_READ,
+                },
+            };
+            ao_pass.record(cmd, &input).unwrap();
+            // The engine's next pass reads the output.
+            device.cmd_copy_image_to_buffer(
+                cmd,
+                output,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                readback,
+                &[region(extent, vk::ImageAspectFlags::COLOR)],
+            );
+            let to_host = [vk::MemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+            device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().memory_barriers(&to_host),
+            );
+            device.end_command_buffer(cmd).unwrap();
+            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+            let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
+            device
+                .queue_submit2(engine.queue, &[submit], vk::Fence::null())
+                .unwrap();
+            device.queue_wait_idle(engine.queue).unwrap();
+            let timings = ao_pass
+                .last_timings()
+                .unwrap()
+                .expect("the frame completed");
+            let names: Vec<&str> = timings.iter().map(|t| t.name.as_str()).collect();
+            assert_eq!(names, ao_pass.passes());
+            let ptr = device
+                .map_memory(readback_memory, 0, pixels * 4, vk::MemoryMapFlags::empty())
+                .unwrap();
+            let got: Vec<f32> =
+                std::slice::from_raw_parts(ptr.cast::<f32>(), pixels as usize).to_vec();
+            device.unmap_memory(readback_memory);
+            // D32 is bit-identical; D16 and D24 are sampled through the device's UNORM
+            // conversion, whose last bit may differ from the CPU's division.
+            let worst = got
+                .iter()
+                .zip(&expected)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            let tolerance = if format == vk::Format::D32_SFLOAT {
+                0.0
+            } else {
+                1e-5
+            };
+            assert!(
+                worst <= tolerance,
+                "{format:?}: differs from vkao's own frame by {worst}"
+            );
+            assert!(
+                got.iter().any(|&k| k < 0.9),
+                "{format:?}: the boxes occlude"
+            );
+            drop(ao_pass);
+            drop(ctx);
+            device.free_command_buffers(engine.pool, &[cmd]);
+            for (buffer, memory) in [(upload, upload_memory), (readback, readback_memory)] {
+                device.destroy_buffer(buffer, None);
+                device.free_memory(memory, None);
+            }
+            for (image, view, memory) in [
+                (depth, depth_view, depth_memory),
+                (output, output_view, output_memory),
+            ] {
+                device.destroy_image_view(view, None);
+                device.destroy_image(image, None);
+                device.free_memory(memory, None);
+            }
+        }
+        assert!(
+            engine.messages().is_empty(),
+            "{format:?}: {:#?}",
+            engine.messages()
+        );
+    }
+    drop(engine);
+    assert!(
+        MESSAGES.lock().unwrap().is_empty(),
+        "at destruction: {:#?}",
+        MESSAGES.lock().unwrap()
+    );
+}
+
+/// Resident set size of this process in bytes.
+fn resident_bytes() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
+    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4096
+}
+
+#[test]
+fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 32,
+        height: 24,
+    };
+    let format = vk::Format::D32_SFLOAT;
+    let usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
+    let (depth, depth_view, depth_memory) =
+        engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+    let out_usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
+    let (output, output_view, output_memory) = engine.image(
+        vk::Format::R8_UNORM,
+        extent,
+        out_usage,
+        vk::ImageAspectFlags::COLOR,
+    );
+    let device = &engine.device;
+    let settings = AoSettings::default();
+    let projection = Projection {
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: Far::Infinite,
+        reverse_z: true,
+    };
+    let input = FrameInput {
+        projection: projection.matrix(4.0 / 3.0).as_mat4(),
+        depth_state: HostState {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stage: vk::PipelineStageFlags2::CLEAR,
+            access: vk::AccessFlags2::TRANSFER_WRITE,
+        },
+        output_final: HostState {
+            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+        },
+    };
+    // SAFETY: as in Engine::new(); every frame is waited for before the next is recorded.
+    unsafe {
+        let cmd = device
+            .allocate_command_buffers(
+                &vk::CommandBufferAllocateInfo::default()
+                    .command_pool(engine.pool)
+                    .command_buffer_count(1),
+            )
+            .unwrap()[0];
+        let frame = |ao: &mut EngineAo| {
+            device
+                .reset_command_pool(engine.pool, vk::CommandPoolResetFlags::empty())
+                .unwrap();
+            device
+                .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
+                .unwrap();
+            // The engine's depth pass: a clear to a plane at depth 0.5.
+            let range = vk::ImageSubresourceRange {
+                aspect_mask: vk::ImageAspectFlags::DEPTH,
+                base_mip_level: 0,
+                level_count: 1,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
+            let to_dst = [vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(
+                    vk::PipelineStageFlags2::FRAGMENT_SHADER
+                        | vk::PipelineStageFlags2::COMPUTE_SHADER,
+                )
+                .dst_stage_mask(vk::PipelineStageFlags2::CLEAR)
+                .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .old_layout(vk::ImageLayout::UNDEFINED)
+                .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                .image(depth)
+                .subresource_range(range)];
+            device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+            );
+            device.cmd_clear_depth_stencil_image(
+                cmd,
+                depth,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &vk::ClearDepthStencilValue {
+                    depth: 0.5,
+                    stencil: 0,
+                },
+                &[range],
+            );
+            ao.record(cmd, &input).unwrap();
+            device.end_command_buffer(cmd).unwrap();
+            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+            device
+                .queue_submit2(
+                    engine.queue,
+                    &[vk::SubmitInfo2::default().command_buffer_infos(&buffers)],
+                    vk::Fence::null(),
+                )
+                .unwrap();
+            device.queue_wait_idle(engine.queue).unwrap();
+        };
+        let make = || {
+            let ctx = Context::from_host(&engine.instance, device, engine.physical, engine.family)
+                .unwrap();
+            let config = EngineConfig {
+                method: Method::Hbao,
+                settings: settings.clone(),
+            };
+            EngineAo::new(
+                &ctx,
+                config,
+                HostImage {
+                    image: depth,
+                    view: depth_view,
+                    format,
+                    extent,
+                },
+                HostImage {
+                    image: output,
+                    view: output_view,
+                    format: vk::Format::R8_UNORM,
+                    extent,
+                },
+            )
+            .unwrap()
+        };
+        for _ in 0..100 {
+            let mut ao = make();
+            frame(&mut ao);
+        }
+        let mut ao = make();
+        for _ in 0..100 {
+            frame(&mut ao);
+        }
+        let before = resident_bytes();
+        for _ in 0..1000 {
+            frame(&mut ao);
+        }
+        let growth = resident_bytes().saturating_sub(before);
+        assert!(
+            growth < 8 << 20,
+            "resident memory grew by {growth} bytes over 1000 frames"
+        );
+        assert!(ao.last_timings().unwrap().is_some());
+        drop(ao);
+        device.free_command_buffers(engine.pool, &[cmd]);
+        for (image, view, memory) in [
+            (depth, depth_view, depth_memory),
+            (output, output_view, output_memory),
+        ] {
+            device.destroy_image_view(view, None);
+            device.destroy_image(image, None);
+            device.free_memory(memory, None);
+        }
+    }
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+    drop(engine);
+    // vkDestroyDevice reports every object still alive on the device.
+    assert!(
+        MESSAGES.lock().unwrap().is_empty(),
+        "{:#?}",
+        MESSAGES.lock().unwrap()
+    );
+}
