@@ -60,12 +60,14 @@ void main() {
         return;
     }
     float depth = tile_depth(pixel, pc.extent);
+    float shaded = shading_depth(depth, pc.radius);
     float visibility = 1.0;
-    if (depth > 0.0) {
-        float radius_px = horizon_radius_px(depth);
+    // Background returns 1 at once.
+    if (shaded > 0.0) {
+        float radius_px = horizon_radius_px(shaded);
         // Under one pixel: unoccluded, and no samples are taken.
         if (radius_px >= 1.0) {
-            visibility = hbao_visibility(pixel, depth, radius_px);
+            visibility = stored_visibility(depth, hbao_visibility(pixel, shaded, radius_px), pc.radius);
         }
     }
     imageStore(ao_out, pixel, vec4(visibility));

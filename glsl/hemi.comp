@@ -41,10 +41,11 @@ void main() {
         return;
     }
     float depth = tile_depth(pixel, pc.extent);
+    float shaded = shading_depth(depth, pc.radius);
     float visibility = 1.0;
     // Background, or a radius under one pixel: unoccluded, and no samples are taken.
-    if (depth > 0.0 && world_to_pixels(pc.radius, depth, vec2(pc.extent), pc.proj_scale) >= 1.0) {
-        visibility = hemisphere_visibility(pixel, depth);
+    if (shaded > 0.0 && world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.proj_scale) >= 1.0) {
+        visibility = stored_visibility(depth, hemisphere_visibility(pixel, shaded), pc.radius);
     }
     imageStore(ao_out, pixel, vec4(visibility));
 }

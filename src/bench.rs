@@ -18,26 +18,35 @@ use crate::vk::{summarize, Context, PassStats};
 /// One configuration to measure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchConfig {
+    /// The method measured.
     pub method: Method,
-    /// What is varied: a preset name, `N spp`, `DxS` or `limit`.
+    /// What is varied: a preset name, `DxS` or `limit`.
     pub label: String,
+    /// Samples per pixel (`ssao`, `hemi`).
     pub samples: u32,
+    /// Directions x steps (`hbao`, `gtao`).
     pub steps: HorizonSteps,
+    /// Whether the bilateral blur runs after the kernel.
     pub blur: bool,
 }
 
 /// The measured figures of one configuration.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRow {
+    /// The configuration measured.
     #[serde(flatten)]
     pub config: BenchConfig,
     /// Median GPU ms of the method's passes (kernel and blur).
     pub ao_ms: f64,
+    /// Fastest frame's GPU ms of the method's passes.
     pub ao_min_ms: f64,
+    /// Slowest frame's GPU ms of the method's passes.
     pub ao_max_ms: f64,
     /// Median GPU ms of the whole frame (prepass, linear depth, kernel, blur).
     pub frame_ms: f64,
+    /// Median, minimum and maximum of every pass.
     pub passes: Vec<PassStats>,
+    /// Error against the reference (all geometry pixels, and away from discontinuities).
     pub error: ErrorReport,
 }
 
@@ -186,6 +195,82 @@ pub fn run_bench(
         progress(config);
     }
     Ok(rows)
+}
+
+/// What skipping background pixels saves: one kernel with and without the skip, timed in
+/// alternating frames of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct SkipSaving {
+    /// The kernel measured.
+    pub method: Method,
+    /// Fraction of the view's pixels that show no geometry.
+    pub background_fraction: f64,
+    /// Median GPU ms of the kernel with the skip (the default).
+    pub skip_ms: f64,
+    /// Median GPU ms of the measurement variant that shades background too.
+    pub no_skip_ms: f64,
+}
+
+/// Times every method's kernel (blur off) with and without the background skip.
+pub fn measure_skip(
+    ctx: &Arc<Context>,
+    mesh: &Mesh,
+    frame: FrameSettings,
+    options: &BenchOptions,
+) -> Result<Vec<SkipSaving>> {
+    let mut savings = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        let variant = |skip_empty: bool| {
+            let mut ao = options.base.clone();
+            ao.methods = vec![method];
+            ao.blur_radius = 0;
+            ao.tile.skip_empty = skip_empty;
+            Frame::new(ctx, mesh, frame, ao)
+        };
+        let (mut with_skip, mut without) = (variant(true)?, variant(false)?);
+        let kernel_ms = |times: &[crate::vk::PassTime]| {
+            times
+                .iter()
+                .filter(|p| p.name == method.name())
+                .map(|p| p.ms)
+                .sum::<f64>()
+        };
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let mut background_fraction = 0.0;
+        for i in 0..options.warmup + options.frames.max(1) {
+            let ra = with_skip.render()?;
+            let rb = without.render()?;
+            if i >= options.warmup {
+                a.push(kernel_ms(&ra.pass_times));
+                b.push(kernel_ms(&rb.pass_times));
+            }
+            let sky = ra
+                .linear_depth
+                .iter()
+                .filter(|&&d| d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
+                .count();
+            background_fraction = sky as f64 / ra.linear_depth.len().max(1) as f64;
+        }
+        savings.push(SkipSaving {
+            method,
+            background_fraction,
+            skip_ms: median(&mut a),
+            no_skip_ms: median(&mut b),
+        });
+    }
+    Ok(savings)
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n == 0 {
+        0.0
+    } else if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
 }
 
 #[cfg(test)]

@@ -49,17 +49,24 @@ use crate::vk::{Access, BarrierTracker, Context, Image, ImageDesc, PassTime, Tim
 /// A host's image: its handle, a view, its format and size.
 #[derive(Debug, Clone, Copy)]
 pub struct HostImage {
+    /// The image (for barriers and copies).
     pub image: vk::Image,
+    /// A 2D view of its one level and layer (the depth aspect of a depth image).
     pub view: vk::ImageView,
+    /// Its format.
     pub format: vk::Format,
+    /// Its size.
     pub extent: vk::Extent2D,
 }
 
 /// What the host last did with an image (or will do next, for `output_final`).
 #[derive(Debug, Clone, Copy)]
 pub struct HostState {
+    /// The image's layout.
     pub layout: vk::ImageLayout,
+    /// The pipeline stages of the access.
     pub stage: vk::PipelineStageFlags2,
+    /// The access flags of the access.
     pub access: vk::AccessFlags2,
 }
 
@@ -72,7 +79,9 @@ impl HostState {
 /// One method and its settings (`settings.methods` is ignored).
 #[derive(Debug, Clone)]
 pub struct EngineConfig {
+    /// The screen-space method to record.
     pub method: Method,
+    /// Radius, sample counts, thickness, blur and depth tile.
     pub settings: AoSettings,
 }
 
@@ -83,6 +92,7 @@ pub struct FrameInput {
     /// infinite projections are detected). Ignored for linear depth input except for its
     /// x and y scales.
     pub projection: Mat4,
+    /// The depth image's state on entry (and on exit).
     pub depth_state: HostState,
     /// Where the output must be on exit.
     pub output_final: HostState,

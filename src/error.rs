@@ -21,7 +21,9 @@ pub enum Error {
     /// The chosen device lacks something vkao needs.
     #[error("Vulkan device `{device}` lacks required feature `{feature}`")]
     MissingFeature {
+        /// The device's name.
         device: String,
+        /// The missing feature or version, e.g. `Vulkan 1.3`.
         feature: &'static str,
     },
 
@@ -32,33 +34,65 @@ pub enum Error {
     /// A Vulkan call failed.
     #[error("Vulkan call {call} failed: {result}")]
     Vulkan {
+        /// The Vulkan function that failed, e.g. `vkCreateDevice`.
         call: &'static str,
+        /// The error code it returned.
         result: vk::Result,
     },
 
     /// gpu-allocator could not provide memory.
     #[error("GPU memory allocation for {what} failed: {message}")]
-    Allocation { what: String, message: String },
+    Allocation {
+        /// The resource the memory was for.
+        what: String,
+        /// gpu-allocator's reason.
+        message: String,
+    },
 
     /// A pass touched a resource in a way the barrier tracker was not told about.
     #[error("barrier hazard on `{resource}`: {detail}")]
-    Hazard { resource: String, detail: String },
+    Hazard {
+        /// The resource's name.
+        resource: String,
+        /// What the access was and why it was not ready for it.
+        detail: String,
+    },
 
     /// A scene file could not be read or parsed.
     #[error("cannot load scene {path}: {message}")]
-    SceneLoad { path: PathBuf, message: String },
+    SceneLoad {
+        /// The scene file.
+        path: PathBuf,
+        /// Why it could not be read or parsed.
+        message: String,
+    },
 
     /// A scene was read but its geometry is unusable.
     #[error("invalid scene {scene}: {message}")]
-    InvalidScene { scene: String, message: String },
+    InvalidScene {
+        /// The scene's name.
+        scene: String,
+        /// What is wrong with its geometry.
+        message: String,
+    },
 
     /// A camera, size or setting that cannot produce an image.
     #[error("invalid {what}: {message}")]
-    InvalidArgument { what: &'static str, message: String },
+    InvalidArgument {
+        /// What was invalid, e.g. `camera` or `radius`.
+        what: &'static str,
+        /// Why, naming the option and the value given.
+        message: String,
+    },
 
     /// Writing an output file failed.
     #[error("cannot write {path}: {message}")]
-    Output { path: PathBuf, message: String },
+    Output {
+        /// The file or folder being written.
+        path: PathBuf,
+        /// Why writing it failed.
+        message: String,
+    },
 }
 
 fn filter_note(filter: &Option<String>) -> String {

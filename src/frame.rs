@@ -100,6 +100,8 @@ fn readback_buffer(ctx: &Arc<Context>, name: &str, extent: vk::Extent2D) -> Resu
 }
 
 impl Frame {
+    /// Creates everything the frame needs (and nothing more) for `mesh` seen as `settings`
+    /// says, with the AO methods of `ao_settings`.
     pub fn new(
         ctx: &Arc<Context>,
         mesh: &Mesh,

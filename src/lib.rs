@@ -8,9 +8,60 @@
 //!
 //! Lifetime contract: every GPU object holds an `Arc` of the [`vk::Context`] it came from, so
 //! the device outlives all of them; whoever submits work waits for it before dropping the
-//! objects it uses (the [`frame::DepthFrame`] does so for its own submissions).
+//! objects it uses (the [`frame::Frame`] does so for its own submissions).
+//!
+//! # In an engine
+//!
+//! An engine hands vkao its device, its depth image and its command buffer; vkao records
+//! into it and never submits (see [`engine`] for the states of every image on entry and
+//! exit):
+//!
+//! ```no_run
+//! use ash::vk;
+//! use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState};
+//! use vkao::frame::AoSettings;
+//! use vkao::vk::Context;
+//! use vkao::Method;
+//!
+//! # struct Host { instance: ash::Instance, device: ash::Device, physical: vk::PhysicalDevice,
+//! #     family: u32, depth: HostImage, output: HostImage, cmd: vk::CommandBuffer,
+//! #     projection: glam::Mat4 }
+//! # fn host() -> Host { unimplemented!() }
+//! # fn main() -> vkao::Result<()> {
+//! let host = host(); // the engine's own instance, device, images and command buffer
+//! // SAFETY: the engine's handles are alive, its device has synchronization2 and
+//! // maintenance4 enabled, and it outlives the context.
+//! let ctx = unsafe { Context::from_host(&host.instance, &host.device, host.physical, host.family)? };
+//! let settings = AoSettings { radius: 0.5, ..AoSettings::default() };
+//! let mut ao = EngineAo::new(&ctx, EngineConfig { method: Method::Gtao, settings }, host.depth, host.output)?;
+//!
+//! // Every frame, between the depth pass and the lighting pass:
+//! let input = FrameInput {
+//!     projection: host.projection,
+//!     depth_state: HostState {
+//!         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+//!         stage: vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+//!         access: vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+//!     },
+//!     output_final: HostState {
+//!         layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+//!         stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+//!         access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+//!     },
+//! };
+//! // SAFETY: `cmd` is recording outside a render pass and the last frame has finished.
+//! unsafe { ao.record(host.cmd, &input)? };
+//! if let Some(times) = ao.last_timings()? {
+//!     for pass in times {
+//!         println!("{}: {:.3} ms", pass.name, pass.ms);
+//!     }
+//! }
+//! # Ok(())
+//! # }
+//! ```
 
 #![warn(unsafe_op_in_unsafe_fn)]
+#![warn(missing_docs)]
 #![deny(clippy::unwrap_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 

@@ -33,6 +33,7 @@ impl Method {
     /// The screen-space methods, computed on the GPU.
     pub const SCREEN_SPACE: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
+    /// The lowercase name, as the CLI, files and reports use it.
     pub fn name(self) -> &'static str {
         match self {
             Method::Ssao => "ssao",

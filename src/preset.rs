@@ -7,11 +7,14 @@ use crate::error::{Error, Result};
 /// Directions (slices for gtao) and steps per direction (per side for gtao).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct HorizonSteps {
+    /// Directions (for gtao: slices) sampled around each pixel.
     pub directions: u32,
+    /// Steps taken along each direction (for gtao: on each side of the slice).
     pub steps: u32,
 }
 
 impl HorizonSteps {
+    /// `directions` x `steps`.
     pub const fn new(directions: u32, steps: u32) -> Self {
         HorizonSteps { directions, steps }
     }
@@ -21,23 +24,32 @@ impl HorizonSteps {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
+    /// The cheapest: 8 samples, HBAO 4 x 4, GTAO 2 x 4.
     Low,
+    /// The default: 16 samples, HBAO 8 x 6, GTAO 3 x 6.
     Medium,
+    /// 32 samples, HBAO 12 x 8, GTAO 4 x 8.
     High,
+    /// The most expensive: 64 samples, HBAO 16 x 8, GTAO 8 x 8.
     Ultra,
 }
 
 /// What a preset sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Quality {
+    /// Samples per pixel of `ssao` and `hemi`.
     pub samples: u32,
+    /// Directions x steps of `hbao`.
     pub hbao: HorizonSteps,
+    /// Slices x steps per side of `gtao`.
     pub gtao: HorizonSteps,
 }
 
 impl Preset {
+    /// Every preset, cheapest first.
     pub const ALL: [Preset; 4] = [Preset::Low, Preset::Medium, Preset::High, Preset::Ultra];
 
+    /// The lowercase name, as `--preset` takes it.
     pub fn name(self) -> &'static str {
         match self {
             Preset::Low => "low",
@@ -47,6 +59,7 @@ impl Preset {
         }
     }
 
+    /// The preset of a [`Self::name`]; an error names the choices.
     pub fn parse(name: &str) -> Result<Preset> {
         Preset::ALL
             .into_iter()

@@ -17,9 +17,13 @@ use crate::vk::Context;
 /// Image size, camera and projection of a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameSettings {
+    /// Output image width in pixels, without the guard band.
     pub width: u32,
+    /// Output image height in pixels, without the guard band.
     pub height: u32,
+    /// Where the view is seen from.
     pub camera: Camera,
+    /// The perspective and depth convention of the view.
     pub projection: Projection,
     /// Pixels rendered around the view on each side so that AO sees occluders just outside
     /// it; outputs are cropped back to exactly `width` x `height`.
@@ -109,30 +113,37 @@ impl FrameSettings {
     }
 }
 
-/// The most samples, directions or steps a kernel takes.
+/// The most samples per pixel `ssao` and `hemi` take.
 pub const MAX_SAMPLES: u32 = 1024;
+/// The most directions (slices for gtao) `hbao` and `gtao` take.
 pub const MAX_DIRECTIONS: u32 = 64;
+/// The most steps per direction (per side for gtao) `hbao` and `gtao` take.
 pub const MAX_STEPS: u32 = 64;
 
 /// Which AO methods to compute and how.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AoSettings {
+    /// The methods to compute; empty computes no AO.
     pub methods: Vec<Method>,
     /// Occlusion radius in world units.
     pub radius: f64,
     /// Samples per pixel of `ssao` and `hemi`.
     pub samples: u32,
+    /// Directions x steps of `hbao`.
     pub hbao: HorizonSteps,
+    /// Slices x steps per side of `gtao`.
     pub gtao: HorizonSteps,
     /// The most pixels R may project to in `hbao` and `gtao` (bounds their cost up close).
     pub max_radius_px: f64,
     /// Occluder thickness behind each depth sample, as a fraction of R; `None` is infinitely
     /// thick (the classic heightfield).
     pub thickness: Option<f64>,
-    /// HBAO's tangent bias angle, degrees.
+    /// Tangent bias angle of hbao and gtao, degrees: samples less than this above the tangent
+    /// plane do not occlude.
     pub bias_degrees: f64,
     /// Bilateral blur radius in pixels; 0 means no blur passes at all.
     pub blur_radius: u32,
+    /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
 }
 
@@ -160,6 +171,8 @@ impl AoSettings {
         }
     }
 
+    /// Checks every value against its range (radius, counts, max radius, thickness, bias,
+    /// blur radius); the depth tile is checked against the device elsewhere.
     pub fn validate(&self) -> Result<()> {
         let invalid = |what, message: String| Err(Error::invalid(what, message));
         if !(self.radius.is_finite() && self.radius > 0.0) {

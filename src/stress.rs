@@ -21,17 +21,24 @@ use crate::vk::Context;
 /// One row of the matrix.
 #[derive(Debug, Clone, Serialize)]
 pub struct StressRow {
+    /// The case, e.g. `scale 1e3` or `single triangle`.
     pub case: String,
+    /// The method's name, or `reference`.
     pub method: String,
+    /// Smallest finite AO value of the image.
     pub min: f64,
+    /// Largest finite AO value of the image.
     pub max: f64,
+    /// Mean of the finite AO values.
     pub mean: f64,
+    /// How many values are NaN or infinite.
     pub non_finite: usize,
     /// The case's own figure: a mean absolute difference, or a shortfall below a bound.
     pub worst: f64,
     /// What `worst` must stay under (or `None` for a row that only reports, such as a
     /// convention's documented precision loss).
     pub limit: Option<f64>,
+    /// Whether the always-true rules hold and `worst` is within `limit`.
     pub pass: bool,
 }
 

@@ -152,13 +152,17 @@ fn the_tile_changes_nothing_and_runs_repeat_exactly() {
     let wide = DepthTile {
         group: 16,
         apron: 8,
-        enabled: true,
+        ..DepthTile::default()
     };
     for blur in [0, 3] {
         let tiled = ao_settings(&METHODS, view.radius, blur);
         let a = render(&scene.mesh, s, tiled.clone());
         let b = render(&scene.mesh, s, tiled.clone());
-        for tile in [DepthTile::default().direct(), wide, wide.direct()] {
+        let no_skip = DepthTile {
+            skip_empty: false,
+            ..DepthTile::default()
+        };
+        for tile in [DepthTile::default().direct(), wide, wide.direct(), no_skip] {
             let other = render(
                 &scene.mesh,
                 s,

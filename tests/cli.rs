@@ -530,12 +530,20 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
         }
     }
     assert!(rows.iter().any(|r| r["label"] == "limit"));
+    let skip = report["skip_saving"].as_array().unwrap();
+    assert_eq!(skip.len(), 4);
+    for s in skip {
+        assert!(
+            s["skip_ms"].as_f64().unwrap() > 0.0 && s["no_skip_ms"].as_f64().unwrap() > 0.0,
+            "{s}"
+        );
+    }
     let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
     assert_eq!(csv.lines().count(), rows.len() + 1);
     let table = std::fs::read_to_string(out.join("bench.md")).unwrap();
     assert_eq!(
         table.lines().filter(|l| l.starts_with("| ")).count(),
-        rows.len() + 1
+        rows.len() + 1 + 4 + 1
     );
     let (w, h) = image::image_dimensions(out.join("compare.png")).unwrap();
     assert_eq!((w, h), (6 * 32 + 5 * 4, 18 + 36));

@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Context as _, Result};
 use serde_json::json;
-use vkao::bench::{configurations, run_bench, BenchOptions};
+use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions};
 use vkao::frame::{AoSettings, Frame};
 use vkao::output::write_atomic;
 use vkao::reference::render_reference;
@@ -63,6 +63,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         },
     )?;
     bar.finish_and_clear();
+    let skip = measure_skip(&ctx, &scene.mesh, settings, &options)?;
 
     // The comparison strip: every method at its default preset with the blur on.
     let strip_settings = AoSettings {
@@ -107,9 +108,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "from_cache": reference.from_cache,
         },
         "rows": rows,
+        "skip_saving": skip,
     });
     let files = [
-        ("bench.md", tables::markdown(&rows, &title).into_bytes()),
+        (
+            "bench.md",
+            (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).into_bytes(),
+        ),
         ("bench.csv", tables::csv(&rows).into_bytes()),
         (
             "bench.json",

@@ -8,6 +8,7 @@ use vkao::frame::{AoSettings, Frame};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
 use vkao::preset::Preset;
 use vkao::reference::{render_reference, ReferenceImage};
+use vkao::report::coverage::coverage;
 use vkao::report::metrics::compare;
 use vkao::scene::{Far, Scene};
 use vkao::vk::{summarize, PassStats};
@@ -135,6 +136,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         "device": { "name": info.name, "driver": info.driver },
         "frames": args.frames,
         "passes": passes,
+        // What the kernels left out, by their own rules (background returns 1 at once; R
+        // under a pixel takes no samples; the blur is absent when its radius is 0).
+        "left_out": coverage(
+            &result.linear_depth,
+            w as usize,
+            h as usize,
+            ao.radius,
+            f64::from(settings.proj_scale()[1]) * f64::from(settings.render_extent().height) / f64::from(h),
+            ao.tile.group as usize,
+        ),
         "gpu_total_ms": total_ms,
         "reference": reference.as_ref().map(|r| json!({
             "spp": args.reference_args.spp,

@@ -47,7 +47,7 @@ pub fn apply_kernel_args(ao: &mut AoSettings, args: &KernelArgs) {
     let tile = DepthTile {
         group: args.workgroup,
         apron: args.apron,
-        enabled: true,
+        ..DepthTile::default()
     };
     ao.bias_degrees = args.bias;
     ao.thickness = args.thickness.0;

@@ -20,16 +20,23 @@ use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AoConstants {
+    /// Rendered image width and height in pixels.
     pub extent: [u32; 2],
     /// `(focal / aspect, focal)` of the projection.
     pub proj_scale: [f32; 2],
+    /// Occlusion radius in world units.
     pub radius: f32,
+    /// Samples per pixel (`ssao` and `hemi`).
     pub samples: u32,
+    /// Directions, or slices for `gtao` (`hbao` and `gtao`).
     pub directions: u32,
+    /// Steps per direction, per side for `gtao` (`hbao` and `gtao`).
     pub steps: u32,
+    /// The most pixels the radius may project to (`hbao` and `gtao`).
     pub max_radius_px: f32,
     /// World units behind each depth sample; 0 means infinitely thick.
     pub thickness: f32,
+    /// Sine of the tangent bias angle (`hbao` and `gtao`).
     pub sin_bias: f32,
 }
 
@@ -78,6 +85,7 @@ impl AoKernel {
         })
     }
 
+    /// The method this kernel computes.
     pub fn method(&self) -> Method {
         self.method
     }

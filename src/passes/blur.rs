@@ -23,8 +23,11 @@ const GROUP: u32 = 64;
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct BlurConstants {
+    /// Image width and height in pixels.
     pub extent: [u32; 2],
+    /// Blur radius in pixels on each side.
     pub radius: u32,
+    /// 1 for the vertical pass, 0 for the horizontal.
     pub vertical: u32,
     /// The AO radius in world units: the blur's depth tolerance is at most a tenth of it.
     pub world_radius: f32,
@@ -44,16 +47,22 @@ pub fn validate_blur_radius(radius: u32) -> Result<()> {
 /// The images one blur reads and writes, by tracker id.
 #[derive(Debug, Clone, Copy)]
 pub struct BlurResources {
+    /// Linear view depth, for the depth-aware weights.
     pub linear_depth: ResourceId,
+    /// The unblurred AO, read by the horizontal pass.
     pub input: ResourceId,
+    /// The horizontal pass's result, read by the vertical pass.
     pub temporary: ResourceId,
+    /// The blurred AO, written by the vertical pass.
     pub output: ResourceId,
 }
 
 /// Which of the two passes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BlurAxis {
+    /// Along rows, from the input into the temporary.
     Horizontal,
+    /// Along columns, from the temporary into the output.
     Vertical,
 }
 

@@ -21,9 +21,13 @@ const GROUP_SIZE: u32 = 8;
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct LinearDepthConstants {
+    /// Image width and height in pixels.
     pub extent: [u32; 2],
+    /// [`DepthMapping::c0`]: the constant term of `d = c0 + c1 / L`.
     pub c0: f32,
+    /// [`DepthMapping::c1`]: the `1 / L` term of `d = c0 + c1 / L`.
     pub c1: f32,
+    /// [`DepthMapping::background`]: the stored depth of a pixel that shows no geometry.
     pub background: f32,
 }
 

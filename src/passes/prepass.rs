@@ -40,6 +40,7 @@ pub fn create_depth_image(
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct PrepassConstants {
+    /// View-projection matrix applied to the eye-relative positions, column-major.
     pub view_projection: [[f32; 4]; 4],
 }
 

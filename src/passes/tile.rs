@@ -15,6 +15,9 @@ pub struct DepthTile {
     pub apron: u32,
     /// false: every sample is fetched from the image (for speed comparisons).
     pub enabled: bool,
+    /// Background pixels return 1 at once; false only to measure what that saves (they
+    /// then run the whole kernel at a stand-in depth and still return 1).
+    pub skip_empty: bool,
 }
 
 impl Default for DepthTile {
@@ -28,6 +31,7 @@ impl Default for DepthTile {
             group: 8,
             apron: 2,
             enabled: true,
+            skip_empty: true,
         }
     }
 }
@@ -68,9 +72,14 @@ impl DepthTile {
         Ok(())
     }
 
-    /// Specialization constants 0, 1, 2 of the tile header.
-    pub fn specialization(&self) -> [u32; 3] {
-        [self.group, self.apron, u32::from(self.enabled)]
+    /// Specialization constants 0 to 3 of the tile header.
+    pub fn specialization(&self) -> [u32; 4] {
+        [
+            self.group,
+            self.apron,
+            u32::from(self.enabled),
+            u32::from(self.skip_empty),
+        ]
     }
 
     /// Shared memory the tile takes, in bytes.
@@ -94,7 +103,7 @@ mod tests {
         let tile = DepthTile::default();
         assert_eq!(tile.shared_bytes(), 12 * 12 * 4);
         assert!(tile.shared_bytes() <= 32 * 1024);
-        assert_eq!(tile.specialization(), [8, 2, 1]);
-        assert_eq!(tile.direct().specialization(), [8, 0, 0]);
+        assert_eq!(tile.specialization(), [8, 2, 1, 1]);
+        assert_eq!(tile.direct().specialization(), [8, 0, 0, 1]);
     }
 }

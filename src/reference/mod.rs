@@ -28,6 +28,7 @@ use crate::settings::FrameSettings;
 pub struct ReferenceSettings {
     /// Rays per pixel.
     pub spp: u32,
+    /// Seed of the per-pixel sample shifts: the same seed gives the same image.
     pub seed: u64,
     /// Where results are cached; `None` computes every time.
     pub cache_dir: Option<PathBuf>,
@@ -56,7 +57,9 @@ pub struct ReferenceImage {
     pub k: Vec<f32>,
     /// Rays cast (primary and occlusion rays); 0 when read from the cache.
     pub rays: u64,
+    /// Wall-clock time of the computation in seconds; 0 when read from the cache.
     pub seconds: f64,
+    /// Whether the image was read from the cache.
     pub from_cache: bool,
 }
 

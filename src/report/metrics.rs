@@ -7,7 +7,9 @@ use serde::Serialize;
 /// Error figures of one set of pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ErrorStats {
+    /// How many pixels the figures cover.
     pub pixels: usize,
+    /// Root-mean-square error.
     pub rmse: f64,
     /// Mean absolute error.
     pub mae: f64,
@@ -22,7 +24,9 @@ pub struct ErrorStats {
 /// Error figures over all geometry pixels and over those away from discontinuities.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ErrorReport {
+    /// Over every pixel that shows geometry.
     pub all: ErrorStats,
+    /// Over the geometry pixels at least one pixel away from a depth discontinuity.
     pub interior: ErrorStats,
 }
 

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use crate::bench::BenchRow;
+use crate::bench::{BenchRow, SkipSaving};
 
 fn psnr(v: Option<f64>) -> String {
     v.map_or("inf".to_string(), |p| format!("{p:.2}"))
@@ -68,6 +68,28 @@ pub fn csv(rows: &[BenchRow]) -> String {
             a.p99,
             psnr(a.psnr),
             a.pixels
+        );
+    }
+    out
+}
+
+/// The skip comparison as a Markdown section.
+pub fn skip_markdown(savings: &[SkipSaving]) -> String {
+    let mut out = String::from("\n## Skipping background pixels\n\nEach kernel (blur off) with background pixels returning 1 at once and with them shaded at a stand-in depth, timed in alternating frames of one run.\n\n| method | background | skip ms | no-skip ms | saved |\n|---|---|---|---|---|\n");
+    for s in savings {
+        let saved = if s.no_skip_ms > 0.0 {
+            1.0 - s.skip_ms / s.no_skip_ms
+        } else {
+            0.0
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {:.0}% | {:.3} | {:.3} | {:.0}% |",
+            s.method.name(),
+            s.background_fraction * 100.0,
+            s.skip_ms,
+            s.no_skip_ms,
+            saved * 100.0
         );
     }
     out

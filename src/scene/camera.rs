@@ -12,12 +12,17 @@ use crate::error::{Error, Result};
 /// Where the camera is and where it looks, in world units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Camera {
+    /// The camera's position.
     pub eye: DVec3,
+    /// The point it looks at.
     pub target: DVec3,
+    /// The world direction that appears up in the image; need not be unit length or
+    /// orthogonal to the view direction, only not parallel to it.
     pub up: DVec3,
 }
 
 impl Camera {
+    /// A camera at `eye` looking at `target`, with `up` as the image's up.
     pub fn new(eye: DVec3, target: DVec3, up: DVec3) -> Self {
         Camera { eye, target, up }
     }

@@ -8,18 +8,23 @@ use crate::error::{Error, Result};
 /// before the eye is subtracted.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {
+    /// Vertex positions in world units.
     pub positions: Vec<DVec3>,
+    /// Each triangle's three indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
 }
 
 /// An axis-aligned bounding box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
+    /// The smallest coordinate on each axis.
     pub min: DVec3,
+    /// The largest coordinate on each axis.
     pub max: DVec3,
 }
 
 impl Bounds {
+    /// The centre of the box.
     pub fn center(&self) -> DVec3 {
         (self.min + self.max) * 0.5
     }

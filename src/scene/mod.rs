@@ -23,7 +23,9 @@ use crate::error::{Error, Result};
 /// A scene's own idea of how to look at it: used for every setting not given explicitly.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneView {
+    /// The default camera.
     pub camera: Camera,
+    /// The default projection.
     pub projection: Projection,
     /// Occlusion radius in world units.
     pub radius: f64,
@@ -34,7 +36,9 @@ pub struct SceneView {
 pub struct Scene {
     /// What `--scene` said (`builtin:NAME` or the path).
     pub name: String,
+    /// The scene's geometry.
     pub mesh: Mesh,
+    /// How to look at it when the caller does not say.
     pub default_view: SceneView,
 }
 

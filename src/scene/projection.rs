@@ -17,7 +17,9 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Far {
+    /// A far plane at this linear view depth, in world units.
     Finite(f64),
+    /// No far plane (serialized as `"inf"`).
     #[serde(serialize_with = "serialize_infinite")]
     Infinite,
 }
@@ -31,7 +33,9 @@ fn serialize_infinite<S: serde::Serializer>(s: S) -> std::result::Result<S::Ok, 
 pub struct Projection {
     /// Full vertical field of view in degrees.
     pub fov_y_degrees: f64,
+    /// Near plane distance in world units.
     pub near: f64,
+    /// The far plane.
     pub far: Far,
     /// Store 1 at the near plane and 0 at the far plane.
     pub reverse_z: bool,
@@ -41,7 +45,9 @@ pub struct Projection {
 /// The values are the f32 constants of the projection matrix the GPU uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DepthMapping {
+    /// The constant term: stored depth as `L` goes to infinity.
     pub c0: f32,
+    /// The `1 / L` term, in world units.
     pub c1: f32,
     /// The clear value: depth of a pixel that shows no geometry.
     pub background: f32,

@@ -41,10 +41,13 @@ pub enum Access {
 /// The sync2 terms of an access.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct AccessInfo {
+    /// Pipeline stages that perform the access.
     pub stage: vk::PipelineStageFlags2,
+    /// Memory access types of the access.
     pub access: vk::AccessFlags2,
     /// Image layout during the access (ignored for buffers).
     pub layout: vk::ImageLayout,
+    /// Whether the access writes: a write must be made available before the next access.
     pub writes: bool,
 }
 
@@ -154,11 +157,14 @@ struct Tracked {
 /// The barriers of one pass boundary, ready to record.
 #[derive(Debug, Default)]
 pub struct BarrierBatch {
+    /// Image barriers (layout transitions included).
     pub images: Vec<vk::ImageMemoryBarrier2<'static>>,
+    /// Buffer barriers.
     pub buffers: Vec<vk::BufferMemoryBarrier2<'static>>,
 }
 
 impl BarrierBatch {
+    /// Whether there is no barrier to record.
     pub fn is_empty(&self) -> bool {
         self.images.is_empty() && self.buffers.is_empty()
     }
@@ -171,6 +177,7 @@ pub struct BarrierTracker {
 }
 
 impl BarrierTracker {
+    /// A tracker of no resources.
     pub fn new() -> Self {
         Self::default()
     }

@@ -41,14 +41,19 @@ impl ContextOptions {
 /// What vkao knows about the device it runs on.
 #[derive(Debug, Clone)]
 pub struct DeviceInfo {
+    /// The device's name, as the driver reports it.
     pub name: String,
+    /// The driver's name and version info.
     pub driver: String,
+    /// Discrete, integrated, virtual or CPU.
     pub device_type: vk::PhysicalDeviceType,
+    /// The Vulkan version the device supports, packed as `vk::make_api_version` does.
     pub api_version: u32,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f64,
     /// Valid bits of timestamps on the queue family.
     pub timestamp_valid_bits: u32,
+    /// The largest width or height of a 2D image, in pixels.
     pub max_image_dimension_2d: u32,
     /// Shared memory one compute workgroup may use, in bytes.
     pub max_compute_shared_memory: u32,
@@ -213,6 +218,7 @@ impl Context {
         &self.info
     }
 
+    /// The physical device behind [`Self::device`].
     pub fn physical_device(&self) -> vk::PhysicalDevice {
         self.physical_device
     }

@@ -45,7 +45,9 @@ fn free(ctx: &Context, allocation: Allocation) {
 /// A buffer with its own allocation.
 pub struct Buffer {
     ctx: Arc<Context>,
+    /// The Vulkan handle.
     pub raw: vk::Buffer,
+    /// Size in bytes as asked for (the Vulkan buffer is at least 1 byte).
     pub size: vk::DeviceSize,
     allocation: Option<Allocation>,
 }
@@ -135,22 +137,31 @@ impl Drop for Buffer {
 /// What an image is for.
 #[derive(Debug, Clone, Copy)]
 pub struct ImageDesc {
+    /// Size in pixels.
     pub extent: vk::Extent2D,
+    /// Texel format of the image and its view.
     pub format: vk::Format,
+    /// How passes use it (attachment, storage, sampled, transfer).
     pub usage: vk::ImageUsageFlags,
+    /// Color or depth aspect, for the view, barriers and copies.
     pub aspect: vk::ImageAspectFlags,
 }
 
 /// A 2D image with one mip level, its view, and its own allocation.
 pub struct Image {
     ctx: Arc<Context>,
+    /// The Vulkan handle.
     pub raw: vk::Image,
+    /// A 2D view of the whole image.
     pub view: vk::ImageView,
+    /// What it was created as.
     pub desc: ImageDesc,
     allocation: Option<Allocation>,
 }
 
 impl Image {
+    /// Creates an optimally tiled image in device-local memory, and its view. `name` labels
+    /// the allocation.
     pub fn new(ctx: &Arc<Context>, name: &str, desc: ImageDesc) -> Result<Image> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)

@@ -12,10 +12,12 @@ use crate::error::{Error, Result};
 /// A shader module, destroyed once the pipeline that uses it exists.
 pub struct ShaderModule {
     ctx: Arc<Context>,
+    /// The Vulkan handle.
     pub raw: vk::ShaderModule,
 }
 
 impl ShaderModule {
+    /// A module from SPIR-V bytes (a whole number of 32-bit words).
     pub fn new(ctx: &Arc<Context>, spirv: &[u8]) -> Result<ShaderModule> {
         let words = ash::util::read_spv(&mut Cursor::new(spirv))
             .map_err(|e| Error::invalid("shader", format!("embedded SPIR-V is malformed: {e}")))?;
@@ -42,6 +44,7 @@ impl Drop for ShaderModule {
 pub enum Binding {
     /// A combined image sampler read with `texelFetch` (the sampler is never filtered).
     SampledImage,
+    /// A storage image, read or written with `imageLoad` / `imageStore`.
     StorageImage,
 }
 

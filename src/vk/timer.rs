@@ -19,17 +19,22 @@ use crate::error::{Error, Result};
 /// GPU time of one pass.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PassTime {
+    /// The scope's name, as given to [`Timer::begin`].
     pub name: String,
+    /// GPU time in milliseconds.
     pub ms: f64,
 }
 
 /// GPU time of one pass over several frames.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PassStats {
+    /// The pass's name.
     pub name: String,
-    /// Median over the frames.
+    /// Median over the frames, milliseconds.
     pub ms: f64,
+    /// Fastest frame, milliseconds.
     pub min_ms: f64,
+    /// Slowest frame, milliseconds.
     pub max_ms: f64,
 }
 
@@ -90,6 +95,7 @@ pub fn elapsed_ms(start: u64, end: u64, valid_bits: u32, period_ns: f64) -> f64 
 }
 
 impl Timer {
+    /// A pool for up to `capacity` scopes per frame (two timestamps each).
     pub fn new(ctx: &Arc<Context>, capacity: u32) -> Result<Timer> {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)

@@ -19,6 +19,7 @@ pub struct ValidationLog {
 }
 
 impl ValidationLog {
+    /// An empty log; with `echo`, each message is also printed to stderr as it arrives.
     pub fn new(echo: bool) -> Self {
         ValidationLog {
             echo,
@@ -26,10 +27,12 @@ impl ValidationLog {
         }
     }
 
+    /// How many warnings the layer delivered.
     pub fn warnings(&self) -> usize {
         self.warnings.load(Ordering::Relaxed)
     }
 
+    /// How many errors the layer delivered.
     pub fn errors(&self) -> usize {
         self.errors.load(Ordering::Relaxed)
     }
