@@ -16,7 +16,8 @@
 //!   Formats: D16_UNORM, X8_D24_UNORM_PACK32, D24_UNORM_S8_UINT, D32_SFLOAT,
 //!   D32_SFLOAT_S8_UINT, or R32_SFLOAT already holding linear view depth (0 = background),
 //!   in which case the linearisation pass is not created.
-//! - **Output**: an R8_UNORM, R16_SFLOAT or R32_SFLOAT image of the AO size with
+//! - **Output**: an R8_UNORM, R16_SFLOAT or R32_SFLOAT image the size of the view (the whole
+//!   depth image, or `EngineConfig::view` inside it when the host renders a guard band) with
 //!   TRANSFER_DST usage, holding k_A after the frame. Its contents on entry are discarded;
 //!   on exit it is in `FrameInput::output_final` (layout, and made visible to that stage and
 //!   access).
@@ -81,6 +82,10 @@ impl HostState {
 pub struct EngineConfig {
     /// The screen-space method to record.
     pub method: Method,
+    /// The view inside the depth image when the host renders depth with a guard band (the
+    /// depth larger than the output); the output is this rectangle's size. `None`: the whole
+    /// depth image, the size of the output.
+    pub view: Option<vk::Rect2D>,
     /// Radius, sample counts, thickness, blur and depth tile.
     pub settings: AoSettings,
 }
@@ -104,6 +109,7 @@ pub struct EngineAo {
     config: EngineConfig,
     depth: HostImage,
     output: HostImage,
+    view: vk::Rect2D,
     // Passes hold descriptors pointing at the images: declared first, dropped first.
     linearize: Option<LinearDepthPass>,
     kernel: AoKernel,
@@ -167,10 +173,23 @@ impl EngineAo {
         if extent.width == 0 || extent.height == 0 {
             return invalid("the depth image is empty".into());
         }
-        if output.extent != extent {
+        let view = config.view.unwrap_or(vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        });
+        let inside = view.offset.x >= 0
+            && view.offset.y >= 0
+            && u64::from(view.offset.x as u32) + u64::from(view.extent.width)
+                <= u64::from(extent.width)
+            && u64::from(view.offset.y as u32) + u64::from(view.extent.height)
+                <= u64::from(extent.height);
+        if !inside || view.extent.width == 0 || view.extent.height == 0 {
+            return invalid("the view rectangle is empty or leaves the depth image".into());
+        }
+        if output.extent != view.extent {
             return invalid(format!(
-                "output {}x{} differs from depth {}x{}",
-                output.extent.width, output.extent.height, extent.width, extent.height
+                "output {}x{} differs from the view {}x{}",
+                output.extent.width, output.extent.height, view.extent.width, view.extent.height
             ));
         }
         let mut settings = config.settings.clone();
@@ -228,10 +247,12 @@ impl EngineAo {
             ctx: ctx.clone(),
             config: EngineConfig {
                 method: config.method,
+                view: Some(view),
                 settings,
             },
             depth,
             output,
+            view,
             linearize,
             kernel,
             blur,
@@ -352,16 +373,26 @@ impl EngineAo {
                 base_array_layer: 0,
                 layer_count: 1,
             };
-            let corner = vk::Offset3D {
-                x: extent.width as i32,
-                y: extent.height as i32,
+            // The view's rectangle of vkao's image onto the whole output.
+            let view = self.view;
+            let offset = |x: u32, y: u32| vk::Offset3D {
+                x: view.offset.x + x as i32,
+                y: view.offset.y + y as i32,
+                z: 0,
+            };
+            let size = view.extent;
+            let end = vk::Offset3D {
+                x: size.width as i32,
+                y: size.height as i32,
                 z: 1,
             };
+            let mut src_end = offset(size.width, size.height);
+            src_end.z = 1;
             let region = vk::ImageBlit2::default()
                 .src_subresource(layers)
-                .src_offsets([vk::Offset3D::default(), corner])
+                .src_offsets([offset(0, 0), src_end])
                 .dst_subresource(layers)
-                .dst_offsets([vk::Offset3D::default(), corner]);
+                .dst_offsets([vk::Offset3D::default(), end]);
             let regions = [region];
             let blit = vk::BlitImageInfo2::default()
                 .src_image(result.1.raw)

@@ -33,7 +33,7 @@
 //! // maintenance4 enabled, and it outlives the context.
 //! let ctx = unsafe { Context::from_host(&host.instance, &host.device, host.physical, host.family)? };
 //! let settings = AoSettings { radius: 0.5, ..AoSettings::default() };
-//! let mut ao = EngineAo::new(&ctx, EngineConfig { method: Method::Gtao, settings }, host.depth, host.output)?;
+//! let mut ao = EngineAo::new(&ctx, EngineConfig { method: Method::Gtao, view: None, settings }, host.depth, host.output)?;
 //!
 //! // Every frame, between the depth pass and the lighting pass:
 //! let input = FrameInput {

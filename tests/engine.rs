@@ -368,6 +368,7 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
                 .unwrap();
             let config = EngineConfig {
                 method: Method::Gtao,
+                view: None,
                 settings: ao.clone(),
             };
             let mut ao_pass = EngineAo::new(
@@ -642,6 +643,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
                 .unwrap();
             let config = EngineConfig {
                 method: Method::Hbao,
+                view: None,
                 settings: settings.clone(),
             };
             EngineAo::new(
@@ -699,4 +701,250 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         "{:#?}",
         MESSAGES.lock().unwrap()
     );
+}
+
+#[test]
+fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 40,
+        height: 28,
+    };
+    let view = vk::Rect2D {
+        offset: vk::Offset2D { x: 5, y: 3 },
+        extent: vk::Extent2D {
+            width: 30,
+            height: 20,
+        },
+    };
+    let format = vk::Format::D32_SFLOAT;
+    let (depth, depth_view, depth_memory) = engine.image(
+        format,
+        extent,
+        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let out_usage = vk::ImageUsageFlags::TRANSFER_DST
+        | vk::ImageUsageFlags::TRANSFER_SRC
+        | vk::ImageUsageFlags::SAMPLED;
+    let (full, full_view, full_memory) = engine.image(
+        vk::Format::R32_SFLOAT,
+        extent,
+        out_usage,
+        vk::ImageAspectFlags::COLOR,
+    );
+    let (crop, crop_view, crop_memory) = engine.image(
+        vk::Format::R32_SFLOAT,
+        view.extent,
+        out_usage,
+        vk::ImageAspectFlags::COLOR,
+    );
+    // A floor seen from above and in front: depth rising towards the top of the image.
+    let projection = Projection {
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: Far::Infinite,
+        reverse_z: true,
+    };
+    let mapping = projection.depth_mapping();
+    let stored: Vec<f32> = (0..extent.width * extent.height)
+        .map(|i| {
+            let (x, y) = (i % extent.width, i / extent.width);
+            let l = 2.0 + 0.2 * f64::from(extent.height - y) + 0.05 * f64::from(x % 7);
+            mapping.depth_of(l) as f32
+        })
+        .collect();
+    let bytes: Vec<u8> = stored.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    let (upload, upload_memory) =
+        engine.buffer(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+    let full_pixels = u64::from(extent.width * extent.height);
+    let crop_pixels = u64::from(view.extent.width * view.extent.height);
+    let (readback, readback_memory) = engine.buffer(
+        (full_pixels + crop_pixels) * 4,
+        vk::BufferUsageFlags::TRANSFER_DST,
+    );
+    let device = &engine.device;
+    // SAFETY: as in Engine::new(); the work is waited for before anything is destroyed.
+    unsafe {
+        let ptr = device
+            .map_memory(
+                upload_memory,
+                0,
+                bytes.len() as u64,
+                vk::MemoryMapFlags::empty(),
+            )
+            .unwrap();
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
+        device.unmap_memory(upload_memory);
+        let ctx =
+            Context::from_host(&engine.instance, device, engine.physical, engine.family).unwrap();
+        let settings = AoSettings {
+            radius: 1.0,
+            ..AoSettings::default()
+        };
+        let make = |output: HostImage, view: Option<vk::Rect2D>| {
+            let config = EngineConfig {
+                method: Method::Hbao,
+                view,
+                settings: settings.clone(),
+            };
+            EngineAo::new(
+                &ctx,
+                config,
+                HostImage {
+                    image: depth,
+                    view: depth_view,
+                    format,
+                    extent,
+                },
+                output,
+            )
+            .unwrap()
+        };
+        let mut whole = make(
+            HostImage {
+                image: full,
+                view: full_view,
+                format: vk::Format::R32_SFLOAT,
+                extent,
+            },
+            None,
+        );
+        let mut cropped = make(
+            HostImage {
+                image: crop,
+                view: crop_view,
+                format: vk::Format::R32_SFLOAT,
+                extent: view.extent,
+            },
+            Some(view),
+        );
+        let cmd = device
+            .allocate_command_buffers(
+                &vk::CommandBufferAllocateInfo::default()
+                    .command_pool(engine.pool)
+                    .command_buffer_count(1),
+            )
+            .unwrap()[0];
+        device
+            .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
+            .unwrap();
+        let range = vk::ImageSubresourceRange {
+            aspect_mask: vk::ImageAspectFlags::DEPTH,
+            base_mip_level: 0,
+            level_count: 1,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let to_dst = [vk::ImageMemoryBarrier2::default()
+            .dst_stage_mask(vk::PipelineStageFlags2::COPY)
+            .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+            .image(depth)
+            .subresource_range(range)];
+        device.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+        );
+        device.cmd_copy_buffer_to_image(
+            cmd,
+            upload,
+            depth,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &[region(extent, vk::ImageAspectFlags::DEPTH)],
+        );
+        let written = HostState {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stage: vk::PipelineStageFlags2::COPY,
+            access: vk::AccessFlags2::TRANSFER_WRITE,
+        };
+        let readable = HostState {
+            layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            stage: vk::PipelineStageFlags2::COPY,
+            access: vk::AccessFlags2::TRANSFER_READ,
+        };
+        let input = FrameInput {
+            projection: projection
+                .matrix(f64::from(extent.width) / f64::from(extent.height))
+                .as_mat4(),
+            depth_state: written,
+            output_final: readable,
+        };
+        whole.record(cmd, &input).unwrap();
+        cropped.record(cmd, &input).unwrap();
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            full,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            readback,
+            &[region(extent, vk::ImageAspectFlags::COLOR)],
+        );
+        let second =
+            region(view.extent, vk::ImageAspectFlags::COLOR).buffer_offset(full_pixels * 4);
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            crop,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            readback,
+            &[second],
+        );
+        let to_host = [vk::MemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+        device.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default().memory_barriers(&to_host),
+        );
+        device.end_command_buffer(cmd).unwrap();
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        device
+            .queue_submit2(
+                engine.queue,
+                &[vk::SubmitInfo2::default().command_buffer_infos(&buffers)],
+                vk::Fence::null(),
+            )
+            .unwrap();
+        device.queue_wait_idle(engine.queue).unwrap();
+        let ptr = device
+            .map_memory(
+                readback_memory,
+                0,
+                (full_pixels + crop_pixels) * 4,
+                vk::MemoryMapFlags::empty(),
+            )
+            .unwrap();
+        let values =
+            std::slice::from_raw_parts(ptr.cast::<f32>(), (full_pixels + crop_pixels) as usize)
+                .to_vec();
+        device.unmap_memory(readback_memory);
+        let (whole_values, crop_values) = values.split_at(full_pixels as usize);
+        for y in 0..view.extent.height {
+            for x in 0..view.extent.width {
+                let a = whole_values[((y + 3) * extent.width + x + 5) as usize];
+                let b = crop_values[(y * view.extent.width + x) as usize];
+                assert_eq!(a, b, "pixel ({x}, {y}) of the view");
+            }
+        }
+        assert!(crop_values.iter().all(|k| (0.0..=1.0).contains(k)));
+        drop(whole);
+        drop(cropped);
+        drop(ctx);
+        device.free_command_buffers(engine.pool, &[cmd]);
+        for (buffer, memory) in [(upload, upload_memory), (readback, readback_memory)] {
+            device.destroy_buffer(buffer, None);
+            device.free_memory(memory, None);
+        }
+        for (image, view, memory) in [
+            (depth, depth_view, depth_memory),
+            (full, full_view, full_memory),
+            (crop, crop_view, crop_memory),
+        ] {
+            device.destroy_image_view(view, None);
+            device.destroy_image(image, None);
+            device.free_memory(memory, None);
+        }
+    }
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }
