@@ -38,14 +38,14 @@ use ash::vk;
 use glam::Mat4;
 
 use crate::error::{Error, Result};
-use crate::frame::AO_FORMAT;
+use crate::frame::storage_image;
 use crate::method::Method;
 use crate::passes::ao_kernel::AoKernel;
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
-use crate::vk::{Access, BarrierTracker, Context, Image, ImageDesc, PassTime, Timer};
+use crate::vk::{Access, BarrierTracker, Context, Image, PassTime, Timer};
 
 /// A host's image: its handle, a view, its format and size.
 #[derive(Debug, Clone, Copy)]
@@ -196,18 +196,7 @@ impl EngineAo {
         settings.methods = vec![config.method];
         settings.validate()?;
         settings.tile.validate(ctx.info())?;
-        let storage = |name: &str, usage: vk::ImageUsageFlags| {
-            Image::new(
-                ctx,
-                name,
-                ImageDesc {
-                    extent,
-                    format: AO_FORMAT,
-                    usage: vk::ImageUsageFlags::STORAGE | usage,
-                    aspect: vk::ImageAspectFlags::COLOR,
-                },
-            )
-        };
+        let storage = |name: &str, usage| storage_image(ctx, name, extent, usage);
         let linear = if linear_input {
             None
         } else {

@@ -70,7 +70,8 @@ pub struct Frame {
     submitter: Submitter,
 }
 
-fn storage_image(
+/// An R32F image the compute passes write (plus `usage`).
+pub(crate) fn storage_image(
     ctx: &Arc<Context>,
     name: &str,
     extent: vk::Extent2D,

@@ -14,7 +14,7 @@ use crate::frame::{AoSettings, Frame, FrameResult};
 use crate::method::Method;
 use crate::preset::HorizonSteps;
 use crate::reference::{render_reference, ReferenceSettings};
-use crate::scene::{Camera, Far, Mesh, Projection, Scene};
+use crate::scene::{square, Camera, Far, Mesh, Projection, Scene};
 use crate::settings::{FrameSettings, MAX_SAMPLES};
 use crate::vk::Context;
 
@@ -122,18 +122,6 @@ fn transformed(mesh: &Mesh, scale: f64, offset: DVec3) -> Mesh {
     Mesh {
         positions: mesh.positions.iter().map(|&p| p * scale + offset).collect(),
         triangles: mesh.triangles.clone(),
-    }
-}
-
-fn square(center: DVec3, u: DVec3, v: DVec3, half: f64) -> Mesh {
-    Mesh {
-        positions: vec![
-            center - u * half - v * half,
-            center + u * half - v * half,
-            center + u * half + v * half,
-            center - u * half + v * half,
-        ],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
     }
 }
 

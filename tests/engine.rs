@@ -215,6 +215,135 @@ impl Engine {
         }
     }
 
+    /// A primary command buffer from the engine's pool, recording.
+    fn begin(&self) -> vk::CommandBuffer {
+        // SAFETY: as in new().
+        unsafe {
+            let info = vk::CommandBufferAllocateInfo::default()
+                .command_pool(self.pool)
+                .command_buffer_count(1);
+            let cmd = self.device.allocate_command_buffers(&info).unwrap()[0];
+            self.device
+                .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
+                .unwrap();
+            cmd
+        }
+    }
+
+    /// Makes copies into buffers visible to the host, ends, submits and waits.
+    fn finish(&self, cmd: vk::CommandBuffer) {
+        // SAFETY: as in new(); `cmd` came from begin().
+        unsafe {
+            let to_host = [vk::MemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+                .dst_access_mask(vk::AccessFlags2::HOST_READ)];
+            self.device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().memory_barriers(&to_host),
+            );
+            self.device.end_command_buffer(cmd).unwrap();
+            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+            let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
+            self.device
+                .queue_submit2(self.queue, &[submit], vk::Fence::null())
+                .unwrap();
+            self.device.queue_wait_idle(self.queue).unwrap();
+            self.device.free_command_buffers(self.pool, &[cmd]);
+        }
+    }
+
+    /// A host-visible buffer holding `bytes`.
+    fn upload(&self, bytes: &[u8]) -> (vk::Buffer, vk::DeviceMemory) {
+        let (buffer, memory) = self.buffer(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+        // SAFETY: as in new(); the mapping covers `bytes`.
+        unsafe {
+            let ptr = self
+                .device
+                .map_memory(memory, 0, bytes.len() as u64, vk::MemoryMapFlags::empty())
+                .unwrap();
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
+            self.device.unmap_memory(memory);
+        }
+        (buffer, memory)
+    }
+
+    /// The first `count` f32 values of a host-visible buffer's memory.
+    fn read(&self, memory: vk::DeviceMemory, count: usize) -> Vec<f32> {
+        // SAFETY: as in new(); the GPU work writing the memory has completed.
+        unsafe {
+            let ptr = self
+                .device
+                .map_memory(memory, 0, (count * 4) as u64, vk::MemoryMapFlags::empty())
+                .unwrap();
+            let values = std::slice::from_raw_parts(ptr.cast::<f32>(), count).to_vec();
+            self.device.unmap_memory(memory);
+            values
+        }
+    }
+
+    /// Records the engine's "depth pass": `upload` copied into `depth`, left in
+    /// TRANSFER_DST_OPTIMAL after a COPY-stage write.
+    fn record_depth_upload(
+        &self,
+        cmd: vk::CommandBuffer,
+        upload: vk::Buffer,
+        depth: vk::Image,
+        extent: vk::Extent2D,
+        aspect: vk::ImageAspectFlags,
+    ) {
+        // SAFETY: as in new(); `cmd` is recording.
+        unsafe {
+            let range = vk::ImageSubresourceRange {
+                aspect_mask: aspect,
+                base_mip_level: 0,
+                level_count: 1,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
+            let to_dst = [vk::ImageMemoryBarrier2::default()
+                .dst_stage_mask(vk::PipelineStageFlags2::COPY)
+                .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .old_layout(vk::ImageLayout::UNDEFINED)
+                .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                .image(depth)
+                .subresource_range(range)];
+            self.device.cmd_pipeline_barrier2(
+                cmd,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+            );
+            let copy = region(extent, vk::ImageAspectFlags::DEPTH);
+            self.device.cmd_copy_buffer_to_image(
+                cmd,
+                upload,
+                depth,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[copy],
+            );
+        }
+    }
+
+    /// Destroys buffers and images made by buffer() and image().
+    fn destroy(
+        &self,
+        buffers: &[(vk::Buffer, vk::DeviceMemory)],
+        images: &[(vk::Image, vk::ImageView, vk::DeviceMemory)],
+    ) {
+        // SAFETY: as in new(); the GPU is done with them.
+        unsafe {
+            for &(buffer, memory) in buffers {
+                self.device.destroy_buffer(buffer, None);
+                self.device.free_memory(memory, None);
+            }
+            for &(image, view, memory) in images {
+                self.device.destroy_image_view(view, None);
+                self.device.destroy_image(image, None);
+                self.device.free_memory(memory, None);
+            }
+        }
+    }
+
     fn messages(&self) -> Vec<String> {
         MESSAGES.lock().unwrap().clone()
     }
@@ -232,6 +361,20 @@ impl Drop for Engine {
                 .destroy_debug_utils_messenger(self.debug.1, None);
             self.instance.destroy_instance(None);
         }
+    }
+}
+
+/// A host image of the engine's (image, view, memory).
+fn host(
+    image: (vk::Image, vk::ImageView, vk::DeviceMemory),
+    format: vk::Format,
+    extent: vk::Extent2D,
+) -> HostImage {
+    HostImage {
+        image: image.0,
+        view: image.1,
+        format,
+        extent,
     }
 }
 
@@ -300,16 +443,11 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
     let mapping = projection.depth_mapping();
     // vkao's own frame gives the scene's depth, which the engine then "renders" (uploads).
     let own = Context::new(&Default::default()).unwrap();
-    let mut frame = Frame::new(
-        &own,
-        &scene.mesh,
-        settings,
-        AoSettings {
-            methods: vec![Method::Gtao],
-            ..ao.clone()
-        },
-    )
-    .unwrap();
+    let gtao = AoSettings {
+        methods: vec![Method::Gtao],
+        ..ao.clone()
+    };
+    let mut frame = Frame::new(&own, &scene.mesh, settings, gtao).unwrap();
     let linear = frame.render().unwrap().linear_depth;
     let stored: Vec<f32> = linear
         .iter()
@@ -321,7 +459,7 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
             }
         })
         .collect();
-
+    let pixels = (extent.width * extent.height) as usize;
     let engine = Engine::new();
     for format in [
         vk::Format::D16_UNORM,
@@ -330,193 +468,110 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
     ] {
         let (values, bytes) = quantised(format, &stored);
         let expected = frame.render_from_depth(&values).unwrap().ao[0].1.clone();
+        let both = vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL;
+        let aspect = if format == vk::Format::D24_UNORM_S8_UINT {
+            both
+        } else {
+            vk::ImageAspectFlags::DEPTH
+        };
         let usage = vk::ImageUsageFlags::TRANSFER_DST
             | vk::ImageUsageFlags::SAMPLED
             | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
-        let (depth, depth_view, depth_memory) =
-            engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+        let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
         let out_usage = vk::ImageUsageFlags::TRANSFER_DST
             | vk::ImageUsageFlags::TRANSFER_SRC
             | vk::ImageUsageFlags::SAMPLED;
-        let (output, output_view, output_memory) = engine.image(
+        let output = engine.image(
             vk::Format::R32_SFLOAT,
             extent,
             out_usage,
             vk::ImageAspectFlags::COLOR,
         );
-        let (upload, upload_memory) =
-            engine.buffer(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
-        let pixels = (extent.width * extent.height) as u64;
-        let (readback, readback_memory) =
-            engine.buffer(pixels * 4, vk::BufferUsageFlags::TRANSFER_DST);
-        let device = &engine.device;
-        // SAFETY: as in Engine::new(); the mapped ranges fit the buffers.
-        unsafe {
-            let ptr = device
-                .map_memory(
-                    upload_memory,
-                    0,
-                    bytes.len() as u64,
-                    vk::MemoryMapFlags::empty(),
-                )
-                .unwrap();
-            std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
-            device.unmap_memory(upload_memory);
-
-            // SAFETY: the engine's device was made with synchronization2 and maintenance4.
-            let ctx = Context::from_host(&engine.instance, device, engine.physical, engine.family)
-                .unwrap();
-            let config = EngineConfig {
-                method: Method::Gtao,
-                view: None,
-                settings: ao.clone(),
-            };
-            let mut ao_pass = EngineAo::new(
-                &ctx,
-                config,
-                HostImage {
-                    image: depth,
-                    view: depth_view,
-                    format,
-                    extent,
-                },
-                HostImage {
-                    image: output,
-                    view: output_view,
-                    format: vk::Format::R32_SFLOAT,
-                    extent,
-                },
+        let upload = engine.upload(&bytes);
+        let readback = engine.buffer(pixels as u64 * 4, vk::BufferUsageFlags::TRANSFER_DST);
+        // SAFETY: the engine's device was made with synchronization2 and maintenance4, and
+        // outlives the context; the images are alive until after the GPU finished.
+        let ctx = unsafe {
+            Context::from_host(
+                &engine.instance,
+                &engine.device,
+                engine.physical,
+                engine.family,
             )
-            .unwrap();
-            let cmd = device
-                .allocate_command_buffers(
-                    &vk::CommandBufferAllocateInfo::default()
-                        .command_pool(engine.pool)
-                        .command_buffer_count(1),
-                )
-                .unwrap()[0];
-            device
-                .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
-                .unwrap();
-            // The engine's depth pass: an upload into its depth image.
-            let both = vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL;
-            let aspect = if format == vk::Format::D24_UNORM_S8_UINT {
-                both
-            } else {
-                vk::ImageAspectFlags::DEPTH
-            };
-            let depth_range = vk::ImageSubresourceRange {
-                aspect_mask: aspect,
-                base_mip_level: 0,
-                level_count: 1,
-                base_array_layer: 0,
-                layer_count: 1,
-            };
-            let to_dst = [vk::ImageMemoryBarrier2::default()
-                .dst_stage_mask(vk::PipelineStageFlags2::COPY)
-                .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                .old_layout(vk::ImageLayout::UNDEFINED)
-                .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-                .image(depth)
-                .subresource_range(depth_range)];
-            device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
-            );
-            device.cmd_copy_buffer_to_image(
-                cmd,
-                upload,
-                depth,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region(extent, vk::ImageAspectFlags::DEPTH)],
-            );
-            // vkao, between the engine's two passes.
-            let input = FrameInput {
-                projection: settings.render_matrix().as_mat4(),
-                depth_state: HostState {
-                    layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    stage: vk::PipelineStageFlags2::COPY,
-                    access: vk::AccessFlags2::TRANSFER_WRITE,
-                },
-                output_final: HostState {
-                    layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    stage: vk::PipelineStageFlags2::COPY,
-                    access: vk::AccessFlags2::TRANSFER_READ,
-                },
-            };
+        }
+        .unwrap();
+        let config = EngineConfig {
+            method: Method::Gtao,
+            view: None,
+            settings: ao.clone(),
+        };
+        let mut ao_pass = EngineAo::new(
+            &ctx,
+            config,
+            host(depth, format, extent),
+            host(output, vk::Format::R32_SFLOAT, extent),
+        )
+        .unwrap();
+        let cmd = engine.begin();
+        engine.record_depth_upload(cmd, upload.0, depth.0, extent, aspect);
+        // vkao, between the engine's two passes.
+        let input = FrameInput {
+            projection: settings.render_matrix().as_mat4(),
+            depth_state: HostState {
+                layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                stage: vk::PipelineStageFlags2::COPY,
+                access: vk::AccessFlags2::TRANSFER_WRITE,
+            },
+            output_final: HostState {
+                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                stage: vk::PipelineStageFlags2::COPY,
+                access: vk::AccessFlags2::TRANSFER_READ,
+            },
+        };
+        // SAFETY: `cmd` is recording outside a render pass; the images are in the stated states.
+        unsafe {
             ao_pass.record(cmd, &input).unwrap();
             // The engine's next pass reads the output.
-            device.cmd_copy_image_to_buffer(
+            let copy = region(extent, vk::ImageAspectFlags::COLOR);
+            engine.device.cmd_copy_image_to_buffer(
                 cmd,
-                output,
+                output.0,
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback,
-                &[region(extent, vk::ImageAspectFlags::COLOR)],
+                readback.0,
+                &[copy],
             );
-            let to_host = [vk::MemoryBarrier2::default()
-                .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-                .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-            device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().memory_barriers(&to_host),
-            );
-            device.end_command_buffer(cmd).unwrap();
-            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-            let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
-            device
-                .queue_submit2(engine.queue, &[submit], vk::Fence::null())
-                .unwrap();
-            device.queue_wait_idle(engine.queue).unwrap();
-            let timings = ao_pass
-                .last_timings()
-                .unwrap()
-                .expect("the frame completed");
-            let names: Vec<&str> = timings.iter().map(|t| t.name.as_str()).collect();
-            assert_eq!(names, ao_pass.passes());
-            let ptr = device
-                .map_memory(readback_memory, 0, pixels * 4, vk::MemoryMapFlags::empty())
-                .unwrap();
-            let got: Vec<f32> =
-                std::slice::from_raw_parts(ptr.cast::<f32>(), pixels as usize).to_vec();
-            device.unmap_memory(readback_memory);
-            // D32 is bit-identical; D16 and D24 are sampled through the device's UNORM
-            // conversion, whose last bit may differ from the CPU's division.
-            let worst = got
-                .iter()
-                .zip(&expected)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0f32, f32::max);
-            let tolerance = if format == vk::Format::D32_SFLOAT {
-                0.0
-            } else {
-                1e-5
-            };
-            assert!(
-                worst <= tolerance,
-                "{format:?}: differs from vkao's own frame by {worst}"
-            );
-            assert!(
-                got.iter().any(|&k| k < 0.9),
-                "{format:?}: the boxes occlude"
-            );
-            drop(ao_pass);
-            drop(ctx);
-            device.free_command_buffers(engine.pool, &[cmd]);
-            for (buffer, memory) in [(upload, upload_memory), (readback, readback_memory)] {
-                device.destroy_buffer(buffer, None);
-                device.free_memory(memory, None);
-            }
-            for (image, view, memory) in [
-                (depth, depth_view, depth_memory),
-                (output, output_view, output_memory),
-            ] {
-                device.destroy_image_view(view, None);
-                device.destroy_image(image, None);
-                device.free_memory(memory, None);
-            }
         }
+        engine.finish(cmd);
+        let timings = ao_pass
+            .last_timings()
+            .unwrap()
+            .expect("the frame completed");
+        let names: Vec<&str> = timings.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(names, ao_pass.passes());
+        let got = engine.read(readback.1, pixels);
+        // D32 is bit-identical; D16 and D24 are sampled through the device's UNORM
+        // conversion, whose last bit may differ from the CPU's division.
+        let worst = got
+            .iter()
+            .zip(&expected)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        let tolerance = if format == vk::Format::D32_SFLOAT {
+            0.0
+        } else {
+            1e-5
+        };
+        assert!(
+            worst <= tolerance,
+            "{format:?}: differs from vkao's own frame by {worst}"
+        );
+        assert!(
+            got.iter().any(|&k| k < 0.9),
+            "{format:?}: the boxes occlude"
+        );
+        drop(ao_pass);
+        drop(ctx);
+        engine.destroy(&[upload, readback], &[depth, output]);
         assert!(
             engine.messages().is_empty(),
             "{format:?}: {:#?}",
@@ -546,17 +601,24 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         height: 24,
     };
     let format = vk::Format::D32_SFLOAT;
-    let usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
-    let (depth, depth_view, depth_memory) =
-        engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+    let depth = engine.image(
+        format,
+        extent,
+        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+        vk::ImageAspectFlags::DEPTH,
+    );
     let out_usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
-    let (output, output_view, output_memory) = engine.image(
+    let output = engine.image(
         vk::Format::R8_UNORM,
         extent,
         out_usage,
         vk::ImageAspectFlags::COLOR,
     );
-    let device = &engine.device;
+    // A plane at stored depth 0.5 (the engine's "depth pass" uploads it every frame).
+    let plane: Vec<u8> = (0..extent.width * extent.height)
+        .flat_map(|_| 0.5f32.to_ne_bytes())
+        .collect();
+    let upload = engine.upload(&plane);
     let settings = AoSettings::default();
     let projection = Projection {
         fov_y_degrees: 60.0,
@@ -568,7 +630,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         projection: projection.matrix(4.0 / 3.0).as_mat4(),
         depth_state: HostState {
             layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            stage: vk::PipelineStageFlags2::CLEAR,
+            stage: vk::PipelineStageFlags2::COPY,
             access: vk::AccessFlags2::TRANSFER_WRITE,
         },
         output_final: HostState {
@@ -577,122 +639,57 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
             access: vk::AccessFlags2::SHADER_SAMPLED_READ,
         },
     };
-    // SAFETY: as in Engine::new(); every frame is waited for before the next is recorded.
-    unsafe {
-        let cmd = device
-            .allocate_command_buffers(
-                &vk::CommandBufferAllocateInfo::default()
-                    .command_pool(engine.pool)
-                    .command_buffer_count(1),
+    let frame = |ao: &mut EngineAo| {
+        let cmd = engine.begin();
+        engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
+        // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+        unsafe { ao.record(cmd, &input).unwrap() };
+        engine.finish(cmd);
+    };
+    let make = || {
+        // SAFETY: as in the first test.
+        let ctx = unsafe {
+            Context::from_host(
+                &engine.instance,
+                &engine.device,
+                engine.physical,
+                engine.family,
             )
-            .unwrap()[0];
-        let frame = |ao: &mut EngineAo| {
-            device
-                .reset_command_pool(engine.pool, vk::CommandPoolResetFlags::empty())
-                .unwrap();
-            device
-                .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
-                .unwrap();
-            // The engine's depth pass: a clear to a plane at depth 0.5.
-            let range = vk::ImageSubresourceRange {
-                aspect_mask: vk::ImageAspectFlags::DEPTH,
-                base_mip_level: 0,
-                level_count: 1,
-                base_array_layer: 0,
-                layer_count: 1,
-            };
-            let to_dst = [vk::ImageMemoryBarrier2::default()
-                .src_stage_mask(
-                    vk::PipelineStageFlags2::FRAGMENT_SHADER
-                        | vk::PipelineStageFlags2::COMPUTE_SHADER,
-                )
-                .dst_stage_mask(vk::PipelineStageFlags2::CLEAR)
-                .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                .old_layout(vk::ImageLayout::UNDEFINED)
-                .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-                .image(depth)
-                .subresource_range(range)];
-            device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
-            );
-            device.cmd_clear_depth_stencil_image(
-                cmd,
-                depth,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &vk::ClearDepthStencilValue {
-                    depth: 0.5,
-                    stencil: 0,
-                },
-                &[range],
-            );
-            ao.record(cmd, &input).unwrap();
-            device.end_command_buffer(cmd).unwrap();
-            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-            device
-                .queue_submit2(
-                    engine.queue,
-                    &[vk::SubmitInfo2::default().command_buffer_infos(&buffers)],
-                    vk::Fence::null(),
-                )
-                .unwrap();
-            device.queue_wait_idle(engine.queue).unwrap();
-        };
-        let make = || {
-            let ctx = Context::from_host(&engine.instance, device, engine.physical, engine.family)
-                .unwrap();
-            let config = EngineConfig {
-                method: Method::Hbao,
-                view: None,
-                settings: settings.clone(),
-            };
-            EngineAo::new(
-                &ctx,
-                config,
-                HostImage {
-                    image: depth,
-                    view: depth_view,
-                    format,
-                    extent,
-                },
-                HostImage {
-                    image: output,
-                    view: output_view,
-                    format: vk::Format::R8_UNORM,
-                    extent,
-                },
-            )
-            .unwrap()
-        };
-        for _ in 0..100 {
-            let mut ao = make();
-            frame(&mut ao);
         }
+        .unwrap();
+        let config = EngineConfig {
+            method: Method::Hbao,
+            view: None,
+            settings: settings.clone(),
+        };
+        EngineAo::new(
+            &ctx,
+            config,
+            host(depth, format, extent),
+            host(output, vk::Format::R8_UNORM, extent),
+        )
+        .unwrap()
+    };
+    for _ in 0..100 {
         let mut ao = make();
-        for _ in 0..100 {
-            frame(&mut ao);
-        }
-        let before = resident_bytes();
-        for _ in 0..1000 {
-            frame(&mut ao);
-        }
-        let growth = resident_bytes().saturating_sub(before);
-        assert!(
-            growth < 8 << 20,
-            "resident memory grew by {growth} bytes over 1000 frames"
-        );
-        assert!(ao.last_timings().unwrap().is_some());
-        drop(ao);
-        device.free_command_buffers(engine.pool, &[cmd]);
-        for (image, view, memory) in [
-            (depth, depth_view, depth_memory),
-            (output, output_view, output_memory),
-        ] {
-            device.destroy_image_view(view, None);
-            device.destroy_image(image, None);
-            device.free_memory(memory, None);
-        }
+        frame(&mut ao);
     }
+    let mut ao = make();
+    for _ in 0..100 {
+        frame(&mut ao);
+    }
+    let before = resident_bytes();
+    for _ in 0..1000 {
+        frame(&mut ao);
+    }
+    let growth = resident_bytes().saturating_sub(before);
+    assert!(
+        growth < 8 << 20,
+        "resident memory grew by {growth} bytes over 1000 frames"
+    );
+    assert!(ao.last_timings().unwrap().is_some());
+    drop(ao);
+    engine.destroy(&[upload], &[depth, output]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
     drop(engine);
     // vkDestroyDevice reports every object still alive on the device.
@@ -718,7 +715,7 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
         },
     };
     let format = vk::Format::D32_SFLOAT;
-    let (depth, depth_view, depth_memory) = engine.image(
+    let depth = engine.image(
         format,
         extent,
         vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
@@ -727,13 +724,13 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
     let out_usage = vk::ImageUsageFlags::TRANSFER_DST
         | vk::ImageUsageFlags::TRANSFER_SRC
         | vk::ImageUsageFlags::SAMPLED;
-    let (full, full_view, full_memory) = engine.image(
+    let full = engine.image(
         vk::Format::R32_SFLOAT,
         extent,
         out_usage,
         vk::ImageAspectFlags::COLOR,
     );
-    let (crop, crop_view, crop_memory) = engine.image(
+    let crop = engine.image(
         vk::Format::R32_SFLOAT,
         view.extent,
         out_usage,
@@ -755,196 +752,91 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
         })
         .collect();
     let bytes: Vec<u8> = stored.iter().flat_map(|v| v.to_ne_bytes()).collect();
-    let (upload, upload_memory) =
-        engine.buffer(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
-    let full_pixels = u64::from(extent.width * extent.height);
-    let crop_pixels = u64::from(view.extent.width * view.extent.height);
-    let (readback, readback_memory) = engine.buffer(
-        (full_pixels + crop_pixels) * 4,
+    let upload = engine.upload(&bytes);
+    let full_pixels = (extent.width * extent.height) as usize;
+    let crop_pixels = (view.extent.width * view.extent.height) as usize;
+    let readback = engine.buffer(
+        (full_pixels + crop_pixels) as u64 * 4,
         vk::BufferUsageFlags::TRANSFER_DST,
     );
-    let device = &engine.device;
-    // SAFETY: as in Engine::new(); the work is waited for before anything is destroyed.
+    // SAFETY: as in the first test.
+    let ctx = unsafe {
+        Context::from_host(
+            &engine.instance,
+            &engine.device,
+            engine.physical,
+            engine.family,
+        )
+    }
+    .unwrap();
+    let settings = AoSettings {
+        radius: 1.0,
+        ..AoSettings::default()
+    };
+    let make = |output: HostImage, view: Option<vk::Rect2D>| {
+        let config = EngineConfig {
+            method: Method::Hbao,
+            view,
+            settings: settings.clone(),
+        };
+        EngineAo::new(&ctx, config, host(depth, format, extent), output).unwrap()
+    };
+    let mut whole = make(host(full, vk::Format::R32_SFLOAT, extent), None);
+    let mut cropped = make(host(crop, vk::Format::R32_SFLOAT, view.extent), Some(view));
+    let cmd = engine.begin();
+    engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
+    let written = HostState {
+        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+        stage: vk::PipelineStageFlags2::COPY,
+        access: vk::AccessFlags2::TRANSFER_WRITE,
+    };
+    let readable = HostState {
+        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        stage: vk::PipelineStageFlags2::COPY,
+        access: vk::AccessFlags2::TRANSFER_READ,
+    };
+    let aspect = f64::from(extent.width) / f64::from(extent.height);
+    let input = FrameInput {
+        projection: projection.matrix(aspect).as_mat4(),
+        depth_state: written,
+        output_final: readable,
+    };
+    // SAFETY: `cmd` is recording; the images are in the stated states.
     unsafe {
-        let ptr = device
-            .map_memory(
-                upload_memory,
-                0,
-                bytes.len() as u64,
-                vk::MemoryMapFlags::empty(),
-            )
-            .unwrap();
-        std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
-        device.unmap_memory(upload_memory);
-        let ctx =
-            Context::from_host(&engine.instance, device, engine.physical, engine.family).unwrap();
-        let settings = AoSettings {
-            radius: 1.0,
-            ..AoSettings::default()
-        };
-        let make = |output: HostImage, view: Option<vk::Rect2D>| {
-            let config = EngineConfig {
-                method: Method::Hbao,
-                view,
-                settings: settings.clone(),
-            };
-            EngineAo::new(
-                &ctx,
-                config,
-                HostImage {
-                    image: depth,
-                    view: depth_view,
-                    format,
-                    extent,
-                },
-                output,
-            )
-            .unwrap()
-        };
-        let mut whole = make(
-            HostImage {
-                image: full,
-                view: full_view,
-                format: vk::Format::R32_SFLOAT,
-                extent,
-            },
-            None,
-        );
-        let mut cropped = make(
-            HostImage {
-                image: crop,
-                view: crop_view,
-                format: vk::Format::R32_SFLOAT,
-                extent: view.extent,
-            },
-            Some(view),
-        );
-        let cmd = device
-            .allocate_command_buffers(
-                &vk::CommandBufferAllocateInfo::default()
-                    .command_pool(engine.pool)
-                    .command_buffer_count(1),
-            )
-            .unwrap()[0];
-        device
-            .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
-            .unwrap();
-        let range = vk::ImageSubresourceRange {
-            aspect_mask: vk::ImageAspectFlags::DEPTH,
-            base_mip_level: 0,
-            level_count: 1,
-            base_array_layer: 0,
-            layer_count: 1,
-        };
-        let to_dst = [vk::ImageMemoryBarrier2::default()
-            .dst_stage_mask(vk::PipelineStageFlags2::COPY)
-            .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-            .image(depth)
-            .subresource_range(range)];
-        device.cmd_pipeline_barrier2(
-            cmd,
-            &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
-        );
-        device.cmd_copy_buffer_to_image(
-            cmd,
-            upload,
-            depth,
-            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            &[region(extent, vk::ImageAspectFlags::DEPTH)],
-        );
-        let written = HostState {
-            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            stage: vk::PipelineStageFlags2::COPY,
-            access: vk::AccessFlags2::TRANSFER_WRITE,
-        };
-        let readable = HostState {
-            layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            stage: vk::PipelineStageFlags2::COPY,
-            access: vk::AccessFlags2::TRANSFER_READ,
-        };
-        let input = FrameInput {
-            projection: projection
-                .matrix(f64::from(extent.width) / f64::from(extent.height))
-                .as_mat4(),
-            depth_state: written,
-            output_final: readable,
-        };
         whole.record(cmd, &input).unwrap();
         cropped.record(cmd, &input).unwrap();
+        let device = &engine.device;
         device.cmd_copy_image_to_buffer(
             cmd,
-            full,
+            full.0,
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            readback,
+            readback.0,
             &[region(extent, vk::ImageAspectFlags::COLOR)],
         );
         let second =
-            region(view.extent, vk::ImageAspectFlags::COLOR).buffer_offset(full_pixels * 4);
+            region(view.extent, vk::ImageAspectFlags::COLOR).buffer_offset(full_pixels as u64 * 4);
         device.cmd_copy_image_to_buffer(
             cmd,
-            crop,
+            crop.0,
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            readback,
+            readback.0,
             &[second],
         );
-        let to_host = [vk::MemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::COPY)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-            .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-        device.cmd_pipeline_barrier2(
-            cmd,
-            &vk::DependencyInfo::default().memory_barriers(&to_host),
-        );
-        device.end_command_buffer(cmd).unwrap();
-        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-        device
-            .queue_submit2(
-                engine.queue,
-                &[vk::SubmitInfo2::default().command_buffer_infos(&buffers)],
-                vk::Fence::null(),
-            )
-            .unwrap();
-        device.queue_wait_idle(engine.queue).unwrap();
-        let ptr = device
-            .map_memory(
-                readback_memory,
-                0,
-                (full_pixels + crop_pixels) * 4,
-                vk::MemoryMapFlags::empty(),
-            )
-            .unwrap();
-        let values =
-            std::slice::from_raw_parts(ptr.cast::<f32>(), (full_pixels + crop_pixels) as usize)
-                .to_vec();
-        device.unmap_memory(readback_memory);
-        let (whole_values, crop_values) = values.split_at(full_pixels as usize);
-        for y in 0..view.extent.height {
-            for x in 0..view.extent.width {
-                let a = whole_values[((y + 3) * extent.width + x + 5) as usize];
-                let b = crop_values[(y * view.extent.width + x) as usize];
-                assert_eq!(a, b, "pixel ({x}, {y}) of the view");
-            }
-        }
-        assert!(crop_values.iter().all(|k| (0.0..=1.0).contains(k)));
-        drop(whole);
-        drop(cropped);
-        drop(ctx);
-        device.free_command_buffers(engine.pool, &[cmd]);
-        for (buffer, memory) in [(upload, upload_memory), (readback, readback_memory)] {
-            device.destroy_buffer(buffer, None);
-            device.free_memory(memory, None);
-        }
-        for (image, view, memory) in [
-            (depth, depth_view, depth_memory),
-            (full, full_view, full_memory),
-            (crop, crop_view, crop_memory),
-        ] {
-            device.destroy_image_view(view, None);
-            device.destroy_image(image, None);
-            device.free_memory(memory, None);
+    }
+    engine.finish(cmd);
+    let values = engine.read(readback.1, full_pixels + crop_pixels);
+    let (whole_values, crop_values) = values.split_at(full_pixels);
+    for y in 0..view.extent.height {
+        for x in 0..view.extent.width {
+            let a = whole_values[((y + 3) * extent.width + x + 5) as usize];
+            let b = crop_values[(y * view.extent.width + x) as usize];
+            assert_eq!(a, b, "pixel ({x}, {y}) of the view");
         }
     }
+    assert!(crop_values.iter().all(|k| (0.0..=1.0).contains(k)));
+    drop(whole);
+    drop(cropped);
+    drop(ctx);
+    engine.destroy(&[upload, readback], &[depth, full, crop]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }

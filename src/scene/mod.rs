@@ -17,6 +17,7 @@ pub use camera::Camera;
 pub use mesh::{Bounds, Mesh};
 pub use obj::load_obj;
 pub use projection::{DepthMapping, Far, Projection};
+pub use shapes::square;
 
 use crate::error::{Error, Result};
 

@@ -137,6 +137,19 @@ impl MeshBuilder {
     }
 }
 
+/// A square of half-size `half` centred at `center`, spanned by the unit vectors `u`
+/// and `v`: two triangles.
+pub fn square(center: DVec3, u: DVec3, v: DVec3, half: f64) -> Mesh {
+    let mut b = MeshBuilder::default();
+    b.quad([
+        center - u * half - v * half,
+        center + u * half - v * half,
+        center + u * half + v * half,
+        center - u * half + v * half,
+    ]);
+    b.finish()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

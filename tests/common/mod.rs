@@ -54,18 +54,8 @@ pub fn render(mesh: &Mesh, settings: FrameSettings, ao: AoSettings) -> FrameResu
     result
 }
 
-/// A square of half-size `half` centred at `center`, spanned by `u` and `v`.
-pub fn square(center: DVec3, u: DVec3, v: DVec3, half: f64) -> Mesh {
-    Mesh {
-        positions: vec![
-            center - u * half - v * half,
-            center + u * half - v * half,
-            center + u * half + v * half,
-            center - u * half + v * half,
-        ],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-    }
-}
+#[allow(unused_imports)] // Not every test binary draws squares.
+pub use vkao::scene::square;
 
 /// The four depth conventions: (far plane, reversed Z).
 pub const CONVENTIONS: [(Option<f64>, bool); 4] = [
