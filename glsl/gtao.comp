@@ -106,18 +106,20 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
                                  radius_px, jitter, start, width)
                   | occlude_side(pixel, position, normal, n, projected_len, -screen_dir, -1.0,
                                  radius_px, jitter, start, width);
+        // The open sectors come in a few runs: integrate each run once, at its two ends.
         float open = 0.0;
-        float lowest = arc_integral(start, n);
-        float below = lowest;
-        for (uint i = 0u; i < SECTORS; ++i) {
-            float above = arc_integral(start + float(i + 1u) * width, n);
-            if ((mask & (1u << i)) == 0u) {
-                open += above - below;
-            }
-            below = above;
+        uint open_mask = ~mask;
+        while (open_mask != 0u) {
+            int first = findLSB(open_mask);
+            int length = findLSB(~(open_mask >> uint(first)));
+            length = length < 0 ? 32 - first : length;
+            open += arc_integral(start + float(first + length) * width, n)
+                  - arc_integral(start + float(first) * width, n);
+            uint run = length >= 32 ? 0xFFFFFFFFu : ((1u << uint(length)) - 1u);
+            open_mask &= ~(run << uint(first));
         }
         visible += projected_len * open;
-        unoccluded += projected_len * (below - lowest);
+        unoccluded += projected_len * (arc_integral(start + PI, n) - arc_integral(start, n));
     }
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }
