@@ -78,6 +78,7 @@ pub mod report;
 pub mod scene;
 pub mod settings;
 pub mod stress;
+pub mod timing;
 pub mod vk;
 
 pub use error::{Error, Result};

@@ -31,6 +31,7 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render::run(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Bench(args)) => cli::bench::run(&args).map(|()| ExitCode::SUCCESS),
         Some(Command::Stress(args)) => cli::stress::run(&args),
+        Some(Command::Timing(args)) => cli::timing::run(&args).map(|()| ExitCode::SUCCESS),
         None => cli::render::run(&cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {

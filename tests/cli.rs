@@ -551,6 +551,66 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
 }
 
 #[test]
+fn timing_writes_a_row_per_method_variant_and_size() {
+    let dir = temp_dir("timing");
+    let out = dir.join("timing");
+    let output = vkao(&[
+        "timing",
+        "--scene",
+        "builtin:boxes",
+        "--sizes",
+        "32x18,64x36",
+        "--frames",
+        "2",
+        "--warmup",
+        "0",
+        "--validate",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("validation: 0 warnings, 0 errors"),
+        "{stderr}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    // 4 methods x 3 variants x 2 sizes.
+    assert_eq!(rows.len(), 24);
+    for row in rows {
+        let kernel = &row["kernel_ms"];
+        let (p5, median, p95) = (
+            kernel["p5"].as_f64().unwrap(),
+            kernel["median"].as_f64().unwrap(),
+            kernel["p95"].as_f64().unwrap(),
+        );
+        assert!(0.0 < p5 && p5 <= median && median <= p95, "{row}");
+        assert!(
+            row["frame_ms"]["median"].as_f64().unwrap() >= median,
+            "{row}"
+        );
+    }
+    assert!(report["device"]["name"].as_str().unwrap().len() > 3);
+    assert!(image::image_dimensions(out.join("timing.png")).is_ok());
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("direct 8x8") && stdout.contains("tile 16x16"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    let bad = vkao(&["timing", "--sizes", "64x0"]);
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: ") && stderr.contains("--sizes"),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn help_explains_every_flag() {
     let output = vkao(&["render", "--help"]);
     assert!(output.status.success());

@@ -32,6 +32,9 @@ pub enum Command {
     /// views, stiff frames, radius extremes, degenerate geometry, image sizes, sample counts,
     /// garbage depth input) and print one row per case and method; exits 1 if any fails.
     Stress(StressArgs),
+    /// Time every method at its default preset over image sizes, with the shared tile,
+    /// direct fetch and a 16 x 16 workgroup side by side; writes timing.json and timing.png.
+    Timing(TimingArgs),
 }
 
 /// Everything `vkao render` accepts. Camera and projection flags that are not given come
@@ -95,6 +98,55 @@ pub struct BenchArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     pub out: PathBuf,
+}
+
+/// Everything `vkao timing` accepts.
+#[derive(Debug, Args)]
+pub struct TimingArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+
+    #[command(flatten)]
+    pub kernel: KernelArgs,
+
+    /// Image sizes to time, comma-separated WxH.
+    #[arg(long, value_name = "WxH,...", default_value = "640x360,1280x720,1920x1080", value_parser = parse_sizes)]
+    pub sizes: Sizes,
+
+    /// Frames rendered before timing each row.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    pub warmup: u32,
+
+    /// Frames timed per row (1 to 1000).
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub frames: u32,
+
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/timing")]
+    pub out: PathBuf,
+}
+
+/// `--sizes`: image sizes in pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sizes(pub Vec<(u32, u32)>);
+
+fn parse_sizes(text: &str) -> Result<Sizes, String> {
+    text.split(',')
+        .map(|size| {
+            let (w, h) = size
+                .trim()
+                .split_once('x')
+                .ok_or_else(|| format!("`{size}` is not WxH"))?;
+            let parse = |v: &str| {
+                v.parse::<u32>()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .ok_or_else(|| format!("`{size}` is not WxH with positive sizes"))
+            };
+            Ok((parse(w)?, parse(h)?))
+        })
+        .collect::<Result<Vec<_>, String>>()
+        .map(Sizes)
 }
 
 /// Everything `vkao stress` accepts.
@@ -307,5 +359,7 @@ mod tests {
         assert_eq!(parse_far("inf"), Ok(Far::Infinite));
         assert_eq!(parse_far("250"), Ok(Far::Finite(250.0)));
         assert!(parse_far("far").is_err());
+        assert_eq!(parse_sizes("64x36, 8x8"), Ok(Sizes(vec![(64, 36), (8, 8)])));
+        assert!(parse_sizes("64x0").is_err() && parse_sizes("wide").is_err());
     }
 }

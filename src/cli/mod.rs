@@ -4,4 +4,5 @@ pub mod args;
 pub mod bench;
 pub mod render;
 pub mod stress;
+pub mod timing;
 pub mod view;

@@ -201,3 +201,73 @@ pub fn compare_strip(
     }
     encode_png(path, rgb, total_w, total_h)
 }
+
+/// GPU time of each method's kernel and blur against the number of pixels (both axes
+/// logarithmic), one line per method, for the default tile variant.
+pub fn timing_plot(path: &Path, rows: &[crate::timing::TimingRow], title: &str) -> Result<()> {
+    ensure_font()?;
+    let (width, height) = (900u32, 600u32);
+    let mut rgb = vec![255u8; (width * height * 3) as usize];
+    let chosen: Vec<&crate::timing::TimingRow> =
+        rows.iter().filter(|r| r.variant == "tile 8x8").collect();
+    let pixels = |r: &crate::timing::TimingRow| f64::from(r.width) * f64::from(r.height);
+    let ms = |r: &crate::timing::TimingRow| (r.kernel_ms.median + r.blur_ms.median).max(1e-3);
+    let (p_lo, p_hi) = chosen.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
+        (lo.min(pixels(r)), hi.max(pixels(r)))
+    });
+    let (t_lo, t_hi) = chosen.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
+        (lo.min(ms(r)), hi.max(ms(r)))
+    });
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FAMILY, 22))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(
+                (p_lo * 0.8..p_hi * 1.25).log_scale(),
+                (t_lo * 0.8..t_hi * 1.25).log_scale(),
+            )
+            .map_err(|e| plot_error(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc("pixels (log scale)")
+            .y_desc("GPU ms, kernel and blur (log scale)")
+            .label_style((FAMILY, 15))
+            .axis_desc_style((FAMILY, 17))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+        for method in Method::SCREEN_SPACE {
+            let mut points: Vec<(f64, f64)> = chosen
+                .iter()
+                .filter(|r| r.method == method)
+                .map(|r| (pixels(r), ms(r)))
+                .collect();
+            if points.is_empty() {
+                continue;
+            }
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let color = method_color(method);
+            chart
+                .draw_series(LineSeries::new(points.clone(), color.stroke_width(3)))
+                .map_err(|e| plot_error(path, e))?
+                .label(method.name())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+                });
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .map_err(|e| plot_error(path, e))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FAMILY, 15))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    encode_png(path, rgb, width, height)
+}
