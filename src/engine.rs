@@ -39,9 +39,10 @@ use glam::Mat4;
 
 use crate::error::{Error, Result};
 use crate::frame::storage_image;
+use crate::frame::Recorder;
 use crate::method::Method;
 use crate::passes::ao_kernel::AoKernel;
-use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
+use crate::passes::blur::{BilateralBlur, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
@@ -299,90 +300,80 @@ impl EngineAo {
             Access::Nothing,
         );
         let raw = self.raw.track(&mut tracker, "ao", Access::Nothing);
+        let mut rec = Recorder {
+            device: &device,
+            cmd,
+            tracker: &mut tracker,
+            timer: &mut self.timer,
+        };
         // SAFETY (for the whole body): per the function's contract; every vkao image is
         // alive for as long as `self` is, and barriers precede every access (checked by
         // the tracker).
         unsafe {
-            self.timer.reset(cmd);
+            rec.timer.reset(cmd);
             let linear = match (&self.linearize, &self.linear) {
                 (Some(pass), Some(image)) => {
-                    let linear = image.track(&mut tracker, "linear depth", Access::Nothing);
-                    tracker.transition(depth, Access::ComputeSampledRead);
-                    tracker.discard(linear, Access::ComputeStorageWrite);
-                    let scope = self.timer.begin(cmd, "linear_depth")?;
-                    tracker.record(&device, cmd);
-                    pass.record(cmd, &mut tracker, (depth, linear), extent, mapping)?;
-                    self.timer.end(cmd, scope);
+                    let linear = image.track(rec.tracker, "linear depth", Access::Nothing);
+                    rec.tracker.transition(depth, Access::ComputeSampledRead);
+                    rec.tracker.discard(linear, Access::ComputeStorageWrite);
+                    rec.timed("linear_depth", |cmd, tracker| {
+                        pass.record(cmd, tracker, (depth, linear), extent, mapping)
+                    })?;
                     linear
                 }
                 _ => depth,
             };
-            let name = self.config.method.name();
-            tracker.transition(linear, Access::ComputeSampledRead);
-            tracker.discard(raw, Access::ComputeStorageWrite);
-            let scope = self.timer.begin(cmd, name)?;
-            tracker.record(&device, cmd);
-            self.kernel
-                .record(cmd, &mut tracker, (linear, raw), &constants)?;
-            self.timer.end(cmd, scope);
-            let mut result = (raw, &self.raw);
-            if let Some((passes, temporary, blurred)) = &self.blur {
+            let blur = self.blur.as_ref().map(|(passes, temporary, blurred)| {
                 let ids = BlurResources {
                     linear_depth: linear,
                     input: raw,
-                    temporary: temporary.track(&mut tracker, "ao blur temporary", Access::Nothing),
-                    output: blurred.track(&mut tracker, "ao blurred", Access::Nothing),
+                    temporary: temporary.track(rec.tracker, "ao blur temporary", Access::Nothing),
+                    output: blurred.track(rec.tracker, "ao blurred", Access::Nothing),
                 };
-                for (axis, suffix) in [
-                    (BlurAxis::Horizontal, "blur_h"),
-                    (BlurAxis::Vertical, "blur_v"),
-                ] {
-                    let (reads, write) = BilateralBlur::accesses(axis, &ids);
-                    for read in reads {
-                        tracker.transition(read, Access::ComputeSampledRead);
-                    }
-                    tracker.discard(write, Access::ComputeStorageWrite);
-                    let scope = self.timer.begin(cmd, &format!("{name}.{suffix}"))?;
-                    tracker.record(&device, cmd);
-                    passes.record(cmd, &mut tracker, axis, &ids, extent, constants.radius)?;
-                    self.timer.end(cmd, scope);
-                }
-                result = (ids.output, blurred);
-            }
-            // Into the host's output format (a blit converts R32F to R8 or R16F).
-            tracker.transition(result.0, Access::TransferRead);
-            tracker.discard(output, Access::TransferWrite);
-            let scope = self.timer.begin(cmd, "output")?;
-            tracker.record(&device, cmd);
-            tracker.use_as(result.0, Access::TransferRead)?;
-            tracker.use_as(output, Access::TransferWrite)?;
+                (passes, ids, blurred)
+            });
+            let result_id = rec.kernel_and_blur(
+                &self.kernel,
+                (linear, raw),
+                blur.as_ref().map(|(passes, ids, _)| (*passes, ids)),
+                &constants,
+                extent,
+            )?;
+            let result = (
+                result_id,
+                blur.as_ref().map_or(&self.raw, |(_, _, blurred)| *blurred),
+            );
+            // Into the host's output format (a blit converts R32F to R8 or R16F): the view's
+            // rectangle of vkao's image onto the whole output.
+            rec.tracker.transition(result.0, Access::TransferRead);
+            rec.tracker.discard(output, Access::TransferWrite);
+            let view = self.view;
+            let corner = |x: i32, y: i32| vk::Offset3D { x, y, z: 0 };
+            let (w, h) = (view.extent.width as i32, view.extent.height as i32);
+            let (x0, y0) = (view.offset.x, view.offset.y);
             let layers = vk::ImageSubresourceLayers {
                 aspect_mask: vk::ImageAspectFlags::COLOR,
                 mip_level: 0,
                 base_array_layer: 0,
                 layer_count: 1,
             };
-            // The view's rectangle of vkao's image onto the whole output.
-            let view = self.view;
-            let offset = |x: u32, y: u32| vk::Offset3D {
-                x: view.offset.x + x as i32,
-                y: view.offset.y + y as i32,
-                z: 0,
-            };
-            let size = view.extent;
-            let end = vk::Offset3D {
-                x: size.width as i32,
-                y: size.height as i32,
-                z: 1,
-            };
-            let mut src_end = offset(size.width, size.height);
-            src_end.z = 1;
-            let region = vk::ImageBlit2::default()
+            let regions = [vk::ImageBlit2::default()
                 .src_subresource(layers)
-                .src_offsets([offset(0, 0), src_end])
+                .src_offsets([
+                    corner(x0, y0),
+                    vk::Offset3D {
+                        z: 1,
+                        ..corner(x0 + w, y0 + h)
+                    },
+                ])
                 .dst_subresource(layers)
-                .dst_offsets([vk::Offset3D::default(), end]);
-            let regions = [region];
+                .dst_offsets([
+                    corner(0, 0),
+                    vk::Offset3D {
+                        z: 1,
+                        ..corner(w, h)
+                    },
+                ])];
             let blit = vk::BlitImageInfo2::default()
                 .src_image(result.1.raw)
                 .src_image_layout(Access::TransferRead.info().layout)
@@ -390,12 +381,16 @@ impl EngineAo {
                 .dst_image_layout(Access::TransferWrite.info().layout)
                 .regions(&regions)
                 .filter(vk::Filter::NEAREST);
-            device.cmd_blit_image2(cmd, &blit);
-            self.timer.end(cmd, scope);
+            rec.timed("output", |cmd, tracker| {
+                tracker.use_as(result.0, Access::TransferRead)?;
+                tracker.use_as(output, Access::TransferWrite)?;
+                device.cmd_blit_image2(cmd, &blit);
+                Ok(())
+            })?;
             // Hand both host images back: the output as asked, the depth as it came.
-            tracker.transition(output, input.output_final.access());
-            tracker.transition(depth, host_depth);
-            tracker.record(&device, cmd);
+            rec.tracker.transition(output, input.output_final.access());
+            rec.tracker.transition(depth, host_depth);
+            rec.tracker.record(&device, cmd);
         }
         self.recorded = true;
         Ok(())

@@ -14,7 +14,7 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
 use crate::method::Method;
-use crate::passes::ao_kernel::AoKernel;
+use crate::passes::ao_kernel::{AoConstants, AoKernel};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::prepass::{create_depth_image, DepthPrepass};
@@ -338,11 +338,11 @@ impl Frame {
 }
 
 /// What recording a frame needs at hand.
-struct Recorder<'a> {
-    device: &'a ash::Device,
-    cmd: vk::CommandBuffer,
-    tracker: &'a mut BarrierTracker,
-    timer: &'a mut Timer,
+pub(crate) struct Recorder<'a> {
+    pub(crate) device: &'a ash::Device,
+    pub(crate) cmd: vk::CommandBuffer,
+    pub(crate) tracker: &'a mut BarrierTracker,
+    pub(crate) timer: &'a mut Timer,
 }
 
 impl Recorder<'_> {
@@ -350,7 +350,7 @@ impl Recorder<'_> {
     ///
     /// # Safety
     /// As for the recording in [`Frame::render`].
-    unsafe fn timed(
+    pub(crate) unsafe fn timed(
         &mut self,
         name: &str,
         record: impl FnOnce(vk::CommandBuffer, &mut BarrierTracker) -> Result<()>,
@@ -363,6 +363,51 @@ impl Recorder<'_> {
             self.timer.end(self.cmd, scope);
         }
         Ok(())
+    }
+
+    /// One method's kernel into `raw`, then its blur if any, each timed under its own name
+    /// (`METHOD`, `METHOD.blur_h`, `METHOD.blur_v`); returns the id of the image holding the
+    /// result.
+    ///
+    /// # Safety
+    /// As for the recording in [`Frame::render`]; the ids track the images the kernel and
+    /// blur were created with, of `extent`.
+    pub(crate) unsafe fn kernel_and_blur(
+        &mut self,
+        kernel: &AoKernel,
+        (linear, raw): (ResourceId, ResourceId),
+        blur: Option<(&BilateralBlur, &BlurResources)>,
+        constants: &AoConstants,
+        extent: vk::Extent2D,
+    ) -> Result<ResourceId> {
+        let name = kernel.method().name();
+        self.tracker.transition(linear, Access::ComputeSampledRead);
+        self.tracker.discard(raw, Access::ComputeStorageWrite);
+        // SAFETY: per the function's contract (for this and the block below).
+        unsafe {
+            self.timed(name, |cmd, tracker| {
+                kernel.record(cmd, tracker, (linear, raw), constants)
+            })?;
+        }
+        let Some((passes, ids)) = blur else {
+            return Ok(raw);
+        };
+        for (axis, suffix) in [
+            (BlurAxis::Horizontal, "blur_h"),
+            (BlurAxis::Vertical, "blur_v"),
+        ] {
+            let (reads, write) = BilateralBlur::accesses(axis, ids);
+            for read in reads {
+                self.tracker.transition(read, Access::ComputeSampledRead);
+            }
+            self.tracker.discard(write, Access::ComputeStorageWrite);
+            unsafe {
+                self.timed(&format!("{name}.{suffix}"), |cmd, tracker| {
+                    passes.record(cmd, tracker, axis, ids, extent, constants.radius)
+                })?;
+            }
+        }
+        Ok(ids.output)
     }
 
     /// # Safety
@@ -405,36 +450,21 @@ impl Recorder<'_> {
         for (kernel, buffer) in ao.kernels.iter().zip(&ao.readbacks) {
             let method = kernel.method();
             let constants = ao_settings.constants(method, settings);
-            self.tracker.transition(linear, Access::ComputeSampledRead);
-            self.tracker.discard(raw, Access::ComputeStorageWrite);
-            // SAFETY: per the function's contract (for this and the blocks below).
-            unsafe {
-                self.timed(method.name(), |cmd, tracker| {
-                    kernel.record(cmd, tracker, (linear, raw), &constants)
-                })?;
-            }
-            let mut result = (raw, &ao.raw);
-            if let (Some(stage), Some(ids)) = (ao.blur.as_ref(), blur_ids.as_ref()) {
-                for (axis, suffix) in [
-                    (BlurAxis::Horizontal, "blur_h"),
-                    (BlurAxis::Vertical, "blur_v"),
-                ] {
-                    let (reads, write) = BilateralBlur::accesses(axis, ids);
-                    for read in reads {
-                        self.tracker.transition(read, Access::ComputeSampledRead);
-                    }
-                    self.tracker.discard(write, Access::ComputeStorageWrite);
-                    let name = format!("{}.{suffix}", method.name());
-                    unsafe {
-                        self.timed(&name, |cmd, tracker| {
-                            stage
-                                .blur
-                                .record(cmd, tracker, axis, ids, extent, constants.radius)
-                        })?;
-                    }
-                }
-                result = (ids.output, &stage.output);
-            }
+            let blur = ao.blur.as_ref().zip(blur_ids.as_ref());
+            // SAFETY: per the function's contract (for this and the block below).
+            let result_id = unsafe {
+                self.kernel_and_blur(
+                    kernel,
+                    (linear, raw),
+                    blur.map(|(stage, ids)| (&stage.blur, ids)),
+                    &constants,
+                    extent,
+                )?
+            };
+            let result = match blur {
+                Some((stage, _)) => (result_id, &stage.output),
+                None => (result_id, &ao.raw),
+            };
             let name = format!("{} readback", method.name());
             let readback = self
                 .tracker
