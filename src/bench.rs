@@ -13,7 +13,7 @@ use crate::preset::{HorizonSteps, Preset};
 use crate::report::metrics::{compare, ErrorReport};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
-use crate::vk::{summarize, Context, PassStats};
+use crate::vk::{stats, summarize, Context, PassStats, PassTime};
 
 /// One configuration to measure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -150,32 +150,10 @@ pub fn run_bench(
             last = Some(result);
         }
         let result = last.expect("at least one frame");
-        let name = config.method.name();
-        // The method's own passes: its kernel and its blur, per frame.
-        let ao_times: Vec<Vec<crate::vk::PassTime>> = times
-            .iter()
-            .map(|frame| {
-                let ms = frame
-                    .iter()
-                    .filter(|p| p.name == name || p.name.starts_with(&format!("{name}.")))
-                    .map(|p| p.ms)
-                    .sum();
-                vec![crate::vk::PassTime {
-                    name: name.to_string(),
-                    ms,
-                }]
-            })
-            .collect();
-        let frame_times: Vec<Vec<crate::vk::PassTime>> = times
-            .iter()
-            .map(|f| {
-                vec![crate::vk::PassTime {
-                    name: "frame".into(),
-                    ms: f.iter().map(|p| p.ms).sum(),
-                }]
-            })
-            .collect();
-        let ao_stats = &summarize(&ao_times)[0];
+        // The method's own passes (its kernel and its blur), and the whole frame, per frame.
+        let ao_times: Vec<f64> = times.iter().map(|f| method_ms(f, config.method)).collect();
+        let frame_times: Vec<f64> = times.iter().map(|f| f.iter().map(|p| p.ms).sum()).collect();
+        let ao_stats = stats(config.method.name(), &ao_times);
         let error = compare(
             &result.ao[0].1,
             reference,
@@ -188,7 +166,7 @@ pub fn run_bench(
             ao_ms: ao_stats.ms,
             ao_min_ms: ao_stats.min_ms,
             ao_max_ms: ao_stats.max_ms,
-            frame_ms: summarize(&frame_times)[0].ms,
+            frame_ms: stats("frame", &frame_times).ms,
             passes: summarize(&times),
             error,
         });
@@ -228,7 +206,7 @@ pub fn measure_skip(
             Frame::new(ctx, mesh, frame, ao)
         };
         let (mut with_skip, mut without) = (variant(true)?, variant(false)?);
-        let kernel_ms = |times: &[crate::vk::PassTime]| {
+        let kernel_ms = |times: &[PassTime]| {
             times
                 .iter()
                 .filter(|p| p.name == method.name())
@@ -254,23 +232,26 @@ pub fn measure_skip(
         savings.push(SkipSaving {
             method,
             background_fraction,
-            skip_ms: median(&mut a),
-            no_skip_ms: median(&mut b),
+            skip_ms: stats(method.name(), &a).ms,
+            no_skip_ms: stats(method.name(), &b).ms,
         });
     }
     Ok(savings)
 }
 
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n == 0 {
-        0.0
-    } else if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
+/// GPU ms of `method`'s own passes in one frame: its kernel and its blur.
+pub fn method_ms(times: &[PassTime], method: Method) -> f64 {
+    let name = method.name();
+    times
+        .iter()
+        .filter(|p| {
+            p.name == name
+                || p.name
+                    .strip_prefix(name)
+                    .is_some_and(|rest| rest.starts_with('.'))
+        })
+        .map(|p| p.ms)
+        .sum()
 }
 
 #[cfg(test)]

@@ -13,5 +13,5 @@ pub use barrier::{Access, BarrierTracker, ResourceId};
 pub use context::{Context, ContextOptions, DeviceInfo};
 pub use memory::{Buffer, Image, ImageDesc};
 pub use submit::Submitter;
-pub use timer::{summarize, PassStats, PassTime, Timer};
+pub use timer::{stats, summarize, PassStats, PassTime, Timer};
 pub use validation::ValidationLog;

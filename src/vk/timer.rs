@@ -48,26 +48,37 @@ pub fn summarize(frames: &[Vec<PassTime>]) -> Vec<PassStats> {
         .iter()
         .enumerate()
         .map(|(i, pass)| {
-            let mut times: Vec<f64> = frames
+            let times: Vec<f64> = frames
                 .iter()
                 .filter_map(|f| f.get(i))
                 .map(|p| p.ms)
                 .collect();
-            times.sort_by(f64::total_cmp);
-            let n = times.len();
-            let median = if n % 2 == 1 {
-                times[n / 2]
-            } else {
-                0.5 * (times[n / 2 - 1] + times[n / 2])
-            };
-            PassStats {
-                name: pass.name.clone(),
-                ms: median,
-                min_ms: times[0],
-                max_ms: times[n - 1],
-            }
+            stats(&pass.name, &times)
         })
         .collect()
+}
+
+/// Median (the mean of the middle two for an even count), minimum and maximum of `times`
+/// (milliseconds); zeros for none.
+pub fn stats(name: &str, times: &[f64]) -> PassStats {
+    let mut sorted = times.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let (ms, min_ms, max_ms) = match n {
+        0 => (0.0, 0.0, 0.0),
+        _ if n % 2 == 1 => (sorted[n / 2], sorted[0], sorted[n - 1]),
+        _ => (
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+            sorted[0],
+            sorted[n - 1],
+        ),
+    };
+    PassStats {
+        name: name.to_string(),
+        ms,
+        min_ms,
+        max_ms,
+    }
 }
 
 /// A timestamp query pool with room for a fixed number of named scopes.
