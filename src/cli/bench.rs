@@ -1,7 +1,7 @@
 //! `vkao bench`: every method's GPU time and error against the reference over presets and
 //! sample counts; writes bench.md, bench.json, bench.csv, pareto.png and compare.png.
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{Context as _, Result};
 use serde_json::json;
 use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions};
 use vkao::frame::{AoSettings, Frame};
@@ -13,30 +13,25 @@ use vkao::Method;
 
 use super::args::BenchArgs;
 use super::view::{
-    apply_kernel_args, check_frames, create_context, print_validation, reference_settings,
-    resolve_view,
+    check_runs, create_context, print_validation, reference_settings, resolve_view,
+    with_kernel_args,
 };
 
 pub fn run(args: &BenchArgs) -> Result<()> {
-    check_frames(args.frames)?;
-    if args.warmup > 1000 {
-        bail!(
-            "invalid warmup: --warmup must be at most 1000, got {}",
-            args.warmup
-        );
-    }
+    check_runs(args.frames, args.warmup)?;
     let scene = Scene::load(&args.view.scene)?;
     let (settings, radius) = resolve_view(&args.view, &scene, (320, 180))?;
-    let mut base = AoSettings {
-        radius,
-        ..AoSettings::default()
-    };
-    apply_kernel_args(&mut base, &args.kernel);
-    base.validate()?;
+    let base = with_kernel_args(
+        AoSettings {
+            radius,
+            ..AoSettings::default()
+        },
+        &args.kernel,
+    )?;
     let reference_options = reference_settings(&args.reference_args)?;
     vkao::report::font::ensure_font()?;
 
-    let ctx = create_context(&args.view)?;
+    let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations();

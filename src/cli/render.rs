@@ -16,8 +16,8 @@ use vkao::Method;
 
 use super::args::RenderArgs;
 use super::view::{
-    apply_kernel_args, check_frames, create_context, print_validation, reference_settings,
-    resolve_view,
+    check_frames, create_context, print_validation, reference_settings, resolve_view,
+    with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -40,15 +40,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         steps.directions = sampling.directions.unwrap_or(steps.directions);
         steps.steps = sampling.steps.unwrap_or(steps.steps);
     }
-    apply_kernel_args(&mut ao, &args.kernel);
-    ao.validate()?;
+    let ao = with_kernel_args(ao, &args.kernel)?;
     let reference = if args.reference || methods.contains(&Method::Reference) {
         Some(reference_settings(&args.reference_args)?)
     } else {
         None
     };
 
-    let ctx = create_context(&args.view)?;
+    let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
     let mut result = frame.render()?;

@@ -4,19 +4,12 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use vkao::stress::run_matrix;
-use vkao::vk::{Context, ContextOptions};
 
 use super::args::StressArgs;
-use super::view::print_validation;
+use super::view::{create_context, print_validation};
 
 pub fn run(args: &StressArgs) -> Result<ExitCode> {
-    let mut options = ContextOptions::from_env();
-    options.validate |= args.validate;
-    options.echo_validation = false;
-    if let Some(device) = &args.device {
-        options.device_filter = Some(device.clone());
-    }
-    let ctx = Context::new(&options)?;
+    let ctx = create_context(args.validate, args.device.as_deref())?;
     let log = ctx.validation().cloned();
     let rows = run_matrix(&ctx)?;
     println!(

@@ -1,6 +1,6 @@
 //! `vkao timing`: the timing table, timing.json and timing.png.
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{Context as _, Result};
 use serde_json::json;
 use vkao::frame::AoSettings;
 use vkao::output::write_atomic;
@@ -9,28 +9,21 @@ use vkao::scene::Scene;
 use vkao::timing::run_timing;
 
 use super::args::TimingArgs;
-use super::view::{
-    apply_kernel_args, check_frames, create_context, print_validation, resolve_view,
-};
+use super::view::{check_runs, create_context, print_validation, resolve_view, with_kernel_args};
 
 pub fn run(args: &TimingArgs) -> Result<()> {
-    check_frames(args.frames)?;
-    if args.warmup > 1000 {
-        bail!(
-            "invalid warmup: --warmup must be at most 1000, got {}",
-            args.warmup
-        );
-    }
+    check_runs(args.frames, args.warmup)?;
     let scene = Scene::load(&args.view.scene)?;
     let (view, radius) = resolve_view(&args.view, &scene, (640, 360))?;
-    let mut base = AoSettings {
-        radius,
-        ..AoSettings::default()
-    };
-    apply_kernel_args(&mut base, &args.kernel);
-    base.validate()?;
+    let base = with_kernel_args(
+        AoSettings {
+            radius,
+            ..AoSettings::default()
+        },
+        &args.kernel,
+    )?;
     vkao::report::font::ensure_font()?;
-    let ctx = create_context(&args.view)?;
+    let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
     for &(w, h) in &args.sizes.0 {
         vkao::settings::FrameSettings {

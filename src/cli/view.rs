@@ -42,8 +42,8 @@ pub fn resolve_view(
     Ok((settings, args.radius.unwrap_or(view.radius)))
 }
 
-/// Applies the kernel options to `ao`.
-pub fn apply_kernel_args(ao: &mut AoSettings, args: &KernelArgs) {
+/// `ao` with the kernel options applied, checked.
+pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSettings> {
     let tile = DepthTile {
         group: args.workgroup,
         apron: args.apron,
@@ -58,6 +58,8 @@ pub fn apply_kernel_args(ao: &mut AoSettings, args: &KernelArgs) {
     } else {
         tile
     };
+    ao.validate()?;
+    Ok(ao)
 }
 
 /// The reference settings of the flags, checked.
@@ -88,14 +90,23 @@ pub fn check_frames(frames: u32) -> Result<()> {
     Ok(())
 }
 
+/// Checks the frame and warm-up counts of a measuring command.
+pub fn check_runs(frames: u32, warmup: u32) -> Result<()> {
+    check_frames(frames)?;
+    if warmup > 1000 {
+        bail!("invalid warmup: --warmup must be at most 1000, got {warmup}");
+    }
+    Ok(())
+}
+
 /// The device of `--device`/`VKAO_DEVICE`, validated with `--validate`/`VKAO_VALIDATE=1`.
-pub fn create_context(args: &ViewArgs) -> Result<Arc<Context>> {
+pub fn create_context(validate: bool, device: Option<&str>) -> Result<Arc<Context>> {
     let mut options = ContextOptions::from_env();
-    options.validate |= args.validate;
+    options.validate |= validate;
     // Messages are printed after a successful run: a failed one prints only its error line.
     options.echo_validation = false;
-    if let Some(device) = &args.device {
-        options.device_filter = Some(device.clone());
+    if let Some(device) = device {
+        options.device_filter = Some(device.to_string());
     }
     Ok(Context::new(&options)?)
 }
