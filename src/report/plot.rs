@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 
 use super::font::{ensure_font, FAMILY};
@@ -41,85 +42,138 @@ fn encode_png(path: &Path, rgb: Vec<u8>, width: u32, height: u32) -> Result<()> 
 /// Interior RMSE against GPU time (log axis), one line per method and blur setting (solid
 /// with filled dots: blur on; thin with hollow dots: blur off).
 pub fn pareto(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
+    let mut lines = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        for blur in [true, false] {
+            let points = rows
+                .iter()
+                .filter(|r| r.config.method == method && r.config.blur == blur)
+                .map(|r| (r.ao_ms.max(1e-3), r.error.interior.rmse))
+                .collect();
+            let label = format!(
+                "{} (blur {})",
+                method.name(),
+                if blur { "on" } else { "off" }
+            );
+            lines.push(Line {
+                label,
+                color: method_color(method),
+                bold: blur,
+                points,
+            });
+        }
+    }
+    let axes = Axes {
+        x_desc: "GPU time of the AO passes, ms (log scale)",
+        y_desc: "RMSE against the ray-traced reference",
+        log_y: false,
+    };
+    line_chart(path, title, (1000, 640), &axes, &lines)
+}
+
+/// One line of a chart: solid and filled when `bold`, thin and hollow otherwise.
+struct Line {
+    label: String,
+    color: RGBColor,
+    bold: bool,
+    points: Vec<(f64, f64)>,
+}
+
+/// The axes of a chart: x is always logarithmic.
+struct Axes {
+    x_desc: &'static str,
+    y_desc: &'static str,
+    log_y: bool,
+}
+
+/// Draws `lines` (points sorted by x here) with a legend into a PNG.
+fn line_chart(
+    path: &Path,
+    title: &str,
+    (width, height): (u32, u32),
+    axes: &Axes,
+    lines: &[Line],
+) -> Result<()> {
     ensure_font()?;
-    let (width, height) = (1000u32, 640u32);
+    let all = lines.iter().flat_map(|l| l.points.iter().copied());
+    let (x_lo, x_hi, y_lo, y_hi) = all.fold(
+        (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64),
+        |(a, b, c, d), (x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
+    );
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
-        let times = rows.iter().map(|r| r.ao_ms.max(1e-3));
-        let (lo, hi) = times.fold((f64::INFINITY, 0.0f64), |(lo, hi), t| {
-            (lo.min(t), hi.max(t))
-        });
-        let max_error = rows
-            .iter()
-            .map(|r| r.error.interior.rmse)
-            .fold(0.0, f64::max);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FAMILY, 24))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
-            .build_cartesian_2d(
-                (lo * 0.8..hi * 1.25).log_scale(),
-                0.0..max_error * 1.1 + 1e-6,
-            )
-            .map_err(|e| plot_error(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc("GPU time of the AO passes, ms (log scale)")
-            .y_desc("RMSE against the ray-traced reference")
-            .label_style((FAMILY, 16))
-            .axis_desc_style((FAMILY, 18))
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
-        for method in Method::SCREEN_SPACE {
-            for blur in [true, false] {
-                let mut points: Vec<(f64, f64)> = rows
-                    .iter()
-                    .filter(|r| r.config.method == method && r.config.blur == blur)
-                    .map(|r| (r.ao_ms.max(1e-3), r.error.interior.rmse))
-                    .collect();
-                if points.is_empty() {
-                    continue;
-                }
-                points.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let color = method_color(method);
-                let style = if blur {
-                    color.stroke_width(3)
-                } else {
-                    color.mix(0.6).stroke_width(1)
-                };
-                let label = format!(
-                    "{} (blur {})",
-                    method.name(),
-                    if blur { "on" } else { "off" }
-                );
-                chart
-                    .draw_series(LineSeries::new(points.clone(), style))
-                    .map_err(|e| plot_error(path, e))?
-                    .label(label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
-                chart
-                    .draw_series(points.iter().map(|&p| {
-                        if blur {
-                            Circle::new(p, 4, color.filled())
-                        } else {
-                            Circle::new(p, 4, color.stroke_width(1))
-                        }
-                    }))
-                    .map_err(|e| plot_error(path, e))?;
-            }
+        let builder = |root| {
+            let mut b = ChartBuilder::on(root);
+            b.caption(title, (FAMILY, 22))
+                .margin(16)
+                .x_label_area_size(48)
+                .y_label_area_size(72);
+            b
+        };
+        let x = (x_lo * 0.8..x_hi * 1.25).log_scale();
+        if axes.log_y {
+            let chart = builder(&root).build_cartesian_2d(x, (y_lo * 0.8..y_hi * 1.25).log_scale());
+            draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
+        } else {
+            let chart = builder(&root).build_cartesian_2d(x, 0.0..y_hi * 1.1 + 1e-6);
+            draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FAMILY, 15))
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
         root.present().map_err(|e| plot_error(path, e))?;
     }
     encode_png(path, rgb, width, height)
+}
+
+fn draw_lines<'a, X, Y>(
+    path: &Path,
+    mut chart: ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+    axes: &Axes,
+    lines: &[Line],
+) -> Result<()>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .label_style((FAMILY, 15))
+        .axis_desc_style((FAMILY, 17))
+        .draw()
+        .map_err(|e| plot_error(path, e))?;
+    for line in lines.iter().filter(|l| !l.points.is_empty()) {
+        let mut points = line.points.clone();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (color, bold) = (line.color, line.bold);
+        let style = if bold {
+            color.stroke_width(3)
+        } else {
+            color.mix(0.6).stroke_width(1)
+        };
+        chart
+            .draw_series(LineSeries::new(points.clone(), style))
+            .map_err(|e| plot_error(path, e))?
+            .label(line.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+        chart
+            .draw_series(points.iter().map(|&p| {
+                if bold {
+                    Circle::new(p, 4, color.filled())
+                } else {
+                    Circle::new(p, 4, color.stroke_width(1))
+                }
+            }))
+            .map_err(|e| plot_error(path, e))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FAMILY, 15))
+        .draw()
+        .map_err(|e| plot_error(path, e))?;
+    Ok(())
 }
 
 /// Headlight shading from linear depth: |n . v| with n from depth differences, so that the
@@ -205,69 +259,26 @@ pub fn compare_strip(
 /// GPU time of each method's kernel and blur against the number of pixels (both axes
 /// logarithmic), one line per method, for the default tile variant.
 pub fn timing_plot(path: &Path, rows: &[crate::timing::TimingRow], title: &str) -> Result<()> {
-    ensure_font()?;
-    let (width, height) = (900u32, 600u32);
-    let mut rgb = vec![255u8; (width * height * 3) as usize];
-    let chosen: Vec<&crate::timing::TimingRow> =
-        rows.iter().filter(|r| r.variant == "tile 8x8").collect();
-    let pixels = |r: &crate::timing::TimingRow| f64::from(r.width) * f64::from(r.height);
-    let ms = |r: &crate::timing::TimingRow| (r.kernel_ms.median + r.blur_ms.median).max(1e-3);
-    let (p_lo, p_hi) = chosen.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
-        (lo.min(pixels(r)), hi.max(pixels(r)))
-    });
-    let (t_lo, t_hi) = chosen.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
-        (lo.min(ms(r)), hi.max(ms(r)))
-    });
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FAMILY, 22))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
-            .build_cartesian_2d(
-                (p_lo * 0.8..p_hi * 1.25).log_scale(),
-                (t_lo * 0.8..t_hi * 1.25).log_scale(),
-            )
-            .map_err(|e| plot_error(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc("pixels (log scale)")
-            .y_desc("GPU ms, kernel and blur (log scale)")
-            .label_style((FAMILY, 15))
-            .axis_desc_style((FAMILY, 17))
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
-        for method in Method::SCREEN_SPACE {
-            let mut points: Vec<(f64, f64)> = chosen
+    let lines: Vec<Line> = Method::SCREEN_SPACE
+        .iter()
+        .map(|&method| Line {
+            label: method.name().to_string(),
+            color: method_color(method),
+            bold: true,
+            points: rows
                 .iter()
-                .filter(|r| r.method == method)
-                .map(|r| (pixels(r), ms(r)))
-                .collect();
-            if points.is_empty() {
-                continue;
-            }
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let color = method_color(method);
-            chart
-                .draw_series(LineSeries::new(points.clone(), color.stroke_width(3)))
-                .map_err(|e| plot_error(path, e))?
-                .label(method.name())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-                });
-            chart
-                .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))
-                .map_err(|e| plot_error(path, e))?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FAMILY, 15))
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
-        root.present().map_err(|e| plot_error(path, e))?;
-    }
-    encode_png(path, rgb, width, height)
+                .filter(|r| r.variant == "tile 8x8" && r.method == method)
+                .map(|r| {
+                    let pixels = f64::from(r.width) * f64::from(r.height);
+                    (pixels, (r.kernel_ms.median + r.blur_ms.median).max(1e-3))
+                })
+                .collect(),
+        })
+        .collect();
+    let axes = Axes {
+        x_desc: "pixels (log scale)",
+        y_desc: "GPU ms, kernel and blur (log scale)",
+        log_y: true,
+    };
+    line_chart(path, title, (900, 600), &axes, &lines)
 }
