@@ -493,8 +493,6 @@ fn degenerate(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
             Some(0.0),
         ));
     }
-    let mut b = crate::scene::Mesh::default();
-    b.append(&Scene::load("builtin:corner")?.mesh);
     let room = {
         let mut m = Mesh::default();
         let s = 2.0;

@@ -124,7 +124,7 @@ impl Projection {
         )
     }
 
-    /// The clear value and whether a nearer fragment has the greater depth.
+    /// Whether a nearer fragment has the greater depth (reversed Z).
     pub fn depth_test_greater(&self) -> bool {
         self.reverse_z
     }
