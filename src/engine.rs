@@ -232,7 +232,13 @@ impl EngineAo {
             Some(l) => Some(LinearDepthPass::new(ctx, depth.view, l.view)?),
             None => None,
         };
-        let kernel = AoKernel::new(ctx, config.method, settings.tile, linear_view, raw.view)?;
+        let kernel = AoKernel::new(
+            ctx,
+            (config.method, settings.variant),
+            settings.tile,
+            linear_view,
+            raw.view,
+        )?;
         Ok(EngineAo {
             ctx: ctx.clone(),
             config: EngineConfig {

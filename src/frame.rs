@@ -192,7 +192,7 @@ impl Frame {
         let kernels = ao
             .methods
             .iter()
-            .map(|&method| AoKernel::new(ctx, method, ao.tile, linear.view, raw.view))
+            .map(|&method| AoKernel::new(ctx, (method, ao.variant), ao.tile, linear.view, raw.view))
             .collect::<Result<Vec<_>>>()?;
         let readbacks = ao
             .methods

@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::passes::ao_kernel::AoConstants;
 use crate::passes::blur::validate_blur_radius;
+use crate::passes::kernel_variant::KernelVariant;
 use crate::passes::tile::DepthTile;
 use crate::preset::{HorizonSteps, Preset};
 use crate::scene::{Camera, Projection};
@@ -145,6 +146,9 @@ pub struct AoSettings {
     pub blur_radius: u32,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
+    /// What runs in each method's kernel slot: the method (the default) or a measurement
+    /// kernel of `vkao timing`.
+    pub variant: KernelVariant,
 }
 
 impl Default for AoSettings {
@@ -168,6 +172,7 @@ impl AoSettings {
             bias_degrees: 0.0,
             blur_radius: 4,
             tile: DepthTile::default(),
+            variant: KernelVariant::default(),
         }
     }
 

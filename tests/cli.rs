@@ -591,6 +591,59 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             row["frame_ms"]["median"].as_f64().unwrap() >= median,
             "{row}"
         );
+        let memory = row["memory_floor_ms"].as_f64().unwrap();
+        let arithmetic = row["arithmetic_floor_ms"].as_f64().unwrap();
+        assert!(memory > 0.0 && arithmetic > 0.0, "{row}");
+        let ratio = row["floor_ratio"].as_f64().unwrap();
+        assert!(
+            (ratio - median / memory.max(arithmetic)).abs() < 1e-9 * ratio,
+            "{row}"
+        );
+    }
+    // Counted operations: hbao at 8 x 6 does more than ssao at 16 samples, at every size.
+    let ops = |method: &str, size: u64| {
+        rows.iter()
+            .find(|r| r["method"] == method && r["width"] == size && r["variant"] == "tile 8x8")
+            .map(|r| r["ops_per_pixel"]["basic"].as_f64().unwrap())
+            .unwrap()
+    };
+    for size in [32, 64] {
+        assert!(ops("hbao", size) > 2.0 * ops("ssao", size));
+    }
+    let rates = report["arithmetic_rates"].as_array().unwrap();
+    assert_eq!(rates.len(), 2);
+    for rate in rates {
+        assert!(rate["basic_per_us"].as_f64().unwrap() > 0.0, "{rate}");
+        assert!(
+            rate["transcendental_per_us"].as_f64().unwrap() > 0.0,
+            "{rate}"
+        );
+    }
+    // Radius scaling: 4 methods x 6 radii; the projected radius is proportional to R, and
+    // hbao and gtao sample no farther than their clamp.
+    let radius = report["radius_scaling"].as_array().unwrap();
+    assert_eq!(radius.len(), 24);
+    let px_per_r = radius[0]["radius_px"].as_f64().unwrap() / radius[0]["radius"].as_f64().unwrap();
+    for row in radius {
+        let (r, px, sampled) = (
+            row["radius"].as_f64().unwrap(),
+            row["radius_px"].as_f64().unwrap(),
+            row["sampled_px"].as_f64().unwrap(),
+        );
+        assert!((px / r - px_per_r).abs() < 1e-9 * px_per_r, "{row}");
+        match row["method"].as_str().unwrap() {
+            "hbao" | "gtao" => assert!(sampled <= 128.0 && sampled <= px, "{row}"),
+            _ => assert_eq!(sampled, px, "{row}"),
+        }
+    }
+    // Quality scaling: 4 methods x 4 presets, more operations at every higher preset.
+    let quality = report["quality_scaling"].as_array().unwrap();
+    assert_eq!(quality.len(), 16);
+    for method in quality.chunks(4) {
+        for pair in method.windows(2) {
+            let basic = |r: &serde_json::Value| r["ops_per_pixel"]["basic"].as_f64().unwrap();
+            assert!(basic(&pair[1]) > basic(&pair[0]), "{pair:?}");
+        }
     }
     assert!(report["device"]["name"].as_str().unwrap().len() > 3);
     assert!(image::image_dimensions(out.join("timing.png")).is_ok());

@@ -6,7 +6,7 @@ use vkao::frame::AoSettings;
 use vkao::output::write_atomic;
 use vkao::report::plot::timing_plot;
 use vkao::scene::Scene;
-use vkao::timing::run_timing;
+use vkao::timing::{run_timing, TimingReport};
 
 use super::args::TimingArgs;
 use super::view::{check_runs, create_context, print_validation, resolve_view, with_kernel_args};
@@ -36,10 +36,20 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     let info = ctx.info().clone();
     println!("device: {} ({})", info.name, info.driver);
     println!(
-        "{:<6} {:<11} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "method", "variant", "size", "kernel ms", "p5", "p95", "frame ms"
+        "{:<6} {:<11} {:>10} {:>10} {:>9} {:>9} {:>10} {:>9} {:>10} {:>8} {:>10}",
+        "method",
+        "variant",
+        "size",
+        "kernel ms",
+        "p5",
+        "p95",
+        "mem floor",
+        "ops/px",
+        "alu floor",
+        "ratio",
+        "frame ms"
     );
-    let rows = run_timing(
+    let report = run_timing(
         &ctx,
         &scene.mesh,
         view,
@@ -49,35 +59,43 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         &base,
         |r| {
             println!(
-                "{:<6} {:<11} {:>10} {:>10.3} {:>10.3} {:>10.3} {:>10.3}",
+                "{:<6} {:<11} {:>10} {:>10.3} {:>9.3} {:>9.3} {:>10.3} {:>9.0} {:>10.3} {:>8.2} {:>10.3}",
                 r.method.name(),
                 r.variant,
                 format!("{}x{}", r.width, r.height),
                 r.kernel_ms.median,
                 r.kernel_ms.p5,
                 r.kernel_ms.p95,
+                r.memory_floor_ms,
+                r.ops_per_pixel.basic + r.ops_per_pixel.transcendental,
+                r.arithmetic_floor_ms,
+                r.floor_ratio,
                 r.frame_ms.median
             );
         },
     )?;
+    print_scaling(&report);
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let report = json!({
+    let json = json!({
         "vkao_version": env!("CARGO_PKG_VERSION"),
         "device": { "name": info.name, "driver": info.driver },
         "scene": scene.name,
         "warmup": args.warmup,
         "frames": args.frames,
         "settings": base,
-        "rows": rows,
+        "rows": &report.rows,
+        "arithmetic_rates": &report.rates,
+        "radius_scaling": &report.radius,
+        "quality_scaling": &report.quality,
     });
     write_atomic(
         &out.join("timing.json"),
-        serde_json::to_string_pretty(&report)?.as_bytes(),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
     let title = format!("{} on {}", scene.name, info.name);
-    timing_plot(&out.join("timing.png"), &rows, &title)?;
+    timing_plot(&out.join("timing.png"), &report.rows, &title)?;
     println!(
         "wrote {} and {}",
         out.join("timing.json").display(),
@@ -86,4 +104,49 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     drop(ctx);
     print_validation(log);
     Ok(())
+}
+
+/// The arithmetic rates and the radius and quality tables, after the main one.
+fn print_scaling(report: &TimingReport) {
+    println!("\narithmetic rate (operations per microsecond)");
+    println!("{:>10} {:>10} {:>15}", "size", "basic", "transcendental");
+    for r in &report.rates {
+        println!(
+            "{:>10} {:>10.0} {:>15.0}",
+            format!("{}x{}", r.width, r.height),
+            r.basic_per_us,
+            r.transcendental_per_us
+        );
+    }
+    println!("\nradius scaling (first size, default variant)");
+    println!(
+        "{:<6} {:>8} {:>10} {:>10} {:>10} {:>9}",
+        "method", "R", "R px", "sampled px", "kernel ms", "ops/px"
+    );
+    for r in &report.radius {
+        println!(
+            "{:<6} {:>8.3} {:>10.1} {:>10.1} {:>10.3} {:>9.0}",
+            r.method.name(),
+            r.radius,
+            r.radius_px,
+            r.sampled_px,
+            r.kernel_ms.median,
+            r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
+        );
+    }
+    println!("\nquality scaling (first size, default variant)");
+    println!(
+        "{:<6} {:<7} {:>11} {:>10} {:>9}",
+        "method", "preset", "samples", "kernel ms", "ops/px"
+    );
+    for r in &report.quality {
+        println!(
+            "{:<6} {:<7} {:>11} {:>10.3} {:>9.0}",
+            r.method.name(),
+            r.preset.name(),
+            r.samples,
+            r.kernel_ms.median,
+            r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
+        );
+    }
 }

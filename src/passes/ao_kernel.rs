@@ -10,9 +10,11 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::kernel_variant::{KernelShader, KernelVariant};
 use super::tile::DepthTile;
 use crate::error::{Error, Result};
 use crate::method::Method;
+use crate::vk::op_count::instrument;
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
@@ -48,15 +50,16 @@ pub struct AoKernel {
 }
 
 impl AoKernel {
-    /// The kernel of a screen-space `method` (not [`Method::Reference`]).
+    /// The kernel of a screen-space `method` (not [`Method::Reference`]), or the measurement
+    /// kernel `variant` puts in its place.
     pub fn new(
         ctx: &Arc<Context>,
-        method: Method,
+        (method, variant): (Method, KernelVariant),
         tile: DepthTile,
         linear_depth: vk::ImageView,
         output: vk::ImageView,
     ) -> Result<AoKernel> {
-        let spirv = match method {
+        let method_spirv = match method {
             Method::Ssao => shaders::SSAO_COMP,
             Method::Hemi => shaders::HEMI_COMP,
             Method::Hbao => shaders::HBAO_COMP,
@@ -68,12 +71,26 @@ impl AoKernel {
                 ))
             }
         };
+        let spirv = match variant.shader {
+            KernelShader::Method => method_spirv,
+            KernelShader::MemoryFloor => shaders::MEMORY_FLOOR_COMP,
+            KernelShader::ArithmeticProbe(_) => shaders::ARITHMETIC_PROBE_COMP,
+        };
+        let instrumented;
+        let spirv = match variant.count_ops {
+            Some(class) => {
+                instrumented = instrument(spirv, class)?;
+                &instrumented
+            }
+            None => spirv,
+        };
+        let [group, apron, use_tile, skip_empty] = tile.specialization();
         let kernel = ComputeKernel::new(
             ctx,
             spirv,
             &[Binding::SampledImage, Binding::StorageImage],
             std::mem::size_of::<AoConstants>() as u32,
-            &tile.specialization(),
+            &[group, apron, use_tile, skip_empty, variant.specialization()],
         )?;
         // SAFETY: the set is new and unused; the frame that owns the images drops this pass
         // before them.

@@ -3,6 +3,7 @@
 pub mod barrier;
 pub mod context;
 pub mod memory;
+pub mod op_count;
 pub mod pipeline;
 pub mod shaders;
 pub mod submit;

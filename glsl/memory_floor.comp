@@ -1,0 +1,17 @@
+#version 460
+// The memory floor of the AO kernels: each pixel reads its linear depth once and writes one
+// value, the fewest bytes any AO pass must move (4 read and 4 written per pixel). It has the
+// kernels' bindings, push constants and workgroups, so a kernel's time over this one's says
+// how far above its memory traffic it runs (`vkao timing`).
+#include "ao_inputs.glsl"
+
+layout(constant_id = 0) const uint TILE_GROUP = 8;
+layout(local_size_x_id = 0, local_size_y_id = 0) in;
+
+void main() {
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
+        return;
+    }
+    imageStore(ao_out, pixel, vec4(texelFetch(linear_depth, pixel, 0).r));
+}

@@ -1,0 +1,312 @@
+//! `vkao timing`: per-pass GPU time of every method at its default preset over several image
+//! sizes, with the shared-tile and direct-fetch variants and two workgroup shapes side by side
+//! in one run, each against its memory and arithmetic floors, and the scaling with the
+//! projected radius and the sample counts; as tables and JSON a CI job can compare between
+//! commits.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+mod floors;
+mod scaling;
+
+pub use floors::{memory_floor_ms, ArithmeticRate};
+pub use scaling::{quality_scaling, radius_scaling, QualityRow, RadiusRow};
+
+use crate::error::Result;
+use crate::frame::{AoSettings, Frame};
+use crate::method::Method;
+use crate::passes::kernel_variant::KernelVariant;
+use crate::passes::tile::DepthTile;
+use crate::scene::Mesh;
+use crate::settings::FrameSettings;
+use crate::vk::op_count::OpClass;
+use crate::vk::{Context, PassTime};
+
+/// Median and spread of a set of times, milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spread {
+    /// Median.
+    pub median: f64,
+    /// 5th percentile.
+    pub p5: f64,
+    /// 95th percentile.
+    pub p95: f64,
+}
+
+impl Spread {
+    /// The spread of `values` (nearest-rank percentiles); zeros for no values.
+    pub fn of(values: &[f64]) -> Spread {
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let at = |q: f64| {
+            if sorted.is_empty() {
+                0.0
+            } else {
+                sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
+            }
+        };
+        Spread {
+            median: at(0.5),
+            p5: at(0.05),
+            p95: at(0.95),
+        }
+    }
+}
+
+/// Operations per pixel of a kernel, by class (mean over the image's pixels).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OpsPerPixel {
+    /// Basic arithmetic operations.
+    pub basic: f64,
+    /// Transcendental operations.
+    pub transcendental: f64,
+}
+
+/// One method, variant and size.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingRow {
+    /// The method timed.
+    pub method: Method,
+    /// The depth-read variant and workgroup shape, such as `tile 8x8`.
+    pub variant: String,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// The AO kernel alone.
+    pub kernel_ms: Spread,
+    /// Both blur passes.
+    pub blur_ms: Spread,
+    /// The whole frame: prepass, linear depth, kernel and blur.
+    pub frame_ms: Spread,
+    /// The memory floor kernel's median time with this workgroup shape.
+    pub memory_floor_ms: f64,
+    /// The arithmetic the kernel executed per pixel (counted, not estimated).
+    pub ops_per_pixel: OpsPerPixel,
+    /// Those operations at the device's measured rate.
+    pub arithmetic_floor_ms: f64,
+    /// The kernel's median time over the larger of its two floors.
+    pub floor_ratio: f64,
+}
+
+/// Everything one `vkao timing` run measures.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingReport {
+    /// Every method, variant and size.
+    pub rows: Vec<TimingRow>,
+    /// The device's arithmetic rate at each size.
+    pub rates: Vec<ArithmeticRate>,
+    /// Time against the projected radius, at the first size.
+    pub radius: Vec<RadiusRow>,
+    /// Time against the sample counts of the presets, at the first size.
+    pub quality: Vec<QualityRow>,
+}
+
+/// The variants timed side by side: the default tile, direct fetch, and a 16 x 16 tile.
+pub fn variants() -> Vec<(String, DepthTile)> {
+    let tile = DepthTile::default();
+    let wide = DepthTile { group: 16, ..tile };
+    vec![
+        ("tile 8x8".to_string(), tile),
+        ("direct 8x8".to_string(), tile.direct()),
+        ("tile 16x16".to_string(), wide),
+    ]
+}
+
+/// One frame configuration to time: a scene, a view and an AO setting, with the warm-up
+/// frames and timed frames of every measurement.
+#[derive(Clone)]
+pub struct Slot<'a> {
+    /// The device.
+    pub ctx: &'a Arc<Context>,
+    /// The scene.
+    pub mesh: &'a Mesh,
+    /// The view.
+    pub settings: FrameSettings,
+    /// The AO setting (its first method is the one measured).
+    pub ao: AoSettings,
+    /// Frames rendered before timing.
+    pub warmup: u32,
+    /// Frames timed.
+    pub frames: u32,
+}
+
+impl Slot<'_> {
+    /// Pixels every kernel runs on (the guard band included).
+    pub fn pixels(&self) -> f64 {
+        let extent = self.settings.render_extent();
+        f64::from(extent.width) * f64::from(extent.height)
+    }
+}
+
+/// Kernel, blur and whole-frame time of `method` in a slot.
+pub struct SlotTimes {
+    /// The kernel.
+    pub kernel: Spread,
+    /// Both blur passes.
+    pub blur: Spread,
+    /// Every pass of the frame.
+    pub frame: Spread,
+}
+
+/// Times `slot` (whose kernel slot runs under `method`'s name).
+pub fn time_slot(slot: &Slot, method: Method) -> Result<SlotTimes> {
+    let mut frame = Frame::new(slot.ctx, slot.mesh, slot.settings, slot.ao.clone())?;
+    for _ in 0..slot.warmup {
+        frame.render()?;
+    }
+    let (mut kernel, mut blur, mut total) = (Vec::new(), Vec::new(), Vec::new());
+    let blur_prefix = format!("{}.blur", method.name());
+    for _ in 0..slot.frames.max(1) {
+        let times = frame.render()?.pass_times;
+        let sum = |keep: &dyn Fn(&PassTime) -> bool| {
+            times.iter().filter(|p| keep(p)).map(|p| p.ms).sum::<f64>()
+        };
+        kernel.push(sum(&|p| p.name == method.name()));
+        blur.push(sum(&|p| p.name.starts_with(&blur_prefix)));
+        total.push(sum(&|_| true));
+    }
+    Ok(SlotTimes {
+        kernel: Spread::of(&kernel),
+        blur: Spread::of(&blur),
+        frame: Spread::of(&total),
+    })
+}
+
+/// The operations per pixel of `slot`'s kernel, counted by its instrumented twin (mean over
+/// the view, which stands for the guard band too).
+pub fn count_ops(slot: &Slot) -> Result<OpsPerPixel> {
+    let mean = |class| -> Result<f64> {
+        let ao = AoSettings {
+            blur_radius: 0,
+            variant: KernelVariant {
+                count_ops: Some(class),
+                ..slot.ao.variant
+            },
+            ..slot.ao.clone()
+        };
+        let mut frame = Frame::new(slot.ctx, slot.mesh, slot.settings, ao)?;
+        let counts = frame.render()?.ao.remove(0).1;
+        Ok(counts.iter().map(|&c| f64::from(c)).sum::<f64>() / counts.len().max(1) as f64)
+    };
+    Ok(OpsPerPixel {
+        basic: mean(OpClass::Basic)?,
+        transcendental: mean(OpClass::Transcendental)?,
+    })
+}
+
+/// Times every method at `base`'s settings over `sizes` (the view of `view` at each size),
+/// each variant with its floors, then the radius and quality scaling at the first size;
+/// `progress` is called after each row.
+#[allow(clippy::too_many_arguments)]
+pub fn run_timing(
+    ctx: &Arc<Context>,
+    mesh: &Mesh,
+    view: FrameSettings,
+    sizes: &[(u32, u32)],
+    warmup: u32,
+    frames: u32,
+    base: &AoSettings,
+    mut progress: impl FnMut(&TimingRow),
+) -> Result<TimingReport> {
+    let mut report = TimingReport {
+        rows: Vec::new(),
+        rates: Vec::new(),
+        radius: Vec::new(),
+        quality: Vec::new(),
+    };
+    for &(width, height) in sizes {
+        let sized = Slot {
+            ctx,
+            mesh,
+            settings: FrameSettings {
+                width,
+                height,
+                ..view
+            },
+            ao: base.clone(),
+            warmup,
+            frames,
+        };
+        let rate = ArithmeticRate::measure(&sized)?;
+        for (variant, tile) in variants() {
+            let tiled = Slot {
+                ao: AoSettings {
+                    tile,
+                    ..base.clone()
+                },
+                ..sized.clone()
+            };
+            let memory_floor_ms = memory_floor_ms(&tiled)?;
+            for method in Method::SCREEN_SPACE {
+                let slot = Slot {
+                    ao: AoSettings {
+                        methods: vec![method],
+                        ..tiled.ao.clone()
+                    },
+                    ..tiled.clone()
+                };
+                let times = time_slot(&slot, method)?;
+                let ops_per_pixel = count_ops(&slot)?;
+                let arithmetic_floor_ms = rate.floor_ms(&ops_per_pixel, slot.pixels());
+                let row = TimingRow {
+                    method,
+                    variant: variant.clone(),
+                    width,
+                    height,
+                    floor_ratio: times.kernel.median / memory_floor_ms.max(arithmetic_floor_ms),
+                    kernel_ms: times.kernel,
+                    blur_ms: times.blur,
+                    frame_ms: times.frame,
+                    memory_floor_ms,
+                    ops_per_pixel,
+                    arithmetic_floor_ms,
+                };
+                progress(&row);
+                report.rows.push(row);
+            }
+        }
+        if report.rates.is_empty() {
+            report.radius = radius_scaling(&sized)?;
+            report.quality = quality_scaling(&sized)?;
+        }
+        report.rates.push(rate);
+    }
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spreads_use_nearest_ranks() {
+        let values: Vec<f64> = (1..=21).map(f64::from).collect();
+        assert_eq!(
+            Spread::of(&values),
+            Spread {
+                median: 11.0,
+                p5: 2.0,
+                p95: 20.0
+            }
+        );
+        assert_eq!(
+            Spread::of(&[3.0]),
+            Spread {
+                median: 3.0,
+                p5: 3.0,
+                p95: 3.0
+            }
+        );
+        assert_eq!(Spread::of(&[]).median, 0.0);
+    }
+
+    #[test]
+    fn the_variants_are_the_tile_direct_fetch_and_a_wider_group() {
+        let v = variants();
+        assert_eq!(v.len(), 3);
+        assert!(v[0].1.enabled && !v[1].1.enabled && v[2].1.group == 16);
+    }
+}

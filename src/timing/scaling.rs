@@ -1,0 +1,129 @@
+//! How kernel time scales with the projected radius (which `max_radius_px` bounds for hbao
+//! and gtao) and with the sample counts of the presets, at one image size.
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::frame::{AoSettings, Frame};
+use crate::method::Method;
+use crate::preset::Preset;
+
+use super::{count_ops, time_slot, OpsPerPixel, Slot, Spread};
+
+/// Radii timed, as multiples of the setting's own.
+const RADIUS_FACTORS: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+
+/// One method at one radius.
+#[derive(Debug, Clone, Serialize)]
+pub struct RadiusRow {
+    /// The method timed.
+    pub method: Method,
+    /// R in world units.
+    pub radius: f64,
+    /// Mean over the pixels with geometry of the pixels R projects to.
+    pub radius_px: f64,
+    /// The same after the method's clamp (hbao and gtao clamp at `max_radius_px`).
+    pub sampled_px: f64,
+    /// The kernel's time.
+    pub kernel_ms: Spread,
+    /// Operations per pixel.
+    pub ops_per_pixel: OpsPerPixel,
+}
+
+/// One method at one preset.
+#[derive(Debug, Clone, Serialize)]
+pub struct QualityRow {
+    /// The method timed.
+    pub method: Method,
+    /// The preset whose sample counts it ran with.
+    pub preset: Preset,
+    /// Samples per pixel (ssao, hemi) or directions x steps (hbao, gtao).
+    pub samples: String,
+    /// The kernel's time.
+    pub kernel_ms: Spread,
+    /// Operations per pixel.
+    pub ops_per_pixel: OpsPerPixel,
+}
+
+/// Every method at radii from a quarter to 8 times `slot`'s own.
+pub fn radius_scaling(slot: &Slot) -> Result<Vec<RadiusRow>> {
+    let depth = {
+        let no_ao = AoSettings {
+            methods: Vec::new(),
+            ..slot.ao.clone()
+        };
+        Frame::new(slot.ctx, slot.mesh, slot.settings, no_ao)?
+            .render()?
+            .linear_depth
+    };
+    let seen: Vec<f64> = depth
+        .iter()
+        .filter(|&&d| d > 0.0)
+        .map(|&d| f64::from(d))
+        .collect();
+    let px_per_unit_depth = f64::from(slot.settings.proj_scale()[1])
+        * 0.5
+        * f64::from(slot.settings.render_extent().height);
+    let mean =
+        |f: &dyn Fn(f64) -> f64| seen.iter().map(|&d| f(d)).sum::<f64>() / seen.len().max(1) as f64;
+    let mut rows = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        for factor in RADIUS_FACTORS {
+            let radius = slot.ao.radius * factor;
+            let at_radius = Slot {
+                ao: AoSettings {
+                    methods: vec![method],
+                    radius,
+                    ..slot.ao.clone()
+                },
+                ..slot.clone()
+            };
+            let clamp = match method {
+                Method::Hbao | Method::Gtao => slot.ao.max_radius_px,
+                _ => f64::INFINITY,
+            };
+            rows.push(RadiusRow {
+                method,
+                radius,
+                radius_px: mean(&|d| radius * px_per_unit_depth / d),
+                sampled_px: mean(&|d| (radius * px_per_unit_depth / d).min(clamp)),
+                kernel_ms: time_slot(&at_radius, method)?.kernel,
+                ops_per_pixel: count_ops(&at_radius)?,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// Every method at the sample counts of every preset.
+pub fn quality_scaling(slot: &Slot) -> Result<Vec<QualityRow>> {
+    let mut rows = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        for preset in Preset::ALL {
+            let quality = preset.quality();
+            let at_preset = Slot {
+                ao: AoSettings {
+                    methods: vec![method],
+                    samples: quality.samples,
+                    hbao: quality.hbao,
+                    gtao: quality.gtao,
+                    ..slot.ao.clone()
+                },
+                ..slot.clone()
+            };
+            let samples = match method {
+                Method::Hbao => format!("{} x {}", quality.hbao.directions, quality.hbao.steps),
+                Method::Gtao => format!("{} x {}", quality.gtao.directions, quality.gtao.steps),
+                _ => format!("{} samples", quality.samples),
+            };
+            rows.push(QualityRow {
+                method,
+                preset,
+                samples,
+                kernel_ms: time_slot(&at_preset, method)?.kernel,
+                ops_per_pixel: count_ops(&at_preset)?,
+            });
+        }
+    }
+    Ok(rows)
+}

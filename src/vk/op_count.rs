@@ -1,0 +1,454 @@
+//! Counts the arithmetic each pixel of a compute kernel executes, by rewriting its SPIR-V:
+//! every basic block adds its own instruction count to a per-invocation counter, and every
+//! `imageStore` writes the counter instead of its value. Run like the kernel itself, the
+//! instrumented kernel's output image holds the exact dynamic count of each pixel, with its
+//! loops, early returns and skipped background as they really ran.
+//!
+//! What counts, one per vector component: arithmetic, comparisons, selects, conversions,
+//! bit operations and GLSL.std.450 functions, with a dot product or length as its
+//! multiply-adds, a mix as two operations and a clamp as two. Transcendentals (sin, cos,
+//! tan, their inverses, exp, log, pow, sqrt, inverse sqrt, and the root in a length or
+//! normalize) form their own class, since a device runs them at another rate. Loads,
+//! stores, texel fetches, composites, swizzles and control flow are not arithmetic and are
+//! not counted: memory traffic has its own floor.
+
+use std::collections::HashMap;
+
+use rspirv::binary::Assemble;
+use rspirv::dr::{Instruction, Module, Operand};
+use rspirv::spirv::{GlslStd450Op as Gl, Op, StorageClass, Word};
+
+use crate::error::{Error, Result};
+
+/// Which instructions a count includes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OpClass {
+    /// Every arithmetic instruction that is not transcendental.
+    Basic,
+    /// sin, cos, tan, asin, acos, atan, exp, log, pow, sqrt and inverse sqrt.
+    Transcendental,
+}
+
+/// How many `class` operations one instruction performs.
+struct Cost {
+    basic: u32,
+    transcendental: u32,
+}
+
+impl Cost {
+    fn of(&self, class: OpClass) -> u32 {
+        match class {
+            OpClass::Basic => self.basic,
+            OpClass::Transcendental => self.transcendental,
+        }
+    }
+}
+
+/// The SPIR-V of `spirv` instrumented to write, at every `imageStore`, the number of
+/// `class` operations its invocation has executed so far (as a float in every channel).
+pub fn instrument(spirv: &[u8], class: OpClass) -> Result<Vec<u8>> {
+    let malformed = |e: String| Error::invalid("shader", format!("cannot instrument SPIR-V: {e}"));
+    let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+        .map_err(|e| malformed(e.to_string()))?;
+    let (words, mode_ids) = take_execution_mode_ids(&words);
+    let mut module = rspirv::dr::load_words(&words).map_err(|e| malformed(e.to_string()))?;
+    Instrumenter::new(&mut module, class)
+        .ok_or_else(|| malformed("no 32-bit float type".to_string()))?
+        .run(&mut module);
+    Ok(put_execution_mode_ids(module.assemble(), &mode_ids)
+        .iter()
+        .flat_map(|w| w.to_ne_bytes())
+        .collect())
+}
+
+/// rspirv's loader rejects OpExecutionModeId (which `local_size_x_id` compiles to), so those
+/// instructions are taken out before loading (`words` without them, and them) ...
+fn take_execution_mode_ids(words: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let (mut kept, mut taken) = (words[..HEADER_WORDS.min(words.len())].to_vec(), Vec::new());
+    for (_, inst) in instructions(words) {
+        if inst[0] & 0xFFFF == Op::ExecutionModeId as u32 {
+            taken.extend_from_slice(inst);
+        } else {
+            kept.extend_from_slice(inst);
+        }
+    }
+    (kept, taken)
+}
+
+/// ... and put back after the entry points and execution modes, where they belong.
+fn put_execution_mode_ids(words: Vec<u32>, mode_ids: &[u32]) -> Vec<u32> {
+    let at = instructions(&words)
+        .filter(|(_, inst)| {
+            let opcode = inst[0] & 0xFFFF;
+            opcode == Op::EntryPoint as u32 || opcode == Op::ExecutionMode as u32
+        })
+        .map(|(offset, inst)| offset + inst.len())
+        .last()
+        .unwrap_or(HEADER_WORDS);
+    let mut out = words[..at].to_vec();
+    out.extend_from_slice(mode_ids);
+    out.extend_from_slice(&words[at..]);
+    out
+}
+
+const HEADER_WORDS: usize = 5;
+
+/// The instructions of a SPIR-V module, each as its word offset and its words (stops at a
+/// malformed length, which the loader then reports).
+fn instructions(words: &[u32]) -> impl Iterator<Item = (usize, &[u32])> {
+    let mut offset = HEADER_WORDS;
+    std::iter::from_fn(move || {
+        let count = (*words.get(offset)? >> 16) as usize;
+        let inst = words.get(offset..offset + count).filter(|_| count > 0)?;
+        offset += count;
+        Some((offset - count, inst))
+    })
+}
+
+struct Instrumenter {
+    class: OpClass,
+    next_id: Word,
+    glsl: Option<Word>,
+    /// Components of every vector type, by id; scalars are absent.
+    components: HashMap<Word, u32>,
+    /// Result type of every value, by id.
+    types: HashMap<Word, Word>,
+    uint: Word,
+    float: Word,
+    counter: Word,
+    constants: HashMap<u32, Word>,
+    new_globals: Vec<Instruction>,
+}
+
+impl Instrumenter {
+    fn new(module: &mut Module, class: OpClass) -> Option<Instrumenter> {
+        let header = module.header.as_ref()?;
+        let mut next_id = header.bound;
+        let mut components = HashMap::new();
+        let mut types = HashMap::new();
+        let (mut uint, mut float, mut private_uint) = (None, None, None);
+        for inst in &module.types_global_values {
+            let id = inst.result_id;
+            match (inst.class.opcode, inst.operands.as_slice()) {
+                (Op::TypeInt, [Operand::LiteralBit32(32), Operand::LiteralBit32(0)]) => uint = id,
+                (Op::TypeFloat, [Operand::LiteralBit32(32), ..]) => float = id,
+                (Op::TypeVector, [_, Operand::LiteralBit32(n)]) => {
+                    components.insert(id?, *n);
+                }
+                (
+                    Op::TypePointer,
+                    [Operand::StorageClass(StorageClass::Private), Operand::IdRef(t)],
+                ) if Some(*t) == uint => {
+                    private_uint = id;
+                }
+                _ => {}
+            }
+        }
+        let mut new_globals = Vec::new();
+        let mut fresh = || {
+            next_id += 1;
+            next_id - 1
+        };
+        let uint = uint.unwrap_or_else(|| {
+            let id = fresh();
+            new_globals.push(Instruction::new(
+                Op::TypeInt,
+                None,
+                Some(id),
+                vec![Operand::LiteralBit32(32), Operand::LiteralBit32(0)],
+            ));
+            id
+        });
+        let pointer = private_uint.unwrap_or_else(|| {
+            let id = fresh();
+            new_globals.push(Instruction::new(
+                Op::TypePointer,
+                None,
+                Some(id),
+                vec![
+                    Operand::StorageClass(StorageClass::Private),
+                    Operand::IdRef(uint),
+                ],
+            ));
+            id
+        });
+        let counter = fresh();
+        new_globals.push(Instruction::new(
+            Op::Variable,
+            Some(pointer),
+            Some(counter),
+            vec![Operand::StorageClass(StorageClass::Private)],
+        ));
+        for function in &module.functions {
+            for inst in function.blocks.iter().flat_map(|b| &b.instructions) {
+                if let (Some(t), Some(id)) = (inst.result_type, inst.result_id) {
+                    types.insert(id, t);
+                }
+            }
+        }
+        for inst in &module.types_global_values {
+            if let (Some(t), Some(id)) = (inst.result_type, inst.result_id) {
+                types.insert(id, t);
+            }
+        }
+        let glsl = module
+            .ext_inst_imports
+            .iter()
+            .find(|i| matches!(i.operands.as_slice(), [Operand::LiteralString(s)] if s == "GLSL.std.450"))
+            .and_then(|i| i.result_id);
+        Some(Instrumenter {
+            class,
+            next_id,
+            glsl,
+            components,
+            types,
+            uint,
+            float: float?,
+            counter,
+            constants: HashMap::new(),
+            new_globals,
+        })
+    }
+
+    fn fresh(&mut self) -> Word {
+        self.next_id += 1;
+        self.next_id - 1
+    }
+
+    fn constant(&mut self, value: u32) -> Word {
+        if let Some(&id) = self.constants.get(&value) {
+            return id;
+        }
+        let id = self.fresh();
+        self.new_globals.push(Instruction::new(
+            Op::Constant,
+            Some(self.uint),
+            Some(id),
+            vec![Operand::LiteralBit32(value)],
+        ));
+        self.constants.insert(value, id);
+        id
+    }
+
+    /// Components of the value `id` (1 for a scalar or an unknown id).
+    fn width_of_value(&self, id: Word) -> u32 {
+        self.types
+            .get(&id)
+            .and_then(|t| self.components.get(t))
+            .copied()
+            .unwrap_or(1)
+    }
+
+    fn width_of_type(&self, ty: Option<Word>) -> u32 {
+        ty.and_then(|t| self.components.get(&t))
+            .copied()
+            .unwrap_or(1)
+    }
+
+    /// The operations `inst` performs, by class.
+    fn cost(&self, inst: &Instruction) -> Cost {
+        let n = self.width_of_type(inst.result_type);
+        let basic = |basic| Cost {
+            basic,
+            transcendental: 0,
+        };
+        let first_operand_width = || match inst.operands.first() {
+            Some(Operand::IdRef(id)) => self.width_of_value(*id),
+            _ => 1,
+        };
+        let op = inst.class.opcode as u32;
+        match inst.class.opcode {
+            Op::Dot => basic(first_operand_width()),
+            Op::ExtInst => self.ext_cost(inst, n),
+            // Negation, arithmetic, vector x scalar, any/all/isnan/isinf, logical ops,
+            // select, comparisons, bit ops and conversions.
+            _ if (126..=142).contains(&op)
+                || (154..=157).contains(&op)
+                || (164..=191).contains(&op)
+                || (194..=205).contains(&op)
+                || (109..=116).contains(&op) =>
+            {
+                basic(n)
+            }
+            _ => basic(0),
+        }
+    }
+
+    fn ext_cost(&self, inst: &Instruction, n: u32) -> Cost {
+        let (Some(set), Some(Operand::LiteralExtInstInteger(number))) =
+            (inst.operands.first(), inst.operands.get(1))
+        else {
+            return Cost {
+                basic: 0,
+                transcendental: 0,
+            };
+        };
+        if !matches!(set, Operand::IdRef(id) if Some(*id) == self.glsl) {
+            return Cost {
+                basic: 0,
+                transcendental: 0,
+            };
+        }
+        let argument_width = match inst.operands.get(2) {
+            Some(Operand::IdRef(id)) => self.width_of_value(*id),
+            _ => n,
+        };
+        let (basic, transcendental) = match Gl::from_u32(*number) {
+            Some(
+                Gl::Sin
+                | Gl::Cos
+                | Gl::Tan
+                | Gl::Asin
+                | Gl::Acos
+                | Gl::Atan
+                | Gl::Atan2
+                | Gl::Pow
+                | Gl::Exp
+                | Gl::Log
+                | Gl::Exp2
+                | Gl::Log2
+                | Gl::Sqrt
+                | Gl::InverseSqrt
+                | Gl::Sinh
+                | Gl::Cosh
+                | Gl::Tanh
+                | Gl::Asinh
+                | Gl::Acosh
+                | Gl::Atanh,
+            ) => (0, n),
+            Some(Gl::Length) => (argument_width, 1),
+            Some(Gl::Distance) => (2 * argument_width, 1),
+            Some(Gl::Normalize) => (2 * argument_width, 1),
+            Some(Gl::Cross) => (6, 0),
+            Some(Gl::FMix | Gl::FClamp | Gl::UClamp | Gl::SClamp | Gl::NClamp | Gl::SmoothStep) => {
+                (2 * n, 0)
+            }
+            Some(_) => (n, 0),
+            None => (0, 0),
+        };
+        Cost {
+            basic,
+            transcendental,
+        }
+    }
+
+    fn run(mut self, module: &mut Module) {
+        let class = self.class;
+        let entry_points: Vec<Word> = module
+            .entry_points
+            .iter()
+            .filter_map(|e| match e.operands.get(1) {
+                Some(Operand::IdRef(id)) => Some(*id),
+                _ => None,
+            })
+            .collect();
+        let zero = self.constant(0);
+        let mut functions = std::mem::take(&mut module.functions);
+        for function in &mut functions {
+            let is_entry = function
+                .def
+                .as_ref()
+                .and_then(|d| d.result_id)
+                .is_some_and(|id| entry_points.contains(&id));
+            for (index, block) in function.blocks.iter_mut().enumerate() {
+                let count: u32 = block
+                    .instructions
+                    .iter()
+                    .map(|i| self.cost(i).of(class))
+                    .sum();
+                let mut rewritten = Vec::with_capacity(block.instructions.len() + 8);
+                let mut instructions = std::mem::take(&mut block.instructions)
+                    .into_iter()
+                    .peekable();
+                // Phis and function variables must stay first in their block.
+                while let Some(inst) = instructions.next_if(|i| {
+                    matches!(
+                        i.class.opcode,
+                        Op::Phi | Op::Variable | Op::Line | Op::NoLine
+                    )
+                }) {
+                    rewritten.push(inst);
+                }
+                if is_entry && index == 0 {
+                    rewritten.push(store(self.counter, zero));
+                }
+                if count > 0 {
+                    let (loaded, sum) = (self.fresh(), self.fresh());
+                    let addend = self.constant(count);
+                    rewritten.push(load(self.uint, loaded, self.counter));
+                    rewritten.push(Instruction::new(
+                        Op::IAdd,
+                        Some(self.uint),
+                        Some(sum),
+                        vec![Operand::IdRef(loaded), Operand::IdRef(addend)],
+                    ));
+                    rewritten.push(store(self.counter, sum));
+                }
+                for mut inst in instructions {
+                    if inst.class.opcode == Op::ImageWrite {
+                        self.write_counter(&mut inst, &mut rewritten);
+                    }
+                    rewritten.push(inst);
+                }
+                block.instructions = rewritten;
+            }
+        }
+        module.functions = functions;
+        // SPIR-V 1.4 and later list every global an entry point uses in its interface.
+        let version = module.header.as_ref().map_or(0, |h| h.version);
+        if version >= 0x0001_0400 {
+            for entry in &mut module.entry_points {
+                entry.operands.push(Operand::IdRef(self.counter));
+            }
+        }
+        module.types_global_values.append(&mut self.new_globals);
+        if let Some(header) = module.header.as_mut() {
+            header.bound = self.next_id;
+        }
+    }
+
+    /// Replaces the texel `write` stores with the counter, converted to float in every
+    /// component of the texel's type.
+    fn write_counter(&mut self, write: &mut Instruction, out: &mut Vec<Instruction>) {
+        let Some(Operand::IdRef(texel)) = write.operands.get(2).cloned() else {
+            return;
+        };
+        let texel_type = self.types.get(&texel).copied().unwrap_or(self.float);
+        let (loaded, value, composite) = (self.fresh(), self.fresh(), self.fresh());
+        out.push(load(self.uint, loaded, self.counter));
+        out.push(Instruction::new(
+            Op::ConvertUToF,
+            Some(self.float),
+            Some(value),
+            vec![Operand::IdRef(loaded)],
+        ));
+        let width = self.components.get(&texel_type).copied();
+        let replacement = match width {
+            Some(n) => {
+                out.push(Instruction::new(
+                    Op::CompositeConstruct,
+                    Some(texel_type),
+                    Some(composite),
+                    vec![Operand::IdRef(value); n as usize],
+                ));
+                composite
+            }
+            None => value,
+        };
+        write.operands[2] = Operand::IdRef(replacement);
+    }
+}
+
+fn load(ty: Word, id: Word, pointer: Word) -> Instruction {
+    Instruction::new(Op::Load, Some(ty), Some(id), vec![Operand::IdRef(pointer)])
+}
+
+fn store(pointer: Word, value: Word) -> Instruction {
+    Instruction::new(
+        Op::Store,
+        None,
+        None,
+        vec![Operand::IdRef(pointer), Operand::IdRef(value)],
+    )
+}
