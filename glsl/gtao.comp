@@ -28,22 +28,33 @@ const float HALF_PI = 1.5707963267949;
 
 // The signed integral from 0 to t of |sin u| cos(u - n) du: the cosine-weighted visible arc
 // of Jimenez et al. eq. 10, extended to negative angles. Increasing on [n - pi/2, n + pi/2].
-float arc_integral(float t, float n) {
-    float a = 0.25 * (-cos(2.0 * t - n) + cos(n) + 2.0 * t * sin(n));
+// `cos_n` and `sin_n` are cos(n) and sin(n), the same for a whole slice.
+float arc_integral(float t, float n, float cos_n, float sin_n) {
+    float a = 0.25 * (-cos(2.0 * t - n) + cos_n + 2.0 * t * sin_n);
     return t < 0.0 ? -a : a;
+}
+
+// The position, in sectors from the slice's start n - pi/2, of the direction on `side` at
+// angle acos(c) from the projected normal: n + side acos(c) in slice angles, where the
+// slice's n cancels.
+float sector_position(float c, float side) {
+    return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * acos(clamp(c, -1.0, 1.0)));
 }
 
 // Marks the sectors one side of a slice occludes. `side` is +1 or -1. Steps are spaced
 // quadratically (as XeGTAO's default distribution): dense near the pixel, where a nearby
 // occluder's elevation changes fastest with distance.
-uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float n, float projected_len,
-                  vec2 direction, float side, float radius_px, float jitter, float start,
-                  float width) {
+uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
+                  vec2 direction, float side, float radius_px, float jitter) {
     uint mask = 0u;
+    float inv_steps = 1.0 / float(pc.steps);
+    float inv_falloff = 20.0 / pc.radius;
+    // The tangent on this side: the end of the mask.
+    float tangent = 0.5 * float(SECTORS) * (1.0 + side);
     for (uint s = 0u; s < pc.steps; ++s) {
         vec3 front;
         vec3 back;
-        float t = (float(s) + jitter) / float(pc.steps);
+        float t = (float(s) + jitter) * inv_steps;
         if (!horizon_sample(pixel, direction, t * t * radius_px, front, back)) {
             continue;
         }
@@ -58,18 +69,18 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float n, float projec
             continue;
         }
         // A sample's slice angle from its elevation above the tangent plane: within the
-        // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|).
-        // Samples sit at pixel centres, up to half a pixel off the slice plane; measured
-        // this way an open plane's own samples lie exactly on the tangent (angles measured
-        // from the view vector would tilt them above it).
+        // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|),
+        // and the angle from the projected normal is its arc cosine. Samples sit at pixel
+        // centres, up to half a pixel off the slice plane; measured this way an open plane's
+        // own samples lie exactly on the tangent (angles measured from the view vector would
+        // tilt them above it).
         float sin_back = dot(normal, safe_normalize(back - position));
-        float t_front = n + side * (HALF_PI - asin(clamp(sin_front / projected_len, -1.0, 1.0)));
         // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
         // towards the tangent): the sample's front sinks to the tangent as it nears R.
-        float falloff = clamp((pc.radius - dist) / (0.05 * pc.radius), 0.0, 1.0);
-        t_front = mix(n + side * HALF_PI, t_front, falloff);
-        float t_back = n + side * (HALF_PI - asin(clamp(sin_back / projected_len, -1.0, 1.0)));
-        mask |= sector_bits(min(t_front, t_back), max(t_front, t_back), start, width);
+        float falloff = clamp((pc.radius - dist) * inv_falloff, 0.0, 1.0);
+        float front_at = mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
+        float back_at = sector_position(sin_back * inv_projected_len, side);
+        mask |= sector_span(min(front_at, back_at), max(front_at, back_at));
     }
     return mask;
 }
@@ -99,13 +110,16 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
             // The normal lies along the slice's axis: the slice's arc has no weight.
             continue;
         }
-        float cos_n = clamp(dot(projected, view_dir) / projected_len, -1.0, 1.0);
-        float n = (dot(ortho, projected) < 0.0 ? -1.0 : 1.0) * acos(cos_n);
+        float inv_projected_len = 1.0 / projected_len;
+        float cos_view = clamp(dot(projected, view_dir) * inv_projected_len, -1.0, 1.0);
+        float n = (dot(ortho, projected) < 0.0 ? -1.0 : 1.0) * acos(cos_view);
+        float cos_n = cos(n);
+        float sin_n = sin(n);
         float start = n - HALF_PI;
-        uint mask = occlude_side(pixel, position, normal, n, projected_len, screen_dir, 1.0,
-                                 radius_px, jitter, start, width)
-                  | occlude_side(pixel, position, normal, n, projected_len, -screen_dir, -1.0,
-                                 radius_px, jitter, start, width);
+        uint mask = occlude_side(pixel, position, normal, inv_projected_len, screen_dir, 1.0,
+                                 radius_px, jitter)
+                  | occlude_side(pixel, position, normal, inv_projected_len, -screen_dir, -1.0,
+                                 radius_px, jitter);
         // The open sectors come in a few runs: integrate each run once, at its two ends.
         float open = 0.0;
         uint open_mask = ~mask;
@@ -113,13 +127,14 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
             int first = findLSB(open_mask);
             int length = findLSB(~(open_mask >> uint(first)));
             length = length < 0 ? 32 - first : length;
-            open += arc_integral(start + float(first + length) * width, n)
-                  - arc_integral(start + float(first) * width, n);
+            open += arc_integral(start + float(first + length) * width, n, cos_n, sin_n)
+                  - arc_integral(start + float(first) * width, n, cos_n, sin_n);
             uint run = length >= 32 ? 0xFFFFFFFFu : ((1u << uint(length)) - 1u);
             open_mask &= ~(run << uint(first));
         }
         visible += projected_len * open;
-        unoccluded += projected_len * (arc_integral(start + PI, n) - arc_integral(start, n));
+        unoccluded += projected_len * (arc_integral(start + PI, n, cos_n, sin_n)
+                                       - arc_integral(start, n, cos_n, sin_n));
     }
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }

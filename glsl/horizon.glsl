@@ -53,19 +53,23 @@ bool horizon_sample(ivec2 centre, vec2 direction, float distance_px,
 
 const uint SECTORS = 32u;
 
-// The sectors of a mask of SECTORS sectors of `width`, starting at `start`, whose centres
-// lie in [lo, hi].
-uint sector_bits(float lo, float hi, float start, float width) {
-    float first = ceil((lo - start) / width - 0.5);
-    float last = floor((hi - start) / width - 0.5);
-    first = max(first, 0.0);
-    last = min(last, float(SECTORS) - 1.0);
+// The sectors whose centres lie in [lo, hi], positions measured in sector widths from the
+// start of the mask (sector i has its centre at i + 0.5).
+uint sector_span(float lo, float hi) {
+    float first = max(ceil(lo - 0.5), 0.0);
+    float last = min(floor(hi - 0.5), float(SECTORS) - 1.0);
     if (!(last >= first)) {
         return 0u;
     }
     uint count = uint(last - first) + 1u;
     uint bits = count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u);
     return bits << uint(first);
+}
+
+// The sectors of a mask of SECTORS sectors of `width`, starting at `start`, whose centres
+// lie in [lo, hi].
+uint sector_bits(float lo, float hi, float start, float width) {
+    return sector_span((lo - start) / width, (hi - start) / width);
 }
 
 // Unit vector, or zero for a zero vector (never NaN).
