@@ -35,10 +35,10 @@ float arc_integral(float t, float n, float cos_n, float sin_n) {
 }
 
 // The position, in sectors from the slice's start n - pi/2, of the direction on `side` at
-// angle acos(c) from the projected normal: n + side acos(c) in slice angles, where the
+// angle acos(c) from the projected normal (fast_acos: 6.8e-5 rad is 0.07% of a sector): n + side acos(c) in slice angles, where the
 // slice's n cancels.
 float sector_position(float c, float side) {
-    return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * acos(clamp(c, -1.0, 1.0)));
+    return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * fast_acos(clamp(c, -1.0, 1.0)));
 }
 
 // Marks the sectors one side of a slice occludes. `side` is +1 or -1. Steps are spaced

@@ -72,6 +72,15 @@ uint sector_bits(float lo, float hi, float start, float width) {
     return sector_span((lo - start) / width, (hi - start) / width);
 }
 
+// acos(x) for x in [-1, 1] within 6.8e-5 radians (Abramowitz and Stegun 4.4.45): a sqrt and
+// three multiply-adds where the library acos costs several times that; the error is under a
+// thousandth of a sector.
+float fast_acos(float x) {
+    float a = abs(x);
+    float r = sqrt(1.0 - a) * (1.5707288 + a * (-0.2121144 + a * (0.0742610 - 0.0187293 * a)));
+    return x >= 0.0 ? r : PI - r;
+}
+
 // Unit vector, or zero for a zero vector (never NaN).
 vec3 safe_normalize(vec3 v) {
     float len = length(v);
