@@ -90,3 +90,24 @@ pub fn memory_floor_ms(slot: &Slot) -> Result<f64> {
     };
     Ok(time_slot(&Slot { ao, ..*slot }, Method::Ssao)?.kernel.p5)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_arithmetic_floor_adds_both_classes_at_their_rates() {
+        let rate = ArithmeticRate {
+            width: 10,
+            height: 10,
+            basic_per_us: 1000.0,
+            transcendental_per_us: 100.0,
+        };
+        let ops = OpsPerPixel {
+            basic: 2000.0,
+            transcendental: 100.0,
+        };
+        // Per pixel 2 us of basic and 1 us of transcendental work: 3 ms for 1000 pixels.
+        assert!((rate.floor_ms(&ops, 1000.0) - 3.0).abs() < 1e-12);
+    }
+}

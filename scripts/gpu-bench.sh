@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Builds, checks and times vkao on any machine with a Vulkan device (a GPU with its vendor's
+# driver, NVIDIA's included, or lavapipe), and leaves every figure in one folder:
+#
+#   scripts/gpu-bench.sh [OUT]          # OUT defaults to gpu-results/
+#   VKAO_DEVICE=4090 scripts/gpu-bench.sh  # pick a device by a part of its name
+#
+# 1. builds the release binary;
+# 2. checks: the whole test suite when the Khronos validation layer is installed (every
+#    Vulkan test runs under it), and always one validated render of the default scene;
+# 3. times: `vkao timing` at 640x360, 1280x720 and 1920x1080 (every method, tiled and direct
+#    fetch, two workgroup shapes, both floors, radius and preset scaling), and at 320x180,
+#    the size of the XeGTAO comparison in BENCHMARKS.md;
+# 4. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
+#
+# Nothing here needs network access after the build's crates are fetched.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-gpu-results}
+mkdir -p "$out"
+device_args=()
+if [ -n "${VKAO_DEVICE:-}" ]; then device_args=(--device "$VKAO_DEVICE"); fi
+
+cargo build --release
+vkao=target/release/vkao
+
+if command -v vulkaninfo >/dev/null 2>&1; then
+  vulkaninfo --summary >"$out/device.txt" 2>&1 || true
+fi
+
+# Checks.
+if ls /usr/share/vulkan/explicit_layer.d/*validation* >/dev/null 2>&1 \
+   || ls /etc/vulkan/explicit_layer.d/*validation* >/dev/null 2>&1; then
+  cargo test --release 2>&1 | tee "$out/tests.txt"
+else
+  echo "no Khronos validation layer here: the test suite is skipped, the validated render below still runs" \
+    | tee "$out/tests.txt"
+fi
+"$vkao" render --validate "${device_args[@]}" --out "$out/render" | tee "$out/render.txt"
+
+# Timing: enough frames for stable medians on a GPU, where one frame takes microseconds.
+"$vkao" timing "${device_args[@]}" --frames 100 --warmup 20 --out "$out/timing" \
+  | tee "$out/timing.txt"
+"$vkao" timing "${device_args[@]}" --sizes 320x180 --frames 100 --warmup 20 \
+  --out "$out/timing-320x180" | tee "$out/timing-320x180.txt"
+
+{
+  echo "vkao $(git rev-parse --short HEAD 2>/dev/null || echo '?') on $(uname -n), $(date -u +%F)"
+  head -n 1 "$out/timing.txt"
+  echo "files: $out/timing/timing.json, $out/timing/timing.png, $out/timing-320x180/timing.json"
+} | tee "$out/summary.txt"
