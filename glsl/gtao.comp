@@ -53,18 +53,22 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
     float tangent = 0.5 * float(SECTORS) * (1.0 + side);
     for (uint s = 0u; s < pc.steps; ++s) {
         vec3 front;
-        vec3 back;
         float t = (float(s) + jitter) * inv_steps;
-        if (!horizon_sample(pixel, direction, t * t * radius_px, front, back)) {
+        if (!horizon_sample(pixel, direction, t * t * radius_px, front)) {
             continue;
         }
         vec3 h = front - position;
+        // Samples at or below the bias angle above the tangent plane do not occlude: with a
+        // bias of 0 or more, those below the tangent plane are out before any root.
+        float height = dot(normal, h);
+        if (pc.sin_bias >= 0.0 && height <= 0.0) {
+            continue;
+        }
         float dist = length(h);
         if (!(dist > 0.0) || dist >= pc.radius) {
             continue;
         }
-        // Samples at or below the bias angle above the tangent plane do not occlude.
-        float sin_front = dot(normal, h) / dist;
+        float sin_front = height / dist;
         if (sin_front <= pc.sin_bias) {
             continue;
         }
@@ -74,7 +78,7 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
         // centres, up to half a pixel off the slice plane; measured this way an open plane's
         // own samples lie exactly on the tangent (angles measured from the view vector would
         // tilt them above it).
-        float sin_back = dot(normal, safe_normalize(back - position));
+        float sin_back = dot(normal, safe_normalize(slab_back(front) - position));
         // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
         // towards the tangent): the sample's front sinks to the tangent as it nears R.
         float falloff = clamp((pc.radius - dist) * inv_falloff, 0.0, 1.0);

@@ -33,8 +33,7 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
         uint mask = 0u;
         for (uint s = 0u; s < pc.steps; ++s) {
             vec3 front;
-            vec3 back;
-            if (!horizon_sample(pixel, direction, (float(s) + jitter) * step_px, front, back)) {
+            if (!horizon_sample(pixel, direction, (float(s) + jitter) * step_px, front)) {
                 continue;
             }
             vec3 h = front - position;
@@ -43,7 +42,7 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
                 continue;
             }
             float sin_front = dot(normal, h) * inversesqrt(r2);
-            float sin_back = dot(normal, safe_normalize(back - position));
+            float sin_back = dot(normal, safe_normalize(slab_back(front) - position));
             uint bits = sector_bits(sin_back, sin_front, pc.sin_bias, sector_width);
             uint added = bits & ~mask;
             occlusion += float(bitCount(added)) * sector_width * (1.0 - r2 / r2_max);

@@ -26,10 +26,9 @@ float step_jitter(ivec2 pixel) {
     return (ROTATION_PATTERN[(index * 7u + 5u) & 15u] + 0.5) / 16.0;
 }
 
-// A depth sample along a screen direction: its front view point and the back of its slab.
-// False when the sample is the centre pixel itself, off screen, or background.
-bool horizon_sample(ivec2 centre, vec2 direction, float distance_px,
-                    out vec3 front, out vec3 back) {
+// A depth sample along a screen direction: its front view point. False when the sample is
+// the centre pixel itself, off screen, or background.
+bool horizon_sample(ivec2 centre, vec2 direction, float distance_px, out vec3 front) {
     ivec2 pixel = ivec2(floor(vec2(centre) + 0.5 + direction * distance_px));
     if (pixel == centre) {
         return false;
@@ -42,13 +41,14 @@ bool horizon_sample(ivec2 centre, vec2 direction, float distance_px,
         return false;
     }
     front = view_position(vec2(pixel) + 0.5, depth, vec2(pc.extent), pc.proj_scale);
-    if (pc.thickness > 0.0) {
-        back = front * (1.0 + pc.thickness / length(front));
-    } else {
-        // Infinitely thick: the back is at infinity along the view ray.
-        back = front * 1e30;
-    }
     return true;
+}
+
+// The back of a sample's slab, `pc.thickness` behind its front along the view ray. Kernels
+// compute it only for samples that pass their cheaper tests.
+vec3 slab_back(vec3 front) {
+    // Infinitely thick: the back is at infinity along the view ray.
+    return pc.thickness > 0.0 ? front * (1.0 + pc.thickness / length(front)) : front * 1e30;
 }
 
 const uint SECTORS = 32u;
