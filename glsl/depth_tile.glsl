@@ -73,4 +73,15 @@ float tile_depth(ivec2 pixel, uvec2 extent) {
     return fetch_depth(pixel, extent);
 }
 
+// tile_depth() of a pixel the caller has already found inside the image.
+float tile_depth_inside(ivec2 pixel) {
+    if (USE_TILE) {
+        ivec2 local = pixel - tile_origin();
+        if (all(greaterThanEqual(local, ivec2(0))) && all(lessThan(local, ivec2(TILE_SIDE)))) {
+            return tile[uint(local.y) * TILE_SIDE + uint(local.x)];
+        }
+    }
+    return texelFetch(linear_depth, pixel, 0).r;
+}
+
 #endif

@@ -36,7 +36,7 @@ bool horizon_sample(ivec2 centre, vec2 direction, float distance_px, out vec3 fr
     if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return false;
     }
-    float depth = tile_depth(pixel, pc.extent);
+    float depth = tile_depth_inside(pixel);
     if (!(depth > 0.0)) {
         return false;
     }

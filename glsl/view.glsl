@@ -9,9 +9,12 @@
 #define VKAO_VIEW_GLSL
 
 // The view point seen through a continuous pixel position (pixel centres at +0.5).
+// The reciprocals depend only on the push constants, so the compiler computes them once
+// per invocation instead of two divisions per call.
 vec3 view_position(vec2 pixel, float depth, vec2 extent, vec2 proj_scale) {
-    vec2 ndc = pixel / extent * 2.0 - 1.0;
-    return vec3(ndc.x * depth / proj_scale.x, -ndc.y * depth / proj_scale.y, -depth);
+    vec2 ndc = pixel * (2.0 / extent) - 1.0;
+    vec2 xy = ndc * depth * (1.0 / proj_scale);
+    return vec3(xy.x, -xy.y, -depth);
 }
 
 // The continuous pixel position of a view point in front of the camera (-v.z > 0).
