@@ -41,9 +41,12 @@ float sector_position(float c, float side) {
     return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * fast_acos(clamp(c, -1.0, 1.0)));
 }
 
-// Marks the sectors one side of a slice occludes. `side` is +1 or -1. Steps are spaced
-// quadratically (as XeGTAO's default distribution): dense near the pixel, where a nearby
-// occluder's elevation changes fastest with distance.
+// Marks the sectors one side of a slice occludes. `side` is +1 or -1. Step s lies at
+// t^1.5 R, t = (s + jitter) / steps: denser near the pixel, where a nearby occluder's
+// elevation changes fastest with distance, but less so than XeGTAO's t^2, which leaves the
+// outer part of R (the tops of walls) to a single step. Measured against the reference
+// (BENCHMARKS.md), t^1.5 beats t^2 on all three bench scenes; t and sqrt(t) do better still
+// on walls and boxes but worse on the organic Wuson model.
 uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
                   vec2 direction, float side, float radius_px, float jitter) {
     uint mask = 0u;
@@ -54,7 +57,7 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
     for (uint s = 0u; s < pc.steps; ++s) {
         vec3 front;
         float t = (float(s) + jitter) * inv_steps;
-        if (!horizon_sample(pixel, direction, t * t * radius_px, front)) {
+        if (!horizon_sample(pixel, direction, t * sqrt(t) * radius_px, front)) {
             continue;
         }
         vec3 h = front - position;
