@@ -63,16 +63,6 @@ void load_depth_tile(uvec2 extent) {
     barrier();
 }
 
-float tile_depth(ivec2 pixel, uvec2 extent) {
-    if (USE_TILE) {
-        ivec2 local = pixel - tile_origin();
-        if (all(greaterThanEqual(local, ivec2(0))) && all(lessThan(local, ivec2(TILE_SIDE)))) {
-            return tile[uint(local.y) * TILE_SIDE + uint(local.x)];
-        }
-    }
-    return fetch_depth(pixel, extent);
-}
-
 // tile_depth() of a pixel the caller has already found inside the image.
 float tile_depth_inside(ivec2 pixel) {
     if (USE_TILE) {
@@ -82,6 +72,15 @@ float tile_depth_inside(ivec2 pixel) {
         }
     }
     return texelFetch(linear_depth, pixel, 0).r;
+}
+
+// Linear depth at any pixel: from the tile when it holds the pixel; 0 outside the image
+// (as the tile holds there).
+float tile_depth(ivec2 pixel, uvec2 extent) {
+    if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, ivec2(extent)))) {
+        return 0.0;
+    }
+    return tile_depth_inside(pixel);
 }
 
 #endif
