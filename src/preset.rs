@@ -26,7 +26,7 @@ impl HorizonSteps {
 pub enum Preset {
     /// The cheapest: 8 samples, HBAO 4 x 4, GTAO 2 x 4.
     Low,
-    /// The default: 16 samples, HBAO 8 x 6, GTAO 3 x 6.
+    /// The default: 16 samples, HBAO 8 x 6, GTAO 2 x 6.
     Medium,
     /// 32 samples, HBAO 12 x 8, GTAO 4 x 8.
     High,
@@ -77,7 +77,7 @@ impl Preset {
     pub fn quality(self) -> Quality {
         let (samples, hbao, gtao) = match self {
             Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(2, 4)),
-            Preset::Medium => (16, HorizonSteps::new(8, 6), HorizonSteps::new(3, 6)),
+            Preset::Medium => (16, HorizonSteps::new(8, 6), HorizonSteps::new(2, 6)),
             Preset::High => (32, HorizonSteps::new(12, 8), HorizonSteps::new(4, 8)),
             Preset::Ultra => (64, HorizonSteps::new(16, 8), HorizonSteps::new(8, 8)),
         };

@@ -369,7 +369,7 @@ mod tests {
         assert_eq!(ao.constants(Method::Gtao, &frame(0)).thickness, 2.0);
         ao.thickness = None;
         assert_eq!(ao.constants(Method::Hbao, &frame(0)).thickness, 0.0);
-        assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 3);
+        assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 2);
         assert_eq!(ao.constants(Method::Hbao, &frame(0)).directions, 8);
     }
 }
