@@ -166,6 +166,11 @@ fn each_invalid_argument_gives_its_error() {
         ),
         ("unknown-flag", &["--colour"], "--colour"),
         (
+            "depth-reads",
+            &["--direct-fetch", "--shared-tile"],
+            "cannot be used with",
+        ),
+        (
             "device",
             &["--device", "no-such-gpu-anywhere"],
             "no Vulkan device found whose name contains",
@@ -430,6 +435,35 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         assert_eq!(names, expected_passes);
         std::fs::remove_dir_all(&dir).unwrap();
     }
+}
+
+#[test]
+fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
+    // The tests run on lavapipe, a CPU device.
+    let dir = temp_dir("depth-reads");
+    for (flags, tiled) in [
+        (&[][..], false),
+        (&["--shared-tile"][..], true),
+        (&["--direct-fetch"][..], false),
+    ] {
+        let out = dir.join("out");
+        let mut args = vec![
+            "render", "--width", "16", "--height", "9", "--method", "gtao",
+        ];
+        args.extend_from_slice(flags);
+        args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        let output = vkao(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                .unwrap();
+        assert_eq!(report["settings"]["tile"]["enabled"], tiled, "{flags:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -281,10 +281,15 @@ pub struct KernelArgs {
     #[arg(long, value_name = "K", default_value_t = 4)]
     pub blur_radius: u32,
 
-    /// Read every depth sample from the image instead of the shared-memory tile (for speed
-    /// comparisons; the result is identical).
-    #[arg(long)]
+    /// Read every depth sample from the image instead of the shared-memory tile (the result
+    /// is identical). Without this flag or --shared-tile, CPU devices (lavapipe) read
+    /// directly, where it is faster, and GPUs through the tile.
+    #[arg(long, conflicts_with = "shared_tile")]
     pub direct_fetch: bool,
+
+    /// Read depth through the shared-memory tile on every device, CPUs included.
+    #[arg(long)]
+    pub shared_tile: bool,
 
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]

@@ -13,7 +13,7 @@ use vkao::Method;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_runs, create_context, print_validation, reference_settings, resolve_view,
+    check_runs, create_context, for_device, print_validation, reference_settings, resolve_view,
     with_kernel_args,
 };
 
@@ -33,6 +33,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
+    let base = for_device(base, &args.kernel, ctx.info());
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations();
     let bar = indicatif::ProgressBar::new(configs.len() as u64);

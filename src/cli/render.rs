@@ -16,7 +16,7 @@ use vkao::Method;
 
 use super::args::RenderArgs;
 use super::view::{
-    check_frames, create_context, print_validation, reference_settings, resolve_view,
+    check_frames, create_context, for_device, print_validation, reference_settings, resolve_view,
     with_kernel_args,
 };
 
@@ -49,6 +49,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
+    let ao = for_device(ao, &args.kernel, ctx.info());
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
     let mut result = frame.render()?;
     let mut frame_times = vec![std::mem::take(&mut result.pass_times)];

@@ -8,7 +8,7 @@ use vkao::frame::{AoSettings, FrameSettings};
 use vkao::passes::tile::DepthTile;
 use vkao::reference::{ReferenceSettings, MAX_SPP};
 use vkao::scene::{Camera, Projection, Scene};
-use vkao::vk::{Context, ContextOptions, ValidationLog};
+use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
 
 use super::args::{KernelArgs, ReferenceArgs, ViewArgs};
 
@@ -60,6 +60,17 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     };
     ao.validate()?;
     Ok(ao)
+}
+
+/// `ao` with its depth reads chosen for the device unless a flag chose them: direct fetch on
+/// CPU devices, where shared memory is ordinary memory and the tile only adds work
+/// (BENCHMARKS.md), the tile elsewhere. The images are identical either way.
+pub fn for_device(mut ao: AoSettings, args: &KernelArgs, device: &DeviceInfo) -> AoSettings {
+    let chosen = args.direct_fetch || args.shared_tile;
+    if !chosen && device.device_type == ash::vk::PhysicalDeviceType::CPU {
+        ao.tile = ao.tile.direct();
+    }
+    ao
 }
 
 /// The reference settings of the flags, checked.
