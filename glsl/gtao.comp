@@ -42,9 +42,10 @@ float sector_position(float c, float side) {
 }
 
 // Marks the sectors one side of a slice occludes. `side` is +1 or -1. Step s lies at
-// t^1.5 R, t = (s + jitter) / steps: denser near the pixel, where a nearby occluder's
-// elevation changes fastest with distance, but less so than XeGTAO's t^2, which leaves the
-// outer part of R (the tops of walls) to a single step. Measured against the reference
+// 1 + (R - 1) t^1.5 pixels, t = (s + jitter) / steps: at least a pixel out, so that no step
+// lands on the pixel itself (as XeGTAO's minimum offset), and denser near the pixel, where
+// a nearby occluder's elevation changes fastest with distance, but less so than XeGTAO's
+// t^2, which leaves the outer part of R (the tops of walls) to a single step. Measured against the reference
 // (BENCHMARKS.md), t^1.5 beats t^2 on all three bench scenes; t and sqrt(t) do better still
 // on walls and boxes but worse on the organic Wuson model.
 uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
@@ -57,7 +58,7 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
     for (uint s = 0u; s < pc.steps; ++s) {
         vec3 front;
         float t = (float(s) + jitter) * inv_steps;
-        if (!horizon_sample(pixel, direction, t * sqrt(t) * radius_px, front)) {
+        if (!horizon_sample(pixel, direction, mix(1.0, radius_px, t * sqrt(t)), front)) {
             continue;
         }
         vec3 h = front - position;
