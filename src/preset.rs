@@ -73,7 +73,8 @@ impl Preset {
     }
 
     /// The settings of each level. Medium is the default: 16 samples, HBAO 8 x 6 as in the
-    /// paper, GTAO 3 slices x 6 steps per side.
+    /// paper, GTAO 2 slices x 6 steps per side (with the blur and the 4 x 4 rotation
+    /// pattern's 16 rotations a third slice buys nothing measurable; BENCHMARKS.md).
     pub fn quality(self) -> Quality {
         let (samples, hbao, gtao) = match self {
             Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(2, 4)),
