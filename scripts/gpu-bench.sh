@@ -4,6 +4,7 @@
 #
 #   scripts/gpu-bench.sh [OUT]          # OUT defaults to gpu-results/
 #   VKAO_DEVICE=4090 scripts/gpu-bench.sh  # pick a device by a part of its name
+#   FRAMES=3 WARMUP=1 SIZES=64x36 scripts/gpu-bench.sh /tmp/smoke   # a quick smoke run
 #
 # 1. builds the release binary;
 # 2. checks: the whole test suite when the Khronos validation layer is installed (every
@@ -39,9 +40,12 @@ fi
 "$vkao" render --validate "${device_args[@]}" --out "$out/render" | tee "$out/render.txt"
 
 # Timing: enough frames for stable medians on a GPU, where one frame takes microseconds.
-"$vkao" timing "${device_args[@]}" --frames 100 --warmup 20 --out "$out/timing" \
-  | tee "$out/timing.txt"
-"$vkao" timing "${device_args[@]}" --sizes 320x180 --frames 100 --warmup 20 \
+frames=${FRAMES:-100}
+warmup=${WARMUP:-20}
+sizes=${SIZES:-640x360,1280x720,1920x1080}
+"$vkao" timing "${device_args[@]}" --sizes "$sizes" --frames "$frames" --warmup "$warmup" \
+  --out "$out/timing" | tee "$out/timing.txt"
+"$vkao" timing "${device_args[@]}" --sizes 320x180 --frames "$frames" --warmup "$warmup" \
   --out "$out/timing-320x180" | tee "$out/timing-320x180.txt"
 
 {
