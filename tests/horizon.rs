@@ -107,7 +107,7 @@ fn gtao_matches_the_closed_form_of_a_step_seen_from_above() {
         worst_band = worst_band.max(((got - truth) / *n as f64).abs());
     }
     let mean = sum / f64::from(count);
-    // Measured: mean 0.0085; the worst band (0.1 to 0.2 R from the step) is 0.05 bright,
+    // Measured: mean 0.0080; the worst band (0.1 to 0.2 R from the step) is 0.047 bright,
     // because the first depth sample past the block's edge lies up to a step gap plus half
     // a pixel beyond it (0.063 with 8 steps, 0.033 with 32 and the blur).
     assert!(mean < 0.03, "mean |error| {mean}");
