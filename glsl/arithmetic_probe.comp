@@ -22,7 +22,8 @@ void main() {
     vec4 e = a * 0.25 + 0.0625;
     for (uint i = 0u; i < pc.samples; ++i) {
         if (TRANSCENDENTAL) {
-            // Each stays in its function's domain: a in [1, 1.7], b in [0.5, 1], c in [1, 1.6].
+            // Each stays in its function's domain: a + 1 > 0, and c * 0.5 in [-1, 1] since
+            // acos lies in [0, pi].
             a = sqrt(a + 1.0);
             b = cos(b);
             c = acos(c * 0.5);

@@ -7,7 +7,7 @@
 // fetch: the direct-fetch variant, for speed comparisons; both give identical values.
 //
 // The including kernel declares `linear_depth` (sampler2D of linear depth, 0 = background)
-// and `uvec2 tile_extent` before including this file.
+// before including this file; the functions take the image's extent as an argument.
 
 #ifndef VKAO_DEPTH_TILE_GLSL
 #define VKAO_DEPTH_TILE_GLSL

@@ -35,8 +35,8 @@ float arc_integral(float t, float n, float cos_n, float sin_n) {
 }
 
 // The position, in sectors from the slice's start n - pi/2, of the direction on `side` at
-// angle acos(c) from the projected normal (fast_acos: 6.8e-5 rad is 0.07% of a sector): n + side acos(c) in slice angles, where the
-// slice's n cancels.
+// angle acos(c) from the projected normal: n + side acos(c) in slice angles, where the
+// slice's n cancels (fast_acos: its 6.8e-5 rad are 0.07% of a sector).
 float sector_position(float c, float side) {
     return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * fast_acos(clamp(c, -1.0, 1.0)));
 }
@@ -45,9 +45,9 @@ float sector_position(float c, float side) {
 // 1 + (R - 1) t^1.5 pixels, t = (s + jitter) / steps: at least a pixel out, so that no step
 // lands on the pixel itself (as XeGTAO's minimum offset), and denser near the pixel, where
 // a nearby occluder's elevation changes fastest with distance, but less so than XeGTAO's
-// t^2, which leaves the outer part of R (the tops of walls) to a single step. Measured against the reference
-// (BENCHMARKS.md), t^1.5 beats t^2 on all three bench scenes; t and sqrt(t) do better still
-// on walls and boxes but worse on the organic Wuson model.
+// t^2, which leaves the outer part of R (the tops of walls) to a single step. Measured
+// against the reference (BENCHMARKS.md), t^1.5 beats t^2 on all three bench scenes; t and
+// sqrt(t) do better still on walls and boxes but worse on the organic Wuson model.
 uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
                   vec2 direction, float side, float radius_px, float jitter) {
     uint mask = 0u;
@@ -86,7 +86,8 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
         // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
         // towards the tangent): the sample's front sinks to the tangent as it nears R.
         float falloff = clamp((pc.radius - dist) * inv_falloff, 0.0, 1.0);
-        float front_at = mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
+        float front_at =
+            mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
         float back_at = sector_position(sin_back * inv_projected_len, side);
         mask |= sector_span(min(front_at, back_at), max(front_at, back_at));
     }
@@ -133,11 +134,11 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         uint open_mask = ~mask;
         while (open_mask != 0u) {
             int first = findLSB(open_mask);
-            int length = findLSB(~(open_mask >> uint(first)));
-            length = length < 0 ? 32 - first : length;
-            open += arc_integral(start + float(first + length) * width, n, cos_n, sin_n)
+            int run_length = findLSB(~(open_mask >> uint(first)));
+            run_length = run_length < 0 ? 32 - first : run_length;
+            open += arc_integral(start + float(first + run_length) * width, n, cos_n, sin_n)
                   - arc_integral(start + float(first) * width, n, cos_n, sin_n);
-            uint run = length >= 32 ? 0xFFFFFFFFu : ((1u << uint(length)) - 1u);
+            uint run = run_length >= 32 ? 0xFFFFFFFFu : ((1u << uint(run_length)) - 1u);
             open_mask &= ~(run << uint(first));
         }
         visible += projected_len * open;
@@ -161,7 +162,8 @@ void main() {
         float radius_px = horizon_radius_px(shaded);
         // Under one pixel: unoccluded, and no samples are taken.
         if (radius_px >= 1.0) {
-            visibility = stored_visibility(depth, gtao_visibility(pixel, shaded, radius_px), pc.radius);
+            float computed = gtao_visibility(pixel, shaded, radius_px);
+            visibility = stored_visibility(depth, computed, pc.radius);
         }
     }
     imageStore(ao_out, pixel, vec4(visibility));

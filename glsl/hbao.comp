@@ -66,7 +66,8 @@ void main() {
         float radius_px = horizon_radius_px(shaded);
         // Under one pixel: unoccluded, and no samples are taken.
         if (radius_px >= 1.0) {
-            visibility = stored_visibility(depth, hbao_visibility(pixel, shaded, radius_px), pc.radius);
+            float computed = hbao_visibility(pixel, shaded, radius_px);
+            visibility = stored_visibility(depth, computed, pc.radius);
         }
     }
     imageStore(ao_out, pixel, vec4(visibility));

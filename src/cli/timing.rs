@@ -118,7 +118,9 @@ fn print_scaling(report: &TimingReport) {
             r.transcendental_per_us
         );
     }
-    println!("\nradius scaling (first size, default variant)");
+    println!(
+        "\nradius scaling (first size; depth reads as --workgroup, --apron and --direct-fetch say)"
+    );
     println!(
         "{:<6} {:>8} {:>10} {:>10} {:>10} {:>9}",
         "method", "R", "R px", "sampled px", "kernel ms", "ops/px"
@@ -134,7 +136,7 @@ fn print_scaling(report: &TimingReport) {
             r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
         );
     }
-    println!("\nquality scaling (first size, default variant)");
+    println!("\nquality scaling (first size; depth reads as for the radius scaling)");
     println!(
         "{:<6} {:<7} {:>11} {:>10} {:>9}",
         "method", "preset", "samples", "kernel ms", "ops/px"

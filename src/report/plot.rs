@@ -267,7 +267,7 @@ pub fn timing_plot(path: &Path, rows: &[crate::timing::TimingRow], title: &str) 
             bold: true,
             points: rows
                 .iter()
-                .filter(|r| r.variant == "tile 8x8" && r.method == method)
+                .filter(|r| r.variant == crate::timing::DEFAULT_VARIANT && r.method == method)
                 .map(|r| {
                     let pixels = f64::from(r.width) * f64::from(r.height);
                     (pixels, (r.kernel_ms.median + r.blur_ms.median).max(1e-3))

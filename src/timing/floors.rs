@@ -39,19 +39,8 @@ impl ArithmeticRate {
     /// Measures both probes in `slot`'s frame setting.
     pub fn measure(slot: &Slot) -> Result<ArithmeticRate> {
         let probe = |class, rounds| -> Result<(f64, OpsPerPixel)> {
-            let ao = AoSettings {
-                methods: vec![Method::Ssao],
-                samples: rounds,
-                blur_radius: 0,
-                variant: KernelVariant {
-                    shader: KernelShader::ArithmeticProbe(class),
-                    count_ops: None,
-                },
-                ..slot.ao.clone()
-            };
-            let probe_slot = Slot { ao, ..*slot };
-            let ms = time_slot(&probe_slot, Method::Ssao)?.kernel.p5;
-            Ok((ms, count_ops(&probe_slot)?))
+            let probe_slot = with_shader(slot, KernelShader::ArithmeticProbe(class), rounds);
+            Ok((floor_time_ms(&probe_slot)?, count_ops(&probe_slot)?))
         };
         let pixels = slot.pixels();
         let (basic_ms, basic_ops) = probe(OpClass::Basic, BASIC_ROUNDS)?;
@@ -79,16 +68,33 @@ impl ArithmeticRate {
 /// The memory floor's kernel time (5th percentile) in `slot`'s setting, its workgroup
 /// shape included.
 pub fn memory_floor_ms(slot: &Slot) -> Result<f64> {
+    floor_time_ms(&with_shader(
+        slot,
+        KernelShader::MemoryFloor,
+        slot.ao.samples,
+    ))
+}
+
+/// `slot` with a measurement kernel in its kernel slot (run `samples` rounds), without blur.
+fn with_shader<'a>(slot: &Slot<'a>, shader: KernelShader, samples: u32) -> Slot<'a> {
     let ao = AoSettings {
         methods: vec![Method::Ssao],
+        samples,
         blur_radius: 0,
         variant: KernelVariant {
-            shader: KernelShader::MemoryFloor,
+            shader,
             count_ops: None,
         },
         ..slot.ao.clone()
     };
-    Ok(time_slot(&Slot { ao, ..*slot }, Method::Ssao)?.kernel.p5)
+    Slot { ao, ..*slot }
+}
+
+/// A floor kernel's time: its 5th percentile, and at least one timestamp tick, so that a
+/// timer that reads 0 on a tiny image gives no infinite rate.
+fn floor_time_ms(slot: &Slot) -> Result<f64> {
+    let tick_ms = slot.ctx.info().timestamp_period_ns * 1e-6;
+    Ok(time_slot(slot, Method::Ssao)?.kernel.p5.max(tick_ms))
 }
 
 #[cfg(test)]

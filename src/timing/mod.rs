@@ -36,7 +36,8 @@ pub struct Spread {
 }
 
 impl Spread {
-    /// The spread of `values` (nearest-rank percentiles); zeros for no values.
+    /// The spread of `values`: the sorted value at rank round(q (n - 1)) for each quantile q
+    /// (for two values the median is the larger); zeros for no values.
     pub fn of(values: &[f64]) -> Spread {
         let mut sorted = values.to_vec();
         sorted.sort_by(f64::total_cmp);
@@ -81,7 +82,7 @@ pub struct TimingRow {
     pub blur_ms: Spread,
     /// The whole frame: prepass, linear depth, kernel and blur.
     pub frame_ms: Spread,
-    /// The memory floor kernel's median time with this workgroup shape.
+    /// The memory floor kernel's time with this workgroup shape (its 5th percentile).
     pub memory_floor_ms: f64,
     /// The arithmetic the kernel executed per pixel (counted, not estimated).
     pub ops_per_pixel: OpsPerPixel,
@@ -104,12 +105,16 @@ pub struct TimingReport {
     pub quality: Vec<QualityRow>,
 }
 
-/// The variants timed side by side: the default tile, direct fetch, and a 16 x 16 tile.
+/// The name of the default variant, the library's default tile.
+pub const DEFAULT_VARIANT: &str = "tile 8x8";
+
+/// The variants timed side by side, the same whatever the depth-read flags: the default
+/// tile, direct fetch, and a 16 x 16 tile.
 pub fn variants() -> Vec<(String, DepthTile)> {
     let tile = DepthTile::default();
     let wide = DepthTile { group: 16, ..tile };
     vec![
-        ("tile 8x8".to_string(), tile),
+        (DEFAULT_VARIANT.to_string(), tile),
         ("direct 8x8".to_string(), tile.direct()),
         ("tile 16x16".to_string(), wide),
     ]

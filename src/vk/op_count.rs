@@ -4,13 +4,22 @@
 //! instrumented kernel's output image holds the exact dynamic count of each pixel, with its
 //! loops, early returns and skipped background as they really ran.
 //!
-//! What counts, one per vector component: arithmetic, comparisons, selects, conversions,
-//! bit operations and GLSL.std.450 functions, with a dot product or length as its
-//! multiply-adds, a mix as two operations and a clamp as two. Transcendentals (sin, cos,
-//! tan, their inverses, exp, log, pow, sqrt, inverse sqrt, and the root in a length or
-//! normalize) form their own class, since a device runs them at another rate. Loads,
-//! stores, texel fetches, composites, swizzles and control flow are not arithmetic and are
-//! not counted: memory traffic has its own floor.
+//! What counts, one per scalar operation (per vector component): adds, multiplies,
+//! divisions, negations, comparisons, selects, conversions, bit operations and GLSL.std.450
+//! functions. A fused multiply-add counts as its multiply and its add (2), as the same
+//! expression written out does, so that a compiler's choice to fuse changes no count; a dot
+//! product or length of w components as its w multiplies and w - 1 adds, a mix as 3
+//! (subtract, multiply, add), a clamp as 2 (min, max), a smoothstep as 8, a cross product as
+//! 9. Transcendentals (sin, cos, tan and their inverses and hyperbolics, atan2, exp, exp2,
+//! log, log2, pow, sqrt, inverse sqrt, and the root in a length, distance or normalize) form
+//! their own class, since a device runs them at another rate. Loads, stores, texel fetches,
+//! composites, swizzles and control flow are not arithmetic and are not counted: memory
+//! traffic has its own floor. Matrix, carry and extended-multiply instructions are not
+//! counted; no kernel here uses them.
+//!
+//! A block's whole count is added at its start, so the operations that follow an
+//! `imageStore` in its own block count towards the value it writes (in these kernels the
+//! store is followed only by a branch or a return).
 
 use std::collections::HashMap;
 
@@ -26,11 +35,13 @@ use crate::error::{Error, Result};
 pub enum OpClass {
     /// Every arithmetic instruction that is not transcendental.
     Basic,
-    /// sin, cos, tan, asin, acos, atan, exp, log, pow, sqrt and inverse sqrt.
+    /// sin, cos, tan, their inverses and hyperbolics, atan2, exp, exp2, log, log2, pow,
+    /// sqrt and inverse sqrt.
     Transcendental,
 }
 
 /// How many `class` operations one instruction performs.
+#[derive(Default)]
 struct Cost {
     basic: u32,
     transcendental: u32,
@@ -54,30 +65,39 @@ pub fn instrument(spirv: &[u8], class: OpClass) -> Result<Vec<u8>> {
     let (words, mode_ids) = take_execution_mode_ids(&words);
     let mut module = rspirv::dr::load_words(&words).map_err(|e| malformed(e.to_string()))?;
     Instrumenter::new(&mut module, class)
-        .ok_or_else(|| malformed("no 32-bit float type".to_string()))?
-        .run(&mut module);
-    Ok(put_execution_mode_ids(module.assemble(), &mode_ids)
-        .iter()
-        .flat_map(|w| w.to_ne_bytes())
-        .collect())
+        .ok_or_else(|| malformed("no module header or no 32-bit float type".to_string()))?
+        .run(&mut module)
+        .map_err(malformed)?;
+    let words = put_execution_mode_ids(module.assemble(), &mode_ids).map_err(malformed)?;
+    Ok(words.iter().flat_map(|w| w.to_ne_bytes()).collect())
 }
 
 /// rspirv's loader rejects OpExecutionModeId (which `local_size_x_id` compiles to), so those
 /// instructions are taken out before loading (`words` without them, and them) ...
 fn take_execution_mode_ids(words: &[u32]) -> (Vec<u32>, Vec<u32>) {
     let (mut kept, mut taken) = (words[..HEADER_WORDS.min(words.len())].to_vec(), Vec::new());
-    for (_, inst) in instructions(words) {
+    let mut end = HEADER_WORDS;
+    for (offset, inst) in instructions(words) {
         if inst[0] & 0xFFFF == Op::ExecutionModeId as u32 {
             taken.extend_from_slice(inst);
         } else {
             kept.extend_from_slice(inst);
         }
+        end = offset + inst.len();
     }
+    // Words past a malformed instruction stay, for the loader to report.
+    kept.extend_from_slice(words.get(end..).unwrap_or(&[]));
     (kept, taken)
 }
 
 /// ... and put back after the entry points and execution modes, where they belong.
-fn put_execution_mode_ids(words: Vec<u32>, mode_ids: &[u32]) -> Vec<u32> {
+fn put_execution_mode_ids(
+    words: Vec<u32>,
+    mode_ids: &[u32],
+) -> std::result::Result<Vec<u32>, String> {
+    if mode_ids.is_empty() {
+        return Ok(words);
+    }
     let at = instructions(&words)
         .filter(|(_, inst)| {
             let opcode = inst[0] & 0xFFFF;
@@ -85,17 +105,17 @@ fn put_execution_mode_ids(words: Vec<u32>, mode_ids: &[u32]) -> Vec<u32> {
         })
         .map(|(offset, inst)| offset + inst.len())
         .last()
-        .unwrap_or(HEADER_WORDS);
+        .ok_or("execution modes without an entry point")?;
     let mut out = words[..at].to_vec();
     out.extend_from_slice(mode_ids);
     out.extend_from_slice(&words[at..]);
-    out
+    Ok(out)
 }
 
 const HEADER_WORDS: usize = 5;
 
-/// The instructions of a SPIR-V module, each as its word offset and its words (stops at a
-/// malformed length, which the loader then reports).
+/// The instructions of a SPIR-V module, each as its word offset and its words; stops at a
+/// malformed length.
 fn instructions(words: &[u32]) -> impl Iterator<Item = (usize, &[u32])> {
     let mut offset = HEADER_WORDS;
     std::iter::from_fn(move || {
@@ -110,8 +130,8 @@ struct Instrumenter {
     class: OpClass,
     next_id: Word,
     glsl: Option<Word>,
-    /// Components of every vector type, by id; scalars are absent.
-    components: HashMap<Word, u32>,
+    /// Component type and count of every vector type, by id; scalars are absent.
+    vectors: HashMap<Word, (Word, u32)>,
     /// Result type of every value, by id.
     types: HashMap<Word, Word>,
     uint: Word,
@@ -123,18 +143,15 @@ struct Instrumenter {
 
 impl Instrumenter {
     fn new(module: &mut Module, class: OpClass) -> Option<Instrumenter> {
-        let header = module.header.as_ref()?;
-        let mut next_id = header.bound;
-        let mut components = HashMap::new();
-        let mut types = HashMap::new();
         let (mut uint, mut float, mut private_uint) = (None, None, None);
+        let mut vectors = HashMap::new();
         for inst in &module.types_global_values {
             let id = inst.result_id;
             match (inst.class.opcode, inst.operands.as_slice()) {
                 (Op::TypeInt, [Operand::LiteralBit32(32), Operand::LiteralBit32(0)]) => uint = id,
                 (Op::TypeFloat, [Operand::LiteralBit32(32), ..]) => float = id,
-                (Op::TypeVector, [_, Operand::LiteralBit32(n)]) => {
-                    components.insert(id?, *n);
+                (Op::TypeVector, [Operand::IdRef(component), Operand::LiteralBit32(n)]) => {
+                    vectors.insert(id?, (*component, *n));
                 }
                 (
                     Op::TypePointer,
@@ -145,70 +162,58 @@ impl Instrumenter {
                 _ => {}
             }
         }
-        let mut new_globals = Vec::new();
-        let mut fresh = || {
-            next_id += 1;
-            next_id - 1
-        };
-        let uint = uint.unwrap_or_else(|| {
-            let id = fresh();
-            new_globals.push(Instruction::new(
-                Op::TypeInt,
-                None,
-                Some(id),
-                vec![Operand::LiteralBit32(32), Operand::LiteralBit32(0)],
-            ));
-            id
-        });
-        let pointer = private_uint.unwrap_or_else(|| {
-            let id = fresh();
-            new_globals.push(Instruction::new(
-                Op::TypePointer,
-                None,
-                Some(id),
-                vec![
-                    Operand::StorageClass(StorageClass::Private),
-                    Operand::IdRef(uint),
-                ],
-            ));
-            id
-        });
-        let counter = fresh();
-        new_globals.push(Instruction::new(
-            Op::Variable,
-            Some(pointer),
-            Some(counter),
-            vec![Operand::StorageClass(StorageClass::Private)],
-        ));
-        for function in &module.functions {
-            for inst in function.blocks.iter().flat_map(|b| &b.instructions) {
-                if let (Some(t), Some(id)) = (inst.result_type, inst.result_id) {
-                    types.insert(id, t);
-                }
-            }
-        }
-        for inst in &module.types_global_values {
-            if let (Some(t), Some(id)) = (inst.result_type, inst.result_id) {
-                types.insert(id, t);
-            }
-        }
+        // Every value's type: globals, function parameters and instructions.
+        let types = module
+            .types_global_values
+            .iter()
+            .chain(module.functions.iter().flat_map(|f| {
+                f.parameters
+                    .iter()
+                    .chain(f.blocks.iter().flat_map(|b| &b.instructions))
+            }))
+            .filter_map(|inst| Some((inst.result_id?, inst.result_type?)))
+            .collect();
         let glsl = module
             .ext_inst_imports
             .iter()
             .find(|i| matches!(i.operands.as_slice(), [Operand::LiteralString(s)] if s == "GLSL.std.450"))
             .and_then(|i| i.result_id);
-        Some(Instrumenter {
+        let mut instrumenter = Instrumenter {
             class,
-            next_id,
+            next_id: module.header.as_ref()?.bound,
             glsl,
-            components,
+            vectors,
             types,
-            uint,
+            uint: 0,
             float: float?,
-            counter,
+            counter: 0,
             constants: HashMap::new(),
-            new_globals,
-        })
+            new_globals: Vec::new(),
+        };
+        instrumenter.uint = match uint {
+            Some(id) => id,
+            None => instrumenter.global(
+                Op::TypeInt,
+                None,
+                vec![Operand::LiteralBit32(32), Operand::LiteralBit32(0)],
+            ),
+        };
+        let pointer = match private_uint {
+            Some(id) => id,
+            None => {
+                let operands = vec![
+                    Operand::StorageClass(StorageClass::Private),
+                    Operand::IdRef(instrumenter.uint),
+                ];
+                instrumenter.global(Op::TypePointer, None, operands)
+            }
+        };
+        instrumenter.counter = instrumenter.global(
+            Op::Variable,
+            Some(pointer),
+            vec![Operand::StorageClass(StorageClass::Private)],
+        );
+        Some(instrumenter)
     }
 
     fn fresh(&mut self) -> Word {
@@ -216,17 +221,23 @@ impl Instrumenter {
         self.next_id - 1
     }
 
+    /// A new type, constant or global variable; returns its id.
+    fn global(&mut self, op: Op, result_type: Option<Word>, operands: Vec<Operand>) -> Word {
+        let id = self.fresh();
+        self.new_globals
+            .push(Instruction::new(op, result_type, Some(id), operands));
+        id
+    }
+
     fn constant(&mut self, value: u32) -> Word {
         if let Some(&id) = self.constants.get(&value) {
             return id;
         }
-        let id = self.fresh();
-        self.new_globals.push(Instruction::new(
+        let id = self.global(
             Op::Constant,
             Some(self.uint),
-            Some(id),
             vec![Operand::LiteralBit32(value)],
-        ));
+        );
         self.constants.insert(value, id);
         id
     }
@@ -235,15 +246,12 @@ impl Instrumenter {
     fn width_of_value(&self, id: Word) -> u32 {
         self.types
             .get(&id)
-            .and_then(|t| self.components.get(t))
-            .copied()
-            .unwrap_or(1)
+            .and_then(|t| self.vectors.get(t))
+            .map_or(1, |&(_, n)| n)
     }
 
     fn width_of_type(&self, ty: Option<Word>) -> u32 {
-        ty.and_then(|t| self.components.get(&t))
-            .copied()
-            .unwrap_or(1)
+        ty.and_then(|t| self.vectors.get(&t)).map_or(1, |&(_, n)| n)
     }
 
     /// The operations `inst` performs, by class.
@@ -259,7 +267,7 @@ impl Instrumenter {
         };
         let op = inst.class.opcode as u32;
         match inst.class.opcode {
-            Op::Dot => basic(first_operand_width()),
+            Op::Dot => basic(2 * first_operand_width() - 1),
             Op::ExtInst => self.ext_cost(inst, n),
             // Negation, arithmetic, vector x scalar, any/all/isnan/isinf, logical ops,
             // select, comparisons, bit ops and conversions.
@@ -279,16 +287,10 @@ impl Instrumenter {
         let (Some(set), Some(Operand::LiteralExtInstInteger(number))) =
             (inst.operands.first(), inst.operands.get(1))
         else {
-            return Cost {
-                basic: 0,
-                transcendental: 0,
-            };
+            return Cost::default();
         };
         if !matches!(set, Operand::IdRef(id) if Some(*id) == self.glsl) {
-            return Cost {
-                basic: 0,
-                transcendental: 0,
-            };
+            return Cost::default();
         }
         let argument_width = match inst.operands.get(2) {
             Some(Operand::IdRef(id)) => self.width_of_value(*id),
@@ -317,13 +319,13 @@ impl Instrumenter {
                 | Gl::Acosh
                 | Gl::Atanh,
             ) => (0, n),
-            Some(Gl::Length) => (argument_width, 1),
-            Some(Gl::Distance) => (2 * argument_width, 1),
-            Some(Gl::Normalize) => (2 * argument_width, 1),
-            Some(Gl::Cross) => (6, 0),
-            Some(Gl::FMix | Gl::FClamp | Gl::UClamp | Gl::SClamp | Gl::NClamp | Gl::SmoothStep) => {
-                (2 * n, 0)
-            }
+            Some(Gl::Length) => (2 * argument_width - 1, 1),
+            Some(Gl::Distance) => (3 * argument_width - 1, 1),
+            Some(Gl::Normalize) => (3 * argument_width - 1, 1),
+            Some(Gl::Cross) => (9, 0),
+            Some(Gl::Fma | Gl::FClamp | Gl::UClamp | Gl::SClamp | Gl::NClamp) => (2 * n, 0),
+            Some(Gl::FMix | Gl::IMix) => (3 * n, 0),
+            Some(Gl::SmoothStep) => (8 * n, 0),
             Some(_) => (n, 0),
             None => (0, 0),
         };
@@ -333,7 +335,7 @@ impl Instrumenter {
         }
     }
 
-    fn run(mut self, module: &mut Module) {
+    fn run(mut self, module: &mut Module) -> std::result::Result<(), String> {
         let class = self.class;
         let entry_points: Vec<Word> = module
             .entry_points
@@ -387,7 +389,7 @@ impl Instrumenter {
                 }
                 for mut inst in instructions {
                     if inst.class.opcode == Op::ImageWrite {
-                        self.write_counter(&mut inst, &mut rewritten);
+                        self.write_counter(&mut inst, &mut rewritten)?;
                     }
                     rewritten.push(inst);
                 }
@@ -406,16 +408,26 @@ impl Instrumenter {
         if let Some(header) = module.header.as_mut() {
             header.bound = self.next_id;
         }
+        Ok(())
     }
 
     /// Replaces the texel `write` stores with the counter, converted to float in every
-    /// component of the texel's type.
-    fn write_counter(&mut self, write: &mut Instruction, out: &mut Vec<Instruction>) {
+    /// component of the texel's type (a float image's: the kernels here write R32F).
+    fn write_counter(
+        &mut self,
+        write: &mut Instruction,
+        out: &mut Vec<Instruction>,
+    ) -> std::result::Result<(), String> {
         let Some(Operand::IdRef(texel)) = write.operands.get(2).cloned() else {
-            return;
+            return Err("an image write without a texel".to_string());
         };
         let texel_type = self.types.get(&texel).copied().unwrap_or(self.float);
-        let (loaded, value, composite) = (self.fresh(), self.fresh(), self.fresh());
+        let width = match self.vectors.get(&texel_type) {
+            Some(&(component, n)) if component == self.float => Some(n),
+            None if texel_type == self.float => None,
+            _ => return Err("an image write of a texel that is not 32-bit float".to_string()),
+        };
+        let (loaded, value) = (self.fresh(), self.fresh());
         out.push(load(self.uint, loaded, self.counter));
         out.push(Instruction::new(
             Op::ConvertUToF,
@@ -423,9 +435,9 @@ impl Instrumenter {
             Some(value),
             vec![Operand::IdRef(loaded)],
         ));
-        let width = self.components.get(&texel_type).copied();
         let replacement = match width {
             Some(n) => {
+                let composite = self.fresh();
                 out.push(Instruction::new(
                     Op::CompositeConstruct,
                     Some(texel_type),
@@ -437,6 +449,7 @@ impl Instrumenter {
             None => value,
         };
         write.operands[2] = Operand::IdRef(replacement);
+        Ok(())
     }
 }
 
