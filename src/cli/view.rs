@@ -62,13 +62,11 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     Ok(ao)
 }
 
-/// `ao` with its depth reads chosen for the device unless a flag chose them: direct fetch on
-/// CPU devices, where shared memory is ordinary memory and the tile only adds work
-/// (BENCHMARKS.md), the tile elsewhere. The images are identical either way.
+/// `ao` with its depth reads chosen for the device ([`DepthTile::for_device`]) unless a
+/// flag chose them.
 pub fn for_device(mut ao: AoSettings, args: &KernelArgs, device: &DeviceInfo) -> AoSettings {
-    let chosen = args.direct_fetch || args.shared_tile;
-    if !chosen && device.device_type == ash::vk::PhysicalDeviceType::CPU {
-        ao.tile = ao.tile.direct();
+    if !(args.direct_fetch || args.shared_tile) {
+        ao.tile = ao.tile.for_device(device);
     }
     ao
 }

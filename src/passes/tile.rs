@@ -46,6 +46,17 @@ impl DepthTile {
         }
     }
 
+    /// The same configuration with the depth reads that are faster on `device`: direct
+    /// fetch on a CPU device (lavapipe), where shared memory is ordinary memory and the tile
+    /// only adds work (BENCHMARKS.md); unchanged elsewhere. The images are identical.
+    pub fn for_device(self, device: &DeviceInfo) -> Self {
+        if device.device_type == ash::vk::PhysicalDeviceType::CPU {
+            self.direct()
+        } else {
+            self
+        }
+    }
+
     /// Checks that the workgroup and the tile fit the device.
     pub fn validate(&self, device: &DeviceInfo) -> Result<()> {
         let threads = u64::from(self.group) * u64::from(self.group);
@@ -105,5 +116,29 @@ mod tests {
         assert!(tile.shared_bytes() <= 32 * 1024);
         assert_eq!(tile.specialization(), [8, 2, 1, 1]);
         assert_eq!(tile.direct().specialization(), [8, 0, 0, 1]);
+    }
+
+    #[test]
+    fn cpu_devices_read_directly_and_gpus_through_the_tile() {
+        let device = |device_type| DeviceInfo {
+            name: "test".to_string(),
+            driver: "test".to_string(),
+            device_type,
+            api_version: 0,
+            timestamp_period_ns: 1.0,
+            timestamp_valid_bits: 64,
+            max_image_dimension_2d: 16384,
+            max_compute_shared_memory: 32768,
+            max_compute_invocations: 1024,
+        };
+        let tile = DepthTile::default();
+        let cpu = device(ash::vk::PhysicalDeviceType::CPU);
+        assert_eq!(tile.for_device(&cpu), tile.direct());
+        for gpu in [
+            ash::vk::PhysicalDeviceType::DISCRETE_GPU,
+            ash::vk::PhysicalDeviceType::INTEGRATED_GPU,
+        ] {
+            assert_eq!(tile.for_device(&device(gpu)), tile);
+        }
     }
 }
