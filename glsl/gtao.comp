@@ -97,8 +97,8 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
 float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
-    vec2 slope = depth_slope(pixel, depth, pc.extent);
-    vec3 normal = reconstruct_normal(pixel, depth, slope, position, extent, pc.proj_scale);
+    SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
+    vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
     vec3 view_dir = safe_normalize(-position);
     float rotation = pixel_rotation(pixel) * 0.5;
     float jitter = step_jitter(pixel);

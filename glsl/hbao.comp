@@ -19,8 +19,8 @@
 float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
-    vec2 slope = depth_slope(pixel, depth, pc.extent);
-    vec3 normal = reconstruct_normal(pixel, depth, slope, position, extent, pc.proj_scale);
+    SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
+    vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
     float rotation = pixel_rotation(pixel);
     float jitter = step_jitter(pixel);
     float step_px = radius_px / float(pc.steps);

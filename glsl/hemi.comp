@@ -13,8 +13,8 @@
 float hemisphere_visibility(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
-    vec2 slope = depth_slope(pixel, depth, pc.extent);
-    vec3 normal = reconstruct_normal(pixel, depth, slope, position, extent, pc.proj_scale);
+    SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
+    vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
     // A tangent frame around the normal (any helper axis not parallel to it).
     vec3 helper = abs(normal.z) < 0.9 ? vec3(0.0, 0.0, 1.0) : vec3(1.0, 0.0, 0.0);
     vec3 tangent = normalize(cross(helper, normal));
@@ -29,7 +29,7 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
         vec3 direction = tangent * (s * cos(phi)) + bitangent * (s * sin(phi))
                        + normal * sqrt(max(0.0, 1.0 - u));
         float distance = pc.radius * mix(0.25, 1.0, radical_inverse3(i + 1u));
-        occluded += uint(sample_occluded(position + direction * distance, depth, slope));
+        occluded += uint(sample_occluded(position + direction * distance, depth, surface.slope));
     }
     return clamp(1.0 - float(occluded) / float(pc.samples), 0.0, 1.0);
 }

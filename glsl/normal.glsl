@@ -7,32 +7,48 @@
 #ifndef VKAO_NORMAL_GLSL
 #define VKAO_NORMAL_GLSL
 
-// The depth difference to the neighbour on the same surface along `step`: the smaller of
-// the forward and backward differences (a background neighbour never wins).
-float surface_depth_step(ivec2 pixel, ivec2 step, float depth, uvec2 extent) {
+// The neighbours a pixel's surface is measured from: on each axis the side (+1 or -1) of
+// the neighbour on the same surface, and the depth difference to it as a slope per pixel
+// along +axis. Without a usable neighbour the side is +1 and the slope 0 (a surface facing
+// the camera on that axis).
+struct SurfaceSlope {
+    vec2 side;
+    vec2 slope;
+};
+
+// One axis of SurfaceSlope: the smaller of the forward and backward differences (a
+// background neighbour never wins).
+void surface_depth_step(ivec2 pixel, ivec2 step, float depth, uvec2 extent,
+                        out float side, out float slope) {
     float forward = tile_depth(pixel + step, extent);
     float backward = tile_depth(pixel - step, extent);
     float df = forward > 0.0 ? forward - depth : 3.4e38;
     float db = backward > 0.0 ? depth - backward : 3.4e38;
-    if (abs(df) >= 3.4e38 && abs(db) >= 3.4e38) {
-        return 0.0;
-    }
-    return abs(df) <= abs(db) ? df : db;
+    bool none = abs(df) >= 3.4e38 && abs(db) >= 3.4e38;
+    side = none || abs(df) <= abs(db) ? 1.0 : -1.0;
+    slope = none ? 0.0 : (side > 0.0 ? df : db);
 }
 
-// Linear-depth slopes per pixel along x and y.
-vec2 depth_slope(ivec2 pixel, float depth, uvec2 extent) {
-    return vec2(surface_depth_step(pixel, ivec2(1, 0), depth, extent),
-                surface_depth_step(pixel, ivec2(0, 1), depth, extent));
+// The surface's neighbours along x and y.
+SurfaceSlope depth_slope(ivec2 pixel, float depth, uvec2 extent) {
+    SurfaceSlope s;
+    surface_depth_step(pixel, ivec2(1, 0), depth, extent, s.side.x, s.slope.x);
+    surface_depth_step(pixel, ivec2(0, 1), depth, extent, s.side.y, s.slope.y);
+    return s;
 }
 
-// The view-space normal of the surface at a pixel, facing the camera.
-vec3 reconstruct_normal(ivec2 pixel, float depth, vec2 slope, vec3 position,
+// The view-space normal of the surface at a pixel, facing the camera, from the view points
+// of the two chosen neighbours themselves: exact for a plane whichever side each lies on
+// (extrapolating a backward difference forwards would not be, since linear depth is not
+// linear in screen space; at grazing angles that tilted the normal by a sector or more).
+vec3 reconstruct_normal(ivec2 pixel, float depth, SurfaceSlope surface, vec3 position,
                         vec2 extent, vec2 proj_scale) {
     vec2 centre = vec2(pixel) + 0.5;
-    vec3 px = view_position(centre + vec2(1.0, 0.0), depth + slope.x, extent, proj_scale);
-    vec3 py = view_position(centre + vec2(0.0, 1.0), depth + slope.y, extent, proj_scale);
-    vec3 n = cross(px - position, py - position);
+    vec2 side = surface.side;
+    vec2 step_depth = depth + side * surface.slope;
+    vec3 px = view_position(centre + vec2(side.x, 0.0), step_depth.x, extent, proj_scale);
+    vec3 py = view_position(centre + vec2(0.0, side.y), step_depth.y, extent, proj_scale);
+    vec3 n = cross((px - position) * side.x, (py - position) * side.y);
     float len = length(n);
     // A degenerate cross product (no usable neighbours): face the camera.
     vec3 towards_eye = -position / max(length(position), 1e-30);

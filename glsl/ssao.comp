@@ -18,7 +18,7 @@ const float GOLDEN_ANGLE = 2.39996322972865;
 float sphere_visibility(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
-    vec2 slope = depth_slope(pixel, depth, pc.extent);
+    vec2 slope = depth_slope(pixel, depth, pc.extent).slope;
     float rotation = pixel_rotation(pixel);
     uint pairs = pc.samples / 2u;
     uint occluded = 0u;
