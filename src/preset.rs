@@ -26,7 +26,7 @@ impl HorizonSteps {
 pub enum Preset {
     /// The cheapest: 8 samples, HBAO 4 x 4, GTAO 2 x 4.
     Low,
-    /// The default: 16 samples, HBAO 8 x 6, GTAO 2 x 6.
+    /// The default: 16 samples, HBAO 4 x 8, GTAO 2 x 6.
     Medium,
     /// 32 samples, HBAO 12 x 8, GTAO 4 x 8.
     High,
@@ -72,13 +72,14 @@ impl Preset {
             })
     }
 
-    /// The settings of each level. Medium is the default: 16 samples, HBAO 8 x 6 as in the
-    /// paper, GTAO 2 slices x 6 steps per side (with the blur and the 4 x 4 rotation
-    /// pattern's 16 rotations a third slice buys nothing measurable; BENCHMARKS.md).
+    /// The settings of each level. Medium is the default: 16 samples, HBAO 4 directions x 8
+    /// steps, GTAO 2 slices x 6 steps per side. With the blur and the 4 x 4 rotation
+    /// pattern's 16 rotations, more directions or slices buy little and more steps buy
+    /// accuracy (BENCHMARKS.md).
     pub fn quality(self) -> Quality {
         let (samples, hbao, gtao) = match self {
             Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(2, 4)),
-            Preset::Medium => (16, HorizonSteps::new(8, 6), HorizonSteps::new(2, 6)),
+            Preset::Medium => (16, HorizonSteps::new(4, 8), HorizonSteps::new(2, 6)),
             Preset::High => (32, HorizonSteps::new(12, 8), HorizonSteps::new(4, 8)),
             Preset::Ultra => (64, HorizonSteps::new(16, 8), HorizonSteps::new(8, 8)),
         };
@@ -107,6 +108,6 @@ mod tests {
             .collect();
         assert!(costs.windows(2).all(|w| w[0] < w[1]), "{costs:?}");
         assert_eq!(Preset::Medium.quality().samples, 16);
-        assert_eq!(Preset::Medium.quality().hbao, HorizonSteps::new(8, 6));
+        assert_eq!(Preset::Medium.quality().hbao, HorizonSteps::new(4, 8));
     }
 }

@@ -370,6 +370,6 @@ mod tests {
         ao.thickness = None;
         assert_eq!(ao.constants(Method::Hbao, &frame(0)).thickness, 0.0);
         assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 2);
-        assert_eq!(ao.constants(Method::Hbao, &frame(0)).directions, 8);
+        assert_eq!(ao.constants(Method::Hbao, &frame(0)).directions, 4);
     }
 }

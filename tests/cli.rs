@@ -419,7 +419,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         assert_eq!(report["settings"]["samples"], 16);
         assert_eq!(
             report["settings"]["hbao"],
-            serde_json::json!({"directions": 8, "steps": 6})
+            serde_json::json!({"directions": 4, "steps": 8})
         );
         assert_eq!(
             report["settings"]["gtao"],
@@ -634,7 +634,7 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             "{row}"
         );
     }
-    // Counted operations: hbao at 8 x 6 does more than ssao at 16 samples, at every size.
+    // Counted operations: hbao at 4 x 8 does more than ssao at 16 samples, at every size.
     let ops = |method: &str, size: u64| {
         rows.iter()
             .find(|r| r["method"] == method && r["width"] == size && r["variant"] == "tile 8x8")
