@@ -12,6 +12,11 @@ fn temp_dir(tag: &str) -> PathBuf {
     dir
 }
 
+/// A JSON file the command wrote.
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 fn vkao(args: &[&str]) -> Output {
     vkao_with_env(args, &[])
 }
@@ -305,9 +310,7 @@ fn render_writes_depth_and_a_report_in_every_convention() {
         assert_eq!(png.get_pixel(0, 0).0[0], 0);
         assert!(png.get_pixel(20, 29).0[0] > 200);
 
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
-                .unwrap();
+        let report: serde_json::Value = read_json(&out.join("report.json"));
         assert_eq!(report["scene"]["name"], "builtin:plane");
         assert_eq!(report["scene"]["triangles"], 2);
         assert_eq!(report["camera"]["eye"], serde_json::json!([0.0, 2.0, 6.0]));
@@ -407,9 +410,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             }
             assert!(stdout.contains(method), "{stdout}");
         }
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
-                .unwrap();
+        let report: serde_json::Value = read_json(&out.join("report.json"));
         // `all` is the four kernels and the reference.
         assert_eq!(
             report["methods"],
@@ -458,9 +459,7 @@ fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
             "{}",
             String::from_utf8_lossy(&output.stderr)
         );
-        let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
-                .unwrap();
+        let report: serde_json::Value = read_json(&out.join("report.json"));
         assert_eq!(report["settings"]["tile"]["enabled"], tiled, "{flags:?}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
@@ -494,8 +493,7 @@ fn render_with_the_reference_writes_it_and_every_methods_error() {
     assert!(
         reference.iter().any(|&k| k < 0.9) && reference.iter().all(|k| (0.0..=1.0).contains(k))
     );
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let report: serde_json::Value = read_json(&out.join("report.json"));
     assert_eq!(report["methods"], serde_json::json!(["gtao", "reference"]));
     assert_eq!(report["reference"]["spp"], 64);
     assert_eq!(report["reference"]["from_cache"], false);
@@ -551,8 +549,7 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     ] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    let report: serde_json::Value = read_json(&out.join("bench.json"));
     let rows = report["rows"].as_array().unwrap();
     for method in ["ssao", "hemi", "hbao", "gtao"] {
         let of: Vec<&serde_json::Value> = rows.iter().filter(|r| r["method"] == method).collect();
@@ -608,8 +605,7 @@ fn timing_writes_a_row_per_method_variant_and_size() {
         stderr.contains("validation: 0 warnings, 0 errors"),
         "{stderr}"
     );
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
+    let report: serde_json::Value = read_json(&out.join("timing.json"));
     let rows = report["rows"].as_array().unwrap();
     // 4 methods x 3 variants x 2 sizes.
     assert_eq!(rows.len(), 24);
