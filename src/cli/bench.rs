@@ -8,26 +8,17 @@ use vkao::frame::{AoSettings, Frame};
 use vkao::output::write_atomic;
 use vkao::reference::render_reference;
 use vkao::report::{plot, tables};
-use vkao::scene::Scene;
 use vkao::Method;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_runs, create_context, for_device, print_validation, reference_settings, resolve_view,
-    with_kernel_args,
+    check_runs, create_context, for_device, print_validation, reference_settings, scene_and_base,
 };
 
 pub fn run(args: &BenchArgs) -> Result<()> {
     check_runs(args.frames, args.warmup)?;
-    let scene = Scene::load(&args.view.scene)?;
-    let (settings, radius) = resolve_view(&args.view, &scene, (320, 180))?;
-    let base = with_kernel_args(
-        AoSettings {
-            radius,
-            ..AoSettings::default()
-        },
-        &args.kernel,
-    )?;
+    let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
+    let radius = base.radius;
     let reference_options = reference_settings(&args.reference_args)?;
     vkao::report::font::ensure_font()?;
 

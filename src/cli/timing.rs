@@ -2,26 +2,16 @@
 
 use anyhow::{Context as _, Result};
 use serde_json::json;
-use vkao::frame::AoSettings;
 use vkao::output::write_atomic;
 use vkao::report::plot::timing_plot;
-use vkao::scene::Scene;
 use vkao::timing::{run_timing, TimingReport};
 
 use super::args::TimingArgs;
-use super::view::{check_runs, create_context, print_validation, resolve_view, with_kernel_args};
+use super::view::{check_runs, create_context, print_validation, scene_and_base};
 
 pub fn run(args: &TimingArgs) -> Result<()> {
     check_runs(args.frames, args.warmup)?;
-    let scene = Scene::load(&args.view.scene)?;
-    let (view, radius) = resolve_view(&args.view, &scene, (640, 360))?;
-    let base = with_kernel_args(
-        AoSettings {
-            radius,
-            ..AoSettings::default()
-        },
-        &args.kernel,
-    )?;
+    let (scene, view, base) = scene_and_base(&args.view, &args.kernel, (640, 360))?;
     vkao::report::font::ensure_font()?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();

@@ -42,6 +42,26 @@ pub fn resolve_view(
     Ok((settings, args.radius.unwrap_or(view.radius)))
 }
 
+/// The scene, its view (`default_size` unless the flags give one) and the default AO
+/// settings at the view's radius with the kernel options applied: what `vkao bench` and
+/// `vkao timing` start from.
+pub fn scene_and_base(
+    view: &ViewArgs,
+    kernel: &KernelArgs,
+    default_size: (u32, u32),
+) -> Result<(Scene, FrameSettings, AoSettings)> {
+    let scene = Scene::load(&view.scene)?;
+    let (settings, radius) = resolve_view(view, &scene, default_size)?;
+    let base = with_kernel_args(
+        AoSettings {
+            radius,
+            ..AoSettings::default()
+        },
+        kernel,
+    )?;
+    Ok((scene, settings, base))
+}
+
 /// `ao` with the kernel options applied, checked.
 pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSettings> {
     let tile = DepthTile {
