@@ -236,6 +236,8 @@ pub fn run_timing(
             frames,
         };
         let rate = ArithmeticRate::measure(&sized)?;
+        // The floor kernel reads no tile: one measurement per workgroup shape.
+        let mut floors_by_group = std::collections::HashMap::new();
         for (variant, tile) in variants() {
             let tiled = Slot {
                 ao: AoSettings {
@@ -244,7 +246,14 @@ pub fn run_timing(
                 },
                 ..sized.clone()
             };
-            let memory_floor_ms = memory_floor_ms(&tiled)?;
+            let memory_floor_ms = match floors_by_group.get(&tile.group) {
+                Some(&ms) => ms,
+                None => {
+                    let ms = memory_floor_ms(&tiled)?;
+                    floors_by_group.insert(tile.group, ms);
+                    ms
+                }
+            };
             for method in Method::SCREEN_SPACE {
                 let slot = Slot {
                     ao: AoSettings {
