@@ -15,7 +15,7 @@ void main() {
     if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return;
     }
-    float depth = texelFetch(linear_depth, pixel, 0).r;
+    float depth = imageLoad(linear_depth, pixel).r;
     vec4 a = vec4(depth, depth + 0.25, depth + 0.5, depth + 0.75);
     vec4 b = a * 0.5 + 0.125;
     vec4 c = fract(a * 0.37);

@@ -1,16 +1,23 @@
 #version 460
 // One direction of the separable depth-aware (bilateral) blur.
 //
-// A workgroup of 64 threads covers 64 pixels of one row (or column) and loads that span plus
-// `radius` pixels on each side into shared memory. Weights are a Gaussian in pixel distance
-// times a depth term: the neighbour's depth is compared with the centre's depth extrapolated
-// along the centre's own surface slope. The deviation at which the weight reaches zero is
-// the smaller of 2% of the centre depth and a tenth of the AO radius: both scale with the
-// scene, so the blur behaves the same at any scale, and the radius term keeps steps that are
-// small against the distance but large against R (a kerb seen from afar) from blurring into
-// each other. Background pixels neither give nor take AO (they stay exactly 1).
+// A workgroup of 64 threads covers 64 pixels of one row (or column). Weights are a Gaussian
+// in pixel distance times a depth term: the neighbour's depth is compared with the centre's
+// depth extrapolated along the centre's own surface slope. The deviation at which the weight
+// reaches zero is the smaller of 2% of the centre depth and a tenth of the AO radius: both
+// scale with the scene, so the blur behaves the same at any scale, and the radius term keeps
+// steps that are small against the distance but large against R (a kerb seen from afar)
+// from blurring into each other. Background pixels neither give nor take AO (they stay
+// exactly 1) and skip the loop.
+//
+// With SHARED_SPAN the group first loads its 64 pixels plus `radius` on each side into
+// shared memory (for GPUs); without, every tap reads the images directly, which is faster
+// on CPU devices, where shared memory is ordinary memory read one lane at a time (the same
+// choice as the AO kernels' depth tile). Both give identical results.
 
 layout(local_size_x = 64) in;
+
+layout(constant_id = 0) const bool SHARED_SPAN = true;
 
 const uint GROUP = 64u;
 const uint MAX_RADIUS = 32u;
@@ -19,8 +26,8 @@ const uint MAX_RADIUS = 32u;
 const float DEPTH_TOLERANCE = 0.02;
 const float RADIUS_TOLERANCE = 0.1;
 
-layout(set = 0, binding = 0) uniform sampler2D linear_depth;
-layout(set = 0, binding = 1) uniform sampler2D ao_in;
+layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
+layout(set = 0, binding = 1, r32f) uniform readonly image2D ao_in;
 layout(set = 0, binding = 2, r32f) uniform writeonly image2D ao_out;
 
 layout(push_constant) uniform BlurConstants {
@@ -38,52 +45,85 @@ ivec2 pixel_at(int along, int across) {
     return pc.vertical != 0u ? ivec2(across, along) : ivec2(along, across);
 }
 
+// The first pixel of the group's span (its pixels and `radius` on each side).
+int span_start() {
+    return int(gl_WorkGroupID.x * GROUP) - int(pc.radius);
+}
+
+// Called by every thread of the group, before any return.
+void load_span(int across, int length) {
+    if (!SHARED_SPAN) {
+        return;
+    }
+    uint span = GROUP + 2u * pc.radius;
+    for (uint i = gl_LocalInvocationIndex; i < span; i += GROUP) {
+        int along = span_start() + int(i);
+        bool inside = along >= 0 && along < length;
+        ivec2 pixel = pixel_at(along, across);
+        span_depth[i] = inside ? imageLoad(linear_depth, pixel).r : 0.0;
+        span_ao[i] = inside ? imageLoad(ao_in, pixel).r : 1.0;
+    }
+    barrier();
+}
+
+// Linear depth at a pixel of the span (0 outside the image).
+float depth_at(int along, int across, int length) {
+    if (SHARED_SPAN) {
+        return span_depth[along - span_start()];
+    }
+    bool inside = along >= 0 && along < length;
+    return inside ? imageLoad(linear_depth, pixel_at(along, across)).r : 0.0;
+}
+
+// The unblurred AO at a pixel of the span; outside the image any value (its weight is 0).
+float ao_at(int along, int across, int length) {
+    if (SHARED_SPAN) {
+        return span_ao[along - span_start()];
+    }
+    return imageLoad(ao_in, pixel_at(clamp(along, 0, length - 1), across)).r;
+}
+
 void main() {
     int length = int(pc.vertical != 0u ? pc.extent.y : pc.extent.x);
     int across = int(gl_WorkGroupID.y);
-    int start = int(gl_WorkGroupID.x * GROUP) - int(pc.radius);
-    uint span = GROUP + 2u * pc.radius;
-    for (uint i = gl_LocalInvocationIndex; i < span; i += GROUP) {
-        int along = start + int(i);
-        bool inside = along >= 0 && along < length;
-        ivec2 pixel = pixel_at(along, across);
-        span_depth[i] = inside ? texelFetch(linear_depth, pixel, 0).r : 0.0;
-        span_ao[i] = inside ? texelFetch(ao_in, pixel, 0).r : 1.0;
-    }
-    barrier();
-
+    load_span(across, length);
     int along = int(gl_WorkGroupID.x * GROUP + gl_LocalInvocationIndex);
     if (along >= length) {
         return;
     }
-    int centre = int(gl_LocalInvocationIndex + pc.radius);
-    float depth = span_depth[centre];
-    if (!(depth > 0.0)) {
-        imageStore(ao_out, pixel_at(along, across), vec4(1.0));
-        return;
-    }
-    // The centre's slope along the axis: the smaller step, so it comes from its own surface.
-    float ahead = span_depth[min(centre + 1, int(span) - 1)];
-    float behind = span_depth[max(centre - 1, 0)];
-    float df = ahead > 0.0 ? ahead - depth : 3.4e38;
-    float db = behind > 0.0 ? depth - behind : 3.4e38;
-    float slope = min(abs(df), abs(db)) >= 3.4e38 ? 0.0 : (abs(df) <= abs(db) ? df : db);
+    float depth = depth_at(along, across, length);
+    float result = 1.0;
+    if (depth > 0.0) {
+        // The centre's slope along the axis: the smaller step, so it comes from its own
+        // surface.
+        float ahead = depth_at(along + 1, across, length);
+        float behind = depth_at(along - 1, across, length);
+        float df = ahead > 0.0 ? ahead - depth : 3.4e38;
+        float db = behind > 0.0 ? depth - behind : 3.4e38;
+        float slope = min(abs(df), abs(db)) >= 3.4e38 ? 0.0 : (abs(df) <= abs(db) ? df : db);
 
-    float sigma = max(0.5 * float(pc.radius), 0.5);
-    float tolerance = min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius);
-    float sum = 0.0;
-    float weights = 0.0;
-    for (int offset = -int(pc.radius); offset <= int(pc.radius); ++offset) {
-        float d = span_depth[centre + offset];
-        if (!(d > 0.0)) {
-            continue;
+        float sigma = max(0.5 * float(pc.radius), 0.5);
+        float inv_tolerance =
+            1.0 / min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius);
+        // exp(-o^2 / (2 sigma^2)) by its recurrence from the far end (each tap's factor over
+        // the last is the last factor times a constant): two multiplications, not an exp.
+        float step_ratio = exp(-1.0 / (sigma * sigma));
+        float ratio = exp((2.0 * float(pc.radius) - 1.0) / (2.0 * sigma * sigma));
+        float gaussian = exp(-float(pc.radius * pc.radius) / (2.0 * sigma * sigma));
+        float sum = 0.0;
+        float weights = 0.0;
+        // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
+        for (int offset = -int(pc.radius); offset <= int(pc.radius); ++offset) {
+            float d = depth_at(along + offset, across, length);
+            float deviation = abs(d - (depth + slope * float(offset)));
+            float w = d > 0.0 ? gaussian * max(0.0, 1.0 - deviation * inv_tolerance) : 0.0;
+            sum += w * ao_at(along + offset, across, length);
+            weights += w;
+            gaussian *= ratio;
+            ratio *= step_ratio;
         }
-        float deviation = abs(d - (depth + slope * float(offset)));
-        float w = exp(-float(offset * offset) / (2.0 * sigma * sigma))
-                * max(0.0, 1.0 - deviation / tolerance);
-        sum += w * span_ao[centre + offset];
-        weights += w;
+        // The centre always weighs 1, so weights > 0.
+        result = clamp(sum / weights, 0.0, 1.0);
     }
-    // The centre always weighs 1, so weights > 0.
-    imageStore(ao_out, pixel_at(along, across), vec4(clamp(sum / weights, 0.0, 1.0)));
+    imageStore(ao_out, pixel_at(along, across), vec4(result));
 }

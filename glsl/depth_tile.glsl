@@ -46,7 +46,7 @@ float fetch_depth(ivec2 pixel, uvec2 extent) {
     if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, ivec2(extent)))) {
         return 0.0;
     }
-    return texelFetch(linear_depth, pixel, 0).r;
+    return imageLoad(linear_depth, pixel).r;
 }
 
 // Called by every thread of the workgroup, before any return.
@@ -71,7 +71,7 @@ float tile_depth_inside(ivec2 pixel) {
             return tile[uint(local.y) * TILE_SIDE + uint(local.x)];
         }
     }
-    return texelFetch(linear_depth, pixel, 0).r;
+    return imageLoad(linear_depth, pixel).r;
 }
 
 // Linear depth at any pixel: from the tile when it holds the pixel; 0 outside the image

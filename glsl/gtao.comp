@@ -53,43 +53,30 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
     uint mask = 0u;
     float inv_steps = 1.0 / float(pc.steps);
     float inv_falloff = 20.0 / pc.radius;
+    float r2_max = pc.radius * pc.radius;
     // The tangent on this side: the end of the mask.
     float tangent = 0.5 * float(SECTORS) * (1.0 + side);
     for (uint s = 0u; s < pc.steps; ++s) {
-        vec3 front;
         float t = (float(s) + jitter) * inv_steps;
-        if (!horizon_sample(pixel, direction, mix(1.0, radius_px, t * sqrt(t)), front)) {
-            continue;
-        }
+        HorizonSample sample_point =
+            horizon_sample(pixel, direction, mix(1.0, radius_px, t * sqrt(t)));
+        vec3 front = sample_point.front;
         vec3 h = front - position;
-        // Samples at or below the bias angle above the tangent plane do not occlude: with a
-        // bias of 0 or more, those below the tangent plane are out before any root.
         float height = dot(normal, h);
-        if (pc.sin_bias >= 0.0 && height <= 0.0) {
-            continue;
-        }
-        float dist = length(h);
-        if (!(dist > 0.0) || dist >= pc.radius) {
-            continue;
-        }
-        float sin_front = height / dist;
-        if (sin_front <= pc.sin_bias) {
-            continue;
-        }
-        // A sample's slice angle from its elevation above the tangent plane: within the
-        // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|),
-        // and the angle from the projected normal is its arc cosine. Samples sit at pixel
-        // centres, up to half a pixel off the slice plane; measured this way an open plane's
-        // own samples lie exactly on the tangent (angles measured from the view vector would
-        // tilt them above it).
-        float sin_back = dot(normal, safe_normalize(slab_back(front) - position));
-        // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
-        // towards the tangent): the sample's front sinks to the tangent as it nears R.
-        float falloff = clamp((pc.radius - dist) * inv_falloff, 0.0, 1.0);
+        float r2 = dot(h, h);
+        float inv_dist = inversesqrt(r2);
+        float sin_front = height * inv_dist;
+        // Samples at or below the bias angle above the tangent plane or farther than R do not
+        // occlude (nor the shaded point itself, whose sines are not numbers): selected, not
+        // branched around (horizon_sample).
+        bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max && sin_front > pc.sin_bias;
+        float sin_back = slab_back_sine(normal, front, h, height);
+        float falloff = clamp((pc.radius - r2 * inv_dist) * inv_falloff, 0.0, 1.0);
         float front_at =
             mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
         float back_at = sector_position(sin_back * inv_projected_len, side);
-        mask |= sector_span(min(front_at, back_at), max(front_at, back_at));
+        uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
+        mask |= occludes ? span : 0u;
     }
     return mask;
 }
@@ -121,9 +108,11 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         }
         float inv_projected_len = 1.0 / projected_len;
         float cos_view = clamp(dot(projected, view_dir) * inv_projected_len, -1.0, 1.0);
-        float n = (dot(ortho, projected) < 0.0 ? -1.0 : 1.0) * acos(cos_view);
-        float cos_n = cos(n);
-        float sin_n = sin(n);
+        // n = +-acos(cos_view), so cos(n) and sin(n) need no trigonometry of their own.
+        float n_sign = dot(ortho, projected) < 0.0 ? -1.0 : 1.0;
+        float n = n_sign * fast_acos(cos_view);
+        float cos_n = cos_view;
+        float sin_n = n_sign * sqrt(1.0 - cos_view * cos_view);
         float start = n - HALF_PI;
         uint mask = occlude_side(pixel, position, normal, inv_projected_len, screen_dir, 1.0,
                                  radius_px, jitter)
@@ -142,8 +131,9 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
             open_mask &= ~(run << uint(first));
         }
         visible += projected_len * open;
-        unoccluded += projected_len * (arc_integral(start + PI, n, cos_n, sin_n)
-                                       - arc_integral(start, n, cos_n, sin_n));
+        // The whole half-disk: arc_integral from n - pi/2 to n + pi/2, where cos(2 t - n) is
+        // -cos(n) at both ends, in closed form.
+        unoccluded += projected_len * (cos_n + n * sin_n);
     }
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }

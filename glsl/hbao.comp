@@ -32,18 +32,19 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
         vec2 direction = vec2(cos(angle), sin(angle));
         uint mask = 0u;
         for (uint s = 0u; s < pc.steps; ++s) {
-            vec3 front;
-            if (!horizon_sample(pixel, direction, (float(s) + jitter) * step_px, front)) {
-                continue;
-            }
+            HorizonSample sample_point =
+                horizon_sample(pixel, direction, (float(s) + jitter) * step_px);
+            vec3 front = sample_point.front;
             vec3 h = front - position;
             float r2 = dot(h, h);
-            if (!(r2 > 0.0) || r2 >= r2_max) {
-                continue;
-            }
-            float sin_front = dot(normal, h) * inversesqrt(r2);
-            float sin_back = dot(normal, safe_normalize(slab_back(front) - position));
-            uint bits = sector_bits(sin_back, sin_front, pc.sin_bias, sector_width);
+            float height = dot(normal, h);
+            float sin_front = height * inversesqrt(r2);
+            float sin_back = slab_back_sine(normal, front, h, height);
+            // Samples farther than R do not occlude (nor the shaded point itself, whose
+            // sines are not numbers): selected, not branched around (horizon_sample).
+            bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max;
+            uint bits =
+                occludes ? sector_bits(sin_back, sin_front, pc.sin_bias, sector_width) : 0u;
             uint added = bits & ~mask;
             occlusion += float(bitCount(added)) * sector_width * (1.0 - r2 / r2_max);
             mask |= bits;

@@ -26,29 +26,41 @@ float step_jitter(ivec2 pixel) {
     return (ROTATION_PATTERN[(index * 7u + 5u) & 15u] + 0.5) / 16.0;
 }
 
-// A depth sample along a screen direction: its front view point. False when the sample is
-// the centre pixel itself, off screen, or background.
-bool horizon_sample(ivec2 centre, vec2 direction, float distance_px, out vec3 front) {
+// A depth sample along a screen direction: its front view point, and whether it counts
+// (false for the centre pixel itself, off screen, or background).
+struct HorizonSample {
+    vec3 front;
+    bool valid;
+};
+
+// Without branches: CPU devices run every branch of a loop body for all the lanes of a
+// vector anyway, and pay for each branch in masks and blends; an invalid sample reads a
+// clamped pixel and its result is dropped by the caller's final select.
+HorizonSample horizon_sample(ivec2 centre, vec2 direction, float distance_px) {
     ivec2 pixel = ivec2(floor(vec2(centre) + 0.5 + direction * distance_px));
-    if (pixel == centre) {
-        return false;
-    }
-    if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
-        return false;
-    }
-    float depth = tile_depth_inside(pixel);
-    if (!(depth > 0.0)) {
-        return false;
-    }
-    front = view_position(vec2(pixel) + 0.5, depth, vec2(pc.extent), pc.proj_scale);
-    return true;
+    ivec2 inside = clamp(pixel, ivec2(0), ivec2(pc.extent) - 1);
+    float depth = tile_depth_inside(inside);
+    HorizonSample result;
+    result.front = view_position(vec2(inside) + 0.5, depth, vec2(pc.extent), pc.proj_scale);
+    result.valid = pixel == inside && pixel != centre && depth > 0.0;
+    return result;
 }
 
-// The back of a sample's slab, `pc.thickness` behind its front along the view ray. Kernels
-// compute it only for samples that pass their cheaper tests.
-vec3 slab_back(vec3 front) {
+// The sine of the elevation, above the plane of `normal`, of the back of a sample's slab:
+// the point `pc.thickness` behind the sample's front along its view ray. `h` is the front
+// minus the shaded point and `height` = normal . h. With b = h + T u (u the unit view ray through the front),
+// normal . b and |b|^2 = |h|^2 + T (2 h . u + T) follow from values the caller has: two
+// reciprocal square roots, where normalising b itself costs a root and three divisions more.
+float slab_back_sine(vec3 normal, vec3 front, vec3 h, float height) {
+    vec3 ray = front * inversesqrt(dot(front, front));
     // Infinitely thick: the back is at infinity along the view ray.
-    return pc.thickness > 0.0 ? front * (1.0 + pc.thickness / length(front)) : front * 1e30;
+    if (!(pc.thickness > 0.0)) {
+        return dot(normal, ray);
+    }
+    float back_height = height + pc.thickness * dot(normal, ray);
+    float back_r2 = dot(h, h) + pc.thickness * (2.0 * dot(h, ray) + pc.thickness);
+    // A back point on the shaded point itself (or rounded past it) blocks no direction.
+    return back_r2 > 0.0 ? back_height * inversesqrt(back_r2) : 0.0;
 }
 
 const uint SECTORS = 32u;
@@ -58,12 +70,11 @@ const uint SECTORS = 32u;
 uint sector_span(float lo, float hi) {
     float first = max(ceil(lo - 0.5), 0.0);
     float last = min(floor(hi - 0.5), float(SECTORS) - 1.0);
-    if (!(last >= first)) {
-        return 0u;
-    }
-    uint count = uint(last - first) + 1u;
+    // No branch for an empty span: its count is 0, and the shift stays under 32 (a shift by
+    // 32 or more has no defined result).
+    uint count = uint(max(last - first + 1.0, 0.0));
     uint bits = count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u);
-    return bits << uint(first);
+    return bits << uint(min(first, float(SECTORS) - 1.0));
 }
 
 // The sectors of a mask of SECTORS sectors of `width`, starting at `start`, whose centres

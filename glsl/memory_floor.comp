@@ -13,5 +13,5 @@ void main() {
     if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return;
     }
-    imageStore(ao_out, pixel, vec4(texelFetch(linear_depth, pixel, 0).r));
+    imageStore(ao_out, pixel, vec4(imageLoad(linear_depth, pixel).r));
 }

@@ -15,7 +15,8 @@
 //!   on exit leaves it in the same layout, made available for the same stage and access.
 //!   Formats: D16_UNORM, X8_D24_UNORM_PACK32, D24_UNORM_S8_UINT, D32_SFLOAT,
 //!   D32_SFLOAT_S8_UINT, or R32_SFLOAT already holding linear view depth (0 = background),
-//!   in which case the linearisation pass is not created.
+//!   in which case the linearisation pass is not created and the image needs STORAGE usage
+//!   (the AO and blur passes read it with `imageLoad`, in GENERAL layout).
 //! - **Output**: an R8_UNORM, R16_SFLOAT or R32_SFLOAT image the size of the view (the whole
 //!   depth image, or `EngineConfig::view` inside it when the host renders a guard band) with
 //!   TRANSFER_DST usage, holding k_A after the frame. Its contents on entry are discarded;
@@ -201,24 +202,25 @@ impl EngineAo {
         let linear = if linear_input {
             None
         } else {
-            Some(storage("linear depth", vk::ImageUsageFlags::SAMPLED)?)
+            Some(storage("linear depth", vk::ImageUsageFlags::empty())?)
         };
         let linear_view = linear.as_ref().map_or(depth.view, |l| l.view);
         let blurred = settings.blur_radius > 0;
         let raw = storage(
             "ao",
             if blurred {
-                vk::ImageUsageFlags::SAMPLED
+                vk::ImageUsageFlags::empty()
             } else {
                 vk::ImageUsageFlags::TRANSFER_SRC
             },
         )?;
         let blur = if blurred {
-            let temporary = storage("ao blur temporary", vk::ImageUsageFlags::SAMPLED)?;
+            let temporary = storage("ao blur temporary", vk::ImageUsageFlags::empty())?;
             let result = storage("ao blurred", vk::ImageUsageFlags::TRANSFER_SRC)?;
             let passes = BilateralBlur::new(
                 ctx,
                 settings.blur_radius,
+                settings.tile.enabled,
                 linear_view,
                 raw.view,
                 temporary.view,

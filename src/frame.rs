@@ -117,17 +117,14 @@ impl Frame {
         let extent = settings.render_extent();
         // TRANSFER_DST: render_from_depth() uploads a depth buffer instead of rasterising.
         let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_DST)?;
-        let mut linear_usage = vk::ImageUsageFlags::TRANSFER_SRC;
-        if !ao_settings.methods.is_empty() {
-            linear_usage |= vk::ImageUsageFlags::SAMPLED;
-        }
+        // Written by the linearisation pass, read by the AO passes as a storage image too.
         let linear = Image::new(
             ctx,
             "linear depth",
             ImageDesc {
                 extent,
                 format: LINEAR_DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::STORAGE | linear_usage,
+                usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
                 aspect: vk::ImageAspectFlags::COLOR,
             },
         )?;
@@ -158,8 +155,10 @@ impl Frame {
         }
         let extent = settings.render_extent();
         let blurred = ao.blur_radius > 0;
+        // Blurred, the raw AO is only read by the blur (as a storage image); otherwise it is
+        // the result, copied out.
         let raw_usage = if blurred {
-            vk::ImageUsageFlags::SAMPLED
+            vk::ImageUsageFlags::empty()
         } else {
             vk::ImageUsageFlags::TRANSFER_SRC
         };
@@ -169,13 +168,14 @@ impl Frame {
                 ctx,
                 "ao blur temporary",
                 extent,
-                vk::ImageUsageFlags::SAMPLED,
+                vk::ImageUsageFlags::empty(),
             )?;
             let output =
                 storage_image(ctx, "ao blurred", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
             let blur = BilateralBlur::new(
                 ctx,
                 ao.blur_radius,
+                ao.tile.enabled,
                 linear.view,
                 raw.view,
                 temporary.view,
@@ -381,7 +381,7 @@ impl Recorder<'_> {
         extent: vk::Extent2D,
     ) -> Result<ResourceId> {
         let name = kernel.method().name();
-        self.tracker.transition(linear, Access::ComputeSampledRead);
+        self.tracker.transition(linear, Access::ComputeStorageRead);
         self.tracker.discard(raw, Access::ComputeStorageWrite);
         // SAFETY: per the function's contract (for this and the block below).
         unsafe {
@@ -398,7 +398,7 @@ impl Recorder<'_> {
         ] {
             let (reads, write) = BilateralBlur::accesses(axis, ids);
             for read in reads {
-                self.tracker.transition(read, Access::ComputeSampledRead);
+                self.tracker.transition(read, Access::ComputeStorageRead);
             }
             self.tracker.discard(write, Access::ComputeStorageWrite);
             unsafe {

@@ -30,17 +30,33 @@ fn image(ctx: &Arc<Context>, name: &str, usage: vk::ImageUsageFlags) -> Image {
 }
 
 /// Uploads depth and AO, blurs with `radius` pixels for an AO radius of `world_radius`,
-/// and reads the result back.
+/// and reads the result back; both variants (shared span and direct reads) must give
+/// exactly the same values.
 fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
+    let shared = blur_variant(depth, ao, radius, world_radius, true);
+    let direct = blur_variant(depth, ao, radius, world_radius, false);
+    assert!(
+        shared
+            .iter()
+            .zip(&direct)
+            .all(|(a, b)| a.to_bits() == b.to_bits()),
+        "the shared-span and direct blurs differ"
+    );
+    shared
+}
+
+fn blur_variant(
+    depth: &[f32],
+    ao: &[f32],
+    radius: u32,
+    world_radius: f32,
+    shared_span: bool,
+) -> Vec<f32> {
     let ctx = context();
-    let upload = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let upload = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST;
     let depth_image = image(&ctx, "depth", upload);
     let input = image(&ctx, "ao", upload);
-    let temporary = image(
-        &ctx,
-        "temporary",
-        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED,
-    );
+    let temporary = image(&ctx, "temporary", vk::ImageUsageFlags::STORAGE);
     let output = image(
         &ctx,
         "output",
@@ -66,6 +82,7 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
     let blur = BilateralBlur::new(
         &ctx,
         radius,
+        shared_span,
         depth_image.view,
         input.view,
         temporary.view,
@@ -106,7 +123,7 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
                     let (reads, write) = BilateralBlur::accesses(axis, &ids);
                     for read in reads {
-                        tracker.transition(read, Access::ComputeSampledRead);
+                        tracker.transition(read, Access::ComputeStorageRead);
                     }
                     tracker.discard(write, Access::ComputeStorageWrite);
                     tracker.record(&device, cmd);

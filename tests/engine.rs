@@ -313,7 +313,13 @@ impl Engine {
                 cmd,
                 &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
             );
-            let copy = region(extent, vk::ImageAspectFlags::DEPTH);
+            // A copy names one aspect: depth only, even of a depth-stencil image.
+            let copy_aspect = if aspect == vk::ImageAspectFlags::COLOR {
+                aspect
+            } else {
+                vk::ImageAspectFlags::DEPTH
+            };
+            let copy = region(extent, copy_aspect);
             self.device.cmd_copy_buffer_to_image(
                 cmd,
                 upload,
@@ -448,7 +454,9 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         ..ao.clone()
     };
     let mut frame = Frame::new(&own, &scene.mesh, settings, gtao).unwrap();
-    let linear = frame.render().unwrap().linear_depth;
+    let own_render = frame.render().unwrap();
+    let linear = own_render.linear_depth;
+    let own_ao = own_render.ao[0].1.clone();
     let stored: Vec<f32> = linear
         .iter()
         .map(|&l| {
@@ -465,19 +473,40 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         vk::Format::D16_UNORM,
         vk::Format::D24_UNORM_S8_UINT,
         vk::Format::D32_SFLOAT,
+        vk::Format::R32_SFLOAT,
     ] {
-        let (values, bytes) = quantised(format, &stored);
-        let expected = frame.render_from_depth(&values).unwrap().ao[0].1.clone();
-        let both = vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL;
-        let aspect = if format == vk::Format::D24_UNORM_S8_UINT {
-            both
+        // R32_SFLOAT: the engine already holds linear depth (vkao's own, so the AO must be
+        // vkao's own frame's to the bit); it is read as a storage image.
+        let linear_input = format == vk::Format::R32_SFLOAT;
+        let (bytes, expected) = if linear_input {
+            let bytes = linear.iter().flat_map(|v| v.to_ne_bytes()).collect();
+            (bytes, own_ao.clone())
         } else {
-            vk::ImageAspectFlags::DEPTH
+            let (values, bytes) = quantised(format, &stored);
+            (
+                bytes,
+                frame.render_from_depth(&values).unwrap().ao[0].1.clone(),
+            )
         };
-        let usage = vk::ImageUsageFlags::TRANSFER_DST
-            | vk::ImageUsageFlags::SAMPLED
-            | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
-        let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+        let (aspect, view_aspect, usage) = match format {
+            vk::Format::R32_SFLOAT => (
+                vk::ImageAspectFlags::COLOR,
+                vk::ImageAspectFlags::COLOR,
+                vk::ImageUsageFlags::STORAGE,
+            ),
+            vk::Format::D24_UNORM_S8_UINT => (
+                vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL,
+                vk::ImageAspectFlags::DEPTH,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            ),
+            _ => (
+                vk::ImageAspectFlags::DEPTH,
+                vk::ImageAspectFlags::DEPTH,
+                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            ),
+        };
+        let usage = usage | vk::ImageUsageFlags::TRANSFER_DST;
+        let depth = engine.image(format, extent, usage, view_aspect);
         let out_usage = vk::ImageUsageFlags::TRANSFER_DST
             | vk::ImageUsageFlags::TRANSFER_SRC
             | vk::ImageUsageFlags::SAMPLED;
@@ -549,14 +578,14 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         let names: Vec<&str> = timings.iter().map(|t| t.name.as_str()).collect();
         assert_eq!(names, ao_pass.passes());
         let got = engine.read(readback.1, pixels);
-        // D32 is bit-identical; D16 and D24 are sampled through the device's UNORM
-        // conversion, whose last bit may differ from the CPU's division.
+        // D32 and linear R32 are bit-identical; D16 and D24 are sampled through the device's
+        // UNORM conversion, whose last bit may differ from the CPU's division.
         let worst = got
             .iter()
             .zip(&expected)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0f32, f32::max);
-        let tolerance = if format == vk::Format::D32_SFLOAT {
+        let tolerance = if matches!(format, vk::Format::D32_SFLOAT | vk::Format::R32_SFLOAT) {
             0.0
         } else {
             1e-5

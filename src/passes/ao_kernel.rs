@@ -3,7 +3,8 @@
 //! the same bindings and push constants, each reading linear depth through the shared depth
 //! tile; they differ only in their shader.
 //!
-//! Reads: linear depth as [`Access::ComputeSampledRead`].
+//! Reads: linear depth as [`Access::ComputeStorageRead`] (`imageLoad`: on CPU devices an
+//! image load costs about half a sampled fetch, which handles mip levels per lane).
 //! Writes: the AO image (R32F, k_A) as [`Access::ComputeStorageWrite`].
 
 use std::sync::Arc;
@@ -88,7 +89,7 @@ impl AoKernel {
         let kernel = ComputeKernel::new(
             ctx,
             spirv,
-            &[Binding::SampledImage, Binding::StorageImage],
+            &[Binding::StorageImage, Binding::StorageImage],
             std::mem::size_of::<AoConstants>() as u32,
             &[group, apron, use_tile, skip_empty, variant.specialization()],
         )?;
@@ -119,7 +120,7 @@ impl AoKernel {
         (linear_depth, output): (ResourceId, ResourceId),
         constants: &AoConstants,
     ) -> Result<()> {
-        tracker.use_as(linear_depth, Access::ComputeSampledRead)?;
+        tracker.use_as(linear_depth, Access::ComputeStorageRead)?;
         tracker.use_as(output, Access::ComputeStorageWrite)?;
         let extent = vk::Extent2D {
             width: constants.extent[0],

@@ -1,9 +1,9 @@
 //! The separable depth-aware (bilateral) blur: a horizontal pass into a temporary image,
 //! then a vertical pass into the output (`glsl/blur.comp`).
 //!
-//! Horizontal pass reads: linear depth and the AO input as [`Access::ComputeSampledRead`];
+//! Horizontal pass reads: linear depth and the AO input as [`Access::ComputeStorageRead`];
 //! writes the temporary as [`Access::ComputeStorageWrite`].
-//! Vertical pass reads: linear depth and the temporary as [`Access::ComputeSampledRead`];
+//! Vertical pass reads: linear depth and the temporary as [`Access::ComputeStorageRead`];
 //! writes the output as [`Access::ComputeStorageWrite`].
 
 use std::sync::Arc;
@@ -75,10 +75,12 @@ pub struct BilateralBlur {
 
 impl BilateralBlur {
     /// A blur of `radius` (1 to [`MAX_BLUR_RADIUS`]) from `input` through `temporary` into
-    /// `output`.
+    /// `output`. `shared_span`: each workgroup loads its span into shared memory first (for
+    /// GPUs); otherwise every tap reads the images (faster on CPU devices; the same result).
     pub fn new(
         ctx: &Arc<Context>,
         radius: u32,
+        shared_span: bool,
         linear_depth: vk::ImageView,
         input: vk::ImageView,
         temporary: vk::ImageView,
@@ -91,14 +93,12 @@ impl BilateralBlur {
                 "a blur of radius 0 is not created",
             ));
         }
-        let bindings = [
-            Binding::SampledImage,
-            Binding::SampledImage,
-            Binding::StorageImage,
-        ];
+        let bindings = [Binding::StorageImage; 3];
         let size = std::mem::size_of::<BlurConstants>() as u32;
-        let horizontal = ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &[])?;
-        let vertical = ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &[])?;
+        let specialization = [u32::from(shared_span)];
+        let kernel =
+            || ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &specialization);
+        let (horizontal, vertical) = (kernel()?, kernel()?);
         // SAFETY: the sets are new and unused; the owner drops the blur before the images.
         unsafe {
             horizontal.bind_images(&[linear_depth, input, temporary]);
@@ -111,7 +111,7 @@ impl BilateralBlur {
         })
     }
 
-    /// What a pass reads and writes: (sampled reads, storage write).
+    /// What a pass reads and writes: (storage reads, storage write).
     pub fn accesses(axis: BlurAxis, r: &BlurResources) -> ([ResourceId; 2], ResourceId) {
         match axis {
             BlurAxis::Horizontal => ([r.linear_depth, r.input], r.temporary),
@@ -136,7 +136,7 @@ impl BilateralBlur {
     ) -> Result<()> {
         let (reads, write) = Self::accesses(axis, resources);
         for read in reads {
-            tracker.use_as(read, Access::ComputeSampledRead)?;
+            tracker.use_as(read, Access::ComputeStorageRead)?;
         }
         tracker.use_as(write, Access::ComputeStorageWrite)?;
         let (kernel, length, across, vertical) = match axis {

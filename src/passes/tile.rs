@@ -13,7 +13,8 @@ pub struct DepthTile {
     pub group: u32,
     /// Pixels loaded around the group on each side.
     pub apron: u32,
-    /// false: every sample is fetched from the image (for speed comparisons).
+    /// false: every sample is fetched from the image, and the blur reads its taps from the
+    /// images instead of a shared span (faster on CPU devices; the same results).
     pub enabled: bool,
     /// Background pixels return 1 at once; false only to measure what that saves (they
     /// then run the whole kernel at a stand-in depth and still return 1).
