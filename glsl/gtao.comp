@@ -54,6 +54,8 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
     float inv_steps = 1.0 / float(pc.steps);
     float inv_falloff = 20.0 / pc.radius;
     float r2_max = pc.radius * pc.radius;
+    float sin_bias = pc.sin_bias;
+    float thickness = pc.thickness;
     // The tangent on this side: the end of the mask.
     float tangent = 0.5 * float(SECTORS) * (1.0 + side);
     for (uint s = 0u; s < pc.steps; ++s) {
@@ -69,8 +71,8 @@ uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_l
         // Samples at or below the bias angle above the tangent plane or farther than R do not
         // occlude (nor the shaded point itself, whose sines are not numbers): selected, not
         // branched around (horizon_sample).
-        bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max && sin_front > pc.sin_bias;
-        float sin_back = slab_back_sine(normal, front, h, height);
+        bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max && sin_front > sin_bias;
+        float sin_back = slab_back_sine(normal, front, h, height, thickness);
         float falloff = clamp((pc.radius - r2 * inv_dist) * inv_falloff, 0.0, 1.0);
         float front_at =
             mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
@@ -92,21 +94,24 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     float width = PI / float(SECTORS);
     float visible = 0.0;
     float unoccluded = 0.0;
-    for (uint d = 0u; d < pc.directions; ++d) {
-        // Slices cover half a turn: each has two sides.
-        float phi = PI * float(d) / float(pc.directions) + rotation;
+    // Slices cover half a turn (each has two sides), from the pixel's rotation in steps of
+    // pi / D: the slice direction turns by a fixed rotation each slice, with no per-slice
+    // trigonometry.
+    vec2 slice_cs = vec2(cos(rotation), sin(rotation));
+    float turn = PI / float(pc.directions);
+    mat2 next_slice = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+    for (uint d = 0u; d < pc.directions; ++d, slice_cs = next_slice * slice_cs) {
         // Screen y points down, view y up.
-        vec2 screen_dir = vec2(cos(phi), -sin(phi));
-        vec3 slice_dir = vec3(cos(phi), sin(phi), 0.0);
+        vec2 screen_dir = vec2(slice_cs.x, -slice_cs.y);
+        vec3 slice_dir = vec3(slice_cs, 0.0);
         vec3 ortho = slice_dir - dot(slice_dir, view_dir) * view_dir;
         vec3 axis = safe_normalize(cross(ortho, view_dir));
         vec3 projected = normal - axis * dot(normal, axis);
         float projected_len = length(projected);
-        if (!(projected_len > 1e-6)) {
-            // The normal lies along the slice's axis: the slice's arc has no weight.
-            continue;
-        }
-        float inv_projected_len = 1.0 / projected_len;
+        // A normal along the slice's axis leaves the slice's arc no weight (selected, not
+        // branched around, as the samples are; the clamp keeps the reciprocal finite).
+        float weight = projected_len > 1e-6 ? projected_len : 0.0;
+        float inv_projected_len = 1.0 / max(projected_len, 1e-6);
         float cos_view = clamp(dot(projected, view_dir) * inv_projected_len, -1.0, 1.0);
         // n = +-acos(cos_view), so cos(n) and sin(n) need no trigonometry of their own.
         float n_sign = dot(ortho, projected) < 0.0 ? -1.0 : 1.0;
@@ -130,10 +135,10 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
             uint run = run_length >= 32 ? 0xFFFFFFFFu : ((1u << uint(run_length)) - 1u);
             open_mask &= ~(run << uint(first));
         }
-        visible += projected_len * open;
+        visible += weight * open;
         // The whole half-disk: arc_integral from n - pi/2 to n + pi/2, where cos(2 t - n) is
         // -cos(n) at both ends, in closed form.
-        unoccluded += projected_len * (cos_n + n * sin_n);
+        unoccluded += weight * (cos_n + n * sin_n);
     }
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }

@@ -25,7 +25,9 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     float jitter = step_jitter(pixel);
     float step_px = radius_px / float(pc.steps);
     float r2_max = pc.radius * pc.radius;
-    float sector_width = (1.0 - pc.sin_bias) / float(SECTORS);
+    float sin_bias = pc.sin_bias;
+    float thickness = pc.thickness;
+    float sector_width = (1.0 - sin_bias) / float(SECTORS);
     float occlusion = 0.0;
     for (uint d = 0u; d < pc.directions; ++d) {
         float angle = 2.0 * PI * float(d) / float(pc.directions) + rotation;
@@ -39,12 +41,12 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             float r2 = dot(h, h);
             float height = dot(normal, h);
             float sin_front = height * inversesqrt(r2);
-            float sin_back = slab_back_sine(normal, front, h, height);
+            float sin_back = slab_back_sine(normal, front, h, height, thickness);
             // Samples farther than R do not occlude (nor the shaded point itself, whose
             // sines are not numbers): selected, not branched around (horizon_sample).
             bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max;
             uint bits =
-                occludes ? sector_bits(sin_back, sin_front, pc.sin_bias, sector_width) : 0u;
+                occludes ? sector_bits(sin_back, sin_front, sin_bias, sector_width) : 0u;
             uint added = bits & ~mask;
             occlusion += float(bitCount(added)) * sector_width * (1.0 - r2 / r2_max);
             mask |= bits;

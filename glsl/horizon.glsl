@@ -22,8 +22,9 @@ float horizon_radius_px(float depth) {
 // The start offset of the steps, in [0, 1): a permutation of the rotation pattern, so that
 // jitter and rotation are decorrelated.
 float step_jitter(ivec2 pixel) {
-    uint index = uint(pixel.y & 3) * 4u + uint(pixel.x & 3);
-    return (ROTATION_PATTERN[(index * 7u + 5u) & 15u] + 0.5) / 16.0;
+    // The pattern's entry at index (4 y + x) * 7 + 5 mod 16 instead of 4 y + x.
+    uint index = (uint(pixel.y & 3) * 4u + uint(pixel.x & 3)) * 7u + 5u;
+    return (float(bayer4(ivec2(index & 3u, (index >> 2u) & 3u))) + 0.5) / 16.0;
 }
 
 // A depth sample along a screen direction: its front view point, and whether it counts
@@ -47,20 +48,21 @@ HorizonSample horizon_sample(ivec2 centre, vec2 direction, float distance_px) {
 }
 
 // The sine of the elevation, above the plane of `normal`, of the back of a sample's slab:
-// the point `pc.thickness` behind the sample's front along its view ray. `h` is the front
+// the point `thickness` (pc.thickness) behind the sample's front along its view ray, which
+// kernels read once before their loops (inside a loop, a push constant read costs a
+// per-lane load on CPU devices). `h` is the front
 // minus the shaded point and `height` = normal . h. With b = h + T u (u the unit view ray through the front),
 // normal . b and |b|^2 = |h|^2 + T (2 h . u + T) follow from values the caller has: two
 // reciprocal square roots, where normalising b itself costs a root and three divisions more.
-float slab_back_sine(vec3 normal, vec3 front, vec3 h, float height) {
+float slab_back_sine(vec3 normal, vec3 front, vec3 h, float height, float thickness) {
     vec3 ray = front * inversesqrt(dot(front, front));
-    // Infinitely thick: the back is at infinity along the view ray.
-    if (!(pc.thickness > 0.0)) {
-        return dot(normal, ray);
-    }
-    float back_height = height + pc.thickness * dot(normal, ray);
-    float back_r2 = dot(h, h) + pc.thickness * (2.0 * dot(h, ray) + pc.thickness);
+    float ray_height = dot(normal, ray);
+    float back_height = height + thickness * ray_height;
+    float back_r2 = dot(h, h) + thickness * (2.0 * dot(h, ray) + thickness);
     // A back point on the shaded point itself (or rounded past it) blocks no direction.
-    return back_r2 > 0.0 ? back_height * inversesqrt(back_r2) : 0.0;
+    float finite = back_r2 > 0.0 ? back_height * inversesqrt(back_r2) : 0.0;
+    // Infinitely thick: the back is at infinity along the view ray.
+    return thickness > 0.0 ? finite : ray_height;
 }
 
 const uint SECTORS = 32u;

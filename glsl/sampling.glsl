@@ -6,18 +6,25 @@
 
 const float PI = 3.14159265358979;
 
-// A 4x4 ordered-dither (Bayer) matrix: neighbouring pixels get rotations far apart, so the
-// pattern's structure is high-frequency noise that a small blur removes.
-const float ROTATION_PATTERN[16] = float[16](
-    0.0, 8.0, 2.0, 10.0,
-    12.0, 4.0, 14.0, 6.0,
-    3.0, 11.0, 1.0, 9.0,
-    15.0, 7.0, 13.0, 5.0);
+// The 4x4 ordered-dither (Bayer) matrix, row by row
+//     0  8  2 10
+//    12  4 14  6
+//     3 11  1  9
+//    15  7 13  5
+// at (x, y) mod 4, computed from the bits of x ^ y and y (bit-reversed interleave) instead
+// of read from a table: a constant array indexed per pixel becomes a local array every
+// invocation fills first on some drivers (lavapipe). Neighbouring pixels get values far
+// apart, so the pattern's structure is high-frequency noise that a small blur removes.
+uint bayer4(ivec2 pixel) {
+    uint x = uint(pixel.x & 3);
+    uint y = uint(pixel.y & 3);
+    uint d = x ^ y;
+    return ((d & 1u) << 3u) | ((y & 1u) << 2u) | (d & 2u) | ((y & 2u) >> 1u);
+}
 
 // The rotation angle of a pixel, in [0, 2 pi).
 float pixel_rotation(ivec2 pixel) {
-    uint index = uint(pixel.y & 3) * 4u + uint(pixel.x & 3);
-    return (ROTATION_PATTERN[index] + 0.5) * (2.0 * PI / 16.0);
+    return (float(bayer4(pixel)) + 0.5) * (2.0 * PI / 16.0);
 }
 
 // The base-2 radical inverse (van der Corput) of i, in [0, 1).
