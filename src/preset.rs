@@ -24,13 +24,13 @@ impl HorizonSteps {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
-    /// The cheapest: 8 samples, HBAO 4 x 4, GTAO 2 x 4.
+    /// The cheapest: 8 samples, HBAO 4 x 4, GTAO 1 x 4.
     Low,
-    /// The default: 16 samples, HBAO 4 x 8, GTAO 2 x 6.
+    /// The default: 16 samples, HBAO 4 x 8, GTAO 1 x 8.
     Medium,
-    /// 32 samples, HBAO 12 x 8, GTAO 4 x 8.
+    /// 32 samples, HBAO 12 x 8, GTAO 2 x 12.
     High,
-    /// The most expensive: 64 samples, HBAO 16 x 8, GTAO 8 x 8.
+    /// The most expensive: 64 samples, HBAO 16 x 8, GTAO 4 x 16.
     Ultra,
 }
 
@@ -73,15 +73,15 @@ impl Preset {
     }
 
     /// The settings of each level. Medium is the default: 16 samples, HBAO 4 directions x 8
-    /// steps, GTAO 2 slices x 6 steps per side. With the blur and the 4 x 4 rotation
+    /// steps, GTAO 1 slice x 8 steps per side. With the blur and the 4 x 4 rotation
     /// pattern's 16 rotations, more directions or slices buy little and more steps buy
-    /// accuracy (BENCHMARKS.md).
+    /// accuracy; a gtao slice costs about as much as four steps (BENCHMARKS.md).
     pub fn quality(self) -> Quality {
         let (samples, hbao, gtao) = match self {
-            Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(2, 4)),
-            Preset::Medium => (16, HorizonSteps::new(4, 8), HorizonSteps::new(2, 6)),
-            Preset::High => (32, HorizonSteps::new(12, 8), HorizonSteps::new(4, 8)),
-            Preset::Ultra => (64, HorizonSteps::new(16, 8), HorizonSteps::new(8, 8)),
+            Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(1, 4)),
+            Preset::Medium => (16, HorizonSteps::new(4, 8), HorizonSteps::new(1, 8)),
+            Preset::High => (32, HorizonSteps::new(12, 8), HorizonSteps::new(2, 12)),
+            Preset::Ultra => (64, HorizonSteps::new(16, 8), HorizonSteps::new(4, 16)),
         };
         Quality {
             samples,

@@ -8,7 +8,7 @@ use glam::DMat4;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::passes::ao_kernel::AoConstants;
-use crate::passes::blur::validate_blur_radius;
+use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
 use crate::passes::kernel_variant::KernelVariant;
 use crate::passes::tile::DepthTile;
 use crate::preset::{HorizonSteps, Preset};
@@ -170,7 +170,7 @@ impl AoSettings {
             max_radius_px: 128.0,
             thickness: Some(1.0),
             bias_degrees: 0.0,
-            blur_radius: 4,
+            blur_radius: DEFAULT_BLUR_RADIUS,
             tile: DepthTile::default(),
             variant: KernelVariant::default(),
         }
@@ -369,7 +369,7 @@ mod tests {
         assert_eq!(ao.constants(Method::Gtao, &frame(0)).thickness, 2.0);
         ao.thickness = None;
         assert_eq!(ao.constants(Method::Hbao, &frame(0)).thickness, 0.0);
-        assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 2);
+        assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 1);
         assert_eq!(ao.constants(Method::Hbao, &frame(0)).directions, 4);
     }
 }

@@ -424,7 +424,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         );
         assert_eq!(
             report["settings"]["gtao"],
-            serde_json::json!({"directions": 2, "steps": 6})
+            serde_json::json!({"directions": 1, "steps": 8})
         );
         assert_eq!(report["preset"], "medium");
         let names: Vec<&str> = report["passes"]

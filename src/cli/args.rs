@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
+use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
 use vkao::scene::Far;
 
 /// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
@@ -278,7 +279,7 @@ pub struct KernelArgs {
 
     /// Radius in pixels of the depth-aware blur after each AO kernel (0 to 32); 0 turns the
     /// blur passes off entirely.
-    #[arg(long, value_name = "K", default_value_t = 4)]
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_BLUR_RADIUS)]
     pub blur_radius: u32,
 
     /// Read every depth sample from the image instead of the shared-memory tile (the result

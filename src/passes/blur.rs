@@ -14,6 +14,10 @@ use crate::error::{Error, Result};
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
+/// The default blur radius: over the 4 x 4 rotation pattern, 3 is as accurate as 4 or better
+/// on every bench scene (BENCHMARKS.md) for less work.
+pub const DEFAULT_BLUR_RADIUS: u32 = 3;
+
 /// The largest blur radius `glsl/blur.comp`'s shared span holds.
 pub const MAX_BLUR_RADIUS: u32 = 32;
 
