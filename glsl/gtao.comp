@@ -41,44 +41,74 @@ float sector_position(float c, float side) {
     return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * fast_acos(clamp(c, -1.0, 1.0)));
 }
 
-// Marks the sectors one side of a slice occludes. `side` is +1 or -1. Step s lies at
-// 1 + (R - 1) t^1.5 pixels, t = (s + jitter) / steps: at least a pixel out, so that no step
-// lands on the pixel itself (as XeGTAO's minimum offset), and denser near the pixel, where
-// a nearby occluder's elevation changes fastest with distance, but less so than XeGTAO's
-// t^2, which leaves the outer part of R (the tops of walls) to a single step. Measured
-// against the reference (BENCHMARKS.md), t^1.5 beats t^2 on all three bench scenes; t and
-// sqrt(t) do better still on walls and boxes but worse on the organic Wuson model.
-uint occlude_side(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
-                  vec2 direction, float side, float radius_px, float jitter) {
-    uint mask = 0u;
-    float inv_steps = 1.0 / float(pc.steps);
-    float inv_falloff = 20.0 / pc.radius;
-    float r2_max = pc.radius * pc.radius;
-    float sin_bias = pc.sin_bias;
-    float thickness = pc.thickness;
+// What a sample is tested against, read from the push constants once per pixel (inside a
+// loop, a push constant read costs a per-lane load on CPU devices).
+struct SampleLimits {
+    float radius;
+    float r2_max;
+    // 1 / (the last 5% of R), where the falloff acts.
+    float inv_falloff;
+    float sin_bias;
+    float thickness;
+};
+
+SampleLimits sample_limits() {
+    return SampleLimits(pc.radius, pc.radius * pc.radius, 20.0 / pc.radius, pc.sin_bias,
+                        pc.thickness);
+}
+
+// The sectors the sample `distance_px` pixels along `direction` occludes on `side` (+1 or
+// -1) of the slice; 0 when it does not occlude.
+uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
+                    vec2 direction, float side, float distance_px, SampleLimits limits) {
+    HorizonSample sample_point = horizon_sample(pixel, direction, distance_px);
+    vec3 front = sample_point.front;
+    vec3 h = front - position;
+    float height = dot(normal, h);
+    float r2 = dot(h, h);
+    float inv_dist = inversesqrt(r2);
+    float sin_front = height * inv_dist;
+    // Samples at or below the bias angle above the tangent plane or farther than R do not
+    // occlude (nor the shaded point itself, whose sines are not numbers): selected, not
+    // branched around (horizon_sample).
+    bool occludes =
+        sample_point.valid && r2 > 0.0 && r2 < limits.r2_max && sin_front > limits.sin_bias;
+    // A sample's slice angle from its elevation above the tangent plane: within the slice,
+    // sin(elevation above the slice's tangent) = N . h / (|h| |projected N|), and the angle
+    // from the projected normal is its arc cosine. Samples sit at pixel centres, up to half
+    // a pixel off the slice plane; measured this way an open plane's own samples lie exactly
+    // on the tangent (angles measured from the view vector would tilt them above it).
+    float sin_back = slab_back_sine(normal, front, h, height, limits.thickness);
+    // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
+    // towards the tangent): the sample's front sinks to the tangent as it nears R.
+    float falloff = clamp((limits.radius - r2 * inv_dist) * limits.inv_falloff, 0.0, 1.0);
     // The tangent on this side: the end of the mask.
     float tangent = 0.5 * float(SECTORS) * (1.0 + side);
+    float front_at = mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
+    float back_at = sector_position(sin_back * inv_projected_len, side);
+    uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
+    return occludes ? span : 0u;
+}
+
+// The sectors a slice's samples occlude, both sides in one loop (they share each step's
+// distance). Step s lies at 1 + (R - 1) t^1.5 pixels, t = (s + jitter) / steps: at least a
+// pixel out, so that no step lands on the pixel itself (as XeGTAO's minimum offset), and
+// denser near the pixel, where a nearby occluder's elevation changes fastest with distance,
+// but less so than XeGTAO's t^2, which leaves the outer part of R (the tops of walls) to a
+// single step. Measured against the reference (BENCHMARKS.md), t^1.5 beats t^2 on all three
+// bench scenes; t and sqrt(t) do better still on walls and boxes but worse on the organic
+// Wuson model.
+uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
+                   vec2 direction, float radius_px, float jitter, SampleLimits limits) {
+    uint mask = 0u;
+    float inv_steps = 1.0 / float(pc.steps);
     for (uint s = 0u; s < pc.steps; ++s) {
         float t = (float(s) + jitter) * inv_steps;
-        HorizonSample sample_point =
-            horizon_sample(pixel, direction, mix(1.0, radius_px, t * sqrt(t)));
-        vec3 front = sample_point.front;
-        vec3 h = front - position;
-        float height = dot(normal, h);
-        float r2 = dot(h, h);
-        float inv_dist = inversesqrt(r2);
-        float sin_front = height * inv_dist;
-        // Samples at or below the bias angle above the tangent plane or farther than R do not
-        // occlude (nor the shaded point itself, whose sines are not numbers): selected, not
-        // branched around (horizon_sample).
-        bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max && sin_front > sin_bias;
-        float sin_back = slab_back_sine(normal, front, h, height, thickness);
-        float falloff = clamp((pc.radius - r2 * inv_dist) * inv_falloff, 0.0, 1.0);
-        float front_at =
-            mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
-        float back_at = sector_position(sin_back * inv_projected_len, side);
-        uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
-        mask |= occludes ? span : 0u;
+        float distance_px = mix(1.0, radius_px, t * sqrt(t));
+        mask |= sample_sectors(pixel, position, normal, inv_projected_len, direction, 1.0,
+                               distance_px, limits)
+              | sample_sectors(pixel, position, normal, inv_projected_len, -direction, -1.0,
+                               distance_px, limits);
     }
     return mask;
 }
@@ -91,6 +121,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec3 view_dir = safe_normalize(-position);
     float rotation = pixel_rotation(pixel) * 0.5;
     float jitter = step_jitter(pixel);
+    SampleLimits limits = sample_limits();
     float width = PI / float(SECTORS);
     float visible = 0.0;
     float unoccluded = 0.0;
@@ -119,10 +150,8 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         float cos_n = cos_view;
         float sin_n = n_sign * sqrt(1.0 - cos_view * cos_view);
         float start = n - HALF_PI;
-        uint mask = occlude_side(pixel, position, normal, inv_projected_len, screen_dir, 1.0,
-                                 radius_px, jitter)
-                  | occlude_side(pixel, position, normal, inv_projected_len, -screen_dir, -1.0,
-                                 radius_px, jitter);
+        uint mask = occlude_slice(pixel, position, normal, inv_projected_len, screen_dir,
+                                  radius_px, jitter, limits);
         // The open sectors come in a few runs: integrate each run once, at its two ends.
         float open = 0.0;
         uint open_mask = ~mask;
