@@ -8,10 +8,11 @@
 // against popping; it costs 0.002 RMSE against the hard-edged ground truth on boxes).
 //
 // The slice's visible half-disk, angles t in [n - pi/2, n + pi/2] from the view vector
-// (n: the projected normal's angle), is split into 32 sectors; each sample occludes the
-// sectors between its slab's front and back (horizon.glsl), and the visible arc is the sum
-// of the closed-form integral over the sectors left open. With infinite thickness this is
-// the classic two-horizon GTAO.
+// (n: the projected normal's angle), is split into 32 sectors, uniform in the squared cosine
+// of the angle from the projected normal on each side (sector_position); each sample
+// occludes the sectors between its slab's front and back (horizon.glsl), and the visible
+// arc is the sum of the closed-form integral over the sectors left open. With infinite
+// thickness this is the classic two-horizon GTAO.
 //
 // The slices' sum is divided by what it would be with nothing occluded (which is 1 only in
 // expectation over slice angles): a ratio estimator of the same k_A that is exactly 1 on an
@@ -34,58 +35,76 @@ float arc_integral(float t, float n, float cos_n, float sin_n) {
     return t < 0.0 ? -a : a;
 }
 
-// The position, in sectors from the slice's start n - pi/2, of the direction on `side` at
-// angle acos(c) from the projected normal: n + side acos(c) in slice angles, where the
-// slice's n cancels (fast_acos: its 6.8e-5 rad are 0.07% of a sector).
-float sector_position(float c, float side) {
-    return 0.5 * float(SECTORS) * (1.0 + side * (2.0 / PI) * fast_acos(clamp(c, -1.0, 1.0)));
+// Sectors are uniform in the squared cosine of the angle from the projected normal, c^2, on
+// each side: position 16 (1 + side (1 - c^2)) from the slice's start, the normal at 16, the
+// tangents at 0 and 32. For a normal facing the camera each sector then holds the same
+// share of the cosine-weighted arc (the integrand sin(u) cos(u) is d(c^2) / 2), and a
+// sample's position needs no root or arc cosine: c^2 = (N . h)^2 / (|h|^2 |projected N|^2).
+// Directions below the tangent plane (c <= 0) sit at the tangent.
+float sector_position(float signed_height, float height_sq, float inv_r2_plen2, float side) {
+    float c2 = signed_height > 0.0 ? clamp(height_sq * inv_r2_plen2, 0.0, 1.0) : 0.0;
+    return 0.5 * float(SECTORS) * (1.0 + side * (1.0 - c2));
+}
+
+// The slice angle (from the view vector) of the boundary at `position` sectors: the inverse
+// of sector_position, n + side asin(sqrt(q)) with q = |position - 16| / 16 = 1 - c^2.
+float boundary_angle(float position, float n) {
+    float half_mask = 0.5 * float(SECTORS);
+    float side = position >= half_mask ? 1.0 : -1.0;
+    float sine = sqrt(abs(position - half_mask) / half_mask);
+    return n + side * (HALF_PI - fast_acos(sine));
 }
 
 // What a sample is tested against, read from the push constants once per pixel (inside a
 // loop, a push constant read costs a per-lane load on CPU devices).
 struct SampleLimits {
-    float radius;
     float r2_max;
-    // 1 / (the last 5% of R), where the falloff acts.
+    // 1 / (R^2 - (0.95 R)^2): the falloff acts over the last 5% of R.
     float inv_falloff;
-    float sin_bias;
+    float sin_bias_sq;
     float thickness;
 };
 
 SampleLimits sample_limits() {
-    return SampleLimits(pc.radius, pc.radius * pc.radius, 20.0 / pc.radius, pc.sin_bias,
-                        pc.thickness);
+    float r2_max = pc.radius * pc.radius;
+    return SampleLimits(r2_max, 1.0 / (r2_max * (1.0 - 0.95 * 0.95)),
+                        pc.sin_bias * pc.sin_bias, pc.thickness);
 }
 
 // The sectors the sample `distance_px` pixels along `direction` occludes on `side` (+1 or
 // -1) of the slice; 0 when it does not occlude.
-uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
+uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
                     vec2 direction, float side, float distance_px, SampleLimits limits) {
     HorizonSample sample_point = horizon_sample(pixel, direction, distance_px);
     vec3 front = sample_point.front;
     vec3 h = front - position;
     float height = dot(normal, h);
     float r2 = dot(h, h);
-    float inv_dist = inversesqrt(r2);
-    float sin_front = height * inv_dist;
+    float inv_r2 = 1.0 / r2;
     // Samples at or below the bias angle above the tangent plane or farther than R do not
-    // occlude (nor the shaded point itself, whose sines are not numbers): selected, not
-    // branched around (horizon_sample).
-    bool occludes =
-        sample_point.valid && r2 > 0.0 && r2 < limits.r2_max && sin_front > limits.sin_bias;
-    // A sample's slice angle from its elevation above the tangent plane: within the slice,
-    // sin(elevation above the slice's tangent) = N . h / (|h| |projected N|), and the angle
-    // from the projected normal is its arc cosine. Samples sit at pixel centres, up to half
-    // a pixel off the slice plane; measured this way an open plane's own samples lie exactly
-    // on the tangent (angles measured from the view vector would tilt them above it).
-    float sin_back = slab_back_sine(normal, front, h, height, limits.thickness);
+    // occlude (nor the shaded point itself, whose values are not numbers): selected, not
+    // branched around (horizon_sample). With a bias of 0 or more, height > bias |h| is
+    // height > 0 and height^2 > bias^2 |h|^2.
+    bool occludes = sample_point.valid && r2 > 0.0 && r2 < limits.r2_max && height > 0.0
+                 && height * height > limits.sin_bias_sq * r2;
+    // A sample's angle in the slice from its elevation above the tangent plane: within the
+    // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|), the
+    // cosine of the angle from the projected normal. Samples sit at pixel centres, up to
+    // half a pixel off the slice plane; measured this way an open plane's own samples lie
+    // exactly on the tangent (angles measured from the view vector would tilt them above
+    // it).
+    SlabBack back = slab_back(normal, front, h, height, limits.thickness);
     // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
-    // towards the tangent): the sample's front sinks to the tangent as it nears R.
-    float falloff = clamp((limits.radius - r2 * inv_dist) * limits.inv_falloff, 0.0, 1.0);
+    // towards the tangent), linear in |h|^2: the sample's front sinks to the tangent as it
+    // nears R.
+    float falloff = clamp((limits.r2_max - r2) * limits.inv_falloff, 0.0, 1.0);
     // The tangent on this side: the end of the mask.
     float tangent = 0.5 * float(SECTORS) * (1.0 + side);
-    float front_at = mix(tangent, sector_position(sin_front * inv_projected_len, side), falloff);
-    float back_at = sector_position(sin_back * inv_projected_len, side);
+    float front_at = mix(tangent,
+                         sector_position(height, height * height, inv_r2 * inv_plen2, side),
+                         falloff);
+    float back_at = sector_position(back.height, back.height * back.height,
+                                    inv_plen2 / back.r2, side);
     uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
     return occludes ? span : 0u;
 }
@@ -98,16 +117,16 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_projected
 // single step. Measured against the reference (BENCHMARKS.md), t^1.5 beats t^2 on all three
 // bench scenes; t and sqrt(t) do better still on walls and boxes but worse on the organic
 // Wuson model.
-uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_projected_len,
+uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
                    vec2 direction, float radius_px, float jitter, SampleLimits limits) {
     uint mask = 0u;
     float inv_steps = 1.0 / float(pc.steps);
     for (uint s = 0u; s < pc.steps; ++s) {
         float t = (float(s) + jitter) * inv_steps;
         float distance_px = mix(1.0, radius_px, t * sqrt(t));
-        mask |= sample_sectors(pixel, position, normal, inv_projected_len, direction, 1.0,
+        mask |= sample_sectors(pixel, position, normal, inv_plen2, direction, 1.0,
                                distance_px, limits)
-              | sample_sectors(pixel, position, normal, inv_projected_len, -direction, -1.0,
+              | sample_sectors(pixel, position, normal, inv_plen2, -direction, -1.0,
                                distance_px, limits);
     }
     return mask;
@@ -122,7 +141,6 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     float rotation = pixel_rotation(pixel) * 0.5;
     float jitter = step_jitter(pixel);
     SampleLimits limits = sample_limits();
-    float width = PI / float(SECTORS);
     float visible = 0.0;
     float unoccluded = 0.0;
     // Slices cover half a turn (each has two sides), from the pixel's rotation in steps of
@@ -149,8 +167,8 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         float n = n_sign * fast_acos(cos_view);
         float cos_n = cos_view;
         float sin_n = n_sign * sqrt(1.0 - cos_view * cos_view);
-        float start = n - HALF_PI;
-        uint mask = occlude_slice(pixel, position, normal, inv_projected_len, screen_dir,
+        uint mask = occlude_slice(pixel, position, normal,
+                                  inv_projected_len * inv_projected_len, screen_dir,
                                   radius_px, jitter, limits);
         // The open sectors come in a few runs: integrate each run once, at its two ends.
         float open = 0.0;
@@ -159,8 +177,9 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
             int first = findLSB(open_mask);
             int run_length = findLSB(~(open_mask >> uint(first)));
             run_length = run_length < 0 ? 32 - first : run_length;
-            open += arc_integral(start + float(first + run_length) * width, n, cos_n, sin_n)
-                  - arc_integral(start + float(first) * width, n, cos_n, sin_n);
+            float last_angle = boundary_angle(float(first + run_length), n);
+            open += arc_integral(last_angle, n, cos_n, sin_n)
+                  - arc_integral(boundary_angle(float(first), n), n, cos_n, sin_n);
             uint run = run_length >= 32 ? 0xFFFFFFFFu : ((1u << uint(run_length)) - 1u);
             open_mask &= ~(run << uint(first));
         }

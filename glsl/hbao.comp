@@ -41,7 +41,9 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             float r2 = dot(h, h);
             float height = dot(normal, h);
             float sin_front = height * inversesqrt(r2);
-            float sin_back = slab_back_sine(normal, front, h, height, thickness);
+            SlabBack back = slab_back(normal, front, h, height, thickness);
+            // A back point on the shaded point itself (or rounded past it) blocks nothing.
+            float sin_back = back.r2 > 0.0 ? back.height * inversesqrt(back.r2) : 0.0;
             // Samples farther than R do not occlude (nor the shaded point itself, whose
             // sines are not numbers): selected, not branched around (horizon_sample).
             bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max;

@@ -47,22 +47,26 @@ HorizonSample horizon_sample(ivec2 centre, vec2 direction, float distance_px) {
     return result;
 }
 
-// The sine of the elevation, above the plane of `normal`, of the back of a sample's slab:
-// the point `thickness` (pc.thickness) behind the sample's front along its view ray, which
-// kernels read once before their loops (inside a loop, a push constant read costs a
-// per-lane load on CPU devices). `h` is the front
-// minus the shaded point and `height` = normal . h. With b = h + T u (u the unit view ray through the front),
-// normal . b and |b|^2 = |h|^2 + T (2 h . u + T) follow from values the caller has: two
-// reciprocal square roots, where normalising b itself costs a root and three divisions more.
-float slab_back_sine(vec3 normal, vec3 front, vec3 h, float height, float thickness) {
+// The back of a sample's slab, the point `thickness` (pc.thickness, which kernels read once
+// before their loops: inside a loop a push constant read costs a per-lane load on CPU
+// devices) behind the sample's front along its view ray, seen from the shaded point: the
+// height of b = back - point above the plane of `normal`, and |b|^2, so that
+// height / sqrt(r2) is the sine of its elevation. `h` is the front minus the shaded point
+// and `height` = normal . h. With u the unit view ray through the front, normal . b and
+// |b|^2 = |h|^2 + T (2 h . u + T) follow from values the caller has.
+struct SlabBack {
+    float height;
+    float r2;
+};
+
+SlabBack slab_back(vec3 normal, vec3 front, vec3 h, float height, float thickness) {
     vec3 ray = front * inversesqrt(dot(front, front));
-    float ray_height = dot(normal, ray);
-    float back_height = height + thickness * ray_height;
-    float back_r2 = dot(h, h) + thickness * (2.0 * dot(h, ray) + thickness);
-    // A back point on the shaded point itself (or rounded past it) blocks no direction.
-    float finite = back_r2 > 0.0 ? back_height * inversesqrt(back_r2) : 0.0;
-    // Infinitely thick: the back is at infinity along the view ray.
-    return thickness > 0.0 ? finite : ray_height;
+    SlabBack finite = SlabBack(height + thickness * dot(normal, ray),
+                               dot(h, h) + thickness * (2.0 * dot(h, ray) + thickness));
+    // Infinitely thick: the back is at infinity along the view ray, in the direction of the
+    // front itself.
+    SlabBack infinite = SlabBack(dot(normal, front), dot(front, front));
+    return thickness > 0.0 ? finite : infinite;
 }
 
 const uint SECTORS = 32u;
