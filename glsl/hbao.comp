@@ -29,9 +29,12 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     float thickness = pc.thickness;
     float sector_width = (1.0 - sin_bias) / float(SECTORS);
     float occlusion = 0.0;
-    for (uint d = 0u; d < pc.directions; ++d) {
-        float angle = 2.0 * PI * float(d) / float(pc.directions) + rotation;
-        vec2 direction = vec2(cos(angle), sin(angle));
+    // Directions cover a whole turn from the pixel's rotation in steps of 2 pi / D: each
+    // turns the last by a fixed rotation, with no trigonometry per direction.
+    vec2 direction = vec2(cos(rotation), sin(rotation));
+    float turn = 2.0 * PI / float(pc.directions);
+    mat2 next_direction = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+    for (uint d = 0u; d < pc.directions; ++d, direction = next_direction * direction) {
         uint mask = 0u;
         for (uint s = 0u; s < pc.steps; ++s) {
             HorizonSample sample_point =
