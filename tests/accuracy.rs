@@ -47,7 +47,7 @@ fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
         assert!(report.interior.pixels > (width * height) as usize / 4);
         report.interior.rmse
     };
-    // Measured here: ssao 0.092, hemi 0.057, hbao 0.048, gtao 0.028.
+    // Measured here: ssao 0.091, hemi 0.056, hbao 0.048, gtao 0.027.
     let (gtao, hbao) = (rmse(Method::Gtao), rmse(Method::Hbao));
     assert!(gtao < 0.035, "gtao RMSE {gtao}");
     assert!(hbao < 0.06, "hbao RMSE {hbao}");

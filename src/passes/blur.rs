@@ -14,9 +14,10 @@ use crate::error::{Error, Result};
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
-/// The default blur radius: over the 4 x 4 rotation pattern, 3 is as accurate as 4 or better
-/// on every bench scene (BENCHMARKS.md) for less work.
-pub const DEFAULT_BLUR_RADIUS: u32 = 3;
+/// The default blur radius. 3 measures as accurate against the reference (within 0.001 RMSE
+/// on every bench scene, BENCHMARKS.md), but leaves visible grain where one gtao slice per
+/// pixel meets the edge of a contact shadow at 960 x 540; 4 does not.
+pub const DEFAULT_BLUR_RADIUS: u32 = 4;
 
 /// The largest blur radius `glsl/blur.comp`'s shared span holds.
 pub const MAX_BLUR_RADIUS: u32 = 32;
