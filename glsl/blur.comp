@@ -122,7 +122,7 @@ void main() {
             gaussian *= ratio;
             ratio *= step_ratio;
         }
-        // The centre always weighs 1, so weights > 0.
+        // The centre weighs 1 (to the recurrence's rounding), so weights > 0.
         result = clamp(sum / weights, 0.0, 1.0);
     }
     imageStore(ao_out, pixel_at(along, across), vec4(result));

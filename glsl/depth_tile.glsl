@@ -2,12 +2,13 @@
 //
 // A workgroup of TILE_GROUP x TILE_GROUP threads loads the linear depth of its pixels plus
 // an apron of TILE_APRON pixels on each side into shared memory, once, with one barrier.
-// tile_depth() reads from the tile when the pixel lies in it and falls back to a
-// point-sampled fetch from the depth image otherwise. With USE_TILE false every read is a
-// fetch: the direct-fetch variant, for speed comparisons; both give identical values.
+// tile_depth() reads from the tile when the pixel lies in it and falls back to an image
+// load otherwise. With USE_TILE false every read is an image load: the direct-fetch
+// variant, faster on CPU devices; both give identical values.
 //
-// The including kernel declares `linear_depth` (sampler2D of linear depth, 0 = background)
-// before including this file; the functions take the image's extent as an argument.
+// The including kernel declares `linear_depth` (a readonly r32f storage image of linear
+// depth, 0 = background) before including this file; the functions take the image's extent
+// as an argument.
 
 #ifndef VKAO_DEPTH_TILE_GLSL
 #define VKAO_DEPTH_TILE_GLSL

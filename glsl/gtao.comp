@@ -11,8 +11,8 @@
 // (n: the projected normal's angle), is split into 32 sectors, uniform in the squared cosine
 // of the angle from the projected normal on each side (sector_position); each sample
 // occludes the sectors between its slab's front and back (horizon.glsl), and the visible
-// arc is the sum of the closed-form integral over the sectors left open. With infinite
-// thickness this is the classic two-horizon GTAO.
+// arc is the closed-form integral over the sectors left open (the whole arc less that over
+// the occluded runs). With infinite thickness this is the classic two-horizon GTAO.
 //
 // The slices' sum is divided by what it would be with nothing occluded (which is 1 only in
 // expectation over slice angles): a ratio estimator of the same k_A that is exactly 1 on an
@@ -103,8 +103,9 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
     float front_at = mix(tangent,
                          sector_position(height, height * height, inv_r2 * inv_plen2, side),
                          falloff);
+    // A back point on the shaded point itself (or rounded past it) is taken at the tangent.
     float back_at = sector_position(back.height, back.height * back.height,
-                                    inv_plen2 / back.r2, side);
+                                    back.r2 > 0.0 ? inv_plen2 / back.r2 : 0.0, side);
     uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
     return occludes ? span : 0u;
 }
@@ -146,9 +147,8 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     // Slices cover half a turn (each has two sides), from the pixel's rotation in steps of
     // pi / D: the slice direction turns by a fixed rotation each slice, with no per-slice
     // trigonometry.
-    vec2 slice_cs = vec2(cos(rotation), sin(rotation));
-    float turn = PI / float(pc.directions);
-    mat2 next_slice = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+    vec2 slice_cs = rotation_by(rotation) * vec2(1.0, 0.0);
+    mat2 next_slice = rotation_by(PI / float(pc.directions));
     for (uint d = 0u; d < pc.directions; ++d, slice_cs = next_slice * slice_cs) {
         // Screen y points down, view y up.
         vec2 screen_dir = vec2(slice_cs.x, -slice_cs.y);
@@ -170,23 +170,25 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         uint mask = occlude_slice(pixel, position, normal,
                                   inv_projected_len * inv_projected_len, screen_dir,
                                   radius_px, jitter, limits);
-        // The open sectors come in a few runs: integrate each run once, at its two ends.
-        float open = 0.0;
-        uint open_mask = ~mask;
-        while (open_mask != 0u) {
-            int first = findLSB(open_mask);
-            int run_length = findLSB(~(open_mask >> uint(first)));
-            run_length = run_length < 0 ? 32 - first : run_length;
-            float last_angle = boundary_angle(float(first + run_length), n);
-            open += arc_integral(last_angle, n, cos_n, sin_n)
-                  - arc_integral(boundary_angle(float(first), n), n, cos_n, sin_n);
-            uint run = run_length >= 32 ? 0xFFFFFFFFu : ((1u << uint(run_length)) - 1u);
-            open_mask &= ~(run << uint(first));
-        }
-        visible += weight * open;
         // The whole half-disk: arc_integral from n - pi/2 to n + pi/2, where cos(2 t - n) is
         // -cos(n) at both ends, in closed form.
-        unoccluded += weight * (cos_n + n * sin_n);
+        float whole = cos_n + n * sin_n;
+        // The occluded sectors come in a few runs: integrate each run once, at its two ends,
+        // and subtract, so that an open slice is exactly its whole (and costs no run).
+        float occluded = 0.0;
+        uint rest = mask;
+        while (rest != 0u) {
+            int first = findLSB(rest);
+            int run_length = findLSB(~(rest >> uint(first)));
+            run_length = run_length < 0 ? 32 - first : run_length;
+            float last_angle = boundary_angle(float(first + run_length), n);
+            occluded += arc_integral(last_angle, n, cos_n, sin_n)
+                      - arc_integral(boundary_angle(float(first), n), n, cos_n, sin_n);
+            uint run = run_length >= 32 ? 0xFFFFFFFFu : ((1u << uint(run_length)) - 1u);
+            rest &= ~(run << uint(first));
+        }
+        visible += weight * (whole - occluded);
+        unoccluded += weight * whole;
     }
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }

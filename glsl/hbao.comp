@@ -31,9 +31,8 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     float occlusion = 0.0;
     // Directions cover a whole turn from the pixel's rotation in steps of 2 pi / D: each
     // turns the last by a fixed rotation, with no trigonometry per direction.
-    vec2 direction = vec2(cos(rotation), sin(rotation));
-    float turn = 2.0 * PI / float(pc.directions);
-    mat2 next_direction = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+    vec2 direction = rotation_by(rotation) * vec2(1.0, 0.0);
+    mat2 next_direction = rotation_by(2.0 * PI / float(pc.directions));
     for (uint d = 0u; d < pc.directions; ++d, direction = next_direction * direction) {
         uint mask = 0u;
         for (uint s = 0u; s < pc.steps; ++s) {
@@ -45,7 +44,8 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             float height = dot(normal, h);
             float sin_front = height * inversesqrt(r2);
             SlabBack back = slab_back(normal, front, h, height, thickness);
-            // A back point on the shaded point itself (or rounded past it) blocks nothing.
+            // A back point on the shaded point itself (or rounded past it) is taken at the
+            // tangent plane.
             float sin_back = back.r2 > 0.0 ? back.height * inversesqrt(back.r2) : 0.0;
             // Samples farther than R do not occlude (nor the shaded point itself, whose
             // sines are not numbers): selected, not branched around (horizon_sample).
@@ -53,7 +53,9 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             uint bits =
                 occludes ? sector_bits(sin_back, sin_front, sin_bias, sector_width) : 0u;
             uint added = bits & ~mask;
-            occlusion += float(bitCount(added)) * sector_width * (1.0 - r2 / r2_max);
+            // Selected too: a dropped sample's r2 may be infinite or not a number.
+            float falloff = occludes ? 1.0 - r2 / r2_max : 0.0;
+            occlusion += float(bitCount(added)) * sector_width * falloff;
             mask |= bits;
         }
     }

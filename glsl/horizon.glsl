@@ -90,8 +90,8 @@ uint sector_bits(float lo, float hi, float start, float width) {
 }
 
 // acos(x) for x in [-1, 1] within 6.8e-5 radians (Abramowitz and Stegun 4.4.45): a sqrt and
-// three multiply-adds where the library acos costs several times that; the error is under a
-// thousandth of a sector.
+// three multiply-adds where the library acos costs several times that; the error is about a
+// thousandth of gtao's narrowest sector (1/16 rad wide, at the normal).
 float fast_acos(float x) {
     float a = abs(x);
     float r = sqrt(1.0 - a) * (1.5707288 + a * (-0.2121144 + a * (0.0742610 - 0.0187293 * a)));

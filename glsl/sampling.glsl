@@ -22,6 +22,14 @@ uint bayer4(ivec2 pixel) {
     return ((d & 1u) << 3u) | ((y & 1u) << 2u) | (d & 2u) | ((y & 2u) >> 1u);
 }
 
+// The rotation by `angle` (radians, counter-clockwise): kernels turn their directions by
+// one fixed rotation per step instead of a cos and sin each.
+mat2 rotation_by(float angle) {
+    float c = cos(angle);
+    float s = sin(angle);
+    return mat2(c, s, -s, c);
+}
+
 // The rotation angle of a pixel, in [0, 2 pi).
 float pixel_rotation(ivec2 pixel) {
     return (float(bayer4(pixel)) + 0.5) * (2.0 * PI / 16.0);

@@ -11,12 +11,13 @@
 //! # States on entry and exit (in the manner of the HBAO+ and CACAO headers)
 //!
 //! - **Depth** (`FrameInput::depth_state`): on entry in the layout, after the stage and
-//!   access the host states; a view of the depth aspect only. vkao samples it in compute and
-//!   on exit leaves it in the same layout, made available for the same stage and access.
-//!   Formats: D16_UNORM, X8_D24_UNORM_PACK32, D24_UNORM_S8_UINT, D32_SFLOAT,
-//!   D32_SFLOAT_S8_UINT, or R32_SFLOAT already holding linear view depth (0 = background),
-//!   in which case the linearisation pass is not created and the image needs STORAGE usage
-//!   (the AO and blur passes read it with `imageLoad`, in GENERAL layout).
+//!   access the host states. vkao reads it in compute and on exit leaves it in the same
+//!   layout, made available for the same stage and access. Formats: D16_UNORM,
+//!   X8_D24_UNORM_PACK32, D24_UNORM_S8_UINT, D32_SFLOAT or D32_SFLOAT_S8_UINT (a view of the
+//!   depth aspect only, sampled by the linearisation pass), or R32_SFLOAT already holding
+//!   linear view depth: finite values, 0 for background, positive elsewhere (a colour view;
+//!   no linearisation pass is created and nothing cleans the values, and the image needs
+//!   STORAGE usage: the AO and blur passes read it with `imageLoad`, in GENERAL layout).
 //! - **Output**: an R8_UNORM, R16_SFLOAT or R32_SFLOAT image the size of the view (the whole
 //!   depth image, or `EngineConfig::view` inside it when the host renders a guard band) with
 //!   TRANSFER_DST usage, holding k_A after the frame. Its contents on entry are discarded;

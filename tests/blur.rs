@@ -16,12 +16,14 @@ use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submit
 const WIDTH: u32 = 48;
 const HEIGHT: u32 = 20;
 
-fn image(ctx: &Arc<Context>, name: &str, usage: vk::ImageUsageFlags) -> Image {
+fn image(
+    ctx: &Arc<Context>,
+    name: &str,
+    extent: vk::Extent2D,
+    usage: vk::ImageUsageFlags,
+) -> Image {
     let desc = ImageDesc {
-        extent: vk::Extent2D {
-            width: WIDTH,
-            height: HEIGHT,
-        },
+        extent,
         format: AO_FORMAT,
         usage,
         aspect: vk::ImageAspectFlags::COLOR,
@@ -33,19 +35,35 @@ fn image(ctx: &Arc<Context>, name: &str, usage: vk::ImageUsageFlags) -> Image {
 /// and reads the result back; both variants (shared span and direct reads) must give
 /// exactly the same values.
 fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
-    let shared = blur_variant(depth, ao, radius, world_radius, true);
-    let direct = blur_variant(depth, ao, radius, world_radius, false);
+    let extent = vk::Extent2D {
+        width: WIDTH,
+        height: HEIGHT,
+    };
+    blur_sized(extent, depth, ao, radius, world_radius)
+}
+
+/// [`blur`] of an image of any size.
+fn blur_sized(
+    extent: vk::Extent2D,
+    depth: &[f32],
+    ao: &[f32],
+    radius: u32,
+    world_radius: f32,
+) -> Vec<f32> {
+    let shared = blur_variant(extent, depth, ao, radius, world_radius, true);
+    let direct = blur_variant(extent, depth, ao, radius, world_radius, false);
     assert!(
         shared
             .iter()
             .zip(&direct)
             .all(|(a, b)| a.to_bits() == b.to_bits()),
-        "the shared-span and direct blurs differ"
+        "the shared-span and direct blurs differ (radius {radius})"
     );
     shared
 }
 
 fn blur_variant(
+    extent: vk::Extent2D,
     depth: &[f32],
     ao: &[f32],
     radius: u32,
@@ -54,12 +72,13 @@ fn blur_variant(
 ) -> Vec<f32> {
     let ctx = context();
     let upload = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST;
-    let depth_image = image(&ctx, "depth", upload);
-    let input = image(&ctx, "ao", upload);
-    let temporary = image(&ctx, "temporary", vk::ImageUsageFlags::STORAGE);
+    let depth_image = image(&ctx, "depth", extent, upload);
+    let input = image(&ctx, "ao", extent, upload);
+    let temporary = image(&ctx, "temporary", extent, vk::ImageUsageFlags::STORAGE);
     let output = image(
         &ctx,
         "output",
+        extent,
         vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
     );
     let staging_depth = Buffer::with_data(
@@ -74,7 +93,7 @@ fn blur_variant(
     let readback = Buffer::new(
         &ctx,
         "readback",
-        u64::from(WIDTH * HEIGHT) * 4,
+        u64::from(extent.width * extent.height) * 4,
         vk::BufferUsageFlags::TRANSFER_DST,
         MemoryLocation::GpuToCpu,
     )
@@ -235,5 +254,48 @@ fn background_stays_exactly_one_and_gives_nothing_to_its_neighbours() {
             let k = blurred[(y * WIDTH + x) as usize];
             assert!((k - 0.8).abs() < 1e-3, "({x}, {y}): {k}");
         }
+    }
+}
+
+#[test]
+fn both_variants_agree_across_workgroups_at_every_radius() {
+    // 150 x 70: three 64-pixel groups per row (the last partial) and two per column, so
+    // spans start inside the image and cross group borders; depth steps every 37 pixels,
+    // a background column and row, and noisy AO.
+    let extent = vk::Extent2D {
+        width: 150,
+        height: 70,
+    };
+    let mut state = 777u32;
+    let mut depth = Vec::new();
+    let mut ao = Vec::new();
+    for y in 0..extent.height {
+        for x in 0..extent.width {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let background = (70..73).contains(&x) || y == 33;
+            depth.push(if background {
+                0.0
+            } else {
+                10.0 + (x / 37) as f32 + 0.01 * y as f32
+            });
+            ao.push((state >> 8) as f32 / (1u32 << 24) as f32);
+        }
+    }
+    for radius in [1, 4, 32] {
+        // blur_sized asserts that the shared span and direct reads agree bit for bit.
+        let blurred = blur_sized(extent, &depth, &ao, radius, 1.0);
+        let mut changed = 0;
+        for (i, &k) in blurred.iter().enumerate() {
+            if depth[i] == 0.0 {
+                assert_eq!(k, 1.0, "background must stay exactly 1 (radius {radius})");
+            } else {
+                assert!((0.0..=1.0).contains(&k), "radius {radius}: {k}");
+                changed += usize::from(k != ao[i]);
+            }
+        }
+        assert!(
+            changed > blurred.len() / 2,
+            "radius {radius}: the blur did nothing"
+        );
     }
 }

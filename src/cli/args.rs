@@ -282,13 +282,15 @@ pub struct KernelArgs {
     #[arg(long, value_name = "K", default_value_t = DEFAULT_BLUR_RADIUS)]
     pub blur_radius: u32,
 
-    /// Read every depth sample from the image instead of the shared-memory tile (the result
-    /// is identical). Without this flag or --shared-tile, CPU devices (lavapipe) read
-    /// directly, where it is faster, and GPUs through the tile.
+    /// Read every depth sample from the image instead of the shared-memory tile, and the
+    /// blur's taps from the images instead of a shared span (the result is identical).
+    /// Without this flag or --shared-tile, CPU devices (lavapipe) read directly, where it
+    /// is faster, and GPUs through the tile.
     #[arg(long, conflicts_with = "shared_tile")]
     pub direct_fetch: bool,
 
-    /// Read depth through the shared-memory tile on every device, CPUs included.
+    /// Read depth through the shared-memory tile, and the blur through its shared span, on
+    /// every device, CPUs included.
     #[arg(long)]
     pub shared_tile: bool,
 

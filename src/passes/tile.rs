@@ -26,7 +26,8 @@ impl Default for DepthTile {
     /// normal-reconstruction read (5 per pixel) and the nearest samples. Measured on
     /// lavapipe (BENCHMARKS.md): 8x8 and 16x16 cost the same, a wider apron costs more than
     /// it saves, and the direct-fetch variant is fastest there, since a CPU's shared memory
-    /// is no faster than its texel fetch; the tile is for GPUs.
+    /// is no faster than an image load (and is read one lane at a time under a partial
+    /// mask); the tile is for GPUs.
     fn default() -> Self {
         DepthTile {
             group: 8,
