@@ -25,9 +25,11 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     float jitter = step_jitter(pixel);
     float step_px = radius_px / float(pc.steps);
     float r2_max = pc.radius * pc.radius;
+    float inv_r2_max = 1.0 / r2_max;
     float sin_bias = pc.sin_bias;
     float thickness = pc.thickness;
     float sector_width = (1.0 - sin_bias) / float(SECTORS);
+    float inv_sector_width = 1.0 / sector_width;
     float occlusion = 0.0;
     // Directions cover a whole turn from the pixel's rotation in steps of 2 pi / D: each
     // turns the last by a fixed rotation, with no trigonometry per direction.
@@ -51,10 +53,10 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             // sines are not numbers): selected, not branched around (horizon_sample).
             bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max;
             uint bits =
-                occludes ? sector_bits(sin_back, sin_front, sin_bias, sector_width) : 0u;
+                occludes ? sector_bits(sin_back, sin_front, sin_bias, inv_sector_width) : 0u;
             uint added = bits & ~mask;
             // Selected too: a dropped sample's r2 may be infinite or not a number.
-            float falloff = occludes ? 1.0 - r2 / r2_max : 0.0;
+            float falloff = occludes ? 1.0 - r2 * inv_r2_max : 0.0;
             occlusion += float(bitCount(added)) * sector_width * falloff;
             mask |= bits;
         }

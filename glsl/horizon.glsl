@@ -83,10 +83,11 @@ uint sector_span(float lo, float hi) {
     return bits << uint(min(first, float(SECTORS) - 1.0));
 }
 
-// The sectors of a mask of SECTORS sectors of `width`, starting at `start`, whose centres
-// lie in [lo, hi].
-uint sector_bits(float lo, float hi, float start, float width) {
-    return sector_span((lo - start) / width, (hi - start) / width);
+// The sectors of a mask of SECTORS sectors of width 1 / `inv_width`, starting at `start`,
+// whose centres lie in [lo, hi] (the reciprocal, once per pixel, saves two divisions a
+// sample).
+uint sector_bits(float lo, float hi, float start, float inv_width) {
+    return sector_span((lo - start) * inv_width, (hi - start) * inv_width);
 }
 
 // acos(x) for x in [-1, 1] within 6.8e-5 radians (Abramowitz and Stegun 4.4.45): a sqrt and
