@@ -32,6 +32,19 @@ fn vkao_with_env(args: &[&str], env: &[(&str, &str)]) -> Output {
         .expect("the vkao binary runs")
 }
 
+/// Checks that a run with `--validate` succeeded and that the layer delivered no message;
+/// returns its stdout. `context` prefixes the failure messages.
+fn assert_clean_success(context: &str, output: &Output) -> String {
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{context}{stdout}{stderr}");
+    assert!(
+        stderr.contains("validation: 0 warnings, 0 errors"),
+        "{context}{stderr}"
+    );
+    stdout
+}
+
 /// Runs `vkao render ARGS --out DIR` and checks the error contract; returns the error line.
 fn expect_error(tag: &str, args: &[&str]) -> String {
     expect_error_with_env(tag, args, &[])
@@ -214,13 +227,7 @@ fn an_output_folder_that_cannot_be_made_is_a_clear_error() {
 #[test]
 fn stress_prints_every_row_passing() {
     let output = vkao(&["stress", "--validate"]);
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stdout}{stderr}");
-    assert!(
-        stderr.contains("validation: 0 warnings, 0 errors"),
-        "{stderr}"
-    );
+    let stdout = assert_clean_success("", &output);
     let rows: Vec<&str> = stdout
         .lines()
         .filter(|l| l.ends_with("pass") || l.ends_with("FAIL"))
@@ -284,13 +291,7 @@ fn render_writes_depth_and_a_report_in_every_convention() {
         ];
         args.extend_from_slice(extra);
         let output = vkao(&args);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert!(output.status.success(), "{tag}: {stderr}");
-        assert!(
-            stderr.contains("validation: 0 warnings, 0 errors"),
-            "{tag}: {stderr}"
-        );
-        let stdout = String::from_utf8_lossy(&output.stdout);
+        let stdout = assert_clean_success(&format!("{tag}: "), &output);
         assert!(
             stdout.contains("depth.exr") && stdout.contains("prepass"),
             "{stdout}"
@@ -386,13 +387,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             "--out",
             out.to_str().unwrap(),
         ]);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert!(output.status.success(), "{stderr}");
-        assert!(
-            stderr.contains("validation: 0 warnings, 0 errors"),
-            "{stderr}"
-        );
-        let stdout = String::from_utf8_lossy(&output.stdout);
+        let stdout = assert_clean_success("", &output);
         for method in ["ssao", "hemi", "hbao", "gtao"] {
             let (w, h, ao) = read_exr(&out.join(format!("ao-{method}.exr")));
             assert_eq!((w, h), (48, 32));
@@ -534,12 +529,7 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
         "--out",
         out.to_str().unwrap(),
     ]);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stderr}");
-    assert!(
-        stderr.contains("validation: 0 warnings, 0 errors"),
-        "{stderr}"
-    );
+    assert_clean_success("", &output);
     for name in [
         "bench.md",
         "bench.json",
@@ -599,12 +589,7 @@ fn timing_writes_a_row_per_method_variant_and_size() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stderr}");
-    assert!(
-        stderr.contains("validation: 0 warnings, 0 errors"),
-        "{stderr}"
-    );
+    assert_clean_success("", &output);
     let report: serde_json::Value = read_json(&out.join("timing.json"));
     let rows = report["rows"].as_array().unwrap();
     // 4 methods x 3 variants x 2 sizes.

@@ -488,22 +488,21 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
                 frame.render_from_depth(&values).unwrap().ao[0].1.clone(),
             )
         };
-        let (aspect, view_aspect, usage) = match format {
-            vk::Format::R32_SFLOAT => (
-                vk::ImageAspectFlags::COLOR,
-                vk::ImageAspectFlags::COLOR,
-                vk::ImageUsageFlags::STORAGE,
-            ),
-            vk::Format::D24_UNORM_S8_UINT => (
-                vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL,
+        // The image's aspects (for the upload's barrier), its view's, and its usage.
+        let aspect = match format {
+            vk::Format::R32_SFLOAT => vk::ImageAspectFlags::COLOR,
+            vk::Format::D24_UNORM_S8_UINT => {
+                vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+            }
+            _ => vk::ImageAspectFlags::DEPTH,
+        };
+        let (view_aspect, usage) = if linear_input {
+            (vk::ImageAspectFlags::COLOR, vk::ImageUsageFlags::STORAGE)
+        } else {
+            (
                 vk::ImageAspectFlags::DEPTH,
                 vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            ),
-            _ => (
-                vk::ImageAspectFlags::DEPTH,
-                vk::ImageAspectFlags::DEPTH,
-                vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            ),
+            )
         };
         let usage = usage | vk::ImageUsageFlags::TRANSFER_DST;
         let depth = engine.image(format, extent, usage, view_aspect);
