@@ -41,8 +41,9 @@ float arc_integral(float t, float n, float cos_n, float sin_n) {
 // share of the cosine-weighted arc (the integrand sin(u) cos(u) is d(c^2) / 2), and a
 // sample's position needs no root or arc cosine: c^2 = (N . h)^2 / (|h|^2 |projected N|^2).
 // Directions below the tangent plane (c <= 0) sit at the tangent.
-float sector_position(float signed_height, float height_sq, float inv_r2_plen2, float side) {
-    float c2 = signed_height > 0.0 ? clamp(height_sq * inv_r2_plen2, 0.0, 1.0) : 0.0;
+// `height` is N . h of the direction, `inv_r2_plen2` 1 / (|h|^2 |projected N|^2).
+float sector_position(float height, float inv_r2_plen2, float side) {
+    float c2 = height > 0.0 ? clamp(height * height * inv_r2_plen2, 0.0, 1.0) : 0.0;
     return 0.5 * float(SECTORS) * (1.0 + side * (1.0 - c2));
 }
 
@@ -100,12 +101,10 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
     float falloff = clamp((limits.r2_max - r2) * limits.inv_falloff, 0.0, 1.0);
     // The tangent on this side: the end of the mask.
     float tangent = 0.5 * float(SECTORS) * (1.0 + side);
-    float front_at = mix(tangent,
-                         sector_position(height, height * height, inv_r2 * inv_plen2, side),
-                         falloff);
+    float front_at = mix(tangent, sector_position(height, inv_r2 * inv_plen2, side), falloff);
     // A back point on the shaded point itself (or rounded past it) is taken at the tangent.
-    float back_at = sector_position(back.height, back.height * back.height,
-                                    back.r2 > 0.0 ? inv_plen2 / back.r2 : 0.0, side);
+    float back_at =
+        sector_position(back.height, back.r2 > 0.0 ? inv_plen2 / back.r2 : 0.0, side);
     uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
     return occludes ? span : 0u;
 }
