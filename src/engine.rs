@@ -5,7 +5,8 @@
 //! Context::from_host(instance, device, physical_device, queue_family)   once
 //! EngineAo::new(ctx, config, depth, output)     once per size (binds the host's views)
 //! EngineAo::record(cmd, &FrameInput)            every frame, between the host's passes
-//! EngineAo::last_timings()                      whenever; never waits
+//! EngineAo::last_timings()                      whenever; never waits, no Vulkan call
+//! EngineAo::frame_finished()                    optional, once the host knows a frame ran
 //! ```
 //!
 //! # States on entry and exit (in the manner of the HBAO+ and CACAO headers)
@@ -39,16 +40,15 @@ use std::sync::Arc;
 use ash::vk;
 use glam::Mat4;
 
+use crate::chain::{AoChain, ChainDesc, ChainFrame, DepthSource};
 use crate::error::{Error, Result};
-use crate::frame::storage_image;
-use crate::frame::Recorder;
 use crate::method::Method;
-use crate::passes::ao_kernel::AoKernel;
-use crate::passes::blur::{BilateralBlur, BlurResources};
-use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::pass_id::PassId;
+use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
-use crate::vk::{Access, BarrierTracker, Context, Image, PassTime, Timer};
+use crate::vk::recorder::{check, Recorder, Use};
+use crate::vk::{Access, BarrierTracker, Context, PassTime, Timer};
 
 /// A host's image: its handle, a view, its format and size.
 #[derive(Debug, Clone, Copy)]
@@ -106,21 +106,28 @@ pub struct FrameInput {
     pub output_final: HostState,
 }
 
+/// The GPU times of one frame recorded with an [`EngineAo`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameTimings {
+    /// Which frame: 0 for the first [`EngineAo::record`], counting every call since.
+    pub frame: u64,
+    /// Each pass's time, in the order of [`EngineAo::passes`].
+    pub passes: Vec<PassTime>,
+}
+
 /// AO for one host depth image and one output image.
 pub struct EngineAo {
     ctx: Arc<Context>,
-    config: EngineConfig,
+    method: Method,
     depth: HostImage,
     output: HostImage,
     view: vk::Rect2D,
-    // Passes hold descriptors pointing at the images: declared first, dropped first.
-    linearize: Option<LinearDepthPass>,
-    kernel: AoKernel,
-    blur: Option<(BilateralBlur, Image, Image)>,
-    raw: Image,
-    linear: Option<Image>,
+    chain: AoChain,
     timer: Timer,
-    recorded: bool,
+    /// Frames recorded so far.
+    recorded: u64,
+    /// The latest frame whose times were read.
+    timings: Option<FrameTimings>,
 }
 
 fn depth_aspect_format(format: vk::Format) -> bool {
@@ -197,89 +204,54 @@ impl EngineAo {
         }
         let mut settings = config.settings.clone();
         settings.methods = vec![config.method];
-        settings.validate()?;
-        settings.tile.validate(ctx.info())?;
-        let storage = |name: &str, usage| storage_image(ctx, name, extent, usage);
-        let linear = if linear_input {
-            None
+        let source = if linear_input {
+            DepthSource::Linear(depth.view)
         } else {
-            Some(storage("linear depth", vk::ImageUsageFlags::empty())?)
+            DepthSource::Stored(depth.view)
         };
-        let linear_view = linear.as_ref().map_or(depth.view, |l| l.view);
-        let blurred = settings.blur_radius > 0;
-        let raw = storage(
-            "ao",
-            if blurred {
-                vk::ImageUsageFlags::empty()
-            } else {
-                vk::ImageUsageFlags::TRANSFER_SRC
-            },
-        )?;
-        let blur = if blurred {
-            let temporary = storage("ao blur temporary", vk::ImageUsageFlags::empty())?;
-            let result = storage("ao blurred", vk::ImageUsageFlags::TRANSFER_SRC)?;
-            let passes = BilateralBlur::new(
-                ctx,
-                settings.blur_radius,
-                settings.tile.enabled,
-                linear_view,
-                raw.view,
-                temporary.view,
-                result.view,
-            )?;
-            Some((passes, temporary, result))
-        } else {
-            None
-        };
-        let linearize = match &linear {
-            Some(l) => Some(LinearDepthPass::new(ctx, depth.view, l.view)?),
-            None => None,
-        };
-        let kernel = AoKernel::new(
+        let chain = AoChain::new(
             ctx,
-            (config.method, settings.variant),
-            settings.tile,
-            linear_view,
-            raw.view,
+            ChainDesc {
+                methods: &settings.methods,
+                settings: &settings,
+                extent,
+                depth: source,
+                readable_linear_depth: false,
+            },
         )?;
         Ok(EngineAo {
             ctx: ctx.clone(),
-            config: EngineConfig {
-                method: config.method,
-                view: Some(view),
-                settings,
-            },
+            method: config.method,
             depth,
             output,
             view,
-            linearize,
-            kernel,
-            blur,
-            raw,
-            linear,
-            timer: Timer::new(ctx, 5)?,
-            recorded: false,
+            timer: Timer::new(ctx, chain.passes().len() as u32 + 1)?,
+            chain,
+            recorded: 0,
+            timings: None,
         })
     }
 
+    /// The method recorded.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &AoSettings {
+        self.chain.settings()
+    }
+
     /// The passes this configuration records, in order.
-    pub fn passes(&self) -> Vec<String> {
-        let name = self.config.method.name();
-        let mut passes = Vec::new();
-        if self.linearize.is_some() {
-            passes.push("linear_depth".to_string());
-        }
-        passes.push(name.to_string());
-        if self.blur.is_some() {
-            passes.push(format!("{name}.blur_h"));
-            passes.push(format!("{name}.blur_v"));
-        }
-        passes.push("output".to_string());
+    pub fn passes(&self) -> Vec<PassId> {
+        let mut passes = self.chain.passes();
+        passes.push(PassId::Output);
         passes
     }
 
     /// Records the frame's AO into `cmd` (see the module docs for the states on entry and
-    /// exit).
+    /// exit). First reads the previous frame's times, which the contract says have finished
+    /// ([`Self::last_timings`]).
     ///
     /// # Safety
     /// `cmd` is recording on the context's device, outside any render pass, in the queue
@@ -288,12 +260,9 @@ impl EngineAo {
     /// `EngineAo` has finished on the GPU.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
+        // SAFETY: per the function's contract, the previous frame has finished.
+        unsafe { self.frame_finished()? };
         let device = self.ctx.device().clone();
-        let extent = self.depth.extent;
-        let constants = self
-            .config
-            .settings
-            .constants_for(self.config.method, extent, proj_scale);
         let mut tracker = BarrierTracker::new();
         let host_depth = input.depth_state.access();
         let depth = tracker.track_image(
@@ -308,109 +277,100 @@ impl EngineAo {
             vk::ImageAspectFlags::COLOR,
             Access::Nothing,
         );
-        let raw = self.raw.track(&mut tracker, "ao", Access::Nothing);
         let mut rec = Recorder {
             device: &device,
             cmd,
             tracker: &mut tracker,
             timer: &mut self.timer,
         };
+        let frame = ChainFrame {
+            mapping,
+            proj_scale,
+        };
+        let (view, output_image) = (self.view, self.output.image);
         // SAFETY (for the whole body): per the function's contract; every vkao image is
         // alive for as long as `self` is, and barriers precede every access (checked by
         // the tracker).
         unsafe {
             rec.timer.reset(cmd);
-            let linear = match (&self.linearize, &self.linear) {
-                (Some(pass), Some(image)) => {
-                    let linear = image.track(rec.tracker, "linear depth", Access::Nothing);
-                    rec.tracker.transition(depth, Access::ComputeSampledRead);
-                    rec.tracker.discard(linear, Access::ComputeStorageWrite);
-                    rec.timed("linear_depth", |cmd, tracker| {
-                        pass.record(cmd, tracker, (depth, linear), extent, mapping)
-                    })?;
-                    linear
-                }
-                _ => depth,
-            };
-            let blur = self.blur.as_ref().map(|(passes, temporary, blurred)| {
-                let ids = BlurResources {
-                    linear_depth: linear,
-                    input: raw,
-                    temporary: temporary.track(rec.tracker, "ao blur temporary", Access::Nothing),
-                    output: blurred.track(rec.tracker, "ao blurred", Access::Nothing),
-                };
-                (passes, ids, blurred)
-            });
-            let result_id = rec.kernel_and_blur(
-                &self.kernel,
-                (linear, raw),
-                blur.as_ref().map(|(passes, ids, _)| (*passes, ids)),
-                &constants,
-                extent,
-            )?;
-            let result = (
-                result_id,
-                blur.as_ref().map_or(&self.raw, |(_, _, blurred)| *blurred),
-            );
-            // Into the host's output format (a blit converts R32F to R8 or R16F): the view's
-            // rectangle of vkao's image onto the whole output.
-            rec.tracker.transition(result.0, Access::TransferRead);
-            rec.tracker.discard(output, Access::TransferWrite);
-            let view = self.view;
-            let corner = |x: i32, y: i32| vk::Offset3D { x, y, z: 0 };
-            let (w, h) = (view.extent.width as i32, view.extent.height as i32);
-            let (x0, y0) = (view.offset.x, view.offset.y);
-            let layers = vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            };
-            let regions = [vk::ImageBlit2::default()
-                .src_subresource(layers)
-                .src_offsets([
-                    corner(x0, y0),
-                    vk::Offset3D {
-                        z: 1,
-                        ..corner(x0 + w, y0 + h)
-                    },
-                ])
-                .dst_subresource(layers)
-                .dst_offsets([
-                    corner(0, 0),
-                    vk::Offset3D {
-                        z: 1,
-                        ..corner(w, h)
-                    },
-                ])];
-            let blit = vk::BlitImageInfo2::default()
-                .src_image(result.1.raw)
-                .src_image_layout(Access::TransferRead.info().layout)
-                .dst_image(self.output.image)
-                .dst_image_layout(Access::TransferWrite.info().layout)
-                .regions(&regions)
-                .filter(vk::Filter::NEAREST);
-            rec.timed("output", |cmd, tracker| {
-                tracker.use_as(result.0, Access::TransferRead)?;
-                tracker.use_as(output, Access::TransferWrite)?;
-                device.cmd_blit_image2(cmd, &blit);
-                Ok(())
+            self.chain.record(&mut rec, depth, &frame, |rec, result| {
+                let uses = [
+                    Use::keep(result.id, Access::TransferRead),
+                    Use::overwrite(output, Access::TransferWrite),
+                ];
+                let blit = blit_region(view);
+                let regions = [blit];
+                let info = vk::BlitImageInfo2::default()
+                    .src_image(result.image.raw)
+                    .src_image_layout(Access::TransferRead.info().layout)
+                    .dst_image(output_image)
+                    .dst_image_layout(Access::TransferWrite.info().layout)
+                    .regions(&regions)
+                    .filter(vk::Filter::NEAREST);
+                // Into the host's output format (a blit converts R32F to R8 or R16F): the
+                // view's rectangle of vkao's image onto the whole output.
+                rec.pass(PassId::Output, &uses, |cmd, tracker| {
+                    check(tracker, &uses)?;
+                    device.cmd_blit_image2(cmd, &info);
+                    Ok(())
+                })
             })?;
             // Hand both host images back: the output as asked, the depth as it came.
-            rec.tracker.transition(output, input.output_final.access());
-            rec.tracker.transition(depth, host_depth);
-            rec.tracker.record(&device, cmd);
+            rec.hand_over(&[
+                Use::keep(output, input.output_final.access()),
+                Use::keep(depth, host_depth),
+            ]);
         }
-        self.recorded = true;
+        self.recorded += 1;
         Ok(())
     }
 
-    /// The GPU times of the last frame whose results are available, without waiting;
-    /// `None` before the first frame completes.
-    pub fn last_timings(&self) -> Result<Option<Vec<PassTime>>> {
-        if !self.recorded {
-            return Ok(None);
+    /// Tells vkao that the last frame recorded with this `EngineAo` has finished on the GPU,
+    /// so that [`Self::last_timings`] gives its times now rather than at the next
+    /// [`Self::record`]. Never waits.
+    ///
+    /// # Safety
+    /// The last frame recorded has finished on the GPU (the host waited for its fence, or a
+    /// later submission's), or no frame was recorded.
+    pub unsafe fn frame_finished(&mut self) -> Result<()> {
+        let Some(frame) = self.recorded.checked_sub(1) else {
+            return Ok(());
+        };
+        if self.timings.as_ref().is_some_and(|t| t.frame == frame) {
+            return Ok(());
         }
-        self.timer.try_read()
+        // The queries were reset and written by that frame's command buffer, which has
+        // finished: reading them is defined (before the first frame has run, the pool was
+        // never reset, and is never read).
+        if let Some(passes) = self.timer.try_read()? {
+            self.timings = Some(FrameTimings { frame, passes });
+        }
+        Ok(())
     }
+
+    /// The times of the latest frame known to have finished: the one before the last
+    /// [`Self::record`] (the contract of `record` says it had finished), or the last one
+    /// after [`Self::frame_finished`]. `None` until then; never waits and makes no Vulkan
+    /// call.
+    pub fn last_timings(&self) -> Option<&FrameTimings> {
+        self.timings.as_ref()
+    }
+}
+
+/// The blit of `view`'s rectangle of vkao's image onto the whole output.
+fn blit_region(view: vk::Rect2D) -> vk::ImageBlit2<'static> {
+    let corner = |x: i32, y: i32, z: i32| vk::Offset3D { x, y, z };
+    let (w, h) = (view.extent.width as i32, view.extent.height as i32);
+    let (x0, y0) = (view.offset.x, view.offset.y);
+    let layers = vk::ImageSubresourceLayers {
+        aspect_mask: vk::ImageAspectFlags::COLOR,
+        mip_level: 0,
+        base_array_layer: 0,
+        layer_count: 1,
+    };
+    vk::ImageBlit2::default()
+        .src_subresource(layers)
+        .src_offsets([corner(x0, y0, 0), corner(x0 + w, y0 + h, 1)])
+        .dst_subresource(layers)
+        .dst_offsets([corner(0, 0, 0), corner(w, h, 1)])
 }

@@ -7,6 +7,7 @@ use ash::vk;
 /// Everything that can go wrong in vkao. Every variant's message is one line that says what
 /// was wrong and where, fit to be printed after `error: `.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The Vulkan loader library could not be loaded.
     #[error(
@@ -76,7 +77,20 @@ pub enum Error {
         message: String,
     },
 
-    /// A camera, size or setting that cannot produce an image.
+    /// A setting outside its valid range. `setting` is the library's name for it (the field
+    /// of [`crate::settings::AoSettings`] or [`crate::settings::FrameSettings`], such as
+    /// `blur_radius`); front ends map it to their own option names.
+    #[error("invalid setting `{setting}`: must be {valid}, got {got}")]
+    Setting {
+        /// The setting's name in the library.
+        setting: &'static str,
+        /// Its valid range, in words (`between 1 and 64`).
+        valid: String,
+        /// The value given.
+        got: String,
+    },
+
+    /// A camera, size or input that cannot produce an image.
     #[error("invalid {what}: {message}")]
     InvalidArgument {
         /// What was invalid, e.g. `camera` or `radius`.
@@ -84,6 +98,10 @@ pub enum Error {
         /// Why, naming the option and the value given.
         message: String,
     },
+
+    /// vkao broke one of its own invariants: a bug, never the caller's input.
+    #[error("internal error (please report): {0}")]
+    Invariant(String),
 
     /// Writing an output file failed.
     #[error("cannot write {path}: {message}")]
@@ -106,6 +124,19 @@ impl Error {
     /// A failed Vulkan call, named for the message.
     pub(crate) fn vk(call: &'static str) -> impl FnOnce(vk::Result) -> Error {
         move |result| Error::Vulkan { call, result }
+    }
+
+    /// A setting outside `valid` (see [`Error::Setting`]).
+    pub(crate) fn setting(
+        setting: &'static str,
+        valid: impl Into<String>,
+        got: impl ToString,
+    ) -> Error {
+        Error::Setting {
+            setting,
+            valid: valid.into(),
+            got: got.to_string(),
+        }
     }
 
     pub(crate) fn invalid(what: &'static str, message: impl Into<String>) -> Error {

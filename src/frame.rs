@@ -1,32 +1,33 @@
-//! One frame of a scene: depth prepass, linear depth, the AO kernels asked for with their
-//! blur, and readback; a batched barrier at every pass boundary and a timestamp scope
-//! around every pass.
+//! One frame of a scene: depth prepass, the AO chain (linear depth, the AO kernels asked for
+//! with their blur), and readback; a batched barrier at every pass boundary and a timestamp
+//! scope around every pass.
 //!
 //! This is the host side the CLI and the tests use: it owns the queue submission and reads
-//! the results back. The passes it records are the same ones an engine records into its own
-//! command buffer. Only what the configuration uses is created: no AO images or pipelines
-//! without a method, no blur images or pipelines with a blur radius of 0.
+//! the results back. The chain it records is the one an engine records into its own command
+//! buffer ([`crate::engine`]). Only what the configuration uses is created: no AO images or
+//! pipelines without a method, no blur images or pipelines with a blur radius of 0.
 
 use std::sync::Arc;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
+use crate::chain::{AoChain, ChainDesc, ChainFrame, DepthSource};
 use crate::error::{Error, Result};
 use crate::method::Method;
-use crate::passes::ao_kernel::{AoConstants, AoKernel};
-use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
-use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::pass_id::PassId;
+use crate::passes::ao_kernel::KernelCode;
+use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::prepass::{create_depth_image, DepthPrepass};
 use crate::scene::Mesh;
 pub use crate::settings::{AoSettings, FrameSettings};
+use crate::vk::recorder::{check, declare, Recorder, Use};
 use crate::vk::{
     Access, BarrierTracker, Buffer, Context, Image, ImageDesc, PassTime, ResourceId, Submitter,
     Timer,
 };
 
-/// The format of every AO image.
-pub const AO_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+pub use crate::chain::AO_FORMAT;
 
 /// What a rendered frame gives back.
 #[derive(Debug, Clone)]
@@ -39,54 +40,30 @@ pub struct FrameResult {
     pub pass_times: Vec<PassTime>,
 }
 
-/// The blur's passes and the two images it writes.
-struct BlurStage {
-    blur: BilateralBlur,
-    temporary: Image,
-    output: Image,
-}
-
-/// Everything the AO methods need; absent when no method is asked for.
-struct AoStage {
-    // Passes hold descriptors pointing at the images: declared first, dropped first.
-    kernels: Vec<AoKernel>,
-    blur: Option<BlurStage>,
-    raw: Image,
-    readbacks: Vec<Buffer>,
+/// Which depth image the chain's linearisation reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bound {
+    /// The prepass's D32 image.
+    Prepass,
+    /// The R32F image [`Frame::render_from_depth`] uploads stored values into.
+    Upload,
 }
 
 /// GPU resources for rendering frames of one scene at one size, convention and AO setting.
 pub struct Frame {
     ctx: Arc<Context>,
     settings: FrameSettings,
-    ao_settings: AoSettings,
-    ao: Option<AoStage>,
-    linearize: LinearDepthPass,
+    // The chain holds descriptors pointing at the depth images: declared first, dropped first.
+    chain: AoChain,
     prepass: DepthPrepass,
     depth: Image,
-    linear: Image,
+    /// Stored depth values handed in, created on the first [`Frame::render_from_depth`].
+    upload: Option<Image>,
+    bound: Bound,
     depth_readback: Buffer,
+    ao_readbacks: Vec<Buffer>,
     timer: Timer,
     submitter: Submitter,
-}
-
-/// An R32F image the compute passes write (plus `usage`).
-pub(crate) fn storage_image(
-    ctx: &Arc<Context>,
-    name: &str,
-    extent: vk::Extent2D,
-    usage: vk::ImageUsageFlags,
-) -> Result<Image> {
-    Image::new(
-        ctx,
-        name,
-        ImageDesc {
-            extent,
-            format: AO_FORMAT,
-            usage: vk::ImageUsageFlags::STORAGE | usage,
-            aspect: vk::ImageAspectFlags::COLOR,
-        },
-    )
 }
 
 fn readback_buffer(ctx: &Arc<Context>, name: &str, extent: vk::Extent2D) -> Result<Buffer> {
@@ -109,112 +86,70 @@ impl Frame {
         settings: FrameSettings,
         ao_settings: AoSettings,
     ) -> Result<Frame> {
-        settings.validate(ctx)?;
-        ao_settings.validate()?;
-        if !ao_settings.methods.is_empty() {
-            ao_settings.tile.validate(ctx.info())?;
-        }
-        let extent = settings.render_extent();
-        // TRANSFER_DST: render_from_depth() uploads a depth buffer instead of rasterising.
-        let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_DST)?;
-        // Written by the linearisation pass, read by the AO passes as a storage image too.
-        let linear = Image::new(
-            ctx,
-            "linear depth",
-            ImageDesc {
-                extent,
-                format: LINEAR_DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
-                aspect: vk::ImageAspectFlags::COLOR,
-            },
-        )?;
-        let ao = Self::create_ao_stage(ctx, &ao_settings, &settings, &linear)?;
-        Ok(Frame {
-            ctx: ctx.clone(),
-            settings,
-            ao,
-            linearize: LinearDepthPass::new(ctx, depth.view, linear.view)?,
-            prepass: DepthPrepass::new(ctx, mesh, settings.camera.eye, &settings.projection)?,
-            depth,
-            linear,
-            depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent())?,
-            timer: Timer::new(ctx, 2 + 3 * ao_settings.methods.len() as u32)?,
-            submitter: Submitter::new(ctx)?,
-            ao_settings,
-        })
+        Self::with_code(ctx, mesh, settings, ao_settings, KernelCode::of)
     }
 
-    fn create_ao_stage(
+    /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot (the
+    /// measurement kernels of `vkao timing`).
+    pub(crate) fn with_code(
         ctx: &Arc<Context>,
-        ao: &AoSettings,
-        settings: &FrameSettings,
-        linear: &Image,
-    ) -> Result<Option<AoStage>> {
-        if ao.methods.is_empty() {
-            return Ok(None);
-        }
+        mesh: &Mesh,
+        settings: FrameSettings,
+        ao_settings: AoSettings,
+        code: impl Fn(Method) -> Result<KernelCode>,
+    ) -> Result<Frame> {
+        settings.validate(ctx)?;
         let extent = settings.render_extent();
-        let blurred = ao.blur_radius > 0;
-        // Blurred, the raw AO is only read by the blur (as a storage image); otherwise it is
-        // the result, copied out.
-        let raw_usage = if blurred {
-            vk::ImageUsageFlags::empty()
-        } else {
-            vk::ImageUsageFlags::TRANSFER_SRC
-        };
-        let raw = storage_image(ctx, "ao", extent, raw_usage)?;
-        let blur = if blurred {
-            let temporary = storage_image(
-                ctx,
-                "ao blur temporary",
+        let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::empty())?;
+        let chain = AoChain::with_code(
+            ctx,
+            ChainDesc {
+                methods: &ao_settings.methods,
+                settings: &ao_settings,
                 extent,
-                vk::ImageUsageFlags::empty(),
-            )?;
-            let output =
-                storage_image(ctx, "ao blurred", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
-            let blur = BilateralBlur::new(
-                ctx,
-                ao.blur_radius,
-                ao.tile.enabled,
-                linear.view,
-                raw.view,
-                temporary.view,
-                output.view,
-            )?;
-            Some(BlurStage {
-                blur,
-                temporary,
-                output,
-            })
-        } else {
-            None
-        };
-        let kernels = ao
-            .methods
-            .iter()
-            .map(|&method| AoKernel::new(ctx, (method, ao.variant), ao.tile, linear.view, raw.view))
-            .collect::<Result<Vec<_>>>()?;
-        let readbacks = ao
+                depth: DepthSource::Stored(depth.view),
+                readable_linear_depth: true,
+            },
+            code,
+        )?;
+        let ao_readbacks = ao_settings
             .methods
             .iter()
             .map(|m| readback_buffer(ctx, &format!("{} readback", m.name()), settings.extent()))
             .collect::<Result<Vec<_>>>()?;
-        Ok(Some(AoStage {
-            kernels,
-            blur,
-            raw,
-            readbacks,
-        }))
+        Ok(Frame {
+            ctx: ctx.clone(),
+            settings,
+            timer: Timer::new(ctx, 1 + chain.passes().len() as u32)?,
+            chain,
+            prepass: DepthPrepass::new(ctx, mesh, settings.camera.eye, &settings.projection)?,
+            depth,
+            upload: None,
+            bound: Bound::Prepass,
+            depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent())?,
+            ao_readbacks,
+            submitter: Submitter::new(ctx)?,
+        })
+    }
+
+    /// The timed passes of a frame rendered with the prepass, in order.
+    pub fn passes(&self) -> Vec<PassId> {
+        let mut passes = vec![PassId::Prepass];
+        passes.extend(self.chain.passes());
+        passes
     }
 
     /// Renders one frame and reads depth and AO back.
     pub fn render(&mut self) -> Result<FrameResult> {
+        self.bind(Bound::Prepass);
         self.record_and_run(None)
     }
 
     /// Runs everything after the prepass on a depth buffer given as stored values (one f32
     /// per rendered pixel, guard band included, row 0 at the top), as an engine hands its
-    /// own depth in. Values that are not finite or lie outside [0, 1] are background.
+    /// own depth in. The values go into an R32F image, where every float is defined (a D32
+    /// depth image leaves NaN, infinities and values outside [0, 1] undefined): such values
+    /// are background.
     pub fn render_from_depth(&mut self, depth: &[f32]) -> Result<FrameResult> {
         let extent = self.settings.render_extent();
         let pixels = extent.width as usize * extent.height as usize;
@@ -229,21 +164,50 @@ impl Frame {
                 ),
             ));
         }
+        if self.upload.is_none() {
+            self.upload = Some(Image::new(
+                &self.ctx,
+                "stored depth upload",
+                ImageDesc {
+                    extent,
+                    format: LINEAR_DEPTH_FORMAT,
+                    usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+                    aspect: vk::ImageAspectFlags::COLOR,
+                },
+            )?);
+        }
         let upload = Buffer::with_data(
             &self.ctx,
             "depth upload",
             depth,
             vk::BufferUsageFlags::TRANSFER_SRC,
         )?;
+        self.bind(Bound::Upload);
         self.record_and_run(Some(&upload))
+    }
+
+    /// Points the chain's linearisation at `bound`'s image.
+    fn bind(&mut self, bound: Bound) {
+        let view = match (bound, &self.upload) {
+            (Bound::Upload, Some(image)) => image.view,
+            _ => self.depth.view,
+        };
+        if self.bound != bound {
+            // SAFETY: every submission of this frame has been waited for (run() waits), so
+            // no GPU work uses the chain; both images live as long as the frame.
+            unsafe { self.chain.bind_stored_depth(view) };
+            self.bound = bound;
+        }
     }
 
     fn record_and_run(&mut self, upload: Option<&Buffer>) -> Result<FrameResult> {
         let device = self.ctx.device().clone();
         let settings = self.settings;
-        let extent = settings.render_extent();
-        let mapping = settings.projection.depth_mapping();
         let view_proj = (settings.render_matrix() * settings.camera.view_rotation()).as_mat4();
+        let chain_frame = ChainFrame {
+            mapping: settings.projection.depth_mapping(),
+            proj_scale: settings.proj_scale(),
+        };
         // The view inside the guard band: what every output holds.
         let crop = vk::Rect2D {
             offset: vk::Offset2D {
@@ -253,21 +217,14 @@ impl Frame {
             extent: settings.extent(),
         };
         let mut tracker = BarrierTracker::new();
-        let depth = self.depth.track(&mut tracker, "depth", Access::Nothing);
-        let linear = self
-            .linear
-            .track(&mut tracker, "linear depth", Access::Nothing);
-        let depth_readback =
-            tracker.track_buffer("depth readback", self.depth_readback.raw, Access::Nothing);
         let Frame {
             prepass,
-            linearize,
+            chain,
             timer,
-            ao,
-            ao_settings,
-            linear: linear_image,
             depth: depth_image,
-            depth_readback: depth_readback_buffer,
+            upload: upload_image,
+            depth_readback,
+            ao_readbacks,
             submitter,
             ..
         } = self;
@@ -282,196 +239,68 @@ impl Frame {
             // here belongs to this frame and outlives the submission, which run() waits on.
             unsafe {
                 rec.timer.reset(cmd);
-                match upload {
-                    None => {
-                        rec.tracker.discard(depth, Access::DepthAttachmentWrite);
-                        rec.timed("prepass", |cmd, tracker| {
-                            prepass.record(cmd, tracker, depth, depth_image, view_proj)
-                        })?;
-                    }
-                    Some(buffer) => {
-                        rec.tracker.discard(depth, Access::TransferWrite);
-                        rec.timed("depth_upload", |cmd, tracker| {
-                            tracker.use_as(depth, Access::TransferWrite)?;
+                let depth = match (upload, upload_image.as_ref()) {
+                    (Some(buffer), Some(image)) => {
+                        let id = image.track(rec.tracker, "stored depth", Access::Nothing);
+                        let uses = [Use::overwrite(id, Access::TransferWrite)];
+                        rec.pass(PassId::DepthUpload, &uses, |cmd, _| {
                             device.cmd_copy_buffer_to_image(
                                 cmd,
                                 buffer.raw,
-                                depth_image.raw,
+                                image.raw,
                                 Access::TransferWrite.info().layout,
-                                &[depth_image.copy_region(depth_image.rect())],
+                                &[image.copy_region(image.rect())],
                             );
                             Ok(())
                         })?;
+                        id
                     }
-                }
-                rec.tracker.transition(depth, Access::ComputeSampledRead);
-                rec.tracker.discard(linear, Access::ComputeStorageWrite);
-                rec.timed("linear_depth", |cmd, tracker| {
-                    linearize.record(cmd, tracker, (depth, linear), extent, mapping)
+                    _ => {
+                        let id = depth_image.track(rec.tracker, "depth", Access::Nothing);
+                        rec.pass(PassId::Prepass, &DepthPrepass::uses(id), |cmd, tracker| {
+                            prepass.record(cmd, tracker, id, depth_image, view_proj)
+                        })?;
+                        id
+                    }
+                };
+                let mut readbacks = ao_readbacks.iter();
+                let linear = chain.record(&mut rec, depth, &chain_frame, |rec, result| {
+                    let buffer = readbacks.next().ok_or_else(|| {
+                        Error::Invariant("more AO results than readback buffers".into())
+                    })?;
+                    record_readback(
+                        rec.device,
+                        rec.cmd,
+                        rec.tracker,
+                        (result.id, result.image),
+                        buffer,
+                        crop,
+                    )
                 })?;
-                rec.readback(
+                let linear_image = chain.linear_depth().ok_or_else(|| {
+                    Error::Invariant("the frame's chain has no linear depth image".into())
+                })?;
+                record_readback(
+                    rec.device,
+                    rec.cmd,
+                    rec.tracker,
                     (linear, linear_image),
-                    (depth_readback, depth_readback_buffer),
+                    depth_readback,
                     crop,
                 )?;
-                if let Some(ao) = ao.as_ref() {
-                    rec.ao_methods(ao, ao_settings, &settings, linear, crop)?;
-                }
             }
             Ok(())
         })?;
-        let ao = match self.ao.as_ref() {
-            Some(stage) => stage
-                .kernels
-                .iter()
-                .zip(&stage.readbacks)
-                .map(|(kernel, buffer)| Ok((kernel.method(), read_floats(buffer)?)))
-                .collect::<Result<Vec<_>>>()?,
-            None => Vec::new(),
-        };
+        let ao = chain
+            .methods()
+            .zip(ao_readbacks.iter())
+            .map(|(method, buffer)| Ok((method, read_floats(buffer)?)))
+            .collect::<Result<Vec<_>>>()?;
         Ok(FrameResult {
-            linear_depth: read_floats(&self.depth_readback)?,
+            linear_depth: read_floats(depth_readback)?,
             ao,
-            pass_times: self.timer.read()?,
+            pass_times: timer.read()?,
         })
-    }
-}
-
-/// What recording a frame needs at hand.
-pub(crate) struct Recorder<'a> {
-    pub(crate) device: &'a ash::Device,
-    pub(crate) cmd: vk::CommandBuffer,
-    pub(crate) tracker: &'a mut BarrierTracker,
-    pub(crate) timer: &'a mut Timer,
-}
-
-impl Recorder<'_> {
-    /// One timed pass: the barriers of the transitions declared so far, then `record`.
-    ///
-    /// # Safety
-    /// As for the recording in [`Frame::render`].
-    pub(crate) unsafe fn timed(
-        &mut self,
-        name: &str,
-        record: impl FnOnce(vk::CommandBuffer, &mut BarrierTracker) -> Result<()>,
-    ) -> Result<()> {
-        // SAFETY: per the function's contract.
-        unsafe {
-            let scope = self.timer.begin(self.cmd, name)?;
-            self.tracker.record(self.device, self.cmd);
-            record(self.cmd, self.tracker)?;
-            self.timer.end(self.cmd, scope);
-        }
-        Ok(())
-    }
-
-    /// One method's kernel into `raw`, then its blur if any, each timed under its own name
-    /// (`METHOD`, `METHOD.blur_h`, `METHOD.blur_v`); returns the id of the image holding the
-    /// result.
-    ///
-    /// # Safety
-    /// As for the recording in [`Frame::render`]; the ids track the images the kernel and
-    /// blur were created with, of `extent`.
-    pub(crate) unsafe fn kernel_and_blur(
-        &mut self,
-        kernel: &AoKernel,
-        (linear, raw): (ResourceId, ResourceId),
-        blur: Option<(&BilateralBlur, &BlurResources)>,
-        constants: &AoConstants,
-        extent: vk::Extent2D,
-    ) -> Result<ResourceId> {
-        let name = kernel.method().name();
-        self.tracker.transition(linear, Access::ComputeStorageRead);
-        self.tracker.discard(raw, Access::ComputeStorageWrite);
-        // SAFETY: per the function's contract (for this and the block below).
-        unsafe {
-            self.timed(name, |cmd, tracker| {
-                kernel.record(cmd, tracker, (linear, raw), constants)
-            })?;
-        }
-        let Some((passes, ids)) = blur else {
-            return Ok(raw);
-        };
-        for (axis, suffix) in [
-            (BlurAxis::Horizontal, "blur_h"),
-            (BlurAxis::Vertical, "blur_v"),
-        ] {
-            let (reads, write) = BilateralBlur::accesses(axis, ids);
-            for read in reads {
-                self.tracker.transition(read, Access::ComputeStorageRead);
-            }
-            self.tracker.discard(write, Access::ComputeStorageWrite);
-            unsafe {
-                self.timed(&format!("{name}.{suffix}"), |cmd, tracker| {
-                    passes.record(cmd, tracker, axis, ids, extent, constants.radius)
-                })?;
-            }
-        }
-        Ok(ids.output)
-    }
-
-    /// # Safety
-    /// As for [`record_readback`].
-    unsafe fn readback(
-        &mut self,
-        image: (ResourceId, &Image),
-        buffer: (ResourceId, &Buffer),
-        crop: vk::Rect2D,
-    ) -> Result<()> {
-        // SAFETY: per the function's contract.
-        unsafe { record_readback(self.device, self.cmd, self.tracker, image, buffer, crop) }
-    }
-
-    /// Every AO method in turn: kernel, blur (if any), readback. The AO images are reused
-    /// from one method to the next, with the barriers that reuse needs.
-    ///
-    /// # Safety
-    /// As for the recording in [`Frame::render`].
-    unsafe fn ao_methods(
-        &mut self,
-        ao: &AoStage,
-        ao_settings: &AoSettings,
-        settings: &FrameSettings,
-        linear: ResourceId,
-        crop: vk::Rect2D,
-    ) -> Result<()> {
-        let extent = settings.render_extent();
-        let raw = ao.raw.track(self.tracker, "ao", Access::Nothing);
-        let blur_ids = ao.blur.as_ref().map(|stage| BlurResources {
-            linear_depth: linear,
-            input: raw,
-            temporary: stage
-                .temporary
-                .track(self.tracker, "ao blur temporary", Access::Nothing),
-            output: stage
-                .output
-                .track(self.tracker, "ao blurred", Access::Nothing),
-        });
-        for (kernel, buffer) in ao.kernels.iter().zip(&ao.readbacks) {
-            let method = kernel.method();
-            let constants = ao_settings.constants(method, settings);
-            let blur = ao.blur.as_ref().zip(blur_ids.as_ref());
-            // SAFETY: per the function's contract (for this and the block below).
-            let result_id = unsafe {
-                self.kernel_and_blur(
-                    kernel,
-                    (linear, raw),
-                    blur.map(|(stage, ids)| (&stage.blur, ids)),
-                    &constants,
-                    extent,
-                )?
-            };
-            let result = match blur {
-                Some((stage, _)) => (result_id, &stage.output),
-                None => (result_id, &ao.raw),
-            };
-            let name = format!("{} readback", method.name());
-            let readback = self
-                .tracker
-                .track_buffer(&name, buffer.raw, Access::Nothing);
-            unsafe { self.readback(result, (readback, buffer), crop)? };
-        }
-        Ok(())
     }
 }
 
@@ -479,24 +308,26 @@ impl Recorder<'_> {
 /// visible to the host, with the barriers before and after.
 ///
 /// # Safety
-/// `cmd` is recording on `device`; the ids track the given live image and buffer; the
-/// buffer holds the rectangle.
+/// `cmd` is recording on `device`; `image` tracks the given live image; the buffer is alive
+/// until the work has finished and holds the rectangle.
 pub unsafe fn record_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     tracker: &mut BarrierTracker,
     (image_id, image): (ResourceId, &Image),
-    (buffer_id, buffer): (ResourceId, &Buffer),
+    buffer: &Buffer,
     crop: vk::Rect2D,
 ) -> Result<()> {
-    tracker.transition(image_id, Access::TransferRead);
-    tracker.discard(buffer_id, Access::TransferWrite);
-    // SAFETY: per the function's contract.
-    unsafe { tracker.record(device, cmd) };
-    tracker.use_as(image_id, Access::TransferRead)?;
-    tracker.use_as(buffer_id, Access::TransferWrite)?;
-    // SAFETY: per the function's contract; the barriers were checked above.
+    let buffer_id = tracker.track_buffer("readback", buffer.raw, Access::Nothing);
+    let uses = [
+        Use::keep(image_id, Access::TransferRead),
+        Use::overwrite(buffer_id, Access::TransferWrite),
+    ];
+    declare(tracker, &uses);
+    // SAFETY: per the function's contract; the copy's accesses are checked first.
     unsafe {
+        tracker.record(device, cmd);
+        check(tracker, &uses)?;
         device.cmd_copy_image_to_buffer(
             cmd,
             image.raw,

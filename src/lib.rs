@@ -1,10 +1,19 @@
 //! vkao: screen-space ambient occlusion on raw Vulkan, measured against a ray-traced
 //! ground truth.
 //!
-//! The flow of a frame: a depth prepass (graphics pipeline, dynamic rendering, D32), a barrier
-//! handing the depth to compute, then compute passes, each declaring what it reads and writes
-//! to a [`vk::BarrierTracker`] and timed by a [`vk::Timer`] scope. Conventions (camera, depth,
-//! files, errors) follow `shared/design/conventions.md`, summarised in the README.
+//! The flow of a frame: depth (vkao's own prepass, or the engine's depth image), then the
+//! [`chain::AoChain`]: linearisation, one kernel per method, the bilateral blur. Every pass
+//! declares once how it uses each resource ([`vk::Use`]); the [`vk::Recorder`] turns that
+//! into the barriers before it and opens a [`vk::Timer`] scope around it. The conventions
+//! (camera, depth, AO definition, files, errors) are in the repository's
+//! `docs/conventions.md`.
+//!
+//! # Features
+//!
+//! Without default features the crate is the library an engine links: ash, gpu-allocator,
+//! glam, serde and thiserror (shaderc at build time). The default feature `lab` adds what
+//! measures it: the CLI, OBJ scenes, the ray-traced reference, error metrics, the bench,
+//! plots, PNG/EXR output and `vkao timing`.
 //!
 //! Lifetime contract: every GPU object holds an `Arc` of the [`vk::Context`] it came from, so
 //! the device outlives all of them; whoever submits work waits for it before dropping the
@@ -51,9 +60,10 @@
 //! };
 //! // SAFETY: `cmd` is recording outside a render pass and the last frame has finished.
 //! unsafe { ao.record(host.cmd, &input)? };
-//! if let Some(times) = ao.last_timings()? {
-//!     for pass in times {
-//!         println!("{}: {:.3} ms", pass.name, pass.ms);
+//! // Times of the latest frame known to have finished (here, the one before this).
+//! if let Some(times) = ao.last_timings() {
+//!     for pass in &times.passes {
+//!         println!("frame {}: {}: {:.3} ms", times.frame, pass.pass, pass.ms);
 //!     }
 //! }
 //! # Ok(())
@@ -65,21 +75,30 @@
 #![deny(clippy::unwrap_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+#[cfg(feature = "lab")]
 pub mod bench;
+pub mod chain;
 pub mod engine;
 pub mod error;
 pub mod frame;
 pub mod method;
+#[cfg(feature = "lab")]
 pub mod output;
+pub mod pass_id;
 pub mod passes;
 pub mod preset;
+#[cfg(feature = "lab")]
 pub mod reference;
+#[cfg(feature = "lab")]
 pub mod report;
 pub mod scene;
 pub mod settings;
+#[cfg(feature = "lab")]
 pub mod stress;
+#[cfg(feature = "lab")]
 pub mod timing;
 pub mod vk;
 
 pub use error::{Error, Result};
 pub use method::Method;
+pub use pass_id::PassId;

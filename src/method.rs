@@ -1,12 +1,20 @@
-//! The AO methods and their names, as used everywhere (CLI, files, reports).
+//! The AO methods, each described in one place: its name, its kernel, how its cost is
+//! counted, which of the settings' counts it reads, whether its radius is clamped in pixels,
+//! and its plot colour. Everything else asks the description instead of matching on the
+//! method, so a new method touches its shader and [`Method::spec`].
+
+use std::fmt;
 
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::preset::{HorizonSteps, Preset};
+use crate::vk::shaders;
 
 /// An ambient-occlusion method of the conventions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum Method {
     /// Crytek SSAO: samples in a sphere, no normals.
     Ssao,
@@ -18,6 +26,58 @@ pub enum Method {
     Gtao,
     /// Ray-traced ground truth.
     Reference,
+}
+
+/// Which of the settings' sample counts a method takes
+/// ([`crate::settings::AoSettings::count`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CountSlot {
+    /// `samples`: points per pixel.
+    Samples,
+    /// `hbao`: directions x steps.
+    Hbao,
+    /// `gtao`: slices x steps per side.
+    Gtao,
+    /// The reference's rays, set apart from the screen-space settings.
+    Rays,
+}
+
+/// How much sampling a method does per pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(untagged)]
+pub enum SampleCount {
+    /// Points per pixel.
+    Samples(u32),
+    /// Directions (slices) x steps per direction (per side).
+    Horizons(HorizonSteps),
+}
+
+impl fmt::Display for SampleCount {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SampleCount::Samples(n) => write!(f, "{n} samples"),
+            SampleCount::Horizons(h) => write!(f, "{} x {}", h.directions, h.steps),
+        }
+    }
+}
+
+/// Everything the program needs to know about one method.
+#[derive(Debug, Clone, Copy)]
+pub struct MethodSpec {
+    /// The lowercase name the CLI, files and reports use.
+    pub name: &'static str,
+    /// SPIR-V of the screen-space kernel; `None` for the CPU-side reference.
+    pub shader: Option<&'static [u8]>,
+    /// Which count of the settings the kernel reads.
+    pub count: CountSlot,
+    /// Whether the radius in pixels is clamped to `max_radius_px` (the horizon methods,
+    /// whose step count is spread over the projected radius).
+    pub clamps_radius_px: bool,
+    /// A count far beyond any preset at which the bench measures what the method converges
+    /// to (the screen-space limit), if it does.
+    pub limit: Option<SampleCount>,
+    /// Its colour in plots (sRGB).
+    pub plot_rgb: [u8; 3],
 }
 
 impl Method {
@@ -33,20 +93,84 @@ impl Method {
     /// The screen-space methods, computed on the GPU.
     pub const SCREEN_SPACE: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
+    /// The method's description.
+    pub const fn spec(self) -> MethodSpec {
+        const fn kernel(
+            name: &'static str,
+            shader: &'static [u8],
+            count: CountSlot,
+            plot_rgb: [u8; 3],
+        ) -> MethodSpec {
+            let horizons = matches!(count, CountSlot::Hbao | CountSlot::Gtao);
+            MethodSpec {
+                name,
+                shader: Some(shader),
+                count,
+                clamps_radius_px: horizons,
+                limit: None,
+                plot_rgb,
+            }
+        }
+        match self {
+            Method::Ssao => kernel(
+                "ssao",
+                shaders::SSAO_COMP,
+                CountSlot::Samples,
+                [214, 39, 40],
+            ),
+            Method::Hemi => kernel(
+                "hemi",
+                shaders::HEMI_COMP,
+                CountSlot::Samples,
+                [255, 127, 14],
+            ),
+            Method::Hbao => kernel("hbao", shaders::HBAO_COMP, CountSlot::Hbao, [44, 160, 44]),
+            Method::Gtao => MethodSpec {
+                limit: Some(SampleCount::Horizons(HorizonSteps::new(32, 32))),
+                ..kernel("gtao", shaders::GTAO_COMP, CountSlot::Gtao, [31, 119, 180])
+            },
+            Method::Reference => MethodSpec {
+                name: "reference",
+                shader: None,
+                count: CountSlot::Rays,
+                clamps_radius_px: false,
+                limit: None,
+                plot_rgb: [0, 0, 0],
+            },
+        }
+    }
+
     /// The lowercase name, as the CLI, files and reports use it.
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Ssao => "ssao",
-            Method::Hemi => "hemi",
-            Method::Hbao => "hbao",
-            Method::Gtao => "gtao",
-            Method::Reference => "reference",
-        }
+        self.spec().name
     }
 
     /// Whether this is a GPU kernel (everything but the ray-traced reference).
     pub fn is_screen_space(self) -> bool {
-        self != Method::Reference
+        self.spec().shader.is_some()
+    }
+
+    /// The kernel's SPIR-V; an error for the reference, which has none.
+    pub fn shader(self) -> Result<&'static [u8]> {
+        self.spec().shader.ok_or_else(|| {
+            Error::invalid(
+                "method",
+                format!(
+                    "`{}` is ray-traced on the CPU, not a screen-space kernel",
+                    self.name()
+                ),
+            )
+        })
+    }
+
+    /// The count `preset` sets for this method.
+    pub fn preset_count(self, preset: Preset) -> SampleCount {
+        let quality = preset.quality();
+        match self.spec().count {
+            CountSlot::Samples | CountSlot::Rays => SampleCount::Samples(quality.samples),
+            CountSlot::Hbao => SampleCount::Horizons(quality.hbao),
+            CountSlot::Gtao => SampleCount::Horizons(quality.gtao),
+        }
     }
 
     /// Parses `none`, `all` (every method, the reference included) or a comma-separated list
@@ -94,5 +218,29 @@ mod tests {
         let err = Method::parse_list("ssao,fancy").unwrap_err().to_string();
         assert!(err.contains("`fancy`"), "{err}");
         assert!(!Method::Reference.is_screen_space());
+        assert!(Method::Reference.shader().is_err());
+    }
+
+    #[test]
+    fn descriptions_agree_with_the_method_lists() {
+        let screen: Vec<Method> = Method::ALL
+            .into_iter()
+            .filter(|m| m.is_screen_space())
+            .collect();
+        assert_eq!(screen, Method::SCREEN_SPACE);
+        let clamped: Vec<&str> = Method::ALL
+            .into_iter()
+            .filter(|m| m.spec().clamps_radius_px)
+            .map(Method::name)
+            .collect();
+        assert_eq!(clamped, ["hbao", "gtao"]);
+        assert_eq!(
+            Method::Gtao.preset_count(Preset::Medium).to_string(),
+            "1 x 8"
+        );
+        assert_eq!(
+            Method::Hemi.preset_count(Preset::Low).to_string(),
+            "8 samples"
+        );
     }
 }

@@ -6,10 +6,9 @@ use ash::vk;
 use glam::DMat4;
 
 use crate::error::{Error, Result};
-use crate::method::Method;
+use crate::method::{CountSlot, Method, SampleCount};
 use crate::passes::ao_kernel::AoConstants;
 use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
-use crate::passes::kernel_variant::KernelVariant;
 use crate::passes::tile::DepthTile;
 use crate::preset::{HorizonSteps, Preset};
 use crate::scene::{Camera, Projection};
@@ -48,22 +47,22 @@ impl FrameSettings {
         self.camera.validate()?;
         self.projection.validate()?;
         let max = ctx.info().max_image_dimension_2d;
-        for (name, value) in [("--width", self.width), ("--height", self.height)] {
+        for (name, value) in [("width", self.width), ("height", self.height)] {
             if value == 0 || value > max {
-                return Err(Error::invalid(
-                    "image size",
-                    format!(
-                        "{name} must be between 1 and {max} (this device's limit), got {value}"
-                    ),
+                return Err(Error::setting(
+                    name,
+                    format!("between 1 and {max} (this device's limit)"),
+                    value,
                 ));
             }
         }
         let rendered = self.render_extent_u64();
         if rendered.0.max(rendered.1) > u64::from(max) {
-            return Err(Error::invalid(
-                "guard band",
+            return Err(Error::setting(
+                "guard_band",
+                format!("small enough for the rendered image to fit this device's limit of {max}"),
                 format!(
-                    "--guard-band {} makes the rendered image {}x{}, over this device's limit of {max}",
+                    "{} (a {}x{} image)",
                     self.guard_band, rendered.0, rendered.1
                 ),
             ));
@@ -107,6 +106,13 @@ impl FrameSettings {
         m
     }
 
+    /// How many pixels a world-space length `radius` at linear depth `depth` spans on
+    /// screen (vertically), as the kernels compute it.
+    pub fn radius_px(&self, radius: f64, depth: f64) -> f64 {
+        radius * f64::from(self.proj_scale()[1]) * 0.5 * f64::from(self.render_extent().height)
+            / depth
+    }
+
     /// `(x scale, y scale)` of [`Self::render_matrix`], as the kernels use them.
     pub fn proj_scale(&self) -> [f32; 2] {
         let m = self.render_matrix();
@@ -146,9 +152,6 @@ pub struct AoSettings {
     pub blur_radius: u32,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
-    /// What runs in each method's kernel slot: the method (the default) or a measurement
-    /// kernel of `vkao timing`.
-    pub variant: KernelVariant,
 }
 
 impl Default for AoSettings {
@@ -172,76 +175,88 @@ impl AoSettings {
             bias_degrees: 0.0,
             blur_radius: DEFAULT_BLUR_RADIUS,
             tile: DepthTile::default(),
-            variant: KernelVariant::default(),
         }
     }
 
     /// Checks every value against its range (radius, counts, max radius, thickness, bias,
-    /// blur radius); the depth tile is checked against the device elsewhere.
+    /// blur radius); the depth tile is checked against the device elsewhere. An error names
+    /// the field ([`Error::Setting`]).
     pub fn validate(&self) -> Result<()> {
-        let invalid = |what, message: String| Err(Error::invalid(what, message));
         if !(self.radius.is_finite() && self.radius > 0.0) {
-            return invalid(
-                "radius",
-                format!("--radius must be positive and finite, got {}", self.radius),
-            );
+            return Err(Error::setting("radius", "positive and finite", self.radius));
         }
         if !(1..=MAX_SAMPLES).contains(&self.samples) {
-            return invalid(
+            return Err(Error::setting(
                 "samples",
-                format!(
-                    "--samples must be between 1 and {MAX_SAMPLES}, got {}",
-                    self.samples
-                ),
-            );
+                format!("between 1 and {MAX_SAMPLES}"),
+                self.samples,
+            ));
         }
-        for steps in [self.hbao, self.gtao] {
+        for ((directions, steps_name), steps) in [
+            (("hbao.directions", "hbao.steps"), self.hbao),
+            (("gtao.directions", "gtao.steps"), self.gtao),
+        ] {
             if !(1..=MAX_DIRECTIONS).contains(&steps.directions) {
-                return invalid(
-                    "directions",
-                    format!(
-                        "--directions must be between 1 and {MAX_DIRECTIONS}, got {}",
-                        steps.directions
-                    ),
-                );
+                return Err(Error::setting(
+                    directions,
+                    format!("between 1 and {MAX_DIRECTIONS}"),
+                    steps.directions,
+                ));
             }
             if !(1..=MAX_STEPS).contains(&steps.steps) {
-                return invalid(
-                    "steps",
-                    format!(
-                        "--steps must be between 1 and {MAX_STEPS}, got {}",
-                        steps.steps
-                    ),
-                );
+                return Err(Error::setting(
+                    steps_name,
+                    format!("between 1 and {MAX_STEPS}"),
+                    steps.steps,
+                ));
             }
         }
         if !(self.max_radius_px.is_finite() && self.max_radius_px >= 1.0) {
-            return invalid(
-                "max radius",
-                format!(
-                    "--max-radius-px must be at least 1, got {}",
-                    self.max_radius_px
-                ),
-            );
+            return Err(Error::setting(
+                "max_radius_px",
+                "at least 1",
+                self.max_radius_px,
+            ));
         }
         if let Some(t) = self.thickness {
             if !(t.is_finite() && t > 0.0) {
-                return invalid(
+                return Err(Error::setting(
                     "thickness",
-                    format!("--thickness must be positive (or `inf`), got {t}"),
-                );
+                    "positive (or None for infinite)",
+                    t,
+                ));
             }
         }
         if !(self.bias_degrees.is_finite() && (0.0..=60.0).contains(&self.bias_degrees)) {
-            return invalid(
-                "bias",
-                format!(
-                    "--bias must be between 0 and 60 degrees, got {}",
-                    self.bias_degrees
-                ),
-            );
+            return Err(Error::setting(
+                "bias_degrees",
+                "between 0 and 60 degrees",
+                self.bias_degrees,
+            ));
         }
         validate_blur_radius(self.blur_radius)
+    }
+
+    /// The sampling `method` does with these settings.
+    pub fn count(&self, method: Method) -> SampleCount {
+        match method.spec().count {
+            CountSlot::Samples | CountSlot::Rays => SampleCount::Samples(self.samples),
+            CountSlot::Hbao => SampleCount::Horizons(self.hbao),
+            CountSlot::Gtao => SampleCount::Horizons(self.gtao),
+        }
+    }
+
+    /// These settings with `method` sampling `count` (the slot the method reads).
+    pub fn with_count(&self, method: Method, count: SampleCount) -> AoSettings {
+        let mut settings = self.clone();
+        match (method.spec().count, count) {
+            (CountSlot::Samples | CountSlot::Rays, SampleCount::Samples(n)) => settings.samples = n,
+            (CountSlot::Hbao, SampleCount::Horizons(h)) => settings.hbao = h,
+            (CountSlot::Gtao, SampleCount::Horizons(h)) => settings.gtao = h,
+            // A count of the other kind leaves the settings as they are.
+            _ => {}
+        }
+        settings
     }
 
     /// The push constants of `method`'s kernel for a rendered image.
@@ -257,10 +272,10 @@ impl AoSettings {
         extent: vk::Extent2D,
         proj_scale: [f32; 2],
     ) -> AoConstants {
-        let steps = if method == Method::Gtao {
-            self.gtao
-        } else {
-            self.hbao
+        let steps = match self.count(method) {
+            SampleCount::Horizons(steps) => steps,
+            // Unread by the kernels that sample points.
+            SampleCount::Samples(_) => self.hbao,
         };
         AoConstants {
             extent: [extent.width, extent.height],

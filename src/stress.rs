@@ -14,9 +14,37 @@ use crate::frame::{AoSettings, Frame, FrameResult};
 use crate::method::Method;
 use crate::preset::HorizonSteps;
 use crate::reference::{render_reference, ReferenceSettings};
+use crate::report::run::RunHeader;
 use crate::scene::{square, Camera, Far, Mesh, Projection, Scene};
 use crate::settings::{FrameSettings, MAX_SAMPLES};
 use crate::vk::Context;
+
+/// `stress.json` of `vkao stress`.
+#[derive(Debug, Clone, Serialize)]
+pub struct StressReport {
+    /// Version, commit and device.
+    #[serde(flatten)]
+    pub header: RunHeader,
+    /// Rows that passed.
+    pub passed: usize,
+    /// Rows that failed.
+    pub failed: usize,
+    /// Every row.
+    pub rows: Vec<StressRow>,
+}
+
+impl StressReport {
+    /// The report of `rows` measured on `device`.
+    pub fn new(device: &crate::vk::DeviceInfo, rows: Vec<StressRow>) -> StressReport {
+        let failed = rows.iter().filter(|r| !r.pass).count();
+        StressReport {
+            header: RunHeader::new(device),
+            passed: rows.len() - failed,
+            failed,
+            rows,
+        }
+    }
+}
 
 /// One row of the matrix.
 #[derive(Debug, Clone, Serialize)]

@@ -11,6 +11,7 @@ use glam::DVec3;
 use vkao::frame::AoSettings;
 use vkao::passes::tile::DepthTile;
 use vkao::scene::{Camera, Mesh, Scene};
+use vkao::timing::variant::KernelVariant;
 use vkao::Method;
 
 const METHODS: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
@@ -158,11 +159,7 @@ fn the_tile_changes_nothing_and_runs_repeat_exactly() {
         let tiled = ao_settings(&METHODS, view.radius, blur);
         let a = render(&scene.mesh, s, tiled.clone());
         let b = render(&scene.mesh, s, tiled.clone());
-        let no_skip = DepthTile {
-            skip_empty: false,
-            ..DepthTile::default()
-        };
-        for tile in [DepthTile::default().direct(), wide, wide.direct(), no_skip] {
+        for tile in [DepthTile::default().direct(), wide, wide.direct()] {
             let other = render(
                 &scene.mesh,
                 s,
@@ -175,6 +172,24 @@ fn the_tile_changes_nothing_and_runs_repeat_exactly() {
                 let name = a.ao[i].0.name();
                 assert_eq!(a.ao[i].1, other.ao[i].1, "{name}: {tile:?} differs");
             }
+        }
+        // The measurement variant that shades background too gives the same image.
+        let ctx = context();
+        let no_skip = KernelVariant {
+            skip_empty: false,
+            ..KernelVariant::default()
+        }
+        .frame(&ctx, &scene.mesh, s, tiled.clone())
+        .unwrap()
+        .render()
+        .unwrap();
+        assert_no_validation_messages(&ctx);
+        for i in 0..METHODS.len() {
+            let name = a.ao[i].0.name();
+            assert_eq!(
+                a.ao[i].1, no_skip.ao[i].1,
+                "{name}: shading background differs"
+            );
         }
         for i in 0..METHODS.len() {
             let name = a.ao[i].0.name();

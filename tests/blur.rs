@@ -11,6 +11,7 @@ use common::*;
 use gpu_allocator::MemoryLocation;
 use vkao::frame::{read_floats, record_readback, AO_FORMAT};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
+use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
 const WIDTH: u32 = 48;
@@ -116,7 +117,6 @@ fn blur_variant(
         temporary: temporary.track(&mut tracker, "temporary", Access::Nothing),
         output: output.track(&mut tracker, "output", Access::Nothing),
     };
-    let readback_id = tracker.track_buffer("readback", readback.raw, Access::Nothing);
     let device = ctx.device().clone();
     let mut submitter = Submitter::new(&ctx).unwrap();
     submitter
@@ -140,11 +140,7 @@ fn blur_variant(
                     );
                 }
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
-                    let (reads, write) = BilateralBlur::accesses(axis, &ids);
-                    for read in reads {
-                        tracker.transition(read, Access::ComputeStorageRead);
-                    }
-                    tracker.discard(write, Access::ComputeStorageWrite);
+                    declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
                     tracker.record(&device, cmd);
                     blur.record(cmd, &mut tracker, axis, &ids, extent, world_radius)?;
                 }
@@ -153,7 +149,7 @@ fn blur_variant(
                     cmd,
                     &mut tracker,
                     (ids.output, &output),
-                    (readback_id, &readback),
+                    &readback,
                     output.rect(),
                 )?;
             }

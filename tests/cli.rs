@@ -169,7 +169,7 @@ fn each_invalid_argument_gives_its_error() {
         (
             "far-before-near",
             &["--near", "2", "--far", "1"],
-            "--far must be greater than --near",
+            "--far must be greater than near",
         ),
         ("far-text", &["--far", "never"], "not a number or `inf`"),
         (
@@ -183,6 +183,23 @@ fn each_invalid_argument_gives_its_error() {
             "unknown method `magic`",
         ),
         ("unknown-flag", &["--colour"], "--colour"),
+        // Library setting errors, named by their flags.
+        (
+            "blur-radius",
+            &["--blur-radius", "99"],
+            "--blur-radius must be between 0 and 32",
+        ),
+        (
+            "steps",
+            &["--steps", "0"],
+            "--steps must be between 1 and 64",
+        ),
+        (
+            "workgroup",
+            &["--workgroup", "0"],
+            "--workgroup must be a side of 1 to",
+        ),
+        ("bias", &["--bias", "61"], "--bias must be between 0 and 60"),
         (
             "depth-reads",
             &["--direct-fetch", "--shared-tile"],
@@ -226,8 +243,15 @@ fn an_output_folder_that_cannot_be_made_is_a_clear_error() {
 
 #[test]
 fn stress_prints_every_row_passing() {
-    let output = vkao(&["stress", "--validate"]);
+    let dir = temp_dir("stress");
+    let out = dir.join("out");
+    let output = vkao(&["stress", "--validate", "--out", out.to_str().unwrap()]);
     let stdout = assert_clean_success("", &output);
+    let report = read_json(&out.join("stress.json"));
+    assert_eq!(report["failed"], 0);
+    assert!(report["device"]["name"]
+        .as_str()
+        .is_some_and(|n| !n.is_empty()));
     let rows: Vec<&str> = stdout
         .lines()
         .filter(|l| l.ends_with("pass") || l.ends_with("FAIL"))
@@ -242,6 +266,8 @@ fn stress_prints_every_row_passing() {
         )),
         "{stdout}"
     );
+    assert_eq!(report["rows"].as_array().unwrap().len(), rows.len());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

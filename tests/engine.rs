@@ -6,34 +6,53 @@
 //! leak checks included.
 
 use std::ffi::{c_void, CStr};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use ash::vk;
 use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState};
 use vkao::frame::{AoSettings, Frame};
 use vkao::scene::{Far, Projection, Scene};
 use vkao::settings::FrameSettings;
-use vkao::vk::Context;
-use vkao::Method;
+use vkao::vk::{Context, ContextOptions};
+use vkao::{Method, PassId};
 
-static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
+/// The messages of one engine's instance (each test has its own, as the tests run in
+/// parallel).
+type MessageLog = Arc<Mutex<Vec<String>>>;
 
 unsafe extern "system" fn on_message(
     _severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     _types: vk::DebugUtilsMessageTypeFlagsEXT,
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
-    _user: *mut c_void,
+    user: *mut c_void,
 ) -> vk::Bool32 {
-    // SAFETY: the layer passes valid callback data for the duration of the call.
-    let text = unsafe { CStr::from_ptr((*data).p_message) }
-        .to_string_lossy()
-        .into_owned();
-    MESSAGES.lock().unwrap().push(text);
+    // SAFETY: the layer passes valid callback data for the duration of the call; `user` is
+    // the engine's log, which outlives its instance.
+    let (text, log) = unsafe {
+        (
+            CStr::from_ptr((*data).p_message)
+                .to_string_lossy()
+                .into_owned(),
+            &*(user as *const Mutex<Vec<String>>),
+        )
+    };
+    log.lock().unwrap().push(text);
     vk::FALSE
+}
+
+/// The options every context of these tests uses, so that vkao's own frame and the engine
+/// run on the device vkao would choose.
+fn vkao_options() -> ContextOptions {
+    ContextOptions {
+        device_filter: std::env::var("VKAO_DEVICE").ok(),
+        validate: false,
+        echo_validation: false,
+    }
 }
 
 /// The engine's own Vulkan objects.
 struct Engine {
+    log: MessageLog,
     _entry: ash::Entry,
     instance: ash::Instance,
     debug: (ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT),
@@ -45,9 +64,12 @@ struct Engine {
 }
 
 impl Engine {
+    /// An engine on the device vkao's own contexts choose (by name).
     fn new() -> Engine {
+        let device_name = Context::new(&vkao_options()).unwrap().info().name.clone();
+        let log = MessageLog::default();
         // SAFETY (whole test): plain Vulkan calls with valid create infos; every object is
-        // destroyed in Drop after the device is idle.
+        // destroyed in Drop after the device is idle; the log outlives the instance.
         unsafe {
             let entry = ash::Entry::load().expect("a Vulkan loader");
             let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
@@ -66,7 +88,8 @@ impl Engine {
                         | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
                         | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
                 )
-                .pfn_user_callback(Some(on_message));
+                .pfn_user_callback(Some(on_message))
+                .user_data(Arc::as_ptr(&log) as *mut c_void);
             let info = vk::InstanceCreateInfo::default()
                 .application_info(&app)
                 .enabled_layer_names(&layers)
@@ -83,7 +106,16 @@ impl Engine {
                     .create_debug_utils_messenger(&messenger, None)
                     .unwrap(),
             );
-            let physical = instance.enumerate_physical_devices().unwrap()[0];
+            let physical = instance
+                .enumerate_physical_devices()
+                .unwrap()
+                .into_iter()
+                .find(|&p| {
+                    let properties = instance.get_physical_device_properties(p);
+                    CStr::from_ptr(properties.device_name.as_ptr()).to_string_lossy()
+                        == device_name.as_str()
+                })
+                .expect("the device vkao chooses");
             let family = instance
                 .get_physical_device_queue_family_properties(physical)
                 .iter()
@@ -113,6 +145,7 @@ impl Engine {
                 )
                 .unwrap();
             Engine {
+                log,
                 _entry: entry,
                 instance,
                 debug,
@@ -351,7 +384,7 @@ impl Engine {
     }
 
     fn messages(&self) -> Vec<String> {
-        MESSAGES.lock().unwrap().clone()
+        self.log.lock().unwrap().clone()
     }
 }
 
@@ -448,7 +481,7 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
     };
     let mapping = projection.depth_mapping();
     // vkao's own frame gives the scene's depth, which the engine then "renders" (uploads).
-    let own = Context::new(&Default::default()).unwrap();
+    let own = Context::new(&vkao_options()).unwrap();
     let gtao = AoSettings {
         methods: vec![Method::Gtao],
         ..ao.clone()
@@ -570,12 +603,12 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
             );
         }
         engine.finish(cmd);
-        let timings = ao_pass
-            .last_timings()
-            .unwrap()
-            .expect("the frame completed");
-        let names: Vec<&str> = timings.iter().map(|t| t.name.as_str()).collect();
-        assert_eq!(names, ao_pass.passes());
+        // SAFETY: finish() waited for the frame.
+        unsafe { ao_pass.frame_finished().unwrap() };
+        let timings = ao_pass.last_timings().expect("the frame completed");
+        assert_eq!(timings.frame, 0);
+        let passes: Vec<PassId> = timings.passes.iter().map(|t| t.pass).collect();
+        assert_eq!(passes, ao_pass.passes());
         let got = engine.read(readback.1, pixels);
         // D32 and linear R32 are bit-identical; D16 and D24 are sampled through the device's
         // UNORM conversion, whose last bit may differ from the CPU's division.
@@ -606,11 +639,12 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
             engine.messages()
         );
     }
+    let log = engine.log.clone();
     drop(engine);
     assert!(
-        MESSAGES.lock().unwrap().is_empty(),
+        log.lock().unwrap().is_empty(),
         "at destruction: {:#?}",
-        MESSAGES.lock().unwrap()
+        log.lock().unwrap()
     );
 }
 
@@ -715,17 +749,15 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         growth < 8 << 20,
         "resident memory grew by {growth} bytes over 1000 frames"
     );
-    assert!(ao.last_timings().unwrap().is_some());
+    // The last frame's times are read when the next is recorded: 1100 frames, 0 to 1099.
+    assert_eq!(ao.last_timings().map(|t| t.frame), Some(1098));
     drop(ao);
     engine.destroy(&[upload], &[depth, output]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+    let log = engine.log.clone();
     drop(engine);
     // vkDestroyDevice reports every object still alive on the device.
-    assert!(
-        MESSAGES.lock().unwrap().is_empty(),
-        "{:#?}",
-        MESSAGES.lock().unwrap()
-    );
+    assert!(log.lock().unwrap().is_empty(), "{:#?}", log.lock().unwrap());
 }
 
 #[test]
@@ -866,5 +898,96 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
     drop(cropped);
     drop(ctx);
     engine.destroy(&[upload, readback], &[depth, full, crop]);
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
+#[test]
+fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_are() {
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 16,
+        height: 12,
+    };
+    let format = vk::Format::D32_SFLOAT;
+    let depth = engine.image(
+        format,
+        extent,
+        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let output = engine.image(
+        vk::Format::R16_SFLOAT,
+        extent,
+        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+        vk::ImageAspectFlags::COLOR,
+    );
+    let plane: Vec<u8> = (0..extent.width * extent.height)
+        .flat_map(|_| 0.5f32.to_ne_bytes())
+        .collect();
+    let upload = engine.upload(&plane);
+    // SAFETY: as in the first test.
+    let ctx = unsafe {
+        Context::from_host(
+            &engine.instance,
+            &engine.device,
+            engine.physical,
+            engine.family,
+        )
+    }
+    .unwrap();
+    let config = EngineConfig {
+        method: Method::Gtao,
+        view: None,
+        settings: AoSettings::default(),
+    };
+    let mut ao = EngineAo::new(
+        &ctx,
+        config,
+        host(depth, format, extent),
+        host(output, vk::Format::R16_SFLOAT, extent),
+    )
+    .unwrap();
+    let input = FrameInput {
+        projection: Projection {
+            fov_y_degrees: 60.0,
+            near: 0.1,
+            far: Far::Finite(50.0),
+            reverse_z: false,
+        }
+        .matrix(4.0 / 3.0)
+        .as_mat4(),
+        depth_state: HostState {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stage: vk::PipelineStageFlags2::COPY,
+            access: vk::AccessFlags2::TRANSFER_WRITE,
+        },
+        output_final: HostState {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stage: vk::PipelineStageFlags2::COPY,
+            access: vk::AccessFlags2::TRANSFER_WRITE,
+        },
+    };
+    for frame in 0..3u64 {
+        let cmd = engine.begin();
+        engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
+        // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+        unsafe { ao.record(cmd, &input).unwrap() };
+        // Recorded, not yet run: the times are the previous frame's (none before the first),
+        // and nothing reads the query pool, whose reset has not executed.
+        assert_eq!(
+            ao.last_timings().map(|t| t.frame),
+            frame.checked_sub(1),
+            "frame {frame}"
+        );
+        engine.finish(cmd);
+    }
+    // SAFETY: finish() waited for the last frame.
+    unsafe { ao.frame_finished().unwrap() };
+    let last = ao.last_timings().expect("the last frame finished");
+    assert_eq!(last.frame, 2);
+    assert_eq!(last.passes.len(), ao.passes().len());
+    drop(ao);
+    drop(ctx);
+    engine.destroy(&[upload], &[depth, output]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }

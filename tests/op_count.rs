@@ -1,4 +1,4 @@
-//! The SPIR-V instrumentation that counts the arithmetic of every pixel (`vk::op_count`),
+//! The SPIR-V instrumentation that counts the arithmetic of every pixel (`timing::op_count`),
 //! checked against counts derived by hand from the GLSL of the measurement kernels, on
 //! lavapipe with validation on (which also runs spirv-val on the rewritten modules).
 
@@ -7,9 +7,9 @@ mod common;
 use common::*;
 use glam::DVec3;
 use vkao::frame::{AoSettings, FrameSettings};
-use vkao::passes::kernel_variant::{KernelShader, KernelVariant};
 use vkao::scene::{Camera, Mesh};
-use vkao::vk::op_count::OpClass;
+use vkao::timing::op_count::OpClass;
+use vkao::timing::variant::{KernelShader, KernelVariant};
 use vkao::Method;
 
 /// A square that covers part of the view, so that some pixels are background.
@@ -28,13 +28,20 @@ fn counts(shader: KernelShader, class: OpClass, samples: u32, method: Method) ->
         methods: vec![method],
         samples,
         blur_radius: 0,
-        variant: KernelVariant {
-            shader,
-            count_ops: Some(class),
-        },
         ..AoSettings::default()
     };
-    render(&plane_mesh(), view(), ao).ao.remove(0).1
+    let variant = KernelVariant {
+        shader,
+        count_ops: Some(class),
+        ..KernelVariant::default()
+    };
+    let ctx = context();
+    let values = {
+        let mut frame = variant.frame(&ctx, &plane_mesh(), view(), ao).unwrap();
+        frame.render().unwrap().ao.remove(0).1
+    };
+    assert_no_validation_messages(&ctx);
+    values
 }
 
 fn only_value(values: &[f32]) -> f32 {

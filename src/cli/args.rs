@@ -157,6 +157,10 @@ pub struct StressArgs {
     #[arg(long)]
     pub validate: bool,
 
+    /// Folder for stress.json (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/stress")]
+    pub out: PathBuf,
+
     /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE).
     #[arg(long, value_name = "SUBSTRING")]
     pub device: Option<String>,

@@ -2,12 +2,13 @@
 //! sample counts; writes bench.md, bench.json, bench.csv, pareto.png and compare.png.
 
 use anyhow::{Context as _, Result};
-use serde_json::json;
-use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions};
+use vkao::bench::tables;
+use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow};
 use vkao::frame::{AoSettings, Frame};
 use vkao::output::write_atomic;
 use vkao::reference::render_reference;
-use vkao::report::{plot, tables};
+use vkao::report::plot;
+use vkao::report::run::{ReferenceSummary, RunHeader, ViewSummary};
 use vkao::Method;
 
 use super::args::BenchArgs;
@@ -71,32 +72,17 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ctx.info().name
     );
     let info = ctx.info();
-    let report = json!({
-        "vkao_version": env!("CARGO_PKG_VERSION"),
-        "scene": { "name": scene.name, "triangles": scene.mesh.triangles.len() },
-        "camera": {
-            "eye": settings.camera.eye,
-            "target": settings.camera.target,
-            "up": settings.camera.up,
-            "fov_y_degrees": settings.projection.fov_y_degrees,
-        },
-        "resolution": { "width": settings.width, "height": settings.height },
-        "guard_band": settings.guard_band,
-        "radius": radius,
-        "device": { "name": info.name, "driver": info.driver },
-        "warmup": args.warmup,
-        "frames": args.frames,
-        "base_settings": base,
-        "reference": {
-            "spp": reference_options.spp,
-            "seed": reference_options.seed,
-            "seconds": reference.seconds,
-            "rays_per_second": reference.rays_per_second(),
-            "from_cache": reference.from_cache,
-        },
-        "rows": rows,
-        "skip_saving": skip,
-    });
+    let report = BenchReport {
+        header: RunHeader::new(info),
+        view: ViewSummary::new(&scene, &settings),
+        radius,
+        warmup: args.warmup,
+        frames: args.frames,
+        base_settings: base.clone(),
+        reference: ReferenceSummary::of(&reference_options, &reference),
+        rows: rows.clone(),
+        skip_saving: skip.clone(),
+    };
     let files = [
         (
             "bench.md",
@@ -111,7 +97,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     for (name, bytes) in &files {
         write_atomic(&out.join(name), bytes)?;
     }
-    plot::pareto(&out.join("pareto.png"), &rows, &title)?;
+    let points: Vec<_> = rows.iter().map(BenchRow::pareto_point).collect();
+    plot::pareto(&out.join("pareto.png"), &points, &title)?;
     let mut panels: Vec<(String, Option<&[f32]>)> = vec![("no AO".to_string(), None)];
     for (method, values) in &strip.ao {
         panels.push((method.name().to_string(), Some(values.as_slice())));

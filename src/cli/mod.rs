@@ -2,6 +2,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod flags;
 pub mod render;
 pub mod stress;
 pub mod timing;

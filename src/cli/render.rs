@@ -3,14 +3,16 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
-use serde_json::json;
 use vkao::frame::{AoSettings, Frame};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
 use vkao::preset::Preset;
 use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::coverage::coverage;
-use vkao::report::metrics::compare;
-use vkao::scene::{Far, Scene};
+use vkao::report::metrics::{compare, ErrorReport};
+use vkao::report::run::{
+    ByMethod, ReferenceSummary, RenderReport, RunHeader, ValidationSummary, ViewSummary,
+};
+use vkao::scene::Scene;
 use vkao::vk::{summarize, PassStats};
 use vkao::Method;
 
@@ -41,7 +43,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         steps.steps = sampling.steps.unwrap_or(steps.steps);
     }
     let ao = with_kernel_args(ao, &args.kernel)?;
-    let reference = if args.reference || methods.contains(&Method::Reference) {
+    let reference_options = if args.reference || methods.contains(&Method::Reference) {
         Some(reference_settings(&args.reference_args)?)
     } else {
         None
@@ -58,21 +60,21 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         frame_times.push(std::mem::take(&mut result.pass_times));
     }
     let passes = summarize(&frame_times);
-    let reference = match &reference {
+    let reference = match &reference_options {
         Some(r) => Some(render_reference(&scene.mesh, &settings, ao.radius, r)?),
         None => None,
     };
     let (w, h) = (settings.width, settings.height);
-    let errors: serde_json::Map<String, serde_json::Value> = match &reference {
+    let errors: Vec<(Method, ErrorReport)> = match &reference {
         Some(r) => result
             .ao
             .iter()
             .map(|(m, values)| {
                 let report = compare(values, &r.k, &result.linear_depth, w as usize, h as usize);
-                Ok((m.name().to_string(), serde_json::to_value(report)?))
+                (*m, report)
             })
-            .collect::<Result<_>>()?,
-        None => serde_json::Map::new(),
+            .collect(),
+        None => Vec::new(),
     };
     let mut images: Vec<(&str, &[f32])> = result
         .ao
@@ -101,67 +103,41 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let report_path = out.join("report.json");
     written.push(report_path.clone());
 
-    let validation = ctx
-        .validation()
-        .map(|log| json!({ "warnings": log.warnings(), "errors": log.errors() }));
+    let validation = ctx.validation().map(|log| ValidationSummary {
+        warnings: log.warnings(),
+        errors: log.errors(),
+    });
     let info = ctx.info();
-    let total_ms: f64 = passes.iter().map(|p| p.ms).sum();
-    let report = json!({
-        "vkao_version": env!("CARGO_PKG_VERSION"),
-        "scene": {
-            "name": scene.name,
-            "vertices": scene.mesh.positions.len(),
-            "triangles": scene.mesh.triangles.len(),
-        },
-        "camera": {
-            "eye": settings.camera.eye,
-            "target": settings.camera.target,
-            "up": settings.camera.up,
-            "fov_y_degrees": settings.projection.fov_y_degrees,
-        },
-        "projection": {
-            "near": settings.projection.near,
-            "far": settings.projection.far,
-            "depth_convention": if settings.projection.reverse_z { "reversed-z" } else { "standard-z" },
-            "far_plane": match settings.projection.far { Far::Finite(_) => "finite", Far::Infinite => "infinite" },
-            "depth_format": "D32_SFLOAT",
-            "depth_range": [0.0, 1.0],
-        },
-        "resolution": { "width": w, "height": h },
-        "radius": ao.radius,
-        "methods": methods,
-        "guard_band": settings.guard_band,
-        "preset": args.sampling.preset,
-        "settings": ao,
-        "device": { "name": info.name, "driver": info.driver },
-        "frames": args.frames,
-        "passes": passes,
+    let report = RenderReport {
+        header: RunHeader::new(info),
+        view: ViewSummary::new(&scene, &settings),
+        radius: ao.radius,
+        methods: methods.clone(),
+        preset: args.sampling.preset.clone(),
+        settings: ao.clone(),
+        frames: args.frames,
+        gpu_total_ms: passes.iter().map(|p| p.times.ms).sum(),
+        passes: passes.clone(),
         // What the kernels left out, by their own rules (background returns 1 at once; R
         // under a pixel takes no samples; the blur is absent when its radius is 0).
-        "left_out": coverage(
+        left_out: coverage(
             &result.linear_depth,
-            w as usize,
-            h as usize,
-            ao.radius,
-            f64::from(settings.proj_scale()[1]) * f64::from(settings.render_extent().height) / f64::from(h),
+            (w as usize, h as usize),
+            settings.guard_band as usize,
             ao.tile.group as usize,
+            |d| settings.radius_px(ao.radius, d) >= 1.0,
         ),
-        "gpu_total_ms": total_ms,
-        "reference": reference.as_ref().map(|r| json!({
-            "spp": args.reference_args.spp,
-            "seed": args.reference_args.seed,
-            "seconds": r.seconds,
-            "rays": r.rays,
-            "rays_per_second": r.rays_per_second(),
-            "from_cache": r.from_cache,
-        })),
-        "errors": errors,
-        "validation": validation,
-        "outputs": written
+        reference: reference
+            .as_ref()
+            .zip(reference_options.as_ref())
+            .map(|(image, options)| ReferenceSummary::of(options, image)),
+        errors: ByMethod(errors.clone()),
+        validation,
+        outputs: written
             .iter()
-            .filter_map(|p| p.file_name()?.to_str())
-            .collect::<Vec<_>>(),
-    });
+            .filter_map(|p| Some(p.file_name()?.to_str()?.to_string()))
+            .collect(),
+    };
     let text = serde_json::to_string_pretty(&report)?;
     write_atomic(&report_path, text.as_bytes())?;
 
@@ -177,7 +153,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 }
 
 fn print_errors(
-    errors: &serde_json::Map<String, serde_json::Value>,
+    errors: &[(Method, ErrorReport)],
     passes: &[PassStats],
     reference: &ReferenceImage,
 ) {
@@ -194,19 +170,18 @@ fn print_errors(
         "  {:<8} {:>9} {:>9} {:>9}",
         "method", "GPU ms", "RMSE", "bias"
     );
-    for (name, report) in errors {
+    for (method, report) in errors {
         let ms: f64 = passes
             .iter()
-            .filter(|p| p.name == *name || p.name.starts_with(&format!("{name}.")))
-            .map(|p| p.ms)
+            .filter(|p| p.pass.method() == Some(*method))
+            .map(|p| p.times.ms)
             .sum();
-        let interior = &report["interior"];
         println!(
             "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
-            name,
+            method.name(),
             ms,
-            interior["rmse"].as_f64().unwrap_or(f64::NAN),
-            interior["bias"].as_f64().unwrap_or(f64::NAN)
+            report.interior.rmse,
+            report.interior.bias
         );
     }
 }
@@ -216,7 +191,10 @@ fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vka
     for pass in passes {
         println!(
             "  {:<14} {:>9.3} ms  (min {:.3}, max {:.3})",
-            pass.name, pass.ms, pass.min_ms, pass.max_ms
+            pass.pass.to_string(),
+            pass.times.ms,
+            pass.times.min_ms,
+            pass.times.max_ms
         );
     }
     println!("wrote into {}:", out.display());

@@ -2,8 +2,9 @@
 
 use std::process::ExitCode;
 
-use anyhow::Result;
-use vkao::stress::run_matrix;
+use anyhow::{Context as _, Result};
+use vkao::output::write_atomic;
+use vkao::stress::{run_matrix, StressReport};
 
 use super::args::StressArgs;
 use super::view::{create_context, print_validation};
@@ -33,13 +34,20 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
             if r.pass { "pass" } else { "FAIL" }
         );
     }
-    let failed = rows.iter().filter(|r| !r.pass).count();
+    let report = StressReport::new(ctx.info(), rows);
     println!(
         "{} rows, {} passed, {} failed",
-        rows.len(),
-        rows.len() - failed,
-        failed
+        report.rows.len(),
+        report.passed,
+        report.failed
     );
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let path = out.join("stress.json");
+    write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    let failed = report.failed;
     drop(ctx);
     print_validation(log);
     Ok(if failed == 0 {

@@ -1,10 +1,10 @@
 //! `vkao timing`: the timing table, timing.json and timing.png.
 
 use anyhow::{Context as _, Result};
-use serde_json::json;
 use vkao::output::write_atomic;
 use vkao::report::plot::timing_plot;
-use vkao::timing::{run_timing, TimingReport};
+use vkao::report::run::{RunHeader, SceneSummary};
+use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
 use super::view::{check_runs, create_context, print_validation, scene_and_base};
@@ -68,24 +68,26 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let json = json!({
-        "vkao_version": env!("CARGO_PKG_VERSION"),
-        "device": { "name": info.name, "driver": info.driver },
-        "scene": scene.name,
-        "warmup": args.warmup,
-        "frames": args.frames,
-        "settings": base,
-        "rows": &report.rows,
-        "arithmetic_rates": &report.rates,
-        "radius_scaling": &report.radius,
-        "quality_scaling": &report.quality,
-    });
+    let document = TimingDocument {
+        header: RunHeader::new(&info),
+        scene: SceneSummary::of(&scene),
+        warmup: args.warmup,
+        frames: args.frames,
+        settings: base.clone(),
+        report,
+    };
     write_atomic(
         &out.join("timing.json"),
-        serde_json::to_string_pretty(&json)?.as_bytes(),
+        serde_json::to_string_pretty(&document)?.as_bytes(),
     )?;
     let title = format!("{} on {}", scene.name, info.name);
-    timing_plot(&out.join("timing.png"), &report.rows, &title)?;
+    let points: Vec<_> = document
+        .report
+        .rows
+        .iter()
+        .filter_map(TimingRow::plot_point)
+        .collect();
+    timing_plot(&out.join("timing.png"), &points, &title)?;
     println!(
         "wrote {} and {}",
         out.join("timing.json").display(),

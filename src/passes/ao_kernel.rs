@@ -1,23 +1,24 @@
 //! The AO kernels: `ssao` (Crytek sphere), `hemi` (normal-oriented hemisphere), `hbao`
 //! (horizon-based) and `gtao` (ground-truth-based horizons). All four share one host side:
 //! the same bindings and push constants, each reading linear depth through the shared depth
-//! tile; they differ only in their shader.
+//! tile; they differ only in their shader ([`Method::shader`]).
 //!
-//! Reads: linear depth as [`Access::ComputeStorageRead`] (`imageLoad`: on CPU devices an
-//! image load costs about half a sampled fetch, which handles mip levels per lane).
-//! Writes: the AO image (R32F, k_A) as [`Access::ComputeStorageWrite`].
+//! Its uses ([`AoKernel::uses`]): linear depth read as [`Access::ComputeStorageRead`]
+//! (`imageLoad`: on CPU devices an image load costs about half a sampled fetch, which handles
+//! mip levels per lane); the AO image (R32F, k_A) overwritten as
+//! [`Access::ComputeStorageWrite`].
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use ash::vk;
 
-use super::kernel_variant::{KernelShader, KernelVariant};
 use super::tile::DepthTile;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::method::Method;
-use crate::vk::op_count::instrument;
 use crate::vk::pipeline::{Binding, ComputeKernel};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/ao_inputs.glsl` (std430 push block).
 #[repr(C)]
@@ -43,6 +44,30 @@ pub struct AoConstants {
     pub sin_bias: f32,
 }
 
+/// What runs in a method's kernel slot: its SPIR-V and the specialization constants after
+/// the tile's. A method's own kernel unless the measurement code swaps in another.
+#[derive(Debug, Clone)]
+pub(crate) struct KernelCode {
+    /// The shader.
+    pub spirv: Cow<'static, [u8]>,
+    /// Background pixels return 1 at once (specialization constant 3); false only to
+    /// measure what that saves.
+    pub skip_empty: bool,
+    /// Specialization constant 4, read only by the arithmetic probe.
+    pub probe_class: u32,
+}
+
+impl KernelCode {
+    /// The method's own kernel.
+    pub fn of(method: Method) -> Result<KernelCode> {
+        Ok(KernelCode {
+            spirv: Cow::Borrowed(method.shader()?),
+            skip_empty: true,
+            probe_class: 0,
+        })
+    }
+}
+
 /// One AO kernel, bound to its input and output images.
 pub struct AoKernel {
     method: Method,
@@ -51,49 +76,47 @@ pub struct AoKernel {
 }
 
 impl AoKernel {
-    /// The kernel of a screen-space `method` (not [`Method::Reference`]), or the measurement
-    /// kernel `variant` puts in its place.
+    /// The kernel of a screen-space `method` (an error for [`Method::Reference`]), bound to
+    /// a linear depth view and an R32F output view, both storage images.
     pub fn new(
         ctx: &Arc<Context>,
-        (method, variant): (Method, KernelVariant),
+        method: Method,
         tile: DepthTile,
         linear_depth: vk::ImageView,
         output: vk::ImageView,
     ) -> Result<AoKernel> {
-        let method_spirv = match method {
-            Method::Ssao => shaders::SSAO_COMP,
-            Method::Hemi => shaders::HEMI_COMP,
-            Method::Hbao => shaders::HBAO_COMP,
-            Method::Gtao => shaders::GTAO_COMP,
-            Method::Reference => {
-                return Err(Error::invalid(
-                    "method",
-                    "the reference is ray-traced on the CPU, not a screen-space kernel",
-                ))
-            }
-        };
-        let spirv = match variant.shader {
-            KernelShader::Method => method_spirv,
-            KernelShader::MemoryFloor => shaders::MEMORY_FLOOR_COMP,
-            KernelShader::ArithmeticProbe(_) => shaders::ARITHMETIC_PROBE_COMP,
-        };
-        let instrumented;
-        let spirv = match variant.count_ops {
-            Some(class) => {
-                instrumented = instrument(spirv, class)?;
-                &instrumented
-            }
-            None => spirv,
-        };
-        let [group, apron, use_tile, skip_empty] = tile.specialization();
+        Self::with_code(
+            ctx,
+            method,
+            &KernelCode::of(method)?,
+            tile,
+            (linear_depth, output),
+        )
+    }
+
+    /// As [`Self::new`], running `code` in the method's slot.
+    pub(crate) fn with_code(
+        ctx: &Arc<Context>,
+        method: Method,
+        code: &KernelCode,
+        tile: DepthTile,
+        (linear_depth, output): (vk::ImageView, vk::ImageView),
+    ) -> Result<AoKernel> {
+        let [group, apron, use_tile] = tile.specialization();
         let kernel = ComputeKernel::new(
             ctx,
-            spirv,
+            &code.spirv,
             &[Binding::StorageImage, Binding::StorageImage],
             std::mem::size_of::<AoConstants>() as u32,
-            &[group, apron, use_tile, skip_empty, variant.specialization()],
+            &[
+                group,
+                apron,
+                use_tile,
+                u32::from(code.skip_empty),
+                code.probe_class,
+            ],
         )?;
-        // SAFETY: the set is new and unused; the frame that owns the images drops this pass
+        // SAFETY: the set is new and unused; the chain that owns the images drops this pass
         // before them.
         unsafe { kernel.bind_images(&[linear_depth, output]) };
         Ok(AoKernel {
@@ -108,7 +131,15 @@ impl AoKernel {
         self.method
     }
 
-    /// Records the dispatch.
+    /// How the kernel uses its images.
+    pub fn uses((linear_depth, output): (ResourceId, ResourceId)) -> [Use; 2] {
+        [
+            Use::keep(linear_depth, Access::ComputeStorageRead),
+            Use::overwrite(output, Access::ComputeStorageWrite),
+        ]
+    }
+
+    /// Records the dispatch after checking [`Self::uses`] against the tracker.
     ///
     /// # Safety
     /// `cmd` is recording on this device; the ids track the images this pass was created
@@ -117,11 +148,10 @@ impl AoKernel {
         &self,
         cmd: vk::CommandBuffer,
         tracker: &mut BarrierTracker,
-        (linear_depth, output): (ResourceId, ResourceId),
+        images: (ResourceId, ResourceId),
         constants: &AoConstants,
     ) -> Result<()> {
-        tracker.use_as(linear_depth, Access::ComputeStorageRead)?;
-        tracker.use_as(output, Access::ComputeStorageWrite)?;
+        check(tracker, &Self::uses(images))?;
         let extent = vk::Extent2D {
             width: constants.extent[0],
             height: constants.extent[1],

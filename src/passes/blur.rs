@@ -1,10 +1,10 @@
 //! The separable depth-aware (bilateral) blur: a horizontal pass into a temporary image,
 //! then a vertical pass into the output (`glsl/blur.comp`).
 //!
-//! Horizontal pass reads: linear depth and the AO input as [`Access::ComputeStorageRead`];
-//! writes the temporary as [`Access::ComputeStorageWrite`].
-//! Vertical pass reads: linear depth and the temporary as [`Access::ComputeStorageRead`];
-//! writes the output as [`Access::ComputeStorageWrite`].
+//! Their uses ([`BilateralBlur::uses`]): the horizontal pass reads linear depth and the AO
+//! input as [`Access::ComputeStorageRead`] and overwrites the temporary as
+//! [`Access::ComputeStorageWrite`]; the vertical pass reads linear depth and the temporary
+//! and overwrites the output.
 
 use std::sync::Arc;
 
@@ -12,6 +12,7 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::vk::pipeline::{Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
 /// The default blur radius. 3 measures as accurate against the reference (within 0.001 RMSE
@@ -41,9 +42,10 @@ pub struct BlurConstants {
 /// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
 pub fn validate_blur_radius(radius: u32) -> Result<()> {
     if radius > MAX_BLUR_RADIUS {
-        return Err(Error::invalid(
-            "blur radius",
-            format!("--blur-radius must be between 0 and {MAX_BLUR_RADIUS}, got {radius}"),
+        return Err(Error::setting(
+            "blur_radius",
+            format!("between 0 and {MAX_BLUR_RADIUS} (0: no blur)"),
+            radius,
         ));
     }
     Ok(())
@@ -93,10 +95,7 @@ impl BilateralBlur {
     ) -> Result<BilateralBlur> {
         validate_blur_radius(radius)?;
         if radius == 0 {
-            return Err(Error::invalid(
-                "blur radius",
-                "a blur of radius 0 is not created",
-            ));
+            return Err(Error::Invariant("a blur of radius 0 is not created".into()));
         }
         let bindings = [Binding::StorageImage; 3];
         let size = std::mem::size_of::<BlurConstants>() as u32;
@@ -116,16 +115,21 @@ impl BilateralBlur {
         })
     }
 
-    /// What a pass reads and writes: (storage reads, storage write).
-    pub fn accesses(axis: BlurAxis, r: &BlurResources) -> ([ResourceId; 2], ResourceId) {
-        match axis {
-            BlurAxis::Horizontal => ([r.linear_depth, r.input], r.temporary),
-            BlurAxis::Vertical => ([r.linear_depth, r.temporary], r.output),
-        }
+    /// How one pass uses the images.
+    pub fn uses(axis: BlurAxis, r: &BlurResources) -> [Use; 3] {
+        let (input, output) = match axis {
+            BlurAxis::Horizontal => (r.input, r.temporary),
+            BlurAxis::Vertical => (r.temporary, r.output),
+        };
+        [
+            Use::keep(r.linear_depth, Access::ComputeStorageRead),
+            Use::keep(input, Access::ComputeStorageRead),
+            Use::overwrite(output, Access::ComputeStorageWrite),
+        ]
     }
 
-    /// Records one pass; the caller records the barriers [`Self::accesses`] names first.
-    /// `world_radius` is the AO radius the input was computed with.
+    /// Records one pass after checking [`Self::uses`] against the tracker. `world_radius`
+    /// is the AO radius the input was computed with.
     ///
     /// # Safety
     /// `cmd` is recording on this device; `resources` track the images this blur was
@@ -139,11 +143,7 @@ impl BilateralBlur {
         extent: vk::Extent2D,
         world_radius: f32,
     ) -> Result<()> {
-        let (reads, write) = Self::accesses(axis, resources);
-        for read in reads {
-            tracker.use_as(read, Access::ComputeStorageRead)?;
-        }
-        tracker.use_as(write, Access::ComputeStorageWrite)?;
+        check(tracker, &Self::uses(axis, resources))?;
         let (kernel, length, across, vertical) = match axis {
             BlurAxis::Horizontal => (&self.horizontal, extent.width, extent.height, 0),
             BlurAxis::Vertical => (&self.vertical, extent.height, extent.width, 1),

@@ -1,7 +1,8 @@
 //! Linearises the prepass depth into linear view depth (R32F), background 0.
 //!
-//! Reads: the depth image as [`Access::ComputeSampledRead`].
-//! Writes: the linear depth image as [`Access::ComputeStorageWrite`].
+//! Its uses ([`LinearDepthPass::uses`]): the depth image read as
+//! [`Access::ComputeSampledRead`], the linear depth image overwritten as
+//! [`Access::ComputeStorageWrite`].
 
 use std::sync::Arc;
 
@@ -10,6 +11,7 @@ use ash::vk;
 use crate::error::Result;
 use crate::scene::DepthMapping;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
 /// The format of linear depth.
@@ -50,13 +52,33 @@ impl LinearDepthPass {
             std::mem::size_of::<LinearDepthConstants>() as u32,
             &[],
         )?;
+        let pass = LinearDepthPass { kernel };
         // SAFETY: the set was just allocated and is not in use; the images outlive this pass
-        // (the frame that owns all three drops the pass first).
-        unsafe { kernel.bind_images(&[depth, linear]) };
-        Ok(LinearDepthPass { kernel })
+        // (the chain that owns it drops the pass first).
+        unsafe { pass.bind(depth, linear) };
+        Ok(pass)
     }
 
-    /// Records the dispatch.
+    /// Points the pass at a depth view (depth aspect, or an R32F colour view holding stored
+    /// depth values) and an R32F storage view.
+    ///
+    /// # Safety
+    /// No pending GPU work uses the pass, and the views are alive while work using them is
+    /// recorded.
+    pub unsafe fn bind(&self, depth: vk::ImageView, linear: vk::ImageView) {
+        // SAFETY: per the function's contract.
+        unsafe { self.kernel.bind_images(&[depth, linear]) };
+    }
+
+    /// How the pass uses the depth and linear depth images.
+    pub fn uses((depth, linear): (ResourceId, ResourceId)) -> [Use; 2] {
+        [
+            Use::keep(depth, Access::ComputeSampledRead),
+            Use::overwrite(linear, Access::ComputeStorageWrite),
+        ]
+    }
+
+    /// Records the dispatch after checking [`Self::uses`] against the tracker.
     ///
     /// # Safety
     /// `cmd` is recording on this device; `depth` and `linear` track the images this pass
@@ -69,8 +91,7 @@ impl LinearDepthPass {
         extent: vk::Extent2D,
         mapping: DepthMapping,
     ) -> Result<()> {
-        tracker.use_as(depth, Access::ComputeSampledRead)?;
-        tracker.use_as(linear, Access::ComputeStorageWrite)?;
+        check(tracker, &Self::uses((depth, linear)))?;
         let constants = LinearDepthConstants {
             extent: [extent.width, extent.height],
             c0: mapping.c0,

@@ -3,7 +3,6 @@
 
 pub mod ao_kernel;
 pub mod blur;
-pub mod kernel_variant;
 pub mod linear_depth;
 pub mod prepass;
 pub mod tile;

@@ -2,8 +2,8 @@
 //! rendering. Standard Z clears to 1 and keeps the smaller depth; reversed Z clears to 0 and
 //! keeps the greater. Nothing is culled: AO needs both sides of open geometry.
 //!
-//! Reads: the vertex and index buffers (host-written before submission).
-//! Writes: the depth image as [`Access::DepthAttachmentWrite`].
+//! Reads the vertex and index buffers (host-written before submission); its one tracked use
+//! ([`DepthPrepass::uses`]) overwrites the depth image as [`Access::DepthAttachmentWrite`].
 
 use std::sync::Arc;
 
@@ -13,6 +13,7 @@ use glam::{DVec3, Mat4};
 use crate::error::{Error, Result};
 use crate::scene::{Mesh, Projection};
 use crate::vk::pipeline::{as_bytes, ShaderModule};
+use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
 
 /// The depth format of the prepass.
@@ -98,8 +99,12 @@ impl DepthPrepass {
         Ok(prepass)
     }
 
-    /// Records the prepass into `depth`, which the tracker must have made ready for
-    /// [`Access::DepthAttachmentWrite`] (barrier recorded).
+    /// How the prepass uses the depth image.
+    pub fn uses(depth: ResourceId) -> [Use; 1] {
+        [Use::overwrite(depth, Access::DepthAttachmentWrite)]
+    }
+
+    /// Records the prepass into `depth` after checking [`Self::uses`] against the tracker.
     ///
     /// # Safety
     /// `cmd` is recording on this device outside any rendering; `depth_image` is the image
@@ -112,7 +117,7 @@ impl DepthPrepass {
         depth_image: &Image,
         view_projection: Mat4,
     ) -> Result<()> {
-        tracker.use_as(depth, Access::DepthAttachmentWrite)?;
+        check(tracker, &Self::uses(depth))?;
         let extent = depth_image.desc.extent;
         let attachment = vk::RenderingAttachmentInfo::default()
             .image_view(depth_image.view)

@@ -16,9 +16,6 @@ pub struct DepthTile {
     /// false: every sample is fetched from the image, and the blur reads its taps from the
     /// images instead of a shared span (faster on CPU devices; the same results).
     pub enabled: bool,
-    /// Background pixels return 1 at once; false only to measure what that saves (they
-    /// then run the whole kernel at a stand-in depth and still return 1).
-    pub skip_empty: bool,
 }
 
 impl Default for DepthTile {
@@ -33,7 +30,6 @@ impl Default for DepthTile {
             group: 8,
             apron: 2,
             enabled: true,
-            skip_empty: true,
         }
     }
 }
@@ -62,37 +58,42 @@ impl DepthTile {
     /// Checks that the workgroup and the tile fit the device.
     pub fn validate(&self, device: &DeviceInfo) -> Result<()> {
         let threads = u64::from(self.group) * u64::from(self.group);
-        if self.group == 0 || threads > u64::from(device.max_compute_invocations) {
-            return Err(Error::invalid(
-                "workgroup",
+        let [max_x, max_y] = device.max_workgroup_size;
+        let max_side = max_x.min(max_y);
+        if self.group == 0
+            || self.group > max_side
+            || threads > u64::from(device.max_compute_invocations)
+        {
+            return Err(Error::setting(
+                "tile.group",
                 format!(
-                    "--workgroup {} needs {threads} threads; this device allows 1 to {}",
-                    self.group, device.max_compute_invocations
+                    "a side of 1 to {max_side} pixels with at most {} threads in all on this device",
+                    device.max_compute_invocations
                 ),
+                format!("{} ({threads} threads)", self.group),
             ));
         }
         let side = u64::from(self.group) + 2 * u64::from(self.apron);
         let bytes = side * side * 4;
         if bytes > u64::from(device.max_compute_shared_memory) {
-            return Err(Error::invalid(
-                "depth tile",
+            return Err(Error::setting(
+                "tile.apron",
                 format!(
-                    "a {side}x{side} tile (--workgroup {} --apron {}) needs {bytes} bytes of shared memory; this device has {}",
-                    self.group, self.apron, device.max_compute_shared_memory
+                    "small enough for the tile to fit this device's {} bytes of shared memory",
+                    device.max_compute_shared_memory
+                ),
+                format!(
+                    "{} (a {side}x{side} tile of {bytes} bytes with a group of {})",
+                    self.apron, self.group
                 ),
             ));
         }
         Ok(())
     }
 
-    /// Specialization constants 0 to 3 of the tile header.
-    pub fn specialization(&self) -> [u32; 4] {
-        [
-            self.group,
-            self.apron,
-            u32::from(self.enabled),
-            u32::from(self.skip_empty),
-        ]
+    /// Specialization constants 0 to 2 of the tile header.
+    pub fn specialization(&self) -> [u32; 3] {
+        [self.group, self.apron, u32::from(self.enabled)]
     }
 
     /// Shared memory the tile takes, in bytes.
@@ -116,13 +117,12 @@ mod tests {
         let tile = DepthTile::default();
         assert_eq!(tile.shared_bytes(), 12 * 12 * 4);
         assert!(tile.shared_bytes() <= 32 * 1024);
-        assert_eq!(tile.specialization(), [8, 2, 1, 1]);
-        assert_eq!(tile.direct().specialization(), [8, 0, 0, 1]);
+        assert_eq!(tile.specialization(), [8, 2, 1]);
+        assert_eq!(tile.direct().specialization(), [8, 0, 0]);
     }
 
-    #[test]
-    fn cpu_devices_read_directly_and_gpus_through_the_tile() {
-        let device = |device_type| DeviceInfo {
+    fn test_device(device_type: ash::vk::PhysicalDeviceType) -> DeviceInfo {
+        DeviceInfo {
             name: "test".to_string(),
             driver: "test".to_string(),
             device_type,
@@ -132,7 +132,37 @@ mod tests {
             max_image_dimension_2d: 16384,
             max_compute_shared_memory: 32768,
             max_compute_invocations: 1024,
+            max_workgroup_size: [1024, 1024],
+        }
+    }
+
+    #[test]
+    fn workgroups_are_checked_by_side_and_by_thread_count() {
+        let device = |invocations, sides| DeviceInfo {
+            max_compute_invocations: invocations,
+            max_workgroup_size: sides,
+            ..test_device(ash::vk::PhysicalDeviceType::DISCRETE_GPU)
         };
+        let tile = |group| DepthTile {
+            group,
+            ..DepthTile::default()
+        };
+        // 8 x 8 = 64 threads fit a device whose sides are at most 16 (the old check took
+        // the side limit for a thread count and refused it).
+        assert!(tile(8).validate(&device(1024, [16, 16])).is_ok());
+        assert!(tile(32).validate(&device(1024, [16, 16])).is_err());
+        assert!(tile(32).validate(&device(512, [1024, 1024])).is_err());
+        assert!(tile(32).validate(&device(1024, [1024, 1024])).is_ok());
+        // Limits near u32::MAX are not squared.
+        assert!(tile(8)
+            .validate(&device(u32::MAX, [u32::MAX, u32::MAX]))
+            .is_ok());
+        assert!(tile(0).validate(&device(1024, [1024, 1024])).is_err());
+    }
+
+    #[test]
+    fn cpu_devices_read_directly_and_gpus_through_the_tile() {
+        let device = test_device;
         let tile = DepthTile::default();
         let cpu = device(ash::vk::PhysicalDeviceType::CPU);
         assert_eq!(tile.for_device(&cpu), tile.direct());

@@ -21,41 +21,45 @@ pub struct Coverage {
     pub empty_tiles: usize,
 }
 
-/// Counts for a view of `width` x `height` with linear depth `depth`, radius `radius` and
-/// vertical projection scale `proj_scale_y`, in tiles of `group` x `group` pixels.
+/// Counts for a view of `width` x `height` with linear depth `depth`, rendered with
+/// `guard_band` pixels around it and dispatched in tiles of `group` x `group` pixels from
+/// the rendered image's corner; `sampled(d)` says whether a pixel at linear depth `d` takes
+/// samples (R at least a pixel there). Tiles are those of the dispatch that hold view
+/// pixels, judged by their view pixels (the guard band is not read back).
 pub fn coverage(
     depth: &[f32],
-    width: usize,
-    height: usize,
-    radius: f64,
-    proj_scale_y: f64,
+    (width, height): (usize, usize),
+    guard_band: usize,
     group: usize,
+    sampled: impl Fn(f64) -> bool,
 ) -> Coverage {
-    let sampled_at =
-        |d: f32| d > 0.0 && radius * proj_scale_y * 0.5 * height as f64 / f64::from(d) >= 1.0;
+    let sampled_at = |d: f32| d > 0.0 && sampled(f64::from(d));
     let background = depth
         .iter()
         .filter(|&&d| d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
         .count();
-    let sampled = depth.iter().filter(|&&d| sampled_at(d)).count();
+    let sampled_count = depth.iter().filter(|&&d| sampled_at(d)).count();
     let group = group.max(1);
-    let (tiles_x, tiles_y) = (width.div_ceil(group), height.div_ceil(group));
-    let empty_tiles = (0..tiles_x * tiles_y)
-        .filter(|t| {
-            let (tx, ty) = (t % tiles_x, t / tiles_x);
-            let xs = tx * group..((tx + 1) * group).min(width);
-            let ys = ty * group..((ty + 1) * group).min(height);
-            !ys.into_iter()
-                .any(|y| xs.clone().any(|x| sampled_at(depth[y * width + x])))
-        })
-        .count();
+    // Tile index along one axis of view coordinate v.
+    let tile_of = |v: usize| (v + guard_band) / group;
+    let (first_x, first_y) = (tile_of(0), tile_of(0));
+    let tiles_x = tile_of(width.max(1) - 1) - first_x + 1;
+    let tiles_y = tile_of(height.max(1) - 1) - first_y + 1;
+    let mut busy = vec![false; tiles_x * tiles_y];
+    for y in 0..height {
+        for x in 0..width {
+            if sampled_at(depth[y * width + x]) {
+                busy[(tile_of(y) - first_y) * tiles_x + tile_of(x) - first_x] = true;
+            }
+        }
+    }
     Coverage {
         pixels: depth.len(),
         background,
-        under_a_pixel: depth.len() - background - sampled,
-        sampled,
-        tiles: tiles_x * tiles_y,
-        empty_tiles,
+        under_a_pixel: depth.len() - background - sampled_count,
+        sampled: sampled_count,
+        tiles: busy.len(),
+        empty_tiles: busy.iter().filter(|&&b| !b).count(),
     }
 }
 
@@ -63,17 +67,36 @@ pub fn coverage(
 mod tests {
     use super::*;
 
+    /// R covers a pixel nearer than depth 100.
+    fn near(d: f64) -> bool {
+        d < 100.0
+    }
+
     #[test]
     fn counts_follow_the_kernels_rules() {
         // 4 x 2 pixels: background, near, far (R under a pixel), near; then 4 near.
         let depth = [0.0, 1.0, 1e6, 1.0, 1.0, 1.0, 1.0, 1.0];
-        let c = coverage(&depth, 4, 2, 1.0, 1.0, 2);
+        let c = coverage(&depth, (4, 2), 0, 2, near);
         assert_eq!(
             (c.pixels, c.background, c.under_a_pixel, c.sampled),
             (8, 1, 1, 6)
         );
         assert_eq!((c.tiles, c.empty_tiles), (2, 0));
-        let sky = coverage(&[0.0; 8], 4, 2, 1.0, 1.0, 2);
+        let sky = coverage(&[0.0; 8], (4, 2), 0, 2, near);
         assert_eq!((sky.background, sky.empty_tiles), (8, 2));
+    }
+
+    #[test]
+    fn tiles_are_the_dispatched_ones_when_the_guard_band_is_not_a_multiple_of_the_group() {
+        // A 16 x 16 view inside a guard band of 5, in 8 x 8 groups: the dispatch's tiles
+        // start 5 pixels before the view, so 3 x 3 of them hold view pixels, not 2 x 2.
+        let mut depth = vec![0.0f32; 16 * 16];
+        // View pixel (3, 0) lies in the dispatch's second tile column (rendered x = 8).
+        depth[3] = 1.0;
+        let c = coverage(&depth, (16, 16), 5, 8, near);
+        assert_eq!((c.tiles, c.empty_tiles), (9, 8));
+        // Without a guard band the grids agree.
+        let c = coverage(&depth, (16, 16), 0, 8, near);
+        assert_eq!((c.tiles, c.empty_tiles), (4, 3));
     }
 }

@@ -1,8 +1,10 @@
-//! Reports: error metrics against the reference, what a frame left out, the bench's tables
-//! and plots.
+//! Reports: error metrics against the reference, what a frame left out, the plots, and the
+//! typed `report.json` / `bench.json` / `timing.json` / `stress.json` documents with their
+//! shared run header. Nothing here runs a measurement; the measuring modules hand their
+//! results in.
 
 pub mod coverage;
 pub mod font;
 pub mod metrics;
 pub mod plot;
-pub mod tables;
+pub mod run;

@@ -7,7 +7,6 @@ use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 
 use super::font::{ensure_font, FAMILY};
-use crate::bench::BenchRow;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::output::write_atomic;
@@ -20,13 +19,46 @@ fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 fn method_color(method: Method) -> RGBColor {
-    match method {
-        Method::Ssao => RGBColor(214, 39, 40),
-        Method::Hemi => RGBColor(255, 127, 14),
-        Method::Hbao => RGBColor(44, 160, 44),
-        Method::Gtao => RGBColor(31, 119, 180),
-        Method::Reference => BLACK,
+    let [r, g, b] = method.spec().plot_rgb;
+    RGBColor(r, g, b)
+}
+
+/// One measured point of a method: `x` and `y` in the chart's units, and whether the blur
+/// ran (a separate line).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MethodPoint {
+    /// The method measured.
+    pub method: Method,
+    /// Whether its blur ran.
+    pub blur: bool,
+    /// The x value.
+    pub x: f64,
+    /// The y value.
+    pub y: f64,
+}
+
+/// One line per method and blur setting, of the points in `points` that have them.
+fn method_lines(
+    points: &[MethodPoint],
+    blur_settings: &[bool],
+    label: impl Fn(Method, bool) -> String,
+) -> Vec<Line> {
+    let mut lines = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        for &blur in blur_settings {
+            lines.push(Line {
+                label: label(method, blur),
+                color: method_color(method),
+                bold: blur,
+                points: points
+                    .iter()
+                    .filter(|p| p.method == method && p.blur == blur)
+                    .map(|p| (p.x, p.y))
+                    .collect(),
+            });
+        }
     }
+    lines
 }
 
 fn encode_png(path: &Path, rgb: Vec<u8>, width: u32, height: u32) -> Result<()> {
@@ -39,30 +71,16 @@ fn encode_png(path: &Path, rgb: Vec<u8>, width: u32, height: u32) -> Result<()> 
     write_atomic(path, bytes.get_ref())
 }
 
-/// Interior RMSE against GPU time (log axis), one line per method and blur setting (solid
-/// with filled dots: blur on; thin with hollow dots: blur off).
-pub fn pareto(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
-    let mut lines = Vec::new();
-    for method in Method::SCREEN_SPACE {
-        for blur in [true, false] {
-            let points = rows
-                .iter()
-                .filter(|r| r.config.method == method && r.config.blur == blur)
-                .map(|r| (r.ao_ms.max(1e-3), r.error.interior.rmse))
-                .collect();
-            let label = format!(
-                "{} (blur {})",
-                method.name(),
-                if blur { "on" } else { "off" }
-            );
-            lines.push(Line {
-                label,
-                color: method_color(method),
-                bold: blur,
-                points,
-            });
-        }
-    }
+/// Interior RMSE (y) against GPU ms (x, log axis), one line per method and blur setting
+/// (solid with filled dots: blur on; thin with hollow dots: blur off).
+pub fn pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
+    let lines = method_lines(points, &[true, false], |method, blur| {
+        format!(
+            "{} (blur {})",
+            method.name(),
+            if blur { "on" } else { "off" }
+        )
+    });
     let axes = Axes {
         x_desc: "GPU time of the AO passes, ms (log scale)",
         y_desc: "RMSE against the ray-traced reference",
@@ -256,25 +274,10 @@ pub fn compare_strip(
     encode_png(path, rgb, total_w, total_h)
 }
 
-/// GPU time of each method's kernel and blur against the number of pixels (both axes
-/// logarithmic), one line per method, for the default tile variant.
-pub fn timing_plot(path: &Path, rows: &[crate::timing::TimingRow], title: &str) -> Result<()> {
-    let lines: Vec<Line> = Method::SCREEN_SPACE
-        .iter()
-        .map(|&method| Line {
-            label: method.name().to_string(),
-            color: method_color(method),
-            bold: true,
-            points: rows
-                .iter()
-                .filter(|r| r.variant == crate::timing::DEFAULT_VARIANT && r.method == method)
-                .map(|r| {
-                    let pixels = f64::from(r.width) * f64::from(r.height);
-                    (pixels, (r.kernel_ms.median + r.blur_ms.median).max(1e-3))
-                })
-                .collect(),
-        })
-        .collect();
+/// GPU ms of each method's kernel and blur (y) against the number of pixels (x), both axes
+/// logarithmic, one line per method (the points with `blur` set).
+pub fn timing_plot(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
+    let lines = method_lines(points, &[true], |method, _| method.name().to_string());
     let axes = Axes {
         x_desc: "pixels (log scale)",
         y_desc: "GPU ms, kernel and blur (log scale)",

@@ -4,6 +4,7 @@
 mod builtin;
 mod camera;
 mod mesh;
+#[cfg(feature = "lab")]
 mod obj;
 mod projection;
 mod shapes;
@@ -15,6 +16,7 @@ use glam::DVec3;
 pub use builtin::{BUILTIN_SCENES, DEFAULT_SCENE};
 pub use camera::Camera;
 pub use mesh::{Bounds, Mesh};
+#[cfg(feature = "lab")]
 pub use obj::load_obj;
 pub use projection::{DepthMapping, Far, Projection};
 pub use shapes::square;
@@ -57,7 +59,7 @@ impl Scene {
                 )
             })?,
             None => {
-                let mesh = load_obj(Path::new(spec))?;
+                let mesh = load_scene_file(Path::new(spec))?;
                 let view = framing_view(&mesh);
                 (mesh, view)
             }
@@ -68,6 +70,20 @@ impl Scene {
             default_view,
         })
     }
+}
+
+#[cfg(feature = "lab")]
+fn load_scene_file(path: &Path) -> Result<Mesh> {
+    load_obj(path)
+}
+
+#[cfg(not(feature = "lab"))]
+fn load_scene_file(path: &Path) -> Result<Mesh> {
+    Err(Error::SceneLoad {
+        path: path.to_path_buf(),
+        message: "scene files are read by the `lab` feature of vkao, which this build leaves out"
+            .into(),
+    })
 }
 
 /// A view of the whole bounding box from the front, slightly above and to the right, with a

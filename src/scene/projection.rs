@@ -58,32 +58,29 @@ impl Projection {
     pub fn validate(&self) -> Result<()> {
         let fov = self.fov_y_degrees;
         if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
-            return Err(Error::invalid(
-                "projection",
-                format!("--fov-y must be between 0 and 180 degrees, got {fov}"),
+            return Err(Error::setting(
+                "fov_y_degrees",
+                "between 0 and 180 degrees",
+                fov,
             ));
         }
         if !(self.near.is_finite() && self.near > 0.0) {
-            return Err(Error::invalid(
-                "projection",
-                format!("--near must be positive and finite, got {}", self.near),
-            ));
+            return Err(Error::setting("near", "positive and finite", self.near));
         }
         if let Far::Finite(far) = self.far {
             if !(far.is_finite() && far > self.near) {
-                return Err(Error::invalid(
-                    "projection",
-                    format!(
-                        "--far must be greater than --near ({}), got {far}",
-                        self.near
-                    ),
+                return Err(Error::setting(
+                    "far",
+                    format!("greater than near ({})", self.near),
+                    far,
                 ));
             }
             // Below this ratio c0 rounds to the same f32 as at the near plane: no depth left.
             if (far - self.near) / far < 1e-6 {
-                return Err(Error::invalid(
-                    "projection",
-                    "--near and --far are too close to store any depth",
+                return Err(Error::setting(
+                    "far",
+                    format!("far enough from near ({}) to store any depth", self.near),
+                    far,
                 ));
             }
         }

@@ -8,11 +8,11 @@
 
 use serde::Serialize;
 
+use super::op_count::OpClass;
+use super::variant::{KernelShader, KernelVariant};
 use crate::error::Result;
 use crate::frame::AoSettings;
 use crate::method::Method;
-use crate::passes::kernel_variant::{KernelShader, KernelVariant};
-use crate::vk::op_count::OpClass;
 
 use super::{count_ops, time_slot, OpsPerPixel, Slot};
 
@@ -81,13 +81,18 @@ fn with_shader<'a>(slot: &Slot<'a>, shader: KernelShader, samples: u32) -> Slot<
         methods: vec![Method::Ssao],
         samples,
         blur_radius: 0,
-        variant: KernelVariant {
-            shader,
-            count_ops: None,
-        },
         ..slot.ao.clone()
     };
-    Slot { ao, ..*slot }
+    let variant = KernelVariant {
+        shader,
+        count_ops: None,
+        ..slot.variant
+    };
+    Slot {
+        ao,
+        variant,
+        ..*slot
+    }
 }
 
 /// A floor kernel's time: its 5th percentile, and at least one timestamp tick, so that a

@@ -9,20 +9,25 @@ use std::sync::Arc;
 use serde::Serialize;
 
 mod floors;
+pub mod op_count;
 mod scaling;
+pub mod variant;
 
 pub use floors::{memory_floor_ms, ArithmeticRate};
 pub use scaling::{quality_scaling, radius_scaling, QualityRow, RadiusRow};
 
 use crate::error::Result;
-use crate::frame::{AoSettings, Frame};
+use crate::frame::AoSettings;
 use crate::method::Method;
-use crate::passes::kernel_variant::KernelVariant;
+use crate::pass_id::PassId;
 use crate::passes::tile::DepthTile;
+use crate::report::plot::MethodPoint;
+use crate::report::run::{RunHeader, SceneSummary};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
-use crate::vk::op_count::OpClass;
 use crate::vk::{Context, PassTime};
+use op_count::OpClass;
+use variant::KernelVariant;
 
 /// Median and spread of a set of times, milliseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -98,11 +103,46 @@ pub struct TimingReport {
     /// Every method, variant and size.
     pub rows: Vec<TimingRow>,
     /// The device's arithmetic rate at each size.
+    #[serde(rename = "arithmetic_rates")]
     pub rates: Vec<ArithmeticRate>,
     /// Time against the projected radius, at the first size.
+    #[serde(rename = "radius_scaling")]
     pub radius: Vec<RadiusRow>,
     /// Time against the sample counts of the presets, at the first size.
+    #[serde(rename = "quality_scaling")]
     pub quality: Vec<QualityRow>,
+}
+
+/// `timing.json` of `vkao timing`: what a CI job compares between commits.
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingDocument {
+    /// Version, commit and device.
+    #[serde(flatten)]
+    pub header: RunHeader,
+    /// The scene timed.
+    pub scene: SceneSummary,
+    /// Frames rendered and discarded before timing.
+    pub warmup: u32,
+    /// Frames timed.
+    pub frames: u32,
+    /// The settings every row starts from.
+    pub settings: AoSettings,
+    /// The measurements.
+    #[serde(flatten)]
+    pub report: TimingReport,
+}
+
+impl TimingRow {
+    /// The row's point on the timing plot (the default variant's rows): kernel and blur ms
+    /// against the number of pixels.
+    pub fn plot_point(&self) -> Option<MethodPoint> {
+        (self.variant == DEFAULT_VARIANT).then(|| MethodPoint {
+            method: self.method,
+            blur: true,
+            x: f64::from(self.width) * f64::from(self.height),
+            y: (self.kernel_ms.median + self.blur_ms.median).max(1e-3),
+        })
+    }
 }
 
 /// The name of the default variant, the library's default tile.
@@ -132,6 +172,8 @@ pub struct Slot<'a> {
     pub settings: FrameSettings,
     /// The AO setting (its first method is the one measured).
     pub ao: AoSettings,
+    /// What runs in the kernel slot.
+    pub variant: KernelVariant,
     /// Frames rendered before timing.
     pub warmup: u32,
     /// Frames timed.
@@ -158,19 +200,22 @@ pub struct SlotTimes {
 
 /// Times `slot` (whose kernel slot runs under `method`'s name).
 pub fn time_slot(slot: &Slot, method: Method) -> Result<SlotTimes> {
-    let mut frame = Frame::new(slot.ctx, slot.mesh, slot.settings, slot.ao.clone())?;
+    let mut frame = slot
+        .variant
+        .frame(slot.ctx, slot.mesh, slot.settings, slot.ao.clone())?;
     for _ in 0..slot.warmup {
         frame.render()?;
     }
     let (mut kernel, mut blur, mut total) = (Vec::new(), Vec::new(), Vec::new());
-    let blur_prefix = format!("{}.blur", method.name());
     for _ in 0..slot.frames.max(1) {
         let times = frame.render()?.pass_times;
         let sum = |keep: &dyn Fn(&PassTime) -> bool| {
             times.iter().filter(|p| keep(p)).map(|p| p.ms).sum::<f64>()
         };
-        kernel.push(sum(&|p| p.name == method.name()));
-        blur.push(sum(&|p| p.name.starts_with(&blur_prefix)));
+        kernel.push(sum(&|p| p.pass == PassId::Kernel(method)));
+        blur.push(sum(&|p| {
+            p.pass.is_blur() && p.pass.method() == Some(method)
+        }));
         total.push(sum(&|_| true));
     }
     Ok(SlotTimes {
@@ -186,13 +231,13 @@ pub fn count_ops(slot: &Slot) -> Result<OpsPerPixel> {
     let mean = |class| -> Result<f64> {
         let ao = AoSettings {
             blur_radius: 0,
-            variant: KernelVariant {
-                count_ops: Some(class),
-                ..slot.ao.variant
-            },
             ..slot.ao.clone()
         };
-        let mut frame = Frame::new(slot.ctx, slot.mesh, slot.settings, ao)?;
+        let variant = KernelVariant {
+            count_ops: Some(class),
+            ..slot.variant
+        };
+        let mut frame = variant.frame(slot.ctx, slot.mesh, slot.settings, ao)?;
         let counts = frame.render()?.ao.remove(0).1;
         Ok(counts.iter().map(|&c| f64::from(c)).sum::<f64>() / counts.len().max(1) as f64)
     };
@@ -232,6 +277,7 @@ pub fn run_timing(
                 ..view
             },
             ao: base.clone(),
+            variant: KernelVariant::default(),
             warmup,
             frames,
         };

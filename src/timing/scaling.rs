@@ -61,9 +61,6 @@ pub fn radius_scaling(slot: &Slot) -> Result<Vec<RadiusRow>> {
         .filter(|&&d| d > 0.0)
         .map(|&d| f64::from(d))
         .collect();
-    let px_per_unit_depth = f64::from(slot.settings.proj_scale()[1])
-        * 0.5
-        * f64::from(slot.settings.render_extent().height);
     let mean =
         |f: &dyn Fn(f64) -> f64| seen.iter().map(|&d| f(d)).sum::<f64>() / seen.len().max(1) as f64;
     let mut rows = Vec::new();
@@ -78,15 +75,16 @@ pub fn radius_scaling(slot: &Slot) -> Result<Vec<RadiusRow>> {
                 },
                 ..slot.clone()
             };
-            let clamp = match method {
-                Method::Hbao | Method::Gtao => slot.ao.max_radius_px,
-                _ => f64::INFINITY,
+            let clamp = if method.spec().clamps_radius_px {
+                slot.ao.max_radius_px
+            } else {
+                f64::INFINITY
             };
             rows.push(RadiusRow {
                 method,
                 radius,
-                radius_px: mean(&|d| radius * px_per_unit_depth / d),
-                sampled_px: mean(&|d| (radius * px_per_unit_depth / d).min(clamp)),
+                radius_px: mean(&|d| slot.settings.radius_px(radius, d)),
+                sampled_px: mean(&|d| slot.settings.radius_px(radius, d).min(clamp)),
                 kernel_ms: time_slot(&at_radius, method)?.kernel,
                 ops_per_pixel: count_ops(&at_radius)?,
             });
@@ -111,11 +109,7 @@ pub fn quality_scaling(slot: &Slot) -> Result<Vec<QualityRow>> {
                 },
                 ..slot.clone()
             };
-            let samples = match method {
-                Method::Hbao => format!("{} x {}", quality.hbao.directions, quality.hbao.steps),
-                Method::Gtao => format!("{} x {}", quality.gtao.directions, quality.gtao.steps),
-                _ => format!("{} samples", quality.samples),
-            };
+            let samples = method.preset_count(preset).to_string();
             rows.push(QualityRow {
                 method,
                 preset,

@@ -59,6 +59,8 @@ pub struct DeviceInfo {
     pub max_compute_shared_memory: u32,
     /// Threads one compute workgroup may have.
     pub max_compute_invocations: u32,
+    /// The largest x and y sizes of a compute workgroup.
+    pub max_workgroup_size: [u32; 2],
 }
 
 /// What a context created itself, and so destroys.
@@ -448,11 +450,11 @@ fn device_info(
         timestamp_valid_bits: valid_bits,
         max_image_dimension_2d: properties.limits.max_image_dimension2_d,
         max_compute_shared_memory: properties.limits.max_compute_shared_memory_size,
-        max_compute_invocations: properties
-            .limits
-            .max_compute_work_group_invocations
-            .min(properties.limits.max_compute_work_group_size[0])
-            .min(properties.limits.max_compute_work_group_size[1].pow(2)),
+        max_compute_invocations: properties.limits.max_compute_work_group_invocations,
+        max_workgroup_size: [
+            properties.limits.max_compute_work_group_size[0],
+            properties.limits.max_compute_work_group_size[1],
+        ],
     };
     Ok(info)
 }

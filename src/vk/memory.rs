@@ -110,7 +110,7 @@ impl Buffer {
             .as_ref()
             .and_then(|a| a.mapped_slice())
             .map(|s| &s[..self.size as usize])
-            .ok_or_else(|| Error::invalid("buffer", "buffer is not host-visible"))
+            .ok_or_else(|| Error::Invariant("buffer is not host-visible".into()))
     }
 
     fn mapped_mut(&mut self) -> Result<&mut [u8]> {
@@ -119,7 +119,7 @@ impl Buffer {
             .as_mut()
             .and_then(|a| a.mapped_slice_mut())
             .map(|s| &mut s[..size])
-            .ok_or_else(|| Error::invalid("buffer", "buffer is not host-visible"))
+            .ok_or_else(|| Error::Invariant("buffer is not host-visible".into()))
     }
 }
 

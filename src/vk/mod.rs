@@ -3,8 +3,8 @@
 pub mod barrier;
 pub mod context;
 pub mod memory;
-pub mod op_count;
 pub mod pipeline;
+pub mod recorder;
 pub mod shaders;
 pub mod submit;
 pub mod timer;
@@ -13,6 +13,7 @@ pub mod validation;
 pub use barrier::{Access, BarrierTracker, ResourceId};
 pub use context::{Context, ContextOptions, DeviceInfo};
 pub use memory::{Buffer, Image, ImageDesc};
+pub use recorder::{Recorder, Use};
 pub use submit::Submitter;
-pub use timer::{stats, summarize, PassStats, PassTime, Timer};
+pub use timer::{stats, summarize, PassStats, PassTime, TimeStats, Timer};
 pub use validation::ValidationLog;

@@ -20,7 +20,7 @@ impl ShaderModule {
     /// A module from SPIR-V bytes (a whole number of 32-bit words).
     pub fn new(ctx: &Arc<Context>, spirv: &[u8]) -> Result<ShaderModule> {
         let words = ash::util::read_spv(&mut Cursor::new(spirv))
-            .map_err(|e| Error::invalid("shader", format!("embedded SPIR-V is malformed: {e}")))?;
+            .map_err(|e| Error::Invariant(format!("embedded SPIR-V is malformed: {e}")))?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
         // SAFETY: the words are SPIR-V that shaderc produced for Vulkan 1.3.
         let raw = unsafe { ctx.device.create_shader_module(&info, None) }

@@ -15,27 +15,38 @@ use ash::vk;
 
 use super::context::Context;
 use crate::error::{Error, Result};
+use crate::pass_id::PassId;
 
 /// GPU time of one pass.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PassTime {
-    /// The scope's name, as given to [`Timer::begin`].
-    pub name: String,
+    /// The pass, as given to [`Timer::begin`] (reported under `name`).
+    #[serde(rename = "name")]
+    pub pass: PassId,
     /// GPU time in milliseconds.
     pub ms: f64,
+}
+
+/// Median, minimum and maximum of a set of times, milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TimeStats {
+    /// Median (the mean of the middle two for an even count).
+    pub ms: f64,
+    /// Fastest, milliseconds.
+    pub min_ms: f64,
+    /// Slowest, milliseconds.
+    pub max_ms: f64,
 }
 
 /// GPU time of one pass over several frames.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PassStats {
-    /// The pass's name.
-    pub name: String,
-    /// Median over the frames, milliseconds.
-    pub ms: f64,
-    /// Fastest frame, milliseconds.
-    pub min_ms: f64,
-    /// Slowest frame, milliseconds.
-    pub max_ms: f64,
+    /// The pass (reported under `name`).
+    #[serde(rename = "name")]
+    pub pass: PassId,
+    /// Its times over the frames.
+    #[serde(flatten)]
+    pub times: TimeStats,
 }
 
 /// Per-pass median, minimum and maximum over frames that timed the same passes in the same
@@ -53,14 +64,17 @@ pub fn summarize(frames: &[Vec<PassTime>]) -> Vec<PassStats> {
                 .filter_map(|f| f.get(i))
                 .map(|p| p.ms)
                 .collect();
-            stats(&pass.name, &times)
+            PassStats {
+                pass: pass.pass,
+                times: stats(&times),
+            }
         })
         .collect()
 }
 
 /// Median (the mean of the middle two for an even count), minimum and maximum of `times`
 /// (milliseconds); zeros for none.
-pub fn stats(name: &str, times: &[f64]) -> PassStats {
+pub fn stats(times: &[f64]) -> TimeStats {
     let mut sorted = times.to_vec();
     sorted.sort_by(f64::total_cmp);
     let n = sorted.len();
@@ -73,12 +87,7 @@ pub fn stats(name: &str, times: &[f64]) -> PassStats {
             sorted[n - 1],
         ),
     };
-    PassStats {
-        name: name.to_string(),
-        ms,
-        min_ms,
-        max_ms,
-    }
+    TimeStats { ms, min_ms, max_ms }
 }
 
 /// A timestamp query pool with room for a fixed number of named scopes.
@@ -86,7 +95,7 @@ pub struct Timer {
     ctx: Arc<Context>,
     pool: vk::QueryPool,
     capacity: u32,
-    scopes: Vec<String>,
+    scopes: Vec<PassId>,
 }
 
 /// An open scope, closed by [`Timer::end`].
@@ -140,15 +149,15 @@ impl Timer {
     ///
     /// # Safety
     /// As [`Self::reset`], after it in the same frame.
-    pub unsafe fn begin(&mut self, cmd: vk::CommandBuffer, name: &str) -> Result<Scope> {
+    pub unsafe fn begin(&mut self, cmd: vk::CommandBuffer, pass: PassId) -> Result<Scope> {
         let index = self.scopes.len() as u32;
         if index >= self.capacity {
-            return Err(Error::invalid(
-                "timer",
-                format!("more than {} timed scopes in one frame", self.capacity),
-            ));
+            return Err(Error::Invariant(format!(
+                "more than {} timed scopes in one frame (at {pass})",
+                self.capacity
+            )));
         }
-        self.scopes.push(name.to_string());
+        self.scopes.push(pass);
         // SAFETY: per the function's contract; the query was reset and is unused this frame.
         unsafe {
             self.ctx.device.cmd_write_timestamp2(
@@ -216,8 +225,8 @@ impl Timer {
         self.scopes
             .iter()
             .zip(raw.chunks_exact(2))
-            .map(|(name, pair)| PassTime {
-                name: name.clone(),
+            .map(|(&pass, pair)| PassTime {
+                pass,
                 ms: elapsed_ms(
                     pair[0],
                     pair[1],
@@ -267,11 +276,11 @@ mod tests {
         let frame = |a: f64, b: f64| {
             vec![
                 PassTime {
-                    name: "a".into(),
+                    pass: PassId::Prepass,
                     ms: a,
                 },
                 PassTime {
-                    name: "b".into(),
+                    pass: PassId::LinearDepth,
                     ms: b,
                 },
             ]
@@ -285,19 +294,23 @@ mod tests {
         assert_eq!(
             stats[0],
             PassStats {
-                name: "a".into(),
-                ms: 2.5,
-                min_ms: 1.0,
-                max_ms: 5.0
+                pass: PassId::Prepass,
+                times: TimeStats {
+                    ms: 2.5,
+                    min_ms: 1.0,
+                    max_ms: 5.0
+                }
             }
         );
         assert_eq!(
             stats[1],
             PassStats {
-                name: "b".into(),
-                ms: 3.0,
-                min_ms: 1.0,
-                max_ms: 9.0
+                pass: PassId::LinearDepth,
+                times: TimeStats {
+                    ms: 3.0,
+                    min_ms: 1.0,
+                    max_ms: 9.0
+                }
             }
         );
         assert!(summarize(&[]).is_empty());

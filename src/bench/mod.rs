@@ -2,17 +2,23 @@
 //! on and off, each timed with timestamps over repeated frames and compared with the
 //! ray-traced reference: the error-against-run-time table a user picks a setting from.
 
+pub mod tables;
+
 use std::sync::Arc;
 
 use serde::Serialize;
 
 use crate::error::Result;
 use crate::frame::{AoSettings, Frame};
-use crate::method::Method;
+use crate::method::{Method, SampleCount};
+use crate::pass_id::PassId;
 use crate::preset::{HorizonSteps, Preset};
 use crate::report::metrics::{compare, ErrorReport};
+use crate::report::plot::MethodPoint;
+use crate::report::run::{ReferenceSummary, RunHeader, ViewSummary};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
+use crate::timing::variant::KernelVariant;
 use crate::vk::{stats, summarize, Context, PassStats, PassTime};
 
 /// One configuration to measure.
@@ -50,19 +56,34 @@ pub struct BenchRow {
     pub error: ErrorReport,
 }
 
-/// The screen-space limit: gtao at a count far beyond any preset.
-pub const LIMIT_STEPS: HorizonSteps = HorizonSteps::new(32, 32);
+impl BenchConfig {
+    /// The sampling this configuration sets for its method.
+    pub fn count(&self) -> SampleCount {
+        AoSettings {
+            samples: self.samples,
+            hbao: self.steps,
+            gtao: self.steps,
+            ..AoSettings::default()
+        }
+        .count(self.method)
+    }
+}
 
-/// Every configuration of a bench: each method at each preset, ssao/hemi at 8 to 64 samples
-/// (the presets' counts), hbao/gtao at 2x2 to 16x8, and gtao at 32x32; each with the blur on
-/// and off. Duplicates are measured once.
+/// Every configuration of a bench: each method at each preset, the sampling methods at the
+/// presets' counts, the horizon methods at 2x2 to 16x8 and at their limit count if they
+/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off.
+/// Duplicates are measured once.
 pub fn configurations() -> Vec<BenchConfig> {
     let medium = Preset::Medium.quality();
     let grid = [(2, 2), (4, 4), (8, 4), (8, 8), (16, 8)];
     let mut configs: Vec<BenchConfig> = Vec::new();
     for blur in [true, false] {
         for method in Method::SCREEN_SPACE {
-            let mut add = |label: String, samples: u32, steps: HorizonSteps| {
+            let mut add = |label: String, count: SampleCount| {
+                let (samples, steps) = match count {
+                    SampleCount::Samples(n) => (n, medium.hbao),
+                    SampleCount::Horizons(steps) => (medium.samples, steps),
+                };
                 let config = BenchConfig {
                     method,
                     label,
@@ -71,37 +92,69 @@ pub fn configurations() -> Vec<BenchConfig> {
                     blur,
                 };
                 let same = |c: &BenchConfig| {
-                    c.method == config.method
-                        && c.blur == config.blur
-                        && match method {
-                            Method::Ssao | Method::Hemi => c.samples == config.samples,
-                            _ => c.steps == config.steps,
-                        }
+                    c.method == config.method && c.blur == config.blur && c.count() == count
                 };
                 if !configs.iter().any(same) {
                     configs.push(config);
                 }
             };
             for preset in Preset::ALL {
-                let q = preset.quality();
-                let steps = if method == Method::Gtao {
-                    q.gtao
-                } else {
-                    q.hbao
-                };
-                add(preset.name().to_string(), q.samples, steps);
+                add(preset.name().to_string(), method.preset_count(preset));
             }
-            if matches!(method, Method::Hbao | Method::Gtao) {
+            if matches!(
+                method.preset_count(Preset::Medium),
+                SampleCount::Horizons(_)
+            ) {
                 for (d, s) in grid {
-                    add(format!("{d}x{s}"), medium.samples, HorizonSteps::new(d, s));
+                    add(
+                        format!("{d}x{s}"),
+                        SampleCount::Horizons(HorizonSteps::new(d, s)),
+                    );
                 }
             }
-            if method == Method::Gtao {
-                add("limit".to_string(), medium.samples, LIMIT_STEPS);
+            if let Some(limit) = method.spec().limit {
+                add("limit".to_string(), limit);
             }
         }
     }
     configs
+}
+
+/// `bench.json` of `vkao bench`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// Version, commit and device.
+    #[serde(flatten)]
+    pub header: RunHeader,
+    /// Scene, camera, projection, size and guard band.
+    #[serde(flatten)]
+    pub view: ViewSummary,
+    /// Occlusion radius in world units.
+    pub radius: f64,
+    /// Frames rendered and discarded before timing each configuration.
+    pub warmup: u32,
+    /// Frames timed per configuration.
+    pub frames: u32,
+    /// Everything but the method, sample counts and blur.
+    pub base_settings: AoSettings,
+    /// The reference the errors are against.
+    pub reference: ReferenceSummary,
+    /// Every configuration measured.
+    pub rows: Vec<BenchRow>,
+    /// What skipping background saved, per method.
+    pub skip_saving: Vec<SkipSaving>,
+}
+
+impl BenchRow {
+    /// The row's point on the Pareto plot: interior RMSE against the AO passes' GPU time.
+    pub fn pareto_point(&self) -> MethodPoint {
+        MethodPoint {
+            method: self.config.method,
+            blur: self.config.blur,
+            x: self.ao_ms.max(1e-3),
+            y: self.error.interior.rmse,
+        }
+    }
 }
 
 /// How to run a bench.
@@ -153,7 +206,7 @@ pub fn run_bench(
         // The method's own passes (its kernel and its blur), and the whole frame, per frame.
         let ao_times: Vec<f64> = times.iter().map(|f| method_ms(f, config.method)).collect();
         let frame_times: Vec<f64> = times.iter().map(|f| f.iter().map(|p| p.ms).sum()).collect();
-        let ao_stats = stats(config.method.name(), &ao_times);
+        let ao_stats = stats(&ao_times);
         let error = compare(
             &result.ao[0].1,
             reference,
@@ -166,7 +219,7 @@ pub fn run_bench(
             ao_ms: ao_stats.ms,
             ao_min_ms: ao_stats.min_ms,
             ao_max_ms: ao_stats.max_ms,
-            frame_ms: stats("frame", &frame_times).ms,
+            frame_ms: stats(&frame_times).ms,
             passes: summarize(&times),
             error,
         });
@@ -202,14 +255,17 @@ pub fn measure_skip(
             let mut ao = options.base.clone();
             ao.methods = vec![method];
             ao.blur_radius = 0;
-            ao.tile.skip_empty = skip_empty;
-            Frame::new(ctx, mesh, frame, ao)
+            KernelVariant {
+                skip_empty,
+                ..KernelVariant::default()
+            }
+            .frame(ctx, mesh, frame, ao)
         };
         let (mut with_skip, mut without) = (variant(true)?, variant(false)?);
         let kernel_ms = |times: &[PassTime]| {
             times
                 .iter()
-                .filter(|p| p.name == method.name())
+                .filter(|p| p.pass == PassId::Kernel(method))
                 .map(|p| p.ms)
                 .sum::<f64>()
         };
@@ -232,8 +288,8 @@ pub fn measure_skip(
         savings.push(SkipSaving {
             method,
             background_fraction,
-            skip_ms: stats(method.name(), &a).ms,
-            no_skip_ms: stats(method.name(), &b).ms,
+            skip_ms: stats(&a).ms,
+            no_skip_ms: stats(&b).ms,
         });
     }
     Ok(savings)
@@ -241,15 +297,9 @@ pub fn measure_skip(
 
 /// GPU ms of `method`'s own passes in one frame: its kernel and its blur.
 pub fn method_ms(times: &[PassTime], method: Method) -> f64 {
-    let name = method.name();
     times
         .iter()
-        .filter(|p| {
-            p.name == name
-                || p.name
-                    .strip_prefix(name)
-                    .is_some_and(|rest| rest.starts_with('.'))
-        })
+        .filter(|p| p.pass.method() == Some(method))
         .map(|p| p.ms)
         .sum()
 }

@@ -59,7 +59,7 @@ impl Cost {
 /// The SPIR-V of `spirv` instrumented to write, at every `imageStore`, the number of
 /// `class` operations its invocation has executed so far (as a float in every channel).
 pub fn instrument(spirv: &[u8], class: OpClass) -> Result<Vec<u8>> {
-    let malformed = |e: String| Error::invalid("shader", format!("cannot instrument SPIR-V: {e}"));
+    let malformed = |e: String| Error::Invariant(format!("cannot instrument SPIR-V: {e}"));
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
         .map_err(|e| malformed(e.to_string()))?;
     let (words, mode_ids) = take_execution_mode_ids(&words);

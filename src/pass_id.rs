@@ -1,0 +1,84 @@
+//! The passes a frame records, by identity: the timer's scope names and every report's pass
+//! names come from here, so nothing matches pass names by prefix.
+
+use std::fmt;
+
+use crate::method::Method;
+
+/// One timed pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum PassId {
+    /// The headless renderer's depth prepass.
+    Prepass,
+    /// The headless renderer's upload of a given depth buffer (instead of the prepass).
+    DepthUpload,
+    /// Stored depth to linear view depth.
+    LinearDepth,
+    /// A method's AO kernel.
+    Kernel(Method),
+    /// The horizontal pass of a method's blur.
+    BlurHorizontal(Method),
+    /// The vertical pass of a method's blur.
+    BlurVertical(Method),
+    /// The engine API's copy of the result into the host's output image.
+    Output,
+}
+
+impl PassId {
+    /// The method whose own work this pass is (its kernel or blur), if any.
+    pub fn method(self) -> Option<Method> {
+        match self {
+            PassId::Kernel(m) | PassId::BlurHorizontal(m) | PassId::BlurVertical(m) => Some(m),
+            _ => None,
+        }
+    }
+
+    /// Whether this is one of a blur's two passes.
+    pub fn is_blur(self) -> bool {
+        matches!(self, PassId::BlurHorizontal(_) | PassId::BlurVertical(_))
+    }
+}
+
+impl fmt::Display for PassId {
+    /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `METHOD`,
+    /// `METHOD.blur_h`, `METHOD.blur_v`, `output`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PassId::Prepass => f.write_str("prepass"),
+            PassId::DepthUpload => f.write_str("depth_upload"),
+            PassId::LinearDepth => f.write_str("linear_depth"),
+            PassId::Kernel(m) => f.write_str(m.name()),
+            PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
+            PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
+            PassId::Output => f.write_str("output"),
+        }
+    }
+}
+
+impl serde::Serialize for PassId {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_methods() {
+        assert_eq!(
+            PassId::BlurVertical(Method::Gtao).to_string(),
+            "gtao.blur_v"
+        );
+        assert_eq!(PassId::Kernel(Method::Hbao).to_string(), "hbao");
+        assert_eq!(PassId::LinearDepth.method(), None);
+        assert_eq!(
+            PassId::BlurHorizontal(Method::Ssao).method(),
+            Some(Method::Ssao)
+        );
+        assert!(PassId::BlurHorizontal(Method::Ssao).is_blur());
+        assert!(!PassId::Kernel(Method::Ssao).is_blur());
+    }
+}

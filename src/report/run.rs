@@ -1,0 +1,254 @@
+//! The documents the commands write (`report.json`, `bench.json`, `timing.json`,
+//! `stress.json`), one struct each, all starting with the same run header.
+
+use serde::{Serialize, Serializer};
+
+use crate::method::Method;
+use crate::report::coverage::Coverage;
+use crate::report::metrics::ErrorReport;
+use crate::scene::{Camera, Far, Projection, Scene};
+use crate::settings::{AoSettings, FrameSettings};
+use crate::vk::{DeviceInfo, PassStats};
+
+/// The commit the binary was built from, where the build could tell.
+pub const COMMIT: Option<&str> = option_env!("VKAO_COMMIT");
+
+/// What every document starts with.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunHeader {
+    /// The crate's version.
+    pub vkao_version: &'static str,
+    /// The commit built from, if known.
+    pub commit: Option<&'static str>,
+    /// The device measured.
+    pub device: DeviceSummary,
+}
+
+impl RunHeader {
+    /// The header of a run on `device`.
+    pub fn new(device: &DeviceInfo) -> RunHeader {
+        RunHeader {
+            vkao_version: env!("CARGO_PKG_VERSION"),
+            commit: COMMIT,
+            device: DeviceSummary {
+                name: device.name.clone(),
+                driver: device.driver.clone(),
+            },
+        }
+    }
+}
+
+/// The device, as the driver names it.
+#[derive(Debug, Clone, Serialize)]
+pub struct DeviceSummary {
+    /// The device's name.
+    pub name: String,
+    /// The driver's name and version.
+    pub driver: String,
+}
+
+/// The scene of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneSummary {
+    /// What `--scene` said.
+    pub name: String,
+    /// Vertex count.
+    pub vertices: usize,
+    /// Triangle count.
+    pub triangles: usize,
+}
+
+impl SceneSummary {
+    /// The summary of `scene`.
+    pub fn of(scene: &Scene) -> SceneSummary {
+        SceneSummary {
+            name: scene.name.clone(),
+            vertices: scene.mesh.positions.len(),
+            triangles: scene.mesh.triangles.len(),
+        }
+    }
+}
+
+/// The camera, with the field of view.
+#[derive(Debug, Clone, Serialize)]
+pub struct CameraSummary {
+    /// Eye position.
+    pub eye: glam::DVec3,
+    /// Look-at target.
+    pub target: glam::DVec3,
+    /// Up direction.
+    pub up: glam::DVec3,
+    /// Full vertical field of view, degrees.
+    pub fov_y_degrees: f64,
+}
+
+/// The projection and its depth convention.
+#[derive(Debug, Clone, Serialize)]
+pub struct ProjectionSummary {
+    /// Near plane distance.
+    pub near: f64,
+    /// Far plane (a number, or `"inf"`).
+    pub far: Far,
+    /// `standard-z` or `reversed-z`.
+    pub depth_convention: &'static str,
+    /// `finite` or `infinite`.
+    pub far_plane: &'static str,
+    /// The depth format of the prepass.
+    pub depth_format: &'static str,
+    /// The stored depth range.
+    pub depth_range: [f64; 2],
+}
+
+/// Image size in pixels, without the guard band.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Resolution {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+}
+
+/// Scene, camera, projection and size of a run that renders one view.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewSummary {
+    /// The scene.
+    pub scene: SceneSummary,
+    /// The camera.
+    pub camera: CameraSummary,
+    /// The projection.
+    pub projection: ProjectionSummary,
+    /// The image size.
+    pub resolution: Resolution,
+    /// Pixels rendered around the view on each side.
+    pub guard_band: u32,
+}
+
+impl ViewSummary {
+    /// The summary of `scene` seen as `settings` says.
+    pub fn new(scene: &Scene, settings: &FrameSettings) -> ViewSummary {
+        let Camera { eye, target, up } = settings.camera;
+        let Projection {
+            fov_y_degrees,
+            near,
+            far,
+            reverse_z,
+        } = settings.projection;
+        ViewSummary {
+            scene: SceneSummary::of(scene),
+            camera: CameraSummary {
+                eye,
+                target,
+                up,
+                fov_y_degrees,
+            },
+            projection: ProjectionSummary {
+                near,
+                far,
+                depth_convention: if reverse_z {
+                    "reversed-z"
+                } else {
+                    "standard-z"
+                },
+                far_plane: match far {
+                    Far::Finite(_) => "finite",
+                    Far::Infinite => "infinite",
+                },
+                depth_format: "D32_SFLOAT",
+                depth_range: [0.0, 1.0],
+            },
+            resolution: Resolution {
+                width: settings.width,
+                height: settings.height,
+            },
+            guard_band: settings.guard_band,
+        }
+    }
+}
+
+/// The reference's run.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReferenceSummary {
+    /// Rays per pixel.
+    pub spp: u32,
+    /// Seed of the sample pattern.
+    pub seed: u64,
+    /// Wall-clock seconds of the ray casting (0 from the cache).
+    pub seconds: f64,
+    /// Rays cast.
+    pub rays: u64,
+    /// Rays per second.
+    pub rays_per_second: f64,
+    /// Whether the image came from the cache.
+    pub from_cache: bool,
+}
+
+/// Validation-layer messages counted over the run.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ValidationSummary {
+    /// Warnings delivered.
+    pub warnings: usize,
+    /// Errors delivered.
+    pub errors: usize,
+}
+
+/// Per-method values, written as a JSON object keyed by method name, in order.
+#[derive(Debug, Clone)]
+pub struct ByMethod<T>(pub Vec<(Method, T)>);
+
+impl<T: Serialize> Serialize for ByMethod<T> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_map(self.0.iter().map(|(m, v)| (m.name(), v)))
+    }
+}
+
+/// `report.json` of `vkao render`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RenderReport {
+    /// Version, commit and device.
+    #[serde(flatten)]
+    pub header: RunHeader,
+    /// Scene, camera, projection, size and guard band.
+    #[serde(flatten)]
+    pub view: ViewSummary,
+    /// Occlusion radius in world units.
+    pub radius: f64,
+    /// The methods asked for (the reference included when it was).
+    pub methods: Vec<Method>,
+    /// The preset the sample counts started from.
+    pub preset: String,
+    /// The AO settings of the screen-space methods.
+    pub settings: AoSettings,
+    /// Frames rendered (the pass times are their medians).
+    pub frames: u32,
+    /// Median, minimum and maximum GPU time of every pass.
+    pub passes: Vec<PassStats>,
+    /// What the kernels left out, by their own rules.
+    pub left_out: Coverage,
+    /// Sum of the passes' medians.
+    pub gpu_total_ms: f64,
+    /// The reference's run, when there was one.
+    pub reference: Option<ReferenceSummary>,
+    /// Each method's error against the reference (empty without one).
+    pub errors: ByMethod<ErrorReport>,
+    /// Validation messages, when validation was on.
+    pub validation: Option<ValidationSummary>,
+    /// The files written into the output folder.
+    pub outputs: Vec<String>,
+}
+
+impl ReferenceSummary {
+    /// The summary of a reference image cast with `settings`.
+    pub fn of(
+        settings: &crate::reference::ReferenceSettings,
+        image: &crate::reference::ReferenceImage,
+    ) -> ReferenceSummary {
+        ReferenceSummary {
+            spp: settings.spp,
+            seed: settings.seed,
+            seconds: image.seconds,
+            rays: image.rays,
+            rays_per_second: image.rays_per_second(),
+            from_cache: image.from_cache,
+        }
+    }
+}
