@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn main() {
+    embed_commit();
     let glsl_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl");
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed={}", glsl_dir.display());
@@ -57,6 +58,27 @@ fn main() {
         std::process::exit(1);
     }
     std::fs::write(out_dir.join("shaders.rs"), generated).expect("OUT_DIR is writable");
+}
+
+/// Hands the commit being built to the crate as `VKAO_COMMIT` (for the reports' run header),
+/// when this is a git checkout with git at hand; otherwise the reports say `null`.
+fn embed_commit() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let git = root.join(".git");
+    if git.join("HEAD").is_file() {
+        println!("cargo:rerun-if-changed={}", git.join("HEAD").display());
+        println!("cargo:rerun-if-changed={}", git.join("refs").display());
+    }
+    let commit = std::process::Command::new("git")
+        .args(["rev-parse", "--short=12", "HEAD"])
+        .current_dir(root)
+        .output()
+        .ok()
+        .filter(|out| out.status.success())
+        .and_then(|out| String::from_utf8(out.stdout).ok());
+    if let Some(commit) = commit {
+        println!("cargo:rustc-env=VKAO_COMMIT={}", commit.trim());
+    }
 }
 
 fn shader_kind(path: &Path) -> Option<shaderc::ShaderKind> {

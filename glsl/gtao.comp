@@ -114,9 +114,8 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 // pixel out, so that no step lands on the pixel itself (as XeGTAO's minimum offset), and
 // denser near the pixel, where a nearby occluder's elevation changes fastest with distance,
 // but less so than XeGTAO's t^2, which leaves the outer part of R (the tops of walls) to a
-// single step. Measured against the reference (BENCHMARKS.md), t^1.5 beats t^2 on all three
-// bench scenes; t and sqrt(t) do better still on walls and boxes but worse on the organic
-// Wuson model.
+// single step. Against the reference, t^1.5 beats t^2 on every bench scene; t and sqrt(t)
+// do better on walls and boxes but worse on organic models (docs/optimisation-log.md).
 uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
                    vec2 direction, float radius_px, float jitter, SampleLimits limits) {
     uint mask = 0u;
@@ -192,23 +191,12 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }
 
-void main() {
-    load_depth_tile(pc.extent);
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
-        return;
-    }
-    float depth = tile_depth(pixel, pc.extent);
-    float shaded = shading_depth(depth, pc.radius);
-    float visibility = 1.0;
-    // Background returns 1 at once.
-    if (shaded > 0.0) {
-        float radius_px = horizon_radius_px(shaded);
-        // Under one pixel: unoccluded, and no samples are taken.
-        if (radius_px >= 1.0) {
-            float computed = gtao_visibility(pixel, shaded, radius_px);
-            visibility = stored_visibility(depth, computed, pc.radius);
-        }
-    }
-    imageStore(ao_out, pixel, vec4(visibility));
+float kernel_radius_px(float shaded) {
+    return horizon_radius_px(shaded);
 }
+
+float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {
+    return gtao_visibility(pixel, shaded, radius_px);
+}
+
+#include "ao_main.glsl"

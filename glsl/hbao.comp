@@ -64,23 +64,12 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     return clamp(1.0 - occlusion / float(pc.directions), 0.0, 1.0);
 }
 
-void main() {
-    load_depth_tile(pc.extent);
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
-        return;
-    }
-    float depth = tile_depth(pixel, pc.extent);
-    float shaded = shading_depth(depth, pc.radius);
-    float visibility = 1.0;
-    // Background returns 1 at once.
-    if (shaded > 0.0) {
-        float radius_px = horizon_radius_px(shaded);
-        // Under one pixel: unoccluded, and no samples are taken.
-        if (radius_px >= 1.0) {
-            float computed = hbao_visibility(pixel, shaded, radius_px);
-            visibility = stored_visibility(depth, computed, pc.radius);
-        }
-    }
-    imageStore(ao_out, pixel, vec4(visibility));
+float kernel_radius_px(float shaded) {
+    return horizon_radius_px(shaded);
 }
+
+float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {
+    return hbao_visibility(pixel, shaded, radius_px);
+}
+
+#include "ao_main.glsl"

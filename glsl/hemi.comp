@@ -34,18 +34,12 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
     return clamp(1.0 - float(occluded) / float(pc.samples), 0.0, 1.0);
 }
 
-void main() {
-    load_depth_tile(pc.extent);
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
-        return;
-    }
-    float depth = tile_depth(pixel, pc.extent);
-    float shaded = shading_depth(depth, pc.radius);
-    float visibility = 1.0;
-    // Background, or a radius under one pixel: unoccluded, and no samples are taken.
-    if (shaded > 0.0 && world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.proj_scale) >= 1.0) {
-        visibility = stored_visibility(depth, hemisphere_visibility(pixel, shaded), pc.radius);
-    }
-    imageStore(ao_out, pixel, vec4(visibility));
+float kernel_radius_px(float shaded) {
+    return world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.proj_scale);
 }
+
+float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {
+    return hemisphere_visibility(pixel, shaded);
+}
+
+#include "ao_main.glsl"

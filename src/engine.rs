@@ -40,7 +40,7 @@ use std::sync::Arc;
 use ash::vk;
 use glam::Mat4;
 
-use crate::chain::{AoChain, ChainDesc, ChainFrame, DepthSource};
+use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::pass_id::PassId;
@@ -288,39 +288,43 @@ impl EngineAo {
             proj_scale,
         };
         let (view, output_image) = (self.view, self.output.image);
-        // SAFETY (for the whole body): per the function's contract; every vkao image is
-        // alive for as long as `self` is, and barriers precede every access (checked by
-        // the tracker).
-        unsafe {
-            rec.timer.reset(cmd);
-            self.chain.record(&mut rec, depth, &frame, |rec, result| {
-                let uses = [
-                    Use::keep(result.id, Access::TransferRead),
-                    Use::overwrite(output, Access::TransferWrite),
-                ];
-                let blit = blit_region(view);
-                let regions = [blit];
-                let info = vk::BlitImageInfo2::default()
-                    .src_image(result.image.raw)
-                    .src_image_layout(Access::TransferRead.info().layout)
-                    .dst_image(output_image)
-                    .dst_image_layout(Access::TransferWrite.info().layout)
-                    .regions(&regions)
-                    .filter(vk::Filter::NEAREST);
-                // Into the host's output format (a blit converts R32F to R8 or R16F): the
-                // view's rectangle of vkao's image onto the whole output.
+        // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
+        unsafe { rec.timer.reset(cmd) };
+        let blit_result = |rec: &mut Recorder, result: ChainResult| {
+            let uses = [
+                Use::keep(result.id, Access::TransferRead),
+                Use::overwrite(output, Access::TransferWrite),
+            ];
+            let regions = [blit_region(view)];
+            let info = vk::BlitImageInfo2::default()
+                .src_image(result.image.raw)
+                .src_image_layout(Access::TransferRead.info().layout)
+                .dst_image(output_image)
+                .dst_image_layout(Access::TransferWrite.info().layout)
+                .regions(&regions)
+                .filter(vk::Filter::NEAREST);
+            // Into the host's output format (a blit converts R32F to R8 or R16F): the view's
+            // rectangle of vkao's image onto the whole output.
+            // SAFETY: the output is the host's live image (the function's contract) and the
+            // result is the chain's; `check` confirms the barriers before the blit.
+            unsafe {
                 rec.pass(PassId::Output, &uses, |cmd, tracker| {
                     check(tracker, &uses)?;
                     device.cmd_blit_image2(cmd, &info);
                     Ok(())
                 })
-            })?;
-            // Hand both host images back: the output as asked, the depth as it came.
+            }
+        };
+        // SAFETY: per the function's contract; the chain's images live as long as `self`.
+        unsafe { self.chain.record(&mut rec, depth, &frame, blit_result)? };
+        // Hand both host images back: the output as asked, the depth as it came.
+        // SAFETY: as above.
+        unsafe {
             rec.hand_over(&[
                 Use::keep(output, input.output_final.access()),
                 Use::keep(depth, host_depth),
-            ]);
-        }
+            ])
+        };
         self.recorded += 1;
         Ok(())
     }

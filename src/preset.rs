@@ -75,7 +75,7 @@ impl Preset {
     /// The settings of each level. Medium is the default: 16 samples, HBAO 4 directions x 8
     /// steps, GTAO 1 slice x 8 steps per side. With the blur and the 4 x 4 rotation
     /// pattern's 16 rotations, more directions or slices buy little and more steps buy
-    /// accuracy; a gtao slice costs about as much as four steps (BENCHMARKS.md).
+    /// accuracy (the sweep behind these counts is in docs/optimisation-log.md).
     pub fn quality(self) -> Quality {
         let (samples, hbao, gtao) = match self {
             Preset::Low => (8, HorizonSteps::new(4, 4), HorizonSteps::new(1, 4)),

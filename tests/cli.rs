@@ -728,4 +728,9 @@ fn help_explains_every_flag() {
     ] {
         assert!(help.contains(flag), "{flag} missing from help");
     }
+    // The bias is both horizon methods'; the size defaults name every command's.
+    assert!(help.contains("bias angle of hbao and gtao"), "{help}");
+    assert!(help.contains("640 for timing"), "{help}");
+    let top = vkao(&["--help"]);
+    assert!(String::from_utf8_lossy(&top.stdout).contains("`courtyard`"));
 }

@@ -10,7 +10,7 @@ use vkao::scene::Far;
 /// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
 ///
 /// With no subcommand, `vkao` runs `render` (its flags may be given directly): by default the
-/// built-in showcase scene, written into ./out/.
+/// built-in `courtyard` scene, written into ./out/.
 #[derive(Debug, Parser)]
 #[command(name = "vkao", version, propagate_version = true)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -193,11 +193,11 @@ pub struct ViewArgs {
     #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
     pub fov_y: Option<f64>,
 
-    /// Image width in pixels [default: 960 for render, 320 for bench].
+    /// Image width in pixels [default: 960 for render, 320 for bench, 640 for timing's view].
     #[arg(long, value_name = "W")]
     pub width: Option<u32>,
 
-    /// Image height in pixels [default: 540 for render, 180 for bench].
+    /// Image height in pixels [default: 540 for render, 180 for bench, 360 for timing's view].
     #[arg(long, value_name = "H")]
     pub height: Option<u32>,
 
@@ -257,7 +257,7 @@ pub struct SamplingArgs {
 /// Options of the kernels and the blur.
 #[derive(Debug, Args)]
 pub struct KernelArgs {
-    /// HBAO's tangent bias angle in degrees (0 to 60), against self-occlusion on slopes.
+    /// Tangent bias angle of hbao and gtao in degrees (0 to 60), against self-occlusion on slopes.
     #[arg(
         long,
         value_name = "DEGREES",

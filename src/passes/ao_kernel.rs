@@ -22,7 +22,7 @@ use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/ao_inputs.glsl` (std430 push block).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct AoConstants {
     /// Rendered image width and height in pixels.
     pub extent: [u32; 2],
@@ -160,8 +160,7 @@ impl AoKernel {
         unsafe {
             self.kernel
                 .dispatch(cmd, constants, self.tile.groups(extent))
-        };
-        Ok(())
+        }
     }
 }
 

@@ -15,9 +15,9 @@ use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
-/// The default blur radius. 3 measures as accurate against the reference (within 0.001 RMSE
-/// on every bench scene, BENCHMARKS.md), but leaves visible grain where one gtao slice per
-/// pixel meets the edge of a contact shadow at 960 x 540; 4 does not.
+/// The default blur radius: the smallest that leaves no visible grain where one gtao slice
+/// per pixel meets the edge of a contact shadow; a smaller one is as accurate against the
+/// reference (docs/optimisation-log.md has the measurement).
 pub const DEFAULT_BLUR_RADIUS: u32 = 4;
 
 /// The largest blur radius `glsl/blur.comp`'s shared span holds.
@@ -27,7 +27,7 @@ const GROUP: u32 = 64;
 
 /// Push constants of `glsl/blur.comp` (std430 push block).
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct BlurConstants {
     /// Image width and height in pixels.
     pub extent: [u32; 2],
@@ -155,8 +155,7 @@ impl BilateralBlur {
             world_radius,
         };
         // SAFETY: per the function's contract; the accesses were checked above.
-        unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) };
-        Ok(())
+        unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) }
     }
 }
 

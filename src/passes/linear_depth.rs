@@ -21,7 +21,7 @@ const GROUP_SIZE: u32 = 8;
 
 /// Push constants of `glsl/linear_depth.comp` (std430 push block).
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct LinearDepthConstants {
     /// Image width and height in pixels.
     pub extent: [u32; 2],
@@ -102,8 +102,7 @@ impl LinearDepthPass {
         unsafe {
             self.kernel
                 .dispatch(cmd, &constants, group_count(extent, GROUP_SIZE))
-        };
-        Ok(())
+        }
     }
 }
 

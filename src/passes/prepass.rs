@@ -12,7 +12,7 @@ use glam::{DVec3, Mat4};
 
 use crate::error::{Error, Result};
 use crate::scene::{Mesh, Projection};
-use crate::vk::pipeline::{as_bytes, ShaderModule};
+use crate::vk::pipeline::ShaderModule;
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
 
@@ -39,7 +39,7 @@ pub fn create_depth_image(
 
 /// Push constants of `glsl/prepass.vert`.
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct PrepassConstants {
     /// View-projection matrix applied to the eye-relative positions, column-major.
     pub view_projection: [[f32; 4]; 4],
@@ -162,7 +162,7 @@ impl DepthPrepass {
                 self.layout,
                 vk::ShaderStageFlags::VERTEX,
                 0,
-                as_bytes(&constants),
+                bytemuck::bytes_of(&constants),
             );
             device.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
             device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
@@ -179,6 +179,12 @@ fn create_pipeline(
     greater: bool,
 ) -> Result<vk::Pipeline> {
     let vertex = ShaderModule::new(ctx, shaders::PREPASS_VERT)?;
+    let push_bytes = std::mem::size_of::<PrepassConstants>() as u32;
+    if crate::vk::spirv::push_constant_bytes(&vertex.words) != Some(push_bytes) {
+        return Err(Error::Invariant(format!(
+            "the prepass's push constants are {push_bytes} bytes on the host, not what its SPIR-V declares"
+        )));
+    }
     let stages = [vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::VERTEX)
         .module(vertex.raw)

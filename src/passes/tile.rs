@@ -20,11 +20,10 @@ pub struct DepthTile {
 
 impl Default for DepthTile {
     /// 8x8 groups with a 2-pixel apron: a 12x12 tile (576 bytes) that holds every
-    /// normal-reconstruction read (5 per pixel) and the nearest samples. Measured on
-    /// lavapipe (BENCHMARKS.md): 8x8 and 16x16 cost the same, a wider apron costs more than
-    /// it saves, and the direct-fetch variant is fastest there, since a CPU's shared memory
-    /// is no faster than an image load (and is read one lane at a time under a partial
-    /// mask); the tile is for GPUs.
+    /// normal-reconstruction read (5 per pixel) and the nearest samples. A wider apron costs
+    /// more than it saves; on CPU devices direct fetch wins, since their shared memory is no
+    /// faster than an image load (and is read one lane at a time under a partial mask), so
+    /// the tile is for GPUs (docs/optimisation-log.md).
     fn default() -> Self {
         DepthTile {
             group: 8,
@@ -46,7 +45,7 @@ impl DepthTile {
 
     /// The same configuration with the depth reads that are faster on `device`: direct
     /// fetch on a CPU device (lavapipe), where shared memory is ordinary memory and the tile
-    /// only adds work (BENCHMARKS.md); unchanged elsewhere. The images are identical.
+    /// only adds work; unchanged elsewhere. The images are identical.
     pub fn for_device(self, device: &DeviceInfo) -> Self {
         if device.device_type == ash::vk::PhysicalDeviceType::CPU {
             self.direct()

@@ -88,7 +88,7 @@ impl Buffer {
     }
 
     /// A host-visible buffer filled with `data`.
-    pub fn with_data<T: Copy>(
+    pub fn with_data<T: bytemuck::Pod>(
         ctx: &Arc<Context>,
         name: &str,
         data: &[T],
@@ -97,9 +97,7 @@ impl Buffer {
         let size = std::mem::size_of_val(data) as vk::DeviceSize;
         let mut buffer = Buffer::new(ctx, name, size, usage, MemoryLocation::CpuToGpu)?;
         let mapped = buffer.mapped_mut()?;
-        // SAFETY: `data` is plain Copy data of exactly `size` bytes; mapped holds at least that.
-        let bytes =
-            unsafe { std::slice::from_raw_parts(data.as_ptr().cast::<u8>(), size as usize) };
+        let bytes: &[u8] = bytemuck::cast_slice(data);
         mapped[..bytes.len()].copy_from_slice(bytes);
         Ok(buffer)
     }

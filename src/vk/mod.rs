@@ -6,6 +6,7 @@ pub mod memory;
 pub mod pipeline;
 pub mod recorder;
 pub mod shaders;
+pub mod spirv;
 pub mod submit;
 pub mod timer;
 pub mod validation;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::context::Context;
+use super::spirv::push_constant_bytes;
 use crate::error::{Error, Result};
 
 /// A shader module, destroyed once the pipeline that uses it exists.
@@ -14,6 +15,8 @@ pub struct ShaderModule {
     ctx: Arc<Context>,
     /// The Vulkan handle.
     pub raw: vk::ShaderModule,
+    /// The module's SPIR-V words.
+    pub words: Vec<u32>,
 }
 
 impl ShaderModule {
@@ -28,6 +31,7 @@ impl ShaderModule {
         Ok(ShaderModule {
             ctx: ctx.clone(),
             raw,
+            words,
         })
     }
 }
@@ -105,8 +109,9 @@ impl ComputeKernel {
             })
             .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings);
-        // SAFETY (this block and the ones below): valid create infos on a live device; every
-        // handle created is stored in `kernel` at once, so Drop destroys it on any error.
+        // Every block below: valid create infos on a live device; every handle created is
+        // stored in `kernel` at once, so Drop destroys it on any error.
+        // SAFETY: as just said.
         kernel.set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
             .map_err(Error::vk("vkCreateDescriptorSetLayout"))?;
         let ranges = [vk::PushConstantRange::default()
@@ -116,9 +121,17 @@ impl ComputeKernel {
         let layout_info = vk::PipelineLayoutCreateInfo::default()
             .set_layouts(&set_layouts)
             .push_constant_ranges(if push_constant_size > 0 { &ranges } else { &[] });
+        // SAFETY: as above.
         kernel.layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
             .map_err(Error::vk("vkCreatePipelineLayout"))?;
         let module = ShaderModule::new(ctx, spirv)?;
+        if let Some(declared) = push_constant_bytes(&module.words) {
+            if declared != push_constant_size {
+                return Err(Error::Invariant(format!(
+                    "the kernel's push constants are {push_constant_size} bytes on the host, {declared} in its SPIR-V"
+                )));
+            }
+        }
         let entries: Vec<vk::SpecializationMapEntry> = (0..specialization.len() as u32)
             .map(|id| vk::SpecializationMapEntry {
                 constant_id: id,
@@ -141,6 +154,7 @@ impl ComputeKernel {
         let pipeline_info = vk::ComputePipelineCreateInfo::default()
             .stage(stage)
             .layout(kernel.layout);
+        // SAFETY: as above.
         kernel.pipeline = unsafe {
             device.create_compute_pipelines(vk::PipelineCache::null(), &[pipeline_info], None)
         }
@@ -155,11 +169,13 @@ impl ComputeKernel {
         let pool_info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
             .pool_sizes(&sizes);
+        // SAFETY: as above.
         kernel.pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
             .map_err(Error::vk("vkCreateDescriptorPool"))?;
         let alloc_info = vk::DescriptorSetAllocateInfo::default()
             .descriptor_pool(kernel.pool)
             .set_layouts(&set_layouts);
+        // SAFETY: as above.
         kernel.set = unsafe { device.allocate_descriptor_sets(&alloc_info) }
             .map_err(Error::vk("vkAllocateDescriptorSets"))?[0];
         if bindings.iter().any(|b| matches!(b, Binding::SampledImage)) {
@@ -171,6 +187,7 @@ impl ComputeKernel {
                 .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
                 .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
                 .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
+            // SAFETY: as above.
             kernel.sampler = unsafe { device.create_sampler(&sampler_info, None) }
                 .map_err(Error::vk("vkCreateSampler"))?;
         }
@@ -221,14 +238,20 @@ impl ComputeKernel {
     /// # Safety
     /// `cmd` is recording on this device; the bound images are in the layouts of
     /// [`Self::bind_images`] with barriers recorded; `P` matches the shader's push block.
-    pub unsafe fn dispatch<P: Copy>(
+    pub unsafe fn dispatch<P: bytemuck::Pod>(
         &self,
         cmd: vk::CommandBuffer,
         constants: &P,
         groups: [u32; 3],
-    ) {
+    ) -> Result<()> {
         let device = &self.ctx.device;
-        debug_assert_eq!(std::mem::size_of::<P>() as u32, self.push_constant_size);
+        if std::mem::size_of::<P>() as u32 != self.push_constant_size {
+            return Err(Error::Invariant(format!(
+                "{} bytes of push constants for a kernel created with {}",
+                std::mem::size_of::<P>(),
+                self.push_constant_size
+            )));
+        }
         // SAFETY: per the function's contract.
         unsafe {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
@@ -245,10 +268,11 @@ impl ComputeKernel {
                 self.layout,
                 vk::ShaderStageFlags::COMPUTE,
                 0,
-                as_bytes(constants),
+                bytemuck::bytes_of(constants),
             );
             device.cmd_dispatch(cmd, groups[0], groups[1], groups[2]);
         }
+        Ok(())
     }
 }
 
@@ -263,15 +287,6 @@ impl Drop for ComputeKernel {
             device.destroy_pipeline_layout(self.layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
         }
-    }
-}
-
-/// The bytes of a plain-data value, for push constants.
-pub(crate) fn as_bytes<T: Copy>(value: &T) -> &[u8] {
-    // SAFETY: T is Copy plain data (the repr(C) push-constant structs); the slice covers
-    // exactly the value and lives as long as the borrow.
-    unsafe {
-        std::slice::from_raw_parts((value as *const T).cast::<u8>(), std::mem::size_of::<T>())
     }
 }
 

@@ -6,8 +6,8 @@
 //! Open a pass's scope before recording its barriers, so the scope measures barrier plus
 //! pass. On lavapipe this is what makes the figures true: it takes a timestamp only when it
 //! next flushes, and runs a compute dispatch at once, so an opening timestamp recorded right
-//! before a dispatch would be taken after it; the barrier flushes first. (Measured: with the
-//! scope opened after the barrier, a 360 ms `ssao` dispatch read as 0.07 ms.)
+//! before a dispatch would be taken after it, and the pass would read as almost nothing; the
+//! barrier flushes first.
 
 use std::sync::Arc;
 

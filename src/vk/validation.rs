@@ -90,8 +90,8 @@ unsafe extern "system" fn on_message(
     let (log, data) = unsafe { (&*(user_data as *const ValidationLog), data.as_ref()) };
     let text = data
         .filter(|d| !d.p_message.is_null())
-        // SAFETY: p_message is a NUL-terminated string owned by the layer for this call.
         .map(|d| {
+            // SAFETY: p_message is a NUL-terminated string owned by the layer for this call.
             unsafe { CStr::from_ptr(d.p_message) }
                 .to_string_lossy()
                 .into_owned()
