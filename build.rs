@@ -8,6 +8,10 @@
 // Pulls in the link lines Debian's split glslang needs (see src/shaderc-link).
 use shaderc_link as _;
 
+#[path = "src/shader_constants.rs"]
+#[allow(dead_code)] // The Rust-side names are for the library; build.rs needs the table.
+mod shader_constants;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -16,6 +20,7 @@ fn main() {
     let glsl_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl");
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed={}", glsl_dir.display());
+    println!("cargo:rerun-if-changed=src/shader_constants.rs");
 
     let mut files: Vec<PathBuf> = std::fs::read_dir(&glsl_dir)
         .expect("glsl/ is readable")
@@ -107,6 +112,9 @@ fn compile(
     // clamp() returns the lower bound for NaN (as HLSL's saturate does); the kernels still
     // guard every division, sqrt, acos and asin argument explicitly.
     options.set_nan_clamp(true);
+    for (name, value) in shader_constants::MACROS {
+        options.add_macro_definition(name, Some(&format!("{value}u")));
+    }
     let include_dir = glsl_dir.to_path_buf();
     options.set_include_callback(move |requested, _kind, _from, _depth| {
         let path = include_dir.join(requested);

@@ -6,9 +6,9 @@
 // the counts come from the same SPIR-V instrumentation as the kernels' (op_count.rs).
 #include "ao_inputs.glsl"
 
-layout(constant_id = 0) const uint TILE_GROUP = 8;
-layout(constant_id = 4) const bool TRANSCENDENTAL = false;
-layout(local_size_x_id = 0, local_size_y_id = 0) in;
+layout(constant_id = SPEC_TILE_GROUP) const uint TILE_GROUP = 8;
+layout(constant_id = SPEC_PROBE_CLASS) const bool TRANSCENDENTAL = false;
+layout(local_size_x_id = SPEC_TILE_GROUP, local_size_y_id = SPEC_TILE_GROUP) in;
 
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);

@@ -15,12 +15,12 @@
 // on CPU devices, where shared memory is ordinary memory read one lane at a time (the same
 // choice as the AO kernels' depth tile). Both give identical results.
 
-layout(local_size_x = 64) in;
+layout(local_size_x = BLUR_GROUP) in;
 
-layout(constant_id = 0) const bool SHARED_SPAN = true;
+layout(constant_id = SPEC_SHARED_SPAN) const bool SHARED_SPAN = true;
 
-const uint GROUP = 64u;
-const uint MAX_RADIUS = 32u;
+const uint GROUP = BLUR_GROUP;
+const uint MAX_RADIUS = MAX_BLUR_RADIUS;
 // Depth deviation (from the centre's plane) at which a neighbour's weight is zero, as a
 // fraction of the centre depth and of the AO radius.
 const float DEPTH_TOLERANCE = 0.02;

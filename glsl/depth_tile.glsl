@@ -13,13 +13,13 @@
 #ifndef VKAO_DEPTH_TILE_GLSL
 #define VKAO_DEPTH_TILE_GLSL
 
-layout(constant_id = 0) const uint TILE_GROUP = 8;
-layout(constant_id = 1) const uint TILE_APRON = 2;
-layout(constant_id = 2) const bool USE_TILE = true;
+layout(constant_id = SPEC_TILE_GROUP) const uint TILE_GROUP = 8;
+layout(constant_id = SPEC_TILE_APRON) const uint TILE_APRON = 2;
+layout(constant_id = SPEC_USE_TILE) const bool USE_TILE = true;
 // Background pixels return 1 at once. false only in the measurement variant that shows what
 // the skip saves: background then runs the whole kernel at a stand-in depth (4 R), and the
 // result is still 1.
-layout(constant_id = 3) const bool SKIP_EMPTY = true;
+layout(constant_id = SPEC_SKIP_EMPTY) const bool SKIP_EMPTY = true;
 
 // The depth a kernel shades a pixel at: its own, or for background in the measurement
 // variant the stand-in; 0 means return 1 at once.
@@ -33,7 +33,7 @@ float stored_visibility(float depth, float visibility, float radius) {
     return (depth > 0.0 || radius < 0.0) ? visibility : 1.0;
 }
 
-layout(local_size_x_id = 0, local_size_y_id = 0) in;
+layout(local_size_x_id = SPEC_TILE_GROUP, local_size_y_id = SPEC_TILE_GROUP) in;
 
 const uint TILE_SIDE = TILE_GROUP + 2u * TILE_APRON;
 shared float tile[TILE_SIDE * TILE_SIDE];

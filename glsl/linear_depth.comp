@@ -2,7 +2,7 @@
 // Linearises the prepass depth (D32, read as a sampled image) into an R32F storage image.
 #include "depth.glsl"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = LINEAR_DEPTH_GROUP, local_size_y = LINEAR_DEPTH_GROUP) in;
 
 layout(set = 0, binding = 0) uniform sampler2D depth_buffer;
 layout(set = 0, binding = 1, r32f) uniform writeonly image2D linear_out;

@@ -5,8 +5,8 @@
 // how far above its memory traffic it runs (`vkao timing`).
 #include "ao_inputs.glsl"
 
-layout(constant_id = 0) const uint TILE_GROUP = 8;
-layout(local_size_x_id = 0, local_size_y_id = 0) in;
+layout(constant_id = SPEC_TILE_GROUP) const uint TILE_GROUP = 8;
+layout(local_size_x_id = SPEC_TILE_GROUP, local_size_y_id = SPEC_TILE_GROUP) in;
 
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);

@@ -95,6 +95,7 @@ pub mod reference;
 pub mod report;
 pub mod scene;
 pub mod settings;
+pub mod shader_constants;
 #[cfg(feature = "lab")]
 pub mod stress;
 #[cfg(feature = "lab")]

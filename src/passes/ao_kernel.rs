@@ -16,6 +16,9 @@ use ash::vk;
 use super::tile::DepthTile;
 use crate::error::Result;
 use crate::method::Method;
+use crate::shader_constants::{
+    SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY, SPEC_TILE_APRON, SPEC_TILE_GROUP, SPEC_USE_TILE,
+};
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{Access, BarrierTracker, Context, ResourceId};
@@ -109,11 +112,11 @@ impl AoKernel {
             &[Binding::StorageImage, Binding::StorageImage],
             std::mem::size_of::<AoConstants>() as u32,
             &[
-                group,
-                apron,
-                use_tile,
-                u32::from(code.skip_empty),
-                code.probe_class,
+                (SPEC_TILE_GROUP, group),
+                (SPEC_TILE_APRON, apron),
+                (SPEC_USE_TILE, use_tile),
+                (SPEC_SKIP_EMPTY, u32::from(code.skip_empty)),
+                (SPEC_PROBE_CLASS, code.probe_class),
             ],
         )?;
         // SAFETY: the set is new and unused; the chain that owns the images drops this pass

@@ -20,10 +20,8 @@ use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 /// reference (docs/optimisation-log.md has the measurement).
 pub const DEFAULT_BLUR_RADIUS: u32 = 4;
 
-/// The largest blur radius `glsl/blur.comp`'s shared span holds.
-pub const MAX_BLUR_RADIUS: u32 = 32;
-
-const GROUP: u32 = 64;
+pub use crate::shader_constants::MAX_BLUR_RADIUS;
+use crate::shader_constants::{BLUR_GROUP as GROUP, SPEC_SHARED_SPAN};
 
 /// Push constants of `glsl/blur.comp` (std430 push block).
 #[repr(C)]
@@ -99,7 +97,7 @@ impl BilateralBlur {
         }
         let bindings = [Binding::StorageImage; 3];
         let size = std::mem::size_of::<BlurConstants>() as u32;
-        let specialization = [u32::from(shared_span)];
+        let specialization = [(SPEC_SHARED_SPAN, u32::from(shared_span))];
         let kernel =
             || ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &specialization);
         let (horizontal, vertical) = (kernel()?, kernel()?);

@@ -17,7 +17,7 @@ use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 /// The format of linear depth.
 pub const LINEAR_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
-const GROUP_SIZE: u32 = 8;
+use crate::shader_constants::LINEAR_DEPTH_GROUP as GROUP_SIZE;
 
 /// Push constants of `glsl/linear_depth.comp` (std430 push block).
 #[repr(C)]

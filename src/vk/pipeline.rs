@@ -77,13 +77,14 @@ pub struct ComputeKernel {
 
 impl ComputeKernel {
     /// Creates the kernel from SPIR-V. `bindings[i]` is binding `i` of set 0;
-    /// `specialization[i]` is the 32-bit value of specialization constant `i`.
+    /// `specialization` holds `(constant id, 32-bit value)` pairs (the ids of
+    /// [`crate::shader_constants`]).
     pub fn new(
         ctx: &Arc<Context>,
         spirv: &[u8],
         bindings: &[Binding],
         push_constant_size: u32,
-        specialization: &[u32],
+        specialization: &[(u32, u32)],
     ) -> Result<ComputeKernel> {
         let device = &ctx.device;
         let mut kernel = ComputeKernel {
@@ -132,16 +133,18 @@ impl ComputeKernel {
                 )));
             }
         }
-        let entries: Vec<vk::SpecializationMapEntry> = (0..specialization.len() as u32)
-            .map(|id| vk::SpecializationMapEntry {
+        let entries: Vec<vk::SpecializationMapEntry> = specialization
+            .iter()
+            .enumerate()
+            .map(|(i, &(id, _))| vk::SpecializationMapEntry {
                 constant_id: id,
-                offset: id * 4,
+                offset: i as u32 * 4,
                 size: 4,
             })
             .collect();
         let data: Vec<u8> = specialization
             .iter()
-            .flat_map(|v| v.to_ne_bytes())
+            .flat_map(|&(_, v)| v.to_ne_bytes())
             .collect();
         let specialization_info = vk::SpecializationInfo::default()
             .map_entries(&entries)

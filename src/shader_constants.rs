@@ -1,0 +1,36 @@
+//! Constants the host and the shaders share. build.rs includes this file too and hands each
+//! entry of [`MACROS`] to shaderc as a macro of the same name, so that the GLSL and the Rust
+//! side read one definition. Plain `u32` constants only: build.rs compiles it on its own.
+
+/// Threads (pixels along a row or column) of a blur workgroup.
+pub const BLUR_GROUP: u32 = 64;
+/// The largest blur radius the blur's shared span holds.
+pub const MAX_BLUR_RADIUS: u32 = 32;
+/// Side of the linearisation pass's square workgroup.
+pub const LINEAR_DEPTH_GROUP: u32 = 8;
+
+/// Specialization constant: the AO kernels' workgroup side.
+pub const SPEC_TILE_GROUP: u32 = 0;
+/// Specialization constant: the depth tile's apron.
+pub const SPEC_TILE_APRON: u32 = 1;
+/// Specialization constant: whether the AO kernels read depth through the tile.
+pub const SPEC_USE_TILE: u32 = 2;
+/// Specialization constant: whether background returns 1 at once.
+pub const SPEC_SKIP_EMPTY: u32 = 3;
+/// Specialization constant: the arithmetic probe's operation class.
+pub const SPEC_PROBE_CLASS: u32 = 4;
+/// Specialization constant: whether the blur loads a shared span.
+pub const SPEC_SHARED_SPAN: u32 = 0;
+
+/// Every constant above, by the macro name the shaders see.
+pub const MACROS: &[(&str, u32)] = &[
+    ("BLUR_GROUP", BLUR_GROUP),
+    ("MAX_BLUR_RADIUS", MAX_BLUR_RADIUS),
+    ("LINEAR_DEPTH_GROUP", LINEAR_DEPTH_GROUP),
+    ("SPEC_TILE_GROUP", SPEC_TILE_GROUP),
+    ("SPEC_TILE_APRON", SPEC_TILE_APRON),
+    ("SPEC_USE_TILE", SPEC_USE_TILE),
+    ("SPEC_SKIP_EMPTY", SPEC_SKIP_EMPTY),
+    ("SPEC_PROBE_CLASS", SPEC_PROBE_CLASS),
+    ("SPEC_SHARED_SPAN", SPEC_SHARED_SPAN),
+];
