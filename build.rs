@@ -5,7 +5,7 @@
 //! point, named after the file (`linear_depth.comp` -> `LINEAR_DEPTH_COMP`). A compile error
 //! prints shaderc's `file:line: error` messages and fails the build.
 
-// Pulls in the link lines Debian's split glslang needs (see src/shaderc-link).
+// Pulls in the link lines Debian's split glslang needs (see build-support/shaderc-link).
 use shaderc_link as _;
 
 #[path = "src/shader_constants.rs"]
