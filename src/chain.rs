@@ -83,15 +83,28 @@ struct BlurStage {
     output: Image,
 }
 
-/// The passes and intermediates of AO for one depth image.
-pub struct AoChain {
+/// Stored depth to linear depth: the pass and the image it writes.
+struct Linearization {
+    // The pass holds a descriptor pointing at the image: declared first, dropped first.
+    pass: LinearDepthPass,
+    image: Image,
+}
+
+/// The methods' kernels, the blur, and the raw AO image they share.
+struct AoStage {
     // Passes hold descriptors pointing at the images: declared first, dropped first.
-    linearize: Option<LinearDepthPass>,
     kernels: Vec<AoKernel>,
     blur: Option<BlurStage>,
-    linear: Option<Image>,
-    // Absent without methods.
-    raw: Option<Image>,
+    raw: Image,
+}
+
+/// The passes and intermediates of AO for one depth image.
+pub struct AoChain {
+    // The AO passes read the linear depth image: declared first, dropped first.
+    /// Absent without methods.
+    ao: Option<AoStage>,
+    /// Absent for linear depth input.
+    linearization: Option<Linearization>,
     settings: AoSettings,
     extent: vk::Extent2D,
 }
@@ -115,70 +128,15 @@ fn storage_image(
     )
 }
 
-impl AoChain {
-    /// Creates the passes and images `desc` needs, after checking the settings.
-    pub fn new(ctx: &Arc<Context>, desc: ChainDesc) -> Result<AoChain> {
-        Self::with_code(ctx, desc, KernelCode::of)
-    }
-
-    /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot.
-    pub(crate) fn with_code(
+impl AoStage {
+    /// The kernels of `desc`'s methods and the blur, reading linear depth from `linear_view`.
+    fn new(
         ctx: &Arc<Context>,
-        desc: ChainDesc,
+        desc: &ChainDesc,
+        linear_view: vk::ImageView,
         code: impl Fn(Method) -> Result<KernelCode>,
-    ) -> Result<AoChain> {
-        let settings = desc.settings;
-        settings.validate()?;
-        let with_ao = !desc.methods.is_empty();
-        if with_ao {
-            settings.tile.validate(ctx.info())?;
-        }
-        if let Some(&method) = desc.methods.iter().find(|m| !m.is_screen_space()) {
-            return Err(Error::invalid(
-                "method",
-                format!("`{}` is not a screen-space method", method.name()),
-            ));
-        }
-        let extent = desc.extent;
-        let (linear, linear_view) = match desc.depth {
-            DepthSource::Stored(_) => {
-                let usage = if desc.readable_linear_depth {
-                    vk::ImageUsageFlags::TRANSFER_SRC
-                } else {
-                    vk::ImageUsageFlags::empty()
-                };
-                let image = Image::new(
-                    ctx,
-                    "linear depth",
-                    ImageDesc {
-                        extent,
-                        format: LINEAR_DEPTH_FORMAT,
-                        usage: vk::ImageUsageFlags::STORAGE | usage,
-                        aspect: vk::ImageAspectFlags::COLOR,
-                    },
-                )?;
-                let view = image.view;
-                (Some(image), view)
-            }
-            DepthSource::Linear(view) => (None, view),
-        };
-        let linearize = match (desc.depth, &linear) {
-            (DepthSource::Stored(depth), Some(image)) => {
-                Some(LinearDepthPass::new(ctx, depth, image.view)?)
-            }
-            _ => None,
-        };
-        if !with_ao {
-            return Ok(AoChain {
-                linearize,
-                kernels: Vec::new(),
-                blur: None,
-                linear,
-                raw: None,
-                settings: settings.clone(),
-                extent,
-            });
-        }
+    ) -> Result<AoStage> {
+        let (settings, extent) = (desc.settings, desc.extent);
         let blurred = settings.blur_radius > 0;
         // Blurred, the raw AO is only read by the blur; otherwise it is the result, copied
         // out by the owner.
@@ -227,12 +185,69 @@ impl AoChain {
                 )
             })
             .collect::<Result<Vec<_>>>()?;
+        Ok(AoStage { kernels, blur, raw })
+    }
+}
+
+impl AoChain {
+    /// Creates the passes and images `desc` needs, after checking the settings.
+    pub fn new(ctx: &Arc<Context>, desc: ChainDesc) -> Result<AoChain> {
+        Self::with_code(ctx, desc, KernelCode::of)
+    }
+
+    /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot.
+    pub(crate) fn with_code(
+        ctx: &Arc<Context>,
+        desc: ChainDesc,
+        code: impl Fn(Method) -> Result<KernelCode>,
+    ) -> Result<AoChain> {
+        let settings = desc.settings;
+        settings.validate()?;
+        let with_ao = !desc.methods.is_empty();
+        if with_ao {
+            settings.tile.validate(ctx.info())?;
+        }
+        if let Some(&method) = desc.methods.iter().find(|m| !m.is_screen_space()) {
+            return Err(Error::invalid(
+                "method",
+                format!("`{}` is not a screen-space method", method.name()),
+            ));
+        }
+        let extent = desc.extent;
+        let linearization = match desc.depth {
+            DepthSource::Stored(depth) => {
+                let usage = if desc.readable_linear_depth {
+                    vk::ImageUsageFlags::TRANSFER_SRC
+                } else {
+                    vk::ImageUsageFlags::empty()
+                };
+                let image = Image::new(
+                    ctx,
+                    "linear depth",
+                    ImageDesc {
+                        extent,
+                        format: LINEAR_DEPTH_FORMAT,
+                        usage: vk::ImageUsageFlags::STORAGE | usage,
+                        aspect: vk::ImageAspectFlags::COLOR,
+                    },
+                )?;
+                let pass = LinearDepthPass::new(ctx, depth, image.view)?;
+                Some(Linearization { pass, image })
+            }
+            DepthSource::Linear(_) => None,
+        };
+        let linear_view = match (&linearization, desc.depth) {
+            (Some(l), _) => l.image.view,
+            (None, DepthSource::Linear(view) | DepthSource::Stored(view)) => view,
+        };
+        let ao = if with_ao {
+            Some(AoStage::new(ctx, &desc, linear_view, code)?)
+        } else {
+            None
+        };
         Ok(AoChain {
-            linearize,
-            kernels,
-            blur,
-            linear,
-            raw: Some(raw),
+            ao,
+            linearization,
             settings: settings.clone(),
             extent,
         })
@@ -245,18 +260,21 @@ impl AoChain {
 
     /// The methods, in the order [`Self::record`] hands their results over.
     pub fn methods(&self) -> impl Iterator<Item = Method> + '_ {
-        self.kernels.iter().map(AoKernel::method)
+        self.ao
+            .iter()
+            .flat_map(|ao| ao.kernels.iter().map(AoKernel::method))
     }
 
     /// The timed passes [`Self::record`] records, in order.
     pub fn passes(&self) -> Vec<PassId> {
         let mut passes = Vec::new();
-        if self.linearize.is_some() {
+        if self.linearization.is_some() {
             passes.push(PassId::LinearDepth);
         }
+        let blurred = self.ao.as_ref().is_some_and(|ao| ao.blur.is_some());
         for method in self.methods() {
             passes.push(PassId::Kernel(method));
-            if self.blur.is_some() {
+            if blurred {
                 passes.push(PassId::BlurHorizontal(method));
                 passes.push(PassId::BlurVertical(method));
             }
@@ -266,7 +284,7 @@ impl AoChain {
 
     /// The linear depth image the chain writes (`None` for linear input).
     pub fn linear_depth(&self) -> Option<&Image> {
-        self.linear.as_ref()
+        self.linearization.as_ref().map(|l| &l.image)
     }
 
     /// Points the linearisation at another stored-depth view of the same size (a depth
@@ -276,9 +294,9 @@ impl AoChain {
     /// No pending GPU work uses the chain, and the view is alive while work using it is
     /// recorded.
     pub unsafe fn bind_stored_depth(&self, view: vk::ImageView) {
-        if let (Some(pass), Some(linear)) = (&self.linearize, &self.linear) {
+        if let Some(l) = &self.linearization {
             // SAFETY: per the function's contract.
-            unsafe { pass.bind(view, linear.view) };
+            unsafe { l.pass.bind(view, l.image.view) };
         }
     }
 
@@ -298,35 +316,39 @@ impl AoChain {
         mut each_result: impl FnMut(&mut Recorder, ChainResult) -> Result<()>,
     ) -> Result<ResourceId> {
         let extent = self.extent;
-        let linear = match (&self.linearize, &self.linear) {
-            (Some(pass), Some(image)) => {
-                let linear = image.track(rec.tracker, "linear depth", Access::Nothing);
+        let linear = match &self.linearization {
+            Some(l) => {
+                let linear = l.image.track(rec.tracker, "linear depth", Access::Nothing);
                 let uses = LinearDepthPass::uses((depth, linear));
                 // SAFETY: per the function's contract; the pass was made for these images.
                 unsafe {
                     rec.pass(PassId::LinearDepth, &uses, |cmd, tracker| {
-                        pass.record(cmd, tracker, (depth, linear), extent, frame.mapping)
+                        l.pass
+                            .record(cmd, tracker, (depth, linear), extent, frame.mapping)
                     })?;
                 }
                 linear
             }
-            _ => depth,
+            None => depth,
         };
-        let Some(raw_image) = &self.raw else {
+        let Some(ao) = &self.ao else {
             return Ok(linear);
         };
-        let raw = raw_image.track(rec.tracker, "ao", Access::Nothing);
-        let blur_ids = self.blur.as_ref().map(|stage| BlurResources {
-            linear_depth: linear,
-            input: raw,
-            temporary: stage
-                .temporary
-                .track(rec.tracker, "ao blur temporary", Access::Nothing),
-            output: stage
-                .output
-                .track(rec.tracker, "ao blurred", Access::Nothing),
+        let raw = ao.raw.track(rec.tracker, "ao", Access::Nothing);
+        let blur = ao.blur.as_ref().map(|stage| {
+            let ids = BlurResources {
+                linear_depth: linear,
+                input: raw,
+                temporary: stage
+                    .temporary
+                    .track(rec.tracker, "ao blur temporary", Access::Nothing),
+                output: stage
+                    .output
+                    .track(rec.tracker, "ao blurred", Access::Nothing),
+            };
+            (stage, ids)
         });
-        for kernel in &self.kernels {
+        for kernel in &ao.kernels {
             let method = kernel.method();
             let constants = self
                 .settings
@@ -338,8 +360,8 @@ impl AoChain {
                     kernel.record(cmd, tracker, (linear, raw), &constants)
                 })?;
             }
-            let result = match (&self.blur, &blur_ids) {
-                (Some(stage), Some(ids)) => {
+            let result = match &blur {
+                Some((stage, ids)) => {
                     for (axis, pass) in [
                         (BlurAxis::Horizontal, PassId::BlurHorizontal(method)),
                         (BlurAxis::Vertical, PassId::BlurVertical(method)),
@@ -365,10 +387,10 @@ impl AoChain {
                         image: &stage.output,
                     }
                 }
-                _ => ChainResult {
+                None => ChainResult {
                     method,
                     id: raw,
-                    image: raw_image,
+                    image: &ao.raw,
                 },
             };
             each_result(rec, result)?;

@@ -120,6 +120,7 @@ impl Frame {
         Ok(Frame {
             ctx: ctx.clone(),
             settings,
+            // The prepass (or the depth upload), then the chain's passes.
             timer: Timer::new(ctx, 1 + chain.passes().len() as u32)?,
             chain,
             prepass: DepthPrepass::new(ctx, mesh, settings.camera.eye, &settings.projection)?,
@@ -130,13 +131,6 @@ impl Frame {
             ao_readbacks,
             submitter: Submitter::new(ctx)?,
         })
-    }
-
-    /// The timed passes of a frame rendered with the prepass, in order.
-    pub fn passes(&self) -> Vec<PassId> {
-        let mut passes = vec![PassId::Prepass];
-        passes.extend(self.chain.passes());
-        passes
     }
 
     /// Renders one frame and reads depth and AO back.

@@ -165,12 +165,7 @@ impl Method {
 
     /// The count `preset` sets for this method.
     pub fn preset_count(self, preset: Preset) -> SampleCount {
-        let quality = preset.quality();
-        match self.spec().count {
-            CountSlot::Samples | CountSlot::Rays => SampleCount::Samples(quality.samples),
-            CountSlot::Hbao => SampleCount::Horizons(quality.hbao),
-            CountSlot::Gtao => SampleCount::Horizons(quality.gtao),
-        }
+        crate::settings::AoSettings::from_preset(preset).count(self)
     }
 
     /// Parses `none`, `all` (every method, the reference included) or a comma-separated list

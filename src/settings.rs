@@ -246,19 +246,6 @@ impl AoSettings {
         }
     }
 
-    /// These settings with `method` sampling `count` (the slot the method reads).
-    pub fn with_count(&self, method: Method, count: SampleCount) -> AoSettings {
-        let mut settings = self.clone();
-        match (method.spec().count, count) {
-            (CountSlot::Samples | CountSlot::Rays, SampleCount::Samples(n)) => settings.samples = n,
-            (CountSlot::Hbao, SampleCount::Horizons(h)) => settings.hbao = h,
-            (CountSlot::Gtao, SampleCount::Horizons(h)) => settings.gtao = h,
-            // A count of the other kind leaves the settings as they are.
-            _ => {}
-        }
-        settings
-    }
-
     /// The push constants of `method`'s kernel for a rendered image.
     pub fn constants(&self, method: Method, frame: &FrameSettings) -> AoConstants {
         self.constants_for(method, frame.render_extent(), frame.proj_scale())

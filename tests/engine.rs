@@ -40,6 +40,13 @@ unsafe extern "system" fn on_message(
     vk::FALSE
 }
 
+/// The depth's state after the engine's upload: on entry to vkao and on exit.
+const UPLOADED: HostState = HostState {
+    layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+    stage: vk::PipelineStageFlags2::COPY,
+    access: vk::AccessFlags2::TRANSFER_WRITE,
+};
+
 /// The options every context of these tests uses, so that vkao's own frame and the engine
 /// run on the device vkao would choose.
 fn vkao_options() -> ContextOptions {
@@ -383,6 +390,36 @@ impl Engine {
         }
     }
 
+    /// A vkao context on this engine's device.
+    fn vkao_context(&self) -> Arc<Context> {
+        // SAFETY: the engine's device was made with synchronization2 and maintenance4 and
+        // outlives every context the tests make; the tests drop their images only after
+        // the GPU finished with them.
+        unsafe { Context::from_host(&self.instance, &self.device, self.physical, self.family) }
+            .unwrap()
+    }
+
+    /// A D32 depth image and a staging buffer holding a plane at stored depth 0.5, which
+    /// the engine's "depth pass" uploads every frame.
+    fn plane_depth(
+        &self,
+        extent: vk::Extent2D,
+    ) -> (
+        (vk::Image, vk::ImageView, vk::DeviceMemory),
+        (vk::Buffer, vk::DeviceMemory),
+    ) {
+        let depth = self.image(
+            vk::Format::D32_SFLOAT,
+            extent,
+            vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+            vk::ImageAspectFlags::DEPTH,
+        );
+        let plane: Vec<u8> = (0..extent.width * extent.height)
+            .flat_map(|_| 0.5f32.to_ne_bytes())
+            .collect();
+        (depth, self.upload(&plane))
+    }
+
     fn messages(&self) -> Vec<String> {
         self.log.lock().unwrap().clone()
     }
@@ -550,17 +587,7 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         );
         let upload = engine.upload(&bytes);
         let readback = engine.buffer(pixels as u64 * 4, vk::BufferUsageFlags::TRANSFER_DST);
-        // SAFETY: the engine's device was made with synchronization2 and maintenance4, and
-        // outlives the context; the images are alive until after the GPU finished.
-        let ctx = unsafe {
-            Context::from_host(
-                &engine.instance,
-                &engine.device,
-                engine.physical,
-                engine.family,
-            )
-        }
-        .unwrap();
+        let ctx = engine.vkao_context();
         let config = EngineConfig {
             method: Method::Gtao,
             view: None,
@@ -578,11 +605,7 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         // vkao, between the engine's two passes.
         let input = FrameInput {
             projection: settings.render_matrix().as_mat4(),
-            depth_state: HostState {
-                layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                stage: vk::PipelineStageFlags2::COPY,
-                access: vk::AccessFlags2::TRANSFER_WRITE,
-            },
+            depth_state: UPLOADED,
             output_final: HostState {
                 layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 stage: vk::PipelineStageFlags2::COPY,
@@ -663,12 +686,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         height: 24,
     };
     let format = vk::Format::D32_SFLOAT;
-    let depth = engine.image(
-        format,
-        extent,
-        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
-        vk::ImageAspectFlags::DEPTH,
-    );
+    let (depth, upload) = engine.plane_depth(extent);
     let out_usage = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED;
     let output = engine.image(
         vk::Format::R8_UNORM,
@@ -676,11 +694,6 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         out_usage,
         vk::ImageAspectFlags::COLOR,
     );
-    // A plane at stored depth 0.5 (the engine's "depth pass" uploads it every frame).
-    let plane: Vec<u8> = (0..extent.width * extent.height)
-        .flat_map(|_| 0.5f32.to_ne_bytes())
-        .collect();
-    let upload = engine.upload(&plane);
     let settings = AoSettings::default();
     let projection = Projection {
         fov_y_degrees: 60.0,
@@ -690,11 +703,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
     };
     let input = FrameInput {
         projection: projection.matrix(4.0 / 3.0).as_mat4(),
-        depth_state: HostState {
-            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            stage: vk::PipelineStageFlags2::COPY,
-            access: vk::AccessFlags2::TRANSFER_WRITE,
-        },
+        depth_state: UPLOADED,
         output_final: HostState {
             layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
             stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
@@ -709,16 +718,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         engine.finish(cmd);
     };
     let make = || {
-        // SAFETY: as in the first test.
-        let ctx = unsafe {
-            Context::from_host(
-                &engine.instance,
-                &engine.device,
-                engine.physical,
-                engine.family,
-            )
-        }
-        .unwrap();
+        let ctx = engine.vkao_context();
         let config = EngineConfig {
             method: Method::Hbao,
             view: None,
@@ -819,16 +819,7 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
         (full_pixels + crop_pixels) as u64 * 4,
         vk::BufferUsageFlags::TRANSFER_DST,
     );
-    // SAFETY: as in the first test.
-    let ctx = unsafe {
-        Context::from_host(
-            &engine.instance,
-            &engine.device,
-            engine.physical,
-            engine.family,
-        )
-    }
-    .unwrap();
+    let ctx = engine.vkao_context();
     let settings = AoSettings {
         radius: 1.0,
         ..AoSettings::default()
@@ -845,11 +836,7 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
     let mut cropped = make(host(crop, vk::Format::R32_SFLOAT, view.extent), Some(view));
     let cmd = engine.begin();
     engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
-    let written = HostState {
-        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-        stage: vk::PipelineStageFlags2::COPY,
-        access: vk::AccessFlags2::TRANSFER_WRITE,
-    };
+    let written = UPLOADED;
     let readable = HostState {
         layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
         stage: vk::PipelineStageFlags2::COPY,
@@ -909,32 +896,14 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         height: 12,
     };
     let format = vk::Format::D32_SFLOAT;
-    let depth = engine.image(
-        format,
-        extent,
-        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
-        vk::ImageAspectFlags::DEPTH,
-    );
+    let (depth, upload) = engine.plane_depth(extent);
     let output = engine.image(
         vk::Format::R16_SFLOAT,
         extent,
         vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
         vk::ImageAspectFlags::COLOR,
     );
-    let plane: Vec<u8> = (0..extent.width * extent.height)
-        .flat_map(|_| 0.5f32.to_ne_bytes())
-        .collect();
-    let upload = engine.upload(&plane);
-    // SAFETY: as in the first test.
-    let ctx = unsafe {
-        Context::from_host(
-            &engine.instance,
-            &engine.device,
-            engine.physical,
-            engine.family,
-        )
-    }
-    .unwrap();
+    let ctx = engine.vkao_context();
     let config = EngineConfig {
         method: Method::Gtao,
         view: None,
@@ -956,16 +925,8 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         }
         .matrix(4.0 / 3.0)
         .as_mat4(),
-        depth_state: HostState {
-            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            stage: vk::PipelineStageFlags2::COPY,
-            access: vk::AccessFlags2::TRANSFER_WRITE,
-        },
-        output_final: HostState {
-            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            stage: vk::PipelineStageFlags2::COPY,
-            access: vk::AccessFlags2::TRANSFER_WRITE,
-        },
+        depth_state: UPLOADED,
+        output_final: UPLOADED,
     };
     for frame in 0..3u64 {
         let cmd = engine.begin();

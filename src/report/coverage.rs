@@ -42,14 +42,15 @@ pub fn coverage(
     let group = group.max(1);
     // Tile index along one axis of view coordinate v.
     let tile_of = |v: usize| (v + guard_band) / group;
-    let (first_x, first_y) = (tile_of(0), tile_of(0));
-    let tiles_x = tile_of(width.max(1) - 1) - first_x + 1;
-    let tiles_y = tile_of(height.max(1) - 1) - first_y + 1;
+    // The first tile holding view pixels, on both axes (the guard band is the same).
+    let first = tile_of(0);
+    let tiles_x = tile_of(width.max(1) - 1) - first + 1;
+    let tiles_y = tile_of(height.max(1) - 1) - first + 1;
     let mut busy = vec![false; tiles_x * tiles_y];
     for y in 0..height {
         for x in 0..width {
             if sampled_at(depth[y * width + x]) {
-                busy[(tile_of(y) - first_y) * tiles_x + tile_of(x) - first_x] = true;
+                busy[(tile_of(y) - first) * tiles_x + tile_of(x) - first] = true;
             }
         }
     }

@@ -20,7 +20,7 @@ pub fn push_constant_bytes(words: &[u32]) -> Option<u32> {
     let mut sizes: HashMap<u32, u32> = HashMap::new();
     let mut structs: HashMap<u32, Vec<u32>> = HashMap::new();
     let mut offsets: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut pointers: HashMap<u32, (u32, u32)> = HashMap::new();
+    let mut pointers: HashMap<u32, u32> = HashMap::new();
     let mut block = None;
     let mut at = 5;
     while at < words.len() {
@@ -42,11 +42,11 @@ pub fn push_constant_bytes(words: &[u32]) -> Option<u32> {
             (OP_TYPE_STRUCT, [id, members @ ..]) => {
                 structs.insert(*id, members.to_vec());
             }
-            (OP_TYPE_POINTER, [id, class, pointee]) => {
-                pointers.insert(*id, (*class, *pointee));
+            (OP_TYPE_POINTER, [id, _class, pointee]) => {
+                pointers.insert(*id, *pointee);
             }
             (OP_VARIABLE, [pointer, _id, class, ..]) if *class == STORAGE_PUSH_CONSTANT => {
-                block = pointers.get(pointer).map(|&(_, pointee)| pointee);
+                block = pointers.get(pointer).copied();
             }
             (OP_MEMBER_DECORATE, [id, member, DECORATION_OFFSET, offset]) => {
                 offsets.insert((*id, *member), *offset);
