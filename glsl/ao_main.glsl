@@ -3,7 +3,12 @@
 // visibility. The including kernel defines, before including this file:
 //   float kernel_radius_px(float shaded)                  R in pixels at the shaded depth
 //   float kernel_visibility(ivec2 pixel, float shaded, float radius_px)
-// and has included ao_inputs.glsl and depth_tile.glsl.
+#ifndef VKAO_AO_MAIN_GLSL
+#define VKAO_AO_MAIN_GLSL
+
+#include "ao_inputs.glsl"
+#include "depth_tile.glsl"
+
 void main() {
     load_depth_tile(pc.extent);
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
@@ -22,3 +27,5 @@ void main() {
     }
     imageStore(ao_out, pixel, vec4(visibility));
 }
+
+#endif

@@ -1,6 +1,6 @@
 // Horizon search shared by hbao and gtao: the projected radius with its clamp, per-pixel
 // direction rotation and step jitter, and depth samples with the thickness model.
-// Requires ao_inputs.glsl, depth_tile.glsl, view.glsl and sampling.glsl.
+// Includes the headers it uses (each has an include guard).
 //
 // Thickness: a depth buffer is a heightfield; each sample here is instead a slab from its
 // front surface to `pc.thickness` behind it along the view ray. A slab blocks exactly the
@@ -12,6 +12,11 @@
 
 #ifndef VKAO_HORIZON_GLSL
 #define VKAO_HORIZON_GLSL
+
+#include "ao_inputs.glsl"
+#include "depth_tile.glsl"
+#include "sampling.glsl"
+#include "view.glsl"
 
 // The radius in pixels at a linear depth, clamped to the maximum.
 float horizon_radius_px(float depth) {

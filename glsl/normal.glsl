@@ -2,10 +2,13 @@
 //
 // On each axis the neighbour with the smaller depth step is used, so that a pixel next to a
 // silhouette takes its derivative from its own surface and the normal does not bend.
-// Requires depth_tile.glsl and view.glsl.
+// Includes the headers it uses (each has an include guard).
 
 #ifndef VKAO_NORMAL_GLSL
 #define VKAO_NORMAL_GLSL
+
+#include "depth_tile.glsl"
+#include "view.glsl"
 
 // The neighbours a pixel's surface is measured from: on each axis the side (+1 or -1) of
 // the neighbour on the same surface, and the depth difference to it as a slope per pixel

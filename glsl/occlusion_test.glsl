@@ -1,8 +1,12 @@
 // The depth-buffer occlusion test of a sample point, shared by ssao and hemi.
-// Requires ao_inputs.glsl, depth_tile.glsl and view.glsl.
+// Includes the headers it uses (each has an include guard).
 
 #ifndef VKAO_OCCLUSION_TEST_GLSL
 #define VKAO_OCCLUSION_TEST_GLSL
+
+#include "ao_inputs.glsl"
+#include "depth_tile.glsl"
+#include "view.glsl"
 
 // Whether the view point `q` lies behind the depth buffer, as seen from a pixel at linear
 // depth `depth` whose depth changes by `slope` per pixel.

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::chain::{AoChain, ChainDesc, ChainFrame, DepthSource};
+use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::pass_id::PassId;
@@ -229,60 +229,69 @@ impl Frame {
                 tracker: &mut tracker,
                 timer,
             };
-            // SAFETY: `cmd` is recording on this device; every image and buffer recorded
-            // here belongs to this frame and outlives the submission, which run() waits on.
-            unsafe {
-                rec.timer.reset(cmd);
-                let depth = match (upload, upload_image.as_ref()) {
-                    (Some(buffer), Some(image)) => {
-                        let id = image.track(rec.tracker, "stored depth", Access::Nothing);
-                        let uses = [Use::overwrite(id, Access::TransferWrite)];
-                        rec.pass(PassId::DepthUpload, &uses, |cmd, _| {
+            // Every block below: `cmd` is recording on this device, outside a render pass;
+            // every image and buffer recorded belongs to this frame and outlives the
+            // submission, which run() waits on.
+            // SAFETY: as just said.
+            unsafe { rec.timer.reset(cmd) };
+            let depth = match (upload, upload_image.as_ref()) {
+                (Some(buffer), Some(image)) => {
+                    let id = image.track(rec.tracker, "stored depth", Access::Nothing);
+                    let uses = [Use::overwrite(id, Access::TransferWrite)];
+                    let copy = |cmd, _: &mut BarrierTracker| {
+                        // SAFETY: as above; the upload's barrier is recorded by `pass`.
+                        unsafe {
                             device.cmd_copy_buffer_to_image(
                                 cmd,
                                 buffer.raw,
                                 image.raw,
                                 Access::TransferWrite.info().layout,
                                 &[image.copy_region(image.rect())],
-                            );
-                            Ok(())
-                        })?;
-                        id
-                    }
-                    _ => {
-                        let id = depth_image.track(rec.tracker, "depth", Access::Nothing);
-                        rec.pass(PassId::Prepass, &DepthPrepass::uses(id), |cmd, tracker| {
-                            prepass.record(cmd, tracker, id, depth_image, view_proj)
-                        })?;
-                        id
-                    }
-                };
-                let mut readbacks = ao_readbacks.iter();
-                let linear = chain.record(&mut rec, depth, &chain_frame, |rec, result| {
-                    let buffer = readbacks.next().ok_or_else(|| {
-                        Error::Invariant("more AO results than readback buffers".into())
-                    })?;
-                    record_readback(
-                        rec.device,
-                        rec.cmd,
-                        rec.tracker,
-                        (result.id, result.image),
-                        buffer,
-                        crop,
-                    )
+                            )
+                        };
+                        Ok(())
+                    };
+                    // SAFETY: as above.
+                    unsafe { rec.pass(PassId::DepthUpload, &uses, copy)? };
+                    id
+                }
+                _ => {
+                    let id = depth_image.track(rec.tracker, "depth", Access::Nothing);
+                    let draw = |cmd, tracker: &mut BarrierTracker| {
+                        // SAFETY: as above; `id` tracks `depth_image`.
+                        unsafe { prepass.record(cmd, tracker, id, depth_image, view_proj) }
+                    };
+                    // SAFETY: as above.
+                    unsafe { rec.pass(PassId::Prepass, &DepthPrepass::uses(id), draw)? };
+                    id
+                }
+            };
+            let mut readbacks = ao_readbacks.iter();
+            let read_back = |rec: &mut Recorder, result: ChainResult| {
+                let buffer = readbacks.next().ok_or_else(|| {
+                    Error::Invariant("more AO results than readback buffers".into())
                 })?;
-                let linear_image = chain.linear_depth().ok_or_else(|| {
-                    Error::Invariant("the frame's chain has no linear depth image".into())
-                })?;
+                let image = (result.id, result.image);
+                // SAFETY: as above; the result's image is the chain's.
+                unsafe { record_readback(rec.device, rec.cmd, rec.tracker, image, buffer, crop) }
+            };
+            // SAFETY: as above; `depth` tracks the image the chain's linearisation is bound to.
+            let linear = unsafe { chain.record(&mut rec, depth, &chain_frame, read_back)? };
+            let linear_image = chain.linear_depth().ok_or_else(|| {
+                Error::Invariant("the frame's chain has no linear depth image".into())
+            })?;
+            let image = (linear, linear_image);
+            // SAFETY: as above.
+            unsafe {
                 record_readback(
                     rec.device,
                     rec.cmd,
                     rec.tracker,
-                    (linear, linear_image),
+                    image,
                     depth_readback,
                     crop,
-                )?;
-            }
+                )?
+            };
             Ok(())
         })?;
         let ao = chain
