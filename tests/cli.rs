@@ -482,6 +482,9 @@ fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
         );
         let report: serde_json::Value = read_json(&out.join("report.json"));
         assert_eq!(report["settings"]["tile"]["enabled"], tiled, "{flags:?}");
+        // The measurement knobs, reported beside the settings: the method's own kernel.
+        assert_eq!(report["settings"]["tile"]["skip_empty"], true);
+        assert_eq!(report["settings"]["variant"]["shader"], "method");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -617,6 +620,8 @@ fn timing_writes_a_row_per_method_variant_and_size() {
     ]);
     assert_clean_success("", &output);
     let report: serde_json::Value = read_json(&out.join("timing.json"));
+    assert!(report["scene"].is_string(), "{}", report["scene"]);
+    assert_eq!(report["settings"]["variant"]["shader"], "method");
     let rows = report["rows"].as_array().unwrap();
     // 4 methods x 3 variants x 2 sizes.
     assert_eq!(rows.len(), 24);

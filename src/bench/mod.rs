@@ -15,7 +15,7 @@ use crate::pass_id::PassId;
 use crate::preset::{HorizonSteps, Preset};
 use crate::report::metrics::{compare, ErrorReport};
 use crate::report::plot::MethodPoint;
-use crate::report::run::{ReferenceSummary, RunHeader, ViewSummary};
+use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 use crate::timing::variant::KernelVariant;
@@ -136,7 +136,7 @@ pub struct BenchReport {
     /// Frames timed per configuration.
     pub frames: u32,
     /// Everything but the method, sample counts and blur.
-    pub base_settings: AoSettings,
+    pub base_settings: RunSettings,
     /// The reference the errors are against.
     pub reference: ReferenceSummary,
     /// Every configuration measured.

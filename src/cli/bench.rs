@@ -8,7 +8,7 @@ use vkao::frame::{AoSettings, Frame};
 use vkao::output::write_atomic;
 use vkao::reference::render_reference;
 use vkao::report::plot;
-use vkao::report::run::{ReferenceSummary, RunHeader, ViewSummary};
+use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 use vkao::Method;
 
 use super::args::BenchArgs;
@@ -78,7 +78,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         radius,
         warmup: args.warmup,
         frames: args.frames,
-        base_settings: base.clone(),
+        base_settings: RunSettings::of(&base),
         reference: ReferenceSummary::of(&reference_options, &reference),
         rows: rows.clone(),
         skip_saving: skip.clone(),

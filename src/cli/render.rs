@@ -10,7 +10,8 @@ use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::coverage::coverage;
 use vkao::report::metrics::{compare, ErrorReport};
 use vkao::report::run::{
-    ByMethod, ReferenceSummary, RenderReport, RunHeader, ValidationSummary, ViewSummary,
+    ByMethod, ReferenceSummary, RenderReport, RunHeader, RunSettings, ValidationSummary,
+    ViewSummary,
 };
 use vkao::scene::Scene;
 use vkao::vk::{summarize, PassStats};
@@ -114,7 +115,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         radius: ao.radius,
         methods: methods.clone(),
         preset: args.sampling.preset.clone(),
-        settings: ao.clone(),
+        settings: RunSettings::of(&ao),
         frames: args.frames,
         gpu_total_ms: passes.iter().map(|p| p.times.ms).sum(),
         passes: passes.clone(),

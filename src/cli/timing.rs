@@ -3,7 +3,7 @@
 use anyhow::{Context as _, Result};
 use vkao::output::write_atomic;
 use vkao::report::plot::timing_plot;
-use vkao::report::run::{RunHeader, SceneSummary};
+use vkao::report::run::{RunHeader, RunSettings};
 use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
@@ -70,10 +70,10 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
     let document = TimingDocument {
         header: RunHeader::new(&info),
-        scene: SceneSummary::of(&scene),
+        scene: scene.name.clone(),
         warmup: args.warmup,
         frames: args.frames,
-        settings: base.clone(),
+        settings: RunSettings::of(&base),
         report,
     };
     write_atomic(

@@ -8,6 +8,7 @@ use crate::report::coverage::Coverage;
 use crate::report::metrics::ErrorReport;
 use crate::scene::{Camera, Far, Projection, Scene};
 use crate::settings::{AoSettings, FrameSettings};
+use crate::timing::variant::KernelVariant;
 use crate::vk::{DeviceInfo, PassStats};
 
 /// The commit the binary was built from, where the build could tell.
@@ -191,6 +192,42 @@ pub struct ValidationSummary {
     pub errors: usize,
 }
 
+/// The AO settings a run used, with the kernel variant that ran in the kernel slot: the
+/// engine's settings as they serialize, plus `variant` and `tile.skip_empty` (the
+/// measurement knobs, which live apart from the engine's types).
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    /// The AO settings.
+    pub ao: AoSettings,
+    /// What ran in the kernel slot.
+    pub variant: KernelVariant,
+}
+
+impl RunSettings {
+    /// `ao` with the method's own kernel, as `render` and `bench` run it.
+    pub fn of(ao: &AoSettings) -> RunSettings {
+        RunSettings {
+            ao: ao.clone(),
+            variant: KernelVariant::default(),
+        }
+    }
+}
+
+impl Serialize for RunSettings {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        let mut value = serde_json::to_value(&self.ao).map_err(S::Error::custom)?;
+        if let Some(tile) = value.get_mut("tile").and_then(|t| t.as_object_mut()) {
+            tile.insert("skip_empty".into(), self.variant.skip_empty.into());
+        }
+        if let Some(map) = value.as_object_mut() {
+            let variant = serde_json::to_value(self.variant).map_err(S::Error::custom)?;
+            map.insert("variant".into(), variant);
+        }
+        value.serialize(serializer)
+    }
+}
+
 /// Per-method values, written as a JSON object keyed by method name, in order.
 #[derive(Debug, Clone)]
 pub struct ByMethod<T>(pub Vec<(Method, T)>);
@@ -217,7 +254,7 @@ pub struct RenderReport {
     /// The preset the sample counts started from.
     pub preset: String,
     /// The AO settings of the screen-space methods.
-    pub settings: AoSettings,
+    pub settings: RunSettings,
     /// Frames rendered (the pass times are their medians).
     pub frames: u32,
     /// Median, minimum and maximum GPU time of every pass.

@@ -22,7 +22,7 @@ use crate::method::Method;
 use crate::pass_id::PassId;
 use crate::passes::tile::DepthTile;
 use crate::report::plot::MethodPoint;
-use crate::report::run::{RunHeader, SceneSummary};
+use crate::report::run::{RunHeader, RunSettings};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 use crate::vk::{Context, PassTime};
@@ -119,14 +119,14 @@ pub struct TimingDocument {
     /// Version, commit and device.
     #[serde(flatten)]
     pub header: RunHeader,
-    /// The scene timed.
-    pub scene: SceneSummary,
+    /// The scene timed, as `--scene` named it.
+    pub scene: String,
     /// Frames rendered and discarded before timing.
     pub warmup: u32,
     /// Frames timed.
     pub frames: u32,
     /// The settings every row starts from.
-    pub settings: AoSettings,
+    pub settings: RunSettings,
     /// The measurements.
     #[serde(flatten)]
     pub report: TimingReport,
