@@ -41,20 +41,38 @@ fn main() {
             .and_then(|n| n.to_str())
             .expect("UTF-8 file name");
         let source = std::fs::read_to_string(path).expect("shader source is readable");
-        match compile(&compiler, &glsl_dir, name, &source, kind) {
-            Ok(spirv) => {
-                let spv_path = out_dir.join(format!("{name}.spv"));
-                std::fs::write(&spv_path, spirv).expect("OUT_DIR is writable");
-                let constant = name.replace(['.', '-'], "_").to_uppercase();
-                writeln!(
-                    generated,
-                    "/// SPIR-V of `glsl/{name}`.\npub const {constant}: &[u8] = include_bytes!({spv_path:?});"
-                )
-                .expect("write to String");
-            }
-            Err(message) => {
-                eprintln!("{message}");
-                failed = true;
+        let variants = shader_constants::VARIANTS
+            .iter()
+            .find(|(file, _)| *file == name)
+            .map_or(
+                &[("", &[] as shader_constants::VariantMacros)][..],
+                |(_, variants)| variants,
+            );
+        for &(suffix, macros) in variants {
+            match compile(&compiler, &glsl_dir, name, &source, kind, macros) {
+                Ok(spirv) => {
+                    let base = name.replace(['.', '-'], "_").to_uppercase();
+                    let (constant, file, doc) = if suffix.is_empty() {
+                        (base, format!("{name}.spv"), String::new())
+                    } else {
+                        (
+                            format!("{base}_{suffix}"),
+                            format!("{name}.{suffix}.spv"),
+                            format!(" with {macros:?}"),
+                        )
+                    };
+                    let spv_path = out_dir.join(file);
+                    std::fs::write(&spv_path, spirv).expect("OUT_DIR is writable");
+                    writeln!(
+                        generated,
+                        "/// SPIR-V of `glsl/{name}`{doc}.\npub const {constant}: &[u8] = include_bytes!({spv_path:?});"
+                    )
+                    .expect("write to String");
+                }
+                Err(message) => {
+                    eprintln!("{message}");
+                    failed = true;
+                }
             }
         }
     }
@@ -101,12 +119,17 @@ fn compile(
     name: &str,
     source: &str,
     kind: shaderc::ShaderKind,
+    variant_macros: &[(&str, &str)],
 ) -> Result<Vec<u8>, String> {
     let mut options = shaderc::CompileOptions::new().map_err(|e| e.to_string())?;
     options.set_target_env(
         shaderc::TargetEnv::Vulkan,
         shaderc::EnvVersion::Vulkan1_3 as u32,
     );
+    // SPIR-V 1.5 rather than the 1.6 that Vulkan 1.3 defaults to: 1.6 declares workgroup sizes
+    // with LocalSizeId, which needs `maintenance4` on the device; 1.5 uses a specialised
+    // WorkgroupSize constant, which any Vulkan 1.2+ device takes.
+    options.set_target_spirv(shaderc::SpirvVersion::V1_5);
     options.set_optimization_level(shaderc::OptimizationLevel::Performance);
     options.set_warnings_as_errors();
     // clamp() returns the lower bound for NaN (as HLSL's saturate does); the kernels still
@@ -114,6 +137,9 @@ fn compile(
     options.set_nan_clamp(true);
     for (name, value) in shader_constants::MACROS {
         options.add_macro_definition(name, Some(&format!("{value}u")));
+    }
+    for (name, value) in variant_macros {
+        options.add_macro_definition(name, Some(value));
     }
     let include_dir = glsl_dir.to_path_buf();
     options.set_include_callback(move |requested, _kind, _from, _depth| {

@@ -22,6 +22,11 @@ layout(push_constant) uniform AoConstants {
     float thickness;
     // hbao and gtao: sine of the tangent bias angle.
     float sin_bias;
+    // The frame's noise (src/noise.rs), both in [0, 1): added to every pixel's rotation, in
+    // units of the 4 x 4 pattern's step, and to the step jitter and sample distances. 0 and
+    // 0 (frame index 0) is the fixed pattern.
+    float rotation_noise;
+    float jitter_noise;
 } pc;
 
 #endif

@@ -137,7 +137,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
     vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
     vec3 view_dir = safe_normalize(-position);
-    float rotation = pixel_rotation(pixel) * 0.5;
+    float rotation = pixel_rotation(pixel, pc.rotation_noise) * 0.5;
     float jitter = step_jitter(pixel);
     SampleLimits limits = sample_limits();
     float visible = 0.0;

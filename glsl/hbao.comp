@@ -21,7 +21,7 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
     vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
-    float rotation = pixel_rotation(pixel);
+    float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float jitter = step_jitter(pixel);
     float step_px = radius_px / float(pc.steps);
     float r2_max = pc.radius * pc.radius;

@@ -19,7 +19,7 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
     vec3 helper = abs(normal.z) < 0.9 ? vec3(0.0, 0.0, 1.0) : vec3(1.0, 0.0, 0.0);
     vec3 tangent = normalize(cross(helper, normal));
     vec3 bitangent = cross(normal, tangent);
-    float rotation = pixel_rotation(pixel);
+    float rotation = pixel_rotation(pixel, pc.rotation_noise);
     uint occluded = 0u;
     for (uint i = 0u; i < pc.samples; ++i) {
         // Hammersley points mapped to the cosine-weighted hemisphere.
@@ -28,7 +28,8 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
         float s = sqrt(u);
         vec3 direction = tangent * (s * cos(phi)) + bitangent * (s * sin(phi))
                        + normal * sqrt(max(0.0, 1.0 - u));
-        float distance = pc.radius * mix(0.25, 1.0, radical_inverse3(i + 1u));
+        float distance =
+            pc.radius * mix(0.25, 1.0, shifted(radical_inverse3(i + 1u), pc.jitter_noise));
         occluded += uint(sample_occluded(position + direction * distance, depth, surface.slope));
     }
     return clamp(1.0 - float(occluded) / float(pc.samples), 0.0, 1.0);

@@ -25,11 +25,12 @@ float horizon_radius_px(float depth) {
 }
 
 // The start offset of the steps, in [0, 1): a permutation of the rotation pattern, so that
-// jitter and rotation are decorrelated.
+// jitter and rotation are decorrelated, shifted by the frame's jitter noise.
 float step_jitter(ivec2 pixel) {
     // The pattern's entry at index (4 y + x) * 7 + 5 mod 16 instead of 4 y + x.
     uint index = (uint(pixel.y & 3) * 4u + uint(pixel.x & 3)) * 7u + 5u;
-    return (float(bayer4(ivec2(index & 3u, (index >> 2u) & 3u))) + 0.5) / 16.0;
+    float fixed_jitter = (float(bayer4(ivec2(index & 3u, (index >> 2u) & 3u))) + 0.5) / 16.0;
+    return shifted(fixed_jitter, pc.jitter_noise);
 }
 
 // A depth sample along a screen direction: its front view point, and whether it counts

@@ -19,7 +19,7 @@ float sphere_visibility(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     vec2 slope = depth_slope(pixel, depth, pc.extent).slope;
-    float rotation = pixel_rotation(pixel);
+    float rotation = pixel_rotation(pixel, pc.rotation_noise);
     uint pairs = pc.samples / 2u;
     uint occluded = 0u;
     for (uint i = 0u; i < pairs; ++i) {
@@ -29,7 +29,7 @@ float sphere_visibility(ivec2 pixel, float depth) {
         float phi = float(i) * GOLDEN_ANGLE + rotation;
         vec3 direction = vec3(r * cos(phi), r * sin(phi), z);
         // More samples near the centre, where occluders matter most.
-        float t = radical_inverse2(i + 1u);
+        float t = shifted(radical_inverse2(i + 1u), pc.jitter_noise);
         vec3 offset = direction * (pc.radius * mix(0.1, 1.0, t * t));
         occluded += uint(sample_occluded(position + offset, depth, slope));
         occluded += uint(sample_occluded(position - offset, depth, slope));

@@ -8,7 +8,12 @@
 //! a copy into the host's image), because the methods share the intermediates.
 //!
 //! Only what the configuration uses is created: no linearisation for linear depth input, no
-//! blur images or pipelines with a blur radius of 0.
+//! blur images or pipelines while the blur radius is 0. Settings can change between frames
+//! ([`AoChain::set_settings`]): what new settings need is built then, once, and kept.
+//!
+//! Device memory: 4 bytes a pixel for linear depth (none for linear input), 4 for the raw
+//! AO, which the blur's vertical pass writes back into, and 4 for the blur's temporary once
+//! a blur has been asked for; each method reuses them in turn.
 
 use std::sync::Arc;
 
@@ -16,10 +21,12 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::method::Method;
+use crate::noise::FrameNoise;
 use crate::pass_id::PassId;
 use crate::passes::ao_kernel::{AoKernel, KernelCode};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::passes::tile::DepthTile;
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
 use crate::vk::recorder::Recorder;
@@ -42,10 +49,8 @@ pub enum DepthSource {
 /// What a chain is created for.
 #[derive(Debug, Clone, Copy)]
 pub struct ChainDesc<'a> {
-    /// The methods, recorded in this order; each must be screen-space. None: the chain
-    /// only linearises depth.
-    pub methods: &'a [Method],
-    /// Radius, counts, blur and depth tile.
+    /// The methods (recorded in the order of `settings.methods`, each screen-space; none:
+    /// the chain only linearises depth), radius, counts, blur and depth tile.
     pub settings: &'a AoSettings,
     /// The size of the depth image, which every pass runs at.
     pub extent: vk::Extent2D,
@@ -62,25 +67,20 @@ pub struct ChainFrame {
     pub mapping: DepthMapping,
     /// `(x scale, y scale)` of the projection, as the kernels use them.
     pub proj_scale: [f32; 2],
+    /// The frame's sample-pattern offsets ([`FrameNoise::of_frame`]).
+    pub noise: FrameNoise,
 }
 
-/// One method's result, ready for [`Access::TransferRead`] or any other access the owner
-/// declares next.
+/// One method's result, ready for any access the owner declares next (a copy out).
 #[derive(Clone, Copy)]
 pub struct ChainResult<'a> {
     /// The method.
     pub method: Method,
     /// Its tracker id in this frame.
     pub id: ResourceId,
-    /// The R32F image holding k_A (valid until the next method's kernel).
+    /// The R32F image holding k_A (valid until the next method's kernel; TRANSFER_SRC and
+    /// STORAGE usage).
     pub image: &'a Image,
-}
-
-/// The blur's passes and the two images it writes.
-struct BlurStage {
-    passes: BilateralBlur,
-    temporary: Image,
-    output: Image,
 }
 
 /// Stored depth to linear depth: the pass and the image it writes.
@@ -90,21 +90,42 @@ struct Linearization {
     image: Image,
 }
 
-/// The methods' kernels, the blur, and the raw AO image they share.
+/// A kernel built for one method and depth tile; kept for as long as the chain, so that
+/// settings can go back to it without a new pipeline, and a frame still in flight never
+/// loses a pipeline it uses.
+struct CachedKernel {
+    tile: DepthTile,
+    kernel: AoKernel,
+}
+
+/// The blur pipelines of one `shared_span` value, kept as [`CachedKernel`]s are.
+struct CachedBlur {
+    shared_span: bool,
+    passes: BilateralBlur,
+}
+
+/// The methods' kernels, the blur, and the images they share: the raw AO (also the blur's
+/// result: the vertical pass writes back into it) and the blur's temporary.
 struct AoStage {
     // Passes hold descriptors pointing at the images: declared first, dropped first.
-    kernels: Vec<AoKernel>,
-    blur: Option<BlurStage>,
+    kernels: Vec<CachedKernel>,
+    blurs: Vec<CachedBlur>,
+    /// Created with the first blurred settings.
+    blur_temporary: Option<Image>,
     raw: Image,
+    linear_view: vk::ImageView,
 }
 
 /// The passes and intermediates of AO for one depth image.
 pub struct AoChain {
+    ctx: Arc<Context>,
     // The AO passes read the linear depth image: declared first, dropped first.
     /// Absent without methods.
     ao: Option<AoStage>,
     /// Absent for linear depth input.
     linearization: Option<Linearization>,
+    /// What the kernels read: the linearisation's image, or the linear input.
+    linear_view: vk::ImageView,
     settings: AoSettings,
     extent: vk::Extent2D,
 }
@@ -129,64 +150,106 @@ fn storage_image(
 }
 
 impl AoStage {
-    /// The kernels of `desc`'s methods and the blur, reading linear depth from `linear_view`.
-    fn new(
+    /// The shared images, reading linear depth from `linear_view`; kernels and blur come
+    /// with [`Self::prepare`].
+    fn new(ctx: &Arc<Context>, extent: vk::Extent2D, linear_view: vk::ImageView) -> Result<Self> {
+        // The owner copies each result out of it.
+        let raw = storage_image(ctx, "ao", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
+        Ok(AoStage {
+            kernels: Vec::new(),
+            blurs: Vec::new(),
+            blur_temporary: None,
+            raw,
+            linear_view,
+        })
+    }
+
+    /// Builds what `settings` needs and the stage does not have yet: each method's kernel
+    /// for the settings' tile (its code from `code`), and the blur when it is on.
+    fn prepare(
+        &mut self,
         ctx: &Arc<Context>,
-        desc: &ChainDesc,
-        linear_view: vk::ImageView,
-        code: impl Fn(Method) -> Result<KernelCode>,
-    ) -> Result<AoStage> {
-        let (settings, extent) = (desc.settings, desc.extent);
-        let blurred = settings.blur_radius > 0;
-        // Blurred, the raw AO is only read by the blur; otherwise it is the result, copied
-        // out by the owner.
-        let raw_usage = if blurred {
-            vk::ImageUsageFlags::empty()
-        } else {
-            vk::ImageUsageFlags::TRANSFER_SRC
-        };
-        let raw = storage_image(ctx, "ao", extent, raw_usage)?;
-        let blur = if blurred {
-            let temporary = storage_image(
+        settings: &AoSettings,
+        extent: vk::Extent2D,
+        code: &impl Fn(Method) -> Result<KernelCode>,
+    ) -> Result<()> {
+        for &method in &settings.methods {
+            if self.kernel(method, settings.tile).is_none() {
+                let kernel = AoKernel::with_code(
+                    ctx,
+                    method,
+                    &code(method)?,
+                    settings.tile,
+                    (self.linear_view, self.raw.view),
+                )?;
+                self.kernels.push(CachedKernel {
+                    tile: settings.tile,
+                    kernel,
+                });
+            }
+        }
+        if settings.blur_radius == 0 {
+            return Ok(());
+        }
+        if self.blur_temporary.is_none() {
+            let image = storage_image(
                 ctx,
                 "ao blur temporary",
                 extent,
                 vk::ImageUsageFlags::empty(),
             )?;
-            let output =
-                storage_image(ctx, "ao blurred", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
+            self.blur_temporary = Some(image);
+        }
+        let shared_span = settings.tile.enabled;
+        if self.blur(shared_span).is_none() {
+            let temporary = self.blur_temporary.as_ref().map_or_else(
+                || Err(Error::Invariant("the blur's temporary is missing".into())),
+                |image| Ok(image.view),
+            )?;
             let passes = BilateralBlur::new(
                 ctx,
-                settings.blur_radius,
-                settings.tile.enabled,
-                linear_view,
-                raw.view,
-                temporary.view,
-                output.view,
-            )?;
-            Some(BlurStage {
-                passes,
+                shared_span,
+                self.linear_view,
+                self.raw.view,
                 temporary,
-                output,
-            })
-        } else {
-            None
-        };
-        let kernels = desc
-            .methods
-            .iter()
-            .map(|&method| {
-                AoKernel::with_code(
-                    ctx,
-                    method,
-                    &code(method)?,
-                    settings.tile,
-                    (linear_view, raw.view),
-                )
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(AoStage { kernels, blur, raw })
+                self.raw.view,
+            )?;
+            self.blurs.push(CachedBlur {
+                shared_span,
+                passes,
+            });
+        }
+        Ok(())
     }
+
+    fn kernel(&self, method: Method, tile: DepthTile) -> Option<&AoKernel> {
+        self.kernels
+            .iter()
+            .find(|k| k.kernel.method() == method && k.tile == tile)
+            .map(|k| &k.kernel)
+    }
+
+    fn blur(&self, shared_span: bool) -> Option<&BilateralBlur> {
+        self.blurs
+            .iter()
+            .find(|b| b.shared_span == shared_span)
+            .map(|b| &b.passes)
+    }
+}
+
+/// Checks settings before anything is built for them.
+fn validate(ctx: &Context, settings: &AoSettings) -> Result<()> {
+    settings.validate()?;
+    if !settings.methods.is_empty() {
+        settings.tile.validate(ctx.info())?;
+    }
+    if let Some(&method) = settings.methods.iter().find(|m| !m.is_screen_space()) {
+        return Err(Error::invalid(
+            "method",
+            format!("`{}` is not a screen-space method", method.name()),
+        ));
+    }
+    Ok(())
 }
 
 impl AoChain {
@@ -202,17 +265,7 @@ impl AoChain {
         code: impl Fn(Method) -> Result<KernelCode>,
     ) -> Result<AoChain> {
         let settings = desc.settings;
-        settings.validate()?;
-        let with_ao = !desc.methods.is_empty();
-        if with_ao {
-            settings.tile.validate(ctx.info())?;
-        }
-        if let Some(&method) = desc.methods.iter().find(|m| !m.is_screen_space()) {
-            return Err(Error::invalid(
-                "method",
-                format!("`{}` is not a screen-space method", method.name()),
-            ));
-        }
+        validate(ctx, settings)?;
         let extent = desc.extent;
         let linearization = match desc.depth {
             DepthSource::Stored(depth) => {
@@ -240,29 +293,54 @@ impl AoChain {
             (Some(l), _) => l.image.view,
             (None, DepthSource::Linear(view) | DepthSource::Stored(view)) => view,
         };
-        let ao = if with_ao {
-            Some(AoStage::new(ctx, &desc, linear_view, code)?)
-        } else {
-            None
-        };
-        Ok(AoChain {
-            ao,
+        let mut chain = AoChain {
+            ctx: ctx.clone(),
+            ao: None,
             linearization,
+            linear_view,
             settings: settings.clone(),
             extent,
-        })
+        };
+        chain.prepare(settings, &code)?;
+        Ok(chain)
     }
 
-    /// The settings the chain was created with.
+    /// Builds what `settings` needs that the chain does not have yet.
+    fn prepare(
+        &mut self,
+        settings: &AoSettings,
+        code: &impl Fn(Method) -> Result<KernelCode>,
+    ) -> Result<()> {
+        if settings.methods.is_empty() {
+            return Ok(());
+        }
+        let ao = match &mut self.ao {
+            Some(ao) => ao,
+            empty => empty.insert(AoStage::new(&self.ctx, self.extent, self.linear_view)?),
+        };
+        ao.prepare(&self.ctx, settings, self.extent, code)
+    }
+
+    /// Changes the settings (methods included) for the frames recorded from now on. The
+    /// images stay; a kernel or blur the new settings need is built once and kept, so that
+    /// going back to earlier settings builds nothing, and nothing a frame still in flight
+    /// uses is destroyed. Methods get their own kernels (not the measurement code of
+    /// [`Self::with_code`]).
+    pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
+        validate(&self.ctx, settings)?;
+        self.prepare(settings, &KernelCode::of)?;
+        self.settings = settings.clone();
+        Ok(())
+    }
+
+    /// The settings in use.
     pub fn settings(&self) -> &AoSettings {
         &self.settings
     }
 
     /// The methods, in the order [`Self::record`] hands their results over.
     pub fn methods(&self) -> impl Iterator<Item = Method> + '_ {
-        self.ao
-            .iter()
-            .flat_map(|ao| ao.kernels.iter().map(AoKernel::method))
+        self.settings.methods.iter().copied()
     }
 
     /// The timed passes [`Self::record`] records, in order.
@@ -271,7 +349,7 @@ impl AoChain {
         if self.linearization.is_some() {
             passes.push(PassId::LinearDepth);
         }
-        let blurred = self.ao.as_ref().is_some_and(|ao| ao.blur.is_some());
+        let blurred = self.settings.blur_radius > 0;
         for method in self.methods() {
             passes.push(PassId::Kernel(method));
             if blurred {
@@ -280,6 +358,12 @@ impl AoChain {
             }
         }
         passes
+    }
+
+    /// The view of the image every result is in ([`ChainResult::image`]); `None` without
+    /// methods.
+    pub fn result_view(&self) -> Option<vk::ImageView> {
+        self.ao.as_ref().map(|ao| ao.raw.view)
     }
 
     /// The linear depth image the chain writes (`None` for linear input).
@@ -331,28 +415,29 @@ impl AoChain {
             }
             None => depth,
         };
-        let Some(ao) = &self.ao else {
+        let (Some(ao), false) = (&self.ao, self.settings.methods.is_empty()) else {
             return Ok(linear);
         };
+        let settings = &self.settings;
+        let missing = || Error::Invariant("a pass the settings need was not built".into());
         let raw = ao.raw.track(rec.tracker, "ao", Access::Nothing);
-        let blur = ao.blur.as_ref().map(|stage| {
-            let ids = BlurResources {
-                linear_depth: linear,
-                input: raw,
-                temporary: stage
-                    .temporary
-                    .track(rec.tracker, "ao blur temporary", Access::Nothing),
-                output: stage
-                    .output
-                    .track(rec.tracker, "ao blurred", Access::Nothing),
-            };
-            (stage, ids)
-        });
-        for kernel in &ao.kernels {
-            let method = kernel.method();
-            let constants = self
-                .settings
-                .constants_for(method, extent, frame.proj_scale);
+        let blur = match (settings.blur_radius, &ao.blur_temporary) {
+            (0, _) => None,
+            (_, Some(temporary)) => {
+                let passes = ao.blur(settings.tile.enabled).ok_or_else(missing)?;
+                let ids = BlurResources {
+                    linear_depth: linear,
+                    input: raw,
+                    temporary: temporary.track(rec.tracker, "ao blur temporary", Access::Nothing),
+                    output: raw,
+                };
+                Some((passes, ids))
+            }
+            (_, None) => return Err(missing()),
+        };
+        for &method in &settings.methods {
+            let kernel = ao.kernel(method, settings.tile).ok_or_else(missing)?;
+            let constants = settings.constants_for(method, extent, frame.proj_scale, frame.noise);
             let uses = AoKernel::uses((linear, raw));
             // SAFETY: per the function's contract; the kernel was made for these images.
             unsafe {
@@ -360,38 +445,32 @@ impl AoChain {
                     kernel.record(cmd, tracker, (linear, raw), &constants)
                 })?;
             }
-            let result = match &blur {
-                Some((stage, ids)) => {
-                    for (axis, pass) in [
-                        (BlurAxis::Horizontal, PassId::BlurHorizontal(method)),
-                        (BlurAxis::Vertical, PassId::BlurVertical(method)),
-                    ] {
-                        let uses = BilateralBlur::uses(axis, ids);
-                        // SAFETY: as above.
-                        unsafe {
-                            rec.pass(pass, &uses, |cmd, tracker| {
-                                stage.passes.record(
-                                    cmd,
-                                    tracker,
-                                    axis,
-                                    ids,
-                                    extent,
-                                    constants.radius,
-                                )
-                            })?;
-                        }
-                    }
-                    ChainResult {
-                        method,
-                        id: ids.output,
-                        image: &stage.output,
+            if let Some((passes, ids)) = &blur {
+                for (axis, pass) in [
+                    (BlurAxis::Horizontal, PassId::BlurHorizontal(method)),
+                    (BlurAxis::Vertical, PassId::BlurVertical(method)),
+                ] {
+                    let uses = BilateralBlur::uses(axis, ids);
+                    // SAFETY: as above.
+                    unsafe {
+                        rec.pass(pass, &uses, |cmd, tracker| {
+                            passes.record(
+                                cmd,
+                                tracker,
+                                axis,
+                                ids,
+                                extent,
+                                settings.blur_radius,
+                                constants.radius,
+                            )
+                        })?;
                     }
                 }
-                None => ChainResult {
-                    method,
-                    id: raw,
-                    image: &ao.raw,
-                },
+            }
+            let result = ChainResult {
+                method,
+                id: raw,
+                image: &ao.raw,
             };
             each_result(rec, result)?;
         }

@@ -1,12 +1,13 @@
 //! The engine-facing API: AO recorded into a host renderer's own command buffer, from its
-//! own depth image, into its own output image.
+//! own depth image, into its own output images.
 //!
 //! ```text
-//! Context::from_host(instance, device, physical_device, queue_family)   once
-//! EngineAo::new(ctx, config, depth, output)     once per size (binds the host's views)
-//! EngineAo::record(cmd, &FrameInput)            every frame, between the host's passes
-//! EngineAo::last_timings()                      whenever; never waits, no Vulkan call
-//! EngineAo::frame_finished()                    optional, once the host knows a frame ran
+//! Context::from_host(instance, device, physical_device, queue_family, options)   once
+//! EngineAo::new(ctx, config, depth, outputs)   once per size (binds the host's views)
+//! EngineAo::set_settings(settings)             whenever the settings change
+//! EngineAo::record(cmd, &FrameInput)           every frame, between the host's passes
+//! EngineAo::last_timings()                     whenever; never waits, no Vulkan call
+//! EngineAo::frame_finished()                   optional, once the host knows a frame ran
 //! ```
 //!
 //! # States on entry and exit (in the manner of the HBAO+ and CACAO headers)
@@ -15,15 +16,18 @@
 //!   access the host states. vkao reads it in compute and on exit leaves it in the same
 //!   layout, made available for the same stage and access. Formats: D16_UNORM,
 //!   X8_D24_UNORM_PACK32, D24_UNORM_S8_UINT, D32_SFLOAT or D32_SFLOAT_S8_UINT (a view of the
-//!   depth aspect only, sampled by the linearisation pass), or R32_SFLOAT already holding
-//!   linear view depth: finite values, 0 for background, positive elsewhere (a colour view;
-//!   no linearisation pass is created and nothing cleans the values, and the image needs
-//!   STORAGE usage: the AO and blur passes read it with `imageLoad`, in GENERAL layout).
-//! - **Output**: an R8_UNORM, R16_SFLOAT or R32_SFLOAT image the size of the view (the whole
-//!   depth image, or `EngineConfig::view` inside it when the host renders a guard band) with
-//!   TRANSFER_DST usage, holding k_A after the frame. Its contents on entry are discarded;
-//!   on exit it is in `FrameInput::output_final` (layout, and made visible to that stage and
-//!   access).
+//!   depth aspect only, sampled by the linearisation pass: SAMPLED usage), or R32_SFLOAT
+//!   already holding linear view depth: finite values, 0 for background, positive elsewhere
+//!   (a colour view; no linearisation pass is created and nothing cleans the values, and
+//!   the image needs STORAGE usage: the AO and blur passes read it with `imageLoad`, in
+//!   GENERAL layout).
+//! - **Outputs**, one per method of `settings.methods`, each the size of the view (the
+//!   whole depth image, or `EngineConfig::view` inside it when the host renders a guard
+//!   band), holding k_A after the frame ([`OutputWrite`] says how it is written and what
+//!   usage and formats that needs). On entry each is in `FrameInput::output_state` (vkao's
+//!   write waits for that access); its contents are discarded unless vkao multiplies into
+//!   them. On exit each is in `FrameInput::output_final` (layout, and made visible to that
+//!   stage and access).
 //! - Everything else vkao touches is its own. vkao records barriers for all of it, never
 //!   submits, and never waits.
 //!
@@ -32,8 +36,16 @@
 //! `record` writes no descriptor and reuses vkao's intermediate images every frame, so the
 //! host must not record a frame before the previous one recorded with the same `EngineAo`
 //! has finished on the GPU, or must keep one `EngineAo` per frame in flight (as it would for
-//! its own per-frame images). Dropping an `EngineAo` or its [`Context`] is safe once the GPU
-//! has finished every command buffer they were recorded into.
+//! its own per-frame images). [`EngineAo::set_settings`] destroys nothing, so it may be
+//! called at any time. Dropping an `EngineAo` or its [`Context`] is safe once the GPU has
+//! finished every command buffer they were recorded into.
+//!
+//! # Device memory
+//!
+//! vkao's own images: 4 bytes a pixel of the depth image for its linear depth (none for
+//! linear input), 4 for the AO, and 4 more for the blur's temporary once a blur radius
+//! above 0 has been set: 12 bytes a pixel with the default settings, whatever the number of
+//! methods.
 
 use std::sync::Arc;
 
@@ -43,24 +55,28 @@ use glam::Mat4;
 use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
 use crate::error::{Error, Result};
 use crate::method::Method;
+use crate::noise::FrameNoise;
 use crate::pass_id::PassId;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
+use crate::passes::output::{output_shader, Combine, OutputPass};
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
 use crate::vk::recorder::{check, Recorder, Use};
 use crate::vk::{Access, BarrierTracker, Context, PassTime, Timer};
 
-/// A host's image: its handle, a view, its format and size.
+/// A host's image: its handle, a view, and what it was created as.
 #[derive(Debug, Clone, Copy)]
 pub struct HostImage {
     /// The image (for barriers and copies).
     pub image: vk::Image,
-    /// A 2D view of its one level and layer (the depth aspect of a depth image).
+    /// A 2D view of its one level and layer (the depth aspect alone of a depth image).
     pub view: vk::ImageView,
     /// Its format.
     pub format: vk::Format,
     /// Its size.
     pub extent: vk::Extent2D,
+    /// The usage it was created with, checked against what vkao does with it.
+    pub usage: vk::ImageUsageFlags,
 }
 
 /// What the host last did with an image (or will do next, for `output_final`).
@@ -80,29 +96,52 @@ impl HostState {
     }
 }
 
-/// One method and its settings (`settings.methods` is ignored).
+/// How vkao writes each output image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutputWrite {
+    /// A blit from vkao's image (TRANSFER_DST usage; R8_UNORM, R16_SFLOAT or R32_SFLOAT).
+    Blit,
+    /// A compute pass stores k_A (STORAGE usage; R8_UNORM, R16_SFLOAT or R32_SFLOAT).
+    #[default]
+    Store,
+    /// A compute pass multiplies the value already there by k_A, every channel but alpha
+    /// (STORAGE usage; R8_UNORM, R16_SFLOAT, R32_SFLOAT or R16G16B16A16_SFLOAT): AO applied
+    /// to a light buffer with no pass of the host's own.
+    Multiply,
+}
+
+/// What an [`EngineAo`] computes and how it writes it.
 #[derive(Debug, Clone)]
 pub struct EngineConfig {
-    /// The screen-space method to record.
-    pub method: Method,
     /// The view inside the depth image when the host renders depth with a guard band (the
-    /// depth larger than the output); the output is this rectangle's size. `None`: the whole
-    /// depth image, the size of the output.
+    /// depth larger than the output); the outputs are this rectangle's size. `None`: the
+    /// whole depth image, the size of the outputs.
     pub view: Option<vk::Rect2D>,
-    /// Radius, sample counts, thickness, blur and depth tile.
+    /// The methods (`settings.methods`, one output image each, in order: one linearisation
+    /// of the depth serves them all), radius, sample counts, thickness, blur and depth tile.
     pub settings: AoSettings,
+    /// How the outputs are written.
+    pub output: OutputWrite,
 }
 
 /// What changes every frame.
 #[derive(Debug, Clone, Copy)]
 pub struct FrameInput {
     /// The host's projection (column-major, right-handed, Vulkan depth range; reversed and
-    /// infinite projections are detected). Ignored for linear depth input except for its
-    /// x and y scales.
+    /// infinite projections are detected), without the sub-pixel jitter of a TAA (vkao
+    /// refuses a matrix with off-centre terms rather than drop them). Ignored for linear
+    /// depth input except for its x and y scales.
     pub projection: Mat4,
+    /// Chooses the frame's sample pattern ([`FrameNoise::of_frame`]): give successive
+    /// values (the host's frame counter) so that a temporal filter averages new directions
+    /// and steps every frame. 0 every frame is the fixed pattern.
+    pub frame_index: u32,
     /// The depth image's state on entry (and on exit).
     pub depth_state: HostState,
-    /// Where the output must be on exit.
+    /// Each output's state on entry: what vkao's write must wait for (the host's last read
+    /// or write of it). Its contents are kept only for [`OutputWrite::Multiply`].
+    pub output_state: HostState,
+    /// Where each output must be on exit.
     pub output_final: HostState,
 }
 
@@ -111,18 +150,25 @@ pub struct FrameInput {
 pub struct FrameTimings {
     /// Which frame: 0 for the first [`EngineAo::record`], counting every call since.
     pub frame: u64,
-    /// Each pass's time, in the order of [`EngineAo::passes`].
+    /// Each pass's time, in the order of [`EngineAo::passes`] when the frame was recorded.
     pub passes: Vec<PassTime>,
 }
 
-/// AO for one host depth image and one output image.
+/// One host output and how it is written.
+struct Output {
+    image: HostImage,
+    /// `None` for a blit.
+    pass: Option<OutputPass>,
+}
+
+/// AO for one host depth image into one output image per method.
 pub struct EngineAo {
-    ctx: Arc<Context>,
-    method: Method,
-    depth: HostImage,
-    output: HostImage,
-    view: vk::Rect2D,
+    // Output passes hold descriptors of the chain's image: declared first, dropped first.
+    outputs: Vec<Output>,
     chain: AoChain,
+    ctx: Arc<Context>,
+    depth: HostImage,
+    view: vk::Rect2D,
     timer: Timer,
     /// Frames recorded so far.
     recorded: u64,
@@ -153,88 +199,203 @@ fn barrier_aspect(format: vk::Format) -> vk::ImageAspectFlags {
     }
 }
 
+fn invalid<T>(message: String) -> Result<T> {
+    Err(Error::invalid("engine input", message))
+}
+
+/// Checks that the host created `image` with `needed` usage, for `why`.
+fn require_usage(
+    what: &str,
+    image: &HostImage,
+    needed: vk::ImageUsageFlags,
+    why: &str,
+) -> Result<()> {
+    if image.usage.contains(needed) {
+        return Ok(());
+    }
+    invalid(format!(
+        "the {what} image needs {needed:?} usage ({why}); it has {:?}",
+        image.usage
+    ))
+}
+
+/// The view rectangle inside a depth image of `extent`, checked.
+fn view_rect(view: Option<vk::Rect2D>, extent: vk::Extent2D) -> Result<vk::Rect2D> {
+    let view = view.unwrap_or(vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent,
+    });
+    let inside = view.offset.x >= 0
+        && view.offset.y >= 0
+        && u64::from(view.offset.x as u32) + u64::from(view.extent.width)
+            <= u64::from(extent.width)
+        && u64::from(view.offset.y as u32) + u64::from(view.extent.height)
+            <= u64::from(extent.height);
+    if !inside || view.extent.width == 0 || view.extent.height == 0 {
+        return invalid("the view rectangle is empty or leaves the depth image".into());
+    }
+    Ok(view)
+}
+
+/// Checks the depth image and says how the chain reads it.
+fn depth_source(depth: &HostImage) -> Result<DepthSource> {
+    if depth.extent.width == 0 || depth.extent.height == 0 {
+        return invalid("the depth image is empty".into());
+    }
+    if depth.format == LINEAR_DEPTH_FORMAT {
+        let why = "linear depth is read with imageLoad";
+        require_usage("depth", depth, vk::ImageUsageFlags::STORAGE, why)?;
+        return Ok(DepthSource::Linear(depth.view));
+    }
+    if !depth_aspect_format(depth.format) {
+        return invalid(format!(
+            "unsupported depth format {:?} (D16_UNORM, X8_D24_UNORM_PACK32, D24_UNORM_S8_UINT, \
+             D32_SFLOAT, D32_SFLOAT_S8_UINT, or R32_SFLOAT holding linear depth)",
+            depth.format
+        ));
+    }
+    let why = "the linearisation samples it";
+    require_usage("depth", depth, vk::ImageUsageFlags::SAMPLED, why)?;
+    Ok(DepthSource::Stored(depth.view))
+}
+
+/// Checks one output against the view and the write: how its pass combines (`None` for a
+/// blit).
+fn check_output(
+    image: &HostImage,
+    write: OutputWrite,
+    view: vk::Rect2D,
+) -> Result<Option<Combine>> {
+    if image.extent != view.extent {
+        return invalid(format!(
+            "output {}x{} differs from the view {}x{}",
+            image.extent.width, image.extent.height, view.extent.width, view.extent.height
+        ));
+    }
+    let (combine, formats) = match write {
+        OutputWrite::Blit => (None, "R8_UNORM, R16_SFLOAT or R32_SFLOAT"),
+        OutputWrite::Store => (Some(Combine::Store), "R8_UNORM, R16_SFLOAT or R32_SFLOAT"),
+        OutputWrite::Multiply => (
+            Some(Combine::Multiply),
+            "R8_UNORM, R16_SFLOAT, R32_SFLOAT or R16G16B16A16_SFLOAT",
+        ),
+    };
+    if output_shader(image.format, combine.unwrap_or(Combine::Store)).is_none() {
+        return invalid(format!(
+            "unsupported output format {:?} for {write:?} ({formats})",
+            image.format
+        ));
+    }
+    match combine {
+        None => require_usage(
+            "output",
+            image,
+            vk::ImageUsageFlags::TRANSFER_DST,
+            "vkao blits into it",
+        )?,
+        Some(_) => {
+            let why = "vkao writes it from a compute shader";
+            require_usage("output", image, vk::ImageUsageFlags::STORAGE, why)?
+        }
+    }
+    Ok(combine)
+}
+
 impl EngineAo {
-    /// Creates the passes and intermediates for `depth` and `output` (which must be the
-    /// same size), binding their views.
-    pub fn new(
+    /// Creates the passes and intermediates for `depth` and one output per method of
+    /// `config.settings.methods`, in that order, binding their views. Formats, sizes and
+    /// usage flags are checked here; the rest of the host's side is the caller's to keep
+    /// (docs/engine.md has every requirement in one table).
+    ///
+    /// # Safety
+    /// The handles in `depth` and `outputs` are live objects of the context's device, each
+    /// `view` a 2D view of its image's one level and layer (the depth aspect alone of a
+    /// depth-stencil image), and the `format`, `extent` and `usage` they were created with;
+    /// they outlive the `EngineAo` and every frame recorded with it.
+    pub unsafe fn new(
         ctx: &Arc<Context>,
         config: EngineConfig,
         depth: HostImage,
-        output: HostImage,
+        outputs: &[HostImage],
     ) -> Result<EngineAo> {
-        let invalid = |message: String| Err(Error::invalid("engine input", message));
-        if !config.method.is_screen_space() {
-            return invalid("the reference is not a GPU method".into());
+        let settings = &config.settings;
+        if settings.methods.is_empty() {
+            return invalid("no method to compute (settings.methods is empty)".into());
         }
-        let linear_input = depth.format == LINEAR_DEPTH_FORMAT;
-        if !linear_input && !depth_aspect_format(depth.format) {
-            return invalid(format!("unsupported depth format {:?}", depth.format));
-        }
-        if !matches!(
-            output.format,
-            vk::Format::R8_UNORM | vk::Format::R16_SFLOAT | vk::Format::R32_SFLOAT
-        ) {
+        if outputs.len() != settings.methods.len() {
             return invalid(format!(
-                "unsupported output format {:?} (R8_UNORM, R16_SFLOAT or R32_SFLOAT)",
-                output.format
+                "{} output images for {} methods (one each)",
+                outputs.len(),
+                settings.methods.len()
             ));
         }
-        let extent = depth.extent;
-        if extent.width == 0 || extent.height == 0 {
-            return invalid("the depth image is empty".into());
-        }
-        let view = config.view.unwrap_or(vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent,
-        });
-        let inside = view.offset.x >= 0
-            && view.offset.y >= 0
-            && u64::from(view.offset.x as u32) + u64::from(view.extent.width)
-                <= u64::from(extent.width)
-            && u64::from(view.offset.y as u32) + u64::from(view.extent.height)
-                <= u64::from(extent.height);
-        if !inside || view.extent.width == 0 || view.extent.height == 0 {
-            return invalid("the view rectangle is empty or leaves the depth image".into());
-        }
-        if output.extent != view.extent {
-            return invalid(format!(
-                "output {}x{} differs from the view {}x{}",
-                output.extent.width, output.extent.height, view.extent.width, view.extent.height
-            ));
-        }
-        let mut settings = config.settings.clone();
-        settings.methods = vec![config.method];
-        let source = if linear_input {
-            DepthSource::Linear(depth.view)
-        } else {
-            DepthSource::Stored(depth.view)
-        };
+        let source = depth_source(&depth)?;
+        let view = view_rect(config.view, depth.extent)?;
+        // Everything is checked before anything is created.
+        let combines = outputs
+            .iter()
+            .map(|image| check_output(image, config.output, view))
+            .collect::<Result<Vec<_>>>()?;
         let chain = AoChain::new(
             ctx,
             ChainDesc {
-                methods: &settings.methods,
-                settings: &settings,
-                extent,
+                settings,
+                extent: depth.extent,
                 depth: source,
                 readable_linear_depth: false,
             },
         )?;
+        let ao_view = chain.result_view().ok_or_else(|| {
+            Error::Invariant("an AO chain with methods has no result image".into())
+        })?;
+        let outputs = outputs
+            .iter()
+            .zip(combines)
+            .map(|(&image, combine)| {
+                let pass = combine
+                    .map(|c| OutputPass::new(ctx, (ao_view, image.view), image.format, c, view))
+                    .transpose()?;
+                Ok(Output { image, pass })
+            })
+            .collect::<Result<Vec<_>>>()?;
         Ok(EngineAo {
+            outputs,
             ctx: ctx.clone(),
-            method: config.method,
             depth,
-            output,
             view,
-            timer: Timer::new(ctx, chain.passes().len() as u32 + 1)?,
+            timer: Timer::new(ctx, Self::most_passes(settings.methods.len()))?,
             chain,
             recorded: 0,
             timings: None,
         })
     }
 
-    /// The method recorded.
-    pub fn method(&self) -> Method {
-        self.method
+    /// Timer scopes enough for any settings with `methods` methods: the linearisation, and
+    /// per method a kernel, two blur passes and the output.
+    fn most_passes(methods: usize) -> u32 {
+        1 + 4 * methods as u32
+    }
+
+    /// Changes the settings for the frames recorded from now on: radius, counts,
+    /// thickness, bias, blur, depth tile, and the methods themselves (as many as there are
+    /// outputs). Nothing is recreated for the size; a pipeline the new settings need is
+    /// built on the first change that needs it and kept, so that switching back and forth
+    /// costs nothing after that. Frames already recorded keep their own settings (they were
+    /// recorded as push constants), so this may be called with frames in flight.
+    pub fn set_settings(&mut self, settings: AoSettings) -> Result<()> {
+        if settings.methods.len() != self.outputs.len() {
+            return invalid(format!(
+                "{} methods for {} output images (one each; a new count needs a new EngineAo)",
+                settings.methods.len(),
+                self.outputs.len()
+            ));
+        }
+        self.chain.set_settings(&settings)
+    }
+
+    /// The methods recorded, in the order of the outputs.
+    pub fn methods(&self) -> &[Method] {
+        &self.chain.settings().methods
     }
 
     /// The settings in use.
@@ -242,10 +403,17 @@ impl EngineAo {
         self.chain.settings()
     }
 
-    /// The passes this configuration records, in order.
+    /// The passes the current settings record, in order.
     pub fn passes(&self) -> Vec<PassId> {
-        let mut passes = self.chain.passes();
-        passes.push(PassId::Output);
+        let mut passes = Vec::new();
+        for pass in self.chain.passes() {
+            passes.push(pass);
+            if matches!(pass, PassId::BlurVertical(_))
+                || (matches!(pass, PassId::Kernel(_)) && self.settings().blur_radius == 0)
+            {
+                passes.push(PassId::Output);
+            }
+        }
         passes
     }
 
@@ -263,7 +431,7 @@ impl EngineAo {
         // SAFETY: per the function's contract, the previous frame has finished.
         unsafe { self.frame_finished()? };
         let device = self.ctx.device().clone();
-        let mut tracker = BarrierTracker::new();
+        let mut tracker = BarrierTracker::for_context(&self.ctx);
         let host_depth = input.depth_state.access();
         let depth = tracker.track_image(
             "host depth",
@@ -271,12 +439,20 @@ impl EngineAo {
             barrier_aspect(self.depth.format),
             host_depth,
         );
-        let output = tracker.track_image(
-            "host output",
-            self.output.image,
-            vk::ImageAspectFlags::COLOR,
-            Access::Nothing,
-        );
+        let host_output = input.output_state.access();
+        let outputs: Vec<_> = self
+            .outputs
+            .iter()
+            .map(|o| {
+                let id = tracker.track_image(
+                    "host output",
+                    o.image.image,
+                    vk::ImageAspectFlags::COLOR,
+                    host_output,
+                );
+                (o, id)
+            })
+            .collect();
         let mut rec = Recorder {
             device: &device,
             cmd,
@@ -286,45 +462,63 @@ impl EngineAo {
         let frame = ChainFrame {
             mapping,
             proj_scale,
+            noise: FrameNoise::of_frame(input.frame_index),
         };
-        let (view, output_image) = (self.view, self.output.image);
+        let view = self.view;
         // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
         unsafe { rec.timer.reset(cmd) };
-        let blit_result = |rec: &mut Recorder, result: ChainResult| {
-            let uses = [
-                Use::keep(result.id, Access::TransferRead),
-                Use::overwrite(output, Access::TransferWrite),
-            ];
-            let regions = [blit_region(view)];
-            let info = vk::BlitImageInfo2::default()
-                .src_image(result.image.raw)
-                .src_image_layout(Access::TransferRead.info().layout)
-                .dst_image(output_image)
-                .dst_image_layout(Access::TransferWrite.info().layout)
-                .regions(&regions)
-                .filter(vk::Filter::NEAREST);
-            // Into the host's output format (a blit converts R32F to R8 or R16F): the view's
-            // rectangle of vkao's image onto the whole output.
-            // SAFETY: the output is the host's live image (the function's contract) and the
-            // result is the chain's; `check` confirms the barriers before the blit.
-            unsafe {
-                rec.pass(PassId::Output, &uses, |cmd, tracker| {
-                    check(tracker, &uses)?;
-                    device.cmd_blit_image2(cmd, &info);
-                    Ok(())
-                })
+        let mut next_output = outputs.iter();
+        let write_result = |rec: &mut Recorder, result: ChainResult| {
+            let &(output, target) = next_output
+                .next()
+                .ok_or_else(|| Error::Invariant("more results than outputs".into()))?;
+            match &output.pass {
+                Some(pass) => {
+                    let uses = pass.uses((result.id, target));
+                    // SAFETY: the output is the host's live image (the function's contract)
+                    // and the result is the chain's.
+                    unsafe {
+                        rec.pass(PassId::Output, &uses, |cmd, tracker| {
+                            pass.record(cmd, tracker, (result.id, target))
+                        })
+                    }
+                }
+                None => {
+                    let uses = [
+                        Use::keep(result.id, Access::TransferRead),
+                        Use::overwrite(target, Access::TransferWrite),
+                    ];
+                    let regions = [blit_region(view)];
+                    let info = vk::BlitImageInfo2::default()
+                        .src_image(result.image.raw)
+                        .src_image_layout(Access::TransferRead.info().layout)
+                        .dst_image(output.image.image)
+                        .dst_image_layout(Access::TransferWrite.info().layout)
+                        .regions(&regions)
+                        .filter(vk::Filter::NEAREST);
+                    // Into the host's output format (a blit converts R32F to R8 or R16F):
+                    // the view's rectangle of vkao's image onto the whole output.
+                    // SAFETY: as above; `check` confirms the barriers before the blit.
+                    unsafe {
+                        rec.pass(PassId::Output, &uses, |cmd, tracker| {
+                            check(tracker, &uses)?;
+                            device.cmd_blit_image2(cmd, &info);
+                            Ok(())
+                        })
+                    }
+                }
             }
         };
         // SAFETY: per the function's contract; the chain's images live as long as `self`.
-        unsafe { self.chain.record(&mut rec, depth, &frame, blit_result)? };
-        // Hand both host images back: the output as asked, the depth as it came.
+        unsafe { self.chain.record(&mut rec, depth, &frame, write_result)? };
+        // Hand the host images back: the outputs as asked, the depth as it came.
+        let mut hand_back: Vec<Use> = outputs
+            .iter()
+            .map(|&(_, id)| Use::keep(id, input.output_final.access()))
+            .collect();
+        hand_back.push(Use::keep(depth, host_depth));
         // SAFETY: as above.
-        unsafe {
-            rec.hand_over(&[
-                Use::keep(output, input.output_final.access()),
-                Use::keep(depth, host_depth),
-            ])
-        };
+        unsafe { rec.hand_over(&hand_back) };
         self.recorded += 1;
         Ok(())
     }

@@ -15,6 +15,7 @@ use gpu_allocator::MemoryLocation;
 use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
 use crate::error::{Error, Result};
 use crate::method::Method;
+use crate::noise::FrameNoise;
 use crate::pass_id::PassId;
 use crate::passes::ao_kernel::KernelCode;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
@@ -60,6 +61,8 @@ pub struct Frame {
     /// Stored depth values handed in, created on the first [`Frame::render_from_depth`].
     upload: Option<Image>,
     bound: Bound,
+    /// The per-frame noise's index ([`FrameNoise::of_frame`]).
+    frame_index: u32,
     depth_readback: Buffer,
     ao_readbacks: Vec<Buffer>,
     timer: Timer,
@@ -104,7 +107,6 @@ impl Frame {
         let chain = AoChain::with_code(
             ctx,
             ChainDesc {
-                methods: &ao_settings.methods,
                 settings: &ao_settings,
                 extent,
                 depth: DepthSource::Stored(depth.view),
@@ -127,10 +129,17 @@ impl Frame {
             depth,
             upload: None,
             bound: Bound::Prepass,
+            frame_index: 0,
             depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent())?,
             ao_readbacks,
             submitter: Submitter::new(ctx)?,
         })
+    }
+
+    /// Sets the index that chooses the kernels' sample pattern ([`FrameNoise::of_frame`])
+    /// for the frames rendered from now on; 0, the default, is the fixed pattern.
+    pub fn set_frame_index(&mut self, index: u32) {
+        self.frame_index = index;
     }
 
     /// Renders one frame and reads depth and AO back.
@@ -201,6 +210,7 @@ impl Frame {
         let chain_frame = ChainFrame {
             mapping: settings.projection.depth_mapping(),
             proj_scale: settings.proj_scale(),
+            noise: FrameNoise::of_frame(self.frame_index),
         };
         // The view inside the guard band: what every output holds.
         let crop = vk::Rect2D {

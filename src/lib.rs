@@ -27,36 +27,45 @@
 //!
 //! ```no_run
 //! use ash::vk;
-//! use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState};
+//! use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState, OutputWrite};
 //! use vkao::frame::AoSettings;
-//! use vkao::vk::Context;
+//! use vkao::vk::{Context, HostOptions};
 //! use vkao::Method;
 //!
 //! # struct Host { instance: ash::Instance, device: ash::Device, physical: vk::PhysicalDevice,
-//! #     family: u32, depth: HostImage, output: HostImage, cmd: vk::CommandBuffer,
-//! #     projection: glam::Mat4 }
+//! #     family: u32, depth: HostImage, ao_image: HostImage, cmd: vk::CommandBuffer,
+//! #     projection: glam::Mat4, frame: u32 }
 //! # fn host() -> Host { unimplemented!() }
 //! # fn main() -> vkao::Result<()> {
 //! let host = host(); // the engine's own instance, device, images and command buffer
-//! // SAFETY: the engine's handles are alive, its device has synchronization2 and
-//! // maintenance4 enabled, and it outlives the context.
-//! let ctx = unsafe { Context::from_host(&host.instance, &host.device, host.physical, host.family)? };
-//! let settings = AoSettings { radius: 0.5, ..AoSettings::default() };
-//! let mut ao = EngineAo::new(&ctx, EngineConfig { method: Method::Gtao, view: None, settings }, host.depth, host.output)?;
+//! // SAFETY: the engine's handles are alive, its device is Vulkan 1.3 (no extra feature:
+//! // the default options record Vulkan 1.0 barriers), and it outlives the context.
+//! let ctx = unsafe {
+//!     Context::from_host(&host.instance, &host.device, host.physical, host.family,
+//!         &HostOptions::default())?
+//! };
+//! let settings = AoSettings { methods: vec![Method::Gtao], radius: 0.5, ..AoSettings::default() };
+//! let config = EngineConfig { view: None, settings, output: OutputWrite::Store };
+//! // SAFETY: `depth` (SAMPLED usage) and `ao_image` (STORAGE usage) are the host's live
+//! // images, described as created, and outlive `ao`.
+//! let mut ao = unsafe { EngineAo::new(&ctx, config, host.depth, &[host.ao_image])? };
 //!
 //! // Every frame, between the depth pass and the lighting pass:
+//! let sampled_by_lighting = HostState {
+//!     layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+//!     stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+//!     access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+//! };
 //! let input = FrameInput {
 //!     projection: host.projection,
+//!     frame_index: host.frame, // a new sample pattern every frame, for the host's TAA
 //!     depth_state: HostState {
 //!         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
 //!         stage: vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
 //!         access: vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
 //!     },
-//!     output_final: HostState {
-//!         layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-//!         stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
-//!         access: vk::AccessFlags2::SHADER_SAMPLED_READ,
-//!     },
+//!     output_state: sampled_by_lighting, // last frame's lighting read it
+//!     output_final: sampled_by_lighting,
 //! };
 //! // SAFETY: `cmd` is recording outside a render pass and the last frame has finished.
 //! unsafe { ao.record(host.cmd, &input)? };
@@ -66,6 +75,8 @@
 //!         println!("frame {}: {}: {:.3} ms", times.frame, pass.pass, pass.ms);
 //!     }
 //! }
+//! // Settings change between frames without recreating anything for the size.
+//! ao.set_settings(AoSettings { radius: 1.0, ..ao.settings().clone() })?;
 //! # Ok(())
 //! # }
 //! ```
@@ -84,6 +95,7 @@ pub mod engine;
 pub mod error;
 pub mod frame;
 pub mod method;
+pub mod noise;
 #[cfg(feature = "lab")]
 pub mod output;
 pub mod pass_id;

@@ -7,6 +7,7 @@ use glam::DMat4;
 
 use crate::error::{Error, Result};
 use crate::method::{CountSlot, Method, SampleCount};
+use crate::noise::FrameNoise;
 use crate::passes::ao_kernel::AoConstants;
 use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
 use crate::passes::tile::DepthTile;
@@ -246,18 +247,24 @@ impl AoSettings {
         }
     }
 
-    /// The push constants of `method`'s kernel for a rendered image.
+    /// The push constants of `method`'s kernel for a rendered image (frame index 0).
     pub fn constants(&self, method: Method, frame: &FrameSettings) -> AoConstants {
-        self.constants_for(method, frame.render_extent(), frame.proj_scale())
+        self.constants_for(
+            method,
+            frame.render_extent(),
+            frame.proj_scale(),
+            FrameNoise::default(),
+        )
     }
 
     /// The push constants of `method`'s kernel for an image of `extent` under a projection
-    /// with x and y scales `proj_scale`.
+    /// with x and y scales `proj_scale`, in a frame with `noise`.
     pub fn constants_for(
         &self,
         method: Method,
         extent: vk::Extent2D,
         proj_scale: [f32; 2],
+        noise: FrameNoise,
     ) -> AoConstants {
         let steps = match self.count(method) {
             SampleCount::Horizons(steps) => steps,
@@ -274,6 +281,8 @@ impl AoSettings {
             max_radius_px: self.max_radius_px as f32,
             thickness: self.thickness.map_or(0.0, |t| (t * self.radius) as f32),
             sin_bias: self.bias_degrees.to_radians().sin() as f32,
+            rotation_noise: noise.rotation,
+            jitter_noise: noise.jitter,
         }
     }
 }

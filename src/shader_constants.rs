@@ -1,6 +1,6 @@
 //! Constants the host and the shaders share. build.rs includes this file too and hands each
 //! entry of [`MACROS`] to shaderc as a macro of the same name, so that the GLSL and the Rust
-//! side read one definition. Plain `u32` constants only: build.rs compiles it on its own.
+//! side read one definition. Plain constants only: build.rs compiles it on its own.
 
 /// Threads (pixels along a row or column) of a blur workgroup.
 pub const BLUR_GROUP: u32 = 64;
@@ -8,6 +8,8 @@ pub const BLUR_GROUP: u32 = 64;
 pub const MAX_BLUR_RADIUS: u32 = 32;
 /// Side of the linearisation pass's square workgroup.
 pub const LINEAR_DEPTH_GROUP: u32 = 8;
+/// Side of the output pass's square workgroup.
+pub const OUTPUT_GROUP: u32 = 8;
 
 /// Specialization constant: the AO kernels' workgroup side.
 pub const SPEC_TILE_GROUP: u32 = 0;
@@ -21,6 +23,8 @@ pub const SPEC_SKIP_EMPTY: u32 = 3;
 pub const SPEC_PROBE_CLASS: u32 = 4;
 /// Specialization constant: whether the blur loads a shared span.
 pub const SPEC_SHARED_SPAN: u32 = 0;
+/// Specialization constant: whether the output pass multiplies the value already there.
+pub const SPEC_MULTIPLY: u32 = 0;
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
@@ -33,4 +37,25 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_SKIP_EMPTY", SPEC_SKIP_EMPTY),
     ("SPEC_PROBE_CLASS", SPEC_PROBE_CLASS),
     ("SPEC_SHARED_SPAN", SPEC_SHARED_SPAN),
+    ("OUTPUT_GROUP", OUTPUT_GROUP),
+    ("SPEC_MULTIPLY", SPEC_MULTIPLY),
 ];
+
+/// Macro definitions of one variant: `(name, value)`.
+pub type VariantMacros = &'static [(&'static str, &'static str)];
+
+/// One entry point's variants: `(suffix, macros)` each.
+pub type Variants = &'static [(&'static str, VariantMacros)];
+
+/// Entry points compiled more than once, each time with extra macros: `(file, variants)`.
+/// The variant of `output.comp` with suffix `R8` is the constant `OUTPUT_COMP_R8`. Files not
+/// listed compile once, under their own name.
+pub const VARIANTS: &[(&str, Variants)] = &[(
+    "output.comp",
+    &[
+        ("R8", &[("OUTPUT_FORMAT", "r8")]),
+        ("R16F", &[("OUTPUT_FORMAT", "r16f")]),
+        ("R32F", &[("OUTPUT_FORMAT", "r32f")]),
+        ("RGBA16F", &[("OUTPUT_FORMAT", "rgba16f")]),
+    ],
+)];

@@ -101,7 +101,6 @@ fn blur_variant(
     .unwrap();
     let blur = BilateralBlur::new(
         &ctx,
-        radius,
         shared_span,
         depth_image.view,
         input.view,
@@ -142,7 +141,7 @@ fn blur_variant(
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
                     declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
                     tracker.record(&device, cmd);
-                    blur.record(cmd, &mut tracker, axis, &ids, extent, world_radius)?;
+                    blur.record(cmd, &mut tracker, axis, &ids, extent, radius, world_radius)?;
                 }
                 record_readback(
                     &device,

@@ -9,11 +9,11 @@ use std::ffi::{c_void, CStr};
 use std::sync::{Arc, Mutex};
 
 use ash::vk;
-use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState};
+use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState, OutputWrite};
 use vkao::frame::{AoSettings, Frame};
 use vkao::scene::{Far, Projection, Scene};
 use vkao::settings::FrameSettings;
-use vkao::vk::{Context, ContextOptions};
+use vkao::vk::{Context, ContextOptions, HostOptions};
 use vkao::{Method, PassId};
 
 /// The messages of one engine's instance (each test has its own, as the tests run in
@@ -68,11 +68,20 @@ struct Engine {
     family: u32,
     queue: vk::Queue,
     pool: vk::CommandPool,
+    /// Whether the device has synchronization2 (and maintenance4) enabled. The engine's own
+    /// commands are Vulkan 1.0 either way.
+    synchronization2: bool,
 }
 
 impl Engine {
-    /// An engine on the device vkao's own contexts choose (by name).
+    /// An engine on the device vkao's own contexts choose (by name), with synchronization2
+    /// and maintenance4 enabled.
     fn new() -> Engine {
+        Self::with_features(true)
+    }
+
+    /// As [`Engine::new`], enabling synchronization2 and maintenance4 only if asked.
+    fn with_features(synchronization2: bool) -> Engine {
         let device_name = Context::new(&vkao_options()).unwrap().info().name.clone();
         let log = MessageLog::default();
         // SAFETY (whole test): plain Vulkan calls with valid create infos; every object is
@@ -136,11 +145,12 @@ impl Engine {
                 .queue_family_index(family)
                 .queue_priorities(&priorities)];
             let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
-                .synchronization2(true)
-                .maintenance4(true);
-            let device_info = vk::DeviceCreateInfo::default()
-                .queue_create_infos(&queues)
-                .push_next(&mut features13);
+                .synchronization2(synchronization2)
+                .maintenance4(synchronization2);
+            let mut device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queues);
+            if synchronization2 {
+                device_info = device_info.push_next(&mut features13);
+            }
             let device = instance
                 .create_device(physical, &device_info, None)
                 .unwrap();
@@ -161,6 +171,7 @@ impl Engine {
                 family,
                 queue,
                 pool,
+                synchronization2,
             }
         }
     }
@@ -274,20 +285,23 @@ impl Engine {
     fn finish(&self, cmd: vk::CommandBuffer) {
         // SAFETY: as in new(); `cmd` came from begin().
         unsafe {
-            let to_host = [vk::MemoryBarrier2::default()
-                .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-                .dst_access_mask(vk::AccessFlags2::HOST_READ)];
-            self.device.cmd_pipeline_barrier2(
+            let to_host = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ)];
+            self.device.cmd_pipeline_barrier(
                 cmd,
-                &vk::DependencyInfo::default().memory_barriers(&to_host),
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(),
+                &to_host,
+                &[],
+                &[],
             );
             self.device.end_command_buffer(cmd).unwrap();
-            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-            let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
+            let buffers = [cmd];
+            let submit = vk::SubmitInfo::default().command_buffers(&buffers);
             self.device
-                .queue_submit2(self.queue, &[submit], vk::Fence::null())
+                .queue_submit(self.queue, &[submit], vk::Fence::null())
                 .unwrap();
             self.device.queue_wait_idle(self.queue).unwrap();
             self.device.free_command_buffers(self.pool, &[cmd]);
@@ -342,16 +356,23 @@ impl Engine {
                 base_array_layer: 0,
                 layer_count: 1,
             };
-            let to_dst = [vk::ImageMemoryBarrier2::default()
-                .dst_stage_mask(vk::PipelineStageFlags2::COPY)
-                .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            // The frame before read it (vkao, or the engine's copy of vkao's output).
+            let to_dst = [vk::ImageMemoryBarrier::default()
+                .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
                 .old_layout(vk::ImageLayout::UNDEFINED)
                 .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                 .image(depth)
                 .subresource_range(range)];
-            self.device.cmd_pipeline_barrier2(
+            self.device.cmd_pipeline_barrier(
                 cmd,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+                vk::PipelineStageFlags::ALL_COMMANDS,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &to_dst,
             );
             // A copy names one aspect: depth only, even of a depth-stencil image.
             let copy_aspect = if aspect == vk::ImageAspectFlags::COLOR {
@@ -392,11 +413,23 @@ impl Engine {
 
     /// A vkao context on this engine's device.
     fn vkao_context(&self) -> Arc<Context> {
-        // SAFETY: the engine's device was made with synchronization2 and maintenance4 and
-        // outlives every context the tests make; the tests drop their images only after
-        // the GPU finished with them.
-        unsafe { Context::from_host(&self.instance, &self.device, self.physical, self.family) }
-            .unwrap()
+        let options = HostOptions {
+            synchronization2: self.synchronization2,
+            ..HostOptions::default()
+        };
+        // SAFETY: the engine's device is Vulkan 1.3, with synchronization2 if `options` says
+        // so, and outlives every context the tests make; the tests drop their images only
+        // after the GPU finished with them.
+        unsafe {
+            Context::from_host(
+                &self.instance,
+                &self.device,
+                self.physical,
+                self.family,
+                &options,
+            )
+        }
+        .unwrap()
     }
 
     /// A D32 depth image and a staging buffer holding a plane at stored depth 0.5, which
@@ -411,7 +444,7 @@ impl Engine {
         let depth = self.image(
             vk::Format::D32_SFLOAT,
             extent,
-            vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+            PLANE_DEPTH_USAGE,
             vk::ImageAspectFlags::DEPTH,
         );
         let plane: Vec<u8> = (0..extent.width * extent.height)
@@ -440,17 +473,66 @@ impl Drop for Engine {
     }
 }
 
-/// A host image of the engine's (image, view, memory).
+/// A host image of the engine's (image, view, memory), as created.
 fn host(
     image: (vk::Image, vk::ImageView, vk::DeviceMemory),
     format: vk::Format,
     extent: vk::Extent2D,
+    usage: vk::ImageUsageFlags,
 ) -> HostImage {
     HostImage {
         image: image.0,
         view: image.1,
         format,
         extent,
+        usage,
+    }
+}
+
+/// The usage of the depth images `plane_depth` makes.
+const PLANE_DEPTH_USAGE: vk::ImageUsageFlags = vk::ImageUsageFlags::from_raw(
+    vk::ImageUsageFlags::TRANSFER_DST.as_raw() | vk::ImageUsageFlags::SAMPLED.as_raw(),
+);
+
+/// Outputs the test reads back after vkao blits into them.
+const BLIT_OUTPUT_USAGE: vk::ImageUsageFlags = vk::ImageUsageFlags::from_raw(
+    vk::ImageUsageFlags::TRANSFER_DST.as_raw()
+        | vk::ImageUsageFlags::TRANSFER_SRC.as_raw()
+        | vk::ImageUsageFlags::SAMPLED.as_raw(),
+);
+
+/// The output's state on entry when the host has not touched it this frame.
+const UNTOUCHED: HostState = HostState {
+    layout: vk::ImageLayout::UNDEFINED,
+    stage: vk::PipelineStageFlags2::NONE,
+    access: vk::AccessFlags2::NONE,
+};
+
+/// The output's state when the engine's next pass copies it out.
+const COPIED_OUT: HostState = HostState {
+    layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+    stage: vk::PipelineStageFlags2::COPY,
+    access: vk::AccessFlags2::TRANSFER_READ,
+};
+
+/// A frame's input: the depth as uploaded, the output untouched on entry and copied out
+/// afterwards.
+fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
+    FrameInput {
+        projection,
+        frame_index,
+        depth_state: UPLOADED,
+        output_state: UNTOUCHED,
+        output_final: COPIED_OUT,
+    }
+}
+
+/// An engine configuration writing by blit.
+fn blit_config(settings: AoSettings, view: Option<vk::Rect2D>) -> EngineConfig {
+    EngineConfig {
+        view,
+        settings,
+        output: OutputWrite::Blit,
     }
 }
 
@@ -503,6 +585,17 @@ fn quantised(format: vk::Format, stored: &[f32]) -> (Vec<f32>, Vec<u8>) {
 
 #[test]
 fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
+    records_every_depth_format_as_vkaos_own_frame(Engine::new());
+}
+
+#[test]
+fn a_device_with_neither_synchronization2_nor_maintenance4_gets_the_same_ao() {
+    records_every_depth_format_as_vkaos_own_frame(Engine::with_features(false));
+}
+
+/// The boxes' depth in every format, uploaded by `engine` and recorded into its command
+/// buffer, gives vkao's own frame.
+fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
     let scene = Scene::load("builtin:boxes").unwrap();
     let view = scene.default_view;
     let projection = Projection {
@@ -523,7 +616,7 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         methods: vec![Method::Gtao],
         ..ao.clone()
     };
-    let mut frame = Frame::new(&own, &scene.mesh, settings, gtao).unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, settings, gtao.clone()).unwrap();
     let own_render = frame.render().unwrap();
     let linear = own_render.linear_depth;
     let own_ao = own_render.ao[0].1.clone();
@@ -538,7 +631,6 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         })
         .collect();
     let pixels = (extent.width * extent.height) as usize;
-    let engine = Engine::new();
     for format in [
         vk::Format::D16_UNORM,
         vk::Format::D24_UNORM_S8_UINT,
@@ -576,42 +668,35 @@ fn an_engine_records_vkao_between_its_own_passes_for_every_depth_format() {
         };
         let usage = usage | vk::ImageUsageFlags::TRANSFER_DST;
         let depth = engine.image(format, extent, usage, view_aspect);
-        let out_usage = vk::ImageUsageFlags::TRANSFER_DST
-            | vk::ImageUsageFlags::TRANSFER_SRC
-            | vk::ImageUsageFlags::SAMPLED;
         let output = engine.image(
             vk::Format::R32_SFLOAT,
             extent,
-            out_usage,
+            BLIT_OUTPUT_USAGE,
             vk::ImageAspectFlags::COLOR,
         );
         let upload = engine.upload(&bytes);
         let readback = engine.buffer(pixels as u64 * 4, vk::BufferUsageFlags::TRANSFER_DST);
         let ctx = engine.vkao_context();
-        let config = EngineConfig {
-            method: Method::Gtao,
-            view: None,
-            settings: ao.clone(),
-        };
-        let mut ao_pass = EngineAo::new(
-            &ctx,
-            config,
-            host(depth, format, extent),
-            host(output, vk::Format::R32_SFLOAT, extent),
-        )
+        let config = blit_config(gtao.clone(), None);
+        // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+        let mut ao_pass = unsafe {
+            EngineAo::new(
+                &ctx,
+                config,
+                host(depth, format, extent, usage),
+                &[host(
+                    output,
+                    vk::Format::R32_SFLOAT,
+                    extent,
+                    BLIT_OUTPUT_USAGE,
+                )],
+            )
+        }
         .unwrap();
         let cmd = engine.begin();
         engine.record_depth_upload(cmd, upload.0, depth.0, extent, aspect);
         // vkao, between the engine's two passes.
-        let input = FrameInput {
-            projection: settings.render_matrix().as_mat4(),
-            depth_state: UPLOADED,
-            output_final: HostState {
-                layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                stage: vk::PipelineStageFlags2::COPY,
-                access: vk::AccessFlags2::TRANSFER_READ,
-            },
-        };
+        let input = frame_input(settings.render_matrix().as_mat4(), 0);
         // SAFETY: `cmd` is recording outside a render pass; the images are in the stated states.
         unsafe {
             ao_pass.record(cmd, &input).unwrap();
@@ -694,21 +779,28 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         out_usage,
         vk::ImageAspectFlags::COLOR,
     );
-    let settings = AoSettings::default();
+    let settings = AoSettings {
+        methods: vec![Method::Hbao],
+        ..AoSettings::default()
+    };
     let projection = Projection {
         fov_y_degrees: 60.0,
         near: 0.1,
         far: Far::Infinite,
         reverse_z: true,
     };
+    let sampled = HostState {
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+    };
     let input = FrameInput {
         projection: projection.matrix(4.0 / 3.0).as_mat4(),
+        frame_index: 0,
         depth_state: UPLOADED,
-        output_final: HostState {
-            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
-            access: vk::AccessFlags2::SHADER_SAMPLED_READ,
-        },
+        // The lighting pass of the frame before sampled it.
+        output_state: sampled,
+        output_final: sampled,
     };
     let frame = |ao: &mut EngineAo| {
         let cmd = engine.begin();
@@ -719,17 +811,15 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
     };
     let make = || {
         let ctx = engine.vkao_context();
-        let config = EngineConfig {
-            method: Method::Hbao,
-            view: None,
-            settings: settings.clone(),
-        };
-        EngineAo::new(
-            &ctx,
-            config,
-            host(depth, format, extent),
-            host(output, vk::Format::R8_UNORM, extent),
-        )
+        // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+        unsafe {
+            EngineAo::new(
+                &ctx,
+                blit_config(settings.clone(), None),
+                host(depth, format, extent, PLANE_DEPTH_USAGE),
+                &[host(output, vk::Format::R8_UNORM, extent, out_usage)],
+            )
+        }
         .unwrap()
     };
     for _ in 0..100 {
@@ -778,12 +868,10 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
     let depth = engine.image(
         format,
         extent,
-        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+        PLANE_DEPTH_USAGE,
         vk::ImageAspectFlags::DEPTH,
     );
-    let out_usage = vk::ImageUsageFlags::TRANSFER_DST
-        | vk::ImageUsageFlags::TRANSFER_SRC
-        | vk::ImageUsageFlags::SAMPLED;
+    let out_usage = BLIT_OUTPUT_USAGE;
     let full = engine.image(
         vk::Format::R32_SFLOAT,
         extent,
@@ -822,32 +910,22 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
     let ctx = engine.vkao_context();
     let settings = AoSettings {
         radius: 1.0,
+        methods: vec![Method::Hbao],
         ..AoSettings::default()
     };
     let make = |output: HostImage, view: Option<vk::Rect2D>| {
-        let config = EngineConfig {
-            method: Method::Hbao,
-            view,
-            settings: settings.clone(),
-        };
-        EngineAo::new(&ctx, config, host(depth, format, extent), output).unwrap()
+        let config = blit_config(settings.clone(), view);
+        let depth = host(depth, format, extent, PLANE_DEPTH_USAGE);
+        // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+        unsafe { EngineAo::new(&ctx, config, depth, &[output]) }.unwrap()
     };
-    let mut whole = make(host(full, vk::Format::R32_SFLOAT, extent), None);
-    let mut cropped = make(host(crop, vk::Format::R32_SFLOAT, view.extent), Some(view));
+    let mut whole = make(host(full, vk::Format::R32_SFLOAT, extent, out_usage), None);
+    let crop_image = host(crop, vk::Format::R32_SFLOAT, view.extent, out_usage);
+    let mut cropped = make(crop_image, Some(view));
     let cmd = engine.begin();
     engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
-    let written = UPLOADED;
-    let readable = HostState {
-        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        stage: vk::PipelineStageFlags2::COPY,
-        access: vk::AccessFlags2::TRANSFER_READ,
-    };
     let aspect = f64::from(extent.width) / f64::from(extent.height);
-    let input = FrameInput {
-        projection: projection.matrix(aspect).as_mat4(),
-        depth_state: written,
-        output_final: readable,
-    };
+    let input = frame_input(projection.matrix(aspect).as_mat4(), 0);
     // SAFETY: `cmd` is recording; the images are in the stated states.
     unsafe {
         whole.record(cmd, &input).unwrap();
@@ -897,24 +975,31 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
     };
     let format = vk::Format::D32_SFLOAT;
     let (depth, upload) = engine.plane_depth(extent);
+    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED;
     let output = engine.image(
         vk::Format::R16_SFLOAT,
         extent,
-        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+        output_usage,
         vk::ImageAspectFlags::COLOR,
     );
     let ctx = engine.vkao_context();
     let config = EngineConfig {
-        method: Method::Gtao,
         view: None,
-        settings: AoSettings::default(),
+        settings: AoSettings {
+            methods: vec![Method::Gtao],
+            ..AoSettings::default()
+        },
+        output: OutputWrite::Store,
     };
-    let mut ao = EngineAo::new(
-        &ctx,
-        config,
-        host(depth, format, extent),
-        host(output, vk::Format::R16_SFLOAT, extent),
-    )
+    // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+    let mut ao = unsafe {
+        EngineAo::new(
+            &ctx,
+            config,
+            host(depth, format, extent, PLANE_DEPTH_USAGE),
+            &[host(output, vk::Format::R16_SFLOAT, extent, output_usage)],
+        )
+    }
     .unwrap();
     let input = FrameInput {
         projection: Projection {
@@ -925,8 +1010,14 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         }
         .matrix(4.0 / 3.0)
         .as_mat4(),
+        frame_index: 0,
         depth_state: UPLOADED,
-        output_final: UPLOADED,
+        output_state: UNTOUCHED,
+        output_final: HostState {
+            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+        },
     };
     for frame in 0..3u64 {
         let cmd = engine.begin();
@@ -951,4 +1042,473 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
     drop(ctx);
     engine.destroy(&[upload], &[depth, output]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
+/// The boxes scene's stored depth (D32, reversed Z, infinite far) as vkao's own prepass
+/// renders it at 40 x 24, its view, and its radius.
+fn boxes_depth() -> (Vec<f32>, FrameSettings, f64) {
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let projection = Projection {
+        far: Far::Infinite,
+        reverse_z: true,
+        ..view.projection
+    };
+    let settings = FrameSettings::new(40, 24, view.camera, projection);
+    let own = Context::new(&vkao_options()).unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, settings, AoSettings::default()).unwrap();
+    let linear = frame.render().unwrap().linear_depth;
+    let mapping = projection.depth_mapping();
+    let stored = linear
+        .iter()
+        .map(|&l| {
+            if l > 0.0 {
+                mapping.depth_of(f64::from(l)) as f32
+            } else {
+                mapping.background
+            }
+        })
+        .collect();
+    (stored, settings, view.radius)
+}
+
+/// An engine holding the boxes' D32 depth, with R32F outputs it reads back.
+struct BoxesHost {
+    engine: Engine,
+    settings: FrameSettings,
+    radius: f64,
+    depth: (vk::Image, vk::ImageView, vk::DeviceMemory),
+    upload: (vk::Buffer, vk::DeviceMemory),
+    outputs: Vec<(vk::Image, vk::ImageView, vk::DeviceMemory)>,
+    readback: (vk::Buffer, vk::DeviceMemory),
+}
+
+/// Output usage for every write mode: STORAGE and TRANSFER_DST, and TRANSFER_SRC to read it.
+const ANY_OUTPUT_USAGE: vk::ImageUsageFlags = vk::ImageUsageFlags::from_raw(
+    BLIT_OUTPUT_USAGE.as_raw() | vk::ImageUsageFlags::STORAGE.as_raw(),
+);
+
+impl BoxesHost {
+    fn new(outputs: usize) -> BoxesHost {
+        let engine = Engine::new();
+        let (stored, settings, radius) = boxes_depth();
+        let extent = settings.extent();
+        let depth = engine.image(
+            vk::Format::D32_SFLOAT,
+            extent,
+            PLANE_DEPTH_USAGE,
+            vk::ImageAspectFlags::DEPTH,
+        );
+        let bytes: Vec<u8> = stored.iter().flat_map(|v| v.to_ne_bytes()).collect();
+        let upload = engine.upload(&bytes);
+        let outputs = (0..outputs)
+            .map(|_| {
+                engine.image(
+                    vk::Format::R32_SFLOAT,
+                    extent,
+                    ANY_OUTPUT_USAGE,
+                    vk::ImageAspectFlags::COLOR,
+                )
+            })
+            .collect::<Vec<_>>();
+        let pixels = u64::from(extent.width * extent.height);
+        let readback = engine.buffer(
+            pixels * 4 * outputs.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_DST,
+        );
+        BoxesHost {
+            engine,
+            settings,
+            radius,
+            depth,
+            upload,
+            outputs,
+            readback,
+        }
+    }
+
+    fn settings(&self, methods: &[Method]) -> AoSettings {
+        AoSettings {
+            methods: methods.to_vec(),
+            radius: self.radius,
+            ..AoSettings::default()
+        }
+    }
+
+    /// An EngineAo on the depth and the first `settings.methods.len()` outputs.
+    fn ao(&self, ctx: &Arc<Context>, settings: AoSettings, write: OutputWrite) -> EngineAo {
+        let extent = self.settings.extent();
+        let outputs: Vec<HostImage> = self.outputs[..settings.methods.len()]
+            .iter()
+            .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, ANY_OUTPUT_USAGE))
+            .collect();
+        let config = EngineConfig {
+            view: None,
+            settings,
+            output: write,
+        };
+        let depth = host(
+            self.depth,
+            vk::Format::D32_SFLOAT,
+            extent,
+            PLANE_DEPTH_USAGE,
+        );
+        // SAFETY: the images are the host's, alive until after the EngineAo is dropped.
+        unsafe { EngineAo::new(ctx, config, depth, &outputs) }.unwrap()
+    }
+
+    /// One frame of `ao` (frame `index`): the depth upload, vkao, and a copy of each of its
+    /// outputs, read back.
+    fn frame(&self, ao: &mut EngineAo, index: u32) -> Vec<Vec<f32>> {
+        let engine = &self.engine;
+        let extent = self.settings.extent();
+        let cmd = engine.begin();
+        let aspect = vk::ImageAspectFlags::DEPTH;
+        engine.record_depth_upload(cmd, self.upload.0, self.depth.0, extent, aspect);
+        let input = frame_input(self.settings.render_matrix().as_mat4(), index);
+        let pixels = (extent.width * extent.height) as usize;
+        let count = ao.methods().len();
+        // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+        unsafe {
+            ao.record(cmd, &input).unwrap();
+            for (i, output) in self.outputs[..count].iter().enumerate() {
+                let copy = region(extent, vk::ImageAspectFlags::COLOR)
+                    .buffer_offset((i * pixels * 4) as u64);
+                engine.device.cmd_copy_image_to_buffer(
+                    cmd,
+                    output.0,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    self.readback.0,
+                    &[copy],
+                );
+            }
+        }
+        engine.finish(cmd);
+        let values = engine.read(self.readback.1, pixels * count);
+        values.chunks(pixels).map(<[f32]>::to_vec).collect()
+    }
+
+    /// Destroys the host's objects and checks that validation said nothing.
+    fn finish(self) {
+        let mut images = vec![self.depth];
+        images.extend(&self.outputs);
+        self.engine.destroy(&[self.upload, self.readback], &images);
+        assert!(
+            self.engine.messages().is_empty(),
+            "{:#?}",
+            self.engine.messages()
+        );
+    }
+}
+
+#[test]
+fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
+    let boxes = BoxesHost::new(1);
+    let ctx = boxes.engine.vkao_context();
+    let first = boxes.settings(&[Method::Gtao]);
+    let mut live = boxes.ao(&ctx, first.clone(), OutputWrite::Store);
+    let before = boxes.frame(&mut live, 0);
+    let changes = [
+        AoSettings {
+            radius: boxes.radius * 0.5,
+            thickness: None,
+            blur_radius: 0,
+            ..first.clone()
+        },
+        AoSettings {
+            methods: vec![Method::Hbao],
+            gtao: vkao::preset::HorizonSteps::new(3, 6),
+            hbao: vkao::preset::HorizonSteps::new(6, 3),
+            bias_degrees: 10.0,
+            blur_radius: 7,
+            ..first.clone()
+        },
+        AoSettings {
+            methods: vec![Method::Hemi],
+            samples: 24,
+            tile: vkao::passes::tile::DepthTile {
+                enabled: !first.tile.enabled,
+                ..first.tile
+            },
+            ..first.clone()
+        },
+    ];
+    for changed in changes {
+        live.set_settings(changed.clone()).unwrap();
+        assert_eq!(live.settings(), &changed);
+        let mut fresh = boxes.ao(&ctx, changed.clone(), OutputWrite::Store);
+        assert_eq!(live.passes(), fresh.passes(), "{changed:?}");
+        let expected = boxes.frame(&mut fresh, 0);
+        assert_eq!(boxes.frame(&mut live, 0), expected, "{changed:?}");
+        assert_ne!(expected, before, "{changed:?} changes the image");
+    }
+    // Back to the first settings: the kept pipelines give the first image again.
+    live.set_settings(first.clone()).unwrap();
+    assert_eq!(boxes.frame(&mut live, 0), before);
+    // A change that would need another output is refused, and leaves the object as it was.
+    let two = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    assert!(live.set_settings(two).is_err());
+    let bad = AoSettings {
+        radius: -1.0,
+        ..first.clone()
+    };
+    assert!(live.set_settings(bad).is_err());
+    assert_eq!(live.settings(), &first);
+    drop(live);
+    drop(ctx);
+    boxes.finish();
+}
+
+#[test]
+fn one_object_runs_several_methods_on_one_linearisation() {
+    let boxes = BoxesHost::new(3);
+    let ctx = boxes.engine.vkao_context();
+    let methods = [Method::Gtao, Method::Hbao, Method::Ssao];
+    let mut all = boxes.ao(&ctx, boxes.settings(&methods), OutputWrite::Blit);
+    let passes = all.passes();
+    let linearisations = passes.iter().filter(|&&p| p == PassId::LinearDepth).count();
+    assert_eq!(linearisations, 1, "{passes:?}");
+    assert_eq!(
+        passes.iter().filter(|&&p| p == PassId::Output).count(),
+        3,
+        "{passes:?}"
+    );
+    let together = boxes.frame(&mut all, 0);
+    for (i, method) in methods.into_iter().enumerate() {
+        let mut alone = boxes.ao(&ctx, boxes.settings(&[method]), OutputWrite::Blit);
+        let own = boxes.frame(&mut alone, 0);
+        assert_eq!(together[i], own[0], "{method:?}");
+    }
+    assert_ne!(together[0], together[1]);
+    drop(all);
+    drop(ctx);
+    boxes.finish();
+}
+
+#[test]
+fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_value_there() {
+    let boxes = BoxesHost::new(1);
+    let ctx = boxes.engine.vkao_context();
+    let settings = boxes.settings(&[Method::Gtao]);
+    let blit = boxes.frame(&mut boxes.ao(&ctx, settings.clone(), OutputWrite::Blit), 0);
+    let store = boxes.frame(&mut boxes.ao(&ctx, settings.clone(), OutputWrite::Store), 0);
+    assert_eq!(blit, store);
+    assert!(store[0].iter().any(|&k| k < 0.9), "the boxes occlude");
+    drop(ctx);
+    boxes.finish();
+
+    // Multiply: an RGBA16F light buffer the host filled, with STORAGE usage and no
+    // TRANSFER_DST requirement on vkao's side.
+    let engine = Engine::new();
+    let (stored, frame_settings, radius) = boxes_depth();
+    let extent = frame_settings.extent();
+    let pixels = (extent.width * extent.height) as usize;
+    let depth = engine.image(
+        vk::Format::D32_SFLOAT,
+        extent,
+        PLANE_DEPTH_USAGE,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let depth_upload = engine.upload(
+        &stored
+            .iter()
+            .flat_map(|v| v.to_ne_bytes())
+            .collect::<Vec<_>>(),
+    );
+    let light_usage = vk::ImageUsageFlags::STORAGE
+        | vk::ImageUsageFlags::TRANSFER_DST
+        | vk::ImageUsageFlags::TRANSFER_SRC;
+    let light = engine.image(
+        vk::Format::R16G16B16A16_SFLOAT,
+        extent,
+        light_usage,
+        vk::ImageAspectFlags::COLOR,
+    );
+    // (0.5, 0.25, 1, 0.75) in half floats: exact.
+    let texel: [u16; 4] = [0x3800, 0x3400, 0x3c00, 0x3a00];
+    let light_bytes: Vec<u8> = (0..pixels)
+        .flat_map(|_| texel.iter().flat_map(|h| h.to_ne_bytes()))
+        .collect();
+    let light_upload = engine.upload(&light_bytes);
+    let readback = engine.buffer(pixels as u64 * 8, vk::BufferUsageFlags::TRANSFER_DST);
+    let ctx = engine.vkao_context();
+    let config = EngineConfig {
+        view: None,
+        settings: AoSettings {
+            methods: vec![Method::Gtao],
+            radius,
+            ..AoSettings::default()
+        },
+        output: OutputWrite::Multiply,
+    };
+    // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+    let mut ao = unsafe {
+        EngineAo::new(
+            &ctx,
+            config,
+            host(depth, vk::Format::D32_SFLOAT, extent, PLANE_DEPTH_USAGE),
+            &[host(
+                light,
+                vk::Format::R16G16B16A16_SFLOAT,
+                extent,
+                light_usage,
+            )],
+        )
+    }
+    .unwrap();
+    let cmd = engine.begin();
+    let aspect = vk::ImageAspectFlags::DEPTH;
+    engine.record_depth_upload(cmd, depth_upload.0, depth.0, extent, aspect);
+    // The host's own pass fills the light buffer just before vkao: vkao must wait for it.
+    engine.record_depth_upload(
+        cmd,
+        light_upload.0,
+        light.0,
+        extent,
+        vk::ImageAspectFlags::COLOR,
+    );
+    let input = FrameInput {
+        output_state: UPLOADED,
+        ..frame_input(frame_settings.render_matrix().as_mat4(), 0)
+    };
+    // SAFETY: `cmd` is recording; the images are in the stated states.
+    unsafe {
+        ao.record(cmd, &input).unwrap();
+        engine.device.cmd_copy_image_to_buffer(
+            cmd,
+            light.0,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            readback.0,
+            &[region(extent, vk::ImageAspectFlags::COLOR)],
+        );
+    }
+    engine.finish(cmd);
+    // SAFETY: finish() waited; the buffer holds pixels * 4 half floats.
+    let halves: Vec<u16> = unsafe {
+        let bytes = engine.read(readback.1, pixels * 2);
+        std::slice::from_raw_parts(bytes.as_ptr().cast::<u16>(), pixels * 4).to_vec()
+    };
+    let half = |h: u16| {
+        // Normal half floats only (the values here are in (0, 1]), or zero.
+        if h & 0x7fff == 0 {
+            return 0.0;
+        }
+        let exponent = i32::from((h >> 10) & 0x1f) - 15;
+        (1.0 + f32::from(h & 0x3ff) / 1024.0) * 2f32.powi(exponent)
+    };
+    for (i, &k) in store[0].iter().enumerate() {
+        let got: Vec<f32> = halves[i * 4..i * 4 + 4].iter().map(|&h| half(h)).collect();
+        let expected = [0.5 * k, 0.25 * k, k, 0.75];
+        for c in 0..4 {
+            // One conversion to half precision: within a unit in the last place (devices
+            // may truncate rather than round; lavapipe does).
+            let tolerance = expected[c].abs() / 1024.0 + 1e-7;
+            assert!(
+                (got[c] - expected[c]).abs() <= tolerance,
+                "pixel {i} channel {c}: {} for {}",
+                got[c],
+                expected[c]
+            );
+        }
+    }
+    drop(ao);
+    drop(ctx);
+    engine.destroy(&[depth_upload, light_upload, readback], &[depth, light]);
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
+#[test]
+fn the_frame_index_changes_the_pattern_and_index_zero_is_vkaos_own_frame() {
+    let boxes = BoxesHost::new(1);
+    let ctx = boxes.engine.vkao_context();
+    let settings = AoSettings {
+        blur_radius: 0,
+        ..boxes.settings(&[Method::Gtao])
+    };
+    let mut ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Store);
+    let zero = boxes.frame(&mut ao, 0);
+    // vkao's own frame of the same depth, which has no frame index (the fixed pattern).
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let own = Context::new(&vkao_options()).unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
+    assert_eq!(zero[0], frame.render().unwrap().ao[0].1);
+    let mut differing = 0;
+    for index in 1..4 {
+        let other = boxes.frame(&mut ao, index);
+        assert_ne!(other, zero, "frame {index}");
+        frame.set_frame_index(index);
+        assert_eq!(other[0], frame.render().unwrap().ao[0].1, "frame {index}");
+        differing += other[0]
+            .iter()
+            .zip(&zero[0])
+            .filter(|(a, b)| a != b)
+            .count();
+    }
+    assert!(differing > 0);
+    drop(ao);
+    drop(ctx);
+    boxes.finish();
+}
+
+#[test]
+fn bad_host_images_are_refused_before_anything_is_created() {
+    let boxes = BoxesHost::new(1);
+    let ctx = boxes.engine.vkao_context();
+    let extent = boxes.settings.extent();
+    let settings = boxes.settings(&[Method::Gtao]);
+    let output = host(
+        boxes.outputs[0],
+        vk::Format::R32_SFLOAT,
+        extent,
+        ANY_OUTPUT_USAGE,
+    );
+    let depth = host(
+        boxes.depth,
+        vk::Format::D32_SFLOAT,
+        extent,
+        PLANE_DEPTH_USAGE,
+    );
+    let config = |write| EngineConfig {
+        view: None,
+        settings: settings.clone(),
+        output: write,
+    };
+    let refused = |config: EngineConfig, depth: HostImage, outputs: &[HostImage]| {
+        // SAFETY: the handles are live; nothing is recorded with the object.
+        match unsafe { EngineAo::new(&ctx, config, depth, outputs) } {
+            Ok(_) => panic!("accepted"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let no_sampled = HostImage {
+        usage: vk::ImageUsageFlags::TRANSFER_DST,
+        ..depth
+    };
+    let message = refused(config(OutputWrite::Store), no_sampled, &[output]);
+    assert!(message.contains("SAMPLED"), "{message}");
+    let no_storage = HostImage {
+        usage: BLIT_OUTPUT_USAGE,
+        ..output
+    };
+    let message = refused(config(OutputWrite::Store), depth, &[no_storage]);
+    assert!(message.contains("STORAGE"), "{message}");
+    let no_dst = HostImage {
+        usage: vk::ImageUsageFlags::STORAGE,
+        ..output
+    };
+    let message = refused(config(OutputWrite::Blit), depth, &[no_dst]);
+    assert!(message.contains("TRANSFER_DST"), "{message}");
+    let rgba = HostImage {
+        format: vk::Format::R16G16B16A16_SFLOAT,
+        ..output
+    };
+    let message = refused(config(OutputWrite::Store), depth, &[rgba]);
+    assert!(message.contains("R16G16B16A16_SFLOAT"), "{message}");
+    let message = refused(config(OutputWrite::Store), depth, &[output, output]);
+    assert!(
+        message.contains("2 output images for 1 methods"),
+        "{message}"
+    );
+    drop(ctx);
+    boxes.finish();
 }

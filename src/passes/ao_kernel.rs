@@ -45,6 +45,10 @@ pub struct AoConstants {
     pub thickness: f32,
     /// Sine of the tangent bias angle (`hbao` and `gtao`).
     pub sin_bias: f32,
+    /// The frame's rotation offset ([`crate::noise::FrameNoise::rotation`]).
+    pub rotation_noise: f32,
+    /// The frame's jitter offset ([`crate::noise::FrameNoise::jitter`]).
+    pub jitter_noise: f32,
 }
 
 /// What runs in a method's kernel slot: its SPIR-V and the specialization constants after
@@ -174,7 +178,7 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<AoConstants>(), 44);
+        assert_eq!(std::mem::size_of::<AoConstants>(), 52);
         assert_eq!(offset_of!(AoConstants, proj_scale), 8);
         assert_eq!(offset_of!(AoConstants, radius), 16);
         assert_eq!(offset_of!(AoConstants, samples), 20);
@@ -183,5 +187,7 @@ mod tests {
         assert_eq!(offset_of!(AoConstants, max_radius_px), 32);
         assert_eq!(offset_of!(AoConstants, thickness), 36);
         assert_eq!(offset_of!(AoConstants, sin_bias), 40);
+        assert_eq!(offset_of!(AoConstants, rotation_noise), 44);
+        assert_eq!(offset_of!(AoConstants, jitter_noise), 48);
     }
 }

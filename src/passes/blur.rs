@@ -71,30 +71,26 @@ pub enum BlurAxis {
     Vertical,
 }
 
-/// Both blur passes, bound to their images.
+/// Both blur passes, bound to their images; the radius is given with each pass (a push
+/// constant), so one blur serves every radius.
 pub struct BilateralBlur {
-    radius: u32,
     horizontal: ComputeKernel,
     vertical: ComputeKernel,
 }
 
 impl BilateralBlur {
-    /// A blur of `radius` (1 to [`MAX_BLUR_RADIUS`]) from `input` through `temporary` into
-    /// `output`. `shared_span`: each workgroup loads its span into shared memory first (for
-    /// GPUs); otherwise every tap reads the images (faster on CPU devices; the same result).
+    /// A blur from `input` through `temporary` into `output` (which may be `input` itself:
+    /// the horizontal pass has read it by then). `shared_span`: each workgroup loads its span
+    /// into shared memory first (for GPUs); otherwise every tap reads the images (faster on
+    /// CPU devices; the same result).
     pub fn new(
         ctx: &Arc<Context>,
-        radius: u32,
         shared_span: bool,
         linear_depth: vk::ImageView,
         input: vk::ImageView,
         temporary: vk::ImageView,
         output: vk::ImageView,
     ) -> Result<BilateralBlur> {
-        validate_blur_radius(radius)?;
-        if radius == 0 {
-            return Err(Error::Invariant("a blur of radius 0 is not created".into()));
-        }
         let bindings = [Binding::StorageImage; 3];
         let size = std::mem::size_of::<BlurConstants>() as u32;
         let specialization = [(SPEC_SHARED_SPAN, u32::from(shared_span))];
@@ -107,7 +103,6 @@ impl BilateralBlur {
             vertical.bind_images(&[linear_depth, temporary, output]);
         }
         Ok(BilateralBlur {
-            radius,
             horizontal,
             vertical,
         })
@@ -126,12 +121,14 @@ impl BilateralBlur {
         ]
     }
 
-    /// Records one pass after checking [`Self::uses`] against the tracker. `world_radius`
-    /// is the AO radius the input was computed with.
+    /// Records one pass of `radius` pixels (1 to [`MAX_BLUR_RADIUS`]) after checking
+    /// [`Self::uses`] against the tracker. `world_radius` is the AO radius the input was
+    /// computed with.
     ///
     /// # Safety
     /// `cmd` is recording on this device; `resources` track the images this blur was
     /// created with, of the given extent.
+    #[allow(clippy::too_many_arguments)] // The pass, its images, and its three constants.
     pub unsafe fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -139,8 +136,12 @@ impl BilateralBlur {
         axis: BlurAxis,
         resources: &BlurResources,
         extent: vk::Extent2D,
+        radius: u32,
         world_radius: f32,
     ) -> Result<()> {
+        if radius == 0 || radius > MAX_BLUR_RADIUS {
+            return Err(Error::Invariant(format!("a blur pass of radius {radius}")));
+        }
         check(tracker, &Self::uses(axis, resources))?;
         let (kernel, length, across, vertical) = match axis {
             BlurAxis::Horizontal => (&self.horizontal, extent.width, extent.height, 0),
@@ -148,7 +149,7 @@ impl BilateralBlur {
         };
         let constants = BlurConstants {
             extent: [extent.width, extent.height],
-            radius: self.radius,
+            radius,
             vertical,
             world_radius,
         };

@@ -4,5 +4,6 @@
 pub mod ao_kernel;
 pub mod blur;
 pub mod linear_depth;
+pub mod output;
 pub mod prepass;
 pub mod tile;

@@ -11,6 +11,7 @@
 
 use ash::vk;
 
+use super::Context;
 use crate::error::{Error, Result};
 
 /// How a pass touches a resource.
@@ -26,6 +27,8 @@ pub enum Access {
     ComputeStorageRead,
     /// Written as a storage image or buffer by a compute shader.
     ComputeStorageWrite,
+    /// Read and written as a storage image by a compute shader (a read-modify-write).
+    ComputeStorageReadWrite,
     /// Read by vertex input (vertex or index buffer).
     VertexInputRead,
     /// Source of a copy.
@@ -101,6 +104,12 @@ impl Access {
             Access::ComputeStorageWrite => {
                 (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL, true)
             }
+            Access::ComputeStorageReadWrite => (
+                S::COMPUTE_SHADER,
+                A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE,
+                L::GENERAL,
+                true,
+            ),
             Access::VertexInputRead => (
                 S::VERTEX_INPUT,
                 A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ,
@@ -174,12 +183,23 @@ impl BarrierBatch {
 #[derive(Debug, Default)]
 pub struct BarrierTracker {
     resources: Vec<Tracked>,
+    /// Records Vulkan 1.0 barriers ([`super::legacy_sync`]) instead of sync2's.
+    legacy: bool,
 }
 
 impl BarrierTracker {
-    /// A tracker of no resources.
+    /// A tracker of no resources, recording sync2 barriers.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A tracker of no resources for `ctx`'s device: sync2 barriers where the device has
+    /// `synchronization2` enabled, Vulkan 1.0 barriers otherwise.
+    pub fn for_context(ctx: &Context) -> Self {
+        BarrierTracker {
+            resources: Vec::new(),
+            legacy: !ctx.synchronization2(),
+        }
     }
 
     /// Starts tracking an image whose last access was `current`.
@@ -292,13 +312,20 @@ impl BarrierTracker {
         batch
     }
 
-    /// Records every queued barrier in one `vkCmdPipelineBarrier2` (none if nothing is queued).
+    /// Records every queued barrier in one `vkCmdPipelineBarrier2` (or one Vulkan 1.0
+    /// `vkCmdPipelineBarrier` on a device without synchronization2; none if nothing is
+    /// queued).
     ///
     /// # Safety
     /// `cmd` is in the recording state on `device`, and every tracked handle is alive.
     pub unsafe fn record(&mut self, device: &ash::Device, cmd: vk::CommandBuffer) {
         let batch = self.take_batch();
         if batch.is_empty() {
+            return;
+        }
+        if self.legacy {
+            // SAFETY: per the function's contract.
+            unsafe { super::legacy_sync::record(device, cmd, &batch) };
             return;
         }
         let dependency = vk::DependencyInfo::default()

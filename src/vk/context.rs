@@ -1,8 +1,11 @@
 //! The Vulkan instance, the chosen device and its one queue, and the memory allocator.
 //!
-//! vkao needs Vulkan 1.3 with `synchronization2`, `dynamicRendering` and `maintenance4` (the
-//! SPIR-V 1.6 that shaderc emits for Vulkan 1.3 uses LocalSizeId), plus timestamps on a queue
-//! family that does graphics and compute. Any conformant driver has these; lavapipe does.
+//! vkao's own device has Vulkan 1.3 with `synchronization2` and `dynamicRendering` enabled,
+//! plus timestamps on a queue family that does graphics and compute; any conformant driver
+//! has these (lavapipe does). On a host's device vkao needs only Vulkan 1.3, compute and
+//! timestamps on the host's queue family: no extra feature (its SPIR-V is 1.5, which declares
+//! workgroup sizes without `maintenance4`, and without `synchronization2` it records Vulkan
+//! 1.0 barriers, [`HostOptions::synchronization2`]).
 
 use std::ffi::CStr;
 use std::mem::ManuallyDrop;
@@ -23,6 +26,31 @@ pub struct ContextOptions {
     pub validate: bool,
     /// Print each validation message to stderr as it arrives.
     pub echo_validation: bool,
+}
+
+/// What a host says about its device when it hands it to vkao ([`Context::from_host`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HostOptions {
+    /// The host enabled the `synchronization2` feature: vkao records sync2 barriers and
+    /// timestamps. Without it (the default, which works on every device) vkao records
+    /// Vulkan 1.0 ones, and reads sampled depth in GENERAL layout.
+    pub synchronization2: bool,
+    /// The size of the device-local memory blocks vkao's allocator takes from the device
+    /// (an image larger than a block gets an allocation of its own).
+    pub device_block_bytes: u64,
+    /// The size of its host-visible blocks (vkao's engine path allocates none).
+    pub host_block_bytes: u64,
+}
+
+impl Default for HostOptions {
+    fn default() -> Self {
+        HostOptions {
+            synchronization2: false,
+            // vkao's images take 12 bytes a pixel: 25 MB at 1920 x 1080.
+            device_block_bytes: 32 << 20,
+            host_block_bytes: 4 << 20,
+        }
+    }
 }
 
 impl ContextOptions {
@@ -86,6 +114,8 @@ pub struct Context {
     pub(crate) queue_family: u32,
     pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
     info: DeviceInfo,
+    /// Whether the device has `synchronization2` enabled.
+    synchronization2: bool,
 }
 
 impl Context {
@@ -163,6 +193,7 @@ impl Context {
             queue_family,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             info,
+            synchronization2: true,
         }))
     }
 
@@ -171,18 +202,19 @@ impl Context {
     /// waits on the host's queues, nor destroys anything the host owns.
     ///
     /// `queue_family` is the family of the command buffers vkao will record into; it must
-    /// support compute and timestamps.
+    /// support compute and timestamps (checked).
     ///
     /// # Safety
     /// `instance`, `device` and `physical_device` are the host's live handles, the device was
-    /// created from that physical device with Vulkan 1.3 and the features `synchronization2`
-    /// and `maintenance4` enabled (`dynamicRendering` too if the vkao depth prepass is used),
-    /// and they outlive the context and everything made from it.
+    /// created from that physical device with Vulkan 1.3 (and with `synchronization2`
+    /// enabled if `options` says so), and they outlive the context and everything made from
+    /// it.
     pub unsafe fn from_host(
         instance: &ash::Instance,
         device: &ash::Device,
         physical_device: vk::PhysicalDevice,
         queue_family: u32,
+        options: &HostOptions,
     ) -> Result<Arc<Context>> {
         let info = device_info(instance, physical_device, queue_family)?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
@@ -191,7 +223,10 @@ impl Context {
             physical_device,
             debug_settings: Default::default(),
             buffer_device_address: false,
-            allocation_sizes: Default::default(),
+            allocation_sizes: gpu_allocator::AllocationSizes::new(
+                options.device_block_bytes,
+                options.host_block_bytes,
+            ),
         })
         .map_err(|e| Error::Allocation {
             what: "the allocator".into(),
@@ -207,7 +242,14 @@ impl Context {
             queue_family,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             info,
+            synchronization2: options.synchronization2,
         }))
+    }
+
+    /// Whether vkao records sync2 barriers and timestamps on this device (always on its own
+    /// device; as [`HostOptions::synchronization2`] says on a host's).
+    pub fn synchronization2(&self) -> bool {
+        self.synchronization2
     }
 
     /// The device, for recording.
@@ -384,7 +426,6 @@ fn pick_device(
     for (enabled, feature) in [
         (features13.synchronization2, "synchronization2"),
         (features13.dynamic_rendering, "dynamicRendering"),
-        (features13.maintenance4, "maintenance4"),
     ] {
         if enabled == vk::FALSE {
             return Err(missing(feature));
@@ -471,8 +512,7 @@ fn create_device(
         .queue_priorities(&priorities)];
     let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
         .synchronization2(true)
-        .dynamic_rendering(true)
-        .maintenance4(true);
+        .dynamic_rendering(true);
     let create_info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queues)
         .push_next(&mut features13);

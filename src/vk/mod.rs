@@ -2,6 +2,7 @@
 
 pub mod barrier;
 pub mod context;
+pub mod legacy_sync;
 pub mod memory;
 pub mod pipeline;
 pub mod recorder;
@@ -12,7 +13,7 @@ pub mod timer;
 pub mod validation;
 
 pub use barrier::{Access, BarrierTracker, ResourceId};
-pub use context::{Context, ContextOptions, DeviceInfo};
+pub use context::{Context, ContextOptions, DeviceInfo, HostOptions};
 pub use memory::{Buffer, Image, ImageDesc};
 pub use recorder::{Recorder, Use};
 pub use submit::Submitter;

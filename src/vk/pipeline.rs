@@ -197,6 +197,18 @@ impl ComputeKernel {
         Ok(kernel)
     }
 
+    /// The layout sampled images are read in: the barrier tracker's for
+    /// [`Access::ComputeSampledRead`](super::Access::ComputeSampledRead), translated for a
+    /// device without synchronization2.
+    fn sampled_layout(&self) -> vk::ImageLayout {
+        let layout = super::Access::ComputeSampledRead.info().layout;
+        if self.ctx.synchronization2() {
+            layout
+        } else {
+            super::legacy_sync::layout(layout)
+        }
+    }
+
     /// Points binding `i` at `views[i]` (in the layout its [`Binding`] implies).
     ///
     /// # Safety
@@ -209,7 +221,7 @@ impl ComputeKernel {
             .zip(views)
             .map(|(binding, &view)| {
                 let (layout, sampler) = match binding {
-                    Binding::SampledImage => (vk::ImageLayout::READ_ONLY_OPTIMAL, self.sampler),
+                    Binding::SampledImage => (self.sampled_layout(), self.sampler),
                     Binding::StorageImage => (vk::ImageLayout::GENERAL, vk::Sampler::null()),
                 };
                 [vk::DescriptorImageInfo {

@@ -87,7 +87,7 @@ mod tests {
             shaders::MEMORY_FLOOR_COMP,
             shaders::ARITHMETIC_PROBE_COMP,
         ] {
-            assert_eq!(push_constant_bytes(&words(kernel)), Some(44));
+            assert_eq!(push_constant_bytes(&words(kernel)), Some(52));
         }
         assert_eq!(push_constant_bytes(&words(shaders::BLUR_COMP)), Some(20));
         assert_eq!(
@@ -95,6 +95,14 @@ mod tests {
             Some(20)
         );
         assert_eq!(push_constant_bytes(&words(shaders::PREPASS_VERT)), Some(64));
+        for output in [
+            shaders::OUTPUT_COMP_R8,
+            shaders::OUTPUT_COMP_R16F,
+            shaders::OUTPUT_COMP_R32F,
+            shaders::OUTPUT_COMP_RGBA16F,
+        ] {
+            assert_eq!(push_constant_bytes(&words(output)), Some(16));
+        }
         assert_eq!(push_constant_bytes(&[0x0723_0203, 0, 0, 1, 0]), None);
     }
 }

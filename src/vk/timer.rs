@@ -159,14 +159,7 @@ impl Timer {
         }
         self.scopes.push(pass);
         // SAFETY: per the function's contract; the query was reset and is unused this frame.
-        unsafe {
-            self.ctx.device.cmd_write_timestamp2(
-                cmd,
-                vk::PipelineStageFlags2::ALL_COMMANDS,
-                self.pool,
-                index * 2,
-            )
-        };
+        unsafe { self.write_timestamp(cmd, index * 2) };
         Ok(Scope(index))
     }
 
@@ -176,14 +169,27 @@ impl Timer {
     /// As [`Self::begin`], with the scope that call returned.
     pub unsafe fn end(&mut self, cmd: vk::CommandBuffer, scope: Scope) {
         // SAFETY: per the function's contract.
+        unsafe { self.write_timestamp(cmd, scope.0 * 2 + 1) };
+    }
+
+    /// A timestamp into query `query` once all earlier work has finished: sync2's
+    /// ALL_COMMANDS, or Vulkan 1.0's BOTTOM_OF_PIPE on a device without synchronization2
+    /// (the same point: every earlier command has completed).
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the query was reset and is unused this frame.
+    unsafe fn write_timestamp(&self, cmd: vk::CommandBuffer, query: u32) {
+        let device = &self.ctx.device;
+        // SAFETY: per the function's contract.
         unsafe {
-            self.ctx.device.cmd_write_timestamp2(
-                cmd,
-                vk::PipelineStageFlags2::ALL_COMMANDS,
-                self.pool,
-                scope.0 * 2 + 1,
-            )
-        };
+            if self.ctx.synchronization2() {
+                let stage = vk::PipelineStageFlags2::ALL_COMMANDS;
+                device.cmd_write_timestamp2(cmd, stage, self.pool, query);
+            } else {
+                let stage = vk::PipelineStageFlags::BOTTOM_OF_PIPE;
+                device.cmd_write_timestamp(cmd, stage, self.pool, query);
+            }
+        }
     }
 
     /// The last frame's times if the GPU has written them all, without waiting.

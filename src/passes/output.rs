@@ -1,0 +1,118 @@
+//! Writes k_A straight into a host's storage image (`glsl/output.comp`): the view's
+//! rectangle of vkao's AO image onto the whole output, stored, or multiplied into the value
+//! already there. The alternative to a blit, for outputs without TRANSFER_DST usage.
+//!
+//! Its uses ([`OutputPass::uses`]): the AO image read as [`Access::ComputeStorageRead`]; the
+//! host's image overwritten as [`Access::ComputeStorageWrite`] (store), or read and written
+//! as [`Access::ComputeStorageReadWrite`] (multiply).
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::{Error, Result};
+use crate::shader_constants::{OUTPUT_GROUP, SPEC_MULTIPLY};
+use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+
+/// Push constants of `glsl/output.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct OutputConstants {
+    offset: [i32; 2],
+    extent: [u32; 2],
+}
+
+/// What the pass does with the value already in the output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Combine {
+    /// Replaces it with k_A.
+    Store,
+    /// Multiplies it by k_A (every channel but alpha).
+    Multiply,
+}
+
+/// The formats the pass writes: R8_UNORM, R16_SFLOAT and R32_SFLOAT, and for
+/// [`Combine::Multiply`] also R16G16B16A16_SFLOAT (a light buffer).
+pub fn output_shader(format: vk::Format, combine: Combine) -> Option<&'static [u8]> {
+    match (format, combine) {
+        (vk::Format::R8_UNORM, _) => Some(shaders::OUTPUT_COMP_R8),
+        (vk::Format::R16_SFLOAT, _) => Some(shaders::OUTPUT_COMP_R16F),
+        (vk::Format::R32_SFLOAT, _) => Some(shaders::OUTPUT_COMP_R32F),
+        (vk::Format::R16G16B16A16_SFLOAT, Combine::Multiply) => Some(shaders::OUTPUT_COMP_RGBA16F),
+        _ => None,
+    }
+}
+
+/// The output kernel, bound to vkao's AO image and one host image.
+pub struct OutputPass {
+    kernel: ComputeKernel,
+    combine: Combine,
+    view: vk::Rect2D,
+}
+
+impl OutputPass {
+    /// Bound to the AO view (R32F) and the host's `target` view of `format`; `view` is the
+    /// rectangle of the AO image that lands on the whole target.
+    pub fn new(
+        ctx: &Arc<Context>,
+        (ao, target): (vk::ImageView, vk::ImageView),
+        format: vk::Format,
+        combine: Combine,
+        view: vk::Rect2D,
+    ) -> Result<OutputPass> {
+        let spirv = output_shader(format, combine).ok_or_else(|| {
+            Error::invalid(
+                "engine output",
+                format!("vkao cannot {combine:?} into {format:?}"),
+            )
+        })?;
+        let kernel = ComputeKernel::new(
+            ctx,
+            spirv,
+            &[Binding::StorageImage, Binding::StorageImage],
+            std::mem::size_of::<OutputConstants>() as u32,
+            &[(SPEC_MULTIPLY, u32::from(combine == Combine::Multiply))],
+        )?;
+        // SAFETY: the set is new and unused; the owner drops this pass before the images.
+        unsafe { kernel.bind_images(&[ao, target]) };
+        Ok(OutputPass {
+            kernel,
+            combine,
+            view,
+        })
+    }
+
+    /// How the pass uses the AO image and the target.
+    pub fn uses(&self, (ao, target): (ResourceId, ResourceId)) -> [Use; 2] {
+        let target = match self.combine {
+            Combine::Store => Use::overwrite(target, Access::ComputeStorageWrite),
+            Combine::Multiply => Use::keep(target, Access::ComputeStorageReadWrite),
+        };
+        [Use::keep(ao, Access::ComputeStorageRead), target]
+    }
+
+    /// Records the dispatch after checking [`Self::uses`] against the tracker.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the ids track the images this pass was bound to.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        images: (ResourceId, ResourceId),
+    ) -> Result<()> {
+        check(tracker, &self.uses(images))?;
+        let extent = self.view.extent;
+        let constants = OutputConstants {
+            offset: [self.view.offset.x, self.view.offset.y],
+            extent: [extent.width, extent.height],
+        };
+        // SAFETY: per the function's contract; the accesses were checked above.
+        unsafe {
+            self.kernel
+                .dispatch(cmd, &constants, group_count(extent, OUTPUT_GROUP))
+        }
+    }
+}
