@@ -27,6 +27,10 @@ layout(push_constant) uniform AoConstants {
     // 0 (frame index 0) is the fixed pattern.
     float rotation_noise;
     float jitter_noise;
+    // The largest error of a linear depth L read from the host's depth buffer is
+    // L (L depth_error_sq + depth_error_lin): its format's rounding (src/depth_error.rs).
+    float depth_error_sq;
+    float depth_error_lin;
 } pc;
 
 #endif

@@ -24,6 +24,7 @@
 #include "sampling.glsl"
 #include "normal.glsl"
 #include "horizon.glsl"
+#include "depth_error.glsl"
 
 const float HALF_PI = 1.5707963267949;
 
@@ -64,12 +65,15 @@ struct SampleLimits {
     float inv_falloff;
     float sin_bias_sq;
     float thickness;
+    // How high above the tangent plane depth quantisation alone can lift a sample.
+    float tolerance;
 };
 
-SampleLimits sample_limits() {
+SampleLimits sample_limits(float depth, float radius_px) {
     float r2_max = pc.radius * pc.radius;
     return SampleLimits(r2_max, 1.0 / (r2_max * (1.0 - 0.95 * 0.95)),
-                        pc.sin_bias * pc.sin_bias, pc.thickness);
+                        pc.sin_bias * pc.sin_bias, pc.thickness,
+                        plane_tolerance(depth, radius_px));
 }
 
 // The sectors the sample `distance_px` pixels along `direction` occludes on `side` (+1 or
@@ -83,11 +87,12 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
     float r2 = dot(h, h);
     float inv_r2 = 1.0 / r2;
     // Samples at or below the bias angle above the tangent plane or farther than R do not
-    // occlude (nor the shaded point itself, whose values are not numbers): selected, not
-    // branched around (horizon_sample). With a bias of 0 or more, height > bias |h| is
-    // height > 0 and height^2 > bias^2 |h|^2.
-    bool occludes = sample_point.valid && r2 > 0.0 && r2 < limits.r2_max && height > 0.0
-                 && height * height > limits.sin_bias_sq * r2;
+    // occlude (nor the shaded point itself, whose values are not numbers), nor those no
+    // higher than depth quantisation can lift a point of the plane: selected, not branched
+    // around (horizon_sample). With a bias of 0 or more, height > bias |h| is height > 0
+    // and height^2 > bias^2 |h|^2.
+    bool occludes = sample_point.valid && r2 > 0.0 && r2 < limits.r2_max
+                 && height > limits.tolerance && height * height > limits.sin_bias_sq * r2;
     // A sample's angle in the slice from its elevation above the tangent plane: within the
     // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|), the
     // cosine of the angle from the projected normal. Samples sit at pixel centres, up to
@@ -139,7 +144,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec3 view_dir = safe_normalize(-position);
     float rotation = pixel_rotation(pixel, pc.rotation_noise) * 0.5;
     float jitter = step_jitter(pixel);
-    SampleLimits limits = sample_limits();
+    SampleLimits limits = sample_limits(depth, radius_px);
     float visible = 0.0;
     float unoccluded = 0.0;
     // Slices cover half a turn (each has two sides), from the pixel's rotation in steps of

@@ -15,6 +15,7 @@
 #include "sampling.glsl"
 #include "normal.glsl"
 #include "horizon.glsl"
+#include "depth_error.glsl"
 
 float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec2 extent = vec2(pc.extent);
@@ -28,6 +29,7 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     float inv_r2_max = 1.0 / r2_max;
     float sin_bias = pc.sin_bias;
     float thickness = pc.thickness;
+    float tolerance = plane_tolerance(depth, radius_px);
     float sector_width = (1.0 - sin_bias) / float(SECTORS);
     float inv_sector_width = 1.0 / sector_width;
     float occlusion = 0.0;
@@ -50,8 +52,9 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             // tangent plane.
             float sin_back = back.r2 > 0.0 ? back.height * inversesqrt(back.r2) : 0.0;
             // Samples farther than R do not occlude (nor the shaded point itself, whose
-            // sines are not numbers): selected, not branched around (horizon_sample).
-            bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max;
+            // sines are not numbers, nor a point no higher than depth quantisation can lift
+            // the plane's own): selected, not branched around (horizon_sample).
+            bool occludes = sample_point.valid && r2 > 0.0 && r2 < r2_max && height > tolerance;
             uint bits =
                 occludes ? sector_bits(sin_back, sin_front, sin_bias, inv_sector_width) : 0u;
             uint added = bits & ~mask;

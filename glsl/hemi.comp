@@ -9,6 +9,7 @@
 #include "sampling.glsl"
 #include "normal.glsl"
 #include "occlusion_test.glsl"
+#include "depth_error.glsl"
 
 float hemisphere_visibility(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
@@ -20,6 +21,7 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
     vec3 tangent = normalize(cross(helper, normal));
     vec3 bitangent = cross(normal, tangent);
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
+    float tolerance = point_tolerance(depth);
     uint occluded = 0u;
     for (uint i = 0u; i < pc.samples; ++i) {
         // Hammersley points mapped to the cosine-weighted hemisphere.
@@ -30,7 +32,8 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
                        + normal * sqrt(max(0.0, 1.0 - u));
         float distance =
             pc.radius * mix(0.25, 1.0, shifted(radical_inverse3(i + 1u), pc.jitter_noise));
-        occluded += uint(sample_occluded(position + direction * distance, depth, surface.slope));
+        occluded += uint(
+            sample_occluded(position + direction * distance, depth, surface.slope, tolerance));
     }
     return clamp(1.0 - float(occluded) / float(pc.samples), 0.0, 1.0);
 }

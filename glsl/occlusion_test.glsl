@@ -7,17 +7,21 @@
 #include "ao_inputs.glsl"
 #include "depth_tile.glsl"
 #include "view.glsl"
+#include "depth_error.glsl"
 
 // Whether the view point `q` lies behind the depth buffer, as seen from a pixel at linear
-// depth `depth` whose depth changes by `slope` per pixel.
+// depth `depth` whose depth changes by `slope` per pixel; `tolerance` is what depth
+// quantisation of the pixel itself can account for (point_tolerance, once per pixel), to
+// which the buffer's own error at the sample is added.
 //
 // The buffer is read at the centre of the pixel `q` projects into, up to half a pixel from
 // `q`'s own ray; on a plane that shifts the stored depth by at most half the slope, and the
-// slope of a plane grows with depth squared (1/depth is linear in screen space). That shift
-// is the bias, so a plane never occludes itself. Samples off screen, in front of the camera
+// slope of a plane grows with depth squared (1/depth is linear in screen space). That shift,
+// and what the depth format's rounding can add, is the bias, so a plane never occludes
+// itself. Samples off screen, in front of the camera
 // or over background are unoccluded; an occluder more than `radius` in front of the shaded
 // point is dropped (the range check against halos).
-bool sample_occluded(vec3 q, float depth, vec2 slope) {
+bool sample_occluded(vec3 q, float depth, vec2 slope, float tolerance) {
     float sample_depth = -q.z;
     if (!(sample_depth > 0.0)) {
         return false;
@@ -31,8 +35,10 @@ bool sample_occluded(vec3 q, float depth, vec2 slope) {
         return false;
     }
     float perspective = sample_depth / depth;
+    // The relative 1e-5 covers f32 rounding wherever depth is finer than that; `tolerance`
+    // takes over where the depth format is coarser (D16, or standard Z far away).
     float bias = 0.5 * (abs(slope.x) + abs(slope.y)) * perspective * perspective
-               + 1e-5 * sample_depth;
+               + max(1e-5 * sample_depth, tolerance + depth_error(stored));
     return sample_depth - stored > bias && depth - stored < pc.radius;
 }
 

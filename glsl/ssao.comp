@@ -12,6 +12,7 @@
 #include "sampling.glsl"
 #include "normal.glsl"
 #include "occlusion_test.glsl"
+#include "depth_error.glsl"
 
 const float GOLDEN_ANGLE = 2.39996322972865;
 
@@ -20,6 +21,7 @@ float sphere_visibility(ivec2 pixel, float depth) {
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     vec2 slope = depth_slope(pixel, depth, pc.extent).slope;
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
+    float tolerance = point_tolerance(depth);
     uint pairs = pc.samples / 2u;
     uint occluded = 0u;
     for (uint i = 0u; i < pairs; ++i) {
@@ -31,8 +33,8 @@ float sphere_visibility(ivec2 pixel, float depth) {
         // More samples near the centre, where occluders matter most.
         float t = shifted(radical_inverse2(i + 1u), pc.jitter_noise);
         vec3 offset = direction * (pc.radius * mix(0.1, 1.0, t * t));
-        occluded += uint(sample_occluded(position + offset, depth, slope));
-        occluded += uint(sample_occluded(position - offset, depth, slope));
+        occluded += uint(sample_occluded(position + offset, depth, slope, tolerance));
+        occluded += uint(sample_occluded(position - offset, depth, slope, tolerance));
     }
     float fraction = float(occluded) / float(pc.samples);
     return clamp(1.0 - 2.0 * max(0.0, fraction - 0.5), 0.0, 1.0);

@@ -19,6 +19,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::noise::FrameNoise;
@@ -69,6 +70,8 @@ pub struct ChainFrame {
     pub proj_scale: [f32; 2],
     /// The frame's sample-pattern offsets ([`FrameNoise::of_frame`]).
     pub noise: FrameNoise,
+    /// The largest error of the frame's linear depth (from the depth format and `mapping`).
+    pub depth_error: DepthError,
 }
 
 /// One method's result, ready for any access the owner declares next (a copy out).
@@ -437,7 +440,13 @@ impl AoChain {
         };
         for &method in &settings.methods {
             let kernel = ao.kernel(method, settings.tile).ok_or_else(missing)?;
-            let constants = settings.constants_for(method, extent, frame.proj_scale, frame.noise);
+            let constants = settings.constants_for(
+                method,
+                extent,
+                frame.proj_scale,
+                frame.noise,
+                frame.depth_error,
+            );
             let uses = AoKernel::uses((linear, raw));
             // SAFETY: per the function's contract; the kernel was made for these images.
             unsafe {

@@ -53,6 +53,7 @@ use ash::vk;
 use glam::Mat4;
 
 use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
+use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::noise::FrameNoise;
@@ -463,6 +464,11 @@ impl EngineAo {
             mapping,
             proj_scale,
             noise: FrameNoise::of_frame(input.frame_index),
+            depth_error: if self.depth.format == LINEAR_DEPTH_FORMAT {
+                DepthError::linear()
+            } else {
+                DepthError::stored(self.depth.format, &mapping)
+            },
         };
         let view = self.view;
         // SAFETY: per the function's contract, `cmd` is recording outside a render pass.

@@ -13,6 +13,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
+use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::noise::FrameNoise;
@@ -207,10 +208,13 @@ impl Frame {
         let device = self.ctx.device().clone();
         let settings = self.settings;
         let view_proj = (settings.render_matrix() * settings.camera.view_rotation()).as_mat4();
+        let mapping = settings.projection.depth_mapping();
         let chain_frame = ChainFrame {
-            mapping: settings.projection.depth_mapping(),
+            mapping,
             proj_scale: settings.proj_scale(),
             noise: FrameNoise::of_frame(self.frame_index),
+            // The prepass's D32, or stored values handed in as f32: float rounding alone.
+            depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
         };
         // The view inside the guard band: what every output holds.
         let crop = vk::Rect2D {

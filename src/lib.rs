@@ -91,6 +91,7 @@
 #[cfg(feature = "lab")]
 pub mod bench;
 pub mod chain;
+pub mod depth_error;
 pub mod engine;
 pub mod error;
 pub mod frame;

@@ -5,6 +5,7 @@
 use ash::vk;
 use glam::DMat4;
 
+use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::{CountSlot, Method, SampleCount};
 use crate::noise::FrameNoise;
@@ -247,24 +248,29 @@ impl AoSettings {
         }
     }
 
-    /// The push constants of `method`'s kernel for a rendered image (frame index 0).
+    /// The push constants of `method`'s kernel for a rendered image (frame index 0, D32
+    /// depth).
     pub fn constants(&self, method: Method, frame: &FrameSettings) -> AoConstants {
+        let mapping = frame.projection.depth_mapping();
         self.constants_for(
             method,
             frame.render_extent(),
             frame.proj_scale(),
             FrameNoise::default(),
+            DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
         )
     }
 
     /// The push constants of `method`'s kernel for an image of `extent` under a projection
-    /// with x and y scales `proj_scale`, in a frame with `noise`.
+    /// with x and y scales `proj_scale`, in a frame with `noise`, reading depth with
+    /// `depth_error`.
     pub fn constants_for(
         &self,
         method: Method,
         extent: vk::Extent2D,
         proj_scale: [f32; 2],
         noise: FrameNoise,
+        depth_error: DepthError,
     ) -> AoConstants {
         let steps = match self.count(method) {
             SampleCount::Horizons(steps) => steps,
@@ -283,6 +289,8 @@ impl AoSettings {
             sin_bias: self.bias_degrees.to_radians().sin() as f32,
             rotation_noise: noise.rotation,
             jitter_noise: noise.jitter,
+            depth_error_sq: depth_error.sq,
+            depth_error_lin: depth_error.lin,
         }
     }
 }

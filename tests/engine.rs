@@ -1512,3 +1512,145 @@ fn bad_host_images_are_refused_before_anything_is_created() {
     drop(ctx);
     boxes.finish();
 }
+
+/// The stored depth of a plane through (0, 0, -distance) whose normal leans from the view
+/// axis by `tilt_degrees` (about the x axis), seen through every pixel centre of a view of
+/// `extent` under `projection`.
+fn tilted_plane(
+    projection: &Projection,
+    extent: vk::Extent2D,
+    distance: f64,
+    tilt_degrees: f64,
+) -> Vec<f32> {
+    let (w, h) = (f64::from(extent.width), f64::from(extent.height));
+    let m = projection.matrix(w / h);
+    let (sx, sy) = (m.x_axis.x, -m.y_axis.y);
+    let t = tilt_degrees.to_radians();
+    let normal = glam::DVec3::new(0.0, t.sin(), t.cos());
+    let mapping = projection.depth_mapping();
+    (0..extent.width * extent.height)
+        .map(|i| {
+            let (x, y) = (f64::from(i % extent.width), f64::from(i / extent.width));
+            let ndc = (2.0 * (x + 0.5) / w - 1.0, 2.0 * (y + 0.5) / h - 1.0);
+            let ray = glam::DVec3::new(ndc.0 / sx, -ndc.1 / sy, -1.0);
+            let l = normal.dot(glam::DVec3::new(0.0, 0.0, -distance)) / normal.dot(ray);
+            mapping.depth_of(l) as f32
+        })
+        .collect()
+}
+
+#[test]
+fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 96,
+        height: 64,
+    };
+    let pixels = (extent.width * extent.height) as usize;
+    // The standard-Z projection of the report: near 0.1, far 50, where D16 is coarsest.
+    let projection = Projection {
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: Far::Finite(50.0),
+        reverse_z: false,
+    };
+    let methods = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    let ctx = engine.vkao_context();
+    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+    let outputs: Vec<_> = methods
+        .iter()
+        .map(|_| {
+            engine.image(
+                vk::Format::R32_SFLOAT,
+                extent,
+                output_usage,
+                vk::ImageAspectFlags::COLOR,
+            )
+        })
+        .collect();
+    let readback = engine.buffer(
+        (pixels * 4 * methods.len()) as u64,
+        vk::BufferUsageFlags::TRANSFER_DST,
+    );
+    let mut failures = Vec::new();
+    for format in [
+        vk::Format::D16_UNORM,
+        vk::Format::D24_UNORM_S8_UINT,
+        vk::Format::D32_SFLOAT,
+    ] {
+        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+        let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+        let aspect = if format == vk::Format::D24_UNORM_S8_UINT {
+            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+        } else {
+            vk::ImageAspectFlags::DEPTH
+        };
+        let config = EngineConfig {
+            view: None,
+            settings: AoSettings {
+                methods: methods.to_vec(),
+                radius: 1.0,
+                blur_radius: 0,
+                ..AoSettings::default()
+            },
+            output: OutputWrite::Store,
+        };
+        let host_outputs: Vec<HostImage> = outputs
+            .iter()
+            .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, output_usage))
+            .collect();
+        // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+        let mut ao = unsafe {
+            EngineAo::new(
+                &ctx,
+                config,
+                host(depth, format, extent, usage),
+                &host_outputs,
+            )
+        }
+        .unwrap();
+        for distance in [1.0, 3.0, 8.0, 20.0, 45.0] {
+            for tilt in [0.0, 30.0, 60.0, 75.0] {
+                let stored = tilted_plane(&projection, extent, distance, tilt);
+                let (_, bytes) = quantised(format, &stored);
+                let upload = engine.upload(&bytes);
+                let cmd = engine.begin();
+                engine.record_depth_upload(cmd, upload.0, depth.0, extent, aspect);
+                let aspect_ratio = f64::from(extent.width) / f64::from(extent.height);
+                let input = frame_input(projection.matrix(aspect_ratio).as_mat4(), 0);
+                // SAFETY: `cmd` is recording; the previous frame has finished.
+                unsafe {
+                    ao.record(cmd, &input).unwrap();
+                    for (i, output) in outputs.iter().enumerate() {
+                        let copy = region(extent, vk::ImageAspectFlags::COLOR)
+                            .buffer_offset((i * pixels * 4) as u64);
+                        engine.device.cmd_copy_image_to_buffer(
+                            cmd,
+                            output.0,
+                            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                            readback.0,
+                            &[copy],
+                        );
+                    }
+                }
+                engine.finish(cmd);
+                let values = engine.read(readback.1, pixels * methods.len());
+                for (method, ao_values) in methods.iter().zip(values.chunks(pixels)) {
+                    let darkest = ao_values.iter().copied().fold(1.0f32, f32::min);
+                    if darkest != 1.0 {
+                        failures.push(format!(
+                            "{format:?} {method:?} at {distance} tilted {tilt}: {darkest}"
+                        ));
+                    }
+                }
+                engine.destroy(&[upload], &[]);
+            }
+        }
+        drop(ao);
+        engine.destroy(&[], &[depth]);
+    }
+    drop(ctx);
+    engine.destroy(&[readback], &outputs);
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}

@@ -49,6 +49,10 @@ pub struct AoConstants {
     pub rotation_noise: f32,
     /// The frame's jitter offset ([`crate::noise::FrameNoise::jitter`]).
     pub jitter_noise: f32,
+    /// [`crate::depth_error::DepthError::sq`] of the frame's depth.
+    pub depth_error_sq: f32,
+    /// [`crate::depth_error::DepthError::lin`] of the frame's depth.
+    pub depth_error_lin: f32,
 }
 
 /// What runs in a method's kernel slot: its SPIR-V and the specialization constants after
@@ -178,7 +182,7 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<AoConstants>(), 52);
+        assert_eq!(std::mem::size_of::<AoConstants>(), 60);
         assert_eq!(offset_of!(AoConstants, proj_scale), 8);
         assert_eq!(offset_of!(AoConstants, radius), 16);
         assert_eq!(offset_of!(AoConstants, samples), 20);
@@ -189,5 +193,7 @@ mod tests {
         assert_eq!(offset_of!(AoConstants, sin_bias), 40);
         assert_eq!(offset_of!(AoConstants, rotation_noise), 44);
         assert_eq!(offset_of!(AoConstants, jitter_noise), 48);
+        assert_eq!(offset_of!(AoConstants, depth_error_sq), 52);
+        assert_eq!(offset_of!(AoConstants, depth_error_lin), 56);
     }
 }

@@ -87,7 +87,7 @@ mod tests {
             shaders::MEMORY_FLOOR_COMP,
             shaders::ARITHMETIC_PROBE_COMP,
         ] {
-            assert_eq!(push_constant_bytes(&words(kernel)), Some(52));
+            assert_eq!(push_constant_bytes(&words(kernel)), Some(60));
         }
         assert_eq!(push_constant_bytes(&words(shaders::BLUR_COMP)), Some(20));
         assert_eq!(
