@@ -31,6 +31,11 @@ layout(push_constant) uniform AoConstants {
     // L (L depth_error_sq + depth_error_lin): its format's rounding (src/depth_error.rs).
     float depth_error_sq;
     float depth_error_lin;
+#ifdef VKAO_NORMALS
+    // The columns of the matrix from the normal image's space to view space
+    // (normal_input.glsl); w unused.
+    vec4 normal_to_view[3];
+#endif
 } pc;
 
 #endif

@@ -22,7 +22,7 @@
 #include "depth_tile.glsl"
 #include "view.glsl"
 #include "sampling.glsl"
-#include "normal.glsl"
+#include "normal_input.glsl"
 #include "horizon.glsl"
 #include "depth_error.glsl"
 
@@ -139,8 +139,7 @@ uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
-    SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
-    vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
+    vec3 normal = shading_normal(pixel, position);
     vec3 view_dir = safe_normalize(-position);
     float rotation = pixel_rotation(pixel, pc.rotation_noise) * 0.5;
     float jitter = step_jitter(pixel);

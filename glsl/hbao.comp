@@ -13,15 +13,14 @@
 #include "depth_tile.glsl"
 #include "view.glsl"
 #include "sampling.glsl"
-#include "normal.glsl"
+#include "normal_input.glsl"
 #include "horizon.glsl"
 #include "depth_error.glsl"
 
 float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
-    SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
-    vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
+    vec3 normal = shading_normal(pixel, position);
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float jitter = step_jitter(pixel);
     float step_px = radius_px / float(pc.steps);

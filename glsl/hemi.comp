@@ -7,15 +7,20 @@
 #include "depth_tile.glsl"
 #include "view.glsl"
 #include "sampling.glsl"
-#include "normal.glsl"
+#include "normal_input.glsl"
 #include "occlusion_test.glsl"
 #include "depth_error.glsl"
 
 float hemisphere_visibility(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    // The slope makes the depth test's bias; the normal orients the hemisphere.
     SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
+#ifdef VKAO_NORMALS
+    vec3 normal = shading_normal(pixel, position);
+#else
     vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
+#endif
     // A tangent frame around the normal (any helper axis not parallel to it).
     vec3 helper = abs(normal.z) < 0.9 ? vec3(0.0, 0.0, 1.0) : vec3(1.0, 0.0, 0.0);
     vec3 tangent = normalize(cross(helper, normal));

@@ -18,13 +18,15 @@
 use std::sync::Arc;
 
 use ash::vk;
+use glam::Mat3;
 
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::noise::FrameNoise;
+use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
-use crate::passes::ao_kernel::{AoKernel, KernelCode};
+use crate::passes::ao_kernel::{AoKernel, KernelCode, KernelImages, KernelViews};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::tile::DepthTile;
@@ -59,6 +61,27 @@ pub struct ChainDesc<'a> {
     pub depth: DepthSource,
     /// Whether the owner copies the linear depth out (TRANSFER_SRC usage on it).
     pub readable_linear_depth: bool,
+    /// A normal image the size of the depth image, for settings with
+    /// [`NormalSource::Given`] (sampled; the owner tracks it in [`ChainInputs`]).
+    pub normals: Option<NormalImage>,
+}
+
+/// A normal image the chain's kernels can read.
+#[derive(Debug, Clone, Copy)]
+pub struct NormalImage {
+    /// A 2D colour view.
+    pub view: vk::ImageView,
+    /// How its texels hold normals.
+    pub encoding: NormalEncoding,
+}
+
+/// The owner's images the chain reads in one frame, by tracker id.
+#[derive(Debug, Clone, Copy)]
+pub struct ChainInputs {
+    /// The depth image the chain was created with.
+    pub depth: ResourceId,
+    /// The normal image of [`ChainDesc::normals`], if there is one.
+    pub normals: Option<ResourceId>,
 }
 
 /// What changes from frame to frame.
@@ -72,6 +95,8 @@ pub struct ChainFrame {
     pub noise: FrameNoise,
     /// The largest error of the frame's linear depth (from the depth format and `mapping`).
     pub depth_error: DepthError,
+    /// From the normal image's space to view space (the identity for view-space normals).
+    pub normal_to_view: Mat3,
 }
 
 /// One method's result, ready for any access the owner declares next (a copy out).
@@ -93,13 +118,17 @@ struct Linearization {
     image: Image,
 }
 
-/// A kernel built for one method and depth tile; kept for as long as the chain, so that
-/// settings can go back to it without a new pipeline, and a frame still in flight never
-/// loses a pipeline it uses.
+/// A kernel built for one method, depth tile and normal input; kept for as long as the
+/// chain, so that settings can go back to it without a new pipeline, and a frame still in
+/// flight never loses a pipeline it uses.
 struct CachedKernel {
     tile: DepthTile,
+    normals: Option<NormalEncoding>,
     kernel: AoKernel,
 }
+
+/// What a kernel slot needs from settings: which normals it is asked to read.
+type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>;
 
 /// The blur pipelines of one `shared_span` value, kept as [`CachedKernel`]s are.
 struct CachedBlur {
@@ -117,6 +146,7 @@ struct AoStage {
     blur_temporary: Option<Image>,
     raw: Image,
     linear_view: vk::ImageView,
+    normals: Option<NormalImage>,
 }
 
 /// The passes and intermediates of AO for one depth image.
@@ -129,6 +159,7 @@ pub struct AoChain {
     linearization: Option<Linearization>,
     /// What the kernels read: the linearisation's image, or the linear input.
     linear_view: vk::ImageView,
+    normals: Option<NormalImage>,
     settings: AoSettings,
     extent: vk::Extent2D,
 }
@@ -153,9 +184,14 @@ fn storage_image(
 }
 
 impl AoStage {
-    /// The shared images, reading linear depth from `linear_view`; kernels and blur come
-    /// with [`Self::prepare`].
-    fn new(ctx: &Arc<Context>, extent: vk::Extent2D, linear_view: vk::ImageView) -> Result<Self> {
+    /// The shared images, reading linear depth from `linear_view` (and normals from
+    /// `normals`); kernels and blur come with [`Self::prepare`].
+    fn new(
+        ctx: &Arc<Context>,
+        extent: vk::Extent2D,
+        linear_view: vk::ImageView,
+        normals: Option<NormalImage>,
+    ) -> Result<Self> {
         // The owner copies each result out of it.
         let raw = storage_image(ctx, "ao", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
         Ok(AoStage {
@@ -164,7 +200,16 @@ impl AoStage {
             blur_temporary: None,
             raw,
             linear_view,
+            normals,
         })
+    }
+
+    /// The normal encoding `settings` asks the kernels to read, if any.
+    fn normals_for(&self, settings: &AoSettings) -> Option<NormalEncoding> {
+        match settings.normals {
+            NormalSource::Given => self.normals.map(|n| n.encoding),
+            NormalSource::Depth => None,
+        }
     }
 
     /// Builds what `settings` needs and the stage does not have yet: each method's kernel
@@ -174,19 +219,21 @@ impl AoStage {
         ctx: &Arc<Context>,
         settings: &AoSettings,
         extent: vk::Extent2D,
-        code: &impl Fn(Method) -> Result<KernelCode>,
+        code: KernelCodeFn,
     ) -> Result<()> {
+        let normals = self.normals_for(settings);
         for &method in &settings.methods {
-            if self.kernel(method, settings.tile).is_none() {
-                let kernel = AoKernel::with_code(
-                    ctx,
-                    method,
-                    &code(method)?,
-                    settings.tile,
-                    (self.linear_view, self.raw.view),
-                )?;
+            if self.kernel(method, settings.tile, normals).is_none() {
+                let views = KernelViews {
+                    linear_depth: self.linear_view,
+                    output: self.raw.view,
+                    normals: self.normals.map(|n| n.view),
+                };
+                let code = code(method, normals)?;
+                let kernel = AoKernel::with_code(ctx, method, &code, settings.tile, views)?;
                 self.kernels.push(CachedKernel {
                     tile: settings.tile,
+                    normals,
                     kernel,
                 });
             }
@@ -225,10 +272,15 @@ impl AoStage {
         Ok(())
     }
 
-    fn kernel(&self, method: Method, tile: DepthTile) -> Option<&AoKernel> {
+    fn kernel(
+        &self,
+        method: Method,
+        tile: DepthTile,
+        normals: Option<NormalEncoding>,
+    ) -> Option<&AoKernel> {
         self.kernels
             .iter()
-            .find(|k| k.kernel.method() == method && k.tile == tile)
+            .find(|k| k.kernel.method() == method && k.tile == tile && k.normals == normals)
             .map(|k| &k.kernel)
     }
 
@@ -240,9 +292,17 @@ impl AoStage {
     }
 }
 
-/// Checks settings before anything is built for them.
-fn validate(ctx: &Context, settings: &AoSettings) -> Result<()> {
+/// Checks settings before anything is built for them, for a chain with or without a normal
+/// image.
+fn validate(ctx: &Context, settings: &AoSettings, has_normals: bool) -> Result<()> {
     settings.validate()?;
+    if settings.normals == NormalSource::Given && !has_normals {
+        return Err(Error::setting(
+            "normals",
+            "`depth` when no normal image is given",
+            "given",
+        ));
+    }
     if !settings.methods.is_empty() {
         settings.tile.validate(ctx.info())?;
     }
@@ -258,17 +318,17 @@ fn validate(ctx: &Context, settings: &AoSettings) -> Result<()> {
 impl AoChain {
     /// Creates the passes and images `desc` needs, after checking the settings.
     pub fn new(ctx: &Arc<Context>, desc: ChainDesc) -> Result<AoChain> {
-        Self::with_code(ctx, desc, KernelCode::of)
+        Self::with_code(ctx, desc, KernelCode::with_normals)
     }
 
     /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot.
     pub(crate) fn with_code(
         ctx: &Arc<Context>,
         desc: ChainDesc,
-        code: impl Fn(Method) -> Result<KernelCode>,
+        code: impl Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>,
     ) -> Result<AoChain> {
         let settings = desc.settings;
-        validate(ctx, settings)?;
+        validate(ctx, settings, desc.normals.is_some())?;
         let extent = desc.extent;
         let linearization = match desc.depth {
             DepthSource::Stored(depth) => {
@@ -301,6 +361,7 @@ impl AoChain {
             ao: None,
             linearization,
             linear_view,
+            normals: desc.normals,
             settings: settings.clone(),
             extent,
         };
@@ -309,17 +370,18 @@ impl AoChain {
     }
 
     /// Builds what `settings` needs that the chain does not have yet.
-    fn prepare(
-        &mut self,
-        settings: &AoSettings,
-        code: &impl Fn(Method) -> Result<KernelCode>,
-    ) -> Result<()> {
+    fn prepare(&mut self, settings: &AoSettings, code: KernelCodeFn) -> Result<()> {
         if settings.methods.is_empty() {
             return Ok(());
         }
         let ao = match &mut self.ao {
             Some(ao) => ao,
-            empty => empty.insert(AoStage::new(&self.ctx, self.extent, self.linear_view)?),
+            empty => empty.insert(AoStage::new(
+                &self.ctx,
+                self.extent,
+                self.linear_view,
+                self.normals,
+            )?),
         };
         ao.prepare(&self.ctx, settings, self.extent, code)
     }
@@ -330,8 +392,8 @@ impl AoChain {
     /// uses is destroyed. Methods get their own kernels (not the measurement code of
     /// [`Self::with_code`]).
     pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
-        validate(&self.ctx, settings)?;
-        self.prepare(settings, &KernelCode::of)?;
+        validate(&self.ctx, settings, self.normals.is_some())?;
+        self.prepare(settings, &KernelCode::with_normals)?;
         self.settings = settings.clone();
         Ok(())
     }
@@ -389,8 +451,8 @@ impl AoChain {
 
     /// Records every pass: linearisation (if any), then each method's kernel and blur,
     /// calling `each_result` with each method's result before the next method reuses the
-    /// intermediates. `depth` tracks the depth image the chain was created with; returns
-    /// the id of the linear depth the kernels read (`depth` itself for linear input).
+    /// intermediates. `inputs` track the images the chain was created with; returns the id
+    /// of the linear depth the kernels read (the depth itself for linear input).
     ///
     /// # Safety
     /// `rec` records on the chain's device, outside a render pass; the depth image is alive
@@ -398,11 +460,12 @@ impl AoChain {
     pub unsafe fn record(
         &self,
         rec: &mut Recorder,
-        depth: ResourceId,
+        inputs: ChainInputs,
         frame: &ChainFrame,
         mut each_result: impl FnMut(&mut Recorder, ChainResult) -> Result<()>,
     ) -> Result<ResourceId> {
         let extent = self.extent;
+        let depth = inputs.depth;
         let linear = match &self.linearization {
             Some(l) => {
                 let linear = l.image.track(rec.tracker, "linear depth", Access::Nothing);
@@ -438,8 +501,16 @@ impl AoChain {
             }
             (_, None) => return Err(missing()),
         };
+        let normals = ao.normals_for(settings);
+        let images = KernelImages {
+            linear_depth: linear,
+            output: raw,
+            normals: inputs.normals,
+        };
         for &method in &settings.methods {
-            let kernel = ao.kernel(method, settings.tile).ok_or_else(missing)?;
+            let kernel = ao
+                .kernel(method, settings.tile, normals)
+                .ok_or_else(missing)?;
             let constants = settings.constants_for(
                 method,
                 extent,
@@ -447,11 +518,11 @@ impl AoChain {
                 frame.noise,
                 frame.depth_error,
             );
-            let uses = AoKernel::uses((linear, raw));
+            let uses = kernel.uses(images);
             // SAFETY: per the function's contract; the kernel was made for these images.
             unsafe {
                 rec.pass(PassId::Kernel(method), &uses, |cmd, tracker| {
-                    kernel.record(cmd, tracker, (linear, raw), &constants)
+                    kernel.record(cmd, tracker, images, &constants, frame.normal_to_view)
                 })?;
             }
             if let Some((passes, ids)) = &blur {

@@ -50,13 +50,16 @@
 use std::sync::Arc;
 
 use ash::vk;
-use glam::Mat4;
+use glam::{Mat3, Mat4};
 
-use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
+use crate::chain::{
+    AoChain, ChainDesc, ChainFrame, ChainInputs, ChainResult, DepthSource, NormalImage,
+};
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::noise::FrameNoise;
+use crate::normals::NormalEncoding;
 use crate::pass_id::PassId;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::output::{output_shader, Combine, OutputPass};
@@ -123,6 +126,34 @@ pub struct EngineConfig {
     pub settings: AoSettings,
     /// How the outputs are written.
     pub output: OutputWrite,
+    /// The host's normal image (G-buffer normals), read by hemi, hbao and gtao in place of
+    /// normals reconstructed from depth while `settings.normals` is
+    /// [`NormalSource::Given`](crate::normals::NormalSource::Given). `None`: normals from
+    /// depth only.
+    pub normals: Option<NormalsInput>,
+}
+
+/// A host's normal image: the size of the depth image, SAMPLED usage, read with an
+/// unfiltered fetch at each depth pixel.
+#[derive(Debug, Clone, Copy)]
+pub struct NormalsInput {
+    /// The image (a colour format of `encoding`, [`NormalEncoding::formats`]).
+    pub image: HostImage,
+    /// How its texels hold normals.
+    pub encoding: NormalEncoding,
+}
+
+/// The normal image's state and space in one frame.
+#[derive(Debug, Clone, Copy)]
+pub struct NormalsFrame {
+    /// Its state on entry (and on exit): vkao samples it in compute, in the same layout
+    /// unless that is not a read layout (then in READ_ONLY_OPTIMAL, or GENERAL without
+    /// synchronization2), and hands it back as it came.
+    pub state: HostState,
+    /// From the normals' space to vkao's view space (x right, y up, z towards the viewer):
+    /// the identity for such view-space normals, the view matrix's rotation for world-space
+    /// ones, a flip for a y-down view space.
+    pub to_view: Mat3,
 }
 
 /// What changes every frame.
@@ -144,6 +175,9 @@ pub struct FrameInput {
     pub output_state: HostState,
     /// Where each output must be on exit.
     pub output_final: HostState,
+    /// The normal image's state and space, when `EngineConfig::normals` gave one (`None`
+    /// then is an error).
+    pub normals: Option<NormalsFrame>,
 }
 
 /// The GPU times of one frame recorded with an [`EngineAo`].
@@ -169,6 +203,7 @@ pub struct EngineAo {
     chain: AoChain,
     ctx: Arc<Context>,
     depth: HostImage,
+    normals: Option<HostImage>,
     view: vk::Rect2D,
     timer: Timer,
     /// Frames recorded so far.
@@ -302,6 +337,24 @@ fn check_output(
     Ok(combine)
 }
 
+/// Checks the host's normal image: the depth's size, a format of its encoding, SAMPLED.
+fn check_normals(normals: &NormalsInput, extent: vk::Extent2D) -> Result<NormalImage> {
+    let image = &normals.image;
+    if image.extent != extent {
+        return invalid(format!(
+            "the normal image is {}x{}, the depth {}x{}",
+            image.extent.width, image.extent.height, extent.width, extent.height
+        ));
+    }
+    normals.encoding.check_format(image.format)?;
+    let why = "the kernels sample it";
+    require_usage("normal", image, vk::ImageUsageFlags::SAMPLED, why)?;
+    Ok(NormalImage {
+        view: image.view,
+        encoding: normals.encoding,
+    })
+}
+
 impl EngineAo {
     /// Creates the passes and intermediates for `depth` and one output per method of
     /// `config.settings.methods`, in that order, binding their views. Formats, sizes and
@@ -332,6 +385,10 @@ impl EngineAo {
         }
         let source = depth_source(&depth)?;
         let view = view_rect(config.view, depth.extent)?;
+        let normals = match config.normals {
+            Some(normals) => Some(check_normals(&normals, depth.extent)?),
+            None => None,
+        };
         // Everything is checked before anything is created.
         let combines = outputs
             .iter()
@@ -344,6 +401,7 @@ impl EngineAo {
                 extent: depth.extent,
                 depth: source,
                 readable_linear_depth: false,
+                normals,
             },
         )?;
         let ao_view = chain.result_view().ok_or_else(|| {
@@ -363,6 +421,7 @@ impl EngineAo {
             outputs,
             ctx: ctx.clone(),
             depth,
+            normals: config.normals.map(|n| n.image),
             view,
             timer: Timer::new(ctx, Self::most_passes(settings.methods.len()))?,
             chain,
@@ -440,6 +499,22 @@ impl EngineAo {
             barrier_aspect(self.depth.format),
             host_depth,
         );
+        let normals = match (self.normals, input.normals) {
+            (Some(image), Some(frame)) => {
+                let host = frame.state.access();
+                let id = tracker.track_image(
+                    "host normals",
+                    image.image,
+                    vk::ImageAspectFlags::COLOR,
+                    host,
+                );
+                Some((id, host, frame.to_view))
+            }
+            (Some(_), None) => {
+                return invalid("FrameInput::normals is missing for the normal image".into())
+            }
+            (None, _) => None,
+        };
         let host_output = input.output_state.access();
         let outputs: Vec<_> = self
             .outputs
@@ -469,6 +544,7 @@ impl EngineAo {
             } else {
                 DepthError::stored(self.depth.format, &mapping)
             },
+            normal_to_view: normals.map_or(Mat3::IDENTITY, |(_, _, to_view)| to_view),
         };
         let view = self.view;
         // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
@@ -515,14 +591,21 @@ impl EngineAo {
                 }
             }
         };
+        let inputs = ChainInputs {
+            depth,
+            normals: normals.map(|(id, _, _)| id),
+        };
         // SAFETY: per the function's contract; the chain's images live as long as `self`.
-        unsafe { self.chain.record(&mut rec, depth, &frame, write_result)? };
-        // Hand the host images back: the outputs as asked, the depth as it came.
+        unsafe { self.chain.record(&mut rec, inputs, &frame, write_result)? };
+        // Hand the host images back: the outputs as asked, depth and normals as they came.
         let mut hand_back: Vec<Use> = outputs
             .iter()
             .map(|&(_, id)| Use::keep(id, input.output_final.access()))
             .collect();
         hand_back.push(Use::keep(depth, host_depth));
+        if let Some((id, host, _)) = normals {
+            hand_back.push(Use::keep(id, host));
+        }
         // SAFETY: as above.
         unsafe { rec.hand_over(&hand_back) };
         self.recorded += 1;

@@ -10,17 +10,23 @@
 use std::sync::Arc;
 
 use ash::vk;
+use glam::Mat3;
 use gpu_allocator::MemoryLocation;
 
-use crate::chain::{AoChain, ChainDesc, ChainFrame, ChainResult, DepthSource};
+use crate::chain::{
+    AoChain, ChainDesc, ChainFrame, ChainInputs, ChainResult, DepthSource, NormalImage,
+};
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::noise::FrameNoise;
+use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
 use crate::passes::ao_kernel::KernelCode;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
-use crate::passes::prepass::{create_depth_image, DepthPrepass};
+use crate::passes::prepass::{
+    create_depth_image, create_normal_image, DepthPrepass, PrepassTargets,
+};
 use crate::scene::Mesh;
 pub use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::recorder::{check, declare, Recorder, Use};
@@ -40,6 +46,9 @@ pub struct FrameResult {
     pub ao: Vec<(Method, Vec<f32>)>,
     /// GPU time of each pass.
     pub pass_times: Vec<PassTime>,
+    /// The prepass's geometric normals (view space, unit length; zero where no geometry is
+    /// seen) when the settings ask for given normals.
+    pub normals: Option<Vec<[f32; 3]>>,
 }
 
 /// Which depth image the chain's linearisation reads.
@@ -59,6 +68,8 @@ pub struct Frame {
     chain: AoChain,
     prepass: DepthPrepass,
     depth: Image,
+    /// The prepass's normals, with their readback, for [`NormalSource::Given`].
+    normals: Option<(Image, Buffer)>,
     /// Stored depth values handed in, created on the first [`Frame::render_from_depth`].
     upload: Option<Image>,
     bound: Bound,
@@ -70,12 +81,17 @@ pub struct Frame {
     submitter: Submitter,
 }
 
-fn readback_buffer(ctx: &Arc<Context>, name: &str, extent: vk::Extent2D) -> Result<Buffer> {
+fn readback_buffer(
+    ctx: &Arc<Context>,
+    name: &str,
+    extent: vk::Extent2D,
+    texel_bytes: u64,
+) -> Result<Buffer> {
     let pixels = u64::from(extent.width) * u64::from(extent.height);
     Buffer::new(
         ctx,
         name,
-        pixels * 4,
+        pixels * texel_bytes,
         vk::BufferUsageFlags::TRANSFER_DST,
         MemoryLocation::GpuToCpu,
     )
@@ -90,7 +106,7 @@ impl Frame {
         settings: FrameSettings,
         ao_settings: AoSettings,
     ) -> Result<Frame> {
-        Self::with_code(ctx, mesh, settings, ao_settings, KernelCode::of)
+        Self::with_code(ctx, mesh, settings, ao_settings, KernelCode::with_normals)
     }
 
     /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot (the
@@ -100,11 +116,19 @@ impl Frame {
         mesh: &Mesh,
         settings: FrameSettings,
         ao_settings: AoSettings,
-        code: impl Fn(Method) -> Result<KernelCode>,
+        code: impl Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>,
     ) -> Result<Frame> {
         settings.validate(ctx)?;
         let extent = settings.render_extent();
         let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::empty())?;
+        let normals = if ao_settings.normals == NormalSource::Given {
+            let image = create_normal_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
+            // RGBA16F: 8 bytes a texel.
+            let readback = readback_buffer(ctx, "normal readback", settings.extent(), 8)?;
+            Some((image, readback))
+        } else {
+            None
+        };
         let chain = AoChain::with_code(
             ctx,
             ChainDesc {
@@ -112,13 +136,20 @@ impl Frame {
                 extent,
                 depth: DepthSource::Stored(depth.view),
                 readable_linear_depth: true,
+                normals: normals.as_ref().map(|(image, _)| NormalImage {
+                    view: image.view,
+                    encoding: NormalEncoding::Xyz,
+                }),
             },
             code,
         )?;
         let ao_readbacks = ao_settings
             .methods
             .iter()
-            .map(|m| readback_buffer(ctx, &format!("{} readback", m.name()), settings.extent()))
+            .map(|m| {
+                let name = format!("{} readback", m.name());
+                readback_buffer(ctx, &name, settings.extent(), 4)
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(Frame {
             ctx: ctx.clone(),
@@ -126,12 +157,19 @@ impl Frame {
             // The prepass (or the depth upload), then the chain's passes.
             timer: Timer::new(ctx, 1 + chain.passes().len() as u32)?,
             chain,
-            prepass: DepthPrepass::new(ctx, mesh, settings.camera.eye, &settings.projection)?,
+            prepass: DepthPrepass::new(
+                ctx,
+                mesh,
+                settings.camera.eye,
+                &settings.projection,
+                normals.is_some(),
+            )?,
             depth,
+            normals,
             upload: None,
             bound: Bound::Prepass,
             frame_index: 0,
-            depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent())?,
+            depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent(), 4)?,
             ao_readbacks,
             submitter: Submitter::new(ctx)?,
         })
@@ -155,6 +193,12 @@ impl Frame {
     /// depth image leaves NaN, infinities and values outside [0, 1] undefined): such values
     /// are background.
     pub fn render_from_depth(&mut self, depth: &[f32]) -> Result<FrameResult> {
+        if self.normals.is_some() {
+            return Err(Error::invalid(
+                "depth buffer",
+                "a depth buffer handed in comes without normals: render it with normals from depth",
+            ));
+        }
         let extent = self.settings.render_extent();
         let pixels = extent.width as usize * extent.height as usize;
         if depth.len() != pixels {
@@ -207,7 +251,8 @@ impl Frame {
     fn record_and_run(&mut self, upload: Option<&Buffer>) -> Result<FrameResult> {
         let device = self.ctx.device().clone();
         let settings = self.settings;
-        let view_proj = (settings.render_matrix() * settings.camera.view_rotation()).as_mat4();
+        let view_rotation = settings.camera.view_rotation();
+        let view_proj = (settings.render_matrix() * view_rotation).as_mat4();
         let mapping = settings.projection.depth_mapping();
         let chain_frame = ChainFrame {
             mapping,
@@ -215,6 +260,8 @@ impl Frame {
             noise: FrameNoise::of_frame(self.frame_index),
             // The prepass's D32, or stored values handed in as f32: float rounding alone.
             depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
+            // The prepass writes normals in view space.
+            normal_to_view: Mat3::IDENTITY,
         };
         // The view inside the guard band: what every output holds.
         let crop = vk::Rect2D {
@@ -230,6 +277,7 @@ impl Frame {
             chain,
             timer,
             depth: depth_image,
+            normals: normal_image,
             upload: upload_image,
             depth_readback,
             ao_readbacks,
@@ -248,6 +296,9 @@ impl Frame {
             // submission, which run() waits on.
             // SAFETY: as just said.
             unsafe { rec.timer.reset(cmd) };
+            let normals = normal_image
+                .as_ref()
+                .map(|(image, _)| (image.track(rec.tracker, "normals", Access::Nothing), image));
             let depth = match (upload, upload_image.as_ref()) {
                 (Some(buffer), Some(image)) => {
                     let id = image.track(rec.tracker, "stored depth", Access::Nothing);
@@ -271,12 +322,18 @@ impl Frame {
                 }
                 _ => {
                     let id = depth_image.track(rec.tracker, "depth", Access::Nothing);
-                    let draw = |cmd, tracker: &mut BarrierTracker| {
-                        // SAFETY: as above; `id` tracks `depth_image`.
-                        unsafe { prepass.record(cmd, tracker, id, depth_image, view_proj) }
+                    let targets = PrepassTargets {
+                        depth: (id, depth_image),
+                        normals,
                     };
+                    let rotation = view_rotation.as_mat4();
+                    let draw = |cmd, tracker: &mut BarrierTracker| {
+                        // SAFETY: as above; the targets' ids track their images.
+                        unsafe { prepass.record(cmd, tracker, &targets, view_proj, rotation) }
+                    };
+                    let uses = DepthPrepass::uses(&targets);
                     // SAFETY: as above.
-                    unsafe { rec.pass(PassId::Prepass, &DepthPrepass::uses(id), draw)? };
+                    unsafe { rec.pass(PassId::Prepass, &uses, draw)? };
                     id
                 }
             };
@@ -289,8 +346,18 @@ impl Frame {
                 // SAFETY: as above; the result's image is the chain's.
                 unsafe { record_readback(rec.device, rec.cmd, rec.tracker, image, buffer, crop) }
             };
-            // SAFETY: as above; `depth` tracks the image the chain's linearisation is bound to.
-            let linear = unsafe { chain.record(&mut rec, depth, &chain_frame, read_back)? };
+            let inputs = ChainInputs {
+                depth,
+                normals: normals.map(|(id, _)| id),
+            };
+            // SAFETY: as above; the inputs track the images the chain is bound to.
+            let linear = unsafe { chain.record(&mut rec, inputs, &chain_frame, read_back)? };
+            if let (Some((id, image)), Some((_, buffer))) = (normals, normal_image.as_ref()) {
+                // SAFETY: as above.
+                unsafe {
+                    record_readback(rec.device, rec.cmd, rec.tracker, (id, image), buffer, crop)?
+                };
+            }
             let linear_image = chain.linear_depth().ok_or_else(|| {
                 Error::Invariant("the frame's chain has no linear depth image".into())
             })?;
@@ -313,10 +380,15 @@ impl Frame {
             .zip(ao_readbacks.iter())
             .map(|(method, buffer)| Ok((method, read_floats(buffer)?)))
             .collect::<Result<Vec<_>>>()?;
+        let normals = match normal_image {
+            Some((_, buffer)) => Some(read_half_normals(buffer)?),
+            None => None,
+        };
         Ok(FrameResult {
             linear_depth: read_floats(depth_readback)?,
             ao,
             pass_times: timer.read()?,
+            normals,
         })
     }
 }
@@ -356,6 +428,16 @@ pub unsafe fn record_readback(
         tracker.record(device, cmd);
     }
     Ok(())
+}
+
+/// The xyz of the RGBA16F texels of a host-visible buffer whose GPU writes have completed.
+fn read_half_normals(buffer: &Buffer) -> Result<Vec<[f32; 3]>> {
+    let half = |b: &[u8]| half::f16::from_bits(u16::from_ne_bytes([b[0], b[1]])).to_f32();
+    Ok(buffer
+        .mapped()?
+        .chunks_exact(8)
+        .map(|t| [half(&t[0..2]), half(&t[2..4]), half(&t[4..6])])
+        .collect())
 }
 
 /// The f32 values of a host-visible buffer whose GPU writes have completed.

@@ -45,7 +45,7 @@
 //!         &HostOptions::default())?
 //! };
 //! let settings = AoSettings { methods: vec![Method::Gtao], radius: 0.5, ..AoSettings::default() };
-//! let config = EngineConfig { view: None, settings, output: OutputWrite::Store };
+//! let config = EngineConfig { view: None, settings, output: OutputWrite::Store, normals: None };
 //! // SAFETY: `depth` (SAMPLED usage) and `ao_image` (STORAGE usage) are the host's live
 //! // images, described as created, and outlive `ao`.
 //! let mut ao = unsafe { EngineAo::new(&ctx, config, host.depth, &[host.ao_image])? };
@@ -66,6 +66,7 @@
 //!     },
 //!     output_state: sampled_by_lighting, // last frame's lighting read it
 //!     output_final: sampled_by_lighting,
+//!     normals: None,
 //! };
 //! // SAFETY: `cmd` is recording outside a render pass and the last frame has finished.
 //! unsafe { ao.record(host.cmd, &input)? };
@@ -97,6 +98,7 @@ pub mod error;
 pub mod frame;
 pub mod method;
 pub mod noise;
+pub mod normals;
 #[cfg(feature = "lab")]
 pub mod output;
 pub mod pass_id;

@@ -68,6 +68,9 @@ pub struct MethodSpec {
     pub name: &'static str,
     /// SPIR-V of the screen-space kernel; `None` for the CPU-side reference.
     pub shader: Option<&'static [u8]>,
+    /// SPIR-V of the kernel reading its normals from a normal image; `None` for a method
+    /// that uses no normal (ssao) and for the reference.
+    pub normals_shader: Option<&'static [u8]>,
     /// Which count of the settings the kernel reads.
     pub count: CountSlot,
     /// Whether the radius in pixels is clamped to `max_radius_px` (the horizon methods,
@@ -97,7 +100,7 @@ impl Method {
     pub const fn spec(self) -> MethodSpec {
         const fn kernel(
             name: &'static str,
-            shader: &'static [u8],
+            (shader, normals_shader): (&'static [u8], Option<&'static [u8]>),
             count: CountSlot,
             plot_rgb: [u8; 3],
         ) -> MethodSpec {
@@ -105,6 +108,7 @@ impl Method {
             MethodSpec {
                 name,
                 shader: Some(shader),
+                normals_shader,
                 count,
                 clamps_radius_px: horizons,
                 limit: None,
@@ -114,24 +118,35 @@ impl Method {
         match self {
             Method::Ssao => kernel(
                 "ssao",
-                shaders::SSAO_COMP,
+                (shaders::SSAO_COMP, None),
                 CountSlot::Samples,
                 [214, 39, 40],
             ),
             Method::Hemi => kernel(
                 "hemi",
-                shaders::HEMI_COMP,
+                (shaders::HEMI_COMP, Some(shaders::HEMI_COMP_NORMALS)),
                 CountSlot::Samples,
                 [255, 127, 14],
             ),
-            Method::Hbao => kernel("hbao", shaders::HBAO_COMP, CountSlot::Hbao, [44, 160, 44]),
+            Method::Hbao => kernel(
+                "hbao",
+                (shaders::HBAO_COMP, Some(shaders::HBAO_COMP_NORMALS)),
+                CountSlot::Hbao,
+                [44, 160, 44],
+            ),
             Method::Gtao => MethodSpec {
                 limit: Some(SampleCount::Horizons(HorizonSteps::new(32, 32))),
-                ..kernel("gtao", shaders::GTAO_COMP, CountSlot::Gtao, [31, 119, 180])
+                ..kernel(
+                    "gtao",
+                    (shaders::GTAO_COMP, Some(shaders::GTAO_COMP_NORMALS)),
+                    CountSlot::Gtao,
+                    [31, 119, 180],
+                )
             },
             Method::Reference => MethodSpec {
                 name: "reference",
                 shader: None,
+                normals_shader: None,
                 count: CountSlot::Rays,
                 clamps_radius_px: false,
                 limit: None,

@@ -9,6 +9,7 @@ use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::{CountSlot, Method, SampleCount};
 use crate::noise::FrameNoise;
+use crate::normals::NormalSource;
 use crate::passes::ao_kernel::AoConstants;
 use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
 use crate::passes::tile::DepthTile;
@@ -154,6 +155,9 @@ pub struct AoSettings {
     pub blur_radius: u32,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
+    /// Where hemi, hbao and gtao take normals from: reconstructed from depth, or a normal
+    /// image (the engine's, or in vkao's own frame its prepass's geometric normals).
+    pub normals: NormalSource,
 }
 
 impl Default for AoSettings {
@@ -177,6 +181,7 @@ impl AoSettings {
             bias_degrees: 0.0,
             blur_radius: DEFAULT_BLUR_RADIUS,
             tile: DepthTile::default(),
+            normals: NormalSource::Depth,
         }
     }
 

@@ -25,6 +25,8 @@ pub const SPEC_PROBE_CLASS: u32 = 4;
 pub const SPEC_SHARED_SPAN: u32 = 0;
 /// Specialization constant: whether the output pass multiplies the value already there.
 pub const SPEC_MULTIPLY: u32 = 0;
+/// Specialization constant: how the normal image encodes a normal (kernels with normals).
+pub const SPEC_NORMAL_ENCODING: u32 = 5;
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
@@ -39,6 +41,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_SHARED_SPAN", SPEC_SHARED_SPAN),
     ("OUTPUT_GROUP", OUTPUT_GROUP),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
+    ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
 ];
 
 /// Macro definitions of one variant: `(name, value)`.
@@ -50,12 +53,24 @@ pub type Variants = &'static [(&'static str, VariantMacros)];
 /// Entry points compiled more than once, each time with extra macros: `(file, variants)`.
 /// The variant of `output.comp` with suffix `R8` is the constant `OUTPUT_COMP_R8`. Files not
 /// listed compile once, under their own name.
-pub const VARIANTS: &[(&str, Variants)] = &[(
-    "output.comp",
-    &[
-        ("R8", &[("OUTPUT_FORMAT", "r8")]),
-        ("R16F", &[("OUTPUT_FORMAT", "r16f")]),
-        ("R32F", &[("OUTPUT_FORMAT", "r32f")]),
-        ("RGBA16F", &[("OUTPUT_FORMAT", "rgba16f")]),
-    ],
-)];
+pub const VARIANTS: &[(&str, Variants)] = &[
+    (
+        "output.comp",
+        &[
+            ("R8", &[("OUTPUT_FORMAT", "r8")]),
+            ("R16F", &[("OUTPUT_FORMAT", "r16f")]),
+            ("R32F", &[("OUTPUT_FORMAT", "r32f")]),
+            ("RGBA16F", &[("OUTPUT_FORMAT", "rgba16f")]),
+        ],
+    ),
+    // The kernels that use a normal, also reading it from a normal image.
+    ("hemi.comp", WITH_AND_WITHOUT_NORMALS),
+    // The prepass, also handing view positions to prepass_normals.frag.
+    ("prepass.vert", WITH_AND_WITHOUT_NORMALS),
+    ("hbao.comp", WITH_AND_WITHOUT_NORMALS),
+    ("gtao.comp", WITH_AND_WITHOUT_NORMALS),
+];
+
+/// The plain shader, and `_NORMALS` with normals (read from an image by the kernels,
+/// written by the prepass).
+const WITH_AND_WITHOUT_NORMALS: Variants = &[("", &[]), ("NORMALS", &[("VKAO_NORMALS", "1")])];

@@ -739,3 +739,35 @@ fn help_explains_every_flag() {
     let top = vkao(&["--help"]);
     assert!(String::from_utf8_lossy(&top.stdout).contains("`courtyard`"));
 }
+
+#[test]
+fn geometric_normals_are_a_flag_and_the_report_says_which_normals_ran() {
+    let dir = temp_dir("normals");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--validate",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--method",
+        "gtao,reference",
+        "--spp",
+        "16",
+        "--normals",
+        "geometric",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_success("--normals geometric: ", &output);
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["settings"]["normals"], "given", "{report:#}");
+    let rmse = report["errors"]["gtao"]["all"]["rmse"].as_f64().unwrap();
+    assert!(rmse > 0.0 && rmse < 0.2, "{rmse}");
+    let message = expect_error("normals-bad", &["--normals", "given"]);
+    assert!(message.contains("--normals"), "{message}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

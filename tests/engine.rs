@@ -9,8 +9,12 @@ use std::ffi::{c_void, CStr};
 use std::sync::{Arc, Mutex};
 
 use ash::vk;
-use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState, OutputWrite};
+use vkao::engine::{
+    EngineAo, EngineConfig, FrameInput, HostImage, HostState, NormalsFrame, NormalsInput,
+    OutputWrite,
+};
 use vkao::frame::{AoSettings, Frame};
+use vkao::normals::{octahedral_encode, NormalEncoding, NormalSource};
 use vkao::scene::{Far, Projection, Scene};
 use vkao::settings::FrameSettings;
 use vkao::vk::{Context, ContextOptions, HostOptions};
@@ -524,6 +528,7 @@ fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
         output_final: COPIED_OUT,
+        normals: None,
     }
 }
 
@@ -533,6 +538,7 @@ fn blit_config(settings: AoSettings, view: Option<vk::Rect2D>) -> EngineConfig {
         view,
         settings,
         output: OutputWrite::Blit,
+        normals: None,
     }
 }
 
@@ -801,6 +807,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         // The lighting pass of the frame before sampled it.
         output_state: sampled,
         output_final: sampled,
+        normals: None,
     };
     let frame = |ao: &mut EngineAo| {
         let cmd = engine.begin();
@@ -990,6 +997,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
             ..AoSettings::default()
         },
         output: OutputWrite::Store,
+        normals: None,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1018,6 +1026,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
             stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
             access: vk::AccessFlags2::SHADER_SAMPLED_READ,
         },
+        normals: None,
     };
     for frame in 0..3u64 {
         let cmd = engine.begin();
@@ -1146,6 +1155,7 @@ impl BoxesHost {
             view: None,
             settings,
             output: write,
+            normals: None,
         };
         let depth = host(
             self.depth,
@@ -1340,6 +1350,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
             ..AoSettings::default()
         },
         output: OutputWrite::Multiply,
+        normals: None,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1472,6 +1483,7 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         view: None,
         settings: settings.clone(),
         output: write,
+        normals: None,
     };
     let refused = |config: EngineConfig, depth: HostImage, outputs: &[HostImage]| {
         // SAFETY: the handles are live; nothing is recorded with the object.
@@ -1594,6 +1606,7 @@ fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
                 ..AoSettings::default()
             },
             output: OutputWrite::Store,
+            normals: None,
         };
         let host_outputs: Vec<HostImage> = outputs
             .iter()
@@ -1653,4 +1666,203 @@ fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
     engine.destroy(&[readback], &outputs);
     assert!(failures.is_empty(), "{failures:#?}");
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
+/// Runs `methods` through an EngineAo on the boxes' D32 depth with `normals` as the host's
+/// normal image (`texels`, one per pixel, uploaded as they are), and reads each output.
+fn engine_ao_with_normals(
+    methods: &[Method],
+    normals: (vk::Format, NormalEncoding, &[u8]),
+    to_view: glam::Mat3,
+) -> Vec<Vec<f32>> {
+    let (stored, settings, radius) = boxes_depth();
+    let engine = Engine::new();
+    let extent = settings.extent();
+    let pixels = (extent.width * extent.height) as usize;
+    let depth = engine.image(
+        vk::Format::D32_SFLOAT,
+        extent,
+        PLANE_DEPTH_USAGE,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let depth_bytes: Vec<u8> = stored.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    let depth_upload = engine.upload(&depth_bytes);
+    let (format, encoding, texels) = normals;
+    let normal_usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let normal_image = engine.image(format, extent, normal_usage, vk::ImageAspectFlags::COLOR);
+    let normal_upload = engine.upload(texels);
+    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+    let outputs: Vec<_> = methods
+        .iter()
+        .map(|_| {
+            engine.image(
+                vk::Format::R32_SFLOAT,
+                extent,
+                output_usage,
+                vk::ImageAspectFlags::COLOR,
+            )
+        })
+        .collect();
+    let readback = engine.buffer(
+        (pixels * 4 * methods.len()) as u64,
+        vk::BufferUsageFlags::TRANSFER_DST,
+    );
+    let ctx = engine.vkao_context();
+    let config = EngineConfig {
+        view: None,
+        settings: AoSettings {
+            methods: methods.to_vec(),
+            radius,
+            normals: NormalSource::Given,
+            ..AoSettings::default()
+        },
+        output: OutputWrite::Store,
+        normals: Some(NormalsInput {
+            image: host(normal_image, format, extent, normal_usage),
+            encoding,
+        }),
+    };
+    let host_outputs: Vec<HostImage> = outputs
+        .iter()
+        .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, output_usage))
+        .collect();
+    let depth_host = host(depth, vk::Format::D32_SFLOAT, extent, PLANE_DEPTH_USAGE);
+    // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+    let mut ao = unsafe { EngineAo::new(&ctx, config, depth_host, &host_outputs) }.unwrap();
+    let cmd = engine.begin();
+    let aspect = vk::ImageAspectFlags::DEPTH;
+    engine.record_depth_upload(cmd, depth_upload.0, depth.0, extent, aspect);
+    let colour = vk::ImageAspectFlags::COLOR;
+    engine.record_depth_upload(cmd, normal_upload.0, normal_image.0, extent, colour);
+    let input = FrameInput {
+        normals: Some(NormalsFrame {
+            state: UPLOADED,
+            to_view,
+        }),
+        ..frame_input(settings.render_matrix().as_mat4(), 0)
+    };
+    // SAFETY: `cmd` is recording; the images are in the stated states.
+    unsafe {
+        ao.record(cmd, &input).unwrap();
+        for (i, output) in outputs.iter().enumerate() {
+            let copy = region(extent, colour).buffer_offset((i * pixels * 4) as u64);
+            engine.device.cmd_copy_image_to_buffer(
+                cmd,
+                output.0,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                readback.0,
+                &[copy],
+            );
+        }
+    }
+    engine.finish(cmd);
+    let values = engine.read(readback.1, pixels * methods.len());
+    drop(ao);
+    drop(ctx);
+    let mut images = vec![depth, normal_image];
+    images.extend(&outputs);
+    engine.destroy(&[depth_upload, normal_upload, readback], &images);
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+    values.chunks(pixels).map(<[f32]>::to_vec).collect()
+}
+
+#[test]
+fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() {
+    let methods = [Method::Hemi, Method::Hbao, Method::Gtao];
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let (_, settings, radius) = boxes_depth();
+    let own = Context::new(&vkao_options()).unwrap();
+    let ao = |normals| AoSettings {
+        methods: methods.to_vec(),
+        radius,
+        normals,
+        ..AoSettings::default()
+    };
+    let mut frame = Frame::new(&own, &scene.mesh, settings, ao(NormalSource::Given)).unwrap();
+    let given = frame.render().unwrap();
+    let geometric = given.normals.clone().expect("the prepass wrote normals");
+    let mut from_depth = Frame::new(&own, &scene.mesh, settings, ao(NormalSource::Depth)).unwrap();
+    let reconstructed = from_depth.render().unwrap();
+    assert!(reconstructed.normals.is_none());
+    for (i, method) in methods.iter().enumerate() {
+        assert_ne!(
+            given.ao[i].1, reconstructed.ao[i].1,
+            "{method:?}: true normals change the image"
+        );
+    }
+    // The prepass's normals are unit vectors facing the camera wherever there is geometry.
+    for (n, &l) in geometric.iter().zip(&given.linear_depth) {
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if l > 0.0 {
+            assert!((len - 1.0).abs() < 2e-3, "{n:?}");
+        }
+    }
+
+    // RGBA16F, view space: the very texels of vkao's own prepass, so the same image to the bit.
+    let halves: Vec<u8> = geometric
+        .iter()
+        .flat_map(|n| [n[0], n[1], n[2], 0.0])
+        .flat_map(|c| half::f16::from_f32(c).to_bits().to_ne_bytes())
+        .collect();
+    let rgba = engine_ao_with_normals(
+        &methods,
+        (
+            vk::Format::R16G16B16A16_SFLOAT,
+            NormalEncoding::Xyz,
+            &halves,
+        ),
+        glam::Mat3::IDENTITY,
+    );
+    for (i, method) in methods.iter().enumerate() {
+        assert_eq!(rgba[i], given.ao[i].1, "{method:?}");
+    }
+
+    // Octahedral RG16_SNORM in world space, with the view rotation as the matrix: the
+    // encoding rounds each normal by about 1e-4, so the AO agrees to a small tolerance.
+    let rotation = glam::DMat3::from_mat4(settings.camera.view_rotation());
+    let to_world = rotation.transpose();
+    let snorm = |v: f32| ((v.clamp(-1.0, 1.0) * 32767.0).round() as i16).to_ne_bytes();
+    let octahedral: Vec<u8> = geometric
+        .iter()
+        .flat_map(|n| {
+            let world =
+                to_world * glam::DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]));
+            let e = octahedral_encode(world.as_vec3().to_array());
+            [snorm(e[0]), snorm(e[1])]
+        })
+        .flatten()
+        .collect();
+    let oct = engine_ao_with_normals(
+        &methods,
+        (
+            vk::Format::R16G16_SNORM,
+            NormalEncoding::Octahedral,
+            &octahedral,
+        ),
+        rotation.as_mat3(),
+    );
+    for (i, method) in methods.iter().enumerate() {
+        let diffs: Vec<f32> = oct[i]
+            .iter()
+            .zip(&given.ao[i].1)
+            .map(|(a, b)| (a - b).abs())
+            .collect();
+        let worst = diffs.iter().copied().fold(0.0f32, f32::max);
+        let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
+        assert!(
+            worst < 0.05 && mean < 2e-3,
+            "{method:?}: worst {worst}, mean {mean}"
+        );
+        let off_by_depth = given.ao[i]
+            .1
+            .iter()
+            .zip(&reconstructed.ao[i].1)
+            .map(|(a, b)| (a - b).abs())
+            .sum::<f32>()
+            / diffs.len() as f32;
+        assert!(
+            mean < off_by_depth / 4.0,
+            "{method:?}: {mean} vs {off_by_depth}"
+        );
+    }
 }

@@ -11,6 +11,7 @@ use serde::Serialize;
 use crate::error::Result;
 use crate::frame::{AoSettings, Frame};
 use crate::method::{Method, SampleCount};
+use crate::normals::NormalSource;
 use crate::pass_id::PassId;
 use crate::preset::{HorizonSteps, Preset};
 use crate::report::metrics::{compare, ErrorReport};
@@ -34,6 +35,8 @@ pub struct BenchConfig {
     pub steps: HorizonSteps,
     /// Whether the bilateral blur runs after the kernel.
     pub blur: bool,
+    /// Where the kernel's normals come from (the prepass's geometric normals for `given`).
+    pub normals: NormalSource,
 }
 
 /// The measured figures of one configuration.
@@ -71,9 +74,11 @@ impl BenchConfig {
 
 /// Every configuration of a bench: each method at each preset, the sampling methods at the
 /// presets' counts, the horizon methods at 2x2 to 16x8 and at their limit count if they
-/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off.
-/// Duplicates are measured once.
-pub fn configurations() -> Vec<BenchConfig> {
+/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off, and
+/// normals from `normals`. Then each method that uses normals at each preset with the blur
+/// on and the prepass's geometric normals, if `normals` was not already that: what true
+/// normals buy. Duplicates are measured once.
+pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
     let medium = Preset::Medium.quality();
     let grid = [(2, 2), (4, 4), (8, 4), (8, 8), (16, 8)];
     let mut configs: Vec<BenchConfig> = Vec::new();
@@ -90,6 +95,7 @@ pub fn configurations() -> Vec<BenchConfig> {
                     samples,
                     steps,
                     blur,
+                    normals,
                 };
                 let same = |c: &BenchConfig| {
                     c.method == config.method && c.blur == config.blur && c.count() == count
@@ -114,6 +120,25 @@ pub fn configurations() -> Vec<BenchConfig> {
             }
             if let Some(limit) = method.spec().limit {
                 add("limit".to_string(), limit);
+            }
+        }
+    }
+    if normals == NormalSource::Depth {
+        let uses_normals = Method::SCREEN_SPACE
+            .into_iter()
+            .filter(|m| m.spec().normals_shader.is_some());
+        for method in uses_normals {
+            for preset in Preset::ALL {
+                let base = configs
+                    .iter()
+                    .find(|c| c.method == method && c.blur && c.label == preset.name())
+                    .cloned();
+                if let Some(base) = base {
+                    configs.push(BenchConfig {
+                        normals: NormalSource::Given,
+                        ..base
+                    });
+                }
             }
         }
     }
@@ -183,6 +208,7 @@ pub fn run_bench(
     for config in configs {
         let mut ao = options.base.clone();
         ao.methods = vec![config.method];
+        ao.normals = config.normals;
         ao.samples = config.samples;
         ao.hbao = config.steps;
         ao.gtao = config.steps;
@@ -310,7 +336,10 @@ mod tests {
 
     #[test]
     fn configurations_cover_presets_grid_and_limit_without_duplicates() {
-        let configs = configurations();
+        let configs: Vec<BenchConfig> = configurations(NormalSource::Depth)
+            .into_iter()
+            .filter(|c| c.normals == NormalSource::Depth)
+            .collect();
         for method in Method::SCREEN_SPACE {
             for blur in [true, false] {
                 let of = |c: &&BenchConfig| c.method == method && c.blur == blur;
@@ -344,5 +373,30 @@ mod tests {
             .filter(|c| c.method == Method::Hbao && c.blur && c.steps == HorizonSteps::new(16, 8))
             .count();
         assert_eq!(hbao_16x8, 1);
+    }
+
+    #[test]
+    fn true_normals_get_a_row_per_preset_for_every_method_that_uses_normals() {
+        let given: Vec<BenchConfig> = configurations(NormalSource::Depth)
+            .into_iter()
+            .filter(|c| c.normals == NormalSource::Given)
+            .collect();
+        for method in [Method::Hemi, Method::Hbao, Method::Gtao] {
+            for preset in Preset::ALL {
+                let rows = given
+                    .iter()
+                    .filter(|c| c.method == method && c.label == preset.name() && c.blur)
+                    .count();
+                assert_eq!(rows, 1, "{method:?} {preset:?}");
+            }
+        }
+        assert!(given.iter().all(|c| c.method != Method::Ssao));
+        // Benched with given normals throughout, there is nothing to add.
+        let all_given = configurations(NormalSource::Given);
+        assert!(all_given.iter().all(|c| c.normals == NormalSource::Given));
+        assert_eq!(
+            all_given.len(),
+            configurations(NormalSource::Depth).len() - given.len()
+        );
     }
 }

@@ -3,6 +3,15 @@
 use std::fmt::Write as _;
 
 use crate::bench::{BenchRow, SkipSaving};
+use crate::normals::NormalSource;
+
+/// The normal source as the CLI names it.
+fn normals_name(normals: NormalSource) -> &'static str {
+    match normals {
+        NormalSource::Depth => "depth",
+        NormalSource::Given => "geometric",
+    }
+}
 
 fn psnr(v: Option<f64>) -> String {
     v.map_or("inf".to_string(), |p| format!("{p:.2}"))
@@ -14,16 +23,19 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
     sorted.sort_by(|a, b| a.ao_ms.total_cmp(&b.ao_ms));
     let mut out = format!("# {title}\n\n");
     out.push_str("Errors against the ray-traced reference over pixels at least one pixel from a depth discontinuity; times are GPU medians (kernel and blur; whole frame).\n\n");
-    out.push_str("| method | setting | blur | AO ms | frame ms | RMSE | bias | p99 | PSNR dB |\n");
-    out.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    out.push_str(
+        "| method | setting | blur | normals | AO ms | frame ms | RMSE | bias | p99 | PSNR dB |\n",
+    );
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
     for r in sorted {
         let e = &r.error.interior;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.4} | {:+.4} | {:.4} | {} |",
+            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.4} | {:+.4} | {:.4} | {} |",
             r.config.method.name(),
             r.config.label,
             if r.config.blur { "on" } else { "off" },
+            normals_name(r.config.normals),
             r.ao_ms,
             r.frame_ms,
             e.rmse,
@@ -38,20 +50,21 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
 /// Every figure of every row, one row per configuration.
 pub fn csv(rows: &[BenchRow]) -> String {
     let mut out = String::from(
-        "method,setting,samples,directions,steps,blur,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
+        "method,setting,samples,directions,steps,blur,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
          rmse,mae,bias,p99,psnr,pixels,rmse_all,mae_all,bias_all,p99_all,psnr_all,pixels_all\n",
     );
     for r in rows {
         let (i, a) = (&r.error.interior, &r.error.all);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.config.method.name(),
             r.config.label,
             r.config.samples,
             r.config.steps.directions,
             r.config.steps.steps,
             r.config.blur,
+            normals_name(r.config.normals),
             r.ao_ms,
             r.ao_min_ms,
             r.ao_max_ms,

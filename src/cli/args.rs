@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
+use vkao::normals::NormalSource;
 use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
 use vkao::scene::Far;
 
@@ -298,6 +299,13 @@ pub struct KernelArgs {
     #[arg(long)]
     pub shared_tile: bool,
 
+    /// Where hemi, hbao and gtao take surface normals from: `depth` reconstructs them from
+    /// the depth of each pixel's neighbours; `geometric` has the prepass write each
+    /// triangle's true normal, which the kernels read instead (as an engine's G-buffer
+    /// normals).
+    #[arg(long, value_name = "SOURCE", default_value = "depth", value_parser = parse_normals)]
+    pub normals: NormalSource,
+
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]
     pub workgroup: u32,
@@ -349,6 +357,14 @@ fn parse_thickness(text: &str) -> Result<Thickness, String> {
     }
 }
 
+fn parse_normals(text: &str) -> Result<NormalSource, String> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "depth" => Ok(NormalSource::Depth),
+        "geometric" => Ok(NormalSource::Given),
+        _ => Err(format!("`{text}` is not `depth` or `geometric`")),
+    }
+}
+
 fn parse_far(text: &str) -> Result<Far, String> {
     match text.trim().to_ascii_lowercase().as_str() {
         "inf" | "infinity" | "infinite" => Ok(Far::Infinite),
@@ -373,5 +389,8 @@ mod tests {
         assert!(parse_far("far").is_err());
         assert_eq!(parse_sizes("64x36, 8x8"), Ok(Sizes(vec![(64, 36), (8, 8)])));
         assert!(parse_sizes("64x0").is_err() && parse_sizes("wide").is_err());
+        assert_eq!(parse_normals("geometric"), Ok(NormalSource::Given));
+        assert_eq!(parse_normals("Depth"), Ok(NormalSource::Depth));
+        assert!(parse_normals("given").is_err());
     }
 }

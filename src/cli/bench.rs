@@ -27,7 +27,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
-    let configs = configurations();
+    let configs = configurations(base.normals);
     let bar = indicatif::ProgressBar::new(configs.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")
@@ -97,7 +97,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     for (name, bytes) in &files {
         write_atomic(&out.join(name), bytes)?;
     }
-    let points: Vec<_> = rows.iter().map(BenchRow::pareto_point).collect();
+    // Rows with the other normal source are another input, not another setting: the plot
+    // keeps one curve per method and blur, and the table has them all.
+    let points: Vec<_> = rows
+        .iter()
+        .filter(|r| r.config.normals == base.normals)
+        .map(BenchRow::pareto_point)
+        .collect();
     plot::pareto(&out.join("pareto.png"), &points, &title)?;
     let mut panels: Vec<(String, Option<&[f32]>)> = vec![("no AO".to_string(), None)];
     for (method, values) in &strip.ao {

@@ -6,7 +6,8 @@
 //! Its uses ([`AoKernel::uses`]): linear depth read as [`Access::ComputeStorageRead`]
 //! (`imageLoad`: on CPU devices an image load costs about half a sampled fetch, which handles
 //! mip levels per lane); the AO image (R32F, k_A) overwritten as
-//! [`Access::ComputeStorageWrite`].
+//! [`Access::ComputeStorageWrite`]; with given normals, the normal image read as
+//! [`Access::ComputeSampledRead`] (any colour format, [`NormalEncoding`]).
 
 use std::borrow::Cow;
 use std::sync::Arc;
@@ -14,10 +15,14 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::tile::DepthTile;
-use crate::error::Result;
+use glam::Mat3;
+
+use crate::error::{Error, Result};
 use crate::method::Method;
+use crate::normals::NormalEncoding;
 use crate::shader_constants::{
-    SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY, SPEC_TILE_APRON, SPEC_TILE_GROUP, SPEC_USE_TILE,
+    SPEC_NORMAL_ENCODING, SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY, SPEC_TILE_APRON, SPEC_TILE_GROUP,
+    SPEC_USE_TILE,
 };
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
@@ -55,12 +60,27 @@ pub struct AoConstants {
     pub depth_error_lin: f32,
 }
 
+/// The push constants of a kernel that reads its normals from an image
+/// (`VKAO_NORMALS` in `glsl/ao_inputs.glsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct AoNormalConstants {
+    /// Everything the other kernels take.
+    pub base: AoConstants,
+    /// std430 aligns the vec4 array that follows to 16 bytes.
+    pub padding: u32,
+    /// The columns of the matrix from the normal image's space to view space (w unused).
+    pub normal_to_view: [[f32; 4]; 3],
+}
+
 /// What runs in a method's kernel slot: its SPIR-V and the specialization constants after
 /// the tile's. A method's own kernel unless the measurement code swaps in another.
 #[derive(Debug, Clone)]
 pub(crate) struct KernelCode {
     /// The shader.
     pub spirv: Cow<'static, [u8]>,
+    /// How the kernel's normal image encodes normals; `None`: it reconstructs them.
+    pub normals: Option<NormalEncoding>,
     /// Background pixels return 1 at once (specialization constant 3); false only to
     /// measure what that saves.
     pub skip_empty: bool,
@@ -69,13 +89,28 @@ pub(crate) struct KernelCode {
 }
 
 impl KernelCode {
-    /// The method's own kernel.
+    /// The method's own kernel, reconstructing normals from depth.
     pub fn of(method: Method) -> Result<KernelCode> {
         Ok(KernelCode {
             spirv: Cow::Borrowed(method.shader()?),
+            normals: None,
             skip_empty: true,
             probe_class: 0,
         })
+    }
+
+    /// The method's own kernel, reading normals of `encoding` from an image if the method
+    /// uses normals at all (ssao does not: its kernel is the plain one).
+    pub fn with_normals(method: Method, encoding: Option<NormalEncoding>) -> Result<KernelCode> {
+        let plain = Self::of(method)?;
+        match (encoding, method.spec().normals_shader) {
+            (Some(encoding), Some(spirv)) => Ok(KernelCode {
+                spirv: Cow::Borrowed(spirv),
+                normals: Some(encoding),
+                ..plain
+            }),
+            _ => Ok(plain),
+        }
     }
 }
 
@@ -83,7 +118,31 @@ impl KernelCode {
 pub struct AoKernel {
     method: Method,
     tile: DepthTile,
+    /// The normal image's encoding, for a kernel that reads one.
+    normals: Option<NormalEncoding>,
     kernel: ComputeKernel,
+}
+
+/// The views a kernel is bound to.
+#[derive(Debug, Clone, Copy)]
+pub struct KernelViews {
+    /// Linear depth (R32F storage).
+    pub linear_depth: vk::ImageView,
+    /// The AO output (R32F storage).
+    pub output: vk::ImageView,
+    /// The normal image (sampled), for a kernel that reads one.
+    pub normals: Option<vk::ImageView>,
+}
+
+/// The tracker ids of a kernel's images in one frame.
+#[derive(Debug, Clone, Copy)]
+pub struct KernelImages {
+    /// Linear depth.
+    pub linear_depth: ResourceId,
+    /// The AO output.
+    pub output: ResourceId,
+    /// The normal image, for a kernel that reads one.
+    pub normals: Option<ResourceId>,
 }
 
 impl AoKernel {
@@ -96,13 +155,12 @@ impl AoKernel {
         linear_depth: vk::ImageView,
         output: vk::ImageView,
     ) -> Result<AoKernel> {
-        Self::with_code(
-            ctx,
-            method,
-            &KernelCode::of(method)?,
-            tile,
-            (linear_depth, output),
-        )
+        let views = KernelViews {
+            linear_depth,
+            output,
+            normals: None,
+        };
+        Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views)
     }
 
     /// As [`Self::new`], running `code` in the method's slot.
@@ -111,30 +169,49 @@ impl AoKernel {
         method: Method,
         code: &KernelCode,
         tile: DepthTile,
-        (linear_depth, output): (vk::ImageView, vk::ImageView),
+        views: KernelViews,
     ) -> Result<AoKernel> {
         let [group, apron, use_tile] = tile.specialization();
+        let mut bindings = vec![Binding::StorageImage, Binding::StorageImage];
+        let mut bound = vec![views.linear_depth, views.output];
+        let mut push_size = std::mem::size_of::<AoConstants>();
+        let mut specialization = vec![
+            (SPEC_TILE_GROUP, group),
+            (SPEC_TILE_APRON, apron),
+            (SPEC_USE_TILE, use_tile),
+            (SPEC_SKIP_EMPTY, u32::from(code.skip_empty)),
+            (SPEC_PROBE_CLASS, code.probe_class),
+        ];
+        if let Some(encoding) = code.normals {
+            let view = views.normals.ok_or_else(|| {
+                Error::Invariant("a kernel reading normals was given no normal image".into())
+            })?;
+            bindings.push(Binding::SampledImage);
+            bound.push(view);
+            push_size = std::mem::size_of::<AoNormalConstants>();
+            specialization.push((SPEC_NORMAL_ENCODING, encoding.specialization()));
+        }
         let kernel = ComputeKernel::new(
             ctx,
             &code.spirv,
-            &[Binding::StorageImage, Binding::StorageImage],
-            std::mem::size_of::<AoConstants>() as u32,
-            &[
-                (SPEC_TILE_GROUP, group),
-                (SPEC_TILE_APRON, apron),
-                (SPEC_USE_TILE, use_tile),
-                (SPEC_SKIP_EMPTY, u32::from(code.skip_empty)),
-                (SPEC_PROBE_CLASS, code.probe_class),
-            ],
+            &bindings,
+            push_size as u32,
+            &specialization,
         )?;
         // SAFETY: the set is new and unused; the chain that owns the images drops this pass
         // before them.
-        unsafe { kernel.bind_images(&[linear_depth, output]) };
+        unsafe { kernel.bind_images(&bound) };
         Ok(AoKernel {
             method,
             tile,
+            normals: code.normals,
             kernel,
         })
+    }
+
+    /// Whether the kernel reads a normal image.
+    pub fn reads_normals(&self) -> bool {
+        self.normals.is_some()
     }
 
     /// The method this kernel computes.
@@ -142,15 +219,20 @@ impl AoKernel {
         self.method
     }
 
-    /// How the kernel uses its images.
-    pub fn uses((linear_depth, output): (ResourceId, ResourceId)) -> [Use; 2] {
-        [
-            Use::keep(linear_depth, Access::ComputeStorageRead),
-            Use::overwrite(output, Access::ComputeStorageWrite),
-        ]
+    /// How the kernel uses its images (the normal image only if it reads one).
+    pub fn uses(&self, images: KernelImages) -> Vec<Use> {
+        let mut uses = vec![
+            Use::keep(images.linear_depth, Access::ComputeStorageRead),
+            Use::overwrite(images.output, Access::ComputeStorageWrite),
+        ];
+        if let (true, Some(normals)) = (self.reads_normals(), images.normals) {
+            uses.push(Use::keep(normals, Access::ComputeSampledRead));
+        }
+        uses
     }
 
-    /// Records the dispatch after checking [`Self::uses`] against the tracker.
+    /// Records the dispatch after checking [`Self::uses`] against the tracker;
+    /// `normal_to_view` is read by a kernel that reads normals.
     ///
     /// # Safety
     /// `cmd` is recording on this device; the ids track the images this pass was created
@@ -159,18 +241,35 @@ impl AoKernel {
         &self,
         cmd: vk::CommandBuffer,
         tracker: &mut BarrierTracker,
-        images: (ResourceId, ResourceId),
+        images: KernelImages,
         constants: &AoConstants,
+        normal_to_view: Mat3,
     ) -> Result<()> {
-        check(tracker, &Self::uses(images))?;
+        if self.reads_normals() && images.normals.is_none() {
+            return Err(Error::Invariant(
+                "a kernel reading normals was recorded without them".into(),
+            ));
+        }
+        check(tracker, &self.uses(images))?;
         let extent = vk::Extent2D {
             width: constants.extent[0],
             height: constants.extent[1],
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
+        let groups = self.tile.groups(extent);
+        // SAFETY: per the function's contract; the accesses were checked above, and the
+        // push constants are the block the kernel's SPIR-V declares (checked at creation).
         unsafe {
-            self.kernel
-                .dispatch(cmd, constants, self.tile.groups(extent))
+            if self.reads_normals() {
+                let columns = normal_to_view.to_cols_array_2d();
+                let with_normals = AoNormalConstants {
+                    base: *constants,
+                    padding: 0,
+                    normal_to_view: columns.map(|[x, y, z]| [x, y, z, 0.0]),
+                };
+                self.kernel.dispatch(cmd, &with_normals, groups)
+            } else {
+                self.kernel.dispatch(cmd, constants, groups)
+            }
         }
     }
 }
@@ -195,5 +294,7 @@ mod tests {
         assert_eq!(offset_of!(AoConstants, jitter_noise), 48);
         assert_eq!(offset_of!(AoConstants, depth_error_sq), 52);
         assert_eq!(offset_of!(AoConstants, depth_error_lin), 56);
+        assert_eq!(offset_of!(AoNormalConstants, normal_to_view), 64);
+        assert_eq!(std::mem::size_of::<AoNormalConstants>(), 112);
     }
 }

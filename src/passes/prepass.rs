@@ -1,9 +1,12 @@
 //! The depth prepass: the scene's triangles rasterised into a D32 depth image with dynamic
 //! rendering. Standard Z clears to 1 and keeps the smaller depth; reversed Z clears to 0 and
-//! keeps the greater. Nothing is culled: AO needs both sides of open geometry.
+//! keeps the greater. Nothing is culled: AO needs both sides of open geometry. Optionally it
+//! also writes each pixel's geometric normal (view space, [`NORMAL_FORMAT`]), for kernels
+//! given true normals instead of normals from depth.
 //!
-//! Reads the vertex and index buffers (host-written before submission); its one tracked use
-//! ([`DepthPrepass::uses`]) overwrites the depth image as [`Access::DepthAttachmentWrite`].
+//! Reads the vertex and index buffers (host-written before submission); its tracked uses
+//! ([`DepthPrepass::uses`]) overwrite the depth image as [`Access::DepthAttachmentWrite`]
+//! and the normal image as [`Access::ColorAttachmentWrite`].
 
 use std::sync::Arc;
 
@@ -18,6 +21,25 @@ use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDe
 
 /// The depth format of the prepass.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// The format of the prepass's normals: xyz in view space ([`crate::normals::NormalEncoding::Xyz`]).
+pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+
+/// An image the prepass can write normals into and the kernels can sample, with any
+/// `extra_usage` on top.
+pub fn create_normal_image(
+    ctx: &Arc<Context>,
+    extent: vk::Extent2D,
+    extra_usage: vk::ImageUsageFlags,
+) -> Result<Image> {
+    let desc = ImageDesc {
+        extent,
+        format: NORMAL_FORMAT,
+        usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED | extra_usage,
+        aspect: vk::ImageAspectFlags::COLOR,
+    };
+    Image::new(ctx, "normals", desc)
+}
 
 /// A depth image the prepass can render into and compute passes can sample, with any
 /// `extra_usage` on top.
@@ -45,6 +67,16 @@ pub struct PrepassConstants {
     pub view_projection: [[f32; 4]; 4],
 }
 
+/// Push constants of `glsl/prepass.vert` with normals.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PrepassNormalConstants {
+    /// As [`PrepassConstants::view_projection`].
+    pub view_projection: [[f32; 4]; 4],
+    /// World to view rotation applied to the eye-relative positions, column-major.
+    pub view_rotation: [[f32; 4]; 4],
+}
+
 /// The prepass pipeline and the scene's geometry, uploaded relative to the eye.
 pub struct DepthPrepass {
     ctx: Arc<Context>,
@@ -54,16 +86,28 @@ pub struct DepthPrepass {
     indices: Buffer,
     index_count: u32,
     clear_depth: f32,
+    /// Whether it writes normals too.
+    normals: bool,
+}
+
+/// The images one prepass writes, by tracker id and image.
+#[derive(Clone, Copy)]
+pub struct PrepassTargets<'a> {
+    /// The depth image.
+    pub depth: (ResourceId, &'a Image),
+    /// The normal image, for a prepass that writes normals.
+    pub normals: Option<(ResourceId, &'a Image)>,
 }
 
 impl DepthPrepass {
     /// Uploads `mesh` relative to `eye` and builds the pipeline for `projection`'s depth
-    /// convention.
+    /// convention, writing geometric normals too if `normals`.
     pub fn new(
         ctx: &Arc<Context>,
         mesh: &Mesh,
         eye: DVec3,
         projection: &Projection,
+        normals: bool,
     ) -> Result<DepthPrepass> {
         let positions = mesh.positions_relative_to(eye);
         let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
@@ -87,37 +131,59 @@ impl DepthPrepass {
             indices: index_buffer,
             index_count: indices.len() as u32,
             clear_depth: projection.depth_mapping().background,
+            normals,
         };
         let ranges = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX)
-            .size(std::mem::size_of::<PrepassConstants>() as u32)];
+            .size(push_size(normals))];
         let layout_info = vk::PipelineLayoutCreateInfo::default().push_constant_ranges(&ranges);
         // SAFETY: valid create info; the handle is stored for Drop at once.
         prepass.layout = unsafe { ctx.device.create_pipeline_layout(&layout_info, None) }
             .map_err(Error::vk("vkCreatePipelineLayout"))?;
-        prepass.pipeline = create_pipeline(ctx, prepass.layout, projection.depth_test_greater())?;
+        let greater = projection.depth_test_greater();
+        prepass.pipeline = create_pipeline(ctx, prepass.layout, greater, normals)?;
         Ok(prepass)
     }
 
-    /// How the prepass uses the depth image.
-    pub fn uses(depth: ResourceId) -> [Use; 1] {
-        [Use::overwrite(depth, Access::DepthAttachmentWrite)]
+    /// Whether the prepass writes normals.
+    pub fn writes_normals(&self) -> bool {
+        self.normals
     }
 
-    /// Records the prepass into `depth` after checking [`Self::uses`] against the tracker.
+    /// How the prepass uses its images.
+    pub fn uses(targets: &PrepassTargets) -> Vec<Use> {
+        let mut uses = vec![Use::overwrite(
+            targets.depth.0,
+            Access::DepthAttachmentWrite,
+        )];
+        if let Some((normals, _)) = targets.normals {
+            uses.push(Use::overwrite(normals, Access::ColorAttachmentWrite));
+        }
+        uses
+    }
+
+    /// Records the prepass into its targets after checking [`Self::uses`] against the
+    /// tracker; `view_rotation` places the normals in view space.
     ///
     /// # Safety
-    /// `cmd` is recording on this device outside any rendering; `depth_image` is the image
-    /// `depth` tracks, with the extent to render.
+    /// `cmd` is recording on this device outside any rendering; the targets' images are the
+    /// ones their ids track, of one extent, with a normal image exactly when the prepass
+    /// writes normals.
     pub unsafe fn record(
         &self,
         cmd: vk::CommandBuffer,
         tracker: &mut BarrierTracker,
-        depth: ResourceId,
-        depth_image: &Image,
+        targets: &PrepassTargets,
         view_projection: Mat4,
+        view_rotation: Mat4,
     ) -> Result<()> {
-        check(tracker, &Self::uses(depth))?;
+        if targets.normals.is_some() != self.normals {
+            return Err(Error::Invariant(
+                "the prepass's normal image does not match its pipeline".into(),
+            ));
+        }
+        check(tracker, &Self::uses(targets))?;
+        let depth_image = targets.depth.1;
         let extent = depth_image.desc.extent;
         let attachment = vk::RenderingAttachmentInfo::default()
             .image_view(depth_image.view)
@@ -134,9 +200,24 @@ impl DepthPrepass {
             offset: vk::Offset2D::default(),
             extent,
         };
+        let colour: Vec<vk::RenderingAttachmentInfo> = targets
+            .normals
+            .iter()
+            .map(|(_, image)| {
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(image.view)
+                    .image_layout(Access::ColorAttachmentWrite.info().layout)
+                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: [0.0; 4] },
+                    })
+            })
+            .collect();
         let rendering = vk::RenderingInfo::default()
             .render_area(area)
             .layer_count(1)
+            .color_attachments(&colour)
             .depth_attachment(&attachment);
         let viewport = vk::Viewport {
             x: 0.0,
@@ -146,8 +227,17 @@ impl DepthPrepass {
             min_depth: 0.0,
             max_depth: 1.0,
         };
-        let constants = PrepassConstants {
+        let with_normals = PrepassNormalConstants {
             view_projection: view_projection.to_cols_array_2d(),
+            view_rotation: view_rotation.to_cols_array_2d(),
+        };
+        let plain = PrepassConstants {
+            view_projection: with_normals.view_projection,
+        };
+        let constants = if self.normals {
+            bytemuck::bytes_of(&with_normals)
+        } else {
+            bytemuck::bytes_of(&plain)
         };
         let device = &self.ctx.device;
         // SAFETY: per the function's contract; buffers and pipeline are alive and the depth
@@ -157,13 +247,7 @@ impl DepthPrepass {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
             device.cmd_set_viewport(cmd, 0, &[viewport]);
             device.cmd_set_scissor(cmd, 0, &[area]);
-            device.cmd_push_constants(
-                cmd,
-                self.layout,
-                vk::ShaderStageFlags::VERTEX,
-                0,
-                bytemuck::bytes_of(&constants),
-            );
+            device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::VERTEX, 0, constants);
             device.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
             device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
             device.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
@@ -173,22 +257,50 @@ impl DepthPrepass {
     }
 }
 
+/// The push constants' size of the prepass with or without normals.
+fn push_size(normals: bool) -> u32 {
+    if normals {
+        std::mem::size_of::<PrepassNormalConstants>() as u32
+    } else {
+        std::mem::size_of::<PrepassConstants>() as u32
+    }
+}
+
 fn create_pipeline(
     ctx: &Arc<Context>,
     layout: vk::PipelineLayout,
     greater: bool,
+    normals: bool,
 ) -> Result<vk::Pipeline> {
-    let vertex = ShaderModule::new(ctx, shaders::PREPASS_VERT)?;
-    let push_bytes = std::mem::size_of::<PrepassConstants>() as u32;
+    let vertex_spirv = if normals {
+        shaders::PREPASS_VERT_NORMALS
+    } else {
+        shaders::PREPASS_VERT
+    };
+    let vertex = ShaderModule::new(ctx, vertex_spirv)?;
+    let push_bytes = push_size(normals);
     if crate::vk::spirv::push_constant_bytes(&vertex.words) != Some(push_bytes) {
         return Err(Error::Invariant(format!(
             "the prepass's push constants are {push_bytes} bytes on the host, not what its SPIR-V declares"
         )));
     }
-    let stages = [vk::PipelineShaderStageCreateInfo::default()
+    let fragment = if normals {
+        Some(ShaderModule::new(ctx, shaders::PREPASS_NORMALS_FRAG)?)
+    } else {
+        None
+    };
+    let mut stages = vec![vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::VERTEX)
         .module(vertex.raw)
         .name(c"main")];
+    if let Some(fragment) = &fragment {
+        stages.push(
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment.raw)
+                .name(c"main"),
+        );
+    }
     let bindings = [vk::VertexInputBindingDescription {
         binding: 0,
         stride: 12,
@@ -224,11 +336,20 @@ fn create_pipeline(
         .depth_test_enable(true)
         .depth_write_enable(true)
         .depth_compare_op(compare);
-    let blend = vk::PipelineColorBlendStateCreateInfo::default();
+    let blend_attachments: Vec<_> = fragment
+        .iter()
+        .map(|_| {
+            vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA)
+        })
+        .collect();
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-    let mut rendering =
-        vk::PipelineRenderingCreateInfo::default().depth_attachment_format(DEPTH_FORMAT);
+    let colour_formats: Vec<_> = fragment.iter().map(|_| NORMAL_FORMAT).collect();
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(&colour_formats)
+        .depth_attachment_format(DEPTH_FORMAT);
     let info = vk::GraphicsPipelineCreateInfo::default()
         .stages(&stages)
         .vertex_input_state(&vertex_input)
@@ -268,5 +389,6 @@ mod tests {
     #[test]
     fn push_constants_match_the_shader_block() {
         assert_eq!(std::mem::size_of::<PrepassConstants>(), 64);
+        assert_eq!(std::mem::size_of::<PrepassNormalConstants>(), 128);
     }
 }

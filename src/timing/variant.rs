@@ -72,6 +72,8 @@ impl KernelVariant {
         };
         Ok(KernelCode {
             spirv,
+            // The measurement kernels reconstruct normals.
+            normals: None,
             skip_empty: self.skip_empty,
             probe_class: u32::from(matches!(
                 self.shader,
@@ -88,6 +90,6 @@ impl KernelVariant {
         settings: FrameSettings,
         ao: AoSettings,
     ) -> Result<Frame> {
-        Frame::with_code(ctx, mesh, settings, ao, |method| self.code(method))
+        Frame::with_code(ctx, mesh, settings, ao, |method, _| self.code(method))
     }
 }

@@ -21,6 +21,8 @@ pub enum Access {
     Nothing,
     /// Written (and tested) as the depth attachment of a rendering pass.
     DepthAttachmentWrite,
+    /// Written as a colour attachment of a rendering pass.
+    ColorAttachmentWrite,
     /// Read as a sampled image by a compute shader.
     ComputeSampledRead,
     /// Read as a storage image or buffer by a compute shader.
@@ -90,6 +92,12 @@ impl Access {
                 S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
                 A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 L::DEPTH_ATTACHMENT_OPTIMAL,
+                true,
+            ),
+            Access::ColorAttachmentWrite => (
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_WRITE,
+                L::COLOR_ATTACHMENT_OPTIMAL,
                 true,
             ),
             Access::ComputeSampledRead => (
@@ -371,12 +379,14 @@ mod tests {
     use super::*;
     use ash::vk::Handle as _;
 
-    const ALL: [Access; 9] = [
+    const ALL: [Access; 11] = [
         Access::Nothing,
         Access::DepthAttachmentWrite,
+        Access::ColorAttachmentWrite,
         Access::ComputeSampledRead,
         Access::ComputeStorageRead,
         Access::ComputeStorageWrite,
+        Access::ComputeStorageReadWrite,
         Access::VertexInputRead,
         Access::TransferRead,
         Access::TransferWrite,
@@ -396,6 +406,7 @@ mod tests {
     fn the_write_flag_matches_the_access_bits() {
         let write_bits = vk::AccessFlags2::SHADER_STORAGE_WRITE
             | vk::AccessFlags2::TRANSFER_WRITE
+            | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
             | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE;
         for access in ALL {
             let info = access.info();
