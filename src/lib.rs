@@ -83,6 +83,8 @@ pub mod chain;
 pub mod engine;
 pub mod error;
 pub mod frame;
+#[cfg(feature = "lab")]
+pub mod input;
 pub mod method;
 #[cfg(feature = "lab")]
 pub mod output;

@@ -128,6 +128,172 @@ fn each_rejected_obj_names_the_file_and_the_problem() {
     );
 }
 
+/// Runs vkao like [`vkao_with_env`], but fails the test instead of waiting beyond `limit`
+/// (a run that blocks on a FIFO or reads a device without end must not hang the suite).
+fn vkao_within(args: &[&str], env: &[(&str, &str)], limit: std::time::Duration) -> Output {
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vkao"))
+        .args(args)
+        .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cache)
+        .envs(env.iter().copied())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the vkao binary runs");
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let output = child.wait_with_output().unwrap();
+            panic!(
+                "vkao {args:?} still running after {limit:?}: {}",
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn mkfifo(path: &Path) {
+    let made = Command::new("mkfifo").arg(path).status().unwrap();
+    assert!(made.success(), "mkfifo {}", path.display());
+}
+
+#[test]
+fn a_scene_that_is_not_a_regular_file_is_refused_at_once() {
+    let dir = temp_dir("scene-kinds");
+    let fifo = dir.join("scene.obj");
+    mkfifo(&fifo);
+    let folder = dir.join("folder.obj");
+    std::fs::create_dir(&folder).unwrap();
+    let out = dir.join("out");
+    for (scene, expected) in [
+        (fifo.to_str().unwrap(), "a FIFO, not a regular file"),
+        ("/dev/zero", "a character device, not a regular file"),
+        (folder.to_str().unwrap(), "a directory, not a regular file"),
+    ] {
+        let output = vkao_within(
+            &[
+                "render",
+                "--scene",
+                scene,
+                "--method",
+                "none",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[],
+            std::time::Duration::from_secs(60),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{scene}: {stderr}");
+        assert_eq!(
+            stderr,
+            format!("error: cannot load scene {scene}: {expected}\n"),
+            "{scene}"
+        );
+        assert!(!out.exists(), "{scene}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn material_libraries_an_obj_names_are_never_opened() {
+    // Each of these would block (a FIFO without a writer) or feed the reader without end
+    // (/dev/zero) if opened; the triangle renders as if the line were absent.
+    let dir = temp_dir("mtllib");
+    let fifo = dir.join("materials.mtl");
+    mkfifo(&fifo);
+    for (tag, library) in [("zero", "/dev/zero"), ("fifo", "materials.mtl")] {
+        let scene = dir.join(format!("{tag}.obj"));
+        std::fs::write(
+            &scene,
+            format!(
+                "mtllib {library}\nmtllib {}\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n",
+                fifo.display()
+            ),
+        )
+        .unwrap();
+        let out = dir.join(format!("out-{tag}"));
+        let output = vkao_within(
+            &[
+                "render",
+                "--scene",
+                scene.to_str().unwrap(),
+                "--width",
+                "16",
+                "--height",
+                "12",
+                "--method",
+                "none",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[],
+            std::time::Duration::from_secs(120),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{tag}: {stderr}");
+        assert_eq!(stderr, "", "{tag}");
+        let report = read_json(&out.join("report.json"));
+        assert_eq!(report["scene"]["triangles"], 1, "{tag}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_fifo_in_the_reference_cache_is_a_miss_not_a_hang() {
+    let dir = temp_dir("cache-fifo");
+    let cache = dir.join("cache");
+    let out = dir.join("out");
+    let args = [
+        "render",
+        "--scene",
+        "builtin:corner",
+        "--width",
+        "12",
+        "--height",
+        "8",
+        "--method",
+        "reference",
+        "--spp",
+        "16",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let env = [("VKAO_CACHE_DIR", cache.to_str().unwrap())];
+    let limit = std::time::Duration::from_secs(120);
+    let first = vkao_within(&args, &env, limit);
+    assert!(first.status.success(), "{first:?}");
+    let entries: Vec<PathBuf> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+    let (entry, computed) = (&entries[0], std::fs::read(&entries[0]).unwrap());
+    std::fs::remove_file(entry).unwrap();
+    mkfifo(entry);
+    let second = vkao_within(&args, &env, limit);
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert!(second.status.success(), "{stderr}");
+    assert_eq!(
+        read_json(&out.join("report.json"))["reference"]["from_cache"],
+        false
+    );
+    // The FIFO was replaced by the recomputed entry, identical to the first.
+    assert!(entry.is_file());
+    assert_eq!(std::fs::read(entry).unwrap(), computed);
+    let third = vkao_within(&args, &env, limit);
+    assert!(third.status.success());
+    assert_eq!(
+        read_json(&out.join("report.json"))["reference"]["from_cache"],
+        true
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn each_invalid_argument_gives_its_error() {
     let cases: &[(&str, &[&str], &str)] = &[

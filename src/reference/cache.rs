@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use super::ReferenceSettings;
+use crate::input::read_regular;
 use crate::output::write_atomic;
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
@@ -67,7 +68,10 @@ fn path(dir: &Path, key: u64) -> PathBuf {
 }
 
 pub fn load(dir: &Path, key: u64, pixels: usize) -> Option<Vec<f32>> {
-    let bytes = std::fs::read(path(dir, key)).ok()?;
+    // Only a regular file of exactly the expected size is read: a FIFO or device at the
+    // cache's path is a miss (recomputed and replaced), never a hang or an endless read.
+    let expected = (MAGIC.len() + pixels * 4) as u64;
+    let bytes = read_regular(&path(dir, key), expected).ok()?;
     let body = bytes.strip_prefix(MAGIC.as_slice())?;
     if body.len() != pixels * 4 {
         return None;

@@ -1,38 +1,53 @@
 //! Wavefront OBJ scenes through tobj: triangulated, one index per vertex, every model merged.
 
+use std::io::Cursor;
 use std::path::Path;
 
 use glam::DVec3;
 
 use super::mesh::Mesh;
 use crate::error::{Error, Result};
+use crate::input::read_regular;
 
-/// Loads every model of an OBJ file into one mesh and validates it. Materials are not loaded.
+/// The largest OBJ file vkao reads, in bytes (1 GiB): the file is read into memory whole.
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+
+/// Loads every model of an OBJ file into one mesh and validates it. Only a regular file of at
+/// most [`MAX_OBJ_BYTES`] is read, and nothing else: `mtllib` lines are ignored (no material
+/// file is ever opened), since materials play no part in AO.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
     let load_error = |message: String| Error::SceneLoad {
         path: path.to_path_buf(),
         message,
     };
-    if !path.is_file() {
-        return Err(load_error("no such file".into()));
-    }
+    let bytes = read_regular(path, MAX_OBJ_BYTES).map_err(|e| load_error(e.to_string()))?;
+    let mesh = parse_obj(&bytes).map_err(load_error)?;
+    mesh.validate(&path.display().to_string())?;
+    Ok(mesh)
+}
+
+/// The mesh of an OBJ file's bytes (not yet validated), or why it is not an OBJ file.
+fn parse_obj(bytes: &[u8]) -> std::result::Result<Mesh, String> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
     };
-    // Materials are irrelevant to AO: a missing or broken .mtl is ignored.
-    let (models, _materials) =
-        tobj::load_obj(path, &options).map_err(|e| load_error(describe_tobj_error(&e)))?;
+    // The material loader opens nothing: an `mtllib` line may name any path (a device, a
+    // FIFO), and materials are irrelevant to AO.
+    let (models, _materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|e| describe_tobj_error(&e))?;
     let mut mesh = Mesh::default();
     for model in &models {
         let part = &model.mesh;
         if part.positions.len() % 3 != 0 || part.indices.len() % 3 != 0 {
-            return Err(load_error(format!(
+            return Err(format!(
                 "model `{}` has incomplete positions or faces",
                 model.name
-            )));
+            ));
         }
         let positions = part
             .positions
@@ -49,7 +64,6 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
             triangles,
         });
     }
-    mesh.validate(&path.display().to_string())?;
     Ok(mesh)
 }
 
@@ -57,7 +71,7 @@ fn describe_tobj_error(error: &tobj::LoadError) -> String {
     use tobj::LoadError as E;
     let text = match error {
         E::OpenFileFailed => "cannot open the file",
-        E::ReadError => "cannot read the file",
+        E::ReadError => "not UTF-8 text (not an OBJ file?)",
         E::UnrecognizedCharacter => "unrecognised character (not an OBJ file?)",
         E::PositionParseError => "malformed vertex position",
         E::NormalParseError => "malformed vertex normal",
