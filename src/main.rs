@@ -1,5 +1,6 @@
 //! The `vkao` binary. Every failure ends with exit status 2 and one `error:` line on stderr.
 
+#[macro_use]
 mod cli;
 
 use std::process::ExitCode;
@@ -14,8 +15,8 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                let _ = e.print();
-                return ExitCode::SUCCESS;
+                say!("{}", e.render().to_string().trim_end());
+                return finish(ExitCode::SUCCESS);
             }
             // clap's message ends with usage hints on further lines; keep the first.
             let rendered = e.render().to_string();
@@ -23,7 +24,7 @@ fn main() -> ExitCode {
                 .lines()
                 .next()
                 .unwrap_or("error: invalid arguments");
-            eprintln!("{first}");
+            warn!("{first}");
             return ExitCode::from(2);
         }
     };
@@ -35,10 +36,22 @@ fn main() -> ExitCode {
         None => cli::render::run(&cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {
-        Ok(code) => code,
+        Ok(code) => finish(code),
         Err(e) => {
-            eprintln!("error: {}", cli::flags::message(&e));
+            warn!("error: {}", cli::flags::message(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+/// `code`, unless stdout could not be written (a closed pipe is no failure: see
+/// [`cli::console`]).
+fn finish(code: ExitCode) -> ExitCode {
+    match cli::console::finish() {
+        Some(failure) => {
+            warn!("error: {failure}");
+            ExitCode::from(2)
+        }
+        None => code,
     }
 }

@@ -905,3 +905,143 @@ fn help_explains_every_flag() {
     let top = vkao(&["--help"]);
     assert!(String::from_utf8_lossy(&top.stdout).contains("`courtyard`"));
 }
+
+#[test]
+fn bench_checks_every_setting_before_any_work() {
+    // Each of these was found only after the reference's ray tracing (or made it panic:
+    // a zero width gave "chunk_size must not be zero").
+    let cases: &[(&[&str], &str)] = &[
+        (&["--width", "0"], "error: --width must be between 1 and "),
+        (&["--height", "0"], "error: --height must be between 1 and "),
+        (
+            &["--width", "100000", "--height", "100000"],
+            "error: --width must be between 1 and ",
+        ),
+        (
+            &["--workgroup", "999"],
+            "error: --workgroup must be a side of 1 to ",
+        ),
+    ];
+    let dir = temp_dir("bench-order");
+    let out = dir.join("out");
+    for (flags, expected) in cases {
+        let mut args = vec!["bench", "--no-cache", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(flags);
+        let started = std::time::Instant::now();
+        let output = vkao_within(&args, &[], std::time::Duration::from_secs(120));
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{flags:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{flags:?}: {stderr}");
+        assert!(stderr.starts_with(expected), "{flags:?}: {stderr}");
+        // The default 320 x 180 reference alone takes longer than this on lavapipe's CPUs.
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "{flags:?}: {:?}",
+            started.elapsed()
+        );
+        assert!(!out.exists(), "{flags:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs vkao with stdout connected to `stdout`; returns the status and stderr.
+fn vkao_with_stdout(args: &[&str], stdout: std::process::Stdio) -> (Option<i32>, String) {
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let output = Command::new(env!("CARGO_BIN_EXE_vkao"))
+        .args(args)
+        .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cache)
+        .stdout(stdout)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .expect("the vkao binary runs");
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+/// A pipe whose reading end is already closed, as in `vkao render | true`.
+fn closed_pipe() -> std::process::Stdio {
+    let mut child = Command::new("true")
+        .stdin(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pipe = child.stdin.take().unwrap();
+    child.wait().unwrap();
+    pipe.into()
+}
+
+fn small_runs(out: &Path) -> Vec<(Vec<&str>, &'static str)> {
+    let out = out.to_str().unwrap();
+    vec![
+        (
+            vec![
+                "render",
+                "--scene",
+                "builtin:boxes",
+                "--width",
+                "16",
+                "--height",
+                "12",
+                "--method",
+                "gtao",
+                "--out",
+                out,
+            ],
+            "report.json",
+        ),
+        (
+            vec![
+                "timing",
+                "--scene",
+                "builtin:boxes",
+                "--sizes",
+                "16x12",
+                "--frames",
+                "1",
+                "--warmup",
+                "0",
+                "--out",
+                out,
+            ],
+            "timing.json",
+        ),
+        (vec!["render", "--help"], ""),
+    ]
+}
+
+#[test]
+fn a_closed_stdout_ends_the_printing_quietly_and_the_run_completes() {
+    let dir = temp_dir("closed-stdout");
+    let out = dir.join("out");
+    for (args, written) in small_runs(&out) {
+        let (code, stderr) = vkao_with_stdout(&args, closed_pipe());
+        assert_eq!(code, Some(0), "{args:?}: {stderr}");
+        assert_eq!(stderr, "", "{args:?}");
+        if !written.is_empty() {
+            assert!(read_json(&out.join(written)).is_object(), "{args:?}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_full_stdout_is_one_error_line() {
+    let dir = temp_dir("full-stdout");
+    let out = dir.join("out");
+    for (args, _) in small_runs(&out) {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let (code, stderr) = vkao_with_stdout(&args, full.into());
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr,
+            "error: cannot write to standard output: No space left on device (os error 28)\n",
+            "{args:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

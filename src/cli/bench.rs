@@ -26,6 +26,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());
+    // Everything the device decides (image size, workgroup), before the reference's
+    // seconds of ray tracing.
+    settings.validate(&ctx)?;
+    base.tile.validate(ctx.info())?;
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations();
     let bar = indicatif::ProgressBar::new(configs.len() as u64);
@@ -111,8 +115,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         &panels,
     )?;
 
-    println!("device: {} ({})", info.name, info.driver);
-    println!(
+    say!("device: {} ({})", info.name, info.driver);
+    say!(
         "{} configurations; wrote into {}:",
         rows.len(),
         out.display()
@@ -124,7 +128,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "pareto.png",
         "compare.png",
     ] {
-        println!("  {}", out.join(name).display());
+        say!("  {}", out.join(name).display());
     }
     drop(ctx);
     print_validation(validation_log);

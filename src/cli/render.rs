@@ -159,17 +159,20 @@ fn print_errors(
     reference: &ReferenceImage,
 ) {
     if reference.from_cache {
-        println!("reference: from the cache");
+        say!("reference: from the cache");
     } else {
-        println!(
+        say!(
             "reference: {:.1} s, {:.2} Mrays/s",
             reference.seconds,
             reference.rays_per_second() * 1e-6
         );
     }
-    println!(
+    say!(
         "  {:<8} {:>9} {:>9} {:>9}",
-        "method", "GPU ms", "RMSE", "bias"
+        "method",
+        "GPU ms",
+        "RMSE",
+        "bias"
     );
     for (method, report) in errors {
         let ms: f64 = passes
@@ -177,7 +180,7 @@ fn print_errors(
             .filter(|p| p.pass.method() == Some(*method))
             .map(|p| p.times.ms)
             .sum();
-        println!(
+        say!(
             "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
             method.name(),
             ms,
@@ -188,9 +191,9 @@ fn print_errors(
 }
 
 fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vkao::vk::DeviceInfo) {
-    println!("device: {} ({})", info.name, info.driver);
+    say!("device: {} ({})", info.name, info.driver);
     for pass in passes {
-        println!(
+        say!(
             "  {:<14} {:>9.3} ms  (min {:.3}, max {:.3})",
             pass.pass.to_string(),
             pass.times.ms,
@@ -198,8 +201,8 @@ fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vka
             pass.times.max_ms
         );
     }
-    println!("wrote into {}:", out.display());
+    say!("wrote into {}:", out.display());
     for file in files {
-        println!("  {}", file.display());
+        say!("  {}", file.display());
     }
 }

@@ -13,15 +13,22 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
     let ctx = create_context(args.validate, args.device.as_deref())?;
     let log = ctx.validation().cloned();
     let rows = run_matrix(&ctx)?;
-    println!(
+    say!(
         "{:<40} {:<9} {:>8} {:>8} {:>8} {:>6} {:>10} {:>9}  result",
-        "case", "method", "min", "max", "mean", "NaN", "worst", "limit"
+        "case",
+        "method",
+        "min",
+        "max",
+        "mean",
+        "NaN",
+        "worst",
+        "limit"
     );
     for r in &rows {
         let limit = r
             .limit
             .map_or("reported".to_string(), |l| format!("{l:.1e}"));
-        println!(
+        say!(
             "{:<40} {:<9} {:>8.4} {:>8.4} {:>8.4} {:>6} {:>10.2e} {:>9}  {}",
             r.case,
             r.method,
@@ -35,7 +42,7 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
         );
     }
     let report = StressReport::new(ctx.info(), rows);
-    println!(
+    say!(
         "{} rows, {} passed, {} failed",
         report.rows.len(),
         report.passed,
@@ -46,7 +53,7 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
     let path = out.join("stress.json");
     write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
-    println!("wrote {}", path.display());
+    say!("wrote {}", path.display());
     let failed = report.failed;
     drop(ctx);
     print_validation(log);

@@ -24,8 +24,8 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         .validate(&ctx)?;
     }
     let info = ctx.info().clone();
-    println!("device: {} ({})", info.name, info.driver);
-    println!(
+    say!("device: {} ({})", info.name, info.driver);
+    say!(
         "{:<6} {:<11} {:>10} {:>10} {:>9} {:>9} {:>10} {:>9} {:>10} {:>8} {:>10}",
         "method",
         "variant",
@@ -48,7 +48,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         args.frames,
         &base,
         |r| {
-            println!(
+            say!(
                 "{:<6} {:<11} {:>10} {:>10.3} {:>9.3} {:>9.3} {:>10.3} {:>9.0} {:>10.3} {:>8.2} {:>10.3}",
                 r.method.name(),
                 r.variant,
@@ -88,7 +88,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         .filter_map(TimingRow::plot_point)
         .collect();
     timing_plot(&out.join("timing.png"), &points, &title)?;
-    println!(
+    say!(
         "wrote {} and {}",
         out.join("timing.json").display(),
         out.join("timing.png").display()
@@ -100,25 +100,30 @@ pub fn run(args: &TimingArgs) -> Result<()> {
 
 /// The arithmetic rates and the radius and quality tables, after the main one.
 fn print_scaling(report: &TimingReport) {
-    println!("\narithmetic rate (operations per microsecond)");
-    println!("{:>10} {:>10} {:>15}", "size", "basic", "transcendental");
+    say!("\narithmetic rate (operations per microsecond)");
+    say!("{:>10} {:>10} {:>15}", "size", "basic", "transcendental");
     for r in &report.rates {
-        println!(
+        say!(
             "{:>10} {:>10.0} {:>15.0}",
             format!("{}x{}", r.width, r.height),
             r.basic_per_us,
             r.transcendental_per_us
         );
     }
-    println!(
+    say!(
         "\nradius scaling (first size; depth reads as --workgroup, --apron and --direct-fetch say)"
     );
-    println!(
+    say!(
         "{:<6} {:>8} {:>10} {:>10} {:>10} {:>9}",
-        "method", "R", "R px", "sampled px", "kernel ms", "ops/px"
+        "method",
+        "R",
+        "R px",
+        "sampled px",
+        "kernel ms",
+        "ops/px"
     );
     for r in &report.radius {
-        println!(
+        say!(
             "{:<6} {:>8.3} {:>10.1} {:>10.1} {:>10.3} {:>9.0}",
             r.method.name(),
             r.radius,
@@ -128,13 +133,17 @@ fn print_scaling(report: &TimingReport) {
             r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
         );
     }
-    println!("\nquality scaling (first size; depth reads as for the radius scaling)");
-    println!(
+    say!("\nquality scaling (first size; depth reads as for the radius scaling)");
+    say!(
         "{:<6} {:<7} {:>11} {:>10} {:>9}",
-        "method", "preset", "samples", "kernel ms", "ops/px"
+        "method",
+        "preset",
+        "samples",
+        "kernel ms",
+        "ops/px"
     );
     for r in &report.quality {
-        println!(
+        say!(
             "{:<6} {:<7} {:>11} {:>10.3} {:>9.0}",
             r.method.name(),
             r.preset.name(),

@@ -145,9 +145,9 @@ pub fn create_context(validate: bool, device: Option<&str>) -> Result<Arc<Contex
 pub fn print_validation(log: Option<Arc<ValidationLog>>) {
     if let Some(log) = log {
         for message in log.messages() {
-            eprintln!("{message}");
+            warn!("{message}");
         }
-        eprintln!(
+        warn!(
             "validation: {} warnings, {} errors",
             log.warnings(),
             log.errors()

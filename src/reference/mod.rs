@@ -115,6 +115,11 @@ pub fn render_reference(
             format!("--radius must be positive and finite, got {radius}"),
         ));
     }
+    for (name, value) in [("width", frame.width), ("height", frame.height)] {
+        if value == 0 {
+            return Err(Error::setting(name, "at least 1", value));
+        }
+    }
     let key = cache::key(mesh, frame, radius, settings);
     let pixels = frame.width as usize * frame.height as usize;
     if let Some(k) = settings
