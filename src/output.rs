@@ -1,8 +1,9 @@
 //! Output files, each written completely or not at all: encoded in memory, written to a
 //! temporary name in the same folder, then renamed over the final name.
 
-use std::io::Cursor;
+use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use image::{ImageFormat, Luma, Rgb};
 
@@ -15,19 +16,98 @@ fn output_error(path: &Path, message: impl ToString) -> Error {
     }
 }
 
-/// Writes `bytes` to `path` atomically (same-folder temporary file, then rename).
+/// How many names [`write_atomic`] tries before it gives up on a folder.
+const TEMPORARY_ATTEMPTS: u32 = 1000;
+
+/// Numbers the temporaries of this process.
+static TEMPORARY_COUNTER: AtomicU32 = AtomicU32::new(0);
+
+/// The temporary name of the `n`-th try for final name `name` in process `pid`:
+/// `.NAME.PID-N.tmp`.
+fn temporary_name(name: &str, pid: u32, n: u32) -> String {
+    format!(".{name}.{pid}-{n}.tmp")
+}
+
+/// The process that made a temporary of [`temporary_name`]'s form.
+fn temporary_owner(file_name: &str) -> Option<u32> {
+    let stem = file_name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (_, tail) = stem.rsplit_once('.')?;
+    let (pid, n) = tail.split_once('-')?;
+    n.parse::<u32>().ok()?;
+    pid.parse().ok()
+}
+
+/// Writes `bytes` to `path` atomically: into a new temporary file in the same folder, then
+/// renamed over `path`.
+///
+/// The temporary is created exclusively (`O_CREAT | O_EXCL`): whatever already has its name,
+/// a symbolic link planted there included, is never opened or followed; the next name is
+/// tried instead. On any failure the temporary is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let name = path
         .file_name()
         .and_then(|n| n.to_str())
         .ok_or_else(|| output_error(path, "not a file path"))?;
-    let temporary: PathBuf = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    std::fs::write(&temporary, bytes)
-        .and_then(|()| std::fs::rename(&temporary, path))
+    let pid = std::process::id();
+    let mut attempts = 0;
+    let (temporary, mut file) = loop {
+        let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let temporary: PathBuf = path.with_file_name(temporary_name(name, pid, n));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temporary)
+        {
+            Ok(file) => break (temporary, file),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                attempts += 1;
+                if attempts >= TEMPORARY_ATTEMPTS {
+                    return Err(output_error(
+                        path,
+                        format!("{attempts} temporary names beside it are taken"),
+                    ));
+                }
+            }
+            Err(e) => return Err(output_error(path, e)),
+        }
+    };
+    file.write_all(bytes)
+        .and_then(|()| file.flush())
+        .and_then(|()| {
+            drop(file);
+            std::fs::rename(&temporary, path)
+        })
         .map_err(|e| {
             let _ = std::fs::remove_file(&temporary);
             output_error(path, e)
         })
+}
+
+/// Removes the temporaries that earlier vkao runs left in `dir` when they were killed:
+/// files named as [`write_atomic`] names them whose process no longer runs. Only checked
+/// where running processes are listed in `/proc` (Linux); elsewhere nothing is removed.
+/// Returns how many were removed.
+pub fn remove_litter(dir: &Path) -> usize {
+    let proc_listed = Path::new("/proc/self").exists();
+    if !proc_listed {
+        return 0;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temporary_owner) else {
+            continue;
+        };
+        let is_file = entry.file_type().is_ok_and(|t| !t.is_dir());
+        let alive = Path::new(&format!("/proc/{pid}")).exists();
+        if is_file && !alive && std::fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 fn check_size(path: &Path, width: u32, height: u32, len: usize) -> Result<()> {
@@ -117,6 +197,76 @@ mod tests {
         );
         assert_eq!(depth_for_eyes(&[0.0, 0.0]), vec![0, 0]);
         assert_eq!(depth_for_eyes(&[3.0]), vec![255]);
+    }
+
+    fn temp(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("vkao-output-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_at_a_temporary_name_is_never_followed() {
+        let dir = temp("symlink");
+        let victim = dir.join("victim");
+        std::fs::write(&victim, b"precious").unwrap();
+        let pid = std::process::id();
+        let next = TEMPORARY_COUNTER.load(Ordering::Relaxed);
+        let planted: Vec<PathBuf> = (next..next + 20)
+            .map(|n| dir.join(temporary_name("out.json", pid, n)))
+            .collect();
+        for link in &planted {
+            std::os::unix::fs::symlink(&victim, link).unwrap();
+        }
+        write_atomic(&dir.join("out.json"), b"new").unwrap();
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+        assert_eq!(std::fs::read(dir.join("out.json")).unwrap(), b"new");
+        // The links are someone else's: left as they are; no temporary of ours is left.
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names.len(), 2 + planted.len(), "{names:?}");
+        assert!(planted.iter().all(|l| l.is_symlink()));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporary_names_parse_back_to_their_process() {
+        assert_eq!(
+            temporary_owner(&temporary_name("ao-gtao.exr", 42, 7)),
+            Some(42)
+        );
+        for other in [
+            ".notes.tmp",
+            "depth.exr",
+            ".a.b-c.tmp",
+            "x.1-2.tmp",
+            ".a.1-2.tmpx",
+        ] {
+            assert_eq!(temporary_owner(other), None, "{other}");
+        }
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn litter_of_ended_processes_is_removed_and_nothing_else() {
+        let dir = temp("litter");
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let ended = child.id();
+        child.wait().unwrap();
+        let dead = dir.join(temporary_name("depth.exr", ended, 3));
+        let ours = dir.join(temporary_name("depth.exr", std::process::id(), 9));
+        let unrelated = dir.join(".notes.tmp");
+        for path in [&dead, &ours, &unrelated] {
+            std::fs::write(path, b"x").unwrap();
+        }
+        assert_eq!(remove_litter(&dir), 1);
+        assert!(!dead.exists() && ours.exists() && unrelated.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -1045,3 +1045,67 @@ fn a_full_stdout_is_one_error_line() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The names in a folder, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
+    let dir = temp_dir("planted");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let victim = dir.join("victim");
+    std::fs::write(&victim, b"precious").unwrap();
+    // Litter of a killed run: a temporary of a process that has ended.
+    let mut ended = Command::new("true").spawn().unwrap();
+    let ended_pid = ended.id();
+    ended.wait().unwrap();
+    let litter = out.join(format!(".depth.exr.{ended_pid}-0.tmp"));
+    std::fs::write(&litter, b"half an image").unwrap();
+    // The shell plants a link at every temporary name the run would try first (and at the
+    // one name earlier versions always used, `.NAME.PID.tmp`), then becomes vkao (exec
+    // keeps its process id, `$$`).
+    let outputs = [
+        "depth.exr",
+        "depth.png",
+        "ao-gtao.exr",
+        "ao-gtao.png",
+        "report.json",
+    ];
+    let script = format!(
+        "for name in {}; do ln -s \"$VICTIM\" \"$OUT/.$name.$$.tmp\"; for n in $(seq 0 15); do ln -s \"$VICTIM\" \"$OUT/.$name.$$-$n.tmp\"; done; done; exec \"$VKAO\" render --scene builtin:boxes --width 16 --height 12 --method gtao --out \"$OUT\"",
+        outputs.join(" ")
+    );
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let output = Command::new("sh")
+        .args(["-c", &script])
+        .env("VICTIM", &victim)
+        .env("OUT", &out)
+        .env("VKAO", env!("CARGO_BIN_EXE_vkao"))
+        .env("VKAO_CACHE_DIR", cache)
+        .env_remove("VKAO_DEVICE")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+    assert!(!litter.exists(), "the ended run's temporary is gone");
+    let names = names_in(&out);
+    let links: Vec<&String> = names.iter().filter(|n| n.starts_with('.')).collect();
+    assert_eq!(links.len(), outputs.len() * 17, "{names:?}");
+    assert!(links.iter().all(|l| out.join(l).is_symlink()), "{names:?}");
+    let mut files: Vec<&String> = names.iter().filter(|n| !n.starts_with('.')).collect();
+    files.sort();
+    let mut expected = outputs.to_vec();
+    expected.sort();
+    assert_eq!(files, expected);
+    assert_eq!(read_exr(&out.join("ao-gtao.exr")).0, 16);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -67,6 +67,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    vkao::output::remove_litter(out);
     let title = format!(
         "{} {}x{}, R = {}, on {}",
         scene.name,

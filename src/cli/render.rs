@@ -89,6 +89,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    vkao::output::remove_litter(out);
     let depth_exr = out.join("depth.exr");
     write_exr(&depth_exr, w, h, &result.linear_depth)?;
     let depth_png = out.join("depth.png");

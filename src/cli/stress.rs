@@ -51,6 +51,7 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    vkao::output::remove_litter(out);
     let path = out.join("stress.json");
     write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
     say!("wrote {}", path.display());

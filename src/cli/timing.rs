@@ -68,6 +68,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    vkao::output::remove_litter(out);
     let document = TimingDocument {
         header: RunHeader::new(&info),
         scene: scene.name.clone(),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::ReferenceSettings;
 use crate::input::read_regular;
-use crate::output::write_atomic;
+use crate::output::{remove_litter, write_atomic};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 
@@ -95,5 +95,6 @@ pub fn store(dir: &Path, key: u64, values: &[f32]) -> crate::Result<()> {
     values
         .iter()
         .for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
+    remove_litter(dir);
     write_atomic(&path(dir, key), &bytes)
 }
