@@ -80,6 +80,8 @@
 #[cfg(feature = "lab")]
 pub mod bench;
 pub mod chain;
+#[cfg(feature = "lab")]
+pub mod checksum;
 pub mod engine;
 pub mod error;
 pub mod frame;

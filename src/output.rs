@@ -1,5 +1,6 @@
-//! Output files, each written completely or not at all: encoded in memory, written to a
-//! temporary name in the same folder, then renamed over the final name.
+//! Output files, each written completely or not at all (encoded in memory, written to a
+//! temporary name in the same folder, then renamed over the final name), and output sets,
+//! finished by a report that lists every file with its checksum ([`OutputSet`]).
 
 use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
@@ -108,6 +109,142 @@ pub fn remove_litter(dir: &Path) -> usize {
         }
     }
     removed
+}
+
+/// One file of an output set, as its manifest lists it.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct OutputFile {
+    /// The file's name in the output folder.
+    pub file: String,
+    /// Its size in bytes.
+    pub bytes: u64,
+    /// Its 64-bit FNV-1a checksum ([`crate::checksum`]), 16 lowercase hex digits.
+    pub fnv1a64: String,
+}
+
+/// The files one run writes into its output folder, finished by a manifest (the run's
+/// report) written last that lists every other file with its size and checksum.
+///
+/// [`OutputSet::begin`] takes the folder's lock (another vkao run writing there waits, up to
+/// a minute), removes the temporaries of ended runs, then the old manifest and every other
+/// name the run owns, so that from then on until [`OutputSet::finish`] the folder visibly
+/// holds no complete set. A run that fails or is killed in between leaves no manifest.
+#[derive(Debug)]
+pub struct OutputSet {
+    dir: PathBuf,
+    manifest: String,
+    written: Vec<OutputFile>,
+    /// Holds the folder's lock until the set is finished or dropped.
+    _lock: Option<std::fs::File>,
+}
+
+/// The most bytes of one output file read back for its checksum.
+const MAX_OUTPUT_BYTES: u64 = 1 << 36;
+
+impl OutputSet {
+    /// Starts a set in the existing folder `dir` whose manifest is `manifest`; `owned` are
+    /// the other names such a run can write, removed now if an earlier run left them.
+    pub fn begin(dir: &Path, manifest: &str, owned: &[String]) -> Result<OutputSet> {
+        let lock = lock_folder(dir)?;
+        remove_litter(dir);
+        for name in std::iter::once(manifest).chain(owned.iter().map(String::as_str)) {
+            let path = dir.join(name);
+            // A directory of that name is not ours to remove; writing over it fails later.
+            if path.symlink_metadata().is_ok_and(|m| !m.is_dir()) {
+                std::fs::remove_file(&path).map_err(|e| output_error(&path, e))?;
+            }
+        }
+        Ok(OutputSet {
+            dir: dir.to_path_buf(),
+            manifest: manifest.to_string(),
+            written: Vec::new(),
+            _lock: lock,
+        })
+    }
+
+    /// The path of `name` in the set's folder.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// The files written so far, in order.
+    pub fn files(&self) -> &[OutputFile] {
+        &self.written
+    }
+
+    /// Writes the file `name` with `write` (given its path) and records its size and checksum
+    /// as it is on disk.
+    pub fn add(&mut self, name: &str, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+        let path = self.path(name);
+        write(&path)?;
+        let bytes = crate::input::read_regular(&path, MAX_OUTPUT_BYTES)
+            .map_err(|e| output_error(&path, format!("cannot read it back: {e}")))?;
+        self.written.push(OutputFile {
+            file: name.to_string(),
+            bytes: bytes.len() as u64,
+            fnv1a64: format!("{:016x}", crate::checksum::fnv1a64(&bytes)),
+        });
+        Ok(())
+    }
+
+    /// Writes `bytes` as the file `name` (atomically) and records it.
+    pub fn add_bytes(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
+        self.add(name, |path| write_atomic(path, bytes))
+    }
+
+    /// Writes the manifest last: `report` (a JSON object) with `outputs` set to the files
+    /// written, each with its size and checksum. Returns the manifest's path.
+    pub fn finish(self, report: &impl serde::Serialize) -> Result<PathBuf> {
+        let path = self.path(&self.manifest);
+        let mut value = serde_json::to_value(report).map_err(|e| output_error(&path, e))?;
+        let outputs = serde_json::to_value(&self.written).map_err(|e| output_error(&path, e))?;
+        value
+            .as_object_mut()
+            .ok_or_else(|| output_error(&path, "the report is not a JSON object"))?
+            .insert("outputs".to_string(), outputs);
+        let text = serde_json::to_string_pretty(&value).map_err(|e| output_error(&path, e))?;
+        write_atomic(&path, text.as_bytes())?;
+        Ok(path)
+    }
+}
+
+/// How long [`OutputSet::begin`] waits for another run to finish writing the same folder.
+const LOCK_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// Takes an exclusive advisory lock on the folder itself (no lock file is left behind; the
+/// system releases it when the process ends, killed or not). Waits up to [`LOCK_WAIT`].
+#[cfg(unix)]
+fn lock_folder(dir: &Path) -> Result<Option<std::fs::File>> {
+    use std::os::fd::AsRawFd;
+    let folder = std::fs::File::open(dir).map_err(|e| output_error(dir, e))?;
+    let started = std::time::Instant::now();
+    loop {
+        // SAFETY: flock only reads the descriptor, which `folder` keeps open for the call.
+        let locked = unsafe { libc::flock(folder.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+        if locked == 0 {
+            return Ok(Some(folder));
+        }
+        let error = std::io::Error::last_os_error();
+        if error.kind() != std::io::ErrorKind::WouldBlock {
+            // A file system without locks: go on unlocked.
+            return Ok(None);
+        }
+        if started.elapsed() > LOCK_WAIT {
+            return Err(output_error(
+                dir,
+                format!(
+                    "another vkao run has been writing into this folder for over {} s",
+                    LOCK_WAIT.as_secs()
+                ),
+            ));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
+#[cfg(not(unix))]
+fn lock_folder(_dir: &Path) -> Result<Option<std::fs::File>> {
+    Ok(None)
 }
 
 fn check_size(path: &Path, width: u32, height: u32, len: usize) -> Result<()> {
@@ -266,6 +403,59 @@ mod tests {
         }
         assert_eq!(remove_litter(&dir), 1);
         assert!(!dead.exists() && ours.exists() && unrelated.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_set_removes_the_old_manifest_and_owned_names_and_lists_its_files() {
+        let dir = temp("set");
+        for name in ["report.json", "a.png", "b.png", "mine.txt"] {
+            std::fs::write(dir.join(name), b"old").unwrap();
+        }
+        std::fs::create_dir(dir.join("c.png")).unwrap();
+        let owned = ["a.png", "b.png", "c.png"].map(String::from);
+        let mut set = OutputSet::begin(&dir, "report.json", &owned).unwrap();
+        // Only the user's file and the directory are left.
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["c.png", "mine.txt"]);
+        set.add_bytes("a.png", b"foobar").unwrap();
+        assert!(set.add_bytes("c.png", b"x").is_err());
+        set.finish(&serde_json::json!({"run": 1})).unwrap();
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+        assert_eq!(
+            report,
+            serde_json::json!({"run": 1, "outputs": [
+                {"file": "a.png", "bytes": 6, "fnv1a64": "85944171f73967e8"}
+            ]})
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_second_set_in_one_folder_waits_for_the_first() {
+        let dir = temp("lock");
+        let first = OutputSet::begin(&dir, "report.json", &[]).unwrap();
+        let started = std::time::Instant::now();
+        let second = {
+            let dir = dir.clone();
+            std::thread::spawn(move || {
+                let set = OutputSet::begin(&dir, "report.json", &[]).unwrap();
+                (started.elapsed(), set)
+            })
+        };
+        std::thread::sleep(std::time::Duration::from_millis(400));
+        drop(first);
+        let (waited, _set) = second.join().unwrap();
+        assert!(
+            waited >= std::time::Duration::from_millis(400),
+            "{waited:?}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -734,6 +734,10 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     ] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
+    assert_eq!(
+        assert_complete_set(&out, "bench.json"),
+        ["bench.md", "bench.csv", "pareto.png", "compare.png"]
+    );
     let report: serde_json::Value = read_json(&out.join("bench.json"));
     let rows = report["rows"].as_array().unwrap();
     for method in ["ssao", "hemi", "hbao", "gtao"] {
@@ -1107,5 +1111,124 @@ fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
     expected.sort();
     assert_eq!(files, expected);
     assert_eq!(read_exr(&out.join("ao-gtao.exr")).0, 16);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// 64-bit FNV-1a, written here from its definition (not vkao's code).
+fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Checks that `out` holds exactly one complete set: the manifest and the files it lists,
+/// each of its listed size and checksum. Returns the listed names in order.
+fn assert_complete_set(out: &Path, manifest: &str) -> Vec<String> {
+    let report = read_json(&out.join(manifest));
+    let mut listed = Vec::new();
+    for entry in report["outputs"].as_array().unwrap() {
+        let name = entry["file"].as_str().unwrap();
+        let bytes = std::fs::read(out.join(name)).unwrap();
+        assert_eq!(entry["bytes"], bytes.len() as u64, "{name}");
+        assert_eq!(entry["fnv1a64"], fnv1a64(&bytes), "{name}");
+        listed.push(name.to_string());
+    }
+    let mut expected: Vec<String> = listed.clone();
+    expected.push(manifest.to_string());
+    expected.sort();
+    assert_eq!(names_in(out), expected);
+    listed
+}
+
+#[test]
+fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
+    let dir = temp_dir("output-set");
+    let out = dir.join("out");
+    let render = |methods: &str| {
+        vkao(&[
+            "render",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--method",
+            methods,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let first = render("ssao,gtao");
+    assert!(first.status.success(), "{first:?}");
+    assert_eq!(
+        assert_complete_set(&out, "report.json"),
+        [
+            "depth.exr",
+            "depth.png",
+            "ao-ssao.exr",
+            "ao-ssao.png",
+            "ao-gtao.exr",
+            "ao-gtao.png"
+        ]
+    );
+    // The injected failure: a directory where the second run writes ao-hbao.png.
+    std::fs::create_dir(out.join("ao-hbao.png")).unwrap();
+    let second = render("hbao,gtao");
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with(&format!(
+            "error: cannot write {}: ",
+            out.join("ao-hbao.png").display()
+        )),
+        "{stderr}"
+    );
+    // No report (the folder is visibly not a set), none of the first run's files, no
+    // temporaries: only what the second run wrote before it failed, and the directory.
+    assert_eq!(
+        names_in(&out),
+        ["ao-hbao.exr", "ao-hbao.png", "depth.exr", "depth.png"]
+    );
+    assert!(out.join("ao-hbao.png").is_dir());
+    std::fs::remove_dir(out.join("ao-hbao.png")).unwrap();
+    let third = render("hbao,gtao");
+    assert!(third.status.success(), "{third:?}");
+    assert_eq!(
+        assert_complete_set(&out, "report.json"),
+        [
+            "depth.exr",
+            "depth.png",
+            "ao-hbao.exr",
+            "ao-hbao.png",
+            "ao-gtao.exr",
+            "ao-gtao.png"
+        ]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn timing_lists_its_files_in_its_report() {
+    let dir = temp_dir("sets");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "timing",
+        "--scene",
+        "builtin:boxes",
+        "--sizes",
+        "16x12",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    assert_eq!(assert_complete_set(&out, "timing.json"), ["timing.png"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -5,7 +5,7 @@ use anyhow::{Context as _, Result};
 use vkao::bench::tables;
 use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow};
 use vkao::frame::{AoSettings, Frame};
-use vkao::output::write_atomic;
+use vkao::output::OutputSet;
 use vkao::reference::render_reference;
 use vkao::report::plot;
 use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
@@ -67,7 +67,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    vkao::output::remove_litter(out);
+    let owned = ["bench.md", "bench.csv", "pareto.png", "compare.png"].map(String::from);
+    let mut set = OutputSet::begin(out, "bench.json", &owned)?;
     let title = format!(
         "{} {}x{}, R = {}, on {}",
         scene.name,
@@ -88,33 +89,28 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         rows: rows.clone(),
         skip_saving: skip.clone(),
     };
-    let files = [
-        (
-            "bench.md",
-            (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).into_bytes(),
-        ),
-        ("bench.csv", tables::csv(&rows).into_bytes()),
-        (
-            "bench.json",
-            serde_json::to_string_pretty(&report)?.into_bytes(),
-        ),
-    ];
-    for (name, bytes) in &files {
-        write_atomic(&out.join(name), bytes)?;
-    }
+    set.add_bytes(
+        "bench.md",
+        (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).as_bytes(),
+    )?;
+    set.add_bytes("bench.csv", tables::csv(&rows).as_bytes())?;
     let points: Vec<_> = rows.iter().map(BenchRow::pareto_point).collect();
-    plot::pareto(&out.join("pareto.png"), &points, &title)?;
+    set.add("pareto.png", |p| plot::pareto(p, &points, &title))?;
     let mut panels: Vec<(String, Option<&[f32]>)> = vec![("no AO".to_string(), None)];
     for (method, values) in &strip.ao {
         panels.push((method.name().to_string(), Some(values.as_slice())));
     }
     panels.push(("reference".to_string(), Some(reference.k.as_slice())));
-    plot::compare_strip(
-        &out.join("compare.png"),
-        &strip.linear_depth,
-        (settings.width, settings.height),
-        &panels,
-    )?;
+    set.add("compare.png", |p| {
+        plot::compare_strip(
+            p,
+            &strip.linear_depth,
+            (settings.width, settings.height),
+            &panels,
+        )
+    })?;
+    // Last: bench.json, listing the four files above with their sizes and checksums.
+    set.finish(&report)?;
 
     say!("device: {} ({})", info.name, info.driver);
     say!(

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
 use vkao::frame::{AoSettings, Frame};
-use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
+use vkao::output::{ao_for_eyes, depth_for_eyes, write_exr, write_png_gray, OutputSet};
 use vkao::preset::Preset;
 use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::coverage::coverage;
@@ -89,21 +89,18 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    vkao::output::remove_litter(out);
-    let depth_exr = out.join("depth.exr");
-    write_exr(&depth_exr, w, h, &result.linear_depth)?;
-    let depth_png = out.join("depth.png");
-    write_png_gray(&depth_png, w, h, &depth_for_eyes(&result.linear_depth))?;
-    let mut written = vec![depth_exr, depth_png];
+    let mut set = OutputSet::begin(out, "report.json", &owned_names())?;
+    set.add("depth.exr", |p| write_exr(p, w, h, &result.linear_depth))?;
+    set.add("depth.png", |p| {
+        write_png_gray(p, w, h, &depth_for_eyes(&result.linear_depth))
+    })?;
     for (name, values) in &images {
-        let exr = out.join(format!("ao-{name}.exr"));
-        write_exr(&exr, w, h, values)?;
-        let png = out.join(format!("ao-{name}.png"));
-        write_png_gray(&png, w, h, &ao_for_eyes(values))?;
-        written.extend([exr, png]);
+        set.add(&format!("ao-{name}.exr"), |p| write_exr(p, w, h, values))?;
+        set.add(&format!("ao-{name}.png"), |p| {
+            write_png_gray(p, w, h, &ao_for_eyes(values))
+        })?;
     }
-    let report_path = out.join("report.json");
-    written.push(report_path.clone());
+    let mut written: Vec<PathBuf> = set.files().iter().map(|f| out.join(&f.file)).collect();
 
     let validation = ctx.validation().map(|log| ValidationSummary {
         warnings: log.warnings(),
@@ -135,13 +132,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             .map(|(image, options)| ReferenceSummary::of(options, image)),
         errors: ByMethod(errors.clone()),
         validation,
-        outputs: written
-            .iter()
-            .filter_map(|p| Some(p.file_name()?.to_str()?.to_string()))
-            .collect(),
     };
-    let text = serde_json::to_string_pretty(&report)?;
-    write_atomic(&report_path, text.as_bytes())?;
+    // Last: the report, listing every file above with its size and checksum.
+    written.push(set.finish(&report)?);
 
     print_summary(out, &written, &passes, info);
     if let Some(r) = &reference {
@@ -152,6 +145,18 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     drop(ctx);
     print_validation(validation_log);
     Ok(())
+}
+
+/// Every name a render can write besides report.json: an earlier run's files of these names
+/// are removed before this run writes its own.
+fn owned_names() -> Vec<String> {
+    let mut names = vec!["depth.exr".to_string(), "depth.png".to_string()];
+    for method in Method::ALL {
+        for extension in ["exr", "png"] {
+            names.push(format!("ao-{}.{extension}", method.name()));
+        }
+    }
+    names
 }
 
 fn print_errors(

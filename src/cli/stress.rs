@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use anyhow::{Context as _, Result};
-use vkao::output::write_atomic;
+use vkao::output::OutputSet;
 use vkao::stress::{run_matrix, StressReport};
 
 use super::args::StressArgs;
@@ -51,9 +51,7 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    vkao::output::remove_litter(out);
-    let path = out.join("stress.json");
-    write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+    let path = OutputSet::begin(out, "stress.json", &[])?.finish(&report)?;
     say!("wrote {}", path.display());
     let failed = report.failed;
     drop(ctx);

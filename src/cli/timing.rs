@@ -1,7 +1,7 @@
 //! `vkao timing`: the timing table, timing.json and timing.png.
 
 use anyhow::{Context as _, Result};
-use vkao::output::write_atomic;
+use vkao::output::OutputSet;
 use vkao::report::plot::timing_plot;
 use vkao::report::run::{RunHeader, RunSettings};
 use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
@@ -68,7 +68,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    vkao::output::remove_litter(out);
+    let mut set = OutputSet::begin(out, "timing.json", &["timing.png".to_string()])?;
     let document = TimingDocument {
         header: RunHeader::new(&info),
         scene: scene.name.clone(),
@@ -77,10 +77,6 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         settings: RunSettings::of(&base),
         report,
     };
-    write_atomic(
-        &out.join("timing.json"),
-        serde_json::to_string_pretty(&document)?.as_bytes(),
-    )?;
     let title = format!("{} on {}", scene.name, info.name);
     let points: Vec<_> = document
         .report
@@ -88,7 +84,9 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         .iter()
         .filter_map(TimingRow::plot_point)
         .collect();
-    timing_plot(&out.join("timing.png"), &points, &title)?;
+    set.add("timing.png", |p| timing_plot(p, &points, &title))?;
+    // Last: timing.json, listing timing.png with its size and checksum.
+    set.finish(&document)?;
     say!(
         "wrote {} and {}",
         out.join("timing.json").display(),

@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use super::ReferenceSettings;
+use crate::checksum::Fnv;
 use crate::input::read_regular;
 use crate::output::{remove_litter, write_atomic};
 use crate::scene::Mesh;
@@ -26,23 +27,8 @@ pub fn default_dir() -> Option<PathBuf> {
         .or_else(|| var("HOME").map(|d| d.join(".cache/vkao")))
 }
 
-/// 64-bit FNV-1a: stable across platforms and Rust versions, unlike std's hasher.
-struct Fnv(u64);
-
-impl Fnv {
-    fn bytes(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3);
-        }
-    }
-
-    fn f64(&mut self, v: f64) {
-        self.bytes(&v.to_le_bytes());
-    }
-}
-
 pub fn key(mesh: &Mesh, frame: &FrameSettings, radius: f64, settings: &ReferenceSettings) -> u64 {
-    let mut h = Fnv(0xCBF2_9CE4_8422_2325);
+    let mut h = Fnv::default();
     h.bytes(MAGIC);
     for p in &mesh.positions {
         p.to_array().iter().for_each(|&c| h.f64(c));

@@ -267,10 +267,10 @@ pub struct RenderReport {
     pub reference: Option<ReferenceSummary>,
     /// Each method's error against the reference (empty without one).
     pub errors: ByMethod<ErrorReport>,
-    /// Validation messages, when validation was on.
+    /// Validation messages, when validation was on. (The report's last field, `outputs`,
+    /// the files written with their sizes and checksums, is added by
+    /// [`crate::output::OutputSet::finish`].)
     pub validation: Option<ValidationSummary>,
-    /// The files written into the output folder.
-    pub outputs: Vec<String>,
 }
 
 impl ReferenceSummary {
