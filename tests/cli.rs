@@ -1232,3 +1232,57 @@ fn timing_lists_its_files_in_its_report() {
     assert_eq!(assert_complete_set(&out, "timing.json"), ["timing.png"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_cache_entry_whose_body_is_not_its_own_is_recomputed() {
+    let dir = temp_dir("cache-body");
+    let cache = dir.join("cache");
+    let out = dir.join("out");
+    let args = [
+        "render",
+        "--scene",
+        "builtin:corner",
+        "--width",
+        "12",
+        "--height",
+        "8",
+        "--method",
+        "reference",
+        "--spp",
+        "16",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let env = [("VKAO_CACHE_DIR", cache.to_str().unwrap())];
+    let run = || {
+        let output = vkao_with_env(&args, &env);
+        assert!(output.status.success(), "{output:?}");
+        let report = read_json(&out.join("report.json"));
+        let image = read_exr(&out.join("ao-reference.exr")).2;
+        (report["reference"]["from_cache"].as_bool().unwrap(), image)
+    };
+    let (cached, computed) = run();
+    assert!(!cached);
+    assert!(computed.iter().any(|&k| k < 0.9), "the corner is occluded");
+    let entry = std::fs::read_dir(&cache)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let intact = std::fs::read(&entry).unwrap();
+    assert_eq!(run(), (true, computed.clone()));
+    // The header kept, the body zeros (k_A = 0 everywhere, plausible values): recomputed,
+    // and the entry rewritten; then one flipped bit in the body.
+    let header = 32;
+    let mut zeros = intact.clone();
+    zeros[header..].fill(0);
+    let mut flipped = intact.clone();
+    flipped[header + 13] ^= 0x01;
+    for corrupted in [zeros, flipped] {
+        std::fs::write(&entry, &corrupted).unwrap();
+        assert_eq!(run(), (false, computed.clone()));
+        assert_eq!(std::fs::read(&entry).unwrap(), intact);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,19 +1,26 @@
 //! The on-disk cache of reference images, keyed by everything that determines them: the
 //! scene's content, the camera and projection, the size, R, spp and seed.
 //!
-//! Files are `ref-KEY.f32` (little-endian k_A values after an 8-byte magic), written
-//! atomically; a file of the wrong size or magic is ignored and recomputed.
+//! Files are `ref-KEY.f32`, written atomically: a 32-byte header, then the body, the k_A of
+//! every pixel as little-endian f32, row by row. The header is four little-endian 64-bit
+//! fields: the magic `vkaoref2`, the key (the same as in the name), the number of pixels and
+//! the FNV-1a checksum of the body ([`crate::checksum`]). A file whose header or checksum
+//! does not match, or that holds a value outside [0, 1], is a miss: it is recomputed and
+//! replaced, never used.
 
 use std::path::{Path, PathBuf};
 
 use super::ReferenceSettings;
-use crate::checksum::Fnv;
+use crate::checksum::{fnv1a64, Fnv};
 use crate::input::read_regular;
 use crate::output::{remove_litter, write_atomic};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 
-const MAGIC: &[u8; 8] = b"vkaoref1";
+const MAGIC: &[u8; 8] = b"vkaoref2";
+
+/// Magic, key, pixel count and body checksum.
+const HEADER_BYTES: usize = 32;
 
 /// `$VKAO_CACHE_DIR`, else `$XDG_CACHE_HOME/vkao`, else `$HOME/.cache/vkao`.
 pub fn default_dir() -> Option<PathBuf> {
@@ -56,10 +63,28 @@ fn path(dir: &Path, key: u64) -> PathBuf {
 pub fn load(dir: &Path, key: u64, pixels: usize) -> Option<Vec<f32>> {
     // Only a regular file of exactly the expected size is read: a FIFO or device at the
     // cache's path is a miss (recomputed and replaced), never a hang or an endless read.
-    let expected = (MAGIC.len() + pixels * 4) as u64;
+    let expected = (HEADER_BYTES + pixels * 4) as u64;
     let bytes = read_regular(&path(dir, key), expected).ok()?;
-    let body = bytes.strip_prefix(MAGIC.as_slice())?;
-    if body.len() != pixels * 4 {
+    decode(&bytes, key, pixels)
+}
+
+/// The values of a cache file's bytes, if its header is that of `key` and `pixels` and its
+/// body matches its checksum.
+fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Vec<f32>> {
+    if bytes.len() != HEADER_BYTES + pixels * 4 {
+        return None;
+    }
+    let (header, body) = bytes.split_at(HEADER_BYTES);
+    let field = |i: usize| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&header[i * 8..i * 8 + 8]);
+        b
+    };
+    if field(0) != *MAGIC
+        || u64::from_le_bytes(field(1)) != key
+        || u64::from_le_bytes(field(2)) != pixels as u64
+        || u64::from_le_bytes(field(3)) != fnv1a64(body)
+    {
         return None;
     }
     let values: Vec<f32> = body
@@ -72,15 +97,50 @@ pub fn load(dir: &Path, key: u64, pixels: usize) -> Option<Vec<f32>> {
         .then_some(values)
 }
 
+/// The bytes of a cache file of `values` under `key`.
+fn encode(key: u64, values: &[f32]) -> Vec<u8> {
+    let body: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let mut bytes = Vec::with_capacity(HEADER_BYTES + body.len());
+    bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(&key.to_le_bytes());
+    bytes.extend_from_slice(&(values.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&fnv1a64(&body).to_le_bytes());
+    bytes.extend_from_slice(&body);
+    bytes
+}
+
 pub fn store(dir: &Path, key: u64, values: &[f32]) -> crate::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::Output {
         path: dir.to_path_buf(),
         message: e.to_string(),
     })?;
-    let mut bytes = MAGIC.to_vec();
-    values
-        .iter()
-        .for_each(|v| bytes.extend_from_slice(&v.to_le_bytes()));
     remove_litter(dir);
-    write_atomic(&path(dir, key), &bytes)
+    write_atomic(&path(dir, key), &encode(key, values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_an_intact_entry_of_its_own_key_and_size_is_used() {
+        let values = [0.0, 0.25, 1.0, 0.5, 0.75, 1.0];
+        let good = encode(7, &values);
+        assert_eq!(decode(&good, 7, 6).as_deref(), Some(&values[..]));
+        // Another key, another size, a header followed by zeros, one flipped bit, an
+        // entry of the earlier format.
+        assert_eq!(decode(&good, 8, 6), None);
+        assert_eq!(decode(&good, 7, 5), None);
+        let mut zeros = good.clone();
+        zeros[HEADER_BYTES..].fill(0);
+        assert_eq!(decode(&zeros, 7, 6), None);
+        let mut flipped = good.clone();
+        flipped[HEADER_BYTES + 5] ^= 1;
+        assert_eq!(decode(&flipped, 7, 6), None);
+        let mut old = b"vkaoref1".to_vec();
+        old.extend(std::iter::repeat_n(0u8, HEADER_BYTES - 8 + 24));
+        assert_eq!(decode(&old, 7, 6), None);
+        // A checksum that matches a body out of range is still refused.
+        assert_eq!(decode(&encode(7, &[0.5, 2.0]), 7, 2), None);
+    }
 }
