@@ -180,6 +180,23 @@ impl Method {
         }
         let mut methods = Vec::new();
         for name in list.split(',').map(str::trim) {
+            let alone = match name {
+                "none" => Some("`none` (depth only)"),
+                "all" => Some("`all` (every method)"),
+                _ => None,
+            };
+            if let Some(what) = alone {
+                return Err(Error::invalid(
+                    "method",
+                    format!("{what} stands alone in --method; it cannot be combined with other names, got `{list}`"),
+                ));
+            }
+            if name.is_empty() {
+                return Err(Error::invalid(
+                    "method",
+                    format!("--method has an empty name in `{list}`"),
+                ));
+            }
             let Some(method) = Method::ALL.into_iter().find(|m| m.name() == name) else {
                 let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
                 return Err(Error::invalid(
@@ -212,6 +229,15 @@ mod tests {
         );
         let err = Method::parse_list("ssao,fancy").unwrap_err().to_string();
         assert!(err.contains("`fancy`"), "{err}");
+        assert_eq!(
+            Method::parse_list("none,ssao").unwrap_err().to_string(),
+            "invalid method: `none` (depth only) stands alone in --method; it cannot be \
+             combined with other names, got `none,ssao`"
+        );
+        let err = Method::parse_list("gtao,all").unwrap_err().to_string();
+        assert!(err.contains("`all` (every method) stands alone"), "{err}");
+        let err = Method::parse_list("gtao,,ssao").unwrap_err().to_string();
+        assert!(err.contains("empty name in `gtao,,ssao`"), "{err}");
         assert!(!Method::Reference.is_screen_space());
         assert!(Method::Reference.shader().is_err());
     }

@@ -222,7 +222,7 @@ impl AoSettings {
             if !(t.is_finite() && t > 0.0) {
                 return Err(Error::setting(
                     "thickness",
-                    "positive (or None for infinite)",
+                    "positive, or infinite (`inf`)",
                     t,
                 ));
             }

@@ -45,7 +45,7 @@ fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
             height as usize,
         );
         assert!(report.interior.pixels > (width * height) as usize / 4);
-        report.interior.rmse
+        report.interior.rmse.unwrap()
     };
     // Measured here: ssao 0.091, hemi 0.056, hbao 0.048, gtao 0.027.
     let (gtao, hbao) = (rmse(Method::Gtao), rmse(Method::Hbao));

@@ -87,8 +87,8 @@ fn each_rejected_obj_names_the_file_and_the_problem() {
     let cases = [
         (
             "malformed",
-            "v 1 2 oops\nf 1 2 3\n",
-            "malformed vertex position",
+            "# header\nv 0 0 0\nv 1 2 oops\nf 1 2 3\n",
+            ": line 3: malformed vertex position",
         ),
         ("empty", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
         (
@@ -347,6 +347,32 @@ fn each_invalid_argument_gives_its_error() {
             "method",
             &["--method", "ssao,magic"],
             "unknown method `magic`",
+        ),
+        (
+            "method-none-combined",
+            &["--method", "none,ssao"],
+            "`none` (depth only) stands alone in --method",
+        ),
+        // A flag with a value that may start with `-` never takes the next flag for it.
+        (
+            "radius-missing",
+            &["--radius"],
+            "error: a value is required for '--radius <R>' but none was supplied",
+        ),
+        (
+            "eye-missing",
+            &["--eye"],
+            "error: a value is required for '--eye <X,Y,Z>' but none was supplied",
+        ),
+        (
+            "eye-negative",
+            &["--eye", "-1,2"],
+            "expected three comma-separated numbers",
+        ),
+        (
+            "near-negative",
+            &["--near", "-1e-3"],
+            "--near must be positive",
         ),
         ("unknown-flag", &["--colour"], "--colour"),
         // Library setting errors, named by their flags.
@@ -1283,6 +1309,96 @@ fn a_cache_entry_whose_body_is_not_its_own_is_recomputed() {
         std::fs::write(&entry, &corrupted).unwrap();
         assert_eq!(run(), (false, computed.clone()));
         assert_eq!(std::fs::read(&entry).unwrap(), intact);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_text_argument_that_is_not_utf8_names_its_flag() {
+    use std::os::unix::ffi::OsStrExt;
+    for flag in ["--scene", "--method", "--preset", "--device"] {
+        let output = Command::new(env!("CARGO_BIN_EXE_vkao"))
+            .args([std::ffi::OsStr::new("render"), std::ffi::OsStr::new(flag)])
+            .arg(std::ffi::OsStr::from_bytes(b"caf\xe9"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{flag}: {stderr}");
+        assert_eq!(
+            stderr,
+            format!("error: {flag} must be UTF-8 text, got `caf\u{fffd}`\n")
+        );
+    }
+}
+
+#[test]
+fn an_obj_with_a_byte_order_mark_keeps_its_first_vertex() {
+    let (dir, path) = write_obj("bom", "\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        &path,
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--method",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["scene"]["vertices"], 3);
+    assert_eq!(report["scene"]["triangles"], 1);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn figures_over_no_pixels_are_no_figures() {
+    // Looking straight up from the plane: nothing but sky, so nothing to compare.
+    let dir = temp_dir("no-pixels");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        "builtin:plane",
+        "--eye",
+        "0,1,0",
+        "--target",
+        "0,10,0",
+        "--up",
+        "1,0,0",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--method",
+        "gtao,reference",
+        "--spp",
+        "4",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    // The error table's row (the last line about gtao; the pass times come first).
+    let line = stdout
+        .lines()
+        .rev()
+        .find(|l| l.trim_start().starts_with("gtao "))
+        .unwrap();
+    assert!(line.ends_with("no pixels"), "{stdout}");
+    let report = read_json(&out.join("report.json"));
+    for set in ["all", "interior"] {
+        assert_eq!(
+            report["errors"]["gtao"][set],
+            serde_json::json!({"pixels": 0, "rmse": null, "mae": null, "bias": null,
+                "p99": null, "psnr": null}),
+            "{set}"
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -146,14 +146,15 @@ pub struct BenchReport {
 }
 
 impl BenchRow {
-    /// The row's point on the Pareto plot: interior RMSE against the AO passes' GPU time.
-    pub fn pareto_point(&self) -> MethodPoint {
-        MethodPoint {
+    /// The row's point on the Pareto plot: interior RMSE against the AO passes' GPU time;
+    /// none when no pixel was interior.
+    pub fn pareto_point(&self) -> Option<MethodPoint> {
+        Some(MethodPoint {
             method: self.config.method,
             blur: self.config.blur,
             x: self.ao_ms.max(1e-3),
-            y: self.error.interior.rmse,
-        }
+            y: self.error.interior.rmse?,
+        })
     }
 }
 

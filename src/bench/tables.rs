@@ -3,9 +3,29 @@
 use std::fmt::Write as _;
 
 use crate::bench::{BenchRow, SkipSaving};
+use crate::report::metrics::ErrorStats;
 
-fn psnr(v: Option<f64>) -> String {
-    v.map_or("inf".to_string(), |p| format!("{p:.2}"))
+/// PSNR: `inf` for identical images, `-` where there were no pixels.
+fn psnr(e: &ErrorStats) -> String {
+    match (e.pixels, e.psnr) {
+        (0, _) => "-".to_string(),
+        (_, None) => "inf".to_string(),
+        (_, Some(p)) => format!("{p:.2}"),
+    }
+}
+
+/// A figure to 4 decimals (with its sign when `signed`), `-` where there were no pixels.
+fn figure(v: Option<f64>, signed: bool) -> String {
+    match v {
+        Some(v) if signed => format!("{v:+.4}"),
+        Some(v) => format!("{v:.4}"),
+        None => "-".to_string(),
+    }
+}
+
+/// A figure in full for the CSV, empty where there were no pixels.
+fn field(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| v.to_string())
 }
 
 /// A Markdown table, fastest first, with the interior error figures.
@@ -20,16 +40,20 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
         let e = &r.error.interior;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.4} | {:+.4} | {:.4} | {} |",
+            "| {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} |",
             r.config.method.name(),
             r.config.label,
             if r.config.blur { "on" } else { "off" },
             r.ao_ms,
             r.frame_ms,
-            e.rmse,
-            e.bias,
-            e.p99,
-            psnr(e.psnr)
+            if e.pixels == 0 {
+                "no pixels".to_string()
+            } else {
+                figure(e.rmse, false)
+            },
+            figure(e.bias, true),
+            figure(e.p99, false),
+            psnr(e)
         );
     }
     out
@@ -56,17 +80,25 @@ pub fn csv(rows: &[BenchRow]) -> String {
             r.ao_min_ms,
             r.ao_max_ms,
             r.frame_ms,
-            i.rmse,
-            i.mae,
-            i.bias,
-            i.p99,
-            psnr(i.psnr),
+            field(i.rmse),
+            field(i.mae),
+            field(i.bias),
+            field(i.p99),
+            if i.pixels == 0 {
+                String::new()
+            } else {
+                psnr(i)
+            },
             i.pixels,
-            a.rmse,
-            a.mae,
-            a.bias,
-            a.p99,
-            psnr(a.psnr),
+            field(a.rmse),
+            field(a.mae),
+            field(a.bias),
+            field(a.p99),
+            if a.pixels == 0 {
+                String::new()
+            } else {
+                psnr(a)
+            },
             a.pixels
         );
     }

@@ -1,5 +1,6 @@
 //! Command-line arguments of the `vkao` binary.
 
+use std::ffi::{OsStr, OsString};
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
@@ -57,7 +58,7 @@ pub struct RenderArgs {
 
     /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (the four
     /// screen-space methods and the ray-traced reference); or `none` for depth only.
-    #[arg(long, value_name = "LIST", default_value = "ssao,hemi,hbao,gtao")]
+    #[arg(long, value_name = "LIST", default_value = "ssao,hemi,hbao,gtao", value_parser = Utf8)]
     pub method: String,
 
     /// Also ray-trace the reference and report every method's error against it (as
@@ -162,7 +163,7 @@ pub struct StressArgs {
     pub out: PathBuf,
 
     /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE).
-    #[arg(long, value_name = "SUBSTRING")]
+    #[arg(long, value_name = "SUBSTRING", value_parser = Utf8)]
     pub device: Option<String>,
 }
 
@@ -173,24 +174,25 @@ pub struct ViewArgs {
     #[arg(
         long,
         value_name = "PATH|builtin:NAME",
-        default_value = "builtin:courtyard"
+        default_value = "builtin:courtyard",
+        value_parser = Utf8
     )]
     pub scene: String,
 
     /// Camera position, world units.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_negative_numbers = true)]
     pub eye: Option<DVec3>,
 
     /// The point the camera looks at.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_negative_numbers = true)]
     pub target: Option<DVec3>,
 
     /// The camera's up direction [default: 0,1,0].
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_negative_numbers = true)]
     pub up: Option<DVec3>,
 
     /// Full vertical field of view in degrees [default: the scene's, 60 for built-ins].
-    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
+    #[arg(long, value_name = "DEGREES", allow_negative_numbers = true)]
     pub fov_y: Option<f64>,
 
     /// Image width in pixels [default: 960 for render, 320 for bench, 640 for timing's view].
@@ -202,11 +204,11 @@ pub struct ViewArgs {
     pub height: Option<u32>,
 
     /// Near plane distance (positive).
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub near: Option<f64>,
 
     /// Far plane distance, or `inf` for an infinite far plane.
-    #[arg(long, value_name = "F|inf", value_parser = parse_far, allow_hyphen_values = true)]
+    #[arg(long, value_name = "F|inf", value_parser = parse_far, allow_negative_numbers = true)]
     pub far: Option<Far>,
 
     /// Reversed Z: store 1 at the near plane and 0 at the far plane.
@@ -214,7 +216,7 @@ pub struct ViewArgs {
     pub reverse_z: bool,
 
     /// Occlusion radius in world units [default: the scene's].
-    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
     pub radius: Option<f64>,
 
     /// Pixels rendered around the view on each side so that occluders just outside it count;
@@ -229,7 +231,7 @@ pub struct ViewArgs {
 
     /// Use the first Vulkan device whose name contains SUBSTRING (also VKAO_DEVICE);
     /// otherwise a discrete GPU is preferred.
-    #[arg(long, value_name = "SUBSTRING")]
+    #[arg(long, value_name = "SUBSTRING", value_parser = Utf8)]
     pub device: Option<String>,
 }
 
@@ -238,7 +240,7 @@ pub struct ViewArgs {
 pub struct SamplingArgs {
     /// Quality preset: low, medium, high or ultra (samples of ssao/hemi, directions x steps
     /// of hbao/gtao; see the README). Explicit --samples, --directions, --steps override it.
-    #[arg(long, value_name = "NAME", default_value = "medium")]
+    #[arg(long, value_name = "NAME", default_value = "medium", value_parser = Utf8)]
     pub preset: String,
 
     /// Samples per pixel of ssao and hemi (1 to 1024) [default: the preset's, 16 for medium].
@@ -262,13 +264,13 @@ pub struct KernelArgs {
         long,
         value_name = "DEGREES",
         default_value_t = 0.0,
-        allow_hyphen_values = true
+        allow_negative_numbers = true
     )]
     pub bias: f64,
 
     /// Occluder thickness behind each depth sample for hbao and gtao, as a fraction of the
     /// radius, or `inf` for the classic infinitely thick heightfield.
-    #[arg(long, value_name = "T|inf", default_value = "1", value_parser = parse_thickness, allow_hyphen_values = true)]
+    #[arg(long, value_name = "T|inf", default_value = "1", value_parser = parse_thickness, allow_negative_numbers = true)]
     pub thickness: Thickness,
 
     /// The most pixels the radius may project to in hbao and gtao (bounds their cost when the
@@ -277,7 +279,7 @@ pub struct KernelArgs {
         long,
         value_name = "PIXELS",
         default_value_t = 128.0,
-        allow_hyphen_values = true
+        allow_negative_numbers = true
     )]
     pub max_radius_px: f64,
 
@@ -324,6 +326,87 @@ pub struct ReferenceArgs {
     pub no_cache: bool,
 }
 
+/// A text value that names its flag when it is not UTF-8 (clap's own message names no
+/// argument).
+#[derive(Debug, Clone, Copy)]
+struct Utf8;
+
+impl clap::builder::TypedValueParser for Utf8 {
+    type Value = String;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<String, clap::Error> {
+        value.to_str().map(str::to_string).ok_or_else(|| {
+            let flag = arg
+                .and_then(|a| a.get_long())
+                .map_or("a value".to_string(), |l| format!("--{l}"));
+            clap::Error::raw(
+                clap::error::ErrorKind::InvalidUtf8,
+                format!(
+                    "{flag} must be UTF-8 text, got `{}`\n",
+                    value.to_string_lossy()
+                ),
+            )
+            .with_cmd(cmd)
+        })
+    }
+}
+
+/// The long names of the flags whose values may start with `-` (negative numbers and
+/// vectors such as `-1,2,3`): those marked `allow_negative_numbers` in every subcommand.
+fn signed_flags() -> Vec<String> {
+    fn collect(cmd: &clap::Command, names: &mut Vec<String>) {
+        for arg in cmd.get_arguments() {
+            if arg.is_allow_negative_numbers_set() {
+                if let Some(long) = arg.get_long() {
+                    names.push(format!("--{long}"));
+                }
+            }
+        }
+        cmd.get_subcommands().for_each(|sub| collect(sub, names));
+    }
+    let mut names = Vec::new();
+    collect(&<Cli as clap::CommandFactory>::command(), &mut names);
+    names.sort();
+    names.dedup();
+    names
+}
+
+/// The command line with each value that starts with `-` and follows a signed flag joined
+/// to it (`--eye -1,2,3` becomes `--eye=-1,2,3`). clap would otherwise take `-1,2,3` for
+/// short flags; and no flag may take the next flag for its value (`--radius --out DIR` is a
+/// missing radius, not a radius of `--out`), so a value starting with `--` is never joined.
+pub fn join_signed_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
+    let signed = signed_flags();
+    let mut joined = Vec::new();
+    let mut args = args.into_iter().peekable();
+    while let Some(arg) = args.next() {
+        if arg == "--" {
+            joined.push(arg);
+            joined.extend(args);
+            break;
+        }
+        let takes_signed = arg.to_str().is_some_and(|a| signed.iter().any(|s| s == a));
+        let next_is_signed = args
+            .peek()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with('-') && !n.starts_with("--"));
+        if takes_signed && next_is_signed {
+            let mut flag = arg;
+            flag.push("=");
+            flag.push(args.next().unwrap_or_default());
+            joined.push(flag);
+        } else {
+            joined.push(arg);
+        }
+    }
+    joined
+}
+
 fn parse_vec3(text: &str) -> Result<DVec3, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let [x, y, z] = parts[..] else {
@@ -362,6 +445,34 @@ fn parse_far(text: &str) -> Result<Far, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn joined(args: &[&str]) -> Vec<String> {
+        join_signed_values(args.iter().map(OsString::from))
+            .into_iter()
+            .map(|a| a.into_string().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn signed_values_join_their_flags_and_flags_never_become_values() {
+        assert_eq!(
+            joined(&["vkao", "--eye", "-1,2,3", "--radius", "-2", "--out", "-x"]),
+            ["vkao", "--eye=-1,2,3", "--radius=-2", "--out", "-x"]
+        );
+        assert_eq!(
+            joined(&["vkao", "--radius", "--out", "d", "--", "--near", "-1"]),
+            ["vkao", "--radius", "--out", "d", "--", "--near", "-1"]
+        );
+        let signed = signed_flags();
+        for flag in [
+            "--eye", "--target", "--up", "--fov-y", "--near", "--far", "--radius",
+        ] {
+            assert!(signed.iter().any(|s| s == flag), "{flag}: {signed:?}");
+        }
+        for flag in ["--bias", "--thickness", "--max-radius-px"] {
+            assert!(signed.iter().any(|s| s == flag), "{flag}: {signed:?}");
+        }
+    }
 
     #[test]
     fn vectors_and_far_planes_parse() {

@@ -94,7 +94,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).as_bytes(),
     )?;
     set.add_bytes("bench.csv", tables::csv(&rows).as_bytes())?;
-    let points: Vec<_> = rows.iter().map(BenchRow::pareto_point).collect();
+    let points: Vec<_> = rows.iter().filter_map(BenchRow::pareto_point).collect();
     set.add("pareto.png", |p| plot::pareto(p, &points, &title))?;
     let mut panels: Vec<(String, Option<&[f32]>)> = vec![("no AO".to_string(), None)];
     for (method, values) in &strip.ao {

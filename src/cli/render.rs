@@ -186,13 +186,19 @@ fn print_errors(
             .filter(|p| p.pass.method() == Some(*method))
             .map(|p| p.times.ms)
             .sum();
-        say!(
-            "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
-            method.name(),
-            ms,
-            report.interior.rmse,
-            report.interior.bias
-        );
+        match (report.interior.rmse, report.interior.bias) {
+            (Some(rmse), Some(bias)) => {
+                say!(
+                    "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
+                    method.name(),
+                    ms,
+                    rmse,
+                    bias
+                );
+            }
+            // Nothing to compare: no geometry away from discontinuities.
+            _ => say!("  {:<8} {:>9.3} {:>19}", method.name(), ms, "no pixels"),
+        }
     }
 }
 

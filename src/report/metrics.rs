@@ -4,20 +4,23 @@
 
 use serde::Serialize;
 
-/// Error figures of one set of pixels.
+/// Error figures of one set of pixels. Over no pixels at all (a view without geometry, or
+/// with none away from discontinuities) there are no figures: every one is `None` (`null`
+/// in JSON), never a perfect score.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ErrorStats {
     /// How many pixels the figures cover.
     pub pixels: usize,
     /// Root-mean-square error.
-    pub rmse: f64,
+    pub rmse: Option<f64>,
     /// Mean absolute error.
-    pub mae: f64,
+    pub mae: Option<f64>,
     /// Mean signed error (estimate - reference): positive is too bright.
-    pub bias: f64,
+    pub bias: Option<f64>,
     /// 99th percentile of the absolute error.
-    pub p99: f64,
-    /// 10 log10(1 / MSE) in dB (peak 1); `None` when the images are equal.
+    pub p99: Option<f64>,
+    /// 10 log10(1 / MSE) in dB (peak 1); `None` when the images are equal (or there are no
+    /// pixels).
     pub psnr: Option<f64>,
 }
 
@@ -40,10 +43,10 @@ fn stats(estimate: &[f32], reference: &[f32], select: impl Fn(usize) -> bool) ->
     if n == 0 {
         return ErrorStats {
             pixels: 0,
-            rmse: 0.0,
-            mae: 0.0,
-            bias: 0.0,
-            p99: 0.0,
+            rmse: None,
+            mae: None,
+            bias: None,
+            p99: None,
             psnr: None,
         };
     }
@@ -56,10 +59,10 @@ fn stats(estimate: &[f32], reference: &[f32], select: impl Fn(usize) -> bool) ->
     let p99 = errors[((0.99 * count).ceil() as usize).clamp(1, n) - 1];
     ErrorStats {
         pixels: n,
-        rmse: mse.sqrt(),
-        mae,
-        bias,
-        p99,
+        rmse: Some(mse.sqrt()),
+        mae: Some(mae),
+        bias: Some(bias),
+        p99: Some(p99),
         psnr: (mse > 0.0).then(|| 10.0 * (1.0 / mse).log10()),
     }
 }
@@ -127,13 +130,20 @@ mod tests {
         let depth = [1.0f32, 1.0, 1.0, 1.0, 0.0];
         let s = stats(&estimate, &reference, |i| depth[i] > 0.0);
         assert_eq!(s.pixels, 4);
-        assert!((s.rmse - 0.1).abs() < 1e-6);
-        assert!((s.mae - 0.1).abs() < 1e-6);
-        assert!((s.bias - 0.05).abs() < 1e-6);
-        assert!((s.p99 - 0.1).abs() < 1e-6);
+        assert!((s.rmse.unwrap() - 0.1).abs() < 1e-6);
+        assert!((s.mae.unwrap() - 0.1).abs() < 1e-6);
+        assert!((s.bias.unwrap() - 0.05).abs() < 1e-6);
+        assert!((s.p99.unwrap() - 0.1).abs() < 1e-6);
         assert!((s.psnr.unwrap() - 20.0).abs() < 1e-4);
         let same = stats(&reference, &reference, |_| true);
-        assert_eq!((same.rmse, same.psnr), (0.0, None));
+        assert_eq!((same.rmse, same.psnr), (Some(0.0), None));
+        // No pixels: no figures, not a perfect score.
+        let none = stats(&estimate, &reference, |_| false);
+        assert_eq!(
+            serde_json::to_value(none).unwrap(),
+            serde_json::json!({"pixels": 0, "rmse": null, "mae": null, "bias": null,
+                "p99": null, "psnr": null})
+        );
     }
 
     #[test]
@@ -143,9 +153,9 @@ mod tests {
         estimate[..2].copy_from_slice(&[0.5, 0.25]);
         let s = stats(&estimate, &reference, |_| true);
         // 99% of 200 is 198: the 198th smallest error is 0, the two largest are above it.
-        assert_eq!(s.p99, 0.0);
+        assert_eq!(s.p99, Some(0.0));
         estimate[2] = 0.125;
-        assert_eq!(stats(&estimate, &reference, |_| true).p99, 0.125);
+        assert_eq!(stats(&estimate, &reference, |_| true).p99, Some(0.125));
     }
 
     #[test]

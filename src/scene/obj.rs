@@ -28,18 +28,16 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
 
 /// The mesh of an OBJ file's bytes (not yet validated), or why it is not an OBJ file.
 fn parse_obj(bytes: &[u8]) -> std::result::Result<Mesh, String> {
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    // The material loader opens nothing: an `mtllib` line may name any path (a device, a
-    // FIFO), and materials are irrelevant to AO.
-    let (models, _materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| describe_tobj_error(&e))?;
+    // A UTF-8 byte order mark is not part of the first line (tobj would read `\u{feff}v` as
+    // an unknown keyword and drop the first vertex).
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let models = load_models(bytes).map_err(|e| {
+        format!(
+            "line {}: {}",
+            first_failing_line(bytes),
+            describe_tobj_error(&e)
+        )
+    })?;
     let mut mesh = Mesh::default();
     for model in &models {
         let part = &model.mesh;
@@ -67,6 +65,48 @@ fn parse_obj(bytes: &[u8]) -> std::result::Result<Mesh, String> {
     Ok(mesh)
 }
 
+/// tobj's models of an OBJ file's bytes.
+fn load_models(bytes: &[u8]) -> std::result::Result<Vec<tobj::Model>, tobj::LoadError> {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    // The material loader opens nothing: an `mtllib` line may name any path (a device, a
+    // FIFO), and materials are irrelevant to AO.
+    let (models, _materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })?;
+    Ok(models)
+}
+
+/// The 1-based number of the line at which tobj fails on `bytes` (which it does): the
+/// fewest lines whose prefix of the file it refuses, by bisection (tobj reports no line).
+fn first_failing_line(bytes: &[u8]) -> usize {
+    let ends: Vec<usize> = bytes
+        .iter()
+        .enumerate()
+        .filter(|(_, &b)| b == b'\n')
+        .map(|(i, _)| i + 1)
+        .chain((bytes.last() != Some(&b'\n')).then_some(bytes.len()))
+        .collect();
+    if ends.is_empty() {
+        return 1;
+    }
+    let fails = |lines: usize| load_models(&bytes[..ends[lines - 1]]).is_err();
+    let (mut good, mut bad) = (0, ends.len());
+    while bad - good > 1 {
+        let middle = good + (bad - good) / 2;
+        if fails(middle) {
+            bad = middle;
+        } else {
+            good = middle;
+        }
+    }
+    bad.max(1)
+}
+
 fn describe_tobj_error(error: &tobj::LoadError) -> String {
     use tobj::LoadError as E;
     let text = match error {
@@ -84,4 +124,35 @@ fn describe_tobj_error(error: &tobj::LoadError) -> String {
         other => return format!("malformed OBJ file ({other})"),
     };
     text.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_name_their_line() {
+        let text = b"# a triangle\nv 0 0 0\nv 1 0 0\r\nv 0 1 oops\nf 1 2 3\n";
+        assert_eq!(
+            parse_obj(text).unwrap_err(),
+            "line 4: malformed vertex position"
+        );
+        let face = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n# end\n";
+        assert_eq!(
+            parse_obj(face).unwrap_err(),
+            "line 5: a face refers to a vertex that does not exist"
+        );
+        assert_eq!(
+            parse_obj(b"v 0 0 x").unwrap_err(),
+            "line 1: malformed vertex position"
+        );
+    }
+
+    #[test]
+    fn a_byte_order_mark_keeps_the_first_vertex() {
+        let text = b"\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let mesh = parse_obj(text).unwrap();
+        assert_eq!(mesh.positions.len(), 3);
+        assert_eq!(mesh.triangles, [[0, 1, 2]]);
+    }
 }
