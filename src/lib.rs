@@ -92,6 +92,7 @@ pub mod method;
 pub mod output;
 pub mod pass_id;
 pub mod passes;
+pub mod precision;
 pub mod preset;
 #[cfg(feature = "lab")]
 pub mod reference;

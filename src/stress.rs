@@ -655,6 +655,128 @@ fn non_finite_depth(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
     Ok(())
 }
 
+/// What [`crate::precision::check`] says of a view: `ok` (silent), `warns` or `refused`.
+fn verdict(frame: &FrameSettings, mesh: &Mesh, radius: f64) -> &'static str {
+    let Some(bounds) = mesh.bounds() else {
+        return "ok";
+    };
+    match crate::precision::check(frame, &bounds, radius) {
+        Ok(warnings) if warnings.is_empty() => "ok",
+        Ok(_) => "warns",
+        Err(_) => "refused",
+    }
+}
+
+/// The limits of [`crate::precision`] measured: each view around a limit against its exact
+/// image. A view the check lets through silently must be within 2e-3 (mean absolute
+/// difference); one it warns about or refuses only reports its error, which is the
+/// limitation the warning or the refusal describes.
+fn precision_limits(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
+    let limit_for = |verdict: &str| (verdict == "ok").then_some(2e-3);
+    let mut push =
+        |case: String, verdict: &str, base: &[(Method, Vec<f32>)], other: &FrameResult| {
+            for ((method, a), (_, b)) in base.iter().zip(&other.ao) {
+                rows.push(row(
+                    &format!("precision: {case} [{verdict}]"),
+                    method.name(),
+                    b,
+                    Some(&other.linear_depth),
+                    mean_abs_diff(a, b),
+                    limit_for(verdict),
+                ));
+            }
+        };
+    // Standard Z's near plane, against reversed Z with an infinite far plane.
+    let scene = Scene::load("builtin:boxes")?;
+    let view = scene.default_view;
+    let with = |projection: Projection| FrameSettings::new(W, H, view.camera, projection);
+    let exact = with(Projection {
+        far: Far::Infinite,
+        reverse_z: true,
+        ..view.projection
+    });
+    let base = render(ctx, &scene.mesh, exact, base_ao(view.radius))?;
+    for near in [1e-2, 1e-3, 1e-4, 1e-6, 1e-7] {
+        let frame = with(Projection {
+            near,
+            far: Far::Infinite,
+            reverse_z: false,
+            ..view.projection
+        });
+        let other = render(ctx, &scene.mesh, frame, base_ao(view.radius))?;
+        let verdict = verdict(&frame, &scene.mesh, view.radius);
+        push(format!("standard near {near:e}"), verdict, &base.ao, &other);
+    }
+    // Narrow fields of view of an open plane, whose exact k_A is 1 everywhere.
+    let plane = square(DVec3::ZERO, DVec3::X, DVec3::Z, 20.0);
+    let camera = Camera::new(DVec3::new(0.0, 2.0, 6.0), DVec3::ZERO, DVec3::Y);
+    for fov in [2.0, 0.5, 0.1, 0.02, 0.005] {
+        for reverse_z in [false, true] {
+            let frame = FrameSettings::new(
+                W,
+                H,
+                camera,
+                Projection {
+                    fov_y_degrees: fov,
+                    near: 0.05,
+                    far: if reverse_z {
+                        Far::Infinite
+                    } else {
+                        Far::Finite(100.0)
+                    },
+                    reverse_z,
+                },
+            );
+            // R a fixed number of pixels across, as at 60 degrees with R = 0.5.
+            let radius = 0.5 * fov / 60.0;
+            let other = render(ctx, &plane, frame, base_ao(radius))?;
+            let ones: Vec<(Method, Vec<f32>)> = other
+                .ao
+                .iter()
+                .map(|(m, v)| (*m, vec![1.0; v.len()]))
+                .collect();
+            let convention = if reverse_z { "reversed" } else { "standard" };
+            let verdict = verdict(&frame, &plane, radius);
+            push(
+                format!("{convention} fov {fov} deg"),
+                verdict,
+                &ones,
+                &other,
+            );
+        }
+    }
+    // Scene scales towards f32's range, against the scene at scale 1.
+    for scale in [1e-10, 1e-9, 1e9, 3e9, 1e10, 1e11] {
+        let mesh = transformed(&scene.mesh, scale, DVec3::ZERO);
+        let frame = FrameSettings::new(
+            W,
+            H,
+            Camera::new(
+                view.camera.eye * scale,
+                view.camera.target * scale,
+                view.camera.up,
+            ),
+            Projection {
+                near: view.projection.near * scale,
+                far: Far::Infinite,
+                reverse_z: true,
+                ..view.projection
+            },
+        );
+        let other = render(ctx, &mesh, frame, base_ao(view.radius * scale))?;
+        let verdict = verdict(&frame, &mesh, view.radius * scale);
+        push(format!("scale {scale:e}"), verdict, &base.ao, &other);
+    }
+    // R far beyond the scene (the same image as R = 1e6) up to f32's range.
+    let huge = render(ctx, &scene.mesh, exact, base_ao(1e6))?;
+    for radius in [1e17, 1e18, 1e19, 1e20] {
+        let other = render(ctx, &scene.mesh, exact, base_ao(radius))?;
+        let verdict = verdict(&exact, &scene.mesh, radius);
+        push(format!("radius {radius:e}"), verdict, &huge.ao, &other);
+    }
+    Ok(())
+}
+
 /// Runs the whole matrix.
 pub fn run_matrix(ctx: &Arc<Context>) -> Result<Vec<StressRow>> {
     let mut rows = Vec::new();
@@ -665,5 +787,6 @@ pub fn run_matrix(ctx: &Arc<Context>) -> Result<Vec<StressRow>> {
     degenerate(ctx, &mut rows)?;
     sizes_and_counts(ctx, &mut rows)?;
     non_finite_depth(ctx, &mut rows)?;
+    precision_limits(ctx, &mut rows)?;
     Ok(rows)
 }

@@ -374,6 +374,22 @@ fn each_invalid_argument_gives_its_error() {
             &["--near", "-1e-3"],
             "--near must be positive",
         ),
+        // What 32-bit floats cannot hold, named by its flag with what to use instead.
+        (
+            "near-standard-z",
+            &["--near", "1e-7"],
+            "error: invalid near plane: standard Z with --near 1e-7 stores depth in steps of 1224% of the distance at 20.53 units (the farthest geometry) and loses geometry beyond 3.355 units; use --reverse-z, or --near 1.2e-3 or more",
+        ),
+        (
+            "radius-f32",
+            &["--radius", "1e19"],
+            "error: invalid radius: --radius 1e19 is beyond what 32-bit floats can square",
+        ),
+        (
+            "fov-narrow",
+            &["--fov-y", "0.0001"],
+            "error: invalid field of view: --fov-y 0.0001 over 12 pixels makes one 32-bit depth step",
+        ),
         ("unknown-flag", &["--colour"], "--colour"),
         // Library setting errors, named by their flags.
         (
@@ -1400,5 +1416,55 @@ fn figures_over_no_pixels_are_no_figures() {
             "{set}"
         );
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_view_near_the_limits_of_f32_warns_and_records_it() {
+    let dir = temp_dir("precision-warning");
+    let out = dir.join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--method",
+            "gtao",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        vkao(&args)
+    };
+    let output = run(&["--near", "1e-4"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    // The courtyard's farthest corner is 20.53 units away: depth steps of 1.23% there,
+    // 0.14 pixels wide at 12 pixels over 60 degrees.
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "warning: standard Z with --near 1e-4 stores depth in steps of 1.22% of the distance at 20.53 units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); --reverse-z, or --near 1.2e-3 or more, avoids it",
+            "warning: --fov-y 60 over 12 pixels makes one 32-bit depth step 0.14 pixels wide at 20.53 units; hbao and gtao may darken open surfaces (--reverse-z makes the step far smaller)",
+        ],
+        "{stderr}"
+    );
+    let report = read_json(&out.join("report.json"));
+    let recorded: Vec<String> = lines
+        .iter()
+        .map(|l| l.strip_prefix("warning: ").unwrap().to_string())
+        .collect();
+    assert_eq!(report["warnings"], serde_json::json!(recorded));
+    // The same view in reversed Z holds its depth: no warning.
+    let output = run(&["--near", "1e-4", "--reverse-z"]);
+    assert!(output.status.success());
+    assert_eq!(String::from_utf8_lossy(&output.stderr), "");
+    assert_eq!(
+        read_json(&out.join("report.json"))["warnings"],
+        serde_json::json!([])
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

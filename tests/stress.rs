@@ -49,6 +49,20 @@ fn every_case_of_the_stress_matrix_passes() {
         "fewest samples",
         "most samples",
         "non-finite depth input",
+        // The limits of vkao::precision::check, measured on both sides: what it lets
+        // through silently holds the matrix's 2e-3; what it refuses is broken.
+        "precision: standard near 1e-3 [ok]",
+        "precision: standard near 1e-4 [warns]",
+        "precision: standard near 1e-7 [refused]",
+        "precision: reversed fov 0.005 deg [ok]",
+        "precision: standard fov 0.1 deg [warns]",
+        "precision: standard fov 0.005 deg [refused]",
+        "precision: scale 1e-9 [ok]",
+        "precision: scale 1e-10 [refused]",
+        "precision: scale 1e9 [ok]",
+        "precision: scale 1e11 [refused]",
+        "precision: radius 1e18 [ok]",
+        "precision: radius 1e20 [refused]",
     ] {
         assert!(
             rows.iter().any(|r| r.case.starts_with(case)),

@@ -13,7 +13,8 @@ use vkao::Method;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_runs, create_context, for_device, print_validation, reference_settings, scene_and_base,
+    check_runs, check_view, create_context, for_device, print_validation, reference_settings,
+    scene_and_base,
 };
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -28,7 +29,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let base = for_device(base, &args.kernel, ctx.info());
     // Everything the device decides (image size, workgroup), before the reference's
     // seconds of ray tracing.
-    settings.validate(&ctx)?;
+    check_view(&ctx, &settings, &scene, radius)?;
     base.tile.validate(ctx.info())?;
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations();

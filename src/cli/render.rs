@@ -19,8 +19,8 @@ use vkao::Method;
 
 use super::args::RenderArgs;
 use super::view::{
-    check_frames, create_context, for_device, print_validation, reference_settings, resolve_view,
-    with_kernel_args,
+    check_frames, check_view, create_context, for_device, print_validation, reference_settings,
+    resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -53,6 +53,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let ao = for_device(ao, &args.kernel, ctx.info());
+    let warnings = check_view(&ctx, &settings, &scene, ao.radius)?;
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
     let mut result = frame.render()?;
     let mut frame_times = vec![std::mem::take(&mut result.pass_times)];
@@ -132,6 +133,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             .map(|(image, options)| ReferenceSummary::of(options, image)),
         errors: ByMethod(errors.clone()),
         validation,
+        warnings,
     };
     // Last: the report, listing every file above with its size and checksum.
     written.push(set.finish(&report)?);

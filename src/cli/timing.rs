@@ -7,7 +7,7 @@ use vkao::report::run::{RunHeader, RunSettings};
 use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
-use super::view::{check_runs, create_context, print_validation, scene_and_base};
+use super::view::{check_runs, check_view, create_context, print_validation, scene_and_base};
 
 pub fn run(args: &TimingArgs) -> Result<()> {
     check_runs(args.frames, args.warmup)?;
@@ -16,12 +16,12 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
     for &(w, h) in &args.sizes.0 {
-        vkao::settings::FrameSettings {
+        let sized = vkao::settings::FrameSettings {
             width: w,
             height: h,
             ..view
-        }
-        .validate(&ctx)?;
+        };
+        check_view(&ctx, &sized, &scene, base.radius)?;
     }
     let info = ctx.info().clone();
     say!("device: {} ({})", info.name, info.driver);

@@ -42,6 +42,26 @@ pub fn resolve_view(
     Ok((settings, args.radius.unwrap_or(view.radius)))
 }
 
+/// Checks `settings` against the device (the image size) and then against what 32-bit
+/// floats can hold ([`vkao::precision::check`]): an error for a view they cannot render,
+/// else the warnings, each printed on stderr as it is found.
+pub fn check_view(
+    ctx: &Context,
+    settings: &FrameSettings,
+    scene: &Scene,
+    radius: f64,
+) -> Result<Vec<String>> {
+    settings.validate(ctx)?;
+    let warnings = match scene.mesh.bounds() {
+        Some(bounds) => vkao::precision::check(settings, &bounds, radius)?,
+        None => Vec::new(),
+    };
+    for warning in &warnings {
+        warn!("warning: {warning}");
+    }
+    Ok(warnings)
+}
+
 /// The scene, its view (`default_size` unless the flags give one) and the default AO
 /// settings at the view's radius with the kernel options applied: what `vkao bench` and
 /// `vkao timing` start from.

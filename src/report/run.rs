@@ -267,10 +267,13 @@ pub struct RenderReport {
     pub reference: Option<ReferenceSummary>,
     /// Each method's error against the reference (empty without one).
     pub errors: ByMethod<ErrorReport>,
-    /// Validation messages, when validation was on. (The report's last field, `outputs`,
-    /// the files written with their sizes and checksums, is added by
-    /// [`crate::output::OutputSet::finish`].)
+    /// Validation messages, when validation was on.
     pub validation: Option<ValidationSummary>,
+    /// What 32-bit floats could only approximately hold of this view
+    /// ([`crate::precision::check`]); empty when nothing. (The report's last field,
+    /// `outputs`, the files written with their sizes and checksums, is added by
+    /// [`crate::output::OutputSet::finish`].)
+    pub warnings: Vec<String>,
 }
 
 impl ReferenceSummary {
