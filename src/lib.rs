@@ -84,6 +84,7 @@ pub mod chain;
 pub mod checksum;
 pub mod engine;
 pub mod error;
+pub mod footprint;
 pub mod frame;
 #[cfg(feature = "lab")]
 pub mod input;

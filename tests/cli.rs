@@ -1468,3 +1468,54 @@ fn a_view_near_the_limits_of_f32_warns_and_records_it() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn long_work_announces_each_stage_and_the_memory_estimate_up_front() {
+    let dir = temp_dir("stages");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--frames",
+        "3",
+        "--method",
+        "all",
+        "--spp",
+        "4",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    // In order, before the results: the frame and its memory, the frames, the reference.
+    assert!(
+        lines[0].starts_with("frame: 16x12 (48x44 rendered), about ")
+            && lines[0].contains(" of device memory and "),
+        "{stdout}"
+    );
+    assert!(lines[1].starts_with("rendered 3 frames in "), "{stdout}");
+    assert_eq!(
+        lines[2],
+        "reference: 16x12 at 4 spp, up to 0.001 Mrays (unless cached)"
+    );
+    assert!(lines[3].starts_with("device: "), "{stdout}");
+    // The estimate is in the report: five readbacks (linear depth and four methods) of
+    // 16 x 12 floats, five images (depth, linear depth, AO, blur temporary and output) of
+    // 48 x 44 and the mesh, against heaps the device reports.
+    let report = read_json(&out.join("report.json"));
+    let memory = &report["memory"];
+    assert_eq!(memory["estimate"]["readback_bytes"], 5 * 4 * 16 * 12);
+    let device = memory["estimate"]["device_bytes"].as_u64().unwrap();
+    let triangles = report["scene"]["triangles"].as_u64().unwrap();
+    let vertices = report["scene"]["vertices"].as_u64().unwrap();
+    assert_eq!(device, 5 * 4 * 48 * 44 + 12 * (vertices + triangles));
+    assert!(memory["device"]["total"].as_u64().unwrap() > device);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

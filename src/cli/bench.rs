@@ -14,7 +14,7 @@ use vkao::Method;
 use super::args::BenchArgs;
 use super::view::{
     check_runs, check_view, create_context, for_device, print_validation, reference_settings,
-    scene_and_base,
+    reference_stage, scene_and_base,
 };
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -29,8 +29,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let base = for_device(base, &args.kernel, ctx.info());
     // Everything the device decides (image size, workgroup), before the reference's
     // seconds of ray tracing.
-    check_view(&ctx, &settings, &scene, radius)?;
+    // The comparison strip's frame, with every method, is the bench's largest.
+    let widest = AoSettings {
+        methods: Method::SCREEN_SPACE.to_vec(),
+        ..base.clone()
+    };
+    check_view(&ctx, &settings, &scene, &widest, true)?;
     base.tile.validate(ctx.info())?;
+    say!("{}", reference_stage(&settings, &reference_options));
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations();
     let bar = indicatif::ProgressBar::new(configs.len() as u64);

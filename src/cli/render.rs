@@ -20,7 +20,7 @@ use vkao::Method;
 use super::args::RenderArgs;
 use super::view::{
     check_frames, check_view, create_context, for_device, print_validation, reference_settings,
-    resolve_view, with_kernel_args,
+    reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -53,17 +53,38 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let ao = for_device(ao, &args.kernel, ctx.info());
-    let warnings = check_view(&ctx, &settings, &scene, ao.radius)?;
+    let checked = check_view(&ctx, &settings, &scene, &ao, reference_options.is_some())?;
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
+    // A bar on a terminal (indicatif draws nothing elsewhere), a line when done.
+    let bar = indicatif::ProgressBar::new(u64::from(args.frames));
+    if args.frames > 1 {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("frames {bar:40} {pos}/{len} {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    }
+    let started = std::time::Instant::now();
     let mut result = frame.render()?;
     let mut frame_times = vec![std::mem::take(&mut result.pass_times)];
+    bar.inc(1);
     for _ in 1..args.frames {
         result = frame.render()?;
         frame_times.push(std::mem::take(&mut result.pass_times));
+        bar.inc(1);
     }
+    bar.finish_and_clear();
+    say!(
+        "rendered {} frame{} in {:.2} s",
+        args.frames,
+        if args.frames == 1 { "" } else { "s" },
+        started.elapsed().as_secs_f64()
+    );
     let passes = summarize(&frame_times);
     let reference = match &reference_options {
-        Some(r) => Some(render_reference(&scene.mesh, &settings, ao.radius, r)?),
+        Some(r) => {
+            say!("{}", reference_stage(&settings, r));
+            Some(render_reference(&scene.mesh, &settings, ao.radius, r)?)
+        }
         None => None,
     };
     let (w, h) = (settings.width, settings.height);
@@ -133,7 +154,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             .map(|(image, options)| ReferenceSummary::of(options, image)),
         errors: ByMethod(errors.clone()),
         validation,
-        warnings,
+        memory: checked.memory,
+        warnings: checked.warnings,
     };
     // Last: the report, listing every file above with its size and checksum.
     written.push(set.finish(&report)?);

@@ -21,7 +21,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
             height: h,
             ..view
         };
-        check_view(&ctx, &sized, &scene, base.radius)?;
+        check_view(&ctx, &sized, &scene, &base, false)?;
     }
     let info = ctx.info().clone();
     say!("device: {} ({})", info.name, info.driver);

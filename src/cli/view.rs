@@ -4,9 +4,11 @@
 use std::sync::Arc;
 
 use anyhow::{bail, Result};
+use vkao::footprint::{gigabytes, DeviceMemory, Footprint};
 use vkao::frame::{AoSettings, FrameSettings};
 use vkao::passes::tile::DepthTile;
 use vkao::reference::{ReferenceSettings, MAX_SPP};
+use vkao::report::run::MemorySummary;
 use vkao::scene::{Camera, Projection, Scene};
 use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
 
@@ -42,24 +44,66 @@ pub fn resolve_view(
     Ok((settings, args.radius.unwrap_or(view.radius)))
 }
 
-/// Checks `settings` against the device (the image size) and then against what 32-bit
-/// floats can hold ([`vkao::precision::check`]): an error for a view they cannot render,
-/// else the warnings, each printed on stderr as it is found.
+/// Checks a view before any work: `settings` against the device (the image size), then
+/// against what 32-bit floats can hold ([`vkao::precision::check`]), then the memory a frame
+/// with `ao` (and the reference, when `reference`) needs against what the device reports
+/// ([`vkao::footprint`]). Prints the estimate as a line on stdout, and each precision
+/// warning on stderr; returns what it found.
 pub fn check_view(
     ctx: &Context,
     settings: &FrameSettings,
     scene: &Scene,
-    radius: f64,
-) -> Result<Vec<String>> {
+    ao: &AoSettings,
+    reference: bool,
+) -> Result<ViewCheck> {
     settings.validate(ctx)?;
     let warnings = match scene.mesh.bounds() {
-        Some(bounds) => vkao::precision::check(settings, &bounds, radius)?,
+        Some(bounds) => vkao::precision::check(settings, &bounds, ao.radius)?,
         None => Vec::new(),
     };
+    let need = Footprint::of(settings, ao, &scene.mesh, reference);
+    let memory = DeviceMemory::of(ctx);
+    vkao::footprint::check(settings, &need, &memory)?;
+    let rendered = settings.render_extent();
+    say!(
+        "frame: {}x{} ({}x{} rendered), about {} of device memory and {} on the host",
+        settings.width,
+        settings.height,
+        rendered.width,
+        rendered.height,
+        gigabytes(need.device_total()),
+        gigabytes(need.host_bytes)
+    );
     for warning in &warnings {
         warn!("warning: {warning}");
     }
-    Ok(warnings)
+    Ok(ViewCheck {
+        warnings,
+        memory: MemorySummary {
+            estimate: need,
+            device: memory,
+        },
+    })
+}
+
+/// What [`check_view`] found.
+pub struct ViewCheck {
+    /// The precision warnings (already printed).
+    pub warnings: Vec<String>,
+    /// The memory estimate and what the device reports.
+    pub memory: MemorySummary,
+}
+
+/// The line announcing the reference's ray tracing (its bar is drawn only on a terminal).
+pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) -> String {
+    let pixels = u64::from(settings.width) * u64::from(settings.height);
+    format!(
+        "reference: {}x{} at {} spp, up to {:.3} Mrays (unless cached)",
+        settings.width,
+        settings.height,
+        reference.spp,
+        (pixels * (1 + u64::from(reference.spp))) as f64 * 1e-6
+    )
 }
 
 /// The scene, its view (`default_size` unless the flags give one) and the default AO

@@ -269,6 +269,8 @@ pub struct RenderReport {
     pub errors: ByMethod<ErrorReport>,
     /// Validation messages, when validation was on.
     pub validation: Option<ValidationSummary>,
+    /// The frame's memory estimate and what the device reports, checked before the run.
+    pub memory: MemorySummary,
     /// What 32-bit floats could only approximately hold of this view
     /// ([`crate::precision::check`]); empty when nothing. (The report's last field,
     /// `outputs`, the files written with their sizes and checksums, is added by
@@ -291,4 +293,14 @@ impl ReferenceSummary {
             from_cache: image.from_cache,
         }
     }
+}
+
+/// The memory a run's frame was estimated to need ([`crate::footprint::Footprint`]) and what
+/// the device reported ([`crate::footprint::DeviceMemory`]), in bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MemorySummary {
+    /// The estimate.
+    pub estimate: crate::footprint::Footprint,
+    /// The device's heaps.
+    pub device: crate::footprint::DeviceMemory,
 }

@@ -1,0 +1,218 @@
+//! How much memory a frame needs, estimated before anything is created, against what the
+//! device reports: a frame that cannot fit is refused with the estimate instead of failing
+//! (or swapping) part-way.
+//!
+//! The estimate counts what [`crate::frame::Frame`] allocates at the rendered size (the view
+//! and its guard band): the D32 depth, the linear depth and the AO images (one raw, and the
+//! blur's temporary and output when the blur is on, shared by all methods), the vertex and
+//! index buffers, and the host-visible readbacks of linear depth and of each method at the
+//! view's size. The host side of a command-line run holds those readbacks once more, and
+//! encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::scene::Mesh;
+use crate::settings::{AoSettings, FrameSettings};
+use crate::vk::Context;
+
+/// The memory a frame needs, in bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Footprint {
+    /// Device-local images and buffers.
+    pub device_bytes: u64,
+    /// Host-visible readback buffers (device memory on a GPU that maps them, host memory on
+    /// a CPU device).
+    pub readback_bytes: u64,
+    /// The command line's own copies: the images read back, one EXR being encoded, and the
+    /// reference's values when one is traced.
+    pub host_bytes: u64,
+}
+
+impl Footprint {
+    /// The estimate for `frame` with `ao`'s methods and blur, drawing `mesh`; `reference`
+    /// when the ray-traced reference is computed too.
+    pub fn of(frame: &FrameSettings, ao: &AoSettings, mesh: &Mesh, reference: bool) -> Footprint {
+        let guard = 2 * u64::from(frame.guard_band);
+        let rendered = (u64::from(frame.width) + guard) * (u64::from(frame.height) + guard);
+        let view = u64::from(frame.width) * u64::from(frame.height);
+        let methods = ao.methods.len() as u64;
+        let ao_images = match (methods, ao.blur_radius) {
+            (0, _) => 0,
+            (_, 0) => 1,
+            _ => 3,
+        };
+        let geometry = mesh.positions.len() as u64 * 12 + mesh.triangles.len() as u64 * 12;
+        let device_bytes = (2 + ao_images) * 4 * rendered + geometry;
+        let readback_bytes = (1 + methods) * 4 * view;
+        let reference_bytes = if reference { 4 * view } else { 0 };
+        Footprint {
+            device_bytes,
+            readback_bytes,
+            host_bytes: readback_bytes + reference_bytes + 12 * view,
+        }
+    }
+
+    /// Device-local and readback bytes together.
+    pub fn device_total(&self) -> u64 {
+        self.device_bytes + self.readback_bytes
+    }
+}
+
+/// What the device reports of its memory, in bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct DeviceMemory {
+    /// The largest device-local heap.
+    pub largest_device_local: u64,
+    /// All heaps together.
+    pub total: u64,
+}
+
+impl DeviceMemory {
+    /// The heaps of `ctx`'s device.
+    pub fn of(ctx: &Context) -> DeviceMemory {
+        // SAFETY: the physical device was enumerated from this instance, and both live as
+        // long as `ctx`; the call only reads properties.
+        let properties = unsafe {
+            ctx.instance
+                .get_physical_device_memory_properties(ctx.physical_device)
+        };
+        let heaps = &properties.memory_heaps[..properties.memory_heap_count as usize];
+        let largest_device_local = heaps
+            .iter()
+            .filter(|h| h.flags.contains(ash::vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0);
+        DeviceMemory {
+            largest_device_local,
+            total: heaps.iter().map(|h| h.size).sum(),
+        }
+    }
+}
+
+/// Gigabytes, for messages.
+pub fn gigabytes(bytes: u64) -> String {
+    let gb = bytes as f64 / 1e9;
+    if gb >= 10.0 {
+        format!("{gb:.0} GB")
+    } else if gb >= 0.1 {
+        format!("{gb:.1} GB")
+    } else {
+        format!("{:.1} MB", bytes as f64 / 1e6)
+    }
+}
+
+/// Refuses a frame whose estimate exceeds what `memory` reports: its device-local part the
+/// largest device-local heap, or its whole the heaps together. The message names the size
+/// and the flags that shrink it.
+pub fn check(frame: &FrameSettings, need: &Footprint, memory: &DeviceMemory) -> Result<()> {
+    let too_much =
+        need.device_bytes > memory.largest_device_local || need.device_total() > memory.total;
+    if too_much {
+        let guard = 2 * frame.guard_band;
+        return Err(Error::invalid(
+            "image size",
+            format!(
+                "a {}x{} frame ({}x{} with its guard band) needs about {} of device memory ({} for images, {} for readbacks), more than this device reports ({} in its largest device-local heap, {} in all); use a smaller --width and --height, a smaller --guard-band or fewer --method",
+                frame.width,
+                frame.height,
+                frame.width + guard,
+                frame.height + guard,
+                gigabytes(need.device_total()),
+                gigabytes(need.device_bytes),
+                gigabytes(need.readback_bytes),
+                gigabytes(memory.largest_device_local),
+                gigabytes(memory.total)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::method::Method;
+    use crate::scene::{Camera, Far, Projection};
+    use glam::DVec3;
+
+    fn frame(side: u32, guard_band: u32) -> FrameSettings {
+        FrameSettings {
+            guard_band,
+            ..FrameSettings::new(
+                side,
+                side,
+                Camera::new(DVec3::Z, DVec3::ZERO, DVec3::Y),
+                Projection {
+                    fov_y_degrees: 60.0,
+                    near: 0.1,
+                    far: Far::Infinite,
+                    reverse_z: true,
+                },
+            )
+        }
+    }
+
+    #[test]
+    fn the_estimate_counts_every_image_and_readback() {
+        let mesh = Mesh {
+            positions: vec![DVec3::ZERO; 3],
+            triangles: vec![[0, 1, 2]],
+        };
+        let ao = AoSettings {
+            methods: Method::SCREEN_SPACE.to_vec(),
+            ..AoSettings::default()
+        };
+        let f = Footprint::of(&frame(100, 10), &ao, &mesh, true);
+        // Depth, linear depth, raw, blur temporary and blurred at 120 x 120; 36 + 12 bytes
+        // of geometry; five readbacks at 100 x 100.
+        assert_eq!(f.device_bytes, 5 * 4 * 120 * 120 + 48);
+        assert_eq!(f.readback_bytes, 5 * 4 * 100 * 100);
+        assert_eq!(
+            f.host_bytes,
+            f.readback_bytes + 4 * 100 * 100 + 12 * 100 * 100
+        );
+        let no_blur = AoSettings {
+            blur_radius: 0,
+            ..ao.clone()
+        };
+        assert_eq!(
+            Footprint::of(&frame(100, 10), &no_blur, &mesh, false).device_bytes,
+            3 * 4 * 120 * 120 + 48
+        );
+        // The 16384 x 16384 render with every method: about 11 GB on the device.
+        let big = Footprint::of(&frame(16384, 16), &ao, &mesh, false);
+        assert_eq!(gigabytes(big.device_total()), "11 GB");
+    }
+
+    #[test]
+    fn a_frame_over_the_reported_heaps_is_refused_with_its_estimate() {
+        let need = Footprint {
+            device_bytes: 6_000_000_000,
+            readback_bytes: 5_000_000_000,
+            host_bytes: 0,
+        };
+        let roomy = DeviceMemory {
+            largest_device_local: 8_000_000_000,
+            total: 24_000_000_000,
+        };
+        check(&frame(16384, 16), &need, &roomy).unwrap();
+        let small = DeviceMemory {
+            largest_device_local: 8_000_000_000,
+            total: 10_000_000_000,
+        };
+        let text = check(&frame(16384, 16), &need, &small)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            text,
+            "invalid image size: a 16384x16384 frame (16416x16416 with its guard band) needs about 11 GB of device memory (6.0 GB for images, 5.0 GB for readbacks), more than this device reports (8.0 GB in its largest device-local heap, 10 GB in all); use a smaller --width and --height, a smaller --guard-band or fewer --method"
+        );
+        let tight = DeviceMemory {
+            largest_device_local: 5_000_000_000,
+            total: 24_000_000_000,
+        };
+        assert!(check(&frame(16384, 16), &need, &tight).is_err());
+    }
+}
