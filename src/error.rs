@@ -147,5 +147,26 @@ impl Error {
     }
 }
 
+/// A number for a message: as Rust writes it in the usual range, in scientific notation
+/// outside it (`1e300`, not three hundred digits).
+pub(crate) fn number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-6..1e15).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn numbers_stay_short() {
+        assert_eq!(super::number(0.05), "0.05");
+        assert_eq!(super::number(1e300), "1e300");
+        assert_eq!(super::number(-1e-300), "-1e-300");
+        assert_eq!(super::number(f64::NAN), "NaN");
+    }
+}

@@ -178,6 +178,12 @@ impl Method {
         if list == "all" {
             return Ok(Method::ALL.to_vec());
         }
+        if list.is_empty() {
+            return Err(Error::invalid(
+                "method",
+                "--method is empty (give ssao, hemi, hbao, gtao, reference, all or none)",
+            ));
+        }
         let mut methods = Vec::new();
         for name in list.split(',').map(str::trim) {
             let alone = match name {

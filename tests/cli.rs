@@ -374,6 +374,18 @@ fn each_invalid_argument_gives_its_error() {
             &["--near", "-1e-3"],
             "--near must be positive",
         ),
+        // Numbers in messages stay short; an eye whose distance overflows is named so.
+        (
+            "near-huge",
+            &["--near", "1e300"],
+            "error: --far must be greater than near (1e300), got 200",
+        ),
+        (
+            "eye-overflow",
+            &["--eye", "1e300,0,0"],
+            "error: invalid camera: eye and target are too far apart",
+        ),
+        ("method-empty", &["--method", ""], "error: invalid method: --method is empty"),
         // What 32-bit floats cannot hold, named by its flag with what to use instead.
         (
             "near-standard-z",
@@ -446,6 +458,23 @@ fn an_output_folder_that_cannot_be_made_is_a_clear_error() {
     assert!(
         stderr.starts_with("error: cannot create output folder /dev/null/cannot"),
         "{stderr}"
+    );
+    // A file where the folder should be is named as such.
+    let output = vkao(&[
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--method",
+        "none",
+        "--out",
+        "/dev/null",
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&output.stderr),
+        "error: cannot create output folder /dev/null: a file of that name exists and is not a folder\n"
     );
 }
 

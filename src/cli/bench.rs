@@ -1,7 +1,7 @@
 //! `vkao bench`: every method's GPU time and error against the reference over presets and
 //! sample counts; writes bench.md, bench.json, bench.csv, pareto.png and compare.png.
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use vkao::bench::tables;
 use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow};
 use vkao::frame::{AoSettings, Frame};
@@ -13,8 +13,8 @@ use vkao::Method;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_runs, check_view, create_context, for_device, print_validation, reference_settings,
-    reference_stage, scene_and_base,
+    check_runs, check_view, create_context, create_out_folder, for_device, print_validation,
+    reference_settings, reference_stage, scene_and_base,
 };
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -72,8 +72,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let strip = Frame::new(&ctx, &scene.mesh, settings, strip_settings)?.render()?;
 
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    create_out_folder(out)?;
     let owned = ["bench.md", "bench.csv", "pareto.png", "compare.png"].map(String::from);
     let mut set = OutputSet::begin(out, "bench.json", &owned)?;
     let title = format!(

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use vkao::frame::{AoSettings, Frame};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_exr, write_png_gray, OutputSet};
 use vkao::preset::Preset;
@@ -19,8 +19,8 @@ use vkao::Method;
 
 use super::args::RenderArgs;
 use super::view::{
-    check_frames, check_view, create_context, for_device, print_validation, reference_settings,
-    reference_stage, resolve_view, with_kernel_args,
+    check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
+    reference_settings, reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -109,8 +109,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
 
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    create_out_folder(out)?;
     let mut set = OutputSet::begin(out, "report.json", &owned_names())?;
     set.add("depth.exr", |p| write_exr(p, w, h, &result.linear_depth))?;
     set.add("depth.png", |p| {

@@ -2,12 +2,12 @@
 
 use std::process::ExitCode;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use vkao::output::OutputSet;
 use vkao::stress::{run_matrix, StressReport};
 
 use super::args::StressArgs;
-use super::view::{create_context, print_validation};
+use super::view::{create_context, create_out_folder, print_validation};
 
 pub fn run(args: &StressArgs) -> Result<ExitCode> {
     let ctx = create_context(args.validate, args.device.as_deref())?;
@@ -49,8 +49,7 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
         report.failed
     );
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    create_out_folder(out)?;
     let path = OutputSet::begin(out, "stress.json", &[])?.finish(&report)?;
     say!("wrote {}", path.display());
     let failed = report.failed;

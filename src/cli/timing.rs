@@ -1,13 +1,15 @@
 //! `vkao timing`: the timing table, timing.json and timing.png.
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use vkao::output::OutputSet;
 use vkao::report::plot::timing_plot;
 use vkao::report::run::{RunHeader, RunSettings};
 use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
-use super::view::{check_runs, check_view, create_context, print_validation, scene_and_base};
+use super::view::{
+    check_runs, check_view, create_context, create_out_folder, print_validation, scene_and_base,
+};
 
 pub fn run(args: &TimingArgs) -> Result<()> {
     check_runs(args.frames, args.warmup)?;
@@ -66,8 +68,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     )?;
     print_scaling(&report);
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    create_out_folder(out)?;
     let mut set = OutputSet::begin(out, "timing.json", &["timing.png".to_string()])?;
     let document = TimingDocument {
         header: RunHeader::new(&info),

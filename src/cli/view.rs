@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context as _, Result};
 use vkao::footprint::{gigabytes, DeviceMemory, Footprint};
 use vkao::frame::{AoSettings, FrameSettings};
 use vkao::passes::tile::DepthTile;
@@ -92,6 +92,21 @@ pub struct ViewCheck {
     pub warnings: Vec<String>,
     /// The memory estimate and what the device reports.
     pub memory: MemorySummary,
+}
+
+/// Creates the output folder (and its parents) if missing; a file of its name is named as
+/// such (the system would say only "File exists").
+pub fn create_out_folder(out: &std::path::Path) -> Result<()> {
+    if let Ok(metadata) = std::fs::metadata(out) {
+        if !metadata.is_dir() {
+            bail!(
+                "cannot create output folder {}: a file of that name exists and is not a folder",
+                out.display()
+            );
+        }
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create output folder {}", out.display()))
 }
 
 /// The line announcing the reference's ray tracing (its bar is drawn only on a terminal).

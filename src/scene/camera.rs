@@ -38,6 +38,12 @@ impl Camera {
             ));
         }
         let forward = self.target - self.eye;
+        if !forward.length().is_finite() {
+            return Err(Error::invalid(
+                "camera",
+                "eye and target are too far apart: their distance overflows a 64-bit float",
+            ));
+        }
         let scale = self
             .eye
             .abs()

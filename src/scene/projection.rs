@@ -11,7 +11,7 @@
 use glam::{DMat4, DVec4};
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+use crate::error::{number, Error, Result};
 
 /// The far plane: a finite distance or infinity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -61,26 +61,33 @@ impl Projection {
             return Err(Error::setting(
                 "fov_y_degrees",
                 "between 0 and 180 degrees",
-                fov,
+                number(fov),
             ));
         }
         if !(self.near.is_finite() && self.near > 0.0) {
-            return Err(Error::setting("near", "positive and finite", self.near));
+            return Err(Error::setting(
+                "near",
+                "positive and finite",
+                number(self.near),
+            ));
         }
         if let Far::Finite(far) = self.far {
             if !(far.is_finite() && far > self.near) {
                 return Err(Error::setting(
                     "far",
-                    format!("greater than near ({})", self.near),
-                    far,
+                    format!("greater than near ({})", number(self.near)),
+                    number(far),
                 ));
             }
             // Below this ratio c0 rounds to the same f32 as at the near plane: no depth left.
             if (far - self.near) / far < 1e-6 {
                 return Err(Error::setting(
                     "far",
-                    format!("far enough from near ({}) to store any depth", self.near),
-                    far,
+                    format!(
+                        "far enough from near ({}) to store any depth",
+                        number(self.near)
+                    ),
+                    number(far),
                 ));
             }
         }
