@@ -92,10 +92,15 @@
 #[cfg(feature = "lab")]
 pub mod bench;
 pub mod chain;
+#[cfg(feature = "lab")]
+pub mod checksum;
 pub mod depth_error;
 pub mod engine;
 pub mod error;
+pub mod footprint;
 pub mod frame;
+#[cfg(feature = "lab")]
+pub mod input;
 pub mod method;
 pub mod noise;
 pub mod normals;
@@ -103,6 +108,7 @@ pub mod normals;
 pub mod output;
 pub mod pass_id;
 pub mod passes;
+pub mod precision;
 pub mod preset;
 #[cfg(feature = "lab")]
 pub mod reference;

@@ -87,8 +87,8 @@ fn each_rejected_obj_names_the_file_and_the_problem() {
     let cases = [
         (
             "malformed",
-            "v 1 2 oops\nf 1 2 3\n",
-            "malformed vertex position",
+            "# header\nv 0 0 0\nv 1 2 oops\nf 1 2 3\n",
+            ": line 3: malformed vertex position",
         ),
         ("empty", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
         (
@@ -126,6 +126,172 @@ fn each_rejected_obj_names_the_file_and_the_problem() {
         line.contains("/no/such/scene.obj") && line.contains("no such file"),
         "{line}"
     );
+}
+
+/// Runs vkao like [`vkao_with_env`], but fails the test instead of waiting beyond `limit`
+/// (a run that blocks on a FIFO or reads a device without end must not hang the suite).
+fn vkao_within(args: &[&str], env: &[(&str, &str)], limit: std::time::Duration) -> Output {
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vkao"))
+        .args(args)
+        .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cache)
+        .envs(env.iter().copied())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the vkao binary runs");
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let output = child.wait_with_output().unwrap();
+            panic!(
+                "vkao {args:?} still running after {limit:?}: {}",
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn mkfifo(path: &Path) {
+    let made = Command::new("mkfifo").arg(path).status().unwrap();
+    assert!(made.success(), "mkfifo {}", path.display());
+}
+
+#[test]
+fn a_scene_that_is_not_a_regular_file_is_refused_at_once() {
+    let dir = temp_dir("scene-kinds");
+    let fifo = dir.join("scene.obj");
+    mkfifo(&fifo);
+    let folder = dir.join("folder.obj");
+    std::fs::create_dir(&folder).unwrap();
+    let out = dir.join("out");
+    for (scene, expected) in [
+        (fifo.to_str().unwrap(), "a FIFO, not a regular file"),
+        ("/dev/zero", "a character device, not a regular file"),
+        (folder.to_str().unwrap(), "a directory, not a regular file"),
+    ] {
+        let output = vkao_within(
+            &[
+                "render",
+                "--scene",
+                scene,
+                "--method",
+                "none",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[],
+            std::time::Duration::from_secs(60),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{scene}: {stderr}");
+        assert_eq!(
+            stderr,
+            format!("error: cannot load scene {scene}: {expected}\n"),
+            "{scene}"
+        );
+        assert!(!out.exists(), "{scene}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn material_libraries_an_obj_names_are_never_opened() {
+    // Each of these would block (a FIFO without a writer) or feed the reader without end
+    // (/dev/zero) if opened; the triangle renders as if the line were absent.
+    let dir = temp_dir("mtllib");
+    let fifo = dir.join("materials.mtl");
+    mkfifo(&fifo);
+    for (tag, library) in [("zero", "/dev/zero"), ("fifo", "materials.mtl")] {
+        let scene = dir.join(format!("{tag}.obj"));
+        std::fs::write(
+            &scene,
+            format!(
+                "mtllib {library}\nmtllib {}\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n",
+                fifo.display()
+            ),
+        )
+        .unwrap();
+        let out = dir.join(format!("out-{tag}"));
+        let output = vkao_within(
+            &[
+                "render",
+                "--scene",
+                scene.to_str().unwrap(),
+                "--width",
+                "16",
+                "--height",
+                "12",
+                "--method",
+                "none",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[],
+            std::time::Duration::from_secs(120),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{tag}: {stderr}");
+        assert_eq!(stderr, "", "{tag}");
+        let report = read_json(&out.join("report.json"));
+        assert_eq!(report["scene"]["triangles"], 1, "{tag}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_fifo_in_the_reference_cache_is_a_miss_not_a_hang() {
+    let dir = temp_dir("cache-fifo");
+    let cache = dir.join("cache");
+    let out = dir.join("out");
+    let args = [
+        "render",
+        "--scene",
+        "builtin:corner",
+        "--width",
+        "12",
+        "--height",
+        "8",
+        "--method",
+        "reference",
+        "--spp",
+        "16",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let env = [("VKAO_CACHE_DIR", cache.to_str().unwrap())];
+    let limit = std::time::Duration::from_secs(120);
+    let first = vkao_within(&args, &env, limit);
+    assert!(first.status.success(), "{first:?}");
+    let entries: Vec<PathBuf> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+    let (entry, computed) = (&entries[0], std::fs::read(&entries[0]).unwrap());
+    std::fs::remove_file(entry).unwrap();
+    mkfifo(entry);
+    let second = vkao_within(&args, &env, limit);
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert!(second.status.success(), "{stderr}");
+    assert_eq!(
+        read_json(&out.join("report.json"))["reference"]["from_cache"],
+        false
+    );
+    // The FIFO was replaced by the recomputed entry, identical to the first.
+    assert!(entry.is_file());
+    assert_eq!(std::fs::read(entry).unwrap(), computed);
+    let third = vkao_within(&args, &env, limit);
+    assert!(third.status.success());
+    assert_eq!(
+        read_json(&out.join("report.json"))["reference"]["from_cache"],
+        true
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -181,6 +347,60 @@ fn each_invalid_argument_gives_its_error() {
             "method",
             &["--method", "ssao,magic"],
             "unknown method `magic`",
+        ),
+        (
+            "method-none-combined",
+            &["--method", "none,ssao"],
+            "`none` (depth only) stands alone in --method",
+        ),
+        // A flag with a value that may start with `-` never takes the next flag for it.
+        (
+            "radius-missing",
+            &["--radius"],
+            "error: a value is required for '--radius <R>' but none was supplied",
+        ),
+        (
+            "eye-missing",
+            &["--eye"],
+            "error: a value is required for '--eye <X,Y,Z>' but none was supplied",
+        ),
+        (
+            "eye-negative",
+            &["--eye", "-1,2"],
+            "expected three comma-separated numbers",
+        ),
+        (
+            "near-negative",
+            &["--near", "-1e-3"],
+            "--near must be positive",
+        ),
+        // Numbers in messages stay short; an eye whose distance overflows is named so.
+        (
+            "near-huge",
+            &["--near", "1e300"],
+            "error: --far must be greater than near (1e300), got 200",
+        ),
+        (
+            "eye-overflow",
+            &["--eye", "1e300,0,0"],
+            "error: invalid camera: eye and target are too far apart",
+        ),
+        ("method-empty", &["--method", ""], "error: invalid method: --method is empty"),
+        // What 32-bit floats cannot hold, named by its flag with what to use instead.
+        (
+            "near-standard-z",
+            &["--near", "1e-7"],
+            "error: invalid near plane: standard Z with --near 1e-7 stores depth in steps of 1224% of the distance at 20.53 units (the farthest geometry) and loses geometry beyond 3.355 units; use --reverse-z, or --near 1.2e-3 or more",
+        ),
+        (
+            "radius-f32",
+            &["--radius", "1e19"],
+            "error: invalid radius: --radius 1e19 is beyond what 32-bit floats can square",
+        ),
+        (
+            "fov-narrow",
+            &["--fov-y", "0.0001"],
+            "error: invalid field of view: --fov-y 0.0001 over 12 pixels makes one 32-bit depth step",
         ),
         ("unknown-flag", &["--colour"], "--colour"),
         // Library setting errors, named by their flags.
@@ -238,6 +458,23 @@ fn an_output_folder_that_cannot_be_made_is_a_clear_error() {
     assert!(
         stderr.starts_with("error: cannot create output folder /dev/null/cannot"),
         "{stderr}"
+    );
+    // A file where the folder should be is named as such.
+    let output = vkao(&[
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--method",
+        "none",
+        "--out",
+        "/dev/null",
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&output.stderr),
+        "error: cannot create output folder /dev/null: a file of that name exists and is not a folder\n"
     );
 }
 
@@ -568,6 +805,10 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     ] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
+    assert_eq!(
+        assert_complete_set(&out, "bench.json"),
+        ["bench.md", "bench.csv", "pareto.png", "compare.png"]
+    );
     let report: serde_json::Value = read_json(&out.join("bench.json"));
     let rows = report["rows"].as_array().unwrap();
     for method in ["ssao", "hemi", "hbao", "gtao"] {
@@ -738,6 +979,574 @@ fn help_explains_every_flag() {
     assert!(help.contains("640 for timing"), "{help}");
     let top = vkao(&["--help"]);
     assert!(String::from_utf8_lossy(&top.stdout).contains("`courtyard`"));
+}
+
+#[test]
+fn bench_checks_every_setting_before_any_work() {
+    // Each of these was found only after the reference's ray tracing (or made it panic:
+    // a zero width gave "chunk_size must not be zero").
+    let cases: &[(&[&str], &str)] = &[
+        (&["--width", "0"], "error: --width must be between 1 and "),
+        (&["--height", "0"], "error: --height must be between 1 and "),
+        (
+            &["--width", "100000", "--height", "100000"],
+            "error: --width must be between 1 and ",
+        ),
+        (
+            &["--workgroup", "999"],
+            "error: --workgroup must be a side of 1 to ",
+        ),
+    ];
+    let dir = temp_dir("bench-order");
+    let out = dir.join("out");
+    for (flags, expected) in cases {
+        let mut args = vec!["bench", "--no-cache", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(flags);
+        let started = std::time::Instant::now();
+        let output = vkao_within(&args, &[], std::time::Duration::from_secs(120));
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{flags:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{flags:?}: {stderr}");
+        assert!(stderr.starts_with(expected), "{flags:?}: {stderr}");
+        // The default 320 x 180 reference alone takes longer than this on lavapipe's CPUs.
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "{flags:?}: {:?}",
+            started.elapsed()
+        );
+        assert!(!out.exists(), "{flags:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs vkao with stdout connected to `stdout`; returns the status and stderr.
+fn vkao_with_stdout(args: &[&str], stdout: std::process::Stdio) -> (Option<i32>, String) {
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let output = Command::new(env!("CARGO_BIN_EXE_vkao"))
+        .args(args)
+        .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cache)
+        .stdout(stdout)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .expect("the vkao binary runs");
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+/// A pipe whose reading end is already closed, as in `vkao render | true`.
+fn closed_pipe() -> std::process::Stdio {
+    let mut child = Command::new("true")
+        .stdin(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pipe = child.stdin.take().unwrap();
+    child.wait().unwrap();
+    pipe.into()
+}
+
+fn small_runs(out: &Path) -> Vec<(Vec<&str>, &'static str)> {
+    let out = out.to_str().unwrap();
+    vec![
+        (
+            vec![
+                "render",
+                "--scene",
+                "builtin:boxes",
+                "--width",
+                "16",
+                "--height",
+                "12",
+                "--method",
+                "gtao",
+                "--out",
+                out,
+            ],
+            "report.json",
+        ),
+        (
+            vec![
+                "timing",
+                "--scene",
+                "builtin:boxes",
+                "--sizes",
+                "16x12",
+                "--frames",
+                "1",
+                "--warmup",
+                "0",
+                "--out",
+                out,
+            ],
+            "timing.json",
+        ),
+        (vec!["render", "--help"], ""),
+    ]
+}
+
+#[test]
+fn a_closed_stdout_ends_the_printing_quietly_and_the_run_completes() {
+    let dir = temp_dir("closed-stdout");
+    let out = dir.join("out");
+    for (args, written) in small_runs(&out) {
+        let (code, stderr) = vkao_with_stdout(&args, closed_pipe());
+        assert_eq!(code, Some(0), "{args:?}: {stderr}");
+        assert_eq!(stderr, "", "{args:?}");
+        if !written.is_empty() {
+            assert!(read_json(&out.join(written)).is_object(), "{args:?}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_full_stdout_is_one_error_line() {
+    let dir = temp_dir("full-stdout");
+    let out = dir.join("out");
+    for (args, _) in small_runs(&out) {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let (code, stderr) = vkao_with_stdout(&args, full.into());
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr,
+            "error: cannot write to standard output: No space left on device (os error 28)\n",
+            "{args:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The names in a folder, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
+    let dir = temp_dir("planted");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let victim = dir.join("victim");
+    std::fs::write(&victim, b"precious").unwrap();
+    // Litter of a killed run: a temporary of a process that has ended.
+    let mut ended = Command::new("true").spawn().unwrap();
+    let ended_pid = ended.id();
+    ended.wait().unwrap();
+    let litter = out.join(format!(".depth.exr.{ended_pid}-0.tmp"));
+    std::fs::write(&litter, b"half an image").unwrap();
+    // The shell plants a link at every temporary name the run would try first (and at the
+    // one name earlier versions always used, `.NAME.PID.tmp`), then becomes vkao (exec
+    // keeps its process id, `$$`).
+    let outputs = [
+        "depth.exr",
+        "depth.png",
+        "ao-gtao.exr",
+        "ao-gtao.png",
+        "report.json",
+    ];
+    let script = format!(
+        "for name in {}; do ln -s \"$VICTIM\" \"$OUT/.$name.$$.tmp\"; for n in $(seq 0 15); do ln -s \"$VICTIM\" \"$OUT/.$name.$$-$n.tmp\"; done; done; exec \"$VKAO\" render --scene builtin:boxes --width 16 --height 12 --method gtao --out \"$OUT\"",
+        outputs.join(" ")
+    );
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let output = Command::new("sh")
+        .args(["-c", &script])
+        .env("VICTIM", &victim)
+        .env("OUT", &out)
+        .env("VKAO", env!("CARGO_BIN_EXE_vkao"))
+        .env("VKAO_CACHE_DIR", cache)
+        .env_remove("VKAO_DEVICE")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+    assert!(!litter.exists(), "the ended run's temporary is gone");
+    let names = names_in(&out);
+    let links: Vec<&String> = names.iter().filter(|n| n.starts_with('.')).collect();
+    assert_eq!(links.len(), outputs.len() * 17, "{names:?}");
+    assert!(links.iter().all(|l| out.join(l).is_symlink()), "{names:?}");
+    let mut files: Vec<&String> = names.iter().filter(|n| !n.starts_with('.')).collect();
+    files.sort();
+    let mut expected = outputs.to_vec();
+    expected.sort();
+    assert_eq!(files, expected);
+    assert_eq!(read_exr(&out.join("ao-gtao.exr")).0, 16);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// 64-bit FNV-1a, written here from its definition (not vkao's code).
+fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Checks that `out` holds exactly one complete set: the manifest and the files it lists,
+/// each of its listed size and checksum. Returns the listed names in order.
+fn assert_complete_set(out: &Path, manifest: &str) -> Vec<String> {
+    let report = read_json(&out.join(manifest));
+    let mut listed = Vec::new();
+    for entry in report["outputs"].as_array().unwrap() {
+        let name = entry["file"].as_str().unwrap();
+        let bytes = std::fs::read(out.join(name)).unwrap();
+        assert_eq!(entry["bytes"], bytes.len() as u64, "{name}");
+        assert_eq!(entry["fnv1a64"], fnv1a64(&bytes), "{name}");
+        listed.push(name.to_string());
+    }
+    let mut expected: Vec<String> = listed.clone();
+    expected.push(manifest.to_string());
+    expected.sort();
+    assert_eq!(names_in(out), expected);
+    listed
+}
+
+#[test]
+fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
+    let dir = temp_dir("output-set");
+    let out = dir.join("out");
+    let render = |methods: &str| {
+        vkao(&[
+            "render",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--method",
+            methods,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let first = render("ssao,gtao");
+    assert!(first.status.success(), "{first:?}");
+    assert_eq!(
+        assert_complete_set(&out, "report.json"),
+        [
+            "depth.exr",
+            "depth.png",
+            "ao-ssao.exr",
+            "ao-ssao.png",
+            "ao-gtao.exr",
+            "ao-gtao.png"
+        ]
+    );
+    // The injected failure: a directory where the second run writes ao-hbao.png.
+    std::fs::create_dir(out.join("ao-hbao.png")).unwrap();
+    let second = render("hbao,gtao");
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with(&format!(
+            "error: cannot write {}: ",
+            out.join("ao-hbao.png").display()
+        )),
+        "{stderr}"
+    );
+    // No report (the folder is visibly not a set), none of the first run's files, no
+    // temporaries: only what the second run wrote before it failed, and the directory.
+    assert_eq!(
+        names_in(&out),
+        ["ao-hbao.exr", "ao-hbao.png", "depth.exr", "depth.png"]
+    );
+    assert!(out.join("ao-hbao.png").is_dir());
+    std::fs::remove_dir(out.join("ao-hbao.png")).unwrap();
+    let third = render("hbao,gtao");
+    assert!(third.status.success(), "{third:?}");
+    assert_eq!(
+        assert_complete_set(&out, "report.json"),
+        [
+            "depth.exr",
+            "depth.png",
+            "ao-hbao.exr",
+            "ao-hbao.png",
+            "ao-gtao.exr",
+            "ao-gtao.png"
+        ]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn timing_lists_its_files_in_its_report() {
+    let dir = temp_dir("sets");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "timing",
+        "--scene",
+        "builtin:boxes",
+        "--sizes",
+        "16x12",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    assert_eq!(assert_complete_set(&out, "timing.json"), ["timing.png"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_cache_entry_whose_body_is_not_its_own_is_recomputed() {
+    let dir = temp_dir("cache-body");
+    let cache = dir.join("cache");
+    let out = dir.join("out");
+    let args = [
+        "render",
+        "--scene",
+        "builtin:corner",
+        "--width",
+        "12",
+        "--height",
+        "8",
+        "--method",
+        "reference",
+        "--spp",
+        "16",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let env = [("VKAO_CACHE_DIR", cache.to_str().unwrap())];
+    let run = || {
+        let output = vkao_with_env(&args, &env);
+        assert!(output.status.success(), "{output:?}");
+        let report = read_json(&out.join("report.json"));
+        let image = read_exr(&out.join("ao-reference.exr")).2;
+        (report["reference"]["from_cache"].as_bool().unwrap(), image)
+    };
+    let (cached, computed) = run();
+    assert!(!cached);
+    assert!(computed.iter().any(|&k| k < 0.9), "the corner is occluded");
+    let entry = std::fs::read_dir(&cache)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let intact = std::fs::read(&entry).unwrap();
+    assert_eq!(run(), (true, computed.clone()));
+    // The header kept, the body zeros (k_A = 0 everywhere, plausible values): recomputed,
+    // and the entry rewritten; then one flipped bit in the body.
+    let header = 32;
+    let mut zeros = intact.clone();
+    zeros[header..].fill(0);
+    let mut flipped = intact.clone();
+    flipped[header + 13] ^= 0x01;
+    for corrupted in [zeros, flipped] {
+        std::fs::write(&entry, &corrupted).unwrap();
+        assert_eq!(run(), (false, computed.clone()));
+        assert_eq!(std::fs::read(&entry).unwrap(), intact);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_text_argument_that_is_not_utf8_names_its_flag() {
+    use std::os::unix::ffi::OsStrExt;
+    for flag in ["--scene", "--method", "--preset", "--device"] {
+        let output = Command::new(env!("CARGO_BIN_EXE_vkao"))
+            .args([std::ffi::OsStr::new("render"), std::ffi::OsStr::new(flag)])
+            .arg(std::ffi::OsStr::from_bytes(b"caf\xe9"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{flag}: {stderr}");
+        assert_eq!(
+            stderr,
+            format!("error: {flag} must be UTF-8 text, got `caf\u{fffd}`\n")
+        );
+    }
+}
+
+#[test]
+fn an_obj_with_a_byte_order_mark_keeps_its_first_vertex() {
+    let (dir, path) = write_obj("bom", "\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        &path,
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--method",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["scene"]["vertices"], 3);
+    assert_eq!(report["scene"]["triangles"], 1);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn figures_over_no_pixels_are_no_figures() {
+    // Looking straight up from the plane: nothing but sky, so nothing to compare.
+    let dir = temp_dir("no-pixels");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        "builtin:plane",
+        "--eye",
+        "0,1,0",
+        "--target",
+        "0,10,0",
+        "--up",
+        "1,0,0",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--method",
+        "gtao,reference",
+        "--spp",
+        "4",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    // The error table's row (the last line about gtao; the pass times come first).
+    let line = stdout
+        .lines()
+        .rev()
+        .find(|l| l.trim_start().starts_with("gtao "))
+        .unwrap();
+    assert!(line.ends_with("no pixels"), "{stdout}");
+    let report = read_json(&out.join("report.json"));
+    for set in ["all", "interior"] {
+        assert_eq!(
+            report["errors"]["gtao"][set],
+            serde_json::json!({"pixels": 0, "rmse": null, "mae": null, "bias": null,
+                "p99": null, "psnr": null}),
+            "{set}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_view_near_the_limits_of_f32_warns_and_records_it() {
+    let dir = temp_dir("precision-warning");
+    let out = dir.join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--method",
+            "gtao",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        vkao(&args)
+    };
+    let output = run(&["--near", "1e-4"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    // The courtyard's farthest corner is 20.53 units away: depth steps of 1.23% there,
+    // 0.14 pixels wide at 12 pixels over 60 degrees.
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "warning: standard Z with --near 1e-4 stores depth in steps of 1.22% of the distance at 20.53 units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); --reverse-z, or --near 1.2e-3 or more, avoids it",
+            "warning: --fov-y 60 over 12 pixels makes one 32-bit depth step 0.14 pixels wide at 20.53 units; hbao and gtao may darken open surfaces (--reverse-z makes the step far smaller)",
+        ],
+        "{stderr}"
+    );
+    let report = read_json(&out.join("report.json"));
+    let recorded: Vec<String> = lines
+        .iter()
+        .map(|l| l.strip_prefix("warning: ").unwrap().to_string())
+        .collect();
+    assert_eq!(report["warnings"], serde_json::json!(recorded));
+    // The same view in reversed Z holds its depth: no warning.
+    let output = run(&["--near", "1e-4", "--reverse-z"]);
+    assert!(output.status.success());
+    assert_eq!(String::from_utf8_lossy(&output.stderr), "");
+    assert_eq!(
+        read_json(&out.join("report.json"))["warnings"],
+        serde_json::json!([])
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn long_work_announces_each_stage_and_the_memory_estimate_up_front() {
+    let dir = temp_dir("stages");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--frames",
+        "3",
+        "--method",
+        "all",
+        "--spp",
+        "4",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    // In order, before the results: the frame and its memory, the frames, the reference.
+    assert!(
+        lines[0].starts_with("frame: 16x12 (48x44 rendered), about ")
+            && lines[0].contains(" of device memory and "),
+        "{stdout}"
+    );
+    assert!(lines[1].starts_with("rendered 3 frames in "), "{stdout}");
+    assert_eq!(
+        lines[2],
+        "reference: 16x12 at 4 spp, up to 0.001 Mrays (unless cached)"
+    );
+    assert!(lines[3].starts_with("device: "), "{stdout}");
+    // The estimate is in the report: five readbacks (linear depth and four methods) of
+    // 16 x 12 floats, five images (depth, linear depth, AO, blur temporary and output) of
+    // 48 x 44 and the mesh, against heaps the device reports.
+    let report = read_json(&out.join("report.json"));
+    let memory = &report["memory"];
+    assert_eq!(memory["estimate"]["readback_bytes"], 5 * 4 * 16 * 12);
+    let device = memory["estimate"]["device_bytes"].as_u64().unwrap();
+    let triangles = report["scene"]["triangles"].as_u64().unwrap();
+    let vertices = report["scene"]["vertices"].as_u64().unwrap();
+    assert_eq!(device, 5 * 4 * 48 * 44 + 12 * (vertices + triangles));
+    assert!(memory["device"]["total"].as_u64().unwrap() > device);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -1,11 +1,11 @@
 //! `vkao bench`: every method's GPU time and error against the reference over presets and
 //! sample counts; writes bench.md, bench.json, bench.csv, pareto.png and compare.png.
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use vkao::bench::tables;
 use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow};
 use vkao::frame::{AoSettings, Frame};
-use vkao::output::write_atomic;
+use vkao::output::OutputSet;
 use vkao::reference::render_reference;
 use vkao::report::plot;
 use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
@@ -13,7 +13,8 @@ use vkao::Method;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_runs, create_context, for_device, print_validation, reference_settings, scene_and_base,
+    check_runs, check_view, create_context, create_out_folder, for_device, print_validation,
+    reference_settings, reference_stage, scene_and_base,
 };
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -26,6 +27,16 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());
+    // Everything the device decides (image size, workgroup), before the reference's
+    // seconds of ray tracing.
+    // The comparison strip's frame, with every method, is the bench's largest.
+    let widest = AoSettings {
+        methods: Method::SCREEN_SPACE.to_vec(),
+        ..base.clone()
+    };
+    check_view(&ctx, &settings, &scene, &widest, true)?;
+    base.tile.validate(ctx.info())?;
+    say!("{}", reference_stage(&settings, &reference_options));
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations(base.normals);
     let bar = indicatif::ProgressBar::new(configs.len() as u64);
@@ -61,8 +72,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let strip = Frame::new(&ctx, &scene.mesh, settings, strip_settings)?.render()?;
 
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    create_out_folder(out)?;
+    let owned = ["bench.md", "bench.csv", "pareto.png", "compare.png"].map(String::from);
+    let mut set = OutputSet::begin(out, "bench.json", &owned)?;
     let title = format!(
         "{} {}x{}, R = {}, on {}",
         scene.name,
@@ -83,42 +95,37 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         rows: rows.clone(),
         skip_saving: skip.clone(),
     };
-    let files = [
-        (
-            "bench.md",
-            (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).into_bytes(),
-        ),
-        ("bench.csv", tables::csv(&rows).into_bytes()),
-        (
-            "bench.json",
-            serde_json::to_string_pretty(&report)?.into_bytes(),
-        ),
-    ];
-    for (name, bytes) in &files {
-        write_atomic(&out.join(name), bytes)?;
-    }
+    set.add_bytes(
+        "bench.md",
+        (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).as_bytes(),
+    )?;
+    set.add_bytes("bench.csv", tables::csv(&rows).as_bytes())?;
     // Rows with the other normal source are another input, not another setting: the plot
     // keeps one curve per method and blur, and the table has them all.
     let points: Vec<_> = rows
         .iter()
         .filter(|r| r.config.normals == base.normals)
-        .map(BenchRow::pareto_point)
+        .filter_map(BenchRow::pareto_point)
         .collect();
-    plot::pareto(&out.join("pareto.png"), &points, &title)?;
+    set.add("pareto.png", |p| plot::pareto(p, &points, &title))?;
     let mut panels: Vec<(String, Option<&[f32]>)> = vec![("no AO".to_string(), None)];
     for (method, values) in &strip.ao {
         panels.push((method.name().to_string(), Some(values.as_slice())));
     }
     panels.push(("reference".to_string(), Some(reference.k.as_slice())));
-    plot::compare_strip(
-        &out.join("compare.png"),
-        &strip.linear_depth,
-        (settings.width, settings.height),
-        &panels,
-    )?;
+    set.add("compare.png", |p| {
+        plot::compare_strip(
+            p,
+            &strip.linear_depth,
+            (settings.width, settings.height),
+            &panels,
+        )
+    })?;
+    // Last: bench.json, listing the four files above with their sizes and checksums.
+    set.finish(&report)?;
 
-    println!("device: {} ({})", info.name, info.driver);
-    println!(
+    say!("device: {} ({})", info.name, info.driver);
+    say!(
         "{} configurations; wrote into {}:",
         rows.len(),
         out.display()
@@ -130,7 +137,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "pareto.png",
         "compare.png",
     ] {
-        println!("  {}", out.join(name).display());
+        say!("  {}", out.join(name).display());
     }
     drop(ctx);
     print_validation(validation_log);

@@ -2,9 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use vkao::frame::{AoSettings, Frame};
-use vkao::output::{ao_for_eyes, depth_for_eyes, write_atomic, write_exr, write_png_gray};
+use vkao::output::{ao_for_eyes, depth_for_eyes, write_exr, write_png_gray, OutputSet};
 use vkao::preset::Preset;
 use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::coverage::coverage;
@@ -19,8 +19,8 @@ use vkao::Method;
 
 use super::args::RenderArgs;
 use super::view::{
-    check_frames, create_context, for_device, print_validation, reference_settings, resolve_view,
-    with_kernel_args,
+    check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
+    reference_settings, reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -53,16 +53,38 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let ao = for_device(ao, &args.kernel, ctx.info());
+    let checked = check_view(&ctx, &settings, &scene, &ao, reference_options.is_some())?;
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
+    // A bar on a terminal (indicatif draws nothing elsewhere), a line when done.
+    let bar = indicatif::ProgressBar::new(u64::from(args.frames));
+    if args.frames > 1 {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("frames {bar:40} {pos}/{len} {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    }
+    let started = std::time::Instant::now();
     let mut result = frame.render()?;
     let mut frame_times = vec![std::mem::take(&mut result.pass_times)];
+    bar.inc(1);
     for _ in 1..args.frames {
         result = frame.render()?;
         frame_times.push(std::mem::take(&mut result.pass_times));
+        bar.inc(1);
     }
+    bar.finish_and_clear();
+    say!(
+        "rendered {} frame{} in {:.2} s",
+        args.frames,
+        if args.frames == 1 { "" } else { "s" },
+        started.elapsed().as_secs_f64()
+    );
     let passes = summarize(&frame_times);
     let reference = match &reference_options {
-        Some(r) => Some(render_reference(&scene.mesh, &settings, ao.radius, r)?),
+        Some(r) => {
+            say!("{}", reference_stage(&settings, r));
+            Some(render_reference(&scene.mesh, &settings, ao.radius, r)?)
+        }
         None => None,
     };
     let (w, h) = (settings.width, settings.height);
@@ -87,22 +109,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
 
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let depth_exr = out.join("depth.exr");
-    write_exr(&depth_exr, w, h, &result.linear_depth)?;
-    let depth_png = out.join("depth.png");
-    write_png_gray(&depth_png, w, h, &depth_for_eyes(&result.linear_depth))?;
-    let mut written = vec![depth_exr, depth_png];
+    create_out_folder(out)?;
+    let mut set = OutputSet::begin(out, "report.json", &owned_names())?;
+    set.add("depth.exr", |p| write_exr(p, w, h, &result.linear_depth))?;
+    set.add("depth.png", |p| {
+        write_png_gray(p, w, h, &depth_for_eyes(&result.linear_depth))
+    })?;
     for (name, values) in &images {
-        let exr = out.join(format!("ao-{name}.exr"));
-        write_exr(&exr, w, h, values)?;
-        let png = out.join(format!("ao-{name}.png"));
-        write_png_gray(&png, w, h, &ao_for_eyes(values))?;
-        written.extend([exr, png]);
+        set.add(&format!("ao-{name}.exr"), |p| write_exr(p, w, h, values))?;
+        set.add(&format!("ao-{name}.png"), |p| {
+            write_png_gray(p, w, h, &ao_for_eyes(values))
+        })?;
     }
-    let report_path = out.join("report.json");
-    written.push(report_path.clone());
+    let mut written: Vec<PathBuf> = set.files().iter().map(|f| out.join(&f.file)).collect();
 
     let validation = ctx.validation().map(|log| ValidationSummary {
         warnings: log.warnings(),
@@ -134,13 +153,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             .map(|(image, options)| ReferenceSummary::of(options, image)),
         errors: ByMethod(errors.clone()),
         validation,
-        outputs: written
-            .iter()
-            .filter_map(|p| Some(p.file_name()?.to_str()?.to_string()))
-            .collect(),
+        memory: checked.memory,
+        warnings: checked.warnings,
     };
-    let text = serde_json::to_string_pretty(&report)?;
-    write_atomic(&report_path, text.as_bytes())?;
+    // Last: the report, listing every file above with its size and checksum.
+    written.push(set.finish(&report)?);
 
     print_summary(out, &written, &passes, info);
     if let Some(r) = &reference {
@@ -153,23 +170,38 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
+/// Every name a render can write besides report.json: an earlier run's files of these names
+/// are removed before this run writes its own.
+fn owned_names() -> Vec<String> {
+    let mut names = vec!["depth.exr".to_string(), "depth.png".to_string()];
+    for method in Method::ALL {
+        for extension in ["exr", "png"] {
+            names.push(format!("ao-{}.{extension}", method.name()));
+        }
+    }
+    names
+}
+
 fn print_errors(
     errors: &[(Method, ErrorReport)],
     passes: &[PassStats],
     reference: &ReferenceImage,
 ) {
     if reference.from_cache {
-        println!("reference: from the cache");
+        say!("reference: from the cache");
     } else {
-        println!(
+        say!(
             "reference: {:.1} s, {:.2} Mrays/s",
             reference.seconds,
             reference.rays_per_second() * 1e-6
         );
     }
-    println!(
+    say!(
         "  {:<8} {:>9} {:>9} {:>9}",
-        "method", "GPU ms", "RMSE", "bias"
+        "method",
+        "GPU ms",
+        "RMSE",
+        "bias"
     );
     for (method, report) in errors {
         let ms: f64 = passes
@@ -177,20 +209,26 @@ fn print_errors(
             .filter(|p| p.pass.method() == Some(*method))
             .map(|p| p.times.ms)
             .sum();
-        println!(
-            "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
-            method.name(),
-            ms,
-            report.interior.rmse,
-            report.interior.bias
-        );
+        match (report.interior.rmse, report.interior.bias) {
+            (Some(rmse), Some(bias)) => {
+                say!(
+                    "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
+                    method.name(),
+                    ms,
+                    rmse,
+                    bias
+                );
+            }
+            // Nothing to compare: no geometry away from discontinuities.
+            _ => say!("  {:<8} {:>9.3} {:>19}", method.name(), ms, "no pixels"),
+        }
     }
 }
 
 fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vkao::vk::DeviceInfo) {
-    println!("device: {} ({})", info.name, info.driver);
+    say!("device: {} ({})", info.name, info.driver);
     for pass in passes {
-        println!(
+        say!(
             "  {:<14} {:>9.3} ms  (min {:.3}, max {:.3})",
             pass.pass.to_string(),
             pass.times.ms,
@@ -198,8 +236,8 @@ fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vka
             pass.times.max_ms
         );
     }
-    println!("wrote into {}:", out.display());
+    say!("wrote into {}:", out.display());
     for file in files {
-        println!("  {}", file.display());
+        say!("  {}", file.display());
     }
 }

@@ -2,26 +2,33 @@
 
 use std::process::ExitCode;
 
-use anyhow::{Context as _, Result};
-use vkao::output::write_atomic;
+use anyhow::Result;
+use vkao::output::OutputSet;
 use vkao::stress::{run_matrix, StressReport};
 
 use super::args::StressArgs;
-use super::view::{create_context, print_validation};
+use super::view::{create_context, create_out_folder, print_validation};
 
 pub fn run(args: &StressArgs) -> Result<ExitCode> {
     let ctx = create_context(args.validate, args.device.as_deref())?;
     let log = ctx.validation().cloned();
     let rows = run_matrix(&ctx)?;
-    println!(
+    say!(
         "{:<40} {:<9} {:>8} {:>8} {:>8} {:>6} {:>10} {:>9}  result",
-        "case", "method", "min", "max", "mean", "NaN", "worst", "limit"
+        "case",
+        "method",
+        "min",
+        "max",
+        "mean",
+        "NaN",
+        "worst",
+        "limit"
     );
     for r in &rows {
         let limit = r
             .limit
             .map_or("reported".to_string(), |l| format!("{l:.1e}"));
-        println!(
+        say!(
             "{:<40} {:<9} {:>8.4} {:>8.4} {:>8.4} {:>6} {:>10.2e} {:>9}  {}",
             r.case,
             r.method,
@@ -35,18 +42,16 @@ pub fn run(args: &StressArgs) -> Result<ExitCode> {
         );
     }
     let report = StressReport::new(ctx.info(), rows);
-    println!(
+    say!(
         "{} rows, {} passed, {} failed",
         report.rows.len(),
         report.passed,
         report.failed
     );
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let path = out.join("stress.json");
-    write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
-    println!("wrote {}", path.display());
+    create_out_folder(out)?;
+    let path = OutputSet::begin(out, "stress.json", &[])?.finish(&report)?;
+    say!("wrote {}", path.display());
     let failed = report.failed;
     drop(ctx);
     print_validation(log);

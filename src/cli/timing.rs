@@ -1,13 +1,15 @@
 //! `vkao timing`: the timing table, timing.json and timing.png.
 
-use anyhow::{Context as _, Result};
-use vkao::output::write_atomic;
+use anyhow::Result;
+use vkao::output::OutputSet;
 use vkao::report::plot::timing_plot;
 use vkao::report::run::{RunHeader, RunSettings};
 use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
-use super::view::{check_runs, create_context, print_validation, scene_and_base};
+use super::view::{
+    check_runs, check_view, create_context, create_out_folder, print_validation, scene_and_base,
+};
 
 pub fn run(args: &TimingArgs) -> Result<()> {
     check_runs(args.frames, args.warmup)?;
@@ -16,16 +18,16 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
     for &(w, h) in &args.sizes.0 {
-        vkao::settings::FrameSettings {
+        let sized = vkao::settings::FrameSettings {
             width: w,
             height: h,
             ..view
-        }
-        .validate(&ctx)?;
+        };
+        check_view(&ctx, &sized, &scene, &base, false)?;
     }
     let info = ctx.info().clone();
-    println!("device: {} ({})", info.name, info.driver);
-    println!(
+    say!("device: {} ({})", info.name, info.driver);
+    say!(
         "{:<6} {:<11} {:>10} {:>10} {:>9} {:>9} {:>10} {:>9} {:>10} {:>8} {:>10}",
         "method",
         "variant",
@@ -48,7 +50,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         args.frames,
         &base,
         |r| {
-            println!(
+            say!(
                 "{:<6} {:<11} {:>10} {:>10.3} {:>9.3} {:>9.3} {:>10.3} {:>9.0} {:>10.3} {:>8.2} {:>10.3}",
                 r.method.name(),
                 r.variant,
@@ -66,8 +68,8 @@ pub fn run(args: &TimingArgs) -> Result<()> {
     )?;
     print_scaling(&report);
     let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    create_out_folder(out)?;
+    let mut set = OutputSet::begin(out, "timing.json", &["timing.png".to_string()])?;
     let document = TimingDocument {
         header: RunHeader::new(&info),
         scene: scene.name.clone(),
@@ -76,10 +78,6 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         settings: RunSettings::of(&base),
         report,
     };
-    write_atomic(
-        &out.join("timing.json"),
-        serde_json::to_string_pretty(&document)?.as_bytes(),
-    )?;
     let title = format!("{} on {}", scene.name, info.name);
     let points: Vec<_> = document
         .report
@@ -87,8 +85,10 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         .iter()
         .filter_map(TimingRow::plot_point)
         .collect();
-    timing_plot(&out.join("timing.png"), &points, &title)?;
-    println!(
+    set.add("timing.png", |p| timing_plot(p, &points, &title))?;
+    // Last: timing.json, listing timing.png with its size and checksum.
+    set.finish(&document)?;
+    say!(
         "wrote {} and {}",
         out.join("timing.json").display(),
         out.join("timing.png").display()
@@ -100,25 +100,30 @@ pub fn run(args: &TimingArgs) -> Result<()> {
 
 /// The arithmetic rates and the radius and quality tables, after the main one.
 fn print_scaling(report: &TimingReport) {
-    println!("\narithmetic rate (operations per microsecond)");
-    println!("{:>10} {:>10} {:>15}", "size", "basic", "transcendental");
+    say!("\narithmetic rate (operations per microsecond)");
+    say!("{:>10} {:>10} {:>15}", "size", "basic", "transcendental");
     for r in &report.rates {
-        println!(
+        say!(
             "{:>10} {:>10.0} {:>15.0}",
             format!("{}x{}", r.width, r.height),
             r.basic_per_us,
             r.transcendental_per_us
         );
     }
-    println!(
+    say!(
         "\nradius scaling (first size; depth reads as --workgroup, --apron and --direct-fetch say)"
     );
-    println!(
+    say!(
         "{:<6} {:>8} {:>10} {:>10} {:>10} {:>9}",
-        "method", "R", "R px", "sampled px", "kernel ms", "ops/px"
+        "method",
+        "R",
+        "R px",
+        "sampled px",
+        "kernel ms",
+        "ops/px"
     );
     for r in &report.radius {
-        println!(
+        say!(
             "{:<6} {:>8.3} {:>10.1} {:>10.1} {:>10.3} {:>9.0}",
             r.method.name(),
             r.radius,
@@ -128,13 +133,17 @@ fn print_scaling(report: &TimingReport) {
             r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
         );
     }
-    println!("\nquality scaling (first size; depth reads as for the radius scaling)");
-    println!(
+    say!("\nquality scaling (first size; depth reads as for the radius scaling)");
+    say!(
         "{:<6} {:<7} {:>11} {:>10} {:>9}",
-        "method", "preset", "samples", "kernel ms", "ops/px"
+        "method",
+        "preset",
+        "samples",
+        "kernel ms",
+        "ops/px"
     );
     for r in &report.quality {
-        println!(
+        say!(
             "{:<6} {:<7} {:>11} {:>10.3} {:>9.0}",
             r.method.name(),
             r.preset.name(),

@@ -3,10 +3,12 @@
 
 use std::sync::Arc;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context as _, Result};
+use vkao::footprint::{gigabytes, DeviceMemory, Footprint};
 use vkao::frame::{AoSettings, FrameSettings};
 use vkao::passes::tile::DepthTile;
 use vkao::reference::{ReferenceSettings, MAX_SPP};
+use vkao::report::run::MemorySummary;
 use vkao::scene::{Camera, Projection, Scene};
 use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
 
@@ -40,6 +42,83 @@ pub fn resolve_view(
         guard_band: args.guard_band,
     };
     Ok((settings, args.radius.unwrap_or(view.radius)))
+}
+
+/// Checks a view before any work: `settings` against the device (the image size), then
+/// against what 32-bit floats can hold ([`vkao::precision::check`]), then the memory a frame
+/// with `ao` (and the reference, when `reference`) needs against what the device reports
+/// ([`vkao::footprint`]). Prints the estimate as a line on stdout, and each precision
+/// warning on stderr; returns what it found.
+pub fn check_view(
+    ctx: &Context,
+    settings: &FrameSettings,
+    scene: &Scene,
+    ao: &AoSettings,
+    reference: bool,
+) -> Result<ViewCheck> {
+    settings.validate(ctx)?;
+    let warnings = match scene.mesh.bounds() {
+        Some(bounds) => vkao::precision::check(settings, &bounds, ao.radius)?,
+        None => Vec::new(),
+    };
+    let need = Footprint::of(settings, ao, &scene.mesh, reference);
+    let memory = DeviceMemory::of(ctx);
+    vkao::footprint::check(settings, &need, &memory)?;
+    let rendered = settings.render_extent();
+    say!(
+        "frame: {}x{} ({}x{} rendered), about {} of device memory and {} on the host",
+        settings.width,
+        settings.height,
+        rendered.width,
+        rendered.height,
+        gigabytes(need.device_total()),
+        gigabytes(need.host_bytes)
+    );
+    for warning in &warnings {
+        warn!("warning: {warning}");
+    }
+    Ok(ViewCheck {
+        warnings,
+        memory: MemorySummary {
+            estimate: need,
+            device: memory,
+        },
+    })
+}
+
+/// What [`check_view`] found.
+pub struct ViewCheck {
+    /// The precision warnings (already printed).
+    pub warnings: Vec<String>,
+    /// The memory estimate and what the device reports.
+    pub memory: MemorySummary,
+}
+
+/// Creates the output folder (and its parents) if missing; a file of its name is named as
+/// such (the system would say only "File exists").
+pub fn create_out_folder(out: &std::path::Path) -> Result<()> {
+    if let Ok(metadata) = std::fs::metadata(out) {
+        if !metadata.is_dir() {
+            bail!(
+                "cannot create output folder {}: a file of that name exists and is not a folder",
+                out.display()
+            );
+        }
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create output folder {}", out.display()))
+}
+
+/// The line announcing the reference's ray tracing (its bar is drawn only on a terminal).
+pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) -> String {
+    let pixels = u64::from(settings.width) * u64::from(settings.height);
+    format!(
+        "reference: {}x{} at {} spp, up to {:.3} Mrays (unless cached)",
+        settings.width,
+        settings.height,
+        reference.spp,
+        (pixels * (1 + u64::from(reference.spp))) as f64 * 1e-6
+    )
 }
 
 /// The scene, its view (`default_size` unless the flags give one) and the default AO
@@ -146,9 +225,9 @@ pub fn create_context(validate: bool, device: Option<&str>) -> Result<Arc<Contex
 pub fn print_validation(log: Option<Arc<ValidationLog>>) {
     if let Some(log) = log {
         for message in log.messages() {
-            eprintln!("{message}");
+            warn!("{message}");
         }
-        eprintln!(
+        warn!(
             "validation: {} warnings, {} errors",
             log.warnings(),
             log.errors()
