@@ -28,9 +28,11 @@ layout(push_constant) uniform AoConstants {
     float rotation_noise;
     float jitter_noise;
     // The largest error of a linear depth L read from the host's depth buffer is
-    // L (L depth_error_sq + depth_error_lin): its format's rounding (src/depth_error.rs).
+    // L (L depth_error_sq + depth_error_lin) + depth_error_const: its format's rounding
+    // (src/depth_error.rs).
     float depth_error_sq;
     float depth_error_lin;
+    float depth_error_const;
 #ifdef VKAO_NORMALS
     // The columns of the matrix from the normal image's space to view space
     // (normal_input.glsl); w unused.

@@ -1,8 +1,9 @@
 // Depth-buffer conventions shared by every kernel that reads the prepass depth.
 //
-// The projection stores d = c0 + c1 / L for a point at linear view depth L > 0 (see
-// src/scene/projection.rs). So L = c1 / (d - c0). The cleared value (1 for standard Z, 0 for
-// reversed Z) marks background pixels, which read as linear depth 0.
+// A perspective projection stores d = c0 + c1 / L for a point at linear view depth L > 0
+// (see src/scene/projection.rs), so L = c1 / (d - c0); an orthographic one d = c0 + c1 L, so
+// L = (d - c0) / c1. The cleared value (1 for standard Z, 0 for reversed Z) marks background
+// pixels, which read as linear depth 0.
 
 #ifndef VKAO_DEPTH_GLSL
 #define VKAO_DEPTH_GLSL
@@ -11,6 +12,7 @@ struct DepthConvention {
     float c0;
     float c1;
     float background;
+    bool orthographic;
 };
 
 // Linear view depth of a stored depth value, or 0 for background. Never NaN or infinite:
@@ -21,8 +23,9 @@ float linear_depth(DepthConvention conv, float d) {
         return 0.0;
     }
     float denom = d - conv.c0;
-    float depth = conv.c1 / denom;
-    bool valid = denom != 0.0 && depth > 0.0 && !isinf(depth) && !isnan(depth);
+    float depth = conv.orthographic ? denom / conv.c1 : conv.c1 / denom;
+    bool valid = (conv.orthographic || denom != 0.0) && depth > 0.0 && !isinf(depth)
+              && !isnan(depth);
     return valid ? depth : 0.0;
 }
 

@@ -7,10 +7,11 @@
 #define VKAO_DEPTH_ERROR_GLSL
 
 #include "ao_inputs.glsl"
+#include "view.glsl"
 
 // The largest error of a linear depth `depth` read from the depth buffer.
 float depth_error(float depth) {
-    return depth * (depth * pc.depth_error_sq + pc.depth_error_lin);
+    return depth * (depth * pc.depth_error_sq + pc.depth_error_lin) + pc.depth_error_const;
 }
 
 // The most quantisation can move a sample point of a pixel at linear depth `depth` against
@@ -28,7 +29,7 @@ float point_tolerance(float depth) {
 // ten-thousandths of R in D32 under standard Z at a thousand times the near plane, and what
 // D16 cannot resolve in D16.
 float plane_tolerance(float depth, float radius_px) {
-    float pixel_width = 2.0 * depth / (pc.proj_scale.y * float(pc.extent.y));
+    float pixel_width = (ORTHOGRAPHIC ? 2.0 : 2.0 * depth) / (pc.proj_scale.y * float(pc.extent.y));
     float own = depth_error(depth);
     return own + depth_error(depth + radius_px * pixel_width) + 2.0 * own * radius_px;
 }

@@ -140,7 +140,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     vec3 normal = shading_normal(pixel, position);
-    vec3 view_dir = safe_normalize(-position);
+    vec3 view_dir = towards_eye(position);
     float rotation = pixel_rotation(pixel, pc.rotation_noise) * 0.5;
     float jitter = step_jitter(pixel);
     SampleLimits limits = sample_limits(depth, radius_px);

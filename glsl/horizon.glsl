@@ -66,12 +66,13 @@ struct SlabBack {
 };
 
 SlabBack slab_back(vec3 normal, vec3 front, vec3 h, float height, float thickness) {
-    vec3 ray = front * inversesqrt(dot(front, front));
+    vec3 ray = ORTHOGRAPHIC ? vec3(0.0, 0.0, -1.0) : front * inversesqrt(dot(front, front));
     SlabBack finite = SlabBack(height + thickness * dot(normal, ray),
                                dot(h, h) + thickness * (2.0 * dot(h, ray) + thickness));
     // Infinitely thick: the back is at infinity along the view ray, in the direction of the
-    // front itself.
-    SlabBack infinite = SlabBack(dot(normal, front), dot(front, front));
+    // front itself (of the view axis for an orthographic projection).
+    vec3 far_direction = ORTHOGRAPHIC ? vec3(0.0, 0.0, -1.0) : front;
+    SlabBack infinite = SlabBack(dot(normal, far_direction), dot(far_direction, far_direction));
     return thickness > 0.0 ? finite : infinite;
 }
 

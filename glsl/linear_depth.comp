@@ -12,6 +12,8 @@ layout(push_constant) uniform LinearDepthConstants {
     float c0;
     float c1;
     float background;
+    // 1: d = c0 + c1 L (orthographic) instead of d = c0 + c1 / L.
+    uint orthographic;
 } pc;
 
 void main() {
@@ -20,6 +22,6 @@ void main() {
         return;
     }
     float d = texelFetch(depth_buffer, ivec2(pixel), 0).r;
-    DepthConvention conv = DepthConvention(pc.c0, pc.c1, pc.background);
+    DepthConvention conv = DepthConvention(pc.c0, pc.c1, pc.background, pc.orthographic != 0u);
     imageStore(linear_out, ivec2(pixel), vec4(linear_depth(conv, d)));
 }

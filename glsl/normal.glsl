@@ -54,12 +54,12 @@ vec3 reconstruct_normal(ivec2 pixel, float depth, SurfaceSlope surface, vec3 pos
     vec3 n = cross((px - position) * side.x, (py - position) * side.y);
     float len = length(n);
     // A degenerate cross product (no usable neighbours): face the camera.
-    vec3 towards_eye = -position / max(length(position), 1e-30);
+    vec3 eye = towards_eye(position);
     if (!(len > 0.0) || isinf(len)) {
-        return towards_eye;
+        return eye;
     }
     n /= len;
-    return dot(n, towards_eye) < 0.0 ? -n : n;
+    return dot(n, eye) < 0.0 ? -n : n;
 }
 
 #endif

@@ -53,7 +53,7 @@ vec3 shading_normal(ivec2 pixel, vec3 position) {
     vec3 n = to_view * stored;
     float len = length(n);
     if (!(len > 0.0) || isinf(len)) {
-        return -position / max(length(position), 1e-30);
+        return towards_eye(position);
     }
     return n / len;
 }

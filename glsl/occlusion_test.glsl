@@ -34,7 +34,7 @@ bool sample_occluded(vec3 q, float depth, vec2 slope, float tolerance) {
     if (stored == 0.0) {
         return false;
     }
-    float perspective = sample_depth / depth;
+    float perspective = depth_magnification(sample_depth, depth);
     // The relative 1e-5 covers f32 rounding wherever depth is finer than that; `tolerance`
     // takes over where the depth format is coarser (D16, or standard Z far away).
     float bias = 0.5 * (abs(slope.x) + abs(slope.y)) * perspective * perspective

@@ -122,9 +122,17 @@ struct Linearization {
 /// chain, so that settings can go back to it without a new pipeline, and a frame still in
 /// flight never loses a pipeline it uses.
 struct CachedKernel {
+    key: KernelKey,
+    kernel: AoKernel,
+}
+
+/// What a kernel was built for, besides its method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct KernelKey {
+    method: Method,
     tile: DepthTile,
     normals: Option<NormalEncoding>,
-    kernel: AoKernel,
+    orthographic: bool,
 }
 
 /// What a kernel slot needs from settings: which normals it is asked to read.
@@ -161,6 +169,8 @@ pub struct AoChain {
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
     settings: AoSettings,
+    /// The projection the kernels are prepared for ([`Self::set_projection`]).
+    orthographic: bool,
     extent: vk::Extent2D,
 }
 
@@ -212,30 +222,38 @@ impl AoStage {
         }
     }
 
-    /// Builds what `settings` needs and the stage does not have yet: each method's kernel
-    /// for the settings' tile (its code from `code`), and the blur when it is on.
+    /// The key of `method`'s kernel under `settings` and a projection.
+    fn key(&self, method: Method, settings: &AoSettings, orthographic: bool) -> KernelKey {
+        KernelKey {
+            method,
+            tile: settings.tile,
+            normals: self.normals_for(settings),
+            orthographic,
+        }
+    }
+
+    /// Builds what `settings` needs under a projection (orthographic or not) and the stage
+    /// does not have yet: each method's kernel for the settings' tile and normals (its code
+    /// from `code`), and the blur when it is on.
     fn prepare(
         &mut self,
         ctx: &Arc<Context>,
         settings: &AoSettings,
-        extent: vk::Extent2D,
+        (extent, orthographic): (vk::Extent2D, bool),
         code: KernelCodeFn,
     ) -> Result<()> {
-        let normals = self.normals_for(settings);
         for &method in &settings.methods {
-            if self.kernel(method, settings.tile, normals).is_none() {
+            let key = self.key(method, settings, orthographic);
+            if self.kernel(key).is_none() {
                 let views = KernelViews {
                     linear_depth: self.linear_view,
                     output: self.raw.view,
                     normals: self.normals.map(|n| n.view),
                 };
-                let code = code(method, normals)?;
-                let kernel = AoKernel::with_code(ctx, method, &code, settings.tile, views)?;
-                self.kernels.push(CachedKernel {
-                    tile: settings.tile,
-                    normals,
-                    kernel,
-                });
+                let code = code(method, key.normals)?;
+                let kernel =
+                    AoKernel::with_code(ctx, method, &code, key.tile, views, orthographic)?;
+                self.kernels.push(CachedKernel { key, kernel });
             }
         }
         if settings.blur_radius == 0 {
@@ -272,15 +290,10 @@ impl AoStage {
         Ok(())
     }
 
-    fn kernel(
-        &self,
-        method: Method,
-        tile: DepthTile,
-        normals: Option<NormalEncoding>,
-    ) -> Option<&AoKernel> {
+    fn kernel(&self, key: KernelKey) -> Option<&AoKernel> {
         self.kernels
             .iter()
-            .find(|k| k.kernel.method() == method && k.tile == tile && k.normals == normals)
+            .find(|k| k.key == key)
             .map(|k| &k.kernel)
     }
 
@@ -363,14 +376,20 @@ impl AoChain {
             linear_view,
             normals: desc.normals,
             settings: settings.clone(),
+            orthographic: false,
             extent,
         };
-        chain.prepare(settings, &code)?;
+        chain.prepare(settings, false, &code)?;
         Ok(chain)
     }
 
-    /// Builds what `settings` needs that the chain does not have yet.
-    fn prepare(&mut self, settings: &AoSettings, code: KernelCodeFn) -> Result<()> {
+    /// Builds what `settings` need under a projection that the chain does not have yet.
+    fn prepare(
+        &mut self,
+        settings: &AoSettings,
+        orthographic: bool,
+        code: KernelCodeFn,
+    ) -> Result<()> {
         if settings.methods.is_empty() {
             return Ok(());
         }
@@ -383,7 +402,20 @@ impl AoChain {
                 self.normals,
             )?),
         };
-        ao.prepare(&self.ctx, settings, self.extent, code)
+        ao.prepare(&self.ctx, settings, (self.extent, orthographic), code)
+    }
+
+    /// Prepares the kernels for an orthographic projection or a perspective one (the
+    /// kernels are specialised for either), for the frames recorded from now on: the first
+    /// change to a projection builds its kernels for the current settings (a pipeline
+    /// creation while recording), later ones build nothing.
+    pub fn set_projection(&mut self, orthographic: bool) -> Result<()> {
+        if orthographic != self.orthographic {
+            let settings = self.settings.clone();
+            self.prepare(&settings, orthographic, &KernelCode::with_normals)?;
+            self.orthographic = orthographic;
+        }
+        Ok(())
     }
 
     /// Changes the settings (methods included) for the frames recorded from now on. The
@@ -393,7 +425,7 @@ impl AoChain {
     /// [`Self::with_code`]).
     pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
         validate(&self.ctx, settings, self.normals.is_some())?;
-        self.prepare(settings, &KernelCode::with_normals)?;
+        self.prepare(settings, self.orthographic, &KernelCode::with_normals)?;
         self.settings = settings.clone();
         Ok(())
     }
@@ -501,16 +533,19 @@ impl AoChain {
             }
             (_, None) => return Err(missing()),
         };
-        let normals = ao.normals_for(settings);
+        if frame.mapping.orthographic != self.orthographic {
+            return Err(Error::Invariant(
+                "the frame's projection is not the one the kernels were prepared for".into(),
+            ));
+        }
         let images = KernelImages {
             linear_depth: linear,
             output: raw,
             normals: inputs.normals,
         };
         for &method in &settings.methods {
-            let kernel = ao
-                .kernel(method, settings.tile, normals)
-                .ok_or_else(missing)?;
+            let key = ao.key(method, settings, self.orthographic);
+            let kernel = ao.kernel(key).ok_or_else(missing)?;
             let constants = settings.constants_for(
                 method,
                 extent,

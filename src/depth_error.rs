@@ -16,13 +16,17 @@ use crate::scene::DepthMapping;
 /// f32's relative rounding (half a unit in the last place).
 const F32_ROUNDING: f64 = 1.0 / (1u64 << 24) as f64;
 
-/// The largest error of a linear depth `L` read from a depth buffer: `L (L sq + lin)`.
+/// The largest error of a linear depth `L` read from a depth buffer:
+/// `L (L sq + lin) + constant`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DepthError {
     /// The term in `L^2`, per world unit.
     pub sq: f32,
     /// The term in `L`, relative.
     pub lin: f32,
+    /// The constant term, in world units (orthographic projections, whose stored depth is
+    /// affine in `L`: a rounding moves `L` by the same amount at every depth).
+    pub constant: f32,
 }
 
 impl DepthError {
@@ -36,9 +40,20 @@ impl DepthError {
             _ => 0.0,
         };
         let (c0, c1) = (f64::from(mapping.c0).abs(), f64::from(mapping.c1).abs());
+        let stored_error = ((half_step + F32_ROUNDING * c0) / c1) as f32;
+        let lin = (2.0 * F32_ROUNDING) as f32;
+        if mapping.orthographic {
+            // d = c0 + c1 L: a rounding delta moves L by delta / |c1| everywhere.
+            return DepthError {
+                sq: 0.0,
+                lin,
+                constant: stored_error,
+            };
+        }
         DepthError {
-            sq: ((half_step + F32_ROUNDING * c0) / c1) as f32,
-            lin: (2.0 * F32_ROUNDING) as f32,
+            sq: stored_error,
+            lin,
+            constant: 0.0,
         }
     }
 
@@ -48,12 +63,13 @@ impl DepthError {
         DepthError {
             sq: 0.0,
             lin: (2.0 * F32_ROUNDING) as f32,
+            constant: 0.0,
         }
     }
 
     /// The largest error of linear depth `l`.
     pub fn at(&self, l: f64) -> f64 {
-        l * (l * f64::from(self.sq) + f64::from(self.lin))
+        l * (l * f64::from(self.sq) + f64::from(self.lin)) + f64::from(self.constant)
     }
 }
 

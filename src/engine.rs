@@ -488,6 +488,7 @@ impl EngineAo {
     /// `EngineAo` has finished on the GPU.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
+        self.chain.set_projection(mapping.orthographic)?;
         // SAFETY: per the function's contract, the previous frame has finished.
         unsafe { self.frame_finished()? };
         let device = self.ctx.device().clone();

@@ -296,6 +296,7 @@ impl AoSettings {
             jitter_noise: noise.jitter,
             depth_error_sq: depth_error.sq,
             depth_error_lin: depth_error.lin,
+            depth_error_const: depth_error.constant,
         }
     }
 }

@@ -27,6 +27,8 @@ pub const SPEC_SHARED_SPAN: u32 = 0;
 pub const SPEC_MULTIPLY: u32 = 0;
 /// Specialization constant: how the normal image encodes a normal (kernels with normals).
 pub const SPEC_NORMAL_ENCODING: u32 = 5;
+/// Specialization constant: whether the kernels' projection is orthographic.
+pub const SPEC_ORTHOGRAPHIC: u32 = 6;
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
@@ -42,6 +44,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("OUTPUT_GROUP", OUTPUT_GROUP),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
+    ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),
 ];
 
 /// Macro definitions of one variant: `(name, value)`.

@@ -1866,3 +1866,269 @@ fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() 
         );
     }
 }
+
+/// A Vulkan orthographic projection of a view `height` world units high (the width from
+/// the extent's aspect), standard Z from `near` to `far`, Y flipped as vkao's own.
+fn orthographic(extent: vk::Extent2D, height: f32, (near, far): (f32, f32)) -> glam::Mat4 {
+    let width = height * extent.width as f32 / extent.height as f32;
+    glam::Mat4::from_cols(
+        glam::Vec4::new(2.0 / width, 0.0, 0.0, 0.0),
+        glam::Vec4::new(0.0, -2.0 / height, 0.0, 0.0),
+        glam::Vec4::new(0.0, 0.0, -1.0 / (far - near), 0.0),
+        glam::Vec4::new(0.0, 0.0, -near / (far - near), 1.0),
+    )
+}
+
+/// The view ray through a pixel centre of a projection `m`, perspective or orthographic:
+/// (origin, direction) in view space, the direction scaled to advance one unit of linear
+/// depth.
+fn pixel_ray(m: glam::Mat4, extent: vk::Extent2D, i: u32) -> (glam::DVec3, glam::DVec3) {
+    let (sx, sy) = (f64::from(m.x_axis.x), f64::from(-m.y_axis.y));
+    let (px, py) = (f64::from(i % extent.width), f64::from(i / extent.width));
+    let ndc_x = 2.0 * (px + 0.5) / f64::from(extent.width) - 1.0;
+    let ndc_y = 2.0 * (py + 0.5) / f64::from(extent.height) - 1.0;
+    if m.w_axis.w == 1.0 {
+        let origin = glam::DVec3::new(ndc_x / sx, -ndc_y / sy, 0.0);
+        (origin, glam::DVec3::NEG_Z)
+    } else {
+        (
+            glam::DVec3::ZERO,
+            glam::DVec3::new(ndc_x / sx, -ndc_y / sy, -1.0),
+        )
+    }
+}
+
+/// For a scene of planes `(point, normal)` (view space, each facing the camera) whose visible
+/// surface is the nearest of them, under each pixel of a view through `m`: the view point
+/// seen and the index of its plane.
+fn planes_seen(
+    m: glam::Mat4,
+    extent: vk::Extent2D,
+    planes: &[(glam::DVec3, glam::DVec3)],
+) -> Vec<(glam::DVec3, usize)> {
+    (0..extent.width * extent.height)
+        .map(|i| {
+            let (origin, dir) = pixel_ray(m, extent, i);
+            let (l, k) = planes
+                .iter()
+                .enumerate()
+                .map(|(k, (p, n))| (n.dot(*p - origin) / n.dot(dir), k))
+                .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+            (origin + dir * l, k)
+        })
+        .collect()
+}
+
+/// One frame of `methods` on `stored` depth (D32 or D16) under the host's projection `m`,
+/// through a fresh EngineAo; each output read back.
+fn engine_frame(
+    engine: &Engine,
+    (format, stored): (vk::Format, &[f32]),
+    extent: vk::Extent2D,
+    m: glam::Mat4,
+    settings: AoSettings,
+) -> Vec<Vec<f32>> {
+    let pixels = (extent.width * extent.height) as usize;
+    let count = settings.methods.len();
+    let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+    let upload = engine.upload(&quantised(format, stored).1);
+    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+    let outputs: Vec<_> = (0..count)
+        .map(|_| {
+            let colour = vk::ImageAspectFlags::COLOR;
+            engine.image(vk::Format::R32_SFLOAT, extent, output_usage, colour)
+        })
+        .collect();
+    let readback = engine.buffer(
+        (pixels * 4 * count) as u64,
+        vk::BufferUsageFlags::TRANSFER_DST,
+    );
+    let ctx = engine.vkao_context();
+    let config = EngineConfig {
+        view: None,
+        settings,
+        output: OutputWrite::Store,
+        normals: None,
+    };
+    let host_outputs: Vec<HostImage> = outputs
+        .iter()
+        .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, output_usage))
+        .collect();
+    // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+    let mut ao = unsafe {
+        EngineAo::new(
+            &ctx,
+            config,
+            host(depth, format, extent, usage),
+            &host_outputs,
+        )
+    }
+    .unwrap();
+    let cmd = engine.begin();
+    engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
+    // SAFETY: `cmd` is recording; the images are in the stated states.
+    unsafe {
+        ao.record(cmd, &frame_input(m, 0)).unwrap();
+        for (i, output) in outputs.iter().enumerate() {
+            let copy =
+                region(extent, vk::ImageAspectFlags::COLOR).buffer_offset((i * pixels * 4) as u64);
+            engine.device.cmd_copy_image_to_buffer(
+                cmd,
+                output.0,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                readback.0,
+                &[copy],
+            );
+        }
+    }
+    engine.finish(cmd);
+    let values = engine.read(readback.1, pixels * count);
+    drop(ao);
+    drop(ctx);
+    let mut images = vec![depth];
+    images.extend(&outputs);
+    engine.destroy(&[upload, readback], &images);
+    values.chunks(pixels).map(<[f32]>::to_vec).collect()
+}
+
+/// k_A of a point on a plane of normal `own` next to the plane `(point, normal)` (a concave
+/// crease: the other plane blocks the rays that reach it within `radius`), by cosine-weighted
+/// stratified sampling.
+fn crease_visibility(
+    p: glam::DVec3,
+    own: glam::DVec3,
+    (point, normal): (glam::DVec3, glam::DVec3),
+    radius: f64,
+) -> f64 {
+    let helper = if own.x.abs() < 0.9 {
+        glam::DVec3::X
+    } else {
+        glam::DVec3::Y
+    };
+    let t = own.cross(helper).normalize();
+    let b = own.cross(t);
+    let n = 64;
+    let mut open = 0;
+    for i in 0..n {
+        for j in 0..n {
+            let (u, v) = (
+                (f64::from(i) + 0.5) / f64::from(n),
+                (f64::from(j) + 0.5) / f64::from(n),
+            );
+            let (r, phi) = (u.sqrt(), 2.0 * std::f64::consts::PI * v);
+            let d = t * (r * phi.cos()) + b * (r * phi.sin()) + own * (1.0 - u).sqrt();
+            let towards = normal.dot(d);
+            let blocked = towards < 0.0 && -normal.dot(p - point) / towards <= radius;
+            open += usize::from(!blocked);
+        }
+    }
+    open as f64 / f64::from(n * n)
+}
+
+#[test]
+fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_crease() {
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 64,
+        height: 40,
+    };
+    let m = orthographic(extent, 8.0, (0.5, 60.0));
+    let methods = vec![Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    let settings = AoSettings {
+        methods: methods.clone(),
+        radius: 1.0,
+        blur_radius: 0,
+        ..AoSettings::default()
+    };
+    let stored = |m: glam::Mat4, seen: &[(glam::DVec3, usize)]| -> Vec<f32> {
+        let (mapping, _) = vkao::scene::DepthMapping::from_matrix(m).unwrap();
+        seen.iter()
+            .map(|(p, _)| mapping.depth_of(-p.z) as f32)
+            .collect()
+    };
+    assert!(
+        vkao::scene::DepthMapping::from_matrix(m)
+            .unwrap()
+            .0
+            .orthographic
+    );
+    // Open planes, tilted 0 to 75 degrees, near and far, in D32 and D16: exactly 1.
+    for format in [vk::Format::D32_SFLOAT, vk::Format::D16_UNORM] {
+        for distance in [2.0, 20.0, 50.0] {
+            for tilt in [0.0f64, 30.0, 60.0, 75.0] {
+                let t = tilt.to_radians();
+                let plane = (
+                    glam::DVec3::new(0.0, 0.0, -distance),
+                    glam::DVec3::new(0.0, t.sin(), t.cos()),
+                );
+                let depths = stored(m, &planes_seen(m, extent, &[plane]));
+                let out = engine_frame(&engine, (format, &depths), extent, m, settings.clone());
+                for (method, values) in methods.iter().zip(&out) {
+                    let darkest = values.iter().copied().fold(1.0f32, f32::min);
+                    assert_eq!(
+                        darkest, 1.0,
+                        "{format:?} {method:?} at {distance}, {tilt} deg"
+                    );
+                }
+            }
+        }
+    }
+    // A right-angled crease (a floor and a wall, both facing the camera at 40 degrees) 20
+    // units away: hbao and gtao against the cosine-weighted visibility of the exact
+    // geometry, and against their own error seen through a perspective projection of the
+    // same pixel size there.
+    let a = 40f64.to_radians();
+    let crease = glam::DVec3::new(0.0, 0.0, -20.0);
+    let floor = (crease, glam::DVec3::new(0.0, a.cos(), a.sin()));
+    let wall = (crease, glam::DVec3::new(0.0, -a.sin(), a.cos()));
+    let planes = [floor, wall];
+    // Enough directions that one frame without blur is not the 4 x 4 pattern's noise.
+    let horizons = AoSettings {
+        methods: vec![Method::Hbao, Method::Gtao],
+        hbao: vkao::preset::HorizonSteps::new(16, 8),
+        gtao: vkao::preset::HorizonSteps::new(8, 8),
+        ..settings
+    };
+    let perspective = Projection {
+        fov_y_degrees: 2.0 * (4.0f64 / 20.0).atan().to_degrees(),
+        near: 0.5,
+        far: Far::Finite(60.0),
+        reverse_z: false,
+    }
+    .matrix(f64::from(extent.width) / f64::from(extent.height))
+    .as_mat4();
+    let mut errors = Vec::new();
+    for projection in [m, perspective] {
+        let seen = planes_seen(projection, extent, &planes);
+        let depths = stored(projection, &seen);
+        let format = (vk::Format::D32_SFLOAT, depths.as_slice());
+        let out = engine_frame(&engine, format, extent, projection, horizons.clone());
+        let reference: Vec<f64> = seen
+            .iter()
+            .map(|&(p, k)| crease_visibility(p, planes[k].1, planes[1 - k], 1.0))
+            .collect();
+        assert!(reference.iter().any(|&k| k < 0.8), "the crease occludes");
+        for (method, values) in ["hbao", "gtao"].iter().zip(&out) {
+            let squared: f64 = values
+                .iter()
+                .zip(&reference)
+                .map(|(&got, &want)| (f64::from(got) - want).powi(2))
+                .sum();
+            let rmse = (squared / reference.len() as f64).sqrt();
+            let darkest = values.iter().copied().fold(1.0f32, f32::min);
+            println!("{method}: RMSE {rmse:.4} against the exact crease, darkest {darkest:.3}");
+            assert!(darkest < 0.85, "{method}: the crease darkens ({darkest})");
+            errors.push(rmse);
+        }
+    }
+    // Orthographic within 0.05 RMSE, and no worse than perspective by more than a third.
+    for (i, method) in ["hbao", "gtao"].iter().enumerate() {
+        let (ortho, persp) = (errors[i], errors[i + 2]);
+        assert!(
+            ortho < 0.05 && ortho < persp * 1.33,
+            "{method}: {ortho} against {persp}"
+        );
+    }
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}

@@ -21,8 +21,8 @@ use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::normals::NormalEncoding;
 use crate::shader_constants::{
-    SPEC_NORMAL_ENCODING, SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY, SPEC_TILE_APRON, SPEC_TILE_GROUP,
-    SPEC_USE_TILE,
+    SPEC_NORMAL_ENCODING, SPEC_ORTHOGRAPHIC, SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY, SPEC_TILE_APRON,
+    SPEC_TILE_GROUP, SPEC_USE_TILE,
 };
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
@@ -58,6 +58,8 @@ pub struct AoConstants {
     pub depth_error_sq: f32,
     /// [`crate::depth_error::DepthError::lin`] of the frame's depth.
     pub depth_error_lin: f32,
+    /// [`crate::depth_error::DepthError::constant`] of the frame's depth.
+    pub depth_error_const: f32,
 }
 
 /// The push constants of a kernel that reads its normals from an image
@@ -65,10 +67,9 @@ pub struct AoConstants {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct AoNormalConstants {
-    /// Everything the other kernels take.
+    /// Everything the other kernels take (64 bytes: the vec4 array that follows is 16-byte
+    /// aligned in std430).
     pub base: AoConstants,
-    /// std430 aligns the vec4 array that follows to 16 bytes.
-    pub padding: u32,
     /// The columns of the matrix from the normal image's space to view space (w unused).
     pub normal_to_view: [[f32; 4]; 3],
 }
@@ -160,16 +161,18 @@ impl AoKernel {
             output,
             normals: None,
         };
-        Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views)
+        Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views, false)
     }
 
-    /// As [`Self::new`], running `code` in the method's slot.
+    /// As [`Self::new`], running `code` in the method's slot, for an orthographic
+    /// projection if `orthographic`.
     pub(crate) fn with_code(
         ctx: &Arc<Context>,
         method: Method,
         code: &KernelCode,
         tile: DepthTile,
         views: KernelViews,
+        orthographic: bool,
     ) -> Result<AoKernel> {
         let [group, apron, use_tile] = tile.specialization();
         let mut bindings = vec![Binding::StorageImage, Binding::StorageImage];
@@ -181,6 +184,7 @@ impl AoKernel {
             (SPEC_USE_TILE, use_tile),
             (SPEC_SKIP_EMPTY, u32::from(code.skip_empty)),
             (SPEC_PROBE_CLASS, code.probe_class),
+            (SPEC_ORTHOGRAPHIC, u32::from(orthographic)),
         ];
         if let Some(encoding) = code.normals {
             let view = views.normals.ok_or_else(|| {
@@ -263,7 +267,6 @@ impl AoKernel {
                 let columns = normal_to_view.to_cols_array_2d();
                 let with_normals = AoNormalConstants {
                     base: *constants,
-                    padding: 0,
                     normal_to_view: columns.map(|[x, y, z]| [x, y, z, 0.0]),
                 };
                 self.kernel.dispatch(cmd, &with_normals, groups)
@@ -281,7 +284,7 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<AoConstants>(), 60);
+        assert_eq!(std::mem::size_of::<AoConstants>(), 64);
         assert_eq!(offset_of!(AoConstants, proj_scale), 8);
         assert_eq!(offset_of!(AoConstants, radius), 16);
         assert_eq!(offset_of!(AoConstants, samples), 20);
@@ -294,6 +297,7 @@ mod tests {
         assert_eq!(offset_of!(AoConstants, jitter_noise), 48);
         assert_eq!(offset_of!(AoConstants, depth_error_sq), 52);
         assert_eq!(offset_of!(AoConstants, depth_error_lin), 56);
+        assert_eq!(offset_of!(AoConstants, depth_error_const), 60);
         assert_eq!(offset_of!(AoNormalConstants, normal_to_view), 64);
         assert_eq!(std::mem::size_of::<AoNormalConstants>(), 112);
     }

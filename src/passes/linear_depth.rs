@@ -31,6 +31,8 @@ pub struct LinearDepthConstants {
     pub c1: f32,
     /// [`DepthMapping::background`]: the stored depth of a pixel that shows no geometry.
     pub background: f32,
+    /// 1 for an orthographic projection ([`DepthMapping::orthographic`]), 0 otherwise.
+    pub orthographic: u32,
 }
 
 /// The linearisation kernel, bound to one depth image and one output image.
@@ -97,6 +99,7 @@ impl LinearDepthPass {
             c0: mapping.c0,
             c1: mapping.c1,
             background: mapping.background,
+            orthographic: u32::from(mapping.orthographic),
         };
         // SAFETY: per the function's contract; barriers were checked above.
         unsafe {
@@ -113,9 +116,10 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<LinearDepthConstants>(), 20);
+        assert_eq!(std::mem::size_of::<LinearDepthConstants>(), 24);
         assert_eq!(offset_of!(LinearDepthConstants, c0), 8);
         assert_eq!(offset_of!(LinearDepthConstants, c1), 12);
         assert_eq!(offset_of!(LinearDepthConstants, background), 16);
+        assert_eq!(offset_of!(LinearDepthConstants, orthographic), 20);
     }
 }

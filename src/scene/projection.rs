@@ -41,16 +41,21 @@ pub struct Projection {
     pub reverse_z: bool,
 }
 
-/// How a stored depth value maps back to linear view depth: `d = c0 + c1 / L`.
-/// The values are the f32 constants of the projection matrix the GPU uses.
+/// How a stored depth value maps back to linear view depth: `d = c0 + c1 / L` for a
+/// perspective projection, `d = c0 + c1 L` for an orthographic one. The values are the f32
+/// constants of the projection matrix the GPU uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DepthMapping {
-    /// The constant term: stored depth as `L` goes to infinity.
+    /// The constant term: stored depth as `L` goes to infinity (perspective), or at `L = 0`
+    /// (orthographic).
     pub c0: f32,
-    /// The `1 / L` term, in world units.
+    /// The `1 / L` term in world units (perspective), or the `L` term per world unit
+    /// (orthographic).
     pub c1: f32,
     /// The clear value: depth of a pixel that shows no geometry.
     pub background: f32,
+    /// Whether the projection is orthographic (parallel view rays).
+    pub orthographic: bool,
 }
 
 impl Projection {
@@ -112,6 +117,7 @@ impl Projection {
             c0: c0 as f32,
             c1: c1 as f32,
             background: background as f32,
+            orthographic: false,
         }
     }
 
@@ -135,22 +141,55 @@ impl Projection {
 }
 
 impl DepthMapping {
-    /// The mapping and the `(x, y)` scales of a host's perspective matrix (column-major,
-    /// right-handed, clip w = -z, Vulkan depth range): `d = -m[2][2] + m[3][2] / L`. Standard
-    /// or reversed Z and a finite or infinite far plane are all detected from the matrix
+    /// The mapping and the `(x, y)` scales of a host's projection matrix (column-major,
+    /// right-handed, Vulkan depth range): perspective (clip w = -z, `d = -m[2][2] +
+    /// m[3][2] / L`) or orthographic (clip w = 1, `d = m[3][2] - m[2][2] L`). Standard or
+    /// reversed Z and a finite or infinite far plane are all detected from the matrix
     /// (reversed when depth falls with distance). A Y flip in the matrix is allowed (AO is
-    /// the same in a mirrored view).
+    /// the same in a mirrored view). A matrix with any other term (a TAA jitter or an
+    /// off-centre frustum, a skew, a rotation) is refused rather than its terms ignored.
     pub fn from_matrix(m: glam::Mat4) -> Result<(DepthMapping, [f32; 2])> {
         let bad = |why: &str| {
             Err(Error::invalid(
                 "projection",
-                format!("not a usable perspective matrix: {why}"),
+                format!("not a usable projection matrix: {why}"),
             ))
         };
-        if m.z_axis.w != -1.0 || m.w_axis.w != 0.0 {
-            return bad("clip w must be -z (column 2 row 3 = -1, column 3 row 3 = 0)");
+        let orthographic = match (m.z_axis.w, m.w_axis.w) {
+            (-1.0, 0.0) => false,
+            (0.0, 1.0) => true,
+            _ => {
+                return bad(
+                    "clip w must be -z (perspective: column 2 row 3 = -1, column 3 row 3 = 0) \
+                     or 1 (orthographic: 0 and 1)",
+                )
+            }
+        };
+        // The jitter or off-centre terms: column 2 rows 0 and 1 in perspective, column 3
+        // rows 0 and 1 in orthographic; the others would skew or rotate the view.
+        let centre = if orthographic { m.w_axis } else { m.z_axis };
+        if centre.x != 0.0 || centre.y != 0.0 {
+            return bad(
+                "it has off-centre or jitter terms (give vkao the projection without the TAA \
+                 jitter: AO is computed for the unjittered pixel centres)",
+            );
         }
-        let (c0, c1) = (-m.z_axis.z, m.w_axis.z);
+        let others = [
+            m.x_axis.y, m.x_axis.z, m.x_axis.w, m.y_axis.x, m.y_axis.z, m.y_axis.w,
+        ];
+        let translation = if orthographic {
+            0.0
+        } else {
+            m.w_axis.x.abs() + m.w_axis.y.abs()
+        };
+        if others.iter().any(|&v| v != 0.0) || translation != 0.0 {
+            return bad("it has terms outside the diagonal and the depth row (a skew or rotation)");
+        }
+        let (c0, c1) = if orthographic {
+            (m.w_axis.z, -m.z_axis.z)
+        } else {
+            (-m.z_axis.z, m.w_axis.z)
+        };
         let (sx, sy) = (m.x_axis.x.abs(), m.y_axis.y.abs());
         if !(c0.is_finite() && c1.is_finite() && c1 != 0.0) {
             return bad("its depth terms are zero or not finite");
@@ -158,8 +197,17 @@ impl DepthMapping {
         if !(sx.is_finite() && sy.is_finite() && sx > 0.0 && sy > 0.0) {
             return bad("its x and y scales must be finite and non-zero");
         }
-        let background = if c1 > 0.0 { 0.0 } else { 1.0 };
-        Ok((DepthMapping { c0, c1, background }, [sx, sy]))
+        // Depth falls with distance (reversed Z) when c1 > 0 in perspective and c1 < 0 in
+        // orthographic; the far end clears.
+        let reversed = (c1 > 0.0) != orthographic;
+        let background = if reversed { 0.0 } else { 1.0 };
+        let mapping = DepthMapping {
+            c0,
+            c1,
+            background,
+            orthographic,
+        };
+        Ok((mapping, [sx, sy]))
     }
 
     /// Linear view depth of a stored depth value in f64; 0 for background, and 0 for any value
@@ -169,7 +217,11 @@ impl DepthMapping {
             return 0.0;
         }
         let denom = f64::from(d) - f64::from(self.c0);
-        let depth = f64::from(self.c1) / denom;
+        let depth = if self.orthographic {
+            denom / f64::from(self.c1)
+        } else {
+            f64::from(self.c1) / denom
+        };
         if depth.is_finite() && depth > 0.0 {
             depth
         } else {
@@ -179,7 +231,11 @@ impl DepthMapping {
 
     /// The stored depth of a point at linear depth `l`, computed in f64.
     pub fn depth_of(&self, l: f64) -> f64 {
-        f64::from(self.c0) + f64::from(self.c1) / l
+        if self.orthographic {
+            f64::from(self.c0) + f64::from(self.c1) * l
+        } else {
+            f64::from(self.c0) + f64::from(self.c1) / l
+        }
     }
 }
 
@@ -284,9 +340,26 @@ mod tests {
             assert_eq!(m, p.depth_mapping());
             assert!((f64::from(scale[1]) - 1.0 / (30.0f64).to_radians().tan()).abs() < 1e-6);
         }
-        assert!(DepthMapping::from_matrix(glam::Mat4::IDENTITY).is_err());
+        let mut neither = glam::Mat4::IDENTITY;
+        neither.z_axis.w = 0.5;
+        assert!(DepthMapping::from_matrix(neither).is_err());
+        // glam's orthographic matrix (Vulkan depth range): standard Z from near to far.
         let ortho = glam::Mat4::orthographic_rh(-1.0, 1.0, -1.0, 1.0, 0.1, 10.0);
-        assert!(DepthMapping::from_matrix(ortho).is_err());
+        let (m, scale) = DepthMapping::from_matrix(ortho).unwrap();
+        assert!(m.orthographic && m.background == 1.0 && scale == [1.0, 1.0]);
+        assert!(m.depth_of(0.1).abs() < 1e-6 && (m.depth_of(10.0) - 1.0).abs() < 1e-6);
+        assert!((m.linearize(0.5) - 5.05).abs() < 1e-5);
+        // A jittered or off-centre matrix is refused, not its offsets dropped.
+        let mut jittered = projection(Far::Infinite, true).matrix(1.5).as_mat4();
+        jittered.z_axis.x = 0.25 / 320.0;
+        let error = DepthMapping::from_matrix(jittered).unwrap_err().to_string();
+        assert!(error.contains("jitter"), "{error}");
+        let mut shifted = ortho;
+        shifted.w_axis.y = 0.1;
+        assert!(DepthMapping::from_matrix(shifted).is_err());
+        let mut skewed = ortho;
+        skewed.x_axis.y = 0.1;
+        assert!(DepthMapping::from_matrix(skewed).is_err());
     }
 
     #[test]

@@ -87,12 +87,12 @@ mod tests {
             shaders::MEMORY_FLOOR_COMP,
             shaders::ARITHMETIC_PROBE_COMP,
         ] {
-            assert_eq!(push_constant_bytes(&words(kernel)), Some(60));
+            assert_eq!(push_constant_bytes(&words(kernel)), Some(64));
         }
         assert_eq!(push_constant_bytes(&words(shaders::BLUR_COMP)), Some(20));
         assert_eq!(
             push_constant_bytes(&words(shaders::LINEAR_DEPTH_COMP)),
-            Some(20)
+            Some(24)
         );
         assert_eq!(push_constant_bytes(&words(shaders::PREPASS_VERT)), Some(64));
         for output in [
