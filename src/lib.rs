@@ -122,6 +122,8 @@ pub mod stress;
 #[cfg(feature = "lab")]
 pub mod timing;
 pub mod vk;
+#[cfg(feature = "wgpu")]
+pub mod wgpu_interop;
 
 pub use error::{Error, Result};
 pub use method::Method;

@@ -98,18 +98,23 @@ impl Engine {
             let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
             let mut features =
                 vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
-            let mut messenger = vk::DebugUtilsMessengerCreateInfoEXT::default()
-                .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-                )
-                .message_type(
-                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
-                )
-                .pfn_user_callback(Some(on_message))
-                .user_data(Arc::as_ptr(&log) as *mut c_void);
+            // One for instance creation and destruction, one for the messenger itself (whose
+            // create info must have no pNext, which push_next below would give it).
+            let messenger_info = || {
+                vk::DebugUtilsMessengerCreateInfoEXT::default()
+                    .message_severity(
+                        vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                            | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                    )
+                    .message_type(
+                        vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                            | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                            | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+                    )
+                    .pfn_user_callback(Some(on_message))
+                    .user_data(Arc::as_ptr(&log) as *mut c_void)
+            };
+            let mut messenger = messenger_info();
             let info = vk::InstanceCreateInfo::default()
                 .application_info(&app)
                 .enabled_layer_names(&layers)
@@ -123,7 +128,7 @@ impl Engine {
             let debug = (
                 loader.clone(),
                 loader
-                    .create_debug_utils_messenger(&messenger, None)
+                    .create_debug_utils_messenger(&messenger_info(), None)
                     .unwrap(),
             );
             let physical = instance
