@@ -3,8 +3,10 @@
 #ifndef VKAO_AO_INPUTS_GLSL
 #define VKAO_AO_INPUTS_GLSL
 
+#include "ao_format.glsl"
+
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
-layout(set = 0, binding = 1, r32f) uniform writeonly image2D ao_out;
+layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
 
 layout(push_constant) uniform AoConstants {
     uvec2 extent;

@@ -25,7 +25,7 @@ void main() {
             visibility = stored_visibility(depth, computed, pc.radius);
         }
     }
-    imageStore(ao_out, pixel, vec4(visibility));
+    imageStore(ao_out, pixel, ao_texel(visibility));
 }
 
 #endif

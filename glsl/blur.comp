@@ -1,4 +1,5 @@
 #version 460
+#include "ao_format.glsl"
 // One direction of the separable depth-aware (bilateral) blur.
 //
 // A workgroup of 64 threads covers 64 pixels of one row (or column). Weights are a Gaussian
@@ -27,8 +28,8 @@ const float DEPTH_TOLERANCE = 0.02;
 const float RADIUS_TOLERANCE = 0.1;
 
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
-layout(set = 0, binding = 1, r32f) uniform readonly image2D ao_in;
-layout(set = 0, binding = 2, r32f) uniform writeonly image2D ao_out;
+layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
+layout(set = 0, binding = 2, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
 
 layout(push_constant) uniform BlurConstants {
     uvec2 extent;
@@ -125,5 +126,5 @@ void main() {
         // The centre weighs 1 (to the recurrence's rounding), so weights > 0.
         result = clamp(sum / weights, 0.0, 1.0);
     }
-    imageStore(ao_out, pixel_at(along, across), vec4(result));
+    imageStore(ao_out, pixel_at(along, across), ao_texel(result));
 }

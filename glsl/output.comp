@@ -1,4 +1,5 @@
 #version 460
+#include "ao_format.glsl"
 // Writes k_A into the host's output image: the view's rectangle of vkao's AO image onto the
 // whole output, stored as it is or multiplied into the value already there (all channels
 // but alpha, so that an RGBA light buffer keeps its alpha). Compiled once per output format
@@ -7,7 +8,7 @@
 
 layout(local_size_x = OUTPUT_GROUP, local_size_y = OUTPUT_GROUP) in;
 
-layout(set = 0, binding = 0, r32f) uniform readonly image2D ao;
+layout(set = 0, binding = 0, AO_IMAGE_FORMAT) uniform readonly image2D ao;
 layout(set = 0, binding = 1, OUTPUT_FORMAT) uniform image2D target;
 
 layout(constant_id = SPEC_MULTIPLY) const bool MULTIPLY = false;

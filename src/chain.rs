@@ -11,9 +11,9 @@
 //! blur images or pipelines while the blur radius is 0. Settings can change between frames
 //! ([`AoChain::set_settings`]): what new settings need is built then, once, and kept.
 //!
-//! Device memory: 4 bytes a pixel for linear depth (none for linear input), 4 for the raw
-//! AO, which the blur's vertical pass writes back into, and 4 for the blur's temporary once
-//! a blur has been asked for; each method reuses them in turn.
+//! Device memory: 4 bytes a pixel for linear depth (none for linear input), 2 for the raw
+//! AO ([`AO_FORMAT`]), which the blur's vertical pass writes back into, and 2 for the blur's
+//! temporary once a blur has been asked for; each method reuses them in turn.
 
 use std::sync::Arc;
 
@@ -35,8 +35,9 @@ use crate::settings::AoSettings;
 use crate::vk::recorder::Recorder;
 use crate::vk::{Access, Context, Image, ImageDesc, ResourceId};
 
-/// The format of every AO image.
-pub const AO_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+/// The format of every AO image (the kernels' result and the blur's temporary; the
+/// shaders' `AO_IMAGE_FORMAT` in `glsl/ao_format.glsl`): R16F, values rounded to nearest.
+pub const AO_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 
 /// Where the chain reads depth from.
 #[derive(Debug, Clone, Copy)]
@@ -106,8 +107,8 @@ pub struct ChainResult<'a> {
     pub method: Method,
     /// Its tracker id in this frame.
     pub id: ResourceId,
-    /// The R32F image holding k_A (valid until the next method's kernel; TRANSFER_SRC and
-    /// STORAGE usage).
+    /// The image holding k_A ([`AO_FORMAT`]; valid until the next method's kernel;
+    /// TRANSFER_SRC and STORAGE usage).
     pub image: &'a Image,
 }
 
@@ -174,7 +175,7 @@ pub struct AoChain {
     extent: vk::Extent2D,
 }
 
-/// An R32F image the compute passes write (plus `usage`).
+/// An AO image ([`AO_FORMAT`]) the compute passes write (plus `usage`).
 fn storage_image(
     ctx: &Arc<Context>,
     name: &str,

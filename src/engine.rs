@@ -42,10 +42,10 @@
 //!
 //! # Device memory
 //!
-//! vkao's own images: 4 bytes a pixel of the depth image for its linear depth (none for
-//! linear input), 4 for the AO, and 4 more for the blur's temporary once a blur radius
-//! above 0 has been set: 12 bytes a pixel with the default settings, whatever the number of
-//! methods.
+//! vkao's own images: 4 bytes a pixel of the depth image for its linear depth (R32F; none
+//! for linear input), 2 for the AO (R16F), and 2 more for the blur's temporary once a blur
+//! radius above 0 has been set: 8 bytes a pixel with the default settings, whatever the
+//! number of methods.
 
 use std::sync::Arc;
 
@@ -579,7 +579,7 @@ impl EngineAo {
                         .dst_image_layout(Access::TransferWrite.info().layout)
                         .regions(&regions)
                         .filter(vk::Filter::NEAREST);
-                    // Into the host's output format (a blit converts R32F to R8 or R16F):
+                    // Into the host's output format (a blit converts R16F to R8 or R32F):
                     // the view's rectangle of vkao's image onto the whole output.
                     // SAFETY: as above; `check` confirms the barriers before the blit.
                     unsafe {

@@ -148,7 +148,7 @@ impl Frame {
             .iter()
             .map(|m| {
                 let name = format!("{} readback", m.name());
-                readback_buffer(ctx, &name, settings.extent(), 4)
+                readback_buffer(ctx, &name, settings.extent(), 2)
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(Frame {
@@ -378,7 +378,7 @@ impl Frame {
         let ao = chain
             .methods()
             .zip(ao_readbacks.iter())
-            .map(|(method, buffer)| Ok((method, read_floats(buffer)?)))
+            .map(|(method, buffer)| Ok((method, read_halves(buffer)?)))
             .collect::<Result<Vec<_>>>()?;
         let normals = match normal_image {
             Some((_, buffer)) => Some(read_half_normals(buffer)?),
@@ -437,6 +437,15 @@ fn read_half_normals(buffer: &Buffer) -> Result<Vec<[f32; 3]>> {
         .mapped()?
         .chunks_exact(8)
         .map(|t| [half(&t[0..2]), half(&t[2..4]), half(&t[4..6])])
+        .collect())
+}
+
+/// The f16 values of a host-visible buffer whose GPU writes have completed, as f32.
+pub fn read_halves(buffer: &Buffer) -> Result<Vec<f32>> {
+    Ok(buffer
+        .mapped()?
+        .chunks_exact(2)
+        .map(|b| half::f16::from_bits(u16::from_ne_bytes([b[0], b[1]])).to_f32())
         .collect())
 }
 

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
-use vkao::frame::{read_floats, record_readback, AO_FORMAT};
+use vkao::frame::{read_halves, record_readback, AO_FORMAT};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
@@ -19,13 +19,13 @@ const HEIGHT: u32 = 20;
 
 fn image(
     ctx: &Arc<Context>,
-    name: &str,
+    (name, format): (&str, vk::Format),
     extent: vk::Extent2D,
     usage: vk::ImageUsageFlags,
 ) -> Image {
     let desc = ImageDesc {
         extent,
-        format: AO_FORMAT,
+        format,
         usage,
         aspect: vk::ImageAspectFlags::COLOR,
     };
@@ -73,12 +73,17 @@ fn blur_variant(
 ) -> Vec<f32> {
     let ctx = context();
     let upload = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST;
-    let depth_image = image(&ctx, "depth", extent, upload);
-    let input = image(&ctx, "ao", extent, upload);
-    let temporary = image(&ctx, "temporary", extent, vk::ImageUsageFlags::STORAGE);
+    let depth_image = image(&ctx, ("depth", vk::Format::R32_SFLOAT), extent, upload);
+    let input = image(&ctx, ("ao", AO_FORMAT), extent, upload);
+    let temporary = image(
+        &ctx,
+        ("temporary", AO_FORMAT),
+        extent,
+        vk::ImageUsageFlags::STORAGE,
+    );
     let output = image(
         &ctx,
-        "output",
+        ("output", AO_FORMAT),
         extent,
         vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
     );
@@ -89,12 +94,22 @@ fn blur_variant(
         vk::BufferUsageFlags::TRANSFER_SRC,
     )
     .unwrap();
-    let staging_ao =
-        Buffer::with_data(&ctx, "ao upload", ao, vk::BufferUsageFlags::TRANSFER_SRC).unwrap();
+    // The AO images are half floats.
+    let halves: Vec<u16> = ao
+        .iter()
+        .map(|&k| half::f16::from_f32(k).to_bits())
+        .collect();
+    let staging_ao = Buffer::with_data(
+        &ctx,
+        "ao upload",
+        &halves,
+        vk::BufferUsageFlags::TRANSFER_SRC,
+    )
+    .unwrap();
     let readback = Buffer::new(
         &ctx,
         "readback",
-        u64::from(extent.width * extent.height) * 4,
+        u64::from(extent.width * extent.height) * 2,
         vk::BufferUsageFlags::TRANSFER_DST,
         MemoryLocation::GpuToCpu,
     )
@@ -155,7 +170,7 @@ fn blur_variant(
             Ok(())
         })
         .unwrap();
-    let values = read_floats(&readback).unwrap();
+    let values = read_halves(&readback).unwrap();
     drop(blur);
     assert_no_validation_messages(&ctx);
     values

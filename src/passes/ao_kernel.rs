@@ -5,7 +5,7 @@
 //!
 //! Its uses ([`AoKernel::uses`]): linear depth read as [`Access::ComputeStorageRead`]
 //! (`imageLoad`: on CPU devices an image load costs about half a sampled fetch, which handles
-//! mip levels per lane); the AO image (R32F, k_A) overwritten as
+//! mip levels per lane); the AO image ([`crate::chain::AO_FORMAT`], k_A) overwritten as
 //! [`Access::ComputeStorageWrite`]; with given normals, the normal image read as
 //! [`Access::ComputeSampledRead`] (any colour format, [`NormalEncoding`]).
 
@@ -129,7 +129,7 @@ pub struct AoKernel {
 pub struct KernelViews {
     /// Linear depth (R32F storage).
     pub linear_depth: vk::ImageView,
-    /// The AO output (R32F storage).
+    /// The AO output ([`crate::chain::AO_FORMAT`] storage).
     pub output: vk::ImageView,
     /// The normal image (sampled), for a kernel that reads one.
     pub normals: Option<vk::ImageView>,
@@ -148,7 +148,8 @@ pub struct KernelImages {
 
 impl AoKernel {
     /// The kernel of a screen-space `method` (an error for [`Method::Reference`]), bound to
-    /// a linear depth view and an R32F output view, both storage images.
+    /// a linear depth view (R32F) and an AO view ([`crate::chain::AO_FORMAT`]), both storage
+    /// images.
     pub fn new(
         ctx: &Arc<Context>,
         method: Method,

@@ -53,7 +53,7 @@ pub struct OutputPass {
 }
 
 impl OutputPass {
-    /// Bound to the AO view (R32F) and the host's `target` view of `format`; `view` is the
+    /// Bound to the AO view ([`crate::chain::AO_FORMAT`]) and the host's `target` view of `format`; `view` is the
     /// rectangle of the AO image that lands on the whole target.
     pub fn new(
         ctx: &Arc<Context>,
