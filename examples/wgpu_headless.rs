@@ -258,18 +258,25 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
             resource: camera.as_entire_binding(),
         }],
     });
-    let depth = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("depth"),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: depth_format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+    let texture = |label, format, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let depth = texture(
+        "depth",
+        depth_format,
+        wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    );
     let depth_view = depth.create_view(&wgpu::TextureViewDescriptor {
         aspect: wgpu::TextureAspect::DepthOnly,
         ..Default::default()
@@ -277,18 +284,13 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
     // vkao's output: a storage texture wgpu initialises once (else it would clear vkao's AO
     // away before its first use).
     let ao_format = wgpu::TextureFormat::R32Float;
-    let ao_texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("ao"),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: ao_format,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
+    let ao_texture = texture(
+        "ao",
+        ao_format,
+        wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::COPY_SRC
             | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
+    );
     let ao_view = ao_texture.create_view(&Default::default());
     let pixels = (width * height) as usize;
     let ones: Vec<f32> = vec![1.0; pixels];

@@ -243,12 +243,10 @@ fn material_libraries_an_obj_names_are_never_opened() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn a_fifo_in_the_reference_cache_is_a_miss_not_a_hang() {
-    let dir = temp_dir("cache-fifo");
-    let cache = dir.join("cache");
-    let out = dir.join("out");
-    let args = [
+/// A 12 x 8 render of the corner's reference into `out`: a cheap run that fills and reads
+/// the reference cache.
+fn cached_reference_render(out: &Path) -> Vec<&str> {
+    vec![
         "render",
         "--scene",
         "builtin:corner",
@@ -262,7 +260,15 @@ fn a_fifo_in_the_reference_cache_is_a_miss_not_a_hang() {
         "16",
         "--out",
         out.to_str().unwrap(),
-    ];
+    ]
+}
+
+#[test]
+fn a_fifo_in_the_reference_cache_is_a_miss_not_a_hang() {
+    let dir = temp_dir("cache-fifo");
+    let cache = dir.join("cache");
+    let out = dir.join("out");
+    let args = cached_reference_render(&out);
     let env = [("VKAO_CACHE_DIR", cache.to_str().unwrap())];
     let limit = std::time::Duration::from_secs(120);
     let first = vkao_within(&args, &env, limit);
@@ -1309,21 +1315,7 @@ fn a_cache_entry_whose_body_is_not_its_own_is_recomputed() {
     let dir = temp_dir("cache-body");
     let cache = dir.join("cache");
     let out = dir.join("out");
-    let args = [
-        "render",
-        "--scene",
-        "builtin:corner",
-        "--width",
-        "12",
-        "--height",
-        "8",
-        "--method",
-        "reference",
-        "--spp",
-        "16",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let args = cached_reference_render(&out);
     let env = [("VKAO_CACHE_DIR", cache.to_str().unwrap())];
     let run = || {
         let output = vkao_with_env(&args, &env);

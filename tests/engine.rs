@@ -1556,174 +1556,50 @@ fn tilted_plane(
         .collect()
 }
 
-#[test]
-fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
-    let engine = Engine::new();
-    let extent = vk::Extent2D {
-        width: 96,
-        height: 64,
-    };
-    let pixels = (extent.width * extent.height) as usize;
-    // The standard-Z projection of the report: near 0.1, far 50, where D16 is coarsest.
-    let projection = Projection {
-        fov_y_degrees: 60.0,
-        near: 0.1,
-        far: Far::Finite(50.0),
-        reverse_z: false,
-    };
-    let methods = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
-    let ctx = engine.vkao_context();
-    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
-    let outputs: Vec<_> = methods
-        .iter()
-        .map(|_| {
-            engine.image(
-                vk::Format::R32_SFLOAT,
-                extent,
-                output_usage,
-                vk::ImageAspectFlags::COLOR,
-            )
-        })
-        .collect();
-    let readback = engine.buffer(
-        (pixels * 4 * methods.len()) as u64,
-        vk::BufferUsageFlags::TRANSFER_DST,
-    );
-    let mut failures = Vec::new();
-    for format in [
-        vk::Format::D16_UNORM,
-        vk::Format::D24_UNORM_S8_UINT,
-        vk::Format::D32_SFLOAT,
-    ] {
-        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-        let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
-        let aspect = if format == vk::Format::D24_UNORM_S8_UINT {
-            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
-        } else {
-            vk::ImageAspectFlags::DEPTH
-        };
-        let config = EngineConfig {
-            view: None,
-            settings: AoSettings {
-                methods: methods.to_vec(),
-                radius: 1.0,
-                blur_radius: 0,
-                ..AoSettings::default()
-            },
-            output: OutputWrite::Store,
-            normals: None,
-        };
-        let host_outputs: Vec<HostImage> = outputs
-            .iter()
-            .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, output_usage))
-            .collect();
-        // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
-        let mut ao = unsafe {
-            EngineAo::new(
-                &ctx,
-                config,
-                host(depth, format, extent, usage),
-                &host_outputs,
-            )
-        }
-        .unwrap();
-        for distance in [1.0, 3.0, 8.0, 20.0, 45.0] {
-            for tilt in [0.0, 30.0, 60.0, 75.0] {
-                let stored = tilted_plane(&projection, extent, distance, tilt);
-                let (_, bytes) = quantised(format, &stored);
-                let upload = engine.upload(&bytes);
-                let cmd = engine.begin();
-                engine.record_depth_upload(cmd, upload.0, depth.0, extent, aspect);
-                let aspect_ratio = f64::from(extent.width) / f64::from(extent.height);
-                let input = frame_input(projection.matrix(aspect_ratio).as_mat4(), 0);
-                // SAFETY: `cmd` is recording; the previous frame has finished.
-                unsafe {
-                    ao.record(cmd, &input).unwrap();
-                    for (i, output) in outputs.iter().enumerate() {
-                        let copy = region(extent, vk::ImageAspectFlags::COLOR)
-                            .buffer_offset((i * pixels * 4) as u64);
-                        engine.device.cmd_copy_image_to_buffer(
-                            cmd,
-                            output.0,
-                            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                            readback.0,
-                            &[copy],
-                        );
-                    }
-                }
-                engine.finish(cmd);
-                let values = engine.read(readback.1, pixels * methods.len());
-                for (method, ao_values) in methods.iter().zip(values.chunks(pixels)) {
-                    let darkest = ao_values.iter().copied().fold(1.0f32, f32::min);
-                    if darkest != 1.0 {
-                        failures.push(format!(
-                            "{format:?} {method:?} at {distance} tilted {tilt}: {darkest}"
-                        ));
-                    }
-                }
-                engine.destroy(&[upload], &[]);
-            }
-        }
-        drop(ao);
-        engine.destroy(&[], &[depth]);
-    }
-    drop(ctx);
-    engine.destroy(&[readback], &outputs);
-    assert!(failures.is_empty(), "{failures:#?}");
-    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
-}
+/// A host normal image for [`engine_frame`]: its format, encoding, texels (uploaded as they
+/// are) and the matrix to view space.
+type NormalUpload<'a> = (vk::Format, NormalEncoding, &'a [u8], glam::Mat3);
 
-/// Runs `methods` through an EngineAo on the boxes' D32 depth with `normals` as the host's
-/// normal image (`texels`, one per pixel, uploaded as they are), and reads each output.
-fn engine_ao_with_normals(
-    methods: &[Method],
-    normals: (vk::Format, NormalEncoding, &[u8]),
-    to_view: glam::Mat3,
+/// One frame through a fresh EngineAo: `stored` depth (D16, D24S8 or D32, quantised as the
+/// format stores it) uploaded by the engine, an optional normal image, the host's
+/// projection `m`, `settings`; every output (R32F, written directly) read back.
+fn engine_frame(
+    engine: &Engine,
+    (format, stored): (vk::Format, &[f32]),
+    extent: vk::Extent2D,
+    m: glam::Mat4,
+    settings: AoSettings,
+    normals: Option<NormalUpload>,
 ) -> Vec<Vec<f32>> {
-    let (stored, settings, radius) = boxes_depth();
-    let engine = Engine::new();
-    let extent = settings.extent();
     let pixels = (extent.width * extent.height) as usize;
-    let depth = engine.image(
-        vk::Format::D32_SFLOAT,
-        extent,
-        PLANE_DEPTH_USAGE,
-        vk::ImageAspectFlags::DEPTH,
-    );
-    let depth_bytes: Vec<u8> = stored.iter().flat_map(|v| v.to_ne_bytes()).collect();
-    let depth_upload = engine.upload(&depth_bytes);
-    let (format, encoding, texels) = normals;
-    let normal_usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-    let normal_image = engine.image(format, extent, normal_usage, vk::ImageAspectFlags::COLOR);
-    let normal_upload = engine.upload(texels);
+    let count = settings.methods.len();
+    let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
+    let upload = engine.upload(&quantised(format, stored).1);
+    let colour = vk::ImageAspectFlags::COLOR;
+    let normal_images = normals.map(|(normal_format, encoding, texels, to_view)| {
+        let image = engine.image(normal_format, extent, usage, colour);
+        (
+            image,
+            engine.upload(texels),
+            (normal_format, encoding, to_view),
+        )
+    });
     let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
-    let outputs: Vec<_> = methods
-        .iter()
-        .map(|_| {
-            engine.image(
-                vk::Format::R32_SFLOAT,
-                extent,
-                output_usage,
-                vk::ImageAspectFlags::COLOR,
-            )
-        })
+    let outputs: Vec<_> = (0..count)
+        .map(|_| engine.image(vk::Format::R32_SFLOAT, extent, output_usage, colour))
         .collect();
     let readback = engine.buffer(
-        (pixels * 4 * methods.len()) as u64,
+        (pixels * 4 * count) as u64,
         vk::BufferUsageFlags::TRANSFER_DST,
     );
     let ctx = engine.vkao_context();
     let config = EngineConfig {
         view: None,
-        settings: AoSettings {
-            methods: methods.to_vec(),
-            radius,
-            normals: NormalSource::Given,
-            ..AoSettings::default()
-        },
+        settings,
         output: OutputWrite::Store,
-        normals: Some(NormalsInput {
-            image: host(normal_image, format, extent, normal_usage),
+        normals: normal_images.map(|(image, _, (format, encoding, _))| NormalsInput {
+            image: host(image, format, extent, usage),
             encoding,
         }),
     };
@@ -1731,20 +1607,25 @@ fn engine_ao_with_normals(
         .iter()
         .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, output_usage))
         .collect();
-    let depth_host = host(depth, vk::Format::D32_SFLOAT, extent, PLANE_DEPTH_USAGE);
+    let depth_host = host(depth, format, extent, usage);
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe { EngineAo::new(&ctx, config, depth_host, &host_outputs) }.unwrap();
     let cmd = engine.begin();
-    let aspect = vk::ImageAspectFlags::DEPTH;
-    engine.record_depth_upload(cmd, depth_upload.0, depth.0, extent, aspect);
-    let colour = vk::ImageAspectFlags::COLOR;
-    engine.record_depth_upload(cmd, normal_upload.0, normal_image.0, extent, colour);
+    let depth_aspect = if format == vk::Format::D24_UNORM_S8_UINT {
+        vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+    } else {
+        vk::ImageAspectFlags::DEPTH
+    };
+    engine.record_depth_upload(cmd, upload.0, depth.0, extent, depth_aspect);
+    if let Some((image, normal_upload, _)) = &normal_images {
+        engine.record_depth_upload(cmd, normal_upload.0, image.0, extent, colour);
+    }
     let input = FrameInput {
-        normals: Some(NormalsFrame {
+        normals: normal_images.map(|(_, _, (_, _, to_view))| NormalsFrame {
             state: UPLOADED,
             to_view,
         }),
-        ..frame_input(settings.render_matrix().as_mat4(), 0)
+        ..frame_input(m, 0)
     };
     // SAFETY: `cmd` is recording; the images are in the stated states.
     unsafe {
@@ -1761,14 +1642,68 @@ fn engine_ao_with_normals(
         }
     }
     engine.finish(cmd);
-    let values = engine.read(readback.1, pixels * methods.len());
+    let values = engine.read(readback.1, pixels * count);
     drop(ao);
     drop(ctx);
-    let mut images = vec![depth, normal_image];
+    let mut images = vec![depth];
     images.extend(&outputs);
-    engine.destroy(&[depth_upload, normal_upload, readback], &images);
-    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+    let mut buffers = vec![upload, readback];
+    if let Some((image, normal_upload, _)) = normal_images {
+        images.push(image);
+        buffers.push(normal_upload);
+    }
+    engine.destroy(&buffers, &images);
     values.chunks(pixels).map(<[f32]>::to_vec).collect()
+}
+
+#[test]
+fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 96,
+        height: 64,
+    };
+    // The standard-Z projection of the report: near 0.1, far 50, where D16 is coarsest.
+    let projection = Projection {
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: Far::Finite(50.0),
+        reverse_z: false,
+    };
+    let m = projection
+        .matrix(f64::from(extent.width) / f64::from(extent.height))
+        .as_mat4();
+    let methods = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    let settings = AoSettings {
+        methods: methods.to_vec(),
+        radius: 1.0,
+        blur_radius: 0,
+        ..AoSettings::default()
+    };
+    let mut failures = Vec::new();
+    for format in [
+        vk::Format::D16_UNORM,
+        vk::Format::D24_UNORM_S8_UINT,
+        vk::Format::D32_SFLOAT,
+    ] {
+        for distance in [1.0, 3.0, 8.0, 20.0, 45.0] {
+            for tilt in [0.0, 30.0, 60.0, 75.0] {
+                let stored = tilted_plane(&projection, extent, distance, tilt);
+                let depth = (format, stored.as_slice());
+                let out = engine_frame(&engine, depth, extent, m, settings.clone(), None);
+                for (method, ao_values) in methods.iter().zip(&out) {
+                    let darkest = ao_values.iter().copied().fold(1.0f32, f32::min);
+                    if darkest != 1.0 {
+                        failures.push(format!(
+                            "{format:?} {method:?} at {distance} tilted {tilt}: {darkest}"
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }
 
 #[test]
@@ -1809,14 +1744,25 @@ fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() 
         .flat_map(|n| [n[0], n[1], n[2], 0.0])
         .flat_map(|c| half::f16::from_f32(c).to_bits().to_ne_bytes())
         .collect();
-    let rgba = engine_ao_with_normals(
-        &methods,
-        (
-            vk::Format::R16G16B16A16_SFLOAT,
-            NormalEncoding::Xyz,
-            &halves,
-        ),
+    let engine = Engine::new();
+    let (stored, _, _) = boxes_depth();
+    let extent = settings.extent();
+    let m = settings.render_matrix().as_mat4();
+    let given_settings = ao(NormalSource::Given);
+    let depth = (vk::Format::D32_SFLOAT, stored.as_slice());
+    let rgba_normals = (
+        vk::Format::R16G16B16A16_SFLOAT,
+        NormalEncoding::Xyz,
+        halves.as_slice(),
         glam::Mat3::IDENTITY,
+    );
+    let rgba = engine_frame(
+        &engine,
+        depth,
+        extent,
+        m,
+        given_settings.clone(),
+        Some(rgba_normals),
     );
     for (i, method) in methods.iter().enumerate() {
         assert_eq!(rgba[i], given.ao[i].1, "{method:?}");
@@ -1837,15 +1783,13 @@ fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() 
         })
         .flatten()
         .collect();
-    let oct = engine_ao_with_normals(
-        &methods,
-        (
-            vk::Format::R16G16_SNORM,
-            NormalEncoding::Octahedral,
-            &octahedral,
-        ),
+    let oct_normals = (
+        vk::Format::R16G16_SNORM,
+        NormalEncoding::Octahedral,
+        octahedral.as_slice(),
         rotation.as_mat3(),
     );
+    let oct = engine_frame(&engine, depth, extent, m, given_settings, Some(oct_normals));
     for (i, method) in methods.iter().enumerate() {
         let diffs: Vec<f32> = oct[i]
             .iter()
@@ -1924,79 +1868,6 @@ fn planes_seen(
         .collect()
 }
 
-/// One frame of `methods` on `stored` depth (D32 or D16) under the host's projection `m`,
-/// through a fresh EngineAo; each output read back.
-fn engine_frame(
-    engine: &Engine,
-    (format, stored): (vk::Format, &[f32]),
-    extent: vk::Extent2D,
-    m: glam::Mat4,
-    settings: AoSettings,
-) -> Vec<Vec<f32>> {
-    let pixels = (extent.width * extent.height) as usize;
-    let count = settings.methods.len();
-    let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-    let depth = engine.image(format, extent, usage, vk::ImageAspectFlags::DEPTH);
-    let upload = engine.upload(&quantised(format, stored).1);
-    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
-    let outputs: Vec<_> = (0..count)
-        .map(|_| {
-            let colour = vk::ImageAspectFlags::COLOR;
-            engine.image(vk::Format::R32_SFLOAT, extent, output_usage, colour)
-        })
-        .collect();
-    let readback = engine.buffer(
-        (pixels * 4 * count) as u64,
-        vk::BufferUsageFlags::TRANSFER_DST,
-    );
-    let ctx = engine.vkao_context();
-    let config = EngineConfig {
-        view: None,
-        settings,
-        output: OutputWrite::Store,
-        normals: None,
-    };
-    let host_outputs: Vec<HostImage> = outputs
-        .iter()
-        .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, output_usage))
-        .collect();
-    // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
-    let mut ao = unsafe {
-        EngineAo::new(
-            &ctx,
-            config,
-            host(depth, format, extent, usage),
-            &host_outputs,
-        )
-    }
-    .unwrap();
-    let cmd = engine.begin();
-    engine.record_depth_upload(cmd, upload.0, depth.0, extent, vk::ImageAspectFlags::DEPTH);
-    // SAFETY: `cmd` is recording; the images are in the stated states.
-    unsafe {
-        ao.record(cmd, &frame_input(m, 0)).unwrap();
-        for (i, output) in outputs.iter().enumerate() {
-            let copy =
-                region(extent, vk::ImageAspectFlags::COLOR).buffer_offset((i * pixels * 4) as u64);
-            engine.device.cmd_copy_image_to_buffer(
-                cmd,
-                output.0,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback.0,
-                &[copy],
-            );
-        }
-    }
-    engine.finish(cmd);
-    let values = engine.read(readback.1, pixels * count);
-    drop(ao);
-    drop(ctx);
-    let mut images = vec![depth];
-    images.extend(&outputs);
-    engine.destroy(&[upload, readback], &images);
-    values.chunks(pixels).map(<[f32]>::to_vec).collect()
-}
-
 /// k_A of a point on a plane of normal `own` next to the plane `(point, normal)` (a concave
 /// crease: the other plane blocks the rays that reach it within `radius`), by cosine-weighted
 /// stratified sampling.
@@ -2068,7 +1939,14 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
                     glam::DVec3::new(0.0, t.sin(), t.cos()),
                 );
                 let depths = stored(m, &planes_seen(m, extent, &[plane]));
-                let out = engine_frame(&engine, (format, &depths), extent, m, settings.clone());
+                let out = engine_frame(
+                    &engine,
+                    (format, &depths),
+                    extent,
+                    m,
+                    settings.clone(),
+                    None,
+                );
                 for (method, values) in methods.iter().zip(&out) {
                     let darkest = values.iter().copied().fold(1.0f32, f32::min);
                     assert_eq!(
@@ -2108,7 +1986,7 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
         let seen = planes_seen(projection, extent, &planes);
         let depths = stored(projection, &seen);
         let format = (vk::Format::D32_SFLOAT, depths.as_slice());
-        let out = engine_frame(&engine, format, extent, projection, horizons.clone());
+        let out = engine_frame(&engine, format, extent, projection, horizons.clone(), None);
         let reference: Vec<f64> = seen
             .iter()
             .map(|&(p, k)| crease_visibility(p, planes[k].1, planes[1 - k], 1.0))

@@ -32,13 +32,8 @@ pub fn create_normal_image(
     extent: vk::Extent2D,
     extra_usage: vk::ImageUsageFlags,
 ) -> Result<Image> {
-    let desc = ImageDesc {
-        extent,
-        format: NORMAL_FORMAT,
-        usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED | extra_usage,
-        aspect: vk::ImageAspectFlags::COLOR,
-    };
-    Image::new(ctx, "normals", desc)
+    let attachment = (NORMAL_FORMAT, vk::ImageUsageFlags::COLOR_ATTACHMENT);
+    sampled_attachment(ctx, "normals", extent, attachment, extra_usage)
 }
 
 /// A depth image the prepass can render into and compute passes can sample, with any
@@ -48,15 +43,30 @@ pub fn create_depth_image(
     extent: vk::Extent2D,
     extra_usage: vk::ImageUsageFlags,
 ) -> Result<Image> {
+    let attachment = (DEPTH_FORMAT, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT);
+    sampled_attachment(ctx, "depth", extent, attachment, extra_usage)
+}
+
+/// An attachment of `format` (with its attachment usage) that compute passes also sample.
+fn sampled_attachment(
+    ctx: &Arc<Context>,
+    name: &str,
+    extent: vk::Extent2D,
+    (format, attachment_usage): (vk::Format, vk::ImageUsageFlags),
+    extra_usage: vk::ImageUsageFlags,
+) -> Result<Image> {
+    let aspect = if format == DEPTH_FORMAT {
+        vk::ImageAspectFlags::DEPTH
+    } else {
+        vk::ImageAspectFlags::COLOR
+    };
     let desc = ImageDesc {
         extent,
-        format: DEPTH_FORMAT,
-        usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-            | vk::ImageUsageFlags::SAMPLED
-            | extra_usage,
-        aspect: vk::ImageAspectFlags::DEPTH,
+        format,
+        usage: attachment_usage | vk::ImageUsageFlags::SAMPLED | extra_usage,
+        aspect,
     };
-    Image::new(ctx, "depth", desc)
+    Image::new(ctx, name, desc)
 }
 
 /// Push constants of `glsl/prepass.vert`.
