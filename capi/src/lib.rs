@@ -1,0 +1,656 @@
+//! The C API of vkao (`include/vkao.h`): the engine API behind `extern "C"` functions, with
+//! `#[repr(C)]` mirrors of the header's structures. Every function checks its pointers,
+//! converts vkao's errors into a [`VkaoResult`] and a thread-local message
+//! ([`vkao_last_error`]), and catches any panic, so that nothing unwinds into C.
+
+#![warn(unsafe_op_in_unsafe_fn)]
+#![warn(clippy::undocumented_unsafe_blocks)]
+#![warn(clippy::missing_safety_doc)]
+#![warn(missing_docs)]
+
+use std::cell::RefCell;
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Arc;
+
+use ash::vk;
+use glam::{Mat3, Mat4};
+use vkao::engine::{
+    EngineAo, EngineConfig, FrameInput, HostImage, HostState, NormalsFrame, NormalsInput,
+    OutputWrite,
+};
+use vkao::frame::AoSettings;
+use vkao::normals::{NormalEncoding, NormalSource};
+use vkao::preset::HorizonSteps;
+use vkao::vk::{Context, HostOptions};
+use vkao::{Error, Method};
+
+/// `VkaoResult`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VkaoResult {
+    /// `VKAO_SUCCESS`.
+    Success = 0,
+    /// `VKAO_ERROR_INVALID_ARGUMENT`.
+    InvalidArgument = 1,
+    /// `VKAO_ERROR_UNSUPPORTED`.
+    Unsupported = 2,
+    /// `VKAO_ERROR_VULKAN`.
+    Vulkan = 3,
+    /// `VKAO_NOT_READY`.
+    NotReady = 4,
+    /// `VKAO_ERROR_INTERNAL`.
+    Internal = 5,
+}
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+fn set_last_error(message: &str) {
+    // A message with an interior NUL is cut there rather than lost.
+    let text = message.split('\0').next().unwrap_or_default();
+    let c = CString::new(text).unwrap_or_default();
+    LAST_ERROR.with(|e| *e.borrow_mut() = c);
+}
+
+/// The result of a vkao error, with its message recorded.
+fn failure(error: &Error) -> VkaoResult {
+    set_last_error(&error.to_string());
+    match error {
+        Error::MissingFeature { .. } | Error::NoDevice(_) => VkaoResult::Unsupported,
+        Error::Vulkan { .. } | Error::Allocation { .. } => VkaoResult::Vulkan,
+        Error::Invariant(_) | Error::Hazard { .. } => VkaoResult::Internal,
+        _ => VkaoResult::InvalidArgument,
+    }
+}
+
+/// An invalid argument, with its message recorded.
+fn invalid(message: &str) -> VkaoResult {
+    set_last_error(message);
+    VkaoResult::InvalidArgument
+}
+
+/// Runs `body`, turning a panic into [`VkaoResult::Internal`] (nothing unwinds into C).
+fn guarded(body: impl FnOnce() -> VkaoResult) -> VkaoResult {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(result) => result,
+        Err(panic) => {
+            let message = panic
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            set_last_error(&format!("internal error in vkao: {message}"));
+            VkaoResult::Internal
+        }
+    }
+}
+
+/// `vkao_last_error`: the last failed call's message on this thread.
+#[no_mangle]
+pub extern "C" fn vkao_last_error() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+/// `VkaoHostOptions`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoHostOptions {
+    /// Non-zero: synchronization2 is enabled.
+    pub synchronization2: u32,
+    /// Device-local block size, 0 for the default.
+    pub device_block_bytes: u64,
+}
+
+/// `VkaoContext`: vkao's context and the host's instance it was loaded from.
+pub struct VkaoContext {
+    ctx: Arc<Context>,
+}
+
+/// `vkao_context_create`.
+///
+/// # Safety
+/// As the header says: the handles are the host's live ones, `device` created from
+/// `physical_device` on `instance` with Vulkan 1.3, alive until the context is destroyed.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_context_create(
+    get_instance_proc_addr: Option<vk::PFN_vkGetInstanceProcAddr>,
+    instance: vk::Instance,
+    physical_device: vk::PhysicalDevice,
+    device: vk::Device,
+    queue_family: u32,
+    options: *const VkaoHostOptions,
+    out: *mut *mut VkaoContext,
+) -> VkaoResult {
+    guarded(|| {
+        let Some(get_instance_proc_addr) = get_instance_proc_addr else {
+            return invalid("get_instance_proc_addr is NULL");
+        };
+        if out.is_null() {
+            return invalid("out is NULL");
+        }
+        if instance == vk::Instance::null() || device == vk::Device::null() {
+            return invalid("instance or device is VK_NULL_HANDLE");
+        }
+        let mut host = HostOptions::default();
+        // SAFETY: a non-null `options` points at a VkaoHostOptions (the header's contract).
+        if let Some(options) = unsafe { options.as_ref() } {
+            host.synchronization2 = options.synchronization2 != 0;
+            if options.device_block_bytes != 0 {
+                host.device_block_bytes = options.device_block_bytes;
+            }
+        }
+        // SAFETY: the loader's function and the host's live handles (the contract); the
+        // tables are loaded through the host's own loader.
+        let result = unsafe {
+            let static_fn = ash::StaticFn {
+                get_instance_proc_addr,
+            };
+            let instance = ash::Instance::load(&static_fn, instance);
+            let device = ash::Device::load(instance.fp_v1_0(), device);
+            Context::from_host(&instance, &device, physical_device, queue_family, &host)
+        };
+        match result {
+            Ok(ctx) => {
+                // SAFETY: `out` was checked for NULL.
+                unsafe { *out = Box::into_raw(Box::new(VkaoContext { ctx })) };
+                VkaoResult::Success
+            }
+            Err(e) => failure(&e),
+        }
+    })
+}
+
+/// `vkao_context_destroy`.
+///
+/// # Safety
+/// `context` is NULL or came from [`vkao_context_create`], and no VkaoAo made on it is
+/// alive.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_context_destroy(context: *mut VkaoContext) {
+    if !context.is_null() {
+        // SAFETY: per the function's contract, a pointer Box::into_raw made.
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(context) })));
+    }
+}
+
+/// `VkaoSettings`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoSettings {
+    /// Methods used, 1 to 4.
+    pub method_count: u32,
+    /// `VkaoMethod` values.
+    pub methods: [u32; 4],
+    /// Occlusion radius.
+    pub radius: f32,
+    /// ssao/hemi samples.
+    pub samples: u32,
+    /// hbao directions.
+    pub hbao_directions: u32,
+    /// hbao steps.
+    pub hbao_steps: u32,
+    /// gtao slices.
+    pub gtao_slices: u32,
+    /// gtao steps per side.
+    pub gtao_steps: u32,
+    /// Pixel clamp of the radius.
+    pub max_radius_px: f32,
+    /// Thickness as a fraction of R; 0 infinite.
+    pub thickness: f32,
+    /// Tangent bias, degrees.
+    pub bias_degrees: f32,
+    /// Blur radius.
+    pub blur_radius: u32,
+    /// `VkaoNormalSource`.
+    pub normals: u32,
+}
+
+fn method_of(value: u32) -> Option<Method> {
+    Some(match value {
+        0 => Method::Ssao,
+        1 => Method::Hemi,
+        2 => Method::Hbao,
+        3 => Method::Gtao,
+        _ => return None,
+    })
+}
+
+fn method_value(method: Method) -> u32 {
+    match method {
+        Method::Ssao => 0,
+        Method::Hemi => 1,
+        Method::Hbao => 2,
+        _ => 3,
+    }
+}
+
+impl VkaoSettings {
+    fn from_settings(ao: &AoSettings) -> VkaoSettings {
+        let mut methods = [0; 4];
+        for (slot, &m) in methods.iter_mut().zip(&ao.methods) {
+            *slot = method_value(m);
+        }
+        VkaoSettings {
+            method_count: ao.methods.len() as u32,
+            methods,
+            radius: ao.radius as f32,
+            samples: ao.samples,
+            hbao_directions: ao.hbao.directions,
+            hbao_steps: ao.hbao.steps,
+            gtao_slices: ao.gtao.directions,
+            gtao_steps: ao.gtao.steps,
+            max_radius_px: ao.max_radius_px as f32,
+            thickness: ao.thickness.unwrap_or(0.0) as f32,
+            bias_degrees: ao.bias_degrees as f32,
+            blur_radius: ao.blur_radius,
+            normals: u32::from(ao.normals == NormalSource::Given),
+        }
+    }
+
+    /// vkao's settings, checked by vkao where they are created or changed.
+    fn to_settings(self) -> Result<AoSettings, String> {
+        if !(1..=4).contains(&self.method_count) {
+            return Err(format!(
+                "method_count must be between 1 and 4, got {}",
+                self.method_count
+            ));
+        }
+        let methods = self.methods[..self.method_count as usize]
+            .iter()
+            .map(|&m| method_of(m).ok_or_else(|| format!("{m} is not a VkaoMethod")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let normals = match self.normals {
+            0 => NormalSource::Depth,
+            1 => NormalSource::Given,
+            other => return Err(format!("{other} is not a VkaoNormalSource")),
+        };
+        Ok(AoSettings {
+            methods,
+            radius: f64::from(self.radius),
+            samples: self.samples,
+            hbao: HorizonSteps::new(self.hbao_directions, self.hbao_steps),
+            gtao: HorizonSteps::new(self.gtao_slices, self.gtao_steps),
+            max_radius_px: f64::from(self.max_radius_px),
+            thickness: (self.thickness != 0.0).then_some(f64::from(self.thickness)),
+            bias_degrees: f64::from(self.bias_degrees),
+            blur_radius: self.blur_radius,
+            normals,
+            ..AoSettings::default()
+        })
+    }
+}
+
+/// `vkao_settings_default`.
+///
+/// # Safety
+/// `out` is NULL or points at writable memory for a VkaoSettings.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_settings_default(out: *mut VkaoSettings) -> VkaoResult {
+    guarded(|| {
+        if out.is_null() {
+            return invalid("out is NULL");
+        }
+        let defaults = AoSettings {
+            methods: vec![Method::Gtao],
+            ..AoSettings::default()
+        };
+        // SAFETY: checked for NULL; the contract says it is writable.
+        unsafe { out.write(VkaoSettings::from_settings(&defaults)) };
+        VkaoResult::Success
+    })
+}
+
+/// `VkaoImage`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoImage {
+    /// The image.
+    pub image: vk::Image,
+    /// Its view.
+    pub view: vk::ImageView,
+    /// Its format.
+    pub format: vk::Format,
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Its usage.
+    pub usage: vk::ImageUsageFlags,
+}
+
+impl VkaoImage {
+    fn host(&self) -> HostImage {
+        HostImage {
+            image: self.image,
+            view: self.view,
+            format: self.format,
+            extent: vk::Extent2D {
+                width: self.width,
+                height: self.height,
+            },
+            usage: self.usage,
+        }
+    }
+}
+
+/// `VkaoState`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoState {
+    /// Layout.
+    pub layout: vk::ImageLayout,
+    /// Stages (sync2 bits).
+    pub stage: vk::PipelineStageFlags2,
+    /// Accesses (sync2 bits).
+    pub access: vk::AccessFlags2,
+}
+
+impl VkaoState {
+    fn host(self) -> HostState {
+        HostState {
+            layout: self.layout,
+            stage: self.stage,
+            access: self.access,
+        }
+    }
+}
+
+/// `VkaoAoDesc`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoAoDesc {
+    /// Settings.
+    pub settings: VkaoSettings,
+    /// `VkaoOutputWrite`.
+    pub output_write: u32,
+    /// Non-zero: `view` is used.
+    pub has_view: u32,
+    /// The outputs' rectangle.
+    pub view: vk::Rect2D,
+    /// The depth image.
+    pub depth: VkaoImage,
+    /// `settings.method_count` outputs.
+    pub outputs: *const VkaoImage,
+    /// Optional normals.
+    pub normals: *const VkaoImage,
+    /// `VkaoNormalEncoding`.
+    pub normal_encoding: u32,
+}
+
+/// `VkaoAo`.
+pub struct VkaoAo {
+    ao: EngineAo,
+}
+
+fn normal_encoding(value: u32) -> Option<NormalEncoding> {
+    Some(match value {
+        0 => NormalEncoding::Xyz,
+        1 => NormalEncoding::XyzUnorm,
+        2 => NormalEncoding::Octahedral,
+        3 => NormalEncoding::OctahedralUnorm,
+        _ => return None,
+    })
+}
+
+/// `vkao_ao_create`.
+///
+/// # Safety
+/// `context` came from [`vkao_context_create`]; `desc` points at a VkaoAoDesc whose
+/// `outputs` holds `settings.method_count` images and whose images are the host's live
+/// objects, described as created, alive until the VkaoAo is destroyed.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_create(
+    context: *mut VkaoContext,
+    desc: *const VkaoAoDesc,
+    out: *mut *mut VkaoAo,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: non-null pointers from the caller, per the contract.
+        let (Some(context), Some(desc)) = (unsafe { context.as_ref() }, unsafe { desc.as_ref() })
+        else {
+            return invalid("context or desc is NULL");
+        };
+        if out.is_null() || desc.outputs.is_null() {
+            return invalid("out or desc->outputs is NULL");
+        }
+        let settings = match desc.settings.to_settings() {
+            Ok(s) => s,
+            Err(message) => return invalid(&message),
+        };
+        let output = match desc.output_write {
+            0 => OutputWrite::Store,
+            1 => OutputWrite::Multiply,
+            2 => OutputWrite::Blit,
+            other => return invalid(&format!("{other} is not a VkaoOutputWrite")),
+        };
+        // SAFETY: `outputs` holds method_count images (the contract; count checked above).
+        let outputs: Vec<HostImage> =
+            unsafe { std::slice::from_raw_parts(desc.outputs, settings.methods.len()) }
+                .iter()
+                .map(VkaoImage::host)
+                .collect();
+        // SAFETY: a non-null `normals` points at a VkaoImage (the contract).
+        let normals = match unsafe { desc.normals.as_ref() } {
+            None => None,
+            Some(image) => match normal_encoding(desc.normal_encoding) {
+                Some(encoding) => Some(NormalsInput {
+                    image: image.host(),
+                    encoding,
+                }),
+                None => {
+                    let message = format!("{} is not a VkaoNormalEncoding", desc.normal_encoding);
+                    return invalid(&message);
+                }
+            },
+        };
+        let config = EngineConfig {
+            view: (desc.has_view != 0).then_some(desc.view),
+            settings,
+            output,
+            normals,
+        };
+        // SAFETY: the host's live images, described as created (the contract).
+        match unsafe { EngineAo::new(&context.ctx, config, desc.depth.host(), &outputs) } {
+            Ok(ao) => {
+                // SAFETY: `out` was checked for NULL.
+                unsafe { *out = Box::into_raw(Box::new(VkaoAo { ao })) };
+                VkaoResult::Success
+            }
+            Err(e) => failure(&e),
+        }
+    })
+}
+
+/// `vkao_ao_set_settings`.
+///
+/// # Safety
+/// `ao` came from [`vkao_ao_create`]; `settings` points at a VkaoSettings.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_set_settings(
+    ao: *mut VkaoAo,
+    settings: *const VkaoSettings,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: non-null pointers from the caller, per the contract.
+        let (Some(ao), Some(settings)) = (unsafe { ao.as_mut() }, unsafe { settings.as_ref() })
+        else {
+            return invalid("ao or settings is NULL");
+        };
+        match settings.to_settings() {
+            Ok(settings) => match ao.ao.set_settings(settings) {
+                Ok(()) => VkaoResult::Success,
+                Err(e) => failure(&e),
+            },
+            Err(message) => invalid(&message),
+        }
+    })
+}
+
+/// `VkaoFrameInput`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoFrameInput {
+    /// Column-major projection.
+    pub projection: [f32; 16],
+    /// Frame index.
+    pub frame_index: u32,
+    /// Depth state.
+    pub depth_state: VkaoState,
+    /// Outputs' state on entry.
+    pub output_state: VkaoState,
+    /// Outputs' state on exit.
+    pub output_final: VkaoState,
+    /// Optional normals state.
+    pub normals_state: *const VkaoState,
+    /// Column-major 3 x 3.
+    pub normals_to_view: [f32; 9],
+}
+
+/// `vkao_ao_record`.
+///
+/// # Safety
+/// As the header says: `ao` came from [`vkao_ao_create`], `cmd` is recording on the
+/// context's device outside a render pass, the images are in the stated states, and the
+/// previous frame recorded with `ao` has finished.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_record(
+    ao: *mut VkaoAo,
+    cmd: vk::CommandBuffer,
+    input: *const VkaoFrameInput,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: non-null pointers from the caller, per the contract.
+        let (Some(ao), Some(input)) = (unsafe { ao.as_mut() }, unsafe { input.as_ref() }) else {
+            return invalid("ao or input is NULL");
+        };
+        if cmd == vk::CommandBuffer::null() {
+            return invalid("cmd is VK_NULL_HANDLE");
+        }
+        // SAFETY: a non-null `normals_state` points at a VkaoState (the contract).
+        let normals = unsafe { input.normals_state.as_ref() }.map(|state| NormalsFrame {
+            state: state.host(),
+            to_view: Mat3::from_cols_array(&input.normals_to_view),
+        });
+        let frame = FrameInput {
+            projection: Mat4::from_cols_array(&input.projection),
+            frame_index: input.frame_index,
+            depth_state: input.depth_state.host(),
+            output_state: input.output_state.host(),
+            output_final: input.output_final.host(),
+            normals,
+        };
+        // SAFETY: per the function's contract.
+        match unsafe { ao.ao.record(cmd, &frame) } {
+            Ok(()) => VkaoResult::Success,
+            Err(e) => failure(&e),
+        }
+    })
+}
+
+/// `vkao_ao_frame_finished`.
+///
+/// # Safety
+/// `ao` came from [`vkao_ao_create`]; its last frame has finished on the GPU.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_frame_finished(ao: *mut VkaoAo) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: a non-null pointer from the caller, per the contract.
+        let Some(ao) = (unsafe { ao.as_mut() }) else {
+            return invalid("ao is NULL");
+        };
+        // SAFETY: per the function's contract.
+        match unsafe { ao.ao.frame_finished() } {
+            Ok(()) => VkaoResult::Success,
+            Err(e) => failure(&e),
+        }
+    })
+}
+
+/// `VkaoPassTime`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoPassTime {
+    /// NUL-terminated pass name.
+    pub name: [c_char; 32],
+    /// GPU milliseconds.
+    pub ms: f64,
+}
+
+/// `vkao_ao_last_timings`.
+///
+/// # Safety
+/// `ao` came from [`vkao_ao_create`]; `frame` and `count` point at writable values;
+/// `passes` holds `capacity` writable entries (may be NULL when `capacity` is 0).
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_last_timings(
+    ao: *const VkaoAo,
+    frame: *mut u64,
+    passes: *mut VkaoPassTime,
+    capacity: u32,
+    count: *mut u32,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: a non-null pointer from the caller, per the contract.
+        let Some(ao) = (unsafe { ao.as_ref() }) else {
+            return invalid("ao is NULL");
+        };
+        if frame.is_null() || count.is_null() || (passes.is_null() && capacity > 0) {
+            return invalid("frame, count or passes is NULL");
+        }
+        let Some(timings) = ao.ao.last_timings() else {
+            set_last_error("no frame is known to have finished yet");
+            return VkaoResult::NotReady;
+        };
+        // SAFETY: checked for NULL; writable per the contract.
+        unsafe {
+            frame.write(timings.frame);
+            count.write(timings.passes.len() as u32);
+        }
+        for (i, pass) in timings.passes.iter().take(capacity as usize).enumerate() {
+            let mut name = [0 as c_char; 32];
+            for (slot, byte) in name.iter_mut().zip(pass.pass.to_string().bytes().take(31)) {
+                *slot = byte as c_char;
+            }
+            // SAFETY: i < capacity entries, writable per the contract.
+            unsafe { passes.add(i).write(VkaoPassTime { name, ms: pass.ms }) };
+        }
+        VkaoResult::Success
+    })
+}
+
+/// `vkao_ao_destroy`.
+///
+/// # Safety
+/// `ao` is NULL or came from [`vkao_ao_create`], and the GPU has finished its frames.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_destroy(ao: *mut VkaoAo) {
+    if !ao.is_null() {
+        // SAFETY: per the function's contract, a pointer Box::into_raw made.
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(ao) })));
+    }
+}
+
+/// `vkao_struct_size`: the size of each of the header's structures as built here.
+///
+/// # Safety
+/// `name` is NULL or a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
+    if name.is_null() {
+        return 0;
+    }
+    // SAFETY: a NUL-terminated string, per the contract.
+    let name = unsafe { CStr::from_ptr(name) };
+    match name.to_bytes() {
+        b"VkaoHostOptions" => size_of::<VkaoHostOptions>(),
+        b"VkaoSettings" => size_of::<VkaoSettings>(),
+        b"VkaoImage" => size_of::<VkaoImage>(),
+        b"VkaoState" => size_of::<VkaoState>(),
+        b"VkaoAoDesc" => size_of::<VkaoAoDesc>(),
+        b"VkaoFrameInput" => size_of::<VkaoFrameInput>(),
+        b"VkaoPassTime" => size_of::<VkaoPassTime>(),
+        _ => 0,
+    }
+}

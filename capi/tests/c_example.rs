@@ -1,0 +1,179 @@
+//! The C API from C: `examples/c/depth_ao.c`, built here with the system C compiler against
+//! libvkao_c.a, creates its own instance (validation and synchronization validation on) and
+//! device, uploads a depth buffer and records vkao's gtao into its own command buffer. Its
+//! AO must be vkao's own frame of the same depth, bit for bit, with no validation message.
+//! The header also compiles as C11 and C++17 with every warning an error, and its
+//! structures have the library's sizes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use vkao::frame::{AoSettings, Frame};
+use vkao::scene::Scene;
+use vkao::settings::FrameSettings;
+use vkao::vk::{Context, ContextOptions};
+use vkao::Method;
+
+/// The repository root (this crate is `capi/` in it).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// The folder of this build's libvkao_c.a (the test runs from `target/<profile>/deps`).
+fn library_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
+    assert!(
+        dir.join("libvkao_c.a").is_file(),
+        "no libvkao_c.a in {dir:?}"
+    );
+    dir
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vkao-capi-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Compiles C (or C++) sources with `flags`, linking the static library; returns the binary.
+fn compile(compiler: &str, flags: &[&str], sources: &[PathBuf], out: &Path) -> PathBuf {
+    let mut command = Command::new(compiler);
+    command
+        .args(flags)
+        .args(["-Wall", "-Wextra", "-Werror", "-I"])
+        .arg(root().join("include"))
+        .args(sources)
+        .arg(library_dir().join("libvkao_c.a"))
+        .args(["-lvulkan", "-lpthread", "-ldl", "-lm", "-o"])
+        .arg(out);
+    let output = command.output().expect("the system C compiler runs");
+    assert!(
+        output.status.success(),
+        "{compiler} failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    out.to_path_buf()
+}
+
+fn floats_to_file(path: &Path, values: &[f32]) {
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn the_header_compiles_as_c11_and_cpp17_and_matches_the_library() {
+    let dir = scratch("layout");
+    let header = root().join("include/vkao.h");
+    let syntax = Command::new("c++")
+        .args([
+            "-std=c++17",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-fsyntax-only",
+            "-x",
+            "c++",
+        ])
+        .arg(&header)
+        .output()
+        .unwrap();
+    assert!(
+        syntax.status.success(),
+        "{}",
+        String::from_utf8_lossy(&syntax.stderr)
+    );
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/layout.c");
+    let layout = compile("cc", &["-std=c11"], &[source], &dir.join("layout"));
+    let run = Command::new(&layout).output().unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{stdout}");
+    assert_eq!(stdout.trim(), "0 mismatches");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_c_example_gives_vkaos_own_frame_of_the_same_depth() {
+    let dir = scratch("example");
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(48, 32, view.camera, view.projection);
+    // vkao's own frame of the boxes: their stored depth (D32), and gtao from it with the
+    // C API's default settings (the medium preset) and the scene's radius.
+    let ctx = Context::new(&ContextOptions {
+        device_filter: std::env::var("VKAO_DEVICE").ok(),
+        validate: true,
+        echo_validation: true,
+    })
+    .unwrap();
+    let ao = AoSettings {
+        methods: vec![Method::Gtao],
+        radius: view.radius,
+        ..AoSettings::default()
+    };
+    let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao).unwrap();
+    let linear = frame.render().unwrap().linear_depth;
+    let mapping = view.projection.depth_mapping();
+    let stored: Vec<f32> = linear
+        .iter()
+        .map(|&l| {
+            if l > 0.0 {
+                mapping.depth_of(f64::from(l)) as f32
+            } else {
+                mapping.background
+            }
+        })
+        .collect();
+    let expected = frame.render_from_depth(&stored).unwrap().ao[0].1.clone();
+    let log = ctx.validation().unwrap();
+    assert_eq!((log.warnings(), log.errors()), (0, 0));
+
+    let (depth_file, projection_file, ao_file) = (
+        dir.join("depth.f32"),
+        dir.join("projection.f32"),
+        dir.join("ao.f32"),
+    );
+    floats_to_file(&depth_file, &stored);
+    floats_to_file(
+        &projection_file,
+        &settings.render_matrix().as_mat4().to_cols_array(),
+    );
+    let source = root().join("examples/c/depth_ao.c");
+    let binary = compile("cc", &["-std=c11", "-O1"], &[source], &dir.join("depth_ao"));
+    let run = Command::new(&binary)
+        .arg(&depth_file)
+        .args(["48", "32"])
+        .arg(&projection_file)
+        .arg(view.radius.to_string())
+        .arg(&ao_file)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("validation: 0 messages"),
+        "{stdout}{stderr}"
+    );
+    for pass in [
+        "linear_depth",
+        "gtao",
+        "gtao.blur_h",
+        "gtao.blur_v",
+        "output",
+    ] {
+        assert!(stdout.contains(&format!(": {pass}: ")), "{pass}: {stdout}");
+    }
+    let got: Vec<f32> = std::fs::read(&ao_file)
+        .unwrap()
+        .chunks_exact(4)
+        .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    assert_eq!(got, expected, "the C host's AO is vkao's own frame");
+    assert!(got.iter().any(|&k| k < 0.9), "the boxes occlude");
+    let _ = std::fs::remove_dir_all(&dir);
+}

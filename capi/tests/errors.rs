@@ -1,0 +1,92 @@
+//! The C API's error contract, called from Rust as C would call it: NULL pointers and bad
+//! values give VKAO_ERROR_INVALID_ARGUMENT with a message naming the problem, and change
+//! nothing; the last error is per thread.
+
+use std::ffi::CStr;
+use std::ptr;
+
+use vkao_c::*;
+
+fn last_error() -> String {
+    // SAFETY: vkao_last_error returns a NUL-terminated string valid until the next call.
+    unsafe { CStr::from_ptr(vkao_last_error()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn null_pointers_and_bad_values_are_refused_with_a_message() {
+    // SAFETY (whole test): every call passes NULL or valid pointers to local values.
+    unsafe {
+        assert_eq!(
+            vkao_settings_default(ptr::null_mut()),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "out is NULL");
+        let mut settings = std::mem::zeroed::<VkaoSettings>();
+        assert_eq!(vkao_settings_default(&mut settings), VkaoResult::Success);
+        assert_eq!((settings.method_count, settings.methods[0]), (1, 3));
+        assert_eq!(
+            (
+                settings.gtao_slices,
+                settings.gtao_steps,
+                settings.blur_radius
+            ),
+            (1, 8, 4)
+        );
+
+        let mut ao = ptr::null_mut();
+        assert_eq!(
+            vkao_ao_create(ptr::null_mut(), ptr::null(), &mut ao),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "context or desc is NULL");
+        assert!(ao.is_null());
+        assert_eq!(
+            vkao_ao_set_settings(ptr::null_mut(), &settings),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(
+            vkao_ao_record(ptr::null_mut(), ash::vk::CommandBuffer::null(), ptr::null()),
+            VkaoResult::InvalidArgument
+        );
+        let (mut frame, mut count) = (0u64, 0u32);
+        assert_eq!(
+            vkao_ao_last_timings(ptr::null(), &mut frame, ptr::null_mut(), 0, &mut count),
+            VkaoResult::InvalidArgument
+        );
+        let mut context = ptr::null_mut();
+        assert_eq!(
+            vkao_context_create(
+                None,
+                ash::vk::Instance::null(),
+                ash::vk::PhysicalDevice::null(),
+                ash::vk::Device::null(),
+                0,
+                ptr::null(),
+                &mut context,
+            ),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "get_instance_proc_addr is NULL");
+        assert!(context.is_null());
+        // Destroying NULL is nothing.
+        vkao_ao_destroy(ptr::null_mut());
+        vkao_context_destroy(ptr::null_mut());
+        assert_eq!(vkao_struct_size(ptr::null()), 0);
+    }
+}
+
+#[test]
+fn the_last_error_belongs_to_the_thread_that_failed() {
+    // SAFETY: NULL is a valid argument to every call here.
+    unsafe {
+        assert_eq!(
+            vkao_settings_default(ptr::null_mut()),
+            VkaoResult::InvalidArgument
+        );
+    }
+    let other = std::thread::spawn(last_error).join().unwrap();
+    assert_eq!(other, "");
+    assert_eq!(last_error(), "out is NULL");
+}

@@ -1,0 +1,236 @@
+/*
+ * vkao: screen-space ambient occlusion recorded into a host engine's Vulkan command buffer.
+ *
+ * The C interface to vkao's engine API (the Rust module `vkao::engine`), built by the
+ * `vkao-capi` crate as a static library (libvkao_c.a) and a shared one (libvkao_c.so).
+ * Link the static library with -lvulkan -lpthread -ldl -lm.
+ *
+ *   vkao_context_create(...)        once, on the host's instance and device
+ *   vkao_ao_create(ctx, &desc, &ao) once per size: binds the host's images
+ *   vkao_ao_set_settings(ao, ...)   whenever the settings change
+ *   vkao_ao_record(ao, cmd, &frame) every frame, between the host's passes
+ *   vkao_ao_last_timings(ao, ...)   whenever; never waits, makes no Vulkan call
+ *   vkao_ao_destroy, vkao_context_destroy
+ *
+ * Errors: every function that can fail returns a VkaoResult; after a failure,
+ * vkao_last_error() gives a one-line message on the calling thread. No function aborts or
+ * unwinds into C: an internal failure is VKAO_ERROR_INTERNAL. Every pointer argument is
+ * checked for NULL (VKAO_ERROR_INVALID_ARGUMENT) unless documented as optional.
+ *
+ * Ownership: vkao never destroys, submits to or waits on anything of the host's. Objects
+ * vkao creates (VkaoContext, VkaoAo) are the caller's to destroy, an VkaoAo before its
+ * VkaoContext, both only after the GPU has finished every command buffer they were
+ * recorded into. The states of the host's images on entry and exit are those of the Rust
+ * API (docs/engine.md): vkao waits for the access a VkaoState names and leaves each image
+ * in the state it is asked to.
+ */
+#ifndef VKAO_H
+#define VKAO_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <vulkan/vulkan.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The result of every call that can fail. */
+typedef enum VkaoResult {
+    VKAO_SUCCESS = 0,
+    /* A NULL pointer, a value out of range, an image vkao cannot use (wrong format, usage
+     * or size), a projection it refuses: nothing was changed. */
+    VKAO_ERROR_INVALID_ARGUMENT = 1,
+    /* The device lacks what vkao needs (Vulkan 1.3, compute and timestamps on the queue
+     * family). */
+    VKAO_ERROR_UNSUPPORTED = 2,
+    /* A Vulkan call failed (out of device memory among others). */
+    VKAO_ERROR_VULKAN = 3,
+    /* vkao_ao_last_timings: no frame is known to have finished yet. */
+    VKAO_NOT_READY = 4,
+    /* A failure inside vkao that is not the caller's: a bug, reported rather than aborted. */
+    VKAO_ERROR_INTERNAL = 5
+} VkaoResult;
+
+/* The message of the last failed call on this thread ("" if none). The pointer is valid
+ * until the next vkao call on this thread. */
+const char *vkao_last_error(void);
+
+/* ---- Context ---- */
+
+typedef struct VkaoContext VkaoContext;
+
+/* What the host enabled on its device, and how vkao allocates. */
+typedef struct VkaoHostOptions {
+    /* Non-zero if the device was created with synchronization2 enabled: vkao then records
+     * sync2 barriers and timestamps; otherwise Vulkan 1.0 ones. */
+    uint32_t synchronization2;
+    /* Size of vkao's device-local memory blocks; 0 for the default (32 MiB). */
+    uint64_t device_block_bytes;
+} VkaoHostOptions;
+
+/* Wraps the host's instance and device. `get_instance_proc_addr` is the loader's
+ * vkGetInstanceProcAddr (vkao loads every function it uses through it). `options` may be
+ * NULL (no synchronization2, default blocks). The handles must stay alive until
+ * vkao_context_destroy; the device must be Vulkan 1.3. Writes the new context to `*out`. */
+VkaoResult vkao_context_create(PFN_vkGetInstanceProcAddr get_instance_proc_addr,
+                               VkInstance instance, VkPhysicalDevice physical_device,
+                               VkDevice device, uint32_t queue_family,
+                               const VkaoHostOptions *options, VkaoContext **out);
+
+/* Frees the context's memory allocator. Every VkaoAo made on it must be destroyed first.
+ * NULL is ignored. */
+void vkao_context_destroy(VkaoContext *context);
+
+/* ---- Settings ---- */
+
+typedef enum VkaoMethod {
+    VKAO_METHOD_SSAO = 0, /* Crytek sphere sampling */
+    VKAO_METHOD_HEMI = 1, /* normal-oriented hemisphere */
+    VKAO_METHOD_HBAO = 2, /* horizon-based */
+    VKAO_METHOD_GTAO = 3  /* ground-truth-based horizons */
+} VkaoMethod;
+
+#define VKAO_MAX_METHODS 4
+
+typedef enum VkaoNormalSource {
+    VKAO_NORMALS_FROM_DEPTH = 0, /* reconstructed from the depth of neighbouring pixels */
+    VKAO_NORMALS_GIVEN = 1       /* read from VkaoAoDesc::normals */
+} VkaoNormalSource;
+
+/* Every setting of vkao's AoSettings. vkao_settings_default fills the defaults (the medium
+ * preset, radius 1). */
+typedef struct VkaoSettings {
+    /* The methods, one output image each, in this order (1 to VKAO_MAX_METHODS). */
+    uint32_t method_count;
+    VkaoMethod methods[VKAO_MAX_METHODS];
+    /* Occlusion radius in world units. */
+    float radius;
+    /* Samples per pixel of ssao and hemi (1 to 1024). */
+    uint32_t samples;
+    /* Directions x steps of hbao, slices x steps per side of gtao (1 to 64 each). */
+    uint32_t hbao_directions, hbao_steps, gtao_slices, gtao_steps;
+    /* The most pixels the radius may project to in hbao and gtao. */
+    float max_radius_px;
+    /* Occluder thickness as a fraction of the radius; 0 for infinitely thick. */
+    float thickness;
+    /* Tangent bias angle of hbao and gtao, degrees (0 to 60). */
+    float bias_degrees;
+    /* Bilateral blur radius in pixels (0 to 32; 0: no blur passes). */
+    uint32_t blur_radius;
+    /* A VkaoNormalSource. */
+    uint32_t normals;
+} VkaoSettings;
+
+/* Fills `*out` with the defaults and one method, gtao. */
+VkaoResult vkao_settings_default(VkaoSettings *out);
+
+/* ---- AO objects ---- */
+
+typedef struct VkaoAo VkaoAo;
+
+/* A host image: its handle, a 2D view of its one level and layer (the depth aspect alone
+ * of a depth-stencil image), and what it was created as. */
+typedef struct VkaoImage {
+    VkImage image;
+    VkImageView view;
+    VkFormat format;
+    uint32_t width, height;
+    VkImageUsageFlags usage;
+} VkaoImage;
+
+/* What the host last did with an image (or will do next, for output_final). */
+typedef struct VkaoState {
+    VkImageLayout layout;
+    VkPipelineStageFlags2 stage;
+    VkAccessFlags2 access;
+} VkaoState;
+
+typedef enum VkaoOutputWrite {
+    VKAO_OUTPUT_STORE = 0,    /* a compute pass stores k_A (STORAGE usage) */
+    VKAO_OUTPUT_MULTIPLY = 1, /* multiplies the value there by k_A (STORAGE usage) */
+    VKAO_OUTPUT_BLIT = 2      /* a blit (TRANSFER_DST usage) */
+} VkaoOutputWrite;
+
+typedef enum VkaoNormalEncoding {
+    VKAO_NORMALS_XYZ = 0,              /* RGBA16F, RGBA32F, RGBA16/RGBA8 SNORM */
+    VKAO_NORMALS_XYZ_UNORM = 1,        /* RGB10A2, RGBA8 UNORM: xyz * 2 - 1 */
+    VKAO_NORMALS_OCTAHEDRAL = 2,       /* RG16 SNORM or float, RG8 SNORM */
+    VKAO_NORMALS_OCTAHEDRAL_UNORM = 3  /* RG16 or RG8 UNORM */
+} VkaoNormalEncoding;
+
+typedef struct VkaoAoDesc {
+    VkaoSettings settings;
+    /* A VkaoOutputWrite. */
+    uint32_t output_write;
+    /* Non-zero: `view` is the outputs' rectangle inside a guard-banded depth image. */
+    uint32_t has_view;
+    VkRect2D view;
+    /* D16, X8D24, D24S8, D32 or D32S8 (SAMPLED usage), or R32F linear depth (STORAGE). */
+    VkaoImage depth;
+    /* One output per method, `settings.method_count` of them, each the view's size. */
+    const VkaoImage *outputs;
+    /* Optional (NULL): G-buffer normals the size of the depth (SAMPLED usage). */
+    const VkaoImage *normals;
+    /* A VkaoNormalEncoding, read when `normals` is not NULL. */
+    uint32_t normal_encoding;
+} VkaoAoDesc;
+
+/* Creates the passes and images for `desc`, binding the host's views (checked: formats,
+ * usage, sizes). The images must stay alive until vkao_ao_destroy. */
+VkaoResult vkao_ao_create(VkaoContext *context, const VkaoAoDesc *desc, VkaoAo **out);
+
+/* Changes the settings for the frames recorded from now on (the same number of methods);
+ * destroys nothing, so it may be called with frames in flight. On failure nothing changes. */
+VkaoResult vkao_ao_set_settings(VkaoAo *ao, const VkaoSettings *settings);
+
+/* What changes every frame. */
+typedef struct VkaoFrameInput {
+    /* The host's projection, column-major (perspective or orthographic, standard or reversed
+     * Z, finite or infinite far; no TAA jitter: refused). */
+    float projection[16];
+    /* Chooses the sample pattern; successive values for a temporal filter, 0 the fixed one. */
+    uint32_t frame_index;
+    VkaoState depth_state;  /* on entry and on exit */
+    VkaoState output_state; /* each output's, on entry */
+    VkaoState output_final; /* each output's, on exit */
+    /* Optional (NULL): the normal image's state on entry and exit; required when the
+     * object has a normal image. */
+    const VkaoState *normals_state;
+    /* From the normals' space to view space, column-major 3 x 3 (the identity for
+     * view-space normals). Read only with normals. */
+    float normals_to_view[9];
+} VkaoFrameInput;
+
+/* Records the frame into `cmd` (recording, outside a render pass, on the context's queue
+ * family). The previous frame recorded with this object must have finished on the GPU. */
+VkaoResult vkao_ao_record(VkaoAo *ao, VkCommandBuffer cmd, const VkaoFrameInput *input);
+
+/* Tells vkao that the last frame recorded has finished on the GPU (the host waited for its
+ * fence), so that its times are available at once. Never waits. */
+VkaoResult vkao_ao_frame_finished(VkaoAo *ao);
+
+/* One pass's GPU time. */
+typedef struct VkaoPassTime {
+    char name[32]; /* "linear_depth", "gtao", "gtao.blur_h", "output", ... */
+    double ms;
+} VkaoPassTime;
+
+/* The times of the latest frame known to have finished: its number in `*frame`, up to
+ * `capacity` passes in `passes`, how many there were in `*count`. VKAO_NOT_READY before
+ * any. `passes` may be NULL when `capacity` is 0. */
+VkaoResult vkao_ao_last_timings(const VkaoAo *ao, uint64_t *frame, VkaoPassTime *passes,
+                                uint32_t capacity, uint32_t *count);
+
+/* Destroys the object (after the GPU has finished its frames). NULL is ignored. */
+void vkao_ao_destroy(VkaoAo *ao);
+
+/* Sizes of the structures as the library was built, for a check of the header
+ * (vkao_struct_size("VkaoAoDesc")); 0 for an unknown name. */
+size_t vkao_struct_size(const char *name);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* VKAO_H */
