@@ -398,6 +398,7 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
         // ...and of the output its write_texture: vkao leaves it as wgpu believes it is.
         output_state: written,
         output_final: written,
+        previous_from_current: glam::Mat4::IDENTITY,
         normals: None,
     };
     // SAFETY: nothing else submits to the queue meanwhile; the states are wgpu's.

@@ -25,8 +25,8 @@ layout(push_constant) uniform AoConstants {
     // hbao and gtao: sine of the tangent bias angle.
     float sin_bias;
     // The frame's noise (src/noise.rs), both in [0, 1): added to every pixel's rotation, in
-    // units of the 4 x 4 pattern's step, and to the step jitter and sample distances. 0 and
-    // 0 (frame index 0) is the fixed pattern.
+    // whole turns, and to the step jitter and sample distances. 0 and 0 (frame index 0) is
+    // the fixed pattern.
     float rotation_noise;
     float jitter_noise;
     // The largest error of a linear depth L read from the host's depth buffer is

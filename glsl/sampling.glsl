@@ -30,11 +30,11 @@ mat2 rotation_by(float angle) {
     return mat2(c, s, -s, c);
 }
 
-// The rotation angle of a pixel, in [0, 2 pi) turned by `noise` (in [0, 1)) steps of the
-// pattern: the frame's offset, so that successive frames fill the gaps between the 16
-// rotations (noise 0 adds exactly nothing).
+// The rotation angle of a pixel from the 4 x 4 pattern, turned by `noise` (in [0, 1)) of a
+// whole turn: the frame's offset, so that over successive frames every pixel sees every
+// direction, which an accumulation of frames then averages (noise 0 adds exactly nothing).
 float pixel_rotation(ivec2 pixel, float noise) {
-    return (float(bayer4(pixel)) + 0.5 + noise) * (2.0 * PI / 16.0);
+    return (float(bayer4(pixel)) + 0.5 + 16.0 * noise) * (2.0 * PI / 16.0);
 }
 
 // `value` in [0, 1) shifted by `noise` in [0, 1), wrapped into [0, 1) (noise 0 returns

@@ -120,6 +120,8 @@ typedef struct VkaoSettings {
     uint32_t blur_radius;
     /* A VkaoNormalSource. */
     uint32_t normals;
+    /* Temporal accumulation: the most frames a pixel averages (0: off). */
+    uint32_t temporal_frames;
 } VkaoSettings;
 
 /* Fills `*out` with the defaults and one method, gtao. */
@@ -200,11 +202,17 @@ typedef struct VkaoFrameInput {
     /* From the normals' space to view space, column-major 3 x 3 (the identity for
      * view-space normals). Read only with normals. */
     float normals_to_view[9];
+    /* With temporal accumulation: from this frame's view space to the previous frame's,
+     * column-major 4 x 4 (previous_view * inverse(view); the identity for a still camera). */
+    float previous_from_current[16];
 } VkaoFrameInput;
 
 /* Records the frame into `cmd` (recording, outside a render pass, on the context's queue
  * family). The previous frame recorded with this object must have finished on the GPU. */
 VkaoResult vkao_ao_record(VkaoAo *ao, VkCommandBuffer cmd, const VkaoFrameInput *input);
+
+/* Forgets the temporal history (a camera cut): the next frame accumulates from itself. */
+VkaoResult vkao_ao_reset_history(VkaoAo *ao);
 
 /* Tells vkao that the last frame recorded has finished on the GPU (the host waited for its
  * fence), so that its times are available at once. Never waits. */

@@ -29,6 +29,9 @@ use crate::pass_id::PassId;
 use crate::passes::ao_kernel::{AoKernel, KernelCode, KernelImages, KernelViews};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::passes::temporal::{
+    CameraMotion, TemporalConstants, TemporalImages, TemporalPass, DEPTH_TOLERANCE,
+};
 use crate::passes::tile::DepthTile;
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
@@ -88,6 +91,8 @@ pub struct ChainInputs {
 /// What changes from frame to frame.
 #[derive(Debug, Clone, Copy)]
 pub struct ChainFrame {
+    /// How the camera moved since the previous frame (for temporal accumulation).
+    pub motion: CameraMotion,
     /// How stored depth maps to linear depth (unused for linear input).
     pub mapping: DepthMapping,
     /// `(x scale, y scale)` of the projection, as the kernels use them.
@@ -153,6 +158,8 @@ struct AoStage {
     blurs: Vec<CachedBlur>,
     /// Created with the first blurred settings.
     blur_temporary: Option<Image>,
+    /// Each method's temporal history, for each projection kind it was needed for.
+    temporal: Vec<(Method, TemporalPass)>,
     raw: Image,
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
@@ -172,6 +179,11 @@ pub struct AoChain {
     settings: AoSettings,
     /// The projection the kernels are prepared for ([`Self::set_projection`]).
     orthographic: bool,
+    /// Which of each method's two history images the next frame reads.
+    history_parity: usize,
+    /// Whether the histories hold the previous frame's accumulation (false at first, after
+    /// a reset, a change of settings or of projection).
+    history_valid: bool,
     extent: vk::Extent2D,
 }
 
@@ -208,6 +220,7 @@ impl AoStage {
         Ok(AoStage {
             kernels: Vec::new(),
             blurs: Vec::new(),
+            temporal: Vec::new(),
             blur_temporary: None,
             raw,
             linear_view,
@@ -257,6 +270,15 @@ impl AoStage {
                 self.kernels.push(CachedKernel { key, kernel });
             }
         }
+        if settings.temporal_frames > 0 {
+            for &method in &settings.methods {
+                if self.temporal_for(method, orthographic).is_none() {
+                    let views = (self.linear_view, self.raw.view);
+                    let pass = TemporalPass::new(ctx, extent, views, orthographic)?;
+                    self.temporal.push((method, pass));
+                }
+            }
+        }
         if settings.blur_radius == 0 {
             return Ok(());
         }
@@ -296,6 +318,13 @@ impl AoStage {
             .iter()
             .find(|k| k.key == key)
             .map(|k| &k.kernel)
+    }
+
+    fn temporal_for(&self, method: Method, orthographic: bool) -> Option<&TemporalPass> {
+        self.temporal
+            .iter()
+            .find(|(m, pass)| *m == method && pass.orthographic() == orthographic)
+            .map(|(_, pass)| pass)
     }
 
     fn blur(&self, shared_span: bool) -> Option<&BilateralBlur> {
@@ -378,6 +407,8 @@ impl AoChain {
             normals: desc.normals,
             settings: settings.clone(),
             orthographic: false,
+            history_parity: 0,
+            history_valid: false,
             extent,
         };
         chain.prepare(settings, false, &code)?;
@@ -415,6 +446,7 @@ impl AoChain {
             let settings = self.settings.clone();
             self.prepare(&settings, orthographic, &KernelCode::with_normals)?;
             self.orthographic = orthographic;
+            self.history_valid = false;
         }
         Ok(())
     }
@@ -428,7 +460,14 @@ impl AoChain {
         validate(&self.ctx, settings, self.normals.is_some())?;
         self.prepare(settings, self.orthographic, &KernelCode::with_normals)?;
         self.settings = settings.clone();
+        self.history_valid = false;
         Ok(())
+    }
+
+    /// Forgets the temporal history: the next frame accumulates from itself alone (after a
+    /// camera cut; changes of settings, projection or size reset it themselves).
+    pub fn reset_history(&mut self) {
+        self.history_valid = false;
     }
 
     /// The settings in use.
@@ -448,8 +487,12 @@ impl AoChain {
             passes.push(PassId::LinearDepth);
         }
         let blurred = self.settings.blur_radius > 0;
+        let accumulated = self.settings.temporal_frames > 0;
         for method in self.methods() {
             passes.push(PassId::Kernel(method));
+            if accumulated {
+                passes.push(PassId::Temporal(method));
+            }
             if blurred {
                 passes.push(PassId::BlurHorizontal(method));
                 passes.push(PassId::BlurVertical(method));
@@ -491,7 +534,7 @@ impl AoChain {
     /// `rec` records on the chain's device, outside a render pass; the depth image is alive
     /// until the recorded work has finished, and so is the chain.
     pub unsafe fn record(
-        &self,
+        &mut self,
         rec: &mut Recorder,
         inputs: ChainInputs,
         frame: &ChainFrame,
@@ -561,6 +604,35 @@ impl AoChain {
                     kernel.record(cmd, tracker, images, &constants, frame.normal_to_view)
                 })?;
             }
+            if settings.temporal_frames > 0 {
+                let pass = ao
+                    .temporal_for(method, self.orthographic)
+                    .ok_or_else(missing)?;
+                let parity = self.history_parity;
+                let (history_in, history_out) = pass.track(rec.tracker, parity);
+                let images = TemporalImages {
+                    linear_depth: linear,
+                    ao: raw,
+                    history_in,
+                    history_out,
+                };
+                let temporal = TemporalConstants {
+                    previous_from_current: frame.motion.previous_from_current.to_cols_array_2d(),
+                    extent: [extent.width, extent.height],
+                    proj_scale: frame.proj_scale,
+                    previous_proj_scale: frame.motion.previous_proj_scale,
+                    max_frames: settings.temporal_frames as f32,
+                    history_valid: u32::from(self.history_valid),
+                    depth_tolerance: DEPTH_TOLERANCE,
+                };
+                let uses = TemporalPass::uses(&images);
+                // SAFETY: as above; the pass was made for these images.
+                unsafe {
+                    rec.pass(PassId::Temporal(method), &uses, |cmd, tracker| {
+                        pass.record(cmd, tracker, &images, parity, &temporal)
+                    })?;
+                }
+            }
             if let Some((passes, ids)) = &blur {
                 for (axis, pass) in [
                     (BlurAxis::Horizontal, PassId::BlurHorizontal(method)),
@@ -589,6 +661,21 @@ impl AoChain {
                 image: &ao.raw,
             };
             each_result(rec, result)?;
+        }
+        if self.settings.temporal_frames > 0 {
+            // The next frame reads what this one wrote.
+            let written = 1 - self.history_parity;
+            let (methods, orthographic) = (&self.settings.methods, self.orthographic);
+            if let Some(ao) = &mut self.ao {
+                let recorded = ao.temporal.iter_mut().filter(|(method, pass)| {
+                    methods.contains(method) && pass.orthographic() == orthographic
+                });
+                for (_, pass) in recorded {
+                    pass.mark_written(written);
+                }
+            }
+            self.history_parity = written;
+            self.history_valid = true;
         }
         Ok(linear)
     }

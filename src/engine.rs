@@ -63,6 +63,7 @@ use crate::normals::NormalEncoding;
 use crate::pass_id::PassId;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::output::{output_shader, Combine, OutputPass};
+use crate::passes::temporal::CameraMotion;
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
 use crate::vk::recorder::{check, Recorder, Use};
@@ -178,6 +179,10 @@ pub struct FrameInput {
     /// The normal image's state and space, when `EngineConfig::normals` gave one (`None`
     /// then is an error).
     pub normals: Option<NormalsFrame>,
+    /// For temporal accumulation (`settings.temporal_frames`): the transform from this
+    /// frame's view space to the previous frame's (`previous_view * inverse(view)`; the
+    /// identity for a still camera). Read only with accumulation on.
+    pub previous_from_current: Mat4,
 }
 
 /// The GPU times of one frame recorded with an [`EngineAo`].
@@ -210,6 +215,9 @@ pub struct EngineAo {
     recorded: u64,
     /// The latest frame whose times were read.
     timings: Option<FrameTimings>,
+    /// The projection scales of the last frame recorded, for the accumulation's
+    /// reprojection.
+    last_proj_scale: Option<[f32; 2]>,
 }
 
 fn depth_aspect_format(format: vk::Format) -> bool {
@@ -427,6 +435,7 @@ impl EngineAo {
             chain,
             recorded: 0,
             timings: None,
+            last_proj_scale: None,
         })
     }
 
@@ -537,6 +546,10 @@ impl EngineAo {
             timer: &mut self.timer,
         };
         let frame = ChainFrame {
+            motion: CameraMotion {
+                previous_from_current: input.previous_from_current,
+                previous_proj_scale: self.last_proj_scale.unwrap_or(proj_scale),
+            },
             mapping,
             proj_scale,
             noise: FrameNoise::of_frame(input.frame_index),
@@ -610,7 +623,14 @@ impl EngineAo {
         // SAFETY: as above.
         unsafe { rec.hand_over(&hand_back) };
         self.recorded += 1;
+        self.last_proj_scale = Some(proj_scale);
         Ok(())
+    }
+
+    /// Forgets the temporal history (after a camera cut): the next frame accumulates from
+    /// itself alone. Changes of settings and of projection kind reset it themselves.
+    pub fn reset_history(&mut self) {
+        self.chain.reset_history();
     }
 
     /// Tells vkao that the last frame recorded with this `EngineAo` has finished on the GPU,

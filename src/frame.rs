@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use ash::vk;
-use glam::Mat3;
+use glam::{DMat4, DVec3, Mat3, Mat4};
 use gpu_allocator::MemoryLocation;
 
 use crate::chain::{
@@ -27,7 +27,8 @@ use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::prepass::{
     create_depth_image, create_normal_image, DepthPrepass, PrepassTargets,
 };
-use crate::scene::Mesh;
+use crate::passes::temporal::CameraMotion;
+use crate::scene::{Camera, Mesh};
 pub use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::recorder::{check, declare, Recorder, Use};
 use crate::vk::{
@@ -75,6 +76,10 @@ pub struct Frame {
     bound: Bound,
     /// The per-frame noise's index ([`FrameNoise::of_frame`]).
     frame_index: u32,
+    /// The eye the prepass's vertices are relative to (the first camera's).
+    upload_eye: DVec3,
+    /// The camera and projection scales of the last frame rendered, for accumulation.
+    previous: Option<(Camera, [f32; 2])>,
     depth_readback: Buffer,
     ao_readbacks: Vec<Buffer>,
     timer: Timer,
@@ -169,6 +174,8 @@ impl Frame {
             upload: None,
             bound: Bound::Prepass,
             frame_index: 0,
+            upload_eye: settings.camera.eye,
+            previous: None,
             depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent(), 4)?,
             ao_readbacks,
             submitter: Submitter::new(ctx)?,
@@ -179,6 +186,19 @@ impl Frame {
     /// for the frames rendered from now on; 0, the default, is the fixed pattern.
     pub fn set_frame_index(&mut self, index: u32) {
         self.frame_index = index;
+    }
+
+    /// Moves the camera for the frames rendered from now on (a camera path); temporal
+    /// accumulation reprojects its history through the motion.
+    pub fn set_camera(&mut self, camera: Camera) -> Result<()> {
+        camera.validate()?;
+        self.settings.camera = camera;
+        Ok(())
+    }
+
+    /// Forgets the temporal history (a camera cut): the next frame accumulates from itself.
+    pub fn reset_history(&mut self) {
+        self.chain.reset_history();
     }
 
     /// Renders one frame and reads depth and AO back.
@@ -252,11 +272,32 @@ impl Frame {
         let device = self.ctx.device().clone();
         let settings = self.settings;
         let view_rotation = settings.camera.view_rotation();
-        let view_proj = (settings.render_matrix() * view_rotation).as_mat4();
+        // The vertices are relative to the first camera's eye: a camera that moved since
+        // sees them shifted by the difference.
+        let shift = self.upload_eye - settings.camera.eye;
+        let view = if shift == DVec3::ZERO {
+            view_rotation
+        } else {
+            view_rotation * DMat4::from_translation(shift)
+        };
+        let view_proj = (settings.render_matrix() * view).as_mat4();
+        let proj_scale = settings.proj_scale();
+        let motion = match self.previous {
+            Some((camera, previous_proj_scale)) if camera != settings.camera => CameraMotion {
+                previous_from_current: (camera.view() * settings.camera.view().inverse()).as_mat4(),
+                previous_proj_scale,
+            },
+            _ => CameraMotion {
+                previous_from_current: Mat4::IDENTITY,
+                previous_proj_scale: proj_scale,
+            },
+        };
+        self.previous = Some((settings.camera, proj_scale));
         let mapping = settings.projection.depth_mapping();
         let chain_frame = ChainFrame {
+            motion,
             mapping,
-            proj_scale: settings.proj_scale(),
+            proj_scale,
             noise: FrameNoise::of_frame(self.frame_index),
             // The prepass's D32, or stored values handed in as f32: float rounding alone.
             depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),

@@ -66,6 +66,7 @@
 //!     },
 //!     output_state: sampled_by_lighting, // last frame's lighting read it
 //!     output_final: sampled_by_lighting,
+//!     previous_from_current: glam::Mat4::IDENTITY,
 //!     normals: None,
 //! };
 //! // SAFETY: `cmd` is recording outside a render pass and the last frame has finished.

@@ -2,8 +2,9 @@
 //! rotations and step offsets, so that a temporal filter (the host's TAA, or an accumulation
 //! of successive frames) averages over more directions and distances than one frame takes.
 //!
-//! Frame `i` offsets the rotation by `fract(i a1)` steps of the pattern (a step is 1/16 of a
-//! turn) and the step jitter and sample distances by `fract(i a2)`, with `(a1, a2)` the R2
+//! Frame `i` offsets every pixel's rotation by `fract(i a1)` of a whole turn (so that over
+//! frames each pixel sees every direction, not only those of its cell of the pattern) and the
+//! step jitter and sample distances by `fract(i a2)`, with `(a1, a2)` the R2
 //! sequence's constants (Roberts 2018, the plastic number's reciprocal and its square, as
 //! XeGTAO's `NoiseIndex` uses): successive offsets are spread evenly in both dimensions for
 //! any number of frames, with no period to tune. Frame 0 offsets nothing, so it is the fixed
@@ -15,7 +16,7 @@ const R2: [f64; 2] = [0.754_877_666_246_692_8, 0.569_840_290_998_053_3];
 /// The noise of one frame: `(rotation, jitter)` offsets, each in [0, 1).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FrameNoise {
-    /// Added to every pixel's rotation, in steps of the pattern.
+    /// Added to every pixel's rotation, in whole turns.
     pub rotation: f32,
     /// Added (modulo 1) to the step jitter and the sample distances.
     pub jitter: f32,

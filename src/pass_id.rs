@@ -17,6 +17,8 @@ pub enum PassId {
     LinearDepth,
     /// A method's AO kernel.
     Kernel(Method),
+    /// A method's temporal accumulation.
+    Temporal(Method),
     /// The horizontal pass of a method's blur.
     BlurHorizontal(Method),
     /// The vertical pass of a method's blur.
@@ -26,10 +28,13 @@ pub enum PassId {
 }
 
 impl PassId {
-    /// The method whose own work this pass is (its kernel or blur), if any.
+    /// The method whose own work this pass is (its kernel, accumulation or blur), if any.
     pub fn method(self) -> Option<Method> {
         match self {
-            PassId::Kernel(m) | PassId::BlurHorizontal(m) | PassId::BlurVertical(m) => Some(m),
+            PassId::Kernel(m)
+            | PassId::Temporal(m)
+            | PassId::BlurHorizontal(m)
+            | PassId::BlurVertical(m) => Some(m),
             _ => None,
         }
     }
@@ -42,13 +47,14 @@ impl PassId {
 
 impl fmt::Display for PassId {
     /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `METHOD`,
-    /// `METHOD.blur_h`, `METHOD.blur_v`, `output`.
+    /// `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `output`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PassId::Prepass => f.write_str("prepass"),
             PassId::DepthUpload => f.write_str("depth_upload"),
             PassId::LinearDepth => f.write_str("linear_depth"),
             PassId::Kernel(m) => f.write_str(m.name()),
+            PassId::Temporal(m) => write!(f, "{}.temporal", m.name()),
             PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
             PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
             PassId::Output => f.write_str("output"),
@@ -73,6 +79,7 @@ mod tests {
             "gtao.blur_v"
         );
         assert_eq!(PassId::Kernel(Method::Hbao).to_string(), "hbao");
+        assert_eq!(PassId::Temporal(Method::Gtao).to_string(), "gtao.temporal");
         assert_eq!(PassId::LinearDepth.method(), None);
         assert_eq!(
             PassId::BlurHorizontal(Method::Ssao).method(),

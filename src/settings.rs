@@ -130,6 +130,9 @@ pub const MAX_DIRECTIONS: u32 = 64;
 /// The most steps per direction (per side for gtao) `hbao` and `gtao` take.
 pub const MAX_STEPS: u32 = 64;
 
+/// The most frames temporal accumulation averages over.
+pub const MAX_TEMPORAL_FRAMES: u32 = 256;
+
 /// Which AO methods to compute and how.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AoSettings {
@@ -158,6 +161,9 @@ pub struct AoSettings {
     /// Where hemi, hbao and gtao take normals from: reconstructed from depth, or a normal
     /// image (the engine's, or in vkao's own frame its prepass's geometric normals).
     pub normals: NormalSource,
+    /// Temporal accumulation: the most frames each pixel averages over (reprojected through
+    /// the camera's motion, restarted where the surface was not seen); 0 turns the pass off.
+    pub temporal_frames: u32,
 }
 
 impl Default for AoSettings {
@@ -182,6 +188,7 @@ impl AoSettings {
             blur_radius: DEFAULT_BLUR_RADIUS,
             tile: DepthTile::default(),
             normals: NormalSource::Depth,
+            temporal_frames: 0,
         }
     }
 
@@ -239,6 +246,13 @@ impl AoSettings {
                 "bias_degrees",
                 "between 0 and 60 degrees",
                 self.bias_degrees,
+            ));
+        }
+        if self.temporal_frames > MAX_TEMPORAL_FRAMES {
+            return Err(Error::setting(
+                "temporal_frames",
+                format!("between 0 and {MAX_TEMPORAL_FRAMES} (0: no accumulation)"),
+                self.temporal_frames,
             ));
         }
         validate_blur_radius(self.blur_radius)

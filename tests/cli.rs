@@ -1572,3 +1572,68 @@ fn geometric_normals_are_a_flag_and_the_report_says_which_normals_ran() {
     assert!(message.contains("--normals"), "{message}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_camera_path_renders_every_frame_with_its_own_reference_and_accumulation() {
+    let dir = temp_dir("path");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--validate",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "32",
+        "--height",
+        "20",
+        "--method",
+        "gtao,reference",
+        "--spp",
+        "16",
+        "--frames",
+        "4",
+        "--temporal",
+        "8",
+        "--path",
+        "orbit:2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_success("--path orbit: ", &output);
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["settings"]["temporal_frames"], 8);
+    let frames = report["path"]["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 4);
+    // Each frame has its own camera, a time and an error against its own reference.
+    let eyes: Vec<String> = frames.iter().map(|f| f["eye"].to_string()).collect();
+    assert!(eyes.windows(2).all(|w| w[0] != w[1]), "{eyes:?}");
+    for frame in frames {
+        assert!(frame["gpu_ms"].as_f64().unwrap() > 0.0);
+        let rmse = frame["errors"]["gtao"]["all"]["rmse"].as_f64().unwrap();
+        assert!(rmse > 0.0 && rmse < 0.3, "{frame}");
+    }
+    // The last frame's camera is the report's view.
+    assert_eq!(report["camera"]["eye"], frames[3]["eye"]);
+    let passes: Vec<&str> = report["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert!(passes.contains(&"gtao.temporal"), "{passes:?}");
+    for (args, expected) in [
+        (&["--path", "spin:3"][..], "--path must be orbit:DEGREES"),
+        (
+            &["--path", "orbit:fast"][..],
+            "--path orbit:DEGREES takes a finite number",
+        ),
+        (
+            &["--temporal", "999"][..],
+            "--temporal must be between 0 and 256",
+        ),
+    ] {
+        let message = expect_error("path-bad", args);
+        assert!(message.contains(expected), "{message}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

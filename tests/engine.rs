@@ -533,6 +533,7 @@ fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
         output_final: COPIED_OUT,
+        previous_from_current: glam::Mat4::IDENTITY,
         normals: None,
     }
 }
@@ -812,6 +813,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         // The lighting pass of the frame before sampled it.
         output_state: sampled,
         output_final: sampled,
+        previous_from_current: glam::Mat4::IDENTITY,
         normals: None,
     };
     let frame = |ao: &mut EngineAo| {
@@ -1032,6 +1034,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
             access: vk::AccessFlags2::SHADER_SAMPLED_READ,
         },
         normals: None,
+        previous_from_current: glam::Mat4::IDENTITY,
     };
     for frame in 0..3u64 {
         let cmd = engine.begin();

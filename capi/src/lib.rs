@@ -205,6 +205,8 @@ pub struct VkaoSettings {
     pub blur_radius: u32,
     /// `VkaoNormalSource`.
     pub normals: u32,
+    /// Temporal accumulation's frames, 0 off.
+    pub temporal_frames: u32,
 }
 
 fn method_of(value: u32) -> Option<Method> {
@@ -246,6 +248,7 @@ impl VkaoSettings {
             bias_degrees: ao.bias_degrees as f32,
             blur_radius: ao.blur_radius,
             normals: u32::from(ao.normals == NormalSource::Given),
+            temporal_frames: ao.temporal_frames,
         }
     }
 
@@ -277,6 +280,7 @@ impl VkaoSettings {
             bias_degrees: f64::from(self.bias_degrees),
             blur_radius: self.blur_radius,
             normals,
+            temporal_frames: self.temporal_frames,
             ..AoSettings::default()
         })
     }
@@ -506,6 +510,8 @@ pub struct VkaoFrameInput {
     pub normals_state: *const VkaoState,
     /// Column-major 3 x 3.
     pub normals_to_view: [f32; 9],
+    /// Column-major 4 x 4: this frame's view space to the previous frame's.
+    pub previous_from_current: [f32; 16],
 }
 
 /// `vkao_ao_record`.
@@ -540,12 +546,29 @@ pub unsafe extern "C" fn vkao_ao_record(
             output_state: input.output_state.host(),
             output_final: input.output_final.host(),
             normals,
+            previous_from_current: Mat4::from_cols_array(&input.previous_from_current),
         };
         // SAFETY: per the function's contract.
         match unsafe { ao.ao.record(cmd, &frame) } {
             Ok(()) => VkaoResult::Success,
             Err(e) => failure(&e),
         }
+    })
+}
+
+/// `vkao_ao_reset_history`.
+///
+/// # Safety
+/// `ao` came from [`vkao_ao_create`].
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_reset_history(ao: *mut VkaoAo) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: a non-null pointer from the caller, per the contract.
+        let Some(ao) = (unsafe { ao.as_mut() }) else {
+            return invalid("ao is NULL");
+        };
+        ao.ao.reset_history();
+        VkaoResult::Success
     })
 }
 

@@ -276,6 +276,9 @@ int main(int argc, char **argv) {
     VkaoFrameInput input;
     memset(&input, 0, sizeof input);
     memcpy(input.projection, projection, sizeof input.projection);
+    for (int i = 0; i < 4; i++) {
+        input.previous_from_current[i * 5] = 1.0f; /* a still camera */
+    }
     input.depth_state = (VkaoState){VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                                     VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT};
     input.output_state = (VkaoState){VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE,

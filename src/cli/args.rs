@@ -72,6 +72,14 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub frames: u32,
 
+    /// Move the camera along a path over the --frames frames, frame 0 at the view's camera:
+    /// `orbit:DEGREES` (about the target, per frame), `dolly:DISTANCE` (towards the
+    /// target, per frame) or `file:PATH` (a line `EX,EY,EZ TX,TY,TZ` per frame). report.json
+    /// then lists every frame's camera and GPU time and, with the reference (cast for every
+    /// frame's view), its errors.
+    #[arg(long, value_name = "PATH", value_parser = Utf8)]
+    pub path: Option<String>,
+
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
@@ -307,6 +315,12 @@ pub struct KernelArgs {
     /// normals).
     #[arg(long, value_name = "SOURCE", default_value = "depth", value_parser = parse_normals)]
     pub normals: NormalSource,
+
+    /// Temporal accumulation: each pixel averages up to N frames (0 to 256; 0: off). With
+    /// `--frames`, each frame then takes the next sample pattern (frame index), and the
+    /// images are the last frame's accumulation.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub temporal: u32,
 
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]

@@ -15,6 +15,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("thickness", "--thickness"),
     ("bias_degrees", "--bias"),
     ("blur_radius", "--blur-radius"),
+    ("temporal_frames", "--temporal"),
     ("tile.group", "--workgroup"),
     ("tile.apron", "--apron"),
     ("width", "--width"),

@@ -18,6 +18,7 @@ pub mod args;
 pub mod bench;
 pub mod console;
 pub mod flags;
+pub mod path;
 pub mod render;
 pub mod stress;
 pub mod timing;

@@ -2,22 +2,24 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use vkao::frame::{AoSettings, Frame};
+use anyhow::{Context as _, Result};
+use vkao::frame::{AoSettings, Frame, FrameResult};
 use vkao::output::{ao_for_eyes, depth_for_eyes, write_exr, write_png_gray, OutputSet};
 use vkao::preset::Preset;
 use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::coverage::coverage;
 use vkao::report::metrics::{compare, ErrorReport};
 use vkao::report::run::{
-    ByMethod, ReferenceSummary, RenderReport, RunHeader, RunSettings, ValidationSummary,
-    ViewSummary,
+    ByMethod, PathFrame, PathReport, ReferenceSummary, RenderReport, RunHeader, RunSettings,
+    ValidationSummary, ViewSummary,
 };
 use vkao::scene::Scene;
+use vkao::settings::FrameSettings;
 use vkao::vk::{summarize, PassStats};
 use vkao::Method;
 
 use super::args::RenderArgs;
+use super::path::CameraPath;
 use super::view::{
     check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
     reference_settings, reference_stage, resolve_view, with_kernel_args,
@@ -28,7 +30,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let methods = Method::parse_list(&args.method)?;
     check_frames(args.frames)?;
     let scene = Scene::load(&args.view.scene)?;
-    let (settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
+    let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     let sampling = &args.sampling;
     let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);
     // The reference is ray-traced on the CPU; the frame computes the screen-space methods.
@@ -63,15 +65,49 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
     }
+    let path = match &args.path {
+        Some(text) => Some(CameraPath::parse(text, settings.camera.up)?),
+        None => None,
+    };
+    let start = settings.camera;
+    let mut path_frames = Vec::new();
     let started = std::time::Instant::now();
-    let mut result = frame.render()?;
-    let mut frame_times = vec![std::mem::take(&mut result.pass_times)];
-    bar.inc(1);
-    for _ in 1..args.frames {
-        result = frame.render()?;
-        frame_times.push(std::mem::take(&mut result.pass_times));
+    let mut frame_times = Vec::new();
+    let mut result = None;
+    for i in 0..args.frames {
+        if let Some(path) = &path {
+            settings.camera = path.camera(start, i);
+            frame.set_camera(settings.camera)?;
+        }
+        // Accumulation averages successive sample patterns; without it every frame is the
+        // same (the fixed pattern), for the timing medians.
+        if ao.temporal_frames > 0 {
+            frame.set_frame_index(i);
+        }
+        let mut rendered = frame.render()?;
+        let times = std::mem::take(&mut rendered.pass_times);
+        if path.is_some() {
+            let errors = match &reference_options {
+                Some(r) => {
+                    let reference = render_reference(&scene.mesh, &settings, ao.radius, r)?;
+                    frame_errors(&rendered, &reference, &settings)
+                }
+                None => Vec::new(),
+            };
+            let (eye, target) = (settings.camera.eye, settings.camera.target);
+            path_frames.push(PathFrame {
+                index: i,
+                eye: eye.to_array(),
+                target: target.to_array(),
+                gpu_ms: times.iter().map(|p| p.ms).sum(),
+                errors: ByMethod(errors),
+            });
+        }
+        frame_times.push(times);
+        result = Some(rendered);
         bar.inc(1);
     }
+    let result = result.context("no frame was rendered")?;
     bar.finish_and_clear();
     say!(
         "rendered {} frame{} in {:.2} s",
@@ -88,15 +124,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None => None,
     };
     let (w, h) = (settings.width, settings.height);
-    let errors: Vec<(Method, ErrorReport)> = match &reference {
-        Some(r) => result
-            .ao
-            .iter()
-            .map(|(m, values)| {
-                let report = compare(values, &r.k, &result.linear_depth, w as usize, h as usize);
-                (*m, report)
-            })
-            .collect(),
+    let errors = match &reference {
+        Some(r) => frame_errors(&result, r, &settings),
         None => Vec::new(),
     };
     let mut images: Vec<(&str, &[f32])> = result
@@ -154,6 +183,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         errors: ByMethod(errors.clone()),
         validation,
         memory: checked.memory,
+        path: args.path.clone().map(|path| PathReport {
+            path,
+            frames: path_frames,
+        }),
         warnings: checked.warnings,
     };
     // Last: the report, listing every file above with its size and checksum.
@@ -168,6 +201,25 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     drop(ctx);
     print_validation(validation_log);
     Ok(())
+}
+
+/// Each method's error in `result` against `reference`, over the view of `settings`.
+fn frame_errors(
+    result: &FrameResult,
+    reference: &ReferenceImage,
+    settings: &FrameSettings,
+) -> Vec<(Method, ErrorReport)> {
+    let (w, h) = (settings.width as usize, settings.height as usize);
+    result
+        .ao
+        .iter()
+        .map(|(m, values)| {
+            (
+                *m,
+                compare(values, &reference.k, &result.linear_depth, w, h),
+            )
+        })
+        .collect()
 }
 
 /// Every name a render can write besides report.json: an earlier run's files of these names

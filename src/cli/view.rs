@@ -153,6 +153,7 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     ao.max_radius_px = args.max_radius_px;
     ao.blur_radius = args.blur_radius;
     ao.normals = args.normals;
+    ao.temporal_frames = args.temporal;
     ao.tile = if args.direct_fetch {
         tile.direct()
     } else {

@@ -6,4 +6,5 @@ pub mod blur;
 pub mod linear_depth;
 pub mod output;
 pub mod prepass;
+pub mod temporal;
 pub mod tile;

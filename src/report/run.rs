@@ -271,11 +271,37 @@ pub struct RenderReport {
     pub validation: Option<ValidationSummary>,
     /// The frame's memory estimate and what the device reports, checked before the run.
     pub memory: MemorySummary,
+    /// The frames along `--path`, when one was given.
+    pub path: Option<PathReport>,
     /// What 32-bit floats could only approximately hold of this view
     /// ([`crate::precision::check`]); empty when nothing. (The report's last field,
     /// `outputs`, the files written with their sizes and checksums, is added by
     /// [`crate::output::OutputSet::finish`].)
     pub warnings: Vec<String>,
+}
+
+/// The frames of a render along a camera path.
+#[derive(Debug, Clone, Serialize)]
+pub struct PathReport {
+    /// The path as given (`orbit:DEGREES`, `dolly:DISTANCE`, `file:PATH`).
+    pub path: String,
+    /// Every frame, in order.
+    pub frames: Vec<PathFrame>,
+}
+
+/// One frame along a camera path.
+#[derive(Debug, Clone, Serialize)]
+pub struct PathFrame {
+    /// Its index (also its sample pattern's, with accumulation on).
+    pub index: u32,
+    /// The camera's eye.
+    pub eye: [f64; 3],
+    /// The camera's target.
+    pub target: [f64; 3],
+    /// The sum of its passes' GPU times.
+    pub gpu_ms: f64,
+    /// Each method's error against this frame's reference (empty without one).
+    pub errors: ByMethod<ErrorReport>,
 }
 
 impl ReferenceSummary {

@@ -1,0 +1,84 @@
+#version 460
+// Temporal accumulation: each pixel's AO of this frame averaged with its history, found by
+// reprojecting the pixel's view point into the previous frame's view. A pixel whose
+// reprojection leaves the screen, lands on background, or finds a depth there that does not
+// match its own (disocclusion) starts again from this frame alone; otherwise its count grows
+// by one up to max_frames and the new value weighs 1 / count, so a new pixel converges as
+// fast as a first frame and a settled one averages the last max_frames frames' worth.
+//
+// The history (RGBA32F, ping-ponged between two images by the chain) holds per pixel the
+// accumulated k_A, its count and the pixel's linear depth, which the next frame's
+// disocclusion test compares with.
+#include "ao_format.glsl"
+#include "view.glsl"
+
+layout(local_size_x = TEMPORAL_GROUP, local_size_y = TEMPORAL_GROUP) in;
+
+layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
+layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform image2D ao;
+layout(set = 0, binding = 2, rgba32f) uniform readonly image2D history_in;
+layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D history_out;
+
+layout(push_constant) uniform TemporalConstants {
+    // From this frame's view space to the previous frame's.
+    mat4 previous_from_current;
+    uvec2 extent;
+    vec2 proj_scale;
+    vec2 previous_proj_scale;
+    // The most frames a pixel averages.
+    float max_frames;
+    // 0: the history is not used (the first frame, or after a reset).
+    uint history_valid;
+    // The largest relative difference between the reprojected depth and the depth the
+    // history holds there for which it is the same surface.
+    float depth_tolerance;
+} pc;
+
+void main() {
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
+        return;
+    }
+    float depth = imageLoad(linear_depth, pixel).r;
+    float current = imageLoad(ao, pixel).r;
+    if (!(depth > 0.0)) {
+        // Background: nothing to accumulate.
+        imageStore(history_out, pixel, vec4(1.0, 0.0, 0.0, 0.0));
+        return;
+    }
+    vec2 extent = vec2(pc.extent);
+    vec3 view = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec3 previous = (pc.previous_from_current * vec4(view, 1.0)).xyz;
+    float previous_depth = -previous.z;
+    vec2 at = project_to_pixel(previous, extent, pc.previous_proj_scale);
+    bool on_screen = previous_depth > 0.0 && all(greaterThanEqual(at, vec2(0.0)))
+                  && all(lessThan(at, extent));
+    // Bilinear over the four history pixels around the point, each kept only if it holds
+    // the same surface (its depth matches where this pixel's point was, within the relative
+    // tolerance): nearest-pixel reads would shift the history by up to half a pixel every
+    // frame of a moving camera, a random walk that smears contact shadows.
+    vec2 corner = at - 0.5;
+    ivec2 base = ivec2(floor(corner));
+    vec2 f = corner - vec2(base);
+    float weight = 0.0;
+    float history_ao = 0.0;
+    float history_count = 1e9;
+    for (int t = 0; t < 4; ++t) {
+        ivec2 offset = ivec2(t & 1, t >> 1);
+        ivec2 tap = clamp(base + offset, ivec2(0), ivec2(pc.extent) - 1);
+        vec4 h = imageLoad(history_in, tap);
+        bool same = h.y >= 1.0 && h.z > 0.0
+                 && abs(h.z - previous_depth) <= pc.depth_tolerance * previous_depth;
+        float w = (offset.x == 1 ? f.x : 1.0 - f.x) * (offset.y == 1 ? f.y : 1.0 - f.y);
+        w = same ? w : 0.0;
+        weight += w;
+        history_ao += w * h.x;
+        history_count = same ? min(history_count, h.y) : history_count;
+    }
+    // Half the footprint must be the same surface, or the pixel starts again.
+    bool valid = pc.history_valid != 0u && on_screen && weight >= 0.5;
+    float count = valid ? min(history_count + 1.0, pc.max_frames) : 1.0;
+    float accumulated = valid ? mix(history_ao / weight, current, 1.0 / count) : current;
+    imageStore(history_out, pixel, vec4(accumulated, count, depth, 0.0));
+    imageStore(ao, pixel, ao_texel(accumulated));
+}

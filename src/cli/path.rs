@@ -1,0 +1,157 @@
+//! `--path`: a camera path for `vkao render --frames N`, frame 0 at the view's own camera.
+//!
+//! - `orbit:DEGREES`: each frame turns the eye by DEGREES about the target, around the
+//!   camera's up direction;
+//! - `dolly:DISTANCE`: each frame moves the eye DISTANCE world units towards the target
+//!   (negative: away), the target fixed;
+//! - `file:PATH`: one camera per line, `EX,EY,EZ TX,TY,TZ` (eye and target), the up of the
+//!   view; frames past the last line hold its camera.
+
+use anyhow::{bail, Context as _, Result};
+use glam::{DMat3, DVec3};
+use vkao::scene::Camera;
+
+/// A camera path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CameraPath {
+    /// Degrees per frame about the target.
+    Orbit(f64),
+    /// World units per frame towards the target.
+    Dolly(f64),
+    /// One camera per frame.
+    Cameras(Vec<Camera>),
+}
+
+impl CameraPath {
+    /// Parses `--path`, reading a file path as vkao reads every input (regular files only).
+    pub fn parse(text: &str, up: DVec3) -> Result<CameraPath> {
+        let number = |s: &str, what: &str| -> Result<f64> {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .with_context(|| {
+                    format!("invalid path: --path {what} takes a finite number, got `{s}`")
+                })
+        };
+        if let Some(rest) = text.strip_prefix("orbit:") {
+            return Ok(CameraPath::Orbit(number(rest, "orbit:DEGREES")?));
+        }
+        if let Some(rest) = text.strip_prefix("dolly:") {
+            return Ok(CameraPath::Dolly(number(rest, "dolly:DISTANCE")?));
+        }
+        if let Some(path) = text.strip_prefix("file:") {
+            let bytes =
+                vkao::input::read_regular(std::path::Path::new(path), 1 << 24).map_err(|e| {
+                    anyhow::anyhow!("invalid path: cannot read the camera file {path}: {e}")
+                })?;
+            let text = String::from_utf8(bytes)
+                .with_context(|| format!("invalid path: {path} is not UTF-8 text"))?;
+            let mut cameras = Vec::new();
+            for (i, line) in text.lines().enumerate() {
+                let line = line.trim();
+                if line.is_empty() || line.starts_with('#') {
+                    continue;
+                }
+                let parts: Vec<&str> = line.split_whitespace().collect();
+                let vector = |s: &str| -> Result<DVec3> {
+                    let c: Vec<f64> = s
+                        .split(',')
+                        .map(|v| number(v, "file: EX,EY,EZ TX,TY,TZ"))
+                        .collect::<Result<_>>()?;
+                    match c[..] {
+                        [x, y, z] => Ok(DVec3::new(x, y, z)),
+                        _ => bail!("invalid path: {path} line {}: expected X,Y,Z", i + 1),
+                    }
+                };
+                let [eye, target] = parts[..] else {
+                    bail!(
+                        "invalid path: {path} line {}: expected `EX,EY,EZ TX,TY,TZ`",
+                        i + 1
+                    );
+                };
+                let camera = Camera::new(vector(eye)?, vector(target)?, up);
+                camera
+                    .validate()
+                    .with_context(|| format!("invalid path: {path} line {}", i + 1))?;
+                cameras.push(camera);
+            }
+            if cameras.is_empty() {
+                bail!("invalid path: {path} holds no camera");
+            }
+            return Ok(CameraPath::Cameras(cameras));
+        }
+        bail!(
+            "invalid path: --path must be orbit:DEGREES, dolly:DISTANCE or file:PATH, got `{text}`"
+        )
+    }
+
+    /// The camera of frame `i` of a path starting at `start`.
+    pub fn camera(&self, start: Camera, i: u32) -> Camera {
+        let steps = f64::from(i);
+        match self {
+            CameraPath::Orbit(degrees) => {
+                let axis = start.up.normalize();
+                let turn = DMat3::from_axis_angle(axis, (degrees * steps).to_radians());
+                Camera::new(
+                    start.target + turn * (start.eye - start.target),
+                    start.target,
+                    start.up,
+                )
+            }
+            CameraPath::Dolly(distance) => {
+                let towards = (start.target - start.eye).normalize();
+                Camera::new(
+                    start.eye + towards * (distance * steps),
+                    start.target,
+                    start.up,
+                )
+            }
+            CameraPath::Cameras(cameras) => {
+                let last = cameras.len() - 1;
+                cameras[(i as usize).min(last)]
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn start() -> Camera {
+        Camera::new(DVec3::new(0.0, 1.0, 5.0), DVec3::ZERO, DVec3::Y)
+    }
+
+    #[test]
+    fn orbits_keep_the_distance_and_dollies_keep_the_direction() {
+        let orbit = CameraPath::parse("orbit:90", DVec3::Y).unwrap();
+        assert_eq!(orbit.camera(start(), 0), start());
+        let quarter = orbit.camera(start(), 1);
+        assert!(
+            (quarter.eye - DVec3::new(5.0, 1.0, 0.0)).length() < 1e-12,
+            "{quarter:?}"
+        );
+        let dolly = CameraPath::parse("dolly:0.5", DVec3::Y).unwrap();
+        let closer = dolly.camera(start(), 2);
+        let expected = start().eye + (start().target - start().eye).normalize();
+        assert!((closer.eye - expected).length() < 1e-12);
+        assert!(CameraPath::parse("spin:3", DVec3::Y).is_err());
+        assert!(CameraPath::parse("orbit:nan", DVec3::Y).is_err());
+    }
+
+    #[test]
+    fn camera_files_hold_their_last_camera() {
+        let dir = std::env::temp_dir().join(format!("vkao-path-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("cameras.txt");
+        std::fs::write(&file, "# eye target\n0,1,5 0,0,0\n1,1,5 0,0,0\n").unwrap();
+        let path = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap();
+        assert_eq!(path.camera(start(), 1).eye, DVec3::new(1.0, 1.0, 5.0));
+        assert_eq!(path.camera(start(), 7).eye, DVec3::new(1.0, 1.0, 5.0));
+        std::fs::write(&file, "0,1,5\n").unwrap();
+        let error = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap_err();
+        assert!(format!("{error:#}").contains("line 1"), "{error:#}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

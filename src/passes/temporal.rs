@@ -1,0 +1,205 @@
+//! Temporal accumulation (`glsl/temporal.comp`): each frame's AO averaged with the
+//! reprojected history of earlier frames, up to a number of frames per pixel, with a
+//! disocclusion test on depth; see the shader for the rules.
+//!
+//! One history per method: two RGBA32F images (accumulated k_A, its count, the pixel's
+//! linear depth) that the frames use in turn, one read and the other written, with a kernel
+//! bound each way. Its uses ([`TemporalPass::uses`]): linear depth read as
+//! [`Access::ComputeStorageRead`], the AO image read and written as
+//! [`Access::ComputeStorageReadWrite`], the previous history read and the next overwritten.
+
+use std::sync::Arc;
+
+use ash::vk;
+use glam::Mat4;
+
+use crate::error::Result;
+use crate::shader_constants::TEMPORAL_GROUP;
+use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ImageDesc, ResourceId};
+
+/// The format of the history images.
+pub const HISTORY_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+
+/// The default relative depth tolerance of the disocclusion test: a reprojected point within
+/// 2% of the depth the history holds is the same surface.
+pub const DEPTH_TOLERANCE: f32 = 0.02;
+
+/// Push constants of `glsl/temporal.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct TemporalConstants {
+    /// From this frame's view space to the previous frame's, column-major.
+    pub previous_from_current: [[f32; 4]; 4],
+    /// Image size.
+    pub extent: [u32; 2],
+    /// This frame's projection scales.
+    pub proj_scale: [f32; 2],
+    /// The previous frame's projection scales.
+    pub previous_proj_scale: [f32; 2],
+    /// The most frames a pixel averages.
+    pub max_frames: f32,
+    /// 0 to ignore the history (first frame, reset).
+    pub history_valid: u32,
+    /// Relative depth tolerance of the disocclusion test.
+    pub depth_tolerance: f32,
+}
+
+/// What one frame's accumulation needs to know about the camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraMotion {
+    /// From this frame's view space to the previous frame's (the identity for a still
+    /// camera).
+    pub previous_from_current: Mat4,
+    /// The previous frame's projection scales (this frame's, if the projection is the same).
+    pub previous_proj_scale: [f32; 2],
+}
+
+/// One method's history and the accumulation kernels bound to it.
+pub struct TemporalPass {
+    // The kernels hold descriptors of the images: declared first, dropped first.
+    /// `kernels[p]` reads `history[p]` and writes `history[1 - p]`.
+    kernels: [ComputeKernel; 2],
+    history: [Image; 2],
+    /// Whether each history image has been written (and so is in GENERAL layout).
+    written: [bool; 2],
+    orthographic: bool,
+}
+
+/// The tracker ids of one frame's accumulation.
+#[derive(Debug, Clone, Copy)]
+pub struct TemporalImages {
+    /// Linear depth.
+    pub linear_depth: ResourceId,
+    /// The AO image, accumulated in place.
+    pub ao: ResourceId,
+    /// The history read this frame.
+    pub history_in: ResourceId,
+    /// The history written this frame.
+    pub history_out: ResourceId,
+}
+
+impl TemporalPass {
+    /// The history images of `extent` and the kernels for `(linear depth, AO)` views, for an
+    /// orthographic projection if `orthographic`.
+    pub fn new(
+        ctx: &Arc<Context>,
+        extent: vk::Extent2D,
+        (linear_depth, ao): (vk::ImageView, vk::ImageView),
+        orthographic: bool,
+    ) -> Result<TemporalPass> {
+        let history_image = |name| {
+            Image::new(
+                ctx,
+                name,
+                ImageDesc {
+                    extent,
+                    format: HISTORY_FORMAT,
+                    usage: vk::ImageUsageFlags::STORAGE,
+                    aspect: vk::ImageAspectFlags::COLOR,
+                },
+            )
+        };
+        let history = [
+            history_image("ao history 0")?,
+            history_image("ao history 1")?,
+        ];
+        let kernel = |from: usize| -> Result<ComputeKernel> {
+            let kernel = ComputeKernel::new(
+                ctx,
+                shaders::TEMPORAL_COMP,
+                &[Binding::StorageImage; 4],
+                std::mem::size_of::<TemporalConstants>() as u32,
+                &[(
+                    crate::shader_constants::SPEC_ORTHOGRAPHIC,
+                    u32::from(orthographic),
+                )],
+            )?;
+            let views = [linear_depth, ao, history[from].view, history[1 - from].view];
+            // SAFETY: the set is new and unused; the history images live as long as the
+            // pass, which its owner drops before the other images.
+            unsafe { kernel.bind_images(&views) };
+            Ok(kernel)
+        };
+        Ok(TemporalPass {
+            kernels: [kernel(0)?, kernel(1)?],
+            history,
+            written: [false; 2],
+            orthographic,
+        })
+    }
+
+    /// Whether the kernels are specialised for an orthographic projection.
+    pub fn orthographic(&self) -> bool {
+        self.orthographic
+    }
+
+    /// Tracks the frame's two history images: `parity` is the one read this frame.
+    pub fn track(&self, tracker: &mut BarrierTracker, parity: usize) -> (ResourceId, ResourceId) {
+        // An image written by an earlier frame's accumulation (in an earlier command buffer:
+        // the owner's contract has it finished, and its barrier here waits for it in
+        // submission order) was last a storage write; one never written is undefined.
+        let last = |i: usize| {
+            if self.written[i] {
+                Access::ComputeStorageWrite
+            } else {
+                Access::Nothing
+            }
+        };
+        let read = self.history[parity].track(tracker, "ao history", last(parity));
+        let write = self.history[1 - parity].track(tracker, "ao history", last(1 - parity));
+        (read, write)
+    }
+
+    /// Records that history image `i` has been written (by a frame just recorded).
+    pub fn mark_written(&mut self, i: usize) {
+        self.written[i] = true;
+    }
+
+    /// How one frame's accumulation uses its images.
+    pub fn uses(images: &TemporalImages) -> [Use; 4] {
+        [
+            Use::keep(images.linear_depth, Access::ComputeStorageRead),
+            Use::keep(images.ao, Access::ComputeStorageReadWrite),
+            Use::keep(images.history_in, Access::ComputeStorageRead),
+            Use::overwrite(images.history_out, Access::ComputeStorageWrite),
+        ]
+    }
+
+    /// Records the accumulation reading history `parity` after checking [`Self::uses`].
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the ids track this pass's images and the views it
+    /// was bound to, of `constants.extent`.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        images: &TemporalImages,
+        parity: usize,
+        constants: &TemporalConstants,
+    ) -> Result<()> {
+        check(tracker, &Self::uses(images))?;
+        let extent = vk::Extent2D {
+            width: constants.extent[0],
+            height: constants.extent[1],
+        };
+        // SAFETY: per the function's contract; the accesses were checked above.
+        unsafe {
+            self.kernels[parity].dispatch(cmd, constants, group_count(extent, TEMPORAL_GROUP))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn push_constants_are_the_shader_block() {
+        assert_eq!(std::mem::size_of::<TemporalConstants>(), 100);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, extent), 64);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, depth_tolerance), 96);
+    }
+}

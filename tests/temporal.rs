@@ -1,0 +1,221 @@
+//! Temporal accumulation on lavapipe with validation on: an open plane stays exactly 1 under
+//! it, a camera cut resets it to a fresh object's first frame, a camera that moved and then
+//! held still settles to what a still camera accumulates there, and a still camera's
+//! accumulation of gtao medium with the per-frame pattern approaches gtao at 32 x 32.
+
+use glam::DVec3;
+use vkao::frame::{AoSettings, Frame};
+use vkao::preset::HorizonSteps;
+use vkao::scene::{Camera, Scene};
+use vkao::settings::FrameSettings;
+use vkao::vk::{Context, ContextOptions};
+use vkao::Method;
+
+fn context() -> std::sync::Arc<Context> {
+    Context::new(&ContextOptions {
+        device_filter: std::env::var("VKAO_DEVICE").ok(),
+        validate: true,
+        echo_validation: true,
+    })
+    .unwrap()
+}
+
+fn assert_silent(ctx: &Context) {
+    let log = ctx.validation().unwrap();
+    assert_eq!(
+        (log.warnings(), log.errors()),
+        (0, 0),
+        "{:#?}",
+        log.messages()
+    );
+}
+
+/// Renders frames 0 to `count - 1` (each with its own sample pattern) and returns the last.
+fn accumulate(frame: &mut Frame, first: u32, count: u32) -> Vec<f32> {
+    let mut last = Vec::new();
+    for i in first..first + count {
+        frame.set_frame_index(i);
+        last = frame.render().unwrap().ao[0].1.clone();
+    }
+    last
+}
+
+fn mean_abs_difference(a: &[f32], b: &[f32]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| f64::from((x - y).abs()))
+        .sum::<f64>()
+        / a.len() as f64
+}
+
+#[test]
+fn an_open_plane_stays_exactly_one_under_accumulation() {
+    let ctx = context();
+    let scene = Scene::load("builtin:plane").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(48, 32, view.camera, view.projection);
+    for method in [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao] {
+        let ao = AoSettings {
+            methods: vec![method],
+            radius: view.radius,
+            temporal_frames: 16,
+            ..AoSettings::default()
+        };
+        let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao).unwrap();
+        for i in 0..20 {
+            frame.set_frame_index(i);
+            let result = frame.render().unwrap();
+            let darkest = result.ao[0].1.iter().copied().fold(1.0f32, f32::min);
+            assert_eq!(darkest, 1.0, "{method:?} frame {i}");
+            let passes: Vec<String> = result
+                .pass_times
+                .iter()
+                .map(|p| p.pass.to_string())
+                .collect();
+            assert!(
+                passes.contains(&format!("{}.temporal", method.name())),
+                "{passes:?}"
+            );
+        }
+    }
+    assert_silent(&ctx);
+}
+
+#[test]
+fn a_camera_cut_resets_to_a_fresh_objects_first_frame() {
+    let ctx = context();
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(48, 32, view.camera, view.projection);
+    let ao = AoSettings {
+        methods: vec![Method::Gtao],
+        radius: view.radius,
+        temporal_frames: 16,
+        ..AoSettings::default()
+    };
+    let mut live = Frame::new(&ctx, &scene.mesh, settings, ao.clone()).unwrap();
+    let settled = accumulate(&mut live, 0, 6);
+    // The cut: the same eye, looking elsewhere.
+    let camera = view.camera;
+    let cut = Camera::new(
+        camera.eye,
+        camera.target + DVec3::new(1.5, -0.5, 0.0),
+        camera.up,
+    );
+    live.set_camera(cut).unwrap();
+    live.reset_history();
+    live.set_frame_index(6);
+    let after_cut = live.render().unwrap().ao[0].1.clone();
+    let fresh_settings = FrameSettings {
+        camera: cut,
+        ..settings
+    };
+    let mut fresh = Frame::new(&ctx, &scene.mesh, fresh_settings, ao).unwrap();
+    fresh.set_frame_index(6);
+    assert_eq!(after_cut, fresh.render().unwrap().ao[0].1);
+    assert_ne!(after_cut, settled);
+    assert_silent(&ctx);
+}
+
+#[test]
+fn a_camera_that_moved_then_held_still_settles_to_the_still_cameras_result() {
+    let ctx = context();
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(64, 40, view.camera, view.projection);
+    let ao = AoSettings {
+        methods: vec![Method::Gtao],
+        radius: view.radius,
+        temporal_frames: 16,
+        ..AoSettings::default()
+    };
+    // An orbit of 1 degree a frame around the target for 8 frames, then 24 still frames.
+    let orbit = |degrees: f64| {
+        let c = view.camera;
+        let arm = c.eye - c.target;
+        let (s, co) = degrees.to_radians().sin_cos();
+        let eye = c.target + DVec3::new(arm.x * co - arm.z * s, arm.y, arm.x * s + arm.z * co);
+        Camera::new(eye, c.target, c.up)
+    };
+    let mut moving = Frame::new(&ctx, &scene.mesh, settings, ao.clone()).unwrap();
+    for i in 0..8 {
+        moving.set_camera(orbit(f64::from(i))).unwrap();
+        moving.set_frame_index(i);
+        let values = moving.render().unwrap().ao.remove(0).1;
+        assert!(
+            values
+                .iter()
+                .all(|k| k.is_finite() && (0.0..=1.0).contains(k)),
+            "frame {i}"
+        );
+    }
+    let moved = accumulate(&mut moving, 8, 24);
+    let final_pose = FrameSettings {
+        camera: orbit(7.0),
+        ..settings
+    };
+    let mut still = Frame::new(&ctx, &scene.mesh, final_pose, ao).unwrap();
+    let held = accumulate(&mut still, 8, 24);
+    let difference = mean_abs_difference(&moved, &held);
+    // The history of the moving frames is reprojected AO of the same surfaces: what is left
+    // of it after 24 still frames moves the image by little.
+    assert!(difference < 0.004, "mean difference {difference}");
+    assert_silent(&ctx);
+}
+
+#[test]
+fn sixteen_accumulated_frames_of_gtao_medium_approach_gtao_at_32_by_32() {
+    let ctx = context();
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(64, 40, view.camera, view.projection);
+    let medium = AoSettings {
+        methods: vec![Method::Gtao],
+        radius: view.radius,
+        // Without the blur, which hides the per-frame noise accumulation averages.
+        blur_radius: 0,
+        ..AoSettings::default()
+    };
+    let converged = Frame::new(
+        &ctx,
+        &scene.mesh,
+        settings,
+        AoSettings {
+            gtao: HorizonSteps::new(32, 32),
+            ..medium.clone()
+        },
+    )
+    .unwrap()
+    .render()
+    .unwrap()
+    .ao[0]
+        .1
+        .clone();
+    let one_frame = Frame::new(&ctx, &scene.mesh, settings, medium.clone())
+        .unwrap()
+        .render()
+        .unwrap()
+        .ao[0]
+        .1
+        .clone();
+    let mut temporal = Frame::new(
+        &ctx,
+        &scene.mesh,
+        settings,
+        AoSettings {
+            temporal_frames: 16,
+            ..medium
+        },
+    )
+    .unwrap();
+    let accumulated = accumulate(&mut temporal, 0, 16);
+    let (single, sixteen) = (
+        mean_abs_difference(&one_frame, &converged),
+        mean_abs_difference(&accumulated, &converged),
+    );
+    println!("mean |gtao - gtao 32x32|: one frame {single:.5}, sixteen accumulated {sixteen:.5}");
+    // Measured: 0.0386 for one frame, 0.0070 for sixteen (the rest is the difference between
+    // one slice of 8 steps a frame and 32 x 32, not noise).
+    assert!(sixteen < single * 0.25, "{sixteen} against {single}");
+    assert_silent(&ctx);
+}
