@@ -3,7 +3,8 @@
  *
  * The C interface to vkao's engine API (the Rust module `vkao::engine`), built by the
  * `vkao-capi` crate as a static library (libvkao_c.a) and a shared one (libvkao_c.so).
- * Link the static library with -lvulkan -lpthread -ldl -lm.
+ * Link the static library (built with `cargo build -p vkao-capi`) with -lvulkan -lpthread
+ * -ldl -lm, or the shared one with -lvkao_c.
  *
  *   vkao_context_create(...)        once, on the host's instance and device
  *   vkao_ao_create(ctx, &desc, &ao) once per size: binds the host's images

@@ -1,5 +1,5 @@
 //! The C API from C: `examples/c/depth_ao.c`, built here with the system C compiler against
-//! libvkao_c.a, creates its own instance (validation and synchronization validation on) and
+//! libvkao_c, creates its own instance (validation and synchronization validation on) and
 //! device, uploads a depth buffer and records vkao's gtao into its own command buffer. Its
 //! AO must be vkao's own frame of the same depth, bit for bit, with no validation message.
 //! The header also compiles as C11 and C++17 with every warning an error, and its
@@ -22,13 +22,13 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-/// The folder of this build's libvkao_c.a (the test runs from `target/<profile>/deps`).
+/// The folder of this build's libvkao_c (the test runs from `target/<profile>/deps`).
 fn library_dir() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
     assert!(
-        dir.join("libvkao_c.a").is_file(),
-        "no libvkao_c.a in {dir:?}"
+        dir.join("libvkao_c.so").is_file(),
+        "no libvkao_c.so in {dir:?}"
     );
     dir
 }
@@ -40,7 +40,10 @@ fn scratch(tag: &str) -> PathBuf {
     dir
 }
 
-/// Compiles C (or C++) sources with `flags`, linking the static library; returns the binary.
+/// Compiles C (or C++) sources with `flags`, linking the shared library (which brings its
+/// own dependencies: under `cargo test` at the workspace root, Cargo builds vkao for both
+/// packages with the root's default features, so the static library also holds the lab's
+/// code, which needs Embree); returns the binary.
 fn compile(compiler: &str, flags: &[&str], sources: &[PathBuf], out: &Path) -> PathBuf {
     let mut command = Command::new(compiler);
     command
@@ -48,8 +51,10 @@ fn compile(compiler: &str, flags: &[&str], sources: &[PathBuf], out: &Path) -> P
         .args(["-Wall", "-Wextra", "-Werror", "-I"])
         .arg(root().join("include"))
         .args(sources)
-        .arg(library_dir().join("libvkao_c.a"))
-        .args(["-lvulkan", "-lpthread", "-ldl", "-lm", "-o"])
+        .arg("-L")
+        .arg(library_dir())
+        .arg(format!("-Wl,-rpath,{}", library_dir().display()))
+        .args(["-lvkao_c", "-lvulkan", "-lm", "-o"])
         .arg(out);
     let output = command.output().expect("the system C compiler runs");
     assert!(
