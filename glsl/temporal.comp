@@ -6,9 +6,10 @@
 // by one up to max_frames and the new value weighs 1 / count, so a new pixel converges as
 // fast as a first frame and a settled one averages the last max_frames frames' worth.
 //
-// The history (RGBA32F, ping-ponged between two images by the chain) holds per pixel the
-// accumulated k_A, its count and the pixel's linear depth, which the next frame's
-// disocclusion test compares with.
+// The history (a vec4 a pixel in a storage buffer, ping-ponged between two buffers by the
+// chain) holds per pixel the accumulated k_A, its count and the pixel's linear depth, which
+// the next frame's disocclusion test compares with. Buffers rather than RGBA32F images: on
+// lavapipe one RGBA32F image store costs more than the rest of the pass.
 #include "ao_format.glsl"
 #include "view.glsl"
 
@@ -16,8 +17,12 @@ layout(local_size_x = TEMPORAL_GROUP, local_size_y = TEMPORAL_GROUP) in;
 
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform image2D ao;
-layout(set = 0, binding = 2, rgba32f) uniform readonly image2D history_in;
-layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D history_out;
+layout(std430, set = 0, binding = 2) readonly buffer HistoryIn {
+    vec4 history_in[];
+};
+layout(std430, set = 0, binding = 3) writeonly buffer HistoryOut {
+    vec4 history_out[];
+};
 
 layout(push_constant) uniform TemporalConstants {
     // From this frame's view space to the previous frame's.
@@ -39,11 +44,12 @@ void main() {
     if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return;
     }
+    uint index = uint(pixel.y) * pc.extent.x + uint(pixel.x);
     float depth = imageLoad(linear_depth, pixel).r;
     float current = imageLoad(ao, pixel).r;
     if (!(depth > 0.0)) {
         // Background: nothing to accumulate.
-        imageStore(history_out, pixel, vec4(1.0, 0.0, 0.0, 0.0));
+        history_out[index] = vec4(1.0, 0.0, 0.0, 0.0);
         return;
     }
     vec2 extent = vec2(pc.extent);
@@ -66,7 +72,7 @@ void main() {
     for (int t = 0; t < 4; ++t) {
         ivec2 offset = ivec2(t & 1, t >> 1);
         ivec2 tap = clamp(base + offset, ivec2(0), ivec2(pc.extent) - 1);
-        vec4 h = imageLoad(history_in, tap);
+        vec4 h = history_in[tap.y * int(pc.extent.x) + tap.x];
         bool same = h.y >= 1.0 && h.z > 0.0
                  && abs(h.z - previous_depth) <= pc.depth_tolerance * previous_depth;
         float w = (offset.x == 1 ? f.x : 1.0 - f.x) * (offset.y == 1 ? f.y : 1.0 - f.y);
@@ -79,6 +85,6 @@ void main() {
     bool valid = pc.history_valid != 0u && on_screen && weight >= 0.5;
     float count = valid ? min(history_count + 1.0, pc.max_frames) : 1.0;
     float accumulated = valid ? mix(history_ao / weight, current, 1.0 / count) : current;
-    imageStore(history_out, pixel, vec4(accumulated, count, depth, 0.0));
+    history_out[index] = vec4(accumulated, count, depth, 0.0);
     imageStore(ao, pixel, ao_texel(accumulated));
 }

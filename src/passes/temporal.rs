@@ -2,25 +2,28 @@
 //! reprojected history of earlier frames, up to a number of frames per pixel, with a
 //! disocclusion test on depth; see the shader for the rules.
 //!
-//! One history per method: two RGBA32F images (accumulated k_A, its count, the pixel's
-//! linear depth) that the frames use in turn, one read and the other written, with a kernel
-//! bound each way. Its uses ([`TemporalPass::uses`]): linear depth read as
+//! One history per method: two storage buffers of a vec4 a pixel (accumulated k_A, its
+//! count, the pixel's linear depth) that the frames use in turn, one read and the other
+//! written, with a kernel bound each way. Its uses ([`TemporalPass::uses`]): linear depth read as
 //! [`Access::ComputeStorageRead`], the AO image read and written as
-//! [`Access::ComputeStorageReadWrite`], the previous history read and the next overwritten.
+//! [`Access::ComputeStorageReadWrite`], the previous history read and the next overwritten
+//! (buffers: the layout is no matter).
 
 use std::sync::Arc;
 
 use ash::vk;
 use glam::Mat4;
+use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
 use crate::shader_constants::TEMPORAL_GROUP;
+use crate::vk::pipeline::Bound;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, Image, ImageDesc, ResourceId};
+use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, ResourceId};
 
-/// The format of the history images.
-pub const HISTORY_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// Bytes of history a pixel: a vec4.
+const HISTORY_TEXEL_BYTES: u64 = 16;
 
 /// The default relative depth tolerance of the disocclusion test: a reprojected point within
 /// 2% of the depth the history holds is the same surface.
@@ -61,8 +64,8 @@ pub struct TemporalPass {
     // The kernels hold descriptors of the images: declared first, dropped first.
     /// `kernels[p]` reads `history[p]` and writes `history[1 - p]`.
     kernels: [ComputeKernel; 2],
-    history: [Image; 2],
-    /// Whether each history image has been written (and so is in GENERAL layout).
+    history: [Buffer; 2],
+    /// Whether each history buffer has been written.
     written: [bool; 2],
     orthographic: bool,
 }
@@ -81,7 +84,7 @@ pub struct TemporalImages {
 }
 
 impl TemporalPass {
-    /// The history images of `extent` and the kernels for `(linear depth, AO)` views, for an
+    /// The history buffers for `extent` and the kernels for `(linear depth, AO)` views, for an
     /// orthographic projection if `orthographic`.
     pub fn new(
         ctx: &Arc<Context>,
@@ -89,37 +92,45 @@ impl TemporalPass {
         (linear_depth, ao): (vk::ImageView, vk::ImageView),
         orthographic: bool,
     ) -> Result<TemporalPass> {
-        let history_image = |name| {
-            Image::new(
+        let bytes = u64::from(extent.width) * u64::from(extent.height) * HISTORY_TEXEL_BYTES;
+        let history_buffer = |name| {
+            Buffer::new(
                 ctx,
                 name,
-                ImageDesc {
-                    extent,
-                    format: HISTORY_FORMAT,
-                    usage: vk::ImageUsageFlags::STORAGE,
-                    aspect: vk::ImageAspectFlags::COLOR,
-                },
+                bytes,
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                MemoryLocation::GpuOnly,
             )
         };
         let history = [
-            history_image("ao history 0")?,
-            history_image("ao history 1")?,
+            history_buffer("ao history 0")?,
+            history_buffer("ao history 1")?,
         ];
         let kernel = |from: usize| -> Result<ComputeKernel> {
             let kernel = ComputeKernel::new(
                 ctx,
                 shaders::TEMPORAL_COMP,
-                &[Binding::StorageImage; 4],
+                &[
+                    Binding::StorageImage,
+                    Binding::StorageImage,
+                    Binding::StorageBuffer,
+                    Binding::StorageBuffer,
+                ],
                 std::mem::size_of::<TemporalConstants>() as u32,
                 &[(
                     crate::shader_constants::SPEC_ORTHOGRAPHIC,
                     u32::from(orthographic),
                 )],
             )?;
-            let views = [linear_depth, ao, history[from].view, history[1 - from].view];
-            // SAFETY: the set is new and unused; the history images live as long as the
-            // pass, which its owner drops before the other images.
-            unsafe { kernel.bind_images(&views) };
+            let bound = [
+                Bound::Image(linear_depth),
+                Bound::Image(ao),
+                Bound::Buffer(history[from].raw),
+                Bound::Buffer(history[1 - from].raw),
+            ];
+            // SAFETY: the set is new and unused; the history buffers live as long as the
+            // pass, which its owner drops before the images.
+            unsafe { kernel.bind(&bound) };
             Ok(kernel)
         };
         Ok(TemporalPass {
@@ -135,11 +146,11 @@ impl TemporalPass {
         self.orthographic
     }
 
-    /// Tracks the frame's two history images: `parity` is the one read this frame.
+    /// Tracks the frame's two history buffers: `parity` is the one read this frame.
     pub fn track(&self, tracker: &mut BarrierTracker, parity: usize) -> (ResourceId, ResourceId) {
-        // An image written by an earlier frame's accumulation (in an earlier command buffer:
+        // A buffer written by an earlier frame's accumulation (in an earlier command buffer:
         // the owner's contract has it finished, and its barrier here waits for it in
-        // submission order) was last a storage write; one never written is undefined.
+        // submission order) was last a storage write; one never written has no access.
         let last = |i: usize| {
             if self.written[i] {
                 Access::ComputeStorageWrite
@@ -147,12 +158,13 @@ impl TemporalPass {
                 Access::Nothing
             }
         };
-        let read = self.history[parity].track(tracker, "ao history", last(parity));
-        let write = self.history[1 - parity].track(tracker, "ao history", last(1 - parity));
+        let read = tracker.track_buffer("ao history", self.history[parity].raw, last(parity));
+        let next = last(1 - parity);
+        let write = tracker.track_buffer("ao history", self.history[1 - parity].raw, next);
         (read, write)
     }
 
-    /// Records that history image `i` has been written (by a frame just recorded).
+    /// Records that history buffer `i` has been written (by a frame just recorded).
     pub fn mark_written(&mut self, i: usize) {
         self.written[i] = true;
     }

@@ -50,6 +50,8 @@ pub enum Binding {
     SampledImage,
     /// A storage image, read or written with `imageLoad` / `imageStore`.
     StorageImage,
+    /// A storage buffer (std430), read or written as an array.
+    StorageBuffer,
 }
 
 impl Binding {
@@ -57,8 +59,18 @@ impl Binding {
         match self {
             Binding::SampledImage => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
             Binding::StorageImage => vk::DescriptorType::STORAGE_IMAGE,
+            Binding::StorageBuffer => vk::DescriptorType::STORAGE_BUFFER,
         }
     }
+}
+
+/// What one binding points at.
+#[derive(Debug, Clone, Copy)]
+pub enum Bound {
+    /// An image view (for the image bindings).
+    Image(vk::ImageView),
+    /// A whole buffer (for [`Binding::StorageBuffer`]).
+    Buffer(vk::Buffer),
 }
 
 /// A compute pipeline with its own descriptor set (one set, updated when inputs change) and
@@ -215,20 +227,42 @@ impl ComputeKernel {
     /// The kernel's descriptor set is not in use by pending GPU work, and the views are alive
     /// for as long as work using them is recorded.
     pub unsafe fn bind_images(&self, views: &[vk::ImageView]) {
-        let infos: Vec<[vk::DescriptorImageInfo; 1]> = self
+        let bound: Vec<Bound> = views.iter().map(|&v| Bound::Image(v)).collect();
+        // SAFETY: per the function's contract.
+        unsafe { self.bind(&bound) };
+    }
+
+    /// Points binding `i` at `resources[i]` (an image in the layout its [`Binding`] implies,
+    /// or a whole buffer).
+    ///
+    /// # Safety
+    /// As [`Self::bind_images`]; each resource is of its binding's kind.
+    pub unsafe fn bind(&self, resources: &[Bound]) {
+        let image_info = |binding: &Binding, view| {
+            let (layout, sampler) = match binding {
+                Binding::SampledImage => (self.sampled_layout(), self.sampler),
+                _ => (vk::ImageLayout::GENERAL, vk::Sampler::null()),
+            };
+            [vk::DescriptorImageInfo {
+                sampler,
+                image_view: view,
+                image_layout: layout,
+            }]
+        };
+        let infos: Vec<_> = self
             .bindings
             .iter()
-            .zip(views)
-            .map(|(binding, &view)| {
-                let (layout, sampler) = match binding {
-                    Binding::SampledImage => (self.sampled_layout(), self.sampler),
-                    Binding::StorageImage => (vk::ImageLayout::GENERAL, vk::Sampler::null()),
-                };
-                [vk::DescriptorImageInfo {
-                    sampler,
-                    image_view: view,
-                    image_layout: layout,
-                }]
+            .zip(resources)
+            .map(|(binding, resource)| match *resource {
+                Bound::Image(view) => (Some(image_info(binding, view)), None),
+                Bound::Buffer(buffer) => (
+                    None,
+                    Some([vk::DescriptorBufferInfo {
+                        buffer,
+                        offset: 0,
+                        range: vk::WHOLE_SIZE,
+                    }]),
+                ),
             })
             .collect();
         let writes: Vec<_> = self
@@ -236,12 +270,16 @@ impl ComputeKernel {
             .iter()
             .zip(&infos)
             .enumerate()
-            .map(|(i, (binding, info))| {
-                vk::WriteDescriptorSet::default()
+            .map(|(i, (binding, (image, buffer)))| {
+                let write = vk::WriteDescriptorSet::default()
                     .dst_set(self.set)
                     .dst_binding(i as u32)
-                    .descriptor_type(binding.descriptor_type())
-                    .image_info(info)
+                    .descriptor_type(binding.descriptor_type());
+                match (image, buffer) {
+                    (Some(image), _) => write.image_info(image),
+                    (_, Some(buffer)) => write.buffer_info(buffer),
+                    _ => write,
+                }
             })
             .collect();
         // SAFETY: per the function's contract.
