@@ -83,7 +83,12 @@ void main() {
     }
     // Half the footprint must be the same surface, or the pixel starts again.
     bool valid = pc.history_valid != 0u && on_screen && weight >= 0.5;
-    float count = valid ? min(history_count + 1.0, pc.max_frames) : 1.0;
+    // Each frame's bilinear read blurs the history a little where the camera moves: a pixel
+    // that moved by v pixels keeps at most max_frames / (1 + |v|) frames, so a still pixel
+    // averages all of them and a fast-moving one stays sharp.
+    float moved = length(at - (vec2(pixel) + 0.5));
+    float most = max(2.0, pc.max_frames / (1.0 + moved));
+    float count = valid ? min(history_count + 1.0, most) : 1.0;
     float accumulated = valid ? mix(history_ao / weight, current, 1.0 / count) : current;
     history_out[index] = vec4(accumulated, count, depth, 0.0);
     imageStore(ao, pixel, ao_texel(accumulated));
