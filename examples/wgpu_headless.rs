@@ -385,6 +385,7 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
         },
         output: OutputWrite::Store,
         normals: None,
+        motion_vectors: None,
     };
     // SAFETY: the images are wgpu's, alive until after the EngineAo is dropped.
     let ao = unsafe { EngineAo::new(&ctx, config, depth_image, &[ao_image])? };
@@ -399,6 +400,7 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
         output_state: written,
         output_final: written,
         previous_from_current: glam::Mat4::IDENTITY,
+        motion_vectors: None,
         normals: None,
     };
     // SAFETY: nothing else submits to the queue meanwhile; the states are wgpu's.

@@ -24,12 +24,20 @@ layout(std430, set = 0, binding = 3) writeonly buffer HistoryOut {
     vec4 history_out[];
 };
 
+#ifdef VKAO_MOTION_VECTORS
+// The host's motion vectors: where each pixel's surface was in the previous frame, as an
+// offset that motion_scale turns into pixels (previous = pixel centre + offset * scale).
+layout(set = 0, binding = 4) uniform sampler2D motion_vectors;
+#endif
+
 layout(push_constant) uniform TemporalConstants {
     // From this frame's view space to the previous frame's.
     mat4 previous_from_current;
     uvec2 extent;
     vec2 proj_scale;
     vec2 previous_proj_scale;
+    // With motion vectors: what turns a texel's xy into pixels.
+    vec2 motion_scale;
     // The most frames a pixel averages.
     float max_frames;
     // 0: the history is not used (the first frame, or after a reset).
@@ -53,10 +61,17 @@ void main() {
         return;
     }
     vec2 extent = vec2(pc.extent);
+#ifdef VKAO_MOTION_VECTORS
+    // Where the host says the surface was; its depth then is taken as now (the tolerance
+    // covers what a frame's motion changes it by).
+    vec2 at = vec2(pixel) + 0.5 + texelFetch(motion_vectors, pixel, 0).xy * pc.motion_scale;
+    float previous_depth = depth;
+#else
     vec3 view = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     vec3 previous = (pc.previous_from_current * vec4(view, 1.0)).xyz;
     float previous_depth = -previous.z;
     vec2 at = project_to_pixel(previous, extent, pc.previous_proj_scale);
+#endif
     bool on_screen = previous_depth > 0.0 && all(greaterThanEqual(at, vec2(0.0)))
                   && all(lessThan(at, extent));
     // Bilinear over the four history pixels around the point, each kept only if it holds

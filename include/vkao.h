@@ -177,6 +177,9 @@ typedef struct VkaoAoDesc {
     const VkaoImage *normals;
     /* A VkaoNormalEncoding, read when `normals` is not NULL. */
     uint32_t normal_encoding;
+    /* Optional (NULL): motion vectors the size of the depth (SAMPLED usage; float or SNORM
+     * RG): temporal accumulation reprojects through them instead of the camera's motion. */
+    const VkaoImage *motion_vectors;
 } VkaoAoDesc;
 
 /* Creates the passes and images for `desc`, binding the host's views (checked: formats,
@@ -206,6 +209,12 @@ typedef struct VkaoFrameInput {
     /* With temporal accumulation: from this frame's view space to the previous frame's,
      * column-major 4 x 4 (previous_view * inverse(view); the identity for a still camera). */
     float previous_from_current[16];
+    /* Optional (NULL): the motion vectors' state on entry and exit; required when the
+     * object has motion vectors. */
+    const VkaoState *motion_vectors_state;
+    /* What turns a motion vector texel's xy into the offset in pixels from a pixel to where
+     * its surface was in the previous frame. */
+    float motion_scale[2];
 } VkaoFrameInput;
 
 /* Records the frame into `cmd` (recording, outside a render pass, on the context's queue

@@ -68,6 +68,9 @@ pub struct ChainDesc<'a> {
     /// A normal image the size of the depth image, for settings with
     /// [`NormalSource::Given`] (sampled; the owner tracks it in [`ChainInputs`]).
     pub normals: Option<NormalImage>,
+    /// Motion vectors the size of the depth image (sampled), through which temporal
+    /// accumulation reprojects instead of the camera's motion.
+    pub motion_vectors: Option<vk::ImageView>,
 }
 
 /// A normal image the chain's kernels can read.
@@ -86,6 +89,8 @@ pub struct ChainInputs {
     pub depth: ResourceId,
     /// The normal image of [`ChainDesc::normals`], if there is one.
     pub normals: Option<ResourceId>,
+    /// The motion vectors of [`ChainDesc::motion_vectors`], if there are some.
+    pub motion_vectors: Option<ResourceId>,
 }
 
 /// What changes from frame to frame.
@@ -163,6 +168,7 @@ struct AoStage {
     raw: Image,
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
+    motion_vectors: Option<vk::ImageView>,
 }
 
 /// The passes and intermediates of AO for one depth image.
@@ -176,6 +182,7 @@ pub struct AoChain {
     /// What the kernels read: the linearisation's image, or the linear input.
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
+    motion_vectors: Option<vk::ImageView>,
     settings: AoSettings,
     /// The projection the kernels are prepared for ([`Self::set_projection`]).
     orthographic: bool,
@@ -213,7 +220,7 @@ impl AoStage {
         ctx: &Arc<Context>,
         extent: vk::Extent2D,
         linear_view: vk::ImageView,
-        normals: Option<NormalImage>,
+        (normals, motion_vectors): (Option<NormalImage>, Option<vk::ImageView>),
     ) -> Result<Self> {
         // The owner copies each result out of it.
         let raw = storage_image(ctx, "ao", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
@@ -225,6 +232,7 @@ impl AoStage {
             raw,
             linear_view,
             normals,
+            motion_vectors,
         })
     }
 
@@ -274,7 +282,8 @@ impl AoStage {
             for &method in &settings.methods {
                 if self.temporal_for(method, orthographic).is_none() {
                     let views = (self.linear_view, self.raw.view);
-                    let pass = TemporalPass::new(ctx, extent, views, orthographic)?;
+                    let vectors = self.motion_vectors;
+                    let pass = TemporalPass::new(ctx, extent, views, orthographic, vectors)?;
                     self.temporal.push((method, pass));
                 }
             }
@@ -405,6 +414,7 @@ impl AoChain {
             linearization,
             linear_view,
             normals: desc.normals,
+            motion_vectors: desc.motion_vectors,
             settings: settings.clone(),
             orthographic: false,
             history_parity: 0,
@@ -431,7 +441,7 @@ impl AoChain {
                 &self.ctx,
                 self.extent,
                 self.linear_view,
-                self.normals,
+                (self.normals, self.motion_vectors),
             )?),
         };
         ao.prepare(&self.ctx, settings, (self.extent, orthographic), code)
@@ -615,12 +625,14 @@ impl AoChain {
                     ao: raw,
                     history_in,
                     history_out,
+                    motion_vectors: inputs.motion_vectors,
                 };
                 let temporal = TemporalConstants {
                     previous_from_current: frame.motion.previous_from_current.to_cols_array_2d(),
                     extent: [extent.width, extent.height],
                     proj_scale: frame.proj_scale,
                     previous_proj_scale: frame.motion.previous_proj_scale,
+                    motion_scale: frame.motion.motion_scale,
                     max_frames: settings.temporal_frames as f32,
                     history_valid: u32::from(self.history_valid),
                     depth_tolerance: DEPTH_TOLERANCE,

@@ -132,6 +132,24 @@ pub struct EngineConfig {
     /// [`NormalSource::Given`](crate::normals::NormalSource::Given). `None`: normals from
     /// depth only.
     pub normals: Option<NormalsInput>,
+    /// The host's motion vectors (for temporal accumulation, `settings.temporal_frames`):
+    /// an image the size of the depth with SAMPLED usage and a float or SNORM format whose
+    /// texels' xy, times `FrameInput::motion_vectors`'s scale, are the offset in pixels from
+    /// each pixel to where its surface was in the previous frame. Accumulation then
+    /// reprojects through them (object motion included) instead of the camera's motion.
+    /// `None`: through `FrameInput::previous_from_current`.
+    pub motion_vectors: Option<HostImage>,
+}
+
+/// The motion vectors' state and scale in one frame.
+#[derive(Debug, Clone, Copy)]
+pub struct MotionVectorsFrame {
+    /// Their state on entry (and on exit, as for the normals).
+    pub state: HostState,
+    /// What turns a texel's xy into an offset in pixels to the previous position: the image
+    /// size for vectors in UV units, negated for vectors that point from the previous
+    /// position to the current one, and a y flip for a y-up convention.
+    pub scale: [f32; 2],
 }
 
 /// A host's normal image: the size of the depth image, SAMPLED usage, read with an
@@ -181,8 +199,12 @@ pub struct FrameInput {
     pub normals: Option<NormalsFrame>,
     /// For temporal accumulation (`settings.temporal_frames`): the transform from this
     /// frame's view space to the previous frame's (`previous_view * inverse(view)`; the
-    /// identity for a still camera). Read only with accumulation on.
+    /// identity for a still camera). Read only with accumulation on, and without motion
+    /// vectors.
     pub previous_from_current: Mat4,
+    /// The motion vectors' state and scale, when `EngineConfig::motion_vectors` gave some
+    /// (`None` then is an error).
+    pub motion_vectors: Option<MotionVectorsFrame>,
 }
 
 /// The GPU times of one frame recorded with an [`EngineAo`].
@@ -209,6 +231,7 @@ pub struct EngineAo {
     ctx: Arc<Context>,
     depth: HostImage,
     normals: Option<HostImage>,
+    motion_vectors: Option<HostImage>,
     view: vk::Rect2D,
     timer: Timer,
     /// Frames recorded so far.
@@ -397,6 +420,13 @@ impl EngineAo {
             Some(normals) => Some(check_normals(&normals, depth.extent)?),
             None => None,
         };
+        if let Some(vectors) = &config.motion_vectors {
+            if vectors.extent != depth.extent {
+                return invalid("the motion vectors are not the depth image's size".into());
+            }
+            let why = "the accumulation samples them";
+            require_usage("motion vector", vectors, vk::ImageUsageFlags::SAMPLED, why)?;
+        }
         // Everything is checked before anything is created.
         let combines = outputs
             .iter()
@@ -410,6 +440,7 @@ impl EngineAo {
                 depth: source,
                 readable_linear_depth: false,
                 normals,
+                motion_vectors: config.motion_vectors.map(|v| v.view),
             },
         )?;
         let ao_view = chain.result_view().ok_or_else(|| {
@@ -430,6 +461,7 @@ impl EngineAo {
             ctx: ctx.clone(),
             depth,
             normals: config.normals.map(|n| n.image),
+            motion_vectors: config.motion_vectors,
             view,
             timer: Timer::new(ctx, Self::most_passes(settings.methods.len()))?,
             chain,
@@ -440,9 +472,9 @@ impl EngineAo {
     }
 
     /// Timer scopes enough for any settings with `methods` methods: the linearisation, and
-    /// per method a kernel, two blur passes and the output.
+    /// per method a kernel, the accumulation, two blur passes and the output.
     fn most_passes(methods: usize) -> u32 {
-        1 + 4 * methods as u32
+        1 + 5 * methods as u32
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,
@@ -525,6 +557,18 @@ impl EngineAo {
             }
             (None, _) => None,
         };
+        let motion_vectors = match (self.motion_vectors, input.motion_vectors) {
+            (Some(image), Some(frame)) => {
+                let host = frame.state.access();
+                let colour = vk::ImageAspectFlags::COLOR;
+                let id = tracker.track_image("host motion vectors", image.image, colour, host);
+                Some((id, host, frame.scale))
+            }
+            (Some(_), None) => {
+                return invalid("FrameInput::motion_vectors is missing for the image".into())
+            }
+            (None, _) => None,
+        };
         let host_output = input.output_state.access();
         let outputs: Vec<_> = self
             .outputs
@@ -549,6 +593,7 @@ impl EngineAo {
             motion: CameraMotion {
                 previous_from_current: input.previous_from_current,
                 previous_proj_scale: self.last_proj_scale.unwrap_or(proj_scale),
+                motion_scale: motion_vectors.map_or([0.0; 2], |(_, _, scale)| scale),
             },
             mapping,
             proj_scale,
@@ -608,6 +653,7 @@ impl EngineAo {
         let inputs = ChainInputs {
             depth,
             normals: normals.map(|(id, _, _)| id),
+            motion_vectors: motion_vectors.map(|(id, _, _)| id),
         };
         // SAFETY: per the function's contract; the chain's images live as long as `self`.
         unsafe { self.chain.record(&mut rec, inputs, &frame, write_result)? };
@@ -617,7 +663,11 @@ impl EngineAo {
             .map(|&(_, id)| Use::keep(id, input.output_final.access()))
             .collect();
         hand_back.push(Use::keep(depth, host_depth));
-        if let Some((id, host, _)) = normals {
+        for (id, host) in normals
+            .map(|(id, host, _)| (id, host))
+            .into_iter()
+            .chain(motion_vectors.map(|(id, host, _)| (id, host)))
+        {
             hand_back.push(Use::keep(id, host));
         }
         // SAFETY: as above.

@@ -145,6 +145,8 @@ impl Frame {
                     view: image.view,
                     encoding: NormalEncoding::Xyz,
                 }),
+                // The frame reprojects through its own camera's motion.
+                motion_vectors: None,
             },
             code,
         )?;
@@ -286,10 +288,12 @@ impl Frame {
             Some((camera, previous_proj_scale)) if camera != settings.camera => CameraMotion {
                 previous_from_current: (camera.view() * settings.camera.view().inverse()).as_mat4(),
                 previous_proj_scale,
+                motion_scale: [0.0; 2],
             },
             _ => CameraMotion {
                 previous_from_current: Mat4::IDENTITY,
                 previous_proj_scale: proj_scale,
+                motion_scale: [0.0; 2],
             },
         };
         self.previous = Some((settings.camera, proj_scale));
@@ -390,6 +394,7 @@ impl Frame {
             let inputs = ChainInputs {
                 depth,
                 normals: normals.map(|(id, _)| id),
+                motion_vectors: None,
             };
             // SAFETY: as above; the inputs track the images the chain is bound to.
             let linear = unsafe { chain.record(&mut rec, inputs, &chain_frame, read_back)? };

@@ -45,7 +45,9 @@
 //!         &HostOptions::default())?
 //! };
 //! let settings = AoSettings { methods: vec![Method::Gtao], radius: 0.5, ..AoSettings::default() };
-//! let config = EngineConfig { view: None, settings, output: OutputWrite::Store, normals: None };
+//! let config = EngineConfig {
+//!     view: None, settings, output: OutputWrite::Store, normals: None, motion_vectors: None,
+//! };
 //! // SAFETY: `depth` (SAMPLED usage) and `ao_image` (STORAGE usage) are the host's live
 //! // images, described as created, and outlive `ao`.
 //! let mut ao = unsafe { EngineAo::new(&ctx, config, host.depth, &[host.ao_image])? };
@@ -67,6 +69,7 @@
 //!     output_state: sampled_by_lighting, // last frame's lighting read it
 //!     output_final: sampled_by_lighting,
 //!     previous_from_current: glam::Mat4::IDENTITY,
+//!     motion_vectors: None,
 //!     normals: None,
 //! };
 //! // SAFETY: `cmd` is recording outside a render pass and the last frame has finished.

@@ -73,6 +73,14 @@ pub const VARIANTS: &[(&str, Variants)] = &[
     ("hemi.comp", WITH_AND_WITHOUT_NORMALS),
     // The prepass, also handing view positions to prepass_normals.frag.
     ("prepass.vert", WITH_AND_WITHOUT_NORMALS),
+    // The accumulation, also reprojecting through the host's motion vectors.
+    (
+        "temporal.comp",
+        &[
+            ("", &[]),
+            ("MOTION_VECTORS", &[("VKAO_MOTION_VECTORS", "1")]),
+        ],
+    ),
     ("hbao.comp", WITH_AND_WITHOUT_NORMALS),
     ("gtao.comp", WITH_AND_WITHOUT_NORMALS),
 ];

@@ -534,6 +534,7 @@ fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
         output_state: UNTOUCHED,
         output_final: COPIED_OUT,
         previous_from_current: glam::Mat4::IDENTITY,
+        motion_vectors: None,
         normals: None,
     }
 }
@@ -545,6 +546,7 @@ fn blit_config(settings: AoSettings, view: Option<vk::Rect2D>) -> EngineConfig {
         settings,
         output: OutputWrite::Blit,
         normals: None,
+        motion_vectors: None,
     }
 }
 
@@ -814,6 +816,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         output_state: sampled,
         output_final: sampled,
         previous_from_current: glam::Mat4::IDENTITY,
+        motion_vectors: None,
         normals: None,
     };
     let frame = |ao: &mut EngineAo| {
@@ -1005,6 +1008,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         },
         output: OutputWrite::Store,
         normals: None,
+        motion_vectors: None,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1035,6 +1039,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         },
         normals: None,
         previous_from_current: glam::Mat4::IDENTITY,
+        motion_vectors: None,
     };
     for frame in 0..3u64 {
         let cmd = engine.begin();
@@ -1164,6 +1169,7 @@ impl BoxesHost {
             settings,
             output: write,
             normals: None,
+            motion_vectors: None,
         };
         let depth = host(
             self.depth,
@@ -1359,6 +1365,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
         },
         output: OutputWrite::Multiply,
         normals: None,
+        motion_vectors: None,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1492,6 +1499,7 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         settings: settings.clone(),
         output: write,
         normals: None,
+        motion_vectors: None,
     };
     let refused = |config: EngineConfig, depth: HostImage, outputs: &[HostImage]| {
         // SAFETY: the handles are live; nothing is recorded with the object.
@@ -1605,6 +1613,7 @@ fn engine_frame(
             image: host(image, format, extent, usage),
             encoding,
         }),
+        motion_vectors: None,
     };
     let host_outputs: Vec<HostImage> = outputs
         .iter()
@@ -2016,5 +2025,168 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
             "{method}: {ortho} against {persp}"
         );
     }
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
+/// The boxes' stored depth (D32) and linear depth seen by `camera` at `settings`' size.
+fn boxes_depth_from(camera: vkao::scene::Camera, settings: FrameSettings) -> (Vec<f32>, Vec<f32>) {
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let own = Context::new(&vkao_options()).unwrap();
+    let view = FrameSettings { camera, ..settings };
+    let mut frame = Frame::new(&own, &scene.mesh, view, AoSettings::default()).unwrap();
+    let linear = frame.render().unwrap().linear_depth;
+    let mapping = settings.projection.depth_mapping();
+    let stored = linear
+        .iter()
+        .map(|&l| {
+            if l > 0.0 {
+                mapping.depth_of(f64::from(l)) as f32
+            } else {
+                mapping.background
+            }
+        })
+        .collect();
+    (stored, linear)
+}
+
+#[test]
+fn motion_vectors_reproject_as_the_camera_motion_does() {
+    let engine = Engine::new();
+    let (_, settings, radius) = boxes_depth();
+    let extent = settings.extent();
+    let pixels = (extent.width * extent.height) as usize;
+    let first = settings.camera;
+    let forward = (first.target - first.eye).normalize();
+    let second = vkao::scene::Camera::new(first.eye + forward * 0.05, first.target, first.up);
+    let (stored_a, _) = boxes_depth_from(first, settings);
+    let (stored_b, linear_b) = boxes_depth_from(second, settings);
+    // The motion vectors of the second frame, from its depth and the two cameras: the offset
+    // in pixels to where each pixel's point was in the first frame.
+    let previous_from_current = (first.view() * second.view().inverse()).as_mat4();
+    let scale = settings.proj_scale();
+    let (w, h) = (extent.width as f32, extent.height as f32);
+    let vectors: Vec<u8> = (0..pixels)
+        .flat_map(|i| {
+            let (x, y) = (
+                (i as u32 % extent.width) as f32,
+                (i as u32 / extent.width) as f32,
+            );
+            let l = linear_b[i];
+            let offset = if l > 0.0 {
+                let ndc = glam::Vec2::new(2.0 * (x + 0.5) / w - 1.0, 2.0 * (y + 0.5) / h - 1.0);
+                let view = glam::Vec3::new(ndc.x * l / scale[0], -ndc.y * l / scale[1], -l);
+                let p = previous_from_current.transform_point3(view);
+                let at = glam::Vec2::new(
+                    (p.x * scale[0] / -p.z * 0.5 + 0.5) * w,
+                    (-p.y * scale[1] / -p.z * 0.5 + 0.5) * h,
+                );
+                at - glam::Vec2::new(x + 0.5, y + 0.5)
+            } else {
+                glam::Vec2::ZERO
+            };
+            [offset.x, offset.y]
+        })
+        .flat_map(f32::to_ne_bytes)
+        .collect();
+    let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let colour = vk::ImageAspectFlags::COLOR;
+    let depth = engine.image(
+        vk::Format::D32_SFLOAT,
+        extent,
+        usage,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let vector_image = engine.image(vk::Format::R32G32_SFLOAT, extent, usage, colour);
+    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+    let output = engine.image(vk::Format::R32_SFLOAT, extent, output_usage, colour);
+    let uploads = [
+        engine.upload(
+            &stored_a
+                .iter()
+                .flat_map(|v| v.to_ne_bytes())
+                .collect::<Vec<_>>(),
+        ),
+        engine.upload(
+            &stored_b
+                .iter()
+                .flat_map(|v| v.to_ne_bytes())
+                .collect::<Vec<_>>(),
+        ),
+        engine.upload(&vectors),
+    ];
+    let readback = engine.buffer(pixels as u64 * 4, vk::BufferUsageFlags::TRANSFER_DST);
+    let ctx = engine.vkao_context();
+    let m = settings.render_matrix().as_mat4();
+    // Two frames of one EngineAo, the second reprojecting through the camera's motion or
+    // through the motion vectors; the second frame's AO read back.
+    let run = |with_vectors: bool| -> Vec<f32> {
+        let config = EngineConfig {
+            view: None,
+            settings: AoSettings {
+                methods: vec![Method::Gtao],
+                radius,
+                temporal_frames: 16,
+                ..AoSettings::default()
+            },
+            output: OutputWrite::Store,
+            normals: None,
+            motion_vectors: with_vectors
+                .then(|| host(vector_image, vk::Format::R32G32_SFLOAT, extent, usage)),
+        };
+        let depth_host = host(depth, vk::Format::D32_SFLOAT, extent, usage);
+        let out = [host(output, vk::Format::R32_SFLOAT, extent, output_usage)];
+        // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+        let mut ao = unsafe { EngineAo::new(&ctx, config, depth_host, &out) }.unwrap();
+        for frame in 0..2u32 {
+            let cmd = engine.begin();
+            let upload = uploads[frame as usize].0;
+            engine.record_depth_upload(cmd, upload, depth.0, extent, vk::ImageAspectFlags::DEPTH);
+            engine.record_depth_upload(cmd, uploads[2].0, vector_image.0, extent, colour);
+            let input = FrameInput {
+                previous_from_current: if frame == 0 {
+                    glam::Mat4::IDENTITY
+                } else {
+                    previous_from_current
+                },
+                motion_vectors: with_vectors.then_some(vkao::engine::MotionVectorsFrame {
+                    state: UPLOADED,
+                    scale: [1.0, 1.0],
+                }),
+                ..frame_input(m, frame)
+            };
+            // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+            unsafe {
+                ao.record(cmd, &input).unwrap();
+                let copy = region(extent, colour);
+                engine.device.cmd_copy_image_to_buffer(
+                    cmd,
+                    output.0,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    readback.0,
+                    &[copy],
+                );
+            }
+            engine.finish(cmd);
+        }
+        engine.read(readback.1, pixels)
+    };
+    let by_camera = run(false);
+    let by_vectors = run(true);
+    let mean = |a: &[f32], b: &[f32]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| f64::from((x - y).abs()))
+            .sum::<f64>()
+            / a.len() as f64
+    };
+    // The vectors take the depth as now where the camera gives it as then: the same history
+    // is kept but for a few pixels at the tolerance's edge.
+    let difference = mean(&by_camera, &by_vectors);
+    assert!(difference < 2e-3, "{difference}");
+    assert!(by_vectors.iter().any(|&k| k < 0.9));
+    drop(ctx);
+    let mut buffers = uploads.to_vec();
+    buffers.push(readback);
+    engine.destroy(&buffers, &[depth, vector_image, output]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }

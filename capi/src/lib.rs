@@ -16,8 +16,8 @@ use std::sync::Arc;
 use ash::vk;
 use glam::{Mat3, Mat4};
 use vkao::engine::{
-    EngineAo, EngineConfig, FrameInput, HostImage, HostState, NormalsFrame, NormalsInput,
-    OutputWrite,
+    EngineAo, EngineConfig, FrameInput, HostImage, HostState, MotionVectorsFrame, NormalsFrame,
+    NormalsInput, OutputWrite,
 };
 use vkao::frame::AoSettings;
 use vkao::normals::{NormalEncoding, NormalSource};
@@ -381,6 +381,8 @@ pub struct VkaoAoDesc {
     pub normals: *const VkaoImage,
     /// `VkaoNormalEncoding`.
     pub normal_encoding: u32,
+    /// Optional motion vectors.
+    pub motion_vectors: *const VkaoImage,
 }
 
 /// `VkaoAo`.
@@ -449,11 +451,14 @@ pub unsafe extern "C" fn vkao_ao_create(
                 }
             },
         };
+        // SAFETY: a non-null `motion_vectors` points at a VkaoImage (the contract).
+        let motion_vectors = unsafe { desc.motion_vectors.as_ref() }.map(VkaoImage::host);
         let config = EngineConfig {
             view: (desc.has_view != 0).then_some(desc.view),
             settings,
             output,
             normals,
+            motion_vectors,
         };
         // SAFETY: the host's live images, described as created (the contract).
         match unsafe { EngineAo::new(&context.ctx, config, desc.depth.host(), &outputs) } {
@@ -512,6 +517,10 @@ pub struct VkaoFrameInput {
     pub normals_to_view: [f32; 9],
     /// Column-major 4 x 4: this frame's view space to the previous frame's.
     pub previous_from_current: [f32; 16],
+    /// Optional motion vectors' state.
+    pub motion_vectors_state: *const VkaoState,
+    /// Motion vectors' texel-to-pixel scale.
+    pub motion_scale: [f32; 2],
 }
 
 /// `vkao_ao_record`.
@@ -547,6 +556,13 @@ pub unsafe extern "C" fn vkao_ao_record(
             output_final: input.output_final.host(),
             normals,
             previous_from_current: Mat4::from_cols_array(&input.previous_from_current),
+            // SAFETY: a non-null pointer to a VkaoState (the contract).
+            motion_vectors: unsafe { input.motion_vectors_state.as_ref() }.map(|state| {
+                MotionVectorsFrame {
+                    state: state.host(),
+                    scale: input.motion_scale,
+                }
+            }),
         };
         // SAFETY: per the function's contract.
         match unsafe { ao.ao.record(cmd, &frame) } {

@@ -22,6 +22,15 @@ use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, ResourceId};
 
+/// The bindings of the pass; the last only with motion vectors.
+const BINDINGS: [Binding; 5] = [
+    Binding::StorageImage,
+    Binding::StorageImage,
+    Binding::StorageBuffer,
+    Binding::StorageBuffer,
+    Binding::SampledImage,
+];
+
 /// Bytes of history a pixel: a vec4.
 const HISTORY_TEXEL_BYTES: u64 = 16;
 
@@ -41,6 +50,8 @@ pub struct TemporalConstants {
     pub proj_scale: [f32; 2],
     /// The previous frame's projection scales.
     pub previous_proj_scale: [f32; 2],
+    /// With motion vectors: what turns a texel's xy into pixels.
+    pub motion_scale: [f32; 2],
     /// The most frames a pixel averages.
     pub max_frames: f32,
     /// 0 to ignore the history (first frame, reset).
@@ -57,6 +68,8 @@ pub struct CameraMotion {
     pub previous_from_current: Mat4,
     /// The previous frame's projection scales (this frame's, if the projection is the same).
     pub previous_proj_scale: [f32; 2],
+    /// For a pass reading motion vectors instead: what turns a texel's xy into pixels.
+    pub motion_scale: [f32; 2],
 }
 
 /// One method's history and the accumulation kernels bound to it.
@@ -64,6 +77,8 @@ pub struct TemporalPass {
     // The kernels hold descriptors of the images: declared first, dropped first.
     /// `kernels[p]` reads `history[p]` and writes `history[1 - p]`.
     kernels: [ComputeKernel; 2],
+    /// Whether it reprojects through motion vectors (bound at 4) instead of the camera.
+    motion_vectors: bool,
     history: [Buffer; 2],
     /// Whether each history buffer has been written.
     written: [bool; 2],
@@ -81,16 +96,20 @@ pub struct TemporalImages {
     pub history_in: ResourceId,
     /// The history written this frame.
     pub history_out: ResourceId,
+    /// The host's motion vectors, for a pass that reads them.
+    pub motion_vectors: Option<ResourceId>,
 }
 
 impl TemporalPass {
     /// The history buffers for `extent` and the kernels for `(linear depth, AO)` views, for an
-    /// orthographic projection if `orthographic`.
+    /// orthographic projection if `orthographic`, reprojecting through `motion_vectors` (a
+    /// sampled view) when given, else through the camera's motion.
     pub fn new(
         ctx: &Arc<Context>,
         extent: vk::Extent2D,
         (linear_depth, ao): (vk::ImageView, vk::ImageView),
         orthographic: bool,
+        motion_vectors: Option<vk::ImageView>,
     ) -> Result<TemporalPass> {
         let bytes = u64::from(extent.width) * u64::from(extent.height) * HISTORY_TEXEL_BYTES;
         let history_buffer = |name| {
@@ -106,28 +125,28 @@ impl TemporalPass {
             history_buffer("ao history 0")?,
             history_buffer("ao history 1")?,
         ];
+        let (spirv, bindings): (&[u8], &[Binding]) = match motion_vectors {
+            None => (shaders::TEMPORAL_COMP, &BINDINGS[..4]),
+            Some(_) => (shaders::TEMPORAL_COMP_MOTION_VECTORS, &BINDINGS),
+        };
         let kernel = |from: usize| -> Result<ComputeKernel> {
             let kernel = ComputeKernel::new(
                 ctx,
-                shaders::TEMPORAL_COMP,
-                &[
-                    Binding::StorageImage,
-                    Binding::StorageImage,
-                    Binding::StorageBuffer,
-                    Binding::StorageBuffer,
-                ],
+                spirv,
+                bindings,
                 std::mem::size_of::<TemporalConstants>() as u32,
                 &[(
                     crate::shader_constants::SPEC_ORTHOGRAPHIC,
                     u32::from(orthographic),
                 )],
             )?;
-            let bound = [
+            let mut bound = vec![
                 Bound::Image(linear_depth),
                 Bound::Image(ao),
                 Bound::Buffer(history[from].raw),
                 Bound::Buffer(history[1 - from].raw),
             ];
+            bound.extend(motion_vectors.map(Bound::Image));
             // SAFETY: the set is new and unused; the history buffers live as long as the
             // pass, which its owner drops before the images.
             unsafe { kernel.bind(&bound) };
@@ -135,6 +154,7 @@ impl TemporalPass {
         };
         Ok(TemporalPass {
             kernels: [kernel(0)?, kernel(1)?],
+            motion_vectors: motion_vectors.is_some(),
             history,
             written: [false; 2],
             orthographic,
@@ -169,14 +189,23 @@ impl TemporalPass {
         self.written[i] = true;
     }
 
+    /// Whether the pass reprojects through motion vectors.
+    pub fn reads_motion_vectors(&self) -> bool {
+        self.motion_vectors
+    }
+
     /// How one frame's accumulation uses its images.
-    pub fn uses(images: &TemporalImages) -> [Use; 4] {
-        [
+    pub fn uses(images: &TemporalImages) -> Vec<Use> {
+        let mut uses = vec![
             Use::keep(images.linear_depth, Access::ComputeStorageRead),
             Use::keep(images.ao, Access::ComputeStorageReadWrite),
             Use::keep(images.history_in, Access::ComputeStorageRead),
             Use::overwrite(images.history_out, Access::ComputeStorageWrite),
-        ]
+        ];
+        if let Some(vectors) = images.motion_vectors {
+            uses.push(Use::keep(vectors, Access::ComputeSampledRead));
+        }
+        uses
     }
 
     /// Records the accumulation reading history `parity` after checking [`Self::uses`].
@@ -192,6 +221,11 @@ impl TemporalPass {
         parity: usize,
         constants: &TemporalConstants,
     ) -> Result<()> {
+        if self.motion_vectors != images.motion_vectors.is_some() {
+            return Err(crate::error::Error::Invariant(
+                "the accumulation's motion vectors do not match its kernel".into(),
+            ));
+        }
         check(tracker, &Self::uses(images))?;
         let extent = vk::Extent2D {
             width: constants.extent[0],
@@ -210,8 +244,12 @@ mod tests {
 
     #[test]
     fn push_constants_are_the_shader_block() {
-        assert_eq!(std::mem::size_of::<TemporalConstants>(), 100);
+        assert_eq!(std::mem::size_of::<TemporalConstants>(), 108);
         assert_eq!(std::mem::offset_of!(TemporalConstants, extent), 64);
-        assert_eq!(std::mem::offset_of!(TemporalConstants, depth_tolerance), 96);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, motion_scale), 88);
+        assert_eq!(
+            std::mem::offset_of!(TemporalConstants, depth_tolerance),
+            104
+        );
     }
 }
