@@ -12,7 +12,7 @@
 //!
 //! Without default features the crate is the library an engine links: ash, gpu-allocator,
 //! glam, serde and thiserror (shaderc at build time). The default feature `lab` adds what
-//! measures it: the CLI, OBJ scenes, the ray-traced reference, error metrics, the bench,
+//! measures it: the CLI, OBJ and glTF scenes, the ray-traced reference, error metrics, the bench,
 //! plots, PNG/EXR output and `vkao timing`.
 //!
 //! Lifetime contract: every GPU object holds an `Arc` of the [`vk::Context`] it came from, so

@@ -171,7 +171,7 @@ pub struct StressArgs {
 /// The scene, the camera and the image.
 #[derive(Debug, Args)]
 pub struct ViewArgs {
-    /// The scene: a Wavefront OBJ path, or builtin:NAME (courtyard, plane, corner, boxes).
+    /// The scene: a Wavefront OBJ path, a glTF 2.0 path (.gltf or .glb), or builtin:NAME (courtyard, plane, corner, boxes).
     #[arg(
         long,
         value_name = "PATH|builtin:NAME",

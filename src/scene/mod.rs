@@ -1,8 +1,10 @@
-//! Scenes: meshes from OBJ files or built-in generators, their default views, the camera and
+//! Scenes: meshes from OBJ or glTF files or built-in generators, their default views, the camera and
 //! the projection.
 
 mod builtin;
 mod camera;
+#[cfg(feature = "lab")]
+mod gltf_scene;
 mod mesh;
 #[cfg(feature = "lab")]
 mod obj;
@@ -15,6 +17,8 @@ use glam::DVec3;
 
 pub use builtin::{BUILTIN_SCENES, DEFAULT_SCENE};
 pub use camera::Camera;
+#[cfg(feature = "lab")]
+pub use gltf_scene::{load_gltf, GltfScene, MAX_GLTF_BYTES};
 pub use mesh::{Bounds, Mesh};
 #[cfg(feature = "lab")]
 pub use obj::load_obj;
@@ -46,7 +50,8 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Loads `builtin:NAME` or an OBJ file path.
+    /// Loads `builtin:NAME`, a glTF file (`.gltf`, `.glb`) or an OBJ file (any other path).
+    /// A glTF file's first perspective camera, when it has one, is its default view.
     pub fn load(spec: &str) -> Result<Scene> {
         let (mesh, default_view) = match spec.strip_prefix("builtin:") {
             Some(name) => builtin::builtin(name).ok_or_else(|| {
@@ -58,11 +63,7 @@ impl Scene {
                     ),
                 )
             })?,
-            None => {
-                let mesh = load_scene_file(Path::new(spec))?;
-                let view = framing_view(&mesh);
-                (mesh, view)
-            }
+            None => load_scene_file(Path::new(spec))?,
         };
         Ok(Scene {
             name: spec.to_string(),
@@ -72,13 +73,38 @@ impl Scene {
     }
 }
 
+/// Whether a path names a glTF file: its extension is `gltf` or `glb`, in any case.
+pub fn is_gltf_path(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
 #[cfg(feature = "lab")]
-fn load_scene_file(path: &Path) -> Result<Mesh> {
-    load_obj(path)
+fn load_scene_file(path: &Path) -> Result<(Mesh, SceneView)> {
+    if !is_gltf_path(path) {
+        let mesh = load_obj(path)?;
+        let view = framing_view(&mesh);
+        return Ok((mesh, view));
+    }
+    let scene = load_gltf(path)?;
+    let mut view = framing_view(&scene.mesh);
+    if let Some((camera, projection)) = scene.camera {
+        camera
+            .validate()
+            .and_then(|()| projection.validate())
+            .map_err(|e| Error::SceneLoad {
+                path: path.to_path_buf(),
+                message: format!("its first perspective camera cannot be used: {e}"),
+            })?;
+        view.camera = camera;
+        view.projection = projection;
+    }
+    Ok((scene.mesh, view))
 }
 
 #[cfg(not(feature = "lab"))]
-fn load_scene_file(path: &Path) -> Result<Mesh> {
+fn load_scene_file(path: &Path) -> Result<(Mesh, SceneView)> {
     Err(Error::SceneLoad {
         path: path.to_path_buf(),
         message: "scene files are read by the `lab` feature of vkao, which this build leaves out"
