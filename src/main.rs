@@ -1,4 +1,5 @@
-//! The `vkao` binary. Every failure ends with exit status 2 and one `error:` line on stderr.
+//! The `vkao` binary. Every failure ends with exit status 2 and one `error:` line on stderr;
+//! a `--fail-above` regression against a baseline, after a complete run, with status 1.
 
 #[macro_use]
 mod cli;
@@ -30,9 +31,9 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Some(Command::Render(args)) => cli::render::run(&args).map(|()| ExitCode::SUCCESS),
-        Some(Command::Bench(args)) => cli::bench::run(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Bench(args)) => cli::bench::run(&args),
         Some(Command::Stress(args)) => cli::stress::run(&args),
-        Some(Command::Timing(args)) => cli::timing::run(&args).map(|()| ExitCode::SUCCESS),
+        Some(Command::Timing(args)) => cli::timing::run(&args),
         None => cli::render::run(&cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {

@@ -844,6 +844,255 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     );
     let (w, h) = image::image_dimensions(out.join("compare.png")).unwrap();
     assert_eq!((w, h), (6 * 32 + 5 * 4, 18 + 36));
+    for row in rows {
+        let (p5, median, p95) = (
+            row["ao_p5_ms"].as_f64().unwrap(),
+            row["ao_ms"].as_f64().unwrap(),
+            row["ao_p95_ms"].as_f64().unwrap(),
+        );
+        assert!(p5 <= median && median <= p95, "{row}");
+    }
+    // --baseline: a copy of this run whose first row took no time and every other row a
+    // second, on another driver: that row is slower, the rest faster, and --fail-above 2
+    // names it and exits with 1 after writing every file.
+    let mut old = report.clone();
+    old["device"]["driver"] = serde_json::json!("another driver");
+    for (i, row) in old["rows"].as_array_mut().unwrap().iter_mut().enumerate() {
+        let ms = if i == 0 { 1e-9 } else { 1000.0 };
+        for key in ["ao_ms", "ao_p5_ms", "ao_p95_ms"] {
+            row[key] = serde_json::json!(ms);
+        }
+    }
+    let baseline = dir.join("old.json");
+    std::fs::write(&baseline, old.to_string()).unwrap();
+    let again = dir.join("again");
+    let output = vkao(&[
+        "bench",
+        "--scene",
+        "builtin:boxes",
+        "--width",
+        "32",
+        "--height",
+        "18",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--spp",
+        "16",
+        "--validate",
+        "--out",
+        again.to_str().unwrap(),
+        "--baseline",
+        baseline.to_str().unwrap(),
+        "--fail-above",
+        "2",
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(again.join("bench.json").is_file());
+    let first = &rows[0];
+    let name = format!(
+        "{} {} blur {} normals {}",
+        first["method"].as_str().unwrap(),
+        first["label"].as_str().unwrap(),
+        if first["blur"].as_bool().unwrap() {
+            "on"
+        } else {
+            "off"
+        },
+        first["normals"].as_str().unwrap()
+    );
+    let marked = |mark: &str| stdout.lines().filter(|l| l.ends_with(mark)).count();
+    assert_eq!(marked("slower"), 1, "{stdout}");
+    assert_eq!(marked("faster"), rows.len() - 1, "{stdout}");
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with(&name) && l.ends_with("slower")),
+        "{stdout}"
+    );
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert!(
+        lines[0].starts_with("warning: the baseline ran on ")
+            && lines[0].contains("(another driver)"),
+        "{stderr}"
+    );
+    assert!(
+        lines[1].starts_with("slower than the baseline by more than 2x: ")
+            && lines[1].contains(&name),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("validation: 0 warnings, 0 errors"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The names of the rows a `--baseline` table marks `mark`.
+fn marked_rows(stdout: &str, mark: &str) -> Vec<String> {
+    stdout
+        .lines()
+        .filter(|l| l.ends_with(mark))
+        .map(|l| l.split("  ").next().unwrap().trim().to_string())
+        .collect()
+}
+
+#[test]
+fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
+    let dir = temp_dir("baseline");
+    let run = |name: &str, extra: &[&str], env: &[(&str, &str)]| {
+        let out = dir.join(name);
+        let mut args = vec![
+            "timing",
+            "--scene",
+            "builtin:boxes",
+            "--sizes",
+            "160x90",
+            "--frames",
+            "5",
+            "--warmup",
+            "1",
+            "--validate",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let output = vkao_with_env(&args, env);
+        let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+        assert!(
+            stderr.contains("validation: 0 warnings, 0 errors"),
+            "{stderr}"
+        );
+        assert!(out.join("timing.json").is_file(), "{stderr}");
+        (
+            output.status.code(),
+            String::from_utf8_lossy(&output.stdout).into_owned(),
+            stderr,
+        )
+    };
+    let (code, _, _) = run("plain", &[], &[]);
+    assert_eq!(code, Some(0));
+    let plain = dir.join("plain/timing.json");
+    // gtao's kernel run 8 times over: its three rows (one per variant) are marked slower,
+    // by more than 3x, and --fail-above 3 exits with 1 naming them.
+    let (code, stdout, stderr) = run(
+        "slowed",
+        &["--baseline", plain.to_str().unwrap(), "--fail-above", "3"],
+        &[("VKAO_TEST_SLOW_KERNEL", "gtao")],
+    );
+    assert_eq!(code, Some(1), "{stdout}{stderr}");
+    assert!(stdout.contains("12 of 12 rows in both"), "{stdout}");
+    let slower = marked_rows(&stdout, "slower");
+    let gtao = [
+        "gtao tile 8x8 160x90",
+        "gtao direct 8x8 160x90",
+        "gtao tile 16x16 160x90",
+    ];
+    for name in gtao {
+        assert!(slower.iter().any(|s| s == name), "{name}: {stdout}");
+        let line = stdout.lines().find(|l| l.starts_with(name)).unwrap();
+        let ratio: f64 = line
+            .split_whitespace()
+            .rev()
+            .nth(3)
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(ratio > 3.0, "{line}");
+    }
+    let failing = stderr
+        .lines()
+        .find(|l| l.starts_with("slower than the baseline"))
+        .unwrap();
+    assert!(gtao.iter().all(|n| failing.contains(n)), "{failing}");
+    // The slowed run as the baseline of a plain one: gtao's rows are faster, none is more
+    // than 3x slower, the exit status is 0; a baseline from another driver is warned about.
+    let slowed = dir.join("slowed/timing.json");
+    let mut other: serde_json::Value = read_json(&slowed);
+    other["device"]["driver"] = serde_json::json!("another driver");
+    let other_path = dir.join("other.json");
+    std::fs::write(&other_path, other.to_string()).unwrap();
+    let (code, stdout, stderr) = run(
+        "fixed",
+        &[
+            "--baseline",
+            other_path.to_str().unwrap(),
+            "--fail-above",
+            "3",
+        ],
+        &[],
+    );
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let faster = marked_rows(&stdout, "faster");
+    assert!(
+        gtao.iter().all(|n| faster.iter().any(|f| f == n)),
+        "{stdout}"
+    );
+    assert!(
+        stderr
+            .lines()
+            .next()
+            .unwrap()
+            .starts_with("warning: the baseline ran on "),
+        "{stderr}"
+    );
+    // Bad baselines and ratios: exit 2 and one line, before any work.
+    std::fs::write(dir.join("text.json"), "not json").unwrap();
+    let bench_like = dir.join("bench.json");
+    std::fs::write(
+        &bench_like,
+        r#"{"device": {"name": "x", "driver": "y"}, "rows": [{"method": "ssao"}]}"#,
+    )
+    .unwrap();
+    let missing = dir.join("none.json");
+    let text = dir.join("text.json");
+    let cases: [(&[&str], String); 6] = [
+        (
+            &["--baseline", missing.to_str().unwrap()],
+            format!(
+                "error: cannot read baseline {}: no such file",
+                missing.display()
+            ),
+        ),
+        (
+            &["--baseline", text.to_str().unwrap()],
+            format!("error: cannot read baseline {}: not JSON", text.display()),
+        ),
+        (
+            &["--baseline", bench_like.to_str().unwrap()],
+            format!(
+                "error: cannot read baseline {}: not a timing.json of vkao",
+                bench_like.display()
+            ),
+        ),
+        (
+            &["--baseline", dir.to_str().unwrap()],
+            "a directory, not a regular file".to_string(),
+        ),
+        (
+            &["--baseline", plain.to_str().unwrap(), "--fail-above", "0"],
+            "error: --fail-above must be a positive ratio, got 0".to_string(),
+        ),
+        (
+            &["--fail-above", "2"],
+            "error: the following required arguments were not provided".to_string(),
+        ),
+    ];
+    for (extra, expected) in cases {
+        let mut args = vec!["timing", "--sizes", "16x16", "--out", "/nonexistent/never"];
+        args.extend_from_slice(extra);
+        let output = vkao(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{extra:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{extra:?}: {stderr}");
+        assert!(
+            stderr.starts_with("error: ") && stderr.contains(&expected),
+            "{extra:?}: {stderr}"
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -51,6 +51,11 @@ pub struct BenchRow {
     pub ao_min_ms: f64,
     /// Slowest frame's GPU ms of the method's passes.
     pub ao_max_ms: f64,
+    /// 5th percentile of the method's passes' GPU ms over the timed frames (nearest rank,
+    /// as `vkao timing`'s): the low end of the range `--baseline` compares.
+    pub ao_p5_ms: f64,
+    /// 95th percentile of the same.
+    pub ao_p95_ms: f64,
     /// Median GPU ms of the whole frame (prepass, linear depth, kernel, blur).
     pub frame_ms: f64,
     /// Median, minimum and maximum of every pass.
@@ -234,6 +239,7 @@ pub fn run_bench(
         let ao_times: Vec<f64> = times.iter().map(|f| method_ms(f, config.method)).collect();
         let frame_times: Vec<f64> = times.iter().map(|f| f.iter().map(|p| p.ms).sum()).collect();
         let ao_stats = stats(&ao_times);
+        let ao_spread = crate::timing::Spread::of(&ao_times);
         let error = compare(
             &result.ao[0].1,
             reference,
@@ -246,6 +252,8 @@ pub fn run_bench(
             ao_ms: ao_stats.ms,
             ao_min_ms: ao_stats.min_ms,
             ao_max_ms: ao_stats.max_ms,
+            ao_p5_ms: ao_spread.p5,
+            ao_p95_ms: ao_spread.p95,
             frame_ms: stats(&frame_times).ms,
             passes: summarize(&times),
             error,

@@ -101,6 +101,14 @@ pub struct BenchArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     pub out: PathBuf,
+
+    /// An earlier run's bench.json to compare with: each row both runs have, the new median over the old with both p5-p95 ranges, marked slower or faster only where the ranges do not overlap; a warning when the devices or drivers differ.
+    #[arg(long, value_name = "OLD.json")]
+    pub baseline: Option<PathBuf>,
+
+    /// With --baseline: exit with status 1 when a row marked slower has a median more than RATIO times the baseline's.
+    #[arg(long, value_name = "RATIO", requires = "baseline")]
+    pub fail_above: Option<f64>,
 }
 
 /// Everything `vkao timing` accepts.
@@ -127,6 +135,14 @@ pub struct TimingArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out/timing")]
     pub out: PathBuf,
+
+    /// An earlier run's timing.json to compare with: each row both runs have, the new median over the old with both p5-p95 ranges, marked slower or faster only where the ranges do not overlap; a warning when the devices or drivers differ.
+    #[arg(long, value_name = "OLD.json")]
+    pub baseline: Option<PathBuf>,
+
+    /// With --baseline: exit with status 1 when a row marked slower has a median more than RATIO times the baseline's.
+    #[arg(long, value_name = "RATIO", requires = "baseline")]
+    pub fail_above: Option<f64>,
 }
 
 /// `--sizes`: image sizes in pixels.

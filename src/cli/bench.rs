@@ -1,6 +1,8 @@
 //! `vkao bench`: every method's GPU time and error against the reference over presets and
 //! sample counts; writes bench.md, bench.json, bench.csv, pareto.png and compare.png.
 
+use std::process::ExitCode;
+
 use anyhow::Result;
 use vkao::bench::tables;
 use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow};
@@ -9,6 +11,7 @@ use vkao::output::OutputSet;
 use vkao::reference::render_reference;
 use vkao::report::plot;
 use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use vkao::timing::compare::Kind;
 use vkao::Method;
 
 use super::args::BenchArgs;
@@ -17,8 +20,9 @@ use super::view::{
     reference_settings, reference_stage, scene_and_base,
 };
 
-pub fn run(args: &BenchArgs) -> Result<()> {
+pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     check_runs(args.frames, args.warmup)?;
+    let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Bench)?;
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let radius = base.radius;
     let reference_options = reference_settings(&args.reference_args)?;
@@ -123,6 +127,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     })?;
     // Last: bench.json, listing the four files above with their sizes and checksums.
     set.finish(&report)?;
+    let json = serde_json::to_value(&report)?;
 
     say!("device: {} ({})", info.name, info.driver);
     say!(
@@ -139,7 +144,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     ] {
         say!("  {}", out.join(name).display());
     }
+    let code = match &baseline {
+        Some(baseline) => baseline.report(&json)?,
+        None => ExitCode::SUCCESS,
+    };
     drop(ctx);
     print_validation(validation_log);
-    Ok(())
+    Ok(code)
 }

@@ -15,6 +15,7 @@ macro_rules! warn {
 }
 
 pub mod args;
+pub mod baseline;
 pub mod bench;
 pub mod console;
 pub mod flags;

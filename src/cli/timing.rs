@@ -1,9 +1,12 @@
 //! `vkao timing`: the timing table, timing.json and timing.png.
 
-use anyhow::Result;
+use std::process::ExitCode;
+
+use anyhow::{anyhow, Result};
 use vkao::output::OutputSet;
 use vkao::report::plot::timing_plot;
 use vkao::report::run::{RunHeader, RunSettings};
+use vkao::timing::compare::Kind;
 use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
@@ -11,8 +14,24 @@ use super::view::{
     check_runs, check_view, create_context, create_out_folder, print_validation, scene_and_base,
 };
 
-pub fn run(args: &TimingArgs) -> Result<()> {
+/// The environment variable naming a method whose rows time a deliberately slowed kernel
+/// (its own, run several times over): for the tests of `--baseline` only.
+pub const SLOW_KERNEL_VAR: &str = "VKAO_TEST_SLOW_KERNEL";
+
+pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     check_runs(args.frames, args.warmup)?;
+    let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Timing)?;
+    let slowed = match std::env::var(SLOW_KERNEL_VAR) {
+        Ok(name) => Some(
+            vkao::Method::SCREEN_SPACE
+                .into_iter()
+                .find(|m| m.name() == name)
+                .ok_or_else(|| {
+                    anyhow!("{SLOW_KERNEL_VAR} must name a screen-space method, got `{name}`")
+                })?,
+        ),
+        Err(_) => None,
+    };
     let (scene, view, base) = scene_and_base(&args.view, &args.kernel, (640, 360))?;
     vkao::report::font::ensure_font()?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
@@ -49,6 +68,7 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         args.warmup,
         args.frames,
         &base,
+        slowed,
         |r| {
             say!(
                 "{:<6} {:<11} {:>10} {:>10.3} {:>9.3} {:>9.3} {:>10.3} {:>9.0} {:>10.3} {:>8.2} {:>10.3}",
@@ -93,9 +113,13 @@ pub fn run(args: &TimingArgs) -> Result<()> {
         out.join("timing.json").display(),
         out.join("timing.png").display()
     );
+    let code = match &baseline {
+        Some(baseline) => baseline.report(&document)?,
+        None => ExitCode::SUCCESS,
+    };
     drop(ctx);
     print_validation(log);
-    Ok(())
+    Ok(code)
 }
 
 /// The arithmetic rates and the radius and quality tables, after the main one.

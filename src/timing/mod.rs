@@ -8,9 +8,11 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
+pub mod compare;
 mod floors;
 pub mod op_count;
 mod scaling;
+mod slowed;
 pub mod variant;
 
 pub use floors::{memory_floor_ms, ArithmeticRate};
@@ -27,7 +29,10 @@ use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 use crate::vk::{Context, PassTime};
 use op_count::OpClass;
-use variant::KernelVariant;
+use variant::{KernelShader, KernelVariant};
+
+/// How many times over the deliberately slowed kernel runs its method's kernel.
+pub const SLOWED_REPEATS: u32 = 8;
 
 /// Median and spread of a set of times, milliseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -249,7 +254,8 @@ pub fn count_ops(slot: &Slot) -> Result<OpsPerPixel> {
 
 /// Times every method at `base`'s settings over `sizes` (the view of `view` at each size),
 /// each variant with its floors, then the radius and quality scaling at the first size;
-/// `progress` is called after each row.
+/// `progress` is called after each row. `slowed` (for tests only) names a method whose rows
+/// time its kernel run [`SLOWED_REPEATS`] times over instead.
 #[allow(clippy::too_many_arguments)]
 pub fn run_timing(
     ctx: &Arc<Context>,
@@ -259,6 +265,7 @@ pub fn run_timing(
     warmup: u32,
     frames: u32,
     base: &AoSettings,
+    slowed: Option<Method>,
     mut progress: impl FnMut(&TimingRow),
 ) -> Result<TimingReport> {
     let mut report = TimingReport {
@@ -301,13 +308,16 @@ pub fn run_timing(
                 }
             };
             for method in Method::SCREEN_SPACE {
-                let slot = Slot {
+                let mut slot = Slot {
                     ao: AoSettings {
                         methods: vec![method],
                         ..tiled.ao.clone()
                     },
                     ..tiled.clone()
                 };
+                if slowed == Some(method) {
+                    slot.variant.shader = KernelShader::Repeated(SLOWED_REPEATS);
+                }
                 let times = time_slot(&slot, method)?;
                 let ops_per_pixel = count_ops(&slot)?;
                 let arithmetic_floor_ms = rate.floor_ms(&ops_per_pixel, slot.pixels());

@@ -74,7 +74,7 @@ pub fn instrument(spirv: &[u8], class: OpClass) -> Result<Vec<u8>> {
 
 /// rspirv's loader rejects OpExecutionModeId (which `local_size_x_id` compiles to), so those
 /// instructions are taken out before loading (`words` without them, and them) ...
-fn take_execution_mode_ids(words: &[u32]) -> (Vec<u32>, Vec<u32>) {
+pub(super) fn take_execution_mode_ids(words: &[u32]) -> (Vec<u32>, Vec<u32>) {
     let (mut kept, mut taken) = (words[..HEADER_WORDS.min(words.len())].to_vec(), Vec::new());
     let mut end = HEADER_WORDS;
     for (offset, inst) in instructions(words) {
@@ -91,7 +91,7 @@ fn take_execution_mode_ids(words: &[u32]) -> (Vec<u32>, Vec<u32>) {
 }
 
 /// ... and put back after the entry points and execution modes, where they belong.
-fn put_execution_mode_ids(
+pub(super) fn put_execution_mode_ids(
     words: Vec<u32>,
     mode_ids: &[u32],
 ) -> std::result::Result<Vec<u32>, String> {

@@ -8,6 +8,7 @@ use std::borrow::Cow;
 use std::sync::Arc;
 
 use super::op_count::{instrument, OpClass};
+use super::slowed::repeat_entry_point;
 use crate::error::Result;
 use crate::frame::Frame;
 use crate::method::Method;
@@ -29,6 +30,10 @@ pub enum KernelShader {
     /// `glsl/arithmetic_probe.comp`: `samples` rounds of independent operations of one
     /// class per pixel, to measure the device's arithmetic rate.
     ArithmeticProbe(OpClass),
+    /// The method's own kernel with its entry point run this many times over: the same
+    /// output for that many times the work. Test-only: a deliberately slowed kernel, for
+    /// checking that `--baseline` marks it (`VKAO_TEST_SLOW_KERNEL`).
+    Repeated(u32),
 }
 
 /// The kernel a slot runs, whether it writes its results or its operation counts, and
@@ -62,13 +67,16 @@ impl KernelVariant {
     /// What runs in `method`'s slot.
     pub(crate) fn code(&self, method: Method) -> Result<KernelCode> {
         let spirv = match self.shader {
-            KernelShader::Method => method.shader()?,
-            KernelShader::MemoryFloor => shaders::MEMORY_FLOOR_COMP,
-            KernelShader::ArithmeticProbe(_) => shaders::ARITHMETIC_PROBE_COMP,
+            KernelShader::Method => Cow::Borrowed(method.shader()?),
+            KernelShader::MemoryFloor => Cow::Borrowed(shaders::MEMORY_FLOOR_COMP),
+            KernelShader::ArithmeticProbe(_) => Cow::Borrowed(shaders::ARITHMETIC_PROBE_COMP),
+            KernelShader::Repeated(times) => {
+                Cow::Owned(repeat_entry_point(method.shader()?, times)?)
+            }
         };
         let spirv = match self.count_ops {
-            Some(class) => Cow::Owned(instrument(spirv, class)?),
-            None => Cow::Borrowed(spirv),
+            Some(class) => Cow::Owned(instrument(&spirv, class)?),
+            None => spirv,
         };
         Ok(KernelCode {
             spirv,

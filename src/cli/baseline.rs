@@ -1,0 +1,90 @@
+//! `--baseline OLD.json` and `--fail-above RATIO` of `vkao timing` and `vkao bench`: the
+//! earlier run is read and checked before any work, and compared after the run's own files
+//! are written.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{anyhow, bail, Result};
+use vkao::timing::compare::RunTimes;
+use vkao::timing::compare::{compare, device_warning, over_limit, read_run, table, Kind, Mark};
+
+/// The largest baseline file read, in bytes (a bench.json or timing.json is far smaller).
+const MAX_BASELINE_BYTES: u64 = 256 << 20;
+
+/// An earlier run to compare with.
+pub struct Baseline {
+    path: PathBuf,
+    kind: Kind,
+    run: RunTimes,
+    fail_above: Option<f64>,
+}
+
+/// The baseline of `--baseline` (none without it), read and checked, with `--fail-above`.
+pub fn load(path: Option<&Path>, fail_above: Option<f64>, kind: Kind) -> Result<Option<Baseline>> {
+    if let Some(ratio) = fail_above {
+        if !(ratio.is_finite() && ratio > 0.0) {
+            bail!("--fail-above must be a positive ratio, got {ratio}");
+        }
+    }
+    let Some(path) = path else {
+        return Ok(None);
+    };
+    let fail = |message: String| anyhow!("cannot read baseline {}: {message}", path.display());
+    let bytes =
+        vkao::input::read_regular(path, MAX_BASELINE_BYTES).map_err(|e| fail(e.to_string()))?;
+    let document: serde_json::Value =
+        serde_json::from_slice(&bytes).map_err(|e| fail(format!("not JSON ({e})")))?;
+    let run = read_run(&document, kind).map_err(fail)?;
+    Ok(Some(Baseline {
+        path: path.to_path_buf(),
+        kind,
+        run,
+        fail_above,
+    }))
+}
+
+impl Baseline {
+    /// Prints the comparison of `document` (the new run's JSON) with the baseline; exit
+    /// status 1 when `--fail-above` is given and a row marked slower exceeds it.
+    pub fn report(&self, document: &impl serde::Serialize) -> Result<ExitCode> {
+        let document = serde_json::to_value(document)?;
+        let new = read_run(&document, self.kind).map_err(|e| anyhow!("{e}"))?;
+        if let Some(warning) = device_warning(&new.device, &self.run.device) {
+            warn!("{warning}");
+        }
+        let rows = compare(&new.rows, &self.run.rows);
+        say!(
+            "\nagainst the baseline {} (commit {}): {} of {} rows in both",
+            self.path.display(),
+            self.run.commit.as_deref().unwrap_or("unknown"),
+            rows.len(),
+            new.rows.len()
+        );
+        for line in table(&rows) {
+            say!("{line}");
+        }
+        let count = |mark| rows.iter().filter(|r| r.mark == mark).count();
+        say!(
+            "{} slower, {} faster (marked only where the p5-p95 ranges do not overlap)",
+            count(Mark::Slower),
+            count(Mark::Faster)
+        );
+        let Some(limit) = self.fail_above else {
+            return Ok(ExitCode::SUCCESS);
+        };
+        let failing = over_limit(&rows, limit);
+        if failing.is_empty() {
+            return Ok(ExitCode::SUCCESS);
+        }
+        let names: Vec<String> = failing
+            .iter()
+            .map(|r| format!("{} ({:.2}x)", r.name, r.ratio))
+            .collect();
+        warn!(
+            "slower than the baseline by more than {limit}x: {}",
+            names.join(", ")
+        );
+        Ok(ExitCode::from(1))
+    }
+}

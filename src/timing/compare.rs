@@ -1,0 +1,304 @@
+//! A run's times against an earlier run's (`--baseline OLD.json` of `vkao timing` and
+//! `vkao bench`): per row both runs have, the new median over the old, and a mark only where
+//! the two 5th-95th percentile ranges do not overlap, so that noise within a run's own spread
+//! never reads as a change.
+//!
+//! Rows are matched by name: `METHOD VARIANT WxH` in `timing.json` (the kernel's time),
+//! `METHOD SETTING blur on|off normals SOURCE` in `bench.json` (the method's passes, kernel
+//! and blur). A `bench.json` written before it had percentiles compares by its minimum and
+//! maximum instead.
+
+use serde::Serialize;
+use serde_json::Value;
+
+/// Which command wrote a JSON file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// `vkao timing`'s `timing.json`.
+    Timing,
+    /// `vkao bench`'s `bench.json`.
+    Bench,
+}
+
+impl Kind {
+    fn file(self) -> &'static str {
+        match self {
+            Kind::Timing => "timing.json",
+            Kind::Bench => "bench.json",
+        }
+    }
+}
+
+/// A row's time: its median and its 5th-95th percentile range, milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    /// Median.
+    pub median: f64,
+    /// 5th percentile.
+    pub p5: f64,
+    /// 95th percentile.
+    pub p95: f64,
+}
+
+/// A named row of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimedRow {
+    /// The row's name, the same in both runs.
+    pub name: String,
+    /// Its time.
+    pub time: Range,
+}
+
+/// The times and device of one run, read from its JSON.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunTimes {
+    /// The commit the run was built from, if it says.
+    pub commit: Option<String>,
+    /// The device's name and driver.
+    pub device: (String, String),
+    /// Every row with a time.
+    pub rows: Vec<TimedRow>,
+}
+
+/// How a row's new time stands against its old one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mark {
+    /// The ranges overlap: no change that the runs' spread can show.
+    Same,
+    /// The whole new range is above the old one.
+    Slower,
+    /// The whole new range is below the old one.
+    Faster,
+}
+
+/// One row both runs have.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Compared {
+    /// The row's name.
+    pub name: String,
+    /// Its time in the new run.
+    pub new: Range,
+    /// Its time in the baseline.
+    pub old: Range,
+    /// New median over old median.
+    pub ratio: f64,
+    /// Slower, faster, or neither.
+    pub mark: Mark,
+}
+
+/// The rows of `document`, a JSON file of `kind`'s command, or why it is not one.
+pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
+    let not = || format!("not a {} of vkao", kind.file());
+    let rows = document["rows"].as_array().ok_or_else(not)?;
+    let text = |v: &Value| v.as_str().map(str::to_string);
+    let device = (
+        text(&document["device"]["name"]).ok_or_else(not)?,
+        text(&document["device"]["driver"]).ok_or_else(not)?,
+    );
+    let number = |v: &Value| v.as_f64().filter(|x| x.is_finite());
+    let mut timed = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        let bad = || format!("row {} of the {} has no usable time", i + 1, kind.file());
+        let (name, time) = match kind {
+            Kind::Timing => {
+                let k = &row["kernel_ms"];
+                let name = format!(
+                    "{} {} {}x{}",
+                    text(&row["method"]).ok_or_else(not)?,
+                    text(&row["variant"]).ok_or_else(not)?,
+                    row["width"].as_u64().ok_or_else(not)?,
+                    row["height"].as_u64().ok_or_else(not)?
+                );
+                let time = (|| {
+                    Some(Range {
+                        median: number(&k["median"])?,
+                        p5: number(&k["p5"])?,
+                        p95: number(&k["p95"])?,
+                    })
+                })();
+                (name, time)
+            }
+            Kind::Bench => {
+                let name = format!(
+                    "{} {} blur {} normals {}",
+                    text(&row["method"]).ok_or_else(not)?,
+                    text(&row["label"]).ok_or_else(not)?,
+                    if row["blur"].as_bool().ok_or_else(not)? {
+                        "on"
+                    } else {
+                        "off"
+                    },
+                    text(&row["normals"]).unwrap_or_else(|| "depth".into())
+                );
+                let (low, high) = match row.get("ao_p5_ms") {
+                    Some(_) => ("ao_p5_ms", "ao_p95_ms"),
+                    None => ("ao_min_ms", "ao_max_ms"),
+                };
+                let time = (|| {
+                    Some(Range {
+                        median: number(&row["ao_ms"])?,
+                        p5: number(&row[low])?,
+                        p95: number(&row[high])?,
+                    })
+                })();
+                (name, time)
+            }
+        };
+        timed.push(TimedRow {
+            name,
+            time: time.ok_or_else(bad)?,
+        });
+    }
+    Ok(RunTimes {
+        commit: text(&document["commit"]),
+        device,
+        rows: timed,
+    })
+}
+
+/// Every row of `new` that `old` has too, in `new`'s order.
+pub fn compare(new: &[TimedRow], old: &[TimedRow]) -> Vec<Compared> {
+    new.iter()
+        .filter_map(|n| {
+            let o = old.iter().find(|o| o.name == n.name)?;
+            let (a, b) = (n.time, o.time);
+            let mark = if a.p5 > b.p95 {
+                Mark::Slower
+            } else if a.p95 < b.p5 {
+                Mark::Faster
+            } else {
+                Mark::Same
+            };
+            Some(Compared {
+                name: n.name.clone(),
+                new: a,
+                old: b,
+                ratio: a.median / b.median,
+                mark,
+            })
+        })
+        .collect()
+}
+
+/// The rows marked slower by more than `limit` (new median over old).
+pub fn over_limit(rows: &[Compared], limit: f64) -> Vec<&Compared> {
+    rows.iter()
+        .filter(|r| r.mark == Mark::Slower && r.ratio > limit)
+        .collect()
+}
+
+/// A warning line when the two runs' devices or drivers differ: their times then say little
+/// about the code.
+pub fn device_warning(new: &(String, String), old: &(String, String)) -> Option<String> {
+    (new != old).then(|| {
+        format!(
+            "warning: the baseline ran on {} ({}), this run on {} ({}): times on different \
+             devices or drivers compare the devices as much as the code",
+            old.0, old.1, new.0, new.1
+        )
+    })
+}
+
+/// The comparison as text lines: a header, then a row per compared row.
+pub fn table(rows: &[Compared]) -> Vec<String> {
+    let width = rows.iter().map(|r| r.name.len()).max().unwrap_or(4).max(4);
+    let mut lines = vec![format!(
+        "{:<width$} {:>10} {:>10} {:>7} {:>19} {:>19}  {}",
+        "row", "new ms", "old ms", "ratio", "new p5-p95", "old p5-p95", "mark"
+    )];
+    for r in rows {
+        let range = |t: Range| format!("{:.3}-{:.3}", t.p5, t.p95);
+        lines.push(format!(
+            "{:<width$} {:>10.3} {:>10.3} {:>7.2} {:>19} {:>19}  {}",
+            r.name,
+            r.new.median,
+            r.old.median,
+            r.ratio,
+            range(r.new),
+            range(r.old),
+            match r.mark {
+                Mark::Same => "",
+                Mark::Slower => "slower",
+                Mark::Faster => "faster",
+            }
+        ));
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn row(name: &str, p5: f64, median: f64, p95: f64) -> TimedRow {
+        TimedRow {
+            name: name.into(),
+            time: Range { median, p5, p95 },
+        }
+    }
+
+    #[test]
+    fn only_ranges_apart_are_marked_and_only_marked_rows_fail() {
+        let old = [
+            row("a", 1.0, 1.1, 1.2),
+            row("b", 1.0, 1.1, 1.2),
+            row("c", 1.0, 1.1, 1.2),
+            row("gone", 1.0, 1.0, 1.0),
+        ];
+        let new = [
+            // Overlapping ranges: a median 1.5x higher is still no mark.
+            row("a", 1.2, 1.65, 2.0),
+            row("b", 2.0, 2.2, 2.4),
+            row("c", 0.5, 0.55, 0.9),
+            row("added", 1.0, 1.0, 1.0),
+        ];
+        let rows = compare(&new, &old);
+        let marks: Vec<_> = rows.iter().map(|r| (r.name.as_str(), r.mark)).collect();
+        assert_eq!(
+            marks,
+            [("a", Mark::Same), ("b", Mark::Slower), ("c", Mark::Faster)]
+        );
+        assert!((rows[1].ratio - 2.0).abs() < 1e-12);
+        assert!(over_limit(&rows, 1.2).iter().map(|r| &r.name).eq(["b"]));
+        assert!(over_limit(&rows, 2.5).is_empty());
+        let lines = table(&rows);
+        assert_eq!(lines.len(), 4);
+        assert!(lines[2].ends_with("slower") && lines[3].ends_with("faster"));
+    }
+
+    #[test]
+    fn runs_are_read_from_either_json_and_devices_compared() {
+        let timing = json!({
+            "commit": "abc", "device": { "name": "gpu", "driver": "1" },
+            "rows": [{ "method": "gtao", "variant": "tile 8x8", "width": 64, "height": 36,
+                       "kernel_ms": { "median": 2.0, "p5": 1.0, "p95": 3.0 } }]
+        });
+        let run = read_run(&timing, Kind::Timing).unwrap();
+        assert_eq!(run.rows, [row("gtao tile 8x8 64x36", 1.0, 2.0, 3.0)]);
+        assert_eq!(run.commit.as_deref(), Some("abc"));
+        // An older bench.json without percentiles: its minimum and maximum.
+        let bench = json!({
+            "device": { "name": "gpu", "driver": "2" },
+            "rows": [{ "method": "ssao", "label": "low", "blur": false, "normals": "depth",
+                       "ao_ms": 2.0, "ao_min_ms": 1.5, "ao_max_ms": 2.5 }]
+        });
+        let run = read_run(&bench, Kind::Bench).unwrap();
+        assert_eq!(
+            run.rows,
+            [row("ssao low blur off normals depth", 1.5, 2.0, 2.5)]
+        );
+        assert_eq!(
+            read_run(&timing, Kind::Bench).unwrap_err(),
+            "not a bench.json of vkao"
+        );
+        assert!(read_run(&json!([1]), Kind::Timing).is_err());
+        let same = ("gpu".to_string(), "1".to_string());
+        assert_eq!(device_warning(&same, &same), None);
+        let other = ("gpu".to_string(), "2".to_string());
+        assert!(device_warning(&same, &other)
+            .unwrap()
+            .starts_with("warning: the baseline ran on gpu (2), this run on gpu (1)"));
+    }
+}
