@@ -176,14 +176,20 @@ pub struct BenchReport {
 }
 
 impl BenchRow {
-    /// The row's point on the Pareto plot: interior RMSE against the AO passes' GPU time;
-    /// none when no pixel was interior.
+    /// The row's point on the Pareto plot: interior RMSE against the AO passes' GPU time,
+    /// labelled with its preset (or `limit`) when it is one; none when no pixel was interior.
     pub fn pareto_point(&self) -> Option<MethodPoint> {
+        let label = Preset::ALL
+            .iter()
+            .map(|p| p.name())
+            .chain(["limit"])
+            .find(|&name| name == self.config.label);
         Some(MethodPoint {
             method: self.config.method,
             blur: self.config.blur,
             x: self.ao_ms.max(1e-3),
             y: self.error.interior.rmse?,
+            label,
         })
     }
 }

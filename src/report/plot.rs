@@ -35,26 +35,63 @@ pub struct MethodPoint {
     pub x: f64,
     /// The y value.
     pub y: f64,
+    /// A name drawn beside the point (a preset's, on the Pareto plot), if any.
+    pub label: Option<&'static str>,
+}
+
+/// The indices of the non-dominated points of `points` (x and y both lower is better), in
+/// order of x: no other point has an x and a y both at most this one's and one of them
+/// lower. Of equal points, the first is kept.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (pa, pb) = (points[a], points[b]);
+        pa.0.total_cmp(&pb.0)
+            .then(pa.1.total_cmp(&pb.1))
+            .then(a.cmp(&b))
+    });
+    let mut best = f64::INFINITY;
+    order
+        .into_iter()
+        .filter(|&i| {
+            let keep = points[i].1 < best;
+            best = best.min(points[i].1);
+            keep
+        })
+        .collect()
+}
+
+/// Which of a line's points its segments join.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Join {
+    /// Every point, in order of x.
+    All,
+    /// Only the non-dominated points ([`pareto_front`]), in order of x; the others are
+    /// drawn unjoined and fainter.
+    Front,
 }
 
 /// One line per method and blur setting, of the points in `points` that have them.
 fn method_lines(
     points: &[MethodPoint],
     blur_settings: &[bool],
+    join: Join,
     label: impl Fn(Method, bool) -> String,
 ) -> Vec<Line> {
     let mut lines = Vec::new();
     for method in Method::SCREEN_SPACE {
         for &blur in blur_settings {
+            let of: Vec<&MethodPoint> = points
+                .iter()
+                .filter(|p| p.method == method && p.blur == blur)
+                .collect();
             lines.push(Line {
                 label: label(method, blur),
                 color: method_color(method),
                 bold: blur,
-                points: points
-                    .iter()
-                    .filter(|p| p.method == method && p.blur == blur)
-                    .map(|p| (p.x, p.y))
-                    .collect(),
+                join,
+                points: of.iter().map(|p| (p.x, p.y)).collect(),
+                point_labels: of.iter().map(|p| p.label).collect(),
             });
         }
     }
@@ -71,10 +108,12 @@ fn encode_png(path: &Path, rgb: Vec<u8>, width: u32, height: u32) -> Result<()> 
     write_atomic(path, bytes.get_ref())
 }
 
-/// Interior RMSE (y) against GPU ms (x, log axis), one line per method and blur setting
-/// (solid with filled dots: blur on; thin with hollow dots: blur off).
+/// Interior RMSE (y) against GPU ms (x, log axis), per method and blur setting (solid with
+/// filled dots: blur on; thin with hollow dots: blur off): its front, the configurations no
+/// other of its configurations beats in both time and error, joined in order of time; the
+/// others as fainter dots, unjoined; each point with a label (the presets) named.
 pub fn pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
-    let lines = method_lines(points, &[true, false], |method, blur| {
+    let lines = method_lines(points, &[true, false], Join::Front, |method, blur| {
         format!(
             "{} (blur {})",
             method.name(),
@@ -94,7 +133,10 @@ struct Line {
     label: String,
     color: RGBColor,
     bold: bool,
+    join: Join,
     points: Vec<(f64, f64)>,
+    /// A name for each point, drawn beside it (none: nothing drawn).
+    point_labels: Vec<Option<&'static str>>,
 }
 
 /// The axes of a chart: x is always logarithmic.
@@ -104,7 +146,7 @@ struct Axes {
     log_y: bool,
 }
 
-/// Draws `lines` (points sorted by x here) with a legend into a PNG.
+/// Draws `lines` (joined in order of x, each as its [`Join`] says) with a legend into a PNG.
 fn line_chart(
     path: &Path,
     title: &str,
@@ -161,8 +203,14 @@ where
         .draw()
         .map_err(|e| plot_error(path, e))?;
     for line in lines.iter().filter(|l| !l.points.is_empty()) {
-        let mut points = line.points.clone();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let joined: Vec<usize> = match line.join {
+            Join::Front => pareto_front(&line.points),
+            Join::All => {
+                let mut order: Vec<usize> = (0..line.points.len()).collect();
+                order.sort_by(|&a, &b| line.points[a].0.total_cmp(&line.points[b].0));
+                order
+            }
+        };
         let (color, bold) = (line.color, line.bold);
         let style = if bold {
             color.stroke_width(3)
@@ -170,18 +218,39 @@ where
             color.mix(0.6).stroke_width(1)
         };
         chart
-            .draw_series(LineSeries::new(points.clone(), style))
+            .draw_series(LineSeries::new(
+                joined.iter().map(|&i| line.points[i]),
+                style,
+            ))
             .map_err(|e| plot_error(path, e))?
             .label(line.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
         chart
-            .draw_series(points.iter().map(|&p| {
+            .draw_series(line.points.iter().enumerate().map(|(i, &p)| {
+                // Points off the front are fainter.
+                let shade = if joined.contains(&i) { 1.0 } else { 0.45 };
                 if bold {
-                    Circle::new(p, 4, color.filled())
+                    Circle::new(p, 4, color.mix(shade).filled())
                 } else {
-                    Circle::new(p, 4, color.stroke_width(1))
+                    Circle::new(p, 4, color.mix(shade).stroke_width(1))
                 }
             }))
+            .map_err(|e| plot_error(path, e))?;
+        let font = (FAMILY, 13).into_font().color(&color);
+        // Above the point on bold lines, below it on thin ones: a preset's two points
+        // (blur on and off) often sit close.
+        let offset = if bold { (6, -16) } else { (6, 4) };
+        chart
+            .draw_series(
+                line.points
+                    .iter()
+                    .zip(&line.point_labels)
+                    .filter_map(|(&p, label)| {
+                        label.map(|text| {
+                            EmptyElement::at(p) + Text::new(text.to_string(), offset, font.clone())
+                        })
+                    }),
+            )
             .map_err(|e| plot_error(path, e))?;
     }
     chart
@@ -277,11 +346,62 @@ pub fn compare_strip(
 /// GPU ms of each method's kernel and blur (y) against the number of pixels (x), both axes
 /// logarithmic, one line per method (the points with `blur` set).
 pub fn timing_plot(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
-    let lines = method_lines(points, &[true], |method, _| method.name().to_string());
+    let lines = method_lines(points, &[true], Join::All, |method, _| {
+        method.name().to_string()
+    });
     let axes = Axes {
         x_desc: "pixels (log scale)",
         y_desc: "GPU ms, kernel and blur (log scale)",
         log_y: true,
     };
     line_chart(path, title, (900, 600), &axes, &lines)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_front_keeps_only_undominated_points_in_order_of_time() {
+        // A sweep that zig-zags: (3, 0.5) is beaten by (2, 0.4), (5, 0.3) ties (4, 0.3) in
+        // error and loses in time, and the duplicate of (2, 0.4) is dropped.
+        let points = [
+            (4.0, 0.3),
+            (1.0, 0.9),
+            (3.0, 0.5),
+            (2.0, 0.4),
+            (5.0, 0.3),
+            (2.0, 0.4),
+            (8.0, 0.1),
+        ];
+        assert_eq!(pareto_front(&points), [1, 3, 0, 6]);
+        assert!(pareto_front(&[]).is_empty());
+    }
+
+    #[test]
+    fn a_pareto_plot_with_labels_and_dominated_points_is_written() {
+        let dir = std::env::temp_dir().join(format!("vkao-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("pareto.png");
+        let point = |x, y, label| MethodPoint {
+            method: Method::Gtao,
+            blur: true,
+            x,
+            y,
+            label,
+        };
+        let points = [
+            point(1.0, 0.5, Some("low")),
+            point(2.0, 0.6, None),
+            point(3.0, 0.2, Some("medium")),
+            MethodPoint {
+                blur: false,
+                ..point(1.5, 0.3, Some("thin"))
+            },
+        ];
+        pareto(&path, &points, "test").unwrap();
+        let (w, h) = image::image_dimensions(&path).unwrap();
+        assert_eq!((w, h), (1000, 640));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -146,6 +146,7 @@ impl TimingRow {
             blur: true,
             x: f64::from(self.width) * f64::from(self.height),
             y: (self.kernel_ms.median + self.blur_ms.median).max(1e-3),
+            label: None,
         })
     }
 }
