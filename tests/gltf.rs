@@ -448,6 +448,11 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
             "accessor 0 reaches past the end of its buffer view or buffer",
         ),
         (
+            "huge-count",
+            Box::new(|j, _| j["accessors"][0]["count"] = json!(1u64 << 40)),
+            "accessor 0 has 1099511627776 elements, more than vkao reads (67108864)",
+        ),
+        (
             "list-of-5",
             Box::new(|j, _| j["accessors"][1]["count"] = json!(5)),
             "5 indices for a triangle list, not a multiple of 3",

@@ -26,6 +26,9 @@ use crate::input::read_regular;
 /// together, each read into memory whole.
 pub const MAX_GLTF_BYTES: u64 = 1 << 30;
 
+/// The most elements vkao reads from one accessor (2^26, 64 Mi vertices or indices).
+pub const MAX_ACCESSOR_ELEMENTS: usize = 1 << 26;
+
 /// A glTF file's geometry and, when it has one, the view of its first perspective camera.
 #[derive(Debug, Clone)]
 pub struct GltfScene {
@@ -351,8 +354,12 @@ fn read_accessor<T: Clone>(
 ) -> std::result::Result<Vec<T>, String> {
     let count = accessor.count();
     let name = format!("accessor {}", accessor.index());
-    if count.saturating_mul(size) as u64 > MAX_GLTF_BYTES {
-        return Err(format!("{name} has {count} elements, more than vkao reads"));
+    // An accessor without a buffer view costs no bytes of the file: its count is capped
+    // too, so that no file asks for more memory than its size warrants.
+    if count > MAX_ACCESSOR_ELEMENTS || count.saturating_mul(size) as u64 > MAX_GLTF_BYTES {
+        return Err(format!(
+            "{name} has {count} elements, more than vkao reads ({MAX_ACCESSOR_ELEMENTS})"
+        ));
     }
     let mut values = match accessor.view() {
         Some(view) => {
