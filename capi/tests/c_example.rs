@@ -102,13 +102,14 @@ fn the_header_compiles_as_c11_and_cpp17_and_matches_the_library() {
 }
 
 #[test]
-fn the_c_example_gives_vkaos_own_frame_of_the_same_depth() {
+fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
     let dir = scratch("example");
     let scene = Scene::load("builtin:boxes").unwrap();
     let view = scene.default_view;
+    assert!(!view.projection.reverse_z, "the example renders standard Z");
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
-    // vkao's own frame of the boxes: their stored depth (D32), and gtao from it with the
-    // C API's default settings (the medium preset) and the scene's radius.
+    // vkao's own frame of the boxes: its prepass and gtao with the C API's default settings
+    // (the medium preset) and the scene's radius.
     let ctx = Context::new(&ContextOptions {
         device_filter: std::env::var("VKAO_DEVICE").ok(),
         validate: true,
@@ -121,40 +122,51 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_depth() {
         ..AoSettings::default()
     };
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao).unwrap();
-    let linear = frame.render().unwrap().linear_depth;
-    let mapping = view.projection.depth_mapping();
-    let stored: Vec<f32> = linear
-        .iter()
-        .map(|&l| {
-            if l > 0.0 {
-                mapping.depth_of(f64::from(l)) as f32
-            } else {
-                mapping.background
-            }
-        })
-        .collect();
-    let expected = frame.render_from_depth(&stored).unwrap().ao[0].1.clone();
+    let expected = frame.render().unwrap().ao[0].1.clone();
     let log = ctx.validation().unwrap();
     assert_eq!((log.warnings(), log.errors()), (0, 0));
 
-    let (depth_file, projection_file, ao_file) = (
-        dir.join("depth.f32"),
-        dir.join("projection.f32"),
-        dir.join("ao.f32"),
-    );
-    floats_to_file(&depth_file, &stored);
+    // The same scene for the C host: vkao's prepass vertex shader, the vertices relative to
+    // the eye and the view-projection, as vkao's own frame draws them.
+    let file = |name: &str| dir.join(name);
+    let positions: Vec<f32> = scene
+        .mesh
+        .positions_relative_to(view.camera.eye)
+        .into_iter()
+        .flatten()
+        .collect();
+    floats_to_file(&file("vertices.f32"), &positions);
+    let indices: Vec<u8> = scene
+        .mesh
+        .triangles
+        .iter()
+        .flatten()
+        .flat_map(|i| i.to_ne_bytes())
+        .collect();
+    std::fs::write(file("indices.u32"), indices).unwrap();
+    std::fs::write(file("prepass.spv"), vkao::vk::shaders::PREPASS_VERT).unwrap();
+    let view_projection = settings.render_matrix() * view.camera.view_rotation();
     floats_to_file(
-        &projection_file,
+        &file("view_projection.f32"),
+        &view_projection.as_mat4().to_cols_array(),
+    );
+    floats_to_file(
+        &file("projection.f32"),
         &settings.render_matrix().as_mat4().to_cols_array(),
     );
     let source = root().join("examples/c/depth_ao.c");
     let binary = compile("cc", &["-std=c11", "-O1"], &[source], &dir.join("depth_ao"));
     let run = Command::new(&binary)
-        .arg(&depth_file)
+        .args([
+            file("vertices.f32"),
+            file("indices.u32"),
+            file("prepass.spv"),
+            file("view_projection.f32"),
+            file("projection.f32"),
+        ])
         .args(["48", "32"])
-        .arg(&projection_file)
         .arg(view.radius.to_string())
-        .arg(&ao_file)
+        .arg(file("ao.f32"))
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
@@ -173,7 +185,7 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_depth() {
     ] {
         assert!(stdout.contains(&format!(": {pass}: ")), "{pass}: {stdout}");
     }
-    let got: Vec<f32> = std::fs::read(&ao_file)
+    let got: Vec<f32> = std::fs::read(file("ao.f32"))
         .unwrap()
         .chunks_exact(4)
         .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))

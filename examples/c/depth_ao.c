@@ -1,15 +1,19 @@
 /*
  * vkao from C: a host that creates its own Vulkan instance (validation and synchronization
- * validation on) and device, uploads a depth buffer into its own D32 image, records vkao's
- * gtao into its own command buffer, into its own R32F storage image, and copies it out.
+ * validation on) and device with no extra feature, renders a scene's depth into its own D32
+ * image with a render pass of its own, records vkao's gtao into its own command buffer,
+ * into its own R32F storage image, and copies it out.
  *
- *   depth_ao DEPTH.f32 WIDTH HEIGHT PROJECTION.f32 RADIUS AO.f32
+ *   depth_ao VERTICES.f32 INDICES.u32 SHADER.spv VIEW_PROJECTION.f32 PROJECTION.f32
+ *            WIDTH HEIGHT RADIUS AO.f32
  *
- * DEPTH.f32 holds WIDTH x HEIGHT stored depth values (row 0 at the top), PROJECTION.f32 the
- * 16 floats of the projection (column-major); AO.f32 receives k_A per pixel. Prints the
- * passes' GPU times and the number of validation messages; exits 1 on any failure or
- * validation message. tests/c_example.rs (in capi/) builds it with the system C compiler
- * and compares its AO with vkao's own frame of the same depth.
+ * VERTICES.f32 holds xyz triangles' vertices, INDICES.u32 three indices a triangle,
+ * SHADER.spv a vertex shader taking the view-projection (16 floats, column-major) as push
+ * constants and the position at location 0; PROJECTION.f32 is the projection alone, for
+ * vkao. Depth is standard Z (cleared to 1, nearer is less). AO.f32 receives k_A per pixel.
+ * Prints the passes' GPU times and the number of validation messages; exits 1 on any
+ * failure or validation message. capi/tests/c_example.rs builds it with the system C
+ * compiler and compares its AO with vkao's own frame of the same scene.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -48,14 +52,22 @@ static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(
         }                                                                               \
     } while (0)
 
-static void *read_file(const char *path, size_t expected) {
+/* The whole file at `path`; its size in `*size`. */
+static void *read_file(const char *path, size_t *size) {
     FILE *f = fopen(path, "rb");
-    void *data = malloc(expected);
-    if (!f || !data || fread(data, 1, expected, f) != expected) {
-        fprintf(stderr, "cannot read %zu bytes from %s\n", expected, path);
+    if (!f || fseek(f, 0, SEEK_END) != 0) {
+        fprintf(stderr, "cannot open %s\n", path);
+        exit(1);
+    }
+    long length = ftell(f);
+    void *data = malloc(length > 0 ? (size_t)length : 1);
+    rewind(f);
+    if (length < 0 || !data || fread(data, 1, (size_t)length, f) != (size_t)length) {
+        fprintf(stderr, "cannot read %s\n", path);
         exit(1);
     }
     fclose(f);
+    *size = (size_t)length;
     return data;
 }
 
@@ -134,15 +146,27 @@ static Buffer create_buffer(VkPhysicalDevice physical, VkDevice device, VkDevice
 }
 
 int main(int argc, char **argv) {
-    if (argc != 7) {
-        fprintf(stderr, "usage: %s DEPTH.f32 WIDTH HEIGHT PROJECTION.f32 RADIUS AO.f32\n", argv[0]);
+    if (argc != 10) {
+        fprintf(stderr,
+                "usage: %s VERTICES.f32 INDICES.u32 SHADER.spv VIEW_PROJECTION.f32 "
+                "PROJECTION.f32 WIDTH HEIGHT RADIUS AO.f32\n",
+                argv[0]);
         return 1;
     }
-    const VkExtent2D extent = {(uint32_t)atoi(argv[2]), (uint32_t)atoi(argv[3])};
+    size_t vertex_bytes, index_bytes, shader_bytes, matrix_bytes, projection_bytes;
+    float *vertices = read_file(argv[1], &vertex_bytes);
+    uint32_t *indices = read_file(argv[2], &index_bytes);
+    uint32_t *shader_code = read_file(argv[3], &shader_bytes);
+    float *view_projection = read_file(argv[4], &matrix_bytes);
+    float *projection = read_file(argv[5], &projection_bytes);
+    if (matrix_bytes != 64 || projection_bytes != 64 || shader_bytes % 4 != 0) {
+        fprintf(stderr, "the matrices must be 16 floats and the shader whole words\n");
+        return 1;
+    }
+    const VkExtent2D extent = {(uint32_t)atoi(argv[6]), (uint32_t)atoi(argv[7])};
     const size_t pixels = (size_t)extent.width * extent.height;
-    float *depth_values = read_file(argv[1], pixels * sizeof(float));
-    float *projection = read_file(argv[4], 16 * sizeof(float));
-    const float radius = (float)atof(argv[5]);
+    const float radius = (float)atof(argv[8]);
+    const char *ao_path = argv[9];
 
     /* The host's instance, with validation and synchronization validation. */
     VkDebugUtilsMessengerCreateInfoEXT messenger_info = {
@@ -214,18 +238,124 @@ int main(int argc, char **argv) {
     vkGetDeviceQueue(device, family, 0, &queue);
 
     /* The host's images and buffers. */
-    Image depth = create_image(physical, device, VK_FORMAT_D32_SFLOAT, extent,
-                               VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+    const VkImageUsageFlags depth_usage =
+        VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+    Image depth = create_image(physical, device, VK_FORMAT_D32_SFLOAT, extent, depth_usage,
                                VK_IMAGE_ASPECT_DEPTH_BIT);
     const VkImageUsageFlags ao_usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     Image ao_image = create_image(physical, device, VK_FORMAT_R32_SFLOAT, extent, ao_usage,
                                   VK_IMAGE_ASPECT_COLOR_BIT);
-    Buffer upload = create_buffer(physical, device, pixels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    Buffer vertex_buffer =
+        create_buffer(physical, device, vertex_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    Buffer index_buffer =
+        create_buffer(physical, device, index_bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     Buffer readback = create_buffer(physical, device, pixels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     void *mapped;
-    CHECK_VK(vkMapMemory(device, upload.memory, 0, pixels * 4, 0, &mapped));
-    memcpy(mapped, depth_values, pixels * 4);
-    vkUnmapMemory(device, upload.memory);
+    CHECK_VK(vkMapMemory(device, vertex_buffer.memory, 0, vertex_bytes, 0, &mapped));
+    memcpy(mapped, vertices, vertex_bytes);
+    vkUnmapMemory(device, vertex_buffer.memory);
+    CHECK_VK(vkMapMemory(device, index_buffer.memory, 0, index_bytes, 0, &mapped));
+    memcpy(mapped, indices, index_bytes);
+    vkUnmapMemory(device, index_buffer.memory);
+
+    /* The host's depth pass: a render pass with one D32 attachment, and a pipeline with a
+     * vertex shader only. */
+    VkAttachmentDescription attachment;
+    memset(&attachment, 0, sizeof attachment);
+    attachment.format = VK_FORMAT_D32_SFLOAT;
+    attachment.samples = VK_SAMPLE_COUNT_1_BIT;
+    attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    attachment.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    attachment.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    attachment.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    attachment.finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    VkAttachmentReference depth_reference = {0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription subpass;
+    memset(&subpass, 0, sizeof subpass);
+    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    subpass.pDepthStencilAttachment = &depth_reference;
+    VkRenderPassCreateInfo render_pass_info = {.sType = VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    render_pass_info.attachmentCount = 1;
+    render_pass_info.pAttachments = &attachment;
+    render_pass_info.subpassCount = 1;
+    render_pass_info.pSubpasses = &subpass;
+    VkRenderPass render_pass;
+    CHECK_VK(vkCreateRenderPass(device, &render_pass_info, NULL, &render_pass));
+    VkFramebufferCreateInfo framebuffer_info = {.sType = VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    framebuffer_info.renderPass = render_pass;
+    framebuffer_info.attachmentCount = 1;
+    framebuffer_info.pAttachments = &depth.view;
+    framebuffer_info.width = extent.width;
+    framebuffer_info.height = extent.height;
+    framebuffer_info.layers = 1;
+    VkFramebuffer framebuffer;
+    CHECK_VK(vkCreateFramebuffer(device, &framebuffer_info, NULL, &framebuffer));
+    VkShaderModuleCreateInfo module_info = {.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    module_info.codeSize = shader_bytes;
+    module_info.pCode = shader_code;
+    VkShaderModule vertex_shader;
+    CHECK_VK(vkCreateShaderModule(device, &module_info, NULL, &vertex_shader));
+    VkPushConstantRange push_range = {VK_SHADER_STAGE_VERTEX_BIT, 0, 64};
+    VkPipelineLayoutCreateInfo layout_info = {.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layout_info.pushConstantRangeCount = 1;
+    layout_info.pPushConstantRanges = &push_range;
+    VkPipelineLayout pipeline_layout;
+    CHECK_VK(vkCreatePipelineLayout(device, &layout_info, NULL, &pipeline_layout));
+    VkPipelineShaderStageCreateInfo stage = {.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    stage.stage = VK_SHADER_STAGE_VERTEX_BIT;
+    stage.module = vertex_shader;
+    stage.pName = "main";
+    VkVertexInputBindingDescription binding = {0, 12, VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription attribute = {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0};
+    VkPipelineVertexInputStateCreateInfo vertex_input = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vertex_input.vertexBindingDescriptionCount = 1;
+    vertex_input.pVertexBindingDescriptions = &binding;
+    vertex_input.vertexAttributeDescriptionCount = 1;
+    vertex_input.pVertexAttributeDescriptions = &attribute;
+    VkPipelineInputAssemblyStateCreateInfo assembly = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkViewport viewport = {0.0f, 0.0f, (float)extent.width, (float)extent.height, 0.0f, 1.0f};
+    VkRect2D scissor = {{0, 0}, extent};
+    VkPipelineViewportStateCreateInfo viewport_state = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport_state.viewportCount = 1;
+    viewport_state.pViewports = &viewport;
+    viewport_state.scissorCount = 1;
+    viewport_state.pScissors = &scissor;
+    VkPipelineRasterizationStateCreateInfo raster = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_NONE;
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo depth_state = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth_state.depthTestEnable = VK_TRUE;
+    depth_state.depthWriteEnable = VK_TRUE;
+    depth_state.depthCompareOp = VK_COMPARE_OP_LESS;
+    VkPipelineColorBlendStateCreateInfo blend = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    VkGraphicsPipelineCreateInfo pipeline_info = {
+        .sType = VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    pipeline_info.stageCount = 1;
+    pipeline_info.pStages = &stage;
+    pipeline_info.pVertexInputState = &vertex_input;
+    pipeline_info.pInputAssemblyState = &assembly;
+    pipeline_info.pViewportState = &viewport_state;
+    pipeline_info.pRasterizationState = &raster;
+    pipeline_info.pMultisampleState = &multisample;
+    pipeline_info.pDepthStencilState = &depth_state;
+    pipeline_info.pColorBlendState = &blend;
+    pipeline_info.layout = pipeline_layout;
+    pipeline_info.renderPass = render_pass;
+    VkPipeline pipeline;
+    CHECK_VK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &pipeline_info, NULL, &pipeline));
 
     /* vkao on the host's device. */
     VkaoContext *ctx;
@@ -236,14 +366,14 @@ int main(int argc, char **argv) {
     desc.settings.radius = radius;
     desc.output_write = VKAO_OUTPUT_STORE;
     desc.depth = (VkaoImage){depth.image, depth.view, VK_FORMAT_D32_SFLOAT, extent.width,
-                             extent.height, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT};
+                             extent.height, depth_usage};
     VkaoImage output = {ao_image.image, ao_image.view, VK_FORMAT_R32_SFLOAT, extent.width,
                         extent.height, ao_usage};
     desc.outputs = &output;
     VkaoAo *ao;
     CHECK_VKAO(vkao_ao_create(ctx, &desc, &ao));
 
-    /* One frame: the host's upload, vkao, the host's copy out. */
+    /* One frame: the host's depth pass, vkao, the host's copy out. */
     VkCommandPoolCreateInfo pool_info = {.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pool_info.queueFamilyIndex = family;
     VkCommandPool pool;
@@ -256,22 +386,23 @@ int main(int argc, char **argv) {
     CHECK_VK(vkAllocateCommandBuffers(device, &alloc, &cmd));
     VkCommandBufferBeginInfo begin = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     CHECK_VK(vkBeginCommandBuffer(cmd, &begin));
-    VkImageMemoryBarrier to_dst = {.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    to_dst.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_dst.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    to_dst.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    to_dst.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_dst.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_dst.image = depth.image;
-    to_dst.subresourceRange = (VkImageSubresourceRange){VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
-                         0, NULL, 0, NULL, 1, &to_dst);
-    VkBufferImageCopy region;
-    memset(&region, 0, sizeof region);
-    region.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
-    region.imageExtent = (VkExtent3D){extent.width, extent.height, 1};
-    vkCmdCopyBufferToImage(cmd, upload.buffer, depth.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                           &region);
+    VkClearValue clear;
+    clear.depthStencil.depth = 1.0f;
+    clear.depthStencil.stencil = 0;
+    VkRenderPassBeginInfo pass_begin = {.sType = VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    pass_begin.renderPass = render_pass;
+    pass_begin.framebuffer = framebuffer;
+    pass_begin.renderArea = scissor;
+    pass_begin.clearValueCount = 1;
+    pass_begin.pClearValues = &clear;
+    vkCmdBeginRenderPass(cmd, &pass_begin, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdPushConstants(cmd, pipeline_layout, VK_SHADER_STAGE_VERTEX_BIT, 0, 64, view_projection);
+    VkDeviceSize zero = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertex_buffer.buffer, &zero);
+    vkCmdBindIndexBuffer(cmd, index_buffer.buffer, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdDrawIndexed(cmd, (uint32_t)(index_bytes / 4), 1, 0, 0, 0);
+    vkCmdEndRenderPass(cmd);
 
     VkaoFrameInput input;
     memset(&input, 0, sizeof input);
@@ -279,15 +410,21 @@ int main(int argc, char **argv) {
     for (int i = 0; i < 4; i++) {
         input.previous_from_current[i * 5] = 1.0f; /* a still camera */
     }
-    input.depth_state = (VkaoState){VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                                    VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT};
+    /* The render pass left the depth in DEPTH_STENCIL_ATTACHMENT_OPTIMAL after its tests. */
+    input.depth_state = (VkaoState){VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+                                    VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT |
+                                        VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                                    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT};
     input.output_state = (VkaoState){VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE,
                                      VK_ACCESS_2_NONE};
     input.output_final = (VkaoState){VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
     CHECK_VKAO(vkao_ao_record(ao, cmd, &input));
 
-    region.imageSubresource.aspectMask = VK_IMAGE_ASPECT_COLOR_BIT;
+    VkBufferImageCopy region;
+    memset(&region, 0, sizeof region);
+    region.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = (VkExtent3D){extent.width, extent.height, 1};
     vkCmdCopyImageToBuffer(cmd, ao_image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                            readback.buffer, 1, &region);
     VkMemoryBarrier to_host = {.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -312,9 +449,9 @@ int main(int argc, char **argv) {
     }
 
     CHECK_VK(vkMapMemory(device, readback.memory, 0, pixels * 4, 0, &mapped));
-    FILE *out = fopen(argv[6], "wb");
+    FILE *out = fopen(ao_path, "wb");
     if (!out || fwrite(mapped, 4, pixels, out) != pixels) {
-        fprintf(stderr, "cannot write %s\n", argv[6]);
+        fprintf(stderr, "cannot write %s\n", ao_path);
         return 1;
     }
     fclose(out);
@@ -324,8 +461,13 @@ int main(int argc, char **argv) {
     vkao_ao_destroy(ao);
     vkao_context_destroy(ctx);
     vkDestroyCommandPool(device, pool, NULL);
-    Buffer buffers[] = {upload, readback};
-    for (int i = 0; i < 2; i++) {
+    vkDestroyPipeline(device, pipeline, NULL);
+    vkDestroyPipelineLayout(device, pipeline_layout, NULL);
+    vkDestroyShaderModule(device, vertex_shader, NULL);
+    vkDestroyFramebuffer(device, framebuffer, NULL);
+    vkDestroyRenderPass(device, render_pass, NULL);
+    Buffer buffers[] = {vertex_buffer, index_buffer, readback};
+    for (int i = 0; i < 3; i++) {
         vkDestroyBuffer(device, buffers[i].buffer, NULL);
         vkFreeMemory(device, buffers[i].memory, NULL);
     }
@@ -338,7 +480,10 @@ int main(int argc, char **argv) {
     vkDestroyDevice(device, NULL);
     destroy_messenger(instance, messenger, NULL);
     vkDestroyInstance(instance, NULL);
-    free(depth_values);
+    free(vertices);
+    free(indices);
+    free(shader_code);
+    free(view_projection);
     free(projection);
     printf("validation: %d messages\n", messages);
     return messages == 0 ? 0 : 1;
