@@ -87,10 +87,21 @@ fn main() {
 /// when this is a git checkout with git at hand; otherwise the reports say `null`.
 fn embed_commit() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let git = root.join(".git");
-    if git.join("HEAD").is_file() {
-        println!("cargo:rerun-if-changed={}", git.join("HEAD").display());
-        println!("cargo:rerun-if-changed={}", git.join("refs").display());
+    // The git directory as git names it: `.git` itself, or in a worktree (where `.git` is a
+    // file) the worktree's own folder, whose HEAD changes with each commit there.
+    let git_dir = std::process::Command::new("git")
+        .args(["rev-parse", "--git-dir", "--git-common-dir"])
+        .current_dir(root)
+        .output()
+        .ok()
+        .filter(|out| out.status.success())
+        .and_then(|out| String::from_utf8(out.stdout).ok());
+    for dir in git_dir.iter().flat_map(|dirs| dirs.lines()) {
+        let dir = root.join(dir.trim());
+        if dir.join("HEAD").is_file() {
+            println!("cargo:rerun-if-changed={}", dir.join("HEAD").display());
+            println!("cargo:rerun-if-changed={}", dir.join("refs").display());
+        }
     }
     let commit = std::process::Command::new("git")
         .args(["rev-parse", "--short=12", "HEAD"])
