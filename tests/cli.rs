@@ -1886,3 +1886,112 @@ fn a_camera_path_renders_every_frame_with_its_own_reference_and_accumulation() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels() {
+    let dir = temp_dir("path-bench");
+    let out = dir.join("out");
+    let bench = |path: &str, out: &Path| {
+        vkao(&[
+            "bench",
+            "--validate",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "48",
+            "--height",
+            "30",
+            "--spp",
+            "16",
+            "--frames",
+            "4",
+            "--temporal",
+            "8",
+            "--path",
+            path,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    // An earlier ordinary bench's files in the folder are removed: it holds one run's set.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("compare.png"), b"stale").unwrap();
+    assert_clean_success("bench --path orbit:3", &bench("orbit:3", &out));
+    assert_eq!(
+        assert_complete_set(&out, "bench.json"),
+        ["bench.md", "path.csv", "errors.png", "pareto.png"]
+    );
+    let report = read_json(&out.join("bench.json"));
+    assert_eq!(report["cameras"].as_array().unwrap().len(), 4);
+    assert_eq!(report["temporal_frames"], 8);
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4 * 4 * 2);
+    let disoccluded = rows[0]["disoccluded"]["pixels"].as_u64().unwrap();
+    for row in rows {
+        let frames = row["frames"].as_array().unwrap();
+        assert_eq!(frames.len(), 4);
+        let rmse: Vec<f64> = frames.iter().map(|f| f["rmse"].as_f64().unwrap()).collect();
+        assert!(rmse.iter().all(|e| (0.0..0.3).contains(e)), "{row}");
+        // Settled: the mean over the last half of the frames.
+        let settled = row["settled_rmse"].as_f64().unwrap();
+        assert!((settled - (rmse[2] + rmse[3]) / 2.0).abs() < 1e-12, "{row}");
+        // Frame 0 has no previous frame; the orbit uncovers pixels in every later one, the
+        // same for every configuration (the geometry decides, not the method).
+        assert_eq!(frames[0]["disoccluded"], 0);
+        assert!(frames[1..]
+            .iter()
+            .all(|f| f["disoccluded"].as_u64().unwrap() > 0));
+        assert_eq!(row["disoccluded"]["pixels"].as_u64().unwrap(), disoccluded);
+        let passes: Vec<&str> = row["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["name"].as_str().unwrap())
+            .collect();
+        let temporal = format!("{}.temporal", row["method"].as_str().unwrap());
+        let accumulates = row["temporal_frames"] != 0;
+        assert_eq!(
+            passes.contains(&temporal.as_str()),
+            accumulates,
+            "{passes:?}"
+        );
+    }
+    // Accumulation starts from the frame alone: its first frame is the per-frame row's.
+    for pair in rows.chunks(2) {
+        assert_eq!(
+            (
+                pair[0]["temporal_frames"].as_u64(),
+                pair[1]["temporal_frames"].as_u64()
+            ),
+            (Some(0), Some(8))
+        );
+        assert_eq!(
+            pair[0]["frames"][0]["rmse"], pair[1]["frames"][0]["rmse"],
+            "{pair:?}"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("path.csv")).unwrap();
+    assert_eq!(csv.lines().count(), rows.len() * 4 + 1);
+    let table = std::fs::read_to_string(out.join("bench.md")).unwrap();
+    assert_eq!(
+        table.lines().filter(|l| l.starts_with("| ")).count(),
+        rows.len() + 1
+    );
+    // A still camera uncovers nothing.
+    let still = dir.join("still");
+    assert_clean_success("bench --path orbit:0", &bench("orbit:0", &still));
+    let report = read_json(&still.join("bench.json"));
+    for row in report["rows"].as_array().unwrap() {
+        assert_eq!(row["disoccluded"]["pixels"], 0, "{row}");
+    }
+    // A path bench has no rows a --baseline could compare with.
+    let refused = vkao(&["bench", "--path", "orbit:1", "--baseline", "old.json"]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    let first = stderr.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("error: ") && first.contains("--baseline"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -2,6 +2,7 @@
 //! on and off, each timed with timestamps over repeated frames and compared with the
 //! ray-traced reference: the error-against-run-time table a user picks a setting from.
 
+pub mod path;
 pub mod tables;
 
 use std::sync::Arc;

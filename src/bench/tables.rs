@@ -2,6 +2,7 @@
 
 use std::fmt::Write as _;
 
+use crate::bench::path::PathRow;
 use crate::bench::{BenchRow, SkipSaving};
 use crate::normals::NormalSource;
 use crate::report::metrics::ErrorStats;
@@ -136,6 +137,56 @@ pub fn skip_markdown(savings: &[SkipSaving]) -> String {
             s.no_skip_ms,
             saved * 100.0
         );
+    }
+    out
+}
+
+/// The path bench's table as Markdown: a row per configuration, by method, preset and
+/// accumulation, with its settled and disoccluded error and its median times.
+pub fn path_markdown(rows: &[PathRow], title: &str) -> String {
+    let mut out = format!("# {title}\n\n");
+    out.push_str("Settled: the mean interior RMSE over the last half of the frames, each against its own reference. Disoccluded: the RMSE over the pixels each frame saw for the first time (edges included), pooled over the frames. Times are GPU medians over the frames (the method's passes; whole frame).\n\n");
+    out.push_str("| method | preset | accumulation | AO ms | frame ms | first frame RMSE | settled RMSE | disoccluded RMSE | disoccluded pixels |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let accumulation = match r.config.temporal_frames {
+            0 => "off".to_string(),
+            n => n.to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} |",
+            r.config.method.name(),
+            r.config.preset.name(),
+            accumulation,
+            r.ao_ms,
+            r.frame_ms,
+            figure(r.frames.first().and_then(|f| f.rmse), false),
+            figure(r.settled_rmse, false),
+            figure(r.disoccluded.rmse, false),
+            r.disoccluded.pixels
+        );
+    }
+    out
+}
+
+/// Every frame of every path row: one line per configuration and frame.
+pub fn path_csv(rows: &[PathRow]) -> String {
+    let mut out = String::from("method,preset,temporal_frames,frame,rmse,ao_ms,disoccluded\n");
+    for r in rows {
+        for f in &r.frames {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{}",
+                r.config.method.name(),
+                r.config.preset.name(),
+                r.config.temporal_frames,
+                f.index,
+                field(f.rmse),
+                f.ao_ms,
+                f.disoccluded
+            );
+        }
     }
     out
 }

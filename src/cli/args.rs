@@ -111,12 +111,16 @@ pub struct BenchArgs {
     pub out: PathBuf,
 
     /// An earlier run's bench.json to compare with: each row both runs have, the new median over the old with both p5-p95 ranges, marked slower or faster only where the ranges do not overlap; a warning when the devices or drivers differ.
-    #[arg(long, value_name = "OLD.json")]
+    #[arg(long, value_name = "OLD.json", conflicts_with = "path")]
     pub baseline: Option<PathBuf>,
 
     /// With --baseline: exit with status 1 when a row marked slower has a median more than RATIO times the baseline's.
     #[arg(long, value_name = "RATIO", requires = "baseline")]
     pub fail_above: Option<f64>,
+
+    /// Measure along a camera path instead (as `vkao render --path`): every method at every preset, with the blur, renders --frames frames along it with temporal accumulation (--temporal N, 16 if not given) and without, each frame against its own reference; bench.md and bench.json then give every row's settled error (mean over the last half of the frames), its error on disoccluded pixels and its time per frame, path.csv every frame's error, errors.png the error per frame and pareto.png the settled error against time. --warmup does not apply.
+    #[arg(long, value_name = "PATH", value_parser = Utf8)]
+    pub path: Option<String>,
 }
 
 /// Everything `vkao timing` accepts.

@@ -20,7 +20,21 @@ use super::view::{
     reference_settings, reference_stage, scene_and_base,
 };
 
+/// Every file either kind of bench writes besides bench.json: a run removes what an earlier
+/// run of the other kind left, so that a folder holds one run's set.
+pub const BENCH_FILES: [&str; 6] = [
+    "bench.md",
+    "bench.csv",
+    "pareto.png",
+    "compare.png",
+    "path.csv",
+    "errors.png",
+];
+
 pub fn run(args: &BenchArgs) -> Result<ExitCode> {
+    if let Some(path) = &args.path {
+        return super::bench_path::run(args, path);
+    }
     check_runs(args.frames, args.warmup)?;
     let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Bench)?;
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
@@ -77,7 +91,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
 
     let out = &args.out;
     create_out_folder(out)?;
-    let owned = ["bench.md", "bench.csv", "pareto.png", "compare.png"].map(String::from);
+    let owned = BENCH_FILES.map(String::from);
     let mut set = OutputSet::begin(out, "bench.json", &owned)?;
     let title = format!(
         "{} {}x{}, R = {}, on {}",

@@ -17,6 +17,7 @@ macro_rules! warn {
 pub mod args;
 pub mod baseline;
 pub mod bench;
+pub mod bench_path;
 pub mod console;
 pub mod flags;
 pub mod path;

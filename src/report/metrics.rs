@@ -118,6 +118,11 @@ pub fn compare(
     }
 }
 
+/// The figures of `estimate` against `reference` over the pixels `mask` marks.
+pub fn compare_masked(estimate: &[f32], reference: &[f32], mask: &[bool]) -> ErrorStats {
+    stats(estimate, reference, |i| mask[i])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

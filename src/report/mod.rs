@@ -4,6 +4,7 @@
 //! results in.
 
 pub mod coverage;
+pub mod disocclusion;
 pub mod font;
 pub mod metrics;
 pub mod plot;

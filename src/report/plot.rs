@@ -123,6 +123,59 @@ pub fn pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
     let axes = Axes {
         x_desc: "GPU time of the AO passes, ms (log scale)",
         y_desc: "RMSE against the ray-traced reference",
+        log_x: true,
+        log_y: false,
+    };
+    line_chart(path, title, (1000, 640), &axes, &lines)
+}
+
+/// The path bench's Pareto plot: settled RMSE (y) against GPU ms (x, log axis), per method
+/// with accumulation (bold: `blur` set on the point) and without (thin), each line's front
+/// joined as [`pareto`]'s.
+pub fn path_pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
+    let lines = method_lines(
+        points,
+        &[true, false],
+        Join::Front,
+        |method, accumulated| {
+            format!(
+                "{} ({})",
+                method.name(),
+                if accumulated {
+                    "accumulated"
+                } else {
+                    "per frame"
+                }
+            )
+        },
+    );
+    let axes = Axes {
+        x_desc: "GPU time of the AO passes, ms (log scale)",
+        y_desc: "settled RMSE against the ray-traced reference",
+        log_x: true,
+        log_y: false,
+    };
+    line_chart(path, title, (1000, 640), &axes, &lines)
+}
+
+/// Interior RMSE (y) of every frame (x: its index along the path), per method with
+/// accumulation (bold: `blur` set on the point) and without (thin), every point joined.
+pub fn path_errors(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
+    let lines = method_lines(points, &[true, false], Join::All, |method, accumulated| {
+        format!(
+            "{} ({})",
+            method.name(),
+            if accumulated {
+                "accumulated"
+            } else {
+                "per frame"
+            }
+        )
+    });
+    let axes = Axes {
+        x_desc: "frame along the path",
+        y_desc: "RMSE against the frame's ray-traced reference",
+        log_x: false,
         log_y: false,
     };
     line_chart(path, title, (1000, 640), &axes, &lines)
@@ -139,10 +192,11 @@ struct Line {
     point_labels: Vec<Option<&'static str>>,
 }
 
-/// The axes of a chart: x is always logarithmic.
+/// The axes of a chart: x logarithmic or linear; y logarithmic only with a logarithmic x.
 struct Axes {
     x_desc: &'static str,
     y_desc: &'static str,
+    log_x: bool,
     log_y: bool,
 }
 
@@ -171,13 +225,23 @@ fn line_chart(
                 .y_label_area_size(72);
             b
         };
-        let x = (x_lo * 0.8..x_hi * 1.25).log_scale();
-        if axes.log_y {
-            let chart = builder(&root).build_cartesian_2d(x, (y_lo * 0.8..y_hi * 1.25).log_scale());
-            draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
-        } else {
-            let chart = builder(&root).build_cartesian_2d(x, 0.0..y_hi * 1.1 + 1e-6);
-            draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
+        let log_x = || (x_lo * 0.8..x_hi * 1.25).log_scale();
+        let linear_y = 0.0..y_hi * 1.1 + 1e-6;
+        match (axes.log_x, axes.log_y) {
+            (true, true) => {
+                let y = (y_lo * 0.8..y_hi * 1.25).log_scale();
+                let chart = builder(&root).build_cartesian_2d(log_x(), y);
+                draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
+            }
+            (true, false) => {
+                let chart = builder(&root).build_cartesian_2d(log_x(), linear_y);
+                draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
+            }
+            (false, _) => {
+                let x = x_lo.min(0.0)..x_hi + 1.0;
+                let chart = builder(&root).build_cartesian_2d(x, linear_y);
+                draw_lines(path, chart.map_err(|e| plot_error(path, e))?, axes, lines)?;
+            }
         }
         root.present().map_err(|e| plot_error(path, e))?;
     }
@@ -352,6 +416,7 @@ pub fn timing_plot(path: &Path, points: &[MethodPoint], title: &str) -> Result<(
     let axes = Axes {
         x_desc: "pixels (log scale)",
         y_desc: "GPU ms, kernel and blur (log scale)",
+        log_x: true,
         log_y: true,
     };
     line_chart(path, title, (900, 600), &axes, &lines)

@@ -1,0 +1,180 @@
+//! `vkao bench --path`: error against time along a camera path, with and without temporal
+//! accumulation; writes bench.md, bench.json, path.csv, errors.png and pareto.png.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use vkao::bench::path::{path_configurations, run_path_bench, PathBenchReport, PathRow, PathView};
+use vkao::bench::tables;
+use vkao::frame::AoSettings;
+use vkao::output::OutputSet;
+use vkao::preset::Preset;
+use vkao::reference::render_reference;
+use vkao::report::plot::{self, MethodPoint};
+use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use vkao::settings::FrameSettings;
+use vkao::Method;
+
+use super::args::BenchArgs;
+use super::bench::BENCH_FILES;
+use super::path::CameraPath;
+use super::view::{
+    check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
+    reference_settings, reference_stage, scene_and_base,
+};
+
+/// Frames the accumulated rows average when `--temporal` does not say.
+const DEFAULT_TEMPORAL_FRAMES: u32 = 16;
+
+pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
+    check_frames(args.frames)?;
+    let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
+    let path = CameraPath::parse(path_text, settings.camera.up)?;
+    let views: Vec<FrameSettings> = (0..args.frames)
+        .map(|i| FrameSettings {
+            camera: path.camera(settings.camera, i),
+            ..settings
+        })
+        .collect();
+    for view in &views {
+        view.camera.validate()?;
+    }
+    let temporal_frames = match base.temporal_frames {
+        0 => DEFAULT_TEMPORAL_FRAMES,
+        n => n,
+    };
+    let radius = base.radius;
+    let reference_options = reference_settings(&args.reference_args)?;
+    vkao::report::font::ensure_font()?;
+
+    let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
+    let validation_log = ctx.validation().cloned();
+    let base = for_device(base, &args.kernel, ctx.info());
+    // The largest frame a row renders: the ultra preset with accumulation.
+    let quality = Preset::Ultra.quality();
+    let largest = AoSettings {
+        methods: vec![Method::Gtao],
+        samples: quality.samples,
+        hbao: quality.hbao,
+        gtao: quality.gtao,
+        temporal_frames,
+        ..base.clone()
+    };
+    check_view(&ctx, &settings, &scene, &largest, true)?;
+    base.tile.validate(ctx.info())?;
+
+    say!(
+        "{} for each of {} frames",
+        reference_stage(&settings, &reference_options),
+        views.len()
+    );
+    let bar = indicatif::ProgressBar::new(views.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("references {bar:40} {pos}/{len} {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut path_views = Vec::new();
+    let mut from_cache = 0;
+    let mut last_reference = None;
+    for view in &views {
+        let reference = render_reference(&scene.mesh, view, radius, &reference_options)?;
+        from_cache += usize::from(reference.from_cache);
+        path_views.push(PathView {
+            settings: *view,
+            reference: reference.k.clone(),
+        });
+        last_reference = Some(reference);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let configs = path_configurations(temporal_frames);
+    let bar = indicatif::ProgressBar::new(configs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let rows = run_path_bench(&ctx, &scene.mesh, &path_views, &base, &configs, |c| {
+        bar.set_message(format!("{} {}", c.method.name(), c.preset.name()));
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
+
+    let out = &args.out;
+    create_out_folder(out)?;
+    let owned = BENCH_FILES.map(String::from);
+    let mut set = OutputSet::begin(out, "bench.json", &owned)?;
+    let info = ctx.info();
+    let title = format!(
+        "{} {}x{}, R = {}, {} frames along {}, on {}",
+        scene.name,
+        settings.width,
+        settings.height,
+        radius,
+        views.len(),
+        path_text,
+        info.name
+    );
+    set.add_bytes("bench.md", tables::path_markdown(&rows, &title).as_bytes())?;
+    set.add_bytes("path.csv", tables::path_csv(&rows).as_bytes())?;
+    let per_frame = frame_points(&rows, Preset::Medium);
+    set.add("errors.png", |p| plot::path_errors(p, &per_frame, &title))?;
+    let settled: Vec<MethodPoint> = rows.iter().filter_map(PathRow::pareto_point).collect();
+    set.add("pareto.png", |p| plot::path_pareto(p, &settled, &title))?;
+    let last_reference = last_reference.expect("at least one frame");
+    let report = PathBenchReport {
+        header: RunHeader::new(info),
+        view: ViewSummary::new(&scene, &settings),
+        radius,
+        path: path_text.to_string(),
+        cameras: views
+            .iter()
+            .map(|v| [v.camera.eye.to_array(), v.camera.target.to_array()])
+            .collect(),
+        temporal_frames,
+        base_settings: RunSettings::of(&base),
+        reference: ReferenceSummary::of(&reference_options, &last_reference),
+        references_from_cache: from_cache,
+        rows,
+    };
+    // Last: bench.json, listing the files above with their sizes and checksums.
+    set.finish(&report)?;
+
+    say!("device: {} ({})", info.name, info.driver);
+    say!(
+        "{} configurations along {} frames; wrote into {}:",
+        configs.len(),
+        views.len(),
+        out.display()
+    );
+    for name in [
+        "bench.md",
+        "bench.json",
+        "path.csv",
+        "errors.png",
+        "pareto.png",
+    ] {
+        say!("  {}", out.join(name).display());
+    }
+    drop(ctx);
+    print_validation(validation_log);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Every frame's interior RMSE of the rows at `preset`, one line per method and
+/// accumulation setting.
+fn frame_points(rows: &[PathRow], preset: Preset) -> Vec<MethodPoint> {
+    rows.iter()
+        .filter(|r| r.config.preset == preset)
+        .flat_map(|r| {
+            r.frames.iter().filter_map(move |f| {
+                Some(MethodPoint {
+                    method: r.config.method,
+                    blur: r.config.temporal_frames > 0,
+                    x: f64::from(f.index),
+                    y: f.rmse?,
+                    label: None,
+                })
+            })
+        })
+        .collect()
+}
