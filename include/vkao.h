@@ -117,7 +117,8 @@ typedef struct VkaoSettings {
     float thickness;
     /* Tangent bias angle of hbao and gtao, degrees (0 to 60). */
     float bias_degrees;
-    /* Bilateral blur radius in pixels (0 to 32; 0: no blur passes). */
+    /* Bilateral blur radius in pixels (0 to 32; 0: no blur passes). With temporal
+     * accumulation the blur runs at half of it, rounded up. */
     uint32_t blur_radius;
     /* A VkaoNormalSource. */
     uint32_t normals;

@@ -660,7 +660,7 @@ impl AoChain {
                                 axis,
                                 ids,
                                 extent,
-                                settings.blur_radius,
+                                settings.blur_radius_run(),
                                 constants.radius,
                             )
                         })?;

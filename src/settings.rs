@@ -154,7 +154,9 @@ pub struct AoSettings {
     /// Tangent bias angle of hbao and gtao, degrees: samples less than this above the tangent
     /// plane do not occlude.
     pub bias_degrees: f64,
-    /// Bilateral blur radius in pixels; 0 means no blur passes at all.
+    /// Bilateral blur radius in pixels, for a frame on its own; 0 means no blur passes at
+    /// all. With temporal accumulation the blur runs at half of it
+    /// ([`Self::blur_radius_run`]).
     pub blur_radius: u32,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
@@ -256,6 +258,19 @@ impl AoSettings {
             ));
         }
         validate_blur_radius(self.blur_radius)
+    }
+
+    /// The radius the blur runs at: [`Self::blur_radius`], or half of it (rounded up) with
+    /// temporal accumulation, which takes over the rest of the smoothing. Measured along
+    /// camera paths against the reference (BENCHMARKS.md), accumulation under the full
+    /// blur smooths twice and loses contact shadows; under half of it, it is the more
+    /// accurate on every path measured.
+    pub fn blur_radius_run(&self) -> u32 {
+        if self.temporal_frames > 0 {
+            self.blur_radius.div_ceil(2)
+        } else {
+            self.blur_radius
+        }
     }
 
     /// The sampling `method` does with these settings.

@@ -82,6 +82,44 @@ fn an_open_plane_stays_exactly_one_under_accumulation() {
 }
 
 #[test]
+fn under_accumulation_the_blur_runs_at_half_its_radius() {
+    // A first frame accumulates nothing (its history is empty): it is the frame alone, blurred
+    // at half the radius, bit for bit.
+    let ctx = context();
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(48, 32, view.camera, view.projection);
+    let render = |blur_radius, temporal_frames| {
+        let ao = AoSettings {
+            methods: vec![Method::Gtao, Method::Hbao],
+            radius: view.radius,
+            blur_radius,
+            temporal_frames,
+            ..AoSettings::default()
+        };
+        assert_eq!(
+            ao.blur_radius_run(),
+            if temporal_frames > 0 {
+                blur_radius.div_ceil(2)
+            } else {
+                blur_radius
+            }
+        );
+        Frame::new(&ctx, &scene.mesh, settings, ao)
+            .unwrap()
+            .render()
+            .unwrap()
+            .ao
+    };
+    let accumulated = render(4, 16);
+    assert_eq!(accumulated, render(2, 0));
+    assert_ne!(accumulated, render(4, 0));
+    assert_eq!(render(3, 8), render(2, 0));
+    assert_eq!(render(1, 8), render(1, 0));
+    assert_silent(&ctx);
+}
+
+#[test]
 fn a_camera_cut_resets_to_a_fresh_objects_first_frame() {
     let ctx = context();
     let scene = Scene::load("builtin:boxes").unwrap();

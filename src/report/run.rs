@@ -223,6 +223,8 @@ impl Serialize for RunSettings {
         if let Some(map) = value.as_object_mut() {
             let variant = serde_json::to_value(self.variant).map_err(S::Error::custom)?;
             map.insert("variant".into(), variant);
+            // The radius the blur ran at (half of blur_radius under accumulation).
+            map.insert("blur_radius_run".into(), self.ao.blur_radius_run().into());
         }
         value.serialize(serializer)
     }
