@@ -1956,7 +1956,9 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
             "{passes:?}"
         );
     }
-    // Accumulation starts from the frame alone: its first frame is the per-frame row's.
+    // Rows come in pairs, without accumulation and with it. Accumulation starts from the
+    // frame alone (tests/temporal.rs checks it bit for bit): its first frame differs from
+    // the per-frame row's only by the blur at half the radius.
     for pair in rows.chunks(2) {
         assert_eq!(
             (
@@ -1965,17 +1967,23 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
             ),
             (Some(0), Some(8))
         );
-        assert_eq!(
-            pair[0]["frames"][0]["rmse"], pair[1]["frames"][0]["rmse"],
-            "{pair:?}"
-        );
+        let first = |row: &serde_json::Value| row["frames"][0]["rmse"].as_f64().unwrap();
+        assert!((first(&pair[0]) - first(&pair[1])).abs() < 0.01, "{pair:?}");
+    }
+    // The side-by-side cost: every method's kernel, accumulation and both blurs were timed.
+    let costs = report["accumulation_cost"].as_array().unwrap();
+    assert_eq!(costs.len(), 4);
+    for cost in costs {
+        for key in ["kernel_ms", "temporal_ms", "blur_ms", "blur_alone_ms"] {
+            assert!(cost[key].as_f64().unwrap() > 0.0, "{key}: {cost}");
+        }
     }
     let csv = std::fs::read_to_string(out.join("path.csv")).unwrap();
     assert_eq!(csv.lines().count(), rows.len() * 4 + 1);
     let table = std::fs::read_to_string(out.join("bench.md")).unwrap();
     assert_eq!(
         table.lines().filter(|l| l.starts_with("| ")).count(),
-        rows.len() + 1
+        rows.len() + 1 + costs.len() + 1
     );
     // A still camera uncovers nothing.
     let still = dir.join("still");

@@ -12,6 +12,7 @@ use serde::Serialize;
 use crate::error::Result;
 use crate::frame::{AoSettings, Frame};
 use crate::method::Method;
+use crate::pass_id::PassId;
 use crate::preset::Preset;
 use crate::report::disocclusion::{disoccluded, ViewDepth};
 use crate::report::metrics::{compare, compare_masked, ErrorStats};
@@ -76,6 +77,8 @@ pub struct PathBenchReport {
     pub references_from_cache: usize,
     /// Every configuration measured.
     pub rows: Vec<PathRow>,
+    /// What accumulation costs each method, measured side by side.
+    pub accumulation_cost: Vec<AccumulationCost>,
 }
 
 /// One frame's view and its reference k_A.
@@ -230,6 +233,83 @@ pub fn run_path_bench(
         progress(config);
     }
     Ok(rows)
+}
+
+/// What accumulation costs one method at the medium preset, with and without it rendered in
+/// alternating frames of one run along the same path: GPU medians over the frames, ms.
+#[derive(Debug, Clone, Serialize)]
+pub struct AccumulationCost {
+    /// The method measured.
+    pub method: Method,
+    /// Its kernel, with accumulation (the same kernel runs without).
+    pub kernel_ms: f64,
+    /// The accumulation pass.
+    pub temporal_ms: f64,
+    /// Both blur passes with accumulation (at half the radius).
+    pub blur_ms: f64,
+    /// Both blur passes without accumulation (at the full radius).
+    pub blur_alone_ms: f64,
+    /// The method's passes with accumulation.
+    pub ao_ms: f64,
+    /// The method's passes without it.
+    pub ao_alone_ms: f64,
+}
+
+/// Renders every method at the medium preset along `views` with and without accumulation
+/// of `temporal_frames`, alternating frame by frame, and takes the medians of each pass.
+pub fn measure_accumulation_cost(
+    ctx: &Arc<Context>,
+    mesh: &Mesh,
+    views: &[PathView],
+    base: &AoSettings,
+    temporal_frames: u32,
+) -> Result<Vec<AccumulationCost>> {
+    let Some(first) = views.first() else {
+        return Ok(Vec::new());
+    };
+    let mut costs = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        let frame = |frames| {
+            let quality = Preset::Medium.quality();
+            let ao = AoSettings {
+                methods: vec![method],
+                samples: quality.samples,
+                hbao: quality.hbao,
+                gtao: quality.gtao,
+                blur_radius: base.blur_radius.max(1),
+                temporal_frames: frames,
+                ..base.clone()
+            };
+            Frame::new(ctx, mesh, first.settings, ao)
+        };
+        let (mut with, mut alone) = (frame(temporal_frames)?, frame(0)?);
+        let mut times: [Vec<Vec<crate::vk::PassTime>>; 2] = [Vec::new(), Vec::new()];
+        for (i, view) in views.iter().enumerate() {
+            with.set_camera(view.settings.camera)?;
+            with.set_frame_index(i as u32);
+            alone.set_camera(view.settings.camera)?;
+            times[0].push(with.render()?.pass_times);
+            times[1].push(alone.render()?.pass_times);
+        }
+        let median = |frames: &[Vec<crate::vk::PassTime>], keep: &dyn Fn(PassId) -> bool| {
+            let per_frame: Vec<f64> = frames
+                .iter()
+                .map(|f| f.iter().filter(|p| keep(p.pass)).map(|p| p.ms).sum())
+                .collect();
+            stats(&per_frame).ms
+        };
+        let own = |p: PassId| p.method() == Some(method);
+        costs.push(AccumulationCost {
+            method,
+            kernel_ms: median(&times[0], &|p| p == PassId::Kernel(method)),
+            temporal_ms: median(&times[0], &|p| p == PassId::Temporal(method)),
+            blur_ms: median(&times[0], &|p| own(p) && p.is_blur()),
+            blur_alone_ms: median(&times[1], &|p| own(p) && p.is_blur()),
+            ao_ms: median(&times[0], &own),
+            ao_alone_ms: median(&times[1], &own),
+        });
+    }
+    Ok(costs)
 }
 
 #[cfg(test)]

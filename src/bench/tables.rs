@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use crate::bench::path::PathRow;
+use crate::bench::path::{AccumulationCost, PathRow};
 use crate::bench::{BenchRow, SkipSaving};
 use crate::normals::NormalSource;
 use crate::report::metrics::ErrorStats;
@@ -187,6 +187,34 @@ pub fn path_csv(rows: &[PathRow]) -> String {
                 f.disoccluded
             );
         }
+    }
+    out
+}
+
+/// The side-by-side cost of accumulation as a Markdown section.
+pub fn accumulation_cost_markdown(costs: &[AccumulationCost]) -> String {
+    let mut out = String::from("\n## What accumulation costs\n\nEach method at the medium preset with and without accumulation, rendered in alternating frames of one run along the path; GPU medians, ms. The pass is the accumulation alone; the net is what turning accumulation on adds to the method's passes (its blur then runs at half the radius).\n\n| method | kernel | accumulation | blur with | blur without | AO with | AO without | pass / kernel | net / kernel |\n|---|---|---|---|---|---|---|---|---|\n");
+    for c in costs {
+        let share = |ms: f64| {
+            if c.kernel_ms > 0.0 {
+                format!("{:+.0}%", 100.0 * ms / c.kernel_ms)
+            } else {
+                "-".to_string()
+            }
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+            c.method.name(),
+            c.kernel_ms,
+            c.temporal_ms,
+            c.blur_ms,
+            c.blur_alone_ms,
+            c.ao_ms,
+            c.ao_alone_ms,
+            share(c.temporal_ms),
+            share(c.ao_ms - c.ao_alone_ms)
+        );
     }
     out
 }

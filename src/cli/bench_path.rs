@@ -4,7 +4,10 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use vkao::bench::path::{path_configurations, run_path_bench, PathBenchReport, PathRow, PathView};
+use vkao::bench::path::{
+    measure_accumulation_cost, path_configurations, run_path_bench, PathBenchReport, PathRow,
+    PathView,
+};
 use vkao::bench::tables;
 use vkao::frame::AoSettings;
 use vkao::output::OutputSet;
@@ -98,6 +101,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
         bar.inc(1);
     })?;
     bar.finish_and_clear();
+    let cost = measure_accumulation_cost(&ctx, &scene.mesh, &path_views, &base, temporal_frames)?;
 
     let out = &args.out;
     create_out_folder(out)?;
@@ -114,7 +118,8 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
         path_text,
         info.name
     );
-    set.add_bytes("bench.md", tables::path_markdown(&rows, &title).as_bytes())?;
+    let table = tables::path_markdown(&rows, &title) + &tables::accumulation_cost_markdown(&cost);
+    set.add_bytes("bench.md", table.as_bytes())?;
     set.add_bytes("path.csv", tables::path_csv(&rows).as_bytes())?;
     let per_frame = frame_points(&rows, Preset::Medium);
     set.add("errors.png", |p| plot::path_errors(p, &per_frame, &title))?;
@@ -135,6 +140,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
         reference: ReferenceSummary::of(&reference_options, &last_reference),
         references_from_cache: from_cache,
         rows,
+        accumulation_cost: cost,
     };
     // Last: bench.json, listing the files above with their sizes and checksums.
     set.finish(&report)?;
