@@ -42,4 +42,17 @@ layout(push_constant) uniform AoConstants {
 #endif
 } pc;
 
+// The image a kernel's samples are placed in, read from the push constants once per pixel
+// and handed down: inside a loop a push constant read costs a per-lane load on CPU devices.
+struct Screen {
+    uvec2 extent;
+    // The extent as floats.
+    vec2 size;
+    vec2 proj_scale;
+};
+
+Screen kernel_screen() {
+    return Screen(pc.extent, vec2(pc.extent), pc.proj_scale);
+}
+
 #endif

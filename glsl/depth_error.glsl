@@ -9,9 +9,26 @@
 #include "ao_inputs.glsl"
 #include "view.glsl"
 
-// The largest error of a linear depth `depth` read from the depth buffer.
+// The coefficients of the depth buffer's error (push constants, read once per pixel where
+// samples use them).
+struct DepthErrorModel {
+    float sq;
+    float lin;
+    float constant;
+};
+
+DepthErrorModel depth_error_model() {
+    return DepthErrorModel(pc.depth_error_sq, pc.depth_error_lin, pc.depth_error_const);
+}
+
+// The largest error of a linear depth `depth` read from the depth buffer of `model`.
+float depth_error_of(DepthErrorModel model, float depth) {
+    return depth * (depth * model.sq + model.lin) + model.constant;
+}
+
+// The same for the kernel's own depth buffer, once per pixel.
 float depth_error(float depth) {
-    return depth * (depth * pc.depth_error_sq + pc.depth_error_lin) + pc.depth_error_const;
+    return depth_error_of(depth_error_model(), depth);
 }
 
 // The most quantisation can move a sample point of a pixel at linear depth `depth` against

@@ -67,20 +67,23 @@ struct SampleLimits {
     float thickness;
     // How high above the tangent plane depth quantisation alone can lift a sample.
     float tolerance;
+    // Steps per side of a slice.
+    uint steps;
+    Screen screen;
 };
 
 SampleLimits sample_limits(float depth, float radius_px) {
     float r2_max = pc.radius * pc.radius;
     return SampleLimits(r2_max, 1.0 / (r2_max * (1.0 - 0.95 * 0.95)),
                         pc.sin_bias * pc.sin_bias, pc.thickness,
-                        plane_tolerance(depth, radius_px));
+                        plane_tolerance(depth, radius_px), pc.steps, kernel_screen());
 }
 
 // The sectors the sample `distance_px` pixels along `direction` occludes on `side` (+1 or
 // -1) of the slice; 0 when it does not occlude.
 uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
                     vec2 direction, float side, float distance_px, SampleLimits limits) {
-    HorizonSample sample_point = horizon_sample(pixel, direction, distance_px);
+    HorizonSample sample_point = horizon_sample(pixel, direction, distance_px, limits.screen);
     vec3 front = sample_point.front;
     vec3 h = front - position;
     float height = dot(normal, h);
@@ -124,8 +127,8 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
                    vec2 direction, float radius_px, float jitter, SampleLimits limits) {
     uint mask = 0u;
-    float inv_steps = 1.0 / float(pc.steps);
-    for (uint s = 0u; s < pc.steps; ++s) {
+    float inv_steps = 1.0 / float(limits.steps);
+    for (uint s = 0u; s < limits.steps; ++s) {
         float t = (float(s) + jitter) * inv_steps;
         float distance_px = mix(1.0, radius_px, t * sqrt(t));
         mask |= sample_sectors(pixel, position, normal, inv_plen2, direction, 1.0,
@@ -150,8 +153,9 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     // pi / D: the slice direction turns by a fixed rotation each slice, with no per-slice
     // trigonometry.
     vec2 slice_cs = rotation_by(rotation) * vec2(1.0, 0.0);
-    mat2 next_slice = rotation_by(PI / float(pc.directions));
-    for (uint d = 0u; d < pc.directions; ++d, slice_cs = next_slice * slice_cs) {
+    uint slices = pc.directions;
+    mat2 next_slice = rotation_by(PI / float(slices));
+    for (uint d = 0u; d < slices; ++d, slice_cs = next_slice * slice_cs) {
         // Screen y points down, view y up.
         vec2 screen_dir = vec2(slice_cs.x, -slice_cs.y);
         vec3 slice_dir = vec3(slice_cs, 0.0);

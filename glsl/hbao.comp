@@ -23,7 +23,10 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     vec3 normal = shading_normal(pixel, position);
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float jitter = step_jitter(pixel);
-    float step_px = radius_px / float(pc.steps);
+    uint steps = pc.steps;
+    uint directions = pc.directions;
+    Screen screen = kernel_screen();
+    float step_px = radius_px / float(steps);
     float r2_max = pc.radius * pc.radius;
     float inv_r2_max = 1.0 / r2_max;
     float sin_bias = pc.sin_bias;
@@ -35,12 +38,12 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
     // Directions cover a whole turn from the pixel's rotation in steps of 2 pi / D: each
     // turns the last by a fixed rotation, with no trigonometry per direction.
     vec2 direction = rotation_by(rotation) * vec2(1.0, 0.0);
-    mat2 next_direction = rotation_by(2.0 * PI / float(pc.directions));
-    for (uint d = 0u; d < pc.directions; ++d, direction = next_direction * direction) {
+    mat2 next_direction = rotation_by(2.0 * PI / float(directions));
+    for (uint d = 0u; d < directions; ++d, direction = next_direction * direction) {
         uint mask = 0u;
-        for (uint s = 0u; s < pc.steps; ++s) {
+        for (uint s = 0u; s < steps; ++s) {
             HorizonSample sample_point =
-                horizon_sample(pixel, direction, (float(s) + jitter) * step_px);
+                horizon_sample(pixel, direction, (float(s) + jitter) * step_px, screen);
             vec3 front = sample_point.front;
             vec3 h = front - position;
             float r2 = dot(h, h);
@@ -63,7 +66,7 @@ float hbao_visibility(ivec2 pixel, float depth, float radius_px) {
             mask |= bits;
         }
     }
-    return clamp(1.0 - occlusion / float(pc.directions), 0.0, 1.0);
+    return clamp(1.0 - occlusion / float(directions), 0.0, 1.0);
 }
 
 float kernel_radius_px(float shaded) {

@@ -27,20 +27,24 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
     vec3 bitangent = cross(normal, tangent);
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float tolerance = point_tolerance(depth);
+    uint samples = pc.samples;
+    float radius = pc.radius;
+    float jitter_noise = pc.jitter_noise;
+    SampleTest test = sample_test();
     uint occluded = 0u;
-    for (uint i = 0u; i < pc.samples; ++i) {
+    for (uint i = 0u; i < samples; ++i) {
         // Hammersley points mapped to the cosine-weighted hemisphere.
-        float u = (float(i) + 0.5) / float(pc.samples);
+        float u = (float(i) + 0.5) / float(samples);
         float phi = 2.0 * PI * radical_inverse2(i) + rotation;
         float s = sqrt(u);
         vec3 direction = tangent * (s * cos(phi)) + bitangent * (s * sin(phi))
                        + normal * sqrt(max(0.0, 1.0 - u));
         float distance =
-            pc.radius * mix(0.25, 1.0, shifted(radical_inverse3(i + 1u), pc.jitter_noise));
-        occluded += uint(
-            sample_occluded(position + direction * distance, depth, surface.slope, tolerance));
+            radius * mix(0.25, 1.0, shifted(radical_inverse3(i + 1u), jitter_noise));
+        occluded += uint(sample_occluded(position + direction * distance, depth, surface.slope,
+                                         tolerance, test));
     }
-    return clamp(1.0 - float(occluded) / float(pc.samples), 0.0, 1.0);
+    return clamp(1.0 - float(occluded) / float(samples), 0.0, 1.0);
 }
 
 float kernel_radius_px(float shaded) {

@@ -43,12 +43,13 @@ struct HorizonSample {
 // Without branches: CPU devices run every branch of a loop body for all the lanes of a
 // vector anyway, and pay for each branch in masks and blends; an invalid sample reads a
 // clamped pixel and its result is dropped by the caller's final select.
-HorizonSample horizon_sample(ivec2 centre, vec2 direction, float distance_px) {
+// `screen` is kernel_screen(), read once per pixel.
+HorizonSample horizon_sample(ivec2 centre, vec2 direction, float distance_px, Screen screen) {
     ivec2 pixel = ivec2(floor(vec2(centre) + 0.5 + direction * distance_px));
-    ivec2 inside = clamp(pixel, ivec2(0), ivec2(pc.extent) - 1);
+    ivec2 inside = clamp(pixel, ivec2(0), ivec2(screen.extent) - 1);
     float depth = tile_depth_inside(inside);
     HorizonSample result;
-    result.front = view_position(vec2(inside) + 0.5, depth, vec2(pc.extent), pc.proj_scale);
+    result.front = view_position(vec2(inside) + 0.5, depth, screen.size, screen.proj_scale);
     result.valid = pixel == inside && pixel != centre && depth > 0.0;
     return result;
 }

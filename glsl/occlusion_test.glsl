@@ -21,16 +21,28 @@
 // itself. Samples off screen, in front of the camera
 // or over background are unoccluded; an occluder more than `radius` in front of the shaded
 // point is dropped (the range check against halos).
-bool sample_occluded(vec3 q, float depth, vec2 slope, float tolerance) {
+// What the test reads of the push constants, once per pixel (kernel_screen).
+struct SampleTest {
+    Screen screen;
+    // The occlusion radius, world units.
+    float radius;
+    DepthErrorModel error;
+};
+
+SampleTest sample_test() {
+    return SampleTest(kernel_screen(), pc.radius, depth_error_model());
+}
+
+bool sample_occluded(vec3 q, float depth, vec2 slope, float tolerance, SampleTest test) {
     float sample_depth = -q.z;
     if (!(sample_depth > 0.0)) {
         return false;
     }
-    vec2 at = project_to_pixel(q, vec2(pc.extent), pc.proj_scale);
-    if (any(lessThan(at, vec2(0.0))) || any(greaterThanEqual(at, vec2(pc.extent)))) {
+    vec2 at = project_to_pixel(q, test.screen.size, test.screen.proj_scale);
+    if (any(lessThan(at, vec2(0.0))) || any(greaterThanEqual(at, test.screen.size))) {
         return false;
     }
-    float stored = tile_depth(ivec2(at), pc.extent);
+    float stored = tile_depth(ivec2(at), test.screen.extent);
     if (stored == 0.0) {
         return false;
     }
@@ -38,8 +50,8 @@ bool sample_occluded(vec3 q, float depth, vec2 slope, float tolerance) {
     // The relative 1e-5 covers f32 rounding wherever depth is finer than that; `tolerance`
     // takes over where the depth format is coarser (D16, or standard Z far away).
     float bias = 0.5 * (abs(slope.x) + abs(slope.y)) * perspective * perspective
-               + max(1e-5 * sample_depth, tolerance + depth_error(stored));
-    return sample_depth - stored > bias && depth - stored < pc.radius;
+               + max(1e-5 * sample_depth, tolerance + depth_error_of(test.error, stored));
+    return sample_depth - stored > bias && depth - stored < test.radius;
 }
 
 #endif

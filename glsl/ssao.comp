@@ -22,7 +22,11 @@ float sphere_visibility(ivec2 pixel, float depth) {
     vec2 slope = depth_slope(pixel, depth, pc.extent).slope;
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float tolerance = point_tolerance(depth);
-    uint pairs = pc.samples / 2u;
+    uint samples = pc.samples;
+    uint pairs = samples / 2u;
+    float radius = pc.radius;
+    float jitter_noise = pc.jitter_noise;
+    SampleTest test = sample_test();
     uint occluded = 0u;
     for (uint i = 0u; i < pairs; ++i) {
         // A Fibonacci sphere of directions, rotated about the view axis per pixel.
@@ -31,12 +35,12 @@ float sphere_visibility(ivec2 pixel, float depth) {
         float phi = float(i) * GOLDEN_ANGLE + rotation;
         vec3 direction = vec3(r * cos(phi), r * sin(phi), z);
         // More samples near the centre, where occluders matter most.
-        float t = shifted(radical_inverse2(i + 1u), pc.jitter_noise);
-        vec3 offset = direction * (pc.radius * mix(0.1, 1.0, t * t));
-        occluded += uint(sample_occluded(position + offset, depth, slope, tolerance));
-        occluded += uint(sample_occluded(position - offset, depth, slope, tolerance));
+        float t = shifted(radical_inverse2(i + 1u), jitter_noise);
+        vec3 offset = direction * (radius * mix(0.1, 1.0, t * t));
+        occluded += uint(sample_occluded(position + offset, depth, slope, tolerance, test));
+        occluded += uint(sample_occluded(position - offset, depth, slope, tolerance, test));
     }
-    float fraction = float(occluded) / float(pc.samples);
+    float fraction = float(occluded) / float(samples);
     return clamp(1.0 - 2.0 * max(0.0, fraction - 0.5), 0.0, 1.0);
 }
 
