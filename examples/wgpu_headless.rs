@@ -5,7 +5,8 @@
 //!
 //!     cargo run --release --features wgpu --example wgpu_headless
 //!
-//! `tests/wgpu.rs` runs [`run`] and compares its AO with vkao's own frame of the same depth.
+//! `tests/wgpu.rs` runs [`run`] and compares its AO with vkao's own frame of the same depth,
+//! for one frame and for several accumulated ones.
 
 use std::ffi::{c_void, CStr};
 use std::sync::{Arc, Mutex};
@@ -27,7 +28,7 @@ pub struct HeadlessRun {
     pub radius: f64,
     /// wgpu's depth buffer, read back (stored values, row 0 at the top).
     pub depth: Vec<f32>,
-    /// vkao's gtao from it, read back through wgpu.
+    /// vkao's gtao from it, read back through wgpu (the last frame's).
     pub ao: Vec<f32>,
     /// The validation layer's warnings and errors over the whole run.
     pub validation: Vec<String>,
@@ -170,7 +171,14 @@ void main() {
 "#;
 
 /// Renders the boxes' depth with wgpu at `width` x `height`, then gtao with vkao.
-pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::Error>> {
+/// Renders the depth once and records `frames` frames of gtao from it, each with the next
+/// frame index; with more than one, temporal accumulation averages them (the camera is still,
+/// so `previous_from_current` is the identity).
+pub fn run(
+    width: u32,
+    height: u32,
+    frames: u32,
+) -> Result<HeadlessRun, Box<dyn std::error::Error>> {
     let log = Arc::new(MessageLog::default());
     let app_instance = AppInstance::new(&log)?;
     let instance = app_instance.wgpu()?;
@@ -381,6 +389,7 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
         settings: AoSettings {
             methods: vec![Method::Gtao],
             radius: view.radius,
+            temporal_frames: if frames > 1 { frames } else { 0 },
             ..AoSettings::default()
         },
         output: OutputWrite::Store,
@@ -391,7 +400,7 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
     let ao = unsafe { EngineAo::new(&ctx, config, depth_image, &[ao_image])? };
     let mut ao = WgpuAo::new(&ctx, ao)?;
     let written = state_after(WgpuUse::CopyDst, ao_format);
-    let input = FrameInput {
+    let mut input = FrameInput {
         projection: settings.render_matrix().as_mat4(),
         frame_index: 0,
         // wgpu's last use of the depth was the copy out.
@@ -403,8 +412,12 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
         motion_vectors: None,
         normals: None,
     };
-    // SAFETY: nothing else submits to the queue meanwhile; the states are wgpu's.
-    unsafe { ao.record(&queue, &input)? };
+    for index in 0..frames {
+        input.frame_index = index;
+        // SAFETY: nothing else submits to the queue meanwhile; the states are wgpu's (vkao
+        // leaves the depth as it found it, and the output as `output_final` says).
+        unsafe { ao.record(&queue, &input)? };
+    }
 
     let mut encoder = device.create_command_encoder(&Default::default());
     copy_out(
@@ -460,7 +473,7 @@ pub fn run(width: u32, height: u32) -> Result<HeadlessRun, Box<dyn std::error::E
 
 #[allow(dead_code)] // The test includes this file for `run`.
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let result = run(320, 180)?;
+    let result = run(320, 180, 1)?;
     let mean = result.ao.iter().map(|&k| f64::from(k)).sum::<f64>() / result.ao.len() as f64;
     println!(
         "gtao from wgpu's depth: mean k_A {mean:.4} over {} pixels",

@@ -2,7 +2,7 @@
 //! synchronization validation on: `examples/wgpu_headless.rs` renders depth with wgpu,
 //! records gtao with vkao from wgpu's textures on wgpu's queue, and copies the AO out with
 //! wgpu. Its AO must be vkao's own frame of the same depth, bit for bit, with no validation
-//! message.
+//! message: for one frame, and for frames accumulated over wgpu's submissions.
 
 #[path = "../examples/wgpu_headless.rs"]
 mod example;
@@ -12,9 +12,10 @@ use vkao::scene::Scene;
 use vkao::vk::{Context, ContextOptions};
 use vkao::Method;
 
-#[test]
-fn the_wgpu_example_gives_vkaos_own_frame_of_wgpus_depth_with_no_validation_message() {
-    let run = example::run(64, 40).expect("the example runs");
+/// Runs the example for `frames` frames and compares its AO with as many frames of vkao's
+/// own, from the same depth; returns the names of the passes vkao timed.
+fn compare_with_vkaos_own_frames(frames: u32) -> Vec<String> {
+    let run = example::run(64, 40, frames).expect("the example runs");
     assert!(run.validation.is_empty(), "{:#?}", run.validation);
     let mapping = run.settings.projection.depth_mapping();
     assert!(
@@ -32,23 +33,54 @@ fn the_wgpu_example_gives_vkaos_own_frame_of_wgpus_depth_with_no_validation_mess
     let settings = AoSettings {
         methods: vec![Method::Gtao],
         radius: run.radius,
+        temporal_frames: if frames > 1 { frames } else { 0 },
         ..AoSettings::default()
     };
     let mut frame = Frame::new(&ctx, &scene.mesh, run.settings, settings).unwrap();
-    let own = frame.render_from_depth(&run.depth).unwrap();
+    let mut own = Vec::new();
+    let mut first = Vec::new();
+    for index in 0..frames {
+        frame.set_frame_index(index);
+        own = frame.render_from_depth(&run.depth).unwrap().ao.remove(0).1;
+        if index == 0 {
+            first = own.clone();
+        }
+    }
+    // Accumulated frames are not the first frame again.
+    assert_eq!(frames > 1, own != first, "{frames} frames");
     assert_eq!(
-        run.ao, own.ao[0].1,
-        "wgpu's AO is vkao's own frame of the same depth"
+        run.ao, own,
+        "wgpu's AO is vkao's own frame of the same depth ({frames} frames)"
     );
     assert!(run.ao.iter().any(|&k| k < 0.9), "the boxes occlude");
     let log = ctx.validation().unwrap();
     assert_eq!((log.warnings(), log.errors()), (0, 0));
-    let names: Vec<&str> = run.passes.iter().map(|(p, _)| p.as_str()).collect();
+    run.passes.into_iter().map(|(p, _)| p).collect()
+}
+
+#[test]
+fn the_wgpu_example_gives_vkaos_own_frame_of_wgpus_depth_with_no_validation_message() {
     assert_eq!(
-        names,
+        compare_with_vkaos_own_frames(1),
         [
             "linear_depth",
             "gtao",
+            "gtao.blur_h",
+            "gtao.blur_v",
+            "output"
+        ]
+    );
+}
+
+#[test]
+fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
+    // Four frames, each a submission of its own on wgpu's queue: the history carries over.
+    assert_eq!(
+        compare_with_vkaos_own_frames(4),
+        [
+            "linear_depth",
+            "gtao",
+            "gtao.temporal",
             "gtao.blur_h",
             "gtao.blur_v",
             "output"
