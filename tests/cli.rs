@@ -1880,6 +1880,12 @@ fn a_camera_path_renders_every_frame_with_its_own_reference_and_accumulation() {
             &["--temporal", "999"][..],
             "--temporal must be between 0 and 256",
         ),
+        // The third frame's eye is not a number: refused before anything is rendered,
+        // naming the frame.
+        (
+            &["--path", "orbit:1e308", "--frames", "3"][..],
+            "invalid path: frame 2 of 3: invalid camera",
+        ),
     ] {
         let message = expect_error("path-bad", args);
         assert!(message.contains(expected), "{message}");

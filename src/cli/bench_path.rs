@@ -33,15 +33,11 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     check_frames(args.frames)?;
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let path = CameraPath::parse(path_text, settings.camera.up)?;
-    let views: Vec<FrameSettings> = (0..args.frames)
-        .map(|i| FrameSettings {
-            camera: path.camera(settings.camera, i),
-            ..settings
-        })
+    let views: Vec<FrameSettings> = path
+        .cameras(settings.camera, args.frames)?
+        .into_iter()
+        .map(|camera| FrameSettings { camera, ..settings })
         .collect();
-    for view in &views {
-        view.camera.validate()?;
-    }
     let temporal_frames = match base.temporal_frames {
         0 => DEFAULT_TEMPORAL_FRAMES,
         n => n,

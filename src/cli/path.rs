@@ -86,6 +86,20 @@ impl CameraPath {
         )
     }
 
+    /// The cameras of frames 0 to `frames - 1` of a path starting at `start`, each checked
+    /// (an error names the first frame whose camera cannot be used), before any is rendered.
+    pub fn cameras(&self, start: Camera, frames: u32) -> Result<Vec<Camera>> {
+        (0..frames)
+            .map(|i| {
+                let camera = self.camera(start, i);
+                camera
+                    .validate()
+                    .with_context(|| format!("invalid path: frame {i} of {frames}"))?;
+                Ok(camera)
+            })
+            .collect()
+    }
+
     /// The camera of frame `i` of a path starting at `start`.
     pub fn camera(&self, start: Camera, i: u32) -> Camera {
         let steps = f64::from(i);

@@ -51,6 +51,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     } else {
         None
     };
+    // Every frame's camera, checked before anything is created.
+    let cameras = match &args.path {
+        Some(text) => Some(
+            CameraPath::parse(text, settings.camera.up)?.cameras(settings.camera, args.frames)?,
+        ),
+        None => None,
+    };
 
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
@@ -65,18 +72,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
     }
-    let path = match &args.path {
-        Some(text) => Some(CameraPath::parse(text, settings.camera.up)?),
-        None => None,
-    };
-    let start = settings.camera;
     let mut path_frames = Vec::new();
     let started = std::time::Instant::now();
     let mut frame_times = Vec::new();
     let mut result = None;
     for i in 0..args.frames {
-        if let Some(path) = &path {
-            settings.camera = path.camera(start, i);
+        if let Some(cameras) = &cameras {
+            settings.camera = cameras[i as usize];
             frame.set_camera(settings.camera)?;
         }
         // Accumulation averages successive sample patterns; without it every frame is the
@@ -86,7 +88,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
         let mut rendered = frame.render()?;
         let times = std::mem::take(&mut rendered.pass_times);
-        if path.is_some() {
+        if cameras.is_some() {
             let errors = match &reference_options {
                 Some(r) => {
                     let reference = render_reference(&scene.mesh, &settings, ao.radius, r)?;
