@@ -8,7 +8,8 @@
 // reaches zero is the smaller of 2% of the centre depth and a tenth of the AO radius: both
 // scale with the scene, so the blur behaves the same at any scale, and the radius term keeps
 // steps that are small against the distance but large against R (a kerb seen from afar)
-// from blurring into each other. Background pixels neither give nor take AO (they stay
+// from blurring into each other. The sharpness (an artistic control, 1 by default) divides
+// that deviation: 0 ignores depth. Background pixels neither give nor take AO (they stay
 // exactly 1) and skip the loop.
 //
 // With SHARED_SPAN the group first loads its 64 pixels plus `radius` on each side into
@@ -37,6 +38,8 @@ layout(push_constant) uniform BlurConstants {
     uint vertical;
     // The AO radius, world units.
     float world_radius;
+    // The depth term's sharpness: the deviation tolerated is the above over this.
+    float sharpness;
 } pc;
 
 shared float span_ao[GROUP + 2u * MAX_RADIUS];
@@ -105,7 +108,8 @@ void main() {
 
         float sigma = max(0.5 * float(pc.radius), 0.5);
         float inv_tolerance =
-            1.0 / min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius);
+            (1.0 / min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius))
+            * pc.sharpness;
         // exp(-o^2 / (2 sigma^2)) by its recurrence from the far end (each tap's factor over
         // the last is the last factor times a constant): two multiplications, not an exp.
         float step_ratio = exp(-1.0 / (sigma * sigma));

@@ -8,7 +8,8 @@
 //! a copy into the host's image), because the methods share the intermediates.
 //!
 //! Only what the configuration uses is created: no linearisation for linear depth input, no
-//! blur images or pipelines while the blur radius is 0. Settings can change between frames
+//! blur images or pipelines while the blur radius is 0, no controls pass while the artistic
+//! controls leave k_A as it is. Settings can change between frames
 //! ([`AoChain::set_settings`]): what new settings need is built then, once, and kept.
 //!
 //! Device memory: 4 bytes a pixel for linear depth (none for linear input), 2 for the raw
@@ -28,6 +29,7 @@ use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
 use crate::passes::ao_kernel::{AoKernel, KernelCode, KernelImages, KernelViews};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
+use crate::passes::controls::{ControlConstants, ControlsPass};
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::temporal::{
     CameraMotion, TemporalConstants, TemporalImages, TemporalPass, DEPTH_TOLERANCE,
@@ -165,6 +167,8 @@ struct AoStage {
     blur_temporary: Option<Image>,
     /// Each method's temporal history, for each projection kind it was needed for.
     temporal: Vec<(Method, TemporalPass)>,
+    /// Created with the first settings whose artistic controls change k_A.
+    controls: Option<ControlsPass>,
     raw: Image,
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
@@ -228,6 +232,7 @@ impl AoStage {
             kernels: Vec::new(),
             blurs: Vec::new(),
             temporal: Vec::new(),
+            controls: None,
             blur_temporary: None,
             raw,
             linear_view,
@@ -287,6 +292,9 @@ impl AoStage {
                     self.temporal.push((method, pass));
                 }
             }
+        }
+        if !settings.controls.leaves_k_a() && self.controls.is_none() {
+            self.controls = Some(ControlsPass::new(ctx, self.linear_view, self.raw.view)?);
         }
         if settings.blur_radius == 0 {
             return Ok(());
@@ -498,6 +506,7 @@ impl AoChain {
         }
         let blurred = self.settings.blur_radius > 0;
         let accumulated = self.settings.temporal_frames > 0;
+        let controlled = !self.settings.controls.leaves_k_a();
         for method in self.methods() {
             passes.push(PassId::Kernel(method));
             if accumulated {
@@ -506,6 +515,9 @@ impl AoChain {
             if blurred {
                 passes.push(PassId::BlurHorizontal(method));
                 passes.push(PassId::BlurVertical(method));
+            }
+            if controlled {
+                passes.push(PassId::Controls(method));
             }
         }
         passes
@@ -661,10 +673,23 @@ impl AoChain {
                                 ids,
                                 extent,
                                 settings.blur_radius,
-                                constants.radius,
+                                (constants.radius, settings.controls.blur_sharpness as f32),
                             )
                         })?;
                     }
+                }
+            }
+            if !settings.controls.leaves_k_a() {
+                let pass = ao.controls.as_ref().ok_or_else(missing)?;
+                let images = (linear, raw);
+                let controls = ControlConstants::new(&settings.controls, extent);
+                // SAFETY: as above; the pass was made for these images.
+                unsafe {
+                    rec.pass(
+                        PassId::Controls(method),
+                        &ControlsPass::uses(images),
+                        |cmd, tracker| pass.record(cmd, tracker, images, &controls),
+                    )?;
                 }
             }
             let result = ChainResult {

@@ -472,9 +472,9 @@ impl EngineAo {
     }
 
     /// Timer scopes enough for any settings with `methods` methods: the linearisation, and
-    /// per method a kernel, the accumulation, two blur passes and the output.
+    /// per method a kernel, the accumulation, two blur passes, the controls and the output.
     fn most_passes(methods: usize) -> u32 {
-        1 + 5 * methods as u32
+        1 + 6 * methods as u32
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,
@@ -506,12 +506,13 @@ impl EngineAo {
 
     /// The passes the current settings record, in order.
     pub fn passes(&self) -> Vec<PassId> {
+        // The output follows each method's last pass: the one before the next kernel.
+        let chain = self.chain.passes();
         let mut passes = Vec::new();
-        for pass in self.chain.passes() {
+        for (i, &pass) in chain.iter().enumerate() {
             passes.push(pass);
-            if matches!(pass, PassId::BlurVertical(_))
-                || (matches!(pass, PassId::Kernel(_)) && self.settings().blur_radius == 0)
-            {
+            let next = chain.get(i + 1);
+            if pass.method().is_some() && next.is_none_or(|p| matches!(p, PassId::Kernel(_))) {
                 passes.push(PassId::Output);
             }
         }

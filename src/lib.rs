@@ -98,6 +98,7 @@ pub mod bench;
 pub mod chain;
 #[cfg(feature = "lab")]
 pub mod checksum;
+pub mod controls;
 pub mod depth_error;
 pub mod engine;
 pub mod error;

@@ -23,18 +23,22 @@ pub enum PassId {
     BlurHorizontal(Method),
     /// The vertical pass of a method's blur.
     BlurVertical(Method),
+    /// The artistic controls applied to a method's result.
+    Controls(Method),
     /// The engine API's copy of the result into the host's output image.
     Output,
 }
 
 impl PassId {
-    /// The method whose own work this pass is (its kernel, accumulation or blur), if any.
+    /// The method whose own work this pass is (its kernel, accumulation, blur or controls),
+    /// if any.
     pub fn method(self) -> Option<Method> {
         match self {
             PassId::Kernel(m)
             | PassId::Temporal(m)
             | PassId::BlurHorizontal(m)
-            | PassId::BlurVertical(m) => Some(m),
+            | PassId::BlurVertical(m)
+            | PassId::Controls(m) => Some(m),
             _ => None,
         }
     }
@@ -47,7 +51,7 @@ impl PassId {
 
 impl fmt::Display for PassId {
     /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `METHOD`,
-    /// `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `output`.
+    /// `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.controls`, `output`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PassId::Prepass => f.write_str("prepass"),
@@ -57,6 +61,7 @@ impl fmt::Display for PassId {
             PassId::Temporal(m) => write!(f, "{}.temporal", m.name()),
             PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
             PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
+            PassId::Controls(m) => write!(f, "{}.controls", m.name()),
             PassId::Output => f.write_str("output"),
         }
     }
@@ -80,6 +85,8 @@ mod tests {
         );
         assert_eq!(PassId::Kernel(Method::Hbao).to_string(), "hbao");
         assert_eq!(PassId::Temporal(Method::Gtao).to_string(), "gtao.temporal");
+        assert_eq!(PassId::Controls(Method::Hemi).to_string(), "hemi.controls");
+        assert_eq!(PassId::Controls(Method::Hemi).method(), Some(Method::Hemi));
         assert_eq!(PassId::LinearDepth.method(), None);
         assert_eq!(
             PassId::BlurHorizontal(Method::Ssao).method(),

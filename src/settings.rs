@@ -5,6 +5,7 @@
 use ash::vk;
 use glam::DMat4;
 
+use crate::controls::Controls;
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::{CountSlot, Method, SampleCount};
@@ -164,6 +165,9 @@ pub struct AoSettings {
     /// Temporal accumulation: the most frames each pixel averages over (reprojected through
     /// the camera's motion, restarted where the surface was not seen); 0 turns the pass off.
     pub temporal_frames: u32,
+    /// The artistic controls (power, intensity, fade, blur sharpness): the default leaves
+    /// k_A physical; any other value departs from the reference ([`crate::controls`]).
+    pub controls: Controls,
 }
 
 impl Default for AoSettings {
@@ -189,11 +193,12 @@ impl AoSettings {
             tile: DepthTile::default(),
             normals: NormalSource::Depth,
             temporal_frames: 0,
+            controls: Controls::default(),
         }
     }
 
     /// Checks every value against its range (radius, counts, max radius, thickness, bias,
-    /// blur radius); the depth tile is checked against the device elsewhere. An error names
+    /// blur radius, controls); the depth tile is checked against the device elsewhere. An error names
     /// the field ([`Error::Setting`]).
     pub fn validate(&self) -> Result<()> {
         if !(self.radius.is_finite() && self.radius > 0.0) {
@@ -255,6 +260,7 @@ impl AoSettings {
                 self.temporal_frames,
             ));
         }
+        self.controls.validate()?;
         validate_blur_radius(self.blur_radius)
     }
 

@@ -12,6 +12,8 @@ pub const LINEAR_DEPTH_GROUP: u32 = 8;
 pub const OUTPUT_GROUP: u32 = 8;
 /// Side of the temporal accumulation's square workgroup.
 pub const TEMPORAL_GROUP: u32 = 8;
+/// Side of the artistic controls' square workgroup.
+pub const CONTROLS_GROUP: u32 = 8;
 
 /// Specialization constant: the AO kernels' workgroup side.
 pub const SPEC_TILE_GROUP: u32 = 0;
@@ -45,6 +47,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_SHARED_SPAN", SPEC_SHARED_SPAN),
     ("OUTPUT_GROUP", OUTPUT_GROUP),
     ("TEMPORAL_GROUP", TEMPORAL_GROUP),
+    ("CONTROLS_GROUP", CONTROLS_GROUP),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),

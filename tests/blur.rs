@@ -40,19 +40,19 @@ fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
         width: WIDTH,
         height: HEIGHT,
     };
-    blur_sized(extent, depth, ao, radius, world_radius)
+    blur_sized(extent, depth, ao, radius, (world_radius, 1.0))
 }
 
-/// [`blur`] of an image of any size.
+/// [`blur`] of an image of any size, with the AO radius and the depth term's sharpness.
 fn blur_sized(
     extent: vk::Extent2D,
     depth: &[f32],
     ao: &[f32],
     radius: u32,
-    world_radius: f32,
+    constants: (f32, f32),
 ) -> Vec<f32> {
-    let shared = blur_variant(extent, depth, ao, radius, world_radius, true);
-    let direct = blur_variant(extent, depth, ao, radius, world_radius, false);
+    let shared = blur_variant(extent, depth, ao, radius, constants, true);
+    let direct = blur_variant(extent, depth, ao, radius, constants, false);
     assert!(
         shared
             .iter()
@@ -68,7 +68,7 @@ fn blur_variant(
     depth: &[f32],
     ao: &[f32],
     radius: u32,
-    world_radius: f32,
+    constants: (f32, f32),
     shared_span: bool,
 ) -> Vec<f32> {
     let ctx = context();
@@ -156,7 +156,7 @@ fn blur_variant(
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
                     declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
                     tracker.record(&device, cmd);
-                    blur.record(cmd, &mut tracker, axis, &ids, extent, radius, world_radius)?;
+                    blur.record(cmd, &mut tracker, axis, &ids, extent, radius, constants)?;
                 }
                 record_readback(
                     &device,
@@ -293,7 +293,7 @@ fn both_variants_agree_across_workgroups_at_every_radius() {
     }
     for radius in [1, 4, 32] {
         // blur_sized asserts that the shared span and direct reads agree bit for bit.
-        let blurred = blur_sized(extent, &depth, &ao, radius, 1.0);
+        let blurred = blur_sized(extent, &depth, &ao, radius, (1.0, 1.0));
         let mut changed = 0;
         for (i, &k) in blurred.iter().enumerate() {
             if depth[i] == 0.0 {
@@ -308,4 +308,90 @@ fn both_variants_agree_across_workgroups_at_every_radius() {
             "radius {radius}: the blur did nothing"
         );
     }
+}
+
+/// The horizontal pass of `glsl/blur.comp` on one row, in f64: the depth-aware Gaussian
+/// with the depth term's tolerance divided by `sharpness`.
+fn blur_row(depth: &[f64], ao: &[f64], radius: i64, world_radius: f64, sharpness: f64) -> Vec<f64> {
+    let n = depth.len() as i64;
+    let at = |v: &[f64], i: i64| {
+        if (0..n).contains(&i) {
+            v[i as usize]
+        } else {
+            0.0
+        }
+    };
+    let sigma = (0.5 * radius as f64).max(0.5);
+    (0..n)
+        .map(|x| {
+            let c = at(depth, x);
+            // A step to background (or off the image) is no slope.
+            let step = |d: f64, v: f64| if d > 0.0 { v } else { f64::INFINITY };
+            let df = step(at(depth, x + 1), at(depth, x + 1) - c);
+            let db = step(at(depth, x - 1), c - at(depth, x - 1));
+            let slope = match (df.is_finite(), db.is_finite()) {
+                (false, false) => 0.0,
+                _ if df.abs() <= db.abs() => df,
+                _ => db,
+            };
+            let tolerance = (0.02 * c).min(0.1 * world_radius);
+            let (mut sum, mut weights) = (0.0, 0.0);
+            for o in -radius..=radius {
+                let d = at(depth, x + o);
+                let deviation = (d - (c + slope * o as f64)).abs();
+                let g = (-((o * o) as f64) / (2.0 * sigma * sigma)).exp();
+                let w = if d > 0.0 {
+                    g * (1.0 - deviation * sharpness / tolerance).max(0.0)
+                } else {
+                    0.0
+                };
+                sum += w * at(ao, (x + o).clamp(0, n - 1));
+                weights += w;
+            }
+            sum / weights
+        })
+        .collect()
+}
+
+#[test]
+fn the_sharpness_scales_the_depth_term_as_its_formula_says() {
+    // Every fourth column stands 0.1 proud of depth 10 (1% of the depth: half the default
+    // tolerance of 2%), so its depth weight is partial; AO differs there too and is the same
+    // down each column, so the vertical pass keeps the horizontal one's row.
+    let ao_of = |x: u32| if x % 4 == 2 { 0.9 } else { 0.3 };
+    let depth_of = |x: u32| if x % 4 == 2 { 10.1 } else { 10.0 };
+    let (mut depth, mut ao) = (Vec::new(), Vec::new());
+    for _y in 0..HEIGHT {
+        for x in 0..WIDTH {
+            depth.push(depth_of(x) as f32);
+            ao.push(ao_of(x) as f32);
+        }
+    }
+    let row_depth: Vec<f64> = (0..WIDTH).map(|x| f64::from(depth_of(x) as f32)).collect();
+    let row_ao: Vec<f64> = (0..WIDTH).map(ao_of).collect();
+    let extent = vk::Extent2D {
+        width: WIDTH,
+        height: HEIGHT,
+    };
+    let mut results = Vec::new();
+    for sharpness in [0.0f32, 0.5, 1.0, 1.5, 4.0] {
+        let blurred = blur_sized(extent, &depth, &ao, 3, (1.0, sharpness));
+        let expected = blur_row(&row_depth, &row_ao, 3, 1.0, f64::from(sharpness));
+        for y in 0..HEIGHT {
+            for x in 0..WIDTH {
+                let got = f64::from(blurred[(y * WIDTH + x) as usize]);
+                let want = expected[x as usize];
+                assert!(
+                    (got - want).abs() < 2e-3,
+                    "sharpness {sharpness} at ({x}, {y}): {got}, the formula gives {want}"
+                );
+            }
+        }
+        results.push(blurred[(HEIGHT / 2 * WIDTH + WIDTH / 2) as usize]);
+    }
+    // Sharper takes less from the proud columns: the pixel between them darkens down to
+    // its own columns' 0.3 from sharpness 2 on (weight 1 - 0.5 s).
+    assert!(results.windows(2).all(|w| w[1] <= w[0]), "{results:?}");
+    assert!(results[0] - results[4] > 0.05, "{results:?}");
+    assert!((results[4] - 0.3).abs() < 1e-3, "{results:?}");
 }

@@ -426,6 +426,33 @@ fn each_invalid_argument_gives_its_error() {
             "--workgroup must be a side of 1 to",
         ),
         ("bias", &["--bias", "61"], "--bias must be between 0 and 60"),
+        // The artistic controls.
+        ("power", &["--power", "0"], "--power must be between 0.0625 and 16"),
+        (
+            "power-nan",
+            &["--power", "NaN"],
+            "--power must be between 0.0625 and 16",
+        ),
+        (
+            "intensity",
+            &["--intensity", "-1"],
+            "--intensity must be between 0 and 8",
+        ),
+        (
+            "fade-order",
+            &["--fade", "5,2"],
+            "--fade must be two finite distances 0 <= near < far, got 5,2",
+        ),
+        (
+            "fade-one",
+            &["--fade", "5"],
+            "expected two comma-separated distances NEAR,FAR",
+        ),
+        (
+            "blur-sharpness",
+            &["--blur-sharpness", "100"],
+            "--blur-sharpness must be between 0 and 64",
+        ),
         (
             "depth-reads",
             &["--direct-fetch", "--shared-tile"],
@@ -703,6 +730,61 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
 }
 
 #[test]
+fn the_artistic_controls_are_in_the_report_with_their_pass() {
+    let dir = temp_dir("controls");
+    let out = dir.join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "24",
+            "--height",
+            "16",
+            "--method",
+            "gtao",
+            "--validate",
+            "--out",
+        ];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        assert_clean_success("", &vkao(&args));
+        let report = read_json(&out.join("report.json"));
+        let names: Vec<String> = report["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["name"].as_str().unwrap().to_string())
+            .collect();
+        (report["settings"]["controls"].clone(), names)
+    };
+    let (off, passes) = run(&[]);
+    assert_eq!(
+        off,
+        serde_json::json!({"power": 1.0, "intensity": 1.0, "fade": null, "blur_sharpness": 1.0})
+    );
+    assert!(!passes.contains(&"gtao.controls".to_string()), "{passes:?}");
+    let (on, passes) = run(&[
+        "--power",
+        "2",
+        "--intensity",
+        "0.5",
+        "--fade",
+        "1,9",
+        "--blur-sharpness",
+        "3",
+    ]);
+    assert_eq!(
+        on,
+        serde_json::json!({"power": 2.0, "intensity": 0.5, "fade": {"near": 1.0, "far": 9.0},
+            "blur_sharpness": 3.0})
+    );
+    assert_eq!(passes.last().map(String::as_str), Some("gtao.controls"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
     // The tests run on lavapipe, a CPU device.
     let dir = temp_dir("depth-reads");
@@ -824,6 +906,16 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
             assert!(row["ao_ms"].as_f64().unwrap() > 0.0, "{row}");
             let rmse = row["error"]["interior"]["rmse"].as_f64().unwrap();
             assert!((0.0..1.0).contains(&rmse), "{row}");
+            // The fitted power leaves at most the error of power 1, within the controls'
+            // range; edge pixels have their own figures.
+            let fit = &row["power_fit"];
+            let power = fit["power"].as_f64().unwrap();
+            assert!((0.0625..=16.0).contains(&power), "{row}");
+            assert!(fit["rmse"].as_f64().unwrap() <= rmse + 1e-9, "{row}");
+            assert!(
+                row["error"]["edge"]["pixels"].as_u64().unwrap() > 0,
+                "{row}"
+            );
         }
     }
     assert!(rows.iter().any(|r| r["label"] == "limit"));
@@ -1226,6 +1318,10 @@ fn help_explains_every_flag() {
         "--out",
         "--validate",
         "--device",
+        "--power",
+        "--intensity",
+        "--fade",
+        "--blur-sharpness",
     ] {
         assert!(help.contains(flag), "{flag} missing from help");
     }

@@ -1256,6 +1256,19 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
             },
             ..first.clone()
         },
+        // The artistic controls are live settings too (a pass of their own).
+        AoSettings {
+            controls: vkao::controls::Controls {
+                power: 2.0,
+                intensity: 0.7,
+                fade: Some(vkao::controls::Fade {
+                    near: 1.0,
+                    far: 30.0,
+                }),
+                blur_sharpness: 3.0,
+            },
+            ..first.clone()
+        },
     ];
     for changed in changes {
         live.set_settings(changed.clone()).unwrap();

@@ -14,8 +14,9 @@ use crate::method::{Method, SampleCount};
 use crate::normals::NormalSource;
 use crate::pass_id::PassId;
 use crate::preset::{HorizonSteps, Preset};
-use crate::report::metrics::{compare, ErrorReport};
+use crate::report::metrics::{compare, interior, ErrorReport};
 use crate::report::plot::MethodPoint;
+use crate::report::power_fit::{fit_power, PowerFit};
 use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
@@ -60,8 +61,14 @@ pub struct BenchRow {
     pub frame_ms: f64,
     /// Median, minimum and maximum of every pass.
     pub passes: Vec<PassStats>,
-    /// Error against the reference (all geometry pixels, and away from discontinuities).
+    /// Error against the reference (all geometry pixels, away from discontinuities, and
+    /// near them).
     pub error: ErrorReport,
+    /// The power of k_A that would bring this configuration closest to the reference over
+    /// the interior pixels, and the RMSE left there: what a hand-tuned
+    /// [`crate::controls::Controls::power`] hides on this scene (`None` without interior
+    /// pixels).
+    pub power_fit: Option<PowerFit>,
 }
 
 impl BenchConfig {
@@ -246,13 +253,11 @@ pub fn run_bench(
         let frame_times: Vec<f64> = times.iter().map(|f| f.iter().map(|p| p.ms).sum()).collect();
         let ao_stats = stats(&ao_times);
         let ao_spread = crate::timing::Spread::of(&ao_times);
-        let error = compare(
-            &result.ao[0].1,
-            reference,
-            &result.linear_depth,
-            frame.width as usize,
-            frame.height as usize,
-        );
+        let (width, height) = (frame.width as usize, frame.height as usize);
+        let ao = &result.ao[0].1;
+        let error = compare(ao, reference, &result.linear_depth, width, height);
+        let mask = interior(&result.linear_depth, width, height);
+        let power_fit = fit_power(ao, reference, &mask);
         rows.push(BenchRow {
             config: config.clone(),
             ao_ms: ao_stats.ms,
@@ -263,6 +268,7 @@ pub fn run_bench(
             frame_ms: stats(&frame_times).ms,
             passes: summarize(&times),
             error,
+            power_fit,
         });
         progress(config);
     }

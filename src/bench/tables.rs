@@ -42,16 +42,16 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
     let mut sorted: Vec<&BenchRow> = rows.iter().collect();
     sorted.sort_by(|a, b| a.ao_ms.total_cmp(&b.ao_ms));
     let mut out = format!("# {title}\n\n");
-    out.push_str("Errors against the ray-traced reference over pixels at least one pixel from a depth discontinuity; times are GPU medians (kernel and blur; whole frame).\n\n");
+    out.push_str("Errors against the ray-traced reference over pixels at least one pixel from a depth discontinuity (edge RMSE: over the pixels within one pixel of one); times are GPU medians (the method's passes; whole frame). Fit power: the power of k_A that would minimise the RMSE on this scene, and the RMSE it leaves.\n\n");
     out.push_str(
-        "| method | setting | blur | normals | AO ms | frame ms | RMSE | bias | p99 | PSNR dB |\n",
+        "| method | setting | blur | normals | AO ms | frame ms | RMSE | bias | p99 | PSNR dB | edge RMSE | fit power | RMSE at it |\n",
     );
-    out.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in sorted {
         let e = &r.error.interior;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} |",
             r.config.method.name(),
             r.config.label,
             if r.config.blur { "on" } else { "off" },
@@ -65,7 +65,11 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
             },
             figure(e.bias, true),
             figure(e.p99, false),
-            psnr(e)
+            psnr(e),
+            figure(r.error.edge.rmse, false),
+            r.power_fit
+                .map_or("-".to_string(), |f| format!("{:.3}", f.power)),
+            figure(r.power_fit.map(|f| f.rmse), false),
         );
     }
     out
@@ -75,13 +79,14 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
 pub fn csv(rows: &[BenchRow]) -> String {
     let mut out = String::from(
         "method,setting,samples,directions,steps,blur,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
-         rmse,mae,bias,p99,psnr,pixels,rmse_all,mae_all,bias_all,p99_all,psnr_all,pixels_all\n",
+         rmse,mae,bias,p99,psnr,pixels,rmse_all,mae_all,bias_all,p99_all,psnr_all,pixels_all,\
+         rmse_edge,pixels_edge,fit_power,rmse_at_fit_power\n",
     );
     for r in rows {
         let (i, a) = (&r.error.interior, &r.error.all);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.config.method.name(),
             r.config.label,
             r.config.samples,
@@ -112,7 +117,11 @@ pub fn csv(rows: &[BenchRow]) -> String {
             } else {
                 psnr(a)
             },
-            a.pixels
+            a.pixels,
+            field(r.error.edge.rmse),
+            r.error.edge.pixels,
+            field(r.power_fit.map(|f| f.power)),
+            field(r.power_fit.map(|f| f.rmse)),
         );
     }
     out

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
+use vkao::controls::Fade;
 use vkao::normals::NormalSource;
 use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
 use vkao::scene::Far;
@@ -338,6 +339,45 @@ pub struct KernelArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub temporal: u32,
 
+    /// Artistic control: the output is k_A to the power P (0.0625 to 16; 1: off). Any value
+    /// but the default departs from the ray-traced reference (`vkao bench` reports the
+    /// power that would fit it best).
+    #[arg(
+        long,
+        value_name = "P",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub power: f64,
+
+    /// Artistic control: the output is 1 - S (1 - k_A), clamped to [0, 1] (0 to 8; 1: off;
+    /// 0 removes AO), after --power. Any value but the default departs from the reference.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub intensity: f64,
+
+    /// Artistic control: AO fades out to 1 between the linear view depths NEAR and FAR
+    /// (world units, 0 <= NEAR < FAR), after --power and --intensity. Off unless given;
+    /// departs from the reference.
+    #[arg(long, value_name = "NEAR,FAR", value_parser = parse_fade, allow_negative_numbers = true)]
+    pub fade: Option<Fade>,
+
+    /// Artistic control: the sharpness of the blur's depth term (0 to 64; 1: the default):
+    /// the depth deviation at which a neighbour stops counting is divided by K, so 0
+    /// ignores depth and larger values blur less across slopes and steps. Any value but
+    /// the default departs from the reference.
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub blur_sharpness: f64,
+
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]
     pub workgroup: u32,
@@ -457,6 +497,24 @@ fn parse_vec3(text: &str) -> Result<DVec3, String> {
             .ok_or_else(|| format!("`{s}` is not a finite number"))
     };
     Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+}
+
+/// `--fade NEAR,FAR`: two numbers (their order and range are checked with the settings).
+fn parse_fade(text: &str) -> Result<Fade, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [near, far] = parts[..] else {
+        return Err("expected two comma-separated distances NEAR,FAR".into());
+    };
+    let number = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{s}` is not a finite number"))
+    };
+    Ok(Fade {
+        near: number(near)?,
+        far: number(far)?,
+    })
 }
 
 /// `--thickness`: a fraction of the radius, or infinite.

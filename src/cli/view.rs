@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use anyhow::{bail, Context as _, Result};
+use vkao::controls::Controls;
 use vkao::footprint::{gigabytes, DeviceMemory, Footprint};
 use vkao::frame::{AoSettings, FrameSettings};
 use vkao::passes::tile::DepthTile;
@@ -154,6 +155,12 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     ao.blur_radius = args.blur_radius;
     ao.normals = args.normals;
     ao.temporal_frames = args.temporal;
+    ao.controls = Controls {
+        power: args.power,
+        intensity: args.intensity,
+        fade: args.fade,
+        blur_sharpness: args.blur_sharpness,
+    };
     ao.tile = if args.direct_fetch {
         tile.direct()
     } else {

@@ -35,6 +35,9 @@ pub struct BlurConstants {
     pub vertical: u32,
     /// The AO radius in world units: the blur's depth tolerance is at most a tenth of it.
     pub world_radius: f32,
+    /// The depth term's sharpness ([`crate::controls::Controls::blur_sharpness`]): the
+    /// depth deviation at which a weight reaches zero is divided by it.
+    pub sharpness: f32,
 }
 
 /// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
@@ -123,12 +126,12 @@ impl BilateralBlur {
 
     /// Records one pass of `radius` pixels (1 to [`MAX_BLUR_RADIUS`]) after checking
     /// [`Self::uses`] against the tracker. `world_radius` is the AO radius the input was
-    /// computed with.
+    /// computed with, `sharpness` the depth term's.
     ///
     /// # Safety
     /// `cmd` is recording on this device; `resources` track the images this blur was
     /// created with, of the given extent.
-    #[allow(clippy::too_many_arguments)] // The pass, its images, and its three constants.
+    #[allow(clippy::too_many_arguments)] // The pass, its images, and its constants.
     pub unsafe fn record(
         &self,
         cmd: vk::CommandBuffer,
@@ -137,7 +140,7 @@ impl BilateralBlur {
         resources: &BlurResources,
         extent: vk::Extent2D,
         radius: u32,
-        world_radius: f32,
+        (world_radius, sharpness): (f32, f32),
     ) -> Result<()> {
         if radius == 0 || radius > MAX_BLUR_RADIUS {
             return Err(Error::Invariant(format!("a blur pass of radius {radius}")));
@@ -152,6 +155,7 @@ impl BilateralBlur {
             radius,
             vertical,
             world_radius,
+            sharpness,
         };
         // SAFETY: per the function's contract; the accesses were checked above.
         unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) }
@@ -163,8 +167,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn push_constants_are_five_words() {
-        assert_eq!(std::mem::size_of::<BlurConstants>(), 20);
+    fn push_constants_are_six_words() {
+        assert_eq!(std::mem::size_of::<BlurConstants>(), 24);
     }
 
     #[test]

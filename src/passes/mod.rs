@@ -3,6 +3,7 @@
 
 pub mod ao_kernel;
 pub mod blur;
+pub mod controls;
 pub mod linear_depth;
 pub mod output;
 pub mod prepass;

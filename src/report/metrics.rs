@@ -1,6 +1,8 @@
 //! Error metrics of an AO image against the reference, over the pixels that show geometry:
-//! once over all of them, and once over those at least one pixel away from a depth
-//! discontinuity (where raster and ray cast can disagree on what a pixel sees).
+//! once over all of them, once over those at least one pixel away from a depth
+//! discontinuity (where raster and ray cast can disagree on what a pixel sees), and once
+//! over the rest, the edge pixels (where a blur or an upsample that crosses depth steps
+//! fails first).
 
 use serde::Serialize;
 
@@ -31,6 +33,8 @@ pub struct ErrorReport {
     pub all: ErrorStats,
     /// Over the geometry pixels at least one pixel away from a depth discontinuity.
     pub interior: ErrorStats,
+    /// Over the other geometry pixels: within one pixel of a discontinuity.
+    pub edge: ErrorStats,
 }
 
 /// Figures of `estimate` against `reference` over the pixels `select` keeps.
@@ -103,6 +107,17 @@ pub fn near_discontinuity(depth: &[f32], width: usize, height: usize) -> Vec<boo
     marks
 }
 
+/// The pixels [`ErrorReport::interior`] covers: geometry at least one pixel away from a
+/// depth discontinuity.
+pub fn interior(depth: &[f32], width: usize, height: usize) -> Vec<bool> {
+    let near = near_discontinuity(depth, width, height);
+    depth
+        .iter()
+        .zip(near)
+        .map(|(&d, n)| d > 0.0 && !n)
+        .collect()
+}
+
 /// The error report of `estimate` against `reference`, over pixels with `depth > 0`.
 pub fn compare(
     estimate: &[f32],
@@ -111,10 +126,11 @@ pub fn compare(
     width: usize,
     height: usize,
 ) -> ErrorReport {
-    let near = near_discontinuity(depth, width, height);
+    let interior = interior(depth, width, height);
     ErrorReport {
         all: stats(estimate, reference, |i| depth[i] > 0.0),
-        interior: stats(estimate, reference, |i| depth[i] > 0.0 && !near[i]),
+        interior: stats(estimate, reference, |i| interior[i]),
+        edge: stats(estimate, reference, |i| depth[i] > 0.0 && !interior[i]),
     }
 }
 

@@ -7,4 +7,5 @@ pub mod coverage;
 pub mod font;
 pub mod metrics;
 pub mod plot;
+pub mod power_fit;
 pub mod run;

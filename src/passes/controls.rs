@@ -1,0 +1,129 @@
+//! Applies the artistic controls' power, intensity and fade to a method's final AO, in place
+//! (`glsl/controls.comp`; the formula is [`crate::controls`]'s). The chain records it only
+//! for settings whose controls change k_A ([`Controls::leaves_k_a`] false).
+//!
+//! Its uses ([`ControlsPass::uses`]): linear depth read as [`Access::ComputeStorageRead`],
+//! the AO image read and written as [`Access::ComputeStorageReadWrite`].
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::controls::Controls;
+use crate::error::Result;
+use crate::shader_constants::CONTROLS_GROUP;
+use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+
+/// Push constants of `glsl/controls.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ControlConstants {
+    /// Image width and height in pixels.
+    pub extent: [u32; 2],
+    /// The exponent of k_A.
+    pub power: f32,
+    /// The share of the occlusion kept.
+    pub intensity: f32,
+    /// Linear depth where the fade starts.
+    pub fade_near: f32,
+    /// Linear depth where AO has faded to 1.
+    pub fade_far: f32,
+}
+
+impl ControlConstants {
+    /// The constants of `controls` for an image of `extent`; without a fade, one that
+    /// starts beyond any finite depth (and divides by no zero).
+    pub fn new(controls: &Controls, extent: vk::Extent2D) -> ControlConstants {
+        let (fade_near, fade_far) = controls.fade.map_or((f32::MAX / 2.0, f32::MAX), |f| {
+            (f.near as f32, f.far as f32)
+        });
+        ControlConstants {
+            extent: [extent.width, extent.height],
+            power: controls.power as f32,
+            intensity: controls.intensity as f32,
+            fade_near,
+            fade_far,
+        }
+    }
+}
+
+/// The controls kernel, bound to linear depth and one AO image.
+pub struct ControlsPass {
+    kernel: ComputeKernel,
+}
+
+impl ControlsPass {
+    /// Bound to an R32F linear depth view and an AO view ([`crate::chain::AO_FORMAT`]) of
+    /// the same size.
+    pub fn new(
+        ctx: &Arc<Context>,
+        linear_depth: vk::ImageView,
+        ao: vk::ImageView,
+    ) -> Result<ControlsPass> {
+        let kernel = ComputeKernel::new(
+            ctx,
+            shaders::CONTROLS_COMP,
+            &[Binding::StorageImage, Binding::StorageImage],
+            std::mem::size_of::<ControlConstants>() as u32,
+            &[],
+        )?;
+        // SAFETY: the set is new and unused; the owner drops this pass before the images.
+        unsafe { kernel.bind_images(&[linear_depth, ao]) };
+        Ok(ControlsPass { kernel })
+    }
+
+    /// How the pass uses linear depth and the AO image.
+    pub fn uses((linear_depth, ao): (ResourceId, ResourceId)) -> [Use; 2] {
+        [
+            Use::keep(linear_depth, Access::ComputeStorageRead),
+            Use::keep(ao, Access::ComputeStorageReadWrite),
+        ]
+    }
+
+    /// Records the dispatch after checking [`Self::uses`] against the tracker.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
+    /// of the constants' extent.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        images: (ResourceId, ResourceId),
+        constants: &ControlConstants,
+    ) -> Result<()> {
+        check(tracker, &Self::uses(images))?;
+        let [width, height] = constants.extent;
+        let groups = group_count(vk::Extent2D { width, height }, CONTROLS_GROUP);
+        // SAFETY: per the function's contract; the accesses were checked above.
+        unsafe { self.kernel.dispatch(cmd, constants, groups) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controls::Fade;
+
+    #[test]
+    fn constants_are_six_words_and_no_fade_never_starts() {
+        assert_eq!(std::mem::size_of::<ControlConstants>(), 24);
+        let extent = vk::Extent2D {
+            width: 4,
+            height: 2,
+        };
+        let off = ControlConstants::new(&Controls::default(), extent);
+        assert!(off.fade_near > 1e38 && off.fade_far > off.fade_near);
+        let fade = Controls {
+            fade: Some(Fade {
+                near: 2.0,
+                far: 5.0,
+            }),
+            ..Controls::default()
+        };
+        let on = ControlConstants::new(&fade, extent);
+        assert_eq!((on.fade_near, on.fade_far, on.extent), (2.0, 5.0, [4, 2]));
+    }
+}

@@ -1,0 +1,136 @@
+//! The artistic controls on rendered images: each of power, intensity and fade (and all
+//! together) gives, pixel for pixel, its formula applied to the image rendered without it;
+//! the defaults, given explicitly, give the same images bit for bit and record no extra
+//! pass; the blur's sharpness changes the blurred image alone. (The sharpness against its
+//! formula, on synthetic input, is in `tests/blur.rs`.)
+
+mod common;
+
+use common::*;
+use vkao::controls::{Controls, Fade};
+use vkao::frame::{AoSettings, FrameResult};
+use vkao::scene::Scene;
+use vkao::settings::FrameSettings;
+use vkao::{Method, PassId};
+
+/// The courtyard at 96 x 54 with every method, blur on, with `controls`.
+fn courtyard(controls: Controls) -> FrameResult {
+    let scene = Scene::load("builtin:courtyard").unwrap();
+    let view = scene.default_view;
+    let frame = FrameSettings {
+        guard_band: 8,
+        ..FrameSettings::new(96, 54, view.camera, view.projection)
+    };
+    let ao = AoSettings {
+        methods: Method::SCREEN_SPACE.to_vec(),
+        radius: view.radius,
+        controls,
+        ..AoSettings::default()
+    };
+    render(&scene.mesh, frame, ao)
+}
+
+fn names(result: &FrameResult) -> Vec<PassId> {
+    result.pass_times.iter().map(|p| p.pass).collect()
+}
+
+#[test]
+fn each_control_is_its_formula_applied_to_the_plain_image() {
+    let plain = courtyard(Controls::default());
+    let depth = &plain.linear_depth;
+    let mut seen: Vec<f32> = depth.iter().copied().filter(|&d| d > 0.0).collect();
+    seen.sort_by(f32::total_cmp);
+    // A fade across the middle half of the depths in view, so that every part of it shows.
+    let fade = Fade {
+        near: f64::from(seen[seen.len() / 4]),
+        far: f64::from(seen[3 * seen.len() / 4]),
+    };
+    let off = Controls::default();
+    let cases = [
+        Controls { power: 2.2, ..off },
+        Controls { power: 0.5, ..off },
+        Controls {
+            intensity: 0.6,
+            ..off
+        },
+        // Above 1: clamps at 0 where the occlusion is strong.
+        Controls {
+            intensity: 3.0,
+            ..off
+        },
+        Controls {
+            fade: Some(fade),
+            ..off
+        },
+        Controls {
+            power: 1.5,
+            intensity: 0.8,
+            fade: Some(fade),
+            ..off
+        },
+    ];
+    for controls in cases {
+        let controlled = courtyard(controls);
+        for ((method, before), (_, after)) in plain.ao.iter().zip(&controlled.ao) {
+            let mut changed = 0;
+            for (i, (&k, &out)) in before.iter().zip(after).enumerate() {
+                if depth[i] <= 0.0 || k == 1.0 {
+                    // Background and open pixels stay exactly 1.
+                    assert_eq!(out, k, "{method:?} {controls:?} pixel {i}");
+                    continue;
+                }
+                let want = controls.apply(f64::from(k), f64::from(depth[i]));
+                // The result is stored as a half float: within half a unit of [0.5, 1).
+                assert!(
+                    (f64::from(out) - want).abs() < 3e-4,
+                    "{method:?} {controls:?} pixel {i}: {k} -> {out}, the formula gives {want}"
+                );
+                changed += usize::from(out != k);
+            }
+            assert!(changed > before.len() / 10, "{method:?} {controls:?}");
+        }
+        let controls_passes = names(&controlled)
+            .into_iter()
+            .filter(|p| matches!(p, PassId::Controls(_)))
+            .count();
+        assert_eq!(controls_passes, 4, "one controls pass a method");
+    }
+}
+
+#[test]
+fn the_defaults_given_explicitly_change_nothing() {
+    let plain = courtyard(Controls::default());
+    let explicit = courtyard(Controls {
+        power: 1.0,
+        intensity: 1.0,
+        fade: None,
+        blur_sharpness: 1.0,
+    });
+    assert_eq!(names(&plain), names(&explicit));
+    assert!(!names(&plain)
+        .iter()
+        .any(|p| matches!(p, PassId::Controls(_))));
+    for ((_, a), (_, b)) in plain.ao.iter().zip(&explicit.ao) {
+        assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+}
+
+#[test]
+fn the_blur_sharpness_changes_the_blur_alone() {
+    let plain = courtyard(Controls::default());
+    let loose = courtyard(Controls {
+        blur_sharpness: 0.0,
+        ..Controls::default()
+    });
+    // No pass of its own: the blur's depth term takes it.
+    assert_eq!(names(&plain), names(&loose));
+    for ((method, a), (_, b)) in plain.ao.iter().zip(&loose.ao) {
+        let differ = a.iter().zip(b).filter(|(x, y)| x != y).count();
+        assert!(differ > a.len() / 20, "{method:?}: {differ} pixels changed");
+        for (i, &d) in plain.linear_depth.iter().enumerate() {
+            if d <= 0.0 {
+                assert_eq!(b[i], 1.0, "background stays 1");
+            }
+        }
+    }
+}
