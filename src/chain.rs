@@ -30,11 +30,14 @@ use crate::pass_id::PassId;
 use crate::passes::ao_kernel::{AoKernel, KernelCode, KernelImages, KernelViews};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
 use crate::passes::controls::{ControlConstants, ControlsPass};
+use crate::passes::downsample::DownsamplePass;
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::temporal::{
     CameraMotion, TemporalConstants, TemporalImages, TemporalPass, DEPTH_TOLERANCE,
 };
 use crate::passes::tile::DepthTile;
+use crate::passes::upsample::{UpsampleImages, UpsamplePass};
+use crate::resolution::{half_extent, Resolution};
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
 use crate::vk::recorder::Recorder;
@@ -146,29 +149,64 @@ struct KernelKey {
     tile: DepthTile,
     normals: Option<NormalEncoding>,
     orthographic: bool,
+    resolution: Resolution,
 }
 
 /// What a kernel slot needs from settings: which normals it is asked to read.
 type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>;
 
-/// The blur pipelines of one `shared_span` value, kept as [`CachedKernel`]s are.
+/// The blur pipelines of one `shared_span` value at one resolution, kept as
+/// [`CachedKernel`]s are.
 struct CachedBlur {
     shared_span: bool,
+    resolution: Resolution,
     passes: BilateralBlur,
 }
 
+/// A method's temporal accumulation for one projection kind at one resolution.
+struct CachedTemporal {
+    method: Method,
+    resolution: Resolution,
+    pass: TemporalPass,
+}
+
+/// What half-resolution AO adds: linear depth and AO at half size, the blur's temporary at
+/// that size, and the passes between the two resolutions.
+struct HalfStage {
+    // The passes hold descriptors pointing at the images: declared first, dropped first.
+    downsample: DownsamplePass,
+    upsample: UpsamplePass,
+    depth: Image,
+    raw: Image,
+    /// Created with the first blurred half-resolution settings.
+    blur_temporary: Option<Image>,
+}
+
+/// The images the kernels, accumulation and blur of one resolution read and write: linear
+/// depth, the AO (also the blur's result) and the blur's temporary, with their sizes.
+#[derive(Clone, Copy)]
+struct LevelViews {
+    depth: vk::ImageView,
+    raw: vk::ImageView,
+    extent: vk::Extent2D,
+}
+
 /// The methods' kernels, the blur, and the images they share: the raw AO (also the blur's
-/// result: the vertical pass writes back into it) and the blur's temporary.
+/// result: the vertical pass writes back into it, and the upsample at half resolution) and
+/// the blur's temporary.
 struct AoStage {
     // Passes hold descriptors pointing at the images: declared first, dropped first.
     kernels: Vec<CachedKernel>,
     blurs: Vec<CachedBlur>,
-    /// Created with the first blurred settings.
+    /// Created with the first blurred full-resolution settings.
     blur_temporary: Option<Image>,
-    /// Each method's temporal history, for each projection kind it was needed for.
-    temporal: Vec<(Method, TemporalPass)>,
+    /// Each method's temporal history, for each projection kind and resolution it was
+    /// needed for.
+    temporal: Vec<CachedTemporal>,
     /// Created with the first settings whose artistic controls change k_A.
     controls: Option<ControlsPass>,
+    /// Created with the first half-resolution settings.
+    half: Option<HalfStage>,
     raw: Image,
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
@@ -233,6 +271,7 @@ impl AoStage {
             blurs: Vec::new(),
             temporal: Vec::new(),
             controls: None,
+            half: None,
             blur_temporary: None,
             raw,
             linear_view,
@@ -256,7 +295,54 @@ impl AoStage {
             tile: settings.tile,
             normals: self.normals_for(settings),
             orthographic,
+            resolution: settings.resolution,
         }
+    }
+
+    /// The images of `resolution` (its half-resolution images once they exist), for a
+    /// depth image of `extent`.
+    fn level(&self, resolution: Resolution, extent: vk::Extent2D) -> Result<LevelViews> {
+        match (resolution, &self.half) {
+            (Resolution::Full, _) => Ok(LevelViews {
+                depth: self.linear_view,
+                raw: self.raw.view,
+                extent,
+            }),
+            (Resolution::Half, Some(half)) => Ok(LevelViews {
+                depth: half.depth.view,
+                raw: half.raw.view,
+                extent: half_extent(extent),
+            }),
+            (Resolution::Half, None) => Err(Error::Invariant(
+                "half-resolution images were not created".into(),
+            )),
+        }
+    }
+
+    /// Creates the half-resolution images and passes for a depth image of `extent`.
+    fn half_stage(&self, ctx: &Arc<Context>, extent: vk::Extent2D) -> Result<HalfStage> {
+        let size = half_extent(extent);
+        let depth = Image::new(
+            ctx,
+            "half linear depth",
+            ImageDesc {
+                extent: size,
+                format: LINEAR_DEPTH_FORMAT,
+                usage: vk::ImageUsageFlags::STORAGE,
+                aspect: vk::ImageAspectFlags::COLOR,
+            },
+        )?;
+        let raw = storage_image(ctx, "half ao", size, vk::ImageUsageFlags::empty())?;
+        let downsample = DownsamplePass::new(ctx, self.linear_view, depth.view)?;
+        let views = [self.linear_view, depth.view, raw.view, self.raw.view];
+        let upsample = UpsamplePass::new(ctx, views)?;
+        Ok(HalfStage {
+            downsample,
+            upsample,
+            depth,
+            raw,
+            blur_temporary: None,
+        })
     }
 
     /// Builds what `settings` needs under a projection (orthographic or not) and the stage
@@ -269,12 +355,17 @@ impl AoStage {
         (extent, orthographic): (vk::Extent2D, bool),
         code: KernelCodeFn,
     ) -> Result<()> {
+        let resolution = settings.resolution;
+        if resolution == Resolution::Half && self.half.is_none() {
+            self.half = Some(self.half_stage(ctx, extent)?);
+        }
+        let level = self.level(resolution, extent)?;
         for &method in &settings.methods {
             let key = self.key(method, settings, orthographic);
             if self.kernel(key).is_none() {
                 let views = KernelViews {
-                    linear_depth: self.linear_view,
-                    output: self.raw.view,
+                    linear_depth: level.depth,
+                    output: level.raw,
                     normals: self.normals.map(|n| n.view),
                 };
                 let code = code(method, key.normals)?;
@@ -285,11 +376,18 @@ impl AoStage {
         }
         if settings.temporal_frames > 0 {
             for &method in &settings.methods {
-                if self.temporal_for(method, orthographic).is_none() {
-                    let views = (self.linear_view, self.raw.view);
+                if self
+                    .temporal_for(method, orthographic, resolution)
+                    .is_none()
+                {
+                    let views = (level.depth, level.raw);
                     let vectors = self.motion_vectors;
-                    let pass = TemporalPass::new(ctx, extent, views, orthographic, vectors)?;
-                    self.temporal.push((method, pass));
+                    let pass = TemporalPass::new(ctx, level.extent, views, orthographic, vectors)?;
+                    self.temporal.push(CachedTemporal {
+                        method,
+                        resolution,
+                        pass,
+                    });
                 }
             }
         }
@@ -299,31 +397,31 @@ impl AoStage {
         if settings.blur_radius == 0 {
             return Ok(());
         }
-        if self.blur_temporary.is_none() {
-            let image = storage_image(
-                ctx,
-                "ao blur temporary",
-                extent,
-                vk::ImageUsageFlags::empty(),
-            )?;
-            self.blur_temporary = Some(image);
-        }
+        let temporary = match (resolution, &mut self.half) {
+            (Resolution::Half, Some(half)) => &mut half.blur_temporary,
+            _ => &mut self.blur_temporary,
+        };
+        let temporary = match temporary {
+            Some(image) => image.view,
+            empty => {
+                let usage = vk::ImageUsageFlags::empty();
+                let image = storage_image(ctx, "ao blur temporary", level.extent, usage)?;
+                empty.insert(image).view
+            }
+        };
         let shared_span = settings.tile.enabled;
-        if self.blur(shared_span).is_none() {
-            let temporary = self.blur_temporary.as_ref().map_or_else(
-                || Err(Error::Invariant("the blur's temporary is missing".into())),
-                |image| Ok(image.view),
-            )?;
+        if self.blur(shared_span, resolution).is_none() {
             let passes = BilateralBlur::new(
                 ctx,
                 shared_span,
-                self.linear_view,
-                self.raw.view,
+                level.depth,
+                level.raw,
                 temporary,
-                self.raw.view,
+                level.raw,
             )?;
             self.blurs.push(CachedBlur {
                 shared_span,
+                resolution,
                 passes,
             });
         }
@@ -337,25 +435,56 @@ impl AoStage {
             .map(|k| &k.kernel)
     }
 
-    fn temporal_for(&self, method: Method, orthographic: bool) -> Option<&TemporalPass> {
+    fn temporal_for(
+        &self,
+        method: Method,
+        orthographic: bool,
+        resolution: Resolution,
+    ) -> Option<&TemporalPass> {
         self.temporal
             .iter()
-            .find(|(m, pass)| *m == method && pass.orthographic() == orthographic)
-            .map(|(_, pass)| pass)
+            .find(|t| {
+                t.method == method
+                    && t.resolution == resolution
+                    && t.pass.orthographic() == orthographic
+            })
+            .map(|t| &t.pass)
     }
 
-    fn blur(&self, shared_span: bool) -> Option<&BilateralBlur> {
+    fn blur(&self, shared_span: bool, resolution: Resolution) -> Option<&BilateralBlur> {
         self.blurs
             .iter()
-            .find(|b| b.shared_span == shared_span)
+            .find(|b| b.shared_span == shared_span && b.resolution == resolution)
             .map(|b| &b.passes)
     }
 }
 
 /// Checks settings before anything is built for them, for a chain with or without a normal
-/// image.
-fn validate(ctx: &Context, settings: &AoSettings, has_normals: bool) -> Result<()> {
+/// image and motion vectors.
+fn validate(
+    ctx: &Context,
+    settings: &AoSettings,
+    (has_normals, has_motion_vectors): (bool, bool),
+) -> Result<()> {
     settings.validate()?;
+    // The kernels read given normals, and the accumulation motion vectors, at their own
+    // pixels: at half resolution those would be the wrong ones.
+    if settings.resolution == Resolution::Half {
+        if settings.normals == NormalSource::Given {
+            return Err(Error::setting(
+                "resolution",
+                "`full` with given normals (half-resolution kernels reconstruct them from depth)",
+                "half",
+            ));
+        }
+        if settings.temporal_frames > 0 && has_motion_vectors {
+            return Err(Error::setting(
+                "resolution",
+                "`full` with temporal accumulation through motion vectors",
+                "half",
+            ));
+        }
+    }
     if settings.normals == NormalSource::Given && !has_normals {
         return Err(Error::setting(
             "normals",
@@ -388,7 +517,11 @@ impl AoChain {
         code: impl Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>,
     ) -> Result<AoChain> {
         let settings = desc.settings;
-        validate(ctx, settings, desc.normals.is_some())?;
+        validate(
+            ctx,
+            settings,
+            (desc.normals.is_some(), desc.motion_vectors.is_some()),
+        )?;
         let extent = desc.extent;
         let linearization = match desc.depth {
             DepthSource::Stored(depth) => {
@@ -475,7 +608,8 @@ impl AoChain {
     /// uses is destroyed. Methods get their own kernels (not the measurement code of
     /// [`Self::with_code`]).
     pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
-        validate(&self.ctx, settings, self.normals.is_some())?;
+        let inputs = (self.normals.is_some(), self.motion_vectors.is_some());
+        validate(&self.ctx, settings, inputs)?;
         self.prepare(settings, self.orthographic, &KernelCode::with_normals)?;
         self.settings = settings.clone();
         self.history_valid = false;
@@ -504,6 +638,10 @@ impl AoChain {
         if self.linearization.is_some() {
             passes.push(PassId::LinearDepth);
         }
+        let half = self.settings.resolution == Resolution::Half;
+        if half && !self.settings.methods.is_empty() {
+            passes.push(PassId::Downsample);
+        }
         let blurred = self.settings.blur_radius > 0;
         let accumulated = self.settings.temporal_frames > 0;
         let controlled = !self.settings.controls.leaves_k_a();
@@ -515,6 +653,9 @@ impl AoChain {
             if blurred {
                 passes.push(PassId::BlurHorizontal(method));
                 passes.push(PassId::BlurVertical(method));
+            }
+            if half {
+                passes.push(PassId::Upsample(method));
             }
             if controlled {
                 passes.push(PassId::Controls(method));
@@ -585,40 +726,84 @@ impl AoChain {
         let settings = &self.settings;
         let missing = || Error::Invariant("a pass the settings need was not built".into());
         let raw = ao.raw.track(rec.tracker, "ao", Access::Nothing);
-        let blur = match (settings.blur_radius, &ao.blur_temporary) {
-            (0, _) => None,
-            (_, Some(temporary)) => {
-                let passes = ao.blur(settings.tile.enabled).ok_or_else(missing)?;
-                let ids = BlurResources {
-                    linear_depth: linear,
-                    input: raw,
-                    temporary: temporary.track(rec.tracker, "ao blur temporary", Access::Nothing),
-                    output: raw,
-                };
-                Some((passes, ids))
-            }
-            (_, None) => return Err(missing()),
-        };
         if frame.mapping.orthographic != self.orthographic {
             return Err(Error::Invariant(
                 "the frame's projection is not the one the kernels were prepared for".into(),
             ));
         }
+        // What the kernels, the accumulation and the blur run on: the full-resolution
+        // images, or at half resolution the downsampled depth and the half AO.
+        let half = match (settings.resolution, &ao.half) {
+            (Resolution::Full, _) => None,
+            (Resolution::Half, Some(half)) => {
+                let half_depth =
+                    half.depth
+                        .track(rec.tracker, "half linear depth", Access::Nothing);
+                let half_raw = half.raw.track(rec.tracker, "half ao", Access::Nothing);
+                let images = (linear, half_depth);
+                // SAFETY: per the function's contract; the pass was made for these images.
+                unsafe {
+                    rec.pass(
+                        PassId::Downsample,
+                        &DownsamplePass::uses(images),
+                        |cmd, tracker| half.downsample.record(cmd, tracker, images, extent),
+                    )?;
+                }
+                Some((half, half_depth, half_raw))
+            }
+            (Resolution::Half, None) => return Err(missing()),
+        };
+        // The blur radius counts full-resolution pixels: at half resolution the blur covers
+        // the same part of the screen with half the taps (measured: twice the taps blur
+        // detail away, BENCHMARKS.md).
+        let (level_depth, level_raw, level_extent, blur_radius) = match half {
+            Some((_, depth, raw)) => (
+                depth,
+                raw,
+                half_extent(extent),
+                settings.blur_radius.div_ceil(2),
+            ),
+            None => (linear, raw, extent, settings.blur_radius),
+        };
+        let temporary = match &half {
+            Some((half, _, _)) => half.blur_temporary.as_ref(),
+            None => ao.blur_temporary.as_ref(),
+        };
+        let blur = match (settings.blur_radius, temporary) {
+            (0, _) => None,
+            (_, Some(temporary)) => {
+                let passes = ao
+                    .blur(settings.tile.enabled, settings.resolution)
+                    .ok_or_else(missing)?;
+                let ids = BlurResources {
+                    linear_depth: level_depth,
+                    input: level_raw,
+                    temporary: temporary.track(rec.tracker, "ao blur temporary", Access::Nothing),
+                    output: level_raw,
+                };
+                Some((passes, ids))
+            }
+            (_, None) => return Err(missing()),
+        };
         let images = KernelImages {
-            linear_depth: linear,
-            output: raw,
+            linear_depth: level_depth,
+            output: level_raw,
             normals: inputs.normals,
         };
         for &method in &settings.methods {
             let key = ao.key(method, settings, self.orthographic);
             let kernel = ao.kernel(key).ok_or_else(missing)?;
-            let constants = settings.constants_for(
+            let mut constants = settings.constants_for(
                 method,
-                extent,
+                level_extent,
                 frame.proj_scale,
                 frame.noise,
                 frame.depth_error,
             );
+            if half.is_some() {
+                // The clamp bounds the same reach on screen as at full resolution.
+                constants.max_radius_px *= 0.5;
+            }
             let uses = kernel.uses(images);
             // SAFETY: per the function's contract; the kernel was made for these images.
             unsafe {
@@ -628,20 +813,20 @@ impl AoChain {
             }
             if settings.temporal_frames > 0 {
                 let pass = ao
-                    .temporal_for(method, self.orthographic)
+                    .temporal_for(method, self.orthographic, settings.resolution)
                     .ok_or_else(missing)?;
                 let parity = self.history_parity;
                 let (history_in, history_out) = pass.track(rec.tracker, parity);
                 let images = TemporalImages {
-                    linear_depth: linear,
-                    ao: raw,
+                    linear_depth: level_depth,
+                    ao: level_raw,
                     history_in,
                     history_out,
                     motion_vectors: inputs.motion_vectors,
                 };
                 let temporal = TemporalConstants {
                     previous_from_current: frame.motion.previous_from_current.to_cols_array_2d(),
-                    extent: [extent.width, extent.height],
+                    extent: [level_extent.width, level_extent.height],
                     proj_scale: frame.proj_scale,
                     previous_proj_scale: frame.motion.previous_proj_scale,
                     motion_scale: frame.motion.motion_scale,
@@ -671,12 +856,31 @@ impl AoChain {
                                 tracker,
                                 axis,
                                 ids,
-                                extent,
-                                settings.blur_radius,
+                                level_extent,
+                                blur_radius,
                                 (constants.radius, settings.controls.blur_sharpness as f32),
                             )
                         })?;
                     }
+                }
+            }
+            if let Some((half, half_depth, half_raw)) = half {
+                let images = UpsampleImages {
+                    full_depth: linear,
+                    half_depth,
+                    half_ao: half_raw,
+                    full_ao: raw,
+                };
+                // SAFETY: as above; the pass was made for these images.
+                unsafe {
+                    rec.pass(
+                        PassId::Upsample(method),
+                        &UpsamplePass::uses(&images),
+                        |cmd, tracker| {
+                            half.upsample
+                                .record(cmd, tracker, &images, extent, constants.radius)
+                        },
+                    )?;
                 }
             }
             if !settings.controls.leaves_k_a() {
@@ -703,12 +907,15 @@ impl AoChain {
             // The next frame reads what this one wrote.
             let written = 1 - self.history_parity;
             let (methods, orthographic) = (&self.settings.methods, self.orthographic);
+            let resolution = self.settings.resolution;
             if let Some(ao) = &mut self.ao {
-                let recorded = ao.temporal.iter_mut().filter(|(method, pass)| {
-                    methods.contains(method) && pass.orthographic() == orthographic
+                let recorded = ao.temporal.iter_mut().filter(|t| {
+                    methods.contains(&t.method)
+                        && t.resolution == resolution
+                        && t.pass.orthographic() == orthographic
                 });
-                for (_, pass) in recorded {
-                    pass.mark_written(written);
+                for t in recorded {
+                    t.pass.mark_written(written);
                 }
             }
             self.history_parity = written;

@@ -471,10 +471,11 @@ impl EngineAo {
         })
     }
 
-    /// Timer scopes enough for any settings with `methods` methods: the linearisation, and
-    /// per method a kernel, the accumulation, two blur passes, the controls and the output.
+    /// Timer scopes enough for any settings with `methods` methods: the linearisation and
+    /// the downsample, and per method a kernel, the accumulation, two blur passes, the
+    /// upsample, the controls and the output.
     fn most_passes(methods: usize) -> u32 {
-        1 + 6 * methods as u32
+        2 + 7 * methods as u32
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,

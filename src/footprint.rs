@@ -4,7 +4,8 @@
 //!
 //! The estimate counts what [`crate::frame::Frame`] allocates at the rendered size (the view
 //! and its guard band): the D32 depth, the linear depth and the AO images (one raw, and the
-//! blur's temporary and output when the blur is on, shared by all methods), the vertex and
+//! blur's temporary and output when the blur is on, shared by all methods; at half
+//! resolution the same again at a quarter of the pixels), the vertex and
 //! index buffers, and the host-visible readbacks of linear depth and of each method at the
 //! view's size. The host side of a command-line run holds those readbacks once more, and
 //! encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
@@ -12,6 +13,7 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::resolution::Resolution;
 use crate::scene::Mesh;
 use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::Context;
@@ -43,7 +45,13 @@ impl Footprint {
             _ => 3,
         };
         let geometry = mesh.positions.len() as u64 * 12 + mesh.triangles.len() as u64 * 12;
-        let device_bytes = (2 + ao_images) * 4 * rendered + geometry;
+        // At half resolution, a quarter of the pixels again for linear depth and the AO
+        // images at half size.
+        let half = match (methods, ao.resolution) {
+            (0, _) | (_, Resolution::Full) => 0,
+            (_, Resolution::Half) => (1 + ao_images) * rendered,
+        };
+        let device_bytes = (2 + ao_images) * 4 * rendered + half + geometry;
         let readback_bytes = (1 + methods) * 4 * view;
         let reference_bytes = if reference { 4 * view } else { 0 };
         Footprint {

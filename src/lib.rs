@@ -119,6 +119,7 @@ pub mod preset;
 pub mod reference;
 #[cfg(feature = "lab")]
 pub mod report;
+pub mod resolution;
 pub mod scene;
 pub mod settings;
 pub mod shader_constants;

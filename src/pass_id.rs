@@ -15,6 +15,8 @@ pub enum PassId {
     DepthUpload,
     /// Stored depth to linear view depth.
     LinearDepth,
+    /// Linear depth at half resolution, for half-resolution AO.
+    Downsample,
     /// A method's AO kernel.
     Kernel(Method),
     /// A method's temporal accumulation.
@@ -23,6 +25,8 @@ pub enum PassId {
     BlurHorizontal(Method),
     /// The vertical pass of a method's blur.
     BlurVertical(Method),
+    /// A method's half-resolution result upsampled to full resolution.
+    Upsample(Method),
     /// The artistic controls applied to a method's result.
     Controls(Method),
     /// The engine API's copy of the result into the host's output image.
@@ -30,14 +34,15 @@ pub enum PassId {
 }
 
 impl PassId {
-    /// The method whose own work this pass is (its kernel, accumulation, blur or controls),
-    /// if any.
+    /// The method whose own work this pass is (its kernel, accumulation, blur, upsample or
+    /// controls), if any.
     pub fn method(self) -> Option<Method> {
         match self {
             PassId::Kernel(m)
             | PassId::Temporal(m)
             | PassId::BlurHorizontal(m)
             | PassId::BlurVertical(m)
+            | PassId::Upsample(m)
             | PassId::Controls(m) => Some(m),
             _ => None,
         }
@@ -50,17 +55,20 @@ impl PassId {
 }
 
 impl fmt::Display for PassId {
-    /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `METHOD`,
-    /// `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.controls`, `output`.
+    /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `downsample`,
+    /// `METHOD`, `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.upsample`,
+    /// `METHOD.controls`, `output`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PassId::Prepass => f.write_str("prepass"),
             PassId::DepthUpload => f.write_str("depth_upload"),
             PassId::LinearDepth => f.write_str("linear_depth"),
+            PassId::Downsample => f.write_str("downsample"),
             PassId::Kernel(m) => f.write_str(m.name()),
             PassId::Temporal(m) => write!(f, "{}.temporal", m.name()),
             PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
             PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
+            PassId::Upsample(m) => write!(f, "{}.upsample", m.name()),
             PassId::Controls(m) => write!(f, "{}.controls", m.name()),
             PassId::Output => f.write_str("output"),
         }
@@ -87,6 +95,8 @@ mod tests {
         assert_eq!(PassId::Temporal(Method::Gtao).to_string(), "gtao.temporal");
         assert_eq!(PassId::Controls(Method::Hemi).to_string(), "hemi.controls");
         assert_eq!(PassId::Controls(Method::Hemi).method(), Some(Method::Hemi));
+        assert_eq!(PassId::Upsample(Method::Gtao).to_string(), "gtao.upsample");
+        assert_eq!(PassId::Downsample.method(), None);
         assert_eq!(PassId::LinearDepth.method(), None);
         assert_eq!(
             PassId::BlurHorizontal(Method::Ssao).method(),

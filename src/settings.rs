@@ -15,6 +15,7 @@ use crate::passes::ao_kernel::AoConstants;
 use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
 use crate::passes::tile::DepthTile;
 use crate::preset::{HorizonSteps, Preset};
+use crate::resolution::Resolution;
 use crate::scene::{Camera, Projection};
 use crate::vk::Context;
 
@@ -168,6 +169,9 @@ pub struct AoSettings {
     /// The artistic controls (power, intensity, fade, blur sharpness): the default leaves
     /// k_A physical; any other value departs from the reference ([`crate::controls`]).
     pub controls: Controls,
+    /// Where the kernels run: at the depth image's size, or at half its width and height
+    /// with a depth-aware upsample after the blur ([`crate::resolution`]).
+    pub resolution: Resolution,
 }
 
 impl Default for AoSettings {
@@ -194,6 +198,7 @@ impl AoSettings {
             normals: NormalSource::Depth,
             temporal_frames: 0,
             controls: Controls::default(),
+            resolution: Resolution::Full,
         }
     }
 

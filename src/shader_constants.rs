@@ -14,6 +14,8 @@ pub const OUTPUT_GROUP: u32 = 8;
 pub const TEMPORAL_GROUP: u32 = 8;
 /// Side of the artistic controls' square workgroup.
 pub const CONTROLS_GROUP: u32 = 8;
+/// Side of the half-resolution downsample's and upsample's square workgroups.
+pub const RESAMPLE_GROUP: u32 = 8;
 
 /// Specialization constant: the AO kernels' workgroup side.
 pub const SPEC_TILE_GROUP: u32 = 0;
@@ -48,6 +50,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("OUTPUT_GROUP", OUTPUT_GROUP),
     ("TEMPORAL_GROUP", TEMPORAL_GROUP),
     ("CONTROLS_GROUP", CONTROLS_GROUP),
+    ("RESAMPLE_GROUP", RESAMPLE_GROUP),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),

@@ -426,6 +426,16 @@ fn each_invalid_argument_gives_its_error() {
             "--workgroup must be a side of 1 to",
         ),
         ("bias", &["--bias", "61"], "--bias must be between 0 and 60"),
+        (
+            "resolution",
+            &["--resolution", "quarter"],
+            "`quarter` is not `full` or `half`",
+        ),
+        (
+            "half-given-normals",
+            &["--resolution", "half", "--normals", "geometric"],
+            "--resolution must be `full` with given normals",
+        ),
         // The artistic controls.
         ("power", &["--power", "0"], "--power must be between 0.0625 and 16"),
         (
@@ -1322,6 +1332,7 @@ fn help_explains_every_flag() {
         "--intensity",
         "--fade",
         "--blur-sharpness",
+        "--resolution",
     ] {
         assert!(help.contains(flag), "{flag} missing from help");
     }

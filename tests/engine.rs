@@ -1256,6 +1256,13 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
             },
             ..first.clone()
         },
+        // Half resolution: the kernel, accumulation and blur at half size, then the
+        // upsample (half-size images made on the first such change).
+        AoSettings {
+            resolution: vkao::resolution::Resolution::Half,
+            temporal_frames: 3,
+            ..first.clone()
+        },
         // The artistic controls are live settings too (a pass of their own).
         AoSettings {
             controls: vkao::controls::Controls {

@@ -18,6 +18,7 @@ use crate::report::metrics::{compare, interior, ErrorReport};
 use crate::report::plot::MethodPoint;
 use crate::report::power_fit::{fit_power, PowerFit};
 use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use crate::resolution::Resolution;
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 use crate::timing::variant::KernelVariant;
@@ -38,6 +39,8 @@ pub struct BenchConfig {
     pub blur: bool,
     /// Where the kernel's normals come from (the prepass's geometric normals for `given`).
     pub normals: NormalSource,
+    /// Where the kernel runs: full or half resolution.
+    pub resolution: Resolution,
 }
 
 /// The measured figures of one configuration.
@@ -46,7 +49,8 @@ pub struct BenchRow {
     /// The configuration measured.
     #[serde(flatten)]
     pub config: BenchConfig,
-    /// Median GPU ms of the method's passes (kernel and blur).
+    /// Median GPU ms of the method's passes (kernel, blur, upsample; at half resolution
+    /// with the depth downsample).
     pub ao_ms: f64,
     /// Fastest frame's GPU ms of the method's passes.
     pub ao_min_ms: f64,
@@ -86,11 +90,12 @@ impl BenchConfig {
 
 /// Every configuration of a bench: each method at each preset, the sampling methods at the
 /// presets' counts, the horizon methods at 2x2 to 16x8 and at their limit count if they
-/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off, and
-/// normals from `normals`. Then each method that uses normals at each preset with the blur
-/// on and the prepass's geometric normals, if `normals` was not already that: what true
-/// normals buy. Duplicates are measured once.
-pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
+/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off, normals
+/// from `normals` and the kernels at `resolution`. Then, at full resolution from depth
+/// normals, each method at each preset with the blur on: with the prepass's geometric
+/// normals (what true normals buy), and at half resolution (what half the pixels cost).
+/// Duplicates are measured once.
+pub fn configurations(normals: NormalSource, resolution: Resolution) -> Vec<BenchConfig> {
     let medium = Preset::Medium.quality();
     let grid = [(2, 2), (4, 4), (8, 4), (8, 8), (16, 8)];
     let mut configs: Vec<BenchConfig> = Vec::new();
@@ -108,6 +113,7 @@ pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
                     steps,
                     blur,
                     normals,
+                    resolution,
                 };
                 let same = |c: &BenchConfig| {
                     c.method == config.method && c.blur == config.blur && c.count() == count
@@ -135,23 +141,30 @@ pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
             }
         }
     }
-    if normals == NormalSource::Depth {
-        let uses_normals = Method::SCREEN_SPACE
+    if (normals, resolution) == (NormalSource::Depth, Resolution::Full) {
+        let preset_rows: Vec<BenchConfig> = Method::SCREEN_SPACE
             .into_iter()
-            .filter(|m| m.spec().normals_shader.is_some());
-        for method in uses_normals {
-            for preset in Preset::ALL {
-                let base = configs
+            .flat_map(|method| Preset::ALL.map(move |preset| (method, preset)))
+            .filter_map(|(method, preset)| {
+                configs
                     .iter()
                     .find(|c| c.method == method && c.blur && c.label == preset.name())
-                    .cloned();
-                if let Some(base) = base {
-                    configs.push(BenchConfig {
-                        normals: NormalSource::Given,
-                        ..base
-                    });
-                }
+                    .cloned()
+            })
+            .collect();
+        for base in &preset_rows {
+            if base.method.spec().normals_shader.is_some() {
+                configs.push(BenchConfig {
+                    normals: NormalSource::Given,
+                    ..base.clone()
+                });
             }
+        }
+        for base in preset_rows {
+            configs.push(BenchConfig {
+                resolution: Resolution::Half,
+                ..base
+            });
         }
     }
     configs
@@ -194,6 +207,7 @@ impl BenchRow {
         Some(MethodPoint {
             method: self.config.method,
             blur: self.config.blur,
+            half: self.config.resolution == Resolution::Half,
             x: self.ao_ms.max(1e-3),
             y: self.error.interior.rmse?,
             label,
@@ -228,6 +242,7 @@ pub fn run_bench(
         let mut ao = options.base.clone();
         ao.methods = vec![config.method];
         ao.normals = config.normals;
+        ao.resolution = config.resolution;
         ao.samples = config.samples;
         ao.hbao = config.steps;
         ao.gtao = config.steps;
@@ -342,11 +357,13 @@ pub fn measure_skip(
     Ok(savings)
 }
 
-/// GPU ms of `method`'s own passes in one frame: its kernel and its blur.
+/// GPU ms of `method`'s own passes in one frame of that method alone: its kernel, blur,
+/// accumulation, upsample and controls, and the depth downsample that half resolution
+/// adds.
 pub fn method_ms(times: &[PassTime], method: Method) -> f64 {
     times
         .iter()
-        .filter(|p| p.pass.method() == Some(method))
+        .filter(|p| p.pass.method() == Some(method) || p.pass == PassId::Downsample)
         .map(|p| p.ms)
         .sum()
 }
@@ -357,9 +374,9 @@ mod tests {
 
     #[test]
     fn configurations_cover_presets_grid_and_limit_without_duplicates() {
-        let configs: Vec<BenchConfig> = configurations(NormalSource::Depth)
+        let configs: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
             .into_iter()
-            .filter(|c| c.normals == NormalSource::Depth)
+            .filter(|c| c.normals == NormalSource::Depth && c.resolution == Resolution::Full)
             .collect();
         for method in Method::SCREEN_SPACE {
             for blur in [true, false] {
@@ -398,7 +415,7 @@ mod tests {
 
     #[test]
     fn true_normals_get_a_row_per_preset_for_every_method_that_uses_normals() {
-        let given: Vec<BenchConfig> = configurations(NormalSource::Depth)
+        let given: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
             .into_iter()
             .filter(|c| c.normals == NormalSource::Given)
             .collect();
@@ -413,11 +430,33 @@ mod tests {
         }
         assert!(given.iter().all(|c| c.method != Method::Ssao));
         // Benched with given normals throughout, there is nothing to add.
-        let all_given = configurations(NormalSource::Given);
+        let all_given = configurations(NormalSource::Given, Resolution::Full);
         assert!(all_given.iter().all(|c| c.normals == NormalSource::Given));
-        assert_eq!(
-            all_given.len(),
-            configurations(NormalSource::Depth).len() - given.len()
-        );
+        let depth = configurations(NormalSource::Depth, Resolution::Full);
+        let half = depth
+            .iter()
+            .filter(|c| c.resolution == Resolution::Half)
+            .count();
+        assert_eq!(all_given.len(), depth.len() - given.len() - half);
+    }
+
+    #[test]
+    fn half_resolution_gets_a_row_per_method_and_preset() {
+        let half: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
+            .into_iter()
+            .filter(|c| c.resolution == Resolution::Half)
+            .collect();
+        assert_eq!(half.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert!(half
+            .iter()
+            .all(|c| c.blur && c.normals == NormalSource::Depth));
+        for preset in Preset::ALL {
+            assert!(half
+                .iter()
+                .any(|c| c.method == Method::Gtao && c.label == preset.name()));
+        }
+        // Benched at half resolution throughout, every row is.
+        let all_half = configurations(NormalSource::Depth, Resolution::Half);
+        assert!(all_half.iter().all(|c| c.resolution == Resolution::Half));
     }
 }

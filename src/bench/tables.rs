@@ -44,16 +44,17 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
     let mut out = format!("# {title}\n\n");
     out.push_str("Errors against the ray-traced reference over pixels at least one pixel from a depth discontinuity (edge RMSE: over the pixels within one pixel of one); times are GPU medians (the method's passes; whole frame). Fit power: the power of k_A that would minimise the RMSE on this scene, and the RMSE it leaves.\n\n");
     out.push_str(
-        "| method | setting | blur | normals | AO ms | frame ms | RMSE | bias | p99 | PSNR dB | edge RMSE | fit power | RMSE at it |\n",
+        "| method | setting | resolution | blur | normals | AO ms | frame ms | RMSE | bias | p99 | PSNR dB | edge RMSE | fit power | RMSE at it |\n",
     );
-    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in sorted {
         let e = &r.error.interior;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} |",
             r.config.method.name(),
             r.config.label,
+            r.config.resolution.name(),
             if r.config.blur { "on" } else { "off" },
             normals_name(r.config.normals),
             r.ao_ms,
@@ -78,7 +79,7 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
 /// Every figure of every row, one row per configuration.
 pub fn csv(rows: &[BenchRow]) -> String {
     let mut out = String::from(
-        "method,setting,samples,directions,steps,blur,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
+        "method,setting,resolution,samples,directions,steps,blur,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
          rmse,mae,bias,p99,psnr,pixels,rmse_all,mae_all,bias_all,p99_all,psnr_all,pixels_all,\
          rmse_edge,pixels_edge,fit_power,rmse_at_fit_power\n",
     );
@@ -86,9 +87,10 @@ pub fn csv(rows: &[BenchRow]) -> String {
         let (i, a) = (&r.error.interior, &r.error.all);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.config.method.name(),
             r.config.label,
+            r.config.resolution.name(),
             r.config.samples,
             r.config.steps.directions,
             r.config.steps.steps,

@@ -8,6 +8,7 @@ use glam::DVec3;
 use vkao::controls::Fade;
 use vkao::normals::NormalSource;
 use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
+use vkao::resolution::Resolution;
 use vkao::scene::Far;
 
 /// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
@@ -378,6 +379,14 @@ pub struct KernelArgs {
     )]
     pub blur_sharpness: f64,
 
+    /// Where the AO kernels run: `full` resolution, or `half` the width and height (with
+    /// linear depth downsampled to the nearest geometry of each 2 x 2 block, and each
+    /// method's result upsampled to full resolution by a depth-aware filter that does not
+    /// cross depth steps, after the accumulation and the blur, which run at half size too).
+    /// Half resolution reconstructs normals from depth (not with `--normals geometric`).
+    #[arg(long, value_name = "full|half", default_value = "full", value_parser = parse_resolution)]
+    pub resolution: Resolution,
+
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]
     pub workgroup: u32,
@@ -525,6 +534,14 @@ fn parse_thickness(text: &str) -> Result<Thickness, String> {
     match parse_far(text)? {
         Far::Infinite => Ok(Thickness(None)),
         Far::Finite(t) => Ok(Thickness(Some(t))),
+    }
+}
+
+fn parse_resolution(text: &str) -> Result<Resolution, String> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "full" => Ok(Resolution::Full),
+        "half" => Ok(Resolution::Half),
+        _ => Err(format!("`{text}` is not `full` or `half`")),
     }
 }
 

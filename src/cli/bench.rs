@@ -42,7 +42,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     base.tile.validate(ctx.info())?;
     say!("{}", reference_stage(&settings, &reference_options));
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
-    let configs = configurations(base.normals);
+    let configs = configurations(base.normals, base.resolution);
     let bar = indicatif::ProgressBar::new(configs.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")

@@ -16,6 +16,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("bias_degrees", "--bias"),
     ("blur_radius", "--blur-radius"),
     ("temporal_frames", "--temporal"),
+    ("resolution", "--resolution"),
     ("controls.power", "--power"),
     ("controls.intensity", "--intensity"),
     ("controls.fade", "--fade"),

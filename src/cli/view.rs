@@ -155,6 +155,7 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     ao.blur_radius = args.blur_radius;
     ao.normals = args.normals;
     ao.temporal_frames = args.temporal;
+    ao.resolution = args.resolution;
     ao.controls = Controls {
         power: args.power,
         intensity: args.intensity,

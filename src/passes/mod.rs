@@ -4,8 +4,10 @@
 pub mod ao_kernel;
 pub mod blur;
 pub mod controls;
+pub mod downsample;
 pub mod linear_depth;
 pub mod output;
 pub mod prepass;
 pub mod temporal;
 pub mod tile;
+pub mod upsample;

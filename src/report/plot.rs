@@ -24,13 +24,15 @@ fn method_color(method: Method) -> RGBColor {
 }
 
 /// One measured point of a method: `x` and `y` in the chart's units, and whether the blur
-/// ran (a separate line).
+/// ran and whether the kernel ran at half resolution (separate lines).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MethodPoint {
     /// The method measured.
     pub method: Method,
     /// Whether its blur ran.
     pub blur: bool,
+    /// Whether it ran at half resolution.
+    pub half: bool,
     /// The x value.
     pub x: f64,
     /// The y value.
@@ -71,7 +73,9 @@ enum Join {
     Front,
 }
 
-/// One line per method and blur setting, of the points in `points` that have them.
+/// One line per method and blur setting, of the points in `points` that have them; and
+/// one per method and blur setting of the half-resolution points, where there are any (in
+/// a lighter shade of the method's colour, its label ending in `half`).
 fn method_lines(
     points: &[MethodPoint],
     blur_settings: &[bool],
@@ -79,20 +83,33 @@ fn method_lines(
     label: impl Fn(Method, bool) -> String,
 ) -> Vec<Line> {
     let mut lines = Vec::new();
-    for method in Method::SCREEN_SPACE {
-        for &blur in blur_settings {
-            let of: Vec<&MethodPoint> = points
-                .iter()
-                .filter(|p| p.method == method && p.blur == blur)
-                .collect();
-            lines.push(Line {
-                label: label(method, blur),
-                color: method_color(method),
-                bold: blur,
-                join,
-                points: of.iter().map(|p| (p.x, p.y)).collect(),
-                point_labels: of.iter().map(|p| p.label).collect(),
-            });
+    for half in [false, true] {
+        for method in Method::SCREEN_SPACE {
+            for &blur in blur_settings {
+                let of: Vec<&MethodPoint> = points
+                    .iter()
+                    .filter(|p| p.method == method && p.blur == blur && p.half == half)
+                    .collect();
+                if half && of.is_empty() {
+                    continue;
+                }
+                let RGBColor(r, g, b) = method_color(method);
+                let (color, label) = match half {
+                    false => (RGBColor(r, g, b), label(method, blur)),
+                    true => (
+                        RGBColor(r / 2 + 128, g / 2 + 128, b / 2 + 128),
+                        format!("{} half", label(method, blur)),
+                    ),
+                };
+                lines.push(Line {
+                    label,
+                    color,
+                    bold: blur,
+                    join,
+                    points: of.iter().map(|p| (p.x, p.y)).collect(),
+                    point_labels: of.iter().map(|p| p.label).collect(),
+                });
+            }
         }
     }
     lines
@@ -386,6 +403,7 @@ mod tests {
         let point = |x, y, label| MethodPoint {
             method: Method::Gtao,
             blur: true,
+            half: false,
             x,
             y,
             label,
@@ -397,6 +415,10 @@ mod tests {
             MethodPoint {
                 blur: false,
                 ..point(1.5, 0.3, Some("thin"))
+            },
+            MethodPoint {
+                half: true,
+                ..point(0.7, 0.4, Some("medium"))
             },
         ];
         pareto(&path, &points, "test").unwrap();

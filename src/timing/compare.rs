@@ -4,8 +4,8 @@
 //! never reads as a change.
 //!
 //! Rows are matched by name: `METHOD VARIANT WxH` in `timing.json` (the kernel's time),
-//! `METHOD SETTING blur on|off normals SOURCE` in `bench.json` (the method's passes, kernel
-//! and blur). A `bench.json` written before it had percentiles compares by its minimum and
+//! `METHOD SETTING blur on|off normals SOURCE` in `bench.json`, with ` half` after it for
+//! half-resolution rows (the method's passes, kernel and blur). A `bench.json` written before it had percentiles compares by its minimum and
 //! maximum instead.
 
 use serde::Serialize;
@@ -120,8 +120,11 @@ pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
                 (name, time)
             }
             Kind::Bench => {
+                // Half-resolution rows end in ` half`; full-resolution ones keep the names
+                // of bench files written before the setting existed.
+                let half = text(&row["resolution"]).is_some_and(|r| r == "half");
                 let name = format!(
-                    "{} {} blur {} normals {}",
+                    "{} {} blur {} normals {}{}",
                     text(&row["method"]).ok_or_else(not)?,
                     text(&row["label"]).ok_or_else(not)?,
                     if row["blur"].as_bool().ok_or_else(not)? {
@@ -129,7 +132,8 @@ pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
                     } else {
                         "off"
                     },
-                    text(&row["normals"]).unwrap_or_else(|| "depth".into())
+                    text(&row["normals"]).unwrap_or_else(|| "depth".into()),
+                    if half { " half" } else { "" }
                 );
                 let (low, high) = match row.get("ao_p5_ms") {
                     Some(_) => ("ao_p5_ms", "ao_p95_ms"),

@@ -144,6 +144,7 @@ impl TimingRow {
         (self.variant == DEFAULT_VARIANT).then(|| MethodPoint {
             method: self.method,
             blur: true,
+            half: false,
             x: f64::from(self.width) * f64::from(self.height),
             y: (self.kernel_ms.median + self.blur_ms.median).max(1e-3),
             label: None,

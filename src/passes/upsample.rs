@@ -1,0 +1,100 @@
+//! Half-resolution AO back to full resolution (`glsl/upsample.comp`): a bilinear blend of
+//! the four half pixels around each pixel, weighted by how close their depth is to the
+//! pixel's own, so that AO does not cross depth steps; background stays exactly 1.
+//!
+//! Its uses ([`UpsamplePass::uses`]): full- and half-resolution linear depth and the half
+//! AO read as [`Access::ComputeStorageRead`], the full AO overwritten as
+//! [`Access::ComputeStorageWrite`].
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::Result;
+use crate::resolution::half_extent;
+use crate::shader_constants::RESAMPLE_GROUP;
+use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+
+/// Push constants of `glsl/upsample.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct UpsampleConstants {
+    full_extent: [u32; 2],
+    half_extent: [u32; 2],
+    world_radius: f32,
+}
+
+/// The images of one upsample, by tracker id.
+#[derive(Debug, Clone, Copy)]
+pub struct UpsampleImages {
+    /// Full-resolution linear depth.
+    pub full_depth: ResourceId,
+    /// Half-resolution linear depth (what the kernel saw).
+    pub half_depth: ResourceId,
+    /// The half-resolution AO.
+    pub half_ao: ResourceId,
+    /// The full-resolution AO written.
+    pub full_ao: ResourceId,
+}
+
+/// The upsample kernel, bound to its four images.
+pub struct UpsamplePass {
+    kernel: ComputeKernel,
+}
+
+impl UpsamplePass {
+    /// Bound to full and half linear depth (R32F), the half AO and the full AO
+    /// ([`crate::chain::AO_FORMAT`]), in that order.
+    pub fn new(ctx: &Arc<Context>, views: [vk::ImageView; 4]) -> Result<UpsamplePass> {
+        let kernel = ComputeKernel::new(
+            ctx,
+            shaders::UPSAMPLE_COMP,
+            &[Binding::StorageImage; 4],
+            std::mem::size_of::<UpsampleConstants>() as u32,
+            &[],
+        )?;
+        // SAFETY: the set is new and unused; the owner drops this pass before the images.
+        unsafe { kernel.bind_images(&views) };
+        Ok(UpsamplePass { kernel })
+    }
+
+    /// How the pass uses its images.
+    pub fn uses(images: &UpsampleImages) -> [Use; 4] {
+        [
+            Use::keep(images.full_depth, Access::ComputeStorageRead),
+            Use::keep(images.half_depth, Access::ComputeStorageRead),
+            Use::keep(images.half_ao, Access::ComputeStorageRead),
+            Use::overwrite(images.full_ao, Access::ComputeStorageWrite),
+        ]
+    }
+
+    /// Records the dispatch for a full image of `extent` after checking [`Self::uses`];
+    /// `world_radius` is the AO radius.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
+    /// the full ones of `extent`, the half ones of [`half_extent`] of it.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        images: &UpsampleImages,
+        extent: vk::Extent2D,
+        world_radius: f32,
+    ) -> Result<()> {
+        check(tracker, &Self::uses(images))?;
+        let half = half_extent(extent);
+        let constants = UpsampleConstants {
+            full_extent: [extent.width, extent.height],
+            half_extent: [half.width, half.height],
+            world_radius,
+        };
+        // SAFETY: per the function's contract; the accesses were checked above.
+        unsafe {
+            self.kernel
+                .dispatch(cmd, &constants, group_count(extent, RESAMPLE_GROUP))
+        }
+    }
+}
