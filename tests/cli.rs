@@ -1289,6 +1289,28 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             assert!(basic(&pair[1]) > basic(&pair[0]), "{pair:?}");
         }
     }
+    // Resolution scaling: every method at full and half resolution; only half resolution
+    // has a downsample and an upsample.
+    let resolution = report["resolution_scaling"].as_array().unwrap();
+    assert_eq!(resolution.len(), 8);
+    for pair in resolution.chunks(2) {
+        let resample = |r: &serde_json::Value| r["resample_ms"]["median"].as_f64().unwrap();
+        assert_eq!(
+            (
+                pair[0]["resolution"].as_str(),
+                pair[1]["resolution"].as_str()
+            ),
+            (Some("full"), Some("half"))
+        );
+        assert!(
+            resample(&pair[0]) == 0.0 && resample(&pair[1]) > 0.0,
+            "{pair:?}"
+        );
+        assert!(
+            pair[1]["kernel_ms"]["median"].as_f64().unwrap() > 0.0,
+            "{pair:?}"
+        );
+    }
     assert!(report["device"]["name"].as_str().unwrap().len() > 3);
     assert!(image::image_dimensions(out.join("timing.png")).is_ok());
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -1297,6 +1319,13 @@ fn timing_writes_a_row_per_method_variant_and_size() {
         "{stdout}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+    let half = vkao(&["timing", "--resolution", "half", "--sizes", "16x9"]);
+    let stderr = String::from_utf8_lossy(&half.stderr);
+    assert_eq!(half.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("error: invalid resolution: vkao timing"),
+        "{stderr}"
+    );
     let bad = vkao(&["timing", "--sizes", "64x0"]);
     let stderr = String::from_utf8_lossy(&bad.stderr);
     assert_eq!(bad.status.code(), Some(2), "{stderr}");

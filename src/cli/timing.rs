@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use vkao::output::OutputSet;
 use vkao::report::plot::timing_plot;
 use vkao::report::run::{RunHeader, RunSettings};
@@ -33,6 +33,13 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         Err(_) => None,
     };
     let (scene, view, base) = scene_and_base(&args.view, &args.kernel, (640, 360))?;
+    if base.resolution != vkao::resolution::Resolution::Full {
+        bail!(
+            "invalid resolution: vkao timing times its rows at full resolution against their \
+             floors and both resolutions side by side itself (resolution scaling); \
+             --resolution is for render and bench"
+        );
+    }
     vkao::report::font::ensure_font()?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
@@ -122,7 +129,7 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     Ok(code)
 }
 
-/// The arithmetic rates and the radius and quality tables, after the main one.
+/// The arithmetic rates and the radius, quality and resolution tables, after the main one.
 fn print_scaling(report: &TimingReport) {
     say!("\narithmetic rate (operations per microsecond)");
     say!("{:>10} {:>10} {:>15}", "size", "basic", "transcendental");
@@ -174,6 +181,27 @@ fn print_scaling(report: &TimingReport) {
             r.samples,
             r.kernel_ms.median,
             r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
+        );
+    }
+    say!("\nresolution scaling (first size; medians)");
+    say!(
+        "{:<6} {:<10} {:>10} {:>8} {:>11} {:>9}",
+        "method",
+        "resolution",
+        "kernel ms",
+        "blur ms",
+        "resample ms",
+        "frame ms"
+    );
+    for r in &report.resolution {
+        say!(
+            "{:<6} {:<10} {:>10.3} {:>8.3} {:>11.3} {:>9.3}",
+            r.method.name(),
+            r.resolution.name(),
+            r.kernel_ms.median,
+            r.blur_ms.median,
+            r.resample_ms.median,
+            r.frame_ms.median
         );
     }
 }

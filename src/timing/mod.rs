@@ -16,7 +16,9 @@ mod slowed;
 pub mod variant;
 
 pub use floors::{memory_floor_ms, ArithmeticRate};
-pub use scaling::{quality_scaling, radius_scaling, QualityRow, RadiusRow};
+pub use scaling::{
+    quality_scaling, radius_scaling, resolution_scaling, QualityRow, RadiusRow, ResolutionRow,
+};
 
 use crate::error::Result;
 use crate::frame::AoSettings;
@@ -116,6 +118,9 @@ pub struct TimingReport {
     /// Time against the sample counts of the presets, at the first size.
     #[serde(rename = "quality_scaling")]
     pub quality: Vec<QualityRow>,
+    /// Every method at full and at half resolution, at the first size.
+    #[serde(rename = "resolution_scaling")]
+    pub resolution: Vec<ResolutionRow>,
 }
 
 /// `timing.json` of `vkao timing`: what a CI job compares between commits.
@@ -201,6 +206,8 @@ pub struct SlotTimes {
     pub kernel: Spread,
     /// Both blur passes.
     pub blur: Spread,
+    /// The downsample and the upsample of half resolution (0 at full resolution).
+    pub resample: Spread,
     /// Every pass of the frame.
     pub frame: Spread,
 }
@@ -214,20 +221,29 @@ pub fn time_slot(slot: &Slot, method: Method) -> Result<SlotTimes> {
         frame.render()?;
     }
     let (mut kernel, mut blur, mut total) = (Vec::new(), Vec::new(), Vec::new());
+    let mut resample = Vec::new();
     for _ in 0..slot.frames.max(1) {
         let times = frame.render()?.pass_times;
+        // From +0: an empty sum of f64 is -0, which prints as `-0.000`.
         let sum = |keep: &dyn Fn(&PassTime) -> bool| {
-            times.iter().filter(|p| keep(p)).map(|p| p.ms).sum::<f64>()
+            times
+                .iter()
+                .filter(|p| keep(p))
+                .fold(0.0, |total, p| total + p.ms)
         };
         kernel.push(sum(&|p| p.pass == PassId::Kernel(method)));
         blur.push(sum(&|p| {
             p.pass.is_blur() && p.pass.method() == Some(method)
+        }));
+        resample.push(sum(&|p| {
+            p.pass == PassId::Downsample || p.pass == PassId::Upsample(method)
         }));
         total.push(sum(&|_| true));
     }
     Ok(SlotTimes {
         kernel: Spread::of(&kernel),
         blur: Spread::of(&blur),
+        resample: Spread::of(&resample),
         frame: Spread::of(&total),
     })
 }
@@ -255,7 +271,8 @@ pub fn count_ops(slot: &Slot) -> Result<OpsPerPixel> {
 }
 
 /// Times every method at `base`'s settings over `sizes` (the view of `view` at each size),
-/// each variant with its floors, then the radius and quality scaling at the first size;
+/// each variant with its floors, then the radius, quality and resolution scaling at the
+/// first size;
 /// `progress` is called after each row. `slowed` (for tests only) names a method whose rows
 /// time its kernel run [`SLOWED_REPEATS`] times over instead.
 #[allow(clippy::too_many_arguments)]
@@ -275,6 +292,7 @@ pub fn run_timing(
         rates: Vec::new(),
         radius: Vec::new(),
         quality: Vec::new(),
+        resolution: Vec::new(),
     };
     for &(width, height) in sizes {
         let sized = Slot {
@@ -343,6 +361,7 @@ pub fn run_timing(
         if report.rates.is_empty() {
             report.radius = radius_scaling(&sized)?;
             report.quality = quality_scaling(&sized)?;
+            report.resolution = resolution_scaling(&sized)?;
         }
         report.rates.push(rate);
     }

@@ -1,5 +1,6 @@
 //! How kernel time scales with the projected radius (which `max_radius_px` bounds for hbao
-//! and gtao) and with the sample counts of the presets, at one image size.
+//! and gtao), with the sample counts of the presets and with the resolution the kernels run
+//! at, at one image size.
 
 use serde::Serialize;
 
@@ -7,6 +8,7 @@ use crate::error::Result;
 use crate::frame::{AoSettings, Frame};
 use crate::method::Method;
 use crate::preset::Preset;
+use crate::resolution::Resolution;
 
 use super::{count_ops, time_slot, OpsPerPixel, Slot, Spread};
 
@@ -43,6 +45,50 @@ pub struct QualityRow {
     pub kernel_ms: Spread,
     /// Operations per pixel.
     pub ops_per_pixel: OpsPerPixel,
+}
+
+/// One method at one resolution.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResolutionRow {
+    /// The method timed.
+    pub method: Method,
+    /// Where its kernel ran.
+    pub resolution: Resolution,
+    /// The kernel's time.
+    pub kernel_ms: Spread,
+    /// Both blur passes.
+    pub blur_ms: Spread,
+    /// The depth downsample and the upsample (0 at full resolution).
+    pub resample_ms: Spread,
+    /// The whole frame.
+    pub frame_ms: Spread,
+}
+
+/// Every method at full and at half resolution, with `slot`'s other settings.
+pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
+    let mut rows = Vec::new();
+    for method in Method::SCREEN_SPACE {
+        for resolution in [Resolution::Full, Resolution::Half] {
+            let at = Slot {
+                ao: AoSettings {
+                    methods: vec![method],
+                    resolution,
+                    ..slot.ao.clone()
+                },
+                ..slot.clone()
+            };
+            let times = time_slot(&at, method)?;
+            rows.push(ResolutionRow {
+                method,
+                resolution,
+                kernel_ms: times.kernel,
+                blur_ms: times.blur,
+                resample_ms: times.resample,
+                frame_ms: times.frame,
+            });
+        }
+    }
+    Ok(rows)
 }
 
 /// Every method at radii from a quarter to 8 times `slot`'s own.
