@@ -12,7 +12,7 @@ use glam::DVec3;
 use vkao::frame::{AoSettings, Frame};
 use vkao::preset::Preset;
 use vkao::resolution::Resolution;
-use vkao::scene::{Camera, Mesh};
+use vkao::scene::Camera;
 use vkao::{Method, PassId};
 
 /// Whether pixel `i` of a `width` x `height` image is more than `margin` pixels from any
@@ -68,48 +68,11 @@ fn an_open_plane_and_background_stay_exactly_one_at_half_resolution() {
     }
 }
 
-/// A floor, and a block of height 0.3 R filling z < 0 (its top a second plane 0.3 nearer
-/// the camera), seen straight from above: the step of `tests/horizon.rs`.
-fn step_scene() -> Mesh {
-    let mut mesh = square(DVec3::ZERO, DVec3::X, DVec3::Z, 50.0);
-    let top = 0.3;
-    let quad = |corners: [DVec3; 4]| Mesh {
-        positions: corners.to_vec(),
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-    };
-    let c = DVec3::new;
-    mesh.append(&quad([
-        c(-50.0, top, -50.0),
-        c(50.0, top, -50.0),
-        c(50.0, top, 0.0),
-        c(-50.0, top, 0.0),
-    ]));
-    mesh.append(&quad([
-        c(-50.0, 0.0, 0.0),
-        c(50.0, 0.0, 0.0),
-        c(50.0, top, 0.0),
-        c(-50.0, top, 0.0),
-    ]));
-    mesh
-}
-
-/// Ground truth k_A of a floor point at distance `d` from a wall of height `h` (see
-/// `tests/horizon.rs`).
-fn step_truth(d: f64, h: f64, r: f64) -> f64 {
-    visibility_integral(|theta, phi| {
-        let t = d / (theta.sin() * phi.sin());
-        t <= r && t * theta.cos() <= h
-    })
-}
-
 #[test]
 fn the_upsample_does_not_carry_ao_across_a_depth_step() {
-    let mesh = step_scene();
-    let camera = Camera::new(
-        DVec3::new(0.0, 30.0, 1.0),
-        DVec3::new(0.0, 0.0, 1.0),
-        DVec3::NEG_Z,
-    );
+    // The step of `tests/horizon.rs`: a floor and a block top 0.3 R nearer the camera.
+    let mesh = step_scene(0.3);
+    let camera = step_camera();
     // 0.05 world units per pixel: R spans 20 full pixels, 10 half pixels.
     let (width, height, fov) = (96, 64, 6.0);
     let s = settings(width, height, camera, projection(fov, 0.5, None, true));

@@ -11,26 +11,6 @@ use vkao::preset::Preset;
 use vkao::scene::{Camera, Mesh};
 use vkao::Method;
 
-/// A quad through four corners.
-fn quad(corners: [DVec3; 4]) -> Mesh {
-    Mesh {
-        positions: corners.to_vec(),
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-    }
-}
-
-/// Ground truth k_A of a floor point at distance `d` from a wall of height `h` standing on
-/// the floor: a direction at polar angle theta from the floor normal and azimuth phi towards
-/// the wall (phi in (0, pi)) meets the wall's plane at distance t = d / (sin theta sin phi)
-/// at height t cos theta; it is blocked when t <= r and that height is at most h. The
-/// cosine-weighted blocked fraction is integrated by the midpoint rule on 400 x 400 cells.
-fn step_truth(d: f64, h: f64, r: f64) -> f64 {
-    visibility_integral(|theta, phi| {
-        let t = d / (theta.sin() * phi.sin());
-        t <= r && t * theta.cos() <= h
-    })
-}
-
 #[test]
 fn step_truth_has_the_known_limits() {
     // A wall far taller than R is the corner: 1/2 at the crease.
@@ -45,26 +25,8 @@ fn gtao_matches_the_closed_form_of_a_step_seen_from_above() {
     // narrow field of view, the block's top edge is visible to every floor point that the
     // wall occludes, so the heightfield holds everything the ground truth needs.
     let (radius, height) = (1.0, 0.3);
-    let mut mesh = square(DVec3::ZERO, DVec3::X, DVec3::Z, 50.0);
-    let corner = DVec3::new;
-    // The block's top, and its face towards the floor.
-    mesh.append(&quad([
-        corner(-50.0, height, -50.0),
-        corner(50.0, height, -50.0),
-        corner(50.0, height, 0.0),
-        corner(-50.0, height, 0.0),
-    ]));
-    mesh.append(&quad([
-        corner(-50.0, 0.0, 0.0),
-        corner(50.0, 0.0, 0.0),
-        corner(50.0, height, 0.0),
-        corner(-50.0, height, 0.0),
-    ]));
-    let camera = Camera::new(
-        DVec3::new(0.0, 30.0, 1.0),
-        DVec3::new(0.0, 0.0, 1.0),
-        DVec3::NEG_Z,
-    );
+    let mesh = step_scene(height);
+    let camera = step_camera();
     // 0.05 world units per pixel: R spans 20 pixels.
     let (width, height_px, fov) = (96, 64, 6.0);
     let s = settings(width, height_px, camera, projection(fov, 0.5, None, true));

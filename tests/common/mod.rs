@@ -173,3 +173,54 @@ pub fn corner_truth(d: f64, r: f64) -> f64 {
     }
     visibility_integral(|theta, phi| theta.sin() * phi.sin() >= d / r)
 }
+
+/// A quad through four corners.
+pub fn quad(corners: [DVec3; 4]) -> Mesh {
+    Mesh {
+        positions: corners.to_vec(),
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    }
+}
+
+/// A step: a floor (y = 0), and a block of height `height` filling z < 0 (its top, and its
+/// face towards the floor), 100 units wide; with the camera straight above it of
+/// [`step_camera`], the block's top edge is visible to every floor point its wall occludes.
+pub fn step_scene(height: f64) -> Mesh {
+    let mut mesh = square(DVec3::ZERO, DVec3::X, DVec3::Z, 50.0);
+    let corner = DVec3::new;
+    mesh.append(&quad([
+        corner(-50.0, height, -50.0),
+        corner(50.0, height, -50.0),
+        corner(50.0, height, 0.0),
+        corner(-50.0, height, 0.0),
+    ]));
+    mesh.append(&quad([
+        corner(-50.0, 0.0, 0.0),
+        corner(50.0, 0.0, 0.0),
+        corner(50.0, height, 0.0),
+        corner(-50.0, height, 0.0),
+    ]));
+    mesh
+}
+
+/// Straight down onto the step of [`step_scene`] from 30 units, centred 1 unit in front of
+/// the wall.
+pub fn step_camera() -> Camera {
+    Camera::new(
+        DVec3::new(0.0, 30.0, 1.0),
+        DVec3::new(0.0, 0.0, 1.0),
+        DVec3::NEG_Z,
+    )
+}
+
+/// Ground truth k_A of a floor point at distance `d` from a wall of height `h` standing on
+/// the floor: a direction at polar angle theta from the floor normal and azimuth phi towards
+/// the wall (phi in (0, pi)) meets the wall's plane at distance t = d / (sin theta sin phi)
+/// at height t cos theta; it is blocked when t <= r and that height is at most h. The
+/// cosine-weighted blocked fraction is integrated by the midpoint rule on 400 x 400 cells.
+pub fn step_truth(d: f64, h: f64, r: f64) -> f64 {
+    visibility_integral(|theta, phi| {
+        let t = d / (theta.sin() * phi.sin());
+        t <= r && t * theta.cos() <= h
+    })
+}
