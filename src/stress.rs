@@ -15,6 +15,7 @@ use crate::method::Method;
 use crate::preset::HorizonSteps;
 use crate::reference::{render_reference, ReferenceSettings};
 use crate::report::run::RunHeader;
+use crate::resolution::Resolution;
 use crate::scene::{square, Camera, Far, Mesh, Projection, Scene};
 use crate::settings::{FrameSettings, MAX_SAMPLES};
 use crate::vk::Context;
@@ -562,18 +563,31 @@ fn degenerate(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
     Ok(())
 }
 
-/// Image sizes and sample counts at their extremes.
+/// Image sizes and sample counts at their extremes; the sizes at full and at half
+/// resolution (where odd sizes leave half images of one pixel in a dimension).
 fn sizes_and_counts(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
     let scene = Scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let max = ctx.info().max_image_dimension_2d;
-    for (w, h) in [(1, 1), (1, 4096), (4096, 1), (7, 3), (67, 41), (max, 1)] {
+    let sizes = [(1, 1), (1, 4096), (4096, 1), (7, 3), (67, 41), (max, 1)];
+    for ((w, h), resolution) in sizes
+        .into_iter()
+        .flat_map(|size| [(size, Resolution::Full), (size, Resolution::Half)])
+    {
         let frame = FrameSettings::new(w, h, view.camera, view.projection);
-        let result = render(ctx, &scene.mesh, frame, base_ao(view.radius))?;
+        let ao = AoSettings {
+            resolution,
+            ..base_ao(view.radius)
+        };
+        let result = render(ctx, &scene.mesh, frame, ao)?;
+        let case = match resolution {
+            Resolution::Full => format!("size {w}x{h}"),
+            Resolution::Half => format!("size {w}x{h} half"),
+        };
         for (method, values) in &result.ao {
             let wrong_size = (values.len() != (w * h) as usize) as u8;
             rows.push(row(
-                &format!("size {w}x{h}"),
+                &case,
                 method.name(),
                 values,
                 Some(&result.linear_depth),
@@ -609,8 +623,20 @@ fn sizes_and_counts(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
 }
 
 /// A depth buffer handed in with NaN, infinities and values outside [0, 1] in it: those
-/// pixels are background (exactly 1), everything else finite and in [0, 1].
+/// pixels are background (exactly 1), everything else finite and in [0, 1]; at full and
+/// at half resolution.
 fn non_finite_depth(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
+    for resolution in [Resolution::Full, Resolution::Half] {
+        non_finite_depth_at(ctx, resolution, rows)?;
+    }
+    Ok(())
+}
+
+fn non_finite_depth_at(
+    ctx: &Arc<Context>,
+    resolution: Resolution,
+    rows: &mut Vec<StressRow>,
+) -> Result<()> {
     let scene = Scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let projection = Projection {
@@ -619,7 +645,11 @@ fn non_finite_depth(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
         ..view.projection
     };
     let frame = FrameSettings::new(W, H, view.camera, projection);
-    let mut renderer = Frame::new(ctx, &scene.mesh, frame, base_ao(view.radius))?;
+    let ao = AoSettings {
+        resolution,
+        ..base_ao(view.radius)
+    };
+    let mut renderer = Frame::new(ctx, &scene.mesh, frame, ao)?;
     let rendered = renderer.render()?;
     let mapping = projection.depth_mapping();
     // The rendered depth, stored again, with every fifth pixel replaced by garbage.
@@ -643,8 +673,12 @@ fn non_finite_depth(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
         let wrong = (0..values.len())
             .filter(|i| i % 5 == 0 && values[*i] != 1.0)
             .count();
+        let case = match resolution {
+            Resolution::Full => "non-finite depth input",
+            Resolution::Half => "non-finite depth input, half",
+        };
         rows.push(row(
-            "non-finite depth input",
+            case,
             method.name(),
             values,
             Some(&result.linear_depth),
