@@ -8,13 +8,16 @@
 //! a copy into the host's image), because the methods share the intermediates.
 //!
 //! Only what the configuration uses is created: no linearisation for linear depth input, no
-//! blur images or pipelines while the blur radius is 0, no controls pass while the artistic
-//! controls leave k_A as it is. Settings can change between frames
-//! ([`AoChain::set_settings`]): what new settings need is built then, once, and kept.
+//! blur images or pipelines while the blur radius is 0, no half-size images or passes at
+//! full resolution, no controls pass while the artistic controls leave k_A as it is.
+//! Settings can change between frames ([`AoChain::set_settings`]): what new settings need
+//! is built then, once, and kept.
 //!
 //! Device memory: 4 bytes a pixel for linear depth (none for linear input), 2 for the raw
-//! AO ([`AO_FORMAT`]), which the blur's vertical pass writes back into, and 2 for the blur's
-//! temporary once a blur has been asked for; each method reuses them in turn.
+//! AO ([`AO_FORMAT`]), which the blur's vertical pass (or at half resolution the upsample)
+//! writes back into, and 2 for the blur's temporary once a blur has been asked for; at half
+//! resolution the same again for each half pixel (a quarter as many) once asked for; each
+//! method reuses them in turn.
 
 use std::sync::Arc;
 

@@ -479,8 +479,9 @@ impl EngineAo {
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,
-    /// thickness, bias, blur, depth tile, and the methods themselves (as many as there are
-    /// outputs). Nothing is recreated for the size; a pipeline the new settings need is
+    /// thickness, bias, blur, depth tile, resolution (full or half), the artistic controls
+    /// (any value but their default departs from the physical k_A), and the methods
+    /// themselves (as many as there are outputs). Nothing is recreated for the size; a pipeline the new settings need is
     /// built on the first change that needs it and kept, so that switching back and forth
     /// costs nothing after that. Frames already recorded keep their own settings (they were
     /// recorded as push constants), so this may be called with frames in flight.
