@@ -99,6 +99,11 @@ typedef enum VkaoNormalSource {
     VKAO_NORMALS_GIVEN = 1       /* read from VkaoAoDesc::normals */
 } VkaoNormalSource;
 
+typedef enum VkaoResolution {
+    VKAO_RESOLUTION_FULL = 0, /* the depth image's size */
+    VKAO_RESOLUTION_HALF = 1  /* half its width and height, with a depth-aware upsample */
+} VkaoResolution;
+
 /* Every setting of vkao's AoSettings. vkao_settings_default fills the defaults (the medium
  * preset, radius 1). */
 typedef struct VkaoSettings {
@@ -123,6 +128,17 @@ typedef struct VkaoSettings {
     uint32_t normals;
     /* Temporal accumulation: the most frames a pixel averages (0: off). */
     uint32_t temporal_frames;
+    /* A VkaoResolution: where the kernels run. */
+    uint32_t resolution;
+    /* The artistic controls; any value but the default (1, 1, no fade, 1) departs from the
+     * physical k_A the reference computes. The output is
+     * clamp(1 - intensity (1 - k_A^power), 0, 1), faded to 1 between the linear view depths
+     * fade_near and fade_far (no fade while both are 0); the blur's depth tolerance is
+     * divided by blur_sharpness. */
+    float power;
+    float intensity;
+    float fade_near, fade_far;
+    float blur_sharpness;
 } VkaoSettings;
 
 /* Fills `*out` with the defaults and one method, gtao. */

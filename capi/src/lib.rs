@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use ash::vk;
 use glam::{Mat3, Mat4};
+use vkao::controls::{Controls, Fade};
 use vkao::engine::{
     EngineAo, EngineConfig, FrameInput, HostImage, HostState, MotionVectorsFrame, NormalsFrame,
     NormalsInput, OutputWrite,
@@ -22,6 +23,7 @@ use vkao::engine::{
 use vkao::frame::AoSettings;
 use vkao::normals::{NormalEncoding, NormalSource};
 use vkao::preset::HorizonSteps;
+use vkao::resolution::Resolution;
 use vkao::vk::{Context, HostOptions};
 use vkao::{Error, Method};
 
@@ -207,6 +209,18 @@ pub struct VkaoSettings {
     pub normals: u32,
     /// Temporal accumulation's frames, 0 off.
     pub temporal_frames: u32,
+    /// `VkaoResolution`.
+    pub resolution: u32,
+    /// The power of k_A (1 off).
+    pub power: f32,
+    /// The intensity (1 off).
+    pub intensity: f32,
+    /// Where the fade starts (both 0: no fade).
+    pub fade_near: f32,
+    /// Where AO has faded to 1.
+    pub fade_far: f32,
+    /// The blur's depth sharpness (1 the default).
+    pub blur_sharpness: f32,
 }
 
 fn method_of(value: u32) -> Option<Method> {
@@ -249,6 +263,12 @@ impl VkaoSettings {
             blur_radius: ao.blur_radius,
             normals: u32::from(ao.normals == NormalSource::Given),
             temporal_frames: ao.temporal_frames,
+            resolution: u32::from(ao.resolution == Resolution::Half),
+            power: ao.controls.power as f32,
+            intensity: ao.controls.intensity as f32,
+            fade_near: ao.controls.fade.map_or(0.0, |f| f.near as f32),
+            fade_far: ao.controls.fade.map_or(0.0, |f| f.far as f32),
+            blur_sharpness: ao.controls.blur_sharpness as f32,
         }
     }
 
@@ -269,6 +289,21 @@ impl VkaoSettings {
             1 => NormalSource::Given,
             other => return Err(format!("{other} is not a VkaoNormalSource")),
         };
+        let resolution = match self.resolution {
+            0 => Resolution::Full,
+            1 => Resolution::Half,
+            other => return Err(format!("{other} is not a VkaoResolution")),
+        };
+        let fade = (self.fade_near, self.fade_far) != (0.0, 0.0);
+        let controls = Controls {
+            power: f64::from(self.power),
+            intensity: f64::from(self.intensity),
+            fade: fade.then_some(Fade {
+                near: f64::from(self.fade_near),
+                far: f64::from(self.fade_far),
+            }),
+            blur_sharpness: f64::from(self.blur_sharpness),
+        };
         Ok(AoSettings {
             methods,
             radius: f64::from(self.radius),
@@ -281,6 +316,8 @@ impl VkaoSettings {
             blur_radius: self.blur_radius,
             normals,
             temporal_frames: self.temporal_frames,
+            resolution,
+            controls,
             ..AoSettings::default()
         })
     }
@@ -691,5 +728,45 @@ pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
         b"VkaoFrameInput" => size_of::<VkaoFrameInput>(),
         b"VkaoPassTime" => size_of::<VkaoPassTime>(),
         _ => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolution_and_controls_cross_the_c_settings_both_ways() {
+        let ao = AoSettings {
+            methods: vec![Method::Hbao],
+            resolution: Resolution::Half,
+            controls: Controls {
+                power: 2.0,
+                intensity: 0.5,
+                fade: Some(Fade {
+                    near: 4.0,
+                    far: 8.0,
+                }),
+                blur_sharpness: 3.0,
+            },
+            ..AoSettings::default()
+        };
+        assert_eq!(
+            VkaoSettings::from_settings(&ao).to_settings(),
+            Ok(ao.clone())
+        );
+        let plain = AoSettings {
+            methods: vec![Method::Gtao],
+            ..AoSettings::default()
+        };
+        assert_eq!(
+            VkaoSettings::from_settings(&plain).to_settings(),
+            Ok(plain.clone())
+        );
+        let bad = VkaoSettings {
+            resolution: 2,
+            ..VkaoSettings::from_settings(&plain)
+        };
+        assert_eq!(bad.to_settings(), Err("2 is not a VkaoResolution".into()));
     }
 }

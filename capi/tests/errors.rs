@@ -34,6 +34,18 @@ fn null_pointers_and_bad_values_are_refused_with_a_message() {
             ),
             (1, 8, 4)
         );
+        // Full resolution and the artistic controls off: the physical k_A.
+        assert_eq!(settings.resolution, 0);
+        assert_eq!(
+            (
+                settings.power,
+                settings.intensity,
+                settings.fade_near,
+                settings.fade_far,
+                settings.blur_sharpness
+            ),
+            (1.0, 1.0, 0.0, 0.0, 1.0)
+        );
 
         let mut ao = ptr::null_mut();
         assert_eq!(
