@@ -1,5 +1,6 @@
 #version 460
 #include "ao_format.glsl"
+#include "controls.glsl"
 // One direction of the separable depth-aware (bilateral) blur.
 //
 // A workgroup of 64 threads covers 64 pixels of one row (or column). Weights are a Gaussian
@@ -8,7 +9,8 @@
 // reaches zero is the smaller of 2% of the centre depth and a tenth of the AO radius: both
 // scale with the scene, so the blur behaves the same at any scale, and the radius term keeps
 // steps that are small against the distance but large against R (a kerb seen from afar)
-// from blurring into each other. The sharpness (an artistic control, 1 by default) divides
+// from blurring into each other. With CONTROLS, the vertical pass applies the artistic
+// controls to its result (controls.glsl). The sharpness (an artistic control, 1 by default) divides
 // that deviation: 0 ignores depth. Background pixels neither give nor take AO (they stay
 // exactly 1) and skip the loop.
 //
@@ -40,6 +42,11 @@ layout(push_constant) uniform BlurConstants {
     float world_radius;
     // The depth term's sharpness: the deviation tolerated is the above over this.
     float sharpness;
+    // The artistic controls, read with CONTROLS: power, intensity, fade near and far.
+    float power;
+    float intensity;
+    float fade_near;
+    float fade_far;
 } pc;
 
 shared float span_ao[GROUP + 2u * MAX_RADIUS];
@@ -129,6 +136,10 @@ void main() {
         }
         // The centre weighs 1 (to the recurrence's rounding), so weights > 0.
         result = clamp(sum / weights, 0.0, 1.0);
+        if (CONTROLS) {
+            vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
+            result = apply_controls(result, depth, controls);
+        }
     }
     imageStore(ao_out, pixel_at(along, across), ao_texel(result));
 }

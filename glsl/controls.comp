@@ -1,9 +1,9 @@
 #version 460
 #include "ao_format.glsl"
-// The artistic controls (src/controls.rs): power, intensity and a fade with distance,
-// applied in place to a method's final AO. Recorded only when one of them is not its
-// default, so the default frame does none of this work. 1 stays exactly 1 (1^p = 1,
-// 1 - s * 0 = 1, 1 + 0 * t = 1), and background pixels are left as they are.
+#include "controls.glsl"
+// The artistic controls (src/controls.rs) applied in place to a method's final AO, for
+// settings where neither the blur nor the upsample runs to apply them (a blur radius of 0
+// at full resolution). Background pixels are left as they are.
 
 layout(local_size_x = CONTROLS_GROUP, local_size_y = CONTROLS_GROUP) in;
 
@@ -12,9 +12,9 @@ layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform image2D ao;
 
 layout(push_constant) uniform ControlConstants {
     uvec2 extent;
+    // Power, intensity, fade near and far (controls.glsl).
     float power;
     float intensity;
-    // Linear depths where the fade starts and ends; a fade that never starts without one.
     float fade_near;
     float fade_far;
 } pc;
@@ -29,8 +29,6 @@ void main() {
         return;
     }
     float k = imageLoad(ao, pixel).r;
-    // pow(0, p) is 0 for the p > 0 that settings allow.
-    float a = clamp(1.0 - pc.intensity * (1.0 - pow(k, pc.power)), 0.0, 1.0);
-    float t = clamp((depth - pc.fade_near) / (pc.fade_far - pc.fade_near), 0.0, 1.0);
-    imageStore(ao, pixel, ao_texel(a + (1.0 - a) * t));
+    vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
+    imageStore(ao, pixel, ao_texel(apply_controls(k, depth, controls)));
 }

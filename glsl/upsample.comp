@@ -1,5 +1,6 @@
 #version 460
 #include "ao_format.glsl"
+#include "controls.glsl"
 // Half-resolution AO back to full resolution without crossing depth steps. Each full pixel
 // blends the four half pixels around its centre (bilinear weights) times a depth weight
 // that falls to 0 where a half pixel's depth differs from the full pixel's own by
@@ -7,7 +8,8 @@
 // small against the distance stay apart, as in the blur). Where none of the four is on the
 // pixel's surface (a thin feature the downsample passed over), it takes the one nearest in
 // depth. Background gives nothing and stays exactly 1; four values of 1 give exactly 1
-// (each weight times 1 is the weight itself).
+// (each weight times 1 is the weight itself). With CONTROLS, the artistic controls are
+// applied to the result (controls.glsl).
 
 layout(local_size_x = RESAMPLE_GROUP, local_size_y = RESAMPLE_GROUP) in;
 
@@ -24,6 +26,11 @@ layout(push_constant) uniform UpsampleConstants {
     uvec2 half_extent;
     // The AO radius, world units.
     float world_radius;
+    // The artistic controls, read with CONTROLS: power, intensity, fade near and far.
+    float power;
+    float intensity;
+    float fade_near;
+    float fade_far;
 } pc;
 
 void main() {
@@ -63,6 +70,10 @@ void main() {
             }
         }
         result = weights > 0.0 ? clamp(sum / weights, 0.0, 1.0) : nearest_ao;
+        if (CONTROLS) {
+            vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
+            result = apply_controls(result, depth, controls);
+        }
     }
     imageStore(full_ao, pixel, ao_texel(result));
 }

@@ -9,7 +9,8 @@
 //!
 //! Only what the configuration uses is created: no linearisation for linear depth input, no
 //! blur images or pipelines while the blur radius is 0, no half-size images or passes at
-//! full resolution, no controls pass while the artistic controls leave k_A as it is.
+//! full resolution, no controls pass while the artistic controls leave k_A as it is (and
+//! none where the blur's vertical pass or the upsample runs last: it applies them).
 //! Settings can change between frames ([`AoChain::set_settings`]): what new settings need
 //! is built then, once, and kept.
 //!
@@ -31,8 +32,8 @@ use crate::noise::FrameNoise;
 use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
 use crate::passes::ao_kernel::{AoKernel, KernelCode, KernelImages, KernelViews};
-use crate::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
-use crate::passes::controls::{ControlConstants, ControlsPass};
+use crate::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
+use crate::passes::controls::{ControlConstants, ControlValues, ControlsPass};
 use crate::passes::downsample::DownsamplePass;
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::temporal::{
@@ -158,12 +159,37 @@ struct KernelKey {
 /// What a kernel slot needs from settings: which normals it is asked to read.
 type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>;
 
-/// The blur pipelines of one `shared_span` value at one resolution, kept as
-/// [`CachedKernel`]s are.
+/// The blur pipelines of one `shared_span` value at one resolution, with or without the
+/// artistic controls in the vertical pass, kept as [`CachedKernel`]s are.
 struct CachedBlur {
     shared_span: bool,
     resolution: Resolution,
+    controls: bool,
     passes: BilateralBlur,
+}
+
+/// The pass that applies the artistic controls, the last of each method's: none while they
+/// leave k_A as it is, so that the default pipelines are those of a vkao without them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ControlsAt {
+    Nowhere,
+    Upsample,
+    BlurVertical,
+    OwnPass,
+}
+
+impl ControlsAt {
+    fn of(settings: &AoSettings) -> ControlsAt {
+        if settings.controls.leaves_k_a() {
+            ControlsAt::Nowhere
+        } else if settings.resolution == Resolution::Half {
+            ControlsAt::Upsample
+        } else if settings.blur_radius > 0 {
+            ControlsAt::BlurVertical
+        } else {
+            ControlsAt::OwnPass
+        }
+    }
 }
 
 /// A method's temporal accumulation for one projection kind at one resolution.
@@ -179,6 +205,9 @@ struct HalfStage {
     // The passes hold descriptors pointing at the images: declared first, dropped first.
     downsample: DownsamplePass,
     upsample: UpsamplePass,
+    /// The upsample applying the artistic controls, made with the first settings that need
+    /// it.
+    controlled_upsample: Option<UpsamplePass>,
     depth: Image,
     raw: Image,
     /// Created with the first blurred half-resolution settings.
@@ -206,7 +235,7 @@ struct AoStage {
     /// Each method's temporal history, for each projection kind and resolution it was
     /// needed for.
     temporal: Vec<CachedTemporal>,
-    /// Created with the first settings whose artistic controls change k_A.
+    /// Created with the first settings that need the controls in a pass of their own.
     controls: Option<ControlsPass>,
     /// Created with the first half-resolution settings.
     half: Option<HalfStage>,
@@ -338,10 +367,11 @@ impl AoStage {
         let raw = storage_image(ctx, "half ao", size, vk::ImageUsageFlags::empty())?;
         let downsample = DownsamplePass::new(ctx, self.linear_view, depth.view)?;
         let views = [self.linear_view, depth.view, raw.view, self.raw.view];
-        let upsample = UpsamplePass::new(ctx, views)?;
+        let upsample = UpsamplePass::new(ctx, views, false)?;
         Ok(HalfStage {
             downsample,
             upsample,
+            controlled_upsample: None,
             depth,
             raw,
             blur_temporary: None,
@@ -394,8 +424,20 @@ impl AoStage {
                 }
             }
         }
-        if !settings.controls.leaves_k_a() && self.controls.is_none() {
+        let controls_at = ControlsAt::of(settings);
+        if controls_at == ControlsAt::OwnPass && self.controls.is_none() {
             self.controls = Some(ControlsPass::new(ctx, self.linear_view, self.raw.view)?);
+        }
+        if let (ControlsAt::Upsample, Some(half)) = (controls_at, &mut self.half) {
+            if half.controlled_upsample.is_none() {
+                let views = [
+                    self.linear_view,
+                    half.depth.view,
+                    half.raw.view,
+                    self.raw.view,
+                ];
+                half.controlled_upsample = Some(UpsamplePass::new(ctx, views, true)?);
+            }
         }
         if settings.blur_radius == 0 {
             return Ok(());
@@ -413,10 +455,11 @@ impl AoStage {
             }
         };
         let shared_span = settings.tile.enabled;
-        if self.blur(shared_span, resolution).is_none() {
+        let controls = controls_at == ControlsAt::BlurVertical;
+        if self.blur(shared_span, resolution, controls).is_none() {
             let passes = BilateralBlur::new(
                 ctx,
-                shared_span,
+                (shared_span, controls),
                 level.depth,
                 level.raw,
                 temporary,
@@ -425,6 +468,7 @@ impl AoStage {
             self.blurs.push(CachedBlur {
                 shared_span,
                 resolution,
+                controls,
                 passes,
             });
         }
@@ -454,10 +498,17 @@ impl AoStage {
             .map(|t| &t.pass)
     }
 
-    fn blur(&self, shared_span: bool, resolution: Resolution) -> Option<&BilateralBlur> {
+    fn blur(
+        &self,
+        shared_span: bool,
+        resolution: Resolution,
+        controls: bool,
+    ) -> Option<&BilateralBlur> {
         self.blurs
             .iter()
-            .find(|b| b.shared_span == shared_span && b.resolution == resolution)
+            .find(|b| {
+                b.shared_span == shared_span && b.resolution == resolution && b.controls == controls
+            })
             .map(|b| &b.passes)
     }
 }
@@ -647,7 +698,7 @@ impl AoChain {
         }
         let blurred = self.settings.blur_radius > 0;
         let accumulated = self.settings.temporal_frames > 0;
-        let controlled = !self.settings.controls.leaves_k_a();
+        let controlled = ControlsAt::of(&self.settings) == ControlsAt::OwnPass;
         for method in self.methods() {
             passes.push(PassId::Kernel(method));
             if accumulated {
@@ -772,11 +823,14 @@ impl AoChain {
             Some((half, _, _)) => half.blur_temporary.as_ref(),
             None => ao.blur_temporary.as_ref(),
         };
+        let controls_at = ControlsAt::of(settings);
+        let controls = ControlValues::of(&settings.controls);
         let blur = match (settings.blur_radius, temporary) {
             (0, _) => None,
             (_, Some(temporary)) => {
+                let in_blur = controls_at == ControlsAt::BlurVertical;
                 let passes = ao
-                    .blur(settings.tile.enabled, settings.resolution)
+                    .blur(settings.tile.enabled, settings.resolution, in_blur)
                     .ok_or_else(missing)?;
                 let ids = BlurResources {
                     linear_depth: level_depth,
@@ -846,6 +900,12 @@ impl AoChain {
                 }
             }
             if let Some((passes, ids)) = &blur {
+                let params = BlurParams {
+                    radius: blur_radius,
+                    world_radius: constants.radius,
+                    sharpness: settings.controls.blur_sharpness as f32,
+                    controls,
+                };
                 for (axis, pass) in [
                     (BlurAxis::Horizontal, PassId::BlurHorizontal(method)),
                     (BlurAxis::Vertical, PassId::BlurVertical(method)),
@@ -854,20 +914,17 @@ impl AoChain {
                     // SAFETY: as above.
                     unsafe {
                         rec.pass(pass, &uses, |cmd, tracker| {
-                            passes.record(
-                                cmd,
-                                tracker,
-                                axis,
-                                ids,
-                                level_extent,
-                                blur_radius,
-                                (constants.radius, settings.controls.blur_sharpness as f32),
-                            )
+                            passes.record(cmd, tracker, (axis, ids), level_extent, &params)
                         })?;
                     }
                 }
             }
             if let Some((half, half_depth, half_raw)) = half {
+                let upsample = match controls_at {
+                    ControlsAt::Upsample => half.controlled_upsample.as_ref(),
+                    _ => Some(&half.upsample),
+                }
+                .ok_or_else(missing)?;
                 let images = UpsampleImages {
                     full_depth: linear,
                     half_depth,
@@ -880,16 +937,19 @@ impl AoChain {
                         PassId::Upsample(method),
                         &UpsamplePass::uses(&images),
                         |cmd, tracker| {
-                            half.upsample
-                                .record(cmd, tracker, &images, extent, constants.radius)
+                            let constants = (constants.radius, &controls);
+                            upsample.record(cmd, tracker, &images, extent, constants)
                         },
                     )?;
                 }
             }
-            if !settings.controls.leaves_k_a() {
+            if controls_at == ControlsAt::OwnPass {
                 let pass = ao.controls.as_ref().ok_or_else(missing)?;
                 let images = (linear, raw);
-                let controls = ControlConstants::new(&settings.controls, extent);
+                let controls = ControlConstants {
+                    extent: [extent.width, extent.height],
+                    values: controls,
+                };
                 // SAFETY: as above; the pass was made for these images.
                 unsafe {
                     rec.pass(

@@ -20,9 +20,10 @@
 //! to 1 between the two distances. The blur's sharpness scales its depth term instead: a
 //! neighbour's weight falls to zero at `1 / blur_sharpness` times the default depth
 //! deviation (0: depth is ignored, background still excluded). Power, intensity and fade
-//! run as one pass after the method's last, recorded only when one of them is not its
-//! default; the default frame records exactly the passes, and gives exactly the images, it
-//! gave before the controls existed.
+//! are applied by each method's last pass (the blur's vertical pass, the half-resolution
+//! upsample, or a pass of their own where neither runs), in a pipeline variant built only
+//! when one of them is not its default: the default frame builds the pipelines and records
+//! the passes it did before the controls existed, and gives the same images bit for bit.
 
 use crate::error::{Error, Result};
 

@@ -35,6 +35,9 @@ pub const SPEC_MULTIPLY: u32 = 0;
 pub const SPEC_NORMAL_ENCODING: u32 = 5;
 /// Specialization constant: whether the kernels' projection is orthographic.
 pub const SPEC_ORTHOGRAPHIC: u32 = 6;
+/// Specialization constant: whether the blur's vertical pass or the upsample applies the
+/// artistic controls.
+pub const SPEC_CONTROLS: u32 = 7;
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
@@ -54,6 +57,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),
+    ("SPEC_CONTROLS", SPEC_CONTROLS),
 ];
 
 /// Macro definitions of one variant: `(name, value)`.

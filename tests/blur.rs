@@ -9,8 +9,10 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
+use vkao::controls::Controls;
 use vkao::frame::{read_halves, record_readback, AO_FORMAT};
-use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurResources};
+use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
+use vkao::passes::controls::ControlValues;
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
@@ -116,7 +118,7 @@ fn blur_variant(
     .unwrap();
     let blur = BilateralBlur::new(
         &ctx,
-        shared_span,
+        (shared_span, false),
         depth_image.view,
         input.view,
         temporary.view,
@@ -156,7 +158,13 @@ fn blur_variant(
                 for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
                     declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
                     tracker.record(&device, cmd);
-                    blur.record(cmd, &mut tracker, axis, &ids, extent, radius, constants)?;
+                    let params = BlurParams {
+                        radius,
+                        world_radius: constants.0,
+                        sharpness: constants.1,
+                        controls: ControlValues::of(&Controls::default()),
+                    };
+                    blur.record(cmd, &mut tracker, (axis, &ids), extent, &params)?;
                 }
                 record_readback(
                     &device,

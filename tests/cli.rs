@@ -790,6 +790,9 @@ fn the_artistic_controls_are_in_the_report_with_their_pass() {
         serde_json::json!({"power": 2.0, "intensity": 0.5, "fade": {"near": 1.0, "far": 9.0},
             "blur_sharpness": 3.0})
     );
+    // The blur's vertical pass applies them; without a blur, a pass of their own.
+    assert_eq!(passes.last().map(String::as_str), Some("gtao.blur_v"));
+    let (_, passes) = run(&["--power", "2", "--blur-radius", "0"]);
     assert_eq!(passes.last().map(String::as_str), Some("gtao.controls"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

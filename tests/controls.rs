@@ -1,20 +1,23 @@
 //! The artistic controls on rendered images: each of power, intensity and fade (and all
-//! together) gives, pixel for pixel, its formula applied to the image rendered without it;
-//! the defaults, given explicitly, give the same images bit for bit and record no extra
-//! pass; the blur's sharpness changes the blurred image alone. (The sharpness against its
-//! formula, on synthetic input, is in `tests/blur.rs`.)
+//! together) gives, pixel for pixel, its formula applied to the image rendered without it,
+//! wherever it is applied (the blur's vertical pass, the half-resolution upsample, or a
+//! pass of its own without either); the defaults, given explicitly, give the same images
+//! bit for bit and record no extra pass; the blur's sharpness changes the blurred image
+//! alone. (The sharpness against its formula, on synthetic input, is in `tests/blur.rs`.)
 
 mod common;
 
 use common::*;
 use vkao::controls::{Controls, Fade};
 use vkao::frame::{AoSettings, FrameResult};
+use vkao::resolution::Resolution;
 use vkao::scene::Scene;
 use vkao::settings::FrameSettings;
 use vkao::{Method, PassId};
 
-/// The courtyard at 96 x 54 with every method, blur on, with `controls`.
-fn courtyard(controls: Controls) -> FrameResult {
+/// The courtyard at 96 x 54 with every method, with `controls`, a blur radius and a
+/// resolution.
+fn courtyard_with(controls: Controls, blur_radius: u32, resolution: Resolution) -> FrameResult {
     let scene = Scene::load("builtin:courtyard").unwrap();
     let view = scene.default_view;
     let frame = FrameSettings {
@@ -25,9 +28,16 @@ fn courtyard(controls: Controls) -> FrameResult {
         methods: Method::SCREEN_SPACE.to_vec(),
         radius: view.radius,
         controls,
+        blur_radius,
+        resolution,
         ..AoSettings::default()
     };
     render(&scene.mesh, frame, ao)
+}
+
+/// [`courtyard_with`] the default blur at full resolution.
+fn courtyard(controls: Controls) -> FrameResult {
+    courtyard_with(controls, 4, Resolution::Full)
 }
 
 fn names(result: &FrameResult) -> Vec<PassId> {
@@ -35,65 +45,102 @@ fn names(result: &FrameResult) -> Vec<PassId> {
 }
 
 #[test]
-fn each_control_is_its_formula_applied_to_the_plain_image() {
-    let plain = courtyard(Controls::default());
-    let depth = &plain.linear_depth;
-    let mut seen: Vec<f32> = depth.iter().copied().filter(|&d| d > 0.0).collect();
-    seen.sort_by(f32::total_cmp);
-    // A fade across the middle half of the depths in view, so that every part of it shows.
-    let fade = Fade {
-        near: f64::from(seen[seen.len() / 4]),
-        far: f64::from(seen[3 * seen.len() / 4]),
-    };
+fn each_control_is_its_formula_applied_to_the_plain_image_wherever_it_is_applied() {
     let off = Controls::default();
-    let cases = [
-        Controls { power: 2.2, ..off },
-        Controls { power: 0.5, ..off },
-        Controls {
-            intensity: 0.6,
-            ..off
-        },
-        // Above 1: clamps at 0 where the occlusion is strong.
-        Controls {
-            intensity: 3.0,
-            ..off
-        },
-        Controls {
-            fade: Some(fade),
-            ..off
-        },
-        Controls {
-            power: 1.5,
-            intensity: 0.8,
-            fade: Some(fade),
-            ..off
-        },
+    // (blur radius, resolution, whether the controls have a pass of their own): applied by
+    // the blur's vertical pass, by their own pass, by the upsample.
+    let places = [
+        (4, Resolution::Full, false),
+        (0, Resolution::Full, true),
+        (4, Resolution::Half, false),
     ];
-    for controls in cases {
-        let controlled = courtyard(controls);
-        for ((method, before), (_, after)) in plain.ao.iter().zip(&controlled.ao) {
-            let mut changed = 0;
-            for (i, (&k, &out)) in before.iter().zip(after).enumerate() {
-                if depth[i] <= 0.0 || k == 1.0 {
-                    // Background and open pixels stay exactly 1.
-                    assert_eq!(out, k, "{method:?} {controls:?} pixel {i}");
-                    continue;
+    for (blur_radius, resolution, own_pass) in places {
+        let plain = courtyard_with(off, blur_radius, resolution);
+        let depth = &plain.linear_depth;
+        let mut seen: Vec<f32> = depth.iter().copied().filter(|&d| d > 0.0).collect();
+        seen.sort_by(f32::total_cmp);
+        // A fade across the middle half of the depths in view, so that every part shows.
+        let fade = Fade {
+            near: f64::from(seen[seen.len() / 4]),
+            far: f64::from(seen[3 * seen.len() / 4]),
+        };
+        let cases = [
+            Controls { power: 2.2, ..off },
+            Controls { power: 0.5, ..off },
+            Controls {
+                intensity: 0.6,
+                ..off
+            },
+            // Above 1: clamps at 0 where the occlusion is strong.
+            Controls {
+                intensity: 3.0,
+                ..off
+            },
+            Controls {
+                fade: Some(fade),
+                ..off
+            },
+            Controls {
+                power: 1.5,
+                intensity: 0.8,
+                fade: Some(fade),
+                ..off
+            },
+        ];
+        for controls in cases {
+            let controlled = courtyard_with(controls, blur_radius, resolution);
+            let place = format!("blur {blur_radius}, {resolution:?}: {controls:?}");
+            for ((method, before), (_, after)) in plain.ao.iter().zip(&controlled.ao) {
+                let mut changed = 0;
+                for (i, (&k, &out)) in before.iter().zip(after).enumerate() {
+                    if depth[i] <= 0.0 {
+                        assert_eq!(out, 1.0, "{method:?} {place}: background pixel {i}");
+                        continue;
+                    }
+                    let (k, d) = (f64::from(k), f64::from(depth[i]));
+                    let want = controls.apply(k, d);
+                    // The result is stored as a half float: within half a unit of [0.5, 1).
+                    // A blur or upsample applies the formula before the half-float rounding
+                    // of its input that `k` went through: within that half unit times the
+                    // formula's slope more.
+                    let slope_to = |x: f64| {
+                        let x = x.clamp(0.0, 1.0);
+                        if x == k {
+                            0.0
+                        } else {
+                            ((controls.apply(x, d) - want) / (x - k)).abs()
+                        }
+                    };
+                    let slope = slope_to(k - 2.5e-4).max(slope_to(k + 2.5e-4));
+                    let tolerance = if own_pass {
+                        3e-4
+                    } else {
+                        3e-4 + 2.5e-4 * slope
+                    };
+                    assert!(
+                        (f64::from(out) - want).abs() < tolerance,
+                        "{method:?} {place} pixel {i}: {k} -> {out}, the formula gives {want}"
+                    );
+                    changed += usize::from(f64::from(out) != k);
                 }
-                let want = controls.apply(f64::from(k), f64::from(depth[i]));
-                // The result is stored as a half float: within half a unit of [0.5, 1).
+                // Every control moves the occluded pixels (those in the fade's range: the
+                // middle half of the depths, and beyond).
+                let occluded = before.iter().filter(|&&k| k < 0.99).count();
                 assert!(
-                    (f64::from(out) - want).abs() < 3e-4,
-                    "{method:?} {controls:?} pixel {i}: {k} -> {out}, the formula gives {want}"
+                    occluded > 0 && changed * 3 > occluded,
+                    "{method:?} {place}: {changed} of {occluded} occluded pixels changed"
                 );
-                changed += usize::from(out != k);
             }
-            assert!(changed > before.len() / 10, "{method:?} {controls:?}");
+            let own = names(&controlled)
+                .into_iter()
+                .filter(|p| matches!(p, PassId::Controls(_)))
+                .count();
+            assert_eq!(own, if own_pass { 4 } else { 0 }, "{place}");
+            // Elsewhere they change no pass list: the last pass applies them.
+            if !own_pass {
+                assert_eq!(names(&controlled), names(&plain), "{place}");
+            }
         }
-        let controls_passes = names(&controlled)
-            .into_iter()
-            .filter(|p| matches!(p, PassId::Controls(_)))
-            .count();
-        assert_eq!(controls_passes, 4, "one controls pass a method");
     }
 }
 

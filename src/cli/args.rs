@@ -494,18 +494,24 @@ pub fn join_signed_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsStr
     joined
 }
 
+/// One finite number of a comma-separated list.
+fn finite_number(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| format!("`{s}` is not a finite number"))
+}
+
 fn parse_vec3(text: &str) -> Result<DVec3, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let [x, y, z] = parts[..] else {
         return Err("expected three comma-separated numbers X,Y,Z".into());
     };
-    let number = |s: &str| {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{s}` is not a finite number"))
-    };
-    Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+    Ok(DVec3::new(
+        finite_number(x)?,
+        finite_number(y)?,
+        finite_number(z)?,
+    ))
 }
 
 /// `--fade NEAR,FAR`: two numbers (their order and range are checked with the settings).
@@ -514,15 +520,9 @@ fn parse_fade(text: &str) -> Result<Fade, String> {
     let [near, far] = parts[..] else {
         return Err("expected two comma-separated distances NEAR,FAR".into());
     };
-    let number = |s: &str| {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{s}` is not a finite number"))
-    };
     Ok(Fade {
-        near: number(near)?,
-        far: number(far)?,
+        near: finite_number(near)?,
+        far: finite_number(far)?,
     })
 }
 

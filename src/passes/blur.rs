@@ -11,6 +11,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::error::{Error, Result};
+use crate::passes::controls::ControlValues;
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
@@ -21,7 +22,7 @@ use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 pub const DEFAULT_BLUR_RADIUS: u32 = 4;
 
 pub use crate::shader_constants::MAX_BLUR_RADIUS;
-use crate::shader_constants::{BLUR_GROUP as GROUP, SPEC_SHARED_SPAN};
+use crate::shader_constants::{BLUR_GROUP as GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
 
 /// Push constants of `glsl/blur.comp` (std430 push block).
 #[repr(C)]
@@ -38,6 +39,21 @@ pub struct BlurConstants {
     /// The depth term's sharpness ([`crate::controls::Controls::blur_sharpness`]): the
     /// depth deviation at which a weight reaches zero is divided by it.
     pub sharpness: f32,
+    /// The artistic controls a vertical pass made to apply them applies to its result.
+    pub controls: ControlValues,
+}
+
+/// What one blur pass takes besides its images.
+#[derive(Debug, Clone, Copy)]
+pub struct BlurParams {
+    /// Blur radius in pixels on each side (1 to [`MAX_BLUR_RADIUS`]).
+    pub radius: u32,
+    /// The AO radius the input was computed with, world units.
+    pub world_radius: f32,
+    /// The depth term's sharpness.
+    pub sharpness: f32,
+    /// The controls, for a vertical pass made to apply them ([`BilateralBlur::new`]).
+    pub controls: ControlValues,
 }
 
 /// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
@@ -85,10 +101,11 @@ impl BilateralBlur {
     /// A blur from `input` through `temporary` into `output` (which may be `input` itself:
     /// the horizontal pass has read it by then). `shared_span`: each workgroup loads its span
     /// into shared memory first (for GPUs); otherwise every tap reads the images (faster on
-    /// CPU devices; the same result).
+    /// CPU devices; the same result). `controls`: the vertical pass applies the artistic
+    /// controls to its result.
     pub fn new(
         ctx: &Arc<Context>,
-        shared_span: bool,
+        (shared_span, controls): (bool, bool),
         linear_depth: vk::ImageView,
         input: vk::ImageView,
         temporary: vk::ImageView,
@@ -96,10 +113,14 @@ impl BilateralBlur {
     ) -> Result<BilateralBlur> {
         let bindings = [Binding::StorageImage; 3];
         let size = std::mem::size_of::<BlurConstants>() as u32;
-        let specialization = [(SPEC_SHARED_SPAN, u32::from(shared_span))];
-        let kernel =
-            || ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &specialization);
-        let (horizontal, vertical) = (kernel()?, kernel()?);
+        let kernel = |controls: bool| {
+            let specialization = [
+                (SPEC_SHARED_SPAN, u32::from(shared_span)),
+                (SPEC_CONTROLS, u32::from(controls)),
+            ];
+            ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &specialization)
+        };
+        let (horizontal, vertical) = (kernel(false)?, kernel(controls)?);
         // SAFETY: the sets are new and unused; the owner drops the blur before the images.
         unsafe {
             horizontal.bind_images(&[linear_depth, input, temporary]);
@@ -124,24 +145,20 @@ impl BilateralBlur {
         ]
     }
 
-    /// Records one pass of `radius` pixels (1 to [`MAX_BLUR_RADIUS`]) after checking
-    /// [`Self::uses`] against the tracker. `world_radius` is the AO radius the input was
-    /// computed with, `sharpness` the depth term's.
+    /// Records one pass after checking [`Self::uses`] against the tracker.
     ///
     /// # Safety
     /// `cmd` is recording on this device; `resources` track the images this blur was
     /// created with, of the given extent.
-    #[allow(clippy::too_many_arguments)] // The pass, its images, and its constants.
     pub unsafe fn record(
         &self,
         cmd: vk::CommandBuffer,
         tracker: &mut BarrierTracker,
-        axis: BlurAxis,
-        resources: &BlurResources,
+        (axis, resources): (BlurAxis, &BlurResources),
         extent: vk::Extent2D,
-        radius: u32,
-        (world_radius, sharpness): (f32, f32),
+        params: &BlurParams,
     ) -> Result<()> {
+        let radius = params.radius;
         if radius == 0 || radius > MAX_BLUR_RADIUS {
             return Err(Error::Invariant(format!("a blur pass of radius {radius}")));
         }
@@ -154,8 +171,9 @@ impl BilateralBlur {
             extent: [extent.width, extent.height],
             radius,
             vertical,
-            world_radius,
-            sharpness,
+            world_radius: params.world_radius,
+            sharpness: params.sharpness,
+            controls: params.controls,
         };
         // SAFETY: per the function's contract; the accesses were checked above.
         unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) }
@@ -167,8 +185,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn push_constants_are_six_words() {
-        assert_eq!(std::mem::size_of::<BlurConstants>(), 24);
+    fn push_constants_are_ten_words() {
+        assert_eq!(std::mem::size_of::<BlurConstants>(), 40);
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Applies the artistic controls' power, intensity and fade to a method's final AO, in place
-//! (`glsl/controls.comp`; the formula is [`crate::controls`]'s). The chain records it only
-//! for settings whose controls change k_A ([`Controls::leaves_k_a`] false).
+//! (`glsl/controls.comp`; the formula is [`crate::controls`]'s, in `glsl/controls.glsl`).
+//! The chain records it only for settings whose controls change k_A
+//! ([`Controls::leaves_k_a`] false) and where no blur or upsample runs last to apply them
+//! itself (their [`ControlValues`] and the specialization constant `SPEC_CONTROLS`).
 //!
 //! Its uses ([`ControlsPass::uses`]): linear depth read as [`Access::ComputeStorageRead`],
 //! the AO image read and written as [`Access::ComputeStorageReadWrite`].
@@ -16,12 +18,11 @@ use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
 
-/// Push constants of `glsl/controls.comp` (std430 push block).
+/// The controls as every shader that applies them takes them (four floats of its push
+/// block, `glsl/controls.glsl`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct ControlConstants {
-    /// Image width and height in pixels.
-    pub extent: [u32; 2],
+pub struct ControlValues {
     /// The exponent of k_A.
     pub power: f32,
     /// The share of the occlusion kept.
@@ -32,21 +33,30 @@ pub struct ControlConstants {
     pub fade_far: f32,
 }
 
-impl ControlConstants {
-    /// The constants of `controls` for an image of `extent`; without a fade, one that
-    /// starts beyond any finite depth (and divides by no zero).
-    pub fn new(controls: &Controls, extent: vk::Extent2D) -> ControlConstants {
+impl ControlValues {
+    /// The values of `controls`; without a fade, one that starts beyond any finite depth
+    /// (and divides by no zero).
+    pub fn of(controls: &Controls) -> ControlValues {
         let (fade_near, fade_far) = controls.fade.map_or((f32::MAX / 2.0, f32::MAX), |f| {
             (f.near as f32, f.far as f32)
         });
-        ControlConstants {
-            extent: [extent.width, extent.height],
+        ControlValues {
             power: controls.power as f32,
             intensity: controls.intensity as f32,
             fade_near,
             fade_far,
         }
     }
+}
+
+/// Push constants of `glsl/controls.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ControlConstants {
+    /// Image width and height in pixels.
+    pub extent: [u32; 2],
+    /// The controls.
+    pub values: ControlValues,
 }
 
 /// The controls kernel, bound to linear depth and one AO image.
@@ -110,11 +120,7 @@ mod tests {
     #[test]
     fn constants_are_six_words_and_no_fade_never_starts() {
         assert_eq!(std::mem::size_of::<ControlConstants>(), 24);
-        let extent = vk::Extent2D {
-            width: 4,
-            height: 2,
-        };
-        let off = ControlConstants::new(&Controls::default(), extent);
+        let off = ControlValues::of(&Controls::default());
         assert!(off.fade_near > 1e38 && off.fade_far > off.fade_near);
         let fade = Controls {
             fade: Some(Fade {
@@ -123,7 +129,7 @@ mod tests {
             }),
             ..Controls::default()
         };
-        let on = ControlConstants::new(&fade, extent);
-        assert_eq!((on.fade_near, on.fade_far, on.extent), (2.0, 5.0, [4, 2]));
+        let on = ControlValues::of(&fade);
+        assert_eq!((on.fade_near, on.fade_far, on.power), (2.0, 5.0, 1.0));
     }
 }

@@ -11,8 +11,9 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::error::Result;
+use crate::passes::controls::ControlValues;
 use crate::resolution::half_extent;
-use crate::shader_constants::RESAMPLE_GROUP;
+use crate::shader_constants::{RESAMPLE_GROUP, SPEC_CONTROLS};
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
@@ -24,6 +25,7 @@ struct UpsampleConstants {
     full_extent: [u32; 2],
     half_extent: [u32; 2],
     world_radius: f32,
+    controls: ControlValues,
 }
 
 /// The images of one upsample, by tracker id.
@@ -46,14 +48,19 @@ pub struct UpsamplePass {
 
 impl UpsamplePass {
     /// Bound to full and half linear depth (R32F), the half AO and the full AO
-    /// ([`crate::chain::AO_FORMAT`]), in that order.
-    pub fn new(ctx: &Arc<Context>, views: [vk::ImageView; 4]) -> Result<UpsamplePass> {
+    /// ([`crate::chain::AO_FORMAT`]), in that order; `controls`: it applies the artistic
+    /// controls to its result.
+    pub fn new(
+        ctx: &Arc<Context>,
+        views: [vk::ImageView; 4],
+        controls: bool,
+    ) -> Result<UpsamplePass> {
         let kernel = ComputeKernel::new(
             ctx,
             shaders::UPSAMPLE_COMP,
             &[Binding::StorageImage; 4],
             std::mem::size_of::<UpsampleConstants>() as u32,
-            &[],
+            &[(SPEC_CONTROLS, u32::from(controls))],
         )?;
         // SAFETY: the set is new and unused; the owner drops this pass before the images.
         unsafe { kernel.bind_images(&views) };
@@ -71,7 +78,7 @@ impl UpsamplePass {
     }
 
     /// Records the dispatch for a full image of `extent` after checking [`Self::uses`];
-    /// `world_radius` is the AO radius.
+    /// `world_radius` is the AO radius, `controls` what a pass made to apply them applies.
     ///
     /// # Safety
     /// `cmd` is recording on this device; the ids track the images this pass was bound to,
@@ -82,7 +89,7 @@ impl UpsamplePass {
         tracker: &mut BarrierTracker,
         images: &UpsampleImages,
         extent: vk::Extent2D,
-        world_radius: f32,
+        (world_radius, controls): (f32, &ControlValues),
     ) -> Result<()> {
         check(tracker, &Self::uses(images))?;
         let half = half_extent(extent);
@@ -90,6 +97,7 @@ impl UpsamplePass {
             full_extent: [extent.width, extent.height],
             half_extent: [half.width, half.height],
             world_radius,
+            controls: *controls,
         };
         // SAFETY: per the function's contract; the accesses were checked above.
         unsafe {

@@ -89,7 +89,11 @@ mod tests {
         ] {
             assert_eq!(push_constant_bytes(&words(kernel)), Some(64));
         }
-        assert_eq!(push_constant_bytes(&words(shaders::BLUR_COMP)), Some(24));
+        assert_eq!(push_constant_bytes(&words(shaders::BLUR_COMP)), Some(40));
+        assert_eq!(
+            push_constant_bytes(&words(shaders::UPSAMPLE_COMP)),
+            Some(36)
+        );
         assert_eq!(
             push_constant_bytes(&words(shaders::CONTROLS_COMP)),
             Some(24)
