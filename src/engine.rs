@@ -471,15 +471,17 @@ impl EngineAo {
         })
     }
 
-    /// Timer scopes enough for any settings with `methods` methods: the linearisation, and
-    /// per method a kernel, the accumulation, two blur passes and the output.
+    /// Timer scopes enough for any settings with `methods` methods: the linearisation and
+    /// the downsample, and per method a kernel, the accumulation, two blur passes, the
+    /// upsample, the controls and the output.
     fn most_passes(methods: usize) -> u32 {
-        1 + 5 * methods as u32
+        2 + 7 * methods as u32
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,
-    /// thickness, bias, blur, depth tile, and the methods themselves (as many as there are
-    /// outputs). Nothing is recreated for the size; a pipeline the new settings need is
+    /// thickness, bias, blur, depth tile, resolution (full or half), the artistic controls
+    /// (any value but their default departs from the physical k_A), and the methods
+    /// themselves (as many as there are outputs). Nothing is recreated for the size; a pipeline the new settings need is
     /// built on the first change that needs it and kept, so that switching back and forth
     /// costs nothing after that. Frames already recorded keep their own settings (they were
     /// recorded as push constants), so this may be called with frames in flight.
@@ -506,12 +508,13 @@ impl EngineAo {
 
     /// The passes the current settings record, in order.
     pub fn passes(&self) -> Vec<PassId> {
+        // The output follows each method's last pass: the one before the next kernel.
+        let chain = self.chain.passes();
         let mut passes = Vec::new();
-        for pass in self.chain.passes() {
+        for (i, &pass) in chain.iter().enumerate() {
             passes.push(pass);
-            if matches!(pass, PassId::BlurVertical(_))
-                || (matches!(pass, PassId::Kernel(_)) && self.settings().blur_radius == 0)
-            {
+            let next = chain.get(i + 1);
+            if pass.method().is_some() && next.is_none_or(|p| matches!(p, PassId::Kernel(_))) {
                 passes.push(PassId::Output);
             }
         }

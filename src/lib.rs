@@ -98,6 +98,7 @@ pub mod bench;
 pub mod chain;
 #[cfg(feature = "lab")]
 pub mod checksum;
+pub mod controls;
 pub mod depth_error;
 pub mod engine;
 pub mod error;
@@ -118,6 +119,7 @@ pub mod preset;
 pub mod reference;
 #[cfg(feature = "lab")]
 pub mod report;
+pub mod resolution;
 pub mod scene;
 pub mod settings;
 pub mod shader_constants;

@@ -5,6 +5,7 @@
 use ash::vk;
 use glam::DMat4;
 
+use crate::controls::Controls;
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::{CountSlot, Method, SampleCount};
@@ -14,6 +15,7 @@ use crate::passes::ao_kernel::AoConstants;
 use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
 use crate::passes::tile::DepthTile;
 use crate::preset::{HorizonSteps, Preset};
+use crate::resolution::Resolution;
 use crate::scene::{Camera, Projection};
 use crate::vk::Context;
 
@@ -166,6 +168,12 @@ pub struct AoSettings {
     /// Temporal accumulation: the most frames each pixel averages over (reprojected through
     /// the camera's motion, restarted where the surface was not seen); 0 turns the pass off.
     pub temporal_frames: u32,
+    /// The artistic controls (power, intensity, fade, blur sharpness): the default leaves
+    /// k_A physical; any other value departs from the reference ([`crate::controls`]).
+    pub controls: Controls,
+    /// Where the kernels run: at the depth image's size, or at half its width and height
+    /// with a depth-aware upsample after the blur ([`crate::resolution`]).
+    pub resolution: Resolution,
 }
 
 impl Default for AoSettings {
@@ -191,11 +199,13 @@ impl AoSettings {
             tile: DepthTile::default(),
             normals: NormalSource::Depth,
             temporal_frames: 0,
+            controls: Controls::default(),
+            resolution: Resolution::Full,
         }
     }
 
     /// Checks every value against its range (radius, counts, max radius, thickness, bias,
-    /// blur radius); the depth tile is checked against the device elsewhere. An error names
+    /// blur radius, controls); the depth tile is checked against the device elsewhere. An error names
     /// the field ([`Error::Setting`]).
     pub fn validate(&self) -> Result<()> {
         if !(self.radius.is_finite() && self.radius > 0.0) {
@@ -257,6 +267,7 @@ impl AoSettings {
                 self.temporal_frames,
             ));
         }
+        self.controls.validate()?;
         validate_blur_radius(self.blur_radius)
     }
 

@@ -12,6 +12,10 @@ pub const LINEAR_DEPTH_GROUP: u32 = 8;
 pub const OUTPUT_GROUP: u32 = 8;
 /// Side of the temporal accumulation's square workgroup.
 pub const TEMPORAL_GROUP: u32 = 8;
+/// Side of the artistic controls' square workgroup.
+pub const CONTROLS_GROUP: u32 = 8;
+/// Side of the half-resolution downsample's and upsample's square workgroups.
+pub const RESAMPLE_GROUP: u32 = 8;
 
 /// Specialization constant: the AO kernels' workgroup side.
 pub const SPEC_TILE_GROUP: u32 = 0;
@@ -31,6 +35,9 @@ pub const SPEC_MULTIPLY: u32 = 0;
 pub const SPEC_NORMAL_ENCODING: u32 = 5;
 /// Specialization constant: whether the kernels' projection is orthographic.
 pub const SPEC_ORTHOGRAPHIC: u32 = 6;
+/// Specialization constant: whether the blur's vertical pass or the upsample applies the
+/// artistic controls.
+pub const SPEC_CONTROLS: u32 = 7;
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
@@ -45,9 +52,12 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_SHARED_SPAN", SPEC_SHARED_SPAN),
     ("OUTPUT_GROUP", OUTPUT_GROUP),
     ("TEMPORAL_GROUP", TEMPORAL_GROUP),
+    ("CONTROLS_GROUP", CONTROLS_GROUP),
+    ("RESAMPLE_GROUP", RESAMPLE_GROUP),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),
+    ("SPEC_CONTROLS", SPEC_CONTROLS),
 ];
 
 /// Macro definitions of one variant: `(name, value)`.

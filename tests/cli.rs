@@ -427,6 +427,43 @@ fn each_invalid_argument_gives_its_error() {
         ),
         ("bias", &["--bias", "61"], "--bias must be between 0 and 60"),
         (
+            "resolution",
+            &["--resolution", "quarter"],
+            "`quarter` is not `full` or `half`",
+        ),
+        (
+            "half-given-normals",
+            &["--resolution", "half", "--normals", "geometric"],
+            "--resolution must be `full` with given normals",
+        ),
+        // The artistic controls.
+        ("power", &["--power", "0"], "--power must be between 0.0625 and 16"),
+        (
+            "power-nan",
+            &["--power", "NaN"],
+            "--power must be between 0.0625 and 16",
+        ),
+        (
+            "intensity",
+            &["--intensity", "-1"],
+            "--intensity must be between 0 and 8",
+        ),
+        (
+            "fade-order",
+            &["--fade", "5,2"],
+            "--fade must be two finite distances 0 <= near < far, got 5,2",
+        ),
+        (
+            "fade-one",
+            &["--fade", "5"],
+            "expected two comma-separated distances NEAR,FAR",
+        ),
+        (
+            "blur-sharpness",
+            &["--blur-sharpness", "100"],
+            "--blur-sharpness must be between 0 and 64",
+        ),
+        (
             "depth-reads",
             &["--direct-fetch", "--shared-tile"],
             "cannot be used with",
@@ -703,6 +740,64 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
 }
 
 #[test]
+fn the_artistic_controls_are_in_the_report_with_their_pass() {
+    let dir = temp_dir("controls");
+    let out = dir.join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "24",
+            "--height",
+            "16",
+            "--method",
+            "gtao",
+            "--validate",
+            "--out",
+        ];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        assert_clean_success("", &vkao(&args));
+        let report = read_json(&out.join("report.json"));
+        let names: Vec<String> = report["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["name"].as_str().unwrap().to_string())
+            .collect();
+        (report["settings"]["controls"].clone(), names)
+    };
+    let (off, passes) = run(&[]);
+    assert_eq!(
+        off,
+        serde_json::json!({"power": 1.0, "intensity": 1.0, "fade": null, "blur_sharpness": 1.0})
+    );
+    assert!(!passes.contains(&"gtao.controls".to_string()), "{passes:?}");
+    let (on, passes) = run(&[
+        "--power",
+        "2",
+        "--intensity",
+        "0.5",
+        "--fade",
+        "1,9",
+        "--blur-sharpness",
+        "3",
+    ]);
+    assert_eq!(
+        on,
+        serde_json::json!({"power": 2.0, "intensity": 0.5, "fade": {"near": 1.0, "far": 9.0},
+            "blur_sharpness": 3.0})
+    );
+    // The blur's vertical pass applies them; without a blur, a pass of their own.
+    assert_eq!(passes.last().map(String::as_str), Some("gtao.blur_v"));
+    let (_, passes) = run(&["--power", "2", "--blur-radius", "0"]);
+    assert_eq!(passes.last().map(String::as_str), Some("gtao.controls"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
     // The tests run on lavapipe, a CPU device.
     let dir = temp_dir("depth-reads");
@@ -824,6 +919,16 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
             assert!(row["ao_ms"].as_f64().unwrap() > 0.0, "{row}");
             let rmse = row["error"]["interior"]["rmse"].as_f64().unwrap();
             assert!((0.0..1.0).contains(&rmse), "{row}");
+            // The fitted power leaves at most the error of power 1, within the controls'
+            // range; edge pixels have their own figures.
+            let fit = &row["power_fit"];
+            let power = fit["power"].as_f64().unwrap();
+            assert!((0.0625..=16.0).contains(&power), "{row}");
+            assert!(fit["rmse"].as_f64().unwrap() <= rmse + 1e-9, "{row}");
+            assert!(
+                row["error"]["edge"]["pixels"].as_u64().unwrap() > 0,
+                "{row}"
+            );
         }
     }
     assert!(rows.iter().any(|r| r["label"] == "limit"));
@@ -1187,6 +1292,28 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             assert!(basic(&pair[1]) > basic(&pair[0]), "{pair:?}");
         }
     }
+    // Resolution scaling: every method at full and half resolution; only half resolution
+    // has a downsample and an upsample.
+    let resolution = report["resolution_scaling"].as_array().unwrap();
+    assert_eq!(resolution.len(), 8);
+    for pair in resolution.chunks(2) {
+        let resample = |r: &serde_json::Value| r["resample_ms"]["median"].as_f64().unwrap();
+        assert_eq!(
+            (
+                pair[0]["resolution"].as_str(),
+                pair[1]["resolution"].as_str()
+            ),
+            (Some("full"), Some("half"))
+        );
+        assert!(
+            resample(&pair[0]) == 0.0 && resample(&pair[1]) > 0.0,
+            "{pair:?}"
+        );
+        assert!(
+            pair[1]["kernel_ms"]["median"].as_f64().unwrap() > 0.0,
+            "{pair:?}"
+        );
+    }
     assert!(report["device"]["name"].as_str().unwrap().len() > 3);
     assert!(image::image_dimensions(out.join("timing.png")).is_ok());
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -1195,6 +1322,13 @@ fn timing_writes_a_row_per_method_variant_and_size() {
         "{stdout}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+    let half = vkao(&["timing", "--resolution", "half", "--sizes", "16x9"]);
+    let stderr = String::from_utf8_lossy(&half.stderr);
+    assert_eq!(half.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("error: invalid resolution: vkao timing"),
+        "{stderr}"
+    );
     let bad = vkao(&["timing", "--sizes", "64x0"]);
     let stderr = String::from_utf8_lossy(&bad.stderr);
     assert_eq!(bad.status.code(), Some(2), "{stderr}");
@@ -1226,6 +1360,11 @@ fn help_explains_every_flag() {
         "--out",
         "--validate",
         "--device",
+        "--power",
+        "--intensity",
+        "--fade",
+        "--blur-sharpness",
+        "--resolution",
     ] {
         assert!(help.contains(flag), "{flag} missing from help");
     }

@@ -1256,6 +1256,26 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
             },
             ..first.clone()
         },
+        // Half resolution: the kernel, accumulation and blur at half size, then the
+        // upsample (half-size images made on the first such change).
+        AoSettings {
+            resolution: vkao::resolution::Resolution::Half,
+            temporal_frames: 3,
+            ..first.clone()
+        },
+        // The artistic controls are live settings too (a pass of their own).
+        AoSettings {
+            controls: vkao::controls::Controls {
+                power: 2.0,
+                intensity: 0.7,
+                fade: Some(vkao::controls::Fade {
+                    near: 1.0,
+                    far: 30.0,
+                }),
+                blur_sharpness: 3.0,
+            },
+            ..first.clone()
+        },
     ];
     for changed in changes {
         live.set_settings(changed.clone()).unwrap();

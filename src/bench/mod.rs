@@ -15,9 +15,11 @@ use crate::method::{Method, SampleCount};
 use crate::normals::NormalSource;
 use crate::pass_id::PassId;
 use crate::preset::{HorizonSteps, Preset};
-use crate::report::metrics::{compare, ErrorReport};
+use crate::report::metrics::{compare, interior, ErrorReport};
 use crate::report::plot::MethodPoint;
+use crate::report::power_fit::{fit_power, PowerFit};
 use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use crate::resolution::Resolution;
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 use crate::timing::variant::KernelVariant;
@@ -38,6 +40,8 @@ pub struct BenchConfig {
     pub blur: bool,
     /// Where the kernel's normals come from (the prepass's geometric normals for `given`).
     pub normals: NormalSource,
+    /// Where the kernel runs: full or half resolution.
+    pub resolution: Resolution,
 }
 
 /// The measured figures of one configuration.
@@ -46,7 +50,8 @@ pub struct BenchRow {
     /// The configuration measured.
     #[serde(flatten)]
     pub config: BenchConfig,
-    /// Median GPU ms of the method's passes (kernel and blur).
+    /// Median GPU ms of the method's passes (kernel, blur, upsample; at half resolution
+    /// with the depth downsample).
     pub ao_ms: f64,
     /// Fastest frame's GPU ms of the method's passes.
     pub ao_min_ms: f64,
@@ -61,8 +66,14 @@ pub struct BenchRow {
     pub frame_ms: f64,
     /// Median, minimum and maximum of every pass.
     pub passes: Vec<PassStats>,
-    /// Error against the reference (all geometry pixels, and away from discontinuities).
+    /// Error against the reference (all geometry pixels, away from discontinuities, and
+    /// near them).
     pub error: ErrorReport,
+    /// The power of k_A that would bring this configuration closest to the reference over
+    /// the interior pixels, and the RMSE left there: what a hand-tuned
+    /// [`crate::controls::Controls::power`] hides on this scene (`None` without interior
+    /// pixels).
+    pub power_fit: Option<PowerFit>,
 }
 
 impl BenchConfig {
@@ -80,11 +91,12 @@ impl BenchConfig {
 
 /// Every configuration of a bench: each method at each preset, the sampling methods at the
 /// presets' counts, the horizon methods at 2x2 to 16x8 and at their limit count if they
-/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off, and
-/// normals from `normals`. Then each method that uses normals at each preset with the blur
-/// on and the prepass's geometric normals, if `normals` was not already that: what true
-/// normals buy. Duplicates are measured once.
-pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
+/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off, normals
+/// from `normals` and the kernels at `resolution`. Then, at full resolution from depth
+/// normals, each method at each preset with the blur on: with the prepass's geometric
+/// normals (what true normals buy), and at half resolution (what half the pixels cost).
+/// Duplicates are measured once.
+pub fn configurations(normals: NormalSource, resolution: Resolution) -> Vec<BenchConfig> {
     let medium = Preset::Medium.quality();
     let grid = [(2, 2), (4, 4), (8, 4), (8, 8), (16, 8)];
     let mut configs: Vec<BenchConfig> = Vec::new();
@@ -102,6 +114,7 @@ pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
                     steps,
                     blur,
                     normals,
+                    resolution,
                 };
                 let same = |c: &BenchConfig| {
                     c.method == config.method && c.blur == config.blur && c.count() == count
@@ -129,23 +142,30 @@ pub fn configurations(normals: NormalSource) -> Vec<BenchConfig> {
             }
         }
     }
-    if normals == NormalSource::Depth {
-        let uses_normals = Method::SCREEN_SPACE
+    if (normals, resolution) == (NormalSource::Depth, Resolution::Full) {
+        let preset_rows: Vec<BenchConfig> = Method::SCREEN_SPACE
             .into_iter()
-            .filter(|m| m.spec().normals_shader.is_some());
-        for method in uses_normals {
-            for preset in Preset::ALL {
-                let base = configs
+            .flat_map(|method| Preset::ALL.map(move |preset| (method, preset)))
+            .filter_map(|(method, preset)| {
+                configs
                     .iter()
                     .find(|c| c.method == method && c.blur && c.label == preset.name())
-                    .cloned();
-                if let Some(base) = base {
-                    configs.push(BenchConfig {
-                        normals: NormalSource::Given,
-                        ..base
-                    });
-                }
+                    .cloned()
+            })
+            .collect();
+        for base in &preset_rows {
+            if base.method.spec().normals_shader.is_some() {
+                configs.push(BenchConfig {
+                    normals: NormalSource::Given,
+                    ..base.clone()
+                });
             }
+        }
+        for base in preset_rows {
+            configs.push(BenchConfig {
+                resolution: Resolution::Half,
+                ..base
+            });
         }
     }
     configs
@@ -188,6 +208,7 @@ impl BenchRow {
         Some(MethodPoint {
             method: self.config.method,
             blur: self.config.blur,
+            half: self.config.resolution == Resolution::Half,
             x: self.ao_ms.max(1e-3),
             y: self.error.interior.rmse?,
             label,
@@ -222,6 +243,7 @@ pub fn run_bench(
         let mut ao = options.base.clone();
         ao.methods = vec![config.method];
         ao.normals = config.normals;
+        ao.resolution = config.resolution;
         ao.samples = config.samples;
         ao.hbao = config.steps;
         ao.gtao = config.steps;
@@ -247,13 +269,11 @@ pub fn run_bench(
         let frame_times: Vec<f64> = times.iter().map(|f| f.iter().map(|p| p.ms).sum()).collect();
         let ao_stats = stats(&ao_times);
         let ao_spread = crate::timing::Spread::of(&ao_times);
-        let error = compare(
-            &result.ao[0].1,
-            reference,
-            &result.linear_depth,
-            frame.width as usize,
-            frame.height as usize,
-        );
+        let (width, height) = (frame.width as usize, frame.height as usize);
+        let ao = &result.ao[0].1;
+        let error = compare(ao, reference, &result.linear_depth, width, height);
+        let mask = interior(&result.linear_depth, width, height);
+        let power_fit = fit_power(ao, reference, &mask);
         rows.push(BenchRow {
             config: config.clone(),
             ao_ms: ao_stats.ms,
@@ -264,6 +284,7 @@ pub fn run_bench(
             frame_ms: stats(&frame_times).ms,
             passes: summarize(&times),
             error,
+            power_fit,
         });
         progress(config);
     }
@@ -337,11 +358,13 @@ pub fn measure_skip(
     Ok(savings)
 }
 
-/// GPU ms of `method`'s own passes in one frame: its kernel and its blur.
+/// GPU ms of `method`'s own passes in one frame of that method alone: its kernel, blur,
+/// accumulation, upsample and controls, and the depth downsample that half resolution
+/// adds.
 pub fn method_ms(times: &[PassTime], method: Method) -> f64 {
     times
         .iter()
-        .filter(|p| p.pass.method() == Some(method))
+        .filter(|p| p.pass.method() == Some(method) || p.pass == PassId::Downsample)
         .map(|p| p.ms)
         .sum()
 }
@@ -352,9 +375,9 @@ mod tests {
 
     #[test]
     fn configurations_cover_presets_grid_and_limit_without_duplicates() {
-        let configs: Vec<BenchConfig> = configurations(NormalSource::Depth)
+        let configs: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
             .into_iter()
-            .filter(|c| c.normals == NormalSource::Depth)
+            .filter(|c| c.normals == NormalSource::Depth && c.resolution == Resolution::Full)
             .collect();
         for method in Method::SCREEN_SPACE {
             for blur in [true, false] {
@@ -393,7 +416,7 @@ mod tests {
 
     #[test]
     fn true_normals_get_a_row_per_preset_for_every_method_that_uses_normals() {
-        let given: Vec<BenchConfig> = configurations(NormalSource::Depth)
+        let given: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
             .into_iter()
             .filter(|c| c.normals == NormalSource::Given)
             .collect();
@@ -408,11 +431,33 @@ mod tests {
         }
         assert!(given.iter().all(|c| c.method != Method::Ssao));
         // Benched with given normals throughout, there is nothing to add.
-        let all_given = configurations(NormalSource::Given);
+        let all_given = configurations(NormalSource::Given, Resolution::Full);
         assert!(all_given.iter().all(|c| c.normals == NormalSource::Given));
-        assert_eq!(
-            all_given.len(),
-            configurations(NormalSource::Depth).len() - given.len()
-        );
+        let depth = configurations(NormalSource::Depth, Resolution::Full);
+        let half = depth
+            .iter()
+            .filter(|c| c.resolution == Resolution::Half)
+            .count();
+        assert_eq!(all_given.len(), depth.len() - given.len() - half);
+    }
+
+    #[test]
+    fn half_resolution_gets_a_row_per_method_and_preset() {
+        let half: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
+            .into_iter()
+            .filter(|c| c.resolution == Resolution::Half)
+            .collect();
+        assert_eq!(half.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert!(half
+            .iter()
+            .all(|c| c.blur && c.normals == NormalSource::Depth));
+        for preset in Preset::ALL {
+            assert!(half
+                .iter()
+                .any(|c| c.method == Method::Gtao && c.label == preset.name()));
+        }
+        // Benched at half resolution throughout, every row is.
+        let all_half = configurations(NormalSource::Depth, Resolution::Half);
+        assert!(all_half.iter().all(|c| c.resolution == Resolution::Half));
     }
 }

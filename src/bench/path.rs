@@ -126,11 +126,13 @@ pub struct PathRow {
 
 impl PathRow {
     /// The row's point on the path's Pareto plot: settled RMSE against the method's GPU
-    /// time, the accumulated rows as the bold lines.
-    pub fn pareto_point(&self) -> Option<MethodPoint> {
+    /// time, the accumulated rows as the bold lines; `half` if the bench ran at half
+    /// resolution.
+    pub fn pareto_point(&self, half: bool) -> Option<MethodPoint> {
         Some(MethodPoint {
             method: self.config.method,
             blur: self.config.temporal_frames > 0,
+            half,
             x: self.ao_ms.max(1e-3),
             y: self.settled_rmse?,
             label: Some(self.config.preset.name()),

@@ -5,8 +5,10 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
+use vkao::controls::Fade;
 use vkao::normals::NormalSource;
 use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
+use vkao::resolution::Resolution;
 use vkao::scene::Far;
 
 /// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
@@ -342,6 +344,53 @@ pub struct KernelArgs {
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub temporal: u32,
 
+    /// Artistic control: the output is k_A to the power P (0.0625 to 16; 1: off). Any value
+    /// but the default departs from the ray-traced reference (`vkao bench` reports the
+    /// power that would fit it best).
+    #[arg(
+        long,
+        value_name = "P",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub power: f64,
+
+    /// Artistic control: the output is 1 - S (1 - k_A), clamped to [0, 1] (0 to 8; 1: off;
+    /// 0 removes AO), after --power. Any value but the default departs from the reference.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub intensity: f64,
+
+    /// Artistic control: AO fades out to 1 between the linear view depths NEAR and FAR
+    /// (world units, 0 <= NEAR < FAR), after --power and --intensity. Off unless given;
+    /// departs from the reference.
+    #[arg(long, value_name = "NEAR,FAR", value_parser = parse_fade, allow_negative_numbers = true)]
+    pub fade: Option<Fade>,
+
+    /// Artistic control: the sharpness of the blur's depth term (0 to 64; 1: the default):
+    /// the depth deviation at which a neighbour stops counting is divided by K, so 0
+    /// ignores depth and larger values blur less across slopes and steps. Any value but
+    /// the default departs from the reference.
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub blur_sharpness: f64,
+
+    /// Where the AO kernels run: `full` resolution, or `half` the width and height (with
+    /// linear depth downsampled to the nearest geometry of each 2 x 2 block, and each
+    /// method's result upsampled to full resolution by a depth-aware filter that does not
+    /// cross depth steps, after the accumulation and the blur, which run at half size too).
+    /// Half resolution reconstructs normals from depth (not with `--normals geometric`).
+    #[arg(long, value_name = "full|half", default_value = "full", value_parser = parse_resolution)]
+    pub resolution: Resolution,
+
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]
     pub workgroup: u32,
@@ -449,18 +498,36 @@ pub fn join_signed_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsStr
     joined
 }
 
+/// One finite number of a comma-separated list.
+fn finite_number(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| format!("`{s}` is not a finite number"))
+}
+
 fn parse_vec3(text: &str) -> Result<DVec3, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let [x, y, z] = parts[..] else {
         return Err("expected three comma-separated numbers X,Y,Z".into());
     };
-    let number = |s: &str| {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{s}` is not a finite number"))
+    Ok(DVec3::new(
+        finite_number(x)?,
+        finite_number(y)?,
+        finite_number(z)?,
+    ))
+}
+
+/// `--fade NEAR,FAR`: two numbers (their order and range are checked with the settings).
+fn parse_fade(text: &str) -> Result<Fade, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [near, far] = parts[..] else {
+        return Err("expected two comma-separated distances NEAR,FAR".into());
     };
-    Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+    Ok(Fade {
+        near: finite_number(near)?,
+        far: finite_number(far)?,
+    })
 }
 
 /// `--thickness`: a fraction of the radius, or infinite.
@@ -471,6 +538,14 @@ fn parse_thickness(text: &str) -> Result<Thickness, String> {
     match parse_far(text)? {
         Far::Infinite => Ok(Thickness(None)),
         Far::Finite(t) => Ok(Thickness(Some(t))),
+    }
+}
+
+fn parse_resolution(text: &str) -> Result<Resolution, String> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "full" => Ok(Resolution::Full),
+        "half" => Ok(Resolution::Half),
+        _ => Err(format!("`{text}` is not `full` or `half`")),
     }
 }
 

@@ -15,6 +15,7 @@ use vkao::preset::Preset;
 use vkao::reference::render_reference;
 use vkao::report::plot::{self, MethodPoint};
 use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use vkao::resolution::Resolution;
 use vkao::settings::FrameSettings;
 use vkao::Method;
 
@@ -117,9 +118,10 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     let table = tables::path_markdown(&rows, &title) + &tables::accumulation_cost_markdown(&cost);
     set.add_bytes("bench.md", table.as_bytes())?;
     set.add_bytes("path.csv", tables::path_csv(&rows).as_bytes())?;
-    let per_frame = frame_points(&rows, Preset::Medium);
+    let half = base.resolution == Resolution::Half;
+    let per_frame = frame_points(&rows, Preset::Medium, half);
     set.add("errors.png", |p| plot::path_errors(p, &per_frame, &title))?;
-    let settled: Vec<MethodPoint> = rows.iter().filter_map(PathRow::pareto_point).collect();
+    let settled: Vec<MethodPoint> = rows.iter().filter_map(|r| r.pareto_point(half)).collect();
     set.add("pareto.png", |p| plot::path_pareto(p, &settled, &title))?;
     let last_reference = last_reference.expect("at least one frame");
     let report = PathBenchReport {
@@ -163,8 +165,8 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
 }
 
 /// Every frame's interior RMSE of the rows at `preset`, one line per method and
-/// accumulation setting.
-fn frame_points(rows: &[PathRow], preset: Preset) -> Vec<MethodPoint> {
+/// accumulation setting (`half`: at half resolution).
+fn frame_points(rows: &[PathRow], preset: Preset, half: bool) -> Vec<MethodPoint> {
     rows.iter()
         .filter(|r| r.config.preset == preset)
         .flat_map(|r| {
@@ -172,6 +174,7 @@ fn frame_points(rows: &[PathRow], preset: Preset) -> Vec<MethodPoint> {
                 Some(MethodPoint {
                     method: r.config.method,
                     blur: r.config.temporal_frames > 0,
+                    half,
                     x: f64::from(f.index),
                     y: f.rmse?,
                     label: None,

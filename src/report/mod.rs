@@ -8,4 +8,5 @@ pub mod disocclusion;
 pub mod font;
 pub mod metrics;
 pub mod plot;
+pub mod power_fit;
 pub mod run;
