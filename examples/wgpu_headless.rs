@@ -395,6 +395,7 @@ pub fn run(
         output: OutputWrite::Store,
         normals: None,
         motion_vectors: None,
+        bent_normals: None,
     };
     // SAFETY: the images are wgpu's, alive until after the EngineAo is dropped.
     let ao = unsafe { EngineAo::new(&ctx, config, depth_image, &[ao_image])? };

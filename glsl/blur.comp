@@ -1,7 +1,7 @@
 #version 460
 #include "ao_format.glsl"
 #include "controls.glsl"
-// One direction of the separable depth-aware (bilateral) blur.
+// One direction of the separable depth-aware (bilateral) blur, of AO (or of bent normals).
 //
 // A workgroup of 64 threads covers 64 pixels of one row (or column). Weights are a Gaussian
 // in pixel distance times a depth term: the neighbour's depth is compared with the centre's
@@ -30,9 +30,22 @@ const uint MAX_RADIUS = MAX_BLUR_RADIUS;
 const float DEPTH_TOLERANCE = 0.02;
 const float RADIUS_TOLERANCE = 0.1;
 
+#ifdef VKAO_BLUR_VECTORS
+// Built with VKAO_BLUR_VECTORS it blurs vectors (the kernels' bent normals, RGBA16F: xyz,
+// w unused) with the same weights: the vertical pass makes the mean unit length again, and
+// background stays zero.
+#define BLUR_FORMAT rgba16f
+#define BlurValue vec4
+#define BACKGROUND vec4(0.0)
+#else
+#define BLUR_FORMAT AO_IMAGE_FORMAT
+#define BlurValue float
+#define BACKGROUND 1.0
+#endif
+
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
-layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
-layout(set = 0, binding = 2, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
+layout(set = 0, binding = 1, BLUR_FORMAT) uniform readonly image2D ao_in;
+layout(set = 0, binding = 2, BLUR_FORMAT) uniform writeonly image2D ao_out;
 
 layout(push_constant) uniform BlurConstants {
     uvec2 extent;
@@ -49,7 +62,16 @@ layout(push_constant) uniform BlurConstants {
     float fade_far;
 } pc;
 
-shared float span_ao[GROUP + 2u * MAX_RADIUS];
+shared BlurValue span_ao[GROUP + 2u * MAX_RADIUS];
+
+// The value at a pixel inside the image.
+BlurValue load_value(ivec2 pixel) {
+#ifdef VKAO_BLUR_VECTORS
+    return imageLoad(ao_in, pixel);
+#else
+    return imageLoad(ao_in, pixel).r;
+#endif
+}
 shared float span_depth[GROUP + 2u * MAX_RADIUS];
 
 ivec2 pixel_at(int along, int across) {
@@ -72,7 +94,7 @@ void load_span(int across, int length) {
         bool inside = along >= 0 && along < length;
         ivec2 pixel = pixel_at(along, across);
         span_depth[i] = inside ? imageLoad(linear_depth, pixel).r : 0.0;
-        span_ao[i] = inside ? imageLoad(ao_in, pixel).r : 1.0;
+        span_ao[i] = inside ? load_value(pixel) : BACKGROUND;
     }
     barrier();
 }
@@ -86,13 +108,31 @@ float depth_at(int along, int across, int length) {
     return inside ? imageLoad(linear_depth, pixel_at(along, across)).r : 0.0;
 }
 
-// The unblurred AO at a pixel of the span; outside the image any value (its weight is 0).
-float ao_at(int along, int across, int length) {
+// The unblurred value at a pixel of the span; outside the image any value (its weight is
+// 0).
+BlurValue ao_at(int along, int across, int length) {
     if (SHARED_SPAN) {
         return span_ao[along - span_start()];
     }
-    return imageLoad(ao_in, pixel_at(clamp(along, 0, length - 1), across)).r;
+    return load_value(pixel_at(clamp(along, 0, length - 1), across));
 }
+
+// What the pass stores of the weighted mean `mean` at a pixel of linear depth `depth`.
+#ifdef VKAO_BLUR_VECTORS
+vec4 finish(vec4 mean, float depth) {
+    float len = length(mean.xyz);
+    return pc.vertical != 0u && len > 0.0 ? vec4(mean.xyz / len, 0.0) : mean;
+}
+#else
+vec4 finish(float mean, float depth) {
+    float result = clamp(mean, 0.0, 1.0);
+    if (CONTROLS) {
+        vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
+        result = apply_controls(result, depth, controls);
+    }
+    return ao_texel(result);
+}
+#endif
 
 void main() {
     int length = int(pc.vertical != 0u ? pc.extent.y : pc.extent.x);
@@ -103,7 +143,11 @@ void main() {
         return;
     }
     float depth = depth_at(along, across, length);
-    float result = 1.0;
+#ifdef VKAO_BLUR_VECTORS
+    vec4 result = vec4(0.0);
+#else
+    vec4 result = ao_texel(1.0);
+#endif
     if (depth > 0.0) {
         // The centre's slope along the axis: the smaller step, so it comes from its own
         // surface.
@@ -122,7 +166,7 @@ void main() {
         float step_ratio = exp(-1.0 / (sigma * sigma));
         float ratio = exp((2.0 * float(pc.radius) - 1.0) / (2.0 * sigma * sigma));
         float gaussian = exp(-float(pc.radius * pc.radius) / (2.0 * sigma * sigma));
-        float sum = 0.0;
+        BlurValue sum = BlurValue(0.0);
         float weights = 0.0;
         // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
         for (int offset = -int(pc.radius); offset <= int(pc.radius); ++offset) {
@@ -135,11 +179,7 @@ void main() {
             ratio *= step_ratio;
         }
         // The centre weighs 1 (to the recurrence's rounding), so weights > 0.
-        result = clamp(sum / weights, 0.0, 1.0);
-        if (CONTROLS) {
-            vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
-            result = apply_controls(result, depth, controls);
-        }
+        result = finish(sum / weights, depth);
     }
-    imageStore(ao_out, pixel_at(along, across), ao_texel(result));
+    imageStore(ao_out, pixel_at(along, across), result);
 }

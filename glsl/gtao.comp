@@ -25,6 +25,7 @@
 #include "normal_input.glsl"
 #include "horizon.glsl"
 #include "depth_error.glsl"
+#include "bent_normals.glsl"
 
 const float HALF_PI = 1.5707963267949;
 
@@ -34,6 +35,20 @@ const float HALF_PI = 1.5707963267949;
 float arc_integral(float t, float n, float cos_n, float sin_n) {
     float a = 0.25 * (-cos(2.0 * t - n) + cos_n + 2.0 * t * sin_n);
     return t < 0.0 ? -a : a;
+}
+
+// The signed integrals from 0 to t of |sin u| cos(u - n) times cos u and times sin u: the
+// components, along the view vector and along the slice's direction across it, of the
+// cosine-weighted directions of the arc (for the bent normal; same sign rule as
+// arc_integral).
+vec2 arc_moments(float t, float cos_n, float sin_n) {
+    float c = cos(t);
+    float s = sin(t);
+    float c3 = c * c * c;
+    float s3 = s * s * s;
+    vec2 m = vec2(cos_n * (1.0 - c3) + sin_n * s3,
+                  cos_n * s3 + sin_n * (2.0 - 3.0 * c + c3)) / 3.0;
+    return t < 0.0 ? -m : m;
 }
 
 // Sectors are uniform in the squared cosine of the angle from the projected normal, c^2, on
@@ -139,7 +154,15 @@ uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
     return mask;
 }
 
-float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
+// k_A of the pixel, and in `bent` the cosine-weighted mean of the directions of the arcs
+// its slices left open. The slices estimate the integral of the cosine-weighted directions
+// over the hemisphere (each slice's arc weighted by |sin t|, the slices spread over half a
+// turn, pi / D apart); of the open ones it takes the whole hemisphere's, exactly
+// (2 pi / 3) n, less the slices' estimate of the occluded ones. A slice's arc lies in its
+// own plane, so from one slice the open directions alone would give a vector in that plane,
+// tens of degrees off; the occluded part is what the samples measure, and an open surface
+// gets its normal exactly.
+float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     vec3 normal = shading_normal(pixel, position);
@@ -149,6 +172,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
     SampleLimits limits = sample_limits(depth, radius_px);
     float visible = 0.0;
     float unoccluded = 0.0;
+    vec3 occluded_directions = vec3(0.0);
     // Slices cover half a turn (each has two sides), from the pixel's rotation in steps of
     // pi / D: the slice direction turns by a fixed rotation each slice, with no per-slice
     // trigonometry.
@@ -182,20 +206,29 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px) {
         // The occluded sectors come in a few runs: integrate each run once, at its two ends,
         // and subtract, so that an open slice is exactly its whole (and costs no run).
         float occluded = 0.0;
+        // The same for the arc's directions (the bent normal).
+        vec2 occluded_moments = vec2(0.0);
         uint rest = mask;
         while (rest != 0u) {
             int first = findLSB(rest);
             int run_length = findLSB(~(rest >> uint(first)));
             run_length = run_length < 0 ? 32 - first : run_length;
+            float first_angle = boundary_angle(float(first), n);
             float last_angle = boundary_angle(float(first + run_length), n);
             occluded += arc_integral(last_angle, n, cos_n, sin_n)
-                      - arc_integral(boundary_angle(float(first), n), n, cos_n, sin_n);
+                      - arc_integral(first_angle, n, cos_n, sin_n);
+            occluded_moments += arc_moments(last_angle, cos_n, sin_n)
+                              - arc_moments(first_angle, cos_n, sin_n);
             uint run = run_length >= 32 ? 0xFFFFFFFFu : ((1u << uint(run_length)) - 1u);
             rest &= ~(run << uint(first));
         }
         visible += weight * (whole - occluded);
         unoccluded += weight * whole;
+        occluded_directions += weight * (occluded_moments.x * view_dir
+                                       + occluded_moments.y * safe_normalize(ortho));
     }
+    vec3 open = (2.0 * PI / 3.0) * normal - (PI / float(slices)) * occluded_directions;
+    bent = bent_from_sum(open, normal);
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }
 
@@ -204,7 +237,17 @@ float kernel_radius_px(float shaded) {
 }
 
 float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {
-    return gtao_visibility(pixel, shaded, radius_px);
+    vec3 unused;
+    return gtao_visibility(pixel, shaded, radius_px, unused);
+}
+
+float kernel_visibility_bent(ivec2 pixel, float shaded, float radius_px, out vec3 bent) {
+    return gtao_visibility(pixel, shaded, radius_px, bent);
+}
+
+vec3 kernel_normal(ivec2 pixel, float shaded) {
+    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.proj_scale);
+    return shading_normal(pixel, position);
 }
 
 #include "ao_main.glsl"

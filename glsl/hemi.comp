@@ -10,17 +10,27 @@
 #include "normal_input.glsl"
 #include "occlusion_test.glsl"
 #include "depth_error.glsl"
+#include "bent_normals.glsl"
 
-float hemisphere_visibility(ivec2 pixel, float depth) {
+// The normal that orients the hemisphere: the given one, or reconstructed from depth.
+vec3 hemisphere_normal(ivec2 pixel, float depth, vec3 position, SurfaceSlope surface) {
+#ifdef VKAO_NORMALS
+    return shading_normal(pixel, position);
+#else
+    return reconstruct_normal(pixel, depth, surface, position, vec2(pc.extent), pc.proj_scale);
+#endif
+}
+
+// k_A of the pixel, and in `bent` the mean of its open directions (cosine-distributed, so
+// their plain mean is the cosine-weighted one): of N samples, the open ones sum to the sum
+// of all less the occluded; the sum of all is taken at its expectation, N (2/3) n, so that
+// an open surface gets its normal exactly and only the occluded samples add noise.
+float hemisphere_visibility(ivec2 pixel, float depth, out vec3 bent) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     // The slope makes the depth test's bias; the normal orients the hemisphere.
     SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
-#ifdef VKAO_NORMALS
-    vec3 normal = shading_normal(pixel, position);
-#else
-    vec3 normal = reconstruct_normal(pixel, depth, surface, position, extent, pc.proj_scale);
-#endif
+    vec3 normal = hemisphere_normal(pixel, depth, position, surface);
     // A tangent frame around the normal (any helper axis not parallel to it).
     vec3 helper = abs(normal.z) < 0.9 ? vec3(0.0, 0.0, 1.0) : vec3(1.0, 0.0, 0.0);
     vec3 tangent = normalize(cross(helper, normal));
@@ -32,6 +42,7 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
     float jitter_noise = pc.jitter_noise;
     SampleTest test = sample_test();
     uint occluded = 0u;
+    vec3 occluded_directions = vec3(0.0);
     for (uint i = 0u; i < samples; ++i) {
         // Hammersley points mapped to the cosine-weighted hemisphere.
         float u = (float(i) + 0.5) / float(samples);
@@ -41,9 +52,13 @@ float hemisphere_visibility(ivec2 pixel, float depth) {
                        + normal * sqrt(max(0.0, 1.0 - u));
         float distance =
             radius * mix(0.25, 1.0, shifted(radical_inverse3(i + 1u), jitter_noise));
-        occluded += uint(sample_occluded(position + direction * distance, depth, surface.slope,
-                                         tolerance, test));
+        bool hit = sample_occluded(position + direction * distance, depth, surface.slope,
+                                   tolerance, test);
+        occluded += uint(hit);
+        occluded_directions += hit ? direction : vec3(0.0);
     }
+    vec3 open = (2.0 / 3.0) * float(samples) * normal - occluded_directions;
+    bent = bent_from_sum(open, normal);
     return clamp(1.0 - float(occluded) / float(samples), 0.0, 1.0);
 }
 
@@ -52,7 +67,18 @@ float kernel_radius_px(float shaded) {
 }
 
 float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {
-    return hemisphere_visibility(pixel, shaded);
+    vec3 unused;
+    return hemisphere_visibility(pixel, shaded, unused);
+}
+
+float kernel_visibility_bent(ivec2 pixel, float shaded, float radius_px, out vec3 bent) {
+    return hemisphere_visibility(pixel, shaded, bent);
+}
+
+vec3 kernel_normal(ivec2 pixel, float shaded) {
+    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.proj_scale);
+    SurfaceSlope surface = depth_slope(pixel, shaded, pc.extent);
+    return hemisphere_normal(pixel, shaded, position, surface);
 }
 
 #include "ao_main.glsl"

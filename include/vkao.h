@@ -140,6 +140,10 @@ typedef struct VkaoSettings {
     float intensity;
     float fade_near, fade_far;
     float blur_sharpness;
+    /* Non-zero: hemi, hbao and gtao also compute each pixel's bent normal (the
+     * cosine-weighted mean open direction), which goes to VkaoAoDesc::bent_normals. Full
+     * resolution only. */
+    uint32_t bent_normals;
 } VkaoSettings;
 
 /* Fills `*out` with the defaults and one method, gtao. */
@@ -197,6 +201,12 @@ typedef struct VkaoAoDesc {
     /* Optional (NULL): motion vectors the size of the depth (SAMPLED usage; float or SNORM
      * RG): temporal accumulation reprojects through them instead of the camera's motion. */
     const VkaoImage *motion_vectors;
+    /* Optional (NULL), required for settings.bent_normals: receives the bent normals of the
+     * first method that has them (hemi, hbao or gtao), a unit vector in vkao's view space
+     * (x right, y up, z towards the viewer) in xyz, w 0, zero on background.
+     * R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT, the view's size, TRANSFER_DST usage; its
+     * states on entry and exit are the outputs' (output_state, output_final). */
+    const VkaoImage *bent_normals;
 } VkaoAoDesc;
 
 /* Creates the passes and images for `desc`, binding the host's views (checked: formats,

@@ -31,7 +31,9 @@ use crate::method::Method;
 use crate::noise::FrameNoise;
 use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
-use crate::passes::ao_kernel::{AoKernel, KernelCode, KernelImages, KernelViews};
+use crate::passes::ao_kernel::{
+    AoKernel, KernelCode, KernelImages, KernelViews, BENT_NORMAL_FORMAT,
+};
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use crate::passes::controls::{ControlConstants, ControlValues, ControlsPass};
 use crate::passes::downsample::DownsamplePass;
@@ -129,6 +131,10 @@ pub struct ChainResult<'a> {
     /// The image holding k_A ([`AO_FORMAT`]; valid until the next method's kernel;
     /// TRANSFER_SRC and STORAGE usage).
     pub image: &'a Image,
+    /// Its bent normals, when the settings ask for them and the method has them: their id
+    /// in this frame and their image ([`BENT_NORMAL_FORMAT`], valid until the next method's
+    /// kernel; TRANSFER_SRC and STORAGE usage).
+    pub bent_normals: Option<(ResourceId, &'a Image)>,
 }
 
 /// Stored depth to linear depth: the pass and the image it writes.
@@ -152,12 +158,14 @@ struct KernelKey {
     method: Method,
     tile: DepthTile,
     normals: Option<NormalEncoding>,
+    bent_normals: bool,
     orthographic: bool,
     resolution: Resolution,
 }
 
-/// What a kernel slot needs from settings: which normals it is asked to read.
-type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>;
+/// What a kernel slot needs from settings: which normals it is asked to read, and whether
+/// it is asked to write bent normals.
+type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>, bool) -> Result<KernelCode>;
 
 /// The blur pipelines of one `shared_span` value at one resolution, with or without the
 /// artistic controls in the vertical pass, kept as [`CachedKernel`]s are.
@@ -240,9 +248,38 @@ struct AoStage {
     /// Created with the first half-resolution settings.
     half: Option<HalfStage>,
     raw: Image,
+    /// Created with the first settings that ask for bent normals.
+    bent: Option<BentStage>,
     linear_view: vk::ImageView,
     normals: Option<NormalImage>,
     motion_vectors: Option<vk::ImageView>,
+}
+
+/// What bent normals add (at full resolution only): the image the kernels write them into,
+/// and for blurred settings the blur of vectors and its temporary.
+struct BentStage {
+    // The blurs hold descriptors pointing at the images: declared first, dropped first.
+    /// By `shared_span`.
+    blurs: Vec<(bool, BilateralBlur)>,
+    /// The bent normals of the method just recorded ([`BENT_NORMAL_FORMAT`]).
+    image: Image,
+    temporary: Option<Image>,
+}
+
+/// A [`BENT_NORMAL_FORMAT`] image the compute passes write (plus `usage`).
+fn bent_normal_image(
+    ctx: &Arc<Context>,
+    name: &str,
+    extent: vk::Extent2D,
+    usage: vk::ImageUsageFlags,
+) -> Result<Image> {
+    let desc = ImageDesc {
+        extent,
+        format: BENT_NORMAL_FORMAT,
+        usage: vk::ImageUsageFlags::STORAGE | usage,
+        aspect: vk::ImageAspectFlags::COLOR,
+    };
+    Image::new(ctx, name, desc)
 }
 
 /// The passes and intermediates of AO for one depth image.
@@ -306,6 +343,7 @@ impl AoStage {
             half: None,
             blur_temporary: None,
             raw,
+            bent: None,
             linear_view,
             normals,
             motion_vectors,
@@ -326,6 +364,7 @@ impl AoStage {
             method,
             tile: settings.tile,
             normals: self.normals_for(settings),
+            bent_normals: settings.bent_normals && method.has_bent_normals(),
             orthographic,
             resolution: settings.resolution,
         }
@@ -395,13 +434,29 @@ impl AoStage {
         let level = self.level(resolution, extent)?;
         for &method in &settings.methods {
             let key = self.key(method, settings, orthographic);
+            if key.bent_normals && self.bent.is_none() {
+                // The owner copies each result out of it.
+                let usage = vk::ImageUsageFlags::TRANSFER_SRC;
+                self.bent = Some(BentStage {
+                    blurs: Vec::new(),
+                    image: bent_normal_image(ctx, "bent normals", extent, usage)?,
+                    temporary: None,
+                });
+            }
             if self.kernel(key).is_none() {
                 let views = KernelViews {
                     linear_depth: level.depth,
                     output: level.raw,
                     normals: self.normals.map(|n| n.view),
+                    bent_normals: self.bent.as_ref().map(|b| b.image.view),
                 };
-                let code = code(method, key.normals)?;
+                let code = code(method, key.normals, key.bent_normals)?;
+                if code.bent_normals != key.bent_normals {
+                    return Err(Error::invalid(
+                        "bent_normals",
+                        "the measurement kernels write no bent normals: run them without",
+                    ));
+                }
                 let kernel =
                     AoKernel::with_code(ctx, method, &code, key.tile, views, orthographic)?;
                 self.kernels.push(CachedKernel { key, kernel });
@@ -441,6 +496,30 @@ impl AoStage {
         }
         if settings.blur_radius == 0 {
             return Ok(());
+        }
+        if let (true, Some(bent)) = (settings.bent_normals, &mut self.bent) {
+            let temporary = match &mut bent.temporary {
+                Some(image) => image.view,
+                empty => {
+                    let usage = vk::ImageUsageFlags::empty();
+                    let image =
+                        bent_normal_image(ctx, "bent normal blur temporary", extent, usage)?;
+                    empty.insert(image).view
+                }
+            };
+            let shared_span = settings.tile.enabled;
+            if !bent.blurs.iter().any(|(s, _)| *s == shared_span) {
+                let view = bent.image.view;
+                let blur = BilateralBlur::for_bent_normals(
+                    ctx,
+                    shared_span,
+                    self.linear_view,
+                    view,
+                    temporary,
+                    view,
+                )?;
+                bent.blurs.push((shared_span, blur));
+            }
         }
         let temporary = match (resolution, &mut self.half) {
             (Resolution::Half, Some(half)) => &mut half.blur_temporary,
@@ -538,6 +617,14 @@ fn validate(
                 "half",
             ));
         }
+        // Bent normals are not upsampled.
+        if settings.bent_normals {
+            return Err(Error::setting(
+                "resolution",
+                "`full` with bent normals",
+                "half",
+            ));
+        }
     }
     if settings.normals == NormalSource::Given && !has_normals {
         return Err(Error::setting(
@@ -561,14 +648,14 @@ fn validate(
 impl AoChain {
     /// Creates the passes and images `desc` needs, after checking the settings.
     pub fn new(ctx: &Arc<Context>, desc: ChainDesc) -> Result<AoChain> {
-        Self::with_code(ctx, desc, KernelCode::with_normals)
+        Self::with_code(ctx, desc, KernelCode::for_method)
     }
 
     /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot.
     pub(crate) fn with_code(
         ctx: &Arc<Context>,
         desc: ChainDesc,
-        code: impl Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>,
+        code: impl Fn(Method, Option<NormalEncoding>, bool) -> Result<KernelCode>,
     ) -> Result<AoChain> {
         let settings = desc.settings;
         validate(
@@ -649,7 +736,7 @@ impl AoChain {
     pub fn set_projection(&mut self, orthographic: bool) -> Result<()> {
         if orthographic != self.orthographic {
             let settings = self.settings.clone();
-            self.prepare(&settings, orthographic, &KernelCode::with_normals)?;
+            self.prepare(&settings, orthographic, &KernelCode::for_method)?;
             self.orthographic = orthographic;
             self.history_valid = false;
         }
@@ -664,7 +751,7 @@ impl AoChain {
     pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
         let inputs = (self.normals.is_some(), self.motion_vectors.is_some());
         validate(&self.ctx, settings, inputs)?;
-        self.prepare(settings, self.orthographic, &KernelCode::with_normals)?;
+        self.prepare(settings, self.orthographic, &KernelCode::for_method)?;
         self.settings = settings.clone();
         self.history_valid = false;
         Ok(())
@@ -707,6 +794,10 @@ impl AoChain {
             if blurred {
                 passes.push(PassId::BlurHorizontal(method));
                 passes.push(PassId::BlurVertical(method));
+                if self.settings.bent_normals && method.has_bent_normals() {
+                    passes.push(PassId::BentBlurHorizontal(method));
+                    passes.push(PassId::BentBlurVertical(method));
+                }
             }
             if half {
                 passes.push(PassId::Upsample(method));
@@ -839,14 +930,48 @@ impl AoChain {
             }
             (_, None) => return Err(missing()),
         };
-        let images = KernelImages {
-            linear_depth: level_depth,
-            output: level_raw,
-            normals: inputs.normals,
+        let bent_normals = ao.bent.as_ref().map(|bent| {
+            (
+                bent.image
+                    .track(rec.tracker, "bent normals", Access::Nothing),
+                &bent.image,
+            )
+        });
+        // The bent normals' blur, when the AO is blurred: its passes and images.
+        let bent_blur = match (ao.bent.as_ref(), bent_normals, &blur) {
+            (Some(bent), Some((id, _)), Some(_)) => {
+                let shared_span = settings.tile.enabled;
+                let passes = bent
+                    .blurs
+                    .iter()
+                    .find(|(s, _)| *s == shared_span)
+                    .map(|(_, passes)| passes)
+                    .ok_or_else(missing)?;
+                let temporary = bent.temporary.as_ref().ok_or_else(missing)?;
+                let ids = BlurResources {
+                    linear_depth: linear,
+                    input: id,
+                    temporary: temporary.track(
+                        rec.tracker,
+                        "bent normal blur temporary",
+                        Access::Nothing,
+                    ),
+                    output: id,
+                };
+                Some((passes, ids))
+            }
+            _ => None,
         };
         for &method in &settings.methods {
             let key = ao.key(method, settings, self.orthographic);
             let kernel = ao.kernel(key).ok_or_else(missing)?;
+            let bent_normals = bent_normals.filter(|_| key.bent_normals);
+            let images = KernelImages {
+                linear_depth: level_depth,
+                output: level_raw,
+                normals: inputs.normals,
+                bent_normals: bent_normals.map(|(id, _)| id),
+            };
             let mut constants = settings.constants_for(
                 method,
                 level_extent,
@@ -915,6 +1040,22 @@ impl AoChain {
                         })?;
                     }
                 }
+                // The bent normals, with the same weights (bent normals are full resolution
+                // only: the level is the full one).
+                if let (true, Some((passes, ids))) = (key.bent_normals, &bent_blur) {
+                    for (axis, pass) in [
+                        (BlurAxis::Horizontal, PassId::BentBlurHorizontal(method)),
+                        (BlurAxis::Vertical, PassId::BentBlurVertical(method)),
+                    ] {
+                        let uses = BilateralBlur::uses(axis, ids);
+                        // SAFETY: as above.
+                        unsafe {
+                            rec.pass(pass, &uses, |cmd, tracker| {
+                                passes.record(cmd, tracker, (axis, ids), extent, &params)
+                            })?;
+                        }
+                    }
+                }
             }
             if let Some((half, half_depth, half_raw)) = half {
                 let upsample = match controls_at {
@@ -960,6 +1101,7 @@ impl AoChain {
                 method,
                 id: raw,
                 image: &ao.raw,
+                bent_normals,
             };
             each_result(rec, result)?;
         }

@@ -139,6 +139,14 @@ pub struct EngineConfig {
     /// reprojects through them (object motion included) instead of the camera's motion.
     /// `None`: through `FrameInput::previous_from_current`.
     pub motion_vectors: Option<HostImage>,
+    /// The host's bent-normal image, which receives the bent normals of the first method
+    /// that has them (hemi, hbao or gtao) while `settings.bent_normals` is on: each pixel's
+    /// cosine-weighted mean open direction, a unit vector in vkao's view space (x right, y
+    /// up, z towards the viewer) in xyz, w 0, and zero on background; blurred with the AO.
+    /// R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT, the outputs' size, TRANSFER_DST usage
+    /// (vkao blits into it); its states on entry and exit are the outputs'
+    /// (`FrameInput::output_state`, `output_final`). Required for `settings.bent_normals`.
+    pub bent_normals: Option<HostImage>,
 }
 
 /// The motion vectors' state and scale in one frame.
@@ -227,6 +235,8 @@ struct Output {
 pub struct EngineAo {
     // Output passes hold descriptors of the chain's image: declared first, dropped first.
     outputs: Vec<Output>,
+    /// The host's bent-normal image, if it gave one.
+    bent_normals: Option<HostImage>,
     chain: AoChain,
     ctx: Arc<Context>,
     depth: HostImage,
@@ -368,6 +378,33 @@ fn check_output(
     Ok(combine)
 }
 
+/// Checks the host's bent-normal image: the view's size, a float RGBA format, TRANSFER_DST.
+fn check_bent_normal_output(image: &HostImage, view: vk::Rect2D) -> Result<()> {
+    if image.extent != view.extent {
+        return invalid("the bent-normal image is not the outputs' size".into());
+    }
+    let formats = [
+        vk::Format::R16G16B16A16_SFLOAT,
+        vk::Format::R32G32B32A32_SFLOAT,
+    ];
+    if !formats.contains(&image.format) {
+        return invalid(format!(
+            "unsupported bent-normal format {:?} (R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT)",
+            image.format
+        ));
+    }
+    let why = "vkao blits into it";
+    require_usage("bent-normal", image, vk::ImageUsageFlags::TRANSFER_DST, why)
+}
+
+/// Bent normals need an image to go to.
+fn check_bent_normals_asked(settings: &AoSettings, has_image: bool) -> Result<()> {
+    if settings.bent_normals && !has_image {
+        return invalid("settings.bent_normals with no EngineConfig::bent_normals image".into());
+    }
+    Ok(())
+}
+
 /// Checks the host's normal image: the depth's size, a format of its encoding, SAMPLED.
 fn check_normals(normals: &NormalsInput, extent: vk::Extent2D) -> Result<NormalImage> {
     let image = &normals.image;
@@ -427,6 +464,10 @@ impl EngineAo {
             let why = "the accumulation samples them";
             require_usage("motion vector", vectors, vk::ImageUsageFlags::SAMPLED, why)?;
         }
+        if let Some(bent) = &config.bent_normals {
+            check_bent_normal_output(bent, view)?;
+        }
+        check_bent_normals_asked(settings, config.bent_normals.is_some())?;
         // Everything is checked before anything is created.
         let combines = outputs
             .iter()
@@ -458,6 +499,7 @@ impl EngineAo {
             .collect::<Result<Vec<_>>>()?;
         Ok(EngineAo {
             outputs,
+            bent_normals: config.bent_normals,
             ctx: ctx.clone(),
             depth,
             normals: config.normals.map(|n| n.image),
@@ -471,11 +513,12 @@ impl EngineAo {
         })
     }
 
-    /// Timer scopes enough for any settings with `methods` methods: the linearisation and
-    /// the downsample, and per method a kernel, the accumulation, two blur passes, the
-    /// upsample, the controls and the output.
+    /// Timer scopes enough for any settings with `methods` methods: the linearisation, the
+    /// downsample and the bent normals' output, and per method a kernel, the accumulation,
+    /// two blur passes, two of the bent normals' blur, the upsample, the controls and the
+    /// output.
     fn most_passes(methods: usize) -> u32 {
-        2 + 7 * methods as u32
+        3 + 9 * methods as u32
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,
@@ -486,6 +529,7 @@ impl EngineAo {
     /// costs nothing after that. Frames already recorded keep their own settings (they were
     /// recorded as push constants), so this may be called with frames in flight.
     pub fn set_settings(&mut self, settings: AoSettings) -> Result<()> {
+        check_bent_normals_asked(&settings, self.bent_normals.is_some())?;
         if settings.methods.len() != self.outputs.len() {
             return invalid(format!(
                 "{} methods for {} output images (one each; a new count needs a new EngineAo)",
@@ -510,15 +554,28 @@ impl EngineAo {
     pub fn passes(&self) -> Vec<PassId> {
         // The output follows each method's last pass: the one before the next kernel.
         let chain = self.chain.passes();
+        let bent_method = self.bent_normal_method();
         let mut passes = Vec::new();
         for (i, &pass) in chain.iter().enumerate() {
             passes.push(pass);
             let next = chain.get(i + 1);
             if pass.method().is_some() && next.is_none_or(|p| matches!(p, PassId::Kernel(_))) {
                 passes.push(PassId::Output);
+                if pass.method() == bent_method {
+                    passes.push(PassId::BentNormalOutput);
+                }
             }
         }
         passes
+    }
+
+    /// The method whose bent normals go to the host's bent-normal image, if any.
+    fn bent_normal_method(&self) -> Option<Method> {
+        let settings = self.chain.settings();
+        let methods = settings.methods.iter().copied();
+        methods
+            .filter(|_| settings.bent_normals)
+            .find(|m| m.has_bent_normals())
     }
 
     /// Records the frame's AO into `cmd` (see the module docs for the states on entry and
@@ -573,6 +630,12 @@ impl EngineAo {
             (None, _) => None,
         };
         let host_output = input.output_state.access();
+        let bent_target = self.bent_normals.map(|image| {
+            let colour = vk::ImageAspectFlags::COLOR;
+            let id = tracker.track_image("host bent normals", image.image, colour, host_output);
+            (image, id)
+        });
+        let bent_method = self.bent_normal_method();
         let outputs: Vec<_> = self
             .outputs
             .iter()
@@ -616,7 +679,8 @@ impl EngineAo {
             let &(output, target) = next_output
                 .next()
                 .ok_or_else(|| Error::Invariant("more results than outputs".into()))?;
-            match &output.pass {
+            let bent = result.bent_normals.zip(bent_target);
+            let written = match &output.pass {
                 Some(pass) => {
                     let uses = pass.uses((result.id, target));
                     // SAFETY: the output is the host's live image (the function's contract)
@@ -651,6 +715,32 @@ impl EngineAo {
                         })
                     }
                 }
+            };
+            written?;
+            match bent {
+                Some(((id, image), (host, host_id))) if Some(result.method) == bent_method => {
+                    let uses = [
+                        Use::keep(id, Access::TransferRead),
+                        Use::overwrite(host_id, Access::TransferWrite),
+                    ];
+                    let regions = [blit_region(view)];
+                    let info = vk::BlitImageInfo2::default()
+                        .src_image(image.raw)
+                        .src_image_layout(Access::TransferRead.info().layout)
+                        .dst_image(host.image)
+                        .dst_image_layout(Access::TransferWrite.info().layout)
+                        .regions(&regions)
+                        .filter(vk::Filter::NEAREST);
+                    // SAFETY: as above: the host's live image and the chain's.
+                    unsafe {
+                        rec.pass(PassId::BentNormalOutput, &uses, |cmd, tracker| {
+                            check(tracker, &uses)?;
+                            device.cmd_blit_image2(cmd, &info);
+                            Ok(())
+                        })
+                    }
+                }
+                _ => Ok(()),
             }
         };
         let inputs = ChainInputs {
@@ -663,7 +753,9 @@ impl EngineAo {
         // Hand the host images back: the outputs as asked, depth and normals as they came.
         let mut hand_back: Vec<Use> = outputs
             .iter()
-            .map(|&(_, id)| Use::keep(id, input.output_final.access()))
+            .map(|&(_, id)| id)
+            .chain(bent_target.map(|(_, id)| id))
+            .map(|id| Use::keep(id, input.output_final.access()))
             .collect();
         hand_back.push(Use::keep(depth, host_depth));
         for (id, host) in normals

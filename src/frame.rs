@@ -50,6 +50,9 @@ pub struct FrameResult {
     /// The prepass's geometric normals (view space, unit length; zero where no geometry is
     /// seen) when the settings ask for given normals.
     pub normals: Option<Vec<[f32; 3]>>,
+    /// The bent normals (view space, unit length; zero where no geometry is seen) of each
+    /// method that has them, in order, when the settings ask for them.
+    pub bent_normals: Vec<(Method, Vec<[f32; 3]>)>,
 }
 
 /// Which depth image the chain's linearisation reads.
@@ -82,6 +85,8 @@ pub struct Frame {
     previous: Option<(Camera, [f32; 2])>,
     depth_readback: Buffer,
     ao_readbacks: Vec<Buffer>,
+    /// For each method, its bent normals' readback when it writes them.
+    bent_readbacks: Vec<Option<Buffer>>,
     timer: Timer,
     submitter: Submitter,
 }
@@ -111,7 +116,7 @@ impl Frame {
         settings: FrameSettings,
         ao_settings: AoSettings,
     ) -> Result<Frame> {
-        Self::with_code(ctx, mesh, settings, ao_settings, KernelCode::with_normals)
+        Self::with_code(ctx, mesh, settings, ao_settings, KernelCode::for_method)
     }
 
     /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot (the
@@ -121,7 +126,7 @@ impl Frame {
         mesh: &Mesh,
         settings: FrameSettings,
         ao_settings: AoSettings,
-        code: impl Fn(Method, Option<NormalEncoding>) -> Result<KernelCode>,
+        code: impl Fn(Method, Option<NormalEncoding>, bool) -> Result<KernelCode>,
     ) -> Result<Frame> {
         settings.validate(ctx)?;
         let extent = settings.render_extent();
@@ -158,6 +163,17 @@ impl Frame {
                 readback_buffer(ctx, &name, settings.extent(), 2)
             })
             .collect::<Result<Vec<_>>>()?;
+        let bent_readbacks = ao_settings
+            .methods
+            .iter()
+            .map(|m| match ao_settings.bent_normals && m.has_bent_normals() {
+                // RGBA16F: 8 bytes a texel.
+                true => {
+                    readback_buffer(ctx, "bent normal readback", settings.extent(), 8).map(Some)
+                }
+                false => Ok(None),
+            })
+            .collect::<Result<Vec<_>>>()?;
         Ok(Frame {
             ctx: ctx.clone(),
             settings,
@@ -180,6 +196,7 @@ impl Frame {
             previous: None,
             depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent(), 4)?,
             ao_readbacks,
+            bent_readbacks,
             submitter: Submitter::new(ctx)?,
         })
     }
@@ -326,6 +343,7 @@ impl Frame {
             upload: upload_image,
             depth_readback,
             ao_readbacks,
+            bent_readbacks,
             submitter,
             ..
         } = self;
@@ -382,14 +400,20 @@ impl Frame {
                     id
                 }
             };
-            let mut readbacks = ao_readbacks.iter();
+            let mut readbacks = ao_readbacks.iter().zip(bent_readbacks.iter());
             let read_back = |rec: &mut Recorder, result: ChainResult| {
-                let buffer = readbacks.next().ok_or_else(|| {
+                let (buffer, bent_buffer) = readbacks.next().ok_or_else(|| {
                     Error::Invariant("more AO results than readback buffers".into())
                 })?;
                 let image = (result.id, result.image);
-                // SAFETY: as above; the result's image is the chain's.
-                unsafe { record_readback(rec.device, rec.cmd, rec.tracker, image, buffer, crop) }
+                // SAFETY: as above; the result's images are the chain's.
+                unsafe {
+                    record_readback(rec.device, rec.cmd, rec.tracker, image, buffer, crop)?;
+                    if let (Some(bent), Some(buffer)) = (result.bent_normals, bent_buffer) {
+                        record_readback(rec.device, rec.cmd, rec.tracker, bent, buffer, crop)?;
+                    }
+                }
+                Ok(())
             };
             let inputs = ChainInputs {
                 depth,
@@ -430,11 +454,18 @@ impl Frame {
             Some((_, buffer)) => Some(read_half_normals(buffer)?),
             None => None,
         };
+        let bent_normals = chain
+            .methods()
+            .zip(bent_readbacks.iter())
+            .filter_map(|(method, buffer)| buffer.as_ref().map(|b| (method, b)))
+            .map(|(method, buffer)| Ok((method, read_half_normals(buffer)?)))
+            .collect::<Result<Vec<_>>>()?;
         Ok(FrameResult {
             linear_depth: read_floats(depth_readback)?,
             ao,
             pass_times: timer.read()?,
             normals,
+            bent_normals,
         })
     }
 }

@@ -71,6 +71,10 @@ pub struct MethodSpec {
     /// SPIR-V of the kernel reading its normals from a normal image; `None` for a method
     /// that uses no normal (ssao) and for the reference.
     pub normals_shader: Option<&'static [u8]>,
+    /// SPIR-V of the kernels that also write bent normals, reconstructing normals and reading
+    /// them from an image; `None` for a method that has no bent normal (ssao, whose samples
+    /// fill a sphere) and for the reference.
+    pub bent_normal_shaders: Option<[&'static [u8]; 2]>,
     /// Which count of the settings the kernel reads.
     pub count: CountSlot,
     /// Whether the radius in pixels is clamped to `max_radius_px` (the horizon methods,
@@ -101,6 +105,7 @@ impl Method {
         const fn kernel(
             name: &'static str,
             (shader, normals_shader): (&'static [u8], Option<&'static [u8]>),
+            bent_normal_shaders: Option<[&'static [u8]; 2]>,
             count: CountSlot,
             plot_rgb: [u8; 3],
         ) -> MethodSpec {
@@ -109,6 +114,7 @@ impl Method {
                 name,
                 shader: Some(shader),
                 normals_shader,
+                bent_normal_shaders,
                 count,
                 clamps_radius_px: horizons,
                 limit: None,
@@ -119,18 +125,27 @@ impl Method {
             Method::Ssao => kernel(
                 "ssao",
                 (shaders::SSAO_COMP, None),
+                None,
                 CountSlot::Samples,
                 [214, 39, 40],
             ),
             Method::Hemi => kernel(
                 "hemi",
                 (shaders::HEMI_COMP, Some(shaders::HEMI_COMP_NORMALS)),
+                Some([
+                    shaders::HEMI_COMP_BENT_NORMALS,
+                    shaders::HEMI_COMP_NORMALS_BENT_NORMALS,
+                ]),
                 CountSlot::Samples,
                 [255, 127, 14],
             ),
             Method::Hbao => kernel(
                 "hbao",
                 (shaders::HBAO_COMP, Some(shaders::HBAO_COMP_NORMALS)),
+                Some([
+                    shaders::HBAO_COMP_BENT_NORMALS,
+                    shaders::HBAO_COMP_NORMALS_BENT_NORMALS,
+                ]),
                 CountSlot::Hbao,
                 [44, 160, 44],
             ),
@@ -139,6 +154,10 @@ impl Method {
                 ..kernel(
                     "gtao",
                     (shaders::GTAO_COMP, Some(shaders::GTAO_COMP_NORMALS)),
+                    Some([
+                        shaders::GTAO_COMP_BENT_NORMALS,
+                        shaders::GTAO_COMP_NORMALS_BENT_NORMALS,
+                    ]),
                     CountSlot::Gtao,
                     [31, 119, 180],
                 )
@@ -147,6 +166,7 @@ impl Method {
                 name: "reference",
                 shader: None,
                 normals_shader: None,
+                bent_normal_shaders: None,
                 count: CountSlot::Rays,
                 clamps_radius_px: false,
                 limit: None,
@@ -158,6 +178,11 @@ impl Method {
     /// The lowercase name, as the CLI, files and reports use it.
     pub fn name(self) -> &'static str {
         self.spec().name
+    }
+
+    /// Whether the method's kernel computes bent normals (hemi, hbao and gtao).
+    pub fn has_bent_normals(self) -> bool {
+        self.spec().bent_normal_shaders.is_some()
     }
 
     /// Whether this is a GPU kernel (everything but the ray-traced reference).

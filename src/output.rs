@@ -272,6 +272,47 @@ pub fn write_exr(path: &Path, width: u32, height: u32, values: &[f32]) -> Result
     write_atomic(path, bytes.get_ref())
 }
 
+/// An RGB float EXR of `vectors` (bent normals: x, y, z in the three channels), row 0 at
+/// the top.
+pub fn write_exr_rgb(path: &Path, width: u32, height: u32, vectors: &[[f32; 3]]) -> Result<()> {
+    check_size(path, width, height, vectors.len())?;
+    let image =
+        image::ImageBuffer::from_fn(width, height, |x, y| Rgb(vectors[(y * width + x) as usize]));
+    let mut bytes = Cursor::new(Vec::new());
+    image::DynamicImage::ImageRgb32F(image)
+        .write_to(&mut bytes, ImageFormat::OpenExr)
+        .map_err(|e| output_error(path, e))?;
+    write_atomic(path, bytes.get_ref())
+}
+
+/// An 8-bit RGB PNG of `rgb` (three bytes a pixel), row 0 at the top.
+pub fn write_png_rgb(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    check_size(path, width, height, rgb.len() / 3)?;
+    let image: image::ImageBuffer<Rgb<u8>, Vec<u8>> =
+        image::ImageBuffer::from_raw(width, height, rgb.to_vec())
+            .ok_or_else(|| output_error(path, "image buffer size mismatch"))?;
+    let mut bytes = Cursor::new(Vec::new());
+    image
+        .write_to(&mut bytes, ImageFormat::Png)
+        .map_err(|e| output_error(path, e))?;
+    write_atomic(path, bytes.get_ref())
+}
+
+/// Unit vectors for eyes, as normal maps show them: each component c as round((c + 1) / 2 *
+/// 255); a zero vector (background) is black.
+pub fn vectors_for_eyes(vectors: &[[f32; 3]]) -> Vec<u8> {
+    vectors
+        .iter()
+        .flat_map(|v| {
+            let background = v.iter().all(|&c| c == 0.0);
+            v.map(|c| match background {
+                true => 0,
+                false => ((c.clamp(-1.0, 1.0) + 1.0) * 0.5 * 255.0).round() as u8,
+            })
+        })
+        .collect()
+}
+
 /// An 8-bit grayscale PNG of `values`, row 0 at the top.
 pub fn write_png_gray(path: &Path, width: u32, height: u32, values: &[u8]) -> Result<()> {
     check_size(path, width, height, values.len())?;

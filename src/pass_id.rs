@@ -25,12 +25,18 @@ pub enum PassId {
     BlurHorizontal(Method),
     /// The vertical pass of a method's blur.
     BlurVertical(Method),
+    /// The horizontal pass of the blur of a method's bent normals.
+    BentBlurHorizontal(Method),
+    /// The vertical pass of the blur of a method's bent normals.
+    BentBlurVertical(Method),
     /// A method's half-resolution result upsampled to full resolution.
     Upsample(Method),
     /// The artistic controls applied to a method's result.
     Controls(Method),
     /// The engine API's copy of the result into the host's output image.
     Output,
+    /// The engine API's copy of the bent normals into the host's image.
+    BentNormalOutput,
 }
 
 impl PassId {
@@ -42,13 +48,15 @@ impl PassId {
             | PassId::Temporal(m)
             | PassId::BlurHorizontal(m)
             | PassId::BlurVertical(m)
+            | PassId::BentBlurHorizontal(m)
+            | PassId::BentBlurVertical(m)
             | PassId::Upsample(m)
             | PassId::Controls(m) => Some(m),
             _ => None,
         }
     }
 
-    /// Whether this is one of a blur's two passes.
+    /// Whether this is one of the two passes of a blur of AO (not of bent normals).
     pub fn is_blur(self) -> bool {
         matches!(self, PassId::BlurHorizontal(_) | PassId::BlurVertical(_))
     }
@@ -56,8 +64,9 @@ impl PassId {
 
 impl fmt::Display for PassId {
     /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `downsample`,
-    /// `METHOD`, `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.upsample`,
-    /// `METHOD.controls`, `output`.
+    /// `METHOD`, `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.bent_blur_h`,
+    /// `METHOD.bent_blur_v`, `METHOD.upsample`,
+    /// `METHOD.controls`, `output`, `bent_normal_output`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PassId::Prepass => f.write_str("prepass"),
@@ -68,9 +77,12 @@ impl fmt::Display for PassId {
             PassId::Temporal(m) => write!(f, "{}.temporal", m.name()),
             PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
             PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
+            PassId::BentBlurHorizontal(m) => write!(f, "{}.bent_blur_h", m.name()),
+            PassId::BentBlurVertical(m) => write!(f, "{}.bent_blur_v", m.name()),
             PassId::Upsample(m) => write!(f, "{}.upsample", m.name()),
             PassId::Controls(m) => write!(f, "{}.controls", m.name()),
             PassId::Output => f.write_str("output"),
+            PassId::BentNormalOutput => f.write_str("bent_normal_output"),
         }
     }
 }

@@ -174,6 +174,9 @@ pub struct AoSettings {
     /// Where the kernels run: at the depth image's size, or at half its width and height
     /// with a depth-aware upsample after the blur ([`crate::resolution`]).
     pub resolution: Resolution,
+    /// Whether hemi, hbao and gtao also write each pixel's bent normal (the cosine-weighted
+    /// mean of the directions their samples found open, view space); ssao has none.
+    pub bent_normals: bool,
 }
 
 impl Default for AoSettings {
@@ -201,6 +204,7 @@ impl AoSettings {
             temporal_frames: 0,
             controls: Controls::default(),
             resolution: Resolution::Full,
+            bent_normals: false,
         }
     }
 

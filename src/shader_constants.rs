@@ -79,8 +79,9 @@ pub const VARIANTS: &[(&str, Variants)] = &[
             ("RGBA16F", &[("OUTPUT_FORMAT", "rgba16f")]),
         ],
     ),
-    // The kernels that use a normal, also reading it from a normal image.
-    ("hemi.comp", WITH_AND_WITHOUT_NORMALS),
+    // The kernels that use a normal, also reading it from a normal image, and each also
+    // writing its bent normals.
+    ("hemi.comp", KERNEL_WITH_NORMALS),
     // The prepass, also handing view positions to prepass_normals.frag.
     ("prepass.vert", WITH_AND_WITHOUT_NORMALS),
     // The accumulation, also reprojecting through the host's motion vectors.
@@ -91,8 +92,25 @@ pub const VARIANTS: &[(&str, Variants)] = &[
             ("MOTION_VECTORS", &[("VKAO_MOTION_VECTORS", "1")]),
         ],
     ),
-    ("hbao.comp", WITH_AND_WITHOUT_NORMALS),
-    ("gtao.comp", WITH_AND_WITHOUT_NORMALS),
+    ("hbao.comp", KERNEL_WITH_NORMALS),
+    ("gtao.comp", KERNEL_WITH_NORMALS),
+    // The blur, also of vectors (the bent normals).
+    (
+        "blur.comp",
+        &[("", &[]), ("VECTORS", &[("VKAO_BLUR_VECTORS", "1")])],
+    ),
+];
+
+/// A kernel that uses a normal: plain, `_NORMALS` reading it from an image,
+/// `_BENT_NORMALS` writing bent normals too, and `_NORMALS_BENT_NORMALS` both.
+const KERNEL_WITH_NORMALS: Variants = &[
+    ("", &[]),
+    ("NORMALS", &[("VKAO_NORMALS", "1")]),
+    ("BENT_NORMALS", &[("VKAO_BENT_NORMALS", "1")]),
+    (
+        "NORMALS_BENT_NORMALS",
+        &[("VKAO_NORMALS", "1"), ("VKAO_BENT_NORMALS", "1")],
+    ),
 ];
 
 /// The plain shader, and `_NORMALS` with normals (read from an image by the kernels,

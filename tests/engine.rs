@@ -547,6 +547,7 @@ fn blit_config(settings: AoSettings, view: Option<vk::Rect2D>) -> EngineConfig {
         output: OutputWrite::Blit,
         normals: None,
         motion_vectors: None,
+        bent_normals: None,
     }
 }
 
@@ -1009,6 +1010,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         output: OutputWrite::Store,
         normals: None,
         motion_vectors: None,
+        bent_normals: None,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1170,6 +1172,7 @@ impl BoxesHost {
             output: write,
             normals: None,
             motion_vectors: None,
+            bent_normals: None,
         };
         let depth = host(
             self.depth,
@@ -1386,6 +1389,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
         output: OutputWrite::Multiply,
         normals: None,
         motion_vectors: None,
+        bent_normals: None,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1520,6 +1524,7 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         output: write,
         normals: None,
         motion_vectors: None,
+        bent_normals: None,
     };
     let refused = |config: EngineConfig, depth: HostImage, outputs: &[HostImage]| {
         // SAFETY: the handles are live; nothing is recorded with the object.
@@ -1634,6 +1639,7 @@ fn engine_frame(
             encoding,
         }),
         motion_vectors: None,
+        bent_normals: None,
     };
     let host_outputs: Vec<HostImage> = outputs
         .iter()
@@ -2152,6 +2158,7 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
             normals: None,
             motion_vectors: with_vectors
                 .then(|| host(vector_image, vk::Format::R32G32_SFLOAT, extent, usage)),
+            bent_normals: None,
         };
         let depth_host = host(depth, vk::Format::D32_SFLOAT, extent, usage);
         let out = [host(output, vk::Format::R32_SFLOAT, extent, output_usage)];

@@ -221,6 +221,9 @@ pub struct VkaoSettings {
     pub fade_far: f32,
     /// The blur's depth sharpness (1 the default).
     pub blur_sharpness: f32,
+    /// Non-zero: hemi, hbao and gtao also compute bent normals (into
+    /// `VkaoAoDesc::bent_normals`).
+    pub bent_normals: u32,
 }
 
 fn method_of(value: u32) -> Option<Method> {
@@ -269,6 +272,7 @@ impl VkaoSettings {
             fade_near: ao.controls.fade.map_or(0.0, |f| f.near as f32),
             fade_far: ao.controls.fade.map_or(0.0, |f| f.far as f32),
             blur_sharpness: ao.controls.blur_sharpness as f32,
+            bent_normals: u32::from(ao.bent_normals),
         }
     }
 
@@ -318,6 +322,7 @@ impl VkaoSettings {
             temporal_frames: self.temporal_frames,
             resolution,
             controls,
+            bent_normals: self.bent_normals != 0,
             ..AoSettings::default()
         })
     }
@@ -420,6 +425,8 @@ pub struct VkaoAoDesc {
     pub normal_encoding: u32,
     /// Optional motion vectors.
     pub motion_vectors: *const VkaoImage,
+    /// Optional bent-normal image.
+    pub bent_normals: *const VkaoImage,
 }
 
 /// `VkaoAo`.
@@ -490,12 +497,15 @@ pub unsafe extern "C" fn vkao_ao_create(
         };
         // SAFETY: a non-null `motion_vectors` points at a VkaoImage (the contract).
         let motion_vectors = unsafe { desc.motion_vectors.as_ref() }.map(VkaoImage::host);
+        // SAFETY: a non-null `bent_normals` points at a VkaoImage (the contract).
+        let bent_normals = unsafe { desc.bent_normals.as_ref() }.map(VkaoImage::host);
         let config = EngineConfig {
             view: (desc.has_view != 0).then_some(desc.view),
             settings,
             output,
             normals,
             motion_vectors,
+            bent_normals,
         };
         // SAFETY: the host's live images, described as created (the contract).
         match unsafe { EngineAo::new(&context.ctx, config, desc.depth.host(), &outputs) } {

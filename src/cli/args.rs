@@ -390,6 +390,12 @@ pub struct KernelArgs {
     /// Half resolution reconstructs normals from depth (not with `--normals geometric`).
     #[arg(long, value_name = "full|half", default_value = "full", value_parser = parse_resolution)]
     pub resolution: Resolution,
+    /// hemi, hbao and gtao also compute each pixel's bent normal (the cosine-weighted mean
+    /// open direction, view space), and so does the reference: `render` writes
+    /// bent-METHOD.exr and .png and reports the mean angle to the reference's; `bench`
+    /// reports it per row.
+    #[arg(long)]
+    pub bent_normals: bool,
 
     /// Side of the AO kernels' square workgroups, in pixels.
     #[arg(long, value_name = "N", default_value_t = 8)]

@@ -4,11 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
 use vkao::frame::{AoSettings, Frame, FrameResult};
-use vkao::output::{ao_for_eyes, depth_for_eyes, write_exr, write_png_gray, OutputSet};
+use vkao::output::{
+    ao_for_eyes, depth_for_eyes, vectors_for_eyes, write_exr, write_exr_rgb, write_png_gray,
+    write_png_rgb, OutputSet,
+};
 use vkao::preset::Preset;
 use vkao::reference::{render_reference, ReferenceImage};
 use vkao::report::coverage::coverage;
-use vkao::report::metrics::{compare, ErrorReport};
+use vkao::report::metrics::{compare, compare_bent_normals, AngleStats, ErrorReport};
 use vkao::report::run::{
     ByMethod, PathFrame, PathReport, ReferenceSummary, RenderReport, RunHeader, RunSettings,
     ValidationSummary, ViewSummary,
@@ -138,6 +141,38 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(r) = &reference {
         images.push((Method::Reference.name(), &r.k));
     }
+    let mut bent_images: Vec<(&str, &[[f32; 3]])> = result
+        .bent_normals
+        .iter()
+        .map(|(m, v)| (m.name(), v.as_slice()))
+        .collect();
+    if let (Some(r), true) = (&reference, ao.bent_normals) {
+        bent_images.push((Method::Reference.name(), &r.bent));
+    }
+    let bent_errors: Vec<(Method, AngleStats)> = match &reference {
+        Some(r) => result
+            .bent_normals
+            .iter()
+            .map(|(m, v)| {
+                let size = (w as usize, h as usize);
+                (
+                    *m,
+                    compare_bent_normals(v, &r.bent, &r.k, &result.linear_depth, size),
+                )
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    let bent_baseline = match (&reference, ao.bent_normals) {
+        (Some(r), true) => Some(compare_bent_normals(
+            &r.normal,
+            &r.bent,
+            &r.k,
+            &result.linear_depth,
+            (w as usize, h as usize),
+        )),
+        _ => None,
+    };
 
     let out = &args.out;
     create_out_folder(out)?;
@@ -150,6 +185,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         set.add(&format!("ao-{name}.exr"), |p| write_exr(p, w, h, values))?;
         set.add(&format!("ao-{name}.png"), |p| {
             write_png_gray(p, w, h, &ao_for_eyes(values))
+        })?;
+    }
+    for (name, vectors) in &bent_images {
+        set.add(&format!("bent-{name}.exr"), |p| {
+            write_exr_rgb(p, w, h, vectors)
+        })?;
+        set.add(&format!("bent-{name}.png"), |p| {
+            write_png_rgb(p, w, h, &vectors_for_eyes(vectors))
         })?;
     }
     let mut written: Vec<PathBuf> = set.files().iter().map(|f| out.join(&f.file)).collect();
@@ -183,6 +226,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             .zip(reference_options.as_ref())
             .map(|(image, options)| ReferenceSummary::of(options, image)),
         errors: ByMethod(errors.clone()),
+        bent_normal_errors: ByMethod(bent_errors.clone()),
+        bent_normal_baseline: bent_baseline,
         validation,
         memory: checked.memory,
         path: args.path.clone().map(|path| PathReport {
@@ -197,6 +242,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     print_summary(out, &written, &passes, info);
     if let Some(r) = &reference {
         print_errors(&errors, &passes, r);
+        let named = bent_baseline.map(|b| ("normal", b));
+        let rows = bent_errors.iter().map(|(m, a)| (m.name(), *a)).chain(named);
+        for (name, angles) in rows {
+            if let (Some(mean), Some(p90)) = (angles.mean_degrees, angles.p90_degrees) {
+                say!(
+                    "  {name:<8} bent normals {mean:.1} deg from the reference's (p90 {p90:.1}, {} pixels)",
+                    angles.pixels
+                );
+            }
+        }
     }
     // Destruction is validated too: report once the device is gone.
     drop(frame);
@@ -231,6 +286,7 @@ fn owned_names() -> Vec<String> {
     for method in Method::ALL {
         for extension in ["exr", "png"] {
             names.push(format!("ao-{}.{extension}", method.name()));
+            names.push(format!("bent-{}.{extension}", method.name()));
         }
     }
     names

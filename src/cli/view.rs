@@ -162,6 +162,7 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
         fade: args.fade,
         blur_sharpness: args.blur_sharpness,
     };
+    ao.bent_normals = args.bent_normals;
     ao.tile = if args.direct_fetch {
         tile.direct()
     } else {

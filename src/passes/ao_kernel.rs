@@ -7,7 +7,9 @@
 //! (`imageLoad`: on CPU devices an image load costs about half a sampled fetch, which handles
 //! mip levels per lane); the AO image ([`crate::chain::AO_FORMAT`], k_A) overwritten as
 //! [`Access::ComputeStorageWrite`]; with given normals, the normal image read as
-//! [`Access::ComputeSampledRead`] (any colour format, [`NormalEncoding`]).
+//! [`Access::ComputeSampledRead`] (any colour format, [`NormalEncoding`]); for a kernel that
+//! writes bent normals, their image ([`BENT_NORMAL_FORMAT`]) overwritten as
+//! [`Access::ComputeStorageWrite`].
 
 use std::borrow::Cow;
 use std::sync::Arc;
@@ -27,6 +29,10 @@ use crate::shader_constants::{
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+
+/// The format of the bent-normal image the kernels write (`glsl/bent_normals.glsl`): a unit
+/// view-space vector in xyz, w unused.
+pub const BENT_NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 
 /// Push constants of `glsl/ao_inputs.glsl` (std430 push block).
 #[repr(C)]
@@ -82,6 +88,8 @@ pub(crate) struct KernelCode {
     pub spirv: Cow<'static, [u8]>,
     /// How the kernel's normal image encodes normals; `None`: it reconstructs them.
     pub normals: Option<NormalEncoding>,
+    /// Whether the kernel writes bent normals (a `VKAO_BENT_NORMALS` shader).
+    pub bent_normals: bool,
     /// Background pixels return 1 at once (specialization constant 3); false only to
     /// measure what that saves.
     pub skip_empty: bool,
@@ -92,26 +100,33 @@ pub(crate) struct KernelCode {
 impl KernelCode {
     /// The method's own kernel, reconstructing normals from depth.
     pub fn of(method: Method) -> Result<KernelCode> {
-        Ok(KernelCode {
-            spirv: Cow::Borrowed(method.shader()?),
-            normals: None,
-            skip_empty: true,
-            probe_class: 0,
-        })
+        Self::for_method(method, None, false)
     }
 
     /// The method's own kernel, reading normals of `encoding` from an image if the method
-    /// uses normals at all (ssao does not: its kernel is the plain one).
-    pub fn with_normals(method: Method, encoding: Option<NormalEncoding>) -> Result<KernelCode> {
-        let plain = Self::of(method)?;
-        match (encoding, method.spec().normals_shader) {
-            (Some(encoding), Some(spirv)) => Ok(KernelCode {
-                spirv: Cow::Borrowed(spirv),
-                normals: Some(encoding),
-                ..plain
-            }),
-            _ => Ok(plain),
-        }
+    /// uses normals at all (ssao does not: its kernel is the plain one), and writing bent
+    /// normals if asked and the method has them (ssao does not).
+    pub fn for_method(
+        method: Method,
+        encoding: Option<NormalEncoding>,
+        bent_normals: bool,
+    ) -> Result<KernelCode> {
+        let spec = method.spec();
+        let plain = method.shader()?;
+        let normals = encoding.filter(|_| spec.normals_shader.is_some());
+        let spirv = match (normals, spec.normals_shader, spec.bent_normal_shaders) {
+            (None, _, Some([own, _])) if bent_normals => own,
+            (Some(_), _, Some([_, given])) if bent_normals => given,
+            (Some(_), Some(given), _) => given,
+            _ => plain,
+        };
+        Ok(KernelCode {
+            spirv: Cow::Borrowed(spirv),
+            normals,
+            bent_normals: bent_normals && spec.bent_normal_shaders.is_some(),
+            skip_empty: true,
+            probe_class: 0,
+        })
     }
 }
 
@@ -121,6 +136,7 @@ pub struct AoKernel {
     tile: DepthTile,
     /// The normal image's encoding, for a kernel that reads one.
     normals: Option<NormalEncoding>,
+    bent_normals: bool,
     kernel: ComputeKernel,
 }
 
@@ -133,6 +149,8 @@ pub struct KernelViews {
     pub output: vk::ImageView,
     /// The normal image (sampled), for a kernel that reads one.
     pub normals: Option<vk::ImageView>,
+    /// The bent-normal image ([`BENT_NORMAL_FORMAT`] storage), for a kernel that writes one.
+    pub bent_normals: Option<vk::ImageView>,
 }
 
 /// The tracker ids of a kernel's images in one frame.
@@ -144,6 +162,8 @@ pub struct KernelImages {
     pub output: ResourceId,
     /// The normal image, for a kernel that reads one.
     pub normals: Option<ResourceId>,
+    /// The bent-normal image, for a kernel that writes one.
+    pub bent_normals: Option<ResourceId>,
 }
 
 impl AoKernel {
@@ -161,6 +181,7 @@ impl AoKernel {
             linear_depth,
             output,
             normals: None,
+            bent_normals: None,
         };
         Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views, false)
     }
@@ -196,6 +217,13 @@ impl AoKernel {
             push_size = std::mem::size_of::<AoNormalConstants>();
             specialization.push((SPEC_NORMAL_ENCODING, encoding.specialization()));
         }
+        if code.bent_normals {
+            let view = views.bent_normals.ok_or_else(|| {
+                Error::Invariant("a kernel writing bent normals was given no image".into())
+            })?;
+            bindings.push(Binding::StorageImage);
+            bound.push(view);
+        }
         let kernel = ComputeKernel::new(
             ctx,
             &code.spirv,
@@ -210,6 +238,7 @@ impl AoKernel {
             method,
             tile,
             normals: code.normals,
+            bent_normals: code.bent_normals,
             kernel,
         })
     }
@@ -224,7 +253,13 @@ impl AoKernel {
         self.method
     }
 
-    /// How the kernel uses its images (the normal image only if it reads one).
+    /// Whether the kernel writes bent normals.
+    pub fn writes_bent_normals(&self) -> bool {
+        self.bent_normals
+    }
+
+    /// How the kernel uses its images (the normal image only if it reads one, the
+    /// bent-normal image only if it writes one).
     pub fn uses(&self, images: KernelImages) -> Vec<Use> {
         let mut uses = vec![
             Use::keep(images.linear_depth, Access::ComputeStorageRead),
@@ -232,6 +267,9 @@ impl AoKernel {
         ];
         if let (true, Some(normals)) = (self.reads_normals(), images.normals) {
             uses.push(Use::keep(normals, Access::ComputeSampledRead));
+        }
+        if let (true, Some(bent)) = (self.bent_normals, images.bent_normals) {
+            uses.push(Use::overwrite(bent, Access::ComputeStorageWrite));
         }
         uses
     }
@@ -253,6 +291,11 @@ impl AoKernel {
         if self.reads_normals() && images.normals.is_none() {
             return Err(Error::Invariant(
                 "a kernel reading normals was recorded without them".into(),
+            ));
+        }
+        if self.bent_normals && images.bent_normals.is_none() {
+            return Err(Error::Invariant(
+                "a kernel writing bent normals was recorded without their image".into(),
             ));
         }
         check(tracker, &self.uses(images))?;

@@ -111,6 +111,31 @@ impl BilateralBlur {
         temporary: vk::ImageView,
         output: vk::ImageView,
     ) -> Result<BilateralBlur> {
+        let views = [linear_depth, input, temporary, output];
+        Self::with_shader(ctx, shaders::BLUR_COMP, (shared_span, controls), views)
+    }
+
+    /// The same blur of bent normals ([`crate::passes::ao_kernel::BENT_NORMAL_FORMAT`]
+    /// images, `input` through `temporary` into `output`): the same weights, the mean made
+    /// unit length again by the vertical pass.
+    pub fn for_bent_normals(
+        ctx: &Arc<Context>,
+        shared_span: bool,
+        linear_depth: vk::ImageView,
+        input: vk::ImageView,
+        temporary: vk::ImageView,
+        output: vk::ImageView,
+    ) -> Result<BilateralBlur> {
+        let views = [linear_depth, input, temporary, output];
+        Self::with_shader(ctx, shaders::BLUR_COMP_VECTORS, (shared_span, false), views)
+    }
+
+    fn with_shader(
+        ctx: &Arc<Context>,
+        spirv: &[u8],
+        (shared_span, controls): (bool, bool),
+        [linear_depth, input, temporary, output]: [vk::ImageView; 4],
+    ) -> Result<BilateralBlur> {
         let bindings = [Binding::StorageImage; 3];
         let size = std::mem::size_of::<BlurConstants>() as u32;
         let kernel = |controls: bool| {
@@ -118,7 +143,7 @@ impl BilateralBlur {
                 (SPEC_SHARED_SPAN, u32::from(shared_span)),
                 (SPEC_CONTROLS, u32::from(controls)),
             ];
-            ComputeKernel::new(ctx, shaders::BLUR_COMP, &bindings, size, &specialization)
+            ComputeKernel::new(ctx, spirv, &bindings, size, &specialization)
         };
         let (horizontal, vertical) = (kernel(false)?, kernel(controls)?);
         // SAFETY: the sets are new and unused; the owner drops the blur before the images.

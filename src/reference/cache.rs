@@ -2,11 +2,12 @@
 //! scene's content, the camera and projection, the size, R, spp and seed.
 //!
 //! Files are `ref-KEY.f32`, written atomically: a 32-byte header, then the body, the k_A of
-//! every pixel as little-endian f32, row by row. The header is four little-endian 64-bit
-//! fields: the magic `vkaoref2`, the key (the same as in the name), the number of pixels and
-//! the FNV-1a checksum of the body ([`crate::checksum`]). A file whose header or checksum
-//! does not match, or that holds a value outside [0, 1], is a miss: it is recomputed and
-//! replaced, never used.
+//! every pixel as little-endian f32, row by row, then every pixel's bent normal as three
+//! such floats, then its normal as three more. The header is four little-endian 64-bit fields: the magic `vkaoref4`, the key
+//! (the same as in the name), the number of pixels and the FNV-1a checksum of the body
+//! ([`crate::checksum`]). A file whose header or checksum does not match, that holds a k_A
+//! outside [0, 1] or a bent normal or normal that is neither zero nor of unit length, is a
+//! miss: it is recomputed and replaced, never used.
 
 use std::path::{Path, PathBuf};
 
@@ -17,7 +18,26 @@ use crate::output::{remove_litter, write_atomic};
 use crate::scene::Mesh;
 use crate::settings::FrameSettings;
 
-const MAGIC: &[u8; 8] = b"vkaoref2";
+const MAGIC: &[u8; 8] = b"vkaoref4";
+
+/// Floats a pixel: k_A, the bent normal's three components and the normal's.
+const FLOATS_PER_PIXEL: usize = 7;
+
+/// What a cache file holds, a value a pixel each.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Entry {
+    pub k: Vec<f32>,
+    pub bent: Vec<[f32; 3]>,
+    pub normal: Vec<[f32; 3]>,
+}
+
+/// The same, borrowed, to write.
+#[derive(Debug, Clone, Copy)]
+pub struct EntryRef<'a> {
+    pub k: &'a [f32],
+    pub bent: &'a [[f32; 3]],
+    pub normal: &'a [[f32; 3]],
+}
 
 /// Magic, key, pixel count and body checksum.
 const HEADER_BYTES: usize = 32;
@@ -60,18 +80,19 @@ fn path(dir: &Path, key: u64) -> PathBuf {
     dir.join(format!("ref-{key:016x}.f32"))
 }
 
-pub fn load(dir: &Path, key: u64, pixels: usize) -> Option<Vec<f32>> {
+/// The entry of `key`'s file, if it is a valid one.
+pub fn load(dir: &Path, key: u64, pixels: usize) -> Option<Entry> {
     // Only a regular file of exactly the expected size is read: a FIFO or device at the
     // cache's path is a miss (recomputed and replaced), never a hang or an endless read.
-    let expected = (HEADER_BYTES + pixels * 4) as u64;
+    let expected = (HEADER_BYTES + pixels * 4 * FLOATS_PER_PIXEL) as u64;
     let bytes = read_regular(&path(dir, key), expected).ok()?;
     decode(&bytes, key, pixels)
 }
 
 /// The values of a cache file's bytes, if its header is that of `key` and `pixels` and its
 /// body matches its checksum.
-fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Vec<f32>> {
-    if bytes.len() != HEADER_BYTES + pixels * 4 {
+fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Entry> {
+    if bytes.len() != HEADER_BYTES + pixels * 4 * FLOATS_PER_PIXEL {
         return None;
     }
     let (header, body) = bytes.split_at(HEADER_BYTES);
@@ -91,31 +112,50 @@ fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Vec<f32>> {
         .chunks_exact(4)
         .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
         .collect();
-    values
-        .iter()
-        .all(|k| (0.0..=1.0).contains(k))
-        .then_some(values)
+    let (k, rest) = values.split_at(pixels);
+    let (bent, normal) = rest.split_at(3 * pixels);
+    let vectors =
+        |v: &[f32]| -> Vec<[f32; 3]> { v.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect() };
+    let entry = Entry {
+        k: k.to_vec(),
+        bent: vectors(bent),
+        normal: vectors(normal),
+    };
+    let unit_or_zero = |v: &[f32; 3]| {
+        let len2 = v.iter().map(|c| c * c).sum::<f32>();
+        len2 == 0.0 || (len2 - 1.0).abs() < 1e-4
+    };
+    let valid = entry.k.iter().all(|k| (0.0..=1.0).contains(k))
+        && entry.bent.iter().chain(&entry.normal).all(unit_or_zero);
+    valid.then_some(entry)
 }
 
-/// The bytes of a cache file of `values` under `key`.
-fn encode(key: u64, values: &[f32]) -> Vec<u8> {
-    let body: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+/// The bytes of a cache file of `entry` under `key`.
+fn encode(key: u64, entry: EntryRef) -> Vec<u8> {
+    let (k, bent, normal) = (entry.k, entry.bent, entry.normal);
+    let body: Vec<u8> = k
+        .iter()
+        .chain(bent.iter().flatten())
+        .chain(normal.iter().flatten())
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
     let mut bytes = Vec::with_capacity(HEADER_BYTES + body.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&key.to_le_bytes());
-    bytes.extend_from_slice(&(values.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&(k.len() as u64).to_le_bytes());
     bytes.extend_from_slice(&fnv1a64(&body).to_le_bytes());
     bytes.extend_from_slice(&body);
     bytes
 }
 
-pub fn store(dir: &Path, key: u64, values: &[f32]) -> crate::Result<()> {
+/// Writes the entry of `key`.
+pub fn store(dir: &Path, key: u64, entry: EntryRef) -> crate::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::Output {
         path: dir.to_path_buf(),
         message: e.to_string(),
     })?;
     remove_litter(dir);
-    write_atomic(&path(dir, key), &encode(key, values))
+    write_atomic(&path(dir, key), &encode(key, entry))
 }
 
 #[cfg(test)]
@@ -124,11 +164,24 @@ mod tests {
 
     #[test]
     fn only_an_intact_entry_of_its_own_key_and_size_is_used() {
-        let values = [0.0, 0.25, 1.0, 0.5, 0.75, 1.0];
-        let good = encode(7, &values);
-        assert_eq!(decode(&good, 7, 6).as_deref(), Some(&values[..]));
+        let up = [0.0, 1.0, 0.0];
+        let entry = Entry {
+            k: vec![0.0, 0.25, 1.0, 0.5, 0.75, 1.0],
+            bent: vec![[0.0; 3], up, [0.6, 0.0, 0.8], up, up, [0.0; 3]],
+            normal: vec![[0.0; 3], up, up, [0.0, 0.0, 1.0], up, [0.0; 3]],
+        };
+        let encode_entry = |e: &Entry| {
+            let borrowed = EntryRef {
+                k: &e.k,
+                bent: &e.bent,
+                normal: &e.normal,
+            };
+            encode(7, borrowed)
+        };
+        let good = encode_entry(&entry);
+        assert_eq!(decode(&good, 7, 6), Some(entry.clone()));
         // Another key, another size, a header followed by zeros, one flipped bit, an
-        // entry of the earlier format.
+        // entry of the earlier formats.
         assert_eq!(decode(&good, 8, 6), None);
         assert_eq!(decode(&good, 7, 5), None);
         let mut zeros = good.clone();
@@ -137,10 +190,25 @@ mod tests {
         let mut flipped = good.clone();
         flipped[HEADER_BYTES + 5] ^= 1;
         assert_eq!(decode(&flipped, 7, 6), None);
-        let mut old = b"vkaoref1".to_vec();
-        old.extend(std::iter::repeat_n(0u8, HEADER_BYTES - 8 + 24));
-        assert_eq!(decode(&old, 7, 6), None);
-        // A checksum that matches a body out of range is still refused.
-        assert_eq!(decode(&encode(7, &[0.5, 2.0]), 7, 2), None);
+        for magic in [b"vkaoref1", b"vkaoref2", b"vkaoref3"] {
+            let mut old = magic.to_vec();
+            old.extend_from_slice(&good[8..]);
+            assert_eq!(decode(&old, 7, 6), None);
+        }
+        // A checksum that matches a body out of range is still refused: a k_A above 1, a
+        // bent normal or a normal of length 2.
+        let two = [0.0, 2.0, 0.0];
+        let pair = |k: [f32; 2], bent: [[f32; 3]; 2], normal: [[f32; 3]; 2]| Entry {
+            k: k.to_vec(),
+            bent: bent.to_vec(),
+            normal: normal.to_vec(),
+        };
+        for bad in [
+            pair([0.5, 2.0], [up, up], [up, up]),
+            pair([0.5, 0.5], [up, two], [up, up]),
+            pair([0.5, 0.5], [up, up], [two, up]),
+        ] {
+            assert_eq!(decode(&encode_entry(&bad), 7, 2), None, "{bad:?}");
+        }
     }
 }

@@ -6,7 +6,9 @@
 //! buffer); then `spp` cosine-weighted rays limited to R from a point offset along the
 //! normal by 1e-5 of the point's distance from the eye (coordinates are eye-relative, so the
 //! offset scales with the magnitudes that set f32's precision, at any scene scale); k_A is
-//! the fraction that escape. Rows run in parallel on every core; results are cached on disk.
+//! the fraction that escape, and the bent normal the mean of their directions (the rays are
+//! cosine-distributed, so this is the cosine-weighted mean open direction), in view space.
+//! Rows run in parallel on every core; results are cached on disk.
 
 mod cache;
 mod raycast;
@@ -55,6 +57,12 @@ pub const MAX_SPP: u32 = 1 << 20;
 pub struct ReferenceImage {
     /// k_A per pixel, row 0 at the top; 1 where no geometry is seen.
     pub k: Vec<f32>,
+    /// The bent normal per pixel, a unit vector in view space (x right, y up, z towards the
+    /// viewer); the surface normal where no ray escaped, zero where no geometry is seen.
+    pub bent: Vec<[f32; 3]>,
+    /// The surface's geometric normal per pixel (turned towards the camera), in view space;
+    /// zero where no geometry is seen: the bent normal's starting point.
+    pub normal: Vec<[f32; 3]>,
     /// Rays cast (primary and occlusion rays); 0 when read from the cache.
     pub rays: u64,
     /// Wall-clock time of the computation in seconds; 0 when read from the cache.
@@ -122,39 +130,50 @@ pub fn render_reference(
     }
     let key = cache::key(mesh, frame, radius, settings);
     let pixels = frame.width as usize * frame.height as usize;
-    if let Some(k) = settings
+    if let Some(cache::Entry { k, bent, normal }) = settings
         .cache_dir
         .as_deref()
         .and_then(|dir| cache::load(dir, key, pixels))
     {
         return Ok(ReferenceImage {
             k,
+            bent,
+            normal,
             rays: 0,
             seconds: 0.0,
             from_cache: true,
         });
     }
     let started = Instant::now();
-    let (k, rays) = trace(mesh, frame, radius, settings);
+    let (cache::Entry { k, bent, normal }, rays) = trace(mesh, frame, radius, settings);
     let image = ReferenceImage {
         k,
+        bent,
+        normal,
         rays,
         seconds: started.elapsed().as_secs_f64(),
         from_cache: false,
     };
     if let Some(dir) = settings.cache_dir.as_deref() {
         // A cache that cannot be written only costs time on the next run.
-        let _ = cache::store(dir, key, &image.k);
+        let entry = cache::EntryRef {
+            k: &image.k,
+            bent: &image.bent,
+            normal: &image.normal,
+        };
+        let _ = cache::store(dir, key, entry);
     }
     Ok(image)
 }
 
+/// k_A, the bent normal and the normal of every pixel, and the rays cast.
 fn trace(
     mesh: &Mesh,
     frame: &FrameSettings,
     radius: f64,
     settings: &ReferenceSettings,
-) -> (Vec<f32>, u64) {
+) -> (cache::Entry, u64) {
+    let to_view = frame.camera.view_rotation();
     let directions = pixel_directions(frame);
     let width = frame.width as usize;
     let bar = if settings.progress {
@@ -167,7 +186,8 @@ fn trace(
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let spp = settings.spp;
-    let rows: Vec<(Vec<f32>, u64)> = raycast::with_caster(mesh, frame.camera.eye, |caster| {
+    type Row = (Vec<(f32, [f32; 3], [f32; 3])>, u64);
+    let rows: Vec<Row> = raycast::with_caster(mesh, frame.camera.eye, |caster| {
         directions
             .par_chunks(width)
             .enumerate()
@@ -180,12 +200,12 @@ fn trace(
                     .map(|(x, &dir)| {
                         rays += 1;
                         let Some(hit) = caster.first_hit(DVec3::ZERO, dir) else {
-                            return 1.0;
+                            return (1.0, [0.0; 3], [0.0; 3]);
                         };
                         let p = dir * hit.t;
                         let mut n = hit.normal.normalize_or_zero();
                         if n == DVec3::ZERO {
-                            return 1.0;
+                            return (1.0, [0.0; 3], [0.0; 3]);
                         }
                         if n.dot(dir) > 0.0 {
                             n = -n;
@@ -193,17 +213,20 @@ fn trace(
                         let offset = 1e-5 * p.abs().max_element();
                         let origin = p + n * offset;
                         let shift = sampling::pixel_shift(settings.seed, (y * width + x) as u64);
-                        let open = (0..spp)
-                            .filter(|&i| {
-                                let w = sampling::cosine_direction(
-                                    n,
-                                    sampling::hammersley(i, spp, shift),
-                                );
-                                !caster.occluded(&mut ctx, origin, w, radius)
-                            })
-                            .count();
+                        let (mut open, mut sum) = (0u32, DVec3::ZERO);
+                        for i in 0..spp {
+                            let w =
+                                sampling::cosine_direction(n, sampling::hammersley(i, spp, shift));
+                            if !caster.occluded(&mut ctx, origin, w, radius) {
+                                open += 1;
+                                sum += w;
+                            }
+                        }
                         rays += u64::from(spp);
-                        (open as f64 / f64::from(spp)) as f32
+                        let in_view = |v: DVec3| to_view.transform_vector3(v).as_vec3().to_array();
+                        // No open ray: the normal itself, as the kernels give.
+                        let bent = in_view(sum.try_normalize().unwrap_or(n));
+                        ((f64::from(open) / f64::from(spp)) as f32, bent, in_view(n))
                     })
                     .collect();
                 bar.inc(1);
@@ -213,5 +236,11 @@ fn trace(
     });
     bar.finish_and_clear();
     let rays = rows.iter().map(|r| r.1).sum();
-    (rows.into_iter().flat_map(|r| r.0).collect(), rays)
+    let mut entry = cache::Entry::default();
+    for (k, bent, normal) in rows.into_iter().flat_map(|r| r.0) {
+        entry.k.push(k);
+        entry.bent.push(bent);
+        entry.normal.push(normal);
+    }
+    (entry, rays)
 }

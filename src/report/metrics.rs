@@ -139,6 +139,48 @@ pub fn compare_masked(estimate: &[f32], reference: &[f32], mask: &[bool]) -> Err
     stats(estimate, reference, |i| mask[i])
 }
 
+/// Pixels whose reference k_A is below this have too few open directions for a bent normal
+/// to compare: at 256 rays a pixel, at least 128 of them open, so that the reference's own
+/// direction is good to a few degrees.
+pub const BENT_NORMAL_MIN_K: f32 = 0.5;
+
+/// Angles between two sets of directions, in degrees. Over no pixels, no figures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AngleStats {
+    /// How many pixels the figures cover.
+    pub pixels: usize,
+    /// Mean angle.
+    pub mean_degrees: Option<f64>,
+    /// 90th percentile of the angle.
+    pub p90_degrees: Option<f64>,
+}
+
+/// The angles between `estimate`'s bent normals and the reference's, over the geometry
+/// pixels at least one pixel from a depth discontinuity whose reference k_A is at least
+/// [`BENT_NORMAL_MIN_K`] (and where both give a direction).
+pub fn compare_bent_normals(
+    estimate: &[[f32; 3]],
+    reference: &[[f32; 3]],
+    reference_k: &[f32],
+    depth: &[f32],
+    (width, height): (usize, usize),
+) -> AngleStats {
+    let near = near_discontinuity(depth, width, height);
+    let unit = |v: &[f32; 3]| glam::DVec3::from(v.map(f64::from)).try_normalize();
+    let mut angles: Vec<f64> = (0..estimate.len())
+        .filter(|&i| depth[i] > 0.0 && !near[i] && reference_k[i] >= BENT_NORMAL_MIN_K)
+        .filter_map(|i| Some(unit(&estimate[i])?.angle_between(unit(&reference[i])?)))
+        .map(f64::to_degrees)
+        .collect();
+    angles.sort_by(f64::total_cmp);
+    let n = angles.len();
+    AngleStats {
+        pixels: n,
+        mean_degrees: (n > 0).then(|| angles.iter().sum::<f64>() / n as f64),
+        p90_degrees: (n > 0).then(|| angles[((0.9 * n as f64).ceil() as usize).clamp(1, n) - 1]),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,6 +207,35 @@ mod tests {
             serde_json::json!({"pixels": 0, "rmse": null, "mae": null, "bias": null,
                 "p99": null, "psnr": null})
         );
+    }
+
+    #[test]
+    fn bent_normal_angles_count_only_open_enough_interior_pixels() {
+        // A 7 x 5 plane: only the middle row's pixels 2 to 4 are two pixels from the image's
+        // border (the rest count as near a discontinuity).
+        let (w, h) = (7, 5);
+        let depth = vec![2.0f32; w * h];
+        let up = [0.0f32, 1.0, 0.0];
+        let tilted = [0.0f32, 0.5f32.sqrt(), 0.5f32.sqrt()];
+        let reference = vec![up; w * h];
+        let mut estimate = vec![up; w * h];
+        let row = 2 * w;
+        estimate[row + 2] = tilted;
+        estimate[row + 3] = [0.0, 0.0, 1.0];
+        // Too occluded to count, however wrong; and a border pixel, also wrong.
+        let mut k = vec![1.0f32; w * h];
+        k[row + 4] = 0.2;
+        estimate[row + 4] = [0.0, -1.0, 0.0];
+        estimate[row] = [0.0, -1.0, 0.0];
+        let s = compare_bent_normals(&estimate, &reference, &k, &depth, (w, h));
+        assert_eq!(s.pixels, 2);
+        assert!(
+            (s.mean_degrees.unwrap() - (45.0 + 90.0) / 2.0).abs() < 1e-4,
+            "{s:?}"
+        );
+        assert!((s.p90_degrees.unwrap() - 90.0).abs() < 1e-4);
+        let none = compare_bent_normals(&estimate, &reference, &vec![0.0; w * h], &depth, (w, h));
+        assert_eq!((none.pixels, none.mean_degrees), (0, None));
     }
 
     #[test]

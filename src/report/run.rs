@@ -269,6 +269,12 @@ pub struct RenderReport {
     pub reference: Option<ReferenceSummary>,
     /// Each method's error against the reference (empty without one).
     pub errors: ByMethod<ErrorReport>,
+    /// With bent normals and the reference: the angle between each method's bent normals
+    /// and the reference's ([`crate::report::metrics::compare_bent_normals`]).
+    pub bent_normal_errors: ByMethod<crate::report::metrics::AngleStats>,
+    /// The same for the surface normal itself taken as the bent normal: what a bent normal
+    /// must beat to be worth its cost.
+    pub bent_normal_baseline: Option<crate::report::metrics::AngleStats>,
     /// Validation messages, when validation was on.
     pub validation: Option<ValidationSummary>,
     /// The frame's memory estimate and what the device reports, checked before the run.

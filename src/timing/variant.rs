@@ -80,8 +80,9 @@ impl KernelVariant {
         };
         Ok(KernelCode {
             spirv,
-            // The measurement kernels reconstruct normals.
+            // The measurement kernels reconstruct normals and write no bent normals.
             normals: None,
+            bent_normals: false,
             skip_empty: self.skip_empty,
             probe_class: u32::from(matches!(
                 self.shader,
@@ -98,6 +99,6 @@ impl KernelVariant {
         settings: FrameSettings,
         ao: AoSettings,
     ) -> Result<Frame> {
-        Frame::with_code(ctx, mesh, settings, ao, |method, _| self.code(method))
+        Frame::with_code(ctx, mesh, settings, ao, |method, _, _| self.code(method))
     }
 }

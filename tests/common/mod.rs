@@ -224,3 +224,29 @@ pub fn step_truth(d: f64, h: f64, r: f64) -> f64 {
         t <= r && t * theta.cos() <= h
     })
 }
+
+/// The exact bent normal (the cosine-weighted mean open direction, a unit vector) of a point
+/// on a floor (normal +y) at distance `d` from a wall perpendicular to it on its -z side,
+/// for radius `r`: the integral of the open directions weighted by cos(theta), by the
+/// midpoint rule on 200 x 800 cells of the hemisphere (theta from +y, phi the azimuth; a
+/// direction heads towards the wall with component sin(theta) sin(phi) and is blocked when
+/// that is at least d / r).
+pub fn corner_bent_truth(d: f64, r: f64) -> DVec3 {
+    use std::f64::consts::PI;
+    let (n_theta, n_phi) = (200, 800);
+    let (dt, dp) = (PI / 2.0 / f64::from(n_theta), 2.0 * PI / f64::from(n_phi));
+    let mut sum = DVec3::ZERO;
+    for i in 0..n_theta {
+        let theta = (f64::from(i) + 0.5) * dt;
+        for j in 0..n_phi {
+            let phi = (f64::from(j) + 0.5) * dp;
+            let towards_wall = theta.sin() * phi.sin();
+            if towards_wall >= d / r {
+                continue;
+            }
+            let w = DVec3::new(theta.sin() * phi.cos(), theta.cos(), -towards_wall);
+            sum += w * (theta.cos() * theta.sin() * dt * dp);
+        }
+    }
+    sum.normalize()
+}
