@@ -27,8 +27,12 @@ void main() {
     float visibility = 1.0;
 #ifdef VKAO_BENT_NORMALS
     vec3 bent = vec3(0.0);
+    vec3 normal = vec3(0.0);
 #endif
     if (shaded > 0.0) {
+#ifdef VKAO_BENT_NORMALS
+        normal = kernel_normal(pixel, shaded);
+#endif
         float radius_px = kernel_radius_px(shaded);
         if (radius_px >= 1.0) {
 #ifdef VKAO_BENT_NORMALS
@@ -40,14 +44,16 @@ void main() {
         }
 #ifdef VKAO_BENT_NORMALS
         else {
-            bent = kernel_normal(pixel, shaded);
+            bent = normal;
         }
 #endif
     }
     imageStore(ao_out, pixel, ao_texel(visibility));
 #ifdef VKAO_BENT_NORMALS
     // Background (in the measurement variant too) has no normal.
-    imageStore(bent_out, pixel, vec4(depth > 0.0 ? bent : vec3(0.0), 0.0));
+    bool surface = depth > 0.0;
+    imageStore(bent_out, pixel, vec4(surface ? bent : vec3(0.0), 0.0));
+    imageStore(bent_base_out, pixel, vec4(surface ? normal : vec3(0.0), 0.0));
 #endif
 }
 

@@ -18,6 +18,10 @@
 #endif
 
 layout(set = 0, binding = BENT_NORMAL_BINDING, rgba16f) uniform writeonly image2D bent_out;
+// The normal each bent normal bends away from: the blur of bent normals averages the bend
+// (bent minus normal), not the vectors themselves, which turn with a curved surface.
+layout(set = 0, binding = BENT_NORMAL_BINDING + 1, rgba16f) uniform writeonly image2D
+    bent_base_out;
 #endif
 
 // `sum` (a sum of open directions, each weighted) as a unit vector; `normal` when the sum

@@ -31,9 +31,12 @@ const float DEPTH_TOLERANCE = 0.02;
 const float RADIUS_TOLERANCE = 0.1;
 
 #ifdef VKAO_BLUR_VECTORS
-// Built with VKAO_BLUR_VECTORS it blurs vectors (the kernels' bent normals, RGBA16F: xyz,
-// w unused) with the same weights: the vertical pass makes the mean unit length again, and
-// background stays zero.
+// Built with VKAO_BLUR_VECTORS it blurs the kernels' bent normals (RGBA16F: xyz, w unused)
+// with the same weights, as the bend from each pixel's own normal (`normals`, the normal
+// each bent normal bends away from): the horizontal pass averages bent minus normal, the
+// vertical pass that average, then adds its pixel's normal and makes the sum unit length.
+// Averaging the vectors themselves would mix the directions of a curved surface's pixels
+// (on a small model, degrees more error than no blur). Background stays zero.
 #define BLUR_FORMAT rgba16f
 #define BlurValue vec4
 #define BACKGROUND vec4(0.0)
@@ -46,6 +49,9 @@ const float RADIUS_TOLERANCE = 0.1;
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, BLUR_FORMAT) uniform readonly image2D ao_in;
 layout(set = 0, binding = 2, BLUR_FORMAT) uniform writeonly image2D ao_out;
+#ifdef VKAO_BLUR_VECTORS
+layout(set = 0, binding = 3, rgba16f) uniform readonly image2D normals;
+#endif
 
 layout(push_constant) uniform BlurConstants {
     uvec2 extent;
@@ -64,10 +70,12 @@ layout(push_constant) uniform BlurConstants {
 
 shared BlurValue span_ao[GROUP + 2u * MAX_RADIUS];
 
-// The value at a pixel inside the image.
+// The value at a pixel inside the image (for bent normals, the horizontal pass's is the
+// bend).
 BlurValue load_value(ivec2 pixel) {
 #ifdef VKAO_BLUR_VECTORS
-    return imageLoad(ao_in, pixel);
+    vec4 value = imageLoad(ao_in, pixel);
+    return pc.vertical != 0u ? value : value - imageLoad(normals, pixel);
 #else
     return imageLoad(ao_in, pixel).r;
 #endif
@@ -119,9 +127,13 @@ BlurValue ao_at(int along, int across, int length) {
 
 // What the pass stores of the weighted mean `mean` at a pixel of linear depth `depth`.
 #ifdef VKAO_BLUR_VECTORS
-vec4 finish(vec4 mean, float depth) {
-    float len = length(mean.xyz);
-    return pc.vertical != 0u && len > 0.0 ? vec4(mean.xyz / len, 0.0) : mean;
+vec4 finish(vec4 mean, ivec2 pixel) {
+    if (pc.vertical == 0u) {
+        return mean;
+    }
+    vec3 bent = imageLoad(normals, pixel).xyz + mean.xyz;
+    float len = length(bent);
+    return vec4(len > 0.0 ? bent / len : vec3(0.0), 0.0);
 }
 #else
 vec4 finish(float mean, float depth) {
@@ -169,17 +181,35 @@ void main() {
         BlurValue sum = BlurValue(0.0);
         float weights = 0.0;
         // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
+#ifdef VKAO_BLUR_VECTORS
+        vec3 centre_normal = imageLoad(normals, pixel_at(along, across)).xyz;
+#endif
         for (int offset = -int(pc.radius); offset <= int(pc.radius); ++offset) {
             float d = depth_at(along + offset, across, length);
             float deviation = abs(d - (depth + slope * float(offset)));
             float w = d > 0.0 ? gaussian * max(0.0, 1.0 - deviation * inv_tolerance) : 0.0;
+#ifdef VKAO_BLUR_VECTORS
+            // Across a crease depth stays continuous but the surface turns: bends from other
+            // normals count less, cos^16 of the angle between them (0.37 at 20 degrees).
+            ivec2 tap = pixel_at(clamp(along + offset, 0, length - 1), across);
+            float c = max(dot(centre_normal, imageLoad(normals, tap).xyz), 0.0);
+            float c2 = c * c;
+            float c4 = c2 * c2;
+            float c8 = c4 * c4;
+            w *= c8 * c8;
+#endif
             sum += w * ao_at(along + offset, across, length);
             weights += w;
             gaussian *= ratio;
             ratio *= step_ratio;
         }
-        // The centre weighs 1 (to the recurrence's rounding), so weights > 0.
+        // The centre weighs 1 (to the recurrence's rounding; its normal's with itself is 1
+        // too), so weights > 0.
+#ifdef VKAO_BLUR_VECTORS
+        result = finish(sum / weights, pixel_at(along, across));
+#else
         result = finish(sum / weights, depth);
+#endif
     }
     imageStore(ao_out, pixel_at(along, across), result);
 }

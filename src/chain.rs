@@ -263,6 +263,8 @@ struct BentStage {
     blurs: Vec<(bool, BilateralBlur)>,
     /// The bent normals of the method just recorded ([`BENT_NORMAL_FORMAT`]).
     image: Image,
+    /// The normals they bend from, which the blur averages the bend from.
+    base: Image,
     temporary: Option<Image>,
 }
 
@@ -440,6 +442,7 @@ impl AoStage {
                 self.bent = Some(BentStage {
                     blurs: Vec::new(),
                     image: bent_normal_image(ctx, "bent normals", extent, usage)?,
+                    base: bent_normal_image(ctx, "bent normal base", extent, Default::default())?,
                     temporary: None,
                 });
             }
@@ -448,7 +451,7 @@ impl AoStage {
                     linear_depth: level.depth,
                     output: level.raw,
                     normals: self.normals.map(|n| n.view),
-                    bent_normals: self.bent.as_ref().map(|b| b.image.view),
+                    bent_normals: self.bent.as_ref().map(|b| [b.image.view, b.base.view]),
                 };
                 let code = code(method, key.normals, key.bent_normals)?;
                 if code.bent_normals != key.bent_normals {
@@ -514,9 +517,8 @@ impl AoStage {
                     ctx,
                     shared_span,
                     self.linear_view,
-                    view,
-                    temporary,
-                    view,
+                    (view, temporary, view),
+                    bent.base.view,
                 )?;
                 bent.blurs.push((shared_span, blur));
             }
@@ -925,21 +927,25 @@ impl AoChain {
                     input: level_raw,
                     temporary: temporary.track(rec.tracker, "ao blur temporary", Access::Nothing),
                     output: level_raw,
+                    normals: None,
                 };
                 Some((passes, ids))
             }
             (_, None) => return Err(missing()),
         };
+        // The bent normals' image and the normals' they bend from.
         let bent_normals = ao.bent.as_ref().map(|bent| {
-            (
-                bent.image
-                    .track(rec.tracker, "bent normals", Access::Nothing),
-                &bent.image,
-            )
+            let id = bent
+                .image
+                .track(rec.tracker, "bent normals", Access::Nothing);
+            let base = bent
+                .base
+                .track(rec.tracker, "bent normal base", Access::Nothing);
+            ((id, base), &bent.image)
         });
         // The bent normals' blur, when the AO is blurred: its passes and images.
         let bent_blur = match (ao.bent.as_ref(), bent_normals, &blur) {
-            (Some(bent), Some((id, _)), Some(_)) => {
+            (Some(bent), Some(((id, base), _)), Some(_)) => {
                 let shared_span = settings.tile.enabled;
                 let passes = bent
                     .blurs
@@ -957,6 +963,7 @@ impl AoChain {
                         Access::Nothing,
                     ),
                     output: id,
+                    normals: Some(base),
                 };
                 Some((passes, ids))
             }
@@ -970,7 +977,7 @@ impl AoChain {
                 linear_depth: level_depth,
                 output: level_raw,
                 normals: inputs.normals,
-                bent_normals: bent_normals.map(|(id, _)| id),
+                bent_normals: bent_normals.map(|((id, base), _)| [id, base]),
             };
             let mut constants = settings.constants_for(
                 method,
@@ -1101,7 +1108,7 @@ impl AoChain {
                 method,
                 id: raw,
                 image: &ao.raw,
-                bent_normals,
+                bent_normals: bent_normals.map(|((id, _), image)| (id, image)),
             };
             each_result(rec, result)?;
         }

@@ -132,6 +132,7 @@ fn blur_variant(
         input: input.track(&mut tracker, "ao", Access::Nothing),
         temporary: temporary.track(&mut tracker, "temporary", Access::Nothing),
         output: output.track(&mut tracker, "output", Access::Nothing),
+        normals: None,
     };
     let device = ctx.device().clone();
     let mut submitter = Submitter::new(&ctx).unwrap();

@@ -2148,3 +2148,78 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn render_with_bent_normals_writes_them_and_their_angle_to_the_references() {
+    let dir = temp_dir("bent");
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--validate",
+        "--scene",
+        "builtin:corner",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--method",
+        "ssao,gtao,reference",
+        "--bent-normals",
+        "--spp",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = assert_clean_success("--bent-normals", &output);
+    // ssao has none; gtao and the reference do, as float EXR and PNG.
+    let files = assert_complete_set(&out, "report.json");
+    for name in [
+        "bent-gtao.exr",
+        "bent-gtao.png",
+        "bent-reference.exr",
+        "bent-reference.png",
+    ] {
+        assert!(
+            files.iter().any(|f| f == name),
+            "{name} missing from {files:?}"
+        );
+    }
+    assert!(!out.join("bent-ssao.exr").exists());
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["settings"]["bent_normals"], true);
+    let gtao = &report["bent_normal_errors"]["gtao"];
+    assert!(report["bent_normal_errors"]["ssao"].is_null(), "{report}");
+    let baseline = &report["bent_normal_baseline"];
+    let (mean, unbent) = (
+        gtao["mean_degrees"].as_f64().unwrap(),
+        baseline["mean_degrees"].as_f64().unwrap(),
+    );
+    assert!(gtao["pixels"].as_u64().unwrap() > 100, "{report}");
+    // Both within a few degrees here (tests/bent_normals.rs holds them to the exact
+    // integral; at 64 rays a pixel the reference's own direction is good to a degree or two).
+    assert!(
+        mean < 5.0 && unbent < 5.0,
+        "gtao {mean}, the normal {unbent}"
+    );
+    assert!(stdout.contains("gtao     bent normals"), "{stdout}");
+    // The EXR holds unit vectors on geometry and zero on background.
+    let (w, h, bent) = read_exr_rgb(&out.join("bent-gtao.exr"));
+    assert_eq!((w, h), (48, 32));
+    for v in bent {
+        let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        assert!(len == 0.0 || (len - 1.0).abs() < 2e-3, "{v:?}");
+    }
+    // Bent normals are not upsampled: half resolution refuses them.
+    let message = expect_error("bent-half", &["--bent-normals", "--resolution", "half"]);
+    assert!(
+        message.contains("--resolution must be `full` with bent normals"),
+        "{message}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn read_exr_rgb(path: &Path) -> (u32, u32, Vec<[f32; 3]>) {
+    let image = image::open(path).unwrap().to_rgb32f();
+    let (w, h) = image.dimensions();
+    (w, h, image.pixels().map(|p| p.0).collect())
+}

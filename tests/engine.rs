@@ -1161,6 +1161,17 @@ impl BoxesHost {
 
     /// An EngineAo on the depth and the first `settings.methods.len()` outputs.
     fn ao(&self, ctx: &Arc<Context>, settings: AoSettings, write: OutputWrite) -> EngineAo {
+        self.ao_with(ctx, settings, write, None)
+    }
+
+    /// The same, with a bent-normal image.
+    fn ao_with(
+        &self,
+        ctx: &Arc<Context>,
+        settings: AoSettings,
+        write: OutputWrite,
+        bent_normals: Option<HostImage>,
+    ) -> EngineAo {
         let extent = self.settings.extent();
         let outputs: Vec<HostImage> = self.outputs[..settings.methods.len()]
             .iter()
@@ -1172,7 +1183,7 @@ impl BoxesHost {
             output: write,
             normals: None,
             motion_vectors: None,
-            bent_normals: None,
+            bent_normals,
         };
         let depth = host(
             self.depth,
@@ -1302,6 +1313,78 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
     assert!(live.set_settings(bad).is_err());
     assert_eq!(live.settings(), &first);
     drop(live);
+    drop(ctx);
+    boxes.finish();
+}
+
+#[test]
+fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
+    let boxes = BoxesHost::new(2);
+    let ctx = boxes.engine.vkao_context();
+    let engine = &boxes.engine;
+    let extent = boxes.settings.extent();
+    let format = vk::Format::R32G32B32A32_SFLOAT;
+    // Sampled by the host's lighting; read back here.
+    let usage = vk::ImageUsageFlags::TRANSFER_DST
+        | vk::ImageUsageFlags::TRANSFER_SRC
+        | vk::ImageUsageFlags::SAMPLED;
+    let image = engine.image(format, extent, usage, vk::ImageAspectFlags::COLOR);
+    let pixels = (extent.width * extent.height) as usize;
+    let readback = engine.buffer(16 * pixels as u64, vk::BufferUsageFlags::TRANSFER_DST);
+    // ssao has no bent normal: hbao's, the first method that has them, go to the image.
+    let settings = AoSettings {
+        bent_normals: true,
+        ..boxes.settings(&[Method::Ssao, Method::Hbao])
+    };
+    let bent_host = host(image, format, extent, usage);
+    let mut ao = boxes.ao_with(&ctx, settings.clone(), OutputWrite::Blit, Some(bent_host));
+    let passes = ao.passes();
+    let at = |p: PassId| passes.iter().position(|&q| q == p).unwrap();
+    assert!(at(PassId::BentBlurVertical(Method::Hbao)) < at(PassId::BentNormalOutput));
+    assert_eq!(passes.last(), Some(&PassId::BentNormalOutput), "{passes:?}");
+    let cmd = engine.begin();
+    let aspect = vk::ImageAspectFlags::DEPTH;
+    engine.record_depth_upload(cmd, boxes.upload.0, boxes.depth.0, extent, aspect);
+    let input = frame_input(boxes.settings.render_matrix().as_mat4(), 0);
+    // SAFETY: `cmd` is recording; nothing else is in flight.
+    unsafe {
+        ao.record(cmd, &input).unwrap();
+        let copy = region(extent, vk::ImageAspectFlags::COLOR);
+        engine.device.cmd_copy_image_to_buffer(
+            cmd,
+            image.0,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            readback.0,
+            &[copy],
+        );
+    }
+    engine.finish(cmd);
+    let texels = engine.read(readback.1, 4 * pixels);
+    let from_host: Vec<[f32; 3]> = texels.chunks(4).map(|t| [t[0], t[1], t[2]]).collect();
+    // vkao's own frame of the same stored depth.
+    let own = Context::new(&vkao_options()).unwrap();
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
+    let (stored, _, _) = boxes_depth();
+    let result = frame.render_from_depth(&stored).unwrap();
+    assert_eq!(result.bent_normals.len(), 1);
+    assert_eq!(result.bent_normals[0].0, Method::Hbao);
+    assert_eq!(from_host, result.bent_normals[0].1);
+    assert!(
+        from_host.iter().any(|b| b[1] > 0.1 && b[1] < 0.99),
+        "the boxes bend some"
+    );
+    // Asking for bent normals with nowhere to put them is refused, live or new.
+    let plain = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    let mut without = boxes.ao(&ctx, plain.clone(), OutputWrite::Blit);
+    let asked = AoSettings {
+        bent_normals: true,
+        ..plain
+    };
+    let refused = without.set_settings(asked).unwrap_err().to_string();
+    assert!(refused.contains("bent"), "{refused}");
+    drop((ao, without, frame, own));
+    engine.destroy(&[readback], &[image]);
     drop(ctx);
     boxes.finish();
 }

@@ -746,10 +746,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn resolution_and_controls_cross_the_c_settings_both_ways() {
+    fn resolution_controls_and_bent_normals_cross_the_c_settings_both_ways() {
         let ao = AoSettings {
             methods: vec![Method::Hbao],
             resolution: Resolution::Half,
+            bent_normals: true,
             controls: Controls {
                 power: 2.0,
                 intensity: 0.5,

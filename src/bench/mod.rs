@@ -15,7 +15,8 @@ use crate::method::{Method, SampleCount};
 use crate::normals::NormalSource;
 use crate::pass_id::PassId;
 use crate::preset::{HorizonSteps, Preset};
-use crate::report::metrics::{compare, interior, ErrorReport};
+use crate::reference::ReferenceImage;
+use crate::report::metrics::{compare, compare_bent_normals, interior, AngleStats, ErrorReport};
 use crate::report::plot::MethodPoint;
 use crate::report::power_fit::{fit_power, PowerFit};
 use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
@@ -74,6 +75,9 @@ pub struct BenchRow {
     /// [`crate::controls::Controls::power`] hides on this scene (`None` without interior
     /// pixels).
     pub power_fit: Option<PowerFit>,
+    /// With bent normals, the angle between the method's and the reference's
+    /// ([`compare_bent_normals`]); `None` without them, for ssao and at half resolution.
+    pub bent_normals: Option<AngleStats>,
 }
 
 impl BenchConfig {
@@ -194,6 +198,9 @@ pub struct BenchReport {
     pub rows: Vec<BenchRow>,
     /// What skipping background saved, per method.
     pub skip_saving: Vec<SkipSaving>,
+    /// With bent normals: the surface normal's own angle to the reference's bent normals,
+    /// the figure a row's bent normals must beat.
+    pub bent_normal_baseline: Option<AngleStats>,
 }
 
 impl BenchRow {
@@ -227,14 +234,15 @@ pub struct BenchOptions {
     pub base: AoSettings,
 }
 
-/// Measures every configuration against `reference` (k_A of the view, from the reference
-/// module); `progress` is called after each one.
+/// Measures every configuration against `reference` (the reference of the view: its k_A,
+/// and with `options.base.bent_normals` its bent normals); `progress` is called after each
+/// one.
 pub fn run_bench(
     ctx: &Arc<Context>,
     mesh: &Mesh,
     frame: FrameSettings,
     options: &BenchOptions,
-    reference: &[f32],
+    reference: &ReferenceImage,
     configs: &[BenchConfig],
     mut progress: impl FnMut(&BenchConfig),
 ) -> Result<Vec<BenchRow>> {
@@ -244,6 +252,8 @@ pub fn run_bench(
         ao.methods = vec![config.method];
         ao.normals = config.normals;
         ao.resolution = config.resolution;
+        // Bent normals are computed at full resolution only.
+        ao.bent_normals &= config.resolution == Resolution::Full;
         ao.samples = config.samples;
         ao.hbao = config.steps;
         ao.gtao = config.steps;
@@ -271,9 +281,19 @@ pub fn run_bench(
         let ao_spread = crate::timing::Spread::of(&ao_times);
         let (width, height) = (frame.width as usize, frame.height as usize);
         let ao = &result.ao[0].1;
-        let error = compare(ao, reference, &result.linear_depth, width, height);
+        let error = compare(ao, &reference.k, &result.linear_depth, width, height);
         let mask = interior(&result.linear_depth, width, height);
-        let power_fit = fit_power(ao, reference, &mask);
+        let power_fit = fit_power(ao, &reference.k, &mask);
+        let bent_normals = result.bent_normals.first().map(|(_, bent)| {
+            let size = (width, height);
+            compare_bent_normals(
+                bent,
+                &reference.bent,
+                &reference.k,
+                &result.linear_depth,
+                size,
+            )
+        });
         rows.push(BenchRow {
             config: config.clone(),
             ao_ms: ao_stats.ms,
@@ -285,6 +305,7 @@ pub fn run_bench(
             passes: summarize(&times),
             error,
             power_fit,
+            bent_normals,
         });
         progress(config);
     }
@@ -318,6 +339,8 @@ pub fn measure_skip(
             let mut ao = options.base.clone();
             ao.methods = vec![method];
             ao.blur_radius = 0;
+            // What the skip saves the AO kernel alone.
+            ao.bent_normals = false;
             KernelVariant {
                 skip_empty,
                 ..KernelVariant::default()

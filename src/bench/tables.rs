@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use crate::bench::path::{AccumulationCost, PathRow};
 use crate::bench::{BenchRow, SkipSaving};
 use crate::normals::NormalSource;
-use crate::report::metrics::ErrorStats;
+use crate::report::metrics::{AngleStats, ErrorStats, BENT_NORMAL_MIN_K};
 
 /// The normal source as the CLI names it.
 fn normals_name(normals: NormalSource) -> &'static str {
@@ -82,13 +82,13 @@ pub fn csv(rows: &[BenchRow]) -> String {
     let mut out = String::from(
         "method,setting,resolution,samples,directions,steps,blur,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
          rmse,mae,bias,p99,psnr,pixels,rmse_all,mae_all,bias_all,p99_all,psnr_all,pixels_all,\
-         rmse_edge,pixels_edge,fit_power,rmse_at_fit_power\n",
+         rmse_edge,pixels_edge,fit_power,rmse_at_fit_power,bent_mean_degrees,bent_p90_degrees\n",
     );
     for r in rows {
         let (i, a) = (&r.error.interior, &r.error.all);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.config.method.name(),
             r.config.label,
             r.config.resolution.name(),
@@ -125,6 +125,42 @@ pub fn csv(rows: &[BenchRow]) -> String {
             r.error.edge.pixels,
             field(r.power_fit.map(|f| f.power)),
             field(r.power_fit.map(|f| f.rmse)),
+            field(r.bent_normals.and_then(|b| b.mean_degrees)),
+            field(r.bent_normals.and_then(|b| b.p90_degrees)),
+        );
+    }
+    out
+}
+
+/// The bent normals' errors as a Markdown section (empty without them): each row that has
+/// them, fastest first, and the surface normal taken as the bent normal, the figure a bent
+/// normal must beat.
+pub fn bent_markdown(rows: &[BenchRow], baseline: Option<AngleStats>) -> String {
+    let mut with: Vec<&BenchRow> = rows.iter().filter(|r| r.bent_normals.is_some()).collect();
+    let Some(baseline) = baseline.filter(|_| !with.is_empty()) else {
+        return String::new();
+    };
+    with.sort_by(|a, b| a.ao_ms.total_cmp(&b.ao_ms));
+    let degrees = |v: Option<f64>| v.map_or("-".to_string(), |d| format!("{d:.2}"));
+    let mut out = format!(
+        "\n## Bent normals\n\nThe angle between each row's bent normals and the reference's, in degrees, over the interior pixels whose reference k_A is at least {} ({} pixels); the surface normal itself is {} degrees off on average (p90 {}).\n\n| method | setting | blur | normals | AO ms | mean deg | p90 deg |\n|---|---|---|---|---|---|---|\n",
+        BENT_NORMAL_MIN_K,
+        baseline.pixels,
+        degrees(baseline.mean_degrees),
+        degrees(baseline.p90_degrees)
+    );
+    for r in with {
+        let b = r.bent_normals.unwrap_or(baseline);
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {:.3} | {} | {} |",
+            r.config.method.name(),
+            r.config.label,
+            if r.config.blur { "on" } else { "off" },
+            normals_name(r.config.normals),
+            r.ao_ms,
+            degrees(b.mean_degrees),
+            degrees(b.p90_degrees)
         );
     }
     out

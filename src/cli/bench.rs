@@ -9,6 +9,7 @@ use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchRe
 use vkao::frame::{AoSettings, Frame};
 use vkao::output::OutputSet;
 use vkao::reference::render_reference;
+use vkao::report::metrics::compare_bent_normals;
 use vkao::report::plot;
 use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 use vkao::timing::compare::Kind;
@@ -72,7 +73,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         &scene.mesh,
         settings,
         &options,
-        &reference.k,
+        &reference,
         &configs,
         |c| {
             bar.set_message(format!("{} {}", c.method.name(), c.label));
@@ -102,6 +103,16 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         ctx.info().name
     );
     let info = ctx.info();
+    let bent_normal_baseline = base.bent_normals.then(|| {
+        let size = (settings.width as usize, settings.height as usize);
+        compare_bent_normals(
+            &reference.normal,
+            &reference.bent,
+            &reference.k,
+            &strip.linear_depth,
+            size,
+        )
+    });
     let report = BenchReport {
         header: RunHeader::new(info),
         view: ViewSummary::new(&scene, &settings),
@@ -112,11 +123,12 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         reference: ReferenceSummary::of(&reference_options, &reference),
         rows: rows.clone(),
         skip_saving: skip.clone(),
+        bent_normal_baseline,
     };
-    set.add_bytes(
-        "bench.md",
-        (tables::markdown(&rows, &title) + &tables::skip_markdown(&skip)).as_bytes(),
-    )?;
+    let table = tables::markdown(&rows, &title)
+        + &tables::skip_markdown(&skip)
+        + &tables::bent_markdown(&rows, bent_normal_baseline);
+    set.add_bytes("bench.md", table.as_bytes())?;
     set.add_bytes("bench.csv", tables::csv(&rows).as_bytes())?;
     // Rows with the other normal source are another input, not another setting: the plot
     // keeps one curve per method and blur, and the table has them all.

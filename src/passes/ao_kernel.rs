@@ -8,8 +8,8 @@
 //! mip levels per lane); the AO image ([`crate::chain::AO_FORMAT`], k_A) overwritten as
 //! [`Access::ComputeStorageWrite`]; with given normals, the normal image read as
 //! [`Access::ComputeSampledRead`] (any colour format, [`NormalEncoding`]); for a kernel that
-//! writes bent normals, their image ([`BENT_NORMAL_FORMAT`]) overwritten as
-//! [`Access::ComputeStorageWrite`].
+//! writes bent normals, their image and that of the normals they bend from
+//! ([`BENT_NORMAL_FORMAT`]) overwritten as [`Access::ComputeStorageWrite`].
 
 use std::borrow::Cow;
 use std::sync::Arc;
@@ -149,8 +149,9 @@ pub struct KernelViews {
     pub output: vk::ImageView,
     /// The normal image (sampled), for a kernel that reads one.
     pub normals: Option<vk::ImageView>,
-    /// The bent-normal image ([`BENT_NORMAL_FORMAT`] storage), for a kernel that writes one.
-    pub bent_normals: Option<vk::ImageView>,
+    /// The bent-normal image and the image of the normals they bend from (both
+    /// [`BENT_NORMAL_FORMAT`] storage), for a kernel that writes bent normals.
+    pub bent_normals: Option<[vk::ImageView; 2]>,
 }
 
 /// The tracker ids of a kernel's images in one frame.
@@ -162,8 +163,8 @@ pub struct KernelImages {
     pub output: ResourceId,
     /// The normal image, for a kernel that reads one.
     pub normals: Option<ResourceId>,
-    /// The bent-normal image, for a kernel that writes one.
-    pub bent_normals: Option<ResourceId>,
+    /// The bent-normal image and the normals' image, for a kernel that writes them.
+    pub bent_normals: Option<[ResourceId; 2]>,
 }
 
 impl AoKernel {
@@ -218,11 +219,11 @@ impl AoKernel {
             specialization.push((SPEC_NORMAL_ENCODING, encoding.specialization()));
         }
         if code.bent_normals {
-            let view = views.bent_normals.ok_or_else(|| {
+            let views = views.bent_normals.ok_or_else(|| {
                 Error::Invariant("a kernel writing bent normals was given no image".into())
             })?;
-            bindings.push(Binding::StorageImage);
-            bound.push(view);
+            bindings.extend([Binding::StorageImage; 2]);
+            bound.extend(views);
         }
         let kernel = ComputeKernel::new(
             ctx,
@@ -269,7 +270,7 @@ impl AoKernel {
             uses.push(Use::keep(normals, Access::ComputeSampledRead));
         }
         if let (true, Some(bent)) = (self.bent_normals, images.bent_normals) {
-            uses.push(Use::overwrite(bent, Access::ComputeStorageWrite));
+            uses.extend(bent.map(|id| Use::overwrite(id, Access::ComputeStorageWrite)));
         }
         uses
     }

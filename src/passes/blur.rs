@@ -79,6 +79,8 @@ pub struct BlurResources {
     pub temporary: ResourceId,
     /// The blurred AO, written by the vertical pass.
     pub output: ResourceId,
+    /// For the blur of bent normals: the normals they bend from, read by both passes.
+    pub normals: Option<ResourceId>,
 }
 
 /// Which of the two passes.
@@ -112,22 +114,29 @@ impl BilateralBlur {
         output: vk::ImageView,
     ) -> Result<BilateralBlur> {
         let views = [linear_depth, input, temporary, output];
-        Self::with_shader(ctx, shaders::BLUR_COMP, (shared_span, controls), views)
+        Self::with_shader(
+            ctx,
+            shaders::BLUR_COMP,
+            (shared_span, controls),
+            views,
+            None,
+        )
     }
 
     /// The same blur of bent normals ([`crate::passes::ao_kernel::BENT_NORMAL_FORMAT`]
-    /// images, `input` through `temporary` into `output`): the same weights, the mean made
-    /// unit length again by the vertical pass.
+    /// images, `input` through `temporary` into `output`), with the same weights, of their
+    /// bend from `normals` (the normals they bend from): the vertical pass adds each
+    /// pixel's normal back and makes the sum unit length.
     pub fn for_bent_normals(
         ctx: &Arc<Context>,
         shared_span: bool,
         linear_depth: vk::ImageView,
-        input: vk::ImageView,
-        temporary: vk::ImageView,
-        output: vk::ImageView,
+        (input, temporary, output): (vk::ImageView, vk::ImageView, vk::ImageView),
+        normals: vk::ImageView,
     ) -> Result<BilateralBlur> {
         let views = [linear_depth, input, temporary, output];
-        Self::with_shader(ctx, shaders::BLUR_COMP_VECTORS, (shared_span, false), views)
+        let spirv = shaders::BLUR_COMP_VECTORS;
+        Self::with_shader(ctx, spirv, (shared_span, false), views, Some(normals))
     }
 
     fn with_shader(
@@ -135,8 +144,9 @@ impl BilateralBlur {
         spirv: &[u8],
         (shared_span, controls): (bool, bool),
         [linear_depth, input, temporary, output]: [vk::ImageView; 4],
+        normals: Option<vk::ImageView>,
     ) -> Result<BilateralBlur> {
-        let bindings = [Binding::StorageImage; 3];
+        let bindings = vec![Binding::StorageImage; 3 + usize::from(normals.is_some())];
         let size = std::mem::size_of::<BlurConstants>() as u32;
         let kernel = |controls: bool| {
             let specialization = [
@@ -148,8 +158,13 @@ impl BilateralBlur {
         let (horizontal, vertical) = (kernel(false)?, kernel(controls)?);
         // SAFETY: the sets are new and unused; the owner drops the blur before the images.
         unsafe {
-            horizontal.bind_images(&[linear_depth, input, temporary]);
-            vertical.bind_images(&[linear_depth, temporary, output]);
+            let with_normals = |views: [vk::ImageView; 3]| {
+                let mut all = views.to_vec();
+                all.extend(normals);
+                all
+            };
+            horizontal.bind_images(&with_normals([linear_depth, input, temporary]));
+            vertical.bind_images(&with_normals([linear_depth, temporary, output]));
         }
         Ok(BilateralBlur {
             horizontal,
@@ -158,16 +173,18 @@ impl BilateralBlur {
     }
 
     /// How one pass uses the images.
-    pub fn uses(axis: BlurAxis, r: &BlurResources) -> [Use; 3] {
+    pub fn uses(axis: BlurAxis, r: &BlurResources) -> Vec<Use> {
         let (input, output) = match axis {
             BlurAxis::Horizontal => (r.input, r.temporary),
             BlurAxis::Vertical => (r.temporary, r.output),
         };
-        [
+        let mut uses = vec![
             Use::keep(r.linear_depth, Access::ComputeStorageRead),
             Use::keep(input, Access::ComputeStorageRead),
             Use::overwrite(output, Access::ComputeStorageWrite),
-        ]
+        ];
+        uses.extend(r.normals.map(|n| Use::keep(n, Access::ComputeStorageRead)));
+        uses
     }
 
     /// Records one pass after checking [`Self::uses`] against the tracker.

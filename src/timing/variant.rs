@@ -64,10 +64,12 @@ impl Default for KernelVariant {
 }
 
 impl KernelVariant {
-    /// What runs in `method`'s slot.
-    pub(crate) fn code(&self, method: Method) -> Result<KernelCode> {
+    /// What runs in `method`'s slot: with `bent_normals`, the method's own kernel writes
+    /// them (the measurement kernels have none).
+    pub(crate) fn code(&self, method: Method, bent_normals: bool) -> Result<KernelCode> {
+        let own = KernelCode::for_method(method, None, bent_normals)?;
         let spirv = match self.shader {
-            KernelShader::Method => Cow::Borrowed(method.shader()?),
+            KernelShader::Method => own.spirv,
             KernelShader::MemoryFloor => Cow::Borrowed(shaders::MEMORY_FLOOR_COMP),
             KernelShader::ArithmeticProbe(_) => Cow::Borrowed(shaders::ARITHMETIC_PROBE_COMP),
             KernelShader::Repeated(times) => {
@@ -80,9 +82,9 @@ impl KernelVariant {
         };
         Ok(KernelCode {
             spirv,
-            // The measurement kernels reconstruct normals and write no bent normals.
+            // The measurement kernels reconstruct normals.
             normals: None,
-            bent_normals: false,
+            bent_normals: own.bent_normals && self.shader == KernelShader::Method,
             skip_empty: self.skip_empty,
             probe_class: u32::from(matches!(
                 self.shader,
@@ -99,6 +101,8 @@ impl KernelVariant {
         settings: FrameSettings,
         ao: AoSettings,
     ) -> Result<Frame> {
-        Frame::with_code(ctx, mesh, settings, ao, |method, _, _| self.code(method))
+        Frame::with_code(ctx, mesh, settings, ao, |method, _, bent| {
+            self.code(method, bent)
+        })
     }
 }
