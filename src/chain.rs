@@ -594,6 +594,33 @@ impl AoStage {
     }
 }
 
+/// Records both passes of `blur` on its images `ids`, timed as `[horizontal, vertical]`.
+///
+/// # Safety
+/// `rec` records on the blur's device outside a render pass; the ids track the images the
+/// blur was made for, of `extent`, alive until the work has finished.
+unsafe fn record_blur(
+    rec: &mut Recorder,
+    (blur, ids): (&BilateralBlur, &BlurResources),
+    [horizontal, vertical]: [PassId; 2],
+    extent: vk::Extent2D,
+    params: &BlurParams,
+) -> Result<()> {
+    for (axis, pass) in [
+        (BlurAxis::Horizontal, horizontal),
+        (BlurAxis::Vertical, vertical),
+    ] {
+        let uses = BilateralBlur::uses(axis, ids);
+        // SAFETY: per the function's contract.
+        unsafe {
+            rec.pass(pass, &uses, |cmd, tracker| {
+                blur.record(cmd, tracker, (axis, ids), extent, params)
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// Checks settings before anything is built for them, for a chain with or without a normal
 /// image and motion vectors.
 fn validate(
@@ -1035,33 +1062,18 @@ impl AoChain {
                     sharpness: settings.controls.blur_sharpness as f32,
                     controls,
                 };
-                for (axis, pass) in [
-                    (BlurAxis::Horizontal, PassId::BlurHorizontal(method)),
-                    (BlurAxis::Vertical, PassId::BlurVertical(method)),
-                ] {
-                    let uses = BilateralBlur::uses(axis, ids);
-                    // SAFETY: as above.
-                    unsafe {
-                        rec.pass(pass, &uses, |cmd, tracker| {
-                            passes.record(cmd, tracker, (axis, ids), level_extent, &params)
-                        })?;
-                    }
-                }
+                let ao_passes = [PassId::BlurHorizontal(method), PassId::BlurVertical(method)];
+                // SAFETY: as above.
+                unsafe { record_blur(rec, (passes, ids), ao_passes, level_extent, &params)? };
                 // The bent normals, with the same weights (bent normals are full resolution
                 // only: the level is the full one).
-                if let (true, Some((passes, ids))) = (key.bent_normals, &bent_blur) {
-                    for (axis, pass) in [
-                        (BlurAxis::Horizontal, PassId::BentBlurHorizontal(method)),
-                        (BlurAxis::Vertical, PassId::BentBlurVertical(method)),
-                    ] {
-                        let uses = BilateralBlur::uses(axis, ids);
-                        // SAFETY: as above.
-                        unsafe {
-                            rec.pass(pass, &uses, |cmd, tracker| {
-                                passes.record(cmd, tracker, (axis, ids), extent, &params)
-                            })?;
-                        }
-                    }
+                if let (true, Some(blur)) = (key.bent_normals, &bent_blur) {
+                    let bent_passes = [
+                        PassId::BentBlurHorizontal(method),
+                        PassId::BentBlurVertical(method),
+                    ];
+                    // SAFETY: as above.
+                    unsafe { record_blur(rec, (blur.0, &blur.1), bent_passes, extent, &params)? };
                 }
             }
             if let Some((half, half_depth, half_raw)) = half {

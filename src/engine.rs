@@ -67,7 +67,7 @@ use crate::passes::temporal::CameraMotion;
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
 use crate::vk::recorder::{check, Recorder, Use};
-use crate::vk::{Access, BarrierTracker, Context, PassTime, Timer};
+use crate::vk::{Access, BarrierTracker, Context, PassTime, ResourceId, Timer};
 
 /// A host's image: its handle, a view, and what it was created as.
 #[derive(Debug, Clone, Copy)]
@@ -692,53 +692,26 @@ impl EngineAo {
                     }
                 }
                 None => {
-                    let uses = [
-                        Use::keep(result.id, Access::TransferRead),
-                        Use::overwrite(target, Access::TransferWrite),
-                    ];
-                    let regions = [blit_region(view)];
-                    let info = vk::BlitImageInfo2::default()
-                        .src_image(result.image.raw)
-                        .src_image_layout(Access::TransferRead.info().layout)
-                        .dst_image(output.image.image)
-                        .dst_image_layout(Access::TransferWrite.info().layout)
-                        .regions(&regions)
-                        .filter(vk::Filter::NEAREST);
-                    // Into the host's output format (a blit converts R16F to R8 or R32F):
-                    // the view's rectangle of vkao's image onto the whole output.
-                    // SAFETY: as above; `check` confirms the barriers before the blit.
+                    // Into the host's output format (a blit converts R16F to R8 or R32F).
+                    let from = (result.id, result.image.raw);
+                    // SAFETY: as above.
                     unsafe {
-                        rec.pass(PassId::Output, &uses, |cmd, tracker| {
-                            check(tracker, &uses)?;
-                            device.cmd_blit_image2(cmd, &info);
-                            Ok(())
-                        })
+                        blit_view(
+                            rec,
+                            PassId::Output,
+                            from,
+                            (target, output.image.image),
+                            view,
+                        )
                     }
                 }
             };
             written?;
             match bent {
                 Some(((id, image), (host, host_id))) if Some(result.method) == bent_method => {
-                    let uses = [
-                        Use::keep(id, Access::TransferRead),
-                        Use::overwrite(host_id, Access::TransferWrite),
-                    ];
-                    let regions = [blit_region(view)];
-                    let info = vk::BlitImageInfo2::default()
-                        .src_image(image.raw)
-                        .src_image_layout(Access::TransferRead.info().layout)
-                        .dst_image(host.image)
-                        .dst_image_layout(Access::TransferWrite.info().layout)
-                        .regions(&regions)
-                        .filter(vk::Filter::NEAREST);
+                    let to = (host_id, host.image);
                     // SAFETY: as above: the host's live image and the chain's.
-                    unsafe {
-                        rec.pass(PassId::BentNormalOutput, &uses, |cmd, tracker| {
-                            check(tracker, &uses)?;
-                            device.cmd_blit_image2(cmd, &info);
-                            Ok(())
-                        })
-                    }
+                    unsafe { blit_view(rec, PassId::BentNormalOutput, (id, image.raw), to, view) }
                 }
                 _ => Ok(()),
             }
@@ -807,6 +780,42 @@ impl EngineAo {
     /// call.
     pub fn last_timings(&self) -> Option<&FrameTimings> {
         self.timings.as_ref()
+    }
+}
+
+/// Records `pass`: a blit of `view`'s rectangle of vkao's image `from` onto the whole of the
+/// host's image `to` (ids and handles), after their barriers.
+///
+/// # Safety
+/// `rec` records outside a render pass; both images are alive until the work has finished
+/// and the ids track them.
+unsafe fn blit_view(
+    rec: &mut Recorder,
+    pass: PassId,
+    (from_id, from): (ResourceId, vk::Image),
+    (to_id, to): (ResourceId, vk::Image),
+    view: vk::Rect2D,
+) -> Result<()> {
+    let uses = [
+        Use::keep(from_id, Access::TransferRead),
+        Use::overwrite(to_id, Access::TransferWrite),
+    ];
+    let regions = [blit_region(view)];
+    let info = vk::BlitImageInfo2::default()
+        .src_image(from)
+        .src_image_layout(Access::TransferRead.info().layout)
+        .dst_image(to)
+        .dst_image_layout(Access::TransferWrite.info().layout)
+        .regions(&regions)
+        .filter(vk::Filter::NEAREST);
+    let device = rec.device.clone();
+    // SAFETY: per the function's contract; `check` confirms the barriers before the blit.
+    unsafe {
+        rec.pass(pass, &uses, |cmd, tracker| {
+            check(tracker, &uses)?;
+            device.cmd_blit_image2(cmd, &info);
+            Ok(())
+        })
     }
 }
 

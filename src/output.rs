@@ -6,7 +6,7 @@ use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use image::{ImageFormat, Luma, Rgb};
+use image::{ImageFormat, Rgb};
 
 use crate::error::{Error, Result};
 
@@ -257,6 +257,15 @@ fn check_size(path: &Path, width: u32, height: u32, len: usize) -> Result<()> {
     Ok(())
 }
 
+/// Encodes `image` as `format` and writes it to `path` atomically.
+fn write_image(path: &Path, image: image::DynamicImage, format: ImageFormat) -> Result<()> {
+    let mut bytes = Cursor::new(Vec::new());
+    image
+        .write_to(&mut bytes, format)
+        .map_err(|e| output_error(path, e))?;
+    write_atomic(path, bytes.get_ref())
+}
+
 /// A 32-bit float OpenEXR image whose R channel (and G and B, for viewers) holds `values`,
 /// row 0 at the top.
 pub fn write_exr(path: &Path, width: u32, height: u32, values: &[f32]) -> Result<()> {
@@ -265,11 +274,11 @@ pub fn write_exr(path: &Path, width: u32, height: u32, values: &[f32]) -> Result
         let v = values[(y * width + x) as usize];
         Rgb([v, v, v])
     });
-    let mut bytes = Cursor::new(Vec::new());
-    image::DynamicImage::ImageRgb32F(image)
-        .write_to(&mut bytes, ImageFormat::OpenExr)
-        .map_err(|e| output_error(path, e))?;
-    write_atomic(path, bytes.get_ref())
+    write_image(
+        path,
+        image::DynamicImage::ImageRgb32F(image),
+        ImageFormat::OpenExr,
+    )
 }
 
 /// An RGB float EXR of `vectors` (bent normals: x, y, z in the three channels), row 0 at
@@ -278,24 +287,23 @@ pub fn write_exr_rgb(path: &Path, width: u32, height: u32, vectors: &[[f32; 3]])
     check_size(path, width, height, vectors.len())?;
     let image =
         image::ImageBuffer::from_fn(width, height, |x, y| Rgb(vectors[(y * width + x) as usize]));
-    let mut bytes = Cursor::new(Vec::new());
-    image::DynamicImage::ImageRgb32F(image)
-        .write_to(&mut bytes, ImageFormat::OpenExr)
-        .map_err(|e| output_error(path, e))?;
-    write_atomic(path, bytes.get_ref())
+    write_image(
+        path,
+        image::DynamicImage::ImageRgb32F(image),
+        ImageFormat::OpenExr,
+    )
 }
 
 /// An 8-bit RGB PNG of `rgb` (three bytes a pixel), row 0 at the top.
 pub fn write_png_rgb(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
     check_size(path, width, height, rgb.len() / 3)?;
-    let image: image::ImageBuffer<Rgb<u8>, Vec<u8>> =
-        image::ImageBuffer::from_raw(width, height, rgb.to_vec())
-            .ok_or_else(|| output_error(path, "image buffer size mismatch"))?;
-    let mut bytes = Cursor::new(Vec::new());
-    image
-        .write_to(&mut bytes, ImageFormat::Png)
-        .map_err(|e| output_error(path, e))?;
-    write_atomic(path, bytes.get_ref())
+    let image = image::RgbImage::from_raw(width, height, rgb.to_vec())
+        .ok_or_else(|| output_error(path, "image buffer size mismatch"))?;
+    write_image(
+        path,
+        image::DynamicImage::ImageRgb8(image),
+        ImageFormat::Png,
+    )
 }
 
 /// Unit vectors for eyes, as normal maps show them: each component c as round((c + 1) / 2 *
@@ -316,14 +324,13 @@ pub fn vectors_for_eyes(vectors: &[[f32; 3]]) -> Vec<u8> {
 /// An 8-bit grayscale PNG of `values`, row 0 at the top.
 pub fn write_png_gray(path: &Path, width: u32, height: u32, values: &[u8]) -> Result<()> {
     check_size(path, width, height, values.len())?;
-    let image: image::ImageBuffer<Luma<u8>, Vec<u8>> =
-        image::ImageBuffer::from_raw(width, height, values.to_vec())
-            .ok_or_else(|| output_error(path, "image buffer size mismatch"))?;
-    let mut bytes = Cursor::new(Vec::new());
-    image
-        .write_to(&mut bytes, ImageFormat::Png)
-        .map_err(|e| output_error(path, e))?;
-    write_atomic(path, bytes.get_ref())
+    let image = image::GrayImage::from_raw(width, height, values.to_vec())
+        .ok_or_else(|| output_error(path, "image buffer size mismatch"))?;
+    write_image(
+        path,
+        image::DynamicImage::ImageLuma8(image),
+        ImageFormat::Png,
+    )
 }
 
 /// k_A as 8-bit gray, round(k_A * 255) per the conventions.

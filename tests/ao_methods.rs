@@ -10,7 +10,7 @@ use common::*;
 use glam::DVec3;
 use vkao::frame::AoSettings;
 use vkao::passes::tile::DepthTile;
-use vkao::scene::{Camera, Mesh, Scene};
+use vkao::scene::{Camera, Scene};
 use vkao::timing::variant::KernelVariant;
 use vkao::Method;
 
@@ -78,22 +78,9 @@ fn corner_truth_has_the_known_limits() {
     assert!(corner_truth(0.3, 1.0) > corner_truth(0.1, 1.0));
 }
 
-/// The corner scene: floor y = 0 and wall z = -3, seen from the front and above.
-fn corner() -> (Mesh, Camera) {
-    let mut mesh = square(DVec3::new(0.0, 0.0, 0.0), DVec3::X, DVec3::Z, 20.0);
-    let wall = square(DVec3::new(0.0, 0.0, -3.0), DVec3::X, DVec3::Y, 20.0);
-    mesh.append(&wall);
-    let camera = Camera::new(
-        DVec3::new(0.0, 2.0, 2.0),
-        DVec3::new(0.0, 0.5, -3.0),
-        DVec3::Y,
-    );
-    (mesh, camera)
-}
-
 #[test]
 fn a_corner_darkens_towards_its_crease_and_hemi_follows_the_ground_truth() {
-    let (mesh, camera) = corner();
+    let (mesh, camera) = corner_scene();
     let (width, height, fov, radius) = (80, 60, 60.0, 1.0);
     let s = settings(width, height, camera, projection(fov, 0.05, None, true));
     let result = render(&mesh, s, ao_settings(&METHODS, radius, 4));
@@ -211,7 +198,7 @@ fn the_tile_changes_nothing_and_runs_repeat_exactly() {
 
 #[test]
 fn a_radius_under_one_pixel_gives_exactly_one() {
-    let (mesh, camera) = corner();
+    let (mesh, camera) = corner_scene();
     let s = settings(40, 30, camera, projection(60.0, 0.05, Some(100.0), false));
     let result = render(&mesh, s, ao_settings(&METHODS, 1e-4, 0));
     for (method, ao) in &result.ao {

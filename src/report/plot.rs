@@ -146,26 +146,21 @@ pub fn pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
     line_chart(path, title, (1000, 640), &axes, &lines)
 }
 
+/// The legend of a path bench's line: the method, accumulated or per frame.
+fn accumulation_label(method: Method, accumulated: bool) -> String {
+    let kind = if accumulated {
+        "accumulated"
+    } else {
+        "per frame"
+    };
+    format!("{} ({kind})", method.name())
+}
+
 /// The path bench's Pareto plot: settled RMSE (y) against GPU ms (x, log axis), per method
 /// with accumulation (bold: `blur` set on the point) and without (thin), each line's front
 /// joined as [`pareto`]'s.
 pub fn path_pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
-    let lines = method_lines(
-        points,
-        &[true, false],
-        Join::Front,
-        |method, accumulated| {
-            format!(
-                "{} ({})",
-                method.name(),
-                if accumulated {
-                    "accumulated"
-                } else {
-                    "per frame"
-                }
-            )
-        },
-    );
+    let lines = method_lines(points, &[true, false], Join::Front, accumulation_label);
     let axes = Axes {
         x_desc: "GPU time of the AO passes, ms (log scale)",
         y_desc: "settled RMSE against the ray-traced reference",
@@ -178,17 +173,7 @@ pub fn path_pareto(path: &Path, points: &[MethodPoint], title: &str) -> Result<(
 /// Interior RMSE (y) of every frame (x: its index along the path), per method with
 /// accumulation (bold: `blur` set on the point) and without (thin), every point joined.
 pub fn path_errors(path: &Path, points: &[MethodPoint], title: &str) -> Result<()> {
-    let lines = method_lines(points, &[true, false], Join::All, |method, accumulated| {
-        format!(
-            "{} ({})",
-            method.name(),
-            if accumulated {
-                "accumulated"
-            } else {
-                "per frame"
-            }
-        )
-    });
+    let lines = method_lines(points, &[true, false], Join::All, accumulation_label);
     let axes = Axes {
         x_desc: "frame along the path",
         y_desc: "RMSE against the frame's ray-traced reference",

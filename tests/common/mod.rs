@@ -250,3 +250,21 @@ pub fn corner_bent_truth(d: f64, r: f64) -> DVec3 {
     }
     sum.normalize()
 }
+
+/// The corner scene: floor y = 0 and wall z = -3 (20 units each way), seen from the front
+/// and above.
+pub fn corner_scene() -> (Mesh, Camera) {
+    let mut mesh = square(DVec3::new(0.0, 0.0, 0.0), DVec3::X, DVec3::Z, 20.0);
+    mesh.append(&square(
+        DVec3::new(0.0, 0.0, -3.0),
+        DVec3::X,
+        DVec3::Y,
+        20.0,
+    ));
+    let camera = Camera::new(
+        DVec3::new(0.0, 2.0, 2.0),
+        DVec3::new(0.0, 0.5, -3.0),
+        DVec3::Y,
+    );
+    (mesh, camera)
+}
