@@ -64,7 +64,8 @@ pub struct ResolutionRow {
     pub frame_ms: Spread,
 }
 
-/// Every method at full and at half resolution, with `slot`'s other settings.
+/// Every method at full and at half resolution, with `slot`'s other settings (without
+/// bent normals, which half resolution does not compute: both rows time the AO alone).
 pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
     let mut rows = Vec::new();
     for method in Method::SCREEN_SPACE {
@@ -73,6 +74,7 @@ pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
                 ao: AoSettings {
                     methods: vec![method],
                     resolution,
+                    bent_normals: false,
                     ..slot.ao.clone()
                 },
                 ..slot.clone()
