@@ -646,14 +646,6 @@ fn validate(
                 "half",
             ));
         }
-        // Bent normals are not upsampled.
-        if settings.bent_normals {
-            return Err(Error::setting(
-                "resolution",
-                "`full` with bent normals",
-                "half",
-            ));
-        }
     }
     if settings.normals == NormalSource::Given && !has_normals {
         return Err(Error::setting(

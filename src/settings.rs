@@ -272,6 +272,14 @@ impl AoSettings {
             ));
         }
         self.controls.validate()?;
+        // Bent normals are not upsampled.
+        if self.bent_normals && self.resolution == Resolution::Half {
+            return Err(Error::setting(
+                "resolution",
+                "`full` with bent normals",
+                "half",
+            ));
+        }
         validate_blur_radius(self.blur_radius)
     }
 
@@ -421,6 +429,12 @@ mod tests {
             },
             AoSettings {
                 blur_radius: 99,
+                ..ok.clone()
+            },
+            // Bent normals are computed at full resolution only.
+            AoSettings {
+                bent_normals: true,
+                resolution: Resolution::Half,
                 ..ok.clone()
             },
         ];
