@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 
 use vkao::frame::{AoSettings, Frame};
 use vkao::scene::Scene;
@@ -22,15 +23,44 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-/// The folder of this build's libvkao_c (the test runs from `target/<profile>/deps`).
+/// The folder of a libvkao_c.so built from this source tree. `cargo test` builds no shared
+/// library (only the rlib the tests link), so the test builds it, with the cargo that runs
+/// it, into a target folder of its own beside the running build's (a cargo on the running
+/// build's own folder would wait for that build's lock); once built and up to date, that
+/// costs a second.
 fn library_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
-    assert!(
-        dir.join("libvkao_c.so").is_file(),
-        "no libvkao_c.so in {dir:?}"
-    );
-    dir
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        // The test runs from `target/<profile>/deps`.
+        let exe = std::env::current_exe().unwrap();
+        let target = exe.ancestors().nth(3).unwrap().to_path_buf();
+        let own = target.join("capi-test");
+        let output = Command::new(env!("CARGO"))
+            .args([
+                "build",
+                "--quiet",
+                "-p",
+                "vkao-capi",
+                "--lib",
+                "--target-dir",
+            ])
+            .arg(&own)
+            .current_dir(root())
+            .output()
+            .expect("cargo runs");
+        assert!(
+            output.status.success(),
+            "building libvkao_c failed:\n{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let dir = own.join("debug");
+        assert!(
+            dir.join("libvkao_c.so").is_file(),
+            "no libvkao_c.so in {dir:?}"
+        );
+        dir
+    })
+    .clone()
 }
 
 fn scratch(tag: &str) -> PathBuf {
@@ -41,9 +71,7 @@ fn scratch(tag: &str) -> PathBuf {
 }
 
 /// Compiles C (or C++) sources with `flags`, linking the shared library (which brings its
-/// own dependencies: under `cargo test` at the workspace root, Cargo builds vkao for both
-/// packages with the root's default features, so the static library also holds the lab's
-/// code, which needs Embree); returns the binary.
+/// own dependencies); returns the binary.
 fn compile(compiler: &str, flags: &[&str], sources: &[PathBuf], out: &Path) -> PathBuf {
     let mut command = Command::new(compiler);
     command
