@@ -104,6 +104,11 @@ typedef enum VkaoResolution {
     VKAO_RESOLUTION_HALF = 1  /* half its width and height, with a depth-aware upsample */
 } VkaoResolution;
 
+typedef enum VkaoDenoise {
+    VKAO_DENOISE_SINGLE = 0,   /* one pass of 5 x 5 taps (the default) */
+    VKAO_DENOISE_SEPARABLE = 1 /* the separable blur of blur_radius, two passes */
+} VkaoDenoise;
+
 /* Every setting of vkao's AoSettings. vkao_settings_default fills the defaults (the medium
  * preset, radius 1). */
 typedef struct VkaoSettings {
@@ -122,8 +127,9 @@ typedef struct VkaoSettings {
     float thickness;
     /* Tangent bias angle of hbao and gtao, degrees (0 to 60). */
     float bias_degrees;
-    /* Bilateral blur radius in pixels (0 to 32; 0: no blur passes). With temporal
-     * accumulation the blur runs at half of it, rounded up. */
+    /* Bilateral blur radius in pixels (0 to 32; 0: no denoise at all). With temporal
+     * accumulation the separable blur runs at half of it, rounded up; the one-pass denoise
+     * keeps its 5 x 5 footprint whatever the radius (see denoise). */
     uint32_t blur_radius;
     /* A VkaoNormalSource. */
     uint32_t normals;
@@ -144,6 +150,9 @@ typedef struct VkaoSettings {
      * cosine-weighted mean open direction), which goes to VkaoAoDesc::bent_normals. Full
      * resolution only. */
     uint32_t bent_normals;
+    /* A VkaoDenoise: how the AO is denoised while blur_radius is not 0. Bent normals and
+     * half resolution keep the separable blur. */
+    uint32_t denoise;
 } VkaoSettings;
 
 /* Fills `*out` with the defaults and one method, gtao. */

@@ -25,6 +25,7 @@ use std::sync::Arc;
 use ash::vk;
 use glam::Mat3;
 
+use crate::denoise::Denoise;
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::Method;
@@ -36,6 +37,7 @@ use crate::passes::ao_kernel::{
 };
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use crate::passes::controls::{ControlConstants, ControlValues, ControlsPass};
+use crate::passes::denoise::{DenoiseImages, DenoisePass};
 use crate::passes::downsample::DownsamplePass;
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::temporal::{
@@ -161,19 +163,30 @@ struct KernelKey {
     bent_normals: bool,
     orthographic: bool,
     resolution: Resolution,
+    /// Writes the blur's temporary (the one-pass denoise's input), not the AO image.
+    noisy: bool,
 }
 
 /// What a kernel slot needs from settings: which normals it is asked to read, and whether
 /// it is asked to write bent normals.
 type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>, bool) -> Result<KernelCode>;
 
-/// The blur pipelines of one `shared_span` value at one resolution, with or without the
-/// artistic controls in the vertical pass, kept as [`CachedKernel`]s are.
+/// The denoise pipelines of one kind and `shared_span` value at one resolution, with or
+/// without the artistic controls in their last pass, kept as [`CachedKernel`]s are.
 struct CachedBlur {
+    denoise: Denoise,
     shared_span: bool,
     resolution: Resolution,
     controls: bool,
-    passes: BilateralBlur,
+    passes: DenoisePasses,
+}
+
+/// The passes of one kind of denoise.
+enum DenoisePasses {
+    /// The separable blur: from the AO image through the temporary back into it.
+    Separable(BilateralBlur),
+    /// The one pass: from the temporary (the kernels' output) into the AO image.
+    Single(DenoisePass),
 }
 
 /// The pass that applies the artistic controls, the last of each method's: none while they
@@ -182,7 +195,8 @@ struct CachedBlur {
 enum ControlsAt {
     Nowhere,
     Upsample,
-    BlurVertical,
+    /// The denoise's last pass: the blur's vertical one, or the one-pass denoise.
+    Denoise,
     OwnPass,
 }
 
@@ -193,7 +207,7 @@ impl ControlsAt {
         } else if settings.resolution == Resolution::Half {
             ControlsAt::Upsample
         } else if settings.blur_radius > 0 {
-            ControlsAt::BlurVertical
+            ControlsAt::Denoise
         } else {
             ControlsAt::OwnPass
         }
@@ -204,7 +218,25 @@ impl ControlsAt {
 struct CachedTemporal {
     method: Method,
     resolution: Resolution,
+    /// On the blur's temporary (the kernels' output for the one-pass denoise).
+    noisy: bool,
     pass: TemporalPass,
+}
+
+impl CachedTemporal {
+    /// Whether this is the accumulation of `method` under a projection kind at a resolution,
+    /// on the blur's temporary (`noisy`) or the AO image.
+    fn is(
+        &self,
+        method: Method,
+        orthographic: bool,
+        (resolution, noisy): (Resolution, bool),
+    ) -> bool {
+        self.method == method
+            && self.resolution == resolution
+            && self.noisy == noisy
+            && self.pass.orthographic() == orthographic
+    }
 }
 
 /// What half-resolution AO adds: linear depth and AO at half size, the blur's temporary at
@@ -369,6 +401,7 @@ impl AoStage {
             bent_normals: settings.bent_normals && method.has_bent_normals(),
             orthographic,
             resolution: settings.resolution,
+            noisy: settings.denoises_in_one_pass(),
         }
     }
 
@@ -434,6 +467,17 @@ impl AoStage {
             self.half = Some(self.half_stage(ctx, extent)?);
         }
         let level = self.level(resolution, extent)?;
+        let temporary = match settings.blur_radius {
+            0 => None,
+            _ => Some(self.blur_temporary(ctx, resolution, level.extent)?),
+        };
+        // What the kernels and the accumulation write: the AO image, or for the one-pass
+        // denoise its input.
+        let noisy = settings.denoises_in_one_pass();
+        let kernel_output = match (noisy, temporary) {
+            (true, Some(temporary)) => temporary,
+            _ => level.raw,
+        };
         for &method in &settings.methods {
             let key = self.key(method, settings, orthographic);
             if key.bent_normals && self.bent.is_none() {
@@ -449,7 +493,7 @@ impl AoStage {
             if self.kernel(key).is_none() {
                 let views = KernelViews {
                     linear_depth: level.depth,
-                    output: level.raw,
+                    output: kernel_output,
                     normals: self.normals.map(|n| n.view),
                     bent_normals: self.bent.as_ref().map(|b| [b.image.view, b.base.view]),
                 };
@@ -468,15 +512,16 @@ impl AoStage {
         if settings.temporal_frames > 0 {
             for &method in &settings.methods {
                 if self
-                    .temporal_for(method, orthographic, resolution)
+                    .temporal_for(method, orthographic, (resolution, noisy))
                     .is_none()
                 {
-                    let views = (level.depth, level.raw);
+                    let views = (level.depth, kernel_output);
                     let vectors = self.motion_vectors;
                     let pass = TemporalPass::new(ctx, level.extent, views, orthographic, vectors)?;
                     self.temporal.push(CachedTemporal {
                         method,
                         resolution,
+                        noisy,
                         pass,
                     });
                 }
@@ -497,9 +542,9 @@ impl AoStage {
                 half.controlled_upsample = Some(UpsamplePass::new(ctx, views, true)?);
             }
         }
-        if settings.blur_radius == 0 {
+        let Some(temporary) = temporary else {
             return Ok(());
-        }
+        };
         if let (true, Some(bent)) = (settings.bent_normals, &mut self.bent) {
             let temporary = match &mut bent.temporary {
                 Some(image) => image.view,
@@ -523,30 +568,30 @@ impl AoStage {
                 bent.blurs.push((shared_span, blur));
             }
         }
-        let temporary = match (resolution, &mut self.half) {
-            (Resolution::Half, Some(half)) => &mut half.blur_temporary,
-            _ => &mut self.blur_temporary,
-        };
-        let temporary = match temporary {
-            Some(image) => image.view,
-            empty => {
-                let usage = vk::ImageUsageFlags::empty();
-                let image = storage_image(ctx, "ao blur temporary", level.extent, usage)?;
-                empty.insert(image).view
-            }
-        };
         let shared_span = settings.tile.enabled;
-        let controls = controls_at == ControlsAt::BlurVertical;
-        if self.blur(shared_span, resolution, controls).is_none() {
-            let passes = BilateralBlur::new(
-                ctx,
-                (shared_span, controls),
-                level.depth,
-                level.raw,
-                temporary,
-                level.raw,
-            )?;
+        let controls = controls_at == ControlsAt::Denoise;
+        let denoise = settings.denoise_run().unwrap_or_default();
+        if self
+            .blur((denoise, shared_span), resolution, controls)
+            .is_none()
+        {
+            let passes = match denoise {
+                Denoise::Separable => DenoisePasses::Separable(BilateralBlur::new(
+                    ctx,
+                    (shared_span, controls),
+                    level.depth,
+                    level.raw,
+                    temporary,
+                    level.raw,
+                )?),
+                Denoise::Single => DenoisePasses::Single(DenoisePass::new(
+                    ctx,
+                    (shared_span, controls),
+                    [level.depth, temporary, level.raw],
+                )?),
+            };
             self.blurs.push(CachedBlur {
+                denoise,
                 shared_span,
                 resolution,
                 controls,
@@ -554,6 +599,28 @@ impl AoStage {
             });
         }
         Ok(())
+    }
+
+    /// The view of the blur's temporary at `resolution` (`extent`), created the first time.
+    fn blur_temporary(
+        &mut self,
+        ctx: &Arc<Context>,
+        resolution: Resolution,
+        extent: vk::Extent2D,
+    ) -> Result<vk::ImageView> {
+        let temporary = match (resolution, &mut self.half) {
+            (Resolution::Half, Some(half)) => &mut half.blur_temporary,
+            _ => &mut self.blur_temporary,
+        };
+        Ok(match temporary {
+            Some(image) => image.view,
+            empty => {
+                let usage = vk::ImageUsageFlags::empty();
+                empty
+                    .insert(storage_image(ctx, "ao blur temporary", extent, usage)?)
+                    .view
+            }
+        })
     }
 
     fn kernel(&self, key: KernelKey) -> Option<&AoKernel> {
@@ -567,28 +634,27 @@ impl AoStage {
         &self,
         method: Method,
         orthographic: bool,
-        resolution: Resolution,
+        (resolution, noisy): (Resolution, bool),
     ) -> Option<&TemporalPass> {
         self.temporal
             .iter()
-            .find(|t| {
-                t.method == method
-                    && t.resolution == resolution
-                    && t.pass.orthographic() == orthographic
-            })
+            .find(|t| t.is(method, orthographic, (resolution, noisy)))
             .map(|t| &t.pass)
     }
 
     fn blur(
         &self,
-        shared_span: bool,
+        (denoise, shared_span): (Denoise, bool),
         resolution: Resolution,
         controls: bool,
-    ) -> Option<&BilateralBlur> {
+    ) -> Option<&DenoisePasses> {
         self.blurs
             .iter()
             .find(|b| {
-                b.shared_span == shared_span && b.resolution == resolution && b.controls == controls
+                b.denoise == denoise
+                    && b.shared_span == shared_span
+                    && b.resolution == resolution
+                    && b.controls == controls
             })
             .map(|b| &b.passes)
     }
@@ -812,13 +878,16 @@ impl AoChain {
             if accumulated {
                 passes.push(PassId::Temporal(method));
             }
-            if blurred {
+            if self.settings.denoises_in_one_pass() {
+                passes.push(PassId::Denoise(method));
+            } else if blurred {
                 passes.push(PassId::BlurHorizontal(method));
                 passes.push(PassId::BlurVertical(method));
-                if self.settings.bent_normals && method.has_bent_normals() {
-                    passes.push(PassId::BentBlurHorizontal(method));
-                    passes.push(PassId::BentBlurVertical(method));
-                }
+            }
+            // Bent normals keep the separable blur.
+            if blurred && self.settings.bent_normals && method.has_bent_normals() {
+                passes.push(PassId::BentBlurHorizontal(method));
+                passes.push(PassId::BentBlurVertical(method));
             }
             if half {
                 passes.push(PassId::Upsample(method));
@@ -937,9 +1006,11 @@ impl AoChain {
         let blur = match (settings.blur_radius, temporary) {
             (0, _) => None,
             (_, Some(temporary)) => {
-                let in_blur = controls_at == ControlsAt::BlurVertical;
+                let in_blur = controls_at == ControlsAt::Denoise;
+                let denoise = settings.denoise_run().unwrap_or_default();
+                let kind = (denoise, settings.tile.enabled);
                 let passes = ao
-                    .blur(settings.tile.enabled, settings.resolution, in_blur)
+                    .blur(kind, settings.resolution, in_blur)
                     .ok_or_else(missing)?;
                 let ids = BlurResources {
                     linear_depth: level_depth,
@@ -951,6 +1022,13 @@ impl AoChain {
                 Some((passes, ids))
             }
             (_, None) => return Err(missing()),
+        };
+        // What the kernels and the accumulation write: the AO image, or for the one-pass
+        // denoise its input, the temporary.
+        let noisy = settings.denoises_in_one_pass();
+        let kernel_output = match (&blur, noisy) {
+            (Some((_, ids)), true) => ids.temporary,
+            _ => level_raw,
         };
         // The bent normals' image and the normals' they bend from.
         let bent_normals = ao.bent.as_ref().map(|bent| {
@@ -994,7 +1072,7 @@ impl AoChain {
             let bent_normals = bent_normals.filter(|_| key.bent_normals);
             let images = KernelImages {
                 linear_depth: level_depth,
-                output: level_raw,
+                output: kernel_output,
                 normals: inputs.normals,
                 bent_normals: bent_normals.map(|((id, base), _)| [id, base]),
             };
@@ -1018,13 +1096,13 @@ impl AoChain {
             }
             if settings.temporal_frames > 0 {
                 let pass = ao
-                    .temporal_for(method, self.orthographic, settings.resolution)
+                    .temporal_for(method, self.orthographic, (settings.resolution, noisy))
                     .ok_or_else(missing)?;
                 let parity = self.history_parity;
                 let (history_in, history_out) = pass.track(rec.tracker, parity);
                 let images = TemporalImages {
                     linear_depth: level_depth,
-                    ao: level_raw,
+                    ao: kernel_output,
                     history_in,
                     history_out,
                     motion_vectors: inputs.motion_vectors,
@@ -1054,9 +1132,31 @@ impl AoChain {
                     sharpness: settings.controls.blur_sharpness as f32,
                     controls,
                 };
-                let ao_passes = [PassId::BlurHorizontal(method), PassId::BlurVertical(method)];
-                // SAFETY: as above.
-                unsafe { record_blur(rec, (passes, ids), ao_passes, level_extent, &params)? };
+                match passes {
+                    DenoisePasses::Separable(blur) => {
+                        let ao_passes =
+                            [PassId::BlurHorizontal(method), PassId::BlurVertical(method)];
+                        // SAFETY: as above.
+                        unsafe { record_blur(rec, (blur, ids), ao_passes, level_extent, &params)? };
+                    }
+                    DenoisePasses::Single(pass) => {
+                        let images = DenoiseImages {
+                            linear_depth: ids.linear_depth,
+                            input: ids.temporary,
+                            output: ids.output,
+                        };
+                        // SAFETY: as above; the pass was made for these images.
+                        unsafe {
+                            rec.pass(
+                                PassId::Denoise(method),
+                                &DenoisePass::uses(&images),
+                                |cmd, tracker| {
+                                    pass.record(cmd, tracker, &images, level_extent, &params)
+                                },
+                            )?;
+                        }
+                    }
+                }
                 // The bent normals, with the same weights (bent normals are full resolution
                 // only: the level is the full one).
                 if let (true, Some(blur)) = (key.bent_normals, &bent_blur) {
@@ -1120,13 +1220,15 @@ impl AoChain {
             // The next frame reads what this one wrote.
             let written = 1 - self.history_parity;
             let (methods, orthographic) = (&self.settings.methods, self.orthographic);
-            let resolution = self.settings.resolution;
+            let level = (
+                self.settings.resolution,
+                self.settings.denoises_in_one_pass(),
+            );
             if let Some(ao) = &mut self.ao {
-                let recorded = ao.temporal.iter_mut().filter(|t| {
-                    methods.contains(&t.method)
-                        && t.resolution == resolution
-                        && t.pass.orthographic() == orthographic
-                });
+                let recorded = ao
+                    .temporal
+                    .iter_mut()
+                    .filter(|t| methods.iter().any(|&m| t.is(m, orthographic, level)));
                 for t in recorded {
                     t.pass.mark_written(written);
                 }

@@ -100,6 +100,7 @@ pub mod chain;
 #[cfg(feature = "lab")]
 pub mod checksum;
 pub mod controls;
+pub mod denoise;
 pub mod depth_error;
 pub mod engine;
 pub mod error;

@@ -25,6 +25,8 @@ pub enum PassId {
     BlurHorizontal(Method),
     /// The vertical pass of a method's blur.
     BlurVertical(Method),
+    /// A method's one-pass denoise (instead of the blur's two passes).
+    Denoise(Method),
     /// The horizontal pass of the blur of a method's bent normals.
     BentBlurHorizontal(Method),
     /// The vertical pass of the blur of a method's bent normals.
@@ -48,6 +50,7 @@ impl PassId {
             | PassId::Temporal(m)
             | PassId::BlurHorizontal(m)
             | PassId::BlurVertical(m)
+            | PassId::Denoise(m)
             | PassId::BentBlurHorizontal(m)
             | PassId::BentBlurVertical(m)
             | PassId::Upsample(m)
@@ -56,15 +59,20 @@ impl PassId {
         }
     }
 
-    /// Whether this is one of the two passes of a blur of AO (not of bent normals).
+    /// Whether this denoises AO (not bent normals): one of the blur's two passes, or the
+    /// one-pass denoise.
     pub fn is_blur(self) -> bool {
-        matches!(self, PassId::BlurHorizontal(_) | PassId::BlurVertical(_))
+        matches!(
+            self,
+            PassId::BlurHorizontal(_) | PassId::BlurVertical(_) | PassId::Denoise(_)
+        )
     }
 }
 
 impl fmt::Display for PassId {
     /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `downsample`,
-    /// `METHOD`, `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.bent_blur_h`,
+    /// `METHOD`, `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.denoise`,
+    /// `METHOD.bent_blur_h`,
     /// `METHOD.bent_blur_v`, `METHOD.upsample`,
     /// `METHOD.controls`, `output`, `bent_normal_output`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -77,6 +85,7 @@ impl fmt::Display for PassId {
             PassId::Temporal(m) => write!(f, "{}.temporal", m.name()),
             PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
             PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
+            PassId::Denoise(m) => write!(f, "{}.denoise", m.name()),
             PassId::BentBlurHorizontal(m) => write!(f, "{}.bent_blur_h", m.name()),
             PassId::BentBlurVertical(m) => write!(f, "{}.bent_blur_v", m.name()),
             PassId::Upsample(m) => write!(f, "{}.upsample", m.name()),
@@ -116,5 +125,7 @@ mod tests {
         );
         assert!(PassId::BlurHorizontal(Method::Ssao).is_blur());
         assert!(!PassId::Kernel(Method::Ssao).is_blur());
+        assert!(PassId::Denoise(Method::Gtao).is_blur());
+        assert_eq!(PassId::Denoise(Method::Gtao).to_string(), "gtao.denoise");
     }
 }

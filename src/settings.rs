@@ -6,6 +6,7 @@ use ash::vk;
 use glam::DMat4;
 
 use crate::controls::Controls;
+use crate::denoise::Denoise;
 use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
 use crate::method::{CountSlot, Method, SampleCount};
@@ -160,6 +161,10 @@ pub struct AoSettings {
     /// all. With temporal accumulation the blur runs at half of it
     /// ([`Self::blur_radius_run`]).
     pub blur_radius: u32,
+    /// How the AO is denoised while the blur radius is not 0: the separable blur of that
+    /// radius, or one pass of 5 x 5 taps ([`crate::denoise`]); at half resolution always
+    /// the separable blur ([`Self::denoise_run`]).
+    pub denoise: Denoise,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
     /// Where hemi, hbao and gtao take normals from: reconstructed from depth, or a normal
@@ -199,6 +204,7 @@ impl AoSettings {
             thickness: Some(1.0),
             bias_degrees: 0.0,
             blur_radius: DEFAULT_BLUR_RADIUS,
+            denoise: Denoise::default(),
             tile: DepthTile::default(),
             normals: NormalSource::Depth,
             temporal_frames: 0,
@@ -294,6 +300,24 @@ impl AoSettings {
         } else {
             self.blur_radius
         }
+    }
+
+    /// The denoise that runs: none while the blur radius is 0; at half resolution the
+    /// separable blur (at half its radius there, as measured best: the 5 x 5 pass at half
+    /// size spans 10 x 10 full pixels and washes out contact shadows, BENCHMARKS.md);
+    /// otherwise [`Self::denoise`].
+    pub fn denoise_run(&self) -> Option<Denoise> {
+        match (self.blur_radius, self.resolution) {
+            (0, _) => None,
+            (_, Resolution::Half) => Some(Denoise::Separable),
+            (_, Resolution::Full) => Some(self.denoise),
+        }
+    }
+
+    /// Whether the AO is denoised by the one-pass denoise (into which the kernels then
+    /// write through the blur's temporary).
+    pub fn denoises_in_one_pass(&self) -> bool {
+        self.denoise_run() == Some(Denoise::Single)
     }
 
     /// The sampling `method` does with these settings.

@@ -16,6 +16,8 @@ pub const TEMPORAL_GROUP: u32 = 8;
 pub const CONTROLS_GROUP: u32 = 8;
 /// Side of the half-resolution downsample's and upsample's square workgroups.
 pub const RESAMPLE_GROUP: u32 = 8;
+/// Side of the one-pass denoise's square workgroup.
+pub const DENOISE_GROUP: u32 = 8;
 
 /// Specialization constant: the AO kernels' workgroup side.
 pub const SPEC_TILE_GROUP: u32 = 0;
@@ -27,7 +29,8 @@ pub const SPEC_USE_TILE: u32 = 2;
 pub const SPEC_SKIP_EMPTY: u32 = 3;
 /// Specialization constant: the arithmetic probe's operation class.
 pub const SPEC_PROBE_CLASS: u32 = 4;
-/// Specialization constant: whether the blur loads a shared span.
+/// Specialization constant: whether the blur loads a shared span (the one-pass denoise a
+/// shared tile).
 pub const SPEC_SHARED_SPAN: u32 = 0;
 /// Specialization constant: whether the output pass multiplies the value already there.
 pub const SPEC_MULTIPLY: u32 = 0;
@@ -54,6 +57,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("TEMPORAL_GROUP", TEMPORAL_GROUP),
     ("CONTROLS_GROUP", CONTROLS_GROUP),
     ("RESAMPLE_GROUP", RESAMPLE_GROUP),
+    ("DENOISE_GROUP", DENOISE_GROUP),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),

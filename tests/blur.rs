@@ -1,6 +1,7 @@
-//! The bilateral blur on synthetic input: a depth step with noisy AO on one side and
-//! constant AO on the other. The constant side must not change, the noise must fall, AO must
-//! not cross the step, and the result must not depend on the scene's scale.
+//! The bilateral blur and the one-pass denoise on synthetic input: a depth step with noisy
+//! AO on one side and constant AO on the other. The constant side must not change, the noise
+//! must fall, AO must not cross the step, and the result must not depend on the scene's
+//! scale; both agree with their formulas computed here in f64.
 
 mod common;
 
@@ -13,6 +14,7 @@ use vkao::controls::Controls;
 use vkao::frame::{read_halves, record_readback, AO_FORMAT};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use vkao::passes::controls::ControlValues;
+use vkao::passes::denoise::{DenoiseImages, DenoisePass};
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
@@ -34,42 +36,56 @@ fn image(
     Image::new(ctx, name, desc).unwrap()
 }
 
+/// Which filter runs.
+#[derive(Debug, Clone, Copy)]
+enum Filter {
+    /// The separable blur of this radius.
+    Separable(u32),
+    /// The one-pass denoise.
+    Single,
+}
+
 /// Uploads depth and AO, blurs with `radius` pixels for an AO radius of `world_radius`,
 /// and reads the result back; both variants (shared span and direct reads) must give
 /// exactly the same values.
 fn blur(depth: &[f32], ao: &[f32], radius: u32, world_radius: f32) -> Vec<f32> {
+    filter(depth, ao, Filter::Separable(radius), world_radius)
+}
+
+/// [`blur`] with either filter.
+fn filter(depth: &[f32], ao: &[f32], filter: Filter, world_radius: f32) -> Vec<f32> {
     let extent = vk::Extent2D {
         width: WIDTH,
         height: HEIGHT,
     };
-    blur_sized(extent, depth, ao, radius, (world_radius, 1.0))
+    filter_sized(extent, depth, ao, filter, (world_radius, 1.0))
 }
 
-/// [`blur`] of an image of any size, with the AO radius and the depth term's sharpness.
-fn blur_sized(
+/// [`filter`] of an image of any size, with the AO radius and the depth term's sharpness.
+fn filter_sized(
     extent: vk::Extent2D,
     depth: &[f32],
     ao: &[f32],
-    radius: u32,
+    filter: Filter,
     constants: (f32, f32),
 ) -> Vec<f32> {
-    let shared = blur_variant(extent, depth, ao, radius, constants, true);
-    let direct = blur_variant(extent, depth, ao, radius, constants, false);
+    let shared = filter_variant(extent, depth, ao, filter, constants, true);
+    let direct = filter_variant(extent, depth, ao, filter, constants, false);
     assert!(
         shared
             .iter()
             .zip(&direct)
             .all(|(a, b)| a.to_bits() == b.to_bits()),
-        "the shared-span and direct blurs differ (radius {radius})"
+        "the shared and direct variants differ ({filter:?})"
     );
     shared
 }
 
-fn blur_variant(
+fn filter_variant(
     extent: vk::Extent2D,
     depth: &[f32],
     ao: &[f32],
-    radius: u32,
+    filter: Filter,
     constants: (f32, f32),
     shared_span: bool,
 ) -> Vec<f32> {
@@ -125,6 +141,8 @@ fn blur_variant(
         output.view,
     )
     .unwrap();
+    let views = [depth_image.view, input.view, output.view];
+    let denoise = DenoisePass::new(&ctx, (shared_span, false), views).unwrap();
     let extent = depth_image.desc.extent;
     let mut tracker = BarrierTracker::new();
     let ids = BlurResources {
@@ -156,16 +174,31 @@ fn blur_variant(
                         &[image.copy_region(image.rect())],
                     );
                 }
-                for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
-                    declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
-                    tracker.record(&device, cmd);
-                    let params = BlurParams {
-                        radius,
-                        world_radius: constants.0,
-                        sharpness: constants.1,
-                        controls: ControlValues::of(&Controls::default()),
-                    };
-                    blur.record(cmd, &mut tracker, (axis, &ids), extent, &params)?;
+                let params = |radius| BlurParams {
+                    radius,
+                    world_radius: constants.0,
+                    sharpness: constants.1,
+                    controls: ControlValues::of(&Controls::default()),
+                };
+                match filter {
+                    Filter::Separable(radius) => {
+                        for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
+                            declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
+                            tracker.record(&device, cmd);
+                            let params = params(radius);
+                            blur.record(cmd, &mut tracker, (axis, &ids), extent, &params)?;
+                        }
+                    }
+                    Filter::Single => {
+                        let images = DenoiseImages {
+                            linear_depth: ids.linear_depth,
+                            input: ids.input,
+                            output: ids.output,
+                        };
+                        declare(&mut tracker, &DenoisePass::uses(&images));
+                        tracker.record(&device, cmd);
+                        denoise.record(cmd, &mut tracker, &images, extent, &params(0))?;
+                    }
                 }
                 record_readback(
                     &device,
@@ -180,7 +213,7 @@ fn blur_variant(
         })
         .unwrap();
     let values = read_halves(&readback).unwrap();
-    drop(blur);
+    drop((blur, denoise));
     assert_no_validation_messages(&ctx);
     values
 }
@@ -239,18 +272,169 @@ fn the_blur_smooths_noise_keeps_constants_and_never_crosses_a_depth_step() {
 }
 
 #[test]
+fn the_denoise_smooths_noise_keeps_constants_and_never_crosses_a_depth_step() {
+    let (depth, ao) = step_scene(1.0);
+    let denoised = filter(&depth, &ao, Filter::Single, 1.0);
+    for y in 0..HEIGHT {
+        for x in WIDTH / 2..WIDTH {
+            let k = denoised[(y * WIDTH + x) as usize];
+            assert!(
+                (k - 0.8).abs() < 1e-3,
+                "constant side changed at ({x}, {y}): {k}"
+            );
+        }
+    }
+    let (_, before) = deviation(&ao, |x| x < WIDTH / 2);
+    let (mean, after) = deviation(&denoised, |x| x < WIDTH / 2);
+    assert!(after < before / 2.0, "noise {before} -> {after}");
+    assert!((mean - 0.5).abs() < 0.05, "mean of the noisy side {mean}");
+}
+
+#[test]
+fn an_open_plane_stays_exactly_one_under_both_filters() {
+    // A plane tilted in x and in y, at a slope the blur's tolerance (2% of the depth) would
+    // cut if the filters compared raw depths instead of the centre's plane.
+    let depth: Vec<f32> = (0..WIDTH * HEIGHT)
+        .map(|i| 10.0 + 0.15 * (i % WIDTH) as f32 + 0.1 * (i / WIDTH) as f32)
+        .collect();
+    let ao = vec![1.0; depth.len()];
+    for f in [Filter::Single, Filter::Separable(4)] {
+        let values = filter(&depth, &ao, f, 1.0);
+        assert!(values.iter().all(|&k| k == 1.0), "{f:?}: {values:?}");
+    }
+}
+
+/// The one-pass denoise of `glsl/denoise.comp`, in f64: the 5 x 5 mean under the tent
+/// (1/2, 1, 1, 1, 1/2) in each axis times the depth term against the centre's plane.
+fn denoise_formula(
+    depth: &[f64],
+    ao: &[f64],
+    (width, height): (i64, i64),
+    world_radius: f64,
+) -> Vec<f64> {
+    let at = |v: &[f64], x: i64, y: i64| {
+        if (0..width).contains(&x) && (0..height).contains(&y) {
+            v[(y * width + x) as usize]
+        } else {
+            0.0
+        }
+    };
+    // The smaller step to a neighbour on geometry; none: 0.
+    let slope = |c: f64, ahead: f64, behind: f64| {
+        let df = if ahead > 0.0 {
+            ahead - c
+        } else {
+            f64::INFINITY
+        };
+        let db = if behind > 0.0 {
+            c - behind
+        } else {
+            f64::INFINITY
+        };
+        match (df.is_finite(), db.is_finite()) {
+            (false, false) => 0.0,
+            _ if df.abs() <= db.abs() => df,
+            _ => db,
+        }
+    };
+    let tent = |o: i64| if o.abs() == 2 { 0.5 } else { 1.0 };
+    let mut out = Vec::new();
+    for y in 0..height {
+        for x in 0..width {
+            let c = at(depth, x, y);
+            if c <= 0.0 {
+                out.push(1.0);
+                continue;
+            }
+            let sx = slope(c, at(depth, x + 1, y), at(depth, x - 1, y));
+            let sy = slope(c, at(depth, x, y + 1), at(depth, x, y - 1));
+            let tolerance = (0.02 * c).min(0.1 * world_radius);
+            let (mut sum, mut weights) = (0.0, 0.0);
+            for dy in -2..=2 {
+                for dx in -2..=2 {
+                    let d = at(depth, x + dx, y + dy);
+                    let plane = c + sx * dx as f64 + sy * dy as f64;
+                    let w = if d > 0.0 {
+                        tent(dx) * tent(dy) * (1.0 - (d - plane).abs() / tolerance).max(0.0)
+                    } else {
+                        0.0
+                    };
+                    sum += w * at(ao, x + dx, y + dy);
+                    weights += w;
+                }
+            }
+            out.push((sum / weights).clamp(0.0, 1.0));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_denoise_is_its_formula_at_steps_slopes_borders_and_background() {
+    // 29 x 21 (the last groups partial): a floor rising in y, a box on it 0.06 nearer
+    // (partial depth weights across its rim: the tolerance is R / 10 = 0.1), a post 20%
+    // nearer (a step no weight crosses), a background notch, and noisy AO.
+    let (width, height) = (29u32, 21u32);
+    let mut state = 4242u32;
+    let (mut depth, mut ao) = (Vec::new(), Vec::new());
+    for y in 0..height {
+        for x in 0..width {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let floor = 12.0 - 0.08 * y as f32;
+            let d = if (3..6).contains(&x) && y < 7 {
+                0.0
+            } else if (10..20).contains(&x) && (6..15).contains(&y) {
+                floor - 0.06
+            } else if (24..26).contains(&x) {
+                floor * 0.8
+            } else {
+                floor
+            };
+            depth.push(d);
+            ao.push((state >> 8) as f32 / (1u32 << 24) as f32);
+        }
+    }
+    let extent = vk::Extent2D { width, height };
+    let got = filter_sized(extent, &depth, &ao, Filter::Single, (1.0, 1.0));
+    // What the GPU saw: depth as f32, AO as half floats.
+    let depth64: Vec<f64> = depth.iter().map(|&d| f64::from(d)).collect();
+    let ao64: Vec<f64> = ao
+        .iter()
+        .map(|&k| f64::from(half::f16::from_f32(k)))
+        .collect();
+    let want = denoise_formula(&depth64, &ao64, (i64::from(width), i64::from(height)), 1.0);
+    for (i, (&g, &w)) in got.iter().zip(&want).enumerate() {
+        let (x, y) = (i as u32 % width, i as u32 / width);
+        // Half-float output: 2^-11 relative.
+        assert!(
+            (f64::from(g) - w).abs() < 1e-3,
+            "({x}, {y}): {g}, the formula gives {w}"
+        );
+        if depth[i] == 0.0 {
+            assert_eq!(g, 1.0, "background at ({x}, {y})");
+        }
+    }
+}
+
+#[test]
 fn the_blur_is_the_same_at_every_scene_scale() {
     let (depth, ao) = step_scene(1.0);
-    let reference = blur(&depth, &ao, 4, 1.0);
+    for f in [Filter::Separable(4), Filter::Single] {
+        same_at_every_scale(&depth, &ao, f);
+    }
+}
+
+fn same_at_every_scale(depth: &[f32], ao: &[f32], f: Filter) {
+    let reference = filter(depth, ao, f, 1.0);
     for scale in [1e-3, 1e3] {
         let (scaled_depth, _) = step_scene(scale);
-        let scaled = blur(&scaled_depth, &ao, 4, scale);
+        let scaled = filter(&scaled_depth, ao, f, scale);
         let worst = reference
             .iter()
             .zip(&scaled)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0f32, f32::max);
-        assert!(worst < 1e-5, "scale {scale}: differs by {worst}");
+        assert!(worst < 1e-5, "{f:?} at scale {scale}: differs by {worst}");
     }
 }
 
@@ -264,14 +448,16 @@ fn background_stays_exactly_one_and_gives_nothing_to_its_neighbours() {
             ao[(y * WIDTH + x) as usize] = 0.0;
         }
     }
-    let blurred = blur(&depth, &ao, 6, 1.0);
-    for y in 0..HEIGHT {
-        for x in 20..28 {
-            assert_eq!(blurred[(y * WIDTH + x) as usize], 1.0);
-        }
-        for x in 28..WIDTH {
-            let k = blurred[(y * WIDTH + x) as usize];
-            assert!((k - 0.8).abs() < 1e-3, "({x}, {y}): {k}");
+    for f in [Filter::Separable(6), Filter::Single] {
+        let blurred = filter(&depth, &ao, f, 1.0);
+        for y in 0..HEIGHT {
+            for x in 20..28 {
+                assert_eq!(blurred[(y * WIDTH + x) as usize], 1.0, "{f:?}");
+            }
+            for x in 28..WIDTH {
+                let k = blurred[(y * WIDTH + x) as usize];
+                assert!((k - 0.8).abs() < 1e-3, "{f:?} at ({x}, {y}): {k}");
+            }
         }
     }
 }
@@ -300,22 +486,21 @@ fn both_variants_agree_across_workgroups_at_every_radius() {
             ao.push((state >> 8) as f32 / (1u32 << 24) as f32);
         }
     }
-    for radius in [1, 4, 32] {
-        // blur_sized asserts that the shared span and direct reads agree bit for bit.
-        let blurred = blur_sized(extent, &depth, &ao, radius, (1.0, 1.0));
+    let filters = [1, 4, 32].map(Filter::Separable);
+    for f in filters.into_iter().chain([Filter::Single]) {
+        // filter_sized asserts that the shared span (tile) and direct reads agree bit for
+        // bit.
+        let blurred = filter_sized(extent, &depth, &ao, f, (1.0, 1.0));
         let mut changed = 0;
         for (i, &k) in blurred.iter().enumerate() {
             if depth[i] == 0.0 {
-                assert_eq!(k, 1.0, "background must stay exactly 1 (radius {radius})");
+                assert_eq!(k, 1.0, "background must stay exactly 1 ({f:?})");
             } else {
-                assert!((0.0..=1.0).contains(&k), "radius {radius}: {k}");
+                assert!((0.0..=1.0).contains(&k), "{f:?}: {k}");
                 changed += usize::from(k != ao[i]);
             }
         }
-        assert!(
-            changed > blurred.len() / 2,
-            "radius {radius}: the blur did nothing"
-        );
+        assert!(changed > blurred.len() / 2, "{f:?}: the filter did nothing");
     }
 }
 
@@ -384,7 +569,7 @@ fn the_sharpness_scales_the_depth_term_as_its_formula_says() {
     };
     let mut results = Vec::new();
     for sharpness in [0.0f32, 0.5, 1.0, 1.5, 4.0] {
-        let blurred = blur_sized(extent, &depth, &ao, 3, (1.0, sharpness));
+        let blurred = filter_sized(extent, &depth, &ao, Filter::Separable(3), (1.0, sharpness));
         let expected = blur_row(&row_depth, &row_ao, 3, 1.0, f64::from(sharpness));
         for y in 0..HEIGHT {
             for x in 0..WIDTH {

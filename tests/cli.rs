@@ -650,9 +650,26 @@ fn render_writes_depth_and_a_report_in_every_convention() {
 
 #[test]
 fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
-    for (blur, expected_passes) in [
+    for (blur, denoise, expected_passes) in [
         (
             "4",
+            "single",
+            &[
+                "prepass",
+                "linear_depth",
+                "ssao",
+                "ssao.denoise",
+                "hemi",
+                "hemi.denoise",
+                "hbao",
+                "hbao.denoise",
+                "gtao",
+                "gtao.denoise",
+            ][..],
+        ),
+        (
+            "4",
+            "separable",
             &[
                 "prepass",
                 "linear_depth",
@@ -672,10 +689,11 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         ),
         (
             "0",
+            "single",
             &["prepass", "linear_depth", "ssao", "hemi", "hbao", "gtao"][..],
         ),
     ] {
-        let dir = temp_dir(&format!("ao-blur-{blur}"));
+        let dir = temp_dir(&format!("ao-blur-{blur}-{denoise}"));
         let out = dir.join("out");
         let output = vkao(&[
             "render",
@@ -689,6 +707,8 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             "all",
             "--blur-radius",
             blur,
+            "--denoise",
+            denoise,
             "--validate",
             "--out",
             out.to_str().unwrap(),
@@ -790,7 +810,10 @@ fn the_artistic_controls_are_in_the_report_with_their_pass() {
         serde_json::json!({"power": 2.0, "intensity": 0.5, "fade": {"near": 1.0, "far": 9.0},
             "blur_sharpness": 3.0})
     );
-    // The blur's vertical pass applies them; without a blur, a pass of their own.
+    // The denoise applies them (the blur's vertical pass when it is separable); without a
+    // denoise, a pass of their own.
+    assert_eq!(passes.last().map(String::as_str), Some("gtao.denoise"));
+    let (_, passes) = run(&["--power", "2", "--denoise", "separable"]);
     assert_eq!(passes.last().map(String::as_str), Some("gtao.blur_v"));
     let (_, passes) = run(&["--power", "2", "--blur-radius", "0"]);
     assert_eq!(passes.last().map(String::as_str), Some("gtao.controls"));
@@ -1003,7 +1026,7 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
         first["method"].as_str().unwrap(),
         first["label"].as_str().unwrap(),
         if first["blur"].as_bool().unwrap() {
-            "on"
+            first["denoise"].as_str().unwrap()
         } else {
             "off"
         },

@@ -1270,11 +1270,24 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
             },
             ..first.clone()
         },
+        // The separable blur instead of the one-pass denoise: the kernel then writes the
+        // AO image, not the temporary (another kernel pipeline, bound to it).
+        AoSettings {
+            denoise: vkao::denoise::Denoise::Separable,
+            ..first.clone()
+        },
         // Half resolution: the kernel, accumulation and blur at half size, then the
         // upsample (half-size images made on the first such change).
         AoSettings {
             resolution: vkao::resolution::Resolution::Half,
             temporal_frames: 3,
+            ..first.clone()
+        },
+        // The same asking for the separable blur, which half resolution runs anyway.
+        AoSettings {
+            resolution: vkao::resolution::Resolution::Half,
+            temporal_frames: 3,
+            denoise: vkao::denoise::Denoise::Separable,
             ..first.clone()
         },
         // The artistic controls are live settings too (a pass of their own).

@@ -9,6 +9,7 @@ mod common;
 
 use common::*;
 use glam::DVec3;
+use vkao::denoise::Denoise;
 use vkao::frame::{AoSettings, Frame};
 use vkao::preset::Preset;
 use vkao::resolution::Resolution;
@@ -81,6 +82,9 @@ fn the_upsample_does_not_carry_ao_across_a_depth_step() {
             methods: vec![method],
             radius: 1.0,
             resolution,
+            // Both resolutions with the separable blur (what half resolution runs), so that
+            // the difference is the upsample's.
+            denoise: Denoise::Separable,
             ..AoSettings::from_preset(Preset::High)
         };
         render(&mesh, s, ao).ao[0].1.clone()
@@ -174,6 +178,7 @@ fn the_accumulation_and_the_blur_run_at_half_resolution() {
         let m = Method::Gtao;
         let gtao = [
             PassId::Kernel(m),
+            // Half resolution denoises with the separable blur, whatever `denoise` says.
             PassId::Temporal(m),
             PassId::BlurHorizontal(m),
             PassId::BlurVertical(m),

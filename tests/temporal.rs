@@ -4,6 +4,7 @@
 //! accumulation of gtao medium with the per-frame pattern approaches gtao at 32 x 32.
 
 use glam::DVec3;
+use vkao::denoise::Denoise;
 use vkao::frame::{AoSettings, Frame};
 use vkao::preset::HorizonSteps;
 use vkao::scene::{Camera, Scene};
@@ -94,6 +95,8 @@ fn under_accumulation_the_blur_runs_at_half_its_radius() {
             methods: vec![Method::Gtao, Method::Hbao],
             radius: view.radius,
             blur_radius,
+            // The one-pass denoise keeps its footprint whatever the radius.
+            denoise: Denoise::Separable,
             temporal_frames,
             ..AoSettings::default()
         };

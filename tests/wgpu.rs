@@ -62,13 +62,7 @@ fn compare_with_vkaos_own_frames(frames: u32) -> Vec<String> {
 fn the_wgpu_example_gives_vkaos_own_frame_of_wgpus_depth_with_no_validation_message() {
     assert_eq!(
         compare_with_vkaos_own_frames(1),
-        [
-            "linear_depth",
-            "gtao",
-            "gtao.blur_h",
-            "gtao.blur_v",
-            "output"
-        ]
+        ["linear_depth", "gtao", "gtao.denoise", "output"]
     );
 }
 
@@ -81,8 +75,7 @@ fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
             "linear_depth",
             "gtao",
             "gtao.temporal",
-            "gtao.blur_h",
-            "gtao.blur_v",
+            "gtao.denoise",
             "output"
         ]
     );

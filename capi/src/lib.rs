@@ -16,6 +16,7 @@ use std::sync::Arc;
 use ash::vk;
 use glam::{Mat3, Mat4};
 use vkao::controls::{Controls, Fade};
+use vkao::denoise::Denoise;
 use vkao::engine::{
     EngineAo, EngineConfig, FrameInput, HostImage, HostState, MotionVectorsFrame, NormalsFrame,
     NormalsInput, OutputWrite,
@@ -224,6 +225,8 @@ pub struct VkaoSettings {
     /// Non-zero: hemi, hbao and gtao also compute bent normals (into
     /// `VkaoAoDesc::bent_normals`).
     pub bent_normals: u32,
+    /// `VkaoDenoise`.
+    pub denoise: u32,
 }
 
 fn method_of(value: u32) -> Option<Method> {
@@ -273,6 +276,7 @@ impl VkaoSettings {
             fade_far: ao.controls.fade.map_or(0.0, |f| f.far as f32),
             blur_sharpness: ao.controls.blur_sharpness as f32,
             bent_normals: u32::from(ao.bent_normals),
+            denoise: u32::from(ao.denoise == Denoise::Separable),
         }
     }
 
@@ -297,6 +301,11 @@ impl VkaoSettings {
             0 => Resolution::Full,
             1 => Resolution::Half,
             other => return Err(format!("{other} is not a VkaoResolution")),
+        };
+        let denoise = match self.denoise {
+            0 => Denoise::Single,
+            1 => Denoise::Separable,
+            other => return Err(format!("{other} is not a VkaoDenoise")),
         };
         let fade = (self.fade_near, self.fade_far) != (0.0, 0.0);
         let controls = Controls {
@@ -323,6 +332,7 @@ impl VkaoSettings {
             resolution,
             controls,
             bent_normals: self.bent_normals != 0,
+            denoise,
             ..AoSettings::default()
         })
     }
@@ -746,11 +756,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn resolution_controls_and_bent_normals_cross_the_c_settings_both_ways() {
+    fn resolution_denoise_controls_and_bent_normals_cross_the_c_settings_both_ways() {
         let ao = AoSettings {
             methods: vec![Method::Hbao],
             resolution: Resolution::Half,
             bent_normals: true,
+            denoise: Denoise::Separable,
             controls: Controls {
                 power: 2.0,
                 intensity: 0.5,
@@ -779,5 +790,10 @@ mod tests {
             ..VkaoSettings::from_settings(&plain)
         };
         assert_eq!(bad.to_settings(), Err("2 is not a VkaoResolution".into()));
+        let bad = VkaoSettings {
+            denoise: 2,
+            ..VkaoSettings::from_settings(&plain)
+        };
+        assert_eq!(bad.to_settings(), Err("2 is not a VkaoDenoise".into()));
     }
 }

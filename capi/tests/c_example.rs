@@ -204,13 +204,7 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
         stdout.contains("validation: 0 messages"),
         "{stdout}{stderr}"
     );
-    for pass in [
-        "linear_depth",
-        "gtao",
-        "gtao.blur_h",
-        "gtao.blur_v",
-        "output",
-    ] {
+    for pass in ["linear_depth", "gtao", "gtao.denoise", "output"] {
         assert!(stdout.contains(&format!(": {pass}: ")), "{pass}: {stdout}");
     }
     let got: Vec<f32> = std::fs::read(file("ao.f32"))

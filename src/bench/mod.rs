@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
+use crate::denoise::Denoise;
 use crate::error::Result;
 use crate::frame::{AoSettings, Frame};
 use crate::method::{Method, SampleCount};
@@ -37,8 +38,10 @@ pub struct BenchConfig {
     pub samples: u32,
     /// Directions x steps (`hbao`, `gtao`).
     pub steps: HorizonSteps,
-    /// Whether the bilateral blur runs after the kernel.
+    /// Whether the denoise runs after the kernel.
     pub blur: bool,
+    /// Which denoise, when it runs.
+    pub denoise: Denoise,
     /// Where the kernel's normals come from (the prepass's geometric normals for `given`).
     pub normals: NormalSource,
     /// Where the kernel runs: full or half resolution.
@@ -81,6 +84,15 @@ pub struct BenchRow {
 }
 
 impl BenchConfig {
+    /// What the tables' blur column says: the denoise (`single` or `separable`) or `off`.
+    pub fn blur_name(&self) -> &'static str {
+        if self.blur {
+            self.denoise.name()
+        } else {
+            "off"
+        }
+    }
+
     /// The sampling this configuration sets for its method.
     pub fn count(&self) -> SampleCount {
         AoSettings {
@@ -95,14 +107,24 @@ impl BenchConfig {
 
 /// Every configuration of a bench: each method at each preset, the sampling methods at the
 /// presets' counts, the horizon methods at 2x2 to 16x8 and at their limit count if they
-/// have one ([`crate::method::MethodSpec::limit`]); each with the blur on and off, normals
-/// from `normals` and the kernels at `resolution`. Then, at full resolution from depth
-/// normals, each method at each preset with the blur on: with the prepass's geometric
+/// have one ([`crate::method::MethodSpec::limit`]); each with the denoise `denoise` and with
+/// none, normals from `normals` and the kernels at `resolution`. Then, at full resolution
+/// from depth normals, each method at each preset with the denoise on: with the other
+/// denoise (what one pass against two costs and gives), with the prepass's geometric
 /// normals (what true normals buy), and at half resolution (what half the pixels cost).
 /// Duplicates are measured once.
-pub fn configurations(normals: NormalSource, resolution: Resolution) -> Vec<BenchConfig> {
+pub fn configurations(
+    normals: NormalSource,
+    resolution: Resolution,
+    denoise: Denoise,
+) -> Vec<BenchConfig> {
     let medium = Preset::Medium.quality();
     let grid = [(2, 2), (4, 4), (8, 4), (8, 8), (16, 8)];
+    // What runs (AoSettings::denoise_run): half resolution denoises with the separable blur.
+    let main_denoise = match resolution {
+        Resolution::Full => denoise,
+        Resolution::Half => Denoise::Separable,
+    };
     let mut configs: Vec<BenchConfig> = Vec::new();
     for blur in [true, false] {
         for method in Method::SCREEN_SPACE {
@@ -117,6 +139,7 @@ pub fn configurations(normals: NormalSource, resolution: Resolution) -> Vec<Benc
                     samples,
                     steps,
                     blur,
+                    denoise: main_denoise,
                     normals,
                     resolution,
                 };
@@ -157,6 +180,16 @@ pub fn configurations(normals: NormalSource, resolution: Resolution) -> Vec<Benc
                     .cloned()
             })
             .collect();
+        let other = match denoise {
+            Denoise::Single => Denoise::Separable,
+            Denoise::Separable => Denoise::Single,
+        };
+        for base in &preset_rows {
+            configs.push(BenchConfig {
+                denoise: other,
+                ..base.clone()
+            });
+        }
         for base in &preset_rows {
             if base.method.spec().normals_shader.is_some() {
                 configs.push(BenchConfig {
@@ -165,9 +198,11 @@ pub fn configurations(normals: NormalSource, resolution: Resolution) -> Vec<Benc
                 });
             }
         }
+        // Half resolution denoises with the separable blur (AoSettings::denoise_run).
         for base in preset_rows {
             configs.push(BenchConfig {
                 resolution: Resolution::Half,
+                denoise: Denoise::Separable,
                 ..base
             });
         }
@@ -257,6 +292,7 @@ pub fn run_bench(
         ao.samples = config.samples;
         ao.hbao = config.steps;
         ao.gtao = config.steps;
+        ao.denoise = config.denoise;
         ao.blur_radius = if config.blur {
             options.base.blur_radius.max(1)
         } else {
@@ -398,10 +434,12 @@ mod tests {
 
     #[test]
     fn configurations_cover_presets_grid_and_limit_without_duplicates() {
-        let configs: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
-            .into_iter()
-            .filter(|c| c.normals == NormalSource::Depth && c.resolution == Resolution::Full)
-            .collect();
+        let configs: Vec<BenchConfig> =
+            configurations(NormalSource::Depth, Resolution::Full, Denoise::Single)
+                .into_iter()
+                .filter(|c| c.normals == NormalSource::Depth && c.resolution == Resolution::Full)
+                .filter(|c| c.denoise == Denoise::Single)
+                .collect();
         for method in Method::SCREEN_SPACE {
             for blur in [true, false] {
                 let of = |c: &&BenchConfig| c.method == method && c.blur == blur;
@@ -439,10 +477,11 @@ mod tests {
 
     #[test]
     fn true_normals_get_a_row_per_preset_for_every_method_that_uses_normals() {
-        let given: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
-            .into_iter()
-            .filter(|c| c.normals == NormalSource::Given)
-            .collect();
+        let given: Vec<BenchConfig> =
+            configurations(NormalSource::Depth, Resolution::Full, Denoise::Single)
+                .into_iter()
+                .filter(|c| c.normals == NormalSource::Given)
+                .collect();
         for method in [Method::Hemi, Method::Hbao, Method::Gtao] {
             for preset in Preset::ALL {
                 let rows = given
@@ -454,22 +493,48 @@ mod tests {
         }
         assert!(given.iter().all(|c| c.method != Method::Ssao));
         // Benched with given normals throughout, there is nothing to add.
-        let all_given = configurations(NormalSource::Given, Resolution::Full);
+        let all_given = configurations(NormalSource::Given, Resolution::Full, Denoise::Single);
         assert!(all_given.iter().all(|c| c.normals == NormalSource::Given));
-        let depth = configurations(NormalSource::Depth, Resolution::Full);
+        let depth = configurations(NormalSource::Depth, Resolution::Full, Denoise::Single);
         let half = depth
             .iter()
             .filter(|c| c.resolution == Resolution::Half)
             .count();
-        assert_eq!(all_given.len(), depth.len() - given.len() - half);
+        let separable = depth
+            .iter()
+            .filter(|c| c.denoise == Denoise::Separable && c.resolution == Resolution::Full)
+            .count();
+        assert_eq!(
+            all_given.len(),
+            depth.len() - given.len() - half - separable
+        );
+    }
+
+    #[test]
+    fn the_other_denoise_gets_a_row_per_method_and_preset() {
+        let other: Vec<BenchConfig> =
+            configurations(NormalSource::Depth, Resolution::Full, Denoise::Single)
+                .into_iter()
+                .filter(|c| c.denoise == Denoise::Separable && c.resolution == Resolution::Full)
+                .collect();
+        assert_eq!(other.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert!(other.iter().all(|c| c.blur
+            && c.normals == NormalSource::Depth
+            && c.resolution == Resolution::Full));
+        let back = configurations(NormalSource::Depth, Resolution::Full, Denoise::Separable);
+        assert_eq!(
+            back.iter().filter(|c| c.denoise == Denoise::Single).count(),
+            other.len()
+        );
     }
 
     #[test]
     fn half_resolution_gets_a_row_per_method_and_preset() {
-        let half: Vec<BenchConfig> = configurations(NormalSource::Depth, Resolution::Full)
-            .into_iter()
-            .filter(|c| c.resolution == Resolution::Half)
-            .collect();
+        let half: Vec<BenchConfig> =
+            configurations(NormalSource::Depth, Resolution::Full, Denoise::Single)
+                .into_iter()
+                .filter(|c| c.resolution == Resolution::Half)
+                .collect();
         assert_eq!(half.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
         assert!(half
             .iter()
@@ -480,7 +545,12 @@ mod tests {
                 .any(|c| c.method == Method::Gtao && c.label == preset.name()));
         }
         // Benched at half resolution throughout, every row is.
-        let all_half = configurations(NormalSource::Depth, Resolution::Half);
+        let all_half = configurations(NormalSource::Depth, Resolution::Half, Denoise::Single);
         assert!(all_half.iter().all(|c| c.resolution == Resolution::Half));
+        // Where the separable blur is what runs.
+        assert!(half
+            .iter()
+            .chain(&all_half)
+            .all(|c| c.denoise == Denoise::Separable));
     }
 }

@@ -56,7 +56,7 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
             r.config.method.name(),
             r.config.label,
             r.config.resolution.name(),
-            if r.config.blur { "on" } else { "off" },
+            r.config.blur_name(),
             normals_name(r.config.normals),
             r.ao_ms,
             r.frame_ms,
@@ -80,7 +80,7 @@ pub fn markdown(rows: &[BenchRow], title: &str) -> String {
 /// Every figure of every row, one row per configuration.
 pub fn csv(rows: &[BenchRow]) -> String {
     let mut out = String::from(
-        "method,setting,resolution,samples,directions,steps,blur,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
+        "method,setting,resolution,samples,directions,steps,blur,denoise,normals,ao_ms,ao_min_ms,ao_max_ms,frame_ms,\
          rmse,mae,bias,p99,psnr,pixels,rmse_all,mae_all,bias_all,p99_all,psnr_all,pixels_all,\
          rmse_edge,pixels_edge,fit_power,rmse_at_fit_power,bent_mean_degrees,bent_p90_degrees\n",
     );
@@ -88,7 +88,7 @@ pub fn csv(rows: &[BenchRow]) -> String {
         let (i, a) = (&r.error.interior, &r.error.all);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.config.method.name(),
             r.config.label,
             r.config.resolution.name(),
@@ -96,6 +96,7 @@ pub fn csv(rows: &[BenchRow]) -> String {
             r.config.steps.directions,
             r.config.steps.steps,
             r.config.blur,
+            r.config.denoise.name(),
             normals_name(r.config.normals),
             r.ao_ms,
             r.ao_min_ms,
@@ -156,7 +157,7 @@ pub fn bent_markdown(rows: &[BenchRow], baseline: Option<AngleStats>) -> String 
             "| {} | {} | {} | {} | {:.3} | {} | {} |",
             r.config.method.name(),
             r.config.label,
-            if r.config.blur { "on" } else { "off" },
+            r.config.blur_name(),
             normals_name(r.config.normals),
             r.ao_ms,
             degrees(b.mean_degrees),

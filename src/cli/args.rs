@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
 use vkao::controls::Fade;
+use vkao::denoise::Denoise;
 use vkao::normals::NormalSource;
 use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
 use vkao::resolution::Resolution;
@@ -319,6 +320,14 @@ pub struct KernelArgs {
     #[arg(long, value_name = "K", default_value_t = DEFAULT_BLUR_RADIUS)]
     pub blur_radius: u32,
 
+    /// How the AO is denoised (while --blur-radius is not 0): `separable`, the blur of that
+    /// radius in a horizontal and a vertical pass, or `single`, one pass of 5 x 5 taps whose
+    /// weights cancel the kernels' 4 x 4 noise pattern (same depth weights; its footprint
+    /// does not follow the radius). Bent normals and --resolution half keep the separable
+    /// blur.
+    #[arg(long, value_name = "separable|single", default_value = "single", value_parser = parse_denoise)]
+    pub denoise: Denoise,
+
     /// Read every depth sample from the image instead of the shared-memory tile, and the
     /// blur's taps from the images instead of a shared span (the result is identical).
     /// Without this flag or --shared-tile, CPU devices (lavapipe) read directly, where it
@@ -552,6 +561,14 @@ fn parse_resolution(text: &str) -> Result<Resolution, String> {
         "full" => Ok(Resolution::Full),
         "half" => Ok(Resolution::Half),
         _ => Err(format!("`{text}` is not `full` or `half`")),
+    }
+}
+
+fn parse_denoise(text: &str) -> Result<Denoise, String> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "separable" => Ok(Denoise::Separable),
+        "single" => Ok(Denoise::Single),
+        _ => Err(format!("`{text}` is not `separable` or `single`")),
     }
 }
 

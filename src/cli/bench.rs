@@ -12,6 +12,7 @@ use vkao::reference::render_reference;
 use vkao::report::metrics::compare_bent_normals;
 use vkao::report::plot;
 use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use vkao::resolution::Resolution;
 use vkao::timing::compare::Kind;
 use vkao::Method;
 
@@ -57,7 +58,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     base.tile.validate(ctx.info())?;
     say!("{}", reference_stage(&settings, &reference_options));
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
-    let configs = configurations(base.normals, base.resolution);
+    let configs = configurations(base.normals, base.resolution, base.denoise);
     let bar = indicatif::ProgressBar::new(configs.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")
@@ -135,6 +136,8 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     let points: Vec<_> = rows
         .iter()
         .filter(|r| r.config.normals == base.normals)
+        // Not the rows of the other denoise (half resolution runs the separable blur).
+        .filter(|r| r.config.resolution == Resolution::Half || r.config.denoise == base.denoise)
         .filter_map(BenchRow::pareto_point)
         .collect();
     set.add("pareto.png", |p| plot::pareto(p, &points, &title))?;

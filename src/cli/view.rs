@@ -153,6 +153,7 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     ao.thickness = args.thickness.0;
     ao.max_radius_px = args.max_radius_px;
     ao.blur_radius = args.blur_radius;
+    ao.denoise = args.denoise;
     ao.normals = args.normals;
     ao.temporal_frames = args.temporal;
     ao.resolution = args.resolution;

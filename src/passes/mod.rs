@@ -4,6 +4,7 @@
 pub mod ao_kernel;
 pub mod blur;
 pub mod controls;
+pub mod denoise;
 pub mod downsample;
 pub mod linear_depth;
 pub mod output;

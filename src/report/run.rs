@@ -225,6 +225,9 @@ impl Serialize for RunSettings {
             map.insert("variant".into(), variant);
             // The radius the blur ran at (half of blur_radius under accumulation).
             map.insert("blur_radius_run".into(), self.ao.blur_radius_run().into());
+            // The denoise that ran (the separable blur at half resolution), if any.
+            let denoise_run = self.ao.denoise_run().map(|d| d.name());
+            map.insert("denoise_run".into(), denoise_run.into());
         }
         value.serialize(serializer)
     }

@@ -121,17 +121,18 @@ pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
             }
             Kind::Bench => {
                 // Half-resolution rows end in ` half`; full-resolution ones keep the names
-                // of bench files written before the setting existed.
+                // of bench files written before the setting existed. The blur is `off` or
+                // the denoise, `separable` in files from before there were two.
                 let half = text(&row["resolution"]).is_some_and(|r| r == "half");
+                let blur = match row["blur"].as_bool().ok_or_else(not)? {
+                    true => text(&row["denoise"]).unwrap_or_else(|| "separable".into()),
+                    false => "off".into(),
+                };
                 let name = format!(
                     "{} {} blur {} normals {}{}",
                     text(&row["method"]).ok_or_else(not)?,
                     text(&row["label"]).ok_or_else(not)?,
-                    if row["blur"].as_bool().ok_or_else(not)? {
-                        "on"
-                    } else {
-                        "off"
-                    },
+                    blur,
                     text(&row["normals"]).unwrap_or_else(|| "depth".into()),
                     if half { " half" } else { "" }
                 );

@@ -1,0 +1,148 @@
+#version 460
+#include "ao_format.glsl"
+#include "controls.glsl"
+// The one-pass depth-aware denoise: each pixel the weighted mean of the 5 x 5 pixels around
+// it, in one dispatch (the separable blur takes two, with an image between them).
+//
+// Spatial weights: the tent (1/2, 1, 1, 1, 1/2) along each axis, whose taps fall on each of
+// the four residues of a 4-pixel period with the same total weight. The kernels' noise
+// repeats every 4 x 4 pixels, so on a plane the 16 directions of one pattern count equally
+// and the pattern's own grain cancels exactly. Depth weights are those of the blur
+// (blur.comp), in two dimensions: the neighbour's depth is compared with the centre's depth
+// carried along the centre's own surface slope in x and in y (each the smaller step to a
+// neighbour on that axis), and the weight falls to zero at a deviation of the smaller of 2%
+// of the centre depth and a tenth of the AO radius, over the sharpness. So no weight
+// crosses a depth step larger than that, and a plane of 1 stays exactly 1 (each weight
+// times 1 is the weight). Background pixels neither give nor take AO (they stay exactly 1)
+// and skip the loop. With CONTROLS the artistic controls are applied to the result.
+//
+// With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
+// memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the
+// blur and the kernels). Both give identical results.
+
+layout(local_size_x = DENOISE_GROUP, local_size_y = DENOISE_GROUP) in;
+
+layout(constant_id = SPEC_SHARED_SPAN) const bool SHARED_TILE = true;
+
+const int GROUP = int(DENOISE_GROUP);
+const int REACH = 2;
+const int SIDE = GROUP + 2 * REACH;
+const float DEPTH_TOLERANCE = 0.02;
+const float RADIUS_TOLERANCE = 0.1;
+
+layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
+layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
+layout(set = 0, binding = 2, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
+
+layout(push_constant) uniform DenoiseConstants {
+    uvec2 extent;
+    // The AO radius, world units.
+    float world_radius;
+    // The depth term's sharpness: the deviation tolerated is the above over this.
+    float sharpness;
+    // The artistic controls, read with CONTROLS: power, intensity, fade near and far.
+    float power;
+    float intensity;
+    float fade_near;
+    float fade_far;
+} pc;
+
+shared float tile_depth[SIDE * SIDE];
+shared float tile_ao[SIDE * SIDE];
+
+// The group's first pixel minus the reach: where its tile starts.
+ivec2 tile_origin() {
+    return ivec2(gl_WorkGroupID.xy) * GROUP - REACH;
+}
+
+bool inside(ivec2 pixel) {
+    return all(greaterThanEqual(pixel, ivec2(0))) && all(lessThan(pixel, ivec2(pc.extent)));
+}
+
+// Called by every thread of the group, before any return.
+void load_tile() {
+    if (!SHARED_TILE) {
+        return;
+    }
+    for (int i = int(gl_LocalInvocationIndex); i < SIDE * SIDE; i += GROUP * GROUP) {
+        ivec2 pixel = tile_origin() + ivec2(i % SIDE, i / SIDE);
+        bool in_image = inside(pixel);
+        tile_depth[i] = in_image ? imageLoad(linear_depth, pixel).r : 0.0;
+        tile_ao[i] = in_image ? imageLoad(ao_in, pixel).r : 1.0;
+    }
+    barrier();
+}
+
+int tile_index(ivec2 pixel) {
+    ivec2 at = pixel - tile_origin();
+    return at.y * SIDE + at.x;
+}
+
+// Linear depth within the reach of the group's pixels (0 outside the image).
+float depth_at(ivec2 pixel) {
+    if (SHARED_TILE) {
+        return tile_depth[tile_index(pixel)];
+    }
+    return inside(pixel) ? imageLoad(linear_depth, pixel).r : 0.0;
+}
+
+// The noisy AO within the reach; outside the image any value (its weight is 0).
+float ao_at(ivec2 pixel) {
+    if (SHARED_TILE) {
+        return tile_ao[tile_index(pixel)];
+    }
+    return imageLoad(ao_in, clamp(pixel, ivec2(0), ivec2(pc.extent) - 1)).r;
+}
+
+// The centre's slope along one axis from its neighbours' depths: the smaller step, so it
+// comes from its own surface; 0 with neither neighbour on geometry.
+float slope(float depth, float ahead, float behind) {
+    float df = ahead > 0.0 ? ahead - depth : 3.4e38;
+    float db = behind > 0.0 ? depth - behind : 3.4e38;
+    return min(abs(df), abs(db)) >= 3.4e38 ? 0.0 : (abs(df) <= abs(db) ? df : db);
+}
+
+// The tent's weight at an offset of -2 to 2.
+float tent(int offset) {
+    return abs(offset) == REACH ? 0.5 : 1.0;
+}
+
+void main() {
+    load_tile();
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (!inside(pixel)) {
+        return;
+    }
+    float depth = depth_at(pixel);
+    float result = 1.0;
+    if (depth > 0.0) {
+        vec2 centre_slope = vec2(
+            slope(depth, depth_at(pixel + ivec2(1, 0)), depth_at(pixel - ivec2(1, 0))),
+            slope(depth, depth_at(pixel + ivec2(0, 1)), depth_at(pixel - ivec2(0, 1))));
+        float inv_tolerance =
+            (1.0 / min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius))
+            * pc.sharpness;
+        float sum = 0.0;
+        float weights = 0.0;
+        // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
+        for (int dy = -REACH; dy <= REACH; ++dy) {
+            for (int dx = -REACH; dx <= REACH; ++dx) {
+                ivec2 offset = ivec2(dx, dy);
+                float d = depth_at(pixel + offset);
+                float deviation = abs(d - (depth + dot(centre_slope, vec2(offset))));
+                float w = d > 0.0
+                    ? tent(dx) * tent(dy) * max(0.0, 1.0 - deviation * inv_tolerance)
+                    : 0.0;
+                sum += w * ao_at(pixel + offset);
+                weights += w;
+            }
+        }
+        // The centre weighs 1, so weights > 0.
+        result = clamp(sum / weights, 0.0, 1.0);
+        if (CONTROLS) {
+            vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
+            result = apply_controls(result, depth, controls);
+        }
+    }
+    imageStore(ao_out, pixel, ao_texel(result));
+}

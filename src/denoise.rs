@@ -1,0 +1,33 @@
+//! How the chain denoises each method's raw AO (when the blur radius is not 0): the
+//! separable depth-aware blur, two passes of `2 r + 1` taps through an image between them
+//! (`glsl/blur.comp`), or one pass of 5 x 5 taps whose tent weights cancel the kernels'
+//! 4 x 4 noise pattern (`glsl/denoise.comp`), as the one denoise pass of XeGTAO and
+//! FidelityFX CACAO. Both use the same depth weights and never cross a depth step; the
+//! single pass keeps its 5 x 5 footprint whatever the radius (the radius only turns it on),
+//! and the kernels then write into the blur's temporary, which it reads. It runs at full
+//! resolution only; half resolution and bent normals keep the separable blur
+//! ([`crate::settings::AoSettings::denoise_run`]).
+
+use serde::Serialize;
+
+/// Which denoise runs after each kernel (and the accumulation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Denoise {
+    /// The separable blur of the blur radius: a horizontal and a vertical pass.
+    Separable,
+    /// One pass of 5 x 5 taps: the default, as accurate or more on the bench scenes at
+    /// about half the separable blur's time (BENCHMARKS.md).
+    #[default]
+    Single,
+}
+
+impl Denoise {
+    /// The name the command line and reports use: `separable` or `single`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Denoise::Separable => "separable",
+            Denoise::Single => "single",
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! The one-pass depth-aware denoise (`glsl/denoise.comp`): each pixel the mean of the 5 x 5
+//! around it under tent and depth weights, from the kernels' noisy AO into the AO image
+//! ([`crate::denoise`] says when it runs instead of the separable blur).
+//!
+//! Its uses ([`DenoisePass::uses`]): linear depth and the noisy AO read as
+//! [`Access::ComputeStorageRead`], the AO overwritten as [`Access::ComputeStorageWrite`].
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::Result;
+use crate::passes::blur::BlurParams;
+use crate::passes::controls::ControlValues;
+use crate::shader_constants::{DENOISE_GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
+use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+
+/// Push constants of `glsl/denoise.comp` (std430 push block).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct DenoiseConstants {
+    extent: [u32; 2],
+    world_radius: f32,
+    sharpness: f32,
+    controls: ControlValues,
+}
+
+/// The images of one denoise, by tracker id.
+#[derive(Debug, Clone, Copy)]
+pub struct DenoiseImages {
+    /// Linear view depth, for the depth weights.
+    pub linear_depth: ResourceId,
+    /// The noisy AO (the kernel's, after any accumulation).
+    pub input: ResourceId,
+    /// The denoised AO written.
+    pub output: ResourceId,
+}
+
+/// The denoise kernel, bound to its three images.
+pub struct DenoisePass {
+    kernel: ComputeKernel,
+}
+
+impl DenoisePass {
+    /// Bound to linear depth (R32F), the noisy AO and the output
+    /// ([`crate::chain::AO_FORMAT`], two different images). `shared_tile`: each workgroup
+    /// loads its pixels and their reach into shared memory first (for GPUs); otherwise
+    /// every tap reads the images (faster on CPU devices; the same result). `controls`: it
+    /// applies the artistic controls to its result.
+    pub fn new(
+        ctx: &Arc<Context>,
+        (shared_tile, controls): (bool, bool),
+        views: [vk::ImageView; 3],
+    ) -> Result<DenoisePass> {
+        let kernel = ComputeKernel::new(
+            ctx,
+            shaders::DENOISE_COMP,
+            &[Binding::StorageImage; 3],
+            std::mem::size_of::<DenoiseConstants>() as u32,
+            &[
+                (SPEC_SHARED_SPAN, u32::from(shared_tile)),
+                (SPEC_CONTROLS, u32::from(controls)),
+            ],
+        )?;
+        // SAFETY: the set is new and unused; the owner drops this pass before the images.
+        unsafe { kernel.bind_images(&views) };
+        Ok(DenoisePass { kernel })
+    }
+
+    /// How the pass uses its images.
+    pub fn uses(images: &DenoiseImages) -> [Use; 3] {
+        [
+            Use::keep(images.linear_depth, Access::ComputeStorageRead),
+            Use::keep(images.input, Access::ComputeStorageRead),
+            Use::overwrite(images.output, Access::ComputeStorageWrite),
+        ]
+    }
+
+    /// Records the dispatch for images of `extent` after checking [`Self::uses`]; of
+    /// `params` it takes the AO radius, the sharpness and the controls (its footprint is
+    /// fixed: not the radius).
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
+    /// of `extent`.
+    pub unsafe fn record(
+        &self,
+        cmd: vk::CommandBuffer,
+        tracker: &mut BarrierTracker,
+        images: &DenoiseImages,
+        extent: vk::Extent2D,
+        params: &BlurParams,
+    ) -> Result<()> {
+        check(tracker, &Self::uses(images))?;
+        let constants = DenoiseConstants {
+            extent: [extent.width, extent.height],
+            world_radius: params.world_radius,
+            sharpness: params.sharpness,
+            controls: params.controls,
+        };
+        // SAFETY: per the function's contract; the accesses were checked above.
+        unsafe {
+            self.kernel
+                .dispatch(cmd, &constants, group_count(extent, DENOISE_GROUP))
+        }
+    }
+}
