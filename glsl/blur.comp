@@ -1,15 +1,13 @@
 #version 460
 #include "ao_format.glsl"
+#include "bilateral.glsl"
 #include "controls.glsl"
 // One direction of the separable depth-aware (bilateral) blur, of AO (or of bent normals).
 //
 // A workgroup of 64 threads covers 64 pixels of one row (or column). Weights are a Gaussian
 // in pixel distance times a depth term: the neighbour's depth is compared with the centre's
-// depth extrapolated along the centre's own surface slope. The deviation at which the weight
-// reaches zero is the smaller of 2% of the centre depth and a tenth of the AO radius: both
-// scale with the scene, so the blur behaves the same at any scale, and the radius term keeps
-// steps that are small against the distance but large against R (a kerb seen from afar)
-// from blurring into each other. With CONTROLS, the vertical pass applies the artistic
+// depth extrapolated along the centre's own surface slope, with the tolerance of
+// bilateral.glsl. With CONTROLS, the vertical pass applies the artistic
 // controls to its result (controls.glsl). The sharpness (an artistic control, 1 by default) divides
 // that deviation: 0 ignores depth. Background pixels neither give nor take AO (they stay
 // exactly 1) and skip the loop.
@@ -25,10 +23,6 @@ layout(constant_id = SPEC_SHARED_SPAN) const bool SHARED_SPAN = true;
 
 const uint GROUP = BLUR_GROUP;
 const uint MAX_RADIUS = MAX_BLUR_RADIUS;
-// Depth deviation (from the centre's plane) at which a neighbour's weight is zero, as a
-// fraction of the centre depth and of the AO radius.
-const float DEPTH_TOLERANCE = 0.02;
-const float RADIUS_TOLERANCE = 0.1;
 
 #ifdef VKAO_BLUR_VECTORS
 // Built with VKAO_BLUR_VECTORS it blurs the kernels' bent normals (RGBA16F: xyz, w unused)
@@ -161,18 +155,10 @@ void main() {
     vec4 result = ao_texel(1.0);
 #endif
     if (depth > 0.0) {
-        // The centre's slope along the axis: the smaller step, so it comes from its own
-        // surface.
-        float ahead = depth_at(along + 1, across, length);
-        float behind = depth_at(along - 1, across, length);
-        float df = ahead > 0.0 ? ahead - depth : 3.4e38;
-        float db = behind > 0.0 ? depth - behind : 3.4e38;
-        float slope = min(abs(df), abs(db)) >= 3.4e38 ? 0.0 : (abs(df) <= abs(db) ? df : db);
-
+        float slope = surface_slope(
+            depth, depth_at(along + 1, across, length), depth_at(along - 1, across, length));
         float sigma = max(0.5 * float(pc.radius), 0.5);
-        float inv_tolerance =
-            (1.0 / min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius))
-            * pc.sharpness;
+        float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
         // exp(-o^2 / (2 sigma^2)) by its recurrence from the far end (each tap's factor over
         // the last is the last factor times a constant): two multiplications, not an exp.
         float step_ratio = exp(-1.0 / (sigma * sigma));

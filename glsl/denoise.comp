@@ -1,5 +1,6 @@
 #version 460
 #include "ao_format.glsl"
+#include "bilateral.glsl"
 #include "controls.glsl"
 // The one-pass depth-aware denoise: each pixel the weighted mean of the 5 x 5 pixels around
 // it, in one dispatch (the separable blur takes two, with an image between them).
@@ -8,10 +9,8 @@
 // the four residues of a 4-pixel period with the same total weight. The kernels' noise
 // repeats every 4 x 4 pixels, so on a plane the 16 directions of one pattern count equally
 // and the pattern's own grain cancels exactly. Depth weights are those of the blur
-// (blur.comp), in two dimensions: the neighbour's depth is compared with the centre's depth
-// carried along the centre's own surface slope in x and in y (each the smaller step to a
-// neighbour on that axis), and the weight falls to zero at a deviation of the smaller of 2%
-// of the centre depth and a tenth of the AO radius, over the sharpness. So no weight
+// (bilateral.glsl), in two dimensions: the neighbour's depth is compared with the centre's
+// depth carried along the centre's own surface slope in x and in y. So no weight
 // crosses a depth step larger than that, and a plane of 1 stays exactly 1 (each weight
 // times 1 is the weight). Background pixels neither give nor take AO (they stay exactly 1)
 // and skip the loop. With CONTROLS the artistic controls are applied to the result.
@@ -27,8 +26,6 @@ layout(constant_id = SPEC_SHARED_SPAN) const bool SHARED_TILE = true;
 const int GROUP = int(DENOISE_GROUP);
 const int REACH = 2;
 const int SIDE = GROUP + 2 * REACH;
-const float DEPTH_TOLERANCE = 0.02;
-const float RADIUS_TOLERANCE = 0.1;
 
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
@@ -94,14 +91,6 @@ float ao_at(ivec2 pixel) {
     return imageLoad(ao_in, clamp(pixel, ivec2(0), ivec2(pc.extent) - 1)).r;
 }
 
-// The centre's slope along one axis from its neighbours' depths: the smaller step, so it
-// comes from its own surface; 0 with neither neighbour on geometry.
-float slope(float depth, float ahead, float behind) {
-    float df = ahead > 0.0 ? ahead - depth : 3.4e38;
-    float db = behind > 0.0 ? depth - behind : 3.4e38;
-    return min(abs(df), abs(db)) >= 3.4e38 ? 0.0 : (abs(df) <= abs(db) ? df : db);
-}
-
 // The tent's weight at an offset of -2 to 2.
 float tent(int offset) {
     return abs(offset) == REACH ? 0.5 : 1.0;
@@ -117,11 +106,9 @@ void main() {
     float result = 1.0;
     if (depth > 0.0) {
         vec2 centre_slope = vec2(
-            slope(depth, depth_at(pixel + ivec2(1, 0)), depth_at(pixel - ivec2(1, 0))),
-            slope(depth, depth_at(pixel + ivec2(0, 1)), depth_at(pixel - ivec2(0, 1))));
-        float inv_tolerance =
-            (1.0 / min(DEPTH_TOLERANCE * depth, RADIUS_TOLERANCE * pc.world_radius))
-            * pc.sharpness;
+            surface_slope(depth, depth_at(pixel + ivec2(1, 0)), depth_at(pixel - ivec2(1, 0))),
+            surface_slope(depth, depth_at(pixel + ivec2(0, 1)), depth_at(pixel - ivec2(0, 1))));
+        float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
         float sum = 0.0;
         float weights = 0.0;
         // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
