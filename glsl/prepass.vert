@@ -1,8 +1,7 @@
 #version 460
 // Depth prepass: camera-relative positions (the eye was subtracted in f64 on the CPU)
 // times the view-projection of a camera at the origin. Compiled with VKAO_NORMALS too
-// (build.rs's variants): then it also hands the view-space position to
-// prepass_normals.frag.
+// (build.rs's variants): then it also hands the view-space position to prepass.frag.
 
 layout(push_constant) uniform PrepassConstants {
     mat4 view_projection;

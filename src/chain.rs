@@ -76,8 +76,6 @@ pub struct ChainDesc<'a> {
     pub extent: vk::Extent2D,
     /// The depth image.
     pub depth: DepthSource,
-    /// Whether the owner copies the linear depth out (TRANSFER_SRC usage on it).
-    pub readable_linear_depth: bool,
     /// A normal image the size of the depth image, for settings with
     /// [`NormalSource::Given`] (sampled; the owner tracks it in [`ChainInputs`]).
     pub normals: Option<NormalImage>,
@@ -753,18 +751,13 @@ impl AoChain {
         let extent = desc.extent;
         let linearization = match desc.depth {
             DepthSource::Stored(depth) => {
-                let usage = if desc.readable_linear_depth {
-                    vk::ImageUsageFlags::TRANSFER_SRC
-                } else {
-                    vk::ImageUsageFlags::empty()
-                };
                 let image = Image::new(
                     ctx,
                     "linear depth",
                     ImageDesc {
                         extent,
                         format: LINEAR_DEPTH_FORMAT,
-                        usage: vk::ImageUsageFlags::STORAGE | usage,
+                        usage: vk::ImageUsageFlags::STORAGE,
                         aspect: vk::ImageAspectFlags::COLOR,
                     },
                 )?;
@@ -903,24 +896,6 @@ impl AoChain {
     /// methods.
     pub fn result_view(&self) -> Option<vk::ImageView> {
         self.ao.as_ref().map(|ao| ao.raw.view)
-    }
-
-    /// The linear depth image the chain writes (`None` for linear input).
-    pub fn linear_depth(&self) -> Option<&Image> {
-        self.linearization.as_ref().map(|l| &l.image)
-    }
-
-    /// Points the linearisation at another stored-depth view of the same size (a depth
-    /// aspect, or an R32F image holding stored values); nothing for linear input.
-    ///
-    /// # Safety
-    /// No pending GPU work uses the chain, and the view is alive while work using it is
-    /// recorded.
-    pub unsafe fn bind_stored_depth(&self, view: vk::ImageView) {
-        if let Some(l) = &self.linearization {
-            // SAFETY: per the function's contract.
-            unsafe { l.pass.bind(view, l.image.view) };
-        }
     }
 
     /// Records every pass: linearisation (if any), then each method's kernel and blur,

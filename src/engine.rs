@@ -479,7 +479,6 @@ impl EngineAo {
                 settings,
                 extent: depth.extent,
                 depth: source,
-                readable_linear_depth: false,
                 normals,
                 motion_vectors: config.motion_vectors.map(|v| v.view),
             },

@@ -1,6 +1,8 @@
-//! One frame of a scene: depth prepass, the AO chain (linear depth, the AO kernels asked for
-//! with their blur), and readback; a batched barrier at every pass boundary and a timestamp
-//! scope around every pass.
+//! One frame of a scene: depth prepass (which writes linear depth too: the chain gets it as
+//! its input and records no linearisation), the AO chain (the AO kernels asked for with
+//! their denoise), and readback; a batched barrier at every pass boundary and a timestamp
+//! scope around every pass. Depth handed in as stored values ([`Frame::render_from_depth`])
+//! is linearised by the linearisation pass into the same image.
 //!
 //! This is the host side the CLI and the tests use: it owns the queue submission and reads
 //! the results back. The chain it records is the one an engine records into its own command
@@ -23,9 +25,10 @@ use crate::noise::FrameNoise;
 use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
 use crate::passes::ao_kernel::KernelCode;
-use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
+use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::prepass::{
-    create_depth_image, create_normal_image, DepthPrepass, PrepassTargets,
+    create_depth_image, create_linear_depth_image, create_normal_image, DepthPrepass,
+    PrepassTargets,
 };
 use crate::passes::temporal::CameraMotion;
 use crate::scene::{Camera, Mesh};
@@ -55,28 +58,30 @@ pub struct FrameResult {
     pub bent_normals: Vec<(Method, Vec<[f32; 3]>)>,
 }
 
-/// Which depth image the chain's linearisation reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Bound {
-    /// The prepass's D32 image.
-    Prepass,
-    /// The R32F image [`Frame::render_from_depth`] uploads stored values into.
-    Upload,
+/// What [`Frame::render_from_depth`] adds: the R32F image stored values are uploaded into
+/// and the linearisation from it into the frame's linear depth.
+struct DepthUpload {
+    // The pass holds a descriptor pointing at the image: declared first, dropped first.
+    linearization: LinearDepthPass,
+    image: Image,
 }
 
 /// GPU resources for rendering frames of one scene at one size, convention and AO setting.
 pub struct Frame {
     ctx: Arc<Context>,
     settings: FrameSettings,
-    // The chain holds descriptors pointing at the depth images: declared first, dropped first.
+    // The chain and the upload hold descriptors pointing at the images: declared first,
+    // dropped first.
     chain: AoChain,
+    /// Stored depth values handed in, created on the first [`Frame::render_from_depth`].
+    upload: Option<DepthUpload>,
     prepass: DepthPrepass,
     depth: Image,
+    /// The linear depth the prepass (or the upload's linearisation) writes, the chain's
+    /// input.
+    linear: Image,
     /// The prepass's normals, with their readback, for [`NormalSource::Given`].
     normals: Option<(Image, Buffer)>,
-    /// Stored depth values handed in, created on the first [`Frame::render_from_depth`].
-    upload: Option<Image>,
-    bound: Bound,
     /// The per-frame noise's index ([`FrameNoise::of_frame`]).
     frame_index: u32,
     /// The eye the prepass's vertices are relative to (the first camera's).
@@ -131,6 +136,8 @@ impl Frame {
         settings.validate(ctx)?;
         let extent = settings.render_extent();
         let depth = create_depth_image(ctx, extent, vk::ImageUsageFlags::empty())?;
+        // Read back for depth.exr.
+        let linear = create_linear_depth_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
         let normals = if ao_settings.normals == NormalSource::Given {
             let image = create_normal_image(ctx, extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
             // RGBA16F: 8 bytes a texel.
@@ -144,8 +151,8 @@ impl Frame {
             ChainDesc {
                 settings: &ao_settings,
                 extent,
-                depth: DepthSource::Stored(depth.view),
-                readable_linear_depth: true,
+                // Linear already: the prepass wrote it.
+                depth: DepthSource::Linear(linear.view),
                 normals: normals.as_ref().map(|(image, _)| NormalImage {
                     view: image.view,
                     encoding: NormalEncoding::Xyz,
@@ -177,8 +184,9 @@ impl Frame {
         Ok(Frame {
             ctx: ctx.clone(),
             settings,
-            // The prepass (or the depth upload), then the chain's passes.
-            timer: Timer::new(ctx, 1 + chain.passes().len() as u32)?,
+            // The prepass (or the depth upload and its linearisation), then the chain's
+            // passes.
+            timer: Timer::new(ctx, 2 + chain.passes().len() as u32)?,
             chain,
             prepass: DepthPrepass::new(
                 ctx,
@@ -188,9 +196,9 @@ impl Frame {
                 normals.is_some(),
             )?,
             depth,
+            linear,
             normals,
             upload: None,
-            bound: Bound::Prepass,
             frame_index: 0,
             upload_eye: settings.camera.eye,
             previous: None,
@@ -222,7 +230,6 @@ impl Frame {
 
     /// Renders one frame and reads depth and AO back.
     pub fn render(&mut self) -> Result<FrameResult> {
-        self.bind(Bound::Prepass);
         self.record_and_run(None)
     }
 
@@ -252,7 +259,7 @@ impl Frame {
             ));
         }
         if self.upload.is_none() {
-            self.upload = Some(Image::new(
+            let image = Image::new(
                 &self.ctx,
                 "stored depth upload",
                 ImageDesc {
@@ -261,7 +268,12 @@ impl Frame {
                     usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
                     aspect: vk::ImageAspectFlags::COLOR,
                 },
-            )?);
+            )?;
+            let linearization = LinearDepthPass::new(&self.ctx, image.view, self.linear.view)?;
+            self.upload = Some(DepthUpload {
+                linearization,
+                image,
+            });
         }
         let upload = Buffer::with_data(
             &self.ctx,
@@ -269,22 +281,7 @@ impl Frame {
             depth,
             vk::BufferUsageFlags::TRANSFER_SRC,
         )?;
-        self.bind(Bound::Upload);
         self.record_and_run(Some(&upload))
-    }
-
-    /// Points the chain's linearisation at `bound`'s image.
-    fn bind(&mut self, bound: Bound) {
-        let view = match (bound, &self.upload) {
-            (Bound::Upload, Some(image)) => image.view,
-            _ => self.depth.view,
-        };
-        if self.bound != bound {
-            // SAFETY: every submission of this frame has been waited for (run() waits), so
-            // no GPU work uses the chain; both images live as long as the frame.
-            unsafe { self.chain.bind_stored_depth(view) };
-            self.bound = bound;
-        }
     }
 
     fn record_and_run(&mut self, upload: Option<&Buffer>) -> Result<FrameResult> {
@@ -339,8 +336,9 @@ impl Frame {
             chain,
             timer,
             depth: depth_image,
+            linear: linear_image,
             normals: normal_image,
-            upload: upload_image,
+            upload: upload_stage,
             depth_readback,
             ao_readbacks,
             bent_readbacks,
@@ -362,8 +360,10 @@ impl Frame {
             let normals = normal_image
                 .as_ref()
                 .map(|(image, _)| (image.track(rec.tracker, "normals", Access::Nothing), image));
-            let depth = match (upload, upload_image.as_ref()) {
-                (Some(buffer), Some(image)) => {
+            let linear = linear_image.track(rec.tracker, "linear depth", Access::Nothing);
+            match (upload, upload_stage.as_ref()) {
+                (Some(buffer), Some(stage)) => {
+                    let image = &stage.image;
                     let id = image.track(rec.tracker, "stored depth", Access::Nothing);
                     let uses = [Use::overwrite(id, Access::TransferWrite)];
                     let copy = |cmd, _: &mut BarrierTracker| {
@@ -381,12 +381,22 @@ impl Frame {
                     };
                     // SAFETY: as above.
                     unsafe { rec.pass(PassId::DepthUpload, &uses, copy)? };
-                    id
+                    let images = (id, linear);
+                    let uses = LinearDepthPass::uses(images);
+                    let extent = image.desc.extent;
+                    let linearize = |cmd, tracker: &mut BarrierTracker| {
+                        let pass = &stage.linearization;
+                        // SAFETY: as above; the pass was made for these images.
+                        unsafe { pass.record(cmd, tracker, images, extent, mapping) }
+                    };
+                    // SAFETY: as above.
+                    unsafe { rec.pass(PassId::LinearDepth, &uses, linearize)? };
                 }
                 _ => {
                     let id = depth_image.track(rec.tracker, "depth", Access::Nothing);
                     let targets = PrepassTargets {
                         depth: (id, depth_image),
+                        linear: (linear, linear_image),
                         normals,
                     };
                     let rotation = view_rotation.as_mat4();
@@ -397,9 +407,8 @@ impl Frame {
                     let uses = DepthPrepass::uses(&targets);
                     // SAFETY: as above.
                     unsafe { rec.pass(PassId::Prepass, &uses, draw)? };
-                    id
                 }
-            };
+            }
             let mut readbacks = ao_readbacks.iter().zip(bent_readbacks.iter());
             let read_back = |rec: &mut Recorder, result: ChainResult| {
                 let (buffer, bent_buffer) = readbacks.next().ok_or_else(|| {
@@ -416,22 +425,19 @@ impl Frame {
                 Ok(())
             };
             let inputs = ChainInputs {
-                depth,
+                depth: linear,
                 normals: normals.map(|(id, _)| id),
                 motion_vectors: None,
             };
             // SAFETY: as above; the inputs track the images the chain is bound to.
-            let linear = unsafe { chain.record(&mut rec, inputs, &chain_frame, read_back)? };
+            unsafe { chain.record(&mut rec, inputs, &chain_frame, read_back)? };
             if let (Some((id, image)), Some((_, buffer))) = (normals, normal_image.as_ref()) {
                 // SAFETY: as above.
                 unsafe {
                     record_readback(rec.device, rec.cmd, rec.tracker, (id, image), buffer, crop)?
                 };
             }
-            let linear_image = chain.linear_depth().ok_or_else(|| {
-                Error::Invariant("the frame's chain has no linear depth image".into())
-            })?;
-            let image = (linear, linear_image);
+            let image = (linear, &*linear_image);
             // SAFETY: as above.
             unsafe {
                 record_readback(

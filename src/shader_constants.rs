@@ -41,6 +41,15 @@ pub const SPEC_ORTHOGRAPHIC: u32 = 6;
 /// Specialization constant: whether the blur's vertical pass or the upsample applies the
 /// artistic controls.
 pub const SPEC_CONTROLS: u32 = 7;
+/// Specialization constants of the prepass's fragment shader: the depth convention it
+/// linearises with ([`crate::scene::DepthMapping`]'s c0, c1, background and orthographic).
+pub const SPEC_PREPASS_C0: u32 = 0;
+/// See [`SPEC_PREPASS_C0`].
+pub const SPEC_PREPASS_C1: u32 = 1;
+/// See [`SPEC_PREPASS_C0`].
+pub const SPEC_PREPASS_BACKGROUND: u32 = 2;
+/// See [`SPEC_PREPASS_C0`].
+pub const SPEC_PREPASS_ORTHOGRAPHIC: u32 = 3;
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
@@ -62,6 +71,10 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),
     ("SPEC_CONTROLS", SPEC_CONTROLS),
+    ("SPEC_PREPASS_C0", SPEC_PREPASS_C0),
+    ("SPEC_PREPASS_C1", SPEC_PREPASS_C1),
+    ("SPEC_PREPASS_BACKGROUND", SPEC_PREPASS_BACKGROUND),
+    ("SPEC_PREPASS_ORTHOGRAPHIC", SPEC_PREPASS_ORTHOGRAPHIC),
 ];
 
 /// Macro definitions of one variant: `(name, value)`.
@@ -86,8 +99,10 @@ pub const VARIANTS: &[(&str, Variants)] = &[
     // The kernels that use a normal, also reading it from a normal image, and each also
     // writing its bent normals.
     ("hemi.comp", KERNEL_WITH_NORMALS),
-    // The prepass, also handing view positions to prepass_normals.frag.
+    // The prepass, also handing view positions to the fragment shader, which then also
+    // writes normals.
     ("prepass.vert", WITH_AND_WITHOUT_NORMALS),
+    ("prepass.frag", WITH_AND_WITHOUT_NORMALS),
     // The accumulation, also reprojecting through the host's motion vectors.
     (
         "temporal.comp",

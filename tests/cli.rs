@@ -626,7 +626,8 @@ fn render_writes_depth_and_a_report_in_every_convention() {
         assert_eq!(report["validation"]["warnings"], 0);
         let passes = report["passes"].as_array().unwrap();
         let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap()).collect();
-        assert_eq!(names, ["prepass", "linear_depth"]);
+        // The prepass writes linear depth itself.
+        assert_eq!(names, ["prepass"]);
         assert!(passes.iter().all(|p| p["ms"].as_f64().unwrap() > 0.0));
         let reversed = extra.contains(&"--reverse-z");
         let convention = if reversed { "reversed-z" } else { "standard-z" };
@@ -656,7 +657,6 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             "single",
             &[
                 "prepass",
-                "linear_depth",
                 "ssao",
                 "ssao.denoise",
                 "hemi",
@@ -672,7 +672,6 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             "separable",
             &[
                 "prepass",
-                "linear_depth",
                 "ssao",
                 "ssao.blur_h",
                 "ssao.blur_v",
@@ -690,7 +689,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
         (
             "0",
             "single",
-            &["prepass", "linear_depth", "ssao", "hemi", "hbao", "gtao"][..],
+            &["prepass", "ssao", "hemi", "hbao", "gtao"][..],
         ),
     ] {
         let dir = temp_dir(&format!("ao-blur-{blur}-{denoise}"));
@@ -1315,27 +1314,32 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             assert!(basic(&pair[1]) > basic(&pair[0]), "{pair:?}");
         }
     }
-    // Resolution scaling: every method at full and half resolution; only half resolution
-    // has a downsample and an upsample.
+    // Resolution and denoise scaling: every method at full resolution with each denoise
+    // and at half resolution (the separable blur); only half resolution has a downsample
+    // and an upsample, and every row a denoise.
     let resolution = report["resolution_scaling"].as_array().unwrap();
-    assert_eq!(resolution.len(), 8);
-    for pair in resolution.chunks(2) {
-        let resample = |r: &serde_json::Value| r["resample_ms"]["median"].as_f64().unwrap();
-        assert_eq!(
+    assert_eq!(resolution.len(), 12);
+    for rows in resolution.chunks(3) {
+        let ms = |r: &serde_json::Value, key: &str| r[key]["median"].as_f64().unwrap();
+        let level = |r: &serde_json::Value| {
             (
-                pair[0]["resolution"].as_str(),
-                pair[1]["resolution"].as_str()
-            ),
-            (Some("full"), Some("half"))
-        );
-        assert!(
-            resample(&pair[0]) == 0.0 && resample(&pair[1]) > 0.0,
-            "{pair:?}"
-        );
-        assert!(
-            pair[1]["kernel_ms"]["median"].as_f64().unwrap() > 0.0,
-            "{pair:?}"
-        );
+                r["resolution"].as_str().unwrap().to_string(),
+                r["denoise"].as_str().unwrap().to_string(),
+            )
+        };
+        let levels: Vec<_> = rows.iter().map(level).collect();
+        let want = [
+            ("full", "single"),
+            ("full", "separable"),
+            ("half", "separable"),
+        ];
+        let want: Vec<_> = want.map(|(r, d)| (r.to_string(), d.to_string())).into();
+        assert_eq!(levels, want);
+        assert!(ms(&rows[0], "resample_ms") == 0.0 && ms(&rows[1], "resample_ms") == 0.0);
+        assert!(ms(&rows[2], "resample_ms") > 0.0, "{rows:?}");
+        assert!(rows
+            .iter()
+            .all(|r| ms(r, "kernel_ms") > 0.0 && ms(r, "blur_ms") > 0.0));
     }
     assert!(report["device"]["name"].as_str().unwrap().len() > 3);
     assert!(image::image_dimensions(out.join("timing.png")).is_ok());

@@ -184,11 +184,9 @@ fn the_accumulation_and_the_blur_run_at_half_resolution() {
             PassId::BlurVertical(m),
             PassId::Upsample(m),
         ];
-        assert_eq!(
-            &names[..3],
-            [PassId::Prepass, PassId::LinearDepth, PassId::Downsample]
-        );
-        assert_eq!(&names[3..8], gtao);
+        // The prepass writes linear depth itself: no linearisation pass.
+        assert_eq!(&names[..2], [PassId::Prepass, PassId::Downsample]);
+        assert_eq!(&names[2..7], gtao);
         for (method, values) in &result.ao {
             assert!(values.iter().all(|k| (0.0..=1.0).contains(k)), "{method:?}");
             assert!(

@@ -183,21 +183,23 @@ fn print_scaling(report: &TimingReport) {
             r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
         );
     }
-    say!("\nresolution scaling (first size; medians)");
+    say!("\nresolution and denoise scaling (first size; medians)");
     say!(
-        "{:<6} {:<10} {:>10} {:>8} {:>11} {:>9}",
+        "{:<6} {:<10} {:<9} {:>10} {:>10} {:>11} {:>9}",
         "method",
         "resolution",
+        "denoise",
         "kernel ms",
-        "blur ms",
+        "denoise ms",
         "resample ms",
         "frame ms"
     );
     for r in &report.resolution {
         say!(
-            "{:<6} {:<10} {:>10.3} {:>8.3} {:>11.3} {:>9.3}",
+            "{:<6} {:<10} {:<9} {:>10.3} {:>10.3} {:>11.3} {:>9.3}",
             r.method.name(),
             r.resolution.name(),
+            r.denoise.name(),
             r.kernel_ms.median,
             r.blur_ms.median,
             r.resample_ms.median,

@@ -54,22 +54,10 @@ impl LinearDepthPass {
             std::mem::size_of::<LinearDepthConstants>() as u32,
             &[],
         )?;
-        let pass = LinearDepthPass { kernel };
         // SAFETY: the set was just allocated and is not in use; the images outlive this pass
-        // (the chain that owns it drops the pass first).
-        unsafe { pass.bind(depth, linear) };
-        Ok(pass)
-    }
-
-    /// Points the pass at a depth view (depth aspect, or an R32F colour view holding stored
-    /// depth values) and an R32F storage view.
-    ///
-    /// # Safety
-    /// No pending GPU work uses the pass, and the views are alive while work using them is
-    /// recorded.
-    pub unsafe fn bind(&self, depth: vk::ImageView, linear: vk::ImageView) {
-        // SAFETY: per the function's contract.
-        unsafe { self.kernel.bind_images(&[depth, linear]) };
+        // (its owner drops the pass first).
+        unsafe { kernel.bind_images(&[depth, linear]) };
+        Ok(LinearDepthPass { kernel })
     }
 
     /// How the pass uses the depth and linear depth images.

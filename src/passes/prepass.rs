@@ -1,12 +1,15 @@
 //! The depth prepass: the scene's triangles rasterised into a D32 depth image with dynamic
 //! rendering. Standard Z clears to 1 and keeps the smaller depth; reversed Z clears to 0 and
-//! keeps the greater. Nothing is culled: AO needs both sides of open geometry. Optionally it
-//! also writes each pixel's geometric normal (view space, [`NORMAL_FORMAT`]), for kernels
-//! given true normals instead of normals from depth.
+//! keeps the greater. Nothing is culled: AO needs both sides of open geometry. Its fragment
+//! shader also writes each pixel's linear view depth ([`LINEAR_DEPTH_FORMAT`], 0 on
+//! background), the linearisation's value of the stored depth bit for bit, so that vkao's
+//! own frame hands the AO chain linear depth and records no linearisation pass (measured
+//! cheaper, BENCHMARKS.md). Optionally it also writes each pixel's geometric normal (view
+//! space, [`NORMAL_FORMAT`]), for kernels given true normals instead of normals from depth.
 //!
 //! Reads the vertex and index buffers (host-written before submission); its tracked uses
 //! ([`DepthPrepass::uses`]) overwrite the depth image as [`Access::DepthAttachmentWrite`]
-//! and the normal image as [`Access::ColorAttachmentWrite`].
+//! and the linear depth and normal images as [`Access::ColorAttachmentWrite`].
 
 use std::sync::Arc;
 
@@ -14,8 +17,12 @@ use ash::vk;
 use glam::{DVec3, Mat4};
 
 use crate::error::{Error, Result};
-use crate::scene::{Mesh, Projection};
-use crate::vk::pipeline::ShaderModule;
+use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
+use crate::scene::{DepthMapping, Mesh, Projection};
+use crate::shader_constants::{
+    SPEC_PREPASS_BACKGROUND, SPEC_PREPASS_C0, SPEC_PREPASS_C1, SPEC_PREPASS_ORTHOGRAPHIC,
+};
+use crate::vk::pipeline::{ShaderModule, Specialization};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
 
@@ -34,6 +41,22 @@ pub fn create_normal_image(
 ) -> Result<Image> {
     let attachment = (NORMAL_FORMAT, vk::ImageUsageFlags::COLOR_ATTACHMENT);
     sampled_attachment(ctx, "normals", extent, attachment, extra_usage)
+}
+
+/// An image the prepass can write linear depth into and compute passes read as a storage
+/// image, with any `extra_usage` on top.
+pub fn create_linear_depth_image(
+    ctx: &Arc<Context>,
+    extent: vk::Extent2D,
+    extra_usage: vk::ImageUsageFlags,
+) -> Result<Image> {
+    let desc = ImageDesc {
+        extent,
+        format: LINEAR_DEPTH_FORMAT,
+        usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE | extra_usage,
+        aspect: vk::ImageAspectFlags::COLOR,
+    };
+    Image::new(ctx, "linear depth", desc)
 }
 
 /// A depth image the prepass can render into and compute passes can sample, with any
@@ -95,7 +118,7 @@ pub struct DepthPrepass {
     vertices: Buffer,
     indices: Buffer,
     index_count: u32,
-    clear_depth: f32,
+    mapping: DepthMapping,
     /// Whether it writes normals too.
     normals: bool,
 }
@@ -105,6 +128,8 @@ pub struct DepthPrepass {
 pub struct PrepassTargets<'a> {
     /// The depth image.
     pub depth: (ResourceId, &'a Image),
+    /// The linear depth image ([`create_linear_depth_image`]).
+    pub linear: (ResourceId, &'a Image),
     /// The normal image, for a prepass that writes normals.
     pub normals: Option<(ResourceId, &'a Image)>,
 }
@@ -140,7 +165,7 @@ impl DepthPrepass {
             vertices,
             indices: index_buffer,
             index_count: indices.len() as u32,
-            clear_depth: projection.depth_mapping().background,
+            mapping: projection.depth_mapping(),
             normals,
         };
         let ranges = [vk::PushConstantRange::default()
@@ -151,7 +176,8 @@ impl DepthPrepass {
         prepass.layout = unsafe { ctx.device.create_pipeline_layout(&layout_info, None) }
             .map_err(Error::vk("vkCreatePipelineLayout"))?;
         let greater = projection.depth_test_greater();
-        prepass.pipeline = create_pipeline(ctx, prepass.layout, greater, normals)?;
+        let mapping = prepass.mapping;
+        prepass.pipeline = create_pipeline(ctx, prepass.layout, (greater, &mapping), normals)?;
         Ok(prepass)
     }
 
@@ -162,10 +188,10 @@ impl DepthPrepass {
 
     /// How the prepass uses its images.
     pub fn uses(targets: &PrepassTargets) -> Vec<Use> {
-        let mut uses = vec![Use::overwrite(
-            targets.depth.0,
-            Access::DepthAttachmentWrite,
-        )];
+        let mut uses = vec![
+            Use::overwrite(targets.depth.0, Access::DepthAttachmentWrite),
+            Use::overwrite(targets.linear.0, Access::ColorAttachmentWrite),
+        ];
         if let Some((normals, _)) = targets.normals {
             uses.push(Use::overwrite(normals, Access::ColorAttachmentWrite));
         }
@@ -202,7 +228,7 @@ impl DepthPrepass {
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue {
                 depth_stencil: vk::ClearDepthStencilValue {
-                    depth: self.clear_depth,
+                    depth: self.mapping.background,
                     stencil: 0,
                 },
             });
@@ -210,9 +236,9 @@ impl DepthPrepass {
             offset: vk::Offset2D::default(),
             extent,
         };
-        let colour: Vec<vk::RenderingAttachmentInfo> = targets
-            .normals
-            .iter()
+        // Linear depth (background 0), then the normals (0 on background).
+        let colour: Vec<vk::RenderingAttachmentInfo> = std::iter::once(targets.linear)
+            .chain(targets.normals)
             .map(|(_, image)| {
                 vk::RenderingAttachmentInfo::default()
                     .image_view(image.view)
@@ -279,38 +305,40 @@ fn push_size(normals: bool) -> u32 {
 fn create_pipeline(
     ctx: &Arc<Context>,
     layout: vk::PipelineLayout,
-    greater: bool,
+    (greater, mapping): (bool, &DepthMapping),
     normals: bool,
 ) -> Result<vk::Pipeline> {
-    let vertex_spirv = if normals {
-        shaders::PREPASS_VERT_NORMALS
+    let (vertex_spirv, fragment_spirv) = if normals {
+        (shaders::PREPASS_VERT_NORMALS, shaders::PREPASS_FRAG_NORMALS)
     } else {
-        shaders::PREPASS_VERT
+        (shaders::PREPASS_VERT, shaders::PREPASS_FRAG)
     };
     let vertex = ShaderModule::new(ctx, vertex_spirv)?;
+    let fragment = ShaderModule::new(ctx, fragment_spirv)?;
     let push_bytes = push_size(normals);
     if crate::vk::spirv::push_constant_bytes(&vertex.words) != Some(push_bytes) {
         return Err(Error::Invariant(format!(
             "the prepass's push constants are {push_bytes} bytes on the host, not what its SPIR-V declares"
         )));
     }
-    let fragment = if normals {
-        Some(ShaderModule::new(ctx, shaders::PREPASS_NORMALS_FRAG)?)
-    } else {
-        None
-    };
-    let mut stages = vec![vk::PipelineShaderStageCreateInfo::default()
-        .stage(vk::ShaderStageFlags::VERTEX)
-        .module(vertex.raw)
-        .name(c"main")];
-    if let Some(fragment) = &fragment {
-        stages.push(
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fragment.raw)
-                .name(c"main"),
-        );
-    }
+    let specialization = Specialization::new(&[
+        (SPEC_PREPASS_C0, mapping.c0.to_bits()),
+        (SPEC_PREPASS_C1, mapping.c1.to_bits()),
+        (SPEC_PREPASS_BACKGROUND, mapping.background.to_bits()),
+        (SPEC_PREPASS_ORTHOGRAPHIC, u32::from(mapping.orthographic)),
+    ]);
+    let specialization_info = specialization.info();
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vertex.raw)
+            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(fragment.raw)
+            .name(c"main")
+            .specialization_info(&specialization_info),
+    ];
     let bindings = [vk::VertexInputBindingDescription {
         binding: 0,
         stride: 12,
@@ -346,7 +374,11 @@ fn create_pipeline(
         .depth_test_enable(true)
         .depth_write_enable(true)
         .depth_compare_op(compare);
-    let blend_attachments: Vec<_> = fragment
+    // Linear depth, then the normals.
+    let colour_formats: Vec<_> = std::iter::once(LINEAR_DEPTH_FORMAT)
+        .chain(normals.then_some(NORMAL_FORMAT))
+        .collect();
+    let blend_attachments: Vec<_> = colour_formats
         .iter()
         .map(|_| {
             vk::PipelineColorBlendAttachmentState::default()
@@ -356,7 +388,6 @@ fn create_pipeline(
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-    let colour_formats: Vec<_> = fragment.iter().map(|_| NORMAL_FORMAT).collect();
     let mut rendering = vk::PipelineRenderingCreateInfo::default()
         .color_attachment_formats(&colour_formats)
         .depth_attachment_format(DEPTH_FORMAT);

@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 
+use crate::denoise::Denoise;
 use crate::error::Result;
 use crate::frame::{AoSettings, Frame};
 use crate::method::Method;
@@ -47,16 +48,18 @@ pub struct QualityRow {
     pub ops_per_pixel: OpsPerPixel,
 }
 
-/// One method at one resolution.
+/// One method at one resolution with one denoise.
 #[derive(Debug, Clone, Serialize)]
 pub struct ResolutionRow {
     /// The method timed.
     pub method: Method,
     /// Where its kernel ran.
     pub resolution: Resolution,
+    /// The denoise that ran (the separable blur at half resolution).
+    pub denoise: Denoise,
     /// The kernel's time.
     pub kernel_ms: Spread,
-    /// Both blur passes.
+    /// The denoise: the one pass, or both blur passes.
     pub blur_ms: Spread,
     /// The depth downsample and the upsample (0 at full resolution).
     pub resample_ms: Spread,
@@ -64,16 +67,23 @@ pub struct ResolutionRow {
     pub frame_ms: Spread,
 }
 
-/// Every method at full and at half resolution, with `slot`'s other settings (without
-/// bent normals, which half resolution does not compute: both rows time the AO alone).
+/// Every method at full resolution with the one-pass denoise and with the separable blur,
+/// and at half resolution (which runs the blur), with `slot`'s other settings (without bent
+/// normals, which half resolution does not compute: every row times the AO alone).
 pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
     let mut rows = Vec::new();
+    let levels = [
+        (Resolution::Full, Denoise::Single),
+        (Resolution::Full, Denoise::Separable),
+        (Resolution::Half, Denoise::Separable),
+    ];
     for method in Method::SCREEN_SPACE {
-        for resolution in [Resolution::Full, Resolution::Half] {
+        for (resolution, denoise) in levels {
             let at = Slot {
                 ao: AoSettings {
                     methods: vec![method],
                     resolution,
+                    denoise,
                     bent_normals: false,
                     ..slot.ao.clone()
                 },
@@ -83,6 +93,7 @@ pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
             rows.push(ResolutionRow {
                 method,
                 resolution,
+                denoise,
                 kernel_ms: times.kernel,
                 blur_ms: times.blur,
                 resample_ms: times.resample,

@@ -73,6 +73,40 @@ pub enum Bound {
     Buffer(vk::Buffer),
 }
 
+/// Specialization constants of one shader stage: `(constant_id, 32-bit value)` each (a bool
+/// as 0 or 1, a float as its bits).
+pub struct Specialization {
+    entries: Vec<vk::SpecializationMapEntry>,
+    data: Vec<u8>,
+}
+
+impl Specialization {
+    /// The map and data of `constants`.
+    pub fn new(constants: &[(u32, u32)]) -> Specialization {
+        let entries = constants
+            .iter()
+            .enumerate()
+            .map(|(i, &(id, _))| vk::SpecializationMapEntry {
+                constant_id: id,
+                offset: i as u32 * 4,
+                size: 4,
+            })
+            .collect();
+        let data = constants
+            .iter()
+            .flat_map(|&(_, v)| v.to_ne_bytes())
+            .collect();
+        Specialization { entries, data }
+    }
+
+    /// The info a stage create info points at (borrowing `self`).
+    pub fn info(&self) -> vk::SpecializationInfo<'_> {
+        vk::SpecializationInfo::default()
+            .map_entries(&self.entries)
+            .data(&self.data)
+    }
+}
+
 /// A compute pipeline with its own descriptor set (one set, updated when inputs change) and
 /// push constants of type `P`.
 pub struct ComputeKernel {
@@ -145,22 +179,8 @@ impl ComputeKernel {
                 )));
             }
         }
-        let entries: Vec<vk::SpecializationMapEntry> = specialization
-            .iter()
-            .enumerate()
-            .map(|(i, &(id, _))| vk::SpecializationMapEntry {
-                constant_id: id,
-                offset: i as u32 * 4,
-                size: 4,
-            })
-            .collect();
-        let data: Vec<u8> = specialization
-            .iter()
-            .flat_map(|&(_, v)| v.to_ne_bytes())
-            .collect();
-        let specialization_info = vk::SpecializationInfo::default()
-            .map_entries(&entries)
-            .data(&data);
+        let specialization = Specialization::new(specialization);
+        let specialization_info = specialization.info();
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module.raw)
