@@ -17,4 +17,17 @@ vec4 ao_texel(float v) {
     return vec4(unpackHalf2x16(packHalf2x16(vec2(v, 0.0))).x);
 }
 
+// gtao's k_A and weight in one R32F texel (the weight image, gtao.comp): both rounded to
+// half floats as `ao_texel` rounds, k_A in the low half. Every such texel is a normal,
+// finite float (the weight is at least 2^-10, so the high half's exponent bits are neither
+// 0 nor all ones), which an R32F image stores and loads bit for bit.
+vec4 weighted_texel(float k, float weight) {
+    return vec4(uintBitsToFloat(packHalf2x16(vec2(k, weight))));
+}
+
+// The k_A (x) and weight (y) of a weighted texel.
+vec2 weighted_value(float texel) {
+    return unpackHalf2x16(floatBitsToUint(texel));
+}
+
 #endif

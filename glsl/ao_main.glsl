@@ -49,6 +49,9 @@ void main() {
 #endif
     }
     imageStore(ao_out, pixel, ao_texel(visibility));
+#ifdef KERNEL_WEIGHT
+    imageStore(weight_out, pixel, weighted_texel(visibility, kernel_weight));
+#endif
 #ifdef VKAO_BENT_NORMALS
     // Background (in the measurement variant too) has no normal.
     bool surface = depth > 0.0;

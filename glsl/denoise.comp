@@ -15,6 +15,13 @@
 // times 1 is the weight). Background pixels neither give nor take AO (they stay exactly 1)
 // and skip the loop. With CONTROLS the artistic controls are applied to the result.
 //
+// Built with VKAO_WEIGHTED (for gtao), each tap's weight is also multiplied by the pixel's
+// own weight (the kernel's, or the accumulation's, gtao.comp): the mean is then the ratio
+// of the pixels' visible sums over their unoccluded sums, as one pixel's slices are
+// combined, instead of the mean of their ratios. A plane of 1 still stays exactly 1. It
+// reads k_A and weight from one texel of the weight image (ao_format.glsl), not the AO
+// image: one load a tap, as without weights.
+//
 // With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
 // memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the
 // blur and the kernels). Both give identical results.
@@ -30,6 +37,9 @@ const int SIDE = GROUP + 2 * REACH;
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
 layout(set = 0, binding = 2, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
+#ifdef VKAO_WEIGHTED
+layout(set = 0, binding = 3, r32f) uniform readonly image2D weighted_in;
+#endif
 
 layout(push_constant) uniform DenoiseConstants {
     uvec2 extent;
@@ -44,8 +54,26 @@ layout(push_constant) uniform DenoiseConstants {
     float fade_far;
 } pc;
 
+#ifdef VKAO_WEIGHTED
+#define Value vec2
+const vec2 NO_VALUE = vec2(1.0);
+#else
+#define Value float
+const float NO_VALUE = 1.0;
+#endif
+
+// A pixel's k_A (with weights: k_A and weight) inside the image.
+Value load_value(ivec2 pixel) {
+#ifdef VKAO_WEIGHTED
+    return weighted_value(imageLoad(weighted_in, pixel).r);
+#else
+    return imageLoad(ao_in, pixel).r;
+#endif
+}
+
 shared float tile_depth[SIDE * SIDE];
-shared float tile_ao[SIDE * SIDE];
+// k_A, or with weights k_A and weight.
+shared Value tile_ao[SIDE * SIDE];
 
 // The group's first pixel minus the reach: where its tile starts.
 ivec2 tile_origin() {
@@ -65,7 +93,7 @@ void load_tile() {
         ivec2 pixel = tile_origin() + ivec2(i % SIDE, i / SIDE);
         bool in_image = inside(pixel);
         tile_depth[i] = in_image ? imageLoad(linear_depth, pixel).r : 0.0;
-        tile_ao[i] = in_image ? imageLoad(ao_in, pixel).r : 1.0;
+        tile_ao[i] = in_image ? load_value(pixel) : NO_VALUE;
     }
     barrier();
 }
@@ -83,12 +111,13 @@ float depth_at(ivec2 pixel) {
     return inside(pixel) ? imageLoad(linear_depth, pixel).r : 0.0;
 }
 
-// The noisy AO within the reach; outside the image any value (its weight is 0).
-float ao_at(ivec2 pixel) {
+// The noisy AO (with weights: and its weight) within the reach; outside the image any
+// value (its weight is 0).
+Value value_at(ivec2 pixel) {
     if (SHARED_TILE) {
         return tile_ao[tile_index(pixel)];
     }
-    return imageLoad(ao_in, clamp(pixel, ivec2(0), ivec2(pc.extent) - 1)).r;
+    return load_value(clamp(pixel, ivec2(0), ivec2(pc.extent) - 1));
 }
 
 // The tent's weight at an offset of -2 to 2.
@@ -120,11 +149,17 @@ void main() {
                 float w = d > 0.0
                     ? tent(dx) * tent(dy) * max(0.0, 1.0 - deviation * inv_tolerance)
                     : 0.0;
-                sum += w * ao_at(pixel + offset);
+                Value value = value_at(pixel + offset);
+#ifdef VKAO_WEIGHTED
+                w *= value.y;
+                sum += w * value.x;
+#else
+                sum += w * value;
+#endif
                 weights += w;
             }
         }
-        // The centre weighs 1, so weights > 0.
+        // The centre weighs 1 (times its weight, never 0), so weights > 0.
         result = clamp(sum / weights, 0.0, 1.0);
         if (CONTROLS) {
             vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);

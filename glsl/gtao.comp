@@ -18,6 +18,14 @@
 // expectation over slice angles): a ratio estimator of the same k_A that is exactly 1 on an
 // open surface whatever the slice count, where the plain sum over a few slices scatters
 // between about 0.94 and 1.1 (peers clamp the excess, which hides real occlusion).
+//
+// That denominator, per slice (KERNEL_WEIGHT, binding after the others), is the pixel's
+// weight: the accumulation and the one-pass denoise average k_A weighted by it, so that
+// their average over pixels and frames of a slice each is the ratio of the sums over all
+// those slices, as one pixel's many slices are, not the mean of per-slice ratios (which a
+// slice's unoccluded arc, varying with its direction on a tilted surface, biases:
+// BENCHMARKS.md).
+#define KERNEL_WEIGHT
 #include "ao_inputs.glsl"
 #include "depth_tile.glsl"
 #include "view.glsl"
@@ -229,6 +237,8 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) 
     }
     vec3 open = (2.0 * PI / 3.0) * normal - (PI / float(slices)) * occluded_directions;
     bent = bent_from_sum(open, normal);
+    // Never 0, so that a weighted average always has weight.
+    kernel_weight = max(unoccluded / float(slices), MIN_KERNEL_WEIGHT);
     return unoccluded > 0.0 ? clamp(visible / unoccluded, 0.0, 1.0) : 1.0;
 }
 

@@ -10,6 +10,13 @@
 // chain) holds per pixel the accumulated k_A, its count and the pixel's linear depth, which
 // the next frame's disocclusion test compares with. Buffers rather than RGBA32F images: on
 // lavapipe one RGBA32F image store costs more than the rest of the pass.
+//
+// Built with VKAO_WEIGHTED (for gtao, whose kernel writes each pixel's k_A with its weight,
+// gtao.comp), the frames are weighted: the history's w holds the mean weight, numerator
+// (k_A times weight) and denominator are averaged apart, k_A is their ratio, and it goes
+// with the accumulated weight to the weight image for the denoise (and alone to the AO
+// image). A pixel of k_A 1 stays exactly 1 (the
+// numerator is then the denominator, operation for operation).
 #include "ao_format.glsl"
 #include "view.glsl"
 
@@ -24,10 +31,18 @@ layout(std430, set = 0, binding = 3) writeonly buffer HistoryOut {
     vec4 history_out[];
 };
 
+#ifdef VKAO_WEIGHTED
+// This frame's k_A and weight in, the accumulated ones out (ao_format.glsl).
+layout(set = 0, binding = 4, r32f) uniform image2D weight_image;
+#define MOTION_VECTOR_BINDING 5
+#else
+#define MOTION_VECTOR_BINDING 4
+#endif
+
 #ifdef VKAO_MOTION_VECTORS
 // The host's motion vectors: where each pixel's surface was in the previous frame, as an
 // offset that motion_scale turns into pixels (previous = pixel centre + offset * scale).
-layout(set = 0, binding = 4) uniform sampler2D motion_vectors;
+layout(set = 0, binding = MOTION_VECTOR_BINDING) uniform sampler2D motion_vectors;
 #endif
 
 layout(push_constant) uniform TemporalConstants {
@@ -84,6 +99,9 @@ void main() {
     float weight = 0.0;
     float history_ao = 0.0;
     float history_count = 1e9;
+#ifdef VKAO_WEIGHTED
+    float history_weight = 0.0;
+#endif
     for (int t = 0; t < 4; ++t) {
         ivec2 offset = ivec2(t & 1, t >> 1);
         ivec2 tap = clamp(base + offset, ivec2(0), ivec2(pc.extent) - 1);
@@ -93,7 +111,13 @@ void main() {
         float w = (offset.x == 1 ? f.x : 1.0 - f.x) * (offset.y == 1 ? f.y : 1.0 - f.y);
         w = same ? w : 0.0;
         weight += w;
+#ifdef VKAO_WEIGHTED
+        float ww = w * h.w;
+        history_weight += ww;
+        history_ao += ww * h.x;
+#else
         history_ao += w * h.x;
+#endif
         history_count = same ? min(history_count, h.y) : history_count;
     }
     // Half the footprint must be the same surface, or the pixel starts again.
@@ -104,7 +128,23 @@ void main() {
     float moved = length(at - (vec2(pixel) + 0.5));
     float most = max(2.0, pc.max_frames / (1.0 + moved));
     float count = valid ? min(history_count + 1.0, most) : 1.0;
+#ifdef VKAO_WEIGHTED
+    // Numerator and denominator, each averaged over the frames as k_A is without weights.
+    float current_weight = weighted_value(imageLoad(weight_image, pixel).r).y;
+    // A pixel starting again is this frame exactly, as without weights.
+    float accumulated = current;
+    float denominator = current_weight;
+    if (valid) {
+        float a = 1.0 / count;
+        denominator = mix(history_weight / weight, current_weight, a);
+        float numerator = mix(history_ao / weight, current * current_weight, a);
+        accumulated = denominator > 0.0 ? numerator / denominator : current;
+    }
+    history_out[index] = vec4(accumulated, count, depth, denominator);
+    imageStore(weight_image, pixel, weighted_texel(accumulated, denominator));
+#else
     float accumulated = valid ? mix(history_ao / weight, current, 1.0 / count) : current;
     history_out[index] = vec4(accumulated, count, depth, 0.0);
+#endif
     imageStore(ao, pixel, ao_texel(accumulated));
 }

@@ -55,6 +55,10 @@ use crate::vk::{Access, Context, Image, ImageDesc, ResourceId};
 /// shaders' `AO_IMAGE_FORMAT` in `glsl/ao_format.glsl`): R16F, values rounded to nearest.
 pub const AO_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 
+/// The format of gtao's weight image: k_A and its weight as two half floats in one texel
+/// (`glsl/ao_format.glsl`'s `weighted_texel`), so that the denoise reads both in one load.
+pub const WEIGHT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+
 /// Where the chain reads depth from.
 #[derive(Debug, Clone, Copy)]
 pub enum DepthSource {
@@ -173,6 +177,8 @@ type KernelCodeFn<'a> = &'a dyn Fn(Method, Option<NormalEncoding>, bool) -> Resu
 /// without the artistic controls in their last pass, kept as [`CachedKernel`]s are.
 struct CachedBlur {
     denoise: Denoise,
+    /// A one-pass denoise weighting taps by the weight image (gtao's).
+    weighted: bool,
     shared_span: bool,
     resolution: Resolution,
     controls: bool,
@@ -250,6 +256,8 @@ struct HalfStage {
     raw: Image,
     /// Created with the first blurred half-resolution settings.
     blur_temporary: Option<Image>,
+    /// Created with the first half-resolution settings with gtao.
+    weight: Option<Image>,
 }
 
 /// The images the kernels, accumulation and blur of one resolution read and write: linear
@@ -261,6 +269,15 @@ struct LevelViews {
     extent: vk::Extent2D,
 }
 
+/// An image of one resolution made when settings first need it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LevelImage {
+    /// The blur's temporary (the kernels' output under the one-pass denoise).
+    BlurTemporary,
+    /// gtao's weights ([`Method::writes_weight`]).
+    Weight,
+}
+
 /// The methods' kernels, the blur, and the images they share: the raw AO (also the blur's
 /// result: the vertical pass writes back into it, and the upsample at half resolution) and
 /// the blur's temporary.
@@ -270,6 +287,8 @@ struct AoStage {
     blurs: Vec<CachedBlur>,
     /// Created with the first blurred full-resolution settings.
     blur_temporary: Option<Image>,
+    /// Created with the first full-resolution settings with gtao.
+    weight: Option<Image>,
     /// Each method's temporal history, for each projection kind and resolution it was
     /// needed for.
     temporal: Vec<CachedTemporal>,
@@ -374,6 +393,7 @@ impl AoStage {
             controls: None,
             half: None,
             blur_temporary: None,
+            weight: None,
             raw,
             bent: None,
             linear_view,
@@ -447,6 +467,7 @@ impl AoStage {
             depth,
             raw,
             blur_temporary: None,
+            weight: None,
         })
     }
 
@@ -467,7 +488,13 @@ impl AoStage {
         let level = self.level(resolution, extent)?;
         let temporary = match settings.blur_radius {
             0 => None,
-            _ => Some(self.blur_temporary(ctx, resolution, level.extent)?),
+            _ => {
+                Some(self.level_image(ctx, LevelImage::BlurTemporary, resolution, level.extent)?)
+            }
+        };
+        let weight = match settings.methods.iter().any(|m| m.writes_weight()) {
+            true => Some(self.level_image(ctx, LevelImage::Weight, resolution, level.extent)?),
+            false => None,
         };
         // What the kernels and the accumulation write: the AO image, or for the one-pass
         // denoise its input.
@@ -494,6 +521,7 @@ impl AoStage {
                     output: kernel_output,
                     normals: self.normals.map(|n| n.view),
                     bent_normals: self.bent.as_ref().map(|b| [b.image.view, b.base.view]),
+                    weight,
                 };
                 let code = code(method, key.normals, key.bent_normals)?;
                 if code.bent_normals != key.bent_normals {
@@ -513,7 +541,8 @@ impl AoStage {
                     .temporal_for(method, orthographic, (resolution, noisy))
                     .is_none()
                 {
-                    let views = (level.depth, kernel_output);
+                    let weight = weight.filter(|_| method.writes_weight());
+                    let views = (level.depth, kernel_output, weight);
                     let vectors = self.motion_vectors;
                     let pass = TemporalPass::new(ctx, level.extent, views, orthographic, vectors)?;
                     self.temporal.push(CachedTemporal {
@@ -569,10 +598,14 @@ impl AoStage {
         let shared_span = settings.tile.enabled;
         let controls = controls_at == ControlsAt::Denoise;
         let denoise = settings.denoise_run().unwrap_or_default();
-        if self
-            .blur((denoise, shared_span), resolution, controls)
-            .is_none()
-        {
+        for &method in &settings.methods {
+            let weighted = denoise_weighted(denoise, method);
+            if self
+                .blur((denoise, shared_span), (resolution, weighted), controls)
+                .is_some()
+            {
+                continue;
+            }
             let passes = match denoise {
                 Denoise::Separable => DenoisePasses::Separable(BilateralBlur::new(
                     ctx,
@@ -586,10 +619,12 @@ impl AoStage {
                     ctx,
                     (shared_span, controls),
                     [level.depth, temporary, level.raw],
+                    weight.filter(|_| weighted),
                 )?),
             };
             self.blurs.push(CachedBlur {
                 denoise,
+                weighted,
                 shared_span,
                 resolution,
                 controls,
@@ -599,26 +634,50 @@ impl AoStage {
         Ok(())
     }
 
-    /// The view of the blur's temporary at `resolution` (`extent`), created the first time.
-    fn blur_temporary(
+    /// The view of `which` at `resolution` (`extent`), created the first time.
+    fn level_image(
         &mut self,
         ctx: &Arc<Context>,
+        which: LevelImage,
         resolution: Resolution,
         extent: vk::Extent2D,
     ) -> Result<vk::ImageView> {
-        let temporary = match (resolution, &mut self.half) {
-            (Resolution::Half, Some(half)) => &mut half.blur_temporary,
-            _ => &mut self.blur_temporary,
+        let slot = match (resolution, &mut self.half, which) {
+            (Resolution::Half, Some(half), LevelImage::BlurTemporary) => &mut half.blur_temporary,
+            (Resolution::Half, Some(half), LevelImage::Weight) => &mut half.weight,
+            (_, _, LevelImage::BlurTemporary) => &mut self.blur_temporary,
+            (_, _, LevelImage::Weight) => &mut self.weight,
         };
-        Ok(match temporary {
+        Ok(match slot {
             Some(image) => image.view,
             empty => {
-                let usage = vk::ImageUsageFlags::empty();
-                empty
-                    .insert(storage_image(ctx, "ao blur temporary", extent, usage)?)
-                    .view
+                let image = match which {
+                    LevelImage::BlurTemporary => {
+                        let usage = vk::ImageUsageFlags::empty();
+                        storage_image(ctx, "ao blur temporary", extent, usage)?
+                    }
+                    LevelImage::Weight => Image::new(
+                        ctx,
+                        "ao weight",
+                        ImageDesc {
+                            extent,
+                            format: WEIGHT_FORMAT,
+                            usage: vk::ImageUsageFlags::STORAGE,
+                            aspect: vk::ImageAspectFlags::COLOR,
+                        },
+                    )?,
+                };
+                empty.insert(image).view
             }
         })
+    }
+
+    /// The weight image of `resolution`, if settings with gtao have made it.
+    fn weight_image(&self, resolution: Resolution) -> Option<&Image> {
+        match (resolution, &self.half) {
+            (Resolution::Half, Some(half)) => half.weight.as_ref(),
+            _ => self.weight.as_ref(),
+        }
     }
 
     fn kernel(&self, key: KernelKey) -> Option<&AoKernel> {
@@ -643,19 +702,26 @@ impl AoStage {
     fn blur(
         &self,
         (denoise, shared_span): (Denoise, bool),
-        resolution: Resolution,
+        (resolution, weighted): (Resolution, bool),
         controls: bool,
     ) -> Option<&DenoisePasses> {
         self.blurs
             .iter()
             .find(|b| {
                 b.denoise == denoise
+                    && b.weighted == weighted
                     && b.shared_span == shared_span
                     && b.resolution == resolution
                     && b.controls == controls
             })
             .map(|b| &b.passes)
     }
+}
+
+/// Whether `method`'s denoise of kind `denoise` weights its taps: the one-pass denoise of
+/// a method that writes weights (the separable blur never does).
+fn denoise_weighted(denoise: Denoise, method: Method) -> bool {
+    denoise == Denoise::Single && method.writes_weight()
 }
 
 /// Records both passes of `blur` on its images `ids`, timed as `[horizontal, vertical]`.
@@ -978,15 +1044,16 @@ impl AoChain {
         };
         let controls_at = ControlsAt::of(settings);
         let controls = ControlValues::of(&settings.controls);
+        let denoise = settings.denoise_run().unwrap_or_default();
+        let in_blur = controls_at == ControlsAt::Denoise;
+        let kind = (denoise, settings.tile.enabled);
+        // gtao's weights at this level.
+        let weight = ao
+            .weight_image(settings.resolution)
+            .map(|image| image.track(rec.tracker, "ao weight", Access::Nothing));
         let blur = match (settings.blur_radius, temporary) {
             (0, _) => None,
             (_, Some(temporary)) => {
-                let in_blur = controls_at == ControlsAt::Denoise;
-                let denoise = settings.denoise_run().unwrap_or_default();
-                let kind = (denoise, settings.tile.enabled);
-                let passes = ao
-                    .blur(kind, settings.resolution, in_blur)
-                    .ok_or_else(missing)?;
                 let ids = BlurResources {
                     linear_depth: level_depth,
                     input: level_raw,
@@ -994,7 +1061,7 @@ impl AoChain {
                     output: level_raw,
                     normals: None,
                 };
-                Some((passes, ids))
+                Some(ids)
             }
             (_, None) => return Err(missing()),
         };
@@ -1002,7 +1069,7 @@ impl AoChain {
         // denoise its input, the temporary.
         let noisy = settings.denoises_in_one_pass();
         let kernel_output = match (&blur, noisy) {
-            (Some((_, ids)), true) => ids.temporary,
+            (Some(ids), true) => ids.temporary,
             _ => level_raw,
         };
         // The bent normals' image and the normals' they bend from.
@@ -1050,6 +1117,7 @@ impl AoChain {
                 output: kernel_output,
                 normals: inputs.normals,
                 bent_normals: bent_normals.map(|((id, base), _)| [id, base]),
+                weight: weight.filter(|_| method.writes_weight()),
             };
             let mut constants = settings.constants_for(
                 method,
@@ -1081,6 +1149,7 @@ impl AoChain {
                     history_in,
                     history_out,
                     motion_vectors: inputs.motion_vectors,
+                    weight: weight.filter(|_| method.writes_weight()),
                 };
                 let temporal = TemporalConstants {
                     previous_from_current: frame.motion.previous_from_current.to_cols_array_2d(),
@@ -1100,7 +1169,11 @@ impl AoChain {
                     })?;
                 }
             }
-            if let Some((passes, ids)) = &blur {
+            if let Some(ids) = &blur {
+                let weighted = denoise_weighted(denoise, method);
+                let passes = ao
+                    .blur(kind, (settings.resolution, weighted), in_blur)
+                    .ok_or_else(missing)?;
                 let params = BlurParams {
                     radius: blur_radius,
                     world_radius: constants.radius,
@@ -1119,6 +1192,7 @@ impl AoChain {
                             linear_depth: ids.linear_depth,
                             input: ids.temporary,
                             output: ids.output,
+                            weight: weight.filter(|_| weighted),
                         };
                         // SAFETY: as above; the pass was made for these images.
                         unsafe {

@@ -185,6 +185,13 @@ impl Method {
         self.spec().bent_normal_shaders.is_some()
     }
 
+    /// Whether the method's kernel also writes each pixel's weight, which the accumulation
+    /// and the one-pass denoise weight its k_A by: gtao, whose k_A is a ratio of sums over
+    /// slices (`glsl/gtao.comp`).
+    pub fn writes_weight(self) -> bool {
+        self == Method::Gtao
+    }
+
     /// Whether this is a GPU kernel (everything but the ray-traced reference).
     pub fn is_screen_space(self) -> bool {
         self.spec().shader.is_some()

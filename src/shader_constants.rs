@@ -103,13 +103,24 @@ pub const VARIANTS: &[(&str, Variants)] = &[
     // writes normals.
     ("prepass.vert", WITH_AND_WITHOUT_NORMALS),
     ("prepass.frag", WITH_AND_WITHOUT_NORMALS),
-    // The accumulation, also reprojecting through the host's motion vectors.
+    // The accumulation, also reprojecting through the host's motion vectors, and each
+    // also weighting frames by the kernel's weights (gtao).
     (
         "temporal.comp",
         &[
             ("", &[]),
             ("MOTION_VECTORS", &[("VKAO_MOTION_VECTORS", "1")]),
+            ("WEIGHTED", &[("VKAO_WEIGHTED", "1")]),
+            (
+                "MOTION_VECTORS_WEIGHTED",
+                &[("VKAO_MOTION_VECTORS", "1"), ("VKAO_WEIGHTED", "1")],
+            ),
         ],
+    ),
+    // The one-pass denoise, also weighting taps by the kernel's weights (gtao).
+    (
+        "denoise.comp",
+        &[("", &[]), ("WEIGHTED", &[("VKAO_WEIGHTED", "1")])],
     ),
     ("hbao.comp", KERNEL_WITH_NORMALS),
     ("gtao.comp", KERNEL_WITH_NORMALS),

@@ -47,9 +47,12 @@ fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
         assert!(report.interior.pixels > (width * height) as usize / 4);
         report.interior.rmse.unwrap()
     };
-    // Measured here: ssao 0.091, hemi 0.056, hbao 0.048, gtao 0.027.
     let (gtao, hbao) = (rmse(Method::Gtao), rmse(Method::Hbao));
+    let (ssao, hemi) = (rmse(Method::Ssao), rmse(Method::Hemi));
+    // Measured here: ssao 0.092, hemi 0.057, hbao 0.048, gtao 0.024 (0.027 before gtao's
+    // weighted denoise).
+    println!("interior RMSE: ssao {ssao:.4}, hemi {hemi:.4}, hbao {hbao:.4}, gtao {gtao:.4}");
     assert!(gtao < 0.035, "gtao RMSE {gtao}");
     assert!(hbao < 0.06, "hbao RMSE {hbao}");
-    assert!(gtao < rmse(Method::Hemi) && gtao < rmse(Method::Ssao));
+    assert!(gtao < hemi && gtao < ssao);
 }

@@ -10,6 +10,7 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
+use vkao::chain::WEIGHT_FORMAT;
 use vkao::controls::Controls;
 use vkao::frame::{read_halves, record_readback, AO_FORMAT};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
@@ -69,6 +70,34 @@ fn filter_sized(
     filter: Filter,
     constants: (f32, f32),
 ) -> Vec<f32> {
+    filter_inputs(extent, depth, (ao, None), filter, constants)
+}
+
+/// The one-pass denoise weighting each pixel's AO by `weights` (gtao's).
+fn denoise_weighted(
+    extent: vk::Extent2D,
+    depth: &[f32],
+    (ao, weights): (&[f32], &[f32]),
+    constants: (f32, f32),
+) -> Vec<f32> {
+    filter_inputs(
+        extent,
+        depth,
+        (ao, Some(weights)),
+        Filter::Single,
+        constants,
+    )
+}
+
+/// Both variants of `filter` (with `weights`, a weighted one-pass denoise), which must
+/// agree bit for bit.
+fn filter_inputs(
+    extent: vk::Extent2D,
+    depth: &[f32],
+    ao: (&[f32], Option<&[f32]>),
+    filter: Filter,
+    constants: (f32, f32),
+) -> Vec<f32> {
     let shared = filter_variant(extent, depth, ao, filter, constants, true);
     let direct = filter_variant(extent, depth, ao, filter, constants, false);
     assert!(
@@ -84,7 +113,7 @@ fn filter_sized(
 fn filter_variant(
     extent: vk::Extent2D,
     depth: &[f32],
-    ao: &[f32],
+    (ao, weights): (&[f32], Option<&[f32]>),
     filter: Filter,
     constants: (f32, f32),
     shared_span: bool,
@@ -93,12 +122,9 @@ fn filter_variant(
     let upload = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST;
     let depth_image = image(&ctx, ("depth", vk::Format::R32_SFLOAT), extent, upload);
     let input = image(&ctx, ("ao", AO_FORMAT), extent, upload);
-    let temporary = image(
-        &ctx,
-        ("temporary", AO_FORMAT),
-        extent,
-        vk::ImageUsageFlags::STORAGE,
-    );
+    let temporary = image(&ctx, ("temporary", AO_FORMAT), extent, upload);
+    // A weighted denoise's k_A and weights: two half floats a texel.
+    let weighted = image(&ctx, ("weighted", WEIGHT_FORMAT), extent, upload);
     let output = image(
         &ctx,
         ("output", AO_FORMAT),
@@ -113,17 +139,26 @@ fn filter_variant(
     )
     .unwrap();
     // The AO images are half floats.
-    let halves: Vec<u16> = ao
-        .iter()
-        .map(|&k| half::f16::from_f32(k).to_bits())
-        .collect();
-    let staging_ao = Buffer::with_data(
-        &ctx,
-        "ao upload",
-        &halves,
-        vk::BufferUsageFlags::TRANSFER_SRC,
-    )
-    .unwrap();
+    let halves = |values: &[f32]| -> Vec<u16> {
+        values
+            .iter()
+            .map(|&k| half::f16::from_f32(k).to_bits())
+            .collect()
+    };
+    let staging = |name, values: &[f32]| {
+        let usage = vk::BufferUsageFlags::TRANSFER_SRC;
+        Buffer::with_data(&ctx, name, &halves(values), usage).unwrap()
+    };
+    let staging_ao = staging("ao upload", ao);
+    let staging_weights = weights.map(|w| {
+        let texels: Vec<u32> = halves(ao)
+            .iter()
+            .zip(halves(w))
+            .map(|(&k, w)| u32::from(k) | (u32::from(w) << 16))
+            .collect();
+        let usage = vk::BufferUsageFlags::TRANSFER_SRC;
+        Buffer::with_data(&ctx, "weighted upload", &texels, usage).unwrap()
+    });
     let readback = Buffer::new(
         &ctx,
         "readback",
@@ -142,7 +177,8 @@ fn filter_variant(
     )
     .unwrap();
     let views = [depth_image.view, input.view, output.view];
-    let denoise = DenoisePass::new(&ctx, (shared_span, false), views).unwrap();
+    let weight_view = weights.map(|_| weighted.view);
+    let denoise = DenoisePass::new(&ctx, (shared_span, false), views, weight_view).unwrap();
     let extent = depth_image.desc.extent;
     let mut tracker = BarrierTracker::new();
     let ids = BlurResources {
@@ -152,19 +188,27 @@ fn filter_variant(
         output: output.track(&mut tracker, "output", Access::Nothing),
         normals: None,
     };
+    let weighted_id = weighted.track(&mut tracker, "weighted", Access::Nothing);
     let device = ctx.device().clone();
     let mut submitter = Submitter::new(&ctx).unwrap();
     submitter
         .run(|cmd| {
             // SAFETY: every handle is alive until run() has waited for the GPU.
             unsafe {
-                tracker.discard(ids.linear_depth, Access::TransferWrite);
-                tracker.discard(ids.input, Access::TransferWrite);
-                tracker.record(&device, cmd);
-                for (id, image, staging) in [
+                let mut uploads = vec![
                     (ids.linear_depth, &depth_image, &staging_depth),
                     (ids.input, &input, &staging_ao),
-                ] {
+                ];
+                uploads.extend(
+                    staging_weights
+                        .as_ref()
+                        .map(|s| (weighted_id, &weighted, s)),
+                );
+                for &(id, _, _) in &uploads {
+                    tracker.discard(id, Access::TransferWrite);
+                }
+                tracker.record(&device, cmd);
+                for (id, image, staging) in uploads {
                     tracker.use_as(id, Access::TransferWrite)?;
                     device.cmd_copy_buffer_to_image(
                         cmd,
@@ -194,6 +238,7 @@ fn filter_variant(
                             linear_depth: ids.linear_depth,
                             input: ids.input,
                             output: ids.output,
+                            weight: weights.map(|_| weighted_id),
                         };
                         declare(&mut tracker, &DenoisePass::uses(&images));
                         tracker.record(&device, cmd);
@@ -308,7 +353,7 @@ fn an_open_plane_stays_exactly_one_under_both_filters() {
 /// (1/2, 1, 1, 1, 1/2) in each axis times the depth term against the centre's plane.
 fn denoise_formula(
     depth: &[f64],
-    ao: &[f64],
+    (ao, pixel_weights): (&[f64], Option<&[f64]>),
     (width, height): (i64, i64),
     world_radius: f64,
 ) -> Vec<f64> {
@@ -359,6 +404,8 @@ fn denoise_formula(
                     } else {
                         0.0
                     };
+                    // A weighted denoise also weighs each pixel's weight.
+                    let w = w * pixel_weights.map_or(1.0, |v| at(v, x + dx, y + dy));
                     sum += w * at(ao, x + dx, y + dy);
                     weights += w;
                 }
@@ -369,51 +416,123 @@ fn denoise_formula(
     out
 }
 
+/// 29 x 21 (the last groups partial): a floor rising in y, a box on it 0.06 nearer (partial
+/// depth weights across its rim: the tolerance is R / 10 = 0.1), a post 20% nearer (a step
+/// no weight crosses), a background notch, noisy AO and noisy weights (0.05 to 2).
+struct FormulaScene {
+    extent: vk::Extent2D,
+    depth: Vec<f32>,
+    ao: Vec<f32>,
+    weights: Vec<f32>,
+}
+
+impl FormulaScene {
+    fn new() -> FormulaScene {
+        let (width, height) = (29u32, 21u32);
+        let mut state = 4242u32;
+        let mut noise = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let (mut depth, mut ao, mut weights) = (Vec::new(), Vec::new(), Vec::new());
+        for y in 0..height {
+            for x in 0..width {
+                let floor = 12.0 - 0.08 * y as f32;
+                let d = if (3..6).contains(&x) && y < 7 {
+                    0.0
+                } else if (10..20).contains(&x) && (6..15).contains(&y) {
+                    floor - 0.06
+                } else if (24..26).contains(&x) {
+                    floor * 0.8
+                } else {
+                    floor
+                };
+                depth.push(d);
+                ao.push(noise());
+                weights.push(0.05 + 1.95 * noise());
+            }
+        }
+        FormulaScene {
+            extent: vk::Extent2D { width, height },
+            depth,
+            ao,
+            weights,
+        }
+    }
+
+    /// The formula of the denoise of `ao`, with `weights` if given, from what the GPU saw:
+    /// depth as f32, AO and weights as half floats.
+    fn formula(&self, ao: &[f32], weights: Option<&[f32]>) -> Vec<f64> {
+        let halves = |v: &[f32]| -> Vec<f64> {
+            v.iter()
+                .map(|&k| f64::from(half::f16::from_f32(k)))
+                .collect()
+        };
+        let depth: Vec<f64> = self.depth.iter().map(|&d| f64::from(d)).collect();
+        let weights = weights.map(halves);
+        let size = (i64::from(self.extent.width), i64::from(self.extent.height));
+        denoise_formula(&depth, (&halves(ao), weights.as_deref()), size, 1.0)
+    }
+
+    /// Every pixel of `got` is `want` to a half float's precision (2^-11 relative), and
+    /// background exactly 1.
+    fn assert_matches(&self, got: &[f32], want: &[f64]) {
+        let width = self.extent.width;
+        for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
+            let (x, y) = (i as u32 % width, i as u32 / width);
+            assert!(
+                (f64::from(g) - w).abs() < 1e-3,
+                "({x}, {y}): {g}, the formula gives {w}"
+            );
+            if self.depth[i] == 0.0 {
+                assert_eq!(g, 1.0, "background at ({x}, {y})");
+            }
+        }
+    }
+}
+
 #[test]
 fn the_denoise_is_its_formula_at_steps_slopes_borders_and_background() {
-    // 29 x 21 (the last groups partial): a floor rising in y, a box on it 0.06 nearer
-    // (partial depth weights across its rim: the tolerance is R / 10 = 0.1), a post 20%
-    // nearer (a step no weight crosses), a background notch, and noisy AO.
-    let (width, height) = (29u32, 21u32);
-    let mut state = 4242u32;
-    let (mut depth, mut ao) = (Vec::new(), Vec::new());
-    for y in 0..height {
-        for x in 0..width {
-            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let floor = 12.0 - 0.08 * y as f32;
-            let d = if (3..6).contains(&x) && y < 7 {
-                0.0
-            } else if (10..20).contains(&x) && (6..15).contains(&y) {
-                floor - 0.06
-            } else if (24..26).contains(&x) {
-                floor * 0.8
-            } else {
-                floor
-            };
-            depth.push(d);
-            ao.push((state >> 8) as f32 / (1u32 << 24) as f32);
-        }
-    }
-    let extent = vk::Extent2D { width, height };
-    let got = filter_sized(extent, &depth, &ao, Filter::Single, (1.0, 1.0));
-    // What the GPU saw: depth as f32, AO as half floats.
-    let depth64: Vec<f64> = depth.iter().map(|&d| f64::from(d)).collect();
-    let ao64: Vec<f64> = ao
+    let scene = FormulaScene::new();
+    let got = filter_sized(
+        scene.extent,
+        &scene.depth,
+        &scene.ao,
+        Filter::Single,
+        (1.0, 1.0),
+    );
+    scene.assert_matches(&got, &scene.formula(&scene.ao, None));
+}
+
+#[test]
+fn the_weighted_denoise_is_its_formula_and_keeps_an_open_plane_exactly_one() {
+    let scene = FormulaScene::new();
+    let inputs = (scene.ao.as_slice(), scene.weights.as_slice());
+    let got = denoise_weighted(scene.extent, &scene.depth, inputs, (1.0, 1.0));
+    scene.assert_matches(&got, &scene.formula(&scene.ao, Some(&scene.weights)));
+    // The weights change the result (they are not all alike)...
+    let plain = filter_sized(
+        scene.extent,
+        &scene.depth,
+        &scene.ao,
+        Filter::Single,
+        (1.0, 1.0),
+    );
+    let moved = got.iter().zip(&plain).filter(|(a, b)| a != b).count();
+    assert!(moved > got.len() / 2, "{moved} pixels moved");
+    // ...weights of 1 change nothing, bit for bit...
+    let ones = vec![1.0; scene.ao.len()];
+    let inputs = (scene.ao.as_slice(), ones.as_slice());
+    let unit = denoise_weighted(scene.extent, &scene.depth, inputs, (1.0, 1.0));
+    assert!(unit
         .iter()
-        .map(|&k| f64::from(half::f16::from_f32(k)))
-        .collect();
-    let want = denoise_formula(&depth64, &ao64, (i64::from(width), i64::from(height)), 1.0);
-    for (i, (&g, &w)) in got.iter().zip(&want).enumerate() {
-        let (x, y) = (i as u32 % width, i as u32 / width);
-        // Half-float output: 2^-11 relative.
-        assert!(
-            (f64::from(g) - w).abs() < 1e-3,
-            "({x}, {y}): {g}, the formula gives {w}"
-        );
-        if depth[i] == 0.0 {
-            assert_eq!(g, 1.0, "background at ({x}, {y})");
-        }
-    }
+        .zip(&plain)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    // ...and AO of 1 stays exactly 1 under any weights.
+    let open = vec![1.0; scene.ao.len()];
+    let inputs = (open.as_slice(), scene.weights.as_slice());
+    let got = denoise_weighted(scene.extent, &scene.depth, inputs, (1.0, 1.0));
+    assert!(got.iter().all(|&k| k == 1.0), "{got:?}");
 }
 
 #[test]

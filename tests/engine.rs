@@ -734,7 +734,8 @@ fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
         assert_eq!(passes, ao_pass.passes());
         let got = engine.read(readback.1, pixels);
         // D32 and linear R32 are bit-identical; D16 and D24 are sampled through the device's
-        // UNORM conversion, whose last bit may differ from the CPU's division.
+        // UNORM conversion, whose last bit may differ from the CPU's division: through gtao's
+        // weights that can move a result by one half-float step (2^-11 below 1).
         let worst = got
             .iter()
             .zip(&expected)
@@ -743,7 +744,7 @@ fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
         let tolerance = if matches!(format, vk::Format::D32_SFLOAT | vk::Format::R32_SFLOAT) {
             0.0
         } else {
-            1e-5
+            1.0 / 2048.0
         };
         assert!(
             worst <= tolerance,

@@ -9,7 +9,9 @@
 //! [`Access::ComputeStorageWrite`]; with given normals, the normal image read as
 //! [`Access::ComputeSampledRead`] (any colour format, [`NormalEncoding`]); for a kernel that
 //! writes bent normals, their image and that of the normals they bend from
-//! ([`BENT_NORMAL_FORMAT`]) overwritten as [`Access::ComputeStorageWrite`].
+//! ([`BENT_NORMAL_FORMAT`]) overwritten as [`Access::ComputeStorageWrite`]; for gtao
+//! ([`Method::writes_weight`]) the weight image ([`crate::chain::WEIGHT_FORMAT`]: k_A with
+//! its weight) overwritten too.
 
 use std::borrow::Cow;
 use std::sync::Arc;
@@ -152,6 +154,9 @@ pub struct KernelViews {
     /// The bent-normal image and the image of the normals they bend from (both
     /// [`BENT_NORMAL_FORMAT`] storage), for a kernel that writes bent normals.
     pub bent_normals: Option<[vk::ImageView; 2]>,
+    /// The weight image ([`crate::chain::WEIGHT_FORMAT`] storage), for a method that
+    /// writes weights ([`Method::writes_weight`]).
+    pub weight: Option<vk::ImageView>,
 }
 
 /// The tracker ids of a kernel's images in one frame.
@@ -165,6 +170,8 @@ pub struct KernelImages {
     pub normals: Option<ResourceId>,
     /// The bent-normal image and the normals' image, for a kernel that writes them.
     pub bent_normals: Option<[ResourceId; 2]>,
+    /// The weight image, for a method that writes weights.
+    pub weight: Option<ResourceId>,
 }
 
 impl AoKernel {
@@ -176,13 +183,14 @@ impl AoKernel {
         method: Method,
         tile: DepthTile,
         linear_depth: vk::ImageView,
-        output: vk::ImageView,
+        (output, weight): (vk::ImageView, Option<vk::ImageView>),
     ) -> Result<AoKernel> {
         let views = KernelViews {
             linear_depth,
             output,
             normals: None,
             bent_normals: None,
+            weight,
         };
         Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views, false)
     }
@@ -224,6 +232,14 @@ impl AoKernel {
             })?;
             bindings.extend([Binding::StorageImage; 2]);
             bound.extend(views);
+        }
+        // Measurement kernels in gtao's slot leave the binding unused.
+        if method.writes_weight() {
+            let view = views.weight.ok_or_else(|| {
+                Error::Invariant("gtao's kernel was given no weight image".into())
+            })?;
+            bindings.push(Binding::StorageImage);
+            bound.push(view);
         }
         let kernel = ComputeKernel::new(
             ctx,
@@ -272,6 +288,9 @@ impl AoKernel {
         if let (true, Some(bent)) = (self.bent_normals, images.bent_normals) {
             uses.extend(bent.map(|id| Use::overwrite(id, Access::ComputeStorageWrite)));
         }
+        if let (true, Some(weight)) = (self.method.writes_weight(), images.weight) {
+            uses.push(Use::overwrite(weight, Access::ComputeStorageWrite));
+        }
         uses
     }
 
@@ -297,6 +316,11 @@ impl AoKernel {
         if self.bent_normals && images.bent_normals.is_none() {
             return Err(Error::Invariant(
                 "a kernel writing bent normals was recorded without their image".into(),
+            ));
+        }
+        if self.method.writes_weight() && images.weight.is_none() {
+            return Err(Error::Invariant(
+                "gtao's kernel was recorded without its weight image".into(),
             ));
         }
         check(tracker, &self.uses(images))?;

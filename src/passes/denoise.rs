@@ -2,8 +2,9 @@
 //! around it under tent and depth weights, from the kernels' noisy AO into the AO image
 //! ([`crate::denoise`] says when it runs instead of the separable blur).
 //!
-//! Its uses ([`DenoisePass::uses`]): linear depth and the noisy AO read as
-//! [`Access::ComputeStorageRead`], the AO overwritten as [`Access::ComputeStorageWrite`].
+//! Its uses ([`DenoisePass::uses`]): linear depth and the noisy AO (for a weighted pass,
+//! gtao's, the weight image instead) read as [`Access::ComputeStorageRead`], the AO
+//! overwritten as [`Access::ComputeStorageWrite`].
 
 use std::sync::Arc;
 
@@ -36,11 +37,14 @@ pub struct DenoiseImages {
     pub input: ResourceId,
     /// The denoised AO written.
     pub output: ResourceId,
+    /// The weight of each noisy value, for a weighted pass.
+    pub weight: Option<ResourceId>,
 }
 
-/// The denoise kernel, bound to its three images.
+/// The denoise kernel, bound to its three images (four when weighted).
 pub struct DenoisePass {
     kernel: ComputeKernel,
+    weighted: bool,
 }
 
 impl DenoisePass {
@@ -48,32 +52,47 @@ impl DenoisePass {
     /// ([`crate::chain::AO_FORMAT`], two different images). `shared_tile`: each workgroup
     /// loads its pixels and their reach into shared memory first (for GPUs); otherwise
     /// every tap reads the images (faster on CPU devices; the same result). `controls`: it
-    /// applies the artistic controls to its result.
+    /// applies the artistic controls to its result. With `weight` (a
+    /// [`crate::chain::WEIGHT_FORMAT`] view holding k_A with its weight) it reads k_A from
+    /// there, not from the noisy AO, and each tap also weighs its pixel's weight.
     pub fn new(
         ctx: &Arc<Context>,
         (shared_tile, controls): (bool, bool),
         views: [vk::ImageView; 3],
+        weight: Option<vk::ImageView>,
     ) -> Result<DenoisePass> {
+        let (spirv, bindings): (&[u8], &[Binding]) = match weight {
+            None => (shaders::DENOISE_COMP, &[Binding::StorageImage; 3]),
+            Some(_) => (shaders::DENOISE_COMP_WEIGHTED, &[Binding::StorageImage; 4]),
+        };
         let kernel = ComputeKernel::new(
             ctx,
-            shaders::DENOISE_COMP,
-            &[Binding::StorageImage; 3],
+            spirv,
+            bindings,
             std::mem::size_of::<DenoiseConstants>() as u32,
             &[
                 (SPEC_SHARED_SPAN, u32::from(shared_tile)),
                 (SPEC_CONTROLS, u32::from(controls)),
             ],
         )?;
+        let mut bound = views.to_vec();
+        bound.extend(weight);
         // SAFETY: the set is new and unused; the owner drops this pass before the images.
-        unsafe { kernel.bind_images(&views) };
-        Ok(DenoisePass { kernel })
+        unsafe { kernel.bind_images(&bound) };
+        Ok(DenoisePass {
+            kernel,
+            weighted: weight.is_some(),
+        })
     }
 
-    /// How the pass uses its images.
-    pub fn uses(images: &DenoiseImages) -> [Use; 3] {
-        [
+    /// How the pass uses its images: a weighted pass reads k_A from the weight image, not
+    /// the noisy AO (which it leaves alone, so that the next kernel's write of it waits on
+    /// the write before, not on a read that never happened).
+    pub fn uses(images: &DenoiseImages) -> Vec<Use> {
+        let values = images.weight.unwrap_or(images.input);
+        vec![
             Use::keep(images.linear_depth, Access::ComputeStorageRead),
-            Use::keep(images.input, Access::ComputeStorageRead),
+            Use::keep(values, Access::ComputeStorageRead),
             Use::overwrite(images.output, Access::ComputeStorageWrite),
         ]
     }
@@ -93,6 +112,11 @@ impl DenoisePass {
         extent: vk::Extent2D,
         params: &BlurParams,
     ) -> Result<()> {
+        if self.weighted != images.weight.is_some() {
+            return Err(crate::error::Error::Invariant(
+                "the denoise's weight image does not match its kernel".into(),
+            ));
+        }
         check(tracker, &Self::uses(images))?;
         let constants = DenoiseConstants {
             extent: [extent.width, extent.height],

@@ -7,7 +7,8 @@
 //! written, with a kernel bound each way. Its uses ([`TemporalPass::uses`]): linear depth read as
 //! [`Access::ComputeStorageRead`], the AO image read and written as
 //! [`Access::ComputeStorageReadWrite`], the previous history read and the next overwritten
-//! (buffers: the layout is no matter).
+//! (buffers: the layout is no matter); for a weighted pass (gtao's), the weight image read
+//! and written as [`Access::ComputeStorageReadWrite`] too.
 
 use std::sync::Arc;
 
@@ -22,13 +23,13 @@ use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, ResourceId};
 
-/// The bindings of the pass; the last only with motion vectors.
-const BINDINGS: [Binding; 5] = [
+/// The bindings every pass has; the weight image and the motion vectors follow, each only
+/// where the pass has them.
+const BINDINGS: [Binding; 4] = [
     Binding::StorageImage,
     Binding::StorageImage,
     Binding::StorageBuffer,
     Binding::StorageBuffer,
-    Binding::SampledImage,
 ];
 
 /// Bytes of history a pixel: a vec4.
@@ -77,8 +78,10 @@ pub struct TemporalPass {
     // The kernels hold descriptors of the images: declared first, dropped first.
     /// `kernels[p]` reads `history[p]` and writes `history[1 - p]`.
     kernels: [ComputeKernel; 2],
-    /// Whether it reprojects through motion vectors (bound at 4) instead of the camera.
+    /// Whether it reprojects through motion vectors instead of the camera.
     motion_vectors: bool,
+    /// Whether it weights frames by the weight image (gtao's).
+    weighted: bool,
     history: [Buffer; 2],
     /// Whether each history buffer has been written.
     written: [bool; 2],
@@ -98,16 +101,19 @@ pub struct TemporalImages {
     pub history_out: ResourceId,
     /// The host's motion vectors, for a pass that reads them.
     pub motion_vectors: Option<ResourceId>,
+    /// The weight image, for a weighted pass.
+    pub weight: Option<ResourceId>,
 }
 
 impl TemporalPass {
-    /// The history buffers for `extent` and the kernels for `(linear depth, AO)` views, for an
-    /// orthographic projection if `orthographic`, reprojecting through `motion_vectors` (a
-    /// sampled view) when given, else through the camera's motion.
+    /// The history buffers for `extent` and the kernels for `(linear depth, AO, weight)`
+    /// views, for an orthographic projection if `orthographic`, reprojecting through
+    /// `motion_vectors` (a sampled view) when given, else through the camera's motion, and
+    /// weighting frames by the weight image when given.
     pub fn new(
         ctx: &Arc<Context>,
         extent: vk::Extent2D,
-        (linear_depth, ao): (vk::ImageView, vk::ImageView),
+        (linear_depth, ao, weight): (vk::ImageView, vk::ImageView, Option<vk::ImageView>),
         orthographic: bool,
         motion_vectors: Option<vk::ImageView>,
     ) -> Result<TemporalPass> {
@@ -125,15 +131,20 @@ impl TemporalPass {
             history_buffer("ao history 0")?,
             history_buffer("ao history 1")?,
         ];
-        let (spirv, bindings): (&[u8], &[Binding]) = match motion_vectors {
-            None => (shaders::TEMPORAL_COMP, &BINDINGS[..4]),
-            Some(_) => (shaders::TEMPORAL_COMP_MOTION_VECTORS, &BINDINGS),
+        let spirv = match (motion_vectors.is_some(), weight.is_some()) {
+            (false, false) => shaders::TEMPORAL_COMP,
+            (true, false) => shaders::TEMPORAL_COMP_MOTION_VECTORS,
+            (false, true) => shaders::TEMPORAL_COMP_WEIGHTED,
+            (true, true) => shaders::TEMPORAL_COMP_MOTION_VECTORS_WEIGHTED,
         };
+        let mut bindings = BINDINGS.to_vec();
+        bindings.extend(weight.map(|_| Binding::StorageImage));
+        bindings.extend(motion_vectors.map(|_| Binding::SampledImage));
         let kernel = |from: usize| -> Result<ComputeKernel> {
             let kernel = ComputeKernel::new(
                 ctx,
                 spirv,
-                bindings,
+                &bindings,
                 std::mem::size_of::<TemporalConstants>() as u32,
                 &[(
                     crate::shader_constants::SPEC_ORTHOGRAPHIC,
@@ -146,6 +157,7 @@ impl TemporalPass {
                 Bound::Buffer(history[from].raw),
                 Bound::Buffer(history[1 - from].raw),
             ];
+            bound.extend(weight.map(Bound::Image));
             bound.extend(motion_vectors.map(Bound::Image));
             // SAFETY: the set is new and unused; the history buffers live as long as the
             // pass, which its owner drops before the images.
@@ -155,6 +167,7 @@ impl TemporalPass {
         Ok(TemporalPass {
             kernels: [kernel(0)?, kernel(1)?],
             motion_vectors: motion_vectors.is_some(),
+            weighted: weight.is_some(),
             history,
             written: [false; 2],
             orthographic,
@@ -205,6 +218,9 @@ impl TemporalPass {
         if let Some(vectors) = images.motion_vectors {
             uses.push(Use::keep(vectors, Access::ComputeSampledRead));
         }
+        if let Some(weight) = images.weight {
+            uses.push(Use::keep(weight, Access::ComputeStorageReadWrite));
+        }
         uses
     }
 
@@ -221,9 +237,11 @@ impl TemporalPass {
         parity: usize,
         constants: &TemporalConstants,
     ) -> Result<()> {
-        if self.motion_vectors != images.motion_vectors.is_some() {
+        if self.motion_vectors != images.motion_vectors.is_some()
+            || self.weighted != images.weight.is_some()
+        {
             return Err(crate::error::Error::Invariant(
-                "the accumulation's motion vectors do not match its kernel".into(),
+                "the accumulation's motion vectors or weights do not match its kernel".into(),
             ));
         }
         check(tracker, &Self::uses(images))?;
