@@ -16,7 +16,8 @@
 //!
 //! Device memory: 4 bytes a pixel for linear depth (none for linear input), 2 for the raw
 //! AO ([`AO_FORMAT`]), which the blur's vertical pass (or at half resolution the upsample)
-//! writes back into, and 2 for the blur's temporary once a blur has been asked for; at half
+//! writes back into, 2 for the blur's temporary once a blur has been asked for, and 4 for
+//! gtao's weight image ([`WEIGHT_FORMAT`]) once gtao has been; at half
 //! resolution the same again for each half pixel (a quarter as many) once asked for; each
 //! method reuses them in turn.
 

@@ -4,8 +4,8 @@
 //!
 //! The estimate counts what [`crate::frame::Frame`] allocates at the rendered size (the view
 //! and its guard band): the D32 depth, the linear depth and the AO images (one raw, and the
-//! blur's temporary and output when the blur is on, shared by all methods; at half
-//! resolution the same again at a quarter of the pixels), the vertex and
+//! blur's temporary and output when the blur is on, shared by all methods, and gtao's weight
+//! image; at half resolution the same again at a quarter of the pixels), the vertex and
 //! index buffers, and the host-visible readbacks of linear depth and of each method at the
 //! view's size. The host side of a command-line run holds those readbacks once more, and
 //! encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
@@ -43,7 +43,7 @@ impl Footprint {
             (0, _) => 0,
             (_, 0) => 1,
             _ => 3,
-        };
+        } + u64::from(ao.methods.iter().any(|m| m.writes_weight()));
         let geometry = mesh.positions.len() as u64 * 12 + mesh.triangles.len() as u64 * 12;
         // At half resolution, a quarter of the pixels again for linear depth and the AO
         // images at half size.
@@ -173,9 +173,9 @@ mod tests {
             ..AoSettings::default()
         };
         let f = Footprint::of(&frame(100, 10), &ao, &mesh, true);
-        // Depth, linear depth, raw, blur temporary and blurred at 120 x 120; 36 + 12 bytes
-        // of geometry; five readbacks at 100 x 100.
-        assert_eq!(f.device_bytes, 5 * 4 * 120 * 120 + 48);
+        // Depth, linear depth, raw, blur temporary, blurred and gtao's weights at
+        // 120 x 120; 36 + 12 bytes of geometry; five readbacks at 100 x 100.
+        assert_eq!(f.device_bytes, 6 * 4 * 120 * 120 + 48);
         assert_eq!(f.readback_bytes, 5 * 4 * 100 * 100);
         assert_eq!(
             f.host_bytes,
@@ -187,11 +187,11 @@ mod tests {
         };
         assert_eq!(
             Footprint::of(&frame(100, 10), &no_blur, &mesh, false).device_bytes,
-            3 * 4 * 120 * 120 + 48
+            4 * 4 * 120 * 120 + 48
         );
-        // The 16384 x 16384 render with every method: about 11 GB on the device.
+        // The 16384 x 16384 render with every method: about 12 GB on the device.
         let big = Footprint::of(&frame(16384, 16), &ao, &mesh, false);
-        assert_eq!(gigabytes(big.device_total()), "11 GB");
+        assert_eq!(gigabytes(big.device_total()), "12 GB");
     }
 
     #[test]
