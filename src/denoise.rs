@@ -5,8 +5,8 @@
 //! FidelityFX CACAO. Both use the same depth weights and never cross a depth step; the
 //! single pass keeps its 5 x 5 footprint whatever the radius (the radius only turns it on),
 //! and the kernels then write into the blur's temporary, which it reads. It runs at full
-//! resolution only; half resolution and bent normals keep the separable blur
-//! ([`crate::settings::AoSettings::denoise_run`]).
+//! resolution without temporal accumulation only; half resolution, accumulation and bent
+//! normals keep the separable blur ([`crate::settings::AoSettings::denoise_run`]).
 
 use serde::Serialize;
 

@@ -162,8 +162,8 @@ pub struct AoSettings {
     /// ([`Self::blur_radius_run`]).
     pub blur_radius: u32,
     /// How the AO is denoised while the blur radius is not 0: the separable blur of that
-    /// radius, or one pass of 5 x 5 taps ([`crate::denoise`]); at half resolution always
-    /// the separable blur ([`Self::denoise_run`]).
+    /// radius, or one pass of 5 x 5 taps ([`crate::denoise`]); at half resolution and under
+    /// temporal accumulation always the separable blur ([`Self::denoise_run`]).
     pub denoise: Denoise,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
@@ -302,15 +302,18 @@ impl AoSettings {
         }
     }
 
-    /// The denoise that runs: none while the blur radius is 0; at half resolution the
-    /// separable blur (at half its radius there, as measured best: the 5 x 5 pass at half
-    /// size spans 10 x 10 full pixels and washes out contact shadows, BENCHMARKS.md);
-    /// otherwise [`Self::denoise`].
+    /// The denoise that runs: none while the blur radius is 0; the separable blur at half
+    /// resolution (at half its radius there: the 5 x 5 pass at half size spans 10 x 10 full
+    /// pixels and washes out contact shadows) and under temporal accumulation (at half its
+    /// radius, [`Self::blur_radius_run`]: the 5 x 5 pass on top of the accumulation smooths
+    /// twice, 0.0016 and 0.0093 worse on Wuson and the 2CylinderEngine); otherwise
+    /// [`Self::denoise`]. Both measured in BENCHMARKS.md.
     pub fn denoise_run(&self) -> Option<Denoise> {
-        match (self.blur_radius, self.resolution) {
-            (0, _) => None,
-            (_, Resolution::Half) => Some(Denoise::Separable),
-            (_, Resolution::Full) => Some(self.denoise),
+        match (self.blur_radius, self.resolution, self.temporal_frames) {
+            (0, _, _) => None,
+            (_, Resolution::Half, _) => Some(Denoise::Separable),
+            (_, Resolution::Full, 0) => Some(self.denoise),
+            (_, Resolution::Full, _) => Some(Denoise::Separable),
         }
     }
 

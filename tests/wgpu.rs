@@ -75,7 +75,9 @@ fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
             "linear_depth",
             "gtao",
             "gtao.temporal",
-            "gtao.denoise",
+            // Under accumulation the separable blur runs (AoSettings::denoise_run).
+            "gtao.blur_h",
+            "gtao.blur_v",
             "output"
         ]
     );
