@@ -894,7 +894,7 @@ impl AoChain {
     /// images stay; a kernel or blur the new settings need is built once and kept, so that
     /// going back to earlier settings builds nothing, and nothing a frame still in flight
     /// uses is destroyed. Methods get their own kernels (not the measurement code of
-    /// [`Self::with_code`]).
+    /// `AoChain::with_code`, which the timing tools use).
     pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
         let inputs = (self.normals.is_some(), self.motion_vectors.is_some());
         validate(&self.ctx, settings, inputs)?;

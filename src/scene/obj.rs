@@ -13,7 +13,7 @@ use crate::input::read_regular;
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 
 /// Loads every model of an OBJ file into one mesh and validates it. Only a regular file of at
-/// most [`MAX_OBJ_BYTES`] is read, and nothing else: `mtllib` lines are ignored (no material
+/// most `MAX_OBJ_BYTES` (1 GiB) is read, and nothing else: `mtllib` lines are ignored (no material
 /// file is ever opened), since materials play no part in AO.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
     let load_error = |message: String| Error::SceneLoad {
