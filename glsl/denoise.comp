@@ -16,7 +16,7 @@
 // and skip the loop. With CONTROLS the artistic controls are applied to the result.
 //
 // Built with VKAO_WEIGHTED (for gtao), each tap's weight is also multiplied by the pixel's
-// own weight (the kernel's, or the accumulation's, gtao.comp): the mean is then the ratio
+// own weight (the kernel's, gtao.comp): the mean is then the ratio
 // of the pixels' visible sums over their unoccluded sums, as one pixel's slices are
 // combined, instead of the mean of their ratios. A plane of 1 still stays exactly 1. It
 // reads k_A and weight from one texel of the weight image (ao_format.glsl), not the AO

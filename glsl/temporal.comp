@@ -13,10 +13,10 @@
 //
 // Built with VKAO_WEIGHTED (for gtao, whose kernel writes each pixel's k_A with its weight,
 // gtao.comp), the frames are weighted: the history's w holds the mean weight, numerator
-// (k_A times weight) and denominator are averaged apart, k_A is their ratio, and it goes
-// with the accumulated weight to the weight image for the denoise (and alone to the AO
-// image). A pixel of k_A 1 stays exactly 1 (the
-// numerator is then the denominator, operation for operation).
+// (k_A times weight) and denominator are averaged apart, and k_A is their ratio. (The
+// denoise after accumulation is the separable blur, which does not weight, so the weight
+// image is only read.) A pixel of k_A 1 stays exactly 1 (the numerator is then the
+// denominator, operation for operation).
 #include "ao_format.glsl"
 #include "view.glsl"
 
@@ -32,8 +32,8 @@ layout(std430, set = 0, binding = 3) writeonly buffer HistoryOut {
 };
 
 #ifdef VKAO_WEIGHTED
-// This frame's k_A and weight in, the accumulated ones out (ao_format.glsl).
-layout(set = 0, binding = 4, r32f) uniform image2D weight_image;
+// This frame's k_A and weight (ao_format.glsl).
+layout(set = 0, binding = 4, r32f) uniform readonly image2D weight_image;
 #define MOTION_VECTOR_BINDING 5
 #else
 #define MOTION_VECTOR_BINDING 4
@@ -141,7 +141,6 @@ void main() {
         accumulated = denominator > 0.0 ? numerator / denominator : current;
     }
     history_out[index] = vec4(accumulated, count, depth, denominator);
-    imageStore(weight_image, pixel, weighted_texel(accumulated, denominator));
 #else
     float accumulated = valid ? mix(history_ao / weight, current, 1.0 / count) : current;
     history_out[index] = vec4(accumulated, count, depth, 0.0);

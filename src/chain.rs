@@ -318,22 +318,6 @@ struct BentStage {
     temporary: Option<Image>,
 }
 
-/// A [`BENT_NORMAL_FORMAT`] image the compute passes write (plus `usage`).
-fn bent_normal_image(
-    ctx: &Arc<Context>,
-    name: &str,
-    extent: vk::Extent2D,
-    usage: vk::ImageUsageFlags,
-) -> Result<Image> {
-    let desc = ImageDesc {
-        extent,
-        format: BENT_NORMAL_FORMAT,
-        usage: vk::ImageUsageFlags::STORAGE | usage,
-        aspect: vk::ImageAspectFlags::COLOR,
-    };
-    Image::new(ctx, name, desc)
-}
-
 /// The passes and intermediates of AO for one depth image.
 pub struct AoChain {
     ctx: Arc<Context>,
@@ -357,23 +341,21 @@ pub struct AoChain {
     extent: vk::Extent2D,
 }
 
-/// An AO image ([`AO_FORMAT`]) the compute passes write (plus `usage`).
+/// A colour image of `format` the compute passes read and write as a storage image (plus
+/// `usage`).
 fn storage_image(
     ctx: &Arc<Context>,
     name: &str,
-    extent: vk::Extent2D,
+    (extent, format): (vk::Extent2D, vk::Format),
     usage: vk::ImageUsageFlags,
 ) -> Result<Image> {
-    Image::new(
-        ctx,
-        name,
-        ImageDesc {
-            extent,
-            format: AO_FORMAT,
-            usage: vk::ImageUsageFlags::STORAGE | usage,
-            aspect: vk::ImageAspectFlags::COLOR,
-        },
-    )
+    let desc = ImageDesc {
+        extent,
+        format,
+        usage: vk::ImageUsageFlags::STORAGE | usage,
+        aspect: vk::ImageAspectFlags::COLOR,
+    };
+    Image::new(ctx, name, desc)
 }
 
 impl AoStage {
@@ -386,7 +368,12 @@ impl AoStage {
         (normals, motion_vectors): (Option<NormalImage>, Option<vk::ImageView>),
     ) -> Result<Self> {
         // The owner copies each result out of it.
-        let raw = storage_image(ctx, "ao", extent, vk::ImageUsageFlags::TRANSFER_SRC)?;
+        let raw = storage_image(
+            ctx,
+            "ao",
+            (extent, AO_FORMAT),
+            vk::ImageUsageFlags::TRANSFER_SRC,
+        )?;
         Ok(AoStage {
             kernels: Vec::new(),
             blurs: Vec::new(),
@@ -447,17 +434,14 @@ impl AoStage {
     /// Creates the half-resolution images and passes for a depth image of `extent`.
     fn half_stage(&self, ctx: &Arc<Context>, extent: vk::Extent2D) -> Result<HalfStage> {
         let size = half_extent(extent);
-        let depth = Image::new(
+        let none = vk::ImageUsageFlags::empty();
+        let depth = storage_image(ctx, "half linear depth", (size, LINEAR_DEPTH_FORMAT), none)?;
+        let raw = storage_image(
             ctx,
-            "half linear depth",
-            ImageDesc {
-                extent: size,
-                format: LINEAR_DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::STORAGE,
-                aspect: vk::ImageAspectFlags::COLOR,
-            },
+            "half ao",
+            (size, AO_FORMAT),
+            vk::ImageUsageFlags::empty(),
         )?;
-        let raw = storage_image(ctx, "half ao", size, vk::ImageUsageFlags::empty())?;
         let downsample = DownsamplePass::new(ctx, self.linear_view, depth.view)?;
         let views = [self.linear_view, depth.view, raw.view, self.raw.view];
         let upsample = UpsamplePass::new(ctx, views, false)?;
@@ -511,8 +495,13 @@ impl AoStage {
                 let usage = vk::ImageUsageFlags::TRANSFER_SRC;
                 self.bent = Some(BentStage {
                     blurs: Vec::new(),
-                    image: bent_normal_image(ctx, "bent normals", extent, usage)?,
-                    base: bent_normal_image(ctx, "bent normal base", extent, Default::default())?,
+                    image: storage_image(ctx, "bent normals", (extent, BENT_NORMAL_FORMAT), usage)?,
+                    base: storage_image(
+                        ctx,
+                        "bent normal base",
+                        (extent, BENT_NORMAL_FORMAT),
+                        Default::default(),
+                    )?,
                     temporary: None,
                 });
             }
@@ -578,8 +567,12 @@ impl AoStage {
                 Some(image) => image.view,
                 empty => {
                     let usage = vk::ImageUsageFlags::empty();
-                    let image =
-                        bent_normal_image(ctx, "bent normal blur temporary", extent, usage)?;
+                    let image = storage_image(
+                        ctx,
+                        "bent normal blur temporary",
+                        (extent, BENT_NORMAL_FORMAT),
+                        usage,
+                    )?;
                     empty.insert(image).view
                 }
             };
@@ -652,22 +645,12 @@ impl AoStage {
         Ok(match slot {
             Some(image) => image.view,
             empty => {
-                let image = match which {
-                    LevelImage::BlurTemporary => {
-                        let usage = vk::ImageUsageFlags::empty();
-                        storage_image(ctx, "ao blur temporary", extent, usage)?
-                    }
-                    LevelImage::Weight => Image::new(
-                        ctx,
-                        "ao weight",
-                        ImageDesc {
-                            extent,
-                            format: WEIGHT_FORMAT,
-                            usage: vk::ImageUsageFlags::STORAGE,
-                            aspect: vk::ImageAspectFlags::COLOR,
-                        },
-                    )?,
+                let (name, format) = match which {
+                    LevelImage::BlurTemporary => ("ao blur temporary", AO_FORMAT),
+                    LevelImage::Weight => ("ao weight", WEIGHT_FORMAT),
                 };
+                let usage = vk::ImageUsageFlags::empty();
+                let image = storage_image(ctx, name, (extent, format), usage)?;
                 empty.insert(image).view
             }
         })
@@ -818,16 +801,9 @@ impl AoChain {
         let extent = desc.extent;
         let linearization = match desc.depth {
             DepthSource::Stored(depth) => {
-                let image = Image::new(
-                    ctx,
-                    "linear depth",
-                    ImageDesc {
-                        extent,
-                        format: LINEAR_DEPTH_FORMAT,
-                        usage: vk::ImageUsageFlags::STORAGE,
-                        aspect: vk::ImageAspectFlags::COLOR,
-                    },
-                )?;
+                let usage = vk::ImageUsageFlags::empty();
+                let image =
+                    storage_image(ctx, "linear depth", (extent, LINEAR_DEPTH_FORMAT), usage)?;
                 let pass = LinearDepthPass::new(ctx, depth, image.view)?;
                 Some(Linearization { pass, image })
             }

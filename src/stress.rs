@@ -661,10 +661,8 @@ fn non_finite_depth_at(
         .map(|(i, &l)| {
             if i % 5 == 0 {
                 garbage[(i / 5) % garbage.len()]
-            } else if l > 0.0 {
-                mapping.depth_of(f64::from(l)) as f32
             } else {
-                mapping.background
+                mapping.stored(l)
             }
         })
         .collect();

@@ -9,7 +9,7 @@ use common::*;
 use glam::{DVec3, Vec3};
 use vkao::frame::AoSettings;
 use vkao::reference::{render_reference, ReferenceSettings};
-use vkao::scene::{Camera, Mesh};
+use vkao::scene::Camera;
 use vkao::Method;
 
 const METHODS: [Method; 3] = [Method::Hemi, Method::Hbao, Method::Gtao];
@@ -64,26 +64,9 @@ fn an_open_plane_bends_nothing_and_background_has_no_bent_normal() {
     }
 }
 
-/// The corner scene: floor y = 0 and wall z = -3, seen from the front and above.
-fn corner() -> (Mesh, Camera) {
-    let mut mesh = square(DVec3::new(0.0, 0.0, 0.0), DVec3::X, DVec3::Z, 20.0);
-    mesh.append(&square(
-        DVec3::new(0.0, 0.0, -3.0),
-        DVec3::X,
-        DVec3::Y,
-        20.0,
-    ));
-    let camera = Camera::new(
-        DVec3::new(0.0, 2.0, 2.0),
-        DVec3::new(0.0, 0.5, -3.0),
-        DVec3::Y,
-    );
-    (mesh, camera)
-}
-
 #[test]
 fn at_a_corner_every_bent_normal_leans_from_the_wall_as_the_exact_integral_says() {
-    let (mesh, camera) = corner();
+    let (mesh, camera) = corner_scene();
     let (width, height, fov, radius) = (96, 72, 60.0, 1.0);
     let s = settings(width, height, camera, projection(fov, 0.05, None, true));
     let result = render(&mesh, s, with_bent_normals(&METHODS, radius, true));

@@ -635,16 +635,7 @@ fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
     let own_render = frame.render().unwrap();
     let linear = own_render.linear_depth;
     let own_ao = own_render.ao[0].1.clone();
-    let stored: Vec<f32> = linear
-        .iter()
-        .map(|&l| {
-            if l > 0.0 {
-                mapping.depth_of(f64::from(l)) as f32
-            } else {
-                mapping.background
-            }
-        })
-        .collect();
+    let stored: Vec<f32> = linear.iter().map(|&l| mapping.stored(l)).collect();
     let pixels = (extent.width * extent.height) as usize;
     for format in [
         vk::Format::D16_UNORM,
@@ -1084,16 +1075,7 @@ fn boxes_depth() -> (Vec<f32>, FrameSettings, f64) {
     let mut frame = Frame::new(&own, &scene.mesh, settings, AoSettings::default()).unwrap();
     let linear = frame.render().unwrap().linear_depth;
     let mapping = projection.depth_mapping();
-    let stored = linear
-        .iter()
-        .map(|&l| {
-            if l > 0.0 {
-                mapping.depth_of(f64::from(l)) as f32
-            } else {
-                mapping.background
-            }
-        })
-        .collect();
+    let stored = linear.iter().map(|&l| mapping.stored(l)).collect();
     (stored, settings, view.radius)
 }
 
@@ -2159,16 +2141,7 @@ fn boxes_depth_from(camera: vkao::scene::Camera, settings: FrameSettings) -> (Ve
     let mut frame = Frame::new(&own, &scene.mesh, view, AoSettings::default()).unwrap();
     let linear = frame.render().unwrap().linear_depth;
     let mapping = settings.projection.depth_mapping();
-    let stored = linear
-        .iter()
-        .map(|&l| {
-            if l > 0.0 {
-                mapping.depth_of(f64::from(l)) as f32
-            } else {
-                mapping.background
-            }
-        })
-        .collect();
+    let stored = linear.iter().map(|&l| mapping.stored(l)).collect();
     (stored, linear)
 }
 

@@ -8,7 +8,7 @@
 //! [`Access::ComputeStorageRead`], the AO image read and written as
 //! [`Access::ComputeStorageReadWrite`], the previous history read and the next overwritten
 //! (buffers: the layout is no matter); for a weighted pass (gtao's), the weight image read
-//! and written as [`Access::ComputeStorageReadWrite`] too.
+//! as [`Access::ComputeStorageRead`] too.
 
 use std::sync::Arc;
 
@@ -219,7 +219,7 @@ impl TemporalPass {
             uses.push(Use::keep(vectors, Access::ComputeSampledRead));
         }
         if let Some(weight) = images.weight {
-            uses.push(Use::keep(weight, Access::ComputeStorageReadWrite));
+            uses.push(Use::keep(weight, Access::ComputeStorageRead));
         }
         uses
     }

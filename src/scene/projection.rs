@@ -237,11 +237,36 @@ impl DepthMapping {
             f64::from(self.c0) + f64::from(self.c1) / l
         }
     }
+
+    /// What a depth buffer stores for a pixel of linear depth `linear` as vkao's linear
+    /// depth images hold it: [`Self::depth_of`] in f32, or the background value for 0 (no
+    /// geometry).
+    pub fn stored(&self, linear: f32) -> f32 {
+        if linear > 0.0 {
+            self.depth_of(f64::from(linear)) as f32
+        } else {
+            self.background
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_linear_depth_is_stored_as_the_projection_stores_it_and_zero_as_background() {
+        let m = Projection {
+            fov_y_degrees: 60.0,
+            near: 0.1,
+            far: Far::Finite(10.0),
+            reverse_z: true,
+        }
+        .depth_mapping();
+        assert_eq!(m.stored(0.0), m.background);
+        assert_eq!(m.stored(2.5), m.depth_of(2.5) as f32);
+        assert!(m.stored(2.5) > 0.0 && m.stored(2.5) < 1.0);
+    }
     use glam::DVec3;
 
     fn projection(far: Far, reverse_z: bool) -> Projection {
