@@ -22,6 +22,16 @@
 // reads k_A and weight from one texel of the weight image (ao_format.glsl), not the AO
 // image: one load a tap, as without weights.
 //
+// Built with VKAO_TEMPORAL it is also the accumulation (accumulate.glsl), in the same
+// dispatch: each pixel's filtered value of this frame is averaged with its reprojected
+// history, and the artistic controls apply to that average, so a frame of accumulation costs
+// the history's reads and write, not a dispatch of its own. Its taps then weigh
+// (e^-2, e^-1/2, 1, e^-1/2, e^-2) along each axis, the Gaussian of sigma 1 that the separable
+// blur has at half its default radius: the frames already average the pattern's directions,
+// and the tent on top of them smooths twice (BENCHMARKS.md). With weights, numerator and
+// denominator are accumulated apart: this frame's k_A is the taps' weighted mean and its
+// weight their mean weight.
+//
 // With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
 // memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the
 // blur and the kernels). Both give identical results.
@@ -39,8 +49,15 @@ layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
 layout(set = 0, binding = 2, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
 #ifdef VKAO_WEIGHTED
 layout(set = 0, binding = 3, r32f) uniform readonly image2D weighted_in;
+#define HISTORY_BINDING 4
+#else
+#define HISTORY_BINDING 3
 #endif
 
+#ifdef VKAO_TEMPORAL
+#define MOTION_VECTOR_BINDING (HISTORY_BINDING + 2)
+#include "accumulate.glsl"
+#else
 layout(push_constant) uniform DenoiseConstants {
     uvec2 extent;
     // The AO radius, world units.
@@ -53,6 +70,7 @@ layout(push_constant) uniform DenoiseConstants {
     float fade_near;
     float fade_far;
 } pc;
+#endif
 
 #ifdef VKAO_WEIGHTED
 #define Value vec2
@@ -120,9 +138,15 @@ Value value_at(ivec2 pixel) {
     return load_value(clamp(pixel, ivec2(0), ivec2(pc.extent) - 1));
 }
 
-// The tent's weight at an offset of -2 to 2.
+// A tap's weight along one axis at an offset of -2 to 2: the tent's, or accumulating the
+// Gaussian's of sigma 1.
 float tent(int offset) {
+#ifdef VKAO_TEMPORAL
+    // exp(-1/2) and exp(-2).
+    return offset == 0 ? 1.0 : (abs(offset) == 1 ? 0.60653066 : 0.13533528);
+#else
     return abs(offset) == REACH ? 0.5 : 1.0;
+#endif
 }
 
 void main() {
@@ -133,6 +157,12 @@ void main() {
     }
     float depth = depth_at(pixel);
     float result = 1.0;
+#ifdef VKAO_TEMPORAL
+    uint index = uint(pixel.y) * pc.extent.x + uint(pixel.x);
+    if (!(depth > 0.0)) {
+        forget_pixel(index);
+    }
+#endif
     if (depth > 0.0) {
         vec2 centre_slope = vec2(
             surface_slope(depth, depth_at(pixel + ivec2(1, 0)), depth_at(pixel - ivec2(1, 0))),
@@ -140,6 +170,8 @@ void main() {
         float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
         float sum = 0.0;
         float weights = 0.0;
+        // The taps' weights before the kernel's weights multiply them.
+        float spatial = 0.0;
         // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
         for (int dy = -REACH; dy <= REACH; ++dy) {
             for (int dx = -REACH; dx <= REACH; ++dx) {
@@ -151,6 +183,7 @@ void main() {
                     : 0.0;
                 Value value = value_at(pixel + offset);
 #ifdef VKAO_WEIGHTED
+                spatial += w;
                 w *= value.y;
                 sum += w * value.x;
 #else
@@ -161,6 +194,14 @@ void main() {
         }
         // The centre weighs 1 (times its weight, never 0), so weights > 0.
         result = clamp(sum / weights, 0.0, 1.0);
+#ifdef VKAO_TEMPORAL
+#ifdef VKAO_WEIGHTED
+        float mean_weight = weights / spatial;
+#else
+        float mean_weight = 1.0;
+#endif
+        result = accumulate(pixel, index, depth, result, mean_weight);
+#endif
         if (CONTROLS) {
             vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
             result = apply_controls(result, depth, controls);

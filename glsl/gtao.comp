@@ -19,6 +19,16 @@
 // open surface whatever the slice count, where the plain sum over a few slices scatters
 // between about 0.94 and 1.1 (peers clamp the excess, which hides real occlusion).
 //
+// With HALF_SLICES (under temporal accumulation) each slice is a half: its samples lie on
+// one side only, as many as both sides' steps together (the host doubles the steps), the
+// slices spread over a whole turn instead of half of one, and each integrates its own
+// half-arc, from the projected normal to the tangent on that side. Successive frames turn
+// the slices, so their halves still cover every direction on both sides; what a frame's
+// samples gain is twice the density along their side, against the bias that averaging over
+// frames cannot remove: a slice's occlusion is the union of its steps' slabs, and what
+// falls between steps is missed in every frame (BENCHMARKS.md). The weight below makes the
+// halves' average over frames the ratio of their sums, as whole slices are.
+//
 // That denominator, per slice (KERNEL_WEIGHT, binding after the others), is the pixel's
 // weight: the accumulation and the one-pass denoise average k_A weighted by it, so that
 // their average over pixels and frames of a slice each is the ratio of the sums over all
@@ -36,6 +46,8 @@
 #include "bent_normals.glsl"
 
 const float HALF_PI = 1.5707963267949;
+
+layout(constant_id = SPEC_HALF_SLICES) const bool HALF_SLICES = false;
 
 // The signed integral from 0 to t of |sin u| cos(u - n) du: the cosine-weighted visible arc
 // of Jimenez et al. eq. 10, extended to negative angles. Increasing on [n - pi/2, n + pi/2].
@@ -147,6 +159,7 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 // but less so than XeGTAO's t^2, which leaves the outer part of R (the tops of walls) to a
 // single step. Against the reference, t^1.5 beats t^2 on every bench scene; t and sqrt(t)
 // do better on walls and boxes but worse on organic models (docs/optimisation-log.md).
+// A half slice (HALF_SLICES) takes its steps on the `direction` side alone.
 uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
                    vec2 direction, float radius_px, float jitter, SampleLimits limits) {
     uint mask = 0u;
@@ -155,9 +168,11 @@ uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
         float t = (float(s) + jitter) * inv_steps;
         float distance_px = mix(1.0, radius_px, t * sqrt(t));
         mask |= sample_sectors(pixel, position, normal, inv_plen2, direction, 1.0,
-                               distance_px, limits)
-              | sample_sectors(pixel, position, normal, inv_plen2, -direction, -1.0,
                                distance_px, limits);
+        if (!HALF_SLICES) {
+            mask |= sample_sectors(pixel, position, normal, inv_plen2, -direction, -1.0,
+                                   distance_px, limits);
+        }
     }
     return mask;
 }
@@ -165,7 +180,7 @@ uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 // k_A of the pixel, and in `bent` the cosine-weighted mean of the directions of the arcs
 // its slices left open. The slices estimate the integral of the cosine-weighted directions
 // over the hemisphere (each slice's arc weighted by |sin t|, the slices spread over half a
-// turn, pi / D apart); of the open ones it takes the whole hemisphere's, exactly
+// turn, pi / D apart, or half slices over a whole turn, 2 pi / D apart); of the open ones it takes the whole hemisphere's, exactly
 // (2 pi / 3) n, less the slices' estimate of the occluded ones. A slice's arc lies in its
 // own plane, so from one slice the open directions alone would give a vector in that plane,
 // tens of degrees off; the occluded part is what the samples measure, and an open surface
@@ -175,18 +190,19 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) 
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
     vec3 normal = shading_normal(pixel, position);
     vec3 view_dir = towards_eye(position);
-    float rotation = pixel_rotation(pixel, pc.rotation_noise) * 0.5;
+    // Slices cover half a turn (each has two sides), half slices a whole turn.
+    float span = HALF_SLICES ? 2.0 * PI : PI;
+    float rotation = pixel_rotation(pixel, pc.rotation_noise) * (span / (2.0 * PI));
     float jitter = step_jitter(pixel);
     SampleLimits limits = sample_limits(depth, radius_px);
     float visible = 0.0;
     float unoccluded = 0.0;
     vec3 occluded_directions = vec3(0.0);
-    // Slices cover half a turn (each has two sides), from the pixel's rotation in steps of
-    // pi / D: the slice direction turns by a fixed rotation each slice, with no per-slice
-    // trigonometry.
+    // From the pixel's rotation in steps of span / D: the slice direction turns by a fixed
+    // rotation each slice, with no per-slice trigonometry.
     vec2 slice_cs = rotation_by(rotation) * vec2(1.0, 0.0);
     uint slices = pc.directions;
-    mat2 next_slice = rotation_by(PI / float(slices));
+    mat2 next_slice = rotation_by(span / float(slices));
     for (uint d = 0u; d < slices; ++d, slice_cs = next_slice * slice_cs) {
         // Screen y points down, view y up.
         vec2 screen_dir = vec2(slice_cs.x, -slice_cs.y);
@@ -209,8 +225,10 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) 
                                   inv_projected_len * inv_projected_len, screen_dir,
                                   radius_px, jitter, limits);
         // The whole half-disk: arc_integral from n - pi/2 to n + pi/2, where cos(2 t - n) is
-        // -cos(n) at both ends, in closed form.
-        float whole = cos_n + n * sin_n;
+        // -cos(n) at both ends, in closed form; for a half slice, from n to n + pi/2.
+        float whole = HALF_SLICES
+            ? arc_integral(n + HALF_PI, n, cos_n, sin_n) - arc_integral(n, n, cos_n, sin_n)
+            : cos_n + n * sin_n;
         // The occluded sectors come in a few runs: integrate each run once, at its two ends,
         // and subtract, so that an open slice is exactly its whole (and costs no run).
         float occluded = 0.0;
@@ -235,7 +253,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) 
         occluded_directions += weight * (occluded_moments.x * view_dir
                                        + occluded_moments.y * safe_normalize(ortho));
     }
-    vec3 open = (2.0 * PI / 3.0) * normal - (PI / float(slices)) * occluded_directions;
+    vec3 open = (2.0 * PI / 3.0) * normal - (span / float(slices)) * occluded_directions;
     bent = bent_from_sum(open, normal);
     // Never 0, so that a weighted average always has weight.
     kernel_weight = max(unoccluded / float(slices), MIN_KERNEL_WEIGHT);

@@ -150,8 +150,9 @@ typedef struct VkaoSettings {
      * cosine-weighted mean open direction), which goes to VkaoAoDesc::bent_normals. Full
      * resolution only. */
     uint32_t bent_normals;
-    /* A VkaoDenoise: how the AO is denoised while blur_radius is not 0. Bent normals, half
-     * resolution and temporal accumulation keep the separable blur. */
+    /* A VkaoDenoise: how the AO is denoised while blur_radius is not 0 (the single pass
+     * also accumulates under temporal accumulation). Bent normals and half resolution keep
+     * the separable blur. */
     uint32_t denoise;
 } VkaoSettings;
 

@@ -42,7 +42,8 @@ use crate::passes::denoise::{DenoiseImages, DenoisePass};
 use crate::passes::downsample::DownsamplePass;
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::temporal::{
-    CameraMotion, TemporalConstants, TemporalImages, TemporalPass, DEPTH_TOLERANCE,
+    affine_rows, Accumulation, CameraMotion, TemporalConstants, TemporalImages, TemporalPass,
+    TemporalViews, DEPTH_TOLERANCE,
 };
 use crate::passes::tile::DepthTile;
 use crate::passes::upsample::{UpsampleImages, UpsamplePass};
@@ -168,6 +169,8 @@ struct KernelKey {
     resolution: Resolution,
     /// Writes the blur's temporary (the one-pass denoise's input), not the AO image.
     noisy: bool,
+    /// gtao's half slices ([`AoSettings::half_slices`]).
+    half_slices: bool,
 }
 
 /// What a kernel slot needs from settings: which normals it is asked to read, and whether
@@ -223,25 +226,35 @@ impl ControlsAt {
 struct CachedTemporal {
     method: Method,
     resolution: Resolution,
-    /// On the blur's temporary (the kernels' output for the one-pass denoise).
-    noisy: bool,
     pass: TemporalPass,
 }
 
 impl CachedTemporal {
     /// Whether this is the accumulation of `method` under a projection kind at a resolution,
-    /// on the blur's temporary (`noisy`) or the AO image.
+    /// in place or inside the denoise with `in_denoise`'s options
+    /// ([`accumulates_in_denoise`]).
     fn is(
         &self,
         method: Method,
         orthographic: bool,
-        (resolution, noisy): (Resolution, bool),
+        (resolution, in_denoise): (Resolution, Option<(bool, bool)>),
     ) -> bool {
         self.method == method
             && self.resolution == resolution
-            && self.noisy == noisy
+            && self.pass.in_denoise() == in_denoise
             && self.pass.orthographic() == orthographic
     }
+}
+
+/// Whether `settings` accumulate inside the one-pass denoise (with a blur, under
+/// accumulation, when the one-pass denoise runs), and if so the denoise's
+/// `(shared_tile, controls)`.
+fn accumulates_in_denoise(settings: &AoSettings) -> Option<(bool, bool)> {
+    let fused = settings.temporal_frames > 0 && settings.denoises_in_one_pass();
+    fused.then(|| {
+        let controls = ControlsAt::of(settings) == ControlsAt::Denoise;
+        (settings.tile.enabled, controls)
+    })
 }
 
 /// What half-resolution AO adds: linear depth and AO at half size, the blur's temporary at
@@ -408,6 +421,7 @@ impl AoStage {
             orthographic,
             resolution: settings.resolution,
             noisy: settings.denoises_in_one_pass(),
+            half_slices: settings.half_slices(method),
         }
     }
 
@@ -520,25 +534,37 @@ impl AoStage {
                         "the measurement kernels write no bent normals: run them without",
                     ));
                 }
-                let kernel =
-                    AoKernel::with_code(ctx, method, &code, key.tile, views, orthographic)?;
+                let shape = (orthographic, key.half_slices);
+                let kernel = AoKernel::with_code(ctx, method, &code, key.tile, views, shape)?;
                 self.kernels.push(CachedKernel { key, kernel });
             }
         }
+        let in_denoise = accumulates_in_denoise(settings);
         if settings.temporal_frames > 0 {
             for &method in &settings.methods {
                 if self
-                    .temporal_for(method, orthographic, (resolution, noisy))
+                    .temporal_for(method, orthographic, (resolution, in_denoise))
                     .is_none()
                 {
-                    let weight = weight.filter(|_| method.writes_weight());
-                    let views = (level.depth, kernel_output, weight);
-                    let vectors = self.motion_vectors;
-                    let pass = TemporalPass::new(ctx, level.extent, views, orthographic, vectors)?;
+                    let views = TemporalViews {
+                        linear_depth: level.depth,
+                        ao: kernel_output,
+                        weight: weight.filter(|_| method.writes_weight()),
+                        motion_vectors: self.motion_vectors,
+                    };
+                    let accumulation = match in_denoise {
+                        None => Accumulation::InPlace,
+                        Some((shared_tile, controls)) => Accumulation::InDenoise {
+                            output: level.raw,
+                            shared_tile,
+                            controls,
+                        },
+                    };
+                    let pass =
+                        TemporalPass::new(ctx, level.extent, views, orthographic, accumulation)?;
                     self.temporal.push(CachedTemporal {
                         method,
                         resolution,
-                        noisy,
                         pass,
                     });
                 }
@@ -588,6 +614,10 @@ impl AoStage {
                 )?;
                 bent.blurs.push((shared_span, blur));
             }
+        }
+        if in_denoise.is_some() {
+            // The accumulating denoise is the accumulation's pass, made above.
+            return Ok(());
         }
         let shared_span = settings.tile.enabled;
         let controls = controls_at == ControlsAt::Denoise;
@@ -675,11 +705,11 @@ impl AoStage {
         &self,
         method: Method,
         orthographic: bool,
-        (resolution, noisy): (Resolution, bool),
+        level: (Resolution, Option<(bool, bool)>),
     ) -> Option<&TemporalPass> {
         self.temporal
             .iter()
-            .find(|t| t.is(method, orthographic, (resolution, noisy)))
+            .find(|t| t.is(method, orthographic, level))
             .map(|t| &t.pass)
     }
 
@@ -908,17 +938,22 @@ impl AoChain {
         }
         let blurred = self.settings.blur_radius > 0;
         let accumulated = self.settings.temporal_frames > 0;
+        let one_pass = self.settings.denoises_in_one_pass();
         let controlled = ControlsAt::of(&self.settings) == ControlsAt::OwnPass;
         for method in self.methods() {
             passes.push(PassId::Kernel(method));
-            if accumulated {
-                passes.push(PassId::Temporal(method));
-            }
-            if self.settings.denoises_in_one_pass() {
-                passes.push(PassId::Denoise(method));
-            } else if blurred {
-                passes.push(PassId::BlurHorizontal(method));
-                passes.push(PassId::BlurVertical(method));
+            match (accumulated, one_pass) {
+                (true, true) => passes.push(PassId::TemporalDenoise(method)),
+                (false, true) => passes.push(PassId::Denoise(method)),
+                (_, false) => {
+                    if accumulated {
+                        passes.push(PassId::Temporal(method));
+                    }
+                    if blurred {
+                        passes.push(PassId::BlurHorizontal(method));
+                        passes.push(PassId::BlurVertical(method));
+                    }
+                }
             }
             // Bent normals keep the separable blur.
             if blurred && self.settings.bent_normals && method.has_bent_normals() {
@@ -1045,6 +1080,7 @@ impl AoChain {
         // What the kernels and the accumulation write: the AO image, or for the one-pass
         // denoise its input, the temporary.
         let noisy = settings.denoises_in_one_pass();
+        let in_denoise = accumulates_in_denoise(settings);
         let kernel_output = match (&blur, noisy) {
             (Some(ids), true) => ids.temporary,
             _ => level_raw,
@@ -1114,22 +1150,34 @@ impl AoChain {
                     kernel.record(cmd, tracker, images, &constants, frame.normal_to_view)
                 })?;
             }
+            let params = BlurParams {
+                radius: blur_radius,
+                world_radius: constants.radius,
+                sharpness: settings.controls.blur_sharpness as f32,
+                controls,
+            };
             if settings.temporal_frames > 0 {
                 let pass = ao
-                    .temporal_for(method, self.orthographic, (settings.resolution, noisy))
+                    .temporal_for(method, self.orthographic, (settings.resolution, in_denoise))
                     .ok_or_else(missing)?;
                 let parity = self.history_parity;
                 let (history_in, history_out) = pass.track(rec.tracker, parity);
+                let (denoised, id) = match (in_denoise, &blur) {
+                    (None, _) => (None, PassId::Temporal(method)),
+                    (Some(_), Some(ids)) => (Some(ids.output), PassId::TemporalDenoise(method)),
+                    (Some(_), None) => return Err(missing()),
+                };
                 let images = TemporalImages {
                     linear_depth: level_depth,
                     ao: kernel_output,
+                    denoised,
                     history_in,
                     history_out,
                     motion_vectors: inputs.motion_vectors,
                     weight: weight.filter(|_| method.writes_weight()),
                 };
                 let temporal = TemporalConstants {
-                    previous_from_current: frame.motion.previous_from_current.to_cols_array_2d(),
+                    previous_from_current: affine_rows(frame.motion.previous_from_current),
                     extent: [level_extent.width, level_extent.height],
                     proj_scale: frame.proj_scale,
                     previous_proj_scale: frame.motion.previous_proj_scale,
@@ -1137,26 +1185,23 @@ impl AoChain {
                     max_frames: settings.temporal_frames as f32,
                     history_valid: u32::from(self.history_valid),
                     depth_tolerance: DEPTH_TOLERANCE,
+                    world_radius: params.world_radius,
+                    sharpness: params.sharpness,
+                    controls: params.controls,
                 };
                 let uses = TemporalPass::uses(&images);
                 // SAFETY: as above; the pass was made for these images.
                 unsafe {
-                    rec.pass(PassId::Temporal(method), &uses, |cmd, tracker| {
+                    rec.pass(id, &uses, |cmd, tracker| {
                         pass.record(cmd, tracker, &images, parity, &temporal)
                     })?;
                 }
             }
-            if let Some(ids) = &blur {
+            if let (Some(ids), None) = (&blur, in_denoise) {
                 let weighted = denoise_weighted(denoise, method);
                 let passes = ao
                     .blur(kind, (settings.resolution, weighted), in_blur)
                     .ok_or_else(missing)?;
-                let params = BlurParams {
-                    radius: blur_radius,
-                    world_radius: constants.radius,
-                    sharpness: settings.controls.blur_sharpness as f32,
-                    controls,
-                };
                 match passes {
                     DenoisePasses::Separable(blur) => {
                         let ao_passes =
@@ -1183,16 +1228,16 @@ impl AoChain {
                         }
                     }
                 }
-                // The bent normals, with the same weights (bent normals are full resolution
-                // only: the level is the full one).
-                if let (true, Some(blur)) = (key.bent_normals, &bent_blur) {
-                    let bent_passes = [
-                        PassId::BentBlurHorizontal(method),
-                        PassId::BentBlurVertical(method),
-                    ];
-                    // SAFETY: as above.
-                    unsafe { record_blur(rec, (blur.0, &blur.1), bent_passes, extent, &params)? };
-                }
+            }
+            // The bent normals, with the same weights (bent normals are full resolution only:
+            // the level is the full one); they are blurred whenever the AO is.
+            if let (true, Some(blur)) = (key.bent_normals, &bent_blur) {
+                let bent_passes = [
+                    PassId::BentBlurHorizontal(method),
+                    PassId::BentBlurVertical(method),
+                ];
+                // SAFETY: as above.
+                unsafe { record_blur(rec, (blur.0, &blur.1), bent_passes, extent, &params)? };
             }
             if let Some((half, half_depth, half_raw)) = half {
                 let upsample = match controls_at {
@@ -1248,7 +1293,7 @@ impl AoChain {
             let (methods, orthographic) = (&self.settings.methods, self.orthographic);
             let level = (
                 self.settings.resolution,
-                self.settings.denoises_in_one_pass(),
+                accumulates_in_denoise(&self.settings),
             );
             if let Some(ao) = &mut self.ao {
                 let recorded = ao

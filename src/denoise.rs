@@ -4,9 +4,12 @@
 //! 4 x 4 noise pattern (`glsl/denoise.comp`), as the one denoise pass of XeGTAO and
 //! FidelityFX CACAO. Both use the same depth weights and never cross a depth step; the
 //! single pass keeps its 5 x 5 footprint whatever the radius (the radius only turns it on),
-//! and the kernels then write into the blur's temporary, which it reads. It runs at full
-//! resolution without temporal accumulation only; half resolution, accumulation and bent
-//! normals keep the separable blur ([`crate::settings::AoSettings::denoise_run`]).
+//! and the kernels then write into the blur's temporary, which it reads. Under temporal
+//! accumulation the single pass also accumulates, in the same dispatch, with the narrower
+//! Gaussian taps of half the default radius (the frames average the pattern already); the
+//! separable blur runs after an accumulation pass of its own, at half its radius. Half
+//! resolution and bent normals keep the separable blur
+//! ([`crate::settings::AoSettings::denoise_run`]).
 
 use serde::Serialize;
 

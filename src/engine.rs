@@ -208,7 +208,8 @@ pub struct FrameInput {
     /// For temporal accumulation (`settings.temporal_frames`): the transform from this
     /// frame's view space to the previous frame's (`previous_view * inverse(view)`; the
     /// identity for a still camera). Read only with accumulation on, and without motion
-    /// vectors.
+    /// vectors; then it must be finite and affine (last row 0, 0, 0, 1), or the frame is
+    /// refused.
     pub previous_from_current: Mat4,
     /// The motion vectors' state and scale, when `EngineConfig::motion_vectors` gave some
     /// (`None` then is an error).
@@ -274,6 +275,13 @@ fn barrier_aspect(format: vk::Format) -> vk::ImageAspectFlags {
         vk::Format::R32_SFLOAT => vk::ImageAspectFlags::COLOR,
         _ => vk::ImageAspectFlags::DEPTH,
     }
+}
+
+/// Whether `m` can be a camera's motion from one view space to another: finite, with the
+/// last row of an affine transform (within rounding), which the accumulation reads the
+/// first three rows of.
+fn is_rigid_motion(m: Mat4) -> bool {
+    m.is_finite() && (m.row(3) - glam::Vec4::W).abs().max_element() <= 1e-5
 }
 
 fn invalid<T>(message: String) -> Result<T> {
@@ -588,6 +596,14 @@ impl EngineAo {
     /// `EngineAo` has finished on the GPU.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
+        let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
+        if reprojects && !is_rigid_motion(input.previous_from_current) {
+            return invalid(
+                "FrameInput::previous_from_current is not a finite affine transform (a camera's \
+                 motion: its last row must be 0, 0, 0, 1)"
+                    .into(),
+            );
+        }
         self.chain.set_projection(mapping.orthographic)?;
         // SAFETY: per the function's contract, the previous frame has finished.
         unsafe { self.frame_finished()? };

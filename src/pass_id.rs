@@ -19,8 +19,11 @@ pub enum PassId {
     Downsample,
     /// A method's AO kernel.
     Kernel(Method),
-    /// A method's temporal accumulation.
+    /// A method's temporal accumulation, as a pass of its own.
     Temporal(Method),
+    /// A method's one-pass denoise that also accumulates (instead of the accumulation's
+    /// pass and the denoise).
+    TemporalDenoise(Method),
     /// The horizontal pass of a method's blur.
     BlurHorizontal(Method),
     /// The vertical pass of a method's blur.
@@ -48,6 +51,7 @@ impl PassId {
         match self {
             PassId::Kernel(m)
             | PassId::Temporal(m)
+            | PassId::TemporalDenoise(m)
             | PassId::BlurHorizontal(m)
             | PassId::BlurVertical(m)
             | PassId::Denoise(m)
@@ -60,18 +64,27 @@ impl PassId {
     }
 
     /// Whether this denoises AO (not bent normals): one of the blur's two passes, or the
-    /// one-pass denoise.
+    /// one-pass denoise (accumulating or not).
     pub fn is_blur(self) -> bool {
         matches!(
             self,
-            PassId::BlurHorizontal(_) | PassId::BlurVertical(_) | PassId::Denoise(_)
+            PassId::BlurHorizontal(_)
+                | PassId::BlurVertical(_)
+                | PassId::Denoise(_)
+                | PassId::TemporalDenoise(_)
         )
+    }
+
+    /// Whether this accumulates: the accumulation's pass, or the accumulating denoise.
+    pub fn accumulates(self) -> bool {
+        matches!(self, PassId::Temporal(_) | PassId::TemporalDenoise(_))
     }
 }
 
 impl fmt::Display for PassId {
     /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `downsample`,
-    /// `METHOD`, `METHOD.temporal`, `METHOD.blur_h`, `METHOD.blur_v`, `METHOD.denoise`,
+    /// `METHOD`, `METHOD.temporal`, `METHOD.temporal_denoise`, `METHOD.blur_h`,
+    /// `METHOD.blur_v`, `METHOD.denoise`,
     /// `METHOD.bent_blur_h`,
     /// `METHOD.bent_blur_v`, `METHOD.upsample`,
     /// `METHOD.controls`, `output`, `bent_normal_output`.
@@ -83,6 +96,7 @@ impl fmt::Display for PassId {
             PassId::Downsample => f.write_str("downsample"),
             PassId::Kernel(m) => f.write_str(m.name()),
             PassId::Temporal(m) => write!(f, "{}.temporal", m.name()),
+            PassId::TemporalDenoise(m) => write!(f, "{}.temporal_denoise", m.name()),
             PassId::BlurHorizontal(m) => write!(f, "{}.blur_h", m.name()),
             PassId::BlurVertical(m) => write!(f, "{}.blur_v", m.name()),
             PassId::Denoise(m) => write!(f, "{}.denoise", m.name()),
@@ -127,5 +141,10 @@ mod tests {
         assert!(!PassId::Kernel(Method::Ssao).is_blur());
         assert!(PassId::Denoise(Method::Gtao).is_blur());
         assert_eq!(PassId::Denoise(Method::Gtao).to_string(), "gtao.denoise");
+        let fused = PassId::TemporalDenoise(Method::Gtao);
+        assert_eq!(fused.to_string(), "gtao.temporal_denoise");
+        assert!(fused.is_blur() && fused.accumulates());
+        assert!(PassId::Temporal(Method::Gtao).accumulates());
+        assert!(!PassId::Denoise(Method::Gtao).accumulates());
     }
 }

@@ -162,8 +162,9 @@ pub struct AoSettings {
     /// ([`Self::blur_radius_run`]).
     pub blur_radius: u32,
     /// How the AO is denoised while the blur radius is not 0: the separable blur of that
-    /// radius, or one pass of 5 x 5 taps ([`crate::denoise`]); at half resolution and under
-    /// temporal accumulation always the separable blur ([`Self::denoise_run`]).
+    /// radius, or one pass of 5 x 5 taps ([`crate::denoise`]), which under temporal
+    /// accumulation also accumulates; at half resolution always the separable blur
+    /// ([`Self::denoise_run`]).
     pub denoise: Denoise,
     /// How the kernels read depth: shared-memory tile size, or direct fetches.
     pub tile: DepthTile,
@@ -304,16 +305,16 @@ impl AoSettings {
 
     /// The denoise that runs: none while the blur radius is 0; the separable blur at half
     /// resolution (at half its radius there: the 5 x 5 pass at half size spans 10 x 10 full
-    /// pixels and washes out contact shadows) and under temporal accumulation (at half its
-    /// radius, [`Self::blur_radius_run`]: the 5 x 5 pass on top of the accumulation smooths
-    /// twice, 0.0016 and 0.0093 worse on Wuson and the 2CylinderEngine); otherwise
-    /// [`Self::denoise`]. Both measured in BENCHMARKS.md.
+    /// pixels and washes out contact shadows, measured in BENCHMARKS.md); otherwise
+    /// [`Self::denoise`]. Under temporal accumulation the one-pass denoise is also the
+    /// accumulation's pass (with the narrower taps of `glsl/denoise.comp`), and the
+    /// separable blur runs after the accumulation's own pass at half its radius
+    /// ([`Self::blur_radius_run`]).
     pub fn denoise_run(&self) -> Option<Denoise> {
-        match (self.blur_radius, self.resolution, self.temporal_frames) {
-            (0, _, _) => None,
-            (_, Resolution::Half, _) => Some(Denoise::Separable),
-            (_, Resolution::Full, 0) => Some(self.denoise),
-            (_, Resolution::Full, _) => Some(Denoise::Separable),
+        match (self.blur_radius, self.resolution) {
+            (0, _) => None,
+            (_, Resolution::Half) => Some(Denoise::Separable),
+            (_, Resolution::Full) => Some(self.denoise),
         }
     }
 
@@ -321,6 +322,18 @@ impl AoSettings {
     /// write through the blur's temporary).
     pub fn denoises_in_one_pass(&self) -> bool {
         self.denoise_run() == Some(Denoise::Single)
+    }
+
+    /// Whether `method`'s slices are halves, each sampled on one side with the steps of both
+    /// (gtao under temporal accumulation): the frames turn the slices over a whole turn, so
+    /// their halves cover both sides, and a frame's samples lie twice as close along their
+    /// side. Averaging over frames removes noise but not what falls between a slice's steps
+    /// in every frame; against the reference this brought accumulated gtao medium within
+    /// 0.0015 of one frame of 32 x 32 on every bench scene, for the same samples a frame
+    /// (BENCHMARKS.md). A frame on its own keeps whole slices: its directions must cover
+    /// both sides at once; so do bent normals, which are not accumulated.
+    pub fn half_slices(&self, method: Method) -> bool {
+        method == Method::Gtao && self.temporal_frames > 0 && !self.bent_normals
     }
 
     /// The sampling `method` does with these settings.
@@ -361,13 +374,18 @@ impl AoSettings {
             // Unread by the kernels that sample points.
             SampleCount::Samples(_) => self.hbao,
         };
+        // A half slice takes both sides' steps on its one side.
+        let steps_run = match self.half_slices(method) {
+            true => 2 * steps.steps,
+            false => steps.steps,
+        };
         AoConstants {
             extent: [extent.width, extent.height],
             proj_scale,
             radius: self.radius as f32,
             samples: self.samples,
             directions: steps.directions,
-            steps: steps.steps,
+            steps: steps_run,
             max_radius_px: self.max_radius_px as f32,
             thickness: self.thickness.map_or(0.0, |t| (t * self.radius) as f32),
             sin_bias: self.bias_degrees.to_radians().sin() as f32,

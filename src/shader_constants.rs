@@ -41,6 +41,9 @@ pub const SPEC_ORTHOGRAPHIC: u32 = 6;
 /// Specialization constant: whether the blur's vertical pass or the upsample applies the
 /// artistic controls.
 pub const SPEC_CONTROLS: u32 = 7;
+/// Specialization constant: whether gtao's slices are halves, each sampled on one side
+/// ([`crate::settings::AoSettings::half_slices`]).
+pub const SPEC_HALF_SLICES: u32 = 8;
 /// Specialization constants of the prepass's fragment shader: the depth convention it
 /// linearises with ([`crate::scene::DepthMapping`]'s c0, c1, background and orthographic).
 pub const SPEC_PREPASS_C0: u32 = 0;
@@ -71,6 +74,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),
     ("SPEC_CONTROLS", SPEC_CONTROLS),
+    ("SPEC_HALF_SLICES", SPEC_HALF_SLICES),
     ("SPEC_PREPASS_C0", SPEC_PREPASS_C0),
     ("SPEC_PREPASS_C1", SPEC_PREPASS_C1),
     ("SPEC_PREPASS_BACKGROUND", SPEC_PREPASS_BACKGROUND),
@@ -117,10 +121,31 @@ pub const VARIANTS: &[(&str, Variants)] = &[
             ),
         ],
     ),
-    // The one-pass denoise, also weighting taps by the kernel's weights (gtao).
+    // The one-pass denoise, also weighting taps by the kernel's weights (gtao), and each
+    // also accumulating (reprojecting through the camera or the host's motion vectors).
     (
         "denoise.comp",
-        &[("", &[]), ("WEIGHTED", &[("VKAO_WEIGHTED", "1")])],
+        &[
+            ("", &[]),
+            ("WEIGHTED", &[("VKAO_WEIGHTED", "1")]),
+            ("TEMPORAL", &[("VKAO_TEMPORAL", "1")]),
+            (
+                "TEMPORAL_WEIGHTED",
+                &[("VKAO_TEMPORAL", "1"), ("VKAO_WEIGHTED", "1")],
+            ),
+            (
+                "TEMPORAL_MOTION_VECTORS",
+                &[("VKAO_TEMPORAL", "1"), ("VKAO_MOTION_VECTORS", "1")],
+            ),
+            (
+                "TEMPORAL_MOTION_VECTORS_WEIGHTED",
+                &[
+                    ("VKAO_TEMPORAL", "1"),
+                    ("VKAO_MOTION_VECTORS", "1"),
+                    ("VKAO_WEIGHTED", "1"),
+                ],
+            ),
+        ],
     ),
     ("hbao.comp", KERNEL_WITH_NORMALS),
     ("gtao.comp", KERNEL_WITH_NORMALS),

@@ -16,11 +16,18 @@ use vkao::frame::{read_halves, record_readback, AO_FORMAT};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use vkao::passes::controls::ControlValues;
 use vkao::passes::denoise::{DenoiseImages, DenoisePass};
+use vkao::passes::temporal::{
+    affine_rows, Accumulation, CameraMotion, TemporalConstants, TemporalImages, TemporalPass,
+    TemporalViews, DEPTH_TOLERANCE,
+};
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
 const WIDTH: u32 = 48;
 const HEIGHT: u32 = 20;
+
+/// The projection scales the accumulation reprojects with (any: the camera stands still).
+const PROJ_SCALE: [f32; 2] = [1.0, 1.5];
 
 fn image(
     ctx: &Arc<Context>,
@@ -44,6 +51,9 @@ enum Filter {
     Separable(u32),
     /// The one-pass denoise.
     Single,
+    /// The one-pass denoise that accumulates (a still camera): a first frame, and a second
+    /// one of other AO accumulated onto it when [`filter_variant`] is given one.
+    Accumulating,
 }
 
 /// Uploads depth and AO, blurs with `radius` pixels for an AO radius of `world_radius`,
@@ -70,7 +80,7 @@ fn filter_sized(
     filter: Filter,
     constants: (f32, f32),
 ) -> Vec<f32> {
-    filter_inputs(extent, depth, (ao, None), filter, constants)
+    filter_inputs(extent, depth, &[(ao, None)], filter, constants)
 }
 
 /// The one-pass denoise weighting each pixel's AO by `weights` (gtao's).
@@ -83,23 +93,35 @@ fn denoise_weighted(
     filter_inputs(
         extent,
         depth,
-        (ao, Some(weights)),
+        &[(ao, Some(weights))],
         Filter::Single,
         constants,
     )
 }
 
-/// Both variants of `filter` (with `weights`, a weighted one-pass denoise), which must
-/// agree bit for bit.
+/// The accumulating one-pass denoise of the frames' AO (each with its weights for a
+/// weighted pass, gtao's), one frame after the other on a still camera: the last frame's
+/// result.
+fn accumulating_denoise(
+    extent: vk::Extent2D,
+    depth: &[f32],
+    frames: &[(&[f32], Option<&[f32]>)],
+) -> Vec<f32> {
+    filter_inputs(extent, depth, frames, Filter::Accumulating, (1.0, 1.0))
+}
+
+/// Both variants of `filter` of each frame's AO (with weights, a weighted one-pass denoise;
+/// every filter but the accumulating one takes the first frame alone), which must agree bit
+/// for bit.
 fn filter_inputs(
     extent: vk::Extent2D,
     depth: &[f32],
-    ao: (&[f32], Option<&[f32]>),
+    frames: &[(&[f32], Option<&[f32]>)],
     filter: Filter,
     constants: (f32, f32),
 ) -> Vec<f32> {
-    let shared = filter_variant(extent, depth, ao, filter, constants, true);
-    let direct = filter_variant(extent, depth, ao, filter, constants, false);
+    let shared = filter_variant(extent, depth, frames, filter, constants, true);
+    let direct = filter_variant(extent, depth, frames, filter, constants, false);
     assert!(
         shared
             .iter()
@@ -113,11 +135,12 @@ fn filter_inputs(
 fn filter_variant(
     extent: vk::Extent2D,
     depth: &[f32],
-    (ao, weights): (&[f32], Option<&[f32]>),
+    frames: &[(&[f32], Option<&[f32]>)],
     filter: Filter,
     constants: (f32, f32),
     shared_span: bool,
 ) -> Vec<f32> {
+    let weights = frames[0].1;
     let ctx = context();
     let upload = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST;
     let depth_image = image(&ctx, ("depth", vk::Format::R32_SFLOAT), extent, upload);
@@ -149,16 +172,22 @@ fn filter_variant(
         let usage = vk::BufferUsageFlags::TRANSFER_SRC;
         Buffer::with_data(&ctx, name, &halves(values), usage).unwrap()
     };
-    let staging_ao = staging("ao upload", ao);
-    let staging_weights = weights.map(|w| {
-        let texels: Vec<u32> = halves(ao)
-            .iter()
-            .zip(halves(w))
-            .map(|(&k, w)| u32::from(k) | (u32::from(w) << 16))
-            .collect();
-        let usage = vk::BufferUsageFlags::TRANSFER_SRC;
-        Buffer::with_data(&ctx, "weighted upload", &texels, usage).unwrap()
-    });
+    // Each frame's AO, and its k_A with weights for a weighted pass.
+    let frame_staging: Vec<(Buffer, Option<Buffer>)> = frames
+        .iter()
+        .map(|&(ao, weights)| {
+            let weighted = weights.map(|w| {
+                let texels: Vec<u32> = halves(ao)
+                    .iter()
+                    .zip(halves(w))
+                    .map(|(&k, w)| u32::from(k) | (u32::from(w) << 16))
+                    .collect();
+                let usage = vk::BufferUsageFlags::TRANSFER_SRC;
+                Buffer::with_data(&ctx, "weighted upload", &texels, usage).unwrap()
+            });
+            (staging("ao upload", ao), weighted)
+        })
+        .collect();
     let readback = Buffer::new(
         &ctx,
         "readback",
@@ -179,6 +208,18 @@ fn filter_variant(
     let views = [depth_image.view, input.view, output.view];
     let weight_view = weights.map(|_| weighted.view);
     let denoise = DenoisePass::new(&ctx, (shared_span, false), views, weight_view).unwrap();
+    let temporal_views = TemporalViews {
+        linear_depth: depth_image.view,
+        ao: input.view,
+        weight: weight_view,
+        motion_vectors: None,
+    };
+    let in_denoise = Accumulation::InDenoise {
+        output: output.view,
+        shared_tile: shared_span,
+        controls: false,
+    };
+    let accumulating = TemporalPass::new(&ctx, extent, temporal_views, false, in_denoise).unwrap();
     let extent = depth_image.desc.extent;
     let mut tracker = BarrierTracker::new();
     let ids = BlurResources {
@@ -195,29 +236,31 @@ fn filter_variant(
         .run(|cmd| {
             // SAFETY: every handle is alive until run() has waited for the GPU.
             unsafe {
-                let mut uploads = vec![
-                    (ids.linear_depth, &depth_image, &staging_depth),
-                    (ids.input, &input, &staging_ao),
-                ];
-                uploads.extend(
-                    staging_weights
-                        .as_ref()
-                        .map(|s| (weighted_id, &weighted, s)),
-                );
-                for &(id, _, _) in &uploads {
-                    tracker.discard(id, Access::TransferWrite);
-                }
-                tracker.record(&device, cmd);
-                for (id, image, staging) in uploads {
-                    tracker.use_as(id, Access::TransferWrite)?;
-                    device.cmd_copy_buffer_to_image(
-                        cmd,
-                        staging.raw,
-                        image.raw,
-                        Access::TransferWrite.info().layout,
-                        &[image.copy_region(image.rect())],
-                    );
-                }
+                // Uploads depth (first) and a frame's AO and weights.
+                let upload = |tracker: &mut BarrierTracker, frame: usize| -> vkao::Result<()> {
+                    let (ao, weights) = &frame_staging[frame];
+                    let mut uploads = vec![(ids.input, &input, ao)];
+                    if frame == 0 {
+                        uploads.push((ids.linear_depth, &depth_image, &staging_depth));
+                    }
+                    uploads.extend(weights.as_ref().map(|s| (weighted_id, &weighted, s)));
+                    for &(id, _, _) in &uploads {
+                        tracker.discard(id, Access::TransferWrite);
+                    }
+                    tracker.record(&device, cmd);
+                    for (id, image, staging) in uploads {
+                        tracker.use_as(id, Access::TransferWrite)?;
+                        device.cmd_copy_buffer_to_image(
+                            cmd,
+                            staging.raw,
+                            image.raw,
+                            Access::TransferWrite.info().layout,
+                            &[image.copy_region(image.rect())],
+                        );
+                    }
+                    Ok(())
+                };
+                upload(&mut tracker, 0)?;
                 let params = |radius| BlurParams {
                     radius,
                     world_radius: constants.0,
@@ -244,6 +287,52 @@ fn filter_variant(
                         tracker.record(&device, cmd);
                         denoise.record(cmd, &mut tracker, &images, extent, &params(0))?;
                     }
+                    Filter::Accumulating => {
+                        // The two history buffers, tracked once: each frame reads the one
+                        // the frame before wrote.
+                        let history = accumulating.track(&mut tracker, 0);
+                        for frame in 0..frames.len() {
+                            if frame > 0 {
+                                upload(&mut tracker, frame)?;
+                            }
+                            let parity = frame % 2;
+                            let (history_in, history_out) = match parity {
+                                0 => history,
+                                _ => (history.1, history.0),
+                            };
+                            let images = TemporalImages {
+                                linear_depth: ids.linear_depth,
+                                ao: ids.input,
+                                denoised: Some(ids.output),
+                                history_in,
+                                history_out,
+                                motion_vectors: None,
+                                weight: weights.map(|_| weighted_id),
+                            };
+                            let params = params(0);
+                            let still = CameraMotion {
+                                previous_from_current: glam::Mat4::IDENTITY,
+                                previous_proj_scale: PROJ_SCALE,
+                                motion_scale: [0.0; 2],
+                            };
+                            let constants = TemporalConstants {
+                                previous_from_current: affine_rows(still.previous_from_current),
+                                extent: [extent.width, extent.height],
+                                proj_scale: PROJ_SCALE,
+                                previous_proj_scale: still.previous_proj_scale,
+                                motion_scale: still.motion_scale,
+                                max_frames: 16.0,
+                                history_valid: u32::from(frame > 0),
+                                depth_tolerance: DEPTH_TOLERANCE,
+                                world_radius: params.world_radius,
+                                sharpness: params.sharpness,
+                                controls: params.controls,
+                            };
+                            declare(&mut tracker, &TemporalPass::uses(&images));
+                            tracker.record(&device, cmd);
+                            accumulating.record(cmd, &mut tracker, &images, parity, &constants)?;
+                        }
+                    }
                 }
                 record_readback(
                     &device,
@@ -258,7 +347,7 @@ fn filter_variant(
         })
         .unwrap();
     let values = read_halves(&readback).unwrap();
-    drop((blur, denoise));
+    drop((blur, denoise, accumulating));
     assert_no_validation_messages(&ctx);
     values
 }
@@ -349,14 +438,30 @@ fn an_open_plane_stays_exactly_one_under_both_filters() {
     }
 }
 
-/// The one-pass denoise of `glsl/denoise.comp`, in f64: the 5 x 5 mean under the tent
-/// (1/2, 1, 1, 1, 1/2) in each axis times the depth term against the centre's plane.
-fn denoise_formula(
+/// The tent (1/2, 1, 1, 1, 1/2): the one-pass denoise's taps along an axis.
+fn tent(o: i64) -> f64 {
+    if o.abs() == 2 {
+        0.5
+    } else {
+        1.0
+    }
+}
+
+/// The Gaussian of sigma 1: the accumulating one-pass denoise's taps along an axis.
+fn gaussian(o: i64) -> f64 {
+    (-0.5 * (o * o) as f64).exp()
+}
+
+/// The one-pass denoise of `glsl/denoise.comp`, in f64: each pixel's 5 x 5 mean under
+/// `taps` along each axis ([`tent`], or accumulating [`gaussian`]) times the depth term
+/// against the centre's plane (and the pixels' weights, if given), and the mean of those
+/// weights under the taps alone (1 without; 0 for background, whose value is 1).
+fn denoise_terms(
     depth: &[f64],
     (ao, pixel_weights): (&[f64], Option<&[f64]>),
     (width, height): (i64, i64),
-    world_radius: f64,
-) -> Vec<f64> {
+    (world_radius, taps): (f64, fn(i64) -> f64),
+) -> Vec<(f64, f64)> {
     let at = |v: &[f64], x: i64, y: i64| {
         if (0..width).contains(&x) && (0..height).contains(&y) {
             v[(y * width + x) as usize]
@@ -382,35 +487,35 @@ fn denoise_formula(
             _ => db,
         }
     };
-    let tent = |o: i64| if o.abs() == 2 { 0.5 } else { 1.0 };
     let mut out = Vec::new();
     for y in 0..height {
         for x in 0..width {
             let c = at(depth, x, y);
             if c <= 0.0 {
-                out.push(1.0);
+                out.push((1.0, 0.0));
                 continue;
             }
             let sx = slope(c, at(depth, x + 1, y), at(depth, x - 1, y));
             let sy = slope(c, at(depth, x, y + 1), at(depth, x, y - 1));
             let tolerance = (0.02 * c).min(0.1 * world_radius);
-            let (mut sum, mut weights) = (0.0, 0.0);
+            let (mut sum, mut weights, mut spatial) = (0.0, 0.0, 0.0);
             for dy in -2..=2 {
                 for dx in -2..=2 {
                     let d = at(depth, x + dx, y + dy);
                     let plane = c + sx * dx as f64 + sy * dy as f64;
                     let w = if d > 0.0 {
-                        tent(dx) * tent(dy) * (1.0 - (d - plane).abs() / tolerance).max(0.0)
+                        taps(dx) * taps(dy) * (1.0 - (d - plane).abs() / tolerance).max(0.0)
                     } else {
                         0.0
                     };
+                    spatial += w;
                     // A weighted denoise also weighs each pixel's weight.
                     let w = w * pixel_weights.map_or(1.0, |v| at(v, x + dx, y + dy));
                     sum += w * at(ao, x + dx, y + dy);
                     weights += w;
                 }
             }
-            out.push((sum / weights).clamp(0.0, 1.0));
+            out.push(((sum / weights).clamp(0.0, 1.0), weights / spatial));
         }
     }
     out
@@ -463,6 +568,12 @@ impl FormulaScene {
     /// The formula of the denoise of `ao`, with `weights` if given, from what the GPU saw:
     /// depth as f32, AO and weights as half floats.
     fn formula(&self, ao: &[f32], weights: Option<&[f32]>) -> Vec<f64> {
+        let terms = self.terms(ao, weights, tent);
+        terms.into_iter().map(|(k, _)| k).collect()
+    }
+
+    /// [`denoise_terms`] of `ao` under `taps`, from what the GPU saw.
+    fn terms(&self, ao: &[f32], weights: Option<&[f32]>, taps: fn(i64) -> f64) -> Vec<(f64, f64)> {
         let halves = |v: &[f32]| -> Vec<f64> {
             v.iter()
                 .map(|&k| f64::from(half::f16::from_f32(k)))
@@ -471,7 +582,7 @@ impl FormulaScene {
         let depth: Vec<f64> = self.depth.iter().map(|&d| f64::from(d)).collect();
         let weights = weights.map(halves);
         let size = (i64::from(self.extent.width), i64::from(self.extent.height));
-        denoise_formula(&depth, (&halves(ao), weights.as_deref()), size, 1.0)
+        denoise_terms(&depth, (&halves(ao), weights.as_deref()), size, (1.0, taps))
     }
 
     /// Every pixel of `got` is `want` to a half float's precision (2^-11 relative), and
@@ -532,6 +643,46 @@ fn the_weighted_denoise_is_its_formula_and_keeps_an_open_plane_exactly_one() {
     let open = vec![1.0; scene.ao.len()];
     let inputs = (open.as_slice(), scene.weights.as_slice());
     let got = denoise_weighted(scene.extent, &scene.depth, inputs, (1.0, 1.0));
+    assert!(got.iter().all(|&k| k == 1.0), "{got:?}");
+}
+
+#[test]
+fn the_accumulating_denoise_is_its_formula_and_averages_a_still_cameras_frames() {
+    let scene = FormulaScene::new();
+    // A second frame of other AO and weights.
+    let later: Vec<f32> = scene.ao.iter().map(|k| (k * 7.3 + 0.2).fract()).collect();
+    let later_weights: Vec<f32> = scene.weights.iter().map(|w| 2.05 - w).collect();
+    for weighted in [false, true] {
+        let pick = |w: &[f32]| weighted.then_some(w.to_vec());
+        let (w_first, w_later) = (pick(&scene.weights), pick(&later_weights));
+        let frames = [
+            (scene.ao.as_slice(), w_first.as_deref()),
+            (later.as_slice(), w_later.as_deref()),
+        ];
+        // A first frame is its own 5 x 5 mean under the Gaussian taps of sigma 1.
+        let first = scene.terms(&scene.ao, w_first.as_deref(), gaussian);
+        let got = accumulating_denoise(scene.extent, &scene.depth, &frames[..1]);
+        let values: Vec<f64> = first.iter().map(|&(k, _)| k).collect();
+        scene.assert_matches(&got, &values);
+        // The second, of a pixel seen twice, is the two frames' mean; with weights the mean
+        // of their numerators (k_A times the mean weight) over that of their weights.
+        let second = scene.terms(&later, w_later.as_deref(), gaussian);
+        let both: Vec<f64> = first
+            .iter()
+            .zip(&second)
+            .map(|(&(a, wa), &(b, wb))| match weighted {
+                false => (a + b) / 2.0,
+                true if wa + wb > 0.0 => (a * wa + b * wb) / (wa + wb),
+                true => 1.0,
+            })
+            .collect();
+        let got = accumulating_denoise(scene.extent, &scene.depth, &frames);
+        scene.assert_matches(&got, &both);
+    }
+    // Frames of AO 1 stay exactly 1.
+    let open = vec![1.0; scene.ao.len()];
+    let frames = [(open.as_slice(), Some(scene.weights.as_slice())); 3];
+    let got = accumulating_denoise(scene.extent, &scene.depth, &frames);
     assert!(got.iter().all(|&k| k == 1.0), "{got:?}");
 }
 

@@ -2035,7 +2035,9 @@ fn a_camera_path_renders_every_frame_with_its_own_reference_and_accumulation() {
         .iter()
         .map(|p| p["name"].as_str().unwrap())
         .collect();
-    assert!(passes.contains(&"gtao.temporal"), "{passes:?}");
+    // The default one-pass denoise accumulates in the same dispatch.
+    assert!(passes.contains(&"gtao.temporal_denoise"), "{passes:?}");
+    assert!(!passes.contains(&"gtao.denoise"), "{passes:?}");
     for (args, expected) in [
         (&["--path", "spin:3"][..], "--path must be orbit:DEGREES"),
         (
@@ -2120,11 +2122,19 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
             .iter()
             .map(|p| p["name"].as_str().unwrap())
             .collect();
-        let temporal = format!("{}.temporal", row["method"].as_str().unwrap());
+        let method = row["method"].as_str().unwrap();
         let accumulates = row["temporal_frames"] != 0;
+        // The bench's rows denoise in one pass, which accumulates where the row does.
+        let (denoise, accumulating) = (
+            format!("{method}.denoise"),
+            format!("{method}.temporal_denoise"),
+        );
         assert_eq!(
-            passes.contains(&temporal.as_str()),
-            accumulates,
+            (
+                passes.contains(&denoise.as_str()),
+                passes.contains(&accumulating.as_str())
+            ),
+            (!accumulates, accumulates),
             "{passes:?}"
         );
     }
@@ -2142,13 +2152,21 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
         let first = |row: &serde_json::Value| row["frames"][0]["rmse"].as_f64().unwrap();
         assert!((first(&pair[0]) - first(&pair[1])).abs() < 0.01, "{pair:?}");
     }
-    // The side-by-side cost: every method's kernel, accumulation and both blurs were timed.
+    // The side-by-side cost: every method's kernel both ways, the accumulating denoise and
+    // the denoise without accumulation were timed; with the one-pass denoise no other pass
+    // denoises under accumulation.
     let costs = report["accumulation_cost"].as_array().unwrap();
     assert_eq!(costs.len(), 4);
     for cost in costs {
-        for key in ["kernel_ms", "temporal_ms", "blur_ms", "blur_alone_ms"] {
+        for key in [
+            "kernel_ms",
+            "kernel_alone_ms",
+            "temporal_ms",
+            "blur_alone_ms",
+        ] {
             assert!(cost[key].as_f64().unwrap() > 0.0, "{key}: {cost}");
         }
+        assert_eq!(cost["blur_ms"].as_f64(), Some(0.0), "{cost}");
     }
     let csv = std::fs::read_to_string(out.join("path.csv")).unwrap();
     assert_eq!(csv.lines().count(), rows.len() * 4 + 1);

@@ -2251,6 +2251,21 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
                 }),
                 ..frame_input(m, frame)
             };
+            if !with_vectors {
+                // A projective "motion" is refused before anything is recorded.
+                let projective = FrameInput {
+                    previous_from_current: m,
+                    ..input
+                };
+                // SAFETY: `cmd` is recording; nothing is recorded for a refused frame.
+                let refused = unsafe { ao.record(cmd, &projective) }.unwrap_err();
+                assert!(
+                    refused
+                        .to_string()
+                        .contains("not a finite affine transform"),
+                    "{refused}"
+                );
+            }
             // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
             unsafe {
                 ao.record(cmd, &input).unwrap();

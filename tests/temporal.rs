@@ -73,8 +73,9 @@ fn an_open_plane_stays_exactly_one_under_accumulation() {
                 .iter()
                 .map(|p| p.pass.to_string())
                 .collect();
+            // The default one-pass denoise accumulates in the same dispatch.
             assert!(
-                passes.contains(&format!("{}.temporal", method.name())),
+                passes.contains(&format!("{}.temporal_denoise", method.name())),
                 "{passes:?}"
             );
         }
@@ -85,14 +86,15 @@ fn an_open_plane_stays_exactly_one_under_accumulation() {
 #[test]
 fn under_accumulation_the_blur_runs_at_half_its_radius() {
     // A first frame accumulates nothing (its history is empty): it is the frame alone, blurred
-    // at half the radius, bit for bit.
+    // at half the radius, bit for bit (hbao: gtao's kernel samples half slices under
+    // accumulation).
     let ctx = context();
     let scene = Scene::load("builtin:boxes").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
     let render = |blur_radius, temporal_frames| {
         let ao = AoSettings {
-            methods: vec![Method::Gtao, Method::Hbao],
+            methods: vec![Method::Hbao, Method::Ssao],
             radius: view.radius,
             blur_radius,
             // The one-pass denoise keeps its footprint whatever the radius.
@@ -204,8 +206,9 @@ fn a_camera_that_moved_then_held_still_settles_to_the_still_cameras_result() {
     assert_silent(&ctx);
 }
 
-#[test]
-fn sixteen_accumulated_frames_of_gtao_medium_approach_gtao_at_32_by_32() {
+/// gtao at 32 x 32 in one frame, and the mean absolute difference from it of one frame of
+/// `medium` and of `frames` frames accumulated under it.
+fn against_gtao_32_by_32(medium: &AoSettings, frames: u32) -> (f64, f64) {
     let ctx = context();
     let scene = Scene::load("builtin:boxes").unwrap();
     let view = scene.default_view;
@@ -213,50 +216,51 @@ fn sixteen_accumulated_frames_of_gtao_medium_approach_gtao_at_32_by_32() {
     let medium = AoSettings {
         methods: vec![Method::Gtao],
         radius: view.radius,
-        // Without the blur, which hides the per-frame noise accumulation averages.
+        ..medium.clone()
+    };
+    let one = |ao: AoSettings| {
+        Frame::new(&ctx, &scene.mesh, settings, ao)
+            .unwrap()
+            .render()
+            .unwrap()
+            .ao
+            .remove(0)
+            .1
+    };
+    let converged = one(AoSettings {
+        gtao: HorizonSteps::new(32, 32),
+        ..medium.clone()
+    });
+    let one_frame = one(medium.clone());
+    let accumulated = AoSettings {
+        temporal_frames: frames,
+        ..medium
+    };
+    let mut temporal = Frame::new(&ctx, &scene.mesh, settings, accumulated).unwrap();
+    let accumulated = accumulate(&mut temporal, 0, frames);
+    assert_silent(&ctx);
+    (
+        mean_abs_difference(&one_frame, &converged),
+        mean_abs_difference(&accumulated, &converged),
+    )
+}
+
+#[test]
+fn accumulated_gtao_medium_converges_to_gtao_at_32_by_32() {
+    // Without the blur, which hides the noise accumulation averages: after 64 frames of half
+    // slices of 16 steps what is left is mostly the bias of their steps. Measured: 0.0386
+    // for one frame, 0.0029 for 64 accumulated (0.0124 after 16, 0.0071 after 32; whole
+    // slices of 8 steps a side settled at 0.0070, the bias of their steps).
+    let no_blur = AoSettings {
         blur_radius: 0,
         ..AoSettings::default()
     };
-    let converged = Frame::new(
-        &ctx,
-        &scene.mesh,
-        settings,
-        AoSettings {
-            gtao: HorizonSteps::new(32, 32),
-            ..medium.clone()
-        },
-    )
-    .unwrap()
-    .render()
-    .unwrap()
-    .ao[0]
-        .1
-        .clone();
-    let one_frame = Frame::new(&ctx, &scene.mesh, settings, medium.clone())
-        .unwrap()
-        .render()
-        .unwrap()
-        .ao[0]
-        .1
-        .clone();
-    let mut temporal = Frame::new(
-        &ctx,
-        &scene.mesh,
-        settings,
-        AoSettings {
-            temporal_frames: 16,
-            ..medium
-        },
-    )
-    .unwrap();
-    let accumulated = accumulate(&mut temporal, 0, 16);
-    let (single, sixteen) = (
-        mean_abs_difference(&one_frame, &converged),
-        mean_abs_difference(&accumulated, &converged),
+    let (single, settled) = against_gtao_32_by_32(&no_blur, 64);
+    println!(
+        "mean |gtao - gtao 32x32|, no blur: one frame {single:.5}, 64 accumulated {settled:.5}"
     );
-    println!("mean |gtao - gtao 32x32|: one frame {single:.5}, sixteen accumulated {sixteen:.5}");
-    // Measured: 0.0386 for one frame, 0.0070 for sixteen (the rest is the difference between
-    // one slice of 8 steps a frame and 32 x 32, not noise).
-    assert!(sixteen < single * 0.25, "{sixteen} against {single}");
-    assert_silent(&ctx);
+    assert!(
+        single > 0.03 && settled < 0.004,
+        "{settled} against {single}"
+    );
 }

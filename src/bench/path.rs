@@ -243,13 +243,17 @@ pub fn run_path_bench(
 pub struct AccumulationCost {
     /// The method measured.
     pub method: Method,
-    /// Its kernel, with accumulation (the same kernel runs without).
+    /// Its kernel, with accumulation (gtao's then samples half slices).
     pub kernel_ms: f64,
-    /// The accumulation pass.
+    /// Its kernel without accumulation.
+    pub kernel_alone_ms: f64,
+    /// The pass that accumulates: the accumulation's own, or the accumulating one-pass
+    /// denoise (which also denoises).
     pub temporal_ms: f64,
-    /// Both blur passes with accumulation (at half the radius).
+    /// The denoise passes with accumulation that do not accumulate (the separable blur at
+    /// half its radius; none with the one-pass denoise).
     pub blur_ms: f64,
-    /// Both blur passes without accumulation (at the full radius).
+    /// The denoise passes without accumulation.
     pub blur_alone_ms: f64,
     /// The method's passes with accumulation.
     pub ao_ms: f64,
@@ -304,8 +308,9 @@ pub fn measure_accumulation_cost(
         costs.push(AccumulationCost {
             method,
             kernel_ms: median(&times[0], &|p| p == PassId::Kernel(method)),
-            temporal_ms: median(&times[0], &|p| p == PassId::Temporal(method)),
-            blur_ms: median(&times[0], &|p| own(p) && p.is_blur()),
+            kernel_alone_ms: median(&times[1], &|p| p == PassId::Kernel(method)),
+            temporal_ms: median(&times[0], &|p| own(p) && p.accumulates()),
+            blur_ms: median(&times[0], &|p| own(p) && p.is_blur() && !p.accumulates()),
             blur_alone_ms: median(&times[1], &|p| own(p) && p.is_blur()),
             ao_ms: median(&times[0], &own),
             ao_alone_ms: median(&times[1], &own),

@@ -241,26 +241,27 @@ pub fn path_csv(rows: &[PathRow]) -> String {
 
 /// The side-by-side cost of accumulation as a Markdown section.
 pub fn accumulation_cost_markdown(costs: &[AccumulationCost]) -> String {
-    let mut out = String::from("\n## What accumulation costs\n\nEach method at the medium preset with and without accumulation, rendered in alternating frames of one run along the path; GPU medians, ms. The pass is the accumulation alone; the net is what turning accumulation on adds to the method's passes (its blur then runs at half the radius).\n\n| method | kernel | accumulation | blur with | blur without | AO with | AO without | pass / kernel | net / kernel |\n|---|---|---|---|---|---|---|---|---|\n");
+    let mut out = String::from("\n## What accumulation costs\n\nEach method at the medium preset with and without accumulation, rendered in alternating frames of one run along the path; GPU medians, ms. The accumulating pass is the accumulation's own, or with the one-pass denoise the denoise that also accumulates; the denoise columns are the passes that denoise without accumulating. What accumulation adds to the denoise is the accumulating pass and the denoise with it less the denoise without; the net is what turning accumulation on adds to the method's passes (gtao's kernel then samples half slices). Both as shares of the kernel without accumulation.\n\n| method | kernel with / without | accumulating pass | denoise with | denoise without | AO with | AO without | added to the denoise / kernel | net / kernel |\n|---|---|---|---|---|---|---|---|---|\n");
     for c in costs {
         let share = |ms: f64| {
-            if c.kernel_ms > 0.0 {
-                format!("{:+.0}%", 100.0 * ms / c.kernel_ms)
+            if c.kernel_alone_ms > 0.0 {
+                format!("{:+.0}%", 100.0 * ms / c.kernel_alone_ms)
             } else {
                 "-".to_string()
             }
         };
         let _ = writeln!(
             out,
-            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+            "| {} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
             c.method.name(),
             c.kernel_ms,
+            c.kernel_alone_ms,
             c.temporal_ms,
             c.blur_ms,
             c.blur_alone_ms,
             c.ao_ms,
             c.ao_alone_ms,
-            share(c.temporal_ms),
+            share(c.temporal_ms + c.blur_ms - c.blur_alone_ms),
             share(c.ao_ms - c.ao_alone_ms)
         );
     }

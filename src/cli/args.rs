@@ -323,8 +323,8 @@ pub struct KernelArgs {
     /// How the AO is denoised (while --blur-radius is not 0): `separable`, the blur of that
     /// radius in a horizontal and a vertical pass, or `single`, one pass of 5 x 5 taps whose
     /// weights cancel the kernels' 4 x 4 noise pattern (same depth weights; its footprint
-    /// does not follow the radius). Bent normals, --resolution half and --temporal keep the
-    /// separable blur.
+    /// does not follow the radius; with --temporal it also accumulates, in the same pass).
+    /// Bent normals and --resolution half keep the separable blur.
     #[arg(long, value_name = "separable|single", default_value = "single", value_parser = parse_denoise)]
     pub denoise: Denoise,
 

@@ -25,8 +25,8 @@ use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::normals::NormalEncoding;
 use crate::shader_constants::{
-    SPEC_NORMAL_ENCODING, SPEC_ORTHOGRAPHIC, SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY, SPEC_TILE_APRON,
-    SPEC_TILE_GROUP, SPEC_USE_TILE,
+    SPEC_HALF_SLICES, SPEC_NORMAL_ENCODING, SPEC_ORTHOGRAPHIC, SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY,
+    SPEC_TILE_APRON, SPEC_TILE_GROUP, SPEC_USE_TILE,
 };
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
@@ -192,18 +192,20 @@ impl AoKernel {
             bent_normals: None,
             weight,
         };
-        Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views, false)
+        let shape = (false, false);
+        Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views, shape)
     }
 
     /// As [`Self::new`], running `code` in the method's slot, for an orthographic
-    /// projection if `orthographic`.
+    /// projection if `orthographic`, and for gtao with half slices if `half_slices`
+    /// ([`crate::settings::AoSettings::half_slices`]).
     pub(crate) fn with_code(
         ctx: &Arc<Context>,
         method: Method,
         code: &KernelCode,
         tile: DepthTile,
         views: KernelViews,
-        orthographic: bool,
+        (orthographic, half_slices): (bool, bool),
     ) -> Result<AoKernel> {
         let [group, apron, use_tile] = tile.specialization();
         let mut bindings = vec![Binding::StorageImage, Binding::StorageImage];
@@ -216,6 +218,7 @@ impl AoKernel {
             (SPEC_SKIP_EMPTY, u32::from(code.skip_empty)),
             (SPEC_PROBE_CLASS, code.probe_class),
             (SPEC_ORTHOGRAPHIC, u32::from(orthographic)),
+            (SPEC_HALF_SLICES, u32::from(half_slices)),
         ];
         if let Some(encoding) = code.normals {
             let view = views.normals.ok_or_else(|| {

@@ -1,14 +1,19 @@
-//! Temporal accumulation (`glsl/temporal.comp`): each frame's AO averaged with the
-//! reprojected history of earlier frames, up to a number of frames per pixel, with a
-//! disocclusion test on depth; see the shader for the rules.
+//! Temporal accumulation: each frame's AO averaged with the reprojected history of earlier
+//! frames, up to a number of frames per pixel, with a disocclusion test on depth
+//! (`glsl/accumulate.glsl` has the rules). It runs as a pass of its own
+//! (`glsl/temporal.comp`, in place on the kernel's AO: before the separable blur, at half
+//! resolution, or without a blur) or inside the one-pass denoise (`glsl/denoise.comp` built
+//! with `VKAO_TEMPORAL`, from the kernel's noisy AO into the AO image), where it costs no
+//! dispatch of its own.
 //!
 //! One history per method: two storage buffers of a vec4 a pixel (accumulated k_A, its
-//! count, the pixel's linear depth) that the frames use in turn, one read and the other
-//! written, with a kernel bound each way. Its uses ([`TemporalPass::uses`]): linear depth read as
-//! [`Access::ComputeStorageRead`], the AO image read and written as
-//! [`Access::ComputeStorageReadWrite`], the previous history read and the next overwritten
-//! (buffers: the layout is no matter); for a weighted pass (gtao's), the weight image read
-//! as [`Access::ComputeStorageRead`] too.
+//! count, the pixel's linear depth, and for gtao the mean weight) that the frames use in
+//! turn, one read and the other written, with a kernel bound each way. Its uses
+//! ([`TemporalPass::uses`]): linear depth read as [`Access::ComputeStorageRead`]; in place,
+//! the AO image read and written as [`Access::ComputeStorageReadWrite`]; in the denoise, the
+//! noisy AO (for gtao the weight image instead) read and the AO image overwritten as
+//! [`Access::ComputeStorageWrite`]; the previous history read and the next overwritten
+//! (buffers: the layout is no matter); in place for gtao, the weight image read too.
 
 use std::sync::Arc;
 
@@ -16,35 +21,36 @@ use ash::vk;
 use glam::Mat4;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::Result;
-use crate::shader_constants::TEMPORAL_GROUP;
-use crate::vk::pipeline::Bound;
-use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::error::{Error, Result};
+use crate::passes::controls::ControlValues;
+use crate::shader_constants::{
+    DENOISE_GROUP, SPEC_CONTROLS, SPEC_ORTHOGRAPHIC, SPEC_SHARED_SPAN, TEMPORAL_GROUP,
+};
+use crate::vk::pipeline::{group_count, Binding, Bound, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, ResourceId};
-
-/// The bindings every pass has; the weight image and the motion vectors follow, each only
-/// where the pass has them.
-const BINDINGS: [Binding; 4] = [
-    Binding::StorageImage,
-    Binding::StorageImage,
-    Binding::StorageBuffer,
-    Binding::StorageBuffer,
-];
+use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, ResourceId, TexelView};
 
 /// Bytes of history a pixel: a vec4.
 const HISTORY_TEXEL_BYTES: u64 = 16;
+
+/// The history's texels as the kernels read them: read through a uniform texel buffer
+/// (`texelFetch`, which CPU devices gather a vector of lanes at a time; a storage buffer's
+/// reads at per-lane addresses cost lavapipe a loop over the lanes, three quarters of the
+/// pass), written as a storage buffer (one store a pixel).
+const HISTORY_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
 /// The default relative depth tolerance of the disocclusion test: a reprojected point within
 /// 2% of the depth the history holds is the same surface.
 pub const DEPTH_TOLERANCE: f32 = 0.02;
 
-/// Push constants of `glsl/temporal.comp` (std430 push block).
+/// Push constants of both kernels (`glsl/accumulate.glsl`'s std430 push block; the pass in
+/// place reads the accumulation's part only).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct TemporalConstants {
-    /// From this frame's view space to the previous frame's, column-major.
-    pub previous_from_current: [[f32; 4]; 4],
+    /// From this frame's view space to the previous frame's: the three rows of its affine
+    /// part ([`affine_rows`]).
+    pub previous_from_current: [[f32; 4]; 3],
     /// Image size.
     pub extent: [u32; 2],
     /// This frame's projection scales.
@@ -59,6 +65,18 @@ pub struct TemporalConstants {
     pub history_valid: u32,
     /// Relative depth tolerance of the disocclusion test.
     pub depth_tolerance: f32,
+    /// The denoise's: the AO radius (world units).
+    pub world_radius: f32,
+    /// The denoise's: the depth term's sharpness.
+    pub sharpness: f32,
+    /// The artistic controls, applied by the denoise built with them.
+    pub controls: ControlValues,
+}
+
+/// The rows of the affine part of `m`, a camera motion (rigid: its last row is 0, 0, 0, 1,
+/// which the engine checks of a host's transform).
+pub fn affine_rows(m: Mat4) -> [[f32; 4]; 3] {
+    [m.row(0).into(), m.row(1).into(), m.row(2).into()]
 }
 
 /// What one frame's accumulation needs to know about the camera.
@@ -73,6 +91,37 @@ pub struct CameraMotion {
     pub motion_scale: [f32; 2],
 }
 
+/// Where the accumulation runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Accumulation {
+    /// A pass of its own, in place on the kernel's AO.
+    InPlace,
+    /// Inside the one-pass denoise, from the kernel's noisy AO into `output`;
+    /// `shared_tile` and `controls` as for [`crate::passes::denoise::DenoisePass::new`].
+    InDenoise {
+        /// The AO image the denoise writes.
+        output: vk::ImageView,
+        /// Whether each workgroup loads its pixels and their reach into shared memory.
+        shared_tile: bool,
+        /// Whether it applies the artistic controls to its result.
+        controls: bool,
+    },
+}
+
+/// The views an accumulation is bound to.
+#[derive(Debug, Clone, Copy)]
+pub struct TemporalViews {
+    /// Linear depth (R32F).
+    pub linear_depth: vk::ImageView,
+    /// The kernel's AO: accumulated in place, or the denoise's input.
+    pub ao: vk::ImageView,
+    /// gtao's k_A with its weight, to weight frames by (and, in the denoise, taps).
+    pub weight: Option<vk::ImageView>,
+    /// The host's motion vectors (a sampled view), to reproject through instead of the
+    /// camera's motion.
+    pub motion_vectors: Option<vk::ImageView>,
+}
+
 /// One method's history and the accumulation kernels bound to it.
 pub struct TemporalPass {
     // The kernels hold descriptors of the images: declared first, dropped first.
@@ -82,6 +131,11 @@ pub struct TemporalPass {
     motion_vectors: bool,
     /// Whether it weights frames by the weight image (gtao's).
     weighted: bool,
+    /// Whether it runs inside the denoise, and if so with which options.
+    in_denoise: Option<(bool, bool)>,
+    /// The history buffers' texel views, through which the kernels read them (declared
+    /// before the buffers: dropped first).
+    _history_views: [TexelView; 2],
     history: [Buffer; 2],
     /// Whether each history buffer has been written.
     written: [bool; 2],
@@ -93,8 +147,10 @@ pub struct TemporalPass {
 pub struct TemporalImages {
     /// Linear depth.
     pub linear_depth: ResourceId,
-    /// The AO image, accumulated in place.
+    /// The kernel's AO: accumulated in place, or the denoise's input.
     pub ao: ResourceId,
+    /// In the denoise: the AO image written.
+    pub denoised: Option<ResourceId>,
     /// The history read this frame.
     pub history_in: ResourceId,
     /// The history written this frame.
@@ -106,24 +162,40 @@ pub struct TemporalImages {
 }
 
 impl TemporalPass {
-    /// The history buffers for `extent` and the kernels for `(linear depth, AO, weight)`
-    /// views, for an orthographic projection if `orthographic`, reprojecting through
-    /// `motion_vectors` (a sampled view) when given, else through the camera's motion, and
-    /// weighting frames by the weight image when given.
+    /// The history buffers for `extent` and the kernels bound to `views`, for an orthographic
+    /// projection if `orthographic`, running `accumulation` (in place or inside the
+    /// denoise), reprojecting through the motion vectors when the views have them, else
+    /// through the camera's motion, and weighting frames by the weight image when given.
     pub fn new(
         ctx: &Arc<Context>,
         extent: vk::Extent2D,
-        (linear_depth, ao, weight): (vk::ImageView, vk::ImageView, Option<vk::ImageView>),
+        views: TemporalViews,
         orthographic: bool,
-        motion_vectors: Option<vk::ImageView>,
+        accumulation: Accumulation,
     ) -> Result<TemporalPass> {
-        let bytes = u64::from(extent.width) * u64::from(extent.height) * HISTORY_TEXEL_BYTES;
+        let pixels = u64::from(extent.width) * u64::from(extent.height);
+        // SAFETY: the physical device belongs to the context's live instance.
+        let limits = unsafe {
+            ctx.instance
+                .get_physical_device_properties(ctx.physical_device)
+                .limits
+        };
+        if pixels > u64::from(limits.max_texel_buffer_elements) {
+            return Err(Error::invalid(
+                "temporal_frames",
+                format!(
+                    "temporal accumulation at {} x {} reads a history of {pixels} texels; \
+                     this device's texel buffers hold at most {}",
+                    extent.width, extent.height, limits.max_texel_buffer_elements
+                ),
+            ));
+        }
         let history_buffer = |name| {
             Buffer::new(
                 ctx,
                 name,
-                bytes,
-                vk::BufferUsageFlags::STORAGE_BUFFER,
+                pixels * HISTORY_TEXEL_BYTES,
+                vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER,
                 MemoryLocation::GpuOnly,
             )
         };
@@ -131,34 +203,63 @@ impl TemporalPass {
             history_buffer("ao history 0")?,
             history_buffer("ao history 1")?,
         ];
-        let spirv = match (motion_vectors.is_some(), weight.is_some()) {
-            (false, false) => shaders::TEMPORAL_COMP,
-            (true, false) => shaders::TEMPORAL_COMP_MOTION_VECTORS,
-            (false, true) => shaders::TEMPORAL_COMP_WEIGHTED,
-            (true, true) => shaders::TEMPORAL_COMP_MOTION_VECTORS_WEIGHTED,
+        let history_view = |i: usize| TexelView::new(ctx, &history[i], HISTORY_FORMAT);
+        let history_views = [history_view(0)?, history_view(1)?];
+        let (vectors, weighted) = (views.motion_vectors.is_some(), views.weight.is_some());
+        let in_denoise = match accumulation {
+            Accumulation::InPlace => None,
+            Accumulation::InDenoise {
+                shared_tile,
+                controls,
+                ..
+            } => Some((shared_tile, controls)),
         };
-        let mut bindings = BINDINGS.to_vec();
-        bindings.extend(weight.map(|_| Binding::StorageImage));
-        bindings.extend(motion_vectors.map(|_| Binding::SampledImage));
+        let spirv = match (in_denoise.is_some(), vectors, weighted) {
+            (false, false, false) => shaders::TEMPORAL_COMP,
+            (false, true, false) => shaders::TEMPORAL_COMP_MOTION_VECTORS,
+            (false, false, true) => shaders::TEMPORAL_COMP_WEIGHTED,
+            (false, true, true) => shaders::TEMPORAL_COMP_MOTION_VECTORS_WEIGHTED,
+            (true, false, false) => shaders::DENOISE_COMP_TEMPORAL,
+            (true, true, false) => shaders::DENOISE_COMP_TEMPORAL_MOTION_VECTORS,
+            (true, false, true) => shaders::DENOISE_COMP_TEMPORAL_WEIGHTED,
+            (true, true, true) => shaders::DENOISE_COMP_TEMPORAL_MOTION_VECTORS_WEIGHTED,
+        };
+        // The images before the history, then the weight image in place (after the history
+        // in temporal.comp, before it in denoise.comp), then the motion vectors.
+        let images: Vec<vk::ImageView> = match accumulation {
+            Accumulation::InPlace => vec![views.linear_depth, views.ao],
+            Accumulation::InDenoise { output, .. } => {
+                let mut images = vec![views.linear_depth, views.ao, output];
+                images.extend(views.weight);
+                images
+            }
+        };
+        let after_history = match accumulation {
+            Accumulation::InPlace => views.weight,
+            Accumulation::InDenoise { .. } => None,
+        };
+        let mut bindings = vec![Binding::StorageImage; images.len()];
+        bindings.extend([Binding::TexelBuffer, Binding::StorageBuffer]);
+        bindings.extend(after_history.map(|_| Binding::StorageImage));
+        bindings.extend(views.motion_vectors.map(|_| Binding::SampledImage));
+        let mut specialization = vec![(SPEC_ORTHOGRAPHIC, u32::from(orthographic))];
+        if let Some((shared_tile, controls)) = in_denoise {
+            specialization.push((SPEC_SHARED_SPAN, u32::from(shared_tile)));
+            specialization.push((SPEC_CONTROLS, u32::from(controls)));
+        }
         let kernel = |from: usize| -> Result<ComputeKernel> {
             let kernel = ComputeKernel::new(
                 ctx,
                 spirv,
                 &bindings,
                 std::mem::size_of::<TemporalConstants>() as u32,
-                &[(
-                    crate::shader_constants::SPEC_ORTHOGRAPHIC,
-                    u32::from(orthographic),
-                )],
+                &specialization,
             )?;
-            let mut bound = vec![
-                Bound::Image(linear_depth),
-                Bound::Image(ao),
-                Bound::Buffer(history[from].raw),
-                Bound::Buffer(history[1 - from].raw),
-            ];
-            bound.extend(weight.map(Bound::Image));
-            bound.extend(motion_vectors.map(Bound::Image));
+            let mut bound: Vec<Bound> = images.iter().map(|&v| Bound::Image(v)).collect();
+            bound.push(Bound::TexelBuffer(history_views[from].raw));
+            bound.push(Bound::Buffer(history[1 - from].raw));
+            bound.extend(after_history.map(Bound::Image));
+            bound.extend(views.motion_vectors.map(Bound::Image));
             // SAFETY: the set is new and unused; the history buffers live as long as the
             // pass, which its owner drops before the images.
             unsafe { kernel.bind(&bound) };
@@ -166,12 +267,19 @@ impl TemporalPass {
         };
         Ok(TemporalPass {
             kernels: [kernel(0)?, kernel(1)?],
-            motion_vectors: motion_vectors.is_some(),
-            weighted: weight.is_some(),
+            motion_vectors: vectors,
+            weighted,
+            in_denoise,
+            _history_views: history_views,
             history,
             written: [false; 2],
             orthographic,
         })
+    }
+
+    /// Whether it runs inside the denoise, and if so with which `(shared_tile, controls)`.
+    pub fn in_denoise(&self) -> Option<(bool, bool)> {
+        self.in_denoise
     }
 
     /// Whether the kernels are specialised for an orthographic projection.
@@ -207,19 +315,34 @@ impl TemporalPass {
         self.motion_vectors
     }
 
-    /// How one frame's accumulation uses its images.
+    /// How one frame's accumulation uses its images: in place, the AO read and written (and
+    /// the weight image read); in the denoise, the noisy AO read (for a weighted pass the
+    /// weight image instead, as [`crate::passes::denoise::DenoisePass::uses`]) and the AO
+    /// image overwritten.
     pub fn uses(images: &TemporalImages) -> Vec<Use> {
-        let mut uses = vec![
-            Use::keep(images.linear_depth, Access::ComputeStorageRead),
-            Use::keep(images.ao, Access::ComputeStorageReadWrite),
-            Use::keep(images.history_in, Access::ComputeStorageRead),
-            Use::overwrite(images.history_out, Access::ComputeStorageWrite),
-        ];
+        let mut uses = vec![Use::keep(images.linear_depth, Access::ComputeStorageRead)];
+        match images.denoised {
+            None => {
+                uses.push(Use::keep(images.ao, Access::ComputeStorageReadWrite));
+                uses.extend(
+                    images
+                        .weight
+                        .map(|weight| Use::keep(weight, Access::ComputeStorageRead)),
+                );
+            }
+            Some(output) => {
+                let values = images.weight.unwrap_or(images.ao);
+                uses.push(Use::keep(values, Access::ComputeStorageRead));
+                uses.push(Use::overwrite(output, Access::ComputeStorageWrite));
+            }
+        }
+        uses.push(Use::keep(images.history_in, Access::ComputeSampledRead));
+        uses.push(Use::overwrite(
+            images.history_out,
+            Access::ComputeStorageWrite,
+        ));
         if let Some(vectors) = images.motion_vectors {
             uses.push(Use::keep(vectors, Access::ComputeSampledRead));
-        }
-        if let Some(weight) = images.weight {
-            uses.push(Use::keep(weight, Access::ComputeStorageRead));
         }
         uses
     }
@@ -239,9 +362,10 @@ impl TemporalPass {
     ) -> Result<()> {
         if self.motion_vectors != images.motion_vectors.is_some()
             || self.weighted != images.weight.is_some()
+            || self.in_denoise.is_some() != images.denoised.is_some()
         {
-            return Err(crate::error::Error::Invariant(
-                "the accumulation's motion vectors or weights do not match its kernel".into(),
+            return Err(Error::Invariant(
+                "the accumulation's images do not match its kernel".into(),
             ));
         }
         check(tracker, &Self::uses(images))?;
@@ -249,10 +373,12 @@ impl TemporalPass {
             width: constants.extent[0],
             height: constants.extent[1],
         };
+        let group = match self.in_denoise {
+            None => TEMPORAL_GROUP,
+            Some(_) => DENOISE_GROUP,
+        };
         // SAFETY: per the function's contract; the accesses were checked above.
-        unsafe {
-            self.kernels[parity].dispatch(cmd, constants, group_count(extent, TEMPORAL_GROUP))
-        }
+        unsafe { self.kernels[parity].dispatch(cmd, constants, group_count(extent, group)) }
     }
 }
 
@@ -262,12 +388,22 @@ mod tests {
 
     #[test]
     fn push_constants_are_the_shader_block() {
-        assert_eq!(std::mem::size_of::<TemporalConstants>(), 108);
-        assert_eq!(std::mem::offset_of!(TemporalConstants, extent), 64);
-        assert_eq!(std::mem::offset_of!(TemporalConstants, motion_scale), 88);
-        assert_eq!(
-            std::mem::offset_of!(TemporalConstants, depth_tolerance),
-            104
-        );
+        assert_eq!(std::mem::size_of::<TemporalConstants>(), 116);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, extent), 48);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, motion_scale), 72);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, depth_tolerance), 88);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, controls), 100);
+    }
+
+    #[test]
+    fn the_rows_of_a_motion_transform_a_point_as_the_matrix_does() {
+        let m = Mat4::from_rotation_y(0.3) * Mat4::from_translation(glam::vec3(1.0, -2.0, 0.5));
+        let rows = affine_rows(m);
+        let p = glam::vec4(0.25, 4.0, -7.0, 1.0);
+        let by_rows: Vec<f32> = rows.iter().map(|r| glam::Vec4::from(*r).dot(p)).collect();
+        let want = m * p;
+        for (got, want) in by_rows.iter().zip([want.x, want.y, want.z]) {
+            assert!((got - want).abs() < 1e-5, "{got} against {want}");
+        }
     }
 }

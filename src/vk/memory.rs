@@ -132,6 +132,40 @@ impl Drop for Buffer {
     }
 }
 
+/// A view of a whole [`Buffer`] as texels of one format, for a uniform texel buffer.
+pub struct TexelView {
+    ctx: Arc<Context>,
+    /// The Vulkan handle.
+    pub raw: vk::BufferView,
+}
+
+impl TexelView {
+    /// A view of all of `buffer` (made with `UNIFORM_TEXEL_BUFFER` usage) as `format`
+    /// texels.
+    pub fn new(ctx: &Arc<Context>, buffer: &Buffer, format: vk::Format) -> Result<TexelView> {
+        let info = vk::BufferViewCreateInfo::default()
+            .buffer(buffer.raw)
+            .format(format)
+            .offset(0)
+            .range(vk::WHOLE_SIZE);
+        // SAFETY: a valid create info for a live buffer of this device.
+        let raw = unsafe { ctx.device.create_buffer_view(&info, None) }
+            .map_err(Error::vk("vkCreateBufferView"))?;
+        Ok(TexelView {
+            ctx: ctx.clone(),
+            raw,
+        })
+    }
+}
+
+impl Drop for TexelView {
+    fn drop(&mut self) {
+        // SAFETY: the owner guarantees the GPU no longer uses the view; it was created on
+        // this device.
+        unsafe { self.ctx.device.destroy_buffer_view(self.raw, None) };
+    }
+}
+
 /// What an image is for.
 #[derive(Debug, Clone, Copy)]
 pub struct ImageDesc {

@@ -14,7 +14,7 @@ pub mod validation;
 
 pub use barrier::{Access, BarrierTracker, ResourceId};
 pub use context::{Context, ContextOptions, DeviceInfo, HostOptions};
-pub use memory::{Buffer, Image, ImageDesc};
+pub use memory::{Buffer, Image, ImageDesc, TexelView};
 pub use recorder::{Recorder, Use};
 pub use submit::Submitter;
 pub use timer::{stats, summarize, PassStats, PassTime, TimeStats, Timer};

@@ -52,6 +52,8 @@ pub enum Binding {
     StorageImage,
     /// A storage buffer (std430), read or written as an array.
     StorageBuffer,
+    /// A uniform texel buffer, read with `texelFetch` from a `samplerBuffer`.
+    TexelBuffer,
 }
 
 impl Binding {
@@ -60,6 +62,7 @@ impl Binding {
             Binding::SampledImage => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
             Binding::StorageImage => vk::DescriptorType::STORAGE_IMAGE,
             Binding::StorageBuffer => vk::DescriptorType::STORAGE_BUFFER,
+            Binding::TexelBuffer => vk::DescriptorType::UNIFORM_TEXEL_BUFFER,
         }
     }
 }
@@ -71,6 +74,8 @@ pub enum Bound {
     Image(vk::ImageView),
     /// A whole buffer (for [`Binding::StorageBuffer`]).
     Buffer(vk::Buffer),
+    /// A buffer view (for [`Binding::TexelBuffer`]).
+    TexelBuffer(vk::BufferView),
 }
 
 /// Specialization constants of one shader stage: `(constant_id, 32-bit value)` each (a bool
@@ -274,7 +279,7 @@ impl ComputeKernel {
             .iter()
             .zip(resources)
             .map(|(binding, resource)| match *resource {
-                Bound::Image(view) => (Some(image_info(binding, view)), None),
+                Bound::Image(view) => (Some(image_info(binding, view)), None, None),
                 Bound::Buffer(buffer) => (
                     None,
                     Some([vk::DescriptorBufferInfo {
@@ -282,7 +287,9 @@ impl ComputeKernel {
                         offset: 0,
                         range: vk::WHOLE_SIZE,
                     }]),
+                    None,
                 ),
+                Bound::TexelBuffer(view) => (None, None, Some([view])),
             })
             .collect();
         let writes: Vec<_> = self
@@ -290,14 +297,15 @@ impl ComputeKernel {
             .iter()
             .zip(&infos)
             .enumerate()
-            .map(|(i, (binding, (image, buffer)))| {
+            .map(|(i, (binding, (image, buffer, texel)))| {
                 let write = vk::WriteDescriptorSet::default()
                     .dst_set(self.set)
                     .dst_binding(i as u32)
                     .descriptor_type(binding.descriptor_type());
-                match (image, buffer) {
-                    (Some(image), _) => write.image_info(image),
-                    (_, Some(buffer)) => write.buffer_info(buffer),
+                match (image, buffer, texel) {
+                    (Some(image), _, _) => write.image_info(image),
+                    (_, Some(buffer), _) => write.buffer_info(buffer),
+                    (_, _, Some(texel)) => write.texel_buffer_view(texel),
                     _ => write,
                 }
             })
