@@ -77,10 +77,18 @@ void forget_pixel(uint index) {
     history_out[index] = vec4(1.0, 0.0, 0.0, 0.0);
 }
 
-// `current` (this frame's k_A of the pixel at linear depth `depth` > 0, and with weights its
-// weight `current_weight`) averaged with the pixel's history; writes the pixel's new history
-// texel at `index`.
-float accumulate(ivec2 pixel, uint index, float depth, float current, float current_weight) {
+// A pixel's reprojected history: whether it holds the pixel's surface, and if so the
+// count of frames it holds, their mean k_A (with weights: the mean of k_A times weight)
+// and (with weights) their mean weight.
+struct History {
+    bool valid;
+    float count;
+    float ao;
+    float weight;
+};
+
+// The history of the pixel at linear depth `depth` > 0.
+History reprojected_history(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
 #ifdef VKAO_MOTION_VECTORS
     // Where the host says the surface was; its depth then is taken as now (the tolerance
@@ -107,9 +115,7 @@ float accumulate(ivec2 pixel, uint index, float depth, float current, float curr
     float weight = 0.0;
     float history_ao = 0.0;
     float history_count = 1e9;
-#ifdef VKAO_WEIGHTED
     float history_weight = 0.0;
-#endif
     for (int t = 0; t < 4; ++t) {
         ivec2 offset = ivec2(t & 1, t >> 1);
         ivec2 tap = clamp(base + offset, ivec2(0), ivec2(pc.extent) - 1);
@@ -128,29 +134,39 @@ float accumulate(ivec2 pixel, uint index, float depth, float current, float curr
 #endif
         history_count = same ? min(history_count, h.y) : history_count;
     }
+    History history;
     // Half the footprint must be the same surface, or the pixel starts again.
-    bool valid = pc.history_valid != 0u && on_screen && weight >= 0.5;
+    history.valid = pc.history_valid != 0u && on_screen && weight >= 0.5;
     // Each frame's bilinear read blurs the history a little where the camera moves: a pixel
     // that moved by v pixels keeps at most max_frames / (1 + |v|) frames, so a still pixel
     // averages all of them and a fast-moving one stays sharp.
     float moved = length(at - (vec2(pixel) + 0.5));
     float most = max(2.0, pc.max_frames / (1.0 + moved));
-    float count = valid ? min(history_count + 1.0, most) : 1.0;
+    history.count = history.valid ? min(history_count + 1.0, most) : 1.0;
+    history.ao = history_ao / max(weight, 0.5);
+    history.weight = history_weight / max(weight, 0.5);
+    return history;
+}
+
+// `current` (this frame's k_A of the pixel at linear depth `depth` > 0, and with weights its
+// weight `current_weight`) averaged with the pixel's `history`; writes the pixel's new
+// history texel at `index`.
+float accumulate(History history, uint index, float depth, float current, float current_weight) {
+    float a = 1.0 / history.count;
 #ifdef VKAO_WEIGHTED
     // Numerator and denominator, each averaged over the frames as k_A is without weights.
     // A pixel starting again is this frame exactly, as without weights.
     float accumulated = current;
     float denominator = current_weight;
-    if (valid) {
-        float a = 1.0 / count;
-        denominator = mix(history_weight / weight, current_weight, a);
-        float numerator = mix(history_ao / weight, current * current_weight, a);
+    if (history.valid) {
+        denominator = mix(history.weight, current_weight, a);
+        float numerator = mix(history.ao, current * current_weight, a);
         accumulated = denominator > 0.0 ? numerator / denominator : current;
     }
-    history_out[index] = vec4(accumulated, count, depth, denominator);
+    history_out[index] = vec4(accumulated, history.count, depth, denominator);
 #else
-    float accumulated = valid ? mix(history_ao / weight, current, 1.0 / count) : current;
-    history_out[index] = vec4(accumulated, count, depth, 0.0);
+    float accumulated = history.valid ? mix(history.ao, current, a) : current;
+    history_out[index] = vec4(accumulated, history.count, depth, 0.0);
 #endif
     return accumulated;
 }

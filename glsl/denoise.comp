@@ -25,10 +25,12 @@
 // Built with VKAO_TEMPORAL it is also the accumulation (accumulate.glsl), in the same
 // dispatch: each pixel's filtered value of this frame is averaged with its reprojected
 // history, and the artistic controls apply to that average, so a frame of accumulation costs
-// the history's reads and write, not a dispatch of its own. Its taps then weigh
-// (e^-2, e^-1/2, 1, e^-1/2, e^-2) along each axis, the Gaussian of sigma 1 that the separable
-// blur has at half its default radius: the frames already average the pattern's directions,
-// and the tent on top of them smooths twice (BENCHMARKS.md). With weights, numerator and
+// the history's reads and write, not a dispatch of its own. A pixel whose history holds its
+// surface adds this frame under taps of (e^-2, e^-1/2, 1, e^-1/2, e^-2) along each axis,
+// the Gaussian of sigma 1 that the separable blur has at half its default radius: the
+// frames already average the pattern's directions, and the tent on top of them smooths
+// twice (BENCHMARKS.md). A pixel starting again (a first frame, a disocclusion) takes the
+// tent, as a frame alone: it has only this frame's samples. With weights, numerator and
 // denominator are accumulated apart: this frame's k_A is the taps' weighted mean and its
 // weight their mean weight.
 //
@@ -138,15 +140,40 @@ Value value_at(ivec2 pixel) {
     return load_value(clamp(pixel, ivec2(0), ivec2(pc.extent) - 1));
 }
 
-// A tap's weight along one axis at an offset of -2 to 2: the tent's, or accumulating the
-// Gaussian's of sigma 1.
+// The tent's weight at an offset of -2 to 2.
 float tent(int offset) {
-#ifdef VKAO_TEMPORAL
-    // exp(-1/2) and exp(-2).
-    return offset == 0 ? 1.0 : (abs(offset) == 1 ? 0.60653066 : 0.13533528);
-#else
     return abs(offset) == REACH ? 0.5 : 1.0;
+}
+
+// The Gaussian's of sigma 1 at an offset of -2 to 2: exp(-1/2) and exp(-2) off the centre.
+float gaussian(int offset) {
+    return offset == 0 ? 1.0 : (abs(offset) == 1 ? 0.60653066 : 0.13533528);
+}
+
+// Taps summed under one set of spatial weights.
+struct Taps {
+    // Of each tap's value times its weight, and of the weights (with the kernel's weights
+    // multiplied in).
+    float sum;
+    float weights;
+    // Of the spatial weights alone.
+    float spatial;
+};
+
+void add_tap(inout Taps taps, float w, Value value) {
+    taps.spatial += w;
+#ifdef VKAO_WEIGHTED
+    w *= value.y;
+    taps.sum += w * value.x;
+#else
+    taps.sum += w * value;
 #endif
+    taps.weights += w;
+}
+
+// The taps' mean value; the centre weighs 1 (times its weight, never 0), so weights > 0.
+float mean_of(Taps taps) {
+    return clamp(taps.sum / taps.weights, 0.0, 1.0);
 }
 
 void main() {
@@ -168,39 +195,32 @@ void main() {
             surface_slope(depth, depth_at(pixel + ivec2(1, 0)), depth_at(pixel - ivec2(1, 0))),
             surface_slope(depth, depth_at(pixel + ivec2(0, 1)), depth_at(pixel - ivec2(0, 1))));
         float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
-        float sum = 0.0;
-        float weights = 0.0;
-        // The taps' weights before the kernel's weights multiply them.
-        float spatial = 0.0;
+#ifdef VKAO_TEMPORAL
+        // A pixel starting again is the frame alone's denoise; one whose history holds it
+        // adds this frame under the narrower taps.
+        History history = reprojected_history(pixel, depth);
+        bool settled = history.valid;
+#else
+        bool settled = false;
+#endif
+        Taps taps = Taps(0.0, 0.0, 0.0);
         // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
         for (int dy = -REACH; dy <= REACH; ++dy) {
             for (int dx = -REACH; dx <= REACH; ++dx) {
                 ivec2 offset = ivec2(dx, dy);
                 float d = depth_at(pixel + offset);
                 float deviation = abs(d - (depth + dot(centre_slope, vec2(offset))));
-                float w = d > 0.0
-                    ? tent(dx) * tent(dy) * max(0.0, 1.0 - deviation * inv_tolerance)
-                    : 0.0;
-                Value value = value_at(pixel + offset);
-#ifdef VKAO_WEIGHTED
-                spatial += w;
-                w *= value.y;
-                sum += w * value.x;
-#else
-                sum += w * value;
-#endif
-                weights += w;
+                float spatial = settled ? gaussian(dx) * gaussian(dy) : tent(dx) * tent(dy);
+                float w = d > 0.0 ? spatial * max(0.0, 1.0 - deviation * inv_tolerance) : 0.0;
+                add_tap(taps, w, value_at(pixel + offset));
             }
         }
-        // The centre weighs 1 (times its weight, never 0), so weights > 0.
-        result = clamp(sum / weights, 0.0, 1.0);
 #ifdef VKAO_TEMPORAL
-#ifdef VKAO_WEIGHTED
-        float mean_weight = weights / spatial;
+        // With weights, the frame's weight is the taps' mean weight.
+        float mean_weight = taps.weights / taps.spatial;
+        result = accumulate(history, index, depth, mean_of(taps), mean_weight);
 #else
-        float mean_weight = 1.0;
-#endif
-        result = accumulate(pixel, index, depth, result, mean_weight);
+        result = mean_of(taps);
 #endif
         if (CONTROLS) {
             vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);

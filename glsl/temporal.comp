@@ -39,5 +39,6 @@ void main() {
 #else
     float current_weight = 1.0;
 #endif
-    imageStore(ao, pixel, ao_texel(accumulate(pixel, index, depth, current, current_weight)));
+    History history = reprojected_history(pixel, depth);
+    imageStore(ao, pixel, ao_texel(accumulate(history, index, depth, current, current_weight)));
 }

@@ -447,7 +447,8 @@ fn tent(o: i64) -> f64 {
     }
 }
 
-/// The Gaussian of sigma 1: the accumulating one-pass denoise's taps along an axis.
+/// The Gaussian of sigma 1: the accumulating one-pass denoise's taps along an axis, where
+/// the history holds the pixel.
 fn gaussian(o: i64) -> f64 {
     (-0.5 * (o * o) as f64).exp()
 }
@@ -659,13 +660,23 @@ fn the_accumulating_denoise_is_its_formula_and_averages_a_still_cameras_frames()
             (scene.ao.as_slice(), w_first.as_deref()),
             (later.as_slice(), w_later.as_deref()),
         ];
-        // A first frame is its own 5 x 5 mean under the Gaussian taps of sigma 1.
-        let first = scene.terms(&scene.ao, w_first.as_deref(), gaussian);
+        // A first frame is the frame alone's denoise (the tent), bit for bit...
+        let first = scene.terms(&scene.ao, w_first.as_deref(), tent);
+        let alone = filter_inputs(
+            scene.extent,
+            &scene.depth,
+            &frames[..1],
+            Filter::Single,
+            (1.0, 1.0),
+        );
         let got = accumulating_denoise(scene.extent, &scene.depth, &frames[..1]);
-        let values: Vec<f64> = first.iter().map(|&(k, _)| k).collect();
-        scene.assert_matches(&got, &values);
-        // The second, of a pixel seen twice, is the two frames' mean; with weights the mean
-        // of their numerators (k_A times the mean weight) over that of their weights.
+        assert!(got
+            .iter()
+            .zip(&alone)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
+        // ...and the second, of a pixel seen twice, adds its own 5 x 5 mean under the
+        // Gaussian taps of sigma 1: the two frames' mean, with weights the mean of their
+        // numerators (k_A times the taps' mean weight) over that of their weights.
         let second = scene.terms(&later, w_later.as_deref(), gaussian);
         let both: Vec<f64> = first
             .iter()
