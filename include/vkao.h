@@ -244,7 +244,8 @@ typedef struct VkaoFrameInput {
      * view-space normals). Read only with normals. */
     float normals_to_view[9];
     /* With temporal accumulation: from this frame's view space to the previous frame's,
-     * column-major 4 x 4 (previous_view * inverse(view); the identity for a still camera). */
+     * column-major 4 x 4 (previous_view * inverse(view); the identity for a still camera).
+     * Finite and affine (last row 0, 0, 0, 1), or the frame is refused. */
     float previous_from_current[16];
     /* Optional (NULL): the motion vectors' state on entry and exit; required when the
      * object has motion vectors. */

@@ -5,14 +5,16 @@
 //! The estimate counts what [`crate::frame::Frame`] allocates at the rendered size (the view
 //! and its guard band): the D32 depth, the linear depth and the AO images (one raw, and the
 //! blur's temporary and output when the blur is on, shared by all methods, and gtao's weight
-//! image; at half resolution the same again at a quarter of the pixels), the vertex and
-//! index buffers, and the host-visible readbacks of linear depth and of each method at the
+//! image; at half resolution the same again at a quarter of the pixels), each method's two
+//! history buffers under temporal accumulation (at the size the kernels run at), the vertex
+//! and index buffers, and the host-visible readbacks of linear depth and of each method at the
 //! view's size. The host side of a command-line run holds those readbacks once more, and
 //! encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
 
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::passes::temporal::HISTORY_TEXEL_BYTES;
 use crate::resolution::Resolution;
 use crate::scene::Mesh;
 use crate::settings::{AoSettings, FrameSettings};
@@ -51,7 +53,13 @@ impl Footprint {
             (0, _) | (_, Resolution::Full) => 0,
             (_, Resolution::Half) => (1 + ao_images) * rendered,
         };
-        let device_bytes = (2 + ao_images) * 4 * rendered + half + geometry;
+        // Each method's two history buffers, at the size the kernels run at.
+        let history = match (ao.temporal_frames, ao.resolution) {
+            (0, _) => 0,
+            (_, Resolution::Full) => 2 * HISTORY_TEXEL_BYTES * methods * rendered,
+            (_, Resolution::Half) => 2 * HISTORY_TEXEL_BYTES * methods * rendered / 4,
+        };
+        let device_bytes = (2 + ao_images) * 4 * rendered + half + history + geometry;
         let readback_bytes = (1 + methods) * 4 * view;
         let reference_bytes = if reference { 4 * view } else { 0 };
         Footprint {
@@ -188,6 +196,15 @@ mod tests {
         assert_eq!(
             Footprint::of(&frame(100, 10), &no_blur, &mesh, false).device_bytes,
             4 * 4 * 120 * 120 + 48
+        );
+        // Accumulation adds two history buffers a method.
+        let accumulated = AoSettings {
+            temporal_frames: 16,
+            ..ao.clone()
+        };
+        assert_eq!(
+            Footprint::of(&frame(100, 10), &accumulated, &mesh, false).device_bytes,
+            f.device_bytes + 4 * 2 * HISTORY_TEXEL_BYTES * 120 * 120
         );
         // The 16384 x 16384 render with every method: about 12 GB on the device.
         let big = Footprint::of(&frame(16384, 16), &ao, &mesh, false);

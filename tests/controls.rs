@@ -15,9 +15,13 @@ use vkao::scene::Scene;
 use vkao::settings::FrameSettings;
 use vkao::{Method, PassId};
 
-/// The courtyard at 96 x 54 with every method, with `controls`, a blur radius and a
-/// resolution.
-fn courtyard_with(controls: Controls, blur_radius: u32, resolution: Resolution) -> FrameResult {
+/// The courtyard at 96 x 54 with every method, with `controls`, a blur radius, a resolution
+/// and temporal accumulation (a first frame).
+fn courtyard_with(
+    controls: Controls,
+    blur_radius: u32,
+    (resolution, temporal_frames): (Resolution, u32),
+) -> FrameResult {
     let scene = Scene::load("builtin:courtyard").unwrap();
     let view = scene.default_view;
     let frame = FrameSettings {
@@ -30,6 +34,7 @@ fn courtyard_with(controls: Controls, blur_radius: u32, resolution: Resolution) 
         controls,
         blur_radius,
         resolution,
+        temporal_frames,
         ..AoSettings::default()
     };
     render(&scene.mesh, frame, ao)
@@ -37,7 +42,7 @@ fn courtyard_with(controls: Controls, blur_radius: u32, resolution: Resolution) 
 
 /// [`courtyard_with`] the default blur at full resolution.
 fn courtyard(controls: Controls) -> FrameResult {
-    courtyard_with(controls, 4, Resolution::Full)
+    courtyard_with(controls, 4, (Resolution::Full, 0))
 }
 
 fn names(result: &FrameResult) -> Vec<PassId> {
@@ -47,12 +52,14 @@ fn names(result: &FrameResult) -> Vec<PassId> {
 #[test]
 fn each_control_is_its_formula_applied_to_the_plain_image_wherever_it_is_applied() {
     let off = Controls::default();
-    // (blur radius, resolution, whether the controls have a pass of their own): applied by
-    // the blur's vertical pass, by their own pass, by the upsample.
+    // (blur radius, resolution and accumulation, whether the controls have a pass of their
+    // own): applied by the one-pass denoise, by their own pass, by the upsample, by the
+    // accumulating denoise (after the accumulation).
     let places = [
-        (4, Resolution::Full, false),
-        (0, Resolution::Full, true),
-        (4, Resolution::Half, false),
+        (4, (Resolution::Full, 0), false),
+        (0, (Resolution::Full, 0), true),
+        (4, (Resolution::Half, 0), false),
+        (4, (Resolution::Full, 16), false),
     ];
     for (blur_radius, resolution, own_pass) in places {
         let plain = courtyard_with(off, blur_radius, resolution);

@@ -74,10 +74,8 @@ fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
         [
             "linear_depth",
             "gtao",
-            "gtao.temporal",
-            // Under accumulation the separable blur runs (AoSettings::denoise_run).
-            "gtao.blur_h",
-            "gtao.blur_v",
+            // The one-pass denoise accumulates in the same dispatch.
+            "gtao.temporal_denoise",
             "output"
         ]
     );

@@ -572,7 +572,8 @@ pub struct VkaoFrameInput {
     pub normals_state: *const VkaoState,
     /// Column-major 3 x 3.
     pub normals_to_view: [f32; 9],
-    /// Column-major 4 x 4: this frame's view space to the previous frame's.
+    /// Column-major 4 x 4: this frame's view space to the previous frame's (finite and
+    /// affine).
     pub previous_from_current: [f32; 16],
     /// Optional motion vectors' state.
     pub motion_vectors_state: *const VkaoState,

@@ -250,14 +250,20 @@ pub fn accumulation_cost_markdown(costs: &[AccumulationCost]) -> String {
                 "-".to_string()
             }
         };
+        // With the one-pass denoise no other pass denoises under accumulation.
+        let blur = if c.blur_ms == 0.0 {
+            "none".to_string()
+        } else {
+            format!("{:.3}", c.blur_ms)
+        };
         let _ = writeln!(
             out,
-            "| {} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+            "| {} | {:.3} / {:.3} | {:.3} | {} | {:.3} | {:.3} | {:.3} | {} | {} |",
             c.method.name(),
             c.kernel_ms,
             c.kernel_alone_ms,
             c.temporal_ms,
-            c.blur_ms,
+            blur,
             c.blur_alone_ms,
             c.ao_ms,
             c.ao_alone_ms,
