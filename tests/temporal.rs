@@ -161,6 +161,54 @@ fn a_camera_cut_resets_to_a_fresh_objects_first_frame() {
 }
 
 #[test]
+fn history_of_a_surface_that_turned_to_background_is_forgotten() {
+    // A still camera over the boxes' depth, handed in: frames 1 and 2 have a hole of
+    // background where frame 0 had boxes and floor, frame 3 has them again. Frame 2 writes
+    // the buffer frame 0 wrote, whose texels in the hole held the surface: background must
+    // overwrite them, so that in the hole frame 3 finds no history and is a fresh object's
+    // frame bit for bit (a pass that skipped background's store there fails this).
+    let ctx = context();
+    let scene = Scene::load("builtin:boxes").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings {
+        guard_band: 0,
+        ..FrameSettings::new(48, 32, view.camera, view.projection)
+    };
+    let ao = AoSettings {
+        methods: vec![Method::Gtao, Method::Hbao],
+        radius: view.radius,
+        temporal_frames: 16,
+        ..AoSettings::default()
+    };
+    let mut live = Frame::new(&ctx, &scene.mesh, settings, ao.clone()).unwrap();
+    let mapping = view.projection.depth_mapping();
+    let linear = live.render().unwrap().linear_depth;
+    let in_hole = |i: usize| (10..38).contains(&(i % 48)) && (8..26).contains(&(i / 48));
+    let stored: Vec<f32> = linear.iter().map(|&l| mapping.stored(l)).collect();
+    let holed: Vec<f32> = (0..stored.len())
+        .map(|i| if in_hole(i) { mapping.stored(0.0) } else { stored[i] })
+        .collect();
+    let mut last = Vec::new();
+    for (i, depth) in [&stored, &holed, &holed, &stored].into_iter().enumerate() {
+        live.set_frame_index(i as u32);
+        last = live.render_from_depth(depth).unwrap().ao;
+    }
+    let mut fresh = Frame::new(&ctx, &scene.mesh, settings, ao).unwrap();
+    fresh.set_frame_index(3);
+    let alone = fresh.render_from_depth(&stored).unwrap().ao;
+    let mut occluded = 0;
+    for ((method, got), (_, want)) in last.iter().zip(&alone) {
+        for i in (0..got.len()).filter(|&i| in_hole(i)) {
+            assert_eq!(got[i].to_bits(), want[i].to_bits(), "{method:?} pixel {i}");
+            occluded += usize::from(want[i] < 0.9);
+        }
+    }
+    // The hole has occlusion, which a stale history would have moved.
+    assert!(occluded > 20, "{occluded}");
+    assert_silent(&ctx);
+}
+
+#[test]
 fn a_camera_that_moved_then_held_still_settles_to_the_still_cameras_result() {
     let ctx = context();
     let scene = Scene::load("builtin:boxes").unwrap();
