@@ -186,7 +186,13 @@ fn history_of_a_surface_that_turned_to_background_is_forgotten() {
     let in_hole = |i: usize| (10..38).contains(&(i % 48)) && (8..26).contains(&(i / 48));
     let stored: Vec<f32> = linear.iter().map(|&l| mapping.stored(l)).collect();
     let holed: Vec<f32> = (0..stored.len())
-        .map(|i| if in_hole(i) { mapping.stored(0.0) } else { stored[i] })
+        .map(|i| {
+            if in_hole(i) {
+                mapping.stored(0.0)
+            } else {
+                stored[i]
+            }
+        })
         .collect();
     let mut last = Vec::new();
     for (i, depth) in [&stored, &holed, &holed, &stored].into_iter().enumerate() {
