@@ -11,14 +11,16 @@ layout(local_size_x = TEMPORAL_GROUP, local_size_y = TEMPORAL_GROUP) in;
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform image2D ao;
 
-#define HISTORY_BINDING 2
+// The images, then the weight image, the history and the motion vectors, in the order of the
+// accumulating denoise's (denoise.comp).
 #ifdef VKAO_WEIGHTED
 // This frame's k_A and weight (ao_format.glsl).
-layout(set = 0, binding = 4, r32f) uniform readonly image2D weight_image;
-#define MOTION_VECTOR_BINDING 5
+layout(set = 0, binding = 2, r32f) uniform readonly image2D weight_image;
+#define HISTORY_BINDING 3
 #else
-#define MOTION_VECTOR_BINDING 4
+#define HISTORY_BINDING 2
 #endif
+#define MOTION_VECTOR_BINDING (HISTORY_BINDING + 2)
 #include "accumulate.glsl"
 
 void main() {

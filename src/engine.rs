@@ -63,7 +63,7 @@ use crate::normals::NormalEncoding;
 use crate::pass_id::PassId;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::output::{output_shader, Combine, OutputPass};
-use crate::passes::temporal::CameraMotion;
+use crate::passes::temporal::{self, CameraMotion};
 use crate::scene::DepthMapping;
 use crate::settings::AoSettings;
 use crate::vk::recorder::{check, Recorder, Use};
@@ -275,13 +275,6 @@ fn barrier_aspect(format: vk::Format) -> vk::ImageAspectFlags {
         vk::Format::R32_SFLOAT => vk::ImageAspectFlags::COLOR,
         _ => vk::ImageAspectFlags::DEPTH,
     }
-}
-
-/// Whether `m` can be a camera's motion from one view space to another: finite, with the
-/// last row of an affine transform (within rounding), which the accumulation reads the
-/// first three rows of.
-fn is_rigid_motion(m: Mat4) -> bool {
-    m.is_finite() && (m.row(3) - glam::Vec4::W).abs().max_element() <= 1e-5
 }
 
 fn invalid<T>(message: String) -> Result<T> {
@@ -597,7 +590,7 @@ impl EngineAo {
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
-        if reprojects && !is_rigid_motion(input.previous_from_current) {
+        if reprojects && !temporal::is_rigid_motion(input.previous_from_current) {
             return invalid(
                 "FrameInput::previous_from_current is not a finite affine transform (a camera's \
                  motion: its last row must be 0, 0, 0, 1)"

@@ -329,7 +329,8 @@ impl AoSettings {
     /// their halves cover both sides, and a frame's samples lie twice as close along their
     /// side. Averaging over frames removes noise but not what falls between a slice's steps
     /// in every frame; against the reference this brought accumulated gtao medium within
-    /// 0.0015 of one frame of 32 x 32 on every bench scene, for the same samples a frame
+    /// 0.0017 of one frame of 32 x 32 (or below it) on every bench scene, for the same
+    /// samples a frame
     /// (BENCHMARKS.md). A frame on its own keeps whole slices: its directions must cover
     /// both sides at once; so do bent normals, which are not accumulated.
     pub fn half_slices(&self, method: Method) -> bool {

@@ -17,8 +17,8 @@ use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use vkao::passes::controls::ControlValues;
 use vkao::passes::denoise::{DenoiseImages, DenoisePass};
 use vkao::passes::temporal::{
-    affine_rows, Accumulation, CameraMotion, TemporalConstants, TemporalImages, TemporalPass,
-    TemporalViews, DEPTH_TOLERANCE,
+    affine_rows, Accumulation, TemporalConstants, TemporalImages, TemporalPass, TemporalViews,
+    DEPTH_TOLERANCE,
 };
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
@@ -310,17 +310,13 @@ fn filter_variant(
                                 weight: weights.map(|_| weighted_id),
                             };
                             let params = params(0);
-                            let still = CameraMotion {
-                                previous_from_current: glam::Mat4::IDENTITY,
-                                previous_proj_scale: PROJ_SCALE,
-                                motion_scale: [0.0; 2],
-                            };
+                            // A still camera.
                             let constants = TemporalConstants {
-                                previous_from_current: affine_rows(still.previous_from_current),
+                                previous_from_current: affine_rows(glam::Mat4::IDENTITY),
                                 extent: [extent.width, extent.height],
                                 proj_scale: PROJ_SCALE,
-                                previous_proj_scale: still.previous_proj_scale,
-                                motion_scale: still.motion_scale,
+                                previous_proj_scale: PROJ_SCALE,
+                                motion_scale: [0.0; 2],
                                 max_frames: 16.0,
                                 history_valid: u32::from(frame > 0),
                                 depth_tolerance: DEPTH_TOLERANCE,

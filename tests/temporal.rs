@@ -260,9 +260,12 @@ fn a_camera_that_moved_then_held_still_settles_to_the_still_cameras_result() {
     assert_silent(&ctx);
 }
 
-/// gtao at 32 x 32 in one frame, and the mean absolute difference from it of one frame of
-/// `medium` and of `frames` frames accumulated under it.
-fn against_gtao_32_by_32(medium: &AoSettings, frames: u32) -> (f64, f64) {
+#[test]
+fn accumulated_gtao_medium_converges_to_gtao_at_32_by_32() {
+    // Without the blur, which hides the noise accumulation averages: after 64 frames of half
+    // slices of 16 steps what is left is mostly the bias of their steps. Measured: 0.0386
+    // for one frame, 0.0029 for 64 accumulated (0.0124 after 16, 0.0071 after 32; whole
+    // slices of 8 steps a side settled at 0.0070, the bias of their steps).
     let ctx = context();
     let scene = Scene::load("builtin:boxes").unwrap();
     let view = scene.default_view;
@@ -270,7 +273,8 @@ fn against_gtao_32_by_32(medium: &AoSettings, frames: u32) -> (f64, f64) {
     let medium = AoSettings {
         methods: vec![Method::Gtao],
         radius: view.radius,
-        ..medium.clone()
+        blur_radius: 0,
+        ..AoSettings::default()
     };
     let one = |ao: AoSettings| {
         Frame::new(&ctx, &scene.mesh, settings, ao)
@@ -285,31 +289,13 @@ fn against_gtao_32_by_32(medium: &AoSettings, frames: u32) -> (f64, f64) {
         gtao: HorizonSteps::new(32, 32),
         ..medium.clone()
     });
-    let one_frame = one(medium.clone());
+    let single = mean_abs_difference(&one(medium.clone()), &converged);
     let accumulated = AoSettings {
-        temporal_frames: frames,
+        temporal_frames: 64,
         ..medium
     };
     let mut temporal = Frame::new(&ctx, &scene.mesh, settings, accumulated).unwrap();
-    let accumulated = accumulate(&mut temporal, 0, frames);
-    assert_silent(&ctx);
-    (
-        mean_abs_difference(&one_frame, &converged),
-        mean_abs_difference(&accumulated, &converged),
-    )
-}
-
-#[test]
-fn accumulated_gtao_medium_converges_to_gtao_at_32_by_32() {
-    // Without the blur, which hides the noise accumulation averages: after 64 frames of half
-    // slices of 16 steps what is left is mostly the bias of their steps. Measured: 0.0386
-    // for one frame, 0.0029 for 64 accumulated (0.0124 after 16, 0.0071 after 32; whole
-    // slices of 8 steps a side settled at 0.0070, the bias of their steps).
-    let no_blur = AoSettings {
-        blur_radius: 0,
-        ..AoSettings::default()
-    };
-    let (single, settled) = against_gtao_32_by_32(&no_blur, 64);
+    let settled = mean_abs_difference(&accumulate(&mut temporal, 0, 64), &converged);
     println!(
         "mean |gtao - gtao 32x32|, no blur: one frame {single:.5}, 64 accumulated {settled:.5}"
     );
@@ -317,4 +303,5 @@ fn accumulated_gtao_medium_converges_to_gtao_at_32_by_32() {
         single > 0.03 && settled < 0.004,
         "{settled} against {single}"
     );
+    assert_silent(&ctx);
 }

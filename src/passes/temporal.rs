@@ -76,10 +76,17 @@ pub struct TemporalConstants {
     pub controls: ControlValues,
 }
 
-/// The rows of the affine part of `m`, a camera motion (rigid: its last row is 0, 0, 0, 1,
-/// which the engine checks of a host's transform).
+/// The rows of the affine part of `m`, a camera motion ([`is_rigid_motion`]: its last row is
+/// 0, 0, 0, 1, which the engine checks of a host's transform).
 pub fn affine_rows(m: Mat4) -> [[f32; 4]; 3] {
     [m.row(0).into(), m.row(1).into(), m.row(2).into()]
+}
+
+/// Whether `m` can be a camera's motion from one view space to another: finite, with the
+/// last row of an affine transform (within rounding), so that [`affine_rows`] keeps all of
+/// it.
+pub fn is_rigid_motion(m: Mat4) -> bool {
+    m.is_finite() && (m.row(3) - glam::Vec4::W).abs().max_element() <= 1e-5
 }
 
 /// What one frame's accumulation needs to know about the camera.
@@ -227,23 +234,15 @@ impl TemporalPass {
             (true, false, true) => shaders::DENOISE_COMP_TEMPORAL_WEIGHTED,
             (true, true, true) => shaders::DENOISE_COMP_TEMPORAL_MOTION_VECTORS_WEIGHTED,
         };
-        // The images before the history, then the weight image in place (after the history
-        // in temporal.comp, before it in denoise.comp), then the motion vectors.
-        let images: Vec<vk::ImageView> = match accumulation {
-            Accumulation::InPlace => vec![views.linear_depth, views.ao],
-            Accumulation::InDenoise { output, .. } => {
-                let mut images = vec![views.linear_depth, views.ao, output];
-                images.extend(views.weight);
-                images
-            }
-        };
-        let after_history = match accumulation {
-            Accumulation::InPlace => views.weight,
-            Accumulation::InDenoise { .. } => None,
-        };
+        // Both shaders bind the images, then the weight image, the history (read, written)
+        // and the motion vectors.
+        let mut images = vec![views.linear_depth, views.ao];
+        if let Accumulation::InDenoise { output, .. } = accumulation {
+            images.push(output);
+        }
+        images.extend(views.weight);
         let mut bindings = vec![Binding::StorageImage; images.len()];
         bindings.extend([Binding::TexelBuffer, Binding::StorageBuffer]);
-        bindings.extend(after_history.map(|_| Binding::StorageImage));
         bindings.extend(views.motion_vectors.map(|_| Binding::SampledImage));
         let mut specialization = vec![(SPEC_ORTHOGRAPHIC, u32::from(orthographic))];
         if let Some((shared_tile, controls)) = in_denoise {
@@ -261,7 +260,6 @@ impl TemporalPass {
             let mut bound: Vec<Bound> = images.iter().map(|&v| Bound::Image(v)).collect();
             bound.push(Bound::TexelBuffer(history_views[from].raw));
             bound.push(Bound::Buffer(history[1 - from].raw));
-            bound.extend(after_history.map(Bound::Image));
             bound.extend(views.motion_vectors.map(Bound::Image));
             // SAFETY: the set is new and unused; the history buffers live as long as the
             // pass, which its owner drops before the images.
