@@ -26,11 +26,11 @@
 // dispatch: each pixel's filtered value of this frame is averaged with its reprojected
 // history, and the artistic controls apply to that average, so a frame of accumulation costs
 // the history's reads and write, not a dispatch of its own. A pixel whose history holds its
-// surface adds this frame under taps of (e^-2, e^-1/2, 1, e^-1/2, e^-2) along each axis,
-// the Gaussian of sigma 1 that the separable blur has at half its default radius: the
-// frames already average the pattern's directions, and the tent on top of them smooths
-// twice (BENCHMARKS.md). A pixel starting again (a first frame, a disocclusion) takes the
-// tent, as a frame alone: it has only this frame's samples. With weights, numerator and
+// surface adds this frame under the 3 x 3 box, 9 taps instead of 25: the frames already
+// average the pattern's directions, so the 5 x 5 tent on top of them smooths twice, and
+// the box settles within 0.0008 of the 5 x 5 Gaussian it replaced on all but one bench
+// scene, for about half the accumulation's cost on lavapipe (BENCHMARKS.md). A pixel starting again (a first frame, a disocclusion) takes the tent,
+// as a frame alone: it has only this frame's samples. With weights, numerator and
 // denominator are accumulated apart: this frame's k_A is the taps' weighted mean and its
 // weight their mean weight.
 //
@@ -145,11 +145,6 @@ float tent(int offset) {
     return abs(offset) == REACH ? 0.5 : 1.0;
 }
 
-// The Gaussian's of sigma 1 at an offset of -2 to 2: exp(-1/2) and exp(-2) off the centre.
-float gaussian(int offset) {
-    return offset == 0 ? 1.0 : (abs(offset) == 1 ? 0.60653066 : 0.13533528);
-}
-
 // Taps summed under one set of spatial weights.
 struct Taps {
     // Of each tap's value times its weight, and of the weights (with the kernel's weights
@@ -205,12 +200,14 @@ void main() {
 #endif
         Taps taps = Taps(0.0, 0.0, 0.0);
         // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
-        for (int dy = -REACH; dy <= REACH; ++dy) {
-            for (int dx = -REACH; dx <= REACH; ++dx) {
+        // A settled pixel's box is the tent's inner 3 x 3, whose weights are all 1.
+        int reach = settled ? 1 : REACH;
+        for (int dy = -reach; dy <= reach; ++dy) {
+            for (int dx = -reach; dx <= reach; ++dx) {
                 ivec2 offset = ivec2(dx, dy);
                 float d = depth_at(pixel + offset);
                 float deviation = abs(d - (depth + dot(centre_slope, vec2(offset))));
-                float spatial = settled ? gaussian(dx) * gaussian(dy) : tent(dx) * tent(dy);
+                float spatial = tent(dx) * tent(dy);
                 float w = d > 0.0 ? spatial * max(0.0, 1.0 - deviation * inv_tolerance) : 0.0;
                 add_tap(taps, w, value_at(pixel + offset));
             }

@@ -5,8 +5,8 @@
 //! FidelityFX CACAO. Both use the same depth weights and never cross a depth step; the
 //! single pass keeps its 5 x 5 footprint whatever the radius (the radius only turns it on),
 //! and the kernels then write into the blur's temporary, which it reads. Under temporal
-//! accumulation the single pass also accumulates, in the same dispatch, with the narrower
-//! Gaussian taps of half the default radius (the frames average the pattern already); the
+//! accumulation the single pass also accumulates, in the same dispatch, and a pixel whose
+//! history holds it takes only the 3 x 3 box (the frames average the pattern already); the
 //! separable blur runs after an accumulation pass of its own, at half its radius. Half
 //! resolution and bent normals keep the separable blur
 //! ([`crate::settings::AoSettings::denoise_run`]).

@@ -443,14 +443,18 @@ fn tent(o: i64) -> f64 {
     }
 }
 
-/// The Gaussian of sigma 1: the accumulating one-pass denoise's taps along an axis, where
-/// the history holds the pixel.
-fn gaussian(o: i64) -> f64 {
-    (-0.5 * (o * o) as f64).exp()
+/// The 3 x 3 box: the accumulating one-pass denoise's taps along an axis, where the
+/// history holds the pixel.
+fn box3(o: i64) -> f64 {
+    if o.abs() <= 1 {
+        1.0
+    } else {
+        0.0
+    }
 }
 
 /// The one-pass denoise of `glsl/denoise.comp`, in f64: each pixel's 5 x 5 mean under
-/// `taps` along each axis ([`tent`], or accumulating [`gaussian`]) times the depth term
+/// `taps` along each axis ([`tent`], or accumulating [`box3`]) times the depth term
 /// against the centre's plane (and the pixels' weights, if given), and the mean of those
 /// weights under the taps alone (1 without; 0 for background, whose value is 1).
 fn denoise_terms(
@@ -670,10 +674,10 @@ fn the_accumulating_denoise_is_its_formula_and_averages_a_still_cameras_frames()
             .iter()
             .zip(&alone)
             .all(|(a, b)| a.to_bits() == b.to_bits()));
-        // ...and the second, of a pixel seen twice, adds its own 5 x 5 mean under the
-        // Gaussian taps of sigma 1: the two frames' mean, with weights the mean of their
+        // ...and the second, of a pixel seen twice, adds its own mean under the 3 x 3 box:
+        // the two frames' mean, with weights the mean of their
         // numerators (k_A times the taps' mean weight) over that of their weights.
-        let second = scene.terms(&later, w_later.as_deref(), gaussian);
+        let second = scene.terms(&later, w_later.as_deref(), box3);
         let both: Vec<f64> = first
             .iter()
             .zip(&second)
