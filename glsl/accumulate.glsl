@@ -72,9 +72,10 @@ layout(push_constant) uniform AccumulationConstants {
     float fade_far;
 } pc;
 
-// The history texel of a pixel that holds no surface (background).
+// A pixel that holds no surface (background) writes only its texel's depth, 0, which no
+// surface's depth matches: the rest of the texel is never read (a quarter of the store).
 void forget_pixel(uint index) {
-    history_out[index] = vec4(1.0, 0.0, 0.0, 0.0);
+    history_out[index].z = 0.0;
 }
 
 // A pixel's reprojected history: whether it holds the pixel's surface, and if so the
@@ -125,12 +126,14 @@ History reprojected_history(ivec2 pixel, float depth) {
         float w = (offset.x == 1 ? f.x : 1.0 - f.x) * (offset.y == 1 ? f.y : 1.0 - f.y);
         w = same ? w : 0.0;
         weight += w;
+        // Selected: a background texel's k_A and weight were never written.
+        vec2 value = same ? h.xw : vec2(0.0);
 #ifdef VKAO_WEIGHTED
-        float ww = w * h.w;
+        float ww = w * value.y;
         history_weight += ww;
-        history_ao += ww * h.x;
+        history_ao += ww * value.x;
 #else
-        history_ao += w * h.x;
+        history_ao += w * value.x;
 #endif
         history_count = same ? min(history_count, h.y) : history_count;
     }

@@ -7,8 +7,9 @@
 //! dispatch of its own.
 //!
 //! One history per method: two storage buffers of a vec4 a pixel (accumulated k_A, its
-//! count, the pixel's linear depth, and for gtao the mean weight) that the frames use in
-//! turn, one read and the other written, with a kernel bound each way. Its uses
+//! count, the pixel's linear depth, and for gtao the mean weight; a background pixel
+//! writes only its depth, 0, which no surface matches) that the frames use in turn, one
+//! read and the other written, with a kernel bound each way. Its uses
 //! ([`TemporalPass::uses`]): linear depth read as [`Access::ComputeStorageRead`]; in place,
 //! the AO image read and written as [`Access::ComputeStorageReadWrite`]; in the denoise, the
 //! noisy AO (for gtao the weight image instead) read and the AO image overwritten as
