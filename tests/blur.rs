@@ -675,8 +675,8 @@ fn the_accumulating_denoise_is_its_formula_and_averages_a_still_cameras_frames()
             .zip(&alone)
             .all(|(a, b)| a.to_bits() == b.to_bits()));
         // ...and the second, of a pixel seen twice, adds its own mean under the 3 x 3 box:
-        // the two frames' mean, with weights the mean of their
-        // numerators (k_A times the taps' mean weight) over that of their weights.
+        // the two frames' mean, with weights the mean of their numerators (k_A times the
+        // taps' mean weight) over that of their weights.
         let second = scene.terms(&later, w_later.as_deref(), box3);
         let both: Vec<f64> = first
             .iter()
