@@ -8,8 +8,8 @@
 //! accumulation the single pass also accumulates, in the same dispatch, and a pixel whose
 //! history holds it takes only the 3 x 3 box (the frames average the pattern already); the
 //! separable blur runs after an accumulation pass of its own, at half its radius. Half
-//! resolution and bent normals keep the separable blur
-//! ([`crate::settings::AoSettings::denoise_run`]).
+//! resolution keeps the separable blur ([`crate::settings::AoSettings::denoise_run`]), and
+//! bent normals always take it, in passes of their own.
 
 use serde::Serialize;
 

@@ -324,7 +324,8 @@ pub struct KernelArgs {
     /// radius in a horizontal and a vertical pass, or `single`, one pass of 5 x 5 taps whose
     /// weights cancel the kernels' 4 x 4 noise pattern (same depth weights; its footprint
     /// does not follow the radius; with --temporal it also accumulates, in the same pass).
-    /// Bent normals and --resolution half keep the separable blur.
+    /// --resolution half keeps the separable blur; bent normals always take it (their own
+    /// passes), whichever denoises the AO.
     #[arg(long, value_name = "separable|single", default_value = "single", value_parser = parse_denoise)]
     pub denoise: Denoise,
 
