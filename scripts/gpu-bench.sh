@@ -12,7 +12,11 @@
 # 3. times: `vkao timing` at 640x360, 1280x720 and 1920x1080 (every method, tiled and direct
 #    fetch, two workgroup shapes, both floors, radius and preset scaling), and at 320x180,
 #    the size of the XeGTAO comparison in BENCHMARKS.md;
-# 4. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
+# 4. measures what temporal accumulation costs against the gtao medium kernel, in alternating
+#    frames of one run (`vkao bench --path`, its "What accumulation costs" table), on the
+#    courtyard at 320x180 and 1280x720 and on Debian's assimp-testmodels Wuson and
+#    2CylinderEngine where installed (ACC_SIZES and PATH_FRAMES shorten it);
+# 5. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
 #
 # Nothing here needs network access after the build's crates are fetched.
 set -euo pipefail
@@ -48,8 +52,32 @@ sizes=${SIZES:-640x360,1280x720,1920x1080}
 "$vkao" timing "${device_args[@]}" --sizes 320x180 --frames "$frames" --warmup "$warmup" \
   --out "$out/timing-320x180" | tee "$out/timing-320x180.txt"
 
+# Accumulation's cost: a still camera (the reference is then cast once per view and cached),
+# gtao medium's row of each bench.md's last table.
+path_frames=${PATH_FRAMES:-32}
+accumulation() {
+  local name=$1 size=$2
+  shift 2
+  "$vkao" bench "${device_args[@]}" "$@" --width "${size%x*}" --height "${size#*x}" \
+    --path orbit:0 --frames "$path_frames" --temporal 16 --spp 16 --out "$out/accumulation-$name-$size" \
+    >"$out/accumulation-$name-$size.txt"
+  echo "$name $size: $(grep '^| gtao |' "$out/accumulation-$name-$size/bench.md" | tail -n 1)"
+}
+models=/usr/share/assimp/models
+IFS=, read -ra acc_sizes <<<"${ACC_SIZES:-320x180,1280x720}"
+{
+  for size in "${acc_sizes[@]}"; do accumulation courtyard "$size"; done
+  if [ -f "$models/OBJ/WusonOBJ.obj" ]; then
+    accumulation wuson "${acc_sizes[0]}" --scene "$models/OBJ/WusonOBJ.obj"
+  fi
+  engine=$models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb
+  if [ -f "$engine" ]; then accumulation engine "${acc_sizes[0]}" --scene "$engine" --reverse-z; fi
+} | tee "$out/accumulation.txt"
+
 {
   echo "vkao $(git rev-parse --short HEAD 2>/dev/null || echo '?') on $(uname -n), $(date -u +%F)"
   head -n 1 "$out/timing.txt"
   echo "files: $out/timing/timing.json, $out/timing/timing.png, $out/timing-320x180/timing.json"
+  echo "accumulation (gtao: kernel with / without, accumulating pass, denoise, AO with, AO without, added, net):"
+  cat "$out/accumulation.txt"
 } | tee "$out/summary.txt"

@@ -211,11 +211,7 @@ fn line_chart(
     lines: &[Line],
 ) -> Result<()> {
     ensure_font()?;
-    let all = lines.iter().flat_map(|l| l.points.iter().copied());
-    let (x_lo, x_hi, y_lo, y_hi) = all.fold(
-        (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64),
-        |(a, b, c, d), (x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
-    );
+    let (x_lo, x_hi, y_lo, y_hi) = bounds(lines, axes);
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
@@ -248,6 +244,31 @@ fn line_chart(
         root.present().map_err(|e| plot_error(path, e))?;
     }
     encode_png(path, rgb, width, height)
+}
+
+/// The bounds of `lines`' points, (x_lo, x_hi, y_lo, y_hi), counting on a logarithmic axis
+/// only positive values. Without such a point (a view whose interior holds no pixel has no
+/// error to plot) the unit range: a logarithmic axis over an empty or non-positive range
+/// searches for its ticks without end.
+fn bounds(lines: &[Line], axes: &Axes) -> (f64, f64, f64, f64) {
+    let on_axis = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
+    let (x_lo, x_hi, y_lo, y_hi) = lines
+        .iter()
+        .flat_map(|l| l.points.iter().copied())
+        .filter(|&(x, y)| on_axis(x, axes.log_x) && on_axis(y, axes.log_y))
+        .fold(
+            (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ),
+            |(a, b, c, d), (x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
+        );
+    match x_lo <= x_hi {
+        true => (x_lo, x_hi, y_lo, y_hi),
+        false => (1.0, 1.0, 1.0, 1.0),
+    }
 }
 
 fn draw_lines<'a, X, Y>(
@@ -319,13 +340,16 @@ where
             )
             .map_err(|e| plot_error(path, e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FAMILY, 15))
-        .draw()
-        .map_err(|e| plot_error(path, e))?;
+    // No series, no legend (an empty box otherwise).
+    if lines.iter().any(|l| !l.points.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FAMILY, 15))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+    }
     Ok(())
 }
 
@@ -474,6 +498,40 @@ mod tests {
         pareto(&path, &points, "test").unwrap();
         let (w, h) = image::image_dimensions(&path).unwrap();
         assert_eq!((w, h), (1000, 640));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn charts_without_a_point_are_written_with_empty_axes() {
+        // A view whose interior holds no pixel gives no errors: its charts, logarithmic
+        // axes included, once searched for ticks until memory ran out.
+        let dir = std::env::temp_dir().join(format!("vkao-plot-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let charts: [(
+            &str,
+            fn(&Path, &[MethodPoint], &str) -> Result<()>,
+            (u32, u32),
+        ); 4] = [
+            ("pareto.png", pareto, (1000, 640)),
+            ("path-pareto.png", path_pareto, (1000, 640)),
+            ("errors.png", path_errors, (1000, 640)),
+            ("timing.png", timing_plot, (900, 600)),
+        ];
+        for (name, chart, size) in charts {
+            let path = dir.join(name);
+            chart(&path, &[], "no pixels").unwrap();
+            assert_eq!(image::image_dimensions(&path).unwrap(), size, "{name}");
+        }
+        // A time of 0 on a logarithmic axis is left off its bounds too.
+        let zero = MethodPoint {
+            method: Method::Gtao,
+            blur: true,
+            half: false,
+            x: 0.0,
+            y: 0.0,
+            label: None,
+        };
+        timing_plot(&dir.join("timing.png"), &[zero], "zero").unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
