@@ -507,11 +507,8 @@ mod tests {
         // axes included, once searched for ticks until memory ran out.
         let dir = std::env::temp_dir().join(format!("vkao-plot-empty-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let charts: [(
-            &str,
-            fn(&Path, &[MethodPoint], &str) -> Result<()>,
-            (u32, u32),
-        ); 4] = [
+        type Chart = fn(&Path, &[MethodPoint], &str) -> Result<()>;
+        let charts: [(&str, Chart, (u32, u32)); 4] = [
             ("pareto.png", pareto, (1000, 640)),
             ("path-pareto.png", path_pareto, (1000, 640)),
             ("errors.png", path_errors, (1000, 640)),
