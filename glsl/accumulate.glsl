@@ -73,7 +73,7 @@ layout(push_constant) uniform AccumulationConstants {
 } pc;
 
 // A pixel that holds no surface (background) writes only its texel's depth, 0, which no
-// surface's depth matches: the rest of the texel is never read (a quarter of the store).
+// surface's depth matches: the rest of the texel is never used (a quarter of the store).
 void forget_pixel(uint index) {
     history_out[index].z = 0.0;
 }

@@ -29,8 +29,8 @@
 // surface adds this frame under the 3 x 3 box, 9 taps instead of 25: the frames already
 // average the pattern's directions, so the 5 x 5 tent on top of them smooths twice, and
 // the box settles within 0.0008 of the 5 x 5 Gaussian it replaced on all but one bench
-// scene, while what accumulation adds to the denoise falls to a third to a half on
-// lavapipe (BENCHMARKS.md). A pixel starting again (a first frame, a disocclusion) takes
+// scene, while what accumulation adds to the denoise on lavapipe falls from 14-21% of the
+// kernel to 3-13% on the built-in scenes (BENCHMARKS.md). A pixel starting again (a first frame, a disocclusion) takes
 // the tent, as a frame alone: it has only this frame's samples. With weights, numerator and
 // denominator are accumulated apart: this frame's k_A is the taps' weighted mean and its
 // weight their mean weight.
@@ -193,7 +193,7 @@ void main() {
         float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
 #ifdef VKAO_TEMPORAL
         // A pixel starting again is the frame alone's denoise; one whose history holds it
-        // adds this frame under the narrower taps.
+        // adds this frame under the 3 x 3 box.
         History history = reprojected_history(pixel, depth);
         bool settled = history.valid;
 #else

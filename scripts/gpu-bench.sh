@@ -4,7 +4,8 @@
 #
 #   scripts/gpu-bench.sh [OUT]          # OUT defaults to gpu-results/
 #   VKAO_DEVICE=4090 scripts/gpu-bench.sh  # pick a device by a part of its name
-#   FRAMES=3 WARMUP=1 SIZES=64x36 scripts/gpu-bench.sh /tmp/smoke   # a quick smoke run
+#   FRAMES=3 WARMUP=1 SIZES=64x36 ACC_SIZES=64x36 PATH_FRAMES=2 scripts/gpu-bench.sh /tmp/smoke
+#                                       # a quick smoke run
 #
 # 1. builds the release binary;
 # 2. checks: the whole test suite when the Khronos validation layer is installed (every
@@ -61,10 +62,19 @@ accumulation() {
   "$vkao" bench "${device_args[@]}" "$@" --width "${size%x*}" --height "${size#*x}" \
     --path orbit:0 --frames "$path_frames" --temporal 16 --spp 16 --out "$out/accumulation-$name-$size" \
     >"$out/accumulation-$name-$size.txt"
-  echo "$name $size: $(grep '^| gtao |' "$out/accumulation-$name-$size/bench.md" | tail -n 1)"
+  # gtao's row of the last table (the bench's tables before it have gtao rows too).
+  local row
+  row=$(awk '/^## What accumulation costs/ { cost = 1 } cost && /^\| gtao \|/ { print; exit }' \
+    "$out/accumulation-$name-$size/bench.md")
+  if [ -z "$row" ]; then
+    echo "no accumulation cost row for $name $size" >&2
+    return 1
+  fi
+  echo "$name $size: $row"
 }
 models=/usr/share/assimp/models
-IFS=, read -ra acc_sizes <<<"${ACC_SIZES:-320x180,1280x720}"
+acc_list=${ACC_SIZES:-320x180,1280x720}
+IFS=, read -ra acc_sizes <<<"${acc_list// /}"
 {
   for size in "${acc_sizes[@]}"; do accumulation courtyard "$size"; done
   if [ -f "$models/OBJ/WusonOBJ.obj" ]; then
@@ -78,6 +88,6 @@ IFS=, read -ra acc_sizes <<<"${ACC_SIZES:-320x180,1280x720}"
   echo "vkao $(git rev-parse --short HEAD 2>/dev/null || echo '?') on $(uname -n), $(date -u +%F)"
   head -n 1 "$out/timing.txt"
   echo "files: $out/timing/timing.json, $out/timing/timing.png, $out/timing-320x180/timing.json"
-  echo "accumulation (gtao: kernel with / without, accumulating pass, denoise, AO with, AO without, added, net):"
+  echo "accumulation (gtao: kernel with / without, accumulating pass, denoise with, denoise without, AO with, AO without, added to the denoise, net; ms and shares of the kernel):"
   cat "$out/accumulation.txt"
 } | tee "$out/summary.txt"

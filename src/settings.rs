@@ -307,7 +307,7 @@ impl AoSettings {
     /// resolution (at half its radius there: the 5 x 5 pass at half size spans 10 x 10 full
     /// pixels and washes out contact shadows, measured in BENCHMARKS.md); otherwise
     /// [`Self::denoise`]. Under temporal accumulation the one-pass denoise is also the
-    /// accumulation's pass (with the narrower taps of `glsl/denoise.comp`), and the
+    /// accumulation's pass (a pixel with history under its 3 x 3 box), and the
     /// separable blur runs after the accumulation's own pass at half its radius
     /// ([`Self::blur_radius_run`]).
     pub fn denoise_run(&self) -> Option<Denoise> {

@@ -453,8 +453,8 @@ fn box3(o: i64) -> f64 {
     }
 }
 
-/// The one-pass denoise of `glsl/denoise.comp`, in f64: each pixel's 5 x 5 mean under
-/// `taps` along each axis ([`tent`], or accumulating [`box3`]) times the depth term
+/// The one-pass denoise of `glsl/denoise.comp`, in f64: each pixel's mean over its 5 x 5
+/// neighbours under `taps` along each axis ([`tent`], or accumulating [`box3`], 0 beyond 1) times the depth term
 /// against the centre's plane (and the pixels' weights, if given), and the mean of those
 /// weights under the taps alone (1 without; 0 for background, whose value is 1).
 fn denoise_terms(
