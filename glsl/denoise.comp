@@ -24,16 +24,16 @@
 //
 // Built with VKAO_TEMPORAL it is also the accumulation (accumulate.glsl), in the same
 // dispatch: each pixel's filtered value of this frame is averaged with its reprojected
-// history, and the artistic controls apply to that average, so a frame of accumulation costs
-// the history's reads and write, not a dispatch of its own. A pixel whose history holds its
-// surface adds this frame under the 3 x 3 box, 9 taps instead of 25: the frames already
-// average the pattern's directions, so the 5 x 5 tent on top of them smooths twice, and
-// the box settles within 0.0008 of the 5 x 5 Gaussian it replaced on all but one bench
-// scene, while what accumulation adds to the denoise on lavapipe falls from 14-21% of the
-// kernel to 3-13% on the built-in scenes (BENCHMARKS.md). A pixel starting again (a first frame, a disocclusion) takes
-// the tent, as a frame alone: it has only this frame's samples. With weights, numerator and
-// denominator are accumulated apart: this frame's k_A is the taps' weighted mean and its
-// weight their mean weight.
+// history, and the artistic controls apply to that average, so a frame of accumulation
+// costs the history's reads and write, not a dispatch of its own. A pixel whose history
+// holds its surface adds this frame under the 3 x 3 box, 9 taps instead of 25: the frames
+// already average the pattern's directions, so the 5 x 5 tent on top of them smooths
+// twice, and the box settles within 0.0008 of the 5 x 5 Gaussian it replaced on all but
+// one bench scene, while what accumulation adds to the denoise on lavapipe falls from
+// 14-21% of the kernel to 3-13% on the built-in scenes (BENCHMARKS.md). A pixel starting
+// again (a first frame, a disocclusion) takes the tent, as a frame alone: it has only this
+// frame's samples. With weights, numerator and denominator are accumulated apart: this
+// frame's k_A is the taps' weighted mean and its weight their mean weight.
 //
 // With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
 // memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the

@@ -180,11 +180,11 @@ uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 // k_A of the pixel, and in `bent` the cosine-weighted mean of the directions of the arcs
 // its slices left open. The slices estimate the integral of the cosine-weighted directions
 // over the hemisphere (each slice's arc weighted by |sin t|, the slices spread over half a
-// turn, pi / D apart, or half slices over a whole turn, 2 pi / D apart); of the open ones it takes the whole hemisphere's, exactly
-// (2 pi / 3) n, less the slices' estimate of the occluded ones. A slice's arc lies in its
-// own plane, so from one slice the open directions alone would give a vector in that plane,
-// tens of degrees off; the occluded part is what the samples measure, and an open surface
-// gets its normal exactly.
+// turn, pi / D apart, or half slices over a whole turn, 2 pi / D apart); of the open ones
+// it takes the whole hemisphere's, exactly (2 pi / 3) n, less the slices' estimate of the
+// occluded ones. A slice's arc lies in its own plane, so from one slice the open
+// directions alone would give a vector in that plane, tens of degrees off; the occluded
+// part is what the samples measure, and an open surface gets its normal exactly.
 float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) {
     vec2 extent = vec2(pc.extent);
     vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);

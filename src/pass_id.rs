@@ -84,10 +84,8 @@ impl PassId {
 impl fmt::Display for PassId {
     /// The name reports use: `prepass`, `depth_upload`, `linear_depth`, `downsample`,
     /// `METHOD`, `METHOD.temporal`, `METHOD.temporal_denoise`, `METHOD.blur_h`,
-    /// `METHOD.blur_v`, `METHOD.denoise`,
-    /// `METHOD.bent_blur_h`,
-    /// `METHOD.bent_blur_v`, `METHOD.upsample`,
-    /// `METHOD.controls`, `output`, `bent_normal_output`.
+    /// `METHOD.blur_v`, `METHOD.denoise`, `METHOD.bent_blur_h`, `METHOD.bent_blur_v`,
+    /// `METHOD.upsample`, `METHOD.controls`, `output`, `bent_normal_output`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PassId::Prepass => f.write_str("prepass"),

@@ -328,11 +328,10 @@ impl AoSettings {
     /// (gtao under temporal accumulation): the frames turn the slices over a whole turn, so
     /// their halves cover both sides, and a frame's samples lie twice as close along their
     /// side. Averaging over frames removes noise but not what falls between a slice's steps
-    /// in every frame; against the reference this brought accumulated gtao medium within
-    /// 0.0017 of one frame of 32 x 32 (or below it) on every bench scene, for the same
-    /// samples a frame
-    /// (BENCHMARKS.md). A frame on its own keeps whole slices: its directions must cover
-    /// both sides at once; so do bent normals, which are not accumulated.
+    /// in every frame; against the reference accumulated gtao medium comes within 0.0022 of
+    /// one frame of 32 x 32 (or below it) on every bench scene, for the same samples a
+    /// frame (BENCHMARKS.md). A frame on its own keeps whole slices: its directions must
+    /// cover both sides at once; so do bent normals, which are not accumulated.
     pub fn half_slices(&self, method: Method) -> bool {
         method == Method::Gtao && self.temporal_frames > 0 && !self.bent_normals
     }

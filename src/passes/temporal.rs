@@ -185,19 +185,14 @@ impl TemporalPass {
         accumulation: Accumulation,
     ) -> Result<TemporalPass> {
         let pixels = u64::from(extent.width) * u64::from(extent.height);
-        // SAFETY: the physical device belongs to the context's live instance.
-        let limits = unsafe {
-            ctx.instance
-                .get_physical_device_properties(ctx.physical_device)
-                .limits
-        };
-        if pixels > u64::from(limits.max_texel_buffer_elements) {
+        let max_texels = ctx.info().max_texel_buffer_elements;
+        if pixels > u64::from(max_texels) {
             return Err(Error::invalid(
                 "temporal_frames",
                 format!(
                     "temporal accumulation at {} x {} reads a history of {pixels} texels; \
-                     this device's texel buffers hold at most {}",
-                    extent.width, extent.height, limits.max_texel_buffer_elements
+                     this device's texel buffers hold at most {max_texels}",
+                    extent.width, extent.height
                 ),
             ));
         }

@@ -132,6 +132,7 @@ mod tests {
             max_compute_shared_memory: 32768,
             max_compute_invocations: 1024,
             max_workgroup_size: [1024, 1024],
+            max_texel_buffer_elements: 1 << 27,
         }
     }
 

@@ -89,6 +89,8 @@ pub struct DeviceInfo {
     pub max_compute_invocations: u32,
     /// The largest x and y sizes of a compute workgroup.
     pub max_workgroup_size: [u32; 2],
+    /// The most texels a texel buffer may hold.
+    pub max_texel_buffer_elements: u32,
 }
 
 /// What a context created itself, and so destroys.
@@ -496,6 +498,7 @@ fn device_info(
             properties.limits.max_compute_work_group_size[0],
             properties.limits.max_compute_work_group_size[1],
         ],
+        max_texel_buffer_elements: properties.limits.max_texel_buffer_elements,
     };
     Ok(info)
 }

@@ -258,7 +258,7 @@ impl ComputeKernel {
     }
 
     /// Points binding `i` at `resources[i]` (an image in the layout its [`Binding`] implies,
-    /// or a whole buffer).
+    /// a whole buffer, or a buffer's texel view).
     ///
     /// # Safety
     /// As [`Self::bind_images`]; each resource is of its binding's kind.
@@ -274,22 +274,24 @@ impl ComputeKernel {
                 image_layout: layout,
             }]
         };
-        let infos: Vec<_> = self
+        // The descriptor of each resource, kept alive until the update below reads it.
+        enum Info {
+            Image([vk::DescriptorImageInfo; 1]),
+            Buffer([vk::DescriptorBufferInfo; 1]),
+            TexelBuffer([vk::BufferView; 1]),
+        }
+        let infos: Vec<Info> = self
             .bindings
             .iter()
             .zip(resources)
             .map(|(binding, resource)| match *resource {
-                Bound::Image(view) => (Some(image_info(binding, view)), None, None),
-                Bound::Buffer(buffer) => (
-                    None,
-                    Some([vk::DescriptorBufferInfo {
-                        buffer,
-                        offset: 0,
-                        range: vk::WHOLE_SIZE,
-                    }]),
-                    None,
-                ),
-                Bound::TexelBuffer(view) => (None, None, Some([view])),
+                Bound::Image(view) => Info::Image(image_info(binding, view)),
+                Bound::Buffer(buffer) => Info::Buffer([vk::DescriptorBufferInfo {
+                    buffer,
+                    offset: 0,
+                    range: vk::WHOLE_SIZE,
+                }]),
+                Bound::TexelBuffer(view) => Info::TexelBuffer([view]),
             })
             .collect();
         let writes: Vec<_> = self
@@ -297,16 +299,15 @@ impl ComputeKernel {
             .iter()
             .zip(&infos)
             .enumerate()
-            .map(|(i, (binding, (image, buffer, texel)))| {
+            .map(|(i, (binding, info))| {
                 let write = vk::WriteDescriptorSet::default()
                     .dst_set(self.set)
                     .dst_binding(i as u32)
                     .descriptor_type(binding.descriptor_type());
-                match (image, buffer, texel) {
-                    (Some(image), _, _) => write.image_info(image),
-                    (_, Some(buffer), _) => write.buffer_info(buffer),
-                    (_, _, Some(texel)) => write.texel_buffer_view(texel),
-                    _ => write,
+                match info {
+                    Info::Image(image) => write.image_info(image),
+                    Info::Buffer(buffer) => write.buffer_info(buffer),
+                    Info::TexelBuffer(view) => write.texel_buffer_view(view),
                 }
             })
             .collect();
