@@ -151,8 +151,8 @@ typedef struct VkaoSettings {
      * resolution only. */
     uint32_t bent_normals;
     /* A VkaoDenoise: how the AO is denoised while blur_radius is not 0 (the single pass
-     * also accumulates under temporal accumulation). Bent normals and half resolution keep
-     * the separable blur. */
+     * also accumulates under temporal accumulation). Half resolution keeps the separable
+     * blur; bent normals always take it, in passes of their own. */
     uint32_t denoise;
 } VkaoSettings;
 

@@ -955,7 +955,7 @@ impl AoChain {
                     }
                 }
             }
-            // Bent normals keep the separable blur.
+            // Bent normals always take the separable blur, whichever denoises the AO.
             if blurred && self.settings.bent_normals && method.has_bent_normals() {
                 passes.push(PassId::BentBlurHorizontal(method));
                 passes.push(PassId::BentBlurVertical(method));
