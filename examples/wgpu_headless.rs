@@ -14,8 +14,8 @@ use std::sync::{Arc, Mutex};
 use ash::vk;
 
 use vkao::engine::{EngineAo, EngineConfig, FrameInput, OutputWrite};
-use vkao::frame::AoSettings;
-use vkao::scene::Scene;
+use vkao::headless::Scene;
+use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
 use vkao::wgpu_interop::{self, state_after, WgpuAo, WgpuUse};
 use vkao::Method;
@@ -189,7 +189,7 @@ pub fn run(
     let (device, queue) =
         wgpu_interop::request_device(&adapter, &wgpu::DeviceDescriptor::default())?;
 
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let settings = FrameSettings::new(width, height, view.camera, view.projection);
     let size = wgpu::Extent3d {

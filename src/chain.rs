@@ -1,5 +1,5 @@
 //! The AO chain: everything after a depth buffer exists, shared by the headless renderer
-//! ([`crate::frame::Frame`]) and the engine API ([`crate::engine::EngineAo`]).
+//! (the headless `Frame`) and the engine API ([`crate::engine::EngineAo`]).
 //!
 //! It owns the optional linearisation pass, one kernel per method, the blur and their
 //! intermediate images; it records them from a depth resource and the per-frame constants,
@@ -26,15 +26,11 @@ use std::sync::Arc;
 use ash::vk;
 use glam::Mat3;
 
-use crate::denoise::Denoise;
-use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
-use crate::method::Method;
-use crate::noise::FrameNoise;
-use crate::normals::{NormalEncoding, NormalSource};
 use crate::pass_id::PassId;
+use crate::pass_id::PassRecorder;
 use crate::passes::ao_kernel::{
-    AoKernel, KernelCode, KernelImages, KernelViews, BENT_NORMAL_FORMAT,
+    AoConstants, AoKernel, KernelCode, KernelImages, KernelViews, BENT_NORMAL_FORMAT,
 };
 use crate::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use crate::passes::controls::{ControlConstants, ControlValues, ControlsPass};
@@ -42,15 +38,18 @@ use crate::passes::denoise::{DenoiseImages, DenoisePass};
 use crate::passes::downsample::DownsamplePass;
 use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use crate::passes::temporal::{
-    affine_rows, Accumulation, CameraMotion, TemporalConstants, TemporalImages, TemporalPass,
-    TemporalViews, DEPTH_TOLERANCE,
+    Accumulation, TemporalConstants, TemporalImages, TemporalPass, TemporalViews, DEPTH_TOLERANCE,
 };
-use crate::passes::tile::DepthTile;
 use crate::passes::upsample::{UpsampleImages, UpsamplePass};
-use crate::resolution::{half_extent, Resolution};
-use crate::scene::DepthMapping;
+use crate::settings::denoise::Denoise;
+use crate::settings::method::Method;
+use crate::settings::noise::FrameNoise;
+use crate::settings::normals::{NormalEncoding, NormalSource};
+use crate::settings::resolution::{half_extent, Resolution};
+use crate::settings::tile::DepthTile;
 use crate::settings::AoSettings;
-use crate::vk::recorder::Recorder;
+use crate::view::depth_error::DepthError;
+use crate::view::{CameraMotion, DepthMapping};
 use crate::vk::{Access, Context, Image, ImageDesc, ResourceId};
 
 /// The format of every AO image (the kernels' result and the blur's temporary; the
@@ -744,7 +743,7 @@ fn denoise_weighted(denoise: Denoise, method: Method) -> bool {
 /// `rec` records on the blur's device outside a render pass; the ids track the images the
 /// blur was made for, of `extent`, alive until the work has finished.
 unsafe fn record_blur(
-    rec: &mut Recorder,
+    rec: &mut PassRecorder,
     (blur, ids): (&BilateralBlur, &BlurResources),
     [horizontal, vertical]: [PassId; 2],
     extent: vk::Extent2D,
@@ -986,10 +985,10 @@ impl AoChain {
     /// until the recorded work has finished, and so is the chain.
     pub unsafe fn record(
         &mut self,
-        rec: &mut Recorder,
+        rec: &mut PassRecorder,
         inputs: ChainInputs,
         frame: &ChainFrame,
-        mut each_result: impl FnMut(&mut Recorder, ChainResult) -> Result<()>,
+        mut each_result: impl FnMut(&mut PassRecorder, ChainResult) -> Result<()>,
     ) -> Result<ResourceId> {
         let extent = self.extent;
         let depth = inputs.depth;
@@ -1132,7 +1131,8 @@ impl AoChain {
                 bent_normals: bent_normals.map(|((id, base), _)| [id, base]),
                 weight: weight.filter(|_| method.writes_weight()),
             };
-            let mut constants = settings.constants_for(
+            let mut constants = AoConstants::new(
+                settings,
                 method,
                 level_extent,
                 frame.proj_scale,
@@ -1177,7 +1177,7 @@ impl AoChain {
                     weight: weight.filter(|_| method.writes_weight()),
                 };
                 let temporal = TemporalConstants {
-                    previous_from_current: affine_rows(frame.motion.previous_from_current),
+                    previous_from_current: frame.motion.affine_rows(),
                     extent: [level_extent.width, level_extent.height],
                     proj_scale: frame.proj_scale,
                     previous_proj_scale: frame.motion.previous_proj_scale,

@@ -55,19 +55,19 @@ use glam::{Mat3, Mat4};
 use crate::chain::{
     AoChain, ChainDesc, ChainFrame, ChainInputs, ChainResult, DepthSource, NormalImage,
 };
-use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
-use crate::method::Method;
-use crate::noise::FrameNoise;
-use crate::normals::NormalEncoding;
 use crate::pass_id::PassId;
+use crate::pass_id::{PassRecorder, PassTime, PassTimer};
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::output::{output_shader, Combine, OutputPass};
-use crate::passes::temporal::{self, CameraMotion};
-use crate::scene::DepthMapping;
+use crate::settings::method::Method;
+use crate::settings::noise::FrameNoise;
+use crate::settings::normals::NormalEncoding;
 use crate::settings::AoSettings;
-use crate::vk::recorder::{check, Recorder, Use};
-use crate::vk::{Access, BarrierTracker, Context, PassTime, ResourceId, Timer};
+use crate::view::depth_error::DepthError;
+use crate::view::{CameraMotion, DepthMapping};
+use crate::vk::recorder::{check, Use};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// A host's image: its handle, a view, and what it was created as.
 #[derive(Debug, Clone, Copy)]
@@ -129,7 +129,7 @@ pub struct EngineConfig {
     pub output: OutputWrite,
     /// The host's normal image (G-buffer normals), read by hemi, hbao and gtao in place of
     /// normals reconstructed from depth while `settings.normals` is
-    /// [`NormalSource::Given`](crate::normals::NormalSource::Given). `None`: normals from
+    /// [`NormalSource::Given`](crate::settings::normals::NormalSource::Given). `None`: normals from
     /// depth only.
     pub normals: Option<NormalsInput>,
     /// The host's motion vectors (for temporal accumulation, `settings.temporal_frames`):
@@ -244,7 +244,7 @@ pub struct EngineAo {
     normals: Option<HostImage>,
     motion_vectors: Option<HostImage>,
     view: vk::Rect2D,
-    timer: Timer,
+    timer: PassTimer,
     /// Frames recorded so far.
     recorded: u64,
     /// The latest frame whose times were read.
@@ -505,7 +505,7 @@ impl EngineAo {
             normals: config.normals.map(|n| n.image),
             motion_vectors: config.motion_vectors,
             view,
-            timer: Timer::new(ctx, Self::most_passes(settings.methods.len()))?,
+            timer: PassTimer::new(ctx, Self::most_passes(settings.methods.len()))?,
             chain,
             recorded: 0,
             timings: None,
@@ -513,7 +513,7 @@ impl EngineAo {
         })
     }
 
-    /// Timer scopes enough for any settings with `methods` methods: the linearisation, the
+    /// PassTimer scopes enough for any settings with `methods` methods: the linearisation, the
     /// downsample and the bent normals' output, and per method a kernel, the accumulation,
     /// two blur passes, two of the bent normals' blur, the upsample, the controls and the
     /// output.
@@ -590,7 +590,7 @@ impl EngineAo {
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
-        if reprojects && !temporal::is_rigid_motion(input.previous_from_current) {
+        if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
             return invalid(
                 "FrameInput::previous_from_current is not a finite affine transform (a camera's \
                  motion: its last row must be 0, 0, 0, 1)"
@@ -657,7 +657,7 @@ impl EngineAo {
                 (o, id)
             })
             .collect();
-        let mut rec = Recorder {
+        let mut rec = PassRecorder {
             device: &device,
             cmd,
             tracker: &mut tracker,
@@ -683,7 +683,7 @@ impl EngineAo {
         // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
         unsafe { rec.timer.reset(cmd) };
         let mut next_output = outputs.iter();
-        let write_result = |rec: &mut Recorder, result: ChainResult| {
+        let write_result = |rec: &mut PassRecorder, result: ChainResult| {
             let &(output, target) = next_output
                 .next()
                 .ok_or_else(|| Error::Invariant("more results than outputs".into()))?;
@@ -798,7 +798,7 @@ impl EngineAo {
 /// `rec` records outside a render pass; both images are alive until the work has finished
 /// and the ids track them.
 unsafe fn blit_view(
-    rec: &mut Recorder,
+    rec: &mut PassRecorder,
     pass: PassId,
     (from_id, from): (ResourceId, vk::Image),
     (to_id, to): (ResourceId, vk::Image),

@@ -127,11 +127,7 @@ impl Error {
     }
 
     /// A setting outside `valid` (see [`Error::Setting`]).
-    pub(crate) fn setting(
-        setting: &'static str,
-        valid: impl Into<String>,
-        got: impl ToString,
-    ) -> Error {
+    pub fn setting(setting: &'static str, valid: impl Into<String>, got: impl ToString) -> Error {
         Error::Setting {
             setting,
             valid: valid.into(),
@@ -139,7 +135,8 @@ impl Error {
         }
     }
 
-    pub(crate) fn invalid(what: &'static str, message: impl Into<String>) -> Error {
+    /// An input that cannot produce an image (see [`Error::InvalidArgument`]).
+    pub fn invalid(what: &'static str, message: impl Into<String>) -> Error {
         Error::InvalidArgument {
             what,
             message: message.into(),

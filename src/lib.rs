@@ -10,14 +10,21 @@
 //!
 //! # Features
 //!
-//! Without default features the crate is the library an engine links: ash, gpu-allocator,
-//! glam, serde and thiserror (shaderc at build time). The default feature `lab` adds what
-//! measures it: the CLI, OBJ and glTF scenes, the ray-traced reference, error metrics, the bench,
-//! plots, PNG/EXR output and `vkao timing`.
+//! With its default features the crate is the library an engine links: ash, gpu-allocator,
+//! glam, serde and thiserror, with shaderc at build time. Optional parts:
+//!
+//! - `headless`: the module `headless`, vkao's own depth prepass over a mesh, the built-in scenes and
+//!   a frame that submits and reads back on vkao's own queue. The lab's command line runs on
+//!   it and the product's tests use it as their oracle; an engine does not need it.
+//! - `wgpu`: `wgpu_interop`, vkao inside a wgpu 30 application (its Vulkan backend).
+//!
+//! The lab that measures the library (the `vkao` command line, OBJ and glTF scenes, the
+//! ray-traced reference, error metrics, the bench, plots, image output, `vkao timing`) is the
+//! workspace's `vkao-lab` crate, which depends on this one.
 //!
 //! Lifetime contract: every GPU object holds an `Arc` of the [`vk::Context`] it came from, so
 //! the device outlives all of them; whoever submits work waits for it before dropping the
-//! objects it uses (the [`frame::Frame`] does so for its own submissions).
+//! objects it uses (the headless renderer's `Frame` does so for its own submissions).
 //!
 //! # In an engine
 //!
@@ -28,7 +35,7 @@
 //! ```no_run
 //! use ash::vk;
 //! use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState, OutputWrite};
-//! use vkao::frame::AoSettings;
+//! use vkao::AoSettings;
 //! use vkao::vk::{Context, HostOptions};
 //! use vkao::Method;
 //!
@@ -94,45 +101,29 @@
 #![deny(clippy::unwrap_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
-#[cfg(feature = "lab")]
-pub mod bench;
 pub mod chain;
-#[cfg(feature = "lab")]
-pub mod checksum;
-pub mod controls;
-pub mod denoise;
-pub mod depth_error;
 pub mod engine;
 pub mod error;
-pub mod footprint;
-pub mod frame;
-#[cfg(feature = "lab")]
-pub mod input;
-pub mod method;
-pub mod noise;
-pub mod normals;
-#[cfg(feature = "lab")]
-pub mod output;
+#[cfg(feature = "headless")]
+pub mod headless;
+#[doc(hidden)]
+pub mod instrument;
 pub mod pass_id;
 pub mod passes;
-pub mod precision;
-pub mod preset;
-#[cfg(feature = "lab")]
-pub mod reference;
-#[cfg(feature = "lab")]
-pub mod report;
-pub mod resolution;
-pub mod scene;
 pub mod settings;
 pub mod shader_constants;
-#[cfg(feature = "lab")]
-pub mod stress;
-#[cfg(feature = "lab")]
-pub mod timing;
+pub mod shaders;
+pub mod view;
 pub mod vk;
 #[cfg(feature = "wgpu")]
 pub mod wgpu_interop;
 
+// The README's Rust example, compiled as a doctest so that it cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExample;
+
 pub use error::{Error, Result};
-pub use method::Method;
 pub use pass_id::PassId;
+pub use settings::method::Method;
+pub use settings::{AoSettings, FrameSettings};

@@ -3,7 +3,17 @@
 
 use std::fmt;
 
-use crate::method::Method;
+use crate::settings::method::Method;
+use crate::vk::timer;
+
+/// GPU time of one pass of the chain.
+pub type PassTime = timer::PassTime<PassId>;
+/// GPU time of one pass of the chain over several frames.
+pub type PassStats = timer::PassStats<PassId>;
+/// The timestamp scopes of the chain's passes.
+pub type PassTimer = timer::Timer<PassId>;
+/// What recording the chain's passes needs at hand.
+pub type PassRecorder<'a> = crate::vk::Recorder<'a, PassId>;
 
 /// One timed pass.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

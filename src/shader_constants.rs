@@ -45,7 +45,7 @@ pub const SPEC_CONTROLS: u32 = 7;
 /// ([`crate::settings::AoSettings::half_slices`]).
 pub const SPEC_HALF_SLICES: u32 = 8;
 /// Specialization constants of the prepass's fragment shader: the depth convention it
-/// linearises with ([`crate::scene::DepthMapping`]'s c0, c1, background and orthographic).
+/// linearises with ([`crate::view::DepthMapping`]'s c0, c1, background and orthographic).
 pub const SPEC_PREPASS_C0: u32 = 0;
 /// See [`SPEC_PREPASS_C0`].
 pub const SPEC_PREPASS_C1: u32 = 1;

@@ -5,9 +5,9 @@ mod common;
 
 use ash::vk;
 use common::*;
+use vkao::headless::prepass::create_depth_image;
 use vkao::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
-use vkao::passes::prepass::create_depth_image;
-use vkao::scene::{Far, Projection};
+use vkao::view::{Far, Projection};
 use vkao::vk::{Access, BarrierTracker, Image, ImageDesc, Submitter};
 use vkao::Error;
 

@@ -10,16 +10,16 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
+use vkao::chain::AO_FORMAT;
 use vkao::chain::WEIGHT_FORMAT;
-use vkao::controls::Controls;
-use vkao::frame::{read_halves, record_readback, AO_FORMAT};
+use vkao::headless::{read_halves, record_readback};
 use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
 use vkao::passes::controls::ControlValues;
 use vkao::passes::denoise::{DenoiseImages, DenoisePass};
 use vkao::passes::temporal::{
-    affine_rows, Accumulation, TemporalConstants, TemporalImages, TemporalPass, TemporalViews,
-    DEPTH_TOLERANCE,
+    Accumulation, TemporalConstants, TemporalImages, TemporalPass, TemporalViews, DEPTH_TOLERANCE,
 };
+use vkao::settings::controls::Controls;
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
@@ -312,7 +312,11 @@ fn filter_variant(
                             let params = params(0);
                             // A still camera.
                             let constants = TemporalConstants {
-                                previous_from_current: affine_rows(glam::Mat4::IDENTITY),
+                                previous_from_current: [
+                                    [1.0, 0.0, 0.0, 0.0],
+                                    [0.0, 1.0, 0.0, 0.0],
+                                    [0.0, 0.0, 1.0, 0.0],
+                                ],
                                 extent: [extent.width, extent.height],
                                 proj_scale: PROJ_SCALE,
                                 previous_proj_scale: PROJ_SCALE,

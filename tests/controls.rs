@@ -8,10 +8,11 @@
 mod common;
 
 use common::*;
-use vkao::controls::{Controls, Fade};
-use vkao::frame::{AoSettings, FrameResult};
-use vkao::resolution::Resolution;
-use vkao::scene::Scene;
+use vkao::headless::FrameResult;
+use vkao::headless::Scene;
+use vkao::settings::controls::{Controls, Fade};
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
 use vkao::{Method, PassId};
 
@@ -22,7 +23,7 @@ fn courtyard_with(
     blur_radius: u32,
     (resolution, temporal_frames): (Resolution, u32),
 ) -> FrameResult {
-    let scene = Scene::load("builtin:courtyard").unwrap();
+    let scene = Scene::builtin("courtyard").unwrap();
     let view = scene.default_view;
     let frame = FrameSettings {
         guard_band: 8,

@@ -13,10 +13,12 @@ use vkao::engine::{
     EngineAo, EngineConfig, FrameInput, HostImage, HostState, NormalsFrame, NormalsInput,
     OutputWrite,
 };
-use vkao::frame::{AoSettings, Frame};
-use vkao::normals::{octahedral_encode, NormalEncoding, NormalSource};
-use vkao::scene::{Far, Projection, Scene};
+use vkao::headless::Frame;
+use vkao::headless::Scene;
+use vkao::settings::normals::{octahedral_encode, NormalEncoding, NormalSource};
+use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
+use vkao::view::{Far, Projection};
 use vkao::vk::{Context, ContextOptions, HostOptions};
 use vkao::{Method, PassId};
 
@@ -611,7 +613,7 @@ fn a_device_with_neither_synchronization2_nor_maintenance4_gets_the_same_ao() {
 /// The boxes' depth in every format, uploaded by `engine` and recorded into its command
 /// buffer, gives vkao's own frame.
 fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let projection = Projection {
         far: Far::Infinite,
@@ -1063,7 +1065,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
 /// The boxes scene's stored depth (D32, reversed Z, infinite far) as vkao's own prepass
 /// renders it at 40 x 24, its view, and its radius.
 fn boxes_depth() -> (Vec<f32>, FrameSettings, f64) {
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let projection = Projection {
         far: Far::Infinite,
@@ -1238,8 +1240,8 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
         },
         AoSettings {
             methods: vec![Method::Hbao],
-            gtao: vkao::preset::HorizonSteps::new(3, 6),
-            hbao: vkao::preset::HorizonSteps::new(6, 3),
+            gtao: vkao::settings::preset::HorizonSteps::new(3, 6),
+            hbao: vkao::settings::preset::HorizonSteps::new(6, 3),
             bias_degrees: 10.0,
             blur_radius: 7,
             ..first.clone()
@@ -1247,7 +1249,7 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
         AoSettings {
             methods: vec![Method::Hemi],
             samples: 24,
-            tile: vkao::passes::tile::DepthTile {
+            tile: vkao::settings::tile::DepthTile {
                 enabled: !first.tile.enabled,
                 ..first.tile
             },
@@ -1256,29 +1258,29 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
         // The separable blur instead of the one-pass denoise: the kernel then writes the
         // AO image, not the temporary (another kernel pipeline, bound to it).
         AoSettings {
-            denoise: vkao::denoise::Denoise::Separable,
+            denoise: vkao::settings::denoise::Denoise::Separable,
             ..first.clone()
         },
         // Half resolution: the kernel, accumulation and blur at half size, then the
         // upsample (half-size images made on the first such change).
         AoSettings {
-            resolution: vkao::resolution::Resolution::Half,
+            resolution: vkao::settings::resolution::Resolution::Half,
             temporal_frames: 3,
             ..first.clone()
         },
         // The same asking for the separable blur, which half resolution runs anyway.
         AoSettings {
-            resolution: vkao::resolution::Resolution::Half,
+            resolution: vkao::settings::resolution::Resolution::Half,
             temporal_frames: 3,
-            denoise: vkao::denoise::Denoise::Separable,
+            denoise: vkao::settings::denoise::Denoise::Separable,
             ..first.clone()
         },
         // The artistic controls are live settings too (a pass of their own).
         AoSettings {
-            controls: vkao::controls::Controls {
+            controls: vkao::settings::controls::Controls {
                 power: 2.0,
                 intensity: 0.7,
-                fade: Some(vkao::controls::Fade {
+                fade: Some(vkao::settings::controls::Fade {
                     near: 1.0,
                     far: 30.0,
                 }),
@@ -1359,7 +1361,7 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     let from_host: Vec<[f32; 3]> = texels.chunks(4).map(|t| [t[0], t[1], t[2]]).collect();
     // vkao's own frame of the same stored depth.
     let own = Context::new(&vkao_options()).unwrap();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
     let (stored, _, _) = boxes_depth();
     let result = frame.render_from_depth(&stored).unwrap();
@@ -1557,7 +1559,7 @@ fn the_frame_index_changes_the_pattern_and_index_zero_is_vkaos_own_frame() {
     let mut ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Store);
     let zero = boxes.frame(&mut ao, 0);
     // vkao's own frame of the same depth, which has no frame index (the fixed pattern).
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let own = Context::new(&vkao_options()).unwrap();
     let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
     assert_eq!(zero[0], frame.render().unwrap().ao[0].1);
@@ -1826,7 +1828,7 @@ fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
 #[test]
 fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() {
     let methods = [Method::Hemi, Method::Hbao, Method::Gtao];
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let (_, settings, radius) = boxes_depth();
     let own = Context::new(&vkao_options()).unwrap();
     let ao = |normals| AoSettings {
@@ -2035,13 +2037,13 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
         ..AoSettings::default()
     };
     let stored = |m: glam::Mat4, seen: &[(glam::DVec3, usize)]| -> Vec<f32> {
-        let (mapping, _) = vkao::scene::DepthMapping::from_matrix(m).unwrap();
+        let (mapping, _) = vkao::view::DepthMapping::from_matrix(m).unwrap();
         seen.iter()
             .map(|(p, _)| mapping.depth_of(-p.z) as f32)
             .collect()
     };
     assert!(
-        vkao::scene::DepthMapping::from_matrix(m)
+        vkao::view::DepthMapping::from_matrix(m)
             .unwrap()
             .0
             .orthographic
@@ -2086,8 +2088,8 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
     // Enough directions that one frame without blur is not the 4 x 4 pattern's noise.
     let horizons = AoSettings {
         methods: vec![Method::Hbao, Method::Gtao],
-        hbao: vkao::preset::HorizonSteps::new(16, 8),
-        gtao: vkao::preset::HorizonSteps::new(8, 8),
+        hbao: vkao::settings::preset::HorizonSteps::new(16, 8),
+        gtao: vkao::settings::preset::HorizonSteps::new(8, 8),
         ..settings
     };
     let perspective = Projection {
@@ -2134,8 +2136,8 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
 }
 
 /// The boxes' stored depth (D32) and linear depth seen by `camera` at `settings`' size.
-fn boxes_depth_from(camera: vkao::scene::Camera, settings: FrameSettings) -> (Vec<f32>, Vec<f32>) {
-    let scene = Scene::load("builtin:boxes").unwrap();
+fn boxes_depth_from(camera: vkao::view::Camera, settings: FrameSettings) -> (Vec<f32>, Vec<f32>) {
+    let scene = Scene::builtin("boxes").unwrap();
     let own = Context::new(&vkao_options()).unwrap();
     let view = FrameSettings { camera, ..settings };
     let mut frame = Frame::new(&own, &scene.mesh, view, AoSettings::default()).unwrap();
@@ -2153,7 +2155,7 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
     let pixels = (extent.width * extent.height) as usize;
     let first = settings.camera;
     let forward = (first.target - first.eye).normalize();
-    let second = vkao::scene::Camera::new(first.eye + forward * 0.05, first.target, first.up);
+    let second = vkao::view::Camera::new(first.eye + forward * 0.05, first.target, first.up);
     let (stored_a, _) = boxes_depth_from(first, settings);
     let (stored_b, linear_b) = boxes_depth_from(second, settings);
     // The motion vectors of the second frame, from its depth and the two cameras: the offset

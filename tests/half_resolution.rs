@@ -9,11 +9,12 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use vkao::denoise::Denoise;
-use vkao::frame::{AoSettings, Frame};
-use vkao::preset::Preset;
-use vkao::resolution::Resolution;
-use vkao::scene::Camera;
+use vkao::headless::Frame;
+use vkao::settings::denoise::Denoise;
+use vkao::settings::preset::Preset;
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
+use vkao::view::Camera;
 use vkao::{Method, PassId};
 
 /// Whether pixel `i` of a `width` x `height` image is more than `margin` pixels from any
@@ -153,7 +154,7 @@ fn the_upsample_does_not_carry_ao_across_a_depth_step() {
 
 #[test]
 fn the_accumulation_and_the_blur_run_at_half_resolution() {
-    let scene = vkao::scene::Scene::load("builtin:boxes").unwrap();
+    let scene = vkao::headless::Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let s = vkao::settings::FrameSettings {
         guard_band: 8,

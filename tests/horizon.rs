@@ -6,9 +6,10 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use vkao::frame::AoSettings;
-use vkao::preset::Preset;
-use vkao::scene::{Camera, Mesh};
+use vkao::headless::Mesh;
+use vkao::settings::preset::Preset;
+use vkao::settings::AoSettings;
+use vkao::view::Camera;
 use vkao::Method;
 
 #[test]
@@ -35,7 +36,7 @@ fn gtao_matches_the_closed_form_of_a_step_seen_from_above() {
         radius,
         // The kernel itself: a one-sided blur next to the step would brighten it.
         blur_radius: 0,
-        gtao: vkao::preset::HorizonSteps::new(8, 16),
+        gtao: vkao::settings::preset::HorizonSteps::new(8, 16),
         ..AoSettings::from_preset(Preset::Ultra)
     };
     let result = render(&mesh, s, ao);
@@ -233,7 +234,7 @@ fn the_guard_band_sees_occluders_outside_the_view_and_keeps_the_view_exact() {
     let (width, height) = (48, 48);
     let plain = settings(width, height, camera, projection(40.0, 0.05, None, true));
     assert!(plain.proj_scale()[0] > 0.0);
-    let guarded = vkao::frame::FrameSettings {
+    let guarded = vkao::settings::FrameSettings {
         guard_band: 16,
         ..plain
     };

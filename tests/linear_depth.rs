@@ -7,13 +7,14 @@ mod common;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
-use vkao::frame::{read_floats, record_readback};
-use vkao::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
-use vkao::passes::prepass::{
+use vkao::headless::prepass::{
     create_depth_image, create_linear_depth_image, DepthPrepass, PrepassTargets,
 };
-use vkao::scene::{Far, Projection, Scene};
+use vkao::headless::Scene;
+use vkao::headless::{read_floats, record_readback};
+use vkao::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
 use vkao::settings::FrameSettings;
+use vkao::view::{Far, Projection};
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Image, ImageDesc, Submitter};
 
@@ -93,8 +94,8 @@ fn both_linear_depths(scene: &Scene, projection: Projection) -> (Vec<f32>, Vec<f
 
 #[test]
 fn the_prepass_linear_depth_is_the_linearised_stored_depth_bit_for_bit() {
-    for name in ["builtin:courtyard", "builtin:boxes", "builtin:plane"] {
-        let scene = Scene::load(name).unwrap();
+    for name in ["courtyard", "boxes", "plane"] {
+        let scene = Scene::builtin(name).unwrap();
         let base = scene.default_view.projection;
         for (far, reverse_z) in [
             (base.far, false),

@@ -4,11 +4,13 @@
 //! accumulation of gtao medium with the per-frame pattern approaches gtao at 32 x 32.
 
 use glam::DVec3;
-use vkao::denoise::Denoise;
-use vkao::frame::{AoSettings, Frame};
-use vkao::preset::HorizonSteps;
-use vkao::scene::{Camera, Scene};
+use vkao::headless::Frame;
+use vkao::headless::Scene;
+use vkao::settings::denoise::Denoise;
+use vkao::settings::preset::HorizonSteps;
+use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
+use vkao::view::Camera;
 use vkao::vk::{Context, ContextOptions};
 use vkao::Method;
 
@@ -52,7 +54,7 @@ fn mean_abs_difference(a: &[f32], b: &[f32]) -> f64 {
 #[test]
 fn an_open_plane_stays_exactly_one_under_accumulation() {
     let ctx = context();
-    let scene = Scene::load("builtin:plane").unwrap();
+    let scene = Scene::builtin("plane").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
     for method in [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao] {
@@ -89,7 +91,7 @@ fn under_accumulation_the_blur_runs_at_half_its_radius() {
     // at half the radius, bit for bit (hbao: gtao's kernel samples half slices under
     // accumulation).
     let ctx = context();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
     let render = |blur_radius, temporal_frames| {
@@ -127,7 +129,7 @@ fn under_accumulation_the_blur_runs_at_half_its_radius() {
 #[test]
 fn a_camera_cut_resets_to_a_fresh_objects_first_frame() {
     let ctx = context();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
     let ao = AoSettings {
@@ -168,7 +170,7 @@ fn history_of_a_surface_that_turned_to_background_is_forgotten() {
     // overwrite them, so that in the hole frame 3 finds no history and is a fresh object's
     // frame bit for bit (a pass that skipped background's store there fails this).
     let ctx = context();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings {
         guard_band: 0,
@@ -217,7 +219,7 @@ fn history_of_a_surface_that_turned_to_background_is_forgotten() {
 #[test]
 fn a_camera_that_moved_then_held_still_settles_to_the_still_cameras_result() {
     let ctx = context();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(64, 40, view.camera, view.projection);
     let ao = AoSettings {
@@ -267,7 +269,7 @@ fn accumulated_gtao_medium_converges_to_gtao_at_32_by_32() {
     // for one frame, 0.0029 for 64 accumulated (0.0124 after 16, 0.0071 after 32; whole
     // slices of 8 steps a side settled at 0.0070, the bias of their steps).
     let ctx = context();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(64, 40, view.camera, view.projection);
     let medium = AoSettings {

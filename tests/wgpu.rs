@@ -7,8 +7,10 @@
 #[path = "../examples/wgpu_headless.rs"]
 mod example;
 
-use vkao::frame::{AoSettings, Frame};
-use vkao::scene::Scene;
+use vkao::settings::AoSettings;
+
+use vkao::headless::Frame;
+use vkao::headless::Scene;
 use vkao::vk::{Context, ContextOptions};
 use vkao::Method;
 
@@ -29,7 +31,7 @@ fn compare_with_vkaos_own_frames(frames: u32) -> Vec<String> {
         echo_validation: true,
     })
     .unwrap();
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let settings = AoSettings {
         methods: vec![Method::Gtao],
         radius: run.radius,

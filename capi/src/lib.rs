@@ -15,16 +15,16 @@ use std::sync::Arc;
 
 use ash::vk;
 use glam::{Mat3, Mat4};
-use vkao::controls::{Controls, Fade};
-use vkao::denoise::Denoise;
 use vkao::engine::{
     EngineAo, EngineConfig, FrameInput, HostImage, HostState, MotionVectorsFrame, NormalsFrame,
     NormalsInput, OutputWrite,
 };
-use vkao::frame::AoSettings;
-use vkao::normals::{NormalEncoding, NormalSource};
-use vkao::preset::HorizonSteps;
-use vkao::resolution::Resolution;
+use vkao::settings::controls::{Controls, Fade};
+use vkao::settings::denoise::Denoise;
+use vkao::settings::normals::{NormalEncoding, NormalSource};
+use vkao::settings::preset::HorizonSteps;
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
 use vkao::vk::{Context, HostOptions};
 use vkao::{Error, Method};
 

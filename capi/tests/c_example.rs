@@ -9,8 +9,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use vkao::frame::{AoSettings, Frame};
-use vkao::scene::Scene;
+use vkao::settings::AoSettings;
+
+use vkao::headless::Frame;
+use vkao::headless::Scene;
 use vkao::settings::FrameSettings;
 use vkao::vk::{Context, ContextOptions};
 use vkao::Method;
@@ -132,7 +134,7 @@ fn the_header_compiles_as_c11_and_cpp17_and_matches_the_library() {
 #[test]
 fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
     let dir = scratch("example");
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     assert!(!view.projection.reverse_z, "the example renders standard Z");
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
@@ -172,7 +174,7 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
         .flat_map(|i| i.to_ne_bytes())
         .collect();
     std::fs::write(file("indices.u32"), indices).unwrap();
-    std::fs::write(file("prepass.spv"), vkao::vk::shaders::PREPASS_VERT).unwrap();
+    std::fs::write(file("prepass.spv"), vkao::shaders::PREPASS_VERT).unwrap();
     let view_projection = settings.render_matrix() * view.camera.view_rotation();
     floats_to_file(
         &file("view_projection.f32"),

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 
 use image::{ImageFormat, Rgb};
 
-use crate::error::{Error, Result};
+use vkao::error::{Error, Result};
 
 fn output_error(path: &Path, message: impl ToString) -> Error {
     Error::Output {

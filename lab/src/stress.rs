@@ -9,16 +9,18 @@ use std::sync::Arc;
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::error::Result;
-use crate::frame::{AoSettings, Frame, FrameResult};
-use crate::method::Method;
-use crate::preset::HorizonSteps;
 use crate::reference::{render_reference, ReferenceSettings};
 use crate::report::run::RunHeader;
-use crate::resolution::Resolution;
-use crate::scene::{square, Camera, Far, Mesh, Projection, Scene};
-use crate::settings::{FrameSettings, MAX_SAMPLES};
-use crate::vk::Context;
+use vkao::error::Result;
+use vkao::headless::{square, Mesh};
+use vkao::headless::{Frame, FrameResult};
+use vkao::settings::method::Method;
+use vkao::settings::preset::HorizonSteps;
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
+use vkao::settings::{FrameSettings, MAX_SAMPLES};
+use vkao::view::{Camera, Far, Projection};
+use vkao::vk::Context;
 
 /// `stress.json` of `vkao stress`.
 #[derive(Debug, Clone, Serialize)]
@@ -36,7 +38,7 @@ pub struct StressReport {
 
 impl StressReport {
     /// The report of `rows` measured on `device`.
-    pub fn new(device: &crate::vk::DeviceInfo, rows: Vec<StressRow>) -> StressReport {
+    pub fn new(device: &vkao::vk::DeviceInfo, rows: Vec<StressRow>) -> StressReport {
         let failed = rows.iter().filter(|r| !r.pass).count();
         StressReport {
             header: RunHeader::new(device),
@@ -176,7 +178,7 @@ fn against(
 
 /// Scale invariance and translation, for the kernels and the reference.
 fn transforms(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = crate::scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let frame = |scale: f64, offset: DVec3| {
         FrameSettings::new(
@@ -230,7 +232,7 @@ fn transforms(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
 
 /// Depth conventions and near/far ratios against reversed-Z with an infinite far plane.
 fn conventions(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = crate::scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let frame = |near: f64, far: Far, reverse_z: bool| {
         FrameSettings::new(
@@ -330,7 +332,7 @@ fn angles_and_radii(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
             ));
         }
     }
-    let scene = Scene::load("builtin:courtyard")?;
+    let scene = crate::scene::load("builtin:courtyard")?;
     let view = scene.default_view;
     let frame = FrameSettings::new(W, H, view.camera, view.projection);
     let tiny = render(ctx, &scene.mesh, frame, base_ao(1e-6))?;
@@ -425,7 +427,7 @@ fn stiff_frame(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
 /// Zero-area and sliver triangles, coincident surfaces, one triangle, a million triangles,
 /// the camera inside a closed box.
 fn degenerate(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = crate::scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let frame = FrameSettings::new(W, H, view.camera, view.projection);
     let base = render(ctx, &scene.mesh, frame, base_ao(view.radius))?;
@@ -566,7 +568,7 @@ fn degenerate(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
 /// Image sizes and sample counts at their extremes; the sizes at full and at half
 /// resolution (where odd sizes leave half images of one pixel in a dimension).
 fn sizes_and_counts(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = crate::scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let max = ctx.info().max_image_dimension_2d;
     let sizes = [(1, 1), (1, 4096), (4096, 1), (7, 3), (67, 41), (max, 1)];
@@ -637,7 +639,7 @@ fn non_finite_depth_at(
     resolution: Resolution,
     rows: &mut Vec<StressRow>,
 ) -> Result<()> {
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = crate::scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let projection = Projection {
         far: Far::Infinite,
@@ -687,19 +689,19 @@ fn non_finite_depth_at(
     Ok(())
 }
 
-/// What [`crate::precision::check`] says of a view: `ok` (silent), `warns` or `refused`.
+/// What [`vkao::view::precision::check`] says of a view: `ok` (silent), `warns` or `refused`.
 fn verdict(frame: &FrameSettings, mesh: &Mesh, radius: f64) -> &'static str {
     let Some(bounds) = mesh.bounds() else {
         return "ok";
     };
-    match crate::precision::check(frame, &bounds, radius) {
+    match vkao::view::precision::check(frame, &bounds, radius) {
         Ok(warnings) if warnings.is_empty() => "ok",
         Ok(_) => "warns",
         Err(_) => "refused",
     }
 }
 
-/// The limits of [`crate::precision`] measured: each view around a limit against its exact
+/// The limits of [`vkao::view::precision`] measured: each view around a limit against its exact
 /// image. A view the check lets through silently must be within 2e-3 (mean absolute
 /// difference); one it warns about or refuses only reports its error, which is the
 /// limitation the warning or the refusal describes.
@@ -719,7 +721,7 @@ fn precision_limits(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
             }
         };
     // Standard Z's near plane, against reversed Z with an infinite far plane.
-    let scene = Scene::load("builtin:boxes")?;
+    let scene = crate::scene::load("builtin:boxes")?;
     let view = scene.default_view;
     let with = |projection: Projection| FrameSettings::new(W, H, view.camera, projection);
     let exact = with(Projection {

@@ -3,19 +3,20 @@
 //! work promised (gtao within 0.035 RMSE, hbao within 0.06; Intel's XeGTAO at High scores
 //! 0.040 on this configuration).
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use common::*;
-use vkao::frame::AoSettings;
-use vkao::reference::{render_reference, ReferenceSettings};
-use vkao::report::metrics::compare;
-use vkao::scene::Scene;
+use vkao::headless::Scene;
+use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
 use vkao::Method;
+use vkao_lab::reference::{render_reference, ReferenceSettings};
+use vkao_lab::report::metrics::compare;
 
 #[test]
 fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let (width, height) = (160, 90);
     let frame = FrameSettings {

@@ -4,15 +4,17 @@
 //! results are deterministic, background is exactly 1 and every value is finite and in
 //! [0, 1].
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use common::*;
 use glam::DVec3;
-use vkao::frame::AoSettings;
-use vkao::passes::tile::DepthTile;
-use vkao::scene::{Camera, Scene};
-use vkao::timing::variant::KernelVariant;
+use vkao::headless::Scene;
+use vkao::settings::tile::DepthTile;
+use vkao::settings::AoSettings;
+use vkao::view::Camera;
 use vkao::Method;
+use vkao_lab::timing::variant::KernelVariant;
 
 const METHODS: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
@@ -133,7 +135,7 @@ fn a_corner_darkens_towards_its_crease_and_hemi_follows_the_ground_truth() {
 
 #[test]
 fn the_tile_changes_nothing_and_runs_repeat_exactly() {
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     // 67 x 41: neither side a multiple of any workgroup.
     let s = settings(67, 41, view.camera, view.projection);

@@ -3,14 +3,15 @@
 //! none, the AO is the same with them as without, and at a corner every method's bent normal
 //! and the reference's follow the exact cosine-weighted mean open direction.
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use vkao::frame::AoSettings;
-use vkao::reference::{render_reference, ReferenceSettings};
-use vkao::scene::Camera;
+use vkao::settings::AoSettings;
+use vkao::view::Camera;
 use vkao::Method;
+use vkao_lab::reference::{render_reference, ReferenceSettings};
 
 const METHODS: [Method; 3] = [Method::Hemi, Method::Hbao, Method::Gtao];
 

@@ -1,11 +1,12 @@
 //! The depth prepass against analytic answers and an independent ray cast, in every depth
 //! convention, on lavapipe with validation on.
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use common::*;
 use glam::DVec3;
-use vkao::scene::{Camera, Scene};
+use vkao::view::Camera;
 
 fn max_relative_error(depth: &[f32], expected: impl Fn(usize) -> f64) -> f64 {
     depth
@@ -118,7 +119,7 @@ fn an_obj_scene_matches_an_independent_ray_cast_in_every_convention() {
          o tri\nv 2 0.5 2\nv 3 0.5 1\nv 2.5 2 1.5\nf 13 14 15\n",
     )
     .unwrap();
-    let scene = Scene::load(obj.to_str().unwrap()).unwrap();
+    let scene = vkao_lab::scene::load(obj.to_str().unwrap()).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(scene.mesh.triangles.len(), 2 + 10 + 1);
 

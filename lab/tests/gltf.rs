@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 
 use glam::DVec3;
 use serde_json::{json, Value};
-use vkao::scene::Scene;
+use vkao::headless::Scene;
 
 fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("vkao-gltf-{tag}-{}", std::process::id()));
@@ -258,7 +258,7 @@ fn every_index_type_and_triangle_mode_gives_the_same_square() {
             let node = doc.node(json!({ "mesh": mesh }));
             let name = format!("m{mode}-{component:?}");
             let path = doc.write_external(&dir, &name, &[node]);
-            let scene = Scene::load(path.to_str().unwrap()).unwrap();
+            let scene = vkao_lab::scene::load(path.to_str().unwrap()).unwrap();
             assert_eq!(scene.mesh.triangles.len(), 2, "{name}");
             for t in 0..2 {
                 // Counter-clockwise seen from +Z: every triangle faces +Z.
@@ -296,7 +296,7 @@ fn node_transforms_compose_down_the_hierarchy_and_mirrors_keep_the_winding() {
     let root = doc.node(json!({ "translation": [10.0, 0.0, 0.0], "children": [moved] }));
     let plain = doc.node(json!({ "mesh": mesh }));
     let path = doc.write_embedded(&dir, "tree", &[root, plain]);
-    let scene = Scene::load(path.to_str().unwrap()).unwrap();
+    let scene = vkao_lab::scene::load(path.to_str().unwrap()).unwrap();
     assert_eq!(scene.mesh.triangles.len(), 6);
     assert_eq!(scene.mesh.positions.len(), 12);
     let p = &scene.mesh.positions;
@@ -345,7 +345,7 @@ fn external_embedded_and_binary_files_and_sparse_accessors_read_alike() {
         doc.write_embedded(&dir, "embedded", &[node]),
         doc.write_glb(&dir, "binary", &[node]),
     ] {
-        meshes.push(Scene::load(path.to_str().unwrap()).unwrap().mesh);
+        meshes.push(vkao_lab::scene::load(path.to_str().unwrap()).unwrap().mesh);
     }
     let expected: Vec<DVec3> = SQUARE
         .iter()
@@ -381,7 +381,9 @@ fn the_first_perspective_camera_is_the_default_view() {
     let parent = doc.node(json!({ "rotation": [0.0, turn, 0.0, turn], "children": [first] }));
     let second = doc.node(json!({ "camera": 2 }));
     let path = doc.write_external(&dir, "cameras", &[square, ortho, parent, second]);
-    let view = Scene::load(path.to_str().unwrap()).unwrap().default_view;
+    let view = vkao_lab::scene::load(path.to_str().unwrap())
+        .unwrap()
+        .default_view;
     assert!(
         (view.camera.eye - DVec3::new(3.0, 0.0, 0.0)).length() < 1e-6,
         "{view:?}"
@@ -390,7 +392,7 @@ fn the_first_perspective_camera_is_the_default_view() {
     assert!((forward - DVec3::NEG_X).length() < 1e-6, "{view:?}");
     assert!((view.projection.fov_y_degrees - 0.5f64.to_degrees()).abs() < 1e-12);
     assert_eq!(view.projection.near, 0.05);
-    assert_eq!(view.projection.far, vkao::scene::Far::Infinite);
+    assert_eq!(view.projection.far, vkao::view::Far::Infinite);
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -570,18 +572,18 @@ fn the_assimp_test_models_load_or_are_refused_with_their_reason() {
         ),
     ];
     for (file, triangles) in good {
-        let scene =
-            Scene::load(&format!("{ASSIMP}/{file}")).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let scene = vkao_lab::scene::load(&format!("{ASSIMP}/{file}"))
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
         assert_eq!(scene.mesh.triangles.len(), triangles, "{file}");
     }
     // Cameras.gltf: its perspective camera at (0.5, 0.5, 3), 0.7 radians, 0.01 to 100.
-    let view = Scene::load(&format!("{ASSIMP}/cameras/Cameras.gltf"))
+    let view = vkao_lab::scene::load(&format!("{ASSIMP}/cameras/Cameras.gltf"))
         .unwrap()
         .default_view;
     assert_eq!(view.camera.eye, DVec3::new(0.5, 0.5, 3.0));
     assert_eq!(
         (view.projection.near, view.projection.far),
-        (0.01, vkao::scene::Far::Finite(100.0))
+        (0.01, vkao::view::Far::Finite(100.0))
     );
     let bad = [
         (

@@ -2,15 +2,17 @@
 //! checked against counts derived by hand from the GLSL of the measurement kernels, on
 //! lavapipe with validation on (which also runs spirv-val on the rewritten modules).
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use common::*;
 use glam::DVec3;
-use vkao::frame::{AoSettings, FrameSettings};
-use vkao::scene::{Camera, Mesh};
-use vkao::timing::op_count::OpClass;
-use vkao::timing::variant::{KernelShader, KernelVariant};
+use vkao::headless::Mesh;
+use vkao::settings::{AoSettings, FrameSettings};
+use vkao::view::Camera;
 use vkao::Method;
+use vkao_lab::timing::op_count::OpClass;
+use vkao_lab::timing::variant::{KernelShader, KernelVariant};
 
 /// A square that covers part of the view, so that some pixels are background.
 fn plane_mesh() -> Mesh {

@@ -1,15 +1,17 @@
 //! The ray-traced reference against closed forms and an independent ray tracer, its
 //! determinism and its cache.
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use std::f64::consts::PI;
 
 use common::*;
 use glam::DVec3;
-use vkao::reference::{render_reference, ReferenceSettings};
-use vkao::scene::{Camera, Mesh, Scene};
+use vkao::headless::{Mesh, Scene};
 use vkao::settings::FrameSettings;
+use vkao::view::Camera;
+use vkao_lab::reference::{render_reference, ReferenceSettings};
 
 fn settings(spp: u32, cache_dir: Option<std::path::PathBuf>) -> ReferenceSettings {
     ReferenceSettings {
@@ -145,7 +147,7 @@ fn independent_reference(mesh: &Mesh, frame: &FrameSettings, radius: f64, spp: u
 
 #[test]
 fn the_reference_agrees_with_an_independent_ray_tracer() {
-    let scene = Scene::load("builtin:boxes").unwrap();
+    let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let frame = FrameSettings::new(24, 16, view.camera, view.projection);
     let ours = render_reference(&scene.mesh, &frame, view.radius, &settings(256, None)).unwrap();
@@ -171,7 +173,7 @@ fn the_reference_agrees_with_an_independent_ray_tracer() {
 fn runs_repeat_exactly_and_the_cache_returns_the_same_image() {
     let dir = std::env::temp_dir().join(format!("vkao-ref-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let scene = Scene::load("builtin:corner").unwrap();
+    let scene = Scene::builtin("corner").unwrap();
     let view = scene.default_view;
     let frame = FrameSettings::new(20, 12, view.camera, view.projection);
     let uncached = render_reference(&scene.mesh, &frame, view.radius, &settings(32, None)).unwrap();

@@ -2,10 +2,11 @@
 //! with no limit only report a documented precision loss, and must still be finite, in
 //! [0, 1] and exactly 1 on background).
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use common::*;
-use vkao::stress::run_matrix;
+use vkao_lab::stress::run_matrix;
 
 #[test]
 fn every_case_of_the_stress_matrix_passes() {
@@ -49,7 +50,7 @@ fn every_case_of_the_stress_matrix_passes() {
         "fewest samples",
         "most samples",
         "non-finite depth input",
-        // The limits of vkao::precision::check, measured on both sides: what it lets
+        // The limits of vkao::view::precision::check, measured on both sides: what it lets
         // through silently holds the matrix's 2e-3; what it refuses is broken.
         "precision: standard near 1e-3 [ok]",
         "precision: standard near 1e-4 [warns]",

@@ -2,11 +2,10 @@
 
 use glam::DVec3;
 
-use super::camera::Camera;
 use super::mesh::Mesh;
-use super::projection::{Far, Projection};
+use super::scene::SceneView;
 use super::shapes::MeshBuilder;
-use super::SceneView;
+use crate::view::{Camera, Far, Projection};
 
 /// The names `builtin:NAME` accepts, the default first.
 pub const BUILTIN_SCENES: &[&str] = &["courtyard", "plane", "corner", "boxes"];

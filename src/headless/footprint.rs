@@ -2,7 +2,7 @@
 //! device reports: a frame that cannot fit is refused with the estimate instead of failing
 //! (or swapping) part-way.
 //!
-//! The estimate counts what [`crate::frame::Frame`] allocates at the rendered size (the view
+//! The estimate counts what [`crate::headless::Frame`] allocates at the rendered size (the view
 //! and its guard band): the D32 depth, the linear depth and the AO images (one raw, and the
 //! blur's temporary and output when the blur is on, shared by all methods, and gtao's weight
 //! image; at half resolution the same again at a quarter of the pixels), each method's two
@@ -14,9 +14,9 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::headless::Mesh;
 use crate::passes::temporal::HISTORY_TEXEL_BYTES;
-use crate::resolution::Resolution;
-use crate::scene::Mesh;
+use crate::settings::resolution::Resolution;
 use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::Context;
 
@@ -149,8 +149,8 @@ pub fn check(frame: &FrameSettings, need: &Footprint, memory: &DeviceMemory) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::method::Method;
-    use crate::scene::{Camera, Far, Projection};
+    use crate::settings::method::Method;
+    use crate::view::{Camera, Far, Projection};
     use glam::DVec3;
 
     fn frame(side: u32, guard_band: u32) -> FrameSettings {

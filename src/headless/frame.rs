@@ -18,28 +18,25 @@ use gpu_allocator::MemoryLocation;
 use crate::chain::{
     AoChain, ChainDesc, ChainFrame, ChainInputs, ChainResult, DepthSource, NormalImage,
 };
-use crate::depth_error::DepthError;
 use crate::error::{Error, Result};
-use crate::method::Method;
-use crate::noise::FrameNoise;
-use crate::normals::{NormalEncoding, NormalSource};
-use crate::pass_id::PassId;
-use crate::passes::ao_kernel::KernelCode;
-use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
-use crate::passes::prepass::{
+use crate::headless::prepass::{
     create_depth_image, create_linear_depth_image, create_normal_image, DepthPrepass,
     PrepassTargets,
 };
-use crate::passes::temporal::CameraMotion;
-use crate::scene::{Camera, Mesh};
-pub use crate::settings::{AoSettings, FrameSettings};
-use crate::vk::recorder::{check, declare, Recorder, Use};
-use crate::vk::{
-    Access, BarrierTracker, Buffer, Context, Image, ImageDesc, PassTime, ResourceId, Submitter,
-    Timer,
-};
-
-pub use crate::chain::AO_FORMAT;
+use crate::headless::Mesh;
+use crate::pass_id::PassId;
+use crate::pass_id::{PassRecorder, PassTime, PassTimer};
+use crate::passes::ao_kernel::KernelCode;
+use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::settings::method::Method;
+use crate::settings::noise::FrameNoise;
+use crate::settings::normals::{NormalEncoding, NormalSource};
+use crate::settings::{AoSettings, FrameSettings};
+use crate::view::depth_error::DepthError;
+use crate::view::Camera;
+use crate::view::CameraMotion;
+use crate::vk::recorder::{check, declare, Use};
+use crate::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId, Submitter};
 
 /// What a rendered frame gives back.
 #[derive(Debug, Clone)]
@@ -92,7 +89,7 @@ pub struct Frame {
     ao_readbacks: Vec<Buffer>,
     /// For each method, its bent normals' readback when it writes them.
     bent_readbacks: Vec<Option<Buffer>>,
-    timer: Timer,
+    timer: PassTimer,
     submitter: Submitter,
 }
 
@@ -186,7 +183,7 @@ impl Frame {
             settings,
             // The prepass (or the depth upload and its linearisation), then the chain's
             // passes.
-            timer: Timer::new(ctx, 2 + chain.passes().len() as u32)?,
+            timer: PassTimer::new(ctx, 2 + chain.passes().len() as u32)?,
             chain,
             prepass: DepthPrepass::new(
                 ctx,
@@ -346,7 +343,7 @@ impl Frame {
             ..
         } = self;
         submitter.run(|cmd| {
-            let mut rec = Recorder {
+            let mut rec = PassRecorder {
                 device: &device,
                 cmd,
                 tracker: &mut tracker,
@@ -410,7 +407,7 @@ impl Frame {
                 }
             }
             let mut readbacks = ao_readbacks.iter().zip(bent_readbacks.iter());
-            let read_back = |rec: &mut Recorder, result: ChainResult| {
+            let read_back = |rec: &mut PassRecorder, result: ChainResult| {
                 let (buffer, bent_buffer) = readbacks.next().ok_or_else(|| {
                     Error::Invariant("more AO results than readback buffers".into())
                 })?;

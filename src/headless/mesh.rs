@@ -3,6 +3,7 @@
 use glam::DVec3;
 
 use crate::error::{Error, Result};
+use crate::view::Bounds;
 
 /// Indexed triangles. Positions are f64 so that a scene far from the origin loses nothing
 /// before the eye is subtracted.
@@ -12,27 +13,6 @@ pub struct Mesh {
     pub positions: Vec<DVec3>,
     /// Each triangle's three indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
-}
-
-/// An axis-aligned bounding box.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Bounds {
-    /// The smallest coordinate on each axis.
-    pub min: DVec3,
-    /// The largest coordinate on each axis.
-    pub max: DVec3,
-}
-
-impl Bounds {
-    /// The centre of the box.
-    pub fn center(&self) -> DVec3 {
-        (self.min + self.max) * 0.5
-    }
-
-    /// Radius of the sphere around [`Self::center`] that holds the box.
-    pub fn radius(&self) -> f64 {
-        (self.max - self.min).length() * 0.5
-    }
 }
 
 impl Mesh {

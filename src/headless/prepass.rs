@@ -17,19 +17,21 @@ use ash::vk;
 use glam::{DVec3, Mat4};
 
 use crate::error::{Error, Result};
+use crate::headless::Mesh;
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
-use crate::scene::{DepthMapping, Mesh, Projection};
 use crate::shader_constants::{
     SPEC_PREPASS_BACKGROUND, SPEC_PREPASS_C0, SPEC_PREPASS_C1, SPEC_PREPASS_ORTHOGRAPHIC,
 };
+use crate::shaders;
+use crate::view::{DepthMapping, Projection};
 use crate::vk::pipeline::{ShaderModule, Specialization};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
+use crate::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId};
 
 /// The depth format of the prepass.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
-/// The format of the prepass's normals: xyz in view space ([`crate::normals::NormalEncoding::Xyz`]).
+/// The format of the prepass's normals: xyz in view space ([`crate::settings::normals::NormalEncoding::Xyz`]).
 pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 
 /// An image the prepass can write normals into and the kernels can sample, with any

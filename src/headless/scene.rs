@@ -1,31 +1,14 @@
-//! Scenes: meshes from OBJ or glTF files or built-in generators, their default views, the camera and
-//! the projection.
-
-mod builtin;
-mod camera;
-#[cfg(feature = "lab")]
-mod gltf_scene;
-mod mesh;
-#[cfg(feature = "lab")]
-mod obj;
-mod projection;
-mod shapes;
-
-use std::path::Path;
+//! A scene the headless renderer draws: a mesh with its own default view. The built-in
+//! scenes are generated here; scene files are read by the lab (`vkao-lab`).
 
 use glam::DVec3;
 
-pub use builtin::{BUILTIN_SCENES, DEFAULT_SCENE};
-pub use camera::Camera;
-#[cfg(feature = "lab")]
-pub use gltf_scene::{load_gltf, GltfScene, MAX_GLTF_BYTES};
-pub use mesh::{Bounds, Mesh};
-#[cfg(feature = "lab")]
-pub use obj::load_obj;
-pub use projection::{DepthMapping, Far, Projection};
-pub use shapes::square;
-
+use super::builtin;
+use super::mesh::Mesh;
 use crate::error::{Error, Result};
+use crate::view::{Bounds, Camera, Far, Projection};
+
+pub use super::builtin::{BUILTIN_SCENES, DEFAULT_SCENE};
 
 /// A scene's own idea of how to look at it: used for every setting not given explicitly.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,7 +24,7 @@ pub struct SceneView {
 /// A loaded, validated scene.
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// What `--scene` said (`builtin:NAME` or the path).
+    /// Its name: `builtin:NAME`, or the path of the file it was read from.
     pub name: String,
     /// The scene's geometry.
     pub mesh: Mesh,
@@ -50,66 +33,23 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Loads `builtin:NAME`, a glTF file (`.gltf`, `.glb`) or an OBJ file (any other path).
-    /// A glTF file's first perspective camera, when it has one, is its default view.
-    pub fn load(spec: &str) -> Result<Scene> {
-        let (mesh, default_view) = match spec.strip_prefix("builtin:") {
-            Some(name) => builtin::builtin(name).ok_or_else(|| {
-                Error::invalid(
-                    "scene",
-                    format!(
-                        "unknown built-in scene `{name}` (choose from {})",
-                        BUILTIN_SCENES.join(", ")
-                    ),
-                )
-            })?,
-            None => load_scene_file(Path::new(spec))?,
-        };
+    /// The built-in scene `name` (one of [`BUILTIN_SCENES`]), named `builtin:NAME`.
+    pub fn builtin(name: &str) -> Result<Scene> {
+        let (mesh, default_view) = builtin::builtin(name).ok_or_else(|| {
+            Error::invalid(
+                "scene",
+                format!(
+                    "unknown built-in scene `{name}` (choose from {})",
+                    BUILTIN_SCENES.join(", ")
+                ),
+            )
+        })?;
         Ok(Scene {
-            name: spec.to_string(),
+            name: format!("builtin:{name}"),
             mesh,
             default_view,
         })
     }
-}
-
-/// Whether a path names a glTF file: its extension is `gltf` or `glb`, in any case.
-pub fn is_gltf_path(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
-}
-
-#[cfg(feature = "lab")]
-fn load_scene_file(path: &Path) -> Result<(Mesh, SceneView)> {
-    if !is_gltf_path(path) {
-        let mesh = load_obj(path)?;
-        let view = framing_view(&mesh);
-        return Ok((mesh, view));
-    }
-    let scene = load_gltf(path)?;
-    let mut view = framing_view(&scene.mesh);
-    if let Some((camera, projection)) = scene.camera {
-        camera
-            .validate()
-            .and_then(|()| projection.validate())
-            .map_err(|e| Error::SceneLoad {
-                path: path.to_path_buf(),
-                message: format!("its first perspective camera cannot be used: {e}"),
-            })?;
-        view.camera = camera;
-        view.projection = projection;
-    }
-    Ok((scene.mesh, view))
-}
-
-#[cfg(not(feature = "lab"))]
-fn load_scene_file(path: &Path) -> Result<(Mesh, SceneView)> {
-    Err(Error::SceneLoad {
-        path: path.to_path_buf(),
-        message: "scene files are read by the `lab` feature of vkao, which this build leaves out"
-            .into(),
-    })
 }
 
 /// A view of the whole bounding box from the front, slightly above and to the right, with a
@@ -147,7 +87,7 @@ mod tests {
 
     #[test]
     fn unknown_builtin_names_the_choices() {
-        let message = Scene::load("builtin:nope").unwrap_err().to_string();
+        let message = Scene::builtin("nope").unwrap_err().to_string();
         assert!(message.contains("courtyard"), "{message}");
     }
 

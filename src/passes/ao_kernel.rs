@@ -18,16 +18,20 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::tile::DepthTile;
+use crate::settings::tile::DepthTile;
 use glam::Mat3;
 
 use crate::error::{Error, Result};
-use crate::method::Method;
-use crate::normals::NormalEncoding;
+use crate::settings::method::{Method, SampleCount};
+use crate::settings::noise::FrameNoise;
+use crate::settings::normals::NormalEncoding;
+use crate::settings::AoSettings;
 use crate::shader_constants::{
     SPEC_HALF_SLICES, SPEC_NORMAL_ENCODING, SPEC_ORTHOGRAPHIC, SPEC_PROBE_CLASS, SPEC_SKIP_EMPTY,
     SPEC_TILE_APRON, SPEC_TILE_GROUP, SPEC_USE_TILE,
 };
+use crate::view::depth_error::DepthError;
+use crate::view::FrameSettings;
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{Access, BarrierTracker, Context, ResourceId};
@@ -58,16 +62,73 @@ pub struct AoConstants {
     pub thickness: f32,
     /// Sine of the tangent bias angle (`hbao` and `gtao`).
     pub sin_bias: f32,
-    /// The frame's rotation offset ([`crate::noise::FrameNoise::rotation`]).
+    /// The frame's rotation offset ([`crate::settings::noise::FrameNoise::rotation`]).
     pub rotation_noise: f32,
-    /// The frame's jitter offset ([`crate::noise::FrameNoise::jitter`]).
+    /// The frame's jitter offset ([`crate::settings::noise::FrameNoise::jitter`]).
     pub jitter_noise: f32,
-    /// [`crate::depth_error::DepthError::sq`] of the frame's depth.
+    /// [`crate::view::depth_error::DepthError::sq`] of the frame's depth.
     pub depth_error_sq: f32,
-    /// [`crate::depth_error::DepthError::lin`] of the frame's depth.
+    /// [`crate::view::depth_error::DepthError::lin`] of the frame's depth.
     pub depth_error_lin: f32,
-    /// [`crate::depth_error::DepthError::constant`] of the frame's depth.
+    /// [`crate::view::depth_error::DepthError::constant`] of the frame's depth.
     pub depth_error_const: f32,
+}
+
+impl AoConstants {
+    /// The push constants of `method`'s kernel with `settings` for a rendered `frame` (frame
+    /// index 0, D32 depth).
+    pub fn for_frame(settings: &AoSettings, method: Method, frame: &FrameSettings) -> AoConstants {
+        let mapping = frame.projection.depth_mapping();
+        Self::new(
+            settings,
+            method,
+            frame.render_extent(),
+            frame.proj_scale(),
+            FrameNoise::default(),
+            DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
+        )
+    }
+
+    /// The push constants of `method`'s kernel with `settings` for an image of `extent` under a projection
+    /// with x and y scales `proj_scale`, in a frame with `noise`, reading depth with
+    /// `depth_error`.
+    pub fn new(
+        settings: &AoSettings,
+        method: Method,
+        extent: vk::Extent2D,
+        proj_scale: [f32; 2],
+        noise: FrameNoise,
+        depth_error: DepthError,
+    ) -> AoConstants {
+        let steps = match settings.count(method) {
+            SampleCount::Horizons(steps) => steps,
+            // Unread by the kernels that sample points.
+            SampleCount::Samples(_) => settings.hbao,
+        };
+        // A half slice takes both sides' steps on its one side.
+        let steps_run = match settings.half_slices(method) {
+            true => 2 * steps.steps,
+            false => steps.steps,
+        };
+        AoConstants {
+            extent: [extent.width, extent.height],
+            proj_scale,
+            radius: settings.radius as f32,
+            samples: settings.samples,
+            directions: steps.directions,
+            steps: steps_run,
+            max_radius_px: settings.max_radius_px as f32,
+            thickness: settings
+                .thickness
+                .map_or(0.0, |t| (t * settings.radius) as f32),
+            sin_bias: settings.bias_degrees.to_radians().sin() as f32,
+            rotation_noise: noise.rotation,
+            jitter_noise: noise.jitter,
+            depth_error_sq: depth_error.sq,
+            depth_error_lin: depth_error.lin,
+            depth_error_const: depth_error.constant,
+        }
+    }
 }
 
 /// The push constants of a kernel that reads its normals from an image
@@ -83,9 +144,11 @@ pub struct AoNormalConstants {
 }
 
 /// What runs in a method's kernel slot: its SPIR-V and the specialization constants after
-/// the tile's. A method's own kernel unless the measurement code swaps in another.
+/// the tile's. A method's own kernel unless the lab's measurement code swaps in another
+/// ([`crate::instrument`]).
+#[doc(hidden)]
 #[derive(Debug, Clone)]
-pub(crate) struct KernelCode {
+pub struct KernelCode {
     /// The shader.
     pub spirv: Cow<'static, [u8]>,
     /// How the kernel's normal image encodes normals; `None`: it reconstructs them.
@@ -352,6 +415,8 @@ impl AoKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::view::{Camera, Far, Projection};
+    use glam::DVec3;
     use std::mem::offset_of;
 
     #[test]
@@ -372,5 +437,41 @@ mod tests {
         assert_eq!(offset_of!(AoConstants, depth_error_const), 60);
         assert_eq!(offset_of!(AoNormalConstants, normal_to_view), 64);
         assert_eq!(std::mem::size_of::<AoNormalConstants>(), 112);
+    }
+
+    fn frame() -> FrameSettings {
+        let camera = Camera::new(DVec3::ZERO, DVec3::NEG_Z, DVec3::Y);
+        let projection = Projection {
+            fov_y_degrees: 60.0,
+            near: 0.1,
+            far: Far::Infinite,
+            reverse_z: true,
+        };
+        FrameSettings::new(64, 40, camera, projection)
+    }
+
+    #[test]
+    fn thickness_is_scaled_by_the_radius_and_infinite_is_zero() {
+        let mut ao = AoSettings {
+            radius: 2.0,
+            ..AoSettings::default()
+        };
+        assert_eq!(
+            AoConstants::for_frame(&ao, Method::Gtao, &frame()).thickness,
+            2.0
+        );
+        ao.thickness = None;
+        assert_eq!(
+            AoConstants::for_frame(&ao, Method::Hbao, &frame()).thickness,
+            0.0
+        );
+        assert_eq!(
+            AoConstants::for_frame(&ao, Method::Gtao, &frame()).directions,
+            1
+        );
+        assert_eq!(
+            AoConstants::for_frame(&ao, Method::Hbao, &frame()).directions,
+            4
+        );
     }
 }

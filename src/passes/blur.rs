@@ -12,14 +12,10 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::passes::controls::ControlValues;
+use crate::shaders;
 use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
-
-/// The default blur radius: the smallest that leaves no visible grain where one gtao slice
-/// per pixel meets the edge of a contact shadow; a smaller one is as accurate against the
-/// reference (docs/optimisation-log.md has the measurement).
-pub const DEFAULT_BLUR_RADIUS: u32 = 4;
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 pub use crate::shader_constants::MAX_BLUR_RADIUS;
 use crate::shader_constants::{BLUR_GROUP as GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
@@ -36,7 +32,7 @@ pub struct BlurConstants {
     pub vertical: u32,
     /// The AO radius in world units: the blur's depth tolerance is at most a tenth of it.
     pub world_radius: f32,
-    /// The depth term's sharpness ([`crate::controls::Controls::blur_sharpness`]): the
+    /// The depth term's sharpness ([`crate::settings::controls::Controls::blur_sharpness`]): the
     /// depth deviation at which a weight reaches zero is divided by it.
     pub sharpness: f32,
     /// The artistic controls a vertical pass made to apply them applies to its result.
@@ -54,18 +50,6 @@ pub struct BlurParams {
     pub sharpness: f32,
     /// The controls, for a vertical pass made to apply them ([`BilateralBlur::new`]).
     pub controls: ControlValues,
-}
-
-/// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
-pub fn validate_blur_radius(radius: u32) -> Result<()> {
-    if radius > MAX_BLUR_RADIUS {
-        return Err(Error::setting(
-            "blur_radius",
-            format!("between 0 and {MAX_BLUR_RADIUS} (0: no blur)"),
-            radius,
-        ));
-    }
-    Ok(())
 }
 
 /// The images one blur reads and writes, by tracker id.
@@ -229,12 +213,5 @@ mod tests {
     #[test]
     fn push_constants_are_ten_words() {
         assert_eq!(std::mem::size_of::<BlurConstants>(), 40);
-    }
-
-    #[test]
-    fn radii_are_checked() {
-        assert!(validate_blur_radius(0).is_ok());
-        assert!(validate_blur_radius(MAX_BLUR_RADIUS).is_ok());
-        assert!(validate_blur_radius(MAX_BLUR_RADIUS + 1).is_err());
     }
 }

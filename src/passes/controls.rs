@@ -1,5 +1,5 @@
 //! Applies the artistic controls' power, intensity and fade to a method's final AO, in place
-//! (`glsl/controls.comp`; the formula is [`crate::controls`]'s, in `glsl/controls.glsl`).
+//! (`glsl/controls.comp`; the formula is [`crate::settings::controls`]'s, in `glsl/controls.glsl`).
 //! The chain records it only for settings whose controls change k_A
 //! ([`Controls::leaves_k_a`] false) and where no blur or upsample runs last to apply them
 //! itself (their [`ControlValues`] and the specialization constant `SPEC_CONTROLS`).
@@ -11,12 +11,13 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use crate::controls::Controls;
 use crate::error::Result;
+use crate::settings::controls::Controls;
 use crate::shader_constants::CONTROLS_GROUP;
+use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// The controls as every shader that applies them takes them (four floats of its push
 /// block, `glsl/controls.glsl`).
@@ -115,7 +116,7 @@ impl ControlsPass {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controls::Fade;
+    use crate::settings::controls::Fade;
 
     #[test]
     fn constants_are_six_words_and_no_fade_never_starts() {

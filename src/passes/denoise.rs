@@ -1,6 +1,6 @@
 //! The one-pass depth-aware denoise (`glsl/denoise.comp`): each pixel the mean of the 5 x 5
 //! around it under tent and depth weights, from the kernels' noisy AO into the AO image
-//! ([`crate::denoise`] says when it runs instead of the separable blur).
+//! ([`crate::settings::denoise`] says when it runs instead of the separable blur).
 //!
 //! Its uses ([`DenoisePass::uses`]): linear depth and the noisy AO (for a weighted pass,
 //! gtao's, the weight image instead) read as [`Access::ComputeStorageRead`], the AO
@@ -14,9 +14,10 @@ use crate::error::Result;
 use crate::passes::blur::BlurParams;
 use crate::passes::controls::ControlValues;
 use crate::shader_constants::{DENOISE_GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
+use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/denoise.comp` (std430 push block).
 #[repr(C)]

@@ -10,11 +10,12 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::error::Result;
-use crate::resolution::half_extent;
+use crate::settings::resolution::half_extent;
 use crate::shader_constants::RESAMPLE_GROUP;
+use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/downsample.comp` (std430 push block).
 #[repr(C)]

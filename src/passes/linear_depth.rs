@@ -9,10 +9,11 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::error::Result;
-use crate::scene::DepthMapping;
+use crate::shaders;
+use crate::view::DepthMapping;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// The format of linear depth.
 pub const LINEAR_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;

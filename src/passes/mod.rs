@@ -8,7 +8,6 @@ pub mod denoise;
 pub mod downsample;
 pub mod linear_depth;
 pub mod output;
-pub mod prepass;
 pub mod temporal;
 pub mod tile;
 pub mod upsample;

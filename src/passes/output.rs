@@ -12,9 +12,10 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::shader_constants::{OUTPUT_GROUP, SPEC_MULTIPLY};
+use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/output.comp` (std430 push block).
 #[repr(C)]

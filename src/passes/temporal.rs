@@ -19,7 +19,6 @@
 use std::sync::Arc;
 
 use ash::vk;
-use glam::Mat4;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
@@ -27,9 +26,10 @@ use crate::passes::controls::ControlValues;
 use crate::shader_constants::{
     DENOISE_GROUP, SPEC_CONTROLS, SPEC_ORTHOGRAPHIC, SPEC_SHARED_SPAN, TEMPORAL_GROUP,
 };
+use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, Bound, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Buffer, Context, ResourceId, TexelView};
+use crate::vk::{Access, BarrierTracker, Buffer, Context, ResourceId, TexelView};
 
 /// Bytes of history a pixel: a vec4 (k_A, count, depth, weight). An 8-byte packing (k_A
 /// as a 16-bit unorm with the weight as a half float, the count in the depth's low
@@ -53,7 +53,7 @@ pub const DEPTH_TOLERANCE: f32 = 0.02;
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct TemporalConstants {
     /// From this frame's view space to the previous frame's: the three rows of its affine
-    /// part ([`affine_rows`]).
+    /// part ([`crate::view::CameraMotion::affine_rows`]).
     pub previous_from_current: [[f32; 4]; 3],
     /// Image size.
     pub extent: [u32; 2],
@@ -75,31 +75,6 @@ pub struct TemporalConstants {
     pub sharpness: f32,
     /// The artistic controls, applied by the denoise built with them.
     pub controls: ControlValues,
-}
-
-/// The rows of the affine part of `m`, a camera motion ([`is_rigid_motion`]: its last row is
-/// 0, 0, 0, 1, which the engine checks of a host's transform).
-pub fn affine_rows(m: Mat4) -> [[f32; 4]; 3] {
-    [m.row(0).into(), m.row(1).into(), m.row(2).into()]
-}
-
-/// Whether `m` can be a camera's motion from one view space to another: finite, with the
-/// last row of an affine transform (within rounding), so that [`affine_rows`] keeps all of
-/// it.
-pub fn is_rigid_motion(m: Mat4) -> bool {
-    m.is_finite() && (m.row(3) - glam::Vec4::W).abs().max_element() <= 1e-5
-}
-
-/// What one frame's accumulation needs to know about the camera.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CameraMotion {
-    /// From this frame's view space to the previous frame's (the identity for a still
-    /// camera).
-    pub previous_from_current: Mat4,
-    /// The previous frame's projection scales (this frame's, if the projection is the same).
-    pub previous_proj_scale: [f32; 2],
-    /// For a pass reading motion vectors instead: what turns a texel's xy into pixels.
-    pub motion_scale: [f32; 2],
 }
 
 /// Where the accumulation runs.
@@ -390,17 +365,5 @@ mod tests {
         assert_eq!(std::mem::offset_of!(TemporalConstants, motion_scale), 72);
         assert_eq!(std::mem::offset_of!(TemporalConstants, depth_tolerance), 88);
         assert_eq!(std::mem::offset_of!(TemporalConstants, controls), 100);
-    }
-
-    #[test]
-    fn the_rows_of_a_motion_transform_a_point_as_the_matrix_does() {
-        let m = Mat4::from_rotation_y(0.3) * Mat4::from_translation(glam::vec3(1.0, -2.0, 0.5));
-        let rows = affine_rows(m);
-        let p = glam::vec4(0.25, 4.0, -7.0, 1.0);
-        let by_rows: Vec<f32> = rows.iter().map(|r| glam::Vec4::from(*r).dot(p)).collect();
-        let want = m * p;
-        for (got, want) in by_rows.iter().zip([want.x, want.y, want.z]) {
-            assert!((got - want).abs() < 1e-5, "{got} against {want}");
-        }
     }
 }

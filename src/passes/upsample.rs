@@ -12,11 +12,12 @@ use ash::vk;
 
 use crate::error::Result;
 use crate::passes::controls::ControlValues;
-use crate::resolution::half_extent;
+use crate::settings::resolution::half_extent;
 use crate::shader_constants::{RESAMPLE_GROUP, SPEC_CONTROLS};
+use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
 use crate::vk::recorder::{check, Use};
-use crate::vk::{shaders, Access, BarrierTracker, Context, ResourceId};
+use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
 /// Push constants of `glsl/upsample.comp` (std430 push block).
 #[repr(C)]

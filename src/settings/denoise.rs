@@ -13,6 +13,26 @@
 
 use serde::Serialize;
 
+use crate::error::{Error, Result};
+use crate::shader_constants::MAX_BLUR_RADIUS;
+
+/// The default blur radius: the smallest that leaves no visible grain where one gtao slice
+/// per pixel meets the edge of a contact shadow; a smaller one is as accurate against the
+/// reference (docs/optimisation-log.md has the measurement).
+pub const DEFAULT_BLUR_RADIUS: u32 = 4;
+
+/// Checks a blur radius (0 means no blur, which the caller handles by not creating one).
+pub fn validate_blur_radius(radius: u32) -> Result<()> {
+    if radius > MAX_BLUR_RADIUS {
+        return Err(Error::setting(
+            "blur_radius",
+            format!("between 0 and {MAX_BLUR_RADIUS} (0: no blur)"),
+            radius,
+        ));
+    }
+    Ok(())
+}
+
 /// Which denoise runs after each kernel (and the accumulation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -32,5 +52,17 @@ impl Denoise {
             Denoise::Separable => "separable",
             Denoise::Single => "single",
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blur_radii_are_checked() {
+        assert!(validate_blur_radius(0).is_ok());
+        assert!(validate_blur_radius(MAX_BLUR_RADIUS).is_ok());
+        assert!(validate_blur_radius(MAX_BLUR_RADIUS + 1).is_err());
     }
 }

@@ -8,8 +8,8 @@ use std::fmt;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::preset::{HorizonSteps, Preset};
-use crate::vk::shaders;
+use crate::settings::preset::{HorizonSteps, Preset, Quality};
+use crate::shaders;
 
 /// An ambient-occlusion method of the conventions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -40,6 +40,17 @@ pub enum CountSlot {
     Gtao,
     /// The reference's rays, set apart from the screen-space settings.
     Rays,
+}
+
+impl CountSlot {
+    /// The count this slot takes from `quality`.
+    pub fn of(self, quality: &Quality) -> SampleCount {
+        match self {
+            CountSlot::Samples | CountSlot::Rays => SampleCount::Samples(quality.samples),
+            CountSlot::Hbao => SampleCount::Horizons(quality.hbao),
+            CountSlot::Gtao => SampleCount::Horizons(quality.gtao),
+        }
+    }
 }
 
 /// How much sampling a method does per pixel.
@@ -212,7 +223,7 @@ impl Method {
 
     /// The count `preset` sets for this method.
     pub fn preset_count(self, preset: Preset) -> SampleCount {
-        crate::settings::AoSettings::from_preset(preset).count(self)
+        self.spec().count.of(&preset.quality())
     }
 
     /// Parses `none`, `all` (every method, the reference included) or a comma-separated list

@@ -1,130 +1,26 @@
 //! What a frame renders: the view (size, camera, projection, guard band) and the AO
 //! configuration (methods, radius, quality, thickness, blur, depth tile), each checked before
-//! anything is created.
+//! anything is created. Plain data and their checks: the passes turn them into constants.
 
-use ash::vk;
-use glam::DMat4;
+pub mod controls;
+pub mod denoise;
+pub mod method;
+pub mod noise;
+pub mod normals;
+pub mod preset;
+pub mod resolution;
+pub mod tile;
 
-use crate::controls::Controls;
-use crate::denoise::Denoise;
-use crate::depth_error::DepthError;
+pub use crate::view::FrameSettings;
+
 use crate::error::{Error, Result};
-use crate::method::{CountSlot, Method, SampleCount};
-use crate::noise::FrameNoise;
-use crate::normals::NormalSource;
-use crate::passes::ao_kernel::AoConstants;
-use crate::passes::blur::{validate_blur_radius, DEFAULT_BLUR_RADIUS};
-use crate::passes::tile::DepthTile;
-use crate::preset::{HorizonSteps, Preset};
-use crate::resolution::Resolution;
-use crate::scene::{Camera, Projection};
-use crate::vk::Context;
-
-/// Image size, camera and projection of a frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrameSettings {
-    /// Output image width in pixels, without the guard band.
-    pub width: u32,
-    /// Output image height in pixels, without the guard band.
-    pub height: u32,
-    /// Where the view is seen from.
-    pub camera: Camera,
-    /// The perspective and depth convention of the view.
-    pub projection: Projection,
-    /// Pixels rendered around the view on each side so that AO sees occluders just outside
-    /// it; outputs are cropped back to exactly `width` x `height`.
-    pub guard_band: u32,
-}
-
-impl FrameSettings {
-    /// A view without guard band.
-    pub fn new(width: u32, height: u32, camera: Camera, projection: Projection) -> Self {
-        FrameSettings {
-            width,
-            height,
-            camera,
-            projection,
-            guard_band: 0,
-        }
-    }
-
-    /// Checks the camera, the projection and that the size (with guard band) fits the device.
-    pub fn validate(&self, ctx: &Context) -> Result<()> {
-        self.camera.validate()?;
-        self.projection.validate()?;
-        let max = ctx.info().max_image_dimension_2d;
-        for (name, value) in [("width", self.width), ("height", self.height)] {
-            if value == 0 || value > max {
-                return Err(Error::setting(
-                    name,
-                    format!("between 1 and {max} (this device's limit)"),
-                    value,
-                ));
-            }
-        }
-        let rendered = self.render_extent_u64();
-        if rendered.0.max(rendered.1) > u64::from(max) {
-            return Err(Error::setting(
-                "guard_band",
-                format!("small enough for the rendered image to fit this device's limit of {max}"),
-                format!(
-                    "{} (a {}x{} image)",
-                    self.guard_band, rendered.0, rendered.1
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    fn render_extent_u64(&self) -> (u64, u64) {
-        let g = 2 * u64::from(self.guard_band);
-        (u64::from(self.width) + g, u64::from(self.height) + g)
-    }
-
-    /// Width over height of the view.
-    pub fn aspect(&self) -> f64 {
-        f64::from(self.width) / f64::from(self.height)
-    }
-
-    /// The size of the output images.
-    pub fn extent(&self) -> vk::Extent2D {
-        vk::Extent2D {
-            width: self.width,
-            height: self.height,
-        }
-    }
-
-    /// The size every pass renders at: the view plus the guard band on each side.
-    pub fn render_extent(&self) -> vk::Extent2D {
-        vk::Extent2D {
-            width: self.width + 2 * self.guard_band,
-            height: self.height + 2 * self.guard_band,
-        }
-    }
-
-    /// The projection of the rendered image: the view's, widened so that the view's pixels
-    /// keep their exact centres inside the guard band (NDC scaled by view / rendered size).
-    pub fn render_matrix(&self) -> DMat4 {
-        let mut m = self.projection.matrix(self.aspect());
-        let rendered = self.render_extent();
-        m.x_axis.x *= f64::from(self.width) / f64::from(rendered.width);
-        m.y_axis.y *= f64::from(self.height) / f64::from(rendered.height);
-        m
-    }
-
-    /// How many pixels a world-space length `radius` at linear depth `depth` spans on
-    /// screen (vertically), as the kernels compute it.
-    pub fn radius_px(&self, radius: f64, depth: f64) -> f64 {
-        radius * f64::from(self.proj_scale()[1]) * 0.5 * f64::from(self.render_extent().height)
-            / depth
-    }
-
-    /// `(x scale, y scale)` of [`Self::render_matrix`], as the kernels use them.
-    pub fn proj_scale(&self) -> [f32; 2] {
-        let m = self.render_matrix();
-        [m.x_axis.x as f32, -m.y_axis.y as f32]
-    }
-}
+use crate::settings::controls::Controls;
+use crate::settings::denoise::{validate_blur_radius, Denoise, DEFAULT_BLUR_RADIUS};
+use crate::settings::method::{Method, SampleCount};
+use crate::settings::normals::NormalSource;
+use crate::settings::preset::{HorizonSteps, Preset, Quality};
+use crate::settings::resolution::Resolution;
+use crate::settings::tile::DepthTile;
 
 /// The most samples per pixel `ssao` and `hemi` take.
 pub const MAX_SAMPLES: u32 = 1024;
@@ -162,7 +58,7 @@ pub struct AoSettings {
     /// ([`Self::blur_radius_run`]).
     pub blur_radius: u32,
     /// How the AO is denoised while the blur radius is not 0: the separable blur of that
-    /// radius, or one pass of 5 x 5 taps ([`crate::denoise`]), which under temporal
+    /// radius, or one pass of 5 x 5 taps ([`crate::settings::denoise`]), which under temporal
     /// accumulation also accumulates; at half resolution always the separable blur
     /// ([`Self::denoise_run`]).
     pub denoise: Denoise,
@@ -175,10 +71,10 @@ pub struct AoSettings {
     /// the camera's motion, restarted where the surface was not seen); 0 turns the pass off.
     pub temporal_frames: u32,
     /// The artistic controls (power, intensity, fade, blur sharpness): the default leaves
-    /// k_A physical; any other value departs from the reference ([`crate::controls`]).
+    /// k_A physical; any other value departs from the reference ([`crate::settings::controls`]).
     pub controls: Controls,
     /// Where the kernels run: at the depth image's size, or at half its width and height
-    /// with a depth-aware upsample after the blur ([`crate::resolution`]).
+    /// with a depth-aware upsample after the blur ([`crate::settings::resolution`]).
     pub resolution: Resolution,
     /// Whether hemi, hbao and gtao also write each pixel's bent normal (the cosine-weighted
     /// mean of the directions their samples found open, view space); ssao has none.
@@ -338,106 +234,18 @@ impl AoSettings {
 
     /// The sampling `method` does with these settings.
     pub fn count(&self, method: Method) -> SampleCount {
-        match method.spec().count {
-            CountSlot::Samples | CountSlot::Rays => SampleCount::Samples(self.samples),
-            CountSlot::Hbao => SampleCount::Horizons(self.hbao),
-            CountSlot::Gtao => SampleCount::Horizons(self.gtao),
-        }
-    }
-
-    /// The push constants of `method`'s kernel for a rendered image (frame index 0, D32
-    /// depth).
-    pub fn constants(&self, method: Method, frame: &FrameSettings) -> AoConstants {
-        let mapping = frame.projection.depth_mapping();
-        self.constants_for(
-            method,
-            frame.render_extent(),
-            frame.proj_scale(),
-            FrameNoise::default(),
-            DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
-        )
-    }
-
-    /// The push constants of `method`'s kernel for an image of `extent` under a projection
-    /// with x and y scales `proj_scale`, in a frame with `noise`, reading depth with
-    /// `depth_error`.
-    pub fn constants_for(
-        &self,
-        method: Method,
-        extent: vk::Extent2D,
-        proj_scale: [f32; 2],
-        noise: FrameNoise,
-        depth_error: DepthError,
-    ) -> AoConstants {
-        let steps = match self.count(method) {
-            SampleCount::Horizons(steps) => steps,
-            // Unread by the kernels that sample points.
-            SampleCount::Samples(_) => self.hbao,
-        };
-        // A half slice takes both sides' steps on its one side.
-        let steps_run = match self.half_slices(method) {
-            true => 2 * steps.steps,
-            false => steps.steps,
-        };
-        AoConstants {
-            extent: [extent.width, extent.height],
-            proj_scale,
-            radius: self.radius as f32,
+        let quality = Quality {
             samples: self.samples,
-            directions: steps.directions,
-            steps: steps_run,
-            max_radius_px: self.max_radius_px as f32,
-            thickness: self.thickness.map_or(0.0, |t| (t * self.radius) as f32),
-            sin_bias: self.bias_degrees.to_radians().sin() as f32,
-            rotation_noise: noise.rotation,
-            jitter_noise: noise.jitter,
-            depth_error_sq: depth_error.sq,
-            depth_error_lin: depth_error.lin,
-            depth_error_const: depth_error.constant,
-        }
+            hbao: self.hbao,
+            gtao: self.gtao,
+        };
+        method.spec().count.of(&quality)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::Far;
-    use glam::{DVec3, DVec4};
-
-    fn frame(guard_band: u32) -> FrameSettings {
-        FrameSettings {
-            guard_band,
-            ..FrameSettings::new(
-                64,
-                40,
-                Camera::new(DVec3::ZERO, DVec3::NEG_Z, DVec3::Y),
-                Projection {
-                    fov_y_degrees: 60.0,
-                    near: 0.1,
-                    far: Far::Infinite,
-                    reverse_z: true,
-                },
-            )
-        }
-    }
-
-    #[test]
-    fn the_guard_band_keeps_every_view_pixel_centre() {
-        let (plain, guarded) = (frame(0), frame(16));
-        let (a, b) = (plain.render_matrix(), guarded.render_matrix());
-        let point = DVec4::new(0.7, -0.4, -3.0, 1.0);
-        let pixel = |m: DMat4, size: (f64, f64)| {
-            let c = m * point;
-            (
-                (c.x / c.w + 1.0) * 0.5 * size.0,
-                (c.y / c.w + 1.0) * 0.5 * size.1,
-            )
-        };
-        let p = pixel(a, (64.0, 40.0));
-        let q = pixel(b, (96.0, 72.0));
-        assert!((q.0 - 16.0 - p.0).abs() < 1e-9 && (q.1 - 16.0 - p.1).abs() < 1e-9);
-        assert_eq!(guarded.render_extent().width, 96);
-    }
 
     #[test]
     fn invalid_ao_settings_are_rejected() {
@@ -486,18 +294,5 @@ mod tests {
         for settings in bad {
             assert!(settings.validate().is_err(), "{settings:?}");
         }
-    }
-
-    #[test]
-    fn thickness_is_scaled_by_the_radius_and_infinite_is_zero() {
-        let mut ao = AoSettings {
-            radius: 2.0,
-            ..AoSettings::default()
-        };
-        assert_eq!(ao.constants(Method::Gtao, &frame(0)).thickness, 2.0);
-        ao.thickness = None;
-        assert_eq!(ao.constants(Method::Hbao, &frame(0)).thickness, 0.0);
-        assert_eq!(ao.constants(Method::Gtao, &frame(0)).directions, 1);
-        assert_eq!(ao.constants(Method::Hbao, &frame(0)).directions, 4);
     }
 }

@@ -11,7 +11,7 @@
 
 use ash::vk;
 
-use crate::scene::DepthMapping;
+use crate::view::DepthMapping;
 
 /// f32's relative rounding (half a unit in the last place).
 const F32_ROUNDING: f64 = 1.0 / (1u64 << 24) as f64;
@@ -76,7 +76,7 @@ impl DepthError {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Far, Projection};
+    use crate::view::{Far, Projection};
 
     fn mapping(reverse_z: bool, far: Far) -> DepthMapping {
         Projection {

@@ -21,8 +21,7 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::scene::{Bounds, Far};
-use crate::settings::FrameSettings;
+use crate::view::{Bounds, Far, FrameSettings};
 
 /// Depth step above which a view is only approximately right: a warning.
 pub const WARN_DEPTH_STEP: f64 = 1e-3;
@@ -200,7 +199,7 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Camera, Projection};
+    use crate::view::{Camera, Projection};
     use glam::DVec3;
 
     fn frame(near: f64, fov: f64, reverse_z: bool) -> FrameSettings {

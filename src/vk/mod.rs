@@ -2,11 +2,9 @@
 
 pub mod barrier;
 pub mod context;
-pub mod legacy_sync;
 pub mod memory;
 pub mod pipeline;
 pub mod recorder;
-pub mod shaders;
 pub mod spirv;
 pub mod submit;
 pub mod timer;

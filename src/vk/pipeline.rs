@@ -235,15 +235,9 @@ impl ComputeKernel {
     }
 
     /// The layout sampled images are read in: the barrier tracker's for
-    /// [`Access::ComputeSampledRead`](super::Access::ComputeSampledRead), translated for a
-    /// device without synchronization2.
+    /// [`Access::ComputeSampledRead`](super::Access::ComputeSampledRead) on this device.
     fn sampled_layout(&self) -> vk::ImageLayout {
-        let layout = super::Access::ComputeSampledRead.info().layout;
-        if self.ctx.synchronization2() {
-            layout
-        } else {
-            super::legacy_sync::layout(layout)
-        }
+        super::Access::ComputeSampledRead.layout_on(self.ctx.synchronization2())
     }
 
     /// Points binding `i` at `views[i]` (in the layout its [`Binding`] implies).

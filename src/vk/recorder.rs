@@ -7,7 +7,6 @@ use ash::vk;
 use super::barrier::{Access, BarrierTracker, ResourceId};
 use super::timer::Timer;
 use crate::error::Result;
-use crate::pass_id::PassId;
 
 /// Whether a pass needs a resource's contents.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,8 +65,8 @@ pub fn check(tracker: &mut BarrierTracker, uses: &[Use]) -> Result<()> {
 }
 
 /// What recording a frame needs at hand: the command buffer, the barrier tracker and the
-/// pass timer.
-pub struct Recorder<'a> {
+/// pass timer, whose scopes are labelled `L`.
+pub struct Recorder<'a, L> {
     /// The device `cmd` belongs to.
     pub device: &'a ash::Device,
     /// The command buffer being recorded.
@@ -75,10 +74,10 @@ pub struct Recorder<'a> {
     /// The state of every resource of the frame.
     pub tracker: &'a mut BarrierTracker,
     /// The frame's timestamp scopes.
-    pub timer: &'a mut Timer,
+    pub timer: &'a mut Timer<L>,
 }
 
-impl Recorder<'_> {
+impl<L: Copy + std::fmt::Display> Recorder<'_, L> {
     /// One timed pass: its scope opens, the barriers its `uses` need are recorded, then
     /// `record` records it (checking the same `uses`), then the scope closes.
     ///
@@ -87,7 +86,7 @@ impl Recorder<'_> {
     /// alive until the recorded work has finished.
     pub unsafe fn pass(
         &mut self,
-        pass: PassId,
+        pass: L,
         uses: &[Use],
         record: impl FnOnce(vk::CommandBuffer, &mut BarrierTracker) -> Result<()>,
     ) -> Result<()> {

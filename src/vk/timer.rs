@@ -1,4 +1,6 @@
-//! GPU time per named pass from timestamp queries.
+//! GPU time per named pass from timestamp queries. A pass is named by a label of the
+//! caller's type (the AO chain's is its pass identity), which the timer only copies, prints
+//! in messages and hands back with the times.
 //!
 //! Raw timestamps are masked to the queue family's `timestampValidBits` before subtracting
 //! (the upper bits are undefined), and scaled by the device's `timestampPeriod`.
@@ -13,16 +15,16 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::barrier::legacy_sync::write_timestamp;
 use super::context::Context;
 use crate::error::{Error, Result};
-use crate::pass_id::PassId;
 
 /// GPU time of one pass.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct PassTime {
+pub struct PassTime<L> {
     /// The pass, as given to [`Timer::begin`] (reported under `name`).
     #[serde(rename = "name")]
-    pub pass: PassId,
+    pub pass: L,
     /// GPU time in milliseconds.
     pub ms: f64,
 }
@@ -40,10 +42,10 @@ pub struct TimeStats {
 
 /// GPU time of one pass over several frames.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct PassStats {
+pub struct PassStats<L> {
     /// The pass (reported under `name`).
     #[serde(rename = "name")]
-    pub pass: PassId,
+    pub pass: L,
     /// Its times over the frames.
     #[serde(flatten)]
     pub times: TimeStats,
@@ -51,7 +53,7 @@ pub struct PassStats {
 
 /// Per-pass median, minimum and maximum over frames that timed the same passes in the same
 /// order (the first frame's pass list names them).
-pub fn summarize(frames: &[Vec<PassTime>]) -> Vec<PassStats> {
+pub fn summarize<L: Copy>(frames: &[Vec<PassTime<L>>]) -> Vec<PassStats<L>> {
     let Some(first) = frames.first() else {
         return Vec::new();
     };
@@ -91,11 +93,11 @@ pub fn stats(times: &[f64]) -> TimeStats {
 }
 
 /// A timestamp query pool with room for a fixed number of named scopes.
-pub struct Timer {
+pub struct Timer<L> {
     ctx: Arc<Context>,
     pool: vk::QueryPool,
     capacity: u32,
-    scopes: Vec<PassId>,
+    scopes: Vec<L>,
 }
 
 /// An open scope, closed by [`Timer::end`].
@@ -114,9 +116,9 @@ pub fn elapsed_ms(start: u64, end: u64, valid_bits: u32, period_ns: f64) -> f64 
     ticks as f64 * period_ns * 1e-6
 }
 
-impl Timer {
+impl<L: Copy + std::fmt::Display> Timer<L> {
     /// A pool for up to `capacity` scopes per frame (two timestamps each).
-    pub fn new(ctx: &Arc<Context>, capacity: u32) -> Result<Timer> {
+    pub fn new(ctx: &Arc<Context>, capacity: u32) -> Result<Timer<L>> {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(capacity * 2);
@@ -149,7 +151,7 @@ impl Timer {
     ///
     /// # Safety
     /// As [`Self::reset`], after it in the same frame.
-    pub unsafe fn begin(&mut self, cmd: vk::CommandBuffer, pass: PassId) -> Result<Scope> {
+    pub unsafe fn begin(&mut self, cmd: vk::CommandBuffer, pass: L) -> Result<Scope> {
         let index = self.scopes.len() as u32;
         if index >= self.capacity {
             return Err(Error::Invariant(format!(
@@ -172,28 +174,18 @@ impl Timer {
         unsafe { self.write_timestamp(cmd, scope.0 * 2 + 1) };
     }
 
-    /// A timestamp into query `query` once all earlier work has finished: sync2's
-    /// ALL_COMMANDS, or Vulkan 1.0's BOTTOM_OF_PIPE on a device without synchronization2
-    /// (the same point: every earlier command has completed).
+    /// A timestamp into query `query` once all earlier work has finished.
     ///
     /// # Safety
     /// `cmd` is recording on this device; the query was reset and is unused this frame.
     unsafe fn write_timestamp(&self, cmd: vk::CommandBuffer, query: u32) {
-        let device = &self.ctx.device;
+        let (device, sync2) = (&self.ctx.device, self.ctx.synchronization2());
         // SAFETY: per the function's contract.
-        unsafe {
-            if self.ctx.synchronization2() {
-                let stage = vk::PipelineStageFlags2::ALL_COMMANDS;
-                device.cmd_write_timestamp2(cmd, stage, self.pool, query);
-            } else {
-                let stage = vk::PipelineStageFlags::BOTTOM_OF_PIPE;
-                device.cmd_write_timestamp(cmd, stage, self.pool, query);
-            }
-        }
+        unsafe { write_timestamp(device, sync2, cmd, self.pool, query) };
     }
 
     /// The last frame's times if the GPU has written them all, without waiting.
-    pub fn try_read(&self) -> Result<Option<Vec<PassTime>>> {
+    pub fn try_read(&self) -> Result<Option<Vec<PassTime<L>>>> {
         let count = self.scopes.len() * 2;
         if count == 0 {
             return Ok(Some(Vec::new()));
@@ -226,7 +218,7 @@ impl Timer {
         Ok(Some(self.times(&values)))
     }
 
-    fn times(&self, raw: &[u64]) -> Vec<PassTime> {
+    fn times(&self, raw: &[u64]) -> Vec<PassTime<L>> {
         let info = self.ctx.info();
         self.scopes
             .iter()
@@ -245,7 +237,7 @@ impl Timer {
 
     /// The times of the last frame's scopes, in the order they were opened. Call after the
     /// frame's work has completed.
-    pub fn read(&self) -> Result<Vec<PassTime>> {
+    pub fn read(&self) -> Result<Vec<PassTime<L>>> {
         let count = self.scopes.len() * 2;
         if count == 0 {
             return Ok(Vec::new());
@@ -266,7 +258,7 @@ impl Timer {
     }
 }
 
-impl Drop for Timer {
+impl<L> Drop for Timer<L> {
     fn drop(&mut self) {
         // SAFETY: the pool was created on this device and no pending work uses it.
         unsafe { self.ctx.device.destroy_query_pool(self.pool, None) };
@@ -282,11 +274,11 @@ mod tests {
         let frame = |a: f64, b: f64| {
             vec![
                 PassTime {
-                    pass: PassId::Prepass,
+                    pass: "prepass",
                     ms: a,
                 },
                 PassTime {
-                    pass: PassId::LinearDepth,
+                    pass: "linear_depth",
                     ms: b,
                 },
             ]
@@ -300,7 +292,7 @@ mod tests {
         assert_eq!(
             stats[0],
             PassStats {
-                pass: PassId::Prepass,
+                pass: "prepass",
                 times: TimeStats {
                     ms: 2.5,
                     min_ms: 1.0,
@@ -311,7 +303,7 @@ mod tests {
         assert_eq!(
             stats[1],
             PassStats {
-                pass: PassId::LinearDepth,
+                pass: "linear_depth",
                 times: TimeStats {
                     ms: 3.0,
                     min_ms: 1.0,
@@ -319,7 +311,7 @@ mod tests {
                 }
             }
         );
-        assert!(summarize(&[]).is_empty());
+        assert!(summarize::<&str>(&[]).is_empty());
     }
 
     #[test]

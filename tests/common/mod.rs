@@ -8,8 +8,10 @@
 use std::sync::Arc;
 
 use glam::DVec3;
-use vkao::frame::{AoSettings, Frame, FrameResult, FrameSettings};
-use vkao::scene::{Camera, Far, Mesh, Projection};
+use vkao::headless::Mesh;
+use vkao::headless::{Frame, FrameResult};
+use vkao::settings::{AoSettings, FrameSettings};
+use vkao::view::{Camera, Far, Projection};
 use vkao::vk::{Context, ContextOptions};
 
 /// A validated context; panics with the reason when Vulkan or the layer is missing.
@@ -55,7 +57,7 @@ pub fn render(mesh: &Mesh, settings: FrameSettings, ao: AoSettings) -> FrameResu
 }
 
 #[allow(unused_imports)] // Not every test binary draws squares.
-pub use vkao::scene::square;
+pub use vkao::headless::square;
 
 /// The four depth conventions: (far plane, reversed Z).
 pub const CONVENTIONS: [(Option<f64>, bool); 4] = [

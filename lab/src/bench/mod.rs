@@ -9,23 +9,25 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::denoise::Denoise;
-use crate::error::Result;
-use crate::frame::{AoSettings, Frame};
-use crate::method::{Method, SampleCount};
-use crate::normals::NormalSource;
-use crate::pass_id::PassId;
-use crate::preset::{HorizonSteps, Preset};
 use crate::reference::ReferenceImage;
 use crate::report::metrics::{compare, compare_bent_normals, interior, AngleStats, ErrorReport};
 use crate::report::plot::MethodPoint;
 use crate::report::power_fit::{fit_power, PowerFit};
 use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
-use crate::resolution::Resolution;
-use crate::scene::Mesh;
-use crate::settings::FrameSettings;
 use crate::timing::variant::KernelVariant;
-use crate::vk::{stats, summarize, Context, PassStats, PassTime};
+use vkao::error::Result;
+use vkao::headless::Frame;
+use vkao::headless::Mesh;
+use vkao::pass_id::PassId;
+use vkao::pass_id::{PassStats, PassTime};
+use vkao::settings::denoise::Denoise;
+use vkao::settings::method::{Method, SampleCount};
+use vkao::settings::normals::NormalSource;
+use vkao::settings::preset::{HorizonSteps, Preset};
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
+use vkao::settings::FrameSettings;
+use vkao::vk::{stats, summarize, Context};
 
 /// One configuration to measure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -75,7 +77,7 @@ pub struct BenchRow {
     pub error: ErrorReport,
     /// The power of k_A that would bring this configuration closest to the reference over
     /// the interior pixels, and the RMSE left there: what a hand-tuned
-    /// [`crate::controls::Controls::power`] hides on this scene (`None` without interior
+    /// [`vkao::settings::controls::Controls::power`] hides on this scene (`None` without interior
     /// pixels).
     pub power_fit: Option<PowerFit>,
     /// With bent normals, the angle between the method's and the reference's
@@ -107,7 +109,7 @@ impl BenchConfig {
 
 /// Every configuration of a bench: each method at each preset, the sampling methods at the
 /// presets' counts, the horizon methods at 2x2 to 16x8 and at their limit count if they
-/// have one ([`crate::method::MethodSpec::limit`]); each with the denoise `denoise` and with
+/// have one ([`vkao::settings::method::MethodSpec::limit`]); each with the denoise `denoise` and with
 /// none, normals from `normals` and the kernels at `resolution`. Then, at full resolution
 /// from depth normals, each method at each preset with the denoise on: with the other
 /// denoise (what one pass against two costs and gives), with the prepass's geometric

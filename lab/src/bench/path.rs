@@ -9,18 +9,20 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::error::Result;
-use crate::frame::{AoSettings, Frame};
-use crate::method::Method;
-use crate::pass_id::PassId;
-use crate::preset::Preset;
 use crate::report::disocclusion::{disoccluded, ViewDepth};
 use crate::report::metrics::{compare, compare_masked, ErrorStats};
 use crate::report::plot::MethodPoint;
 use crate::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
-use crate::scene::Mesh;
-use crate::settings::FrameSettings;
-use crate::vk::{stats, summarize, Context, PassStats};
+use vkao::error::Result;
+use vkao::headless::Frame;
+use vkao::headless::Mesh;
+use vkao::pass_id::PassId;
+use vkao::pass_id::PassStats;
+use vkao::settings::method::Method;
+use vkao::settings::preset::Preset;
+use vkao::settings::AoSettings;
+use vkao::settings::FrameSettings;
+use vkao::vk::{stats, summarize, Context};
 
 use super::method_ms;
 
@@ -289,7 +291,7 @@ pub fn measure_accumulation_cost(
             Frame::new(ctx, mesh, first.settings, ao)
         };
         let (mut with, mut alone) = (frame(temporal_frames)?, frame(0)?);
-        let mut times: [Vec<Vec<crate::vk::PassTime>>; 2] = [Vec::new(), Vec::new()];
+        let mut times: [Vec<Vec<vkao::pass_id::PassTime>>; 2] = [Vec::new(), Vec::new()];
         for (i, view) in views.iter().enumerate() {
             with.set_camera(view.settings.camera)?;
             with.set_frame_index(i as u32);
@@ -297,7 +299,7 @@ pub fn measure_accumulation_cost(
             times[0].push(with.render()?.pass_times);
             times[1].push(alone.render()?.pass_times);
         }
-        let median = |frames: &[Vec<crate::vk::PassTime>], keep: &dyn Fn(PassId) -> bool| {
+        let median = |frames: &[Vec<vkao::pass_id::PassTime>], keep: &dyn Fn(PassId) -> bool| {
             let per_frame: Vec<f64> = frames
                 .iter()
                 .map(|f| f.iter().filter(|p| keep(p.pass)).map(|p| p.ms).sum())

@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 
 use crate::bench::path::{AccumulationCost, PathRow};
 use crate::bench::{BenchRow, SkipSaving};
-use crate::normals::NormalSource;
 use crate::report::metrics::{AngleStats, ErrorStats, BENT_NORMAL_MIN_K};
+use vkao::settings::normals::NormalSource;
 
 /// The normal source as the CLI names it.
 fn normals_name(normals: NormalSource) -> &'static str {

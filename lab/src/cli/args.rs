@@ -5,12 +5,12 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
-use vkao::controls::Fade;
-use vkao::denoise::Denoise;
-use vkao::normals::NormalSource;
-use vkao::passes::blur::DEFAULT_BLUR_RADIUS;
-use vkao::resolution::Resolution;
-use vkao::scene::Far;
+use vkao::settings::controls::Fade;
+use vkao::settings::denoise::Denoise;
+use vkao::settings::denoise::DEFAULT_BLUR_RADIUS;
+use vkao::settings::normals::NormalSource;
+use vkao::settings::resolution::Resolution;
+use vkao::view::Far;
 
 /// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
 ///

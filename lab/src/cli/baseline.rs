@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Result};
-use vkao::timing::compare::RunTimes;
-use vkao::timing::compare::{compare, device_warning, over_limit, read_run, table, Kind, Mark};
+use vkao_lab::timing::compare::RunTimes;
+use vkao_lab::timing::compare::{compare, device_warning, over_limit, read_run, table, Kind, Mark};
 
 /// The largest baseline file read, in bytes (a bench.json or timing.json is far smaller).
 const MAX_BASELINE_BYTES: u64 = 256 << 20;
@@ -32,7 +32,7 @@ pub fn load(path: Option<&Path>, fail_above: Option<f64>, kind: Kind) -> Result<
     };
     let fail = |message: String| anyhow!("cannot read baseline {}: {message}", path.display());
     let bytes =
-        vkao::input::read_regular(path, MAX_BASELINE_BYTES).map_err(|e| fail(e.to_string()))?;
+        vkao_lab::input::read_regular(path, MAX_BASELINE_BYTES).map_err(|e| fail(e.to_string()))?;
     let document: serde_json::Value =
         serde_json::from_slice(&bytes).map_err(|e| fail(format!("not JSON ({e})")))?;
     let run = read_run(&document, kind).map_err(fail)?;

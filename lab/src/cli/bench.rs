@@ -4,17 +4,20 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use vkao::bench::tables;
-use vkao::bench::{configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow};
-use vkao::frame::{AoSettings, Frame};
-use vkao::output::OutputSet;
-use vkao::reference::render_reference;
-use vkao::report::metrics::compare_bent_normals;
-use vkao::report::plot;
-use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
-use vkao::resolution::Resolution;
-use vkao::timing::compare::Kind;
+use vkao::headless::Frame;
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
 use vkao::Method;
+use vkao_lab::bench::tables;
+use vkao_lab::bench::{
+    configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow,
+};
+use vkao_lab::output::OutputSet;
+use vkao_lab::reference::render_reference;
+use vkao_lab::report::metrics::compare_bent_normals;
+use vkao_lab::report::plot;
+use vkao_lab::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
+use vkao_lab::timing::compare::Kind;
 
 use super::args::BenchArgs;
 use super::view::{
@@ -42,7 +45,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let radius = base.radius;
     let reference_options = reference_settings(&args.reference_args)?;
-    vkao::report::font::ensure_font()?;
+    vkao_lab::report::font::ensure_font()?;
 
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();

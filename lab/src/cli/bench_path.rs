@@ -4,20 +4,20 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use vkao::bench::path::{
+use vkao::settings::preset::Preset;
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
+use vkao::settings::FrameSettings;
+use vkao::Method;
+use vkao_lab::bench::path::{
     measure_accumulation_cost, path_configurations, run_path_bench, PathBenchReport, PathRow,
     PathView,
 };
-use vkao::bench::tables;
-use vkao::frame::AoSettings;
-use vkao::output::OutputSet;
-use vkao::preset::Preset;
-use vkao::reference::render_reference;
-use vkao::report::plot::{self, MethodPoint};
-use vkao::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
-use vkao::resolution::Resolution;
-use vkao::settings::FrameSettings;
-use vkao::Method;
+use vkao_lab::bench::tables;
+use vkao_lab::output::OutputSet;
+use vkao_lab::reference::render_reference;
+use vkao_lab::report::plot::{self, MethodPoint};
+use vkao_lab::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 
 use super::args::BenchArgs;
 use super::bench::BENCH_FILES;
@@ -45,7 +45,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     };
     let radius = base.radius;
     let reference_options = reference_settings(&args.reference_args)?;
-    vkao::report::font::ensure_font()?;
+    vkao_lab::report::font::ensure_font()?;
 
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();

@@ -9,7 +9,7 @@
 
 use anyhow::{bail, Context as _, Result};
 use glam::{DMat3, DVec3};
-use vkao::scene::Camera;
+use vkao::view::Camera;
 
 /// A camera path.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,8 +41,8 @@ impl CameraPath {
             return Ok(CameraPath::Dolly(number(rest, "dolly:DISTANCE")?));
         }
         if let Some(path) = text.strip_prefix("file:") {
-            let bytes =
-                vkao::input::read_regular(std::path::Path::new(path), 1 << 24).map_err(|e| {
+            let bytes = vkao_lab::input::read_regular(std::path::Path::new(path), 1 << 24)
+                .map_err(|e| {
                     anyhow::anyhow!("invalid path: cannot read the camera file {path}: {e}")
                 })?;
             let text = String::from_utf8(bytes)

@@ -3,23 +3,24 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result};
-use vkao::frame::{AoSettings, Frame, FrameResult};
-use vkao::output::{
+use vkao::headless::{Frame, FrameResult};
+use vkao::pass_id::PassStats;
+use vkao::settings::preset::Preset;
+use vkao::settings::AoSettings;
+use vkao::settings::FrameSettings;
+use vkao::vk::summarize;
+use vkao::Method;
+use vkao_lab::output::{
     ao_for_eyes, depth_for_eyes, vectors_for_eyes, write_exr, write_exr_rgb, write_png_gray,
     write_png_rgb, OutputSet,
 };
-use vkao::preset::Preset;
-use vkao::reference::{render_reference, ReferenceImage};
-use vkao::report::coverage::coverage;
-use vkao::report::metrics::{compare, compare_bent_normals, AngleStats, ErrorReport};
-use vkao::report::run::{
+use vkao_lab::reference::{render_reference, ReferenceImage};
+use vkao_lab::report::coverage::coverage;
+use vkao_lab::report::metrics::{compare, compare_bent_normals, AngleStats, ErrorReport};
+use vkao_lab::report::run::{
     ByMethod, PathFrame, PathReport, ReferenceSummary, RenderReport, RunHeader, RunSettings,
     ValidationSummary, ViewSummary,
 };
-use vkao::scene::Scene;
-use vkao::settings::FrameSettings;
-use vkao::vk::{summarize, PassStats};
-use vkao::Method;
 
 use super::args::RenderArgs;
 use super::path::CameraPath;
@@ -32,7 +33,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     // Everything that needs no device is checked first, so bad input fails fast.
     let methods = Method::parse_list(&args.method)?;
     check_frames(args.frames)?;
-    let scene = Scene::load(&args.view.scene)?;
+    let scene = vkao_lab::scene::load(&args.view.scene)?;
     let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     let sampling = &args.sampling;
     let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);

@@ -3,8 +3,8 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use vkao::output::OutputSet;
-use vkao::stress::{run_matrix, StressReport};
+use vkao_lab::output::OutputSet;
+use vkao_lab::stress::{run_matrix, StressReport};
 
 use super::args::StressArgs;
 use super::view::{create_context, create_out_folder, print_validation};

@@ -3,11 +3,11 @@
 use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Result};
-use vkao::output::OutputSet;
-use vkao::report::plot::timing_plot;
-use vkao::report::run::{RunHeader, RunSettings};
-use vkao::timing::compare::Kind;
-use vkao::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
+use vkao_lab::output::OutputSet;
+use vkao_lab::report::plot::timing_plot;
+use vkao_lab::report::run::{RunHeader, RunSettings};
+use vkao_lab::timing::compare::Kind;
+use vkao_lab::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
 use super::view::{
@@ -33,14 +33,14 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         Err(_) => None,
     };
     let (scene, view, base) = scene_and_base(&args.view, &args.kernel, (640, 360))?;
-    if base.resolution != vkao::resolution::Resolution::Full {
+    if base.resolution != vkao::settings::resolution::Resolution::Full {
         bail!(
             "invalid resolution: vkao timing times its rows at full resolution against their \
              floors and both resolutions side by side itself (resolution scaling); \
              --resolution is for render and bench"
         );
     }
-    vkao::report::font::ensure_font()?;
+    vkao_lab::report::font::ensure_font()?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
     for &(w, h) in &args.sizes.0 {

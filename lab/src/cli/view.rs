@@ -4,14 +4,15 @@
 use std::sync::Arc;
 
 use anyhow::{bail, Context as _, Result};
-use vkao::controls::Controls;
-use vkao::footprint::{gigabytes, DeviceMemory, Footprint};
-use vkao::frame::{AoSettings, FrameSettings};
-use vkao::passes::tile::DepthTile;
-use vkao::reference::{ReferenceSettings, MAX_SPP};
-use vkao::report::run::MemorySummary;
-use vkao::scene::{Camera, Projection, Scene};
+use vkao::headless::footprint::{gigabytes, DeviceMemory, Footprint};
+use vkao::headless::Scene;
+use vkao::settings::controls::Controls;
+use vkao::settings::tile::DepthTile;
+use vkao::settings::{AoSettings, FrameSettings};
+use vkao::view::{Camera, Projection};
 use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
+use vkao_lab::reference::{ReferenceSettings, MAX_SPP};
+use vkao_lab::report::run::MemorySummary;
 
 use super::args::{KernelArgs, ReferenceArgs, ViewArgs};
 
@@ -46,9 +47,9 @@ pub fn resolve_view(
 }
 
 /// Checks a view before any work: `settings` against the device (the image size), then
-/// against what 32-bit floats can hold ([`vkao::precision::check`]), then the memory a frame
+/// against what 32-bit floats can hold ([`vkao::view::precision::check`]), then the memory a frame
 /// with `ao` (and the reference, when `reference`) needs against what the device reports
-/// ([`vkao::footprint`]). Prints the estimate as a line on stdout, and each precision
+/// ([`vkao::headless::footprint`]). Prints the estimate as a line on stdout, and each precision
 /// warning on stderr; returns what it found.
 pub fn check_view(
     ctx: &Context,
@@ -59,12 +60,12 @@ pub fn check_view(
 ) -> Result<ViewCheck> {
     settings.validate(ctx)?;
     let warnings = match scene.mesh.bounds() {
-        Some(bounds) => vkao::precision::check(settings, &bounds, ao.radius)?,
+        Some(bounds) => vkao::view::precision::check(settings, &bounds, ao.radius)?,
         None => Vec::new(),
     };
     let need = Footprint::of(settings, ao, &scene.mesh, reference);
     let memory = DeviceMemory::of(ctx);
-    vkao::footprint::check(settings, &need, &memory)?;
+    vkao::headless::footprint::check(settings, &need, &memory)?;
     let rendered = settings.render_extent();
     say!(
         "frame: {}x{} ({}x{} rendered), about {} of device memory and {} on the host",
@@ -130,7 +131,7 @@ pub fn scene_and_base(
     kernel: &KernelArgs,
     default_size: (u32, u32),
 ) -> Result<(Scene, FrameSettings, AoSettings)> {
-    let scene = Scene::load(&view.scene)?;
+    let scene = vkao_lab::scene::load(&view.scene)?;
     let (settings, radius) = resolve_view(view, &scene, default_size)?;
     let base = with_kernel_args(
         AoSettings {

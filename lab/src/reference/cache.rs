@@ -15,8 +15,8 @@ use super::ReferenceSettings;
 use crate::checksum::{fnv1a64, Fnv};
 use crate::input::read_regular;
 use crate::output::{remove_litter, write_atomic};
-use crate::scene::Mesh;
-use crate::settings::FrameSettings;
+use vkao::headless::Mesh;
+use vkao::settings::FrameSettings;
 
 const MAGIC: &[u8; 8] = b"vkaoref4";
 
@@ -149,8 +149,8 @@ fn encode(key: u64, entry: EntryRef) -> Vec<u8> {
 }
 
 /// Writes the entry of `key`.
-pub fn store(dir: &Path, key: u64, entry: EntryRef) -> crate::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| crate::Error::Output {
+pub fn store(dir: &Path, key: u64, entry: EntryRef) -> vkao::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| vkao::Error::Output {
         path: dir.to_path_buf(),
         message: e.to_string(),
     })?;

@@ -21,9 +21,9 @@ use embree::IntersectContext;
 use glam::{DMat4, DVec3};
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
-use crate::scene::Mesh;
-use crate::settings::FrameSettings;
+use vkao::error::{Error, Result};
+use vkao::headless::Mesh;
+use vkao::settings::FrameSettings;
 
 /// How to compute the reference.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,7 +7,7 @@ use cgmath::{Vector3, Vector4};
 use embree::{Device, Geometry, IntersectContext, Ray, RayHit, Scene, TriangleMesh};
 use glam::DVec3;
 
-use crate::scene::Mesh;
+use vkao::headless::Mesh;
 
 /// The nearest hit of a ray: its distance and the geometric normal there (not normalised).
 #[derive(Debug, Clone, Copy)]

@@ -11,7 +11,7 @@
 
 use glam::{DMat4, DVec2, DVec3, DVec4};
 
-use crate::settings::FrameSettings;
+use vkao::settings::FrameSettings;
 
 /// The largest relative depth difference at which a previous pixel still shows the same
 /// surface: 1%, tighter than the accumulation's own test, so that the bench does not count a
@@ -129,7 +129,7 @@ pub fn disoccluded(previous: ViewDepth, current: ViewDepth) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Camera, Far, Projection};
+    use vkao::view::{Camera, Far, Projection};
 
     /// A view of `size` from `eye` looking down -z.
     fn settings(eye: DVec3, size: (u32, u32)) -> FrameSettings {

@@ -2,7 +2,7 @@
 
 use std::sync::OnceLock;
 
-use crate::error::{Error, Result};
+use vkao::error::{Error, Result};
 
 /// Where the font is looked for, first match wins.
 const CANDIDATES: &[&str] = &[

@@ -7,9 +7,9 @@ use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 
 use super::font::{ensure_font, FAMILY};
-use crate::error::{Error, Result};
-use crate::method::Method;
 use crate::output::write_atomic;
+use vkao::error::{Error, Result};
+use vkao::settings::method::Method;
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Output {

@@ -1,10 +1,10 @@
 //! The power that brings an AO image closest to the reference: what a hand-tuned
-//! [`crate::controls::Controls::power`] would do on that scene, reported beside the error so
+//! [`vkao::settings::controls::Controls::power`] would do on that scene, reported beside the error so
 //! that a user sees which part of an artist's power is correcting a method's bias.
 
 use serde::Serialize;
 
-use crate::controls::POWER_RANGE;
+use vkao::settings::controls::POWER_RANGE;
 
 /// The best power and the error it leaves.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

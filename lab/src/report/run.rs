@@ -3,13 +3,15 @@
 
 use serde::{Serialize, Serializer};
 
-use crate::method::Method;
 use crate::report::coverage::Coverage;
 use crate::report::metrics::ErrorReport;
-use crate::scene::{Camera, Far, Projection, Scene};
-use crate::settings::{AoSettings, FrameSettings};
 use crate::timing::variant::KernelVariant;
-use crate::vk::{DeviceInfo, PassStats};
+use vkao::headless::Scene;
+use vkao::pass_id::PassStats;
+use vkao::settings::method::Method;
+use vkao::settings::{AoSettings, FrameSettings};
+use vkao::view::{Camera, Far, Projection};
+use vkao::vk::DeviceInfo;
 
 /// The commit the binary was built from, where the build could tell.
 pub const COMMIT: Option<&str> = option_env!("VKAO_COMMIT");
@@ -288,7 +290,7 @@ pub struct RenderReport {
     /// The frames along `--path`, when one was given.
     pub path: Option<PathReport>,
     /// What 32-bit floats could only approximately hold of this view
-    /// ([`crate::precision::check`]); empty when nothing. (The report's last field,
+    /// ([`vkao::view::precision::check`]); empty when nothing. (The report's last field,
     /// `outputs`, the files written with their sizes and checksums, is added by
     /// [`crate::output::OutputSet::finish`].)
     pub warnings: Vec<String>,
@@ -335,12 +337,12 @@ impl ReferenceSummary {
     }
 }
 
-/// The memory a run's frame was estimated to need ([`crate::footprint::Footprint`]) and what
-/// the device reported ([`crate::footprint::DeviceMemory`]), in bytes.
+/// The memory a run's frame was estimated to need ([`vkao::headless::footprint::Footprint`]) and what
+/// the device reported ([`vkao::headless::footprint::DeviceMemory`]), in bytes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MemorySummary {
     /// The estimate.
-    pub estimate: crate::footprint::Footprint,
+    pub estimate: vkao::headless::footprint::Footprint,
     /// The device's heaps.
-    pub device: crate::footprint::DeviceMemory,
+    pub device: vkao::headless::footprint::DeviceMemory,
 }

@@ -16,11 +16,10 @@ use std::path::Path;
 
 use glam::{DMat4, DVec3};
 
-use super::camera::Camera;
-use super::mesh::Mesh;
-use super::projection::{Far, Projection};
-use crate::error::{Error, Result};
 use crate::input::read_regular;
+use vkao::error::{Error, Result};
+use vkao::headless::Mesh;
+use vkao::view::{Camera, Far, Projection};
 
 /// The most bytes vkao reads for one glTF scene (1 GiB): the file and all its buffers
 /// together, each read into memory whole.

@@ -5,9 +5,9 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::mesh::Mesh;
-use crate::error::{Error, Result};
 use crate::input::read_regular;
+use vkao::error::{Error, Result};
+use vkao::headless::Mesh;
 
 /// The largest OBJ file vkao reads, in bytes (1 GiB): the file is read into memory whole.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;

@@ -10,9 +10,9 @@ use serde::Serialize;
 
 use super::op_count::OpClass;
 use super::variant::{KernelShader, KernelVariant};
-use crate::error::Result;
-use crate::frame::AoSettings;
-use crate::method::Method;
+use vkao::error::Result;
+use vkao::settings::method::Method;
+use vkao::settings::AoSettings;
 
 use super::{count_ops, time_slot, OpsPerPixel, Slot};
 

@@ -20,18 +20,19 @@ pub use scaling::{
     quality_scaling, radius_scaling, resolution_scaling, QualityRow, RadiusRow, ResolutionRow,
 };
 
-use crate::error::Result;
-use crate::frame::AoSettings;
-use crate::method::Method;
-use crate::pass_id::PassId;
-use crate::passes::tile::DepthTile;
 use crate::report::plot::MethodPoint;
 use crate::report::run::{RunHeader, RunSettings};
-use crate::scene::Mesh;
-use crate::settings::FrameSettings;
-use crate::vk::{Context, PassTime};
 use op_count::OpClass;
 use variant::{KernelShader, KernelVariant};
+use vkao::error::Result;
+use vkao::headless::Mesh;
+use vkao::pass_id::PassId;
+use vkao::pass_id::PassTime;
+use vkao::settings::method::Method;
+use vkao::settings::tile::DepthTile;
+use vkao::settings::AoSettings;
+use vkao::settings::FrameSettings;
+use vkao::vk::Context;
 
 /// How many times over the deliberately slowed kernel runs its method's kernel.
 pub const SLOWED_REPEATS: u32 = 8;

@@ -27,7 +27,7 @@ use rspirv::binary::Assemble;
 use rspirv::dr::{Instruction, Module, Operand};
 use rspirv::spirv::{GlslStd450Op as Gl, Op, StorageClass, Word};
 
-use crate::error::{Error, Result};
+use vkao::error::{Error, Result};
 
 /// Which instructions a count includes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]

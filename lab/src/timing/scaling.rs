@@ -4,12 +4,13 @@
 
 use serde::Serialize;
 
-use crate::denoise::Denoise;
-use crate::error::Result;
-use crate::frame::{AoSettings, Frame};
-use crate::method::Method;
-use crate::preset::Preset;
-use crate::resolution::Resolution;
+use vkao::error::Result;
+use vkao::headless::Frame;
+use vkao::settings::denoise::Denoise;
+use vkao::settings::method::Method;
+use vkao::settings::preset::Preset;
+use vkao::settings::resolution::Resolution;
+use vkao::settings::AoSettings;
 
 use super::{count_ops, time_slot, OpsPerPixel, Slot, Spread};
 

@@ -9,7 +9,7 @@ use rspirv::dr::{Block, Function, Instruction, Operand};
 use rspirv::spirv::{FunctionControl, Op};
 
 use super::op_count::{put_execution_mode_ids, take_execution_mode_ids};
-use crate::error::{Error, Result};
+use vkao::error::{Error, Result};
 
 /// `spirv` with its entry point running the original entry function `times` times.
 pub fn repeat_entry_point(spirv: &[u8], times: u32) -> Result<Vec<u8>> {
@@ -91,7 +91,7 @@ pub fn repeat_entry_point(spirv: &[u8], times: u32) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::method::Method;
+    use vkao::settings::method::Method;
 
     #[test]
     fn the_entry_point_calls_the_kernel_the_given_times() {

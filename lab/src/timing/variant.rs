@@ -9,13 +9,14 @@ use std::sync::Arc;
 
 use super::op_count::{instrument, OpClass};
 use super::slowed::repeat_entry_point;
-use crate::error::Result;
-use crate::frame::Frame;
-use crate::method::Method;
-use crate::passes::ao_kernel::KernelCode;
-use crate::scene::Mesh;
-use crate::settings::{AoSettings, FrameSettings};
-use crate::vk::{shaders, Context};
+use vkao::error::Result;
+use vkao::headless::Frame;
+use vkao::headless::Mesh;
+use vkao::instrument::KernelCode;
+use vkao::settings::method::Method;
+use vkao::settings::{AoSettings, FrameSettings};
+use vkao::shaders;
+use vkao::vk::Context;
 
 /// The shader of a kernel slot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -101,7 +102,7 @@ impl KernelVariant {
         settings: FrameSettings,
         ao: AoSettings,
     ) -> Result<Frame> {
-        Frame::with_code(ctx, mesh, settings, ao, |method, _, bent| {
+        vkao::instrument::frame_with_code(ctx, mesh, settings, ao, |method, _, bent| {
             self.code(method, bent)
         })
     }

@@ -12,7 +12,7 @@
 
 use ash::vk;
 
-use super::barrier::BarrierBatch;
+use super::BarrierBatch;
 
 /// The stage and access bits Vulkan 1.0 defines (TOP_OF_PIPE to ALL_COMMANDS, and
 /// INDIRECT_COMMAND_READ to MEMORY_WRITE): bits 0 to 16 in both.
@@ -78,6 +78,31 @@ pub fn layout(layout: vk::ImageLayout) -> vk::ImageLayout {
     match layout {
         vk::ImageLayout::READ_ONLY_OPTIMAL => vk::ImageLayout::GENERAL,
         other => other,
+    }
+}
+
+/// Records a timestamp into `query` of `pool` once all earlier work has finished: sync2's
+/// ALL_COMMANDS, or Vulkan 1.0's BOTTOM_OF_PIPE on a device without synchronization2 (the
+/// same point: every earlier command has completed).
+///
+/// # Safety
+/// `cmd` is recording on `device`; the query was reset and is unused since.
+pub unsafe fn write_timestamp(
+    device: &ash::Device,
+    synchronization2: bool,
+    cmd: vk::CommandBuffer,
+    pool: vk::QueryPool,
+    query: u32,
+) {
+    // SAFETY: per the function's contract.
+    unsafe {
+        if synchronization2 {
+            let stage = vk::PipelineStageFlags2::ALL_COMMANDS;
+            device.cmd_write_timestamp2(cmd, stage, pool, query);
+        } else {
+            let stage = vk::PipelineStageFlags::BOTTOM_OF_PIPE;
+            device.cmd_write_timestamp(cmd, stage, pool, query);
+        }
     }
 }
 

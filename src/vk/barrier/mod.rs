@@ -9,6 +9,8 @@
 //! image, a wrong depth-to-compute barrier under dynamic rendering), so this check runs in
 //! every build: it costs a few comparisons per pass.
 
+pub mod legacy_sync;
+
 use ash::vk;
 
 use super::Context;
@@ -76,6 +78,17 @@ impl Access {
             layout,
             writes: access.intersects(write_bits),
         })
+    }
+
+    /// The layout the access needs on a device with (`synchronization2`) or without
+    /// synchronization2 ([`legacy_sync::layout`]).
+    pub fn layout_on(self, synchronization2: bool) -> vk::ImageLayout {
+        let layout = self.info().layout;
+        if synchronization2 {
+            layout
+        } else {
+            legacy_sync::layout(layout)
+        }
     }
 
     /// The sync2 terms of the access.
@@ -333,7 +346,7 @@ impl BarrierTracker {
         }
         if self.legacy {
             // SAFETY: per the function's contract.
-            unsafe { super::legacy_sync::record(device, cmd, &batch) };
+            unsafe { legacy_sync::record(device, cmd, &batch) };
             return;
         }
         let dependency = vk::DependencyInfo::default()

@@ -1,0 +1,56 @@
+//! Scene files: OBJ (through tobj) and glTF 2.0 (through gltf), read into the headless
+//! renderer's [`Scene`] with their default view, beside the built-in scenes.
+
+mod gltf;
+mod obj;
+
+use std::path::Path;
+
+use vkao::error::{Error, Result};
+use vkao::headless::{framing_view, Mesh, Scene, SceneView};
+
+pub use gltf::{load_gltf, GltfScene, MAX_GLTF_BYTES};
+pub use obj::load_obj;
+
+/// Loads `builtin:NAME`, a glTF file (`.gltf`, `.glb`) or an OBJ file (any other path).
+/// A glTF file's first perspective camera, when it has one, is its default view.
+pub fn load(spec: &str) -> Result<Scene> {
+    if let Some(name) = spec.strip_prefix("builtin:") {
+        return Scene::builtin(name);
+    }
+    let (mesh, default_view) = load_file(Path::new(spec))?;
+    Ok(Scene {
+        name: spec.to_string(),
+        mesh,
+        default_view,
+    })
+}
+
+/// Whether a path names a glTF file: its extension is `gltf` or `glb`, in any case.
+pub fn is_gltf_path(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+fn load_file(path: &Path) -> Result<(Mesh, SceneView)> {
+    if !is_gltf_path(path) {
+        let mesh = load_obj(path)?;
+        let view = framing_view(&mesh);
+        return Ok((mesh, view));
+    }
+    let scene = load_gltf(path)?;
+    let mut view = framing_view(&scene.mesh);
+    if let Some((camera, projection)) = scene.camera {
+        camera
+            .validate()
+            .and_then(|()| projection.validate())
+            .map_err(|e| Error::SceneLoad {
+                path: path.to_path_buf(),
+                message: format!("its first perspective camera cannot be used: {e}"),
+            })?;
+        view.camera = camera;
+        view.projection = projection;
+    }
+    Ok((scene.mesh, view))
+}
