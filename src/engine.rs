@@ -42,16 +42,16 @@
 //!
 //! # Device memory
 //!
-//! vkao's own images: 4 bytes a pixel of the depth image for its linear depth (R32F; none
-//! for linear input), 2 for the AO (R16F), and 2 more for the blur's temporary once a blur
-//! radius above 0 has been set: 8 bytes a pixel with the default settings, whatever the
-//! number of methods.
+//! vkao's own images and buffers, image by image, are those of
+//! [`crate::chain::plan::Plan::device_bytes`] for the settings (whatever the number of
+//! methods: they share the intermediates).
 
 use std::sync::Arc;
 
 use ash::vk;
 use glam::{Mat3, Mat4};
 
+use crate::chain::plan::Plan;
 use crate::chain::{
     AoChain, ChainDesc, ChainFrame, ChainInputs, ChainResult, DepthSource, NormalImage,
 };
@@ -59,7 +59,8 @@ use crate::error::{Error, Result};
 use crate::pass_id::PassId;
 use crate::pass_id::{PassRecorder, PassTime, PassTimer};
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
-use crate::passes::output::{output_shader, Combine, OutputPass};
+use crate::passes::output::{output_shader, Combine, OutputImages, OutputPass};
+use crate::passes::Pass;
 use crate::settings::method::Method;
 use crate::settings::noise::FrameNoise;
 use crate::settings::normals::NormalEncoding;
@@ -492,7 +493,7 @@ impl EngineAo {
             .zip(combines)
             .map(|(&image, combine)| {
                 let pass = combine
-                    .map(|c| OutputPass::new(ctx, (ao_view, image.view), image.format, c, view))
+                    .map(|c| OutputPass::new(ctx, ao_view, image.view, image.format, c, view))
                     .transpose()?;
                 Ok(Output { image, pass })
             })
@@ -513,12 +514,10 @@ impl EngineAo {
         })
     }
 
-    /// PassTimer scopes enough for any settings with `methods` methods: the linearisation, the
-    /// downsample and the bent normals' output, and per method a kernel, the accumulation,
-    /// two blur passes, two of the bent normals' blur, the upsample, the controls and the
-    /// output.
+    /// Timer scopes enough for any settings with `methods` methods: the longest plan, with
+    /// the output and the bent normals' output after each method.
     fn most_passes(methods: usize) -> u32 {
-        3 + 9 * methods as u32
+        Plan::most_passes(methods, 2)
     }
 
     /// Changes the settings for the frames recorded from now on: radius, counts,
@@ -552,21 +551,15 @@ impl EngineAo {
 
     /// The passes the current settings record, in order.
     pub fn passes(&self) -> Vec<PassId> {
-        // The output follows each method's last pass: the one before the next kernel.
-        let chain = self.chain.passes();
+        // The output follows each method's last pass.
         let bent_method = self.bent_normal_method();
-        let mut passes = Vec::new();
-        for (i, &pass) in chain.iter().enumerate() {
-            passes.push(pass);
-            let next = chain.get(i + 1);
-            if pass.method().is_some() && next.is_none_or(|p| matches!(p, PassId::Kernel(_))) {
-                passes.push(PassId::Output);
-                if pass.method() == bent_method {
-                    passes.push(PassId::BentNormalOutput);
-                }
+        self.chain.plan().passes(|method| {
+            let mut passes = vec![PassId::Output];
+            if Some(method) == bent_method {
+                passes.push(PassId::BentNormalOutput);
             }
-        }
-        passes
+            passes
+        })
     }
 
     /// The method whose bent normals go to the host's bent-normal image, if any.
@@ -602,72 +595,12 @@ impl EngineAo {
         unsafe { self.frame_finished()? };
         let device = self.ctx.device().clone();
         let mut tracker = BarrierTracker::for_context(&self.ctx);
-        let host_depth = input.depth_state.access();
-        let depth = tracker.track_image(
-            "host depth",
-            self.depth.image,
-            barrier_aspect(self.depth.format),
-            host_depth,
-        );
-        let normals = match (self.normals, input.normals) {
-            (Some(image), Some(frame)) => {
-                let host = frame.state.access();
-                let id = tracker.track_image(
-                    "host normals",
-                    image.image,
-                    vk::ImageAspectFlags::COLOR,
-                    host,
-                );
-                Some((id, host, frame.to_view))
-            }
-            (Some(_), None) => {
-                return invalid("FrameInput::normals is missing for the normal image".into())
-            }
-            (None, _) => None,
-        };
-        let motion_vectors = match (self.motion_vectors, input.motion_vectors) {
-            (Some(image), Some(frame)) => {
-                let host = frame.state.access();
-                let colour = vk::ImageAspectFlags::COLOR;
-                let id = tracker.track_image("host motion vectors", image.image, colour, host);
-                Some((id, host, frame.scale))
-            }
-            (Some(_), None) => {
-                return invalid("FrameInput::motion_vectors is missing for the image".into())
-            }
-            (None, _) => None,
-        };
-        let host_output = input.output_state.access();
-        let bent_target = self.bent_normals.map(|image| {
-            let colour = vk::ImageAspectFlags::COLOR;
-            let id = tracker.track_image("host bent normals", image.image, colour, host_output);
-            (image, id)
-        });
-        let bent_method = self.bent_normal_method();
-        let outputs: Vec<_> = self
-            .outputs
-            .iter()
-            .map(|o| {
-                let id = tracker.track_image(
-                    "host output",
-                    o.image.image,
-                    vk::ImageAspectFlags::COLOR,
-                    host_output,
-                );
-                (o, id)
-            })
-            .collect();
-        let mut rec = PassRecorder {
-            device: &device,
-            cmd,
-            tracker: &mut tracker,
-            timer: &mut self.timer,
-        };
+        let host = self.track_host_images(&mut tracker, input)?;
         let frame = ChainFrame {
             motion: CameraMotion {
                 previous_from_current: input.previous_from_current,
                 previous_proj_scale: self.last_proj_scale.unwrap_or(proj_scale),
-                motion_scale: motion_vectors.map_or([0.0; 2], |(_, _, scale)| scale),
+                motion_scale: host.motion_vectors.map_or([0.0; 2], |m| m.value),
             },
             mapping,
             proj_scale,
@@ -677,80 +610,111 @@ impl EngineAo {
             } else {
                 DepthError::stored(self.depth.format, &mapping)
             },
-            normal_to_view: normals.map_or(Mat3::IDENTITY, |(_, _, to_view)| to_view),
+            normal_to_view: host.normals.map_or(Mat3::IDENTITY, |n| n.value),
         };
-        let view = self.view;
+        let bent_method = self.bent_normal_method();
+        let mut rec = PassRecorder {
+            device: &device,
+            cmd,
+            tracker: &mut tracker,
+            timer: &mut self.timer,
+        };
         // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
         unsafe { rec.timer.reset(cmd) };
-        let mut next_output = outputs.iter();
+        let targets = ResultTargets {
+            outputs: &self.outputs,
+            ids: &host.outputs,
+            bent: self.bent_normals.zip(host.bent_normals),
+            bent_method,
+            view: self.view,
+        };
+        let mut next = 0;
         let write_result = |rec: &mut PassRecorder, result: ChainResult| {
-            let &(output, target) = next_output
-                .next()
-                .ok_or_else(|| Error::Invariant("more results than outputs".into()))?;
-            let bent = result.bent_normals.zip(bent_target);
-            let written = match &output.pass {
-                Some(pass) => {
-                    let uses = pass.uses((result.id, target));
-                    // SAFETY: the output is the host's live image (the function's contract)
-                    // and the result is the chain's.
-                    unsafe {
-                        rec.pass(PassId::Output, &uses, |cmd, tracker| {
-                            pass.record(cmd, tracker, (result.id, target))
-                        })
-                    }
-                }
-                None => {
-                    // Into the host's output format (a blit converts R16F to R8 or R32F).
-                    let from = (result.id, result.image.raw);
-                    // SAFETY: as above.
-                    unsafe {
-                        blit_view(
-                            rec,
-                            PassId::Output,
-                            from,
-                            (target, output.image.image),
-                            view,
-                        )
-                    }
-                }
-            };
-            written?;
-            match bent {
-                Some(((id, image), (host, host_id))) if Some(result.method) == bent_method => {
-                    let to = (host_id, host.image);
-                    // SAFETY: as above: the host's live image and the chain's.
-                    unsafe { blit_view(rec, PassId::BentNormalOutput, (id, image.raw), to, view) }
-                }
-                _ => Ok(()),
-            }
+            // SAFETY: the outputs are the host's live images (the function's contract) and
+            // the result is the chain's.
+            unsafe { targets.write(rec, next, &result)? };
+            next += 1;
+            Ok(())
         };
         let inputs = ChainInputs {
-            depth,
-            normals: normals.map(|(id, _, _)| id),
-            motion_vectors: motion_vectors.map(|(id, _, _)| id),
+            depth: host.depth.id,
+            normals: host.normals.map(|n| n.id),
+            motion_vectors: host.motion_vectors.map(|m| m.id),
         };
         // SAFETY: per the function's contract; the chain's images live as long as `self`.
         unsafe { self.chain.record(&mut rec, inputs, &frame, write_result)? };
-        // Hand the host images back: the outputs as asked, depth and normals as they came.
-        let mut hand_back: Vec<Use> = outputs
-            .iter()
-            .map(|&(_, id)| id)
-            .chain(bent_target.map(|(_, id)| id))
-            .map(|id| Use::keep(id, input.output_final.access()))
-            .collect();
-        hand_back.push(Use::keep(depth, host_depth));
-        for (id, host) in normals
-            .map(|(id, host, _)| (id, host))
-            .into_iter()
-            .chain(motion_vectors.map(|(id, host, _)| (id, host)))
-        {
-            hand_back.push(Use::keep(id, host));
-        }
         // SAFETY: as above.
-        unsafe { rec.hand_over(&hand_back) };
+        unsafe { rec.hand_over(&host.hand_back(input.output_final.access())) };
         self.recorded += 1;
         self.last_proj_scale = Some(proj_scale);
         Ok(())
+    }
+
+    /// Tracks the host's images in the states `input` gives; refuses a frame without the
+    /// normals or motion vectors the object was created with.
+    fn track_host_images(
+        &self,
+        tracker: &mut BarrierTracker,
+        input: &FrameInput,
+    ) -> Result<HostIds> {
+        let colour = vk::ImageAspectFlags::COLOR;
+        let depth_access = input.depth_state.access();
+        let depth = HostId {
+            id: tracker.track_image(
+                "host depth",
+                self.depth.image,
+                barrier_aspect(self.depth.format),
+                depth_access,
+            ),
+            access: depth_access,
+            value: (),
+        };
+        let normals = match (self.normals, input.normals) {
+            (Some(image), Some(frame)) => {
+                let access = frame.state.access();
+                let id = tracker.track_image("host normals", image.image, colour, access);
+                Some(HostId {
+                    id,
+                    access,
+                    value: frame.to_view,
+                })
+            }
+            (Some(_), None) => {
+                return invalid("FrameInput::normals is missing for the normal image".into())
+            }
+            (None, _) => None,
+        };
+        let motion_vectors = match (self.motion_vectors, input.motion_vectors) {
+            (Some(image), Some(frame)) => {
+                let access = frame.state.access();
+                let id = tracker.track_image("host motion vectors", image.image, colour, access);
+                Some(HostId {
+                    id,
+                    access,
+                    value: frame.scale,
+                })
+            }
+            (Some(_), None) => {
+                return invalid("FrameInput::motion_vectors is missing for the image".into())
+            }
+            (None, _) => None,
+        };
+        let output = input.output_state.access();
+        let bent_normals = self
+            .bent_normals
+            .map(|image| tracker.track_image("host bent normals", image.image, colour, output));
+        let outputs = self
+            .outputs
+            .iter()
+            .map(|o| tracker.track_image("host output", o.image.image, colour, output))
+            .collect();
+        Ok(HostIds {
+            depth,
+            normals,
+            motion_vectors,
+            bent_normals,
+            outputs,
+        })
     }
 
     /// Forgets the temporal history (after a camera cut): the next frame accumulates from
@@ -791,8 +755,119 @@ impl EngineAo {
     }
 }
 
+/// An image with its tracker id in this frame.
+#[derive(Debug, Clone, Copy)]
+struct TrackedImage {
+    id: ResourceId,
+    image: vk::Image,
+}
+
+/// A host image's tracker id this frame, the access it came in with, and what the frame
+/// says of it besides (the normals' matrix, the motion vectors' scale).
+#[derive(Debug, Clone, Copy)]
+struct HostId<T> {
+    id: ResourceId,
+    access: Access,
+    value: T,
+}
+
+/// The host's images, tracked for one frame.
+struct HostIds {
+    depth: HostId<()>,
+    normals: Option<HostId<Mat3>>,
+    motion_vectors: Option<HostId<[f32; 2]>>,
+    bent_normals: Option<ResourceId>,
+    outputs: Vec<ResourceId>,
+}
+
+impl HostIds {
+    /// What hands the host's images back: the outputs (and bent normals) in `output_final`,
+    /// depth, normals and motion vectors as they came.
+    fn hand_back(&self, output_final: Access) -> Vec<Use> {
+        let outputs = self.outputs.iter().chain(&self.bent_normals);
+        let mut uses: Vec<Use> = outputs.map(|&id| Use::keep(id, output_final)).collect();
+        uses.push(Use::keep(self.depth.id, self.depth.access));
+        let normals = self.normals.map(|n| (n.id, n.access));
+        let vectors = self.motion_vectors.map(|m| (m.id, m.access));
+        for (id, access) in normals.into_iter().chain(vectors) {
+            uses.push(Use::keep(id, access));
+        }
+        uses
+    }
+}
+
+/// Where each method's result goes: its output (through its pass, or a blit), and for the
+/// method whose bent normals the host takes, the bent-normal image.
+struct ResultTargets<'a> {
+    outputs: &'a [Output],
+    ids: &'a [ResourceId],
+    bent: Option<(HostImage, ResourceId)>,
+    bent_method: Option<Method>,
+    view: vk::Rect2D,
+}
+
+impl ResultTargets<'_> {
+    /// Writes `result` into output `index` (and the bent normals, for their method).
+    ///
+    /// # Safety
+    /// `rec` records outside a render pass; the host's images and the result's are alive
+    /// until the work has finished, and the ids track them.
+    unsafe fn write(
+        &self,
+        rec: &mut PassRecorder,
+        index: usize,
+        result: &ChainResult,
+    ) -> Result<()> {
+        let (output, &target) = self
+            .outputs
+            .get(index)
+            .zip(self.ids.get(index))
+            .ok_or_else(|| Error::Invariant("more results than outputs".into()))?;
+        match &output.pass {
+            Some(pass) => {
+                let images = OutputImages {
+                    ao: result.id,
+                    target,
+                };
+                // SAFETY: per the function's contract.
+                unsafe { pass.run(rec, PassId::Output, &images, &())? }
+            }
+            None => {
+                // Into the host's output format (a blit converts R16F to R8 or R32F).
+                let from = TrackedImage {
+                    id: result.id,
+                    image: result.image.raw,
+                };
+                let to = TrackedImage {
+                    id: target,
+                    image: output.image.image,
+                };
+                // SAFETY: per the function's contract.
+                unsafe { blit_view(rec, PassId::Output, from, to, self.view)? }
+            }
+        }
+        match (result.bent_normals, self.bent) {
+            (Some((id, image)), Some((host, host_id)))
+                if Some(result.method) == self.bent_method =>
+            {
+                let from = TrackedImage {
+                    id,
+                    image: image.raw,
+                };
+                let to = TrackedImage {
+                    id: host_id,
+                    image: host.image,
+                };
+                // SAFETY: per the function's contract.
+                unsafe { blit_view(rec, PassId::BentNormalOutput, from, to, self.view) }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Records `pass`: a blit of `view`'s rectangle of vkao's image `from` onto the whole of the
-/// host's image `to` (ids and handles), after their barriers.
+/// host's image `to`, after their barriers.
 ///
 /// # Safety
 /// `rec` records outside a render pass; both images are alive until the work has finished
@@ -800,19 +875,19 @@ impl EngineAo {
 unsafe fn blit_view(
     rec: &mut PassRecorder,
     pass: PassId,
-    (from_id, from): (ResourceId, vk::Image),
-    (to_id, to): (ResourceId, vk::Image),
+    from: TrackedImage,
+    to: TrackedImage,
     view: vk::Rect2D,
 ) -> Result<()> {
     let uses = [
-        Use::keep(from_id, Access::TransferRead),
-        Use::overwrite(to_id, Access::TransferWrite),
+        Use::keep(from.id, Access::TransferRead),
+        Use::overwrite(to.id, Access::TransferWrite),
     ];
     let regions = [blit_region(view)];
     let info = vk::BlitImageInfo2::default()
-        .src_image(from)
+        .src_image(from.image)
         .src_image_layout(Access::TransferRead.info().layout)
-        .dst_image(to)
+        .dst_image(to.image)
         .dst_image_layout(Access::TransferWrite.info().layout)
         .regions(&regions)
         .filter(vk::Filter::NEAREST);

@@ -6,7 +6,10 @@ mod common;
 use ash::vk;
 use common::*;
 use vkao::headless::prepass::create_depth_image;
-use vkao::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use vkao::passes::linear_depth::{
+    LinearDepthImages, LinearDepthParams, LinearDepthPass, LINEAR_DEPTH_FORMAT,
+};
+use vkao::passes::Pass;
 use vkao::view::{Far, Projection};
 use vkao::vk::{Access, BarrierTracker, Image, ImageDesc, Submitter};
 use vkao::Error;
@@ -44,6 +47,7 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
     }
     .depth_mapping();
     let extent = depth_image.desc.extent;
+    let params = LinearDepthParams { extent, mapping };
     let mut submitter = Submitter::new(&ctx).unwrap();
 
     // The depth was last written as an attachment and nobody declared the compute read.
@@ -55,7 +59,12 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
         // SAFETY: the images are alive and were made for this pass.
         unsafe {
             tracker.record(ctx.device(), cmd);
-            pass.record(cmd, &mut tracker, (depth, linear), extent, mapping)
+            pass.record(
+                cmd,
+                &mut tracker,
+                &LinearDepthImages { depth, linear },
+                &params,
+            )
         }
     });
     match refused {
@@ -93,9 +102,19 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
                 tracker.transition(depth, Access::ComputeSampledRead);
                 tracker.discard(linear, Access::ComputeStorageWrite);
                 tracker.record(ctx.device(), cmd);
-                pass.record(cmd, &mut tracker, (depth, linear), extent, mapping)?;
+                pass.record(
+                    cmd,
+                    &mut tracker,
+                    &LinearDepthImages { depth, linear },
+                    &params,
+                )?;
                 // Writing the output again without a barrier is the hazard the layer misses.
-                let again = pass.record(cmd, &mut tracker, (depth, linear), extent, mapping);
+                let again = pass.record(
+                    cmd,
+                    &mut tracker,
+                    &LinearDepthImages { depth, linear },
+                    &params,
+                );
                 assert!(matches!(again, Err(Error::Hazard { .. })), "{again:?}");
             }
             Ok(())

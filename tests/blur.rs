@@ -10,15 +10,16 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use gpu_allocator::MemoryLocation;
-use vkao::chain::AO_FORMAT;
-use vkao::chain::WEIGHT_FORMAT;
+use vkao::chain::{AO_FORMAT, WEIGHT_FORMAT};
 use vkao::headless::{read_halves, record_readback};
-use vkao::passes::blur::{BilateralBlur, BlurAxis, BlurParams, BlurResources};
+use vkao::passes::blur::{BilateralBlur, BlurParams, BlurResources, BlurViews, FilterRun};
 use vkao::passes::controls::ControlValues;
 use vkao::passes::denoise::{DenoiseImages, DenoisePass};
 use vkao::passes::temporal::{
-    Accumulation, TemporalConstants, TemporalImages, TemporalPass, TemporalViews, DEPTH_TOLERANCE,
+    Accumulation, TemporalConstants, TemporalImages, TemporalParams, TemporalPass, TemporalViews,
+    DEPTH_TOLERANCE,
 };
+use vkao::passes::{FilterOptions, Pass};
 use vkao::settings::controls::Controls;
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
@@ -196,18 +197,19 @@ fn filter_variant(
         MemoryLocation::GpuToCpu,
     )
     .unwrap();
-    let blur = BilateralBlur::new(
-        &ctx,
-        (shared_span, false),
-        depth_image.view,
-        input.view,
-        temporary.view,
-        output.view,
-    )
-    .unwrap();
+    let options = FilterOptions {
+        shared_span,
+        controls: false,
+    };
+    let blur_views = BlurViews {
+        input: input.view,
+        temporary: temporary.view,
+        output: output.view,
+    };
+    let blur = BilateralBlur::new(&ctx, options, depth_image.view, blur_views).unwrap();
     let views = [depth_image.view, input.view, output.view];
     let weight_view = weights.map(|_| weighted.view);
-    let denoise = DenoisePass::new(&ctx, (shared_span, false), views, weight_view).unwrap();
+    let denoise = DenoisePass::new(&ctx, options, views, weight_view).unwrap();
     let temporal_views = TemporalViews {
         linear_depth: depth_image.view,
         ao: input.view,
@@ -216,8 +218,7 @@ fn filter_variant(
     };
     let in_denoise = Accumulation::InDenoise {
         output: output.view,
-        shared_tile: shared_span,
-        controls: false,
+        options,
     };
     let accumulating = TemporalPass::new(&ctx, extent, temporal_views, false, in_denoise).unwrap();
     let extent = depth_image.desc.extent;
@@ -269,11 +270,12 @@ fn filter_variant(
                 };
                 match filter {
                     Filter::Separable(radius) => {
-                        for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
-                            declare(&mut tracker, &BilateralBlur::uses(axis, &ids));
+                        for pass in [&blur.horizontal, &blur.vertical] {
+                            declare(&mut tracker, &pass.uses(&ids));
                             tracker.record(&device, cmd);
                             let params = params(radius);
-                            blur.record(cmd, &mut tracker, (axis, &ids), extent, &params)?;
+                            let run = FilterRun { extent, params };
+                            pass.record(cmd, &mut tracker, &ids, &run)?;
                         }
                     }
                     Filter::Single => {
@@ -283,9 +285,13 @@ fn filter_variant(
                             output: ids.output,
                             weight: weights.map(|_| weighted_id),
                         };
-                        declare(&mut tracker, &DenoisePass::uses(&images));
+                        declare(&mut tracker, &denoise.uses(&images));
                         tracker.record(&device, cmd);
-                        denoise.record(cmd, &mut tracker, &images, extent, &params(0))?;
+                        let run = FilterRun {
+                            extent,
+                            params: params(0),
+                        };
+                        denoise.record(cmd, &mut tracker, &images, &run)?;
                     }
                     Filter::Accumulating => {
                         // The two history buffers, tracked once: each frame reads the one
@@ -328,9 +334,10 @@ fn filter_variant(
                                 sharpness: params.sharpness,
                                 controls: params.controls,
                             };
-                            declare(&mut tracker, &TemporalPass::uses(&images));
+                            declare(&mut tracker, &accumulating.uses(&images));
                             tracker.record(&device, cmd);
-                            accumulating.record(cmd, &mut tracker, &images, parity, &constants)?;
+                            let params = TemporalParams { parity, constants };
+                            accumulating.record(cmd, &mut tracker, &images, &params)?;
                         }
                     }
                 }
@@ -338,7 +345,8 @@ fn filter_variant(
                     &device,
                     cmd,
                     &mut tracker,
-                    (ids.output, &output),
+                    ids.output,
+                    &output,
                     &readback,
                     output.rect(),
                 )?;

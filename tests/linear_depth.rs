@@ -12,7 +12,10 @@ use vkao::headless::prepass::{
 };
 use vkao::headless::Scene;
 use vkao::headless::{read_floats, record_readback};
-use vkao::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use vkao::passes::linear_depth::{
+    LinearDepthImages, LinearDepthParams, LinearDepthPass, LINEAR_DEPTH_FORMAT,
+};
+use vkao::passes::Pass;
 use vkao::settings::FrameSettings;
 use vkao::view::{Far, Projection};
 use vkao::vk::recorder::declare;
@@ -68,16 +71,20 @@ fn both_linear_depths(scene: &Scene, projection: Projection) -> (Vec<f32>, Vec<f
                 tracker.record(&device, cmd);
                 let rotation = view.camera.view_rotation().as_mat4();
                 prepass.record(cmd, &mut tracker, &targets, view_proj, rotation)?;
-                let images = (ids.0, ids.2);
-                declare(&mut tracker, &LinearDepthPass::uses(images));
+                let images = LinearDepthImages {
+                    depth: ids.0,
+                    linear: ids.2,
+                };
+                declare(&mut tracker, &linearization.uses(&images));
                 tracker.record(&device, cmd);
-                linearization.record(cmd, &mut tracker, images, extent, mapping)?;
+                let params = LinearDepthParams { extent, mapping };
+                linearization.record(cmd, &mut tracker, &images, &params)?;
                 let rect = from_pass.rect();
                 for (id, image, buffer) in [
                     (ids.1, &from_prepass, &prepass_readback),
                     (ids.2, &from_pass, &pass_readback),
                 ] {
-                    record_readback(&device, cmd, &mut tracker, (id, image), buffer, rect)?;
+                    record_readback(&device, cmd, &mut tracker, id, image, buffer, rect)?;
                 }
             }
             Ok(())

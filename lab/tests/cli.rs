@@ -1944,16 +1944,20 @@ fn long_work_announces_each_stage_and_the_memory_estimate_up_front() {
         "reference: 16x12 at 4 spp, up to 0.001 Mrays (unless cached)"
     );
     assert!(lines[3].starts_with("device: "), "{stdout}");
-    // The estimate is in the report: five readbacks (linear depth and four methods) of
-    // 16 x 12 floats, six images (depth, linear depth, AO, blur temporary, output and
-    // gtao's weights) of 48 x 44 and the mesh, against heaps the device reports.
+    // The estimate is in the report: readbacks of 16 x 12 of linear depth (4 bytes a
+    // pixel) and four methods' AO (2 bytes each); at 48 x 44 the D32 depth and linear depth
+    // (4 each), the R16F AO and the one-pass denoise's temporary (2 each) and gtao's weights
+    // (4), and the mesh, against heaps the device reports.
     let report = read_json(&out.join("report.json"));
     let memory = &report["memory"];
-    assert_eq!(memory["estimate"]["readback_bytes"], 5 * 4 * 16 * 12);
+    assert_eq!(memory["estimate"]["readback_bytes"], (4 + 4 * 2) * 16 * 12);
     let device = memory["estimate"]["device_bytes"].as_u64().unwrap();
     let triangles = report["scene"]["triangles"].as_u64().unwrap();
     let vertices = report["scene"]["vertices"].as_u64().unwrap();
-    assert_eq!(device, 6 * 4 * 48 * 44 + 12 * (vertices + triangles));
+    assert_eq!(
+        device,
+        (4 + 4 + 2 + 2 + 4) * 48 * 44 + 12 * (vertices + triangles)
+    );
     assert!(memory["device"]["total"].as_u64().unwrap() > device);
     std::fs::remove_dir_all(&dir).unwrap();
 }

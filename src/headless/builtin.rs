@@ -41,7 +41,7 @@ fn view(eye: [f64; 3], target: [f64; 3], far: f64, radius: f64) -> SceneView {
 /// A 20 x 20 ground plane: an open flat surface, fully visible (k_A = 1 everywhere).
 fn plane() -> (Mesh, SceneView) {
     let mut b = MeshBuilder::default();
-    b.floor(0.0, (-10.0, -10.0), (10.0, 10.0));
+    b.floor(0.0, 10.0);
     (
         b.finish(),
         view([0.0, 2.0, 6.0], [0.0, 0.0, 0.0], 100.0, 0.5),
@@ -51,7 +51,7 @@ fn plane() -> (Mesh, SceneView) {
 /// A floor meeting a wall: one 90-degree crease.
 fn corner() -> (Mesh, SceneView) {
     let mut b = MeshBuilder::default();
-    b.floor(0.0, (-5.0, -5.0), (5.0, 5.0)).quad([
+    b.floor(0.0, 5.0).quad([
         DVec3::new(-5.0, 0.0, -5.0),
         DVec3::new(5.0, 0.0, -5.0),
         DVec3::new(5.0, 5.0, -5.0),
@@ -66,7 +66,7 @@ fn corner() -> (Mesh, SceneView) {
 /// Unit boxes on a floor: contact shadows and box-floor creases.
 fn boxes() -> (Mesh, SceneView) {
     let mut b = MeshBuilder::default();
-    b.floor(0.0, (-6.0, -6.0), (6.0, 6.0));
+    b.floor(0.0, 6.0);
     for (x, z, h) in [
         (-2.0, -1.0, 1.0),
         (0.5, -2.0, 2.0),
@@ -88,7 +88,7 @@ fn boxes() -> (Mesh, SceneView) {
 /// thin railing, so that creases, contact shadows, thin and thick occluders all appear.
 fn courtyard() -> (Mesh, SceneView) {
     let mut b = MeshBuilder::default();
-    b.floor(0.0, (-8.0, -8.0), (8.0, 8.0));
+    b.floor(0.0, 8.0);
     // Back and left walls (thick), open towards the camera and the sky.
     b.cuboid(DVec3::new(-8.0, 0.0, -8.0), DVec3::new(8.0, 4.0, -7.5));
     b.cuboid(DVec3::new(-8.0, 0.0, -7.5), DVec3::new(-7.5, 4.0, 8.0));

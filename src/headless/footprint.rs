@@ -3,20 +3,22 @@
 //! (or swapping) part-way.
 //!
 //! The estimate counts what [`crate::headless::Frame`] allocates at the rendered size (the view
-//! and its guard band): the D32 depth, the linear depth and the AO images (one raw, and the
-//! blur's temporary and output when the blur is on, shared by all methods, and gtao's weight
-//! image; at half resolution the same again at a quarter of the pixels), each method's two
-//! history buffers under temporal accumulation (at the size the kernels run at), the vertex
-//! and index buffers, and the host-visible readbacks of linear depth and of each method at the
-//! view's size. The host side of a command-line run holds those readbacks once more, and
-//! encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
+//! and its guard band): the prepass's D32 depth, linear depth and (for given normals) normal
+//! image, the intermediates of the chain's plan ([`crate::chain::plan::Plan::device_bytes`]:
+//! the R16F AO image, the blur's R16F temporary, gtao's weight image, bent normals, half
+//! resolution's images and each method's two history buffers), the vertex and index
+//! buffers, and the host-visible readbacks of linear depth, of each method's AO, bent normals
+//! and normals at the view's size. The host side of a command-line run holds those readbacks
+//! once more, and encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
 
+use ash::vk;
 use serde::Serialize;
 
+use crate::chain::plan::{Plan, PlanInputs};
 use crate::error::{Error, Result};
 use crate::headless::Mesh;
 use crate::passes::temporal::HISTORY_TEXEL_BYTES;
-use crate::settings::resolution::Resolution;
+use crate::settings::normals::{NormalEncoding, NormalSource};
 use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::Context;
 
@@ -37,30 +39,33 @@ impl Footprint {
     /// The estimate for `frame` with `ao`'s methods and blur, drawing `mesh`; `reference`
     /// when the ray-traced reference is computed too.
     pub fn of(frame: &FrameSettings, ao: &AoSettings, mesh: &Mesh, reference: bool) -> Footprint {
-        let guard = 2 * u64::from(frame.guard_band);
-        let rendered = (u64::from(frame.width) + guard) * (u64::from(frame.height) + guard);
-        let view = u64::from(frame.width) * u64::from(frame.height);
-        let methods = ao.methods.len() as u64;
-        let ao_images = match (methods, ao.blur_radius) {
-            (0, _) => 0,
-            (_, 0) => 1,
-            _ => 3,
-        } + u64::from(ao.methods.iter().any(|m| m.writes_weight()));
+        let rendered = frame.render_extent();
+        let pixels = |e: vk::Extent2D| u64::from(e.width) * u64::from(e.height);
+        let view = pixels(frame.extent());
+        let given_normals = ao.normals == NormalSource::Given;
+        // The chain the frame builds, from the prepass's linear depth.
+        let plan = Plan::new(
+            ao,
+            PlanInputs {
+                linearizes: false,
+                normals: given_normals.then_some(NormalEncoding::Xyz),
+                orthographic: frame.projection.depth_mapping().orthographic,
+            },
+        );
         let geometry = mesh.positions.len() as u64 * 12 + mesh.triangles.len() as u64 * 12;
-        // At half resolution, a quarter of the pixels again for linear depth and the AO
-        // images at half size.
-        let half = match (methods, ao.resolution) {
-            (0, _) | (_, Resolution::Full) => 0,
-            (_, Resolution::Half) => (1 + ao_images) * rendered,
-        };
-        // Each method's two history buffers, at the size the kernels run at.
-        let history = match (ao.temporal_frames, ao.resolution) {
-            (0, _) => 0,
-            (_, Resolution::Full) => 2 * HISTORY_TEXEL_BYTES * methods * rendered,
-            (_, Resolution::Half) => 2 * HISTORY_TEXEL_BYTES * methods * rendered / 4,
-        };
-        let device_bytes = (2 + ao_images) * 4 * rendered + half + history + geometry;
-        let readback_bytes = (1 + methods) * 4 * view;
+        // The prepass's D32 depth and R32F linear depth, and its RGBA16F normals.
+        let prepass = (4 + 4 + if given_normals { 8 } else { 0 }) * pixels(rendered);
+        let device_bytes = prepass + plan.device_bytes(rendered, HISTORY_TEXEL_BYTES) + geometry;
+        // Linear depth (R32F), each method's AO (R16F), each bent normal and the normals
+        // (RGBA16F), at the view's size.
+        let bent = plan
+            .methods
+            .iter()
+            .filter_map(|m| m.kernel())
+            .filter(|k| k.bent_normals);
+        let readback_texels =
+            4 + 2 * ao.methods.len() as u64 + 8 * (bent.count() as u64 + u64::from(given_normals));
+        let readback_bytes = readback_texels * view;
         let reference_bytes = if reference { 4 * view } else { 0 };
         Footprint {
             device_bytes,
@@ -121,7 +126,7 @@ pub fn gigabytes(bytes: u64) -> String {
 
 /// Refuses a frame whose estimate exceeds what `memory` reports: its device-local part the
 /// largest device-local heap, or its whole the heaps together. The message names the size
-/// and the flags that shrink it.
+/// and the settings that shrink it.
 pub fn check(frame: &FrameSettings, need: &Footprint, memory: &DeviceMemory) -> Result<()> {
     let too_much =
         need.device_bytes > memory.largest_device_local || need.device_total() > memory.total;
@@ -130,7 +135,7 @@ pub fn check(frame: &FrameSettings, need: &Footprint, memory: &DeviceMemory) -> 
         return Err(Error::invalid(
             "image size",
             format!(
-                "a {}x{} frame ({}x{} with its guard band) needs about {} of device memory ({} for images, {} for readbacks), more than this device reports ({} in its largest device-local heap, {} in all); use a smaller --width and --height, a smaller --guard-band or fewer --method",
+                "a {}x{} frame ({}x{} with its guard band) needs about {} of device memory ({} for images, {} for readbacks), more than this device reports ({} in its largest device-local heap, {} in all); use a smaller width and height, a smaller guard band or fewer methods",
                 frame.width,
                 frame.height,
                 frame.width + guard,
@@ -181,10 +186,11 @@ mod tests {
             ..AoSettings::default()
         };
         let f = Footprint::of(&frame(100, 10), &ao, &mesh, true);
-        // Depth, linear depth, raw, blur temporary, blurred and gtao's weights at
-        // 120 x 120; 36 + 12 bytes of geometry; five readbacks at 100 x 100.
-        assert_eq!(f.device_bytes, 6 * 4 * 120 * 120 + 48);
-        assert_eq!(f.readback_bytes, 5 * 4 * 100 * 100);
+        // At 120 x 120: the D32 depth and R32F linear depth (4 bytes each), the R16F AO and
+        // the one-pass denoise's R16F temporary (2 each), gtao's R32F weights (4); 36 + 12
+        // bytes of geometry. Readbacks at 100 x 100: linear depth (4), four R16F AO (2).
+        assert_eq!(f.device_bytes, (4 + 4 + 2 + 2 + 4) * 120 * 120 + 48);
+        assert_eq!(f.readback_bytes, (4 + 4 * 2) * 100 * 100);
         assert_eq!(
             f.host_bytes,
             f.readback_bytes + 4 * 100 * 100 + 12 * 100 * 100
@@ -195,7 +201,7 @@ mod tests {
         };
         assert_eq!(
             Footprint::of(&frame(100, 10), &no_blur, &mesh, false).device_bytes,
-            4 * 4 * 120 * 120 + 48
+            (4 + 4 + 2 + 4) * 120 * 120 + 48
         );
         // Accumulation adds two history buffers a method.
         let accumulated = AoSettings {
@@ -206,9 +212,21 @@ mod tests {
             Footprint::of(&frame(100, 10), &accumulated, &mesh, false).device_bytes,
             f.device_bytes + 4 * 2 * HISTORY_TEXEL_BYTES * 120 * 120
         );
-        // The 16384 x 16384 render with every method: about 12 GB on the device.
+        // Given normals: the prepass's RGBA16F normals (8 bytes), and their readback.
+        let given = AoSettings {
+            normals: NormalSource::Given,
+            ..ao.clone()
+        };
+        let with_normals = Footprint::of(&frame(100, 10), &given, &mesh, true);
+        assert_eq!(with_normals.device_bytes, f.device_bytes + 8 * 120 * 120);
+        assert_eq!(
+            with_normals.readback_bytes,
+            f.readback_bytes + 8 * 100 * 100
+        );
+        // A 16384 x 16384 render with every method: 16 bytes a rendered pixel and 12 a view
+        // pixel, about 7.5 GB on the device.
         let big = Footprint::of(&frame(16384, 16), &ao, &mesh, false);
-        assert_eq!(gigabytes(big.device_total()), "12 GB");
+        assert_eq!(gigabytes(big.device_total()), "7.5 GB");
     }
 
     #[test]
@@ -232,7 +250,7 @@ mod tests {
             .to_string();
         assert_eq!(
             text,
-            "invalid image size: a 16384x16384 frame (16416x16416 with its guard band) needs about 11 GB of device memory (6.0 GB for images, 5.0 GB for readbacks), more than this device reports (8.0 GB in its largest device-local heap, 10 GB in all); use a smaller --width and --height, a smaller --guard-band or fewer --method"
+            "invalid image size: a 16384x16384 frame (16416x16416 with its guard band) needs about 11 GB of device memory (6.0 GB for images, 5.0 GB for readbacks), more than this device reports (8.0 GB in its largest device-local heap, 10 GB in all); use a smaller width and height, a smaller guard band or fewer methods"
         );
         let tight = DeviceMemory {
             largest_device_local: 5_000_000_000,

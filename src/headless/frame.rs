@@ -27,14 +27,16 @@ use crate::headless::Mesh;
 use crate::pass_id::PassId;
 use crate::pass_id::{PassRecorder, PassTime, PassTimer};
 use crate::passes::ao_kernel::KernelCode;
-use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::passes::linear_depth::{
+    LinearDepthImages, LinearDepthParams, LinearDepthPass, LINEAR_DEPTH_FORMAT,
+};
+use crate::passes::Pass;
 use crate::settings::method::Method;
 use crate::settings::noise::FrameNoise;
 use crate::settings::normals::{NormalEncoding, NormalSource};
 use crate::settings::{AoSettings, FrameSettings};
 use crate::view::depth_error::DepthError;
-use crate::view::Camera;
-use crate::view::CameraMotion;
+use crate::view::{Camera, CameraMotion, DepthMapping};
 use crate::vk::recorder::{check, declare, Use};
 use crate::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId, Submitter};
 
@@ -281,8 +283,10 @@ impl Frame {
         self.record_and_run(Some(&upload))
     }
 
-    fn record_and_run(&mut self, upload: Option<&Buffer>) -> Result<FrameResult> {
-        let device = self.ctx.device().clone();
+    /// What this frame's camera gives the prepass and the chain: the view-projection and
+    /// view rotation of the prepass, and the chain's per-frame constants (the motion since
+    /// the last frame rendered, which this call makes the last).
+    fn frame_view(&mut self) -> FrameView {
         let settings = self.settings;
         let view_rotation = settings.camera.view_rotation();
         // The vertices are relative to the first camera's eye: a camera that moved since
@@ -293,7 +297,6 @@ impl Frame {
         } else {
             view_rotation * DMat4::from_translation(shift)
         };
-        let view_proj = (settings.render_matrix() * view).as_mat4();
         let proj_scale = settings.proj_scale();
         let motion = match self.previous {
             Some((camera, previous_proj_scale)) if camera != settings.camera => CameraMotion {
@@ -309,24 +312,33 @@ impl Frame {
         };
         self.previous = Some((settings.camera, proj_scale));
         let mapping = settings.projection.depth_mapping();
-        let chain_frame = ChainFrame {
-            motion,
-            mapping,
-            proj_scale,
-            noise: FrameNoise::of_frame(self.frame_index),
-            // The prepass's D32, or stored values handed in as f32: float rounding alone.
-            depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
-            // The prepass writes normals in view space.
-            normal_to_view: Mat3::IDENTITY,
-        };
-        // The view inside the guard band: what every output holds.
-        let crop = vk::Rect2D {
-            offset: vk::Offset2D {
-                x: settings.guard_band as i32,
-                y: settings.guard_band as i32,
+        FrameView {
+            view_proj: (settings.render_matrix() * view).as_mat4(),
+            rotation: view_rotation.as_mat4(),
+            chain: ChainFrame {
+                motion,
+                mapping,
+                proj_scale,
+                noise: FrameNoise::of_frame(self.frame_index),
+                // The prepass's D32, or stored values handed in as f32: float rounding alone.
+                depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
+                // The prepass writes normals in view space.
+                normal_to_view: Mat3::IDENTITY,
             },
-            extent: settings.extent(),
-        };
+            // The view inside the guard band: what every output holds.
+            crop: vk::Rect2D {
+                offset: vk::Offset2D {
+                    x: settings.guard_band as i32,
+                    y: settings.guard_band as i32,
+                },
+                extent: settings.extent(),
+            },
+        }
+    }
+
+    fn record_and_run(&mut self, upload: Option<&Buffer>) -> Result<FrameResult> {
+        let device = self.ctx.device().clone();
+        let view = self.frame_view();
         let mut tracker = BarrierTracker::new();
         let Frame {
             prepass,
@@ -359,36 +371,10 @@ impl Frame {
                 .map(|(image, _)| (image.track(rec.tracker, "normals", Access::Nothing), image));
             let linear = linear_image.track(rec.tracker, "linear depth", Access::Nothing);
             match (upload, upload_stage.as_ref()) {
-                (Some(buffer), Some(stage)) => {
-                    let image = &stage.image;
-                    let id = image.track(rec.tracker, "stored depth", Access::Nothing);
-                    let uses = [Use::overwrite(id, Access::TransferWrite)];
-                    let copy = |cmd, _: &mut BarrierTracker| {
-                        // SAFETY: as above; the upload's barrier is recorded by `pass`.
-                        unsafe {
-                            device.cmd_copy_buffer_to_image(
-                                cmd,
-                                buffer.raw,
-                                image.raw,
-                                Access::TransferWrite.info().layout,
-                                &[image.copy_region(image.rect())],
-                            )
-                        };
-                        Ok(())
-                    };
-                    // SAFETY: as above.
-                    unsafe { rec.pass(PassId::DepthUpload, &uses, copy)? };
-                    let images = (id, linear);
-                    let uses = LinearDepthPass::uses(images);
-                    let extent = image.desc.extent;
-                    let linearize = |cmd, tracker: &mut BarrierTracker| {
-                        let pass = &stage.linearization;
-                        // SAFETY: as above; the pass was made for these images.
-                        unsafe { pass.record(cmd, tracker, images, extent, mapping) }
-                    };
-                    // SAFETY: as above.
-                    unsafe { rec.pass(PassId::LinearDepth, &uses, linearize)? };
-                }
+                // SAFETY: as above.
+                (Some(buffer), Some(stage)) => unsafe {
+                    stage.record(&mut rec, buffer, linear, view.chain.mapping)?
+                },
                 _ => {
                     let id = depth_image.track(rec.tracker, "depth", Access::Nothing);
                     let targets = PrepassTargets {
@@ -396,8 +382,8 @@ impl Frame {
                         linear: (linear, linear_image),
                         normals,
                     };
-                    let rotation = view_rotation.as_mat4();
                     let draw = |cmd, tracker: &mut BarrierTracker| {
+                        let (view_proj, rotation) = (view.view_proj, view.rotation);
                         // SAFETY: as above; the targets' ids track their images.
                         unsafe { prepass.record(cmd, tracker, &targets, view_proj, rotation) }
                     };
@@ -406,17 +392,26 @@ impl Frame {
                     unsafe { rec.pass(PassId::Prepass, &uses, draw)? };
                 }
             }
+            let crop = view.crop;
             let mut readbacks = ao_readbacks.iter().zip(bent_readbacks.iter());
             let read_back = |rec: &mut PassRecorder, result: ChainResult| {
                 let (buffer, bent_buffer) = readbacks.next().ok_or_else(|| {
                     Error::Invariant("more AO results than readback buffers".into())
                 })?;
-                let image = (result.id, result.image);
+                let (device, cmd) = (rec.device, rec.cmd);
                 // SAFETY: as above; the result's images are the chain's.
                 unsafe {
-                    record_readback(rec.device, rec.cmd, rec.tracker, image, buffer, crop)?;
-                    if let (Some(bent), Some(buffer)) = (result.bent_normals, bent_buffer) {
-                        record_readback(rec.device, rec.cmd, rec.tracker, bent, buffer, crop)?;
+                    record_readback(
+                        device,
+                        cmd,
+                        rec.tracker,
+                        result.id,
+                        result.image,
+                        buffer,
+                        crop,
+                    )?;
+                    if let (Some((id, image)), Some(buffer)) = (result.bent_normals, bent_buffer) {
+                        record_readback(device, cmd, rec.tracker, id, image, buffer, crop)?;
                     }
                 }
                 Ok(())
@@ -427,49 +422,112 @@ impl Frame {
                 motion_vectors: None,
             };
             // SAFETY: as above; the inputs track the images the chain is bound to.
-            unsafe { chain.record(&mut rec, inputs, &chain_frame, read_back)? };
+            unsafe { chain.record(&mut rec, inputs, &view.chain, read_back)? };
+            let (device, tracker) = (rec.device, &mut *rec.tracker);
             if let (Some((id, image)), Some((_, buffer))) = (normals, normal_image.as_ref()) {
                 // SAFETY: as above.
-                unsafe {
-                    record_readback(rec.device, rec.cmd, rec.tracker, (id, image), buffer, crop)?
-                };
+                unsafe { record_readback(device, cmd, tracker, id, image, buffer, crop)? };
             }
-            let image = (linear, &*linear_image);
             // SAFETY: as above.
             unsafe {
                 record_readback(
-                    rec.device,
-                    rec.cmd,
-                    rec.tracker,
-                    image,
+                    device,
+                    cmd,
+                    tracker,
+                    linear,
+                    linear_image,
                     depth_readback,
                     crop,
-                )?
-            };
-            Ok(())
+                )
+            }
         })?;
-        let ao = chain
+        self.read_results()
+    }
+
+    /// The results of the frame just run, from the readback buffers and the timer.
+    fn read_results(&self) -> Result<FrameResult> {
+        let ao = self
+            .chain
             .methods()
-            .zip(ao_readbacks.iter())
+            .zip(self.ao_readbacks.iter())
             .map(|(method, buffer)| Ok((method, read_halves(buffer)?)))
             .collect::<Result<Vec<_>>>()?;
-        let normals = match normal_image {
+        let normals = match &self.normals {
             Some((_, buffer)) => Some(read_half_normals(buffer)?),
             None => None,
         };
-        let bent_normals = chain
+        let bent_normals = self
+            .chain
             .methods()
-            .zip(bent_readbacks.iter())
+            .zip(self.bent_readbacks.iter())
             .filter_map(|(method, buffer)| buffer.as_ref().map(|b| (method, b)))
             .map(|(method, buffer)| Ok((method, read_half_normals(buffer)?)))
             .collect::<Result<Vec<_>>>()?;
         Ok(FrameResult {
-            linear_depth: read_floats(depth_readback)?,
+            linear_depth: read_floats(&self.depth_readback)?,
             ao,
-            pass_times: timer.read()?,
+            pass_times: self.timer.read()?,
             normals,
             bent_normals,
         })
+    }
+}
+
+/// What one frame's camera gives the prepass and the chain.
+struct FrameView {
+    /// The prepass's view-projection (of the rendered image, guard band included).
+    view_proj: Mat4,
+    /// The view's rotation, for the prepass's view-space normals.
+    rotation: Mat4,
+    /// The chain's per-frame constants.
+    chain: ChainFrame,
+    /// The view inside the guard band: what every output holds.
+    crop: vk::Rect2D,
+}
+
+impl DepthUpload {
+    /// Records the copy of `buffer` into the upload image and its linearisation into
+    /// `linear` (the frame's linear depth).
+    ///
+    /// # Safety
+    /// `rec` records outside a render pass; `buffer` holds the image's values and lives
+    /// until the work has finished; `linear` tracks the image the pass was made for.
+    unsafe fn record(
+        &self,
+        rec: &mut PassRecorder,
+        buffer: &Buffer,
+        linear: ResourceId,
+        mapping: DepthMapping,
+    ) -> Result<()> {
+        let image = &self.image;
+        let id = image.track(rec.tracker, "stored depth", Access::Nothing);
+        let uses = [Use::overwrite(id, Access::TransferWrite)];
+        let device = rec.device;
+        let copy = |cmd, _: &mut BarrierTracker| {
+            // SAFETY: per the function's contract; the upload's barrier is recorded by `pass`.
+            unsafe {
+                device.cmd_copy_buffer_to_image(
+                    cmd,
+                    buffer.raw,
+                    image.raw,
+                    Access::TransferWrite.info().layout,
+                    &[image.copy_region(image.rect())],
+                )
+            };
+            Ok(())
+        };
+        // SAFETY: per the function's contract.
+        unsafe { rec.pass(PassId::DepthUpload, &uses, copy)? };
+        let images = LinearDepthImages { depth: id, linear };
+        let params = LinearDepthParams {
+            extent: image.desc.extent,
+            mapping,
+        };
+        // SAFETY: per the function's contract; the pass was made for these images.
+        unsafe {
+            self.linearization
+                .run(rec, PassId::LinearDepth, &images, &params)
+        }
     }
 }
 
@@ -483,7 +541,8 @@ pub unsafe fn record_readback(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     tracker: &mut BarrierTracker,
-    (image_id, image): (ResourceId, &Image),
+    image_id: ResourceId,
+    image: &Image,
     buffer: &Buffer,
     crop: vk::Rect2D,
 ) -> Result<()> {

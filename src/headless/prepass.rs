@@ -41,8 +41,8 @@ pub fn create_normal_image(
     extent: vk::Extent2D,
     extra_usage: vk::ImageUsageFlags,
 ) -> Result<Image> {
-    let attachment = (NORMAL_FORMAT, vk::ImageUsageFlags::COLOR_ATTACHMENT);
-    sampled_attachment(ctx, "normals", extent, attachment, extra_usage)
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | extra_usage;
+    sampled_attachment(ctx, "normals", extent, NORMAL_FORMAT, usage)
 }
 
 /// An image the prepass can write linear depth into and compute passes read as a storage
@@ -68,17 +68,18 @@ pub fn create_depth_image(
     extent: vk::Extent2D,
     extra_usage: vk::ImageUsageFlags,
 ) -> Result<Image> {
-    let attachment = (DEPTH_FORMAT, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT);
-    sampled_attachment(ctx, "depth", extent, attachment, extra_usage)
+    let usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | extra_usage;
+    sampled_attachment(ctx, "depth", extent, DEPTH_FORMAT, usage)
 }
 
-/// An attachment of `format` (with its attachment usage) that compute passes also sample.
+/// An attachment of `format` (with `usage`: its attachment usage and any other) that compute
+/// passes also sample.
 fn sampled_attachment(
     ctx: &Arc<Context>,
     name: &str,
     extent: vk::Extent2D,
-    (format, attachment_usage): (vk::Format, vk::ImageUsageFlags),
-    extra_usage: vk::ImageUsageFlags,
+    format: vk::Format,
+    usage: vk::ImageUsageFlags,
 ) -> Result<Image> {
     let aspect = if format == DEPTH_FORMAT {
         vk::ImageAspectFlags::DEPTH
@@ -88,7 +89,7 @@ fn sampled_attachment(
     let desc = ImageDesc {
         extent,
         format,
-        usage: attachment_usage | vk::ImageUsageFlags::SAMPLED | extra_usage,
+        usage: usage | vk::ImageUsageFlags::SAMPLED,
         aspect,
     };
     Image::new(ctx, name, desc)
@@ -177,9 +178,7 @@ impl DepthPrepass {
         // SAFETY: valid create info; the handle is stored for Drop at once.
         prepass.layout = unsafe { ctx.device.create_pipeline_layout(&layout_info, None) }
             .map_err(Error::vk("vkCreatePipelineLayout"))?;
-        let greater = projection.depth_test_greater();
-        let mapping = prepass.mapping;
-        prepass.pipeline = create_pipeline(ctx, prepass.layout, (greater, &mapping), normals)?;
+        prepass.pipeline = create_pipeline(ctx, prepass.layout, projection, normals)?;
         Ok(prepass)
     }
 
@@ -307,9 +306,10 @@ fn push_size(normals: bool) -> u32 {
 fn create_pipeline(
     ctx: &Arc<Context>,
     layout: vk::PipelineLayout,
-    (greater, mapping): (bool, &DepthMapping),
+    projection: &Projection,
     normals: bool,
 ) -> Result<vk::Pipeline> {
+    let (greater, mapping) = (projection.depth_test_greater(), projection.depth_mapping());
     let (vertex_spirv, fragment_spirv) = if normals {
         (shaders::PREPASS_VERT_NORMALS, shaders::PREPASS_FRAG_NORMALS)
     } else {

@@ -30,13 +30,13 @@ impl MeshBuilder {
         self
     }
 
-    /// A horizontal rectangle at height `y` spanning `min`..`max` in x and z.
-    pub fn floor(&mut self, y: f64, min: (f64, f64), max: (f64, f64)) -> &mut Self {
+    /// A horizontal square at height `y` spanning `-half..half` in x and z.
+    pub fn floor(&mut self, y: f64, half: f64) -> &mut Self {
         self.quad([
-            DVec3::new(min.0, y, min.1),
-            DVec3::new(max.0, y, min.1),
-            DVec3::new(max.0, y, max.1),
-            DVec3::new(min.0, y, max.1),
+            DVec3::new(-half, y, -half),
+            DVec3::new(half, y, -half),
+            DVec3::new(half, y, half),
+            DVec3::new(-half, y, half),
         ])
     }
 

@@ -3,7 +3,7 @@
 //! the same bindings and push constants, each reading linear depth through the shared depth
 //! tile; they differ only in their shader ([`Method::shader`]).
 //!
-//! Its uses ([`AoKernel::uses`]): linear depth read as [`Access::ComputeStorageRead`]
+//! Its uses ([`Pass::uses`]): linear depth read as [`Access::ComputeStorageRead`]
 //! (`imageLoad`: on CPU devices an image load costs about half a sampled fetch, which handles
 //! mip levels per lane); the AO image ([`crate::chain::AO_FORMAT`], k_A) overwritten as
 //! [`Access::ComputeStorageWrite`]; with given normals, the normal image read as
@@ -21,6 +21,7 @@ use ash::vk;
 use crate::settings::tile::DepthTile;
 use glam::Mat3;
 
+use super::Pass;
 use crate::error::{Error, Result};
 use crate::settings::method::{Method, SampleCount};
 use crate::settings::noise::FrameNoise;
@@ -33,8 +34,8 @@ use crate::shader_constants::{
 use crate::view::depth_error::DepthError;
 use crate::view::FrameSettings;
 use crate::vk::pipeline::{Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// The format of the bent-normal image the kernels write (`glsl/bent_normals.glsl`): a unit
 /// view-space vector in xyz, w unused.
@@ -238,37 +239,16 @@ pub struct KernelImages {
 }
 
 impl AoKernel {
-    /// The kernel of a screen-space `method` (an error for [`Method::Reference`]), bound to
-    /// a linear depth view (R32F) and an AO view ([`crate::chain::AO_FORMAT`]), both storage
-    /// images.
-    pub fn new(
-        ctx: &Arc<Context>,
-        method: Method,
-        tile: DepthTile,
-        linear_depth: vk::ImageView,
-        (output, weight): (vk::ImageView, Option<vk::ImageView>),
-    ) -> Result<AoKernel> {
-        let views = KernelViews {
-            linear_depth,
-            output,
-            normals: None,
-            bent_normals: None,
-            weight,
-        };
-        let shape = (false, false);
-        Self::with_code(ctx, method, &KernelCode::of(method)?, tile, views, shape)
-    }
-
-    /// As [`Self::new`], running `code` in the method's slot, for an orthographic
-    /// projection if `orthographic`, and for gtao with half slices if `half_slices`
-    /// ([`crate::settings::AoSettings::half_slices`]).
-    pub(crate) fn with_code(
+    /// The kernel running `code` in `method`'s slot, bound to `views` (linear depth R32F,
+    /// the AO [`crate::chain::AO_FORMAT`], and the images the code reads or writes besides),
+    /// shaped by `shape`.
+    pub(crate) fn new(
         ctx: &Arc<Context>,
         method: Method,
         code: &KernelCode,
         tile: DepthTile,
         views: KernelViews,
-        (orthographic, half_slices): (bool, bool),
+        shape: KernelShape,
     ) -> Result<AoKernel> {
         let [group, apron, use_tile] = tile.specialization();
         let mut bindings = vec![Binding::StorageImage, Binding::StorageImage];
@@ -280,8 +260,8 @@ impl AoKernel {
             (SPEC_USE_TILE, use_tile),
             (SPEC_SKIP_EMPTY, u32::from(code.skip_empty)),
             (SPEC_PROBE_CLASS, code.probe_class),
-            (SPEC_ORTHOGRAPHIC, u32::from(orthographic)),
-            (SPEC_HALF_SLICES, u32::from(half_slices)),
+            (SPEC_ORTHOGRAPHIC, u32::from(shape.orthographic)),
+            (SPEC_HALF_SLICES, u32::from(shape.half_slices)),
         ];
         if let Some(encoding) = code.normals {
             let view = views.normals.ok_or_else(|| {
@@ -340,10 +320,33 @@ impl AoKernel {
     pub fn writes_bent_normals(&self) -> bool {
         self.bent_normals
     }
+}
 
-    /// How the kernel uses its images (the normal image only if it reads one, the
-    /// bent-normal image only if it writes one).
-    pub fn uses(&self, images: KernelImages) -> Vec<Use> {
+/// How a kernel is specialised besides its tile and code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct KernelShape {
+    /// For an orthographic projection.
+    pub orthographic: bool,
+    /// gtao's half slices ([`crate::settings::AoSettings::half_slices`]).
+    pub half_slices: bool,
+}
+
+/// What one kernel dispatch takes besides its images.
+#[derive(Debug, Clone, Copy)]
+pub struct KernelParams {
+    /// The push constants (`extent` is the images' size).
+    pub constants: AoConstants,
+    /// From the normal image's space to view space, read by a kernel that reads normals.
+    pub normal_to_view: Mat3,
+}
+
+impl Pass for AoKernel {
+    type Images = KernelImages;
+    type Params = KernelParams;
+
+    /// The normal image only if it reads one, the bent-normal images only if it writes
+    /// them, the weight image only for a method that writes weights.
+    fn uses(&self, images: &KernelImages) -> Vec<Use> {
         let mut uses = vec![
             Use::keep(images.linear_depth, Access::ComputeStorageRead),
             Use::overwrite(images.output, Access::ComputeStorageWrite),
@@ -360,19 +363,11 @@ impl AoKernel {
         uses
     }
 
-    /// Records the dispatch after checking [`Self::uses`] against the tracker;
-    /// `normal_to_view` is read by a kernel that reads normals.
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track the images this pass was created
-    /// with, and `constants.extent` is their extent.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        images: KernelImages,
-        constants: &AoConstants,
-        normal_to_view: Mat3,
+        images: &KernelImages,
+        params: &KernelParams,
     ) -> Result<()> {
         if self.reads_normals() && images.normals.is_none() {
             return Err(Error::Invariant(
@@ -389,14 +384,14 @@ impl AoKernel {
                 "gtao's kernel was recorded without its weight image".into(),
             ));
         }
-        check(tracker, &self.uses(images))?;
+        let (constants, normal_to_view) = (&params.constants, params.normal_to_view);
         let extent = vk::Extent2D {
             width: constants.extent[0],
             height: constants.extent[1],
         };
         let groups = self.tile.groups(extent);
-        // SAFETY: per the function's contract; the accesses were checked above, and the
-        // push constants are the block the kernel's SPIR-V declares (checked at creation).
+        // SAFETY: per the trait's contract; the push constants are the block the kernel's
+        // SPIR-V declares (checked at creation).
         unsafe {
             if self.reads_normals() {
                 let columns = normal_to_view.to_cols_array_2d();

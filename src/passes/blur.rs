@@ -1,7 +1,7 @@
 //! The separable depth-aware (bilateral) blur: a horizontal pass into a temporary image,
 //! then a vertical pass into the output (`glsl/blur.comp`).
 //!
-//! Their uses ([`BilateralBlur::uses`]): the horizontal pass reads linear depth and the AO
+//! Their uses ([`Pass::uses`] of each [`BlurPass`]): the horizontal pass reads linear depth and the AO
 //! input as [`Access::ComputeStorageRead`] and overwrites the temporary as
 //! [`Access::ComputeStorageWrite`]; the vertical pass reads linear depth and the temporary
 //! and overwrites the output.
@@ -10,12 +10,14 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::{FilterOptions, Pass};
 use crate::error::{Error, Result};
+use crate::pass_id::{PassId, PassRecorder};
 use crate::passes::controls::ControlValues;
 use crate::shaders;
 use crate::vk::pipeline::{Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 pub use crate::shader_constants::MAX_BLUR_RADIUS;
 use crate::shader_constants::{BLUR_GROUP as GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
@@ -48,7 +50,7 @@ pub struct BlurParams {
     pub world_radius: f32,
     /// The depth term's sharpness.
     pub sharpness: f32,
-    /// The controls, for a vertical pass made to apply them ([`BilateralBlur::new`]).
+    /// The controls, for a pass made to apply them ([`FilterOptions::controls`]).
     pub controls: ControlValues,
 }
 
@@ -76,89 +78,127 @@ pub enum BlurAxis {
     Vertical,
 }
 
+/// One pass of the blur, along one axis.
+pub struct BlurPass {
+    kernel: ComputeKernel,
+    axis: BlurAxis,
+}
+
 /// Both blur passes, bound to their images; the radius is given with each pass (a push
 /// constant), so one blur serves every radius.
 pub struct BilateralBlur {
-    horizontal: ComputeKernel,
-    vertical: ComputeKernel,
+    /// Along rows, from the input into the temporary.
+    pub horizontal: BlurPass,
+    /// Along columns, from the temporary into the output.
+    pub vertical: BlurPass,
+}
+
+/// What one pass of a depth-aware filter (a blur pass, the one-pass denoise) takes besides
+/// its images.
+#[derive(Debug, Clone, Copy)]
+pub struct FilterRun {
+    /// The images' size.
+    pub extent: vk::Extent2D,
+    /// Its radius, depth weights and controls.
+    pub params: BlurParams,
 }
 
 impl BilateralBlur {
     /// A blur from `input` through `temporary` into `output` (which may be `input` itself:
-    /// the horizontal pass has read it by then). `shared_span`: each workgroup loads its span
-    /// into shared memory first (for GPUs); otherwise every tap reads the images (faster on
-    /// CPU devices; the same result). `controls`: the vertical pass applies the artistic
-    /// controls to its result.
+    /// the horizontal pass has read it by then); `options` say whether it reads through a
+    /// shared span and whether the vertical pass applies the artistic controls.
     pub fn new(
         ctx: &Arc<Context>,
-        (shared_span, controls): (bool, bool),
+        options: FilterOptions,
         linear_depth: vk::ImageView,
-        input: vk::ImageView,
-        temporary: vk::ImageView,
-        output: vk::ImageView,
+        images: BlurViews,
     ) -> Result<BilateralBlur> {
-        let views = [linear_depth, input, temporary, output];
-        Self::with_shader(
-            ctx,
-            shaders::BLUR_COMP,
-            (shared_span, controls),
-            views,
-            None,
-        )
+        Self::with_shader(ctx, shaders::BLUR_COMP, options, linear_depth, images, None)
     }
 
     /// The same blur of bent normals ([`crate::passes::ao_kernel::BENT_NORMAL_FORMAT`]
-    /// images, `input` through `temporary` into `output`), with the same weights, of their
-    /// bend from `normals` (the normals they bend from): the vertical pass adds each
-    /// pixel's normal back and makes the sum unit length.
+    /// images), with the same weights, of their bend from `normals` (the normals they bend
+    /// from): the vertical pass adds each pixel's normal back and makes the sum unit length.
     pub fn for_bent_normals(
         ctx: &Arc<Context>,
         shared_span: bool,
         linear_depth: vk::ImageView,
-        (input, temporary, output): (vk::ImageView, vk::ImageView, vk::ImageView),
+        images: BlurViews,
         normals: vk::ImageView,
     ) -> Result<BilateralBlur> {
-        let views = [linear_depth, input, temporary, output];
+        let options = FilterOptions {
+            shared_span,
+            controls: false,
+        };
         let spirv = shaders::BLUR_COMP_VECTORS;
-        Self::with_shader(ctx, spirv, (shared_span, false), views, Some(normals))
+        Self::with_shader(ctx, spirv, options, linear_depth, images, Some(normals))
     }
 
     fn with_shader(
         ctx: &Arc<Context>,
         spirv: &[u8],
-        (shared_span, controls): (bool, bool),
-        [linear_depth, input, temporary, output]: [vk::ImageView; 4],
+        options: FilterOptions,
+        linear_depth: vk::ImageView,
+        views: BlurViews,
         normals: Option<vk::ImageView>,
     ) -> Result<BilateralBlur> {
         let bindings = vec![Binding::StorageImage; 3 + usize::from(normals.is_some())];
         let size = std::mem::size_of::<BlurConstants>() as u32;
-        let kernel = |controls: bool| {
+        let pass = |axis: BlurAxis, [input, output]: [vk::ImageView; 2]| {
+            let controls = options.controls && axis == BlurAxis::Vertical;
             let specialization = [
-                (SPEC_SHARED_SPAN, u32::from(shared_span)),
+                (SPEC_SHARED_SPAN, u32::from(options.shared_span)),
                 (SPEC_CONTROLS, u32::from(controls)),
             ];
-            ComputeKernel::new(ctx, spirv, &bindings, size, &specialization)
+            let kernel = ComputeKernel::new(ctx, spirv, &bindings, size, &specialization)?;
+            let mut bound = vec![linear_depth, input, output];
+            bound.extend(normals);
+            // SAFETY: the set is new and unused; the owner drops the blur before the images.
+            unsafe { kernel.bind_images(&bound) };
+            Ok(BlurPass { kernel, axis })
         };
-        let (horizontal, vertical) = (kernel(false)?, kernel(controls)?);
-        // SAFETY: the sets are new and unused; the owner drops the blur before the images.
-        unsafe {
-            let with_normals = |views: [vk::ImageView; 3]| {
-                let mut all = views.to_vec();
-                all.extend(normals);
-                all
-            };
-            horizontal.bind_images(&with_normals([linear_depth, input, temporary]));
-            vertical.bind_images(&with_normals([linear_depth, temporary, output]));
-        }
         Ok(BilateralBlur {
-            horizontal,
-            vertical,
+            horizontal: pass(BlurAxis::Horizontal, [views.input, views.temporary])?,
+            vertical: pass(BlurAxis::Vertical, [views.temporary, views.output])?,
         })
     }
 
-    /// How one pass uses the images.
-    pub fn uses(axis: BlurAxis, r: &BlurResources) -> Vec<Use> {
-        let (input, output) = match axis {
+    /// Records both passes on `images`, timed as `ids` (horizontal, then vertical).
+    ///
+    /// # Safety
+    /// As for [`Pass::run`].
+    pub unsafe fn run(
+        &self,
+        rec: &mut PassRecorder,
+        ids: [PassId; 2],
+        images: &BlurResources,
+        run: &FilterRun,
+    ) -> Result<()> {
+        for (pass, id) in [&self.horizontal, &self.vertical].into_iter().zip(ids) {
+            // SAFETY: per the function's contract.
+            unsafe { pass.run(rec, id, images, run)? };
+        }
+        Ok(())
+    }
+}
+
+/// The views a blur is bound to besides linear depth.
+#[derive(Debug, Clone, Copy)]
+pub struct BlurViews {
+    /// What the horizontal pass reads.
+    pub input: vk::ImageView,
+    /// Between the passes.
+    pub temporary: vk::ImageView,
+    /// What the vertical pass writes (may be `input`).
+    pub output: vk::ImageView,
+}
+
+impl Pass for BlurPass {
+    type Images = BlurResources;
+    type Params = FilterRun;
+
+    fn uses(&self, r: &BlurResources) -> Vec<Use> {
+        let (input, output) = match self.axis {
             BlurAxis::Horizontal => (r.input, r.temporary),
             BlurAxis::Vertical => (r.temporary, r.output),
         };
@@ -171,27 +211,20 @@ impl BilateralBlur {
         uses
     }
 
-    /// Records one pass after checking [`Self::uses`] against the tracker.
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; `resources` track the images this blur was
-    /// created with, of the given extent.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        (axis, resources): (BlurAxis, &BlurResources),
-        extent: vk::Extent2D,
-        params: &BlurParams,
+        _: &BlurResources,
+        run: &FilterRun,
     ) -> Result<()> {
+        let (extent, params) = (run.extent, &run.params);
         let radius = params.radius;
         if radius == 0 || radius > MAX_BLUR_RADIUS {
             return Err(Error::Invariant(format!("a blur pass of radius {radius}")));
         }
-        check(tracker, &Self::uses(axis, resources))?;
-        let (kernel, length, across, vertical) = match axis {
-            BlurAxis::Horizontal => (&self.horizontal, extent.width, extent.height, 0),
-            BlurAxis::Vertical => (&self.vertical, extent.height, extent.width, 1),
+        let (length, across, vertical) = match self.axis {
+            BlurAxis::Horizontal => (extent.width, extent.height, 0),
+            BlurAxis::Vertical => (extent.height, extent.width, 1),
         };
         let constants = BlurConstants {
             extent: [extent.width, extent.height],
@@ -201,8 +234,11 @@ impl BilateralBlur {
             sharpness: params.sharpness,
             controls: params.controls,
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
-        unsafe { kernel.dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1]) }
+        // SAFETY: per the trait's contract.
+        unsafe {
+            self.kernel
+                .dispatch(cmd, &constants, [length.div_ceil(GROUP), across, 1])
+        }
     }
 }
 

@@ -4,20 +4,21 @@
 //! ([`Controls::leaves_k_a`] false) and where no blur or upsample runs last to apply them
 //! itself (their [`ControlValues`] and the specialization constant `SPEC_CONTROLS`).
 //!
-//! Its uses ([`ControlsPass::uses`]): linear depth read as [`Access::ComputeStorageRead`],
+//! Its uses ([`Pass::uses`]): linear depth read as [`Access::ComputeStorageRead`],
 //! the AO image read and written as [`Access::ComputeStorageReadWrite`].
 
 use std::sync::Arc;
 
 use ash::vk;
 
+use super::Pass;
 use crate::error::Result;
 use crate::settings::controls::Controls;
 use crate::shader_constants::CONTROLS_GROUP;
 use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// The controls as every shader that applies them takes them (four floats of its push
 /// block, `glsl/controls.glsl`).
@@ -84,31 +85,37 @@ impl ControlsPass {
         unsafe { kernel.bind_images(&[linear_depth, ao]) };
         Ok(ControlsPass { kernel })
     }
+}
 
-    /// How the pass uses linear depth and the AO image.
-    pub fn uses((linear_depth, ao): (ResourceId, ResourceId)) -> [Use; 2] {
-        [
-            Use::keep(linear_depth, Access::ComputeStorageRead),
-            Use::keep(ao, Access::ComputeStorageReadWrite),
+/// The images the controls pass reads and writes.
+#[derive(Debug, Clone, Copy)]
+pub struct ControlsImages {
+    /// Linear depth, read as [`Access::ComputeStorageRead`] (for the fade).
+    pub linear_depth: ResourceId,
+    /// The AO, reshaped in place as [`Access::ComputeStorageReadWrite`].
+    pub ao: ResourceId,
+}
+
+impl Pass for ControlsPass {
+    type Images = ControlsImages;
+    type Params = ControlConstants;
+
+    fn uses(&self, images: &ControlsImages) -> Vec<Use> {
+        vec![
+            Use::keep(images.linear_depth, Access::ComputeStorageRead),
+            Use::keep(images.ao, Access::ComputeStorageReadWrite),
         ]
     }
 
-    /// Records the dispatch after checking [`Self::uses`] against the tracker.
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
-    /// of the constants' extent.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        images: (ResourceId, ResourceId),
+        _: &ControlsImages,
         constants: &ControlConstants,
     ) -> Result<()> {
-        check(tracker, &Self::uses(images))?;
         let [width, height] = constants.extent;
         let groups = group_count(vk::Extent2D { width, height }, CONTROLS_GROUP);
-        // SAFETY: per the function's contract; the accesses were checked above.
+        // SAFETY: per the trait's contract.
         unsafe { self.kernel.dispatch(cmd, constants, groups) }
     }
 }

@@ -2,7 +2,7 @@
 //! around it under tent and depth weights, from the kernels' noisy AO into the AO image
 //! ([`crate::settings::denoise`] says when it runs instead of the separable blur).
 //!
-//! Its uses ([`DenoisePass::uses`]): linear depth and the noisy AO (for a weighted pass,
+//! Its uses ([`Pass::uses`]): linear depth and the noisy AO (for a weighted pass,
 //! gtao's, the weight image instead) read as [`Access::ComputeStorageRead`], the AO
 //! overwritten as [`Access::ComputeStorageWrite`].
 
@@ -10,14 +10,15 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::{FilterOptions, Pass};
 use crate::error::Result;
-use crate::passes::blur::BlurParams;
+use crate::passes::blur::FilterRun;
 use crate::passes::controls::ControlValues;
 use crate::shader_constants::{DENOISE_GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
 use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// Push constants of `glsl/denoise.comp` (std430 push block).
 #[repr(C)]
@@ -50,15 +51,13 @@ pub struct DenoisePass {
 
 impl DenoisePass {
     /// Bound to linear depth (R32F), the noisy AO and the output
-    /// ([`crate::chain::AO_FORMAT`], two different images). `shared_tile`: each workgroup
-    /// loads its pixels and their reach into shared memory first (for GPUs); otherwise
-    /// every tap reads the images (faster on CPU devices; the same result). `controls`: it
-    /// applies the artistic controls to its result. With `weight` (a
+    /// ([`crate::chain::AO_FORMAT`], two different images), built with `options`. With
+    /// `weight` (a
     /// [`crate::chain::WEIGHT_FORMAT`] view holding k_A with its weight) it reads k_A from
     /// there, not from the noisy AO, and each tap also weighs its pixel's weight.
     pub fn new(
         ctx: &Arc<Context>,
-        (shared_tile, controls): (bool, bool),
+        options: FilterOptions,
         views: [vk::ImageView; 3],
         weight: Option<vk::ImageView>,
     ) -> Result<DenoisePass> {
@@ -72,8 +71,8 @@ impl DenoisePass {
             bindings,
             std::mem::size_of::<DenoiseConstants>() as u32,
             &[
-                (SPEC_SHARED_SPAN, u32::from(shared_tile)),
-                (SPEC_CONTROLS, u32::from(controls)),
+                (SPEC_SHARED_SPAN, u32::from(options.shared_span)),
+                (SPEC_CONTROLS, u32::from(options.controls)),
             ],
         )?;
         let mut bound = views.to_vec();
@@ -85,11 +84,18 @@ impl DenoisePass {
             weighted: weight.is_some(),
         })
     }
+}
 
-    /// How the pass uses its images: a weighted pass reads k_A from the weight image, not
-    /// the noisy AO (which it leaves alone, so that the next kernel's write of it waits on
-    /// the write before, not on a read that never happened).
-    pub fn uses(images: &DenoiseImages) -> Vec<Use> {
+impl Pass for DenoisePass {
+    type Images = DenoiseImages;
+    /// Of the blur's parameters it takes the AO radius, the sharpness and the controls (its
+    /// footprint is fixed: not the radius).
+    type Params = FilterRun;
+
+    /// A weighted pass reads k_A from the weight image, not the noisy AO (which it leaves
+    /// alone, so that the next kernel's write of it waits on the write before, not on a read
+    /// that never happened).
+    fn uses(&self, images: &DenoiseImages) -> Vec<Use> {
         let values = images.weight.unwrap_or(images.input);
         vec![
             Use::keep(images.linear_depth, Access::ComputeStorageRead),
@@ -98,34 +104,25 @@ impl DenoisePass {
         ]
     }
 
-    /// Records the dispatch for images of `extent` after checking [`Self::uses`]; of
-    /// `params` it takes the AO radius, the sharpness and the controls (its footprint is
-    /// fixed: not the radius).
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
-    /// of `extent`.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
         images: &DenoiseImages,
-        extent: vk::Extent2D,
-        params: &BlurParams,
+        run: &FilterRun,
     ) -> Result<()> {
         if self.weighted != images.weight.is_some() {
             return Err(crate::error::Error::Invariant(
                 "the denoise's weight image does not match its kernel".into(),
             ));
         }
-        check(tracker, &Self::uses(images))?;
+        let (extent, params) = (run.extent, &run.params);
         let constants = DenoiseConstants {
             extent: [extent.width, extent.height],
             world_radius: params.world_radius,
             sharpness: params.sharpness,
             controls: params.controls,
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
+        // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
                 .dispatch(cmd, &constants, group_count(extent, DENOISE_GROUP))

@@ -1,7 +1,7 @@
 //! Linear depth at half width and height, for half-resolution AO (`glsl/downsample.comp`):
 //! each half pixel takes the nearest geometry of the 2 x 2 full pixels it covers.
 //!
-//! Its uses ([`DownsamplePass::uses`]): full-resolution linear depth read as
+//! Its uses ([`Pass::uses`]): full-resolution linear depth read as
 //! [`Access::ComputeStorageRead`], the half-resolution image overwritten as
 //! [`Access::ComputeStorageWrite`].
 
@@ -9,13 +9,14 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::Pass;
 use crate::error::Result;
 use crate::settings::resolution::half_extent;
 use crate::shader_constants::RESAMPLE_GROUP;
 use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// Push constants of `glsl/downsample.comp` (std430 push block).
 #[repr(C)]
@@ -48,34 +49,41 @@ impl DownsamplePass {
         unsafe { kernel.bind_images(&[full, half]) };
         Ok(DownsamplePass { kernel })
     }
+}
 
-    /// How the pass uses the full and half images.
-    pub fn uses((full, half): (ResourceId, ResourceId)) -> [Use; 2] {
-        [
-            Use::keep(full, Access::ComputeStorageRead),
-            Use::overwrite(half, Access::ComputeStorageWrite),
+/// The images one downsample reads and writes.
+#[derive(Debug, Clone, Copy)]
+pub struct DownsampleImages {
+    /// Full-resolution linear depth, read as [`Access::ComputeStorageRead`].
+    pub full: ResourceId,
+    /// The half-resolution image, overwritten as [`Access::ComputeStorageWrite`].
+    pub half: ResourceId,
+}
+
+impl Pass for DownsamplePass {
+    type Images = DownsampleImages;
+    /// The full image's size (the half one is [`half_extent`] of it).
+    type Params = vk::Extent2D;
+
+    fn uses(&self, images: &DownsampleImages) -> Vec<Use> {
+        vec![
+            Use::keep(images.full, Access::ComputeStorageRead),
+            Use::overwrite(images.half, Access::ComputeStorageWrite),
         ]
     }
 
-    /// Records the dispatch for a full image of `extent` after checking [`Self::uses`].
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
-    /// the full one of `extent`, the half one of [`half_extent`] of it.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        images: (ResourceId, ResourceId),
-        extent: vk::Extent2D,
+        _: &DownsampleImages,
+        extent: &vk::Extent2D,
     ) -> Result<()> {
-        check(tracker, &Self::uses(images))?;
-        let half = half_extent(extent);
+        let half = half_extent(*extent);
         let constants = DownsampleConstants {
             full_extent: [extent.width, extent.height],
             half_extent: [half.width, half.height],
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
+        // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
                 .dispatch(cmd, &constants, group_count(half, RESAMPLE_GROUP))

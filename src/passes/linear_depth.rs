@@ -1,6 +1,6 @@
 //! Linearises the prepass depth into linear view depth (R32F), background 0.
 //!
-//! Its uses ([`LinearDepthPass::uses`]): the depth image read as
+//! Its uses ([`Pass::uses`]): the depth image read as
 //! [`Access::ComputeSampledRead`], the linear depth image overwritten as
 //! [`Access::ComputeStorageWrite`].
 
@@ -8,12 +8,13 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::Pass;
 use crate::error::Result;
 use crate::shaders;
 use crate::view::DepthMapping;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// The format of linear depth.
 pub const LINEAR_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
@@ -60,29 +61,44 @@ impl LinearDepthPass {
         unsafe { kernel.bind_images(&[depth, linear]) };
         Ok(LinearDepthPass { kernel })
     }
+}
 
-    /// How the pass uses the depth and linear depth images.
-    pub fn uses((depth, linear): (ResourceId, ResourceId)) -> [Use; 2] {
-        [
-            Use::keep(depth, Access::ComputeSampledRead),
-            Use::overwrite(linear, Access::ComputeStorageWrite),
+/// The images one linearisation reads and writes.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearDepthImages {
+    /// The stored depth, read as [`Access::ComputeSampledRead`].
+    pub depth: ResourceId,
+    /// The linear depth, overwritten as [`Access::ComputeStorageWrite`].
+    pub linear: ResourceId,
+}
+
+/// What one linearisation takes besides its images.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearDepthParams {
+    /// The images' size.
+    pub extent: vk::Extent2D,
+    /// How the stored depth maps to linear depth.
+    pub mapping: DepthMapping,
+}
+
+impl Pass for LinearDepthPass {
+    type Images = LinearDepthImages;
+    type Params = LinearDepthParams;
+
+    fn uses(&self, images: &LinearDepthImages) -> Vec<Use> {
+        vec![
+            Use::keep(images.depth, Access::ComputeSampledRead),
+            Use::overwrite(images.linear, Access::ComputeStorageWrite),
         ]
     }
 
-    /// Records the dispatch after checking [`Self::uses`] against the tracker.
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; `depth` and `linear` track the images this pass
-    /// was created with, of the given extent.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        (depth, linear): (ResourceId, ResourceId),
-        extent: vk::Extent2D,
-        mapping: DepthMapping,
+        _: &LinearDepthImages,
+        params: &LinearDepthParams,
     ) -> Result<()> {
-        check(tracker, &Self::uses((depth, linear)))?;
+        let (extent, mapping) = (params.extent, params.mapping);
         let constants = LinearDepthConstants {
             extent: [extent.width, extent.height],
             c0: mapping.c0,
@@ -90,7 +106,7 @@ impl LinearDepthPass {
             background: mapping.background,
             orthographic: u32::from(mapping.orthographic),
         };
-        // SAFETY: per the function's contract; barriers were checked above.
+        // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
                 .dispatch(cmd, &constants, group_count(extent, GROUP_SIZE))

@@ -2,7 +2,7 @@
 //! rectangle of vkao's AO image onto the whole output, stored, or multiplied into the value
 //! already there. The alternative to a blit, for outputs without TRANSFER_DST usage.
 //!
-//! Its uses ([`OutputPass::uses`]): the AO image read as [`Access::ComputeStorageRead`]; the
+//! Its uses ([`Pass::uses`]): the AO image read as [`Access::ComputeStorageRead`]; the
 //! host's image overwritten as [`Access::ComputeStorageWrite`] (store), or read and written
 //! as [`Access::ComputeStorageReadWrite`] (multiply).
 
@@ -10,12 +10,13 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::Pass;
 use crate::error::{Error, Result};
 use crate::shader_constants::{OUTPUT_GROUP, SPEC_MULTIPLY};
 use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// Push constants of `glsl/output.comp` (std430 push block).
 #[repr(C)]
@@ -54,11 +55,12 @@ pub struct OutputPass {
 }
 
 impl OutputPass {
-    /// Bound to the AO view ([`crate::chain::AO_FORMAT`]) and the host's `target` view of `format`; `view` is the
-    /// rectangle of the AO image that lands on the whole target.
+    /// Bound to the AO view ([`crate::chain::AO_FORMAT`]) and the host's `target` view of
+    /// `format`; `view` is the rectangle of the AO image that lands on the whole target.
     pub fn new(
         ctx: &Arc<Context>,
-        (ao, target): (vk::ImageView, vk::ImageView),
+        ao: vk::ImageView,
+        target: vk::ImageView,
         format: vk::Format,
         combine: Combine,
         view: vk::Rect2D,
@@ -84,33 +86,37 @@ impl OutputPass {
             view,
         })
     }
+}
 
-    /// How the pass uses the AO image and the target.
-    pub fn uses(&self, (ao, target): (ResourceId, ResourceId)) -> [Use; 2] {
+/// The images one output pass reads and writes.
+#[derive(Debug, Clone, Copy)]
+pub struct OutputImages {
+    /// The AO, read as [`Access::ComputeStorageRead`].
+    pub ao: ResourceId,
+    /// The host's image: overwritten, or read and written to multiply into it.
+    pub target: ResourceId,
+}
+
+impl Pass for OutputPass {
+    type Images = OutputImages;
+    /// Nothing: the rectangle it copies was fixed at creation.
+    type Params = ();
+
+    fn uses(&self, images: &OutputImages) -> Vec<Use> {
         let target = match self.combine {
-            Combine::Store => Use::overwrite(target, Access::ComputeStorageWrite),
-            Combine::Multiply => Use::keep(target, Access::ComputeStorageReadWrite),
+            Combine::Store => Use::overwrite(images.target, Access::ComputeStorageWrite),
+            Combine::Multiply => Use::keep(images.target, Access::ComputeStorageReadWrite),
         };
-        [Use::keep(ao, Access::ComputeStorageRead), target]
+        vec![Use::keep(images.ao, Access::ComputeStorageRead), target]
     }
 
-    /// Records the dispatch after checking [`Self::uses`] against the tracker.
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track the images this pass was bound to.
-    pub unsafe fn record(
-        &self,
-        cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        images: (ResourceId, ResourceId),
-    ) -> Result<()> {
-        check(tracker, &self.uses(images))?;
+    unsafe fn dispatch(&self, cmd: vk::CommandBuffer, _: &OutputImages, _: &()) -> Result<()> {
         let extent = self.view.extent;
         let constants = OutputConstants {
             offset: [self.view.offset.x, self.view.offset.y],
             extent: [extent.width, extent.height],
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
+        // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
                 .dispatch(cmd, &constants, group_count(extent, OUTPUT_GROUP))

@@ -10,7 +10,7 @@
 //! count, the pixel's linear depth, and for gtao the mean weight; a background pixel
 //! writes only its depth, 0, which no surface matches) that the frames use in turn, one
 //! read and the other written, with a kernel bound each way. Its uses
-//! ([`TemporalPass::uses`]): linear depth read as [`Access::ComputeStorageRead`]; in place,
+//! ([`Pass::uses`]): linear depth read as [`Access::ComputeStorageRead`]; in place,
 //! the AO image read and written as [`Access::ComputeStorageReadWrite`]; in the denoise, the
 //! noisy AO (for gtao the weight image instead) read and the AO image overwritten as
 //! [`Access::ComputeStorageWrite`]; the previous history read and the next overwritten
@@ -21,6 +21,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
+use super::{FilterOptions, Pass};
 use crate::error::{Error, Result};
 use crate::passes::controls::ControlValues;
 use crate::shader_constants::{
@@ -28,7 +29,7 @@ use crate::shader_constants::{
 };
 use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, Bound, ComputeKernel};
-use crate::vk::recorder::{check, Use};
+use crate::vk::recorder::Use;
 use crate::vk::{Access, BarrierTracker, Buffer, Context, ResourceId, TexelView};
 
 /// Bytes of history a pixel: a vec4 (k_A, count, depth, weight). An 8-byte packing (k_A
@@ -82,15 +83,13 @@ pub struct TemporalConstants {
 pub enum Accumulation {
     /// A pass of its own, in place on the kernel's AO.
     InPlace,
-    /// Inside the one-pass denoise, from the kernel's noisy AO into `output`;
-    /// `shared_tile` and `controls` as for [`crate::passes::denoise::DenoisePass::new`].
+    /// Inside the one-pass denoise, from the kernel's noisy AO into `output`, built with
+    /// `options` as the one-pass denoise is.
     InDenoise {
         /// The AO image the denoise writes.
         output: vk::ImageView,
-        /// Whether each workgroup loads its pixels and their reach into shared memory.
-        shared_tile: bool,
-        /// Whether it applies the artistic controls to its result.
-        controls: bool,
+        /// How the denoise is built.
+        options: FilterOptions,
     },
 }
 
@@ -118,7 +117,7 @@ pub struct TemporalPass {
     /// Whether it weights frames by the weight image (gtao's).
     weighted: bool,
     /// Whether it runs inside the denoise, and if so with which options.
-    in_denoise: Option<(bool, bool)>,
+    in_denoise: Option<FilterOptions>,
     /// The history buffers' texel views, through which the kernels read them (declared
     /// before the buffers: dropped first).
     _history_views: [TexelView; 2],
@@ -189,11 +188,7 @@ impl TemporalPass {
         let (vectors, weighted) = (views.motion_vectors.is_some(), views.weight.is_some());
         let in_denoise = match accumulation {
             Accumulation::InPlace => None,
-            Accumulation::InDenoise {
-                shared_tile,
-                controls,
-                ..
-            } => Some((shared_tile, controls)),
+            Accumulation::InDenoise { options, .. } => Some(options),
         };
         let spirv = match (in_denoise.is_some(), vectors, weighted) {
             (false, false, false) => shaders::TEMPORAL_COMP,
@@ -216,9 +211,9 @@ impl TemporalPass {
         bindings.extend([Binding::TexelBuffer, Binding::StorageBuffer]);
         bindings.extend(views.motion_vectors.map(|_| Binding::SampledImage));
         let mut specialization = vec![(SPEC_ORTHOGRAPHIC, u32::from(orthographic))];
-        if let Some((shared_tile, controls)) = in_denoise {
-            specialization.push((SPEC_SHARED_SPAN, u32::from(shared_tile)));
-            specialization.push((SPEC_CONTROLS, u32::from(controls)));
+        if let Some(options) = in_denoise {
+            specialization.push((SPEC_SHARED_SPAN, u32::from(options.shared_span)));
+            specialization.push((SPEC_CONTROLS, u32::from(options.controls)));
         }
         let kernel = |from: usize| -> Result<ComputeKernel> {
             let kernel = ComputeKernel::new(
@@ -249,8 +244,8 @@ impl TemporalPass {
         })
     }
 
-    /// Whether it runs inside the denoise, and if so with which `(shared_tile, controls)`.
-    pub fn in_denoise(&self) -> Option<(bool, bool)> {
+    /// Whether it runs inside the denoise, and if so built with which options.
+    pub fn in_denoise(&self) -> Option<FilterOptions> {
         self.in_denoise
     }
 
@@ -286,12 +281,25 @@ impl TemporalPass {
     pub fn reads_motion_vectors(&self) -> bool {
         self.motion_vectors
     }
+}
 
-    /// How one frame's accumulation uses its images: in place, the AO read and written (and
-    /// the weight image read); in the denoise, the noisy AO read (for a weighted pass the
-    /// weight image instead, as [`crate::passes::denoise::DenoisePass::uses`]) and the AO
-    /// image overwritten.
-    pub fn uses(images: &TemporalImages) -> Vec<Use> {
+/// What one frame's accumulation takes besides its images.
+#[derive(Debug, Clone, Copy)]
+pub struct TemporalParams {
+    /// The history read this frame (the other is written).
+    pub parity: usize,
+    /// The push constants.
+    pub constants: TemporalConstants,
+}
+
+impl Pass for TemporalPass {
+    type Images = TemporalImages;
+    type Params = TemporalParams;
+
+    /// In place, the AO read and written (and the weight image read); in the denoise, the
+    /// noisy AO read (for a weighted pass the weight image instead, as the one-pass denoise
+    /// does) and the AO image overwritten.
+    fn uses(&self, images: &TemporalImages) -> Vec<Use> {
         let mut uses = vec![Use::keep(images.linear_depth, Access::ComputeStorageRead)];
         match images.denoised {
             None => {
@@ -319,18 +327,11 @@ impl TemporalPass {
         uses
     }
 
-    /// Records the accumulation reading history `parity` after checking [`Self::uses`].
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track this pass's images and the views it
-    /// was bound to, of `constants.extent`.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
         images: &TemporalImages,
-        parity: usize,
-        constants: &TemporalConstants,
+        params: &TemporalParams,
     ) -> Result<()> {
         if self.motion_vectors != images.motion_vectors.is_some()
             || self.weighted != images.weight.is_some()
@@ -340,7 +341,7 @@ impl TemporalPass {
                 "the accumulation's images do not match its kernel".into(),
             ));
         }
-        check(tracker, &Self::uses(images))?;
+        let constants = &params.constants;
         let extent = vk::Extent2D {
             width: constants.extent[0],
             height: constants.extent[1],
@@ -349,8 +350,9 @@ impl TemporalPass {
             None => TEMPORAL_GROUP,
             Some(_) => DENOISE_GROUP,
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
-        unsafe { self.kernels[parity].dispatch(cmd, constants, group_count(extent, group)) }
+        let kernel = &self.kernels[params.parity];
+        // SAFETY: per the trait's contract.
+        unsafe { kernel.dispatch(cmd, constants, group_count(extent, group)) }
     }
 }
 

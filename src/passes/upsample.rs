@@ -2,7 +2,7 @@
 //! the four half pixels around each pixel, weighted by how close their depth is to the
 //! pixel's own, so that AO does not cross depth steps; background stays exactly 1.
 //!
-//! Its uses ([`UpsamplePass::uses`]): full- and half-resolution linear depth and the half
+//! Its uses ([`Pass::uses`]): full- and half-resolution linear depth and the half
 //! AO read as [`Access::ComputeStorageRead`], the full AO overwritten as
 //! [`Access::ComputeStorageWrite`].
 
@@ -10,14 +10,15 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::Pass;
 use crate::error::Result;
 use crate::passes::controls::ControlValues;
 use crate::settings::resolution::half_extent;
 use crate::shader_constants::{RESAMPLE_GROUP, SPEC_CONTROLS};
 use crate::shaders;
 use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
-use crate::vk::recorder::{check, Use};
-use crate::vk::{Access, BarrierTracker, Context, ResourceId};
+use crate::vk::recorder::Use;
+use crate::vk::{Access, Context, ResourceId};
 
 /// Push constants of `glsl/upsample.comp` (std430 push block).
 #[repr(C)]
@@ -67,10 +68,25 @@ impl UpsamplePass {
         unsafe { kernel.bind_images(&views) };
         Ok(UpsamplePass { kernel })
     }
+}
 
-    /// How the pass uses its images.
-    pub fn uses(images: &UpsampleImages) -> [Use; 4] {
-        [
+/// What one upsample takes besides its images.
+#[derive(Debug, Clone, Copy)]
+pub struct UpsampleParams {
+    /// The full image's size (the half one is [`half_extent`] of it).
+    pub extent: vk::Extent2D,
+    /// The AO radius, world units.
+    pub world_radius: f32,
+    /// The artistic controls a pass made to apply them applies.
+    pub controls: ControlValues,
+}
+
+impl Pass for UpsamplePass {
+    type Images = UpsampleImages;
+    type Params = UpsampleParams;
+
+    fn uses(&self, images: &UpsampleImages) -> Vec<Use> {
+        vec![
             Use::keep(images.full_depth, Access::ComputeStorageRead),
             Use::keep(images.half_depth, Access::ComputeStorageRead),
             Use::keep(images.half_ao, Access::ComputeStorageRead),
@@ -78,29 +94,21 @@ impl UpsamplePass {
         ]
     }
 
-    /// Records the dispatch for a full image of `extent` after checking [`Self::uses`];
-    /// `world_radius` is the AO radius, `controls` what a pass made to apply them applies.
-    ///
-    /// # Safety
-    /// `cmd` is recording on this device; the ids track the images this pass was bound to,
-    /// the full ones of `extent`, the half ones of [`half_extent`] of it.
-    pub unsafe fn record(
+    unsafe fn dispatch(
         &self,
         cmd: vk::CommandBuffer,
-        tracker: &mut BarrierTracker,
-        images: &UpsampleImages,
-        extent: vk::Extent2D,
-        (world_radius, controls): (f32, &ControlValues),
+        _: &UpsampleImages,
+        params: &UpsampleParams,
     ) -> Result<()> {
-        check(tracker, &Self::uses(images))?;
+        let extent = params.extent;
         let half = half_extent(extent);
         let constants = UpsampleConstants {
             full_extent: [extent.width, extent.height],
             half_extent: [half.width, half.height],
-            world_radius,
-            controls: *controls,
+            world_radius: params.world_radius,
+            controls: params.controls,
         };
-        // SAFETY: per the function's contract; the accesses were checked above.
+        // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
                 .dispatch(cmd, &constants, group_count(extent, RESAMPLE_GROUP))

@@ -1,0 +1,361 @@
+//! The AO chain: everything after a depth buffer exists, shared by the headless renderer
+//! (the headless `Frame`) and the engine API ([`crate::engine::EngineAo`]).
+//!
+//! It owns the optional linearisation pass, one kernel per method, the blur and their
+//! intermediate images; it records them from a depth resource and the per-frame constants,
+//! and lists the passes it records ([`AoChain::passes`]), from which its owners size their
+//! timers. Each method's result is handed to the owner as soon as it is ready (a readback,
+//! a copy into the host's image), because the methods share the intermediates.
+//!
+//! Only what the configuration uses is created: no linearisation for linear depth input, no
+//! blur images or pipelines while the blur radius is 0, no half-size images or passes at
+//! full resolution, no controls pass while the artistic controls leave k_A as it is (and
+//! none where the blur's vertical pass or the upsample runs last: it applies them).
+//! Settings can change between frames ([`AoChain::set_settings`]): what new settings need
+//! is built then, once, and kept.
+//!
+//! What runs is described once, by the [`plan::Plan`] of the settings: recording, the
+//! passes built, the timed passes and the device memory ([`plan::Plan::device_bytes`]) all
+//! come from it. The methods reuse the intermediates in turn.
+
+mod cache;
+pub mod plan;
+mod record;
+mod stage;
+
+use std::sync::Arc;
+
+use ash::vk;
+use glam::Mat3;
+
+use crate::error::{Error, Result};
+use crate::pass_id::PassId;
+use crate::passes::ao_kernel::KernelCode;
+use crate::passes::linear_depth::{LinearDepthPass, LINEAR_DEPTH_FORMAT};
+use crate::settings::method::Method;
+use crate::settings::noise::FrameNoise;
+use crate::settings::normals::{NormalEncoding, NormalSource};
+use crate::settings::resolution::Resolution;
+use crate::settings::AoSettings;
+use crate::view::depth_error::DepthError;
+use crate::view::{CameraMotion, DepthMapping};
+use crate::vk::{Context, Image, ResourceId};
+use plan::{Plan, PlanInputs};
+use stage::{storage_image, AoStage, KernelCodeFn};
+
+/// The format of every AO image (the kernels' result and the blur's temporary; the
+/// shaders' `AO_IMAGE_FORMAT` in `glsl/ao_format.glsl`): R16F, values rounded to nearest.
+pub const AO_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
+
+/// The format of gtao's weight image: k_A and its weight as two half floats in one texel
+/// (`glsl/ao_format.glsl`'s `weighted_texel`), so that the denoise reads both in one load.
+pub const WEIGHT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+
+/// Where the chain reads depth from.
+#[derive(Debug, Clone, Copy)]
+pub enum DepthSource {
+    /// A view of the depth aspect of a depth image, as a rasteriser stored it: the chain
+    /// linearises it first, reading it as a sampled image.
+    Stored(vk::ImageView),
+    /// An R32F storage image already holding linear view depth (0 for background), read
+    /// directly by the kernels and the blur.
+    Linear(vk::ImageView),
+}
+
+/// What a chain is created for.
+#[derive(Debug, Clone, Copy)]
+pub struct ChainDesc<'a> {
+    /// The methods (recorded in the order of `settings.methods`, each screen-space; none:
+    /// the chain only linearises depth), radius, counts, blur and depth tile.
+    pub settings: &'a AoSettings,
+    /// The size of the depth image, which every pass runs at.
+    pub extent: vk::Extent2D,
+    /// The depth image.
+    pub depth: DepthSource,
+    /// A normal image the size of the depth image, for settings with
+    /// [`NormalSource::Given`] (sampled; the owner tracks it in [`ChainInputs`]).
+    pub normals: Option<NormalImage>,
+    /// Motion vectors the size of the depth image (sampled), through which temporal
+    /// accumulation reprojects instead of the camera's motion.
+    pub motion_vectors: Option<vk::ImageView>,
+}
+
+/// A normal image the chain's kernels can read.
+#[derive(Debug, Clone, Copy)]
+pub struct NormalImage {
+    /// A 2D colour view.
+    pub view: vk::ImageView,
+    /// How its texels hold normals.
+    pub encoding: NormalEncoding,
+}
+
+/// The owner's images the chain reads in one frame, by tracker id.
+#[derive(Debug, Clone, Copy)]
+pub struct ChainInputs {
+    /// The depth image the chain was created with.
+    pub depth: ResourceId,
+    /// The normal image of [`ChainDesc::normals`], if there is one.
+    pub normals: Option<ResourceId>,
+    /// The motion vectors of [`ChainDesc::motion_vectors`], if there are some.
+    pub motion_vectors: Option<ResourceId>,
+}
+
+/// What changes from frame to frame.
+#[derive(Debug, Clone, Copy)]
+pub struct ChainFrame {
+    /// How the camera moved since the previous frame (for temporal accumulation).
+    pub motion: CameraMotion,
+    /// How stored depth maps to linear depth (unused for linear input).
+    pub mapping: DepthMapping,
+    /// `(x scale, y scale)` of the projection, as the kernels use them.
+    pub proj_scale: [f32; 2],
+    /// The frame's sample-pattern offsets ([`FrameNoise::of_frame`]).
+    pub noise: FrameNoise,
+    /// The largest error of the frame's linear depth (from the depth format and `mapping`).
+    pub depth_error: DepthError,
+    /// From the normal image's space to view space (the identity for view-space normals).
+    pub normal_to_view: Mat3,
+}
+
+/// One method's result, ready for any access the owner declares next (a copy out).
+#[derive(Clone, Copy)]
+pub struct ChainResult<'a> {
+    /// The method.
+    pub method: Method,
+    /// Its tracker id in this frame.
+    pub id: ResourceId,
+    /// The image holding k_A ([`AO_FORMAT`]; valid until the next method's kernel;
+    /// TRANSFER_SRC and STORAGE usage).
+    pub image: &'a Image,
+    /// Its bent normals, when the settings ask for them and the method has them: their id
+    /// in this frame and their image ([`BENT_NORMAL_FORMAT`], valid until the next method's
+    /// kernel; TRANSFER_SRC and STORAGE usage).
+    pub bent_normals: Option<(ResourceId, &'a Image)>,
+}
+
+/// Stored depth to linear depth: the pass and the image it writes.
+struct Linearization {
+    // The pass holds a descriptor pointing at the image: declared first, dropped first.
+    pass: LinearDepthPass,
+    image: Image,
+}
+
+/// The passes and intermediates of AO for one depth image.
+pub struct AoChain {
+    ctx: Arc<Context>,
+    // The AO passes read the linear depth image: declared first, dropped first.
+    /// Absent without methods.
+    ao: Option<AoStage>,
+    /// Absent for linear depth input.
+    linearization: Option<Linearization>,
+    /// What the kernels read: the linearisation's image, or the linear input.
+    linear_view: vk::ImageView,
+    normals: Option<NormalImage>,
+    motion_vectors: Option<vk::ImageView>,
+    settings: AoSettings,
+    /// What [`Self::record`] records for the settings and the projection.
+    plan: Plan,
+    /// Which of each method's two history images the next frame reads.
+    history_parity: usize,
+    /// Whether the histories hold the previous frame's accumulation (false at first, after
+    /// a reset, a change of settings or of projection).
+    history_valid: bool,
+    extent: vk::Extent2D,
+}
+
+/// Which of the optional images a chain was given.
+#[derive(Debug, Clone, Copy)]
+struct GivenImages {
+    normals: bool,
+    motion_vectors: bool,
+}
+
+/// Checks settings before anything is built for them, for a chain given `given`.
+fn validate(ctx: &Context, settings: &AoSettings, given: GivenImages) -> Result<()> {
+    settings.validate()?;
+    // The kernels read given normals, and the accumulation motion vectors, at their own
+    // pixels: at half resolution those would be the wrong ones.
+    if settings.resolution == Resolution::Half {
+        if settings.normals == NormalSource::Given {
+            return Err(Error::setting(
+                "resolution",
+                "`full` with given normals (half-resolution kernels reconstruct them from depth)",
+                "half",
+            ));
+        }
+        if settings.temporal_frames > 0 && given.motion_vectors {
+            return Err(Error::setting(
+                "resolution",
+                "`full` with temporal accumulation through motion vectors",
+                "half",
+            ));
+        }
+    }
+    if settings.normals == NormalSource::Given && !given.normals {
+        return Err(Error::setting(
+            "normals",
+            "`depth` when no normal image is given",
+            "given",
+        ));
+    }
+    if !settings.methods.is_empty() {
+        settings.tile.validate(ctx.info())?;
+    }
+    if let Some(&method) = settings.methods.iter().find(|m| !m.is_screen_space()) {
+        return Err(Error::invalid(
+            "method",
+            format!("`{}` is not a screen-space method", method.name()),
+        ));
+    }
+    Ok(())
+}
+
+impl AoChain {
+    /// Creates the passes and images `desc` needs, after checking the settings.
+    pub fn new(ctx: &Arc<Context>, desc: ChainDesc) -> Result<AoChain> {
+        Self::with_code(ctx, desc, KernelCode::for_method)
+    }
+
+    /// As [`Self::new`], with `code` choosing what runs in each method's kernel slot.
+    pub(crate) fn with_code(
+        ctx: &Arc<Context>,
+        desc: ChainDesc,
+        code: impl Fn(Method, Option<NormalEncoding>, bool) -> Result<KernelCode>,
+    ) -> Result<AoChain> {
+        let settings = desc.settings;
+        let given = GivenImages {
+            normals: desc.normals.is_some(),
+            motion_vectors: desc.motion_vectors.is_some(),
+        };
+        validate(ctx, settings, given)?;
+        let extent = desc.extent;
+        let linearization = match desc.depth {
+            DepthSource::Stored(depth) => {
+                let usage = vk::ImageUsageFlags::empty();
+                let format = LINEAR_DEPTH_FORMAT;
+                let image = storage_image(ctx, "linear depth", extent, format, usage)?;
+                let pass = LinearDepthPass::new(ctx, depth, image.view)?;
+                Some(Linearization { pass, image })
+            }
+            DepthSource::Linear(_) => None,
+        };
+        let linear_view = match (&linearization, desc.depth) {
+            (Some(l), _) => l.image.view,
+            (None, DepthSource::Linear(view) | DepthSource::Stored(view)) => view,
+        };
+        let inputs = PlanInputs {
+            linearizes: linearization.is_some(),
+            normals: desc.normals.map(|n| n.encoding),
+            orthographic: false,
+        };
+        let mut chain = AoChain {
+            ctx: ctx.clone(),
+            ao: None,
+            linearization,
+            linear_view,
+            normals: desc.normals,
+            motion_vectors: desc.motion_vectors,
+            settings: settings.clone(),
+            plan: Plan::new(settings, inputs),
+            history_parity: 0,
+            history_valid: false,
+            extent,
+        };
+        let plan = chain.plan.clone();
+        chain.prepare(&plan, &code)?;
+        Ok(chain)
+    }
+
+    /// The plan of `settings` under a projection, for this chain's inputs.
+    fn plan_for(&self, settings: &AoSettings, orthographic: bool) -> Plan {
+        let inputs = PlanInputs {
+            linearizes: self.linearization.is_some(),
+            normals: self.normals.map(|n| n.encoding),
+            orthographic,
+        };
+        Plan::new(settings, inputs)
+    }
+
+    /// Builds what `plan` needs that the chain does not have yet.
+    fn prepare(&mut self, plan: &Plan, code: KernelCodeFn) -> Result<()> {
+        if plan.methods.is_empty() {
+            return Ok(());
+        }
+        let ao = match &mut self.ao {
+            Some(ao) => ao,
+            empty => empty.insert(AoStage::new(
+                &self.ctx,
+                self.extent,
+                self.linear_view,
+                self.normals,
+                self.motion_vectors,
+            )?),
+        };
+        ao.prepare(&self.ctx, plan, self.extent, code)
+    }
+
+    /// Prepares the kernels for an orthographic projection or a perspective one (the
+    /// kernels are specialised for either), for the frames recorded from now on: the first
+    /// change to a projection builds its kernels for the current settings (a pipeline
+    /// creation while recording), later ones build nothing.
+    pub fn set_projection(&mut self, orthographic: bool) -> Result<()> {
+        if orthographic != self.plan.orthographic {
+            let plan = self.plan_for(&self.settings, orthographic);
+            self.prepare(&plan, &KernelCode::for_method)?;
+            self.plan = plan;
+            self.history_valid = false;
+        }
+        Ok(())
+    }
+
+    /// Changes the settings (methods included) for the frames recorded from now on. The
+    /// images stay; a kernel or blur the new settings need is built once and kept, so that
+    /// going back to earlier settings builds nothing, and nothing a frame still in flight
+    /// uses is destroyed. Methods get their own kernels (not the measurement code of
+    /// `AoChain::with_code`, which the timing tools use).
+    pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
+        let given = GivenImages {
+            normals: self.normals.is_some(),
+            motion_vectors: self.motion_vectors.is_some(),
+        };
+        validate(&self.ctx, settings, given)?;
+        let plan = self.plan_for(settings, self.plan.orthographic);
+        self.prepare(&plan, &KernelCode::for_method)?;
+        self.settings = settings.clone();
+        self.plan = plan;
+        self.history_valid = false;
+        Ok(())
+    }
+
+    /// Forgets the temporal history: the next frame accumulates from itself alone (after a
+    /// camera cut; changes of settings, projection or size reset it themselves).
+    pub fn reset_history(&mut self) {
+        self.history_valid = false;
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &AoSettings {
+        &self.settings
+    }
+
+    /// What [`Self::record`] records for the settings and projection in use.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The methods, in the order [`Self::record`] hands their results over.
+    pub fn methods(&self) -> impl Iterator<Item = Method> + '_ {
+        self.settings.methods.iter().copied()
+    }
+
+    /// The timed passes [`Self::record`] records, in order.
+    pub fn passes(&self) -> Vec<PassId> {
+        self.plan.passes(|_| Vec::new())
+    }
+
+    /// The view of the image every result is in ([`ChainResult::image`]); `None` without
+    /// methods.
+    pub fn result_view(&self) -> Option<vk::ImageView> {
+        self.ao.as_ref().map(|ao| ao.raw.view)
+    }
+}

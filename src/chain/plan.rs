@@ -1,0 +1,492 @@
+//! The chain described once: for a set of settings, the steps the chain records, in order,
+//! and the images they need. Recording ([`super::AoChain::record`]), building the passes
+//! ([`super::stage::AoStage::prepare`]), the list of timed passes, the timer's capacity and
+//! the memory estimate all read the same [`Plan`].
+
+use ash::vk;
+
+use crate::pass_id::PassId;
+use crate::passes::FilterOptions;
+use crate::settings::denoise::Denoise;
+use crate::settings::method::Method;
+use crate::settings::normals::{NormalEncoding, NormalSource};
+use crate::settings::resolution::{half_extent, Resolution};
+use crate::settings::tile::DepthTile;
+use crate::settings::AoSettings;
+
+/// The pass that applies the artistic controls, the last of each method's: none while they
+/// leave k_A as it is, so that the default pipelines are those of a vkao without them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlsAt {
+    /// The controls leave k_A as it is.
+    Nowhere,
+    /// The upsample to full resolution applies them.
+    Upsample,
+    /// The denoise's last pass: the blur's vertical one, or the one-pass denoise.
+    Denoise,
+    /// A pass of their own.
+    OwnPass,
+}
+
+impl ControlsAt {
+    fn of(settings: &AoSettings) -> ControlsAt {
+        if settings.controls.leaves_k_a() {
+            ControlsAt::Nowhere
+        } else if settings.resolution == Resolution::Half {
+            ControlsAt::Upsample
+        } else if settings.blur_radius > 0 {
+            ControlsAt::Denoise
+        } else {
+            ControlsAt::OwnPass
+        }
+    }
+}
+
+/// What a kernel was built for, besides its method: the key of its pipeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KernelKey {
+    /// The method.
+    pub method: Method,
+    /// How it reads depth.
+    pub tile: DepthTile,
+    /// The normal image's encoding, for a kernel that reads one.
+    pub normals: Option<NormalEncoding>,
+    /// Whether it writes bent normals.
+    pub bent_normals: bool,
+    /// Whether it is specialised for an orthographic projection.
+    pub orthographic: bool,
+    /// The resolution it runs at.
+    pub resolution: Resolution,
+    /// It writes the blur's temporary (the one-pass denoise's input), not the AO image.
+    pub noisy: bool,
+    /// gtao's half slices ([`AoSettings::half_slices`]).
+    pub half_slices: bool,
+}
+
+/// How one method's AO is denoised, when the accumulation does not do it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DenoiseStep {
+    /// The separable blur: from the AO image through the temporary back into it.
+    Separable,
+    /// The one pass, from the temporary (the kernels' output) into the AO image;
+    /// `weighted`: it weights taps by the weight image (gtao's).
+    Single {
+        /// Whether it reads the weight image.
+        weighted: bool,
+    },
+}
+
+/// One step of a method's part of the chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Step {
+    /// The method's kernel.
+    Kernel(KernelKey),
+    /// Temporal accumulation: a pass of its own on the kernel's AO (`in_denoise` none), or
+    /// inside the one-pass denoise, built with those options.
+    Accumulate {
+        /// The one-pass denoise's options, when the accumulation runs inside it.
+        in_denoise: Option<FilterOptions>,
+    },
+    /// The denoise.
+    Denoise(DenoiseStep),
+    /// The separable blur of the bent normals (whenever the AO is blurred).
+    BentBlur,
+    /// The depth-aware upsample of the half-resolution AO.
+    Upsample,
+    /// The controls' own pass.
+    Controls,
+}
+
+impl Step {
+    /// The timed passes the step records for `method`.
+    pub fn passes(self, method: Method) -> Vec<PassId> {
+        match self {
+            Step::Kernel(_) => vec![PassId::Kernel(method)],
+            Step::Accumulate { in_denoise: None } => vec![PassId::Temporal(method)],
+            Step::Accumulate {
+                in_denoise: Some(_),
+            } => vec![PassId::TemporalDenoise(method)],
+            Step::Denoise(DenoiseStep::Separable) => {
+                vec![PassId::BlurHorizontal(method), PassId::BlurVertical(method)]
+            }
+            Step::Denoise(DenoiseStep::Single { .. }) => vec![PassId::Denoise(method)],
+            Step::BentBlur => vec![
+                PassId::BentBlurHorizontal(method),
+                PassId::BentBlurVertical(method),
+            ],
+            Step::Upsample => vec![PassId::Upsample(method)],
+            Step::Controls => vec![PassId::Controls(method)],
+        }
+    }
+}
+
+/// One method's steps, in recording order; its result is handed over after the last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodPlan {
+    /// The method.
+    pub method: Method,
+    /// Its steps.
+    pub steps: Vec<Step>,
+}
+
+impl MethodPlan {
+    /// The key of the method's kernel.
+    pub fn kernel(&self) -> Option<KernelKey> {
+        self.steps.iter().find_map(|step| match step {
+            Step::Kernel(key) => Some(*key),
+            _ => None,
+        })
+    }
+}
+
+/// What the chain's owner gives it besides settings, as the plan needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanInputs {
+    /// The depth is stored, not linear: the chain linearises it first.
+    pub linearizes: bool,
+    /// The encoding of the owner's normal image, if it has one.
+    pub normals: Option<NormalEncoding>,
+    /// The projection is orthographic.
+    pub orthographic: bool,
+}
+
+/// The intermediate images a plan reads and writes, besides the owner's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PlanImages {
+    /// Linear depth of its own (stored depth given): R32F at full resolution.
+    pub linear_depth: bool,
+    /// The AO image every result is in ([`super::AO_FORMAT`], full resolution).
+    pub ao: bool,
+    /// Half-resolution linear depth (R32F) and AO.
+    pub half: bool,
+    /// The blur's temporary at the kernels' resolution.
+    pub blur_temporary: bool,
+    /// gtao's weight image ([`super::WEIGHT_FORMAT`]) at the kernels' resolution.
+    pub weight: bool,
+    /// The bent-normal image and the normals they bend from (full resolution).
+    pub bent_normals: bool,
+    /// The bent normals' blur temporary.
+    pub bent_blur_temporary: bool,
+    /// Methods with a temporal history: two buffers each, at the kernels' resolution.
+    pub histories: u32,
+}
+
+/// The steps the chain records for one set of settings and inputs, and what they need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The linearisation runs first.
+    pub linearizes: bool,
+    /// The kernels and accumulation are specialised for an orthographic projection.
+    pub orthographic: bool,
+    /// The resolution the kernels, the accumulation and the denoise run at.
+    pub resolution: Resolution,
+    /// Each method's steps, in the order of the settings' methods.
+    pub methods: Vec<MethodPlan>,
+    /// Where the artistic controls are applied.
+    pub controls_at: ControlsAt,
+    /// How the denoise (and bent normals' blur) are built.
+    pub filter: FilterOptions,
+    /// The blur's radius as it runs: at the kernels' resolution, under accumulation.
+    pub blur_radius: u32,
+    /// The intermediates.
+    pub images: PlanImages,
+}
+
+impl Plan {
+    /// The plan of `settings` (already checked) with `inputs`.
+    pub fn new(settings: &AoSettings, inputs: PlanInputs) -> Plan {
+        let resolution = settings.resolution;
+        let controls_at = ControlsAt::of(settings);
+        let filter = FilterOptions {
+            shared_span: settings.tile.enabled,
+            controls: controls_at == ControlsAt::Denoise,
+        };
+        let blurred = settings.blur_radius > 0;
+        let one_pass = settings.denoises_in_one_pass();
+        let accumulates = settings.temporal_frames > 0;
+        let in_denoise = (accumulates && one_pass).then_some(filter);
+        let normals = match settings.normals {
+            NormalSource::Given => inputs.normals,
+            NormalSource::Depth => None,
+        };
+        let half = resolution == Resolution::Half;
+        let methods: Vec<MethodPlan> = settings
+            .methods
+            .iter()
+            .map(|&method| {
+                let kernel = KernelKey {
+                    method,
+                    tile: settings.tile,
+                    normals,
+                    bent_normals: settings.bent_normals && method.has_bent_normals(),
+                    orthographic: inputs.orthographic,
+                    resolution,
+                    noisy: one_pass,
+                    half_slices: settings.half_slices(method),
+                };
+                let mut steps = vec![Step::Kernel(kernel)];
+                if accumulates {
+                    steps.push(Step::Accumulate { in_denoise });
+                }
+                match settings.denoise_run() {
+                    _ if in_denoise.is_some() => {}
+                    None => {}
+                    Some(Denoise::Separable) => steps.push(Step::Denoise(DenoiseStep::Separable)),
+                    Some(Denoise::Single) => steps.push(Step::Denoise(DenoiseStep::Single {
+                        weighted: method.writes_weight(),
+                    })),
+                }
+                // Bent normals always take the separable blur, whichever denoises the AO.
+                if blurred && kernel.bent_normals {
+                    steps.push(Step::BentBlur);
+                }
+                if half {
+                    steps.push(Step::Upsample);
+                }
+                if controls_at == ControlsAt::OwnPass {
+                    steps.push(Step::Controls);
+                }
+                MethodPlan { method, steps }
+            })
+            .collect();
+        let any = !methods.is_empty();
+        let bent_normals = methods
+            .iter()
+            .any(|m| m.kernel().is_some_and(|k| k.bent_normals));
+        let images = PlanImages {
+            linear_depth: inputs.linearizes,
+            ao: any,
+            half: any && half,
+            blur_temporary: any && blurred,
+            weight: settings.methods.iter().any(|m| m.writes_weight()),
+            bent_normals,
+            bent_blur_temporary: bent_normals && blurred,
+            histories: if accumulates { methods.len() as u32 } else { 0 },
+        };
+        let run_radius = settings.blur_radius_run();
+        Plan {
+            linearizes: inputs.linearizes,
+            orthographic: inputs.orthographic,
+            resolution,
+            methods,
+            controls_at,
+            filter,
+            // The blur radius counts full-resolution pixels: at half resolution the blur
+            // covers the same part of the screen with half the taps (measured: twice the
+            // taps blur detail away, docs/optimisation-log.md).
+            blur_radius: if half {
+                run_radius.div_ceil(2)
+            } else {
+                run_radius
+            },
+            images,
+        }
+    }
+
+    /// Whether the kernels write the blur's temporary (the one-pass denoise's input)
+    /// instead of the AO image.
+    pub fn kernels_write_temporary(&self) -> bool {
+        self.images.blur_temporary
+            && self
+                .methods
+                .iter()
+                .filter_map(MethodPlan::kernel)
+                .any(|k| k.noisy)
+    }
+
+    /// The accumulation's options when it runs inside the one-pass denoise.
+    pub fn accumulates_in_denoise(&self) -> Option<FilterOptions> {
+        self.methods
+            .iter()
+            .flat_map(|m| &m.steps)
+            .find_map(|s| match s {
+                Step::Accumulate { in_denoise } => *in_denoise,
+                _ => None,
+            })
+    }
+
+    /// The timed passes, in recording order: the linearisation, the downsample, then each
+    /// method's steps. `after_method` are the owner's passes after each method's result
+    /// (its copy into the host's image).
+    pub fn passes(&self, after_method: impl Fn(Method) -> Vec<PassId>) -> Vec<PassId> {
+        let mut passes = Vec::new();
+        if self.linearizes {
+            passes.push(PassId::LinearDepth);
+        }
+        if self.images.half {
+            passes.push(PassId::Downsample);
+        }
+        for plan in &self.methods {
+            passes.extend(plan.steps.iter().flat_map(|s| s.passes(plan.method)));
+            passes.extend(after_method(plan.method));
+        }
+        passes
+    }
+
+    /// The most timed passes any plan of `methods` methods records: the linearisation and
+    /// the downsample, and per method the longest run of steps (a kernel, an accumulation of
+    /// its own, the separable blur, the bent normals' blur, the upsample and the controls),
+    /// with `after_method` passes of the owner's after each.
+    pub fn most_passes(methods: usize, after_method: u32) -> u32 {
+        let longest_method = 1 + 1 + 2 + 2 + 1 + 1;
+        2 + (longest_method + after_method) * methods as u32
+    }
+
+    /// The device bytes of the plan's intermediates for a depth image of `extent` (the
+    /// owner's images not included), the one statement of vkao's memory: linear depth of
+    /// its own (stored depth given) 4 bytes a pixel (R32F); the AO every result is in 2
+    /// (R16F); the denoise's temporary 2 (R16F, with a blur radius above 0); gtao's weight
+    /// image 4 (R32F: k_A and its weight as two half floats); at half resolution, half-size
+    /// linear depth and AO (6 a half pixel), the temporary and the weights at half size; bent
+    /// normals 16 (their RGBA16F image and the normals they bend from), and 8 for their
+    /// blur's temporary; under temporal accumulation two history buffers a method of
+    /// `history_texel_bytes` a texel at the kernels' resolution. A chain keeps what earlier
+    /// settings made, so after a change of settings it holds the union of their plans.
+    pub fn device_bytes(&self, extent: vk::Extent2D, history_texel_bytes: u64) -> u64 {
+        let pixels = |e: vk::Extent2D| u64::from(e.width) * u64::from(e.height);
+        let full = pixels(extent);
+        let level = match self.resolution {
+            Resolution::Full => full,
+            Resolution::Half => pixels(half_extent(extent)),
+        };
+        let images = &self.images;
+        let has = |b: bool, bytes: u64| if b { bytes } else { 0 };
+        // 4 bytes a texel of R32F, 2 of the AO's R16F, 8 of bent normals' RGBA16F.
+        has(images.linear_depth, 4 * full)
+            + has(images.ao, 2 * full)
+            + has(images.half, (4 + 2) * level)
+            + has(images.blur_temporary, 2 * level)
+            + has(images.weight, 4 * level)
+            + has(images.bent_normals, 2 * 8 * full)
+            + has(images.bent_blur_temporary, 8 * full)
+            + u64::from(images.histories) * 2 * history_texel_bytes * level
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::controls::Controls;
+
+    fn inputs() -> PlanInputs {
+        PlanInputs {
+            linearizes: true,
+            normals: None,
+            orthographic: false,
+        }
+    }
+
+    fn settings(methods: &[Method]) -> AoSettings {
+        AoSettings {
+            methods: methods.to_vec(),
+            ..AoSettings::default()
+        }
+    }
+
+    #[test]
+    fn the_default_plan_is_the_kernel_and_the_one_pass_denoise() {
+        let plan = Plan::new(&settings(&[Method::Gtao]), inputs());
+        let passes = plan.passes(|_| Vec::new());
+        let gtao = Method::Gtao;
+        assert_eq!(
+            passes,
+            [
+                PassId::LinearDepth,
+                PassId::Kernel(gtao),
+                PassId::Denoise(gtao)
+            ]
+        );
+        assert!(plan.kernels_write_temporary());
+        assert_eq!(plan.controls_at, ControlsAt::Nowhere);
+    }
+
+    #[test]
+    fn accumulation_runs_inside_the_one_pass_denoise_and_before_the_separable_blur() {
+        let mut ao = settings(&[Method::Hbao]);
+        ao.temporal_frames = 8;
+        let hbao = Method::Hbao;
+        let fused = Plan::new(&ao, inputs()).passes(|_| Vec::new());
+        assert_eq!(
+            fused[1..],
+            [PassId::Kernel(hbao), PassId::TemporalDenoise(hbao)]
+        );
+        ao.denoise = Denoise::Separable;
+        let apart = Plan::new(&ao, inputs()).passes(|_| Vec::new());
+        let blur = [PassId::BlurHorizontal(hbao), PassId::BlurVertical(hbao)];
+        assert_eq!(apart[1..3], [PassId::Kernel(hbao), PassId::Temporal(hbao)]);
+        assert_eq!(apart[3..], blur);
+    }
+
+    #[test]
+    fn half_resolution_downsamples_once_and_upsamples_each_method_with_the_controls() {
+        let mut ao = settings(&[Method::Ssao, Method::Gtao]);
+        ao.resolution = Resolution::Half;
+        ao.controls = Controls {
+            power: 2.0,
+            ..Controls::default()
+        };
+        let plan = Plan::new(&ao, inputs());
+        assert_eq!(plan.controls_at, ControlsAt::Upsample);
+        let passes = plan.passes(|_| vec![PassId::Output]);
+        assert_eq!(
+            passes.iter().filter(|p| **p == PassId::Downsample).count(),
+            1
+        );
+        for method in [Method::Ssao, Method::Gtao] {
+            let at = passes.iter().position(|p| *p == PassId::Upsample(method));
+            let next = at.and_then(|i| passes.get(i + 1));
+            assert_eq!(next, Some(&PassId::Output), "{method:?}: {passes:?}");
+        }
+        // Half resolution takes the separable blur at half its radius.
+        assert_eq!(plan.blur_radius, ao.blur_radius.div_ceil(2));
+    }
+
+    #[test]
+    fn no_plan_records_more_passes_than_the_timer_holds() {
+        let mut worst = 0;
+        for resolution in [Resolution::Full, Resolution::Half] {
+            for temporal_frames in [0, 8] {
+                for denoise in [Denoise::Single, Denoise::Separable] {
+                    for (blur_radius, power) in [(0, 1.0), (4, 1.0), (0, 2.0), (4, 2.0)] {
+                        let ao = AoSettings {
+                            methods: vec![Method::Hemi, Method::Gtao],
+                            resolution,
+                            temporal_frames,
+                            denoise,
+                            blur_radius,
+                            bent_normals: resolution == Resolution::Full,
+                            controls: Controls {
+                                power,
+                                ..Controls::default()
+                            },
+                            ..AoSettings::default()
+                        };
+                        let count = Plan::new(&ao, inputs()).passes(|_| Vec::new()).len();
+                        worst = worst.max(count as u32);
+                    }
+                }
+            }
+        }
+        assert!(worst <= Plan::most_passes(2, 0), "{worst}");
+    }
+
+    #[test]
+    fn the_memory_of_the_intermediates_follows_the_images_the_plan_uses() {
+        let extent = vk::Extent2D {
+            width: 100,
+            height: 50,
+        };
+        let full = 100 * 50;
+        // gtao, blurred: linear depth (4), the AO and the temporary (2 each), the weights (4).
+        let plan = Plan::new(&settings(&[Method::Gtao]), inputs());
+        assert_eq!(plan.device_bytes(extent, 16), (4 + 2 + 2 + 4) * full);
+        // ssao without blur from linear depth: the AO alone.
+        let mut ao = settings(&[Method::Ssao]);
+        ao.blur_radius = 0;
+        let linear = PlanInputs {
+            linearizes: false,
+            ..inputs()
+        };
+        assert_eq!(Plan::new(&ao, linear).device_bytes(extent, 16), 2 * full);
+    }
+}
