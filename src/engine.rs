@@ -669,36 +669,27 @@ impl EngineAo {
             access: depth_access,
             value: (),
         };
-        let normals = match (self.normals, input.normals) {
-            (Some(image), Some(frame)) => {
-                let access = frame.state.access();
-                let id = tracker.track_image("host normals", image.image, colour, access);
-                Some(HostId {
-                    id,
-                    access,
-                    value: frame.to_view,
-                })
-            }
-            (Some(_), None) => {
-                return invalid("FrameInput::normals is missing for the normal image".into())
-            }
-            (None, _) => None,
-        };
-        let motion_vectors = match (self.motion_vectors, input.motion_vectors) {
-            (Some(image), Some(frame)) => {
-                let access = frame.state.access();
-                let id = tracker.track_image("host motion vectors", image.image, colour, access);
-                Some(HostId {
+        let normals = track_optional(
+            tracker,
+            "normals",
+            self.normals,
+            input.normals.map(|n| n.state),
+        )?
+        .zip(input.normals)
+        .map(|((id, access), frame)| HostId {
+            id,
+            access,
+            value: frame.to_view,
+        });
+        let vectors = input.motion_vectors.map(|m| m.state);
+        let motion_vectors =
+            track_optional(tracker, "motion_vectors", self.motion_vectors, vectors)?
+                .zip(input.motion_vectors)
+                .map(|((id, access), frame)| HostId {
                     id,
                     access,
                     value: frame.scale,
-                })
-            }
-            (Some(_), None) => {
-                return invalid("FrameInput::motion_vectors is missing for the image".into())
-            }
-            (None, _) => None,
-        };
+                });
         let output = input.output_state.access();
         let bent_normals = self
             .bent_normals
@@ -752,6 +743,28 @@ impl EngineAo {
     /// call.
     pub fn last_timings(&self) -> Option<&FrameTimings> {
         self.timings.as_ref()
+    }
+}
+
+/// Tracks an optional host image, the `field` of [`FrameInput`] stating its `state`: when
+/// the object has it and the frame states it (the object having it and the frame not is an
+/// error).
+fn track_optional(
+    tracker: &mut BarrierTracker,
+    field: &str,
+    image: Option<HostImage>,
+    state: Option<HostState>,
+) -> Result<Option<(ResourceId, Access)>> {
+    match (image, state) {
+        (Some(image), Some(state)) => {
+            let access = state.access();
+            let name = format!("host {}", field.replace('_', " "));
+            let colour = vk::ImageAspectFlags::COLOR;
+            let id = tracker.track_image(&name, image.image, colour, access);
+            Ok(Some((id, access)))
+        }
+        (Some(_), None) => invalid(format!("FrameInput::{field} is missing for its image")),
+        (None, _) => Ok(None),
     }
 }
 
