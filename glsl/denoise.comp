@@ -30,10 +30,11 @@
 // already average the pattern's directions, so the 5 x 5 tent on top of them smooths
 // twice, and the box settles within 0.0008 of the 5 x 5 Gaussian it replaced on all but
 // one bench scene, while what accumulation adds to the denoise on lavapipe falls from
-// 14-21% of the kernel to 3-13% on the built-in scenes (BENCHMARKS.md). A pixel starting
-// again (a first frame, a disocclusion) takes the tent, as a frame alone: it has only this
-// frame's samples. With weights, numerator and denominator are accumulated apart: this
-// frame's k_A is the taps' weighted mean and its weight their mean weight.
+// 14-21% of the kernel to 3-13% on the built-in scenes (docs/optimisation-log.md, "The
+// 3 x 3 box for pixels with history"). A pixel starting again (a first frame, a
+// disocclusion) takes the tent, as a frame alone: it has only this frame's samples. With
+// weights, numerator and denominator are accumulated apart: this frame's k_A is the taps'
+// weighted mean and its weight their mean weight.
 //
 // With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
 // memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the

@@ -5,7 +5,8 @@
 // geometry between a silhouette and what lies behind it. The nearest keeps thin foreground,
 // and on a plane it is always the same corner, so the half-size depth stays a plane. (A
 // checkerboard, one diagonal's pixels in turn, makes a plane a zigzag that occludes itself:
-// 0.30 RMSE against 0.04 for gtao on the courtyard, BENCHMARKS.md.)
+// 0.30 RMSE against 0.04 for gtao on the courtyard, docs/optimisation-log.md, "Half
+// resolution: nearest of four, not a checkerboard".)
 
 layout(local_size_x = RESAMPLE_GROUP, local_size_y = RESAMPLE_GROUP) in;
 

@@ -26,15 +26,16 @@
 // the slices, so their halves still cover every direction on both sides; what a frame's
 // samples gain is twice the density along their side, against the bias that averaging over
 // frames cannot remove: a slice's occlusion is the union of its steps' slabs, and what
-// falls between steps is missed in every frame (BENCHMARKS.md). The weight below makes the
-// halves' average over frames the ratio of their sums, as whole slices are.
+// falls between steps is missed in every frame (docs/optimisation-log.md, "gtao's half
+// slices under accumulation"). The weight below makes the halves' average over frames the
+// ratio of their sums, as whole slices are.
 //
 // That denominator, per slice (KERNEL_WEIGHT, binding after the others), is the pixel's
 // weight: the accumulation and the one-pass denoise average k_A weighted by it, so that
 // their average over pixels and frames of a slice each is the ratio of the sums over all
 // those slices, as one pixel's many slices are, not the mean of per-slice ratios (which a
 // slice's unoccluded arc, varying with its direction on a tilted surface, biases:
-// BENCHMARKS.md).
+// docs/optimisation-log.md, "gtao's weights").
 #define KERNEL_WEIGHT
 #include "ao_inputs.glsl"
 #include "depth_tile.glsl"

@@ -4,8 +4,9 @@
 //! shader also writes each pixel's linear view depth ([`LINEAR_DEPTH_FORMAT`], 0 on
 //! background), the linearisation's value of the stored depth bit for bit, so that vkao's
 //! own frame hands the AO chain linear depth and records no linearisation pass (measured
-//! cheaper, BENCHMARKS.md). Optionally it also writes each pixel's geometric normal (view
-//! space, [`NORMAL_FORMAT`]), for kernels given true normals instead of normals from depth.
+//! cheaper, docs/optimisation-log.md, "Linear depth from the prepass"). Optionally it also
+//! writes each pixel's geometric normal (view space, [`NORMAL_FORMAT`]), for kernels given
+//! true normals instead of normals from depth.
 //!
 //! Reads the vertex and index buffers (host-written before submission); its tracked uses
 //! ([`DepthPrepass::uses`]) overwrite the depth image as [`Access::DepthAttachmentWrite`]

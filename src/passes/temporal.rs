@@ -35,7 +35,8 @@ use crate::vk::{Access, BarrierTracker, Buffer, Context, ResourceId, TexelView};
 /// Bytes of history a pixel: a vec4 (k_A, count, depth, weight). An 8-byte packing (k_A
 /// as a 16-bit unorm with the weight as a half float, the count in the depth's low
 /// mantissa bits) was measured no faster on lavapipe: +15% and +21% of the kernel against
-/// +17% twice, in alternating runs (BENCHMARKS.md).
+/// +17% twice, in alternating runs (docs/optimisation-log.md, "What the move into the
+/// denoise changed in cost").
 pub const HISTORY_TEXEL_BYTES: u64 = 16;
 
 /// The history's texels as the kernels read them: read through a uniform texel buffer
