@@ -1,9 +1,13 @@
 #version 460
 // Linear depth at half width and height for half-resolution AO: each half pixel takes the
-// nearest geometry of the 2 x 2 full pixels it covers (clamped at an odd edge; 0,
-// background, only where all four are background), never an average, which would invent
-// geometry between a silhouette and what lies behind it. The nearest keeps thin foreground,
-// and on a plane it is always the same corner, so the half-size depth stays a plane. (A
+// nearest geometry of the 2 x 2 full pixels it covers (clamped at an odd edge), never an
+// average, which would invent geometry between a silhouette and what lies behind it. The
+// nearest keeps thin foreground, and on a plane it is always the same corner, so the
+// half-size depth stays a plane. A block that shows background anywhere is background: at
+// a silhouette against the sky the nearest of the blocks' remaining pixels is another
+// corner than on the surface beside it, a kink that hbao and gtao saw as a horizon (open
+// floor 0.027 and 0.008 below 1 along the sky; dropping those blocks costs 0.0013 of
+// RMSE on the Wuson model at 320 x 180 and nothing on courtyard, boxes and 2CylinderEngine). (A
 // checkerboard, one diagonal's pixels in turn, makes a plane a zigzag that occludes itself:
 // 0.30 RMSE against 0.04 for gtao on the courtyard, docs/optimisation-log.md, "Half
 // resolution: nearest of four, not a checkerboard".)
@@ -28,11 +32,12 @@ void main() {
     if (any(greaterThanEqual(pixel, ivec2(pc.half_extent)))) {
         return;
     }
-    // Background is 0: the nearest geometry is the smallest positive depth.
+    // Background is 0: the nearest geometry is the smallest positive depth, and a block
+    // that shows background anywhere is background.
     float depth = 3.4e38;
     for (int i = 0; i < 4; ++i) {
         float d = depth_at(2 * pixel + ivec2(i & 1, i >> 1));
-        depth = d > 0.0 ? min(depth, d) : depth;
+        depth = d > 0.0 ? min(depth, d) : 0.0;
     }
     imageStore(half_depth, pixel, vec4(depth < 3.4e38 ? depth : 0.0));
 }

@@ -12,16 +12,20 @@
 
 // The neighbours a pixel's surface is measured from: on each axis the side (+1 or -1) of
 // the neighbour on the same surface, and the depth difference to it as a slope per pixel
-// along +axis. Without a usable neighbour the side is +1 and the slope 0 (a surface facing
-// the camera on that axis).
+// along +axis. An axis with no usable neighbour of its own (a corner of a silhouette against
+// the sky: both neighbours background) takes the difference along it at the other axis's
+// neighbour instead, whose offset along that other axis is `across` (0: the pixel's own
+// difference); with none there either, the side is +1 and the slope 0 (a surface facing the
+// camera on that axis).
 struct SurfaceSlope {
     vec2 side;
     vec2 slope;
+    vec2 across;
 };
 
 // One axis of SurfaceSlope: the smaller of the forward and backward differences (a
-// background neighbour never wins).
-void surface_depth_step(ivec2 pixel, ivec2 step, float depth, uvec2 extent,
+// background neighbour never wins); false when neither neighbour is usable.
+bool surface_depth_step(ivec2 pixel, ivec2 step, float depth, uvec2 extent,
                         out float side, out float slope) {
     float forward = tile_depth(pixel + step, extent);
     float backward = tile_depth(pixel - step, extent);
@@ -30,13 +34,28 @@ void surface_depth_step(ivec2 pixel, ivec2 step, float depth, uvec2 extent,
     bool none = abs(df) >= 3.4e38 && abs(db) >= 3.4e38;
     side = none || abs(df) <= abs(db) ? 1.0 : -1.0;
     slope = none ? 0.0 : (side > 0.0 ? df : db);
+    return !none;
 }
 
 // The surface's neighbours along x and y.
 SurfaceSlope depth_slope(ivec2 pixel, float depth, uvec2 extent) {
     SurfaceSlope s;
-    surface_depth_step(pixel, ivec2(1, 0), depth, extent, s.side.x, s.slope.x);
-    surface_depth_step(pixel, ivec2(0, 1), depth, extent, s.side.y, s.slope.y);
+    s.across = vec2(0.0);
+    bool x = surface_depth_step(pixel, ivec2(1, 0), depth, extent, s.side.x, s.slope.x);
+    bool y = surface_depth_step(pixel, ivec2(0, 1), depth, extent, s.side.y, s.slope.y);
+    if (x && !y) {
+        ivec2 beside = pixel + ivec2(int(s.side.x), 0);
+        float at = depth + s.side.x * s.slope.x;
+        if (surface_depth_step(beside, ivec2(0, 1), at, extent, s.side.y, s.slope.y)) {
+            s.across.y = s.side.x;
+        }
+    } else if (y && !x) {
+        ivec2 beside = pixel + ivec2(0, int(s.side.y));
+        float at = depth + s.side.y * s.slope.y;
+        if (surface_depth_step(beside, ivec2(1, 0), at, extent, s.side.x, s.slope.x)) {
+            s.across.x = s.side.y;
+        }
+    }
     return s;
 }
 
@@ -49,9 +68,30 @@ vec3 reconstruct_normal(ivec2 pixel, float depth, SurfaceSlope surface, vec3 pos
     vec2 centre = vec2(pixel) + 0.5;
     vec2 side = surface.side;
     vec2 step_depth = depth + side * surface.slope;
-    vec3 px = view_position(centre + vec2(side.x, 0.0), step_depth.x, extent, proj_scale);
-    vec3 py = view_position(centre + vec2(0.0, side.y), step_depth.y, extent, proj_scale);
-    vec3 n = cross((px - position) * side.x, (py - position) * side.y);
+    vec3 tx;
+    vec3 ty;
+    if (surface.across == vec2(0.0)) {
+        vec3 px = view_position(centre + vec2(side.x, 0.0), step_depth.x, extent, proj_scale);
+        vec3 py = view_position(centre + vec2(0.0, side.y), step_depth.y, extent, proj_scale);
+        tx = (px - position) * side.x;
+        ty = (py - position) * side.y;
+    } else {
+        // One axis's difference is taken at the other axis's neighbour.
+        vec2 across = surface.across;
+        vec2 bx = centre + vec2(0.0, across.x);
+        vec2 by = centre + vec2(across.y, 0.0);
+        float dx = depth + across.x * surface.slope.y;
+        float dy = depth + across.y * surface.slope.x;
+        vec3 ox = view_position(bx, dx, extent, proj_scale);
+        vec3 oy = view_position(by, dy, extent, proj_scale);
+        vec3 px = view_position(bx + vec2(side.x, 0.0), dx + side.x * surface.slope.x, extent,
+                                proj_scale);
+        vec3 py = view_position(by + vec2(0.0, side.y), dy + side.y * surface.slope.y, extent,
+                                proj_scale);
+        tx = (px - ox) * side.x;
+        ty = (py - oy) * side.y;
+    }
+    vec3 n = cross(tx, ty);
     float len = length(n);
     // A degenerate cross product (no usable neighbours): face the camera.
     vec3 eye = towards_eye(position);

@@ -2135,6 +2135,109 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }
 
+/// The stored depth under each pixel of `m` of an open floor: a square `2 half` wide around
+/// the view-space point `centre`, in the plane of normal `normal` (facing the camera), with
+/// sky (background) wherever a pixel's ray misses it.
+fn floor_against_sky(
+    m: glam::Mat4,
+    extent: vk::Extent2D,
+    (centre, normal): (glam::DVec3, glam::DVec3),
+    half: f64,
+) -> Vec<f32> {
+    let (mapping, _) = vkao::view::DepthMapping::from_matrix(m).unwrap();
+    let across = normal.cross(glam::DVec3::Z).normalize();
+    let along = normal.cross(across);
+    (0..extent.width * extent.height)
+        .map(|i| {
+            let (origin, dir) = pixel_ray(m, extent, i);
+            let l = normal.dot(centre - origin) / normal.dot(dir);
+            let offset = origin + dir * l - centre;
+            let inside = offset.dot(across).abs() <= half && offset.dot(along).abs() <= half;
+            match inside && l > 0.0 {
+                true => mapping.depth_of(l) as f32,
+                false => mapping.background,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn half_resolution_keeps_an_open_floor_against_the_sky_unoccluded_in_both_projections() {
+    // A downsample that took the nearest geometry of a 2 x 2 block at a silhouette took
+    // another corner than on the open floor beside it: the half-size floor had a kink along
+    // the sky, which hbao and gtao saw as a horizon (0.027 and 0.008 below 1).
+    let engine = Engine::new();
+    let extent = vk::Extent2D {
+        width: 96,
+        height: 64,
+    };
+    let aspect = f64::from(extent.width) / f64::from(extent.height);
+    let perspective = Projection {
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: Far::Finite(50.0),
+        reverse_z: false,
+    };
+    let projections = [
+        ("perspective", perspective.matrix(aspect).as_mat4()),
+        ("orthographic", orthographic(extent, 8.0, (0.5, 60.0))),
+    ];
+    // Seen from above at 35 degrees and turned, so that its depth changes along both
+    // image axes (which corner of a 2 x 2 block is nearest then depends on the edge), its
+    // far and side edges inside the view.
+    let a = 35f64.to_radians();
+    let floor = (
+        glam::DVec3::new(0.5, -0.8, -7.0),
+        glam::DVec3::new(0.4, a.cos(), a.sin()).normalize(),
+    );
+    let methods = vec![Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    let full = AoSettings {
+        methods: methods.clone(),
+        radius: 0.5,
+        ..AoSettings::default()
+    };
+    let half = AoSettings {
+        resolution: vkao::settings::resolution::Resolution::Half,
+        ..full.clone()
+    };
+    let mut failures = Vec::new();
+    for (name, m) in projections {
+        let stored = floor_against_sky(m, extent, floor, 3.0);
+        let (mapping, _) = vkao::view::DepthMapping::from_matrix(m).unwrap();
+        let on_floor: Vec<bool> = stored.iter().map(|&d| d != mapping.background).collect();
+        let floor_pixels = on_floor.iter().filter(|&&f| f).count();
+        let sky_beside = (0..on_floor.len()).filter(|&i| {
+            let (x, y) = (i as u32 % extent.width, i as u32 / extent.width);
+            on_floor[i]
+                && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|(dx, dy)| {
+                    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                    let within = nx >= 0 && ny >= 0 && nx < extent.width as i32;
+                    within
+                        && (ny as u32) < extent.height
+                        && !on_floor[(ny as u32 * extent.width + nx as u32) as usize]
+                })
+        });
+        assert!(sky_beside.count() > 60, "{name}: the floor meets the sky");
+        let format = (vk::Format::D32_SFLOAT, stored.as_slice());
+        let at_full = engine_frame(&engine, format, extent, m, full.clone(), None);
+        let at_half = engine_frame(&engine, format, extent, m, half.clone(), None);
+        for ((method, full_values), half_values) in methods.iter().zip(&at_full).zip(&at_half) {
+            // Where full resolution leaves the floor exactly open (all of it but the odd
+            // pixel at a corner of the silhouette, whose normal no neighbour gives).
+            let open: Vec<usize> = (0..on_floor.len())
+                .filter(|&i| on_floor[i] && full_values[i] == 1.0)
+                .collect();
+            assert!(open.len() * 100 >= floor_pixels * 99, "{name} {method:?}");
+            let darkest = open.iter().map(|&i| half_values[i]).fold(1.0f32, f32::min);
+            if darkest < 1.0 - 1e-3 {
+                failures.push(format!("{name} {method:?}: {darkest}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
 /// The boxes' stored depth (D32) and linear depth seen by `camera` at `settings`' size.
 fn boxes_depth_from(camera: vkao::view::Camera, settings: FrameSettings) -> (Vec<f32>, Vec<f32>) {
     let scene = Scene::builtin("boxes").unwrap();
