@@ -15,6 +15,7 @@ pub mod bench;
 pub mod checksum;
 pub mod input;
 pub mod output;
+pub mod progress;
 pub mod reference;
 pub mod report;
 pub mod scene;

@@ -921,6 +921,23 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
         out.to_str().unwrap(),
     ]);
     assert_clean_success("", &output);
+    // Piped, the long work prints lines with the time left instead of a bar: at least the
+    // last of the reference's rows and of the configurations.
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr
+            .lines()
+            .any(|l| l.starts_with("reference: 18/18 rows, about ") && l.ends_with(" left")),
+        "{stderr}"
+    );
+    let configurations = stderr.lines().rfind(|l| {
+        l.starts_with("bench: ") && l.contains(" configurations (") && l.ends_with(" left")
+    });
+    let last = configurations
+        .and_then(|l| l.split(' ').nth(1))
+        .unwrap_or("");
+    let (done, total) = last.split_once('/').unwrap_or(("", "-"));
+    assert_eq!(done, total, "{stderr}");
     for name in [
         "bench.md",
         "bench.json",
@@ -1042,7 +1059,7 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
             .any(|l| l.starts_with(&name) && l.ends_with("slower")),
         "{stdout}"
     );
-    let lines: Vec<&str> = stderr.lines().collect();
+    let lines: Vec<&str> = stderr.lines().filter(|l| !is_progress(l)).collect();
     assert!(
         lines[0].starts_with("warning: the baseline ran on ")
             && lines[0].contains("(another driver)"),
@@ -1061,6 +1078,16 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
 }
 
 /// The names of the rows a `--baseline` table marks `mark`.
+/// Whether a line of stderr is a progress line of piped long work (`LABEL: N/M UNIT ...,
+/// about T left`).
+fn is_progress(line: &str) -> bool {
+    let count = line.split(' ').nth(1).unwrap_or("");
+    line.ends_with(" left")
+        && count
+            .split_once('/')
+            .is_some_and(|(a, b)| a.parse::<u64>().is_ok() && b.parse::<u64>().is_ok())
+}
+
 fn marked_rows(stdout: &str, mark: &str) -> Vec<String> {
     stdout
         .lines()

@@ -13,6 +13,7 @@ use vkao_lab::bench::{
     configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow,
 };
 use vkao_lab::output::OutputSet;
+use vkao_lab::progress::Progress;
 use vkao_lab::reference::render_reference;
 use vkao_lab::report::metrics::compare_bent_normals;
 use vkao_lab::report::plot;
@@ -62,11 +63,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     say!("{}", reference_stage(&settings, &reference_options));
     let reference = render_reference(&scene.mesh, &settings, radius, &reference_options)?;
     let configs = configurations(base.normals, base.resolution, base.denoise);
-    let bar = indicatif::ProgressBar::new(configs.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = Progress::new("bench", configs.len() as u64, "configurations");
     let options = BenchOptions {
         warmup: args.warmup,
         frames: args.frames,
@@ -81,10 +78,10 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         &configs,
         |c| {
             bar.set_message(format!("{} {}", c.method.name(), c.label));
-            bar.inc(1);
+            bar.inc();
         },
     )?;
-    bar.finish_and_clear();
+    bar.finish();
     let skip = measure_skip(&ctx, &scene.mesh, settings, &options)?;
 
     // The comparison strip: every method at its default preset with the blur on.

@@ -15,6 +15,7 @@ use vkao_lab::bench::path::{
 };
 use vkao_lab::bench::tables;
 use vkao_lab::output::OutputSet;
+use vkao_lab::progress::Progress;
 use vkao_lab::reference::render_reference;
 use vkao_lab::report::plot::{self, MethodPoint};
 use vkao_lab::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
@@ -68,11 +69,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
         reference_stage(&settings, &reference_options),
         views.len()
     );
-    let bar = indicatif::ProgressBar::new(views.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("references {bar:40} {pos}/{len} {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = Progress::new("references", views.len() as u64, "frames");
     let mut path_views = Vec::new();
     let mut from_cache = 0;
     let mut last_reference = None;
@@ -84,20 +81,16 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
             reference: reference.k.clone(),
         });
         last_reference = Some(reference);
-        bar.inc(1);
+        bar.inc();
     }
-    bar.finish_and_clear();
+    bar.finish();
     let configs = path_configurations(temporal_frames);
-    let bar = indicatif::ProgressBar::new(configs.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("bench {bar:40} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = Progress::new("bench", configs.len() as u64, "configurations");
     let rows = run_path_bench(&ctx, &scene.mesh, &path_views, &base, &configs, |c| {
         bar.set_message(format!("{} {}", c.method.name(), c.preset.name()));
-        bar.inc(1);
+        bar.inc();
     })?;
-    bar.finish_and_clear();
+    bar.finish();
     let cost = measure_accumulation_cost(&ctx, &scene.mesh, &path_views, &base, temporal_frames)?;
 
     let out = &args.out;

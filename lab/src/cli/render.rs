@@ -14,6 +14,7 @@ use vkao_lab::output::{
     ao_for_eyes, depth_for_eyes, vectors_for_eyes, write_exr, write_exr_rgb, write_png_gray,
     write_png_rgb, OutputSet,
 };
+use vkao_lab::progress::Progress;
 use vkao_lab::reference::{render_reference, ReferenceImage};
 use vkao_lab::report::coverage::coverage;
 use vkao_lab::report::metrics::{compare, compare_bent_normals, AngleStats, ErrorReport};
@@ -68,14 +69,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let ao = for_device(ao, &args.kernel, ctx.info());
     let checked = check_view(&ctx, &settings, &scene, &ao, reference_options.is_some())?;
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
-    // A bar on a terminal (indicatif draws nothing elsewhere), a line when done.
-    let bar = indicatif::ProgressBar::new(u64::from(args.frames));
-    if args.frames > 1 {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("frames {bar:40} {pos}/{len} {eta}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-    }
+    // Several frames: a bar on a terminal, lines with the time left elsewhere.
+    let bar = match args.frames {
+        1 => Progress::hidden(),
+        n => Progress::new("frames", u64::from(n), "frames"),
+    };
     let mut path_frames = Vec::new();
     let started = std::time::Instant::now();
     let mut frame_times = Vec::new();
@@ -111,10 +109,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
         frame_times.push(times);
         result = Some(rendered);
-        bar.inc(1);
+        bar.inc();
     }
     let result = result.context("no frame was rendered")?;
-    bar.finish_and_clear();
+    bar.finish();
     say!(
         "rendered {} frame{} in {:.2} s",
         args.frames,

@@ -14,6 +14,7 @@ mod cache;
 mod raycast;
 mod sampling;
 
+use crate::progress::Progress;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -177,14 +178,10 @@ fn trace(
     let directions = pixel_directions(frame);
     let width = frame.width as usize;
     let bar = if settings.progress {
-        indicatif::ProgressBar::new(u64::from(frame.height))
+        Progress::new("reference", u64::from(frame.height), "rows")
     } else {
-        indicatif::ProgressBar::hidden()
+        Progress::hidden()
     };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("reference {bar:40} {pos}/{len} rows {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
     let spp = settings.spp;
     type Row = (Vec<(f32, [f32; 3], [f32; 3])>, u64);
     let rows: Vec<Row> = raycast::with_caster(mesh, frame.camera.eye, |caster| {
@@ -229,12 +226,12 @@ fn trace(
                         ((f64::from(open) / f64::from(spp)) as f32, bent, in_view(n))
                     })
                     .collect();
-                bar.inc(1);
+                bar.inc();
                 (values, rays)
             })
             .collect()
     });
-    bar.finish_and_clear();
+    bar.finish();
     let rays = rows.iter().map(|r| r.1).sum();
     let mut entry = cache::Entry::default();
     for (k, bent, normal) in rows.into_iter().flat_map(|r| r.0) {
