@@ -800,12 +800,6 @@ fn validate(
     if !settings.methods.is_empty() {
         settings.tile.validate(ctx.info())?;
     }
-    if let Some(&method) = settings.methods.iter().find(|m| !m.is_screen_space()) {
-        return Err(Error::invalid(
-            "method",
-            format!("`{}` is not a screen-space method", method.name()),
-        ));
-    }
     Ok(())
 }
 

@@ -30,7 +30,7 @@ fn courtyard_with(
         ..FrameSettings::new(96, 54, view.camera, view.projection)
     };
     let ao = AoSettings {
-        methods: Method::SCREEN_SPACE.to_vec(),
+        methods: Method::ALL.to_vec(),
         radius: view.radius,
         controls,
         blur_radius,

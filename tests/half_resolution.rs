@@ -41,7 +41,7 @@ fn an_open_plane_and_background_stay_exactly_one_at_half_resolution() {
         let s = settings(width, height, camera, projection(60.0, 0.1, None, true));
         for blur_radius in [0, 4] {
             let ao = AoSettings {
-                methods: Method::SCREEN_SPACE.to_vec(),
+                methods: Method::ALL.to_vec(),
                 radius: 0.5,
                 blur_radius,
                 resolution: Resolution::Half,

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use glam::DVec3;
 use serde::Serialize;
 
+use crate::method::LabMethod;
 use crate::reference::{render_reference, ReferenceSettings};
 use crate::report::run::RunHeader;
 use vkao::error::Result;
@@ -78,7 +79,7 @@ const H: u32 = 32;
 
 fn base_ao(radius: f64) -> AoSettings {
     AoSettings {
-        methods: Method::SCREEN_SPACE.to_vec(),
+        methods: Method::ALL.to_vec(),
         radius,
         ..AoSettings::default()
     }
@@ -220,7 +221,7 @@ fn transforms(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
         let r = render_reference(&mesh, &f, view.radius * scale, &reference_settings())?;
         rows.push(row(
             &name,
-            "reference",
+            LabMethod::Reference.name(),
             &r.k,
             None,
             mean_abs_diff(&base_ref.k, &r.k),

@@ -24,7 +24,7 @@ fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
         ..FrameSettings::new(width, height, view.camera, view.projection)
     };
     let ao = AoSettings {
-        methods: Method::SCREEN_SPACE.to_vec(),
+        methods: Method::ALL.to_vec(),
         radius: view.radius,
         ..AoSettings::default()
     };

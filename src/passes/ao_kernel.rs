@@ -1,7 +1,8 @@
 //! The AO kernels: `ssao` (Crytek sphere), `hemi` (normal-oriented hemisphere), `hbao`
 //! (horizon-based) and `gtao` (ground-truth-based horizons). All four share one host side:
 //! the same bindings and push constants, each reading linear depth through the shared depth
-//! tile; they differ only in their shader ([`Method::shader`]).
+//! tile; they differ only in their shader
+//! ([`crate::settings::method::MethodSpec::shader`]).
 //!
 //! Its uses ([`AoKernel::uses`]): linear depth read as [`Access::ComputeStorageRead`]
 //! (`imageLoad`: on CPU devices an image load costs about half a sampled fetch, which handles
@@ -177,7 +178,7 @@ impl KernelCode {
         bent_normals: bool,
     ) -> Result<KernelCode> {
         let spec = method.spec();
-        let plain = method.shader()?;
+        let plain = spec.shader;
         let normals = encoding.filter(|_| spec.normals_shader.is_some());
         let spirv = match (normals, spec.normals_shader, spec.bent_normal_shaders) {
             (None, _, Some([own, _])) if bent_normals => own,
@@ -238,9 +239,8 @@ pub struct KernelImages {
 }
 
 impl AoKernel {
-    /// The kernel of a screen-space `method` (an error for [`Method::Reference`]), bound to
-    /// a linear depth view (R32F) and an AO view ([`crate::chain::AO_FORMAT`]), both storage
-    /// images.
+    /// The kernel of `method`, bound to a linear depth view (R32F) and an AO view
+    /// ([`crate::chain::AO_FORMAT`]), both storage images.
     pub fn new(
         ctx: &Arc<Context>,
         method: Method,

@@ -1,17 +1,18 @@
 //! The AO methods, each described in one place: its name, its kernel, how its cost is
 //! counted, which of the settings' counts it reads, whether its radius is clamped in pixels,
 //! and its plot colour. Everything else asks the description instead of matching on the
-//! method, so a new method touches its shader and [`Method::spec`].
+//! method, so a new method touches its shader and [`Method::spec`]. The ray-traced reference
+//! is no method of the library: the lab, which casts it, has its own list of what a run
+//! computes.
 
 use std::fmt;
 
 use serde::Serialize;
 
-use crate::error::{Error, Result};
 use crate::settings::preset::{HorizonSteps, Preset, Quality};
 use crate::shaders;
 
-/// An ambient-occlusion method of the conventions.
+/// A screen-space ambient-occlusion method: a GPU kernel over the depth buffer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 #[non_exhaustive]
@@ -24,8 +25,6 @@ pub enum Method {
     Hbao,
     /// Ground-truth-based horizon AO (Jimenez et al.).
     Gtao,
-    /// Ray-traced ground truth.
-    Reference,
 }
 
 /// Which of the settings' sample counts a method takes
@@ -38,15 +37,13 @@ pub enum CountSlot {
     Hbao,
     /// `gtao`: slices x steps per side.
     Gtao,
-    /// The reference's rays, set apart from the screen-space settings.
-    Rays,
 }
 
 impl CountSlot {
     /// The count this slot takes from `quality`.
     pub fn of(self, quality: &Quality) -> SampleCount {
         match self {
-            CountSlot::Samples | CountSlot::Rays => SampleCount::Samples(quality.samples),
+            CountSlot::Samples => SampleCount::Samples(quality.samples),
             CountSlot::Hbao => SampleCount::Horizons(quality.hbao),
             CountSlot::Gtao => SampleCount::Horizons(quality.gtao),
         }
@@ -77,14 +74,14 @@ impl fmt::Display for SampleCount {
 pub struct MethodSpec {
     /// The lowercase name the CLI, files and reports use.
     pub name: &'static str,
-    /// SPIR-V of the screen-space kernel; `None` for the CPU-side reference.
-    pub shader: Option<&'static [u8]>,
+    /// SPIR-V of the kernel, reconstructing normals from depth (if it uses them).
+    pub shader: &'static [u8],
     /// SPIR-V of the kernel reading its normals from a normal image; `None` for a method
-    /// that uses no normal (ssao) and for the reference.
+    /// that uses no normal (ssao).
     pub normals_shader: Option<&'static [u8]>,
     /// SPIR-V of the kernels that also write bent normals, reconstructing normals and reading
     /// them from an image; `None` for a method that has no bent normal (ssao, whose samples
-    /// fill a sphere) and for the reference.
+    /// fill a sphere).
     pub bent_normal_shaders: Option<[&'static [u8]; 2]>,
     /// Which count of the settings the kernel reads.
     pub count: CountSlot,
@@ -100,16 +97,7 @@ pub struct MethodSpec {
 
 impl Method {
     /// Every method, in report order.
-    pub const ALL: [Method; 5] = [
-        Method::Ssao,
-        Method::Hemi,
-        Method::Hbao,
-        Method::Gtao,
-        Method::Reference,
-    ];
-
-    /// The screen-space methods, computed on the GPU.
-    pub const SCREEN_SPACE: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    pub const ALL: [Method; 4] = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
 
     /// The method's description.
     pub const fn spec(self) -> MethodSpec {
@@ -123,7 +111,7 @@ impl Method {
             let horizons = matches!(count, CountSlot::Hbao | CountSlot::Gtao);
             MethodSpec {
                 name,
-                shader: Some(shader),
+                shader,
                 normals_shader,
                 bent_normal_shaders,
                 count,
@@ -173,16 +161,6 @@ impl Method {
                     [31, 119, 180],
                 )
             },
-            Method::Reference => MethodSpec {
-                name: "reference",
-                shader: None,
-                normals_shader: None,
-                bent_normal_shaders: None,
-                count: CountSlot::Rays,
-                clamps_radius_px: false,
-                limit: None,
-                plot_rgb: [0, 0, 0],
-            },
         }
     }
 
@@ -203,79 +181,14 @@ impl Method {
         self == Method::Gtao
     }
 
-    /// Whether this is a GPU kernel (everything but the ray-traced reference).
-    pub fn is_screen_space(self) -> bool {
-        self.spec().shader.is_some()
-    }
-
-    /// The kernel's SPIR-V; an error for the reference, which has none.
-    pub fn shader(self) -> Result<&'static [u8]> {
-        self.spec().shader.ok_or_else(|| {
-            Error::invalid(
-                "method",
-                format!(
-                    "`{}` is ray-traced on the CPU, not a screen-space kernel",
-                    self.name()
-                ),
-            )
-        })
-    }
-
     /// The count `preset` sets for this method.
     pub fn preset_count(self, preset: Preset) -> SampleCount {
         self.spec().count.of(&preset.quality())
     }
 
-    /// Parses `none`, `all` (every method, the reference included) or a comma-separated list
-    /// of names, without duplicates.
-    pub fn parse_list(list: &str) -> Result<Vec<Method>> {
-        let list = list.trim();
-        if list == "none" {
-            return Ok(Vec::new());
-        }
-        if list == "all" {
-            return Ok(Method::ALL.to_vec());
-        }
-        if list.is_empty() {
-            return Err(Error::invalid(
-                "method",
-                "--method is empty (give ssao, hemi, hbao, gtao, reference, all or none)",
-            ));
-        }
-        let mut methods = Vec::new();
-        for name in list.split(',').map(str::trim) {
-            let alone = match name {
-                "none" => Some("`none` (depth only)"),
-                "all" => Some("`all` (every method)"),
-                _ => None,
-            };
-            if let Some(what) = alone {
-                return Err(Error::invalid(
-                    "method",
-                    format!("{what} stands alone in --method; it cannot be combined with other names, got `{list}`"),
-                ));
-            }
-            if name.is_empty() {
-                return Err(Error::invalid(
-                    "method",
-                    format!("--method has an empty name in `{list}`"),
-                ));
-            }
-            let Some(method) = Method::ALL.into_iter().find(|m| m.name() == name) else {
-                let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-                return Err(Error::invalid(
-                    "method",
-                    format!(
-                        "unknown method `{name}` in --method (choose from {}, all, none)",
-                        names.join(", ")
-                    ),
-                ));
-            };
-            if !methods.contains(&method) {
-                methods.push(method);
-            }
-        }
-        Ok(methods)
+    /// The method of a [`Self::name`], if there is one.
+    pub fn named(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
     }
 }
 
@@ -284,35 +197,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lists_parse() {
-        assert!(Method::parse_list("none").unwrap().is_empty());
-        assert_eq!(Method::parse_list("all").unwrap(), Method::ALL);
-        assert_eq!(
-            Method::parse_list("hemi, ssao,hemi").unwrap(),
-            [Method::Hemi, Method::Ssao]
-        );
-        let err = Method::parse_list("ssao,fancy").unwrap_err().to_string();
-        assert!(err.contains("`fancy`"), "{err}");
-        assert_eq!(
-            Method::parse_list("none,ssao").unwrap_err().to_string(),
-            "invalid method: `none` (depth only) stands alone in --method; it cannot be \
-             combined with other names, got `none,ssao`"
-        );
-        let err = Method::parse_list("gtao,all").unwrap_err().to_string();
-        assert!(err.contains("`all` (every method) stands alone"), "{err}");
-        let err = Method::parse_list("gtao,,ssao").unwrap_err().to_string();
-        assert!(err.contains("empty name in `gtao,,ssao`"), "{err}");
-        assert!(!Method::Reference.is_screen_space());
-        assert!(Method::Reference.shader().is_err());
+    fn names_are_unique_and_find_their_method() {
+        for method in Method::ALL {
+            assert_eq!(Method::named(method.name()), Some(method));
+        }
+        assert_eq!(Method::named("reference"), None);
+        assert_eq!(Method::named("GTAO"), None);
     }
 
     #[test]
     fn descriptions_agree_with_the_method_lists() {
-        let screen: Vec<Method> = Method::ALL
-            .into_iter()
-            .filter(|m| m.is_screen_space())
-            .collect();
-        assert_eq!(screen, Method::SCREEN_SPACE);
         let clamped: Vec<&str> = Method::ALL
             .into_iter()
             .filter(|m| m.spec().clamps_radius_px)

@@ -129,7 +129,7 @@ pub fn configurations(
     };
     let mut configs: Vec<BenchConfig> = Vec::new();
     for blur in [true, false] {
-        for method in Method::SCREEN_SPACE {
+        for method in Method::ALL {
             let mut add = |label: String, count: SampleCount| {
                 let (samples, steps) = match count {
                     SampleCount::Samples(n) => (n, medium.hbao),
@@ -172,7 +172,7 @@ pub fn configurations(
         }
     }
     if (normals, resolution) == (NormalSource::Depth, Resolution::Full) {
-        let preset_rows: Vec<BenchConfig> = Method::SCREEN_SPACE
+        let preset_rows: Vec<BenchConfig> = Method::ALL
             .into_iter()
             .flat_map(|method| Preset::ALL.map(move |preset| (method, preset)))
             .filter_map(|(method, preset)| {
@@ -372,7 +372,7 @@ pub fn measure_skip(
     options: &BenchOptions,
 ) -> Result<Vec<SkipSaving>> {
     let mut savings = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         let variant = |skip_empty: bool| {
             let mut ao = options.base.clone();
             ao.methods = vec![method];
@@ -442,7 +442,7 @@ mod tests {
                 .filter(|c| c.normals == NormalSource::Depth && c.resolution == Resolution::Full)
                 .filter(|c| c.denoise == Denoise::Single)
                 .collect();
-        for method in Method::SCREEN_SPACE {
+        for method in Method::ALL {
             for blur in [true, false] {
                 let of = |c: &&BenchConfig| c.method == method && c.blur == blur;
                 let labels: Vec<&str> = configs
@@ -519,7 +519,7 @@ mod tests {
                 .into_iter()
                 .filter(|c| c.denoise == Denoise::Separable && c.resolution == Resolution::Full)
                 .collect();
-        assert_eq!(other.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert_eq!(other.len(), Method::ALL.len() * Preset::ALL.len());
         assert!(other.iter().all(|c| c.blur
             && c.normals == NormalSource::Depth
             && c.resolution == Resolution::Full));
@@ -537,7 +537,7 @@ mod tests {
                 .into_iter()
                 .filter(|c| c.resolution == Resolution::Half)
                 .collect();
-        assert_eq!(half.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert_eq!(half.len(), Method::ALL.len() * Preset::ALL.len());
         assert!(half
             .iter()
             .all(|c| c.blur && c.normals == NormalSource::Depth));

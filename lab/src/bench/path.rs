@@ -40,7 +40,7 @@ pub struct PathConfig {
 /// Every method at every preset, without accumulation and with `temporal_frames` of it.
 pub fn path_configurations(temporal_frames: u32) -> Vec<PathConfig> {
     let mut configs = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         for preset in Preset::ALL {
             for frames in [0, temporal_frames] {
                 configs.push(PathConfig {
@@ -276,7 +276,7 @@ pub fn measure_accumulation_cost(
         return Ok(Vec::new());
     };
     let mut costs = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         let frame = |frames| {
             let quality = Preset::Medium.quality();
             let ao = AoSettings {
@@ -340,7 +340,7 @@ mod tests {
     fn every_method_and_preset_runs_with_and_without_accumulation() {
         let configs = path_configurations(16);
         assert_eq!(configs.len(), 4 * 4 * 2);
-        for method in Method::SCREEN_SPACE {
+        for method in Method::ALL {
             for preset in Preset::ALL {
                 for frames in [0, 16] {
                     let want = PathConfig {

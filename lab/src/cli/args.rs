@@ -2,6 +2,7 @@
 
 use std::ffi::{OsStr, OsString};
 use std::path::PathBuf;
+use std::sync::LazyLock;
 
 use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
@@ -11,6 +12,26 @@ use vkao::settings::denoise::DEFAULT_BLUR_RADIUS;
 use vkao::settings::normals::NormalSource;
 use vkao::settings::resolution::Resolution;
 use vkao::view::Far;
+use vkao::Method;
+use vkao_lab::method::LabMethod;
+
+/// `render --method`'s help: the names it takes.
+fn method_help() -> &'static str {
+    static HELP: LazyLock<String> = LazyLock::new(|| {
+        let names: Vec<&str> = LabMethod::all().iter().map(|m| m.name()).collect();
+        format!(
+            "AO methods, comma-separated: {}; `all` (every one of them); or `none` for depth only",
+            names.join(", ")
+        )
+    });
+    &HELP
+}
+
+/// `render --method`'s default: every screen-space method.
+fn default_methods() -> &'static str {
+    static LIST: LazyLock<String> = LazyLock::new(|| Method::ALL.map(Method::name).join(","));
+    &LIST
+}
 
 /// Screen-space ambient occlusion on raw Vulkan, measured against a ray-traced ground truth.
 ///
@@ -60,9 +81,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub reference_args: ReferenceArgs,
 
-    /// AO methods, comma-separated: ssao, hemi, hbao, gtao, reference; `all` (the four
-    /// screen-space methods and the ray-traced reference); or `none` for depth only.
-    #[arg(long, value_name = "LIST", default_value = "ssao,hemi,hbao,gtao", value_parser = Utf8)]
+    // Its help and default name every method of the lab's list (vkao_lab::method).
+    #[arg(long, value_name = "LIST", help = method_help(), default_value = default_methods(), value_parser = Utf8)]
     pub method: String,
 
     /// Also ray-trace the reference and report every method's error against it (as

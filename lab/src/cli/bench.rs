@@ -12,6 +12,7 @@ use vkao_lab::bench::tables;
 use vkao_lab::bench::{
     configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow,
 };
+use vkao_lab::method::LabMethod;
 use vkao_lab::output::OutputSet;
 use vkao_lab::reference::render_reference;
 use vkao_lab::report::metrics::compare_bent_normals;
@@ -54,7 +55,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     // seconds of ray tracing.
     // The comparison strip's frame, with every method, is the bench's largest.
     let widest = AoSettings {
-        methods: Method::SCREEN_SPACE.to_vec(),
+        methods: Method::ALL.to_vec(),
         ..base.clone()
     };
     check_view(&ctx, &settings, &scene, &widest, true)?;
@@ -89,7 +90,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
 
     // The comparison strip: every method at its default preset with the blur on.
     let strip_settings = AoSettings {
-        methods: Method::SCREEN_SPACE.to_vec(),
+        methods: Method::ALL.to_vec(),
         ..base.clone()
     };
     let strip = Frame::new(&ctx, &scene.mesh, settings, strip_settings)?.render()?;
@@ -148,7 +149,10 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     for (method, values) in &strip.ao {
         panels.push((method.name().to_string(), Some(values.as_slice())));
     }
-    panels.push(("reference".to_string(), Some(reference.k.as_slice())));
+    panels.push((
+        LabMethod::Reference.name().to_string(),
+        Some(reference.k.as_slice()),
+    ));
     set.add("compare.png", |p| {
         plot::compare_strip(
             p,

@@ -10,6 +10,7 @@ use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
 use vkao::vk::summarize;
 use vkao::Method;
+use vkao_lab::method::LabMethod;
 use vkao_lab::output::{
     ao_for_eyes, depth_for_eyes, vectors_for_eyes, write_exr, write_exr_rgb, write_png_gray,
     write_png_rgb, OutputSet,
@@ -31,18 +32,14 @@ use super::view::{
 
 pub fn run(args: &RenderArgs) -> Result<()> {
     // Everything that needs no device is checked first, so bad input fails fast.
-    let methods = Method::parse_list(&args.method)?;
+    let methods = LabMethod::parse_list(&args.method)?;
     check_frames(args.frames)?;
     let scene = vkao_lab::scene::load(&args.view.scene)?;
     let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     let sampling = &args.sampling;
     let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);
     // The reference is ray-traced on the CPU; the frame computes the screen-space methods.
-    ao.methods = methods
-        .iter()
-        .copied()
-        .filter(|m| m.is_screen_space())
-        .collect();
+    ao.methods = methods.iter().filter_map(|m| m.screen_space()).collect();
     ao.radius = radius;
     ao.samples = sampling.samples.unwrap_or(ao.samples);
     for steps in [&mut ao.hbao, &mut ao.gtao] {
@@ -50,7 +47,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         steps.steps = sampling.steps.unwrap_or(steps.steps);
     }
     let ao = with_kernel_args(ao, &args.kernel)?;
-    let reference_options = if args.reference || methods.contains(&Method::Reference) {
+    let reference_options = if args.reference || methods.contains(&LabMethod::Reference) {
         Some(reference_settings(&args.reference_args)?)
     } else {
         None
@@ -140,7 +137,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .map(|(m, v)| (m.name(), v.as_slice()))
         .collect();
     if let Some(r) = &reference {
-        images.push((Method::Reference.name(), &r.k));
+        images.push((LabMethod::Reference.name(), &r.k));
     }
     let mut bent_images: Vec<(&str, &[[f32; 3]])> = result
         .bent_normals
@@ -148,7 +145,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .map(|(m, v)| (m.name(), v.as_slice()))
         .collect();
     if let (Some(r), true) = (&reference, ao.bent_normals) {
-        bent_images.push((Method::Reference.name(), &r.bent));
+        bent_images.push((LabMethod::Reference.name(), &r.bent));
     }
     let bent_errors: Vec<(Method, AngleStats)> = match &reference {
         Some(r) => result
@@ -284,7 +281,7 @@ fn frame_errors(
 /// are removed before this run writes its own.
 fn owned_names() -> Vec<String> {
     let mut names = vec!["depth.exr".to_string(), "depth.png".to_string()];
-    for method in Method::ALL {
+    for method in LabMethod::all() {
         for extension in ["exr", "png"] {
             names.push(format!("ao-{}.{extension}", method.name()));
             names.push(format!("bent-{}.{extension}", method.name()));

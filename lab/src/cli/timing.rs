@@ -22,14 +22,9 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     check_runs(args.frames, args.warmup)?;
     let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Timing)?;
     let slowed = match std::env::var(SLOW_KERNEL_VAR) {
-        Ok(name) => Some(
-            vkao::Method::SCREEN_SPACE
-                .into_iter()
-                .find(|m| m.name() == name)
-                .ok_or_else(|| {
-                    anyhow!("{SLOW_KERNEL_VAR} must name a screen-space method, got `{name}`")
-                })?,
-        ),
+        Ok(name) => Some(vkao::Method::named(&name).ok_or_else(|| {
+            anyhow!("{SLOW_KERNEL_VAR} must name a screen-space method, got `{name}`")
+        })?),
         Err(_) => None,
     };
     let (scene, view, base) = scene_and_base(&args.view, &args.kernel, (640, 360))?;

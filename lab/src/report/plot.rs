@@ -84,7 +84,7 @@ fn method_lines(
 ) -> Vec<Line> {
     let mut lines = Vec::new();
     for half in [false, true] {
-        for method in Method::SCREEN_SPACE {
+        for method in Method::ALL {
             for &blur in blur_settings {
                 let of: Vec<&MethodPoint> = points
                     .iter()

@@ -3,6 +3,7 @@
 
 use serde::{Serialize, Serializer};
 
+use crate::method::LabMethod;
 use crate::report::coverage::Coverage;
 use crate::report::metrics::ErrorReport;
 use crate::timing::variant::KernelVariant;
@@ -260,7 +261,7 @@ pub struct RenderReport {
     /// Occlusion radius in world units.
     pub radius: f64,
     /// The methods asked for (the reference included when it was).
-    pub methods: Vec<Method>,
+    pub methods: Vec<LabMethod>,
     /// The preset the sample counts started from.
     pub preset: String,
     /// The AO settings of the screen-space methods.

@@ -328,7 +328,7 @@ pub fn run_timing(
                     ms
                 }
             };
-            for method in Method::SCREEN_SPACE {
+            for method in Method::ALL {
                 let mut slot = Slot {
                     ao: AoSettings {
                         methods: vec![method],

@@ -78,7 +78,7 @@ pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
         (Resolution::Full, Denoise::Separable),
         (Resolution::Half, Denoise::Separable),
     ];
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         for (resolution, denoise) in levels {
             let at = Slot {
                 ao: AoSettings {
@@ -124,7 +124,7 @@ pub fn radius_scaling(slot: &Slot) -> Result<Vec<RadiusRow>> {
     let mean =
         |f: &dyn Fn(f64) -> f64| seen.iter().map(|&d| f(d)).sum::<f64>() / seen.len().max(1) as f64;
     let mut rows = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         for factor in RADIUS_FACTORS {
             let radius = slot.ao.radius * factor;
             let at_radius = Slot {
@@ -156,7 +156,7 @@ pub fn radius_scaling(slot: &Slot) -> Result<Vec<RadiusRow>> {
 /// Every method at the sample counts of every preset.
 pub fn quality_scaling(slot: &Slot) -> Result<Vec<QualityRow>> {
     let mut rows = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         for preset in Preset::ALL {
             let quality = preset.quality();
             let at_preset = Slot {

@@ -95,8 +95,8 @@ mod tests {
 
     #[test]
     fn the_entry_point_calls_the_kernel_the_given_times() {
-        for method in Method::SCREEN_SPACE {
-            let original = method.shader().unwrap();
+        for method in Method::ALL {
+            let original = method.spec().shader;
             let slowed = repeat_entry_point(original, 3).unwrap();
             let words = ash::util::read_spv(&mut std::io::Cursor::new(&slowed)).unwrap();
             let module = rspirv::dr::load_words(take_execution_mode_ids(&words).0).unwrap();

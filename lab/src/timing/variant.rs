@@ -74,7 +74,7 @@ impl KernelVariant {
             KernelShader::MemoryFloor => Cow::Borrowed(shaders::MEMORY_FLOOR_COMP),
             KernelShader::ArithmeticProbe(_) => Cow::Borrowed(shaders::ARITHMETIC_PROBE_COMP),
             KernelShader::Repeated(times) => {
-                Cow::Owned(repeat_entry_point(method.shader()?, times)?)
+                Cow::Owned(repeat_entry_point(method.spec().shader, times)?)
             }
         };
         let spirv = match self.count_ops {
