@@ -182,6 +182,13 @@ mod tests {
                 serde_json::to_value(a).unwrap(),
                 serde_json::json!(a.name())
             );
+            // The library's methods serialize as their names too (bench rows, timing rows).
+            if let Some(method) = a.screen_space() {
+                assert_eq!(
+                    serde_json::to_value(method).unwrap(),
+                    serde_json::json!(a.name())
+                );
+            }
         }
         assert_eq!(LabMethod::Reference.screen_space(), None);
         assert_eq!(

@@ -880,7 +880,7 @@ fn render_with_the_reference_writes_it_and_every_methods_error() {
     let report: serde_json::Value = read_json(&out.join("report.json"));
     assert_eq!(report["methods"], serde_json::json!(["gtao", "reference"]));
     // A frame alone keeps whole slices.
-    assert_eq!(report["settings"]["gtao_half_slices"], false);
+    assert_eq!(report["settings"]["half_slices"], serde_json::json!([]));
     assert_eq!(report["reference"]["spp"], 64);
     assert_eq!(report["reference"]["from_cache"], false);
     let gtao = &report["errors"]["gtao"];
@@ -2040,7 +2040,10 @@ fn a_camera_path_renders_every_frame_with_its_own_reference_and_accumulation() {
     // The default one-pass denoise accumulates in the same dispatch, and gtao samples half
     // slices.
     assert!(passes.contains(&"gtao.temporal_denoise"), "{passes:?}");
-    assert_eq!(report["settings"]["gtao_half_slices"], true);
+    assert_eq!(
+        report["settings"]["half_slices"],
+        serde_json::json!(["gtao"])
+    );
     assert!(!passes.contains(&"gtao.denoise"), "{passes:?}");
     for (args, expected) in [
         (&["--path", "spin:3"][..], "--path must be orbit:DEGREES"),

@@ -1,20 +1,22 @@
-//! The AO methods, each described in one place: its name, its kernel, how its cost is
-//! counted, which of the settings' counts it reads, whether its radius is clamped in pixels,
-//! and its plot colour. Everything else asks the description instead of matching on the
-//! method, so a new method touches its shader and [`Method::spec`]. The ray-traced reference
+//! The AO methods, each described in one place ([`MethodSpec`]): its name, its kernels,
+//! which of the settings' counts it reads, whether its radius is clamped in pixels, whether
+//! it writes the weight image and can take half slices, its limit count and its plot
+//! colour. Everything else asks the description instead of matching on the method, so a
+//! new method touches its shader and [`Method::spec`]. The ray-traced reference
 //! is no method of the library: the lab, which casts it, has its own list of what a run
 //! computes.
 
 use std::fmt;
 
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 
 use crate::settings::preset::{HorizonSteps, Preset, Quality};
 use crate::shaders;
 
 /// A screen-space ambient-occlusion method: a GPU kernel over the depth buffer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "lowercase")]
+///
+/// It serializes as its name ([`MethodSpec::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Method {
     /// Crytek SSAO: samples in a sphere, no normals.
@@ -88,6 +90,15 @@ pub struct MethodSpec {
     /// Whether the radius in pixels is clamped to `max_radius_px` (the horizon methods,
     /// whose step count is spread over the projected radius).
     pub clamps_radius_px: bool,
+    /// Whether the kernel also writes each pixel's k_A with its weight into the weight image
+    /// (its shader defines `KERNEL_WEIGHT`), which the accumulation and the one-pass denoise
+    /// then weight k_A by: gtao, whose k_A is a ratio of sums over slices
+    /// (`glsl/gtao.comp`).
+    pub writes_weight: bool,
+    /// Whether, under temporal accumulation, its slices may be halves, each sampled on one
+    /// side with the steps of both (its shader reads `SPEC_HALF_SLICES`): gtao. When they
+    /// are is [`crate::settings::AoSettings::half_slices`].
+    pub half_slices: bool,
     /// A count far beyond any preset at which the bench measures what the method converges
     /// to (the screen-space limit), if it does.
     pub limit: Option<SampleCount>,
@@ -116,6 +127,8 @@ impl Method {
                 bent_normal_shaders,
                 count,
                 clamps_radius_px: horizons,
+                writes_weight: false,
+                half_slices: false,
                 limit: None,
                 plot_rgb,
             }
@@ -149,6 +162,8 @@ impl Method {
                 [44, 160, 44],
             ),
             Method::Gtao => MethodSpec {
+                writes_weight: true,
+                half_slices: true,
                 limit: Some(SampleCount::Horizons(HorizonSteps::new(32, 32))),
                 ..kernel(
                     "gtao",
@@ -175,10 +190,9 @@ impl Method {
     }
 
     /// Whether the method's kernel also writes each pixel's weight, which the accumulation
-    /// and the one-pass denoise weight its k_A by: gtao, whose k_A is a ratio of sums over
-    /// slices (`glsl/gtao.comp`).
+    /// and the one-pass denoise weight its k_A by ([`MethodSpec::writes_weight`]).
     pub fn writes_weight(self) -> bool {
-        self == Method::Gtao
+        self.spec().writes_weight
     }
 
     /// The count `preset` sets for this method.
@@ -189,6 +203,12 @@ impl Method {
     /// The method of a [`Self::name`], if there is one.
     pub fn named(name: &str) -> Option<Method> {
         Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+impl Serialize for Method {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 
@@ -213,6 +233,18 @@ mod tests {
             .map(Method::name)
             .collect();
         assert_eq!(clamped, ["hbao", "gtao"]);
+        let weighted: Vec<&str> = Method::ALL
+            .into_iter()
+            .filter(|m| m.writes_weight())
+            .map(Method::name)
+            .collect();
+        assert_eq!(weighted, ["gtao"]);
+        let halved: Vec<&str> = Method::ALL
+            .into_iter()
+            .filter(|m| m.spec().half_slices)
+            .map(Method::name)
+            .collect();
+        assert_eq!(halved, ["gtao"]);
         assert_eq!(
             Method::Gtao.preset_count(Preset::Medium).to_string(),
             "1 x 8"

@@ -227,9 +227,10 @@ impl AoSettings {
     /// in every frame; against the reference accumulated gtao medium comes within 0.0022 of
     /// one frame of 32 x 32 (or below it) on every bench scene, for the same samples a
     /// frame (BENCHMARKS.md). A frame on its own keeps whole slices: its directions must
-    /// cover both sides at once; so do bent normals, which are not accumulated.
+    /// cover both sides at once; so do bent normals, which are not accumulated. Only a
+    /// method whose description says so takes them ([`crate::settings::method::MethodSpec::half_slices`]).
     pub fn half_slices(&self, method: Method) -> bool {
-        method == Method::Gtao && self.temporal_frames > 0 && !self.bent_normals
+        method.spec().half_slices && self.temporal_frames > 0 && !self.bent_normals
     }
 
     /// The sampling `method` does with these settings.

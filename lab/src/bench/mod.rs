@@ -453,13 +453,21 @@ mod tests {
                 for preset in Preset::ALL {
                     assert!(labels.contains(&preset.name()), "{method:?} {labels:?}");
                 }
-                if method == Method::Gtao {
+                if matches!(
+                    method.preset_count(Preset::Medium),
+                    SampleCount::Horizons(_)
+                ) {
+                    // The grid (16x8 is hbao's ultra preset, measured once under that name).
                     assert!(
-                        labels.contains(&"2x2")
-                            && labels.contains(&"16x8")
-                            && labels.contains(&"limit")
+                        labels.contains(&"2x2") && labels.contains(&"8x8"),
+                        "{labels:?}"
                     );
                 }
+                assert_eq!(
+                    labels.contains(&"limit"),
+                    method.spec().limit.is_some(),
+                    "{method:?}"
+                );
             }
         }
         // ssao/hemi sample counts 8, 16, 32, 64 are the presets'.

@@ -231,9 +231,13 @@ impl Serialize for RunSettings {
             // The denoise that ran (the separable blur at half resolution), if any.
             let denoise_run = self.ao.denoise_run().map(|d| d.name());
             map.insert("denoise_run".into(), denoise_run.into());
-            // Whether gtao sampled half slices (under accumulation).
-            let half_slices = self.ao.half_slices(Method::Gtao);
-            map.insert("gtao_half_slices".into(), half_slices.into());
+            // The methods whose slices are halves with these settings (under accumulation).
+            let half_slices: Vec<&str> = Method::ALL
+                .into_iter()
+                .filter(|&m| self.ao.half_slices(m))
+                .map(Method::name)
+                .collect();
+            map.insert("half_slices".into(), half_slices.into());
         }
         value.serialize(serializer)
     }
