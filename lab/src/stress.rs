@@ -16,7 +16,7 @@ use vkao::error::Result;
 use vkao::headless::{square, Mesh};
 use vkao::headless::{Frame, FrameResult};
 use vkao::settings::method::Method;
-use vkao::settings::preset::HorizonSteps;
+use vkao::settings::preset::{HorizonSteps, Quality};
 use vkao::settings::resolution::Resolution;
 use vkao::settings::AoSettings;
 use vkao::settings::{FrameSettings, MAX_SAMPLES};
@@ -604,12 +604,7 @@ fn sizes_and_counts(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
         ("fewest samples", 1, HorizonSteps::new(1, 1)),
         ("most samples", MAX_SAMPLES, HorizonSteps::new(64, 64)),
     ] {
-        let ao = AoSettings {
-            samples,
-            hbao: steps,
-            gtao: steps,
-            ..base_ao(view.radius)
-        };
+        let ao = base_ao(view.radius).with_quality(Quality::uniform(samples, steps));
         let result = render(ctx, &scene.mesh, frame, ao)?;
         for (method, values) in &result.ao {
             rows.push(row(

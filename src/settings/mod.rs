@@ -90,13 +90,17 @@ impl Default for AoSettings {
 impl AoSettings {
     /// No methods, R = 1, and the preset's sample counts, with the other defaults.
     pub fn from_preset(preset: Preset) -> Self {
-        let quality = preset.quality();
+        let Quality {
+            samples,
+            hbao,
+            gtao,
+        } = preset.quality();
         AoSettings {
             methods: Vec::new(),
             radius: 1.0,
-            samples: quality.samples,
-            hbao: quality.hbao,
-            gtao: quality.gtao,
+            samples,
+            hbao,
+            gtao,
             max_radius_px: 128.0,
             thickness: Some(1.0),
             bias_degrees: 0.0,
@@ -233,14 +237,34 @@ impl AoSettings {
         method.spec().half_slices && self.temporal_frames > 0 && !self.bent_normals
     }
 
-    /// The sampling `method` does with these settings.
-    pub fn count(&self, method: Method) -> SampleCount {
-        let quality = Quality {
+    /// The sample counts of every slot (what a [`Preset`] sets).
+    pub fn quality(&self) -> Quality {
+        Quality {
             samples: self.samples,
             hbao: self.hbao,
             gtao: self.gtao,
-        };
-        method.spec().count.of(&quality)
+        }
+    }
+
+    /// Sets the sample counts of every slot to `quality`'s.
+    pub fn set_quality(&mut self, quality: Quality) {
+        let Quality {
+            samples,
+            hbao,
+            gtao,
+        } = quality;
+        (self.samples, self.hbao, self.gtao) = (samples, hbao, gtao);
+    }
+
+    /// These settings with the sample counts of `quality`.
+    pub fn with_quality(mut self, quality: Quality) -> AoSettings {
+        self.set_quality(quality);
+        self
+    }
+
+    /// The sampling `method` does with these settings.
+    pub fn count(&self, method: Method) -> SampleCount {
+        method.spec().count.of(&self.quality())
     }
 }
 
@@ -295,5 +319,14 @@ mod tests {
         for settings in bad {
             assert!(settings.validate().is_err(), "{settings:?}");
         }
+    }
+
+    #[test]
+    fn quality_round_trips_through_the_settings() {
+        let high = Preset::High.quality();
+        let ao = AoSettings::default().with_quality(high);
+        assert_eq!(ao, AoSettings::from_preset(Preset::High));
+        assert_eq!(ao.quality(), high);
+        assert_ne!(AoSettings::default().quality(), high);
     }
 }

@@ -45,6 +45,24 @@ pub struct Quality {
     pub gtao: HorizonSteps,
 }
 
+impl Quality {
+    /// Every slot at `samples` points per pixel or `steps` horizons: what the bench and the
+    /// stress matrix set, each frame's method then reading its own slot.
+    pub const fn uniform(samples: u32, steps: HorizonSteps) -> Quality {
+        Quality {
+            samples,
+            hbao: steps,
+            gtao: steps,
+        }
+    }
+
+    /// The slots of directions x steps (hbao's and gtao's), for what sets them all at once
+    /// (the command line's `--directions` and `--steps`).
+    pub fn horizons_mut(&mut self) -> [&mut HorizonSteps; 2] {
+        [&mut self.hbao, &mut self.gtao]
+    }
+}
+
 impl Preset {
     /// Every preset, cheapest first.
     pub const ALL: [Preset; 4] = [Preset::Low, Preset::Medium, Preset::High, Preset::Ultra];
@@ -109,5 +127,14 @@ mod tests {
         assert!(costs.windows(2).all(|w| w[0] < w[1]), "{costs:?}");
         assert_eq!(Preset::Medium.quality().samples, 16);
         assert_eq!(Preset::Medium.quality().hbao, HorizonSteps::new(4, 8));
+        let mut q = Quality::uniform(3, HorizonSteps::new(2, 5));
+        assert_eq!(
+            (q.samples, q.hbao, q.gtao),
+            (3, q.gtao, HorizonSteps::new(2, 5))
+        );
+        for steps in q.horizons_mut() {
+            steps.steps = 7;
+        }
+        assert_eq!((q.hbao.steps, q.gtao.steps), (7, 7));
     }
 }

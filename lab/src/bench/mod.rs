@@ -23,7 +23,7 @@ use vkao::pass_id::{PassStats, PassTime};
 use vkao::settings::denoise::Denoise;
 use vkao::settings::method::{Method, SampleCount};
 use vkao::settings::normals::NormalSource;
-use vkao::settings::preset::{HorizonSteps, Preset};
+use vkao::settings::preset::{HorizonSteps, Preset, Quality};
 use vkao::settings::resolution::Resolution;
 use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
@@ -97,13 +97,8 @@ impl BenchConfig {
 
     /// The sampling this configuration sets for its method.
     pub fn count(&self) -> SampleCount {
-        AoSettings {
-            samples: self.samples,
-            hbao: self.steps,
-            gtao: self.steps,
-            ..AoSettings::default()
-        }
-        .count(self.method)
+        let quality = Quality::uniform(self.samples, self.steps);
+        self.method.spec().count.of(&quality)
     }
 }
 
@@ -291,9 +286,7 @@ pub fn run_bench(
         ao.resolution = config.resolution;
         // Bent normals are computed at full resolution only.
         ao.bent_normals &= config.resolution == Resolution::Full;
-        ao.samples = config.samples;
-        ao.hbao = config.steps;
-        ao.gtao = config.steps;
+        ao.set_quality(Quality::uniform(config.samples, config.steps));
         ao.denoise = config.denoise;
         ao.blur_radius = if config.blur {
             options.base.blur_radius.max(1)

@@ -170,16 +170,13 @@ pub fn run_path_bench(
     );
     let mut rows = Vec::new();
     for config in configs {
-        let quality = config.preset.quality();
         let ao = AoSettings {
             methods: vec![config.method],
-            samples: quality.samples,
-            hbao: quality.hbao,
-            gtao: quality.gtao,
             blur_radius: base.blur_radius.max(1),
             temporal_frames: config.temporal_frames,
             ..base.clone()
-        };
+        }
+        .with_quality(config.preset.quality());
         let mut frame = Frame::new(ctx, mesh, first.settings, ao)?;
         let mut frames = Vec::new();
         let mut times = Vec::new();
@@ -278,16 +275,13 @@ pub fn measure_accumulation_cost(
     let mut costs = Vec::new();
     for method in Method::ALL {
         let frame = |frames| {
-            let quality = Preset::Medium.quality();
             let ao = AoSettings {
                 methods: vec![method],
-                samples: quality.samples,
-                hbao: quality.hbao,
-                gtao: quality.gtao,
                 blur_radius: base.blur_radius.max(1),
                 temporal_frames: frames,
                 ..base.clone()
-            };
+            }
+            .with_quality(Preset::Medium.quality());
             Frame::new(ctx, mesh, first.settings, ao)
         };
         let (mut with, mut alone) = (frame(temporal_frames)?, frame(0)?);

@@ -51,15 +51,12 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());
     // The largest frame a row renders: the ultra preset with accumulation.
-    let quality = Preset::Ultra.quality();
     let largest = AoSettings {
         methods: vec![Method::Gtao],
-        samples: quality.samples,
-        hbao: quality.hbao,
-        gtao: quality.gtao,
         temporal_frames,
         ..base.clone()
-    };
+    }
+    .with_quality(Preset::Ultra.quality());
     check_view(&ctx, &settings, &scene, &largest, true)?;
     base.tile.validate(ctx.info())?;
 

@@ -41,11 +41,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     // The reference is ray-traced on the CPU; the frame computes the screen-space methods.
     ao.methods = methods.iter().filter_map(|m| m.screen_space()).collect();
     ao.radius = radius;
-    ao.samples = sampling.samples.unwrap_or(ao.samples);
-    for steps in [&mut ao.hbao, &mut ao.gtao] {
+    let mut quality = ao.quality();
+    quality.samples = sampling.samples.unwrap_or(quality.samples);
+    for steps in quality.horizons_mut() {
         steps.directions = sampling.directions.unwrap_or(steps.directions);
         steps.steps = sampling.steps.unwrap_or(steps.steps);
     }
+    ao.set_quality(quality);
     let ao = with_kernel_args(ao, &args.kernel)?;
     let reference_options = if args.reference || methods.contains(&LabMethod::Reference) {
         Some(reference_settings(&args.reference_args)?)

@@ -158,15 +158,12 @@ pub fn quality_scaling(slot: &Slot) -> Result<Vec<QualityRow>> {
     let mut rows = Vec::new();
     for method in Method::ALL {
         for preset in Preset::ALL {
-            let quality = preset.quality();
             let at_preset = Slot {
                 ao: AoSettings {
                     methods: vec![method],
-                    samples: quality.samples,
-                    hbao: quality.hbao,
-                    gtao: quality.gtao,
                     ..slot.ao.clone()
-                },
+                }
+                .with_quality(preset.quality()),
                 ..slot.clone()
             };
             let samples = method.preset_count(preset).to_string();
