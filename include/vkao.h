@@ -85,6 +85,8 @@ void vkao_context_destroy(VkaoContext *context);
 
 /* ---- Settings ---- */
 
+/* The values are those of the library's method table (src/settings/method.rs,
+ * MethodSpec::c_value), which a test checks against this enum. */
 typedef enum VkaoMethod {
     VKAO_METHOD_SSAO = 0, /* Crytek sphere sampling */
     VKAO_METHOD_HEMI = 1, /* normal-oriented hemisphere */

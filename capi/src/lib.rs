@@ -178,14 +178,17 @@ pub unsafe extern "C" fn vkao_context_destroy(context: *mut VkaoContext) {
     }
 }
 
+/// `VKAO_MAX_METHODS`: the most methods one `VkaoSettings` holds.
+pub const MAX_METHODS: usize = 4;
+
 /// `VkaoSettings`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct VkaoSettings {
-    /// Methods used, 1 to 4.
+    /// Methods used, 1 to [`MAX_METHODS`].
     pub method_count: u32,
     /// `VkaoMethod` values.
-    pub methods: [u32; 4],
+    pub methods: [u32; MAX_METHODS],
     /// Occlusion radius.
     pub radius: f32,
     /// ssao/hemi samples.
@@ -229,32 +232,35 @@ pub struct VkaoSettings {
     pub denoise: u32,
 }
 
+/// The method of a `VkaoMethod` value: the one whose description has it
+/// ([`vkao::settings::method::MethodSpec::c_value`]).
 fn method_of(value: u32) -> Option<Method> {
-    Some(match value {
-        0 => Method::Ssao,
-        1 => Method::Hemi,
-        2 => Method::Hbao,
-        3 => Method::Gtao,
-        _ => return None,
-    })
+    Method::ALL
+        .into_iter()
+        .find(|m| m.spec().c_value == Some(value))
 }
 
-fn method_value(method: Method) -> u32 {
-    match method {
-        Method::Ssao => 0,
-        Method::Hemi => 1,
-        Method::Hbao => 2,
-        _ => 3,
-    }
+/// The `VkaoMethod` value of `method`, if the C API offers it.
+fn method_value(method: Method) -> Result<u32, String> {
+    method
+        .spec()
+        .c_value
+        .ok_or_else(|| format!("`{}` has no VkaoMethod", method.name()))
 }
 
 impl VkaoSettings {
-    fn from_settings(ao: &AoSettings) -> VkaoSettings {
-        let mut methods = [0; 4];
-        for (slot, &m) in methods.iter_mut().zip(&ao.methods) {
-            *slot = method_value(m);
+    fn from_settings(ao: &AoSettings) -> Result<VkaoSettings, String> {
+        if ao.methods.len() > MAX_METHODS {
+            return Err(format!(
+                "{} methods do not fit VKAO_MAX_METHODS ({MAX_METHODS})",
+                ao.methods.len()
+            ));
         }
-        VkaoSettings {
+        let mut methods = [0; MAX_METHODS];
+        for (slot, &m) in methods.iter_mut().zip(&ao.methods) {
+            *slot = method_value(m)?;
+        }
+        Ok(VkaoSettings {
             method_count: ao.methods.len() as u32,
             methods,
             radius: ao.radius as f32,
@@ -277,14 +283,14 @@ impl VkaoSettings {
             blur_sharpness: ao.controls.blur_sharpness as f32,
             bent_normals: u32::from(ao.bent_normals),
             denoise: u32::from(ao.denoise == Denoise::Separable),
-        }
+        })
     }
 
     /// vkao's settings, checked by vkao where they are created or changed.
     fn to_settings(self) -> Result<AoSettings, String> {
-        if !(1..=4).contains(&self.method_count) {
+        if !(1..=MAX_METHODS as u32).contains(&self.method_count) {
             return Err(format!(
-                "method_count must be between 1 and 4, got {}",
+                "method_count must be between 1 and {MAX_METHODS}, got {}",
                 self.method_count
             ));
         }
@@ -352,9 +358,17 @@ pub unsafe extern "C" fn vkao_settings_default(out: *mut VkaoSettings) -> VkaoRe
             methods: vec![Method::Gtao],
             ..AoSettings::default()
         };
-        // SAFETY: checked for NULL; the contract says it is writable.
-        unsafe { out.write(VkaoSettings::from_settings(&defaults)) };
-        VkaoResult::Success
+        match VkaoSettings::from_settings(&defaults) {
+            Ok(settings) => {
+                // SAFETY: checked for NULL; the contract says it is writable.
+                unsafe { out.write(settings) };
+                VkaoResult::Success
+            }
+            Err(message) => {
+                set_last_error(&format!("internal error in vkao: {message}"));
+                VkaoResult::Internal
+            }
+        }
     })
 }
 
@@ -775,7 +789,7 @@ mod tests {
             ..AoSettings::default()
         };
         assert_eq!(
-            VkaoSettings::from_settings(&ao).to_settings(),
+            VkaoSettings::from_settings(&ao).unwrap().to_settings(),
             Ok(ao.clone())
         );
         let plain = AoSettings {
@@ -783,18 +797,78 @@ mod tests {
             ..AoSettings::default()
         };
         assert_eq!(
-            VkaoSettings::from_settings(&plain).to_settings(),
+            VkaoSettings::from_settings(&plain).unwrap().to_settings(),
             Ok(plain.clone())
         );
         let bad = VkaoSettings {
             resolution: 2,
-            ..VkaoSettings::from_settings(&plain)
+            ..VkaoSettings::from_settings(&plain).unwrap()
         };
         assert_eq!(bad.to_settings(), Err("2 is not a VkaoResolution".into()));
         let bad = VkaoSettings {
             denoise: 2,
-            ..VkaoSettings::from_settings(&plain)
+            ..VkaoSettings::from_settings(&plain).unwrap()
         };
         assert_eq!(bad.to_settings(), Err("2 is not a VkaoDenoise".into()));
+        let mut bad = VkaoSettings::from_settings(&plain).unwrap();
+        bad.methods[0] = 7;
+        assert_eq!(bad.to_settings(), Err("7 is not a VkaoMethod".into()));
+        let five = AoSettings {
+            methods: vec![Method::Gtao; MAX_METHODS + 1],
+            ..plain
+        };
+        assert!(VkaoSettings::from_settings(&five).is_err());
+    }
+
+    /// The enumerators of `typedef enum NAME { ... } NAME;` in `header`: `(enumerator,
+    /// value)`, comments left out.
+    fn enumerators(header: &str, name: &str) -> Vec<(String, u32)> {
+        let body = header
+            .split(&format!("typedef enum {name} {{"))
+            .nth(1)
+            .and_then(|rest| rest.split(&format!("}} {name};")).next())
+            .unwrap_or_else(|| panic!("vkao.h declares no enum {name}"));
+        let mut code = String::new();
+        let mut rest = body;
+        while let Some(start) = rest.find("/*") {
+            code.push_str(&rest[..start]);
+            let end = rest[start..].find("*/").expect("comments close");
+            rest = &rest[start + end + 2..];
+        }
+        code.push_str(rest);
+        code.split(',')
+            .filter(|e| !e.trim().is_empty())
+            .map(|e| {
+                let (name, value) = e.split_once('=').expect("every enumerator has its value");
+                let value = value.trim().parse().expect("a decimal value");
+                (name.trim().to_string(), value)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_headers_methods_are_the_method_tables() {
+        let header = include_str!("../../include/vkao.h");
+        let mut declared = enumerators(header, "VkaoMethod");
+        let mut described: Vec<(String, u32)> = Method::ALL
+            .into_iter()
+            .filter_map(|m| {
+                let name = m.name().to_uppercase().replace('-', "_");
+                Some((format!("VKAO_METHOD_{name}"), m.spec().c_value?))
+            })
+            .collect();
+        declared.sort();
+        described.sort();
+        assert_eq!(declared, described);
+        assert!(!declared.is_empty());
+        for (_, value) in &declared {
+            let method = method_of(*value).unwrap();
+            assert_eq!(method_value(method), Ok(*value));
+        }
+        assert_eq!(method_of(u32::MAX), None);
+        assert!(
+            header.contains(&format!("#define VKAO_MAX_METHODS {MAX_METHODS}\n")),
+            "VKAO_MAX_METHODS is not {MAX_METHODS}"
+        );
     }
 }

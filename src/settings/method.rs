@@ -104,6 +104,9 @@ pub struct MethodSpec {
     pub limit: Option<SampleCount>,
     /// Its colour in plots (sRGB).
     pub plot_rgb: [u8; 3],
+    /// Its `VkaoMethod` value in the C API (`include/vkao.h`, whose enumerators a test of
+    /// `capi/` checks against these); `None` for a method the C API does not offer.
+    pub c_value: Option<u32>,
 }
 
 impl Method {
@@ -113,7 +116,7 @@ impl Method {
     /// The method's description.
     pub const fn spec(self) -> MethodSpec {
         const fn kernel(
-            name: &'static str,
+            (name, c_value): (&'static str, u32),
             (shader, normals_shader): (&'static [u8], Option<&'static [u8]>),
             bent_normal_shaders: Option<[&'static [u8]; 2]>,
             count: CountSlot,
@@ -131,18 +134,19 @@ impl Method {
                 half_slices: false,
                 limit: None,
                 plot_rgb,
+                c_value: Some(c_value),
             }
         }
         match self {
             Method::Ssao => kernel(
-                "ssao",
+                ("ssao", 0),
                 (shaders::SSAO_COMP, None),
                 None,
                 CountSlot::Samples,
                 [214, 39, 40],
             ),
             Method::Hemi => kernel(
-                "hemi",
+                ("hemi", 1),
                 (shaders::HEMI_COMP, Some(shaders::HEMI_COMP_NORMALS)),
                 Some([
                     shaders::HEMI_COMP_BENT_NORMALS,
@@ -152,7 +156,7 @@ impl Method {
                 [255, 127, 14],
             ),
             Method::Hbao => kernel(
-                "hbao",
+                ("hbao", 2),
                 (shaders::HBAO_COMP, Some(shaders::HBAO_COMP_NORMALS)),
                 Some([
                     shaders::HBAO_COMP_BENT_NORMALS,
@@ -166,7 +170,7 @@ impl Method {
                 half_slices: true,
                 limit: Some(SampleCount::Horizons(HorizonSteps::new(32, 32))),
                 ..kernel(
-                    "gtao",
+                    ("gtao", 3),
                     (shaders::GTAO_COMP, Some(shaders::GTAO_COMP_NORMALS)),
                     Some([
                         shaders::GTAO_COMP_BENT_NORMALS,
@@ -217,9 +221,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn names_are_unique_and_find_their_method() {
+    fn names_and_c_values_are_unique_and_find_their_method() {
         for method in Method::ALL {
             assert_eq!(Method::named(method.name()), Some(method));
+            let same_value = |m: &Method| m.spec().c_value == method.spec().c_value;
+            let shared = Method::ALL.iter().filter(|m| same_value(m)).count();
+            assert!(method.spec().c_value.is_none() || shared == 1, "{method:?}");
         }
         assert_eq!(Method::named("reference"), None);
         assert_eq!(Method::named("GTAO"), None);
