@@ -2,8 +2,10 @@
 //!
 //! `*.comp`, `*.vert` and `*.frag` are entry points; `*.glsl` are headers reached through
 //! `#include "name.glsl"`. The generated `shaders.rs` holds one `&[u8]` constant per entry
-//! point, named after the file (`linear_depth.comp` -> `LINEAR_DEPTH_COMP`). A compile error
-//! prints shaderc's `file:line: error` messages and fails the build.
+//! point, named after the file (`linear_depth.comp` -> `LINEAR_DEPTH_COMP`). Every shader
+//! sees src/shader_constants.rs's constants as macros (specialization ids, workgroup sizes,
+//! the AO kernels' binding numbers for its variant, image format qualifiers). A compile
+//! error prints shaderc's `file:line: error` messages and fails the build.
 
 // Pulls in the link lines Debian's split glslang needs (see build-support/shaderc-link).
 use shaderc_link as _;
@@ -146,8 +148,12 @@ fn compile(
     // clamp() returns the lower bound for NaN (as HLSL's saturate does); the kernels still
     // guard every division, sqrt, acos and asin argument explicitly.
     options.set_nan_clamp(true);
-    for (name, value) in shader_constants::MACROS {
+    let bindings = shader_constants::AoBindings::of_variant(variant_macros).macros();
+    for (name, value) in shader_constants::MACROS.iter().chain(&bindings) {
         options.add_macro_definition(name, Some(&format!("{value}u")));
+    }
+    for (name, value) in shader_constants::FORMAT_MACROS {
+        options.add_macro_definition(name, Some(value));
     }
     for (name, value) in variant_macros {
         options.add_macro_definition(name, Some(value));

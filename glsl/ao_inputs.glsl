@@ -5,24 +5,19 @@
 
 #include "ao_format.glsl"
 
-layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
-layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
+// The binding numbers (AO_BINDING_*, for this variant) and format qualifiers
+// (AO_IMAGE_FORMAT, WEIGHT_IMAGE_FORMAT) are macros build.rs defines from
+// src/shader_constants.rs, which the host's binding list reads too.
+layout(set = 0, binding = AO_BINDING_LINEAR_DEPTH, r32f) uniform readonly image2D linear_depth;
+layout(set = 0, binding = AO_BINDING_OUTPUT, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
 
 #ifdef KERNEL_WEIGHT
-// A kernel that defines KERNEL_WEIGHT (gtao) also writes each pixel's k_A with its weight
-// (what its estimate's denominator was, gtao.comp; 1 where it takes no samples) into one
-// R32F texel (ao_format.glsl's weighted_texel). Its binding follows the normal image's and
-// the bent normals' (if any).
-#if defined(VKAO_NORMALS) && defined(VKAO_BENT_NORMALS)
-#define KERNEL_WEIGHT_BINDING 5
-#elif defined(VKAO_BENT_NORMALS)
-#define KERNEL_WEIGHT_BINDING 4
-#elif defined(VKAO_NORMALS)
-#define KERNEL_WEIGHT_BINDING 3
-#else
-#define KERNEL_WEIGHT_BINDING 2
-#endif
-layout(set = 0, binding = KERNEL_WEIGHT_BINDING, r32f) uniform writeonly image2D weight_out;
+// A kernel that defines KERNEL_WEIGHT (gtao; its description's writes_weight says so) also
+// writes each pixel's k_A with its weight (what its estimate's denominator was, gtao.comp;
+// 1 where it takes no samples) into one R32F texel (ao_format.glsl's weighted_texel). Its
+// binding follows the normal image's and the bent normals' (if any).
+layout(set = 0, binding = AO_BINDING_WEIGHT, WEIGHT_IMAGE_FORMAT) uniform writeonly image2D
+    weight_out;
 // The smallest weight stored: a weighted average then always has some weight.
 const float MIN_KERNEL_WEIGHT = 1.0 / 1024.0;
 // Set by the kernel's visibility; 1 for pixels that take no samples.

@@ -10,17 +10,12 @@
 #include "ao_inputs.glsl"
 
 #ifdef VKAO_BENT_NORMALS
-// The output follows the kernel's own bindings (the normal image's, if any).
-#ifdef VKAO_NORMALS
-#define BENT_NORMAL_BINDING 3
-#else
-#define BENT_NORMAL_BINDING 2
-#endif
-
-layout(set = 0, binding = BENT_NORMAL_BINDING, rgba16f) uniform writeonly image2D bent_out;
+// The output follows the kernel's own bindings (the normal image's, if any): build.rs's
+// AO_BINDING_BENT_NORMALS and AO_BINDING_BENT_BASE (src/shader_constants.rs).
+layout(set = 0, binding = AO_BINDING_BENT_NORMALS, rgba16f) uniform writeonly image2D bent_out;
 // The normal each bent normal bends away from: the blur of bent normals averages the bend
 // (bent minus normal), not the vectors themselves, which turn with a curved surface.
-layout(set = 0, binding = BENT_NORMAL_BINDING + 1, rgba16f) uniform writeonly image2D
+layout(set = 0, binding = AO_BINDING_BENT_BASE, rgba16f) uniform writeonly image2D
     bent_base_out;
 #endif
 

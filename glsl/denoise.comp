@@ -51,7 +51,7 @@ layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
 layout(set = 0, binding = 2, AO_IMAGE_FORMAT) uniform writeonly image2D ao_out;
 #ifdef VKAO_WEIGHTED
-layout(set = 0, binding = 3, r32f) uniform readonly image2D weighted_in;
+layout(set = 0, binding = 3, WEIGHT_IMAGE_FORMAT) uniform readonly image2D weighted_in;
 #define HISTORY_BINDING 4
 #else
 #define HISTORY_BINDING 3

@@ -3,11 +3,11 @@
 // reconstructed from depth (normal.glsl). Includes the headers it uses (each has an include
 // guard).
 //
-// The normal image is read with texelFetch through a combined image sampler at binding 2,
-// so any colour format works; NORMAL_ENCODING says how its texels hold a normal, and
-// pc.normal_to_view (columns of a 3 x 3 matrix) turns it into vkao's view space (x right, y
-// up, z towards the viewer): the identity for view-space normals, the view rotation for
-// world-space ones.
+// The normal image is read with texelFetch through a combined image sampler at binding
+// AO_BINDING_NORMALS (2, src/shader_constants.rs), so any colour format works;
+// NORMAL_ENCODING says how its texels hold a normal, and pc.normal_to_view (columns of a
+// 3 x 3 matrix) turns it into vkao's view space (x right, y up, z towards the viewer): the
+// identity for view-space normals, the view rotation for world-space ones.
 
 #ifndef VKAO_NORMAL_INPUT_GLSL
 #define VKAO_NORMAL_INPUT_GLSL
@@ -18,7 +18,7 @@
 
 #ifdef VKAO_NORMALS
 
-layout(set = 0, binding = 2) uniform sampler2D normals_in;
+layout(set = 0, binding = AO_BINDING_NORMALS) uniform sampler2D normals_in;
 
 // 0: xyz as stored (float or SNORM formats); 1: xyz * 2 - 1 (UNORM formats, RGB10A2);
 // 2: octahedral xy as stored (SNORM or float RG); 3: octahedral xy * 2 - 1 (UNORM RG).

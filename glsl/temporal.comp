@@ -15,7 +15,7 @@ layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform image2D ao;
 // accumulating denoise's (denoise.comp).
 #ifdef VKAO_WEIGHTED
 // This frame's k_A and weight (ao_format.glsl).
-layout(set = 0, binding = 2, r32f) uniform readonly image2D weight_image;
+layout(set = 0, binding = 2, WEIGHT_IMAGE_FORMAT) uniform readonly image2D weight_image;
 #define HISTORY_BINDING 3
 #else
 #define HISTORY_BINDING 2

@@ -1,6 +1,8 @@
 //! Constants the host and the shaders share. build.rs includes this file too and hands each
-//! entry of [`MACROS`] to shaderc as a macro of the same name, so that the GLSL and the Rust
-//! side read one definition. Plain constants only: build.rs compiles it on its own.
+//! entry of [`MACROS`] and [`FORMAT_MACROS`] to shaderc as a macro of the same name, and to
+//! each variant of an AO kernel its bindings ([`AoBindings::macros`]), so that the GLSL and
+//! the Rust side read one definition. Plain constants only: build.rs compiles it on its own
+//! (`tests/kernel_bindings.rs` checks the kernels' SPIR-V against the Rust side).
 
 /// Threads (pixels along a row or column) of a blur workgroup.
 pub const BLUR_GROUP: u32 = 64;
@@ -53,6 +55,86 @@ pub const SPEC_PREPASS_C1: u32 = 1;
 pub const SPEC_PREPASS_BACKGROUND: u32 = 2;
 /// See [`SPEC_PREPASS_C0`].
 pub const SPEC_PREPASS_ORTHOGRAPHIC: u32 = 3;
+
+/// Descriptor binding (set 0) of the AO kernels' linear depth, R32F storage
+/// (`glsl/ao_inputs.glsl`; [`AoBindings`] has every binding of a kernel).
+pub const AO_BINDING_LINEAR_DEPTH: u32 = 0;
+/// Descriptor binding of the AO kernels' output ([`AO_IMAGE_FORMAT`] storage).
+pub const AO_BINDING_OUTPUT: u32 = 1;
+/// Descriptor binding of the normal image (sampled) of a kernel built with `VKAO_NORMALS`
+/// (`glsl/normal_input.glsl`); the optional bindings after it follow in [`AoBindings`]'s
+/// order, each taking the next number.
+pub const AO_BINDING_NORMALS: u32 = 2;
+
+/// The storage format qualifier of the AO images (the kernels' result, the blur's temporary
+/// and the passes after them): R16F, `crate::chain::AO_FORMAT` on the host.
+pub const AO_IMAGE_FORMAT: &str = "r16f";
+/// The storage format qualifier of the weight image (k_A and its weight as two half floats,
+/// `glsl/ao_format.glsl`'s `weighted_texel`): R32F, `crate::chain::WEIGHT_FORMAT` on the
+/// host.
+pub const WEIGHT_IMAGE_FORMAT: &str = "r32f";
+
+/// The format qualifiers above, by the macro name the shaders see.
+pub const FORMAT_MACROS: &[(&str, &str)] = &[
+    ("AO_IMAGE_FORMAT", AO_IMAGE_FORMAT),
+    ("WEIGHT_IMAGE_FORMAT", WEIGHT_IMAGE_FORMAT),
+];
+
+/// The descriptor bindings (set 0) of one variant of an AO kernel: linear depth and the
+/// output, then, each taking the next number, the normal image (a kernel reading one), the
+/// bent normals and the normals they bend from (a kernel writing them) and the weight image
+/// (a kernel writing weights). A number is given for each, where it would go; the kernel
+/// declares only those it has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AoBindings {
+    /// Linear depth ([`AO_BINDING_LINEAR_DEPTH`]).
+    pub linear_depth: u32,
+    /// The output ([`AO_BINDING_OUTPUT`]).
+    pub output: u32,
+    /// The normal image ([`AO_BINDING_NORMALS`]).
+    pub normals: u32,
+    /// The bent normals.
+    pub bent_normals: u32,
+    /// The normals the bent normals bend from.
+    pub bent_base: u32,
+    /// The weight image.
+    pub weight: u32,
+}
+
+impl AoBindings {
+    /// The bindings of a kernel that reads a normal image if `normals` and writes bent
+    /// normals if `bent_normals`.
+    pub const fn of(normals: bool, bent_normals: bool) -> AoBindings {
+        let bent_normals_at = AO_BINDING_NORMALS + normals as u32;
+        AoBindings {
+            linear_depth: AO_BINDING_LINEAR_DEPTH,
+            output: AO_BINDING_OUTPUT,
+            normals: AO_BINDING_NORMALS,
+            bent_normals: bent_normals_at,
+            bent_base: bent_normals_at + 1,
+            weight: bent_normals_at + 2 * bent_normals as u32,
+        }
+    }
+
+    /// The bindings of the variant built with `macros` (the `VKAO_NORMALS` and
+    /// `VKAO_BENT_NORMALS` of [`VARIANTS`]).
+    pub fn of_variant(macros: &[(&str, &str)]) -> AoBindings {
+        let has = |name: &str| macros.iter().any(|(macro_name, _)| *macro_name == name);
+        AoBindings::of(has("VKAO_NORMALS"), has("VKAO_BENT_NORMALS"))
+    }
+
+    /// The macros the shaders see.
+    pub const fn macros(self) -> [(&'static str, u32); 6] {
+        [
+            ("AO_BINDING_LINEAR_DEPTH", self.linear_depth),
+            ("AO_BINDING_OUTPUT", self.output),
+            ("AO_BINDING_NORMALS", self.normals),
+            ("AO_BINDING_BENT_NORMALS", self.bent_normals),
+            ("AO_BINDING_BENT_BASE", self.bent_base),
+            ("AO_BINDING_WEIGHT", self.weight),
+        ]
+    }
+}
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[

@@ -23,6 +23,7 @@ use crate::settings::tile::DepthTile;
 use glam::Mat3;
 
 use crate::error::{Error, Result};
+use crate::passes::ao_bindings::{kernel_bindings, KernelBinding};
 use crate::settings::method::{Method, SampleCount};
 use crate::settings::noise::FrameNoise;
 use crate::settings::normals::NormalEncoding;
@@ -33,7 +34,7 @@ use crate::shader_constants::{
 };
 use crate::view::depth_error::DepthError;
 use crate::view::FrameSettings;
-use crate::vk::pipeline::{Binding, ComputeKernel};
+use crate::vk::pipeline::ComputeKernel;
 use crate::vk::recorder::{check, Use};
 use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
@@ -271,8 +272,6 @@ impl AoKernel {
         (orthographic, half_slices): (bool, bool),
     ) -> Result<AoKernel> {
         let [group, apron, use_tile] = tile.specialization();
-        let mut bindings = vec![Binding::StorageImage, Binding::StorageImage];
-        let mut bound = vec![views.linear_depth, views.output];
         let mut push_size = std::mem::size_of::<AoConstants>();
         let mut specialization = vec![
             (SPEC_TILE_GROUP, group),
@@ -284,27 +283,40 @@ impl AoKernel {
             (SPEC_HALF_SLICES, u32::from(half_slices)),
         ];
         if let Some(encoding) = code.normals {
-            let view = views.normals.ok_or_else(|| {
-                Error::Invariant("a kernel reading normals was given no normal image".into())
-            })?;
-            bindings.push(Binding::SampledImage);
-            bound.push(view);
             push_size = std::mem::size_of::<AoNormalConstants>();
             specialization.push((SPEC_NORMAL_ENCODING, encoding.specialization()));
         }
-        if code.bent_normals {
-            let views = views.bent_normals.ok_or_else(|| {
-                Error::Invariant("a kernel writing bent normals was given no image".into())
+        // Measurement kernels in a weighted method's slot leave its binding unused.
+        let layout = kernel_bindings(
+            code.normals.is_some(),
+            code.bent_normals,
+            method.writes_weight(),
+        );
+        let (mut bindings, mut bound) = (Vec::new(), Vec::new());
+        for (number, binding) in layout {
+            let view = match binding {
+                KernelBinding::LinearDepth => Some(views.linear_depth),
+                KernelBinding::Output => Some(views.output),
+                KernelBinding::Normals => views.normals,
+                KernelBinding::BentNormals => views.bent_normals.map(|[bent, _]| bent),
+                KernelBinding::BentBase => views.bent_normals.map(|[_, base]| base),
+                KernelBinding::Weight => views.weight,
+            };
+            let view = view.ok_or_else(|| {
+                Error::Invariant(format!(
+                    "{}'s kernel was given no {binding:?} image",
+                    method.name()
+                ))
             })?;
-            bindings.extend([Binding::StorageImage; 2]);
-            bound.extend(views);
-        }
-        // Measurement kernels in gtao's slot leave the binding unused.
-        if method.writes_weight() {
-            let view = views.weight.ok_or_else(|| {
-                Error::Invariant("gtao's kernel was given no weight image".into())
-            })?;
-            bindings.push(Binding::StorageImage);
+            // ComputeKernel numbers its bindings by position.
+            if number as usize != bindings.len() {
+                return Err(Error::Invariant(format!(
+                    "{}'s kernel has binding {number} where binding {} belongs",
+                    method.name(),
+                    bindings.len()
+                )));
+            }
+            bindings.push(binding.descriptor());
             bound.push(view);
         }
         let kernel = ComputeKernel::new(
