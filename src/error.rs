@@ -79,7 +79,9 @@ pub enum Error {
 
     /// A setting outside its valid range. `setting` is the library's name for it (the field
     /// of [`crate::settings::AoSettings`] or [`crate::settings::FrameSettings`], such as
-    /// `blur_radius`); front ends map it to their own option names.
+    /// `blur_radius`); front ends map it to their own option names. Any other message
+    /// that names a setting gives that name in backticks (`` `near` ``), so that a front end
+    /// can map it too; none names a command line's flag.
     #[error("invalid setting `{setting}`: must be {valid}, got {got}")]
     Setting {
         /// The setting's name in the library.

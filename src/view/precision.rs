@@ -114,11 +114,14 @@ fn percent(step: f64) -> String {
     }
 }
 
-/// Refuses a view that 32-bit floats cannot render (naming the flag and what to use
+/// Refuses a view that 32-bit floats cannot render (naming the setting and what to use
 /// instead), and returns a warning for each documented limitation it runs into.
 ///
-/// `frame` sees geometry within `bounds`; `radius` is R. The messages name the command
-/// line's flags (`--near`, `--fov-y`, `--radius`, `--reverse-z`).
+/// `frame` sees geometry within `bounds`; `radius` is R. The messages name the settings by
+/// their library names in backticks (`` `near` ``, `` `fov_y_degrees` ``, `` `radius` ``,
+/// `` `reverse_z` ``, `` `eye` ``, `` `target` ``: [`Projection`](crate::view::Projection)'s
+/// and [`Camera`](crate::view::Camera)'s fields), which a front end may map to its own
+/// option names ([`Error::Setting`] holds the convention).
 pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<String>> {
     let p = Precision::of(frame, bounds);
     let projection = frame.projection;
@@ -127,7 +130,7 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<
         return Err(Error::invalid(
             "radius",
             format!(
-                "--radius {radius:e} is beyond what 32-bit floats can square in the kernels; use at most {MAX_RADIUS:e} (any R beyond the scene's size gives the same image)"
+                "`radius` {radius:e} is beyond what 32-bit floats can square in the kernels; use at most {MAX_RADIUS:e} (any R beyond the scene's size gives the same image)"
             ),
         ));
     }
@@ -135,7 +138,7 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<
         return Err(Error::invalid(
             "scene scale",
             format!(
-                "the scene reaches {} units from the eye, outside the {MIN_DISTANCE:e} to {MAX_DISTANCE:e} that the kernels' 32-bit lengths hold; scale the scene (and --radius, --near, --eye, --target) towards 1",
+                "the scene reaches {} units from the eye, outside the {MIN_DISTANCE:e} to {MAX_DISTANCE:e} that the kernels' 32-bit lengths hold; scale the scene (and `radius`, `near`, `eye`, `target`) towards 1",
                 length(p.farthest)
             ),
         ));
@@ -147,7 +150,7 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<
         return Err(Error::invalid(
             "near plane",
             format!(
-                "standard Z with --near {near:e} stores depth in steps of {} of the distance at {} units (the farthest geometry) and loses geometry beyond {} units; use --reverse-z, or --near {good_near:.1e} or more",
+                "standard Z with `near` {near:e} stores depth in steps of {} of the distance at {} units (the farthest geometry) and loses geometry beyond {} units; use `reverse_z`, or `near` {good_near:.1e} or more",
                 percent(p.depth_step),
                 length(p.farthest),
                 length(near * (1u64 << 25) as f64)
@@ -156,14 +159,14 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<
     }
     if p.pixel_step >= MAX_PIXEL_STEP {
         let instead = if standard {
-            "use --reverse-z or a larger --near, or a wider --fov-y".to_string()
+            "use `reverse_z` or a larger `near`, or a wider `fov_y_degrees`".to_string()
         } else {
-            "use a wider --fov-y or a smaller image".to_string()
+            "use a wider `fov_y_degrees` or a smaller image".to_string()
         };
         return Err(Error::invalid(
             "field of view",
             format!(
-                "--fov-y {} over {} pixels makes one 32-bit depth step {:.2} pixels wide at {} units: open surfaces would turn into steps; {instead}",
+                "`fov_y_degrees` {} over {} pixels makes one 32-bit depth step {:.2} pixels wide at {} units: open surfaces would turn into steps; {instead}",
                 projection.fov_y_degrees,
                 frame.height,
                 p.pixel_step,
@@ -174,20 +177,20 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<
     let mut warnings = Vec::new();
     if p.depth_step > WARN_DEPTH_STEP {
         warnings.push(format!(
-            "standard Z with --near {near:e} stores depth in steps of {} of the distance at {} units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); --reverse-z, or --near {good_near:.1e} or more, avoids it",
+            "standard Z with `near` {near:e} stores depth in steps of {} of the distance at {} units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); `reverse_z`, or `near` {good_near:.1e} or more, avoids it",
             percent(p.depth_step),
             length(p.farthest)
         ));
     }
     if p.pixel_step > WARN_PIXEL_STEP {
         warnings.push(format!(
-            "--fov-y {} over {} pixels makes one 32-bit depth step {:.2} pixels wide at {} units; hbao and gtao may darken open surfaces{}",
+            "`fov_y_degrees` {} over {} pixels makes one 32-bit depth step {:.2} pixels wide at {} units; hbao and gtao may darken open surfaces{}",
             projection.fov_y_degrees,
             frame.height,
             p.pixel_step,
             length(p.farthest),
             if standard {
-                " (--reverse-z makes the step far smaller)"
+                " (`reverse_z` makes the step far smaller)"
             } else {
                 ""
             }
@@ -239,36 +242,43 @@ mod tests {
     }
 
     #[test]
-    fn each_limit_refuses_or_warns_naming_its_flag() {
+    fn each_limit_refuses_or_warns_naming_its_setting() {
         let ok = check(&frame(0.05, 60.0, false), &cube(), 1.0).unwrap();
         assert!(ok.is_empty(), "{ok:?}");
-        let near = check(&frame(1e-7, 60.0, false), &cube(), 1.0).unwrap_err();
-        let text = near.to_string();
+        let mut messages = Vec::new();
+        let text = check(&frame(1e-7, 60.0, false), &cube(), 1.0)
+            .unwrap_err()
+            .to_string();
         assert!(
-            text.contains("--near 1e-7") && text.contains("--reverse-z"),
+            text.contains("`near` 1e-7") && text.contains("use `reverse_z`"),
             "{text}"
         );
+        messages.push(text);
         assert!(check(&frame(1e-7, 60.0, true), &cube(), 1.0)
             .unwrap()
             .is_empty());
         let warned = check(&frame(1e-4, 60.0, false), &cube(), 1.0).unwrap();
         assert!(
-            warned.iter().any(|w| w.contains("--near 1e-4")),
+            warned.iter().any(|w| w.contains("`near` 1e-4")),
             "{warned:?}"
         );
+        messages.extend(warned);
         let narrow = check(&frame(0.05, 0.1, false), &cube(), 1.0).unwrap();
         assert!(
-            narrow.iter().any(|w| w.contains("--fov-y 0.1")),
+            narrow.iter().any(|w| w.contains("`fov_y_degrees` 0.1")),
             "{narrow:?}"
         );
+        messages.extend(narrow);
         let text = check(&frame(0.05, 0.002, false), &cube(), 1.0)
             .unwrap_err()
             .to_string();
-        assert!(text.contains("--fov-y 0.002"), "{text}");
+        assert!(text.contains("`fov_y_degrees` 0.002"), "{text}");
+        messages.push(text);
         let text = check(&frame(0.05, 60.0, true), &cube(), 1e19)
             .unwrap_err()
             .to_string();
-        assert!(text.contains("--radius 1e19"), "{text}");
+        assert!(text.contains("`radius` 1e19"), "{text}");
+        messages.push(text);
         let huge = Bounds {
             min: DVec3::splat(-1e11),
             max: DVec3::splat(1e11),
@@ -277,5 +287,11 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(text.contains("scale the scene"), "{text}");
+        messages.push(text);
+        // Library terms throughout, never a command line's flags.
+        assert_eq!(messages.len(), 7, "{messages:?}");
+        for message in messages {
+            assert!(!message.contains("--"), "{message}");
+        }
     }
 }

@@ -1,5 +1,7 @@
 //! The library's setting names and the command-line flags that set them: the one place the
-//! CLI turns a library error about a setting into a message about a flag.
+//! CLI turns a library error or warning about a setting into a message about a flag (a
+//! [`vkao::Error::Setting`] by its field, any other message by the names it gives in
+//! backticks, the library's convention).
 
 use vkao::Error;
 
@@ -29,7 +31,20 @@ const FLAGS: &[(&str, &str)] = &[
     ("fov_y_degrees", "--fov-y"),
     ("near", "--near"),
     ("far", "--far"),
+    ("reverse_z", "--reverse-z"),
+    ("eye", "--eye"),
+    ("target", "--target"),
 ];
+
+/// `text` with every setting it names in backticks (`` `near` ``) written as the flag that
+/// sets it (`--near`); a name no flag sets stays as it is.
+pub fn in_flags(text: &str) -> String {
+    FLAGS
+        .iter()
+        .fold(text.to_string(), |text, (setting, flag)| {
+            text.replace(&format!("`{setting}`"), flag)
+        })
+}
 
 /// The one-line message of a failed command: a setting error in terms of its flag, any
 /// other error as it reads.
@@ -49,7 +64,7 @@ pub fn message(error: &anyhow::Error) -> String {
         Some(text) => text,
         None => format!("{error:#}"),
     };
-    text.replace('\n', " ")
+    in_flags(&text).replace('\n', " ")
 }
 
 #[cfg(test)]
@@ -70,5 +85,26 @@ mod tests {
         );
         let other = anyhow::anyhow!("cannot write x");
         assert_eq!(message(&other), "cannot write x");
+    }
+
+    #[test]
+    fn settings_named_in_messages_become_their_flags() {
+        let precision = vkao::Error::invalid(
+            "near plane",
+            "standard Z with `near` 1e-7 ...; use `reverse_z`, or `near` 1.2e-3 or more",
+        );
+        assert_eq!(
+            message(&anyhow::Error::from(precision)),
+            "invalid near plane: standard Z with --near 1e-7 ...; use --reverse-z, or --near \
+             1.2e-3 or more"
+        );
+        assert_eq!(
+            in_flags("scale the scene (and `radius`, `near`, `eye`, `target`) towards 1"),
+            "scale the scene (and --radius, --near, --eye, --target) towards 1"
+        );
+        assert_eq!(
+            in_flags("`fov_y_degrees` 60 and `none`"),
+            "--fov-y 60 and `none`"
+        );
     }
 }

@@ -59,8 +59,12 @@ pub fn check_view(
     reference: bool,
 ) -> Result<ViewCheck> {
     settings.validate(ctx)?;
-    let warnings = match scene.mesh.bounds() {
-        Some(bounds) => vkao::view::precision::check(settings, &bounds, ao.radius)?,
+    // The library names settings; the CLI's messages name the flags that set them.
+    let warnings: Vec<String> = match scene.mesh.bounds() {
+        Some(bounds) => vkao::view::precision::check(settings, &bounds, ao.radius)?
+            .iter()
+            .map(|warning| super::flags::in_flags(warning))
+            .collect(),
         None => Vec::new(),
     };
     let need = Footprint::of(settings, ao, &scene.mesh, reference);
