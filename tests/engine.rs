@@ -1792,7 +1792,7 @@ fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
     let m = projection
         .matrix(f64::from(extent.width) / f64::from(extent.height))
         .as_mat4();
-    let methods = [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    let methods = Method::ALL;
     let settings = AoSettings {
         methods: methods.to_vec(),
         radius: 1.0,
@@ -2029,7 +2029,7 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
         height: 40,
     };
     let m = orthographic(extent, 8.0, (0.5, 60.0));
-    let methods = vec![Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao];
+    let methods = Method::ALL.to_vec();
     let settings = AoSettings {
         methods: methods.clone(),
         radius: 1.0,

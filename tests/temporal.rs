@@ -57,7 +57,7 @@ fn an_open_plane_stays_exactly_one_under_accumulation() {
     let scene = Scene::builtin("plane").unwrap();
     let view = scene.default_view;
     let settings = FrameSettings::new(48, 32, view.camera, view.projection);
-    for method in [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao] {
+    for method in Method::ALL {
         let ao = AoSettings {
             methods: vec![method],
             radius: view.radius,

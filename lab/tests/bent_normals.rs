@@ -123,7 +123,8 @@ fn at_a_corner_every_bent_normal_leans_from_the_wall_as_the_exact_integral_says(
         let bound = match method {
             Method::Hemi => 9.5,
             Method::Hbao => 8.0,
-            _ => 3.5,
+            Method::Gtao => 3.5,
+            other => panic!("no measured bound for {other:?}'s bent normals"),
         };
         assert!(angle < bound, "{method:?}: {report}");
     }

@@ -114,7 +114,7 @@ fn an_instrumented_kernel_counts_its_own_loop() {
     }
     assert!(covered > 0 && background > 0);
     // Every kernel's counts are whole numbers, more on geometry than on background.
-    for method in [Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao] {
+    for method in Method::ALL {
         let c = counts(KernelShader::Method, OpClass::Basic, 16, method);
         let (lo, hi) = c
             .iter()

@@ -485,13 +485,14 @@ mod tests {
                 .into_iter()
                 .filter(|c| c.normals == NormalSource::Given)
                 .collect();
-        for method in [Method::Hemi, Method::Hbao, Method::Gtao] {
+        for method in Method::ALL {
+            let uses_normals = usize::from(method.spec().normals_shader.is_some());
             for preset in Preset::ALL {
                 let rows = given
                     .iter()
                     .filter(|c| c.method == method && c.label == preset.name() && c.blur)
                     .count();
-                assert_eq!(rows, 1, "{method:?} {preset:?}");
+                assert_eq!(rows, uses_normals, "{method:?} {preset:?}");
             }
         }
         assert!(given.iter().all(|c| c.method != Method::Ssao));

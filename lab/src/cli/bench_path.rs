@@ -3,7 +3,8 @@
 
 use std::process::ExitCode;
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
+use vkao::headless::footprint::Footprint;
 use vkao::settings::preset::Preset;
 use vkao::settings::resolution::Resolution;
 use vkao::settings::AoSettings;
@@ -50,13 +51,20 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());
-    // The largest frame a row renders: the ultra preset with accumulation.
-    let largest = AoSettings {
-        methods: vec![Method::Gtao],
-        temporal_frames,
-        ..base.clone()
-    }
-    .with_quality(Preset::Ultra.quality());
+    // The largest frame a row renders: the ultra preset with accumulation, of the method
+    // whose frame needs the most memory (a method writing weights has one image more).
+    let largest = Method::ALL
+        .into_iter()
+        .map(|method| {
+            AoSettings {
+                methods: vec![method],
+                temporal_frames,
+                ..base.clone()
+            }
+            .with_quality(Preset::Ultra.quality())
+        })
+        .max_by_key(|ao| Footprint::of(&settings, ao, &scene.mesh, true).device_total())
+        .context("no method to bench")?;
     check_view(&ctx, &settings, &scene, &largest, true)?;
     base.tile.validate(ctx.info())?;
 
