@@ -143,7 +143,7 @@ fn each_control_is_its_formula_applied_to_the_plain_image_wherever_it_is_applied
                 .into_iter()
                 .filter(|p| matches!(p, PassId::Controls(_)))
                 .count();
-            assert_eq!(own, if own_pass { 4 } else { 0 }, "{place}");
+            assert_eq!(own, if own_pass { Method::ALL.len() } else { 0 }, "{place}");
             // Elsewhere they change no pass list: the last pass applies them.
             if !own_pass {
                 assert_eq!(names(&controlled), names(&plain), "{place}");

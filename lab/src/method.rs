@@ -158,9 +158,13 @@ mod tests {
             [LabMethod::ScreenSpace(Method::Hemi), LabMethod::Reference]
         );
         let err = LabMethod::parse_list("ssao,fancy").unwrap_err().to_string();
+        let names: Vec<&str> = all.iter().map(|m| m.name()).collect();
+        let choices = format!("(choose from {}, all, none)", names.join(", "));
+        assert!(err.contains("`fancy`") && err.contains(&choices), "{err}");
         assert!(
-            err.contains("`fancy`") && err.contains("ssao, hemi, hbao, gtao, reference, all"),
-            "{err}"
+            choices.starts_with("(choose from ssao, hemi, hbao, gtao")
+                && choices.ends_with(", reference, all, none)"),
+            "{choices}"
         );
         assert_eq!(
             LabMethod::parse_list("none,ssao").unwrap_err().to_string(),

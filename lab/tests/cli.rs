@@ -5,6 +5,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use vkao::Method;
+
+/// The library's methods, every one of which a run without `--method` computes.
+const METHODS: usize = Method::ALL.len();
+
 fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("vkao-cli-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -703,7 +708,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             "--height",
             "32",
             "--method",
-            "all",
+            "ssao,hemi,hbao,gtao,reference",
             "--blur-radius",
             blur,
             "--denoise",
@@ -731,7 +736,7 @@ fn render_writes_every_methods_images_and_only_runs_the_passes_it_needs() {
             assert!(stdout.contains(method), "{stdout}");
         }
         let report: serde_json::Value = read_json(&out.join("report.json"));
-        // `all` is the four kernels and the reference.
+        // The four kernels and the reference, as asked.
         assert_eq!(
             report["methods"],
             serde_json::json!(["ssao", "hemi", "hbao", "gtao", "reference"])
@@ -957,7 +962,7 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     }
     assert!(rows.iter().any(|r| r["label"] == "limit"));
     let skip = report["skip_saving"].as_array().unwrap();
-    assert_eq!(skip.len(), 4);
+    assert_eq!(skip.len(), METHODS);
     for s in skip {
         assert!(
             s["skip_ms"].as_f64().unwrap() > 0.0 && s["no_skip_ms"].as_f64().unwrap() > 0.0,
@@ -969,10 +974,12 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     let table = std::fs::read_to_string(out.join("bench.md")).unwrap();
     assert_eq!(
         table.lines().filter(|l| l.starts_with("| ")).count(),
-        rows.len() + 1 + 4 + 1
+        rows.len() + 1 + METHODS + 1
     );
     let (w, h) = image::image_dimensions(out.join("compare.png")).unwrap();
-    assert_eq!((w, h), (6 * 32 + 5 * 4, 18 + 36));
+    // No AO, every method and the reference.
+    let panels = METHODS as u32 + 2;
+    assert_eq!((w, h), (panels * 32 + (panels - 1) * 4, 18 + 36));
     for row in rows {
         let (p5, median, p95) = (
             row["ao_p5_ms"].as_f64().unwrap(),
@@ -1113,7 +1120,11 @@ fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
         &[("VKAO_TEST_SLOW_KERNEL", "gtao")],
     );
     assert_eq!(code, Some(1), "{stdout}{stderr}");
-    assert!(stdout.contains("12 of 12 rows in both"), "{stdout}");
+    let rows = 3 * METHODS;
+    assert!(
+        stdout.contains(&format!("{rows} of {rows} rows in both")),
+        "{stdout}"
+    );
     let slower = marked_rows(&stdout, "slower");
     let gtao = [
         "gtao tile 8x8 160x90",
@@ -1248,8 +1259,8 @@ fn timing_writes_a_row_per_method_variant_and_size() {
     assert!(report["scene"].is_string(), "{}", report["scene"]);
     assert_eq!(report["settings"]["variant"]["shader"], "method");
     let rows = report["rows"].as_array().unwrap();
-    // 4 methods x 3 variants x 2 sizes.
-    assert_eq!(rows.len(), 24);
+    // Every method x 3 variants x 2 sizes.
+    assert_eq!(rows.len(), METHODS * 3 * 2);
     for row in rows {
         let kernel = &row["kernel_ms"];
         let (p5, median, p95) = (
@@ -1290,10 +1301,10 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             "{rate}"
         );
     }
-    // Radius scaling: 4 methods x 6 radii; the projected radius is proportional to R, and
-    // hbao and gtao sample no farther than their clamp.
+    // Radius scaling: every method x 6 radii; the projected radius is proportional to R,
+    // and the methods that clamp it (hbao and gtao) sample no farther than their clamp.
     let radius = report["radius_scaling"].as_array().unwrap();
-    assert_eq!(radius.len(), 24);
+    assert_eq!(radius.len(), METHODS * 6);
     let px_per_r = radius[0]["radius_px"].as_f64().unwrap() / radius[0]["radius"].as_f64().unwrap();
     for row in radius {
         let (r, px, sampled) = (
@@ -1302,14 +1313,15 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             row["sampled_px"].as_f64().unwrap(),
         );
         assert!((px / r - px_per_r).abs() < 1e-9 * px_per_r, "{row}");
-        match row["method"].as_str().unwrap() {
-            "hbao" | "gtao" => assert!(sampled <= 128.0 && sampled <= px, "{row}"),
-            _ => assert_eq!(sampled, px, "{row}"),
+        let method = Method::named(row["method"].as_str().unwrap()).unwrap();
+        match method.spec().clamps_radius_px {
+            true => assert!(sampled <= 128.0 && sampled <= px, "{row}"),
+            false => assert_eq!(sampled, px, "{row}"),
         }
     }
-    // Quality scaling: 4 methods x 4 presets, more operations at every higher preset.
+    // Quality scaling: every method x 4 presets, more operations at every higher preset.
     let quality = report["quality_scaling"].as_array().unwrap();
-    assert_eq!(quality.len(), 16);
+    assert_eq!(quality.len(), METHODS * 4);
     for method in quality.chunks(4) {
         for pair in method.windows(2) {
             let basic = |r: &serde_json::Value| r["ops_per_pixel"]["basic"].as_f64().unwrap();
@@ -1320,7 +1332,7 @@ fn timing_writes_a_row_per_method_variant_and_size() {
     // and at half resolution (the separable blur); only half resolution has a downsample
     // and an upsample, and every row a denoise.
     let resolution = report["resolution_scaling"].as_array().unwrap();
-    assert_eq!(resolution.len(), 12);
+    assert_eq!(resolution.len(), METHODS * 3);
     for rows in resolution.chunks(3) {
         let ms = |r: &serde_json::Value, key: &str| r[key]["median"].as_f64().unwrap();
         let level = |r: &serde_json::Value| {
@@ -1944,12 +1956,16 @@ fn long_work_announces_each_stage_and_the_memory_estimate_up_front() {
         "reference: 16x12 at 4 spp, up to 0.001 Mrays (unless cached)"
     );
     assert!(lines[3].starts_with("device: "), "{stdout}");
-    // The estimate is in the report: five readbacks (linear depth and four methods) of
+    // The estimate is in the report: a readback for linear depth and one a method of
     // 16 x 12 floats, six images (depth, linear depth, AO, blur temporary, output and
     // gtao's weights) of 48 x 44 and the mesh, against heaps the device reports.
     let report = read_json(&out.join("report.json"));
     let memory = &report["memory"];
-    assert_eq!(memory["estimate"]["readback_bytes"], 5 * 4 * 16 * 12);
+    let readbacks = 1 + METHODS;
+    assert_eq!(
+        memory["estimate"]["readback_bytes"],
+        readbacks * 4 * 16 * 12
+    );
     let device = memory["estimate"]["device_bytes"].as_u64().unwrap();
     let triangles = report["scene"]["triangles"].as_u64().unwrap();
     let vertices = report["scene"]["vertices"].as_u64().unwrap();
@@ -2040,10 +2056,13 @@ fn a_camera_path_renders_every_frame_with_its_own_reference_and_accumulation() {
     // The default one-pass denoise accumulates in the same dispatch, and gtao samples half
     // slices.
     assert!(passes.contains(&"gtao.temporal_denoise"), "{passes:?}");
-    assert_eq!(
-        report["settings"]["half_slices"],
-        serde_json::json!(["gtao"])
-    );
+    // Every method whose description takes half slices would (gtao).
+    let halves: Vec<&str> = Method::ALL
+        .into_iter()
+        .filter(|m| m.spec().half_slices)
+        .map(Method::name)
+        .collect();
+    assert_eq!(report["settings"]["half_slices"], serde_json::json!(halves));
     assert!(!passes.contains(&"gtao.denoise"), "{passes:?}");
     for (args, expected) in [
         (&["--path", "spin:3"][..], "--path must be orbit:DEGREES"),
@@ -2106,7 +2125,7 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
     assert_eq!(report["cameras"].as_array().unwrap().len(), 4);
     assert_eq!(report["temporal_frames"], 8);
     let rows = report["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4 * 4 * 2);
+    assert_eq!(rows.len(), METHODS * 4 * 2);
     let disoccluded = rows[0]["disoccluded"]["pixels"].as_u64().unwrap();
     for row in rows {
         let frames = row["frames"].as_array().unwrap();
@@ -2163,7 +2182,7 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
     // the denoise without accumulation were timed; with the one-pass denoise no other pass
     // denoises under accumulation.
     let costs = report["accumulation_cost"].as_array().unwrap();
-    assert_eq!(costs.len(), 4);
+    assert_eq!(costs.len(), METHODS);
     for cost in costs {
         for key in [
             "kernel_ms",

@@ -71,7 +71,7 @@ fn every_case_of_the_stress_matrix_passes() {
         );
     }
     // Every method is in every case.
-    for method in ["ssao", "hemi", "hbao", "gtao"] {
+    for method in vkao::Method::ALL.map(vkao::Method::name) {
         assert!(
             rows.iter().filter(|r| r.method == method).count() > 30,
             "{method}"

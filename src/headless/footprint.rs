@@ -177,7 +177,7 @@ mod tests {
             triangles: vec![[0, 1, 2]],
         };
         let ao = AoSettings {
-            methods: Method::ALL.to_vec(),
+            methods: vec![Method::Ssao, Method::Hemi, Method::Hbao, Method::Gtao],
             ..AoSettings::default()
         };
         let f = Footprint::of(&frame(100, 10), &ao, &mesh, true);

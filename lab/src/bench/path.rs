@@ -333,7 +333,7 @@ mod tests {
     #[test]
     fn every_method_and_preset_runs_with_and_without_accumulation() {
         let configs = path_configurations(16);
-        assert_eq!(configs.len(), 4 * 4 * 2);
+        assert_eq!(configs.len(), Method::ALL.len() * Preset::ALL.len() * 2);
         for method in Method::ALL {
             for preset in Preset::ALL {
                 for frames in [0, 16] {
