@@ -9,13 +9,14 @@ use std::sync::Arc;
 use glam::DVec3;
 use serde::Serialize;
 
+use crate::method::LabMethod;
 use crate::reference::{render_reference, ReferenceSettings};
 use crate::report::run::RunHeader;
 use vkao::error::Result;
 use vkao::headless::{square, Mesh};
 use vkao::headless::{Frame, FrameResult};
 use vkao::settings::method::Method;
-use vkao::settings::preset::HorizonSteps;
+use vkao::settings::preset::{HorizonSteps, Quality};
 use vkao::settings::resolution::Resolution;
 use vkao::settings::AoSettings;
 use vkao::settings::{FrameSettings, MAX_SAMPLES};
@@ -78,7 +79,7 @@ const H: u32 = 32;
 
 fn base_ao(radius: f64) -> AoSettings {
     AoSettings {
-        methods: Method::SCREEN_SPACE.to_vec(),
+        methods: Method::ALL.to_vec(),
         radius,
         ..AoSettings::default()
     }
@@ -220,7 +221,7 @@ fn transforms(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
         let r = render_reference(&mesh, &f, view.radius * scale, &reference_settings())?;
         rows.push(row(
             &name,
-            "reference",
+            LabMethod::Reference.name(),
             &r.k,
             None,
             mean_abs_diff(&base_ref.k, &r.k),
@@ -603,12 +604,7 @@ fn sizes_and_counts(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
         ("fewest samples", 1, HorizonSteps::new(1, 1)),
         ("most samples", MAX_SAMPLES, HorizonSteps::new(64, 64)),
     ] {
-        let ao = AoSettings {
-            samples,
-            hbao: steps,
-            gtao: steps,
-            ..base_ao(view.radius)
-        };
+        let ao = base_ao(view.radius).with_quality(Quality::uniform(samples, steps));
         let result = render(ctx, &scene.mesh, frame, ao)?;
         for (method, values) in &result.ao {
             rows.push(row(

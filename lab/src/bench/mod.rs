@@ -23,7 +23,7 @@ use vkao::pass_id::{PassStats, PassTime};
 use vkao::settings::denoise::Denoise;
 use vkao::settings::method::{Method, SampleCount};
 use vkao::settings::normals::NormalSource;
-use vkao::settings::preset::{HorizonSteps, Preset};
+use vkao::settings::preset::{HorizonSteps, Preset, Quality};
 use vkao::settings::resolution::Resolution;
 use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
@@ -97,13 +97,8 @@ impl BenchConfig {
 
     /// The sampling this configuration sets for its method.
     pub fn count(&self) -> SampleCount {
-        AoSettings {
-            samples: self.samples,
-            hbao: self.steps,
-            gtao: self.steps,
-            ..AoSettings::default()
-        }
-        .count(self.method)
+        let quality = Quality::uniform(self.samples, self.steps);
+        self.method.spec().count.of(&quality)
     }
 }
 
@@ -129,7 +124,7 @@ pub fn configurations(
     };
     let mut configs: Vec<BenchConfig> = Vec::new();
     for blur in [true, false] {
-        for method in Method::SCREEN_SPACE {
+        for method in Method::ALL {
             let mut add = |label: String, count: SampleCount| {
                 let (samples, steps) = match count {
                     SampleCount::Samples(n) => (n, medium.hbao),
@@ -172,7 +167,7 @@ pub fn configurations(
         }
     }
     if (normals, resolution) == (NormalSource::Depth, Resolution::Full) {
-        let preset_rows: Vec<BenchConfig> = Method::SCREEN_SPACE
+        let preset_rows: Vec<BenchConfig> = Method::ALL
             .into_iter()
             .flat_map(|method| Preset::ALL.map(move |preset| (method, preset)))
             .filter_map(|(method, preset)| {
@@ -291,9 +286,7 @@ pub fn run_bench(
         ao.resolution = config.resolution;
         // Bent normals are computed at full resolution only.
         ao.bent_normals &= config.resolution == Resolution::Full;
-        ao.samples = config.samples;
-        ao.hbao = config.steps;
-        ao.gtao = config.steps;
+        ao.set_quality(Quality::uniform(config.samples, config.steps));
         ao.denoise = config.denoise;
         ao.blur_radius = if config.blur {
             options.base.blur_radius.max(1)
@@ -372,7 +365,7 @@ pub fn measure_skip(
     options: &BenchOptions,
 ) -> Result<Vec<SkipSaving>> {
     let mut savings = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         let variant = |skip_empty: bool| {
             let mut ao = options.base.clone();
             ao.methods = vec![method];
@@ -442,7 +435,7 @@ mod tests {
                 .filter(|c| c.normals == NormalSource::Depth && c.resolution == Resolution::Full)
                 .filter(|c| c.denoise == Denoise::Single)
                 .collect();
-        for method in Method::SCREEN_SPACE {
+        for method in Method::ALL {
             for blur in [true, false] {
                 let of = |c: &&BenchConfig| c.method == method && c.blur == blur;
                 let labels: Vec<&str> = configs
@@ -453,13 +446,21 @@ mod tests {
                 for preset in Preset::ALL {
                     assert!(labels.contains(&preset.name()), "{method:?} {labels:?}");
                 }
-                if method == Method::Gtao {
+                if matches!(
+                    method.preset_count(Preset::Medium),
+                    SampleCount::Horizons(_)
+                ) {
+                    // The grid (16x8 is hbao's ultra preset, measured once under that name).
                     assert!(
-                        labels.contains(&"2x2")
-                            && labels.contains(&"16x8")
-                            && labels.contains(&"limit")
+                        labels.contains(&"2x2") && labels.contains(&"8x8"),
+                        "{labels:?}"
                     );
                 }
+                assert_eq!(
+                    labels.contains(&"limit"),
+                    method.spec().limit.is_some(),
+                    "{method:?}"
+                );
             }
         }
         // ssao/hemi sample counts 8, 16, 32, 64 are the presets'.
@@ -484,13 +485,14 @@ mod tests {
                 .into_iter()
                 .filter(|c| c.normals == NormalSource::Given)
                 .collect();
-        for method in [Method::Hemi, Method::Hbao, Method::Gtao] {
+        for method in Method::ALL {
+            let uses_normals = usize::from(method.spec().normals_shader.is_some());
             for preset in Preset::ALL {
                 let rows = given
                     .iter()
                     .filter(|c| c.method == method && c.label == preset.name() && c.blur)
                     .count();
-                assert_eq!(rows, 1, "{method:?} {preset:?}");
+                assert_eq!(rows, uses_normals, "{method:?} {preset:?}");
             }
         }
         assert!(given.iter().all(|c| c.method != Method::Ssao));
@@ -519,7 +521,7 @@ mod tests {
                 .into_iter()
                 .filter(|c| c.denoise == Denoise::Separable && c.resolution == Resolution::Full)
                 .collect();
-        assert_eq!(other.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert_eq!(other.len(), Method::ALL.len() * Preset::ALL.len());
         assert!(other.iter().all(|c| c.blur
             && c.normals == NormalSource::Depth
             && c.resolution == Resolution::Full));
@@ -537,7 +539,7 @@ mod tests {
                 .into_iter()
                 .filter(|c| c.resolution == Resolution::Half)
                 .collect();
-        assert_eq!(half.len(), Method::SCREEN_SPACE.len() * Preset::ALL.len());
+        assert_eq!(half.len(), Method::ALL.len() * Preset::ALL.len());
         assert!(half
             .iter()
             .all(|c| c.blur && c.normals == NormalSource::Depth));

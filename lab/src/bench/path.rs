@@ -40,7 +40,7 @@ pub struct PathConfig {
 /// Every method at every preset, without accumulation and with `temporal_frames` of it.
 pub fn path_configurations(temporal_frames: u32) -> Vec<PathConfig> {
     let mut configs = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         for preset in Preset::ALL {
             for frames in [0, temporal_frames] {
                 configs.push(PathConfig {
@@ -170,16 +170,13 @@ pub fn run_path_bench(
     );
     let mut rows = Vec::new();
     for config in configs {
-        let quality = config.preset.quality();
         let ao = AoSettings {
             methods: vec![config.method],
-            samples: quality.samples,
-            hbao: quality.hbao,
-            gtao: quality.gtao,
             blur_radius: base.blur_radius.max(1),
             temporal_frames: config.temporal_frames,
             ..base.clone()
-        };
+        }
+        .with_quality(config.preset.quality());
         let mut frame = Frame::new(ctx, mesh, first.settings, ao)?;
         let mut frames = Vec::new();
         let mut times = Vec::new();
@@ -276,18 +273,15 @@ pub fn measure_accumulation_cost(
         return Ok(Vec::new());
     };
     let mut costs = Vec::new();
-    for method in Method::SCREEN_SPACE {
+    for method in Method::ALL {
         let frame = |frames| {
-            let quality = Preset::Medium.quality();
             let ao = AoSettings {
                 methods: vec![method],
-                samples: quality.samples,
-                hbao: quality.hbao,
-                gtao: quality.gtao,
                 blur_radius: base.blur_radius.max(1),
                 temporal_frames: frames,
                 ..base.clone()
-            };
+            }
+            .with_quality(Preset::Medium.quality());
             Frame::new(ctx, mesh, first.settings, ao)
         };
         let (mut with, mut alone) = (frame(temporal_frames)?, frame(0)?);
@@ -339,8 +333,8 @@ mod tests {
     #[test]
     fn every_method_and_preset_runs_with_and_without_accumulation() {
         let configs = path_configurations(16);
-        assert_eq!(configs.len(), 4 * 4 * 2);
-        for method in Method::SCREEN_SPACE {
+        assert_eq!(configs.len(), Method::ALL.len() * Preset::ALL.len() * 2);
+        for method in Method::ALL {
             for preset in Preset::ALL {
                 for frames in [0, 16] {
                     let want = PathConfig {
