@@ -187,6 +187,12 @@ impl OutputSet {
         Ok(())
     }
 
+    /// The bytes of the file `name` this set wrote (read back), if it wrote one.
+    pub fn written(&self, name: &str) -> Option<Vec<u8>> {
+        self.written.iter().find(|f| f.file == name)?;
+        crate::input::read_regular(&self.path(name), MAX_OUTPUT_BYTES).ok()
+    }
+
     /// Writes `bytes` as the file `name` (atomically) and records it.
     pub fn add_bytes(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
         self.add(name, |path| write_atomic(path, bytes))

@@ -649,7 +649,10 @@ fn render_writes_depth_and_a_report_in_every_convention() {
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
         files.sort();
-        assert_eq!(files, ["depth.exr", "depth.png", "report.json"]);
+        assert_eq!(
+            files,
+            ["depth.exr", "depth.png", "report.html", "report.json"]
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
@@ -902,6 +905,125 @@ fn render_with_the_reference_writes_it_and_every_methods_error() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The `data-value` numbers of the row of `report.html`'s first table that starts with the
+/// cell `name`.
+fn page_row(page: &str, name: &str) -> Vec<f64> {
+    let cell = format!("<tr><td class=\"text\">{name}</td>");
+    let at = page.find(&cell).unwrap_or_else(|| panic!("no row {name}"));
+    let row = &page[at..at + page[at..].find("</tr>").unwrap()];
+    row.split("data-value=\"")
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn render_with_the_reference_writes_error_maps_and_a_page_of_the_reports_figures() {
+    let dir = temp_dir("error-maps");
+    // A scene path with characters HTML gives a meaning: the page escapes it.
+    let scene = dir.join("a<b>&'.obj");
+    std::fs::write(
+        &scene,
+        "v -4 0 -3\nv 4 0 -3\nv 4 0 3\nv -4 0 3\nv -4 3 -3\nv 4 3 -3\nf 1 2 3 4\nf 1 2 6 5\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--eye=2.8,2.2,3.6",
+        "--target",
+        "0,0.4,-0.6",
+        "--radius",
+        "0.5",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--method",
+        "hbao,gtao",
+        "--reference",
+        "--bent-normals",
+        "--spp",
+        "32",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let report = read_json(&out.join("report.json"));
+    let listed: Vec<&str> = report["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["file"].as_str().unwrap())
+        .collect();
+    for method in ["hbao", "gtao"] {
+        // The signed error map's values are the method's minus the reference's where the
+        // metrics measure, 0 elsewhere.
+        let (_, _, ao) = read_exr(&out.join(format!("ao-{method}.exr")));
+        let (_, _, reference) = read_exr(&out.join("ao-reference.exr"));
+        let (w, h, error) = read_exr(&out.join(format!("error-{method}.exr")));
+        assert_eq!((w, h), (48, 32));
+        let wrong = error.iter().filter(|&&e| e != 0.0).count();
+        assert!(wrong > 20, "{method}: {wrong} pixels off the reference");
+        for ((e, a), r) in error.iter().zip(&ao).zip(&reference) {
+            assert!(*e == 0.0 || (e - (a - r)).abs() < 1e-6, "{e} {a} {r}");
+        }
+        let (pw, ph) = image::image_dimensions(out.join(format!("error-{method}.png"))).unwrap();
+        assert_eq!((pw, ph), (48, 32 + 36), "{method}: the map with its legend");
+        for file in [
+            format!("error-{method}.exr"),
+            format!("error-{method}.png"),
+            format!("bent-error-{method}.png"),
+        ] {
+            assert!(listed.contains(&file.as_str()), "{file} in the manifest");
+        }
+        // The page's figures are the report's.
+        let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+        let figures = page_row(&page, method);
+        let errors = &report["errors"][method];
+        let want = [
+            errors["interior"]["rmse"].as_f64().unwrap(),
+            errors["interior"]["bias"].as_f64().unwrap(),
+            errors["interior"]["mae"].as_f64().unwrap(),
+            errors["interior"]["p99"].as_f64().unwrap(),
+            errors["edge"]["rmse"].as_f64().unwrap(),
+            errors["interior"]["pixels"].as_f64().unwrap(),
+        ];
+        assert_eq!(figures[1..], want, "{method}");
+        let gpu: f64 = report["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| {
+                let name = p["name"].as_str().unwrap();
+                name == method || name.starts_with(&format!("{method}."))
+            })
+            .map(|p| p["ms"].as_f64().unwrap())
+            .sum();
+        // The sum of the method's passes (summed in the page, hence to rounding).
+        assert!(
+            (figures[0] - gpu).abs() < 1e-9,
+            "{method}: GPU ms {figures:?} {gpu}"
+        );
+    }
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(listed.contains(&"report.html"));
+    assert!(
+        page.contains("a&lt;b&gt;&amp;&#39;.obj"),
+        "the scene's path, escaped"
+    );
+    assert!(!page.contains("a<b>"));
+    assert!(
+        !page.contains("http://")
+            || page.matches("http://").count()
+                == page.matches("xmlns=\"http://www.w3.org/2000/svg\"").count()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_every_method() {
     let dir = temp_dir("bench");
@@ -926,6 +1048,13 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
         out.to_str().unwrap(),
     ]);
     assert_clean_success("", &output);
+    for method in ["ssao", "hemi", "hbao", "gtao"] {
+        for file in [format!("error-{method}.png"), format!("ao-{method}.png")] {
+            assert!(out.join(&file).is_file(), "{file}");
+        }
+    }
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("Error against GPU time") && page.contains("slider"));
     // Piped, the long work prints lines with the time left instead of a bar: at least the
     // last of the reference's rows and of the configurations.
     let stderr = String::from_utf8_lossy(&output.stderr);
@@ -952,10 +1081,18 @@ fn bench_on_a_tiny_image_writes_all_five_files_with_a_time_and_an_error_for_ever
     ] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
-    assert_eq!(
-        assert_complete_set(&out, "bench.json"),
-        ["bench.md", "bench.csv", "pareto.png", "compare.png"]
-    );
+    let mut expected: Vec<String> = ["bench.md", "bench.csv", "pareto.png", "compare.png"]
+        .map(String::from)
+        .to_vec();
+    for method in ["ssao", "hemi", "hbao", "gtao", "reference"] {
+        expected.push(format!("ao-{method}.png"));
+    }
+    for method in ["ssao", "hemi", "hbao", "gtao"] {
+        expected.push(format!("error-{method}.exr"));
+        expected.push(format!("error-{method}.png"));
+    }
+    expected.push("report.html".into());
+    assert_eq!(assert_complete_set(&out, "bench.json"), expected);
     let report: serde_json::Value = read_json(&out.join("bench.json"));
     let rows = report["rows"].as_array().unwrap();
     for method in ["ssao", "hemi", "hbao", "gtao"] {
@@ -1614,6 +1751,7 @@ fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
         "depth.png",
         "ao-gtao.exr",
         "ao-gtao.png",
+        "report.html",
         "report.json",
     ];
     let script = format!(
@@ -1704,7 +1842,8 @@ fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
             "ao-ssao.exr",
             "ao-ssao.png",
             "ao-gtao.exr",
-            "ao-gtao.png"
+            "ao-gtao.png",
+            "report.html"
         ]
     );
     // The injected failure: a directory where the second run writes ao-hbao.png.
@@ -1738,7 +1877,8 @@ fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
             "ao-hbao.exr",
             "ao-hbao.png",
             "ao-gtao.exr",
-            "ao-gtao.png"
+            "ao-gtao.png",
+            "report.html"
         ]
     );
     std::fs::remove_dir_all(&dir).unwrap();
@@ -2149,7 +2289,13 @@ fn a_path_bench_reports_every_frame_the_settled_error_and_the_disoccluded_pixels
     assert_clean_success("bench --path orbit:3", &bench("orbit:3", &out));
     assert_eq!(
         assert_complete_set(&out, "bench.json"),
-        ["bench.md", "path.csv", "errors.png", "pareto.png"]
+        [
+            "bench.md",
+            "path.csv",
+            "errors.png",
+            "pareto.png",
+            "report.html"
+        ]
     );
     let report = read_json(&out.join("bench.json"));
     assert_eq!(report["cameras"].as_array().unwrap().len(), 4);

@@ -128,7 +128,7 @@ pub struct ChainResult<'a> {
     /// TRANSFER_SRC and STORAGE usage).
     pub image: &'a Image,
     /// Its bent normals, when the settings ask for them and the method has them: their id
-    /// in this frame and their image ([`BENT_NORMAL_FORMAT`], valid until the next method's
+    /// in this frame and their image ([`crate::passes::ao_kernel::BENT_NORMAL_FORMAT`], valid until the next method's
     /// kernel; TRANSFER_SRC and STORAGE usage).
     pub bent_normals: Option<(ResourceId, &'a Image)>,
 }

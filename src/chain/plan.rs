@@ -1,6 +1,6 @@
 //! The chain described once: for a set of settings, the steps the chain records, in order,
 //! and the images they need. Recording ([`super::AoChain::record`]), building the passes
-//! ([`super::stage::AoStage::prepare`]), the list of timed passes, the timer's capacity and
+//! (the chain's stage), the list of timed passes, the timer's capacity and
 //! the memory estimate all read the same [`Plan`].
 
 use ash::vk;

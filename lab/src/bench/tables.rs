@@ -8,7 +8,7 @@ use crate::report::metrics::{AngleStats, ErrorStats, BENT_NORMAL_MIN_K};
 use vkao::settings::normals::NormalSource;
 
 /// The normal source as the CLI names it.
-fn normals_name(normals: NormalSource) -> &'static str {
+pub fn normals_name(normals: NormalSource) -> &'static str {
     match normals {
         NormalSource::Depth => "depth",
         NormalSource::Given => "geometric",

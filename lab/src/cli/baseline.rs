@@ -7,7 +7,9 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Result};
 use vkao_lab::timing::compare::RunTimes;
-use vkao_lab::timing::compare::{compare, device_warning, over_limit, read_run, table, Kind, Mark};
+use vkao_lab::timing::compare::{
+    compare, device_warning, over_limit, read_run, table, Compared, Kind, Mark,
+};
 
 /// The largest baseline file read, in bytes (a bench.json or timing.json is far smaller).
 const MAX_BASELINE_BYTES: u64 = 256 << 20;
@@ -45,6 +47,12 @@ pub fn load(path: Option<&Path>, fail_above: Option<f64>, kind: Kind) -> Result<
 }
 
 impl Baseline {
+    /// The rows both `document` (the new run's JSON) and the baseline have, compared.
+    pub fn compared(&self, document: &serde_json::Value) -> Result<Vec<Compared>> {
+        let new = read_run(document, self.kind).map_err(|e| anyhow!("{e}"))?;
+        Ok(compare(&new.rows, &self.run.rows))
+    }
+
     /// Prints the comparison of `document` (the new run's JSON) with the baseline; exit
     /// status 1 when `--fail-above` is given and a row marked slower exceeds it.
     pub fn report(&self, document: &impl serde::Serialize) -> Result<ExitCode> {
@@ -53,7 +61,7 @@ impl Baseline {
         if let Some(warning) = device_warning(&new.device, &self.run.device) {
             warn!("{warning}");
         }
-        let rows = compare(&new.rows, &self.run.rows);
+        let rows = self.compared(&document)?;
         say!(
             "\nagainst the baseline {} (commit {}): {} of {} rows in both",
             self.path.display(),

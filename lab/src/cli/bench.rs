@@ -13,10 +13,12 @@ use vkao_lab::bench::{
     configurations, measure_skip, run_bench, BenchOptions, BenchReport, BenchRow,
 };
 use vkao_lab::method::LabMethod;
-use vkao_lab::output::OutputSet;
+use vkao_lab::output::{ao_for_eyes, write_png_gray, OutputSet};
 use vkao_lab::progress::Progress;
 use vkao_lab::reference::render_reference;
+use vkao_lab::report::error_map::{self, add_error_maps};
 use vkao_lab::report::metrics::compare_bent_normals;
+use vkao_lab::report::pages::bench_page;
 use vkao_lab::report::plot;
 use vkao_lab::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 use vkao_lab::timing::compare::Kind;
@@ -29,14 +31,28 @@ use super::view::{
 
 /// Every file either kind of bench writes besides bench.json: a run removes what an earlier
 /// run of the other kind left, so that a folder holds one run's set.
-pub const BENCH_FILES: [&str; 6] = [
+pub const BENCH_FILES: [&str; 7] = [
     "bench.md",
     "bench.csv",
     "pareto.png",
     "compare.png",
     "path.csv",
     "errors.png",
+    "report.html",
 ];
+
+/// Every name either kind of bench can write besides bench.json: [`BENCH_FILES`], and each
+/// method's image at its default preset, the reference's and the error maps.
+pub fn owned_names() -> Vec<String> {
+    let mut names: Vec<String> = BENCH_FILES.map(String::from).to_vec();
+    for method in LabMethod::all() {
+        names.push(format!("ao-{}.png", method.name()));
+    }
+    for method in Method::ALL {
+        names.extend(error_map::file_names(method.name()));
+    }
+    names
+}
 
 pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     if let Some(path) = &args.path {
@@ -94,8 +110,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
 
     let out = &args.out;
     create_out_folder(out)?;
-    let owned = BENCH_FILES.map(String::from);
-    let mut set = OutputSet::begin(out, "bench.json", &owned)?;
+    let mut set = OutputSet::begin(out, "bench.json", &owned_names())?;
     let title = format!(
         "{} {}x{}, R = {}, on {}",
         scene.name,
@@ -158,9 +173,25 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
             &panels,
         )
     })?;
-    // Last: bench.json, listing the four files above with their sizes and checksums.
-    set.finish(&report)?;
+    // Each method at its default preset against the reference: its image and error map.
+    let (w, h) = (settings.width, settings.height);
+    let images = strip.ao.iter().map(|(m, v)| (m.name(), v.as_slice()));
+    for (name, values) in images.chain([(LabMethod::Reference.name(), reference.k.as_slice())]) {
+        set.add(&format!("ao-{name}.png"), |p| {
+            write_png_gray(p, w, h, &ao_for_eyes(values))
+        })?;
+    }
+    let view = (strip.linear_depth.as_slice(), (w, h));
+    add_error_maps(&mut set, &strip.ao, &strip.bent_normals, &reference, view)?;
     let json = serde_json::to_value(&report)?;
+    let compared = match &baseline {
+        Some(baseline) => Some(baseline.compared(&json)?),
+        None => None,
+    };
+    let page = bench_page(&report, &|name| set.written(name), compared.as_ref()).html();
+    set.add_bytes("report.html", page.as_bytes())?;
+    // Last: bench.json, listing the files above with their sizes and checksums.
+    set.finish(&report)?;
 
     say!("device: {} ({})", info.name, info.driver);
     say!(
@@ -174,6 +205,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         "bench.csv",
         "pareto.png",
         "compare.png",
+        "report.html",
     ] {
         say!("  {}", out.join(name).display());
     }

@@ -18,11 +18,12 @@ use vkao_lab::bench::tables;
 use vkao_lab::output::OutputSet;
 use vkao_lab::progress::Progress;
 use vkao_lab::reference::render_reference;
+use vkao_lab::report::pages::path_bench_page;
 use vkao_lab::report::plot::{self, MethodPoint};
 use vkao_lab::report::run::{ReferenceSummary, RunHeader, RunSettings, ViewSummary};
 
 use super::args::BenchArgs;
-use super::bench::BENCH_FILES;
+use super::bench::owned_names;
 use super::path::CameraPath;
 use super::view::{
     check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
@@ -100,8 +101,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
 
     let out = &args.out;
     create_out_folder(out)?;
-    let owned = BENCH_FILES.map(String::from);
-    let mut set = OutputSet::begin(out, "bench.json", &owned)?;
+    let mut set = OutputSet::begin(out, "bench.json", &owned_names())?;
     let info = ctx.info();
     let title = format!(
         "{} {}x{}, R = {}, {} frames along {}, on {}",
@@ -138,6 +138,8 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
         rows,
         accumulation_cost: cost,
     };
+    let page = path_bench_page(&report, &|name| set.written(name)).html();
+    set.add_bytes("report.html", page.as_bytes())?;
     // Last: bench.json, listing the files above with their sizes and checksums.
     set.finish(&report)?;
 
@@ -154,6 +156,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
         "path.csv",
         "errors.png",
         "pareto.png",
+        "report.html",
     ] {
         say!("  {}", out.join(name).display());
     }

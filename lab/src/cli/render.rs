@@ -18,7 +18,9 @@ use vkao_lab::output::{
 use vkao_lab::progress::Progress;
 use vkao_lab::reference::{render_reference, ReferenceImage};
 use vkao_lab::report::coverage::coverage;
+use vkao_lab::report::error_map::{self, add_error_maps};
 use vkao_lab::report::metrics::{compare, compare_bent_normals, AngleStats, ErrorReport};
+use vkao_lab::report::pages::render_page;
 use vkao_lab::report::run::{
     ByMethod, PathFrame, PathReport, ReferenceSummary, RenderReport, RunHeader, RunSettings,
     ValidationSummary, ViewSummary,
@@ -193,7 +195,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             write_png_rgb(p, w, h, &vectors_for_eyes(vectors))
         })?;
     }
-    let mut written: Vec<PathBuf> = set.files().iter().map(|f| out.join(&f.file)).collect();
+    // Where the error lies: each method's signed error against the reference.
+    if let Some(r) = &reference {
+        let view = (result.linear_depth.as_slice(), (w, h));
+        add_error_maps(&mut set, &result.ao, &result.bent_normals, r, view)?;
+    }
 
     let validation = ctx.validation().map(|log| ValidationSummary {
         warnings: log.warnings(),
@@ -234,6 +240,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }),
         warnings: checked.warnings,
     };
+    // The page of the run, from the same report, with the images written above inlined.
+    let page = render_page(&report, &|name| set.written(name)).html();
+    set.add_bytes("report.html", page.as_bytes())?;
+    let mut written: Vec<PathBuf> = set.files().iter().map(|f| out.join(&f.file)).collect();
     // Last: the report, listing every file above with its size and checksum.
     written.push(set.finish(&report)?);
 
@@ -280,12 +290,19 @@ fn frame_errors(
 /// Every name a render can write besides report.json: an earlier run's files of these names
 /// are removed before this run writes its own.
 fn owned_names() -> Vec<String> {
-    let mut names = vec!["depth.exr".to_string(), "depth.png".to_string()];
+    let mut names = vec![
+        "depth.exr".to_string(),
+        "depth.png".to_string(),
+        "report.html".to_string(),
+    ];
     for method in LabMethod::all() {
         for extension in ["exr", "png"] {
             names.push(format!("ao-{}.{extension}", method.name()));
             names.push(format!("bent-{}.{extension}", method.name()));
         }
+    }
+    for method in Method::ALL {
+        names.extend(error_map::file_names(method.name()));
     }
     names
 }
