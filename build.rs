@@ -43,13 +43,10 @@ fn main() {
             .and_then(|n| n.to_str())
             .expect("UTF-8 file name");
         let source = std::fs::read_to_string(path).expect("shader source is readable");
-        let variants = shader_constants::VARIANTS
-            .iter()
-            .find(|(file, _)| *file == name)
-            .map_or(
-                &[("", &[] as shader_constants::VariantMacros)][..],
-                |(_, variants)| variants,
-            );
+        let variants = match shader_constants::variants_of(name, &source) {
+            [] => &[("", &[] as shader_constants::VariantMacros)][..],
+            variants => variants,
+        };
         for &(suffix, macros) in variants {
             match compile(&compiler, &glsl_dir, name, &source, kind, macros) {
                 Ok(spirv) => {

@@ -1,7 +1,8 @@
 //! Constants the host and the shaders share. build.rs includes this file too and hands each
 //! entry of [`MACROS`] and [`FORMAT_MACROS`] to shaderc as a macro of the same name, and to
 //! each variant of an AO kernel its bindings ([`AoBindings::macros`]), so that the GLSL and
-//! the Rust side read one definition. Plain constants only: build.rs compiles it on its own
+//! the Rust side read one definition. Plain constants and functions of std only: build.rs
+//! compiles it on its own
 //! (`tests/kernel_bindings.rs` checks the kernels' SPIR-V against the Rust side).
 
 /// Threads (pixels along a row or column) of a blur workgroup.
@@ -171,7 +172,8 @@ pub type Variants = &'static [(&'static str, VariantMacros)];
 
 /// Entry points compiled more than once, each time with extra macros: `(file, variants)`.
 /// The variant of `output.comp` with suffix `R8` is the constant `OUTPUT_COMP_R8`. Files not
-/// listed compile once, under their own name.
+/// listed compile in the variants of the header they include ([`HEADER_VARIANTS`]), or
+/// else once, under their own name ([`variants_of`]).
 pub const VARIANTS: &[(&str, Variants)] = &[
     (
         "output.comp",
@@ -182,9 +184,6 @@ pub const VARIANTS: &[(&str, Variants)] = &[
             ("RGBA16F", &[("OUTPUT_FORMAT", "rgba16f")]),
         ],
     ),
-    // The kernels that use a normal, also reading it from a normal image, and each also
-    // writing its bent normals.
-    ("hemi.comp", KERNEL_WITH_NORMALS),
     // The prepass, also handing view positions to the fragment shader, which then also
     // writes normals.
     ("prepass.vert", WITH_AND_WITHOUT_NORMALS),
@@ -229,14 +228,40 @@ pub const VARIANTS: &[(&str, Variants)] = &[
             ),
         ],
     ),
-    ("hbao.comp", KERNEL_WITH_NORMALS),
-    ("gtao.comp", KERNEL_WITH_NORMALS),
     // The blur, also of vectors (the bent normals).
     (
         "blur.comp",
         &[("", &[]), ("VECTORS", &[("VKAO_BLUR_VECTORS", "1")])],
     ),
 ];
+
+/// Headers that give the entry points including them (directly) their variants:
+/// `(header, variants)`.
+pub const HEADER_VARIANTS: &[(&str, Variants)] = &[
+    // The AO kernels that use a normal (hemi, hbao, gtao) and write bent normals: also
+    // reading the normal from a normal image, and each also writing its bent normals.
+    ("bent_normals.glsl", KERNEL_WITH_NORMALS),
+];
+
+/// The variants the entry point `file` of GLSL `source` compiles in: its [`VARIANTS`], else
+/// those of the first header of [`HEADER_VARIANTS`] it includes, else none (one build
+/// under its own name, the empty slice).
+pub fn variants_of(file: &str, source: &str) -> Variants {
+    if let Some((_, variants)) = VARIANTS.iter().find(|(name, _)| *name == file) {
+        return variants;
+    }
+    let includes = |header: &str| {
+        source.lines().any(|line| {
+            let line = line.trim_start();
+            line.strip_prefix("#include")
+                .is_some_and(|rest| rest.trim() == format!("\"{header}\""))
+        })
+    };
+    HEADER_VARIANTS
+        .iter()
+        .find(|(header, _)| includes(header))
+        .map_or(&[], |(_, variants)| variants)
+}
 
 /// A kernel that uses a normal: plain, `_NORMALS` reading it from an image,
 /// `_BENT_NORMALS` writing bent normals too, and `_NORMALS_BENT_NORMALS` both.
@@ -253,3 +278,33 @@ const KERNEL_WITH_NORMALS: Variants = &[
 /// The plain shader, and `_NORMALS` with normals (read from an image by the kernels,
 /// written by the prepass).
 const WITH_AND_WITHOUT_NORMALS: Variants = &[("", &[]), ("NORMALS", &[("VKAO_NORMALS", "1")])];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_kernel_including_bent_normals_compiles_in_every_normal_variant() {
+        let kernel =
+            "#version 460\n#include \"ao_inputs.glsl\"\n  #include \"bent_normals.glsl\"\n";
+        assert_eq!(variants_of("new.comp", kernel).len(), 4);
+        assert_eq!(variants_of("new.comp", kernel), KERNEL_WITH_NORMALS);
+        // Named in VARIANTS: its own list wins.
+        assert_eq!(variants_of("output.comp", kernel).len(), 4);
+        assert_eq!(variants_of("output.comp", kernel)[0].0, "R8");
+        // Another header, or the name only in a comment: one build.
+        assert!(variants_of("new.comp", "#include \"ao_inputs.glsl\"\n").is_empty());
+        assert!(variants_of("new.comp", "// bent_normals.glsl\n").is_empty());
+    }
+
+    #[test]
+    fn every_variant_numbers_its_bindings_after_the_normal_image() {
+        let plain = AoBindings::of_variant(&[]);
+        assert_eq!((plain.bent_normals, plain.weight), (2, 2));
+        let both = AoBindings::of_variant(KERNEL_WITH_NORMALS[3].1);
+        assert_eq!(
+            (both.normals, both.bent_normals, both.bent_base, both.weight),
+            (2, 3, 4, 5)
+        );
+    }
+}
