@@ -1,10 +1,11 @@
 //! The AO methods, each described in one place ([`MethodSpec`]): its name, its kernels,
 //! which of the settings' counts it reads, whether its radius is clamped in pixels, whether
-//! it writes the weight image and can take half slices, its limit count and its plot
-//! colour. Everything else asks the description instead of matching on the method, so a
-//! new method touches its shader and [`Method::spec`]. The ray-traced reference
-//! is no method of the library: the lab, which casts it, has its own list of what a run
-//! computes.
+//! it writes the weight image and can take half slices, its limit count, its plot colour
+//! and its C value. Everything else asks the description instead of matching on the
+//! method, so a new method is a variant, its place in [`Method::ALL`], its arm of
+//! [`Method::spec`] and its shader (docs/methods.md, "Adding a method"). The ray-traced
+//! reference is no method of the library: the lab, which casts it, has its own list of
+//! what a run computes.
 
 use std::fmt;
 
