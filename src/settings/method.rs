@@ -116,72 +116,75 @@ impl Method {
 
     /// The method's description.
     pub const fn spec(self) -> MethodSpec {
-        const fn kernel(
-            (name, c_value): (&'static str, u32),
-            (shader, normals_shader): (&'static [u8], Option<&'static [u8]>),
-            bent_normal_shaders: Option<[&'static [u8]; 2]>,
-            count: CountSlot,
-            plot_rgb: [u8; 3],
-        ) -> MethodSpec {
-            let horizons = matches!(count, CountSlot::Hbao | CountSlot::Gtao);
-            MethodSpec {
-                name,
-                shader,
-                normals_shader,
-                bent_normal_shaders,
-                count,
-                clamps_radius_px: horizons,
-                writes_weight: false,
-                half_slices: false,
-                limit: None,
-                plot_rgb,
-                c_value: Some(c_value),
-            }
-        }
-        match self {
-            Method::Ssao => kernel(
-                ("ssao", 0),
-                (shaders::SSAO_COMP, None),
-                None,
-                CountSlot::Samples,
-                [214, 39, 40],
-            ),
-            Method::Hemi => kernel(
-                ("hemi", 1),
-                (shaders::HEMI_COMP, Some(shaders::HEMI_COMP_NORMALS)),
-                Some([
+        /// What every kernel's description starts from.
+        const KERNEL: MethodSpec = MethodSpec {
+            name: "",
+            shader: &[],
+            normals_shader: None,
+            bent_normal_shaders: None,
+            count: CountSlot::Samples,
+            clamps_radius_px: false,
+            writes_weight: false,
+            half_slices: false,
+            limit: None,
+            plot_rgb: [0, 0, 0],
+            c_value: None,
+        };
+        let mut spec = match self {
+            Method::Ssao => MethodSpec {
+                name: "ssao",
+                shader: shaders::SSAO_COMP,
+                count: CountSlot::Samples,
+                plot_rgb: [214, 39, 40],
+                c_value: Some(0),
+                ..KERNEL
+            },
+            Method::Hemi => MethodSpec {
+                name: "hemi",
+                shader: shaders::HEMI_COMP,
+                normals_shader: Some(shaders::HEMI_COMP_NORMALS),
+                bent_normal_shaders: Some([
                     shaders::HEMI_COMP_BENT_NORMALS,
                     shaders::HEMI_COMP_NORMALS_BENT_NORMALS,
                 ]),
-                CountSlot::Samples,
-                [255, 127, 14],
-            ),
-            Method::Hbao => kernel(
-                ("hbao", 2),
-                (shaders::HBAO_COMP, Some(shaders::HBAO_COMP_NORMALS)),
-                Some([
+                count: CountSlot::Samples,
+                plot_rgb: [255, 127, 14],
+                c_value: Some(1),
+                ..KERNEL
+            },
+            Method::Hbao => MethodSpec {
+                name: "hbao",
+                shader: shaders::HBAO_COMP,
+                normals_shader: Some(shaders::HBAO_COMP_NORMALS),
+                bent_normal_shaders: Some([
                     shaders::HBAO_COMP_BENT_NORMALS,
                     shaders::HBAO_COMP_NORMALS_BENT_NORMALS,
                 ]),
-                CountSlot::Hbao,
-                [44, 160, 44],
-            ),
+                count: CountSlot::Hbao,
+                plot_rgb: [44, 160, 44],
+                c_value: Some(2),
+                ..KERNEL
+            },
             Method::Gtao => MethodSpec {
+                name: "gtao",
+                shader: shaders::GTAO_COMP,
+                normals_shader: Some(shaders::GTAO_COMP_NORMALS),
+                bent_normal_shaders: Some([
+                    shaders::GTAO_COMP_BENT_NORMALS,
+                    shaders::GTAO_COMP_NORMALS_BENT_NORMALS,
+                ]),
+                count: CountSlot::Gtao,
                 writes_weight: true,
                 half_slices: true,
                 limit: Some(SampleCount::Horizons(HorizonSteps::new(32, 32))),
-                ..kernel(
-                    ("gtao", 3),
-                    (shaders::GTAO_COMP, Some(shaders::GTAO_COMP_NORMALS)),
-                    Some([
-                        shaders::GTAO_COMP_BENT_NORMALS,
-                        shaders::GTAO_COMP_NORMALS_BENT_NORMALS,
-                    ]),
-                    CountSlot::Gtao,
-                    [31, 119, 180],
-                )
+                plot_rgb: [31, 119, 180],
+                c_value: Some(3),
+                ..KERNEL
             },
-        }
+        };
+        // The horizon methods spread their steps over the projected radius.
+        spec.clamps_radius_px = matches!(spec.count, CountSlot::Hbao | CountSlot::Gtao);
+        spec
     }
 
     /// The lowercase name, as the CLI, files and reports use it.
