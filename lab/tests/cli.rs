@@ -486,6 +486,75 @@ fn each_invalid_argument_gives_its_error() {
 }
 
 #[test]
+fn an_output_folder_that_cannot_be_made_is_refused_before_any_work() {
+    // A file, a path through a file, and a folder that cannot be written: each subcommand
+    // names it in its one error line before it renders, traces or times anything (its
+    // stdout holds no line of work).
+    let dir = temp_dir("out-before-work");
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"not a folder").unwrap();
+    let locked = dir.join("locked");
+    std::fs::create_dir(&locked).unwrap();
+    let mut permissions = std::fs::metadata(&locked).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut permissions, 0o500);
+    std::fs::set_permissions(&locked, permissions).unwrap();
+    // root may write anywhere: the locked folder then only counts where the mode binds.
+    let mode_binds = std::fs::write(locked.join("probe"), b"").is_err();
+    let mut outs = vec![
+        (
+            file.clone(),
+            "a file of that name exists and is not a folder".to_string(),
+        ),
+        (
+            file.join("inside"),
+            format!("{} is not a folder", file.display()),
+        ),
+    ];
+    if mode_binds {
+        outs.push((
+            locked.join("out"),
+            format!("{} is not writable", locked.display()),
+        ));
+    }
+    let small = ["--width", "16", "--height", "12"];
+    for (out, why) in outs {
+        let out_text = out.to_str().unwrap();
+        let runs: Vec<Vec<&str>> = vec![
+            [
+                &["render", "--method", "gtao", "--reference", "--spp", "4"][..],
+                &small,
+            ]
+            .concat(),
+            [
+                &["bench", "--frames", "1", "--warmup", "0", "--spp", "4"][..],
+                &small,
+            ]
+            .concat(),
+            vec![
+                "timing", "--sizes", "16x12", "--frames", "1", "--warmup", "0",
+            ],
+            vec!["stress"],
+        ];
+        for mut args in runs {
+            args.extend(["--out", out_text]);
+            let output = vkao(&args);
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+            assert_eq!(
+                stderr,
+                format!("error: cannot create output folder {out_text}: {why}\n"),
+                "{args:?}"
+            );
+            assert_eq!(String::from_utf8_lossy(&output.stdout), "", "{args:?}");
+        }
+    }
+    let mut permissions = std::fs::metadata(&locked).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut permissions, 0o700);
+    std::fs::set_permissions(&locked, permissions).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn an_output_folder_that_cannot_be_made_is_a_clear_error() {
     let output = vkao(&[
         "render",

@@ -25,8 +25,8 @@ use vkao_lab::timing::compare::Kind;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_runs, check_view, create_context, create_out_folder, for_device, print_validation,
-    reference_settings, reference_stage, scene_and_base,
+    check_out_folder, check_runs, check_view, create_context, create_out_folder, for_device,
+    print_validation, reference_settings, reference_stage, scene_and_base,
 };
 
 /// Every file either kind of bench writes besides bench.json: a run removes what an earlier
@@ -65,6 +65,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     let reference_options = reference_settings(&args.reference_args)?;
     vkao_lab::report::font::ensure_font()?;
 
+    check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());

@@ -26,8 +26,8 @@ use super::args::BenchArgs;
 use super::bench::owned_names;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
-    reference_settings, reference_stage, scene_and_base,
+    check_frames, check_out_folder, check_view, create_context, create_out_folder, for_device,
+    print_validation, reference_settings, reference_stage, scene_and_base,
 };
 
 /// Frames the accumulated rows average when `--temporal` does not say.
@@ -50,6 +50,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     let reference_options = reference_settings(&args.reference_args)?;
     vkao_lab::report::font::ensure_font()?;
 
+    check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let base = for_device(base, &args.kernel, ctx.info());

@@ -29,8 +29,8 @@ use vkao_lab::report::run::{
 use super::args::RenderArgs;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_view, create_context, create_out_folder, for_device, print_validation,
-    reference_settings, reference_stage, resolve_view, with_kernel_args,
+    check_frames, check_out_folder, check_view, create_context, create_out_folder, for_device,
+    print_validation, reference_settings, reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -65,6 +65,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None => None,
     };
 
+    check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let ao = for_device(ao, &args.kernel, ctx.info());

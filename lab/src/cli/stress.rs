@@ -7,9 +7,10 @@ use vkao_lab::output::OutputSet;
 use vkao_lab::stress::{run_matrix, StressReport};
 
 use super::args::StressArgs;
-use super::view::{create_context, create_out_folder, print_validation};
+use super::view::{check_out_folder, create_context, create_out_folder, print_validation};
 
 pub fn run(args: &StressArgs) -> Result<ExitCode> {
+    check_out_folder(&args.out)?;
     let ctx = create_context(args.validate, args.device.as_deref())?;
     let log = ctx.validation().cloned();
     let rows = run_matrix(&ctx)?;

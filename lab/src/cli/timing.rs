@@ -11,7 +11,8 @@ use vkao_lab::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
 use super::view::{
-    check_runs, check_view, create_context, create_out_folder, print_validation, scene_and_base,
+    check_out_folder, check_runs, check_view, create_context, create_out_folder, print_validation,
+    scene_and_base,
 };
 
 /// The environment variable naming a method whose rows time a deliberately slowed kernel
@@ -36,6 +37,7 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         );
     }
     vkao_lab::report::font::ensure_font()?;
+    check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
     for &(w, h) in &args.sizes.0 {

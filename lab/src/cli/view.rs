@@ -100,6 +100,46 @@ pub struct ViewCheck {
     pub memory: MemorySummary,
 }
 
+/// Checks, before any work, that `out` can be the output folder: a folder, or a name whose
+/// nearest existing ancestor is a folder this process may create entries in. Nothing is
+/// created ([`create_out_folder`] does that once there is something to write).
+pub fn check_out_folder(out: &std::path::Path) -> Result<()> {
+    let refuse =
+        |why: String| anyhow::anyhow!("cannot create output folder {}: {why}", out.display());
+    if let Ok(metadata) = std::fs::metadata(out) {
+        if !metadata.is_dir() {
+            return Err(refuse(
+                "a file of that name exists and is not a folder".into(),
+            ));
+        }
+        return Ok(());
+    }
+    let absolute = std::path::absolute(out).map_err(|e| refuse(e.to_string()))?;
+    let ancestor = absolute
+        .ancestors()
+        .skip(1)
+        .find(|a| std::fs::symlink_metadata(a).is_ok())
+        .ok_or_else(|| refuse("no part of the path exists".into()))?;
+    if !std::fs::metadata(ancestor).is_ok_and(|m| m.is_dir()) {
+        return Err(refuse(format!("{} is not a folder", ancestor.display())));
+    }
+    if !writable(ancestor) {
+        return Err(refuse(format!("{} is not writable", ancestor.display())));
+    }
+    Ok(())
+}
+
+/// Whether this process may create entries in the folder `dir`.
+fn writable(dir: &std::path::Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let Ok(path) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+        return false;
+    };
+    // SAFETY: `path` is a valid NUL-terminated string for the duration of the call, which
+    // only reads it.
+    unsafe { libc::access(path.as_ptr(), libc::W_OK | libc::X_OK) == 0 }
+}
+
 /// Creates the output folder (and its parents) if missing; a file of its name is named as
 /// such (the system would say only "File exists").
 pub fn create_out_folder(out: &std::path::Path) -> Result<()> {
