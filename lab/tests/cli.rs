@@ -1310,6 +1310,88 @@ fn marked_rows(stdout: &str, mark: &str) -> Vec<String> {
 }
 
 #[test]
+fn a_baseline_is_checked_before_the_run_and_a_gate_that_compares_nothing_fails() {
+    let dir = temp_dir("baseline-checks");
+    let timing = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "timing",
+            "--scene",
+            "builtin:boxes",
+            "--sizes",
+            "32x18",
+            "--frames",
+            "2",
+            "--warmup",
+            "0",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        vkao(&args)
+    };
+    let first = timing(&dir.join("first"), &[]);
+    assert!(first.status.success(), "{first:?}");
+    let document = read_json(&dir.join("first/timing.json"));
+    let doctored = |tag: &str, edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut copy = document.clone();
+        edit(&mut copy);
+        let path = dir.join(format!("{tag}.json"));
+        std::fs::write(&path, serde_json::to_vec(&copy).unwrap()).unwrap();
+        path
+    };
+    // Times that are not finite positive milliseconds: refused before any work, naming the
+    // row.
+    let zero = doctored("zero", &|d| {
+        d["rows"][0]["kernel_ms"] = serde_json::json!({"median": 0.0, "p5": 0.0, "p95": 0.0});
+    });
+    let negative = doctored("negative", &|d| {
+        d["rows"][1]["kernel_ms"]["median"] = serde_json::json!(-12.0);
+    });
+    for (path, row) in [(&zero, 1), (&negative, 2)] {
+        let output = timing(
+            &dir.join("refused"),
+            &["--baseline", path.to_str().unwrap()],
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.starts_with(&format!(
+                "error: cannot read baseline {}: row {row} of the timing.json: ",
+                path.display()
+            )),
+            "{stderr}"
+        );
+        assert!(!dir.join("refused/timing.json").exists(), "nothing ran");
+    }
+    // A baseline that shares no row with the run: with --fail-above the gate fails (exit 1,
+    // the reason said); without, a warning.
+    let strangers = doctored("strangers", &|d| {
+        for row in d["rows"].as_array_mut().unwrap() {
+            row["variant"] = serde_json::json!("a variant this run has not");
+        }
+    });
+    let baseline = ["--baseline", strangers.to_str().unwrap()];
+    let gated = timing(
+        &dir.join("gated"),
+        &[&baseline[..], &["--fail-above", "2"]].concat(),
+    );
+    let stderr = String::from_utf8_lossy(&gated.stderr);
+    assert_eq!(gated.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "error: the baseline {} shares no row with this run: nothing was compared",
+            strangers.display()
+        )),
+        "{stderr}"
+    );
+    let warned = timing(&dir.join("warned"), &baseline);
+    let stderr = String::from_utf8_lossy(&warned.stderr);
+    assert_eq!(warned.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("warning: the baseline "), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
     let dir = temp_dir("baseline");
     let run = |name: &str, extra: &[&str], env: &[(&str, &str)]| {

@@ -8,11 +8,12 @@ use std::process::ExitCode;
 use anyhow::{anyhow, bail, Result};
 use vkao_lab::timing::compare::RunTimes;
 use vkao_lab::timing::compare::{
-    compare, device_warning, over_limit, read_run, table, Compared, Kind, Mark,
+    compare, device_warning, over_limit, read_run, read_run_bytes, table, Compared, Kind, Mark,
 };
 
-/// The largest baseline file read, in bytes (a bench.json or timing.json is far smaller).
-const MAX_BASELINE_BYTES: u64 = 256 << 20;
+/// The largest baseline file read, in bytes: a bench.json of the full sweep is about 180 KB
+/// and a timing.json of every size a few hundred KB, so this leaves a hundredfold room.
+const MAX_BASELINE_BYTES: u64 = 32 << 20;
 
 /// An earlier run to compare with.
 pub struct Baseline {
@@ -35,9 +36,7 @@ pub fn load(path: Option<&Path>, fail_above: Option<f64>, kind: Kind) -> Result<
     let fail = |message: String| anyhow!("cannot read baseline {}: {message}", path.display());
     let bytes =
         vkao_lab::input::read_regular(path, MAX_BASELINE_BYTES).map_err(|e| fail(e.to_string()))?;
-    let document: serde_json::Value =
-        serde_json::from_slice(&bytes).map_err(|e| fail(format!("not JSON ({e})")))?;
-    let run = read_run(&document, kind).map_err(fail)?;
+    let run = read_run_bytes(&bytes, kind).map_err(fail)?;
     Ok(Some(Baseline {
         path: path.to_path_buf(),
         kind,
@@ -71,6 +70,23 @@ impl Baseline {
         );
         for line in table(&rows) {
             say!("{line}");
+        }
+        if rows.is_empty() {
+            // A gate that compares nothing passes nothing.
+            let why = format!(
+                "the baseline {} shares no row with this run: nothing was compared",
+                self.path.display()
+            );
+            return match self.fail_above {
+                Some(_) => {
+                    warn!("error: {why}");
+                    Ok(ExitCode::from(1))
+                }
+                None => {
+                    warn!("warning: {why}");
+                    Ok(ExitCode::SUCCESS)
+                }
+            };
         }
         let count = |mark| rows.iter().filter(|r| r.mark == mark).count();
         say!(

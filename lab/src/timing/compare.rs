@@ -8,7 +8,7 @@
 //! half-resolution rows (the method's passes, kernel and blur). A `bench.json` written before it had percentiles compares by its minimum and
 //! maximum instead.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 /// Which command wrote a JSON file.
@@ -87,64 +87,140 @@ pub struct Compared {
     pub mark: Mark,
 }
 
+/// The part of a `timing.json` or `bench.json` a comparison reads, parsed into types: every
+/// other field is skipped as it is read, so that a large file costs little more than its
+/// bytes (an untyped parse of a 140 MB array took gigabytes).
+#[derive(Debug, Deserialize)]
+struct RunDocument {
+    commit: Option<String>,
+    device: DeviceDocument,
+    rows: Vec<RowDocument>,
+}
+
+#[derive(Debug, Deserialize)]
+struct DeviceDocument {
+    name: String,
+    driver: String,
+}
+
+/// A row of either file (the fields of the other kind absent).
+#[derive(Debug, Deserialize)]
+struct RowDocument {
+    method: Option<String>,
+    // timing.json
+    variant: Option<String>,
+    width: Option<u64>,
+    height: Option<u64>,
+    kernel_ms: Option<RangeDocument>,
+    // bench.json
+    label: Option<String>,
+    blur: Option<bool>,
+    denoise: Option<String>,
+    normals: Option<String>,
+    resolution: Option<String>,
+    ao_ms: Option<f64>,
+    ao_p5_ms: Option<f64>,
+    ao_p95_ms: Option<f64>,
+    ao_min_ms: Option<f64>,
+    ao_max_ms: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+struct RangeDocument {
+    median: f64,
+    p5: f64,
+    p95: f64,
+}
+
+/// The most rows a run is read with (a bench has about 120, a timing run a few hundred).
+pub const MAX_ROWS: usize = 100_000;
+
 /// The rows of `document`, a JSON file of `kind`'s command, or why it is not one.
 pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
+    let not = |e: String| format!("not a {} of vkao ({e})", kind.file());
+    let parsed = RunDocument::deserialize(document).map_err(|e| not(e.to_string()))?;
+    run_times(parsed, kind)
+}
+
+/// [`read_run`] of a file's bytes, parsed straight into types.
+pub fn read_run_bytes(bytes: &[u8], kind: Kind) -> Result<RunTimes, String> {
+    let not = |e: String| format!("not a {} of vkao ({e})", kind.file());
+    let parsed: RunDocument = serde_json::from_slice(bytes).map_err(|e| not(e.to_string()))?;
+    run_times(parsed, kind)
+}
+
+/// A row's time, checked: finite and positive, the median within its range.
+fn checked(row: usize, kind: Kind, range: Option<Range>) -> Result<Range, String> {
+    let bad = |why: &str| format!("row {row} of the {}: {why}", kind.file());
+    let range = range.ok_or_else(|| bad("it has no time"))?;
+    let values = [range.p5, range.median, range.p95];
+    if !values.iter().all(|v| v.is_finite() && *v > 0.0) {
+        return Err(bad(&format!(
+            "its times must be finite and positive milliseconds, got p5 {}, median {}, p95 {}",
+            range.p5, range.median, range.p95
+        )));
+    }
+    if !(range.p5 <= range.median && range.median <= range.p95) {
+        return Err(bad("its median is outside its 5th-95th percentile range"));
+    }
+    Ok(range)
+}
+
+fn run_times(document: RunDocument, kind: Kind) -> Result<RunTimes, String> {
+    if document.rows.len() > MAX_ROWS {
+        return Err(format!(
+            "the {} has {} rows, more than the {MAX_ROWS} a run can have",
+            kind.file(),
+            document.rows.len()
+        ));
+    }
     let not = || format!("not a {} of vkao", kind.file());
-    let rows = document["rows"].as_array().ok_or_else(not)?;
-    let text = |v: &Value| v.as_str().map(str::to_string);
-    let device = (
-        text(&document["device"]["name"]).ok_or_else(not)?,
-        text(&document["device"]["driver"]).ok_or_else(not)?,
-    );
-    let number = |v: &Value| v.as_f64().filter(|x| x.is_finite());
     let mut timed = Vec::new();
-    for (i, row) in rows.iter().enumerate() {
-        let bad = || format!("row {} of the {} has no usable time", i + 1, kind.file());
+    for (i, row) in document.rows.iter().enumerate() {
+        let text = |v: &Option<String>| v.clone().ok_or_else(not);
         let (name, time) = match kind {
             Kind::Timing => {
-                let k = &row["kernel_ms"];
                 let name = format!(
                     "{} {} {}x{}",
-                    text(&row["method"]).ok_or_else(not)?,
-                    text(&row["variant"]).ok_or_else(not)?,
-                    row["width"].as_u64().ok_or_else(not)?,
-                    row["height"].as_u64().ok_or_else(not)?
+                    text(&row.method)?,
+                    text(&row.variant)?,
+                    row.width.ok_or_else(not)?,
+                    row.height.ok_or_else(not)?
                 );
-                let time = (|| {
-                    Some(Range {
-                        median: number(&k["median"])?,
-                        p5: number(&k["p5"])?,
-                        p95: number(&k["p95"])?,
-                    })
-                })();
+                let time = row.kernel_ms.as_ref().map(|k| Range {
+                    median: k.median,
+                    p5: k.p5,
+                    p95: k.p95,
+                });
                 (name, time)
             }
             Kind::Bench => {
                 // Half-resolution rows end in ` half`; full-resolution ones keep the names
                 // of bench files written before the setting existed. The blur is `off` or
                 // the denoise, `separable` in files from before there were two.
-                let half = text(&row["resolution"]).is_some_and(|r| r == "half");
-                let blur = match row["blur"].as_bool().ok_or_else(not)? {
-                    true => text(&row["denoise"]).unwrap_or_else(|| "separable".into()),
+                let half = row.resolution.as_deref() == Some("half");
+                let blur = match row.blur.ok_or_else(not)? {
+                    true => row.denoise.clone().unwrap_or_else(|| "separable".into()),
                     false => "off".into(),
                 };
                 let name = format!(
                     "{} {} blur {} normals {}{}",
-                    text(&row["method"]).ok_or_else(not)?,
-                    text(&row["label"]).ok_or_else(not)?,
+                    text(&row.method)?,
+                    text(&row.label)?,
                     blur,
-                    text(&row["normals"]).unwrap_or_else(|| "depth".into()),
+                    row.normals.as_deref().unwrap_or("depth"),
                     if half { " half" } else { "" }
                 );
-                let (low, high) = match row.get("ao_p5_ms") {
-                    Some(_) => ("ao_p5_ms", "ao_p95_ms"),
-                    None => ("ao_min_ms", "ao_max_ms"),
+                // A bench.json written before it had percentiles: its minimum and maximum.
+                let (low, high) = match row.ao_p5_ms {
+                    Some(p5) => (Some(p5), row.ao_p95_ms),
+                    None => (row.ao_min_ms, row.ao_max_ms),
                 };
                 let time = (|| {
                     Some(Range {
-                        median: number(&row["ao_ms"])?,
-                        p5: number(&row[low])?,
-                        p95: number(&row[high])?,
+                        median: row.ao_ms?,
+                        p5: low?,
+                        p95: high?,
                     })
                 })();
                 (name, time)
@@ -152,12 +228,12 @@ pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
         };
         timed.push(TimedRow {
             name,
-            time: time.ok_or_else(bad)?,
+            time: checked(i + 1, kind, time)?,
         });
     }
     Ok(RunTimes {
-        commit: text(&document["commit"]),
-        device,
+        commit: document.commit,
+        device: (document.device.name, document.device.driver),
         rows: timed,
     })
 }
@@ -298,6 +374,9 @@ mod tests {
             read_run(&timing, Kind::Bench).unwrap_err(),
             "not a bench.json of vkao"
         );
+        assert!(read_run_bytes(b"{}", Kind::Bench)
+            .unwrap_err()
+            .starts_with("not a bench.json of vkao (missing field"));
         assert!(read_run(&json!([1]), Kind::Timing).is_err());
         let same = ("gpu".to_string(), "1".to_string());
         assert_eq!(device_warning(&same, &same), None);
@@ -305,5 +384,56 @@ mod tests {
         assert!(device_warning(&same, &other)
             .unwrap()
             .starts_with("warning: the baseline ran on gpu (2), this run on gpu (1)"));
+    }
+
+    #[test]
+    fn times_are_finite_positive_and_their_median_within_its_range() {
+        let bench = |ms: f64, p5: f64, p95: f64| {
+            json!({
+                "device": { "name": "gpu", "driver": "1" },
+                "rows": [{ "method": "ssao", "label": "low", "blur": false,
+                           "ao_ms": ms, "ao_p5_ms": p5, "ao_p95_ms": p95 }]
+            })
+        };
+        assert!(read_run(&bench(2.0, 1.0, 3.0), Kind::Bench).is_ok());
+        for (ms, p5, p95) in [(0.0, 0.0, 1.0), (-12.0, -13.0, -11.0), (1e-9, -1.0, 1.0)] {
+            let refused = read_run(&bench(ms, p5, p95), Kind::Bench).unwrap_err();
+            assert!(
+                refused
+                    .starts_with("row 1 of the bench.json: its times must be finite and positive"),
+                "{refused}"
+            );
+        }
+        // JSON has no infinity: a literal beyond f64 is not a number it reads.
+        let huge = br#"{"device": {"name": "g", "driver": "1"}, "rows": [{"method": "ssao",
+            "label": "low", "blur": false, "ao_ms": 1e999, "ao_p5_ms": 1, "ao_p95_ms": 2}]}"#;
+        assert!(read_run_bytes(huge, Kind::Bench).is_err());
+        let outside = read_run(&bench(5.0, 1.0, 3.0), Kind::Bench).unwrap_err();
+        assert!(
+            outside.ends_with("outside its 5th-95th percentile range"),
+            "{outside}"
+        );
+    }
+
+    #[test]
+    fn fields_a_comparison_does_not_read_are_skipped_unparsed() {
+        // A large array nobody reads costs no tree of values.
+        let filler = format!("[{}0]", "0,".repeat(200_000));
+        let text = format!(
+            r#"{{"passes": {filler}, "device": {{"name": "gpu", "driver": "1"}},
+               "rows": [{{"method": "gtao", "variant": "tile 8x8", "width": 4, "height": 4,
+               "kernel_ms": {{"median": 2.0, "p5": 1.0, "p95": 3.0}}, "extra": {filler}}}]}}"#
+        );
+        let run = read_run_bytes(text.as_bytes(), Kind::Timing).unwrap();
+        assert_eq!(run.rows, [row("gtao tile 8x8 4x4", 1.0, 2.0, 3.0)]);
+        let many = format!(
+            r#"{{"device": {{"name": "g", "driver": "1"}}, "rows": [{}{{}}]}}"#,
+            "{},".repeat(MAX_ROWS)
+        );
+        let refused = read_run_bytes(many.as_bytes(), Kind::Timing).unwrap_err();
+        assert!(
+            refused.contains("more than the 100000 a run can have"),
+            "{refused}"
+        );
     }
 }
