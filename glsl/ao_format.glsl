@@ -3,10 +3,10 @@
 // is stored, so that the result does not depend on how a device converts on store (lavapipe
 // truncates, which would darken every pixel by up to a unit in the last place and, over the
 // kernel, blur and output stores, move the output by more than 1/1024). Rounded, the output
-// stays within 3/4 of 1/1024 of R32F intermediates (BENCHMARKS.md). The format qualifiers,
-// AO_IMAGE_FORMAT (r16f) and the weight image's WEIGHT_IMAGE_FORMAT (r32f), are macros
-// build.rs defines from src/shader_constants.rs; tests/kernel_bindings.rs checks the
-// kernels' SPIR-V against src/chain.rs's AO_FORMAT and WEIGHT_FORMAT.
+// stays within 3/4 of 1/1024 of R32F intermediates (docs/optimisation-log.md). The format
+// qualifiers, AO_IMAGE_FORMAT (r16f) and the weight image's WEIGHT_IMAGE_FORMAT (r32f), are
+// macros build.rs defines from src/shader_constants.rs; tests/kernel_bindings.rs checks the
+// kernels' SPIR-V against src/chain/mod.rs's AO_FORMAT and WEIGHT_FORMAT.
 
 #ifndef VKAO_AO_FORMAT_GLSL
 #define VKAO_AO_FORMAT_GLSL

@@ -40,14 +40,14 @@ layout(push_constant) uniform AoConstants {
     float thickness;
     // hbao and gtao: sine of the tangent bias angle.
     float sin_bias;
-    // The frame's noise (src/noise.rs), both in [0, 1): added to every pixel's rotation, in
-    // whole turns, and to the step jitter and sample distances. 0 and 0 (frame index 0) is
-    // the fixed pattern.
+    // The frame's noise (src/settings/noise.rs), both in [0, 1): added to every pixel's
+    // rotation, in whole turns, and to the step jitter and sample distances. 0 and 0 (frame
+    // index 0) is the fixed pattern.
     float rotation_noise;
     float jitter_noise;
     // The largest error of a linear depth L read from the host's depth buffer is
     // L (L depth_error_sq + depth_error_lin) + depth_error_const: its format's rounding
-    // (src/depth_error.rs).
+    // (src/view/depth_error.rs).
     float depth_error_sq;
     float depth_error_lin;
     float depth_error_const;

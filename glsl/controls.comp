@@ -1,7 +1,7 @@
 #version 460
 #include "ao_format.glsl"
 #include "controls.glsl"
-// The artistic controls (src/controls.rs) applied in place to a method's final AO, for
+// The artistic controls (src/settings/controls.rs) applied in place to a method's final AO, for
 // settings where neither the blur nor the upsample runs to apply them (a blur radius of 0
 // at full resolution). Background pixels are left as they are.
 

@@ -1,4 +1,4 @@
-// The artistic controls' formula (src/controls.rs), for whichever pass applies them last:
+// The artistic controls' formula (src/settings/controls.rs), for whichever pass applies them last:
 // the blur's vertical pass, the half-resolution upsample, or glsl/controls.comp when
 // neither runs. CONTROLS (a specialization constant) is off unless a control changes k_A,
 // so the default pipelines compile the formula out. 1 stays exactly 1 (1^p = 1,

@@ -1,7 +1,7 @@
 // Depth-buffer conventions shared by every kernel that reads the prepass depth.
 //
 // A perspective projection stores d = c0 + c1 / L for a point at linear view depth L > 0
-// (see src/scene/projection.rs), so L = c1 / (d - c0); an orthographic one d = c0 + c1 L, so
+// (see src/view/projection.rs), so L = c1 / (d - c0); an orthographic one d = c0 + c1 L, so
 // L = (d - c0) / c1. The cleared value (1 for standard Z, 0 for reversed Z) marks background
 // pixels, which read as linear depth 0.
 

@@ -1,6 +1,6 @@
 // How far depth quantisation alone can lift a sample above a pixel's tangent plane, so that
 // the occlusion tests of every kernel ignore what the depth format cannot resolve: an open
-// plane stays exactly 1 in D16 as in D32 (src/depth_error.rs computes the push constants).
+// plane stays exactly 1 in D16 as in D32 (src/view/depth_error.rs computes the push constants).
 // Includes the headers it uses (each has an include guard).
 
 #ifndef VKAO_DEPTH_ERROR_GLSL

@@ -10,7 +10,7 @@
 // viewer).
 #include "depth.glsl"
 
-// The depth convention (src/scene/projection.rs's DepthMapping), fixed for the pipeline.
+// The depth convention (src/view/projection.rs's DepthMapping), fixed for the pipeline.
 layout(constant_id = SPEC_PREPASS_C0) const float C0 = 0.0;
 layout(constant_id = SPEC_PREPASS_C1) const float C1 = 1.0;
 layout(constant_id = SPEC_PREPASS_BACKGROUND) const float BACKGROUND = 1.0;

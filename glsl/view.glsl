@@ -1,6 +1,6 @@
 // View-space reconstruction and projection for kernels that read linear depth.
 //
-// A perspective projection (src/scene/projection.rs) maps view space (x, y, z), z < 0, to
+// A perspective projection (src/view/projection.rs) maps view space (x, y, z), z < 0, to
 // ndc = (sx * x, -sy * y) / -z with proj_scale = (sx, sy) = (focal / aspect, focal); an
 // orthographic one (ORTHOGRAPHIC, a specialization constant) to ndc = (sx * x, -sy * y), so
 // that view rays are parallel and a world length covers the same pixels at every depth.

@@ -43,8 +43,9 @@
 //! # Device memory
 //!
 //! vkao's own images and buffers, image by image, are those of
-//! [`crate::chain::plan::Plan::device_bytes`] for the settings (whatever the number of
-//! methods: they share the intermediates).
+//! [`crate::chain::plan::Plan::device_bytes`] for the settings: the methods share the
+//! intermediates, so they take the same memory for one method or four, but for temporal
+//! accumulation's history, two buffers a method.
 
 use std::sync::Arc;
 

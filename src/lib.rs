@@ -11,7 +11,7 @@
 //! # Features
 //!
 //! With its default features the crate is the library an engine links: ash, gpu-allocator,
-//! glam, serde and thiserror, with shaderc at build time. Optional parts:
+//! glam, bytemuck, half, serde and thiserror, with shaderc at build time. Optional parts:
 //!
 //! - `headless`: the module `headless`, vkao's own depth prepass over a mesh, the built-in scenes and
 //!   a frame that submits and reads back on vkao's own queue. The lab's command line runs on

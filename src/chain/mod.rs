@@ -305,8 +305,9 @@ impl AoChain {
     /// Changes the settings (methods included) for the frames recorded from now on. The
     /// images stay; a kernel or blur the new settings need is built once and kept, so that
     /// going back to earlier settings builds nothing, and nothing a frame still in flight
-    /// uses is destroyed. Methods get their own kernels (not the measurement code of
-    /// `AoChain::with_code`, which the timing tools use).
+    /// uses is destroyed. Kernels it builds are the methods' own; a kernel is kept by its
+    /// key, so on a chain made with other code (`AoChain::with_code`, the timing tools'),
+    /// settings that go back to a key built then get that code again.
     pub fn set_settings(&mut self, settings: &AoSettings) -> Result<()> {
         let given = GivenImages {
             normals: self.normals.is_some(),

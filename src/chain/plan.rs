@@ -1,7 +1,8 @@
 //! The chain described once: for a set of settings, the steps the chain records, in order,
 //! and the images they need. Recording ([`super::AoChain::record`]), building the passes
 //! (the chain's stage), the list of timed passes, the timer's capacity and
-//! the memory estimate all read the same [`Plan`].
+//! the memory estimate all read the same [`Plan`]. Its types are public so that an engine
+//! can see what runs (`AoChain::plan`), and non-exhaustive: they grow with the chain.
 
 use ash::vk;
 
@@ -16,6 +17,7 @@ use crate::settings::AoSettings;
 
 /// The pass that applies the artistic controls, the last of each method's: none while they
 /// leave k_A as it is, so that the default pipelines are those of a vkao without them.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControlsAt {
     /// The controls leave k_A as it is.
@@ -43,6 +45,7 @@ impl ControlsAt {
 }
 
 /// What a kernel was built for, besides its method: the key of its pipeline.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KernelKey {
     /// The method.
@@ -64,6 +67,7 @@ pub struct KernelKey {
 }
 
 /// How one method's AO is denoised, when the accumulation does not do it.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DenoiseStep {
     /// The separable blur: from the AO image through the temporary back into it.
@@ -77,6 +81,7 @@ pub enum DenoiseStep {
 }
 
 /// One step of a method's part of the chain.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Step {
     /// The method's kernel.
@@ -121,6 +126,7 @@ impl Step {
 }
 
 /// One method's steps, in recording order; its result is handed over after the last.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodPlan {
     /// The method.
@@ -151,6 +157,7 @@ pub struct PlanInputs {
 }
 
 /// The intermediate images a plan reads and writes, besides the owner's.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PlanImages {
     /// Linear depth of its own (stored depth given): R32F at full resolution.
@@ -172,6 +179,7 @@ pub struct PlanImages {
 }
 
 /// The steps the chain records for one set of settings and inputs, and what they need.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     /// The linearisation runs first.
@@ -292,17 +300,6 @@ impl Plan {
                 .iter()
                 .filter_map(MethodPlan::kernel)
                 .any(|k| k.noisy)
-    }
-
-    /// The accumulation's options when it runs inside the one-pass denoise.
-    pub fn accumulates_in_denoise(&self) -> Option<FilterOptions> {
-        self.methods
-            .iter()
-            .flat_map(|m| &m.steps)
-            .find_map(|s| match s {
-                Step::Accumulate { in_denoise } => *in_denoise,
-                _ => None,
-            })
     }
 
     /// The timed passes, in recording order: the linearisation, the downsample, then each

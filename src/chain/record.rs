@@ -93,10 +93,7 @@ impl FrameIds {
             ]),
             (Resolution::Half, None) => return Err(missing()),
         };
-        let images = match (plan.resolution, &stage.half) {
-            (Resolution::Half, Some(half)) => &half.level,
-            _ => &stage.level,
-        };
+        let images = stage.level_images(plan.resolution);
         let weight = images.weight.as_ref().filter(|_| plan.images.weight);
         let weight = weight.map(|image| image.track(tracker, "ao weight", none));
         let temporary = images.blur_temporary.as_ref();

@@ -230,6 +230,22 @@ impl AoStage {
         })
     }
 
+    /// The images of `resolution` besides depth and AO (the full resolution's until the
+    /// half-resolution images exist).
+    pub fn level_images(&self, resolution: Resolution) -> &LevelImages {
+        match (resolution, &self.half) {
+            (Resolution::Half, Some(half)) => &half.level,
+            _ => &self.level,
+        }
+    }
+
+    fn level_images_mut(&mut self, resolution: Resolution) -> &mut LevelImages {
+        match (resolution, &mut self.half) {
+            (Resolution::Half, Some(half)) => &mut half.level,
+            _ => &mut self.level,
+        }
+    }
+
     /// The views of `resolution`, for a depth image of `extent`.
     pub fn level(&self, resolution: Resolution, extent: vk::Extent2D) -> Result<LevelViews> {
         let view = |image: &Option<Image>| image.as_ref().map(|i| i.view);
@@ -272,10 +288,7 @@ impl AoStage {
             });
         }
         let size = self.level(plan.resolution, extent)?.extent;
-        let level = match (plan.resolution, &mut self.half) {
-            (Resolution::Half, Some(half)) => &mut half.level,
-            _ => &mut self.level,
-        };
+        let level = self.level_images_mut(plan.resolution);
         if images.blur_temporary {
             made(
                 ctx,

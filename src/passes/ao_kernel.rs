@@ -323,16 +323,6 @@ impl AoKernel {
     pub fn reads_normals(&self) -> bool {
         self.normals.is_some()
     }
-
-    /// The method this kernel computes.
-    pub fn method(&self) -> Method {
-        self.method
-    }
-
-    /// Whether the kernel writes bent normals.
-    pub fn writes_bent_normals(&self) -> bool {
-        self.bent_normals
-    }
 }
 
 /// How a kernel is specialised besides its tile and code.

@@ -125,7 +125,6 @@ pub struct TemporalPass {
     history: [Buffer; 2],
     /// Whether each history buffer has been written.
     written: [bool; 2],
-    orthographic: bool,
 }
 
 /// The tracker ids of one frame's accumulation.
@@ -241,18 +240,7 @@ impl TemporalPass {
             _history_views: history_views,
             history,
             written: [false; 2],
-            orthographic,
         })
-    }
-
-    /// Whether it runs inside the denoise, and if so built with which options.
-    pub fn in_denoise(&self) -> Option<FilterOptions> {
-        self.in_denoise
-    }
-
-    /// Whether the kernels are specialised for an orthographic projection.
-    pub fn orthographic(&self) -> bool {
-        self.orthographic
     }
 
     /// Tracks the frame's two history buffers: `parity` is the one read this frame.
@@ -276,11 +264,6 @@ impl TemporalPass {
     /// Records that history buffer `i` has been written (by a frame just recorded).
     pub fn mark_written(&mut self, i: usize) {
         self.written[i] = true;
-    }
-
-    /// Whether the pass reprojects through motion vectors.
-    pub fn reads_motion_vectors(&self) -> bool {
-        self.motion_vectors
     }
 }
 

@@ -192,7 +192,7 @@ impl AoSettings {
 
     /// The radius the blur runs at: [`Self::blur_radius`], or half of it (rounded up) with
     /// temporal accumulation, which takes over the rest of the smoothing. Measured along
-    /// camera paths against the reference (BENCHMARKS.md), accumulation under the full
+    /// camera paths against the reference (docs/optimisation-log.md), accumulation under the full
     /// blur smooths twice and loses contact shadows; under half of it, it is the more
     /// accurate on every path measured.
     pub fn blur_radius_run(&self) -> u32 {
@@ -205,7 +205,7 @@ impl AoSettings {
 
     /// The denoise that runs: none while the blur radius is 0; the separable blur at half
     /// resolution (at half its radius there: the 5 x 5 pass at half size spans 10 x 10 full
-    /// pixels and washes out contact shadows, measured in BENCHMARKS.md); otherwise
+    /// pixels and washes out contact shadows, measured in docs/bench/denoise.md); otherwise
     /// [`Self::denoise`]. Under temporal accumulation the one-pass denoise is also the
     /// accumulation's pass (a pixel with history under its 3 x 3 box), and the
     /// separable blur runs after the accumulation's own pass at half its radius
@@ -230,7 +230,7 @@ impl AoSettings {
     /// side. Averaging over frames removes noise but not what falls between a slice's steps
     /// in every frame; against the reference accumulated gtao medium comes within 0.0022 of
     /// one frame of 32 x 32 (or below it) on every bench scene, for the same samples a
-    /// frame (BENCHMARKS.md). A frame on its own keeps whole slices: its directions must
+    /// frame (docs/optimisation-log.md). A frame on its own keeps whole slices: its directions must
     /// cover both sides at once; so do bent normals, which are not accumulated. Only a
     /// method whose description says so takes them ([`crate::settings::method::MethodSpec::half_slices`]).
     pub fn half_slices(&self, method: Method) -> bool {

@@ -53,6 +53,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     ao.set_quality(quality);
     let ao = with_kernel_args(ao, &args.kernel)?;
     let reference_options = if args.reference || methods.contains(&LabMethod::Reference) {
+        // The error maps' legends need the font: found before the work, not after it.
+        vkao_lab::report::font::ensure_font()?;
         Some(reference_settings(&args.reference_args)?)
     } else {
         None

@@ -87,12 +87,14 @@ pub fn bent_angles(
         let length = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         (length > 0.0).then(|| v.map(|c| c / length))
     };
-    (0..bent.len())
-        .map(|i| {
-            if !measured[i] || reference_k[i] < BENT_NORMAL_MIN_K {
+    bent.iter()
+        .zip(reference)
+        .zip(reference_k.iter().zip(measured))
+        .map(|((&bent, &reference), (&k, &measured))| {
+            if !measured || k < BENT_NORMAL_MIN_K {
                 return None;
             }
-            let (a, b) = (unit(bent[i])?, unit(reference[i])?);
+            let (a, b) = (unit(bent)?, unit(reference)?);
             let cos = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
             Some(cos.acos().to_degrees())
         })

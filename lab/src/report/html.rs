@@ -203,11 +203,16 @@ function clip(slider) {
   top.style.clipPath = 'inset(0 ' + (100 - slider.value) + '% 0 0)';
 }
 function toggle(button) {
-  const img = button.closest('figure').querySelector('img.top');
+  const figure = button.closest('figure');
+  const img = figure.querySelector('img.top');
+  const slider = figure.querySelector('input.slider');
   const other = img.dataset.alt;
   img.dataset.alt = img.src;
   img.src = other;
-  button.textContent = button.textContent === 'show error map' ? 'show AO' : 'show error map';
+  const map = button.textContent === 'show error map';
+  button.textContent = map ? 'show AO' : 'show error map';
+  slider.disabled = map;
+  if (map) img.style.clipPath = 'none'; else clip(slider);
 }
 const start = /slider=(\d+)/.exec(location.hash);
 for (const s of document.querySelectorAll('input.slider')) {
@@ -218,7 +223,7 @@ for (const s of document.querySelectorAll('input.slider')) {
 for (const b of document.querySelectorAll('button.toggle')) {
   b.addEventListener('click', () => toggle(b));
 }
-function selftest() {
+async function selftest() {
   const lines = [];
   let ok = errors.length === 0;
   for (const e of errors) lines.push('script error: ' + e);
@@ -232,11 +237,21 @@ function selftest() {
     ok = ok && moved;
     lines.push('slider ' + s.dataset.name + (moved ? ' moves' : ' does not move'));
   }
+  for (const s of document.querySelectorAll('input.slider')) {
+    s.value = 50; s.dispatchEvent(new Event('input'));
+  }
   for (const t of document.querySelectorAll('button.toggle')) {
     const img = t.closest('figure').querySelector('img.top');
-    const before = img.src; t.click(); const swapped = img.src !== before; t.click();
-    ok = ok && swapped && img.src === before;
-    lines.push('toggle ' + t.dataset.name + (swapped ? ' swaps' : ' does not swap'));
+    const before = img.src;
+    t.click();
+    let shown = img.src !== before;
+    try { await img.decode(); shown = shown && img.naturalWidth > 0; } catch (e) { shown = false; }
+    const whole = img.style.clipPath === 'none';
+    t.click();
+    const restored = img.src === before;
+    ok = ok && shown && whole && restored;
+    lines.push('toggle ' + t.dataset.name + (shown && whole ? ' swaps' : ' does not swap')
+      + (restored ? '' : ', not restored'));
   }
   const boxes = [];
   for (const el of document.querySelectorAll('img, .chart')) {
@@ -257,7 +272,7 @@ function selftest() {
 }
 if (location.hash === '#selftest') {
   if (document.readyState === 'complete') selftest();
-  else window.addEventListener('load', selftest);
+  else window.addEventListener('load', () => selftest());
 }
 "#;
 

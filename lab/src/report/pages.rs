@@ -71,10 +71,7 @@ fn error_cells(name: &str, gpu_ms: Option<f64>, error: &ErrorReport) -> Vec<Cell
         Cell::number(interior.mae, 4),
         Cell::number(interior.p99, 4),
         Cell::number(error.edge.rmse, 4),
-        Cell::number(
-            interior.pixels.try_into().ok().map(|p: u32| f64::from(p)),
-            0,
-        ),
+        Cell::number(Some(interior.pixels as f64), 0),
     ]
 }
 

@@ -231,9 +231,9 @@ impl Serialize for RunSettings {
             // The denoise that ran (the separable blur at half resolution), if any.
             let denoise_run = self.ao.denoise_run().map(|d| d.name());
             map.insert("denoise_run".into(), denoise_run.into());
-            // The methods whose slices are halves with these settings (under accumulation).
-            let half_slices: Vec<&str> = Method::ALL
-                .into_iter()
+            // The run's methods whose slices are halves with these settings (under
+            // accumulation).
+            let half_slices: Vec<&str> = (self.ao.methods.iter().copied())
                 .filter(|&m| self.ao.half_slices(m))
                 .map(Method::name)
                 .collect();

@@ -144,8 +144,10 @@ pub fn read_run(document: &Value, kind: Kind) -> Result<RunTimes, String> {
 
 /// [`read_run`] of a file's bytes, parsed straight into types.
 pub fn read_run_bytes(bytes: &[u8], kind: Kind) -> Result<RunTimes, String> {
-    let not = |e: String| format!("not a {} of vkao ({e})", kind.file());
-    let parsed: RunDocument = serde_json::from_slice(bytes).map_err(|e| not(e.to_string()))?;
+    let parsed: RunDocument = serde_json::from_slice(bytes).map_err(|e| match e.classify() {
+        serde_json::error::Category::Data => format!("not a {} of vkao ({e})", kind.file()),
+        _ => format!("not JSON ({e})"),
+    })?;
     run_times(parsed, kind)
 }
 

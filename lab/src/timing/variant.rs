@@ -102,8 +102,13 @@ impl KernelVariant {
         settings: FrameSettings,
         ao: AoSettings,
     ) -> Result<Frame> {
-        vkao::instrument::frame_with_code(ctx, mesh, settings, ao, |method, _, bent| {
-            self.code(method, bent)
-        })
+        // SAFETY: every variant's shader has the method's bindings, push constants and
+        // specialization constants (the measurement kernels include the same headers; the
+        // instrumented and repeated ones are the method's own SPIR-V rewritten).
+        unsafe {
+            vkao::instrument::frame_with_code(ctx, mesh, settings, ao, |method, _, bent| {
+                self.code(method, bent)
+            })
+        }
     }
 }
