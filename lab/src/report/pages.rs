@@ -104,6 +104,16 @@ fn comparisons(methods: impl Iterator<Item = Method>, files: Files) -> Vec<Compa
         .collect()
 }
 
+/// The report fields of the view, first in every page's settings.
+const VIEW_KEYS: [&str; 6] = [
+    "scene",
+    "camera",
+    "projection",
+    "resolution",
+    "guard_band",
+    "radius",
+];
+
 /// The page of a `vkao render` run.
 pub fn render_page(report: &RenderReport, files: Files) -> Page {
     let mut page = Page {
@@ -112,18 +122,10 @@ pub fn render_page(report: &RenderReport, files: Files) -> Page {
         settings: settings_rows(
             report,
             &[
-                "scene",
-                "camera",
-                "projection",
-                "resolution",
-                "guard_band",
-                "radius",
-                "preset",
-                "settings",
-                "frames",
-                "reference",
-                "path",
-            ],
+                &VIEW_KEYS[..],
+                &["preset", "settings", "frames", "reference", "path"],
+            ]
+            .concat(),
         ),
         ..Page::default()
     };
@@ -227,17 +229,10 @@ pub fn bench_page(report: &BenchReport, files: Files, baseline: Option<&Vec<Comp
         settings: settings_rows(
             report,
             &[
-                "scene",
-                "camera",
-                "projection",
-                "resolution",
-                "guard_band",
-                "radius",
-                "warmup",
-                "frames",
-                "base_settings",
-                "reference",
-            ],
+                &VIEW_KEYS[..],
+                &["warmup", "frames", "base_settings", "reference"],
+            ]
+            .concat(),
         ),
         ..Page::default()
     };
@@ -326,16 +321,10 @@ pub fn path_bench_page(report: &PathBenchReport, files: Files) -> Page {
         settings: settings_rows(
             report,
             &[
-                "scene",
-                "projection",
-                "resolution",
-                "guard_band",
-                "radius",
-                "path",
-                "temporal_frames",
-                "base_settings",
-                "reference",
-            ],
+                &VIEW_KEYS[..],
+                &["path", "temporal_frames", "base_settings", "reference"],
+            ]
+            .concat(),
         ),
         ..Page::default()
     };
