@@ -486,6 +486,77 @@ fn each_invalid_argument_gives_its_error() {
 }
 
 #[test]
+fn every_frame_of_a_camera_path_passes_the_checks_a_single_view_gets() {
+    // An infinite far plane through a narrow field of view: the first view is fine, but
+    // the dolly backs the camera away until a depth step spans pixels, which a single view
+    // of that camera would be refused for. Refused before the first frame renders, naming
+    // the frame; the frame before it warns, also naming itself.
+    let dir = temp_dir("path-checks");
+    for command in ["render", "bench"] {
+        let out = dir.join(command);
+        let mut args = vec![
+            command,
+            "--far",
+            "inf",
+            "--fov-y",
+            "0.5",
+            "--path",
+            "dolly:-700",
+            "--frames",
+            "4",
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if command == "render" {
+            args.extend(["--method", "hbao,gtao"]);
+        }
+        let output = vkao(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{command}: {stderr}");
+        let lines: Vec<&str> = stderr.lines().collect();
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.starts_with("warning: frame 1 of 4 of the path: --fov-y 0.5 ")),
+            "{command}: {stderr}"
+        );
+        let last = lines.last().unwrap();
+        assert!(
+            last.starts_with("error: frame 2 of 4 of the path: invalid field of view: --fov-y 0.5"),
+            "{command}: {stderr}"
+        );
+        assert!(!out.exists(), "{command}: nothing was written");
+    }
+    // The camera of frame 2 alone is refused the same way.
+    let output = vkao(&[
+        "render",
+        "--far",
+        "inf",
+        "--fov-y",
+        "0.5",
+        "--eye=219.058,461.872,1314.849",
+        "--target=-0.5,0.8,-2.5",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--out",
+        dir.join("single").to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(2), "{output:?}");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("6.98 pixels wide at 1419.44 units"),
+        "the same figures as the path's frame 2: {stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn an_output_folder_that_cannot_be_made_is_refused_before_any_work() {
     // A file, a path through a file, and a folder that cannot be written: each subcommand
     // names it in its one error line before it renders, traces or times anything (its

@@ -26,8 +26,9 @@ use super::args::BenchArgs;
 use super::bench::owned_names;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_out_folder, check_view, create_context, create_out_folder, for_device,
-    print_validation, reference_settings, reference_stage, scene_and_base,
+    check_frames, check_out_folder, check_path_views, check_view, create_context,
+    create_out_folder, for_device, print_validation, reference_settings, reference_stage,
+    scene_and_base,
 };
 
 /// Frames the accumulated rows average when `--temporal` does not say.
@@ -37,8 +38,9 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     check_frames(args.frames)?;
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let path = CameraPath::parse(path_text, settings.camera.up)?;
-    let views: Vec<FrameSettings> = path
-        .cameras(settings.camera, args.frames)?
+    let cameras = path.cameras(settings.camera, args.frames)?;
+    check_path_views(&settings, &cameras, &scene, base.radius)?;
+    let views: Vec<FrameSettings> = cameras
         .into_iter()
         .map(|camera| FrameSettings { camera, ..settings })
         .collect();

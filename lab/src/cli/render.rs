@@ -29,8 +29,9 @@ use vkao_lab::report::run::{
 use super::args::RenderArgs;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_out_folder, check_view, create_context, create_out_folder, for_device,
-    print_validation, reference_settings, reference_stage, resolve_view, with_kernel_args,
+    check_frames, check_out_folder, check_path_views, check_view, create_context,
+    create_out_folder, for_device, print_validation, reference_settings, reference_stage,
+    resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -67,6 +68,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None => None,
     };
 
+    let path_warnings = match &cameras {
+        Some(cameras) => check_path_views(&settings, cameras, &scene, ao.radius)?,
+        None => Vec::new(),
+    };
     check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
@@ -241,7 +246,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             path,
             frames: path_frames,
         }),
-        warnings: checked.warnings,
+        warnings: [checked.warnings, path_warnings].concat(),
     };
     // The page of the run, from the same report, with the images written above inlined.
     let page = render_page(&report, &|name| set.written(name)).html();

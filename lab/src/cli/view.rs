@@ -100,6 +100,40 @@ pub struct ViewCheck {
     pub memory: MemorySummary,
 }
 
+/// Every frame's view of a camera path through the precision and range checks a single
+/// view gets ([`vkao::view::precision::check`]), before the first frame renders: an error
+/// names the frame; warnings the first view did not give are printed once each.
+pub fn check_path_views(
+    settings: &FrameSettings,
+    cameras: &[vkao::view::Camera],
+    scene: &Scene,
+    radius: f64,
+) -> Result<Vec<String>> {
+    let Some(bounds) = scene.mesh.bounds() else {
+        return Ok(Vec::new());
+    };
+    // What the first view says is said already (check_view).
+    let mut seen = vkao::view::precision::check(settings, &bounds, radius)?;
+    let mut warnings = Vec::new();
+    for (i, camera) in cameras.iter().enumerate() {
+        let view = FrameSettings {
+            camera: *camera,
+            ..*settings
+        };
+        let frame = || format!("frame {i} of {} of the path", cameras.len());
+        let found = vkao::view::precision::check(&view, &bounds, radius).with_context(frame)?;
+        for warning in found {
+            if !seen.contains(&warning) {
+                let text = format!("{}: {}", frame(), super::flags::in_flags(&warning));
+                warn!("warning: {text}");
+                warnings.push(text);
+                seen.push(warning);
+            }
+        }
+    }
+    Ok(warnings)
+}
+
 /// Checks, before any work, that `out` can be the output folder: a folder, or a name whose
 /// nearest existing ancestor is a folder this process may create entries in. Nothing is
 /// created ([`create_out_folder`] does that once there is something to write).
