@@ -53,8 +53,9 @@ typedef enum VkaoResult {
     VKAO_ERROR_INTERNAL = 5
 } VkaoResult;
 
-/* The message of the last failed call on this thread ("" if none). The pointer is valid
- * until the next vkao call on this thread. */
+/* The message of the last failed call on this thread ("" if none): it stays until the next
+ * failure on this thread (a call that succeeds, or returns VKAO_NOT_READY, leaves it). The
+ * pointer is valid until that next failure. */
 const char *vkao_last_error(void);
 
 /* ---- Context ---- */
@@ -256,6 +257,12 @@ typedef struct VkaoFrameInput {
      * its surface was in the previous frame. */
     float motion_scale[2];
 } VkaoFrameInput;
+
+/* Fills `*out` with a frame input that a value-initialised struct is not: the identity for
+ * normals_to_view and previous_from_current, no normals or motion vectors, frame 0; the
+ * caller sets the projection and the states. A normals_to_view that is not finite or
+ * flattens directions (a zero matrix) is refused by vkao_ao_record. */
+VkaoResult vkao_frame_input_default(VkaoFrameInput *out);
 
 /* Records the frame into `cmd` (recording, outside a render pass, on the context's queue
  * family). The previous frame recorded with this object must have finished on the GPU. */

@@ -101,6 +101,69 @@ impl HostState {
     fn access(self) -> Access {
         Access::external(self.stage, self.access, self.layout)
     }
+
+    /// Refuses a layout that is none of Vulkan 1.3's (or the swapchain's): a value a host
+    /// left uninitialised, not a state an image can be in.
+    fn check(self, what: &str) -> Result<()> {
+        use vk::ImageLayout as L;
+        let known = [
+            L::UNDEFINED,
+            L::GENERAL,
+            L::COLOR_ATTACHMENT_OPTIMAL,
+            L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            L::DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+            L::SHADER_READ_ONLY_OPTIMAL,
+            L::TRANSFER_SRC_OPTIMAL,
+            L::TRANSFER_DST_OPTIMAL,
+            L::PREINITIALIZED,
+            L::DEPTH_READ_ONLY_STENCIL_ATTACHMENT_OPTIMAL,
+            L::DEPTH_ATTACHMENT_STENCIL_READ_ONLY_OPTIMAL,
+            L::DEPTH_ATTACHMENT_OPTIMAL,
+            L::DEPTH_READ_ONLY_OPTIMAL,
+            L::STENCIL_ATTACHMENT_OPTIMAL,
+            L::STENCIL_READ_ONLY_OPTIMAL,
+            L::READ_ONLY_OPTIMAL,
+            L::ATTACHMENT_OPTIMAL,
+            L::PRESENT_SRC_KHR,
+        ];
+        match known.contains(&self.layout) {
+            true => Ok(()),
+            false => invalid(format!(
+                "FrameInput::{what} has layout {}, which is no image layout",
+                self.layout.as_raw()
+            )),
+        }
+    }
+}
+
+/// Refuses a host image whose handle or view is VK_NULL_HANDLE.
+fn check_handles(what: &str, image: &HostImage) -> Result<()> {
+    if image.image == vk::Image::null() || image.view == vk::ImageView::null() {
+        return invalid(format!("the {what} image or its view is VK_NULL_HANDLE"));
+    }
+    Ok(())
+}
+
+/// Refuses what no frame can be recorded with: a state that is no state, a matrix to view
+/// space that is not finite or flattens normals.
+fn check_frame_input(input: &FrameInput) -> Result<()> {
+    input.depth_state.check("depth_state")?;
+    input.output_state.check("output_state")?;
+    input.output_final.check("output_final")?;
+    if let Some(normals) = &input.normals {
+        normals.state.check("normals.state")?;
+        let det = normals.to_view.determinant();
+        if !(normals.to_view.is_finite() && det.abs() > 1e-6) {
+            return invalid(format!(
+                "FrameInput::normals.to_view must be a finite matrix that keeps directions \
+                 apart (its determinant is {det}; the identity for view-space normals)"
+            ));
+        }
+    }
+    if let Some(vectors) = &input.motion_vectors {
+        vectors.state.check("motion_vectors.state")?;
+    }
+    Ok(())
 }
 
 /// How vkao writes each output image.
@@ -454,6 +517,18 @@ impl EngineAo {
                 settings.methods.len()
             ));
         }
+        check_handles("depth", &depth)?;
+        for output in outputs {
+            check_handles("output", output)?;
+        }
+        let optional = [
+            ("normal", config.normals.as_ref().map(|n| &n.image)),
+            ("motion vector", config.motion_vectors.as_ref()),
+            ("bent-normal", config.bent_normals.as_ref()),
+        ];
+        for (what, image) in optional {
+            image.map(|image| check_handles(what, image)).transpose()?;
+        }
         let source = depth_source(&depth)?;
         let view = view_rect(config.view, depth.extent)?;
         let normals = match config.normals {
@@ -582,6 +657,7 @@ impl EngineAo {
     /// alive and in the states `input` states; the previous frame recorded with this
     /// `EngineAo` has finished on the GPU.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
+        check_frame_input(input)?;
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
         if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
@@ -932,4 +1008,72 @@ fn blit_region(view: vk::Rect2D) -> vk::ImageBlit2<'static> {
         .src_offsets([corner(x0, y0, 0), corner(x0 + w, y0 + h, 1)])
         .dst_subresource(layers)
         .dst_offsets([corner(0, 0, 0), corner(w, h, 1)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input() -> FrameInput {
+        let state = HostState {
+            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+        };
+        FrameInput {
+            projection: Mat4::IDENTITY,
+            frame_index: 0,
+            depth_state: state,
+            output_state: state,
+            output_final: state,
+            previous_from_current: Mat4::IDENTITY,
+            motion_vectors: None,
+            normals: None,
+        }
+    }
+
+    #[test]
+    fn a_frame_input_with_no_layout_or_a_flattening_normal_matrix_is_refused() {
+        assert!(check_frame_input(&input()).is_ok());
+        let garbage = HostState {
+            layout: vk::ImageLayout::from_raw(0x7fff_0000),
+            ..input().output_state
+        };
+        let refused = check_frame_input(&FrameInput {
+            output_final: garbage,
+            ..input()
+        });
+        let message = refused.unwrap_err().to_string();
+        assert!(
+            message.contains("FrameInput::output_final has layout 2147418112"),
+            "{message}"
+        );
+        for to_view in [
+            Mat3::ZERO,
+            Mat3::from_diagonal(glam::Vec3::new(1.0, 1.0, f32::NAN)),
+        ] {
+            let normals = NormalsFrame {
+                state: input().depth_state,
+                to_view,
+            };
+            let refused = check_frame_input(&FrameInput {
+                normals: Some(normals),
+                ..input()
+            });
+            let message = refused.unwrap_err().to_string();
+            assert!(
+                message.contains("normals.to_view must be a finite matrix"),
+                "{message}"
+            );
+        }
+        let rotated = NormalsFrame {
+            state: input().depth_state,
+            to_view: Mat3::from_rotation_y(0.5),
+        };
+        assert!(check_frame_input(&FrameInput {
+            normals: Some(rotated),
+            ..input()
+        })
+        .is_ok());
+    }
 }

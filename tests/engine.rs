@@ -1643,6 +1643,25 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         message.contains("2 output images for 1 methods"),
         "{message}"
     );
+    // A handle left null is refused before anything records with it.
+    let null_image = HostImage {
+        image: vk::Image::null(),
+        ..depth
+    };
+    let message = refused(config(OutputWrite::Store), null_image, &[output]);
+    assert!(
+        message.contains("the depth image or its view is VK_NULL_HANDLE"),
+        "{message}"
+    );
+    let null_view = HostImage {
+        view: vk::ImageView::null(),
+        ..output
+    };
+    let message = refused(config(OutputWrite::Store), depth, &[null_view]);
+    assert!(
+        message.contains("the output image or its view is VK_NULL_HANDLE"),
+        "{message}"
+    );
     drop(ctx);
     boxes.finish();
 }

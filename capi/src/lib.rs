@@ -133,8 +133,11 @@ pub unsafe extern "C" fn vkao_context_create(
         if out.is_null() {
             return invalid("out is NULL");
         }
-        if instance == vk::Instance::null() || device == vk::Device::null() {
-            return invalid("instance or device is VK_NULL_HANDLE");
+        if instance == vk::Instance::null()
+            || device == vk::Device::null()
+            || physical_device == vk::PhysicalDevice::null()
+        {
+            return invalid("instance, physical_device or device is VK_NULL_HANDLE");
         }
         let mut host = HostOptions::default();
         // SAFETY: a non-null `options` points at a VkaoHostOptions (the header's contract).
@@ -595,6 +598,39 @@ pub struct VkaoFrameInput {
     pub motion_scale: [f32; 2],
 }
 
+/// `vkao_frame_input_default`.
+///
+/// # Safety
+/// `out` is NULL or points at a writable `VkaoFrameInput`.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_frame_input_default(out: *mut VkaoFrameInput) -> VkaoResult {
+    guarded(|| {
+        if out.is_null() {
+            return invalid("out is NULL");
+        }
+        let state = VkaoState {
+            layout: vk::ImageLayout::UNDEFINED,
+            stage: vk::PipelineStageFlags2::NONE,
+            access: vk::AccessFlags2::NONE,
+        };
+        let input = VkaoFrameInput {
+            projection: glam::Mat4::IDENTITY.to_cols_array(),
+            frame_index: 0,
+            depth_state: state,
+            output_state: state,
+            output_final: state,
+            normals_state: std::ptr::null(),
+            normals_to_view: Mat3::IDENTITY.to_cols_array(),
+            previous_from_current: glam::Mat4::IDENTITY.to_cols_array(),
+            motion_vectors_state: std::ptr::null(),
+            motion_scale: [0.0; 2],
+        };
+        // SAFETY: checked for NULL; writable per the contract.
+        unsafe { out.write(input) };
+        VkaoResult::Success
+    })
+}
+
 /// `vkao_ao_record`.
 ///
 /// # Safety
@@ -710,8 +746,8 @@ pub unsafe extern "C" fn vkao_ao_last_timings(
         if frame.is_null() || count.is_null() || (passes.is_null() && capacity > 0) {
             return invalid("frame, count or passes is NULL");
         }
+        // Not a failure: the last error stays what it was.
         let Some(timings) = ao.ao.last_timings() else {
-            set_last_error("no frame is known to have finished yet");
             return VkaoResult::NotReady;
         };
         // SAFETY: checked for NULL; writable per the contract.

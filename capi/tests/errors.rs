@@ -102,3 +102,50 @@ fn the_last_error_belongs_to_the_thread_that_failed() {
     assert_eq!(other, "");
     assert_eq!(last_error(), "out is NULL");
 }
+
+#[test]
+fn a_default_frame_input_holds_identities_and_the_last_error_lasts_until_the_next_failure() {
+    // SAFETY (whole test): every call passes NULL or valid pointers to local values.
+    unsafe {
+        let mut input = std::mem::zeroed::<VkaoFrameInput>();
+        assert_eq!(
+            vkao_frame_input_default(ptr::null_mut()),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "out is NULL");
+        // A call that succeeds leaves the last failure's message.
+        assert_eq!(vkao_frame_input_default(&mut input), VkaoResult::Success);
+        assert_eq!(last_error(), "out is NULL");
+        let identity3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        assert_eq!(input.normals_to_view, identity3);
+        let identity4: Vec<f32> = (0..16)
+            .map(|i| if i % 5 == 0 { 1.0 } else { 0.0 })
+            .collect();
+        assert_eq!(input.previous_from_current.to_vec(), identity4);
+        assert!(input.normals_state.is_null() && input.motion_vectors_state.is_null());
+        // A null physical device is refused before any Vulkan call.
+        unsafe extern "system" fn no_loader(
+            _: ash::vk::Instance,
+            _: *const std::ffi::c_char,
+        ) -> ash::vk::PFN_vkVoidFunction {
+            None
+        }
+        let mut context = ptr::null_mut();
+        use ash::vk::Handle;
+        let result = vkao_context_create(
+            Some(no_loader),
+            ash::vk::Instance::from_raw(1),
+            ash::vk::PhysicalDevice::null(),
+            ash::vk::Device::from_raw(1),
+            0,
+            ptr::null(),
+            &mut context,
+        );
+        assert_eq!(result, VkaoResult::InvalidArgument);
+        assert_eq!(
+            last_error(),
+            "instance, physical_device or device is VK_NULL_HANDLE"
+        );
+        assert!(context.is_null());
+    }
+}

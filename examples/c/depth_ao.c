@@ -404,12 +404,10 @@ int main(int argc, char **argv) {
     vkCmdDrawIndexed(cmd, (uint32_t)(index_bytes / 4), 1, 0, 0, 0);
     vkCmdEndRenderPass(cmd);
 
+    /* Identities where a zeroed struct would hold zero matrices (a still camera). */
     VkaoFrameInput input;
-    memset(&input, 0, sizeof input);
+    CHECK_VKAO(vkao_frame_input_default(&input));
     memcpy(input.projection, projection, sizeof input.projection);
-    for (int i = 0; i < 4; i++) {
-        input.previous_from_current[i * 5] = 1.0f; /* a still camera */
-    }
     /* The render pass left the depth in DEPTH_STENCIL_ATTACHMENT_OPTIMAL after its tests. */
     input.depth_state = (VkaoState){VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
                                     VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT |

@@ -685,12 +685,18 @@ fn non_finite_depth_at(
     Ok(())
 }
 
-/// What [`vkao::view::precision::check`] says of a view: `ok` (silent), `warns` or `refused`.
+/// What [`vkao::view::precision::check`] and the settings' own check of R say of a view:
+/// `ok` (silent), `warns` or `refused`.
 fn verdict(frame: &FrameSettings, mesh: &Mesh, radius: f64) -> &'static str {
     let Some(bounds) = mesh.bounds() else {
         return "ok";
     };
-    match vkao::view::precision::check(frame, &bounds, radius) {
+    let radius_ok = AoSettings {
+        radius,
+        ..AoSettings::default()
+    }
+    .validate();
+    match radius_ok.and_then(|()| vkao::view::precision::check(frame, &bounds)) {
         Ok(warnings) if warnings.is_empty() => "ok",
         Ok(_) => "warns",
         Err(_) => "refused",
@@ -797,9 +803,11 @@ fn precision_limits(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
         let verdict = verdict(&frame, &mesh, view.radius * scale);
         push(format!("scale {scale:e}"), verdict, &base.ao, &other);
     }
-    // R far beyond the scene (the same image as R = 1e6) up to f32's range.
+    // R far beyond the scene (the same image as R = 1e6) up to what f32 can square; beyond
+    // it (1e19, 1e20) the library refuses the settings themselves (AoSettings::validate,
+    // tested with the settings), so there is no image to measure.
     let huge = render(ctx, &scene.mesh, exact, base_ao(1e6))?;
-    for radius in [1e17, 1e18, 1e19, 1e20] {
+    for radius in [1e17, 1e18] {
         let other = render(ctx, &scene.mesh, exact, base_ao(radius))?;
         let verdict = verdict(&exact, &scene.mesh, radius);
         push(format!("radius {radius:e}"), verdict, &huge.ao, &other);

@@ -21,6 +21,7 @@ use crate::settings::normals::NormalSource;
 use crate::settings::preset::{HorizonSteps, Preset, Quality};
 use crate::settings::resolution::Resolution;
 use crate::settings::tile::DepthTile;
+use crate::view::precision::MAX_RADIUS;
 
 /// The most samples per pixel `ssao` and `hemi` take.
 pub const MAX_SAMPLES: u32 = 1024;
@@ -121,6 +122,16 @@ impl AoSettings {
     pub fn validate(&self) -> Result<()> {
         if !(self.radius.is_finite() && self.radius > 0.0) {
             return Err(Error::setting("radius", "positive and finite", self.radius));
+        }
+        // A bound that needs no scene: what f32 can square in the kernels.
+        if self.radius > MAX_RADIUS {
+            let radius = self.radius;
+            return Err(Error::invalid(
+                "radius",
+                format!(
+                    "`radius` {radius:e} is beyond what 32-bit floats can square in the kernels; use at most {MAX_RADIUS:e} (any R beyond the scene's size gives the same image)"
+                ),
+            ));
         }
         if !(1..=MAX_SAMPLES).contains(&self.samples) {
             return Err(Error::setting(
@@ -319,6 +330,14 @@ mod tests {
         for settings in bad {
             assert!(settings.validate().is_err(), "{settings:?}");
         }
+        // What f32 can square in the kernels, checked with no scene at hand (an engine's).
+        let huge = AoSettings {
+            radius: 1e19,
+            ..ok.clone()
+        };
+        let text = huge.validate().unwrap_err().to_string();
+        assert!(text.contains("`radius` 1e19 is beyond"), "{text}");
+        assert!(AoSettings { radius: 1e18, ..ok }.validate().is_ok());
     }
 
     #[test]

@@ -117,23 +117,16 @@ fn percent(step: f64) -> String {
 /// Refuses a view that 32-bit floats cannot render (naming the setting and what to use
 /// instead), and returns a warning for each documented limitation it runs into.
 ///
-/// `frame` sees geometry within `bounds`; `radius` is R. The messages name the settings by
-/// their library names in backticks (`` `near` ``, `` `fov_y_degrees` ``, `` `radius` ``,
+/// `frame` sees geometry within `bounds` (R's own bound, which needs no scene, is
+/// [`crate::settings::AoSettings::validate`]'s). The messages name the settings by
+/// their library names in backticks (`` `near` ``, `` `fov_y_degrees` ``,
 /// `` `reverse_z` ``, `` `eye` ``, `` `target` ``: [`Projection`](crate::view::Projection)'s
 /// and [`Camera`](crate::view::Camera)'s fields), which a front end may map to its own
 /// option names ([`Error::Setting`] holds the convention).
-pub fn check(frame: &FrameSettings, bounds: &Bounds, radius: f64) -> Result<Vec<String>> {
+pub fn check(frame: &FrameSettings, bounds: &Bounds) -> Result<Vec<String>> {
     let p = Precision::of(frame, bounds);
     let projection = frame.projection;
     let near = projection.near;
-    if radius > MAX_RADIUS {
-        return Err(Error::invalid(
-            "radius",
-            format!(
-                "`radius` {radius:e} is beyond what 32-bit floats can square in the kernels; use at most {MAX_RADIUS:e} (any R beyond the scene's size gives the same image)"
-            ),
-        ));
-    }
     if p.farthest > MAX_DISTANCE || (p.farthest > 0.0 && p.farthest < MIN_DISTANCE) {
         return Err(Error::invalid(
             "scene scale",
@@ -243,10 +236,10 @@ mod tests {
 
     #[test]
     fn each_limit_refuses_or_warns_naming_its_setting() {
-        let ok = check(&frame(0.05, 60.0, false), &cube(), 1.0).unwrap();
+        let ok = check(&frame(0.05, 60.0, false), &cube()).unwrap();
         assert!(ok.is_empty(), "{ok:?}");
         let mut messages = Vec::new();
-        let text = check(&frame(1e-7, 60.0, false), &cube(), 1.0)
+        let text = check(&frame(1e-7, 60.0, false), &cube())
             .unwrap_err()
             .to_string();
         assert!(
@@ -254,42 +247,35 @@ mod tests {
             "{text}"
         );
         messages.push(text);
-        assert!(check(&frame(1e-7, 60.0, true), &cube(), 1.0)
-            .unwrap()
-            .is_empty());
-        let warned = check(&frame(1e-4, 60.0, false), &cube(), 1.0).unwrap();
+        assert!(check(&frame(1e-7, 60.0, true), &cube()).unwrap().is_empty());
+        let warned = check(&frame(1e-4, 60.0, false), &cube()).unwrap();
         assert!(
             warned.iter().any(|w| w.contains("`near` 1e-4")),
             "{warned:?}"
         );
         messages.extend(warned);
-        let narrow = check(&frame(0.05, 0.1, false), &cube(), 1.0).unwrap();
+        let narrow = check(&frame(0.05, 0.1, false), &cube()).unwrap();
         assert!(
             narrow.iter().any(|w| w.contains("`fov_y_degrees` 0.1")),
             "{narrow:?}"
         );
         messages.extend(narrow);
-        let text = check(&frame(0.05, 0.002, false), &cube(), 1.0)
+        let text = check(&frame(0.05, 0.002, false), &cube())
             .unwrap_err()
             .to_string();
         assert!(text.contains("`fov_y_degrees` 0.002"), "{text}");
-        messages.push(text);
-        let text = check(&frame(0.05, 60.0, true), &cube(), 1e19)
-            .unwrap_err()
-            .to_string();
-        assert!(text.contains("`radius` 1e19"), "{text}");
         messages.push(text);
         let huge = Bounds {
             min: DVec3::splat(-1e11),
             max: DVec3::splat(1e11),
         };
-        let text = check(&frame(0.05, 60.0, true), &huge, 1.0)
+        let text = check(&frame(0.05, 60.0, true), &huge)
             .unwrap_err()
             .to_string();
         assert!(text.contains("scale the scene"), "{text}");
         messages.push(text);
         // Library terms throughout, never a command line's flags.
-        assert_eq!(messages.len(), 7, "{messages:?}");
+        assert_eq!(messages.len(), 6, "{messages:?}");
         for message in messages {
             assert!(!message.contains("--"), "{message}");
         }

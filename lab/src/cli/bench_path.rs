@@ -39,7 +39,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let path = CameraPath::parse(path_text, settings.camera.up)?;
     let cameras = path.cameras(settings.camera, args.frames)?;
-    check_path_views(&settings, &cameras, &scene, base.radius)?;
+    check_path_views(&settings, &cameras, &scene)?;
     let views: Vec<FrameSettings> = cameras
         .into_iter()
         .map(|camera| FrameSettings { camera, ..settings })

@@ -69,7 +69,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
 
     let path_warnings = match &cameras {
-        Some(cameras) => check_path_views(&settings, cameras, &scene, ao.radius)?,
+        Some(cameras) => check_path_views(&settings, cameras, &scene)?,
         None => Vec::new(),
     };
     check_out_folder(&args.out)?;

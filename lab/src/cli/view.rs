@@ -61,7 +61,7 @@ pub fn check_view(
     settings.validate(ctx)?;
     // The library names settings; the CLI's messages name the flags that set them.
     let warnings: Vec<String> = match scene.mesh.bounds() {
-        Some(bounds) => vkao::view::precision::check(settings, &bounds, ao.radius)?
+        Some(bounds) => vkao::view::precision::check(settings, &bounds)?
             .iter()
             .map(|warning| super::flags::in_flags(warning))
             .collect(),
@@ -107,13 +107,12 @@ pub fn check_path_views(
     settings: &FrameSettings,
     cameras: &[vkao::view::Camera],
     scene: &Scene,
-    radius: f64,
 ) -> Result<Vec<String>> {
     let Some(bounds) = scene.mesh.bounds() else {
         return Ok(Vec::new());
     };
     // What the first view says is said already (check_view).
-    let mut seen = vkao::view::precision::check(settings, &bounds, radius)?;
+    let mut seen = vkao::view::precision::check(settings, &bounds)?;
     let mut warnings = Vec::new();
     for (i, camera) in cameras.iter().enumerate() {
         let view = FrameSettings {
@@ -121,7 +120,7 @@ pub fn check_path_views(
             ..*settings
         };
         let frame = || format!("frame {i} of {} of the path", cameras.len());
-        let found = vkao::view::precision::check(&view, &bounds, radius).with_context(frame)?;
+        let found = vkao::view::precision::check(&view, &bounds).with_context(frame)?;
         for warning in found {
             if !seen.contains(&warning) {
                 let text = format!("{}: {}", frame(), super::flags::in_flags(&warning));
