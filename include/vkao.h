@@ -36,6 +36,18 @@
 extern "C" {
 #endif
 
+/* The enumerations that structures hold are 32 bits wide. In C++ they have uint32_t as their
+ * fixed underlying type and the fields holding them take the enumeration's type (so a field
+ * takes only its own enumerators); in C those fields are uint32_t. The layout is the same in
+ * both languages. */
+#ifdef __cplusplus
+#define VKAO_ENUM(name) enum name : uint32_t
+#define VKAO_ENUM_FIELD(name) name
+#else
+#define VKAO_ENUM(name) enum name
+#define VKAO_ENUM_FIELD(name) uint32_t
+#endif
+
 /* The result of every call that can fail. */
 typedef enum VkaoResult {
     VKAO_SUCCESS = 0,
@@ -88,7 +100,7 @@ void vkao_context_destroy(VkaoContext *context);
 
 /* The values are those of the library's method table (src/settings/method.rs,
  * MethodSpec::c_value), which a test checks against this enum. */
-typedef enum VkaoMethod {
+typedef VKAO_ENUM(VkaoMethod) {
     VKAO_METHOD_SSAO = 0, /* Crytek sphere sampling */
     VKAO_METHOD_HEMI = 1, /* normal-oriented hemisphere */
     VKAO_METHOD_HBAO = 2, /* horizon-based */
@@ -97,17 +109,25 @@ typedef enum VkaoMethod {
 
 #define VKAO_MAX_METHODS 4
 
-typedef enum VkaoNormalSource {
+typedef VKAO_ENUM(VkaoNormalSource) {
     VKAO_NORMALS_FROM_DEPTH = 0, /* reconstructed from the depth of neighbouring pixels */
     VKAO_NORMALS_GIVEN = 1       /* read from VkaoAoDesc::normals */
 } VkaoNormalSource;
 
-typedef enum VkaoResolution {
+typedef VKAO_ENUM(VkaoResolution) {
     VKAO_RESOLUTION_FULL = 0, /* the depth image's size */
     VKAO_RESOLUTION_HALF = 1  /* half its width and height, with a depth-aware upsample */
 } VkaoResolution;
 
-typedef enum VkaoDenoise {
+typedef VKAO_ENUM(VkaoDepthReads) {
+    /* Whichever is faster on the device: direct fetch on a CPU device (lavapipe), the
+     * shared tile on a GPU (the default, 0). */
+    VKAO_DEPTH_READS_FOR_DEVICE = 0,
+    VKAO_DEPTH_READS_SHARED = 1, /* through a shared-memory tile of 12 x 12 per 8 x 8 group */
+    VKAO_DEPTH_READS_DIRECT = 2  /* every sample fetched from the image */
+} VkaoDepthReads;
+
+typedef VKAO_ENUM(VkaoDenoise) {
     VKAO_DENOISE_SINGLE = 0,   /* one pass of 5 x 5 taps (the default) */
     VKAO_DENOISE_SEPARABLE = 1 /* the separable blur of blur_radius, two passes */
 } VkaoDenoise;
@@ -117,7 +137,7 @@ typedef enum VkaoDenoise {
 typedef struct VkaoSettings {
     /* The methods, one output image each, in this order (1 to VKAO_MAX_METHODS). */
     uint32_t method_count;
-    VkaoMethod methods[VKAO_MAX_METHODS];
+    VKAO_ENUM_FIELD(VkaoMethod) methods[VKAO_MAX_METHODS];
     /* Occlusion radius in world units. */
     float radius;
     /* Samples per pixel of ssao and hemi (1 to 1024). */
@@ -135,11 +155,11 @@ typedef struct VkaoSettings {
      * keeps its 5 x 5 footprint whatever the radius (see denoise). */
     uint32_t blur_radius;
     /* A VkaoNormalSource. */
-    uint32_t normals;
+    VKAO_ENUM_FIELD(VkaoNormalSource) normals;
     /* Temporal accumulation: the most frames a pixel averages (0: off). */
     uint32_t temporal_frames;
     /* A VkaoResolution: where the kernels run. */
-    uint32_t resolution;
+    VKAO_ENUM_FIELD(VkaoResolution) resolution;
     /* The artistic controls; any value but the default (1, 1, no fade, 1) departs from the
      * physical k_A the reference computes. The output is
      * clamp(1 - intensity (1 - k_A^power), 0, 1), faded to 1 between the linear view depths
@@ -156,7 +176,9 @@ typedef struct VkaoSettings {
     /* A VkaoDenoise: how the AO is denoised while blur_radius is not 0 (the single pass
      * also accumulates under temporal accumulation). Half resolution keeps the separable
      * blur; bent normals always take it, in passes of their own. */
-    uint32_t denoise;
+    VKAO_ENUM_FIELD(VkaoDenoise) denoise;
+    /* A VkaoDepthReads: how the kernels read depth (the images are the same either way). */
+    VKAO_ENUM_FIELD(VkaoDepthReads) depth_reads;
 } VkaoSettings;
 
 /* Fills `*out` with the defaults and one method, gtao. */
@@ -183,13 +205,13 @@ typedef struct VkaoState {
     VkAccessFlags2 access;
 } VkaoState;
 
-typedef enum VkaoOutputWrite {
+typedef VKAO_ENUM(VkaoOutputWrite) {
     VKAO_OUTPUT_STORE = 0,    /* a compute pass stores k_A (STORAGE usage) */
     VKAO_OUTPUT_MULTIPLY = 1, /* multiplies the value there by k_A (STORAGE usage) */
     VKAO_OUTPUT_BLIT = 2      /* a blit (TRANSFER_DST usage) */
 } VkaoOutputWrite;
 
-typedef enum VkaoNormalEncoding {
+typedef VKAO_ENUM(VkaoNormalEncoding) {
     VKAO_NORMALS_XYZ = 0,              /* RGBA16F, RGBA32F, RGBA16/RGBA8 SNORM */
     VKAO_NORMALS_XYZ_UNORM = 1,        /* RGB10A2, RGBA8 UNORM: xyz * 2 - 1 */
     VKAO_NORMALS_OCTAHEDRAL = 2,       /* RG16 SNORM or float, RG8 SNORM */
@@ -199,7 +221,7 @@ typedef enum VkaoNormalEncoding {
 typedef struct VkaoAoDesc {
     VkaoSettings settings;
     /* A VkaoOutputWrite. */
-    uint32_t output_write;
+    VKAO_ENUM_FIELD(VkaoOutputWrite) output_write;
     /* Non-zero: `view` is the outputs' rectangle inside a guard-banded depth image. */
     uint32_t has_view;
     VkRect2D view;
@@ -210,7 +232,7 @@ typedef struct VkaoAoDesc {
     /* Optional (NULL): G-buffer normals the size of the depth (SAMPLED usage). */
     const VkaoImage *normals;
     /* A VkaoNormalEncoding, read when `normals` is not NULL. */
-    uint32_t normal_encoding;
+    VKAO_ENUM_FIELD(VkaoNormalEncoding) normal_encoding;
     /* Optional (NULL): motion vectors the size of the depth (SAMPLED usage; float or SNORM
      * RG): temporal accumulation reprojects through them instead of the camera's motion. */
     const VkaoImage *motion_vectors;

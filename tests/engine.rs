@@ -1249,10 +1249,7 @@ fn settings_changed_on_a_live_object_give_what_a_fresh_object_gives() {
         AoSettings {
             methods: vec![Method::Hemi],
             samples: 24,
-            tile: vkao::settings::tile::DepthTile {
-                enabled: !first.tile.enabled,
-                ..first.tile
-            },
+            tile: first.tile.shared(),
             ..first.clone()
         },
         // The separable blur instead of the one-pass denoise: the kernel then writes the

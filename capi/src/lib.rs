@@ -24,6 +24,7 @@ use vkao::settings::denoise::Denoise;
 use vkao::settings::normals::{NormalEncoding, NormalSource};
 use vkao::settings::preset::HorizonSteps;
 use vkao::settings::resolution::Resolution;
+use vkao::settings::tile::{DepthReads, DepthTile};
 use vkao::settings::AoSettings;
 use vkao::vk::{Context, HostOptions};
 use vkao::{Error, Method};
@@ -233,6 +234,17 @@ pub struct VkaoSettings {
     pub bent_normals: u32,
     /// `VkaoDenoise`.
     pub denoise: u32,
+    /// `VkaoDepthReads`.
+    pub depth_reads: u32,
+}
+
+/// The `VkaoDepthReads` value of `reads`.
+fn depth_reads_value(reads: DepthReads) -> u32 {
+    match reads {
+        DepthReads::ForDevice => 0,
+        DepthReads::Shared => 1,
+        DepthReads::Direct => 2,
+    }
 }
 
 /// The method of a `VkaoMethod` value: the one whose description has it
@@ -286,6 +298,7 @@ impl VkaoSettings {
             blur_sharpness: ao.controls.blur_sharpness as f32,
             bent_normals: u32::from(ao.bent_normals),
             denoise: u32::from(ao.denoise == Denoise::Separable),
+            depth_reads: depth_reads_value(ao.tile.reads),
         })
     }
 
@@ -316,6 +329,12 @@ impl VkaoSettings {
             1 => Denoise::Separable,
             other => return Err(format!("{other} is not a VkaoDenoise")),
         };
+        let reads = match self.depth_reads {
+            0 => DepthReads::ForDevice,
+            1 => DepthReads::Shared,
+            2 => DepthReads::Direct,
+            other => return Err(format!("{other} is not a VkaoDepthReads")),
+        };
         let fade = (self.fade_near, self.fade_far) != (0.0, 0.0);
         let controls = Controls {
             power: f64::from(self.power),
@@ -342,7 +361,10 @@ impl VkaoSettings {
             controls,
             bent_normals: self.bent_normals != 0,
             denoise,
-            ..AoSettings::default()
+            tile: DepthTile {
+                reads,
+                ..DepthTile::default()
+            },
         })
     }
 }
@@ -813,6 +835,7 @@ mod tests {
             resolution: Resolution::Half,
             bent_normals: true,
             denoise: Denoise::Separable,
+            tile: DepthTile::default().direct(),
             controls: Controls {
                 power: 2.0,
                 intensity: 0.5,
@@ -846,6 +869,11 @@ mod tests {
             ..VkaoSettings::from_settings(&plain).unwrap()
         };
         assert_eq!(bad.to_settings(), Err("2 is not a VkaoDenoise".into()));
+        let bad = VkaoSettings {
+            depth_reads: 3,
+            ..VkaoSettings::from_settings(&plain).unwrap()
+        };
+        assert_eq!(bad.to_settings(), Err("3 is not a VkaoDepthReads".into()));
         let mut bad = VkaoSettings::from_settings(&plain).unwrap();
         bad.methods[0] = 7;
         assert_eq!(bad.to_settings(), Err("7 is not a VkaoMethod".into()));
@@ -856,11 +884,11 @@ mod tests {
         assert!(VkaoSettings::from_settings(&five).is_err());
     }
 
-    /// The enumerators of `typedef enum NAME { ... } NAME;` in `header`: `(enumerator,
+    /// The enumerators of `typedef VKAO_ENUM(NAME) { ... } NAME;` in `header`: `(enumerator,
     /// value)`, comments left out.
     fn enumerators(header: &str, name: &str) -> Vec<(String, u32)> {
         let body = header
-            .split(&format!("typedef enum {name} {{"))
+            .split(&format!("typedef VKAO_ENUM({name}) {{"))
             .nth(1)
             .and_then(|rest| rest.split(&format!("}} {name};")).next())
             .unwrap_or_else(|| panic!("vkao.h declares no enum {name}"));
@@ -906,5 +934,33 @@ mod tests {
             header.contains(&format!("#define VKAO_MAX_METHODS {MAX_METHODS}\n")),
             "VKAO_MAX_METHODS is not {MAX_METHODS}"
         );
+    }
+
+    #[test]
+    fn the_headers_depth_reads_are_the_librarys() {
+        let header = include_str!("../../include/vkao.h");
+        let declared = enumerators(header, "VkaoDepthReads");
+        let expected = [
+            ("VKAO_DEPTH_READS_FOR_DEVICE", DepthReads::ForDevice),
+            ("VKAO_DEPTH_READS_SHARED", DepthReads::Shared),
+            ("VKAO_DEPTH_READS_DIRECT", DepthReads::Direct),
+        ];
+        assert_eq!(declared.len(), expected.len());
+        let gtao = AoSettings {
+            methods: vec![Method::Gtao],
+            ..AoSettings::default()
+        };
+        let base = VkaoSettings::from_settings(&gtao).unwrap();
+        for ((name, value), (expected_name, reads)) in declared.into_iter().zip(expected) {
+            assert_eq!(name, expected_name);
+            assert_eq!(depth_reads_value(reads), value);
+            let settings = VkaoSettings {
+                depth_reads: value,
+                ..base
+            };
+            assert_eq!(settings.to_settings().map(|s| s.tile.reads), Ok(reads));
+        }
+        // A value-initialised field (0) leaves the choice to the device.
+        assert_eq!(base.depth_reads, 0);
     }
 }

@@ -2,8 +2,8 @@
 //! libvkao_c, creates its own instance (validation and synchronization validation on) and
 //! device, uploads a depth buffer and records vkao's gtao into its own command buffer. Its
 //! AO must be vkao's own frame of the same depth, bit for bit, with no validation message.
-//! The header also compiles as C11 and C++17 with every warning an error, and its
-//! structures have the library's sizes.
+//! The header also compiles as C11 and C++17 with every warning an error, its structures
+//! have the library's sizes in both, and in C++ its fields hold typed enumerations.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -122,12 +122,28 @@ fn the_header_compiles_as_c11_and_cpp17_and_matches_the_library() {
         "{}",
         String::from_utf8_lossy(&syntax.stderr)
     );
+    // The sizes, with the C types and with the C++ ones (enumerations for uint32_t).
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/layout.c");
-    let layout = compile("cc", &["-std=c11"], &[source], &dir.join("layout"));
-    let run = Command::new(&layout).output().unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{stdout}");
-    assert_eq!(stdout.trim(), "0 mismatches");
+    for (compiler, flags, name) in [
+        ("cc", &["-std=c11"][..], "layout-c"),
+        ("c++", &["-std=c++17", "-x", "c++"][..], "layout-cpp"),
+    ] {
+        let layout = compile(
+            compiler,
+            flags,
+            std::slice::from_ref(&source),
+            &dir.join(name),
+        );
+        let run = Command::new(&layout).output().unwrap();
+        let stdout = String::from_utf8_lossy(&run.stdout);
+        assert!(run.status.success(), "{name}: {stdout}");
+        assert_eq!(stdout.trim(), "0 mismatches", "{name}");
+    }
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/enums.cpp");
+    let enums = compile("c++", &["-std=c++17"], &[source], &dir.join("enums"));
+    let run = Command::new(&enums).output().unwrap();
+    assert_eq!(String::from_utf8_lossy(&run.stdout).trim(), "defaults");
+    assert!(run.status.success());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

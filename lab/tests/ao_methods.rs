@@ -139,16 +139,26 @@ fn the_tile_changes_nothing_and_runs_repeat_exactly() {
     let view = scene.default_view;
     // 67 x 41: neither side a multiple of any workgroup.
     let s = settings(67, 41, view.camera, view.projection);
+    // Each read named, since the default resolves to direct fetch on lavapipe.
     let wide = DepthTile {
         group: 16,
         apron: 8,
         ..DepthTile::default()
-    };
+    }
+    .shared();
     for blur in [0, 3] {
-        let tiled = ao_settings(&METHODS, view.radius, blur);
+        let tiled = AoSettings {
+            tile: DepthTile::default().shared(),
+            ..ao_settings(&METHODS, view.radius, blur)
+        };
         let a = render(&scene.mesh, s, tiled.clone());
         let b = render(&scene.mesh, s, tiled.clone());
-        for tile in [DepthTile::default().direct(), wide, wide.direct()] {
+        for tile in [
+            DepthTile::default().direct(),
+            DepthTile::default(),
+            wide,
+            wide.direct(),
+        ] {
             let other = render(
                 &scene.mesh,
                 s,

@@ -971,10 +971,10 @@ fn the_artistic_controls_are_in_the_report_with_their_pass() {
 fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
     // The tests run on lavapipe, a CPU device.
     let dir = temp_dir("depth-reads");
-    for (flags, tiled) in [
-        (&[][..], false),
-        (&["--shared-tile"][..], true),
-        (&["--direct-fetch"][..], false),
+    for (flags, reads) in [
+        (&[][..], "direct"),
+        (&["--shared-tile"][..], "shared"),
+        (&["--direct-fetch"][..], "direct"),
     ] {
         let out = dir.join("out");
         let mut args = vec![
@@ -989,7 +989,7 @@ fn depth_reads_are_direct_on_a_cpu_device_unless_a_flag_says_otherwise() {
             String::from_utf8_lossy(&output.stderr)
         );
         let report: serde_json::Value = read_json(&out.join("report.json"));
-        assert_eq!(report["settings"]["tile"]["enabled"], tiled, "{flags:?}");
+        assert_eq!(report["settings"]["tile"]["reads"], reads, "{flags:?}");
         // The measurement knobs, reported beside the settings: the method's own kernel.
         assert_eq!(report["settings"]["tile"]["skip_empty"], true);
         assert_eq!(report["settings"]["variant"]["shader"], "method");

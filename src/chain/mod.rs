@@ -241,6 +241,7 @@ impl AoChain {
             linearizes: linearization.is_some(),
             normals: desc.normals.map(|n| n.encoding),
             orthographic: false,
+            cpu_device: ctx.info().is_cpu(),
         };
         let mut chain = AoChain {
             ctx: ctx.clone(),
@@ -266,6 +267,7 @@ impl AoChain {
             linearizes: self.linearization.is_some(),
             normals: self.normals.map(|n| n.encoding),
             orthographic,
+            cpu_device: self.ctx.info().is_cpu(),
         };
         Plan::new(settings, inputs)
     }

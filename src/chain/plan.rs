@@ -154,6 +154,9 @@ pub struct PlanInputs {
     pub normals: Option<NormalEncoding>,
     /// The projection is orthographic.
     pub orthographic: bool,
+    /// The device is a CPU one ([`crate::vk::DeviceInfo::is_cpu`]): the settings' depth reads
+    /// resolve to direct fetch there ([`DepthTile::for_device`]).
+    pub cpu_device: bool,
 }
 
 /// The intermediate images a plan reads and writes, besides the owner's.
@@ -205,8 +208,9 @@ impl Plan {
     pub fn new(settings: &AoSettings, inputs: PlanInputs) -> Plan {
         let resolution = settings.resolution;
         let controls_at = ControlsAt::of(settings);
+        let tile = settings.tile.for_device(inputs.cpu_device);
         let filter = FilterOptions {
-            shared_span: settings.tile.enabled,
+            shared_span: tile.is_shared(),
             controls: controls_at == ControlsAt::Denoise,
         };
         let blurred = settings.blur_radius > 0;
@@ -224,7 +228,7 @@ impl Plan {
             .map(|&method| {
                 let kernel = KernelKey {
                     method,
-                    tile: settings.tile,
+                    tile,
                     normals,
                     bent_normals: settings.bent_normals && method.has_bent_normals(),
                     orthographic: inputs.orthographic,
@@ -370,6 +374,7 @@ mod tests {
             linearizes: true,
             normals: None,
             orthographic: false,
+            cpu_device: true,
         }
     }
 
@@ -395,6 +400,42 @@ mod tests {
         );
         assert!(plan.kernels_write_temporary());
         assert_eq!(plan.controls_at, ControlsAt::Nowhere);
+    }
+
+    #[test]
+    fn the_depth_reads_are_resolved_for_the_device_in_the_kernels_and_the_blur() {
+        use crate::settings::tile::DepthReads;
+        let ao = settings(&[Method::Gtao]);
+        assert_eq!(ao.tile.reads, DepthReads::ForDevice);
+        for (cpu_device, reads) in [(true, DepthReads::Direct), (false, DepthReads::Shared)] {
+            let plan = Plan::new(
+                &ao,
+                PlanInputs {
+                    cpu_device,
+                    ..inputs()
+                },
+            );
+            let kernel = plan.methods[0].kernel().unwrap();
+            assert_eq!(kernel.tile.reads, reads);
+            assert_eq!(plan.filter.shared_span, reads == DepthReads::Shared);
+        }
+        // A choice in the settings is kept on either device.
+        let direct = AoSettings {
+            tile: ao.tile.direct(),
+            ..ao.clone()
+        };
+        let plan = Plan::new(
+            &direct,
+            PlanInputs {
+                cpu_device: false,
+                ..inputs()
+            },
+        );
+        assert_eq!(
+            plan.methods[0].kernel().unwrap().tile.reads,
+            DepthReads::Direct
+        );
+        assert!(!plan.filter.shared_span);
     }
 
     #[test]

@@ -50,6 +50,8 @@ impl Footprint {
                 linearizes: false,
                 normals: given_normals.then_some(NormalEncoding::Xyz),
                 orthographic: frame.projection.depth_mapping().orthographic,
+                // The depth reads change no image, so not a byte: either device will do.
+                cpu_device: false,
             },
         );
         let geometry = mesh.positions.len() as u64 * 12 + mesh.triangles.len() as u64 * 12;

@@ -9,12 +9,12 @@ use crate::settings::tile::DepthTile;
 impl DepthTile {
     /// Specialization constants 0 to 2 of the tile header.
     pub fn specialization(&self) -> [u32; 3] {
-        [self.group, self.apron, u32::from(self.enabled)]
+        [self.group, self.loaded_apron(), u32::from(self.is_shared())]
     }
 
     /// Shared memory the tile takes, in bytes.
     pub fn shared_bytes(&self) -> u32 {
-        let side = self.group + 2 * self.apron;
+        let side = self.group + 2 * self.loaded_apron();
         side * side * 4
     }
 
@@ -27,6 +27,7 @@ impl DepthTile {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::tile::DepthReads;
     use crate::vk::DeviceInfo;
 
     #[test]
@@ -79,16 +80,29 @@ mod tests {
     }
 
     #[test]
-    fn cpu_devices_read_directly_and_gpus_through_the_tile() {
-        let device = test_device;
+    fn cpu_devices_read_directly_and_gpus_through_the_tile_unless_the_settings_chose() {
         let tile = DepthTile::default();
-        let cpu = device(ash::vk::PhysicalDeviceType::CPU);
-        assert_eq!(tile.for_device(&cpu), tile.direct());
+        assert_eq!(tile.reads, DepthReads::ForDevice);
+        assert_eq!(tile.for_device(true), tile.direct());
+        assert_eq!(tile.for_device(false), tile.shared());
+        for chosen in [tile.direct(), tile.shared()] {
+            assert_eq!(chosen.for_device(true), chosen);
+            assert_eq!(chosen.for_device(false), chosen);
+        }
+        assert!(test_device(ash::vk::PhysicalDeviceType::CPU).is_cpu());
         for gpu in [
             ash::vk::PhysicalDeviceType::DISCRETE_GPU,
             ash::vk::PhysicalDeviceType::INTEGRATED_GPU,
         ] {
-            assert_eq!(tile.for_device(&device(gpu)), tile);
+            assert!(!test_device(gpu).is_cpu());
         }
+    }
+
+    #[test]
+    fn direct_reads_load_no_apron_whatever_the_apron_says() {
+        let direct = DepthTile::default().direct();
+        assert_eq!((direct.apron, direct.loaded_apron()), (2, 0));
+        assert_eq!(direct.shared_bytes(), 8 * 8 * 4);
+        assert_eq!(DepthTile::default().shared().specialization(), [8, 2, 1]);
     }
 }

@@ -4,16 +4,31 @@
 use crate::error::{Error, Result};
 use crate::vk::DeviceInfo;
 
-/// Workgroup side and apron of the depth tile, or the direct-fetch variant.
+/// How the kernels read depth (and the blur its taps). Both reads give the same images; they
+/// differ in speed, by device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DepthReads {
+    /// Whichever is faster on the device the AO runs on: direct on a CPU device (lavapipe),
+    /// the shared tile on a GPU. Resolved when the chain is planned
+    /// ([`DepthTile::for_device`]).
+    #[default]
+    ForDevice,
+    /// Through the shared-memory tile (and the blur through a shared span).
+    Shared,
+    /// Every sample fetched from the image, every blur tap too.
+    Direct,
+}
+
+/// Workgroup side and apron of the depth tile, and whether the kernels read through it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct DepthTile {
     /// Workgroup side in pixels (the group is square).
     pub group: u32,
-    /// Pixels loaded around the group on each side.
+    /// Pixels loaded around the group on each side (none are loaded under direct reads).
     pub apron: u32,
-    /// false: every sample is fetched from the image, and the blur reads its taps from the
-    /// images instead of a shared span (faster on CPU devices; the same results).
-    pub enabled: bool,
+    /// Through the tile or directly; by default, as suits the device.
+    pub reads: DepthReads,
 }
 
 impl Default for DepthTile {
@@ -26,7 +41,7 @@ impl Default for DepthTile {
         DepthTile {
             group: 8,
             apron: 2,
-            enabled: true,
+            reads: DepthReads::ForDevice,
         }
     }
 }
@@ -35,20 +50,43 @@ impl DepthTile {
     /// The same configuration reading every sample from the image.
     pub fn direct(self) -> Self {
         DepthTile {
-            enabled: false,
-            apron: 0,
+            reads: DepthReads::Direct,
             ..self
         }
     }
 
-    /// The same configuration with the depth reads that are faster on `device`: direct
-    /// fetch on a CPU device (lavapipe), where shared memory is ordinary memory and the tile
-    /// only adds work; unchanged elsewhere. The images are identical.
-    pub fn for_device(self, device: &DeviceInfo) -> Self {
-        if device.device_type == ash::vk::PhysicalDeviceType::CPU {
-            self.direct()
+    /// The same configuration reading through the shared tile.
+    pub fn shared(self) -> Self {
+        DepthTile {
+            reads: DepthReads::Shared,
+            ..self
+        }
+    }
+
+    /// The same configuration with [`DepthReads::ForDevice`] resolved for a device (a CPU
+    /// device when `cpu_device`): direct fetch on a CPU device (lavapipe), where shared
+    /// memory is ordinary memory and the tile only adds work; the tile elsewhere. A choice
+    /// already made stays. The images are identical either way.
+    pub fn for_device(self, cpu_device: bool) -> Self {
+        match self.reads {
+            DepthReads::ForDevice if cpu_device => self.direct(),
+            DepthReads::ForDevice => self.shared(),
+            DepthReads::Shared | DepthReads::Direct => self,
+        }
+    }
+
+    /// Whether the kernels read through the tile ([`DepthReads::ForDevice`] not yet
+    /// resolved counts as the tile, the GPU choice).
+    pub fn is_shared(&self) -> bool {
+        self.reads != DepthReads::Direct
+    }
+
+    /// The pixels loaded around a group: the apron through the tile, none otherwise.
+    pub fn loaded_apron(&self) -> u32 {
+        if self.is_shared() {
+            self.apron
         } else {
-            self
+            0
         }
     }
 
@@ -70,7 +108,7 @@ impl DepthTile {
                 format!("{} ({threads} threads)", self.group),
             ));
         }
-        let side = u64::from(self.group) + 2 * u64::from(self.apron);
+        let side = u64::from(self.group) + 2 * u64::from(self.loaded_apron());
         let bytes = side * side * 4;
         if bytes > u64::from(device.max_compute_shared_memory) {
             return Err(Error::setting(

@@ -93,6 +93,13 @@ pub struct DeviceInfo {
     pub max_texel_buffer_elements: u32,
 }
 
+impl DeviceInfo {
+    /// A CPU implementation (lavapipe, SwiftShader): shared memory is ordinary memory there.
+    pub fn is_cpu(&self) -> bool {
+        self.device_type == vk::PhysicalDeviceType::CPU
+    }
+}
+
 /// What a context created itself, and so destroys.
 struct Owned {
     _entry: ash::Entry,

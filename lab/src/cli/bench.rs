@@ -68,7 +68,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
-    let base = for_device(base, &args.kernel, ctx.info());
+    let base = for_device(base, ctx.info());
     // Everything the device decides (image size, workgroup), before the reference's
     // seconds of ray tracing.
     // The comparison strip's frame, with every method, is the bench's largest.

@@ -55,7 +55,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
-    let base = for_device(base, &args.kernel, ctx.info());
+    let base = for_device(base, ctx.info());
     // The largest frame a row renders: the ultra preset with accumulation, of the method
     // whose frame needs the most memory (a method writing weights has one image more).
     let largest = Method::ALL

@@ -75,7 +75,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
-    let ao = for_device(ao, &args.kernel, ctx.info());
+    let ao = for_device(ao, ctx.info());
     let checked = check_view(&ctx, &settings, &scene, &ao, reference_options.is_some())?;
     let mut frame = Frame::new(&ctx, &scene.mesh, settings, ao.clone())?;
     // Several frames: a bar on a terminal, lines with the time left elsewhere.

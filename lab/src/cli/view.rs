@@ -244,6 +244,8 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     ao.bent_normals = args.bent_normals;
     ao.tile = if args.direct_fetch {
         tile.direct()
+    } else if args.shared_tile {
+        tile.shared()
     } else {
         tile
     };
@@ -251,12 +253,10 @@ pub fn with_kernel_args(mut ao: AoSettings, args: &KernelArgs) -> Result<AoSetti
     Ok(ao)
 }
 
-/// `ao` with its depth reads chosen for the device ([`DepthTile::for_device`]) unless a
-/// flag chose them.
-pub fn for_device(mut ao: AoSettings, args: &KernelArgs, device: &DeviceInfo) -> AoSettings {
-    if !(args.direct_fetch || args.shared_tile) {
-        ao.tile = ao.tile.for_device(device);
-    }
+/// `ao` with its depth reads resolved for the device ([`DepthTile::for_device`]) unless a
+/// flag chose them, as the library's plan resolves them: reports name the reads that ran.
+pub fn for_device(mut ao: AoSettings, device: &DeviceInfo) -> AoSettings {
+    ao.tile = ao.tile.for_device(device.is_cpu());
     ao
 }
 

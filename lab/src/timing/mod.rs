@@ -158,13 +158,14 @@ impl TimingRow {
     }
 }
 
-/// The name of the default variant, the library's default tile.
+/// The name of the default variant: the library's default tile, read through shared memory
+/// (the reads a GPU gets by default).
 pub const DEFAULT_VARIANT: &str = "tile 8x8";
 
-/// The variants timed side by side, the same whatever the depth-read flags: the default
-/// tile, direct fetch, and a 16 x 16 tile.
+/// The variants timed side by side, the same whatever the device and the depth-read flags:
+/// the default tile, direct fetch, and a 16 x 16 tile.
 pub fn variants() -> Vec<(String, DepthTile)> {
-    let tile = DepthTile::default();
+    let tile = DepthTile::default().shared();
     let wide = DepthTile { group: 16, ..tile };
     vec![
         (DEFAULT_VARIANT.to_string(), tile),
@@ -399,6 +400,6 @@ mod tests {
     fn the_variants_are_the_tile_direct_fetch_and_a_wider_group() {
         let v = variants();
         assert_eq!(v.len(), 3);
-        assert!(v[0].1.enabled && !v[1].1.enabled && v[2].1.group == 16);
+        assert!(v[0].1.is_shared() && !v[1].1.is_shared() && v[2].1.group == 16);
     }
 }
