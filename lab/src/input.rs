@@ -62,7 +62,7 @@ fn kind_of(file_type: std::fs::FileType) -> &'static str {
     }
 }
 
-fn io_error(error: std::io::Error) -> ReadError {
+pub(crate) fn io_error(error: std::io::Error) -> ReadError {
     match error.kind() {
         std::io::ErrorKind::NotFound => ReadError::NotFound,
         _ => ReadError::Io(error.to_string()),

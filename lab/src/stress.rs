@@ -13,7 +13,7 @@ use crate::method::LabMethod;
 use crate::reference::{render_reference, ReferenceSettings};
 use crate::report::run::RunHeader;
 use vkao::error::Result;
-use vkao::headless::{square, Mesh};
+use vkao::headless::{square, Mesh, Scene};
 use vkao::headless::{Frame, FrameResult};
 use vkao::settings::method::Method;
 use vkao::settings::preset::{HorizonSteps, Quality};
@@ -179,7 +179,7 @@ fn against(
 
 /// Scale invariance and translation, for the kernels and the reference.
 fn transforms(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = crate::scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let frame = |scale: f64, offset: DVec3| {
         FrameSettings::new(
@@ -233,7 +233,7 @@ fn transforms(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
 
 /// Depth conventions and near/far ratios against reversed-Z with an infinite far plane.
 fn conventions(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = crate::scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let frame = |near: f64, far: Far, reverse_z: bool| {
         FrameSettings::new(
@@ -333,7 +333,7 @@ fn angles_and_radii(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
             ));
         }
     }
-    let scene = crate::scene::load("builtin:courtyard")?;
+    let scene = Scene::builtin("courtyard")?;
     let view = scene.default_view;
     let frame = FrameSettings::new(W, H, view.camera, view.projection);
     let tiny = render(ctx, &scene.mesh, frame, base_ao(1e-6))?;
@@ -428,7 +428,7 @@ fn stiff_frame(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
 /// Zero-area and sliver triangles, coincident surfaces, one triangle, a million triangles,
 /// the camera inside a closed box.
 fn degenerate(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = crate::scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let frame = FrameSettings::new(W, H, view.camera, view.projection);
     let base = render(ctx, &scene.mesh, frame, base_ao(view.radius))?;
@@ -569,7 +569,7 @@ fn degenerate(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
 /// Image sizes and sample counts at their extremes; the sizes at full and at half
 /// resolution (where odd sizes leave half images of one pixel in a dimension).
 fn sizes_and_counts(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()> {
-    let scene = crate::scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let max = ctx.info().max_image_dimension_2d;
     let sizes = [(1, 1), (1, 4096), (4096, 1), (7, 3), (67, 41), (max, 1)];
@@ -635,7 +635,7 @@ fn non_finite_depth_at(
     resolution: Resolution,
     rows: &mut Vec<StressRow>,
 ) -> Result<()> {
-    let scene = crate::scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let projection = Projection {
         far: Far::Infinite,
@@ -723,7 +723,7 @@ fn precision_limits(ctx: &Arc<Context>, rows: &mut Vec<StressRow>) -> Result<()>
             }
         };
     // Standard Z's near plane, against reversed Z with an infinite far plane.
-    let scene = crate::scene::load("builtin:boxes")?;
+    let scene = Scene::builtin("boxes")?;
     let view = scene.default_view;
     let with = |projection: Projection| FrameSettings::new(W, H, view.camera, projection);
     let exact = with(Projection {

@@ -1,7 +1,7 @@
 //! glTF 2.0 scenes: files the test writes (each index type and primitive mode, a node
 //! hierarchy with a mirroring scale, sparse accessors, data URIs, external buffers, GLB, a
 //! camera), Debian's `assimp-testmodels` glTF 2.0 models, bad files (exit status 2, one
-//! `error:` line), and the AO of a glTF scene against the same geometry as OBJ, rendered with
+//! `error:` line), buffers that try to leave the scene's folder, and the AO of a glTF scene against the same geometry as OBJ, rendered with
 //! validation on.
 
 use std::path::{Path, PathBuf};
@@ -525,6 +525,95 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
     });
     assert!(
         expect_error(&path).contains("buffer 0 (`folder.bin`): a directory, not a regular file")
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// `vkao render` of `scene` at 16 x 12 from `cwd`, with `flags`.
+fn render_from(cwd: &Path, scene: &str, flags: &[&str]) -> Output {
+    let out = cwd.join("render-out");
+    let _ = std::fs::remove_dir_all(&out);
+    let mut args = vec![
+        "render", "--scene", scene, "--width", "16", "--height", "12",
+    ];
+    args.extend_from_slice(flags);
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    Command::new(env!("CARGO_BIN_EXE_vkao"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cwd.join("cache"))
+        .output()
+        .expect("the vkao binary runs")
+}
+
+#[test]
+fn buffers_stay_in_the_scenes_folder_unless_the_user_allows_more() {
+    let dir = temp_dir("confined");
+    // A good buffer outside the scene's folder, and one inside a subfolder of it.
+    edited(&dir, "outside", |_, _| {});
+    let scene = dir.join("scene");
+    std::fs::create_dir_all(scene.join("sub")).unwrap();
+    let inside = edited(&scene.join("sub"), "inside", |_, _| {});
+    std::os::unix::fs::symlink("../outside.bin", scene.join("link.bin")).unwrap();
+    std::os::unix::fs::symlink("..", scene.join("up")).unwrap();
+    std::os::unix::fs::symlink("sub/inside.bin", scene.join("near.bin")).unwrap();
+    let uri = |name: &str, uri: &str| {
+        let uri = uri.to_string();
+        edited(&scene, name, move |j, _| {
+            j["buffers"][0]["uri"] = json!(uri)
+        })
+    };
+    // Every way out: `..`, percent-encoded dots, `..` behind a real subfolder, a symlinked
+    // file and a symlinked folder.
+    let escapes = [
+        uri("dots", "../outside.bin"),
+        uri("encoded", "%2e%2e/outside.bin"),
+        uri("behind", "sub/../../outside.bin"),
+        uri("file-link", "link.bin"),
+        uri("folder-link", "up/outside.bin"),
+    ];
+    for path in &escapes {
+        let line = expect_error(path);
+        assert!(
+            line.contains("outside the scene's folder") && line.contains("--scene-files-anywhere"),
+            "{line}"
+        );
+    }
+    // The flag allows them; the same scenes then render.
+    for path in &escapes {
+        let output = render_from(&dir, path.to_str().unwrap(), &["--scene-files-anywhere"]);
+        assert!(
+            output.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    // Inside the folder is read by default: a subfolder, `..` that stays in, a link to a file
+    // inside, and a scene named relative to the working folder (its folder is "").
+    let staying = [
+        uri("down", "sub/inside.bin"),
+        uri("in-and-out", "sub/../sub/inside.bin"),
+        uri("near", "near.bin"),
+    ];
+    for path in staying.iter().chain([&inside]) {
+        let output = render_from(&dir, path.to_str().unwrap(), &[]);
+        assert!(
+            output.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    let output = render_from(&scene, "dots.gltf", &[]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("outside the scene's folder"));
+    let output = render_from(&scene, "down.gltf", &[]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
     );
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -231,6 +231,11 @@ pub struct ViewArgs {
     )]
     pub scene: String,
 
+    /// Let a glTF scene's buffer URIs name files outside the scene file's folder. By
+    /// default each must resolve, symlinks followed, to a file in that folder or below it.
+    #[arg(long)]
+    pub scene_files_anywhere: bool,
+
     /// Camera position, world units.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_negative_numbers = true)]
     pub eye: Option<DVec3>,

@@ -30,15 +30,15 @@ use super::args::RenderArgs;
 use super::path::CameraPath;
 use super::view::{
     check_frames, check_out_folder, check_path_views, check_view, create_context,
-    create_out_folder, for_device, print_validation, reference_settings, reference_stage,
-    resolve_view, with_kernel_args,
+    create_out_folder, for_device, load_scene, print_validation, reference_settings,
+    reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
     // Everything that needs no device is checked first, so bad input fails fast.
     let methods = LabMethod::parse_list(&args.method)?;
     check_frames(args.frames)?;
-    let scene = vkao_lab::scene::load(&args.view.scene)?;
+    let scene = load_scene(&args.view)?;
     let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     let sampling = &args.sampling;
     let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);

@@ -13,6 +13,7 @@ use vkao::view::{Camera, Projection};
 use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
 use vkao_lab::reference::{ReferenceSettings, MAX_SPP};
 use vkao_lab::report::run::MemorySummary;
+use vkao_lab::scene::ExternalFiles;
 
 use super::args::{KernelArgs, ReferenceArgs, ViewArgs};
 
@@ -200,6 +201,16 @@ pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) 
     )
 }
 
+/// The scene the flags name, its external files allowed as they say.
+pub fn load_scene(view: &ViewArgs) -> Result<Scene> {
+    let files = if view.scene_files_anywhere {
+        ExternalFiles::Anywhere
+    } else {
+        ExternalFiles::SceneFolder
+    };
+    Ok(vkao_lab::scene::load_with(&view.scene, files)?)
+}
+
 /// The scene, its view (`default_size` unless the flags give one) and the default AO
 /// settings at the view's radius with the kernel options applied: what `vkao bench` and
 /// `vkao timing` start from.
@@ -208,7 +219,7 @@ pub fn scene_and_base(
     kernel: &KernelArgs,
     default_size: (u32, u32),
 ) -> Result<(Scene, FrameSettings, AoSettings)> {
-    let scene = vkao_lab::scene::load(&view.scene)?;
+    let scene = load_scene(view)?;
     let (settings, radius) = resolve_view(view, &scene, default_size)?;
     let base = with_kernel_args(
         AoSettings {

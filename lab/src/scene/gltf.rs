@@ -6,17 +6,22 @@
 //! length checked against its buffer, so that a malformed file is an error, never a panic
 //! or a read out of bounds. Images are never opened: materials play no part in AO.
 //!
+//! External buffers stay inside the scene file's folder unless the caller allows more
+//! ([`ExternalFiles`]): a URI is percent-decoded, joined to that folder and resolved with
+//! every symlink followed, and the file read is the resolved one, so neither `../`
+//! (`%2e%2e/` included) nor a symlink pointing out can make a scene read another file.
+//!
 //! What is read: every triangle, strip and fan primitive of every mesh that a node of the
 //! default scene (else the first scene) reaches, positioned by the node transforms composed
 //! down the hierarchy. Points and lines are left out, as OBJ loading leaves them out. Where a
 //! node's transform mirrors (negative determinant) each triangle's order is reversed, as the
 //! glTF specification asks, so that front faces stay front faces.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::{DMat4, DVec3};
 
-use crate::input::read_regular;
+use crate::input::{io_error, read_regular};
 use vkao::error::{Error, Result};
 use vkao::headless::Mesh;
 use vkao::view::{Camera, Far, Projection};
@@ -28,6 +33,17 @@ pub const MAX_GLTF_BYTES: u64 = 1 << 30;
 /// The most elements vkao reads from one accessor (2^26, 64 Mi vertices or indices).
 pub const MAX_ACCESSOR_ELEMENTS: usize = 1 << 26;
 
+/// Which files a glTF scene's buffer URIs may name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExternalFiles {
+    /// Files inside the scene file's folder (or below it), symlinks resolved: the default.
+    #[default]
+    SceneFolder,
+    /// Any file the user can read (`--scene-files-anywhere`), for scenes that share buffers
+    /// across folders.
+    Anywhere,
+}
+
 /// A glTF file's geometry and, when it has one, the view of its first perspective camera.
 #[derive(Debug, Clone)]
 pub struct GltfScene {
@@ -37,22 +53,70 @@ pub struct GltfScene {
     pub camera: Option<(Camera, Projection)>,
 }
 
-/// Loads a glTF 2.0 file and validates its mesh (see the module documentation).
-pub fn load_gltf(path: &Path) -> Result<GltfScene> {
+/// Loads a glTF 2.0 file and validates its mesh (see the module documentation), its
+/// external buffers read as `files` allows.
+pub fn load_gltf(path: &Path, files: ExternalFiles) -> Result<GltfScene> {
     let load_error = |message: String| Error::SceneLoad {
         path: path.to_path_buf(),
         message,
     };
     let bytes = read_regular(path, MAX_GLTF_BYTES).map_err(|e| load_error(e.to_string()))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let scene = parse_gltf(&bytes, dir, MAX_GLTF_BYTES - bytes.len() as u64).map_err(load_error)?;
+    // `scene.gltf` has the parent "", the working folder.
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    let folder = BufferFolder { dir, files };
+    let budget = MAX_GLTF_BYTES - bytes.len() as u64;
+    let scene = parse_gltf(&bytes, folder, budget).map_err(load_error)?;
     scene.mesh.validate(&path.display().to_string())?;
     Ok(scene)
 }
 
-/// The scene of a glTF file's bytes, external buffers read from `dir` within `budget` bytes
-/// in all (the mesh is not yet validated).
-fn parse_gltf(bytes: &[u8], dir: &Path, budget: u64) -> std::result::Result<GltfScene, String> {
+/// Where external buffers are read from: the scene file's folder, and whether they must stay
+/// in it.
+#[derive(Debug, Clone, Copy)]
+struct BufferFolder<'a> {
+    dir: &'a Path,
+    files: ExternalFiles,
+}
+
+impl BufferFolder<'_> {
+    /// The file `relative` (a decoded URI path) names, resolved, the one to read; an error
+    /// if it does not exist or the policy keeps it out.
+    fn resolve(&self, relative: &str) -> std::result::Result<PathBuf, String> {
+        let resolved = self
+            .dir
+            .join(relative)
+            .canonicalize()
+            .map_err(|e| io_error(e).to_string())?;
+        if self.files == ExternalFiles::Anywhere {
+            return Ok(resolved);
+        }
+        let folder = self
+            .dir
+            .canonicalize()
+            .map_err(|e| format!("its folder cannot be resolved ({e})"))?;
+        if resolved.starts_with(&folder) {
+            Ok(resolved)
+        } else {
+            Err(format!(
+                "it resolves to {}, outside the scene's folder {} (--scene-files-anywhere \
+                 allows that)",
+                resolved.display(),
+                folder.display()
+            ))
+        }
+    }
+}
+
+/// The scene of a glTF file's bytes, external buffers read from `folder` within `budget`
+/// bytes in all (the mesh is not yet validated).
+fn parse_gltf(
+    bytes: &[u8],
+    folder: BufferFolder,
+    budget: u64,
+) -> std::result::Result<GltfScene, String> {
     let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(describe_gltf_error)?;
     // The crate's validation indexes the accessors by each POSITION attribute unchecked (a
     // panic on a bad index): that one reference is checked here first.
@@ -75,7 +139,7 @@ fn parse_gltf(bytes: &[u8], dir: &Path, budget: u64) -> std::result::Result<Gltf
             .map_err(describe_gltf_error)?,
         blob: gltf.blob,
     };
-    let buffers = load_buffers(&gltf, dir, budget)?;
+    let buffers = load_buffers(&gltf, folder, budget)?;
     let scene = gltf
         .default_scene()
         .or_else(|| gltf.scenes().next())
@@ -111,7 +175,7 @@ fn describe_gltf_error(error: gltf::Error) -> String {
 /// Every buffer's bytes, in the document's order.
 fn load_buffers(
     gltf: &gltf::Gltf,
-    dir: &Path,
+    folder: BufferFolder,
     mut budget: u64,
 ) -> std::result::Result<Vec<Vec<u8>>, String> {
     let mut buffers = Vec::new();
@@ -129,8 +193,9 @@ fn load_buffers(
                     let relative = external_path(uri).ok_or(format!(
                         "buffer {index}: `{uri}` is not a relative file path"
                     ))?;
-                    let data = read_regular(&dir.join(&relative), budget)
-                        .map_err(|e| format!("buffer {index} (`{relative}`): {e}"))?;
+                    let error = |e: String| format!("buffer {index} (`{relative}`): {e}");
+                    let file = folder.resolve(&relative).map_err(error)?;
+                    let data = read_regular(&file, budget).map_err(|e| error(e.to_string()))?;
                     budget -= data.len() as u64;
                     data
                 }

@@ -9,16 +9,22 @@ use std::path::Path;
 use vkao::error::{Error, Result};
 use vkao::headless::{framing_view, Mesh, Scene, SceneView};
 
-pub use gltf::{load_gltf, GltfScene, MAX_GLTF_BYTES};
+pub use gltf::{load_gltf, ExternalFiles, GltfScene, MAX_GLTF_BYTES};
 pub use obj::load_obj;
 
 /// Loads `builtin:NAME`, a glTF file (`.gltf`, `.glb`) or an OBJ file (any other path).
-/// A glTF file's first perspective camera, when it has one, is its default view.
+/// A glTF file's first perspective camera, when it has one, is its default view; its
+/// external buffers must be in its folder ([`ExternalFiles::SceneFolder`]).
 pub fn load(spec: &str) -> Result<Scene> {
+    load_with(spec, ExternalFiles::SceneFolder)
+}
+
+/// [`load`], a glTF file's external buffers read as `files` allows.
+pub fn load_with(spec: &str, files: ExternalFiles) -> Result<Scene> {
     if let Some(name) = spec.strip_prefix("builtin:") {
         return Scene::builtin(name);
     }
-    let (mesh, default_view) = load_file(Path::new(spec))?;
+    let (mesh, default_view) = load_file(Path::new(spec), files)?;
     Ok(Scene {
         name: spec.to_string(),
         mesh,
@@ -33,13 +39,13 @@ pub fn is_gltf_path(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
 }
 
-fn load_file(path: &Path) -> Result<(Mesh, SceneView)> {
+fn load_file(path: &Path, files: ExternalFiles) -> Result<(Mesh, SceneView)> {
     if !is_gltf_path(path) {
         let mesh = load_obj(path)?;
         let view = framing_view(&mesh);
         return Ok((mesh, view));
     }
-    let scene = load_gltf(path)?;
+    let scene = load_gltf(path, files)?;
     let mut view = framing_view(&scene.mesh);
     if let Some((camera, projection)) = scene.camera {
         camera
