@@ -19,13 +19,7 @@ fn main() -> ExitCode {
                 say!("{}", e.render().to_string().trim_end());
                 return finish(ExitCode::SUCCESS);
             }
-            // clap's message ends with usage hints on further lines; keep the first.
-            let rendered = e.render().to_string();
-            let first = rendered
-                .lines()
-                .next()
-                .unwrap_or("error: invalid arguments");
-            warn!("{first}");
+            warn!("{}", cli::flags::clap_message(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };

@@ -478,11 +478,48 @@ fn each_invalid_argument_gives_its_error() {
             &["--device", "no-such-gpu-anywhere"],
             "no Vulkan device found whose name contains",
         ),
+        // A negative number for an unsigned flag names the flag, not an unexpected `-1`.
+        (
+            "temporal-negative",
+            &["--temporal", "-1"],
+            "invalid value '-1' for '--temporal <N>'",
+        ),
+        (
+            "frames-negative",
+            &["--frames", "-2"],
+            "invalid value '-2' for '--frames <N>'",
+        ),
     ];
     for (tag, args, expected) in cases {
         let line = expect_error(tag, args);
         assert!(line.contains(expected), "{tag}: {line}");
     }
+}
+
+#[test]
+fn other_commands_name_a_missing_flag_and_a_repeated_size_in_one_line() {
+    let dir = temp_dir("command-messages");
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    for (args, expected) in [
+        (
+            &["bench", "--fail-above", "1.1", "--out", out][..],
+            "error: the following required arguments were not provided: --baseline <OLD.json>",
+        ),
+        (
+            &["timing", "--sizes", "16x9,8x8,16x9", "--out", out][..],
+            "error: invalid value '16x9,8x8,16x9' for '--sizes <WxH,...>': 16x9 is given twice",
+        ),
+    ] {
+        let output = vkao(args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&output.stderr),
+            format!("{expected}\n")
+        );
+        assert!(!Path::new(out).exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -200,7 +200,15 @@ fn parse_sizes(text: &str) -> Result<Sizes, String> {
             Ok((parse(w)?, parse(h)?))
         })
         .collect::<Result<Vec<_>, String>>()
-        .map(Sizes)
+        .and_then(|sizes| {
+            // A size twice would be timed twice and give two rows of one key.
+            for (i, (w, h)) in sizes.iter().enumerate() {
+                if sizes[..i].contains(&(*w, *h)) {
+                    return Err(format!("{w}x{h} is given twice"));
+                }
+            }
+            Ok(Sizes(sizes))
+        })
 }
 
 /// Everything `vkao stress` accepts.
@@ -489,31 +497,49 @@ impl clap::builder::TypedValueParser for Utf8 {
 }
 
 /// The long names of the flags whose values may start with `-` (negative numbers and
-/// vectors such as `-1,2,3`): those marked `allow_negative_numbers` in every subcommand.
-fn signed_flags() -> Vec<String> {
-    fn collect(cmd: &clap::Command, names: &mut Vec<String>) {
+/// vectors such as `-1,2,3`): those marked `allow_negative_numbers` in every subcommand;
+/// and of every flag that takes a value.
+fn value_flags() -> (Vec<String>, Vec<String>) {
+    fn collect(cmd: &clap::Command, signed: &mut Vec<String>, valued: &mut Vec<String>) {
         for arg in cmd.get_arguments() {
+            let Some(long) = arg.get_long() else {
+                continue;
+            };
             if arg.is_allow_negative_numbers_set() {
-                if let Some(long) = arg.get_long() {
-                    names.push(format!("--{long}"));
-                }
+                signed.push(format!("--{long}"));
+            }
+            if arg.get_action().takes_values() {
+                valued.push(format!("--{long}"));
             }
         }
-        cmd.get_subcommands().for_each(|sub| collect(sub, names));
+        cmd.get_subcommands()
+            .for_each(|sub| collect(sub, signed, valued));
     }
-    let mut names = Vec::new();
-    collect(&<Cli as clap::CommandFactory>::command(), &mut names);
-    names.sort();
-    names.dedup();
-    names
+    let (mut signed, mut valued) = (Vec::new(), Vec::new());
+    collect(
+        &<Cli as clap::CommandFactory>::command(),
+        &mut signed,
+        &mut valued,
+    );
+    for names in [&mut signed, &mut valued] {
+        names.sort();
+        names.dedup();
+    }
+    (signed, valued)
 }
 
 /// The command line with each value that starts with `-` and follows a signed flag joined
 /// to it (`--eye -1,2,3` becomes `--eye=-1,2,3`). clap would otherwise take `-1,2,3` for
 /// short flags; and no flag may take the next flag for its value (`--radius --out DIR` is a
 /// missing radius, not a radius of `--out`), so a value starting with `--` is never joined.
+/// A negative number after any other flag that takes a value is joined too, so that clap's
+/// error names that flag (`--temporal -1`: an invalid value for `--temporal`), not an
+/// unexpected `-1`.
 pub fn join_signed_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
-    let signed = signed_flags();
+    let (signed, valued) = value_flags();
+    let is = |names: &[String], arg: &OsString| {
+        arg.to_str().is_some_and(|a| names.iter().any(|s| s == a))
+    };
     let mut joined = Vec::new();
     let mut args = args.into_iter().peekable();
     while let Some(arg) = args.next() {
@@ -522,12 +548,12 @@ pub fn join_signed_values(args: impl IntoIterator<Item = OsString>) -> Vec<OsStr
             joined.extend(args);
             break;
         }
-        let takes_signed = arg.to_str().is_some_and(|a| signed.iter().any(|s| s == a));
-        let next_is_signed = args
-            .peek()
-            .and_then(|n| n.to_str())
-            .is_some_and(|n| n.starts_with('-') && !n.starts_with("--"));
-        if takes_signed && next_is_signed {
+        let next = args.peek().and_then(|n| n.to_str()).unwrap_or_default();
+        let next_is_signed = next.starts_with('-') && !next.starts_with("--");
+        let next_is_negative = next
+            .strip_prefix('-')
+            .is_some_and(|rest| rest.starts_with(|c: char| c.is_ascii_digit() || c == '.'));
+        if (is(&signed, &arg) && next_is_signed) || (is(&valued, &arg) && next_is_negative) {
             let mut flag = arg;
             flag.push("=");
             flag.push(args.next().unwrap_or_default());
@@ -637,7 +663,13 @@ mod tests {
             joined(&["vkao", "--radius", "--out", "d", "--", "--near", "-1"]),
             ["vkao", "--radius", "--out", "d", "--", "--near", "-1"]
         );
-        let signed = signed_flags();
+        // A negative number after a flag that takes unsigned values joins it too, for
+        // clap to name the flag; a value that only starts with `-` does not.
+        assert_eq!(
+            joined(&["vkao", "--temporal", "-1", "--frames", "-.5", "--out", "-x"]),
+            ["vkao", "--temporal=-1", "--frames=-.5", "--out", "-x"]
+        );
+        let (signed, _) = value_flags();
         for flag in [
             "--eye", "--target", "--up", "--fov-y", "--near", "--far", "--radius",
         ] {
@@ -658,6 +690,10 @@ mod tests {
         assert!(parse_far("far").is_err());
         assert_eq!(parse_sizes("64x36, 8x8"), Ok(Sizes(vec![(64, 36), (8, 8)])));
         assert!(parse_sizes("64x0").is_err() && parse_sizes("wide").is_err());
+        assert_eq!(
+            parse_sizes("16x9, 8x8,16x9"),
+            Err("16x9 is given twice".to_string())
+        );
         assert_eq!(parse_normals("geometric"), Ok(NormalSource::Given));
         assert_eq!(parse_normals("Depth"), Ok(NormalSource::Depth));
         assert!(parse_normals("given").is_err());

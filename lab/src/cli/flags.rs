@@ -67,6 +67,28 @@ pub fn message(error: &anyhow::Error) -> String {
     in_flags(&text).replace('\n', " ")
 }
 
+/// The one line of a rendered clap error: its first line, joined with the indented lines
+/// that finish it when it ends with a colon (`the following required arguments were not
+/// provided:` then `  --baseline <PATH>`), so the line names the flag; clap's usage hints
+/// after them are left out.
+pub fn clap_message(rendered: &str) -> String {
+    let mut lines = rendered.lines();
+    let mut message = lines
+        .next()
+        .unwrap_or("error: invalid arguments")
+        .to_string();
+    if message.ends_with(':') {
+        let rest: Vec<&str> = lines
+            .take_while(|l| l.starts_with(' ') && !l.trim().is_empty())
+            .map(str::trim)
+            .collect();
+        if !rest.is_empty() {
+            message = format!("{} {}", message, rest.join(", "));
+        }
+    }
+    message
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,6 +127,23 @@ mod tests {
         assert_eq!(
             in_flags("`fov_y_degrees` 60 and `none`"),
             "--fov-y 60 and `none`"
+        );
+    }
+
+    #[test]
+    fn a_clap_error_is_one_line_that_names_the_missing_flag() {
+        let rendered = "error: the following required arguments were not provided:\n  \
+                        --baseline <PATH>\n\nUsage: vkao bench --baseline <PATH> \
+                        --fail-above <RATIO>\n\nFor more information, try '--help'.\n";
+        assert_eq!(
+            clap_message(rendered),
+            "error: the following required arguments were not provided: --baseline <PATH>"
+        );
+        let rendered = "error: invalid value 'x' for '--frames <N>': invalid digit\n\nFor \
+                        more information, try '--help'.\n";
+        assert_eq!(
+            clap_message(rendered),
+            "error: invalid value 'x' for '--frames <N>': invalid digit"
         );
     }
 }

@@ -22,17 +22,63 @@ pub enum CameraPath {
     Cameras(Vec<Camera>),
 }
 
+/// A finite number, or an error quoting `s`.
+fn finite(s: &str) -> Result<f64> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .with_context(|| format!("takes a finite number, got `{s}`"))
+}
+
+/// The cameras of a camera file, one `EX,EY,EZ TX,TY,TZ` per line (blank lines and `#`
+/// comments skipped, a UTF-8 byte order mark allowed, as in OBJ files); an error names the
+/// line.
+fn read_camera_file(path: &str, up: DVec3) -> Result<Vec<Camera>> {
+    let bytes = vkao_lab::input::read_regular(std::path::Path::new(path), 1 << 24)
+        .map_err(|e| anyhow::anyhow!("invalid path: cannot read the camera file {path}: {e}"))?;
+    let text = String::from_utf8(bytes)
+        .with_context(|| format!("invalid path: {path} is not UTF-8 text"))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let mut cameras = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let camera = camera_line(line, up)
+            .with_context(|| format!("invalid path: {path} line {}", i + 1))?;
+        cameras.push(camera);
+    }
+    if cameras.is_empty() {
+        bail!("invalid path: {path} holds no camera");
+    }
+    Ok(cameras)
+}
+
+/// The camera of one line of a camera file, checked.
+fn camera_line(line: &str, up: DVec3) -> Result<Camera> {
+    let vector = |s: &str| -> Result<DVec3> {
+        let c: Vec<f64> = s.split(',').map(finite).collect::<Result<_>>()?;
+        match c[..] {
+            [x, y, z] => Ok(DVec3::new(x, y, z)),
+            _ => bail!("expected X,Y,Z, got `{s}`"),
+        }
+    };
+    let parts: Vec<&str> = line.split_whitespace().collect();
+    let [eye, target] = parts[..] else {
+        bail!("expected `EX,EY,EZ TX,TY,TZ`");
+    };
+    let camera = Camera::new(vector(eye)?, vector(target)?, up);
+    camera.validate()?;
+    Ok(camera)
+}
+
 impl CameraPath {
     /// Parses `--path`, reading a file path as vkao reads every input (regular files only).
     pub fn parse(text: &str, up: DVec3) -> Result<CameraPath> {
         let number = |s: &str, what: &str| -> Result<f64> {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .with_context(|| {
-                    format!("invalid path: --path {what} takes a finite number, got `{s}`")
-                })
+            finite(s).map_err(|e| anyhow::anyhow!("invalid path: --path {what} {e}"))
         };
         if let Some(rest) = text.strip_prefix("orbit:") {
             return Ok(CameraPath::Orbit(number(rest, "orbit:DEGREES")?));
@@ -41,45 +87,7 @@ impl CameraPath {
             return Ok(CameraPath::Dolly(number(rest, "dolly:DISTANCE")?));
         }
         if let Some(path) = text.strip_prefix("file:") {
-            let bytes = vkao_lab::input::read_regular(std::path::Path::new(path), 1 << 24)
-                .map_err(|e| {
-                    anyhow::anyhow!("invalid path: cannot read the camera file {path}: {e}")
-                })?;
-            let text = String::from_utf8(bytes)
-                .with_context(|| format!("invalid path: {path} is not UTF-8 text"))?;
-            let mut cameras = Vec::new();
-            for (i, line) in text.lines().enumerate() {
-                let line = line.trim();
-                if line.is_empty() || line.starts_with('#') {
-                    continue;
-                }
-                let parts: Vec<&str> = line.split_whitespace().collect();
-                let vector = |s: &str| -> Result<DVec3> {
-                    let c: Vec<f64> = s
-                        .split(',')
-                        .map(|v| number(v, "file: EX,EY,EZ TX,TY,TZ"))
-                        .collect::<Result<_>>()?;
-                    match c[..] {
-                        [x, y, z] => Ok(DVec3::new(x, y, z)),
-                        _ => bail!("invalid path: {path} line {}: expected X,Y,Z", i + 1),
-                    }
-                };
-                let [eye, target] = parts[..] else {
-                    bail!(
-                        "invalid path: {path} line {}: expected `EX,EY,EZ TX,TY,TZ`",
-                        i + 1
-                    );
-                };
-                let camera = Camera::new(vector(eye)?, vector(target)?, up);
-                camera
-                    .validate()
-                    .with_context(|| format!("invalid path: {path} line {}", i + 1))?;
-                cameras.push(camera);
-            }
-            if cameras.is_empty() {
-                bail!("invalid path: {path} holds no camera");
-            }
-            return Ok(CameraPath::Cameras(cameras));
+            return read_camera_file(path, up).map(CameraPath::Cameras);
         }
         bail!(
             "invalid path: --path must be orbit:DEGREES, dolly:DISTANCE or file:PATH, got `{text}`"
@@ -163,9 +171,38 @@ mod tests {
         let path = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap();
         assert_eq!(path.camera(start(), 1).eye, DVec3::new(1.0, 1.0, 5.0));
         assert_eq!(path.camera(start(), 7).eye, DVec3::new(1.0, 1.0, 5.0));
-        std::fs::write(&file, "0,1,5\n").unwrap();
-        let error = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap_err();
-        assert!(format!("{error:#}").contains("line 1"), "{error:#}");
+        let error = |text: &str| {
+            std::fs::write(&file, text).unwrap();
+            let error =
+                CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap_err();
+            format!("{error:#}")
+        };
+        let name = file.display();
+        assert_eq!(
+            error("0,1,5\n"),
+            format!("invalid path: {name} line 1: expected `EX,EY,EZ TX,TY,TZ`")
+        );
+        // Every error names its line: a bad number, a short vector, an unusable camera.
+        assert_eq!(
+            error("# c\n\n0,1,5 0,x,0\n"),
+            format!("invalid path: {name} line 3: takes a finite number, got `x`")
+        );
+        assert_eq!(
+            error("0,1,5 0,0,0\n0,1 0,0,0\n"),
+            format!("invalid path: {name} line 2: expected X,Y,Z, got `0,1`")
+        );
+        assert!(error("1,1,1 1,1,1\n").starts_with(&format!("invalid path: {name} line 1: ")));
+        // A byte order mark before the first line is no part of it.
+        std::fs::write(&file, "\u{feff}# eye target\n0,1,5 0,0,0\n").unwrap();
+        let path = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap();
+        assert_eq!(
+            path,
+            CameraPath::Cameras(vec![Camera::new(
+                DVec3::new(0.0, 1.0, 5.0),
+                DVec3::ZERO,
+                DVec3::Y
+            )])
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
