@@ -478,6 +478,12 @@ fn each_invalid_argument_gives_its_error() {
             &["--device", "no-such-gpu-anywhere"],
             "no Vulkan device found whose name contains",
         ),
+        // Extreme numbers print short.
+        (
+            "near-tiny",
+            &["--near", "1e-300"],
+            "stores depth in steps of 1.2e294 times the distance at 20.53 units",
+        ),
         // A negative number for an unsigned flag names the flag, not an unexpected `-1`.
         (
             "temporal-negative",

@@ -104,13 +104,17 @@ fn length(v: f64) -> String {
     }
 }
 
-/// A relative step as a percentage for a message.
-fn percent(step: f64) -> String {
+/// A relative step for a message, as "N% of" (the distance); past 100 times, as a multiple
+/// in scientific notation, "N times" (a near plane of 1e-300 gives steps of 1.2e294 times
+/// the distance, not 300 digits).
+fn fraction_of(step: f64) -> String {
     let p = step * 100.0;
-    if p >= 10.0 {
-        format!("{p:.0}%")
+    if step >= 100.0 {
+        format!("{step:.1e} times")
+    } else if p >= 10.0 {
+        format!("{p:.0}% of")
     } else {
-        format!("{p:.2}%")
+        format!("{p:.2}% of")
     }
 }
 
@@ -143,8 +147,8 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds) -> Result<Vec<String>> {
         return Err(Error::invalid(
             "near plane",
             format!(
-                "standard Z with `near` {near:e} stores depth in steps of {} of the distance at {} units (the farthest geometry) and loses geometry beyond {} units; use `reverse_z`, or `near` {good_near:.1e} or more",
-                percent(p.depth_step),
+                "standard Z with `near` {near:e} stores depth in steps of {} the distance at {} units (the farthest geometry) and loses geometry beyond {} units; use `reverse_z`, or `near` {good_near:.1e} or more",
+                fraction_of(p.depth_step),
                 length(p.farthest),
                 length(near * (1u64 << 25) as f64)
             ),
@@ -170,8 +174,8 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds) -> Result<Vec<String>> {
     let mut warnings = Vec::new();
     if p.depth_step > WARN_DEPTH_STEP {
         warnings.push(format!(
-            "standard Z with `near` {near:e} stores depth in steps of {} of the distance at {} units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); `reverse_z`, or `near` {good_near:.1e} or more, avoids it",
-            percent(p.depth_step),
+            "standard Z with `near` {near:e} stores depth in steps of {} the distance at {} units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); `reverse_z`, or `near` {good_near:.1e} or more, avoids it",
+            fraction_of(p.depth_step),
             length(p.farthest)
         ));
     }
@@ -197,6 +201,16 @@ mod tests {
     use super::*;
     use crate::view::{Camera, Projection};
     use glam::DVec3;
+
+    #[test]
+    fn steps_and_lengths_print_short_at_any_size() {
+        assert_eq!(fraction_of(0.00123), "0.12% of");
+        assert_eq!(fraction_of(0.5), "50% of");
+        assert_eq!(fraction_of(12.0), "1200% of");
+        assert_eq!(fraction_of(1.2237e294), "1.2e294 times");
+        assert_eq!(length(20.53), "20.53");
+        assert_eq!(length(3.355e-293), "3.355e-293");
+    }
 
     fn frame(near: f64, fov: f64, reverse_z: bool) -> FrameSettings {
         FrameSettings::new(
