@@ -88,6 +88,30 @@ fn write_obj(tag: &str, content: &str) -> (PathBuf, String) {
 }
 
 #[test]
+fn a_radius_the_scene_chose_is_not_reported_as_a_flag() {
+    let (dir, scene) = write_obj(
+        "vast",
+        "v -1e20 0 -1e20\nv 1e20 0 -1e20\nv 1e20 0 1e20\nf 1 2 3\n",
+    );
+    let line = expect_error("vast-default", &["--scene", &scene]);
+    assert_eq!(
+        line,
+        format!(
+            "error: invalid scene {scene}: its size makes the default radius 2.121e19, beyond \
+             what 32-bit floats can square in the kernels (at most 1e18); scale the scene \
+             towards 1"
+        )
+    );
+    // Given, the radius is named as the flag it came from.
+    let line = expect_error("vast-given", &["--scene", &scene, "--radius", "1e19"]);
+    assert!(
+        line.starts_with("error: invalid radius: --radius 1e19 is beyond"),
+        "{line}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn each_rejected_obj_names_the_file_and_the_problem() {
     let cases = [
         (

@@ -9,6 +9,7 @@ use vkao::headless::Scene;
 use vkao::settings::controls::Controls;
 use vkao::settings::tile::DepthTile;
 use vkao::settings::{AoSettings, FrameSettings};
+use vkao::view::precision::MAX_RADIUS;
 use vkao::view::{Camera, Projection};
 use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
 use vkao_lab::reference::{ReferenceSettings, MAX_SPP};
@@ -44,6 +45,15 @@ pub fn resolve_view(
         projection,
         guard_band: args.guard_band,
     };
+    // A radius the scene's size chose is no flag the user gave: its error says so.
+    if args.radius.is_none() && view.radius > MAX_RADIUS {
+        bail!(
+            "invalid scene {}: its size makes the default radius {:.3e}, beyond what 32-bit \
+             floats can square in the kernels (at most {MAX_RADIUS:e}); scale the scene towards 1",
+            scene.name,
+            view.radius
+        );
+    }
     Ok((settings, args.radius.unwrap_or(view.radius)))
 }
 
