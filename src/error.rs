@@ -15,6 +15,15 @@ pub enum Error {
     )]
     NoVulkanLoader(String),
 
+    /// vkCreateInstance failed in a way the loader uses for a driver it could not load: a
+    /// driver manifest that is not JSON (`VK_ICD_FILENAMES`, `VK_DRIVER_FILES`) reads as
+    /// out of host memory, a broken driver as an initialisation failure.
+    #[error(
+        "no Vulkan driver could be loaded (vkCreateInstance: {0}); check the driver \
+         installation (mesa-vulkan-drivers) and VK_ICD_FILENAMES / VK_DRIVER_FILES if set"
+    )]
+    NoDriver(vk::Result),
+
     /// No physical device matched (none at all, or none whose name contains the filter).
     #[error("no Vulkan device found{}", filter_note(.0))]
     NoDevice(Option<String>),

@@ -62,7 +62,9 @@ fn set_last_error(message: &str) {
 fn failure(error: &Error) -> VkaoResult {
     set_last_error(&error.to_string());
     match error {
-        Error::MissingFeature { .. } | Error::NoDevice(_) => VkaoResult::Unsupported,
+        Error::MissingFeature { .. } | Error::NoDevice(_) | Error::NoDriver(_) => {
+            VkaoResult::Unsupported
+        }
         Error::Vulkan { .. } | Error::Allocation { .. } => VkaoResult::Vulkan,
         Error::Invariant(_) | Error::Hazard { .. } => VkaoResult::Internal,
         _ => VkaoResult::InvalidArgument,

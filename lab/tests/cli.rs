@@ -112,6 +112,23 @@ fn a_radius_the_scene_chose_is_not_reported_as_a_flag() {
 }
 
 #[test]
+fn a_garbage_driver_manifest_reads_as_no_driver_not_as_host_memory() {
+    let dir = temp_dir("garbage-icd-manifest");
+    let manifest = dir.join("icd.json");
+    // Debian 12's loader (1.3.239) returns VK_ERROR_OUT_OF_HOST_MEMORY for a manifest that
+    // is not JSON.
+    std::fs::write(&manifest, "garbage{").unwrap();
+    let manifest = manifest.to_str().unwrap();
+    let line = expect_error_with_env("garbage-icd", &[], &[("VK_ICD_FILENAMES", manifest)]);
+    assert!(
+        line.starts_with("error: no Vulkan driver could be loaded (vkCreateInstance: "),
+        "{line}"
+    );
+    assert!(line.contains("VK_ICD_FILENAMES"), "{line}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn each_rejected_obj_names_the_file_and_the_problem() {
     let cases = [
         (

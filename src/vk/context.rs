@@ -378,6 +378,10 @@ fn create_instance(
     // SAFETY: every pointer in create_info refers to locals that outlive the call.
     unsafe { entry.create_instance(&create_info, None) }.map_err(|e| match e {
         vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice(None),
+        // No instance is large; the loader says this of a manifest it cannot parse.
+        vk::Result::ERROR_OUT_OF_HOST_MEMORY | vk::Result::ERROR_INITIALIZATION_FAILED => {
+            Error::NoDriver(e)
+        }
         other => Error::vk("vkCreateInstance")(other),
     })
 }
