@@ -346,6 +346,86 @@ fn a_fifo_in_the_reference_cache_is_a_miss_not_a_hang() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Runs the cached reference render into `out` with the cache at `cache`; returns its AO
+/// EXR's bytes and whether the reference came from the cache.
+fn reference_with_cache(out: &Path, cache: &Path) -> (Vec<u8>, bool) {
+    let output = vkao_with_env(
+        &cached_reference_render(out),
+        &[("VKAO_CACHE_DIR", cache.to_str().unwrap())],
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let from_cache = read_json(&out.join("report.json"))["reference"]["from_cache"] == true;
+    (
+        std::fs::read(out.join("ao-reference.exr")).unwrap(),
+        from_cache,
+    )
+}
+
+#[test]
+fn the_reference_cache_never_corrupts_a_result_or_a_users_file() {
+    let dir = temp_dir("cache-hostile");
+    let cache = dir.join("cache");
+    let out = dir.join("out");
+    let (computed, from_cache) = reference_with_cache(&out, &cache);
+    assert!(!from_cache);
+    let entry = std::fs::read_dir(&cache)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let stored = std::fs::read(&entry).unwrap();
+
+    // The entry a symlink to a user's file: the file is never written; the link is replaced
+    // by a real entry.
+    let user = dir.join("notes.txt");
+    std::fs::write(&user, "mine").unwrap();
+    std::fs::remove_file(&entry).unwrap();
+    std::os::unix::fs::symlink(&user, &entry).unwrap();
+    assert_eq!(
+        reference_with_cache(&out, &cache),
+        (computed.clone(), false)
+    );
+    assert_eq!(std::fs::read_to_string(&user).unwrap(), "mine");
+    assert!(!entry.symlink_metadata().unwrap().file_type().is_symlink());
+    assert_eq!(std::fs::read(&entry).unwrap(), stored);
+
+    // A cache that cannot be written (its folder's path runs through a file): the run
+    // computes the reference and succeeds.
+    let unwritable = user.join("cache");
+    assert_eq!(
+        reference_with_cache(&out, &unwritable),
+        (computed.clone(), false)
+    );
+
+    // Two runs at once on an empty cache: both give the image, the entry is whole and no
+    // temporary is left.
+    std::fs::remove_dir_all(&cache).unwrap();
+    let outs = [dir.join("out-a"), dir.join("out-b")];
+    let runs: Vec<_> = outs
+        .iter()
+        .map(|out| {
+            let (out, cache) = (out.clone(), cache.clone());
+            std::thread::spawn(move || reference_with_cache(&out, &cache).0)
+        })
+        .collect();
+    for run in runs {
+        assert_eq!(run.join().unwrap(), computed);
+    }
+    let names: Vec<PathBuf> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(names, std::slice::from_ref(&entry));
+    assert_eq!(std::fs::read(&entry).unwrap(), stored);
+    assert_eq!(reference_with_cache(&out, &cache), (computed, true));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn each_invalid_argument_gives_its_error() {
     let cases: &[(&str, &[&str], &str)] = &[
