@@ -451,8 +451,13 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
         ),
         (
             "huge-count",
+            Box::new(|j, _| j["accessors"][0]["count"] = json!((1u64 << 26) + 1)),
+            "accessor 0 has 67108865 elements, more than vkao reads (67108864)",
+        ),
+        (
+            "vast-count",
             Box::new(|j, _| j["accessors"][0]["count"] = json!(1u64 << 40)),
-            "accessor 0 has 1099511627776 elements, more than vkao reads (67108864)",
+            "would take more than the 4 GiB vkao reads for a scene's geometry",
         ),
         (
             "list-of-5",
@@ -525,6 +530,73 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
     });
     assert!(
         expect_error(&path).contains("buffer 0 (`folder.bin`): a directory, not a regular file")
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_file_that_asks_for_more_than_it_holds_is_refused_before_the_memory_is_taken() {
+    let dir = temp_dir("budget");
+    // 20000 nested nodes, the mesh at the bottom: read with a stack of vkao's own (the
+    // recursion this replaced overflowed a test thread's stack).
+    let mut doc = Doc::default();
+    let positions = doc.positions(&SQUARE);
+    let indices = doc.indices(5123, &[0, 1, 2, 0, 2, 3]);
+    let mesh = doc.mesh(positions, Some(indices), 4);
+    const DEPTH: usize = 20_000;
+    for i in 0..DEPTH {
+        let node = if i + 1 < DEPTH {
+            json!({ "children": [i + 1] })
+        } else {
+            json!({ "mesh": mesh, "translation": [0.0, 0.0, 1.0] })
+        };
+        doc.node(node);
+    }
+    let deep = doc.write_external(&dir, "deep", &[0]);
+    let scene = vkao_lab::scene::load(deep.to_str().unwrap()).unwrap();
+    assert_eq!(scene.mesh.triangles.len(), 2);
+    assert!(scene.mesh.positions.iter().all(|p| p.z == 1.0));
+
+    // A sparse 2^25-vertex accessor without a buffer view (zeros but one, 16 bytes in the
+    // file) placed by three nodes: 4.8 GB once read, refused from the counts before any is
+    // read.
+    let mut doc = Doc::default();
+    let sparse_index = doc.view(&0u32.to_le_bytes());
+    let sparse_value = doc.view(&[0; 12]);
+    let empty = doc.accessor(json!({
+        "componentType": FLOAT, "count": 1 << 25, "type": "VEC3",
+        "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 0.0],
+        "sparse": {
+            "count": 1,
+            "indices": { "bufferView": sparse_index, "componentType": 5125 },
+            "values": { "bufferView": sparse_value }
+        }
+    }));
+    let mesh = doc.mesh(empty, None, 4);
+    let placed: Vec<usize> = (0..3).map(|_| doc.node(json!({ "mesh": mesh }))).collect();
+    let instanced = doc.write_external(&dir, "instanced", &placed);
+    let line = expect_error(&instanced);
+    assert!(
+        line.contains("with every node that places them, would take more than the 4 GiB"),
+        "{line}"
+    );
+
+    // A GLB whose 1 MiB binary chunk 1100 buffers name: each a copy, 1.1 GiB in all.
+    let mut doc = Doc::default();
+    let positions = doc.positions(&SQUARE);
+    let mesh = doc.mesh(positions, None, 6);
+    let node = doc.node(json!({ "mesh": mesh }));
+    doc.view(&vec![0; 1 << 20]);
+    let length = doc.bin.len();
+    doc.extra.insert(
+        "buffers".into(),
+        json!(vec![json!({ "byteLength": length }); 1100]),
+    );
+    let copies = doc.write_glb(&dir, "copies", &[node]);
+    let line = expect_error(&copies);
+    assert!(
+        line.contains("the buffers that copy the GLB binary chunk exceed"),
+        "{line}"
     );
     std::fs::remove_dir_all(dir).unwrap();
 }

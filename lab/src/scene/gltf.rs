@@ -44,6 +44,11 @@ pub enum ExternalFiles {
     Anywhere,
 }
 
+/// The most memory a scene's geometry may take once read and placed (4 GiB): 48 bytes a
+/// vertex (read, then placed, in f64) and 8 an index (read, then in a triangle), every
+/// node that places a mesh counting its copy.
+pub const MAX_SCENE_GEOMETRY_BYTES: u64 = 4 << 30;
+
 /// A glTF file's geometry and, when it has one, the view of its first perspective camera.
 #[derive(Debug, Clone)]
 pub struct GltfScene {
@@ -144,6 +149,7 @@ fn parse_gltf(
         .default_scene()
         .or_else(|| gltf.scenes().next())
         .ok_or("the file has no scene")?;
+    check_geometry_bytes(scene.clone())?;
     let mut walk = Walk {
         buffers: &buffers,
         mesh: Mesh::default(),
@@ -151,12 +157,44 @@ fn parse_gltf(
         visited: vec![false; gltf.nodes().len()],
     };
     for node in scene.nodes() {
-        walk.node(node, DMat4::IDENTITY)?;
+        walk.tree(node)?;
     }
     Ok(GltfScene {
         mesh: walk.mesh,
         camera: walk.camera,
     })
+}
+
+/// Refuses a scene whose geometry, every placement counted, would take more than
+/// [`MAX_SCENE_GEOMETRY_BYTES`], from the accessors' counts alone: before anything is
+/// read. Cycles and second parents are left to the walk (a node is counted once).
+fn check_geometry_bytes(scene: gltf::Scene) -> std::result::Result<(), String> {
+    let mut counted = std::collections::HashSet::new();
+    let mut pending: Vec<gltf::Node> = scene.nodes().collect();
+    let mut bytes: u64 = 0;
+    while let Some(node) = pending.pop() {
+        if !counted.insert(node.index()) {
+            continue;
+        }
+        for primitive in node.mesh().iter().flat_map(|m| m.primitives()) {
+            let vertices = primitive
+                .get(&gltf::Semantic::Positions)
+                .map_or(0, |a| a.count() as u64);
+            let indices = primitive.indices().map_or(vertices, |a| a.count() as u64);
+            bytes = bytes
+                .saturating_add(vertices.saturating_mul(48))
+                .saturating_add(indices.saturating_mul(8));
+        }
+        if bytes > MAX_SCENE_GEOMETRY_BYTES {
+            return Err(format!(
+                "the scene's meshes, with every node that places them, would take more than \
+                 the {} GiB vkao reads for a scene's geometry",
+                MAX_SCENE_GEOMETRY_BYTES >> 30
+            ));
+        }
+        pending.extend(node.children());
+    }
+    Ok(())
 }
 
 fn describe_gltf_error(error: gltf::Error) -> String {
@@ -179,12 +217,24 @@ fn load_buffers(
     mut budget: u64,
 ) -> std::result::Result<Vec<Vec<u8>>, String> {
     let mut buffers = Vec::new();
+    let mut blob_read = false;
     for buffer in gltf.buffers() {
         let index = buffer.index();
         let data = match buffer.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or(format!(
-                "buffer {index} refers to a GLB binary chunk the file lacks"
-            ))?,
+            gltf::buffer::Source::Bin => {
+                let blob = gltf.blob.as_ref().ok_or(format!(
+                    "buffer {index} refers to a GLB binary chunk the file lacks"
+                ))?;
+                // The file's size counted the chunk once; every further buffer naming it
+                // is another copy, and counts.
+                if std::mem::replace(&mut blob_read, true) {
+                    budget = budget.checked_sub(blob.len() as u64).ok_or(format!(
+                        "buffer {index}: the buffers that copy the GLB binary chunk exceed \
+                         the {MAX_GLTF_BYTES} bytes vkao reads for a scene"
+                    ))?;
+                }
+                blob.clone()
+            }
             gltf::buffer::Source::Uri(uri) => {
                 if let Some(data) = uri.strip_prefix("data:") {
                     decode_data_uri(data)
@@ -276,7 +326,20 @@ struct Walk<'b> {
 }
 
 impl Walk<'_> {
-    fn node(&mut self, node: gltf::Node, parent: DMat4) -> std::result::Result<(), String> {
+    /// Walks `root` and everything below it depth first, parents before children, with a
+    /// stack of its own: a file's nesting never deepens the call stack.
+    fn tree(&mut self, root: gltf::Node) -> std::result::Result<(), String> {
+        let mut pending = vec![(root, DMat4::IDENTITY)];
+        while let Some((node, parent)) = pending.pop() {
+            let world = self.node(&node, parent)?;
+            let children: Vec<gltf::Node> = node.children().collect();
+            pending.extend(children.into_iter().rev().map(|child| (child, world)));
+        }
+        Ok(())
+    }
+
+    /// Reads one node's meshes and camera under `parent`; returns its world transform.
+    fn node(&mut self, node: &gltf::Node, parent: DMat4) -> std::result::Result<DMat4, String> {
         let index = node.index();
         if std::mem::replace(&mut self.visited[index], true) {
             return Err(format!(
@@ -300,10 +363,7 @@ impl Walk<'_> {
                 self.camera = Some(camera_view(world, &p));
             }
         }
-        for child in node.children() {
-            self.node(child, world)?;
-        }
-        Ok(())
+        Ok(world)
     }
 
     fn primitive(
