@@ -205,4 +205,34 @@ mod tests {
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 64,
+            ..proptest::prelude::ProptestConfig::default()
+        })]
+
+        /// Any text in a camera file is cameras that pass their checks or one line naming
+        /// what is wrong, never a panic.
+        #[test]
+        fn any_camera_file_is_checked_cameras_or_one_error_line(
+            chars in proptest::collection::vec(
+                proptest::sample::select("0123456789.,-+eE# \n\r\tinfa\u{feff}x".chars().collect::<Vec<_>>()),
+                0..120,
+            ),
+        ) {
+            let dir = std::env::temp_dir().join(format!("vkao-path-fuzz-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let file = dir.join("cameras.txt");
+            std::fs::write(&file, chars.iter().collect::<String>()).unwrap();
+            match CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y) {
+                Ok(CameraPath::Cameras(cameras)) => {
+                    proptest::prop_assert!(!cameras.is_empty());
+                    proptest::prop_assert!(cameras.iter().all(|c| c.validate().is_ok()));
+                }
+                Ok(other) => proptest::prop_assert!(false, "a file gave {other:?}"),
+                Err(e) => proptest::prop_assert!(!format!("{e:#}").contains('\n'), "{e:#}"),
+            }
+        }
+    }
 }
