@@ -29,6 +29,11 @@ fn temporary_name(name: &str, pid: u32, n: u32) -> String {
     format!(".{name}.{pid}-{n}.tmp")
 }
 
+/// Whether a name is that of an [`OutputSet`]'s staging folder.
+fn is_staging(file_name: &str) -> bool {
+    file_name.starts_with(&format!(".{STAGING}."))
+}
+
 /// The process that made a temporary of [`temporary_name`]'s form.
 fn temporary_owner(file_name: &str) -> Option<u32> {
     let stem = file_name.strip_prefix('.')?.strip_suffix(".tmp")?;
@@ -85,7 +90,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Removes the temporaries that earlier vkao runs left in `dir` when they were killed:
-/// files named as [`write_atomic`] names them whose process no longer runs. Only checked
+/// files named as [`write_atomic`] names them, and [`OutputSet`] staging folders, whose
+/// process no longer runs. Only checked
 /// where running processes are listed in `/proc` (Linux); elsewhere nothing is removed.
 /// Returns how many were removed.
 pub fn remove_litter(dir: &Path) -> usize {
@@ -102,11 +108,18 @@ pub fn remove_litter(dir: &Path) -> usize {
         let Some(pid) = name.to_str().and_then(temporary_owner) else {
             continue;
         };
-        let is_file = entry.file_type().is_ok_and(|t| !t.is_dir());
         let alive = Path::new(&format!("/proc/{pid}")).exists();
-        if is_file && !alive && std::fs::remove_file(entry.path()).is_ok() {
-            removed += 1;
+        if alive {
+            continue;
         }
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        // A folder only when it is a staging folder's name: vkao makes no other.
+        let gone = if is_dir {
+            is_staging(&name.to_string_lossy()) && std::fs::remove_dir_all(entry.path()).is_ok()
+        } else {
+            std::fs::remove_file(entry.path()).is_ok()
+        };
+        removed += usize::from(gone);
     }
     removed
 }
@@ -126,13 +139,20 @@ pub struct OutputFile {
 /// report) written last that lists every other file with its size and checksum.
 ///
 /// [`OutputSet::begin`] takes the folder's lock (another vkao run writing there waits, up to
-/// a minute), removes the temporaries of ended runs, then the old manifest and every other
-/// name the run owns, so that from then on until [`OutputSet::finish`] the folder visibly
-/// holds no complete set. A run that fails or is killed in between leaves no manifest.
+/// a minute), removes what ended runs left (temporaries, staging folders), and opens a
+/// staging folder inside the output folder (`.vkao-staging.PID-N.tmp`) that every file of
+/// the set is written into. Only [`OutputSet::finish`], once every file is written, moves
+/// them into place: the old manifest is removed, the new files renamed over the old, the
+/// names the run owns that this set did not write removed, and the manifest moved in last.
+/// So a run that fails or is killed before then leaves the previous set whole (a killed
+/// run's staging folder is removed by the next run), and a file in the folder that vkao
+/// does not own is never touched.
 #[derive(Debug)]
 pub struct OutputSet {
     dir: PathBuf,
+    staging: PathBuf,
     manifest: String,
+    owned: Vec<String>,
     written: Vec<OutputFile>,
     /// Holds the folder's lock until the set is finished or dropped.
     _lock: Option<std::fs::File>,
@@ -141,30 +161,40 @@ pub struct OutputSet {
 /// The most bytes of one output file read back for its checksum.
 const MAX_OUTPUT_BYTES: u64 = 1 << 36;
 
+/// The name of a staging folder ([`temporary_name`]'s form, so that the litter cleaner
+/// knows its process).
+const STAGING: &str = "vkao-staging";
+
 impl OutputSet {
     /// Starts a set in the existing folder `dir` whose manifest is `manifest`; `owned` are
-    /// the other names such a run can write, removed now if an earlier run left them.
+    /// the other names such a run can write, removed when the set is finished if it did not
+    /// write them.
     pub fn begin(dir: &Path, manifest: &str, owned: &[String]) -> Result<OutputSet> {
         let lock = lock_folder(dir)?;
         remove_litter(dir);
-        for name in std::iter::once(manifest).chain(owned.iter().map(String::as_str)) {
-            let path = dir.join(name);
-            // A directory of that name is not ours to remove; writing over it fails later.
-            if path.symlink_metadata().is_ok_and(|m| !m.is_dir()) {
-                std::fs::remove_file(&path).map_err(|e| output_error(&path, e))?;
+        let pid = std::process::id();
+        let staging = loop {
+            let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
+            let staging = dir.join(temporary_name(STAGING, pid, n));
+            match std::fs::create_dir(&staging) {
+                Ok(()) => break staging,
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(output_error(&staging, e)),
             }
-        }
+        };
         Ok(OutputSet {
             dir: dir.to_path_buf(),
+            staging,
             manifest: manifest.to_string(),
+            owned: owned.to_vec(),
             written: Vec::new(),
             _lock: lock,
         })
     }
 
-    /// The path of `name` in the set's folder.
+    /// The path `name` is written to until the set is finished (in the staging folder).
     pub fn path(&self, name: &str) -> PathBuf {
-        self.dir.join(name)
+        self.staging.join(name)
     }
 
     /// The files written so far, in order.
@@ -198,19 +228,54 @@ impl OutputSet {
         self.add(name, |path| write_atomic(path, bytes))
     }
 
-    /// Writes the manifest last: `report` (a JSON object) with `outputs` set to the files
-    /// written, each with its size and checksum. Returns the manifest's path.
+    /// Writes the manifest, `report` (a JSON object) with `outputs` set to the files
+    /// written, each with its size and checksum, then moves the set into the output folder,
+    /// the manifest last (see [`OutputSet`]). Returns the manifest's path there.
     pub fn finish(self, report: &impl serde::Serialize) -> Result<PathBuf> {
-        let path = self.path(&self.manifest);
-        let mut value = serde_json::to_value(report).map_err(|e| output_error(&path, e))?;
-        let outputs = serde_json::to_value(&self.written).map_err(|e| output_error(&path, e))?;
+        let target = self.dir.join(&self.manifest);
+        let mut value = serde_json::to_value(report).map_err(|e| output_error(&target, e))?;
+        let outputs = serde_json::to_value(&self.written).map_err(|e| output_error(&target, e))?;
         value
             .as_object_mut()
-            .ok_or_else(|| output_error(&path, "the report is not a JSON object"))?
+            .ok_or_else(|| output_error(&target, "the report is not a JSON object"))?
             .insert("outputs".to_string(), outputs);
-        let text = serde_json::to_string_pretty(&value).map_err(|e| output_error(&path, e))?;
-        write_atomic(&path, text.as_bytes())?;
-        Ok(path)
+        let text = serde_json::to_string_pretty(&value).map_err(|e| output_error(&target, e))?;
+        write_atomic(&self.path(&self.manifest), text.as_bytes())?;
+        // Whatever would stop a move is found before anything moves.
+        let names: Vec<&str> = self.written.iter().map(|f| f.file.as_str()).collect();
+        for name in names.iter().copied().chain([self.manifest.as_str()]) {
+            let path = self.dir.join(name);
+            if path.symlink_metadata().is_ok_and(|m| m.is_dir()) {
+                return Err(output_error(&path, "a directory is in the way"));
+            }
+        }
+        let remove = |path: &Path| match std::fs::remove_file(path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(output_error(path, e)),
+            _ => Ok(()),
+        };
+        remove(&target)?;
+        for name in &names {
+            let to = self.dir.join(name);
+            std::fs::rename(self.path(name), &to).map_err(|e| output_error(&to, e))?;
+        }
+        for name in self.owned.iter().filter(|o| !names.contains(&o.as_str())) {
+            let path = self.dir.join(name);
+            // A directory of that name is not ours to remove.
+            if path.symlink_metadata().is_ok_and(|m| !m.is_dir()) {
+                remove(&path)?;
+            }
+        }
+        std::fs::rename(self.path(&self.manifest), &target)
+            .map_err(|e| output_error(&target, e))?;
+        Ok(target)
+    }
+}
+
+impl Drop for OutputSet {
+    /// Removes the staging folder: empty after a finished set, the unfinished files of a
+    /// failed one.
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.staging);
     }
 }
 
@@ -460,8 +525,17 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    fn names(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        names
+    }
+
     #[test]
-    fn a_set_removes_the_old_manifest_and_owned_names_and_lists_its_files() {
+    fn a_set_replaces_the_old_one_only_once_whole_and_never_touches_other_files() {
         let dir = temp("set");
         for name in ["report.json", "a.png", "b.png", "mine.txt"] {
             std::fs::write(dir.join(name), b"old").unwrap();
@@ -469,16 +543,20 @@ mod tests {
         std::fs::create_dir(dir.join("c.png")).unwrap();
         let owned = ["a.png", "b.png", "c.png"].map(String::from);
         let mut set = OutputSet::begin(&dir, "report.json", &owned).unwrap();
-        // Only the user's file and the directory are left.
-        let mut names: Vec<String> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .collect();
-        names.sort();
-        assert_eq!(names, ["c.png", "mine.txt"]);
         set.add_bytes("a.png", b"foobar").unwrap();
-        assert!(set.add_bytes("c.png", b"x").is_err());
+        assert_eq!(set.written("a.png").unwrap(), b"foobar");
+        // Until it is finished, the old set is all the folder shows (and the staging folder).
+        let shown: Vec<String> = names(&dir).into_iter().filter(|n| !is_staging(n)).collect();
+        assert_eq!(
+            shown,
+            ["a.png", "b.png", "c.png", "mine.txt", "report.json"]
+        );
+        assert_eq!(std::fs::read(dir.join("a.png")).unwrap(), b"old");
         set.finish(&serde_json::json!({"run": 1})).unwrap();
+        // The new set, b.png (owned, not written) gone, the user's file and the directory kept.
+        assert_eq!(names(&dir), ["a.png", "c.png", "mine.txt", "report.json"]);
+        assert_eq!(std::fs::read(dir.join("a.png")).unwrap(), b"foobar");
+        assert_eq!(std::fs::read(dir.join("mine.txt")).unwrap(), b"old");
         let report: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
         assert_eq!(
@@ -487,6 +565,37 @@ mod tests {
                 {"file": "a.png", "bytes": 6, "fnv1a64": "85944171f73967e8"}
             ]})
         );
+        // A set that cannot be moved into place (a directory where c.png goes) fails before
+        // anything moves: the set before it stays whole, and nothing of it is left.
+        let mut set = OutputSet::begin(&dir, "report.json", &owned).unwrap();
+        set.add_bytes("a.png", b"second").unwrap();
+        set.add_bytes("c.png", b"x").unwrap();
+        let error = set.finish(&serde_json::json!({"run": 2})).unwrap_err();
+        assert!(
+            error.to_string().contains("a directory is in the way"),
+            "{error}"
+        );
+        assert_eq!(names(&dir), ["a.png", "c.png", "mine.txt", "report.json"]);
+        assert_eq!(std::fs::read(dir.join("a.png")).unwrap(), b"foobar");
+        // A set dropped unfinished (a failed run) leaves nothing either.
+        let mut set = OutputSet::begin(&dir, "report.json", &owned).unwrap();
+        set.add_bytes("b.png", b"half").unwrap();
+        drop(set);
+        assert_eq!(names(&dir), ["a.png", "c.png", "mine.txt", "report.json"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_staging_folder_of_a_killed_run_is_litter_and_a_users_folder_is_not() {
+        let dir = temp("staging-litter");
+        // No process has pid u32::MAX - 1.
+        let dead = dir.join(temporary_name(STAGING, u32::MAX - 1, 0));
+        std::fs::create_dir(&dead).unwrap();
+        std::fs::write(dead.join("ao-gtao.png"), b"x").unwrap();
+        let lookalike = dir.join(temporary_name("photos", u32::MAX - 1, 0));
+        std::fs::create_dir(&lookalike).unwrap();
+        assert_eq!(remove_litter(&dir), 1);
+        assert!(!dead.exists() && lookalike.is_dir());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

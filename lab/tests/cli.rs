@@ -2200,7 +2200,7 @@ fn assert_complete_set(out: &Path, manifest: &str) -> Vec<String> {
 }
 
 #[test]
-fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
+fn a_failed_run_leaves_the_earlier_set_whole_and_a_later_one_replaces_it() {
     let dir = temp_dir("output-set");
     let out = dir.join("out");
     let render = |methods: &str| {
@@ -2218,20 +2218,18 @@ fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
             out.to_str().unwrap(),
         ])
     };
+    let first_set = [
+        "depth.exr",
+        "depth.png",
+        "ao-ssao.exr",
+        "ao-ssao.png",
+        "ao-gtao.exr",
+        "ao-gtao.png",
+        "report.html",
+    ];
     let first = render("ssao,gtao");
     assert!(first.status.success(), "{first:?}");
-    assert_eq!(
-        assert_complete_set(&out, "report.json"),
-        [
-            "depth.exr",
-            "depth.png",
-            "ao-ssao.exr",
-            "ao-ssao.png",
-            "ao-gtao.exr",
-            "ao-gtao.png",
-            "report.html"
-        ]
-    );
+    assert_eq!(assert_complete_set(&out, "report.json"), first_set);
     // The injected failure: a directory where the second run writes ao-hbao.png.
     std::fs::create_dir(out.join("ao-hbao.png")).unwrap();
     let second = render("hbao,gtao");
@@ -2245,14 +2243,11 @@ fn a_failed_run_leaves_no_report_and_no_file_of_an_earlier_run() {
         )),
         "{stderr}"
     );
-    // No report (the folder is visibly not a set), none of the first run's files, no
-    // temporaries: only what the second run wrote before it failed, and the directory.
-    assert_eq!(
-        names_in(&out),
-        ["ao-hbao.exr", "ao-hbao.png", "depth.exr", "depth.png"]
-    );
+    // The first run's set is whole, checksums and all, beside the directory; nothing of the
+    // second run is left, its staging folder included.
     assert!(out.join("ao-hbao.png").is_dir());
     std::fs::remove_dir(out.join("ao-hbao.png")).unwrap();
+    assert_eq!(assert_complete_set(&out, "report.json"), first_set);
     let third = render("hbao,gtao");
     assert!(third.status.success(), "{third:?}");
     assert_eq!(
