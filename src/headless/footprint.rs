@@ -30,8 +30,9 @@ pub struct Footprint {
     /// Host-visible readback buffers (device memory on a GPU that maps them, host memory on
     /// a CPU device).
     pub readback_bytes: u64,
-    /// The command line's own copies: the images read back, one EXR being encoded, and the
-    /// reference's values when one is traced.
+    /// The command line's own copies: the scene itself (f64 positions and u32 triangles),
+    /// the images read back, one EXR being encoded, and the reference's values when one is
+    /// traced.
     pub host_bytes: u64,
 }
 
@@ -69,10 +70,12 @@ impl Footprint {
             4 + 2 * ao.methods.len() as u64 + 8 * (bent.count() as u64 + u64::from(given_normals));
         let readback_bytes = readback_texels * view;
         let reference_bytes = if reference { 4 * view } else { 0 };
+        // The mesh as loaded (24 bytes a vertex, 12 a triangle) and its upload's f32 copy.
+        let scene = mesh.positions.len() as u64 * (24 + 12) + mesh.triangles.len() as u64 * 12;
         Footprint {
             device_bytes,
             readback_bytes,
-            host_bytes: readback_bytes + reference_bytes + 12 * view,
+            host_bytes: scene + readback_bytes + reference_bytes + 12 * view,
         }
     }
 
@@ -193,10 +196,18 @@ mod tests {
         // bytes of geometry. Readbacks at 100 x 100: linear depth (4), four R16F AO (2).
         assert_eq!(f.device_bytes, (4 + 4 + 2 + 2 + 4) * 120 * 120 + 48);
         assert_eq!(f.readback_bytes, (4 + 4 * 2) * 100 * 100);
+        // The scene on the host: 3 vertices of 24 + 12 bytes, one triangle of 12.
         assert_eq!(
             f.host_bytes,
-            f.readback_bytes + 4 * 100 * 100 + 12 * 100 * 100
+            3 * 36 + 12 + f.readback_bytes + 4 * 100 * 100 + 12 * 100 * 100
         );
+        // A 22M-triangle scene is no longer "0.0 MB on the host".
+        let big = Mesh {
+            positions: vec![DVec3::ZERO; 11_000_000],
+            triangles: vec![[0, 1, 2]; 22_000_000],
+        };
+        let host = Footprint::of(&frame(100, 10), &ao, &big, false).host_bytes;
+        assert!(host > 11_000_000 * 36 + 22_000_000 * 12, "{host}");
         let no_blur = AoSettings {
             blur_radius: 0,
             ..ao.clone()
