@@ -198,7 +198,10 @@ typedef struct VkaoImage {
     VkImageUsageFlags usage;
 } VkaoImage;
 
-/* What the host last did with an image (or will do next, for output_final). */
+/* What the host last did with an image (or will do next, for output_final). vkao_ao_record
+ * refuses (VKAO_ERROR_INVALID_ARGUMENT) a layout that is no VkImageLayout, a stage or access
+ * mask with any of bits 56 to 63 set (no Vulkan version defines them: an uninitialised
+ * value), and an access with stage 0. */
 typedef struct VkaoState {
     VkImageLayout layout;
     VkPipelineStageFlags2 stage;

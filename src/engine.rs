@@ -102,9 +102,30 @@ impl HostState {
         Access::external(self.stage, self.access, self.layout)
     }
 
-    /// Refuses a layout that is none of Vulkan 1.3's (or the swapchain's): a value a host
-    /// left uninitialised, not a state an image can be in.
+    /// Refuses a state that is no state: a layout that is none of Vulkan 1.3's (or the
+    /// swapchain's), a stage or access mask with any of its top [`UNDEFINED_TOP_BITS`]
+    /// bits set, or an access with no stage to make it in (the spec allows only the
+    /// accesses its stages support). These are values a host left uninitialised. Stage and
+    /// access bits below those are not checked against a list: every extension adds some.
     fn check(self, what: &str) -> Result<()> {
+        let top = !(u64::MAX >> UNDEFINED_TOP_BITS);
+        let (stage, access) = (self.stage.as_raw(), self.access.as_raw());
+        if stage & top != 0 || access & top != 0 {
+            return invalid(format!(
+                "FrameInput::{what} has stage mask {stage:#x} and access mask {access:#x}: \
+                 no Vulkan version defines bits {} to 63 of either",
+                64 - UNDEFINED_TOP_BITS
+            ));
+        }
+        if stage == 0 && access != 0 {
+            return invalid(format!(
+                "FrameInput::{what} has access mask {access:#x} with no stage (stage mask 0)"
+            ));
+        }
+        self.check_layout(what)
+    }
+
+    fn check_layout(self, what: &str) -> Result<()> {
         use vk::ImageLayout as L;
         let known = [
             L::UNDEFINED,
@@ -135,6 +156,11 @@ impl HostState {
         }
     }
 }
+
+/// How many of the 64 bits of a stage or access mask no Vulkan version defines, with room
+/// to spare: the highest defined today are bit 41 (stages) and bit 45 (accesses), as of
+/// header 1.3.281.
+const UNDEFINED_TOP_BITS: u32 = 8;
 
 /// Refuses a host image whose handle or view is VK_NULL_HANDLE.
 fn check_handles(what: &str, image: &HostImage) -> Result<()> {
@@ -1065,6 +1091,47 @@ mod tests {
                 message.contains("normals.to_view must be a finite matrix"),
                 "{message}"
             );
+        }
+        // A mask with bits no Vulkan defines, or an access with no stage.
+        let state = input().depth_state;
+        let masks = [
+            (state.stage.as_raw() | 1 << 60, state.access.as_raw()),
+            (state.stage.as_raw(), 0xdead_beef_dead_beef),
+            (0, vk::AccessFlags2::SHADER_SAMPLED_READ.as_raw()),
+        ];
+        for (stage, access) in masks {
+            let garbage = HostState {
+                stage: vk::PipelineStageFlags2::from_raw(stage),
+                access: vk::AccessFlags2::from_raw(access),
+                ..state
+            };
+            let refused = check_frame_input(&FrameInput {
+                depth_state: garbage,
+                ..input()
+            });
+            let message = refused.unwrap_err().to_string();
+            assert!(
+                message.contains("FrameInput::depth_state has "),
+                "{message}"
+            );
+            assert!(message.contains(&format!("{access:#x}")), "{message}");
+        }
+        // Bits of today's extensions pass, and NONE with no access.
+        for (stage, access) in [
+            (1 << 41, 1 << 45),
+            (0, 0),
+            (vk::PipelineStageFlags2::ALL_COMMANDS.as_raw(), 0),
+        ] {
+            let fine = HostState {
+                stage: vk::PipelineStageFlags2::from_raw(stage),
+                access: vk::AccessFlags2::from_raw(access),
+                ..state
+            };
+            assert!(check_frame_input(&FrameInput {
+                depth_state: fine,
+                ..input()
+            })
+            .is_ok());
         }
         let rotated = NormalsFrame {
             state: input().depth_state,
