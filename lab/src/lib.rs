@@ -14,6 +14,7 @@
 pub mod bench;
 pub mod checksum;
 pub mod input;
+pub mod interrupt;
 pub mod method;
 pub mod output;
 pub mod progress;

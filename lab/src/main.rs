@@ -12,7 +12,11 @@ use clap::Parser;
 use cli::args::{Cli, Command};
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse_from(cli::args::join_signed_values(std::env::args_os())) {
+    // Before any thread starts, so that each inherits the blocked signals.
+    vkao_lab::interrupt::install();
+    let args = cli::args::join_signed_values(std::env::args_os());
+    cli::flags::remember_given(&args);
+    let cli = match Cli::try_parse_from(&args) {
         Ok(cli) => cli,
         Err(e) => {
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {

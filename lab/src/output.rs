@@ -10,6 +10,8 @@ use image::{ImageFormat, Rgb};
 
 use vkao::error::{Error, Result};
 
+use crate::interrupt;
+
 fn output_error(path: &Path, message: impl ToString) -> Error {
     Error::Output {
         path: path.to_path_buf(),
@@ -24,9 +26,10 @@ const TEMPORARY_ATTEMPTS: u32 = 1000;
 static TEMPORARY_COUNTER: AtomicU32 = AtomicU32::new(0);
 
 /// The temporary name of the `n`-th try for final name `name` in process `pid`:
-/// `.NAME.PID-N.tmp`.
+/// `.NAME.vkao-PID-N.tmp`. The `vkao-` marks it as ours: the litter cleaner removes no
+/// name without it (a user's `.notes.12-1.tmp` is not litter).
 fn temporary_name(name: &str, pid: u32, n: u32) -> String {
-    format!(".{name}.{pid}-{n}.tmp")
+    format!(".{name}.vkao-{pid}-{n}.tmp")
 }
 
 /// Whether a name is that of an [`OutputSet`]'s staging folder.
@@ -38,7 +41,7 @@ fn is_staging(file_name: &str) -> bool {
 fn temporary_owner(file_name: &str) -> Option<u32> {
     let stem = file_name.strip_prefix('.')?.strip_suffix(".tmp")?;
     let (_, tail) = stem.rsplit_once('.')?;
-    let (pid, n) = tail.split_once('-')?;
+    let (pid, n) = tail.strip_prefix("vkao-")?.split_once('-')?;
     n.parse::<u32>().ok()?;
     pid.parse().ok()
 }
@@ -48,7 +51,8 @@ fn temporary_owner(file_name: &str) -> Option<u32> {
 ///
 /// The temporary is created exclusively (`O_CREAT | O_EXCL`): whatever already has its name,
 /// a symbolic link planted there included, is never opened or followed; the next name is
-/// tried instead. On any failure the temporary is removed.
+/// tried instead. On any failure the temporary is removed, and a signal that ends the
+/// process removes it too ([`crate::interrupt`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let name = path
         .file_name()
@@ -59,11 +63,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let (temporary, mut file) = loop {
         let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
         let temporary: PathBuf = path.with_file_name(temporary_name(name, pid, n));
-        match std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temporary)
-        {
+        let created = interrupt::create_tracked(&temporary, |path| {
+            std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(path)
+        });
+        match created {
             Ok(file) => break (temporary, file),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                 attempts += 1;
@@ -77,7 +83,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
             Err(e) => return Err(output_error(path, e)),
         }
     };
-    file.write_all(bytes)
+    let written = file
+        .write_all(bytes)
         .and_then(|()| file.flush())
         .and_then(|()| {
             drop(file);
@@ -86,7 +93,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .map_err(|e| {
             let _ = std::fs::remove_file(&temporary);
             output_error(path, e)
-        })
+        });
+    interrupt::untrack(&temporary);
+    written
 }
 
 /// Removes the temporaries that earlier vkao runs left in `dir` when they were killed:
@@ -140,13 +149,14 @@ pub struct OutputFile {
 ///
 /// [`OutputSet::begin`] takes the folder's lock (another vkao run writing there waits, up to
 /// a minute), removes what ended runs left (temporaries, staging folders), and opens a
-/// staging folder inside the output folder (`.vkao-staging.PID-N.tmp`) that every file of
+/// staging folder inside the output folder (`.staging.vkao-PID-N.tmp`) that every file of
 /// the set is written into. Only [`OutputSet::finish`], once every file is written, moves
 /// them into place: the old manifest is removed, the new files renamed over the old, the
 /// names the run owns that this set did not write removed, and the manifest moved in last.
 /// So a run that fails or is killed before then leaves the previous set whole (a killed
-/// run's staging folder is removed by the next run), and a file in the folder that vkao
-/// does not own is never touched.
+/// run's staging folder is removed by the next run, and one ended by SIGINT, SIGTERM or
+/// SIGHUP removes its own: [`crate::interrupt`]), and a file in the folder that vkao does
+/// not own is never touched. A signal during the moves waits until they are done.
 #[derive(Debug)]
 pub struct OutputSet {
     dir: PathBuf,
@@ -163,7 +173,7 @@ const MAX_OUTPUT_BYTES: u64 = 1 << 36;
 
 /// The name of a staging folder ([`temporary_name`]'s form, so that the litter cleaner
 /// knows its process).
-const STAGING: &str = "vkao-staging";
+const STAGING: &str = "staging";
 
 impl OutputSet {
     /// Starts a set in the existing folder `dir` whose manifest is `manifest`; `owned` are
@@ -176,7 +186,7 @@ impl OutputSet {
         let staging = loop {
             let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
             let staging = dir.join(temporary_name(STAGING, pid, n));
-            match std::fs::create_dir(&staging) {
+            match interrupt::create_tracked(&staging, |p| std::fs::create_dir(p)) {
                 Ok(()) => break staging,
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
                 Err(e) => return Err(output_error(&staging, e)),
@@ -249,12 +259,19 @@ impl OutputSet {
                 return Err(output_error(&path, "a directory is in the way"));
             }
         }
+        interrupt::without_interruption(|| self.move_into_place(&names, &target))?;
+        Ok(target)
+    }
+
+    /// The moves of [`OutputSet::finish`], from the old report's removal to the new one's
+    /// arrival.
+    fn move_into_place(&self, names: &[&str], target: &Path) -> Result<()> {
         let remove = |path: &Path| match std::fs::remove_file(path) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(output_error(path, e)),
             _ => Ok(()),
         };
-        remove(&target)?;
-        for name in &names {
+        remove(target)?;
+        for name in names {
             let to = self.dir.join(name);
             std::fs::rename(self.path(name), &to).map_err(|e| output_error(&to, e))?;
         }
@@ -265,9 +282,7 @@ impl OutputSet {
                 remove(&path)?;
             }
         }
-        std::fs::rename(self.path(&self.manifest), &target)
-            .map_err(|e| output_error(&target, e))?;
-        Ok(target)
+        std::fs::rename(self.path(&self.manifest), target).map_err(|e| output_error(target, e))
     }
 }
 
@@ -276,6 +291,7 @@ impl Drop for OutputSet {
     /// failed one.
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.staging);
+        interrupt::untrack(&self.staging);
     }
 }
 
@@ -498,6 +514,8 @@ mod tests {
         );
         for other in [
             ".notes.tmp",
+            ".notes.999999-1.tmp",
+            ".ao-gtao.exr.42-7.tmp",
             "depth.exr",
             ".a.b-c.tmp",
             "x.1-2.tmp",

@@ -510,7 +510,7 @@ fn each_invalid_argument_gives_its_error() {
         (
             "near-huge",
             &["--near", "1e300"],
-            "error: --far must be greater than near (1e300), got 200",
+            "error: the default far must be greater than near (1e300), got 200 (no --far was given)",
         ),
         (
             "eye-overflow",
@@ -522,7 +522,7 @@ fn each_invalid_argument_gives_its_error() {
         (
             "near-standard-z",
             &["--near", "1e-7"],
-            "error: invalid near plane: standard Z with --near 1e-7 stores depth in steps of 1224% of the distance at 20.53 units (the farthest geometry) and loses geometry beyond 3.355 units; use --reverse-z, or --near 1.2e-3 or more",
+            "error: invalid near plane: standard Z with --near 1e-7 stores depth in steps of 1224% of the distance at 20.53 units (the farthest geometry) and loses geometry beyond 3.355 units; use --reverse-z, or a --near of 1.2e-3 or more",
         ),
         (
             "radius-f32",
@@ -2127,11 +2127,14 @@ fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
     let mut ended = Command::new("true").spawn().unwrap();
     let ended_pid = ended.id();
     ended.wait().unwrap();
-    let litter = out.join(format!(".depth.exr.{ended_pid}-0.tmp"));
+    let litter = out.join(format!(".depth.exr.vkao-{ended_pid}-0.tmp"));
     std::fs::write(&litter, b"half an image").unwrap();
+    // A user's file of the same shape without vkao's mark is not litter.
+    let users = out.join(format!(".notes.{ended_pid}-1.tmp"));
+    std::fs::write(&users, b"mine").unwrap();
     // The shell plants a link at every temporary name the run would try first (and at the
-    // one name earlier versions always used, `.NAME.PID.tmp`), then becomes vkao (exec
-    // keeps its process id, `$$`).
+    // names earlier versions used, `.NAME.PID.tmp` and `.NAME.PID-N.tmp`), then becomes
+    // vkao (exec keeps its process id, `$$`).
     let outputs = [
         "depth.exr",
         "depth.png",
@@ -2141,7 +2144,7 @@ fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
         "report.json",
     ];
     let script = format!(
-        "for name in {}; do ln -s \"$VICTIM\" \"$OUT/.$name.$$.tmp\"; for n in $(seq 0 15); do ln -s \"$VICTIM\" \"$OUT/.$name.$$-$n.tmp\"; done; done; exec \"$VKAO\" render --scene builtin:boxes --width 16 --height 12 --method gtao --out \"$OUT\"",
+        "for name in {}; do ln -s \"$VICTIM\" \"$OUT/.$name.$$.tmp\"; for n in $(seq 0 15); do ln -s \"$VICTIM\" \"$OUT/.$name.$$-$n.tmp\"; ln -s \"$VICTIM\" \"$OUT/.$name.vkao-$$-$n.tmp\"; done; done; ln -s \"$VICTIM\" \"$OUT/.staging.vkao-$$-0.tmp\"; exec \"$VKAO\" render --scene builtin:boxes --width 16 --height 12 --method gtao --out \"$OUT\"",
         outputs.join(" ")
     );
     let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
@@ -2158,10 +2161,21 @@ fn temporaries_never_follow_a_planted_symlink_and_old_litter_is_removed() {
     assert!(output.status.success(), "{stderr}");
     assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
     assert!(!litter.exists(), "the ended run's temporary is gone");
+    assert_eq!(std::fs::read(&users).unwrap(), b"mine");
     let names = names_in(&out);
     let links: Vec<&String> = names.iter().filter(|n| n.starts_with('.')).collect();
-    assert_eq!(links.len(), outputs.len() * 17, "{names:?}");
-    assert!(links.iter().all(|l| out.join(l).is_symlink()), "{names:?}");
+    let user_files = 1;
+    assert_eq!(
+        links.len(),
+        outputs.len() * 33 + 1 + user_files,
+        "{names:?}"
+    );
+    assert!(
+        links
+            .iter()
+            .all(|l| out.join(l).is_symlink() || out.join(l) == users),
+        "{names:?}"
+    );
     let mut files: Vec<&String> = names.iter().filter(|n| !n.starts_with('.')).collect();
     files.sort();
     let mut expected = outputs.to_vec();
@@ -2262,6 +2276,124 @@ fn a_failed_run_leaves_the_earlier_set_whole_and_a_later_one_replaces_it() {
             "report.html"
         ]
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A render of the boxes into `out` at `width` x `width / 2` with gtao only.
+fn boxes_render(out: &Path, width: u32) -> Command {
+    let cache = std::env::temp_dir().join(format!("vkao-cli-cache-{}", std::process::id()));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkao"));
+    command
+        .args(["render", "--scene", "builtin:boxes", "--method", "gtao"])
+        .args(["--width", &width.to_string()])
+        .args(["--height", &(width / 2).to_string()])
+        .arg("--out")
+        .arg(out)
+        .env_remove("VKAO_DEVICE")
+        .env("VKAO_CACHE_DIR", cache);
+    command
+}
+
+/// Every entry in `dir` with its bytes (none for a folder).
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    names_in(dir)
+        .into_iter()
+        .map(|name| {
+            let bytes = std::fs::read(dir.join(&name)).unwrap_or_default();
+            (name, bytes)
+        })
+        .collect()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_signal_while_the_set_is_written_leaves_the_last_set_whole_and_nothing_of_its_own() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = temp_dir("signals");
+    let out = dir.join("out");
+    let first = boxes_render(&out, 16).output().unwrap();
+    assert!(first.status.success(), "{first:?}");
+    let before = contents(&out);
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // The signal is sent as soon as the staging folder appears, while the (large) set
+        // is being written into it; a run that finished before it was seen is run again
+        // larger.
+        let mut caught = false;
+        for width in [1280, 2560, 4096] {
+            let mut child = boxes_render(&out, width)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            let staged = loop {
+                if names_in(&out)
+                    .iter()
+                    .any(|n| n.starts_with(".staging.vkao-"))
+                {
+                    break true;
+                }
+                if child.try_wait().unwrap().is_some() {
+                    break false;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            };
+            if staged {
+                // SAFETY: kill sends a signal to the child's pid, which we have not reaped.
+                assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
+            }
+            let ended = child.wait_with_output().unwrap();
+            if !staged {
+                assert!(ended.status.success(), "{ended:?}");
+                continue;
+            }
+            assert_eq!(ended.status.signal(), Some(signal), "{ended:?}");
+            assert!(ended.stderr.is_empty(), "{ended:?}");
+            caught = true;
+            break;
+        }
+        assert!(
+            caught,
+            "no run was slow enough to be signalled while writing"
+        );
+        assert!(contents(&out) == before, "{:?}", names_in(&out));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_file_size_limit_is_one_error_line_and_leaves_the_last_set_whole() {
+    use std::os::unix::process::CommandExt;
+    let dir = temp_dir("file-size");
+    let out = dir.join("out");
+    let first = boxes_render(&out, 16).output().unwrap();
+    assert!(first.status.success(), "{first:?}");
+    let before = contents(&out);
+    let mut command = boxes_render(&out, 320);
+    // SAFETY: the closure runs in the child between fork and exec and only calls
+    // setrlimit, which is async-signal-safe.
+    unsafe {
+        command.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: 8192,
+                rlim_max: 8192,
+            };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) == 0 {
+                Ok(())
+            } else {
+                Err(std::io::Error::last_os_error())
+            }
+        });
+    }
+    let limited = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&limited.stderr);
+    assert_eq!(limited.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("error: cannot write ") && stderr.contains("File too large"),
+        "{stderr}"
+    );
+    assert!(contents(&out) == before, "{:?}", names_in(&out));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -2445,8 +2577,8 @@ fn a_view_near_the_limits_of_f32_warns_and_records_it() {
     assert_eq!(
         lines,
         [
-            "warning: standard Z with --near 1e-4 stores depth in steps of 1.22% of the distance at 20.53 units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); --reverse-z, or --near 1.2e-3 or more, avoids it",
-            "warning: --fov-y 60 over 12 pixels makes one 32-bit depth step 0.14 pixels wide at 20.53 units; hbao and gtao may darken open surfaces (--reverse-z makes the step far smaller)",
+            "warning: standard Z with --near 1e-4 stores depth in steps of 1.22% of the distance at 20.53 units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); --reverse-z, or a --near of 1.2e-3 or more, avoids it",
+            "warning: the default fov-y 60 over 12 pixels makes one 32-bit depth step 0.14 pixels wide at 20.53 units; hbao and gtao may darken open surfaces (--reverse-z makes the step far smaller)",
         ],
         "{stderr}"
     );

@@ -278,6 +278,60 @@ fn every_index_type_and_triangle_mode_gives_the_same_square() {
 }
 
 #[test]
+fn the_geometry_budget_is_the_flags_when_given_and_the_hosts_otherwise() {
+    let dir = temp_dir("budget");
+    let mut doc = Doc::default();
+    let positions = doc.positions(&SQUARE);
+    let indices = doc.indices(5123, &[0, 1, 2, 0, 2, 3]);
+    let mesh = doc.mesh(positions, Some(indices), 4);
+    // Three placements of four vertices and six indices: 3 x (4 x 48 + 6 x 8) = 720 bytes
+    // once read and placed.
+    let placed: Vec<usize> = (0..3).map(|_| doc.node(json!({ "mesh": mesh }))).collect();
+    let path = doc.write_external(&dir, "square", &placed);
+    let render = |budget: &str| {
+        vkao(&[
+            "render",
+            "--scene",
+            path.to_str().unwrap(),
+            "--max-scene-gib",
+            budget,
+            "--method",
+            "gtao",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--out",
+            dir.join(format!("out-{budget}")).to_str().unwrap(),
+        ])
+    };
+    // 644 bytes (6e-7 GiB) is too little, 751 (7e-7 GiB) enough.
+    let refused = render("6e-7");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        format!(
+            "error: cannot load scene {}: the scene's meshes, with every node that places them, \
+             would take more than the 6.00e-7 GiB --max-scene-gib allows a scene's geometry",
+            path.display()
+        )
+    );
+    let accepted = render("7e-7");
+    assert!(accepted.status.success(), "{accepted:?}");
+    for bad in ["0", "-1", "nan", "inf", "1e12"] {
+        let output = render(bad);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(
+            stderr.starts_with("error: --max-scene-gib must be a positive number of GiB"),
+            "{bad}: {stderr}"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn node_transforms_compose_down_the_hierarchy_and_mirrors_keep_the_winding() {
     let dir = temp_dir("hierarchy");
     let mut doc = Doc::default();
@@ -457,7 +511,7 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
         (
             "vast-count",
             Box::new(|j, _| j["accessors"][0]["count"] = json!(1u64 << 40)),
-            "would take more than the 4 GiB vkao reads for a scene's geometry",
+            "GiB vkao allows a scene's geometry",
         ),
         (
             "list-of-5",
@@ -577,7 +631,7 @@ fn a_file_that_asks_for_more_than_it_holds_is_refused_before_the_memory_is_taken
     let instanced = doc.write_external(&dir, "instanced", &placed);
     let line = expect_error(&instanced);
     assert!(
-        line.contains("with every node that places them, would take more than the 4 GiB"),
+        line.contains("with every node that places them, would take more than the "),
         "{line}"
     );
 

@@ -147,7 +147,7 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds) -> Result<Vec<String>> {
         return Err(Error::invalid(
             "near plane",
             format!(
-                "standard Z with `near` {near:e} stores depth in steps of {} the distance at {} units (the farthest geometry) and loses geometry beyond {} units; use `reverse_z`, or `near` {good_near:.1e} or more",
+                "standard Z with `near` {near:e} stores depth in steps of {} the distance at {} units (the farthest geometry) and loses geometry beyond {} units; use `reverse_z`, or a `near` of {good_near:.1e} or more",
                 fraction_of(p.depth_step),
                 length(p.farthest),
                 length(near * (1u64 << 25) as f64)
@@ -174,7 +174,7 @@ pub fn check(frame: &FrameSettings, bounds: &Bounds) -> Result<Vec<String>> {
     let mut warnings = Vec::new();
     if p.depth_step > WARN_DEPTH_STEP {
         warnings.push(format!(
-            "standard Z with `near` {near:e} stores depth in steps of {} the distance at {} units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); `reverse_z`, or `near` {good_near:.1e} or more, avoids it",
+            "standard Z with `near` {near:e} stores depth in steps of {} the distance at {} units (the farthest geometry); the AO may be off by about as much (see docs/robustness.md); `reverse_z`, or a `near` of {good_near:.1e} or more, avoids it",
             fraction_of(p.depth_step),
             length(p.farthest)
         ));

@@ -244,6 +244,12 @@ pub struct ViewArgs {
     #[arg(long)]
     pub scene_files_anywhere: bool,
 
+    /// The most memory, in GiB, a scene's geometry may take once read and placed (every
+    /// node that places a mesh counting its copy), checked before it is read. Default: the
+    /// smaller of 4 GiB and half the host's available memory.
+    #[arg(long, value_name = "GIB")]
+    pub max_scene_gib: Option<f64>,
+
     /// Camera position, world units.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_negative_numbers = true)]
     pub eye: Option<DVec3>,

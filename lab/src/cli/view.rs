@@ -14,7 +14,7 @@ use vkao::view::{Camera, Projection};
 use vkao::vk::{Context, ContextOptions, DeviceInfo, ValidationLog};
 use vkao_lab::reference::{ReferenceSettings, MAX_SPP};
 use vkao_lab::report::run::MemorySummary;
-use vkao_lab::scene::ExternalFiles;
+use vkao_lab::scene::{ExternalFiles, GeometryBudget, LoadOptions};
 
 use super::args::{KernelArgs, ReferenceArgs, ViewArgs};
 
@@ -211,14 +211,21 @@ pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) 
     )
 }
 
-/// The scene the flags name, its external files allowed as they say.
+/// The scene the flags name, its external files allowed and its geometry bounded as they
+/// say.
 pub fn load_scene(view: &ViewArgs) -> Result<Scene> {
     let files = if view.scene_files_anywhere {
         ExternalFiles::Anywhere
     } else {
         ExternalFiles::SceneFolder
     };
-    Ok(vkao_lab::scene::load_with(&view.scene, files)?)
+    let geometry = match view.max_scene_gib {
+        Some(gib) if gib.is_finite() && gib > 0.0 && gib < 1e9 => GeometryBudget::given_gib(gib),
+        Some(gib) => bail!("--max-scene-gib must be a positive number of GiB below 1e9, got {gib}"),
+        None => GeometryBudget::for_this_host(),
+    };
+    let options = LoadOptions { files, geometry };
+    Ok(vkao_lab::scene::load_with(&view.scene, &options)?)
 }
 
 /// The scene, its view (`default_size` unless the flags give one) and the default AO

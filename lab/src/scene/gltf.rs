@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{DMat4, DVec3};
 
+use super::{GeometryBudget, LoadOptions};
 use crate::input::{io_error, read_regular};
 use vkao::error::{Error, Result};
 use vkao::headless::Mesh;
@@ -44,10 +45,12 @@ pub enum ExternalFiles {
     Anywhere,
 }
 
-/// The most memory a scene's geometry may take once read and placed (4 GiB): 48 bytes a
-/// vertex (read, then placed, in f64) and 8 an index (read, then in a triangle), every
-/// node that places a mesh counting its copy.
-pub const MAX_SCENE_GEOMETRY_BYTES: u64 = 4 << 30;
+/// The bytes a vertex takes once read and placed (read, then placed, in f64), for the
+/// geometry budget.
+const VERTEX_BYTES: u64 = 48;
+
+/// The bytes an index takes (read, then in a triangle), for the geometry budget.
+const INDEX_BYTES: u64 = 8;
 
 /// A glTF file's geometry and, when it has one, the view of its first perspective camera.
 #[derive(Debug, Clone)]
@@ -59,8 +62,8 @@ pub struct GltfScene {
 }
 
 /// Loads a glTF 2.0 file and validates its mesh (see the module documentation), its
-/// external buffers read as `files` allows.
-pub fn load_gltf(path: &Path, files: ExternalFiles) -> Result<GltfScene> {
+/// external buffers read and its geometry bounded as `options` say.
+pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<GltfScene> {
     let load_error = |message: String| Error::SceneLoad {
         path: path.to_path_buf(),
         message,
@@ -71,9 +74,12 @@ pub fn load_gltf(path: &Path, files: ExternalFiles) -> Result<GltfScene> {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    let folder = BufferFolder { dir, files };
+    let folder = BufferFolder {
+        dir,
+        files: options.files,
+    };
     let budget = MAX_GLTF_BYTES - bytes.len() as u64;
-    let scene = parse_gltf(&bytes, folder, budget).map_err(load_error)?;
+    let scene = parse_gltf(&bytes, folder, budget, &options.geometry).map_err(load_error)?;
     scene.mesh.validate(&path.display().to_string())?;
     Ok(scene)
 }
@@ -116,11 +122,12 @@ impl BufferFolder<'_> {
 }
 
 /// The scene of a glTF file's bytes, external buffers read from `folder` within `budget`
-/// bytes in all (the mesh is not yet validated).
+/// bytes in all and the geometry within `geometry` (the mesh is not yet validated).
 fn parse_gltf(
     bytes: &[u8],
     folder: BufferFolder,
     budget: u64,
+    geometry: &GeometryBudget,
 ) -> std::result::Result<GltfScene, String> {
     let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(describe_gltf_error)?;
     // The crate's validation indexes the accessors by each POSITION attribute unchecked (a
@@ -149,7 +156,7 @@ fn parse_gltf(
         .default_scene()
         .or_else(|| gltf.scenes().next())
         .ok_or("the file has no scene")?;
-    check_geometry_bytes(scene.clone())?;
+    check_geometry_bytes(scene.clone(), geometry)?;
     let mut walk = Walk {
         buffers: &buffers,
         mesh: Mesh::default(),
@@ -165,10 +172,14 @@ fn parse_gltf(
     })
 }
 
-/// Refuses a scene whose geometry, every placement counted, would take more than
-/// [`MAX_SCENE_GEOMETRY_BYTES`], from the accessors' counts alone: before anything is
-/// read. Cycles and second parents are left to the walk (a node is counted once).
-fn check_geometry_bytes(scene: gltf::Scene) -> std::result::Result<(), String> {
+/// Refuses a scene whose geometry, every placement counted, would take more than `budget`
+/// ([`VERTEX_BYTES`] a vertex, [`INDEX_BYTES`] an index), from the accessors' counts alone:
+/// before anything is read. Cycles and second parents are left to the walk (a node is
+/// counted once).
+fn check_geometry_bytes(
+    scene: gltf::Scene,
+    budget: &GeometryBudget,
+) -> std::result::Result<(), String> {
     let mut counted = std::collections::HashSet::new();
     let mut pending: Vec<gltf::Node> = scene.nodes().collect();
     let mut bytes: u64 = 0;
@@ -182,14 +193,14 @@ fn check_geometry_bytes(scene: gltf::Scene) -> std::result::Result<(), String> {
                 .map_or(0, |a| a.count() as u64);
             let indices = primitive.indices().map_or(vertices, |a| a.count() as u64);
             bytes = bytes
-                .saturating_add(vertices.saturating_mul(48))
-                .saturating_add(indices.saturating_mul(8));
+                .saturating_add(vertices.saturating_mul(VERTEX_BYTES))
+                .saturating_add(indices.saturating_mul(INDEX_BYTES));
         }
-        if bytes > MAX_SCENE_GEOMETRY_BYTES {
+        if bytes > budget.bytes {
             return Err(format!(
                 "the scene's meshes, with every node that places them, would take more than \
-                 the {} GiB vkao reads for a scene's geometry",
-                MAX_SCENE_GEOMETRY_BYTES >> 30
+                 {}",
+                budget.describe()
             ));
         }
         pending.extend(node.children());
