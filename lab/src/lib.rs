@@ -13,6 +13,7 @@
 
 pub mod bench;
 pub mod checksum;
+pub mod cpu;
 pub mod input;
 pub mod interrupt;
 pub mod method;

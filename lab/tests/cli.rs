@@ -1702,7 +1702,9 @@ fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
     // than 3x slower, the exit status is 0; a baseline from another driver is warned about.
     let slowed = dir.join("slowed/timing.json");
     let mut other: serde_json::Value = read_json(&slowed);
+    assert!(other["cpu"]["threads"].as_u64().unwrap() >= 1, "{other}");
     other["device"]["driver"] = serde_json::json!("another driver");
+    other["cpu"]["name"] = serde_json::json!("another CPU");
     let other_path = dir.join("other.json");
     std::fs::write(&other_path, other.to_string()).unwrap();
     let (code, stdout, stderr) = run(
@@ -1721,12 +1723,34 @@ fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
         gtao.iter().all(|n| faster.iter().any(|f| f == n)),
         "{stdout}"
     );
+    let warnings: Vec<&str> = stderr.lines().filter(|l| !is_progress(l)).collect();
     assert!(
-        stderr
-            .lines()
-            .next()
-            .unwrap()
-            .starts_with("warning: the baseline ran on "),
+        warnings[0].starts_with("warning: the baseline ran on ")
+            && warnings[0].contains("(another driver)"),
+        "{stderr}"
+    );
+    assert!(
+        warnings[1].starts_with("warning: the baseline ran on the CPU another CPU ("),
+        "{stderr}"
+    );
+    // A baseline from before runs named their CPU is warned of too.
+    let mut unnamed: serde_json::Value = read_json(&slowed);
+    unnamed.as_object_mut().unwrap().remove("cpu");
+    let unnamed_path = dir.join("unnamed.json");
+    std::fs::write(&unnamed_path, unnamed.to_string()).unwrap();
+    let (code, stdout, stderr) = run(
+        "fixed",
+        &["--baseline", unnamed_path.to_str().unwrap()],
+        &[],
+    );
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    assert!(
+        warnings[0].starts_with("warning: the baseline names no CPU"),
         "{stderr}"
     );
     // Bad baselines and ratios: exit 2 and one line, before any work.
@@ -2636,6 +2660,7 @@ fn long_work_announces_each_stage_and_the_memory_estimate_up_front() {
         "reference: 16x12 at 4 spp, up to 0.001 Mrays (unless cached)"
     );
     assert!(lines[3].starts_with("device: "), "{stdout}");
+    assert!(lines[4].starts_with("cpu: "), "{stdout}");
     // The estimate is in the report: readbacks of 16 x 12 of linear depth (4 bytes a
     // pixel) and each method's AO (2 bytes); at 48 x 44 the D32 depth and linear depth (4
     // each), the R16F AO and the one-pass denoise's temporary (2 each) and gtao's weights

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use anyhow::{anyhow, bail, Result};
 use vkao_lab::timing::compare::RunTimes;
 use vkao_lab::timing::compare::{
-    compare, device_warning, over_limit, read_run, read_run_bytes, table, Compared, Kind, Mark,
+    compare, machine_warnings, over_limit, read_run, read_run_bytes, table, Compared, Kind, Mark,
 };
 
 /// The largest baseline file read, in bytes: a bench.json of the full sweep is about 180 KB
@@ -57,7 +57,7 @@ impl Baseline {
     pub fn report(&self, document: &impl serde::Serialize) -> Result<ExitCode> {
         let document = serde_json::to_value(document)?;
         let new = read_run(&document, self.kind).map_err(|e| anyhow!("{e}"))?;
-        if let Some(warning) = device_warning(&new.device, &self.run.device) {
+        for warning in machine_warnings(&new, &self.run) {
             warn!("{warning}");
         }
         let rows = self.compared(&document)?;

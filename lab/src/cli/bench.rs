@@ -194,7 +194,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     // Last: bench.json, listing the files above with their sizes and checksums.
     set.finish(&report)?;
 
-    say!("device: {} ({})", info.name, info.driver);
+    super::view::say_machine(info);
     say!(
         "{} configurations; wrote into {}:",
         rows.len(),

@@ -146,7 +146,7 @@ pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     // Last: bench.json, listing the files above with their sizes and checksums.
     set.finish(&report)?;
 
-    say!("device: {} ({})", info.name, info.driver);
+    super::view::say_machine(info);
     say!(
         "{} configurations along {} frames; wrote into {}:",
         configs.len(),

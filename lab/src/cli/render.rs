@@ -359,7 +359,7 @@ fn print_errors(
 }
 
 fn print_summary(out: &Path, files: &[PathBuf], passes: &[PassStats], info: &vkao::vk::DeviceInfo) {
-    say!("device: {} ({})", info.name, info.driver);
+    super::view::say_machine(info);
     for pass in passes {
         say!(
             "  {:<14} {:>9.3} ms  (min {:.3}, max {:.3})",

@@ -49,7 +49,7 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         check_view(&ctx, &sized, &scene, &base, false)?;
     }
     let info = ctx.info().clone();
-    say!("device: {} ({})", info.name, info.driver);
+    super::view::say_machine(&info);
     say!(
         "{:<6} {:<11} {:>10} {:>10} {:>9} {:>9} {:>10} {:>9} {:>10} {:>8} {:>10}",
         "method",

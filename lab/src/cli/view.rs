@@ -211,6 +211,13 @@ pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) 
     )
 }
 
+/// Prints the machine a run measured on: the Vulkan device and, since a software Vulkan's
+/// device string is the same on very different processors, the CPU.
+pub fn say_machine(info: &vkao::vk::DeviceInfo) {
+    say!("device: {} ({})", info.name, info.driver);
+    say!("cpu: {}", vkao_lab::cpu::Cpu::this_machine().describe());
+}
+
 /// The scene the flags name, its external files allowed and its geometry bounded as they
 /// say.
 pub fn load_scene(view: &ViewArgs) -> Result<Scene> {

@@ -49,14 +49,15 @@ fn settings_rows(report: &impl Serialize, keys: &[&str]) -> Vec<(String, String)
 
 fn subtitle(header: &RunHeader) -> String {
     format!(
-        "vkao {}{} on {} ({})",
+        "vkao {}{} on {} ({}), CPU {}",
         header.vkao_version,
         header
             .commit
             .map(|c| format!(" at {c}"))
             .unwrap_or_default(),
         header.device.name,
-        header.device.driver
+        header.device.driver,
+        header.cpu.describe()
     )
 }
 

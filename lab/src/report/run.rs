@@ -3,6 +3,7 @@
 
 use serde::{Serialize, Serializer};
 
+use crate::cpu::Cpu;
 use crate::method::LabMethod;
 use crate::report::coverage::Coverage;
 use crate::report::metrics::ErrorReport;
@@ -26,6 +27,9 @@ pub struct RunHeader {
     pub commit: Option<&'static str>,
     /// The device measured.
     pub device: DeviceSummary,
+    /// The CPU the run ran on (lavapipe's device string is the same on very different
+    /// ones).
+    pub cpu: Cpu,
 }
 
 impl RunHeader {
@@ -38,6 +42,7 @@ impl RunHeader {
                 name: device.name.clone(),
                 driver: device.driver.clone(),
             },
+            cpu: Cpu::this_machine(),
         }
     }
 }

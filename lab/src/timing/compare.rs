@@ -11,6 +11,8 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::cpu::Cpu;
+
 /// Which command wrote a JSON file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -56,6 +58,8 @@ pub struct RunTimes {
     pub commit: Option<String>,
     /// The device's name and driver.
     pub device: (String, String),
+    /// The CPU, where the file records it (files written before it did do not).
+    pub cpu: Option<Cpu>,
     /// Every row with a time.
     pub rows: Vec<TimedRow>,
 }
@@ -94,6 +98,7 @@ pub struct Compared {
 struct RunDocument {
     commit: Option<String>,
     device: DeviceDocument,
+    cpu: Option<Cpu>,
     rows: Vec<RowDocument>,
 }
 
@@ -236,6 +241,7 @@ fn run_times(document: RunDocument, kind: Kind) -> Result<RunTimes, String> {
     Ok(RunTimes {
         commit: document.commit,
         device: (document.device.name, document.device.driver),
+        cpu: document.cpu,
         rows: timed,
     })
 }
@@ -271,16 +277,34 @@ pub fn over_limit(rows: &[Compared], limit: f64) -> Vec<&Compared> {
         .collect()
 }
 
-/// A warning line when the two runs' devices or drivers differ: their times then say little
-/// about the code.
-pub fn device_warning(new: &(String, String), old: &(String, String)) -> Option<String> {
-    (new != old).then(|| {
-        format!(
+/// The warning lines for a baseline `old` taken on another machine than `new`: another
+/// device or driver, another CPU, or a baseline that names no CPU (written before runs
+/// recorded it). Times on different machines compare the machines as much as the code.
+pub fn machine_warnings(new: &RunTimes, old: &RunTimes) -> Vec<String> {
+    let mut warnings = Vec::new();
+    if new.device != old.device {
+        warnings.push(format!(
             "warning: the baseline ran on {} ({}), this run on {} ({}): times on different \
              devices or drivers compare the devices as much as the code",
-            old.0, old.1, new.0, new.1
-        )
-    })
+            old.device.0, old.device.1, new.device.0, new.device.1
+        ));
+    }
+    match (&new.cpu, &old.cpu) {
+        (Some(new), Some(old)) if new != old => warnings.push(format!(
+            "warning: the baseline ran on the CPU {}, this run on {}: under a software \
+             Vulkan the times compare the CPUs as much as the code",
+            old.describe(),
+            new.describe()
+        )),
+        (Some(_), None) => warnings.push(
+            "warning: the baseline names no CPU (it was written before vkao recorded one): \
+             it may come from another machine, whose times would compare the CPUs as much \
+             as the code"
+                .to_string(),
+        ),
+        _ => {}
+    }
+    warnings
 }
 
 /// The comparison as text lines: a header, then a row per compared row.
@@ -380,12 +404,54 @@ mod tests {
             .unwrap_err()
             .starts_with("not a bench.json of vkao (missing field"));
         assert!(read_run(&json!([1]), Kind::Timing).is_err());
-        let same = ("gpu".to_string(), "1".to_string());
-        assert_eq!(device_warning(&same, &same), None);
-        let other = ("gpu".to_string(), "2".to_string());
-        assert!(device_warning(&same, &other)
-            .unwrap()
-            .starts_with("warning: the baseline ran on gpu (2), this run on gpu (1)"));
+        assert_eq!(run.cpu, None);
+    }
+
+    #[test]
+    fn a_baseline_from_another_device_or_cpu_or_none_named_is_warned_of() {
+        let cpu = |name: &str| {
+            Cpu::from_cpuinfo(
+                &format!("vendor_id: V\nmodel name: {name}\nflags: avx2\n"),
+                2,
+            )
+        };
+        let run = |driver: &str, cpu: Option<Cpu>| RunTimes {
+            commit: None,
+            device: ("llvmpipe".to_string(), driver.to_string()),
+            cpu,
+            rows: Vec::new(),
+        };
+        let this = run("1", Some(cpu("Xeon")));
+        assert!(machine_warnings(&this, &this).is_empty());
+        let warnings = machine_warnings(&this, &run("2", Some(cpu("EPYC"))));
+        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert!(warnings[0]
+            .starts_with("warning: the baseline ran on llvmpipe (2), this run on llvmpipe (1)"));
+        assert!(
+            warnings[1].starts_with(
+                "warning: the baseline ran on the CPU EPYC (V family unknown model unknown; \
+                 avx2; 2 threads), this run on Xeon ("
+            ),
+            "{warnings:?}"
+        );
+        let old = machine_warnings(&this, &run("1", None));
+        assert_eq!(old.len(), 1);
+        assert!(
+            old[0].starts_with("warning: the baseline names no CPU"),
+            "{old:?}"
+        );
+        // A run that could not read its own CPU does not warn of the baseline's.
+        assert!(machine_warnings(&run("1", None), &this).is_empty());
+        // The CPU is read back as it was written.
+        let timing = json!({
+            "device": { "name": "llvmpipe", "driver": "1" }, "cpu": cpu("Xeon"),
+            "rows": [{ "method": "gtao", "variant": "tile 8x8", "width": 64, "height": 36,
+                       "kernel_ms": { "median": 2.0, "p5": 1.0, "p95": 3.0 } }]
+        });
+        assert_eq!(
+            read_run(&timing, Kind::Timing).unwrap().cpu,
+            Some(cpu("Xeon"))
+        );
     }
 
     #[test]
