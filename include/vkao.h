@@ -201,7 +201,9 @@ typedef struct VkaoImage {
 /* What the host last did with an image (or will do next, for output_final). vkao_ao_record
  * refuses (VKAO_ERROR_INVALID_ARGUMENT) a layout that is no VkImageLayout, a stage or access
  * mask with any of bits 56 to 63 set (no Vulkan version defines them: an uninitialised
- * value), and an access with stage 0. */
+ * value), an access with stage 0, and a layout the image's usage does not allow
+ * (SHADER_READ_ONLY_OPTIMAL without SAMPLED, TRANSFER_SRC_OPTIMAL without TRANSFER_SRC, ...;
+ * the bent-normal image takes the outputs' states). */
 typedef struct VkaoState {
     VkImageLayout layout;
     VkPipelineStageFlags2 stage;

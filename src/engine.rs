@@ -157,6 +157,46 @@ impl HostState {
     }
 }
 
+/// The usages of which an image in `layout` must have one, where the layout asks any (the
+/// spec's valid usage of a layout transition): SHADER_READ_ONLY_OPTIMAL needs SAMPLED or
+/// INPUT_ATTACHMENT, TRANSFER_SRC_OPTIMAL needs TRANSFER_SRC, and so on.
+fn usage_for_layout(layout: vk::ImageLayout) -> Option<vk::ImageUsageFlags> {
+    use vk::ImageLayout as L;
+    use vk::ImageUsageFlags as U;
+    let read = U::SAMPLED | U::INPUT_ATTACHMENT;
+    Some(match layout {
+        L::SHADER_READ_ONLY_OPTIMAL => read,
+        L::COLOR_ATTACHMENT_OPTIMAL => U::COLOR_ATTACHMENT,
+        L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL
+        | L::DEPTH_STENCIL_READ_ONLY_OPTIMAL
+        | L::DEPTH_READ_ONLY_STENCIL_ATTACHMENT_OPTIMAL
+        | L::DEPTH_ATTACHMENT_STENCIL_READ_ONLY_OPTIMAL
+        | L::DEPTH_ATTACHMENT_OPTIMAL
+        | L::STENCIL_ATTACHMENT_OPTIMAL => U::DEPTH_STENCIL_ATTACHMENT,
+        L::DEPTH_READ_ONLY_OPTIMAL | L::STENCIL_READ_ONLY_OPTIMAL | L::READ_ONLY_OPTIMAL => {
+            read | U::DEPTH_STENCIL_ATTACHMENT
+        }
+        L::ATTACHMENT_OPTIMAL => U::COLOR_ATTACHMENT | U::DEPTH_STENCIL_ATTACHMENT,
+        L::TRANSFER_SRC_OPTIMAL => U::TRANSFER_SRC,
+        L::TRANSFER_DST_OPTIMAL => U::TRANSFER_DST,
+        _ => return None,
+    })
+}
+
+/// Refuses a state whose layout `image` cannot be in: vkao's barrier from or to it would
+/// break the spec (an output handed back in SHADER_READ_ONLY_OPTIMAL without SAMPLED usage
+/// gave one engine 1536 validation errors, all in vkao's own barrier).
+fn check_layout_usage(what: &str, image: &HostImage, state: HostState, field: &str) -> Result<()> {
+    match usage_for_layout(state.layout) {
+        Some(needed) if !image.usage.intersects(needed) => invalid(format!(
+            "FrameInput::{field} puts the {what} image in {:?}, which needs {needed:?} usage; \
+             it was created with {:?}",
+            state.layout, image.usage
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// How many of the 64 bits of a stage or access mask no Vulkan version defines, with room
 /// to spare: the highest defined today are bit 41 (stages) and bit 45 (accesses), as of
 /// header 1.3.281.
@@ -673,6 +713,25 @@ impl EngineAo {
             .find(|m| m.has_bent_normals())
     }
 
+    /// Refuses states whose layouts the images' usage does not allow: the depth's, each
+    /// output's and the bent normals' (entry and exit), the normals' and motion vectors'.
+    fn check_layouts_fit_usage(&self, input: &FrameInput) -> Result<()> {
+        check_layout_usage("depth", &self.depth, input.depth_state, "depth_state")?;
+        let outputs = self.outputs.iter().map(|o| ("output", &o.image));
+        let bent = self.bent_normals.iter().map(|image| ("bent-normal", image));
+        for (what, image) in outputs.chain(bent) {
+            check_layout_usage(what, image, input.output_state, "output_state")?;
+            check_layout_usage(what, image, input.output_final, "output_final")?;
+        }
+        if let (Some(image), Some(frame)) = (&self.normals, &input.normals) {
+            check_layout_usage("normal", image, frame.state, "normals.state")?;
+        }
+        if let (Some(image), Some(frame)) = (&self.motion_vectors, &input.motion_vectors) {
+            check_layout_usage("motion vector", image, frame.state, "motion_vectors.state")?;
+        }
+        Ok(())
+    }
+
     /// Records the frame's AO into `cmd` (see the module docs for the states on entry and
     /// exit). First reads the previous frame's times, which the contract says have finished
     /// ([`Self::last_timings`]).
@@ -684,6 +743,7 @@ impl EngineAo {
     /// `EngineAo` has finished on the GPU.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         check_frame_input(input)?;
+        self.check_layouts_fit_usage(input)?;
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
         if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
@@ -1055,6 +1115,27 @@ mod tests {
             previous_from_current: Mat4::IDENTITY,
             motion_vectors: None,
             normals: None,
+        }
+    }
+
+    #[test]
+    fn each_layout_asks_the_usage_its_transitions_need() {
+        use vk::ImageLayout as L;
+        use vk::ImageUsageFlags as U;
+        assert_eq!(
+            usage_for_layout(L::SHADER_READ_ONLY_OPTIMAL),
+            Some(U::SAMPLED | U::INPUT_ATTACHMENT)
+        );
+        assert_eq!(
+            usage_for_layout(L::TRANSFER_SRC_OPTIMAL),
+            Some(U::TRANSFER_SRC)
+        );
+        assert_eq!(
+            usage_for_layout(L::DEPTH_READ_ONLY_OPTIMAL),
+            Some(U::SAMPLED | U::INPUT_ATTACHMENT | U::DEPTH_STENCIL_ATTACHMENT)
+        );
+        for free in [L::UNDEFINED, L::GENERAL, L::PRESENT_SRC_KHR] {
+            assert_eq!(usage_for_layout(free), None, "{free:?}");
         }
     }
 

@@ -1359,7 +1359,7 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     // vkao's own frame of the same stored depth.
     let own = Context::new(&vkao_options()).unwrap();
     let scene = Scene::builtin("boxes").unwrap();
-    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings.clone()).unwrap();
     let (stored, _, _) = boxes_depth();
     let result = frame.render_from_depth(&stored).unwrap();
     assert_eq!(result.bent_normals.len(), 1);
@@ -1378,7 +1378,51 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     };
     let refused = without.set_settings(asked).unwrap_err().to_string();
     assert!(refused.contains("bent"), "{refused}");
-    drop((ao, without, frame, own));
+    // A state an image's usage cannot be in is refused before anything is recorded: the
+    // bent normals handed back for a copy without TRANSFER_SRC, the outputs handed back as
+    // colour attachments without COLOR_ATTACHMENT.
+    let no_transfer_src = host(
+        image,
+        format,
+        extent,
+        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
+    );
+    let mut uncopyable = boxes.ao_with(&ctx, settings, OutputWrite::Blit, Some(no_transfer_src));
+    let to_be_drawn_on = FrameInput {
+        output_final: HostState {
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            stage: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+            access: vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+        },
+        ..input
+    };
+    let cmd = engine.begin();
+    // SAFETY: `cmd` is recording; a refused frame records nothing.
+    let (refused_bent, refused_output) = unsafe {
+        (
+            uncopyable.record(cmd, &input).unwrap_err().to_string(),
+            without
+                .record(cmd, &to_be_drawn_on)
+                .unwrap_err()
+                .to_string(),
+        )
+    };
+    engine.finish(cmd);
+    assert!(
+        refused_bent.contains(
+            "FrameInput::output_final puts the bent-normal image in TRANSFER_SRC_OPTIMAL, \
+             which needs TRANSFER_SRC usage"
+        ),
+        "{refused_bent}"
+    );
+    assert!(
+        refused_output.contains(
+            "FrameInput::output_final puts the output image in COLOR_ATTACHMENT_OPTIMAL, \
+             which needs COLOR_ATTACHMENT usage"
+        ),
+        "{refused_output}"
+    );
+    drop((ao, uncopyable, without, frame, own));
     engine.destroy(&[readback], &[image]);
     drop(ctx);
     boxes.finish();
@@ -1558,7 +1602,7 @@ fn the_frame_index_changes_the_pattern_and_index_zero_is_vkaos_own_frame() {
     // vkao's own frame of the same depth, which has no frame index (the fixed pattern).
     let scene = Scene::builtin("boxes").unwrap();
     let own = Context::new(&vkao_options()).unwrap();
-    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings.clone()).unwrap();
     assert_eq!(zero[0], frame.render().unwrap().ao[0].1);
     let mut differing = 0;
     for index in 1..4 {
