@@ -125,6 +125,19 @@ impl HostState {
         self.check_layout(what)
     }
 
+    /// Refuses a layout that discards the image's contents (UNDEFINED, PREINITIALIZED) for
+    /// an image vkao reads, or hands back.
+    fn check_holds_contents(self, what: &str) -> Result<()> {
+        use vk::ImageLayout as L;
+        match self.layout {
+            L::UNDEFINED | L::PREINITIALIZED => invalid(format!(
+                "FrameInput::{what} has layout {:?}, which holds no contents to read or hand back",
+                self.layout
+            )),
+            _ => Ok(()),
+        }
+    }
+
     fn check_layout(self, what: &str) -> Result<()> {
         use vk::ImageLayout as L;
         let known = [
@@ -214,10 +227,13 @@ fn check_handles(what: &str, image: &HostImage) -> Result<()> {
 /// space that is not finite or flattens normals.
 fn check_frame_input(input: &FrameInput) -> Result<()> {
     input.depth_state.check("depth_state")?;
+    input.depth_state.check_holds_contents("depth_state")?;
     input.output_state.check("output_state")?;
     input.output_final.check("output_final")?;
+    input.output_final.check_holds_contents("output_final")?;
     if let Some(normals) = &input.normals {
         normals.state.check("normals.state")?;
+        normals.state.check_holds_contents("normals.state")?;
         let det = normals.to_view.determinant();
         if !(normals.to_view.is_finite() && det.abs() > 1e-6) {
             return invalid(format!(
@@ -228,6 +244,13 @@ fn check_frame_input(input: &FrameInput) -> Result<()> {
     }
     if let Some(vectors) = &input.motion_vectors {
         vectors.state.check("motion_vectors.state")?;
+        vectors.state.check_holds_contents("motion_vectors.state")?;
+        if !vectors.scale.iter().all(|s| s.is_finite()) {
+            return invalid(format!(
+                "FrameInput::motion_vectors.scale must be finite, got {:?}",
+                vectors.scale
+            ));
+        }
     }
     Ok(())
 }
@@ -534,6 +557,50 @@ fn check_bent_normals_asked(settings: &AoSettings, has_image: bool) -> Result<()
     if settings.bent_normals && !has_image {
         return invalid("settings.bent_normals with no EngineConfig::bent_normals image".into());
     }
+    if settings.bent_normals && !settings.methods.iter().any(|m| m.has_bent_normals()) {
+        return invalid(
+            "settings.bent_normals with no method that computes them (hemi, hbao or gtao): \
+             the bent-normal image would never be written"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
+/// The formats motion vectors may have: float or SNORM, x and y in the first two channels.
+const MOTION_VECTOR_FORMATS: [vk::Format; 8] = [
+    vk::Format::R16G16_SFLOAT,
+    vk::Format::R32G32_SFLOAT,
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R32G32B32A32_SFLOAT,
+    vk::Format::R8G8_SNORM,
+    vk::Format::R16G16_SNORM,
+    vk::Format::R8G8B8A8_SNORM,
+    vk::Format::R16G16B16A16_SNORM,
+];
+
+/// Refuses an image no device can have (a side of 0 or beyond `maxImageDimension2D`) and
+/// outputs that alias each other or the depth: what `vkCreateImage` or a barrier would only
+/// fail on later, or a hazard no barrier of one image can order.
+fn check_images(ctx: &Context, depth: &HostImage, outputs: &[HostImage]) -> Result<()> {
+    let max = ctx.info().max_image_dimension_2d;
+    let vk::Extent2D { width, height } = depth.extent;
+    if width == 0 || height == 0 || width > max || height > max {
+        return invalid(format!(
+            "the depth image is {width}x{height}; each side must be 1 to {max} \
+             (maxImageDimension2D)"
+        ));
+    }
+    for (i, output) in outputs.iter().enumerate() {
+        if output.image == depth.image {
+            return invalid(format!("output {i} is the depth image"));
+        }
+        if let Some(j) = outputs[..i].iter().position(|o| o.image == output.image) {
+            return invalid(format!(
+                "outputs {j} and {i} are the same image: each method needs its own"
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -587,6 +654,7 @@ impl EngineAo {
         for output in outputs {
             check_handles("output", output)?;
         }
+        check_images(ctx, &depth, outputs)?;
         let optional = [
             ("normal", config.normals.as_ref().map(|n| &n.image)),
             ("motion vector", config.motion_vectors.as_ref()),
@@ -607,6 +675,13 @@ impl EngineAo {
             }
             let why = "the accumulation samples them";
             require_usage("motion vector", vectors, vk::ImageUsageFlags::SAMPLED, why)?;
+            if !MOTION_VECTOR_FORMATS.contains(&vectors.format) {
+                return invalid(format!(
+                    "motion vectors of format {:?}: they must be float or SNORM with x and y \
+                     first ({MOTION_VECTOR_FORMATS:?})",
+                    vectors.format
+                ));
+            }
         }
         if let Some(bent) = &config.bent_normals {
             check_bent_normal_output(bent, view)?;
@@ -713,10 +788,23 @@ impl EngineAo {
             .find(|m| m.has_bent_normals())
     }
 
-    /// Refuses states whose layouts the images' usage does not allow: the depth's, each
-    /// output's and the bent normals' (entry and exit), the normals' and motion vectors'.
-    fn check_layouts_fit_usage(&self, input: &FrameInput) -> Result<()> {
+    /// Refuses states that this object's images cannot be in or that lose what it reads:
+    /// layouts their usage does not allow (the depth's, each output's and the bent
+    /// normals' on entry and exit, the normals' and motion vectors'), and an entry layout of
+    /// UNDEFINED or PREINITIALIZED for an output that is multiplied into (its contents are
+    /// read).
+    fn check_states(&self, input: &FrameInput) -> Result<()> {
         check_layout_usage("depth", &self.depth, input.depth_state, "depth_state")?;
+        let multiplies = self.outputs.iter().any(|o| {
+            o.pass
+                .as_ref()
+                .is_some_and(|p| p.combine() == Combine::Multiply)
+        });
+        if multiplies {
+            input
+                .output_state
+                .check_holds_contents("output_state (multiplied into)")?;
+        }
         let outputs = self.outputs.iter().map(|o| ("output", &o.image));
         let bent = self.bent_normals.iter().map(|image| ("bent-normal", image));
         for (what, image) in outputs.chain(bent) {
@@ -743,7 +831,7 @@ impl EngineAo {
     /// `EngineAo` has finished on the GPU.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         check_frame_input(input)?;
-        self.check_layouts_fit_usage(input)?;
+        self.check_states(input)?;
         let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
         if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
@@ -1197,6 +1285,52 @@ mod tests {
             );
             assert!(message.contains(&format!("{access:#x}")), "{message}");
         }
+        // States that hold no contents, where contents are read or handed back.
+        for layout in [vk::ImageLayout::UNDEFINED, vk::ImageLayout::PREINITIALIZED] {
+            let discarded = HostState { layout, ..state };
+            for (field, input) in [
+                (
+                    "depth_state",
+                    FrameInput {
+                        depth_state: discarded,
+                        ..input()
+                    },
+                ),
+                (
+                    "output_final",
+                    FrameInput {
+                        output_final: discarded,
+                        ..input()
+                    },
+                ),
+            ] {
+                let message = check_frame_input(&input).unwrap_err().to_string();
+                assert!(
+                    message.contains(&format!("FrameInput::{field} has layout {layout:?}")),
+                    "{message}"
+                );
+            }
+            // An output vkao overwrites may come in with no contents.
+            assert!(check_frame_input(&FrameInput {
+                output_state: discarded,
+                ..input()
+            })
+            .is_ok());
+        }
+        let nan_scale = MotionVectorsFrame {
+            state,
+            scale: [1.0, f32::NAN],
+        };
+        let message = check_frame_input(&FrameInput {
+            motion_vectors: Some(nan_scale),
+            ..input()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(
+            message.contains("motion_vectors.scale must be finite"),
+            "{message}"
+        );
         // Bits of today's extensions pass, and NONE with no access.
         for (stage, access) in [
             (1 << 41, 1 << 45),

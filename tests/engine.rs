@@ -1543,6 +1543,19 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
         output_state: UPLOADED,
         ..frame_input(frame_settings.render_matrix().as_mat4(), 0)
     };
+    // Multiplying into an output whose entry layout discards it is refused.
+    let discarded = FrameInput {
+        output_state: UNTOUCHED,
+        ..input
+    };
+    // SAFETY: `cmd` is recording; a refused frame records nothing.
+    let refused = unsafe { ao.record(cmd, &discarded) }
+        .unwrap_err()
+        .to_string();
+    assert!(
+        refused.contains("FrameInput::output_state (multiplied into) has layout UNDEFINED"),
+        "{refused}"
+    );
     // SAFETY: `cmd` is recording; the images are in the stated states.
     unsafe {
         ao.record(cmd, &input).unwrap();
@@ -1701,6 +1714,77 @@ fn bad_host_images_are_refused_before_anything_is_created() {
     let message = refused(config(OutputWrite::Store), depth, &[null_view]);
     assert!(
         message.contains("the output image or its view is VK_NULL_HANDLE"),
+        "{message}"
+    );
+    // Sizes no device has, and outputs that alias: refused before any Vulkan call.
+    let vast = vk::Extent2D {
+        width: 100_000,
+        height: 100_000,
+    };
+    let huge = HostImage {
+        extent: vast,
+        ..depth
+    };
+    let huge_output = HostImage {
+        extent: vast,
+        ..output
+    };
+    let message = refused(config(OutputWrite::Store), huge, &[huge_output]);
+    assert!(
+        message.contains("the depth image is 100000x100000; each side must be 1 to "),
+        "{message}"
+    );
+    let as_output = HostImage {
+        format: vk::Format::R32_SFLOAT,
+        usage: ANY_OUTPUT_USAGE,
+        ..depth
+    };
+    let message = refused(config(OutputWrite::Store), depth, &[as_output]);
+    assert!(message.contains("output 0 is the depth image"), "{message}");
+    let two = EngineConfig {
+        settings: boxes.settings(&[Method::Gtao, Method::Hbao]),
+        ..config(OutputWrite::Store)
+    };
+    let message = refused(two, depth, &[output, output]);
+    assert!(
+        message.contains("outputs 0 and 1 are the same image"),
+        "{message}"
+    );
+    // Motion vectors that are not float or SNORM, bent normals no method computes.
+    let rgba8 = HostImage {
+        format: vk::Format::R8G8B8A8_UNORM,
+        usage: vk::ImageUsageFlags::SAMPLED,
+        ..depth
+    };
+    let with_vectors = EngineConfig {
+        settings: AoSettings {
+            temporal_frames: 8,
+            ..settings.clone()
+        },
+        motion_vectors: Some(rgba8),
+        ..config(OutputWrite::Store)
+    };
+    let message = refused(with_vectors, depth, &[output]);
+    assert!(
+        message.contains("motion vectors of format R8G8B8A8_UNORM"),
+        "{message}"
+    );
+    let bent_image = HostImage {
+        format: vk::Format::R16G16B16A16_SFLOAT,
+        usage: vk::ImageUsageFlags::TRANSFER_DST,
+        ..output
+    };
+    let ssao_bent = EngineConfig {
+        settings: AoSettings {
+            bent_normals: true,
+            ..boxes.settings(&[Method::Ssao])
+        },
+        bent_normals: Some(bent_image),
+        ..config(OutputWrite::Store)
+    };
+    let message = refused(ssao_bent, depth, &[output]);
+    assert!(
+        message.contains("settings.bent_normals with no method that computes them"),
         "{message}"
     );
     drop(ctx);

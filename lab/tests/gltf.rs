@@ -278,8 +278,42 @@ fn every_index_type_and_triangle_mode_gives_the_same_square() {
 }
 
 #[test]
+fn uri_schemes_are_case_insensitive_and_decoded_absolute_paths_stay_refused() {
+    let dir = temp_dir("schemes");
+    let mut doc = Doc::default();
+    let positions = doc.positions(&SQUARE);
+    let indices = doc.indices(5123, &[0, 1, 2, 0, 2, 3]);
+    let mesh = doc.mesh(positions, Some(indices), 4);
+    let node = doc.node(json!({ "mesh": mesh }));
+    let path = doc.write_embedded(&dir, "lower", &[node]);
+    let text = std::fs::read_to_string(&path).unwrap();
+    for scheme in ["DATA:", "Data:"] {
+        let upper = dir.join(format!("{scheme}.gltf").replace(':', ""));
+        std::fs::write(&upper, text.replace("\"data:", &format!("\"{scheme}"))).unwrap();
+        let scene = vkao_lab::scene::load(upper.to_str().unwrap()).unwrap();
+        assert_eq!(scene.mesh.triangles.len(), 2, "{scheme}");
+    }
+    // `%2F` decodes to an absolute path: refused even where files may be anywhere.
+    let outside = dir.join("outside.bin");
+    std::fs::write(&outside, &doc.bin).unwrap();
+    let encoded = outside.to_str().unwrap().replace('/', "%2F");
+    let absolute = dir.join("encoded.gltf");
+    let json = doc.json(&[node], json!({ "uri": encoded }));
+    std::fs::write(&absolute, json.to_string()).unwrap();
+    let options = vkao_lab::scene::LoadOptions {
+        files: vkao_lab::scene::ExternalFiles::Anywhere,
+        ..Default::default()
+    };
+    let error = vkao_lab::scene::load_with(absolute.to_str().unwrap(), &options)
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("is not a relative file path"), "{error}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn the_geometry_budget_is_the_flags_when_given_and_the_hosts_otherwise() {
-    let dir = temp_dir("budget");
+    let dir = temp_dir("budget-flag");
     let mut doc = Doc::default();
     let positions = doc.positions(&SQUARE);
     let indices = doc.indices(5123, &[0, 1, 2, 0, 2, 3]);

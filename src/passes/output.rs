@@ -55,6 +55,11 @@ pub struct OutputPass {
 }
 
 impl OutputPass {
+    /// How it combines k_A with the target.
+    pub fn combine(&self) -> Combine {
+        self.combine
+    }
+
     /// Bound to the AO view ([`crate::chain::AO_FORMAT`]) and the host's `target` view of
     /// `format`; `view` is the rectangle of the AO image that lands on the whole target.
     pub fn new(

@@ -21,7 +21,7 @@ use crate::settings::normals::NormalSource;
 use crate::settings::preset::{HorizonSteps, Preset, Quality};
 use crate::settings::resolution::Resolution;
 use crate::settings::tile::DepthTile;
-use crate::view::precision::MAX_RADIUS;
+use crate::view::precision::{MAX_RADIUS, MIN_RADIUS};
 
 /// The most samples per pixel `ssao` and `hemi` take.
 pub const MAX_SAMPLES: u32 = 1024;
@@ -123,13 +123,21 @@ impl AoSettings {
         if !(self.radius.is_finite() && self.radius > 0.0) {
             return Err(Error::setting("radius", "positive and finite", self.radius));
         }
-        // A bound that needs no scene: what f32 can square in the kernels.
-        if self.radius > MAX_RADIUS {
-            let radius = self.radius;
+        // Bounds that need no scene: what f32 can square in the kernels.
+        let radius = self.radius;
+        if radius > MAX_RADIUS {
             return Err(Error::invalid(
                 "radius",
                 format!(
                     "`radius` {radius:e} is beyond what 32-bit floats can square in the kernels; use at most {MAX_RADIUS:e} (any R beyond the scene's size gives the same image)"
+                ),
+            ));
+        }
+        if radius < MIN_RADIUS {
+            return Err(Error::invalid(
+                "radius",
+                format!(
+                    "`radius` {radius:e} is below what 32-bit floats can square in the kernels; use at least {MIN_RADIUS:e} (with a scene scaled towards 1)"
                 ),
             ));
         }
@@ -337,7 +345,32 @@ mod tests {
         };
         let text = huge.validate().unwrap_err().to_string();
         assert!(text.contains("`radius` 1e19 is beyond"), "{text}");
-        assert!(AoSettings { radius: 1e18, ..ok }.validate().is_ok());
+        assert!(AoSettings {
+            radius: 1e18,
+            ..ok.clone()
+        }
+        .validate()
+        .is_ok());
+        // Below 1e-18, R squared leaves f32's normal range and the kernels read black.
+        for tiny in [1e-19, 1e-40, 5e-324] {
+            let text = AoSettings {
+                radius: tiny,
+                ..ok.clone()
+            }
+            .validate()
+            .unwrap_err()
+            .to_string();
+            assert!(
+                text.contains("is below what 32-bit floats can square"),
+                "{text}"
+            );
+        }
+        assert!(AoSettings {
+            radius: 1e-18,
+            ..ok
+        }
+        .validate()
+        .is_ok());
     }
 
     #[test]

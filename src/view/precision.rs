@@ -44,6 +44,9 @@ pub const MIN_DISTANCE: f64 = 1e-8;
 /// The largest R, in world units (R squared overflows f32 beyond about 1.8e19; any R
 /// beyond the scene's size gives the same image).
 pub const MAX_RADIUS: f64 = 1e18;
+/// The smallest R, in world units: R squared stays in f32's normal range (below about
+/// 1.1e-19 it is denormal or zero, and every kernel reads total occlusion).
+pub const MIN_RADIUS: f64 = 1e-18;
 
 /// f32's relative precision: the step between neighbouring values in [0.5, 1).
 const F32_STEP: f64 = 1.0 / (1u64 << 24) as f64;

@@ -191,8 +191,10 @@ impl DepthMapping {
             (-m.z_axis.z, m.w_axis.z)
         };
         let (sx, sy) = (m.x_axis.x.abs(), m.y_axis.y.abs());
-        if !(c0.is_finite() && c1.is_finite() && c1 != 0.0) {
-            return bad("its depth terms are zero or not finite");
+        // Denormal terms make every stored depth denormal or lost: refused like zero.
+        let normal_or_zero = |c: f32| c == 0.0 || c.is_normal();
+        if !(c1.is_normal() && normal_or_zero(c0)) {
+            return bad("its depth terms are zero, denormal or not finite");
         }
         if !(sx.is_finite() && sy.is_finite() && sx > 0.0 && sy > 0.0) {
             return bad("its x and y scales must be finite and non-zero");
@@ -385,6 +387,13 @@ mod tests {
         let mut skewed = ortho;
         skewed.x_axis.y = 0.1;
         assert!(DepthMapping::from_matrix(skewed).is_err());
+        // A near plane whose depth term is denormal in f32 (1e-38 in reversed Z): refused.
+        let mut denormal = projection(Far::Infinite, true).matrix(1.5).as_mat4();
+        denormal.w_axis.z = 1e-39;
+        let error = DepthMapping::from_matrix(denormal).unwrap_err().to_string();
+        assert!(error.contains("denormal"), "{error}");
+        denormal.w_axis.z = 1e-30;
+        assert!(DepthMapping::from_matrix(denormal).is_ok());
     }
 
     #[test]

@@ -247,12 +247,17 @@ fn load_buffers(
                 blob.clone()
             }
             gltf::buffer::Source::Uri(uri) => {
-                if let Some(data) = uri.strip_prefix("data:") {
-                    decode_data_uri(data)
+                // Schemes are case-insensitive (RFC 3986).
+                let data_uri = uri
+                    .get(..5)
+                    .is_some_and(|s| s.eq_ignore_ascii_case("data:"));
+                if data_uri {
+                    decode_data_uri(&uri[5..])
                         .ok_or(format!("buffer {index}: malformed base64 data URI"))?
                 } else {
                     let relative = external_path(uri).ok_or(format!(
-                        "buffer {index}: `{uri}` is not a relative file path"
+                        "buffer {index}: `{}` is not a relative file path",
+                        shown(uri)
                     ))?;
                     let error = |e: String| format!("buffer {index} (`{relative}`): {e}");
                     let file = folder.resolve(&relative).map_err(error)?;
@@ -274,8 +279,18 @@ fn load_buffers(
     Ok(buffers)
 }
 
+/// `uri` as an error line shows it: control characters escaped, at most 100 characters.
+fn shown(uri: &str) -> String {
+    let escaped: String = uri.escape_debug().collect();
+    match escaped.char_indices().nth(100) {
+        Some((end, _)) => format!("{}...", &escaped[..end]),
+        None => escaped,
+    }
+}
+
 /// A buffer URI as a path relative to the glTF file, percent-decoded; `None` for anything
-/// with a scheme (`http:`, `file:`) or an absolute path.
+/// with a scheme (`http:`, `file:`) or an absolute path, before or after decoding (`%2F`),
+/// and for a path that is not UTF-8 or holds a NUL.
 fn external_path(uri: &str) -> Option<String> {
     let scheme = uri
         .split_once(':')
@@ -296,7 +311,9 @@ fn external_path(uri: &str) -> Option<String> {
             i += 1;
         }
     }
-    String::from_utf8(out).ok()
+    let decoded = String::from_utf8(out).ok()?;
+    let absolute = decoded.starts_with('/') || Path::new(&decoded).is_absolute();
+    (!absolute && !decoded.contains('\0')).then_some(decoded)
 }
 
 /// The bytes of a `data:` URI after `data:`: a media type, `;base64,` and base64 text.
@@ -622,6 +639,19 @@ mod tests {
         assert_eq!(external_path("/etc/passwd"), None);
         assert_eq!(external_path("file:///x.bin"), None);
         assert_eq!(external_path("http://h/x.bin"), None);
+        // Absolute once decoded, a NUL, bytes that are not UTF-8: no relative file path.
+        for hostile in [
+            "%2Ftmp%2Fx.bin",
+            "%2fetc%2fpasswd",
+            "in%00.bin",
+            "%ff.bin",
+            "%zz.bin",
+        ] {
+            assert_eq!(external_path(hostile), None, "{hostile}");
+        }
+        assert_eq!(shown("a\nb"), "a\\nb");
+        let long = "x".repeat(500);
+        assert_eq!(shown(&long), format!("{}...", "x".repeat(100)));
     }
 
     #[test]

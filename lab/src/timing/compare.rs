@@ -99,7 +99,38 @@ struct RunDocument {
     commit: Option<String>,
     device: DeviceDocument,
     cpu: Option<Cpu>,
+    #[serde(deserialize_with = "at_most_max_rows")]
     rows: Vec<RowDocument>,
+}
+
+/// The rows, refused as soon as there are more than [`MAX_ROWS`]: a file of millions of
+/// `{}` rows would otherwise take gigabytes before any count was checked.
+fn at_most_max_rows<'de, D: serde::Deserializer<'de>>(
+    rows: D,
+) -> Result<Vec<RowDocument>, D::Error> {
+    struct Bounded;
+    impl<'de> serde::de::Visitor<'de> for Bounded {
+        type Value = Vec<RowDocument>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "an array of at most {MAX_ROWS} rows")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut rows = Vec::new();
+            while let Some(row) = seq.next_element()? {
+                if rows.len() == MAX_ROWS {
+                    return Err(serde::de::Error::custom(format!(
+                        "more than the {MAX_ROWS} rows a run can have"
+                    )));
+                }
+                rows.push(row);
+            }
+            Ok(rows)
+        }
+    }
+    rows.deserialize_seq(Bounded)
 }
 
 #[derive(Debug, Deserialize)]
@@ -174,13 +205,6 @@ fn checked(row: usize, kind: Kind, range: Option<Range>) -> Result<Range, String
 }
 
 fn run_times(document: RunDocument, kind: Kind) -> Result<RunTimes, String> {
-    if document.rows.len() > MAX_ROWS {
-        return Err(format!(
-            "the {} has {} rows, more than the {MAX_ROWS} a run can have",
-            kind.file(),
-            document.rows.len()
-        ));
-    }
     let not = || format!("not a {} of vkao", kind.file());
     let mut timed = Vec::new();
     for (i, row) in document.rows.iter().enumerate() {
@@ -500,7 +524,7 @@ mod tests {
         );
         let refused = read_run_bytes(many.as_bytes(), Kind::Timing).unwrap_err();
         assert!(
-            refused.contains("more than the 100000 a run can have"),
+            refused.contains("more than the 100000 rows a run can have"),
             "{refused}"
         );
     }
