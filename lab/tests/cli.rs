@@ -721,6 +721,66 @@ fn every_frame_of_a_camera_path_passes_the_checks_a_single_view_gets() {
 }
 
 #[test]
+fn checks_that_need_no_scene_come_before_the_scene_is_read() {
+    // The scene does not exist, so any error about it would show the checks came after.
+    let dir = temp_dir("before-scene");
+    let dangling = dir.join("dangling");
+    std::os::unix::fs::symlink(dir.join("gone/away"), &dangling).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let cameras = dir.join("cameras.txt");
+    std::fs::write(&cameras, "0,1,5 0,nan,0\n").unwrap();
+    let path = format!("file:{}", cameras.display());
+    let missing = dir.join("missing.obj");
+    let scene = missing.to_str().unwrap();
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, String)> = vec![
+        (
+            vec!["render", "--scene", scene, "--out", dangling.to_str().unwrap()],
+            format!(
+                "error: cannot create output folder {}: it is a symbolic link to {}, which does \
+                 not exist",
+                dangling.display(),
+                dir.join("gone/away").display()
+            ),
+        ),
+        (
+            vec!["bench", "--scene", scene, "--out", file.to_str().unwrap()],
+            format!(
+                "error: cannot create output folder {}: a file of that name exists and is not a \
+                 folder",
+                file.display()
+            ),
+        ),
+        (
+            vec!["render", "--scene", scene, "--radius", "-1", "--out", out],
+            "error: --radius must be positive and finite, got -1".to_string(),
+        ),
+        (
+            vec!["timing", "--scene", scene, "--radius", "1e-30", "--out", out],
+            "error: invalid radius: --radius 1e-30 is below what 32-bit floats can square in the \
+             kernels; use at least 1e-18 (with a scene scaled towards 1)"
+                .to_string(),
+        ),
+        (
+            vec!["render", "--scene", scene, "--path", &path, "--frames", "2", "--out", out],
+            format!(
+                "error: invalid path: {} line 1: takes a finite number, got `nan`",
+                cameras.display()
+            ),
+        ),
+    ];
+    for (args, expected) in cases {
+        let output = vkao(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim_end(), expected, "{args:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn an_output_folder_that_cannot_be_made_is_refused_before_any_work() {
     // A file, a path through a file, and a folder that cannot be written: each subcommand
     // names it in its one error line before it renders, traces or times anything (its
@@ -2274,12 +2334,15 @@ fn a_failed_run_leaves_the_earlier_set_whole_and_a_later_one_replaces_it() {
     let stderr = String::from_utf8_lossy(&second.stderr);
     assert_eq!(second.status.code(), Some(2), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(
-        stderr.starts_with(&format!(
-            "error: cannot write {}: ",
+    // Found before any work (the late form of the same failure, at the set's final move,
+    // is lib's output tests'; a late write failure is the file-size test's below).
+    assert_eq!(
+        stderr.trim_end(),
+        format!(
+            "error: cannot write into {}: {} is a folder, where vkao writes a file of that name",
+            out.display(),
             out.join("ao-hbao.png").display()
-        )),
-        "{stderr}"
+        ),
     );
     // The first run's set is whole, checksums and all, beside the directory; nothing of the
     // second run is left, its staging folder included.

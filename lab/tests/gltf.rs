@@ -318,8 +318,8 @@ fn the_geometry_budget_is_the_flags_when_given_and_the_hosts_otherwise() {
     let positions = doc.positions(&SQUARE);
     let indices = doc.indices(5123, &[0, 1, 2, 0, 2, 3]);
     let mesh = doc.mesh(positions, Some(indices), 4);
-    // Three placements of four vertices and six indices: 3 x (4 x 48 + 6 x 8) = 720 bytes
-    // once read and placed.
+    // Three placements of four vertices, six indices and two triangles: 3 x (4 x 64 + 6 x 8
+    // + 2 x 24) = 1056 bytes once read and placed.
     let placed: Vec<usize> = (0..3).map(|_| doc.node(json!({ "mesh": mesh }))).collect();
     let path = doc.write_external(&dir, "square", &placed);
     let render = |budget: &str| {
@@ -339,19 +339,19 @@ fn the_geometry_budget_is_the_flags_when_given_and_the_hosts_otherwise() {
             dir.join(format!("out-{budget}")).to_str().unwrap(),
         ])
     };
-    // 644 bytes (6e-7 GiB) is too little, 751 (7e-7 GiB) enough.
-    let refused = render("6e-7");
+    // 966 bytes (9e-7 GiB) is too little, 1073 (1e-6 GiB) enough.
+    let refused = render("9e-7");
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(2), "{stderr}");
     assert_eq!(
         stderr.trim_end(),
         format!(
             "error: cannot load scene {}: the scene's meshes, with every node that places them, \
-             would take more than the 6.00e-7 GiB --max-scene-gib allows a scene's geometry",
+             would take more than the 9.00e-7 GiB --max-scene-gib allows a scene's geometry",
             path.display()
         )
     );
-    let accepted = render("7e-7");
+    let accepted = render("1e-6");
     assert!(accepted.status.success(), "{accepted:?}");
     for bad in ["0", "-1", "nan", "inf", "1e12"] {
         let output = render(bad);

@@ -27,6 +27,8 @@ use crate::vk::Context;
 pub struct Footprint {
     /// Device-local images and buffers.
     pub device_bytes: u64,
+    /// Of those, the scene's vertex and index buffers.
+    pub geometry_bytes: u64,
     /// Host-visible readback buffers (device memory on a GPU that maps them, host memory on
     /// a CPU device).
     pub readback_bytes: u64,
@@ -74,6 +76,7 @@ impl Footprint {
         let scene = mesh.positions.len() as u64 * (24 + 12) + mesh.triangles.len() as u64 * 12;
         Footprint {
             device_bytes,
+            geometry_bytes: geometry,
             readback_bytes,
             host_bytes: scene + readback_bytes + reference_bytes + 12 * view,
         }
@@ -135,6 +138,19 @@ pub fn gigabytes(bytes: u64) -> String {
 pub fn check(frame: &FrameSettings, need: &Footprint, memory: &DeviceMemory) -> Result<()> {
     let too_much =
         need.device_bytes > memory.largest_device_local || need.device_total() > memory.total;
+    if too_much && need.geometry_bytes > need.device_total() / 2 {
+        // The scene, not the image, is what does not fit: say so.
+        return Err(Error::invalid(
+            "scene size",
+            format!(
+                "the scene's vertex and index buffers need about {} of device memory (the frame about {} more), more than this device reports ({} in its largest device-local heap, {} in all); use a smaller scene",
+                gigabytes(need.geometry_bytes),
+                gigabytes(need.device_total() - need.geometry_bytes),
+                gigabytes(memory.largest_device_local),
+                gigabytes(memory.total)
+            ),
+        ));
+    }
     if too_much {
         let guard = 2 * frame.guard_band;
         return Err(Error::invalid(
@@ -246,6 +262,7 @@ mod tests {
     fn a_frame_over_the_reported_heaps_is_refused_with_its_estimate() {
         let need = Footprint {
             device_bytes: 6_000_000_000,
+            geometry_bytes: 1_000,
             readback_bytes: 5_000_000_000,
             host_bytes: 0,
         };
@@ -270,5 +287,22 @@ mod tests {
             total: 24_000_000_000,
         };
         assert!(check(&frame(16384, 16), &need, &tight).is_err());
+        // A scene that is most of it is named as the cause, not the image.
+        let heavy = Footprint {
+            device_bytes: 9_000_000_000,
+            geometry_bytes: 8_500_000_000,
+            readback_bytes: 1_000_000,
+            host_bytes: 0,
+        };
+        let text = check(&frame(32, 16), &heavy, &small)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            text.starts_with(
+                "invalid scene size: the scene's vertex and index buffers need about 8.5 GB of \
+                 device memory (the frame about 0.5 GB more)"
+            ) && text.ends_with("use a smaller scene"),
+            "{text}"
+        );
     }
 }

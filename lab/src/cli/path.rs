@@ -6,6 +6,9 @@
 //!   (negative: away), the target fixed;
 //! - `file:PATH`: one camera per line, `EX,EY,EZ TX,TY,TZ` (eye and target), the up of the
 //!   view; frames past the last line hold its camera.
+//!
+//! A path is parsed without the scene (so a bad one is refused before the scene is read);
+//! each frame's camera, with the view's up, is checked by [`CameraPath::cameras`].
 
 use anyhow::{bail, Context as _, Result};
 use glam::{DMat3, DVec3};
@@ -18,8 +21,8 @@ pub enum CameraPath {
     Orbit(f64),
     /// World units per frame towards the target.
     Dolly(f64),
-    /// One camera per frame.
-    Cameras(Vec<Camera>),
+    /// One eye and target per frame.
+    Cameras(Vec<(DVec3, DVec3)>),
 }
 
 /// A finite number, or an error quoting `s`.
@@ -31,10 +34,10 @@ fn finite(s: &str) -> Result<f64> {
         .with_context(|| format!("takes a finite number, got `{s}`"))
 }
 
-/// The cameras of a camera file, one `EX,EY,EZ TX,TY,TZ` per line (blank lines and `#`
-/// comments skipped, a UTF-8 byte order mark allowed, as in OBJ files); an error names the
-/// line.
-fn read_camera_file(path: &str, up: DVec3) -> Result<Vec<Camera>> {
+/// The eyes and targets of a camera file, one `EX,EY,EZ TX,TY,TZ` per line (blank lines
+/// and `#` comments skipped, a UTF-8 byte order mark allowed, as in OBJ files); an error
+/// names the line.
+fn read_camera_file(path: &str) -> Result<Vec<(DVec3, DVec3)>> {
     let bytes = vkao_lab::input::read_regular(std::path::Path::new(path), 1 << 24)
         .map_err(|e| anyhow::anyhow!("invalid path: cannot read the camera file {path}: {e}"))?;
     let text = String::from_utf8(bytes)
@@ -46,8 +49,8 @@ fn read_camera_file(path: &str, up: DVec3) -> Result<Vec<Camera>> {
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let camera = camera_line(line, up)
-            .with_context(|| format!("invalid path: {path} line {}", i + 1))?;
+        let camera =
+            camera_line(line).with_context(|| format!("invalid path: {path} line {}", i + 1))?;
         cameras.push(camera);
     }
     if cameras.is_empty() {
@@ -56,8 +59,8 @@ fn read_camera_file(path: &str, up: DVec3) -> Result<Vec<Camera>> {
     Ok(cameras)
 }
 
-/// The camera of one line of a camera file, checked.
-fn camera_line(line: &str, up: DVec3) -> Result<Camera> {
+/// The eye and target of one line of a camera file, two distinct points.
+fn camera_line(line: &str) -> Result<(DVec3, DVec3)> {
     let vector = |s: &str| -> Result<DVec3> {
         let c: Vec<f64> = s.split(',').map(finite).collect::<Result<_>>()?;
         match c[..] {
@@ -69,14 +72,17 @@ fn camera_line(line: &str, up: DVec3) -> Result<Camera> {
     let [eye, target] = parts[..] else {
         bail!("expected `EX,EY,EZ TX,TY,TZ`");
     };
-    let camera = Camera::new(vector(eye)?, vector(target)?, up);
-    camera.validate()?;
-    Ok(camera)
+    let (eye, target) = (vector(eye)?, vector(target)?);
+    let distance = eye.distance(target);
+    if !(distance.is_finite() && distance > 0.0) {
+        bail!("eye and target must be two distinct points at a finite distance");
+    }
+    Ok((eye, target))
 }
 
 impl CameraPath {
     /// Parses `--path`, reading a file path as vkao reads every input (regular files only).
-    pub fn parse(text: &str, up: DVec3) -> Result<CameraPath> {
+    pub fn parse(text: &str) -> Result<CameraPath> {
         let number = |s: &str, what: &str| -> Result<f64> {
             finite(s).map_err(|e| anyhow::anyhow!("invalid path: --path {what} {e}"))
         };
@@ -87,7 +93,7 @@ impl CameraPath {
             return Ok(CameraPath::Dolly(number(rest, "dolly:DISTANCE")?));
         }
         if let Some(path) = text.strip_prefix("file:") {
-            return read_camera_file(path, up).map(CameraPath::Cameras);
+            return read_camera_file(path).map(CameraPath::Cameras);
         }
         bail!(
             "invalid path: --path must be orbit:DEGREES, dolly:DISTANCE or file:PATH, got `{text}`"
@@ -131,7 +137,8 @@ impl CameraPath {
             }
             CameraPath::Cameras(cameras) => {
                 let last = cameras.len() - 1;
-                cameras[(i as usize).min(last)]
+                let (eye, target) = cameras[(i as usize).min(last)];
+                Camera::new(eye, target, start.up)
             }
         }
     }
@@ -147,19 +154,19 @@ mod tests {
 
     #[test]
     fn orbits_keep_the_distance_and_dollies_keep_the_direction() {
-        let orbit = CameraPath::parse("orbit:90", DVec3::Y).unwrap();
+        let orbit = CameraPath::parse("orbit:90").unwrap();
         assert_eq!(orbit.camera(start(), 0), start());
         let quarter = orbit.camera(start(), 1);
         assert!(
             (quarter.eye - DVec3::new(5.0, 1.0, 0.0)).length() < 1e-12,
             "{quarter:?}"
         );
-        let dolly = CameraPath::parse("dolly:0.5", DVec3::Y).unwrap();
+        let dolly = CameraPath::parse("dolly:0.5").unwrap();
         let closer = dolly.camera(start(), 2);
         let expected = start().eye + (start().target - start().eye).normalize();
         assert!((closer.eye - expected).length() < 1e-12);
-        assert!(CameraPath::parse("spin:3", DVec3::Y).is_err());
-        assert!(CameraPath::parse("orbit:nan", DVec3::Y).is_err());
+        assert!(CameraPath::parse("spin:3").is_err());
+        assert!(CameraPath::parse("orbit:nan").is_err());
     }
 
     #[test]
@@ -168,13 +175,12 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("cameras.txt");
         std::fs::write(&file, "# eye target\n0,1,5 0,0,0\n1,1,5 0,0,0\n").unwrap();
-        let path = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap();
+        let path = CameraPath::parse(&format!("file:{}", file.display())).unwrap();
         assert_eq!(path.camera(start(), 1).eye, DVec3::new(1.0, 1.0, 5.0));
         assert_eq!(path.camera(start(), 7).eye, DVec3::new(1.0, 1.0, 5.0));
         let error = |text: &str| {
             std::fs::write(&file, text).unwrap();
-            let error =
-                CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap_err();
+            let error = CameraPath::parse(&format!("file:{}", file.display())).unwrap_err();
             format!("{error:#}")
         };
         let name = file.display();
@@ -194,14 +200,10 @@ mod tests {
         assert!(error("1,1,1 1,1,1\n").starts_with(&format!("invalid path: {name} line 1: ")));
         // A byte order mark before the first line is no part of it.
         std::fs::write(&file, "\u{feff}# eye target\n0,1,5 0,0,0\n").unwrap();
-        let path = CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y).unwrap();
+        let path = CameraPath::parse(&format!("file:{}", file.display())).unwrap();
         assert_eq!(
             path,
-            CameraPath::Cameras(vec![Camera::new(
-                DVec3::new(0.0, 1.0, 5.0),
-                DVec3::ZERO,
-                DVec3::Y
-            )])
+            CameraPath::Cameras(vec![(DVec3::new(0.0, 1.0, 5.0), DVec3::ZERO)])
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -225,10 +227,12 @@ mod tests {
             std::fs::create_dir_all(&dir).unwrap();
             let file = dir.join("cameras.txt");
             std::fs::write(&file, chars.iter().collect::<String>()).unwrap();
-            match CameraPath::parse(&format!("file:{}", file.display()), DVec3::Y) {
-                Ok(CameraPath::Cameras(cameras)) => {
-                    proptest::prop_assert!(!cameras.is_empty());
-                    proptest::prop_assert!(cameras.iter().all(|c| c.validate().is_ok()));
+            match CameraPath::parse(&format!("file:{}", file.display())) {
+                Ok(path @ CameraPath::Cameras(_)) => {
+                    // Every frame's camera passes its checks, or the frame is named.
+                    let named = |e: anyhow::Error| format!("{e:#}").starts_with("invalid path: frame ");
+                    let frames = path.cameras(start(), 8);
+                    proptest::prop_assert!(frames.map_or_else(named, |c| c.len() == 8));
                 }
                 Ok(other) => proptest::prop_assert!(false, "a file gave {other:?}"),
                 Err(e) => proptest::prop_assert!(!format!("{e:#}").contains('\n'), "{e:#}"),

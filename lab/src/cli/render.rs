@@ -29,15 +29,18 @@ use vkao_lab::report::run::{
 use super::args::RenderArgs;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_out_folder, check_path_views, check_view, create_context,
-    create_out_folder, for_device, load_scene, print_validation, reference_settings,
-    reference_stage, resolve_view, with_kernel_args,
+    check_frames, check_out_folder, check_path_views, check_radius_flag, check_view,
+    create_context, create_out_folder, for_device, load_scene, print_validation,
+    reference_settings, reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
     // Everything that needs no device is checked first, so bad input fails fast.
     let methods = LabMethod::parse_list(&args.method)?;
     check_frames(args.frames)?;
+    check_out_folder(&args.out, "report.json", &owned_names())?;
+    check_radius_flag(&args.view)?;
+    let path = args.path.as_deref().map(CameraPath::parse).transpose()?;
     let scene = load_scene(&args.view)?;
     let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     let sampling = &args.sampling;
@@ -61,10 +64,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None
     };
     // Every frame's camera, checked before anything is created.
-    let cameras = match &args.path {
-        Some(text) => Some(
-            CameraPath::parse(text, settings.camera.up)?.cameras(settings.camera, args.frames)?,
-        ),
+    let cameras = match &path {
+        Some(path) => Some(path.cameras(settings.camera, args.frames)?),
         None => None,
     };
 
@@ -72,7 +73,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         Some(cameras) => check_path_views(&settings, cameras, &scene)?,
         None => Vec::new(),
     };
-    check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let validation_log = ctx.validation().cloned();
     let ao = for_device(ao, ctx.info());

@@ -10,7 +10,7 @@ use super::args::StressArgs;
 use super::view::{check_out_folder, create_context, create_out_folder, print_validation};
 
 pub fn run(args: &StressArgs) -> Result<ExitCode> {
-    check_out_folder(&args.out)?;
+    check_out_folder(&args.out, "stress.json", &[])?;
     let ctx = create_context(args.validate, args.device.as_deref())?;
     let log = ctx.validation().cloned();
     let rows = run_matrix(&ctx)?;

@@ -11,16 +11,21 @@ use vkao_lab::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
 use super::view::{
-    check_out_folder, check_runs, check_view, create_context, create_out_folder, print_validation,
-    scene_and_base,
+    check_out_folder, check_radius_flag, check_runs, check_view, create_context, create_out_folder,
+    print_validation, scene_and_base,
 };
 
 /// The environment variable naming a method whose rows time a deliberately slowed kernel
 /// (its own, run several times over): for the tests of `--baseline` only.
 pub const SLOW_KERNEL_VAR: &str = "VKAO_TEST_SLOW_KERNEL";
 
+/// The files a timing run writes besides `timing.json`, removed from an older set.
+const OWNED: [&str; 1] = ["timing.png"];
+
 pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     check_runs(args.frames, args.warmup)?;
+    check_out_folder(&args.out, "timing.json", &OWNED.map(String::from))?;
+    check_radius_flag(&args.view)?;
     let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Timing)?;
     let slowed = match std::env::var(SLOW_KERNEL_VAR) {
         Ok(name) => Some(vkao::Method::named(&name).ok_or_else(|| {
@@ -37,7 +42,6 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         );
     }
     vkao_lab::report::font::ensure_font()?;
-    check_out_folder(&args.out)?;
     let ctx = create_context(args.view.validate, args.view.device.as_deref())?;
     let log = ctx.validation().cloned();
     for &(w, h) in &args.sizes.0 {
@@ -93,7 +97,7 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     print_scaling(&report);
     let out = &args.out;
     create_out_folder(out)?;
-    let mut set = OutputSet::begin(out, "timing.json", &["timing.png".to_string()])?;
+    let mut set = OutputSet::begin(out, "timing.json", &OWNED.map(String::from))?;
     let document = TimingDocument {
         header: RunHeader::new(&info),
         scene: scene.name.clone(),

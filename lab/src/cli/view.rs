@@ -144,10 +144,12 @@ pub fn check_path_views(
     Ok(warnings)
 }
 
-/// Checks, before any work, that `out` can be the output folder: a folder, or a name whose
-/// nearest existing ancestor is a folder this process may create entries in. Nothing is
-/// created ([`create_out_folder`] does that once there is something to write).
-pub fn check_out_folder(out: &std::path::Path) -> Result<()> {
+/// Checks, before any work, that `out` can be the output folder: a folder in which no
+/// folder has the `manifest`'s or an `owned` name (the run writes files there), or a name
+/// (not a dangling symbolic link) whose nearest existing ancestor is a folder this process
+/// may create entries in. Nothing is created ([`create_out_folder`] does that once there
+/// is something to write).
+pub fn check_out_folder(out: &std::path::Path, manifest: &str, owned: &[String]) -> Result<()> {
     let refuse =
         |why: String| anyhow::anyhow!("cannot create output folder {}: {why}", out.display());
     if let Ok(metadata) = std::fs::metadata(out) {
@@ -156,7 +158,23 @@ pub fn check_out_folder(out: &std::path::Path) -> Result<()> {
                 "a file of that name exists and is not a folder".into(),
             ));
         }
+        // A folder where the run would write one of its files stops the set's final move:
+        // found now, not after the work.
+        let names = owned.iter().map(String::as_str).chain([manifest]);
+        if let Some(name) = names.into_iter().find(|n| out.join(n).is_dir()) {
+            bail!(
+                "cannot write into {}: {} is a folder, where vkao writes a file of that name",
+                out.display(),
+                out.join(name).display()
+            );
+        }
         return Ok(());
+    }
+    if let Ok(link) = std::fs::read_link(out) {
+        return Err(refuse(format!(
+            "it is a symbolic link to {}, which does not exist",
+            link.display()
+        )));
     }
     let absolute = std::path::absolute(out).map_err(|e| refuse(e.to_string()))?;
     let ancestor = absolute
@@ -209,6 +227,19 @@ pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) 
         reference.spp,
         (pixels * (1 + u64::from(reference.spp))) as f64 * 1e-6
     )
+}
+
+/// Refuses a `--radius` no setting can take (non-finite, not positive, beyond what f32 can
+/// square) before the scene is read: the check [`AoSettings::validate`] makes later too.
+pub fn check_radius_flag(view: &ViewArgs) -> Result<()> {
+    match view.radius {
+        Some(radius) => Ok(AoSettings {
+            radius,
+            ..AoSettings::default()
+        }
+        .validate()?),
+        None => Ok(()),
+    }
 }
 
 /// Prints the machine a run measured on: the Vulkan device and, since a software Vulkan's

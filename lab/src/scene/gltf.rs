@@ -45,12 +45,17 @@ pub enum ExternalFiles {
     Anywhere,
 }
 
-/// The bytes a vertex takes once read and placed (read, then placed, in f64), for the
-/// geometry budget.
-const VERTEX_BYTES: u64 = 48;
+/// What loading costs at its peak, for the geometry budget, measured (peak resident memory
+/// of `vkao render` less a built-in scene's, over sparse accessors of 4-12 M vertices):
+/// 77 bytes a vertex for a triangle list, 80 for a strip, 59 for a list placed twice. Per
+/// vertex (read in f32, the sparse base, placed in f64, appended, the f32 upload copy):
+const VERTEX_BYTES: u64 = 64;
 
-/// The bytes an index takes (read, then in a triangle), for the geometry budget.
+/// Per index read (u32, then a triangle's corner).
 const INDEX_BYTES: u64 = 8;
+
+/// Per triangle made (its three u32 corners, in the mesh and its upload copy).
+const TRIANGLE_BYTES: u64 = 24;
 
 /// A glTF file's geometry and, when it has one, the view of its first perspective camera.
 #[derive(Debug, Clone)]
@@ -173,7 +178,8 @@ fn parse_gltf(
 }
 
 /// Refuses a scene whose geometry, every placement counted, would take more than `budget`
-/// ([`VERTEX_BYTES`] a vertex, [`INDEX_BYTES`] an index), from the accessors' counts alone:
+/// ([`VERTEX_BYTES`] a vertex, [`INDEX_BYTES`] an index, [`TRIANGLE_BYTES`] a triangle),
+/// from the accessors' counts alone:
 /// before anything is read. Cycles and second parents are left to the walk (a node is
 /// counted once).
 fn check_geometry_bytes(
@@ -192,9 +198,16 @@ fn check_geometry_bytes(
                 .get(&gltf::Semantic::Positions)
                 .map_or(0, |a| a.count() as u64);
             let indices = primitive.indices().map_or(vertices, |a| a.count() as u64);
+            let triangles = match primitive.mode() {
+                gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {
+                    indices.saturating_sub(2)
+                }
+                _ => indices / 3,
+            };
             bytes = bytes
                 .saturating_add(vertices.saturating_mul(VERTEX_BYTES))
-                .saturating_add(indices.saturating_mul(INDEX_BYTES));
+                .saturating_add(indices.saturating_mul(INDEX_BYTES))
+                .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES));
         }
         if bytes > budget.bytes {
             return Err(format!(
