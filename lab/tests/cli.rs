@@ -534,6 +534,12 @@ fn each_invalid_argument_gives_its_error() {
             &["--fov-y", "0.0001"],
             "error: invalid field of view: --fov-y 0.0001 over 12 pixels makes one 32-bit depth step",
         ),
+        (
+            "fov-vanishing",
+            &["--fov-y", "1e-300"],
+            "error: invalid field of view: --fov-y 1e-300 over 12 pixels makes one 32-bit depth \
+             step 1.68e298 pixels wide",
+        ),
         ("unknown-flag", &["--colour"], "--colour"),
         // Library setting errors, named by their flags.
         (
@@ -721,6 +727,50 @@ fn every_frame_of_a_camera_path_passes_the_checks_a_single_view_gets() {
 }
 
 #[test]
+fn a_path_warning_is_printed_once_whatever_its_figures_in_later_frames() {
+    let (_, obj) = write_obj("path-warning", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let dir = temp_dir("path-warning-out");
+    let output = vkao(&[
+        "render",
+        "--scene",
+        &obj,
+        "--width",
+        "32",
+        "--height",
+        "18",
+        "--method",
+        "gtao",
+        "--near",
+        "1e-4",
+        "--path",
+        "dolly:0.45",
+        "--frames",
+        "12",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    // Frame 6's depth-step warning (its figures are not the first view's), then the first
+    // view's own; frames 7 to 11, which each printed the same warning with other figures,
+    // print nothing.
+    assert_eq!(warnings.len(), 2, "{stderr}");
+    assert!(
+        warnings[0].starts_with("warning: frame 6 of 12 of the path: standard Z with --near"),
+        "{stderr}"
+    );
+    assert!(
+        warnings[1].starts_with("warning: standard Z with --near 1e-4 stores depth in steps"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn checks_that_need_no_scene_come_before_the_scene_is_read() {
     // The scene does not exist, so any error about it would show the checks came after.
     let dir = temp_dir("before-scene");
@@ -735,7 +785,8 @@ fn checks_that_need_no_scene_come_before_the_scene_is_read() {
     let scene = missing.to_str().unwrap();
     let out = dir.join("out");
     let out = out.to_str().unwrap();
-    let cases: Vec<(Vec<&str>, String)> = vec![
+    let cases: Vec<(Vec<&str>, String)> =
+        vec![
         (
             vec!["render", "--scene", scene, "--out", dangling.to_str().unwrap()],
             format!(

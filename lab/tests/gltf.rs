@@ -539,8 +539,8 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
         ),
         (
             "huge-count",
-            Box::new(|j, _| j["accessors"][0]["count"] = json!((1u64 << 26) + 1)),
-            "accessor 0 has 67108865 elements, more than vkao reads (67108864)",
+            Box::new(|j, _| j["accessors"][1]["count"] = json!((1u64 << 26) + 1)),
+            "accessor 1 has 67108865 elements, more than vkao reads (67108864)",
         ),
         (
             "vast-count",

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Result};
+use vkao::view::precision::{compact, fixed};
 use vkao_lab::timing::compare::RunTimes;
 use vkao_lab::timing::compare::{
     compare, machine_warnings, over_limit, read_run, read_run_bytes, table, Compared, Kind, Mark,
@@ -27,7 +28,10 @@ pub struct Baseline {
 pub fn load(path: Option<&Path>, fail_above: Option<f64>, kind: Kind) -> Result<Option<Baseline>> {
     if let Some(ratio) = fail_above {
         if !(ratio.is_finite() && ratio > 0.0) {
-            bail!("--fail-above must be a positive ratio, got {ratio}");
+            bail!(
+                "--fail-above must be a positive ratio, got {}",
+                compact(ratio)
+            );
         }
     }
     let Some(path) = path else {
@@ -103,10 +107,11 @@ impl Baseline {
         }
         let names: Vec<String> = failing
             .iter()
-            .map(|r| format!("{} ({:.2}x)", r.name, r.ratio))
+            .map(|r| format!("{} ({}x)", r.name, fixed(r.ratio, 2)))
             .collect();
         warn!(
-            "slower than the baseline by more than {limit}x: {}",
+            "slower than the baseline by more than {}x: {}",
+            compact(limit),
             names.join(", ")
         );
         Ok(ExitCode::from(1))

@@ -113,7 +113,8 @@ pub struct ViewCheck {
 
 /// Every frame's view of a camera path through the precision and range checks a single
 /// view gets ([`vkao::view::precision::check`]), before the first frame renders: an error
-/// names the frame; warnings the first view did not give are printed once each.
+/// names the frame; a warning the first view did not give is printed once, at the first
+/// frame that gives it (once per kind: later frames repeat it with other figures).
 pub fn check_path_views(
     settings: &FrameSettings,
     cameras: &[vkao::view::Camera],
@@ -122,8 +123,18 @@ pub fn check_path_views(
     let Some(bounds) = scene.mesh.bounds() else {
         return Ok(Vec::new());
     };
+    // A warning's kind: its words without its figures.
+    let kind = |warning: &str| -> String {
+        let figure = |w: &&str| w.starts_with(|c: char| c.is_ascii_digit() || c == '-');
+        warning
+            .split_whitespace()
+            .filter(|w| !figure(w))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     // What the first view says is said already (check_view).
-    let mut seen = vkao::view::precision::check(settings, &bounds)?;
+    let first = vkao::view::precision::check(settings, &bounds)?;
+    let mut said = Vec::new();
     let mut warnings = Vec::new();
     for (i, camera) in cameras.iter().enumerate() {
         let view = FrameSettings {
@@ -133,11 +144,11 @@ pub fn check_path_views(
         let frame = || format!("frame {i} of {} of the path", cameras.len());
         let found = vkao::view::precision::check(&view, &bounds).with_context(frame)?;
         for warning in found {
-            if !seen.contains(&warning) {
+            if !first.contains(&warning) && !said.contains(&kind(&warning)) {
                 let text = format!("{}: {}", frame(), super::flags::in_flags(&warning));
                 warn!("warning: {text}");
                 warnings.push(text);
-                seen.push(warning);
+                said.push(kind(&warning));
             }
         }
     }

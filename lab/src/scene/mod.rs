@@ -75,7 +75,12 @@ fn load_file(path: &Path, options: &LoadOptions) -> Result<(Mesh, SceneView)> {
             .and_then(|()| projection.validate())
             .map_err(|e| Error::SceneLoad {
                 path: path.to_path_buf(),
-                message: format!("its first perspective camera cannot be used: {e}"),
+                // The camera's values are the file's, not flags: its setting names stay
+                // plain words (the command line writes names in backticks as flags).
+                message: format!(
+                    "its first perspective camera cannot be used: {}",
+                    e.to_string().replace('`', "")
+                ),
             })?;
         view.camera = camera;
         view.projection = projection;

@@ -81,30 +81,99 @@ fn load_models(bytes: &[u8]) -> std::result::Result<Vec<tobj::Model>, tobj::Load
     Ok(models)
 }
 
-/// The 1-based number of the line at which tobj fails on `bytes` (which it does): the
-/// fewest lines whose prefix of the file it refuses, by bisection (tobj reports no line).
+/// The 1-based number of the line at which tobj fails on `bytes` (which it does). tobj
+/// reports no line, so it is found by parsing prefixes: first the line a quick scan takes
+/// for the culprit ([`suspect_line`]), confirmed with two parses; otherwise by bisection
+/// over byte offsets, about log2 of the file's size parses and no memory per line.
 fn first_failing_line(bytes: &[u8]) -> usize {
-    let ends: Vec<usize> = bytes
-        .iter()
-        .enumerate()
-        .filter(|(_, &b)| b == b'\n')
-        .map(|(i, _)| i + 1)
-        .chain((bytes.last() != Some(&b'\n')).then_some(bytes.len()))
-        .collect();
-    if ends.is_empty() {
-        return 1;
-    }
-    let fails = |lines: usize| load_models(&bytes[..ends[lines - 1]]).is_err();
-    let (mut good, mut bad) = (0, ends.len());
-    while bad - good > 1 {
+    let fails = |end: usize| load_models(&bytes[..end]).is_err();
+    let start = match suspect_line(bytes) {
+        Some((start, end)) if fails(end) && !fails(start) => start,
+        _ => bisect_failing_line(bytes, fails),
+    };
+    1 + bytes[..start].iter().filter(|&&b| b == b'\n').count()
+}
+
+/// The start of the first line whose prefix of `bytes` `fails`, by bisection over the line
+/// boundaries between a prefix that parses (none, at first) and one that fails (the file).
+fn bisect_failing_line(bytes: &[u8], fails: impl Fn(usize) -> bool) -> usize {
+    let (mut good, mut bad) = (0, bytes.len());
+    loop {
+        // A line boundary strictly between good and bad, near their middle.
         let middle = good + (bad - good) / 2;
-        if fails(middle) {
-            bad = middle;
+        let after = bytes[middle..bad.saturating_sub(1).max(middle)]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map(|i| middle + i + 1);
+        let before = || {
+            bytes[good..middle]
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map(|i| good + i + 1)
+                .filter(|&b| b > good)
+        };
+        let Some(boundary) = after.filter(|&b| b < bad).or_else(before) else {
+            return good;
+        };
+        if fails(boundary) {
+            bad = boundary;
         } else {
-            good = middle;
+            good = boundary;
         }
     }
-    bad.max(1)
+}
+
+/// The first line (its start and end offsets, the end past its newline) that tobj refuses
+/// for a reason a line shows by itself: a `v`, `vn` or `vt` line whose numbers do not
+/// parse, or an `f` line whose indices do not parse or point past the vertices so far.
+fn suspect_line(bytes: &[u8]) -> Option<(usize, usize)> {
+    let (mut vertices, mut texcoords, mut normals) = (0i64, 0i64, 0i64);
+    let mut start = 0;
+    for line in bytes.split_inclusive(|&b| b == b'\n') {
+        let end = start + line.len();
+        let text = String::from_utf8_lossy(line);
+        let mut words = text.split_whitespace();
+        let numbers = |words: std::str::SplitWhitespace, least: usize| {
+            let values: Vec<Option<f32>> = words.map(|w| w.parse().ok()).collect();
+            values.len() >= least && values.iter().all(Option::is_some)
+        };
+        let in_range = |index: &str, count: i64| {
+            index
+                .parse::<i64>()
+                .is_ok_and(|i| (i > 0 && i <= count) || (i < 0 && -i <= count))
+        };
+        let bad = match words.next() {
+            Some("v") => {
+                vertices += 1;
+                !numbers(words, 3)
+            }
+            Some("vt") => {
+                texcoords += 1;
+                !numbers(words, 1)
+            }
+            Some("vn") => {
+                normals += 1;
+                !numbers(words, 3)
+            }
+            Some("f") => !words.all(|corner| {
+                let mut parts = corner.split('/');
+                let position = parts.next().is_some_and(|p| in_range(p, vertices));
+                let texcoord = parts
+                    .next()
+                    .is_none_or(|t| t.is_empty() || in_range(t, texcoords));
+                let normal = parts
+                    .next()
+                    .is_none_or(|n| n.is_empty() || in_range(n, normals));
+                position && texcoord && normal
+            }),
+            _ => false,
+        };
+        if bad {
+            return Some((start, end));
+        }
+        start = end;
+    }
+    None
 }
 
 fn describe_tobj_error(error: &tobj::LoadError) -> String {
@@ -145,6 +214,58 @@ mod tests {
         assert_eq!(
             parse_obj(b"v 0 0 x").unwrap_err(),
             "line 1: malformed vertex position"
+        );
+    }
+
+    #[test]
+    fn bisection_finds_the_first_failing_line_in_log_parses() {
+        let text: String = (0..1000).map(|i| format!("line {i}\n")).collect();
+        let bytes = text.as_bytes();
+        let starts: Vec<usize> = std::iter::once(0)
+            .chain(
+                bytes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &b)| b == b'\n')
+                    .map(|(i, _)| i + 1),
+            )
+            .take(1000)
+            .collect();
+        for bad_line in [0, 1, 499, 998, 999] {
+            let calls = std::cell::Cell::new(0);
+            let fails = |end: usize| {
+                calls.set(calls.get() + 1);
+                end > starts[bad_line]
+            };
+            assert_eq!(
+                bisect_failing_line(bytes, fails),
+                starts[bad_line],
+                "{bad_line}"
+            );
+            assert!(calls.get() <= 14, "{bad_line}: {} parses", calls.get());
+        }
+        // The last line without its newline.
+        let cut = &bytes[..bytes.len() - 1];
+        assert_eq!(
+            bisect_failing_line(cut, |end| end > starts[999]),
+            starts[999]
+        );
+    }
+
+    #[test]
+    fn the_scan_suspects_lines_that_show_their_fault() {
+        let text = b"v 0 0 0\nvt 0.5\nvn 0 0 1\nf 1/1/1 -1 1\nf 1 2 3\n";
+        assert_eq!(suspect_line(text), Some((37, 45)));
+        assert_eq!(suspect_line(b"v 0 0\n"), Some((0, 6)));
+        assert_eq!(suspect_line(b"v 0 0 0\nf 1/2 1 1\n"), Some((8, 18)));
+        assert_eq!(suspect_line(b"v 0 0 0\n# f 9 9 9\nf 1 1 1\n"), None);
+        // A bad last line of a long file: found by the scan, named by its number.
+        let mut long = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".to_vec();
+        long.extend(std::iter::repeat_n(b'\n', 100_000));
+        long.extend(b"v 0 0 x\n");
+        assert_eq!(
+            parse_obj(&long).unwrap_err(),
+            "line 100005: malformed vertex position"
         );
     }
 

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::cpu::Cpu;
+use vkao::view::precision::{compact, fixed};
 
 /// Which command wrote a JSON file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -195,7 +196,9 @@ fn checked(row: usize, kind: Kind, range: Option<Range>) -> Result<Range, String
     if !values.iter().all(|v| v.is_finite() && *v > 0.0) {
         return Err(bad(&format!(
             "its times must be finite and positive milliseconds, got p5 {}, median {}, p95 {}",
-            range.p5, range.median, range.p95
+            compact(range.p5),
+            compact(range.median),
+            compact(range.p95)
         )));
     }
     if !(range.p5 <= range.median && range.median <= range.p95) {
@@ -305,20 +308,25 @@ pub fn over_limit(rows: &[Compared], limit: f64) -> Vec<&Compared> {
 /// device or driver, another CPU, or a baseline that names no CPU (written before runs
 /// recorded it). Times on different machines compare the machines as much as the code.
 pub fn machine_warnings(new: &RunTimes, old: &RunTimes) -> Vec<String> {
+    // The baseline's strings are a file's: escaped, so none can start a line of its own.
+    let shown = |text: &str| text.escape_debug().to_string();
     let mut warnings = Vec::new();
     if new.device != old.device {
         warnings.push(format!(
             "warning: the baseline ran on {} ({}), this run on {} ({}): times on different \
              devices or drivers compare the devices as much as the code",
-            old.device.0, old.device.1, new.device.0, new.device.1
+            shown(&old.device.0),
+            shown(&old.device.1),
+            shown(&new.device.0),
+            shown(&new.device.1)
         ));
     }
     match (&new.cpu, &old.cpu) {
         (Some(new), Some(old)) if new != old => warnings.push(format!(
             "warning: the baseline ran on the CPU {}, this run on {}: under a software \
              Vulkan the times compare the CPUs as much as the code",
-            old.describe(),
-            new.describe()
+            shown(&old.describe()),
+            shown(&new.describe())
         )),
         (Some(_), None) => warnings.push(
             "warning: the baseline names no CPU (it was written before vkao recorded one): \
@@ -339,13 +347,13 @@ pub fn table(rows: &[Compared]) -> Vec<String> {
         "row", "new ms", "old ms", "ratio", "new p5-p95", "old p5-p95", "mark"
     )];
     for r in rows {
-        let range = |t: Range| format!("{:.3}-{:.3}", t.p5, t.p95);
+        let range = |t: Range| format!("{}-{}", fixed(t.p5, 3), fixed(t.p95, 3));
         lines.push(format!(
-            "{:<width$} {:>10.3} {:>10.3} {:>7.2} {:>19} {:>19}  {}",
+            "{:<width$} {:>10} {:>10} {:>7} {:>19} {:>19}  {}",
             r.name,
-            r.new.median,
-            r.old.median,
-            r.ratio,
+            fixed(r.new.median, 3),
+            fixed(r.old.median, 3),
+            fixed(r.ratio, 2),
             range(r.new),
             range(r.old),
             match r.mark {
@@ -458,6 +466,10 @@ mod tests {
             ),
             "{warnings:?}"
         );
+        // A baseline's string cannot start a line.
+        let injected = machine_warnings(&this, &run("x\nerror: injected", Some(cpu("Xeon"))));
+        assert_eq!(injected.len(), 1);
+        assert!(!injected[0].contains('\n'), "{injected:?}");
         let old = machine_warnings(&this, &run("1", None));
         assert_eq!(old.len(), 1);
         assert!(
