@@ -58,9 +58,53 @@ fn set_last_error(message: &str) {
     LAST_ERROR.with(|e| *e.borrow_mut() = c);
 }
 
-/// The result of a vkao error, with its message recorded.
+/// The library's names in messages -> the C structures' fields, so that a C host reads the
+/// names it sets (`gtao_slices`, not `gtao.directions`).
+const C_NAMES: &[(&str, &str)] = &[
+    ("`gtao.directions`", "`gtao_slices`"),
+    ("`gtao.steps`", "`gtao_steps`"),
+    ("`hbao.directions`", "`hbao_directions`"),
+    ("`hbao.steps`", "`hbao_steps`"),
+    ("`controls.power`", "`power`"),
+    ("`controls.intensity`", "`intensity`"),
+    ("`controls.fade`", "`fade_near`/`fade_far`"),
+    ("`controls.blur_sharpness`", "`blur_sharpness`"),
+    // The structures first, each once; then their fields.
+    ("FrameInput::", "VkaoFrameInput::"),
+    ("EngineConfig::", "VkaoAoDesc::"),
+    (
+        "VkaoFrameInput::normals.state",
+        "VkaoFrameInput::normals_state",
+    ),
+    (
+        "VkaoFrameInput::normals.to_view",
+        "VkaoFrameInput::normals_to_view",
+    ),
+    (
+        "VkaoFrameInput::motion_vectors.state",
+        "VkaoFrameInput::motion_vectors_state",
+    ),
+    (
+        "VkaoFrameInput::motion_vectors.scale",
+        "VkaoFrameInput::motion_scale",
+    ),
+    ("settings.bent_normals", "VkaoSettings::bent_normals"),
+    (
+        "settings.methods is empty",
+        "VkaoSettings::method_count is 0",
+    ),
+];
+
+/// `message` with the library's names written as the C API's.
+fn in_c_names(message: &str) -> String {
+    C_NAMES
+        .iter()
+        .fold(message.to_string(), |text, (rust, c)| text.replace(rust, c))
+}
+
+/// The result of a vkao error, with its message recorded (in the C API's names).
 fn failure(error: &Error) -> VkaoResult {
-    set_last_error(&error.to_string());
+    set_last_error(&in_c_names(&error.to_string()));
     match error {
         Error::MissingFeature { .. } | Error::NoDevice(_) | Error::NoDriver(_) => {
             VkaoResult::Unsupported
@@ -829,6 +873,29 @@ pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn messages_name_the_c_fields() {
+        let bad = AoSettings {
+            gtao: HorizonSteps::new(65, 8),
+            ..AoSettings::default()
+        };
+        let error = bad.validate().unwrap_err();
+        assert_eq!(failure(&error), VkaoResult::InvalidArgument);
+        // SAFETY: vkao_last_error returns this thread's NUL-terminated message.
+        let message = unsafe { std::ffi::CStr::from_ptr(vkao_last_error()) }
+            .to_string_lossy()
+            .into_owned();
+        assert!(message.contains("`gtao_slices`"), "{message}");
+        assert_eq!(
+            in_c_names(
+                "FrameInput::normals.to_view must be ...; settings.bent_normals with no \
+                 EngineConfig::bent_normals image"
+            ),
+            "VkaoFrameInput::normals_to_view must be ...; VkaoSettings::bent_normals with no \
+             VkaoAoDesc::bent_normals image"
+        );
+    }
 
     #[test]
     fn resolution_denoise_controls_and_bent_normals_cross_the_c_settings_both_ways() {

@@ -615,7 +615,7 @@ fn each_invalid_argument_gives_its_error() {
         (
             "temporal-negative",
             &["--temporal", "-1"],
-            "invalid value '-1' for '--temporal <N>'",
+            "invalid value '-1' for '--temporal <N>': it takes a count, which cannot be negative",
         ),
         (
             "frames-negative",

@@ -132,6 +132,18 @@ pub fn clap_message(rendered: &str) -> String {
         .next()
         .unwrap_or("error: invalid arguments")
         .to_string();
+    // A negative number for a count: clap names the type's whole range (`-5 is not in
+    // 0..=4294967295`, or `invalid digit found in string`), not what is wrong with it.
+    if let Some((_, value)) = message.split_once("invalid value '-") {
+        let negative = value.starts_with(|c: char| c.is_ascii_digit() || c == '.');
+        if let (true, Some((flag, why))) = (negative, message.split_once("': ")) {
+            let unsigned =
+                why.contains(" is not in 0..=") || why == "invalid digit found in string";
+            if unsigned {
+                message = format!("{flag}': it takes a count, which cannot be negative");
+            }
+        }
+    }
     if message.ends_with(':') {
         let rest: Vec<&str> = lines
             .take_while(|l| l.starts_with(' ') && !l.trim().is_empty())
@@ -244,5 +256,18 @@ mod tests {
             clap_message(rendered),
             "error: invalid value 'x' for '--frames <N>': invalid digit"
         );
+        // A vector's own error stays.
+        let vector = "error: invalid value '-1,2' for '--eye <X,Y,Z>': expected X,Y,Z\n";
+        assert_eq!(clap_message(vector), vector.trim_end());
+        for rendered in [
+            "error: invalid value '-5' for '--samples <N>': -5 is not in 0..=4294967295\n",
+            "error: invalid value '-5' for '--samples <N>': invalid digit found in string\n",
+        ] {
+            assert_eq!(
+                clap_message(rendered),
+                "error: invalid value '-5' for '--samples <N>': it takes a count, which cannot \
+                 be negative"
+            );
+        }
     }
 }
