@@ -663,6 +663,38 @@ fn a_file_that_asks_for_more_than_it_holds_is_refused_before_the_memory_is_taken
     let mesh = doc.mesh(empty, None, 4);
     let placed: Vec<usize> = (0..3).map(|_| doc.node(json!({ "mesh": mesh }))).collect();
     let instanced = doc.write_external(&dir, "instanced", &placed);
+    // Placed once, 2.7 GB: within the default 4 GiB, but not under `ulimit -v` 3 GiB,
+    // whose half is the budget then (a limit that MemAvailable does not show).
+    let once = doc.write_external(&dir, "once", &placed[..1]);
+    let mut limited = Command::new(env!("CARGO_BIN_EXE_vkao"));
+    limited
+        .args(["render", "--width", "16", "--height", "12", "--scene"])
+        .arg(&once)
+        .arg("--out")
+        .arg(dir.join("limited-out"));
+    // SAFETY: the closure runs in the child between fork and exec and only calls
+    // setrlimit, which is async-signal-safe.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(&mut limited, || {
+            let limit = libc::rlimit {
+                rlim_cur: 3 << 30,
+                rlim_max: 3 << 30,
+            };
+            match libc::setrlimit(libc::RLIMIT_AS, &limit) {
+                0 => Ok(()),
+                _ => Err(std::io::Error::last_os_error()),
+            }
+        });
+    }
+    let output = limited.output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("would take more than the ")
+            && stderr.contains("GiB vkao allows a scene's geometry here, half the host's "),
+        "{stderr}"
+    );
     let line = expect_error(&instanced);
     assert!(
         line.contains("with every node that places them, would take more than the "),

@@ -2,8 +2,8 @@
 //! it is allocated.
 //!
 //! By default the smaller of [`GeometryBudget::CEILING`] and half the memory the host has
-//! available now (the other half is for the frame, the reference's ray-tracing structure
-//! and everything else): a small file asking for more is refused in one line, however
+//! available now, or the process may still map under `ulimit -v` (the other half is for
+//! the frame, the reference's ray-tracing structure and everything else): a small file asking for more is refused in one line, however
 //! much memory the machine has. A user who means it gives the budget instead
 //! (`--max-scene-gib`). The device's share is checked later, against its heaps, by the
 //! frame's estimate.
@@ -92,10 +92,27 @@ fn format_gib(bytes: u64) -> String {
     format!("{text} GiB")
 }
 
-/// What Linux reports as available (`MemAvailable` in `/proc/meminfo`), in bytes.
+/// What this process may still take, in bytes: what Linux reports as available
+/// (`MemAvailable` in `/proc/meminfo`), capped by the process's address-space limit
+/// (`ulimit -v`), where either is known.
 fn host_available_bytes() -> Option<u64> {
-    let meminfo = std::fs::read_to_string("/proc/meminfo").ok()?;
-    parse_mem_available(&meminfo)
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
+    let available = meminfo.as_deref().and_then(parse_mem_available);
+    match (available, address_space_limit()) {
+        (Some(a), Some(l)) => Some(a.min(l)),
+        (a, l) => a.or(l),
+    }
+}
+
+/// The soft limit on this process's address space, where there is one.
+fn address_space_limit() -> Option<u64> {
+    let mut limit = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: getrlimit writes the limit into `limit`, a valid rlimit.
+    let known = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0;
+    (known && limit.rlim_cur != libc::RLIM_INFINITY).then_some(limit.rlim_cur)
 }
 
 fn parse_mem_available(meminfo: &str) -> Option<u64> {
