@@ -24,6 +24,10 @@
  * recorded into. The states of the host's images on entry and exit are those of the Rust
  * API (docs/engine.md): vkao waits for the access a VkaoState names and leaves each image
  * in the state it is asked to.
+ *
+ * Threads: a VkaoContext may be used from several threads at once (vkao locks what it
+ * shares); one VkaoAo is used by one thread at a time; a command buffer (and its pool) is
+ * recorded by one thread at a time, as Vulkan requires. vkao_last_error is per thread.
  */
 #ifndef VKAO_H
 #define VKAO_H
@@ -81,12 +85,17 @@ typedef struct VkaoHostOptions {
     uint32_t synchronization2;
     /* Size of vkao's device-local memory blocks; 0 for the default (32 MiB). */
     uint64_t device_block_bytes;
+    /* Non-zero if the instance was created with VK_EXT_debug_utils: vkao then labels each
+     * pass it records ("vkao linear_depth", "vkao gtao", "vkao gtao.denoise", ...) and
+     * names its images and buffers ("vkao ..."), for RenderDoc, Nsight and the validation
+     * layer's messages. */
+    uint32_t debug_utils;
 } VkaoHostOptions;
 
 /* Wraps the host's instance and device. `get_instance_proc_addr` is the loader's
  * vkGetInstanceProcAddr (vkao loads every function it uses through it). `options` may be
- * NULL (no synchronization2, default blocks). The handles must stay alive until
- * vkao_context_destroy; the device must be Vulkan 1.3. Writes the new context to `*out`. */
+ * NULL (no synchronization2, default blocks, no debug labels). The handles must stay
+ * alive until vkao_context_destroy; the device must be Vulkan 1.3. Writes the new context to `*out`. */
 VkaoResult vkao_context_create(PFN_vkGetInstanceProcAddr get_instance_proc_addr,
                                VkInstance instance, VkPhysicalDevice physical_device,
                                VkDevice device, uint32_t queue_family,

@@ -422,10 +422,13 @@ impl Engine {
         }
     }
 
-    /// A vkao context on this engine's device.
+    /// A context on the engine's device. Its instance has VK_EXT_debug_utils (for the
+    /// messenger), so vkao labels every pass and names its images and buffers in every
+    /// engine test, under the layer's checks of those calls.
     fn vkao_context(&self) -> Arc<Context> {
         let options = HostOptions {
             synchronization2: self.synchronization2,
+            debug_utils: true,
             ..HostOptions::default()
         };
         // SAFETY: the engine's device is Vulkan 1.3, with synchronization2 if `options` says
@@ -2551,3 +2554,10 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
     engine.destroy(&buffers, &[depth, vector_image, output]);
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }
+
+/// The threading contract of engine.md: both may move to and be shared by other threads.
+const _: () = {
+    const fn send_and_sync<T: Send + Sync>() {}
+    send_and_sync::<Context>();
+    send_and_sync::<EngineAo>();
+};

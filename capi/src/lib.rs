@@ -151,6 +151,9 @@ pub struct VkaoHostOptions {
     pub synchronization2: u32,
     /// Device-local block size, 0 for the default.
     pub device_block_bytes: u64,
+    /// Non-zero: the instance has VK_EXT_debug_utils enabled (passes labelled, objects
+    /// named).
+    pub debug_utils: u32,
 }
 
 /// `VkaoContext`: vkao's context and the host's instance it was loaded from.
@@ -190,6 +193,7 @@ pub unsafe extern "C" fn vkao_context_create(
         // SAFETY: a non-null `options` points at a VkaoHostOptions (the header's contract).
         if let Some(options) = unsafe { options.as_ref() } {
             host.synchronization2 = options.synchronization2 != 0;
+            host.debug_utils = options.debug_utils != 0;
             if options.device_block_bytes != 0 {
                 host.device_block_bytes = options.device_block_bytes;
             }

@@ -30,6 +30,15 @@ fn root() -> PathBuf {
 /// it, into a target folder of its own beside the running build's (a cargo on the running
 /// build's own folder would wait for that build's lock); once built and up to date, that
 /// costs a second.
+/// A command running `program`, which links libvkao_c, with [`library_dir`]'s library: the
+/// loader path cargo sets for tests may hold an older libvkao_c.so of another build, and
+/// it would win over the program's rpath.
+fn linked(program: &Path) -> Command {
+    let mut command = Command::new(program);
+    command.env("LD_LIBRARY_PATH", library_dir());
+    command
+}
+
 fn library_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -134,14 +143,14 @@ fn the_header_compiles_as_c11_and_cpp17_and_matches_the_library() {
             std::slice::from_ref(&source),
             &dir.join(name),
         );
-        let run = Command::new(&layout).output().unwrap();
+        let run = linked(&layout).output().unwrap();
         let stdout = String::from_utf8_lossy(&run.stdout);
         assert!(run.status.success(), "{name}: {stdout}");
         assert_eq!(stdout.trim(), "0 mismatches", "{name}");
     }
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/enums.cpp");
     let enums = compile("c++", &["-std=c++17"], &[source], &dir.join("enums"));
-    let run = Command::new(&enums).output().unwrap();
+    let run = linked(&enums).output().unwrap();
     assert_eq!(String::from_utf8_lossy(&run.stdout).trim(), "defaults");
     assert!(run.status.success());
     let _ = std::fs::remove_dir_all(&dir);
@@ -202,7 +211,7 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
     );
     let source = root().join("examples/c/depth_ao.c");
     let binary = compile("cc", &["-std=c11", "-O1"], &[source], &dir.join("depth_ao"));
-    let run = Command::new(&binary)
+    let run = linked(&binary)
         .args([
             file("vertices.f32"),
             file("indices.u32"),

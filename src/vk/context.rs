@@ -40,6 +40,12 @@ pub struct HostOptions {
     pub device_block_bytes: u64,
     /// The size of its host-visible blocks (vkao's engine path allocates none).
     pub host_block_bytes: u64,
+    /// The host's instance has `VK_EXT_debug_utils` enabled: vkao then labels each pass it
+    /// records (`vkao gtao`, `vkao gtao.denoise`, ...) and names the objects it creates
+    /// (`vkao linear depth`, ...), so that RenderDoc, Nsight and the validation layer's
+    /// messages show them. Off by default: the extension's functions exist only where the
+    /// instance enabled it.
+    pub debug_utils: bool,
 }
 
 impl Default for HostOptions {
@@ -49,6 +55,7 @@ impl Default for HostOptions {
             // vkao's images take 12 bytes a pixel: 25 MB at 1920 x 1080.
             device_block_bytes: 32 << 20,
             host_block_bytes: 4 << 20,
+            debug_utils: false,
         }
     }
 }
@@ -109,6 +116,10 @@ struct Owned {
 /// A Vulkan device vkao works on: its own headless one ([`Context::new`]) or a host
 /// engine's ([`Context::from_host`]). Everything vkao creates holds an `Arc<Context>`, so the
 /// device outlives every resource made from it.
+///
+/// `Send` and `Sync`: objects on one context may be created, recorded and dropped on
+/// different threads at once. Its allocator and its own queue are locked inside; on a
+/// host's device vkao never touches a queue.
 pub struct Context {
     /// `None` for a host's device: nothing of the host's is ever destroyed.
     owned: Option<Owned>,
@@ -120,11 +131,16 @@ pub struct Context {
     pub(crate) device: ash::Device,
     /// vkao's own queue; `None` on a host's device, whose queues vkao never touches.
     pub(crate) queue: Option<vk::Queue>,
+    /// Held around every use of `queue`, which Vulkan asks callers to synchronise: frames
+    /// on one context may submit from several threads.
+    pub(crate) queue_lock: Mutex<()>,
     pub(crate) queue_family: u32,
     pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
     info: DeviceInfo,
     /// Whether the device has `synchronization2` enabled.
     synchronization2: bool,
+    /// `VK_EXT_debug_utils`'s device functions, where the instance enabled it.
+    debug_utils: Option<ash::ext::debug_utils::Device>,
 }
 
 impl Context {
@@ -189,6 +205,10 @@ impl Context {
             }
         };
         let (instance, debug) = partial.release();
+        // The instance has the extension exactly when it has a messenger (validation on).
+        let debug_utils = debug
+            .as_ref()
+            .map(|_| ash::ext::debug_utils::Device::new(&instance, &device));
         Ok(Arc::new(Context {
             owned: Some(Owned {
                 _entry: entry,
@@ -199,10 +219,12 @@ impl Context {
             physical_device,
             device,
             queue: Some(queue),
+            queue_lock: Mutex::new(()),
             queue_family,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             info,
             synchronization2: true,
+            debug_utils,
         }))
     }
 
@@ -248,11 +270,57 @@ impl Context {
             physical_device,
             device: device.clone(),
             queue: None,
+            queue_lock: Mutex::new(()),
             queue_family,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             info,
             synchronization2: options.synchronization2,
+            debug_utils: options
+                .debug_utils
+                .then(|| ash::ext::debug_utils::Device::new(instance, device)),
         }))
+    }
+
+    /// Names `object` for debuggers (`vkao NAME`), where `VK_EXT_debug_utils` is on; a
+    /// name that cannot be set is no failure.
+    pub(crate) fn name_object<H: vk::Handle>(&self, object: H, name: &str) {
+        let Some(debug) = &self.debug_utils else {
+            return;
+        };
+        let Ok(name) = std::ffi::CString::new(format!("vkao {name}")) else {
+            return;
+        };
+        let info = vk::DebugUtilsObjectNameInfoEXT::default()
+            .object_handle(object)
+            .object_name(&name);
+        // SAFETY: `object` is a live handle of this device and `info` outlives the call.
+        let _ = unsafe { debug.set_debug_utils_object_name(&info) };
+    }
+
+    /// Opens a command-buffer label `vkao NAME`, where `VK_EXT_debug_utils` is on; each
+    /// must be closed by [`Self::end_label`] in the same command buffer.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device.
+    pub(crate) unsafe fn begin_label(&self, cmd: vk::CommandBuffer, name: &str) {
+        let Some(debug) = &self.debug_utils else {
+            return;
+        };
+        let name = std::ffi::CString::new(format!("vkao {name}")).unwrap_or_default();
+        let label = vk::DebugUtilsLabelEXT::default().label_name(&name);
+        // SAFETY: per the function's contract; `label` outlives the call.
+        unsafe { debug.cmd_begin_debug_utils_label(cmd, &label) };
+    }
+
+    /// Closes the label [`Self::begin_label`] opened.
+    ///
+    /// # Safety
+    /// `cmd` is recording on this device, with a label of vkao's open.
+    pub(crate) unsafe fn end_label(&self, cmd: vk::CommandBuffer) {
+        if let Some(debug) = &self.debug_utils {
+            // SAFETY: per the function's contract.
+            unsafe { debug.cmd_end_debug_utils_label(cmd) };
+        }
     }
 
     /// Whether vkao records sync2 barriers and timestamps on this device (always on its own

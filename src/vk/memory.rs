@@ -84,6 +84,7 @@ impl Buffer {
         }
         .map_err(Error::vk("vkBindBufferMemory"))?;
         buffer.allocation = Some(allocation);
+        ctx.name_object(raw, name);
         Ok(buffer)
     }
 
@@ -238,6 +239,8 @@ impl Image {
         // SAFETY: the image is bound to memory and the view matches its format and aspect.
         image.view = unsafe { ctx.device.create_image_view(&view_info, None) }
             .map_err(Error::vk("vkCreateImageView"))?;
+        ctx.name_object(raw, name);
+        ctx.name_object(image.view, name);
         Ok(image)
     }
 }

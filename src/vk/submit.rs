@@ -71,10 +71,16 @@ impl Submitter {
         ended.map_err(Error::vk("vkEndCommandBuffer"))?;
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
         let submit = vk::SubmitInfo2::default().command_buffer_infos(&buffers);
-        // SAFETY: the buffer is executable, the fence unsignalled; the queue is only used
-        // from this thread here.
-        unsafe { device.queue_submit2(self.queue, &[submit], self.fence) }
-            .map_err(Error::vk("vkQueueSubmit2"))?;
+        let queue = self
+            .ctx
+            .queue_lock
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        // SAFETY: the buffer is executable, the fence unsignalled; the queue's lock keeps
+        // every other thread's submission out meanwhile.
+        let submitted = unsafe { device.queue_submit2(self.queue, &[submit], self.fence) };
+        drop(queue);
+        submitted.map_err(Error::vk("vkQueueSubmit2"))?;
         // SAFETY: the fence belongs to this device and was just submitted.
         unsafe {
             device

@@ -159,6 +159,8 @@ impl<L: Copy + std::fmt::Display> Timer<L> {
                 self.capacity
             )));
         }
+        // SAFETY: per the function's contract; the label is closed by `end`.
+        unsafe { self.ctx.begin_label(cmd, &pass.to_string()) };
         self.scopes.push(pass);
         // SAFETY: per the function's contract; the query was reset and is unused this frame.
         unsafe { self.write_timestamp(cmd, index * 2) };
@@ -170,8 +172,11 @@ impl<L: Copy + std::fmt::Display> Timer<L> {
     /// # Safety
     /// As [`Self::begin`], with the scope that call returned.
     pub unsafe fn end(&mut self, cmd: vk::CommandBuffer, scope: Scope) {
-        // SAFETY: per the function's contract.
-        unsafe { self.write_timestamp(cmd, scope.0 * 2 + 1) };
+        // SAFETY: per the function's contract; `begin` opened the scope's label.
+        unsafe {
+            self.write_timestamp(cmd, scope.0 * 2 + 1);
+            self.ctx.end_label(cmd);
+        }
     }
 
     /// A timestamp into query `query` once all earlier work has finished.
