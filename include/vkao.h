@@ -8,6 +8,7 @@
  *
  *   vkao_context_create(...)        once, on the host's instance and device
  *   vkao_ao_create(ctx, &desc, &ao) once per size: binds the host's images
+ *   vkao_ao_prepare(ao, list, n)    at load time: no pipeline is compiled in a frame after
  *   vkao_ao_set_settings(ao, ...)   whenever the settings change
  *   vkao_ao_record(ao, cmd, &frame) every frame, between the host's passes
  *   vkao_ao_last_timings(ao, ...)   whenever; never waits, makes no Vulkan call
@@ -90,6 +91,10 @@ typedef struct VkaoHostOptions {
      * names its images and buffers ("vkao ..."), for RenderDoc, Nsight and the validation
      * layer's messages. */
     uint32_t debug_utils;
+    /* A pipeline cache of the host's that vkao creates its pipelines through, or
+     * VK_NULL_HANDLE. The host owns it (fills it before, stores its data after, destroys it
+     * after the context); not EXTERNALLY_SYNCHRONIZED, since the context's objects share it. */
+    VkPipelineCache pipeline_cache;
 } VkaoHostOptions;
 
 /* Wraps the host's instance and device. `get_instance_proc_addr` is the loader's
@@ -265,6 +270,16 @@ VkaoResult vkao_ao_create(VkaoContext *context, const VkaoAoDesc *desc, VkaoAo *
 /* Changes the settings for the frames recorded from now on (the same number of methods);
  * destroys nothing, so it may be called with frames in flight. On failure nothing changes. */
 VkaoResult vkao_ao_set_settings(VkaoAo *ao, const VkaoSettings *settings);
+
+/* Builds now every pipeline and image each of the `count` settings will need, in both
+ * projections, so that neither vkao_ao_set_settings to any of them nor vkao_ao_record
+ * compiles a pipeline (a compile inside a frame is a hitch: tens of milliseconds on a CPU
+ * device). The current settings stay. Pipelines are shared by every VkaoAo of the context. */
+VkaoResult vkao_ao_prepare(VkaoAo *ao, const VkaoSettings *settings, uint32_t count);
+
+/* How many compute pipelines vkao has created on the context (0 for NULL): unchanged by
+ * frames and settings changes after vkao_ao_prepare. */
+uint64_t vkao_context_pipelines_created(const VkaoContext *context);
 
 /* What changes every frame. */
 typedef struct VkaoFrameInput {

@@ -745,7 +745,32 @@ impl EngineAo {
     /// costs nothing after that. Frames already recorded keep their own settings (they were
     /// recorded as push constants), so this may be called with frames in flight.
     pub fn set_settings(&mut self, settings: AoSettings) -> Result<()> {
-        check_bent_normals_asked(&settings, self.bent_normals.is_some())?;
+        self.check_settings(&settings)?;
+        self.chain.set_settings(&settings)
+    }
+
+    /// Builds now everything each of `settings` will need, in both projections (the
+    /// orthographic kernels that [`FrameInput::projection`] selects), with this object's
+    /// given normals, motion vectors and bent-normal image: after it, neither
+    /// [`Self::set_settings`] to any of them nor [`Self::record`] creates a pipeline or an
+    /// image ([`Context::pipelines_created`] stays put). The current settings stay. Call it
+    /// at load time, or from a loading thread; pipelines are shared by every object on the
+    /// context, so a second object with the same settings builds nothing.
+    pub fn prepare(&mut self, settings: &[AoSettings]) -> Result<()> {
+        for s in settings {
+            self.check_settings(s)?;
+        }
+        for s in settings {
+            self.chain.prepare_settings(s)?;
+        }
+        // The current settings in the other projection too.
+        let current = self.chain.settings().clone();
+        self.chain.prepare_settings(&current)
+    }
+
+    /// Refuses settings this object cannot record (as [`Self::set_settings`] would).
+    fn check_settings(&self, settings: &AoSettings) -> Result<()> {
+        check_bent_normals_asked(settings, self.bent_normals.is_some())?;
         if settings.methods.len() != self.outputs.len() {
             return invalid(format!(
                 "{} methods for {} output images (one each; a new count needs a new EngineAo)",
@@ -753,7 +778,7 @@ impl EngineAo {
                 self.outputs.len()
             ));
         }
-        self.chain.set_settings(&settings)
+        Ok(())
     }
 
     /// The methods recorded, in the order of the outputs.

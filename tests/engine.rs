@@ -1186,17 +1186,22 @@ impl BoxesHost {
     /// One frame of `ao` (frame `index`): the depth upload, vkao, and a copy of each of its
     /// outputs, read back.
     fn frame(&self, ao: &mut EngineAo, index: u32) -> Vec<Vec<f32>> {
+        let input = frame_input(self.settings.render_matrix().as_mat4(), index);
+        self.frame_with(ao, &input)
+    }
+
+    /// [`Self::frame`] with `input` (another projection, say).
+    fn frame_with(&self, ao: &mut EngineAo, input: &FrameInput) -> Vec<Vec<f32>> {
         let engine = &self.engine;
         let extent = self.settings.extent();
         let cmd = engine.begin();
         let aspect = vk::ImageAspectFlags::DEPTH;
         engine.record_depth_upload(cmd, self.upload.0, self.depth.0, extent, aspect);
-        let input = frame_input(self.settings.render_matrix().as_mat4(), index);
         let pixels = (extent.width * extent.height) as usize;
         let count = ao.methods().len();
         // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
         unsafe {
-            ao.record(cmd, &input).unwrap();
+            ao.record(cmd, input).unwrap();
             for (i, output) in self.outputs[..count].iter().enumerate() {
                 let copy = region(extent, vk::ImageAspectFlags::COLOR)
                     .buffer_offset((i * pixels * 4) as u64);
@@ -1428,6 +1433,70 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     drop((ao, uncopyable, without, frame, own));
     engine.destroy(&[readback], &[image]);
     drop(ctx);
+    boxes.finish();
+}
+
+#[test]
+fn after_prepare_no_frame_or_settings_change_creates_a_pipeline() {
+    let boxes = BoxesHost::new(2);
+    let ctx = boxes.engine.vkao_context();
+    let base = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    let variants = [
+        base.clone(),
+        AoSettings {
+            resolution: vkao::settings::resolution::Resolution::Half,
+            ..base.clone()
+        },
+        AoSettings {
+            temporal_frames: 8,
+            ..base.clone()
+        },
+        AoSettings {
+            denoise: vkao::settings::denoise::Denoise::Separable,
+            ..base.clone()
+        },
+        boxes.settings(&[Method::Ssao, Method::Hemi]),
+    ];
+    let mut ao = boxes.ao(&ctx, base.clone(), OutputWrite::Blit);
+    let before = ctx.pipelines_created();
+    ao.prepare(&variants).unwrap();
+    let prepared = ctx.pipelines_created();
+    assert!(prepared > before, "prepare built the variants' pipelines");
+    // Every variant, in a perspective and an orthographic frame: nothing more is built.
+    let ortho = frame_input(
+        glam::Mat4::orthographic_rh(-2.0, 2.0, -1.5, 1.5, 0.1, 20.0),
+        0,
+    );
+    let perspective = frame_input(boxes.settings.render_matrix().as_mat4(), 1);
+    let mut record_ms = Vec::new();
+    for settings in &variants {
+        ao.set_settings(settings.clone()).unwrap();
+        for input in [&perspective, &ortho] {
+            let cmd = boxes.engine.begin();
+            let (extent, aspect) = (boxes.settings.extent(), vk::ImageAspectFlags::DEPTH);
+            boxes
+                .engine
+                .record_depth_upload(cmd, boxes.upload.0, boxes.depth.0, extent, aspect);
+            let started = std::time::Instant::now();
+            // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+            unsafe { ao.record(cmd, input).unwrap() };
+            record_ms.push(started.elapsed().as_secs_f64() * 1e3);
+            boxes.engine.finish(cmd);
+        }
+    }
+    assert_eq!(ctx.pipelines_created(), prepared);
+    // A second object with the prepared settings shares the pipelines.
+    let second = boxes.ao(&ctx, variants[4].clone(), OutputWrite::Blit);
+    assert_eq!(ctx.pipelines_created(), prepared);
+    // Without prepare, a change of projection builds (the counter counts what it should).
+    let other_ctx = boxes.engine.vkao_context();
+    let mut unprepared = boxes.ao(&other_ctx, base, OutputWrite::Blit);
+    let created = other_ctx.pipelines_created();
+    boxes.frame_with(&mut unprepared, &ortho);
+    assert!(other_ctx.pipelines_created() > created);
+    // On lavapipe a pipeline creation is an LLVM compile of 26-131 ms; a record is not.
+    eprintln!("record's CPU time after prepare: {record_ms:.2?} ms");
+    drop((ao, second, unprepared, ctx, other_ctx));
     boxes.finish();
 }
 

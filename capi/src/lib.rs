@@ -154,6 +154,8 @@ pub struct VkaoHostOptions {
     /// Non-zero: the instance has VK_EXT_debug_utils enabled (passes labelled, objects
     /// named).
     pub debug_utils: u32,
+    /// The host's pipeline cache for vkao's pipelines, or VK_NULL_HANDLE.
+    pub pipeline_cache: vk::PipelineCache,
 }
 
 /// `VkaoContext`: vkao's context and the host's instance it was loaded from.
@@ -194,6 +196,7 @@ pub unsafe extern "C" fn vkao_context_create(
         if let Some(options) = unsafe { options.as_ref() } {
             host.synchronization2 = options.synchronization2 != 0;
             host.debug_utils = options.debug_utils != 0;
+            host.pipeline_cache = options.pipeline_cache;
             if options.device_block_bytes != 0 {
                 host.device_block_bytes = options.device_block_bytes;
             }
@@ -641,6 +644,51 @@ pub unsafe extern "C" fn vkao_ao_set_settings(
             Err(message) => invalid(&message),
         }
     })
+}
+
+/// `vkao_ao_prepare`.
+///
+/// # Safety
+/// `ao` is NULL or a live VkaoAo; `settings` is NULL or points at `count` VkaoSettings.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_prepare(
+    ao: *mut VkaoAo,
+    settings: *const VkaoSettings,
+    count: u32,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: a non-null pointer from the caller, per the contract.
+        let Some(ao) = (unsafe { ao.as_mut() }) else {
+            return invalid("ao is NULL");
+        };
+        if settings.is_null() && count > 0 {
+            return invalid("settings is NULL");
+        }
+        let given = match count {
+            0 => &[][..],
+            // SAFETY: `settings` points at `count` values, per the contract.
+            n => unsafe { std::slice::from_raw_parts(settings, n as usize) },
+        };
+        let converted: std::result::Result<Vec<_>, String> =
+            given.iter().map(|s| s.to_settings()).collect();
+        match converted {
+            Ok(list) => match ao.ao.prepare(&list) {
+                Ok(()) => VkaoResult::Success,
+                Err(e) => failure(&e),
+            },
+            Err(message) => invalid(&message),
+        }
+    })
+}
+
+/// `vkao_context_pipelines_created`.
+///
+/// # Safety
+/// `context` is NULL or a live VkaoContext.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_context_pipelines_created(context: *const VkaoContext) -> u64 {
+    // SAFETY: a non-null pointer from the caller, per the contract.
+    unsafe { context.as_ref() }.map_or(0, |c| c.ctx.pipelines_created())
 }
 
 /// `VkaoFrameInput`.

@@ -231,6 +231,8 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
         stdout.contains("validation: 0 messages"),
         "{stdout}{stderr}"
     );
+    // The example prepares its settings, then checks that its frame compiled nothing.
+    assert!(stdout.contains(", none in the frame"), "{stdout}{stderr}");
     for pass in ["linear_depth", "gtao", "gtao.denoise", "output"] {
         assert!(stdout.contains(&format!(": {pass}: ")), "{pass}: {stdout}");
     }

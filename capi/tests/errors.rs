@@ -82,6 +82,12 @@ fn null_pointers_and_bad_values_are_refused_with_a_message() {
         );
         assert_eq!(last_error(), "get_instance_proc_addr is NULL");
         assert!(context.is_null());
+        assert_eq!(
+            vkao_ao_prepare(ptr::null_mut(), &settings, 1),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "ao is NULL");
+        assert_eq!(vkao_context_pipelines_created(ptr::null()), 0);
         // Destroying NULL is nothing.
         vkao_ao_destroy(ptr::null_mut());
         vkao_context_destroy(ptr::null_mut());

@@ -372,6 +372,10 @@ int main(int argc, char **argv) {
     desc.outputs = &output;
     VkaoAo *ao;
     CHECK_VKAO(vkao_ao_create(ctx, &desc, &ao));
+    /* At load time: everything these settings need is built now, so the frame compiles
+     * nothing (a compile inside a frame is a hitch). */
+    CHECK_VKAO(vkao_ao_prepare(ao, &desc.settings, 1));
+    uint64_t pipelines = vkao_context_pipelines_created(ctx);
 
     /* One frame: the host's depth pass, vkao, the host's copy out. */
     VkCommandPoolCreateInfo pool_info = {.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
@@ -437,6 +441,11 @@ int main(int argc, char **argv) {
     CHECK_VK(vkQueueSubmit(queue, 1, &submit, VK_NULL_HANDLE));
     CHECK_VK(vkQueueWaitIdle(queue));
     CHECK_VKAO(vkao_ao_frame_finished(ao));
+    if (vkao_context_pipelines_created(ctx) != pipelines) {
+        fprintf(stderr, "the frame created pipelines after vkao_ao_prepare\n");
+        return 1;
+    }
+    printf("pipelines created: %llu, none in the frame\n", (unsigned long long)pipelines);
 
     uint64_t frame = 0;
     VkaoPassTime passes[16];

@@ -324,6 +324,22 @@ impl AoChain {
         Ok(())
     }
 
+    /// Builds what `settings` need in either projection, without changing the chain's
+    /// settings: after it, [`Self::set_settings`] to them and [`Self::set_projection`]
+    /// build nothing.
+    pub fn prepare_settings(&mut self, settings: &AoSettings) -> Result<()> {
+        let given = GivenImages {
+            normals: self.normals.is_some(),
+            motion_vectors: self.motion_vectors.is_some(),
+        };
+        validate(&self.ctx, settings, given)?;
+        for orthographic in [false, true] {
+            let plan = self.plan_for(settings, orthographic);
+            self.prepare(&plan, &KernelCode::for_method)?;
+        }
+        Ok(())
+    }
+
     /// Forgets the temporal history: the next frame accumulates from itself alone (after a
     /// camera cut; changes of settings, projection or size reset it themselves).
     pub fn reset_history(&mut self) {

@@ -11,6 +11,8 @@ use std::ffi::CStr;
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
+use super::shared_pipeline::Pipelines;
+
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
@@ -46,6 +48,11 @@ pub struct HostOptions {
     /// messages show them. Off by default: the extension's functions exist only where the
     /// instance enabled it.
     pub debug_utils: bool,
+    /// A pipeline cache of the host's to create vkao's pipelines through (null: none). The
+    /// host owns it: it may fill it from disk before and store its data after (vkao's
+    /// pipelines land in it), and destroys it after the context. Shared by the context's
+    /// objects, so it must not be created EXTERNALLY_SYNCHRONIZED.
+    pub pipeline_cache: vk::PipelineCache,
 }
 
 impl Default for HostOptions {
@@ -56,6 +63,7 @@ impl Default for HostOptions {
             device_block_bytes: 32 << 20,
             host_block_bytes: 4 << 20,
             debug_utils: false,
+            pipeline_cache: vk::PipelineCache::null(),
         }
     }
 }
@@ -141,6 +149,8 @@ pub struct Context {
     synchronization2: bool,
     /// `VK_EXT_debug_utils`'s device functions, where the instance enabled it.
     debug_utils: Option<ash::ext::debug_utils::Device>,
+    /// The pipelines every object on this context shares.
+    pub(crate) pipelines: Pipelines,
 }
 
 impl Context {
@@ -225,6 +235,7 @@ impl Context {
             info,
             synchronization2: true,
             debug_utils,
+            pipelines: Pipelines::new(vk::PipelineCache::null()),
         }))
     }
 
@@ -278,6 +289,7 @@ impl Context {
             debug_utils: options
                 .debug_utils
                 .then(|| ash::ext::debug_utils::Device::new(instance, device)),
+            pipelines: Pipelines::new(options.pipeline_cache),
         }))
     }
 
@@ -349,6 +361,13 @@ impl Context {
         self.queue_family
     }
 
+    /// How many compute pipelines vkao has created on this context: each is created once
+    /// and shared by every object on it, so after [`crate::engine::EngineAo::prepare`] this
+    /// stays put while frames are recorded and settings change.
+    pub fn pipelines_created(&self) -> u64 {
+        self.pipelines.created()
+    }
+
     /// vkao's own queue: `None` on a host's device.
     pub fn queue(&self) -> Option<vk::Queue> {
         self.queue
@@ -366,6 +385,7 @@ impl Drop for Context {
         // memory is freed in every case; the device and instance only when vkao created them
         // (after waiting for the device to be idle), children first.
         unsafe {
+            self.pipelines.clear();
             ManuallyDrop::drop(&mut self.allocator);
             if let Some(mut owned) = self.owned.take() {
                 let _ = self.device.device_wait_idle();

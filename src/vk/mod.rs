@@ -5,6 +5,7 @@ pub mod context;
 pub mod memory;
 pub mod pipeline;
 pub mod recorder;
+pub mod shared_pipeline;
 pub mod spirv;
 pub mod submit;
 pub mod timer;

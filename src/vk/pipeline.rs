@@ -7,6 +7,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::context::Context;
+use super::shared_pipeline::{PipelineKey, SharedPipeline};
 use super::spirv::push_constant_bytes;
 use crate::error::{Error, Result};
 
@@ -116,9 +117,9 @@ impl Specialization {
 /// push constants of type `P`.
 pub struct ComputeKernel {
     ctx: Arc<Context>,
-    set_layout: vk::DescriptorSetLayout,
-    layout: vk::PipelineLayout,
-    pipeline: vk::Pipeline,
+    /// The pipeline and its layouts, shared with every kernel of the context built from the
+    /// same code, bindings and constants.
+    shared: Arc<SharedPipeline>,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
     sampler: vk::Sampler,
@@ -138,67 +139,20 @@ impl ComputeKernel {
         specialization: &[(u32, u32)],
     ) -> Result<ComputeKernel> {
         let device = &ctx.device;
+        let types: Vec<vk::DescriptorType> = bindings.iter().map(|b| b.descriptor_type()).collect();
+        let key = PipelineKey::new(spirv, types, push_constant_size, specialization);
+        let shared = ctx.pipelines.get_or_build(key, || {
+            build_pipeline(ctx, spirv, bindings, push_constant_size, specialization)
+        })?;
         let mut kernel = ComputeKernel {
             ctx: ctx.clone(),
-            set_layout: vk::DescriptorSetLayout::null(),
-            layout: vk::PipelineLayout::null(),
-            pipeline: vk::Pipeline::null(),
+            shared,
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
             sampler: vk::Sampler::null(),
             bindings: bindings.to_vec(),
             push_constant_size,
         };
-        let layout_bindings: Vec<_> = bindings
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(i as u32)
-                    .descriptor_type(b.descriptor_type())
-                    .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            })
-            .collect();
-        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings);
-        // Every block below: valid create infos on a live device; every handle created is
-        // stored in `kernel` at once, so Drop destroys it on any error.
-        // SAFETY: as just said.
-        kernel.set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
-            .map_err(Error::vk("vkCreateDescriptorSetLayout"))?;
-        let ranges = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            .size(push_constant_size)];
-        let set_layouts = [kernel.set_layout];
-        let layout_info = vk::PipelineLayoutCreateInfo::default()
-            .set_layouts(&set_layouts)
-            .push_constant_ranges(if push_constant_size > 0 { &ranges } else { &[] });
-        // SAFETY: as above.
-        kernel.layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
-            .map_err(Error::vk("vkCreatePipelineLayout"))?;
-        let module = ShaderModule::new(ctx, spirv)?;
-        if let Some(declared) = push_constant_bytes(&module.words) {
-            if declared != push_constant_size {
-                return Err(Error::Invariant(format!(
-                    "the kernel's push constants are {push_constant_size} bytes on the host, {declared} in its SPIR-V"
-                )));
-            }
-        }
-        let specialization = Specialization::new(specialization);
-        let specialization_info = specialization.info();
-        let stage = vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::COMPUTE)
-            .module(module.raw)
-            .name(c"main")
-            .specialization_info(&specialization_info);
-        let pipeline_info = vk::ComputePipelineCreateInfo::default()
-            .stage(stage)
-            .layout(kernel.layout);
-        // SAFETY: as above.
-        kernel.pipeline = unsafe {
-            device.create_compute_pipelines(vk::PipelineCache::null(), &[pipeline_info], None)
-        }
-        .map_err(|(_, e)| Error::vk("vkCreateComputePipelines")(e))?[0];
         let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
         for b in bindings {
             sizes.push(vk::DescriptorPoolSize {
@@ -209,9 +163,12 @@ impl ComputeKernel {
         let pool_info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
             .pool_sizes(&sizes);
-        // SAFETY: as above.
+        // Every block below: valid create infos on a live device; every handle created is
+        // stored in `kernel` at once, so Drop destroys it on any error.
+        // SAFETY: as just said.
         kernel.pool = unsafe { device.create_descriptor_pool(&pool_info, None) }
             .map_err(Error::vk("vkCreateDescriptorPool"))?;
+        let set_layouts = [kernel.shared.set_layout];
         let alloc_info = vk::DescriptorSetAllocateInfo::default()
             .descriptor_pool(kernel.pool)
             .set_layouts(&set_layouts);
@@ -330,18 +287,18 @@ impl ComputeKernel {
         }
         // SAFETY: per the function's contract.
         unsafe {
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.shared.pipeline);
             device.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::COMPUTE,
-                self.layout,
+                self.shared.layout,
                 0,
                 &[self.set],
                 &[],
             );
             device.cmd_push_constants(
                 cmd,
-                self.layout,
+                self.shared.layout,
                 vk::ShaderStageFlags::COMPUTE,
                 0,
                 bytemuck::bytes_of(constants),
@@ -352,6 +309,69 @@ impl ComputeKernel {
     }
 }
 
+/// The set layout, pipeline layout and pipeline of a kernel (see [`ComputeKernel::new`]),
+/// created through the context's pipeline cache.
+fn build_pipeline(
+    ctx: &Arc<Context>,
+    spirv: &[u8],
+    bindings: &[Binding],
+    push_constant_size: u32,
+    specialization: &[(u32, u32)],
+) -> Result<SharedPipeline> {
+    let device = &ctx.device;
+    // Every handle created is stored in `shared` at once, so its Drop destroys it on any
+    // error.
+    let mut shared = SharedPipeline::new(device);
+    let layout_bindings: Vec<_> = bindings
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(i as u32)
+                .descriptor_type(b.descriptor_type())
+                .descriptor_count(1)
+                .stage_flags(vk::ShaderStageFlags::COMPUTE)
+        })
+        .collect();
+    let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&layout_bindings);
+    // SAFETY: a valid create info on a live device (as every block below).
+    shared.set_layout = unsafe { device.create_descriptor_set_layout(&info, None) }
+        .map_err(Error::vk("vkCreateDescriptorSetLayout"))?;
+    let ranges = [vk::PushConstantRange::default()
+        .stage_flags(vk::ShaderStageFlags::COMPUTE)
+        .size(push_constant_size)];
+    let set_layouts = [shared.set_layout];
+    let layout_info = vk::PipelineLayoutCreateInfo::default()
+        .set_layouts(&set_layouts)
+        .push_constant_ranges(if push_constant_size > 0 { &ranges } else { &[] });
+    // SAFETY: as above.
+    shared.layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
+        .map_err(Error::vk("vkCreatePipelineLayout"))?;
+    let module = ShaderModule::new(ctx, spirv)?;
+    if let Some(declared) = push_constant_bytes(&module.words) {
+        if declared != push_constant_size {
+            return Err(Error::Invariant(format!(
+                "the kernel's push constants are {push_constant_size} bytes on the host, {declared} in its SPIR-V"
+            )));
+        }
+    }
+    let specialization = Specialization::new(specialization);
+    let specialization_info = specialization.info();
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module.raw)
+        .name(c"main")
+        .specialization_info(&specialization_info);
+    let pipeline_info = vk::ComputePipelineCreateInfo::default()
+        .stage(stage)
+        .layout(shared.layout);
+    let cache = ctx.pipelines.cache();
+    // SAFETY: as above; the cache is the host's live one, or null.
+    shared.pipeline = unsafe { device.create_compute_pipelines(cache, &[pipeline_info], None) }
+        .map_err(|(_, e)| Error::vk("vkCreateComputePipelines")(e))?[0];
+    Ok(shared)
+}
+
 impl Drop for ComputeKernel {
     fn drop(&mut self) {
         let device = &self.ctx.device;
@@ -359,9 +379,6 @@ impl Drop for ComputeKernel {
         unsafe {
             device.destroy_sampler(self.sampler, None);
             device.destroy_descriptor_pool(self.pool, None);
-            device.destroy_pipeline(self.pipeline, None);
-            device.destroy_pipeline_layout(self.layout, None);
-            device.destroy_descriptor_set_layout(self.set_layout, None);
         }
     }
 }
