@@ -267,6 +267,13 @@ typedef struct VkaoAoDesc {
  * usage, sizes). The images must stay alive until vkao_ao_destroy. */
 VkaoResult vkao_ao_create(VkaoContext *context, const VkaoAoDesc *desc, VkaoAo **out);
 
+/* Writes to `*device_bytes` what vkao_ao_create(context, desc, ...) will allocate on the
+ * device for its intermediate images (the same plan that records the frames states it);
+ * vkao allocates no host-visible memory on a host's device. Only the sizes, formats and
+ * settings of `desc` are read: its image handles may still be VK_NULL_HANDLE. */
+VkaoResult vkao_ao_memory_needed(const VkaoContext *context, const VkaoAoDesc *desc,
+                                 uint64_t *device_bytes);
+
 /* Changes the settings for the frames recorded from now on (the same number of methods);
  * destroys nothing, so it may be called with frames in flight. On failure nothing changes. */
 VkaoResult vkao_ao_set_settings(VkaoAo *ao, const VkaoSettings *settings);

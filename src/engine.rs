@@ -52,7 +52,7 @@ use std::sync::Arc;
 use ash::vk;
 use glam::{Mat3, Mat4};
 
-use crate::chain::plan::Plan;
+use crate::chain::plan::{ImageBytes, Plan, PlanInputs};
 use crate::chain::{
     AoChain, ChainDesc, ChainFrame, ChainInputs, ChainResult, DepthSource, NormalImage,
 };
@@ -61,6 +61,7 @@ use crate::pass_id::PassId;
 use crate::pass_id::{PassRecorder, PassTime, PassTimer};
 use crate::passes::linear_depth::LINEAR_DEPTH_FORMAT;
 use crate::passes::output::{output_shader, Combine, OutputImages, OutputPass};
+use crate::passes::temporal::HISTORY_TEXEL_BYTES;
 use crate::passes::Pass;
 use crate::settings::method::Method;
 use crate::settings::noise::FrameNoise;
@@ -368,6 +369,15 @@ pub struct FrameInput {
     /// The motion vectors' state and scale, when `EngineConfig::motion_vectors` gave some
     /// (`None` then is an error).
     pub motion_vectors: Option<MotionVectorsFrame>,
+}
+
+/// What an [`EngineAo`] allocates ([`EngineAo::memory_needed`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MemoryNeeds {
+    /// Each intermediate image (the temporal histories as one entry) and its bytes.
+    pub images: Vec<ImageBytes>,
+    /// Their sum: the device-local bytes the object's allocations take.
+    pub device_bytes: u64,
 }
 
 /// The GPU times of one frame recorded with an [`EngineAo`].
@@ -729,6 +739,27 @@ impl EngineAo {
             timings: None,
             last_proj_scale: None,
         })
+    }
+
+    /// What an `EngineAo` of `config` on `depth` will allocate on `ctx`'s device, before
+    /// creating it: its intermediate images one by one, by the same plan that records its
+    /// frames (so the two cannot disagree). vkao allocates no host-visible memory on a
+    /// host's device. Settings changed later keep what earlier ones made: an object that
+    /// has had several holds the union of theirs. Checks nothing of `config` beyond what
+    /// the sizes need.
+    pub fn memory_needed(ctx: &Context, config: &EngineConfig, depth: &HostImage) -> MemoryNeeds {
+        let inputs = PlanInputs {
+            linearizes: depth.format != LINEAR_DEPTH_FORMAT,
+            normals: config.normals.map(|n| n.encoding),
+            orthographic: false,
+            cpu_device: ctx.info().is_cpu(),
+        };
+        let plan = Plan::new(&config.settings, inputs);
+        let images = plan.device_images(depth.extent, HISTORY_TEXEL_BYTES);
+        MemoryNeeds {
+            device_bytes: images.iter().map(|i| i.bytes).sum(),
+            images,
+        }
     }
 
     /// Timer scopes enough for any settings with `methods` methods: the longest plan, with

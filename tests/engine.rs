@@ -1501,6 +1501,55 @@ fn after_prepare_no_frame_or_settings_change_creates_a_pipeline() {
 }
 
 #[test]
+fn the_memory_query_before_creation_is_what_the_object_allocates() {
+    let boxes = BoxesHost::new(2);
+    let base = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    let variants = [
+        base.clone(),
+        AoSettings {
+            resolution: vkao::settings::resolution::Resolution::Half,
+            ..base.clone()
+        },
+        AoSettings {
+            temporal_frames: 8,
+            ..base.clone()
+        },
+        AoSettings {
+            blur_radius: 0,
+            ..boxes.settings(&[Method::Ssao])
+        },
+    ];
+    let extent = boxes.settings.extent();
+    let depth = host(
+        boxes.depth,
+        vk::Format::D32_SFLOAT,
+        extent,
+        PLANE_DEPTH_USAGE,
+    );
+    for settings in variants {
+        let ctx = boxes.engine.vkao_context();
+        let config = blit_config(settings.clone(), None);
+        let needs = EngineAo::memory_needed(&ctx, &config, &depth);
+        assert_eq!(
+            needs.device_bytes,
+            needs.images.iter().map(|i| i.bytes).sum::<u64>()
+        );
+        assert_eq!(ctx.allocated_bytes(), 0);
+        let ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Blit);
+        let allocated = ctx.allocated_bytes();
+        // The driver rounds each image up to its alignment: by less than 4 KiB each (at
+        // this small size that is 2-4 KB in all, against 6-73 KB needed).
+        let slack = 4096 * needs.images.len() as u64;
+        assert!(
+            allocated >= needs.device_bytes && allocated <= needs.device_bytes + slack,
+            "{settings:?}: {needs:?} against {allocated} allocated"
+        );
+        drop((ao, ctx));
+    }
+    boxes.finish();
+}
+
+#[test]
 fn one_object_runs_several_methods_on_one_linearisation() {
     let boxes = BoxesHost::new(3);
     let ctx = boxes.engine.vkao_context();

@@ -564,50 +564,13 @@ pub unsafe extern "C" fn vkao_ao_create(
         else {
             return invalid("context or desc is NULL");
         };
-        if out.is_null() || desc.outputs.is_null() {
-            return invalid("out or desc->outputs is NULL");
+        if out.is_null() {
+            return invalid("out is NULL");
         }
-        let settings = match desc.settings.to_settings() {
-            Ok(s) => s,
-            Err(message) => return invalid(&message),
-        };
-        let output = match desc.output_write {
-            0 => OutputWrite::Store,
-            1 => OutputWrite::Multiply,
-            2 => OutputWrite::Blit,
-            other => return invalid(&format!("{other} is not a VkaoOutputWrite")),
-        };
-        // SAFETY: `outputs` holds method_count images (the contract; count checked above).
-        let outputs: Vec<HostImage> =
-            unsafe { std::slice::from_raw_parts(desc.outputs, settings.methods.len()) }
-                .iter()
-                .map(VkaoImage::host)
-                .collect();
-        // SAFETY: a non-null `normals` points at a VkaoImage (the contract).
-        let normals = match unsafe { desc.normals.as_ref() } {
-            None => None,
-            Some(image) => match normal_encoding(desc.normal_encoding) {
-                Some(encoding) => Some(NormalsInput {
-                    image: image.host(),
-                    encoding,
-                }),
-                None => {
-                    let message = format!("{} is not a VkaoNormalEncoding", desc.normal_encoding);
-                    return invalid(&message);
-                }
-            },
-        };
-        // SAFETY: a non-null `motion_vectors` points at a VkaoImage (the contract).
-        let motion_vectors = unsafe { desc.motion_vectors.as_ref() }.map(VkaoImage::host);
-        // SAFETY: a non-null `bent_normals` points at a VkaoImage (the contract).
-        let bent_normals = unsafe { desc.bent_normals.as_ref() }.map(VkaoImage::host);
-        let config = EngineConfig {
-            view: (desc.has_view != 0).then_some(desc.view),
-            settings,
-            output,
-            normals,
-            motion_vectors,
-            bent_normals,
+        // SAFETY: `desc`'s pointers per the contract.
+        let (config, outputs) = match unsafe { engine_config(desc) } {
+            Ok(described) => described,
+            Err(result) => return result,
         };
         // SAFETY: the host's live images, described as created (the contract).
         match unsafe { EngineAo::new(&context.ctx, config, desc.depth.host(), &outputs) } {
@@ -618,6 +581,93 @@ pub unsafe extern "C" fn vkao_ao_create(
             }
             Err(e) => failure(&e),
         }
+    })
+}
+
+/// The engine configuration and output images a `VkaoAoDesc` describes, or the failure
+/// (already recorded) of a value that is none.
+///
+/// # Safety
+/// `desc`'s pointers are NULL or point where the header says.
+unsafe fn engine_config(
+    desc: &VkaoAoDesc,
+) -> std::result::Result<(EngineConfig, Vec<HostImage>), VkaoResult> {
+    if desc.outputs.is_null() {
+        return Err(invalid("desc->outputs is NULL"));
+    }
+    let settings = match desc.settings.to_settings() {
+        Ok(s) => s,
+        Err(message) => return Err(invalid(&message)),
+    };
+    let output = match desc.output_write {
+        0 => OutputWrite::Store,
+        1 => OutputWrite::Multiply,
+        2 => OutputWrite::Blit,
+        other => return Err(invalid(&format!("{other} is not a VkaoOutputWrite"))),
+    };
+    // SAFETY: `outputs` holds method_count images (the contract; count checked above).
+    let outputs: Vec<HostImage> =
+        unsafe { std::slice::from_raw_parts(desc.outputs, settings.methods.len()) }
+            .iter()
+            .map(VkaoImage::host)
+            .collect();
+    // SAFETY: a non-null `normals` points at a VkaoImage (the contract).
+    let normals = match unsafe { desc.normals.as_ref() } {
+        None => None,
+        Some(image) => match normal_encoding(desc.normal_encoding) {
+            Some(encoding) => Some(NormalsInput {
+                image: image.host(),
+                encoding,
+            }),
+            None => {
+                let message = format!("{} is not a VkaoNormalEncoding", desc.normal_encoding);
+                return Err(invalid(&message));
+            }
+        },
+    };
+    // SAFETY: a non-null `motion_vectors` points at a VkaoImage (the contract).
+    let motion_vectors = unsafe { desc.motion_vectors.as_ref() }.map(VkaoImage::host);
+    // SAFETY: a non-null `bent_normals` points at a VkaoImage (the contract).
+    let bent_normals = unsafe { desc.bent_normals.as_ref() }.map(VkaoImage::host);
+    let config = EngineConfig {
+        view: (desc.has_view != 0).then_some(desc.view),
+        settings,
+        output,
+        normals,
+        motion_vectors,
+        bent_normals,
+    };
+    Ok((config, outputs))
+}
+
+/// `vkao_ao_memory_needed`.
+///
+/// # Safety
+/// `context` and `desc` are NULL or valid; `desc`'s pointers as for `vkao_ao_create`.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_memory_needed(
+    context: *const VkaoContext,
+    desc: *const VkaoAoDesc,
+    device_bytes: *mut u64,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: non-null pointers from the caller, per the contract.
+        let (Some(context), Some(desc)) = (unsafe { context.as_ref() }, unsafe { desc.as_ref() })
+        else {
+            return invalid("context or desc is NULL");
+        };
+        if device_bytes.is_null() {
+            return invalid("device_bytes is NULL");
+        }
+        // SAFETY: `desc`'s pointers per the contract.
+        let (config, _) = match unsafe { engine_config(desc) } {
+            Ok(described) => described,
+            Err(result) => return result,
+        };
+        let needs = EngineAo::memory_needed(&context.ctx, &config, &desc.depth.host());
+        // SAFETY: checked for NULL above.
+        unsafe { *device_bytes = needs.device_bytes };
+        VkaoResult::Success
     })
 }
 

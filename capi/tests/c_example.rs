@@ -231,6 +231,15 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
         stdout.contains("validation: 0 messages"),
         "{stdout}{stderr}"
     );
+    // It queries its memory before creating its object: gtao with the one-pass denoise,
+    // 12 bytes a pixel of the depth image (R32F linear depth, R16F AO and temporary, R32F
+    // weights).
+    let extent = settings.render_extent();
+    let needed = 12 * u64::from(extent.width) * u64::from(extent.height);
+    assert!(
+        stdout.contains(&format!("device memory needed: {needed} bytes")),
+        "{stdout}{stderr}"
+    );
     // The example prepares its settings, then checks that its frame compiled nothing.
     assert!(stdout.contains(", none in the frame"), "{stdout}{stderr}");
     for pass in ["linear_depth", "gtao", "gtao.denoise", "output"] {

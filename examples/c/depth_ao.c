@@ -370,6 +370,9 @@ int main(int argc, char **argv) {
     VkaoImage output = {ao_image.image, ao_image.view, VK_FORMAT_R32_SFLOAT, extent.width,
                         extent.height, ao_usage};
     desc.outputs = &output;
+    uint64_t needed = 0;
+    CHECK_VKAO(vkao_ao_memory_needed(ctx, &desc, &needed));
+    printf("device memory needed: %llu bytes\n", (unsigned long long)needed);
     VkaoAo *ao;
     CHECK_VKAO(vkao_ao_create(ctx, &desc, &ao));
     /* At load time: everything these settings need is built now, so the frame compiles

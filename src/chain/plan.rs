@@ -344,6 +344,14 @@ impl Plan {
     /// `history_texel_bytes` a texel at the kernels' resolution. A chain keeps what earlier
     /// settings made, so after a change of settings it holds the union of their plans.
     pub fn device_bytes(&self, extent: vk::Extent2D, history_texel_bytes: u64) -> u64 {
+        self.device_images(extent, history_texel_bytes)
+            .iter()
+            .map(|i| i.bytes)
+            .sum()
+    }
+
+    /// [`Self::device_bytes`] image by image, each with what it is.
+    pub fn device_images(&self, extent: vk::Extent2D, history_texel_bytes: u64) -> Vec<ImageBytes> {
         let pixels = |e: vk::Extent2D| u64::from(e.width) * u64::from(e.height);
         let full = pixels(extent);
         let level = match self.resolution {
@@ -351,17 +359,38 @@ impl Plan {
             Resolution::Half => pixels(half_extent(extent)),
         };
         let images = &self.images;
-        let has = |b: bool, bytes: u64| if b { bytes } else { 0 };
         // 4 bytes a texel of R32F, 2 of the AO's R16F, 8 of bent normals' RGBA16F.
-        has(images.linear_depth, 4 * full)
-            + has(images.ao, 2 * full)
-            + has(images.half, (4 + 2) * level)
-            + has(images.blur_temporary, 2 * level)
-            + has(images.weight, 4 * level)
-            + has(images.bent_normals, 2 * 8 * full)
-            + has(images.bent_blur_temporary, 8 * full)
-            + u64::from(images.histories) * 2 * history_texel_bytes * level
+        let histories = u64::from(images.histories) * 2 * history_texel_bytes * level;
+        [
+            (images.linear_depth, "linear depth", 4 * full),
+            (images.ao, "ao", 2 * full),
+            (images.half, "half-resolution linear depth", 4 * level),
+            (images.half, "half-resolution ao", 2 * level),
+            (images.blur_temporary, "blur temporary", 2 * level),
+            (images.weight, "weights", 4 * level),
+            (images.bent_normals, "bent normals", 8 * full),
+            (images.bent_normals, "bent normals' base", 8 * full),
+            (
+                images.bent_blur_temporary,
+                "bent normals' blur temporary",
+                8 * full,
+            ),
+            (images.histories > 0, "temporal histories", histories),
+        ]
+        .into_iter()
+        .filter(|&(made, _, _)| made)
+        .map(|(_, name, bytes)| ImageBytes { name, bytes })
+        .collect()
     }
+}
+
+/// One image (or, for the temporal histories, one set of buffers) of a plan, and its bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageBytes {
+    /// What it is (`linear depth`, `ao`, `weights`, ...).
+    pub name: &'static str,
+    /// Its device bytes.
+    pub bytes: u64,
 }
 
 #[cfg(test)]

@@ -368,6 +368,15 @@ impl Context {
         self.pipelines.created()
     }
 
+    /// The device bytes vkao's allocations on this context hold now (its images and
+    /// buffers, as the allocator counts them; the memory blocks it took from the device
+    /// for them are [`HostOptions::device_block_bytes`] each, or one an image if larger).
+    pub fn allocated_bytes(&self) -> u64 {
+        self.allocator
+            .lock()
+            .map_or(0, |a| a.generate_report().total_allocated_bytes)
+    }
+
     /// vkao's own queue: `None` on a host's device.
     pub fn queue(&self) -> Option<vk::Queue> {
         self.queue
