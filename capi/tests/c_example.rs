@@ -25,11 +25,6 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-/// The folder of a libvkao_c.so built from this source tree. `cargo test` builds no shared
-/// library (only the rlib the tests link), so the test builds it, with the cargo that runs
-/// it, into a target folder of its own beside the running build's (a cargo on the running
-/// build's own folder would wait for that build's lock); once built and up to date, that
-/// costs a second.
 /// A command running `program`, which links libvkao_c, with [`library_dir`]'s library: the
 /// loader path cargo sets for tests may hold an older libvkao_c.so of another build, and
 /// it would win over the program's rpath.
@@ -39,6 +34,11 @@ fn linked(program: &Path) -> Command {
     command
 }
 
+/// The folder of a libvkao_c.so built from this source tree. `cargo test` builds no shared
+/// library (only the rlib the tests link), so the test builds it, with the cargo that runs
+/// it, into a target folder of its own beside the running build's (a cargo on the running
+/// build's own folder would wait for that build's lock); once built and up to date, that
+/// costs a second.
 fn library_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -253,4 +253,109 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
     assert_eq!(got, expected, "the C host's AO is vkao's own frame");
     assert!(got.iter().any(|&k| k < 0.9), "the boxes occlude");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs `command`, failing the test with its output unless it succeeds; returns its stdout.
+fn succeeds(what: &str, command: &mut Command) -> String {
+    let output = command.output().unwrap_or_else(|e| panic!("{what}: {e}"));
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        output.status.success(),
+        "{what}:\n{stdout}{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    stdout
+}
+
+#[test]
+fn the_installed_package_serves_cmake_and_pkg_config() {
+    // Installed as an engine installs it, from the library this tree builds.
+    let dir = scratch("package");
+    let prefix = dir.join("prefix");
+    succeeds(
+        "scripts/install-c",
+        Command::new(root().join("scripts/install-c"))
+            .arg(&prefix)
+            .arg(library_dir()),
+    );
+    for file in [
+        "include/vkao.h",
+        "lib/libvkao_c.a",
+        "lib/libvkao_c.so",
+        "lib/pkgconfig/vkao.pc",
+        "lib/cmake/vkao/vkaoConfig.cmake",
+        "lib/cmake/vkao/vkaoConfigVersion.cmake",
+    ] {
+        assert!(prefix.join(file).is_file(), "{file}");
+    }
+    // A C++ project that knows vkao only by find_package(vkao), against the shared and the
+    // static library.
+    let build = dir.join("build");
+    succeeds(
+        "cmake configure",
+        Command::new("cmake")
+            .arg("-S")
+            .arg(root().join("examples/cpp-cmake"))
+            .arg("-B")
+            .arg(&build)
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display())),
+    );
+    succeeds(
+        "cmake build",
+        Command::new("cmake").arg("--build").arg(&build),
+    );
+    for program in ["settings_check", "settings_check_static"] {
+        let stdout = succeeds(
+            program,
+            Command::new(build.join(program)).env("LD_LIBRARY_PATH", prefix.join("lib")),
+        );
+        assert_eq!(stdout.trim(), "vkao package ok", "{program}");
+    }
+    // A version the package is not is refused by find_package.
+    let wrong = dir.join("wrong");
+    std::fs::create_dir_all(&wrong).unwrap();
+    std::fs::write(
+        wrong.join("CMakeLists.txt"),
+        "cmake_minimum_required(VERSION 3.16)\nproject(w LANGUAGES C)\nfind_package(vkao 7.0 REQUIRED)\n",
+    )
+    .unwrap();
+    let refused = Command::new("cmake")
+        .arg("-S")
+        .arg(&wrong)
+        .arg("-B")
+        .arg(wrong.join("build"))
+        .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display()))
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    // pkg-config gives the flags a plain C build needs.
+    let flags = succeeds(
+        "pkg-config",
+        Command::new("pkg-config")
+            .args(["--cflags", "--libs", "vkao"])
+            .env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig")),
+    );
+    assert!(
+        flags.contains(&format!("-I{}", prefix.join("include").display()))
+            && flags.contains("-lvkao_c")
+            && flags.contains("-lvulkan"),
+        "{flags}"
+    );
+    let program = dir.join("pkg.c");
+    std::fs::write(
+        &program,
+        "#include <vkao.h>\nint main(void) { VkaoSettings s; return vkao_settings_default(&s) == VKAO_SUCCESS ? 0 : 1; }\n",
+    )
+    .unwrap();
+    let mut cc = Command::new("cc");
+    cc.arg(&program)
+        .arg("-o")
+        .arg(dir.join("pkg"))
+        .args(flags.split_whitespace());
+    succeeds("cc with pkg-config's flags", &mut cc);
+    succeeds(
+        "the pkg-config build",
+        Command::new(dir.join("pkg")).env("LD_LIBRARY_PATH", prefix.join("lib")),
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
