@@ -1,8 +1,9 @@
-//! The SPIR-V of every shader in `glsl/`, compiled by build.rs and embedded in the binary:
-//! the AO kernels and the passes around them, named after their source file
-//! (`GTAO_COMP` for `glsl/gtao.comp`).
+//! The SPIR-V of every shader in `glsl/`, shipped prebuilt in `spirv/` (by
+//! `vkao-shader-build`; `build.rs` checks it is current) and embedded in the binary: the AO
+//! kernels and the passes around them, named after their source file (`GTAO_COMP` for
+//! `glsl/gtao.comp`).
 
-include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+include!(concat!(env!("CARGO_MANIFEST_DIR"), "/spirv/shaders.rs"));
 
 #[cfg(test)]
 mod tests {

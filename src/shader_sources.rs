@@ -1,0 +1,33 @@
+//! The fingerprint of the shaders' sources: what the SPIR-V shipped in `spirv/` was built
+//! from. Shared by `build.rs`, which refuses to build against SPIR-V of other sources, and
+//! `vkao-shader-build`, which writes it beside the SPIR-V (file contents, never file
+//! times, which a clone scrambles). Not a module of the library: both include it by path.
+
+use std::path::Path;
+
+/// The file in `spirv/` that holds the fingerprint the SPIR-V was built from.
+pub const FINGERPRINT_FILE: &str = "SOURCES.fnv1a64";
+
+/// FNV-1a (64-bit) over every file of `glsl/` (sorted by name: its name, a NUL, its bytes,
+/// a NUL) and then `src/shader_constants.rs`, under the crate root `root`; 16 hex digits.
+pub fn fingerprint(root: &Path) -> std::io::Result<String> {
+    let mut files: Vec<_> = std::fs::read_dir(root.join("glsl"))?
+        .map(|entry| entry.map(|e| e.path()))
+        .collect::<std::io::Result<_>>()?;
+    files.sort();
+    files.push(root.join("src/shader_constants.rs"));
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            hash = (hash ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+    };
+    for path in &files {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+        eat(name.unwrap_or_default().as_bytes());
+        eat(&[0]);
+        eat(&std::fs::read(path)?);
+        eat(&[0]);
+    }
+    Ok(format!("{hash:016x}"))
+}
