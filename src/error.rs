@@ -139,10 +139,16 @@ impl Error {
 
     /// A setting outside `valid` (see [`Error::Setting`]).
     pub fn setting(setting: &'static str, valid: impl Into<String>, got: impl ToString) -> Error {
+        let got = got.to_string();
+        // A number whose plain digits run long (1e-300 as 0.000...1) is written short.
+        let got = match got.parse::<f64>() {
+            Ok(value) if got.len() > 24 => crate::figures::compact(value),
+            _ => got,
+        };
         Error::Setting {
             setting,
             valid: valid.into(),
-            got: got.to_string(),
+            got,
         }
     }
 

@@ -104,6 +104,7 @@
 pub mod chain;
 pub mod engine;
 pub mod error;
+pub mod figures;
 #[cfg(feature = "headless")]
 pub mod headless;
 #[doc(hidden)]

@@ -2,8 +2,8 @@
 //!
 //! Every temporary file and staging folder the output code creates is registered here
 //! ([`create_tracked`]) until it is renamed into place or removed ([`untrack`]). The binary
-//! calls [`install`] first thing: SIGINT, SIGTERM and SIGHUP are then blocked in every
-//! thread and taken by one thread of ours, which removes whatever is registered and ends
+//! calls [`install`] first thing: SIGINT, SIGTERM, SIGHUP, SIGALRM, SIGUSR1, SIGUSR2,
+//! SIGVTALRM and SIGXCPU are then blocked in every thread and taken by one thread of ours, which removes whatever is registered and ends
 //! the process by the same signal (so a shell still sees "killed by SIGINT"). SIGXFSZ (a
 //! file-size limit, `ulimit -f`) is ignored instead, so the write that crosses the limit
 //! fails with `EFBIG` and the run ends with one `error:` line and its usual clean-up.
@@ -61,11 +61,21 @@ fn remove_tracked(list: &[PathBuf]) {
     }
 }
 
-/// The signals whose default action ends the process and that a user sends to stop a run.
+/// The signals whose default action ends the process (without a core dump) and that a user,
+/// a shell or a batch system sends to stop a run: interrupts, hang-ups, timers and limits.
 #[cfg(unix)]
-const STOPPING: [libc::c_int; 3] = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP];
+const STOPPING: [libc::c_int; 8] = [
+    libc::SIGINT,
+    libc::SIGTERM,
+    libc::SIGHUP,
+    libc::SIGALRM,
+    libc::SIGUSR1,
+    libc::SIGUSR2,
+    libc::SIGVTALRM,
+    libc::SIGXCPU,
+];
 
-/// Takes over SIGINT, SIGTERM and SIGHUP and ignores SIGXFSZ (see the module). Call it
+/// Takes over the [`STOPPING`] signals and ignores SIGXFSZ (see the module). Call it
 /// before any other thread starts, so that every thread inherits the blocked mask.
 #[cfg(unix)]
 pub fn install() {

@@ -154,9 +154,10 @@ pub struct OutputFile {
 /// them into place: the old manifest is removed, the new files renamed over the old, the
 /// names the run owns that this set did not write removed, and the manifest moved in last.
 /// So a run that fails or is killed before then leaves the previous set whole (a killed
-/// run's staging folder is removed by the next run, and one ended by SIGINT, SIGTERM or
-/// SIGHUP removes its own: [`crate::interrupt`]), and a file in the folder that vkao does
-/// not own is never touched. A signal during the moves waits until they are done.
+/// run's staging folder is removed by the next run, and one ended by a signal that stops
+/// runs, SIGINT, SIGTERM and the like, removes its own: [`crate::interrupt`]), and a file
+/// in the folder that vkao does not own is never touched. A signal during the moves waits
+/// until they are done.
 #[derive(Debug)]
 pub struct OutputSet {
     dir: PathBuf,

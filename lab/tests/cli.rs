@@ -540,6 +540,17 @@ fn each_invalid_argument_gives_its_error() {
             "error: invalid field of view: --fov-y 1e-300 over 12 pixels makes one 32-bit depth \
              step 1.68e298 pixels wide",
         ),
+        (
+            "power-vanishing",
+            &["--power", "1e-300"],
+            "error: --power must be between 0.0625 and 16 (1: off), got 1e-300",
+        ),
+        (
+            "thickness-vanishing",
+            &["--thickness", "1e-300"],
+            "error: --thickness must be positive (at least 1.2e-38, a normal 32-bit float), or \
+             infinite (`inf`), got 1e-300",
+        ),
         ("unknown-flag", &["--colour"], "--colour"),
         // Library setting errors, named by their flags.
         (
@@ -771,6 +782,50 @@ fn a_path_warning_is_printed_once_whatever_its_figures_in_later_frames() {
 }
 
 #[test]
+fn an_obj_is_held_to_the_geometry_budget_before_it_is_parsed() {
+    // A square: 4 vertex lines and one face of 4 corners (2 triangles), 160 + 8 + 24 bytes
+    // of each and the file's own 44 bytes: 764 bytes.
+    let (_, obj) = write_obj(
+        "obj-budget",
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    );
+    let dir = temp_dir("obj-budget-out");
+    let render = |gib: &str| {
+        vkao(&[
+            "render",
+            "--scene",
+            &obj,
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--method",
+            "gtao",
+            "--max-scene-gib",
+            gib,
+            "--out",
+            dir.join(gib).to_str().unwrap(),
+        ])
+    };
+    let refused = render("6e-7");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        format!(
+            "error: cannot load scene {obj}: its vertices and faces would take more than the \
+             6.00e-7 GiB --max-scene-gib allows a scene's geometry"
+        )
+    );
+    // Smaller than the file itself: refused before it is read.
+    let tiny = render("1e-8");
+    assert!(String::from_utf8_lossy(&tiny.stderr).contains("its vertices and faces"));
+    let accepted = render("1e-6");
+    assert!(accepted.status.success(), "{accepted:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn checks_that_need_no_scene_come_before_the_scene_is_read() {
     // The scene does not exist, so any error about it would show the checks came after.
     let dir = temp_dir("before-scene");
@@ -813,6 +868,14 @@ fn checks_that_need_no_scene_come_before_the_scene_is_read() {
             "error: invalid radius: --radius 1e-30 is below what 32-bit floats can square in the \
              kernels; use at least 1e-18 (with a scene scaled towards 1)"
                 .to_string(),
+        ),
+        (
+            vec!["render", "--scene", scene, "--power", "99", "--out", out],
+            "error: --power must be between 0.0625 and 16 (1: off), got 99".to_string(),
+        ),
+        (
+            vec!["render", "--scene", scene, "--samples", "0", "--out", out],
+            "error: --samples must be between 1 and 1024, got 0".to_string(),
         ),
         (
             vec!["render", "--scene", scene, "--path", &path, "--frames", "2", "--out", out],
@@ -2452,7 +2515,7 @@ fn a_signal_while_the_set_is_written_leaves_the_last_set_whole_and_nothing_of_it
     let first = boxes_render(&out, 16).output().unwrap();
     assert!(first.status.success(), "{first:?}");
     let before = contents(&out);
-    for signal in [libc::SIGINT, libc::SIGTERM] {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGALRM] {
         // The signal is sent as soon as the staging folder appears, while the (large) set
         // is being written into it; a run that finished before it was seen is run again
         // larger.

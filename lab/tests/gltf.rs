@@ -695,6 +695,14 @@ fn a_file_that_asks_for_more_than_it_holds_is_refused_before_the_memory_is_taken
             && stderr.contains("GiB vkao allows a scene's geometry here, half the host's "),
         "{stderr}"
     );
+    // A budget given beyond what the process may map is refused, not tried.
+    let output = limited.args(["--max-scene-gib", "8"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        stderr.trim_end(),
+        "error: --max-scene-gib 8 is more than this process may map at all (ulimit -v allows \
+         3 GiB)"
+    );
     let line = expect_error(&instanced);
     assert!(
         line.contains("with every node that places them, would take more than the "),

@@ -175,10 +175,11 @@ impl AoSettings {
             ));
         }
         if let Some(t) = self.thickness {
-            if !(t.is_finite() && t > 0.0) {
+            // The kernels take it in f32: one that rounds to 0 there would read as no slab.
+            if !(t.is_finite() && t > 0.0 && (t as f32).is_normal()) {
                 return Err(Error::setting(
                     "thickness",
-                    "positive, or infinite (`inf`)",
+                    "positive (at least 1.2e-38, a normal 32-bit float), or infinite (`inf`)",
                     t,
                 ));
             }
@@ -352,6 +353,12 @@ mod tests {
         .validate()
         .is_ok());
         // Below 1e-18, R squared leaves f32's normal range and the kernels read black.
+        // A thickness that rounds to 0 in f32 would read as no slab at all.
+        let thin = AoSettings {
+            thickness: Some(1e-300),
+            ..ok.clone()
+        };
+        assert!(thin.validate().is_err());
         for tiny in [1e-19, 1e-40, 5e-324] {
             let text = AoSettings {
                 radius: tiny,

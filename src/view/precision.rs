@@ -21,6 +21,7 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::figures::{compact, fixed};
 use crate::view::{Bounds, Far, FrameSettings};
 
 /// Depth step above which a view is only approximately right: a warning.
@@ -110,28 +111,6 @@ fn length(v: f64) -> String {
 /// A relative step for a message, as "N% of" (the distance); past 100 times, as a multiple
 /// in scientific notation, "N times" (a near plane of 1e-300 gives steps of 1.2e294 times
 /// the distance, not 300 digits).
-/// `x` as a message shows it: as written where that is short (0.0001 up to ten million),
-/// otherwise in scientific notation, never in hundreds of digits (`1e-300`, not
-/// `0.000...1`).
-pub fn compact(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
-/// `x` with `decimals` decimals where that is short (from one unit of the last decimal up to
-/// ten thousand), otherwise in scientific notation with as many: for tables and ratios.
-pub fn fixed(x: f64, decimals: usize) -> String {
-    let unit = 10f64.powi(-(decimals as i32));
-    if x == 0.0 || !x.is_finite() || (unit..1e4).contains(&x.abs()) {
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.decimals$e}")
-    }
-}
-
 fn fraction_of(step: f64) -> String {
     let p = step * 100.0;
     if step >= 100.0 {
@@ -226,20 +205,6 @@ mod tests {
     use super::*;
     use crate::view::{Camera, Projection};
     use glam::DVec3;
-
-    #[test]
-    fn extreme_numbers_print_in_scientific_notation() {
-        assert_eq!(compact(1e-300), "1e-300");
-        assert_eq!(compact(2.5e299), "2.5e299");
-        assert_eq!(compact(229.5), "229.5");
-        assert_eq!(compact(0.05), "0.05");
-        assert_eq!(compact(f64::NAN), "NaN");
-        assert_eq!(fixed(1.8e299, 2), "1.80e299");
-        assert_eq!(fixed(1.046, 2), "1.05");
-        assert_eq!(fixed(0.0042, 3), "0.004");
-        assert_eq!(fixed(0.0004, 3), "4.000e-4");
-        assert_eq!(fixed(0.0, 2), "0.00");
-    }
 
     #[test]
     fn steps_and_lengths_print_short_at_any_size() {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Result};
-use vkao::view::precision::{compact, fixed};
+use vkao::figures::{compact, fixed};
 use vkao_lab::timing::compare::RunTimes;
 use vkao_lab::timing::compare::{
     compare, machine_warnings, over_limit, read_run, read_run_bytes, table, Compared, Kind, Mark,

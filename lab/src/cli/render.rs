@@ -41,13 +41,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     check_out_folder(&args.out, "report.json", &owned_names())?;
     check_radius_flag(&args.view)?;
     let path = args.path.as_deref().map(CameraPath::parse).transpose()?;
-    let scene = load_scene(&args.view)?;
-    let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     let sampling = &args.sampling;
     let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);
     // The reference is ray-traced on the CPU; the frame computes the screen-space methods.
     ao.methods = methods.iter().filter_map(|m| m.screen_space()).collect();
-    ao.radius = radius;
+    // Until the scene gives the default radius, the flag's or 1.0: every other setting is
+    // checked before the scene is read.
+    ao.radius = args.view.radius.unwrap_or(1.0);
     let mut quality = ao.quality();
     quality.samples = sampling.samples.unwrap_or(quality.samples);
     for steps in quality.horizons_mut() {
@@ -55,7 +55,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         steps.steps = sampling.steps.unwrap_or(steps.steps);
     }
     ao.set_quality(quality);
-    let ao = with_kernel_args(ao, &args.kernel)?;
+    let mut ao = with_kernel_args(ao, &args.kernel)?;
+    ao.validate()?;
+    let scene = load_scene(&args.view)?;
+    let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
+    ao.radius = radius;
     let reference_options = if args.reference || methods.contains(&LabMethod::Reference) {
         // The error maps' legends need the font: found before the work, not after it.
         vkao_lab::report::font::ensure_font()?;

@@ -269,7 +269,11 @@ pub fn load_scene(view: &ViewArgs) -> Result<Scene> {
         ExternalFiles::SceneFolder
     };
     let geometry = match view.max_scene_gib {
-        Some(gib) if gib.is_finite() && gib > 0.0 && gib < 1e9 => GeometryBudget::given_gib(gib),
+        Some(gib) if gib.is_finite() && gib > 0.0 && gib < 1e9 => {
+            let budget = GeometryBudget::given_gib(gib);
+            budget.check_mappable().map_err(anyhow::Error::msg)?;
+            budget
+        }
         Some(gib) => bail!("--max-scene-gib must be a positive number of GiB below 1e9, got {gib}"),
         None => GeometryBudget::for_this_host(),
     };

@@ -58,6 +58,20 @@ impl GeometryBudget {
         }
     }
 
+    /// Refuses a given budget larger than this process may map at all (`ulimit -v`): the
+    /// scene would abort the process instead of being refused.
+    pub fn check_mappable(&self) -> Result<(), String> {
+        match address_space_limit() {
+            Some(limit) if self.bytes > limit => Err(format!(
+                "--max-scene-gib {} is more than this process may map at all (ulimit -v \
+                 allows {})",
+                format_gib(self.bytes).trim_end_matches(" GiB"),
+                format_gib(limit)
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// Says what the budget is, to end a refusal: "the 4 GiB vkao allows ... (--max-scene-gib
     /// raises it)".
     pub fn describe(&self) -> String {

@@ -63,7 +63,7 @@ pub fn is_gltf_path(path: &Path) -> bool {
 
 fn load_file(path: &Path, options: &LoadOptions) -> Result<(Mesh, SceneView)> {
     if !is_gltf_path(path) {
-        let mesh = load_obj(path)?;
+        let mesh = load_obj(path, &options.geometry)?;
         let view = framing_view(&mesh);
         return Ok((mesh, view));
     }

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
+use super::GeometryBudget;
 use crate::input::read_regular;
 use vkao::error::{Error, Result};
 use vkao::headless::Mesh;
@@ -12,18 +13,71 @@ use vkao::headless::Mesh;
 /// The largest OBJ file vkao reads, in bytes (1 GiB): the file is read into memory whole.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 
+/// What reading an OBJ costs at its peak, for the geometry budget, measured (peak resident
+/// memory less a built-in scene's, a 63 MB grid of 1 M vertices and 2 M triangles: 323 MB):
+/// the file itself, and per vertex line tobj's f32 copy, its one-index map entry and the
+/// mesh's f64 vertex and f32 upload copy.
+const VERTEX_BYTES: u64 = 160;
+
+/// Per face corner read (its index, then a triangle's corner).
+const CORNER_BYTES: u64 = 8;
+
+/// Per triangle made (its three u32 corners, in the mesh and its upload copy).
+const TRIANGLE_BYTES: u64 = 24;
+
 /// Loads every model of an OBJ file into one mesh and validates it. Only a regular file of at
 /// most `MAX_OBJ_BYTES` (1 GiB) is read, and nothing else: `mtllib` lines are ignored (no material
-/// file is ever opened), since materials play no part in AO.
-pub fn load_obj(path: &Path) -> Result<Mesh> {
+/// file is ever opened), since materials play no part in AO. Before anything is parsed, the
+/// memory the file's vertices and faces will take is counted from its lines and held to
+/// `budget`.
+pub fn load_obj(path: &Path, budget: &GeometryBudget) -> Result<Mesh> {
     let load_error = |message: String| Error::SceneLoad {
         path: path.to_path_buf(),
         message,
     };
-    let bytes = read_regular(path, MAX_OBJ_BYTES).map_err(|e| load_error(e.to_string()))?;
+    let over_budget = || {
+        load_error(format!(
+            "its vertices and faces would take more than {}",
+            budget.describe()
+        ))
+    };
+    // The file alone already counts: refused before it is read.
+    if std::fs::metadata(path).is_ok_and(|m| m.len() > budget.bytes) {
+        return Err(over_budget());
+    }
+    let bytes = read_regular(path, MAX_OBJ_BYTES.min(budget.bytes))
+        .map_err(|e| load_error(e.to_string()))?;
+    if geometry_bytes(&bytes) > budget.bytes {
+        return Err(over_budget());
+    }
     let mesh = parse_obj(&bytes).map_err(load_error)?;
     mesh.validate(&path.display().to_string())?;
     Ok(mesh)
+}
+
+/// What parsing `bytes` will take at its peak ([`VERTEX_BYTES`] a `v` line,
+/// [`CORNER_BYTES`] a face corner, [`TRIANGLE_BYTES`] a triangle of a face fanned out),
+/// the file's own bytes included, from one pass over its lines.
+fn geometry_bytes(bytes: &[u8]) -> u64 {
+    let (mut vertices, mut corners, mut triangles) = (0u64, 0u64, 0u64);
+    for line in bytes.split(|&b| b == b'\n') {
+        let mut words = line
+            .split(|b| b.is_ascii_whitespace())
+            .filter(|w| !w.is_empty());
+        match words.next() {
+            Some(b"v") => vertices += 1,
+            Some(b"f") => {
+                let n = words.count() as u64;
+                corners += n;
+                triangles += n.saturating_sub(2);
+            }
+            _ => {}
+        }
+    }
+    (bytes.len() as u64)
+        .saturating_add(vertices.saturating_mul(VERTEX_BYTES))
+        .saturating_add(corners.saturating_mul(CORNER_BYTES))
+        .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES))
 }
 
 /// The mesh of an OBJ file's bytes (not yet validated), or why it is not an OBJ file.
@@ -266,6 +320,19 @@ mod tests {
         assert_eq!(
             parse_obj(&long).unwrap_err(),
             "line 100005: malformed vertex position"
+        );
+    }
+
+    #[test]
+    fn the_geometry_is_counted_from_the_lines() {
+        let text = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n# f 1 2 3\nf 1 2 4 3\nf\t1 2 3\n";
+        let (vertices, corners, triangles) = (4, 7, 3);
+        assert_eq!(
+            geometry_bytes(text),
+            text.len() as u64
+                + vertices * VERTEX_BYTES
+                + corners * CORNER_BYTES
+                + triangles * TRIANGLE_BYTES
         );
     }
 

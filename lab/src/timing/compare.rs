@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::cpu::Cpu;
-use vkao::view::precision::{compact, fixed};
+use vkao::figures::{compact, fixed};
 
 /// Which command wrote a JSON file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
