@@ -22,6 +22,11 @@ use crate::settings::normals::{NormalEncoding, NormalSource};
 use crate::settings::{AoSettings, FrameSettings};
 use crate::vk::Context;
 
+/// What the ray-traced reference's structure (Embree's BVH and its copy of the triangles)
+/// takes a triangle, measured: 44.7 M triangles of a strip took 4.3 GB beyond the same run
+/// without the reference (96 bytes each), rounded up.
+pub const REFERENCE_TRIANGLE_BYTES: u64 = 128;
+
 /// The memory a frame needs, in bytes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Footprint {
@@ -33,8 +38,8 @@ pub struct Footprint {
     /// a CPU device).
     pub readback_bytes: u64,
     /// The command line's own copies: the scene itself (f64 positions and u32 triangles),
-    /// the images read back, one EXR being encoded, and the reference's values when one is
-    /// traced.
+    /// the images read back, one EXR being encoded, and when the reference is traced its
+    /// values and its ray-tracing structure ([`REFERENCE_TRIANGLE_BYTES`] a triangle).
     pub host_bytes: u64,
 }
 
@@ -71,7 +76,12 @@ impl Footprint {
         let readback_texels =
             4 + 2 * ao.methods.len() as u64 + 8 * (bent.count() as u64 + u64::from(given_normals));
         let readback_bytes = readback_texels * view;
-        let reference_bytes = if reference { 4 * view } else { 0 };
+        // The reference's values, and its ray-tracing structure over every triangle.
+        let reference_bytes = if reference {
+            4 * view + REFERENCE_TRIANGLE_BYTES * mesh.triangles.len() as u64
+        } else {
+            0
+        };
         // The mesh as loaded (24 bytes a vertex, 12 a triangle) and its upload's f32 copy.
         let scene = mesh.positions.len() as u64 * (24 + 12) + mesh.triangles.len() as u64 * 12;
         Footprint {
@@ -212,10 +222,11 @@ mod tests {
         // bytes of geometry. Readbacks at 100 x 100: linear depth (4), four R16F AO (2).
         assert_eq!(f.device_bytes, (4 + 4 + 2 + 2 + 4) * 120 * 120 + 48);
         assert_eq!(f.readback_bytes, (4 + 4 * 2) * 100 * 100);
-        // The scene on the host: 3 vertices of 24 + 12 bytes, one triangle of 12.
+        // The scene on the host: 3 vertices of 24 + 12 bytes, one triangle of 12 (and 128
+        // of the reference's ray-tracing structure).
         assert_eq!(
             f.host_bytes,
-            3 * 36 + 12 + f.readback_bytes + 4 * 100 * 100 + 12 * 100 * 100
+            3 * 36 + 12 + f.readback_bytes + 4 * 100 * 100 + 128 + 12 * 100 * 100
         );
         // A 22M-triangle scene is no longer "0.0 MB on the host".
         let big = Mesh {

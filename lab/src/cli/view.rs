@@ -81,6 +81,7 @@ pub fn check_view(
     let need = Footprint::of(settings, ao, &scene.mesh, reference);
     let memory = DeviceMemory::of(ctx);
     vkao::headless::footprint::check(settings, &need, &memory)?;
+    check_host_memory(&need, reference)?;
     let rendered = settings.render_extent();
     say!(
         "frame: {}x{} ({}x{} rendered), about {} of device memory and {} on the host",
@@ -253,6 +254,39 @@ pub fn check_radius_flag(view: &ViewArgs) -> Result<()> {
     }
 }
 
+/// Refuses a run whose host memory (the scene, readbacks, and with the reference its
+/// ray-tracing structure) exceeds what this process may still take, before the reference
+/// builds that structure: one line instead of an abort.
+fn check_host_memory(need: &Footprint, reference: bool) -> Result<()> {
+    host_memory_fits(need, reference, vkao_lab::scene::host_available_bytes())
+}
+
+/// [`check_host_memory`] against `available` bytes (`None`: unknown, nothing refused).
+fn host_memory_fits(need: &Footprint, reference: bool, available: Option<u64>) -> Result<()> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    if need.host_bytes > available {
+        bail!(
+            "invalid scene size: the run needs about {} of host memory{}, more than the {} \
+             this process may still take; use a smaller scene{}",
+            gigabytes(need.host_bytes),
+            if reference {
+                ", the reference's ray-tracing structure included"
+            } else {
+                ""
+            },
+            gigabytes(available),
+            if reference {
+                " or leave the reference out"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(())
+}
+
 /// Prints the machine a run measured on: the Vulkan device and, since a software Vulkan's
 /// device string is the same on very different processors, the CPU.
 pub fn say_machine(info: &vkao::vk::DeviceInfo) {
@@ -289,15 +323,19 @@ pub fn scene_and_base(
     kernel: &KernelArgs,
     default_size: (u32, u32),
 ) -> Result<(Scene, FrameSettings, AoSettings)> {
-    let scene = load_scene(view)?;
-    let (settings, radius) = resolve_view(view, &scene, default_size)?;
-    let base = with_kernel_args(
+    // Every setting the flags give is checked before the scene is read (with R 1 until
+    // the scene gives the default).
+    let mut base = with_kernel_args(
         AoSettings {
-            radius,
+            radius: view.radius.unwrap_or(1.0),
             ..AoSettings::default()
         },
         kernel,
     )?;
+    base.validate()?;
+    let scene = load_scene(view)?;
+    let (settings, radius) = resolve_view(view, &scene, default_size)?;
+    base.radius = radius;
     Ok((scene, settings, base))
 }
 
@@ -402,5 +440,31 @@ pub fn print_validation(log: Option<Arc<ValidationLog>>) {
             log.warnings(),
             log.errors()
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_beyond_the_hosts_memory_is_refused_naming_the_reference() {
+        let need = Footprint {
+            device_bytes: 1,
+            geometry_bytes: 0,
+            readback_bytes: 1,
+            host_bytes: 5_000_000_000,
+        };
+        let text = host_memory_fits(&need, true, Some(3_000_000_000))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            text,
+            "invalid scene size: the run needs about 5.0 GB of host memory, the reference's \
+             ray-tracing structure included, more than the 3.0 GB this process may still \
+             take; use a smaller scene or leave the reference out"
+        );
+        assert!(host_memory_fits(&need, true, Some(6_000_000_000)).is_ok());
+        assert!(host_memory_fits(&need, false, None).is_ok());
     }
 }

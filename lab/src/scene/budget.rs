@@ -109,7 +109,7 @@ fn format_gib(bytes: u64) -> String {
 /// What this process may still take, in bytes: what Linux reports as available
 /// (`MemAvailable` in `/proc/meminfo`), capped by the process's address-space limit
 /// (`ulimit -v`), where either is known.
-fn host_available_bytes() -> Option<u64> {
+pub fn host_available_bytes() -> Option<u64> {
     let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
     let available = meminfo.as_deref().and_then(parse_mem_available);
     match (available, address_space_limit()) {

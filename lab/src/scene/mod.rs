@@ -10,7 +10,7 @@ use std::path::Path;
 use vkao::error::{Error, Result};
 use vkao::headless::{framing_view, Mesh, Scene, SceneView};
 
-pub use budget::GeometryBudget;
+pub use budget::{host_available_bytes, GeometryBudget};
 pub use gltf::{load_gltf, ExternalFiles, GltfScene, MAX_GLTF_BYTES};
 pub use obj::load_obj;
 
