@@ -1910,6 +1910,8 @@ fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
     // A baseline from before runs named their CPU is warned of too.
     let mut unnamed: serde_json::Value = read_json(&slowed);
     unnamed.as_object_mut().unwrap().remove("cpu");
+    // Its commit, a file's string, cannot start a line of the output.
+    unnamed["commit"] = serde_json::json!("abc\nerror: injected");
     let unnamed_path = dir.join("unnamed.json");
     std::fs::write(&unnamed_path, unnamed.to_string()).unwrap();
     let (code, stdout, stderr) = run(
@@ -1918,6 +1920,11 @@ fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
         &[],
     );
     assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("(commit abc\\nerror: injected)")
+            && !stdout.lines().any(|l| l.starts_with("error: injected")),
+        "{stdout}"
+    );
     let warnings: Vec<&str> = stderr
         .lines()
         .filter(|l| l.starts_with("warning:"))

@@ -68,7 +68,11 @@ impl Baseline {
         say!(
             "\nagainst the baseline {} (commit {}): {} of {} rows in both",
             self.path.display(),
-            self.run.commit.as_deref().unwrap_or("unknown"),
+            // The baseline's own string: escaped, so it cannot start a line.
+            self.run
+                .commit
+                .as_deref()
+                .map_or("unknown".to_string(), |c| c.escape_debug().to_string()),
             rows.len(),
             new.rows.len()
         );

@@ -272,7 +272,7 @@ fn load_buffers(
                         "buffer {index}: `{}` is not a relative file path",
                         shown(uri)
                     ))?;
-                    let error = |e: String| format!("buffer {index} (`{relative}`): {e}");
+                    let error = |e: String| format!("buffer {index} (`{}`): {e}", shown(&relative));
                     let file = folder.resolve(&relative).map_err(error)?;
                     let data = read_regular(&file, budget).map_err(|e| error(e.to_string()))?;
                     budget -= data.len() as u64;
