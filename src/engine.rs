@@ -592,7 +592,12 @@ const MOTION_VECTOR_FORMATS: [vk::Format; 8] = [
 /// Refuses an image no device can have (a side of 0 or beyond `maxImageDimension2D`) and
 /// outputs that alias each other or the depth: what `vkCreateImage` or a barrier would only
 /// fail on later, or a hazard no barrier of one image can order.
-fn check_images(ctx: &Context, depth: &HostImage, outputs: &[HostImage]) -> Result<()> {
+fn check_images(
+    ctx: &Context,
+    config: &EngineConfig,
+    depth: &HostImage,
+    outputs: &[HostImage],
+) -> Result<()> {
     let max = ctx.info().max_image_dimension_2d;
     let vk::Extent2D { width, height } = depth.extent;
     if width == 0 || height == 0 || width > max || height > max {
@@ -601,13 +606,37 @@ fn check_images(ctx: &Context, depth: &HostImage, outputs: &[HostImage]) -> Resu
              (maxImageDimension2D)"
         ));
     }
-    for (i, output) in outputs.iter().enumerate() {
-        if output.image == depth.image {
-            return invalid(format!("output {i} is the depth image"));
-        }
-        if let Some(j) = outputs[..i].iter().position(|o| o.image == output.image) {
+    // Every image in one role only: vkao reads some while it writes others.
+    let mut roles = vec![("the depth image".to_string(), depth.image)];
+    roles.extend(
+        outputs
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (format!("output {i}"), o.image)),
+    );
+    let optional = [
+        (
+            "the normal image",
+            config.normals.as_ref().map(|n| n.image.image),
+        ),
+        (
+            "the motion-vector image",
+            config.motion_vectors.as_ref().map(|m| m.image),
+        ),
+        (
+            "the bent-normal image",
+            config.bent_normals.as_ref().map(|b| b.image),
+        ),
+    ];
+    roles.extend(
+        optional
+            .into_iter()
+            .filter_map(|(name, image)| Some((name.to_string(), image?))),
+    );
+    for (i, (name, image)) in roles.iter().enumerate() {
+        if let Some((other, _)) = roles[..i].iter().find(|(_, earlier)| earlier == image) {
             return invalid(format!(
-                "outputs {j} and {i} are the same image: each method needs its own"
+                "{name} is the same image as {other}: each role needs its own image"
             ));
         }
     }
@@ -664,7 +693,7 @@ impl EngineAo {
         for output in outputs {
             check_handles("output", output)?;
         }
-        check_images(ctx, &depth, outputs)?;
+        check_images(ctx, &config, &depth, outputs)?;
         let optional = [
             ("normal", config.normals.as_ref().map(|n| &n.image)),
             ("motion vector", config.motion_vectors.as_ref()),

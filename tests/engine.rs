@@ -1861,18 +1861,24 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         ..depth
     };
     let message = refused(config(OutputWrite::Store), depth, &[as_output]);
-    assert!(message.contains("output 0 is the depth image"), "{message}");
+    assert!(
+        message.contains("output 0 is the same image as the depth image"),
+        "{message}"
+    );
     let two = EngineConfig {
         settings: boxes.settings(&[Method::Gtao, Method::Hbao]),
         ..config(OutputWrite::Store)
     };
     let message = refused(two, depth, &[output, output]);
     assert!(
-        message.contains("outputs 0 and 1 are the same image"),
+        message.contains("output 1 is the same image as output 0"),
         "{message}"
     );
     // Motion vectors that are not float or SNORM, bent normals no method computes.
+    // Handles of their own (never used: refused before anything is created).
     let rgba8 = HostImage {
+        image: vk::Handle::from_raw(0x1000),
+        view: vk::Handle::from_raw(0x2000),
         format: vk::Format::R8G8B8A8_UNORM,
         usage: vk::ImageUsageFlags::SAMPLED,
         ..depth
@@ -1891,6 +1897,8 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         "{message}"
     );
     let bent_image = HostImage {
+        image: vk::Handle::from_raw(0x3000),
+        view: vk::Handle::from_raw(0x4000),
         format: vk::Format::R16G16B16A16_SFLOAT,
         usage: vk::ImageUsageFlags::TRANSFER_DST,
         ..output
@@ -1903,6 +1911,24 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         bent_normals: Some(bent_image),
         ..config(OutputWrite::Store)
     };
+    // Motion vectors that are an output (or any image in two roles).
+    let vectors_as_output = EngineConfig {
+        settings: AoSettings {
+            temporal_frames: 8,
+            ..settings.clone()
+        },
+        motion_vectors: Some(HostImage {
+            format: vk::Format::R16G16_SFLOAT,
+            usage: vk::ImageUsageFlags::SAMPLED,
+            ..output
+        }),
+        ..config(OutputWrite::Store)
+    };
+    let message = refused(vectors_as_output, depth, &[output]);
+    assert!(
+        message.contains("the motion-vector image is the same image as output 0"),
+        "{message}"
+    );
     let message = refused(ssao_bent, depth, &[output]);
     assert!(
         message.contains("settings.bent_normals with no method that computes them"),
