@@ -103,8 +103,8 @@ impl HostState {
         Access::external(self.stage, self.access, self.layout)
     }
 
-    /// Refuses a state that is no state: a layout that is none of Vulkan 1.3's (or the
-    /// swapchain's), a stage or access mask with any of its top [`UNDEFINED_TOP_BITS`]
+    /// Refuses a state that is no state: a layout that no Vulkan version or extension can
+    /// define ([`Self::check_layout`]), a stage or access mask with any of its top [`UNDEFINED_TOP_BITS`]
     /// bits set, or an access with no stage to make it in (the spec allows only the
     /// accesses its stages support). These are values a host left uninitialised. Stage and
     /// access bits below those are not checked against a list: every extension adds some.
@@ -139,33 +139,19 @@ impl HostState {
         }
     }
 
+    /// Refuses a value that no Vulkan version or extension can define as a layout: the
+    /// core values 0 to 8, and an extension's, which Vulkan numbers 1000000000 + 1000 x
+    /// (extension - 1) + a small offset. Layouts of extensions vkao does not know
+    /// (RENDERING_LOCAL_READ, ATTACHMENT_FEEDBACK_LOOP_OPTIMAL, ...) pass, as masks' bits
+    /// do; an uninitialised field does not.
     fn check_layout(self, what: &str) -> Result<()> {
-        use vk::ImageLayout as L;
-        let known = [
-            L::UNDEFINED,
-            L::GENERAL,
-            L::COLOR_ATTACHMENT_OPTIMAL,
-            L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-            L::DEPTH_STENCIL_READ_ONLY_OPTIMAL,
-            L::SHADER_READ_ONLY_OPTIMAL,
-            L::TRANSFER_SRC_OPTIMAL,
-            L::TRANSFER_DST_OPTIMAL,
-            L::PREINITIALIZED,
-            L::DEPTH_READ_ONLY_STENCIL_ATTACHMENT_OPTIMAL,
-            L::DEPTH_ATTACHMENT_STENCIL_READ_ONLY_OPTIMAL,
-            L::DEPTH_ATTACHMENT_OPTIMAL,
-            L::DEPTH_READ_ONLY_OPTIMAL,
-            L::STENCIL_ATTACHMENT_OPTIMAL,
-            L::STENCIL_READ_ONLY_OPTIMAL,
-            L::READ_ONLY_OPTIMAL,
-            L::ATTACHMENT_OPTIMAL,
-            L::PRESENT_SRC_KHR,
-        ];
-        match known.contains(&self.layout) {
+        let raw = self.layout.as_raw();
+        let core = (0..=8).contains(&raw);
+        let extension = (1_000_000_000..2_000_000_000).contains(&raw) && raw % 1000 < 100;
+        match core || extension {
             true => Ok(()),
             false => invalid(format!(
-                "FrameInput::{what} has layout {}, which is no image layout",
-                self.layout.as_raw()
+                "FrameInput::{what} has layout {raw}, which is no image layout"
             )),
         }
     }
@@ -212,8 +198,8 @@ fn check_layout_usage(what: &str, image: &HostImage, state: HostState, field: &s
 }
 
 /// How many of the 64 bits of a stage or access mask no Vulkan version defines, with room
-/// to spare: the highest defined today are bit 41 (stages) and bit 45 (accesses), as of
-/// header 1.3.281.
+/// to spare: ash's header 1.3.281 defines stage bits up to 41 and access bits up to 45, and
+/// later headers add a few more (accesses into the low 50s), all below bit 56.
 const UNDEFINED_TOP_BITS: u32 = 8;
 
 /// Refuses a host image whose handle or view is VK_NULL_HANDLE.
@@ -1288,6 +1274,31 @@ mod tests {
             previous_from_current: Mat4::IDENTITY,
             motion_vectors: None,
             normals: None,
+        }
+    }
+
+    #[test]
+    fn layouts_of_any_extension_pass_and_garbage_does_not() {
+        use vk::ImageLayout as L;
+        let state = |layout| HostState {
+            layout,
+            stage: vk::PipelineStageFlags2::ALL_COMMANDS,
+            access: vk::AccessFlags2::NONE,
+        };
+        for fine in [
+            L::UNDEFINED,
+            L::PREINITIALIZED,
+            L::PRESENT_SRC_KHR,
+            L::SHARED_PRESENT_KHR,
+            L::ATTACHMENT_FEEDBACK_LOOP_OPTIMAL_EXT,
+            L::from_raw(1_000_232_000), // RENDERING_LOCAL_READ (Vulkan 1.4)
+        ] {
+            assert!(state(fine).check_layout("depth_state").is_ok(), "{fine:?}");
+        }
+        for garbage in [9, -1, 999_999_999, 1_000_000_500, 0x7fff_0000, i32::MIN] {
+            assert!(state(L::from_raw(garbage))
+                .check_layout("depth_state")
+                .is_err());
         }
     }
 

@@ -7,7 +7,7 @@ project(vkao_cpp_example LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(vkao 0.1 REQUIRED)
+find_package(vkao 0.2 REQUIRED)
 
 add_executable(settings_check main.cpp)
 target_link_libraries(settings_check PRIVATE vkao::vkao)

@@ -2,8 +2,9 @@
 //!
 //! Every temporary file and staging folder the output code creates is registered here
 //! ([`create_tracked`]) until it is renamed into place or removed ([`untrack`]). The binary
-//! calls [`install`] first thing: SIGINT, SIGTERM, SIGHUP, SIGALRM, SIGUSR1, SIGUSR2,
-//! SIGVTALRM and SIGXCPU are then blocked in every thread and taken by one thread of ours, which removes whatever is registered and ends
+//! calls [`install`] first thing: SIGINT, SIGTERM, SIGHUP, SIGALRM, SIGUSR1, SIGUSR2 and
+//! SIGVTALRM (those not already ignored, as under `nohup`) are then blocked in every
+//! thread and taken by one thread of ours, which removes whatever is registered and ends
 //! the process by the same signal (so a shell still sees "killed by SIGINT"). SIGXFSZ (a
 //! file-size limit, `ulimit -f`) is ignored instead, so the write that crosses the limit
 //! fails with `EFBIG` and the run ends with one `error:` line and its usual clean-up.
@@ -61,10 +62,11 @@ fn remove_tracked(list: &[PathBuf]) {
     }
 }
 
-/// The signals whose default action ends the process (without a core dump) and that a user,
-/// a shell or a batch system sends to stop a run: interrupts, hang-ups, timers and limits.
+/// The signals whose default action ends the process without a core dump and that a
+/// user, a shell or a batch system sends to stop a run: interrupts, hang-ups and timers.
+/// (SIGXCPU keeps its default: it dumps core.)
 #[cfg(unix)]
-const STOPPING: [libc::c_int; 8] = [
+const STOPPING: [libc::c_int; 7] = [
     libc::SIGINT,
     libc::SIGTERM,
     libc::SIGHUP,
@@ -72,20 +74,26 @@ const STOPPING: [libc::c_int; 8] = [
     libc::SIGUSR1,
     libc::SIGUSR2,
     libc::SIGVTALRM,
-    libc::SIGXCPU,
 ];
 
 /// Takes over the [`STOPPING`] signals and ignores SIGXFSZ (see the module). Call it
 /// before any other thread starts, so that every thread inherits the blocked mask.
 #[cfg(unix)]
 pub fn install() {
-    // SAFETY: sigset_t is plain data that sigemptyset initialises; every call gets valid
-    // pointers to locals; SIG_IGN is a valid disposition for SIGXFSZ.
+    // SAFETY: sigset_t and sigaction are plain data (zeroed, then initialised by the calls);
+    // every call gets valid pointers to locals; SIG_IGN is a valid disposition for SIGXFSZ.
     let set = unsafe {
         let mut set: libc::sigset_t = std::mem::zeroed();
         libc::sigemptyset(&mut set);
         for signal in STOPPING {
-            libc::sigaddset(&mut set, signal);
+            // A signal the parent made the process ignore (`nohup`, a background job's
+            // SIGINT) stays ignored: blocked, it would be queued and end the run.
+            let mut current: libc::sigaction = std::mem::zeroed();
+            let ignored = libc::sigaction(signal, std::ptr::null(), &mut current) == 0
+                && current.sa_sigaction == libc::SIG_IGN;
+            if !ignored {
+                libc::sigaddset(&mut set, signal);
+            }
         }
         if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
             return;

@@ -692,16 +692,18 @@ fn a_file_that_asks_for_more_than_it_holds_is_refused_before_the_memory_is_taken
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(
         stderr.contains("would take more than the ")
-            && stderr.contains("GiB vkao allows a scene's geometry here, half the host's "),
+            && stderr.contains("GiB vkao allows a scene's geometry here, half the "),
         "{stderr}"
     );
     // A budget given beyond what the process may map is refused, not tried.
     let output = limited.args(["--max-scene-gib", "8"]).output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(
-        stderr.trim_end(),
-        "error: --max-scene-gib 8 is more than this process may map at all (ulimit -v allows \
-         3 GiB)"
+    assert!(
+        stderr.starts_with(
+            "error: --max-scene-gib 8 is more than this process may still map (ulimit -v \
+             allows 3 GiB, "
+        ),
+        "{stderr}"
     );
     let line = expect_error(&instanced);
     assert!(

@@ -377,7 +377,9 @@ impl Context {
             .map_or(0, |a| a.generate_report().total_allocated_bytes)
     }
 
-    /// vkao's own queue: `None` on a host's device.
+    /// vkao's own queue: `None` on a host's device. vkao submits to it under a lock of its
+    /// own; a caller that submits to it too must not do so while a headless frame of this
+    /// context may be submitting on another thread.
     pub fn queue(&self) -> Option<vk::Queue> {
         self.queue
     }

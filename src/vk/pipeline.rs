@@ -116,10 +116,12 @@ impl Specialization {
 /// A compute pipeline with its own descriptor set (one set, updated when inputs change) and
 /// push constants of type `P`.
 pub struct ComputeKernel {
-    ctx: Arc<Context>,
     /// The pipeline and its layouts, shared with every kernel of the context built from the
-    /// same code, bindings and constants.
+    /// same code, bindings and constants. Declared before `ctx`, so dropped before it: the
+    /// last kernel may hold the last `Arc<Context>`, and a pipeline must go before its
+    /// device.
     shared: Arc<SharedPipeline>,
+    ctx: Arc<Context>,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
     sampler: vk::Sampler,
@@ -145,8 +147,8 @@ impl ComputeKernel {
             build_pipeline(ctx, spirv, bindings, push_constant_size, specialization)
         })?;
         let mut kernel = ComputeKernel {
-            ctx: ctx.clone(),
             shared,
+            ctx: ctx.clone(),
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
             sampler: vk::Sampler::null(),

@@ -97,10 +97,12 @@ impl<L: Copy + std::fmt::Display> Recorder<'_, L> {
         let scope = unsafe { self.timer.begin(self.cmd, pass)? };
         // SAFETY: per the function's contract.
         unsafe { self.tracker.record(self.device, self.cmd) };
-        record(self.cmd, self.tracker)?;
+        let recorded = record(self.cmd, self.tracker);
+        // Closed on failure too: the scope's debug label must not stay open in the host's
+        // command buffer (its next label end would pop vkao's).
         // SAFETY: per the function's contract; the scope was opened in this frame.
         unsafe { self.timer.end(self.cmd, scope) };
-        Ok(())
+        recorded
     }
 
     /// Records the barriers that leave each resource ready for a later access (the host's

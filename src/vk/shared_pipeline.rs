@@ -129,9 +129,11 @@ impl Pipelines {
     /// Lets go of every pipeline, each destroyed once no kernel holds it: the context does
     /// so when it is dropped (when no kernel is left), before its device.
     pub fn clear(&self) {
-        if let Ok(mut built) = self.built.lock() {
-            built.clear();
-        }
+        // Even after a panic while building: the pipelines must go before the device.
+        self.built
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .clear();
     }
 }
 

@@ -2,7 +2,7 @@
 //! it is allocated.
 //!
 //! By default the smaller of [`GeometryBudget::CEILING`] and half the memory the host has
-//! available now, or the process may still map under `ulimit -v` (the other half is for
+//! available now, or what `ulimit -v` leaves the process to map (the other half is for
 //! the frame, the reference's ray-tracing structure and everything else): a small file asking for more is refused in one line, however
 //! much memory the machine has. A user who means it gives the budget instead
 //! (`--max-scene-gib`). The device's share is checked later, against its heaps, by the
@@ -61,12 +61,13 @@ impl GeometryBudget {
     /// Refuses a given budget larger than this process may map at all (`ulimit -v`): the
     /// scene would abort the process instead of being refused.
     pub fn check_mappable(&self) -> Result<(), String> {
-        match address_space_limit() {
-            Some(limit) if self.bytes > limit => Err(format!(
-                "--max-scene-gib {} is more than this process may map at all (ulimit -v \
-                 allows {})",
+        match (address_space_limit(), address_space_left()) {
+            (Some(limit), Some(left)) if self.bytes > left => Err(format!(
+                "--max-scene-gib {} is more than this process may still map (ulimit -v \
+                 allows {}, {} of it left)",
                 format_gib(self.bytes).trim_end_matches(" GiB"),
-                format_gib(limit)
+                format_gib(limit),
+                format_gib(left)
             )),
             _ => Ok(()),
         }
@@ -81,8 +82,8 @@ impl GeometryBudget {
                 "the {gib} vkao allows a scene's geometry by default (--max-scene-gib raises it)"
             ),
             Origin::Host(available) => format!(
-                "the {gib} vkao allows a scene's geometry here, half the host's {} available \
-                 (--max-scene-gib raises it)",
+                "the {gib} vkao allows a scene's geometry here, half the {} this process may \
+                 still take (--max-scene-gib raises it)",
                 format_gib(available)
             ),
             Origin::Given => format!("the {gib} --max-scene-gib allows a scene's geometry"),
@@ -107,15 +108,24 @@ fn format_gib(bytes: u64) -> String {
 }
 
 /// What this process may still take, in bytes: what Linux reports as available
-/// (`MemAvailable` in `/proc/meminfo`), capped by the process's address-space limit
-/// (`ulimit -v`), where either is known.
+/// (`MemAvailable` in `/proc/meminfo`), capped by what the process's address-space limit
+/// (`ulimit -v`) leaves of it, where either is known.
 pub fn host_available_bytes() -> Option<u64> {
     let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
     let available = meminfo.as_deref().and_then(parse_mem_available);
-    match (available, address_space_limit()) {
+    match (available, address_space_left()) {
         (Some(a), Some(l)) => Some(a.min(l)),
         (a, l) => a.or(l),
     }
+}
+
+/// What the address-space limit leaves: the limit less what the process maps now
+/// (`VmSize` in `/proc/self/status`; the whole limit where that cannot be read).
+fn address_space_left() -> Option<u64> {
+    let limit = address_space_limit()?;
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let mapped = parse_kib_field(&status, "VmSize:").unwrap_or(0);
+    Some(limit.saturating_sub(mapped))
 }
 
 /// The soft limit on this process's address space, where there is one.
@@ -130,7 +140,12 @@ fn address_space_limit() -> Option<u64> {
 }
 
 fn parse_mem_available(meminfo: &str) -> Option<u64> {
-    let line = meminfo.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    parse_kib_field(meminfo, "MemAvailable:")
+}
+
+/// The bytes of a `NAME: N kB` line of a /proc file.
+fn parse_kib_field(text: &str, name: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with(name))?;
     let mut words = line.split_whitespace().skip(1);
     let kib: u64 = words.next()?.parse().ok()?;
     (words.next() == Some("kB")).then_some(kib.saturating_mul(1024))
@@ -146,8 +161,8 @@ mod tests {
         assert_eq!(small.bytes, 3 << 29);
         assert_eq!(
             small.describe(),
-            "the 1.5 GiB vkao allows a scene's geometry here, half the host's 3 GiB available \
-             (--max-scene-gib raises it)"
+            "the 1.5 GiB vkao allows a scene's geometry here, half the 3 GiB this process may \
+             still take (--max-scene-gib raises it)"
         );
         for plenty in [Some(64 << 30), Some(8 << 30), None] {
             let budget = GeometryBudget::for_available(plenty);

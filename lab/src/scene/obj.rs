@@ -19,6 +19,9 @@ pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 /// mesh's f64 vertex and f32 upload copy.
 const VERTEX_BYTES: u64 = 160;
 
+/// Per `vt` or `vn` line (tobj's f32 copy of it).
+const ATTRIBUTE_BYTES: u64 = 12;
+
 /// Per face corner read (its index, then a triangle's corner).
 const CORNER_BYTES: u64 = 8;
 
@@ -55,20 +58,30 @@ pub fn load_obj(path: &Path, budget: &GeometryBudget) -> Result<Mesh> {
     Ok(mesh)
 }
 
-/// What parsing `bytes` will take at its peak ([`VERTEX_BYTES`] a `v` line,
-/// [`CORNER_BYTES`] a face corner, [`TRIANGLE_BYTES`] a triangle of a face fanned out),
-/// the file's own bytes included, from one pass over its lines.
+/// What parsing `bytes` will take at its peak ([`VERTEX_BYTES`] a `v` line and a face
+/// corner with a `/`, [`ATTRIBUTE_BYTES`] a `vt` or `vn` line, [`CORNER_BYTES`] a face
+/// corner, [`TRIANGLE_BYTES`] a triangle of a face fanned out), the file's own bytes
+/// included, from one pass over its lines.
 fn geometry_bytes(bytes: &[u8]) -> u64 {
     let (mut vertices, mut corners, mut triangles) = (0u64, 0u64, 0u64);
+    let mut attributes = 0u64;
     for line in bytes.split(|&b| b == b'\n') {
         let mut words = line
             .split(|b| b.is_ascii_whitespace())
             .filter(|w| !w.is_empty());
         match words.next() {
             Some(b"v") => vertices += 1,
+            Some(b"vt") | Some(b"vn") => attributes += 1,
             Some(b"f") => {
-                let n = words.count() as u64;
+                // With texture coordinates or normals a corner may be a vertex of its own
+                // (tobj makes one per distinct v/vt/vn): counted as one, an upper bound.
+                let (mut n, mut own) = (0u64, 0u64);
+                for corner in words {
+                    n += 1;
+                    own += u64::from(corner.contains(&b'/'));
+                }
                 corners += n;
+                vertices += own;
                 triangles += n.saturating_sub(2);
             }
             _ => {}
@@ -76,6 +89,7 @@ fn geometry_bytes(bytes: &[u8]) -> u64 {
     }
     (bytes.len() as u64)
         .saturating_add(vertices.saturating_mul(VERTEX_BYTES))
+        .saturating_add(attributes.saturating_mul(ATTRIBUTE_BYTES))
         .saturating_add(corners.saturating_mul(CORNER_BYTES))
         .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES))
 }
@@ -192,9 +206,9 @@ fn suspect_line(bytes: &[u8]) -> Option<(usize, usize)> {
             values.len() >= least && values.iter().all(Option::is_some)
         };
         let in_range = |index: &str, count: i64| {
-            index
-                .parse::<i64>()
-                .is_ok_and(|i| (i > 0 && i <= count) || (i < 0 && -i <= count))
+            index.parse::<i64>().is_ok_and(|i| {
+                (i > 0 && i <= count) || (i < 0 && i.unsigned_abs() <= count.unsigned_abs())
+            })
         };
         let bad = match words.next() {
             Some("v") => {
@@ -334,6 +348,18 @@ mod tests {
                 + corners * CORNER_BYTES
                 + triangles * TRIANGLE_BYTES
         );
+        // Corners with texture coordinates may each be a vertex of their own.
+        let textured = b"v 0 0 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 1/2 1/3\n";
+        assert_eq!(
+            geometry_bytes(textured),
+            textured.len() as u64
+                + (1 + 3) * VERTEX_BYTES
+                + 3 * ATTRIBUTE_BYTES
+                + 3 * CORNER_BYTES
+                + TRIANGLE_BYTES
+        );
+        // An index of i64::MIN is suspected, not a panic.
+        assert!(suspect_line(b"v 0 0 0\nf -9223372036854775808 1 1\n").is_some());
     }
 
     #[test]
