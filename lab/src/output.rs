@@ -32,9 +32,27 @@ fn temporary_name(name: &str, pid: u32, n: u32) -> String {
     format!(".{name}.vkao-{pid}-{n}.tmp")
 }
 
-/// Whether a name is that of an [`OutputSet`]'s staging folder.
-fn is_staging(file_name: &str) -> bool {
-    file_name.starts_with(&format!(".{STAGING}."))
+/// Whether a name is that of a folder vkao makes: an [`OutputSet`]'s staging folder or a
+/// [`probe_folder`] probe.
+fn is_own_folder(file_name: &str) -> bool {
+    [STAGING, PROBE]
+        .iter()
+        .any(|kind| file_name.starts_with(&format!(".{kind}.")))
+}
+
+/// The name of a [`probe_folder`] probe ([`temporary_name`]'s form).
+const PROBE: &str = "probe";
+
+/// Whether entries can be made in the folder `dir`, by making one (a folder of
+/// [`temporary_name`]'s form, removed at once): what the system's permission bits say is
+/// not enough (root on /proc, a read-only mount, a full quota).
+pub fn probe_folder(dir: &Path) -> std::io::Result<()> {
+    let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let probe = dir.join(temporary_name(PROBE, std::process::id(), n));
+    interrupt::create_tracked(&probe, |p| std::fs::create_dir(p))?;
+    let removed = std::fs::remove_dir(&probe);
+    interrupt::untrack(&probe);
+    removed
 }
 
 /// The process that made a temporary of [`temporary_name`]'s form.
@@ -122,9 +140,9 @@ pub fn remove_litter(dir: &Path) -> usize {
             continue;
         }
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
-        // A folder only when it is a staging folder's name: vkao makes no other.
+        // A folder only when it has the name of one vkao makes.
         let gone = if is_dir {
-            is_staging(&name.to_string_lossy()) && std::fs::remove_dir_all(entry.path()).is_ok()
+            is_own_folder(&name.to_string_lossy()) && std::fs::remove_dir_all(entry.path()).is_ok()
         } else {
             std::fs::remove_file(entry.path()).is_ok()
         };
@@ -565,7 +583,10 @@ mod tests {
         set.add_bytes("a.png", b"foobar").unwrap();
         assert_eq!(set.written("a.png").unwrap(), b"foobar");
         // Until it is finished, the old set is all the folder shows (and the staging folder).
-        let shown: Vec<String> = names(&dir).into_iter().filter(|n| !is_staging(n)).collect();
+        let shown: Vec<String> = names(&dir)
+            .into_iter()
+            .filter(|n| !is_own_folder(n))
+            .collect();
         assert_eq!(
             shown,
             ["a.png", "b.png", "c.png", "mine.txt", "report.json"]
@@ -611,10 +632,18 @@ mod tests {
         let dead = dir.join(temporary_name(STAGING, u32::MAX - 1, 0));
         std::fs::create_dir(&dead).unwrap();
         std::fs::write(dead.join("ao-gtao.png"), b"x").unwrap();
+        let probe = dir.join(temporary_name(PROBE, u32::MAX - 1, 1));
+        std::fs::create_dir(&probe).unwrap();
         let lookalike = dir.join(temporary_name("photos", u32::MAX - 1, 0));
         std::fs::create_dir(&lookalike).unwrap();
-        assert_eq!(remove_litter(&dir), 1);
-        assert!(!dead.exists() && lookalike.is_dir());
+        assert_eq!(remove_litter(&dir), 2);
+        assert!(!dead.exists() && !probe.exists() && lookalike.is_dir());
+        // A probe leaves nothing behind.
+        probe_folder(&dir).unwrap();
+        assert_eq!(
+            names(&dir),
+            [lookalike.file_name().unwrap().to_str().unwrap()]
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -891,6 +891,17 @@ fn checks_that_need_no_scene_come_before_the_scene_is_read() {
         assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
         assert_eq!(stderr.trim_end(), expected, "{args:?}");
     }
+    // A folder whose permission bits allow root but where nothing can be made (/proc): the
+    // probe finds it before the scene is read.
+    let output = vkao(&["render", "--scene", scene, "--out", "/proc/vkao-out"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with(
+            "error: cannot create output folder /proc/vkao-out: /proc is not writable"
+        ),
+        "{stderr}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

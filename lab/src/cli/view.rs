@@ -158,9 +158,10 @@ pub fn check_path_views(
 
 /// Checks, before any work, that `out` can be the output folder: a folder in which no
 /// folder has the `manifest`'s or an `owned` name (the run writes files there), or a name
-/// (not a dangling symbolic link) whose nearest existing ancestor is a folder this process
-/// may create entries in. Nothing is created ([`create_out_folder`] does that once there
-/// is something to write).
+/// (not a dangling symbolic link) whose nearest existing ancestor is a folder. Either way
+/// an entry is made there and removed at once ([`vkao_lab::output::probe_folder`]), since
+/// permission bits do not tell (root on /proc). Nothing else is created
+/// ([`create_out_folder`] does that once there is something to write).
 pub fn check_out_folder(out: &std::path::Path, manifest: &str, owned: &[String]) -> Result<()> {
     let refuse =
         |why: String| anyhow::anyhow!("cannot create output folder {}: {why}", out.display());
@@ -180,7 +181,8 @@ pub fn check_out_folder(out: &std::path::Path, manifest: &str, owned: &[String])
                 out.join(name).display()
             );
         }
-        return Ok(());
+        return vkao_lab::output::probe_folder(out)
+            .map_err(|e| anyhow::anyhow!("cannot write into {}: {e}", out.display()));
     }
     if let Ok(link) = std::fs::read_link(out) {
         return Err(refuse(format!(
@@ -197,21 +199,8 @@ pub fn check_out_folder(out: &std::path::Path, manifest: &str, owned: &[String])
     if !std::fs::metadata(ancestor).is_ok_and(|m| m.is_dir()) {
         return Err(refuse(format!("{} is not a folder", ancestor.display())));
     }
-    if !writable(ancestor) {
-        return Err(refuse(format!("{} is not writable", ancestor.display())));
-    }
-    Ok(())
-}
-
-/// Whether this process may create entries in the folder `dir`.
-fn writable(dir: &std::path::Path) -> bool {
-    use std::os::unix::ffi::OsStrExt;
-    let Ok(path) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
-        return false;
-    };
-    // SAFETY: `path` is a valid NUL-terminated string for the duration of the call, which
-    // only reads it.
-    unsafe { libc::access(path.as_ptr(), libc::W_OK | libc::X_OK) == 0 }
+    vkao_lab::output::probe_folder(ancestor)
+        .map_err(|e| refuse(format!("{} is not writable ({e})", ancestor.display())))
 }
 
 /// Creates the output folder (and its parents) if missing; a file of its name is named as
