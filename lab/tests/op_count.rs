@@ -8,6 +8,7 @@ mod common;
 use common::*;
 use glam::DVec3;
 use vkao::headless::Mesh;
+use vkao::settings::tile::DepthTile;
 use vkao::settings::{AoSettings, FrameSettings};
 use vkao::view::Camera;
 use vkao::Method;
@@ -58,6 +59,66 @@ fn the_memory_floor_does_three_operations_per_pixel() {
         let c = counts(KernelShader::MemoryFloor, class, 1, Method::Ssao);
         assert_eq!(only_value(&c), expected, "{class:?}");
     }
+}
+
+#[test]
+fn memory_is_counted_by_image_and_shared_access() {
+    // The memory floor reads its depth once and writes once, every pixel, no shared memory.
+    for (class, expected) in [
+        (OpClass::ImageReads, 1.0),
+        (OpClass::ImageWrites, 1.0),
+        (OpClass::SharedReads, 0.0),
+        (OpClass::SharedWrites, 0.0),
+    ] {
+        let c = counts(KernelShader::MemoryFloor, class, 1, Method::Ssao);
+        assert_eq!(only_value(&c), expected, "{class:?}");
+    }
+    // ssao with 16 samples reading depth directly: on geometry its own depth (1), its four
+    // neighbours for the slope (4) and one fetch a sample (16): 21 where every sample lands
+    // on screen (most pixels here), fewer near the edges; background reads its depth and
+    // stops. Through the shared tile the same 21 reads come
+    // from shared memory, which every thread first fills (a 12 x 12 tile over 8 x 8
+    // threads: 2 or 3 stores each).
+    let depth = render(&plane_mesh(), view(), AoSettings::default()).linear_depth;
+    let with = |reads: DepthTile, class| {
+        let ao = AoSettings {
+            methods: vec![Method::Ssao],
+            samples: 16,
+            blur_radius: 0,
+            tile: reads,
+            ..AoSettings::default()
+        };
+        let variant = KernelVariant {
+            count_ops: Some(class),
+            ..KernelVariant::default()
+        };
+        let ctx = context();
+        let mut frame = variant.frame(&ctx, &plane_mesh(), view(), ao).unwrap();
+        let values = frame.render().unwrap().ao.remove(0).1;
+        assert_no_validation_messages(&ctx);
+        values
+    };
+    let direct = with(DepthTile::default().direct(), OpClass::ImageReads);
+    let (mut covered, mut all_on_screen) = (0, 0);
+    for (&reads, &d) in direct.iter().zip(&depth) {
+        if d > 0.0 {
+            assert!((2.0..=21.0).contains(&reads), "{reads}");
+            covered += 1;
+            all_on_screen += usize::from(reads == 21.0);
+        } else {
+            assert_eq!(reads, 1.0);
+        }
+    }
+    assert!(2 * all_on_screen > covered, "{all_on_screen} of {covered}");
+    let none = with(DepthTile::default().direct(), OpClass::SharedReads);
+    assert!(none.iter().all(|&n| n == 0.0));
+    let shared_reads = with(DepthTile::default().shared(), OpClass::SharedReads);
+    let shared_writes = with(DepthTile::default().shared(), OpClass::SharedWrites);
+    assert!(
+        shared_writes.iter().all(|&n| n == 2.0 || n == 3.0),
+        "{shared_writes:?}"
+    );
+    assert_eq!(shared_reads, direct);
 }
 
 #[test]

@@ -15,7 +15,10 @@
 //! their own class, since a device runs them at another rate. Loads, stores, texel fetches,
 //! composites, swizzles and control flow are not arithmetic and are not counted: memory
 //! traffic has its own floor. Matrix, carry and extended-multiply instructions are not
-//! counted; no kernel here uses them.
+//! counted; no kernel here uses them. The memory classes count instructions instead: image
+//! reads (fetches, loads, samples, gathers), image writes, and loads and stores of
+//! workgroup-shared memory (the depth tile), so that a pass's traffic per pixel is a number
+//! no CPU changes.
 //!
 //! A block's whole count is added at its start, so the operations that follow an
 //! `imageStore` in its own block count towards the value it writes (in these kernels the
@@ -38,13 +41,26 @@ pub enum OpClass {
     /// sin, cos, tan, their inverses and hyperbolics, atan2, exp, exp2, log, log2, pow,
     /// sqrt and inverse sqrt.
     Transcendental,
+    /// Image reads: texel fetches (`texelFetch`), image loads (`imageLoad`), samples and
+    /// gathers, one each whatever their texel's size.
+    ImageReads,
+    /// Image writes (`imageStore`), one each.
+    ImageWrites,
+    /// Loads from workgroup-shared memory, one per load instruction (a scalar or a vector).
+    SharedReads,
+    /// Stores to workgroup-shared memory, one per store instruction.
+    SharedWrites,
 }
 
-/// How many `class` operations one instruction performs.
+/// How many operations of each class one instruction performs.
 #[derive(Default)]
 struct Cost {
     basic: u32,
     transcendental: u32,
+    image_reads: u32,
+    image_writes: u32,
+    shared_reads: u32,
+    shared_writes: u32,
 }
 
 impl Cost {
@@ -52,6 +68,10 @@ impl Cost {
         match class {
             OpClass::Basic => self.basic,
             OpClass::Transcendental => self.transcendental,
+            OpClass::ImageReads => self.image_reads,
+            OpClass::ImageWrites => self.image_writes,
+            OpClass::SharedReads => self.shared_reads,
+            OpClass::SharedWrites => self.shared_writes,
         }
     }
 }
@@ -134,6 +154,8 @@ struct Instrumenter {
     vectors: HashMap<Word, (Word, u32)>,
     /// Result type of every value, by id.
     types: HashMap<Word, Word>,
+    /// Pointer types into workgroup-shared memory.
+    shared_pointers: std::collections::HashSet<Word>,
     uint: Word,
     float: Word,
     counter: Word,
@@ -145,6 +167,7 @@ impl Instrumenter {
     fn new(module: &mut Module, class: OpClass) -> Option<Instrumenter> {
         let (mut uint, mut float, mut private_uint) = (None, None, None);
         let mut vectors = HashMap::new();
+        let mut shared_pointers = std::collections::HashSet::new();
         for inst in &module.types_global_values {
             let id = inst.result_id;
             match (inst.class.opcode, inst.operands.as_slice()) {
@@ -158,6 +181,9 @@ impl Instrumenter {
                     [Operand::StorageClass(StorageClass::Private), Operand::IdRef(t)],
                 ) if Some(*t) == uint => {
                     private_uint = id;
+                }
+                (Op::TypePointer, [Operand::StorageClass(StorageClass::Workgroup), _]) => {
+                    shared_pointers.extend(id);
                 }
                 _ => {}
             }
@@ -184,6 +210,7 @@ impl Instrumenter {
             glsl,
             vectors,
             types,
+            shared_pointers,
             uint: 0,
             float: float?,
             counter: 0,
@@ -259,14 +286,44 @@ impl Instrumenter {
         let n = self.width_of_type(inst.result_type);
         let basic = |basic| Cost {
             basic,
-            transcendental: 0,
+            ..Cost::default()
         };
         let first_operand_width = || match inst.operands.first() {
             Some(Operand::IdRef(id)) => self.width_of_value(*id),
             _ => 1,
         };
         let op = inst.class.opcode as u32;
+        let into_shared = || match inst.operands.first() {
+            Some(Operand::IdRef(pointer)) => self
+                .types
+                .get(pointer)
+                .is_some_and(|t| self.shared_pointers.contains(t)),
+            _ => false,
+        };
         match inst.class.opcode {
+            Op::ImageFetch
+            | Op::ImageRead
+            | Op::ImageGather
+            | Op::ImageDrefGather
+            | Op::ImageSampleImplicitLod
+            | Op::ImageSampleExplicitLod
+            | Op::ImageSampleDrefImplicitLod
+            | Op::ImageSampleDrefExplicitLod => Cost {
+                image_reads: 1,
+                ..Cost::default()
+            },
+            Op::ImageWrite => Cost {
+                image_writes: 1,
+                ..Cost::default()
+            },
+            Op::Load if into_shared() => Cost {
+                shared_reads: 1,
+                ..Cost::default()
+            },
+            Op::Store if into_shared() => Cost {
+                shared_writes: 1,
+                ..Cost::default()
+            },
             Op::Dot => basic(2 * first_operand_width() - 1),
             Op::ExtInst => self.ext_cost(inst, n),
             // Negation, arithmetic, vector x scalar, any/all/isnan/isinf, logical ops,
@@ -332,6 +389,7 @@ impl Instrumenter {
         Cost {
             basic,
             transcendental,
+            ..Cost::default()
         }
     }
 
