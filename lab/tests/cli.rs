@@ -2058,6 +2058,37 @@ fn timing_writes_a_row_per_method_variant_and_size() {
     for size in [32, 64] {
         assert!(ops("hbao", size) > 2.0 * ops("ssao", size));
     }
+    // Counted traffic: reading depth directly, every read is an image read and none is
+    // shared; through the tile most reads are shared, so fewer reach the image.
+    let traffic = |method: &str, variant: &str, field: &str| {
+        rows.iter()
+            .find(|r| r["method"] == method && r["width"] == 32 && r["variant"] == variant)
+            .map(|r| r["traffic_per_pixel"][field].as_f64().unwrap())
+            .unwrap()
+    };
+    for method in ["ssao", "hemi", "hbao", "gtao"] {
+        assert_eq!(
+            traffic(method, "direct 8x8", "shared_reads"),
+            0.0,
+            "{method}"
+        );
+        // One AO value a pixel, and gtao its weight too.
+        let writes = if method == "gtao" { 2.0 } else { 1.0 };
+        assert_eq!(
+            traffic(method, "direct 8x8", "image_writes"),
+            writes,
+            "{method}"
+        );
+        assert!(
+            traffic(method, "tile 8x8", "shared_reads") > 0.0,
+            "{method}"
+        );
+        assert!(
+            traffic(method, "tile 8x8", "image_reads")
+                < traffic(method, "direct 8x8", "image_reads"),
+            "{method}"
+        );
+    }
     let rates = report["arithmetic_rates"].as_array().unwrap();
     assert_eq!(rates.len(), 2);
     for rate in rates {

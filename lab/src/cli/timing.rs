@@ -55,7 +55,7 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     let info = ctx.info().clone();
     super::view::say_machine(&info);
     say!(
-        "{:<6} {:<11} {:>10} {:>10} {:>9} {:>9} {:>10} {:>9} {:>10} {:>8} {:>10}",
+        "{:<6} {:<11} {:>10} {:>10} {:>9} {:>9} {:>10} {:>9} {:>10} {:>8} {:>10} {:>8} {:>8}",
         "method",
         "variant",
         "size",
@@ -66,7 +66,9 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         "ops/px",
         "alu floor",
         "ratio",
-        "frame ms"
+        "frame ms",
+        "reads/px",
+        "shm r/px"
     );
     let report = run_timing(
         &ctx,
@@ -79,7 +81,7 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
         slowed,
         |r| {
             say!(
-                "{:<6} {:<11} {:>10} {:>10.3} {:>9.3} {:>9.3} {:>10.3} {:>9.0} {:>10.3} {:>8.2} {:>10.3}",
+                "{:<6} {:<11} {:>10} {:>10.3} {:>9.3} {:>9.3} {:>10.3} {:>9.0} {:>10.3} {:>8.2} {:>10.3} {:>8.1} {:>8.1}",
                 r.method.name(),
                 r.variant,
                 format!("{}x{}", r.width, r.height),
@@ -90,7 +92,9 @@ pub fn run(args: &TimingArgs) -> Result<ExitCode> {
                 r.ops_per_pixel.basic + r.ops_per_pixel.transcendental,
                 r.arithmetic_floor_ms,
                 r.floor_ratio,
-                r.frame_ms.median
+                r.frame_ms.median,
+                r.traffic_per_pixel.image_reads,
+                r.traffic_per_pixel.shared_reads
             );
         },
     )?;

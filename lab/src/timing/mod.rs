@@ -78,6 +78,20 @@ pub struct OpsPerPixel {
     pub transcendental: f64,
 }
 
+/// The memory traffic of a kernel per pixel, counted by instruction (mean over the image's
+/// pixels): what a GPU feels whatever CPU runs lavapipe.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrafficPerPixel {
+    /// Image reads: texel fetches, image loads, samples.
+    pub image_reads: f64,
+    /// Image writes.
+    pub image_writes: f64,
+    /// Loads from workgroup-shared memory (the depth tile).
+    pub shared_reads: f64,
+    /// Stores to workgroup-shared memory.
+    pub shared_writes: f64,
+}
+
 /// One method, variant and size.
 #[derive(Debug, Clone, Serialize)]
 pub struct TimingRow {
@@ -99,6 +113,8 @@ pub struct TimingRow {
     pub memory_floor_ms: f64,
     /// The arithmetic the kernel executed per pixel (counted, not estimated).
     pub ops_per_pixel: OpsPerPixel,
+    /// The image and shared-memory accesses it made per pixel (counted).
+    pub traffic_per_pixel: TrafficPerPixel,
     /// Those operations at the device's measured rate.
     pub arithmetic_floor_ms: f64,
     /// The kernel's median time over the larger of its two floors.
@@ -250,25 +266,37 @@ pub fn time_slot(slot: &Slot, method: Method) -> Result<SlotTimes> {
     })
 }
 
-/// The operations per pixel of `slot`'s kernel, counted by its instrumented twin (mean over
-/// the view, which stands for the guard band too).
-pub fn count_ops(slot: &Slot) -> Result<OpsPerPixel> {
-    let mean = |class| -> Result<f64> {
-        let ao = AoSettings {
-            blur_radius: 0,
-            ..slot.ao.clone()
-        };
-        let variant = KernelVariant {
-            count_ops: Some(class),
-            ..slot.variant
-        };
-        let mut frame = variant.frame(slot.ctx, slot.mesh, slot.settings, ao)?;
-        let counts = frame.render()?.ao.remove(0).1;
-        Ok(counts.iter().map(|&c| f64::from(c)).sum::<f64>() / counts.len().max(1) as f64)
+/// The mean per pixel of `class` operations of `slot`'s kernel, counted by its
+/// instrumented twin (over the view, which stands for the guard band too).
+fn mean_count(slot: &Slot, class: OpClass) -> Result<f64> {
+    let ao = AoSettings {
+        blur_radius: 0,
+        ..slot.ao.clone()
     };
+    let variant = KernelVariant {
+        count_ops: Some(class),
+        ..slot.variant
+    };
+    let mut frame = variant.frame(slot.ctx, slot.mesh, slot.settings, ao)?;
+    let counts = frame.render()?.ao.remove(0).1;
+    Ok(counts.iter().map(|&c| f64::from(c)).sum::<f64>() / counts.len().max(1) as f64)
+}
+
+/// The operations per pixel of `slot`'s kernel ([`mean_count`]).
+pub fn count_ops(slot: &Slot) -> Result<OpsPerPixel> {
     Ok(OpsPerPixel {
-        basic: mean(OpClass::Basic)?,
-        transcendental: mean(OpClass::Transcendental)?,
+        basic: mean_count(slot, OpClass::Basic)?,
+        transcendental: mean_count(slot, OpClass::Transcendental)?,
+    })
+}
+
+/// The memory accesses per pixel of `slot`'s kernel ([`mean_count`]).
+pub fn count_traffic(slot: &Slot) -> Result<TrafficPerPixel> {
+    Ok(TrafficPerPixel {
+        image_reads: mean_count(slot, OpClass::ImageReads)?,
+        image_writes: mean_count(slot, OpClass::ImageWrites)?,
+        shared_reads: mean_count(slot, OpClass::SharedReads)?,
+        shared_writes: mean_count(slot, OpClass::SharedWrites)?,
     })
 }
 
@@ -342,6 +370,7 @@ pub fn run_timing(
                 }
                 let times = time_slot(&slot, method)?;
                 let ops_per_pixel = count_ops(&slot)?;
+                let traffic_per_pixel = count_traffic(&slot)?;
                 let arithmetic_floor_ms = rate.floor_ms(&ops_per_pixel, slot.pixels());
                 let row = TimingRow {
                     method,
@@ -354,6 +383,7 @@ pub fn run_timing(
                     frame_ms: times.frame,
                     memory_floor_ms,
                     ops_per_pixel,
+                    traffic_per_pixel,
                     arithmetic_floor_ms,
                 };
                 progress(&row);
