@@ -143,6 +143,11 @@ pub fn clap_message(rendered: &str) -> String {
                 message = format!("{flag}': it takes a count, which cannot be negative");
             }
         }
+    } else if let Some((flag, why)) = message.split_once("': ") {
+        // A count past the type's range: clap names the range of u32, not the flag's.
+        if why.contains(" is not in 0..=") {
+            message = format!("{flag}': too large a count (see --help for its range)");
+        }
     }
     if message.ends_with(':') {
         let rest: Vec<&str> = lines
@@ -255,6 +260,14 @@ mod tests {
         assert_eq!(
             clap_message(rendered),
             "error: invalid value 'x' for '--frames <N>': invalid digit"
+        );
+        assert_eq!(
+            clap_message(
+                "error: invalid value '4294967296' for '--spp <N>': 4294967296 is not in \
+                 0..=4294967295\n"
+            ),
+            "error: invalid value '4294967296' for '--spp <N>': too large a count (see --help \
+             for its range)"
         );
         // A vector's own error stays.
         let vector = "error: invalid value '-1,2' for '--eye <X,Y,Z>': expected X,Y,Z\n";
