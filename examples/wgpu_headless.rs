@@ -403,6 +403,8 @@ pub fn run(
     let written = state_after(WgpuUse::CopyDst, ao_format);
     let mut input = FrameInput {
         projection: settings.render_matrix().as_mat4(),
+        // wgpu's clip space is Vulkan's: depth from 0 to 1.
+        clip_depth: vkao::view::ClipDepth::ZeroToOne,
         frame_index: 0,
         // wgpu's last use of the depth was the copy out.
         depth_state: state_after(WgpuUse::CopySrc, depth_format),

@@ -133,6 +133,11 @@ typedef VKAO_ENUM(VkaoResolution) {
     VKAO_RESOLUTION_HALF = 1  /* half its width and height, with a depth-aware upsample */
 } VkaoResolution;
 
+typedef VKAO_ENUM(VkaoClipDepth) {
+    VKAO_CLIP_DEPTH_ZERO_TO_ONE = 0,     /* Vulkan's clip depth, 0 to 1 (the default) */
+    VKAO_CLIP_DEPTH_MINUS_ONE_TO_ONE = 1 /* -1 to 1, under VK_EXT_depth_clip_control */
+} VkaoClipDepth;
+
 typedef VKAO_ENUM(VkaoDepthReads) {
     /* Whichever is faster on the device: direct fetch on a CPU device (lavapipe), the
      * shared tile on a GPU (the default, 0). */
@@ -314,6 +319,9 @@ typedef struct VkaoFrameInput {
     /* What turns a motion vector texel's xy into the offset in pixels from a pixel to where
      * its surface was in the previous frame. */
     float motion_scale[2];
+    /* The clip depth range `projection` maps to: a GL-style matrix (-1 to 1, kept with
+     * VK_EXT_depth_clip_control's negativeOneToOne) cannot be told from the matrix. */
+    VKAO_ENUM_FIELD(VkaoClipDepth) clip_depth;
 } VkaoFrameInput;
 
 /* Fills `*out` with a frame input that a value-initialised struct is not: the identity for

@@ -68,7 +68,7 @@ use crate::settings::noise::FrameNoise;
 use crate::settings::normals::NormalEncoding;
 use crate::settings::AoSettings;
 use crate::view::depth_error::DepthError;
-use crate::view::{CameraMotion, DepthMapping};
+use crate::view::{CameraMotion, ClipDepth, DepthMapping};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
@@ -332,6 +332,10 @@ pub struct FrameInput {
     /// refuses a matrix with off-centre terms rather than drop them). Ignored for linear
     /// depth input except for its x and y scales.
     pub projection: Mat4,
+    /// The clip-space depth range `projection` maps to: Vulkan's 0 to 1 (the default), or
+    /// -1 to 1 under `VK_EXT_depth_clip_control` (`negativeOneToOne`), which the matrix
+    /// alone cannot tell.
+    pub clip_depth: ClipDepth,
     /// Chooses the frame's sample pattern ([`FrameNoise::of_frame`]): give successive
     /// values (the host's frame counter) so that a temporal filter averages new directions
     /// and steps every frame. 0 every frame is the fixed pattern.
@@ -903,7 +907,8 @@ impl EngineAo {
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         check_frame_input(input)?;
         self.check_states(input)?;
-        let (mapping, proj_scale) = DepthMapping::from_matrix(input.projection)?;
+        let projection = input.clip_depth.to_zero_to_one(input.projection);
+        let (mapping, proj_scale) = DepthMapping::from_matrix(projection)?;
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
         if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
             return invalid(
@@ -1267,6 +1272,7 @@ mod tests {
         };
         FrameInput {
             projection: Mat4::IDENTITY,
+            clip_depth: ClipDepth::ZeroToOne,
             frame_index: 0,
             depth_state: state,
             output_state: state,

@@ -37,6 +37,7 @@
 //! use vkao::engine::{EngineAo, EngineConfig, FrameInput, HostImage, HostState, OutputWrite};
 //! use vkao::AoSettings;
 //! use vkao::vk::{Context, HostOptions};
+//! use vkao::view::ClipDepth;
 //! use vkao::Method;
 //!
 //! # struct Host { instance: ash::Instance, device: ash::Device, physical: vk::PhysicalDevice,
@@ -68,6 +69,7 @@
 //! };
 //! let input = FrameInput {
 //!     projection: host.projection,
+//!     clip_depth: ClipDepth::ZeroToOne, // MinusOneToOne under VK_EXT_depth_clip_control
 //!     frame_index: host.frame, // a new sample pattern every frame, for the host's TAA
 //!     depth_state: HostState {
 //!         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,

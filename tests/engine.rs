@@ -534,6 +534,7 @@ const COPIED_OUT: HostState = HostState {
 fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
     FrameInput {
         projection,
+        clip_depth: vkao::view::ClipDepth::ZeroToOne,
         frame_index,
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
@@ -808,6 +809,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
     };
     let input = FrameInput {
         projection: projection.matrix(4.0 / 3.0).as_mat4(),
+        clip_depth: vkao::view::ClipDepth::ZeroToOne,
         frame_index: 0,
         depth_state: UPLOADED,
         // The lighting pass of the frame before sampled it.
@@ -1028,6 +1030,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         }
         .matrix(4.0 / 3.0)
         .as_mat4(),
+        clip_depth: vkao::view::ClipDepth::ZeroToOne,
         frame_index: 0,
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
@@ -1546,6 +1549,45 @@ fn the_memory_query_before_creation_is_what_the_object_allocates() {
         );
         drop((ao, ctx));
     }
+    boxes.finish();
+}
+
+#[test]
+fn a_gl_range_projection_is_read_as_the_host_says() {
+    // The boxes' depth as a device stores it under VK_EXT_depth_clip_control's -1 to 1:
+    // the same stored values, from the GL-style twin of the Vulkan matrix (its depth row
+    // twice the Vulkan one's less the w row).
+    let boxes = BoxesHost::new(1);
+    let ctx = boxes.engine.vkao_context();
+    let mut ao = boxes.ao(&ctx, boxes.settings(&[Method::Gtao]), OutputWrite::Blit);
+    let vulkan = boxes.settings.render_matrix().as_mat4();
+    let mut cols = vulkan.to_cols_array_2d();
+    for col in &mut cols {
+        col[2] = 2.0 * col[2] - col[3];
+    }
+    let gl = glam::Mat4::from_cols_array_2d(&cols);
+    let expected = boxes.frame(&mut ao, 0);
+    let said = FrameInput {
+        projection: gl,
+        clip_depth: vkao::view::ClipDepth::MinusOneToOne,
+        ..frame_input(vulkan, 0)
+    };
+    // The twin's conversion back is exact here: the same AO, bit for bit.
+    assert_eq!(boxes.frame_with(&mut ao, &said), expected);
+    // Taken as a Vulkan matrix, the same one reads another near plane: other AO.
+    let unsaid = FrameInput {
+        projection: gl,
+        ..frame_input(vulkan, 0)
+    };
+    let misread = boxes.frame_with(&mut ao, &unsaid);
+    let differing = misread[0]
+        .iter()
+        .zip(&expected[0])
+        .filter(|(a, b)| (*a - *b).abs() > 0.01)
+        .count();
+    // (330 of the 960 pixels, measured.)
+    assert!(4 * differing > expected[0].len(), "{differing}");
+    drop((ao, ctx));
     boxes.finish();
 }
 

@@ -26,6 +26,7 @@ use vkao::settings::preset::HorizonSteps;
 use vkao::settings::resolution::Resolution;
 use vkao::settings::tile::{DepthReads, DepthTile};
 use vkao::settings::AoSettings;
+use vkao::view::ClipDepth;
 use vkao::vk::{Context, HostOptions};
 use vkao::{Error, Method};
 
@@ -766,6 +767,8 @@ pub struct VkaoFrameInput {
     pub motion_vectors_state: *const VkaoState,
     /// Motion vectors' texel-to-pixel scale.
     pub motion_scale: [f32; 2],
+    /// `VkaoClipDepth`: 0 for 0 to 1, 1 for -1 to 1.
+    pub clip_depth: u32,
 }
 
 /// `vkao_frame_input_default`.
@@ -794,6 +797,7 @@ pub unsafe extern "C" fn vkao_frame_input_default(out: *mut VkaoFrameInput) -> V
             previous_from_current: glam::Mat4::IDENTITY.to_cols_array(),
             motion_vectors_state: std::ptr::null(),
             motion_scale: [0.0; 2],
+            clip_depth: 0,
         };
         // SAFETY: checked for NULL; writable per the contract.
         unsafe { out.write(input) };
@@ -826,8 +830,14 @@ pub unsafe extern "C" fn vkao_ao_record(
             state: state.host(),
             to_view: Mat3::from_cols_array(&input.normals_to_view),
         });
+        let clip_depth = match input.clip_depth {
+            0 => ClipDepth::ZeroToOne,
+            1 => ClipDepth::MinusOneToOne,
+            other => return invalid(&format!("{other} is not a VkaoClipDepth")),
+        };
         let frame = FrameInput {
             projection: Mat4::from_cols_array(&input.projection),
+            clip_depth,
             frame_index: input.frame_index,
             depth_state: input.depth_state.host(),
             output_state: input.output_state.host(),

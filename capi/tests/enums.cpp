@@ -19,6 +19,7 @@ static_assert(holds<decltype(VkaoSettings::denoise), VkaoDenoise>());
 static_assert(holds<decltype(VkaoSettings::depth_reads), VkaoDepthReads>());
 static_assert(holds<decltype(VkaoAoDesc::output_write), VkaoOutputWrite>());
 static_assert(holds<decltype(VkaoAoDesc::normal_encoding), VkaoNormalEncoding>());
+static_assert(holds<decltype(VkaoFrameInput::clip_depth), VkaoClipDepth>());
 
 int main() {
     VkaoSettings settings{};

@@ -14,4 +14,4 @@ pub use bounds::Bounds;
 pub use camera::Camera;
 pub use frame_settings::FrameSettings;
 pub use motion::CameraMotion;
-pub use projection::{DepthMapping, Far, Projection};
+pub use projection::{ClipDepth, DepthMapping, Far, Projection};

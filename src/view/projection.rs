@@ -252,6 +252,36 @@ impl DepthMapping {
     }
 }
 
+/// The clip-space depth range a projection matrix maps to: Vulkan's 0 to 1 (the default),
+/// or OpenGL's -1 to 1, which a Vulkan host keeps with `VK_EXT_depth_clip_control`
+/// (`negativeOneToOne`). A GL-style matrix is a valid Vulkan one with another near plane,
+/// so it cannot be told from the matrix: the host says which it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ClipDepth {
+    /// z/w from 0 to 1 is stored as it is.
+    #[default]
+    ZeroToOne,
+    /// z/w from -1 to 1 is stored as (z/w + 1) / 2.
+    MinusOneToOne,
+}
+
+impl ClipDepth {
+    /// The Vulkan-range matrix that stores the same depth as `m` does under this range:
+    /// for -1 to 1, its depth row becomes half itself plus half the w row.
+    pub fn to_zero_to_one(self, m: glam::Mat4) -> glam::Mat4 {
+        match self {
+            ClipDepth::ZeroToOne => m,
+            ClipDepth::MinusOneToOne => {
+                let mut cols = m.to_cols_array_2d();
+                for col in &mut cols {
+                    col[2] = 0.5 * col[2] + 0.5 * col[3];
+                }
+                glam::Mat4::from_cols_array_2d(&cols)
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -357,6 +387,21 @@ mod tests {
         assert!(p.validate().is_err());
         p.fov_y_degrees = f64::NAN;
         assert!(p.validate().is_err());
+    }
+
+    #[test]
+    fn a_gl_range_matrix_stores_what_its_vulkan_twin_does() {
+        let (near, far) = (0.1f32, 50.0f32);
+        let gl = glam::Mat4::perspective_rh_gl(1.0, 1.5, near, far);
+        let vulkan = glam::Mat4::perspective_rh(1.0, 1.5, near, far);
+        let converted = ClipDepth::MinusOneToOne.to_zero_to_one(gl);
+        assert!(converted.abs_diff_eq(vulkan, 1e-6), "{converted} {vulkan}");
+        assert_eq!(ClipDepth::ZeroToOne.to_zero_to_one(gl), gl);
+        // Read as a Vulkan matrix, the GL one gives another near plane.
+        let (as_is, _) = DepthMapping::from_matrix(gl).unwrap();
+        let (right, _) = DepthMapping::from_matrix(converted).unwrap();
+        assert!((right.linearize(right.depth_of(2.0) as f32) - 2.0).abs() < 1e-4);
+        assert!((as_is.linearize(right.depth_of(2.0) as f32) - 2.0).abs() > 0.1);
     }
 
     #[test]
