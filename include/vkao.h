@@ -80,6 +80,20 @@ const char *vkao_last_error(void);
 typedef struct VkaoContext VkaoContext;
 
 /* What the host enabled on its device, and how vkao allocates. */
+/* A piece of the host's device memory for one vkao resource, bound at `offset`. */
+typedef struct VkaoMemory {
+    VkDeviceMemory memory;
+    VkDeviceSize offset; /* a multiple of the requirements' alignment */
+    VkDeviceSize size;   /* at least the requirements' size */
+} VkaoMemory;
+
+/* Memory for the resource `name` with `requirements` (the host picks a device-local type
+ * among memoryTypeBits): VK_SUCCESS and `*out`, or any other result when it has none. */
+typedef VkResult (*VkaoAllocateFn)(void *user, const char *name,
+                                   const VkMemoryRequirements *requirements, VkaoMemory *out);
+/* Takes back what the allocate callback gave, once vkao has destroyed the resource. */
+typedef void (*VkaoFreeFn)(void *user, const VkaoMemory *memory);
+
 typedef struct VkaoHostOptions {
     /* Non-zero if the device was created with synchronization2 enabled: vkao then records
      * sync2 barriers and timestamps; otherwise Vulkan 1.0 ones. */
@@ -95,6 +109,13 @@ typedef struct VkaoHostOptions {
      * VK_NULL_HANDLE. The host owns it (fills it before, stores its data after, destroys it
      * after the context); not EXTERNALLY_SYNCHRONIZED, since the context's objects share it. */
     VkPipelineCache pipeline_cache;
+    /* The host's memory for every device-local image and buffer vkao creates on this
+     * context (its allocator, or a block it set aside); both NULL for vkao's own allocator,
+     * one alone is refused. Called, with `memory_user`, from whichever thread creates or
+     * destroys a VkaoAo of the context. vkao_ao_memory_needed says how much to set aside. */
+    VkaoAllocateFn allocate;
+    VkaoFreeFn free;
+    void *memory_user;
 } VkaoHostOptions;
 
 /* Wraps the host's instance and device. `get_instance_proc_addr` is the loader's

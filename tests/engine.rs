@@ -426,9 +426,15 @@ impl Engine {
     /// messenger), so vkao labels every pass and names its images and buffers in every
     /// engine test, under the layer's checks of those calls.
     fn vkao_context(&self) -> Arc<Context> {
+        self.vkao_context_with(None)
+    }
+
+    /// [`Self::vkao_context`] with the engine's memory for vkao's resources.
+    fn vkao_context_with(&self, memory_hook: Option<vkao::vk::MemoryHook>) -> Arc<Context> {
         let options = HostOptions {
             synchronization2: self.synchronization2,
             debug_utils: true,
+            memory_hook,
             ..HostOptions::default()
         };
         // SAFETY: the engine's device is Vulkan 1.3, with synchronization2 if `options` says
@@ -1588,6 +1594,99 @@ fn a_gl_range_projection_is_read_as_the_host_says() {
     // (330 of the 960 pixels, measured.)
     assert!(4 * differing > expected[0].len(), "{differing}");
     drop((ao, ctx));
+    boxes.finish();
+}
+
+/// An engine's own memory for vkao: one block it allocated, handed out front to back
+/// (aligned), with every piece counted until it comes back.
+struct BlockHook {
+    memory: vk::DeviceMemory,
+    size: vk::DeviceSize,
+    /// The memory types the block may serve (its own).
+    type_bits: u32,
+    state: std::sync::Mutex<(vk::DeviceSize, Vec<vkao::vk::HookedMemory>)>,
+}
+
+impl vkao::vk::DeviceMemoryHook for BlockHook {
+    fn allocate(
+        &self,
+        name: &str,
+        requirements: vk::MemoryRequirements,
+    ) -> Result<vkao::vk::HookedMemory, String> {
+        if requirements.memory_type_bits & self.type_bits == 0 {
+            return Err(format!("{name}: no memory type of the block fits"));
+        }
+        let mut state = self.state.lock().unwrap();
+        let offset = state.0.div_ceil(requirements.alignment) * requirements.alignment;
+        if offset + requirements.size > self.size {
+            return Err(format!("{name}: the block is full"));
+        }
+        state.0 = offset + requirements.size;
+        let piece = vkao::vk::HookedMemory {
+            memory: self.memory,
+            offset,
+            size: requirements.size,
+        };
+        state.1.push(piece);
+        Ok(piece)
+    }
+
+    fn free(&self, memory: vkao::vk::HookedMemory) {
+        let mut state = self.state.lock().unwrap();
+        let at = state
+            .1
+            .iter()
+            .position(|&p| p == memory)
+            .expect("a piece it gave");
+        state.1.remove(at);
+    }
+}
+
+#[test]
+fn an_engines_memory_hook_backs_every_device_resource() {
+    let boxes = BoxesHost::new(2);
+    let engine = &boxes.engine;
+    let settings = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    let expected = {
+        let ctx = engine.vkao_context();
+        let mut ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Blit);
+        boxes.frame(&mut ao, 0)
+    };
+    // One 8 MiB block of a device-local type that images and buffers both take here.
+    let requirements = vk::MemoryRequirements {
+        size: 8 << 20,
+        alignment: 256,
+        memory_type_bits: u32::MAX,
+    };
+    let memory = engine.memory(requirements, vk::MemoryPropertyFlags::DEVICE_LOCAL);
+    let hook = Arc::new(BlockHook {
+        memory,
+        size: 8 << 20,
+        type_bits: u32::MAX,
+        state: std::sync::Mutex::new((0, Vec::new())),
+    });
+    let ctx = engine.vkao_context_with(Some(vkao::vk::MemoryHook(hook.clone())));
+    let config = blit_config(settings.clone(), None);
+    let depth = host(
+        boxes.depth,
+        vk::Format::D32_SFLOAT,
+        boxes.settings.extent(),
+        PLANE_DEPTH_USAGE,
+    );
+    let needed = EngineAo::memory_needed(&ctx, &config, &depth);
+    let mut ao = boxes.ao(&ctx, settings, OutputWrite::Blit);
+    // Every device-local byte from the hook, none from vkao's allocator, and the same AO.
+    let pieces = hook.state.lock().unwrap().1.clone();
+    assert_eq!(pieces.len(), needed.images.len(), "{pieces:?}");
+    assert!(pieces.iter().map(|p| p.size).sum::<u64>() >= needed.device_bytes);
+    assert_eq!(ctx.allocated_bytes(), 0);
+    assert_eq!(boxes.frame(&mut ao, 0), expected);
+    // Everything comes back when the object goes.
+    drop(ao);
+    assert!(hook.state.lock().unwrap().1.is_empty());
+    drop(ctx);
+    // SAFETY: nothing of vkao's uses the block any more.
+    unsafe { engine.device.free_memory(memory, None) };
     boxes.finish();
 }
 

@@ -9,7 +9,7 @@
 #![warn(missing_docs)]
 
 use std::cell::RefCell;
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
@@ -157,6 +157,96 @@ pub struct VkaoHostOptions {
     pub debug_utils: u32,
     /// The host's pipeline cache for vkao's pipelines, or VK_NULL_HANDLE.
     pub pipeline_cache: vk::PipelineCache,
+    /// The host's memory for vkao's device-local resources: both NULL for vkao's own
+    /// allocator.
+    pub allocate: Option<VkaoAllocateFn>,
+    /// Takes back what `allocate` gave.
+    pub free: Option<VkaoFreeFn>,
+    /// Handed to both.
+    pub memory_user: *mut c_void,
+}
+
+/// `VkaoMemory`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct VkaoMemory {
+    /// The memory object.
+    pub memory: vk::DeviceMemory,
+    /// Where the resource starts.
+    pub offset: vk::DeviceSize,
+    /// Its bytes from `offset`.
+    pub size: vk::DeviceSize,
+}
+
+/// `VkaoAllocateFn`: memory for one resource, VK_SUCCESS or the reason none.
+pub type VkaoAllocateFn = unsafe extern "C" fn(
+    user: *mut c_void,
+    name: *const c_char,
+    requirements: *const vk::MemoryRequirements,
+    out: *mut VkaoMemory,
+) -> vk::Result;
+
+/// `VkaoFreeFn`.
+pub type VkaoFreeFn = unsafe extern "C" fn(user: *mut c_void, memory: *const VkaoMemory);
+
+/// The host's C callbacks as a [`vkao::vk::DeviceMemoryHook`].
+struct CMemoryHook {
+    allocate: VkaoAllocateFn,
+    free: VkaoFreeFn,
+    user: *mut c_void,
+}
+
+// SAFETY: the header requires the callbacks, with their user pointer, to be callable from
+// any thread that uses the context (vkao calls them where objects are created or dropped).
+unsafe impl Send for CMemoryHook {}
+// SAFETY: as above.
+unsafe impl Sync for CMemoryHook {}
+
+impl vkao::vk::DeviceMemoryHook for CMemoryHook {
+    fn allocate(
+        &self,
+        name: &str,
+        requirements: vk::MemoryRequirements,
+    ) -> std::result::Result<vkao::vk::HookedMemory, String> {
+        let name = CString::new(name).unwrap_or_default();
+        let mut out = VkaoMemory::default();
+        // SAFETY: the host's callback (the header's contract), given valid pointers to
+        // locals that outlive the call.
+        let result = unsafe { (self.allocate)(self.user, name.as_ptr(), &requirements, &mut out) };
+        match result {
+            vk::Result::SUCCESS => Ok(vkao::vk::HookedMemory {
+                memory: out.memory,
+                offset: out.offset,
+                size: out.size,
+            }),
+            other => Err(format!("the host's allocate callback returned {other:?}")),
+        }
+    }
+
+    fn free(&self, memory: vkao::vk::HookedMemory) {
+        let memory = VkaoMemory {
+            memory: memory.memory,
+            offset: memory.offset,
+            size: memory.size,
+        };
+        // SAFETY: the host's callback, given a pointer to a local.
+        unsafe { (self.free)(self.user, &memory) };
+    }
+}
+
+/// The hook of `options`' callbacks: none when both are NULL; an error when one is.
+fn memory_hook(
+    options: &VkaoHostOptions,
+) -> std::result::Result<Option<vkao::vk::MemoryHook>, &'static str> {
+    match (options.allocate, options.free) {
+        (None, None) => Ok(None),
+        (Some(allocate), Some(free)) => Ok(Some(vkao::vk::MemoryHook(Arc::new(CMemoryHook {
+            allocate,
+            free,
+            user: options.memory_user,
+        })))),
+        _ => Err("options->allocate and options->free are both given or both NULL"),
+    }
 }
 
 /// `VkaoContext`: vkao's context and the host's instance it was loaded from.
@@ -198,6 +288,10 @@ pub unsafe extern "C" fn vkao_context_create(
             host.synchronization2 = options.synchronization2 != 0;
             host.debug_utils = options.debug_utils != 0;
             host.pipeline_cache = options.pipeline_cache;
+            match memory_hook(options) {
+                Ok(hook) => host.memory_hook = hook,
+                Err(message) => return invalid(message),
+            }
             if options.device_block_bytes != 0 {
                 host.device_block_bytes = options.device_block_bytes;
             }
@@ -985,6 +1079,64 @@ pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_c_memory_callbacks_are_the_hook() {
+        unsafe extern "C" fn allocate(
+            user: *mut c_void,
+            name: *const c_char,
+            requirements: *const vk::MemoryRequirements,
+            out: *mut VkaoMemory,
+        ) -> vk::Result {
+            // SAFETY: the hook passes valid pointers; `user` is the test's counter.
+            unsafe {
+                *user.cast::<u32>() += 1;
+                if CStr::from_ptr(name).to_bytes() == b"refused" {
+                    return vk::Result::ERROR_OUT_OF_DEVICE_MEMORY;
+                }
+                *out = VkaoMemory {
+                    memory: ash::vk::Handle::from_raw(7),
+                    offset: 256,
+                    size: (*requirements).size,
+                };
+            }
+            vk::Result::SUCCESS
+        }
+        unsafe extern "C" fn free(user: *mut c_void, memory: *const VkaoMemory) {
+            // SAFETY: as above.
+            unsafe {
+                assert_eq!((*memory).offset, 256);
+                *user.cast::<u32>() += 100;
+            }
+        }
+        let mut calls = 0u32;
+        let mut options = VkaoHostOptions {
+            synchronization2: 0,
+            device_block_bytes: 0,
+            debug_utils: 0,
+            pipeline_cache: vk::PipelineCache::null(),
+            allocate: Some(allocate),
+            free: Some(free),
+            memory_user: (&mut calls as *mut u32).cast(),
+        };
+        let hook = memory_hook(&options).unwrap().unwrap();
+        let requirements = vk::MemoryRequirements {
+            size: 4096,
+            alignment: 256,
+            memory_type_bits: 1,
+        };
+        let piece = hook.0.allocate("ao", requirements).unwrap();
+        assert_eq!((piece.offset, piece.size), (256, 4096));
+        let refused = hook.0.allocate("refused", requirements).unwrap_err();
+        assert!(refused.contains("ERROR_OUT_OF_DEVICE_MEMORY"), "{refused}");
+        hook.0.free(piece);
+        drop(hook);
+        assert_eq!(calls, 2 + 100);
+        options.free = None;
+        assert!(memory_hook(&options).is_err());
+        options.allocate = None;
+        assert!(memory_hook(&options).unwrap().is_none());
+    }
 
     #[test]
     fn messages_name_the_c_fields() {

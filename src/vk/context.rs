@@ -11,6 +11,7 @@ use std::ffi::CStr;
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
+use super::memory_hook::MemoryHook;
 use super::shared_pipeline::Pipelines;
 
 use ash::vk;
@@ -31,7 +32,7 @@ pub struct ContextOptions {
 }
 
 /// What a host says about its device when it hands it to vkao ([`Context::from_host`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct HostOptions {
     /// The host enabled the `synchronization2` feature: vkao records sync2 barriers and
     /// timestamps. Without it (the default, which works on every device) vkao records
@@ -53,6 +54,10 @@ pub struct HostOptions {
     /// pipelines land in it), and destroys it after the context. Shared by the context's
     /// objects, so it must not be created EXTERNALLY_SYNCHRONIZED.
     pub pipeline_cache: vk::PipelineCache,
+    /// Where vkao's device-local images and buffers take their memory from: the engine's
+    /// own allocator or block ([`super::memory_hook`]); `None`, vkao's allocator with
+    /// blocks of `device_block_bytes`.
+    pub memory_hook: Option<MemoryHook>,
 }
 
 impl Default for HostOptions {
@@ -64,6 +69,7 @@ impl Default for HostOptions {
             host_block_bytes: 4 << 20,
             debug_utils: false,
             pipeline_cache: vk::PipelineCache::null(),
+            memory_hook: None,
         }
     }
 }
@@ -151,6 +157,8 @@ pub struct Context {
     debug_utils: Option<ash::ext::debug_utils::Device>,
     /// The pipelines every object on this context shares.
     pub(crate) pipelines: Pipelines,
+    /// The engine's memory for device-local resources, when it gave a hook.
+    pub(crate) memory_hook: Option<MemoryHook>,
 }
 
 impl Context {
@@ -236,6 +244,7 @@ impl Context {
             synchronization2: true,
             debug_utils,
             pipelines: Pipelines::new(vk::PipelineCache::null()),
+            memory_hook: None,
         }))
     }
 
@@ -290,6 +299,7 @@ impl Context {
                 .debug_utils
                 .then(|| ash::ext::debug_utils::Device::new(instance, device)),
             pipelines: Pipelines::new(options.pipeline_cache),
+            memory_hook: options.memory_hook.clone(),
         }))
     }
 

@@ -1,4 +1,5 @@
-//! Buffers and images backed by gpu-allocator, freed when dropped.
+//! Buffers and images backed by gpu-allocator (or an engine's memory hook), freed when
+//! dropped.
 
 use std::sync::Arc;
 
@@ -8,9 +9,67 @@ use gpu_allocator::MemoryLocation;
 
 use super::barrier::{Access, BarrierTracker, ResourceId};
 use super::context::Context;
+use super::memory_hook::HookedMemory;
 use crate::error::{Error, Result};
 
+/// Where a resource's memory came from.
+#[derive(Debug)]
+enum Backing {
+    /// vkao's allocator.
+    Allocator(Allocation),
+    /// The engine's hook ([`super::memory_hook`]).
+    Hooked(HookedMemory),
+}
+
+impl Backing {
+    fn memory(&self) -> vk::DeviceMemory {
+        match self {
+            // SAFETY: the allocation is alive (it is freed only with its Backing).
+            Backing::Allocator(a) => unsafe { a.memory() },
+            Backing::Hooked(m) => m.memory,
+        }
+    }
+
+    fn offset(&self) -> vk::DeviceSize {
+        match self {
+            Backing::Allocator(a) => a.offset(),
+            Backing::Hooked(m) => m.offset,
+        }
+    }
+}
+
+/// Memory for one resource: the engine's hook for device-local memory when the context has
+/// one (checked: a memory object, aligned, large enough), else vkao's allocator.
 fn allocate(
+    ctx: &Context,
+    name: &str,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+) -> Result<Backing> {
+    if let (MemoryLocation::GpuOnly, Some(hook)) = (location, &ctx.memory_hook) {
+        let refused = |message: String| Error::Allocation {
+            what: name.into(),
+            message,
+        };
+        let memory = hook.0.allocate(name, requirements).map_err(refused)?;
+        let fits = memory.memory != vk::DeviceMemory::null()
+            && memory.offset % requirements.alignment.max(1) == 0
+            && memory.size >= requirements.size;
+        if !fits {
+            hook.0.free(memory);
+            return Err(refused(format!(
+                "the memory hook gave {memory:?} for {} bytes aligned to {}: not a memory \
+                 object, not aligned or too small",
+                requirements.size, requirements.alignment
+            )));
+        }
+        return Ok(Backing::Hooked(memory));
+    }
+    allocate_own(ctx, name, requirements, location, linear).map(Backing::Allocator)
+}
+
+fn allocate_own(
     ctx: &Context,
     name: &str,
     requirements: vk::MemoryRequirements,
@@ -35,10 +94,19 @@ fn allocate(
         })
 }
 
-fn free(ctx: &Context, allocation: Allocation) {
-    if let Ok(mut allocator) = ctx.allocator.lock() {
-        // A failed free leaks device memory that the device's destruction reclaims.
-        let _ = allocator.free(allocation);
+fn free(ctx: &Context, backing: Backing) {
+    match backing {
+        Backing::Allocator(allocation) => {
+            if let Ok(mut allocator) = ctx.allocator.lock() {
+                // A failed free leaks device memory that the device's destruction reclaims.
+                let _ = allocator.free(allocation);
+            }
+        }
+        Backing::Hooked(memory) => {
+            if let Some(hook) = &ctx.memory_hook {
+                hook.0.free(memory);
+            }
+        }
     }
 }
 
@@ -49,7 +117,7 @@ pub struct Buffer {
     pub raw: vk::Buffer,
     /// Size in bytes as asked for (the Vulkan buffer is at least 1 byte).
     pub size: vk::DeviceSize,
-    allocation: Option<Allocation>,
+    allocation: Option<Backing>,
 }
 
 impl Buffer {
@@ -107,7 +175,10 @@ impl Buffer {
     pub fn mapped(&self) -> Result<&[u8]> {
         self.allocation
             .as_ref()
-            .and_then(|a| a.mapped_slice())
+            .and_then(|a| match a {
+                Backing::Allocator(a) => a.mapped_slice(),
+                Backing::Hooked(_) => None,
+            })
             .map(|s| &s[..self.size as usize])
             .ok_or_else(|| Error::Invariant("buffer is not host-visible".into()))
     }
@@ -116,7 +187,10 @@ impl Buffer {
         let size = self.size as usize;
         self.allocation
             .as_mut()
-            .and_then(|a| a.mapped_slice_mut())
+            .and_then(|a| match a {
+                Backing::Allocator(a) => a.mapped_slice_mut(),
+                Backing::Hooked(_) => None,
+            })
             .map(|s| &mut s[..size])
             .ok_or_else(|| Error::Invariant("buffer is not host-visible".into()))
     }
@@ -189,7 +263,7 @@ pub struct Image {
     pub view: vk::ImageView,
     /// What it was created as.
     pub desc: ImageDesc,
-    allocation: Option<Allocation>,
+    allocation: Option<Backing>,
 }
 
 impl Image {

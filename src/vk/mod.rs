@@ -3,6 +3,7 @@
 pub mod barrier;
 pub mod context;
 pub mod memory;
+pub mod memory_hook;
 pub mod pipeline;
 pub mod recorder;
 pub mod shared_pipeline;
@@ -14,6 +15,7 @@ pub mod validation;
 pub use barrier::{Access, BarrierTracker, ResourceId};
 pub use context::{Context, ContextOptions, DeviceInfo, HostOptions};
 pub use memory::{Buffer, Image, ImageDesc, TexelView};
+pub use memory_hook::{DeviceMemoryHook, HookedMemory, MemoryHook};
 pub use recorder::{Recorder, Use};
 pub use submit::Submitter;
 pub use timer::{stats, summarize, PassStats, PassTime, TimeStats, Timer};
