@@ -83,12 +83,16 @@ typedef struct VkaoContext VkaoContext;
 /* A piece of the host's device memory for one vkao resource, bound at `offset`. */
 typedef struct VkaoMemory {
     VkDeviceMemory memory;
-    VkDeviceSize offset; /* a multiple of the requirements' alignment */
-    VkDeviceSize size;   /* at least the requirements' size */
+    VkDeviceSize offset;        /* a multiple of the requirements' alignment */
+    VkDeviceSize size;          /* at least the requirements' size */
+    uint32_t memory_type_index; /* a device-local type among the requirements' bits */
 } VkaoMemory;
 
 /* Memory for the resource `name` with `requirements` (the host picks a device-local type
- * among memoryTypeBits): VK_SUCCESS and `*out`, or any other result when it has none. */
+ * among memoryTypeBits; alignment and size already raised to bufferImageGranularity, so
+ * pieces handed out back to back never share a page between a buffer and an image):
+ * VK_SUCCESS and `*out`, or any other result when it has none. A piece that is misaligned,
+ * too small or of another type is given back and the call that needed it fails. */
 typedef VkResult (*VkaoAllocateFn)(void *user, const char *name,
                                    const VkMemoryRequirements *requirements, VkaoMemory *out);
 /* Takes back what the allocate callback gave, once vkao has destroyed the resource. */
@@ -111,8 +115,12 @@ typedef struct VkaoHostOptions {
     VkPipelineCache pipeline_cache;
     /* The host's memory for every device-local image and buffer vkao creates on this
      * context (its allocator, or a block it set aside); both NULL for vkao's own allocator,
-     * one alone is refused. Called, with `memory_user`, from whichever thread creates or
-     * destroys a VkaoAo of the context. vkao_ao_memory_needed says how much to set aside. */
+     * one alone is refused. Called, with `memory_user`, on the thread of the vkao call that
+     * creates or destroys a resource: vkao_ao_create and vkao_ao_destroy, and also
+     * vkao_ao_set_settings, vkao_ao_prepare and a vkao_ao_record that first meets a
+     * projection kind (call vkao_ao_prepare at load time to keep them out of frames);
+     * never two at once on one context. vkao_ao_memory_needed gives the current settings'
+     * bytes before alignment; other settings add their own images. */
     VkaoAllocateFn allocate;
     VkaoFreeFn free;
     void *memory_user;

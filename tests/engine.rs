@@ -1602,8 +1602,8 @@ fn a_gl_range_projection_is_read_as_the_host_says() {
 struct BlockHook {
     memory: vk::DeviceMemory,
     size: vk::DeviceSize,
-    /// The memory types the block may serve (its own).
-    type_bits: u32,
+    /// The block's memory type.
+    type_index: u32,
     state: std::sync::Mutex<(vk::DeviceSize, Vec<vkao::vk::HookedMemory>)>,
 }
 
@@ -1613,7 +1613,7 @@ impl vkao::vk::DeviceMemoryHook for BlockHook {
         name: &str,
         requirements: vk::MemoryRequirements,
     ) -> Result<vkao::vk::HookedMemory, String> {
-        if requirements.memory_type_bits & self.type_bits == 0 {
+        if requirements.memory_type_bits & (1 << self.type_index) == 0 {
             return Err(format!("{name}: no memory type of the block fits"));
         }
         let mut state = self.state.lock().unwrap();
@@ -1626,6 +1626,7 @@ impl vkao::vk::DeviceMemoryHook for BlockHook {
             memory: self.memory,
             offset,
             size: requirements.size,
+            memory_type_index: self.type_index,
         };
         state.1.push(piece);
         Ok(piece)
@@ -1646,7 +1647,11 @@ impl vkao::vk::DeviceMemoryHook for BlockHook {
 fn an_engines_memory_hook_backs_every_device_resource() {
     let boxes = BoxesHost::new(2);
     let engine = &boxes.engine;
-    let settings = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    // With accumulation: its history buffers share the block with the images.
+    let settings = AoSettings {
+        temporal_frames: 8,
+        ..boxes.settings(&[Method::Gtao, Method::Hbao])
+    };
     let expected = {
         let ctx = engine.vkao_context();
         let mut ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Blit);
@@ -1659,10 +1664,24 @@ fn an_engines_memory_hook_backs_every_device_resource() {
         memory_type_bits: u32::MAX,
     };
     let memory = engine.memory(requirements, vk::MemoryPropertyFlags::DEVICE_LOCAL);
+    // The type engine.memory() chose: the first device-local one.
+    // SAFETY: a query of the engine's live physical device.
+    let types = unsafe {
+        engine
+            .instance
+            .get_physical_device_memory_properties(engine.physical)
+    };
+    let type_index = (0..types.memory_type_count)
+        .find(|&i| {
+            types.memory_types[i as usize]
+                .property_flags
+                .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
+        })
+        .unwrap();
     let hook = Arc::new(BlockHook {
         memory,
         size: 8 << 20,
-        type_bits: u32::MAX,
+        type_index,
         state: std::sync::Mutex::new((0, Vec::new())),
     });
     let ctx = engine.vkao_context_with(Some(vkao::vk::MemoryHook(hook.clone())));
@@ -1676,14 +1695,62 @@ fn an_engines_memory_hook_backs_every_device_resource() {
     let needed = EngineAo::memory_needed(&ctx, &config, &depth);
     let mut ao = boxes.ao(&ctx, settings, OutputWrite::Blit);
     // Every device-local byte from the hook, none from vkao's allocator, and the same AO.
+    // Every image of the query's list, and the two methods' two history buffers each
+    // (one entry of the list), each piece aligned to the device's buffer-image
+    // granularity.
     let pieces = hook.state.lock().unwrap().1.clone();
-    assert_eq!(pieces.len(), needed.images.len(), "{pieces:?}");
+    assert_eq!(pieces.len(), needed.images.len() - 1 + 4, "{pieces:?}");
     assert!(pieces.iter().map(|p| p.size).sum::<u64>() >= needed.device_bytes);
+    let granularity = ctx.info().buffer_image_granularity.max(1);
+    assert!(pieces.iter().all(|p| p.offset % granularity == 0));
     assert_eq!(ctx.allocated_bytes(), 0);
     assert_eq!(boxes.frame(&mut ao, 0), expected);
     // Everything comes back when the object goes.
     drop(ao);
     assert!(hook.state.lock().unwrap().1.is_empty());
+    drop(ctx);
+    // A piece that breaks the rules (here misaligned) is refused, named, and given back.
+    struct Misaligned(BlockHook);
+    impl vkao::vk::DeviceMemoryHook for Misaligned {
+        fn allocate(
+            &self,
+            name: &str,
+            requirements: vk::MemoryRequirements,
+        ) -> Result<vkao::vk::HookedMemory, String> {
+            let piece = self.0.allocate(name, requirements)?;
+            Ok(vkao::vk::HookedMemory {
+                offset: piece.offset + 1,
+                ..piece
+            })
+        }
+        fn free(&self, memory: vkao::vk::HookedMemory) {
+            self.0.free(vkao::vk::HookedMemory {
+                offset: memory.offset - 1,
+                ..memory
+            });
+        }
+    }
+    let bad = Arc::new(Misaligned(BlockHook {
+        memory,
+        size: 8 << 20,
+        type_index,
+        state: std::sync::Mutex::new((0, Vec::new())),
+    }));
+    let ctx = engine.vkao_context_with(Some(vkao::vk::MemoryHook(bad.clone())));
+    let outputs = [host(
+        boxes.outputs[0],
+        vk::Format::R32_SFLOAT,
+        boxes.settings.extent(),
+        ANY_OUTPUT_USAGE,
+    )];
+    let single = blit_config(boxes.settings(&[Method::Gtao]), None);
+    // SAFETY: the host's live images; nothing is recorded.
+    let refused = match unsafe { EngineAo::new(&ctx, single, depth, &outputs) } {
+        Ok(_) => panic!("a misaligned piece was bound"),
+        Err(e) => e.to_string(),
+    };
+    assert!(refused.contains("not aligned"), "{refused}");
+    assert!(bad.0.state.lock().unwrap().1.is_empty());
     drop(ctx);
     // SAFETY: nothing of vkao's uses the block any more.
     unsafe { engine.device.free_memory(memory, None) };

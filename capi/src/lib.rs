@@ -176,6 +176,8 @@ pub struct VkaoMemory {
     pub offset: vk::DeviceSize,
     /// Its bytes from `offset`.
     pub size: vk::DeviceSize,
+    /// The memory type `memory` came from.
+    pub memory_type_index: u32,
 }
 
 /// `VkaoAllocateFn`: memory for one resource, VK_SUCCESS or the reason none.
@@ -197,7 +199,8 @@ struct CMemoryHook {
 }
 
 // SAFETY: the header requires the callbacks, with their user pointer, to be callable from
-// any thread that uses the context (vkao calls them where objects are created or dropped).
+// any thread that uses the context; vkao never calls them two at once (the context's hook
+// lock).
 unsafe impl Send for CMemoryHook {}
 // SAFETY: as above.
 unsafe impl Sync for CMemoryHook {}
@@ -218,6 +221,7 @@ impl vkao::vk::DeviceMemoryHook for CMemoryHook {
                 memory: out.memory,
                 offset: out.offset,
                 size: out.size,
+                memory_type_index: out.memory_type_index,
             }),
             other => Err(format!("the host's allocate callback returned {other:?}")),
         }
@@ -228,6 +232,7 @@ impl vkao::vk::DeviceMemoryHook for CMemoryHook {
             memory: memory.memory,
             offset: memory.offset,
             size: memory.size,
+            memory_type_index: memory.memory_type_index,
         };
         // SAFETY: the host's callback, given a pointer to a local.
         unsafe { (self.free)(self.user, &memory) };
@@ -1066,6 +1071,7 @@ pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
     let name = unsafe { CStr::from_ptr(name) };
     match name.to_bytes() {
         b"VkaoHostOptions" => size_of::<VkaoHostOptions>(),
+        b"VkaoMemory" => size_of::<VkaoMemory>(),
         b"VkaoSettings" => size_of::<VkaoSettings>(),
         b"VkaoImage" => size_of::<VkaoImage>(),
         b"VkaoState" => size_of::<VkaoState>(),
@@ -1098,6 +1104,7 @@ mod tests {
                     memory: ash::vk::Handle::from_raw(7),
                     offset: 256,
                     size: (*requirements).size,
+                    memory_type_index: 0,
                 };
             }
             vk::Result::SUCCESS

@@ -14,6 +14,7 @@
 int main(void) {
     int failures = 0;
     CHECK(VkaoHostOptions);
+    CHECK(VkaoMemory);
     CHECK(VkaoSettings);
     CHECK(VkaoImage);
     CHECK(VkaoState);

@@ -47,12 +47,24 @@ const PROBE: &str = "probe";
 /// [`temporary_name`]'s form, removed at once): what the system's permission bits say is
 /// not enough (root on /proc, a read-only mount, a full quota).
 pub fn probe_folder(dir: &Path) -> std::io::Result<()> {
-    let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let probe = dir.join(temporary_name(PROBE, std::process::id(), n));
-    interrupt::create_tracked(&probe, |p| std::fs::create_dir(p))?;
-    let removed = std::fs::remove_dir(&probe);
-    interrupt::untrack(&probe);
-    removed
+    // A name already taken (a killed run's probe, a planted entry) is skipped, not taken
+    // for a folder that cannot be written.
+    for _ in 0..TEMPORARY_ATTEMPTS {
+        let n = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let probe = dir.join(temporary_name(PROBE, std::process::id(), n));
+        match interrupt::create_tracked(&probe, |p| std::fs::create_dir(p)) {
+            Ok(()) => {
+                let removed = std::fs::remove_dir(&probe);
+                interrupt::untrack(&probe);
+                return removed;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Err(std::io::Error::other(format!(
+        "{TEMPORARY_ATTEMPTS} probe names in it are taken"
+    )))
 }
 
 /// The process that made a temporary of [`temporary_name`]'s form.
@@ -638,8 +650,12 @@ mod tests {
         std::fs::create_dir(&lookalike).unwrap();
         assert_eq!(remove_litter(&dir), 2);
         assert!(!dead.exists() && !probe.exists() && lookalike.is_dir());
-        // A probe leaves nothing behind.
+        // A probe leaves nothing behind, and skips a name already taken.
+        let next = TEMPORARY_COUNTER.load(Ordering::Relaxed);
+        let taken = dir.join(temporary_name(PROBE, std::process::id(), next));
+        std::fs::create_dir(&taken).unwrap();
         probe_folder(&dir).unwrap();
+        std::fs::remove_dir(&taken).unwrap();
         assert_eq!(
             names(&dir),
             [lookalike.file_name().unwrap().to_str().unwrap()]

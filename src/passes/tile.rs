@@ -52,6 +52,7 @@ mod tests {
             max_compute_invocations: 1024,
             max_workgroup_size: [1024, 1024],
             max_texel_buffer_elements: 1 << 27,
+            buffer_image_granularity: 1,
         }
     }
 

@@ -402,6 +402,11 @@ mod tests {
         let (right, _) = DepthMapping::from_matrix(converted).unwrap();
         assert!((right.linearize(right.depth_of(2.0) as f32) - 2.0).abs() < 1e-4);
         assert!((as_is.linearize(right.depth_of(2.0) as f32) - 2.0).abs() > 0.1);
+        // Orthographic: the GL matrix's depth row becomes Vulkan's too.
+        let gl = glam::Mat4::orthographic_rh_gl(-2.0, 2.0, -1.0, 1.0, near, far);
+        let vulkan = glam::Mat4::orthographic_rh(-2.0, 2.0, -1.0, 1.0, near, far);
+        let converted = ClipDepth::MinusOneToOne.to_zero_to_one(gl);
+        assert!(converted.abs_diff_eq(vulkan, 1e-6), "{converted} {vulkan}");
     }
 
     #[test]

@@ -112,6 +112,9 @@ pub struct DeviceInfo {
     pub max_workgroup_size: [u32; 2],
     /// The most texels a texel buffer may hold.
     pub max_texel_buffer_elements: u32,
+    /// The granularity at which a buffer and an optimally tiled image may not share memory
+    /// (`bufferImageGranularity`).
+    pub buffer_image_granularity: u64,
 }
 
 impl DeviceInfo {
@@ -159,6 +162,8 @@ pub struct Context {
     pub(crate) pipelines: Pipelines,
     /// The engine's memory for device-local resources, when it gave a hook.
     pub(crate) memory_hook: Option<MemoryHook>,
+    /// Held around every call of the hook: never two at once on one context.
+    pub(crate) hook_lock: Mutex<()>,
 }
 
 impl Context {
@@ -245,6 +250,7 @@ impl Context {
             debug_utils,
             pipelines: Pipelines::new(vk::PipelineCache::null()),
             memory_hook: None,
+            hook_lock: Mutex::new(()),
         }))
     }
 
@@ -300,6 +306,7 @@ impl Context {
                 .then(|| ash::ext::debug_utils::Device::new(instance, device)),
             pipelines: Pipelines::new(options.pipeline_cache),
             memory_hook: options.memory_hook.clone(),
+            hook_lock: Mutex::new(()),
         }))
     }
 
@@ -369,6 +376,19 @@ impl Context {
     /// The queue family of the command buffers vkao records into.
     pub fn queue_family(&self) -> u32 {
         self.queue_family
+    }
+
+    /// Whether memory type `index` is device-local on this device.
+    pub(crate) fn is_device_local_type(&self, index: u32) -> bool {
+        // SAFETY: a query of the live physical device the context was made for.
+        let properties = unsafe {
+            self.instance
+                .get_physical_device_memory_properties(self.physical_device)
+        };
+        index < properties.memory_type_count
+            && properties.memory_types[index as usize]
+                .property_flags
+                .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
     }
 
     /// How many compute pipelines vkao has created on this context: each is created once
@@ -619,6 +639,7 @@ fn device_info(
             properties.limits.max_compute_work_group_size[1],
         ],
         max_texel_buffer_elements: properties.limits.max_texel_buffer_elements,
+        buffer_image_granularity: properties.limits.buffer_image_granularity,
     };
     Ok(info)
 }

@@ -52,16 +52,32 @@ fn allocate(
             what: name.into(),
             message,
         };
-        let memory = hook.0.allocate(name, requirements).map_err(refused)?;
+        // Buffers and images may share a block: each piece on pages of its own.
+        let granularity = ctx.info().buffer_image_granularity.max(1);
+        let alignment = requirements.alignment.max(granularity);
+        let asked = vk::MemoryRequirements {
+            alignment,
+            size: requirements.size.div_ceil(granularity) * granularity,
+            ..requirements
+        };
+        let _one_at_a_time = ctx
+            .hook_lock
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let memory = hook.0.allocate(name, asked).map_err(refused)?;
         let fits = memory.memory != vk::DeviceMemory::null()
-            && memory.offset % requirements.alignment.max(1) == 0
-            && memory.size >= requirements.size;
+            && memory.offset % alignment == 0
+            && memory.size >= asked.size
+            && memory.memory_type_index < 32
+            && requirements.memory_type_bits & (1 << memory.memory_type_index) != 0
+            && ctx.is_device_local_type(memory.memory_type_index);
         if !fits {
             hook.0.free(memory);
             return Err(refused(format!(
-                "the memory hook gave {memory:?} for {} bytes aligned to {}: not a memory \
-                 object, not aligned or too small",
-                requirements.size, requirements.alignment
+                "the memory hook gave {memory:?} for {} bytes aligned to {alignment} in \
+                 types {:#b}: not a memory object, not aligned, too small, or not a \
+                 device-local type the resource may use",
+                asked.size, requirements.memory_type_bits
             )));
         }
         return Ok(Backing::Hooked(memory));
@@ -104,6 +120,10 @@ fn free(ctx: &Context, backing: Backing) {
         }
         Backing::Hooked(memory) => {
             if let Some(hook) = &ctx.memory_hook {
+                let _one_at_a_time = ctx
+                    .hook_lock
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
                 hook.0.free(memory);
             }
         }
@@ -145,13 +165,12 @@ impl Buffer {
             allocation: None,
         };
         let allocation = allocate(ctx, name, requirements, location, true)?;
-        // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
-        unsafe {
-            ctx.device
-                .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
-        }
-        .map_err(Error::vk("vkBindBufferMemory"))?;
+        let (memory, offset) = (allocation.memory(), allocation.offset());
+        // Held before binding, so that Drop frees it if the bind fails.
         buffer.allocation = Some(allocation);
+        // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
+        unsafe { ctx.device.bind_buffer_memory(raw, memory, offset) }
+            .map_err(Error::vk("vkBindBufferMemory"))?;
         ctx.name_object(raw, name);
         Ok(buffer)
     }
@@ -298,13 +317,12 @@ impl Image {
         // SAFETY: `raw` was just created on this device.
         let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
         let allocation = allocate(ctx, name, requirements, MemoryLocation::GpuOnly, false)?;
-        // SAFETY: the allocation satisfies the image's requirements and is not bound elsewhere.
-        unsafe {
-            ctx.device
-                .bind_image_memory(raw, allocation.memory(), allocation.offset())
-        }
-        .map_err(Error::vk("vkBindImageMemory"))?;
+        let (memory, offset) = (allocation.memory(), allocation.offset());
+        // Held before binding, so that Drop frees it if the bind fails.
         image.allocation = Some(allocation);
+        // SAFETY: the allocation satisfies the image's requirements and is not bound elsewhere.
+        unsafe { ctx.device.bind_image_memory(raw, memory, offset) }
+            .map_err(Error::vk("vkBindImageMemory"))?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
             .view_type(vk::ImageViewType::TYPE_2D)

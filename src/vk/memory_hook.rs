@@ -20,6 +20,9 @@ pub struct HookedMemory {
     pub offset: vk::DeviceSize,
     /// How many bytes from `offset` belong to the resource (at least the requirements').
     pub size: vk::DeviceSize,
+    /// The memory type `memory` was allocated from: one of the requirements'
+    /// `memory_type_bits`, device-local.
+    pub memory_type_index: u32,
 }
 
 /// Where an engine's memory comes from. Called from whichever thread creates or drops a
@@ -27,7 +30,12 @@ pub struct HookedMemory {
 pub trait DeviceMemoryHook: Send + Sync {
     /// Memory for one resource named `name` (`linear depth`, `ao`, ...) with Vulkan's
     /// `requirements` (size, alignment, the memory types it may live in: the hook picks a
-    /// device-local one among them). An `Err` is the reason none can be given.
+    /// device-local one among them). vkao has already raised the alignment and the size to
+    /// the device's `bufferImageGranularity`, so that pieces handed out back to back never
+    /// put a buffer and an image on one page. Called while vkao creates a resource: when
+    /// an object is made, and when `set_settings`, `prepare` or a `record` that first meets
+    /// a projection kind builds what it needs (never two calls at once on one context:
+    /// vkao holds a lock around them). An `Err` is the reason none can be given.
     fn allocate(
         &self,
         name: &str,

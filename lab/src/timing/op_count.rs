@@ -18,7 +18,9 @@
 //! counted; no kernel here uses them. The memory classes count instructions instead: image
 //! reads (fetches, loads, samples, gathers), image writes, and loads and stores of
 //! workgroup-shared memory (the depth tile), so that a pass's traffic per pixel is a number
-//! no CPU changes.
+//! no CPU changes. Not counted, since no kernel here uses them: atomics, texel pointers,
+//! memory copies, projective and sparse samples, and loads and stores through storage
+//! buffers (the accumulation's history, outside the kernels this counts).
 //!
 //! A block's whole count is added at its start, so the operations that follow an
 //! `imageStore` in its own block count towards the value it writes (in these kernels the
