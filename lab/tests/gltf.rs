@@ -588,7 +588,17 @@ fn each_bad_file_is_one_error_line_naming_the_problem() {
                 j["cameras"] = json!([{ "type": "perspective", "perspective": { "yfov": 0.5, "znear": 2.0, "zfar": 1.0 } }]);
                 j["nodes"][0]["camera"] = json!(0);
             }),
-            "its first perspective camera cannot be used",
+            "its first perspective camera cannot be used: zfar must be finite and greater \
+             than znear (2), got 1",
+        ),
+        (
+            "wide-camera",
+            Box::new(|j, _| {
+                j["cameras"] = json!([{ "type": "perspective", "perspective": { "yfov": 4.0, "znear": 0.1 } }]);
+                j["nodes"][0]["camera"] = json!(0);
+            }),
+            "its first perspective camera cannot be used: yfov must be between 0 and pi \
+             radians, got 4",
         ),
         (
             "bad-reference",

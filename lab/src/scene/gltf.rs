@@ -401,7 +401,7 @@ impl Walk<'_> {
         }
         if let (None, Some(camera)) = (self.camera, node.camera()) {
             if let gltf::camera::Projection::Perspective(p) = camera.projection() {
-                self.camera = Some(camera_view(world, &p));
+                self.camera = Some(camera_view(world, &p)?);
             }
         }
         Ok(world)
@@ -609,8 +609,32 @@ fn view_elements<'b>(
 }
 
 /// The camera and projection of a perspective glTF camera at a node's world transform: it
-/// looks down the node's -Z with +Y up; no far plane means an infinite one.
-fn camera_view(world: DMat4, p: &gltf::camera::Perspective) -> (Camera, Projection) {
+/// looks down the node's -Z with +Y up; no far plane means an infinite one. Its values are
+/// checked in the file's own terms first (yfov in radians, znear, zfar), so that an error
+/// names what the file says.
+fn camera_view(
+    world: DMat4,
+    p: &gltf::camera::Perspective,
+) -> std::result::Result<(Camera, Projection), String> {
+    let (yfov, znear) = (f64::from(p.yfov()), f64::from(p.znear()));
+    let cannot = |why: String| format!("its first perspective camera cannot be used: {why}");
+    if !(yfov.is_finite() && yfov > 0.0 && yfov < std::f64::consts::PI) {
+        return Err(cannot(format!(
+            "yfov must be between 0 and pi radians, got {yfov}"
+        )));
+    }
+    if !(znear.is_finite() && znear > 0.0) {
+        return Err(cannot(format!(
+            "znear must be positive and finite, got {znear}"
+        )));
+    }
+    if let Some(zfar) = p.zfar().map(f64::from) {
+        if !(zfar.is_finite() && zfar > znear) {
+            return Err(cannot(format!(
+                "zfar must be finite and greater than znear ({znear}), got {zfar}"
+            )));
+        }
+    }
     let eye = world.transform_point3(DVec3::ZERO);
     let forward = world.transform_vector3(DVec3::NEG_Z);
     let up = world.transform_vector3(DVec3::Y);
@@ -621,7 +645,7 @@ fn camera_view(world: DMat4, p: &gltf::camera::Perspective) -> (Camera, Projecti
         far: p.zfar().map_or(Far::Infinite, |f| Far::Finite(decimal(f))),
         reverse_z: false,
     };
-    (camera, projection)
+    Ok((camera, projection))
 }
 
 /// The little-endian u32 of the first four bytes of `b` (which has them).
