@@ -268,10 +268,12 @@ fn load_buffers(
                     decode_data_uri(&uri[5..])
                         .ok_or(format!("buffer {index}: malformed base64 data URI"))?
                 } else {
-                    let relative = external_path(uri).ok_or(format!(
-                        "buffer {index}: `{}` is not a relative file path",
-                        shown(uri)
-                    ))?;
+                    let relative = relative_path(uri).map_err(|why| {
+                        format!(
+                            "buffer {index}: `{}` is not a relative file path{why}",
+                            shown(uri)
+                        )
+                    })?;
                     let error = |e: String| format!("buffer {index} (`{}`): {e}", shown(&relative));
                     let file = folder.resolve(&relative).map_err(error)?;
                     let data = read_regular(&file, budget).map_err(|e| error(e.to_string()))?;
@@ -301,32 +303,44 @@ fn shown(uri: &str) -> String {
     }
 }
 
-/// A buffer URI as a path relative to the glTF file, percent-decoded; `None` for anything
-/// with a scheme (`http:`, `file:`) or an absolute path, before or after decoding (`%2F`),
-/// and for a path that is not UTF-8 or holds a NUL.
-fn external_path(uri: &str) -> Option<String> {
+/// A buffer URI as a path relative to the glTF file, percent-decoded; refused, with the
+/// reason that finishes "is not a relative file path", for anything with a scheme
+/// (`http:`, `file:`) or an absolute path, before or after decoding (`%2F`), and for a
+/// path that is not UTF-8, holds a NUL or has a broken `%` escape.
+fn relative_path(uri: &str) -> std::result::Result<String, &'static str> {
     let scheme = uri
         .split_once(':')
         .is_some_and(|(s, _)| !s.is_empty() && !s.contains('/'));
-    if scheme || uri.starts_with('/') || uri.is_empty() {
-        return None;
+    if scheme {
+        return Err(" (it has a scheme)");
+    }
+    if uri.starts_with('/') || uri.is_empty() {
+        return Err("");
     }
     let bytes = uri.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
+    let bad_escape = " (a % not followed by two hex digits)";
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
+            let hex = bytes.get(i + 1..i + 3).ok_or(bad_escape)?;
+            let hex = std::str::from_utf8(hex).map_err(|_| bad_escape)?;
+            out.push(u8::from_str_radix(hex, 16).map_err(|_| bad_escape)?);
             i += 3;
         } else {
             out.push(bytes[i]);
             i += 1;
         }
     }
-    let decoded = String::from_utf8(out).ok()?;
-    let absolute = decoded.starts_with('/') || Path::new(&decoded).is_absolute();
-    (!absolute && !decoded.contains('\0')).then_some(decoded)
+    let decoded =
+        String::from_utf8(out).map_err(|_| " (it decodes to bytes that are not UTF-8)")?;
+    if decoded.starts_with('/') || Path::new(&decoded).is_absolute() {
+        return Err(" (it decodes to an absolute path)");
+    }
+    if decoded.contains('\0') {
+        return Err(" (it decodes to a NUL)");
+    }
+    Ok(decoded)
 }
 
 /// The bytes of a `data:` URI after `data:`: a media type, `;base64,` and base64 text.
@@ -671,11 +685,11 @@ mod tests {
         );
         assert_eq!(decode_data_uri("text/plain,abc"), None);
         assert_eq!(decode_data_uri(";base64,A*"), None);
-        assert_eq!(external_path("a%20b.bin").as_deref(), Some("a b.bin"));
-        assert_eq!(external_path("sub/x.bin").as_deref(), Some("sub/x.bin"));
-        assert_eq!(external_path("/etc/passwd"), None);
-        assert_eq!(external_path("file:///x.bin"), None);
-        assert_eq!(external_path("http://h/x.bin"), None);
+        assert_eq!(relative_path("a%20b.bin").as_deref(), Ok("a b.bin"));
+        assert_eq!(relative_path("sub/x.bin").as_deref(), Ok("sub/x.bin"));
+        assert!(relative_path("/etc/passwd").is_err());
+        assert_eq!(relative_path("file:///x.bin"), Err(" (it has a scheme)"));
+        assert!(relative_path("http://h/x.bin").is_err());
         // Absolute once decoded, a NUL, bytes that are not UTF-8: no relative file path.
         for hostile in [
             "%2Ftmp%2Fx.bin",
@@ -684,7 +698,15 @@ mod tests {
             "%ff.bin",
             "%zz.bin",
         ] {
-            assert_eq!(external_path(hostile), None, "{hostile}");
+            assert!(relative_path(hostile).is_err(), "{hostile}");
+        }
+        for (hostile, why) in [
+            ("%2Ftmp%2Fx.bin", " (it decodes to an absolute path)"),
+            ("%ff.bin", " (it decodes to bytes that are not UTF-8)"),
+            ("%zz.bin", " (a % not followed by two hex digits)"),
+            ("in%00.bin", " (it decodes to a NUL)"),
+        ] {
+            assert_eq!(relative_path(hostile), Err(why), "{hostile}");
         }
         assert_eq!(shown("a\nb"), "a\\nb");
         let long = "x".repeat(500);
