@@ -25,8 +25,8 @@ use vkao_lab::timing::compare::Kind;
 
 use super::args::BenchArgs;
 use super::view::{
-    check_out_folder, check_radius_flag, check_runs, check_view, create_context, create_out_folder,
-    for_device, print_validation, reference_settings, reference_stage, scene_and_base,
+    check_out_folder, check_runs, check_view, create_context, create_out_folder, for_device,
+    print_validation, reference_settings, reference_stage, scene_and_base,
 };
 
 /// Every file either kind of bench writes besides bench.json: a run removes what an earlier
@@ -60,7 +60,6 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     }
     check_runs(args.frames, args.warmup)?;
     check_out_folder(&args.out, "bench.json", &owned_names())?;
-    check_radius_flag(&args.view)?;
     let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Bench)?;
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let radius = base.radius;

@@ -26,9 +26,9 @@ use super::args::BenchArgs;
 use super::bench::owned_names;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_out_folder, check_path_views, check_radius_flag, check_view,
-    create_context, create_out_folder, for_device, print_validation, reference_settings,
-    reference_stage, scene_and_base,
+    check_frames, check_out_folder, check_path_views, check_view, create_context,
+    create_out_folder, for_device, print_validation, reference_settings, reference_stage,
+    scene_and_base,
 };
 
 /// Frames the accumulated rows average when `--temporal` does not say.
@@ -37,7 +37,6 @@ const DEFAULT_TEMPORAL_FRAMES: u32 = 16;
 pub fn run(args: &BenchArgs, path_text: &str) -> Result<ExitCode> {
     check_frames(args.frames)?;
     check_out_folder(&args.out, "bench.json", &owned_names())?;
-    check_radius_flag(&args.view)?;
     let path = CameraPath::parse(path_text)?;
     let (scene, settings, base) = scene_and_base(&args.view, &args.kernel, (320, 180))?;
     let cameras = path.cameras(settings.camera, args.frames)?;

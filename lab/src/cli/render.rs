@@ -29,9 +29,9 @@ use vkao_lab::report::run::{
 use super::args::RenderArgs;
 use super::path::CameraPath;
 use super::view::{
-    check_frames, check_out_folder, check_path_views, check_radius_flag, check_view,
-    create_context, create_out_folder, for_device, load_scene, print_validation,
-    reference_settings, reference_stage, resolve_view, with_kernel_args,
+    check_frames, check_out_folder, check_path_views, check_view, create_context,
+    create_out_folder, for_device, load_scene, print_validation, reference_settings,
+    reference_stage, resolve_view, with_kernel_args,
 };
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -39,7 +39,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let methods = LabMethod::parse_list(&args.method)?;
     check_frames(args.frames)?;
     check_out_folder(&args.out, "report.json", &owned_names())?;
-    check_radius_flag(&args.view)?;
     let path = args.path.as_deref().map(CameraPath::parse).transpose()?;
     let sampling = &args.sampling;
     let mut ao = AoSettings::from_preset(Preset::parse(&sampling.preset)?);

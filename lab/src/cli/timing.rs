@@ -11,8 +11,8 @@ use vkao_lab::timing::{run_timing, TimingDocument, TimingReport, TimingRow};
 
 use super::args::TimingArgs;
 use super::view::{
-    check_out_folder, check_radius_flag, check_runs, check_view, create_context, create_out_folder,
-    print_validation, scene_and_base,
+    check_out_folder, check_runs, check_view, create_context, create_out_folder, print_validation,
+    scene_and_base,
 };
 
 /// The environment variable naming a method whose rows time a deliberately slowed kernel
@@ -25,7 +25,6 @@ const OWNED: [&str; 1] = ["timing.png"];
 pub fn run(args: &TimingArgs) -> Result<ExitCode> {
     check_runs(args.frames, args.warmup)?;
     check_out_folder(&args.out, "timing.json", &OWNED.map(String::from))?;
-    check_radius_flag(&args.view)?;
     let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Timing)?;
     let slowed = match std::env::var(SLOW_KERNEL_VAR) {
         Ok(name) => Some(vkao::Method::named(&name).ok_or_else(|| {

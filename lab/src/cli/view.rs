@@ -230,19 +230,6 @@ pub fn reference_stage(settings: &FrameSettings, reference: &ReferenceSettings) 
     )
 }
 
-/// Refuses a `--radius` no setting can take (non-finite, not positive, beyond what f32 can
-/// square) before the scene is read: the check [`AoSettings::validate`] makes later too.
-pub fn check_radius_flag(view: &ViewArgs) -> Result<()> {
-    match view.radius {
-        Some(radius) => Ok(AoSettings {
-            radius,
-            ..AoSettings::default()
-        }
-        .validate()?),
-        None => Ok(()),
-    }
-}
-
 /// Refuses a run whose host memory (the scene, readbacks, and with the reference its
 /// ray-tracing structure) exceeds what this process may still take, before the reference
 /// builds that structure: one line instead of an abort.
