@@ -14,8 +14,10 @@
 pub mod bench;
 pub mod checksum;
 pub mod cpu;
+pub mod image_cache;
 pub mod input;
 pub mod interrupt;
+pub mod marched;
 pub mod method;
 pub mod output;
 pub mod progress;

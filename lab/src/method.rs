@@ -1,6 +1,6 @@
 //! What a run of the lab computes: the library's screen-space methods ([`vkao::Method`],
 //! each described by its [`vkao::settings::method::MethodSpec`]) and the methods only the lab
-//! has, computed on the CPU: today the ray-traced reference. `--method` lists, report names,
+//! has, computed on the CPU: the ray-traced reference and the march over the depth buffer. `--method` lists, report names,
 //! file names and plot colours of all of them come from here.
 
 use std::fmt;
@@ -16,6 +16,9 @@ pub enum LabMethod {
     ScreenSpace(Method),
     /// The ray-traced ground truth (Embree, on the CPU): [`crate::reference`].
     Reference,
+    /// The reference's rays marched over the frame's depth buffer (on the CPU):
+    /// [`crate::marched`].
+    Marched,
 }
 
 /// What the lab needs to know of a method.
@@ -29,7 +32,7 @@ pub struct LabSpec {
 
 impl LabMethod {
     /// The methods only the lab computes, in report order (after the library's).
-    pub const LAB_ONLY: [LabMethod; 1] = [LabMethod::Reference];
+    pub const LAB_ONLY: [LabMethod; 2] = [LabMethod::Marched, LabMethod::Reference];
 
     /// Every method, in report order: the library's ([`Method::ALL`]), then the lab's own.
     pub fn all() -> Vec<LabMethod> {
@@ -55,6 +58,10 @@ impl LabMethod {
                 name: "reference",
                 plot_rgb: [0, 0, 0],
             },
+            LabMethod::Marched => LabSpec {
+                name: "marched",
+                plot_rgb: [128, 64, 160],
+            },
         }
     }
 
@@ -67,7 +74,7 @@ impl LabMethod {
     pub fn screen_space(self) -> Option<Method> {
         match self {
             LabMethod::ScreenSpace(method) => Some(method),
-            LabMethod::Reference => None,
+            LabMethod::Reference | LabMethod::Marched => None,
         }
     }
 
@@ -151,11 +158,15 @@ mod tests {
     fn lists_parse() {
         assert!(LabMethod::parse_list("none").unwrap().is_empty());
         let all = LabMethod::parse_list("all").unwrap();
-        assert_eq!(all.len(), Method::ALL.len() + 1);
+        assert_eq!(all.len(), Method::ALL.len() + 2);
         assert_eq!(all.last(), Some(&LabMethod::Reference));
         assert_eq!(
             LabMethod::parse_list("hemi, reference,hemi").unwrap(),
             [LabMethod::ScreenSpace(Method::Hemi), LabMethod::Reference]
+        );
+        assert_eq!(
+            LabMethod::parse_list("gtao,marched").unwrap(),
+            [LabMethod::ScreenSpace(Method::Gtao), LabMethod::Marched]
         );
         let err = LabMethod::parse_list("ssao,fancy").unwrap_err().to_string();
         let names: Vec<&str> = all.iter().map(|m| m.name()).collect();
@@ -163,7 +174,7 @@ mod tests {
         assert!(err.contains("`fancy`") && err.contains(&choices), "{err}");
         assert!(
             choices.starts_with("(choose from ssao, hemi, hbao, gtao")
-                && choices.ends_with(", reference, all, none)"),
+                && choices.ends_with(", marched, reference, all, none)"),
             "{choices}"
         );
         assert_eq!(
@@ -195,6 +206,7 @@ mod tests {
             }
         }
         assert_eq!(LabMethod::Reference.screen_space(), None);
+        assert_eq!(LabMethod::Marched.screen_space(), None);
         assert_eq!(
             LabMethod::from(Method::Gtao).screen_space(),
             Some(Method::Gtao)

@@ -3234,3 +3234,69 @@ fn read_exr_rgb(path: &Path) -> (u32, u32, Vec<[f32; 3]>) {
     let (w, h) = image.dimensions();
     (w, h, image.pixels().map(|p| p.0).collect())
 }
+
+#[test]
+fn render_marches_the_depth_buffer_beside_the_reference() {
+    let dir = temp_dir("marched");
+    let run = |tag: &str, extra: &[&str]| {
+        let out = dir.join(tag);
+        let mut args = vec![
+            "render",
+            "--scene",
+            "builtin:boxes",
+            "--width",
+            "48",
+            "--height",
+            "27",
+            "--spp",
+            "32",
+            "--validate",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let stdout = assert_clean_success(&format!("{tag}: "), &vkao(&args));
+        (out, stdout)
+    };
+    let (out, stdout) = run("all", &["--method", "gtao,marched,reference"]);
+    for name in [
+        "ao-marched.exr",
+        "ao-marched.png",
+        "error-marched.exr",
+        "error-marched.png",
+    ] {
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    let (w, h, marched) = read_exr(&out.join("ao-marched.exr"));
+    assert_eq!((w, h), (48, 27));
+    assert!(marched.iter().all(|k| (0.0..=1.0).contains(k)));
+    assert!(
+        marched.iter().any(|&k| k < 0.9),
+        "the boxes occlude the floor"
+    );
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(
+        report["methods"],
+        serde_json::json!(["gtao", "marched", "reference"])
+    );
+    let rmse = report["errors"]["marched"]["interior"]["rmse"]
+        .as_f64()
+        .unwrap();
+    assert!(rmse > 0.0 && rmse < 0.1, "{rmse}");
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.trim_start().starts_with("marched ") && l.contains(" - ")),
+        "the march's row has no GPU time: {stdout}"
+    );
+    // Alone, it is an image without an error; a thinner slab (the kernels' --thickness)
+    // occludes less.
+    let (alone, _) = run("alone", &["--method", "marched"]);
+    assert!(!alone.join("ao-reference.exr").exists() && !alone.join("error-marched.exr").exists());
+    assert_eq!(read_exr(&alone.join("ao-marched.exr")).2, marched);
+    let (thin, _) = run("thin", &["--method", "marched", "--thickness", "0.05"]);
+    let thinner = read_exr(&thin.join("ao-marched.exr")).2;
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+    assert!(mean(&thinner) > mean(&marched) + 0.005);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -45,6 +45,9 @@ use crate::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Resou
 pub struct FrameResult {
     /// Linear view depth per pixel, row 0 at the top; 0 where no geometry is seen.
     pub linear_depth: Vec<f32>,
+    /// The same over the whole rendered image, guard band included
+    /// ([`FrameSettings::render_extent`]): the depth buffer every kernel reads.
+    pub rendered_depth: Vec<f32>,
     /// k_A per pixel for each method asked for, in order.
     pub ao: Vec<(Method, Vec<f32>)>,
     /// GPU time of each pass.
@@ -201,7 +204,12 @@ impl Frame {
             frame_index: 0,
             upload_eye: settings.camera.eye,
             previous: None,
-            depth_readback: readback_buffer(ctx, "linear depth readback", settings.extent(), 4)?,
+            depth_readback: readback_buffer(
+                ctx,
+                "linear depth readback",
+                settings.render_extent(),
+                4,
+            )?,
             ao_readbacks,
             bent_readbacks,
             submitter: Submitter::new(ctx)?,
@@ -428,6 +436,7 @@ impl Frame {
                 // SAFETY: as above.
                 unsafe { record_readback(device, cmd, tracker, id, image, buffer, crop)? };
             }
+            // The whole depth buffer, guard band included: the view is cropped from it.
             // SAFETY: as above.
             unsafe {
                 record_readback(
@@ -437,7 +446,7 @@ impl Frame {
                     linear,
                     linear_image,
                     depth_readback,
-                    crop,
+                    linear_image.rect(),
                 )
             }
         })?;
@@ -463,8 +472,21 @@ impl Frame {
             .filter_map(|(method, buffer)| buffer.as_ref().map(|b| (method, b)))
             .map(|(method, buffer)| Ok((method, read_half_normals(buffer)?)))
             .collect::<Result<Vec<_>>>()?;
+        let rendered_depth = read_floats(&self.depth_readback)?;
+        let (band, width) = (
+            self.settings.guard_band as usize,
+            self.settings.render_extent().width as usize,
+        );
+        let linear_depth = rendered_depth
+            .chunks_exact(width)
+            .skip(band)
+            .take(self.settings.height as usize)
+            .flat_map(|row| &row[band..band + self.settings.width as usize])
+            .copied()
+            .collect();
         Ok(FrameResult {
-            linear_depth: read_floats(&self.depth_readback)?,
+            linear_depth,
+            rendered_depth,
             ao,
             pass_times: self.timer.read()?,
             normals,

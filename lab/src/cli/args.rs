@@ -230,7 +230,7 @@ pub struct StressArgs {
 /// The scene, the camera and the image.
 #[derive(Debug, Args)]
 pub struct ViewArgs {
-    /// The scene: a Wavefront OBJ path, a glTF 2.0 path (.gltf or .glb), or builtin:NAME (courtyard, plane, corner, boxes).
+    /// The scene: a Wavefront OBJ path, a glTF 2.0 path (.gltf or .glb), or builtin:NAME (courtyard, plane, corner, boxes, house, arcade).
     #[arg(
         long,
         value_name = "PATH|builtin:NAME",
@@ -339,8 +339,8 @@ pub struct KernelArgs {
     )]
     pub bias: f64,
 
-    /// Occluder thickness behind each depth sample for hbao and gtao, as a fraction of the
-    /// radius, or `inf` for the classic infinitely thick heightfield.
+    /// Occluder thickness behind each depth sample for hbao, gtao and marched, as a fraction
+    /// of the radius, or `inf` for the classic infinitely thick heightfield.
     #[arg(long, value_name = "T|inf", default_value = "1", value_parser = parse_thickness, allow_negative_numbers = true)]
     pub thickness: Thickness,
 

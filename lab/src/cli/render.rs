@@ -10,6 +10,7 @@ use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
 use vkao::vk::summarize;
 use vkao::Method;
+use vkao_lab::marched::{march, MarchFrame, MarchSettings, MarchedImage};
 use vkao_lab::method::LabMethod;
 use vkao_lab::output::{
     ao_for_eyes, depth_for_eyes, vectors_for_eyes, write_exr, write_exr_rgb, write_png_gray,
@@ -18,7 +19,7 @@ use vkao_lab::output::{
 use vkao_lab::progress::Progress;
 use vkao_lab::reference::{render_reference, ReferenceImage};
 use vkao_lab::report::coverage::coverage;
-use vkao_lab::report::error_map::{self, add_error_maps};
+use vkao_lab::report::error_map::{self, add_error_map, add_error_maps};
 use vkao_lab::report::metrics::{compare, compare_bent_normals, AngleStats, ErrorReport};
 use vkao_lab::report::pages::render_page;
 use vkao_lab::report::run::{
@@ -59,12 +60,21 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let scene = load_scene(&args.view)?;
     let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     ao.radius = radius;
+    let marched = methods.contains(&LabMethod::Marched);
     let reference_options = if args.reference || methods.contains(&LabMethod::Reference) {
         // The error maps' legends need the font: found before the work, not after it.
         vkao_lab::report::font::ensure_font()?;
         Some(reference_settings(&args.reference_args)?)
     } else {
         None
+    };
+    // The march follows the reference's rays (--spp, --seed) with the kernels' slab.
+    let march_options = match marched {
+        true => Some(MarchSettings::of_reference(
+            &reference_settings(&args.reference_args)?,
+            ao.thickness,
+        )),
+        false => None,
     };
     // Every frame's camera, checked before anything is created.
     let cameras = match &path {
@@ -139,16 +149,37 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
         None => None,
     };
+    // The march, over the last frame's depth buffer.
+    let marched = match &march_options {
+        Some(options) => {
+            say!(
+                "marched: {} rays per pixel over the depth buffer",
+                options.spp
+            );
+            let input = MarchFrame::render(&ctx, &scene.mesh, settings)?;
+            let image = march(&input.input(), ao.radius, options)?;
+            print_march(&image);
+            Some(image)
+        }
+        None => None,
+    };
     let (w, h) = (settings.width, settings.height);
-    let errors = match &reference {
+    let mut errors = match &reference {
         Some(r) => frame_errors(&result, r, &settings),
         None => Vec::new(),
     };
+    if let (Some(r), Some(m)) = (&reference, &marched) {
+        let report = compare(&m.k, &r.k, &result.linear_depth, w as usize, h as usize);
+        errors.push((LabMethod::Marched, report));
+    }
     let mut images: Vec<(&str, &[f32])> = result
         .ao
         .iter()
         .map(|(m, v)| (m.name(), v.as_slice()))
         .collect();
+    if let Some(m) = &marched {
+        images.push((LabMethod::Marched.name(), &m.k));
+    }
     if let Some(r) = &reference {
         images.push((LabMethod::Reference.name(), &r.k));
     }
@@ -157,30 +188,35 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .iter()
         .map(|(m, v)| (m.name(), v.as_slice()))
         .collect();
+    if let (Some(m), true) = (&marched, ao.bent_normals) {
+        bent_images.push((LabMethod::Marched.name(), &m.bent));
+    }
     if let (Some(r), true) = (&reference, ao.bent_normals) {
         bent_images.push((LabMethod::Reference.name(), &r.bent));
     }
-    let bent_errors: Vec<(Method, AngleStats)> = match &reference {
+    let size = (w as usize, h as usize);
+    let mut bent_errors: Vec<(LabMethod, AngleStats)> = match &reference {
         Some(r) => result
             .bent_normals
             .iter()
             .map(|(m, v)| {
-                let size = (w as usize, h as usize);
-                (
-                    *m,
-                    compare_bent_normals(v, &r.bent, &r.k, &result.linear_depth, size),
-                )
+                let angles = compare_bent_normals(v, &r.bent, &r.k, &result.linear_depth, size);
+                (LabMethod::from(*m), angles)
             })
             .collect(),
         None => Vec::new(),
     };
+    if let (Some(r), Some(m), true) = (&reference, &marched, ao.bent_normals) {
+        let angles = compare_bent_normals(&m.bent, &r.bent, &r.k, &result.linear_depth, size);
+        bent_errors.push((LabMethod::Marched, angles));
+    }
     let bent_baseline = match (&reference, ao.bent_normals) {
         (Some(r), true) => Some(compare_bent_normals(
             &r.normal,
             &r.bent,
             &r.k,
             &result.linear_depth,
-            (w as usize, h as usize),
+            size,
         )),
         _ => None,
     };
@@ -210,6 +246,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(r) = &reference {
         let view = (result.linear_depth.as_slice(), (w, h));
         add_error_maps(&mut set, &result.ao, &result.bent_normals, r, view)?;
+        if let Some(m) = &marched {
+            add_error_map(&mut set, LabMethod::Marched.name(), &m.k, r, view)?;
+        }
     }
 
     let validation = ctx.validation().map(|log| ValidationSummary {
@@ -284,14 +323,14 @@ fn frame_errors(
     result: &FrameResult,
     reference: &ReferenceImage,
     settings: &FrameSettings,
-) -> Vec<(Method, ErrorReport)> {
+) -> Vec<(LabMethod, ErrorReport)> {
     let (w, h) = (settings.width as usize, settings.height as usize);
     result
         .ao
         .iter()
         .map(|(m, values)| {
             (
-                *m,
+                LabMethod::from(*m),
                 compare(values, &reference.k, &result.linear_depth, w, h),
             )
         })
@@ -312,14 +351,25 @@ fn owned_names() -> Vec<String> {
             names.push(format!("bent-{}.{extension}", method.name()));
         }
     }
-    for method in Method::ALL {
+    for method in Method::ALL
+        .map(LabMethod::from)
+        .into_iter()
+        .chain([LabMethod::Marched])
+    {
         names.extend(error_map::file_names(method.name()));
     }
     names
 }
 
+fn print_march(image: &MarchedImage) {
+    match image.from_cache {
+        true => say!("marched: from the cache"),
+        false => say!("marched: {:.1} s", image.seconds),
+    }
+}
+
 fn print_errors(
-    errors: &[(Method, ErrorReport)],
+    errors: &[(LabMethod, ErrorReport)],
     passes: &[PassStats],
     reference: &ReferenceImage,
 ) {
@@ -340,15 +390,18 @@ fn print_errors(
         "bias"
     );
     for (method, report) in errors {
-        let ms: f64 = passes
-            .iter()
-            .filter(|p| p.pass.method() == Some(*method))
-            .map(|p| p.times.ms)
-            .sum();
+        // The lab's own methods run on the CPU: no GPU time.
+        let ms = match method.screen_space() {
+            Some(m) => {
+                let passes = passes.iter().filter(|p| p.pass.method() == Some(m));
+                format!("{:.3}", passes.map(|p| p.times.ms).sum::<f64>())
+            }
+            None => "-".to_string(),
+        };
         match (report.interior.rmse, report.interior.bias) {
             (Some(rmse), Some(bias)) => {
                 say!(
-                    "  {:<8} {:>9.3} {:>9.4} {:>+9.4}",
+                    "  {:<8} {:>9} {:>9.4} {:>+9.4}",
                     method.name(),
                     ms,
                     rmse,

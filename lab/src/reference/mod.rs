@@ -10,10 +10,11 @@
 //! cosine-distributed, so this is the cosine-weighted mean open direction), in view space.
 //! Rows run in parallel on every core; results are cached on disk.
 
-mod cache;
 mod raycast;
-mod sampling;
+pub(crate) mod sampling;
 
+use crate::checksum::Fnv;
+use crate::image_cache::{self as cache, CacheKind};
 use crate::progress::Progress;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -129,12 +130,12 @@ pub fn render_reference(
             return Err(Error::setting(name, "at least 1", value));
         }
     }
-    let key = cache::key(mesh, frame, radius, settings);
+    let key = cache_key(mesh, frame, radius, settings);
     let pixels = frame.width as usize * frame.height as usize;
     if let Some(cache::Entry { k, bent, normal }) = settings
         .cache_dir
         .as_deref()
-        .and_then(|dir| cache::load(dir, key, pixels))
+        .and_then(|dir| cache::load(dir, CACHE, key, pixels))
     {
         return Ok(ReferenceImage {
             k,
@@ -162,9 +163,39 @@ pub fn render_reference(
             bent: &image.bent,
             normal: &image.normal,
         };
-        let _ = cache::store(dir, key, entry);
+        let _ = cache::store(dir, CACHE, key, entry);
     }
     Ok(image)
+}
+
+/// The reference's cache files.
+const CACHE: CacheKind = CacheKind {
+    prefix: "ref",
+    magic: b"vkaoref4",
+};
+
+/// The reference's cache key: the scene's content, the camera and projection, the size, R,
+/// spp and seed.
+fn cache_key(mesh: &Mesh, frame: &FrameSettings, radius: f64, settings: &ReferenceSettings) -> u64 {
+    let mut h = Fnv::default();
+    h.bytes(CACHE.magic);
+    for p in &mesh.positions {
+        p.to_array().iter().for_each(|&c| h.f64(c));
+    }
+    for t in &mesh.triangles {
+        t.iter().for_each(|i| h.bytes(&i.to_le_bytes()));
+    }
+    let camera = frame.camera;
+    for v in [camera.eye, camera.target, camera.up] {
+        v.to_array().iter().for_each(|&c| h.f64(c));
+    }
+    h.f64(frame.projection.fov_y_degrees);
+    h.bytes(&frame.width.to_le_bytes());
+    h.bytes(&frame.height.to_le_bytes());
+    h.f64(radius);
+    h.bytes(&settings.spp.to_le_bytes());
+    h.bytes(&settings.seed.to_le_bytes());
+    h.0
 }
 
 /// k_A, the bent normal and the normal of every pixel, and the rays cast.

@@ -196,24 +196,38 @@ pub fn add_error_maps(
     ao: &[(Method, Vec<f32>)],
     bent: &[(Method, Vec<[f32; 3]>)],
     reference: &ReferenceImage,
+    view: (&[f32], (u32, u32)),
+) -> Result<()> {
+    for (method, values) in ao {
+        add_error_map(set, method.name(), values, reference, view)?;
+    }
+    let (depth, (w, h)) = view;
+    let measured = interior(depth, w as usize, h as usize);
+    for (method, vectors) in bent {
+        let angles = bent_angles(vectors, &reference.bent, &reference.k, &measured);
+        let [_, _, png] = file_names(method.name());
+        let rgb = angle_map_rgb(&angles, (w, h))?;
+        set.add(&png, |p| write_png_rgb(p, w, h + LEGEND_ROWS, &rgb))?;
+    }
+    Ok(())
+}
+
+/// The signed error map of one method's k_A `values` (EXR and PNG), as
+/// [`add_error_maps`] writes each.
+pub fn add_error_map(
+    set: &mut OutputSet,
+    name: &str,
+    values: &[f32],
+    reference: &ReferenceImage,
     (depth, size): (&[f32], (u32, u32)),
 ) -> Result<()> {
     let (w, h) = size;
     let measured = interior(depth, w as usize, h as usize);
-    for (method, values) in ao {
-        let errors = signed_error(values, &reference.k, &measured);
-        let [exr, png, _] = file_names(method.name());
-        set.add(&exr, |p| write_exr(p, w, h, &errors))?;
-        let rgb = error_map_rgb(&errors, &measured, size)?;
-        set.add(&png, |p| write_png_rgb(p, w, h + LEGEND_ROWS, &rgb))?;
-    }
-    for (method, vectors) in bent {
-        let angles = bent_angles(vectors, &reference.bent, &reference.k, &measured);
-        let [_, _, png] = file_names(method.name());
-        let rgb = angle_map_rgb(&angles, size)?;
-        set.add(&png, |p| write_png_rgb(p, w, h + LEGEND_ROWS, &rgb))?;
-    }
-    Ok(())
+    let errors = signed_error(values, &reference.k, &measured);
+    let [exr, png, _] = file_names(name);
+    set.add(&exr, |p| write_exr(p, w, h, &errors))?;
+    let rgb = error_map_rgb(&errors, &measured, size)?;
+    set.add(&png, |p| write_png_rgb(p, w, h + LEGEND_ROWS, &rgb))
 }
 
 #[cfg(test)]

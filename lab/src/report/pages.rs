@@ -11,6 +11,7 @@ use super::run::{ByMethod, RenderReport, RunHeader};
 use crate::bench::path::PathBenchReport;
 use crate::bench::tables::normals_name;
 use crate::bench::BenchReport;
+use crate::method::LabMethod;
 use crate::timing::compare::Compared;
 
 /// The PNG files' bytes a page inlines, by file name (`ao-gtao.png`); `None` for a file the
@@ -88,7 +89,7 @@ const ERROR_HEADER: [&str; 8] = [
 ];
 
 /// The comparisons of `methods` against the reference, from the files a run wrote.
-fn comparisons(methods: impl Iterator<Item = Method>, files: Files) -> Vec<Comparison> {
+fn comparisons(methods: impl Iterator<Item = LabMethod>, files: Files) -> Vec<Comparison> {
     let Some(reference) = files("ao-reference.png") else {
         return Vec::new();
     };
@@ -133,12 +134,14 @@ pub fn render_page(report: &RenderReport, files: Files) -> Page {
     // The path's frames are charted, not listed.
     page.settings
         .retain(|(name, _)| !name.starts_with("path.frames"));
-    let gpu_ms = |method: Method| -> f64 {
+    // The GPU time of a screen-space method; the lab's own run on the CPU.
+    let gpu_ms = |method: LabMethod| -> Option<f64> {
+        let method = method.screen_space()?;
         let passes = report
             .passes
             .iter()
             .filter(|p| p.pass.method() == Some(method));
-        passes.map(|p| p.times.ms).sum()
+        Some(passes.map(|p| p.times.ms).sum())
     };
     if !report.errors.0.is_empty() {
         page.tables.push(Table {
@@ -150,7 +153,7 @@ pub fn render_page(report: &RenderReport, files: Files) -> Page {
                 .errors
                 .0
                 .iter()
-                .map(|(m, e)| error_cells(m.name(), Some(gpu_ms(*m)), e))
+                .map(|(m, e)| error_cells(m.name(), gpu_ms(*m), e))
                 .collect(),
             folded: false,
         });
@@ -169,8 +172,8 @@ pub fn render_page(report: &RenderReport, files: Files) -> Page {
             .collect(),
     });
     if let Some(path) = &report.path {
-        let series = |of: &dyn Fn(&ByMethod<ErrorReport>, Method) -> Option<f64>| {
-            let methods: Vec<Method> = path
+        let series = |of: &dyn Fn(&ByMethod<ErrorReport>, LabMethod) -> Option<f64>| {
+            let methods: Vec<LabMethod> = path
                 .frames
                 .first()
                 .map(|f| f.errors.0.iter().map(|(m, _)| *m).collect())
@@ -188,7 +191,7 @@ pub fn render_page(report: &RenderReport, files: Files) -> Page {
                 })
                 .collect::<Vec<_>>()
         };
-        let rmse = |errors: &ByMethod<ErrorReport>, m: Method| {
+        let rmse = |errors: &ByMethod<ErrorReport>, m: LabMethod| {
             let found = errors.0.iter().find(|(e, _)| *e == m);
             found.and_then(|(_, e)| e.interior.rmse)
         };
@@ -306,7 +309,7 @@ pub fn bench_page(report: &BenchReport, files: Files, baseline: Option<&Vec<Comp
             });
         }
     }
-    page.comparisons = comparisons(Method::ALL.into_iter(), files);
+    page.comparisons = comparisons(Method::ALL.map(LabMethod::from).into_iter(), files);
     page
 }
 

@@ -248,9 +248,10 @@ impl Serialize for RunSettings {
     }
 }
 
-/// Per-method values, written as a JSON object keyed by method name, in order.
+/// Per-method values (the library's methods and the lab's own), written as a JSON object
+/// keyed by method name, in order.
 #[derive(Debug, Clone)]
-pub struct ByMethod<T>(pub Vec<(Method, T)>);
+pub struct ByMethod<T>(pub Vec<(LabMethod, T)>);
 
 impl<T: Serialize> Serialize for ByMethod<T> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {

@@ -1,24 +1,29 @@
-//! The on-disk cache of reference images, keyed by everything that determines them: the
-//! scene's content, the camera and projection, the size, R, spp and seed.
+//! The on-disk cache of images the lab computes on the CPU (the reference, the march),
+//! each keyed by everything that determines it.
 //!
-//! Files are `ref-KEY.f32`, written atomically: a 32-byte header, then the body, the k_A of
-//! every pixel as little-endian f32, row by row, then every pixel's bent normal as three
-//! such floats, then its normal as three more. The header is four little-endian 64-bit fields: the magic `vkaoref4`, the key
-//! (the same as in the name), the number of pixels and the FNV-1a checksum of the body
-//! ([`crate::checksum`]). A file whose header or checksum does not match, that holds a k_A
-//! outside [0, 1] or a bent normal or normal that is neither zero nor of unit length, is a
-//! miss: it is recomputed and replaced, never used.
+//! Files are `PREFIX-KEY.f32`, written atomically: a 32-byte header, then the body, the k_A
+//! of every pixel as little-endian f32, row by row, then every pixel's bent normal as three
+//! such floats, then its normal as three more. The header is four little-endian 64-bit
+//! fields: the kind's magic, the key (the same as in the name), the number of pixels and the
+//! FNV-1a checksum of the body ([`crate::checksum`]). A file whose header or checksum does
+//! not match, that holds a k_A outside [0, 1] or a bent normal or normal that is neither zero
+//! nor of unit length, is a miss: it is recomputed and replaced, never used.
 
 use std::path::{Path, PathBuf};
 
-use super::ReferenceSettings;
-use crate::checksum::{fnv1a64, Fnv};
+use crate::checksum::fnv1a64;
 use crate::input::read_regular;
 use crate::output::{remove_litter, write_atomic};
-use vkao::headless::Mesh;
-use vkao::settings::FrameSettings;
 
-const MAGIC: &[u8; 8] = b"vkaoref4";
+/// What a cache holds: its files' name prefix and magic (a new magic for each change of
+/// what the images mean, so that an older file is a miss).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CacheKind {
+    /// The start of its files' names.
+    pub prefix: &'static str,
+    /// The first eight bytes of its files.
+    pub magic: &'static [u8; 8],
+}
 
 /// Floats a pixel: k_A, the bent normal's three components and the normal's.
 const FLOATS_PER_PIXEL: usize = 7;
@@ -26,13 +31,17 @@ const FLOATS_PER_PIXEL: usize = 7;
 /// What a cache file holds, a value a pixel each.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Entry {
+    /// k_A per pixel.
     pub k: Vec<f32>,
+    /// The bent normal per pixel (unit or zero).
     pub bent: Vec<[f32; 3]>,
+    /// The surface normal per pixel (unit or zero).
     pub normal: Vec<[f32; 3]>,
 }
 
 /// The same, borrowed, to write.
 #[derive(Debug, Clone, Copy)]
+#[allow(missing_docs)]
 pub struct EntryRef<'a> {
     pub k: &'a [f32],
     pub bent: &'a [[f32; 3]],
@@ -54,44 +63,22 @@ pub fn default_dir() -> Option<PathBuf> {
         .or_else(|| var("HOME").map(|d| d.join(".cache/vkao")))
 }
 
-pub fn key(mesh: &Mesh, frame: &FrameSettings, radius: f64, settings: &ReferenceSettings) -> u64 {
-    let mut h = Fnv::default();
-    h.bytes(MAGIC);
-    for p in &mesh.positions {
-        p.to_array().iter().for_each(|&c| h.f64(c));
-    }
-    for t in &mesh.triangles {
-        t.iter().for_each(|i| h.bytes(&i.to_le_bytes()));
-    }
-    let camera = frame.camera;
-    for v in [camera.eye, camera.target, camera.up] {
-        v.to_array().iter().for_each(|&c| h.f64(c));
-    }
-    h.f64(frame.projection.fov_y_degrees);
-    h.bytes(&frame.width.to_le_bytes());
-    h.bytes(&frame.height.to_le_bytes());
-    h.f64(radius);
-    h.bytes(&settings.spp.to_le_bytes());
-    h.bytes(&settings.seed.to_le_bytes());
-    h.0
-}
-
-fn path(dir: &Path, key: u64) -> PathBuf {
-    dir.join(format!("ref-{key:016x}.f32"))
+fn path(dir: &Path, kind: CacheKind, key: u64) -> PathBuf {
+    dir.join(format!("{}-{key:016x}.f32", kind.prefix))
 }
 
 /// The entry of `key`'s file, if it is a valid one.
-pub fn load(dir: &Path, key: u64, pixels: usize) -> Option<Entry> {
+pub fn load(dir: &Path, kind: CacheKind, key: u64, pixels: usize) -> Option<Entry> {
     // Only a regular file of exactly the expected size is read: a FIFO or device at the
     // cache's path is a miss (recomputed and replaced), never a hang or an endless read.
     let expected = (HEADER_BYTES + pixels * 4 * FLOATS_PER_PIXEL) as u64;
-    let bytes = read_regular(&path(dir, key), expected).ok()?;
-    decode(&bytes, key, pixels)
+    let bytes = read_regular(&path(dir, kind, key), expected).ok()?;
+    decode(&bytes, kind, key, pixels)
 }
 
 /// The values of a cache file's bytes, if its header is that of `key` and `pixels` and its
 /// body matches its checksum.
-fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Entry> {
+fn decode(bytes: &[u8], kind: CacheKind, key: u64, pixels: usize) -> Option<Entry> {
     if bytes.len() != HEADER_BYTES + pixels * 4 * FLOATS_PER_PIXEL {
         return None;
     }
@@ -101,7 +88,7 @@ fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Entry> {
         b.copy_from_slice(&header[i * 8..i * 8 + 8]);
         b
     };
-    if field(0) != *MAGIC
+    if field(0) != *kind.magic
         || u64::from_le_bytes(field(1)) != key
         || u64::from_le_bytes(field(2)) != pixels as u64
         || u64::from_le_bytes(field(3)) != fnv1a64(body)
@@ -131,7 +118,7 @@ fn decode(bytes: &[u8], key: u64, pixels: usize) -> Option<Entry> {
 }
 
 /// The bytes of a cache file of `entry` under `key`.
-fn encode(key: u64, entry: EntryRef) -> Vec<u8> {
+fn encode(kind: CacheKind, key: u64, entry: EntryRef) -> Vec<u8> {
     let (k, bent, normal) = (entry.k, entry.bent, entry.normal);
     let body: Vec<u8> = k
         .iter()
@@ -140,7 +127,7 @@ fn encode(key: u64, entry: EntryRef) -> Vec<u8> {
         .flat_map(|v| v.to_le_bytes())
         .collect();
     let mut bytes = Vec::with_capacity(HEADER_BYTES + body.len());
-    bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(kind.magic);
     bytes.extend_from_slice(&key.to_le_bytes());
     bytes.extend_from_slice(&(k.len() as u64).to_le_bytes());
     bytes.extend_from_slice(&fnv1a64(&body).to_le_bytes());
@@ -149,18 +136,23 @@ fn encode(key: u64, entry: EntryRef) -> Vec<u8> {
 }
 
 /// Writes the entry of `key`.
-pub fn store(dir: &Path, key: u64, entry: EntryRef) -> vkao::Result<()> {
+pub fn store(dir: &Path, kind: CacheKind, key: u64, entry: EntryRef) -> vkao::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| vkao::Error::Output {
         path: dir.to_path_buf(),
         message: e.to_string(),
     })?;
     remove_litter(dir);
-    write_atomic(&path(dir, key), &encode(key, entry))
+    write_atomic(&path(dir, kind, key), &encode(kind, key, entry))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const KIND: CacheKind = CacheKind {
+        prefix: "test",
+        magic: b"vkaotst2",
+    };
 
     #[test]
     fn only_an_intact_entry_of_its_own_key_and_size_is_used() {
@@ -176,24 +168,25 @@ mod tests {
                 bent: &e.bent,
                 normal: &e.normal,
             };
-            encode(7, borrowed)
+            encode(KIND, 7, borrowed)
         };
         let good = encode_entry(&entry);
-        assert_eq!(decode(&good, 7, 6), Some(entry.clone()));
+        assert_eq!(decode(&good, KIND, 7, 6), Some(entry.clone()));
         // Another key, another size, a header followed by zeros, one flipped bit, an
         // entry of the earlier formats.
-        assert_eq!(decode(&good, 8, 6), None);
-        assert_eq!(decode(&good, 7, 5), None);
+        assert_eq!(decode(&good, KIND, 8, 6), None);
+        assert_eq!(decode(&good, KIND, 7, 5), None);
         let mut zeros = good.clone();
         zeros[HEADER_BYTES..].fill(0);
-        assert_eq!(decode(&zeros, 7, 6), None);
+        assert_eq!(decode(&zeros, KIND, 7, 6), None);
         let mut flipped = good.clone();
         flipped[HEADER_BYTES + 5] ^= 1;
-        assert_eq!(decode(&flipped, 7, 6), None);
-        for magic in [b"vkaoref1", b"vkaoref2", b"vkaoref3"] {
+        assert_eq!(decode(&flipped, KIND, 7, 6), None);
+        // Another kind's file of the same key: its magic differs.
+        for magic in [b"vkaotst1", b"vkaoref4"] {
             let mut old = magic.to_vec();
             old.extend_from_slice(&good[8..]);
-            assert_eq!(decode(&old, 7, 6), None);
+            assert_eq!(decode(&old, KIND, 7, 6), None);
         }
         // A checksum that matches a body out of range is still refused: a k_A above 1, a
         // bent normal or a normal of length 2.
@@ -208,7 +201,7 @@ mod tests {
             pair([0.5, 0.5], [up, two], [up, up]),
             pair([0.5, 0.5], [up, up], [two, up]),
         ] {
-            assert_eq!(decode(&encode_entry(&bad), 7, 2), None, "{bad:?}");
+            assert_eq!(decode(&encode_entry(&bad), KIND, 7, 2), None, "{bad:?}");
         }
     }
 }
