@@ -42,50 +42,25 @@ impl MeshBuilder {
 
     /// An axis-aligned box with all six faces.
     pub fn cuboid(&mut self, min: DVec3, max: DVec3) -> &mut Self {
-        let corner = |x: bool, y: bool, z: bool| {
+        self.hexahedron(std::array::from_fn(|i| {
             DVec3::new(
-                if x { max.x } else { min.x },
-                if y { max.y } else { min.y },
-                if z { max.z } else { min.z },
+                if i & 1 != 0 { max.x } else { min.x },
+                if i & 2 != 0 { max.y } else { min.y },
+                if i & 4 != 0 { max.z } else { min.z },
             )
-        };
-        let (f, t) = (false, true);
-        self.quad([
-            corner(f, f, f),
-            corner(t, f, f),
-            corner(t, t, f),
-            corner(f, t, f),
-        ])
-        .quad([
-            corner(f, f, t),
-            corner(t, f, t),
-            corner(t, t, t),
-            corner(f, t, t),
-        ])
-        .quad([
-            corner(f, f, f),
-            corner(f, t, f),
-            corner(f, t, t),
-            corner(f, f, t),
-        ])
-        .quad([
-            corner(t, f, f),
-            corner(t, t, f),
-            corner(t, t, t),
-            corner(t, f, t),
-        ])
-        .quad([
-            corner(f, f, f),
-            corner(t, f, f),
-            corner(t, f, t),
-            corner(f, f, t),
-        ])
-        .quad([
-            corner(f, t, f),
-            corner(t, t, f),
-            corner(t, t, t),
-            corner(f, t, t),
-        ])
+        }))
+    }
+
+    /// A six-faced solid whose corner `i` takes the box's "max" side in x, y and z where
+    /// bits 0, 1 and 2 of `i` are set (a box, or one sheared or tilted: a sloping roof slab).
+    pub fn hexahedron(&mut self, corners: [DVec3; 8]) -> &mut Self {
+        let c = |x: usize, y: usize, z: usize| corners[x | y << 1 | z << 2];
+        self.quad([c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0)])
+            .quad([c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)])
+            .quad([c(0, 0, 0), c(0, 1, 0), c(0, 1, 1), c(0, 0, 1)])
+            .quad([c(1, 0, 0), c(1, 1, 0), c(1, 1, 1), c(1, 0, 1)])
+            .quad([c(0, 0, 0), c(1, 0, 0), c(1, 0, 1), c(0, 0, 1)])
+            .quad([c(0, 1, 0), c(1, 1, 0), c(1, 1, 1), c(0, 1, 1)])
     }
 
     /// A UV sphere with `segments` around and `segments / 2` rings.
