@@ -59,8 +59,6 @@ pub struct MarchSettings {
     pub spp: u32,
     /// Seed of the per-pixel sample shifts (the reference's).
     pub seed: u64,
-    /// The slab behind each depth sample, a fraction of R; `None` is infinite.
-    pub thickness: Option<f64>,
     /// Where results are cached; `None` computes every time.
     pub cache_dir: Option<PathBuf>,
     /// Show a progress bar on stderr (only drawn on a terminal).
@@ -80,13 +78,11 @@ pub struct MarchInput<'a> {
 }
 
 impl MarchSettings {
-    /// The march of the reference's rays (its spp, seed and cache) with a slab of
-    /// `thickness`.
-    pub fn of_reference(reference: &ReferenceSettings, thickness: Option<f64>) -> MarchSettings {
+    /// The march of the reference's rays (its spp, seed and cache).
+    pub fn of_reference(reference: &ReferenceSettings) -> MarchSettings {
         MarchSettings {
             spp: reference.spp,
             seed: reference.seed,
-            thickness,
             cache_dir: reference.cache_dir.clone(),
             progress: reference.progress,
         }
@@ -130,6 +126,11 @@ impl MarchFrame {
         })
     }
 
+    /// The linear depth of the view, without the guard band.
+    pub fn view_depth(&self) -> Vec<f32> {
+        self.frame.crop_to_view(&self.rendered_depth)
+    }
+
     /// What the march reads of it.
     pub fn input(&self) -> MarchInput<'_> {
         MarchInput {
@@ -154,9 +155,16 @@ pub struct MarchedImage {
     pub from_cache: bool,
 }
 
-/// Marches every view pixel of `input` with radius `radius` (or reads the result from the
-/// cache).
-pub fn march(input: &MarchInput, radius: f64, settings: &MarchSettings) -> Result<MarchedImage> {
+/// Marches every view pixel of `input` with radius `radius`, once for each slab of
+/// `thicknesses` (fractions of R; `None` infinite), in one pass: a ray is blocked under a
+/// slab wherever the least depth any of its steps lies behind the buffer is under it. Each
+/// image is read from the cache when it is there (all of them, or all are computed).
+pub fn march(
+    input: &MarchInput,
+    radius: f64,
+    thicknesses: &[Option<f64>],
+    settings: &MarchSettings,
+) -> Result<Vec<MarchedImage>> {
     let frame = input.frame;
     let rendered = frame.render_extent();
     let pixels = frame.width as usize * frame.height as usize;
@@ -178,41 +186,63 @@ pub fn march(input: &MarchInput, radius: f64, settings: &MarchSettings) -> Resul
             format!("--radius must be positive and finite, got {radius}"),
         ));
     }
-    let key = cache_key(input, radius, settings);
-    if let Some(entry) = settings
-        .cache_dir
-        .as_deref()
-        .and_then(|dir| cache::load(dir, CACHE, key, pixels))
-    {
-        return Ok(MarchedImage {
-            k: entry.k,
-            bent: entry.bent,
-            seconds: 0.0,
-            from_cache: true,
-        });
+    let keys: Vec<u64> = thicknesses
+        .iter()
+        .map(|&t| cache_key(input, radius, t, settings))
+        .collect();
+    let cached: Option<Vec<MarchedImage>> = keys
+        .iter()
+        .map(|&key| {
+            let entry = cache::load(settings.cache_dir.as_deref()?, CACHE, key, pixels)?;
+            Some(MarchedImage {
+                k: entry.k,
+                bent: entry.bent,
+                seconds: 0.0,
+                from_cache: true,
+            })
+        })
+        .collect();
+    if let Some(images) = cached {
+        return Ok(images);
     }
     let started = Instant::now();
-    let (k, bent) = march_pixels(input, radius, settings);
-    if let Some(dir) = settings.cache_dir.as_deref() {
-        let entry = EntryRef {
-            k: &k,
-            bent: &bent,
-            normal: input.normals,
-        };
-        // A cache that cannot be written only costs time on the next run.
-        let _ = cache::store(dir, CACHE, key, entry);
-    }
-    Ok(MarchedImage {
-        k,
-        bent,
-        seconds: started.elapsed().as_secs_f64(),
-        from_cache: false,
-    })
+    let slabs: Vec<f64> = thicknesses
+        .iter()
+        .map(|t| t.map_or(f64::INFINITY, |t| t * radius))
+        .collect();
+    let images = march_pixels(input, radius, &slabs, settings);
+    let seconds = started.elapsed().as_secs_f64();
+    Ok(images
+        .into_iter()
+        .zip(keys)
+        .map(|((k, bent), key)| {
+            if let Some(dir) = settings.cache_dir.as_deref() {
+                let entry = EntryRef {
+                    k: &k,
+                    bent: &bent,
+                    normal: input.normals,
+                };
+                // A cache that cannot be written only costs time on the next run.
+                let _ = cache::store(dir, CACHE, key, entry);
+            }
+            MarchedImage {
+                k,
+                bent,
+                seconds,
+                from_cache: false,
+            }
+        })
+        .collect())
 }
 
 /// Everything that determines a march: its input's bytes, the view's geometry, R, the rays
 /// and the slab.
-fn cache_key(input: &MarchInput, radius: f64, settings: &MarchSettings) -> u64 {
+fn cache_key(
+    input: &MarchInput,
+    radius: f64,
+    thickness: Option<f64>,
+    settings: &MarchSettings,
+) -> u64 {
     let mut h = Fnv::default();
     h.bytes(CACHE.magic);
     let frame = input.frame;
@@ -231,7 +261,7 @@ fn cache_key(input: &MarchInput, radius: f64, settings: &MarchSettings) -> u64 {
         .flat_map(DMat4::to_cols_array)
         .for_each(|v| h.f64(v));
     h.f64(radius);
-    h.f64(settings.thickness.unwrap_or(f64::INFINITY));
+    h.f64(thickness.unwrap_or(f64::INFINITY));
     h.bytes(&settings.spp.to_le_bytes());
     h.bytes(&settings.seed.to_le_bytes());
     h.0
@@ -265,25 +295,31 @@ impl DepthBuffer<'_> {
     }
 
     /// Whether the view-space point `p` lies behind the buffer by less than `slab`.
+    #[cfg(test)]
     fn occludes(&self, p: DVec3, slab: f64) -> bool {
+        self.depth_behind(p).is_some_and(|behind| behind < slab)
+    }
+
+    /// How far the view-space point `p` lies behind the buffer (its depth less the nearest
+    /// pixel's), where it lies behind both the nearest pixel and the blend; `None` where it
+    /// does not, or leaves the image, or falls on background or behind the camera.
+    fn depth_behind(&self, p: DVec3) -> Option<f64> {
         let depth = -p.z;
         if depth <= 0.0 {
-            return false;
+            return None;
         }
         // Continuous pixel coordinates: pixel (i, j)'s centre is at (i, j).
         let u = (p.x * self.scale.0 / depth + 1.0) * 0.5 * self.width as f64 - 0.5;
         let v = (-p.y * self.scale.1 / depth + 1.0) * 0.5 * self.height as f64 - 0.5;
         let (w, h) = (self.width as f64, self.height as f64);
         if !(u >= -0.5 && u < w - 0.5 && v >= -0.5 && v < h - 0.5) {
-            return false;
+            return None;
         }
         let nearest = (u.round().max(0.0) as usize, v.round().max(0.0) as usize);
-        let Some(front) = self.at(nearest.0, nearest.1) else {
-            return false;
-        };
+        let front = self.at(nearest.0, nearest.1)?;
         let behind = |surface: f64| depth > surface * (1.0 + BEHIND_MARGIN);
-        if !behind(front) || depth - front >= slab {
-            return false;
+        if !behind(front) {
+            return None;
         }
         // The blend of the four pixels around the step, where all four show geometry.
         let (x0, y0) = (u.floor().max(0.0), v.floor().max(0.0));
@@ -296,23 +332,25 @@ impl DepthBuffer<'_> {
             self.at(x0, y1),
             self.at(x1, y1),
         ];
-        match corners {
+        let blend_behind = match corners {
             [Some(a), Some(b), Some(c), Some(d)] => {
                 let top = (1.0 - fx) / a + fx / b;
                 let bottom = (1.0 - fx) / c + fx / d;
                 behind(1.0 / ((1.0 - fy) * top + fy * bottom))
             }
             _ => true,
-        }
+        };
+        blend_behind.then_some(depth - front)
     }
 }
 
-/// k_A and the bent normal of every view pixel.
+/// k_A and the bent normal of every view pixel under each slab of `slabs` (world units).
 fn march_pixels(
     input: &MarchInput,
     radius: f64,
+    slabs: &[f64],
     settings: &MarchSettings,
-) -> (Vec<f32>, Vec<[f32; 3]>) {
+) -> Vec<(Vec<f32>, Vec<[f32; 3]>)> {
     let frame = input.frame;
     let rendered = frame.render_extent();
     let matrix = frame.render_matrix();
@@ -324,7 +362,9 @@ fn march_pixels(
     };
     let to_view: DMat4 = frame.camera.view_rotation();
     let to_world = to_view.inverse();
-    let slab = settings.thickness.map_or(f64::INFINITY, |t| t * radius);
+    // A ray whose steps lie behind the buffer by less than every slab is blocked under all
+    // of them: its other steps need not be looked at.
+    let thinnest = slabs.iter().copied().fold(f64::INFINITY, f64::min);
     let (width, band) = (frame.width as usize, frame.guard_band as usize);
     let spp = settings.spp;
     let step = radius / f64::from(MARCH_STEPS);
@@ -333,7 +373,9 @@ fn march_pixels(
     } else {
         Progress::hidden()
     };
-    let rows: Vec<Vec<(f32, [f32; 3])>> = input
+    // Per pixel, for each slab: the open rays and the sum of their directions.
+    type Pixel = Vec<(u32, DVec3)>;
+    let rows: Vec<Vec<(DVec3, Pixel)>> = input
         .normals
         .par_chunks(width)
         .enumerate()
@@ -343,29 +385,36 @@ fn march_pixels(
                 .enumerate()
                 .map(|(x, normal)| {
                     let n = DVec3::from(normal.map(f64::from)).normalize_or_zero();
+                    let mut open = vec![(0u32, DVec3::ZERO); slabs.len()];
                     let p = buffer.point(x + band, y + band);
                     let (Some(p), false) = (p, n == DVec3::ZERO) else {
-                        return (1.0, [0.0; 3]);
+                        return (DVec3::ZERO, open);
                     };
                     // The reference's rays: built around the world-space normal.
                     let n_world = to_world.transform_vector3(n);
                     let shift = sampling::pixel_shift(settings.seed, (y * width + x) as u64);
-                    let (mut open, mut sum) = (0u32, DVec3::ZERO);
                     for i in 0..spp {
                         let (u, v) = sampling::hammersley(i, spp, shift);
                         let w_world = sampling::cosine_direction(n_world, (u, v));
                         let w = to_view.transform_vector3(w_world);
-                        let blocked = (0..MARCH_STEPS).any(|s| {
+                        let mut least = f64::INFINITY;
+                        for s in 0..MARCH_STEPS {
                             let t = (f64::from(s) + 0.5) * step;
-                            buffer.occludes(p + w * t, slab)
-                        });
-                        if !blocked {
-                            open += 1;
-                            sum += w;
+                            if let Some(behind) = buffer.depth_behind(p + w * t) {
+                                least = least.min(behind);
+                                if least < thinnest {
+                                    break;
+                                }
+                            }
+                        }
+                        for (slab, (count, sum)) in slabs.iter().zip(open.iter_mut()) {
+                            if least >= *slab {
+                                *count += 1;
+                                *sum += w;
+                            }
                         }
                     }
-                    let bent = sum.try_normalize().unwrap_or(n).as_vec3().to_array();
-                    ((f64::from(open) / f64::from(spp)) as f32, bent)
+                    (n, open)
                 })
                 .collect();
             bar.inc();
@@ -373,7 +422,22 @@ fn march_pixels(
         })
         .collect();
     bar.finish();
-    rows.into_iter().flatten().unzip()
+    let pixels: Vec<(DVec3, Pixel)> = rows.into_iter().flatten().collect();
+    (0..slabs.len())
+        .map(|i| {
+            pixels
+                .iter()
+                .map(|(n, open)| {
+                    if *n == DVec3::ZERO {
+                        return (1.0, [0.0; 3]);
+                    }
+                    let (count, sum) = open[i];
+                    let bent = sum.try_normalize().unwrap_or(*n).as_vec3().to_array();
+                    ((f64::from(count) / f64::from(spp)) as f32, bent)
+                })
+                .unzip()
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -479,16 +543,19 @@ mod tests {
             rendered_depth: &depth,
             normals: &normals,
         };
-        let settings = |thickness| MarchSettings {
+        let settings = MarchSettings {
             spp: 64,
             seed: 3,
-            thickness,
             cache_dir: None,
             progress: false,
         };
         let radius = 1.5;
-        let thick = march(&input, radius, &settings(None)).unwrap();
-        let thin = march(&input, radius, &settings(Some(0.1))).unwrap();
+        let slabs = [None, Some(0.1)];
+        let images = march(&input, radius, &slabs, &settings).unwrap();
+        let (thick, thin) = (&images[0], &images[1]);
+        // One pass gives what separate marches give.
+        let alone = march(&input, radius, &[Some(0.1)], &settings).unwrap();
+        assert_eq!(alone[0].k, thin.k);
         // Pixel width at depth 10: 2 tan(30 deg) 10 / 36.
         let pixel = 2.0 * (30f64).to_radians().tan() * 10.0 / 36.0;
         for y in 0..36 {

@@ -3300,3 +3300,117 @@ fn render_marches_the_depth_buffer_beside_the_reference() {
     assert!(mean(&thinner) > mean(&marched) + 0.005);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
+    let dir = temp_dir("set");
+    let manifest = dir.join("set.json");
+    // A scene file beside the manifest (named relative to it) and a built-in scene.
+    std::fs::write(
+        dir.join("step.obj"),
+        "v -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\nf 1 2 3 4\n\
+         v -1 0 -1\nv 1 0 -1\nv 1 1 -1\nv -1 1 -1\nf 5 6 7 8\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &manifest,
+        r#"{"name": "tiny", "scenes": [
+            {"name": "wall", "scene": "step.obj", "eye": [0, 1.2, 1.5], "target": [0, 0.3, -1],
+             "near": 0.05, "radius": 1.0, "features": ["overhang"]},
+            {"name": "boxes", "scene": "builtin:boxes"}]}"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let args = [
+        "bench",
+        "--set",
+        manifest.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--guard-band",
+        "4",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--spp",
+        "16",
+        "--validate",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    assert_clean_success("set: ", &vkao(&args));
+    let report = read_json(&out.join("set.json"));
+    assert_eq!(report["set"], "tiny");
+    let scenes = report["scenes"].as_array().unwrap();
+    assert_eq!(scenes.len(), 2);
+    assert_eq!(scenes[0]["name"], "wall");
+    assert_eq!(scenes[0]["triangles"], 4);
+    assert_eq!(scenes[0]["radius"], 1.0);
+    for scene in scenes {
+        let keys: Vec<&str> = scene["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["config"]["key"].as_str().unwrap())
+            .collect();
+        assert_eq!(keys.len(), 26, "{keys:?}");
+        assert!(keys.contains(&"gtao limit off Tinf") && keys.contains(&"hbao medium half"));
+        assert_eq!(scene["marched"].as_array().unwrap().len(), 5);
+        let parts = scene["decomposition"].as_array().unwrap();
+        assert_eq!(parts.len(), METHODS);
+        for part in parts {
+            for field in ["total_rmse", "model_rmse", "sampling_rmse", "denoise_shift"] {
+                assert!(part[field].is_number(), "{field}: {part}");
+            }
+        }
+        let noise = scene["reference_noise"].as_f64().unwrap();
+        assert!(noise > 0.0 && noise < 0.2, "{noise}");
+    }
+    // The summary: a mean over both scenes for every kernel row and every slab of the march.
+    let summary = report["summary"].as_array().unwrap();
+    assert_eq!(summary.len(), 26 + 5);
+    let mean = |key: &str| {
+        let row = summary.iter().find(|r| r["key"] == key).unwrap();
+        row["mean_rmse"].as_f64().unwrap()
+    };
+    let rmse = |scene: usize, key: &str| {
+        let rows = scenes[scene]["rows"].as_array().unwrap();
+        let row = rows.iter().find(|r| r["config"]["key"] == key).unwrap();
+        row["interior"]["rmse"].as_f64().unwrap()
+    };
+    let key = "gtao medium single";
+    assert!((mean(key) - (rmse(0, key) + rmse(1, key)) / 2.0).abs() < 1e-12);
+    let md = std::fs::read_to_string(out.join("set.md")).unwrap();
+    assert!(
+        md.contains("| configuration | wall | boxes | mean | worst | mean ms |"),
+        "{md}"
+    );
+    assert!(md.contains("| marched T0.5 |") && md.contains("## The error taken apart"));
+    // Refused: a set that does not exist, and --set with a scene of its own.
+    for (tag, extra, expected) in [
+        (
+            "set-missing",
+            &["--set", "nowhere.json"][..],
+            "not `builtin` nor a readable manifest",
+        ),
+        (
+            "set-scene",
+            &["--set", "builtin", "--scene", "builtin:plane"][..],
+            "cannot be used with",
+        ),
+    ] {
+        let err_out = dir.join(tag);
+        let mut all = vec!["bench", "--out", err_out.to_str().unwrap()];
+        all.extend_from_slice(extra);
+        let output = vkao(&all);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{tag}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{tag}: {stderr}");
+        assert!(stderr.contains(expected), "{tag}: {stderr}");
+        assert!(!err_out.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

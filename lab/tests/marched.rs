@@ -38,21 +38,11 @@ fn on_a_corner_the_march_equals_the_reference_within_its_noise() {
     assert_no_validation_messages(&ctx);
     let rays = reference_settings(None);
     let truth = render_reference(&scene.mesh, &frame, view.radius, &rays).unwrap();
-    let marched = march(
-        &input.input(),
-        view.radius,
-        &MarchSettings::of_reference(&rays, None),
-    )
-    .unwrap();
-    let depth = &input.rendered_depth;
-    let band = frame.guard_band as usize;
-    let render_width = frame.render_extent().width as usize;
-    let view_depth: Vec<f32> = (0..height as usize)
-        .flat_map(|y| {
-            let row = (y + band) * render_width + band;
-            depth[row..row + width as usize].to_vec()
-        })
-        .collect();
+    let settings = MarchSettings::of_reference(&rays);
+    let marched = march(&input.input(), view.radius, &[None], &settings)
+        .unwrap()
+        .remove(0);
+    let view_depth = input.view_depth();
     let report = compare(
         &marched.k,
         &truth.k,
@@ -99,37 +89,48 @@ fn the_cache_returns_the_same_march_and_the_slab_is_part_of_its_key() {
     assert_no_validation_messages(&ctx);
     let rays = reference_settings(Some(dir.clone()));
     let cached = |thickness| {
-        march(
-            &input.input(),
-            view.radius,
-            &MarchSettings::of_reference(&rays, thickness),
-        )
-        .unwrap()
+        let settings = MarchSettings::of_reference(&rays);
+        march(&input.input(), view.radius, &[thickness], &settings)
+            .unwrap()
+            .remove(0)
     };
     let uncached = march(
         &input.input(),
         view.radius,
-        &MarchSettings::of_reference(&reference_settings(None), Some(1.0)),
+        &[Some(1.0)],
+        &MarchSettings::of_reference(&reference_settings(None)),
     )
-    .unwrap();
+    .unwrap()
+    .remove(0);
     let (first, again) = (cached(Some(1.0)), cached(Some(1.0)));
     assert!(!first.from_cache && again.from_cache);
     assert_eq!(again.k, uncached.k);
     assert_eq!(again.bent, uncached.bent);
-    // Another slab is another entry, and another image.
+    // Another slab is another entry, and another image; marched with one already cached,
+    // both are computed, and the same as alone.
     let thin = cached(Some(0.05));
     assert!(!thin.from_cache);
     assert_ne!(thin.k, first.k);
+    let fresh = march(
+        &input.input(),
+        view.radius,
+        &[Some(1.0), Some(0.2)],
+        &MarchSettings::of_reference(&rays),
+    )
+    .unwrap();
+    assert!(!fresh[0].from_cache && !fresh[1].from_cache);
+    assert_eq!(fresh[0].k, uncached.k);
     // Another depth buffer (the view one pixel narrower) is another entry.
     let narrower = FrameSettings { width: 23, ..frame };
     let other = MarchFrame::render(&ctx, &scene.mesh, narrower).unwrap();
     let marched = march(
         &other.input(),
         view.radius,
-        &MarchSettings::of_reference(&rays, Some(1.0)),
+        &[Some(1.0)],
+        &MarchSettings::of_reference(&rays),
     )
     .unwrap();
-    assert!(!marched.from_cache);
+    assert!(!marched[0].from_cache);
     assert_no_validation_messages(&ctx);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -473,17 +473,7 @@ impl Frame {
             .map(|(method, buffer)| Ok((method, read_half_normals(buffer)?)))
             .collect::<Result<Vec<_>>>()?;
         let rendered_depth = read_floats(&self.depth_readback)?;
-        let (band, width) = (
-            self.settings.guard_band as usize,
-            self.settings.render_extent().width as usize,
-        );
-        let linear_depth = rendered_depth
-            .chunks_exact(width)
-            .skip(band)
-            .take(self.settings.height as usize)
-            .flat_map(|row| &row[band..band + self.settings.width as usize])
-            .copied()
-            .collect();
+        let linear_depth = self.settings.crop_to_view(&rendered_depth);
         Ok(FrameResult {
             linear_depth,
             rendered_depth,

@@ -91,6 +91,20 @@ impl FrameSettings {
         }
     }
 
+    /// The view's part of an image of the rendered size (one value a pixel, row 0 at the
+    /// top): the rendered image without its guard band.
+    pub fn crop_to_view<T: Copy>(&self, rendered: &[T]) -> Vec<T> {
+        let band = self.guard_band as usize;
+        let width = self.width as usize;
+        rendered
+            .chunks_exact(self.render_extent().width as usize)
+            .skip(band)
+            .take(self.height as usize)
+            .flat_map(|row| &row[band..band + width])
+            .copied()
+            .collect()
+    }
+
     /// The projection of the rendered image: the view's, widened so that the view's pixels
     /// keep their exact centres inside the guard band (NDC scaled by view / rendered size).
     pub fn render_matrix(&self) -> DMat4 {

@@ -3,6 +3,8 @@
 //! ray-traced reference: the error-against-run-time table a user picks a setting from.
 
 pub mod path;
+pub mod set;
+pub mod set_tables;
 pub mod tables;
 
 use std::sync::Arc;
@@ -267,8 +269,9 @@ pub struct BenchOptions {
 }
 
 /// Measures every configuration against `reference` (the reference of the view: its k_A,
-/// and with `options.base.bent_normals` its bent normals); `progress` is called after each
-/// one.
+/// and with `options.base.bent_normals` its bent normals); `measured` is called after each
+/// one with its last frame's k_A. With temporal accumulation, every frame (warm-up
+/// included) takes the next frame index, as a running engine's frames do.
 pub fn run_bench(
     ctx: &Arc<Context>,
     mesh: &Mesh,
@@ -276,7 +279,7 @@ pub fn run_bench(
     options: &BenchOptions,
     reference: &ReferenceImage,
     configs: &[BenchConfig],
-    mut progress: impl FnMut(&BenchConfig),
+    mut measured: impl FnMut(&BenchConfig, &[f32]),
 ) -> Result<Vec<BenchRow>> {
     let mut rows = Vec::new();
     for config in configs {
@@ -293,14 +296,23 @@ pub fn run_bench(
         } else {
             0
         };
+        let temporal = ao.temporal_frames > 0;
         let mut renderer = Frame::new(ctx, mesh, frame, ao)?;
+        let mut index = 0;
+        let mut next_frame = |renderer: &mut Frame| {
+            if temporal {
+                renderer.set_frame_index(index);
+                index += 1;
+            }
+            renderer.render()
+        };
         for _ in 0..options.warmup {
-            renderer.render()?;
+            next_frame(&mut renderer)?;
         }
         let mut times = Vec::new();
         let mut last = None;
         for _ in 0..options.frames.max(1) {
-            let mut result = renderer.render()?;
+            let mut result = next_frame(&mut renderer)?;
             times.push(std::mem::take(&mut result.pass_times));
             last = Some(result);
         }
@@ -338,7 +350,7 @@ pub fn run_bench(
             power_fit,
             bent_normals,
         });
-        progress(config);
+        measured(config, ao);
     }
     Ok(rows)
 }

@@ -144,6 +144,10 @@ pub struct BenchArgs {
     /// Measure along a camera path instead (as `vkao render --path`): every method at every preset, with the blur, renders --frames frames along it with temporal accumulation (--temporal N, 16 if not given) and without, each frame against its own reference; bench.md and bench.json then give every row's settled error (mean over the last half of the frames), its error on disoccluded pixels and its time per frame, path.csv every frame's error, errors.png the error per frame and pareto.png the settled error against time. --warmup does not apply.
     #[arg(long, value_name = "PATH", value_parser = Utf8)]
     pub path: Option<String>,
+
+    /// Measure over a set of scenes instead: `builtin` (courtyard, boxes, house, arcade) or a manifest (JSON: {"name", "scenes": [{"name", "scene", "eye", "target", "fov_y", "near", "radius", "features"}]}, scene files relative to it; scripts/compose-rooms writes one). Every method at medium with each denoise and none, at its limit count, at half resolution and with --temporal 16 settled, gtao's limit and the march at slabs 0.25, 0.5, 1, 2 and inf, the reference at --seed and the next seed for its noise, and each method's error taken apart; writes set.md and set.json. --width and --height apply to every scene; the kernel flags too.
+    #[arg(long, value_name = "NAME|MANIFEST", value_parser = Utf8, conflicts_with_all = ["path", "baseline", "scene", "eye", "target", "fov_y", "near", "radius"])]
+    pub set: Option<String>,
 }
 
 /// Everything `vkao timing` accepts.
@@ -228,7 +232,7 @@ pub struct StressArgs {
 }
 
 /// The scene, the camera and the image.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct ViewArgs {
     /// The scene: a Wavefront OBJ path, a glTF 2.0 path (.gltf or .glb), or builtin:NAME (courtyard, plane, corner, boxes, house, arcade).
     #[arg(

@@ -58,6 +58,9 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     if let Some(path) = &args.path {
         return super::bench_path::run(args, path);
     }
+    if let Some(set) = &args.set {
+        return super::bench_set::run(args, set);
+    }
     check_runs(args.frames, args.warmup)?;
     check_out_folder(&args.out, "bench.json", &owned_names())?;
     let baseline = super::baseline::load(args.baseline.as_deref(), args.fail_above, Kind::Bench)?;
@@ -94,7 +97,7 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
         &options,
         &reference,
         &configs,
-        |c| {
+        |c, _| {
             bar.set_message(format!("{} {}", c.method.name(), c.label));
             bar.inc();
         },

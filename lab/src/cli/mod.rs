@@ -18,6 +18,7 @@ pub mod args;
 pub mod baseline;
 pub mod bench;
 pub mod bench_path;
+pub mod bench_set;
 pub mod console;
 pub mod flags;
 pub mod path;

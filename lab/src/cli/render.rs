@@ -70,10 +70,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
     // The march follows the reference's rays (--spp, --seed) with the kernels' slab.
     let march_options = match marched {
-        true => Some(MarchSettings::of_reference(
-            &reference_settings(&args.reference_args)?,
-            ao.thickness,
-        )),
+        true => Some(MarchSettings::of_reference(&reference_settings(
+            &args.reference_args,
+        )?)),
         false => None,
     };
     // Every frame's camera, checked before anything is created.
@@ -157,7 +156,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 options.spp
             );
             let input = MarchFrame::render(&ctx, &scene.mesh, settings)?;
-            let image = march(&input.input(), ao.radius, options)?;
+            let images = march(&input.input(), ao.radius, &[ao.thickness], options)?;
+            let image = images
+                .into_iter()
+                .next()
+                .context("the march gave no image")?;
             print_march(&image);
             Some(image)
         }
