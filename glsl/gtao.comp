@@ -3,9 +3,10 @@
 // Occlusion"): D slices through the view vector, rotated per pixel; in each, samples on both
 // sides from S jittered steps within the projected radius, the normal projected into the
 // slice, and the cosine-weighted visible arc integrated in closed form, so the result
-// estimates k_A of the ground-truth definition. Samples farther than R do not occlude, and
-// those in the last 5% of R occlude less the closer they are to R (distance falloff,
-// against popping; it costs 0.002 RMSE against the hard-edged ground truth on boxes).
+// estimates k_A of the ground-truth definition. What occludes is the part of each sample's
+// slab inside the R-sphere (clip_slab), as the ground truth counts occluders within R: a
+// sample whose front lies beyond R may still occlude, and a slab leaving the sphere shrinks
+// to nothing, so no sample pops in or out.
 //
 // The slice's visible half-disk, angles t in [n - pi/2, n + pi/2] from the view vector
 // (n: the projected normal's angle), is split into 32 sectors, uniform in the squared cosine
@@ -97,8 +98,6 @@ float boundary_angle(float position, float n) {
 // loop, a push constant read costs a per-lane load on CPU devices).
 struct SampleLimits {
     float r2_max;
-    // 1 / (R^2 - (0.95 R)^2): the falloff acts over the last 5% of R.
-    float inv_falloff;
     float sin_bias_sq;
     float thickness;
     // How high above the tangent plane depth quantisation alone can lift a sample.
@@ -110,9 +109,35 @@ struct SampleLimits {
 
 SampleLimits sample_limits(float depth, float radius_px) {
     float r2_max = pc.radius * pc.radius;
-    return SampleLimits(r2_max, 1.0 / (r2_max * (1.0 - 0.95 * 0.95)),
-                        pc.sin_bias * pc.sin_bias, pc.thickness,
+    return SampleLimits(r2_max, pc.sin_bias * pc.sin_bias, pc.thickness,
                         plane_tolerance(depth, radius_px), pc.steps, kernel_screen());
+}
+
+// The part of a sample's slab inside the R-sphere around the shaded point: the slab runs
+// from its front (h from the shaded point) along the unit view ray u for `thickness` (0:
+// without end); the points h + s u with |h + s u| < R have s between the roots of
+// s^2 + 2 (h . u) s + |h|^2 - R^2. Returns the clipped ends' heights above the tangent plane
+// and squared distances (as SlabBack), and whether any part is inside.
+struct ClippedSlab {
+    SlabBack near_end;
+    SlabBack far_end;
+    bool inside;
+};
+
+ClippedSlab clip_slab(vec3 normal, vec3 front, vec3 h, float height, float r2, float thickness,
+                      float r2_max) {
+    vec3 ray = ORTHOGRAPHIC ? vec3(0.0, 0.0, -1.0) : front * inversesqrt(dot(front, front));
+    float hu = dot(h, ray);
+    float nu = dot(normal, ray);
+    float discriminant = hu * hu - r2 + r2_max;
+    float root = sqrt(max(discriminant, 0.0));
+    float s0 = max(-hu - root, 0.0);
+    float s1 = thickness > 0.0 ? min(-hu + root, thickness) : -hu + root;
+    ClippedSlab clipped;
+    clipped.near_end = SlabBack(height + s0 * nu, r2 + s0 * (2.0 * hu + s0));
+    clipped.far_end = SlabBack(height + s1 * nu, r2 + s1 * (2.0 * hu + s1));
+    clipped.inside = discriminant > 0.0 && s1 > s0;
+    return clipped;
 }
 
 // The sectors the sample `distance_px` pixels along `direction` occludes on `side` (+1 or
@@ -124,32 +149,29 @@ uint sample_sectors(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
     vec3 h = front - position;
     float height = dot(normal, h);
     float r2 = dot(h, h);
-    float inv_r2 = 1.0 / r2;
-    // Samples at or below the bias angle above the tangent plane or farther than R do not
-    // occlude (nor the shaded point itself, whose values are not numbers), nor those no
-    // higher than depth quantisation can lift a point of the plane: selected, not branched
-    // around (horizon_sample). With a bias of 0 or more, height > bias |h| is height > 0
-    // and height^2 > bias^2 |h|^2.
-    bool occludes = sample_point.valid && r2 > 0.0 && r2 < limits.r2_max
+    // What of the sample's slab lies within R occludes: a slab whose front lies beyond R
+    // may still pass through the sphere (a wall seen edge-on, a table top seen from below
+    // its rim), and one that leaves the sphere occludes less and less as it goes, with no
+    // step to pop (the distance falloff peers need when they drop a sample beyond R).
+    ClippedSlab slab = clip_slab(normal, front, h, height, r2, limits.thickness, limits.r2_max);
+    // Samples at or below the bias angle above the tangent plane do not occlude (nor the
+    // shaded point itself, whose values are not numbers), nor those no higher than depth
+    // quantisation can lift a point of the plane: selected, not branched around
+    // (horizon_sample). With a bias of 0 or more, height > bias |h| is height > 0 and
+    // height^2 > bias^2 |h|^2.
+    bool occludes = sample_point.valid && r2 > 0.0 && slab.inside
                  && height > limits.tolerance && height * height > limits.sin_bias_sq * r2;
-    // A sample's angle in the slice from its elevation above the tangent plane: within the
+    // A point's angle in the slice from its elevation above the tangent plane: within the
     // slice, sin(elevation above the slice's tangent) = N . h / (|h| |projected N|), the
     // cosine of the angle from the projected normal. Samples sit at pixel centres, up to
     // half a pixel off the slice plane; measured this way an open plane's own samples lie
     // exactly on the tangent (angles measured from the view vector would tilt them above
-    // it).
-    SlabBack back = slab_back(normal, front, h, height, limits.thickness);
-    // Distance falloff over the last 5% of R (as XeGTAO lowers a far sample's horizon
-    // towards the tangent), linear in |h|^2: the sample's front sinks to the tangent as it
-    // nears R.
-    float falloff = clamp((limits.r2_max - r2) * limits.inv_falloff, 0.0, 1.0);
-    // The tangent on this side: the end of the mask.
-    float tangent = 0.5 * float(SECTORS) * (1.0 + side);
-    float front_at = mix(tangent, sector_position(height, inv_r2 * inv_plen2, side), falloff);
-    // A back point on the shaded point itself (or rounded past it) is taken at the tangent.
-    float back_at =
-        sector_position(back.height, back.r2 > 0.0 ? inv_plen2 / back.r2 : 0.0, side);
-    uint span = sector_span(min(front_at, back_at), max(front_at, back_at));
+    // it). An end on the shaded point itself (or rounded past it) is taken at the tangent.
+    SlabBack a = slab.near_end;
+    SlabBack b = slab.far_end;
+    float a_at = sector_position(a.height, a.r2 > 0.0 ? inv_plen2 / a.r2 : 0.0, side);
+    float b_at = sector_position(b.height, b.r2 > 0.0 ? inv_plen2 / b.r2 : 0.0, side);
+    uint span = sector_span(min(a_at, b_at), max(a_at, b_at));
     return occludes ? span : 0u;
 }
 

@@ -194,7 +194,8 @@ typedef struct VkaoSettings {
     uint32_t hbao_directions, hbao_steps, gtao_slices, gtao_steps;
     /* The most pixels the radius may project to in hbao and gtao. */
     float max_radius_px;
-    /* Occluder thickness as a fraction of the radius; 0 for infinitely thick. */
+    /* Occluder thickness as a fraction of the radius (default 0.5; gtao's slab is this
+       times R, hbao's twice that); 0 for infinitely thick. */
     float thickness;
     /* Tangent bias angle of hbao and gtao, degrees (0 to 60). */
     float bias_degrees;

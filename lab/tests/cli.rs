@@ -2885,17 +2885,23 @@ fn long_work_announces_each_stage_and_the_memory_estimate_up_front() {
         lines[2],
         "reference: 16x12 at 4 spp, up to 0.001 Mrays (unless cached)"
     );
-    assert!(lines[3].starts_with("device: "), "{stdout}");
-    assert!(lines[4].starts_with("cpu: "), "{stdout}");
-    // The estimate is in the report: readbacks of 16 x 12 of linear depth (4 bytes a
-    // pixel) and each method's AO (2 bytes); at 48 x 44 the D32 depth and linear depth (4
+    // Then the march, over the last frame's depth buffer.
+    assert_eq!(lines[3], "marched: 4 rays per pixel over the depth buffer");
+    assert!(
+        lines[4].starts_with("marched: ") && lines[4].ends_with(" s"),
+        "{stdout}"
+    );
+    assert!(lines[5].starts_with("device: "), "{stdout}");
+    assert!(lines[6].starts_with("cpu: "), "{stdout}");
+    // The estimate is in the report: readbacks of 48 x 44 of linear depth (4 bytes a
+    // pixel) and of 16 x 12 of each method's AO (2 bytes); at 48 x 44 the D32 depth and linear depth (4
     // each), the R16F AO and the one-pass denoise's temporary (2 each) and gtao's weights
     // (4), and the mesh, against heaps the device reports.
     let report = read_json(&out.join("report.json"));
     let memory = &report["memory"];
     assert_eq!(
         memory["estimate"]["readback_bytes"],
-        (4 + METHODS * 2) * 16 * 12
+        4 * 48 * 44 + METHODS * 2 * 16 * 12
     );
     let device = memory["estimate"]["device_bytes"].as_u64().unwrap();
     let triangles = report["scene"]["triangles"].as_u64().unwrap();
@@ -3356,7 +3362,7 @@ fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
             .iter()
             .map(|r| r["config"]["key"].as_str().unwrap())
             .collect();
-        assert_eq!(keys.len(), 26, "{keys:?}");
+        assert_eq!(keys.len(), 28, "{keys:?}");
         assert!(keys.contains(&"gtao limit off Tinf") && keys.contains(&"hbao medium half"));
         assert_eq!(scene["marched"].as_array().unwrap().len(), 5);
         let parts = scene["decomposition"].as_array().unwrap();
@@ -3371,7 +3377,7 @@ fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
     }
     // The summary: a mean over both scenes for every kernel row and every slab of the march.
     let summary = report["summary"].as_array().unwrap();
-    assert_eq!(summary.len(), 26 + 5);
+    assert_eq!(summary.len(), 28 + 5);
     let mean = |key: &str| {
         let row = summary.iter().find(|r| r["key"] == key).unwrap();
         row["mean_rmse"].as_f64().unwrap()

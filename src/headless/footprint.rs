@@ -7,8 +7,8 @@
 //! image, the intermediates of the chain's plan ([`crate::chain::plan::Plan::device_bytes`]:
 //! the R16F AO image, the blur's R16F temporary, gtao's weight image, bent normals, half
 //! resolution's images and each method's two history buffers), the vertex and index
-//! buffers, and the host-visible readbacks of linear depth, of each method's AO, bent normals
-//! and normals at the view's size. The host side of a command-line run holds those readbacks
+//! buffers, and the host-visible readbacks of linear depth at the rendered size, and of each
+//! method's AO, bent normals and normals at the view's size. The host side of a command-line run holds those readbacks
 //! once more, and encodes one image at a time (RGB f32 for EXR, 12 bytes a pixel).
 
 use ash::vk;
@@ -66,16 +66,17 @@ impl Footprint {
         // The prepass's D32 depth and R32F linear depth, and its RGBA16F normals.
         let prepass = (4 + 4 + if given_normals { 8 } else { 0 }) * pixels(rendered);
         let device_bytes = prepass + plan.device_bytes(rendered, HISTORY_TEXEL_BYTES) + geometry;
-        // Linear depth (R32F), each method's AO (R16F), each bent normal and the normals
-        // (RGBA16F), at the view's size.
+        // Linear depth (R32F) of the whole rendered image (the march reads the guard band
+        // too); each method's AO (R16F), each bent normal and the normals (RGBA16F), at the
+        // view's size.
         let bent = plan
             .methods
             .iter()
             .filter_map(|m| m.kernel())
             .filter(|k| k.bent_normals);
         let readback_texels =
-            4 + 2 * ao.methods.len() as u64 + 8 * (bent.count() as u64 + u64::from(given_normals));
-        let readback_bytes = readback_texels * view;
+            2 * ao.methods.len() as u64 + 8 * (bent.count() as u64 + u64::from(given_normals));
+        let readback_bytes = readback_texels * view + 4 * pixels(rendered);
         // The reference's values, and its ray-tracing structure over every triangle.
         let reference_bytes = if reference {
             4 * view + REFERENCE_TRIANGLE_BYTES * mesh.triangles.len() as u64
@@ -219,9 +220,10 @@ mod tests {
         let f = Footprint::of(&frame(100, 10), &ao, &mesh, true);
         // At 120 x 120: the D32 depth and R32F linear depth (4 bytes each), the R16F AO and
         // the one-pass denoise's R16F temporary (2 each), gtao's R32F weights (4); 36 + 12
-        // bytes of geometry. Readbacks at 100 x 100: linear depth (4), four R16F AO (2).
+        // bytes of geometry. Readbacks: linear depth at 120 x 120 (4), four R16F AO at
+        // 100 x 100 (2).
         assert_eq!(f.device_bytes, (4 + 4 + 2 + 2 + 4) * 120 * 120 + 48);
-        assert_eq!(f.readback_bytes, (4 + 4 * 2) * 100 * 100);
+        assert_eq!(f.readback_bytes, 4 * 120 * 120 + 4 * 2 * 100 * 100);
         // The scene on the host: 3 vertices of 24 + 12 bytes, one triangle of 12 (and 128
         // of the reference's ray-tracing structure).
         assert_eq!(

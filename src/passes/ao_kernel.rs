@@ -121,9 +121,9 @@ impl AoConstants {
             directions: steps.directions,
             steps: steps_run,
             max_radius_px: settings.max_radius_px as f32,
-            thickness: settings
-                .thickness
-                .map_or(0.0, |t| (t * settings.radius) as f32),
+            thickness: settings.thickness.map_or(0.0, |t| {
+                (t * method.spec().slab_scale * settings.radius) as f32
+            }),
             sin_bias: settings.bias_degrees.to_radians().sin() as f32,
             rotation_noise: noise.rotation,
             jitter_noise: noise.jitter,
@@ -449,13 +449,19 @@ mod tests {
     }
 
     #[test]
-    fn thickness_is_scaled_by_the_radius_and_infinite_is_zero() {
+    fn thickness_is_scaled_by_the_radius_and_the_methods_slab_and_infinite_is_zero() {
         let mut ao = AoSettings {
             radius: 2.0,
+            thickness: Some(0.5),
             ..AoSettings::default()
         };
+        // R 2, a slab of 0.5 R: gtao's is 1, hbao's twice that.
         assert_eq!(
             AoConstants::for_frame(&ao, Method::Gtao, &frame()).thickness,
+            1.0
+        );
+        assert_eq!(
+            AoConstants::for_frame(&ao, Method::Hbao, &frame()).thickness,
             2.0
         );
         ao.thickness = None;

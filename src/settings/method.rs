@@ -103,6 +103,14 @@ pub struct MethodSpec {
     /// A count far beyond any preset at which the bench measures what the method converges
     /// to (the screen-space limit), if it does.
     pub limit: Option<SampleCount>,
+    /// The method's slab behind each depth sample is [`crate::settings::AoSettings::thickness`]
+    /// times this (times R): the setting describes the scene's occluders, and each horizon
+    /// model reads a slab its own way. gtao takes the part of each slab inside the R-sphere,
+    /// so its slab is the occluder's own depth (1); hbao weighs each sample by
+    /// 1 - r^2 / R^2 and counts a sample only while its front lies within R, so the same
+    /// occluders need a slab twice as deep (2). Both factors are the best over the bench's
+    /// real-content set (docs/methods.md, "Thickness").
+    pub slab_scale: f64,
     /// Its colour in plots (sRGB).
     pub plot_rgb: [u8; 3],
     /// Its `VkaoMethod` value in the C API (`include/vkao.h`, whose enumerators a test of
@@ -127,6 +135,7 @@ impl Method {
             writes_weight: false,
             half_slices: false,
             limit: None,
+            slab_scale: 1.0,
             plot_rgb: [0, 0, 0],
             c_value: None,
         };
@@ -161,6 +170,7 @@ impl Method {
                     shaders::HBAO_COMP_NORMALS_BENT_NORMALS,
                 ]),
                 count: CountSlot::Hbao,
+                slab_scale: 2.0,
                 plot_rgb: [44, 160, 44],
                 c_value: Some(2),
                 ..KERNEL

@@ -49,7 +49,9 @@ pub struct AoSettings {
     /// The most pixels R may project to in `hbao` and `gtao` (bounds their cost up close).
     pub max_radius_px: f64,
     /// Occluder thickness behind each depth sample, as a fraction of R; `None` is infinitely
-    /// thick (the classic heightfield).
+    /// thick (the classic heightfield). Each horizon method scales it to its own model
+    /// ([`crate::settings::method::MethodSpec::slab_scale`]). The default, 0.5, is the best
+    /// over a set of real modelled scenes (furnished rooms, a house, an arcade).
     pub thickness: Option<f64>,
     /// Tangent bias angle of hbao and gtao, degrees: samples less than this above the tangent
     /// plane do not occlude.
@@ -103,7 +105,7 @@ impl AoSettings {
             hbao,
             gtao,
             max_radius_px: 128.0,
-            thickness: Some(1.0),
+            thickness: Some(0.5),
             bias_degrees: 0.0,
             blur_radius: DEFAULT_BLUR_RADIUS,
             denoise: Denoise::default(),

@@ -212,7 +212,11 @@ pub fn set_configurations(base_thickness: Option<f64>) -> Vec<SetConfig> {
             label: "limit".into(),
             ..config(method, limit_count(method), None)
         };
+        // gtao at every slab, the kernels' own among them.
         let thicknesses = match method {
+            Method::Gtao if !THICKNESSES.contains(&base_thickness) => {
+                [&THICKNESSES[..], &[base_thickness]].concat()
+            }
             Method::Gtao => THICKNESSES.to_vec(),
             _ => vec![base_thickness],
         };
@@ -235,16 +239,37 @@ pub fn set_configurations(base_thickness: Option<f64>) -> Vec<SetConfig> {
             0,
             format!("{} medium half", method.name()),
         );
-        if matches!(method, Method::Hbao | Method::Gtao) {
+        if let SampleCount::Horizons(steps) = preset {
             let bench = BenchConfig {
                 label: "medium".into(),
                 ..config(method, preset, Some(Denoise::Single))
             };
             let key = format!("{} medium single temporal 16", method.name());
             add(bench, base_thickness, 16, key);
+            // The medium steps over many directions without denoise: the kernel's own
+            // output at those steps, which a denoise averaging its pixels should keep.
+            let slices = HorizonSteps::new(CONVERGED_DIRECTIONS, steps.steps);
+            let bench = BenchConfig {
+                label: "converged".into(),
+                ..config(method, SampleCount::Horizons(slices), None)
+            };
+            add(bench, base_thickness, 0, converged_key(method));
         }
     }
     configs
+}
+
+/// Directions (slices) of the horizon methods' converged rows: the medium steps, enough
+/// directions that their mean no longer moves.
+pub const CONVERGED_DIRECTIONS: u32 = 32;
+
+/// The key of a horizon method's converged row: `gtao 32x8 off`.
+fn converged_key(method: Method) -> String {
+    let steps = match method.preset_count(Preset::Medium) {
+        SampleCount::Horizons(steps) => steps.steps,
+        SampleCount::Samples(n) => n,
+    };
+    format!("{} {CONVERGED_DIRECTIONS}x{steps} off", method.name())
 }
 
 /// `T0.5`, `Tinf`: a slab's name in keys and tables.
@@ -305,6 +330,12 @@ pub struct Decomposition {
     pub sampling_bias: Option<f64>,
     /// Mean of the denoised image less the raw one: how far the denoise moves the mean.
     pub denoise_shift: Option<f64>,
+    /// For the horizon methods, the mean of the denoised image less that of the same steps
+    /// over 32 directions without denoise: how far the denoise moves the mean from what
+    /// the kernel gives when its directions converge. gtao's k_A is a ratio of sums over
+    /// slices, and its one-pass denoise averages pixels as that ratio (weighted by each
+    /// pixel's unoccluded arc), which one slice's raw ratio is not.
+    pub denoise_shift_converged: Option<f64>,
 }
 
 /// Everything measured on one scene of a set.
@@ -347,10 +378,12 @@ impl SceneMeasure {
 
 /// Each method's decomposition from the scene's images (k_A per pixel, by configuration
 /// key) and rows, over the pixels `interior` marks.
+/// `base_thickness` is the kernels' slab, whose gtao limit row is the model's.
 pub fn decompose(
     rows: &[SetRow],
     images: &BTreeMap<String, Vec<f32>>,
     interior: &[bool],
+    base_thickness: Option<f64>,
 ) -> Vec<Decomposition> {
     let rmse = |key: &str| {
         rows.iter()
@@ -366,7 +399,7 @@ pub fn decompose(
             let name = method.name();
             let raw = format!("{name} medium off");
             let limit = match method {
-                Method::Gtao => format!("gtao limit off {}", thickness_name(Some(1.0))),
+                Method::Gtao => format!("gtao limit off {}", thickness_name(base_thickness)),
                 _ => format!("{name} limit off"),
             };
             let denoised = format!("{name} medium single");
@@ -380,6 +413,8 @@ pub fn decompose(
                 sampling_rmse: sampling.and_then(|s| s.rmse),
                 sampling_bias: sampling.and_then(|s| s.bias),
                 denoise_shift: pair(&denoised, &raw).and_then(|s| s.bias),
+                denoise_shift_converged: pair(&denoised, &converged_key(method))
+                    .and_then(|s| s.bias),
             }
         })
         .collect()
@@ -459,6 +494,8 @@ mod tests {
             "hbao limit off",
             "ssao medium half",
             "gtao medium single temporal 16",
+            "gtao 32x8 off",
+            "hbao 32x8 off",
         ] {
             assert!(keys.contains(&key), "{key}: {keys:?}");
         }
@@ -468,6 +505,10 @@ mod tests {
             .unwrap();
         assert_eq!(inf.thickness, None);
         assert!(!inf.bench.blur);
+        // A slab of the kernels' own outside the sweep is measured too.
+        let odd = set_configurations(Some(0.3));
+        assert!(odd.iter().any(|c| c.key == "gtao limit off T0.3"));
+        assert_eq!(odd.len(), configs.len() + 1);
     }
 
     #[test]
@@ -480,6 +521,7 @@ mod tests {
             ("gtao limit off T1", image(0.4)),
             ("gtao medium off", image(0.35)),
             ("gtao medium single", image(0.37)),
+            ("gtao 32x8 off", image(0.36)),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
@@ -494,12 +536,13 @@ mod tests {
                 interior: compare_masked(values, &truth, &mask),
             })
             .collect();
-        let parts = decompose(&rows, &images, &mask);
+        let parts = decompose(&rows, &images, &mask, Some(1.0));
         let gtao = parts.iter().find(|d| d.method == Method::Gtao).unwrap();
         let near = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() < 1e-6;
         assert!(near(gtao.model_rmse, 0.1) && near(gtao.model_bias, -0.1));
         assert!(near(gtao.sampling_rmse, 0.05) && near(gtao.sampling_bias, -0.05));
         assert!(near(gtao.denoise_shift, 0.02));
+        assert!(near(gtao.denoise_shift_converged, 0.01));
         assert!(near(gtao.total_rmse, 0.13));
         // A method measured nowhere has nothing to say.
         let ssao = parts.iter().find(|d| d.method == Method::Ssao).unwrap();

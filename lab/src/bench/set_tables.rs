@@ -180,15 +180,17 @@ pub fn markdown(report: &SetReport) -> String {
            limit count (32 x 32, or 1024 samples) without denoise against the reference, what \
            the method's model of the scene cannot capture; sampling: the medium preset without \
            denoise against the limit (RMSE, and the mean it moves); denoise shift: the denoised \
-           image's mean less the raw one's; marched: the march's best constant slab, what \
-           another estimator gets from the same depth buffer.\n\n\
-           | scene | method | total | model (bias) | sampling (bias) | denoise shift | marched best | reference noise |\n\
+           image's mean less the raw one's (and, for hbao and gtao, less that of the medium \
+           steps over 32 directions without denoise: the kernel's own output once its \
+           directions converge); marched: the march's best constant slab, what another \
+           estimator gets from the same depth buffer.\n\n\
+           | scene | method | total | model (bias) | sampling (bias) | denoise shift (converged) | marched best | reference noise |\n\
            |---|---|---|---|---|---|---|---|\n";
     for s in scenes {
         let best = s.best_march();
         for d in &s.decomposition {
             md += &format!(
-                "| {} | {} | {} | {} ({}) | {} ({}) | {} | {} | {} |\n",
+                "| {} | {} | {} | {} ({}) | {} ({}) | {} ({}) | {} | {} |\n",
                 s.name,
                 d.method.name(),
                 cell(d.total_rmse, 4),
@@ -197,6 +199,7 @@ pub fn markdown(report: &SetReport) -> String {
                 cell(d.sampling_rmse, 4),
                 signed(d.sampling_bias),
                 signed(d.denoise_shift),
+                signed(d.denoise_shift_converged),
                 best.map_or("-".into(), |(t, r)| format!(
                     "{r:.4} ({})",
                     thickness_name(t)

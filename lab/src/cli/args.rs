@@ -345,7 +345,7 @@ pub struct KernelArgs {
 
     /// Occluder thickness behind each depth sample for hbao, gtao and marched, as a fraction
     /// of the radius, or `inf` for the classic infinitely thick heightfield.
-    #[arg(long, value_name = "T|inf", default_value = "1", value_parser = parse_thickness, allow_negative_numbers = true)]
+    #[arg(long, value_name = "T|inf", default_value = "0.5", value_parser = parse_thickness, allow_negative_numbers = true)]
     pub thickness: Thickness,
 
     /// The most pixels the radius may project to in hbao and gtao (bounds their cost when the

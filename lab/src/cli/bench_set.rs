@@ -125,7 +125,7 @@ pub fn run(args: &BenchArgs, spec: &str) -> Result<ExitCode> {
                 interior: compare(&image.k, &truth.k, &depth, w, h).interior,
             })
             .collect();
-        let decomposition = decompose(&rows, &images, &mask);
+        let decomposition = decompose(&rows, &images, &mask, base.thickness);
         let scene_measure = SceneMeasure {
             name: entry.name.clone(),
             features: entry.features.clone(),
