@@ -50,8 +50,8 @@ fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
     };
     let (gtao, hbao) = (rmse(Method::Gtao), rmse(Method::Hbao));
     let (ssao, hemi) = (rmse(Method::Ssao), rmse(Method::Hemi));
-    // Measured here: ssao 0.092, hemi 0.057, hbao 0.048, gtao 0.024 (0.027 before gtao's
-    // weighted denoise).
+    // Measured here: ssao 0.092, hemi 0.057, hbao 0.048, gtao 0.021 (0.024 before gtao's
+    // slab was clipped to the R-sphere at 0.5 R, 0.027 before its weighted denoise).
     println!("interior RMSE: ssao {ssao:.4}, hemi {hemi:.4}, hbao {hbao:.4}, gtao {gtao:.4}");
     assert!(gtao < 0.035, "gtao RMSE {gtao}");
     assert!(hbao < 0.06, "hbao RMSE {hbao}");
