@@ -296,6 +296,13 @@ typedef struct VkaoAoDesc {
      * R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT, the view's size, TRANSFER_DST usage; its
      * states on entry and exit are the outputs' (output_state, output_final). */
     const VkaoImage *bent_normals;
+    /* How many frames recorded with the VkaoAo may be in flight at once: 0 or 1 for one at a
+     * time, up to 8. With N, vkao_ao_record needs the frame recorded N frames before to have
+     * finished on the GPU (the N - 1 since may still run), every frame submitted in order to
+     * the context's queue; the history of temporal accumulation is shared in order, so one
+     * VkaoAo per view accumulates every frame, `previous_from_current` being one frame's
+     * motion. The images bound here serve every frame. */
+    uint32_t frames_in_flight;
 } VkaoAoDesc;
 
 /* Creates the passes and images for `desc`, binding the host's views (checked: formats,
@@ -361,7 +368,9 @@ typedef struct VkaoFrameInput {
 VkaoResult vkao_frame_input_default(VkaoFrameInput *out);
 
 /* Records the frame into `cmd` (recording, outside a render pass, on the context's queue
- * family). The previous frame recorded with this object must have finished on the GPU. */
+ * family). The frame recorded with this object `frames_in_flight` frames before (with one
+ * in flight: the previous frame) must have finished on the GPU, and `cmd` is submitted
+ * after every earlier frame's, to the same queue. */
 VkaoResult vkao_ao_record(VkaoAo *ao, VkCommandBuffer cmd, const VkaoFrameInput *input);
 
 /* Forgets the temporal history (a camera cut): the next frame accumulates from itself. */

@@ -33,12 +33,18 @@
 //!
 //! # Frames in flight
 //!
-//! `record` writes no descriptor and reuses vkao's intermediate images every frame, so the
-//! host must not record a frame before the previous one recorded with the same `EngineAo`
-//! has finished on the GPU, or must keep one `EngineAo` per frame in flight (as it would for
-//! its own per-frame images). [`EngineAo::set_settings`] destroys nothing, so it may be
-//! called at any time. Dropping an `EngineAo` or its [`Context`] is safe once the GPU has
-//! finished every command buffer they were recorded into.
+//! One `EngineAo` per view serves up to [`EngineConfig::frames_in_flight`] frames in flight,
+//! recorded in order and submitted in that order to the context's queue: the frame recorded
+//! N frames before the one being recorded must have finished (the host waited for its
+//! fence), the N - 1 since may still be running. vkao keeps a ring of N timestamp pools (the
+//! only thing it reads back); its intermediates and temporal history are shared in order,
+//! each frame's first use of an intermediate waiting for the earlier frames' (a barrier in
+//! submission order), so accumulation sees every frame, each with the previous frame's
+//! motion, exactly as with one frame in flight. The host's images bound at creation are
+//! used by every frame (as a renderer's one depth buffer is): their per-frame states are
+//! the host's to give. [`EngineAo::set_settings`] destroys nothing, so it may be called at
+//! any time. Dropping an `EngineAo` or its [`Context`] is safe once the GPU has finished
+//! every command buffer they were recorded into.
 //!
 //! # Device memory
 //!
@@ -288,7 +294,13 @@ pub struct EngineConfig {
     /// (vkao blits into it); its states on entry and exit are the outputs'
     /// (`FrameInput::output_state`, `output_final`). Required for `settings.bent_normals`.
     pub bent_normals: Option<HostImage>,
+    /// How many frames recorded with this object may be in flight at once, 1 to
+    /// [`MAX_FRAMES_IN_FLIGHT`] (the module's "Frames in flight").
+    pub frames_in_flight: u32,
 }
+
+/// The most frames in flight an [`EngineAo`] serves.
+pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
 
 /// The motion vectors' state and scale in one frame.
 #[derive(Debug, Clone, Copy)]
@@ -398,7 +410,8 @@ pub struct EngineAo {
     normals: Option<HostImage>,
     motion_vectors: Option<HostImage>,
     view: vk::Rect2D,
-    timer: PassTimer,
+    /// One timestamp pool per frame in flight: frame f uses `timers[f % len]`.
+    timers: Vec<PassTimer>,
     /// Frames recorded so far.
     recorded: u64,
     /// The latest frame whose times were read.
@@ -672,6 +685,12 @@ impl EngineAo {
         if settings.methods.is_empty() {
             return invalid("no method to compute (settings.methods is empty)".into());
         }
+        if !(1..=MAX_FRAMES_IN_FLIGHT).contains(&config.frames_in_flight) {
+            return invalid(format!(
+                "frames_in_flight must be 1 to {MAX_FRAMES_IN_FLIGHT}, got {}",
+                config.frames_in_flight
+            ));
+        }
         if outputs.len() != settings.methods.len() {
             return invalid(format!(
                 "{} output images for {} methods (one each)",
@@ -752,7 +771,9 @@ impl EngineAo {
             normals: config.normals.map(|n| n.image),
             motion_vectors: config.motion_vectors,
             view,
-            timer: PassTimer::new(ctx, Self::most_passes(settings.methods.len()))?,
+            timers: (0..config.frames_in_flight)
+                .map(|_| PassTimer::new(ctx, Self::most_passes(settings.methods.len())))
+                .collect::<Result<_>>()?,
             chain,
             recorded: 0,
             timings: None,
@@ -896,14 +917,16 @@ impl EngineAo {
     }
 
     /// Records the frame's AO into `cmd` (see the module docs for the states on entry and
-    /// exit). First reads the previous frame's times, which the contract says have finished
-    /// ([`Self::last_timings`]).
+    /// exit). First reads the times of the frame recorded `frames_in_flight` frames before,
+    /// which the contract says has finished ([`Self::last_timings`]).
     ///
     /// # Safety
     /// `cmd` is recording on the context's device, outside any render pass, in the queue
     /// family the context was created with; the host images given to [`EngineAo::new`] are
-    /// alive and in the states `input` states; the previous frame recorded with this
-    /// `EngineAo` has finished on the GPU.
+    /// alive and in the states `input` states; the frame recorded with this `EngineAo`
+    /// `frames_in_flight` frames before this one has finished on the GPU (with one frame in
+    /// flight: the previous frame), and this frame is submitted after every earlier one, to
+    /// the same queue.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
         check_frame_input(input)?;
         self.check_states(input)?;
@@ -918,8 +941,12 @@ impl EngineAo {
             );
         }
         self.chain.set_projection(mapping.orthographic)?;
-        // SAFETY: per the function's contract, the previous frame has finished.
-        unsafe { self.frame_finished()? };
+        let slot = (self.recorded % self.timers.len() as u64) as usize;
+        // The frame that last used this slot's timer has finished (the function's
+        // contract): its times are read before the pool is reset.
+        if let Some(frame) = self.recorded.checked_sub(self.timers.len() as u64) {
+            self.read_timings(frame)?;
+        }
         let device = self.ctx.device().clone();
         let mut tracker = BarrierTracker::for_context(&self.ctx);
         let host = self.track_host_images(&mut tracker, input)?;
@@ -944,7 +971,7 @@ impl EngineAo {
             device: &device,
             cmd,
             tracker: &mut tracker,
-            timer: &mut self.timer,
+            timer: &mut self.timers[slot],
         };
         // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
         unsafe { rec.timer.reset(cmd) };
@@ -1049,25 +1076,30 @@ impl EngineAo {
     /// The last frame recorded has finished on the GPU (the host waited for its fence, or a
     /// later submission's), or no frame was recorded.
     pub unsafe fn frame_finished(&mut self) -> Result<()> {
-        let Some(frame) = self.recorded.checked_sub(1) else {
-            return Ok(());
-        };
-        if self.timings.as_ref().is_some_and(|t| t.frame == frame) {
+        match self.recorded.checked_sub(1) {
+            Some(frame) => self.read_timings(frame),
+            None => Ok(()),
+        }
+    }
+
+    /// Reads the times of `frame`, which has finished, unless a later frame's are known.
+    fn read_timings(&mut self, frame: u64) -> Result<()> {
+        if self.timings.as_ref().is_some_and(|t| t.frame >= frame) {
             return Ok(());
         }
+        let timer = &self.timers[(frame % self.timers.len() as u64) as usize];
         // The queries were reset and written by that frame's command buffer, which has
-        // finished: reading them is defined (before the first frame has run, the pool was
-        // never reset, and is never read).
-        if let Some(passes) = self.timer.try_read()? {
+        // finished: reading them is defined.
+        if let Some(passes) = timer.try_read()? {
             self.timings = Some(FrameTimings { frame, passes });
         }
         Ok(())
     }
 
-    /// The times of the latest frame known to have finished: the one before the last
-    /// [`Self::record`] (the contract of `record` says it had finished), or the last one
-    /// after [`Self::frame_finished`]. `None` until then; never waits and makes no Vulkan
-    /// call.
+    /// The times of the latest frame known to have finished: the one `frames_in_flight`
+    /// frames before the last [`Self::record`] (the contract of `record` says it had
+    /// finished), or the last one after [`Self::frame_finished`]. `None` until then; never
+    /// waits and makes no Vulkan call.
     pub fn last_timings(&self) -> Option<&FrameTimings> {
         self.timings.as_ref()
     }

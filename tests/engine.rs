@@ -294,6 +294,17 @@ impl Engine {
 
     /// Makes copies into buffers visible to the host, ends, submits and waits.
     fn finish(&self, cmd: vk::CommandBuffer) {
+        self.submit(cmd, vk::Fence::null());
+        // SAFETY: as in new(); `cmd` came from begin() and has finished.
+        unsafe {
+            self.device.queue_wait_idle(self.queue).unwrap();
+            self.device.free_command_buffers(self.pool, &[cmd]);
+        }
+    }
+
+    /// Makes copies into buffers visible to the host, ends and submits, signalling `fence`
+    /// (which may be null).
+    fn submit(&self, cmd: vk::CommandBuffer, fence: vk::Fence) {
         // SAFETY: as in new(); `cmd` came from begin().
         unsafe {
             let to_host = [vk::MemoryBarrier::default()
@@ -312,10 +323,8 @@ impl Engine {
             let buffers = [cmd];
             let submit = vk::SubmitInfo::default().command_buffers(&buffers);
             self.device
-                .queue_submit(self.queue, &[submit], vk::Fence::null())
+                .queue_submit(self.queue, &[submit], fence)
                 .unwrap();
-            self.device.queue_wait_idle(self.queue).unwrap();
-            self.device.free_command_buffers(self.pool, &[cmd]);
         }
     }
 
@@ -560,6 +569,7 @@ fn blit_config(settings: AoSettings, view: Option<vk::Rect2D>) -> EngineConfig {
         normals: None,
         motion_vectors: None,
         bent_normals: None,
+        frames_in_flight: 1,
     }
 }
 
@@ -1016,6 +1026,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         normals: None,
         motion_vectors: None,
         bent_normals: None,
+        frames_in_flight: 1,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1181,6 +1192,7 @@ impl BoxesHost {
             normals: None,
             motion_vectors: None,
             bent_normals,
+            frames_in_flight: 1,
         };
         let depth = host(
             self.depth,
@@ -1841,6 +1853,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
         normals: None,
         motion_vectors: None,
         bent_normals: None,
+        frames_in_flight: 1,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1989,6 +2002,7 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         normals: None,
         motion_vectors: None,
         bent_normals: None,
+        frames_in_flight: 1,
     };
     let refused = |config: EngineConfig, depth: HostImage, outputs: &[HostImage]| {
         // SAFETY: the handles are live; nothing is recorded with the object.
@@ -2220,6 +2234,7 @@ fn engine_frame(
         }),
         motion_vectors: None,
         bent_normals: None,
+        frames_in_flight: 1,
     };
     let host_outputs: Vec<HostImage> = outputs
         .iter()
@@ -2749,6 +2764,29 @@ fn boxes_depth_from(camera: vkao::view::Camera, settings: FrameSettings) -> (Vec
     (stored, linear)
 }
 
+/// gtao accumulating over 16 frames into one stored output, reprojecting through
+/// `motion_vectors` when given.
+fn accumulating_gtao(
+    radius: f64,
+    motion_vectors: Option<HostImage>,
+    frames_in_flight: u32,
+) -> EngineConfig {
+    EngineConfig {
+        view: None,
+        settings: AoSettings {
+            methods: vec![Method::Gtao],
+            radius,
+            temporal_frames: 16,
+            ..AoSettings::default()
+        },
+        output: OutputWrite::Store,
+        normals: None,
+        motion_vectors,
+        bent_normals: None,
+        frames_in_flight,
+    }
+}
+
 #[test]
 fn motion_vectors_reproject_as_the_camera_motion_does() {
     let engine = Engine::new();
@@ -2820,20 +2858,9 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
     // Two frames of one EngineAo, the second reprojecting through the camera's motion or
     // through the motion vectors; the second frame's AO read back.
     let run = |with_vectors: bool| -> Vec<f32> {
-        let config = EngineConfig {
-            view: None,
-            settings: AoSettings {
-                methods: vec![Method::Gtao],
-                radius,
-                temporal_frames: 16,
-                ..AoSettings::default()
-            },
-            output: OutputWrite::Store,
-            normals: None,
-            motion_vectors: with_vectors
-                .then(|| host(vector_image, vk::Format::R32G32_SFLOAT, extent, usage)),
-            bent_normals: None,
-        };
+        let vectors =
+            with_vectors.then(|| host(vector_image, vk::Format::R32G32_SFLOAT, extent, usage));
+        let config = accumulating_gtao(radius, vectors, 1);
         let depth_host = host(depth, vk::Format::D32_SFLOAT, extent, usage);
         let out = [host(output, vk::Format::R32_SFLOAT, extent, output_usage)];
         // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
@@ -2913,3 +2940,169 @@ const _: () = {
     send_and_sync::<Context>();
     send_and_sync::<EngineAo>();
 };
+
+/// A moving camera's frames of the boxes through one accumulating EngineAo with
+/// `in_flight` frames in flight: each frame's command buffer uploads its depth into the one
+/// depth image, records vkao and copies the output into that frame's own readback buffer,
+/// and is submitted with its slot's fence, waited for only when the slot comes round again.
+/// Returns every frame's AO and the frame numbers `last_timings` gave after each record.
+fn frames_in_flight_run(
+    engine: &Engine,
+    in_flight: u32,
+    depths: &[Vec<f32>],
+    motions: &[glam::Mat4],
+    (settings, radius): (FrameSettings, f64),
+) -> (Vec<Vec<f32>>, Vec<Option<u64>>) {
+    let extent = settings.extent();
+    let pixels = (extent.width * extent.height) as usize;
+    let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+    let depth = engine.image(
+        vk::Format::D32_SFLOAT,
+        extent,
+        usage,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let output_usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+    let colour = vk::ImageAspectFlags::COLOR;
+    let output = engine.image(vk::Format::R32_SFLOAT, extent, output_usage, colour);
+    let uploads: Vec<_> = depths
+        .iter()
+        .map(|d| engine.upload(&d.iter().flat_map(|v| v.to_ne_bytes()).collect::<Vec<_>>()))
+        .collect();
+    let readbacks: Vec<_> = depths
+        .iter()
+        .map(|_| engine.buffer(pixels as u64 * 4, vk::BufferUsageFlags::TRANSFER_DST))
+        .collect();
+    let ctx = engine.vkao_context();
+    let config = accumulating_gtao(radius, None, in_flight);
+    let depth_host = host(depth, vk::Format::D32_SFLOAT, extent, usage);
+    let out = [host(output, vk::Format::R32_SFLOAT, extent, output_usage)];
+    // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
+    let mut ao = unsafe { EngineAo::new(&ctx, config, depth_host, &out) }.unwrap();
+    let m = settings.render_matrix().as_mat4();
+    let device = &engine.device;
+    // SAFETY: the engine's device; each fence and command buffer is waited for before it
+    // is reused or freed.
+    let fences: Vec<vk::Fence> = (0..in_flight)
+        .map(|_| unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }.unwrap())
+        .collect();
+    let mut slots: Vec<Option<vk::CommandBuffer>> = vec![None; in_flight as usize];
+    let mut known = Vec::new();
+    for (f, motion) in motions.iter().enumerate() {
+        let slot = f % in_flight as usize;
+        // The frame recorded `in_flight` frames before has finished: its fence is waited
+        // for, and only it (the others since may still run).
+        if let Some(cmd) = slots[slot].take() {
+            // SAFETY: the fence was submitted with `cmd`, which is then freed.
+            unsafe {
+                device
+                    .wait_for_fences(&[fences[slot]], true, u64::MAX)
+                    .unwrap();
+                device.reset_fences(&[fences[slot]]).unwrap();
+                device.free_command_buffers(engine.pool, &[cmd]);
+            }
+        }
+        let cmd = engine.begin();
+        engine.record_depth_upload(
+            cmd,
+            uploads[f].0,
+            depth.0,
+            extent,
+            vk::ImageAspectFlags::DEPTH,
+        );
+        let input = FrameInput {
+            previous_from_current: *motion,
+            // Frame f - 1's copy out read the output: the write waits for it.
+            output_state: COPIED_OUT,
+            ..frame_input(m, f as u32)
+        };
+        // SAFETY: `cmd` is recording; the frame `in_flight` before has finished (its fence
+        // was waited for above); frames are submitted in order to the one queue.
+        unsafe {
+            ao.record(cmd, &input).unwrap();
+            device.cmd_copy_image_to_buffer(
+                cmd,
+                output.0,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                readbacks[f].0,
+                &[region(extent, colour)],
+            );
+        }
+        engine.submit(cmd, fences[slot]);
+        slots[slot] = Some(cmd);
+        known.push(ao.last_timings().map(|t| t.frame));
+    }
+    // SAFETY: every submitted frame is waited for before its objects go.
+    unsafe {
+        device.queue_wait_idle(engine.queue).unwrap();
+        for (cmd, fence) in slots.iter().zip(&fences) {
+            if let Some(cmd) = cmd {
+                device.free_command_buffers(engine.pool, &[*cmd]);
+            }
+            device.destroy_fence(*fence, None);
+        }
+    }
+    let values = readbacks.iter().map(|r| engine.read(r.1, pixels)).collect();
+    drop(ao);
+    drop(ctx);
+    let buffers: Vec<_> = uploads.into_iter().chain(readbacks).collect();
+    engine.destroy(&buffers, &[depth, output]);
+    (values, known)
+}
+
+#[test]
+fn one_object_accumulates_with_two_and_three_frames_in_flight_as_with_one() {
+    let engine = Engine::new();
+    let (_, settings, radius) = boxes_depth();
+    let frames = 24;
+    // A camera orbiting the boxes by half a degree a frame: every frame reprojects.
+    let start = settings.camera;
+    let cameras: Vec<vkao::view::Camera> = (0..frames)
+        .map(|f| {
+            let turn = glam::DQuat::from_rotation_y((0.5 * f as f64).to_radians());
+            let eye = start.target + turn * (start.eye - start.target);
+            vkao::view::Camera::new(eye, start.target, start.up)
+        })
+        .collect();
+    let depths: Vec<Vec<f32>> = cameras
+        .iter()
+        .map(|&c| boxes_depth_from(c, settings).0)
+        .collect();
+    let motions: Vec<glam::Mat4> = (0..frames)
+        .map(|f| match f {
+            0 => glam::Mat4::IDENTITY,
+            _ => (cameras[f - 1].view() * cameras[f].view().inverse()).as_mat4(),
+        })
+        .collect();
+    let (one, known_one) = frames_in_flight_run(&engine, 1, &depths, &motions, (settings, radius));
+    // One in flight: each record reads the previous frame's times.
+    assert_eq!(known_one[0], None);
+    assert!(
+        (1..frames).all(|f| known_one[f] == Some(f as u64 - 1)),
+        "{known_one:?}"
+    );
+    for in_flight in [2u32, 3] {
+        let (values, known) =
+            frames_in_flight_run(&engine, in_flight, &depths, &motions, (settings, radius));
+        // The same frames in the same order on the GPU: every frame's AO is the same, bit
+        // for bit, whatever overlapped (the history shared in order).
+        for f in 0..frames {
+            assert_eq!(values[f], one[f], "{in_flight} in flight, frame {f}");
+        }
+        // The times known after recording frame f are those of frame f - N.
+        let n = in_flight as usize;
+        assert!(known[..n].iter().all(Option::is_none), "{known:?}");
+        assert!(
+            (n..frames).all(|f| known[f] == Some((f - n) as u64)),
+            "{in_flight} in flight: {known:?}"
+        );
+    }
+    // The accumulation did accumulate: the last frame is not the first frame's pattern alone.
+    let changed = one[frames - 1]
+        .iter()
+        .zip(&one[frames - 2])
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(changed > 0);
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}

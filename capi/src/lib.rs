@@ -629,6 +629,8 @@ pub struct VkaoAoDesc {
     pub motion_vectors: *const VkaoImage,
     /// Optional bent-normal image.
     pub bent_normals: *const VkaoImage,
+    /// Frames in flight: 0 or 1 for one, up to `MAX_FRAMES_IN_FLIGHT`.
+    pub frames_in_flight: u32,
 }
 
 /// `VkaoAo`.
@@ -736,6 +738,8 @@ unsafe fn engine_config(
         normals,
         motion_vectors,
         bent_normals,
+        // A zero-initialised description records one frame at a time.
+        frames_in_flight: desc.frames_in_flight.max(1),
     };
     Ok((config, outputs))
 }

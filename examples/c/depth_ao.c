@@ -374,6 +374,15 @@ int main(int argc, char **argv) {
     CHECK_VKAO(vkao_ao_memory_needed(ctx, &desc, &needed));
     printf("device memory needed: %llu bytes\n", (unsigned long long)needed);
     VkaoAo *ao;
+    /* Up to 8 frames in flight on one VkaoAo (0, as memset leaves it, is one); 9 is refused
+     * with a message. This program waits for each frame, which any count allows. */
+    desc.frames_in_flight = 9;
+    if (vkao_ao_create(ctx, &desc, &ao) != VKAO_ERROR_INVALID_ARGUMENT ||
+        strstr(vkao_last_error(), "frames_in_flight must be 1 to 8") == NULL) {
+        fprintf(stderr, "9 frames in flight were not refused: %s\n", vkao_last_error());
+        return 1;
+    }
+    desc.frames_in_flight = 2;
     CHECK_VKAO(vkao_ao_create(ctx, &desc, &ao));
     /* At load time: everything these settings need is built now, so the frame compiles
      * nothing (a compile inside a frame is a hitch). */

@@ -74,8 +74,9 @@ fn missing() -> Error {
 }
 
 impl FrameIds {
-    /// Tracks the stage's images that `plan` uses, as nothing yet (every one is written
-    /// before it is read in the frame).
+    /// Tracks the stage's images that `plan` uses as what earlier frames did with them
+    /// (every one is written before it is read in the frame; the first write waits for the
+    /// earlier frames' accesses, which may still be running).
     fn track(
         stage: &AoStage,
         plan: &Plan,
@@ -83,22 +84,22 @@ impl FrameIds {
         linear: ResourceId,
         extent: vk::Extent2D,
     ) -> Result<FrameIds> {
-        let none = Access::Nothing;
-        let raw = stage.raw.track(tracker, "ao", none);
+        let earlier = Access::EarlierFrames;
+        let raw = stage.raw.track(tracker, "ao", earlier);
         let half = match (plan.resolution, &stage.half) {
             (Resolution::Full, _) => None,
             (Resolution::Half, Some(half)) => Some([
-                half.depth.track(tracker, "half linear depth", none),
-                half.raw.track(tracker, "half ao", none),
+                half.depth.track(tracker, "half linear depth", earlier),
+                half.raw.track(tracker, "half ao", earlier),
             ]),
             (Resolution::Half, None) => return Err(missing()),
         };
         let images = stage.level_images(plan.resolution);
         let weight = images.weight.as_ref().filter(|_| plan.images.weight);
-        let weight = weight.map(|image| image.track(tracker, "ao weight", none));
+        let weight = weight.map(|image| image.track(tracker, "ao weight", earlier));
         let temporary = images.blur_temporary.as_ref();
         let temporary = temporary.filter(|_| plan.images.blur_temporary);
-        let temporary = temporary.map(|image| image.track(tracker, "ao blur temporary", none));
+        let temporary = temporary.map(|image| image.track(tracker, "ao blur temporary", earlier));
         let (depth, level_raw, level_extent) = match half {
             Some([depth, raw]) => (depth, raw, half_extent(extent)),
             None => (linear, raw, extent),
@@ -109,13 +110,13 @@ impl FrameIds {
         };
         let bent = match (&stage.bent, plan.images.bent_normals) {
             (Some(bent), true) => Some(BentIds {
-                image: bent.image.track(tracker, "bent normals", none),
-                base: bent.base.track(tracker, "bent normal base", none),
+                image: bent.image.track(tracker, "bent normals", earlier),
+                base: bent.base.track(tracker, "bent normal base", earlier),
                 temporary: bent
                     .temporary
                     .as_ref()
                     .filter(|_| plan.images.bent_blur_temporary)
-                    .map(|t| t.track(tracker, "bent normal blur temporary", none)),
+                    .map(|t| t.track(tracker, "bent normal blur temporary", earlier)),
             }),
             (None, true) => return Err(missing()),
             (_, false) => None,
@@ -469,7 +470,9 @@ impl AoChain {
         let Some(l) = &self.linearization else {
             return Ok(depth);
         };
-        let linear = l.image.track(rec.tracker, "linear depth", Access::Nothing);
+        let linear = l
+            .image
+            .track(rec.tracker, "linear depth", Access::EarlierFrames);
         let images = LinearDepthImages { depth, linear };
         let params = LinearDepthParams {
             extent: self.extent,

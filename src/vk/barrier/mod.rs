@@ -43,6 +43,11 @@ pub enum Access {
     HostRead,
     /// Whatever a host engine says it did last (or will do next) with its own image.
     External(AccessInfo),
+    /// Whatever earlier frames, recorded into command buffers submitted before this one to
+    /// the same queue and possibly still running, did with one of vkao's intermediates
+    /// (compute and transfer reads and writes); its contents are not kept. The first use
+    /// in a frame waits for them, so that one object serves several frames in flight.
+    EarlierFrames,
 }
 
 /// The sync2 terms of an access.
@@ -58,6 +63,17 @@ pub struct AccessInfo {
     pub writes: bool,
 }
 
+/// The access flags that write.
+const WRITE_ACCESS: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
+    vk::AccessFlags2::SHADER_WRITE.as_raw()
+        | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw()
+        | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
+        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw()
+        | vk::AccessFlags2::TRANSFER_WRITE.as_raw()
+        | vk::AccessFlags2::HOST_WRITE.as_raw()
+        | vk::AccessFlags2::MEMORY_WRITE.as_raw(),
+);
+
 impl Access {
     /// A host engine's access: `writes` follows from the access flags.
     pub fn external(
@@ -65,19 +81,19 @@ impl Access {
         access: vk::AccessFlags2,
         layout: vk::ImageLayout,
     ) -> Access {
-        let write_bits = vk::AccessFlags2::SHADER_WRITE
-            | vk::AccessFlags2::SHADER_STORAGE_WRITE
-            | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
-            | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE
-            | vk::AccessFlags2::TRANSFER_WRITE
-            | vk::AccessFlags2::HOST_WRITE
-            | vk::AccessFlags2::MEMORY_WRITE;
         Access::External(AccessInfo {
             stage,
             access,
             layout,
-            writes: access.intersects(write_bits),
+            writes: access.intersects(WRITE_ACCESS),
         })
+    }
+
+    /// Whether a barrier whose source is this access orders `other` before what follows it:
+    /// its stages hold `other`'s, and its access flags `other`'s writes.
+    pub fn covers(self, other: Access) -> bool {
+        let (mine, theirs) = (self.info(), other.info());
+        mine.stage.contains(theirs.stage) && mine.access.contains(theirs.access & WRITE_ACCESS)
     }
 
     /// The layout the access needs on a device with (`synchronization2`) or without
@@ -151,6 +167,13 @@ impl Access {
                 true,
             ),
             Access::HostRead => (S::HOST, A::HOST_READ, L::GENERAL, false),
+            // Write access only: a write-after-read needs the stages alone.
+            Access::EarlierFrames => (
+                S::COMPUTE_SHADER | S::ALL_TRANSFER,
+                A::SHADER_STORAGE_WRITE | A::TRANSFER_WRITE,
+                L::UNDEFINED,
+                true,
+            ),
             Access::External(info) => (info.stage, info.access, info.layout, info.writes),
         };
         AccessInfo {
@@ -392,8 +415,9 @@ mod tests {
     use super::*;
     use ash::vk::Handle as _;
 
-    const ALL: [Access; 11] = [
+    const ALL: [Access; 12] = [
         Access::Nothing,
+        Access::EarlierFrames,
         Access::DepthAttachmentWrite,
         Access::ColorAttachmentWrite,
         Access::ComputeSampledRead,
@@ -433,6 +457,45 @@ mod tests {
                 info.stage == vk::PipelineStageFlags2::NONE
             );
         }
+    }
+
+    #[test]
+    fn an_intermediates_first_barrier_waits_for_what_earlier_frames_did_with_it() {
+        // Every access a pass makes of one of vkao's intermediates, an earlier frame's last
+        // among them: the next frame's first barrier must order each (with several frames
+        // in flight they may still run); "nothing" orders none.
+        let by_passes = [
+            Access::ComputeSampledRead,
+            Access::ComputeStorageRead,
+            Access::ComputeStorageWrite,
+            Access::ComputeStorageReadWrite,
+            Access::TransferRead,
+            Access::TransferWrite,
+        ];
+        for access in by_passes {
+            assert!(Access::EarlierFrames.covers(access), "{access:?}");
+            assert!(!Access::Nothing.covers(access), "{access:?}");
+        }
+        assert!(!Access::EarlierFrames.covers(Access::ColorAttachmentWrite));
+        let mut t = BarrierTracker::new();
+        let id = image(&mut t, Access::EarlierFrames);
+        t.discard(id, Access::ComputeStorageWrite);
+        let b = t.take_batch().images[0];
+        assert_eq!(
+            b.src_stage_mask,
+            vk::PipelineStageFlags2::COMPUTE_SHADER | vk::PipelineStageFlags2::ALL_TRANSFER
+        );
+        assert_eq!(
+            b.src_access_mask,
+            vk::AccessFlags2::SHADER_STORAGE_WRITE | vk::AccessFlags2::TRANSFER_WRITE
+        );
+        // Its contents are not kept.
+        assert_eq!(b.old_layout, vk::ImageLayout::UNDEFINED);
+        // Even a read-after-nothing waits: the earlier frame may still write it.
+        let mut t = BarrierTracker::new();
+        let id = image(&mut t, Access::EarlierFrames);
+        t.transition(id, Access::ComputeSampledRead);
+        assert_eq!(t.take_batch().images.len(), 1);
     }
 
     #[test]
