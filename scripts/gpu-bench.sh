@@ -17,7 +17,9 @@
 #    frames of one run (`vkao bench --path`, its "What accumulation costs" table), on the
 #    courtyard at 320x180 and 1280x720 and on Debian's assimp-testmodels Wuson and
 #    2CylinderEngine where installed (ACC_SIZES and PATH_FRAMES shorten it);
-# 5. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
+# 5. measures every method over the built-in scene set (`vkao bench --set builtin`: error
+#    against the reference and GPU time per configuration; SET_SPP rays, 256 unless set);
+# 6. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
 #
 # Nothing here needs network access after the build's crates are fetched.
 set -euo pipefail
@@ -27,7 +29,8 @@ mkdir -p "$out"
 device_args=()
 if [ -n "${VKAO_DEVICE:-}" ]; then device_args=(--device "$VKAO_DEVICE"); fi
 
-cargo build --release
+# The lab's binary: `vkao` is the lab crate, beside the library that builds by default.
+cargo build --release -p vkao-lab
 vkao=target/release/vkao
 
 if command -v vulkaninfo >/dev/null 2>&1; then
@@ -37,7 +40,7 @@ fi
 # Checks.
 if ls /usr/share/vulkan/explicit_layer.d/*validation* >/dev/null 2>&1 \
    || ls /etc/vulkan/explicit_layer.d/*validation* >/dev/null 2>&1; then
-  cargo test --release 2>&1 | tee "$out/tests.txt"
+  cargo test --release --workspace 2>&1 | tee "$out/tests.txt"
 else
   echo "no Khronos validation layer here: the test suite is skipped, the validated render below still runs" \
     | tee "$out/tests.txt"
@@ -84,10 +87,14 @@ IFS=, read -ra acc_sizes <<<"${acc_list// /}"
   if [ -f "$engine" ]; then accumulation engine "${acc_sizes[0]}" --scene "$engine" --reverse-z; fi
 } | tee "$out/accumulation.txt"
 
+# Every method over the built-in set (the reference is cast on the CPU, once per scene, cached).
+"$vkao" bench --set builtin "${device_args[@]}" --frames "$frames" --warmup "$warmup" \
+  --spp "${SET_SPP:-256}" --out "$out/set-builtin" | tee "$out/set-builtin.txt"
+
 {
   echo "vkao $(git rev-parse --short HEAD 2>/dev/null || echo '?') on $(uname -n), $(date -u +%F)"
   head -n 1 "$out/timing.txt"
-  echo "files: $out/timing/timing.json, $out/timing/timing.png, $out/timing-320x180/timing.json"
+  echo "files: $out/timing/timing.json, $out/timing/timing.png, $out/timing-320x180/timing.json, $out/set-builtin/set.md"
   echo "accumulation (gtao: kernel with / without, accumulating pass, denoise with, denoise without, AO with, AO without, added to the denoise, net; ms and shares of the kernel):"
   cat "$out/accumulation.txt"
 } | tee "$out/summary.txt"
