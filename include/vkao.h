@@ -152,6 +152,9 @@ typedef VKAO_ENUM(VkaoMethod) {
 
 #define VKAO_MAX_METHODS 4
 
+/* The most frames in flight one VkaoAo serves (VkaoAoDesc::frames_in_flight). */
+#define VKAO_MAX_FRAMES_IN_FLIGHT 8
+
 typedef VKAO_ENUM(VkaoNormalSource) {
     VKAO_NORMALS_FROM_DEPTH = 0, /* reconstructed from the depth of neighbouring pixels */
     VKAO_NORMALS_GIVEN = 1       /* read from VkaoAoDesc::normals */
@@ -301,7 +304,8 @@ typedef struct VkaoAoDesc {
      * finished on the GPU (the N - 1 since may still run), every frame submitted in order to
      * the context's queue; the history of temporal accumulation is shared in order, so one
      * VkaoAo per view accumulates every frame, `previous_from_current` being one frame's
-     * motion. The images bound here serve every frame. */
+     * motion. The images bound here serve every frame. At most VKAO_MAX_FRAMES_IN_FLIGHT;
+     * more is refused by vkao_ao_create and vkao_ao_memory_needed. */
     uint32_t frames_in_flight;
 } VkaoAoDesc;
 

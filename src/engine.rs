@@ -965,6 +965,7 @@ impl EngineAo {
                 DepthError::stored(self.depth.format, &mapping)
             },
             normal_to_view: host.normals.map_or(Mat3::IDENTITY, |n| n.value),
+            earlier_frames_running: self.timers.len() > 1,
         };
         let bent_method = self.bent_normal_method();
         let mut rec = PassRecorder {

@@ -123,3 +123,151 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
     drop(pass);
     assert_no_validation_messages(&ctx);
 }
+
+/// Records two frames of a gtao chain accumulating over a linear depth image (cleared to a
+/// plane's depth) and returns the second frame's image barriers whose old layout is
+/// UNDEFINED: the first use of each of the chain's intermediates in that frame.
+fn intermediates_first_barriers(
+    earlier_frames_running: bool,
+) -> Vec<vk::ImageMemoryBarrier2<'static>> {
+    use vkao::chain::{AoChain, ChainDesc, ChainFrame, ChainInputs, DepthSource};
+    use vkao::pass_id::PassTimer;
+    use vkao::settings::noise::FrameNoise;
+    use vkao::settings::AoSettings;
+    use vkao::view::depth_error::DepthError;
+    use vkao::view::CameraMotion;
+    use vkao::Method;
+
+    let ctx = context();
+    let extent = vk::Extent2D {
+        width: 24,
+        height: 16,
+    };
+    let depth_image = Image::new(
+        &ctx,
+        "linear depth",
+        ImageDesc {
+            extent,
+            format: LINEAR_DEPTH_FORMAT,
+            usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST,
+            aspect: vk::ImageAspectFlags::COLOR,
+        },
+    )
+    .unwrap();
+    let settings = AoSettings {
+        methods: vec![Method::Gtao],
+        temporal_frames: 16,
+        ..AoSettings::default()
+    };
+    let mut chain = AoChain::new(
+        &ctx,
+        ChainDesc {
+            settings: &settings,
+            extent,
+            depth: DepthSource::Linear(depth_image.view),
+            normals: None,
+            motion_vectors: None,
+        },
+    )
+    .unwrap();
+    let projection = Projection {
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: Far::Infinite,
+        reverse_z: true,
+    };
+    let proj_scale = [1.0, 1.5];
+    let frame = ChainFrame {
+        motion: CameraMotion {
+            previous_from_current: glam::Mat4::IDENTITY,
+            previous_proj_scale: proj_scale,
+            motion_scale: [0.0; 2],
+        },
+        mapping: projection.depth_mapping(),
+        proj_scale,
+        noise: FrameNoise::of_frame(0),
+        depth_error: DepthError::linear(),
+        normal_to_view: glam::Mat3::IDENTITY,
+        earlier_frames_running,
+    };
+    let mut timer = PassTimer::new(&ctx, 64).unwrap();
+    let mut submitter = Submitter::new(&ctx).unwrap();
+    let mut second = Vec::new();
+    for f in 0..2 {
+        let mut tracker = BarrierTracker::for_context(&ctx);
+        tracker.keep_log();
+        submitter
+            .run(|cmd| {
+                let device = ctx.device();
+                let depth = depth_image.track(&mut tracker, "depth", Access::Nothing);
+                // SAFETY: `cmd` is recording outside a render pass; every image and buffer
+                // is alive until the submission, which run() waits for, has finished.
+                unsafe {
+                    timer.reset(cmd);
+                    tracker.discard(depth, Access::TransferWrite);
+                    tracker.record(device, cmd);
+                    tracker.use_as(depth, Access::TransferWrite)?;
+                    device.cmd_clear_color_image(
+                        cmd,
+                        depth_image.raw,
+                        Access::TransferWrite.info().layout,
+                        &vk::ClearColorValue {
+                            float32: [5.0, 0.0, 0.0, 0.0],
+                        },
+                        &[vkao::vk::memory::subresource_range(
+                            vk::ImageAspectFlags::COLOR,
+                        )],
+                    );
+                    let mut rec = vkao::vk::Recorder {
+                        device,
+                        cmd,
+                        tracker: &mut tracker,
+                        timer: &mut timer,
+                    };
+                    let inputs = ChainInputs {
+                        depth,
+                        normals: None,
+                        motion_vectors: None,
+                    };
+                    chain.record(&mut rec, inputs, &frame, |_, _| Ok(()))?;
+                }
+                Ok(())
+            })
+            .unwrap();
+        if f == 1 {
+            second = tracker
+                .logged()
+                .iter()
+                .flat_map(|b| b.images.iter().copied())
+                .filter(|b| b.old_layout == vk::ImageLayout::UNDEFINED)
+                // Not the test's own depth image, cleared first in each frame.
+                .filter(|b| b.image != depth_image.raw)
+                .collect();
+        }
+    }
+    drop(chain);
+    assert_no_validation_messages(&ctx);
+    second
+}
+
+#[test]
+fn with_frames_in_flight_each_intermediates_first_barrier_waits_for_earlier_frames() {
+    // With earlier frames possibly running, every intermediate's first barrier in a frame
+    // waits for their compute and transfer work (the validation layer here does not see
+    // hazards between submissions); with one frame in flight, for nothing.
+    let running = intermediates_first_barriers(true);
+    let alone = intermediates_first_barriers(false);
+    // The AO image, gtao's weights and the denoise's temporary at least.
+    assert!(running.len() >= 3, "{running:?}");
+    assert_eq!(running.len(), alone.len());
+    let earlier = vk::PipelineStageFlags2::COMPUTE_SHADER | vk::PipelineStageFlags2::ALL_TRANSFER;
+    for b in &running {
+        assert_eq!(b.src_stage_mask, earlier, "{b:?}");
+        assert!(b
+            .src_access_mask
+            .contains(vk::AccessFlags2::SHADER_STORAGE_WRITE));
+    }
+    for b in &alone {
+        assert_eq!(b.src_stage_mask, vk::PipelineStageFlags2::NONE, "{b:?}");
+    }
+}

@@ -3097,12 +3097,25 @@ fn one_object_accumulates_with_two_and_three_frames_in_flight_as_with_one() {
             "{in_flight} in flight: {known:?}"
         );
     }
-    // The accumulation did accumulate: the last frame is not the first frame's pattern alone.
-    let changed = one[frames - 1]
+    // The accumulation did accumulate: the last frame alone, through a fresh object (no
+    // history), is not what 24 frames settled to.
+    let last = frames - 1;
+    let (alone, _) = frames_in_flight_run(
+        &engine,
+        1,
+        &depths[last..],
+        &[glam::Mat4::IDENTITY],
+        (settings, radius),
+    );
+    let differ = alone[0]
         .iter()
-        .zip(&one[frames - 2])
+        .zip(&one[last])
         .filter(|(a, b)| a != b)
         .count();
-    assert!(changed > 0);
+    assert!(
+        differ * 4 > alone[0].len(),
+        "{differ} of {}",
+        alone[0].len()
+    );
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }

@@ -17,7 +17,7 @@ use ash::vk;
 use glam::{Mat3, Mat4};
 use vkao::engine::{
     EngineAo, EngineConfig, FrameInput, HostImage, HostState, MotionVectorsFrame, NormalsFrame,
-    NormalsInput, OutputWrite,
+    NormalsInput, OutputWrite, MAX_FRAMES_IN_FLIGHT,
 };
 use vkao::settings::controls::{Controls, Fade};
 use vkao::settings::denoise::Denoise;
@@ -739,7 +739,17 @@ unsafe fn engine_config(
         motion_vectors,
         bent_normals,
         // A zero-initialised description records one frame at a time.
-        frames_in_flight: desc.frames_in_flight.max(1),
+        frames_in_flight: match desc.frames_in_flight {
+            0 => 1,
+            n if n <= MAX_FRAMES_IN_FLIGHT => n,
+            n => {
+                let message = format!(
+                    "frames_in_flight must be 1 to VKAO_MAX_FRAMES_IN_FLIGHT \
+                     ({MAX_FRAMES_IN_FLIGHT}), got {n}"
+                );
+                return Err(invalid(&message));
+            }
+        },
     };
     Ok((config, outputs))
 }
@@ -1277,6 +1287,12 @@ mod tests {
         assert!(
             header.contains(&format!("#define VKAO_MAX_METHODS {MAX_METHODS}\n")),
             "VKAO_MAX_METHODS is not {MAX_METHODS}"
+        );
+        assert!(
+            header.contains(&format!(
+                "#define VKAO_MAX_FRAMES_IN_FLIGHT {MAX_FRAMES_IN_FLIGHT}\n"
+            )),
+            "VKAO_MAX_FRAMES_IN_FLIGHT is not {MAX_FRAMES_IN_FLIGHT}"
         );
     }
 

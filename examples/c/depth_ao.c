@@ -374,12 +374,16 @@ int main(int argc, char **argv) {
     CHECK_VKAO(vkao_ao_memory_needed(ctx, &desc, &needed));
     printf("device memory needed: %llu bytes\n", (unsigned long long)needed);
     VkaoAo *ao;
-    /* Up to 8 frames in flight on one VkaoAo (0, as memset leaves it, is one); 9 is refused
-     * with a message. This program waits for each frame, which any count allows. */
-    desc.frames_in_flight = 9;
-    if (vkao_ao_create(ctx, &desc, &ao) != VKAO_ERROR_INVALID_ARGUMENT ||
-        strstr(vkao_last_error(), "frames_in_flight must be 1 to 8") == NULL) {
-        fprintf(stderr, "9 frames in flight were not refused: %s\n", vkao_last_error());
+    /* Up to VKAO_MAX_FRAMES_IN_FLIGHT frames in flight on one VkaoAo (0, as memset leaves
+     * it, is one); one more is refused with a message, by the query as by the creation. This
+     * program waits for each frame, which any count allows. */
+    desc.frames_in_flight = VKAO_MAX_FRAMES_IN_FLIGHT + 1;
+    uint64_t unused_bytes = 0;
+    if (vkao_ao_memory_needed(ctx, &desc, &unused_bytes) != VKAO_ERROR_INVALID_ARGUMENT ||
+        vkao_ao_create(ctx, &desc, &ao) != VKAO_ERROR_INVALID_ARGUMENT ||
+        strstr(vkao_last_error(), "frames_in_flight must be 1 to VKAO_MAX_FRAMES_IN_FLIGHT (8)") == NULL) {
+        fprintf(stderr, "%d frames in flight were not refused: %s\n",
+                VKAO_MAX_FRAMES_IN_FLIGHT + 1, vkao_last_error());
         return 1;
     }
     desc.frames_in_flight = 2;

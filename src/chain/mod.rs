@@ -39,7 +39,7 @@ use crate::settings::resolution::Resolution;
 use crate::settings::AoSettings;
 use crate::view::depth_error::DepthError;
 use crate::view::{CameraMotion, DepthMapping};
-use crate::vk::{Context, Image, ResourceId};
+use crate::vk::{Access, Context, Image, ResourceId};
 use plan::{Plan, PlanInputs};
 use stage::{storage_image, AoStage, KernelCodeFn};
 
@@ -115,6 +115,21 @@ pub struct ChainFrame {
     pub depth_error: DepthError,
     /// From the normal image's space to view space (the identity for view-space normals).
     pub normal_to_view: Mat3,
+    /// Whether frames recorded before this one may still be running on the GPU (several
+    /// frames in flight): then each intermediate's first use waits for what they do with it
+    /// ([`crate::vk::Access::EarlierFrames`]). With one frame in flight the previous frame
+    /// has finished, and nothing is waited for.
+    pub earlier_frames_running: bool,
+}
+
+impl ChainFrame {
+    /// What the frame tracks an intermediate's last access as, before its first use.
+    pub fn intermediates_before(&self) -> Access {
+        match self.earlier_frames_running {
+            true => Access::EarlierFrames,
+            false => Access::Nothing,
+        }
+    }
 }
 
 /// One method's result, ready for any access the owner declares next (a copy out).

@@ -74,17 +74,15 @@ fn missing() -> Error {
 }
 
 impl FrameIds {
-    /// Tracks the stage's images that `plan` uses as what earlier frames did with them
-    /// (every one is written before it is read in the frame; the first write waits for the
-    /// earlier frames' accesses, which may still be running).
+    /// Tracks the stage's images that `plan` uses as `earlier` (every one is written
+    /// before it is read in the frame: [`ChainFrame::intermediates_before`]).
     fn track(
         stage: &AoStage,
         plan: &Plan,
         tracker: &mut BarrierTracker,
-        linear: ResourceId,
+        (linear, earlier): (ResourceId, Access),
         extent: vk::Extent2D,
     ) -> Result<FrameIds> {
-        let earlier = Access::EarlierFrames;
         let raw = stage.raw.track(tracker, "ao", earlier);
         let half = match (plan.resolution, &stage.half) {
             (Resolution::Full, _) => None,
@@ -424,7 +422,14 @@ impl AoChain {
                 "the frame's projection is not the one the kernels were prepared for".into(),
             ));
         }
-        let ids = FrameIds::track(stage, &self.plan, rec.tracker, linear, self.extent)?;
+        let before = frame.intermediates_before();
+        let ids = FrameIds::track(
+            stage,
+            &self.plan,
+            rec.tracker,
+            (linear, before),
+            self.extent,
+        )?;
         if let (Some(half), Some([half_depth, _])) = (&stage.half, ids.half) {
             let images = DownsampleImages {
                 full: linear,
@@ -470,9 +475,8 @@ impl AoChain {
         let Some(l) = &self.linearization else {
             return Ok(depth);
         };
-        let linear = l
-            .image
-            .track(rec.tracker, "linear depth", Access::EarlierFrames);
+        let before = frame.intermediates_before();
+        let linear = l.image.track(rec.tracker, "linear depth", before);
         let images = LinearDepthImages { depth, linear };
         let params = LinearDepthParams {
             extent: self.extent,

@@ -332,6 +332,8 @@ impl Frame {
                 depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
                 // The prepass writes normals in view space.
                 normal_to_view: Mat3::IDENTITY,
+                // Every frame waits for the last one (Submitter::run).
+                earlier_frames_running: false,
             },
             // The view inside the guard band: what every output holds.
             crop: vk::Rect2D {

@@ -245,14 +245,15 @@ impl TemporalPass {
 
     /// Tracks the frame's two history buffers: `parity` is the one read this frame.
     pub fn track(&self, tracker: &mut BarrierTracker, parity: usize) -> (ResourceId, ResourceId) {
-        // A buffer written by an earlier frame's accumulation (in an earlier command buffer:
-        // the owner's contract has it finished, and its barrier here waits for it in
-        // submission order) was last a storage write; one never written has no access.
+        // A buffer written by an earlier frame's accumulation (in an earlier command buffer,
+        // possibly still running: its barrier here waits for it in submission order) was last
+        // a storage write; one never written may still have been read (the accumulation
+        // reads its history whether or not it holds one), so a write waits for that read.
         let last = |i: usize| {
             if self.written[i] {
                 Access::ComputeStorageWrite
             } else {
-                Access::Nothing
+                Access::ComputeStorageRead
             }
         };
         let read = tracker.track_buffer("ao history", self.history[parity].raw, last(parity));

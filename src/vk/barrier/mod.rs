@@ -208,7 +208,7 @@ struct Tracked {
 }
 
 /// The barriers of one pass boundary, ready to record.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub struct BarrierBatch {
     /// Image barriers (layout transitions included).
     pub images: Vec<vk::ImageMemoryBarrier2<'static>>,
@@ -229,6 +229,8 @@ pub struct BarrierTracker {
     resources: Vec<Tracked>,
     /// Records Vulkan 1.0 barriers ([`super::legacy_sync`]) instead of sync2's.
     legacy: bool,
+    /// Every batch recorded since [`Self::keep_log`], for tests of what a frame records.
+    log: Option<Vec<BarrierBatch>>,
 }
 
 impl BarrierTracker {
@@ -243,7 +245,19 @@ impl BarrierTracker {
         BarrierTracker {
             resources: Vec::new(),
             legacy: !ctx.synchronization2(),
+            log: None,
         }
+    }
+
+    /// Keeps a copy of every batch recorded from now on ([`Self::logged`]): what a test
+    /// checks of a frame's barriers where the validation layer cannot (between submissions).
+    pub fn keep_log(&mut self) {
+        self.log = Some(Vec::new());
+    }
+
+    /// The batches recorded since [`Self::keep_log`], in order (empty without it).
+    pub fn logged(&self) -> &[BarrierBatch] {
+        self.log.as_deref().unwrap_or_default()
     }
 
     /// Starts tracking an image whose last access was `current`.
@@ -366,6 +380,9 @@ impl BarrierTracker {
         let batch = self.take_batch();
         if batch.is_empty() {
             return;
+        }
+        if let Some(log) = &mut self.log {
+            log.push(batch.clone());
         }
         if self.legacy {
             // SAFETY: per the function's contract.
