@@ -13,7 +13,7 @@
 // of the angle from the projected normal on each side (sector_position); each sample
 // occludes the sectors between its slab's front and back (horizon.glsl), and the visible
 // arc is the closed-form integral over the sectors left open (the whole arc less that over
-// the occluded runs). With infinite thickness this is the classic two-horizon GTAO.
+// the occluded runs). With infinite thickness this is the classic two-horizon GTAO, clipped to R.
 //
 // The slices' sum is divided by what it would be with nothing occluded (which is 1 only in
 // expectation over slice angles): a ratio estimator of the same k_A that is exactly 1 on an
