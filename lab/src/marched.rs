@@ -5,8 +5,9 @@
 //! there, and the reference's rays (the same shifted Hammersley set, seed and spp, built
 //! around the normal in world space as [`crate::reference`] builds them). Each ray is marched
 //! in view space in [`MARCH_STEPS`] equal steps over R, each step at the middle of its
-//! interval. A step is occluded where it lies behind the depth buffer by less than the slab
-//! thickness (`thickness x R`; any depth behind for an infinite slab); a step that leaves the
+//! interval. A step is occluded where it lies behind the depth buffer, along its view ray, by
+//! less than the slab (`thickness x R`, gtao's slab; any distance behind for an infinite
+//! one); a step that leaves the
 //! rendered image (guard band included), falls on background or in front of the camera is
 //! open. k_A is the fraction of rays with no occluded step, the bent normal the mean of their
 //! directions.
@@ -49,7 +50,7 @@ const BEHIND_MARGIN: f64 = 1e-5;
 /// The march's cache files.
 const CACHE: CacheKind = CacheKind {
     prefix: "marched",
-    magic: b"vkaomch1",
+    magic: b"vkaomch2",
 };
 
 /// How to march.
@@ -300,9 +301,10 @@ impl DepthBuffer<'_> {
         self.depth_behind(p).is_some_and(|behind| behind < slab)
     }
 
-    /// How far the view-space point `p` lies behind the buffer (its depth less the nearest
-    /// pixel's), where it lies behind both the nearest pixel and the blend; `None` where it
-    /// does not, or leaves the image, or falls on background or behind the camera.
+    /// How far the view-space point `p` lies behind the buffer along its view ray (from the
+    /// nearest pixel's surface, as the kernels' slabs run along the view ray), where it lies
+    /// behind both the nearest pixel and the blend; `None` where it does not, or leaves the
+    /// image, or falls on background or behind the camera.
     fn depth_behind(&self, p: DVec3) -> Option<f64> {
         let depth = -p.z;
         if depth <= 0.0 {
@@ -340,7 +342,9 @@ impl DepthBuffer<'_> {
             }
             _ => true,
         };
-        blend_behind.then_some(depth - front)
+        // Points of one view ray scale with their depth: the surface at `front` is the point
+        // p front / depth.
+        blend_behind.then_some(p.length() * (1.0 - front / depth))
     }
 }
 

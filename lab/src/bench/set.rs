@@ -104,8 +104,10 @@ impl SceneSet {
     }
 
     /// A built-in set by name, or the manifest at `spec` (JSON, as [`SceneSet`] reads),
-    /// its scene files made relative to its folder.
-    pub fn load(spec: &str) -> Result<SceneSet> {
+    /// its scene files made relative to its folder. Unless `files_anywhere`, each scene file
+    /// must be a relative path that stays inside that folder (no `..`), as a glTF file's
+    /// buffers must.
+    pub fn load(spec: &str, files_anywhere: bool) -> Result<SceneSet> {
         if let Some(set) = SceneSet::builtin(spec) {
             return Ok(set);
         }
@@ -118,7 +120,7 @@ impl SceneSet {
         })?;
         let mut set: SceneSet = serde_json::from_slice(&bytes)
             .map_err(|e| refuse(format!("--set {spec}: not a scene set manifest: {e}")))?;
-        set.check()
+        set.check(files_anywhere)
             .map_err(|m| refuse(format!("--set {spec}: {m}")))?;
         let folder = path.parent().unwrap_or(Path::new("."));
         for scene in &mut set.scenes {
@@ -130,8 +132,17 @@ impl SceneSet {
         Ok(set)
     }
 
-    /// What a manifest must be: 1 to 64 scenes of distinct, plain names.
-    fn check(&self) -> std::result::Result<(), String> {
+    /// What a manifest must be: a plain name, 1 to 64 scenes of distinct plain names and
+    /// features (they go into tables as they are), scene files inside its folder unless
+    /// `files_anywhere`.
+    fn check(&self, files_anywhere: bool) -> std::result::Result<(), String> {
+        let shown = |text: &str| text.chars().take(60).collect::<String>();
+        if !is_plain(&self.name) {
+            return Err(format!(
+                "the set's name {:?} is not 1 to 40 letters, digits, - or _",
+                shown(&self.name)
+            ));
+        }
         if self.scenes.is_empty() || self.scenes.len() > MAX_SCENES {
             return Err(format!(
                 "a set holds 1 to {MAX_SCENES} scenes, this one {}",
@@ -139,12 +150,31 @@ impl SceneSet {
             ));
         }
         for (i, scene) in self.scenes.iter().enumerate() {
-            let plain = |c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_';
-            if scene.name.is_empty() || scene.name.len() > 40 || !scene.name.chars().all(plain) {
+            if !is_plain(&scene.name) {
                 return Err(format!(
                     "scene {} has the name {:?}: give 1 to 40 letters, digits, - or _",
                     i + 1,
-                    scene.name.chars().take(60).collect::<String>()
+                    shown(&scene.name)
+                ));
+            }
+            if let Some(feature) = scene.features.iter().find(|f| !is_plain(f)) {
+                return Err(format!(
+                    "scene {} has the feature {:?}: give 1 to 40 letters, digits, - or _",
+                    scene.name,
+                    shown(feature)
+                ));
+            }
+            let file = Path::new(&scene.scene);
+            let outside = file.is_absolute()
+                || file
+                    .components()
+                    .any(|c| matches!(c, std::path::Component::ParentDir));
+            if outside && !scene.scene.starts_with("builtin:") && !files_anywhere {
+                return Err(format!(
+                    "scene {}'s file {:?} is not inside the manifest's folder (give \
+                     --scene-files-anywhere to allow it)",
+                    scene.name,
+                    shown(&scene.scene)
                 ));
             }
             if self.scenes[..i].iter().any(|s| s.name == scene.name) {
@@ -153,6 +183,12 @@ impl SceneSet {
         }
         Ok(())
     }
+}
+
+/// 1 to 40 letters, digits, `-` and `_`: what a name in a table may be.
+fn is_plain(text: &str) -> bool {
+    let plain = |c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_';
+    !text.is_empty() && text.len() <= 40 && text.chars().all(plain)
 }
 
 /// One configuration of a set's bench: a bench configuration with its slab and
@@ -426,7 +462,7 @@ mod tests {
 
     #[test]
     fn the_builtin_set_and_a_manifest_load_and_bad_manifests_are_refused() {
-        let set = SceneSet::load("builtin").unwrap();
+        let set = SceneSet::load("builtin", false).unwrap();
         assert_eq!(set.scenes.len(), 4);
         assert!(set.scenes.iter().all(|s| s.scene.starts_with("builtin:")));
         let dir = std::env::temp_dir().join(format!("vkao-set-{}", std::process::id()));
@@ -440,7 +476,7 @@ mod tests {
                 {"name": "house", "scene": "builtin:house"}]}"#,
         );
         let spec = path.to_str().unwrap();
-        let set = SceneSet::load(spec).unwrap();
+        let set = SceneSet::load(spec, false).unwrap();
         assert_eq!(
             set.scenes[0].scene,
             dir.join("living.obj").to_str().unwrap()
@@ -465,12 +501,38 @@ mod tests {
                 r#"{"name": "x"}"#,
                 "not a scene set manifest: missing field `scenes`",
             ),
+            (
+                r#"{"name": "a|b", "scenes": [{"name": "a", "scene": "builtin:plane"}]}"#,
+                "the set's name \"a|b\" is not 1 to 40",
+            ),
+            (
+                r#"{"name": "x", "scenes": [{"name": "a", "scene": "builtin:plane",
+                    "features": ["thin\nparts"]}]}"#,
+                "scene a has the feature \"thin\\nparts\"",
+            ),
+            (
+                r#"{"name": "x", "scenes": [{"name": "a", "scene": "../elsewhere.obj"}]}"#,
+                "scene a's file \"../elsewhere.obj\" is not inside the manifest's folder",
+            ),
+            (
+                r#"{"name": "x", "scenes": [{"name": "a", "scene": "/etc/scene.obj"}]}"#,
+                "is not inside the manifest's folder",
+            ),
         ] {
             write(text);
-            let message = SceneSet::load(spec).unwrap_err().to_string();
+            let message = SceneSet::load(spec, false).unwrap_err().to_string();
             assert!(message.contains(expected), "{message}");
         }
-        let missing = SceneSet::load("no-such-set").unwrap_err().to_string();
+        // Outside the folder with --scene-files-anywhere: read as given.
+        write(r#"{"name": "x", "scenes": [{"name": "a", "scene": "../elsewhere.obj"}]}"#);
+        let anywhere = SceneSet::load(spec, true).unwrap();
+        assert_eq!(
+            anywhere.scenes[0].scene,
+            dir.join("../elsewhere.obj").to_str().unwrap()
+        );
+        let missing = SceneSet::load("no-such-set", false)
+            .unwrap_err()
+            .to_string();
         assert!(
             missing.contains("not `builtin` nor a readable manifest"),
             "{missing}"

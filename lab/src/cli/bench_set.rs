@@ -33,7 +33,7 @@ pub fn run(args: &BenchArgs, spec: &str) -> Result<ExitCode> {
     check_runs(args.frames, args.warmup)?;
     let owned: Vec<String> = SET_FILES.map(String::from).to_vec();
     check_out_folder(&args.out, "set.json", &owned)?;
-    let set = SceneSet::load(spec)?;
+    let set = SceneSet::load(spec, args.view.scene_files_anywhere)?;
     let rays = reference_settings(&args.reference_args)?;
     // Every scene read and its view resolved before any work.
     let mut scenes = Vec::new();
