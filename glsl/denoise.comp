@@ -39,6 +39,11 @@
 // With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
 // memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the
 // blur and the kernels). Both give identical results.
+//
+// Without VKAO_TEMPORAL it denoises only the region of pixels whose result is used (the
+// view inside a guard band: pc.origin, pc.size), dispatched over that region alone; its taps
+// still read the kernels' output around it. The accumulation denoises the whole image: its
+// reprojection reads history anywhere in it.
 
 layout(local_size_x = DENOISE_GROUP, local_size_y = DENOISE_GROUP) in;
 
@@ -73,7 +78,27 @@ layout(push_constant) uniform DenoiseConstants {
     float intensity;
     float fade_near;
     float fade_far;
+    // The region denoised: its first pixel and its size.
+    ivec2 origin;
+    uvec2 size;
 } pc;
+#endif
+
+// The first pixel of the region the dispatch covers, and the pixel after its last.
+#ifdef VKAO_TEMPORAL
+ivec2 region_origin() {
+    return ivec2(0);
+}
+ivec2 region_end() {
+    return ivec2(pc.extent);
+}
+#else
+ivec2 region_origin() {
+    return pc.origin;
+}
+ivec2 region_end() {
+    return pc.origin + ivec2(pc.size);
+}
 #endif
 
 #ifdef VKAO_WEIGHTED
@@ -99,7 +124,7 @@ shared Value tile_ao[SIDE * SIDE];
 
 // The group's first pixel minus the reach: where its tile starts.
 ivec2 tile_origin() {
-    return ivec2(gl_WorkGroupID.xy) * GROUP - REACH;
+    return region_origin() + ivec2(gl_WorkGroupID.xy) * GROUP - REACH;
 }
 
 bool inside(ivec2 pixel) {
@@ -175,8 +200,8 @@ float mean_of(Taps taps) {
 
 void main() {
     load_tile();
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (!inside(pixel)) {
+    ivec2 pixel = region_origin() + ivec2(gl_GlobalInvocationID.xy);
+    if (!inside(pixel) || any(greaterThanEqual(pixel, region_end()))) {
         return;
     }
     float depth = depth_at(pixel);

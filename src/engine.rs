@@ -748,6 +748,7 @@ impl EngineAo {
                 depth: source,
                 normals,
                 motion_vectors: config.motion_vectors.map(|v| v.view),
+                view,
             },
         )?;
         let ao_view = chain.result_view().ok_or_else(|| {

@@ -167,6 +167,10 @@ fn intermediates_first_barriers(
             depth: DepthSource::Linear(depth_image.view),
             normals: None,
             motion_vectors: None,
+            view: vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            },
         },
     )
     .unwrap();

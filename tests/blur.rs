@@ -274,7 +274,15 @@ fn filter_variant(
                             declare(&mut tracker, &pass.uses(&ids));
                             tracker.record(&device, cmd);
                             let params = params(radius);
-                            let run = FilterRun { extent, params };
+                            let used = vk::Rect2D {
+                                offset: vk::Offset2D::default(),
+                                extent,
+                            };
+                            let run = FilterRun {
+                                extent,
+                                params,
+                                used,
+                            };
                             pass.record(cmd, &mut tracker, &ids, &run)?;
                         }
                     }
@@ -290,6 +298,10 @@ fn filter_variant(
                         let run = FilterRun {
                             extent,
                             params: params(0),
+                            used: vk::Rect2D {
+                                offset: vk::Offset2D::default(),
+                                extent,
+                            },
                         };
                         denoise.record(cmd, &mut tracker, &images, &run)?;
                     }

@@ -78,6 +78,10 @@ pub struct ChainDesc<'a> {
     /// Motion vectors the size of the depth image (sampled), through which temporal
     /// accumulation reprojects instead of the camera's motion.
     pub motion_vectors: Option<vk::ImageView>,
+    /// The pixels whose AO the owner reads (the view inside a guard band, or the whole
+    /// image): the one-pass denoise computes these alone, and every other pixel of a
+    /// result is undefined.
+    pub view: vk::Rect2D,
 }
 
 /// A normal image the chain's kernels can read.
@@ -176,6 +180,8 @@ pub struct AoChain {
     /// a reset, a change of settings or of projection).
     history_valid: bool,
     extent: vk::Extent2D,
+    /// [`ChainDesc::view`].
+    view: vk::Rect2D,
 }
 
 /// Which of the optional images a chain was given.
@@ -270,6 +276,7 @@ impl AoChain {
             history_parity: 0,
             history_valid: false,
             extent,
+            view: desc.view,
         };
         let plan = chain.plan.clone();
         chain.prepare(&plan, &code)?;

@@ -65,8 +65,18 @@ struct MethodFrame<'a> {
     settings: &'a AoSettings,
     /// The full-resolution size.
     extent: vk::Extent2D,
+    /// The pixels whose results are read ([`super::ChainDesc::view`]).
+    view: vk::Rect2D,
     history_parity: usize,
     history_valid: bool,
+}
+
+/// The whole of an image of `extent`.
+fn whole(extent: vk::Extent2D) -> vk::Rect2D {
+    vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent,
+    }
 }
 
 fn missing() -> Error {
@@ -280,9 +290,16 @@ impl MethodFrame<'_> {
         let key = FilterKey::new(self.plan, denoise);
         let level = &self.ids.level;
         let temporary = level.temporary.ok_or_else(missing)?;
+        // At full resolution only the view's results are read; half resolution's are
+        // upsampled from all of them.
+        let used = match level.extent == self.extent {
+            true => self.view,
+            false => whole(level.extent),
+        };
         let run = FilterRun {
             extent: level.extent,
             params: *params,
+            used,
         };
         match self.stage.filters.built(&key, "the denoise")? {
             Filter::Separable(blur) => {
@@ -337,6 +354,7 @@ impl MethodFrame<'_> {
         let run = FilterRun {
             extent: self.extent,
             params: *params,
+            used: whole(self.extent),
         };
         let ids = [
             PassId::BentBlurHorizontal(method),
@@ -449,6 +467,7 @@ impl AoChain {
             frame,
             settings: &self.settings,
             extent: self.extent,
+            view: self.view,
             history_parity: self.history_parity,
             history_valid: self.history_valid,
         };

@@ -161,6 +161,8 @@ impl Frame {
                 }),
                 // The frame reprojects through its own camera's motion.
                 motion_vectors: None,
+                // What it reads back.
+                view: settings.view_rect(),
             },
             code,
         )?;
@@ -336,13 +338,7 @@ impl Frame {
                 earlier_frames_running: false,
             },
             // The view inside the guard band: what every output holds.
-            crop: vk::Rect2D {
-                offset: vk::Offset2D {
-                    x: settings.guard_band as i32,
-                    y: settings.guard_band as i32,
-                },
-                extent: settings.extent(),
-            },
+            crop: settings.view_rect(),
         }
     }
 

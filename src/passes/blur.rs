@@ -101,6 +101,10 @@ pub struct FilterRun {
     pub extent: vk::Extent2D,
     /// Its radius, depth weights and controls.
     pub params: BlurParams,
+    /// The pixels whose result is used afterwards (the view inside a guard band; the whole
+    /// image for the separable blur, which filters everything): the one-pass denoise
+    /// computes these alone.
+    pub used: vk::Rect2D,
 }
 
 impl BilateralBlur {

@@ -4,7 +4,9 @@
 //!
 //! Its uses ([`Pass::uses`]): linear depth and the noisy AO (for a weighted pass,
 //! gtao's, the weight image instead) read as [`Access::ComputeStorageRead`], the AO
-//! overwritten as [`Access::ComputeStorageWrite`].
+//! overwritten as [`Access::ComputeStorageWrite`]. It denoises only
+//! [`FilterRun::used`] (the view inside a guard band): the AO image outside it is left
+//! undefined.
 
 use std::sync::Arc;
 
@@ -28,6 +30,9 @@ struct DenoiseConstants {
     world_radius: f32,
     sharpness: f32,
     controls: ControlValues,
+    /// The region denoised: its first pixel and its size.
+    origin: [i32; 2],
+    size: [u32; 2],
 }
 
 /// The images of one denoise, by tracker id.
@@ -115,17 +120,20 @@ impl Pass for DenoisePass {
                 "the denoise's weight image does not match its kernel".into(),
             ));
         }
-        let (extent, params) = (run.extent, &run.params);
+        let (extent, params, used) = (run.extent, &run.params, run.used);
         let constants = DenoiseConstants {
             extent: [extent.width, extent.height],
             world_radius: params.world_radius,
             sharpness: params.sharpness,
             controls: params.controls,
+            origin: [used.offset.x, used.offset.y],
+            size: [used.extent.width, used.extent.height],
         };
+        // Only the pixels whose result is used are denoised (their taps read around them).
         // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
-                .dispatch(cmd, &constants, group_count(extent, DENOISE_GROUP))
+                .dispatch(cmd, &constants, group_count(used.extent, DENOISE_GROUP))
         }
     }
 }

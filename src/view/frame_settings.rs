@@ -91,6 +91,15 @@ impl FrameSettings {
         }
     }
 
+    /// Where the view lies in the rendered image: inside the guard band.
+    pub fn view_rect(&self) -> vk::Rect2D {
+        let band = self.guard_band as i32;
+        vk::Rect2D {
+            offset: vk::Offset2D { x: band, y: band },
+            extent: self.extent(),
+        }
+    }
+
     /// The view's part of an image of the rendered size (one value a pixel, row 0 at the
     /// top): the rendered image without its guard band.
     pub fn crop_to_view<T: Copy>(&self, rendered: &[T]) -> Vec<T> {
