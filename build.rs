@@ -4,6 +4,10 @@
 //! `cargo run -p vkao-shader-build` (shaderc), so that a build of vkao needs no shader
 //! compiler.
 
+// The hasher alone is used here (fnv1a64 and f64 serve the library and the lab).
+#[allow(dead_code)]
+#[path = "src/vk/checksum.rs"]
+mod checksum;
 #[path = "src/shader_sources.rs"]
 mod shader_sources;
 

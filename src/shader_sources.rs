@@ -1,9 +1,12 @@
 //! The fingerprint of the shaders' sources: what the SPIR-V shipped in `spirv/` was built
 //! from. Shared by `build.rs`, which refuses to build against SPIR-V of other sources, and
 //! `vkao-shader-build`, which writes it beside the SPIR-V (file contents, never file
-//! times, which a clone scrambles). Not a module of the library: both include it by path.
+//! times, which a clone scrambles). Not a module of the library: both include it by path,
+//! with `src/vk/checksum.rs` as their `checksum` module.
 
 use std::path::Path;
+
+use crate::checksum::Fnv;
 
 /// The file in `spirv/` that holds the fingerprint the SPIR-V was built from.
 pub const FINGERPRINT_FILE: &str = "SOURCES.fnv1a64";
@@ -29,12 +32,8 @@ pub fn fingerprint(root: &Path) -> std::io::Result<String> {
     }
     files.sort();
     files.push(root.join("src/shader_constants.rs"));
-    let mut hash = 0xcbf2_9ce4_8422_2325u64;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            hash = (hash ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
-        }
-    };
+    let mut hash = Fnv::default();
+    let mut eat = |bytes: &[u8]| hash.bytes(bytes);
     for path in &files {
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
         eat(name.unwrap_or_default().as_bytes());
@@ -56,5 +55,5 @@ pub fn fingerprint(root: &Path) -> std::io::Result<String> {
         }
         eat(&[0]);
     }
-    Ok(format!("{hash:016x}"))
+    Ok(format!("{:016x}", hash.0))
 }

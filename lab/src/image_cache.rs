@@ -5,15 +5,15 @@
 //! of every pixel as little-endian f32, row by row, then every pixel's bent normal as three
 //! such floats, then its normal as three more. The header is four little-endian 64-bit
 //! fields: the kind's magic, the key (the same as in the name), the number of pixels and the
-//! FNV-1a checksum of the body ([`crate::checksum`]). A file whose header or checksum does
+//! FNV-1a checksum of the body ([`vkao::vk::checksum`]). A file whose header or checksum does
 //! not match, that holds a k_A outside [0, 1] or a bent normal or normal that is neither zero
 //! nor of unit length, is a miss: it is recomputed and replaced, never used.
 
 use std::path::{Path, PathBuf};
 
-use crate::checksum::fnv1a64;
 use crate::input::read_regular;
 use crate::output::{remove_litter, write_atomic};
+use vkao::vk::checksum::fnv1a64;
 
 /// What a cache holds: its files' name prefix and magic (a new magic for each change of
 /// what the images mean, so that an older file is a miss).
@@ -41,10 +41,12 @@ pub struct Entry {
 
 /// The same, borrowed, to write.
 #[derive(Debug, Clone, Copy)]
-#[allow(missing_docs)]
 pub struct EntryRef<'a> {
+    /// k_A per pixel.
     pub k: &'a [f32],
+    /// The bent normal per pixel.
     pub bent: &'a [[f32; 3]],
+    /// The surface normal per pixel.
     pub normal: &'a [[f32; 3]],
 }
 

@@ -12,7 +12,6 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod bench;
-pub mod checksum;
 pub mod cpu;
 pub mod image_cache;
 pub mod input;

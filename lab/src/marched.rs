@@ -30,7 +30,6 @@ use std::time::Instant;
 use glam::{DMat4, DVec3};
 use rayon::prelude::*;
 
-use crate::checksum::Fnv;
 use crate::image_cache::{self as cache, CacheKind, EntryRef};
 use crate::progress::Progress;
 use crate::reference::{sampling, ReferenceSettings};
@@ -38,6 +37,7 @@ use vkao::error::{Error, Result};
 use vkao::headless::{Frame, Mesh};
 use vkao::settings::normals::NormalSource;
 use vkao::settings::{AoSettings, FrameSettings};
+use vkao::vk::checksum::Fnv;
 use vkao::vk::Context;
 
 /// Steps along each ray.

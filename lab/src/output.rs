@@ -170,7 +170,7 @@ pub struct OutputFile {
     pub file: String,
     /// Its size in bytes.
     pub bytes: u64,
-    /// Its 64-bit FNV-1a checksum ([`crate::checksum`]), 16 lowercase hex digits.
+    /// Its 64-bit FNV-1a checksum ([`vkao::vk::checksum`]), 16 lowercase hex digits.
     pub fnv1a64: String,
 }
 
@@ -253,7 +253,7 @@ impl OutputSet {
         self.written.push(OutputFile {
             file: name.to_string(),
             bytes: bytes.len() as u64,
-            fnv1a64: format!("{:016x}", crate::checksum::fnv1a64(&bytes)),
+            fnv1a64: format!("{:016x}", vkao::vk::checksum::fnv1a64(&bytes)),
         });
         Ok(())
     }

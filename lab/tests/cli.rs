@@ -17,6 +17,14 @@ fn temp_dir(tag: &str) -> PathBuf {
     dir
 }
 
+/// The lines of `stderr` that are warnings.
+fn warning_lines(stderr: &str) -> Vec<&str> {
+    stderr
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect()
+}
+
 /// A JSON file the command wrote.
 fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -762,10 +770,7 @@ fn a_path_warning_is_printed_once_whatever_its_figures_in_later_frames() {
     ]);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{stderr}");
-    let warnings: Vec<&str> = stderr
-        .lines()
-        .filter(|l| l.starts_with("warning:"))
-        .collect();
+    let warnings = warning_lines(&stderr);
     // Frame 6's depth-step warning (its figures are not the first view's), then the first
     // view's own; frames 7 to 11, which each printed the same warning with other figures,
     // print nothing.
@@ -1936,10 +1941,7 @@ fn timing_against_a_baseline_marks_a_deliberately_slowed_kernel() {
             && !stdout.lines().any(|l| l.starts_with("error: injected")),
         "{stdout}"
     );
-    let warnings: Vec<&str> = stderr
-        .lines()
-        .filter(|l| l.starts_with("warning:"))
-        .collect();
+    let warnings = warning_lines(&stderr);
     assert_eq!(warnings.len(), 1, "{stderr}");
     assert!(
         warnings[0].starts_with("warning: the baseline names no CPU"),

@@ -1,6 +1,7 @@
 //! The thin Vulkan layer: nothing in here knows about ambient occlusion.
 
 pub mod barrier;
+pub mod checksum;
 pub mod context;
 pub mod memory;
 pub mod memory_hook;

@@ -9,6 +9,7 @@ use std::sync::{Arc, Mutex};
 
 use ash::vk;
 
+use super::checksum::fnv1a64;
 use crate::error::{Error, Result};
 
 /// What makes two pipelines the same: the code (its FNV-1a hash and length), the kinds of
@@ -30,11 +31,8 @@ impl PipelineKey {
         push_constant_size: u32,
         specialization: &[(u32, u32)],
     ) -> PipelineKey {
-        let spirv_hash = spirv.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-        });
         PipelineKey {
-            spirv_hash,
+            spirv_hash: fnv1a64(spirv),
             spirv_len: spirv.len(),
             bindings,
             push_constant_size,

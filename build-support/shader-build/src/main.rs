@@ -21,6 +21,10 @@ use shaderc_link as _;
 #[allow(dead_code)] // The Rust-side names are for the library; this tool needs the table.
 mod shader_constants;
 
+// The hasher alone is used here (fnv1a64 and f64 serve the library and the lab).
+#[allow(dead_code)]
+#[path = "../../../src/vk/checksum.rs"]
+mod checksum;
 #[path = "../../../src/shader_sources.rs"]
 mod shader_sources;
 

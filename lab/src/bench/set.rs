@@ -289,7 +289,7 @@ pub fn set_configurations(base_thickness: Option<f64>) -> Vec<SetConfig> {
                 label: "converged".into(),
                 ..config(method, SampleCount::Horizons(slices), None)
             };
-            add(bench, base_thickness, 0, converged_key(method));
+            add(bench, base_thickness, 0, converged_key(method, steps.steps));
         }
     }
     configs
@@ -299,12 +299,8 @@ pub fn set_configurations(base_thickness: Option<f64>) -> Vec<SetConfig> {
 /// directions that their mean no longer moves.
 pub const CONVERGED_DIRECTIONS: u32 = 32;
 
-/// The key of a horizon method's converged row: `gtao 32x8 off`.
-fn converged_key(method: Method) -> String {
-    let steps = match method.preset_count(Preset::Medium) {
-        SampleCount::Horizons(steps) => steps.steps,
-        SampleCount::Samples(n) => n,
-    };
+/// The key of a horizon method's converged row at `steps`: `gtao 32x8 off`.
+fn converged_key(method: Method, steps: u32) -> String {
     format!("{} {CONVERGED_DIRECTIONS}x{steps} off", method.name())
 }
 
@@ -449,8 +445,14 @@ pub fn decompose(
                 sampling_rmse: sampling.and_then(|s| s.rmse),
                 sampling_bias: sampling.and_then(|s| s.bias),
                 denoise_shift: pair(&denoised, &raw).and_then(|s| s.bias),
-                denoise_shift_converged: pair(&denoised, &converged_key(method))
-                    .and_then(|s| s.bias),
+                // Only the horizon methods have a converged row.
+                denoise_shift_converged: match method.preset_count(Preset::Medium) {
+                    SampleCount::Horizons(steps) => {
+                        pair(&denoised, &converged_key(method, steps.steps))
+                    }
+                    SampleCount::Samples(_) => None,
+                }
+                .and_then(|s| s.bias),
             }
         })
         .collect()

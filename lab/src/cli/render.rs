@@ -61,20 +61,22 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let (mut settings, radius) = resolve_view(&args.view, &scene, (960, 540))?;
     ao.radius = radius;
     let marched = methods.contains(&LabMethod::Marched);
-    let reference_options = if args.reference || methods.contains(&LabMethod::Reference) {
+    let traced = args.reference || methods.contains(&LabMethod::Reference);
+    if traced {
         // The error maps' legends need the font: found before the work, not after it.
         vkao_lab::report::font::ensure_font()?;
-        Some(reference_settings(&args.reference_args)?)
-    } else {
-        None
-    };
-    // The march follows the reference's rays (--spp, --seed) with the kernels' slab.
-    let march_options = match marched {
-        true => Some(MarchSettings::of_reference(&reference_settings(
-            &args.reference_args,
-        )?)),
+    }
+    // The reference's rays (--spp, --seed), which the march follows too.
+    let rays = match traced || marched {
+        true => Some(reference_settings(&args.reference_args)?),
         false => None,
     };
+    let reference_options = rays.clone().filter(|_| traced);
+    // The march takes the kernels' slab.
+    let march_options = rays
+        .as_ref()
+        .filter(|_| marched)
+        .map(MarchSettings::of_reference);
     // Every frame's camera, checked before anything is created.
     let cameras = match &path {
         Some(path) => Some(path.cameras(settings.camera, args.frames)?),

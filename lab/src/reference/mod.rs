@@ -13,11 +13,11 @@
 mod raycast;
 pub(crate) mod sampling;
 
-use crate::checksum::Fnv;
 use crate::image_cache::{self as cache, CacheKind};
 use crate::progress::Progress;
 use std::path::PathBuf;
 use std::time::Instant;
+use vkao::vk::checksum::Fnv;
 
 use embree::IntersectContext;
 use glam::{DMat4, DVec3};

@@ -90,8 +90,10 @@ impl Access {
     }
 
     /// Whether a barrier whose source is this access orders `other` before what follows it:
-    /// its stages hold `other`'s, and its access flags `other`'s writes.
-    pub fn covers(self, other: Access) -> bool {
+    /// its stages hold `other`'s, and its access flags `other`'s writes (what the tests of
+    /// [`Access::EarlierFrames`] check).
+    #[cfg(test)]
+    fn covers(self, other: Access) -> bool {
         let (mine, theirs) = (self.info(), other.info());
         mine.stage.contains(theirs.stage) && mine.access.contains(theirs.access & WRITE_ACCESS)
     }

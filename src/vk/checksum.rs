@@ -1,7 +1,10 @@
-//! 64-bit FNV-1a: the checksum of output files (listed in each run's report) and of the
-//! reference cache. Stable across platforms and Rust versions, unlike std's hasher, and a
-//! few lines in any language: offset basis 0xcbf29ce484222325, prime 0x100000001b3, for each
-//! byte `h = (h ^ byte) * prime` modulo 2^64.
+//! 64-bit FNV-1a: the key of a shared pipeline's code, the fingerprint of the shaders'
+//! sources (`src/shader_sources.rs`, which `build.rs` and the shader tool include with this
+//! file by path, as their `checksum` module), and in the lab the checksum of output files and of its caches. Stable
+//! across platforms and Rust versions, unlike std's hasher, and a few lines in any language:
+//! offset basis 0xcbf29ce484222325, prime 0x100000001b3, for each byte
+//! `h = (h ^ byte) * prime` modulo 2^64. Depends on nothing, so that it can be included by
+//! path.
 
 /// An FNV-1a hash being computed.
 #[derive(Debug, Clone, Copy)]
