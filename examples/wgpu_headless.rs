@@ -406,6 +406,7 @@ pub fn run(
         projection: settings.render_matrix().as_mat4(),
         // wgpu's clip space is Vulkan's: depth from 0 to 1.
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
+        jitter: [0.0; 2],
         frame_index: 0,
         // wgpu's last use of the depth was the copy out.
         depth_state: state_after(WgpuUse::CopySrc, depth_format),

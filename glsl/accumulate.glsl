@@ -51,17 +51,14 @@ layout(push_constant) uniform AccumulationConstants {
     // camera's motion is rigid).
     vec4 previous_from_current[3];
     uvec2 extent;
-    vec2 proj_scale;
-    vec2 previous_proj_scale;
+    Frustum frustum;
+    Frustum previous_frustum;
     // With motion vectors: what turns a texel's xy into pixels.
     vec2 motion_scale;
     // The most frames a pixel averages.
     float max_frames;
     // 0: the history is not used (the first frame, or after a reset).
     uint history_valid;
-    // The largest relative difference between the reprojected depth and the depth the
-    // history holds there for which it is the same surface.
-    float depth_tolerance;
     // The denoise's: the AO radius (world units), the depth term's sharpness, and the
     // artistic controls (power, intensity, fade near and far).
     float world_radius;
@@ -71,6 +68,10 @@ layout(push_constant) uniform AccumulationConstants {
     float fade_near;
     float fade_far;
 } pc;
+
+// The largest relative difference between the reprojected depth and the depth the history
+// holds there for which it is the same surface: 2%.
+const float HISTORY_DEPTH_TOLERANCE = 0.02;
 
 // A pixel that holds no surface (background) writes only its texel's depth, 0, which no
 // surface's depth matches: the rest of the texel is never used (a quarter of the store).
@@ -97,12 +98,12 @@ History reprojected_history(ivec2 pixel, float depth) {
     vec2 at = vec2(pixel) + 0.5 + texelFetch(motion_vectors, pixel, 0).xy * pc.motion_scale;
     float previous_depth = depth;
 #else
-    vec4 view = vec4(view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale), 1.0);
+    vec4 view = vec4(view_position(vec2(pixel) + 0.5, depth, extent, pc.frustum), 1.0);
     vec3 previous = vec3(dot(pc.previous_from_current[0], view),
                          dot(pc.previous_from_current[1], view),
                          dot(pc.previous_from_current[2], view));
     float previous_depth = -previous.z;
-    vec2 at = project_to_pixel(previous, extent, pc.previous_proj_scale);
+    vec2 at = project_to_pixel(previous, extent, pc.previous_frustum);
 #endif
     bool on_screen = previous_depth > 0.0 && all(greaterThanEqual(at, vec2(0.0)))
                   && all(lessThan(at, extent));
@@ -122,7 +123,7 @@ History reprojected_history(ivec2 pixel, float depth) {
         ivec2 tap = clamp(base + offset, ivec2(0), ivec2(pc.extent) - 1);
         vec4 h = texelFetch(history_in, tap.y * int(pc.extent.x) + tap.x);
         bool same = h.y >= 1.0 && h.z > 0.0
-                 && abs(h.z - previous_depth) <= pc.depth_tolerance * previous_depth;
+                 && abs(h.z - previous_depth) <= HISTORY_DEPTH_TOLERANCE * previous_depth;
         float w = (offset.x == 1 ? f.x : 1.0 - f.x) * (offset.y == 1 ? f.y : 1.0 - f.y);
         w = same ? w : 0.0;
         weight += w;

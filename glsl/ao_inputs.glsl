@@ -4,6 +4,7 @@
 #define VKAO_AO_INPUTS_GLSL
 
 #include "ao_format.glsl"
+#include "view.glsl"
 
 // The binding numbers (AO_BINDING_*, for this variant) and format qualifiers
 // (AO_IMAGE_FORMAT, WEIGHT_IMAGE_FORMAT) are macros build.rs defines from
@@ -26,7 +27,7 @@ float kernel_weight = 1.0;
 
 layout(push_constant) uniform AoConstants {
     uvec2 extent;
-    vec2 proj_scale;
+    Frustum frustum;
     // Occlusion radius, world units.
     float radius;
     // ssao and hemi: samples per pixel.
@@ -64,11 +65,11 @@ struct Screen {
     uvec2 extent;
     // The extent as floats.
     vec2 size;
-    vec2 proj_scale;
+    Frustum frustum;
 };
 
 Screen kernel_screen() {
-    return Screen(pc.extent, vec2(pc.extent), pc.proj_scale);
+    return Screen(pc.extent, vec2(pc.extent), pc.frustum);
 }
 
 #endif

@@ -46,7 +46,7 @@ float point_tolerance(float depth) {
 // ten-thousandths of R in D32 under standard Z at a thousand times the near plane, and what
 // D16 cannot resolve in D16.
 float plane_tolerance(float depth, float radius_px) {
-    float pixel_width = (ORTHOGRAPHIC ? 2.0 : 2.0 * depth) / (pc.proj_scale.y * float(pc.extent.y));
+    float pixel_width = (ORTHOGRAPHIC ? 2.0 : 2.0 * depth) / (pc.frustum.scale.y * float(pc.extent.y));
     float own = depth_error(depth);
     return own + depth_error(depth + radius_px * pixel_width) + 2.0 * own * radius_px;
 }

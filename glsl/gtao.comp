@@ -210,7 +210,7 @@ uint occlude_slice(ivec2 pixel, vec3 position, vec3 normal, float inv_plen2,
 // part is what the samples measure, and an open surface gets its normal exactly.
 float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) {
     vec2 extent = vec2(pc.extent);
-    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.frustum);
     vec3 normal = shading_normal(pixel, position);
     vec3 view_dir = towards_eye(position);
     // Slices cover half a turn (each has two sides), half slices a whole turn.
@@ -297,7 +297,7 @@ float kernel_visibility_bent(ivec2 pixel, float shaded, float radius_px, out vec
 }
 
 vec3 kernel_normal(ivec2 pixel, float shaded) {
-    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.frustum);
     return shading_normal(pixel, position);
 }
 

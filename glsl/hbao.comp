@@ -41,7 +41,7 @@ vec3 occluded_directions(uint mask, vec3 along, vec3 normal, float sin_bias,
 // occluded ones, so that an open surface gets its normal exactly.
 float hbao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) {
     vec2 extent = vec2(pc.extent);
-    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.frustum);
     vec3 normal = shading_normal(pixel, position);
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float jitter = step_jitter(pixel);
@@ -120,7 +120,7 @@ float kernel_visibility_bent(ivec2 pixel, float shaded, float radius_px, out vec
 }
 
 vec3 kernel_normal(ivec2 pixel, float shaded) {
-    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.frustum);
     return shading_normal(pixel, position);
 }
 

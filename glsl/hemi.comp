@@ -17,7 +17,7 @@ vec3 hemisphere_normal(ivec2 pixel, float depth, vec3 position, SurfaceSlope sur
 #ifdef VKAO_NORMALS
     return shading_normal(pixel, position);
 #else
-    return reconstruct_normal(pixel, depth, surface, position, vec2(pc.extent), pc.proj_scale);
+    return reconstruct_normal(pixel, depth, surface, position, vec2(pc.extent), pc.frustum);
 #endif
 }
 
@@ -27,7 +27,7 @@ vec3 hemisphere_normal(ivec2 pixel, float depth, vec3 position, SurfaceSlope sur
 // an open surface gets its normal exactly and only the occluded samples add noise.
 float hemisphere_visibility(ivec2 pixel, float depth, out vec3 bent) {
     vec2 extent = vec2(pc.extent);
-    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.frustum);
     // The slope makes the depth test's bias; the normal orients the hemisphere.
     SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
     vec3 normal = hemisphere_normal(pixel, depth, position, surface);
@@ -63,7 +63,7 @@ float hemisphere_visibility(ivec2 pixel, float depth, out vec3 bent) {
 }
 
 float kernel_radius_px(float shaded) {
-    return world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.proj_scale);
+    return world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.frustum);
 }
 
 float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {
@@ -76,7 +76,7 @@ float kernel_visibility_bent(ivec2 pixel, float shaded, float radius_px, out vec
 }
 
 vec3 kernel_normal(ivec2 pixel, float shaded) {
-    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, shaded, vec2(pc.extent), pc.frustum);
     SurfaceSlope surface = depth_slope(pixel, shaded, pc.extent);
     return hemisphere_normal(pixel, shaded, position, surface);
 }

@@ -20,7 +20,7 @@
 
 // The radius in pixels at a linear depth, clamped to the maximum.
 float horizon_radius_px(float depth) {
-    float px = world_to_pixels(pc.radius, depth, vec2(pc.extent), pc.proj_scale);
+    float px = world_to_pixels(pc.radius, depth, vec2(pc.extent), pc.frustum);
     return min(px, pc.max_radius_px);
 }
 
@@ -49,7 +49,7 @@ HorizonSample horizon_sample(ivec2 centre, vec2 direction, float distance_px, Sc
     ivec2 inside = clamp(pixel, ivec2(0), ivec2(screen.extent) - 1);
     float depth = tile_depth_inside(inside);
     HorizonSample result;
-    result.front = view_position(vec2(inside) + 0.5, depth, screen.size, screen.proj_scale);
+    result.front = view_position(vec2(inside) + 0.5, depth, screen.size, screen.frustum);
     result.valid = pixel == inside && pixel != centre && depth > 0.0;
     return result;
 }

@@ -64,15 +64,15 @@ SurfaceSlope depth_slope(ivec2 pixel, float depth, uvec2 extent) {
 // (extrapolating a backward difference forwards would not be, since linear depth is not
 // linear in screen space; at grazing angles that tilted the normal by a sector or more).
 vec3 reconstruct_normal(ivec2 pixel, float depth, SurfaceSlope surface, vec3 position,
-                        vec2 extent, vec2 proj_scale) {
+                        vec2 extent, Frustum frustum) {
     vec2 centre = vec2(pixel) + 0.5;
     vec2 side = surface.side;
     vec2 step_depth = depth + side * surface.slope;
     vec3 tx;
     vec3 ty;
     if (surface.across == vec2(0.0)) {
-        vec3 px = view_position(centre + vec2(side.x, 0.0), step_depth.x, extent, proj_scale);
-        vec3 py = view_position(centre + vec2(0.0, side.y), step_depth.y, extent, proj_scale);
+        vec3 px = view_position(centre + vec2(side.x, 0.0), step_depth.x, extent, frustum);
+        vec3 py = view_position(centre + vec2(0.0, side.y), step_depth.y, extent, frustum);
         tx = (px - position) * side.x;
         ty = (py - position) * side.y;
     } else {
@@ -82,12 +82,12 @@ vec3 reconstruct_normal(ivec2 pixel, float depth, SurfaceSlope surface, vec3 pos
         vec2 by = centre + vec2(across.y, 0.0);
         float dx = depth + across.x * surface.slope.y;
         float dy = depth + across.y * surface.slope.x;
-        vec3 ox = view_position(bx, dx, extent, proj_scale);
-        vec3 oy = view_position(by, dy, extent, proj_scale);
+        vec3 ox = view_position(bx, dx, extent, frustum);
+        vec3 oy = view_position(by, dy, extent, frustum);
         vec3 px = view_position(bx + vec2(side.x, 0.0), dx + side.x * surface.slope.x, extent,
-                                proj_scale);
+                                frustum);
         vec3 py = view_position(by + vec2(0.0, side.y), dy + side.y * surface.slope.y, extent,
-                                proj_scale);
+                                frustum);
         tx = (px - ox) * side.x;
         ty = (py - oy) * side.y;
     }

@@ -64,7 +64,7 @@ vec3 shading_normal(ivec2 pixel, vec3 position) {
 vec3 shading_normal(ivec2 pixel, vec3 position) {
     float depth = -position.z;
     SurfaceSlope surface = depth_slope(pixel, depth, pc.extent);
-    return reconstruct_normal(pixel, depth, surface, position, vec2(pc.extent), pc.proj_scale);
+    return reconstruct_normal(pixel, depth, surface, position, vec2(pc.extent), pc.frustum);
 }
 
 #endif

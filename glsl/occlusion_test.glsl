@@ -38,7 +38,7 @@ bool sample_occluded(vec3 q, float depth, vec2 slope, float tolerance, SampleTes
     if (!(sample_depth > 0.0)) {
         return false;
     }
-    vec2 at = project_to_pixel(q, test.screen.size, test.screen.proj_scale);
+    vec2 at = project_to_pixel(q, test.screen.size, test.screen.frustum);
     if (any(lessThan(at, vec2(0.0))) || any(greaterThanEqual(at, test.screen.size))) {
         return false;
     }

@@ -18,7 +18,7 @@ const float GOLDEN_ANGLE = 2.39996322972865;
 
 float sphere_visibility(ivec2 pixel, float depth) {
     vec2 extent = vec2(pc.extent);
-    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.proj_scale);
+    vec3 position = view_position(vec2(pixel) + 0.5, depth, extent, pc.frustum);
     vec2 slope = depth_slope(pixel, depth, pc.extent).slope;
     float rotation = pixel_rotation(pixel, pc.rotation_noise);
     float tolerance = point_tolerance(depth);
@@ -45,7 +45,7 @@ float sphere_visibility(ivec2 pixel, float depth) {
 }
 
 float kernel_radius_px(float shaded) {
-    return world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.proj_scale);
+    return world_to_pixels(pc.radius, shaded, vec2(pc.extent), pc.frustum);
 }
 
 float kernel_visibility(ivec2 pixel, float shaded, float radius_px) {

@@ -155,6 +155,9 @@ typedef VKAO_ENUM(VkaoMethod) {
 /* The most frames in flight one VkaoAo serves (VkaoAoDesc::frames_in_flight). */
 #define VKAO_MAX_FRAMES_IN_FLIGHT 8
 
+/* The largest TAA jitter, in pixels on each axis (VkaoFrameInput::jitter). */
+#define VKAO_MAX_JITTER_PIXELS 1.0f
+
 typedef VKAO_ENUM(VkaoNormalSource) {
     VKAO_NORMALS_FROM_DEPTH = 0, /* reconstructed from the depth of neighbouring pixels */
     VKAO_NORMALS_GIVEN = 1       /* read from VkaoAoDesc::normals */
@@ -336,8 +339,9 @@ uint64_t vkao_context_pipelines_created(const VkaoContext *context);
 
 /* What changes every frame. */
 typedef struct VkaoFrameInput {
-    /* The host's projection, column-major (perspective or orthographic, standard or reversed
-     * Z, finite or infinite far; no TAA jitter: refused). */
+    /* The host's projection as its depth was rendered with, column-major (perspective or
+     * orthographic, standard or reversed Z, finite or infinite far; off-centre terms, an
+     * asymmetric frustum's or a TAA jitter's, included). */
     float projection[16];
     /* Chooses the sample pattern; successive values for a temporal filter, 0 the fixed one. */
     uint32_t frame_index;
@@ -363,6 +367,13 @@ typedef struct VkaoFrameInput {
     /* The clip depth range `projection` maps to: a GL-style matrix (-1 to 1, kept with
      * VK_EXT_depth_clip_control's negativeOneToOne) cannot be told from the matrix. */
     VKAO_ENUM_FIELD(VkaoClipDepth) clip_depth;
+    /* The TAA jitter inside `projection`, in pixels of the depth image (x right, y down): how
+     * far it moved the point where the view axis lands in NDC, times half the image size. A
+     * right-handed perspective matrix jittered by adding 2 dx / width to column 2 row 0 (and
+     * 2 dy / height to row 1) moves it by (-dx, -dy). Temporal accumulation keeps its history
+     * on the unjittered grid, as the TAA resolves. {0, 0} without a TAA (the default); at
+     * most VKAO_MAX_JITTER_PIXELS on each axis, or the frame is refused. */
+    float jitter[2];
 } VkaoFrameInput;
 
 /* Fills `*out` with a frame input that a value-initialised struct is not: the identity for

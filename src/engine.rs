@@ -74,7 +74,7 @@ use crate::settings::noise::FrameNoise;
 use crate::settings::normals::NormalEncoding;
 use crate::settings::AoSettings;
 use crate::view::depth_error::DepthError;
-use crate::view::{CameraMotion, ClipDepth, DepthMapping};
+use crate::view::{check_jitter, CameraMotion, ClipDepth, DepthMapping, Frustum};
 use crate::vk::recorder::{check, Use};
 use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 
@@ -224,6 +224,7 @@ fn check_frame_input(input: &FrameInput) -> Result<()> {
     input.output_state.check("output_state")?;
     input.output_final.check("output_final")?;
     input.output_final.check_holds_contents("output_final")?;
+    check_jitter("FrameInput::jitter", input.jitter)?;
     if let Some(normals) = &input.normals {
         normals.state.check("normals.state")?;
         normals.state.check_holds_contents("normals.state")?;
@@ -339,11 +340,20 @@ pub struct NormalsFrame {
 /// What changes every frame.
 #[derive(Debug, Clone, Copy)]
 pub struct FrameInput {
-    /// The host's projection (column-major, right-handed, Vulkan depth range; reversed and
-    /// infinite projections are detected), without the sub-pixel jitter of a TAA (vkao
-    /// refuses a matrix with off-centre terms rather than drop them). Ignored for linear
-    /// depth input except for its x and y scales.
+    /// The host's projection, as its depth was rendered with (column-major, right-handed,
+    /// Vulkan depth range; reversed and infinite projections are detected): off-centre
+    /// terms (an asymmetric frustum, a TAA's jitter) included, which vkao reconstructs
+    /// with ([`Frustum`]). Ignored for linear depth input except for its x and y terms.
     pub projection: Mat4,
+    /// The TAA jitter inside `projection`, in pixels of the depth image (x right, y down):
+    /// how far it moved the point where the view axis lands ([`Frustum::offset`] times
+    /// half the image size, less the unjittered matrix's). A right-handed perspective
+    /// matrix (clip w = -z) jittered by adding `2 dx / width` to `projection.z_axis.x` and
+    /// `2 dy / height` to `z_axis.y` moves it by `(-dx, -dy)`. Temporal accumulation keeps its
+    /// history on the unjittered grid, so that each pixel averages its jittered samples as
+    /// the TAA resolves them; the AO itself is computed where the depth was rendered.
+    /// `[0, 0]` without a TAA; at most [`crate::view::MAX_JITTER_PIXELS`] on each axis.
+    pub jitter: [f32; 2],
     /// The clip-space depth range `projection` maps to: Vulkan's 0 to 1 (the default), or
     /// -1 to 1 under `VK_EXT_depth_clip_control` (`negativeOneToOne`), which the matrix
     /// alone cannot tell.
@@ -416,9 +426,9 @@ pub struct EngineAo {
     recorded: u64,
     /// The latest frame whose times were read.
     timings: Option<FrameTimings>,
-    /// The projection scales of the last frame recorded, for the accumulation's
+    /// The unjittered projection terms of the last frame recorded, for the accumulation's
     /// reprojection.
-    last_proj_scale: Option<[f32; 2]>,
+    last_frustum: Option<Frustum>,
 }
 
 fn depth_aspect_format(format: vk::Format) -> bool {
@@ -778,7 +788,7 @@ impl EngineAo {
             chain,
             recorded: 0,
             timings: None,
-            last_proj_scale: None,
+            last_frustum: None,
         })
     }
 
@@ -932,7 +942,9 @@ impl EngineAo {
         check_frame_input(input)?;
         self.check_states(input)?;
         let projection = input.clip_depth.to_zero_to_one(input.projection);
-        let (mapping, proj_scale) = DepthMapping::from_matrix(projection)?;
+        let (mapping, frustum) = DepthMapping::from_matrix(projection)?;
+        let size = [self.depth.extent.width, self.depth.extent.height];
+        let unjittered = frustum.unjittered(input.jitter, size);
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
         if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
             return invalid(
@@ -954,11 +966,12 @@ impl EngineAo {
         let frame = ChainFrame {
             motion: CameraMotion {
                 previous_from_current: input.previous_from_current,
-                previous_proj_scale: self.last_proj_scale.unwrap_or(proj_scale),
+                frustum: unjittered,
+                previous_frustum: self.last_frustum.unwrap_or(unjittered),
                 motion_scale: host.motion_vectors.map_or([0.0; 2], |m| m.value),
             },
             mapping,
-            proj_scale,
+            frustum,
             noise: FrameNoise::of_frame(input.frame_index),
             depth_error: if self.depth.format == LINEAR_DEPTH_FORMAT {
                 DepthError::linear()
@@ -1002,7 +1015,7 @@ impl EngineAo {
         // SAFETY: as above.
         unsafe { rec.hand_over(&host.hand_back(input.output_final.access())) };
         self.recorded += 1;
-        self.last_proj_scale = Some(proj_scale);
+        self.last_frustum = Some(unjittered);
         Ok(())
     }
 
@@ -1307,6 +1320,7 @@ mod tests {
         FrameInput {
             projection: Mat4::IDENTITY,
             clip_depth: ClipDepth::ZeroToOne,
+            jitter: [0.0; 2],
             frame_index: 0,
             depth_state: state,
             output_state: state,
@@ -1467,6 +1481,18 @@ mod tests {
             message.contains("motion_vectors.scale must be finite"),
             "{message}"
         );
+        // A TAA jitter is sub-pixel; more, or not a number, is a mistake.
+        for jitter in [[1.5, 0.0], [0.0, -2.0], [f32::NAN, 0.0]] {
+            let message = check_frame_input(&FrameInput { jitter, ..input() })
+                .unwrap_err()
+                .to_string();
+            assert!(message.contains("FrameInput::jitter"), "{message}");
+        }
+        assert!(check_frame_input(&FrameInput {
+            jitter: [0.5, -1.0],
+            ..input()
+        })
+        .is_ok());
         // Bits of today's extensions pass, and NONE with no access.
         for (stage, access) in [
             (1 << 41, 1 << 45),

@@ -42,7 +42,7 @@
 //!
 //! # struct Host { instance: ash::Instance, device: ash::Device, physical: vk::PhysicalDevice,
 //! #     family: u32, depth: HostImage, ao_image: HostImage, cmd: vk::CommandBuffer,
-//! #     projection: glam::Mat4, frame: u32 }
+//! #     projection: glam::Mat4, jitter: [f32; 2], frame: u32 }
 //! # fn host() -> Host { unimplemented!() }
 //! # fn main() -> vkao::Result<()> {
 //! let host = host(); // the engine's own instance, device, images and command buffer
@@ -68,8 +68,9 @@
 //!     access: vk::AccessFlags2::SHADER_SAMPLED_READ,
 //! };
 //! let input = FrameInput {
-//!     projection: host.projection,
+//!     projection: host.projection, // as the depth was rendered: with the TAA's jitter
 //!     clip_depth: ClipDepth::ZeroToOne, // MinusOneToOne under VK_EXT_depth_clip_control
+//!     jitter: host.jitter, // in pixels; [0.0; 2] without a TAA
 //!     frame_index: host.frame, // a new sample pattern every frame, for the host's TAA
 //!     depth_state: HostState {
 //!         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,

@@ -28,8 +28,12 @@ mod tests {
             MEMORY_FLOOR_COMP,
             ARITHMETIC_PROBE_COMP,
         ] {
-            assert_eq!(push_constant_bytes(&words(kernel)), Some(64));
+            assert_eq!(push_constant_bytes(&words(kernel)), Some(72));
         }
+        // The normal matrix after 8 bytes of padding; the accumulation's full block: both
+        // the 128 bytes every device takes.
+        assert_eq!(push_constant_bytes(&words(GTAO_COMP_NORMALS)), Some(128));
+        assert_eq!(push_constant_bytes(&words(TEMPORAL_COMP)), Some(128));
         assert_eq!(push_constant_bytes(&words(BLUR_COMP)), Some(40));
         assert_eq!(push_constant_bytes(&words(UPSAMPLE_COMP)), Some(36));
         assert_eq!(push_constant_bytes(&words(CONTROLS_COMP)), Some(24));

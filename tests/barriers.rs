@@ -180,15 +180,16 @@ fn intermediates_first_barriers(
         far: Far::Infinite,
         reverse_z: true,
     };
-    let proj_scale = [1.0, 1.5];
+    let frustum = vkao::view::Frustum::centred([1.0, 1.5]);
     let frame = ChainFrame {
         motion: CameraMotion {
             previous_from_current: glam::Mat4::IDENTITY,
-            previous_proj_scale: proj_scale,
+            frustum,
+            previous_frustum: frustum,
             motion_scale: [0.0; 2],
         },
         mapping: projection.depth_mapping(),
-        proj_scale,
+        frustum,
         noise: FrameNoise::of_frame(0),
         depth_error: DepthError::linear(),
         normal_to_view: glam::Mat3::IDENTITY,

@@ -17,10 +17,10 @@ use vkao::passes::controls::ControlValues;
 use vkao::passes::denoise::{DenoiseImages, DenoisePass};
 use vkao::passes::temporal::{
     Accumulation, TemporalConstants, TemporalImages, TemporalParams, TemporalPass, TemporalViews,
-    DEPTH_TOLERANCE,
 };
 use vkao::passes::{FilterOptions, Pass};
 use vkao::settings::controls::Controls;
+use vkao::view::Frustum;
 use vkao::vk::recorder::declare;
 use vkao::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, Submitter};
 
@@ -336,12 +336,11 @@ fn filter_variant(
                                     [0.0, 0.0, 1.0, 0.0],
                                 ],
                                 extent: [extent.width, extent.height],
-                                proj_scale: PROJ_SCALE,
-                                previous_proj_scale: PROJ_SCALE,
+                                frustum: Frustum::centred(PROJ_SCALE),
+                                previous_frustum: Frustum::centred(PROJ_SCALE),
                                 motion_scale: [0.0; 2],
                                 max_frames: 16.0,
                                 history_valid: u32::from(frame > 0),
-                                depth_tolerance: DEPTH_TOLERANCE,
                                 world_radius: params.world_radius,
                                 sharpness: params.sharpness,
                                 controls: params.controls,

@@ -331,6 +331,13 @@ impl Engine {
     /// A host-visible buffer holding `bytes`.
     fn upload(&self, bytes: &[u8]) -> (vk::Buffer, vk::DeviceMemory) {
         let (buffer, memory) = self.buffer(bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
+        self.write(memory, bytes);
+        (buffer, memory)
+    }
+
+    /// Writes `bytes` at the start of a host-visible buffer's memory, which no GPU work in
+    /// flight uses.
+    fn write(&self, memory: vk::DeviceMemory, bytes: &[u8]) {
         // SAFETY: as in new(); the mapping covers `bytes`.
         unsafe {
             let ptr = self
@@ -340,7 +347,6 @@ impl Engine {
             std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
             self.device.unmap_memory(memory);
         }
-        (buffer, memory)
     }
 
     /// The first `count` f32 values of a host-visible buffer's memory.
@@ -550,6 +556,7 @@ fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
     FrameInput {
         projection,
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
+        jitter: [0.0; 2],
         frame_index,
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
@@ -826,6 +833,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
     let input = FrameInput {
         projection: projection.matrix(4.0 / 3.0).as_mat4(),
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
+        jitter: [0.0; 2],
         frame_index: 0,
         depth_state: UPLOADED,
         // The lighting pass of the frame before sampled it.
@@ -1048,6 +1056,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         .matrix(4.0 / 3.0)
         .as_mat4(),
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
+        jitter: [0.0; 2],
         frame_index: 0,
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
@@ -1087,7 +1096,8 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
 
 /// The boxes scene's stored depth (D32, reversed Z, infinite far) as vkao's own prepass
 /// renders it at 40 x 24, its view, and its radius.
-fn boxes_depth() -> (Vec<f32>, FrameSettings, f64) {
+/// The boxes' stored depth at 40 x 24 (reversed, infinite), its view axis at `off_centre`.
+fn boxes_depth(off_centre: [f64; 2]) -> (Vec<f32>, FrameSettings, f64) {
     let scene = Scene::builtin("boxes").unwrap();
     let view = scene.default_view;
     let projection = Projection {
@@ -1095,7 +1105,10 @@ fn boxes_depth() -> (Vec<f32>, FrameSettings, f64) {
         reverse_z: true,
         ..view.projection
     };
-    let settings = FrameSettings::new(40, 24, view.camera, projection);
+    let settings = FrameSettings {
+        off_centre,
+        ..FrameSettings::new(40, 24, view.camera, projection)
+    };
     let own = Context::new(&vkao_options()).unwrap();
     let mut frame = Frame::new(&own, &scene.mesh, settings, AoSettings::default()).unwrap();
     let linear = frame.render().unwrap().linear_depth;
@@ -1122,8 +1135,13 @@ const ANY_OUTPUT_USAGE: vk::ImageUsageFlags = vk::ImageUsageFlags::from_raw(
 
 impl BoxesHost {
     fn new(outputs: usize) -> BoxesHost {
+        Self::off_centre(outputs, [0.0; 2])
+    }
+
+    /// The host of a view whose axis lands at `off_centre` (a TAA jitter, say).
+    fn off_centre(outputs: usize, off_centre: [f64; 2]) -> BoxesHost {
         let engine = Engine::new();
-        let (stored, settings, radius) = boxes_depth();
+        let (stored, settings, radius) = boxes_depth(off_centre);
         let extent = settings.extent();
         let depth = engine.image(
             vk::Format::D32_SFLOAT,
@@ -1389,7 +1407,7 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     let own = Context::new(&vkao_options()).unwrap();
     let scene = Scene::builtin("boxes").unwrap();
     let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings.clone()).unwrap();
-    let (stored, _, _) = boxes_depth();
+    let (stored, _, _) = boxes_depth([0.0; 2]);
     let result = frame.render_from_depth(&stored).unwrap();
     assert_eq!(result.bent_normals.len(), 1);
     assert_eq!(result.bent_normals[0].0, Method::Hbao);
@@ -1609,6 +1627,76 @@ fn a_gl_range_projection_is_read_as_the_host_says() {
     boxes.finish();
 }
 
+#[test]
+fn a_jittered_or_off_centre_projection_gives_vkaos_own_frame_of_it() {
+    // A jitter of a quarter pixel right and a third up, and an asymmetric frustum.
+    for off_centre in [[0.5 / 40.0, -0.667 / 24.0], [0.4, 0.25]] {
+        let boxes = BoxesHost::off_centre(4, off_centre);
+        let ctx = boxes.engine.vkao_context();
+        let settings = boxes.settings(&Method::ALL);
+        let mut ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Store);
+        let got = boxes.frame(&mut ao, 0);
+        let scene = Scene::builtin("boxes").unwrap();
+        let own = Context::new(&vkao_options()).unwrap();
+        let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
+        let expected: Vec<Vec<f32>> = frame
+            .render()
+            .unwrap()
+            .ao
+            .into_iter()
+            .map(|(_, v)| v)
+            .collect();
+        assert_eq!(got, expected, "{off_centre:?}");
+        drop((ao, ctx, frame));
+        boxes.finish();
+    }
+}
+
+#[test]
+fn accumulation_through_a_jitter_sequence_gives_vkaos_own_frames() {
+    // A still camera whose projection is jittered every frame: each frame's history is
+    // reprojected from the previous frame's jittered pixel grid into this one's.
+    let jitter = |i: u32| {
+        let r2 = |a: f64| (0.5 + a * f64::from(i)).fract() - 0.5;
+        [r2(0.754_877_7), r2(0.569_840_3)]
+    };
+    let boxes = BoxesHost::new(1);
+    let ctx = boxes.engine.vkao_context();
+    let settings = AoSettings {
+        temporal_frames: 8,
+        ..boxes.settings(&[Method::Gtao])
+    };
+    let mut ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Store);
+    let scene = Scene::builtin("boxes").unwrap();
+    let own = Context::new(&vkao_options()).unwrap();
+    let mut frame = Frame::new(&own, &scene.mesh, boxes.settings, settings).unwrap();
+    let mapping = boxes.settings.projection.depth_mapping();
+    for i in 0..6 {
+        frame.set_jitter(jitter(i)).unwrap();
+        frame.set_frame_index(i);
+        let own_frame = frame.render().unwrap();
+        // The host's depth is the jittered frame's.
+        let stored: Vec<u8> = own_frame
+            .linear_depth
+            .iter()
+            .flat_map(|&l| mapping.stored(l).to_ne_bytes())
+            .collect();
+        boxes.engine.write(boxes.upload.1, &stored);
+        let matrix = boxes.settings.jittered(jitter(i)).render_matrix().as_mat4();
+        let input = FrameInput {
+            jitter: jitter(i).map(|p| p as f32),
+            ..frame_input(matrix, i)
+        };
+        assert_eq!(
+            boxes.frame_with(&mut ao, &input)[0],
+            own_frame.ao[0].1,
+            "frame {i}"
+        );
+    }
+    drop((ao, ctx, frame));
+    boxes.finish();
+}
+
 /// An engine's own memory for vkao: one block it allocated, handed out front to back
 /// (aligned), with every piece counted until it comes back.
 struct BlockHook {
@@ -1810,7 +1898,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
     // Multiply: an RGBA16F light buffer the host filled, with STORAGE usage and no
     // TRANSFER_DST requirement on vkao's side.
     let engine = Engine::new();
-    let (stored, frame_settings, radius) = boxes_depth();
+    let (stored, frame_settings, radius) = boxes_depth([0.0; 2]);
     let extent = frame_settings.extent();
     let pixels = (extent.width * extent.height) as usize;
     let depth = engine.image(
@@ -2343,7 +2431,7 @@ fn open_planes_are_exactly_unoccluded_from_sixteen_and_twenty_four_bit_depth() {
 fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() {
     let methods = [Method::Hemi, Method::Hbao, Method::Gtao];
     let scene = Scene::builtin("boxes").unwrap();
-    let (_, settings, radius) = boxes_depth();
+    let (_, settings, radius) = boxes_depth([0.0; 2]);
     let own = Context::new(&vkao_options()).unwrap();
     let ao = |normals| AoSettings {
         methods: methods.to_vec(),
@@ -2378,7 +2466,7 @@ fn given_normals_in_two_encodings_give_vkaos_own_frame_with_geometric_normals() 
         .flat_map(|c| half::f16::from_f32(c).to_bits().to_ne_bytes())
         .collect();
     let engine = Engine::new();
-    let (stored, _, _) = boxes_depth();
+    let (stored, _, _) = boxes_depth([0.0; 2]);
     let extent = settings.extent();
     let m = settings.render_matrix().as_mat4();
     let given_settings = ao(NormalSource::Given);
@@ -2790,7 +2878,7 @@ fn accumulating_gtao(
 #[test]
 fn motion_vectors_reproject_as_the_camera_motion_does() {
     let engine = Engine::new();
-    let (_, settings, radius) = boxes_depth();
+    let (_, settings, radius) = boxes_depth([0.0; 2]);
     let extent = settings.extent();
     let pixels = (extent.width * extent.height) as usize;
     let first = settings.camera;
@@ -2801,7 +2889,7 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
     // The motion vectors of the second frame, from its depth and the two cameras: the offset
     // in pixels to where each pixel's point was in the first frame.
     let previous_from_current = (first.view() * second.view().inverse()).as_mat4();
-    let scale = settings.proj_scale();
+    let scale = settings.frustum().scale;
     let (w, h) = (extent.width as f32, extent.height as f32);
     let vectors: Vec<u8> = (0..pixels)
         .flat_map(|i| {
@@ -3053,7 +3141,7 @@ fn frames_in_flight_run(
 #[test]
 fn one_object_accumulates_with_two_and_three_frames_in_flight_as_with_one() {
     let engine = Engine::new();
-    let (_, settings, radius) = boxes_depth();
+    let (_, settings, radius) = boxes_depth([0.0; 2]);
     let frames = 24;
     // A camera orbiting the boxes by half a degree a frame: every frame reprojects.
     let start = settings.camera;

@@ -233,7 +233,7 @@ fn the_guard_band_sees_occluders_outside_the_view_and_keeps_the_view_exact() {
     let camera = Camera::new(DVec3::new(0.0, 4.0, 0.0), DVec3::ZERO, DVec3::NEG_Z);
     let (width, height) = (48, 48);
     let plain = settings(width, height, camera, projection(40.0, 0.05, None, true));
-    assert!(plain.proj_scale()[0] > 0.0);
+    assert!(plain.frustum().scale[0] > 0.0);
     let guarded = vkao::settings::FrameSettings {
         guard_band: 16,
         ..plain

@@ -882,6 +882,8 @@ pub struct VkaoFrameInput {
     pub motion_scale: [f32; 2],
     /// `VkaoClipDepth`: 0 for 0 to 1, 1 for -1 to 1.
     pub clip_depth: u32,
+    /// The TAA jitter inside `projection`, in pixels (`FrameInput::jitter`).
+    pub jitter: [f32; 2],
 }
 
 /// `vkao_frame_input_default`.
@@ -911,6 +913,7 @@ pub unsafe extern "C" fn vkao_frame_input_default(out: *mut VkaoFrameInput) -> V
             motion_vectors_state: std::ptr::null(),
             motion_scale: [0.0; 2],
             clip_depth: 0,
+            jitter: [0.0; 2],
         };
         // SAFETY: checked for NULL; writable per the contract.
         unsafe { out.write(input) };
@@ -951,6 +954,7 @@ pub unsafe extern "C" fn vkao_ao_record(
         let frame = FrameInput {
             projection: Mat4::from_cols_array(&input.projection),
             clip_depth,
+            jitter: input.jitter,
             frame_index: input.frame_index,
             depth_state: input.depth_state.host(),
             output_state: input.output_state.host(),
@@ -1099,6 +1103,7 @@ pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use vkao::view::MAX_JITTER_PIXELS;
 
     #[test]
     fn the_c_memory_callbacks_are_the_hook() {
@@ -1293,6 +1298,12 @@ mod tests {
                 "#define VKAO_MAX_FRAMES_IN_FLIGHT {MAX_FRAMES_IN_FLIGHT}\n"
             )),
             "VKAO_MAX_FRAMES_IN_FLIGHT is not {MAX_FRAMES_IN_FLIGHT}"
+        );
+        assert!(
+            header.contains(&format!(
+                "#define VKAO_MAX_JITTER_PIXELS {MAX_JITTER_PIXELS:.1}f\n"
+            )),
+            "VKAO_MAX_JITTER_PIXELS is not {MAX_JITTER_PIXELS}"
         );
     }
 

@@ -275,6 +275,8 @@ struct DepthBuffer<'a> {
     height: usize,
     /// The render projection's x and y scales (view x, y over depth to NDC).
     scale: (f64, f64),
+    /// Where its view axis lands in NDC ([`vkao::view::Frustum::offset`]).
+    offset: (f64, f64),
 }
 
 impl DepthBuffer<'_> {
@@ -286,8 +288,8 @@ impl DepthBuffer<'_> {
     /// The view-space point seen at the centre of pixel `(x, y)` of the rendered image.
     fn point(&self, x: usize, y: usize) -> Option<DVec3> {
         let depth = self.at(x, y)?;
-        let ndc_x = 2.0 * (x as f64 + 0.5) / self.width as f64 - 1.0;
-        let ndc_y = 2.0 * (y as f64 + 0.5) / self.height as f64 - 1.0;
+        let ndc_x = 2.0 * (x as f64 + 0.5) / self.width as f64 - 1.0 - self.offset.0;
+        let ndc_y = 2.0 * (y as f64 + 0.5) / self.height as f64 - 1.0 - self.offset.1;
         Some(DVec3::new(
             ndc_x * depth / self.scale.0,
             -ndc_y * depth / self.scale.1,
@@ -311,8 +313,9 @@ impl DepthBuffer<'_> {
             return None;
         }
         // Continuous pixel coordinates: pixel (i, j)'s centre is at (i, j).
-        let u = (p.x * self.scale.0 / depth + 1.0) * 0.5 * self.width as f64 - 0.5;
-        let v = (-p.y * self.scale.1 / depth + 1.0) * 0.5 * self.height as f64 - 0.5;
+        let u = (p.x * self.scale.0 / depth + self.offset.0 + 1.0) * 0.5 * self.width as f64 - 0.5;
+        let v =
+            (-p.y * self.scale.1 / depth + self.offset.1 + 1.0) * 0.5 * self.height as f64 - 0.5;
         let (w, h) = (self.width as f64, self.height as f64);
         if !(u >= -0.5 && u < w - 0.5 && v >= -0.5 && v < h - 0.5) {
             return None;
@@ -363,6 +366,7 @@ fn march_pixels(
         width: rendered.width as usize,
         height: rendered.height as usize,
         scale: (matrix.x_axis.x, -matrix.y_axis.y),
+        offset: (-matrix.z_axis.x, -matrix.z_axis.y),
     };
     let to_view: DMat4 = frame.camera.view_rotation();
     let to_world = to_view.inverse();
@@ -457,6 +461,7 @@ mod tests {
             width,
             height,
             scale: (1.0, 1.0),
+            offset: (0.0, 0.0),
         }
     }
 

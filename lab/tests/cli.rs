@@ -610,6 +610,16 @@ fn each_invalid_argument_gives_its_error() {
             "expected two comma-separated distances NEAR,FAR",
         ),
         (
+            "off-centre-one",
+            &["--off-centre", "0.5"],
+            "expected two comma-separated NDC coordinates X,Y",
+        ),
+        (
+            "off-centre-nan",
+            &["--off-centre", "0.5,nan"],
+            "`nan` is not a finite number",
+        ),
+        (
             "blur-sharpness",
             &["--blur-sharpness", "100"],
             "--blur-sharpness must be between 0 and 64",
@@ -1069,10 +1079,12 @@ fn read_exr(path: &Path) -> (u32, u32, Vec<f32>) {
 
 #[test]
 fn render_writes_depth_and_a_report_in_every_convention() {
-    // builtin:plane seen from its default camera: the upper rows are sky.
+    // builtin:plane seen from its default camera: the upper rows are sky, unless the view
+    // axis (18 degrees below the horizon) lands on the top row.
     for (tag, extra) in [
         ("standard", &[][..]),
         ("reversed-infinite", &["--reverse-z", "--far", "inf"][..]),
+        ("off-centre", &["--off-centre", "0,-1"][..]),
     ] {
         let dir = temp_dir(tag);
         let out = dir.join("nested/out");
@@ -1104,16 +1116,17 @@ fn render_writes_depth_and_a_report_in_every_convention() {
 
         let (w, h, depth) = read_exr(&out.join("depth.exr"));
         assert_eq!((w, h), (40, 30));
+        let off_centre = extra.contains(&"--off-centre");
         assert!(
-            depth[..40].iter().all(|&d| d == 0.0),
-            "{tag}: top row is sky"
+            depth[..40].iter().all(|&d| (d == 0.0) != off_centre),
+            "{tag}: top row is sky, or floor off-centre"
         );
         // The bottom centre pixel sees the floor: its depth follows from the camera.
         let bottom = depth[29 * 40 + 20];
         assert!(bottom > 1.0 && bottom < 6.5, "{tag}: {bottom}");
         assert!(depth.iter().all(|d| d.is_finite() && *d >= 0.0));
         let png = image::open(out.join("depth.png")).unwrap().to_luma8();
-        assert_eq!(png.get_pixel(0, 0).0[0], 0);
+        assert_eq!(png.get_pixel(0, 0).0[0] == 0, !off_centre);
         assert!(png.get_pixel(20, 29).0[0] > 200);
 
         let report: serde_json::Value = read_json(&out.join("report.json"));
@@ -1137,6 +1150,8 @@ fn render_writes_depth_and_a_report_in_every_convention() {
             serde_json::json!(100.0)
         };
         assert_eq!(report["projection"]["far"], far);
+        let axis = if off_centre { [0.0, -1.0] } else { [0.0; 2] };
+        assert_eq!(report["projection"]["off_centre"], serde_json::json!(axis));
         // Nothing but the three outputs (no temporary files) is left behind.
         let mut files: Vec<String> = std::fs::read_dir(&out)
             .unwrap()

@@ -38,7 +38,7 @@ use crate::settings::normals::{NormalEncoding, NormalSource};
 use crate::settings::resolution::Resolution;
 use crate::settings::AoSettings;
 use crate::view::depth_error::DepthError;
-use crate::view::{CameraMotion, DepthMapping};
+use crate::view::{CameraMotion, DepthMapping, Frustum};
 use crate::vk::{Access, Context, Image, ResourceId};
 use plan::{Plan, PlanInputs};
 use stage::{storage_image, AoStage, KernelCodeFn};
@@ -111,8 +111,8 @@ pub struct ChainFrame {
     pub motion: CameraMotion,
     /// How stored depth maps to linear depth (unused for linear input).
     pub mapping: DepthMapping,
-    /// `(x scale, y scale)` of the projection, as the kernels use them.
-    pub proj_scale: [f32; 2],
+    /// The projection's x and y terms, as the kernels use them.
+    pub frustum: Frustum,
     /// The frame's sample-pattern offsets ([`FrameNoise::of_frame`]).
     pub noise: FrameNoise,
     /// The largest error of the frame's linear depth (from the depth format and `mapping`).

@@ -14,7 +14,7 @@ use crate::passes::controls::{ControlConstants, ControlValues, ControlsImages};
 use crate::passes::denoise::DenoiseImages;
 use crate::passes::downsample::DownsampleImages;
 use crate::passes::linear_depth::{LinearDepthImages, LinearDepthParams};
-use crate::passes::temporal::{TemporalConstants, TemporalImages, TemporalParams, DEPTH_TOLERANCE};
+use crate::passes::temporal::{TemporalConstants, TemporalImages, TemporalParams};
 use crate::passes::upsample::{UpsampleImages, UpsampleParams};
 use crate::passes::{FilterOptions, Pass};
 use crate::settings::method::Method;
@@ -161,7 +161,7 @@ impl MethodFrame<'_> {
             self.settings,
             m,
             self.ids.level.extent,
-            self.frame.proj_scale,
+            self.frame.frustum,
             self.frame.noise,
             self.frame.depth_error,
         );
@@ -263,12 +263,11 @@ impl MethodFrame<'_> {
         let constants = TemporalConstants {
             previous_from_current: motion.affine_rows(),
             extent: [level.extent.width, level.extent.height],
-            proj_scale: self.frame.proj_scale,
-            previous_proj_scale: motion.previous_proj_scale,
+            frustum: motion.frustum,
+            previous_frustum: motion.previous_frustum,
             motion_scale: motion.motion_scale,
             max_frames: self.settings.temporal_frames as f32,
             history_valid: u32::from(self.history_valid),
-            depth_tolerance: DEPTH_TOLERANCE,
             world_radius: params.world_radius,
             sharpness: params.sharpness,
             controls: params.controls,

@@ -36,7 +36,7 @@ use crate::settings::noise::FrameNoise;
 use crate::settings::normals::{NormalEncoding, NormalSource};
 use crate::settings::{AoSettings, FrameSettings};
 use crate::view::depth_error::DepthError;
-use crate::view::{Camera, CameraMotion, DepthMapping};
+use crate::view::{check_jitter, Camera, CameraMotion, DepthMapping, Frustum};
 use crate::vk::recorder::{check, declare, Use};
 use crate::vk::{Access, BarrierTracker, Buffer, Context, Image, ImageDesc, ResourceId, Submitter};
 
@@ -86,10 +86,12 @@ pub struct Frame {
     normals: Option<(Image, Buffer)>,
     /// The per-frame noise's index ([`FrameNoise::of_frame`]).
     frame_index: u32,
+    /// The TAA jitter of the frames rendered from now on, in pixels ([`Frame::set_jitter`]).
+    jitter: [f64; 2],
     /// The eye the prepass's vertices are relative to (the first camera's).
     upload_eye: DVec3,
-    /// The camera and projection scales of the last frame rendered, for accumulation.
-    previous: Option<(Camera, [f32; 2])>,
+    /// The camera and unjittered frustum of the last frame rendered, for accumulation.
+    previous: Option<(Camera, Frustum)>,
     depth_readback: Buffer,
     ao_readbacks: Vec<Buffer>,
     /// For each method, its bent normals' readback when it writes them.
@@ -204,6 +206,7 @@ impl Frame {
             normals,
             upload: None,
             frame_index: 0,
+            jitter: [0.0; 2],
             upload_eye: settings.camera.eye,
             previous: None,
             depth_readback: readback_buffer(
@@ -229,6 +232,16 @@ impl Frame {
     pub fn set_camera(&mut self, camera: Camera) -> Result<()> {
         camera.validate()?;
         self.settings.camera = camera;
+        Ok(())
+    }
+
+    /// Jitters the view by `pixels` (x right, y down) for the frames rendered from now on,
+    /// as a TAA does ([`FrameSettings::jittered`]): the kernels see the jittered depth,
+    /// temporal accumulation keeps its history on the unjittered grid
+    /// ([`CameraMotion::frustum`]).
+    pub fn set_jitter(&mut self, pixels: [f64; 2]) -> Result<()> {
+        check_jitter("jitter", pixels.map(|p| p as f32))?;
+        self.jitter = pixels;
         Ok(())
     }
 
@@ -297,7 +310,7 @@ impl Frame {
     /// view rotation of the prepass, and the chain's per-frame constants (the motion since
     /// the last frame rendered, which this call makes the last).
     fn frame_view(&mut self) -> FrameView {
-        let settings = self.settings;
+        let settings = self.settings.jittered(self.jitter);
         let view_rotation = settings.camera.view_rotation();
         // The vertices are relative to the first camera's eye: a camera that moved since
         // sees them shifted by the difference.
@@ -307,20 +320,21 @@ impl Frame {
         } else {
             view_rotation * DMat4::from_translation(shift)
         };
-        let proj_scale = settings.proj_scale();
-        let motion = match self.previous {
-            Some((camera, previous_proj_scale)) if camera != settings.camera => CameraMotion {
-                previous_from_current: (camera.view() * settings.camera.view().inverse()).as_mat4(),
-                previous_proj_scale,
-                motion_scale: [0.0; 2],
-            },
-            _ => CameraMotion {
-                previous_from_current: Mat4::IDENTITY,
-                previous_proj_scale: proj_scale,
-                motion_scale: [0.0; 2],
-            },
+        let unjittered = self.settings.frustum();
+        let previous_frustum = self.previous.map_or(unjittered, |(_, f)| f);
+        let previous_from_current = match self.previous {
+            Some((camera, _)) if camera != settings.camera => {
+                (camera.view() * settings.camera.view().inverse()).as_mat4()
+            }
+            _ => Mat4::IDENTITY,
         };
-        self.previous = Some((settings.camera, proj_scale));
+        let motion = CameraMotion {
+            previous_from_current,
+            frustum: unjittered,
+            previous_frustum,
+            motion_scale: [0.0; 2],
+        };
+        self.previous = Some((settings.camera, unjittered));
         let mapping = settings.projection.depth_mapping();
         FrameView {
             view_proj: (settings.render_matrix() * view).as_mat4(),
@@ -328,7 +342,7 @@ impl Frame {
             chain: ChainFrame {
                 motion,
                 mapping,
-                proj_scale,
+                frustum: settings.frustum(),
                 noise: FrameNoise::of_frame(self.frame_index),
                 // The prepass's D32, or stored values handed in as f32: float rounding alone.
                 depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),

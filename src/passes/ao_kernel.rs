@@ -34,7 +34,7 @@ use crate::shader_constants::{
     SPEC_TILE_APRON, SPEC_TILE_GROUP, SPEC_USE_TILE,
 };
 use crate::view::depth_error::DepthError;
-use crate::view::FrameSettings;
+use crate::view::{FrameSettings, Frustum};
 use crate::vk::pipeline::ComputeKernel;
 use crate::vk::recorder::Use;
 use crate::vk::{Access, Context, ResourceId};
@@ -49,8 +49,8 @@ pub const BENT_NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub struct AoConstants {
     /// Rendered image width and height in pixels.
     pub extent: [u32; 2],
-    /// `(focal / aspect, focal)` of the projection.
-    pub proj_scale: [f32; 2],
+    /// The projection's x and y terms.
+    pub frustum: Frustum,
     /// Occlusion radius in world units.
     pub radius: f32,
     /// Samples per pixel (`ssao` and `hemi`).
@@ -86,20 +86,20 @@ impl AoConstants {
             settings,
             method,
             frame.render_extent(),
-            frame.proj_scale(),
+            frame.frustum(),
             FrameNoise::default(),
             DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
         )
     }
 
     /// The push constants of `method`'s kernel with `settings` for an image of `extent` under a projection
-    /// with x and y scales `proj_scale`, in a frame with `noise`, reading depth with
+    /// `frustum`, in a frame with `noise`, reading depth with
     /// `depth_error`.
     pub fn new(
         settings: &AoSettings,
         method: Method,
         extent: vk::Extent2D,
-        proj_scale: [f32; 2],
+        frustum: Frustum,
         noise: FrameNoise,
         depth_error: DepthError,
     ) -> AoConstants {
@@ -115,7 +115,7 @@ impl AoConstants {
         };
         AoConstants {
             extent: [extent.width, extent.height],
-            proj_scale,
+            frustum,
             radius: settings.radius as f32,
             samples: settings.samples,
             directions: steps.directions,
@@ -139,9 +139,10 @@ impl AoConstants {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct AoNormalConstants {
-    /// Everything the other kernels take (64 bytes: the vec4 array that follows is 16-byte
-    /// aligned in std430).
+    /// Everything the other kernels take (72 bytes).
     pub base: AoConstants,
+    /// std430 aligns the vec4 array that follows to 16 bytes.
+    pub _pad: [f32; 2],
     /// The columns of the matrix from the normal image's space to view space (w unused).
     pub normal_to_view: [[f32; 4]; 3],
 }
@@ -400,6 +401,7 @@ impl Pass for AoKernel {
                 let columns = normal_to_view.to_cols_array_2d();
                 let with_normals = AoNormalConstants {
                     base: *constants,
+                    _pad: [0.0; 2],
                     normal_to_view: columns.map(|[x, y, z]| [x, y, z, 0.0]),
                 };
                 self.kernel.dispatch(cmd, &with_normals, groups)
@@ -419,22 +421,22 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<AoConstants>(), 64);
-        assert_eq!(offset_of!(AoConstants, proj_scale), 8);
-        assert_eq!(offset_of!(AoConstants, radius), 16);
-        assert_eq!(offset_of!(AoConstants, samples), 20);
-        assert_eq!(offset_of!(AoConstants, directions), 24);
-        assert_eq!(offset_of!(AoConstants, steps), 28);
-        assert_eq!(offset_of!(AoConstants, max_radius_px), 32);
-        assert_eq!(offset_of!(AoConstants, thickness), 36);
-        assert_eq!(offset_of!(AoConstants, sin_bias), 40);
-        assert_eq!(offset_of!(AoConstants, rotation_noise), 44);
-        assert_eq!(offset_of!(AoConstants, jitter_noise), 48);
-        assert_eq!(offset_of!(AoConstants, depth_error_sq), 52);
-        assert_eq!(offset_of!(AoConstants, depth_error_lin), 56);
-        assert_eq!(offset_of!(AoConstants, depth_error_const), 60);
-        assert_eq!(offset_of!(AoNormalConstants, normal_to_view), 64);
-        assert_eq!(std::mem::size_of::<AoNormalConstants>(), 112);
+        assert_eq!(std::mem::size_of::<AoConstants>(), 72);
+        assert_eq!(offset_of!(AoConstants, frustum), 8);
+        assert_eq!(offset_of!(AoConstants, radius), 24);
+        assert_eq!(offset_of!(AoConstants, samples), 28);
+        assert_eq!(offset_of!(AoConstants, directions), 32);
+        assert_eq!(offset_of!(AoConstants, steps), 36);
+        assert_eq!(offset_of!(AoConstants, max_radius_px), 40);
+        assert_eq!(offset_of!(AoConstants, thickness), 44);
+        assert_eq!(offset_of!(AoConstants, sin_bias), 48);
+        assert_eq!(offset_of!(AoConstants, rotation_noise), 52);
+        assert_eq!(offset_of!(AoConstants, jitter_noise), 56);
+        assert_eq!(offset_of!(AoConstants, depth_error_sq), 60);
+        assert_eq!(offset_of!(AoConstants, depth_error_lin), 64);
+        assert_eq!(offset_of!(AoConstants, depth_error_const), 68);
+        assert_eq!(offset_of!(AoNormalConstants, normal_to_view), 80);
+        assert_eq!(std::mem::size_of::<AoNormalConstants>(), 128);
     }
 
     fn frame() -> FrameSettings {

@@ -28,6 +28,7 @@ use crate::shader_constants::{
     DENOISE_GROUP, SPEC_CONTROLS, SPEC_ORTHOGRAPHIC, SPEC_SHARED_SPAN, TEMPORAL_GROUP,
 };
 use crate::shaders;
+use crate::view::Frustum;
 use crate::vk::pipeline::{group_count, Binding, Bound, ComputeKernel};
 use crate::vk::recorder::Use;
 use crate::vk::{Access, BarrierTracker, Buffer, Context, ResourceId, TexelView};
@@ -45,10 +46,6 @@ pub const HISTORY_TEXEL_BYTES: u64 = 16;
 /// pass), written as a storage buffer (one store a pixel).
 const HISTORY_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
-/// The default relative depth tolerance of the disocclusion test: a reprojected point within
-/// 2% of the depth the history holds is the same surface.
-pub const DEPTH_TOLERANCE: f32 = 0.02;
-
 /// Push constants of both kernels (`glsl/accumulate.glsl`'s std430 push block; the pass in
 /// place reads the accumulation's part only).
 #[repr(C)]
@@ -59,18 +56,16 @@ pub struct TemporalConstants {
     pub previous_from_current: [[f32; 4]; 3],
     /// Image size.
     pub extent: [u32; 2],
-    /// This frame's projection scales.
-    pub proj_scale: [f32; 2],
-    /// The previous frame's projection scales.
-    pub previous_proj_scale: [f32; 2],
+    /// This frame's projection terms without its jitter ([`crate::view::CameraMotion`]).
+    pub frustum: Frustum,
+    /// The previous frame's, without its jitter.
+    pub previous_frustum: Frustum,
     /// With motion vectors: what turns a texel's xy into pixels.
     pub motion_scale: [f32; 2],
     /// The most frames a pixel averages.
     pub max_frames: f32,
     /// 0 to ignore the history (first frame, reset).
     pub history_valid: u32,
-    /// Relative depth tolerance of the disocclusion test.
-    pub depth_tolerance: f32,
     /// The denoise's: the AO radius (world units).
     pub world_radius: f32,
     /// The denoise's: the depth term's sharpness.
@@ -347,10 +342,16 @@ mod tests {
 
     #[test]
     fn push_constants_are_the_shader_block() {
-        assert_eq!(std::mem::size_of::<TemporalConstants>(), 116);
+        // The most push-constant bytes every device has.
+        assert_eq!(std::mem::size_of::<TemporalConstants>(), 128);
         assert_eq!(std::mem::offset_of!(TemporalConstants, extent), 48);
-        assert_eq!(std::mem::offset_of!(TemporalConstants, motion_scale), 72);
-        assert_eq!(std::mem::offset_of!(TemporalConstants, depth_tolerance), 88);
-        assert_eq!(std::mem::offset_of!(TemporalConstants, controls), 100);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, frustum), 56);
+        assert_eq!(
+            std::mem::offset_of!(TemporalConstants, previous_frustum),
+            72
+        );
+        assert_eq!(std::mem::offset_of!(TemporalConstants, motion_scale), 88);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, history_valid), 100);
+        assert_eq!(std::mem::offset_of!(TemporalConstants, controls), 112);
     }
 }

@@ -1,11 +1,11 @@
 //! The view a frame renders: image size, camera, projection and guard band, with the
 //! figures the passes derive from them (the rendered extent, the widened projection, the
-//! kernels' projection scale).
+//! kernels' frustum).
 
 use ash::vk;
 use glam::DMat4;
 
-use super::{Camera, Projection};
+use super::{Camera, Frustum, Projection};
 use crate::error::{Error, Result};
 use crate::vk::Context;
 
@@ -20,6 +20,9 @@ pub struct FrameSettings {
     pub camera: Camera,
     /// The perspective and depth convention of the view.
     pub projection: Projection,
+    /// Where the view axis lands in the view's NDC (x right, y down): (0, 0) for a centred
+    /// frustum, a TAA jitter or an asymmetric frustum otherwise ([`Frustum::offset`]).
+    pub off_centre: [f64; 2],
     /// Pixels rendered around the view on each side so that AO sees occluders just outside
     /// it; outputs are cropped back to exactly `width` x `height`.
     pub guard_band: u32,
@@ -33,6 +36,7 @@ impl FrameSettings {
             height,
             camera,
             projection,
+            off_centre: [0.0; 2],
             guard_band: 0,
         }
     }
@@ -41,6 +45,13 @@ impl FrameSettings {
     pub fn validate(&self, ctx: &Context) -> Result<()> {
         self.camera.validate()?;
         self.projection.validate()?;
+        if !self.off_centre.iter().all(|o| o.is_finite()) {
+            return Err(Error::setting(
+                "off_centre",
+                "finite",
+                format!("{:?}", self.off_centre),
+            ));
+        }
         let max = ctx.info().max_image_dimension_2d;
         for (name, value) in [("width", self.width), ("height", self.height)] {
             if value == 0 || value > max {
@@ -114,27 +125,54 @@ impl FrameSettings {
             .collect()
     }
 
+    /// The projection of the view: [`Projection::matrix`] with its axis moved to
+    /// `off_centre`.
+    pub fn view_matrix(&self) -> DMat4 {
+        let mut m = self.projection.matrix(self.aspect());
+        // Perspective: x/w gains -m[2][0] since w = -z.
+        m.z_axis.x = -self.off_centre[0];
+        m.z_axis.y = -self.off_centre[1];
+        m
+    }
+
     /// The projection of the rendered image: the view's, widened so that the view's pixels
     /// keep their exact centres inside the guard band (NDC scaled by view / rendered size).
     pub fn render_matrix(&self) -> DMat4 {
-        let mut m = self.projection.matrix(self.aspect());
+        let mut m = self.view_matrix();
         let rendered = self.render_extent();
-        m.x_axis.x *= f64::from(self.width) / f64::from(rendered.width);
-        m.y_axis.y *= f64::from(self.height) / f64::from(rendered.height);
+        let scale_x = f64::from(self.width) / f64::from(rendered.width);
+        let scale_y = f64::from(self.height) / f64::from(rendered.height);
+        m.x_axis.x *= scale_x;
+        m.z_axis.x *= scale_x;
+        m.y_axis.y *= scale_y;
+        m.z_axis.y *= scale_y;
         m
     }
 
     /// How many pixels a world-space length `radius` at linear depth `depth` spans on
     /// screen (vertically), as the kernels compute it.
     pub fn radius_px(&self, radius: f64, depth: f64) -> f64 {
-        radius * f64::from(self.proj_scale()[1]) * 0.5 * f64::from(self.render_extent().height)
+        radius * f64::from(self.frustum().scale[1]) * 0.5 * f64::from(self.render_extent().height)
             / depth
     }
 
-    /// `(x scale, y scale)` of [`Self::render_matrix`], as the kernels use them.
-    pub fn proj_scale(&self) -> [f32; 2] {
+    /// The same view moved by a TAA jitter of `pixels` (x right, y down): its axis lands
+    /// that many pixels away ([`Frustum::offset`] changes by `2 pixels / size`).
+    pub fn jittered(&self, pixels: [f64; 2]) -> FrameSettings {
+        let size = [f64::from(self.width), f64::from(self.height)];
+        FrameSettings {
+            off_centre: [0, 1].map(|i| self.off_centre[i] + 2.0 * pixels[i] / size[i]),
+            ..*self
+        }
+    }
+
+    /// The frustum of [`Self::render_matrix`], as the kernels use it.
+    pub fn frustum(&self) -> Frustum {
         let m = self.render_matrix();
-        [m.x_axis.x as f32, -m.y_axis.y as f32]
+        Frustum {
+            scale: [m.x_axis.x as f32, -m.y_axis.y as f32],
+            offset: [-m.z_axis.x as f32, -m.z_axis.y as f32],
+        }
     }
 }
 
@@ -163,7 +201,11 @@ mod tests {
 
     #[test]
     fn the_guard_band_keeps_every_view_pixel_centre() {
-        let (plain, guarded) = (frame(0), frame(16));
+        let off = |f: FrameSettings| FrameSettings {
+            off_centre: [0.3, -0.05],
+            ..f
+        };
+        let (plain, guarded) = (off(frame(0)), off(frame(16)));
         let (a, b) = (plain.render_matrix(), guarded.render_matrix());
         let point = DVec4::new(0.7, -0.4, -3.0, 1.0);
         let pixel = |m: DMat4, size: (f64, f64)| {
@@ -177,5 +219,12 @@ mod tests {
         let q = pixel(b, (96.0, 72.0));
         assert!((q.0 - 16.0 - p.0).abs() < 1e-9 && (q.1 - 16.0 - p.1).abs() < 1e-9);
         assert_eq!(guarded.render_extent().width, 96);
+        // The view axis lands at off_centre in the view's NDC.
+        let axis = plain.view_matrix() * DVec4::new(0.0, 0.0, -3.0, 1.0);
+        assert!((axis.x / axis.w - 0.3).abs() < 1e-12 && (axis.y / axis.w + 0.05).abs() < 1e-12);
+        // The frustum is what a host's matrix gives.
+        let (_, frustum) =
+            crate::view::DepthMapping::from_matrix(guarded.render_matrix().as_mat4()).unwrap();
+        assert_eq!(frustum, guarded.frustum());
     }
 }

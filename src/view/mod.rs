@@ -14,4 +14,6 @@ pub use bounds::Bounds;
 pub use camera::Camera;
 pub use frame_settings::FrameSettings;
 pub use motion::CameraMotion;
-pub use projection::{ClipDepth, DepthMapping, Far, Projection};
+pub use projection::{
+    check_jitter, ClipDepth, DepthMapping, Far, Frustum, Projection, MAX_JITTER_PIXELS,
+};

@@ -3,14 +3,21 @@
 
 use glam::Mat4;
 
+use super::Frustum;
+
 /// What one frame's accumulation needs to know about the camera.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraMotion {
     /// From this frame's view space to the previous frame's (the identity for a still
     /// camera).
     pub previous_from_current: Mat4,
-    /// The previous frame's projection scales (this frame's, if the projection is the same).
-    pub previous_proj_scale: [f32; 2],
+    /// This frame's projection terms without its TAA jitter: the history is kept on the
+    /// unjittered pixel grid, so that it averages each pixel's jittered samples over the
+    /// pixel as a TAA does, and a still camera takes each pixel's history from itself.
+    pub frustum: Frustum,
+    /// The previous frame's, without its jitter (this frame's, if the projection is the
+    /// same).
+    pub previous_frustum: Frustum,
     /// For a pass reading motion vectors instead: what turns a texel's xy into pixels.
     pub motion_scale: [f32; 2],
 }
@@ -40,7 +47,8 @@ mod tests {
         let m = Mat4::from_rotation_y(0.3) * Mat4::from_translation(glam::vec3(1.0, -2.0, 0.5));
         let motion = CameraMotion {
             previous_from_current: m,
-            previous_proj_scale: [1.0; 2],
+            frustum: Frustum::centred([1.0; 2]),
+            previous_frustum: Frustum::centred([1.0; 2]),
             motion_scale: [0.0; 2],
         };
         let rows = motion.affine_rows();

@@ -146,9 +146,10 @@ impl DepthMapping {
     /// m[3][2] / L`) or orthographic (clip w = 1, `d = m[3][2] - m[2][2] L`). Standard or
     /// reversed Z and a finite or infinite far plane are all detected from the matrix
     /// (reversed when depth falls with distance). A Y flip in the matrix is allowed (AO is
-    /// the same in a mirrored view). A matrix with any other term (a TAA jitter or an
-    /// off-centre frustum, a skew, a rotation) is refused rather than its terms ignored.
-    pub fn from_matrix(m: glam::Mat4) -> Result<(DepthMapping, [f32; 2])> {
+    /// the same in a mirrored view), and so are off-centre terms (a TAA jitter, an
+    /// asymmetric frustum: [`Frustum::offset`]). A matrix with any other term (a skew, a
+    /// rotation) is refused rather than its terms ignored.
+    pub fn from_matrix(m: glam::Mat4) -> Result<(DepthMapping, Frustum)> {
         let bad = |why: &str| {
             Err(Error::invalid(
                 "projection",
@@ -165,15 +166,14 @@ impl DepthMapping {
                 )
             }
         };
-        // The jitter or off-centre terms: column 2 rows 0 and 1 in perspective, column 3
-        // rows 0 and 1 in orthographic; the others would skew or rotate the view.
-        let centre = if orthographic { m.w_axis } else { m.z_axis };
-        if centre.x != 0.0 || centre.y != 0.0 {
-            return bad(
-                "it has off-centre or jitter terms (give vkao the projection without the TAA \
-                 jitter: AO is computed for the unjittered pixel centres)",
-            );
-        }
+        // The off-centre terms are column 2 rows 0 and 1 in perspective (x/w gains -m[2][0]
+        // for w = -z) and column 3 rows 0 and 1 in orthographic; the others would skew or
+        // rotate the view.
+        let offset = if orthographic {
+            [m.w_axis.x, m.w_axis.y]
+        } else {
+            [-m.z_axis.x, -m.z_axis.y]
+        };
         let others = [
             m.x_axis.y, m.x_axis.z, m.x_axis.w, m.y_axis.x, m.y_axis.z, m.y_axis.w,
         ];
@@ -199,6 +199,9 @@ impl DepthMapping {
         if !(sx.is_finite() && sy.is_finite() && sx > 0.0 && sy > 0.0) {
             return bad("its x and y scales must be finite and non-zero");
         }
+        if !offset.iter().all(|o| o.is_finite()) {
+            return bad("its off-centre terms must be finite");
+        }
         // Depth falls with distance (reversed Z) when c1 > 0 in perspective and c1 < 0 in
         // orthographic; the far end clears.
         let reversed = (c1 > 0.0) != orthographic;
@@ -209,7 +212,11 @@ impl DepthMapping {
             background,
             orthographic,
         };
-        Ok((mapping, [sx, sy]))
+        let frustum = Frustum {
+            scale: [sx, sy],
+            offset,
+        };
+        Ok((mapping, frustum))
     }
 
     /// Linear view depth of a stored depth value in f64; 0 for background, and 0 for any value
@@ -250,6 +257,65 @@ impl DepthMapping {
             self.background
         }
     }
+}
+
+/// How a projection maps view space to NDC in x and y, as every kernel reconstructs and
+/// projects points: `ndc = (sx x, -sy y) / L + offset` in perspective (`L = -z`, the linear
+/// depth) and `(sx x, -sy y) + offset` in orthographic, with `scale = (sx, sy)`. Vulkan's
+/// NDC y points down (row 0 is the top).
+///
+/// `offset` is where the view axis lands in NDC: (0, 0) for a centred frustum; a TAA jitter
+/// of `(jx, jy)` pixels on a `w` x `h` image is `(2 jx / w, 2 jy / h)`; an asymmetric
+/// (off-centre) frustum, such as one eye's in VR, has larger ones. The layout is the push
+/// constants' (two `vec2`s, `struct Frustum` in `glsl/view.glsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Frustum {
+    /// `(sx, sy)`: positive x and y scales.
+    pub scale: [f32; 2],
+    /// The NDC position of the view axis.
+    pub offset: [f32; 2],
+}
+
+impl Frustum {
+    /// A centred frustum with these scales.
+    pub fn centred(scale: [f32; 2]) -> Frustum {
+        Frustum {
+            scale,
+            offset: [0.0; 2],
+        }
+    }
+
+    /// This frustum without a TAA jitter of `pixels` on an image of `size` pixels: its
+    /// axis `pixels` back ([`check_jitter`] bounds them).
+    pub fn unjittered(self, pixels: [f32; 2], size: [u32; 2]) -> Frustum {
+        Frustum {
+            offset: [0, 1].map(|i| self.offset[i] - 2.0 * pixels[i] / size[i] as f32),
+            ..self
+        }
+    }
+}
+
+/// The largest TAA jitter vkao takes, in pixels on each axis: a jitter moves samples
+/// within their pixel (commonly within half of one); more is a unit or sign mistake.
+pub const MAX_JITTER_PIXELS: f32 = 1.0;
+
+/// Refuses a jitter (`what`, for the message) that is not finite or beyond
+/// [`MAX_JITTER_PIXELS`].
+pub fn check_jitter(what: &'static str, pixels: [f32; 2]) -> Result<()> {
+    if pixels
+        .iter()
+        .all(|p| p.is_finite() && p.abs() <= MAX_JITTER_PIXELS)
+    {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        what,
+        format!(
+            "a TAA jitter is finite and at most {MAX_JITTER_PIXELS} pixel on each axis, got \
+             {pixels:?}"
+        ),
+    ))
 }
 
 /// The clip-space depth range a projection matrix maps to: Vulkan's 0 to 1 (the default),
@@ -413,27 +479,37 @@ mod tests {
     fn host_matrices_give_back_the_mapping() {
         for (far, reverse_z) in CONVENTIONS {
             let p = projection(far, reverse_z);
-            let (m, scale) = DepthMapping::from_matrix(p.matrix(1.5).as_mat4()).unwrap();
+            let (m, frustum) = DepthMapping::from_matrix(p.matrix(1.5).as_mat4()).unwrap();
             assert_eq!(m, p.depth_mapping());
-            assert!((f64::from(scale[1]) - 1.0 / (30.0f64).to_radians().tan()).abs() < 1e-6);
+            let focal = 1.0 / (30.0f64).to_radians().tan();
+            assert!((f64::from(frustum.scale[1]) - focal).abs() < 1e-6);
+            assert_eq!(frustum.offset, [0.0; 2]);
         }
         let mut neither = glam::Mat4::IDENTITY;
         neither.z_axis.w = 0.5;
         assert!(DepthMapping::from_matrix(neither).is_err());
         // glam's orthographic matrix (Vulkan depth range): standard Z from near to far.
         let ortho = glam::Mat4::orthographic_rh(-1.0, 1.0, -1.0, 1.0, 0.1, 10.0);
-        let (m, scale) = DepthMapping::from_matrix(ortho).unwrap();
-        assert!(m.orthographic && m.background == 1.0 && scale == [1.0, 1.0]);
+        let (m, frustum) = DepthMapping::from_matrix(ortho).unwrap();
+        assert!(m.orthographic && m.background == 1.0 && frustum == Frustum::centred([1.0; 2]));
         assert!(m.depth_of(0.1).abs() < 1e-6 && (m.depth_of(10.0) - 1.0).abs() < 1e-6);
         assert!((m.linearize(0.5) - 5.05).abs() < 1e-5);
-        // A jittered or off-centre matrix is refused, not its offsets dropped.
+        // A jittered or off-centre matrix gives the NDC position of its view axis: a point
+        // on the axis lands there.
         let mut jittered = projection(Far::Infinite, true).matrix(1.5).as_mat4();
         jittered.z_axis.x = 0.25 / 320.0;
-        let error = DepthMapping::from_matrix(jittered).unwrap_err().to_string();
-        assert!(error.contains("jitter"), "{error}");
-        let mut shifted = ortho;
-        shifted.w_axis.y = 0.1;
-        assert!(DepthMapping::from_matrix(shifted).is_err());
+        jittered.z_axis.y = -0.5;
+        let (_, frustum) = DepthMapping::from_matrix(jittered).unwrap();
+        let clip = jittered * glam::vec4(0.0, 0.0, -3.0, 1.0);
+        assert_eq!(frustum.offset, [clip.x / clip.w, clip.y / clip.w]);
+        let shifted = glam::Mat4::orthographic_rh(-1.0, 3.0, -2.0, 1.0, 0.1, 10.0);
+        let (_, frustum) = DepthMapping::from_matrix(shifted).unwrap();
+        let clip = shifted * glam::vec4(0.0, 0.0, -3.0, 1.0);
+        assert_eq!(frustum.offset, [clip.x, clip.y]);
+        assert!(frustum.offset[0] < 0.0 && frustum.offset[1] > 0.0);
+        let mut infinite = jittered;
+        infinite.z_axis.x = f32::INFINITY;
+        assert!(DepthMapping::from_matrix(infinite).is_err());
         let mut skewed = ortho;
         skewed.x_axis.y = 0.1;
         assert!(DepthMapping::from_matrix(skewed).is_err());

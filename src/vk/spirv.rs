@@ -15,7 +15,10 @@ const OP_TYPE_INT: u32 = 21;
 const OP_TYPE_FLOAT: u32 = 22;
 const OP_TYPE_VECTOR: u32 = 23;
 const OP_TYPE_MATRIX: u32 = 24;
+const OP_TYPE_ARRAY: u32 = 28;
 const OP_TYPE_STRUCT: u32 = 30;
+const OP_CONSTANT: u32 = 43;
+const DECORATION_ARRAY_STRIDE: u32 = 6;
 const OP_TYPE_POINTER: u32 = 32;
 const OP_VARIABLE: u32 = 59;
 const OP_MEMBER_DECORATE: u32 = 72;
@@ -23,12 +26,16 @@ const DECORATION_OFFSET: u32 = 35;
 const STORAGE_PUSH_CONSTANT: u32 = 9;
 
 /// The byte size of the module's push-constant block (the end of its last member), `None`
-/// when it has none or it holds a type this reader does not size (arrays, nested structs).
+/// when it has none or it holds a type this reader does not size (runtime arrays). A struct
+/// inside it is sized as the end of its own last member, an array as its stride times its
+/// length.
 pub fn push_constant_bytes(words: &[u32]) -> Option<u32> {
     let mut sizes: HashMap<u32, u32> = HashMap::new();
     let mut structs: HashMap<u32, Vec<u32>> = HashMap::new();
     let mut offsets: HashMap<(u32, u32), u32> = HashMap::new();
     let mut pointers: HashMap<u32, u32> = HashMap::new();
+    let mut strides: HashMap<u32, u32> = HashMap::new();
+    let mut constants: HashMap<u32, u32> = HashMap::new();
     let mut block = None;
     let mut at = 5;
     while at < words.len() {
@@ -47,7 +54,23 @@ pub fn push_constant_bytes(words: &[u32]) -> Option<u32> {
                     sizes.insert(*id, size * n);
                 }
             }
+            (OP_DECORATE, [id, DECORATION_ARRAY_STRIDE, stride]) => {
+                strides.insert(*id, *stride);
+            }
+            (OP_CONSTANT, [_type, id, value, ..]) => {
+                constants.insert(*id, *value);
+            }
+            (OP_TYPE_ARRAY, [id, element, length]) => {
+                let stride = strides.get(id).or(sizes.get(element)).copied();
+                if let (Some(stride), Some(n)) = (stride, constants.get(length)) {
+                    sizes.insert(*id, stride * n);
+                }
+            }
             (OP_TYPE_STRUCT, [id, members @ ..]) => {
+                // Member offsets are decorations, which come before every type.
+                if let Some(size) = struct_end(*id, members, &sizes, &offsets) {
+                    sizes.insert(*id, size);
+                }
                 structs.insert(*id, members.to_vec());
             }
             (OP_TYPE_POINTER, [id, _class, pointee]) => {
@@ -64,11 +87,20 @@ pub fn push_constant_bytes(words: &[u32]) -> Option<u32> {
         at += count.max(1);
     }
     let block = block?;
-    let members = structs.get(&block)?;
+    struct_end(block, structs.get(&block)?, &sizes, &offsets)
+}
+
+/// The end of the last member of struct `id` with member types `members`, if each is sized.
+fn struct_end(
+    id: u32,
+    members: &[u32],
+    sizes: &HashMap<u32, u32>,
+    offsets: &HashMap<(u32, u32), u32>,
+) -> Option<u32> {
     members
         .iter()
         .enumerate()
-        .map(|(i, ty)| Some(offsets.get(&(block, i as u32))? + sizes.get(ty)?))
+        .map(|(i, ty)| Some(offsets.get(&(id, i as u32))? + sizes.get(ty)?))
         .try_fold(0, |end, member| Some(end.max(member?)))
 }
 

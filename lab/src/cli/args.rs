@@ -278,6 +278,12 @@ pub struct ViewArgs {
     #[arg(long, value_name = "H")]
     pub height: Option<u32>,
 
+    /// Where the view axis lands in NDC (x right, y down; the view spans -1 to 1): an
+    /// asymmetric (off-centre) frustum, or a TAA jitter of (jx, jy) pixels as 2 jx / W,
+    /// 2 jy / H. Pixels keep their size; the view looks past its centre.
+    #[arg(long, value_name = "X,Y", value_parser = parse_off_centre, allow_negative_numbers = true, default_value = "0,0")]
+    pub off_centre: [f64; 2],
+
     /// Near plane distance (positive).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub near: Option<f64>,
@@ -595,16 +601,24 @@ fn parse_vec3(text: &str) -> Result<DVec3, String> {
     ))
 }
 
+/// Two comma-separated finite numbers; `expected` names them for the error.
+fn number_pair(text: &str, expected: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [a, b] = parts[..] else {
+        return Err(format!("expected two comma-separated {expected}"));
+    };
+    Ok([finite_number(a)?, finite_number(b)?])
+}
+
 /// `--fade NEAR,FAR`: two numbers (their order and range are checked with the settings).
 fn parse_fade(text: &str) -> Result<Fade, String> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let [near, far] = parts[..] else {
-        return Err("expected two comma-separated distances NEAR,FAR".into());
-    };
-    Ok(Fade {
-        near: finite_number(near)?,
-        far: finite_number(far)?,
-    })
+    let [near, far] = number_pair(text, "distances NEAR,FAR")?;
+    Ok(Fade { near, far })
+}
+
+/// `--off-centre X,Y`: two NDC coordinates.
+fn parse_off_centre(text: &str) -> Result<[f64; 2], String> {
+    number_pair(text, "NDC coordinates X,Y")
 }
 
 /// `--thickness`: a fraction of the radius, or infinite.

@@ -29,6 +29,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("height", "--height"),
     ("guard_band", "--guard-band"),
     ("fov_y_degrees", "--fov-y"),
+    ("off_centre", "--off-centre"),
     ("near", "--near"),
     ("far", "--far"),
     ("reverse_z", "--reverse-z"),

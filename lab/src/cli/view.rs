@@ -43,6 +43,7 @@ pub fn resolve_view(
         height: args.height.unwrap_or(default_size.1),
         camera,
         projection,
+        off_centre: args.off_centre,
         guard_band: args.guard_band,
     };
     // A radius the scene's size chose is no flag the user gave: its error says so.

@@ -87,9 +87,9 @@ impl ReferenceImage {
 /// The unit world-space directions through every pixel centre, for the view of `frame`
 /// (without its guard band), row by row.
 fn pixel_directions(frame: &FrameSettings) -> Vec<DVec3> {
-    let aspect = frame.aspect();
-    let m = frame.projection.matrix(aspect);
+    let m = frame.view_matrix();
     let (sx, sy) = (m.x_axis.x, -m.y_axis.y);
+    let [ox, oy] = frame.off_centre;
     let to_world: DMat4 = frame.camera.view_rotation().inverse();
     let (w, h) = (frame.width, frame.height);
     (0..h)
@@ -97,7 +97,7 @@ fn pixel_directions(frame: &FrameSettings) -> Vec<DVec3> {
         .map(|(x, y)| {
             let ndc_x = 2.0 * (f64::from(x) + 0.5) / f64::from(w) - 1.0;
             let ndc_y = 2.0 * (f64::from(y) + 0.5) / f64::from(h) - 1.0;
-            let view = DVec3::new(ndc_x / sx, -ndc_y / sy, -1.0);
+            let view = DVec3::new((ndc_x - ox) / sx, -(ndc_y - oy) / sy, -1.0);
             to_world.transform_vector3(view).normalize()
         })
         .collect()
@@ -190,6 +190,11 @@ fn cache_key(mesh: &Mesh, frame: &FrameSettings, radius: f64, settings: &Referen
         v.to_array().iter().for_each(|&c| h.f64(c));
     }
     h.f64(frame.projection.fov_y_degrees);
+    // Only an off-centre view hashes its offset: a centred one keeps the key it had before
+    // views could be off-centre.
+    if frame.off_centre != [0.0; 2] {
+        frame.off_centre.iter().for_each(|&o| h.f64(o));
+    }
     h.bytes(&frame.width.to_le_bytes());
     h.bytes(&frame.height.to_le_bytes());
     h.f64(radius);

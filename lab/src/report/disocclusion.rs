@@ -33,7 +33,7 @@ pub struct ViewDepth<'a> {
 fn project(settings: &FrameSettings, point: DVec3) -> Option<(DVec2, f64)> {
     let view = settings.camera.view().transform_point3(point);
     let depth = -view.z;
-    let clip = settings.projection.matrix(settings.aspect()) * view.extend(1.0);
+    let clip = settings.view_matrix() * view.extend(1.0);
     if depth <= 0.0 || clip.w <= 0.0 {
         return None;
     }
@@ -52,7 +52,7 @@ fn unproject(
     y: usize,
     depth: f64,
 ) -> DVec3 {
-    let m = settings.projection.matrix(settings.aspect());
+    let m = settings.view_matrix();
     let ndc = DVec2::new(
         (x as f64 + 0.5) / f64::from(settings.width) * 2.0 - 1.0,
         (y as f64 + 0.5) / f64::from(settings.height) * 2.0 - 1.0,
@@ -192,7 +192,7 @@ mod tests {
                 depth: &depth_after,
             },
         );
-        let f = 0.5 * f64::from(h) * after.proj_scale()[1] as f64;
+        let f = 0.5 * f64::from(h) * after.frustum().scale[1] as f64;
         let strip = f * t * (1.0 / front - 1.0 / back);
         let edge = f * t / back;
         let row = (h / 2) as usize * w as usize;

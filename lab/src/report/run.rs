@@ -106,6 +106,8 @@ pub struct ProjectionSummary {
     pub depth_format: &'static str,
     /// The stored depth range.
     pub depth_range: [f64; 2],
+    /// Where the view axis lands in NDC (`--off-centre`; 0, 0 for a centred view).
+    pub off_centre: [f64; 2],
 }
 
 /// Image size in pixels, without the guard band.
@@ -164,6 +166,7 @@ impl ViewSummary {
                 },
                 depth_format: "D32_SFLOAT",
                 depth_range: [0.0, 1.0],
+                off_centre: settings.off_centre,
             },
             resolution: Resolution {
                 width: settings.width,
