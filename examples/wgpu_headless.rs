@@ -407,6 +407,7 @@ pub fn run(
         // wgpu's clip space is Vulkan's: depth from 0 to 1.
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
         jitter: [0.0; 2],
+        extent: None,
         frame_index: 0,
         // wgpu's last use of the depth was the copy out.
         depth_state: state_after(WgpuUse::CopySrc, depth_format),

@@ -374,6 +374,12 @@ typedef struct VkaoFrameInput {
      * on the unjittered grid, as the TAA resolves. {0, 0} without a TAA (the default); at
      * most VKAO_MAX_JITTER_PIXELS on each axis, or the frame is refused. */
     float jitter[2];
+    /* Dynamic resolution: the frame's depth fills only the top-left `extent` of the depth
+     * image (the host's viewport) and AO goes to the top-left `extent` of each output; what
+     * lies beyond it in an output is not kept (but when multiplying). 1 to the depth image's
+     * size on each axis, only without VkaoAoDesc's view; a change restarts temporal
+     * accumulation. {0, 0} (the default): the whole image. */
+    VkExtent2D extent;
 } VkaoFrameInput;
 
 /* Fills `*out` with a frame input that a value-initialised struct is not: the identity for

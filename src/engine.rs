@@ -345,6 +345,14 @@ pub struct FrameInput {
     /// terms (an asymmetric frustum, a TAA's jitter) included, which vkao reconstructs
     /// with ([`Frustum`]). Ignored for linear depth input except for its x and y terms.
     pub projection: Mat4,
+    /// Dynamic resolution: the frame's depth fills only the top-left `extent` of the depth
+    /// image (the viewport the host rendered it with, which `projection` maps NDC onto),
+    /// and vkao writes AO to the top-left `extent` of each output (and of the bent-normal
+    /// image); nothing is recreated, no pass reads or runs beyond it, and what lies beyond
+    /// it in an output is not kept (but with [`OutputWrite::Multiply`]). From 1 to the depth
+    /// image's size on each axis, and only without [`EngineConfig::view`]; a change of it
+    /// starts temporal accumulation afresh. `None`: the whole image.
+    pub extent: Option<vk::Extent2D>,
     /// The TAA jitter inside `projection`, in pixels of the depth image (x right, y down):
     /// how far it moved the point where the view axis lands ([`Frustum::offset`] times
     /// half the image size, less the unjittered matrix's). A right-handed perspective
@@ -419,7 +427,6 @@ pub struct EngineAo {
     depth: HostImage,
     normals: Option<HostImage>,
     motion_vectors: Option<HostImage>,
-    view: vk::Rect2D,
     /// One timestamp pool per frame in flight: frame f uses `timers[f % len]`.
     timers: Vec<PassTimer>,
     /// Frames recorded so far.
@@ -769,7 +776,7 @@ impl EngineAo {
             .zip(combines)
             .map(|(&image, combine)| {
                 let pass = combine
-                    .map(|c| OutputPass::new(ctx, ao_view, image.view, image.format, c, view))
+                    .map(|c| OutputPass::new(ctx, ao_view, image.view, image.format, c))
                     .transpose()?;
                 Ok(Output { image, pass })
             })
@@ -781,7 +788,6 @@ impl EngineAo {
             depth,
             normals: config.normals.map(|n| n.image),
             motion_vectors: config.motion_vectors,
-            view,
             timers: (0..config.frames_in_flight)
                 .map(|_| PassTimer::new(ctx, Self::most_passes(settings.methods.len())))
                 .collect::<Result<_>>()?,
@@ -943,8 +949,10 @@ impl EngineAo {
         self.check_states(input)?;
         let projection = input.clip_depth.to_zero_to_one(input.projection);
         let (mapping, frustum) = DepthMapping::from_matrix(projection)?;
-        let size = [self.depth.extent.width, self.depth.extent.height];
-        let unjittered = frustum.unjittered(input.jitter, size);
+        let (extent, view) = self
+            .chain
+            .frame_area(input.extent.unwrap_or(self.depth.extent))?;
+        let unjittered = frustum.unjittered(input.jitter, [extent.width, extent.height]);
         let reprojects = self.chain.settings().temporal_frames > 0 && self.motion_vectors.is_none();
         if reprojects && !CameraMotion::is_rigid(input.previous_from_current) {
             return invalid(
@@ -979,6 +987,7 @@ impl EngineAo {
                 DepthError::stored(self.depth.format, &mapping)
             },
             normal_to_view: host.normals.map_or(Mat3::IDENTITY, |n| n.value),
+            extent,
             earlier_frames_running: self.timers.len() > 1,
         };
         let bent_method = self.bent_normal_method();
@@ -995,7 +1004,7 @@ impl EngineAo {
             ids: &host.outputs,
             bent: self.bent_normals.zip(host.bent_normals),
             bent_method,
-            view: self.view,
+            view,
         };
         let mut next = 0;
         let write_result = |rec: &mut PassRecorder, result: ChainResult| {
@@ -1217,7 +1226,7 @@ impl ResultTargets<'_> {
                     target,
                 };
                 // SAFETY: per the function's contract.
-                unsafe { pass.run(rec, PassId::Output, &images, &())? }
+                unsafe { pass.run(rec, PassId::Output, &images, &self.view)? }
             }
             None => {
                 // Into the host's output format (a blit converts R16F to R8 or R32F).
@@ -1321,6 +1330,7 @@ mod tests {
             projection: Mat4::IDENTITY,
             clip_depth: ClipDepth::ZeroToOne,
             jitter: [0.0; 2],
+            extent: None,
             frame_index: 0,
             depth_state: state,
             output_state: state,

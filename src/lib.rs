@@ -71,6 +71,7 @@
 //!     projection: host.projection, // as the depth was rendered: with the TAA's jitter
 //!     clip_depth: ClipDepth::ZeroToOne, // MinusOneToOne under VK_EXT_depth_clip_control
 //!     jitter: host.jitter, // in pixels; [0.0; 2] without a TAA
+//!     extent: None, // or the frame's part of the images, for dynamic resolution
 //!     frame_index: host.frame, // a new sample pattern every frame, for the host's TAA
 //!     depth_state: HostState {
 //!         layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,

@@ -193,6 +193,7 @@ fn intermediates_first_barriers(
         noise: FrameNoise::of_frame(0),
         depth_error: DepthError::linear(),
         normal_to_view: glam::Mat3::IDENTITY,
+        extent,
         earlier_frames_running,
     };
     let mut timer = PassTimer::new(&ctx, 64).unwrap();

@@ -557,6 +557,7 @@ fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
         projection,
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
         jitter: [0.0; 2],
+        extent: None,
         frame_index,
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
@@ -834,6 +835,7 @@ fn contexts_come_and_go_and_a_thousand_frames_leak_nothing() {
         projection: projection.matrix(4.0 / 3.0).as_mat4(),
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
         jitter: [0.0; 2],
+        extent: None,
         frame_index: 0,
         depth_state: UPLOADED,
         // The lighting pass of the frame before sampled it.
@@ -1057,6 +1059,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         .as_mat4(),
         clip_depth: vkao::view::ClipDepth::ZeroToOne,
         jitter: [0.0; 2],
+        extent: None,
         frame_index: 0,
         depth_state: UPLOADED,
         output_state: UNTOUCHED,
@@ -1695,6 +1698,164 @@ fn accumulation_through_a_jitter_sequence_gives_vkaos_own_frames() {
     }
     drop((ao, ctx, frame));
     boxes.finish();
+}
+
+#[test]
+fn dynamic_resolution_runs_over_the_frames_part_of_fixed_images_without_recreating_anything() {
+    // 48 x 32 images; each frame's boxes fill their top-left corner at 40 x 24, 32 x 20 or
+    // 40 x 24 again, the rest of the depth a near wall that would darken what read it.
+    let full = vk::Extent2D {
+        width: 48,
+        height: 32,
+    };
+    let sizes = [(40, 24), (40, 24), (32, 20), (40, 24)];
+    let engine = Engine::new();
+    let depth = engine.image(
+        vk::Format::D32_SFLOAT,
+        full,
+        PLANE_DEPTH_USAGE,
+        vk::ImageAspectFlags::DEPTH,
+    );
+    let pixels = (full.width * full.height) as usize;
+    let upload = engine.upload(&vec![0; pixels * 4]);
+    let outputs: Vec<_> = (0..2)
+        .map(|_| {
+            engine.image(
+                vk::Format::R32_SFLOAT,
+                full,
+                ANY_OUTPUT_USAGE,
+                vk::ImageAspectFlags::COLOR,
+            )
+        })
+        .collect();
+    let readback = engine.buffer(pixels as u64 * 8, vk::BufferUsageFlags::TRANSFER_DST);
+    let ctx = engine.vkao_context();
+    let scene = Scene::builtin("boxes").unwrap();
+    let view = scene.default_view;
+    let projection = Projection {
+        far: Far::Infinite,
+        reverse_z: true,
+        ..view.projection
+    };
+    let mapping = projection.depth_mapping();
+    let own = Context::new(&vkao_options()).unwrap();
+    let variants = [
+        AoSettings {
+            methods: vec![Method::Gtao, Method::Ssao],
+            radius: view.radius,
+            temporal_frames: 4,
+            ..AoSettings::default()
+        },
+        AoSettings {
+            methods: vec![Method::Hbao, Method::Gtao],
+            radius: view.radius,
+            resolution: vkao::settings::resolution::Resolution::Half,
+            ..AoSettings::default()
+        },
+    ];
+    for settings in variants {
+        let config = EngineConfig {
+            view: None,
+            settings: settings.clone(),
+            output: OutputWrite::Store,
+            normals: None,
+            motion_vectors: None,
+            bent_normals: None,
+            frames_in_flight: 1,
+        };
+        let hosts: Vec<HostImage> = outputs
+            .iter()
+            .map(|&o| host(o, vk::Format::R32_SFLOAT, full, ANY_OUTPUT_USAGE))
+            .collect();
+        let depth_image = host(depth, vk::Format::D32_SFLOAT, full, PLANE_DEPTH_USAGE);
+        // SAFETY: the images are the host's, alive until after the EngineAo is dropped.
+        let mut ao = unsafe { EngineAo::new(&ctx, config, depth_image, &hosts) }.unwrap();
+        ao.prepare(std::slice::from_ref(&settings)).unwrap();
+        let prepared = ctx.pipelines_created();
+        let mut previous_size = None;
+        let mut own_frame = None;
+        for (index, &(w, h)) in sizes.iter().enumerate() {
+            let index = index as u32;
+            let frame_settings = FrameSettings::new(w, h, view.camera, projection);
+            // vkao's own frames of this size: a new object after a change of size, whose
+            // first frame has no history, as the engine's must not after one.
+            if previous_size != Some((w, h)) {
+                own_frame =
+                    Some(Frame::new(&own, &scene.mesh, frame_settings, settings.clone()).unwrap());
+            }
+            previous_size = Some((w, h));
+            let own_frame = own_frame.as_mut().unwrap();
+            own_frame.set_frame_index(index);
+            let expected = own_frame.render().unwrap();
+            let mut stored = vec![mapping.stored(0.3); pixels];
+            for (i, &l) in expected.linear_depth.iter().enumerate() {
+                let (x, y) = (i % w as usize, i / w as usize);
+                stored[y * full.width as usize + x] = mapping.stored(l);
+            }
+            let bytes: Vec<u8> = stored.iter().flat_map(|v| v.to_ne_bytes()).collect();
+            engine.write(upload.1, &bytes);
+            let extent = vk::Extent2D {
+                width: w,
+                height: h,
+            };
+            let input = FrameInput {
+                extent: Some(extent),
+                ..frame_input(frame_settings.render_matrix().as_mat4(), index)
+            };
+            let cmd = engine.begin();
+            engine.record_depth_upload(cmd, upload.0, depth.0, full, vk::ImageAspectFlags::DEPTH);
+            // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+            unsafe {
+                ao.record(cmd, &input).unwrap();
+                for (i, output) in outputs.iter().enumerate() {
+                    let copy = region(full, vk::ImageAspectFlags::COLOR)
+                        .buffer_offset((i * pixels * 4) as u64);
+                    engine.device.cmd_copy_image_to_buffer(
+                        cmd,
+                        output.0,
+                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                        readback.0,
+                        &[copy],
+                    );
+                }
+            }
+            engine.finish(cmd);
+            let values = engine.read(readback.1, pixels * 2);
+            for (method, (got, (_, want))) in values.chunks(pixels).zip(&expected.ao).enumerate() {
+                let part: Vec<f32> = got
+                    .chunks(full.width as usize)
+                    .take(h as usize)
+                    .flat_map(|row| &row[..w as usize])
+                    .copied()
+                    .collect();
+                let differing = part.iter().zip(want).filter(|(a, b)| a != b).count();
+                assert_eq!(differing, 0, "frame {index} at {w}x{h}, output {method}");
+            }
+        }
+        assert_eq!(
+            ctx.pipelines_created(),
+            prepared,
+            "nothing built for a size"
+        );
+        // Beyond the images, or with nothing in it: refused before anything is recorded.
+        for (width, height) in [(49, 32), (0, 20)] {
+            let input = FrameInput {
+                extent: Some(vk::Extent2D { width, height }),
+                ..frame_input(glam::Mat4::IDENTITY, 0)
+            };
+            let cmd = engine.begin();
+            // SAFETY: as above.
+            let message = unsafe { ao.record(cmd, &input) }.unwrap_err().to_string();
+            engine.finish(cmd);
+            assert!(
+                message.contains("is not a part of the 48x32 images"),
+                "{message}"
+            );
+        }
+    }
+    drop(ctx);
+    engine.destroy(&[upload, readback], &[&[depth][..], &outputs].concat());
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
 }
 
 /// An engine's own memory for vkao: one block it allocated, handed out front to back

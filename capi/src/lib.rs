@@ -884,6 +884,8 @@ pub struct VkaoFrameInput {
     pub clip_depth: u32,
     /// The TAA jitter inside `projection`, in pixels (`FrameInput::jitter`).
     pub jitter: [f32; 2],
+    /// Dynamic resolution (`FrameInput::extent`): {0, 0} for the whole image.
+    pub extent: vk::Extent2D,
 }
 
 /// `vkao_frame_input_default`.
@@ -914,6 +916,7 @@ pub unsafe extern "C" fn vkao_frame_input_default(out: *mut VkaoFrameInput) -> V
             motion_scale: [0.0; 2],
             clip_depth: 0,
             jitter: [0.0; 2],
+            extent: vk::Extent2D::default(),
         };
         // SAFETY: checked for NULL; writable per the contract.
         unsafe { out.write(input) };
@@ -955,6 +958,13 @@ pub unsafe extern "C" fn vkao_ao_record(
             projection: Mat4::from_cols_array(&input.projection),
             clip_depth,
             jitter: input.jitter,
+            extent: match input.extent {
+                vk::Extent2D {
+                    width: 0,
+                    height: 0,
+                } => None,
+                extent => Some(extent),
+            },
             frame_index: input.frame_index,
             depth_state: input.depth_state.host(),
             output_state: input.output_state.host(),

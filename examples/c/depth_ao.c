@@ -437,6 +437,22 @@ int main(int argc, char **argv) {
                                      VK_ACCESS_2_NONE};
     input.output_final = (VkaoState){VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
+    /* A jitter beyond a pixel (a unit mistake) and a dynamic-resolution extent beyond the
+     * images are refused before anything is recorded. */
+    VkaoFrameInput wrong = input;
+    wrong.jitter[0] = 3.0f;
+    if (vkao_ao_record(ao, cmd, &wrong) != VKAO_ERROR_INVALID_ARGUMENT ||
+        strstr(vkao_last_error(), "FrameInput::jitter") == NULL) {
+        fprintf(stderr, "a 3-pixel jitter was not refused: %s\n", vkao_last_error());
+        return 1;
+    }
+    wrong = input;
+    wrong.extent = (VkExtent2D){extent.width + 1, extent.height};
+    if (vkao_ao_record(ao, cmd, &wrong) != VKAO_ERROR_INVALID_ARGUMENT ||
+        strstr(vkao_last_error(), "is not a part of the") == NULL) {
+        fprintf(stderr, "an extent beyond the images was not refused: %s\n", vkao_last_error());
+        return 1;
+    }
     CHECK_VKAO(vkao_ao_record(ao, cmd, &input));
 
     VkBufferImageCopy region;

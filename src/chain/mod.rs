@@ -119,6 +119,11 @@ pub struct ChainFrame {
     pub depth_error: DepthError,
     /// From the normal image's space to view space (the identity for view-space normals).
     pub normal_to_view: Mat3,
+    /// The part of the images this frame covers, from their top-left corner: the chain's
+    /// extent, or less for dynamic resolution (only with the whole image as the view,
+    /// [`ChainDesc::view`]). Every pass runs over it alone and reads nothing beyond it; a
+    /// change of it starts the temporal history afresh.
+    pub extent: vk::Extent2D,
     /// Whether frames recorded before this one may still be running on the GPU (several
     /// frames in flight): then each intermediate's first use waits for what they do with it
     /// ([`crate::vk::Access::EarlierFrames`]). With one frame in flight the previous frame
@@ -179,6 +184,8 @@ pub struct AoChain {
     /// Whether the histories hold the previous frame's accumulation (false at first, after
     /// a reset, a change of settings or of projection).
     history_valid: bool,
+    /// The frame extent the histories were written at.
+    history_extent: vk::Extent2D,
     extent: vk::Extent2D,
     /// [`ChainDesc::view`].
     view: vk::Rect2D,
@@ -275,6 +282,7 @@ impl AoChain {
             plan: Plan::new(settings, inputs),
             history_parity: 0,
             history_valid: false,
+            history_extent: extent,
             extent,
             view: desc.view,
         };

@@ -429,6 +429,10 @@ impl AoChain {
         frame: &ChainFrame,
         mut each_result: impl FnMut(&mut PassRecorder, ChainResult) -> Result<()>,
     ) -> Result<ResourceId> {
+        let (extent, view) = self.frame_area(frame.extent)?;
+        if extent != self.history_extent {
+            self.history_valid = false;
+        }
         // SAFETY: per the function's contract.
         let linear = unsafe { self.record_linearization(rec, inputs.depth, frame)? };
         let (Some(stage), false) = (&self.ao, self.plan.methods.is_empty()) else {
@@ -440,13 +444,7 @@ impl AoChain {
             ));
         }
         let before = frame.intermediates_before();
-        let ids = FrameIds::track(
-            stage,
-            &self.plan,
-            rec.tracker,
-            (linear, before),
-            self.extent,
-        )?;
+        let ids = FrameIds::track(stage, &self.plan, rec.tracker, (linear, before), extent)?;
         if let (Some(half), Some([half_depth, _])) = (&stage.half, ids.half) {
             let images = DownsampleImages {
                 full: linear,
@@ -455,7 +453,7 @@ impl AoChain {
             // SAFETY: per the function's contract; the pass was made for these images.
             unsafe {
                 half.downsample
-                    .run(rec, PassId::Downsample, &images, &self.extent)?
+                    .run(rec, PassId::Downsample, &images, &extent)?
             };
         }
         let method_frame = MethodFrame {
@@ -465,8 +463,8 @@ impl AoChain {
             inputs: &inputs,
             frame,
             settings: &self.settings,
-            extent: self.extent,
-            view: self.view,
+            extent,
+            view,
             history_parity: self.history_parity,
             history_valid: self.history_valid,
         };
@@ -475,8 +473,34 @@ impl AoChain {
             let result = unsafe { method_frame.record(rec, method)? };
             each_result(rec, result)?;
         }
-        self.histories_written();
+        self.histories_written(extent);
         Ok(linear)
+    }
+
+    /// A frame's extent ([`ChainFrame::extent`]) and the view inside it, checked: what a
+    /// frame of `extent` runs over and hands out.
+    pub fn frame_area(&self, extent: vk::Extent2D) -> Result<(vk::Extent2D, vk::Rect2D)> {
+        let (e, full) = (extent, self.extent);
+        if e == full {
+            return Ok((e, self.view));
+        }
+        if e.width == 0 || e.height == 0 || e.width > full.width || e.height > full.height {
+            return Err(Error::invalid(
+                "frame extent",
+                format!(
+                    "{}x{} is not a part of the {}x{} images (dynamic resolution takes 1 to \
+                     their size on each axis)",
+                    e.width, e.height, full.width, full.height
+                ),
+            ));
+        }
+        if self.view != whole(full) {
+            return Err(Error::invalid(
+                "frame extent",
+                "dynamic resolution takes the whole image as the view (no guard band view)",
+            ));
+        }
+        Ok((e, whole(e)))
     }
 
     /// The linearisation of stored depth, if the chain has one; returns the id of the
@@ -497,7 +521,7 @@ impl AoChain {
         let linear = l.image.track(rec.tracker, "linear depth", before);
         let images = LinearDepthImages { depth, linear };
         let params = LinearDepthParams {
-            extent: self.extent,
+            extent: frame.extent,
             mapping: frame.mapping,
         };
         // SAFETY: per the function's contract; the pass was made for these images.
@@ -505,11 +529,12 @@ impl AoChain {
         Ok(linear)
     }
 
-    /// After a frame that accumulated: the next frame reads what this one wrote.
-    fn histories_written(&mut self) {
+    /// After a frame of `extent` that accumulated: the next frame reads what this one wrote.
+    fn histories_written(&mut self, extent: vk::Extent2D) {
         if self.settings.temporal_frames == 0 {
             return;
         }
+        self.history_extent = extent;
         let written = 1 - self.history_parity;
         if let Some(ao) = &mut self.ao {
             for method in &self.plan.methods {

@@ -348,6 +348,7 @@ impl Frame {
                 depth_error: DepthError::stored(vk::Format::D32_SFLOAT, &mapping),
                 // The prepass writes normals in view space.
                 normal_to_view: Mat3::IDENTITY,
+                extent: settings.render_extent(),
                 // Every frame waits for the last one (Submitter::run).
                 earlier_frames_running: false,
             },

@@ -51,7 +51,6 @@ pub fn output_shader(format: vk::Format, combine: Combine) -> Option<&'static [u
 pub struct OutputPass {
     kernel: ComputeKernel,
     combine: Combine,
-    view: vk::Rect2D,
 }
 
 impl OutputPass {
@@ -61,14 +60,13 @@ impl OutputPass {
     }
 
     /// Bound to the AO view ([`crate::chain::AO_FORMAT`]) and the host's `target` view of
-    /// `format`; `view` is the rectangle of the AO image that lands on the whole target.
+    /// `format`.
     pub fn new(
         ctx: &Arc<Context>,
         ao: vk::ImageView,
         target: vk::ImageView,
         format: vk::Format,
         combine: Combine,
-        view: vk::Rect2D,
     ) -> Result<OutputPass> {
         let spirv = output_shader(format, combine).ok_or_else(|| {
             Error::invalid(
@@ -85,11 +83,7 @@ impl OutputPass {
         )?;
         // SAFETY: the set is new and unused; the owner drops this pass before the images.
         unsafe { kernel.bind_images(&[ao, target]) };
-        Ok(OutputPass {
-            kernel,
-            combine,
-            view,
-        })
+        Ok(OutputPass { kernel, combine })
     }
 }
 
@@ -104,8 +98,9 @@ pub struct OutputImages {
 
 impl Pass for OutputPass {
     type Images = OutputImages;
-    /// Nothing: the rectangle it copies was fixed at creation.
-    type Params = ();
+    /// The rectangle of the AO image that lands on the target's top-left corner: the view,
+    /// the whole target or (dynamic resolution) the top-left part of it the frame covers.
+    type Params = vk::Rect2D;
 
     fn uses(&self, images: &OutputImages) -> Vec<Use> {
         let target = match self.combine {
@@ -115,10 +110,15 @@ impl Pass for OutputPass {
         vec![Use::keep(images.ao, Access::ComputeStorageRead), target]
     }
 
-    unsafe fn dispatch(&self, cmd: vk::CommandBuffer, _: &OutputImages, _: &()) -> Result<()> {
-        let extent = self.view.extent;
+    unsafe fn dispatch(
+        &self,
+        cmd: vk::CommandBuffer,
+        _: &OutputImages,
+        view: &vk::Rect2D,
+    ) -> Result<()> {
+        let extent = view.extent;
         let constants = OutputConstants {
-            offset: [self.view.offset.x, self.view.offset.y],
+            offset: [view.offset.x, view.offset.y],
             extent: [extent.width, extent.height],
         };
         // SAFETY: per the trait's contract.
