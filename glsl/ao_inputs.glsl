@@ -52,6 +52,9 @@ layout(push_constant) uniform AoConstants {
     float depth_error_sq;
     float depth_error_lin;
     float depth_error_const;
+    // The top-left pixel of the region the kernel is dispatched over: the pixels whose AO
+    // is read afterwards (src/passes/ao_kernel.rs's KernelParams::region).
+    ivec2 origin;
 #ifdef VKAO_NORMALS
     // The columns of the matrix from the normal image's space to view space
     // (normal_input.glsl); w unused.

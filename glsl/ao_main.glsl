@@ -18,7 +18,7 @@
 
 void main() {
     load_depth_tile(pc.extent);
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + pc.origin;
     if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return;
     }

@@ -50,7 +50,7 @@ layout(local_size_x = DENOISE_GROUP, local_size_y = DENOISE_GROUP) in;
 layout(constant_id = SPEC_SHARED_SPAN) const bool SHARED_TILE = true;
 
 const int GROUP = int(DENOISE_GROUP);
-const int REACH = 2;
+const int REACH = int(DENOISE_REACH);
 const int SIDE = GROUP + 2 * REACH;
 
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;

@@ -7,8 +7,8 @@
 // variant, faster on CPU devices; both give identical values.
 //
 // The including kernel declares `linear_depth` (a readonly r32f storage image of linear
-// depth, 0 = background) before including this file; the functions take the image's extent
-// as an argument.
+// depth, 0 = background) and the push constants' `origin` (where its dispatch starts)
+// before including this file; the functions take the image's extent as an argument.
 
 #ifndef VKAO_DEPTH_TILE_GLSL
 #define VKAO_DEPTH_TILE_GLSL
@@ -39,7 +39,7 @@ const uint TILE_SIDE = TILE_GROUP + 2u * TILE_APRON;
 shared float tile[TILE_SIDE * TILE_SIDE];
 
 ivec2 tile_origin() {
-    return ivec2(gl_WorkGroupID.xy * TILE_GROUP) - ivec2(TILE_APRON);
+    return ivec2(gl_WorkGroupID.xy * TILE_GROUP) + pc.origin - ivec2(TILE_APRON);
 }
 
 // Linear depth at an integer pixel straight from the image; 0 outside the image.

@@ -21,6 +21,8 @@ pub const CONTROLS_GROUP: u32 = 8;
 pub const RESAMPLE_GROUP: u32 = 8;
 /// Side of the one-pass denoise's square workgroup.
 pub const DENOISE_GROUP: u32 = 8;
+/// Pixels the one-pass denoise's taps reach on each side of the pixel they denoise.
+pub const DENOISE_REACH: u32 = 2;
 
 /// Specialization constant: the AO kernels' workgroup side.
 pub const SPEC_TILE_GROUP: u32 = 0;
@@ -139,6 +141,7 @@ impl AoBindings {
 
 /// Every constant above, by the macro name the shaders see.
 pub const MACROS: &[(&str, u32)] = &[
+    ("DENOISE_REACH", DENOISE_REACH),
     ("BLUR_GROUP", BLUR_GROUP),
     ("MAX_BLUR_RADIUS", MAX_BLUR_RADIUS),
     ("LINEAR_DEPTH_GROUP", LINEAR_DEPTH_GROUP),

@@ -28,7 +28,7 @@ mod tests {
             MEMORY_FLOOR_COMP,
             ARITHMETIC_PROBE_COMP,
         ] {
-            assert_eq!(push_constant_bytes(&words(kernel)), Some(72));
+            assert_eq!(push_constant_bytes(&words(kernel)), Some(80));
         }
         // The normal matrix after 8 bytes of padding; the accumulation's full block: both
         // the 128 bytes every device takes.

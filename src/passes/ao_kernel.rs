@@ -75,6 +75,8 @@ pub struct AoConstants {
     pub depth_error_lin: f32,
     /// [`crate::view::depth_error::DepthError::constant`] of the frame's depth.
     pub depth_error_const: f32,
+    /// The top-left pixel of the dispatch: set from [`KernelParams::region`].
+    pub origin: [i32; 2],
 }
 
 impl AoConstants {
@@ -130,6 +132,7 @@ impl AoConstants {
             depth_error_sq: depth_error.sq,
             depth_error_lin: depth_error.lin,
             depth_error_const: depth_error.constant,
+            origin: [0; 2],
         }
     }
 }
@@ -139,10 +142,9 @@ impl AoConstants {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct AoNormalConstants {
-    /// Everything the other kernels take (72 bytes).
+    /// Everything the other kernels take (80 bytes: the vec4 array that follows is 16-byte
+    /// aligned in std430).
     pub base: AoConstants,
-    /// std430 aligns the vec4 array that follows to 16 bytes.
-    pub _pad: [f32; 2],
     /// The columns of the matrix from the normal image's space to view space (w unused).
     pub normal_to_view: [[f32; 4]; 3],
 }
@@ -338,8 +340,12 @@ pub struct KernelShape {
 /// What one kernel dispatch takes besides its images.
 #[derive(Debug, Clone, Copy)]
 pub struct KernelParams {
-    /// The push constants (`extent` is the images' size).
+    /// The push constants (`extent` is the images' size; `origin` is set from `region`).
     pub constants: AoConstants,
+    /// The pixels whose AO is read afterwards (the view, and what a denoise's taps reach
+    /// around it; the whole image where anything reads it all): the kernel runs over them
+    /// and its workgroups' remainder alone; the rest of its images is undefined after it.
+    pub region: vk::Rect2D,
     /// From the normal image's space to view space, read by a kernel that reads normals.
     pub normal_to_view: Mat3,
 }
@@ -388,25 +394,25 @@ impl Pass for AoKernel {
                 "gtao's kernel was recorded without its weight image".into(),
             ));
         }
-        let (constants, normal_to_view) = (&params.constants, params.normal_to_view);
-        let extent = vk::Extent2D {
-            width: constants.extent[0],
-            height: constants.extent[1],
+        let region = params.region;
+        let constants = AoConstants {
+            origin: [region.offset.x, region.offset.y],
+            ..params.constants
         };
-        let groups = self.tile.groups(extent);
+        let groups = self.tile.groups(region.extent);
+        let normal_to_view = params.normal_to_view;
         // SAFETY: per the trait's contract; the push constants are the block the kernel's
         // SPIR-V declares (checked at creation).
         unsafe {
             if self.reads_normals() {
                 let columns = normal_to_view.to_cols_array_2d();
                 let with_normals = AoNormalConstants {
-                    base: *constants,
-                    _pad: [0.0; 2],
+                    base: constants,
                     normal_to_view: columns.map(|[x, y, z]| [x, y, z, 0.0]),
                 };
                 self.kernel.dispatch(cmd, &with_normals, groups)
             } else {
-                self.kernel.dispatch(cmd, constants, groups)
+                self.kernel.dispatch(cmd, &constants, groups)
             }
         }
     }
@@ -421,7 +427,7 @@ mod tests {
 
     #[test]
     fn push_constant_layout_matches_the_std430_block() {
-        assert_eq!(std::mem::size_of::<AoConstants>(), 72);
+        assert_eq!(std::mem::size_of::<AoConstants>(), 80);
         assert_eq!(offset_of!(AoConstants, frustum), 8);
         assert_eq!(offset_of!(AoConstants, radius), 24);
         assert_eq!(offset_of!(AoConstants, samples), 28);
@@ -435,6 +441,7 @@ mod tests {
         assert_eq!(offset_of!(AoConstants, depth_error_sq), 60);
         assert_eq!(offset_of!(AoConstants, depth_error_lin), 64);
         assert_eq!(offset_of!(AoConstants, depth_error_const), 68);
+        assert_eq!(offset_of!(AoConstants, origin), 72);
         assert_eq!(offset_of!(AoNormalConstants, normal_to_view), 80);
         assert_eq!(std::mem::size_of::<AoNormalConstants>(), 128);
     }
