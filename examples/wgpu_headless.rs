@@ -397,6 +397,7 @@ pub fn run(
         motion_vectors: None,
         bent_normals: None,
         frames_in_flight: 1,
+        views: 1,
     };
     // SAFETY: the images are wgpu's, alive until after the EngineAo is dropped.
     let ao = unsafe { EngineAo::new(&ctx, config, depth_image, &[ao_image])? };

@@ -155,6 +155,9 @@ typedef VKAO_ENUM(VkaoMethod) {
 /* The most frames in flight one VkaoAo serves (VkaoAoDesc::frames_in_flight). */
 #define VKAO_MAX_FRAMES_IN_FLIGHT 8
 
+/* The most views one VkaoAo records in a frame (VkaoAoDesc::views). */
+#define VKAO_MAX_VIEWS 4
+
 /* The largest TAA jitter, in pixels on each axis (VkaoFrameInput::jitter). */
 #define VKAO_MAX_JITTER_PIXELS 1.0f
 
@@ -310,6 +313,14 @@ typedef struct VkaoAoDesc {
      * motion. The images bound here serve every frame. At most VKAO_MAX_FRAMES_IN_FLIGHT;
      * more is refused by vkao_ao_create and vkao_ao_memory_needed. */
     uint32_t frames_in_flight;
+    /* How many views a frame has: 0 or 1 for one, 2 for the eyes of a stereo (multiview)
+     * frame, up to VKAO_MAX_VIEWS. With several, the depth image, each output and the
+     * bent-normal image have that many array layers, view i at layer i (vkao makes each
+     * layer's 2D view itself: the images' `view` handles are not read), and
+     * vkao_ao_record_views records them all in turn through one set of intermediates;
+     * temporal accumulation keeps a history per view. Several views take a depth format
+     * and no normal image or motion vectors. */
+    uint32_t views;
 } VkaoAoDesc;
 
 /* Creates the passes and images for `desc`, binding the host's views (checked: formats,
@@ -393,6 +404,13 @@ VkaoResult vkao_frame_input_default(VkaoFrameInput *out);
  * in flight: the previous frame) must have finished on the GPU, and `cmd` is submitted
  * after every earlier frame's, to the same queue. */
 VkaoResult vkao_ao_record(VkaoAo *ao, VkCommandBuffer cmd, const VkaoFrameInput *input);
+
+/* Records every view of a multiview frame (VkaoAoDesc::views) in turn into `cmd`:
+ * `inputs[i]` is view i's (its projection, jitter and motion, and the states of its layer of
+ * each image), `count` the object's views. Every input is checked before anything is
+ * recorded; the timings list each view's passes in turn. As vkao_ao_record otherwise. */
+VkaoResult vkao_ao_record_views(VkaoAo *ao, VkCommandBuffer cmd, const VkaoFrameInput *inputs,
+                                uint32_t count);
 
 /* Forgets the temporal history (a camera cut): the next frame accumulates from itself. */
 VkaoResult vkao_ao_reset_history(VkaoAo *ao);

@@ -6,6 +6,7 @@
 //! EngineAo::new(ctx, config, depth, outputs)   once per size (binds the host's views)
 //! EngineAo::set_settings(settings)             whenever the settings change
 //! EngineAo::record(cmd, &FrameInput)           every frame, between the host's passes
+//! EngineAo::record_views(cmd, &[FrameInput])   the same for each eye of a multiview frame
 //! EngineAo::last_timings()                     whenever; never waits, no Vulkan call
 //! EngineAo::frame_finished()                   optional, once the host knows a frame ran
 //! ```
@@ -83,7 +84,8 @@ use crate::vk::{Access, BarrierTracker, Context, ResourceId};
 pub struct HostImage {
     /// The image (for barriers and copies).
     pub image: vk::Image,
-    /// A 2D view of its one level and layer (the depth aspect alone of a depth image).
+    /// A 2D view of its one level and layer (the depth aspect alone of a depth image). With
+    /// several views ([`EngineConfig::views`]) not read: vkao makes each layer's view itself.
     pub view: vk::ImageView,
     /// Its format.
     pub format: vk::Format,
@@ -298,10 +300,23 @@ pub struct EngineConfig {
     /// How many frames recorded with this object may be in flight at once, 1 to
     /// [`MAX_FRAMES_IN_FLIGHT`] (the module's "Frames in flight").
     pub frames_in_flight: u32,
+    /// How many views each frame has, 1 to [`MAX_VIEWS`]: 2 for the two eyes of a stereo
+    /// (multiview) frame. With more than one, the depth image, every output and the
+    /// bent-normal image have (at least) that many array layers, view `i` at layer `i`;
+    /// vkao makes the 2D view of each layer it needs itself ([`HostImage::view`] is not
+    /// read), and [`EngineAo::record_views`] records every view of a frame, in turn,
+    /// through one set of intermediates and pipelines; temporal accumulation keeps a
+    /// history for each view. Several views take stored depth (a depth format) and
+    /// normals reconstructed from it, without motion vectors: each would be one more image
+    /// per view for the kernels to bind.
+    pub views: u32,
 }
 
 /// The most frames in flight an [`EngineAo`] serves.
 pub const MAX_FRAMES_IN_FLIGHT: u32 = 8;
+
+/// The most views one [`EngineAo`] records in a frame ([`EngineConfig::views`]).
+pub const MAX_VIEWS: u32 = 4;
 
 /// The motion vectors' state and scale in one frame.
 #[derive(Debug, Clone, Copy)]
@@ -412,8 +427,59 @@ pub struct FrameTimings {
 /// One host output and how it is written.
 struct Output {
     image: HostImage,
-    /// `None` for a blit.
-    pass: Option<OutputPass>,
+    /// One for each view (bound to its layer); none for a blit.
+    passes: Vec<OutputPass>,
+}
+
+impl Output {
+    fn combine(&self) -> Option<Combine> {
+        self.passes.first().map(OutputPass::combine)
+    }
+}
+
+/// The 2D views of single layers of the host's images that vkao made for several views,
+/// destroyed with it (after the passes bound to them).
+struct LayerViews {
+    ctx: Arc<Context>,
+    views: Vec<vk::ImageView>,
+}
+
+impl LayerViews {
+    /// A 2D view of `layer` of `image` (its depth aspect alone for a depth format).
+    fn make(&mut self, image: &HostImage, layer: u32) -> Result<vk::ImageView> {
+        let aspect = match depth_aspect_format(image.format) {
+            true => vk::ImageAspectFlags::DEPTH,
+            false => vk::ImageAspectFlags::COLOR,
+        };
+        let info = vk::ImageViewCreateInfo::default()
+            .image(image.image)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(image.format)
+            .subresource_range(vk::ImageSubresourceRange {
+                aspect_mask: aspect,
+                base_mip_level: 0,
+                level_count: 1,
+                base_array_layer: layer,
+                layer_count: 1,
+            });
+        // SAFETY: the image is the host's, alive while this object is (EngineAo::new's
+        // contract); the view is destroyed in drop, after everything bound to it.
+        let view = unsafe { self.ctx.device().create_image_view(&info, None) }
+            .map_err(Error::vk("vkCreateImageView"))?;
+        self.views.push(view);
+        Ok(view)
+    }
+}
+
+impl Drop for LayerViews {
+    fn drop(&mut self) {
+        for &view in &self.views {
+            // SAFETY: made by `make` on this device; the passes bound to it were dropped
+            // before (EngineAo's field order) and no frame using it is still running
+            // (EngineAo's drop contract).
+            unsafe { self.ctx.device().destroy_image_view(view, None) };
+        }
+    }
 }
 
 /// AO for one host depth image into one output image per method.
@@ -423,6 +489,9 @@ pub struct EngineAo {
     /// The host's bent-normal image, if it gave one.
     bent_normals: Option<HostImage>,
     chain: AoChain,
+    /// The layers' views the output passes and the chain's linearisations are bound to
+    /// (with several views): after both, dropped after them.
+    _layer_views: LayerViews,
     ctx: Arc<Context>,
     depth: HostImage,
     normals: Option<HostImage>,
@@ -433,9 +502,9 @@ pub struct EngineAo {
     recorded: u64,
     /// The latest frame whose times were read.
     timings: Option<FrameTimings>,
-    /// The unjittered projection terms of the last frame recorded, for the accumulation's
-    /// reprojection.
-    last_frustum: Option<Frustum>,
+    /// Each view's unjittered projection terms in the last frame recorded, for the
+    /// accumulation's reprojection.
+    last_frustum: Vec<Option<Frustum>>,
 }
 
 fn depth_aspect_format(format: vk::Format) -> bool {
@@ -499,8 +568,32 @@ fn view_rect(view: Option<vk::Rect2D>, extent: vk::Extent2D) -> Result<vk::Rect2
     Ok(view)
 }
 
+/// Refuses a view count out of range, and several views with what each view would need
+/// an image of its own for in the kernels.
+fn check_views(config: &EngineConfig, depth: &HostImage) -> Result<()> {
+    let views = config.views;
+    if !(1..=MAX_VIEWS).contains(&views) {
+        return invalid(format!("views must be 1 to {MAX_VIEWS}, got {views}"));
+    }
+    if views == 1 {
+        return Ok(());
+    }
+    let refused = [
+        (depth.format == LINEAR_DEPTH_FORMAT, "linear depth input"),
+        (config.normals.is_some(), "a normal image"),
+        (config.motion_vectors.is_some(), "motion vectors"),
+    ];
+    match refused.iter().find(|(given, _)| *given) {
+        Some((_, what)) => invalid(format!(
+            "{views} views take stored depth without {what}: the kernels would bind one for \
+             each view (record them with one EngineAo each)"
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Checks the depth image and says how the chain reads it.
-fn depth_source(depth: &HostImage) -> Result<DepthSource> {
+fn depth_source(depth: &HostImage) -> Result<DepthSource<'_>> {
     if depth.extent.width == 0 || depth.extent.height == 0 {
         return invalid("the depth image is empty".into());
     }
@@ -518,7 +611,7 @@ fn depth_source(depth: &HostImage) -> Result<DepthSource> {
     }
     let why = "the linearisation samples it";
     require_usage("depth", depth, vk::ImageUsageFlags::SAMPLED, why)?;
-    Ok(DepthSource::Stored(depth.view))
+    Ok(DepthSource::Stored(std::slice::from_ref(&depth.view)))
 }
 
 /// Checks one output against the view and the write: how its pass combines (`None` for a
@@ -708,6 +801,7 @@ impl EngineAo {
                 config.frames_in_flight
             ));
         }
+        check_views(&config, &depth)?;
         if outputs.len() != settings.methods.len() {
             return invalid(format!(
                 "{} output images for {} methods (one each)",
@@ -728,7 +822,7 @@ impl EngineAo {
         for (what, image) in optional {
             image.map(|image| check_handles(what, image)).transpose()?;
         }
-        let source = depth_source(&depth)?;
+        let mut source = depth_source(&depth)?;
         let view = view_rect(config.view, depth.extent)?;
         let normals = match config.normals {
             Some(normals) => Some(check_normals(&normals, depth.extent)?),
@@ -757,6 +851,20 @@ impl EngineAo {
             .iter()
             .map(|image| check_output(image, config.output, view))
             .collect::<Result<Vec<_>>>()?;
+        let mut layer_views = LayerViews {
+            ctx: ctx.clone(),
+            views: Vec::new(),
+        };
+        // Several views: the linearisation reads each layer through a view of its own.
+        let depth_layers = match config.views {
+            1 => Vec::new(),
+            n => (0..n)
+                .map(|layer| layer_views.make(&depth, layer))
+                .collect::<Result<Vec<_>>>()?,
+        };
+        if config.views > 1 {
+            source = DepthSource::Stored(&depth_layers);
+        }
         let chain = AoChain::new(
             ctx,
             ChainDesc {
@@ -775,10 +883,23 @@ impl EngineAo {
             .iter()
             .zip(combines)
             .map(|(&image, combine)| {
-                let pass = combine
-                    .map(|c| OutputPass::new(ctx, ao_view, image.view, image.format, c))
-                    .transpose()?;
-                Ok(Output { image, pass })
+                let Some(c) = combine else {
+                    return Ok(Output {
+                        image,
+                        passes: Vec::new(),
+                    });
+                };
+                let targets = match config.views {
+                    1 => vec![image.view],
+                    n => (0..n)
+                        .map(|layer| layer_views.make(&image, layer))
+                        .collect::<Result<_>>()?,
+                };
+                let passes = targets
+                    .into_iter()
+                    .map(|target| OutputPass::new(ctx, ao_view, target, image.format, c))
+                    .collect::<Result<_>>()?;
+                Ok(Output { image, passes })
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(EngineAo {
@@ -789,12 +910,16 @@ impl EngineAo {
             normals: config.normals.map(|n| n.image),
             motion_vectors: config.motion_vectors,
             timers: (0..config.frames_in_flight)
-                .map(|_| PassTimer::new(ctx, Self::most_passes(settings.methods.len())))
+                .map(|_| {
+                    let passes = Self::most_passes(settings.methods.len()) * config.views;
+                    PassTimer::new(ctx, passes)
+                })
                 .collect::<Result<_>>()?,
             chain,
+            _layer_views: layer_views,
             recorded: 0,
             timings: None,
-            last_frustum: None,
+            last_frustum: vec![None; config.views as usize],
         })
     }
 
@@ -810,6 +935,7 @@ impl EngineAo {
             normals: config.normals.map(|n| n.encoding),
             orthographic: false,
             cpu_device: ctx.info().is_cpu(),
+            views: config.views,
         };
         let plan = Plan::new(&config.settings, inputs);
         let images = plan.device_images(depth.extent, HISTORY_TEXEL_BYTES);
@@ -908,11 +1034,10 @@ impl EngineAo {
     /// read).
     fn check_states(&self, input: &FrameInput) -> Result<()> {
         check_layout_usage("depth", &self.depth, input.depth_state, "depth_state")?;
-        let multiplies = self.outputs.iter().any(|o| {
-            o.pass
-                .as_ref()
-                .is_some_and(|p| p.combine() == Combine::Multiply)
-        });
+        let multiplies = self
+            .outputs
+            .iter()
+            .any(|o| o.combine() == Some(Combine::Multiply));
         if multiplies {
             input
                 .output_state
@@ -935,7 +1060,8 @@ impl EngineAo {
 
     /// Records the frame's AO into `cmd` (see the module docs for the states on entry and
     /// exit). First reads the times of the frame recorded `frames_in_flight` frames before,
-    /// which the contract says has finished ([`Self::last_timings`]).
+    /// which the contract says has finished ([`Self::last_timings`]). For an object of one
+    /// view ([`EngineConfig::views`]); [`Self::record_views`] records several.
     ///
     /// # Safety
     /// `cmd` is recording on the context's device, outside any render pass, in the queue
@@ -945,11 +1071,115 @@ impl EngineAo {
     /// flight: the previous frame), and this frame is submitted after every earlier one, to
     /// the same queue.
     pub unsafe fn record(&mut self, cmd: vk::CommandBuffer, input: &FrameInput) -> Result<()> {
+        // SAFETY: the same contract.
+        unsafe { self.record_views(cmd, std::slice::from_ref(input)) }
+    }
+
+    /// Records every view of a multiview frame into `cmd`, one after the other through the
+    /// same intermediates: `inputs[i]` is view `i`'s (its projection, jitter and motion,
+    /// and the states of its layer of each image). As many inputs as
+    /// [`EngineConfig::views`], all perspective or all orthographic. Each input is checked
+    /// before anything is recorded. The timings list each view's passes in turn.
+    ///
+    /// # Safety
+    /// As for [`Self::record`], for every view's layers.
+    pub unsafe fn record_views(
+        &mut self,
+        cmd: vk::CommandBuffer,
+        inputs: &[FrameInput],
+    ) -> Result<()> {
+        if inputs.len() != self.last_frustum.len() {
+            return invalid(format!(
+                "{} frame inputs for an object of {} views (one each)",
+                inputs.len(),
+                self.last_frustum.len()
+            ));
+        }
+        let views = inputs
+            .iter()
+            .enumerate()
+            .map(|(i, input)| self.view_frame(input, i))
+            .collect::<Result<Vec<_>>>()?;
+        let orthographic = views[0].chain.mapping.orthographic;
+        if views
+            .iter()
+            .any(|v| v.chain.mapping.orthographic != orthographic)
+        {
+            return invalid(
+                "the views' projections are not all perspective or all orthographic".into(),
+            );
+        }
+        self.chain.set_projection(orthographic)?;
+        let slot = (self.recorded % self.timers.len() as u64) as usize;
+        // The frame that last used this slot's timer has finished (the function's
+        // contract): its times are read before the pool is reset.
+        if let Some(frame) = self.recorded.checked_sub(self.timers.len() as u64) {
+            self.read_timings(frame)?;
+        }
+        let device = self.ctx.device().clone();
+        let mut tracker = BarrierTracker::for_context(&self.ctx);
+        // Every view's layers are tracked before anything is recorded (a missing input is
+        // refused first).
+        let hosts = inputs
+            .iter()
+            .enumerate()
+            .map(|(layer, input)| self.track_host_images(&mut tracker, input, layer as u32))
+            .collect::<Result<Vec<_>>>()?;
+        let bent_method = self.bent_normal_method();
+        let mut rec = PassRecorder {
+            device: &device,
+            cmd,
+            tracker: &mut tracker,
+            timer: &mut self.timers[slot],
+        };
+        // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
+        unsafe { rec.timer.reset(cmd) };
+        for (layer, ((input, view), host)) in inputs.iter().zip(&views).zip(&hosts).enumerate() {
+            let targets = ResultTargets {
+                outputs: &self.outputs,
+                ids: &host.outputs,
+                bent: self.bent_normals.zip(host.bent_normals),
+                bent_method,
+                view: view.rect,
+                layer: layer as u32,
+            };
+            let mut next = 0;
+            let write_result = |rec: &mut PassRecorder, result: ChainResult| {
+                // SAFETY: the outputs are the host's live images (the function's contract)
+                // and the result is the chain's.
+                unsafe { targets.write(rec, next, &result)? };
+                next += 1;
+                Ok(())
+            };
+            let chain_inputs = ChainInputs {
+                view: layer as u32,
+                depth: host.depth.id,
+                normals: host.normals.map(|n| n.id),
+                motion_vectors: host.motion_vectors.map(|m| m.id),
+            };
+            // SAFETY: per the function's contract; the chain's images live as long as `self`.
+            unsafe {
+                self.chain
+                    .record(&mut rec, chain_inputs, &view.chain, write_result)?
+            };
+            // SAFETY: as above.
+            unsafe { rec.hand_over(&host.hand_back(input.output_final.access())) };
+        }
+        for (last, view) in self.last_frustum.iter_mut().zip(&views) {
+            *last = Some(view.chain.motion.frustum);
+        }
+        self.recorded += 1;
+        Ok(())
+    }
+
+    /// One view's frame from its input, checked: the chain's constants and the rectangle
+    /// its results are read from.
+    fn view_frame(&self, input: &FrameInput, view: usize) -> Result<ViewFrame> {
         check_frame_input(input)?;
         self.check_states(input)?;
         let projection = input.clip_depth.to_zero_to_one(input.projection);
         let (mapping, frustum) = DepthMapping::from_matrix(projection)?;
-        let (extent, view) = self
+        let (extent, rect) = self
             .chain
             .frame_area(input.extent.unwrap_or(self.depth.extent))?;
         let unjittered = frustum.unjittered(input.jitter, [extent.width, extent.height]);
@@ -961,22 +1191,13 @@ impl EngineAo {
                     .into(),
             );
         }
-        self.chain.set_projection(mapping.orthographic)?;
-        let slot = (self.recorded % self.timers.len() as u64) as usize;
-        // The frame that last used this slot's timer has finished (the function's
-        // contract): its times are read before the pool is reset.
-        if let Some(frame) = self.recorded.checked_sub(self.timers.len() as u64) {
-            self.read_timings(frame)?;
-        }
-        let device = self.ctx.device().clone();
-        let mut tracker = BarrierTracker::for_context(&self.ctx);
-        let host = self.track_host_images(&mut tracker, input)?;
-        let frame = ChainFrame {
+        let chain = ChainFrame {
             motion: CameraMotion {
                 previous_from_current: input.previous_from_current,
                 frustum: unjittered,
-                previous_frustum: self.last_frustum.unwrap_or(unjittered),
-                motion_scale: host.motion_vectors.map_or([0.0; 2], |m| m.value),
+                previous_frustum: self.last_frustum[view].unwrap_or(unjittered),
+                // Set from the tracked image's scale where the object has motion vectors.
+                motion_scale: input.motion_vectors.map_or([0.0; 2], |m| m.scale),
             },
             mapping,
             frustum,
@@ -986,66 +1207,32 @@ impl EngineAo {
             } else {
                 DepthError::stored(self.depth.format, &mapping)
             },
-            normal_to_view: host.normals.map_or(Mat3::IDENTITY, |n| n.value),
+            normal_to_view: input.normals.map_or(Mat3::IDENTITY, |n| n.to_view),
             extent,
             earlier_frames_running: self.timers.len() > 1,
         };
-        let bent_method = self.bent_normal_method();
-        let mut rec = PassRecorder {
-            device: &device,
-            cmd,
-            tracker: &mut tracker,
-            timer: &mut self.timers[slot],
-        };
-        // SAFETY: per the function's contract, `cmd` is recording outside a render pass.
-        unsafe { rec.timer.reset(cmd) };
-        let targets = ResultTargets {
-            outputs: &self.outputs,
-            ids: &host.outputs,
-            bent: self.bent_normals.zip(host.bent_normals),
-            bent_method,
-            view,
-        };
-        let mut next = 0;
-        let write_result = |rec: &mut PassRecorder, result: ChainResult| {
-            // SAFETY: the outputs are the host's live images (the function's contract) and
-            // the result is the chain's.
-            unsafe { targets.write(rec, next, &result)? };
-            next += 1;
-            Ok(())
-        };
-        let inputs = ChainInputs {
-            depth: host.depth.id,
-            normals: host.normals.map(|n| n.id),
-            motion_vectors: host.motion_vectors.map(|m| m.id),
-        };
-        // SAFETY: per the function's contract; the chain's images live as long as `self`.
-        unsafe { self.chain.record(&mut rec, inputs, &frame, write_result)? };
-        // SAFETY: as above.
-        unsafe { rec.hand_over(&host.hand_back(input.output_final.access())) };
-        self.recorded += 1;
-        self.last_frustum = Some(unjittered);
-        Ok(())
+        Ok(ViewFrame { chain, rect })
     }
 
-    /// Tracks the host's images in the states `input` gives; refuses a frame without the
-    /// normals or motion vectors the object was created with.
+    /// Tracks the host's images (their `layer`: the view's) in the states `input` gives;
+    /// refuses a frame without the normals or motion vectors the object was created with.
     fn track_host_images(
         &self,
         tracker: &mut BarrierTracker,
         input: &FrameInput,
+        layer: u32,
     ) -> Result<HostIds> {
         let colour = vk::ImageAspectFlags::COLOR;
         let depth_access = input.depth_state.access();
         let depth = HostId {
-            id: tracker.track_image(
+            id: tracker.track_image_layer(
                 "host depth",
                 self.depth.image,
                 barrier_aspect(self.depth.format),
+                layer,
                 depth_access,
             ),
             access: depth_access,
-            value: (),
         };
         let normals = track_optional(
             tracker,
@@ -1053,29 +1240,19 @@ impl EngineAo {
             self.normals,
             input.normals.map(|n| n.state),
         )?
-        .zip(input.normals)
-        .map(|((id, access), frame)| HostId {
-            id,
-            access,
-            value: frame.to_view,
-        });
+        .map(|(id, access)| HostId { id, access });
         let vectors = input.motion_vectors.map(|m| m.state);
         let motion_vectors =
             track_optional(tracker, "motion_vectors", self.motion_vectors, vectors)?
-                .zip(input.motion_vectors)
-                .map(|((id, access), frame)| HostId {
-                    id,
-                    access,
-                    value: frame.scale,
-                });
+                .map(|(id, access)| HostId { id, access });
         let output = input.output_state.access();
-        let bent_normals = self
-            .bent_normals
-            .map(|image| tracker.track_image("host bent normals", image.image, colour, output));
+        let bent_normals = self.bent_normals.map(|image| {
+            tracker.track_image_layer("host bent normals", image.image, colour, layer, output)
+        });
         let outputs = self
             .outputs
             .iter()
-            .map(|o| tracker.track_image("host output", o.image.image, colour, output))
+            .map(|o| tracker.track_image_layer("host output", o.image.image, colour, layer, output))
             .collect();
         Ok(HostIds {
             depth,
@@ -1158,20 +1335,25 @@ struct TrackedImage {
     image: vk::Image,
 }
 
-/// A host image's tracker id this frame, the access it came in with, and what the frame
-/// says of it besides (the normals' matrix, the motion vectors' scale).
+/// A host image's tracker id this frame, and the access it came in with.
 #[derive(Debug, Clone, Copy)]
-struct HostId<T> {
+struct HostId {
     id: ResourceId,
     access: Access,
-    value: T,
+}
+
+/// One view of a frame: the chain's constants, and the rectangle of its results the
+/// outputs receive.
+struct ViewFrame {
+    chain: ChainFrame,
+    rect: vk::Rect2D,
 }
 
 /// The host's images, tracked for one frame.
 struct HostIds {
-    depth: HostId<()>,
-    normals: Option<HostId<Mat3>>,
-    motion_vectors: Option<HostId<[f32; 2]>>,
+    depth: HostId,
+    normals: Option<HostId>,
+    motion_vectors: Option<HostId>,
     bent_normals: Option<ResourceId>,
     outputs: Vec<ResourceId>,
 }
@@ -1200,6 +1382,8 @@ struct ResultTargets<'a> {
     bent: Option<(HostImage, ResourceId)>,
     bent_method: Option<Method>,
     view: vk::Rect2D,
+    /// The host images' layer the view writes.
+    layer: u32,
 }
 
 impl ResultTargets<'_> {
@@ -1219,7 +1403,7 @@ impl ResultTargets<'_> {
             .get(index)
             .zip(self.ids.get(index))
             .ok_or_else(|| Error::Invariant("more results than outputs".into()))?;
-        match &output.pass {
+        match output.passes.get(self.layer as usize) {
             Some(pass) => {
                 let images = OutputImages {
                     ao: result.id,
@@ -1239,7 +1423,7 @@ impl ResultTargets<'_> {
                     image: output.image.image,
                 };
                 // SAFETY: per the function's contract.
-                unsafe { blit_view(rec, PassId::Output, from, to, self.view)? }
+                unsafe { blit_view(rec, PassId::Output, from, to, (self.view, self.layer))? }
             }
         }
         match (result.bent_normals, self.bent) {
@@ -1254,16 +1438,17 @@ impl ResultTargets<'_> {
                     id: host_id,
                     image: host.image,
                 };
+                let at = (self.view, self.layer);
                 // SAFETY: per the function's contract.
-                unsafe { blit_view(rec, PassId::BentNormalOutput, from, to, self.view) }
+                unsafe { blit_view(rec, PassId::BentNormalOutput, from, to, at) }
             }
             _ => Ok(()),
         }
     }
 }
 
-/// Records `pass`: a blit of `view`'s rectangle of vkao's image `from` onto the whole of the
-/// host's image `to`, after their barriers.
+/// Records `pass`: a blit of `view`'s rectangle of vkao's image `from` onto the top-left
+/// corner of `layer` of the host's image `to`, after their barriers.
 ///
 /// # Safety
 /// `rec` records outside a render pass; both images are alive until the work has finished
@@ -1273,13 +1458,13 @@ unsafe fn blit_view(
     pass: PassId,
     from: TrackedImage,
     to: TrackedImage,
-    view: vk::Rect2D,
+    (view, layer): (vk::Rect2D, u32),
 ) -> Result<()> {
     let uses = [
         Use::keep(from.id, Access::TransferRead),
         Use::overwrite(to.id, Access::TransferWrite),
     ];
-    let regions = [blit_region(view)];
+    let regions = [blit_region(view, layer)];
     let info = vk::BlitImageInfo2::default()
         .src_image(from.image)
         .src_image_layout(Access::TransferRead.info().layout)
@@ -1298,8 +1483,9 @@ unsafe fn blit_view(
     }
 }
 
-/// The blit of `view`'s rectangle of vkao's image onto the whole output.
-fn blit_region(view: vk::Rect2D) -> vk::ImageBlit2<'static> {
+/// The blit of `view`'s rectangle of vkao's image onto the top-left corner of the output's
+/// `layer`.
+fn blit_region(view: vk::Rect2D, layer: u32) -> vk::ImageBlit2<'static> {
     let corner = |x: i32, y: i32, z: i32| vk::Offset3D { x, y, z };
     let (w, h) = (view.extent.width as i32, view.extent.height as i32);
     let (x0, y0) = (view.offset.x, view.offset.y);
@@ -1312,7 +1498,10 @@ fn blit_region(view: vk::Rect2D) -> vk::ImageBlit2<'static> {
     vk::ImageBlit2::default()
         .src_subresource(layers)
         .src_offsets([corner(x0, y0, 0), corner(x0 + w, y0 + h, 1)])
-        .dst_subresource(layers)
+        .dst_subresource(vk::ImageSubresourceLayers {
+            base_array_layer: layer,
+            ..layers
+        })
         .dst_offsets([corner(0, 0, 0), corner(w, h, 1)])
 }
 

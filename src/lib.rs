@@ -55,7 +55,7 @@
 //! let settings = AoSettings { methods: vec![Method::Gtao], radius: 0.5, ..AoSettings::default() };
 //! let config = EngineConfig {
 //!     view: None, settings, output: OutputWrite::Store,
-//!     normals: None, motion_vectors: None, bent_normals: None, frames_in_flight: 1,
+//!     normals: None, motion_vectors: None, bent_normals: None, frames_in_flight: 1, views: 1,
 //! };
 //! // SAFETY: `depth` (SAMPLED usage) and `ao_image` (STORAGE usage) are the host's live
 //! // images, described as created, and outlive `ao`.

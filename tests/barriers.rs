@@ -231,6 +231,7 @@ fn intermediates_first_barriers(
                         timer: &mut timer,
                     };
                     let inputs = ChainInputs {
+                        view: 0,
                         depth,
                         normals: None,
                         motion_vectors: None,

@@ -219,6 +219,19 @@ impl Engine {
         usage: vk::ImageUsageFlags,
         aspect: vk::ImageAspectFlags,
     ) -> (vk::Image, vk::ImageView, vk::DeviceMemory) {
+        self.image_layers(format, extent, usage, aspect, 1)
+    }
+
+    /// An image of `layers` array layers, with a view of them all (2D for one layer, 2D
+    /// array for more).
+    fn image_layers(
+        &self,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        layers: u32,
+    ) -> (vk::Image, vk::ImageView, vk::DeviceMemory) {
         // SAFETY: as in new().
         unsafe {
             let info = vk::ImageCreateInfo::default()
@@ -230,7 +243,7 @@ impl Engine {
                     depth: 1,
                 })
                 .mip_levels(1)
-                .array_layers(1)
+                .array_layers(layers)
                 .samples(vk::SampleCountFlags::TYPE_1)
                 .usage(usage);
             let image = self.device.create_image(&info, None).unwrap();
@@ -244,11 +257,15 @@ impl Engine {
                 base_mip_level: 0,
                 level_count: 1,
                 base_array_layer: 0,
-                layer_count: 1,
+                layer_count: layers,
+            };
+            let view_type = match layers {
+                1 => vk::ImageViewType::TYPE_2D,
+                _ => vk::ImageViewType::TYPE_2D_ARRAY,
             };
             let view_info = vk::ImageViewCreateInfo::default()
                 .image(image)
-                .view_type(vk::ImageViewType::TYPE_2D)
+                .view_type(view_type)
                 .format(format)
                 .subresource_range(range);
             (
@@ -373,6 +390,18 @@ impl Engine {
         extent: vk::Extent2D,
         aspect: vk::ImageAspectFlags,
     ) {
+        self.record_depth_upload_layers(cmd, upload, depth, (extent, 1), aspect);
+    }
+
+    /// The same into `layers` array layers, one after the other in `upload`.
+    fn record_depth_upload_layers(
+        &self,
+        cmd: vk::CommandBuffer,
+        upload: vk::Buffer,
+        depth: vk::Image,
+        (extent, layers): (vk::Extent2D, u32),
+        aspect: vk::ImageAspectFlags,
+    ) {
         // SAFETY: as in new(); `cmd` is recording.
         unsafe {
             let range = vk::ImageSubresourceRange {
@@ -380,7 +409,7 @@ impl Engine {
                 base_mip_level: 0,
                 level_count: 1,
                 base_array_layer: 0,
-                layer_count: 1,
+                layer_count: layers,
             };
             // The frame before read it (vkao, or the engine's copy of vkao's output).
             let to_dst = [vk::ImageMemoryBarrier::default()
@@ -406,7 +435,8 @@ impl Engine {
             } else {
                 vk::ImageAspectFlags::DEPTH
             };
-            let copy = region(extent, copy_aspect);
+            let mut copy = region(extent, copy_aspect);
+            copy.image_subresource.layer_count = layers;
             self.device.cmd_copy_buffer_to_image(
                 cmd,
                 upload,
@@ -415,6 +445,29 @@ impl Engine {
                 &[copy],
             );
         }
+    }
+
+    /// Records the engine's copy of `layer` of a colour image that vkao left in
+    /// TRANSFER_SRC_OPTIMAL into `buffer` at `offset` bytes.
+    fn record_readback(
+        &self,
+        cmd: vk::CommandBuffer,
+        image: vk::Image,
+        (extent, layer): (vk::Extent2D, u32),
+        (buffer, offset): (vk::Buffer, u64),
+    ) {
+        let mut copy = region(extent, vk::ImageAspectFlags::COLOR).buffer_offset(offset);
+        copy.image_subresource.base_array_layer = layer;
+        // SAFETY: as in new(); `cmd` is recording and the image is in that layout.
+        unsafe {
+            self.device.cmd_copy_image_to_buffer(
+                cmd,
+                image,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer,
+                &[copy],
+            )
+        };
     }
 
     /// Destroys buffers and images made by buffer() and image().
@@ -572,12 +625,22 @@ fn frame_input(projection: glam::Mat4, frame_index: u32) -> FrameInput {
 fn blit_config(settings: AoSettings, view: Option<vk::Rect2D>) -> EngineConfig {
     EngineConfig {
         view,
+        ..plain_config(settings, OutputWrite::Blit, 1)
+    }
+}
+
+/// `settings` written `output`, for `views` views of the whole depth image, one frame in
+/// flight, with no optional image.
+fn plain_config(settings: AoSettings, output: OutputWrite, views: u32) -> EngineConfig {
+    EngineConfig {
+        view: None,
         settings,
-        output: OutputWrite::Blit,
+        output,
         normals: None,
         motion_vectors: None,
         bent_normals: None,
         frames_in_flight: 1,
+        views,
     }
 }
 
@@ -641,13 +704,8 @@ fn a_device_with_neither_synchronization2_nor_maintenance4_gets_the_same_ao() {
 /// The boxes' depth in every format, uploaded by `engine` and recorded into its command
 /// buffer, gives vkao's own frame.
 fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
-    let scene = Scene::builtin("boxes").unwrap();
+    let (scene, projection) = reversed_infinite_boxes();
     let view = scene.default_view;
-    let projection = Projection {
-        far: Far::Infinite,
-        reverse_z: true,
-        ..view.projection
-    };
     let settings = FrameSettings::new(40, 24, view.camera, projection);
     let extent = settings.extent();
     let ao = AoSettings {
@@ -736,16 +794,9 @@ fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
         // SAFETY: `cmd` is recording outside a render pass; the images are in the stated states.
         unsafe {
             ao_pass.record(cmd, &input).unwrap();
-            // The engine's next pass reads the output.
-            let copy = region(extent, vk::ImageAspectFlags::COLOR);
-            engine.device.cmd_copy_image_to_buffer(
-                cmd,
-                output.0,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback.0,
-                &[copy],
-            );
         }
+        // The engine's next pass reads the output.
+        engine.record_readback(cmd, output.0, (extent, 0), (readback.0, 0));
         engine.finish(cmd);
         // SAFETY: finish() waited for the frame.
         unsafe { ao_pass.frame_finished().unwrap() };
@@ -1037,6 +1088,7 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
         motion_vectors: None,
         bent_normals: None,
         frames_in_flight: 1,
+        views: 1,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -1099,15 +1151,21 @@ fn timings_are_never_read_before_their_frame_has_run_and_say_which_frame_they_ar
 
 /// The boxes scene's stored depth (D32, reversed Z, infinite far) as vkao's own prepass
 /// renders it at 40 x 24, its view, and its radius.
-/// The boxes' stored depth at 40 x 24 (reversed, infinite), its view axis at `off_centre`.
-fn boxes_depth(off_centre: [f64; 2]) -> (Vec<f32>, FrameSettings, f64) {
+/// The boxes, and their default view's projection with reversed Z and no far plane.
+fn reversed_infinite_boxes() -> (Scene, Projection) {
     let scene = Scene::builtin("boxes").unwrap();
-    let view = scene.default_view;
     let projection = Projection {
         far: Far::Infinite,
         reverse_z: true,
-        ..view.projection
+        ..scene.default_view.projection
     };
+    (scene, projection)
+}
+
+/// The boxes' stored depth at 40 x 24 (reversed, infinite), its view axis at `off_centre`.
+fn boxes_depth(off_centre: [f64; 2]) -> (Vec<f32>, FrameSettings, f64) {
+    let (scene, projection) = reversed_infinite_boxes();
+    let view = scene.default_view;
     let settings = FrameSettings {
         off_centre,
         ..FrameSettings::new(40, 24, view.camera, projection)
@@ -1214,6 +1272,7 @@ impl BoxesHost {
             motion_vectors: None,
             bent_normals,
             frames_in_flight: 1,
+            views: 1,
         };
         let depth = host(
             self.depth,
@@ -1244,17 +1303,10 @@ impl BoxesHost {
         // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
         unsafe {
             ao.record(cmd, input).unwrap();
-            for (i, output) in self.outputs[..count].iter().enumerate() {
-                let copy = region(extent, vk::ImageAspectFlags::COLOR)
-                    .buffer_offset((i * pixels * 4) as u64);
-                engine.device.cmd_copy_image_to_buffer(
-                    cmd,
-                    output.0,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    self.readback.0,
-                    &[copy],
-                );
-            }
+        }
+        for (i, output) in self.outputs[..count].iter().enumerate() {
+            let at = (self.readback.0, (i * pixels * 4) as u64);
+            engine.record_readback(cmd, output.0, (extent, 0), at);
         }
         engine.finish(cmd);
         let values = engine.read(self.readback.1, pixels * count);
@@ -1394,15 +1446,8 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     // SAFETY: `cmd` is recording; nothing else is in flight.
     unsafe {
         ao.record(cmd, &input).unwrap();
-        let copy = region(extent, vk::ImageAspectFlags::COLOR);
-        engine.device.cmd_copy_image_to_buffer(
-            cmd,
-            image.0,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            readback.0,
-            &[copy],
-        );
     }
+    engine.record_readback(cmd, image.0, (extent, 0), (readback.0, 0));
     engine.finish(cmd);
     let texels = engine.read(readback.1, 4 * pixels);
     let from_host: Vec<[f32; 3]> = texels.chunks(4).map(|t| [t[0], t[1], t[2]]).collect();
@@ -1730,13 +1775,8 @@ fn dynamic_resolution_runs_over_the_frames_part_of_fixed_images_without_recreati
         .collect();
     let readback = engine.buffer(pixels as u64 * 8, vk::BufferUsageFlags::TRANSFER_DST);
     let ctx = engine.vkao_context();
-    let scene = Scene::builtin("boxes").unwrap();
+    let (scene, projection) = reversed_infinite_boxes();
     let view = scene.default_view;
-    let projection = Projection {
-        far: Far::Infinite,
-        reverse_z: true,
-        ..view.projection
-    };
     let mapping = projection.depth_mapping();
     let own = Context::new(&vkao_options()).unwrap();
     let variants = [
@@ -1754,15 +1794,7 @@ fn dynamic_resolution_runs_over_the_frames_part_of_fixed_images_without_recreati
         },
     ];
     for settings in variants {
-        let config = EngineConfig {
-            view: None,
-            settings: settings.clone(),
-            output: OutputWrite::Store,
-            normals: None,
-            motion_vectors: None,
-            bent_normals: None,
-            frames_in_flight: 1,
-        };
+        let config = plain_config(settings.clone(), OutputWrite::Store, 1);
         let hosts: Vec<HostImage> = outputs
             .iter()
             .map(|&o| host(o, vk::Format::R32_SFLOAT, full, ANY_OUTPUT_USAGE))
@@ -1807,17 +1839,10 @@ fn dynamic_resolution_runs_over_the_frames_part_of_fixed_images_without_recreati
             // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
             unsafe {
                 ao.record(cmd, &input).unwrap();
-                for (i, output) in outputs.iter().enumerate() {
-                    let copy = region(full, vk::ImageAspectFlags::COLOR)
-                        .buffer_offset((i * pixels * 4) as u64);
-                    engine.device.cmd_copy_image_to_buffer(
-                        cmd,
-                        output.0,
-                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                        readback.0,
-                        &[copy],
-                    );
-                }
+            }
+            for (i, output) in outputs.iter().enumerate() {
+                let at = (readback.0, (i * pixels * 4) as u64);
+                engine.record_readback(cmd, output.0, (full, 0), at);
             }
             engine.finish(cmd);
             let values = engine.read(readback.1, pixels * 2);
@@ -1856,6 +1881,255 @@ fn dynamic_resolution_runs_over_the_frames_part_of_fixed_images_without_recreati
     drop(ctx);
     engine.destroy(&[upload, readback], &[&[depth][..], &outputs].concat());
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+}
+
+/// The two eyes of a stereo view of the boxes at 40 x 24: 6 cm apart, each an asymmetric
+/// frustum (its axis off the centre, as VR eyes' are), and each eye's stored depth.
+fn stereo_boxes() -> ([FrameSettings; 2], [Vec<f32>; 2], f64) {
+    let (scene, projection) = reversed_infinite_boxes();
+    let view = scene.default_view;
+    let right = view.camera.forward().cross(view.camera.up).normalize();
+    let eyes = [-1.0, 1.0].map(|side: f64| {
+        let shift = right * (0.03 * side);
+        let camera = vkao::view::Camera::new(
+            view.camera.eye + shift,
+            view.camera.target + shift,
+            view.camera.up,
+        );
+        FrameSettings {
+            off_centre: [-0.1 * side, 0.02],
+            ..FrameSettings::new(40, 24, camera, projection)
+        }
+    });
+    let own = Context::new(&vkao_options()).unwrap();
+    let mapping = projection.depth_mapping();
+    let depth = eyes.map(|eye| {
+        let mut frame = Frame::new(&own, &scene.mesh, eye, AoSettings::default()).unwrap();
+        let linear = frame.render().unwrap().linear_depth;
+        linear.iter().map(|&l| mapping.stored(l)).collect()
+    });
+    (eyes, depth, view.radius)
+}
+
+/// `frames` frames of `settings` written `write` into R32F outputs, for both eyes of
+/// [`stereo_boxes`]: through one object of two views on two-layer images when `stereo`,
+/// else through one object per eye on images of their own. Per frame, per eye, per method.
+fn stereo_frames(
+    settings: &AoSettings,
+    write: OutputWrite,
+    frames: u32,
+    stereo: bool,
+) -> Vec<[Vec<Vec<f32>>; 2]> {
+    let (eyes, depth, _) = stereo_boxes();
+    let extent = eyes[0].extent();
+    let pixels = (extent.width * extent.height) as usize;
+    let methods = settings.methods.len();
+    let engine = Engine::new();
+    let ctx = engine.vkao_context();
+    // One image of two layers (stereo) or two of one, for the depth and each output.
+    let (layers, images) = if stereo { (2, 1) } else { (1, 2) };
+    let depth_images: Vec<_> = (0..images)
+        .map(|_| {
+            let aspect = vk::ImageAspectFlags::DEPTH;
+            engine.image_layers(
+                vk::Format::D32_SFLOAT,
+                extent,
+                PLANE_DEPTH_USAGE,
+                aspect,
+                layers,
+            )
+        })
+        .collect();
+    let outputs: Vec<Vec<_>> = (0..images)
+        .map(|_| {
+            (0..methods)
+                .map(|_| {
+                    let format = vk::Format::R32_SFLOAT;
+                    let aspect = vk::ImageAspectFlags::COLOR;
+                    engine.image_layers(format, extent, ANY_OUTPUT_USAGE, aspect, layers)
+                })
+                .collect()
+        })
+        .collect();
+    // Each image's depth: both layers one after the other, or one eye's.
+    let bytes: Vec<u8> = depth
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_ne_bytes())
+        .collect();
+    let uploads: Vec<_> = bytes
+        .chunks(bytes.len() / images)
+        .map(|b| engine.upload(b))
+        .collect();
+    let readback = engine.buffer(
+        (2 * pixels * methods * 4) as u64,
+        vk::BufferUsageFlags::TRANSFER_DST,
+    );
+    let config = plain_config(settings.clone(), write, layers);
+    let mut objects: Vec<EngineAo> = (0..images)
+        .map(|i| {
+            let depth = host(
+                depth_images[i],
+                vk::Format::D32_SFLOAT,
+                extent,
+                PLANE_DEPTH_USAGE,
+            );
+            let hosts: Vec<HostImage> = outputs[i]
+                .iter()
+                .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, ANY_OUTPUT_USAGE))
+                .collect();
+            // SAFETY: the images are the host's, alive until after the objects are dropped.
+            unsafe { EngineAo::new(&ctx, config.clone(), depth, &hosts) }.unwrap()
+        })
+        .collect();
+    let mut results = Vec::new();
+    for index in 0..frames {
+        let inputs = eyes.map(|eye| frame_input(eye.render_matrix().as_mat4(), index));
+        let cmd = engine.begin();
+        let aspect = vk::ImageAspectFlags::DEPTH;
+        for (image, upload) in depth_images.iter().zip(&uploads) {
+            engine.record_depth_upload_layers(cmd, upload.0, image.0, (extent, layers), aspect);
+        }
+        // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
+        unsafe {
+            if stereo {
+                objects[0].record_views(cmd, &inputs).unwrap();
+            } else {
+                for (object, input) in objects.iter_mut().zip(&inputs) {
+                    object.record(cmd, input).unwrap();
+                }
+            }
+        }
+        for eye in 0..2 {
+            let (image, layer) = if stereo { (0, eye as u32) } else { (eye, 0) };
+            for (m, output) in outputs[image].iter().enumerate() {
+                let at = (readback.0, ((eye * methods + m) * pixels * 4) as u64);
+                engine.record_readback(cmd, output.0, (extent, layer), at);
+            }
+        }
+        engine.finish(cmd);
+        let values = engine.read(readback.1, 2 * pixels * methods);
+        let per_eye = |eye: usize| {
+            values[eye * methods * pixels..(eye + 1) * methods * pixels]
+                .chunks(pixels)
+                .map(<[f32]>::to_vec)
+                .collect()
+        };
+        results.push([per_eye(0), per_eye(1)]);
+    }
+    drop(objects);
+    drop(ctx);
+    let images: Vec<_> = depth_images
+        .into_iter()
+        .chain(outputs.into_iter().flatten())
+        .collect();
+    let buffers: Vec<_> = uploads.into_iter().chain([readback]).collect();
+    engine.destroy(&buffers, &images);
+    assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
+    results
+}
+
+#[test]
+fn one_object_records_both_eyes_of_a_stereo_frame_as_one_object_per_eye_does() {
+    let (_, _, radius) = stereo_boxes();
+    let base = AoSettings {
+        methods: vec![Method::Gtao, Method::Hbao],
+        radius,
+        ..AoSettings::default()
+    };
+    let variants = [
+        (base.clone(), OutputWrite::Store, 1),
+        (
+            AoSettings {
+                temporal_frames: 4,
+                ..base.clone()
+            },
+            OutputWrite::Blit,
+            3,
+        ),
+        (
+            AoSettings {
+                resolution: vkao::settings::resolution::Resolution::Half,
+                ..base.clone()
+            },
+            OutputWrite::Store,
+            1,
+        ),
+    ];
+    for (settings, write, frames) in variants {
+        let stereo = stereo_frames(&settings, write, frames, true);
+        let mono = stereo_frames(&settings, write, frames, false);
+        for (frame, (s, m)) in stereo.iter().zip(&mono).enumerate() {
+            for eye in 0..2 {
+                assert_eq!(s[eye], m[eye], "{write:?}, frame {frame}, eye {eye}");
+            }
+            // The eyes see different things.
+            assert_ne!(s[0], s[1]);
+        }
+    }
+}
+
+#[test]
+fn the_views_of_a_stereo_object_share_its_intermediates_and_keep_a_history_each() {
+    let (eyes, _, radius) = stereo_boxes();
+    let depth = HostImage {
+        image: vk::Image::null(),
+        view: vk::ImageView::null(),
+        format: vk::Format::D32_SFLOAT,
+        extent: eyes[0].extent(),
+        usage: PLANE_DEPTH_USAGE,
+    };
+    let ctx = Context::new(&vkao_options()).unwrap();
+    let config = |views: u32, temporal_frames: u32| {
+        let settings = AoSettings {
+            methods: vec![Method::Gtao],
+            radius,
+            temporal_frames,
+            ..AoSettings::default()
+        };
+        plain_config(settings, OutputWrite::Store, views)
+    };
+    let bytes = |views, temporal| EngineAo::memory_needed(&ctx, &config(views, temporal), &depth);
+    assert_eq!(bytes(2, 0), bytes(1, 0));
+    let (one, two) = (bytes(1, 8), bytes(2, 8));
+    let history = |needs: &vkao::engine::MemoryNeeds| {
+        needs
+            .images
+            .iter()
+            .find(|i| i.name == "temporal histories")
+            .unwrap()
+            .bytes
+    };
+    assert_eq!(history(&two), 2 * history(&one));
+    assert_eq!(two.device_bytes - one.device_bytes, history(&one));
+    // Out of range, or with what the kernels would bind once a view: refused first.
+    let linear = HostImage {
+        format: vk::Format::R32_SFLOAT,
+        ..depth
+    };
+    let refusals = [
+        (config(0, 0), depth, "views must be 1 to 4, got 0"),
+        (config(5, 0), depth, "views must be 1 to 4, got 5"),
+        (
+            config(2, 0),
+            linear,
+            "2 views take stored depth without linear depth input",
+        ),
+        (
+            EngineConfig {
+                motion_vectors: Some(depth),
+                ..config(2, 8)
+            },
+            depth,
+            "2 views take stored depth without motion vectors",
+        ),
+    ];
+    for (config, depth, expected) in refusals {
+        // SAFETY: refused before any handle is used.
+        let refused = unsafe { EngineAo::new(&ctx, config, depth, &[depth]) };
+        let message = refused.err().unwrap().to_string();
+        assert!(message.contains(expected), "{message}");
+    }
 }
 
 /// An engine's own memory for vkao: one block it allocated, handed out front to back
@@ -2103,6 +2377,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
         motion_vectors: None,
         bent_normals: None,
         frames_in_flight: 1,
+        views: 1,
     };
     // SAFETY: the images are the engine's, alive until after the EngineAo is dropped.
     let mut ao = unsafe {
@@ -2150,14 +2425,8 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
     // SAFETY: `cmd` is recording; the images are in the stated states.
     unsafe {
         ao.record(cmd, &input).unwrap();
-        engine.device.cmd_copy_image_to_buffer(
-            cmd,
-            light.0,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            readback.0,
-            &[region(extent, vk::ImageAspectFlags::COLOR)],
-        );
     }
+    engine.record_readback(cmd, light.0, (extent, 0), (readback.0, 0));
     engine.finish(cmd);
     // SAFETY: finish() waited; the buffer holds pixels * 4 half floats.
     let halves: Vec<u16> = unsafe {
@@ -2244,15 +2513,7 @@ fn bad_host_images_are_refused_before_anything_is_created() {
         extent,
         PLANE_DEPTH_USAGE,
     );
-    let config = |write| EngineConfig {
-        view: None,
-        settings: settings.clone(),
-        output: write,
-        normals: None,
-        motion_vectors: None,
-        bent_normals: None,
-        frames_in_flight: 1,
-    };
+    let config = |write| plain_config(settings.clone(), write, 1);
     let refused = |config: EngineConfig, depth: HostImage, outputs: &[HostImage]| {
         // SAFETY: the handles are live; nothing is recorded with the object.
         match unsafe { EngineAo::new(&ctx, config, depth, outputs) } {
@@ -2484,6 +2745,7 @@ fn engine_frame(
         motion_vectors: None,
         bent_normals: None,
         frames_in_flight: 1,
+        views: 1,
     };
     let host_outputs: Vec<HostImage> = outputs
         .iter()
@@ -2512,16 +2774,10 @@ fn engine_frame(
     // SAFETY: `cmd` is recording; the images are in the stated states.
     unsafe {
         ao.record(cmd, &input).unwrap();
-        for (i, output) in outputs.iter().enumerate() {
-            let copy = region(extent, colour).buffer_offset((i * pixels * 4) as u64);
-            engine.device.cmd_copy_image_to_buffer(
-                cmd,
-                output.0,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback.0,
-                &[copy],
-            );
-        }
+    }
+    for (i, output) in outputs.iter().enumerate() {
+        let at = (readback.0, (i * pixels * 4) as u64);
+        engine.record_readback(cmd, output.0, (extent, 0), at);
     }
     engine.finish(cmd);
     let values = engine.read(readback.1, pixels * count);
@@ -3033,6 +3289,7 @@ fn accumulating_gtao(
         motion_vectors,
         bent_normals: None,
         frames_in_flight,
+        views: 1,
     }
 }
 
@@ -3149,15 +3406,8 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
             // SAFETY: `cmd` is recording; the previous frame has finished (finish() waits).
             unsafe {
                 ao.record(cmd, &input).unwrap();
-                let copy = region(extent, colour);
-                engine.device.cmd_copy_image_to_buffer(
-                    cmd,
-                    output.0,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    readback.0,
-                    &[copy],
-                );
             }
+            engine.record_readback(cmd, output.0, (extent, 0), (readback.0, 0));
             engine.finish(cmd);
         }
         engine.read(readback.1, pixels)

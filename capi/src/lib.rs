@@ -631,6 +631,8 @@ pub struct VkaoAoDesc {
     pub bent_normals: *const VkaoImage,
     /// Frames in flight: 0 or 1 for one, up to `MAX_FRAMES_IN_FLIGHT`.
     pub frames_in_flight: u32,
+    /// Views a frame: 0 or 1 for one, up to `MAX_VIEWS` (`EngineConfig::views`).
+    pub views: u32,
 }
 
 /// `VkaoAo`.
@@ -750,6 +752,7 @@ unsafe fn engine_config(
                 return Err(invalid(&message));
             }
         },
+        views: desc.views.max(1),
     };
     Ok((config, outputs))
 }
@@ -936,54 +939,89 @@ pub unsafe extern "C" fn vkao_ao_record(
     cmd: vk::CommandBuffer,
     input: *const VkaoFrameInput,
 ) -> VkaoResult {
+    // SAFETY: the same contract, for one view.
+    unsafe { vkao_ao_record_views(ao, cmd, input, 1) }
+}
+
+/// `vkao_ao_record_views`.
+///
+/// # Safety
+/// As for [`vkao_ao_record`], with `inputs` pointing at `count` frame inputs.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_record_views(
+    ao: *mut VkaoAo,
+    cmd: vk::CommandBuffer,
+    inputs: *const VkaoFrameInput,
+    count: u32,
+) -> VkaoResult {
     guarded(|| {
-        // SAFETY: non-null pointers from the caller, per the contract.
-        let (Some(ao), Some(input)) = (unsafe { ao.as_mut() }, unsafe { input.as_ref() }) else {
-            return invalid("ao or input is NULL");
+        // SAFETY: a non-null pointer from the caller, per the contract.
+        let Some(ao) = (unsafe { ao.as_mut() }) else {
+            return invalid("ao is NULL");
         };
+        if inputs.is_null() || count == 0 {
+            return invalid("inputs is NULL or count is 0");
+        }
         if cmd == vk::CommandBuffer::null() {
             return invalid("cmd is VK_NULL_HANDLE");
         }
-        // SAFETY: a non-null `normals_state` points at a VkaoState (the contract).
-        let normals = unsafe { input.normals_state.as_ref() }.map(|state| NormalsFrame {
-            state: state.host(),
-            to_view: Mat3::from_cols_array(&input.normals_to_view),
-        });
-        let clip_depth = match input.clip_depth {
-            0 => ClipDepth::ZeroToOne,
-            1 => ClipDepth::MinusOneToOne,
-            other => return invalid(&format!("{other} is not a VkaoClipDepth")),
-        };
-        let frame = FrameInput {
-            projection: Mat4::from_cols_array(&input.projection),
-            clip_depth,
-            jitter: input.jitter,
-            extent: match input.extent {
-                vk::Extent2D {
-                    width: 0,
-                    height: 0,
-                } => None,
-                extent => Some(extent),
-            },
-            frame_index: input.frame_index,
-            depth_state: input.depth_state.host(),
-            output_state: input.output_state.host(),
-            output_final: input.output_final.host(),
-            normals,
-            previous_from_current: Mat4::from_cols_array(&input.previous_from_current),
-            // SAFETY: a non-null pointer to a VkaoState (the contract).
-            motion_vectors: unsafe { input.motion_vectors_state.as_ref() }.map(|state| {
-                MotionVectorsFrame {
-                    state: state.host(),
-                    scale: input.motion_scale,
-                }
-            }),
-        };
+        // SAFETY: `inputs` points at `count` frame inputs (the contract).
+        let inputs = unsafe { std::slice::from_raw_parts(inputs, count as usize) };
+        let mut frames = Vec::with_capacity(inputs.len());
+        for input in inputs {
+            // SAFETY: the input's pointers as the header says.
+            match unsafe { frame_input(input) } {
+                Ok(frame) => frames.push(frame),
+                Err(result) => return result,
+            }
+        }
         // SAFETY: per the function's contract.
-        match unsafe { ao.ao.record(cmd, &frame) } {
+        match unsafe { ao.ao.record_views(cmd, &frames) } {
             Ok(()) => VkaoResult::Success,
             Err(e) => failure(&e),
         }
+    })
+}
+
+/// The Rust frame input of a C one.
+///
+/// # Safety
+/// `input`'s non-null state pointers point at `VkaoState`s.
+unsafe fn frame_input(input: &VkaoFrameInput) -> Result<FrameInput, VkaoResult> {
+    // SAFETY: a non-null `normals_state` points at a VkaoState (the contract).
+    let normals = unsafe { input.normals_state.as_ref() }.map(|state| NormalsFrame {
+        state: state.host(),
+        to_view: Mat3::from_cols_array(&input.normals_to_view),
+    });
+    let clip_depth = match input.clip_depth {
+        0 => ClipDepth::ZeroToOne,
+        1 => ClipDepth::MinusOneToOne,
+        other => return Err(invalid(&format!("{other} is not a VkaoClipDepth"))),
+    };
+    Ok(FrameInput {
+        projection: Mat4::from_cols_array(&input.projection),
+        clip_depth,
+        jitter: input.jitter,
+        extent: match input.extent {
+            vk::Extent2D {
+                width: 0,
+                height: 0,
+            } => None,
+            extent => Some(extent),
+        },
+        frame_index: input.frame_index,
+        depth_state: input.depth_state.host(),
+        output_state: input.output_state.host(),
+        output_final: input.output_final.host(),
+        normals,
+        previous_from_current: Mat4::from_cols_array(&input.previous_from_current),
+        // SAFETY: a non-null pointer to a VkaoState (the contract).
+        motion_vectors: unsafe { input.motion_vectors_state.as_ref() }.map(|state| {
+            MotionVectorsFrame {
+                state: state.host(),
+                scale: input.motion_scale,
+            }
+        }),
     })
 }
 

@@ -53,10 +53,11 @@ pub const WEIGHT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
 /// Where the chain reads depth from.
 #[derive(Debug, Clone, Copy)]
-pub enum DepthSource {
-    /// A view of the depth aspect of a depth image, as a rasteriser stored it: the chain
-    /// linearises it first, reading it as a sampled image.
-    Stored(vk::ImageView),
+pub enum DepthSource<'a> {
+    /// Views of the depth aspect of a depth image, as a rasteriser stored it, one for each
+    /// view the chain serves (the layers of a multiview frame; one for a single view): the
+    /// chain linearises each first, reading it as a sampled image.
+    Stored(&'a [vk::ImageView]),
     /// An R32F storage image already holding linear view depth (0 for background), read
     /// directly by the kernels and the blur.
     Linear(vk::ImageView),
@@ -71,7 +72,7 @@ pub struct ChainDesc<'a> {
     /// The size of the depth image, which every pass runs at.
     pub extent: vk::Extent2D,
     /// The depth image.
-    pub depth: DepthSource,
+    pub depth: DepthSource<'a>,
     /// A normal image the size of the depth image, for settings with
     /// [`NormalSource::Given`] (sampled; the owner tracks it in [`ChainInputs`]).
     pub normals: Option<NormalImage>,
@@ -96,7 +97,10 @@ pub struct NormalImage {
 /// The owner's images the chain reads in one frame, by tracker id.
 #[derive(Debug, Clone, Copy)]
 pub struct ChainInputs {
-    /// The depth image the chain was created with.
+    /// Which of the chain's views this is (its depth view in [`DepthSource::Stored`]; 0 for
+    /// one view). A frame records its views in order, into one command buffer.
+    pub view: u32,
+    /// The depth image (that view's layer) the chain was created with.
     pub depth: ResourceId,
     /// The normal image of [`ChainDesc::normals`], if there is one.
     pub normals: Option<ResourceId>,
@@ -159,9 +163,21 @@ pub struct ChainResult<'a> {
 
 /// Stored depth to linear depth: the pass and the image it writes.
 struct Linearization {
-    // The pass holds a descriptor pointing at the image: declared first, dropped first.
-    pass: LinearDepthPass,
+    // The passes hold descriptors pointing at the image: declared first, dropped first.
+    /// One for each view's depth; each writes the one image.
+    passes: Vec<LinearDepthPass>,
     image: Image,
+}
+
+/// One view's temporal history: which of each method's two history buffers its next frame
+/// reads, and whether they hold its previous frame's accumulation.
+#[derive(Debug, Clone, Copy)]
+struct History {
+    parity: usize,
+    /// False at first, after a reset, a change of settings, projection or size.
+    valid: bool,
+    /// The frame extent the history was written at.
+    extent: vk::Extent2D,
 }
 
 /// The passes and intermediates of AO for one depth image.
@@ -179,13 +195,8 @@ pub struct AoChain {
     settings: AoSettings,
     /// What [`Self::record`] records for the settings and the projection.
     plan: Plan,
-    /// Which of each method's two history images the next frame reads.
-    history_parity: usize,
-    /// Whether the histories hold the previous frame's accumulation (false at first, after
-    /// a reset, a change of settings or of projection).
-    history_valid: bool,
-    /// The frame extent the histories were written at.
-    history_extent: vk::Extent2D,
+    /// Each view's history.
+    histories: Vec<History>,
     extent: vk::Extent2D,
     /// [`ChainDesc::view`].
     view: vk::Rect2D,
@@ -251,25 +262,29 @@ impl AoChain {
         };
         validate(ctx, settings, given)?;
         let extent = desc.extent;
-        let linearization = match desc.depth {
+        let (linearization, linear_view, views) = match desc.depth {
             DepthSource::Stored(depth) => {
+                if depth.is_empty() {
+                    return Err(Error::Invariant("a chain with no depth view".into()));
+                }
                 let usage = vk::ImageUsageFlags::empty();
                 let format = LINEAR_DEPTH_FORMAT;
                 let image = storage_image(ctx, "linear depth", extent, format, usage)?;
-                let pass = LinearDepthPass::new(ctx, depth, image.view)?;
-                Some(Linearization { pass, image })
+                let passes = depth
+                    .iter()
+                    .map(|&view| LinearDepthPass::new(ctx, view, image.view))
+                    .collect::<Result<_>>()?;
+                let view = image.view;
+                (Some(Linearization { passes, image }), view, depth.len())
             }
-            DepthSource::Linear(_) => None,
-        };
-        let linear_view = match (&linearization, desc.depth) {
-            (Some(l), _) => l.image.view,
-            (None, DepthSource::Linear(view) | DepthSource::Stored(view)) => view,
+            DepthSource::Linear(view) => (None, view, 1),
         };
         let inputs = PlanInputs {
             linearizes: linearization.is_some(),
             normals: desc.normals.map(|n| n.encoding),
             orthographic: false,
             cpu_device: ctx.info().is_cpu(),
+            views: views as u32,
         };
         let mut chain = AoChain {
             ctx: ctx.clone(),
@@ -280,9 +295,14 @@ impl AoChain {
             motion_vectors: desc.motion_vectors,
             settings: settings.clone(),
             plan: Plan::new(settings, inputs),
-            history_parity: 0,
-            history_valid: false,
-            history_extent: extent,
+            histories: vec![
+                History {
+                    parity: 0,
+                    valid: false,
+                    extent,
+                };
+                views
+            ],
             extent,
             view: desc.view,
         };
@@ -298,6 +318,7 @@ impl AoChain {
             normals: self.normals.map(|n| n.encoding),
             orthographic,
             cpu_device: self.ctx.info().is_cpu(),
+            views: self.histories.len() as u32,
         };
         Plan::new(settings, inputs)
     }
@@ -329,7 +350,7 @@ impl AoChain {
             let plan = self.plan_for(&self.settings, orthographic);
             self.prepare(&plan, &KernelCode::for_method)?;
             self.plan = plan;
-            self.history_valid = false;
+            self.forget_histories();
         }
         Ok(())
     }
@@ -350,7 +371,7 @@ impl AoChain {
         self.prepare(&plan, &KernelCode::for_method)?;
         self.settings = settings.clone();
         self.plan = plan;
-        self.history_valid = false;
+        self.forget_histories();
         Ok(())
     }
 
@@ -373,7 +394,17 @@ impl AoChain {
     /// Forgets the temporal history: the next frame accumulates from itself alone (after a
     /// camera cut; changes of settings, projection or size reset it themselves).
     pub fn reset_history(&mut self) {
-        self.history_valid = false;
+        self.forget_histories();
+    }
+
+    /// Forgets every view's history.
+    fn forget_histories(&mut self) {
+        self.histories.iter_mut().for_each(|h| h.valid = false);
+    }
+
+    /// How many views the chain serves ([`DepthSource::Stored`]'s depth views).
+    pub fn views(&self) -> usize {
+        self.histories.len()
     }
 
     /// The settings in use.

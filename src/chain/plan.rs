@@ -157,6 +157,9 @@ pub struct PlanInputs {
     /// The device is a CPU one ([`crate::vk::DeviceInfo::is_cpu`]): the settings' depth reads
     /// resolve to direct fetch there ([`DepthTile::for_device`]).
     pub cpu_device: bool,
+    /// The views the chain serves (the layers of a multiview frame, recorded in turn
+    /// through the same intermediates; each with a history of its own).
+    pub views: u32,
 }
 
 /// The intermediate images a plan reads and writes, besides the owner's.
@@ -177,7 +180,7 @@ pub struct PlanImages {
     pub bent_normals: bool,
     /// The bent normals' blur temporary.
     pub bent_blur_temporary: bool,
-    /// Methods with a temporal history: two buffers each, at the kernels' resolution.
+    /// Histories (a method's in a view): two buffers each, at the kernels' resolution.
     pub histories: u32,
 }
 
@@ -201,6 +204,8 @@ pub struct Plan {
     pub blur_radius: u32,
     /// The intermediates.
     pub images: PlanImages,
+    /// The views recorded in turn ([`PlanInputs::views`]).
+    pub views: u32,
 }
 
 impl Plan {
@@ -273,7 +278,11 @@ impl Plan {
             weight: settings.methods.iter().any(|m| m.writes_weight()),
             bent_normals,
             bent_blur_temporary: bent_normals && blurred,
-            histories: if accumulates { methods.len() as u32 } else { 0 },
+            histories: if accumulates {
+                methods.len() as u32 * inputs.views
+            } else {
+                0
+            },
         };
         let run_radius = settings.blur_radius_run();
         Plan {
@@ -292,6 +301,7 @@ impl Plan {
                 run_radius
             },
             images,
+            views: inputs.views,
         }
     }
 
@@ -404,6 +414,7 @@ mod tests {
             normals: None,
             orthographic: false,
             cpu_device: true,
+            views: 1,
         }
     }
 
@@ -441,6 +452,7 @@ mod tests {
                 &ao,
                 PlanInputs {
                     cpu_device,
+                    views: 1,
                     ..inputs()
                 },
             );
@@ -457,6 +469,7 @@ mod tests {
             &direct,
             PlanInputs {
                 cpu_device: false,
+                views: 1,
                 ..inputs()
             },
         );

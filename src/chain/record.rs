@@ -5,7 +5,7 @@ use ash::vk;
 
 use super::plan::{ControlsAt, DenoiseStep, KernelKey, MethodPlan, Plan, Step};
 use super::stage::{AoStage, Filter, FilterKey, TemporalKey};
-use super::{AoChain, ChainFrame, ChainInputs, ChainResult};
+use super::{AoChain, ChainFrame, ChainInputs, ChainResult, History};
 use crate::error::{Error, Result};
 use crate::pass_id::{PassId, PassRecorder};
 use crate::passes::ao_kernel::{AoConstants, KernelImages, KernelParams};
@@ -68,8 +68,8 @@ struct MethodFrame<'a> {
     extent: vk::Extent2D,
     /// The pixels whose results are read ([`super::ChainDesc::view`]).
     view: vk::Rect2D,
-    history_parity: usize,
-    history_valid: bool,
+    /// The view's history.
+    history: History,
 }
 
 /// The whole of an image of `extent`.
@@ -282,10 +282,10 @@ impl MethodFrame<'_> {
         in_denoise: Option<FilterOptions>,
         params: &BlurParams,
     ) -> Result<()> {
-        let key = TemporalKey::new(self.plan, method, in_denoise);
+        let key = TemporalKey::new(self.plan, method, in_denoise, self.inputs.view);
         let pass = self.stage.temporal.built(&key, "the accumulation")?;
         let level = &self.ids.level;
-        let parity = self.history_parity;
+        let parity = self.history.parity;
         let (history_in, history_out) = pass.track(rec.tracker, parity);
         let (denoised, id) = match in_denoise {
             None => (None, PassId::Temporal(method)),
@@ -308,7 +308,7 @@ impl MethodFrame<'_> {
             previous_frustum: motion.previous_frustum,
             motion_scale: motion.motion_scale,
             max_frames: self.settings.temporal_frames as f32,
-            history_valid: u32::from(self.history_valid),
+            history_valid: u32::from(self.history.valid),
             world_radius: params.world_radius,
             sharpness: params.sharpness,
             controls: params.controls,
@@ -471,11 +471,23 @@ impl AoChain {
         mut each_result: impl FnMut(&mut PassRecorder, ChainResult) -> Result<()>,
     ) -> Result<ResourceId> {
         let (extent, view) = self.frame_area(frame.extent)?;
-        if extent != self.history_extent {
-            self.history_valid = false;
+        let index = inputs.view as usize;
+        let views = self.views();
+        let history = self
+            .histories
+            .get_mut(index)
+            .ok_or_else(|| Error::Invariant(format!("view {index} of a chain of {views}")))?;
+        if extent != history.extent {
+            history.valid = false;
         }
+        let history = *history;
+        // A view after the first finds the intermediates as the view before it left them.
+        let before = match inputs.view {
+            0 => frame.intermediates_before(),
+            _ => Access::EarlierFrames,
+        };
         // SAFETY: per the function's contract.
-        let linear = unsafe { self.record_linearization(rec, inputs.depth, frame)? };
+        let linear = unsafe { self.record_linearization(rec, &inputs, frame, before)? };
         let (Some(stage), false) = (&self.ao, self.plan.methods.is_empty()) else {
             return Ok(linear);
         };
@@ -484,7 +496,6 @@ impl AoChain {
                 "the frame's projection is not the one the kernels were prepared for".into(),
             ));
         }
-        let before = frame.intermediates_before();
         let ids = FrameIds::track(stage, &self.plan, rec.tracker, (linear, before), extent)?;
         if let (Some(half), Some([half_depth, _])) = (&stage.half, ids.half) {
             let images = DownsampleImages {
@@ -506,15 +517,14 @@ impl AoChain {
             settings: &self.settings,
             extent,
             view,
-            history_parity: self.history_parity,
-            history_valid: self.history_valid,
+            history,
         };
         for method in &self.plan.methods {
             // SAFETY: per the function's contract.
             let result = unsafe { method_frame.record(rec, method)? };
             each_result(rec, result)?;
         }
-        self.histories_written(extent);
+        self.history_written(inputs.view, extent);
         Ok(linear)
     }
 
@@ -552,36 +562,46 @@ impl AoChain {
     unsafe fn record_linearization(
         &self,
         rec: &mut PassRecorder,
-        depth: ResourceId,
+        inputs: &ChainInputs,
         frame: &ChainFrame,
+        before: Access,
     ) -> Result<ResourceId> {
         let Some(l) = &self.linearization else {
-            return Ok(depth);
+            return Ok(inputs.depth);
         };
-        let before = frame.intermediates_before();
+        let pass = l.passes.get(inputs.view as usize).ok_or_else(missing)?;
         let linear = l.image.track(rec.tracker, "linear depth", before);
-        let images = LinearDepthImages { depth, linear };
+        let images = LinearDepthImages {
+            depth: inputs.depth,
+            linear,
+        };
         let params = LinearDepthParams {
             extent: frame.extent,
             mapping: frame.mapping,
         };
         // SAFETY: per the function's contract; the pass was made for these images.
-        unsafe { l.pass.run(rec, PassId::LinearDepth, &images, &params)? };
+        unsafe { pass.run(rec, PassId::LinearDepth, &images, &params)? };
         Ok(linear)
     }
 
-    /// After a frame of `extent` that accumulated: the next frame reads what this one wrote.
-    fn histories_written(&mut self, extent: vk::Extent2D) {
+    /// After `view`'s frame of `extent` that accumulated: its next frame reads what this
+    /// one wrote.
+    fn history_written(&mut self, view: u32, extent: vk::Extent2D) {
         if self.settings.temporal_frames == 0 {
             return;
         }
-        self.history_extent = extent;
-        let written = 1 - self.history_parity;
+        let history = &mut self.histories[view as usize];
+        let written = 1 - history.parity;
+        *history = History {
+            parity: written,
+            valid: true,
+            extent,
+        };
         if let Some(ao) = &mut self.ao {
             for method in &self.plan.methods {
                 for step in &method.steps {
                     if let Step::Accumulate { in_denoise } = *step {
-                        let key = TemporalKey::new(&self.plan, method.method, in_denoise);
+                        let key = TemporalKey::new(&self.plan, method.method, in_denoise, view);
                         if let Some(pass) = ao.temporal.get_mut(&key) {
                             pass.mark_written(written);
                         }
@@ -589,7 +609,5 @@ impl AoChain {
                 }
             }
         }
-        self.history_parity = written;
-        self.history_valid = true;
     }
 }

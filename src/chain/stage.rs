@@ -41,16 +41,24 @@ pub struct TemporalKey {
     pub resolution: Resolution,
     /// The one-pass denoise's options when it runs inside it.
     pub in_denoise: Option<FilterOptions>,
+    /// The view whose history it holds.
+    pub view: u32,
 }
 
 impl TemporalKey {
-    /// The key of `method`'s accumulation under `plan`.
-    pub fn new(plan: &Plan, method: Method, in_denoise: Option<FilterOptions>) -> TemporalKey {
+    /// The key of `method`'s accumulation in `view` under `plan`.
+    pub fn new(
+        plan: &Plan,
+        method: Method,
+        in_denoise: Option<FilterOptions>,
+        view: u32,
+    ) -> TemporalKey {
         TemporalKey {
             method,
             orthographic: plan.orthographic,
             resolution: plan.resolution,
             in_denoise,
+            view,
         }
     }
 }
@@ -386,7 +394,6 @@ impl AoStage {
                 })
             }
             Step::Accumulate { in_denoise } => {
-                let key = TemporalKey::new(plan, method, in_denoise);
                 let views = TemporalViews {
                     linear_depth: level.depth,
                     ao: output,
@@ -400,9 +407,13 @@ impl AoStage {
                         options,
                     },
                 };
-                self.temporal.ensure(key, || {
-                    let orthographic = key.orthographic;
-                    TemporalPass::new(ctx, level.extent, views, orthographic, accumulation)
+                // Each view's history is its own.
+                (0..plan.views).try_for_each(|view| {
+                    let key = TemporalKey::new(plan, method, in_denoise, view);
+                    self.temporal.ensure(key, || {
+                        let orthographic = key.orthographic;
+                        TemporalPass::new(ctx, level.extent, views, orthographic, accumulation)
+                    })
                 })
             }
             Step::Denoise(denoise) => {

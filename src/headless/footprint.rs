@@ -60,6 +60,7 @@ impl Footprint {
                 orthographic: frame.projection.depth_mapping().orthographic,
                 // The depth reads change no image, so not a byte: either device will do.
                 cpu_device: false,
+                views: 1,
             },
         );
         let geometry = mesh.positions.len() as u64 * 12 + mesh.triangles.len() as u64 * 12;

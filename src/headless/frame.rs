@@ -438,6 +438,7 @@ impl Frame {
                 Ok(())
             };
             let inputs = ChainInputs {
+                view: 0,
                 depth: linear,
                 normals: normals.map(|(id, _)| id),
                 motion_vectors: None,

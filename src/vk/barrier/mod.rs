@@ -193,7 +193,8 @@ pub struct ResourceId(usize);
 
 #[derive(Debug, Clone, Copy)]
 enum Handle {
-    Image(vk::Image, vk::ImageAspectFlags),
+    /// An image's aspects of one array layer.
+    Image(vk::Image, vk::ImageAspectFlags, u32),
     Buffer(vk::Buffer),
 }
 
@@ -262,7 +263,7 @@ impl BarrierTracker {
         self.log.as_deref().unwrap_or_default()
     }
 
-    /// Starts tracking an image whose last access was `current`.
+    /// Starts tracking an image (its first array layer) whose last access was `current`.
     pub fn track_image(
         &mut self,
         name: &str,
@@ -270,7 +271,20 @@ impl BarrierTracker {
         aspect: vk::ImageAspectFlags,
         current: Access,
     ) -> ResourceId {
-        self.track(name, Handle::Image(image, aspect), current)
+        self.track_image_layer(name, image, aspect, 0, current)
+    }
+
+    /// Starts tracking one array layer of an image (a resource of its own: its layout and
+    /// accesses are the layer's) whose last access was `current`.
+    pub fn track_image_layer(
+        &mut self,
+        name: &str,
+        image: vk::Image,
+        aspect: vk::ImageAspectFlags,
+        layer: u32,
+        current: Access,
+    ) -> ResourceId {
+        self.track(name, Handle::Image(image, aspect, layer), current)
     }
 
     /// Starts tracking a buffer whose last access was `current`.
@@ -338,7 +352,7 @@ impl BarrierTracker {
                 vk::AccessFlags2::NONE
             };
             match tracked.handle {
-                Handle::Image(image, aspect) => batch.images.push(
+                Handle::Image(image, aspect, layer) => batch.images.push(
                     vk::ImageMemoryBarrier2::default()
                         .src_stage_mask(src.stage)
                         .src_access_mask(src_access)
@@ -353,7 +367,10 @@ impl BarrierTracker {
                         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
                         .image(image)
-                        .subresource_range(super::memory::subresource_range(aspect)),
+                        .subresource_range(vk::ImageSubresourceRange {
+                            base_array_layer: layer,
+                            ..super::memory::subresource_range(aspect)
+                        }),
                 ),
                 Handle::Buffer(buffer) => batch.buffers.push(
                     vk::BufferMemoryBarrier2::default()
