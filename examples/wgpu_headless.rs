@@ -173,11 +173,12 @@ void main() {
 /// Renders the boxes' depth with wgpu at `width` x `height`, then gtao with vkao.
 /// Renders the depth once and records `frames` frames of gtao from it, each with the next
 /// frame index; with more than one, temporal accumulation averages them (the camera is still,
-/// so `previous_from_current` is the identity).
+/// so `previous_from_current` is the identity). Up to `in_flight` frames run at once.
 pub fn run(
     width: u32,
     height: u32,
     frames: u32,
+    in_flight: u32,
 ) -> Result<HeadlessRun, Box<dyn std::error::Error>> {
     let log = Arc::new(MessageLog::default());
     let app_instance = AppInstance::new(&log)?;
@@ -396,7 +397,7 @@ pub fn run(
         normals: None,
         motion_vectors: None,
         bent_normals: None,
-        frames_in_flight: 1,
+        frames_in_flight: in_flight,
         views: 1,
     };
     // SAFETY: the images are wgpu's, alive until after the EngineAo is dropped.
@@ -480,7 +481,7 @@ pub fn run(
 
 #[allow(dead_code)] // The test includes this file for `run`.
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let result = run(320, 180, 1)?;
+    let result = run(320, 180, 1, 1)?;
     let mean = result.ao.iter().map(|&k| f64::from(k)).sum::<f64>() / result.ao.len() as f64;
     println!(
         "gtao from wgpu's depth: mean k_A {mean:.4} over {} pixels",

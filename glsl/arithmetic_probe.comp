@@ -11,7 +11,7 @@ layout(constant_id = SPEC_PROBE_CLASS) const bool TRANSCENDENTAL = false;
 layout(local_size_x_id = SPEC_TILE_GROUP, local_size_y_id = SPEC_TILE_GROUP) in;
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + pc.origin;
     if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return;
     }

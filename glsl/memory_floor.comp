@@ -9,7 +9,7 @@ layout(constant_id = SPEC_TILE_GROUP) const uint TILE_GROUP = 8;
 layout(local_size_x_id = SPEC_TILE_GROUP, local_size_y_id = SPEC_TILE_GROUP) in;
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + pc.origin;
     if (any(greaterThanEqual(pixel, ivec2(pc.extent)))) {
         return;
     }

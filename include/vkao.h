@@ -309,14 +309,15 @@ typedef struct VkaoAoDesc {
      * time, up to 8. With N, vkao_ao_record needs the frame recorded N frames before to have
      * finished on the GPU (the N - 1 since may still run), every frame submitted in order to
      * the context's queue; the history of temporal accumulation is shared in order, so one
-     * VkaoAo per view accumulates every frame, `previous_from_current` being one frame's
+     * VkaoAo per camera (all eyes of a multiview frame) accumulates every frame, `previous_from_current` being one frame's
      * motion. The images bound here serve every frame. At most VKAO_MAX_FRAMES_IN_FLIGHT;
      * more is refused by vkao_ao_create and vkao_ao_memory_needed. */
     uint32_t frames_in_flight;
     /* How many views a frame has: 0 or 1 for one, 2 for the eyes of a stereo (multiview)
      * frame, up to VKAO_MAX_VIEWS. With several, the depth image, each output and the
-     * bent-normal image have that many array layers, view i at layer i (vkao makes each
-     * layer's 2D view itself: the images' `view` handles are not read), and
+     * bent-normal image have at least that many array layers, view i at layer i (vkao
+     * makes each layer's 2D view itself: the images' `view` handles, still live views of
+     * them, are not bound), and
      * vkao_ao_record_views records them all in turn through one set of intermediates;
      * temporal accumulation keeps a history per view. Several views take a depth format
      * and no normal image or motion vectors. */

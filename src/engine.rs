@@ -34,8 +34,8 @@
 //!
 //! # Frames in flight
 //!
-//! One `EngineAo` per view serves up to [`EngineConfig::frames_in_flight`] frames in flight,
-//! recorded in order and submitted in that order to the context's queue: the frame recorded
+//! One `EngineAo` per camera (all the eyes of a multiview frame: [`EngineConfig::views`])
+//! serves up to [`EngineConfig::frames_in_flight`] frames in flight, recorded in order and submitted in that order to the context's queue: the frame recorded
 //! N frames before the one being recorded must have finished (the host waited for its
 //! fence), the N - 1 since may still be running. vkao keeps a ring of N timestamp pools (the
 //! only thing it reads back); its intermediates and temporal history are shared in order,
@@ -85,7 +85,8 @@ pub struct HostImage {
     /// The image (for barriers and copies).
     pub image: vk::Image,
     /// A 2D view of its one level and layer (the depth aspect alone of a depth image). With
-    /// several views ([`EngineConfig::views`]) not read: vkao makes each layer's view itself.
+    /// several views ([`EngineConfig::views`]) any live view of it: vkao makes each
+    /// layer's view itself.
     pub view: vk::ImageView,
     /// Its format.
     pub format: vk::Format,
@@ -781,10 +782,12 @@ impl EngineAo {
     /// (docs/engine.md has every requirement in one table).
     ///
     /// # Safety
-    /// The handles in `depth` and `outputs` are live objects of the context's device, each
-    /// `view` a 2D view of its image's one level and layer (the depth aspect alone of a
-    /// depth-stencil image), and the `format`, `extent` and `usage` they were created with;
-    /// they outlive the `EngineAo` and every frame recorded with it.
+    /// The handles in `depth` and `outputs` (and the config's images) are live objects of
+    /// the context's device, each `view` a 2D view of its image's one level and layer (the
+    /// depth aspect alone of a depth-stencil image), and the `format`, `extent` and `usage`
+    /// they were created with; with several views ([`EngineConfig::views`]) the depth, each
+    /// output and the bent-normal image have at least that many array layers (vkao makes
+    /// a view of each). They outlive the `EngineAo` and every frame recorded with it.
     pub unsafe fn new(
         ctx: &Arc<Context>,
         config: EngineConfig,
@@ -993,6 +996,12 @@ impl EngineAo {
             ));
         }
         Ok(())
+    }
+
+    /// How many frames recorded with this object may be in flight at once
+    /// ([`EngineConfig::frames_in_flight`]).
+    pub fn frames_in_flight(&self) -> u32 {
+        self.timers.len() as u32
     }
 
     /// The methods recorded, in the order of the outputs.

@@ -229,23 +229,33 @@ pub unsafe fn host_image(texture: &wgpu::Texture, view: &wgpu::TextureView) -> R
     })
 }
 
-/// An [`EngineAo`] and the command pool it records wgpu frames from.
+/// An [`EngineAo`] and, for each frame it may have in flight
+/// ([`EngineConfig::frames_in_flight`](crate::engine::EngineConfig::frames_in_flight)), a
+/// command pool, buffer and fence of its own that it records wgpu frames into.
 pub struct WgpuAo {
     ao: EngineAo,
     ctx: Arc<Context>,
+    /// Frame f records into `slots[f % len]`.
+    slots: Vec<Slot>,
+    /// Frames submitted so far.
+    submitted: u64,
+}
+
+/// One frame in flight's command pool, command buffer and fence.
+struct Slot {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
 }
 
-impl WgpuAo {
-    /// Wraps `ao` (made on a [`context`] of wgpu's device) with a command buffer and a fence
-    /// of its own on wgpu's queue family.
-    pub fn new(ctx: &Arc<Context>, ao: EngineAo) -> Result<WgpuAo> {
+impl Slot {
+    /// A pool with one command buffer and a signalled fence on `ctx`'s queue family.
+    fn new(ctx: &Context) -> Result<Slot> {
         let device = ctx.device();
         let pool_info = vk::CommandPoolCreateInfo::default().queue_family_index(ctx.queue_family());
-        // SAFETY: valid create infos on a live device; each handle is destroyed in Drop, and
-        // on an error here the ones made so far are destroyed before returning.
+        // SAFETY: valid create infos on a live device; each handle is destroyed in
+        // WgpuAo's Drop, and on an error here the ones made so far are destroyed before
+        // returning.
         unsafe {
             let pool = device
                 .create_command_pool(&pool_info, None)
@@ -260,21 +270,59 @@ impl WgpuAo {
                     .create_fence(&signalled, None)
                     .map(|fence| (cmds[0], fence))
             });
-            let (cmd, fence) = match created {
-                Ok(created) => created,
+            match created {
+                Ok((cmd, fence)) => Ok(Slot { pool, cmd, fence }),
                 Err(e) => {
                     device.destroy_command_pool(pool, None);
-                    return Err(Error::vk("vkAllocateCommandBuffers")(e));
+                    Err(Error::vk("vkAllocateCommandBuffers")(e))
                 }
-            };
-            Ok(WgpuAo {
-                ao,
-                ctx: ctx.clone(),
-                pool,
-                cmd,
-                fence,
-            })
+            }
         }
+    }
+
+    /// Waits for the frame last submitted from this slot.
+    fn wait(&self, device: &ash::Device) -> Result<()> {
+        // SAFETY: the fence is this slot's own, signalled at creation or by a submission.
+        unsafe { device.wait_for_fences(&[self.fence], true, u64::MAX) }
+            .map_err(Error::vk("vkWaitForFences"))
+    }
+
+    /// Destroys the slot's objects, after its last submission has finished.
+    ///
+    /// # Safety
+    /// Once, with nothing submitted from it pending.
+    unsafe fn destroy(&self, device: &ash::Device) {
+        // SAFETY: per the function's contract.
+        unsafe {
+            device.destroy_fence(self.fence, None);
+            device.destroy_command_pool(self.pool, None);
+        }
+    }
+}
+
+impl WgpuAo {
+    /// Wraps `ao` (made on a [`context`] of wgpu's device) with a command buffer and a fence
+    /// of its own on wgpu's queue family for each frame it may have in flight.
+    pub fn new(ctx: &Arc<Context>, ao: EngineAo) -> Result<WgpuAo> {
+        let mut slots = Vec::new();
+        for _ in 0..ao.frames_in_flight() {
+            match Slot::new(ctx) {
+                Ok(slot) => slots.push(slot),
+                Err(e) => {
+                    // SAFETY: the slots made so far were never submitted from.
+                    slots
+                        .iter()
+                        .for_each(|s| unsafe { s.destroy(ctx.device()) });
+                    return Err(e);
+                }
+            }
+        }
+        Ok(WgpuAo {
+            ao,
+            ctx: ctx.clone(),
+            slots,
+            submitted: 0,
+        })
     }
 
     /// The engine object, for its settings and timings.
@@ -282,9 +330,10 @@ impl WgpuAo {
         &mut self.ao
     }
 
-    /// Records the frame (see [`EngineAo::record`]) into the command buffer and submits it to
-    /// wgpu's queue. Waits first for the previous frame submitted here (so the command buffer
-    /// and vkao's intermediates are free); never waits for this one.
+    /// Records the frame (see [`EngineAo::record`]) into its slot's command buffer and
+    /// submits it to wgpu's queue. Waits first for the frame submitted `frames_in_flight`
+    /// frames before (with one in flight: the previous frame), so that the command buffer
+    /// is free and the engine object's contract holds; never waits for the others.
     ///
     /// # Safety
     /// `queue` is the queue of the device the context was made on; nothing else submits to it
@@ -293,62 +342,61 @@ impl WgpuAo {
     /// them ([`state_after`]).
     pub unsafe fn record(&mut self, queue: &wgpu::Queue, input: &FrameInput) -> Result<()> {
         let device = self.ctx.device().clone();
-        // SAFETY: the handles are this object's own; the fence was signalled at creation or
-        // by the last submission, so after the wait the command buffer is not pending.
+        let slot = &self.slots[(self.submitted % self.slots.len() as u64) as usize];
+        slot.wait(&device)?;
+        // SAFETY: the handles are the slot's own; after the wait its command buffer is not
+        // pending.
         unsafe {
             device
-                .wait_for_fences(&[self.fence], true, u64::MAX)
-                .map_err(Error::vk("vkWaitForFences"))?;
-            device
-                .reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty())
+                .reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty())
                 .map_err(Error::vk("vkResetCommandPool"))?;
             let begin = vk::CommandBufferBeginInfo::default()
                 .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             device
-                .begin_command_buffer(self.cmd, &begin)
+                .begin_command_buffer(slot.cmd, &begin)
                 .map_err(Error::vk("vkBeginCommandBuffer"))?;
-            // The previous frame has finished: the wait above.
-            self.ao.record(self.cmd, input)?;
+            // The frame `frames_in_flight` before has finished (the wait above), and frames
+            // go to the one queue in order.
+            self.ao.record(slot.cmd, input)?;
             device
-                .end_command_buffer(self.cmd)
+                .end_command_buffer(slot.cmd)
                 .map_err(Error::vk("vkEndCommandBuffer"))?;
             device
-                .reset_fences(&[self.fence])
+                .reset_fences(&[slot.fence])
                 .map_err(Error::vk("vkResetFences"))?;
             let hal_queue = queue.as_hal::<Vulkan>().ok_or_else(not_vulkan)?;
             let raw_queue = hal_queue.as_raw();
-            let buffers = [self.cmd];
+            let buffers = [slot.cmd];
             let submit = vk::SubmitInfo::default().command_buffers(&buffers);
             device
-                .queue_submit(raw_queue, &[submit], self.fence)
+                .queue_submit(raw_queue, &[submit], slot.fence)
                 .map_err(Error::vk("vkQueueSubmit"))?;
         }
+        self.submitted += 1;
         Ok(())
     }
 
-    /// Waits for the last frame submitted here, then reads its times
+    /// Waits for every frame submitted here, then reads the last one's times
     /// ([`EngineAo::last_timings`]).
     pub fn wait(&mut self) -> Result<()> {
-        // SAFETY: the fence is this object's own.
-        unsafe {
-            self.ctx
-                .device()
-                .wait_for_fences(&[self.fence], true, u64::MAX)
-                .map_err(Error::vk("vkWaitForFences"))?;
-            // The last frame has finished: the wait above.
-            self.ao.frame_finished()
+        let device = self.ctx.device();
+        for slot in &self.slots {
+            slot.wait(device)?;
         }
+        // SAFETY: every frame has finished: the waits above.
+        unsafe { self.ao.frame_finished() }
     }
 }
 
 impl Drop for WgpuAo {
     fn drop(&mut self) {
-        // SAFETY: the last submission is waited for before its command buffer and fence go.
-        unsafe {
-            let device = self.ctx.device();
-            let _ = device.wait_for_fences(&[self.fence], true, u64::MAX);
-            device.destroy_fence(self.fence, None);
-            device.destroy_command_pool(self.pool, None);
+        let device = self.ctx.device();
+        for slot in &self.slots {
+            // SAFETY: each slot's last submission is waited for before its objects go.
+            unsafe {
+                let _ = device.wait_for_fences(&[slot.fence], true, u64::MAX);
+                slot.destroy(device);
+            }
         }
     }
 }

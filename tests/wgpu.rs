@@ -14,10 +14,11 @@ use vkao::headless::Scene;
 use vkao::vk::{Context, ContextOptions};
 use vkao::Method;
 
-/// Runs the example for `frames` frames and compares its AO with as many frames of vkao's
-/// own, from the same depth; returns the names of the passes vkao timed.
-fn compare_with_vkaos_own_frames(frames: u32) -> Vec<String> {
-    let run = example::run(64, 40, frames).expect("the example runs");
+/// Runs the example for `frames` frames, up to `in_flight` at once, and compares its AO
+/// with as many frames of vkao's own, from the same depth; returns the names of the passes
+/// vkao timed.
+fn compare_with_vkaos_own_frames(frames: u32, in_flight: u32) -> Vec<String> {
+    let run = example::run(64, 40, frames, in_flight).expect("the example runs");
     assert!(run.validation.is_empty(), "{:#?}", run.validation);
     let mapping = run.settings.projection.depth_mapping();
     assert!(
@@ -63,16 +64,21 @@ fn compare_with_vkaos_own_frames(frames: u32) -> Vec<String> {
 #[test]
 fn the_wgpu_example_gives_vkaos_own_frame_of_wgpus_depth_with_no_validation_message() {
     assert_eq!(
-        compare_with_vkaos_own_frames(1),
+        compare_with_vkaos_own_frames(1, 1),
         ["linear_depth", "gtao", "gtao.denoise", "output"]
     );
 }
 
 #[test]
 fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
-    // Four frames, each a submission of its own on wgpu's queue: the history carries over.
+    // Four frames, each a submission of its own on wgpu's queue: the history carries over,
+    // with one frame in flight and with two (each waiting only for the one two back).
     assert_eq!(
-        compare_with_vkaos_own_frames(4),
+        compare_with_vkaos_own_frames(4, 2),
+        compare_with_vkaos_own_frames(4, 1)
+    );
+    assert_eq!(
+        compare_with_vkaos_own_frames(4, 3),
         [
             "linear_depth",
             "gtao",

@@ -53,9 +53,10 @@ fn only_value(values: &[f32]) -> f32 {
 }
 
 #[test]
-fn the_memory_floor_does_three_operations_per_pixel() {
-    // The bounds test: two integer comparisons and their any().
-    for (class, expected) in [(OpClass::Basic, 3.0), (OpClass::Transcendental, 0.0)] {
+fn the_memory_floor_does_five_operations_per_pixel() {
+    // The dispatch's origin added to the pixel (two integer adds), and the bounds test: two
+    // integer comparisons and their any().
+    for (class, expected) in [(OpClass::Basic, 5.0), (OpClass::Transcendental, 0.0)] {
         let c = counts(KernelShader::MemoryFloor, class, 1, Method::Ssao);
         assert_eq!(only_value(&c), expected, "{class:?}");
     }

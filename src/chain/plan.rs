@@ -14,6 +14,7 @@ use crate::settings::normals::{NormalEncoding, NormalSource};
 use crate::settings::resolution::{half_extent, Resolution};
 use crate::settings::tile::DepthTile;
 use crate::settings::AoSettings;
+use crate::shader_constants::DENOISE_REACH;
 
 /// The pass that applies the artistic controls, the last of each method's: none while they
 /// leave k_A as it is, so that the default pipelines are those of a vkao without them.
@@ -142,6 +143,53 @@ impl MethodPlan {
             Step::Kernel(key) => Some(*key),
             _ => None,
         })
+    }
+
+    /// The pixels whose kernel results the method's later steps read, which its kernel
+    /// runs over: `view` (inside images of `full` size) alone when nothing filters it, the
+    /// view and the one-pass denoise's reach around it, the whole level (of `level` size)
+    /// where accumulation (its history reprojects from anywhere), the separable blur (whole
+    /// rows and columns), the bent normals' blur or the upsample (half resolution) reads it.
+    pub fn kernel_region(
+        &self,
+        view: vk::Rect2D,
+        full: vk::Extent2D,
+        level: vk::Extent2D,
+    ) -> vk::Rect2D {
+        let whole = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: level,
+        };
+        if level != full {
+            return whole;
+        }
+        let mut reach = 0;
+        for step in &self.steps {
+            match step {
+                Step::Kernel(_) | Step::Controls => {}
+                Step::Denoise(DenoiseStep::Single { .. }) => reach = DENOISE_REACH,
+                Step::Accumulate { .. }
+                | Step::Denoise(DenoiseStep::Separable)
+                | Step::BentBlur
+                | Step::Upsample => return whole,
+            }
+        }
+        grown(view, reach, level)
+    }
+}
+
+/// `rect` grown by `by` pixels on each side, within an image of `extent`.
+fn grown(rect: vk::Rect2D, by: u32, extent: vk::Extent2D) -> vk::Rect2D {
+    let by = by as i32;
+    let (x0, y0) = ((rect.offset.x - by).max(0), (rect.offset.y - by).max(0));
+    let x1 = (rect.offset.x + rect.extent.width as i32 + by).min(extent.width as i32);
+    let y1 = (rect.offset.y + rect.extent.height as i32 + by).min(extent.height as i32);
+    vk::Rect2D {
+        offset: vk::Offset2D { x: x0, y: y0 },
+        extent: vk::Extent2D {
+            width: (x1 - x0) as u32,
+            height: (y1 - y0) as u32,
+        },
     }
 }
 
@@ -350,8 +398,8 @@ impl Plan {
     /// image 4 (R32F: k_A and its weight as two half floats); at half resolution, half-size
     /// linear depth and AO (6 a half pixel), the temporary and the weights at half size; bent
     /// normals 16 (their RGBA16F image and the normals they bend from), and 8 for their
-    /// blur's temporary; under temporal accumulation two history buffers a method of
-    /// `history_texel_bytes` a texel at the kernels' resolution. A chain keeps what earlier
+    /// blur's temporary; under temporal accumulation two history buffers a method and view
+    /// of `history_texel_bytes` a texel at the kernels' resolution. A chain keeps what earlier
     /// settings made, so after a change of settings it holds the union of their plans.
     pub fn device_bytes(&self, extent: vk::Extent2D, history_texel_bytes: u64) -> u64 {
         self.device_images(extent, history_texel_bytes)

@@ -20,7 +20,6 @@ use crate::passes::{FilterOptions, Pass};
 use crate::settings::method::Method;
 use crate::settings::resolution::{half_extent, Resolution};
 use crate::settings::AoSettings;
-use crate::shader_constants::DENOISE_REACH;
 use crate::vk::{Access, BarrierTracker, ResourceId};
 
 /// The tracker ids of the images the kernels, accumulation and denoise run on.
@@ -77,21 +76,6 @@ fn whole(extent: vk::Extent2D) -> vk::Rect2D {
     vk::Rect2D {
         offset: vk::Offset2D::default(),
         extent,
-    }
-}
-
-/// `rect` grown by `by` pixels on each side, within an image of `extent`.
-fn grown(rect: vk::Rect2D, by: u32, extent: vk::Extent2D) -> vk::Rect2D {
-    let by = by as i32;
-    let (x0, y0) = ((rect.offset.x - by).max(0), (rect.offset.y - by).max(0));
-    let x1 = (rect.offset.x + rect.extent.width as i32 + by).min(extent.width as i32);
-    let y1 = (rect.offset.y + rect.extent.height as i32 + by).min(extent.height as i32);
-    vk::Rect2D {
-        offset: vk::Offset2D { x: x0, y: y0 },
-        extent: vk::Extent2D {
-            width: (x1 - x0) as u32,
-            height: (y1 - y0) as u32,
-        },
     }
 }
 
@@ -198,7 +182,8 @@ impl MethodFrame<'_> {
                 match step {
                     Step::Kernel(key) => {
                         bent_normals = self.ids.bent.filter(|_| key.bent_normals);
-                        let region = self.kernel_region(method);
+                        let region =
+                            method.kernel_region(self.view, self.extent, self.ids.level.extent);
                         self.kernel(rec, m, key, (&constants, region), bent_normals)?;
                     }
                     Step::Accumulate { in_denoise } => {
@@ -220,29 +205,6 @@ impl MethodFrame<'_> {
                 _ => None,
             },
         })
-    }
-
-    /// The pixels whose kernel results `method`'s later steps read: the view alone when
-    /// nothing filters it, the view and the one-pass denoise's reach around it, the whole
-    /// level where accumulation (its history reprojects from anywhere), the separable blur
-    /// (whole rows and columns), the bent normals' blur or the upsample reads it.
-    fn kernel_region(&self, method: &MethodPlan) -> vk::Rect2D {
-        let level = self.ids.level.extent;
-        if level != self.extent {
-            return whole(level);
-        }
-        let mut reach = 0;
-        for step in &method.steps {
-            match step {
-                Step::Kernel(_) | Step::Controls => {}
-                Step::Denoise(DenoiseStep::Single { .. }) => reach = DENOISE_REACH,
-                Step::Accumulate { .. }
-                | Step::Denoise(DenoiseStep::Separable)
-                | Step::BentBlur
-                | Step::Upsample => return whole(level),
-            }
-        }
-        grown(self.view, reach, level)
     }
 
     /// # Safety

@@ -177,11 +177,9 @@ impl DepthMapping {
         let others = [
             m.x_axis.y, m.x_axis.z, m.x_axis.w, m.y_axis.x, m.y_axis.z, m.y_axis.w,
         ];
-        let translation = if orthographic {
-            0.0
-        } else {
-            m.w_axis.x.abs() + m.w_axis.y.abs()
-        };
+        // Perspective: a translation in x or y; orthographic: x or y growing with depth.
+        let sheared = if orthographic { m.z_axis } else { m.w_axis };
+        let translation = sheared.x.abs() + sheared.y.abs();
         if others.iter().any(|&v| v != 0.0) || translation != 0.0 {
             return bad("it has terms outside the diagonal and the depth row (a skew or rotation)");
         }
@@ -513,6 +511,12 @@ mod tests {
         let mut skewed = ortho;
         skewed.x_axis.y = 0.1;
         assert!(DepthMapping::from_matrix(skewed).is_err());
+        // An orthographic matrix jittered in the perspective column is a shear: refused,
+        // not its term dropped.
+        let mut sheared = ortho;
+        sheared.z_axis.x = 0.01;
+        let error = DepthMapping::from_matrix(sheared).unwrap_err().to_string();
+        assert!(error.contains("skew"), "{error}");
         // A near plane whose depth term is denormal in f32 (1e-38 in reversed Z): refused.
         let mut denormal = projection(Far::Infinite, true).matrix(1.5).as_mat4();
         denormal.w_axis.z = 1e-39;

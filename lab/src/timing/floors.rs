@@ -42,7 +42,8 @@ impl ArithmeticRate {
             let probe_slot = with_shader(slot, KernelShader::ArithmeticProbe(class), rounds);
             Ok((floor_time_ms(&probe_slot)?, count_ops(&probe_slot)?))
         };
-        let pixels = slot.pixels();
+        // The pixels the probes run on: the region a kernel of the slot's settings covers.
+        let pixels = with_shader(slot, KernelShader::ArithmeticProbe(OpClass::Basic), 1).pixels();
         let (basic_ms, basic_ops) = probe(OpClass::Basic, BASIC_ROUNDS)?;
         let basic_per_us = basic_ops.basic * pixels / (basic_ms * 1e3);
         let (trans_ms, trans_ops) = probe(OpClass::Transcendental, TRANSCENDENTAL_ROUNDS)?;
@@ -75,12 +76,13 @@ pub fn memory_floor_ms(slot: &Slot) -> Result<f64> {
     ))
 }
 
-/// `slot` with a measurement kernel in its kernel slot (run `samples` rounds), without blur.
+/// `slot` with a measurement kernel in its kernel slot (run `samples` rounds).
 fn with_shader<'a>(slot: &Slot<'a>, shader: KernelShader, samples: u32) -> Slot<'a> {
+    // The slot's denoise and accumulation stay, so that the floor's kernel covers the
+    // pixels the measured one does (MethodPlan::kernel_region).
     let ao = AoSettings {
         methods: vec![Method::Ssao],
         samples,
-        blur_radius: 0,
         ..slot.ao.clone()
     };
     let variant = KernelVariant {

@@ -24,11 +24,13 @@ use crate::report::plot::MethodPoint;
 use crate::report::run::{RunHeader, RunSettings};
 use op_count::OpClass;
 use variant::{KernelShader, KernelVariant};
+use vkao::chain::plan::{Plan, PlanInputs};
 use vkao::error::Result;
 use vkao::headless::Mesh;
 use vkao::pass_id::PassId;
 use vkao::pass_id::PassTime;
 use vkao::settings::method::Method;
+use vkao::settings::resolution::{half_extent, Resolution};
 use vkao::settings::tile::DepthTile;
 use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
@@ -211,10 +213,29 @@ pub struct Slot<'a> {
 }
 
 impl Slot<'_> {
-    /// Pixels every kernel runs on (the guard band included).
+    /// Pixels the slot's kernel runs on: the region its later steps read
+    /// ([`MethodPlan::kernel_region`](vkao::chain::plan::MethodPlan::kernel_region)), the
+    /// view and the denoise's reach, or with the guard band where they read all of it; 0
+    /// without a method.
     pub fn pixels(&self) -> f64 {
-        let extent = self.settings.render_extent();
-        f64::from(extent.width) * f64::from(extent.height)
+        let inputs = PlanInputs {
+            linearizes: false,
+            normals: None,
+            orthographic: false,
+            cpu_device: self.ctx.info().is_cpu(),
+            views: 1,
+        };
+        let plan = Plan::new(&self.ao, inputs);
+        let full = self.settings.render_extent();
+        let Some(method) = plan.methods.first() else {
+            return 0.0;
+        };
+        let level = match self.ao.resolution {
+            Resolution::Full => full,
+            Resolution::Half => half_extent(full),
+        };
+        let region = method.kernel_region(self.settings.view_rect(), full, level);
+        f64::from(region.extent.width) * f64::from(region.extent.height)
     }
 }
 
