@@ -129,6 +129,16 @@ fn a_default_frame_input_holds_identities_and_the_last_error_lasts_until_the_nex
             .collect();
         assert_eq!(input.previous_from_current.to_vec(), identity4);
         assert!(input.normals_state.is_null() && input.motion_vectors_state.is_null());
+        // No jitter and the whole image (no dynamic-resolution extent) by default.
+        assert_eq!(input.jitter, [0.0; 2]);
+        assert_eq!((input.extent.width, input.extent.height), (0, 0));
+        // Recording views without an object or without inputs: refused with a message.
+        let cmd = ash::vk::CommandBuffer::null();
+        assert_eq!(
+            vkao_ao_record_views(ptr::null_mut(), cmd, &input, 1),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "ao is NULL");
         // A null physical device is refused before any Vulkan call.
         unsafe extern "system" fn no_loader(
             _: ash::vk::Instance,
