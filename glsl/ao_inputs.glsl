@@ -15,7 +15,7 @@ layout(set = 0, binding = AO_BINDING_OUTPUT, AO_IMAGE_FORMAT) uniform writeonly 
 #ifdef KERNEL_WEIGHT
 // A kernel that defines KERNEL_WEIGHT (gtao; its description's writes_weight says so) also
 // writes each pixel's k_A with its weight (what its estimate's denominator was, gtao.comp;
-// 1 where it takes no samples) into one R32F texel (ao_format.glsl's weighted_texel). Its
+// 1 where it takes no samples) into one RG16F texel (ao_format.glsl's weighted_texel). Its
 // binding follows the normal image's and the bent normals' (if any).
 layout(set = 0, binding = AO_BINDING_WEIGHT, WEIGHT_IMAGE_FORMAT) uniform writeonly image2D
     weight_out;

@@ -112,7 +112,7 @@ const float NO_VALUE = 1.0;
 // A pixel's k_A (with weights: k_A and weight) inside the image.
 Value load_value(ivec2 pixel) {
 #ifdef VKAO_WEIGHTED
-    return weighted_value(imageLoad(weighted_in, pixel).r);
+    return weighted_value(imageLoad(weighted_in, pixel));
 #else
     return imageLoad(ao_in, pixel).r;
 #endif

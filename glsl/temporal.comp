@@ -37,7 +37,7 @@ void main() {
     }
     float current = imageLoad(ao, pixel).r;
 #ifdef VKAO_WEIGHTED
-    float current_weight = weighted_value(imageLoad(weight_image, pixel).r).y;
+    float current_weight = weighted_value(imageLoad(weight_image, pixel)).y;
 #else
     float current_weight = 1.0;
 #endif

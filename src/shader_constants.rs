@@ -73,9 +73,9 @@ pub const AO_BINDING_NORMALS: u32 = 2;
 /// and the passes after them): R16F, `crate::chain::AO_FORMAT` on the host.
 pub const AO_IMAGE_FORMAT: &str = "r16f";
 /// The storage format qualifier of the weight image (k_A and its weight as two half floats,
-/// `glsl/ao_format.glsl`'s `weighted_texel`): R32F, `crate::chain::WEIGHT_FORMAT` on the
+/// `glsl/ao_format.glsl`'s `weighted_texel`): RG16F, `crate::chain::WEIGHT_FORMAT` on the
 /// host.
-pub const WEIGHT_IMAGE_FORMAT: &str = "r32f";
+pub const WEIGHT_IMAGE_FORMAT: &str = "rg16f";
 
 /// The format qualifiers above, by the macro name the shaders see.
 pub const FORMAT_MACROS: &[(&str, &str)] = &[

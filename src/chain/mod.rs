@@ -48,8 +48,10 @@ use stage::{storage_image, AoStage, KernelCodeFn};
 pub const AO_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 
 /// The format of gtao's weight image: k_A and its weight as two half floats in one texel
-/// (`glsl/ao_format.glsl`'s `weighted_texel`), so that the denoise reads both in one load.
-pub const WEIGHT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+/// (`glsl/ao_format.glsl`'s `weighted_texel`), so that the denoise reads both in one load,
+/// converted by the load (unpacking them from an R32F texel by hand cost the denoise a
+/// quarter of its time on lavapipe).
+pub const WEIGHT_FORMAT: vk::Format = vk::Format::R16G16_SFLOAT;
 
 /// Where the chain reads depth from.
 #[derive(Debug, Clone, Copy)]

@@ -395,7 +395,7 @@ impl Plan {
     /// owner's images not included), the one statement of vkao's memory: linear depth of
     /// its own (stored depth given) 4 bytes a pixel (R32F); the AO every result is in 2
     /// (R16F); the denoise's temporary 2 (R16F, with a blur radius above 0); gtao's weight
-    /// image 4 (R32F: k_A and its weight as two half floats); at half resolution, half-size
+    /// image 4 (RG16F: k_A and its weight); at half resolution, half-size
     /// linear depth and AO (6 a half pixel), the temporary and the weights at half size; bent
     /// normals 16 (their RGBA16F image and the normals they bend from), and 8 for their
     /// blur's temporary; under temporal accumulation two history buffers a method and view

@@ -220,7 +220,7 @@ mod tests {
         };
         let f = Footprint::of(&frame(100, 10), &ao, &mesh, true);
         // At 120 x 120: the D32 depth and R32F linear depth (4 bytes each), the R16F AO and
-        // the one-pass denoise's R16F temporary (2 each), gtao's R32F weights (4); 36 + 12
+        // the one-pass denoise's R16F temporary (2 each), gtao's RG16F weights (4); 36 + 12
         // bytes of geometry. Readbacks: linear depth at 120 x 120 (4), four R16F AO at
         // 100 x 100 (2).
         assert_eq!(f.device_bytes, (4 + 4 + 2 + 2 + 4) * 120 * 120 + 48);

@@ -134,6 +134,7 @@ pub fn image_format(spirv_format: u32) -> Option<(&'static str, vk::Format)> {
         1 => ("rgba32f", vk::Format::R32G32B32A32_SFLOAT),
         2 => ("rgba16f", vk::Format::R16G16B16A16_SFLOAT),
         3 => ("r32f", vk::Format::R32_SFLOAT),
+        7 => ("rg16f", vk::Format::R16G16_SFLOAT),
         9 => ("r16f", vk::Format::R16_SFLOAT),
         15 => ("r8", vk::Format::R8_UNORM),
         _ => return None,
