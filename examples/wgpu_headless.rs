@@ -17,6 +17,7 @@ use vkao::engine::{EngineAo, EngineConfig, FrameInput, OutputWrite};
 use vkao::headless::Scene;
 use vkao::settings::AoSettings;
 use vkao::settings::FrameSettings;
+use vkao::vk::HostOptions;
 use vkao::wgpu_interop::{self, state_after, WgpuAo, WgpuUse};
 use vkao::Method;
 
@@ -173,12 +174,15 @@ void main() {
 /// Renders the boxes' depth with wgpu at `width` x `height`, then gtao with vkao.
 /// Renders the depth once and records `frames` frames of gtao from it, each with the next
 /// frame index; with more than one, temporal accumulation averages them (the camera is still,
-/// so `previous_from_current` is the identity). Up to `in_flight` frames run at once.
+/// so `previous_from_current` is the identity). Up to `in_flight` frames run at once. The
+/// context takes the options `options` makes on wgpu's device (a pipeline cache, a memory
+/// hook: `HostOptions::default()` for none).
 pub fn run(
     width: u32,
     height: u32,
     frames: u32,
     in_flight: u32,
+    options: impl FnOnce(&wgpu::Device) -> HostOptions,
 ) -> Result<HeadlessRun, Box<dyn std::error::Error>> {
     let log = Arc::new(MessageLog::default());
     let app_instance = AppInstance::new(&log)?;
@@ -378,7 +382,7 @@ pub fn run(
     // vkao, on wgpu's queue, from the states wgpu left the textures in.
     // SAFETY: the device is on the Vulkan backend and outlives the context (dropped first
     // below); the views are views of their textures, alive until the end.
-    let ctx = unsafe { wgpu_interop::context(&device)? };
+    let ctx = unsafe { wgpu_interop::context_with(&device, options(&device))? };
     let (depth_image, ao_image) = unsafe {
         (
             wgpu_interop::host_image(&depth, &depth_view)?,
@@ -481,7 +485,7 @@ pub fn run(
 
 #[allow(dead_code)] // The test includes this file for `run`.
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let result = run(320, 180, 1, 1)?;
+    let result = run(320, 180, 1, 1, |_| HostOptions::default())?;
     let mean = result.ao.iter().map(|&k| f64::from(k)).sum::<f64>() / result.ao.len() as f64;
     println!(
         "gtao from wgpu's depth: mean k_A {mean:.4} over {} pixels",

@@ -7,7 +7,8 @@
 //! 1. [`request_device`] checks that the adapter is Vulkan 1.3 with compute and timestamps
 //!    and creates the device. wgpu enables neither `synchronization2` nor `maintenance4`;
 //!    vkao needs neither ([`crate::vk::HostOptions`]).
-//! 2. [`context`] wraps wgpu's instance, device and queue family in a vkao [`Context`];
+//! 2. [`context`] wraps wgpu's instance, device and queue family in a vkao [`Context`]
+//!    ([`context_with`] with the application's pipeline cache or memory hook);
 //!    [`host_image`] describes a wgpu texture and view as a [`HostImage`].
 //! 3. [`WgpuAo::record`] records the frame into a command buffer of its own and submits it to
 //!    wgpu's queue, after everything submitted to that queue before and before everything
@@ -117,18 +118,30 @@ pub fn request_device(
 }
 
 /// A vkao context on wgpu's Vulkan device (Vulkan 1.3 with compute and timestamps on wgpu's
-/// queue family are checked; no synchronization2).
+/// queue family are checked; no synchronization2), with the default [`HostOptions`].
 ///
 /// # Safety
 /// `device` lives on the Vulkan backend and outlives the context and everything made from
 /// it (vkao never destroys wgpu's objects).
 pub unsafe fn context(device: &wgpu::Device) -> Result<Arc<Context>> {
+    // SAFETY: the same contract.
+    unsafe { context_with(device, HostOptions::default()) }
+}
+
+/// [`context`] with the application's options: a pipeline cache of its own to create
+/// vkao's pipelines through (made on wgpu's device, [`raw_device`]), a memory hook that
+/// takes vkao's memory from the application's allocator, debug labels, block sizes.
+/// `synchronization2` is off whatever `options` says: wgpu does not enable the feature.
+///
+/// # Safety
+/// As for [`context`]; and `options`' pipeline cache and hook as [`HostOptions`] says.
+pub unsafe fn context_with(device: &wgpu::Device, options: HostOptions) -> Result<Arc<Context>> {
     // SAFETY: per the function's contract; the handles are only read.
     let hal = unsafe { device.as_hal::<Vulkan>() }.ok_or_else(not_vulkan)?;
     let instance = hal.shared_instance().raw_instance();
     let options = HostOptions {
         synchronization2: false,
-        ..HostOptions::default()
+        ..options
     };
     // SAFETY: wgpu created the device from that physical device and instance, both alive
     // while `device` is (the function's contract).
@@ -141,6 +154,23 @@ pub unsafe fn context(device: &wgpu::Device) -> Result<Arc<Context>> {
             &options,
         )
     }
+}
+
+/// wgpu's Vulkan instance, physical device and device, for what an application makes on
+/// them for vkao ([`context_with`]'s pipeline cache, a memory hook's allocations).
+///
+/// # Safety
+/// `device` lives on the Vulkan backend; the handles are valid while it lives.
+pub unsafe fn raw_device(
+    device: &wgpu::Device,
+) -> Result<(ash::Instance, vk::PhysicalDevice, ash::Device)> {
+    // SAFETY: per the function's contract; the handles are only cloned.
+    let hal = unsafe { device.as_hal::<Vulkan>() }.ok_or_else(not_vulkan)?;
+    Ok((
+        hal.shared_instance().raw_instance().clone(),
+        hal.raw_physical_device(),
+        hal.raw_device().clone(),
+    ))
 }
 
 fn not_vulkan() -> Error {

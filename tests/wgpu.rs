@@ -7,18 +7,31 @@
 #[path = "../examples/wgpu_headless.rs"]
 mod example;
 
+use std::sync::{Arc, Mutex};
+
+use ash::vk;
+
 use vkao::settings::AoSettings;
 
 use vkao::headless::Frame;
 use vkao::headless::Scene;
-use vkao::vk::{Context, ContextOptions};
+use vkao::vk::{Context, ContextOptions, DeviceMemoryHook, HookedMemory, HostOptions, MemoryHook};
 use vkao::Method;
 
 /// Runs the example for `frames` frames, up to `in_flight` at once, and compares its AO
 /// with as many frames of vkao's own, from the same depth; returns the names of the passes
 /// vkao timed.
 fn compare_with_vkaos_own_frames(frames: u32, in_flight: u32) -> Vec<String> {
-    let run = example::run(64, 40, frames, in_flight).expect("the example runs");
+    compare_with_options(frames, in_flight, |_| HostOptions::default())
+}
+
+/// [`compare_with_vkaos_own_frames`] with the context's options made by `options`.
+fn compare_with_options(
+    frames: u32,
+    in_flight: u32,
+    options: impl FnOnce(&wgpu::Device) -> HostOptions,
+) -> Vec<String> {
+    let run = example::run(64, 40, frames, in_flight, options).expect("the example runs");
     assert!(run.validation.is_empty(), "{:#?}", run.validation);
     let mapping = run.settings.projection.depth_mapping();
     assert!(
@@ -87,4 +100,82 @@ fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
             "output"
         ]
     );
+}
+
+/// An application's allocator as the hook sees it: one allocation of wgpu's device a
+/// resource, counted.
+struct CountingHook {
+    device: ash::Device,
+    memory: vk::PhysicalDeviceMemoryProperties,
+    /// Allocations made and freed.
+    counts: Mutex<(u32, u32)>,
+}
+
+impl DeviceMemoryHook for CountingHook {
+    fn allocate(
+        &self,
+        _name: &str,
+        requirements: vk::MemoryRequirements,
+    ) -> Result<HookedMemory, String> {
+        let device_local = |i: &u32| {
+            let flags = self.memory.memory_types[*i as usize].property_flags;
+            requirements.memory_type_bits & (1 << i) != 0
+                && flags.contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
+        };
+        let index = (0..self.memory.memory_type_count)
+            .find(device_local)
+            .ok_or("no device-local memory type")?;
+        let info = vk::MemoryAllocateInfo::default()
+            .allocation_size(requirements.size)
+            .memory_type_index(index);
+        // SAFETY: a valid allocate info on wgpu's live device; freed in `free`.
+        let memory =
+            unsafe { self.device.allocate_memory(&info, None) }.map_err(|e| e.to_string())?;
+        self.counts.lock().unwrap().0 += 1;
+        Ok(HookedMemory {
+            memory,
+            offset: 0,
+            size: requirements.size,
+            memory_type_index: index,
+        })
+    }
+
+    fn free(&self, memory: HookedMemory) {
+        // SAFETY: allocated above; vkao gives it back once the GPU no longer uses it.
+        unsafe { self.device.free_memory(memory.memory, None) };
+        self.counts.lock().unwrap().1 += 1;
+    }
+}
+
+#[test]
+fn the_applications_memory_hook_backs_vkao_on_wgpus_device() {
+    let hook: Mutex<Option<Arc<CountingHook>>> = Mutex::new(None);
+    let passes = compare_with_options(1, 1, |device| {
+        // SAFETY: the example's device is on the Vulkan backend and outlives the hook's use.
+        let (instance, physical, raw) = unsafe { vkao::wgpu_interop::raw_device(device) }.unwrap();
+        // SAFETY: wgpu's live instance and physical device.
+        let memory = unsafe { instance.get_physical_device_memory_properties(physical) };
+        let counting = Arc::new(CountingHook {
+            device: raw,
+            memory,
+            counts: Mutex::new((0, 0)),
+        });
+        *hook.lock().unwrap() = Some(counting.clone());
+        HostOptions {
+            memory_hook: Some(MemoryHook(counting)),
+            ..HostOptions::default()
+        }
+    });
+    assert_eq!(passes, ["linear_depth", "gtao", "gtao.denoise", "output"]);
+    let counts = *hook
+        .lock()
+        .unwrap()
+        .as_ref()
+        .unwrap()
+        .counts
+        .lock()
+        .unwrap();
+    // Every intermediate came from the application, and went back.
+    assert!(counts.0 >= 3, "{counts:?}");
+    assert_eq!(counts.0, counts.1, "{counts:?}");
 }
