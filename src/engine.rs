@@ -1097,11 +1097,11 @@ impl EngineAo {
         cmd: vk::CommandBuffer,
         inputs: &[FrameInput],
     ) -> Result<()> {
-        if inputs.len() != self.last_frustum.len() {
+        if inputs.len() != self.chain.views() {
             return invalid(format!(
                 "{} frame inputs for an object of {} views (one each)",
                 inputs.len(),
-                self.last_frustum.len()
+                self.chain.views()
             ));
         }
         let views = inputs

@@ -447,27 +447,32 @@ impl Engine {
         }
     }
 
-    /// Records the engine's copy of `layer` of a colour image that vkao left in
-    /// TRANSFER_SRC_OPTIMAL into `buffer` at `offset` bytes.
+    /// Records the engine's copies of `layer` of colour images that vkao left in
+    /// TRANSFER_SRC_OPTIMAL into `buffer`, one after the other from `offset` bytes (an
+    /// R32F image of `extent` each).
     fn record_readback(
         &self,
         cmd: vk::CommandBuffer,
-        image: vk::Image,
+        images: &[vk::Image],
         (extent, layer): (vk::Extent2D, u32),
         (buffer, offset): (vk::Buffer, u64),
     ) {
-        let mut copy = region(extent, vk::ImageAspectFlags::COLOR).buffer_offset(offset);
-        copy.image_subresource.base_array_layer = layer;
-        // SAFETY: as in new(); `cmd` is recording and the image is in that layout.
-        unsafe {
-            self.device.cmd_copy_image_to_buffer(
-                cmd,
-                image,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                buffer,
-                &[copy],
-            )
-        };
+        let bytes = u64::from(extent.width * extent.height) * 4;
+        for (i, &image) in images.iter().enumerate() {
+            let at = offset + i as u64 * bytes;
+            let mut copy = region(extent, vk::ImageAspectFlags::COLOR).buffer_offset(at);
+            copy.image_subresource.base_array_layer = layer;
+            // SAFETY: as in new(); `cmd` is recording and the image is in that layout.
+            unsafe {
+                self.device.cmd_copy_image_to_buffer(
+                    cmd,
+                    image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer,
+                    &[copy],
+                )
+            };
+        }
     }
 
     /// Destroys buffers and images made by buffer() and image().
@@ -796,7 +801,7 @@ fn records_every_depth_format_as_vkaos_own_frame(engine: Engine) {
             ao_pass.record(cmd, &input).unwrap();
         }
         // The engine's next pass reads the output.
-        engine.record_readback(cmd, output.0, (extent, 0), (readback.0, 0));
+        engine.record_readback(cmd, &[output.0], (extent, 0), (readback.0, 0));
         engine.finish(cmd);
         // SAFETY: finish() waited for the frame.
         unsafe { ao_pass.frame_finished().unwrap() };
@@ -1304,10 +1309,8 @@ impl BoxesHost {
         unsafe {
             ao.record(cmd, input).unwrap();
         }
-        for (i, output) in self.outputs[..count].iter().enumerate() {
-            let at = (self.readback.0, (i * pixels * 4) as u64);
-            engine.record_readback(cmd, output.0, (extent, 0), at);
-        }
+        let images: Vec<vk::Image> = self.outputs[..count].iter().map(|o| o.0).collect();
+        engine.record_readback(cmd, &images, (extent, 0), (self.readback.0, 0));
         engine.finish(cmd);
         let values = engine.read(self.readback.1, pixels * count);
         values.chunks(pixels).map(<[f32]>::to_vec).collect()
@@ -1447,7 +1450,7 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     unsafe {
         ao.record(cmd, &input).unwrap();
     }
-    engine.record_readback(cmd, image.0, (extent, 0), (readback.0, 0));
+    engine.record_readback(cmd, &[image.0], (extent, 0), (readback.0, 0));
     engine.finish(cmd);
     let texels = engine.read(readback.1, 4 * pixels);
     let from_host: Vec<[f32; 3]> = texels.chunks(4).map(|t| [t[0], t[1], t[2]]).collect();
@@ -1840,10 +1843,8 @@ fn dynamic_resolution_runs_over_the_frames_part_of_fixed_images_without_recreati
             unsafe {
                 ao.record(cmd, &input).unwrap();
             }
-            for (i, output) in outputs.iter().enumerate() {
-                let at = (readback.0, (i * pixels * 4) as u64);
-                engine.record_readback(cmd, output.0, (full, 0), at);
-            }
+            let images: Vec<vk::Image> = outputs.iter().map(|o| o.0).collect();
+            engine.record_readback(cmd, &images, (full, 0), (readback.0, 0));
             engine.finish(cmd);
             let values = engine.read(readback.1, pixels * 2);
             for (method, (got, (_, want))) in values.chunks(pixels).zip(&expected.ao).enumerate() {
@@ -2002,10 +2003,9 @@ fn stereo_frames(
         }
         for eye in 0..2 {
             let (image, layer) = if stereo { (0, eye as u32) } else { (eye, 0) };
-            for (m, output) in outputs[image].iter().enumerate() {
-                let at = (readback.0, ((eye * methods + m) * pixels * 4) as u64);
-                engine.record_readback(cmd, output.0, (extent, layer), at);
-            }
+            let images: Vec<vk::Image> = outputs[image].iter().map(|o| o.0).collect();
+            let at = (readback.0, (eye * methods * pixels * 4) as u64);
+            engine.record_readback(cmd, &images, (extent, layer), at);
         }
         engine.finish(cmd);
         let values = engine.read(readback.1, 2 * pixels * methods);
@@ -2426,7 +2426,7 @@ fn a_storage_image_output_holds_what_the_blit_writes_and_a_multiply_scales_the_v
     unsafe {
         ao.record(cmd, &input).unwrap();
     }
-    engine.record_readback(cmd, light.0, (extent, 0), (readback.0, 0));
+    engine.record_readback(cmd, &[light.0], (extent, 0), (readback.0, 0));
     engine.finish(cmd);
     // SAFETY: finish() waited; the buffer holds pixels * 4 half floats.
     let halves: Vec<u16> = unsafe {
@@ -2775,10 +2775,8 @@ fn engine_frame(
     unsafe {
         ao.record(cmd, &input).unwrap();
     }
-    for (i, output) in outputs.iter().enumerate() {
-        let at = (readback.0, (i * pixels * 4) as u64);
-        engine.record_readback(cmd, output.0, (extent, 0), at);
-    }
+    let images: Vec<vk::Image> = outputs.iter().map(|o| o.0).collect();
+    engine.record_readback(cmd, &images, (extent, 0), (readback.0, 0));
     engine.finish(cmd);
     let values = engine.read(readback.1, pixels * count);
     drop(ao);
@@ -3407,7 +3405,7 @@ fn motion_vectors_reproject_as_the_camera_motion_does() {
             unsafe {
                 ao.record(cmd, &input).unwrap();
             }
-            engine.record_readback(cmd, output.0, (extent, 0), (readback.0, 0));
+            engine.record_readback(cmd, &[output.0], (extent, 0), (readback.0, 0));
             engine.finish(cmd);
         }
         engine.read(readback.1, pixels)

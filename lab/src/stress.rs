@@ -86,12 +86,7 @@ fn base_ao(radius: f64) -> AoSettings {
 }
 
 fn reference_settings() -> ReferenceSettings {
-    ReferenceSettings {
-        spp: 32,
-        seed: 1,
-        cache_dir: None,
-        progress: false,
-    }
+    ReferenceSettings::uncached(32, 1)
 }
 
 /// The statistics every row reports, and whether the always-true rules hold.

@@ -7,34 +7,23 @@
 mod common;
 
 use common::*;
-use vkao::headless::Scene;
 use vkao::settings::AoSettings;
-use vkao::settings::FrameSettings;
 use vkao::Method;
 use vkao_lab::reference::{render_reference, ReferenceSettings};
 use vkao_lab::report::metrics::compare;
 
 #[test]
 fn gtao_and_hbao_meet_their_error_targets_on_boxes() {
-    let scene = Scene::builtin("boxes").unwrap();
-    let view = scene.default_view;
     let (width, height) = (160, 90);
-    let frame = FrameSettings {
-        guard_band: 16,
-        ..FrameSettings::new(width, height, view.camera, view.projection)
-    };
+    let (scene, frame) = boxes_view(width, height);
+    let view = scene.default_view;
     let ao = AoSettings {
         methods: Method::ALL.to_vec(),
         radius: view.radius,
         ..AoSettings::default()
     };
     let result = render(&scene.mesh, frame, ao);
-    let reference = ReferenceSettings {
-        spp: 256,
-        seed: 1,
-        cache_dir: None,
-        progress: false,
-    };
+    let reference = ReferenceSettings::uncached(256, 1);
     let truth = render_reference(&scene.mesh, &frame, view.radius, &reference).unwrap();
     let rmse = |method: Method| {
         let (_, values) = result.ao.iter().find(|(m, _)| *m == method).unwrap();

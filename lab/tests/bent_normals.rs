@@ -71,17 +71,8 @@ fn at_a_corner_every_bent_normal_leans_from_the_wall_as_the_exact_integral_says(
     let (width, height, fov, radius) = (96, 72, 60.0, 1.0);
     let s = settings(width, height, camera, projection(fov, 0.05, None, true));
     let result = render(&mesh, s, with_bent_normals(&METHODS, radius, true));
-    let reference = render_reference(
-        &mesh,
-        &s,
-        radius,
-        &ReferenceSettings {
-            cache_dir: None,
-            progress: false,
-            ..ReferenceSettings::default()
-        },
-    )
-    .unwrap();
+    let reference =
+        render_reference(&mesh, &s, radius, &ReferenceSettings::uncached(256, 1)).unwrap();
     // The floor pixels within R of the crease (away from the image's border and the
     // crease's own pixel row), with their exact bent normals in view space.
     let to_view = camera.view_rotation();

@@ -18,12 +18,8 @@ const WIDE: (u32, u32) = (128, 72);
 /// The boxes' default view at `WIDE`, and the same camera seeing only the lower-right
 /// quarter of it: half the size, half the field's tangent, its axis at the top-left corner.
 fn wide_and_quarter() -> (Scene, FrameSettings, FrameSettings) {
-    let scene = Scene::builtin("boxes").unwrap();
+    let (scene, wide) = boxes_view(WIDE.0, WIDE.1);
     let view = scene.default_view;
-    let wide = FrameSettings {
-        guard_band: 16,
-        ..FrameSettings::new(WIDE.0, WIDE.1, view.camera, view.projection)
-    };
     let half_tan = (view.projection.fov_y_degrees.to_radians() * 0.5).tan() * 0.5;
     let quarter = FrameSettings {
         width: WIDE.0 / 2,
@@ -88,12 +84,7 @@ fn an_off_centre_view_is_the_part_of_a_centred_one_it_shows() {
 fn the_reference_and_gtao_agree_on_an_off_centre_view() {
     let (scene, wide, quarter) = wide_and_quarter();
     let radius = scene.default_view.radius;
-    let reference = ReferenceSettings {
-        spp: 256,
-        seed: 1,
-        cache_dir: None,
-        progress: false,
-    };
+    let reference = ReferenceSettings::uncached(256, 1);
     let whole = render_reference(&scene.mesh, &wide, radius, &reference).unwrap();
     let part = render_reference(&scene.mesh, &quarter, radius, &reference).unwrap();
     let result = render(
@@ -122,25 +113,16 @@ fn the_reference_and_gtao_agree_on_an_off_centre_view() {
 
 #[test]
 fn accumulation_through_a_taa_jitter_stays_as_accurate_as_without() {
-    let scene = Scene::builtin("boxes").unwrap();
-    let view = scene.default_view;
     let (width, height) = (160, 90);
-    let frame = FrameSettings {
-        guard_band: 16,
-        ..FrameSettings::new(width, height, view.camera, view.projection)
-    };
+    let (scene, frame) = boxes_view(width, height);
+    let view = scene.default_view;
     let ao = AoSettings {
         methods: vec![Method::Gtao],
         radius: view.radius,
         temporal_frames: 16,
         ..AoSettings::default()
     };
-    let reference = ReferenceSettings {
-        spp: 256,
-        seed: 1,
-        cache_dir: None,
-        progress: false,
-    };
+    let reference = ReferenceSettings::uncached(256, 1);
     let truth = render_reference(&scene.mesh, &frame, view.radius, &reference).unwrap();
     // A TAA's jitter: the R2 sequence over a pixel.
     let jitter = |i: u32| {

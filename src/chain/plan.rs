@@ -156,12 +156,8 @@ impl MethodPlan {
         full: vk::Extent2D,
         level: vk::Extent2D,
     ) -> vk::Rect2D {
-        let whole = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: level,
-        };
         if level != full {
-            return whole;
+            return whole(level);
         }
         let mut reach = 0;
         for step in &self.steps {
@@ -171,10 +167,18 @@ impl MethodPlan {
                 Step::Accumulate { .. }
                 | Step::Denoise(DenoiseStep::Separable)
                 | Step::BentBlur
-                | Step::Upsample => return whole,
+                | Step::Upsample => return whole(level),
             }
         }
         grown(view, reach, level)
+    }
+}
+
+/// The whole of an image of `extent`.
+pub(crate) fn whole(extent: vk::Extent2D) -> vk::Rect2D {
+    vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent,
     }
 }
 

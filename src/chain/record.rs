@@ -3,7 +3,7 @@
 
 use ash::vk;
 
-use super::plan::{ControlsAt, DenoiseStep, KernelKey, MethodPlan, Plan, Step};
+use super::plan::{whole, ControlsAt, DenoiseStep, KernelKey, MethodPlan, Plan, Step};
 use super::stage::{AoStage, Filter, FilterKey, TemporalKey};
 use super::{AoChain, ChainFrame, ChainInputs, ChainResult, History};
 use crate::error::{Error, Result};
@@ -69,14 +69,6 @@ struct MethodFrame<'a> {
     view: vk::Rect2D,
     /// The view's history.
     history: History,
-}
-
-/// The whole of an image of `extent`.
-fn whole(extent: vk::Extent2D) -> vk::Rect2D {
-    vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent,
-    }
 }
 
 fn missing() -> Error {

@@ -56,6 +56,18 @@ pub fn render(mesh: &Mesh, settings: FrameSettings, ao: AoSettings) -> FrameResu
     result
 }
 
+/// The boxes and their default view at `width` x `height` with a 16-pixel guard band:
+/// the accuracy tests' configuration.
+pub fn boxes_view(width: u32, height: u32) -> (vkao::headless::Scene, FrameSettings) {
+    let scene = vkao::headless::Scene::builtin("boxes").unwrap();
+    let view = scene.default_view;
+    let frame = FrameSettings {
+        guard_band: 16,
+        ..FrameSettings::new(width, height, view.camera, view.projection)
+    };
+    (scene, frame)
+}
+
 #[allow(unused_imports)] // Not every test binary draws squares.
 pub use vkao::headless::square;
 

@@ -51,6 +51,19 @@ impl Default for ReferenceSettings {
     }
 }
 
+impl ReferenceSettings {
+    /// `spp` rays a pixel from `seed`, computed every time (no cache) without a progress
+    /// bar: what tests and benches that compare references take.
+    pub fn uncached(spp: u32, seed: u64) -> Self {
+        ReferenceSettings {
+            spp,
+            seed,
+            cache_dir: None,
+            progress: false,
+        }
+    }
+}
+
 /// The most rays per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
 
