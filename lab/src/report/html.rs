@@ -191,10 +191,12 @@ padding:.2em .6em;text-align:right}th{background:#eee}td.text{text-align:left}\
 caption{text-align:left;font-weight:bold;padding:.3em 0}\
 .chart{display:block;margin:.5em 0 1.5em;background:#fff}\
 .comparisons{display:flex;flex-wrap:wrap;gap:1.5em}.ab{display:grid;justify-items:start;align-items:start}\
-.ab img{grid-area:1/1;display:block;image-rendering:pixelated}\
+.ab img{grid-area:1/1;display:block;image-rendering:pixelated}.ab img[hidden]{display:none}\
 input.slider{display:block;width:100%;margin:.3em 0}.ab{border:1px solid #bbb}figure{margin:0}figcaption{font-weight:bold}";
 
-/// The page's one script: the sliders, the toggles, and the self-test (`#selftest`).
+/// The page's one script: the sliders, the toggles, and the self-test (`#selftest`). The
+/// self-test is synchronous, so a headless `--dump-dom` taken after the load event sees its
+/// outcome; a hidden error map has no box, so its toggle's check measures it while shown.
 const SCRIPT: &str = r#"
 const errors = [];
 window.addEventListener('error', e => errors.push(String(e.message)));
@@ -204,15 +206,12 @@ function clip(slider) {
 }
 function toggle(button) {
   const figure = button.closest('figure');
-  const img = figure.querySelector('img.top');
-  const slider = figure.querySelector('input.slider');
-  const other = img.dataset.alt;
-  img.dataset.alt = img.src;
-  img.src = other;
-  const map = button.textContent === 'show error map';
-  button.textContent = map ? 'show AO' : 'show error map';
-  slider.disabled = map;
-  if (map) img.style.clipPath = 'none'; else clip(slider);
+  const map = figure.querySelector('img.map');
+  const showing = map.hidden;
+  map.hidden = !showing;
+  for (const img of figure.querySelectorAll('img.top, img.bottom')) img.hidden = showing;
+  button.textContent = showing ? 'show AO' : 'show error map';
+  figure.querySelector('input.slider').disabled = showing;
 }
 const start = /slider=(\d+)/.exec(location.hash);
 for (const s of document.querySelectorAll('input.slider')) {
@@ -223,7 +222,7 @@ for (const s of document.querySelectorAll('input.slider')) {
 for (const b of document.querySelectorAll('button.toggle')) {
   b.addEventListener('click', () => toggle(b));
 }
-async function selftest() {
+function selftest() {
   const lines = [];
   let ok = errors.length === 0;
   for (const e of errors) lines.push('script error: ' + e);
@@ -241,23 +240,23 @@ async function selftest() {
     s.value = 50; s.dispatchEvent(new Event('input'));
   }
   for (const t of document.querySelectorAll('button.toggle')) {
-    const img = t.closest('figure').querySelector('img.top');
-    const before = img.src;
+    const figure = t.closest('figure');
+    const map = figure.querySelector('img.map');
+    const top = figure.querySelector('img.top');
     t.click();
-    let shown = img.src !== before;
-    try { await img.decode(); shown = shown && img.naturalWidth > 0; } catch (e) { shown = false; }
-    const whole = img.style.clipPath === 'none';
+    const r = map.getBoundingClientRect();
+    const shown = !map.hidden && top.hidden && map.naturalWidth > 0 && r.width > 0;
     t.click();
-    const restored = img.src === before;
-    ok = ok && shown && whole && restored;
-    lines.push('toggle ' + t.dataset.name + (shown && whole ? ' swaps' : ' does not swap')
+    const restored = map.hidden && !top.hidden;
+    ok = ok && shown && restored;
+    lines.push('toggle ' + t.dataset.name + (shown ? ' swaps' : ' does not swap')
       + (restored ? '' : ', not restored'));
   }
   const boxes = [];
   for (const el of document.querySelectorAll('img, .chart')) {
     const r = el.getBoundingClientRect();
     const loaded = el.tagName !== 'IMG' || (el.complete && el.naturalWidth > 0);
-    const sized = r.width > 0 && r.height > 0;
+    const sized = el.hidden || (r.width > 0 && r.height > 0);
     ok = ok && loaded && sized;
     if (!loaded || !sized) lines.push('empty: ' + (el.alt || el.id || el.tagName));
     if (el.classList.contains('chart')) {
@@ -506,16 +505,23 @@ impl Comparison {
     fn write(&self, out: &mut String) {
         let name = escape(&self.name);
         let method = png_uri(&self.method);
-        let alt = self
+        // The error map is an image of its own, hidden until toggled: the page's load
+        // event then covers it, so nothing is decoded after the page has loaded.
+        let map = self
             .error_map
             .as_ref()
-            .map(|png| format!(" data-alt=\"{}\"", png_uri(png)))
+            .map(|png| {
+                format!(
+                    "<img class=\"map\" alt=\"{name} error map\" src=\"{}\" hidden>",
+                    png_uri(png)
+                )
+            })
             .unwrap_or_default();
         let _ = write!(
             out,
             "<figure><figcaption>{name} (left of the line) against the reference (right)\
              </figcaption><div class=\"ab\"><img class=\"bottom\" alt=\"reference\" src=\"{}\">\
-             <img class=\"top\" alt=\"{name}\" src=\"{method}\"{alt}></div>\n\
+             <img class=\"top\" alt=\"{name}\" src=\"{method}\">{map}</div>\n\
              <input class=\"slider\" type=\"range\" min=\"0\" max=\"100\" value=\"50\" \
              data-name=\"{name}\" aria-label=\"{name} against the reference\">",
             png_uri(&self.reference)
@@ -632,6 +638,8 @@ mod tests {
             assert_eq!(outside, 0, "{remote}");
         }
         assert!(html.contains("src=\"data:image/png;base64,AQID\""));
-        assert!(html.contains("data-alt=\"data:image/png;base64,Bw==\""));
+        assert!(html.contains(
+            "class=\"map\" alt=\"gtao error map\" src=\"data:image/png;base64,Bw==\" hidden"
+        ));
     }
 }
