@@ -19,6 +19,8 @@
 // expectation over slice angles): a ratio estimator of the same k_A that is exactly 1 on an
 // open surface whatever the slice count, where the plain sum over a few slices scatters
 // between about 0.94 and 1.1 (peers clamp the excess, which hides real occlusion).
+// Off the view axis each slice reaches as far as the R-sphere's projection does along it,
+// and weighs what its share of the turn about the view ray is (slice_stretch2).
 //
 // With HALF_SLICES (under temporal accumulation) each slice is a half: its samples lie on
 // one side only, as many as both sides' steps together (the host doubles the steps), the
@@ -92,6 +94,31 @@ float boundary_angle(float position, float n) {
     float side = position >= half_mask ? 1.0 : -1.0;
     float sine = sqrt(abs(position - half_mask) / half_mask);
     return n + side * (HALF_PI - fast_acos(sine));
+}
+
+// How a slice through the unit screen direction `slice_dir` (view space, z = 0) sits
+// around the unit direction `view_dir` from the shaded point to the eye: the factor
+// 1 / (1 - (v . d)^2) that both the slice's reach and its weight take. Off the view axis
+//  - the R-sphere projects to an ellipse, stretched along the radial direction by 1 / cos
+//    of the ray's angle off the axis: its half-width along d is radius_px / sqrt(1 -
+//    (v . d)^2). Steps spread over radius_px alone miss occluders within R towards the
+//    edges of the image (up to 1.7 times as far out in the corners of a 60 degree view);
+//  - slices spaced evenly in screen angle are not spaced evenly in their angle psi about
+//    v, which the slice integral of Jimenez et al. assumes: dpsi / dphi = |v_z| / (1 -
+//    (v . d)^2), so a slice is weighted by that. Unweighted, the slices along the radial
+//    direction count for too little (by cos of the angle off the axis: 0.77 at 40 degrees)
+//    and those across it for too much, and a floor seen in the lower part of the view
+//    reads too bright under the wall behind it.
+// For an orthographic projection v . d = 0 and v_z = 1: no stretch, every weight 1. The
+// factor is capped at 16 (a ray 75 degrees off the axis), so that an extreme field of view
+// cannot spread the steps without bound. hbao keeps radius_px and even directions: with
+// its few steps a direction and its falloff, the stretch and the weights each made its
+// medium preset worse over the real set (docs/methods.md).
+const float MAX_SLICE_STRETCH2 = 16.0;
+
+float slice_stretch2(vec3 view_dir, vec3 slice_dir) {
+    float along = dot(view_dir, slice_dir);
+    return 1.0 / max(1.0 - along * along, 1.0 / MAX_SLICE_STRETCH2);
 }
 
 // What a sample is tested against, read from the push constants once per pixel (inside a
@@ -230,13 +257,14 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) 
         // Screen y points down, view y up.
         vec2 screen_dir = vec2(slice_cs.x, -slice_cs.y);
         vec3 slice_dir = vec3(slice_cs, 0.0);
+        float stretch2 = slice_stretch2(view_dir, slice_dir);
         vec3 ortho = slice_dir - dot(slice_dir, view_dir) * view_dir;
         vec3 axis = safe_normalize(cross(ortho, view_dir));
         vec3 projected = normal - axis * dot(normal, axis);
         float projected_len = length(projected);
         // A normal along the slice's axis leaves the slice's arc no weight (selected, not
         // branched around, as the samples are; the clamp keeps the reciprocal finite).
-        float weight = projected_len > 1e-6 ? projected_len : 0.0;
+        float weight = projected_len > 1e-6 ? projected_len * abs(view_dir.z) * stretch2 : 0.0;
         float inv_projected_len = 1.0 / max(projected_len, 1e-6);
         float cos_view = clamp(dot(projected, view_dir) * inv_projected_len, -1.0, 1.0);
         // n = +-acos(cos_view), so cos(n) and sin(n) need no trigonometry of their own.
@@ -246,7 +274,7 @@ float gtao_visibility(ivec2 pixel, float depth, float radius_px, out vec3 bent) 
         float sin_n = n_sign * sqrt(1.0 - cos_view * cos_view);
         uint mask = occlude_slice(pixel, position, normal,
                                   inv_projected_len * inv_projected_len, screen_dir,
-                                  radius_px, jitter, limits);
+                                  radius_px * sqrt(stretch2), jitter, limits);
         // The whole half-disk: arc_integral from n - pi/2 to n + pi/2, where cos(2 t - n) is
         // -cos(n) at both ends, in closed form; for a half slice, from n to n + pi/2.
         float whole = HALF_SLICES

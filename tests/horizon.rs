@@ -1,6 +1,7 @@
 //! The horizon kernels (`hbao`, `gtao`) against closed forms and the behaviours their options
-//! promise: a step seen from above where screen space sees every occluder, a grazing view of
-//! a plane, the thickness model, the pixel-radius clamp and the guard band.
+//! promise: a step seen from above where screen space sees every occluder, and seen level
+//! towards the bottom of a wide view, a grazing view of a plane, the thickness model, the
+//! pixel-radius clamp and the guard band.
 
 mod common;
 
@@ -265,4 +266,55 @@ fn the_guard_band_sees_occluders_outside_the_view_and_keeps_the_view_exact() {
     );
     // Far from the border nothing changes.
     assert!((column_mean(&a.ao[0].1, 4) - column_mean(&b.ao[0].1, 4)).abs() < 1e-6);
+}
+
+#[test]
+fn gtao_reaches_a_wall_within_r_towards_the_edge_of_the_view() {
+    // The step of the test above with a wall as tall as R, seen level from 2 R up with a
+    // 90 degree field of view: the floor in front of the wall fills the bottom of the view,
+    // 35 to 47 degrees below its axis. There the R-sphere around a floor point reaches 1.2
+    // to 1.5 times further up the screen than R at the point's depth, and the wall's upper
+    // part lies in that extra reach; and slices spaced evenly on screen are spaced unevenly
+    // about the view ray, fewer of them pointing up at the wall.
+    let (radius, wall) = (1.0, 1.0);
+    let mesh = step_scene(wall);
+    let camera = Camera::new(
+        DVec3::new(0.0, 2.0, 2.9),
+        DVec3::new(0.0, 2.0, -10.0),
+        DVec3::Y,
+    );
+    let (width, height_px, fov) = (128, 72, 90.0);
+    let s = settings(width, height_px, camera, projection(fov, 0.1, None, true));
+    let ao = AoSettings {
+        methods: vec![Method::Gtao],
+        radius,
+        blur_radius: 0,
+        gtao: vkao::settings::preset::HorizonSteps::new(16, 16),
+        ..AoSettings::from_preset(Preset::Ultra)
+    };
+    let result = render(&mesh, s, ao);
+    let gtao = &result.ao[0].1;
+    let (mut signed, mut absolute, mut count) = (0.0, 0.0, 0usize);
+    for (i, &k) in gtao.iter().enumerate() {
+        let Some(p) = surface_point(&mesh, &camera, fov, width, height_px, i) else {
+            continue;
+        };
+        // Floor points between 0.1 R and 0.9 R in front of the wall.
+        if p.y.abs() < 1e-6 && p.z > 0.1 && p.z < 0.9 {
+            let error = f64::from(k) - step_truth(p.z, wall, radius);
+            signed += error;
+            absolute += error.abs();
+            count += 1;
+        }
+    }
+    assert!(count > 200, "{count} floor pixels");
+    let (bias, mean) = (signed / count as f64, absolute / count as f64);
+    // Measured: bias +0.018, mean |error| 0.020 (steps past the wall's top edge, as above).
+    // Steps over R at the point's depth alone: +0.062; with the reach, slices unweighted:
+    // +0.050.
+    println!("{count} floor pixels: bias {bias:+.4}, mean |error| {mean:.4}");
+    assert!(
+        bias.abs() < 0.03 && mean < 0.035,
+        "bias {bias}, mean |error| {mean}"
+    );
 }
