@@ -32,6 +32,7 @@ fn main() -> ExitCode {
         Some(Command::Bench(args)) => cli::bench::run(&args),
         Some(Command::Stress(args)) => cli::stress::run(&args),
         Some(Command::Timing(args)) => cli::timing::run(&args),
+        Some(Command::CountOps(args)) => cli::count_ops::run(&args).map(|()| ExitCode::SUCCESS),
         None => cli::render::run(&cli.render).map(|()| ExitCode::SUCCESS),
     };
     match result {

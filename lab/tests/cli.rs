@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use vkao::Method;
+use vkao_lab::timing::op_count::{instrument, OpClass};
 
 /// The library's methods, every one of which a run without `--method` computes.
 const METHODS: usize = Method::ALL.len();
@@ -3436,4 +3437,60 @@ fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
         assert!(!err_out.exists());
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `vkao count-ops --class CLASS INPUT --out OUT`.
+fn count_ops(class: &str, input: &Path, out: &Path) -> Output {
+    vkao(&[
+        "count-ops",
+        "--class",
+        class,
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn count_ops_writes_the_instrumented_spirv_or_one_error_line_and_nothing() {
+    let dir = temp_dir("count-ops");
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spirv/memory_floor.comp.spv");
+    let spirv = std::fs::read(&input).unwrap();
+    // The file is the library's instrumentation of the input for the class asked for.
+    for (flag, class) in [
+        ("image-writes", OpClass::ImageWrites),
+        ("basic", OpClass::Basic),
+    ] {
+        let out = dir.join(format!("{flag}.spv"));
+        let output = count_ops(flag, &input, &out);
+        assert!(output.status.success(), "{output:?}");
+        let written = std::fs::read(&out).unwrap();
+        assert_eq!(written, instrument(&spirv, class).unwrap(), "{flag}");
+        assert_ne!(written, spirv);
+    }
+    assert_ne!(
+        std::fs::read(dir.join("basic.spv")).unwrap(),
+        std::fs::read(dir.join("image-writes.spv")).unwrap()
+    );
+    let garbage = dir.join("garbage.spv");
+    std::fs::write(&garbage, b"not SPIR-V").unwrap();
+    let missing = dir.join("missing.spv");
+    for (input, class, expected) in [
+        (&missing, "basic", "error: cannot read"),
+        (&garbage, "basic", "cannot instrument SPIR-V"),
+        (
+            &garbage,
+            "everything",
+            "error: invalid value 'everything' for '--class",
+        ),
+    ] {
+        let out = dir.join("refused.spv");
+        let output = count_ops(class, input, &out);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(expected), "{stderr}");
+        assert!(!out.exists(), "{stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

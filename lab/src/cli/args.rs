@@ -62,6 +62,28 @@ pub enum Command {
     /// Time every method at its default preset over image sizes, with the shared tile,
     /// direct fetch and a 16 x 16 workgroup side by side; writes timing.json and timing.png.
     Timing(TimingArgs),
+    /// Instrument a compute shader's SPIR-V to count what each invocation executes: every
+    /// image write then stores the invocation's count of one class of operations so far
+    /// (the counter `vkao timing` runs over vkao's kernels, for another program's passes).
+    CountOps(CountOpsArgs),
+}
+
+/// Everything `vkao count-ops` accepts.
+#[derive(Debug, Args)]
+pub struct CountOpsArgs {
+    /// The compute shader's SPIR-V.
+    #[arg(value_name = "IN.spv")]
+    pub input: PathBuf,
+
+    /// What to count: arithmetic (`basic`, `transcendental`), image accesses
+    /// (`image-reads`, `image-writes`) or workgroup-shared memory accesses (`shared-reads`,
+    /// `shared-writes`).
+    #[arg(long, value_name = "CLASS")]
+    pub class: vkao_lab::timing::op_count::OpClass,
+
+    /// Where to write the instrumented SPIR-V.
+    #[arg(long, value_name = "OUT.spv")]
+    pub out: PathBuf,
 }
 
 /// Everything `vkao render` accepts. Camera and projection flags that are not given come

@@ -20,6 +20,7 @@ pub mod bench;
 pub mod bench_path;
 pub mod bench_set;
 pub mod console;
+pub mod count_ops;
 pub mod flags;
 pub mod path;
 pub mod render;

@@ -35,7 +35,7 @@ use rspirv::spirv::{GlslStd450Op as Gl, Op, StorageClass, Word};
 use vkao::error::{Error, Result};
 
 /// Which instructions a count includes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum OpClass {
     /// Every arithmetic instruction that is not transcendental.
@@ -79,7 +79,8 @@ impl Cost {
 }
 
 /// The SPIR-V of `spirv` instrumented to write, at every `imageStore`, the number of
-/// `class` operations its invocation has executed so far (as a float in every channel).
+/// `class` operations its invocation has executed so far (in every channel, as a float
+/// into a float image and as an unsigned integer into an unsigned one).
 pub fn instrument(spirv: &[u8], class: OpClass) -> Result<Vec<u8>> {
     let malformed = |e: String| Error::Invariant(format!("cannot instrument SPIR-V: {e}"));
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
@@ -471,8 +472,10 @@ impl Instrumenter {
         Ok(())
     }
 
-    /// Replaces the texel `write` stores with the counter, converted to float in every
-    /// component of the texel's type (a float image's: the kernels here write R32F).
+    /// Replaces the texel `write` stores with the counter in every component of the
+    /// texel's type: converted to float for a float image (vkao's kernels write R32F), as
+    /// it is for an unsigned one (XeGTAO's passes write R8_UINT and R32_UINT images, which
+    /// the harness makes R32_UINT to count).
     fn write_counter(
         &mut self,
         write: &mut Instruction,
@@ -482,19 +485,30 @@ impl Instrumenter {
             return Err("an image write without a texel".to_string());
         };
         let texel_type = self.types.get(&texel).copied().unwrap_or(self.float);
-        let width = match self.vectors.get(&texel_type) {
-            Some(&(component, n)) if component == self.float => Some(n),
-            None if texel_type == self.float => None,
-            _ => return Err("an image write of a texel that is not 32-bit float".to_string()),
+        let (component, width) = match self.vectors.get(&texel_type) {
+            Some(&(component, n)) => (component, Some(n)),
+            None => (texel_type, None),
         };
-        let (loaded, value) = (self.fresh(), self.fresh());
+        if component != self.float && component != self.uint {
+            return Err(
+                "an image write of a texel that is neither 32-bit float nor 32-bit unsigned"
+                    .to_string(),
+            );
+        }
+        let loaded = self.fresh();
         out.push(load(self.uint, loaded, self.counter));
-        out.push(Instruction::new(
-            Op::ConvertUToF,
-            Some(self.float),
-            Some(value),
-            vec![Operand::IdRef(loaded)],
-        ));
+        let value = if component == self.float {
+            let converted = self.fresh();
+            out.push(Instruction::new(
+                Op::ConvertUToF,
+                Some(self.float),
+                Some(converted),
+                vec![Operand::IdRef(loaded)],
+            ));
+            converted
+        } else {
+            loaded
+        };
         let replacement = match width {
             Some(n) => {
                 let composite = self.fresh();
@@ -524,4 +538,110 @@ fn store(pointer: Word, value: Word) -> Instruction {
         None,
         vec![Operand::IdRef(pointer), Operand::IdRef(value)],
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rspirv::dr::Builder;
+    use rspirv::spirv::{
+        AddressingModel, Capability, Dim, ExecutionMode, ExecutionModel, FunctionControl,
+        ImageFormat, MemoryModel,
+    };
+
+    /// A one-invocation compute shader that adds two constants and writes a four-component
+    /// texel to a storage image of `format`: of 32-bit integers of `signedness` (0
+    /// unsigned, 1 signed), or of 32-bit floats for `None`.
+    fn one_write(signedness: Option<u32>, format: ImageFormat) -> Vec<u8> {
+        let mut b = Builder::new();
+        b.set_version(1, 0);
+        b.capability(Capability::Shader);
+        b.memory_model(AddressingModel::Logical, MemoryModel::GLSL450);
+        let void = b.type_void();
+        let function = b.type_function(void, []);
+        let float = b.type_float(32, None);
+        let uint = b.type_int(32, 0);
+        let int = b.type_int(32, 1);
+        let component = match signedness {
+            Some(s) => b.type_int(32, s),
+            None => float,
+        };
+        let texel_type = b.type_vector(component, 4);
+        let coordinate_type = b.type_vector(int, 2);
+        let image_type = b.type_image(component, Dim::Dim2D, 0, 0, 0, 2, format, None);
+        let pointer = b.type_pointer(None, StorageClass::UniformConstant, image_type);
+        let image = b.variable(pointer, None, StorageClass::UniformConstant, None);
+        let zero = b.constant_bit32(int, 0);
+        let coordinate = b.constant_composite(coordinate_type, [zero, zero]);
+        let seven = b.constant_bit32(uint, 7);
+        let value = b.constant_bit32(component, 0);
+        let texel = b.constant_composite(texel_type, [value; 4]);
+        let main = b
+            .begin_function(void, None, FunctionControl::NONE, function)
+            .unwrap();
+        b.begin_block(None).unwrap();
+        let loaded = b.load(image_type, None, image, None, []).unwrap();
+        b.i_add(uint, None, seven, seven).unwrap();
+        b.image_write(loaded, coordinate, texel, None, []).unwrap();
+        b.ret().unwrap();
+        b.end_function().unwrap();
+        b.entry_point(ExecutionModel::GLCompute, main, "main", [image]);
+        b.execution_mode(main, ExecutionMode::LocalSize, [1, 1, 1]);
+        b.module()
+            .assemble()
+            .iter()
+            .flat_map(|w| w.to_ne_bytes())
+            .collect()
+    }
+
+    /// The instructions that compute the texel the instrumented module's one image write
+    /// stores, from the counter's load on (the last load before the write).
+    fn written_texel(spirv: &[u8]) -> Vec<Op> {
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).unwrap();
+        let module = rspirv::dr::load_words(words).unwrap();
+        let block = &module.functions[0].blocks[0];
+        let write = block
+            .instructions
+            .iter()
+            .position(|i| i.class.opcode == Op::ImageWrite)
+            .unwrap();
+        let counter_load = block.instructions[..write]
+            .iter()
+            .rposition(|i| i.class.opcode == Op::Load)
+            .unwrap();
+        block.instructions[counter_load..=write]
+            .iter()
+            .map(|i| i.class.opcode)
+            .collect()
+    }
+
+    #[test]
+    fn an_unsigned_image_gets_the_counter_as_it_is_and_a_float_one_converted() {
+        let uint = instrument(&one_write(Some(0), ImageFormat::R32ui), OpClass::Basic).unwrap();
+        assert_eq!(
+            written_texel(&uint),
+            [Op::Load, Op::CompositeConstruct, Op::ImageWrite]
+        );
+        let float = instrument(&one_write(None, ImageFormat::R32f), OpClass::Basic).unwrap();
+        assert_eq!(
+            written_texel(&float),
+            [
+                Op::Load,
+                Op::ConvertUToF,
+                Op::CompositeConstruct,
+                Op::ImageWrite
+            ]
+        );
+    }
+
+    #[test]
+    fn a_signed_image_is_refused() {
+        let error = instrument(&one_write(Some(1), ImageFormat::R32i), OpClass::Basic)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("neither 32-bit float nor 32-bit unsigned"),
+            "{error}"
+        );
+    }
 }
