@@ -3380,8 +3380,16 @@ fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
             .iter()
             .map(|r| r["config"]["key"].as_str().unwrap())
             .collect();
-        assert_eq!(keys.len(), 28, "{keys:?}");
+        assert_eq!(keys.len(), 33, "{keys:?}");
         assert!(keys.contains(&"gtao limit off Tinf") && keys.contains(&"hbao medium half"));
+        // gtao's limit from the march's input: the prepass's geometric normals.
+        let given = scene["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["config"]["key"] == "gtao limit off T0.5 normals geometric")
+            .unwrap();
+        assert_eq!(given["config"]["bench"]["normals"], "given", "{given}");
         assert_eq!(scene["marched"].as_array().unwrap().len(), 5);
         let parts = scene["decomposition"].as_array().unwrap();
         assert_eq!(parts.len(), METHODS);
@@ -3395,7 +3403,7 @@ fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
     }
     // The summary: a mean over both scenes for every kernel row and every slab of the march.
     let summary = report["summary"].as_array().unwrap();
-    assert_eq!(summary.len(), 28 + 5);
+    assert_eq!(summary.len(), 33 + 5);
     let mean = |key: &str| {
         let row = summary.iter().find(|r| r["key"] == key).unwrap();
         row["mean_rmse"].as_f64().unwrap()
@@ -3413,6 +3421,10 @@ fn bench_over_a_set_measures_every_scene_and_takes_the_error_apart() {
         "{md}"
     );
     assert!(md.contains("| marched T0.5 |") && md.contains("## The error taken apart"));
+    assert!(
+        md.contains("| marched best | gtao best, geometric normals |"),
+        "{md}"
+    );
     // Refused: a set that does not exist, and --set with a scene of its own.
     for (tag, extra, expected) in [
         (

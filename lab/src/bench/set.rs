@@ -262,6 +262,15 @@ pub fn set_configurations(base_thickness: Option<f64>) -> Vec<SetConfig> {
                 _ => format!("{} limit off", method.name()),
             };
             add(limit.clone(), thickness, 0, key);
+            if method == Method::Gtao {
+                // The march's own input: the prepass's geometric normals.
+                let given = BenchConfig {
+                    normals: NormalSource::Given,
+                    ..limit.clone()
+                };
+                let key = given_normals_key(thickness);
+                add(given, thickness, 0, key);
+            }
         }
         // Half resolution denoises with the separable blur (AoSettings::denoise_run).
         let half = BenchConfig {
@@ -293,6 +302,15 @@ pub fn set_configurations(base_thickness: Option<f64>) -> Vec<SetConfig> {
         }
     }
     configs
+}
+
+/// The key of gtao's limit row at `thickness` with the prepass's geometric normals: the
+/// same input as the march's, so that the two estimators compare like for like.
+pub fn given_normals_key(thickness: Option<f64>) -> String {
+    format!(
+        "gtao limit off {} normals geometric",
+        thickness_name(thickness)
+    )
 }
 
 /// Directions (slices) of the horizon methods' converged rows: the medium steps, enough
@@ -404,6 +422,16 @@ impl SceneMeasure {
         self.marched
             .iter()
             .filter_map(|m| Some((m.thickness, m.interior.rmse?)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// gtao's lowest limit RMSE with the prepass's geometric normals (the march's input)
+    /// over the slabs, and its thickness.
+    pub fn best_gtao_given_normals(&self) -> Option<(Option<f64>, f64)> {
+        self.rows
+            .iter()
+            .filter(|r| r.config.key == given_normals_key(r.config.thickness))
+            .filter_map(|r| Some((r.config.thickness, r.interior.rmse?)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 }
@@ -555,6 +583,8 @@ mod tests {
             "gtao medium off",
             "gtao limit off T0.25",
             "gtao limit off Tinf",
+            "gtao limit off T0.5 normals geometric",
+            "gtao limit off Tinf normals geometric",
             "hbao limit off",
             "ssao medium half",
             "gtao medium single temporal 16",
@@ -572,7 +602,11 @@ mod tests {
         // A slab of the kernels' own outside the sweep is measured too.
         let odd = set_configurations(Some(0.3));
         assert!(odd.iter().any(|c| c.key == "gtao limit off T0.3"));
-        assert_eq!(odd.len(), configs.len() + 1);
+        assert!(odd
+            .iter()
+            .any(|c| c.key == "gtao limit off T0.3 normals geometric"
+                && c.bench.normals == NormalSource::Given));
+        assert_eq!(odd.len(), configs.len() + 2);
     }
 
     #[test]

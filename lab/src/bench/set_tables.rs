@@ -183,14 +183,21 @@ pub fn markdown(report: &SetReport) -> String {
            image's mean less the raw one's (and, for hbao and gtao, less that of the medium \
            steps over 32 directions without denoise: the kernel's own output once its \
            directions converge); marched: the march's best constant slab, what another \
-           estimator gets from the same depth buffer.\n\n\
-           | scene | method | total | model (bias) | sampling (bias) | denoise shift (converged) | marched best | reference noise |\n\
-           |---|---|---|---|---|---|---|---|\n";
+           estimator gets from the same depth buffer and the prepass's geometric normals; \
+           gtao, geometric normals: gtao's limit from that same input, at its best constant \
+           slab.\n\n\
+           | scene | method | total | model (bias) | sampling (bias) | denoise shift (converged) | marched best | gtao best, geometric normals | reference noise |\n\
+           |---|---|---|---|---|---|---|---|---|\n";
+    let best_cell = |best: Option<(Option<f64>, f64)>| {
+        best.map_or("-".into(), |(t, r)| {
+            format!("{r:.4} ({})", thickness_name(t))
+        })
+    };
     for s in scenes {
-        let best = s.best_march();
+        let (march, given) = (s.best_march(), s.best_gtao_given_normals());
         for d in &s.decomposition {
             md += &format!(
-                "| {} | {} | {} | {} ({}) | {} ({}) | {} ({}) | {} | {} |\n",
+                "| {} | {} | {} | {} ({}) | {} ({}) | {} ({}) | {} | {} | {} |\n",
                 s.name,
                 d.method.name(),
                 cell(d.total_rmse, 4),
@@ -200,10 +207,8 @@ pub fn markdown(report: &SetReport) -> String {
                 signed(d.sampling_bias),
                 signed(d.denoise_shift),
                 signed(d.denoise_shift_converged),
-                best.map_or("-".into(), |(t, r)| format!(
-                    "{r:.4} ({})",
-                    thickness_name(t)
-                )),
+                best_cell(march),
+                best_cell(given),
                 cell(s.reference_noise, 4)
             );
         }

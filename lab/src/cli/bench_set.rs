@@ -138,11 +138,14 @@ pub fn run(args: &BenchArgs, spec: &str) -> Result<ExitCode> {
             decomposition,
         };
         if let Some(row) = scene_measure.row("gtao medium single") {
-            let best = scene_measure.best_march();
-            say!(
-                "  gtao medium {:.4}, marched best {}",
-                row.interior.rmse.unwrap_or(f64::NAN),
+            let best = |best: Option<(Option<f64>, f64)>| {
                 best.map_or("-".into(), |(_, r)| format!("{r:.4}"))
+            };
+            say!(
+                "  gtao medium {:.4}, marched best {}, gtao limit best with geometric normals {}",
+                row.interior.rmse.unwrap_or(f64::NAN),
+                best(scene_measure.best_march()),
+                best(scene_measure.best_gtao_given_normals())
             );
         }
         measured.push(scene_measure);
