@@ -19,7 +19,13 @@
 #    2CylinderEngine where installed (ACC_SIZES and PATH_FRAMES shorten it);
 # 5. measures every method over the built-in scene set (`vkao bench --set builtin`: error
 #    against the reference and GPU time per configuration; SET_SPP rays, 256 unless set);
-# 6. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
+# 6. where XeGTAO's harness is at hand (XEGTAO_HARNESS=DIR, built outside this repository as
+#    docs/bench/xegtao.md says: DIR holds xegtao_bench, spv/ and exr2ndc.py), times XeGTAO
+#    High's four passes beside vkao's gtao over the same courtyard depth in alternating
+#    rounds (XEGTAO_ROUNDS, 5 unless set) at 320x180 and 1280x720, and counts every pass of
+#    both per pixel with `vkao count-ops` (xegtao/); the harness runs on the first Vulkan
+#    device it finds;
+# 7. writes device.txt (vulkaninfo's summary when it is installed) and summary.txt.
 #
 # Nothing here needs network access after the build's crates are fetched.
 set -euo pipefail
@@ -91,10 +97,51 @@ IFS=, read -ra acc_sizes <<<"${acc_list// /}"
 "$vkao" bench --set builtin "${device_args[@]}" --frames "$frames" --warmup "$warmup" \
   --spp "${SET_SPP:-256}" --out "$out/set-builtin" | tee "$out/set-builtin.txt"
 
+# Beside XeGTAO, over the same depth buffer.
+if [ -n "${XEGTAO_HARNESS:-}" ]; then
+  harness=$XEGTAO_HARNESS
+  x="$out/xegtao"
+  mkdir -p "$x"
+  classes="basic transcendental image-reads image-writes shared-reads shared-writes"
+  passes="CSGenerateNormals CSPrefilterDepths16x16 CSGTAOHigh CSDenoiseLastPass"
+  for c in $classes; do
+    mkdir -p "$x/count/$c"
+    for e in $passes; do
+      "$vkao" count-ops --class "$c" "$harness/spv/$e.spv" --out "$x/count/$c/$e.spv" >/dev/null
+    done
+    "$vkao" count-ops --class "$c" spirv/denoise.comp.WEIGHTED.spv --out "$x/count/$c/vkao-denoise.spv" >/dev/null
+  done
+  : >"$x/results.txt"
+  for size in ${XEGTAO_SIZES:-320x180 1280x720}; do
+    w=${size%x*} h=${size#*x}
+    "$vkao" render "${device_args[@]}" --scene builtin:courtyard --width "$w" --height "$h" \
+      --guard-band 0 --method none --out "$x/depth-$size" >/dev/null
+    python3 "$harness/exr2ndc.py" "$x/depth-$size/depth.exr" "$x/depth-$size" >/dev/null
+    for round in $(seq 1 "${XEGTAO_ROUNDS:-5}"); do
+      XEGTAO_SPV="$harness/spv" "$harness/xegtao_bench" "$w" "$h" "$x/depth-$size.f32" "$frames" \
+        | grep '^RESULT' | sed "s/^/xegtao round $round /" >>"$x/results.txt"
+      "$vkao" render "${device_args[@]}" --scene builtin:courtyard --width "$w" --height "$h" \
+        --method gtao --frames "$frames" --out "$x/vkao-$size" \
+        | awk -v r="$round" -v s="$size" '$1=="gtao"{k=$2} $1=="gtao.denoise"{d=$2}
+            END{print "vkao round " r " RESULT size=" s " kernel=" k " denoise=" d}' >>"$x/results.txt"
+    done
+    for c in $classes; do
+      XEGTAO_SPV="$harness/spv" XEGTAO_COUNT="$x/count/$c" "$harness/xegtao_bench" "$w" "$h" \
+        "$x/depth-$size.f32" | grep '^COUNT' | sed "s/^/$c /"
+      for shared in 0 1; do
+        VKAO_DENOISE="$x/count/$c/vkao-denoise.spv" VKAO_SHARED=$shared "$harness/xegtao_bench" \
+          "$w" "$h" "$x/depth-$size.lin.f32" | grep '^COUNT' | sed "s/^/$c /"
+      done
+    done >>"$x/counts.txt"
+  done
+  cat "$x/results.txt" "$x/counts.txt"
+fi
+
 {
   echo "vkao $(git rev-parse --short HEAD 2>/dev/null || echo '?') on $(uname -n), $(date -u +%F)"
   head -n 1 "$out/timing.txt"
   echo "files: $out/timing/timing.json, $out/timing/timing.png, $out/timing-320x180/timing.json, $out/set-builtin/set.md"
+  if [ -n "${XEGTAO_HARNESS:-}" ]; then echo "beside XeGTAO: $out/xegtao/results.txt, $out/xegtao/counts.txt"; fi
   echo "accumulation (gtao: kernel with / without, accumulating pass, denoise with, denoise without, AO with, AO without, added to the denoise, net; ms and shares of the kernel):"
   cat "$out/accumulation.txt"
 } | tee "$out/summary.txt"
