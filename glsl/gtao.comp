@@ -100,9 +100,10 @@ float boundary_angle(float position, float n) {
 // around the unit direction `view_dir` from the shaded point to the eye: the factor
 // 1 / (1 - (v . d)^2) that both the slice's reach and its weight take. Off the view axis
 //  - the R-sphere projects to an ellipse, stretched along the radial direction by 1 / cos
-//    of the ray's angle off the axis: its half-width along d is radius_px / sqrt(1 -
-//    (v . d)^2). Steps spread over radius_px alone miss occluders within R towards the
-//    edges of the image (up to 1.7 times as far out in the corners of a 60 degree view);
+//    of the ray's angle off the axis: from its centre it reaches radius_px / sqrt(1 -
+//    (v . d)^2) along d. Steps spread over radius_px alone miss occluders within R towards
+//    the edges of the image (up to 1.55 times as far out in the corners of a 16:9 view 60
+//    degrees high). radius_px is clamped to max_radius_px before the stretch;
 //  - slices spaced evenly in screen angle are not spaced evenly in their angle psi about
 //    v, which the slice integral of Jimenez et al. assumes: dpsi / dphi = |v_z| / (1 -
 //    (v . d)^2), so a slice is weighted by that. Unweighted, the slices along the radial

@@ -201,7 +201,9 @@ typedef struct VkaoSettings {
     uint32_t samples;
     /* Directions x steps of hbao, slices x steps per side of gtao (1 to 64 each). */
     uint32_t hbao_directions, hbao_steps, gtao_slices, gtao_steps;
-    /* The most pixels the radius may project to in hbao and gtao. */
+    /* The most pixels the radius may project to in hbao and gtao at a point's depth
+       (off the view axis gtao's slices reach up to 4 times that, as the R-sphere's
+       projection does). */
     float max_radius_px;
     /* Occluder thickness as a fraction of the radius (default 0.5; gtao's slab is this
        times R, hbao's twice that); 0 for infinitely thick. */

@@ -118,12 +118,14 @@ if [ -n "${XEGTAO_HARNESS:-}" ]; then
       --guard-band 0 --method none --out "$x/depth-$size" >/dev/null
     python3 "$harness/exr2ndc.py" "$x/depth-$size/depth.exr" "$x/depth-$size" >/dev/null
     for round in $(seq 1 "${XEGTAO_ROUNDS:-5}"); do
+      # Each side names its device: the harness takes the first one, vkao VKAO_DEVICE's.
       XEGTAO_SPV="$harness/spv" "$harness/xegtao_bench" "$w" "$h" "$x/depth-$size.f32" "$frames" \
-        | grep '^RESULT' | sed "s/^/xegtao round $round /" >>"$x/results.txt"
+        | grep -E '^(device|RESULT)' | sed "s/^/xegtao round $round /" >>"$x/results.txt"
       "$vkao" render "${device_args[@]}" --scene builtin:courtyard --width "$w" --height "$h" \
         --method gtao --frames "$frames" --out "$x/vkao-$size" \
-        | awk -v r="$round" -v s="$size" '$1=="gtao"{k=$2} $1=="gtao.denoise"{d=$2}
-            END{print "vkao round " r " RESULT size=" s " kernel=" k " denoise=" d}' >>"$x/results.txt"
+        | awk -v r="$round" -v s="$size" '$1=="device:"{dev=$0} $1=="gtao"{k=$2} $1=="gtao.denoise"{d=$2}
+            END{print "vkao round " r " " dev; print "vkao round " r " RESULT size=" s " kernel=" k " denoise=" d}' \
+        >>"$x/results.txt"
     done
     for c in $classes; do
       XEGTAO_SPV="$harness/spv" XEGTAO_COUNT="$x/count/$c" "$harness/xegtao_bench" "$w" "$h" \

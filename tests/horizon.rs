@@ -272,8 +272,8 @@ fn the_guard_band_sees_occluders_outside_the_view_and_keeps_the_view_exact() {
 fn gtao_reaches_a_wall_within_r_towards_the_edge_of_the_view() {
     // The step of the test above with a wall as tall as R, seen level from 2 R up with a
     // 90 degree field of view: the floor in front of the wall fills the bottom of the view,
-    // 35 to 47 degrees below its axis. There the R-sphere around a floor point reaches 1.2
-    // to 1.5 times further up the screen than R at the point's depth, and the wall's upper
+    // 35 to 45 degrees below its axis. There the R-sphere around a floor point reaches 1.23
+    // to 1.41 times further up the screen than R at the point's depth, and the wall's upper
     // part lies in that extra reach; and slices spaced evenly on screen are spaced unevenly
     // about the view ray, fewer of them pointing up at the wall.
     let (radius, wall) = (1.0, 1.0);
@@ -310,8 +310,8 @@ fn gtao_reaches_a_wall_within_r_towards_the_edge_of_the_view() {
     assert!(count > 200, "{count} floor pixels");
     let (bias, mean) = (signed / count as f64, absolute / count as f64);
     // Measured: bias +0.018, mean |error| 0.020 (steps past the wall's top edge, as above).
-    // Steps over R at the point's depth alone: +0.062; with the reach, slices unweighted:
-    // +0.050.
+    // Steps over R at the point's depth, slices unweighted: +0.062; the reach alone: +0.050;
+    // the weights alone: +0.039.
     println!("{count} floor pixels: bias {bias:+.4}, mean |error| {mean:.4}");
     assert!(
         bias.abs() < 0.03 && mean < 0.035,

@@ -46,7 +46,9 @@ pub struct AoSettings {
     pub hbao: HorizonSteps,
     /// Slices x steps per side of `gtao`.
     pub gtao: HorizonSteps,
-    /// The most pixels R may project to in `hbao` and `gtao` (bounds their cost up close).
+    /// The most pixels R may project to in `hbao` and `gtao` at a point's depth (bounds
+    /// their cost up close). Off the view axis gtao's slices reach that times 1 / sqrt(1 -
+    /// (v . d)^2), as the R-sphere's projection does (at most 4 times).
     pub max_radius_px: f64,
     /// Occluder thickness behind each depth sample, as a fraction of R; `None` is infinitely
     /// thick (the classic heightfield). Each horizon method scales it to its own model
