@@ -470,6 +470,15 @@ impl LayerViews {
         self.views.push(view);
         Ok(view)
     }
+
+    /// The 2D views of `image`'s first `views` layers: its own view for one view, views
+    /// made by [`Self::make`] for several.
+    fn of(&mut self, image: &HostImage, views: u32) -> Result<Vec<vk::ImageView>> {
+        match views {
+            1 => Ok(vec![image.view]),
+            n => (0..n).map(|layer| self.make(image, layer)).collect(),
+        }
+    }
 }
 
 impl Drop for LayerViews {
@@ -593,15 +602,15 @@ fn check_views(config: &EngineConfig, depth: &HostImage) -> Result<()> {
     }
 }
 
-/// Checks the depth image and says how the chain reads it.
-fn depth_source(depth: &HostImage) -> Result<DepthSource<'_>> {
+/// Checks the depth image: a linear one ([`DepthSource::Linear`]) or a stored one the
+/// linearisation samples ([`DepthSource::Stored`]).
+fn check_depth(depth: &HostImage) -> Result<()> {
     if depth.extent.width == 0 || depth.extent.height == 0 {
         return invalid("the depth image is empty".into());
     }
     if depth.format == LINEAR_DEPTH_FORMAT {
         let why = "linear depth is read with imageLoad";
-        require_usage("depth", depth, vk::ImageUsageFlags::STORAGE, why)?;
-        return Ok(DepthSource::Linear(depth.view));
+        return require_usage("depth", depth, vk::ImageUsageFlags::STORAGE, why);
     }
     if !depth_aspect_format(depth.format) {
         return invalid(format!(
@@ -611,8 +620,7 @@ fn depth_source(depth: &HostImage) -> Result<DepthSource<'_>> {
         ));
     }
     let why = "the linearisation samples it";
-    require_usage("depth", depth, vk::ImageUsageFlags::SAMPLED, why)?;
-    Ok(DepthSource::Stored(std::slice::from_ref(&depth.view)))
+    require_usage("depth", depth, vk::ImageUsageFlags::SAMPLED, why)
 }
 
 /// Checks one output against the view and the write: how its pass combines (`None` for a
@@ -825,7 +833,7 @@ impl EngineAo {
         for (what, image) in optional {
             image.map(|image| check_handles(what, image)).transpose()?;
         }
-        let mut source = depth_source(&depth)?;
+        check_depth(&depth)?;
         let view = view_rect(config.view, depth.extent)?;
         let normals = match config.normals {
             Some(normals) => Some(check_normals(&normals, depth.extent)?),
@@ -859,15 +867,11 @@ impl EngineAo {
             views: Vec::new(),
         };
         // Several views: the linearisation reads each layer through a view of its own.
-        let depth_layers = match config.views {
-            1 => Vec::new(),
-            n => (0..n)
-                .map(|layer| layer_views.make(&depth, layer))
-                .collect::<Result<Vec<_>>>()?,
+        let depth_views = layer_views.of(&depth, config.views)?;
+        let source = match depth.format {
+            LINEAR_DEPTH_FORMAT => DepthSource::Linear(depth.view),
+            _ => DepthSource::Stored(&depth_views),
         };
-        if config.views > 1 {
-            source = DepthSource::Stored(&depth_layers);
-        }
         let chain = AoChain::new(
             ctx,
             ChainDesc {
@@ -892,13 +896,8 @@ impl EngineAo {
                         passes: Vec::new(),
                     });
                 };
-                let targets = match config.views {
-                    1 => vec![image.view],
-                    n => (0..n)
-                        .map(|layer| layer_views.make(&image, layer))
-                        .collect::<Result<_>>()?,
-                };
-                let passes = targets
+                let passes = layer_views
+                    .of(&image, config.views)?
                     .into_iter()
                     .map(|target| OutputPass::new(ctx, ao_view, target, image.format, c))
                     .collect::<Result<_>>()?;

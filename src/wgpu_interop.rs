@@ -422,11 +422,10 @@ impl Drop for WgpuAo {
     fn drop(&mut self) {
         let device = self.ctx.device();
         for slot in &self.slots {
-            // SAFETY: each slot's last submission is waited for before its objects go.
-            unsafe {
-                let _ = device.wait_for_fences(&[slot.fence], true, u64::MAX);
-                slot.destroy(device);
-            }
+            // A failed wait (a lost device) leaves nothing to wait for.
+            let _ = slot.wait(device);
+            // SAFETY: the slot's last submission was waited for before its objects go.
+            unsafe { slot.destroy(device) };
         }
     }
 }

@@ -21,6 +21,18 @@ fn step_truth_has_the_known_limits() {
     assert!(step_truth(0.1, 0.3, 1.0) < step_truth(0.5, 0.3, 1.0));
 }
 
+/// gtao alone at radius R with `slices` x `steps` and no denoise: the kernel itself (a
+/// one-sided blur next to a step would brighten it).
+fn gtao_kernel(radius: f64, slices: u32, steps: u32) -> AoSettings {
+    AoSettings {
+        methods: vec![Method::Gtao],
+        radius,
+        blur_radius: 0,
+        gtao: vkao::settings::preset::HorizonSteps::new(slices, steps),
+        ..AoSettings::from_preset(Preset::Ultra)
+    }
+}
+
 #[test]
 fn gtao_matches_the_closed_form_of_a_step_seen_from_above() {
     // A floor, and a block of height 0.3 R filling z < 0. Seen straight from above with a
@@ -32,15 +44,7 @@ fn gtao_matches_the_closed_form_of_a_step_seen_from_above() {
     // 0.05 world units per pixel: R spans 20 pixels.
     let (width, height_px, fov) = (96, 64, 6.0);
     let s = settings(width, height_px, camera, projection(fov, 0.5, None, true));
-    let ao = AoSettings {
-        methods: vec![Method::Gtao],
-        radius,
-        // The kernel itself: a one-sided blur next to the step would brighten it.
-        blur_radius: 0,
-        gtao: vkao::settings::preset::HorizonSteps::new(8, 16),
-        ..AoSettings::from_preset(Preset::Ultra)
-    };
-    let result = render(&mesh, s, ao);
+    let result = render(&mesh, s, gtao_kernel(radius, 8, 16));
     let gtao = &result.ao[0].1;
     let (mut sum, mut count, mut worst_band) = (0.0, 0, 0.0f64);
     let mut bands = vec![(0.0, 0.0, 0usize); 12];
@@ -285,14 +289,7 @@ fn gtao_reaches_a_wall_within_r_towards_the_edge_of_the_view() {
     );
     let (width, height_px, fov) = (128, 72, 90.0);
     let s = settings(width, height_px, camera, projection(fov, 0.1, None, true));
-    let ao = AoSettings {
-        methods: vec![Method::Gtao],
-        radius,
-        blur_radius: 0,
-        gtao: vkao::settings::preset::HorizonSteps::new(16, 16),
-        ..AoSettings::from_preset(Preset::Ultra)
-    };
-    let result = render(&mesh, s, ao);
+    let result = render(&mesh, s, gtao_kernel(radius, 16, 16));
     let gtao = &result.ao[0].1;
     let (mut signed, mut absolute, mut count) = (0.0, 0.0, 0usize);
     for (i, &k) in gtao.iter().enumerate() {

@@ -967,14 +967,12 @@ pub unsafe extern "C" fn vkao_ao_record_views(
         }
         // SAFETY: `inputs` points at `count` frame inputs (the contract).
         let inputs = unsafe { std::slice::from_raw_parts(inputs, count as usize) };
-        let mut frames = Vec::with_capacity(inputs.len());
-        for input in inputs {
-            // SAFETY: the input's pointers as the header says.
-            match unsafe { frame_input(input) } {
-                Ok(frame) => frames.push(frame),
+        // SAFETY: each input's pointers as the header says.
+        let frames: Vec<FrameInput> =
+            match inputs.iter().map(|i| unsafe { frame_input(i) }).collect() {
+                Ok(frames) => frames,
                 Err(result) => return result,
-            }
-        }
+            };
         // SAFETY: per the function's contract.
         match unsafe { ao.ao.record_views(cmd, &frames) } {
             Ok(()) => VkaoResult::Success,

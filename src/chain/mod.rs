@@ -352,7 +352,7 @@ impl AoChain {
             let plan = self.plan_for(&self.settings, orthographic);
             self.prepare(&plan, &KernelCode::for_method)?;
             self.plan = plan;
-            self.forget_histories();
+            self.reset_history();
         }
         Ok(())
     }
@@ -373,7 +373,7 @@ impl AoChain {
         self.prepare(&plan, &KernelCode::for_method)?;
         self.settings = settings.clone();
         self.plan = plan;
-        self.forget_histories();
+        self.reset_history();
         Ok(())
     }
 
@@ -396,11 +396,6 @@ impl AoChain {
     /// Forgets the temporal history: the next frame accumulates from itself alone (after a
     /// camera cut; changes of settings, projection or size reset it themselves).
     pub fn reset_history(&mut self) {
-        self.forget_histories();
-    }
-
-    /// Forgets every view's history.
-    fn forget_histories(&mut self) {
         self.histories.iter_mut().for_each(|h| h.valid = false);
     }
 

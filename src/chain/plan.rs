@@ -504,7 +504,6 @@ mod tests {
                 &ao,
                 PlanInputs {
                     cpu_device,
-                    views: 1,
                     ..inputs()
                 },
             );
@@ -521,7 +520,6 @@ mod tests {
             &direct,
             PlanInputs {
                 cpu_device: false,
-                views: 1,
                 ..inputs()
             },
         );

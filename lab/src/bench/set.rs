@@ -419,21 +419,28 @@ impl SceneMeasure {
 
     /// The march's lowest RMSE and its thickness.
     pub fn best_march(&self) -> Option<(Option<f64>, f64)> {
-        self.marched
-            .iter()
-            .filter_map(|m| Some((m.thickness, m.interior.rmse?)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
+        lowest(self.marched.iter().map(|m| (m.thickness, m.interior.rmse)))
     }
 
     /// gtao's lowest limit RMSE with the prepass's geometric normals (the march's input)
     /// over the slabs, and its thickness.
     pub fn best_gtao_given_normals(&self) -> Option<(Option<f64>, f64)> {
-        self.rows
+        let given = self
+            .rows
             .iter()
-            .filter(|r| r.config.key == given_normals_key(r.config.thickness))
-            .filter_map(|r| Some((r.config.thickness, r.interior.rmse?)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|r| r.config.key == given_normals_key(r.config.thickness));
+        lowest(given.map(|r| (r.config.thickness, r.interior.rmse)))
     }
+}
+
+/// The thickness with the lowest RMSE of `measured`, and that RMSE (those without one left
+/// out).
+fn lowest(
+    measured: impl Iterator<Item = (Option<f64>, Option<f64>)>,
+) -> Option<(Option<f64>, f64)> {
+    measured
+        .filter_map(|(thickness, rmse)| Some((thickness, rmse?)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// Each method's decomposition from the scene's images (k_A per pixel, by configuration
