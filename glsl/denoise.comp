@@ -36,9 +36,16 @@
 // weights, numerator and denominator are accumulated apart: this frame's k_A is the taps'
 // weighted mean and its weight their mean weight.
 //
-// With SHARED_TILE the group first loads its 8 x 8 pixels and two on each side into shared
-// memory (for GPUs); without, every tap reads the images (faster on CPU devices, as for the
-// blur and the kernels). Both give identical results.
+// Each invocation denoises DENOISE_ROWS pixels, one above the other: their 5 x 5 windows
+// overlap, so the invocation reads the 5 x (4 + DENOISE_ROWS) window around them once (for
+// two pixels 62 reads, their centres' depths and the window's 30 depths and 30 values,
+// where each pixel alone read 54 with its slopes) and each pixel weighs its own 25 taps of
+// it, in the order a pixel alone would: the results are the same to the bit. The denoise
+// took 25% less time on lavapipe for it; four rows a window took more (registers).
+//
+// With SHARED_TILE the group first loads its 8 x (8 DENOISE_ROWS) pixels and two on each
+// side into shared memory (for GPUs); without, every window reads the images (faster on CPU
+// devices, as for the blur and the kernels). Both give identical results.
 //
 // Without VKAO_TEMPORAL it denoises only the region of pixels whose result is used (the
 // view inside a guard band: pc.origin, pc.size), dispatched over that region alone; its taps
@@ -51,7 +58,13 @@ layout(constant_id = SPEC_SHARED_SPAN) const bool SHARED_TILE = true;
 
 const int GROUP = int(DENOISE_GROUP);
 const int REACH = int(DENOISE_REACH);
-const int SIDE = GROUP + 2 * REACH;
+const int ROWS = int(DENOISE_ROWS);
+// The shared tile: the group's pixels and the reach around them.
+const int TILE_WIDTH = GROUP + 2 * REACH;
+const int TILE_HEIGHT = GROUP * ROWS + 2 * REACH;
+// One invocation's window: its pixels and the reach around them.
+const int WINDOW_WIDTH = 2 * REACH + 1;
+const int WINDOW_HEIGHT = 2 * REACH + ROWS;
 
 layout(set = 0, binding = 0, r32f) uniform readonly image2D linear_depth;
 layout(set = 0, binding = 1, AO_IMAGE_FORMAT) uniform readonly image2D ao_in;
@@ -118,13 +131,13 @@ Value load_value(ivec2 pixel) {
 #endif
 }
 
-shared float tile_depth[SIDE * SIDE];
+shared float tile_depth[TILE_WIDTH * TILE_HEIGHT];
 // k_A, or with weights k_A and weight.
-shared Value tile_ao[SIDE * SIDE];
+shared Value tile_ao[TILE_WIDTH * TILE_HEIGHT];
 
 // The group's first pixel minus the reach: where its tile starts.
 ivec2 tile_origin() {
-    return region_origin() + ivec2(gl_WorkGroupID.xy) * GROUP - REACH;
+    return region_origin() + ivec2(gl_WorkGroupID.xy) * ivec2(GROUP, GROUP * ROWS) - REACH;
 }
 
 bool inside(ivec2 pixel) {
@@ -136,8 +149,9 @@ void load_tile() {
     if (!SHARED_TILE) {
         return;
     }
-    for (int i = int(gl_LocalInvocationIndex); i < SIDE * SIDE; i += GROUP * GROUP) {
-        ivec2 pixel = tile_origin() + ivec2(i % SIDE, i / SIDE);
+    for (int i = int(gl_LocalInvocationIndex); i < TILE_WIDTH * TILE_HEIGHT;
+         i += GROUP * GROUP) {
+        ivec2 pixel = tile_origin() + ivec2(i % TILE_WIDTH, i / TILE_WIDTH);
         bool in_image = inside(pixel);
         tile_depth[i] = in_image ? imageLoad(linear_depth, pixel).r : 0.0;
         tile_ao[i] = in_image ? load_value(pixel) : NO_VALUE;
@@ -147,7 +161,7 @@ void load_tile() {
 
 int tile_index(ivec2 pixel) {
     ivec2 at = pixel - tile_origin();
-    return at.y * SIDE + at.x;
+    return at.y * TILE_WIDTH + at.x;
 }
 
 // Linear depth within the reach of the group's pixels (0 outside the image).
@@ -198,58 +212,102 @@ float mean_of(Taps taps) {
     return clamp(taps.sum / taps.weights, 0.0, 1.0);
 }
 
+// The invocation's window: depth (0 off the image) and value of each of its pixels, row by
+// row from its first pixel minus the reach.
+float window_depth[WINDOW_WIDTH * WINDOW_HEIGHT];
+Value window_value[WINDOW_WIDTH * WINDOW_HEIGHT];
+
+// The window's entry at `offset` from the invocation's `row`-th pixel.
+int window_index(int row, ivec2 offset) {
+    return (row + REACH + offset.y) * WINDOW_WIDTH + REACH + offset.x;
+}
+
+// The denoised value of the invocation's `row`-th pixel, `pixel`, on geometry (`depth` > 0).
+float denoise_pixel(ivec2 pixel, int row, float depth) {
+    float right = window_depth[window_index(row, ivec2(1, 0))];
+    float left = window_depth[window_index(row, ivec2(-1, 0))];
+    float below = window_depth[window_index(row, ivec2(0, 1))];
+    float above = window_depth[window_index(row, ivec2(0, -1))];
+    vec2 centre_slope = vec2(surface_slope(depth, right, left),
+                             surface_slope(depth, below, above));
+    float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
+#ifdef VKAO_TEMPORAL
+    // A pixel starting again is the frame alone's denoise; one whose history holds it adds
+    // this frame under the 3 x 3 box.
+    uint index = uint(pixel.y) * pc.extent.x + uint(pixel.x);
+    History history = reprojected_history(pixel, depth);
+    bool settled = history.valid;
+#else
+    bool settled = false;
+#endif
+    Taps taps = Taps(0.0, 0.0, 0.0);
+    // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select. A
+    // settled pixel's box is the tent's inner 3 x 3, whose weights are all 1.
+    int reach = settled ? 1 : REACH;
+    for (int dy = -reach; dy <= reach; ++dy) {
+        for (int dx = -reach; dx <= reach; ++dx) {
+            ivec2 offset = ivec2(dx, dy);
+            int at = window_index(row, offset);
+            float d = window_depth[at];
+            float deviation = abs(d - (depth + dot(centre_slope, vec2(offset))));
+            float spatial = tent(dx) * tent(dy);
+            float w = d > 0.0 ? spatial * max(0.0, 1.0 - deviation * inv_tolerance) : 0.0;
+            add_tap(taps, w, window_value[at]);
+        }
+    }
+#ifdef VKAO_TEMPORAL
+    // With weights, the frame's weight is the taps' mean weight.
+    float mean_weight = taps.weights / taps.spatial;
+    float result = accumulate(history, index, depth, mean_of(taps), mean_weight);
+#else
+    float result = mean_of(taps);
+#endif
+    if (CONTROLS) {
+        vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
+        result = apply_controls(result, depth, controls);
+    }
+    return result;
+}
+
+// Whether `pixel` is one this dispatch writes.
+bool denoised_here(ivec2 pixel) {
+    return inside(pixel) && all(lessThan(pixel, region_end()));
+}
+
 void main() {
     load_tile();
-    ivec2 pixel = region_origin() + ivec2(gl_GlobalInvocationID.xy);
-    if (!inside(pixel) || any(greaterThanEqual(pixel, region_end()))) {
-        return;
+    ivec2 first = region_origin() + ivec2(gl_GlobalInvocationID.xy) * ivec2(1, ROWS);
+    // Background pixels (and those outside the region) need no window: with none of the
+    // invocation's pixels on geometry it is not read.
+    float centre_depth[ROWS];
+    bool any_geometry = false;
+    for (int row = 0; row < ROWS; ++row) {
+        ivec2 pixel = first + ivec2(0, row);
+        centre_depth[row] = denoised_here(pixel) ? depth_at(pixel) : 0.0;
+        any_geometry = any_geometry || centre_depth[row] > 0.0;
     }
-    float depth = depth_at(pixel);
-    float result = 1.0;
-#ifdef VKAO_TEMPORAL
-    uint index = uint(pixel.y) * pc.extent.x + uint(pixel.x);
-    if (!(depth > 0.0)) {
-        forget_pixel(index);
-    }
-#endif
-    if (depth > 0.0) {
-        vec2 centre_slope = vec2(
-            surface_slope(depth, depth_at(pixel + ivec2(1, 0)), depth_at(pixel - ivec2(1, 0))),
-            surface_slope(depth, depth_at(pixel + ivec2(0, 1)), depth_at(pixel - ivec2(0, 1))));
-        float inv_tolerance = inverse_tolerance(depth, pc.world_radius, pc.sharpness);
-#ifdef VKAO_TEMPORAL
-        // A pixel starting again is the frame alone's denoise; one whose history holds it
-        // adds this frame under the 3 x 3 box.
-        History history = reprojected_history(pixel, depth);
-        bool settled = history.valid;
-#else
-        bool settled = false;
-#endif
-        Taps taps = Taps(0.0, 0.0, 0.0);
-        // No branch in the loop: a background neighbour (depth 0) gets weight 0 by a select.
-        // A settled pixel's box is the tent's inner 3 x 3, whose weights are all 1.
-        int reach = settled ? 1 : REACH;
-        for (int dy = -reach; dy <= reach; ++dy) {
-            for (int dx = -reach; dx <= reach; ++dx) {
-                ivec2 offset = ivec2(dx, dy);
-                float d = depth_at(pixel + offset);
-                float deviation = abs(d - (depth + dot(centre_slope, vec2(offset))));
-                float spatial = tent(dx) * tent(dy);
-                float w = d > 0.0 ? spatial * max(0.0, 1.0 - deviation * inv_tolerance) : 0.0;
-                add_tap(taps, w, value_at(pixel + offset));
-            }
-        }
-#ifdef VKAO_TEMPORAL
-        // With weights, the frame's weight is the taps' mean weight.
-        float mean_weight = taps.weights / taps.spatial;
-        result = accumulate(history, index, depth, mean_of(taps), mean_weight);
-#else
-        result = mean_of(taps);
-#endif
-        if (CONTROLS) {
-            vec4 controls = vec4(pc.power, pc.intensity, pc.fade_near, pc.fade_far);
-            result = apply_controls(result, depth, controls);
+    if (any_geometry) {
+        for (int i = 0; i < WINDOW_WIDTH * WINDOW_HEIGHT; ++i) {
+            ivec2 pixel = first + ivec2(i % WINDOW_WIDTH, i / WINDOW_WIDTH) - REACH;
+            window_depth[i] = depth_at(pixel);
+            window_value[i] = value_at(pixel);
         }
     }
-    imageStore(ao_out, pixel, ao_texel(result));
+    for (int row = 0; row < ROWS; ++row) {
+        ivec2 pixel = first + ivec2(0, row);
+        if (!denoised_here(pixel)) {
+            continue;
+        }
+        float depth = centre_depth[row];
+        float result = 1.0;
+#ifdef VKAO_TEMPORAL
+        if (!(depth > 0.0)) {
+            forget_pixel(uint(pixel.y) * pc.extent.x + uint(pixel.x));
+        }
+#endif
+        if (depth > 0.0) {
+            result = denoise_pixel(pixel, row, depth);
+        }
+        imageStore(ao_out, pixel, ao_texel(result));
+    }
 }

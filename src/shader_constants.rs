@@ -21,6 +21,9 @@ pub const CONTROLS_GROUP: u32 = 8;
 pub const RESAMPLE_GROUP: u32 = 8;
 /// Side of the one-pass denoise's square workgroup.
 pub const DENOISE_GROUP: u32 = 8;
+/// Pixels each invocation of the one-pass denoise denoises, one above the other (they read
+/// one window around them all).
+pub const DENOISE_ROWS: u32 = 2;
 /// Pixels the one-pass denoise's taps reach on each side of the pixel they denoise.
 pub const DENOISE_REACH: u32 = 2;
 
@@ -156,6 +159,7 @@ pub const MACROS: &[(&str, u32)] = &[
     ("CONTROLS_GROUP", CONTROLS_GROUP),
     ("RESAMPLE_GROUP", RESAMPLE_GROUP),
     ("DENOISE_GROUP", DENOISE_GROUP),
+    ("DENOISE_ROWS", DENOISE_ROWS),
     ("SPEC_MULTIPLY", SPEC_MULTIPLY),
     ("SPEC_NORMAL_ENCODING", SPEC_NORMAL_ENCODING),
     ("SPEC_ORTHOGRAPHIC", SPEC_ORTHOGRAPHIC),

@@ -16,9 +16,9 @@ use super::{FilterOptions, Pass};
 use crate::error::Result;
 use crate::passes::blur::FilterRun;
 use crate::passes::controls::ControlValues;
-use crate::shader_constants::{DENOISE_GROUP, SPEC_CONTROLS, SPEC_SHARED_SPAN};
+use crate::shader_constants::{DENOISE_GROUP, DENOISE_ROWS, SPEC_CONTROLS, SPEC_SHARED_SPAN};
 use crate::shaders;
-use crate::vk::pipeline::{group_count, Binding, ComputeKernel};
+use crate::vk::pipeline::{Binding, ComputeKernel};
 use crate::vk::recorder::Use;
 use crate::vk::{Access, Context, ResourceId};
 
@@ -33,6 +33,17 @@ struct DenoiseConstants {
     /// The region denoised: its first pixel and its size.
     origin: [i32; 2],
     size: [u32; 2],
+}
+
+/// The workgroups of a one-pass denoise (`glsl/denoise.comp`, with or without the
+/// accumulation) over `extent`: each covers [`DENOISE_GROUP`] pixels across and
+/// [`DENOISE_GROUP`] x [`DENOISE_ROWS`] down, as each invocation denoises that many rows.
+pub(crate) fn denoise_groups(extent: vk::Extent2D) -> [u32; 3] {
+    [
+        extent.width.div_ceil(DENOISE_GROUP),
+        extent.height.div_ceil(DENOISE_GROUP * DENOISE_ROWS),
+        1,
+    ]
 }
 
 /// The images of one denoise, by tracker id.
@@ -133,7 +144,22 @@ impl Pass for DenoisePass {
         // SAFETY: per the trait's contract.
         unsafe {
             self.kernel
-                .dispatch(cmd, &constants, group_count(used.extent, DENOISE_GROUP))
+                .dispatch(cmd, &constants, denoise_groups(used.extent))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn denoise_groups_cover_every_row_of_sizes_that_are_not_multiples() {
+        let e = |width, height| vk::Extent2D { width, height };
+        // A group covers 8 pixels across and 16 down (two rows an invocation).
+        assert_eq!(denoise_groups(e(1, 1)), [1, 1, 1]);
+        assert_eq!(denoise_groups(e(8, 16)), [1, 1, 1]);
+        assert_eq!(denoise_groups(e(9, 17)), [2, 2, 1]);
+        assert_eq!(denoise_groups(e(324, 184)), [41, 12, 1]);
     }
 }

@@ -24,9 +24,8 @@ use gpu_allocator::MemoryLocation;
 use super::{FilterOptions, Pass};
 use crate::error::{Error, Result};
 use crate::passes::controls::ControlValues;
-use crate::shader_constants::{
-    DENOISE_GROUP, SPEC_CONTROLS, SPEC_ORTHOGRAPHIC, SPEC_SHARED_SPAN, TEMPORAL_GROUP,
-};
+use crate::passes::denoise::denoise_groups;
+use crate::shader_constants::{SPEC_CONTROLS, SPEC_ORTHOGRAPHIC, SPEC_SHARED_SPAN, TEMPORAL_GROUP};
 use crate::shaders;
 use crate::view::Frustum;
 use crate::vk::pipeline::{group_count, Binding, Bound, ComputeKernel};
@@ -326,13 +325,13 @@ impl Pass for TemporalPass {
             width: constants.extent[0],
             height: constants.extent[1],
         };
-        let group = match self.in_denoise {
-            None => TEMPORAL_GROUP,
-            Some(_) => DENOISE_GROUP,
+        let groups = match self.in_denoise {
+            None => group_count(extent, TEMPORAL_GROUP),
+            Some(_) => denoise_groups(extent),
         };
         let kernel = &self.kernels[params.parity];
         // SAFETY: per the trait's contract.
-        unsafe { kernel.dispatch(cmd, constants, group_count(extent, group)) }
+        unsafe { kernel.dispatch(cmd, constants, groups) }
     }
 }
 
