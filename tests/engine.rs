@@ -499,16 +499,16 @@ impl Engine {
     /// messenger), so vkao labels every pass and names its images and buffers in every
     /// engine test, under the layer's checks of those calls.
     fn vkao_context(&self) -> Arc<Context> {
-        self.vkao_context_with(None)
+        self.vkao_context_with(HostOptions::default())
     }
 
-    /// [`Self::vkao_context`] with the engine's memory for vkao's resources.
-    fn vkao_context_with(&self, memory_hook: Option<vkao::vk::MemoryHook>) -> Arc<Context> {
+    /// [`Self::vkao_context`] with the engine's other `options` (its memory for vkao's
+    /// resources, its pipeline cache).
+    fn vkao_context_with(&self, options: HostOptions) -> Arc<Context> {
         let options = HostOptions {
             synchronization2: self.synchronization2,
             debug_utils: true,
-            memory_hook,
-            ..HostOptions::default()
+            ..options
         };
         // SAFETY: the engine's device is Vulkan 1.3, with synchronization2 if `options` says
         // so, and outlives every context the tests make; the tests drop their images only
@@ -1264,21 +1264,20 @@ impl BoxesHost {
         write: OutputWrite,
         bent_normals: Option<HostImage>,
     ) -> EngineAo {
+        let config = EngineConfig {
+            bent_normals,
+            ..plain_config(settings, write, 1)
+        };
+        self.ao_of(ctx, config)
+    }
+
+    /// An object of `config` on the boxes' depth and outputs.
+    fn ao_of(&self, ctx: &Arc<Context>, config: EngineConfig) -> EngineAo {
         let extent = self.settings.extent();
-        let outputs: Vec<HostImage> = self.outputs[..settings.methods.len()]
+        let outputs: Vec<HostImage> = self.outputs[..config.settings.methods.len()]
             .iter()
             .map(|&o| host(o, vk::Format::R32_SFLOAT, extent, ANY_OUTPUT_USAGE))
             .collect();
-        let config = EngineConfig {
-            view: None,
-            settings,
-            output: write,
-            normals: None,
-            motion_vectors: None,
-            bent_normals,
-            frames_in_flight: 1,
-            views: 1,
-        };
         let depth = host(
             self.depth,
             vk::Format::D32_SFLOAT,
@@ -1477,15 +1476,36 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     let refused = without.set_settings(asked).unwrap_err().to_string();
     assert!(refused.contains("bent"), "{refused}");
     // A state an image's usage cannot be in is refused before anything is recorded: the
-    // bent normals handed back for a copy without TRANSFER_SRC, the outputs handed back as
-    // colour attachments without COLOR_ATTACHMENT.
+    // bent normals handed back for a copy without TRANSFER_SRC, or for sampling without
+    // SAMPLED (the first outside engine's 1536 validation errors), the outputs handed back
+    // as colour attachments without COLOR_ATTACHMENT.
     let no_transfer_src = host(
         image,
         format,
         extent,
         vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
     );
-    let mut uncopyable = boxes.ao_with(&ctx, settings, OutputWrite::Blit, Some(no_transfer_src));
+    let mut uncopyable = boxes.ao_with(
+        &ctx,
+        settings.clone(),
+        OutputWrite::Blit,
+        Some(no_transfer_src),
+    );
+    let not_sampled = host(
+        image,
+        format,
+        extent,
+        vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC,
+    );
+    let mut unsampled = boxes.ao_with(&ctx, settings, OutputWrite::Blit, Some(not_sampled));
+    let to_be_sampled = FrameInput {
+        output_final: HostState {
+            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+        },
+        ..input
+    };
     let to_be_drawn_on = FrameInput {
         output_final: HostState {
             layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -1496,9 +1516,13 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     };
     let cmd = engine.begin();
     // SAFETY: `cmd` is recording; a refused frame records nothing.
-    let (refused_bent, refused_output) = unsafe {
+    let (refused_bent, refused_unsampled, refused_output) = unsafe {
         (
             uncopyable.record(cmd, &input).unwrap_err().to_string(),
+            unsampled
+                .record(cmd, &to_be_sampled)
+                .unwrap_err()
+                .to_string(),
             without
                 .record(cmd, &to_be_drawn_on)
                 .unwrap_err()
@@ -1514,13 +1538,20 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
         "{refused_bent}"
     );
     assert!(
+        refused_unsampled.contains(
+            "FrameInput::output_final puts the bent-normal image in SHADER_READ_ONLY_OPTIMAL, \
+             which needs SAMPLED | INPUT_ATTACHMENT usage"
+        ),
+        "{refused_unsampled}"
+    );
+    assert!(
         refused_output.contains(
             "FrameInput::output_final puts the output image in COLOR_ATTACHMENT_OPTIMAL, \
              which needs COLOR_ATTACHMENT usage"
         ),
         "{refused_output}"
     );
-    drop((ao, uncopyable, without, frame, own));
+    drop((ao, uncopyable, unsampled, without, frame, own));
     engine.destroy(&[readback], &[image]);
     drop(ctx);
     boxes.finish();
@@ -1591,6 +1622,79 @@ fn after_prepare_no_frame_or_settings_change_creates_a_pipeline() {
 }
 
 #[test]
+fn prepare_covers_bent_normals_and_builds_through_the_hosts_pipeline_cache() {
+    // Every pipeline is created through the host's cache, under the layer's checks of the
+    // handle. What lands in it cannot be seen here: lavapipe's cache data is its 32-byte
+    // header whatever was built through it.
+    let boxes = BoxesHost::new(2);
+    let engine = &boxes.engine;
+    // SAFETY: a plain pipeline cache of the engine's device, destroyed after the context.
+    let cache = unsafe {
+        engine
+            .device
+            .create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None)
+    }
+    .unwrap();
+    let ctx = engine.vkao_context_with(HostOptions {
+        pipeline_cache: cache,
+        ..HostOptions::default()
+    });
+    let extent = boxes.settings.extent();
+    let format = vk::Format::R32G32B32A32_SFLOAT;
+    // Sampled by the host's lighting; the frames leave it for a copy out, as the outputs.
+    let usage = vk::ImageUsageFlags::TRANSFER_DST
+        | vk::ImageUsageFlags::TRANSFER_SRC
+        | vk::ImageUsageFlags::SAMPLED;
+    let bent_image = engine.image(format, extent, usage, vk::ImageAspectFlags::COLOR);
+    let bent_host = host(bent_image, format, extent, usage);
+    let base = boxes.settings(&[Method::Gtao, Method::Hbao]);
+    // Bent normals turned on and off live (the 101 ms record of the first outside
+    // engine), with the separable blur, with accumulation, and half resolution (which has
+    // none).
+    let variants = [
+        base.clone(),
+        AoSettings {
+            bent_normals: true,
+            ..base.clone()
+        },
+        AoSettings {
+            bent_normals: true,
+            denoise: vkao::settings::denoise::Denoise::Separable,
+            ..base.clone()
+        },
+        AoSettings {
+            resolution: vkao::settings::resolution::Resolution::Half,
+            ..base.clone()
+        },
+        AoSettings {
+            bent_normals: true,
+            temporal_frames: 8,
+            ..base.clone()
+        },
+    ];
+    let mut ao = boxes.ao_with(&ctx, base, OutputWrite::Blit, Some(bent_host));
+    ao.prepare(&variants).unwrap();
+    let prepared = ctx.pipelines_created();
+    let ortho = frame_input(
+        glam::Mat4::orthographic_rh(-2.0, 2.0, -1.5, 1.5, 0.1, 20.0),
+        0,
+    );
+    let perspective = frame_input(boxes.settings.render_matrix().as_mat4(), 1);
+    for settings in variants.iter().rev() {
+        ao.set_settings(settings.clone()).unwrap();
+        for input in [&perspective, &ortho] {
+            boxes.frame_with(&mut ao, input);
+        }
+    }
+    assert_eq!(ctx.pipelines_created(), prepared);
+    drop((ao, ctx));
+    // SAFETY: the context that created pipelines through it is gone.
+    unsafe { engine.device.destroy_pipeline_cache(cache, None) };
+    engine.destroy(&[], &[bent_image]);
+    boxes.finish();
+}
+
+#[test]
 fn the_memory_query_before_creation_is_what_the_object_allocates() {
     let boxes = BoxesHost::new(2);
     let base = boxes.settings(&[Method::Gtao, Method::Hbao]);
@@ -1616,16 +1720,21 @@ fn the_memory_query_before_creation_is_what_the_object_allocates() {
         extent,
         PLANE_DEPTH_USAGE,
     );
-    for settings in variants {
+    // With one frame in flight and three: the frames share the intermediates and history.
+    for (settings, frames_in_flight) in variants.into_iter().flat_map(|s| [(s.clone(), 1), (s, 3)])
+    {
         let ctx = boxes.engine.vkao_context();
-        let config = blit_config(settings.clone(), None);
+        let config = EngineConfig {
+            frames_in_flight,
+            ..blit_config(settings.clone(), None)
+        };
         let needs = EngineAo::memory_needed(&ctx, &config, &depth);
         assert_eq!(
             needs.device_bytes,
             needs.images.iter().map(|i| i.bytes).sum::<u64>()
         );
         assert_eq!(ctx.allocated_bytes(), 0);
-        let ao = boxes.ao(&ctx, settings.clone(), OutputWrite::Blit);
+        let ao = boxes.ao_of(&ctx, config);
         let allocated = ctx.allocated_bytes();
         // The driver rounds each image up to its alignment: by less than 4 KiB each (at
         // this small size that is 2-4 KB in all, against 6-73 KB needed).
@@ -2219,7 +2328,10 @@ fn an_engines_memory_hook_backs_every_device_resource() {
         type_index,
         state: std::sync::Mutex::new((0, Vec::new())),
     });
-    let ctx = engine.vkao_context_with(Some(vkao::vk::MemoryHook(hook.clone())));
+    let ctx = engine.vkao_context_with(HostOptions {
+        memory_hook: Some(vkao::vk::MemoryHook(hook.clone())),
+        ..HostOptions::default()
+    });
     let config = blit_config(settings.clone(), None);
     let depth = host(
         boxes.depth,
@@ -2271,7 +2383,10 @@ fn an_engines_memory_hook_backs_every_device_resource() {
         type_index,
         state: std::sync::Mutex::new((0, Vec::new())),
     }));
-    let ctx = engine.vkao_context_with(Some(vkao::vk::MemoryHook(bad.clone())));
+    let ctx = engine.vkao_context_with(HostOptions {
+        memory_hook: Some(vkao::vk::MemoryHook(bad.clone())),
+        ..HostOptions::default()
+    });
     let outputs = [host(
         boxes.outputs[0],
         vk::Format::R32_SFLOAT,
