@@ -337,6 +337,19 @@ VkaoResult vkao_ao_create(VkaoContext *context, const VkaoAoDesc *desc, VkaoAo *
 VkaoResult vkao_ao_memory_needed(const VkaoContext *context, const VkaoAoDesc *desc,
                                  uint64_t *device_bytes);
 
+/* One of the intermediate images vkao_ao_memory_needed counts (the temporal histories as
+ * one entry), and its device bytes before alignment. */
+typedef struct VkaoImageBytes {
+    char name[32]; /* "linear depth", "ao", "weights", ... */
+    uint64_t bytes;
+} VkaoImageBytes;
+
+/* The same query image by image: up to `capacity` entries in `images`, how many there are
+ * in `*count` (their bytes sum to vkao_ao_memory_needed's). `images` may be NULL when
+ * `capacity` is 0, to ask the count first. */
+VkaoResult vkao_ao_memory_images(const VkaoContext *context, const VkaoAoDesc *desc,
+                                 VkaoImageBytes *images, uint32_t capacity, uint32_t *count);
+
 /* Changes the settings for the frames recorded from now on (the same number of methods);
  * destroys nothing, so it may be called with frames in flight. On failure nothing changes. */
 VkaoResult vkao_ao_set_settings(VkaoAo *ao, const VkaoSettings *settings);

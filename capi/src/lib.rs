@@ -788,6 +788,58 @@ pub unsafe extern "C" fn vkao_ao_memory_needed(
     })
 }
 
+/// `VkaoImageBytes`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkaoImageBytes {
+    /// NUL-terminated image name.
+    pub name: [c_char; 32],
+    /// Its device bytes.
+    pub bytes: u64,
+}
+
+/// `vkao_ao_memory_images`.
+///
+/// # Safety
+/// As for [`vkao_ao_memory_needed`]; `images` holds `capacity` writable entries (NULL when
+/// `capacity` is 0) and `count` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn vkao_ao_memory_images(
+    context: *const VkaoContext,
+    desc: *const VkaoAoDesc,
+    images: *mut VkaoImageBytes,
+    capacity: u32,
+    count: *mut u32,
+) -> VkaoResult {
+    guarded(|| {
+        // SAFETY: non-null pointers from the caller, per the contract.
+        let (Some(context), Some(desc)) = (unsafe { context.as_ref() }, unsafe { desc.as_ref() })
+        else {
+            return invalid("context or desc is NULL");
+        };
+        if count.is_null() || (images.is_null() && capacity > 0) {
+            return invalid("count or images is NULL");
+        }
+        // SAFETY: `desc`'s pointers per the contract.
+        let (config, _) = match unsafe { engine_config(desc) } {
+            Ok(described) => described,
+            Err(result) => return result,
+        };
+        let needs = EngineAo::memory_needed(&context.ctx, &config, &desc.depth.host());
+        // SAFETY: checked for NULL above.
+        unsafe { count.write(needs.images.len() as u32) };
+        for (i, image) in needs.images.iter().take(capacity as usize).enumerate() {
+            let entry = VkaoImageBytes {
+                name: c_name(image.name),
+                bytes: image.bytes,
+            };
+            // SAFETY: i < capacity entries, writable per the contract.
+            unsafe { images.add(i).write(entry) };
+        }
+        VkaoResult::Success
+    })
+}
+
 /// `vkao_ao_set_settings`.
 ///
 /// # Safety
@@ -1058,6 +1110,15 @@ pub unsafe extern "C" fn vkao_ao_frame_finished(ao: *mut VkaoAo) -> VkaoResult {
     })
 }
 
+/// `name` as a header structure's NUL-terminated name field (its first 31 bytes).
+fn c_name(name: &str) -> [c_char; 32] {
+    let mut field = [0 as c_char; 32];
+    for (slot, byte) in field.iter_mut().zip(name.bytes().take(31)) {
+        *slot = byte as c_char;
+    }
+    field
+}
+
 /// `VkaoPassTime`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
@@ -1099,10 +1160,7 @@ pub unsafe extern "C" fn vkao_ao_last_timings(
             count.write(timings.passes.len() as u32);
         }
         for (i, pass) in timings.passes.iter().take(capacity as usize).enumerate() {
-            let mut name = [0 as c_char; 32];
-            for (slot, byte) in name.iter_mut().zip(pass.pass.to_string().bytes().take(31)) {
-                *slot = byte as c_char;
-            }
+            let name = c_name(&pass.pass.to_string());
             // SAFETY: i < capacity entries, writable per the contract.
             unsafe { passes.add(i).write(VkaoPassTime { name, ms: pass.ms }) };
         }
@@ -1142,6 +1200,7 @@ pub unsafe extern "C" fn vkao_struct_size(name: *const c_char) -> usize {
         b"VkaoAoDesc" => size_of::<VkaoAoDesc>(),
         b"VkaoFrameInput" => size_of::<VkaoFrameInput>(),
         b"VkaoPassTime" => size_of::<VkaoPassTime>(),
+        b"VkaoImageBytes" => size_of::<VkaoImageBytes>(),
         _ => 0,
     }
 }

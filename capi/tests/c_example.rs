@@ -240,6 +240,17 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
         stdout.contains(&format!("device memory needed: {needed} bytes")),
         "{stdout}{stderr}"
     );
+    // Image by image (the example checks that they sum to the total).
+    let pixels = u64::from(extent.width) * u64::from(extent.height);
+    for (image, bytes) in [
+        ("linear depth", 4),
+        ("ao", 2),
+        ("blur temporary", 2),
+        ("weights", 4),
+    ] {
+        let line = format!("  {image}: {} bytes", bytes * pixels);
+        assert!(stdout.contains(&line), "{line}: {stdout}{stderr}");
+    }
     // The example prepares its settings, then checks that its frame compiled nothing.
     assert!(stdout.contains(", none in the frame"), "{stdout}{stderr}");
     for pass in ["linear_depth", "gtao", "gtao.denoise", "output"] {

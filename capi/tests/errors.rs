@@ -1,6 +1,7 @@
 //! The C API's error contract, called from Rust as C would call it: NULL pointers and bad
 //! values give VKAO_ERROR_INVALID_ARGUMENT with a message naming the problem, and change
-//! nothing; the last error is per thread.
+//! nothing; the last error is per thread. (That a VKAO_NOT_READY result, which is no
+//! failure, leaves the last error as it was needs an object: the C example checks it.)
 
 use std::ffi::CStr;
 use std::ptr;
@@ -8,7 +9,8 @@ use std::ptr;
 use vkao_c::*;
 
 fn last_error() -> String {
-    // SAFETY: vkao_last_error returns a NUL-terminated string valid until the next call.
+    // SAFETY: vkao_last_error returns a NUL-terminated string valid until the next failure
+    // on this thread.
     unsafe { CStr::from_ptr(vkao_last_error()) }
         .to_string_lossy()
         .into_owned()
@@ -88,6 +90,11 @@ fn null_pointers_and_bad_values_are_refused_with_a_message() {
         );
         assert_eq!(last_error(), "ao is NULL");
         assert_eq!(vkao_context_pipelines_created(ptr::null()), 0);
+        assert_eq!(
+            vkao_ao_memory_images(ptr::null(), ptr::null(), ptr::null_mut(), 0, &mut count),
+            VkaoResult::InvalidArgument
+        );
+        assert_eq!(last_error(), "context or desc is NULL");
         // Destroying NULL is nothing.
         vkao_ao_destroy(ptr::null_mut());
         vkao_context_destroy(ptr::null_mut());

@@ -21,6 +21,7 @@ int main(void) {
     CHECK(VkaoAoDesc);
     CHECK(VkaoFrameInput);
     CHECK(VkaoPassTime);
+    CHECK(VkaoImageBytes);
     if (vkao_struct_size("NoSuchStruct") != 0) {
         failures++;
     }

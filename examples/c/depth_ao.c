@@ -373,6 +373,26 @@ int main(int argc, char **argv) {
     uint64_t needed = 0;
     CHECK_VKAO(vkao_ao_memory_needed(ctx, &desc, &needed));
     printf("device memory needed: %llu bytes\n", (unsigned long long)needed);
+    /* The same, image by image: the count first, then the entries. */
+    uint32_t image_count = 0;
+    CHECK_VKAO(vkao_ao_memory_images(ctx, &desc, NULL, 0, &image_count));
+    VkaoImageBytes memory_images[16];
+    if (image_count == 0 || image_count > 16) {
+        fprintf(stderr, "%u intermediate images\n", image_count);
+        return 1;
+    }
+    CHECK_VKAO(vkao_ao_memory_images(ctx, &desc, memory_images, image_count, &image_count));
+    uint64_t image_sum = 0;
+    for (uint32_t i = 0; i < image_count; i++) {
+        printf("  %s: %llu bytes\n", memory_images[i].name,
+               (unsigned long long)memory_images[i].bytes);
+        image_sum += memory_images[i].bytes;
+    }
+    if (image_sum != needed) {
+        fprintf(stderr, "the images' bytes sum to %llu, not %llu\n",
+                (unsigned long long)image_sum, (unsigned long long)needed);
+        return 1;
+    }
     VkaoAo *ao;
     /* Up to VKAO_MAX_FRAMES_IN_FLIGHT frames in flight on one VkaoAo (0, as memset leaves
      * it, is one); one more is refused with a message, by the query as by the creation. This
@@ -392,6 +412,16 @@ int main(int argc, char **argv) {
      * nothing (a compile inside a frame is a hitch). */
     CHECK_VKAO(vkao_ao_prepare(ao, &desc.settings, 1));
     uint64_t pipelines = vkao_context_pipelines_created(ctx);
+    /* No frame has run: its times are not ready. That is not a failure, so the last error
+     * is still the refusal above (it lasts until the next failure on this thread). */
+    uint64_t no_frame = 0;
+    uint32_t no_passes = 0;
+    if (vkao_ao_last_timings(ao, &no_frame, NULL, 0, &no_passes) != VKAO_NOT_READY ||
+        strstr(vkao_last_error(), "frames_in_flight must be") == NULL) {
+        fprintf(stderr, "timings before any frame: not VKAO_NOT_READY, or the last error "
+                        "changed: %s\n", vkao_last_error());
+        return 1;
+    }
 
     /* One frame: the host's depth pass, vkao, the host's copy out. */
     VkCommandPoolCreateInfo pool_info = {.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
