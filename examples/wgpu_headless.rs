@@ -35,6 +35,11 @@ pub struct HeadlessRun {
     pub validation: Vec<String>,
     /// The passes vkao timed, with their GPU times.
     pub passes: Vec<(String, f64)>,
+    /// What `EngineAo::memory_needed` said before the object was created, and what vkao's
+    /// allocations held once it was.
+    pub memory: (u64, u64),
+    /// The pipelines vkao had created after `prepare`, and after the frames.
+    pub pipelines: (u64, u64),
 }
 
 /// The validation layer's warnings and errors, from a messenger of the example's own.
@@ -404,9 +409,16 @@ pub fn run(
         frames_in_flight: in_flight,
         views: 1,
     };
+    // What the object will allocate, asked before creating it.
+    let needed = EngineAo::memory_needed(&ctx, &config, &depth_image).device_bytes;
+    let prepared_settings = config.settings.clone();
     // SAFETY: the images are wgpu's, alive until after the EngineAo is dropped.
     let ao = unsafe { EngineAo::new(&ctx, config, depth_image, &[ao_image])? };
+    let allocated = ctx.allocated_bytes();
     let mut ao = WgpuAo::new(&ctx, ao)?;
+    // At load time: every pipeline these settings need, so that no frame compiles.
+    ao.engine().prepare(&[prepared_settings])?;
+    let prepared = ctx.pipelines_created();
     let written = state_after(WgpuUse::CopyDst, ao_format);
     let mut input = FrameInput {
         projection: settings.render_matrix().as_mat4(),
@@ -454,6 +466,7 @@ pub fn run(
     };
     let (depth_values, ao_values) = (read(&depth_readback)?, read(&ao_readback)?);
     ao.wait()?;
+    let pipelines = (prepared, ctx.pipelines_created());
     let passes = ao
         .engine()
         .last_timings()
@@ -480,6 +493,8 @@ pub fn run(
         ao: ao_values,
         validation,
         passes,
+        memory: (needed, allocated),
+        pipelines,
     })
 }
 
@@ -494,6 +509,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (pass, ms) in &result.passes {
         println!("  {pass}: {ms:.3} ms");
     }
+    let ((needed, allocated), (prepared, after)) = (result.memory, result.pipelines);
+    println!("device memory: {needed} bytes asked before creation, {allocated} allocated");
+    println!(
+        "pipelines: {prepared} after prepare, {} more in the frames",
+        after - prepared
+    );
     println!("validation: {} messages", result.validation.len());
     for message in &result.validation {
         println!("  {message}");

@@ -2,7 +2,9 @@
 //! synchronization validation on: `examples/wgpu_headless.rs` renders depth with wgpu,
 //! records gtao with vkao from wgpu's textures on wgpu's queue, and copies the AO out with
 //! wgpu. Its AO must be vkao's own frame of the same depth, bit for bit, with no validation
-//! message: for one frame, and for frames accumulated over wgpu's submissions.
+//! message: for one frame, and for frames accumulated over wgpu's submissions, with up to
+//! three in flight. It asks for its memory before creating its object and prepares its
+//! settings, as an engine does at load time.
 
 #[path = "../examples/wgpu_headless.rs"]
 mod example;
@@ -19,9 +21,8 @@ use vkao::vk::{Context, ContextOptions, DeviceMemoryHook, HookedMemory, HostOpti
 use vkao::Method;
 
 /// Runs the example for `frames` frames, up to `in_flight` at once, and compares its AO
-/// with as many frames of vkao's own, from the same depth; returns the names of the passes
-/// vkao timed.
-fn compare_with_vkaos_own_frames(frames: u32, in_flight: u32) -> Vec<String> {
+/// with as many frames of vkao's own, from the same depth.
+fn compare_with_vkaos_own_frames(frames: u32, in_flight: u32) -> Compared {
     compare_with_options(frames, in_flight, |_| HostOptions::default())
 }
 
@@ -30,7 +31,7 @@ fn compare_with_options(
     frames: u32,
     in_flight: u32,
     options: impl FnOnce(&wgpu::Device) -> HostOptions,
-) -> Vec<String> {
+) -> Compared {
     let run = example::run(64, 40, frames, in_flight, options).expect("the example runs");
     assert!(run.validation.is_empty(), "{:#?}", run.validation);
     let mapping = run.settings.projection.depth_mapping();
@@ -71,13 +72,41 @@ fn compare_with_options(
     assert!(run.ao.iter().any(|&k| k < 0.9), "the boxes occlude");
     let log = ctx.validation().unwrap();
     assert_eq!((log.warnings(), log.errors()), (0, 0));
-    run.passes.into_iter().map(|(p, _)| p).collect()
+    // The example prepares its settings: its frames create no pipeline.
+    let (prepared, after_frames) = run.pipelines;
+    assert!(prepared > 0);
+    assert_eq!(after_frames, prepared, "no pipeline created in a frame");
+    Compared {
+        passes: run.passes.into_iter().map(|(p, _)| p).collect(),
+        memory: run.memory,
+    }
+}
+
+/// What a run compared with vkao's own frames reported.
+struct Compared {
+    /// The names of the passes vkao timed.
+    passes: Vec<String>,
+    /// The bytes the example's memory query gave, and vkao's allocations held.
+    memory: (u64, u64),
+}
+
+/// The passes vkao timed over `frames` frames, `in_flight` at once, with vkao's own
+/// allocator: what it holds is what the example asked for before creating its object
+/// (within the driver's 4 KiB alignment an image).
+fn passes_of_vkaos_own_frames(frames: u32, in_flight: u32) -> Vec<String> {
+    let compared = compare_with_vkaos_own_frames(frames, in_flight);
+    let (needed, allocated) = compared.memory;
+    assert!(
+        needed > 0 && allocated >= needed && allocated <= needed + 4 * 4096,
+        "{needed} bytes asked, {allocated} allocated"
+    );
+    compared.passes
 }
 
 #[test]
 fn the_wgpu_example_gives_vkaos_own_frame_of_wgpus_depth_with_no_validation_message() {
     assert_eq!(
-        compare_with_vkaos_own_frames(1, 1),
+        passes_of_vkaos_own_frames(1, 1),
         ["linear_depth", "gtao", "gtao.denoise", "output"]
     );
 }
@@ -87,11 +116,11 @@ fn accumulation_over_wgpus_submissions_gives_vkaos_own_accumulated_frames() {
     // Four frames, each a submission of its own on wgpu's queue: the history carries over,
     // with one frame in flight and with two (each waiting only for the one two back).
     assert_eq!(
-        compare_with_vkaos_own_frames(4, 2),
-        compare_with_vkaos_own_frames(4, 1)
+        passes_of_vkaos_own_frames(4, 2),
+        passes_of_vkaos_own_frames(4, 1)
     );
     assert_eq!(
-        compare_with_vkaos_own_frames(4, 3),
+        passes_of_vkaos_own_frames(4, 3),
         [
             "linear_depth",
             "gtao",
@@ -150,7 +179,7 @@ impl DeviceMemoryHook for CountingHook {
 #[test]
 fn the_applications_memory_hook_backs_vkao_on_wgpus_device() {
     let hook: Mutex<Option<Arc<CountingHook>>> = Mutex::new(None);
-    let passes = compare_with_options(1, 1, |device| {
+    let compared = compare_with_options(1, 1, |device| {
         // SAFETY: the example's device is on the Vulkan backend and outlives the hook's use.
         let (instance, physical, raw) = unsafe { vkao::wgpu_interop::raw_device(device) }.unwrap();
         // SAFETY: wgpu's live instance and physical device.
@@ -166,7 +195,14 @@ fn the_applications_memory_hook_backs_vkao_on_wgpus_device() {
             ..HostOptions::default()
         }
     });
-    assert_eq!(passes, ["linear_depth", "gtao", "gtao.denoise", "output"]);
+    assert_eq!(
+        compared.passes,
+        ["linear_depth", "gtao", "gtao.denoise", "output"]
+    );
+    // vkao's own allocator holds nothing: the application's memory backs every byte.
+    let (needed, allocated) = compared.memory;
+    assert!(needed > 0);
+    assert_eq!(allocated, 0);
     let counts = *hook
         .lock()
         .unwrap()
