@@ -1415,6 +1415,87 @@ fn render_with_the_reference_writes_it_and_every_methods_error() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A floor of 8 x 6 (y = 0, x in [-4, 4], z in [-3, 3]) with a back wall 3 high at z = -3:
+/// open floor meeting the sky along its edges and the wall's top.
+const FLOOR_AND_WALL_OBJ: &str =
+    "v -4 0 -3\nv 4 0 -3\nv 4 0 3\nv -4 0 3\nv -4 3 -3\nv 4 3 -3\nf 1 2 3 4\nf 1 2 6 5\n";
+
+#[test]
+fn half_resolution_leaves_open_floor_along_the_sky_as_open_as_full_resolution() {
+    // The outside engine's command line: at half resolution, hbao read 0.027 and gtao
+    // 0.0083 below 1 along the sky on floor that full resolution gives exactly 1, the
+    // downsample's kink at the silhouette seen as a horizon.
+    let dir = temp_dir("half-sky");
+    let scene = dir.join("floor-and-wall.obj");
+    std::fs::write(&scene, FLOOR_AND_WALL_OBJ).unwrap();
+    let methods = ["ssao", "hemi", "hbao", "gtao"];
+    let (width, height) = (320usize, 180usize);
+    let render = |resolution: &str| {
+        let out = dir.join(resolution);
+        let output = vkao(&[
+            "render",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--eye=2.8,2.2,3.6",
+            "--target",
+            "0,0.4,-0.6",
+            "--radius",
+            "0.5",
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--guard-band",
+            "0",
+            "--method",
+            "ssao,hemi,hbao,gtao",
+            "--resolution",
+            resolution,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "{output:?}");
+        out
+    };
+    let (full, half) = (render("full"), render("half"));
+    let (_, _, depth) = read_exr(&full.join("depth.exr"));
+    let sky: Vec<bool> = depth.iter().map(|&d| d <= 0.0).collect();
+    // The pixels within `reach` of pixel i.
+    let around = |i: usize, reach: isize| {
+        let (x, y) = ((i % width) as isize, (i / width) as isize);
+        (-reach..=reach)
+            .flat_map(move |dy| (-reach..=reach).map(move |dx| (x + dx, y + dy)))
+            .filter(|&(x, y)| x >= 0 && y >= 0 && x < width as isize && y < height as isize)
+            .map(|(x, y)| y as usize * width + x as usize)
+    };
+    for method in methods {
+        let file = format!("ao-{method}.exr");
+        let (_, _, at_full) = read_exr(&full.join(&file));
+        let (_, _, at_half) = read_exr(&half.join(&file));
+        // Floor within 3 pixels of the sky whose full-resolution neighbourhood is open: no
+        // occlusion within the 6 pixels the half-resolution denoise and upsample reach (a
+        // wall's real occlusion spreads that far at half resolution, at the floor's ends).
+        let open_along_the_sky: Vec<usize> = (0..depth.len())
+            .filter(|&i| !sky[i] && around(i, 3).any(|j| sky[j]))
+            .filter(|&i| around(i, 6).all(|j| sky[j] || at_full[j] == 1.0))
+            .collect();
+        assert!(
+            open_along_the_sky.len() > 1500,
+            "{method}: {} pixels",
+            open_along_the_sky.len()
+        );
+        let darkest = open_along_the_sky
+            .iter()
+            .map(|&i| at_half[i])
+            .fold(1.0f32, f32::min);
+        assert!(
+            darkest >= 1.0 - 1e-3,
+            "{method}: {darkest} at half resolution"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The `data-value` numbers of the row of `report.html`'s first table that starts with the
 /// cell `name`.
 fn page_row(page: &str, name: &str) -> Vec<f64> {
@@ -1432,11 +1513,7 @@ fn render_with_the_reference_writes_error_maps_and_a_page_of_the_reports_figures
     let dir = temp_dir("error-maps");
     // A scene path with characters HTML gives a meaning: the page escapes it.
     let scene = dir.join("a<b>&'.obj");
-    std::fs::write(
-        &scene,
-        "v -4 0 -3\nv 4 0 -3\nv 4 0 3\nv -4 0 3\nv -4 3 -3\nv 4 3 -3\nf 1 2 3 4\nf 1 2 6 5\n",
-    )
-    .unwrap();
+    std::fs::write(&scene, FLOOR_AND_WALL_OBJ).unwrap();
     let out = dir.join("out");
     let output = vkao(&[
         "render",
