@@ -307,3 +307,47 @@ fn accumulated_gtao_medium_converges_to_gtao_at_32_by_32() {
     );
     assert_silent(&ctx);
 }
+
+/// The mean frame-to-frame change of the last `measured` of `frames` frames of `method`
+/// (successive frame indices, a still camera) on the courtyard at 160 x 90, with
+/// `temporal_frames` of accumulation (0: none).
+fn steady_change(ctx: &std::sync::Arc<Context>, method: Method, temporal_frames: u32) -> f64 {
+    let (frames, measured) = (60, 20);
+    let scene = Scene::builtin("courtyard").unwrap();
+    let view = scene.default_view;
+    let settings = FrameSettings::new(160, 90, view.camera, view.projection);
+    let ao = AoSettings {
+        methods: vec![method],
+        radius: view.radius,
+        temporal_frames,
+        ..AoSettings::default()
+    };
+    let mut frame = Frame::new(ctx, &scene.mesh, settings, ao).unwrap();
+    let mut previous = Vec::new();
+    let mut change = 0.0;
+    for i in 0..frames {
+        frame.set_frame_index(i);
+        let current = frame.render().unwrap().ao.remove(0).1;
+        if i >= frames - measured {
+            change += mean_abs_difference(&current, &previous);
+        }
+        previous = current;
+    }
+    change / f64::from(measured)
+}
+
+#[test]
+fn at_a_steady_state_accumulation_takes_out_most_of_the_frame_to_frame_change() {
+    // docs/methods.md's table, first column: gtao keeps 0.129 of its raw frames' change,
+    // hbao 0.172 (measured here). An outside engine read 0.43-0.48 for gtao: it changed
+    // settings every 20 frames, and a change of settings starts the accumulation again.
+    let ctx = context();
+    for (method, most) in [(Method::Hbao, 0.2), (Method::Gtao, 0.16)] {
+        let raw = steady_change(&ctx, method, 0);
+        let accumulated = steady_change(&ctx, method, 16);
+        let kept = accumulated / raw;
+        println!("{method:?}: raw change {raw:.5}, accumulated {accumulated:.5}: {kept:.3} kept");
+        assert!(raw > 0.0 && kept < most, "{method:?}: {kept} of {raw}");
+    }
+    assert_silent(&ctx);
+}
