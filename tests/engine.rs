@@ -3079,21 +3079,25 @@ fn orthographic(extent: vk::Extent2D, height: f32, (near, far): (f32, f32)) -> g
     )
 }
 
-/// The view ray through a pixel centre of a projection `m`, perspective or orthographic:
-/// (origin, direction) in view space, the direction scaled to advance one unit of linear
-/// depth.
+/// The view ray through a pixel centre of a projection `m`, perspective or orthographic,
+/// centred or not: (origin, direction) in view space, the direction scaled to advance one
+/// unit of linear depth.
 fn pixel_ray(m: glam::Mat4, extent: vk::Extent2D, i: u32) -> (glam::DVec3, glam::DVec3) {
     let (sx, sy) = (f64::from(m.x_axis.x), f64::from(-m.y_axis.y));
     let (px, py) = (f64::from(i % extent.width), f64::from(i / extent.width));
     let ndc_x = 2.0 * (px + 0.5) / f64::from(extent.width) - 1.0;
     let ndc_y = 2.0 * (py + 0.5) / f64::from(extent.height) - 1.0;
     if m.w_axis.w == 1.0 {
-        let origin = glam::DVec3::new(ndc_x / sx, -ndc_y / sy, 0.0);
+        // ndc = s x + the translation column's term.
+        let (ox, oy) = (f64::from(m.w_axis.x), f64::from(m.w_axis.y));
+        let origin = glam::DVec3::new((ndc_x - ox) / sx, -(ndc_y - oy) / sy, 0.0);
         (origin, glam::DVec3::NEG_Z)
     } else {
+        // One unit of depth ahead (z = -1): ndc = s x - the z column's term.
+        let (ox, oy) = (f64::from(m.z_axis.x), f64::from(m.z_axis.y));
         (
             glam::DVec3::ZERO,
-            glam::DVec3::new(ndc_x / sx, -ndc_y / sy, -1.0),
+            glam::DVec3::new((ndc_x + ox) / sx, -(ndc_y + oy) / sy, -1.0),
         )
     }
 }
@@ -3232,8 +3236,15 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
     }
     .matrix(f64::from(extent.width) / f64::from(extent.height))
     .as_mat4();
+    // An off-centre orthographic view (its axis at NDC (0.35, -0.25), a sub-view of a
+    // larger one): taken, and as accurate as the centred one. Its offset moves every view
+    // point alike, which changes no occlusion: what it checks is that the reconstruction
+    // stays consistent, where the crease lands elsewhere on the image.
+    let mut off_centre = m;
+    off_centre.w_axis.x = 0.35;
+    off_centre.w_axis.y = -0.25;
     let mut errors = Vec::new();
-    for projection in [m, perspective] {
+    for projection in [m, perspective, off_centre] {
         let seen = planes_seen(projection, extent, &planes);
         let depths = stored(projection, &seen);
         let format = (vk::Format::D32_SFLOAT, depths.as_slice());
@@ -3256,12 +3267,17 @@ fn orthographic_views_keep_open_planes_exactly_one_and_match_the_reference_in_a_
             errors.push(rmse);
         }
     }
-    // Orthographic within 0.05 RMSE, and no worse than perspective by more than a third.
+    // Orthographic within 0.05 RMSE, and no worse than perspective by more than a third;
+    // off-centre within 0.01 of centred.
     for (i, method) in ["hbao", "gtao"].iter().enumerate() {
-        let (ortho, persp) = (errors[i], errors[i + 2]);
+        let (ortho, persp, off) = (errors[i], errors[i + 2], errors[i + 4]);
         assert!(
             ortho < 0.05 && ortho < persp * 1.33,
             "{method}: {ortho} against {persp}"
+        );
+        assert!(
+            (off - ortho).abs() < 0.01,
+            "{method}: off-centre {off}, centred {ortho}"
         );
     }
     assert!(engine.messages().is_empty(), "{:#?}", engine.messages());
