@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use vkao::Method;
-use vkao_lab::timing::op_count::{instrument, OpClass};
+use vkao_lab::timing::op_count::{instrument, instrument_with, OpClass};
 
 /// The library's methods, every one of which a run without `--method` computes.
 const METHODS: usize = Method::ALL.len();
@@ -2167,11 +2167,27 @@ fn timing_writes_a_row_per_method_variant_and_size() {
             0.0,
             "{method}"
         );
-        // One AO value a pixel, and gtao its weight too.
-        let writes = if method == "gtao" { 2.0 } else { 1.0 };
+        // One AO value a pixel, and gtao its weight too: an R16F texel (2 bytes) and an
+        // RG16F one (4).
+        let (writes, written_bytes) = if method == "gtao" {
+            (2.0, 6.0)
+        } else {
+            (1.0, 2.0)
+        };
         assert_eq!(
             traffic(method, "direct 8x8", "image_writes"),
             writes,
+            "{method}"
+        );
+        assert_eq!(
+            traffic(method, "direct 8x8", "image_write_bytes"),
+            written_bytes,
+            "{method}"
+        );
+        // Reading depth directly, every read is an R32F texel of linear depth.
+        assert_eq!(
+            traffic(method, "direct 8x8", "image_read_bytes"),
+            4.0 * traffic(method, "direct 8x8", "image_reads"),
             "{method}"
         );
         assert!(
@@ -3560,6 +3576,40 @@ fn count_ops_writes_the_instrumented_spirv_or_one_error_line_and_nothing() {
     assert_ne!(
         std::fs::read(dir.join("basic.spv")).unwrap(),
         std::fs::read(dir.join("image-writes.spv")).unwrap()
+    );
+    // Bytes, with a texel size given for a binding.
+    let bytes = dir.join("bytes.spv");
+    let output = vkao(&[
+        "count-ops",
+        "--class",
+        "image-read-bytes",
+        "--texel-bytes",
+        "0.0=2",
+        input.to_str().unwrap(),
+        "--out",
+        bytes.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let given = [((0, 0), 2)].into();
+    assert_eq!(
+        std::fs::read(&bytes).unwrap(),
+        instrument_with(&spirv, OpClass::ImageReadBytes, given).unwrap()
+    );
+    let output = vkao(&[
+        "count-ops",
+        "--class",
+        "image-read-bytes",
+        "--texel-bytes",
+        "0.0=32",
+        input.to_str().unwrap(),
+        "--out",
+        dir.join("refused.spv").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("a texel is 1 to 16 bytes, got 32"),
+        "{stderr}"
     );
     let garbage = dir.join("garbage.spv");
     std::fs::write(&garbage, b"not SPIR-V").unwrap();

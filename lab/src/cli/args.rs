@@ -76,10 +76,17 @@ pub struct CountOpsArgs {
     pub input: PathBuf,
 
     /// What to count: arithmetic (`basic`, `transcendental`), image accesses
-    /// (`image-reads`, `image-writes`) or workgroup-shared memory accesses (`shared-reads`,
-    /// `shared-writes`).
+    /// (`image-reads`, `image-writes`), the bytes they move at each image's texel size
+    /// (`image-read-bytes`, `image-write-bytes`) or workgroup-shared memory accesses
+    /// (`shared-reads`, `shared-writes`).
     #[arg(long, value_name = "CLASS")]
     pub class: vkao_lab::timing::op_count::OpClass,
+
+    /// The texel size of the image at descriptor set SET, binding BINDING, for the byte
+    /// classes (repeatable): needed where its SPIR-V declares no format (HLSL's textures),
+    /// and used instead of a declared one.
+    #[arg(long, value_name = "SET.BINDING=BYTES", value_parser = parse_texel_bytes)]
+    pub texel_bytes: Vec<((u32, u32), u32)>,
 
     /// Where to write the instrumented SPIR-V.
     #[arg(long, value_name = "OUT.spv")]
@@ -636,6 +643,19 @@ fn number_pair(text: &str, expected: &str) -> Result<[f64; 2], String> {
 fn parse_fade(text: &str) -> Result<Fade, String> {
     let [near, far] = number_pair(text, "distances NEAR,FAR")?;
     Ok(Fade { near, far })
+}
+
+/// `--texel-bytes SET.BINDING=BYTES`: a binding and its texel size, 1 to 16 bytes.
+fn parse_texel_bytes(text: &str) -> Result<((u32, u32), u32), String> {
+    let bad = || format!("expected SET.BINDING=BYTES such as 0.2=1, got `{text}`");
+    let (binding, bytes) = text.split_once('=').ok_or_else(bad)?;
+    let (set, binding) = binding.split_once('.').ok_or_else(bad)?;
+    let number = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
+    let bytes = number(bytes)?;
+    if !(1..=16).contains(&bytes) {
+        return Err(format!("a texel is 1 to 16 bytes, got {bytes}"));
+    }
+    Ok(((number(set)?, number(binding)?), bytes))
 }
 
 /// `--off-centre X,Y`: two NDC coordinates.

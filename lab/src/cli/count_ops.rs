@@ -7,7 +7,7 @@ use anyhow::{anyhow, Result};
 use vkao::error::Error;
 use vkao_lab::input::read_regular;
 use vkao_lab::output::write_atomic;
-use vkao_lab::timing::op_count::instrument;
+use vkao_lab::timing::op_count::instrument_with;
 
 use super::args::CountOpsArgs;
 
@@ -19,7 +19,8 @@ pub fn run(args: &CountOpsArgs) -> Result<()> {
     let spirv = read_regular(&args.input, MAX_SPIRV_BYTES)
         .map_err(|e| anyhow!("cannot read {input}: {e}"))?;
     // What instrument() calls malformed is the input's fault here, not vkao's.
-    let instrumented = instrument(&spirv, args.class).map_err(|e| match e {
+    let given = args.texel_bytes.iter().copied().collect();
+    let instrumented = instrument_with(&spirv, args.class, given).map_err(|e| match e {
         Error::Invariant(reason) => anyhow!("{input}: {reason}"),
         other => anyhow!(other),
     })?;

@@ -13,6 +13,7 @@ mod floors;
 pub mod op_count;
 mod scaling;
 mod slowed;
+pub mod texels;
 pub mod variant;
 
 pub use floors::{memory_floor_ms, ArithmeticRate};
@@ -92,6 +93,10 @@ pub struct TrafficPerPixel {
     pub shared_reads: f64,
     /// Stores to workgroup-shared memory.
     pub shared_writes: f64,
+    /// The bytes the image reads fetch, at each image's texel size.
+    pub image_read_bytes: f64,
+    /// The bytes the image writes store, at each image's texel size.
+    pub image_write_bytes: f64,
 }
 
 /// One method, variant and size.
@@ -318,6 +323,8 @@ pub fn count_traffic(slot: &Slot) -> Result<TrafficPerPixel> {
         image_writes: mean_count(slot, OpClass::ImageWrites)?,
         shared_reads: mean_count(slot, OpClass::SharedReads)?,
         shared_writes: mean_count(slot, OpClass::SharedWrites)?,
+        image_read_bytes: mean_count(slot, OpClass::ImageReadBytes)?,
+        image_write_bytes: mean_count(slot, OpClass::ImageWriteBytes)?,
     })
 }
 

@@ -18,7 +18,8 @@
 //! counted; no kernel here uses them. The memory classes count instructions instead: image
 //! reads (fetches, loads, samples, gathers), image writes, and loads and stores of
 //! workgroup-shared memory (the depth tile), so that a pass's traffic per pixel is a number
-//! no CPU changes. Not counted, since no kernel here uses them: atomics, texel pointers,
+//! no CPU changes; and the bytes those image reads and writes move at each image's texel
+//! format ([`super::texels`]). Not counted, since no kernel here uses them: atomics, texel pointers,
 //! memory copies, projective and sparse samples, and loads and stores through storage
 //! buffers (the accumulation's history, outside the kernels this counts).
 //!
@@ -33,6 +34,8 @@ use rspirv::dr::{Instruction, Module, Operand};
 use rspirv::spirv::{GlslStd450Op as Gl, Op, StorageClass, Word};
 
 use vkao::error::{Error, Result};
+
+use super::texels::{TexelBytesByBinding, TexelSizes};
 
 /// Which instructions a count includes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
@@ -52,6 +55,16 @@ pub enum OpClass {
     SharedReads,
     /// Stores to workgroup-shared memory, one per store instruction.
     SharedWrites,
+    /// The bytes image reads fetch, at each image's texel size (a gather four texels).
+    ImageReadBytes,
+    /// The bytes image writes store, at each image's texel size.
+    ImageWriteBytes,
+}
+
+impl OpClass {
+    fn counts_bytes(self) -> bool {
+        matches!(self, OpClass::ImageReadBytes | OpClass::ImageWriteBytes)
+    }
 }
 
 /// How many operations of each class one instruction performs.
@@ -63,6 +76,8 @@ struct Cost {
     image_writes: u32,
     shared_reads: u32,
     shared_writes: u32,
+    image_read_bytes: u32,
+    image_write_bytes: u32,
 }
 
 impl Cost {
@@ -74,6 +89,8 @@ impl Cost {
             OpClass::ImageWrites => self.image_writes,
             OpClass::SharedReads => self.shared_reads,
             OpClass::SharedWrites => self.shared_writes,
+            OpClass::ImageReadBytes => self.image_read_bytes,
+            OpClass::ImageWriteBytes => self.image_write_bytes,
         }
     }
 }
@@ -82,12 +99,24 @@ impl Cost {
 /// `class` operations its invocation has executed so far (in every channel, as a float
 /// into a float image and as an unsigned integer into an unsigned one).
 pub fn instrument(spirv: &[u8], class: OpClass) -> Result<Vec<u8>> {
+    instrument_with(spirv, class, TexelBytesByBinding::new())
+}
+
+/// [`instrument`], with the texel size of the images at some bindings `given` (for the byte
+/// classes: required for an image whose type declares no format, and preferred to one that
+/// does).
+pub fn instrument_with(
+    spirv: &[u8],
+    class: OpClass,
+    given: TexelBytesByBinding,
+) -> Result<Vec<u8>> {
     let malformed = |e: String| Error::Invariant(format!("cannot instrument SPIR-V: {e}"));
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
         .map_err(|e| malformed(e.to_string()))?;
     let (words, mode_ids) = take_execution_mode_ids(&words);
     let mut module = rspirv::dr::load_words(&words).map_err(|e| malformed(e.to_string()))?;
-    Instrumenter::new(&mut module, class)
+    let texels = TexelSizes::of(&module, given);
+    Instrumenter::new(&mut module, class, texels)
         .ok_or_else(|| malformed("no module header or no 32-bit float type".to_string()))?
         .run(&mut module)
         .map_err(malformed)?;
@@ -164,10 +193,11 @@ struct Instrumenter {
     counter: Word,
     constants: HashMap<u32, Word>,
     new_globals: Vec<Instruction>,
+    texels: TexelSizes,
 }
 
 impl Instrumenter {
-    fn new(module: &mut Module, class: OpClass) -> Option<Instrumenter> {
+    fn new(module: &mut Module, class: OpClass, texels: TexelSizes) -> Option<Instrumenter> {
         let (mut uint, mut float, mut private_uint) = (None, None, None);
         let mut vectors = HashMap::new();
         let mut shared_pointers = std::collections::HashSet::new();
@@ -219,6 +249,7 @@ impl Instrumenter {
             counter: 0,
             constants: HashMap::new(),
             new_globals: Vec::new(),
+            texels,
         };
         instrumenter.uint = match uint {
             Some(id) => id,
@@ -313,10 +344,13 @@ impl Instrumenter {
             | Op::ImageSampleDrefImplicitLod
             | Op::ImageSampleDrefExplicitLod => Cost {
                 image_reads: 1,
+                // Known: run() checked every image instruction's bytes first.
+                image_read_bytes: self.texels.bytes_of(inst).unwrap_or(0),
                 ..Cost::default()
             },
             Op::ImageWrite => Cost {
                 image_writes: 1,
+                image_write_bytes: self.texels.bytes_of(inst).unwrap_or(0),
                 ..Cost::default()
             },
             Op::Load if into_shared() => Cost {
@@ -398,6 +432,15 @@ impl Instrumenter {
 
     fn run(mut self, module: &mut Module) -> std::result::Result<(), String> {
         let class = self.class;
+        if class.counts_bytes() {
+            for inst in module
+                .functions
+                .iter()
+                .flat_map(|f| f.blocks.iter().flat_map(|b| &b.instructions))
+            {
+                self.texels.bytes_of(inst)?;
+            }
+        }
         let entry_points: Vec<Word> = module
             .entry_points
             .iter()
@@ -545,8 +588,8 @@ mod tests {
     use super::*;
     use rspirv::dr::Builder;
     use rspirv::spirv::{
-        AddressingModel, Capability, Dim, ExecutionMode, ExecutionModel, FunctionControl,
-        ImageFormat, MemoryModel,
+        AddressingModel, Capability, Decoration, Dim, ExecutionMode, ExecutionModel,
+        FunctionControl, ImageFormat, MemoryModel,
     };
 
     /// A one-invocation compute shader that adds two constants and writes a four-component
@@ -571,6 +614,8 @@ mod tests {
         let image_type = b.type_image(component, Dim::Dim2D, 0, 0, 0, 2, format, None);
         let pointer = b.type_pointer(None, StorageClass::UniformConstant, image_type);
         let image = b.variable(pointer, None, StorageClass::UniformConstant, None);
+        b.decorate(image, Decoration::DescriptorSet, [Operand::LiteralBit32(0)]);
+        b.decorate(image, Decoration::Binding, [Operand::LiteralBit32(3)]);
         let zero = b.constant_bit32(int, 0);
         let coordinate = b.constant_composite(coordinate_type, [zero, zero]);
         let seven = b.constant_bit32(uint, 7);
@@ -643,5 +688,45 @@ mod tests {
             error.contains("neither 32-bit float nor 32-bit unsigned"),
             "{error}"
         );
+    }
+
+    /// The bytes the one image write of `spirv` stores, by [`TexelSizes`], with the texel
+    /// sizes `given` by binding.
+    fn written_bytes(spirv: &[u8], given: &[((u32, u32), u32)]) -> Result<u32, String> {
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).unwrap();
+        let module = rspirv::dr::load_words(words).unwrap();
+        let texels = TexelSizes::of(&module, given.iter().copied().collect());
+        let write = module.functions[0].blocks[0]
+            .instructions
+            .iter()
+            .find(|i| i.class.opcode == Op::ImageWrite)
+            .unwrap();
+        texels.bytes_of(write)
+    }
+
+    #[test]
+    fn image_bytes_are_the_declared_format_or_the_size_given_for_the_binding() {
+        let of = |format| written_bytes(&one_write(None, format), &[]);
+        assert_eq!(of(ImageFormat::R16f), Ok(2));
+        assert_eq!(of(ImageFormat::Rg16f), Ok(4));
+        assert_eq!(of(ImageFormat::Rgba16f), Ok(8));
+        assert_eq!(of(ImageFormat::R32f), Ok(4));
+        assert_eq!(of(ImageFormat::Rgba32f), Ok(16));
+        // HLSL's textures declare no format: their size comes from the caller, by binding.
+        let unknown = one_write(None, ImageFormat::Unknown);
+        let refused = written_bytes(&unknown, &[]).unwrap_err();
+        assert!(refused.contains("--texel-bytes 0.3=BYTES"), "{refused}");
+        assert_eq!(written_bytes(&unknown, &[((0, 3), 1)]), Ok(1));
+        // A size given for the binding wins over the declared one (a harness counts into
+        // R32_UINT what is an R8 image).
+        let counted = one_write(Some(0), ImageFormat::R32ui);
+        assert_eq!(written_bytes(&counted, &[((0, 3), 1)]), Ok(1));
+        assert_eq!(written_bytes(&counted, &[((0, 4), 1)]), Ok(4));
+        // The instrumenter refuses a byte count it cannot make, with the same message.
+        let error = instrument(&unknown, OpClass::ImageWriteBytes)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("--texel-bytes 0.3=BYTES"), "{error}");
+        assert!(instrument_with(&unknown, OpClass::ImageWriteBytes, [((0, 3), 1)].into()).is_ok());
     }
 }
