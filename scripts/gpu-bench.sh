@@ -102,12 +102,27 @@ if [ -n "${XEGTAO_HARNESS:-}" ]; then
   harness=$XEGTAO_HARNESS
   x="$out/xegtao"
   mkdir -p "$x"
-  classes="basic transcendental image-reads image-writes shared-reads shared-writes"
+  classes="basic transcendental image-reads image-writes image-read-bytes image-write-bytes
+    shared-reads shared-writes"
   passes="CSGenerateNormals CSPrefilterDepths16x16 CSGTAOHigh CSDenoiseLastPass"
+  # The texel size of each of XeGTAO's images, by binding (its HLSL textures declare no
+  # format; the count images are 32-bit): depth and normals 4 bytes, the Hilbert table 2,
+  # the AO term and the edges 1 (docs/bench/xegtao.md).
+  texel_bytes() {
+    case $1 in
+      CSGenerateNormals) echo 0.0=4 0.10=4 ;;
+      CSPrefilterDepths16x16) echo 0.0=4 0.10=4 0.11=4 0.12=4 0.13=4 0.14=4 ;;
+      CSGTAOHigh) echo 0.0=4 0.1=4 0.5=2 0.10=1 0.11=1 ;;
+      CSDenoiseLastPass) echo 0.0=1 0.1=1 0.10=1 ;;
+    esac
+  }
   for c in $classes; do
     mkdir -p "$x/count/$c"
     for e in $passes; do
-      "$vkao" count-ops --class "$c" "$harness/spv/$e.spv" --out "$x/count/$c/$e.spv" >/dev/null
+      sizes=()
+      for t in $(texel_bytes "$e"); do sizes+=(--texel-bytes "$t"); done
+      "$vkao" count-ops --class "$c" "${sizes[@]}" "$harness/spv/$e.spv" \
+        --out "$x/count/$c/$e.spv" >/dev/null
     done
     "$vkao" count-ops --class "$c" spirv/denoise.comp.WEIGHTED.spv --out "$x/count/$c/vkao-denoise.spv" >/dev/null
   done
