@@ -41,7 +41,7 @@
 // two pixels 62 reads, their centres' depths and the window's 30 depths and 30 values,
 // where each pixel alone read 54 with its slopes) and each pixel weighs its own 25 taps of
 // it, in the order a pixel alone would: the results are the same to the bit. The denoise
-// took 25% less time on lavapipe for it; four rows a window took more (registers).
+// took 25% less time on lavapipe for it; three or four rows a window took more (registers).
 //
 // With SHARED_TILE the group first loads its 8 x (8 DENOISE_ROWS) pixels and two on each
 // side into shared memory (for GPUs); without, every window reads the images (faster on CPU
