@@ -38,6 +38,8 @@ pub struct HeadlessRun {
     /// What `EngineAo::memory_needed` said before the object was created, and what vkao's
     /// allocations held once it was.
     pub memory: (u64, u64),
+    /// How many images the memory query listed.
+    pub memory_images: usize,
     /// The pipelines vkao had created after `prepare`, and after the frames.
     pub pipelines: (u64, u64),
 }
@@ -410,7 +412,8 @@ pub fn run(
         views: 1,
     };
     // What the object will allocate, asked before creating it.
-    let needed = EngineAo::memory_needed(&ctx, &config, &depth_image).device_bytes;
+    let needs = EngineAo::memory_needed(&ctx, &config, &depth_image);
+    let (needed, memory_images) = (needs.device_bytes, needs.images.len());
     let prepared_settings = config.settings.clone();
     // SAFETY: the images are wgpu's, alive until after the EngineAo is dropped.
     let ao = unsafe { EngineAo::new(&ctx, config, depth_image, &[ao_image])? };
@@ -494,6 +497,7 @@ pub fn run(
         validation,
         passes,
         memory: (needed, allocated),
+        memory_images,
         pipelines,
     })
 }

@@ -1,8 +1,8 @@
 #version 460
 // The memory floor of the AO kernels: each pixel reads its linear depth once and writes one
-// value, the fewest bytes any AO pass must move (4 read and 4 written per pixel). It has the
-// kernels' bindings, push constants and workgroups, so a kernel's time over this one's says
-// how far above its memory traffic it runs (`vkao timing`).
+// value, the fewest bytes any AO pass must move (4 read and 2 written per pixel: R32F depth,
+// the R16F AO). It has the kernels' bindings, push constants and workgroups, so a kernel's
+// time over this one's says how far above its memory traffic it runs (`vkao timing`).
 #include "ao_inputs.glsl"
 
 layout(constant_id = SPEC_TILE_GROUP) const uint TILE_GROUP = 8;

@@ -956,11 +956,13 @@ fn a_guard_band_view_is_the_exact_crop_of_the_whole_image() {
         width: 40,
         height: 28,
     };
+    // An odd height: the one-pass denoise takes two rows an invocation, and the view's
+    // last row is a pair's first.
     let view = vk::Rect2D {
         offset: vk::Offset2D { x: 5, y: 3 },
         extent: vk::Extent2D {
             width: 30,
-            height: 20,
+            height: 21,
         },
     };
     let format = vk::Format::D32_SFLOAT;
@@ -1622,10 +1624,10 @@ fn after_prepare_no_frame_or_settings_change_creates_a_pipeline() {
 }
 
 #[test]
-fn prepare_covers_bent_normals_and_builds_through_the_hosts_pipeline_cache() {
-    // Every pipeline is created through the host's cache, under the layer's checks of the
-    // handle. What lands in it cannot be seen here: lavapipe's cache data is its 32-byte
-    // header whatever was built through it.
+fn prepare_covers_bent_normals_turned_on_and_off_live() {
+    // The context is given a pipeline cache of the host's, so every pipeline is created
+    // through it under the layer's checks of the handle; what lands in it cannot be seen
+    // here (lavapipe's cache data is its 32-byte header whatever was built through it).
     let boxes = BoxesHost::new(2);
     let engine = &boxes.engine;
     // SAFETY: a plain pipeline cache of the engine's device, destroyed after the context.

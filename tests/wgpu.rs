@@ -79,6 +79,7 @@ fn compare_with_options(
     Compared {
         passes: run.passes.into_iter().map(|(p, _)| p).collect(),
         memory: run.memory,
+        memory_images: run.memory_images,
     }
 }
 
@@ -88,6 +89,8 @@ struct Compared {
     passes: Vec<String>,
     /// The bytes the example's memory query gave, and vkao's allocations held.
     memory: (u64, u64),
+    /// How many images the query listed.
+    memory_images: usize,
 }
 
 /// The passes vkao timed over `frames` frames, `in_flight` at once, with vkao's own
@@ -96,8 +99,9 @@ struct Compared {
 fn passes_of_vkaos_own_frames(frames: u32, in_flight: u32) -> Vec<String> {
     let compared = compare_with_vkaos_own_frames(frames, in_flight);
     let (needed, allocated) = compared.memory;
+    let slack = 4096 * compared.memory_images as u64;
     assert!(
-        needed > 0 && allocated >= needed && allocated <= needed + 4 * 4096,
+        needed > 0 && allocated >= needed && allocated <= needed + slack,
         "{needed} bytes asked, {allocated} allocated"
     );
     compared.passes

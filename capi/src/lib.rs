@@ -768,24 +768,41 @@ pub unsafe extern "C" fn vkao_ao_memory_needed(
     device_bytes: *mut u64,
 ) -> VkaoResult {
     guarded(|| {
-        // SAFETY: non-null pointers from the caller, per the contract.
-        let (Some(context), Some(desc)) = (unsafe { context.as_ref() }, unsafe { desc.as_ref() })
-        else {
-            return invalid("context or desc is NULL");
-        };
         if device_bytes.is_null() {
             return invalid("device_bytes is NULL");
         }
-        // SAFETY: `desc`'s pointers per the contract.
-        let (config, _) = match unsafe { engine_config(desc) } {
-            Ok(described) => described,
+        // SAFETY: per the function's contract.
+        let needs = match unsafe { memory_needs(context, desc) } {
+            Ok(needs) => needs,
             Err(result) => return result,
         };
-        let needs = EngineAo::memory_needed(&context.ctx, &config, &desc.depth.host());
         // SAFETY: checked for NULL above.
         unsafe { *device_bytes = needs.device_bytes };
         VkaoResult::Success
     })
+}
+
+/// What `vkao_ao_create(context, desc)` will allocate, or the refusal of a NULL pointer or
+/// a bad description.
+///
+/// # Safety
+/// As for [`vkao_ao_memory_needed`].
+unsafe fn memory_needs(
+    context: *const VkaoContext,
+    desc: *const VkaoAoDesc,
+) -> std::result::Result<vkao::engine::MemoryNeeds, VkaoResult> {
+    // SAFETY: non-null pointers from the caller, per the contract.
+    let (Some(context), Some(desc)) = (unsafe { context.as_ref() }, unsafe { desc.as_ref() })
+    else {
+        return Err(invalid("context or desc is NULL"));
+    };
+    // SAFETY: `desc`'s pointers per the contract.
+    let (config, _) = unsafe { engine_config(desc) }?;
+    Ok(EngineAo::memory_needed(
+        &context.ctx,
+        &config,
+        &desc.depth.host(),
+    ))
 }
 
 /// `VkaoImageBytes`.
@@ -812,20 +829,14 @@ pub unsafe extern "C" fn vkao_ao_memory_images(
     count: *mut u32,
 ) -> VkaoResult {
     guarded(|| {
-        // SAFETY: non-null pointers from the caller, per the contract.
-        let (Some(context), Some(desc)) = (unsafe { context.as_ref() }, unsafe { desc.as_ref() })
-        else {
-            return invalid("context or desc is NULL");
-        };
         if count.is_null() || (images.is_null() && capacity > 0) {
             return invalid("count or images is NULL");
         }
-        // SAFETY: `desc`'s pointers per the contract.
-        let (config, _) = match unsafe { engine_config(desc) } {
-            Ok(described) => described,
+        // SAFETY: per the function's contract.
+        let needs = match unsafe { memory_needs(context, desc) } {
+            Ok(needs) => needs,
             Err(result) => return result,
         };
-        let needs = EngineAo::memory_needed(&context.ctx, &config, &desc.depth.host());
         // SAFETY: checked for NULL above.
         unsafe { count.write(needs.images.len() as u32) };
         for (i, image) in needs.images.iter().take(capacity as usize).enumerate() {

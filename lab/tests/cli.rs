@@ -1420,6 +1420,15 @@ fn render_with_the_reference_writes_it_and_every_methods_error() {
 const FLOOR_AND_WALL_OBJ: &str =
     "v -4 0 -3\nv 4 0 -3\nv 4 0 3\nv -4 0 3\nv -4 3 -3\nv 4 3 -3\nf 1 2 3 4\nf 1 2 6 5\n";
 
+/// The view of the floor and wall the first outside engine reported from, and its radius.
+const FLOOR_AND_WALL_VIEW: [&str; 5] = [
+    "--eye=2.8,2.2,3.6",
+    "--target",
+    "0,0.4,-0.6",
+    "--radius",
+    "0.5",
+];
+
 #[test]
 fn half_resolution_leaves_open_floor_along_the_sky_as_open_as_full_resolution() {
     // The outside engine's command line: at half resolution, hbao read 0.027 and gtao
@@ -1432,28 +1441,17 @@ fn half_resolution_leaves_open_floor_along_the_sky_as_open_as_full_resolution() 
     let (width, height) = (320usize, 180usize);
     let render = |resolution: &str| {
         let out = dir.join(resolution);
-        let output = vkao(&[
-            "render",
-            "--scene",
-            scene.to_str().unwrap(),
-            "--eye=2.8,2.2,3.6",
-            "--target",
-            "0,0.4,-0.6",
-            "--radius",
-            "0.5",
-            "--width",
-            "320",
-            "--height",
-            "180",
-            "--guard-band",
-            "0",
+        let mut args = vec!["render", "--scene", scene.to_str().unwrap()];
+        args.extend(FLOOR_AND_WALL_VIEW);
+        args.extend(["--width", "320", "--height", "180", "--guard-band", "0"]);
+        args.extend([
             "--method",
             "ssao,hemi,hbao,gtao",
             "--resolution",
             resolution,
-            "--out",
-            out.to_str().unwrap(),
         ]);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let output = vkao(&args);
         assert!(output.status.success(), "{output:?}");
         out
     };
@@ -1515,29 +1513,12 @@ fn render_with_the_reference_writes_error_maps_and_a_page_of_the_reports_figures
     let scene = dir.join("a<b>&'.obj");
     std::fs::write(&scene, FLOOR_AND_WALL_OBJ).unwrap();
     let out = dir.join("out");
-    let output = vkao(&[
-        "render",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--eye=2.8,2.2,3.6",
-        "--target",
-        "0,0.4,-0.6",
-        "--radius",
-        "0.5",
-        "--width",
-        "48",
-        "--height",
-        "32",
-        "--method",
-        "hbao,gtao",
-        "--reference",
-        "--bent-normals",
-        "--spp",
-        "32",
-        "--no-cache",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let mut args = vec!["render", "--scene", scene.to_str().unwrap()];
+    args.extend(FLOOR_AND_WALL_VIEW);
+    args.extend(["--width", "48", "--height", "32", "--method", "hbao,gtao"]);
+    args.extend(["--reference", "--bent-normals", "--spp", "32", "--no-cache"]);
+    args.extend(["--out", out.to_str().unwrap()]);
+    let output = vkao(&args);
     assert!(output.status.success(), "{output:?}");
     let report = read_json(&out.join("report.json"));
     let listed: Vec<&str> = report["outputs"]
@@ -3591,9 +3572,15 @@ fn count_ops_writes_the_instrumented_spirv_or_one_error_line_and_nothing() {
     ]);
     assert!(output.status.success(), "{output:?}");
     let given = [((0, 0), 2)].into();
+    let written = std::fs::read(&bytes).unwrap();
     assert_eq!(
-        std::fs::read(&bytes).unwrap(),
+        written,
         instrument_with(&spirv, OpClass::ImageReadBytes, given).unwrap()
+    );
+    // The size given changes the count: R32F depth is 4 bytes a texel without it.
+    assert_ne!(
+        written,
+        instrument(&spirv, OpClass::ImageReadBytes).unwrap()
     );
     let output = vkao(&[
         "count-ops",
