@@ -2243,6 +2243,22 @@ fn timing_writes_a_row_per_method_variant_and_size() {
         assert!(rows
             .iter()
             .all(|r| ms(r, "kernel_ms") > 0.0 && ms(r, "blur_ms") > 0.0));
+        // The kernel's counts per view pixel: the same kernel with either denoise, and at
+        // half resolution about a quarter of it (one half pixel for four; the half-size
+        // view's silhouettes and rounding move it a little).
+        let ops = |r: &serde_json::Value| r["kernel_ops_per_pixel"]["basic"].as_f64().unwrap();
+        let bytes = |r: &serde_json::Value| {
+            r["kernel_traffic_per_pixel"]["image_write_bytes"]
+                .as_f64()
+                .unwrap()
+        };
+        assert_eq!(ops(&rows[0]), ops(&rows[1]), "{rows:?}");
+        let quarter = ops(&rows[2]) / ops(&rows[0]);
+        assert!(quarter > 0.2 && quarter < 0.35, "{quarter}: {rows:?}");
+        // Every half pixel writes its AO (and gtao its weight): a quarter of the view's
+        // bytes, over a half-size view rounded up.
+        let written = bytes(&rows[2]) / bytes(&rows[0]);
+        assert!((0.25..0.3).contains(&written), "{written}: {rows:?}");
     }
     assert!(report["device"]["name"].as_str().unwrap().len() > 3);
     assert!(image::image_dimensions(out.join("timing.png")).is_ok());

@@ -187,27 +187,32 @@ fn print_scaling(report: &TimingReport) {
             r.ops_per_pixel.basic + r.ops_per_pixel.transcendental
         );
     }
-    say!("\nresolution and denoise scaling (first size; medians)");
+    say!("\nresolution and denoise scaling (first size; medians; the kernel's counts per view pixel)");
     say!(
-        "{:<6} {:<10} {:<9} {:>10} {:>10} {:>11} {:>9}",
+        "{:<6} {:<10} {:<9} {:>10} {:>10} {:>11} {:>9} {:>8} {:>8}",
         "method",
         "resolution",
         "denoise",
         "kernel ms",
         "denoise ms",
         "resample ms",
-        "frame ms"
+        "frame ms",
+        "ops/px",
+        "reads/px"
     );
     for r in &report.resolution {
+        let ops = r.kernel_ops_per_pixel;
         say!(
-            "{:<6} {:<10} {:<9} {:>10.3} {:>10.3} {:>11.3} {:>9.3}",
+            "{:<6} {:<10} {:<9} {:>10.3} {:>10.3} {:>11.3} {:>9.3} {:>8.0} {:>8.1}",
             r.method.name(),
             r.resolution.name(),
             r.denoise.name(),
             r.kernel_ms.median,
             r.blur_ms.median,
             r.resample_ms.median,
-            r.frame_ms.median
+            r.frame_ms.median,
+            ops.basic + ops.transcendental,
+            r.kernel_traffic_per_pixel.image_reads
         );
     }
 }

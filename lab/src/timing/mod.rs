@@ -81,6 +81,16 @@ pub struct OpsPerPixel {
     pub transcendental: f64,
 }
 
+impl OpsPerPixel {
+    /// Each count times `share` (per pixel of another image).
+    pub fn scaled(self, share: f64) -> OpsPerPixel {
+        OpsPerPixel {
+            basic: self.basic * share,
+            transcendental: self.transcendental * share,
+        }
+    }
+}
+
 /// The memory traffic of a kernel per pixel, counted by instruction (mean over the image's
 /// pixels): what a GPU feels whatever CPU runs lavapipe.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -97,6 +107,20 @@ pub struct TrafficPerPixel {
     pub image_read_bytes: f64,
     /// The bytes the image writes store, at each image's texel size.
     pub image_write_bytes: f64,
+}
+
+impl TrafficPerPixel {
+    /// Each count times `share` (per pixel of another image).
+    pub fn scaled(self, share: f64) -> TrafficPerPixel {
+        TrafficPerPixel {
+            image_reads: self.image_reads * share,
+            image_writes: self.image_writes * share,
+            shared_reads: self.shared_reads * share,
+            shared_writes: self.shared_writes * share,
+            image_read_bytes: self.image_read_bytes * share,
+            image_write_bytes: self.image_write_bytes * share,
+        }
+    }
 }
 
 /// One method, variant and size.

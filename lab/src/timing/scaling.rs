@@ -10,9 +10,9 @@ use vkao::settings::denoise::Denoise;
 use vkao::settings::method::Method;
 use vkao::settings::preset::Preset;
 use vkao::settings::resolution::Resolution;
-use vkao::settings::AoSettings;
+use vkao::settings::{AoSettings, FrameSettings};
 
-use super::{count_ops, time_slot, OpsPerPixel, Slot, Spread};
+use super::{count_ops, count_traffic, time_slot, OpsPerPixel, Slot, Spread, TrafficPerPixel};
 
 /// Radii timed, as multiples of the setting's own.
 const RADIUS_FACTORS: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
@@ -66,11 +66,45 @@ pub struct ResolutionRow {
     pub resample_ms: Spread,
     /// The whole frame.
     pub frame_ms: Spread,
+    /// The arithmetic its kernel executed, per pixel of the full-resolution view.
+    pub kernel_ops_per_pixel: OpsPerPixel,
+    /// Its kernel's image and shared-memory traffic, per pixel of the full-resolution view.
+    pub kernel_traffic_per_pixel: TrafficPerPixel,
+}
+
+/// The counts of `slot`'s kernel per pixel of its full-resolution view. At half resolution
+/// the kernel runs over a view of half the width and height (rounded up), counted as a
+/// full-resolution frame of that size: the same kernel over the same depth but where the
+/// half-size depth takes the nearest of each 2 x 2 block (along silhouettes), each count then
+/// spread over the four pixels its half pixel stands for.
+fn kernel_counts(slot: &Slot) -> Result<(OpsPerPixel, TrafficPerPixel)> {
+    if slot.ao.resolution == Resolution::Full {
+        return Ok((count_ops(slot)?, count_traffic(slot)?));
+    }
+    let full = &slot.settings;
+    let half = Slot {
+        settings: FrameSettings {
+            width: full.width.div_ceil(2),
+            height: full.height.div_ceil(2),
+            guard_band: full.guard_band.div_ceil(2),
+            ..*full
+        },
+        ao: AoSettings {
+            resolution: Resolution::Full,
+            ..slot.ao.clone()
+        },
+        ..slot.clone()
+    };
+    let share =
+        f64::from(half.settings.width * half.settings.height) / f64::from(full.width * full.height);
+    let (ops, traffic) = (count_ops(&half)?, count_traffic(&half)?);
+    Ok((ops.scaled(share), traffic.scaled(share)))
 }
 
 /// Every method at full resolution with the one-pass denoise and with the separable blur,
 /// and at half resolution (which runs the blur), with `slot`'s other settings (without bent
-/// normals, which half resolution does not compute: every row times the AO alone).
+/// normals, which half resolution does not compute: every row times the AO alone), each
+/// with its kernel's counts ([`kernel_counts`]).
 pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
     let mut rows = Vec::new();
     let levels = [
@@ -91,6 +125,7 @@ pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
                 ..slot.clone()
             };
             let times = time_slot(&at, method)?;
+            let (kernel_ops_per_pixel, kernel_traffic_per_pixel) = kernel_counts(&at)?;
             rows.push(ResolutionRow {
                 method,
                 resolution,
@@ -99,6 +134,8 @@ pub fn resolution_scaling(slot: &Slot) -> Result<Vec<ResolutionRow>> {
                 blur_ms: times.blur,
                 resample_ms: times.resample,
                 frame_ms: times.frame,
+                kernel_ops_per_pixel,
+                kernel_traffic_per_pixel,
             });
         }
     }
