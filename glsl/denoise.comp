@@ -38,14 +38,14 @@
 //
 // Each invocation denoises DENOISE_ROWS pixels, one above the other: their 5 x 5 windows
 // overlap, so the invocation reads the 5 x (4 + DENOISE_ROWS) window around them once (for
-// two pixels 62 reads, their centres' depths and the window's 30 depths and 30 values,
-// where each pixel alone read 55 with its centre and slopes) and each pixel weighs its own 25 taps of
-// it, in the order a pixel alone would: the results are the same to the bit. The denoise
-// took 25% less time on lavapipe for it; three or four rows a window took more (registers).
+// two pixels 62 reads: their centres' depths, and the window's 30 depths and 30 values,
+// where a pixel alone read 55 with its centre and slopes), and each pixel weighs its own 25
+// taps of it in the order a pixel alone would: the results are the same to the bit. The
+// denoise took 25% less time on lavapipe for it; three or four rows took more (registers).
 //
 // With SHARED_TILE the group first loads its 8 x 16 pixels (8 x 8 DENOISE_ROWS) and two on
-// each side, 12 x 20, into shared memory (for GPUs); without, every window reads the images (faster on CPU
-// devices, as for the blur and the kernels). Both give identical results.
+// each side, 12 x 20, into shared memory (for GPUs); without, every window reads the images
+// (faster on CPU devices, as for the blur and the kernels). Both give identical results.
 //
 // Without VKAO_TEMPORAL it denoises only the region of pixels whose result is used (the
 // view inside a guard band: pc.origin, pc.size), dispatched over that region alone; its taps
