@@ -124,10 +124,11 @@ fn a_missing_depth_to_compute_barrier_is_refused_and_the_right_one_is_clean() {
     assert_no_validation_messages(&ctx);
 }
 
-/// Records two frames of a gtao chain accumulating over a linear depth image (cleared to a
-/// plane's depth) and returns the second frame's image barriers whose old layout is
-/// UNDEFINED: the first use of each of the chain's intermediates in that frame.
+/// Records two frames of a chain of `method` accumulating over a linear depth image
+/// (cleared to a plane's depth) and returns the second frame's image barriers whose old
+/// layout is UNDEFINED: the first use of each of the chain's intermediates in that frame.
 fn intermediates_first_barriers(
+    method: vkao::Method,
     earlier_frames_running: bool,
 ) -> Vec<vk::ImageMemoryBarrier2<'static>> {
     use vkao::chain::{AoChain, ChainDesc, ChainFrame, ChainInputs, DepthSource};
@@ -136,7 +137,6 @@ fn intermediates_first_barriers(
     use vkao::settings::AoSettings;
     use vkao::view::depth_error::DepthError;
     use vkao::view::CameraMotion;
-    use vkao::Method;
 
     let ctx = context();
     let extent = vk::Extent2D {
@@ -155,7 +155,7 @@ fn intermediates_first_barriers(
     )
     .unwrap();
     let settings = AoSettings {
-        methods: vec![Method::Gtao],
+        methods: vec![method],
         temporal_frames: 16,
         ..AoSettings::default()
     };
@@ -242,6 +242,7 @@ fn intermediates_first_barriers(
             })
             .unwrap();
         if f == 1 {
+            let mut seen = std::collections::HashSet::new();
             second = tracker
                 .logged()
                 .iter()
@@ -249,6 +250,9 @@ fn intermediates_first_barriers(
                 .filter(|b| b.old_layout == vk::ImageLayout::UNDEFINED)
                 // Not the test's own depth image, cleared first in each frame.
                 .filter(|b| b.image != depth_image.raw)
+                // Each image's first: a later pass that overwrites what an earlier one of
+                // the same frame wrote (gtao's denoise over its kernel's AO) discards it too.
+                .filter(|b| seen.insert(b.image))
                 .collect();
         }
     }
@@ -262,19 +266,23 @@ fn with_frames_in_flight_each_intermediates_first_barrier_waits_for_earlier_fram
     // With earlier frames possibly running, every intermediate's first barrier in a frame
     // waits for their compute and transfer work (the validation layer here does not see
     // hazards between submissions); with one frame in flight, for nothing.
-    let running = intermediates_first_barriers(true);
-    let alone = intermediates_first_barriers(false);
-    // The AO image, gtao's weights and the denoise's temporary at least.
-    assert!(running.len() >= 3, "{running:?}");
-    assert_eq!(running.len(), alone.len());
-    let earlier = vk::PipelineStageFlags2::COMPUTE_SHADER | vk::PipelineStageFlags2::ALL_TRANSFER;
-    for b in &running {
-        assert_eq!(b.src_stage_mask, earlier, "{b:?}");
-        assert!(b
-            .src_access_mask
-            .contains(vk::AccessFlags2::SHADER_STORAGE_WRITE));
-    }
-    for b in &alone {
-        assert_eq!(b.src_stage_mask, vk::PipelineStageFlags2::NONE, "{b:?}");
+    // gtao: the AO image and its weights; hbao: the AO image and the temporary its kernel
+    // writes for the accumulating denoise (gtao's weighted one reads no temporary).
+    for method in [vkao::Method::Gtao, vkao::Method::Hbao] {
+        let running = intermediates_first_barriers(method, true);
+        let alone = intermediates_first_barriers(method, false);
+        assert!(running.len() >= 2, "{method:?}: {running:?}");
+        assert_eq!(running.len(), alone.len());
+        let earlier =
+            vk::PipelineStageFlags2::COMPUTE_SHADER | vk::PipelineStageFlags2::ALL_TRANSFER;
+        for b in &running {
+            assert_eq!(b.src_stage_mask, earlier, "{method:?}: {b:?}");
+            assert!(b
+                .src_access_mask
+                .contains(vk::AccessFlags2::SHADER_STORAGE_WRITE));
+        }
+        for b in &alone {
+            assert_eq!(b.src_stage_mask, vk::PipelineStageFlags2::NONE, "{b:?}");
+        }
     }
 }

@@ -232,22 +232,17 @@ fn the_c_example_gives_vkaos_own_frame_of_the_same_scene() {
         "{stdout}{stderr}"
     );
     // It queries its memory before creating its object: gtao with the one-pass denoise,
-    // 12 bytes a pixel of the depth image (R32F linear depth, R16F AO and temporary, R32F
-    // weights).
+    // 10 bytes a pixel of the depth image (R32F linear depth, R16F AO, RG16F weights; no
+    // blur temporary, which gtao's weighted denoise does not read).
     let extent = settings.render_extent();
-    let needed = 12 * u64::from(extent.width) * u64::from(extent.height);
+    let needed = 10 * u64::from(extent.width) * u64::from(extent.height);
     assert!(
         stdout.contains(&format!("device memory needed: {needed} bytes")),
         "{stdout}{stderr}"
     );
     // Image by image (the example checks that they sum to the total).
     let pixels = u64::from(extent.width) * u64::from(extent.height);
-    for (image, bytes) in [
-        ("linear depth", 4),
-        ("ao", 2),
-        ("blur temporary", 2),
-        ("weights", 4),
-    ] {
+    for (image, bytes) in [("linear depth", 4), ("ao", 2), ("weights", 4)] {
         let line = format!("  {image}: {} bytes", bytes * pixels);
         assert!(stdout.contains(&line), "{line}: {stdout}{stderr}");
     }

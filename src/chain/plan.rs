@@ -61,7 +61,10 @@ pub struct KernelKey {
     pub orthographic: bool,
     /// The resolution it runs at.
     pub resolution: Resolution,
-    /// It writes the blur's temporary (the one-pass denoise's input), not the AO image.
+    /// It writes the blur's temporary, not the AO image: the input of a one-pass denoise
+    /// (or of the accumulation in it) that reads the noisy AO. A weighted method's (gtao's)
+    /// reads its weight image instead, so its kernel writes the AO image, which that denoise
+    /// then overwrites.
     pub noisy: bool,
     /// gtao's half slices ([`AoSettings::half_slices`]).
     pub half_slices: bool,
@@ -143,6 +146,12 @@ impl MethodPlan {
             Step::Kernel(key) => Some(*key),
             _ => None,
         })
+    }
+
+    /// Whether its kernel writes the blur's temporary ([`KernelKey::noisy`]), which its
+    /// accumulation then reads too.
+    pub fn is_noisy(&self) -> bool {
+        self.kernel().is_some_and(|k| k.noisy)
     }
 
     /// The pixels whose kernel results the method's later steps read, which its kernel
@@ -290,7 +299,7 @@ impl Plan {
                     bent_normals: settings.bent_normals && method.has_bent_normals(),
                     orthographic: inputs.orthographic,
                     resolution,
-                    noisy: one_pass,
+                    noisy: one_pass && !method.writes_weight(),
                     half_slices: settings.half_slices(method),
                 };
                 let mut steps = vec![Step::Kernel(kernel)];
@@ -326,7 +335,10 @@ impl Plan {
             linear_depth: inputs.linearizes,
             ao: any,
             half: any && half,
-            blur_temporary: any && blurred,
+            // The separable blur's intermediate, or what a noisy kernel writes.
+            blur_temporary: any
+                && blurred
+                && (!one_pass || methods.iter().any(MethodPlan::is_noisy)),
             weight: settings.methods.iter().any(|m| m.writes_weight()),
             bent_normals,
             bent_blur_temporary: bent_normals && blurred,
@@ -355,17 +367,6 @@ impl Plan {
             images,
             views: inputs.views,
         }
-    }
-
-    /// Whether the kernels write the blur's temporary (the one-pass denoise's input)
-    /// instead of the AO image.
-    pub fn kernels_write_temporary(&self) -> bool {
-        self.images.blur_temporary
-            && self
-                .methods
-                .iter()
-                .filter_map(MethodPlan::kernel)
-                .any(|k| k.noisy)
     }
 
     /// The timed passes, in recording order: the linearisation, the downsample, then each
@@ -398,7 +399,8 @@ impl Plan {
     /// The device bytes of the plan's intermediates for a depth image of `extent` (the
     /// owner's images not included), the one statement of vkao's memory: linear depth of
     /// its own (stored depth given) 4 bytes a pixel (R32F); the AO every result is in 2
-    /// (R16F); the denoise's temporary 2 (R16F, with a blur radius above 0); gtao's weight
+    /// (R16F); the denoise's temporary 2 (R16F, with a blur radius above 0, for the separable
+    /// blur or a one-pass denoise that reads the noisy AO: not gtao's alone); gtao's weight
     /// image 4 (RG16F: k_A and its weight); at half resolution, half-size
     /// linear depth and AO (6 a half pixel), the temporary and the weights at half size; bent
     /// normals 16 (their RGBA16F image and the normals they bend from), and 8 for their
@@ -490,8 +492,40 @@ mod tests {
                 PassId::Denoise(gtao)
             ]
         );
-        assert!(plan.kernels_write_temporary());
+        // gtao's one-pass denoise reads its weight image: its kernel writes the AO image,
+        // and there is no blur temporary.
+        assert!(!plan.methods[0].is_noisy());
+        assert!(!plan.images.blur_temporary && plan.images.weight);
         assert_eq!(plan.controls_at, ControlsAt::Nowhere);
+    }
+
+    #[test]
+    fn only_a_denoise_that_reads_the_noisy_ao_makes_the_blur_temporary() {
+        // ssao's one-pass denoise reads what its kernel wrote into the temporary; beside it
+        // gtao's kernel still writes the AO image.
+        let plan = Plan::new(&settings(&[Method::Ssao, Method::Gtao]), inputs());
+        let noisy: Vec<bool> = plan.methods.iter().map(MethodPlan::is_noisy).collect();
+        assert_eq!(noisy, [true, false]);
+        assert!(plan.images.blur_temporary);
+        // The separable blur runs through the temporary, and its kernels write the AO image.
+        let separable = AoSettings {
+            denoise: Denoise::Separable,
+            ..settings(&[Method::Gtao])
+        };
+        let plan = Plan::new(&separable, inputs());
+        assert!(plan.images.blur_temporary && !plan.methods[0].is_noisy());
+        // Accumulation inside the one-pass denoise reads the same as the denoise.
+        let accumulated = AoSettings {
+            temporal_frames: 8,
+            ..settings(&[Method::Gtao])
+        };
+        assert!(!Plan::new(&accumulated, inputs()).images.blur_temporary);
+        let accumulated = AoSettings {
+            temporal_frames: 8,
+            ..settings(&[Method::Hbao])
+        };
+        let plan = Plan::new(&accumulated, inputs());
+        assert!(plan.images.blur_temporary && plan.methods[0].is_noisy());
     }
 
     #[test]
@@ -607,8 +641,12 @@ mod tests {
             height: 50,
         };
         let full = 100 * 50;
-        // gtao, blurred: linear depth (4), the AO and the temporary (2 each), the weights (4).
+        // gtao with its one-pass denoise: linear depth (4), the AO (2), the weights (4); no
+        // temporary, which its weighted denoise does not read.
         let plan = Plan::new(&settings(&[Method::Gtao]), inputs());
+        assert_eq!(plan.device_bytes(extent, 16), (4 + 2 + 4) * full);
+        // With ssao beside it, whose denoise reads the temporary (2).
+        let plan = Plan::new(&settings(&[Method::Ssao, Method::Gtao]), inputs());
         assert_eq!(plan.device_bytes(extent, 16), (4 + 2 + 2 + 4) * full);
         // ssao without blur from linear depth: the AO alone.
         let mut ao = settings(&[Method::Ssao]);

@@ -29,9 +29,18 @@ struct LevelIds {
     raw: ResourceId,
     temporary: Option<ResourceId>,
     weight: Option<ResourceId>,
-    /// The kernels' output: the AO image, or the one-pass denoise's input.
-    kernel_output: ResourceId,
     extent: vk::Extent2D,
+}
+
+impl LevelIds {
+    /// What a method's kernel and accumulation write: the AO image, or for a `noisy` one
+    /// ([`MethodPlan::is_noisy`]) the one-pass denoise's input.
+    fn kernel_output(&self, noisy: bool) -> Result<ResourceId> {
+        match noisy {
+            false => Ok(self.raw),
+            true => self.temporary.ok_or_else(missing),
+        }
+    }
 }
 
 /// The tracker ids of the bent normals' images.
@@ -104,10 +113,6 @@ impl FrameIds {
             Some([depth, raw]) => (depth, raw, half_extent(extent)),
             None => (linear, raw, extent),
         };
-        let kernel_output = match plan.kernels_write_temporary() {
-            true => temporary.ok_or_else(missing)?,
-            false => level_raw,
-        };
         let bent = match (&stage.bent, plan.images.bent_normals) {
             (Some(bent), true) => Some(BentIds {
                 image: bent.image.track(tracker, "bent normals", earlier),
@@ -130,7 +135,6 @@ impl FrameIds {
                 raw: level_raw,
                 temporary,
                 weight,
-                kernel_output,
                 extent: level_extent,
             },
             bent,
@@ -179,7 +183,7 @@ impl MethodFrame<'_> {
                         self.kernel(rec, m, key, (&constants, region), bent_normals)?;
                     }
                     Step::Accumulate { in_denoise } => {
-                        self.accumulate(rec, m, in_denoise, &params)?
+                        self.accumulate(rec, method, in_denoise, &params)?
                     }
                     Step::Denoise(denoise) => self.denoise(rec, m, denoise, &params)?,
                     Step::BentBlur => self.bent_blur(rec, m, &params)?,
@@ -213,7 +217,7 @@ impl MethodFrame<'_> {
         let level = &self.ids.level;
         let images = KernelImages {
             linear_depth: level.depth,
-            output: level.kernel_output,
+            output: level.kernel_output(key.noisy)?,
             normals: self.inputs.normals,
             bent_normals: bent.map(|b| [b.image, b.base]),
             weight: level.weight.filter(|_| method.writes_weight()),
@@ -232,10 +236,11 @@ impl MethodFrame<'_> {
     unsafe fn accumulate(
         &self,
         rec: &mut PassRecorder,
-        method: Method,
+        method: &MethodPlan,
         in_denoise: Option<FilterOptions>,
         params: &BlurParams,
     ) -> Result<()> {
+        let (noisy, method) = (method.is_noisy(), method.method);
         let key = TemporalKey::new(self.plan, method, in_denoise, self.inputs.view);
         let pass = self.stage.temporal.built(&key, "the accumulation")?;
         let level = &self.ids.level;
@@ -247,7 +252,7 @@ impl MethodFrame<'_> {
         };
         let images = TemporalImages {
             linear_depth: level.depth,
-            ao: level.kernel_output,
+            ao: level.kernel_output(noisy)?,
             denoised,
             history_in,
             history_out,
@@ -283,7 +288,7 @@ impl MethodFrame<'_> {
     ) -> Result<()> {
         let key = FilterKey::new(self.plan, denoise);
         let level = &self.ids.level;
-        let temporary = level.temporary.ok_or_else(missing)?;
+        let temporary = level.temporary.ok_or_else(missing);
         // At full resolution only the view's results are read; half resolution's are
         // upsampled from all of them.
         let used = match level.extent == self.extent {
@@ -300,7 +305,7 @@ impl MethodFrame<'_> {
                 let images = BlurResources {
                     linear_depth: level.depth,
                     input: level.raw,
-                    temporary,
+                    temporary: temporary?,
                     output: level.raw,
                     normals: None,
                 };
@@ -310,9 +315,15 @@ impl MethodFrame<'_> {
             }
             Filter::Single(pass) => {
                 let weighted = matches!(denoise, DenoiseStep::Single { weighted: true });
+                // A weighted pass reads its weight image, not the noisy AO (its kernel wrote
+                // the AO image, which it overwrites).
+                let input = match weighted {
+                    true => level.raw,
+                    false => temporary?,
+                };
                 let images = DenoiseImages {
                     linear_depth: level.depth,
-                    input: temporary,
+                    input,
                     output: level.raw,
                     weight: level.weight.filter(|_| weighted),
                 };

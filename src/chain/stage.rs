@@ -7,7 +7,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::cache::Cache;
-use super::plan::{ControlsAt, DenoiseStep, KernelKey, Plan, Step};
+use super::plan::{ControlsAt, DenoiseStep, KernelKey, MethodPlan, Plan, Step};
 use super::{NormalImage, AO_FORMAT, WEIGHT_FORMAT};
 use crate::error::{Error, Result};
 use crate::passes::ao_kernel::{
@@ -340,16 +340,16 @@ impl AoStage {
         let level = self.level(plan.resolution, extent)?;
         for method in &plan.methods {
             for &step in &method.steps {
-                self.prepare_step(ctx, plan, method.method, step, level, code)?;
+                self.prepare_step(ctx, plan, method, step, level, code)?;
             }
         }
         Ok(())
     }
 
-    /// What the kernels and the accumulation write at `level`: the AO image, or for the
-    /// one-pass denoise its input.
-    pub fn kernel_output(plan: &Plan, level: &LevelViews) -> Result<vk::ImageView> {
-        match plan.kernels_write_temporary() {
+    /// What a method's kernel and accumulation write at `level`: the AO image, or for a
+    /// `noisy` one ([`MethodPlan::is_noisy`]) the one-pass denoise's input.
+    pub fn kernel_output(noisy: bool, level: &LevelViews) -> Result<vk::ImageView> {
+        match noisy {
             false => Ok(level.raw),
             true => level
                 .temporary
@@ -361,12 +361,13 @@ impl AoStage {
         &mut self,
         ctx: &Arc<Context>,
         plan: &Plan,
-        method: Method,
+        method_plan: &MethodPlan,
         step: Step,
         level: LevelViews,
         code: KernelCodeFn,
     ) -> Result<()> {
-        let output = Self::kernel_output(plan, &level)?;
+        let method = method_plan.method;
+        let output = Self::kernel_output(method_plan.is_noisy(), &level)?;
         let weight = level.weight.filter(|_| method.writes_weight());
         let missing = || Error::Invariant("an image the plan uses was not made".into());
         match step {
@@ -418,13 +419,13 @@ impl AoStage {
             }
             Step::Denoise(denoise) => {
                 let key = FilterKey::new(plan, denoise);
-                let temporary = level.temporary.ok_or_else(missing)?;
+                let temporary = level.temporary;
                 self.filters.ensure(key, || {
                     Ok(match denoise {
                         DenoiseStep::Separable => {
                             let views = BlurViews {
                                 input: level.raw,
-                                temporary,
+                                temporary: temporary.ok_or_else(missing)?,
                                 output: level.raw,
                             };
                             Filter::Separable(BilateralBlur::new(
@@ -435,7 +436,13 @@ impl AoStage {
                             )?)
                         }
                         DenoiseStep::Single { weighted } => {
-                            let views = [level.depth, temporary, level.raw];
+                            // A weighted pass reads no noisy AO: its input's binding, absent
+                            // from its SPIR-V, takes the AO image where there is no temporary.
+                            let input = match weighted {
+                                true => temporary.unwrap_or(level.raw),
+                                false => temporary.ok_or_else(missing)?,
+                            };
+                            let views = [level.depth, input, level.raw];
                             let weight = level.weight.filter(|_| weighted);
                             Filter::Single(DenoisePass::new(ctx, plan.filter, views, weight)?)
                         }

@@ -64,7 +64,7 @@ impl Default for HostOptions {
     fn default() -> Self {
         HostOptions {
             synchronization2: false,
-            // vkao's images take 12 bytes a pixel: 25 MB at 1920 x 1080.
+            // vkao's images take 10-12 bytes a pixel: 21-25 MB at 1920 x 1080.
             device_block_bytes: 32 << 20,
             host_block_bytes: 4 << 20,
             debug_utils: false,
