@@ -1425,10 +1425,8 @@ fn bent_normals_reach_the_hosts_image_as_vkaos_own_frame_gives_them() {
     let engine = &boxes.engine;
     let extent = boxes.settings.extent();
     let format = vk::Format::R32G32B32A32_SFLOAT;
-    // Sampled by the host's lighting; read back here.
-    let usage = vk::ImageUsageFlags::TRANSFER_DST
-        | vk::ImageUsageFlags::TRANSFER_SRC
-        | vk::ImageUsageFlags::SAMPLED;
+    // Copied into as the blit's outputs are, sampled by the host's lighting, read back here.
+    let usage = BLIT_OUTPUT_USAGE;
     let image = engine.image(format, extent, usage, vk::ImageAspectFlags::COLOR);
     let pixels = (extent.width * extent.height) as usize;
     let readback = engine.buffer(16 * pixels as u64, vk::BufferUsageFlags::TRANSFER_DST);
@@ -1643,10 +1641,9 @@ fn prepare_covers_bent_normals_turned_on_and_off_live() {
     });
     let extent = boxes.settings.extent();
     let format = vk::Format::R32G32B32A32_SFLOAT;
-    // Sampled by the host's lighting; the frames leave it for a copy out, as the outputs.
-    let usage = vk::ImageUsageFlags::TRANSFER_DST
-        | vk::ImageUsageFlags::TRANSFER_SRC
-        | vk::ImageUsageFlags::SAMPLED;
+    // Copied into as the blit's outputs are, sampled by the host's lighting; the frames
+    // leave it for a copy out, as the outputs.
+    let usage = BLIT_OUTPUT_USAGE;
     let bent_image = engine.image(format, extent, usage, vk::ImageAspectFlags::COLOR);
     let bent_host = host(bent_image, format, extent, usage);
     let base = boxes.settings(&[Method::Gtao, Method::Hbao]);

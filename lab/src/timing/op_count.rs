@@ -124,6 +124,20 @@ pub fn instrument_with(
     Ok(words.iter().flat_map(|w| w.to_ne_bytes()).collect())
 }
 
+/// Every value's type, by id: globals, function parameters and instructions.
+fn value_types(module: &Module) -> HashMap<Word, Word> {
+    module
+        .types_global_values
+        .iter()
+        .chain(module.functions.iter().flat_map(|f| {
+            f.parameters
+                .iter()
+                .chain(f.blocks.iter().flat_map(|b| &b.instructions))
+        }))
+        .filter_map(|inst| Some((inst.result_id?, inst.result_type?)))
+        .collect()
+}
+
 /// rspirv's loader rejects OpExecutionModeId (which `local_size_x_id` compiles to), so those
 /// instructions are taken out before loading (`words` without them, and them) ...
 pub(super) fn take_execution_mode_ids(words: &[u32]) -> (Vec<u32>, Vec<u32>) {
@@ -221,17 +235,7 @@ impl Instrumenter {
                 _ => {}
             }
         }
-        // Every value's type: globals, function parameters and instructions.
-        let types = module
-            .types_global_values
-            .iter()
-            .chain(module.functions.iter().flat_map(|f| {
-                f.parameters
-                    .iter()
-                    .chain(f.blocks.iter().flat_map(|b| &b.instructions))
-            }))
-            .filter_map(|inst| Some((inst.result_id?, inst.result_type?)))
-            .collect();
+        let types = value_types(module);
         let glsl = module
             .ext_inst_imports
             .iter()
@@ -315,8 +319,18 @@ impl Instrumenter {
         ty.and_then(|t| self.vectors.get(&t)).map_or(1, |&(_, n)| n)
     }
 
-    /// The operations `inst` performs, by class.
-    fn cost(&self, inst: &Instruction) -> Cost {
+    /// The bytes the image instruction `inst` moves, where the class counts them (0
+    /// otherwise, so that a count of another class needs no texel size), or why they cannot
+    /// be known.
+    fn image_bytes(&self, inst: &Instruction) -> std::result::Result<u32, String> {
+        match self.class.counts_bytes() {
+            true => self.texels.bytes_of(inst, &self.types),
+            false => Ok(0),
+        }
+    }
+
+    /// The operations `inst` performs, by class, or why its bytes cannot be known.
+    fn cost(&self, inst: &Instruction) -> std::result::Result<Cost, String> {
         let n = self.width_of_type(inst.result_type);
         let basic = |basic| Cost {
             basic,
@@ -334,7 +348,7 @@ impl Instrumenter {
                 .is_some_and(|t| self.shared_pointers.contains(t)),
             _ => false,
         };
-        match inst.class.opcode {
+        Ok(match inst.class.opcode {
             Op::ImageFetch
             | Op::ImageRead
             | Op::ImageGather
@@ -344,13 +358,12 @@ impl Instrumenter {
             | Op::ImageSampleDrefImplicitLod
             | Op::ImageSampleDrefExplicitLod => Cost {
                 image_reads: 1,
-                // Known: run() checked every image instruction's bytes first.
-                image_read_bytes: self.texels.bytes_of(inst).unwrap_or(0),
+                image_read_bytes: self.image_bytes(inst)?,
                 ..Cost::default()
             },
             Op::ImageWrite => Cost {
                 image_writes: 1,
-                image_write_bytes: self.texels.bytes_of(inst).unwrap_or(0),
+                image_write_bytes: self.image_bytes(inst)?,
                 ..Cost::default()
             },
             Op::Load if into_shared() => Cost {
@@ -374,7 +387,7 @@ impl Instrumenter {
                 basic(n)
             }
             _ => basic(0),
-        }
+        })
     }
 
     fn ext_cost(&self, inst: &Instruction, n: u32) -> Cost {
@@ -432,15 +445,6 @@ impl Instrumenter {
 
     fn run(mut self, module: &mut Module) -> std::result::Result<(), String> {
         let class = self.class;
-        if class.counts_bytes() {
-            for inst in module
-                .functions
-                .iter()
-                .flat_map(|f| f.blocks.iter().flat_map(|b| &b.instructions))
-            {
-                self.texels.bytes_of(inst)?;
-            }
-        }
         let entry_points: Vec<Word> = module
             .entry_points
             .iter()
@@ -458,11 +462,11 @@ impl Instrumenter {
                 .and_then(|d| d.result_id)
                 .is_some_and(|id| entry_points.contains(&id));
             for (index, block) in function.blocks.iter_mut().enumerate() {
-                let count: u32 = block
+                let count = block
                     .instructions
                     .iter()
-                    .map(|i| self.cost(i).of(class))
-                    .sum();
+                    .map(|i| Ok(self.cost(i)?.of(class)))
+                    .sum::<std::result::Result<u32, String>>()?;
                 let mut rewritten = Vec::with_capacity(block.instructions.len() + 8);
                 let mut instructions = std::mem::take(&mut block.instructions)
                     .into_iter()
@@ -701,7 +705,7 @@ mod tests {
             .iter()
             .find(|i| i.class.opcode == Op::ImageWrite)
             .unwrap();
-        texels.bytes_of(write)
+        texels.bytes_of(write, &value_types(&module))
     }
 
     #[test]

@@ -21,8 +21,6 @@ pub(super) struct TexelSizes {
     /// Declared format of every image type, and the image type of every sampled image type.
     formats: HashMap<Word, ImageFormat>,
     sampled: HashMap<Word, Word>,
-    /// Result type of every value.
-    types: HashMap<Word, Word>,
     /// What each value in the functions was made from: its opcode and first id operand.
     made_from: HashMap<Word, (Op, Word)>,
     /// (set, binding) of every decorated global variable.
@@ -47,19 +45,10 @@ impl TexelSizes {
                 _ => {}
             }
         }
-        let in_functions = || {
-            module
-                .functions
-                .iter()
-                .flat_map(|f| f.blocks.iter().flat_map(|b| &b.instructions))
-        };
-        let types = module
-            .types_global_values
+        let made_from = module
+            .functions
             .iter()
-            .chain(in_functions())
-            .filter_map(|inst| Some((inst.result_id?, inst.result_type?)))
-            .collect();
-        let made_from = in_functions()
+            .flat_map(|f| f.blocks.iter().flat_map(|b| &b.instructions))
             .filter_map(|inst| match inst.operands.first() {
                 Some(Operand::IdRef(source)) => {
                     Some((inst.result_id?, (inst.class.opcode, *source)))
@@ -91,7 +80,6 @@ impl TexelSizes {
         TexelSizes {
             formats,
             sampled,
-            types,
             made_from,
             bindings,
             given,
@@ -99,8 +87,12 @@ impl TexelSizes {
     }
 
     /// The bytes `inst` reads or writes at its image's format (0 for any other
-    /// instruction), or why they cannot be known.
-    pub(super) fn bytes_of(&self, inst: &Instruction) -> Result<u32, String> {
+    /// instruction), or why they cannot be known; `types` is every value's type, by id.
+    pub(super) fn bytes_of(
+        &self,
+        inst: &Instruction,
+        types: &HashMap<Word, Word>,
+    ) -> Result<u32, String> {
         let texels = match inst.class.opcode {
             Op::ImageGather | Op::ImageDrefGather => 4,
             Op::ImageFetch
@@ -115,17 +107,17 @@ impl TexelSizes {
         let Some(Operand::IdRef(image)) = inst.operands.first() else {
             return Err(format!("{:?} without an image operand", inst.class.opcode));
         };
-        Ok(texels * self.texel_bytes(*image)?)
+        Ok(texels * self.texel_bytes(*image, types)?)
     }
 
     /// The texel size of the image value `image`: the caller's for its binding, else its
     /// type's declared format.
-    fn texel_bytes(&self, image: Word) -> Result<u32, String> {
+    fn texel_bytes(&self, image: Word, types: &HashMap<Word, Word>) -> Result<u32, String> {
         let binding = self.variable_of(image).and_then(|v| self.bindings.get(&v));
         if let Some(bytes) = binding.and_then(|b| self.given.get(b)) {
             return Ok(*bytes);
         }
-        let ty = self.types.get(&image).copied().unwrap_or(0);
+        let ty = types.get(&image).copied().unwrap_or(0);
         let image_type = self.sampled.get(&ty).copied().unwrap_or(ty);
         match self
             .formats
